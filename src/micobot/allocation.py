@@ -1,0 +1,384 @@
+r"""Eq. 1: the optimal allocation of the remaining steps, exactly, and its brute-force reference.
+
+The paper maximises
+
+.. math:: \sum_t w_t \, Q_{g_t}(s_t, a_t), \quad w_t = \alpha / p_H \text{ if } g_t = H
+          \text{ else } 1,
+
+over every allocation ``g`` satisfying the dialog's constraints, by enumerating all
+``2^T`` allocations. Object state after a step does not depend on who did it; only where
+each agent stands does. Before step ``t`` one agent stands where step ``t - 1`` ended, so
+the state of a dynamic programme is (who did the previous step, where the other agent
+stands, what is left of each cardinality budget): ``O(T * L * B)`` for ``L`` places and
+budget sizes ``B``, against ``2^T``.
+
+Ties are broken deterministically towards the robot: among optimal allocations, the one
+giving the robot the earliest step where they differ. Both solvers sum the objective
+from the last step backwards, so they agree to the last bit.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from micobot.agent import Agent
+from micobot.constraints import (
+    Budget,
+    Compiled,
+    Constraint,
+    Forbid,
+    check_steps,
+    compile_constraints,
+)
+from micobot.errors import InfeasibleAllocation
+from micobot.qfunctions import QFunction
+from micobot.task import Step
+from micobot.world import World, WorldState
+
+Solver = Literal["dp", "brute"]
+_AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
+
+
+@dataclass(frozen=True)
+class AllocationProblem:
+    """Eq. 1 over ``T`` steps, with places abstracted to indices ``0 .. L - 1``.
+
+    Attributes:
+        q_robot: ``(T, L)``: Q_R of step ``t`` with the robot standing at place ``l``.
+        q_human: ``(T, L)``: Q_H likewise.
+        end: ``(T,)``: the place where whoever does step ``t`` stands afterwards.
+        robot_at: Where the robot stands before the first step.
+        human_at: Where the human stands before the first step.
+        human_weight: ``alpha / p_H``.
+        last_doer: Who did the step before the first, if anyone (for bundles).
+    """
+
+    q_robot: np.ndarray
+    q_human: np.ndarray
+    end: np.ndarray
+    robot_at: int
+    human_at: int
+    human_weight: float
+    last_doer: Agent | None = None
+
+    @property
+    def n_steps(self) -> int:
+        return int(self.q_robot.shape[0])
+
+    def weighted(self, compiled: Compiled) -> np.ndarray:
+        """``(2, T, L)`` weighted Q values, ``-inf`` where a step may not go to an agent."""
+        w = np.stack([self.q_robot * 1.0, self.q_human * self.human_weight])
+        return np.where(compiled.allowed.T[:, :, None], w, -np.inf)
+
+    def trace(self, allocation: Sequence[Agent]) -> list[tuple[float, float, int, int]]:
+        """Per step: Q_R and Q_H where the robot and human stand, and those two places."""
+        robot, human, out = self.robot_at, self.human_at, []
+        for t, agent in enumerate(allocation):
+            out.append((float(self.q_robot[t, robot]), float(self.q_human[t, human]), robot, human))
+            if agent is Agent.ROBOT:
+                robot = int(self.end[t])
+            else:
+                human = int(self.end[t])
+        return out
+
+    def evaluate(self, allocation: Sequence[Agent]) -> float:
+        """The objective of Eq. 1 for ``allocation``, summed from the last step back."""
+        total = 0.0
+        for (qr, qh, _, _), agent in reversed(
+            list(zip(self.trace(allocation), allocation, strict=True))
+        ):
+            total = (qr * 1.0 if agent is Agent.ROBOT else qh * self.human_weight) + total
+        return total
+
+
+@dataclass(frozen=True)
+class Solution:
+    allocation: tuple[Agent, ...]
+    objective: float
+
+
+def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
+    """The exact optimum by dynamic programming over (previous doer, other's place, budgets).
+
+    Raises:
+        InfeasibleAllocation: when no allocation satisfies ``compiled``.
+    """
+    T, L = problem.q_robot.shape
+    if T == 0:
+        return Solution((), 0.0)
+    W = problem.weighted(compiled)
+    budgets = compiled.budgets
+    shape = (2, L, *(b.count + 1 for b in budgets))
+    # V[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
+    # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
+    value = np.zeros(shape)
+    prefer_human = np.empty((T, *shape), dtype=bool)
+    first_prev = problem.last_doer or Agent.ROBOT
+    starts = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
+    column = (2, 1, *([1] * len(budgets)))  # a per-doer scalar, broadcast over (l, b...)
+    row = (2, L, *([1] * len(budgets)))  # a per-doer value over l, broadcast over b...
+    for t in range(T - 1, -1, -1):
+        prev_end = int(problem.end[t - 1]) if t > 0 else starts[first_prev]
+        after = [_spend(value[g], budgets, t, _AGENTS[g]) for g in (0, 1)]
+        nxt = np.stack(after)  # value after doing step t, by doer g
+        # The previous doer does step t: it stands at prev_end; the other stays at l.
+        same = W[:, t, prev_end].reshape(column) + nxt
+        # The other agent does it from l; then the previous doer is the one left at prev_end.
+        other = (W[:, t, :].reshape(row) + nxt[:, prev_end][:, None])[::-1]
+        if compiled.same_as_prev[t]:
+            value = same
+            prefer_human[t, 0], prefer_human[t, 1] = False, True
+        else:
+            value = np.maximum(same, other)
+            prefer_human[t, 0] = other[0] > same[0]  # robot did t-1: "other" means the human
+            prefer_human[t, 1] = same[1] > other[1]  # ties go to the robot either way
+    p, other_at = _AGENTS.index(first_prev), starts[first_prev.other]
+    left = [b.count for b in budgets]
+    best = float(value[(p, other_at, *left)])
+    if best == -np.inf:
+        raise InfeasibleAllocation("no allocation satisfies the constraints")
+    allocation = []
+    for t in range(T):
+        g = 1 if prefer_human[(t, p, other_at, *left)] else 0
+        prev_end = int(problem.end[t - 1]) if t > 0 else starts[first_prev]
+        if g != p:
+            other_at = prev_end
+        for j, b in enumerate(budgets):
+            if b.agent is _AGENTS[g] and b.scope[t]:
+                left[j] -= 1
+        p = g
+        allocation.append(_AGENTS[g])
+    return Solution(tuple(allocation), best)
+
+
+def _spend(value: np.ndarray, budgets: Sequence[Budget], t: int, agent: Agent) -> np.ndarray:
+    """The value-to-go seen from budgets ``b`` when ``agent`` doing step ``t`` spends from them."""
+    for j, budget in enumerate(budgets):
+        if budget.agent is agent and budget.scope[t]:
+            shifted = np.full_like(value, -np.inf)
+            axis = 1 + j  # value is (L, b_0, b_1, ...)
+            src = [slice(None)] * value.ndim
+            dst = [slice(None)] * value.ndim
+            src[axis], dst[axis] = slice(None, -1), slice(1, None)
+            shifted[tuple(dst)] = value[tuple(src)]
+            value = shifted
+    return value
+
+
+def solve_brute(problem: AllocationProblem, compiled: Compiled) -> Solution:
+    """The reference: every one of the ``2^T`` allocations, in order, robot first.
+
+    Raises:
+        InfeasibleAllocation: when no allocation satisfies ``compiled``.
+    """
+    best: Solution | None = None
+    for allocation in itertools.product(_AGENTS, repeat=problem.n_steps):
+        if not compiled.satisfied(allocation, problem.last_doer):
+            continue
+        value = problem.evaluate(allocation)
+        if best is None or value > best.objective:
+            best = Solution(allocation, value)
+    if best is None:
+        raise InfeasibleAllocation("no allocation satisfies the constraints")
+    return best
+
+
+SOLVERS = {"dp": solve_dp, "brute": solve_brute}
+
+
+def solve_relaxed(
+    problem: AllocationProblem,
+    constraints: Sequence[Constraint],
+    *,
+    first: int = 0,
+    solver: Solver = "dp",
+) -> tuple[Solution, tuple[Constraint, ...]]:
+    """Solve under ``constraints``, relaxing the newest ones that make it infeasible.
+
+    When the whole set is infeasible, soft constraints are taken from the oldest to the
+    newest and each is kept only if it leaves a feasible problem: the newest constraint
+    in a conflict is the one dropped (the paper's relaxation), and constraints that
+    conflict with nothing are kept. Hard constraints are never dropped.
+
+    Returns:
+        The solution and the constraints that were dropped, in the order they were said.
+
+    Raises:
+        InfeasibleAllocation: when the hard constraints alone admit no allocation.
+    """
+    solve = SOLVERS[solver]
+    n = first + problem.n_steps
+
+    def attempt(kept: Iterable[Constraint]) -> Solution | None:
+        try:
+            return solve(problem, compile_constraints(kept, n, first, problem.last_doer))
+        except InfeasibleAllocation:
+            return None
+
+    if (solution := attempt(constraints)) is not None:
+        return solution, ()
+    kept = [c for c in constraints if c.hard]
+    dropped = []
+    for c in sorted((c for c in constraints if not c.hard), key=lambda c: c.said_at):
+        if attempt([*kept, c]) is not None:
+            kept.append(c)
+        else:
+            dropped.append(c)
+    solution = attempt(kept)
+    if solution is None:
+        raise InfeasibleAllocation("the hard constraints alone admit no allocation")
+    return solution, tuple(dropped)
+
+
+@dataclass(frozen=True)
+class PlannedStep:
+    """One remaining step of an allocation, with the values Eq. 1 weighed."""
+
+    step: Step
+    agent: Agent
+    q_robot: float
+    q_human: float
+    weighted: float
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The optimal allocation of the remaining steps.
+
+    Attributes:
+        steps: Each remaining step, in plan order, with its agent and Q values (the Q of
+            each agent where that agent would stand, under this allocation).
+        objective: Eq. 1's value (weighted seconds, at most zero).
+        relaxed: The dialog constraints dropped to make the problem feasible.
+        infeasible_for_robot: The steps the robot cannot do (hard constraints).
+        alpha: The human-effort factor used.
+        p_help: The probability of human help used.
+    """
+
+    steps: tuple[PlannedStep, ...]
+    objective: float
+    relaxed: tuple[Constraint, ...]
+    infeasible_for_robot: tuple[int, ...]
+    alpha: float
+    p_help: float
+
+    @property
+    def allocation(self) -> tuple[Agent, ...]:
+        return tuple(s.agent for s in self.steps)
+
+    @property
+    def human_effort_s(self) -> float:
+        """The human's allocated effort: the sum of ``|Q_H|`` over the human's steps."""
+        return sum(-s.q_human for s in self.steps if s.agent is Agent.HUMAN)
+
+
+class Allocator:
+    """Builds Eq. 1 for a task's remaining steps from Q-functions and solves it.
+
+    Args:
+        world: The task's forward model.
+        q_robot: The robot's Q-function (its ``feasible`` gives the hard constraints).
+        q_human: The human's Q-function.
+        solver: ``"dp"`` (exact, polynomial) or ``"brute"`` (the reference, ``2^T``).
+    """
+
+    def __init__(
+        self, world: World, q_robot: QFunction, q_human: QFunction, solver: Solver = "dp"
+    ) -> None:
+        if solver not in SOLVERS:
+            raise ValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
+        self.world, self.q_robot, self.q_human, self.solver = world, q_robot, q_human, solver
+
+    def problem(
+        self,
+        state: WorldState,
+        *,
+        alpha: float,
+        p_help: float,
+        first: int = 0,
+        last_doer: Agent | None = None,
+    ) -> tuple[AllocationProblem, list[Forbid]]:
+        """Eq. 1's tables for steps ``first ..`` from ``state``, and the robot's hard limits."""
+        if not 0.0 < p_help <= 1.0:
+            raise ValueError(f"p_help must be in (0, 1], got {p_help}")
+        if alpha <= 0.0:
+            raise ValueError(f"alpha must be positive, got {alpha}")
+        steps = self.world.task.steps[first:]
+        states = self.world.rollout(state, steps)
+        ends = [
+            self.world.end_site(s, step.primitive) for s, step in zip(states, steps, strict=True)
+        ]
+        places = list(dict.fromkeys([state.robot, state.human, *ends]))
+        index = {p: i for i, p in enumerate(places)}
+        T, L = len(steps), len(places)
+        q_robot, q_human = np.empty((T, L)), np.empty((T, L))
+        hard = []
+        for t, (s, step) in enumerate(zip(states, steps, strict=True)):
+            q_robot[t] = self.q_robot.values(s, step, places)
+            q_human[t] = self.q_human.values(s, step, places)
+            if not self.q_robot.feasible(s, step):
+                hard.append(
+                    Forbid(step.index, Agent.ROBOT, hard=True, reason="the robot cannot do it")
+                )
+        problem = AllocationProblem(
+            q_robot,
+            q_human,
+            np.array([index[e] for e in ends], dtype=int),
+            index[state.robot],
+            index[state.human],
+            alpha / p_help,
+            last_doer,
+        )
+        return problem, hard
+
+    def allocate(
+        self,
+        state: WorldState,
+        *,
+        alpha: float,
+        p_help: float,
+        constraints: Iterable[Constraint] = (),
+        first: int = 0,
+        last_doer: Agent | None = None,
+    ) -> Plan:
+        """The optimal allocation of steps ``first ..`` (0-based) from ``state``.
+
+        Args:
+            state: The current symbolic state (with both agents' positions).
+            alpha: The human-effort factor.
+            p_help: The estimated probability that the human agrees when asked, in (0, 1].
+            constraints: The dialog's constraints and the plan's bundles, oldest first.
+            first: The first remaining step (the number of steps completed).
+            last_doer: Who did step ``first - 1`` (binds the rest of its bundle).
+
+        Raises:
+            ConstraintError: when a constraint names a step the plan does not have.
+        """
+        constraints = list(constraints)
+        check_steps(constraints, len(self.world.task.steps))
+        problem, hard = self.problem(
+            state, alpha=alpha, p_help=p_help, first=first, last_doer=last_doer
+        )
+        solution, relaxed = solve_relaxed(
+            problem, [*hard, *constraints], first=first, solver=self.solver
+        )
+        steps = self.world.task.steps[first:]
+        planned = []
+        for step, agent, (qr, qh, _, _) in zip(
+            steps, solution.allocation, problem.trace(solution.allocation), strict=True
+        ):
+            weighted = qr if agent is Agent.ROBOT else qh * problem.human_weight
+            planned.append(PlannedStep(step, agent, qr, qh, weighted))
+        return Plan(
+            tuple(planned),
+            solution.objective,
+            relaxed,
+            tuple(c.step for c in hard),
+            alpha,
+            p_help,
+        )

@@ -1,0 +1,251 @@
+"""The ``micobot`` command line: the only place where flags are parsed."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from rich.tree import Tree
+
+from micobot.agent import Agent
+from micobot.allocation import Allocator, Plan, Solver
+from micobot.constraints import ConstraintSet, parse_constraint
+from micobot.errors import MicobotError
+from micobot.qfunctions import HumanQ, PriorRobotQ
+from micobot.task import Task
+from micobot.taskfile import builtin_tasks, load_task
+from micobot.world import World
+
+app = typer.Typer(
+    name="micobot",
+    help="A robot and a person share a household task by talking it over (MICoBot).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+tasks_app = typer.Typer(help="List, show and check tasks.", invoke_without_command=True)
+app.add_typer(tasks_app, name="tasks")
+
+_out = Console(highlight=False)
+_err = Console(stderr=True, highlight=False)
+
+TaskOption = Annotated[
+    str, typer.Option("--task", "-t", help="A built-in task name or the path of a task file.")
+]
+
+
+def _fail(exc: MicobotError) -> typer.Exit:
+    _err.print(f"[bold red]error:[/] {exc}", markup=True, soft_wrap=True)
+    return typer.Exit(2)
+
+
+def _load(spec: str) -> Task:
+    try:
+        return load_task(spec)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+
+
+@tasks_app.callback()
+def tasks_list(ctx: typer.Context) -> None:
+    """List the built-in tasks."""
+    if ctx.invoked_subcommand is not None:
+        return
+    table = Table(title="Built-in tasks")
+    for column in ("name", "title", "abstract steps", "low-level steps", "robot cannot do"):
+        table.add_column(column)
+    for name in builtin_tasks():
+        task = load_task(name)
+        cannot = [str(s.number) for s in task.steps if s.robot.success == 0.0]
+        table.add_row(
+            name, task.title, str(len(task.plan)), str(len(task.steps)), ", ".join(cannot) or "-"
+        )
+    _out.print(table)
+
+
+@tasks_app.command("show")
+def tasks_show(
+    name: Annotated[str, typer.Argument(help="A built-in task name or the path of a task file.")],
+) -> None:
+    """Print a task's plan hierarchy, with human costs and robot capabilities."""
+    task = _load(name)
+    world = World(task)
+    tree = Tree(
+        f"[bold]{task.title}[/] ({task.name}, version {task.version}, alpha {task.alpha:g})"
+    )
+    for a, abstract in enumerate(task.plan):
+        branch = tree.add(f"[bold]{a + 1}. {abstract.name}[/]")
+        for step in task.steps[task.bundles[a].start : task.bundles[a].stop]:
+            cap = step.robot
+            robot = "[red]robot cannot[/]" if cap.success == 0.0 else f"robot p={cap.success:g}"
+            if cap.success > 0.0 and not cap.recoverable:
+                robot += ", failure ends the episode"
+            words = world.skill(step.primitive).describe(step.primitive.args)
+            branch.add(
+                f"{step.number}. [cyan]{step.primitive}[/]  {words}  "
+                f"[dim](human {step.human_s:g} s; {robot})[/]"
+            )
+    _out.print(tree)
+    if task.description:
+        _out.print(task.description)
+
+
+@tasks_app.command("validate")
+def tasks_validate(
+    files: Annotated[list[Path], typer.Argument(help="Task files to check.")],
+) -> None:
+    """Check task files; print every problem with its line and a fix."""
+    failed = False
+    for path in files:
+        try:
+            task = load_task(path)
+        except MicobotError as exc:
+            _err.print(f"[red]✗[/] {exc}", soft_wrap=True)
+            failed = True
+        else:
+            _out.print(f"[green]✓[/] {path}: {task.name}, {len(task.steps)} steps")
+    if failed:
+        raise typer.Exit(1)
+
+
+@app.command()
+def plan(
+    task: TaskOption = "pour_package",
+    alpha: Annotated[
+        float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
+    ] = None,
+    p_help: Annotated[
+        float, typer.Option("--p-help", help="Probability the human agrees when asked, in (0, 1].")
+    ] = 1.0,
+    constraint: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--constraint",
+            "-c",
+            help="A dialog constraint, oldest first: 4=H, 2=R, 3!=R, H<=2, H<=1@3-5, 2-3 together.",
+        ),
+    ] = None,
+    split: Annotated[
+        list[int] | None,
+        typer.Option(help="Untie the bundle of this abstract step (1-based); repeatable."),
+    ] = None,
+    hierarchy: Annotated[
+        bool, typer.Option(help="Bundle each abstract step's low-level steps to one agent.")
+    ] = True,
+    solver: Annotated[str, typer.Option(help="dp (exact, fast) or brute (all 2^T).")] = "dp",
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Allocate every step to the robot or the human by Eq. 1 and print the plan."""
+    the_task = _load(task)
+    world = World(the_task)
+    try:
+        if solver not in ("dp", "brute"):
+            raise typer.BadParameter("use dp or brute", param_hint="--solver")
+        if not 0.0 < p_help <= 1.0:
+            raise typer.BadParameter("must be in (0, 1]", param_hint="--p-help")
+        if alpha is not None and alpha <= 0:
+            raise typer.BadParameter("must be positive", param_hint="--alpha")
+        constraints = ConstraintSet.for_task(the_task, hierarchy=hierarchy)
+        for number in split or ():
+            if not 1 <= number <= len(the_task.plan):
+                raise typer.BadParameter(
+                    f"the task has abstract steps 1 to {len(the_task.plan)}", param_hint="--split"
+                )
+            constraints = constraints.untie(the_task.bundles[number - 1])
+        for said_at, text in enumerate(constraint or ()):
+            constraints = constraints.add(parse_constraint(text, said_at))
+        allocator = Allocator(world, PriorRobotQ(world), HumanQ(world), _solver(solver))
+        result = allocator.allocate(
+            world.initial_state(),
+            alpha=alpha if alpha is not None else the_task.alpha,
+            p_help=p_help,
+            constraints=constraints,
+        )
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    if as_json:
+        typer.echo(json.dumps(_plan_json(the_task, result, solver)))
+    else:
+        _print_plan(the_task, world, result)
+
+
+def _solver(name: str) -> Solver:
+    return "brute" if name == "brute" else "dp"
+
+
+def _plan_json(task: Task, result: Plan, solver: str) -> dict[str, Any]:
+    return {
+        "task": task.name,
+        "alpha": result.alpha,
+        "p_help": result.p_help,
+        "solver": solver,
+        "allocation": [a.value for a in result.allocation],
+        "objective": result.objective,
+        "human_effort_s": result.human_effort_s,
+        "steps": [
+            {
+                "step": s.step.number,
+                "abstract": s.step.abstract + 1,
+                "primitive": str(s.step.primitive),
+                "agent": s.agent.value,
+                "q_robot": s.q_robot,
+                "q_human": s.q_human,
+                "weighted": s.weighted,
+            }
+            for s in result.steps
+        ],
+        "relaxed": [str(c) for c in result.relaxed],
+        "infeasible_for_robot": [i + 1 for i in result.infeasible_for_robot],
+    }
+
+
+def _print_plan(task: Task, world: World, result: Plan) -> None:
+    table = Table(
+        title=f"{task.title}: alpha {result.alpha:g}, p_help {result.p_help:g} "
+        f"(human weight {result.alpha / result.p_help:.3g})"
+    )
+    for column, justify in (
+        ("step", "right"),
+        ("primitive", "left"),
+        ("agent", "center"),
+        ("Q_R (s)", "right"),
+        ("Q_H (s)", "right"),
+        ("weighted", "right"),
+    ):
+        table.add_column(column, justify=justify)  # type: ignore[arg-type]
+    current = -1
+    for s in result.steps:
+        if s.step.abstract != current:
+            current = s.step.abstract
+            table.add_row("", f"[bold]{current + 1}. {task.plan[current].name}[/]", "", "", "", "")
+        agent = "[green]R[/]" if s.agent is Agent.ROBOT else "[blue]H[/]"
+        q_r = "—" if s.step.index in result.infeasible_for_robot else f"{s.q_robot:.1f}"
+        table.add_row(
+            str(s.step.number),
+            str(s.step.primitive),
+            agent,
+            q_r,
+            f"{s.q_human:.1f}",
+            f"{s.weighted:.1f}",
+        )
+    _out.print(table)
+    _out.print(
+        f"objective {result.objective:.1f} weighted s; human effort {result.human_effort_s:.1f} s "
+        f"on {sum(a is Agent.HUMAN for a in result.allocation)} of {len(result.steps)} steps"
+    )
+    if result.infeasible_for_robot:
+        steps = ", ".join(str(i + 1) for i in result.infeasible_for_robot)
+        _out.print(f"the robot cannot do step(s) {steps}: they go to the human")
+    for c in result.relaxed:
+        _out.print(
+            f"[yellow]relaxed[/] {c}: it conflicts with what was said before "
+            "or with what the robot can do"
+        )
+
+
+def main() -> None:  # pragma: no cover - the console script calls app directly
+    app()

@@ -1,0 +1,81 @@
+"""The error hierarchy of micobot, rooted at :class:`MicobotError`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+
+class MicobotError(Exception):
+    """Base class of every error micobot raises on purpose."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a task file.
+
+    Attributes:
+        field: Where it is, as a path such as ``plan[1].steps[0].human_s``
+            (empty for the file as a whole).
+        message: What is wrong.
+        fix: What to do about it.
+        line: The 1-based line in the file, when known.
+    """
+
+    field: str
+    message: str
+    fix: str
+    line: int | None = None
+
+    def render(self, path: str) -> str:
+        where = f"{path}:{self.line}" if self.line is not None else path
+        field = f" {self.field}:" if self.field else ""
+        return f"{where}:{field} {self.message}. Fix: {self.fix}"
+
+
+class TaskFileError(MicobotError):
+    """A task file could not be read or does not describe a valid task.
+
+    The message names the file, the field, and what to do; every problem found is listed.
+    """
+
+    def __init__(self, path: str, problems: Sequence[Problem]) -> None:
+        if not problems:
+            raise ValueError("TaskFileError needs at least one problem")
+        self.path = path
+        self.problems = tuple(problems)
+        lines = [p.render(path) for p in self.problems]
+        if len(lines) > 1:
+            head = f"{path}: {len(lines)} problems\n"
+            super().__init__(head + "\n".join(f"  - {line}" for line in lines))
+        else:
+            super().__init__(lines[0])
+
+
+class UnknownTaskError(MicobotError):
+    """A task name is neither a built-in task nor an existing file."""
+
+
+class PreconditionError(MicobotError):
+    """A primitive was applied to a state that does not satisfy its preconditions.
+
+    Attributes:
+        primitive: The primitive, as written (``pickplace(bowl, coffee_table)``).
+        unmet: Each unmet condition, in words.
+        step: The 1-based low-level step number, when the primitive is a plan step.
+    """
+
+    def __init__(self, primitive: str, unmet: Sequence[str], step: int | None = None) -> None:
+        self.primitive = primitive
+        self.unmet = tuple(unmet)
+        self.step = step
+        where = f"step {step} {primitive}" if step is not None else primitive
+        super().__init__(f"{where}: " + "; ".join(self.unmet))
+
+
+class ConstraintError(MicobotError):
+    """A constraint is malformed or refers to a step that does not exist."""
+
+
+class InfeasibleAllocation(MicobotError):
+    """No allocation satisfies the hard constraints (those that are never relaxed)."""

@@ -1,0 +1,480 @@
+"""Reading task files: YAML to a validated :class:`~micobot.task.Task`, and the built-in tasks.
+
+Validation happens in three passes, and every problem it finds names the file, the field
+(with its line) and what to do:
+
+1. YAML syntax, duplicate keys, and the field types and ranges of :mod:`micobot.task`;
+2. references between fields: furniture in rooms, objects on existing things, no object
+   resting on itself, unique names and aliases, primitives naming known skills with the
+   right arguments;
+3. the plan itself, run through the forward model from the initial state, so a step whose
+   preconditions do not hold where it stands in the plan is reported with its number.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterator, Sequence
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from micobot.errors import PreconditionError, Problem, TaskFileError, UnknownTaskError
+from micobot.skills import DEFAULT_SKILLS, ParamKind, SkillLibrary
+from micobot.task import (
+    AbstractStep,
+    AgentStart,
+    Capability,
+    Door,
+    Furniture,
+    LowLevelStep,
+    Room,
+    Task,
+    TaskObject,
+)
+from micobot.world import World
+
+FieldPath = tuple[str | int, ...]
+
+_SCHEMA_MODELS: tuple[type[BaseModel], ...] = (
+    Task,
+    Room,
+    Door,
+    Furniture,
+    TaskObject,
+    AbstractStep,
+    LowLevelStep,
+    Capability,
+    AgentStart,
+)
+_KNOWN_FIELDS = sorted({name for m in _SCHEMA_MODELS for name in m.model_fields})
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.2 booleans: only ``true``/``false``, so ``on:`` and ``no`` stay words.
+
+    PyYAML follows YAML 1.1, where the key ``on`` (``objects[].on``, ``states: {on: ...}``)
+    would silently become ``True``.
+    """
+
+
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool",
+    re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+    list("tTfF"),
+)
+
+
+def builtin_tasks() -> tuple[str, ...]:
+    """The names of the tasks that ship with micobot."""
+    folder = resources.files("micobot") / "tasks"
+    return tuple(
+        sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    )
+
+
+def builtin_task_text(name: str) -> str:
+    """The YAML text of a built-in task.
+
+    Raises:
+        UnknownTaskError: when no built-in task has that name.
+    """
+    if name not in builtin_tasks():
+        raise UnknownTaskError(_unknown_message(name))
+    return (resources.files("micobot") / "tasks" / f"{name}.yaml").read_text(encoding="utf-8")
+
+
+def load_task(spec: str | Path, skills: SkillLibrary = DEFAULT_SKILLS) -> Task:
+    """Load a built-in task by name, or a task file by path.
+
+    Raises:
+        UnknownTaskError: when ``spec`` is neither a built-in name nor an existing file.
+        TaskFileError: when the file is malformed; the message lists every problem found.
+    """
+    text = str(spec)
+    if isinstance(spec, str) and skills is DEFAULT_SKILLS and text in builtin_tasks():
+        return _load_builtin(text)
+    path = Path(spec)
+    if not path.is_file():
+        raise UnknownTaskError(_unknown_message(text))
+    try:
+        content = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TaskFileError(
+            str(path), [Problem("", f"cannot read the file ({exc})", "give a readable UTF-8 file")]
+        ) from exc
+    return parse_task(content, str(path), skills)
+
+
+@cache
+def _load_builtin(name: str) -> Task:
+    return parse_task(builtin_task_text(name), f"{name}.yaml (built-in)")
+
+
+def _unknown_message(name: str) -> str:
+    names = builtin_tasks()
+    close = difflib.get_close_matches(name, names, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return (
+        f"unknown task '{name}': {hint}built-in tasks are {', '.join(names)}; "
+        "otherwise give the path of a task file (.yaml)"
+    )
+
+
+def parse_task(text: str, path: str = "<string>", skills: SkillLibrary = DEFAULT_SKILLS) -> Task:
+    """Validate the YAML text of a task file.
+
+    Args:
+        text: The file's contents.
+        path: The name to use in error messages.
+        skills: The skill library primitives may use.
+
+    Raises:
+        TaskFileError: naming ``path``, each offending field and its line, and a fix.
+    """
+    root, data = _parse_yaml(text, path)
+    if not isinstance(data, dict):
+        raise TaskFileError(
+            path,
+            [
+                Problem(
+                    "",
+                    "the file must be a mapping of fields",
+                    "start with `name: my_task` and see docs/tasks.md for the fields",
+                    1,
+                )
+            ],
+        )
+    try:
+        task = Task.model_validate(data)
+    except ValidationError as exc:
+        raise TaskFileError(path, _schema_problems(exc, data, root)) from None
+    problems = [_locate(p, f, fix, root) for p, f, fix in _reference_problems(task, skills)]
+    if not problems:
+        problems = [_locate(p, f, fix, root) for p, f, fix in _plan_problems(task, skills)]
+    if problems:
+        raise TaskFileError(path, problems)
+    return task
+
+
+# -- pass 1: YAML and schema -------------------------------------------------------------
+
+
+def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
+    try:
+        root = yaml.compose(text, Loader=_Loader)
+        duplicate = _first_duplicate_key(root)
+        if duplicate is not None:
+            key, line = duplicate
+            raise TaskFileError(
+                path,
+                [Problem(key, f"`{key}` appears twice in one mapping", "keep one of them", line)],
+            )
+        return root, yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        at = mark.line + 1 if mark is not None else None
+        what = exc.problem or "invalid YAML"
+        raise TaskFileError(
+            path, [Problem("", f"invalid YAML: {what}", "fix the YAML syntax at that line", at)]
+        ) from None
+    except yaml.YAMLError as exc:
+        raise TaskFileError(
+            path, [Problem("", f"invalid YAML: {exc}", "fix the YAML syntax")]
+        ) from None
+
+
+def _first_duplicate_key(node: yaml.Node | None) -> tuple[str, int] | None:
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for key, value in node.value:
+            name = str(key.value)
+            if name in seen:
+                return name, key.start_mark.line + 1
+            seen.add(name)
+            if (found := _first_duplicate_key(value)) is not None:
+                return found
+    elif isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            if (found := _first_duplicate_key(item)) is not None:
+                return found
+    return None
+
+
+def _schema_problems(exc: ValidationError, data: Any, root: yaml.Node | None) -> list[Problem]:
+    problems: list[Problem] = []
+    seen: set[FieldPath] = set()
+    for error in exc.errors():
+        path = _data_path(error["loc"], data, error["type"] == "missing")
+        if path in seen:  # a union reports once per alternative; the first says enough
+            continue
+        seen.add(path)
+        message, fix = _explain(error, path)
+        problems.append(_locate(path, message, fix, root))
+    return problems
+
+
+def _data_path(loc: tuple[str | int, ...], data: Any, missing: bool) -> FieldPath:
+    """Keep the parts of a pydantic location that index the data (drop union member tags)."""
+    path: list[str | int] = []
+    for i, part in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(data, dict) and part in data:  # noqa: SIM114 (one branch each, for the type checker)
+            data = data[part]
+        elif isinstance(data, list) and isinstance(part, int) and 0 <= part < len(data):
+            data = data[part]
+        elif not (missing and last):
+            continue
+        path.append(part)
+    return tuple(path)
+
+
+def _explain(error: Any, path: FieldPath) -> tuple[str, str]:
+    kind, ctx = error["type"], error.get("ctx") or {}
+    name = str(path[-1]) if path else "field"
+    if kind == "missing":
+        return "a required field is missing", f"add `{name}:` (see docs/tasks.md)"
+    if kind == "extra_forbidden":
+        close = difflib.get_close_matches(name, _KNOWN_FIELDS, n=1)
+        hint = f"; did you mean `{close[0]}`?" if close else ""
+        return f"unknown field `{name}`", f"remove it or correct its spelling{hint}"
+    if "fix" in ctx:
+        return str(error["msg"]), str(ctx["fix"])
+    fixes = {
+        "string_pattern_mismatch": "use lower case letters, digits and underscores, starting "
+        "with a letter (e.g. coffee_table)",
+        "greater_than_equal": f"use a number of at least {ctx.get('ge')}",
+        "greater_than": f"use a number above {ctx.get('gt')}",
+        "less_than_equal": f"use a number of at most {ctx.get('le')}",
+        "less_than": f"use a number below {ctx.get('lt')}",
+        "too_short": f"give at least {ctx.get('min_length')} item(s)",
+        "too_long": f"give at most {ctx.get('max_length')} item(s)",
+        "finite_number": "write a finite number",
+        "float_parsing": "write a number",
+        "float_type": "write a number",
+        "int_parsing": "write a whole number",
+        "int_type": "write a whole number",
+        "int_from_float": "write a whole number",
+        "bool_parsing": "write true or false",
+        "bool_type": "write true or false",
+        "string_type": "write text",
+        "tuple_type": "write a list, e.g. [1.0, 2.5]",
+        "list_type": "write a list",
+        "model_type": "write a mapping of fields",
+        "model_attributes_type": "write a mapping of fields",
+        "dict_type": "write a mapping",
+    }
+    return str(error["msg"]).rstrip("."), fixes.get(kind, "see docs/tasks.md for the format")
+
+
+def _locate(path: FieldPath, message: str, fix: str, root: yaml.Node | None) -> Problem:
+    return Problem(_format_path(path), message, fix, _line_of(root, path))
+
+
+def _format_path(path: FieldPath) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
+    return out
+
+
+def _line_of(root: yaml.Node | None, path: FieldPath) -> int | None:
+    node, line = root, (root.start_mark.line + 1 if root is not None else None)
+    for part in path:
+        if isinstance(node, yaml.MappingNode):
+            match = next(((k, v) for k, v in node.value if k.value == part), None)
+            if match is None:
+                return line
+            line, node = match[0].start_mark.line + 1, match[1]
+        elif (
+            isinstance(node, yaml.SequenceNode) and isinstance(part, int) and part < len(node.value)
+        ):
+            node = node.value[part]
+            line = node.start_mark.line + 1
+        else:
+            return line
+    return line
+
+
+# -- pass 2: references ------------------------------------------------------------------
+
+_Found = tuple[FieldPath, str, str]
+
+
+def _reference_problems(task: Task, skills: SkillLibrary) -> Iterator[_Found]:
+    yield from _name_problems(task)
+    rooms = {r.name: r for r in task.rooms}
+    for i, f in enumerate(task.furniture):
+        if f.room not in rooms:
+            yield (
+                ("furniture", i, "room"),
+                f"room '{f.room}' is not defined",
+                _choose(f.room, rooms),
+            )
+        elif not rooms[f.room].contains(f.position):
+            yield (
+                ("furniture", i, "position"),
+                f"{f.position} is outside room '{f.room}'",
+                "move the position inside the room's corner and size, or change the room",
+            )
+    for i, d in enumerate(task.doors):
+        for j, name in enumerate(d.rooms):
+            if name not in rooms:
+                yield (
+                    ("doors", i, "rooms", j),
+                    f"room '{name}' is not defined",
+                    _choose(name, rooms),
+                )
+        if all(n in rooms for n in d.rooms):
+            if d.rooms[0] == d.rooms[1]:
+                yield ("doors", i, "rooms"), "a door joins two different rooms", "name two rooms"
+            elif not all(rooms[n].contains(d.position) for n in d.rooms):
+                yield (
+                    ("doors", i, "position"),
+                    f"{d.position} is not on the wall between {d.rooms[0]} and {d.rooms[1]}",
+                    "put the door on the boundary the two rooms share",
+                )
+    yield from _object_problems(task)
+    for key in ("human", "robot"):
+        start = getattr(task, key).start
+        if isinstance(start, str):
+            if task.furniture_named(start) is None:
+                names = {f.name for f in task.furniture}
+                yield (key, "start"), f"furniture '{start}' is not defined", _choose(start, names)
+        elif not any(r.contains(start) for r in task.rooms):
+            yield (key, "start"), f"{start} is not inside any room", "put the start inside a room"
+    yield from _primitive_problems(task, skills)
+
+
+def _choose(name: str, names: Sequence[str] | dict[str, Any] | set[str]) -> str:
+    options = sorted(names)
+    close = difflib.get_close_matches(name, options, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    return f"{hint}use one of: {', '.join(options)}"
+
+
+def _name_problems(task: Task) -> Iterator[_Found]:
+    seen_rooms: set[str] = set()
+    for i, r in enumerate(task.rooms):
+        if r.name in seen_rooms:
+            yield ("rooms", i, "name"), f"two rooms are named '{r.name}'", "rename one of them"
+        seen_rooms.add(r.name)
+    reserved = {
+        f"{k}_start" for k in ("human", "robot") if not isinstance(getattr(task, k).start, str)
+    }
+    owners: dict[str, str] = {}
+    entities: list[tuple[str, int, Furniture | TaskObject]] = [
+        ("furniture", i, e) for i, e in enumerate(task.furniture)
+    ]
+    entities += [("objects", i, e) for i, e in enumerate(task.objects)]
+    for group, i, e in entities:
+        if e.name in owners or e.name in reserved:
+            yield (
+                (group, i, "name"),
+                f"the name '{e.name}' is used twice",
+                "give every furniture and object its own name",
+            )
+        owners[e.name] = e.name
+    spoken: dict[str, str] = {e.name.replace("_", " "): e.name for _, _, e in entities}
+    for group, i, e in entities:
+        for j, alias in enumerate(e.aliases):
+            key = " ".join(alias.lower().split())
+            if not key:
+                yield (group, i, "aliases", j), "an alias is empty", "remove it"
+            elif spoken.get(key, e.name) != e.name:
+                yield (
+                    (group, i, "aliases", j),
+                    f"the alias '{alias}' already names '{spoken[key]}'",
+                    "give each alias to one thing only",
+                )
+            else:
+                spoken[key] = e.name
+
+
+def _object_problems(task: Task) -> Iterator[_Found]:
+    furniture = {f.name for f in task.furniture}
+    objects = {o.name: o for o in task.objects}
+    for i, o in enumerate(task.objects):
+        if o.on == o.name:
+            yield (
+                ("objects", i, "on"),
+                f"'{o.name}' cannot rest on itself",
+                "name the furniture or object it rests on",
+            )
+        elif o.on not in furniture and o.on not in objects:
+            yield (
+                ("objects", i, "on"),
+                f"'{o.on}' is not a furniture or object",
+                _choose(o.on, furniture | set(objects)),
+            )
+    for i, o in enumerate(task.objects):
+        chain, below = [o.name], o.on
+        while below in objects and below not in chain:
+            chain.append(below)
+            below = objects[below].on
+        if below == o.name and len(chain) > 1 and o.name == min(chain):  # report each cycle once
+            loop = " on ".join([*chain, o.name])
+            yield (
+                ("objects", i, "on"),
+                f"objects rest on each other in a cycle ({loop})",
+                "make one of them rest on furniture",
+            )
+
+
+def _primitive_problems(task: Task, skills: SkillLibrary) -> Iterator[_Found]:
+    objects = {o.name for o in task.objects}
+    places = objects | {f.name for f in task.furniture}
+    for a, abstract in enumerate(task.plan):
+        for s, low in enumerate(abstract.steps):
+            where: FieldPath = ("plan", a, "steps", s, "do")
+            prim = low.do
+            if prim.skill not in skills:
+                yield where, f"unknown skill '{prim.skill}'", _choose(prim.skill, set(skills))
+                continue
+            skill = skills[prim.skill]
+            if len(prim.args) != len(skill.params):
+                yield (
+                    where,
+                    f"{prim.skill} takes {len(skill.params)} argument(s), got {len(prim.args)}",
+                    f"write {skill.signature}",
+                )
+                continue
+            for param, arg in zip(skill.params, prim.args, strict=True):
+                allowed = objects if param.kind is ParamKind.OBJECT else places
+                if arg not in allowed:
+                    kind = (
+                        "an object" if param.kind is ParamKind.OBJECT else "a furniture or object"
+                    )
+                    yield (
+                        where,
+                        f"'{arg}' ({param.name} of {prim.skill}) is not {kind} of this task",
+                        _choose(arg, allowed),
+                    )
+
+
+# -- pass 3: the plan through the forward model ------------------------------------------
+
+
+def _plan_problems(task: Task, skills: SkillLibrary) -> Iterator[_Found]:
+    world = World(task, skills)
+    try:
+        world.rollout(world.initial_state(), task.steps)
+    except PreconditionError as exc:
+        step = task.steps[(exc.step or 1) - 1]
+        offset = step.index - task.bundles[step.abstract].start
+        yield (
+            ("plan", step.abstract, "steps", offset, "do"),
+            f"step {exc.step} {exc.primitive} cannot be done where it stands in the plan: "
+            + "; ".join(exc.unmet),
+            "reorder the steps, add a step that makes the condition true, or fix the "
+            "initial states and locations",
+        )
