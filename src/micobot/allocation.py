@@ -20,6 +20,7 @@ from the last step backwards, so they agree to the last bit.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -28,7 +29,6 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.constraints import (
-    Budget,
     Compiled,
     Constraint,
     Forbid,
@@ -111,32 +111,49 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     T, L = problem.q_robot.shape
     if T == 0:
         return Solution((), 0.0)
-    W = problem.weighted(compiled)
     budgets = compiled.budgets
+    nb = len(budgets)
     shape = (2, L, *(b.count + 1 for b in budgets))
-    # V[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
-    # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
-    value = np.zeros(shape)
-    prefer_human = np.empty((T, *shape), dtype=bool)
     first_prev = problem.last_doer or Agent.ROBOT
     starts = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
-    column = (2, 1, *([1] * len(budgets)))  # a per-doer scalar, broadcast over (l, b...)
-    row = (2, L, *([1] * len(budgets)))  # a per-doer value over l, broadcast over b...
-    for t in range(T - 1, -1, -1):
-        prev_end = int(problem.end[t - 1]) if t > 0 else starts[first_prev]
-        after = [_spend(value[g], budgets, t, _AGENTS[g]) for g in (0, 1)]
-        nxt = np.stack(after)  # value after doing step t, by doer g
-        # The previous doer does step t: it stands at prev_end; the other stays at l.
-        same = W[:, t, prev_end].reshape(column) + nxt
-        # The other agent does it from l; then the previous doer is the one left at prev_end.
-        other = (W[:, t, :].reshape(row) + nxt[:, prev_end][:, None])[::-1]
-        if compiled.same_as_prev[t]:
-            value = same
-            prefer_human[t, 0], prefer_human[t, 1] = False, True
-        else:
-            value = np.maximum(same, other)
-            prefer_human[t, 0] = other[0] > same[0]  # robot did t-1: "other" means the human
-            prefer_human[t, 1] = same[1] > other[1]  # ties go to the robot either way
+    # Before step t, whoever did step t - 1 stands at prev_end[t].
+    prev_end = [starts[first_prev], *problem.end[:-1].tolist()]
+    W = problem.weighted(compiled)  # (2, T, L)
+    w_same = W[:, np.arange(T), prev_end].T.reshape(T, 2, 1, *([1] * nb)).copy()
+    w_other = W.transpose(1, 0, 2).reshape(T, 2, L, *([1] * nb)).copy()
+    # Doing step t as agent g spends one from these budgets (axes of value[g] after l).
+    scopes = [(_AGENTS.index(b.agent), b.scope.tolist()) for b in budgets]
+    spends = [
+        [[1 + j for j, (a, scope) in enumerate(scopes) if a == g and scope[t]] for g in (0, 1)]
+        for t in range(T)
+    ]
+    lead = [(slice(None),) * axis for axis in range(1 + nb)]
+    # value[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
+    # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
+    value = np.zeros(shape)
+    same, other = np.empty(shape), np.empty(shape)
+    # gain[t, g, l, b...]: how much better it is that g does step t than that the previous
+    # doer carries on, from the state where the other agent (g) stands at l.
+    gain = np.empty((T, *shape))
+    forced = compiled.same_as_prev.tolist()
+    with np.errstate(invalid="ignore"):  # -inf - -inf where neither choice is feasible
+        for t in range(T - 1, -1, -1):
+            # The value after step t, by who did it. Doing step t spends from some budgets:
+            # shift those axes in place (value is rewritten below anyway).
+            nxt = value
+            for g, axes in enumerate(spends[t]):
+                for axis in axes:
+                    nxt[(g, *lead[axis], slice(1, None))] = nxt[(g, *lead[axis], slice(None, -1))]
+                    nxt[(g, *lead[axis], 0)] = -np.inf
+            # The previous doer p does step t from prev_end; the other agent stays at l.
+            np.add(w_same[t], nxt, out=same)  # indexed by p
+            # The other agent g does it from l; p is then the one left at prev_end.
+            np.add(w_other[t], nxt[:, prev_end[t]][:, None], out=other)  # indexed by g
+            if forced[t]:
+                np.copyto(value, same)
+            else:
+                np.maximum(same, other[::-1], out=value)
+                np.subtract(other, same[::-1], out=gain[t])
     p, other_at = _AGENTS.index(first_prev), starts[first_prev.other]
     left = [b.count for b in budgets]
     best = float(value[(p, other_at, *left)])
@@ -144,48 +161,48 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
     allocation = []
     for t in range(T):
-        g = 1 if prefer_human[(t, p, other_at, *left)] else 0
-        prev_end = int(problem.end[t - 1]) if t > 0 else starts[first_prev]
+        if forced[t]:
+            g = p
+        else:  # ties go to the robot; NaN (both infeasible) is off every optimal path
+            d = gain[(t, 1 - p, other_at, *left)]
+            g = (1 if d > 0 else 0) if p == 0 else (0 if d >= 0 else 1)
         if g != p:
-            other_at = prev_end
-        for j, b in enumerate(budgets):
-            if b.agent is _AGENTS[g] and b.scope[t]:
-                left[j] -= 1
+            other_at = prev_end[t]
+        for axis in spends[t][g]:
+            left[axis - 1] -= 1
         p = g
         allocation.append(_AGENTS[g])
     return Solution(tuple(allocation), best)
 
 
-def _spend(value: np.ndarray, budgets: Sequence[Budget], t: int, agent: Agent) -> np.ndarray:
-    """The value-to-go seen from budgets ``b`` when ``agent`` doing step ``t`` spends from them."""
-    for j, budget in enumerate(budgets):
-        if budget.agent is agent and budget.scope[t]:
-            shifted = np.full_like(value, -np.inf)
-            axis = 1 + j  # value is (L, b_0, b_1, ...)
-            src = [slice(None)] * value.ndim
-            dst = [slice(None)] * value.ndim
-            src[axis], dst[axis] = slice(None, -1), slice(1, None)
-            shifted[tuple(dst)] = value[tuple(src)]
-            value = shifted
-    return value
-
-
 def solve_brute(problem: AllocationProblem, compiled: Compiled) -> Solution:
     """The reference: every one of the ``2^T`` allocations, in order, robot first.
+
+    Plain Python over lists, sharing nothing with :func:`solve_dp` but the problem.
 
     Raises:
         InfeasibleAllocation: when no allocation satisfies ``compiled``.
     """
-    best: Solution | None = None
-    for allocation in itertools.product(_AGENTS, repeat=problem.n_steps):
+    T = problem.n_steps
+    weighted = (problem.q_robot.tolist(), (problem.q_human * problem.human_weight).tolist())
+    end = problem.end.tolist()
+    best, best_value = None, -math.inf
+    for allocation in itertools.product(_AGENTS, repeat=T):
         if not compiled.satisfied(allocation, problem.last_doer):
             continue
-        value = problem.evaluate(allocation)
-        if best is None or value > best.objective:
-            best = Solution(allocation, value)
+        at = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
+        values = []
+        for t, agent in enumerate(allocation):
+            values.append(weighted[agent is Agent.HUMAN][t][at[agent]])
+            at[agent] = end[t]
+        total = 0.0
+        for v in reversed(values):
+            total = v + total
+        if total > best_value:
+            best, best_value = allocation, total
     if best is None:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
-    return best
+    return Solution(best, best_value)
 
 
 SOLVERS = {"dp": solve_dp, "brute": solve_brute}
