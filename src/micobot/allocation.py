@@ -42,6 +42,7 @@ from micobot.world import World, WorldState
 
 Solver = Literal["dp", "brute"]
 _AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
+_Index = tuple[int | slice, ...]
 
 
 @dataclass(frozen=True)
@@ -127,7 +128,11 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
         [[1 + j for j, (a, scope) in enumerate(scopes) if a == g and scope[t]] for g in (0, 1)]
         for t in range(T)
     ]
-    lead = [(slice(None),) * axis for axis in range(1 + nb)]
+    shifts: dict[tuple[int, int], tuple[_Index, _Index, _Index]] = {}
+    for g in (0, 1):
+        for axis in range(1, 1 + nb):
+            lead = (g, *[slice(None)] * axis)
+            shifts[g, axis] = ((*lead, slice(1, None)), (*lead, slice(None, -1)), (*lead, 0))
     # value[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
     # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
     value = np.zeros(shape)
@@ -143,8 +148,9 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
             nxt = value
             for g, axes in enumerate(spends[t]):
                 for axis in axes:
-                    nxt[(g, *lead[axis], slice(1, None))] = nxt[(g, *lead[axis], slice(None, -1))]
-                    nxt[(g, *lead[axis], 0)] = -np.inf
+                    dst, src, empty = shifts[g, axis]
+                    nxt[dst] = nxt[src]
+                    nxt[empty] = -np.inf
             # The previous doer p does step t from prev_end; the other agent stays at l.
             np.add(w_same[t], nxt, out=same)  # indexed by p
             # The other agent g does it from l; p is then the one left at prev_end.

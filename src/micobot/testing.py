@@ -142,7 +142,8 @@ def random_task(rng: np.random.Generator, n_steps: int, name: str = "random_task
                 "robot": {"success": success, "duration_s": float(rng.uniform(10.0, 40.0))},
             }
         )
-    plan, i = [], 0
+    plan: list[dict[str, object]] = []
+    i = 0
     while i < n_steps:
         size = int(rng.integers(1, 4))
         plan.append({"name": f"part {len(plan) + 1}", "steps": steps[i : i + size]})
