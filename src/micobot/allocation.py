@@ -35,7 +35,7 @@ from micobot.constraints import (
     check_steps,
     compile_constraints,
 )
-from micobot.errors import InfeasibleAllocation
+from micobot.errors import AllocationTooLarge, InfeasibleAllocation
 from micobot.qfunctions import QFunction
 from micobot.task import Step
 from micobot.world import World, WorldState
@@ -43,6 +43,8 @@ from micobot.world import World, WorldState
 Solver = Literal["dp", "brute"]
 _AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
 _Index = tuple[int | slice, ...]
+MAX_DP_CELLS = 50_000_000
+"""The largest dynamic programme solved (steps x places x budget sizes), about 50 MB."""
 
 
 @dataclass(frozen=True)
@@ -137,29 +139,35 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
     value = np.zeros(shape)
     same, other = np.empty(shape), np.empty(shape)
-    # gain[t, g, l, b...]: how much better it is that g does step t than that the previous
-    # doer carries on, from the state where the other agent (g) stands at l.
-    gain = np.empty((T, *shape))
+    # takes_over[t, g, l, b...]: from the state where the previous doer carried step t - 1
+    # and g stands at l, the optimum has g do step t. Ties go to the robot.
+    cells = T * int(np.prod(shape))
+    if cells > MAX_DP_CELLS:
+        raise AllocationTooLarge(
+            f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "
+            f"(limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
+        )
+    takes_over = np.empty((T, *shape), dtype=bool)
     forced = compiled.same_as_prev.tolist()
-    with np.errstate(invalid="ignore"):  # -inf - -inf where neither choice is feasible
-        for t in range(T - 1, -1, -1):
-            # The value after step t, by who did it. Doing step t spends from some budgets:
-            # shift those axes in place (value is rewritten below anyway).
-            nxt = value
-            for g, axes in enumerate(spends[t]):
-                for axis in axes:
-                    dst, src, empty = shifts[g, axis]
-                    nxt[dst] = nxt[src]
-                    nxt[empty] = -np.inf
-            # The previous doer p does step t from prev_end; the other agent stays at l.
-            np.add(w_same[t], nxt, out=same)  # indexed by p
-            # The other agent g does it from l; p is then the one left at prev_end.
-            np.add(w_other[t], nxt[:, prev_end[t]][:, None], out=other)  # indexed by g
-            if forced[t]:
-                np.copyto(value, same)
-            else:
-                np.maximum(same, other[::-1], out=value)
-                np.subtract(other, same[::-1], out=gain[t])
+    for t in range(T - 1, -1, -1):
+        # The value after step t, by who did it. Doing step t spends from some budgets:
+        # shift those axes in place (value is rewritten below anyway).
+        nxt = value
+        for g, axes in enumerate(spends[t]):
+            for axis in axes:
+                dst, src, empty = shifts[g, axis]
+                nxt[dst] = nxt[src]
+                nxt[empty] = -np.inf
+        # The previous doer p does step t from prev_end; the other agent stays at l.
+        np.add(w_same[t], nxt, out=same)  # indexed by p
+        # The other agent g does it from l; p is then the one left at prev_end.
+        np.add(w_other[t], nxt[:, prev_end[t]][:, None], out=other)  # indexed by g
+        if forced[t]:
+            np.copyto(value, same)
+        else:
+            np.maximum(same, other[::-1], out=value)
+            np.greater(other[1], same[0], out=takes_over[t, 1])
+            np.greater_equal(other[0], same[1], out=takes_over[t, 0])
     p, other_at = _AGENTS.index(first_prev), starts[first_prev.other]
     left = [b.count for b in budgets]
     best = float(value[(p, other_at, *left)])
@@ -167,11 +175,9 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
     allocation = []
     for t in range(T):
-        if forced[t]:
-            g = p
-        else:  # ties go to the robot; NaN (both infeasible) is off every optimal path
-            d = gain[(t, 1 - p, other_at, *left)]
-            g = (1 if d > 0 else 0) if p == 0 else (0 if d >= 0 else 1)
+        g = p
+        if not forced[t] and takes_over[(t, 1 - p, other_at, *left)]:
+            g = 1 - p
         if g != p:
             other_at = prev_end[t]
         for axis in spends[t][g]:

@@ -296,4 +296,23 @@ def compile_constraints(
             count = min(c.count, int(scope.sum()))
             if count < scope.sum():  # otherwise it cannot bind
                 budgets.append(Budget(c.agent, count, scope))
-    return Compiled(allowed, same, tuple(budgets))
+    return Compiled(allowed, same, _prune(budgets))
+
+
+def _prune(budgets: list[Budget]) -> tuple[Budget, ...]:
+    """Drop budgets that another implies: same agent, no wider scope, no smaller count.
+
+    Each budget left multiplies the exact solver's state space by its count + 1.
+    """
+
+    def implies(o: Budget, b: Budget) -> bool:
+        return o.agent is b.agent and o.count <= b.count and not np.any(b.scope & ~o.scope)
+
+    kept: list[Budget] = []
+    for i, b in enumerate(budgets):
+        # Of two identical budgets (each implying the other) keep the first.
+        if not any(
+            implies(o, b) and (j < i or not implies(b, o)) for j, o in enumerate(budgets) if j != i
+        ):
+            kept.append(b)
+    return tuple(kept)

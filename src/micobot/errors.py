@@ -79,3 +79,7 @@ class ConstraintError(MicobotError):
 
 class InfeasibleAllocation(MicobotError):
     """No allocation satisfies the hard constraints (those that are never relaxed)."""
+
+
+class AllocationTooLarge(MicobotError):
+    """Too many cardinality constraints at once for the exact solver's state space."""
