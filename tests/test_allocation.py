@@ -22,6 +22,7 @@ from micobot.constraints import (
     Assign,
     AtMost,
     Bundle,
+    Constraint,
     ConstraintSet,
     Forbid,
     compile_constraints,
@@ -130,14 +131,17 @@ def test_dp_equals_brute_force_mid_plan(name, first, last_doer):
     state = world.initial_state()
     for step in world.task.steps[:first]:
         state = world.apply(state, step.primitive, H if step.index % 2 else R, step=step)
-    kwargs = {
-        "alpha": 3.0,
-        "p_help": 0.6,
-        "constraints": ConstraintSet.for_task(world.task),
-        "first": first,
-        "last_doer": last_doer,
-    }
-    a, b = dp.allocate(state, **kwargs), brute.allocate(state, **kwargs)  # type: ignore[arg-type]
+    a, b = (
+        solver.allocate(
+            state,
+            alpha=3.0,
+            p_help=0.6,
+            constraints=ConstraintSet.for_task(world.task),
+            first=first,
+            last_doer=last_doer,
+        )
+        for solver in (dp, brute)
+    )
     assert a.allocation == b.allocation
     assert a.objective == b.objective
     assert [s.step.index for s in a.steps] == list(range(first, len(world.task.steps)))
@@ -172,7 +176,7 @@ def test_hard_contradiction_is_infeasible():
 
 def test_relaxation_drops_the_newest_conflicting_constraint_and_keeps_the_rest():
     problem = random_problem(np.random.default_rng(1), 6)
-    constraints = [
+    constraints: list[Constraint] = [
         Forbid(0, R, hard=True),
         Assign(1, H, said_at=0),
         AtMost(H, 1, said_at=1),  # conflicts with the hard constraint and step 2 to H
@@ -291,7 +295,7 @@ def test_a_stated_constraint_is_honoured_unless_infeasible(name):
     n = len(task.steps)
     base = ConstraintSet.for_task(task)
     hard = [Forbid(s.index, R, hard=True) for s in task.steps if s.robot.success == 0.0]
-    candidates = [Assign(s, a) for s in range(n) for a in (R, H)]
+    candidates: list[Constraint] = [Assign(s, a) for s in range(n) for a in (R, H)]
     candidates += [Forbid(s, a) for s in range(n) for a in (R, H)]
     candidates += [AtMost(H, k) for k in range(n)] + [AtMost(R, k) for k in range(n)]
     honoured = relaxed = 0

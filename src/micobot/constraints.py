@@ -68,7 +68,7 @@ class AtMost:
             raise ConstraintError(f"at most {self.count} steps: the count must be 0 or more")
 
     def __str__(self) -> str:
-        scope = "" if self.steps is None else "@" + ",".join(str(s + 1) for s in sorted(self.steps))
+        scope = "" if self.steps is None else "@" + _format_steps(self.steps)
         return f"{self.agent}<={self.count}{scope}"
 
 
@@ -129,6 +129,17 @@ def parse_constraint(text: str, said_at: int = 0) -> Constraint:
     except ValueError as exc:
         raise ConstraintError(f"'{text}': {exc}") from None
     raise ConstraintError(f"cannot read the constraint '{text}': {CONSTRAINT_SYNTAX}")
+
+
+def _format_steps(steps: Iterable[int]) -> str:
+    """``{1, 3, 4}`` (0-based) as ``2,4-5``."""
+    runs: list[list[int]] = []
+    for s in sorted(steps):
+        if runs and s == runs[-1][1] + 1:
+            runs[-1][1] = s
+        else:
+            runs.append([s, s])
+    return ",".join(f"{a + 1}" if a == b else f"{a + 1}-{b + 1}" for a, b in runs)
 
 
 def _parse_steps(text: str) -> frozenset[int]:
