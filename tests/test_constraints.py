@@ -14,6 +14,7 @@ from micobot.constraints import (
     Assign,
     AtMost,
     Bundle,
+    Constraint,
     ConstraintSet,
     Forbid,
     check_steps,
@@ -108,7 +109,7 @@ def test_compile_masks_and_bundles():
 
 
 def test_compile_mid_plan_ignores_done_steps_and_binds_straddling_bundles():
-    constraints = [Assign(0, H), Bundle(1, 3), AtMost(H, 1, frozenset({0, 1, 4}))]
+    constraints: list[Constraint] = [Assign(0, H), Bundle(1, 3), AtMost(H, 1, frozenset({0, 1, 4}))]
     unknown = compile_constraints(constraints, 6, first=2)
     known = compile_constraints(constraints, 6, first=2, last_doer=R)
     assert unknown.allowed.shape == (4, 2)
