@@ -75,8 +75,11 @@ class AllocationProblem:
 
     def weighted(self, compiled: Compiled) -> np.ndarray:
         """``(2, T, L)`` weighted Q values, ``-inf`` where a step may not go to an agent."""
-        w = np.stack([self.q_robot * 1.0, self.q_human * self.human_weight])
-        return np.where(compiled.allowed.T[:, :, None], w, -np.inf)
+        w = np.empty((2, *self.q_robot.shape))
+        w[0] = self.q_robot
+        np.multiply(self.q_human, self.human_weight, out=w[1])
+        w[~compiled.allowed.T] = -np.inf
+        return w
 
     def trace(self, allocation: Sequence[Agent]) -> list[tuple[float, float, int, int]]:
         """Per step: Q_R and Q_H where the robot and human stand, and those two places."""
@@ -141,7 +144,7 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     same, other = np.empty(shape), np.empty(shape)
     # takes_over[t, g, l, b...]: from the state where the previous doer carried step t - 1
     # and g stands at l, the optimum has g do step t. Ties go to the robot.
-    cells = T * int(np.prod(shape))
+    cells = T * math.prod(shape)
     if cells > MAX_DP_CELLS:
         raise AllocationTooLarge(
             f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "

@@ -119,6 +119,8 @@ class World:
         self._site_index = {s: i for i, s in enumerate(self.sites)}
         xy = np.array([coords[s] for s in self.sites], dtype=float)
         self._distances = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(axis=-1))
+        self._distance_rows: list[list[float]] = self._distances.tolist()
+        self._bindings: dict[Primitive, tuple[Skill, dict[str, str]]] = {}
         self.furniture = frozenset(f.name for f in task.furniture)
         self.objects = frozenset(o.name for o in task.objects)
         entities: list[Furniture | TaskObject] = [*task.furniture, *task.objects]
@@ -155,10 +157,17 @@ class World:
     def skill(self, primitive: Primitive) -> Skill:
         return self.skills[primitive.skill]
 
+    def _bound(self, primitive: Primitive) -> tuple[Skill, dict[str, str]]:
+        # Primitives are immutable; binding each once keeps the planner's inner loop lean.
+        found = self._bindings.get(primitive)
+        if found is None:
+            skill = self.skills[primitive.skill]
+            found = self._bindings[primitive] = (skill, skill.bind(primitive.args))
+        return found
+
     def unmet(self, state: WorldState, primitive: Primitive) -> list[str]:
         """The preconditions of ``primitive`` that ``state`` does not satisfy, in words."""
-        skill = self.skill(primitive)
-        args = skill.bind(primitive.args)
+        skill, args = self._bound(primitive)
         view = _View(self, state)
         return [msg for c in skill.requires if (msg := c.unmet(args, view)) is not None]
 
@@ -178,8 +187,7 @@ class World:
         unmet = self.unmet(state, primitive)
         if unmet:
             raise PreconditionError(str(primitive), unmet, step.number if step else None)
-        skill = self.skill(primitive)
-        args = skill.bind(primitive.args)
+        skill, args = self._bound(primitive)
         locations = dict(state.locations)
         flags = set(state.flags)
         for effect in skill.effects:
@@ -198,8 +206,7 @@ class World:
 
     def achieved(self, state: WorldState, primitive: Primitive) -> bool:
         """Whether every effect of ``primitive`` holds in ``state`` (the step's goal)."""
-        skill = self.skill(primitive)
-        args = skill.bind(primitive.args)
+        skill, args = self._bound(primitive)
         for effect in skill.effects:
             if isinstance(effect, Move):
                 if state.locations.get(args[effect.obj]) != args[effect.dest]:
@@ -224,8 +231,7 @@ class World:
 
     def route(self, state: WorldState, primitive: Primitive) -> tuple[str, ...]:
         """The sites an agent visits to perform ``primitive`` in ``state``, in order."""
-        skill = self.skill(primitive)
-        args = skill.bind(primitive.args)
+        skill, args = self._bound(primitive)
         return tuple(self.site_of(state, args[p]) for p in skill.route)
 
     def end_site(self, state: WorldState, primitive: Primitive) -> str:
@@ -239,9 +245,10 @@ class World:
     def travel(self, state: WorldState, primitive: Primitive, sites: Sequence[str]) -> np.ndarray:
         """Metres walked to perform ``primitive`` from each of ``sites``."""
         route = [self._site_index[s] for s in self.route(state, primitive)]
-        along = sum(self._distances[a, b] for a, b in itertools.pairwise(route))
-        starts = [self._site_index[s] for s in sites]
-        return np.asarray(self._distances[starts, route[0]] + along, dtype=float)
+        rows = self._distance_rows
+        along = sum(rows[a][b] for a, b in itertools.pairwise(route))
+        first = rows[route[0]]
+        return np.array([first[self._site_index[s]] + along for s in sites])
 
     def start(self, agent: Agent) -> str:
         """The site ``agent`` starts at."""
