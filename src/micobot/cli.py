@@ -8,6 +8,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 from rich.tree import Tree
 
@@ -39,7 +40,7 @@ TaskOption = Annotated[
 
 
 def _fail(exc: MicobotError) -> typer.Exit:
-    _err.print(f"[bold red]error:[/] {exc}", markup=True, soft_wrap=True)
+    _err.print(f"[bold red]error:[/] {escape(str(exc))}", soft_wrap=True)
     return typer.Exit(2)
 
 
@@ -62,7 +63,11 @@ def tasks_list(ctx: typer.Context) -> None:
         task = load_task(name)
         cannot = [str(s.number) for s in task.steps if s.robot.success == 0.0]
         table.add_row(
-            name, task.title, str(len(task.plan)), str(len(task.steps)), ", ".join(cannot) or "-"
+            name,
+            escape(task.title),
+            str(len(task.plan)),
+            str(len(task.steps)),
+            ", ".join(cannot) or "-",
         )
     _out.print(table)
 
@@ -75,10 +80,10 @@ def tasks_show(
     task = _load(name)
     world = World(task)
     tree = Tree(
-        f"[bold]{task.title}[/] ({task.name}, version {task.version}, alpha {task.alpha:g})"
+        f"[bold]{escape(task.title)}[/] ({task.name}, version {task.version}, alpha {task.alpha:g})"
     )
     for a, abstract in enumerate(task.plan):
-        branch = tree.add(f"[bold]{a + 1}. {abstract.name}[/]")
+        branch = tree.add(f"[bold]{a + 1}. {escape(abstract.name)}[/]")
         for step in task.steps[task.bundles[a].start : task.bundles[a].stop]:
             cap = step.robot
             robot = "[red]robot cannot[/]" if cap.success == 0.0 else f"robot p={cap.success:g}"
@@ -91,7 +96,7 @@ def tasks_show(
             )
     _out.print(tree)
     if task.description:
-        _out.print(task.description)
+        _out.print(escape(task.description))
 
 
 @tasks_app.command("validate")
@@ -104,10 +109,13 @@ def tasks_validate(
         try:
             task = load_task(path)
         except MicobotError as exc:
-            _err.print(f"[red]✗[/] {exc}", soft_wrap=True)
+            _err.print(f"[red]✗[/] {escape(str(exc))}", soft_wrap=True)
             failed = True
         else:
-            _out.print(f"[green]✓[/] {path}: {task.name}, {len(task.steps)} steps")
+            _out.print(
+                f"[green]✓[/] {escape(str(path))}: {task.name}, {len(task.steps)} steps",
+                soft_wrap=True,
+            )
     if failed:
         raise typer.Exit(1)
 
@@ -205,7 +213,7 @@ def _plan_json(task: Task, result: Plan, solver: str) -> dict[str, Any]:
 
 def _print_plan(task: Task, world: World, result: Plan) -> None:
     table = Table(
-        title=f"{task.title}: alpha {result.alpha:g}, p_help {result.p_help:g} "
+        title=f"{escape(task.title)}: alpha {result.alpha:g}, p_help {result.p_help:g} "
         f"(human weight {result.alpha / result.p_help:.3g})"
     )
     for column, justify in (
@@ -221,7 +229,9 @@ def _print_plan(task: Task, world: World, result: Plan) -> None:
     for s in result.steps:
         if s.step.abstract != current:
             current = s.step.abstract
-            table.add_row("", f"[bold]{current + 1}. {task.plan[current].name}[/]", "", "", "", "")
+            table.add_row(
+                "", f"[bold]{current + 1}. {escape(task.plan[current].name)}[/]", "", "", "", ""
+            )
         agent = "[green]R[/]" if s.agent is Agent.ROBOT else "[blue]H[/]"
         q_r = "—" if s.step.index in result.infeasible_for_robot else f"{s.q_robot:.1f}"
         table.add_row(
