@@ -124,7 +124,7 @@ class FlagIs:
         if self.declared and not view.declares(entity, flag):
             return (
                 f"{_words(entity)} has no state '{flag}' (declare `states: {{{flag}: "
-                f"{str(not self.value).lower()}}}` on it in the task file)"
+                f"{str(self.value).lower()}}}` on it in the task file)"
             )
         if view.flag(entity, flag) == self.value:
             return None

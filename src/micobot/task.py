@@ -19,7 +19,8 @@ from pydantic_core import PydanticCustomError
 Name = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=64)]
 """An identifier: lower case letters, digits and underscores, starting with a letter."""
 
-Point = tuple[float, float]
+Coordinate = Annotated[float, Field(allow_inf_nan=False)]
+Point = tuple[Coordinate, Coordinate]
 """A position in metres, ``[x, y]``."""
 
 Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
@@ -156,6 +157,22 @@ class AgentStart(_Model):
     """Where an agent starts: a furniture name or a point ``[x, y]``."""
 
     start: Name | Point
+
+    @model_validator(mode="before")
+    @classmethod
+    def _shape(cls, value: Any) -> Any:
+        start = value.get("start") if isinstance(value, dict) else None
+        is_point = isinstance(start, list | tuple) and len(start) == 2
+        if start is not None and not isinstance(start, str) and not is_point:
+            raise PydanticCustomError(
+                "agent_start",
+                "start must be a furniture name or a point, not {value!r}",
+                {
+                    "value": start,
+                    "fix": "write a furniture name (start: couch) or [x, y] in metres",
+                },
+            )
+        return value
 
 
 @dataclass(frozen=True)

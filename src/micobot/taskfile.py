@@ -41,18 +41,25 @@ from micobot.world import World
 
 FieldPath = tuple[str | int, ...]
 
-_SCHEMA_MODELS: tuple[type[BaseModel], ...] = (
-    Task,
-    Room,
-    Door,
-    Furniture,
-    TaskObject,
-    AbstractStep,
-    LowLevelStep,
-    Capability,
-    AgentStart,
-)
-_KNOWN_FIELDS = sorted({name for m in _SCHEMA_MODELS for name in m.model_fields})
+_MODEL_AT: dict[tuple[str, ...], type[BaseModel]] = {
+    (): Task,
+    ("rooms",): Room,
+    ("doors",): Door,
+    ("furniture",): Furniture,
+    ("objects",): TaskObject,
+    ("human",): AgentStart,
+    ("robot",): AgentStart,
+    ("plan",): AbstractStep,
+    ("plan", "steps"): LowLevelStep,
+    ("plan", "steps", "robot"): Capability,
+}
+
+
+def _fields_at(path: FieldPath) -> list[str]:
+    """The fields allowed in the mapping that holds the last part of ``path``."""
+    where = tuple(p for p in path[:-1] if isinstance(p, str))
+    model = _MODEL_AT.get(where)
+    return sorted(model.model_fields) if model else []
 
 
 class _Loader(yaml.SafeLoader):
@@ -101,8 +108,10 @@ def load_task(spec: str | Path, skills: SkillLibrary = DEFAULT_SKILLS) -> Task:
         TaskFileError: when the file is malformed; the message lists every problem found.
     """
     text = str(spec)
-    if isinstance(spec, str) and skills is DEFAULT_SKILLS and text in builtin_tasks():
-        return _load_builtin(text)
+    if isinstance(spec, str) and text in builtin_tasks():
+        if skills is DEFAULT_SKILLS:
+            return _load_builtin(text)
+        return parse_task(builtin_task_text(text), f"{text}.yaml (built-in)", skills)
     path = Path(spec)
     if not path.is_file():
         raise UnknownTaskError(_unknown_message(text))
@@ -172,13 +181,7 @@ def parse_task(text: str, path: str = "<string>", skills: SkillLibrary = DEFAULT
 def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
     try:
         root = yaml.compose(text, Loader=_Loader)
-        duplicate = _first_duplicate_key(root)
-        if duplicate is not None:
-            key, line = duplicate
-            raise TaskFileError(
-                path,
-                [Problem(key, f"`{key}` appears twice in one mapping", "keep one of them", line)],
-            )
+        _check_nodes(root, path)
         return root, yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -193,30 +196,79 @@ def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
         ) from None
 
 
-def _first_duplicate_key(node: yaml.Node | None) -> tuple[str, int] | None:
-    if isinstance(node, yaml.MappingNode):
-        seen = set()
-        for key, value in node.value:
-            name = str(key.value)
-            if name in seen:
-                return name, key.start_mark.line + 1
-            seen.add(name)
-            if (found := _first_duplicate_key(value)) is not None:
-                return found
-    elif isinstance(node, yaml.SequenceNode):
-        for item in node.value:
-            if (found := _first_duplicate_key(item)) is not None:
-                return found
-    return None
+_MAX_YAML_NODES = 200_000
+"""More nodes than this (counting each alias expansion) is an alias bomb, not a task."""
+
+
+def _check_nodes(root: yaml.Node | None, path: str) -> None:
+    """Reject duplicate keys (PyYAML keeps the last silently), self-referring anchors and
+    alias bombs, each with the field where it happens."""
+    budget = [_MAX_YAML_NODES]
+
+    def walk(node: yaml.Node, where: FieldPath, stack: set[int]) -> None:
+        budget[0] -= 1
+        if budget[0] < 0:
+            raise TaskFileError(
+                path,
+                [
+                    Problem(
+                        _format_path(where),
+                        "the YAML expands to too many nodes (aliases)",
+                        "write the task without repeating anchors",
+                        node.start_mark.line + 1,
+                    )
+                ],
+            )
+        if id(node) in stack:
+            raise TaskFileError(
+                path,
+                [
+                    Problem(
+                        _format_path(where),
+                        "a YAML anchor refers to itself",
+                        "remove the alias that points back into its own anchor",
+                        node.start_mark.line + 1,
+                    )
+                ],
+            )
+        if isinstance(node, yaml.MappingNode):
+            seen: set[str] = set()
+            for key, value in node.value:
+                name = str(key.value)
+                if name in seen:
+                    raise TaskFileError(
+                        path,
+                        [
+                            Problem(
+                                _format_path((*where, name)),
+                                f"`{name}` appears twice in one mapping",
+                                "keep one of them",
+                                key.start_mark.line + 1,
+                            )
+                        ],
+                    )
+                seen.add(name)
+                walk(value, (*where, name), stack | {id(node)})
+        elif isinstance(node, yaml.SequenceNode):
+            for i, item in enumerate(node.value):
+                walk(item, (*where, i), stack | {id(node)})
+
+    if root is not None:
+        walk(root, (), set())
 
 
 def _schema_problems(exc: ValidationError, data: Any, root: yaml.Node | None) -> list[Problem]:
     problems: list[Problem] = []
     seen: set[FieldPath] = set()
-    for error in exc.errors():
-        path = _data_path(error["loc"], data, error["type"] == "missing")
+    errors = [(e, _data_path(e["loc"], data, e["type"] == "missing")) for e in exc.errors()]
+    deeper = [p for e, p in errors if e["type"] != "too_short"]
+    for error, path in errors:
         if path in seen:  # a union reports once per alternative; the first says enough
             continue
+        if error["type"] == "too_short" and any(
+            p[: len(path)] == path and p != path for p in deeper
+        ):
+            continue  # a list left empty because its items failed: the items say why
         seen.add(path)
         message, fix = _explain(error, path)
         problems.append(_locate(path, message, fix, root))
@@ -244,8 +296,11 @@ def _explain(error: Any, path: FieldPath) -> tuple[str, str]:
     if kind == "missing":
         return "a required field is missing", f"add `{name}:` (see docs/tasks.md)"
     if kind == "extra_forbidden":
-        close = difflib.get_close_matches(name, _KNOWN_FIELDS, n=1)
+        allowed = _fields_at(path)
+        close = difflib.get_close_matches(name, allowed, n=1)
         hint = f"; did you mean `{close[0]}`?" if close else ""
+        if allowed:
+            hint += f" (fields here: {', '.join(allowed)})"
         return f"unknown field `{name}`", f"remove it or correct its spelling{hint}"
     if "fix" in ctx:
         return str(error["msg"]), str(ctx["fix"])

@@ -42,8 +42,10 @@ class WorldState:
     _key: tuple[object, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        # The mapping is never mutated; hash and compare through a canonical key.
-        key = (tuple(sorted(self.locations.items())), self.flags, self.robot, self.human)
+        # A private copy, never mutated; hash and compare through a canonical key.
+        locations = dict(self.locations)
+        key = (tuple(sorted(locations.items())), self.flags, self.robot, self.human)
+        object.__setattr__(self, "locations", locations)
         object.__setattr__(self, "_key", key)
 
     def __eq__(self, other: object) -> bool:
