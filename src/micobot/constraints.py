@@ -25,28 +25,25 @@ from micobot.task import Task
 
 
 @dataclass(frozen=True)
-class Assign:
-    """Step ``step`` is done by ``agent``."""
-
+class _OnStep:
     step: int
     agent: Agent
     said_at: int = 0
     hard: bool = False
     reason: str = ""
+
+
+@dataclass(frozen=True)
+class Assign(_OnStep):
+    """Step ``step`` is done by ``agent``."""
 
     def __str__(self) -> str:
         return f"{self.step + 1}={self.agent}"
 
 
 @dataclass(frozen=True)
-class Forbid:
+class Forbid(_OnStep):
     """Step ``step`` is not done by ``agent``."""
-
-    step: int
-    agent: Agent
-    said_at: int = 0
-    hard: bool = False
-    reason: str = ""
 
     def __str__(self) -> str:
         return f"{self.step + 1}!={self.agent}"
