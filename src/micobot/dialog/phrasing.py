@@ -1,0 +1,92 @@
+"""Wording for templates: steps and objects in words, with the names people use.
+
+Templates are versioned package data (``dialog/templates/*.yaml``). Steps are described
+with their abstract step's name when they cover a whole abstract step ("open the
+package"), and otherwise with their skill's phrase; objects are named by their name or,
+at random, one of their aliases, so that a listener's understanding is really exercised.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from functools import cache
+from importlib import resources
+from typing import Any
+
+import numpy as np
+import yaml
+
+from micobot.skills import DEFAULT_SKILLS
+from micobot.task import Task
+
+
+@cache
+def templates(name: str) -> Mapping[str, Any]:
+    """The template file ``dialog/templates/<name>.yaml`` (``human`` or ``robot``)."""
+    text = (resources.files("micobot.dialog") / "templates" / f"{name}.yaml").read_text("utf-8")
+    data = yaml.safe_load(text)
+    assert isinstance(data, dict), name
+    return data
+
+
+def choose(options: Sequence[str], rng: np.random.Generator) -> str:
+    return options[int(rng.integers(len(options)))]
+
+
+def spoken(task: Task, entity: str, rng: np.random.Generator | None = None) -> str:
+    """``entity`` in words: its name, or with ``rng`` sometimes one of its aliases."""
+    words = entity.replace("_", " ")
+    if rng is None:
+        return words
+    spec = task.object_named(entity) or task.furniture_named(entity)
+    aliases = [a for a in (spec.aliases if spec else ()) if a]
+    if aliases and rng.random() < 0.5:
+        return choose(aliases, rng)
+    return words
+
+
+def describe_steps(task: Task, steps: Sequence[int], rng: np.random.Generator | None = None) -> str:
+    """The steps in words, preferring whole abstract steps' names."""
+    if not steps:
+        return "that"
+    wanted = sorted(set(steps))
+    parts: list[str] = []
+    i = 0
+    while i < len(wanted):
+        step = task.steps[wanted[i]]
+        bundle = task.bundles[step.abstract]
+        covered = [s for s in wanted[i:] if s in bundle]
+        abstract = task.plan[step.abstract]
+        if len(covered) == len(bundle) and len(bundle) > 1:
+            names = [a for a in abstract.aliases if a] or [abstract.name.lower()]
+            parts.append(choose(names, rng) if rng is not None else names[0])
+            i += len(covered)
+        else:
+            parts.append(describe_primitive(task, wanted[i], rng))
+            i += 1
+    if len(parts) == 1:
+        return parts[0]
+    return ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def describe_primitive(task: Task, index: int, rng: np.random.Generator | None = None) -> str:
+    """One low-level step in words (``bring the shears to the coffee table``)."""
+    primitive = task.steps[index].primitive
+    skill = DEFAULT_SKILLS.get(primitive.skill)
+    if skill is None:
+        return str(primitive)
+    args = skill.bind(primitive.args)
+    return skill.phrase.format(**{k: spoken(task, v, rng) for k, v in args.items()})
+
+
+def main_object(task: Task, steps: Sequence[int], rng: np.random.Generator | None = None) -> str:
+    """The first object the steps handle, in words."""
+    if not steps:
+        return "it"
+    return spoken(task, task.steps[min(steps)].primitive.args[0], rng)
+
+
+def fill(template: str, **slots: str) -> str:
+    """Fill ``template``'s slots; the first letter is capitalised."""
+    text = template.format(**slots)
+    return text[:1].upper() + text[1:]

@@ -1,0 +1,39 @@
+# The robot's lines for the template engine, by verbal primitive (version 1).
+# Slots as in human.yaml; {reason} says why the robot cannot.
+version: 1
+ask_for_human_help:
+  - "Could you please {steps}? Thank you so much!"
+  - "Would you be able to {steps}? I'd really appreciate it."
+  - "Could you help me with this: {steps}?"
+  - "Would you mind if I asked you to {steps}?"
+  - "It would help a lot if you could {steps}. Thank you!"
+explain_incapability:
+  - "I'm sorry, I'm not able to {steps}. Could you do it? Thank you!"
+  - "Unfortunately I can't {steps}: it's beyond what my arm can do. Would you?"
+  - "I can't {steps} myself, I'm afraid. Could you help with that part?"
+  - "That's one thing I can't do: {steps}. Would you be able to?"
+  - "I would if I could, but I can't {steps}. Could you take it?"
+propose_split:
+  - "Let's collaborate! I can {robot_part}, and you can then {human_part}."
+  - "How about I {robot_part}, and you {human_part}?"
+  - "I'll {robot_part} for you; could you then {human_part}?"
+  - "Let's split it: I {robot_part}, you {human_part}. Does that work?"
+  - "I can take care of {robot_part}; would you {human_part}?"
+respond_accept:
+  - "Great! I'll happily {steps}."
+  - "Sure, I'll {steps}."
+  - "Of course! I'll {steps} now."
+  - "Happy to, I'll {steps}."
+  - "Okay, leave it to me: I'll {steps}."
+respond_reject:
+  - "I'm sorry, but I can't {steps}. Could you do it?"
+  - "I'd love to, but I'm not able to {steps}."
+  - "Unfortunately I can't {steps}; it's beyond my abilities."
+  - "I can't {steps}, I'm afraid."
+  - "That's something I can't do: {steps}."
+respond_thanks:
+  - "Thank you for taking care of that!"
+  - "Thanks, that's a big help."
+  - "Wonderful, thank you!"
+  - "Thank you so much!"
+  - "Great, thanks for doing that."

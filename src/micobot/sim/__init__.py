@@ -1,0 +1,37 @@
+"""The collaborative simulation: the apartment grid, simulated humans, episodes."""
+
+from __future__ import annotations
+
+from micobot.sim.collaboration import (
+    Collaboration,
+    HumanTurn,
+    HumanView,
+    Observation,
+    RobotAction,
+    SimulatedHuman,
+    Termination,
+)
+from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
+from micobot.sim.layout import GridLayout, LayoutError, layout_task
+from micobot.sim.policies import AskForHelpPolicy, RobotPolicy
+from micobot.sim.runner import EpisodeResult, run_episode
+
+__all__ = [
+    "AskForHelpPolicy",
+    "Collaboration",
+    "EpisodeResult",
+    "GridLayout",
+    "HumanProfile",
+    "HumanTurn",
+    "HumanView",
+    "LayoutError",
+    "Mood",
+    "Observation",
+    "OfflineHuman",
+    "RobotAction",
+    "RobotPolicy",
+    "SimulatedHuman",
+    "Termination",
+    "layout_task",
+    "run_episode",
+]

@@ -1,0 +1,452 @@
+"""One collaborative episode: the robot acts, then the human answers and acts, turn by turn.
+
+Description:
+    The robot and a (simulated) human share a task's plan, done step by step in plan
+    order. Each environment step the robot either performs the next step physically or
+    says something (a verbal primitive); then, within the same step, the human sees what
+    the robot did and said, may answer and commit to steps, and performs any committed
+    step that is next in the plan. The human never fails a step it agreed to (the paper's
+    assumption); the robot succeeds with the task's declared probability.
+
+Observation:
+    :class:`Observation`: the symbolic state (with both agents' sites), which steps are
+    done and by whom, the human's latest utterance (or none), the time.
+
+Action:
+    :class:`RobotAction`: do the next step, say a verbal primitive with its text, or wait.
+
+Termination (paper, Sec. V):
+    ``success`` (every step done); ``irrecoverable_failure`` (a robot primitive failed in
+    a way the task declares unrecoverable); ``infeasible_twice`` (the robot attempted a
+    step it cannot do twice in a row); ``human_refused_twice`` (the human refused twice a
+    step the robot cannot do). Truncation: ``max_steps`` after 4T environment steps.
+
+Timing: robot travel is grid path length x seconds per cell (cell size / speed) plus the
+step's manipulation seconds; a failed attempt costs the task's timeout, as in Q_R. Human
+travel is the same on foot plus the step's stationary seconds. Speech takes
+``speech_s_per_word`` seconds a word.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Protocol
+
+import numpy as np
+
+from micobot.agent import Agent
+from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.sim.layout import GridLayout
+from micobot.task import Task
+from micobot.world import World, WorldState
+
+
+class ActionKind(StrEnum):
+    DO = "do"
+    SAY = "say"
+    WAIT = "wait"
+
+
+@dataclass(frozen=True)
+class RobotAction:
+    """What the robot does in one environment step; build it with the named constructors."""
+
+    kind: ActionKind
+    step: int | None = None
+    utterance: Utterance | None = None
+
+    @classmethod
+    def do(cls, step: int) -> RobotAction:
+        """Perform low-level step ``step`` (0-based), which must be the next in the plan."""
+        return cls(ActionKind.DO, step=step)
+
+    @classmethod
+    def say(
+        cls,
+        act: RobotAct,
+        text: str,
+        *,
+        robot_steps: Sequence[int] = (),
+        human_steps: Sequence[int] = (),
+        accept: bool | None = None,
+    ) -> RobotAction:
+        """Say a verbal primitive: ``human_steps`` are asked of the human, ``robot_steps``
+        offered by the robot (``propose_split``), ``accept`` answers the human."""
+        utterance = Utterance(
+            Speaker.ROBOT, act, text, tuple(robot_steps), tuple(human_steps), accept
+        )
+        return cls(ActionKind.SAY, utterance=utterance)
+
+    @classmethod
+    def wait(cls) -> RobotAction:
+        return cls(ActionKind.WAIT)
+
+
+class Termination(StrEnum):
+    SUCCESS = "success"
+    IRRECOVERABLE_FAILURE = "irrecoverable_failure"
+    INFEASIBLE_TWICE = "infeasible_twice"
+    HUMAN_REFUSED_TWICE = "human_refused_twice"
+    MAX_STEPS = "max_steps"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the robot observes after each environment step.
+
+    ``human_utterance`` carries the human's dialog act as well as the words; a robot that
+    understands language itself should read only ``text``.
+    """
+
+    state: WorldState
+    next_step: int
+    done_by: tuple[Agent | None, ...]
+    human_utterance: Utterance | None
+    last_result: str | None
+    turn: int
+    time_s: float
+
+
+@dataclass(frozen=True)
+class HumanView:
+    """What the human perceives of the robot's move before answering."""
+
+    task: Task
+    state: WorldState
+    next_step: int
+    done_by: tuple[Agent | None, ...]
+    committed: frozenset[int]
+    robot_utterance: Utterance | None
+    robot_did: int | None
+    robot_succeeded: bool | None
+    turn: int
+
+
+@dataclass(frozen=True)
+class HumanTurn:
+    """The human's answer: what it says (or ``None``), and the steps it commits to do."""
+
+    utterance: Utterance | None = None
+    commits: tuple[int, ...] = ()
+
+
+class SimulatedHuman(Protocol):
+    """A simulated person: the offline template human, or one driven by a language model."""
+
+    def reset(self, task: Task, rng: np.random.Generator) -> Utterance | None:
+        """Start an episode; return an opening line (or ``None``)."""
+        ...
+
+    def respond(self, view: HumanView) -> HumanTurn:
+        """Answer the robot's move."""
+        ...
+
+
+@dataclass
+class Event:
+    """One thing that happened, as the log records it."""
+
+    time_s: float
+    turn: int
+    speaker: Speaker
+    kind: str  # "say", "do", "fail"
+    text: str
+    act: str | None = None
+    step: int | None = None
+    robot_steps: tuple[int, ...] = ()
+    human_steps: tuple[int, ...] = ()
+
+    def to_json(self) -> dict[str, object]:
+        out: dict[str, object] = {
+            "time_s": round(self.time_s, 3),
+            "turn": self.turn,
+            "speaker": self.speaker.value,
+            "kind": self.kind,
+            "text": self.text,
+        }
+        if self.act is not None:
+            out["act"] = self.act
+        if self.step is not None:
+            out["step"] = self.step + 1
+        if self.robot_steps:
+            out["robot_steps"] = [s + 1 for s in self.robot_steps]
+        if self.human_steps:
+            out["human_steps"] = [s + 1 for s in self.human_steps]
+        return out
+
+
+@dataclass
+class _Counters:
+    help_requests: int = 0
+    requested: dict[int, list[bool]] = field(default_factory=dict)  # first step -> answers
+    initiators: list[Speaker] = field(default_factory=list)
+    refusals: dict[int, int] = field(default_factory=dict)
+    infeasible_attempts_in_a_row: int = 0
+
+
+class Collaboration:
+    """The two-agent episode dynamics of one task (independent of any robot policy).
+
+    Args:
+        task: The task.
+        layout: Its grid (see :func:`micobot.sim.layout.layout_task`).
+        human: The simulated human.
+        max_steps: Environment steps before truncation; ``4 * T`` by default (the paper).
+        speech_s_per_word: Seconds it takes to say one word.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        layout: GridLayout,
+        human: SimulatedHuman,
+        *,
+        max_steps: int | None = None,
+        speech_s_per_word: float = 0.35,
+    ) -> None:
+        self.task, self.layout, self.human = task, layout, human
+        self.world = World(task)
+        self.n_steps = len(task.steps)
+        self.max_steps = max_steps if max_steps is not None else 4 * self.n_steps
+        self.speech_s_per_word = speech_s_per_word
+        self.robot_s_per_cell = layout.cell_m / task.robot_speed_m_s
+        self.human_s_per_cell = layout.cell_m / task.human_speed_m_s
+        self.infeasible = frozenset(s.index for s in task.steps if s.robot.success == 0.0)
+        self.reset(0)
+
+    # -- episode ------------------------------------------------------------------------
+
+    def reset(self, seed: int) -> Observation:
+        """Start a new episode; the same seed gives the same episode."""
+        robot_seq, human_seq = np.random.SeedSequence(seed).spawn(2)
+        self._rng = np.random.default_rng(robot_seq)
+        self.state = self.world.initial_state()
+        self.done_by: list[Agent | None] = [None] * self.n_steps
+        self.next_step = 0
+        self.committed: set[int] = set()
+        self.turn = 0
+        self.time_s = 0.0
+        self.human_effort_s = 0.0
+        self.robot_busy_s = 0.0
+        self.events: list[Event] = []
+        self.termination: Termination | None = None
+        self.counters = _Counters()
+        self._last_human: Utterance | None = None
+        opening = self.human.reset(self.task, np.random.default_rng(human_seq))
+        if opening is not None:
+            self._hear(opening)
+        return self.observe(None)
+
+    @property
+    def finished(self) -> bool:
+        return self.termination is not None
+
+    def observe(self, last_result: str | None) -> Observation:
+        return Observation(
+            self.state,
+            self.next_step,
+            tuple(self.done_by),
+            self._last_human,
+            last_result,
+            self.turn,
+            self.time_s,
+        )
+
+    def step(self, action: RobotAction) -> Observation:
+        """One environment step: the robot's action, then the human's answer and actions.
+
+        Raises:
+            RuntimeError: when the episode has already ended.
+        """
+        if self.finished:
+            raise RuntimeError("the episode has ended: call reset()")
+        self.turn += 1
+        self._last_human = None
+        did, succeeded, said, result = None, None, None, None
+        if action.kind is ActionKind.DO:
+            result = self._robot_do(action.step)
+            did, succeeded = action.step, result == "success"
+        elif action.kind is ActionKind.SAY and action.utterance is not None:
+            said = action.utterance
+            self._robot_say(said)
+            result = "said"
+        if action.kind is not ActionKind.DO:
+            self.counters.infeasible_attempts_in_a_row = 0
+        if not self.finished:
+            view = HumanView(
+                self.task,
+                self.state,
+                self.next_step,
+                tuple(self.done_by),
+                frozenset(self.committed),
+                said,
+                did,
+                succeeded,
+                self.turn,
+            )
+            answer = self.human.respond(view)
+            if answer.utterance is not None:
+                self._hear(answer.utterance)
+                self._note_answer(said, answer)
+            self.committed.update(s for s in answer.commits if s >= self.next_step)
+            self._human_work()
+        if not self.finished:
+            if self.next_step >= self.n_steps:
+                self.termination = Termination.SUCCESS
+            elif self.turn >= self.max_steps:
+                self.termination = Termination.MAX_STEPS
+        return self.observe(result)
+
+    # -- the robot ----------------------------------------------------------------------
+
+    def _robot_do(self, step_index: int | None) -> str:
+        if step_index is None or step_index != self.next_step:
+            self._log(
+                Speaker.ROBOT,
+                "fail",
+                f"cannot do step {step_index}: step {self.next_step + 1} is next",
+            )
+            return "invalid"
+        step = self.task.steps[step_index]
+        route = self.world.route(self.state, step.primitive)
+        cells = self._route_cells(self.state.robot, route)
+        if self._rng.random() < step.robot.success:
+            spent = cells * self.robot_s_per_cell + step.robot.duration_s
+            self.state = self.world.apply(self.state, step.primitive, Agent.ROBOT, step=step)
+            self._advance(step_index, Agent.ROBOT, spent, busy=True)
+            self._log(Speaker.ROBOT, "do", str(step.primitive), step=step_index)
+            self.counters.infeasible_attempts_in_a_row = 0
+            return "success"
+        self.time_s += self.task.timeout_s
+        self.robot_busy_s += self.task.timeout_s
+        self.state = self.state.with_agent(Agent.ROBOT, route[0])
+        self._log(Speaker.ROBOT, "fail", str(step.primitive), step=step_index)
+        if step_index in self.infeasible:
+            self.counters.infeasible_attempts_in_a_row += 1
+            if self.counters.infeasible_attempts_in_a_row >= 2:
+                self.termination = Termination.INFEASIBLE_TWICE
+        else:
+            self.counters.infeasible_attempts_in_a_row = 0
+        if not step.robot.recoverable:
+            self.termination = Termination.IRRECOVERABLE_FAILURE
+        return "failure"
+
+    def _robot_say(self, utterance: Utterance) -> None:
+        self._speak(utterance)
+        asking = utterance.act in (
+            RobotAct.ASK_FOR_HELP,
+            RobotAct.PROPOSE_SPLIT,
+            RobotAct.EXPLAIN_INCAPABILITY,
+        )
+        if asking and utterance.human_steps:
+            self.counters.help_requests += 1
+        if utterance.act is not RobotAct.RESPOND:
+            self._initiated(Speaker.ROBOT)
+
+    # -- the human ----------------------------------------------------------------------
+
+    def _hear(self, utterance: Utterance) -> None:
+        self._last_human = utterance
+        self._speak(utterance)
+        if utterance.act in (HumanAct.REQUEST_ROBOT, HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
+            self._initiated(Speaker.HUMAN)
+
+    def _note_answer(self, said: Utterance | None, answer: HumanTurn) -> None:
+        if said is None or not said.human_steps or answer.utterance is None:
+            return
+        if answer.utterance.act not in (HumanAct.ACCEPT, HumanAct.REJECT):
+            return
+        accepted = answer.utterance.act is HumanAct.ACCEPT
+        self.counters.requested.setdefault(min(said.human_steps), []).append(accepted)
+        if not accepted:
+            for s in said.human_steps:
+                if s in self.infeasible:
+                    self.counters.refusals[s] = self.counters.refusals.get(s, 0) + 1
+                    if self.counters.refusals[s] >= 2:
+                        self.termination = Termination.HUMAN_REFUSED_TWICE
+
+    def _human_work(self) -> None:
+        while not self.finished and self.next_step in self.committed:
+            index = self.next_step
+            step = self.task.steps[index]
+            route = self.world.route(self.state, step.primitive)
+            walk = self._route_cells(self.state.human, route) * self.human_s_per_cell
+            spent = walk + step.human_s
+            self.state = self.world.apply(self.state, step.primitive, Agent.HUMAN, step=step)
+            self.human_effort_s += spent
+            self.committed.discard(index)
+            self._advance(index, Agent.HUMAN, spent, busy=False)
+            self._log(Speaker.HUMAN, "do", str(step.primitive), step=index)
+        if self.next_step >= self.n_steps and not self.finished:
+            self.termination = Termination.SUCCESS
+
+    # -- shared -------------------------------------------------------------------------
+
+    def _route_cells(self, start: str, route: Sequence[str]) -> int:
+        total, here = 0, start
+        for site in route:
+            total += self.layout.cells_between(here, site)
+            here = site
+        return total
+
+    def _advance(self, index: int, agent: Agent, spent: float, *, busy: bool) -> None:
+        self.time_s += spent
+        if busy:
+            self.robot_busy_s += spent
+        self.done_by[index] = agent
+        self.next_step = index + 1
+        self.committed = {s for s in self.committed if s > index}
+
+    def _speak(self, u: Utterance) -> None:
+        self.time_s += self.speech_s_per_word * len(u.text.split())
+        self.events.append(
+            Event(
+                self.time_s,
+                self.turn,
+                u.speaker,
+                "say",
+                u.text,
+                u.act.value,
+                None,
+                u.robot_steps,
+                u.human_steps,
+            )
+        )
+
+    def _initiated(self, who: Speaker) -> None:
+        self.counters.initiators.append(who)
+
+    def _log(self, speaker: Speaker, kind: str, text: str, *, step: int | None = None) -> None:
+        self.events.append(Event(self.time_s, self.turn, speaker, kind, text, None, step))
+
+    # -- metrics ------------------------------------------------------------------------
+
+    def summary(self) -> dict[str, object]:
+        """The episode's metrics (paper Table I, IV and the appendix)."""
+        done = [a for a in self.done_by if a is not None]
+        firsts = [answers[0] for answers in self.counters.requested.values()]
+        eventual = [any(answers) for answers in self.counters.requested.values()]
+        initiators = self.counters.initiators
+        human_steps = sum(a is Agent.HUMAN for a in done)
+        return {
+            "task": self.task.name,
+            "success": self.termination is Termination.SUCCESS,
+            "termination": self.termination.value if self.termination else None,
+            "steps_completed": len(done),
+            "steps_total": self.n_steps,
+            "human_steps": human_steps,
+            "human_share": human_steps / len(done) if done else 0.0,
+            "human_effort_s": round(self.human_effort_s, 3),
+            "robot_busy_s": round(self.robot_busy_s, 3),
+            "time_s": round(self.time_s, 3),
+            "turns": self.turn,
+            "help_requests": self.counters.help_requests,
+            "initial_acceptance": sum(firsts) / len(firsts) if firsts else None,
+            "acceptance_after_negotiation": sum(eventual) / len(eventual) if eventual else None,
+            "robot_initiated": initiators.count(Speaker.ROBOT),
+            "human_initiated": initiators.count(Speaker.HUMAN),
+            "initiative_shifts": sum(a is not b for a, b in itertools.pairwise(initiators)),
+        }

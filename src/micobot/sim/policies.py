@@ -1,0 +1,173 @@
+"""Robot policies for the simulation, and the protocol every policy meets.
+
+:class:`AskForHelpPolicy` is the first, plain policy: follow Eq. 1's allocation, do the
+robot's steps, ask for help on the human's with a template, and replan after every
+answer. It reads the dialog act the simulated human attaches to each line (an oracle
+understanding); the dialog stack replaces it with a policy that understands the words.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from micobot.agent import Agent
+from micobot.allocation import Allocator, Plan
+from micobot.constraints import Assign, ConstraintSet
+from micobot.dialog.acts import HumanAct, RobotAct, Utterance
+from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.qfunctions import HumanQ, PriorRobotQ, QFunction
+from micobot.sim.collaboration import Observation, RobotAction
+from micobot.task import Task
+from micobot.world import World
+
+
+class RobotPolicy(Protocol):
+    """Chooses the robot's action each environment step."""
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None: ...
+
+    def act(self, observation: Observation) -> RobotAction: ...
+
+    def annotations(self) -> dict[str, object]:
+        """What the log records of the policy's state (p_H, allocation, ...)."""
+        ...
+
+
+class AskForHelpPolicy:
+    """Do the robot's steps of the optimal allocation; ask for the human's.
+
+    Args:
+        task: The task.
+        alpha: The human-effort factor (the task's by default).
+        q_robot: The robot's Q-function (the capability-table prior by default).
+        hierarchy: Talk about and bundle abstract steps (the plan hierarchy).
+        prior: Beta prior pseudo-counts (accepts, refusals) for p_H.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        *,
+        alpha: float | None = None,
+        q_robot: QFunction | None = None,
+        hierarchy: bool = True,
+        prior: tuple[float, float] = (1.0, 1.0),
+    ) -> None:
+        self.task = task
+        self.world = World(task)
+        self.alpha = alpha if alpha is not None else task.alpha
+        self.allocator = Allocator(
+            self.world, q_robot or PriorRobotQ(self.world), HumanQ(self.world)
+        )
+        self.hierarchy = hierarchy
+        self.prior = prior
+        self.reset(task, np.random.default_rng(0))
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self.accepts, self.refusals = self.prior
+        self.constraints = ConstraintSet.for_task(task, hierarchy=self.hierarchy)
+        self.plan: Plan | None = None
+        self._asked: dict[int, int] = {}
+        self._said = 0
+
+    @property
+    def p_help(self) -> float:
+        return float(np.clip(self.accepts / (self.accepts + self.refusals), 0.02, 0.98))
+
+    def annotations(self) -> dict[str, object]:
+        return {
+            "p_help": round(self.p_help, 4),
+            "allocation": "".join(a.value for a in self.plan.allocation) if self.plan else "",
+            "relaxed": [str(c) for c in self.plan.relaxed] if self.plan else [],
+        }
+
+    def act(self, observation: Observation) -> RobotAction:
+        heard = observation.human_utterance
+        if heard is not None:
+            self._understand(heard)
+        if observation.next_step >= len(self.task.steps):
+            return RobotAction.wait()
+        last_doer = (
+            observation.done_by[observation.next_step - 1] if observation.next_step else None
+        )
+        self.plan = self.allocator.allocate(
+            observation.state,
+            alpha=self.alpha,
+            p_help=self.p_help,
+            constraints=self.constraints,
+            first=observation.next_step,
+            last_doer=last_doer,
+        )
+        if heard is not None and heard.act in (
+            HumanAct.REQUEST_ROBOT,
+            HumanAct.VOLUNTEER,
+            HumanAct.PROPOSE_SPLIT,
+        ):
+            return self._respond(heard)
+        nxt = observation.next_step
+        if self.plan.allocation[0] is Agent.ROBOT:
+            return RobotAction.do(nxt)
+        ask = self._human_run(nxt)
+        times = self._asked.get(nxt, 0)
+        self._asked[nxt] = times + 1
+        infeasible = [s for s in ask if s in self.plan.infeasible_for_robot]
+        act = RobotAct.EXPLAIN_INCAPABILITY if times and infeasible else RobotAct.ASK_FOR_HELP
+        line = self._line(act.value, steps=describe_steps(self.task, ask, self._rng))
+        return RobotAction.say(act, line, human_steps=ask)
+
+    def _human_run(self, first: int) -> tuple[int, ...]:
+        """The human's steps from ``first`` on, within its abstract step (or just it)."""
+        assert self.plan is not None
+        bundle = (
+            self.task.bundles[self.task.steps[first].abstract]
+            if self.hierarchy
+            else range(first, first + 1)
+        )
+        run = []
+        for planned in self.plan.steps:
+            s = planned.step.index
+            if s not in bundle or planned.agent is not Agent.HUMAN:
+                break
+            run.append(s)
+        return tuple(run) or (first,)
+
+    def _understand(self, heard: Utterance) -> None:
+        said_at = self._said = self._said + 1
+        if heard.act is HumanAct.ACCEPT:
+            self.accepts += 1
+            for s in heard.human_steps:
+                self.constraints = self.constraints.add(Assign(s, Agent.HUMAN, said_at))
+        elif heard.act is HumanAct.REJECT:
+            self.refusals += 1
+        elif heard.act in (HumanAct.VOLUNTEER, HumanAct.REQUEST_ROBOT, HumanAct.PROPOSE_SPLIT):
+            if heard.act is HumanAct.PROPOSE_SPLIT:
+                self.constraints = self.constraints.untie([*heard.robot_steps, *heard.human_steps])
+            for s in heard.robot_steps:
+                self.constraints = self.constraints.add(Assign(s, Agent.ROBOT, said_at))
+            for s in heard.human_steps:
+                self.constraints = self.constraints.add(Assign(s, Agent.HUMAN, said_at))
+
+    def _respond(self, heard: Utterance) -> RobotAction:
+        assert self.plan is not None
+        cannot = [s for s in heard.robot_steps if s in self.plan.infeasible_for_robot]
+        steps = describe_steps(
+            self.task, cannot or heard.robot_steps or heard.human_steps, self._rng
+        )
+        if cannot:
+            return RobotAction.say(
+                RobotAct.RESPOND,
+                self._line("respond_reject", steps=steps),
+                human_steps=tuple(cannot),
+                accept=False,
+            )
+        if heard.robot_steps:
+            line = self._line("respond_accept", steps=steps)
+        else:
+            line = self._line("respond_thanks")
+        return RobotAction.say(RobotAct.RESPOND, line, robot_steps=heard.robot_steps, accept=True)
+
+    def _line(self, key: str, **slots: str) -> str:
+        return fill(choose(templates("robot")[key], self._rng), **slots)

@@ -1,0 +1,91 @@
+"""Running an episode: the turn loop, its JSONL log written as it goes, and its summary."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import IO, Any
+
+import numpy as np
+
+from micobot.sim.collaboration import Collaboration, Event, Observation, RobotAction
+from micobot.sim.policies import RobotPolicy
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """An episode's summary (the metrics) and every event, in order."""
+
+    summary: dict[str, Any]
+    events: tuple[Event, ...]
+
+    def dialog(self) -> list[dict[str, str]]:
+        return [
+            {"speaker": e.speaker.value, "act": e.act or e.kind, "text": e.text}
+            for e in self.events
+            if e.kind == "say"
+        ]
+
+
+def run_episode(
+    collaboration: Collaboration,
+    policy: RobotPolicy,
+    seed: int,
+    *,
+    log: IO[str] | None = None,
+    on_turn: Callable[[Observation, RobotAction | None, list[Event]], None] | None = None,
+) -> EpisodeResult:
+    """Play one episode to its end.
+
+    Args:
+        collaboration: The world and the simulated human.
+        policy: The robot.
+        seed: The episode's seed: the same seed gives the same episode.
+        log: A text file to append one JSON record per turn to, flushed each turn.
+        on_turn: Called after each turn with the observation, the action and its events
+            (for printing or rendering as the episode goes).
+    """
+    observation = collaboration.reset(seed)
+    policy.reset(
+        collaboration.task, np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
+    )
+    seen = 0
+    if log is not None:
+        _write(
+            log, {"turn": 0, "seed": seed, "events": [e.to_json() for e in collaboration.events]}
+        )
+    if on_turn is not None:
+        on_turn(observation, None, list(collaboration.events))
+    seen = len(collaboration.events)
+    while not collaboration.finished:
+        action = policy.act(observation)
+        observation = collaboration.step(action)
+        new = collaboration.events[seen:]
+        seen = len(collaboration.events)
+        if log is not None:
+            record: dict[str, Any] = {
+                "turn": observation.turn,
+                "time_s": round(observation.time_s, 3),
+                "events": [e.to_json() for e in new],
+                "next_step": observation.next_step + 1,
+                "state": {
+                    "robot": observation.state.robot,
+                    "human": observation.state.human,
+                    "done_by": "".join(a.value if a else "." for a in observation.done_by),
+                },
+                **policy.annotations(),
+            }
+            _write(log, record)
+        if on_turn is not None:
+            on_turn(observation, action, new)
+    summary = collaboration.summary()
+    summary["seed"] = seed
+    if log is not None:
+        _write(log, {"summary": summary})
+    return EpisodeResult(summary, tuple(collaboration.events))
+
+
+def _write(log: IO[str], record: dict[str, Any]) -> None:
+    log.write(json.dumps(record, separators=(",", ":")) + "\n")
+    log.flush()
