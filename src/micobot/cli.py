@@ -257,5 +257,115 @@ def _print_plan(task: Task, world: World, result: Plan) -> None:
         )
 
 
+@app.command()
+def run(
+    task: TaskOption = "pour_package",
+    p_help: Annotated[
+        float, typer.Option("--p-help", help="The simulated human's chance of agreeing to help.")
+    ] = 0.7,
+    mood: Annotated[
+        str, typer.Option(help="positive or negative (how the human speaks).")
+    ] = "positive",
+    human_initiative: Annotated[
+        float,
+        typer.Option(help="Chance per turn that the human volunteers, asks or proposes a split."),
+    ] = 0.1,
+    human_silence: Annotated[float, typer.Option(help="Chance that the human says nothing.")] = 0.0,
+    seed: Annotated[int, typer.Option(help="The episode's seed.")] = 0,
+    alpha: Annotated[
+        float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
+    ] = None,
+    hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
+    log: Annotated[
+        Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
+    ] = None,
+    render: Annotated[
+        Path | None, typer.Option(help="Record pictures: a .gif file, or a folder for PNG frames.")
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object at the end.")
+    ] = False,
+) -> None:
+    """Run one simulated episode with the offline engine and print the dialog as it happens."""
+    from micobot.sim import (
+        AskForHelpPolicy,
+        Collaboration,
+        HumanProfile,
+        Mood,
+        OfflineHuman,
+        layout_task,
+        run_episode,
+    )
+    from micobot.sim.render import Renderer
+
+    the_task = _load(task)
+    try:
+        profile = HumanProfile(
+            p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
+        )
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    if alpha is not None and alpha <= 0:
+        raise typer.BadParameter("must be positive", param_hint="--alpha")
+    try:
+        layout = layout_task(the_task)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    sim = Collaboration(the_task, layout, OfflineHuman(profile))
+    policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy)
+    renderer = Renderer(sim.world, layout, 16) if render is not None else None
+    frames: list[Any] = []
+
+    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+        if renderer is not None:
+            frames.append(renderer.frame(observation.state))
+        if not as_json:
+            for e in events:
+                _print_event(e, policy.p_help)
+
+    handle = log.open("a", encoding="utf-8") if log is not None else None
+    try:
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn)
+    finally:
+        if handle is not None:
+            handle.close()
+    if render is not None:
+        _save_frames(frames, render)
+    summary = dict(result.summary)
+    if as_json:
+        summary["dialog"] = result.dialog()
+        typer.echo(json.dumps(summary))
+        return
+    outcome = "[green]success[/]" if summary["success"] else f"[red]{summary['termination']}[/]"
+    _out.print(
+        f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "
+        f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
+        f"{summary['turns']} turns, {summary['time_s']:.0f} s"
+    )
+
+
+def _print_event(event: Any, p_help: float) -> None:
+    who = "[green]robot[/]" if event.speaker.value == "robot" else "[blue]human[/]"
+    if event.kind == "say":
+        _out.print(f"{who} [dim]({escape(event.act or '')})[/] {escape(event.text)}")
+    elif event.kind == "do":
+        _out.print(f"{who} [dim]does[/] step {event.step + 1}: {escape(event.text)}")
+    else:
+        _out.print(f"{who} [red]fails[/] {escape(event.text)}")
+
+
+def _save_frames(frames: list[Any], target: Path) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    if target.suffix.lower() == ".gif":
+        target.parent.mkdir(parents=True, exist_ok=True)
+        images[0].save(target, save_all=True, append_images=images[1:], duration=600, loop=0)
+    else:
+        target.mkdir(parents=True, exist_ok=True)
+        for i, image in enumerate(images):
+            image.save(target / f"frame_{i:04d}.png")
+
+
 def main() -> None:  # pragma: no cover - the console script calls app directly
     app()

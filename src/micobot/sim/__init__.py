@@ -35,3 +35,8 @@ __all__ = [
     "layout_task",
     "run_episode",
 ]
+
+from micobot.sim.env import ENV_IDS, CollabEnv, register_envs
+
+register_envs()
+__all__ += ["ENV_IDS", "CollabEnv", "register_envs"]

@@ -156,5 +156,11 @@ class OfflineHuman:
             robot_part=describe_steps(self._task, robot, rng),
             human_part=describe_steps(self._task, steps, rng),
         )
-        human = steps if act is not HumanAct.REQUEST_ROBOT else ()
+        gives = act in (
+            HumanAct.ACCEPT,
+            HumanAct.REJECT,
+            HumanAct.VOLUNTEER,
+            HumanAct.PROPOSE_SPLIT,
+        )
+        human = steps if gives else ()
         return Utterance(Speaker.HUMAN, act, text, robot, human)
