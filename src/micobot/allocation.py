@@ -325,6 +325,10 @@ class Allocator:
         if solver not in SOLVERS:
             raise ValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
         self.world, self.q_robot, self.q_human, self.solver = world, q_robot, q_human, solver
+        self._place_index = {p: i for i, p in enumerate(world.sites)}
+        self._cache: dict[
+            object, tuple[np.ndarray, np.ndarray, np.ndarray, tuple[Forbid, ...]]
+        ] = {}
 
     def problem(
         self,
@@ -340,33 +344,47 @@ class Allocator:
             raise ValueError(f"p_help must be in (0, 1], got {p_help}")
         if alpha <= 0.0:
             raise ValueError(f"alpha must be positive, got {alpha}")
+        q_robot, q_human, end, hard = self._tables(state, first)
+        index = self._place_index
+        problem = AllocationProblem(
+            q_robot, q_human, end, index[state.robot], index[state.human], alpha / p_help, last_doer
+        )
+        return problem, list(hard)
+
+    def _tables(
+        self, state: WorldState, first: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[Forbid, ...]]:
+        """Q tables over every site for steps ``first ..``, cached by the objects' state.
+
+        The tables do not depend on where the agents stand (every site is a column), so a
+        turn that only moved or spoke reuses them. Q-functions must be pure functions of
+        (state, step, sites), as the protocol says, for this to hold.
+        """
+        key = (first, tuple(sorted(state.locations.items())), state.flags)
+        cached = self._cache.get(key)
+        if cached is not None:
+            return cached
         steps = self.world.task.steps[first:]
         states = self.world.rollout(state, steps)
-        ends = [
-            self.world.end_site(s, step.primitive) for s, step in zip(states, steps, strict=True)
-        ]
-        places = list(dict.fromkeys([state.robot, state.human, *ends]))
-        index = {p: i for i, p in enumerate(places)}
+        places = self.world.sites
         T, L = len(steps), len(places)
         q_robot, q_human = np.empty((T, L)), np.empty((T, L))
+        end = np.empty(T, dtype=int)
         hard = []
         for t, (s, step) in enumerate(zip(states, steps, strict=True)):
             q_robot[t] = self.q_robot.values(s, step, places)
             q_human[t] = self.q_human.values(s, step, places)
+            end[t] = self._place_index[self.world.end_site(s, step.primitive)]
             if not self.q_robot.feasible(s, step):
                 hard.append(
                     Forbid(step.index, Agent.ROBOT, hard=True, reason="the robot cannot do it")
                 )
-        problem = AllocationProblem(
-            q_robot,
-            q_human,
-            np.array([index[e] for e in ends], dtype=int),
-            index[state.robot],
-            index[state.human],
-            alpha / p_help,
-            last_doer,
-        )
-        return problem, hard
+        for table in (q_robot, q_human, end):
+            table.setflags(write=False)
+        if len(self._cache) >= 256:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[key] = (q_robot, q_human, end, tuple(hard))
+        return self._cache[key]
 
     def allocate(
         self,
