@@ -299,12 +299,21 @@ def run(
     from micobot.sim.render import Renderer
 
     the_task = _load(task)
-    try:
-        profile = HumanProfile(
-            p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
-        )
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc)) from None
+    moods = [m.value for m in Mood]
+    if mood not in moods:
+        raise typer.BadParameter(f"'{mood}': use one of {', '.join(moods)}", param_hint="--mood")
+    for hint, value in (
+        ("--p-help", p_help),
+        ("--human-initiative", human_initiative),
+        ("--human-silence", human_silence),
+    ):
+        if not 0.0 <= value <= 1.0:
+            raise typer.BadParameter(f"must be in [0, 1], got {value}", param_hint=hint)
+    profile = HumanProfile(
+        p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
+    )
+    if render is not None:
+        _check_render_target(render)
     if alpha is not None and alpha <= 0:
         raise typer.BadParameter("must be positive", param_hint="--alpha")
     try:
@@ -323,7 +332,7 @@ def run(
             for e in events:
                 _print_event(e, policy.p_help)
 
-    handle = log.open("a", encoding="utf-8") if log is not None else None
+    handle = _open_log(log) if log is not None else None
     try:
         result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn)
     finally:
@@ -352,6 +361,30 @@ def _print_event(event: Any, p_help: float) -> None:
         _out.print(f"{who} [dim]does[/] step {event.step + 1}: {escape(event.text)}")
     else:
         _out.print(f"{who} [red]fails[/] {escape(event.text)}")
+
+
+def _open_log(path: Path) -> Any:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return path.open("a", encoding="utf-8")
+    except OSError as exc:
+        raise typer.BadParameter(
+            f"cannot write {path}: {exc.strerror}", param_hint="--log"
+        ) from None
+
+
+def _check_render_target(target: Path) -> None:
+    """Fail before the episode, not after it, when the pictures cannot be written."""
+    if target.suffix.lower() == ".gif":
+        if target.is_dir():
+            raise typer.BadParameter(
+                f"{target} is a folder; name a .gif file", param_hint="--render"
+            )
+    elif target.exists() and not target.is_dir():
+        raise typer.BadParameter(
+            f"{target} is a file; give a .gif file or a folder for PNG frames",
+            param_hint="--render",
+        )
 
 
 def _save_frames(frames: list[Any], target: Path) -> None:

@@ -2,8 +2,9 @@
 
 :class:`AskForHelpPolicy` is the first, plain policy: follow Eq. 1's allocation, do the
 robot's steps, ask for help on the human's with a template, and replan after every
-answer. It reads the dialog act the simulated human attaches to each line (an oracle
-understanding); the dialog stack replaces it with a policy that understands the words.
+answer. It does not negotiate (no explanations, no splits of its own). It reads the
+dialog act the simulated human attaches to each line (an oracle understanding); the
+dialog stack replaces it with a policy that negotiates and understands the words.
 """
 
 from __future__ import annotations
@@ -70,7 +71,6 @@ class AskForHelpPolicy:
         self.accepts, self.refusals = self.prior
         self.constraints = ConstraintSet.for_task(task, hierarchy=self.hierarchy)
         self.plan: Plan | None = None
-        self._asked: dict[int, int] = {}
         self._said = 0
 
     @property
@@ -111,12 +111,10 @@ class AskForHelpPolicy:
         if self.plan.allocation[0] is Agent.ROBOT:
             return RobotAction.do(nxt)
         ask = self._human_run(nxt)
-        times = self._asked.get(nxt, 0)
-        self._asked[nxt] = times + 1
-        infeasible = [s for s in ask if s in self.plan.infeasible_for_robot]
-        act = RobotAct.EXPLAIN_INCAPABILITY if times and infeasible else RobotAct.ASK_FOR_HELP
-        line = self._line(act.value, steps=describe_steps(self.task, ask, self._rng))
-        return RobotAction.say(act, line, human_steps=ask)
+        line = self._line(
+            RobotAct.ASK_FOR_HELP.value, steps=describe_steps(self.task, ask, self._rng)
+        )
+        return RobotAction.say(RobotAct.ASK_FOR_HELP, line, human_steps=ask)
 
     def _human_run(self, first: int) -> tuple[int, ...]:
         """The human's steps from ``first`` on, within its abstract step (or just it)."""
