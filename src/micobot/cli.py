@@ -16,7 +16,7 @@ from micobot.agent import Agent
 from micobot.allocation import Allocator, Plan, Solver
 from micobot.constraints import ConstraintSet, parse_constraint
 from micobot.errors import MicobotError
-from micobot.qfunctions import HumanQ, PriorRobotQ
+from micobot.qfunctions import HumanQ
 from micobot.task import Task
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World
@@ -34,6 +34,14 @@ app.add_typer(tasks_app, name="tasks")
 _out = Console(highlight=False)
 _err = Console(stderr=True, highlight=False)
 
+QrOption = Annotated[
+    str,
+    typer.Option(
+        "--qr",
+        help="The robot's Q: default (the model shipped with a built-in task, else the prior), "
+        "prior (the capability table) or a folder from `micobot train-qr`.",
+    ),
+]
 TaskOption = Annotated[
     str, typer.Option("--task", "-t", help="A built-in task name or the path of a task file.")
 ]
@@ -145,9 +153,12 @@ def plan(
         bool, typer.Option(help="Bundle each abstract step's low-level steps to one agent.")
     ] = True,
     solver: Annotated[str, typer.Option(help="dp (exact, fast) or brute (all 2^T).")] = "dp",
+    qr: QrOption = "default",
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Allocate every step to the robot or the human by Eq. 1 and print the plan."""
+    from micobot.robotq import robot_q  # scikit-learn loads only when a command needs it
+
     the_task = _load(task)
     world = World(the_task)
     try:
@@ -166,7 +177,7 @@ def plan(
             constraints = constraints.untie(the_task.bundles[number - 1])
         for said_at, text in enumerate(constraint or ()):
             constraints = constraints.add(parse_constraint(text, said_at))
-        allocator = Allocator(world, PriorRobotQ(world), HumanQ(world), _solver(solver))
+        allocator = Allocator(world, robot_q(world, qr), HumanQ(world), _solver(solver))
         result = allocator.allocate(
             world.initial_state(),
             alpha=alpha if alpha is not None else the_task.alpha,
@@ -276,6 +287,7 @@ def run(
         float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
     ] = None,
     hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
+    qr: QrOption = "default",
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
     ] = None,
@@ -287,6 +299,7 @@ def run(
     ] = False,
 ) -> None:
     """Run one simulated episode with the offline engine and print the dialog as it happens."""
+    from micobot.robotq import robot_q
     from micobot.sim import (
         AskForHelpPolicy,
         Collaboration,
@@ -321,7 +334,11 @@ def run(
     except MicobotError as exc:
         raise _fail(exc) from None
     sim = Collaboration(the_task, layout, OfflineHuman(profile))
-    policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy)
+    try:
+        q_robot = robot_q(sim.world, qr)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
 
@@ -350,6 +367,59 @@ def run(
         f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "
         f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
         f"{summary['turns']} turns, {summary['time_s']:.0f} s"
+    )
+
+
+@app.command("collect-rollouts")
+def collect_rollouts(
+    task: TaskOption = "pour_package",
+    rollouts: Annotated[int, typer.Option(min=1, help="Attempts per primitive.")] = 100,
+    seed: Annotated[int, typer.Option(help="The rollouts' seed.")] = 0,
+    out: Annotated[Path, typer.Option(help="Folder for rollouts.npz and rollouts.json.")] = Path(
+        "qr"
+    ),
+) -> None:
+    """Attempt every robot primitive of a task in the simulator from random starts."""
+    from micobot.sim.rollouts import collect, save_rollouts
+
+    the_task = _load(task)
+    data = collect(the_task, rollouts, seed)
+    save_rollouts(data, out)
+    _out.print(f"{len(data.seconds)} samples ({rollouts} per primitive) in {escape(str(out))}")
+
+
+@app.command("train-qr")
+def train_qr_command(
+    task: TaskOption = "pour_package",
+    rollouts: Annotated[int, typer.Option(min=2, help="Attempts per primitive.")] = 100,
+    seed: Annotated[int, typer.Option(help="Seed of the rollouts, the split and the network.")] = 0,
+    out: Annotated[Path, typer.Option(help="Folder for the model (and its rollouts).")] = Path(
+        "qr"
+    ),
+) -> None:
+    """Learn the robot's Q-function from rollouts (collected if needed) and save it."""
+    from micobot.sim.rollouts import train_qr
+
+    the_task = _load(task)
+    command = f"micobot train-qr --task {task} --rollouts {rollouts} --seed {seed} --out {out}"
+    model, errors = train_qr(the_task, out, rollouts=rollouts, seed=seed, command=command)
+    table = Table(title=f"Q_R for {the_task.name}: held-out seconds to success, per action")
+    for column in ("step", "primitive", "n", "empirical s", "predicted s", "|error| s"):
+        table.add_column(column, justify="left" if column == "primitive" else "right")
+    for e in errors:
+        table.add_row(
+            str(e.step + 1),
+            e.primitive,
+            str(e.samples),
+            f"{e.empirical_s:.1f}",
+            f"{e.predicted_s:.1f}",
+            f"{e.error_s:.1f}",
+        )
+    _out.print(table)
+    mean = sum(e.error_s for e in errors) / len(errors)
+    iterations = model.schema["iterations"]
+    _out.print(
+        f"mean |error| {mean:.2f} s after {iterations} iterations; saved in {escape(str(out))}"
     )
 
 

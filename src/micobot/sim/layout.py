@@ -77,6 +77,14 @@ class GridLayout:
             blocked[x, y] = False
         return ~blocked
 
+    def cell_position(self, cell: Cell) -> Point:
+        """The centre of ``cell`` in metres."""
+        return (self.origin[0] + cell[0] * self.cell_m, self.origin[1] + cell[1] * self.cell_m)
+
+    def steps_from(self, site: str) -> dict[Cell, int]:
+        """Grid steps from ``site``'s access cell to every reachable cell."""
+        return _bfs(self.walkable(), self.access[site])
+
     def path(self, a: str, b: str) -> list[Cell]:
         """A shortest path of cells from ``a``'s access cell to ``b``'s, both included."""
         return _bfs_path(self.walkable(), self.access[a], self.access[b])

@@ -18,7 +18,8 @@ from micobot.allocation import Allocator, Plan
 from micobot.constraints import Assign, ConstraintSet
 from micobot.dialog.acts import HumanAct, RobotAct, Utterance
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
-from micobot.qfunctions import HumanQ, PriorRobotQ, QFunction
+from micobot.qfunctions import HumanQ, QFunction
+from micobot.robotq import robot_q
 from micobot.sim.collaboration import Observation, RobotAction
 from micobot.task import Task
 from micobot.world import World
@@ -42,7 +43,7 @@ class AskForHelpPolicy:
     Args:
         task: The task.
         alpha: The human-effort factor (the task's by default).
-        q_robot: The robot's Q-function (the capability-table prior by default).
+        q_robot: The robot's Q-function (the task's shipped model, else the prior).
         hierarchy: Talk about and bundle abstract steps (the plan hierarchy).
         prior: Beta prior pseudo-counts (accepts, refusals) for p_H.
     """
@@ -59,9 +60,7 @@ class AskForHelpPolicy:
         self.task = task
         self.world = World(task)
         self.alpha = alpha if alpha is not None else task.alpha
-        self.allocator = Allocator(
-            self.world, q_robot or PriorRobotQ(self.world), HumanQ(self.world)
-        )
+        self.allocator = Allocator(self.world, q_robot or robot_q(self.world), HumanQ(self.world))
         self.hierarchy = hierarchy
         self.prior = prior
         self.reset(task, np.random.default_rng(0))
