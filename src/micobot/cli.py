@@ -370,6 +370,41 @@ def run(
     )
 
 
+@app.command()
+def parse(
+    task: TaskOption = "pour_package",
+    utterance: Annotated[str, typer.Option("--utterance", "-u", help="What the human says.")] = "",
+    pending_step: Annotated[
+        list[int] | None,
+        typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
+    ] = None,
+    next_step: Annotated[int, typer.Option(help="The first step (1-based) not yet done.")] = 1,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Understand one human utterance with the offline parser: its act and its steps."""
+    from micobot.dialog.understanding import OfflineParser
+
+    the_task = _load(task)
+    n = len(the_task.steps)
+    for value, hint in [
+        *((p, "--pending-step") for p in pending_step or ()),
+        (next_step, "--next-step"),
+    ]:
+        if not 1 <= value <= n:
+            raise typer.BadParameter(f"the task has steps 1 to {n}", param_hint=hint)
+    result = OfflineParser(the_task).parse(
+        utterance, pending=[p - 1 for p in pending_step or ()], next_step=next_step - 1
+    )
+    if as_json:
+        typer.echo(json.dumps(result.to_json()))
+        return
+    data = result.to_json()
+    _out.print(
+        f"[bold]{data['act']}[/]  robot steps {data['robot_steps'] or '-'}  "
+        f"human steps {data['human_steps'] or '-'}  sentiment {data['sentiment']:+.2f}"
+    )
+
+
 @app.command("collect-rollouts")
 def collect_rollouts(
     task: TaskOption = "pour_package",

@@ -60,7 +60,7 @@ plan:
         human_s: 3.0
         robot: {success: 0.85, duration_s: 25.0, recoverable: true}
   - name: Assemble wheels
-    aliases: [put on the wheels, attach the wheels, the wheels]
+    aliases: [put on the wheels, attach the wheels, assemble the wheels]
     steps:
       - do: pickplace(drill, coffee_table)
         human_s: 3.0

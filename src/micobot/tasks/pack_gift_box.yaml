@@ -41,7 +41,7 @@ objects:
   - {name: box_flap, on: box, aliases: [flap, flaps, box flaps], states: {folded: false}}
   - {name: gift_tissue_paper, on: coffee_table, aliases: [tissue paper, tissue, parchment, wrapping paper, paper]}
   - {name: toy_car, on: coffee_table, aliases: [car, toy]}
-  - {name: box_lid, on: coffee_table, aliases: [lid, cover, box top]}
+  - {name: box_lid, on: coffee_table, aliases: [lid, box top]}
   - {name: ribbons, on: console_table, aliases: [ribbon, string]}
   - {name: tape, on: coffee_table, aliases: [sticky tape, tape roll, scotch tape]}
   - {name: scissors, on: coffee_table, aliases: [shears]}

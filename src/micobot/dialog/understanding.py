@@ -1,0 +1,399 @@
+"""The offline language understanding: a human utterance to a dialog act and the steps it means.
+
+The parser is rule-based and grounded in the task. It splits an utterance into clauses at
+connectives ("if ... then", "so that", "and then", commas). For each clause it finds who
+acts: "I will", "let me" and "leave it to me" mean the human; "you", "could you" and bare
+imperatives mean the robot. It then finds which steps the clause means, scoring every
+remaining low-level step by the objects, aliases, places and verbs it shares with the
+clause, and preferring whole abstract steps when their names or aliases are used. Bare
+answers and pronouns ("ok", "sure", "that one", "it") refer to the pending request.
+Clauses are combined into one act: both sides given steps is a split; only the human's
+is volunteering (or accepting, when it matches the pending request); only the robot's is
+a request, or a refusal when the human hands back what was asked of it.
+
+Sentiment is VADER's compound score (vaderSentiment ships its lexicon). It only shades the
+helpfulness estimate: the act carries refusals, which VADER often scores as neutral.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+from micobot.dialog.acts import HumanAct
+from micobot.task import Furniture, Task, TaskObject
+
+_CONTRACTIONS = (
+    (r"\bi'm\b", "i am"),
+    (r"\bi'll\b", "i will"),
+    (r"\bi'd\b", "i would"),
+    (r"\bi've\b", "i have"),
+    (r"\byou'll\b", "you will"),
+    (r"\byou're\b", "you are"),
+    (r"\byou'd\b", "you would"),
+    (r"\blet's\b", "let us"),
+    (r"\bcan't\b", "can not"),
+    (r"\bcannot\b", "can not"),
+    (r"\bwon't\b", "will not"),
+    (r"\bdon't\b", "do not"),
+    (r"\bdoesn't\b", "does not"),
+    (r"\bdidn't\b", "did not"),
+    (r"\bisn't\b", "is not"),
+    (r"\baren't\b", "are not"),
+    (r"\bthat's\b", "that is"),
+    (r"\bit's\b", "it is"),
+    (r"\bthere's\b", "there is"),
+    (r"\bwhat's\b", "what is"),
+    (r"\bone's\b", "one is"),
+    (r"\btake care of\b", "handle"),
+)
+# Clause boundaries; the captured connective tells how clauses relate.
+_SPLIT = re.compile(
+    r"\s*(?:[,;:.!?]+|\b(?:and then|so that|so|then|and|but|if|once|after|before|while|only if)"
+    r"\b)\s*"
+)
+_HUMAN_SUBJECT = re.compile(
+    r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
+    r"(?:i\b(?!\s+think)|let me\b|me\b|myself\b)"
+)
+_HUMAN_ANYWHERE = re.compile(
+    r"\b(?:leave (?:it|that|this|the [a-z ]+) to me|to me\b|leave [a-z ]+ to me|"
+    r"i will|i can|i could)\b"
+)
+_ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
+_NEGATIVE = re.compile(
+    r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
+    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never)\b"
+)
+_REFUSE = re.compile(
+    r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
+    r"rather not|not now|not at the moment|maybe later|i am not)\b"
+)
+_ACCEPT = re.compile(
+    r"^(?:ok|okay|sure|yes|yeah|yep|fine|alright|all right|of course|certainly|absolutely|"
+    r"happy to|will do|no problem|sounds good|if i must|sigh)\b|\b(?:leave it to me|i will do it|"
+    r"i can do that|i will do that|i will take care|i will handle|i can do it|i will help)\b"
+)
+_SMALLTALK = re.compile(
+    r"\b(?:thanks|thank you|good job|great job|nice|well done|awesome|you are doing great|"
+    r"hurry up|taking forever|whatever|finally|took you long enough|looks good|cool|wow)\b"
+)
+_INFORM = re.compile(
+    r"\b(?:there (?:is|are)|is not|are not|isn't|missing|still|did not work|didn't work|failed|"
+    r"dropped|missed|broke|fell|laying|lying|squished|would be nice|is on|are on|is in|wrong|"
+    r"oops)\b"
+)
+_PRONOUN_ONLY = re.compile(
+    r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
+)
+_FILLER_WORDS = (
+    "a an the to of on in into onto with for me my your it that this please could would can "
+    "will you i we us let just now then first also and so up down at from some"
+)
+_FILLER = frozenset(_FILLER_WORDS.split())
+_VERBS: dict[str, tuple[str, ...]] = {
+    "pickplace": (
+        "bring",
+        "fetch",
+        "get",
+        "put",
+        "place",
+        "move",
+        "carry",
+        "take",
+        "grab",
+        "set",
+        "lay",
+        "pick",
+        "hand",
+        "give",
+    ),
+    "pick_open_place": ("open", "cut", "unseal", "uncork"),
+    "pick_pour_place": ("pour", "empty", "tip", "fill", "dump"),
+    "put_on": ("put", "attach", "assemble", "screw", "drill", "install", "mount", "fit"),
+    "switch": ("switch", "change", "swap", "replace", "put", "mount", "fit"),
+    "fold": ("fold", "assemble", "fold down"),
+    "cover": ("cover", "close", "lid", "seal", "put"),
+    "wrap": ("wrap", "tie"),
+    "cut_put": ("cut", "tape", "stick"),
+    "wipe": ("wipe", "clean", "scrub"),
+    "turn_on": ("turn", "switch", "heat", "preheat", "start"),
+    "light": ("light", "ignite"),
+}
+
+
+@dataclass(frozen=True)
+class Parse:
+    """What an utterance does.
+
+    Attributes:
+        act: The dialog act.
+        robot_steps: Low-level steps (0-based) it gives to the robot.
+        human_steps: Low-level steps it gives to the human (for accept and reject: the steps
+            accepted or refused).
+        sentiment: VADER's compound score in [-1, 1].
+    """
+
+    act: HumanAct
+    robot_steps: tuple[int, ...] = ()
+    human_steps: tuple[int, ...] = ()
+    sentiment: float = 0.0
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "act": self.act.value,
+            "robot_steps": [s + 1 for s in self.robot_steps],
+            "human_steps": [s + 1 for s in self.human_steps],
+            "sentiment": round(self.sentiment, 4),
+        }
+
+
+class OfflineParser:
+    """Understands a task's human utterances without a language model.
+
+    Args:
+        task: The task whose steps, objects and aliases utterances refer to.
+    """
+
+    def __init__(self, task: Task) -> None:
+        self.task = task
+        self._entities: list[tuple[str, list[str]]] = []
+        entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
+        for e in entities:
+            names = [e.name.replace("_", " "), *(a.lower() for a in e.aliases)]
+            self._entities.append(
+                (e.name, sorted({_normalise(n) for n in names if n}, key=len, reverse=True))
+            )
+        self._abstract_words = [
+            sorted({_normalise(n) for n in (a.name, *a.aliases)}, key=len, reverse=True)
+            for a in task.plan
+        ]
+
+    @cached_property
+    def _vader(self) -> object:
+        from vaderSentiment.vaderSentiment import SentimentIntensityAnalyzer
+
+        return SentimentIntensityAnalyzer()
+
+    def sentiment(self, text: str) -> float:
+        scores = self._vader.polarity_scores(text[:2000])  # type: ignore[attr-defined]
+        return float(scores["compound"])
+
+    def parse(self, text: str, *, pending: Sequence[int] = (), next_step: int = 0) -> Parse:
+        """The act of ``text``.
+
+        Args:
+            text: What the human said (any text; never raises).
+            pending: The steps of the robot's pending request to the human, if any.
+            next_step: The first step not yet done; earlier steps are not meant.
+        """
+        text = text if isinstance(text, str) else ""
+        clean = _normalise(text[:2000])
+        mood = self.sentiment(text) if clean else 0.0
+        if not clean:
+            return Parse(HumanAct.OTHER, sentiment=mood)
+        pending = tuple(s for s in pending if s >= next_step)
+        negative = bool(_NEGATIVE.search(clean))
+        accepting = bool(_ACCEPT.search(clean)) and not negative
+        # Steps named through an abstract step are "soft": in a split, the low-level steps
+        # the other side names explicitly are taken out of them.
+        hard: dict[str, set[int]] = {"R": set(), "H": set()}
+        soft: dict[str, set[int]] = {"R": set(), "H": set()}
+        mentioned = False
+        for clause, agent in self._clauses(self._tokenise(clean)):
+            explicit, whole = self._steps(clause, next_step, pending)
+            if not explicit and not whole:
+                continue
+            mentioned = True
+            if agent == "H" and _NEGATIVE.search(clause):
+                continue
+            if agent in hard:
+                hard[agent].update(explicit)
+                soft[agent].update(whole)
+        robot_set = hard["R"] | (soft["R"] - hard["H"])
+        human_set = (hard["H"] | (soft["H"] - hard["R"])) - robot_set
+        robot, human = sorted(robot_set), sorted(human_set)
+        if pending and _REFUSE.search(clean) and not human:
+            return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
+        if robot and human:
+            return Parse(HumanAct.PROPOSE_SPLIT, tuple(robot), tuple(human), mood)
+        if pending and negative and (not human) and (not robot or set(robot) <= set(pending)):
+            return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
+        if human:
+            if pending and set(human) <= set(pending):  # agreeing to what was asked
+                return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood)
+            return Parse(HumanAct.VOLUNTEER, human_steps=tuple(human), sentiment=mood)
+        if robot:
+            return Parse(HumanAct.REQUEST_ROBOT, robot_steps=tuple(robot), sentiment=mood)
+        if pending and accepting:
+            return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood)
+        if pending and negative:
+            return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
+        if _INFORM.search(clean) or (mentioned and not _SMALLTALK.search(clean)):
+            return Parse(HumanAct.INFORM, sentiment=mood)
+        if _SMALLTALK.search(clean):
+            return Parse(HumanAct.SMALLTALK, sentiment=mood)
+        return Parse(HumanAct.OTHER, sentiment=mood)
+
+    # -- mentions -------------------------------------------------------------------------
+
+    def _tokenise(self, clean: str) -> str:
+        """Replace mentions of abstract steps (``@a3``) and things (``@e7``) by tokens.
+
+        An abstract step's name or alias counts unless a longer mention of a thing runs past
+        its end ("bring the parts tray" is the tray, not "bring the parts"). Tokens keep
+        phrases such as "put on the window and seats" whole when clauses are split.
+        """
+        things = [
+            (m.start(), m.end(), i)
+            for i, (_, words) in enumerate(self._entities)
+            for w in words
+            for m in _finditer(w, clean)
+        ]
+        steps = [
+            (m.start(), m.end(), a)
+            for a, words in enumerate(self._abstract_words)
+            for w in words
+            for m in _finditer(w, clean)
+            if len(w.split()) >= 2
+        ]
+        steps = [
+            (a0, a1, a) for a0, a1, a in steps if not any(t0 < a1 < t1 for t0, t1, _ in things)
+        ]
+        out = _replace(clean, steps, "a")
+        things = [
+            (m.start(), m.end(), i)
+            for i, (_, words) in enumerate(self._entities)
+            for w in words
+            for m in _finditer(w, out)
+        ]
+        out = _replace(out, things, "e")
+        return re.sub(r"\s+", " ", out).strip()
+
+    # -- clauses and agents --------------------------------------------------------------
+
+    def _clauses(self, clean: str) -> list[tuple[str, str | None]]:
+        """Clauses with who acts in each (``"H"``, ``"R"`` or ``None``)."""
+        parts = [p for p in _SPLIT.split(clean) if p and p.strip()]
+        out = []
+        for part in parts:
+            part = part.strip()
+            bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
+            if bare or _HUMAN_SUBJECT.search(part) or _HUMAN_ANYWHERE.search(part):
+                agent: str | None = "H"
+            elif _ROBOT_SUBJECT.search(part):
+                agent = "R"
+            elif self._imperative(part):
+                agent = "R?"  # a bare verb: an order, unless it continues someone's sentence
+            else:
+                agent = None
+            out.append((part, agent))
+        # A clause without a subject belongs to its neighbours' speaker ("would you mind
+        # doing this one: fold the flaps", "just cover the box, will you?").
+        known = [a for _, a in out if a is not None]
+        if not known:
+            return out
+        filled: list[tuple[str, str | None]] = []
+        last: str | None = None
+        for part, agent in out:
+            if agent == "R?":
+                agent = last or "R"
+            last = agent or last
+            filled.append((part, last))
+        first = next((a for _, a in filled if a is not None), None)
+        return [(part, agent or first) for part, agent in filled]
+
+    @staticmethod
+    def _imperative(clause: str) -> bool:
+        words = clause.split()
+        while words and words[0] in (
+            "please",
+            "just",
+            "go",
+            "now",
+            "at",
+            "least",
+            "kindly",
+            "ok",
+            "okay",
+        ):
+            words = words[1:]
+        if not words:
+            return False
+        if words[0].startswith("@a"):  # abstract steps are named by verb phrases
+            return True
+        return any(words[0] in verbs for verbs in _VERBS.values()) or words[0] in (
+            "do",
+            "finish",
+            "take",
+        )
+
+    # -- steps ---------------------------------------------------------------------------
+
+    def _steps(
+        self, clause: str, next_step: int, pending: Sequence[int]
+    ) -> tuple[list[int], list[int]]:
+        """The steps a clause means: those named one by one, and those of abstract steps
+        named as a whole."""
+        if _PRONOUN_ONLY.match(_strip_fillers(clause)) or re.search(
+            r"\b(?:do|does) (?:it|that|this)\b", clause
+        ):
+            return list(pending), []
+        remaining = [s for s in self.task.steps if s.index >= next_step]
+        named = [int(a) for a in re.findall(r"@a(\d+)", clause)]
+        whole = sorted({s.index for s in remaining if s.abstract in named})
+        things = {self._entities[int(i)][0] for i in re.findall(r"@e(\d+)", clause)}
+        chosen: list[int] = []
+        if not things:
+            return chosen, whole
+        words = set(clause.split())
+        scores: dict[int, float] = {}
+        for step in remaining:
+            score = sum(
+                (2.0 if i == 0 else 1.0)
+                for i, arg in enumerate(step.primitive.args)
+                if arg in things
+            )
+            if score == 0.0:
+                continue
+            if words & set(_VERBS.get(step.primitive.skill, ())):
+                score += 1.5
+            if score >= 2.0:  # at least the thing the step handles, or two of its places
+                scores[step.index] = score - 0.001 * (step.index - next_step)  # ties: nearest
+        if scores:
+            chosen.append(max(scores, key=lambda s: scores[s]))
+        return chosen, whole
+
+
+def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
+    """Replace the longest non-overlapping spans by ``@<mark><k>`` tokens."""
+    taken: list[tuple[int, int]] = []
+    chosen = []
+    for start, end, k in sorted(spans, key=lambda x: (x[0] - x[1], x[0])):
+        if all(end <= t0 or start >= t1 for t0, t1 in taken):
+            taken.append((start, end))
+            chosen.append((start, end, k))
+    for start, end, k in sorted(chosen, reverse=True):
+        text = text[:start] + f" @{mark}{k} " + text[end:]
+    return text
+
+
+def _finditer(phrase: str, text: str) -> list[re.Match[str]]:
+    if not phrase or phrase in _FILLER:
+        return []
+    return list(re.finditer(rf"(?<![a-z@]){re.escape(phrase)}(?:e?s)?(?![a-z])", text))
+
+
+def _normalise(text: str) -> str:
+    text = text.lower().replace("’", "'")
+    for pattern, repl in _CONTRACTIONS:
+        text = re.sub(pattern, repl, text)
+    text = re.sub(r"[^a-z0-9',;:.!? ]+", " ", text)
+    return re.sub(r"\s+", " ", text).strip()
+
+
+def _strip_fillers(clause: str) -> str:
+    words = [w for w in clause.split() if w not in ("please", "ok", "okay", "sure", "now", "just")]
+    return " ".join(words)
