@@ -169,7 +169,9 @@ def simulated_lines(task, rng, n):
 def test_the_parser_understands_the_simulated_human():
     """Over ~1000 templated lines on the four tasks, with aliases: acts and steps."""
     rng = np.random.default_rng(0)
-    acts, steps, total = collections.Counter(), collections.Counter(), collections.Counter()
+    acts: collections.Counter[HumanAct] = collections.Counter()
+    steps: collections.Counter[HumanAct] = collections.Counter()
+    total: collections.Counter[HumanAct] = collections.Counter()
     for name in builtin_tasks():
         task = load_task(name)
         parser = OfflineParser(task)
