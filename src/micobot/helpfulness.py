@@ -1,0 +1,94 @@
+"""Estimating p_H, the probability that the human agrees when asked (paper, Sec. IV-B).
+
+The offline estimator (DESIGN.md) is a Beta–Bernoulli posterior over this person's answers
+to requests for help, shifted by the sentiment of everything they say: a positive remark
+("thanks", "good job") adds ``sentiment * weight`` pseudo-acceptances, a negative one as
+many pseudo-refusals. The estimate is the posterior mean clipped to [0.02, 0.98], so that
+Eq. 1's weight ``alpha / p_H`` stays finite. Refusals are carried by the dialog act, not
+by the lexicon, which scores "No, I am busy, do it yourself." as neutral.
+
+:class:`FixedHelpfulness` keeps p_H constant: the paper's "w/o p_H" ablation. Every
+estimator keeps its history of estimates for the log.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+from micobot.dialog.acts import HumanAct
+
+LOW, HIGH = 0.02, 0.98
+
+
+class HelpfulnessEstimator(Protocol):
+    """Estimates p_H from the dialog so far."""
+
+    @property
+    def p_help(self) -> float: ...
+
+    def reset(self) -> None: ...
+
+    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
+        """Take in one human utterance; return the new estimate."""
+        ...
+
+
+class BetaSentimentHelpfulness:
+    """A Beta posterior over accept/refuse answers, shaded by sentiment.
+
+    Args:
+        prior: Pseudo-counts (acceptances, refusals) before the first answer.
+        sentiment_weight: Pseudo-counts one fully positive (or negative) remark is worth.
+    """
+
+    def __init__(
+        self, prior: tuple[float, float] = (1.0, 1.0), sentiment_weight: float = 0.5
+    ) -> None:
+        if min(prior) <= 0:
+            raise ValueError(f"prior pseudo-counts must be positive, got {prior}")
+        self.prior, self.sentiment_weight = prior, sentiment_weight
+        self.reset()
+
+    def reset(self) -> None:
+        self.accepts, self.refusals = self.prior
+        self.history: list[float] = [self.p_help]
+
+    @property
+    def p_help(self) -> float:
+        return min(HIGH, max(LOW, self.accepts / (self.accepts + self.refusals)))
+
+    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
+        if answered_request and act is HumanAct.ACCEPT:
+            self.accepts += 1.0
+        elif answered_request and act is HumanAct.REJECT:
+            self.refusals += 1.0
+        elif act in (HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
+            self.accepts += 0.5  # offering to do something says as much as agreeing
+        shade = max(-1.0, min(1.0, sentiment)) * self.sentiment_weight
+        if shade > 0:
+            self.accepts += shade
+        else:
+            self.refusals -= shade
+        self.history.append(self.p_help)
+        return self.p_help
+
+
+class FixedHelpfulness:
+    """p_H held constant (the "w/o p_H" ablation)."""
+
+    def __init__(self, p_help: float = 0.5) -> None:
+        if not LOW <= p_help <= 1.0:
+            raise ValueError(f"p_help must be in [{LOW}, 1], got {p_help}")
+        self._p = p_help
+        self.reset()
+
+    def reset(self) -> None:
+        self.history: list[float] = [self._p]
+
+    @property
+    def p_help(self) -> float:
+        return self._p
+
+    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
+        self.history.append(self._p)
+        return self._p
