@@ -287,6 +287,19 @@ def run(
         float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
     ] = None,
     hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
+    method: Annotated[
+        str, typer.Option(help="micobot (the dialog stack) or ask (the plain first policy).")
+    ] = "micobot",
+    initiative: Annotated[
+        str,
+        typer.Option(
+            help="mixed, robot (R-init: the human's initiatives are not taken up) or human."
+        ),
+    ] = "mixed",
+    fixed_p_help: Annotated[
+        float | None,
+        typer.Option(help="Keep the robot's p_H at this value (the w/o p_H ablation)."),
+    ] = None,
     qr: QrOption = "default",
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
@@ -304,6 +317,7 @@ def run(
         AskForHelpPolicy,
         Collaboration,
         HumanProfile,
+        MicobotPolicy,
         Mood,
         OfflineHuman,
         layout_task,
@@ -338,7 +352,26 @@ def run(
         q_robot = robot_q(sim.world, qr)
     except MicobotError as exc:
         raise _fail(exc) from None
-    policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
+    if method not in ("micobot", "ask"):
+        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    if initiative not in ("mixed", "robot", "human"):
+        raise typer.BadParameter(
+            f"'{initiative}': use mixed, robot or human", param_hint="--initiative"
+        )
+    if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
+        raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
+    policy: Any
+    if method == "ask":
+        policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
+    else:
+        policy = MicobotPolicy(
+            the_task,
+            alpha=alpha,
+            hierarchy=hierarchy,
+            q_robot=q_robot,
+            initiative=initiative,
+            fixed_p_help=fixed_p_help,
+        )
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
 

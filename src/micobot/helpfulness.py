@@ -21,7 +21,9 @@ LOW, HIGH = 0.02, 0.98
 
 
 class HelpfulnessEstimator(Protocol):
-    """Estimates p_H from the dialog so far."""
+    """Estimates p_H from the dialog so far (``history``: every estimate, for the log)."""
+
+    history: list[float]
 
     @property
     def p_help(self) -> float: ...

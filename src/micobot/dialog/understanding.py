@@ -166,6 +166,7 @@ class OfflineParser:
             self._entities.append(
                 (e.name, sorted({_normalise(n) for n in names if n}, key=len, reverse=True))
             )
+        self._title = _normalise(task.title)
         self._abstract_words = [
             sorted({_normalise(n) for n in (a.name, *a.aliases)}, key=len, reverse=True)
             for a in task.plan
@@ -215,6 +216,8 @@ class OfflineParser:
         robot_set = hard["R"] | (soft["R"] - hard["H"])
         human_set = (hard["H"] | (soft["H"] - hard["R"])) - robot_set
         robot, human = sorted(robot_set), sorted(human_set)
+        if self._title and self._title in clean and not pending:
+            return Parse(HumanAct.OTHER, sentiment=mood)  # the task itself: an instruction
         if pending and _REFUSE.search(clean) and not human:
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
         if robot and human:
@@ -222,7 +225,8 @@ class OfflineParser:
         if pending and negative and (not human) and (not robot or set(robot) <= set(pending)):
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
         if human:
-            if pending and set(human) <= set(pending):  # agreeing to what was asked
+            if pending and (set(human) <= set(pending) or set(pending) <= set(human)):
+                # agreeing to what was asked, perhaps naming its whole abstract step
                 return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood)
             return Parse(HumanAct.VOLUNTEER, human_steps=tuple(human), sentiment=mood)
         if robot:

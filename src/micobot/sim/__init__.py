@@ -13,7 +13,7 @@ from micobot.sim.collaboration import (
 )
 from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
 from micobot.sim.layout import GridLayout, LayoutError, layout_task
-from micobot.sim.policies import AskForHelpPolicy, RobotPolicy
+from micobot.sim.policies import AskForHelpPolicy, MicobotPolicy, RobotPolicy
 from micobot.sim.runner import EpisodeResult, run_episode
 
 __all__ = [
@@ -25,6 +25,7 @@ __all__ = [
     "HumanTurn",
     "HumanView",
     "LayoutError",
+    "MicobotPolicy",
     "Mood",
     "Observation",
     "OfflineHuman",

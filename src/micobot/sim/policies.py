@@ -9,6 +9,7 @@ dialog stack replaces it with a policy that negotiates and understands the words
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -18,9 +19,14 @@ from micobot.allocation import Allocator, Plan
 from micobot.constraints import Assign, ConstraintSet
 from micobot.dialog.acts import HumanAct, RobotAct, Utterance
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.dialog.understanding import OfflineParser
+from micobot.helpfulness import BetaSentimentHelpfulness, FixedHelpfulness, HelpfulnessEstimator
+from micobot.planner import MicobotPlanner
+from micobot.program.api import Decision
+from micobot.program.metaplanner import OfflineMetaPlanner, ProgramRunner
 from micobot.qfunctions import HumanQ, QFunction
 from micobot.robotq import robot_q
-from micobot.sim.collaboration import Observation, RobotAction
+from micobot.sim.collaboration import ActionKind, Observation, RobotAction
 from micobot.task import Task
 from micobot.world import World
 
@@ -168,3 +174,137 @@ class AskForHelpPolicy:
 
     def _line(self, key: str, **slots: str) -> str:
         return fill(choose(templates("robot")[key], self._rng), **slots)
+
+
+class MicobotPolicy:
+    """MICoBot: the meta-planner (L1), the planner (L2) and the verbal executor (L3).
+
+    It understands the human's words with its parser, not the simulated human's act.
+
+    Args:
+        task: The task.
+        runner: The sandbox programs run in (a :class:`micobot.program.sandbox.Sandbox` by
+            default, one worker process per policy).
+        alpha: The human-effort factor (the task's by default).
+        q_robot: The robot's Q-function (the task's shipped model, else the prior).
+        hierarchy: Talk in abstract steps (the plan hierarchy).
+        initiative: ``mixed``, ``robot`` (R-init) or ``human`` (H-init).
+        fixed_p_help: Keep p_H at this value (the "w/o p_H" ablation).
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        *,
+        runner: ProgramRunner | None = None,
+        alpha: float | None = None,
+        q_robot: QFunction | None = None,
+        hierarchy: bool = True,
+        initiative: str = "mixed",
+        fixed_p_help: float | None = None,
+    ) -> None:
+        from micobot.program.sandbox import Sandbox
+
+        self.task = task
+        world = World(task)
+        estimator: HelpfulnessEstimator = (
+            FixedHelpfulness(fixed_p_help)
+            if fixed_p_help is not None
+            else BetaSentimentHelpfulness()
+        )
+        self.planner = MicobotPlanner(
+            Allocator(world, q_robot or robot_q(world), HumanQ(world)),
+            OfflineParser(task),
+            estimator,
+            OfflineMetaPlanner(),
+            runner or Sandbox(),
+            alpha=alpha if alpha is not None else task.alpha,
+            hierarchy=hierarchy,
+            initiative=initiative,
+        )
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self.planner.reset()
+
+    @property
+    def p_help(self) -> float:
+        return self.planner.estimator.p_help
+
+    def annotations(self) -> dict[str, object]:
+        return self.planner.annotations()
+
+    def act(self, observation: Observation) -> RobotAction:
+        if observation.next_step >= len(self.task.steps):
+            return RobotAction.wait()
+        heard = observation.human_utterance
+        last = observation.done_by[observation.next_step - 1] if observation.next_step else None
+        decision = self.planner.turn(
+            heard.text if heard else None, observation.state, observation.next_step, last
+        )
+        return self._execute(decision, observation.next_step)
+
+    def _execute(self, decision: Decision, next_step: int) -> RobotAction:
+        """L3 for words: a verbal primitive becomes a templated, grounded utterance."""
+        task, rng = self.task, self._rng
+        robot, human = decision.robot_steps, decision.human_steps
+        if decision.kind == "do_next":
+            return RobotAction.do(next_step)
+        if decision.kind == "wait":
+            return RobotAction.wait()
+        if decision.kind in ("ask", "explain"):
+            act = RobotAct.ASK_FOR_HELP if decision.kind == "ask" else RobotAct.EXPLAIN_INCAPABILITY
+            text = self._line(act.value, steps=describe_steps(task, human, rng))
+            return RobotAction.say(act, text, human_steps=human)
+        if decision.kind == "propose_split":
+            text = self._line(
+                "propose_split",
+                robot_part=describe_steps(task, robot, rng),
+                human_part=describe_steps(task, human, rng),
+            )
+            return RobotAction.say(
+                RobotAct.PROPOSE_SPLIT, text, robot_steps=robot, human_steps=human
+            )
+        if decision.accept:
+            key = "respond_accept" if robot else "respond_thanks"
+            text = self._line(key, steps=describe_steps(task, robot, rng))
+            return RobotAction.say(RobotAct.RESPOND, text, robot_steps=robot, accept=True)
+        text = self._line("respond_reject", steps=describe_steps(task, human, rng))
+        return RobotAction.say(RobotAct.RESPOND, text, human_steps=human, accept=False)
+
+    def _line(self, key: str, **slots: str) -> str:
+        return fill(choose(templates("robot")[key], self._rng), **slots)
+
+
+class OperatorGate:
+    """The paper's safety gate: every physical action is shown to an operator, who confirms
+    or blocks it. A blocked action becomes a wait (the robot stays put and says so).
+
+    Args:
+        policy: The robot policy whose physical actions are gated.
+        confirm: Shown each physical action (the step and its primitive); returns whether
+            to let it run.
+    """
+
+    def __init__(self, policy: RobotPolicy, confirm: Callable[[int, str], bool]) -> None:
+        self.policy, self.confirm = policy, confirm
+        self.blocked = 0
+        self.task: Task | None = None
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        self.task, self.blocked = task, 0
+        self.policy.reset(task, rng)
+
+    def act(self, observation: Observation) -> RobotAction:
+        action = self.policy.act(observation)
+        physical = (
+            action.kind is ActionKind.DO and action.step is not None and self.task is not None
+        )
+        if physical and not self.confirm(action.step, str(self.task.steps[action.step].primitive)):  # type: ignore[index,union-attr,arg-type]
+            self.blocked += 1
+            return RobotAction.wait()
+        return action
+
+    def annotations(self) -> dict[str, object]:
+        return {**self.policy.annotations(), "blocked": self.blocked}

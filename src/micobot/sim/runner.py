@@ -80,6 +80,7 @@ def run_episode(
         if on_turn is not None:
             on_turn(observation, action, new)
     summary = collaboration.summary()
+    summary["faults"] = int(policy.annotations().get("faults", 0) or 0)  # type: ignore[call-overload]
     summary["seed"] = seed
     if log is not None:
         _write(log, {"summary": summary})

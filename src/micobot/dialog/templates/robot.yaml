@@ -18,7 +18,7 @@ propose_split:
   - "How about I {robot_part}, and you {human_part}?"
   - "I'll {robot_part} for you; could you then {human_part}?"
   - "Let's split it: I {robot_part}, you {human_part}. Does that work?"
-  - "I can take care of {robot_part}; would you {human_part}?"
+  - "I can {robot_part} myself; would you {human_part}?"
 respond_accept:
   - "Great! I'll happily {steps}."
   - "Sure, I'll {steps}."

@@ -1,0 +1,89 @@
+"""Benchmark the program sandbox: round-trip time of a small program through Sandbox.run.
+
+A typical selection program (a loop over six steps, a branch, three API calls, an f-string)
+runs through a warm worker, first the same program every time, as an episode reruns its
+last good program (the parent's check and the worker's compiled code are remembered), then
+a new program every time (a distinct comment defeats both caches, so the program is parsed,
+checked twice and compiled). The worker's start-up is timed too: it is paid on the first
+run and after each fault that discards the worker (a timeout, the memory limit, a crash).
+
+    python benchmarks/sandbox.py                # 2000 runs of each
+    python benchmarks/sandbox.py --runs 500
+
+Timings are wall-clock per run, median and 99th percentile; run on a quiet machine.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Annotated
+
+import typer
+
+from micobot.program import Call, PlainData, Sandbox
+
+PROGRAM = """
+picked = []
+total = 0
+for i, step in enumerate(steps):
+    total += step["cost"]
+    if step["robot"] and step["cost"] <= budget:
+        assign(i, "robot")
+    else:
+        picked.append(i)
+if picked:
+    ask(picked, f"could you do {len(picked)} of the steps? ({total} s in all)")
+"""
+INPUTS: dict[str, PlainData] = {
+    "steps": [{"name": f"step {i}", "robot": i % 3 != 1, "cost": i + 1} for i in range(6)],
+    "budget": 4,
+}
+API = ("assign", "ask")
+
+
+def percentiles(seconds: list[float]) -> tuple[float, float]:
+    ordered = sorted(seconds)
+    p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
+    return statistics.median(ordered) * 1e3, p99 * 1e3
+
+
+def time_runs(box: Sandbox, sources: list[str]) -> list[float]:
+    times = []
+    for source in sources:
+        started = time.perf_counter()
+        calls = box.run(source, INPUTS, API)
+        times.append(time.perf_counter() - started)
+        assert calls[0] == Call("assign", (0, "robot")), calls
+    return times
+
+
+def main(
+    runs: Annotated[int, typer.Option(help="Runs per measurement.")] = 2000,
+    starts: Annotated[int, typer.Option(help="Worker start-ups to time.")] = 5,
+) -> None:
+    print(f"Sandbox.run round trip, {runs} runs each (warm worker)\n")
+    print("| program | median ms | p99 ms |")
+    print("|---|---:|---:|")
+    with Sandbox() as box:
+        box.start()
+        time_runs(box, [PROGRAM] * 50)  # warm up
+        median, p99 = percentiles(time_runs(box, [PROGRAM] * runs))
+        print(f"| the same each run (cached check and code) | {median:.3f} | {p99:.3f} |")
+        fresh = [f"{PROGRAM}# variant {i}\n" for i in range(runs)]
+        median, p99 = percentiles(time_runs(box, fresh))
+        print(
+            f"| a new one each run (parsed, checked twice, compiled) | {median:.3f} | {p99:.3f} |"
+        )
+    start_times = []
+    for _ in range(starts):
+        box = Sandbox()
+        started = time.perf_counter()
+        box.start()
+        start_times.append(time.perf_counter() - started)
+        box.close()
+    print(f"\nworker start-up: median {statistics.median(start_times) * 1e3:.0f} ms over {starts}")
+
+
+if __name__ == "__main__":
+    typer.run(main)

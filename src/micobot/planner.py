@@ -1,0 +1,222 @@
+"""L2, the planner: one turn of MICoBot's decision (paper, Sec. IV-B and Fig. 4).
+
+Each turn: understand what the human said (if anything); update p_H; have the
+meta-planner write the turn's Program and run its allocation code in the sandbox, which
+adds constraints; solve Eq. 1 under all constraints (relaxing the newest when infeasible);
+run its action-selection code in the sandbox, which picks the next action. A faulty program
+is handled by the meta-planner's fault recovery. The planner knows protocols, not engines:
+it is handed its parser, estimator, meta-planner, sandbox and Q-functions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol, cast
+
+from micobot.agent import Agent
+from micobot.allocation import Allocator, Plan
+from micobot.constraints import ConstraintSet
+from micobot.dialog.acts import HumanAct
+from micobot.dialog.understanding import Parse
+from micobot.helpfulness import HelpfulnessEstimator
+from micobot.program.api import (
+    ALLOCATION_API,
+    SELECTION_API,
+    Decision,
+    Program,
+    constraints_from_calls,
+    decision_from_calls,
+    selection_inputs,
+)
+from micobot.program.metaplanner import (
+    Context,
+    FaultLog,
+    MetaPlanner,
+    ProgramRunner,
+    run_with_recovery,
+)
+from micobot.world import WorldState
+
+
+class Understanding(Protocol):
+    """Language understanding (the offline parser, or a language model)."""
+
+    def parse(self, text: str, *, pending: tuple[int, ...] = (), next_step: int = 0) -> Parse: ...
+
+
+@dataclass
+class TurnRecord:
+    """What the planner decided in one turn, for the log."""
+
+    heard: Parse | None
+    p_help: float
+    plan: Plan
+    decision: Decision
+    program: Program
+
+
+@dataclass
+class _Dialog:
+    pending: tuple[int, ...] = ()
+    proposal: tuple[tuple[int, ...], tuple[int, ...]] | None = None
+    refused: set[int] = field(default_factory=set)
+    explained: set[int] = field(default_factory=set)
+    split_offered: set[int] = field(default_factory=set)  # abstract steps
+
+
+class MicobotPlanner:
+    """MICoBot's L2 planner.
+
+    Args:
+        allocator: Eq. 1 for the task (with its Q-functions).
+        parser: Language understanding.
+        estimator: p_H.
+        meta: The meta-planner (L1).
+        runner: The sandbox every program runs in.
+        alpha: The human-effort factor.
+        hierarchy: Talk in abstract steps and bundle them (the plan hierarchy).
+        initiative: ``mixed``, ``robot`` (the human's initiatives are not taken up) or
+            ``human`` (the robot never initiates dialog).
+    """
+
+    def __init__(
+        self,
+        allocator: Allocator,
+        parser: Understanding,
+        estimator: HelpfulnessEstimator,
+        meta: MetaPlanner,
+        runner: ProgramRunner,
+        *,
+        alpha: float,
+        hierarchy: bool = True,
+        initiative: str = "mixed",
+    ) -> None:
+        if initiative not in ("mixed", "robot", "human"):
+            raise ValueError(f"initiative must be mixed, robot or human, not {initiative!r}")
+        self.allocator, self.parser, self.estimator = allocator, parser, estimator
+        self.meta, self.runner = meta, runner
+        self.task = allocator.world.task
+        self.alpha, self.hierarchy, self.initiative = alpha, hierarchy, initiative
+        self.reset()
+
+    def reset(self) -> None:
+        self.estimator.reset()
+        self.constraints = ConstraintSet.for_task(self.task, hierarchy=self.hierarchy)
+        self.dialog = _Dialog()
+        self.faults = FaultLog()
+        self.last_good: Program | None = None
+        self.turns = 0
+        self.record: TurnRecord | None = None
+
+    def turn(
+        self, text: str | None, state: WorldState, next_step: int, last_doer: Agent | None
+    ) -> Decision:
+        """Decide the robot's next action after the human said ``text`` (``None``: silence)."""
+        self.turns += 1
+        d = self.dialog
+        heard = self.parser.parse(text, pending=d.pending, next_step=next_step) if text else None
+        if heard is not None:
+            answered = bool(d.pending)
+            self.estimator.observe(heard.act, heard.sentiment, answered_request=answered)
+            if answered and heard.act in (HumanAct.REJECT, HumanAct.INFORM):
+                d.refused.update(d.pending)
+        if (
+            self.initiative == "robot"
+            and heard is not None
+            and heard.act
+            in (
+                HumanAct.VOLUNTEER,
+                HumanAct.REQUEST_ROBOT,
+                HumanAct.PROPOSE_SPLIT,
+            )
+        ):
+            heard = Parse(HumanAct.OTHER, sentiment=heard.sentiment)  # R-init: not taken up
+        context = Context(self.task, heard, d.pending, d.proposal)
+        p_help = self.estimator.p_help
+
+        def run(program: Program) -> tuple[ConstraintSet, Plan, Decision]:
+            heard_data = None
+            if context.heard is not None:
+                heard_data = {
+                    "act": context.heard.act.value,
+                    "robot_steps": [s + 1 for s in context.heard.robot_steps],
+                    "human_steps": [s + 1 for s in context.heard.human_steps],
+                }
+            calls = self.runner.run(
+                program.allocation,
+                {"heard": heard_data, "next_step": next_step + 1},
+                ALLOCATION_API,
+            )
+            new, unties = constraints_from_calls(calls, self.task, self.turns)
+            constraints = self.constraints
+            for u in unties:
+                constraints = constraints.untie(self.task.bundles[u.abstract])
+            for c in new:
+                constraints = constraints.add(c)
+            plan = self.allocator.allocate(
+                state,
+                alpha=self.alpha,
+                p_help=p_help,
+                constraints=constraints,
+                first=next_step,
+                last_doer=last_doer,
+            )
+            abstract = (
+                self.task.steps[next_step].abstract if next_step < len(self.task.steps) else -1
+            )
+            inputs = selection_inputs(
+                task=self.task,
+                next_step=next_step,
+                allocation=plan.allocation,
+                infeasible=plan.infeasible_for_robot,
+                heard=heard_data,
+                pending=d.pending,
+                refused=sorted(d.refused),
+                explained=sorted(d.explained),
+                relaxed=[str(c) for c in plan.relaxed],
+                p_help=p_help,
+                initiative=self.initiative,
+                hierarchy=self.hierarchy,
+                split_offered=abstract in d.split_offered,
+            )
+            decision = decision_from_calls(
+                self.runner.run(program.selection, inputs, SELECTION_API), self.task
+            )
+            return constraints, plan, decision
+
+        program, outcome = run_with_recovery(
+            self.meta, self.runner, context, run, self.last_good, self.faults
+        )
+        constraints, plan, decision = cast(tuple[ConstraintSet, Plan, Decision], outcome)
+        self.constraints, self.last_good = constraints, program
+        self._remember(decision, heard)
+        self.record = TurnRecord(heard, p_help, plan, decision, program)
+        return decision
+
+    def _remember(self, decision: Decision, heard: Parse | None) -> None:
+        d = self.dialog
+        if heard is not None and heard.act in (HumanAct.ACCEPT, HumanAct.REJECT):
+            d.pending, d.proposal = (), None
+        if decision.kind in ("ask", "explain", "propose_split"):
+            d.pending = decision.human_steps
+            d.proposal = (
+                (decision.robot_steps, decision.human_steps)
+                if decision.kind == "propose_split"
+                else None
+            )
+            if decision.kind == "explain":
+                d.explained.update(decision.human_steps)
+            if decision.kind == "propose_split":
+                d.split_offered.update(self.task.steps[s].abstract for s in decision.human_steps)
+        elif decision.kind in ("do_next", "respond"):
+            d.pending, d.proposal = (), None
+
+    def annotations(self) -> dict[str, Any]:
+        plan = self.record.plan if self.record else None
+        return {
+            "p_help": round(self.estimator.p_help, 4),
+            "allocation": "".join(a.value for a in plan.allocation) if plan else "",
+            "relaxed": [str(c) for c in plan.relaxed] if plan else [],
+            "faults": self.faults.faults,
+            "heard": self.record.heard.to_json() if self.record and self.record.heard else None,
+        }

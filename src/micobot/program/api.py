@@ -1,0 +1,219 @@
+"""The Program API: what meta-planner code may call, and how the calls become decisions.
+
+A :class:`Program` has the paper's two parts. Its *allocation* code adds constraints from
+the dialog (``assign``, ``forbid``, ``at_most``, ``untie``); its *selection* code chooses
+the robot's next action (``do_next``, ``ask``, ``propose_split``, ``explain``, ``respond``,
+``wait``). Steps are numbered from 1 in programs, as people and language models number
+them. Programs only see plain data (:func:`selection_inputs`) and only call these
+functions; the sandbox records the calls, and this module turns them into typed
+constraints and an action, rejecting calls that make no sense.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from micobot.agent import Agent
+from micobot.constraints import Assign, AtMost, Constraint, Forbid
+from micobot.errors import MicobotError
+from micobot.program.sandbox import Call
+from micobot.task import Task
+
+ALLOCATION_API = ("assign", "forbid", "at_most", "untie")
+SELECTION_API = ("do_next", "ask", "propose_split", "explain", "respond", "wait")
+
+
+class ProgramError(MicobotError):
+    """A program's calls do not make sense (an unknown step, a bad agent, no action)."""
+
+
+@dataclass(frozen=True)
+class Program:
+    """A meta-planner's output: allocation code and action-selection code (Python source)."""
+
+    allocation: str
+    selection: str
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The action selection code's choice.
+
+    Attributes:
+        kind: ``do_next``, ``ask``, ``propose_split``, ``explain``, ``respond`` or ``wait``.
+        robot_steps: 0-based steps the robot takes on (``propose_split``, ``respond``).
+        human_steps: 0-based steps asked of the human (``ask``, ``propose_split``,
+            ``explain``), or refused by the robot (``respond`` with ``accept=False``).
+        accept: For ``respond``.
+    """
+
+    kind: str
+    robot_steps: tuple[int, ...] = ()
+    human_steps: tuple[int, ...] = ()
+    accept: bool | None = None
+
+
+@dataclass(frozen=True)
+class Untie:
+    """The allocation code's request to untie the bundle of an abstract step (0-based)."""
+
+    abstract: int
+
+
+def constraints_from_calls(
+    calls: Sequence[Call], task: Task, said_at: int
+) -> tuple[list[Constraint], list[Untie]]:
+    """Typed constraints and untie requests from the allocation code's calls.
+
+    Raises:
+        ProgramError: naming the call, for a step, agent or count that does not exist.
+    """
+    n = len(task.steps)
+    constraints: list[Constraint] = []
+    unties: list[Untie] = []
+    for call in calls:
+        if call.name in ("assign", "forbid"):
+            _arity(call, 2)
+            step, agent = _step(call, call.args[0], n), _agent(call, call.args[1])
+            kind = Assign if call.name == "assign" else Forbid
+            constraints.append(kind(step, agent, said_at))
+        elif call.name == "at_most":
+            if len(call.args) not in (2, 3):
+                raise ProgramError(f"{_show(call)}: at_most(agent, k) or at_most(agent, k, steps)")
+            agent, k = _agent(call, call.args[0]), call.args[1]
+            if not isinstance(k, int) or isinstance(k, bool) or k < 0:
+                raise ProgramError(f"{_show(call)}: k must be a whole number of at least 0")
+            steps = call.args[2] if len(call.args) == 3 else None
+            scope = None if steps is None else frozenset(_steps(call, steps, n))
+            constraints.append(AtMost(agent, k, scope, said_at))
+        elif call.name == "untie":
+            _arity(call, 1)
+            a = call.args[0]
+            if not isinstance(a, int) or isinstance(a, bool) or not 1 <= a <= len(task.plan):
+                raise ProgramError(f"{_show(call)}: abstract steps are 1 to {len(task.plan)}")
+            unties.append(Untie(a - 1))
+        else:
+            raise ProgramError(
+                f"{_show(call)}: allocation code may call {', '.join(ALLOCATION_API)}"
+            )
+    return constraints, unties
+
+
+def decision_from_calls(calls: Sequence[Call], task: Task) -> Decision:
+    """The action from the selection code's calls: exactly one action call.
+
+    Raises:
+        ProgramError: when there is no action, more than one, or a bad argument.
+    """
+    actions = [c for c in calls if c.name in SELECTION_API]
+    if len(actions) != 1 or len(calls) != 1:
+        names = ", ".join(SELECTION_API)
+        raise ProgramError(
+            f"selection code must call exactly one of {names}, made {len(calls)} calls"
+        )
+    call, n = actions[0], len(task.steps)
+    if call.name in ("do_next", "wait"):
+        _arity(call, 0)
+        return Decision(call.name)
+    if call.name in ("ask", "explain"):
+        _arity(call, 1)
+        return Decision(call.name, human_steps=tuple(_steps(call, call.args[0], n, nonempty=True)))
+    if call.name == "propose_split":
+        _arity(call, 2)
+        robot = tuple(_steps(call, call.args[0], n, nonempty=True))
+        human = tuple(_steps(call, call.args[1], n, nonempty=True))
+        if set(robot) & set(human):
+            raise ProgramError(f"{_show(call)}: a step cannot go to both")
+        return Decision("propose_split", robot, human)
+    _arity(call, 2)  # respond(accept, steps)
+    accept = call.args[0]
+    if not isinstance(accept, bool):
+        raise ProgramError(f"{_show(call)}: respond(accept, steps) needs True or False")
+    steps = tuple(_steps(call, call.args[1], n))
+    return Decision("respond", steps if accept else (), () if accept else steps, accept)
+
+
+def selection_inputs(
+    *,
+    task: Task,
+    next_step: int,
+    allocation: Sequence[Agent],
+    infeasible: Sequence[int],
+    heard: dict[str, Any] | None,
+    pending: Sequence[int],
+    refused: Sequence[int],
+    explained: Sequence[int],
+    relaxed: Sequence[str],
+    p_help: float,
+    initiative: str,
+    hierarchy: bool,
+    split_offered: bool,
+) -> dict[str, Any]:
+    """The plain data a selection program reads (steps 1-based).
+
+    ``allocation`` covers the remaining steps; ``human_run`` is the human's run of steps
+    from the next one, within its abstract step when the hierarchy is on, and
+    ``bundle_robot_can`` those of the current abstract step the robot can do.
+    """
+    remaining = list(range(next_step, len(task.steps)))
+    alloc = dict(zip(remaining, allocation, strict=True))
+    abstract = task.steps[next_step].abstract if remaining else 0
+    bundle = list(task.bundles[abstract]) if hierarchy else [next_step]
+    run = []
+    for s in remaining:
+        if s not in bundle or alloc[s] is not Agent.HUMAN:
+            break
+        run.append(s + 1)
+    cannot = set(infeasible)
+    return {
+        "next_step": next_step + 1,
+        "allocation": [a.value for a in allocation],
+        "infeasible": [s + 1 for s in sorted(cannot)],
+        "heard": heard,
+        "pending": [s + 1 for s in pending],
+        "refused": [s + 1 for s in refused],
+        "explained": [s + 1 for s in explained],
+        "relaxed": list(relaxed),
+        "p_help": round(p_help, 4),
+        "initiative": initiative,
+        "split_offered": split_offered,
+        "human_run": run,
+        "bundle": [s + 1 for s in bundle if s >= next_step],
+        "bundle_robot_can": [s + 1 for s in bundle if s >= next_step and s not in cannot],
+        "bundle_robot_cannot": [s + 1 for s in bundle if s >= next_step and s in cannot],
+    }
+
+
+def _show(call: Call) -> str:
+    return f"{call.name}({', '.join(map(repr, call.args))})"
+
+
+def _arity(call: Call, n: int) -> None:
+    if len(call.args) != n:
+        raise ProgramError(f"{_show(call)}: {call.name} takes {n} argument(s)")
+
+
+def _step(call: Call, value: Any, n: int) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= n:
+        raise ProgramError(f"{_show(call)}: steps are whole numbers from 1 to {n}")
+    return value - 1
+
+
+def _steps(call: Call, value: Any, n: int, *, nonempty: bool = False) -> list[int]:
+    if isinstance(value, int) and not isinstance(value, bool):
+        value = [value]
+    if not isinstance(value, list | tuple):
+        raise ProgramError(f"{_show(call)}: steps must be a list of step numbers")
+    steps = sorted({_step(call, v, n) for v in value})
+    if nonempty and not steps:
+        raise ProgramError(f"{_show(call)}: name at least one step")
+    return steps
+
+
+def _agent(call: Call, value: Any) -> Agent:
+    try:
+        return Agent.parse(str(value))
+    except ValueError:
+        raise ProgramError(f"{_show(call)}: the agent is 'R' (robot) or 'H' (human)") from None

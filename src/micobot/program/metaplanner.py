@@ -1,0 +1,136 @@
+"""L1, the meta-planner: it writes each turn's Program, and recovers from faulty ones.
+
+The offline meta-planner writes the allocation code from the parse of what the human just
+said (``assign``/``forbid``/``untie`` calls), and the action-selection code from its
+versioned strategy (``program/offline.yaml``). A language-model meta-planner writes both
+from a prompt and plugs into the same :class:`MetaPlanner` protocol.
+
+Fault recovery (paper, Appendix "Fault Recovery"): a program that the sandbox rejects or
+that faults is re-queried up to 2 times; then the newest human utterance is ignored for 2
+more tries; then the last good program is kept. Every fault is counted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
+from typing import Any, Protocol
+
+import yaml
+
+from micobot.dialog.acts import HumanAct
+from micobot.dialog.understanding import Parse
+from micobot.errors import MicobotError
+from micobot.program.api import ALLOCATION_API, Program, ProgramError
+from micobot.program.sandbox import Call
+from micobot.task import Task
+
+
+class ProgramRunner(Protocol):
+    """Runs a program in isolation and returns the API calls it made (the sandbox)."""
+
+    def run(self, source: str, inputs: Mapping[str, Any], api: Collection[str]) -> list[Call]: ...
+
+
+@dataclass(frozen=True)
+class Context:
+    """What the meta-planner knows when it writes a turn's program."""
+
+    task: Task
+    heard: Parse | None
+    pending: tuple[int, ...]  # steps (0-based) asked of the human, if a request is pending
+    proposal: tuple[tuple[int, ...], tuple[int, ...]] | None  # the robot's pending split (R, H)
+
+
+class MetaPlanner(Protocol):
+    def write(self, context: Context, *, feedback: str | None = None) -> Program:
+        """This turn's program; ``feedback`` says why the previous attempt failed."""
+        ...
+
+
+@cache
+def offline_strategy() -> str:
+    text = (resources.files("micobot.program") / "offline.yaml").read_text(encoding="utf-8")
+    data = yaml.safe_load(text)
+    return str(data["selection"])
+
+
+class OfflineMetaPlanner:
+    """Writes programs from the parse, without a language model."""
+
+    def write(self, context: Context, *, feedback: str | None = None) -> Program:
+        lines: list[str] = []
+        heard, task = context.heard, context.task
+        if heard is not None:
+            if heard.act is HumanAct.PROPOSE_SPLIT or (
+                heard.act is HumanAct.ACCEPT and context.proposal is not None
+            ):
+                robot, human = (
+                    (heard.robot_steps, heard.human_steps)
+                    if heard.act is HumanAct.PROPOSE_SPLIT
+                    else context.proposal or ((), ())
+                )
+                for a in sorted({task.steps[s].abstract for s in (*robot, *human)}):
+                    lines.append(f"untie({a + 1})")
+                lines += [f'assign({s + 1}, "R")' for s in robot]
+                lines += [f'assign({s + 1}, "H")' for s in human]
+            elif heard.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT):
+                lines += [f'assign({s + 1}, "H")' for s in heard.human_steps]
+            elif heard.act is HumanAct.REQUEST_ROBOT:
+                lines += [f'assign({s + 1}, "R")' for s in heard.robot_steps]
+        return Program("\n".join(lines) + "\n", offline_strategy())
+
+
+@dataclass
+class FaultLog:
+    """Faults met while running programs (logged and counted in the summary)."""
+
+    faults: int = 0
+    messages: list[str] = field(default_factory=list)
+
+    def add(self, message: str) -> None:
+        self.faults += 1
+        self.messages.append(message)
+
+
+def run_with_recovery(
+    meta: MetaPlanner,
+    runner: ProgramRunner,
+    context: Context,
+    run_program: Any,
+    last_good: Program | None,
+    log: FaultLog,
+) -> tuple[Program, Any]:
+    """Write and run a program with the paper's fault recovery.
+
+    ``run_program(program)`` runs both parts and returns their result, raising
+    :class:`MicobotError` on a fault. Tries: the context as it is (1 + 2 re-queries), then
+    without the newest utterance (2 more), then ``last_good``.
+
+    Raises:
+        MicobotError: when every try and the last good program fail.
+    """
+    feedback: str | None = None
+    quiet = Context(context.task, None, context.pending, context.proposal)
+    for attempt, ctx in enumerate([context] * 3 + [quiet] * 2):
+        try:
+            program = meta.write(ctx, feedback=feedback)
+            return program, run_program(program)
+        except MicobotError as exc:
+            feedback = str(exc)
+            log.add(f"try {attempt + 1}: {feedback}")
+    if last_good is not None:
+        try:
+            return last_good, run_program(last_good)
+        except MicobotError as exc:
+            log.add(f"last good program: {exc}")
+            raise
+    raise ProgramError("no program ran and none ran before")
+
+
+def allocation_calls(
+    runner: ProgramRunner, program: Program, inputs: Mapping[str, Any]
+) -> Sequence[Call]:
+    return runner.run(program.allocation, inputs, ALLOCATION_API)

@@ -1,0 +1,125 @@
+"""Plain data, the only values that cross between a program and the planner, and its codec.
+
+Plain data is ``None``, booleans, integers, floats, strings, and lists, tuples and dicts of
+those (dict keys are scalars), nested at most :data:`MAX_DATA_DEPTH` deep. Checking copies
+it with exact builtin types, so no subclass, view or object with behaviour of its own ever
+reaches the other side, and charges it to a size budget as it goes.
+
+The codec is :mod:`pickle` with every global refused: such a pickle can build only the
+builtin containers and scalars, never call anything, and what it builds is checked again.
+"""
+
+from __future__ import annotations
+
+import io
+import pickle
+from typing import TypeAlias
+
+Scalar: TypeAlias = bool | int | float | str | None
+PlainData: TypeAlias = (
+    Scalar | list["PlainData"] | tuple["PlainData", ...] | dict[Scalar, "PlainData"]
+)
+"""JSON-like values, with tuples kept apart from lists."""
+
+MAX_DATA_DEPTH = 5
+"""How deeply containers may nest: ``[[[[[0]]]]]`` is as deep as it gets."""
+
+_SCALAR_TYPES = (type(None), bool, int, float, str)
+
+
+class NotPlainData(Exception):
+    """A value is not plain data (internal: the sandbox turns it into a fault or a TypeError)."""
+
+
+class TooLarge(Exception):
+    """Plain data over its size budget (internal, like :class:`NotPlainData`)."""
+
+
+class Meter:
+    """What is left of a size budget, in approximate bytes.
+
+    A string costs its length plus one, an integer its bytes, any other scalar 8, a
+    container 2 plus its items: close to the pickled size, and cheap to count.
+    """
+
+    __slots__ = ("left",)
+
+    def __init__(self, budget: int) -> None:
+        self.left = budget
+
+    def spend(self, amount: int) -> None:
+        """Charge ``amount``.
+
+        Raises:
+            TooLarge: The budget is exhausted.
+        """
+        self.left -= amount
+        if self.left < 0:
+            raise TooLarge
+
+
+def plain_copy(value: object, meter: Meter, depth: int = 0) -> PlainData:
+    """Copy plain data with exact builtin types, charging ``meter``.
+
+    Args:
+        value: What to copy.
+        meter: The budget to charge.
+        depth: How many containers enclose ``value`` already.
+
+    Returns:
+        A copy that shares no container with ``value``.
+
+    Raises:
+        NotPlainData: Something is not plain data or nests deeper than
+            :data:`MAX_DATA_DEPTH` (which also stops cycles).
+        TooLarge: The budget ran out.
+    """
+    if type(value) is str:
+        meter.spend(len(value) + 1)
+        return value
+    if type(value) is int:
+        meter.spend(value.bit_length() // 8 + 1)
+        return value
+    if value is None or type(value) is bool or type(value) is float:
+        meter.spend(8)
+        return value
+    if type(value) is not list and type(value) is not tuple and type(value) is not dict:
+        raise NotPlainData(f"a {type(value).__name__} is not plain data")
+    if depth >= MAX_DATA_DEPTH:
+        raise NotPlainData(f"containers nest more than {MAX_DATA_DEPTH} deep")
+    meter.spend(2)
+    if type(value) is dict:
+        copy: dict[Scalar, PlainData] = {}
+        for key, item in value.items():
+            if type(key) not in _SCALAR_TYPES:
+                raise NotPlainData(f"a dict key of type {type(key).__name__} is not plain data")
+            plain_copy(key, meter, depth + 1)  # to charge it: a scalar is its own copy
+            copy[key] = plain_copy(item, meter, depth + 1)
+        return copy
+    items = [plain_copy(item, meter, depth + 1) for item in value]
+    return items if type(value) is list else tuple(items)
+
+
+def dumps(value: object) -> bytes:
+    """Encode a message (of plain data, or of the sandbox's own tuples of it)."""
+    return pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+class _NoGlobals(pickle.Unpickler):
+    def find_class(self, module: str, name: str) -> object:
+        raise pickle.UnpicklingError(f"refused to load the global {module}.{name}")
+
+    def persistent_load(self, pid: object) -> object:
+        raise pickle.UnpicklingError("refused a persistent id")
+
+
+def loads(data: bytes) -> object:
+    """Decode a message without ever calling or importing anything.
+
+    Raises:
+        NotPlainData: The bytes are not a pickle of builtin containers and scalars.
+    """
+    try:
+        return _NoGlobals(io.BytesIO(data)).load()
+    except Exception as exc:  # a malformed pickle can raise almost anything
+        raise NotPlainData(f"undecodable message ({type(exc).__name__})") from None

@@ -1,0 +1,612 @@
+"""The sandbox every meta-planner program runs in: a persistent, resource-limited worker.
+
+A meta-planner (an LLM or an offline engine) writes a small Python program against a tiny
+API; the program's effect is the list of API calls it makes, which :meth:`Sandbox.run`
+returns as :class:`Call` values. Two layers contain a program:
+
+1. :func:`~micobot.program.allowlist.check_program`, a static allow-list over its syntax
+   tree, applied in the parent before anything is sent and again in the worker.
+2. A worker process started with the ``spawn`` context and reused across runs: its address
+   space (``RLIMIT_AS``) and CPU time (``RLIMIT_CPU``, a backstop) are limited inside it, a
+   wall-clock timeout is enforced from the parent, which kills the worker and starts a
+   fresh one on the next run, and only plain data crosses the pipe, checked on both sides.
+
+Each run gets fresh globals: a fresh dict of the allowed builtins, copies of the inputs and
+fresh recording stubs for the API functions, so nothing a program does reaches the next.
+
+Limits, honestly: the worker is an ordinary process, not an operating-system sandbox (no
+seccomp, no namespaces, and it runs as the parent's user); were the allow-list bypassed, a
+program could do what that user can. The allow-list keeps a program away from the
+interpreter; the process keeps a runaway program away from the planner.
+"""
+
+from __future__ import annotations
+
+import ast
+import builtins
+import contextlib
+import gc
+import multiprocessing
+import os
+import resource
+import signal
+import threading
+import warnings
+import weakref
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
+from types import CodeType, TracebackType
+from typing import TypeAlias, TypeVar
+
+from micobot.errors import MicobotError
+from micobot.program.allowlist import (
+    ALLOWED_BUILTINS,
+    FILENAME,
+    ProgramRejected,
+    check_program,
+)
+from micobot.program.plaindata import (
+    Meter,
+    NotPlainData,
+    PlainData,
+    TooLarge,
+    dumps,
+    loads,
+    plain_copy,
+)
+
+__all__ = ["Call", "PlainData", "ProgramFault", "ProgramRejected", "Sandbox", "check_program"]
+
+_BUILTINS = tuple((name, getattr(builtins, name)) for name in sorted(ALLOWED_BUILTINS))
+_REASON_CHARS = 300
+_CACHE_SIZE = 256  # programs remembered as checked (parent) and compiled (worker)
+_CodeKey: TypeAlias = tuple[str, tuple[str, ...], tuple[str, ...]]
+_K = TypeVar("_K")
+_V = TypeVar("_V")
+
+
+class ProgramFault(MicobotError):
+    """A checked program failed while running: an exception, a limit, or a dead worker.
+
+    The calls it made before failing are discarded: a program either runs to its end or
+    has no effect.
+
+    Attributes:
+        reason: What happened (``"timed out after 0.5 s"``, ``"NameError: ..."``).
+        line: The program's line when it failed, when known.
+    """
+
+    def __init__(self, reason: str, line: int | None = None) -> None:
+        self.reason = reason
+        self.line = line
+        super().__init__(f"line {line}: {reason}" if line is not None else reason)
+
+
+@dataclass(frozen=True)
+class Call:
+    """One call a program made to an API function.
+
+    Attributes:
+        name: The API function.
+        args: Its positional arguments, as they were when the call was made.
+    """
+
+    name: str
+    args: tuple[PlainData, ...]
+
+
+@dataclass(frozen=True)
+class _Limits:
+    """What the worker enforces itself (the parent enforces the wall clock)."""
+
+    memory_bytes: int
+    cpu_backstop_s: int
+    max_calls: int
+    max_output_bytes: int
+    max_chars: int
+    max_depth: int
+
+
+class Sandbox:
+    """Runs checked programs in a persistent worker process with limits.
+
+    The worker is started on the first run (or by :meth:`start`) and reused; a timeout, a
+    memory fault or a dead worker discards it, and the next run starts a fresh one, so a
+    hostile program costs one fault and the episode goes on. Runs are serialised by a lock:
+    use a sandbox from one thread (others wait their turn). :meth:`close` stops the worker;
+    so does leaving a ``with`` block. A later run would start a new one.
+
+    Programs passed by the parent's check, and the worker's compiled code, are remembered
+    (the last 256), since an episode reruns the same programs; a new program costs about
+    a millisecond more than a known one.
+
+    Like any ``spawn`` child, the worker first runs the parent's ``__main__`` module under
+    another name, so its ``if __name__ == "__main__":`` block is skipped: a script that
+    starts a sandbox must keep its work inside such a block.
+
+    Args:
+        timeout_s: Wall-clock seconds a program may run, from the parent's point of view.
+        memory_mb: The worker's address-space limit, interpreter included (about 160 MB
+            of it is the interpreter and micobot's imports).
+        cpu_backstop_s: CPU seconds per program after which the kernel stops the worker;
+            it matters only if the parent cannot enforce the timeout.
+        max_calls: The most API calls a program may make.
+        max_output_bytes: The most (approximate) bytes of API arguments a program may emit.
+        max_input_bytes: The most (approximate) bytes of inputs a run may carry.
+        max_chars: The longest program accepted.
+        max_depth: The deepest nesting accepted (see ``check_program``).
+        start_timeout_s: How long the worker may take to start.
+
+    Raises:
+        ValueError: A limit is not positive.
+    """
+
+    def __init__(
+        self,
+        *,
+        timeout_s: float = 0.5,
+        memory_mb: int = 512,
+        cpu_backstop_s: int = 2,
+        max_calls: int = 200,
+        max_output_bytes: int = 64 * 1024,
+        max_input_bytes: int = 1024 * 1024,
+        max_chars: int = 4000,
+        max_depth: int = 10,
+        start_timeout_s: float = 60.0,
+    ) -> None:
+        given = {
+            "timeout_s": timeout_s,
+            "memory_mb": memory_mb,
+            "cpu_backstop_s": cpu_backstop_s,
+            "max_calls": max_calls,
+            "max_output_bytes": max_output_bytes,
+            "max_input_bytes": max_input_bytes,
+            "max_chars": max_chars,
+            "max_depth": max_depth,
+            "start_timeout_s": start_timeout_s,
+        }
+        for name, value in given.items():
+            if not value > 0:
+                raise ValueError(f"Sandbox {name} must be positive, got {value!r}")
+        self._timeout_s = timeout_s
+        self._start_timeout_s = start_timeout_s
+        self._max_input_bytes = max_input_bytes
+        self._limits = _Limits(
+            memory_bytes=memory_mb * 1024 * 1024,
+            cpu_backstop_s=cpu_backstop_s,
+            max_calls=max_calls,
+            max_output_bytes=max_output_bytes,
+            max_chars=max_chars,
+            max_depth=max_depth,
+        )
+        # Pickles of plain data stay within a small multiple of the metered size.
+        self._max_reply_bytes = 8 * max_output_bytes + 4096
+        self._lock = threading.Lock()
+        self._worker: _Worker | None = None
+        self._passed: dict[tuple[str, frozenset[str], frozenset[str]], None] = {}
+
+    def run(self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]) -> list[Call]:
+        """Check and run a program; return the API calls it made, in order.
+
+        Args:
+            source: The program.
+            inputs: Values bound as variables before it runs; they are copied, so neither
+                the program nor the sandbox changes them.
+            api: The API functions it may call. In the worker each is a stub that records
+                its positional arguments (plain data only) and returns ``None``.
+
+        Returns:
+            One :class:`Call` per API call, in the order made.
+
+        Raises:
+            ProgramRejected: The program fails ``check_program``; nothing ran.
+            ProgramFault: It failed while running: an exception, the timeout, the memory
+                limit, too many calls or too much output, a non-data argument, or the worker
+                died. Its calls are discarded.
+            TypeError: An input is not plain data.
+            ValueError: An input or API name is not a plain identifier, names collide, or
+                the inputs are too large.
+        """
+        with self._lock:
+            self._check(source, inputs, api)
+            api_names = frozenset(api)
+            request = dumps((source, self._plain_inputs(inputs), sorted(api_names)))
+            return self._calls(self._exchange(request), api_names)
+
+    def start(self) -> None:
+        """Start the worker now rather than on the first run (it takes a fraction of a second).
+
+        Raises:
+            ProgramFault: The worker did not start.
+        """
+        with self._lock:
+            self._live_worker()
+
+    def close(self) -> None:
+        """Stop the worker, if one is running."""
+        with self._lock:
+            self._discard()
+
+    @property
+    def worker_pid(self) -> int | None:
+        """The worker's process id, or ``None`` while none is running (for logs and tests)."""
+        worker = self._worker
+        return worker.process.pid if worker is not None and worker.usable() else None
+
+    def __enter__(self) -> Sandbox:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def _check(self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]) -> None:
+        """``check_program``, remembering what passed: an episode reruns the same programs."""
+        key = None
+        if type(source) is str and not isinstance(api, str):
+            with contextlib.suppress(TypeError):  # unhashable names: the check says what is wrong
+                key = (source, frozenset(api), frozenset(inputs))
+            if key in self._passed:
+                return
+        limits = self._limits
+        check_program(
+            source, api, inputs=list(inputs), max_chars=limits.max_chars, max_depth=limits.max_depth
+        )
+        if key is not None:
+            _remember(self._passed, key, None)
+
+    def _plain_inputs(self, inputs: Mapping[str, PlainData]) -> dict[str, PlainData]:
+        meter = Meter(self._max_input_bytes)
+        copies: dict[str, PlainData] = {}
+        for name, value in inputs.items():
+            try:
+                copies[name] = plain_copy(value, meter)
+            except NotPlainData as exc:
+                raise TypeError(f"input {name!r}: {exc}") from None
+            except TooLarge:
+                raise ValueError(
+                    f"the inputs are larger than {self._max_input_bytes} bytes "
+                    f"(at {name!r}); pass less or raise max_input_bytes"
+                ) from None
+        return copies
+
+    def _live_worker(self) -> _Worker:
+        worker = self._worker
+        if worker is not None and not worker.usable():
+            self._discard()
+            worker = None
+        if worker is None:
+            worker = self._worker = _Worker(self._limits, self._start_timeout_s)
+        return worker
+
+    def _discard(self) -> None:
+        if self._worker is not None:
+            self._worker.stop()
+            self._worker = None
+
+    def _exchange(self, request: bytes) -> object:
+        worker = self._live_worker()
+        try:
+            worker.conn.send_bytes(request)
+        except OSError:  # it died between runs; the program has not started, so start over
+            self._discard()
+            worker = self._live_worker()
+            try:
+                worker.conn.send_bytes(request)
+            except OSError as exc:
+                self._discard()
+                raise ProgramFault(f"the worker could not be reached ({exc})") from None
+        try:
+            if not worker.conn.poll(self._timeout_s):
+                self._discard()
+                raise ProgramFault(f"timed out after {self._timeout_s:g} s")
+            data = worker.conn.recv_bytes(self._max_reply_bytes)
+        except EOFError:
+            reason = worker.death()
+            self._discard()
+            raise ProgramFault(reason) from None
+        except OSError as exc:
+            self._discard()
+            raise ProgramFault(f"the worker's reply could not be read ({exc})") from None
+        except ProgramFault:
+            raise
+        except BaseException:  # interrupted while waiting: the worker's state is unknown
+            self._discard()
+            raise
+        try:
+            return loads(data)
+        except NotPlainData as exc:
+            self._discard()
+            raise ProgramFault(f"the worker sent back {exc}") from None
+
+    def _calls(self, reply: object, api: frozenset[str]) -> list[Call]:
+        """Check a reply as untrusted data and turn it into calls or a fault."""
+        limits = self._limits
+        if type(reply) is tuple and len(reply) == 4 and reply[0] == "fault":
+            _, line, reason, restart = reply
+            if (line is None or type(line) is int) and type(reason) is str:
+                if restart is not False:
+                    self._discard()
+                raise ProgramFault(reason[:_REASON_CHARS], line)
+        elif type(reply) is tuple and len(reply) == 2 and reply[0] == "ok":
+            entries = reply[1]
+            if type(entries) is list and len(entries) <= limits.max_calls:
+                meter = Meter(limits.max_output_bytes)
+                calls: list[Call] = []
+                try:
+                    for entry in entries:
+                        if type(entry) is not tuple or len(entry) != 2:
+                            break
+                        name, args = entry
+                        if type(name) is not str or name not in api or type(args) is not tuple:
+                            break
+                        meter.spend(len(name) + 2)
+                        calls.append(Call(name, tuple(plain_copy(a, meter) for a in args)))
+                    else:
+                        return calls
+                except (NotPlainData, TooLarge):
+                    pass
+        self._discard()
+        raise ProgramFault("the worker sent back a malformed reply")
+
+
+class _Worker:
+    """One worker process and the parent's end of its pipe."""
+
+    def __init__(self, limits: _Limits, start_timeout_s: float) -> None:
+        context = multiprocessing.get_context("spawn")
+        self.conn, child_conn = context.Pipe(duplex=True)
+        self.process = context.Process(
+            target=_worker_main,
+            args=(child_conn, limits),
+            name="micobot-program-sandbox",
+            daemon=True,
+        )
+        self.owner = os.getpid()
+        try:
+            self.process.start()
+        except BaseException:
+            self.conn.close()
+            raise
+        finally:
+            child_conn.close()
+        self._finalizer = weakref.finalize(self, _stop, self.process, self.conn, self.owner)
+        try:
+            ready = self.conn.poll(start_timeout_s) and loads(self.conn.recv_bytes(64)) == (
+                "ready",
+            )
+        except (EOFError, OSError, NotPlainData):
+            ready = False
+        if not ready:
+            reason = self.death()
+            self.stop()
+            raise ProgramFault(f"the sandbox worker did not start: {reason}")
+
+    def usable(self) -> bool:
+        """Whether this process owns the worker and it is alive."""
+        return os.getpid() == self.owner and self.process.is_alive()
+
+    def death(self) -> str:
+        """Why the worker stopped answering, in words."""
+        self.process.join(1.0)
+        code = self.process.exitcode
+        if code is None:
+            return "the worker stopped answering"
+        if code >= 0:
+            return f"the worker exited with code {code}"
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        if -code == signal.SIGXCPU:
+            return f"CPU limit exceeded ({name})"
+        return f"the worker died ({name})"
+
+    def stop(self) -> None:
+        """Kill the worker and wait for it (idempotent)."""
+        self._finalizer()
+
+
+def _stop(process: BaseProcess, conn: Connection, owner: int) -> None:
+    if os.getpid() != owner:  # a forked copy of the parent: the worker is not ours
+        return
+    conn.close()
+    if process.exitcode is None:
+        process.kill()
+    process.join(5.0)
+    if process.exitcode is not None:
+        process.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# The worker's side
+
+
+class _Abort(Exception):
+    """Raised by an API stub to end the program with a reason of its own."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+def _worker_main(conn: Connection, limits: _Limits) -> None:
+    """Serve requests until the parent closes the pipe or a fault calls for a fresh worker."""
+    warnings.simplefilter("ignore")  # compiling programs must not write to stderr
+    cpu_hard = _limit_resources(limits)
+    gc.freeze()  # the imports are permanent: keep collections down to what programs made
+    compiled: dict[_CodeKey, CodeType] = {}
+    conn.send_bytes(dumps(("ready",)))
+    while True:
+        try:
+            request = loads(conn.recv_bytes())
+        except (EOFError, OSError, NotPlainData):
+            return
+        if type(request) is not tuple or len(request) != 3:
+            return
+        source, inputs, api = request
+        if type(source) is not str or type(inputs) is not dict or type(api) is not list:
+            return
+        _set_cpu_backstop(limits.cpu_backstop_s, cpu_hard)
+        reply = _execute(source, inputs, api, limits, compiled)
+        conn.send_bytes(dumps(reply))
+        if reply[-1] is True:  # a fault that calls for a fresh worker
+            return
+
+
+def _limit_resources(limits: _Limits) -> int:
+    """Limit the worker's address space; no core files. Returns the CPU hard limit."""
+    _, hard = resource.getrlimit(resource.RLIMIT_AS)
+    cap = limits.memory_bytes if hard == resource.RLIM_INFINITY else min(hard, limits.memory_bytes)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    return resource.getrlimit(resource.RLIMIT_CPU)[1]
+
+
+def _set_cpu_backstop(seconds: int, hard: int) -> None:
+    """Let the coming program use ``seconds`` more CPU time (the limit is per process)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    soft = int(usage.ru_utime + usage.ru_stime) + seconds + 1
+    if hard != resource.RLIM_INFINITY:
+        soft = min(soft, hard)
+    resource.setrlimit(resource.RLIMIT_CPU, (soft, hard))
+
+
+def _execute(
+    source: str,
+    inputs: Mapping[str, PlainData],
+    api: Collection[str],
+    limits: _Limits,
+    compiled: dict[_CodeKey, CodeType] | None = None,
+    *,
+    check: bool = True,
+) -> tuple[str, int | None, str, bool] | tuple[str, list[tuple[str, tuple[PlainData, ...]]]]:
+    """Run one program with fresh globals; the reply is plain data.
+
+    Args:
+        source: The program.
+        inputs: Its inputs (the worker's own copies).
+        api: The API function names.
+        limits: The limits.
+        compiled: Code already checked and compiled, by program, API and input names.
+        check: ``False`` skips the check, only to test the worker's own containment.
+
+    Returns:
+        ``("ok", [(name, args), ...])`` or ``("fault", line, reason, restart)``, where
+        ``restart`` asks the parent for a fresh worker (after a memory fault).
+    """
+    recorder = _Recorder(limits.max_calls, limits.max_output_bytes)
+    try:
+        code = _compile(source, inputs, api, limits, compiled, check)
+        namespace: dict[str, object] = {"__builtins__": dict(_BUILTINS)}
+        namespace.update(inputs)
+        namespace.update((name, recorder.stub(name)) for name in api)
+        exec(code, namespace)
+    except ProgramRejected as exc:
+        return ("fault", exc.line, f"rejected by the worker's check: {exc.reason}", False)
+    except MemoryError as exc:
+        limit = f" ({limits.memory_bytes // (1024 * 1024)} MB)"
+        return ("fault", _program_line(exc.__traceback__), f"memory limit{limit} exceeded", True)
+    except _Abort as exc:
+        return ("fault", _program_line(exc.__traceback__), exc.reason, False)
+    except BaseException as exc:  # SystemExit, KeyboardInterrupt and the rest: all faults
+        return ("fault", _program_line(exc.__traceback__), _describe(exc), False)
+    return ("ok", recorder.calls)
+
+
+def _compile(
+    source: str,
+    inputs: Collection[str],
+    api: Collection[str],
+    limits: _Limits,
+    compiled: dict[_CodeKey, CodeType] | None,
+    check: bool,
+) -> CodeType:
+    """Check and compile a program, or reuse its code: code objects are immutable."""
+    key = (source, tuple(sorted(api)), tuple(sorted(inputs)))
+    code = compiled.get(key) if compiled is not None else None
+    if code is None:
+        if check:
+            tree = check_program(
+                source, api, inputs=inputs, max_chars=limits.max_chars, max_depth=limits.max_depth
+            )
+        else:
+            tree = ast.parse(source, FILENAME)
+        code = compile(tree, FILENAME, "exec")
+        if compiled is not None and check:
+            _remember(compiled, key, code)
+    return code
+
+
+def _remember(cache: dict[_K, _V], key: _K, value: _V) -> None:
+    """Add to a bounded cache, forgetting the oldest entry when full."""
+    if len(cache) >= _CACHE_SIZE:
+        del cache[next(iter(cache))]
+    cache[key] = value
+
+
+class _Recorder:
+    """The API stubs of one run and the calls they recorded."""
+
+    def __init__(self, max_calls: int, max_output_bytes: int) -> None:
+        self.calls: list[tuple[str, tuple[PlainData, ...]]] = []
+        self._max_calls = max_calls
+        self._max_output_bytes = max_output_bytes
+        self._meter = Meter(max_output_bytes)
+
+    def stub(self, name: str) -> Callable[..., None]:
+        """A function that records its positional arguments as a call to ``name``."""
+
+        def api_function(*args: object, **kwargs: object) -> None:
+            if kwargs:
+                raise _Abort(f"{name}() takes positional arguments only")
+            if len(self.calls) >= self._max_calls:
+                raise _Abort(f"more than {self._max_calls} API calls")
+            copied: list[PlainData] = []
+            position = 0
+            try:
+                self._meter.spend(len(name) + 2)
+                for arg in args:
+                    position += 1
+                    copied.append(plain_copy(arg, self._meter))
+            except NotPlainData as exc:
+                raise _Abort(f"argument {position} of {name}() is not plain data: {exc}") from None
+            except TooLarge:
+                raise _Abort(
+                    f"output too large (over {self._max_output_bytes} bytes of API arguments)"
+                ) from None
+            self.calls.append((name, tuple(copied)))
+
+        api_function.__name__ = api_function.__qualname__ = name
+        return api_function
+
+
+def _program_line(tb: TracebackType | None) -> int | None:
+    """The line of the innermost frame of the program itself."""
+    line = None
+    while tb is not None:
+        if tb.tb_frame.f_code.co_filename == FILENAME:
+            line = tb.tb_lineno
+        tb = tb.tb_next
+    return line
+
+
+def _describe(exc: BaseException) -> str:
+    """``Type: message``, kept short even when the message would be huge."""
+    name = type(exc).__name__
+    try:
+        if len(exc.args) == 1 and type(exc.args[0]) is str:
+            text = exc.args[0][:_REASON_CHARS]
+            if isinstance(exc, KeyError):
+                text = repr(text)
+        else:
+            text = str(exc)[:_REASON_CHARS]
+    except BaseException:  # a message that cannot be built must not kill the worker
+        text = ""
+    return f"{name}: {text}" if text else name

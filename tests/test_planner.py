@@ -1,0 +1,214 @@
+"""MICoBot's dialog stack in the simulator: the paper's exchange, ablations, faults, any text."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from micobot.agent import Agent
+from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.program.api import Program
+from micobot.program.metaplanner import Context, OfflineMetaPlanner
+from micobot.program.sandbox import Sandbox
+from micobot.sim import (
+    Collaboration,
+    HumanProfile,
+    HumanTurn,
+    MicobotPolicy,
+    OfflineHuman,
+    layout_task,
+    run_episode,
+)
+from micobot.sim.policies import OperatorGate
+from micobot.taskfile import load_task
+
+TASK = load_task("pour_package")
+LAYOUT = layout_task(TASK)
+
+
+@pytest.fixture(scope="module")
+def sandbox():
+    with Sandbox() as box:
+        yield box
+
+
+class AppendixBHuman:
+    """Replays the shape of the paper's Appendix B exchange on pour_package."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+
+    def reset(self, task, rng):
+        self.lines = []
+
+    def _say(self, act: HumanAct, text: str, commits: tuple[int, ...] = ()) -> HumanTurn:
+        self.lines.append(act.value)
+        return HumanTurn(Utterance(Speaker.HUMAN, act, text), commits)
+
+    def respond(self, view):
+        said = view.robot_utterance
+        if said is None:
+            if view.robot_did == 2 and view.robot_succeeded:
+                return self._say(HumanAct.SMALLTALK, "Thanks for bringing the scissors!")
+            return HumanTurn()
+        if said.act is RobotAct.ASK_FOR_HELP:
+            return self._say(HumanAct.INFORM, "There are no scissors on the coffee table.")
+        if said.act is RobotAct.PROPOSE_SPLIT:
+            return self._say(
+                HumanAct.REQUEST_ROBOT,
+                "I think you should bring the scissors, and then you should use the scissors to "
+                "open the package.",
+            )
+        if said.act is RobotAct.RESPOND and said.accept is False:
+            return self._say(
+                HumanAct.PROPOSE_SPLIT,
+                "Ok, if you bring the scissors, then I will open the package with the scissors.",
+                commits=(3,),
+            )
+        return HumanTurn()
+
+
+def test_the_paper_exchange_ends_in_the_agreed_division_of_labour(sandbox):
+    human = AppendixBHuman()
+    sim = Collaboration(TASK, LAYOUT, human)
+    policy = MicobotPolicy(TASK, runner=sandbox)
+    for seed in range(6):  # the robot's own failures are random; most seeds succeed
+        result = run_episode(sim, policy, seed)
+        robot_acts = [
+            e.act for e in result.events if e.speaker is Speaker.ROBOT and e.kind == "say"
+        ]
+        assert robot_acts[:3] == ["ask_for_human_help", "propose_split", "respond_to_human"]
+        assert human.lines[:3] == ["inform", "request_robot", "propose_split"]
+        if result.summary["success"]:
+            assert [a.value if a else None for a in sim.done_by] == ["R", "R", "R", "H", "R"]
+            assert result.summary["faults"] == 0
+            break
+    else:
+        pytest.fail("no seed succeeded")
+
+
+def episodes(policy_kwargs, profile, seeds, sandbox):
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(profile))
+    policy = MicobotPolicy(TASK, runner=sandbox, **policy_kwargs)
+    return [run_episode(sim, policy, s) for s in seeds]
+
+
+def robot_lines(results):
+    return [
+        e.act for r in results for e in r.events if e.speaker is Speaker.ROBOT and e.kind == "say"
+    ]
+
+
+def test_h_init_the_robot_never_starts_a_dialog(sandbox):
+    results = episodes(
+        {"initiative": "human"}, HumanProfile(p_help=1.0, initiative=0.5), range(8), sandbox
+    )
+    assert set(robot_lines(results)) <= {"respond_to_human"}
+    assert all(r.summary["robot_initiated"] == 0 for r in results)
+    mixed = episodes({}, HumanProfile(p_help=1.0, initiative=0.5), range(8), sandbox)
+    assert "ask_for_human_help" in robot_lines(mixed)
+
+
+def test_r_init_the_robot_does_not_take_up_the_humans_initiative(sandbox):
+    results = episodes(
+        {"initiative": "robot"}, HumanProfile(p_help=1.0, initiative=0.6), range(8), sandbox
+    )
+    assert "respond_to_human" not in robot_lines(results)
+    mixed = episodes({}, HumanProfile(p_help=1.0, initiative=0.6), range(8), sandbox)
+    assert "respond_to_human" in robot_lines(mixed)
+
+
+def test_without_the_hierarchy_the_robot_asks_for_single_steps(sandbox):
+    flat = episodes({"hierarchy": False}, HumanProfile(p_help=1.0), range(4), sandbox)
+    tree = episodes({}, HumanProfile(p_help=1.0), range(4), sandbox)
+
+    def asked(results):
+        return [
+            len(e.human_steps) for r in results for e in r.events if e.act == "ask_for_human_help"
+        ]
+
+    assert max(asked(flat)) == 1
+    assert max(asked(tree)) == 2  # "open the package" is steps 3 and 4
+
+
+def test_fixed_p_help_never_moves(sandbox):
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=0.3)))
+    fixed = MicobotPolicy(TASK, runner=sandbox, fixed_p_help=0.9)
+    learning = MicobotPolicy(TASK, runner=sandbox)
+    run_episode(sim, fixed, 1)
+    run_episode(sim, learning, 1)
+    assert fixed.planner.estimator.history == [0.9] * len(fixed.planner.estimator.history)
+    assert min(learning.planner.estimator.history) < 0.5
+
+
+class BrokenMeta:
+    """Writes broken programs the first ``fail`` times, then good ones."""
+
+    def __init__(self, fail: int) -> None:
+        self.fail, self.calls, self.good = fail, 0, OfflineMetaPlanner()
+        self.saw_utterance: list[bool] = []
+
+    def write(self, context: Context, *, feedback: str | None = None) -> Program:
+        self.calls += 1
+        self.saw_utterance.append(context.heard is not None)
+        if self.calls <= self.fail:
+            return Program("import os\n", "while True:\n    pass\n")
+        return self.good.write(context, feedback=feedback)
+
+
+@pytest.mark.parametrize("fail", [1, 3, 5])
+def test_fault_recovery_requeries_then_ignores_the_utterance_then_keeps_the_last_good(
+    sandbox, fail
+):
+    policy = MicobotPolicy(TASK, runner=sandbox)
+    meta = BrokenMeta(0)
+    policy.planner.meta = meta
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
+    obs = sim.reset(0)
+    policy.reset(TASK, np.random.default_rng(0))
+    policy.act(obs)  # a good turn first: there is a last good program
+    meta.fail, meta.calls = meta.calls + fail, meta.calls
+    meta.saw_utterance.clear()
+    action = policy.act(obs)
+    assert action is not None
+    assert policy.planner.faults.faults == fail
+    if fail >= 3:  # after 1 + 2 tries, the newest utterance is ignored
+        assert meta.saw_utterance[3:] == [False] * len(meta.saw_utterance[3:])
+
+
+def test_the_operator_gate_blocks_physical_actions(sandbox):
+    shown: list[str] = []
+
+    def block(step: int, primitive: str) -> bool:
+        shown.append(primitive)
+        return False
+
+    gate = OperatorGate(MicobotPolicy(TASK, runner=sandbox), block)
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
+    result = run_episode(sim, gate, 0)
+    assert shown
+    assert all(a is not Agent.ROBOT for a in sim.done_by)
+    assert gate.blocked == len(shown)
+    assert result.summary["termination"] == "max_steps"
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    text=st.text(max_size=200)
+    | st.sampled_from(["import os", "__import__('os').system('x')", "'; exit()"])
+)
+def test_any_utterance_is_handled_and_never_becomes_code(sandbox, text):
+    policy = MicobotPolicy(TASK, runner=sandbox)
+    policy.reset(TASK, np.random.default_rng(0))
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile()))
+    obs = sim.reset(0)
+    heard = Utterance(Speaker.HUMAN, HumanAct.OTHER, text)
+    obs = type(obs)(obs.state, obs.next_step, obs.done_by, heard, None, 1, 0.0)
+    action = policy.act(obs)
+    assert action is not None
+    program = policy.planner.last_good
+    assert program is not None
+    words = [w for w in text.split() if len(w) > 3 and not w.isdigit()]
+    assert not any(w in program.allocation for w in words)
