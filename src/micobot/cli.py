@@ -300,6 +300,12 @@ def run(
         float | None,
         typer.Option(help="Keep the robot's p_H at this value (the w/o p_H ablation)."),
     ] = None,
+    confirm_physical: Annotated[
+        bool,
+        typer.Option(
+            help="Show each physical action and wait for the operator to confirm or block it."
+        ),
+    ] = False,
     qr: QrOption = "default",
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
@@ -323,6 +329,7 @@ def run(
         layout_task,
         run_episode,
     )
+    from micobot.sim.policies import OperatorGate
     from micobot.sim.render import Renderer
 
     the_task = _load(task)
@@ -372,6 +379,14 @@ def run(
             initiative=initiative,
             fixed_p_help=fixed_p_help,
         )
+    if confirm_physical:
+
+        def ask_operator(step: int, primitive: str) -> bool:
+            return typer.confirm(
+                f"operator: let the robot do step {step + 1}, {primitive}?", default=True
+            )
+
+        policy = OperatorGate(policy, ask_operator)
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
 
@@ -380,7 +395,7 @@ def run(
             frames.append(renderer.frame(observation.state))
         if not as_json:
             for e in events:
-                _print_event(e, policy.p_help)
+                _print_event(e)
 
     handle = _open_log(log) if log is not None else None
     try:
@@ -491,7 +506,7 @@ def train_qr_command(
     )
 
 
-def _print_event(event: Any, p_help: float) -> None:
+def _print_event(event: Any) -> None:
     who = "[green]robot[/]" if event.speaker.value == "robot" else "[blue]human[/]"
     if event.kind == "say":
         _out.print(f"{who} [dim]({escape(event.act or '')})[/] {escape(event.text)}")

@@ -142,11 +142,10 @@ class MicobotPlanner:
                     "robot_steps": [s + 1 for s in context.heard.robot_steps],
                     "human_steps": [s + 1 for s in context.heard.human_steps],
                 }
-            calls = self.runner.run(
-                program.allocation,
-                {"heard": heard_data, "next_step": next_step + 1},
-                ALLOCATION_API,
-            )
+            calls: list[Any] = []
+            if program.allocation.strip():  # an empty program makes no calls: skip the trip
+                inputs = {"heard": heard_data, "next_step": next_step + 1}
+                calls = self.runner.run(program.allocation, inputs, ALLOCATION_API)
             new, unties = constraints_from_calls(calls, self.task, self.turns)
             constraints = self.constraints
             for u in unties:
@@ -218,5 +217,6 @@ class MicobotPlanner:
             "allocation": "".join(a.value for a in plan.allocation) if plan else "",
             "relaxed": [str(c) for c in plan.relaxed] if plan else [],
             "faults": self.faults.faults,
+            "fault_messages": self.faults.messages[-5:],
             "heard": self.record.heard.to_json() if self.record and self.record.heard else None,
         }

@@ -166,10 +166,14 @@ class OfflineParser:
             self._entities.append(
                 (e.name, sorted({_normalise(n) for n in names if n}, key=len, reverse=True))
             )
+        self._entity_patterns = [_pattern(words) for _, words in self._entities]
         self._title = _normalise(task.title)
         self._abstract_words = [
             sorted({_normalise(n) for n in (a.name, *a.aliases)}, key=len, reverse=True)
             for a in task.plan
+        ]
+        self._abstract_patterns = [
+            _pattern([w for w in words if len(w.split()) >= 2]) for words in self._abstract_words
         ]
 
     @cached_property
@@ -250,30 +254,13 @@ class OfflineParser:
         its end ("bring the parts tray" is the tray, not "bring the parts"). Tokens keep
         phrases such as "put on the window and seats" whole when clauses are split.
         """
-        things = [
-            (m.start(), m.end(), i)
-            for i, (_, words) in enumerate(self._entities)
-            for w in words
-            for m in _finditer(w, clean)
-        ]
-        steps = [
-            (m.start(), m.end(), a)
-            for a, words in enumerate(self._abstract_words)
-            for w in words
-            for m in _finditer(w, clean)
-            if len(w.split()) >= 2
-        ]
+        things = _spans(self._entity_patterns, clean)
+        steps = _spans(self._abstract_patterns, clean)
         steps = [
             (a0, a1, a) for a0, a1, a in steps if not any(t0 < a1 < t1 for t0, t1, _ in things)
         ]
         out = _replace(clean, steps, "a")
-        things = [
-            (m.start(), m.end(), i)
-            for i, (_, words) in enumerate(self._entities)
-            for w in words
-            for m in _finditer(w, out)
-        ]
-        out = _replace(out, things, "e")
+        out = _replace(out, _spans(self._entity_patterns, out), "e")
         return re.sub(r"\s+", " ", out).strip()
 
     # -- clauses and agents --------------------------------------------------------------
@@ -384,10 +371,23 @@ def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
     return text
 
 
-def _finditer(phrase: str, text: str) -> list[re.Match[str]]:
-    if not phrase or phrase in _FILLER:
-        return []
-    return list(re.finditer(rf"(?<![a-z@]){re.escape(phrase)}(?:e?s)?(?![a-z])", text))
+def _pattern(phrases: Sequence[str]) -> re.Pattern[str] | None:
+    """One regex for a thing's (or an abstract step's) phrases, longest first, plurals too."""
+    kept = sorted((p for p in phrases if p and p not in _FILLER), key=len, reverse=True)
+    if not kept:
+        return None
+    alternatives = "|".join(re.escape(p) for p in kept)
+    return re.compile(rf"(?<![a-z@])(?:{alternatives})(?:e?s)?(?![a-z])")
+
+
+def _spans(patterns: Sequence[re.Pattern[str] | None], text: str) -> list[tuple[int, int, int]]:
+    """Every (start, end, index) at which one of ``patterns`` matches ``text``."""
+    return [
+        (m.start(), m.end(), i)
+        for i, pattern in enumerate(patterns)
+        if pattern is not None
+        for m in pattern.finditer(text)
+    ]
 
 
 def _normalise(text: str) -> str:

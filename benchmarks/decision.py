@@ -1,0 +1,95 @@
+"""Benchmark one MICoBot decision: L1 + L2 + L3 per robot turn, offline engine.
+
+Plays episodes of every built-in task against offline humans over the paper's 8 settings
+and times each call of ``MicobotPolicy.act`` (parse, p_H, the meta-planner's program in
+the sandbox, Eq. 1, the selection program in the sandbox, the utterance), and separately
+the time spent in the sandbox's round trips.
+
+    python benchmarks/decision.py [--episodes 80]
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Collection, Mapping
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+
+from micobot.program.sandbox import Call, Sandbox
+from micobot.sim import (
+    Collaboration,
+    HumanProfile,
+    MicobotPolicy,
+    Mood,
+    OfflineHuman,
+    layout_task,
+    run_episode,
+)
+from micobot.sim.collaboration import Observation, RobotAction
+from micobot.taskfile import builtin_tasks, load_task
+
+
+class TimedSandbox:
+    """The sandbox, with the seconds of each round trip recorded."""
+
+    def __init__(self, box: Sandbox) -> None:
+        self.box, self.seconds = box, 0.0
+
+    def run(self, source: str, inputs: Mapping[str, Any], api: Collection[str]) -> list[Call]:
+        t0 = time.perf_counter()
+        try:
+            return self.box.run(source, inputs, api)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+class TimedPolicy(MicobotPolicy):
+    def __init__(self, *args: Any, timed: TimedSandbox, **kwargs: Any) -> None:
+        super().__init__(*args, runner=timed, **kwargs)
+        self.timed = timed
+        self.turns: list[tuple[float, float]] = []  # (total, sandbox) seconds
+
+    def act(self, observation: Observation) -> RobotAction:
+        before = self.timed.seconds
+        t0 = time.perf_counter()
+        action = super().act(observation)
+        self.turns.append((time.perf_counter() - t0, self.timed.seconds - before))
+        return action
+
+
+def main(episodes: Annotated[int, typer.Option(help="Episodes per task.")] = 80) -> None:
+    settings = [(mood, p) for mood in Mood for p in (0.0, 0.3, 0.7, 1.0)]
+    print(f"{episodes} episodes per task, 8 human settings, warm sandbox worker\n")
+    print("| task | turns | median ms | p99 ms | sandbox share of the median turn |")
+    print("|---|---:|---:|---:|---:|")
+    with Sandbox() as box:
+        timed = TimedSandbox(box)
+        everything: list[tuple[float, float]] = []
+        for name in builtin_tasks():
+            task = load_task(name)
+            layout = layout_task(task)
+            policy = TimedPolicy(task, timed=timed)
+            run_episode(
+                Collaboration(task, layout, OfflineHuman(HumanProfile())), policy, 10_000
+            )  # warm up
+            policy.turns.clear()
+            for i in range(episodes):
+                mood, p = settings[i % len(settings)]
+                human = OfflineHuman(HumanProfile(p_help=p, mood=mood, initiative=0.1))
+                run_episode(Collaboration(task, layout, human), policy, i)
+            total = np.array([t for t, _ in policy.turns])
+            share = np.array([s / t for t, s in policy.turns])
+            everything += policy.turns
+            print(
+                f"| {name} | {len(total)} | {np.median(total) * 1e3:.2f} | "
+                f"{np.percentile(total, 99) * 1e3:.2f} | {np.median(share):.0%} |"
+            )
+        total = np.array([t for t, _ in everything])
+        median, p99 = np.median(total) * 1e3, np.percentile(total, 99) * 1e3
+        print(f"\nall tasks: median {median:.2f} ms, p99 {p99:.2f} ms")
+
+
+if __name__ == "__main__":
+    typer.run(main)
