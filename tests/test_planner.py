@@ -212,3 +212,21 @@ def test_any_utterance_is_handled_and_never_becomes_code(sandbox, text):
     assert program is not None
     words = [w for w in text.split() if len(w) > 3 and not w.isdigit()]
     assert not any(w in program.allocation for w in words)
+
+
+class DeadSandbox:
+    """A sandbox that cannot run anything (its worker will not start)."""
+
+    def run(self, source, inputs, api):
+        from micobot.program.sandbox import ProgramFault
+
+        raise ProgramFault("the worker did not start")
+
+
+def test_a_dead_sandbox_is_never_fatal():
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
+    policy = MicobotPolicy(TASK, runner=DeadSandbox())
+    result = run_episode(sim, policy, 0)
+    assert result.summary["faults"] > 0
+    assert result.summary["steps_completed"] >= 2  # it still acts on Eq. 1's allocation
+    assert any(e.act == "ask_for_human_help" for e in result.events)

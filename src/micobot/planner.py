@@ -18,6 +18,7 @@ from micobot.allocation import Allocator, Plan
 from micobot.constraints import ConstraintSet
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
+from micobot.errors import MicobotError
 from micobot.helpfulness import HelpfulnessEstimator
 from micobot.program.api import (
     ALLOCATION_API,
@@ -35,6 +36,7 @@ from micobot.program.metaplanner import (
     ProgramRunner,
     run_with_recovery,
 )
+from micobot.task import Task
 from micobot.world import WorldState
 
 
@@ -183,9 +185,26 @@ class MicobotPlanner:
             )
             return constraints, plan, decision
 
-        program, outcome = run_with_recovery(
-            self.meta, self.runner, context, run, self.last_good, self.faults
-        )
+        try:
+            program, outcome = run_with_recovery(
+                self.meta, self.runner, context, run, self.last_good, self.faults
+            )
+        except MicobotError as exc:
+            # Not even the last good program ran (the sandbox itself is down, say): never
+            # fatal. Follow Eq. 1 under the constraints so far: act, or ask for help.
+            self.faults.add(f"no program ran ({exc}); fell back to the plan")
+            plan = self.allocator.allocate(
+                state,
+                alpha=self.alpha,
+                p_help=p_help,
+                constraints=self.constraints,
+                first=next_step,
+                last_doer=last_doer,
+            )
+            decision = _fallback(plan, self.task, next_step, self.hierarchy)
+            self._remember(decision, heard)
+            self.record = TurnRecord(heard, p_help, plan, decision, Program("", ""))
+            return decision
         constraints, plan, decision = cast(tuple[ConstraintSet, Plan, Decision], outcome)
         self.constraints, self.last_good = constraints, program
         self._remember(decision, heard)
@@ -220,3 +239,20 @@ class MicobotPlanner:
             "fault_messages": self.faults.messages[-5:],
             "heard": self.record.heard.to_json() if self.record and self.record.heard else None,
         }
+
+
+def _fallback(plan: Plan, task: Task, next_step: int, hierarchy: bool) -> Decision:
+    """The decision when no program can run: do the robot's step, or ask for the human's."""
+    if not plan.steps or plan.allocation[0] is Agent.ROBOT:
+        return Decision("do_next")
+    bundle = (
+        task.bundles[task.steps[next_step].abstract]
+        if hierarchy
+        else range(next_step, next_step + 1)
+    )
+    run = []
+    for planned in plan.steps:
+        if planned.step.index not in bundle or planned.agent is not Agent.HUMAN:
+            break
+        run.append(planned.step.index)
+    return Decision("ask", human_steps=tuple(run) or (next_step,))
