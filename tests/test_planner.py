@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.executors import OperatorGate
 from micobot.program.api import Program
 from micobot.program.metaplanner import Context, OfflineMetaPlanner
 from micobot.program.sandbox import Sandbox
@@ -21,7 +22,7 @@ from micobot.sim import (
     layout_task,
     run_episode,
 )
-from micobot.sim.policies import OperatorGate
+from micobot.sim.collaboration import SimulatedSkills
 from micobot.taskfile import load_task
 
 TASK = load_task("pour_package")
@@ -181,17 +182,28 @@ def test_fault_recovery_requeries_then_ignores_the_utterance_then_keeps_the_last
 def test_the_operator_gate_blocks_physical_actions(sandbox):
     shown: list[str] = []
 
-    def block(step: int, primitive: str) -> bool:
-        shown.append(primitive)
+    def block(step) -> bool:
+        shown.append(str(step.primitive))
         return False
 
-    gate = OperatorGate(MicobotPolicy(TASK, runner=sandbox), block)
-    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
-    result = run_episode(sim, gate, 0)
+    gate = OperatorGate(SimulatedSkills(TASK), block)
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)), robot=gate)
+    result = run_episode(sim, MicobotPolicy(TASK, runner=sandbox), 0)
     assert shown
     assert all(a is not Agent.ROBOT for a in sim.done_by)
     assert gate.blocked == len(shown)
+    assert sum(e.kind == "blocked" for e in result.events) == len(shown)
     assert result.summary["termination"] == "max_steps"
+
+
+def test_the_operator_gate_lets_confirmed_actions_run(sandbox):
+    gate = OperatorGate(SimulatedSkills(TASK), lambda step: True)
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)), robot=gate)
+    plain = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
+    a = run_episode(sim, MicobotPolicy(TASK, runner=sandbox), 3)
+    b = run_episode(plain, MicobotPolicy(TASK, runner=sandbox), 3)
+    assert a.summary == b.summary
+    assert gate.blocked == 0
 
 
 @settings(max_examples=40, deadline=None)

@@ -318,6 +318,7 @@ def run(
     ] = False,
 ) -> None:
     """Run one simulated episode with the offline engine and print the dialog as it happens."""
+    from micobot.executors import OperatorGate
     from micobot.robotq import robot_q
     from micobot.sim import (
         AskForHelpPolicy,
@@ -329,7 +330,7 @@ def run(
         layout_task,
         run_episode,
     )
-    from micobot.sim.policies import OperatorGate
+    from micobot.sim.collaboration import SimulatedSkills
     from micobot.sim.render import Renderer
 
     the_task = _load(task)
@@ -354,7 +355,15 @@ def run(
         layout = layout_task(the_task)
     except MicobotError as exc:
         raise _fail(exc) from None
-    sim = Collaboration(the_task, layout, OfflineHuman(profile))
+    robot: Any = None
+    if confirm_physical:
+
+        def ask_operator(step: Any) -> bool:
+            question = f"operator: let the robot do step {step.number}, {step.primitive}?"
+            return typer.confirm(question, default=True)
+
+        robot = OperatorGate(SimulatedSkills(the_task), ask_operator)
+    sim = Collaboration(the_task, layout, OfflineHuman(profile), robot=robot)
     try:
         q_robot = robot_q(sim.world, qr)
     except MicobotError as exc:
@@ -379,14 +388,6 @@ def run(
             initiative=initiative,
             fixed_p_help=fixed_p_help,
         )
-    if confirm_physical:
-
-        def ask_operator(step: int, primitive: str) -> bool:
-            return typer.confirm(
-                f"operator: let the robot do step {step + 1}, {primitive}?", default=True
-            )
-
-        policy = OperatorGate(policy, ask_operator)
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
 
@@ -512,6 +513,8 @@ def _print_event(event: Any) -> None:
         _out.print(f"{who} [dim]({escape(event.act or '')})[/] {escape(event.text)}")
     elif event.kind == "do":
         _out.print(f"{who} [dim]does[/] step {event.step + 1}: {escape(event.text)}")
+    elif event.kind == "blocked":
+        _out.print(f"{who} [yellow]blocked by the operator[/]: {escape(event.text)}")
     else:
         _out.print(f"{who} [red]fails[/] {escape(event.text)}")
 

@@ -39,9 +39,30 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.executors import Outcome, PhysicalExecutor, Status
 from micobot.sim.layout import GridLayout
-from micobot.task import Task
+from micobot.task import Step, Task
 from micobot.world import World, WorldState
+
+
+class SimulatedSkills:
+    """The simulator's physical executor: the task's capability table.
+
+    An attempt succeeds with the step's declared probability and takes the drive plus the
+    manipulation time; a failed one costs the task's timeout, as in Q_R.
+    """
+
+    def __init__(self, task: Task) -> None:
+        self.timeout = task.timeout_s
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+
+    def execute(self, step: Step, travel_s: float) -> Outcome:
+        if self._rng.random() < step.robot.success:
+            return Outcome(Status.SUCCESS, travel_s + step.robot.duration_s)
+        return Outcome(Status.FAILURE, self.timeout)
 
 
 class ActionKind(StrEnum):
@@ -206,8 +227,10 @@ class Collaboration:
         *,
         max_steps: int | None = None,
         speech_s_per_word: float = 0.35,
+        robot: PhysicalExecutor | None = None,
     ) -> None:
         self.task, self.layout, self.human = task, layout, human
+        self.robot: PhysicalExecutor = robot or SimulatedSkills(task)
         self.world = World(task)
         self.n_steps = len(task.steps)
         self.max_steps = max_steps if max_steps is not None else 4 * self.n_steps
@@ -222,7 +245,7 @@ class Collaboration:
     def reset(self, seed: int) -> Observation:
         """Start a new episode; the same seed gives the same episode."""
         robot_seq, human_seq = np.random.SeedSequence(seed).spawn(2)
-        self._rng = np.random.default_rng(robot_seq)
+        self.robot.reset(np.random.default_rng(robot_seq))
         self.state = self.world.initial_state()
         self.done_by: list[Agent | None] = [None] * self.n_steps
         self.next_step = 0
@@ -313,15 +336,18 @@ class Collaboration:
         step = self.task.steps[step_index]
         route = self.world.route(self.state, step.primitive)
         cells = self._route_cells(self.state.robot, route)
-        if self._rng.random() < step.robot.success:
-            spent = cells * self.robot_s_per_cell + step.robot.duration_s
+        outcome = self.robot.execute(step, cells * self.robot_s_per_cell)
+        if outcome.status is Status.BLOCKED:
+            self._log(Speaker.ROBOT, "blocked", str(step.primitive), step=step_index)
+            return "blocked"
+        if outcome.status is Status.SUCCESS:
             self.state = self.world.apply(self.state, step.primitive, Agent.ROBOT, step=step)
-            self._advance(step_index, Agent.ROBOT, spent, busy=True)
+            self._advance(step_index, Agent.ROBOT, outcome.seconds, busy=True)
             self._log(Speaker.ROBOT, "do", str(step.primitive), step=step_index)
             self.counters.infeasible_attempts_in_a_row = 0
             return "success"
-        self.time_s += self.task.timeout_s
-        self.robot_busy_s += self.task.timeout_s
+        self.time_s += outcome.seconds
+        self.robot_busy_s += outcome.seconds
         self.state = self.state.with_agent(Agent.ROBOT, route[0])
         self._log(Speaker.ROBOT, "fail", str(step.primitive), step=step_index)
         if step_index in self.infeasible:

@@ -9,7 +9,6 @@ dialog stack replaces it with a policy that negotiates and understands the words
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -26,7 +25,7 @@ from micobot.program.api import Decision
 from micobot.program.metaplanner import OfflineMetaPlanner, ProgramRunner
 from micobot.qfunctions import HumanQ, QFunction
 from micobot.robotq import robot_q
-from micobot.sim.collaboration import ActionKind, Observation, RobotAction
+from micobot.sim.collaboration import Observation, RobotAction
 from micobot.task import Task
 from micobot.world import World
 
@@ -275,36 +274,3 @@ class MicobotPolicy:
 
     def _line(self, key: str, **slots: str) -> str:
         return fill(choose(templates("robot")[key], self._rng), **slots)
-
-
-class OperatorGate:
-    """The paper's safety gate: every physical action is shown to an operator, who confirms
-    or blocks it. A blocked action becomes a wait (the robot stays put and says so).
-
-    Args:
-        policy: The robot policy whose physical actions are gated.
-        confirm: Shown each physical action (the step and its primitive); returns whether
-            to let it run.
-    """
-
-    def __init__(self, policy: RobotPolicy, confirm: Callable[[int, str], bool]) -> None:
-        self.policy, self.confirm = policy, confirm
-        self.blocked = 0
-        self.task: Task | None = None
-
-    def reset(self, task: Task, rng: np.random.Generator) -> None:
-        self.task, self.blocked = task, 0
-        self.policy.reset(task, rng)
-
-    def act(self, observation: Observation) -> RobotAction:
-        action = self.policy.act(observation)
-        physical = (
-            action.kind is ActionKind.DO and action.step is not None and self.task is not None
-        )
-        if physical and not self.confirm(action.step, str(self.task.steps[action.step].primitive)):  # type: ignore[index,union-attr,arg-type]
-            self.blocked += 1
-            return RobotAction.wait()
-        return action
-
-    def annotations(self) -> dict[str, object]:
-        return {**self.policy.annotations(), "blocked": self.blocked}
