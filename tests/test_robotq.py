@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +21,7 @@ from micobot.robotq import (
 from micobot.sim.rollouts import collect, load_rollouts, save_rollouts, train_qr
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World
+from tests.clirun import micobot
 
 
 def test_rollouts_time_successes_and_charge_the_timeout_for_failures(tmp_path: Path):
@@ -156,16 +155,6 @@ def test_shipped_models_record_the_command_that_made_them():
         schema = json.loads((folder / "qr.json").read_text())
         assert schema["command"].startswith(f"micobot train-qr --task {name}")
         assert schema["rollouts_per_step"] == 100
-
-
-def micobot(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "micobot", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
 
 
 def test_cli_train_then_plan_and_run_with_the_model(tmp_path: Path):
