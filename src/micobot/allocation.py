@@ -43,6 +43,8 @@ from micobot.world import World, WorldState
 Solver = Literal["dp", "brute"]
 _AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
 _Index = tuple[int | slice, ...]
+MAX_BRUTE_STEPS = 22
+"""Brute force's limit: 2^22 allocations take about a minute in Python."""
 MAX_DP_CELLS = 50_000_000
 """The largest dynamic programme solved (steps x places x budget sizes), about 50 MB."""
 
@@ -199,6 +201,11 @@ def solve_brute(problem: AllocationProblem, compiled: Compiled) -> Solution:
         InfeasibleAllocation: when no allocation satisfies ``compiled``.
     """
     T = problem.n_steps
+    if T > MAX_BRUTE_STEPS:
+        raise AllocationTooLarge(
+            f"brute force would try 2^{T} allocations; it stops at {MAX_BRUTE_STEPS} steps: "
+            "use the DP"
+        )
     weighted = (problem.q_robot.tolist(), (problem.q_human * problem.human_weight).tolist())
     end = problem.end.tolist()
     best, best_value = None, -math.inf

@@ -116,8 +116,11 @@ def tasks_validate(
     for path in files:
         try:
             task = load_task(path)
+            from micobot.sim.layout import layout_task  # the grid: can every site be reached?
+
+            layout_task(task)
         except MicobotError as exc:
-            _err.print(f"[red]✗[/] {escape(str(exc))}", soft_wrap=True)
+            _err.print(f"[red]✗[/] {escape(str(path))}: {escape(str(exc))}", soft_wrap=True)
             failed = True
         else:
             _out.print(
@@ -282,7 +285,7 @@ def run(
         typer.Option(help="Chance per turn that the human volunteers, asks or proposes a split."),
     ] = 0.1,
     human_silence: Annotated[float, typer.Option(help="Chance that the human says nothing.")] = 0.0,
-    seed: Annotated[int, typer.Option(help="The episode's seed.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="The episode's seed.")] = 0,
     alpha: Annotated[
         float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
     ] = None,
@@ -421,8 +424,8 @@ def run(
 
 @app.command()
 def parse(
+    utterance: Annotated[str, typer.Option("--utterance", "-u", help="What the human says.")],
     task: TaskOption = "pour_package",
-    utterance: Annotated[str, typer.Option("--utterance", "-u", help="What the human says.")] = "",
     pending_step: Annotated[
         list[int] | None,
         typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
@@ -458,7 +461,7 @@ def parse(
 def collect_rollouts(
     task: TaskOption = "pour_package",
     rollouts: Annotated[int, typer.Option(min=1, help="Attempts per primitive.")] = 100,
-    seed: Annotated[int, typer.Option(help="The rollouts' seed.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="The rollouts' seed.")] = 0,
     out: Annotated[Path, typer.Option(help="Folder for rollouts.npz and rollouts.json.")] = Path(
         "qr"
     ),
@@ -476,7 +479,9 @@ def collect_rollouts(
 def train_qr_command(
     task: TaskOption = "pour_package",
     rollouts: Annotated[int, typer.Option(min=2, help="Attempts per primitive.")] = 100,
-    seed: Annotated[int, typer.Option(help="Seed of the rollouts, the split and the network.")] = 0,
+    seed: Annotated[
+        int, typer.Option(min=0, help="Seed of the rollouts, the split and the network.")
+    ] = 0,
     out: Annotated[Path, typer.Option(help="Folder for the model (and its rollouts).")] = Path(
         "qr"
     ),
@@ -531,16 +536,25 @@ def _open_log(path: Path) -> Any:
 
 def _check_render_target(target: Path) -> None:
     """Fail before the episode, not after it, when the pictures cannot be written."""
-    if target.suffix.lower() == ".gif":
-        if target.is_dir():
-            raise typer.BadParameter(
-                f"{target} is a folder; name a .gif file", param_hint="--render"
-            )
-    elif target.exists() and not target.is_dir():
-        raise typer.BadParameter(
-            f"{target} is a file; give a .gif file or a folder for PNG frames",
-            param_hint="--render",
-        )
+    gif = target.suffix.lower() == ".gif"
+    if gif and target.is_dir():
+        raise typer.BadParameter(f"{target} is a folder; name a .gif file", param_hint="--render")
+    if not gif and target.suffix:
+        message = f"{target}: give a .gif file, or a folder (no suffix) for PNG frames"
+        raise typer.BadParameter(message, param_hint="--render")
+    if target.exists() and not target.is_dir() and not gif:
+        message = f"{target} is a file; give a folder for PNG frames"
+        raise typer.BadParameter(message, param_hint="--render")
+    try:
+        (target.parent if gif else target).mkdir(parents=True, exist_ok=True)
+        probe = target if gif else target / ".micobot-probe"
+        existed = probe.exists()
+        probe.touch()
+        if not existed:
+            probe.unlink()
+    except OSError as exc:
+        message = f"cannot write {target}: {exc.strerror}"
+        raise typer.BadParameter(message, param_hint="--render") from None
 
 
 def _save_frames(frames: list[Any], target: Path) -> None:

@@ -250,6 +250,8 @@ class LearnedRobotQ:
         return -self.model.predict_seconds(features(self.world, state, step, xy, self.vocabulary))
 
     def feasible(self, state: WorldState, step: Step) -> bool:
+        if step.robot.success == 0.0:  # the task says the robot cannot: never overruled
+            return False
         start = self.world.route(state, step.primitive)[0]
         return bool(-self.values(state, step, [start])[0] < self.threshold)
 

@@ -114,6 +114,11 @@ def load_task(spec: str | Path, skills: SkillLibrary = DEFAULT_SKILLS) -> Task:
         return parse_task(builtin_task_text(text), f"{text}.yaml (built-in)", skills)
     path = Path(spec)
     if not path.is_file():
+        looks_like_a_path = (
+            isinstance(spec, Path) or "/" in text or text.endswith((".yaml", ".yml"))
+        )
+        if looks_like_a_path:
+            raise UnknownTaskError(f"no task file at {text}: check the path")
         raise UnknownTaskError(_unknown_message(text))
     try:
         content = path.read_text(encoding="utf-8")

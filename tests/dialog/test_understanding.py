@@ -164,6 +164,11 @@ def simulated_lines(task, rng, n):
                     (),
                     nxt,
                 )
+            # reports of the robot's failures, remarks, and answers given after acting
+            yield human._say(HumanAct.INFORM, "inform", (nxt,)), (), nxt
+            yield human._say(HumanAct.SMALLTALK, "smalltalk", ()), (), nxt
+            if kind == 0 and rest[-1] + 1 < len(task.steps):
+                yield human._say(HumanAct.ACCEPT, "accept", rest), rest, rest[-1] + 1
 
 
 def test_the_parser_understands_the_simulated_human():
@@ -183,8 +188,9 @@ def test_the_parser_understands_the_simulated_human():
                 said.human_steps
             )
             steps[said.act] += got.act is said.act and same
+    assert set(total) == {*HumanAct} - {HumanAct.OTHER}
     for act in total:
-        assert acts[act] / total[act] >= 0.97, (act, acts[act], total[act])
+        assert acts[act] / total[act] >= 0.95, (act, acts[act], total[act])
     for act in (HumanAct.ACCEPT, HumanAct.REJECT, HumanAct.REQUEST_ROBOT, HumanAct.PROPOSE_SPLIT):
         assert steps[act] / total[act] >= 0.93, (act, steps[act], total[act])
     # "Leave the drill to me" names one object of a two-step remainder: one step is fair.

@@ -369,12 +369,12 @@ def test_a_do_on_a_step_that_is_not_next_is_invalid_and_changes_nothing():
     assert c.robot_busy_s == 0.0
 
 
-def test_speech_takes_time_by_the_word_and_waiting_takes_none():
+def test_speech_takes_time_by_the_word_and_waiting_takes_its_declared_seconds():
     c = collab(POUR, SilentHuman())
     c.step(RobotAction.wait())
-    assert c.time_s == 0.0
+    assert c.time_s == c.wait_s > 0
     c.step(RobotAction.say(RobotAct.ASK_FOR_HELP, "one two three four"))
-    assert c.time_s == pytest.approx(4 * c.speech_s_per_word)
+    assert c.time_s == pytest.approx(c.wait_s + 4 * c.speech_s_per_word)
 
 
 def test_the_human_sees_what_the_robot_said_and_did():

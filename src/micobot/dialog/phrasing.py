@@ -8,6 +8,7 @@ at random, one of their aliases, so that a listener's understanding is really ex
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from functools import cache
 from importlib import resources
@@ -41,7 +42,8 @@ def spoken(task: Task, entity: str, rng: np.random.Generator | None = None) -> s
     spec = task.object_named(entity) or task.furniture_named(entity)
     aliases = [a for a in (spec.aliases if spec else ()) if a]
     if aliases and rng.random() < 0.5:
-        return choose(aliases, rng)
+        # Templates say "the {obj}": an alias's own article would double it.
+        return re.sub(r"^(?:the|a|an)\s+", "", choose(aliases, rng))
     return words
 
 

@@ -83,7 +83,11 @@ _SMALLTALK = re.compile(
 _INFORM = re.compile(
     r"\b(?:there (?:is|are)|is not|are not|isn't|missing|still|did not work|didn't work|failed|"
     r"dropped|missed|broke|fell|laying|lying|squished|would be nice|is on|are on|is in|wrong|"
-    r"oops)\b"
+    r"oops|did not make it|not there|you failed|you missed|you dropped)\b"
+)
+_REQUEST_CUE = re.compile(
+    r"\b(?:could you|can you|would you|will you|please|you should|i think you|would you mind|"
+    r"your turn|handle|yourself|yours|go)\b"
 )
 _PRONOUN_ONLY = re.compile(
     r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
@@ -192,14 +196,18 @@ class OfflineParser:
         Args:
             text: What the human said (any text; never raises).
             pending: The steps of the robot's pending request to the human, if any.
-            next_step: The first step not yet done; earlier steps are not meant.
+            next_step: The first step not yet done; earlier steps are not meant, except
+                those of the pending request.
         """
         text = text if isinstance(text, str) else ""
         clean = _normalise(text[:2000])
         mood = self.sentiment(text) if clean else 0.0
         if not clean:
             return Parse(HumanAct.OTHER, sentiment=mood)
-        pending = tuple(s for s in pending if s >= next_step)
+        # The human may already have done what it agrees to (it acts within the same
+        # environment step), so the pending request's steps stay in view.
+        pending = tuple(pending)
+        next_step = min((*pending, next_step))
         negative = bool(_NEGATIVE.search(clean))
         accepting = bool(_ACCEPT.search(clean)) and not negative
         # Steps named through an abstract step are "soft": in a split, the low-level steps
@@ -207,19 +215,24 @@ class OfflineParser:
         hard: dict[str, set[int]] = {"R": set(), "H": set()}
         soft: dict[str, set[int]] = {"R": set(), "H": set()}
         mentioned = False
+        last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
         for clause, agent in self._clauses(self._tokenise(clean)):
-            explicit, whole = self._steps(clause, next_step, pending)
+            explicit, whole = self._steps(clause, next_step, pending or last)
             if not explicit and not whole:
                 continue
             mentioned = True
-            if agent == "H" and _NEGATIVE.search(clause):
-                continue
+            last = explicit + whole
+            if agent in ("H", "R") and _NEGATIVE.search(clause):
+                continue  # "don't bring the bowl", "I won't": not a commitment
             if agent in hard:
                 hard[agent].update(explicit)
                 soft[agent].update(whole)
         robot_set = hard["R"] | (soft["R"] - hard["H"])
         human_set = (hard["H"] | (soft["H"] - hard["R"])) - robot_set
         robot, human = sorted(robot_set), sorted(human_set)
+        reporting = bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)
+        if reporting and not human and not (pending and accepting):
+            return Parse(HumanAct.INFORM, sentiment=mood)  # "you failed at the box flap"
         if self._title and self._title in clean and not pending:
             return Parse(HumanAct.OTHER, sentiment=mood)  # the task itself: an instruction
         if pending and _REFUSE.search(clean) and not human:

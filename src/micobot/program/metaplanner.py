@@ -80,6 +80,10 @@ class OfflineMetaPlanner:
                 lines += [f'assign({s + 1}, "H")' for s in heard.human_steps]
             elif heard.act is HumanAct.REQUEST_ROBOT:
                 lines += [f'assign({s + 1}, "R")' for s in heard.robot_steps]
+            elif heard.act is HumanAct.REJECT:
+                # "No, that's your job": not the human, where anyone else can (the newest
+                # constraint is relaxed for a step only the human can do).
+                lines += [f'forbid({s + 1}, "H")' for s in heard.human_steps]
         return Program("\n".join(lines) + "\n", offline_strategy())
 
 

@@ -24,7 +24,7 @@ Termination (paper, Sec. V):
 Timing: robot travel is grid path length x seconds per cell (cell size / speed) plus the
 step's manipulation seconds; a failed attempt costs the task's timeout, as in Q_R. Human
 travel is the same on foot plus the step's stationary seconds. Speech takes
-``speech_s_per_word`` seconds a word.
+``speech_s_per_word`` seconds a word; waiting takes ``wait_s`` seconds.
 """
 
 from __future__ import annotations
@@ -217,6 +217,8 @@ class Collaboration:
         human: The simulated human.
         max_steps: Environment steps before truncation; ``4 * T`` by default (the paper).
         speech_s_per_word: Seconds it takes to say one word.
+        wait_s: Seconds a robot's wait lasts.
+        robot: The robot's physical executor (the capability table by default).
     """
 
     def __init__(
@@ -227,6 +229,7 @@ class Collaboration:
         *,
         max_steps: int | None = None,
         speech_s_per_word: float = 0.35,
+        wait_s: float = 5.0,
         robot: PhysicalExecutor | None = None,
     ) -> None:
         self.task, self.layout, self.human = task, layout, human
@@ -234,7 +237,7 @@ class Collaboration:
         self.world = World(task)
         self.n_steps = len(task.steps)
         self.max_steps = max_steps if max_steps is not None else 4 * self.n_steps
-        self.speech_s_per_word = speech_s_per_word
+        self.speech_s_per_word, self.wait_s = speech_s_per_word, wait_s
         self.robot_s_per_cell = layout.cell_m / task.robot_speed_m_s
         self.human_s_per_cell = layout.cell_m / task.human_speed_m_s
         self.infeasible = frozenset(s.index for s in task.steps if s.robot.success == 0.0)
@@ -296,6 +299,8 @@ class Collaboration:
             said = action.utterance
             self._robot_say(said)
             result = "said"
+        if action.kind is ActionKind.WAIT:
+            self.time_s += self.wait_s
         if action.kind is not ActionKind.DO:
             self.counters.infeasible_attempts_in_a_row = 0
         if not self.finished:
