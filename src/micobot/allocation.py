@@ -254,8 +254,11 @@ def solve_relaxed(
     n = first + problem.n_steps
 
     def attempt(kept: Iterable[Constraint]) -> Solution | None:
+        compiled = compile_constraints(kept, n, first, problem.last_doer)
+        if not compiled.allowed.any(axis=1).all():
+            return None  # a step nobody may do: infeasible without solving
         try:
-            return solve(problem, compile_constraints(kept, n, first, problem.last_doer))
+            return solve(problem, compiled)
         except InfeasibleAllocation:
             return None
 

@@ -162,6 +162,8 @@ class MicobotPlanner:
                 first=next_step,
                 last_doer=last_doer,
             )
+            if plan.relaxed:  # given up once (and said so), not re-examined every turn
+                constraints = ConstraintSet(c for c in constraints if c not in plan.relaxed)
             abstract = (
                 self.task.steps[next_step].abstract if next_step < len(self.task.steps) else -1
             )
