@@ -155,7 +155,7 @@ def test_unknown_task_name_lists_the_builtins() -> None:
 
 
 def test_missing_file_is_an_unknown_task(tmp_path: Path) -> None:
-    with pytest.raises(UnknownTaskError, match="no task file at .*nowhere.yaml: check the path"):
+    with pytest.raises(UnknownTaskError, match=r"no task file at .*nowhere\.yaml: check the path"):
         load_task(tmp_path / "nowhere.yaml")
     with pytest.raises(UnknownTaskError):
         builtin_task_text("nowhere")
