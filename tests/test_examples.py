@@ -34,3 +34,12 @@ def test_the_example_task_loads_passes_the_contract_and_plans():
         constraints=ConstraintSet.for_task(task),
     )
     assert plan.allocation[-1].value == "H"  # the robot cannot open the tea
+
+
+def test_the_library_example_runs_an_episode_with_a_custom_executor():
+    import runpy
+
+    namespace = runpy.run_path(str(ROOT / "examples" / "library_episode.py"))
+    summary = namespace["main"]()
+    assert summary["termination"] in ("success", "human_refused_twice", "max_steps")
+    assert summary["faults"] == 0
