@@ -457,6 +457,77 @@ def parse(
     )
 
 
+@app.command()
+def bench(
+    task: Annotated[
+        list[str] | None,
+        typer.Option("--task", "-t", help="Tasks (repeatable; default: the paper's three)."),
+    ] = None,
+    methods: Annotated[
+        str,
+        typer.Option(
+            help="Comma-separated methods: micobot, ask, random, oracle, r-init, h-init, "
+            "no-p-help, no-hierarchy."
+        ),
+    ] = "micobot,ask,random,oracle",
+    trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
+    moods: Annotated[str, typer.Option(help="Comma-separated moods.")] = "positive,negative",
+    p_help: Annotated[
+        str, typer.Option("--p-help", help="Comma-separated p_help values.")
+    ] = "0,0.3,0.7,1",
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
+    out: Annotated[
+        Path, typer.Option(help="Folder for episodes.jsonl, the tables and the plot.")
+    ] = Path("bench"),
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object at the end.")
+    ] = False,
+) -> None:
+    """Sweep methods against the same simulated people; resumable; writes the paper's tables."""
+    from rich.progress import Progress
+
+    from micobot import bench as sweep
+
+    tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
+    for name in tasks:
+        _load(name)
+    try:
+        jobs = sweep.plan_sweep(
+            tasks,
+            [m.strip() for m in methods.split(",") if m.strip()],
+            [m.strip() for m in moods.split(",") if m.strip()],
+            [float(p) for p in p_help.split(",") if p.strip()],
+            trials,
+        )
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    done = sweep.done_keys(out)
+    remaining = sum(j.key not in done for j in jobs)
+    with Progress(console=_err, disable=as_json) as progress:
+        bar = progress.add_task("episodes", total=remaining)
+        ran = sweep.run_sweep(jobs, out, workers=workers, on_done=lambda _: progress.advance(bar))
+    wanted = {j.key for j in jobs}
+    records = [r for r in sweep.load_records(out) if r.get("key") in wanted]
+    summary = sweep.summarise(records)
+    tables = "\n".join(sweep.table(t, ms) for t, ms in summary.items())
+    (out / "tables.md").write_text(tables, encoding="utf-8")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
+    try:
+        sweep.plot_success_vs_effort(summary, out / "success_vs_effort.png")
+    except ImportError:
+        _err.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
+    if as_json:
+        flat = (
+            {m: v for per_task in summary.values() for m, v in per_task.items()}
+            if len(summary) == 1
+            else summary
+        )
+        typer.echo(json.dumps({"episodes_run": ran, "episodes": len(records), "methods": flat}))
+        return
+    _out.print(f"{ran} episodes run, {len(records)} in {escape(str(out))}; tables in tables.md")
+    typer.echo(tables)
+
+
 @app.command("collect-rollouts")
 def collect_rollouts(
     task: TaskOption = "pour_package",

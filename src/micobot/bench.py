@@ -1,0 +1,290 @@
+"""Sweeps: every method against the same simulated people, resumable, with the paper's tables.
+
+A sweep is the cross product of tasks, methods, moods, p_help values and trials. The
+simulated person of a (task, mood, p_help, trial) is the same for every method: its seed
+does not depend on the method. Each finished episode is appended to ``episodes.jsonl`` at
+once and keyed by (task, method, mood, p_help, trial, seed), so a rerun over the same
+folder skips what is done and a killed sweep loses only the episodes in flight.
+"""
+
+from __future__ import annotations
+
+import json
+import zlib
+from collections import defaultdict
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from micobot.baselines import METHODS
+from micobot.sim.collaboration import Collaboration
+from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
+from micobot.sim.layout import GridLayout, layout_task
+from micobot.sim.runner import run_episode
+from micobot.task import Task
+from micobot.taskfile import load_task
+
+EPISODES = "episodes.jsonl"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One episode of a sweep."""
+
+    task: str
+    method: str
+    mood: str
+    p_help: float
+    trial: int
+    initiative: float = 0.1
+
+    @property
+    def seed(self) -> int:
+        """The same for every method: the person, and the world's draws, are shared."""
+        return zlib.crc32(f"{self.task}|{self.mood}|{self.p_help:g}|{self.trial}".encode())
+
+    @property
+    def key(self) -> str:
+        return f"{self.task}|{self.method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+
+
+def plan_sweep(
+    tasks: Sequence[str],
+    methods: Sequence[str],
+    moods: Sequence[str] = ("positive", "negative"),
+    p_helps: Sequence[float] = (0.0, 0.3, 0.7, 1.0),
+    trials: int = 10,
+    initiative: float = 0.1,
+) -> list[Job]:
+    """Every job of the sweep, in a fixed order.
+
+    Raises:
+        ValueError: naming an unknown method or mood, or a p_help outside [0, 1].
+    """
+    for m in methods:
+        if m not in METHODS:
+            raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
+    for mood in moods:
+        Mood(mood)
+    for p in p_helps:
+        if not 0.0 <= p <= 1.0:
+            raise ValueError(f"p_help must be in [0, 1], got {p}")
+    return [
+        Job(t, m, mood, p, trial, initiative)
+        for t in tasks
+        for m in methods
+        for mood in moods
+        for p in p_helps
+        for trial in range(trials)
+    ]
+
+
+def done_keys(folder: Path) -> set[str]:
+    """The keys of the episodes already in ``folder``'s log (a torn last line is ignored)."""
+    path = folder / EPISODES
+    if not path.is_file():
+        return set()
+    keys = set()
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            keys.add(json.loads(line)["key"])
+        except (json.JSONDecodeError, KeyError, TypeError):
+            continue
+    return keys
+
+
+@cache
+def _world(task: str) -> tuple[Task, GridLayout]:
+    loaded = load_task(task)
+    return loaded, layout_task(loaded)
+
+
+@cache
+def _sandbox() -> Any:
+    from micobot.program.sandbox import Sandbox
+
+    return Sandbox()  # one per process, reused by every episode it runs
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Play one episode; return its record."""
+    task, layout = _world(job.task)
+    profile = HumanProfile(p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative)
+    policy, profile = METHODS[job.method](task, profile, _sandbox())
+    result = run_episode(Collaboration(task, layout, OfflineHuman(profile)), policy, job.seed)
+    history = getattr(getattr(policy, "planner", None), "estimator", None)
+    estimates = list(getattr(history, "history", []) or [])
+    return {"key": job.key, **asdict(job), "summary": result.summary, "p_help_estimates": estimates}
+
+
+def run_sweep(
+    jobs: Iterable[Job],
+    folder: Path,
+    *,
+    workers: int = 1,
+    on_done: Callable[[dict[str, Any]], None] | None = None,
+) -> int:
+    """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
+
+    Returns:
+        How many episodes were run.
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    done = done_keys(folder)
+    todo = [j for j in jobs if j.key not in done]
+    path = folder / EPISODES
+    torn = path.is_file() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n")
+    with path.open("a", encoding="utf-8") as log:
+        if torn:  # a crash mid-line: start the next record on a line of its own
+            log.write("\n")
+
+        def keep(record: dict[str, Any]) -> None:
+            log.write(json.dumps(record, separators=(",", ":")) + "\n")
+            log.flush()
+            if on_done is not None:
+                on_done(record)
+
+        if workers <= 1:
+            for job in todo:
+                keep(run_job(job))
+        else:
+            with ProcessPoolExecutor(workers) as pool:
+                for future in as_completed([pool.submit(run_job, j) for j in todo]):
+                    keep(future.result())
+    return len(todo)
+
+
+def load_records(folder: Path) -> list[dict[str, Any]]:
+    path = folder / EPISODES
+    records = []
+    for line in path.read_text(encoding="utf-8").splitlines() if path.is_file() else []:
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return records
+
+
+def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
+    """Per task and method: the paper's metrics, overall and per human setting.
+
+    ``success_per_effort`` is the success rate (%) per second of human effort (Table II).
+    ``p_help_mae`` is the mean absolute error of the robot's p_H against the person's true
+    p_help, over every estimate (methods that estimate p_H only).
+    """
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        groups[(r["task"], r["method"])].append(r)
+    out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
+    for (task, method), rows in sorted(groups.items()):
+        settings: dict[str, list[dict[str, Any]]] = defaultdict(list)
+        for r in rows:
+            settings[f"{r['mood']} {r['p_help']:g}"].append(r)
+        out[task][method] = {
+            **_metrics(rows),
+            "settings": {name: _metrics(rs) for name, rs in sorted(settings.items())},
+        }
+    return dict(out)
+
+
+def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    s = [r["summary"] for r in rows]
+
+    def mean(key: str) -> float | None:
+        values = [x[key] for x in s if x.get(key) is not None]
+        return float(np.mean(values)) if values else None
+
+    success = float(np.mean([x["success"] for x in s]))
+    effort = mean("human_effort_s") or 0.0
+    errors = [abs(e - r["p_help"]) for r in rows for e in r.get("p_help_estimates", [])]
+    return {
+        "episodes": len(rows),
+        "success_rate": success,
+        "steps_completed": float(np.mean([x["steps_completed"] / x["steps_total"] for x in s])),
+        "human_share": mean("human_share"),
+        "human_effort_s": effort,
+        "success_per_effort": 100 * success / effort if effort > 0 else None,
+        "help_requests": mean("help_requests"),
+        "initial_acceptance": mean("initial_acceptance"),
+        "acceptance_after_negotiation": mean("acceptance_after_negotiation"),
+        "robot_initiated": mean("robot_initiated"),
+        "human_initiated": mean("human_initiated"),
+        "initiative_shifts": mean("initiative_shifts"),
+        "faults": mean("faults"),
+        "p_help_mae": float(np.mean(errors)) if errors else None,
+    }
+
+
+def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
+    """The paper-style table of one task, as Markdown."""
+    settings = sorted({k for m in methods.values() for k in m["settings"]}, key=_setting_order)
+    lines = [
+        f"## {task}",
+        "",
+        "| method | metric | " + " | ".join(settings) + " | all |",
+        "|---|---|" + "---:|" * (len(settings) + 1),
+    ]
+    for name, m in methods.items():
+        for metric, label, fmt in (
+            ("success_rate", "success rate", "{:.0%}"),
+            ("steps_completed", "steps completed", "{:.0%}"),
+            ("human_share", "steps by the human", "{:.0%}"),
+            ("human_effort_s", "human effort (s)", "{:.1f}"),
+        ):
+            cells = [_fmt(m["settings"].get(k, {}).get(metric), fmt) for k in settings]
+            lines.append(
+                f"| {name} | {label} | " + " | ".join(cells) + f" | {_fmt(m[metric], fmt)} |"
+            )
+    lines += [
+        "",
+        "| method | success % per s of human effort | help requests | initial acceptance | "
+        "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | faults |",
+        "|---|" + "---:|" * 9,
+    ]
+    for name, m in methods.items():
+        cells = [
+            _fmt(m["success_per_effort"], "{:.2f}"),
+            _fmt(m["help_requests"], "{:.1f}"),
+            _fmt(m["initial_acceptance"], "{:.0%}"),
+            _fmt(m["acceptance_after_negotiation"], "{:.0%}"),
+            _fmt(m["robot_initiated"], "{:.1f}"),
+            _fmt(m["human_initiated"], "{:.1f}"),
+            _fmt(m["initiative_shifts"], "{:.1f}"),
+            _fmt(m["p_help_mae"], "{:.2f}"),
+            _fmt(m["faults"], "{:.1f}"),
+        ]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(value: float | None, fmt: str) -> str:
+    return "—" if value is None else fmt.format(value)
+
+
+def _setting_order(name: str) -> tuple[int, float]:
+    mood, p = name.split(" ")
+    return (0 if mood == "positive" else 1, float(p))
+
+
+def plot_success_vs_effort(summary: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
+    """Success rate against human effort, one point per method and task (the paper's Fig. 5)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for task, methods in summary.items():
+        for name, m in methods.items():
+            ax.scatter(m["human_effort_s"], 100 * m["success_rate"], label=f"{name} ({task})")
+    ax.set_xlabel("human effort (s)")
+    ax.set_ylabel("success rate (%)")
+    ax.legend(fontsize="x-small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,116 @@
+"""Sweeps: the same people for every method, resuming, the tables, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from micobot import bench
+from micobot.baselines import METHODS
+from tests.clirun import micobot
+
+
+def small(methods=("micobot", "ask"), trials=2):
+    return bench.plan_sweep(["pour_package"], list(methods), ["positive"], [0.0, 1.0], trials)
+
+
+def test_every_method_meets_the_same_people():
+    jobs = small(("micobot", "ask", "random"))
+    seeds: dict[tuple[str, float, int], set[int]] = {}
+    for j in jobs:
+        seeds.setdefault((j.mood, j.p_help, j.trial), set()).add(j.seed)
+    assert all(len(s) == 1 for s in seeds.values())
+    assert len({j.seed for j in jobs}) == len(seeds)
+
+
+def test_a_sweep_resumes_where_it_stopped(tmp_path: Path):
+    jobs = small()
+    assert bench.run_sweep(jobs[:3], tmp_path) == 3
+    with (tmp_path / bench.EPISODES).open("a") as log:
+        log.write('{"key": "torn')  # a crash mid-write
+    assert bench.run_sweep(jobs, tmp_path) == len(jobs) - 3
+    assert bench.run_sweep(jobs, tmp_path) == 0
+    keys = [r["key"] for r in bench.load_records(tmp_path)]
+    assert sorted(keys) == sorted(j.key for j in jobs)
+
+
+def test_records_are_deterministic_and_the_same_with_two_workers(tmp_path: Path):
+    jobs = small(("micobot", "random"))
+    bench.run_sweep(jobs, tmp_path / "one")
+    bench.run_sweep(jobs, tmp_path / "two", workers=2)
+    one = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "one")}
+    two = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "two")}
+    assert one == two
+
+
+def test_the_summary_agrees_with_the_records(tmp_path: Path):
+    jobs = small(("micobot", "oracle"), trials=3)
+    bench.run_sweep(jobs, tmp_path)
+    records = bench.load_records(tmp_path)
+    summary = bench.summarise(records)
+    for method in ("micobot", "oracle"):
+        mine = [r["summary"] for r in records if r["method"] == method]
+        m = summary["pour_package"][method]
+        assert m["episodes"] == 6
+        assert m["success_rate"] == pytest.approx(sum(s["success"] for s in mine) / 6)
+        at_zero = m["settings"]["positive 0"]
+        assert at_zero["episodes"] == 3
+    assert summary["pour_package"]["oracle"]["p_help_mae"] <= 0.02  # it knows the truth
+    text = bench.table("pour_package", summary["pour_package"])
+    assert "| micobot | success rate |" in text
+    assert "positive 0 | positive 1 | all" in text
+
+
+def test_unknown_method_or_bad_p_help_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown method 'llm'"):
+        bench.plan_sweep(["pour_package"], ["llm"])
+    with pytest.raises(ValueError, match="p_help"):
+        bench.plan_sweep(["pour_package"], ["ask"], p_helps=[1.5])
+
+
+def test_every_registered_method_plays_an_episode():
+    for name in METHODS:
+        record = bench.run_job(bench.Job("pour_package", name, "negative", 0.7, 0))
+        assert record["summary"]["steps_total"] == 5
+
+
+def test_r_init_silences_the_person_and_h_init_the_robot():
+    r = bench.run_job(bench.Job("pour_package", "r-init", "positive", 1.0, 1, initiative=0.9))
+    h = bench.run_job(bench.Job("pour_package", "h-init", "positive", 1.0, 1, initiative=0.9))
+    assert r["summary"]["human_initiated"] == 0
+    assert h["summary"]["robot_initiated"] == 0
+
+
+def test_cli_bench_json_resume_and_files(tmp_path: Path):
+    args = (
+        "bench",
+        "-t",
+        "pour_package",
+        "--methods",
+        "micobot,random",
+        "--trials",
+        "1",
+        "--p-help",
+        "0.3,1",
+        "--moods",
+        "positive",
+        "--out",
+        str(tmp_path),
+        "--json",
+    )
+    first = micobot(*args)
+    assert first.returncode == 0, first.stderr
+    data = json.loads(first.stdout)
+    assert data["episodes_run"] == 4
+    assert set(data["methods"]) == {"micobot", "random"}
+    for key in ("success_rate", "steps_completed", "human_share", "human_effort_s"):
+        assert key in data["methods"]["micobot"]
+    again = json.loads(micobot(*args).stdout)
+    assert again["episodes_run"] == 0
+    assert (tmp_path / "tables.md").read_text().startswith("## pour_package")
+    assert (tmp_path / "success_vs_effort.png").stat().st_size > 1000
+    bad = micobot("bench", "--methods", "telepathy", "--out", str(tmp_path))
+    assert bad.returncode == 2
+    assert "unknown method" in bad.stderr + bad.stdout
