@@ -111,6 +111,26 @@ def test_cli_bench_json_resume_and_files(tmp_path: Path):
     assert again["episodes_run"] == 0
     assert (tmp_path / "tables.md").read_text().startswith("## pour_package")
     assert (tmp_path / "success_vs_effort.png").stat().st_size > 1000
+    assert (tmp_path / "p_help.png").stat().st_size > 1000
+    assert set(again["tasks"]) == {"pour_package"}
     bad = micobot("bench", "--methods", "telepathy", "--out", str(tmp_path))
     assert bad.returncode == 2
     assert "unknown method" in bad.stderr + bad.stdout
+
+
+def test_recb_uses_micobots_human_share_and_b2_gives_the_human_only_what_the_robot_cannot(
+    tmp_path: Path,
+):
+    jobs = bench.plan_sweep(["pour_package"], ["micobot", "recb", "b2"], ["positive"], [0.3], 6)
+    bench.run_sweep(jobs, tmp_path)
+    records = bench.load_records(tmp_path)
+    share = sum(r["summary"]["human_share"] for r in records if r["method"] == "micobot") / 6
+    recb = [r for r in records if r["method"] == "recb"]
+    assert all(r["p_c"] == pytest.approx(share) for r in recb)
+    assert all(
+        r["summary"]["termination"] != "irrecoverable_failure" for r in recb
+    )  # oracle skills
+    finished = [r for r in records if r["method"] == "b2" and r["summary"]["steps_completed"] == 5]
+    assert finished
+    for r in finished:  # step 4 only: the robot cannot open the package
+        assert r["summary"]["human_steps"] == 1

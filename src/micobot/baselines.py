@@ -9,36 +9,51 @@ allocator, the RL policy) are not here yet.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from micobot.dialog.acts import RobotAct
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.executors import Outcome, PhysicalExecutor, Status
 from micobot.program.metaplanner import ProgramRunner
 from micobot.qfunctions import PriorRobotQ
 from micobot.sim.collaboration import Observation, RobotAction
 from micobot.sim.humans import HumanProfile
 from micobot.sim.policies import AskForHelpPolicy, MicobotPolicy, RobotPolicy
-from micobot.task import Task
+from micobot.task import Step, Task
 from micobot.world import World
 
 
-class RandomPolicy:
-    """The paper's random agent: each turn, either agent for the next step, with probability 0.5."""
+class FixedAllocationPolicy:
+    """Follows an allocation it draws itself: does its steps, asks plainly for the others.
 
-    def __init__(self, task: Task) -> None:
-        self.task = task
+    ``human_step(step, rng)`` says whether a step is the human's. It is drawn once per step
+    (RECB: with MICoBot's human share ``p_c``; B2: the steps the robot cannot do), or anew
+    every turn with ``redraw`` (the paper's random agent: either agent, 50% each).
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        human_step: Callable[[int, np.random.Generator], bool],
+        *,
+        redraw: bool = False,
+    ) -> None:
+        self.task, self.human_step, self.redraw = task, human_step, redraw
         self._rng = np.random.default_rng(0)
+        self._mine: dict[int, bool] = {}
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
-        self._rng = rng
+        self._rng, self._mine = rng, {}
 
     def act(self, observation: Observation) -> RobotAction:
         nxt = observation.next_step
         if nxt >= len(self.task.steps):
             return RobotAction.wait()
-        if self._rng.random() < 0.5:
+        if self.redraw or nxt not in self._mine:
+            self._mine[nxt] = not self.human_step(nxt, self._rng)
+        if self._mine[nxt]:
             return RobotAction.do(nxt)
         text = fill(
             choose(templates("robot")["ask_for_human_help"], self._rng),
@@ -50,43 +65,89 @@ class RandomPolicy:
         return {}
 
 
-Factory = Callable[[Task, HumanProfile, ProgramRunner], tuple[RobotPolicy, HumanProfile]]
+class PerfectSkills:
+    """Oracle robot primitives: every attempt at a step the robot can do at all succeeds."""
+
+    def __init__(self, task: Task) -> None:
+        self.timeout = task.timeout_s
+
+    def reset(self, rng: np.random.Generator) -> None:
+        pass
+
+    def execute(self, step: Step, travel_s: float) -> Outcome:
+        if step.robot.success > 0:
+            return Outcome(Status.SUCCESS, travel_s + step.robot.duration_s)
+        return Outcome(Status.FAILURE, self.timeout)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a method puts in place for one episode."""
+
+    policy: RobotPolicy
+    profile: HumanProfile
+    robot: PhysicalExecutor | None = None  # None: the simulator's skills
+
+
+Factory = Callable[[Task, HumanProfile, ProgramRunner, float], Setup]
 
 
 def _micobot(**options: object) -> Factory:
-    def make(
-        task: Task, profile: HumanProfile, box: ProgramRunner
-    ) -> tuple[RobotPolicy, HumanProfile]:
-        return MicobotPolicy(task, runner=box, **options), profile  # type: ignore[arg-type]
+    def make(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+        return Setup(MicobotPolicy(task, runner=box, **options), profile)  # type: ignore[arg-type]
 
     return make
 
 
-def _oracle(
-    task: Task, profile: HumanProfile, box: ProgramRunner
-) -> tuple[RobotPolicy, HumanProfile]:
+def _oracle(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
     """Knows the person's true p_help and the robot's true success rates."""
-    policy = MicobotPolicy(
-        task, runner=box, q_robot=PriorRobotQ(World(task)), fixed_p_help=max(0.02, profile.p_help)
-    )
-    return policy, profile
+    q = PriorRobotQ(World(task))
+    policy = MicobotPolicy(task, runner=box, q_robot=q, fixed_p_help=max(0.02, profile.p_help))
+    return Setup(policy, profile)
 
 
-def _r_init(
-    task: Task, profile: HumanProfile, box: ProgramRunner
-) -> tuple[RobotPolicy, HumanProfile]:
+def _r_init(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
     """Only the robot initiates: the person never volunteers, asks or proposes."""
-    return MicobotPolicy(task, runner=box, initiative="robot"), replace(profile, initiative=0.0)
+    return Setup(
+        MicobotPolicy(task, runner=box, initiative="robot"), replace(profile, initiative=0.0)
+    )
+
+
+def _recb(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+    """RECB: each step to the human with MICoBot's measured share p_c; a perfectly helpful
+    person; oracle robot primitives (paper, Sec. V)."""
+    policy = FixedAllocationPolicy(task, lambda step, rng: bool(rng.random() < p_c))
+    return Setup(policy, replace(profile, p_help=1.0, initiative=0.0), PerfectSkills(task))
+
+
+def _b2(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+    """B2 (Table II): the robot does every step it has any chance at, with its real skills;
+    the person does the rest and always agrees."""
+    policy = FixedAllocationPolicy(task, lambda step, rng: task.steps[step].robot.success == 0)
+    return Setup(policy, replace(profile, p_help=1.0, initiative=0.0))
+
+
+def _coin(step: int, rng: np.random.Generator) -> bool:
+    return bool(rng.random() < 0.5)
+
+
+def _plain(make: Callable[[Task], RobotPolicy]) -> Factory:
+    def factory(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+        return Setup(make(task), profile)
+
+    return factory
 
 
 METHODS: dict[str, Factory] = {
     "micobot": _micobot(),
-    "ask": lambda task, profile, box: (AskForHelpPolicy(task), profile),
-    "random": lambda task, profile, box: (RandomPolicy(task), profile),
+    "ask": _plain(AskForHelpPolicy),
+    "random": _plain(lambda task: FixedAllocationPolicy(task, _coin, redraw=True)),
     "oracle": _oracle,
+    "recb": _recb,
+    "b2": _b2,
     "r-init": _r_init,
     "h-init": _micobot(initiative="human"),
     "no-p-help": _micobot(fixed_p_help=0.5),
     "no-hierarchy": _micobot(hierarchy=False),
 }
-"""Every method :mod:`micobot.bench` can run, by name."""
+"""Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes."""

@@ -14,7 +14,7 @@ import zlib
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -42,6 +42,7 @@ class Job:
     p_help: float
     trial: int
     initiative: float = 0.1
+    p_c: float | None = None  # RECB: MICoBot's share of human steps on this task
 
     @property
     def seed(self) -> int:
@@ -115,8 +116,10 @@ def run_job(job: Job) -> dict[str, Any]:
     """Play one episode; return its record."""
     task, layout = _world(job.task)
     profile = HumanProfile(p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative)
-    policy, profile = METHODS[job.method](task, profile, _sandbox())
-    result = run_episode(Collaboration(task, layout, OfflineHuman(profile)), policy, job.seed)
+    setup = METHODS[job.method](task, profile, _sandbox(), job.p_c if job.p_c is not None else 0.5)
+    policy = setup.policy
+    world = Collaboration(task, layout, OfflineHuman(setup.profile), robot=setup.robot)
+    result = run_episode(world, policy, job.seed)
     history = getattr(getattr(policy, "planner", None), "estimator", None)
     estimates = list(getattr(history, "history", []) or [])
     return {"key": job.key, **asdict(job), "summary": result.summary, "p_help_estimates": estimates}
@@ -136,7 +139,8 @@ def run_sweep(
     """
     folder.mkdir(parents=True, exist_ok=True)
     done = done_keys(folder)
-    todo = [j for j in jobs if j.key not in done]
+    todo = [j for j in jobs if j.key not in done and j.method != "recb"]
+    later = [j for j in jobs if j.key not in done and j.method == "recb"]
     path = folder / EPISODES
     torn = path.is_file() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n")
     with path.open("a", encoding="utf-8") as log:
@@ -149,14 +153,27 @@ def run_sweep(
             if on_done is not None:
                 on_done(record)
 
-        if workers <= 1:
-            for job in todo:
-                keep(run_job(job))
-        else:
-            with ProcessPoolExecutor(workers) as pool:
-                for future in as_completed([pool.submit(run_job, j) for j in todo]):
-                    keep(future.result())
-    return len(todo)
+        for batch in (todo, None):
+            if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
+                shares = _micobot_shares(load_records(folder))
+                batch = [replace(j, p_c=shares.get(j.task, 0.5)) for j in later]
+            if workers <= 1:
+                for job in batch:
+                    keep(run_job(job))
+            else:
+                with ProcessPoolExecutor(workers) as pool:
+                    for future in as_completed([pool.submit(run_job, j) for j in batch]):
+                        keep(future.result())
+    return len(todo) + len(later)
+
+
+def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
+    """MICoBot's proportion of steps done by the human, per task (RECB's p_c)."""
+    shares: dict[str, list[float]] = defaultdict(list)
+    for r in records:
+        if r["method"] == "micobot":
+            shares[r["task"]].append(r["summary"]["human_share"])
+    return {t: float(np.mean(v)) for t, v in shares.items()}
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
@@ -284,6 +301,41 @@ def plot_success_vs_effort(summary: dict[str, dict[str, dict[str, Any]]], path: 
             ax.scatter(m["human_effort_s"], 100 * m["success_rate"], label=f"{name} ({task})")
     ax.set_xlabel("human effort (s)")
     ax.set_ylabel("success rate (%)")
+    ax.legend(fontsize="x-small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_p_help(records: Sequence[dict[str, Any]], path: Path) -> None:
+    """p_H over one MICoBot episode, falls and rises marked (the paper's Fig. 7).
+
+    The episode drawn is the MICoBot episode with the most estimates among those whose
+    person's p_help is strictly between 0 and 1, so that there is something to learn.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    candidates = [r for r in records if r["method"] == "micobot" and r.get("p_help_estimates")]
+    if not candidates:
+        return
+    middling = [r for r in candidates if 0 < r["p_help"] < 1] or candidates
+    record = max(middling, key=lambda r: len(r["p_help_estimates"]))
+    p = np.array(record["p_help_estimates"])
+    fig, ax = plt.subplots(figsize=(6, 3))
+    ax.plot(range(len(p)), p, color="tab:blue", label="p_H estimate")
+    ax.axhline(record["p_help"], color="grey", linestyle="--", label="true p_help")
+    down = [i for i in range(1, len(p)) if p[i] < p[i - 1] - 1e-9]
+    up = [i for i in range(1, len(p)) if p[i] > p[i - 1] + 1e-9]
+    ax.scatter(down, p[down], color="tab:red", label="refusal or negative remark", zorder=3)
+    ax.scatter(up, p[up], color="tab:green", label="acceptance or positive remark", zorder=3)
+    ax.set_xlabel("utterance")
+    ax.set_ylabel("p_H")
+    ax.set_ylim(0, 1)
+    title = f"{record['task']}, {record['mood']} mood, p_help {record['p_help']:g}"
+    ax.set_title(title, fontsize="small")
     ax.legend(fontsize="x-small")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -514,15 +514,18 @@ def bench(
     (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
     try:
         sweep.plot_success_vs_effort(summary, out / "success_vs_effort.png")
+        sweep.plot_p_help(records, out / "p_help.png")
     except ImportError:
         _err.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
     if as_json:
-        flat = (
-            {m: v for per_task in summary.values() for m, v in per_task.items()}
-            if len(summary) == 1
-            else summary
-        )
-        typer.echo(json.dumps({"episodes_run": ran, "episodes": len(records), "methods": flat}))
+        overall = sweep.summarise({**r, "task": "all"} for r in records).get("all", {})
+        payload = {
+            "episodes_run": ran,
+            "episodes": len(records),
+            "methods": overall,
+            "tasks": summary,
+        }
+        typer.echo(json.dumps(payload))
         return
     _out.print(f"{ran} episodes run, {len(records)} in {escape(str(out))}; tables in tables.md")
     typer.echo(tables)
