@@ -127,9 +127,8 @@ def test_recb_uses_micobots_human_share_and_b2_gives_the_human_only_what_the_rob
     share = sum(r["summary"]["human_share"] for r in records if r["method"] == "micobot") / 6
     recb = [r for r in records if r["method"] == "recb"]
     assert all(r["p_c"] == pytest.approx(share) for r in recb)
-    assert all(
-        r["summary"]["termination"] != "irrecoverable_failure" for r in recb
-    )  # oracle skills
+    for r in recb:  # oracle skills, a person who always helps: only step 4 given to the robot fails
+        assert r["summary"]["success"] or r["summary"]["termination"] == "infeasible_twice"
     finished = [r for r in records if r["method"] == "b2" and r["summary"]["steps_completed"] == 5]
     assert finished
     for r in finished:  # step 4 only: the robot cannot open the package

@@ -66,7 +66,9 @@ class FixedAllocationPolicy:
 
 
 class PerfectSkills:
-    """Oracle robot primitives: every attempt at a step the robot can do at all succeeds."""
+    """Oracle robot primitives: every step the robot can do at all succeeds; a step it cannot
+    do still fails. (Read this way, RECB can fail, as the paper reports; it cannot if every
+    primitive always succeeded.)"""
 
     def __init__(self, task: Task) -> None:
         self.timeout = task.timeout_s
