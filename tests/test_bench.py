@@ -58,6 +58,13 @@ def test_the_summary_agrees_with_the_records(tmp_path: Path):
         at_zero = m["settings"]["positive 0"]
         assert at_zero["episodes"] == 3
     assert summary["pour_package"]["oracle"]["p_help_mae"] <= 0.02  # it knows the truth
+    for r in records:
+        if r["method"] == "micobot":
+            for estimate, rate in r["p_help_vs_acceptance"]:
+                assert 0.0 <= rate <= 1.0
+                assert 0.02 <= estimate <= 0.98
+    micobot_running = summary["pour_package"]["micobot"]["p_help_mae_running"]
+    assert micobot_running is None or 0.0 <= micobot_running <= 1.0
     text = bench.table("pour_package", summary["pour_package"])
     assert "| micobot | success rate |" in text
     assert "positive 0 | positive 1 | all" in text

@@ -242,3 +242,17 @@ def test_a_dead_sandbox_is_never_fatal():
     assert result.summary["faults"] > 0
     assert result.summary["steps_completed"] >= 2  # it still acts on Eq. 1's allocation
     assert any(e.act == "ask_for_human_help" for e in result.events)
+
+
+def test_p_help_is_compared_with_the_acceptance_rate_so_far(sandbox):
+    policy = MicobotPolicy(TASK, runner=sandbox)
+    planner = policy.planner
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile()))
+    obs = sim.reset(0)
+    for text in ("Sure, I'll do it.", "No, I am busy, do it yourself.", "Not now."):
+        planner.dialog.pending = (3,)
+        planner.turn(text, obs.state, 0, None)
+    rates = [rate for _, rate in planner.against_rate]
+    assert rates == pytest.approx([1.0, 0.5, 1 / 3])
+    estimates = [p for p, _ in planner.against_rate]
+    assert estimates[0] > estimates[1] > estimates[2]

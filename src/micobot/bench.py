@@ -120,9 +120,16 @@ def run_job(job: Job) -> dict[str, Any]:
     policy = setup.policy
     world = Collaboration(task, layout, OfflineHuman(setup.profile), robot=setup.robot)
     result = run_episode(world, policy, job.seed)
-    history = getattr(getattr(policy, "planner", None), "estimator", None)
-    estimates = list(getattr(history, "history", []) or [])
-    return {"key": job.key, **asdict(job), "summary": result.summary, "p_help_estimates": estimates}
+    planner = getattr(policy, "planner", None)
+    estimates = list(getattr(getattr(planner, "estimator", None), "history", []) or [])
+    against = [list(pair) for pair in getattr(planner, "against_rate", [])]
+    return {
+        "key": job.key,
+        **asdict(job),
+        "summary": result.summary,
+        "p_help_estimates": estimates,
+        "p_help_vs_acceptance": against,
+    }
 
 
 def run_sweep(
@@ -192,7 +199,9 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
 
     ``success_per_effort`` is the success rate (%) per second of human effort (Table II).
     ``p_help_mae`` is the mean absolute error of the robot's p_H against the person's true
-    p_help, over every estimate (methods that estimate p_H only).
+    p_help, over every estimate (methods that estimate p_H only); ``p_help_mae_running``
+    against the share of requests the person accepted so far, after each answer (the
+    paper's reference, for which it reports 0.11).
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in records:
@@ -219,6 +228,7 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     success = float(np.mean([x["success"] for x in s]))
     effort = mean("human_effort_s") or 0.0
     errors = [abs(e - r["p_help"]) for r in rows for e in r.get("p_help_estimates", [])]
+    running = [abs(e - rate) for r in rows for e, rate in r.get("p_help_vs_acceptance", [])]
     return {
         "episodes": len(rows),
         "success_rate": success,
@@ -234,6 +244,7 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "initiative_shifts": mean("initiative_shifts"),
         "faults": mean("faults"),
         "p_help_mae": float(np.mean(errors)) if errors else None,
+        "p_help_mae_running": float(np.mean(running)) if running else None,
     }
 
 
@@ -260,8 +271,9 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
     lines += [
         "",
         "| method | success % per s of human effort | help requests | initial acceptance | "
-        "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | faults |",
-        "|---|" + "---:|" * 9,
+        "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | "
+        "p_H MAE vs acceptance so far | faults |",
+        "|---|" + "---:|" * 10,
     ]
     for name, m in methods.items():
         cells = [
@@ -273,6 +285,7 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
             _fmt(m["human_initiated"], "{:.1f}"),
             _fmt(m["initiative_shifts"], "{:.1f}"),
             _fmt(m["p_help_mae"], "{:.2f}"),
+            _fmt(m["p_help_mae_running"], "{:.2f}"),
             _fmt(m["faults"], "{:.1f}"),
         ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")

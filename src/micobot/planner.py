@@ -109,6 +109,8 @@ class MicobotPlanner:
         self.last_good: Program | None = None
         self.turns = 0
         self.record: TurnRecord | None = None
+        self.answers: list[bool] = []  # the person's accept (True) / refuse answers so far
+        self.against_rate: list[tuple[float, float]] = []  # (p_H, acceptance rate so far)
 
     def turn(
         self, text: str | None, state: WorldState, next_step: int, last_doer: Agent | None
@@ -120,6 +122,11 @@ class MicobotPlanner:
         if heard is not None:
             answered = bool(d.pending)
             self.estimator.observe(heard.act, heard.sentiment, answered_request=answered)
+            if answered and heard.act in (HumanAct.ACCEPT, HumanAct.REJECT):
+                self.answers.append(heard.act is HumanAct.ACCEPT)
+                # The paper's reference for p_H: the share of requests accepted so far.
+                rate = sum(self.answers) / len(self.answers)
+                self.against_rate.append((self.estimator.p_help, rate))
             if answered and heard.act in (HumanAct.REJECT, HumanAct.INFORM):
                 d.refused.update(d.pending)
         if (
