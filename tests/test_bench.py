@@ -140,3 +140,13 @@ def test_recb_uses_micobots_human_share_and_b2_gives_the_human_only_what_the_rob
     assert finished
     for r in finished:  # step 4 only: the robot cannot open the package
         assert r["summary"]["human_steps"] == 1
+
+
+def test_the_ray_backend_gives_the_same_records(tmp_path: Path):
+    pytest.importorskip("ray")
+    jobs = small(("micobot", "random"))
+    bench.run_sweep(jobs, tmp_path / "local")
+    bench.run_sweep(jobs, tmp_path / "ray", workers=2, backend="ray")
+    local = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "local")}
+    remote = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "ray")}
+    assert local == remote

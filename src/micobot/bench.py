@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import zlib
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
 from functools import cache
@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from micobot.baselines import METHODS
+from micobot.errors import MicobotError
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
 from micobot.sim.layout import GridLayout, layout_task
@@ -137,9 +138,14 @@ def run_sweep(
     folder: Path,
     *,
     workers: int = 1,
+    backend: str = "local",
     on_done: Callable[[dict[str, Any]], None] | None = None,
 ) -> int:
     """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
+
+    ``backend`` is ``local`` (this process, or ``workers`` processes) or ``ray`` (a Ray
+    cluster, from the ``ray`` extra; ``ray.init()`` joins the one ``RAY_ADDRESS`` names,
+    or starts one on this machine with ``workers`` CPUs).
 
     Returns:
         How many episodes were run.
@@ -164,7 +170,10 @@ def run_sweep(
             if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
                 shares = _micobot_shares(load_records(folder))
                 batch = [replace(j, p_c=shares.get(j.task, 0.5)) for j in later]
-            if workers <= 1:
+            if backend == "ray":
+                for record in _on_ray(batch, workers):
+                    keep(record)
+            elif workers <= 1:
                 for job in batch:
                     keep(run_job(job))
             else:
@@ -172,6 +181,21 @@ def run_sweep(
                     for future in as_completed([pool.submit(run_job, j) for j in batch]):
                         keep(future.result())
     return len(todo) + len(later)
+
+
+def _on_ray(jobs: Sequence[Job], workers: int) -> Iterator[dict[str, Any]]:
+    """Run ``jobs`` as Ray tasks; yield each record as it finishes."""
+    try:
+        import ray
+    except ImportError as exc:
+        raise MicobotError("the ray backend needs the ray extra: pip install -e '.[ray]'") from exc
+    if not ray.is_initialized():
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+    remote = ray.remote(run_job)
+    pending = [remote.remote(j) for j in jobs]
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        yield ray.get(done[0])
 
 
 def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:

@@ -475,7 +475,8 @@ def bench(
     p_help: Annotated[
         str, typer.Option("--p-help", help="Comma-separated p_help values.")
     ] = "0,0.3,0.7,1",
-    workers: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 1,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
+    backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
     out: Annotated[
         Path, typer.Option(help="Folder for episodes.jsonl, the tables and the plot.")
     ] = Path("bench"),
@@ -505,7 +506,14 @@ def bench(
     remaining = sum(j.key not in done for j in jobs)
     with Progress(console=_err, disable=as_json) as progress:
         bar = progress.add_task("episodes", total=remaining)
-        ran = sweep.run_sweep(jobs, out, workers=workers, on_done=lambda _: progress.advance(bar))
+        if backend not in ("local", "ray"):
+            raise typer.BadParameter(f"'{backend}': use local or ray", param_hint="--backend")
+        try:
+            ran = sweep.run_sweep(
+                jobs, out, workers=workers, backend=backend, on_done=lambda _: progress.advance(bar)
+            )
+        except MicobotError as exc:
+            raise _fail(exc) from None
     wanted = {j.key for j in jobs}
     records = [r for r in sweep.load_records(out) if r.get("key") in wanted]
     summary = sweep.summarise(records)
