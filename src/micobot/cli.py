@@ -539,6 +539,87 @@ def bench(
     typer.echo(tables)
 
 
+@app.command()
+def chat(
+    task: TaskOption = "pour_package",
+    seed: Annotated[int, typer.Option(min=0, help="The episode's seed (the robot's luck).")] = 0,
+    method: Annotated[str, typer.Option(help="micobot or ask.")] = "micobot",
+    qr: QrOption = "default",
+    confirm_physical: Annotated[
+        bool, typer.Option(help="Show each physical action and wait for confirm or block.")
+    ] = False,
+    log: Annotated[Path, typer.Option(help="Where the transcript (JSONL) is appended.")] = Path(
+        "chat.jsonl"
+    ),
+) -> None:
+    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
+    from micobot.executors import OperatorGate
+    from micobot.robotq import robot_q
+    from micobot.sim import AskForHelpPolicy, Collaboration, MicobotPolicy, layout_task, run_episode
+    from micobot.sim.collaboration import SimulatedSkills
+    from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
+
+    the_task = _load(task)
+    if method not in ("micobot", "ask"):
+        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    try:
+        layout = layout_task(the_task)
+        world_q = robot_q(World(the_task), qr)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    policy: Any = (
+        MicobotPolicy(the_task, q_robot=world_q)
+        if method == "micobot"
+        else AskForHelpPolicy(the_task, q_robot=world_q)
+    )
+    holder: dict[str, Any] = {}
+
+    def state_text() -> str:
+        sim = holder["sim"]
+        notes = policy.annotations()
+        start = int(notes.get("allocation_from") or sim.next_step + 1) - 1
+        allocation, p_help = str(notes.get("allocation", "")), float(notes.get("p_help", 0.5))
+        return plan_tree(the_task, tuple(sim.done_by), sim.next_step, allocation, start, p_help)
+
+    def read(prompt: str) -> str:
+        try:
+            return input(prompt)
+        except EOFError:
+            return "/quit"
+
+    robot: Any = None
+    if confirm_physical:
+        robot = OperatorGate(
+            SimulatedSkills(the_task),
+            lambda step: typer.confirm(
+                f"operator: let the robot do step {step.number}, {step.primitive}?", default=True
+            ),
+        )
+    person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
+    sim = Collaboration(the_task, layout, person, robot=robot)
+    holder["sim"] = sim
+
+    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+        for e in events:
+            if e.speaker.value == "human" and e.kind == "do":
+                typer.echo(f"you did step {e.step + 1}: {e.text}")
+
+    handle = _open_log(log)
+    try:
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn)
+    except QuitChat:
+        typer.echo(f"ended at your request; the transcript so far is in {log}")
+        raise typer.Exit(0) from None
+    finally:
+        handle.close()
+    s = result.summary
+    outcome = "success" if s["success"] else str(s["termination"])
+    typer.echo(
+        f"{outcome}: {s['steps_completed']}/{s['steps_total']} steps, {s['human_steps']} by you, "
+        f"{s['turns']} turns; transcript in {log}"
+    )
+
+
 @app.command("collect-rollouts")
 def collect_rollouts(
     task: TaskOption = "pour_package",

@@ -243,6 +243,7 @@ class MicobotPlanner:
         return {
             "p_help": round(self.estimator.p_help, 4),
             "allocation": "".join(a.value for a in plan.allocation) if plan else "",
+            "allocation_from": plan.steps[0].step.index + 1 if plan and plan.steps else None,
             "relaxed": [str(c) for c in plan.relaxed] if plan else [],
             "faults": self.faults.faults,
             "fault_messages": self.faults.messages[-5:],

@@ -1,0 +1,92 @@
+"""A person at a terminal: the TerminalHuman seam, and `micobot chat` in a pseudo-terminal."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pexpect
+import pytest
+
+from micobot.program.sandbox import Sandbox
+from micobot.sim import Collaboration, MicobotPolicy, layout_task, run_episode
+from micobot.sim.terminal import QuitChat, TerminalHuman
+from micobot.taskfile import load_task
+
+TASK = load_task("pour_package")
+
+
+def scripted(lines: list[str]):
+    shown: list[str] = []
+    queue = list(lines)
+
+    def read(prompt: str) -> str:
+        return queue.pop(0) if queue else ""
+
+    return TerminalHuman(read, shown.append, lambda: "STATE"), shown
+
+
+def test_a_typed_acceptance_makes_the_avatar_do_the_steps():
+    shown: list[str] = []
+    asked_state = []
+
+    def read(prompt: str) -> str:
+        if not asked_state:
+            asked_state.append(True)
+            return "/state"
+        return "sure, I'll do it" if shown and shown[-1].startswith("robot: ") else ""
+
+    person = TerminalHuman(read, shown.append, lambda: "STATE")
+    with Sandbox() as box:
+        sim = Collaboration(TASK, layout_task(TASK), person)
+        result = run_episode(sim, MicobotPolicy(TASK, runner=box), 0)
+    assert "STATE" in shown
+    assert any(line.startswith("robot: ") for line in shown)
+    assert result.summary["success"]
+    assert result.summary["human_steps"] == 2  # the person opened the package (steps 3 and 4)
+    said = [e for e in result.events if e.speaker.value == "human" and e.kind == "say"]
+    assert [e.text for e in said] == ["sure, I'll do it"]
+
+
+def test_quit_ends_the_episode():
+    person, _ = scripted(["/quit"])
+    sim = Collaboration(TASK, layout_task(TASK), person)
+    with Sandbox() as box, pytest.raises(QuitChat):
+        run_episode(sim, MicobotPolicy(TASK, runner=box), 0)
+
+
+def test_long_lines_are_cut():
+    person, _ = scripted(["x" * 10_000])
+    person.max_chars = 50
+    sim = Collaboration(TASK, layout_task(TASK), person)
+    sim.reset(0)
+    from micobot.sim.collaboration import RobotAction
+
+    sim.step(RobotAction.wait())
+    assert all(len(e.text) <= 50 for e in sim.events if e.speaker.value == "human")
+
+
+def test_chat_in_a_pseudo_terminal_to_success(tmp_path: Path):
+    log = tmp_path / "chat.jsonl"
+    child = pexpect.spawn(
+        sys.executable,
+        ["-m", "micobot", "chat", "--task", "pour_package", "--seed", "0", "--log", str(log)],
+        encoding="utf-8",
+        timeout=60,
+        env={"COLUMNS": "200", "NO_COLOR": "1", "PATH": "/usr/bin:/bin"},
+    )
+    child.expect("you> ")
+    child.sendline("/state")
+    child.expect("p_H")
+    for _ in range(20):
+        index = child.expect(["you> ", pexpect.EOF])
+        if index == 1:
+            break
+        asked = "?" in (child.before or "").splitlines()[-1] if child.before else False
+        child.sendline("ok, I will do that" if asked else "")
+    output = child.before or ""
+    child.close()
+    assert "success" in output
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    assert records[-1]["summary"]["success"] is True
