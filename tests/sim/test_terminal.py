@@ -29,7 +29,7 @@ def scripted(lines: list[str]):
 
 def test_a_typed_acceptance_makes_the_avatar_do_the_steps():
     shown: list[str] = []
-    asked_state = []
+    asked_state: list[bool] = []
 
     def read(prompt: str) -> str:
         if not asked_state:
