@@ -321,7 +321,6 @@ def run(
     ] = False,
 ) -> None:
     """Run one simulated episode with the offline engine and print the dialog as it happens."""
-    from micobot.executors import OperatorGate
     from micobot.robotq import robot_q
     from micobot.sim import (
         AskForHelpPolicy,
@@ -333,7 +332,6 @@ def run(
         layout_task,
         run_episode,
     )
-    from micobot.sim.collaboration import SimulatedSkills
     from micobot.sim.render import Renderer
 
     the_task = _load(task)
@@ -358,14 +356,7 @@ def run(
         layout = layout_task(the_task)
     except MicobotError as exc:
         raise _fail(exc) from None
-    robot: Any = None
-    if confirm_physical:
-
-        def ask_operator(step: Any) -> bool:
-            question = f"operator: let the robot do step {step.number}, {step.primitive}?"
-            return typer.confirm(question, default=True)
-
-        robot = OperatorGate(SimulatedSkills(the_task), ask_operator)
+    robot = _operator_gate(the_task) if confirm_physical else None
     sim = Collaboration(the_task, layout, OfflineHuman(profile), robot=robot)
     try:
         q_robot = robot_q(sim.world, qr)
@@ -553,10 +544,8 @@ def chat(
     ),
 ) -> None:
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
-    from micobot.executors import OperatorGate
     from micobot.robotq import robot_q
     from micobot.sim import AskForHelpPolicy, Collaboration, MicobotPolicy, layout_task, run_episode
-    from micobot.sim.collaboration import SimulatedSkills
     from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
 
     the_task = _load(task)
@@ -587,14 +576,7 @@ def chat(
         except EOFError:
             return "/quit"
 
-    robot: Any = None
-    if confirm_physical:
-        robot = OperatorGate(
-            SimulatedSkills(the_task),
-            lambda step: typer.confirm(
-                f"operator: let the robot do step {step.number}, {step.primitive}?", default=True
-            ),
-        )
+    robot = _operator_gate(the_task) if confirm_physical else None
     person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
     sim = Collaboration(the_task, layout, person, robot=robot)
     holder["sim"] = sim
@@ -685,6 +667,18 @@ def _print_event(event: Any) -> None:
         _out.print(f"{who} [yellow]blocked by the operator[/]: {escape(event.text)}")
     else:
         _out.print(f"{who} [red]fails[/] {escape(event.text)}")
+
+
+def _operator_gate(task: Task) -> Any:
+    """The simulator's skills behind the operator's confirm-or-block prompt."""
+    from micobot.executors import OperatorGate
+    from micobot.sim.collaboration import SimulatedSkills
+
+    def ask_operator(step: Any) -> bool:
+        question = f"operator: let the robot do step {step.number}, {step.primitive}?"
+        return typer.confirm(question, default=True)
+
+    return OperatorGate(SimulatedSkills(task), ask_operator)
 
 
 def _open_log(path: Path) -> Any:
