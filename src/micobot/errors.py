@@ -81,5 +81,15 @@ class InfeasibleAllocation(MicobotError):
     """No allocation satisfies the hard constraints (those that are never relaxed)."""
 
 
+class LanguageModelError(MicobotError):
+    """A language model gave no usable answer (the server failed, or every answer was
+    invalid)."""
+
+
+class EngineUnavailable(LanguageModelError):
+    """The language model's server cannot be reached (or is resting after repeated
+    failures): don't ask again this turn, use the offline engine."""
+
+
 class AllocationTooLarge(MicobotError):
     """Too many cardinality constraints at once for the exact solver's state space."""

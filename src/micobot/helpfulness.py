@@ -30,8 +30,10 @@ class HelpfulnessEstimator(Protocol):
 
     def reset(self) -> None: ...
 
-    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
-        """Take in one human utterance; return the new estimate."""
+    def observe(
+        self, act: HumanAct, sentiment: float, *, answered_request: bool, text: str = ""
+    ) -> float:
+        """Take in one human utterance (its act, sentiment and words); return the estimate."""
         ...
 
 
@@ -59,7 +61,9 @@ class BetaSentimentHelpfulness:
     def p_help(self) -> float:
         return min(HIGH, max(LOW, self.accepts / (self.accepts + self.refusals)))
 
-    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
+    def observe(
+        self, act: HumanAct, sentiment: float, *, answered_request: bool, text: str = ""
+    ) -> float:
         if answered_request and act is HumanAct.ACCEPT:
             self.accepts += 1.0
         elif answered_request and act is HumanAct.REJECT:
@@ -91,6 +95,8 @@ class FixedHelpfulness:
     def p_help(self) -> float:
         return self._p
 
-    def observe(self, act: HumanAct, sentiment: float, *, answered_request: bool) -> float:
+    def observe(
+        self, act: HumanAct, sentiment: float, *, answered_request: bool, text: str = ""
+    ) -> float:
         self.history.append(self._p)
         return self._p

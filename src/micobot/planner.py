@@ -75,6 +75,8 @@ class MicobotPlanner:
         estimator: p_H.
         meta: The meta-planner (L1).
         runner: The sandbox every program runs in.
+        fallback_meta: Writes the turn's program when ``meta`` cannot (the offline
+            meta-planner behind a language model's).
         alpha: The human-effort factor.
         hierarchy: Talk in abstract steps and bundle them (the plan hierarchy).
         initiative: ``mixed``, ``robot`` (the human's initiatives are not taken up) or
@@ -92,11 +94,12 @@ class MicobotPlanner:
         alpha: float,
         hierarchy: bool = True,
         initiative: str = "mixed",
+        fallback_meta: MetaPlanner | None = None,
     ) -> None:
         if initiative not in ("mixed", "robot", "human"):
             raise ValueError(f"initiative must be mixed, robot or human, not {initiative!r}")
         self.allocator, self.parser, self.estimator = allocator, parser, estimator
-        self.meta, self.runner = meta, runner
+        self.meta, self.runner, self.fallback_meta = meta, runner, fallback_meta
         self.task = allocator.world.task
         self.alpha, self.hierarchy, self.initiative = alpha, hierarchy, initiative
         self.reset()
@@ -121,7 +124,9 @@ class MicobotPlanner:
         heard = self.parser.parse(text, pending=d.pending, next_step=next_step) if text else None
         if heard is not None:
             answered = bool(d.pending)
-            self.estimator.observe(heard.act, heard.sentiment, answered_request=answered)
+            self.estimator.observe(
+                heard.act, heard.sentiment, answered_request=answered, text=text or ""
+            )
             if answered and heard.act in (HumanAct.ACCEPT, HumanAct.REJECT):
                 self.answers.append(heard.act is HumanAct.ACCEPT)
                 # The paper's reference for p_H: the share of requests accepted so far.
@@ -140,7 +145,7 @@ class MicobotPlanner:
             )
         ):
             heard = Parse(HumanAct.OTHER, sentiment=heard.sentiment)  # R-init: not taken up
-        context = Context(self.task, heard, d.pending, d.proposal)
+        context = Context(self.task, heard, d.pending, d.proposal, text if heard else None)
         p_help = self.estimator.p_help
 
         def run(program: Program) -> tuple[ConstraintSet, Plan, Decision]:
@@ -196,7 +201,13 @@ class MicobotPlanner:
 
         try:
             program, outcome = run_with_recovery(
-                self.meta, self.runner, context, run, self.last_good, self.faults
+                self.meta,
+                self.runner,
+                context,
+                run,
+                self.last_good,
+                self.faults,
+                fallback=self.fallback_meta,
             )
         except MicobotError as exc:
             # Not even the last good program ran (the sandbox itself is down, say): never

@@ -12,7 +12,7 @@ import re
 from collections.abc import Mapping, Sequence
 from functools import cache
 from importlib import resources
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import yaml
@@ -92,3 +92,51 @@ def fill(template: str, **slots: str) -> str:
     """Fill ``template``'s slots; the first letter is capitalised."""
     text = template.format(**slots)
     return text[:1].upper() + text[1:]
+
+
+class Generation(Protocol):
+    """The robot's words for a verbal primitive (templates, or a language model)."""
+
+    def line(
+        self,
+        key: str,
+        robot_steps: Sequence[int],
+        human_steps: Sequence[int],
+        rng: np.random.Generator,
+        *,
+        dialog: Sequence[tuple[str, str]] = (),
+    ) -> str:
+        """One line for ``key`` (a verbal primitive: ``ask_for_human_help``,
+        ``propose_split``, ``explain_incapability``, ``respond_accept``, ``respond_reject``,
+        ``respond_thanks``) about the given 0-based steps; ``dialog`` is the latest
+        ``(speaker, text)`` lines."""
+        ...
+
+
+class TemplateGeneration:
+    """The offline engine's words: a template from ``robot.yaml``, its slots filled with
+    the steps in words."""
+
+    def __init__(self, task: Task) -> None:
+        self.task = task
+
+    def line(
+        self,
+        key: str,
+        robot_steps: Sequence[int],
+        human_steps: Sequence[int],
+        rng: np.random.Generator,
+        *,
+        dialog: Sequence[tuple[str, str]] = (),
+    ) -> str:
+        task = self.task
+        if key == "propose_split":
+            slots = {
+                "robot_part": describe_steps(task, robot_steps, rng),
+                "human_part": describe_steps(task, human_steps, rng),
+            }
+        elif key in ("respond_accept", "respond_thanks"):
+            slots = {"steps": describe_steps(task, robot_steps, rng)}
+        else:
+            slots = {"steps": describe_steps(task, human_steps, rng)}
+        return fill(choose(templates("robot")[key], rng), **slots)

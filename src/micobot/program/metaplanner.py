@@ -7,7 +7,9 @@ from a prompt and plugs into the same :class:`MetaPlanner` protocol.
 
 Fault recovery (paper, Appendix "Fault Recovery"): a program that the sandbox rejects or
 that faults is re-queried up to 2 times; then the newest human utterance is ignored for 2
-more tries; then the last good program is kept. Every fault is counted.
+more tries; then a fall-back meta-planner (the offline one, behind a language model)
+writes the turn's program; then the last good program is kept. A language model whose
+server is down skips the re-queries. Every fault is counted.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import yaml
 
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
-from micobot.errors import MicobotError
+from micobot.errors import EngineUnavailable, MicobotError
 from micobot.program.api import ALLOCATION_API, Program, ProgramError
 from micobot.program.sandbox import Call
 from micobot.task import Task
@@ -42,6 +44,7 @@ class Context:
     heard: Parse | None
     pending: tuple[int, ...]  # steps (0-based) asked of the human, if a request is pending
     proposal: tuple[tuple[int, ...], tuple[int, ...]] | None  # the robot's pending split (R, H)
+    text: str | None = None  # the words the human said (``heard`` is their parse)
 
 
 class MetaPlanner(Protocol):
@@ -106,12 +109,16 @@ def run_with_recovery(
     run_program: Any,
     last_good: Program | None,
     log: FaultLog,
+    *,
+    fallback: MetaPlanner | None = None,
 ) -> tuple[Program, Any]:
     """Write and run a program with the paper's fault recovery.
 
     ``run_program(program)`` runs both parts and returns their result, raising
     :class:`MicobotError` on a fault. Tries: the context as it is (1 + 2 re-queries), then
-    without the newest utterance (2 more), then ``last_good``.
+    without the newest utterance (2 more), then ``fallback`` on the whole context, then
+    ``last_good``. :class:`EngineUnavailable` (the language model's server is down) skips
+    straight to ``fallback``.
 
     Raises:
         MicobotError: when every try and the last good program fail.
@@ -122,9 +129,21 @@ def run_with_recovery(
         try:
             program = meta.write(ctx, feedback=feedback)
             return program, run_program(program)
+        except EngineUnavailable as exc:
+            log.add(f"try {attempt + 1}: {exc}")
+            break
         except MicobotError as exc:
             feedback = str(exc)
             log.add(f"try {attempt + 1}: {feedback}")
+    if fallback is not None:
+        try:
+            program = fallback.write(context)
+            result = run_program(program)
+        except MicobotError as exc:
+            log.add(f"fall-back meta-planner: {exc}")
+        else:
+            log.add("fell back to the offline meta-planner for this turn")
+            return program, result
     if last_good is not None:
         try:
             return last_good, run_program(last_good)

@@ -17,12 +17,19 @@ from micobot.agent import Agent
 from micobot.allocation import Allocator, Plan
 from micobot.constraints import Assign, ConstraintSet
 from micobot.dialog.acts import HumanAct, RobotAct, Utterance
-from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.dialog.phrasing import (
+    Generation,
+    TemplateGeneration,
+    choose,
+    describe_steps,
+    fill,
+    templates,
+)
 from micobot.dialog.understanding import OfflineParser
 from micobot.helpfulness import BetaSentimentHelpfulness, FixedHelpfulness, HelpfulnessEstimator
-from micobot.planner import MicobotPlanner
+from micobot.planner import MicobotPlanner, Understanding
 from micobot.program.api import Decision
-from micobot.program.metaplanner import OfflineMetaPlanner, ProgramRunner
+from micobot.program.metaplanner import MetaPlanner, OfflineMetaPlanner, ProgramRunner
 from micobot.qfunctions import HumanQ, QFunction
 from micobot.robotq import robot_q
 from micobot.sim.collaboration import Observation, RobotAction
@@ -189,6 +196,11 @@ class MicobotPolicy:
         hierarchy: Talk in abstract steps (the plan hierarchy).
         initiative: ``mixed``, ``robot`` (R-init) or ``human`` (H-init).
         fixed_p_help: Keep p_H at this value (the "w/o p_H" ablation).
+        parser: Language understanding (the offline parser by default).
+        estimator: p_H (the offline Beta–sentiment estimator by default).
+        meta: The meta-planner (the offline one by default; the offline one is then also
+            the fall-back for a turn no program of ``meta``'s runs).
+        generation: The robot's words (templates by default).
     """
 
     def __init__(
@@ -201,30 +213,36 @@ class MicobotPolicy:
         hierarchy: bool = True,
         initiative: str = "mixed",
         fixed_p_help: float | None = None,
+        parser: Understanding | None = None,
+        estimator: HelpfulnessEstimator | None = None,
+        meta: MetaPlanner | None = None,
+        generation: Generation | None = None,
     ) -> None:
         from micobot.program.sandbox import Sandbox
 
         self.task = task
         world = World(task)
-        estimator: HelpfulnessEstimator = (
-            FixedHelpfulness(fixed_p_help)
-            if fixed_p_help is not None
-            else BetaSentimentHelpfulness()
-        )
+        if fixed_p_help is not None:
+            estimator = FixedHelpfulness(fixed_p_help)
+        offline_meta = OfflineMetaPlanner()
         self.planner = MicobotPlanner(
             Allocator(world, q_robot or robot_q(world), HumanQ(world)),
-            OfflineParser(task),
-            estimator,
-            OfflineMetaPlanner(),
+            parser or OfflineParser(task),
+            estimator or BetaSentimentHelpfulness(),
+            meta or offline_meta,
             runner or Sandbox(),
             alpha=alpha if alpha is not None else task.alpha,
             hierarchy=hierarchy,
             initiative=initiative,
+            fallback_meta=offline_meta if meta is not None else None,
         )
+        self.generation = generation or TemplateGeneration(task)
         self._rng = np.random.default_rng(0)
+        self._dialog: list[tuple[str, str]] = []
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng = rng
+        self._dialog = []
         self.planner.reset()
 
     @property
@@ -238,39 +256,38 @@ class MicobotPolicy:
         if observation.next_step >= len(self.task.steps):
             return RobotAction.wait()
         heard = observation.human_utterance
+        if heard is not None:
+            self._dialog = [*self._dialog[-7:], ("human", heard.text)]
         last = observation.done_by[observation.next_step - 1] if observation.next_step else None
         decision = self.planner.turn(
             heard.text if heard else None, observation.state, observation.next_step, last
         )
-        return self._execute(decision, observation.next_step)
+        action = self._execute(decision, observation.next_step)
+        if action.utterance is not None:
+            self._dialog = [*self._dialog[-7:], ("robot", action.utterance.text)]
+        return action
 
     def _execute(self, decision: Decision, next_step: int) -> RobotAction:
-        """L3 for words: a verbal primitive becomes a templated, grounded utterance."""
-        task, rng = self.task, self._rng
+        """L3 for words: a verbal primitive becomes a grounded utterance."""
         robot, human = decision.robot_steps, decision.human_steps
+
+        def line(key: str) -> str:
+            return self.generation.line(key, robot, human, self._rng, dialog=self._dialog)
+
         if decision.kind == "do_next":
             return RobotAction.do(next_step)
         if decision.kind == "wait":
             return RobotAction.wait()
         if decision.kind in ("ask", "explain"):
             act = RobotAct.ASK_FOR_HELP if decision.kind == "ask" else RobotAct.EXPLAIN_INCAPABILITY
-            text = self._line(act.value, steps=describe_steps(task, human, rng))
-            return RobotAction.say(act, text, human_steps=human)
+            return RobotAction.say(act, line(act.value), human_steps=human)
         if decision.kind == "propose_split":
-            text = self._line(
-                "propose_split",
-                robot_part=describe_steps(task, robot, rng),
-                human_part=describe_steps(task, human, rng),
-            )
             return RobotAction.say(
-                RobotAct.PROPOSE_SPLIT, text, robot_steps=robot, human_steps=human
+                RobotAct.PROPOSE_SPLIT, line("propose_split"), robot_steps=robot, human_steps=human
             )
         if decision.accept:
             key = "respond_accept" if robot else "respond_thanks"
-            text = self._line(key, steps=describe_steps(task, robot, rng))
-            return RobotAction.say(RobotAct.RESPOND, text, robot_steps=robot, accept=True)
-        text = self._line("respond_reject", steps=describe_steps(task, human, rng))
-        return RobotAction.say(RobotAct.RESPOND, text, human_steps=human, accept=False)
-
-    def _line(self, key: str, **slots: str) -> str:
-        return fill(choose(templates("robot")[key], self._rng), **slots)
+            return RobotAction.say(RobotAct.RESPOND, line(key), robot_steps=robot, accept=True)
+        return RobotAction.say(
+            RobotAct.RESPOND, line("respond_reject"), human_steps=human, accept=False
+        )

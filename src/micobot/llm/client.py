@@ -1,0 +1,288 @@
+"""The chat client every LLM-backed part shares: the ``openai`` package, a cache, a breaker.
+
+One :class:`LLMClient` talks to one OpenAI-compatible server. It sends every request with
+an explicit timeout and ``max_tokens``; the ``openai`` client retries connection errors,
+timeouts, HTTP 429 and 5xx with exponential backoff. Each successful answer is stored in
+an on-disk :class:`ResponseCache` keyed by the full request, so a rerun makes no requests
+and gives the same episode. After ``breaker_after`` failed requests in a row the client
+stops calling the server for a while and raises :class:`EngineUnavailable` at once, so the
+parts fall back to the offline engine without waiting on a dead server every turn.
+
+:meth:`LLMClient.ask` asks a question whose answer must pass a parser: an invalid answer
+is shown back to the model with the parser's reason, up to ``tries`` times. :class:`Usage`
+counts calls, tokens, seconds, faults and fall-backs, per episode.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import tempfile
+import time
+from collections import Counter
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+from micobot.errors import EngineUnavailable, LanguageModelError
+from micobot.llm.settings import LLMSettings
+
+T = TypeVar("T")
+Message = Mapping[str, str]
+
+
+LLMError = LanguageModelError
+__all__ = ["AnswerError", "EngineUnavailable", "LLMClient", "LLMError", "ResponseCache", "Usage"]
+
+
+class AnswerError(ValueError):
+    """An answer does not have the required form; the message says why, for the model."""
+
+
+@dataclass
+class Usage:
+    """What one episode (or one command) cost and where the language model failed.
+
+    Attributes:
+        calls: Questions answered by the server (requests that got an answer).
+        cached: Questions answered from the cache.
+        tokens: Tokens the server reported (prompt + completion).
+        seconds: Wall time spent waiting for the server.
+        failures: Requests that failed after the client's retries (HTTP errors, timeouts,
+            refused connections), and requests refused by the open breaker.
+        invalid: Answers that failed validation and were fed back.
+        fallbacks: Per part, the turns answered by the offline engine instead.
+        messages: The latest fault messages, for the log.
+    """
+
+    calls: int = 0
+    cached: int = 0
+    tokens: int = 0
+    seconds: float = 0.0
+    failures: int = 0
+    invalid: int = 0
+    fallbacks: Counter[str] = field(default_factory=Counter)
+    messages: list[str] = field(default_factory=list)
+
+    def reset(self) -> None:
+        self.calls = self.cached = self.tokens = self.failures = self.invalid = 0
+        self.seconds = 0.0
+        self.fallbacks = Counter()
+        self.messages = []
+
+    def note(self, message: str) -> None:
+        self.messages = [*self.messages[-19:], message]
+
+    def fallback(self, part: str, reason: str) -> None:
+        """Record that ``part`` used the offline engine's answer this turn, and why."""
+        self.fallbacks[part] += 1
+        self.note(f"{part}: fell back to the offline engine ({reason})")
+
+    def summary(self) -> dict[str, object]:
+        return {
+            "llm_calls": self.calls,
+            "llm_cached": self.cached,
+            "llm_tokens": self.tokens,
+            "llm_seconds": round(self.seconds, 3),
+            "llm_failures": self.failures,
+            "llm_invalid": self.invalid,
+            "llm_fallbacks": dict(sorted(self.fallbacks.items())),
+            "llm_messages": list(self.messages[-5:]),
+        }
+
+
+class ResponseCache:
+    """Answers on disk, one JSON file per request, keyed by the request's SHA-256.
+
+    Writes are atomic (a temporary file renamed into place), so worker processes may share
+    one folder. The key covers the model, the messages and every sampling parameter; the
+    server's address and the API key are not part of it.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+
+    @staticmethod
+    def key(request: Mapping[str, Any]) -> str:
+        canonical = json.dumps(request, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+        return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+    def _path(self, key: str) -> Path:
+        return self.folder / key[:2] / f"{key}.json"
+
+    def get(self, key: str) -> dict[str, Any] | None:
+        try:
+            data = json.loads(self._path(key).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        return data if isinstance(data, dict) and isinstance(data.get("text"), str) else None
+
+    def put(self, key: str, request: Mapping[str, Any], text: str, tokens: int) -> None:
+        path = self._path(key)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        record = {"request": request, "text": text, "tokens": tokens}
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            json.dump(record, handle, ensure_ascii=False)
+        os.replace(tmp, path)
+
+
+class LLMClient:
+    """Chat completions from one OpenAI-compatible server.
+
+    Args:
+        settings: Where the server is and how to call it.
+        cache: Where answers are kept (``settings.cache_dir`` by default; ``None`` there
+            means no cache).
+        clock: Seconds, for the breaker (``time.monotonic``).
+    """
+
+    def __init__(
+        self,
+        settings: LLMSettings,
+        *,
+        cache: ResponseCache | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        import openai
+
+        self.settings = settings
+        self.cache = cache or (ResponseCache(settings.cache_dir) if settings.cache_dir else None)
+        self.usage = Usage()
+        self._openai = openai.OpenAI(
+            base_url=settings.base_url,
+            api_key=settings.api_key,
+            timeout=settings.timeout_s,
+            max_retries=settings.max_retries,
+        )
+        self._errors = (openai.APIError,)
+        self._clock = clock
+        self._failed_in_a_row = 0
+        self._open_until = float("-inf")
+
+    def request(self, messages: Sequence[Message]) -> dict[str, Any]:
+        """The request body for ``messages``: also the cache key."""
+        s = self.settings
+        body: dict[str, Any] = {
+            "model": s.model,
+            "messages": [{"role": m["role"], "content": m["content"]} for m in messages],
+            "max_tokens": s.max_tokens,
+            "temperature": s.temperature,
+        }
+        if s.seed is not None:
+            body["seed"] = s.seed
+        return body
+
+    def complete(self, part: str, messages: Sequence[Message]) -> str:
+        """The model's answer to ``messages`` (from the cache when it has it).
+
+        Raises:
+            EngineUnavailable: the server failed (after the client's retries) or the
+                breaker is open.
+        """
+        body = self.request(messages)
+        key = ResponseCache.key(body) if self.cache is not None else ""
+        if self.cache is not None and (hit := self.cache.get(key)) is not None:
+            self.usage.cached += 1
+            return str(hit["text"])
+        if self._clock() < self._open_until:
+            self.usage.failures += 1
+            raise EngineUnavailable(f"{part}: the LLM server failed repeatedly; not calling it")
+        start = time.perf_counter()
+        try:
+            response = self._openai.chat.completions.create(**body)
+        except self._errors as exc:
+            self.usage.seconds += time.perf_counter() - start
+            self.usage.failures += 1
+            self._failed_in_a_row += 1
+            if self._failed_in_a_row >= self.settings.breaker_after:
+                self._open_until = self._clock() + self.settings.breaker_cooldown_s
+            message = f"{part}: {_describe(exc)}"
+            self.usage.note(message)
+            raise EngineUnavailable(message) from None
+        self.usage.seconds += time.perf_counter() - start
+        self._failed_in_a_row = 0
+        self.usage.calls += 1
+        tokens = int(getattr(response.usage, "total_tokens", 0) or 0)
+        self.usage.tokens += tokens
+        choices = response.choices or []
+        text = (choices[0].message.content or "") if choices else ""
+        if self.cache is not None:
+            self.cache.put(key, body, text, tokens)
+        return text
+
+    def ask(
+        self,
+        part: str,
+        messages: Sequence[Message],
+        parse: Callable[[str], T],
+        *,
+        tries: int | None = None,
+    ) -> T:
+        """Ask until ``parse`` accepts an answer; each rejection is fed back with its reason.
+
+        Raises:
+            LLMError: after ``tries`` invalid answers, or when the server fails.
+        """
+        attempts = tries if tries is not None else self.settings.tries
+        conversation = list(messages)
+        reason = ""
+        for _ in range(attempts):
+            text = self.complete(part, conversation)
+            try:
+                return parse(text)
+            except AnswerError as exc:
+                reason = str(exc)
+                self.usage.invalid += 1
+                self.usage.note(f"{part}: invalid answer ({reason})")
+                conversation = [
+                    *messages,
+                    {"role": "assistant", "content": text[:4000]},
+                    {"role": "user", "content": retry_message(reason)},
+                ]
+        raise LLMError(f"{part}: no valid answer in {attempts} tries (last: {reason})")
+
+
+def retry_message(reason: str) -> str:
+    """What the model is told after an invalid answer."""
+    return f"That answer cannot be used: {reason}. Answer again, in exactly the format asked for."
+
+
+def _describe(exc: Exception) -> str:
+    status = getattr(exc, "status_code", None)
+    if status is not None:
+        return f"the server answered HTTP {status}"
+    name = type(exc).__name__
+    if "Timeout" in name:
+        return "the server did not answer within the timeout"
+    return f"cannot reach the server ({name})"
+
+
+_FENCE = re.compile(r"```[a-zA-Z]*\s*\n(.*?)```", re.DOTALL)
+
+
+def extract_json(text: str) -> Any:
+    """The first JSON object in ``text``, inside a code fence or prose.
+
+    Raises:
+        AnswerError: when there is none.
+    """
+    if not text.strip():
+        raise AnswerError("the answer was empty")
+    candidates = [m.group(1) for m in _FENCE.finditer(text)] + [text]
+    decoder = json.JSONDecoder()
+    for candidate in candidates:
+        start = candidate.find("{")
+        while start != -1:
+            try:
+                value, _ = decoder.raw_decode(candidate, start)
+            except ValueError:
+                start = candidate.find("{", start + 1)
+                continue
+            if isinstance(value, dict):
+                return value
+            start = candidate.find("{", start + 1)
+    raise AnswerError("the answer holds no JSON object")
