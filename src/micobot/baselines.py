@@ -1,9 +1,10 @@
 """Baselines and ablations to compare MICoBot with, on the same simulated people.
 
-Each method is a factory: given a task, the simulated person's profile and a sandbox, it
-returns the robot's policy and the profile the person plays with (the R-init ablation
-silences the person's initiative). Methods that need other parts of the system (the LLM
-allocator, the RL policy) are not here yet.
+Each method is a factory: given a task, the simulated person's profile, a sandbox and
+the language engines, it returns the robot's policy and the profile the person plays with
+(the R-init ablation silences the person's initiative). MICoBot and its ablations take
+their language parts from the engines (offline by default); ``llm`` is the pure-LLM
+allocator and needs a language model.
 """
 
 from __future__ import annotations
@@ -13,9 +14,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from micobot.agent import Agent
 from micobot.dialog.acts import RobotAct
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.engines import Engines
+from micobot.errors import LanguageModelError
 from micobot.executors import Outcome, PhysicalExecutor, Status
+from micobot.llm.allocator import LLMAllocator
 from micobot.program.metaplanner import ProgramRunner
 from micobot.qfunctions import PriorRobotQ
 from micobot.sim.collaboration import Observation, RobotAction
@@ -91,42 +96,116 @@ class Setup:
     robot: PhysicalExecutor | None = None  # None: the simulator's skills
 
 
-Factory = Callable[[Task, HumanProfile, ProgramRunner, float], Setup]
+Factory = Callable[[Task, HumanProfile, ProgramRunner, float, Engines], Setup]
+
+
+class LLMAllocationPolicy:
+    """The pure-LLM baseline: each turn a language model allocates the remaining steps
+    (:class:`~micobot.llm.allocator.LLMAllocator`); the robot does the next step if it is
+    R's, and otherwise asks plainly for the human's run of steps within its abstract step.
+
+    A turn the model gives no valid allocation keeps the previous one; with none, the
+    robot takes every step it can do (counted as a fall-back).
+    """
+
+    def __init__(self, task: Task, engines: Engines) -> None:
+        self.task, self.engines = task, engines
+        self.allocator = LLMAllocator(task, engines.client)
+        self._rng = np.random.default_rng(0)
+        self._dialog: list[tuple[str, str]] = []
+        self._plan: dict[int, Agent] = {}
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        self._rng, self._dialog, self._plan = rng, [], {}
+
+    def act(self, observation: Observation) -> RobotAction:
+        task, nxt = self.task, observation.next_step
+        if observation.human_utterance is not None:
+            self._dialog.append(("human", observation.human_utterance.text))
+        if nxt >= len(task.steps):
+            return RobotAction.wait()
+        try:
+            agents = self.allocator.allocate(observation.state, nxt, self._dialog)
+            self._plan = dict(zip(range(nxt, len(task.steps)), agents, strict=True))
+        except LanguageModelError as exc:
+            self.engines.client.usage.fallback(self.allocator.part, str(exc))
+            for s in range(nxt, len(task.steps)):
+                can = task.steps[s].robot.success > 0
+                self._plan.setdefault(s, Agent.ROBOT if can else Agent.HUMAN)
+        if self._plan[nxt] is Agent.ROBOT:
+            return RobotAction.do(nxt)
+        bundle = task.bundles[task.steps[nxt].abstract]
+        run: list[int] = []
+        for s in range(nxt, bundle.stop):
+            if self._plan[s] is not Agent.HUMAN:
+                break
+            run.append(s)
+        text = fill(
+            choose(templates("robot")["ask_for_human_help"], self._rng),
+            steps=describe_steps(task, run, self._rng),
+        )
+        self._dialog.append(("robot", text))
+        return RobotAction.say(RobotAct.ASK_FOR_HELP, text, human_steps=tuple(run))
+
+    def annotations(self) -> dict[str, object]:
+        nxt = min(self._plan, default=0)
+        return {"allocation": "".join(self._plan[s].value for s in sorted(self._plan) if s >= nxt)}
 
 
 def _micobot(**options: object) -> Factory:
-    def make(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
-        return Setup(MicobotPolicy(task, runner=box, **options), profile)  # type: ignore[arg-type]
+    def make(
+        task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+    ) -> Setup:
+        parts = engines.policy_parts(task)
+        return Setup(MicobotPolicy(task, runner=box, **parts, **options), profile)  # type: ignore[arg-type]
 
     return make
 
 
-def _oracle(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+def _oracle(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
     """Knows the person's true p_help and the robot's true success rates."""
     q = PriorRobotQ(World(task))
-    policy = MicobotPolicy(task, runner=box, q_robot=q, fixed_p_help=max(0.02, profile.p_help))
+    parts = engines.policy_parts(task)
+    parts.pop("estimator", None)
+    policy = MicobotPolicy(
+        task, runner=box, q_robot=q, fixed_p_help=max(0.02, profile.p_help), **parts
+    )
     return Setup(policy, profile)
 
 
-def _r_init(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+def _r_init(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
     """Only the robot initiates: the person never volunteers, asks or proposes."""
-    return Setup(
-        MicobotPolicy(task, runner=box, initiative="robot"), replace(profile, initiative=0.0)
-    )
+    policy = MicobotPolicy(task, runner=box, initiative="robot", **engines.policy_parts(task))
+    return Setup(policy, replace(profile, initiative=0.0))
 
 
-def _recb(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+def _recb(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
     """RECB: each step to the human with MICoBot's measured share p_c; a perfectly helpful
     person; oracle robot primitives (paper, Sec. V)."""
     policy = FixedAllocationPolicy(task, lambda step, rng: bool(rng.random() < p_c))
     return Setup(policy, replace(profile, p_help=1.0, initiative=0.0), PerfectSkills(task))
 
 
-def _b2(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+def _b2(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
     """B2 (Table II): the robot does every step it has any chance at, with its real skills;
     the person does the rest and always agrees."""
     policy = FixedAllocationPolicy(task, lambda step, rng: task.steps[step].robot.success == 0)
     return Setup(policy, replace(profile, p_help=1.0, initiative=0.0))
+
+
+def _llm(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
+    """The paper's LLM baseline: a language model allocates, the robot follows."""
+    return Setup(LLMAllocationPolicy(task, engines), profile)
 
 
 def _coin(step: int, rng: np.random.Generator) -> bool:
@@ -134,7 +213,9 @@ def _coin(step: int, rng: np.random.Generator) -> bool:
 
 
 def _plain(make: Callable[[Task], RobotPolicy]) -> Factory:
-    def factory(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+    def factory(
+        task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+    ) -> Setup:
         return Setup(make(task), profile)
 
     return factory
@@ -147,9 +228,11 @@ METHODS: dict[str, Factory] = {
     "oracle": _oracle,
     "recb": _recb,
     "b2": _b2,
+    "llm": _llm,
     "r-init": _r_init,
     "h-init": _micobot(initiative="human"),
     "no-p-help": _micobot(fixed_p_help=0.5),
     "no-hierarchy": _micobot(hierarchy=False),
 }
-"""Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes."""
+"""Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes;
+``llm`` needs a language model."""

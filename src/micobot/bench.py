@@ -22,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from micobot.baselines import METHODS
+from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
+from micobot.llm.settings import LLMSettings
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
 from micobot.sim.layout import GridLayout, layout_task
@@ -44,6 +46,7 @@ class Job:
     trial: int
     initiative: float = 0.1
     p_c: float | None = None  # RECB: MICoBot's share of human steps on this task
+    engine: str = "offline"  # EngineChoice.label(): which engine each language part uses
 
     @property
     def seed(self) -> int:
@@ -52,7 +55,12 @@ class Job:
 
     @property
     def key(self) -> str:
-        return f"{self.task}|{self.method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+        method = self.method if self.engine == "offline" else f"{self.method}@{self.engine}"
+        return f"{self.task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+
+    @property
+    def needs_llm(self) -> bool:
+        return self.method == "llm" or self.engine != "offline"
 
 
 def plan_sweep(
@@ -62,6 +70,7 @@ def plan_sweep(
     p_helps: Sequence[float] = (0.0, 0.3, 0.7, 1.0),
     trials: int = 10,
     initiative: float = 0.1,
+    engine: str = "offline",
 ) -> list[Job]:
     """Every job of the sweep, in a fixed order.
 
@@ -71,13 +80,14 @@ def plan_sweep(
     for m in methods:
         if m not in METHODS:
             raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
+    engine = EngineChoice.from_label(engine).label()
     for mood in moods:
         Mood(mood)
     for p in p_helps:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
     return [
-        Job(t, m, mood, p, trial, initiative)
+        Job(t, m, mood, p, trial, initiative, engine=engine)
         for t in tasks
         for m in methods
         for mood in moods
@@ -113,14 +123,24 @@ def _sandbox() -> Any:
     return Sandbox()  # one per process, reused by every episode it runs
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """Play one episode; return its record."""
+@cache
+def _engines(label: str, settings: LLMSettings | None) -> Engines:
+    return Engines(EngineChoice.from_label(label), settings)  # one client per process
+
+
+def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
+    """Play one episode; return its record. ``settings``: the language model's, for jobs
+    that use one."""
     task, layout = _world(job.task)
     profile = HumanProfile(p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative)
-    setup = METHODS[job.method](task, profile, _sandbox(), job.p_c if job.p_c is not None else 0.5)
+    engines = _engines(job.engine, settings if job.needs_llm else None)
+    p_c = job.p_c if job.p_c is not None else 0.5
+    setup = METHODS[job.method](task, profile, _sandbox(), p_c, engines)
     policy = setup.policy
-    world = Collaboration(task, layout, OfflineHuman(setup.profile), robot=setup.robot)
-    result = run_episode(world, policy, job.seed)
+    human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
+    world = Collaboration(task, layout, human, robot=setup.robot)
+    meter = engines.client.usage if job.needs_llm else None
+    result = run_episode(world, policy, job.seed, meter=meter)
     planner = getattr(policy, "planner", None)
     estimates = list(getattr(getattr(planner, "estimator", None), "history", []) or [])
     against = [list(pair) for pair in getattr(planner, "against_rate", [])]
@@ -140,17 +160,22 @@ def run_sweep(
     workers: int = 1,
     backend: str = "local",
     on_done: Callable[[dict[str, Any]], None] | None = None,
+    settings: LLMSettings | None = None,
 ) -> int:
     """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
 
     ``backend`` is ``local`` (this process, or ``workers`` processes) or ``ray`` (a Ray
     cluster, from the ``ray`` extra; ``ray.init()`` joins the one ``RAY_ADDRESS`` names,
-    or starts one on this machine with ``workers`` CPUs).
+    or starts one on this machine with ``workers`` CPUs). ``settings`` are the language
+    model's, for the ``llm`` method and LLM engines; their response cache is in
+    ``folder/llm-cache`` unless they name one, so a rerun is reproducible and free.
 
     Returns:
         How many episodes were run.
     """
     folder.mkdir(parents=True, exist_ok=True)
+    if settings is not None and settings.cache_dir is None:
+        settings = settings.model_copy(update={"cache_dir": folder / "llm-cache"})
     done = done_keys(folder)
     todo = [j for j in jobs if j.key not in done and j.method != "recb"]
     later = [j for j in jobs if j.key not in done and j.method == "recb"]
@@ -171,19 +196,22 @@ def run_sweep(
                 shares = _micobot_shares(load_records(folder))
                 batch = [replace(j, p_c=shares.get(j.task, 0.5)) for j in later]
             if backend == "ray":
-                for record in _on_ray(batch, workers):
+                for record in _on_ray(batch, workers, settings):
                     keep(record)
             elif workers <= 1:
                 for job in batch:
-                    keep(run_job(job))
+                    keep(run_job(job, settings))
             else:
                 with ProcessPoolExecutor(workers) as pool:
-                    for future in as_completed([pool.submit(run_job, j) for j in batch]):
+                    futures = [pool.submit(run_job, j, settings) for j in batch]
+                    for future in as_completed(futures):
                         keep(future.result())
     return len(todo) + len(later)
 
 
-def _on_ray(jobs: Sequence[Job], workers: int) -> Iterator[dict[str, Any]]:
+def _on_ray(
+    jobs: Sequence[Job], workers: int, settings: LLMSettings | None
+) -> Iterator[dict[str, Any]]:
     """Run ``jobs`` as Ray tasks; yield each record as it finishes."""
     try:
         import ray
@@ -192,7 +220,7 @@ def _on_ray(jobs: Sequence[Job], workers: int) -> Iterator[dict[str, Any]]:
     if not ray.is_initialized():
         ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
     remote = ray.remote(run_job)
-    pending = [remote.remote(j) for j in jobs]
+    pending = [remote.remote(j, settings) for j in jobs]
     while pending:
         done, pending = ray.wait(pending, num_returns=1)
         yield ray.get(done[0])
@@ -229,7 +257,9 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in records:
-        groups[(r["task"], r["method"])].append(r)
+        engine = r.get("engine", "offline")
+        method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
+        groups[(r["task"], method)].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     for (task, method), rows in sorted(groups.items()):
         settings: dict[str, list[dict[str, Any]]] = defaultdict(list)
@@ -267,6 +297,8 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "human_initiated": mean("human_initiated"),
         "initiative_shifts": mean("initiative_shifts"),
         "faults": mean("faults"),
+        "llm_calls": mean("llm_calls"),
+        "llm_tokens": mean("llm_tokens"),
         "p_help_mae": float(np.mean(errors)) if errors else None,
         "p_help_mae_running": float(np.mean(running)) if running else None,
     }

@@ -45,6 +45,98 @@ QrOption = Annotated[
 TaskOption = Annotated[
     str, typer.Option("--task", "-t", help="A built-in task name or the path of a task file.")
 ]
+_PANEL = "Language engines (docs/llm.md)"
+EngineOption = Annotated[
+    str,
+    typer.Option(help="offline or llm: the engine of every language part.", rich_help_panel=_PANEL),
+]
+
+
+def _part(flag: str, what: str) -> Any:
+    return typer.Option(
+        flag, help=f"offline or llm: {what} (default: --engine).", rich_help_panel=_PANEL
+    )
+
+
+MetaOption = Annotated[str | None, _part("--meta-planner", "the meta-planner")]
+NluOption = Annotated[str | None, _part("--nlu", "understanding the person")]
+NlgOption = Annotated[str | None, _part("--nlg", "the robot's words")]
+EstimatorOption = Annotated[str | None, _part("--p-help-estimator", "the p_H estimator")]
+HumanEngineOption = Annotated[str | None, _part("--human-engine", "the simulated person's words")]
+LlmConfigOption = Annotated[
+    Path | None,
+    typer.Option(help="A YAML file of LLM settings (docs/llm.md).", rich_help_panel=_PANEL),
+]
+LlmUrlOption = Annotated[
+    str | None,
+    typer.Option(
+        help="The OpenAI-compatible server (env MICOBOT_LLM_BASE_URL).", rich_help_panel=_PANEL
+    ),
+]
+LlmModelOption = Annotated[
+    str | None, typer.Option(help="The model (env MICOBOT_LLM_MODEL).", rich_help_panel=_PANEL)
+]
+LlmTimeoutOption = Annotated[
+    float | None,
+    typer.Option(help="Seconds per request (default 30).", rich_help_panel=_PANEL),
+]
+LlmCacheOption = Annotated[
+    Path | None,
+    typer.Option(
+        help="A folder for the response cache (bench: DIR/llm-cache by default).",
+        rich_help_panel=_PANEL,
+    ),
+]
+
+
+def _engines(
+    engine: str,
+    *,
+    meta: str | None = None,
+    nlu: str | None = None,
+    nlg: str | None = None,
+    p_help: str | None = None,
+    human: str | None = None,
+    config: Path | None = None,
+    base_url: str | None = None,
+    model: str | None = None,
+    timeout: float | None = None,
+    cache: Path | None = None,
+    need_llm: bool = False,
+) -> Any:
+    """The language engines the flags ask for (settings only when a model is used)."""
+    from micobot.engines import EngineChoice, Engines
+    from micobot.llm.settings import load_settings
+
+    try:
+        choice = EngineChoice.of(engine, meta=meta, nlu=nlu, nlg=nlg, p_help=p_help, human=human)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    settings = None
+    if choice.uses_llm or need_llm:
+        overrides = {"base_url": base_url, "model": model, "timeout_s": timeout, "cache_dir": cache}
+        try:
+            settings = load_settings(overrides, config=config)
+        except MicobotError as exc:
+            raise _fail(exc) from None
+    return Engines(choice, settings)
+
+
+def _print_usage(summary: dict[str, Any]) -> None:
+    if (
+        not summary.get("llm_calls")
+        and not summary.get("llm_cached")
+        and not summary.get("llm_failures")
+    ):
+        return
+    fallbacks = summary.get("llm_fallbacks") or {}
+    _out.print(
+        f"LLM: {summary['llm_calls']} calls ({summary.get('llm_cached', 0)} cached), "
+        f"{summary['llm_tokens']} tokens, {summary.get('llm_seconds', 0):.1f} s; "
+        f"{summary.get('llm_failures', 0)} failed requests, "
+        f"{summary.get('llm_invalid', 0)} invalid answers; fall-backs: "
+        + (", ".join(f"{k} {v}" for k, v in fallbacks.items()) or "none")
+    )
 
 
 def _fail(exc: MicobotError) -> typer.Exit:
@@ -310,6 +402,17 @@ def run(
         ),
     ] = False,
     qr: QrOption = "default",
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    human_engine: HumanEngineOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
     ] = None,
@@ -320,7 +423,7 @@ def run(
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
 ) -> None:
-    """Run one simulated episode with the offline engine and print the dialog as it happens."""
+    """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.robotq import robot_q
     from micobot.sim import (
         AskForHelpPolicy,
@@ -356,14 +459,29 @@ def run(
         layout = layout_task(the_task)
     except MicobotError as exc:
         raise _fail(exc) from None
+    if method not in ("micobot", "ask", "llm"):
+        raise typer.BadParameter(f"'{method}': use micobot, ask or llm", param_hint="--method")
+    engines = _engines(
+        engine,
+        meta=meta_planner,
+        nlu=nlu,
+        nlg=nlg,
+        p_help=p_help_estimator,
+        human=human_engine,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+        need_llm=method == "llm",
+    )
     robot = _operator_gate(the_task) if confirm_physical else None
-    sim = Collaboration(the_task, layout, OfflineHuman(profile), robot=robot)
+    human = OfflineHuman(profile, phrasing=engines.human_phrasing())
+    sim = Collaboration(the_task, layout, human, robot=robot)
     try:
         q_robot = robot_q(sim.world, qr)
     except MicobotError as exc:
         raise _fail(exc) from None
-    if method not in ("micobot", "ask"):
-        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
     if initiative not in ("mixed", "robot", "human"):
         raise typer.BadParameter(
             f"'{initiative}': use mixed, robot or human", param_hint="--initiative"
@@ -373,6 +491,10 @@ def run(
     policy: Any
     if method == "ask":
         policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
+    elif method == "llm":
+        from micobot.baselines import LLMAllocationPolicy
+
+        policy = LLMAllocationPolicy(the_task, engines)
     else:
         policy = MicobotPolicy(
             the_task,
@@ -381,6 +503,7 @@ def run(
             q_robot=q_robot,
             initiative=initiative,
             fixed_p_help=fixed_p_help,
+            **engines.policy_parts(the_task),
         )
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
@@ -394,7 +517,7 @@ def run(
 
     handle = _open_log(log) if log is not None else None
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn)
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.usage)
     finally:
         if handle is not None:
             handle.close()
@@ -411,6 +534,7 @@ def run(
         f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
         f"{summary['turns']} turns, {summary['time_s']:.0f} s"
     )
+    _print_usage(summary)
 
 
 @app.command()
@@ -422,10 +546,18 @@ def parse(
         typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
     ] = None,
     next_step: Annotated[int, typer.Option(help="The first step (1-based) not yet done.")] = 1,
+    engine: EngineOption = "offline",
+    nlu: NluOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
-    """Understand one human utterance with the offline parser: its act and its steps."""
+    """Understand one human utterance: its act and its steps (offline parser by default)."""
     from micobot.dialog.understanding import OfflineParser
+    from micobot.llm.understanding import LLMParser
 
     the_task = _load(task)
     n = len(the_task.steps)
@@ -435,17 +567,34 @@ def parse(
     ]:
         if not 1 <= value <= n:
             raise typer.BadParameter(f"the task has steps 1 to {n}", param_hint=hint)
-    result = OfflineParser(the_task).parse(
+    engines = _engines(
+        engine,
+        nlu=nlu,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+    )
+    parser: Any = (
+        LLMParser(the_task, engines.client)
+        if engines.choice.nlu == "llm"
+        else OfflineParser(the_task)
+    )
+    result = parser.parse(
         utterance, pending=[p - 1 for p in pending_step or ()], next_step=next_step - 1
     )
+    usage = engines.usage.summary() if engines.usage is not None else {}
     if as_json:
-        typer.echo(json.dumps(result.to_json()))
+        typer.echo(json.dumps({**result.to_json(), **usage}))
         return
     data = result.to_json()
     _out.print(
         f"[bold]{data['act']}[/]  robot steps {data['robot_steps'] or '-'}  "
         f"human steps {data['human_steps'] or '-'}  sentiment {data['sentiment']:+.2f}"
     )
+    if usage:
+        _print_usage(usage)
 
 
 @app.command()
@@ -457,8 +606,8 @@ def bench(
     methods: Annotated[
         str,
         typer.Option(
-            help="Comma-separated methods: micobot, ask, random, oracle, r-init, h-init, "
-            "no-p-help, no-hierarchy."
+            help="Comma-separated methods: micobot, ask, random, oracle, recb, b2, llm "
+            "(needs a language model), r-init, h-init, no-p-help, no-hierarchy."
         ),
     ] = "micobot,ask,random,oracle",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
@@ -471,6 +620,17 @@ def bench(
     out: Annotated[
         Path, typer.Option(help="Folder for episodes.jsonl, the tables and the plot.")
     ] = Path("bench"),
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    human_engine: HumanEngineOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
@@ -483,13 +643,29 @@ def bench(
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
         _load(name)
+    names = [m.strip() for m in methods.split(",") if m.strip()]
+    engines = _engines(
+        engine,
+        meta=meta_planner,
+        nlu=nlu,
+        nlg=nlg,
+        p_help=p_help_estimator,
+        human=human_engine,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+        need_llm="llm" in names,
+    )
     try:
         jobs = sweep.plan_sweep(
             tasks,
-            [m.strip() for m in methods.split(",") if m.strip()],
+            names,
             [m.strip() for m in moods.split(",") if m.strip()],
             [float(p) for p in p_help.split(",") if p.strip()],
             trials,
+            engine=engines.choice.label(),
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
@@ -501,7 +677,12 @@ def bench(
             raise typer.BadParameter(f"'{backend}': use local or ray", param_hint="--backend")
         try:
             ran = sweep.run_sweep(
-                jobs, out, workers=workers, backend=backend, on_done=lambda _: progress.advance(bar)
+                jobs,
+                out,
+                workers=workers,
+                backend=backend,
+                on_done=lambda _: progress.advance(bar),
+                settings=engines.settings,
             )
         except MicobotError as exc:
             raise _fail(exc) from None
@@ -539,6 +720,16 @@ def chat(
     confirm_physical: Annotated[
         bool, typer.Option(help="Show each physical action and wait for confirm or block.")
     ] = False,
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
     log: Annotated[Path, typer.Option(help="Where the transcript (JSONL) is appended.")] = Path(
         "chat.jsonl"
     ),
@@ -556,8 +747,21 @@ def chat(
         world_q = robot_q(World(the_task), qr)
     except MicobotError as exc:
         raise _fail(exc) from None
+    engines = _engines(
+        engine,
+        meta=meta_planner,
+        nlu=nlu,
+        nlg=nlg,
+        p_help=p_help_estimator,
+        human="offline",
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+    )
     policy: Any = (
-        MicobotPolicy(the_task, q_robot=world_q)
+        MicobotPolicy(the_task, q_robot=world_q, **engines.policy_parts(the_task))
         if method == "micobot"
         else AskForHelpPolicy(the_task, q_robot=world_q)
     )
@@ -588,7 +792,7 @@ def chat(
 
     handle = _open_log(log)
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn)
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.usage)
     except QuitChat:
         typer.echo(f"ended at your request; the transcript so far is in {log}")
         raise typer.Exit(0) from None

@@ -9,11 +9,14 @@ before, is accepted with that probability raised by ``explain_bonus`` or ``split
 With probability ``initiative`` per turn it takes the initiative: it volunteers for the
 next abstract step, asks the robot to do the next step, or proposes to split the current
 abstract step. With probability ``silence`` it answers nothing. ``mood`` only changes
-how it speaks; its lines come from ``dialog/templates/human.yaml``.
+how it speaks; its lines come from ``dialog/templates/human.yaml``, or from a
+``phrasing`` hook (a language model words what the simulation decided: see
+:class:`micobot.llm.human.LLMHumanPhrasing`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -59,11 +62,25 @@ class HumanProfile:
                 raise ValueError(f"{name} must be in [0, 1], got {value}")
 
 
-class OfflineHuman:
-    """A template-driven simulated human (see the module docstring)."""
+Phrasing = Callable[[Mapping[str, str]], "str | None"]
+"""Words a decided line: given ``task``, ``mood``, ``robot_said``, ``decision`` (the
+template key: ``accept``, ``reject``, ``volunteer``...), ``steps`` and ``robot_part`` in
+words, return the line, or ``None`` for the template's."""
 
-    def __init__(self, profile: HumanProfile) -> None:
+
+class OfflineHuman:
+    """A simulated human (see the module docstring).
+
+    Args:
+        profile: The hidden parameters.
+        phrasing: Words each line the simulation decided (templates when ``None``, or when
+            it returns ``None``). What the person does never depends on it.
+    """
+
+    def __init__(self, profile: HumanProfile, *, phrasing: Phrasing | None = None) -> None:
         self.profile = profile
+        self.phrasing = phrasing
+        self._robot_said = ""
         self._rng = np.random.default_rng(0)
         self._task: Task | None = None
         self._explained: set[int] = set()
@@ -78,6 +95,7 @@ class OfflineHuman:
 
     def respond(self, view: HumanView) -> HumanTurn:
         said = view.robot_utterance
+        self._robot_said = said.text if said is not None else ""
         if said is not None and said.human_steps and said.act is not RobotAct.RESPOND:
             return self._answer_request(view, said)
         if self._rng.random() < self.profile.silence:
@@ -147,15 +165,28 @@ class OfflineHuman:
     ) -> Utterance:
         assert self._task is not None
         rng = self._rng
-        options = templates("human")[key][self.profile.mood.value]
-        text = fill(
-            choose(options, rng),
-            task=task,
-            steps=describe_steps(self._task, steps, rng),
-            thing=main_object(self._task, steps or robot, rng),
-            robot_part=describe_steps(self._task, robot, rng),
-            human_part=describe_steps(self._task, steps, rng),
-        )
+        text = None
+        if self.phrasing is not None:
+            text = self.phrasing(
+                {
+                    "task": self._task.title,
+                    "mood": self.profile.mood.value,
+                    "robot_said": self._robot_said,
+                    "decision": key,
+                    "steps": describe_steps(self._task, steps) if steps else "",
+                    "robot_part": describe_steps(self._task, robot) if robot else "",
+                }
+            )
+        if text is None:
+            options = templates("human")[key][self.profile.mood.value]
+            text = fill(
+                choose(options, rng),
+                task=task,
+                steps=describe_steps(self._task, steps, rng),
+                thing=main_object(self._task, steps or robot, rng),
+                robot_part=describe_steps(self._task, robot, rng),
+                human_part=describe_steps(self._task, steps, rng),
+            )
         gives = act in (
             HumanAct.ACCEPT,
             HumanAct.REJECT,

@@ -201,6 +201,8 @@ class MicobotPolicy:
         meta: The meta-planner (the offline one by default; the offline one is then also
             the fall-back for a turn no program of ``meta``'s runs).
         generation: The robot's words (templates by default).
+        fallback_meta: Writes a turn's program when ``meta``'s fail (the offline
+            meta-planner when ``meta`` is given).
     """
 
     def __init__(
@@ -217,6 +219,7 @@ class MicobotPolicy:
         estimator: HelpfulnessEstimator | None = None,
         meta: MetaPlanner | None = None,
         generation: Generation | None = None,
+        fallback_meta: MetaPlanner | None = None,
     ) -> None:
         from micobot.program.sandbox import Sandbox
 
@@ -234,7 +237,7 @@ class MicobotPolicy:
             alpha=alpha if alpha is not None else task.alpha,
             hierarchy=hierarchy,
             initiative=initiative,
-            fallback_meta=offline_meta if meta is not None else None,
+            fallback_meta=fallback_meta or (offline_meta if meta is not None else None),
         )
         self.generation = generation or TemplateGeneration(task)
         self._rng = np.random.default_rng(0)

@@ -5,12 +5,21 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 import numpy as np
 
 from micobot.sim.collaboration import Collaboration, Event, Observation, RobotAction
 from micobot.sim.policies import RobotPolicy
+
+
+class Meter(Protocol):
+    """Counts what an episode cost (the language model's usage): reset at the start, its
+    summary merged into the episode's."""
+
+    def reset(self) -> None: ...
+
+    def summary(self) -> dict[str, object]: ...
 
 
 @dataclass(frozen=True)
@@ -35,6 +44,7 @@ def run_episode(
     *,
     log: IO[str] | None = None,
     on_turn: Callable[[Observation, RobotAction | None, list[Event]], None] | None = None,
+    meter: Meter | None = None,
 ) -> EpisodeResult:
     """Play one episode to its end.
 
@@ -45,7 +55,11 @@ def run_episode(
         log: A text file to append one JSON record per turn to, flushed each turn.
         on_turn: Called after each turn with the observation, the action and its events
             (for printing or rendering as the episode goes).
+        meter: Counts the episode's language-model use (``llm_calls``, ``llm_tokens``...
+            in the summary; 0 without one).
     """
+    if meter is not None:
+        meter.reset()
     observation = collaboration.reset(seed)
     policy.reset(
         collaboration.task, np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
@@ -82,6 +96,7 @@ def run_episode(
     summary = collaboration.summary()
     summary["faults"] = int(policy.annotations().get("faults", 0) or 0)  # type: ignore[call-overload]
     summary["seed"] = seed
+    summary.update(meter.summary() if meter is not None else {"llm_calls": 0, "llm_tokens": 0})
     if log is not None:
         _write(log, {"summary": summary})
     return EpisodeResult(summary, tuple(collaboration.events))

@@ -1,0 +1,58 @@
+"""Language understanding by a language model, with the offline parser as its fall-back."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from micobot.dialog.understanding import OfflineParser, Parse
+from micobot.llm.answers import ParseAnswer, read, steps_in_range
+from micobot.llm.client import LLMClient, LLMError
+from micobot.llm.prompts import prompt, task_objects, task_steps
+from micobot.task import Task
+
+MAX_UTTERANCE = 1000
+
+
+class LLMParser:
+    """Reads an utterance's act and steps with the ``understand`` prompt.
+
+    Sentiment is VADER's, as in the offline parser. An answer that names no act, a step
+    that does not exist or one already done is fed back; after the client's tries, or if
+    the server is down, the offline parser's reading is used and the fall-back counted.
+    Never raises.
+    """
+
+    part = "nlu"
+
+    def __init__(
+        self, task: Task, client: LLMClient, fallback: OfflineParser | None = None
+    ) -> None:
+        self.task, self.client = task, client
+        self.fallback = fallback or OfflineParser(task)
+        self._steps = task_steps(task)
+        self._objects = task_objects(task)
+
+    def parse(self, text: str, *, pending: Sequence[int] = (), next_step: int = 0) -> Parse:
+        data = {
+            "steps": self._steps,
+            "objects": self._objects,
+            "pending": [s + 1 for s in pending],
+            "next_step": next_step + 1,
+            "utterance": text[:MAX_UTTERANCE],
+        }
+        n, also = len(self.task.steps), set(pending)
+
+        def check(answer: str) -> Parse:
+            parsed = read(ParseAnswer, answer)
+            return Parse(
+                parsed.act,
+                steps_in_range(parsed.robot_steps, n, next_step, also),
+                steps_in_range(parsed.human_steps, n, next_step, also),
+                self.fallback.sentiment(text),
+            )
+
+        try:
+            return self.client.ask(self.part, prompt("understand").messages(data), check)
+        except LLMError as exc:
+            self.client.usage.fallback(self.part, str(exc))
+            return self.fallback.parse(text, pending=pending, next_step=next_step)
