@@ -9,6 +9,7 @@ import pytest
 
 from micobot import bench
 from micobot.baselines import METHODS
+from micobot.errors import MicobotError
 from tests.clirun import micobot
 
 
@@ -71,14 +72,20 @@ def test_the_summary_agrees_with_the_records(tmp_path: Path):
 
 
 def test_unknown_method_or_bad_p_help_is_a_clear_error():
-    with pytest.raises(ValueError, match="unknown method 'llm'"):
-        bench.plan_sweep(["pour_package"], ["llm"])
+    with pytest.raises(ValueError, match="unknown method 'gpt'"):
+        bench.plan_sweep(["pour_package"], ["gpt"])
+    with pytest.raises(ValueError, match="unknown part 'nlp'"):
+        bench.plan_sweep(["pour_package"], ["micobot"], engine="nlp=llm")
     with pytest.raises(ValueError, match="p_help"):
         bench.plan_sweep(["pour_package"], ["ask"], p_helps=[1.5])
 
 
 def test_every_registered_method_plays_an_episode():
     for name in METHODS:
+        if name == "llm":  # needs a language model: tests/llm
+            with pytest.raises(MicobotError, match="needs its settings"):
+                bench.run_job(bench.Job("pour_package", name, "negative", 0.7, 0))
+            continue
         record = bench.run_job(bench.Job("pour_package", name, "negative", 0.7, 0))
         assert record["summary"]["steps_total"] == 5
 

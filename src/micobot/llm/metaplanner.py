@@ -6,7 +6,8 @@ selection code (else the versioned default strategy runs). It never runs the cod
 planner runs it in the sandbox, and a program the sandbox rejects or that faults comes
 back as ``feedback`` on the next try, shown to the model with its previous answer
 (:func:`~micobot.program.metaplanner.run_with_recovery`: 2 re-queries, then 2 without the
-newest utterance, then the offline meta-planner for the turn).
+newest utterance, then the offline meta-planner for the turn). A turn in which the person
+said nothing needs no model: its program is the default strategy alone.
 """
 
 from __future__ import annotations
@@ -46,6 +47,10 @@ class LLMMetaPlanner:
 
     def write(self, context: Context, *, feedback: str | None = None) -> Program:
         heard = context.heard
+        if heard is None and feedback is None:
+            # Nothing was said: no constraint to write, and the default strategy chooses
+            # (also the paper's "ignore the newest utterance" tries). No call is made.
+            return Program("", offline_strategy())
         data = {
             "steps": self._steps,
             "abstract_steps": self._abstract,

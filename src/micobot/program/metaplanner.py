@@ -101,6 +101,10 @@ class FaultLog:
         self.faults += 1
         self.messages.append(message)
 
+    def note(self, message: str) -> None:
+        """Log what recovery did, without counting a fault."""
+        self.messages.append(message)
+
 
 def run_with_recovery(
     meta: MetaPlanner,
@@ -142,7 +146,7 @@ def run_with_recovery(
         except MicobotError as exc:
             log.add(f"fall-back meta-planner: {exc}")
         else:
-            log.add("fell back to the offline meta-planner for this turn")
+            log.note("fell back to the offline meta-planner for this turn")
             return program, result
     if last_good is not None:
         try:

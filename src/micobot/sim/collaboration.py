@@ -241,13 +241,21 @@ class Collaboration:
         self.robot_s_per_cell = layout.cell_m / task.robot_speed_m_s
         self.human_s_per_cell = layout.cell_m / task.human_speed_m_s
         self.infeasible = frozenset(s.index for s in task.steps if s.robot.success == 0.0)
-        self.reset(0)
+        self._clear(np.random.SeedSequence(0))  # ready to observe; reset() starts an episode
 
     # -- episode ------------------------------------------------------------------------
 
     def reset(self, seed: int) -> Observation:
         """Start a new episode; the same seed gives the same episode."""
-        robot_seq, human_seq = np.random.SeedSequence(seed).spawn(2)
+        human_seq = self._clear(np.random.SeedSequence(seed))
+        opening = self.human.reset(self.task, np.random.default_rng(human_seq))
+        if opening is not None:
+            self._hear(opening)
+        return self.observe(None)
+
+    def _clear(self, seq: np.random.SeedSequence) -> np.random.SeedSequence:
+        """The state before the first turn; returns the human's seed sequence."""
+        robot_seq, human_seq = seq.spawn(2)
         self.robot.reset(np.random.default_rng(robot_seq))
         self.state = self.world.initial_state()
         self.done_by: list[Agent | None] = [None] * self.n_steps
@@ -261,10 +269,7 @@ class Collaboration:
         self.termination: Termination | None = None
         self.counters = _Counters()
         self._last_human: Utterance | None = None
-        opening = self.human.reset(self.task, np.random.default_rng(human_seq))
-        if opening is not None:
-            self._hear(opening)
-        return self.observe(None)
+        return human_seq
 
     @property
     def finished(self) -> bool:
