@@ -10,6 +10,7 @@ question's input, the way a good model would.
 from __future__ import annotations
 
 import json
+import socket
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -67,6 +68,12 @@ def serve(script: Script) -> Iterator[Server]:
 
         def log_message(self, format: str, *args: Any) -> None:
             pass
+
+        def setup(self) -> None:
+            super().setup()
+            # headers and body go out as two writes: without this, Nagle's algorithm and
+            # the client's delayed ACK add 40 ms to every answer
+            self.connection.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
         def do_POST(self) -> None:
             length = int(self.headers.get("Content-Length", "0"))
