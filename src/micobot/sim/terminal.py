@@ -17,6 +17,7 @@ from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.understanding import OfflineParser
 from micobot.sim.collaboration import HumanTurn, HumanView
+from micobot.sim.progress import StepState, plan_progress
 from micobot.task import Task
 
 HELP = """Type what you would say to the robot; press Enter alone to stay silent.
@@ -37,6 +38,9 @@ class TerminalHuman:
         write: Shows one line.
         describe_state: Returns the /state text (the plan tree and p_H).
         max_chars: Longer lines are cut to this length.
+        narrate: Write the introduction and what the robot did and said before each
+            prompt; a front end that shows the episode's events itself (the browser
+            demo) turns this off.
     """
 
     def __init__(
@@ -46,9 +50,10 @@ class TerminalHuman:
         describe_state: Callable[[], str],
         *,
         max_chars: int = 500,
+        narrate: bool = True,
     ) -> None:
         self.read, self.write, self.describe_state = read, write, describe_state
-        self.max_chars = max_chars
+        self.max_chars, self.narrate = max_chars, narrate
         self._parser: OfflineParser | None = None
         self._introduced = False
 
@@ -60,17 +65,9 @@ class TerminalHuman:
     def respond(self, view: HumanView) -> HumanTurn:
         assert self._parser is not None
         task = view.task
-        if not self._introduced:  # once the episode is really under way
-            self.write(f"You and the robot will {task.title.lower()}. {task.description}")
-            self.write(HELP)
-            self._introduced = True
-        if view.robot_did is not None:
-            step = task.steps[view.robot_did]
-            outcome = "did" if view.robot_succeeded else "tried and failed"
-            self.write(f"robot {outcome} step {step.number}: {step.primitive}")
         said = view.robot_utterance
-        if said is not None:
-            self.write(f"robot: {said.text}")
+        if self.narrate:
+            self._narrate(view)
         if view.next_step >= len(task.steps):
             return HumanTurn()
         while True:
@@ -93,6 +90,19 @@ class TerminalHuman:
         utterance = Utterance(Speaker.HUMAN, parse.act, line, parse.robot_steps, parse.human_steps)
         return HumanTurn(utterance, commits)
 
+    def _narrate(self, view: HumanView) -> None:
+        task = view.task
+        if not self._introduced:  # once the episode is really under way
+            self.write(f"You and the robot will {task.title.lower()}. {task.description}")
+            self.write(HELP)
+            self._introduced = True
+        if view.robot_did is not None:
+            step = task.steps[view.robot_did]
+            outcome = "did" if view.robot_succeeded else "tried and failed"
+            self.write(f"robot {outcome} step {step.number}: {step.primitive}")
+        if view.robot_utterance is not None:
+            self.write(f"robot: {view.robot_utterance.text}")
+
 
 def plan_tree(
     task: Task,
@@ -108,17 +118,17 @@ def plan_tree(
     ``allocation_from`` on.
     """
     lines = [f"p_H (the robot's estimate that you help when asked): {p_help:.2f}"]
-    planned = dict(zip(range(allocation_from, len(task.steps)), allocation, strict=False))
-    for a, abstract in enumerate(task.plan):
-        lines.append(f"{a + 1}. {abstract.name}")
-        for s in task.bundles[a]:
-            step = task.steps[s]
-            if done_by[s] is not None:
-                status = f"done by {'the robot' if done_by[s] is Agent.ROBOT else 'you'}"
-            else:
-                who = planned.get(s)
-                status = {"R": "robot (planned)", "H": "you (planned)"}.get(who or "", "open")
-                if s == next_step:
-                    status += ", next"
-            lines.append(f"   {step.number}. {step.primitive}  [{status}]")
+    abstract = -1
+    for row in plan_progress(task, done_by, next_step, allocation, allocation_from):
+        if row.abstract != abstract:
+            abstract = row.abstract
+            lines.append(f"{abstract + 1}. {row.abstract_name}")
+        who = "the robot" if row.agent is Agent.ROBOT else "you"
+        if row.state is StepState.DONE:
+            status = f"done by {who}"
+        else:
+            status = f"{who} (planned)" if row.state is StepState.PLANNED else "open"
+            if row.next:
+                status += ", next"
+        lines.append(f"   {row.number}. {row.primitive}  [{status}]")
     return "\n".join(lines)
