@@ -546,6 +546,7 @@ def chat(
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
     from micobot.robotq import robot_q
     from micobot.sim import AskForHelpPolicy, Collaboration, MicobotPolicy, layout_task, run_episode
+    from micobot.sim.progress import latest_allocation
     from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
 
     the_task = _load(task)
@@ -566,8 +567,8 @@ def chat(
     def state_text() -> str:
         sim = holder["sim"]
         notes = policy.annotations()
-        start = int(notes.get("allocation_from") or sim.next_step + 1) - 1
-        allocation, p_help = str(notes.get("allocation", "")), float(notes.get("p_help", 0.5))
+        allocation, start = latest_allocation(notes, sim.next_step)
+        p_help = float(notes.get("p_help", 0.5))
         return plan_tree(the_task, tuple(sim.done_by), sim.next_step, allocation, start, p_help)
 
     def read(prompt: str) -> str:
@@ -600,6 +601,63 @@ def chat(
         f"{outcome}: {s['steps_completed']}/{s['steps_total']} steps, {s['human_steps']} by you, "
         f"{s['turns']} turns; transcript in {log}"
     )
+
+
+@app.command()
+def serve(
+    host: Annotated[
+        str,
+        typer.Option(help="The address to listen on (any other than 127.0.0.1 exposes the demo)."),
+    ] = "127.0.0.1",
+    port: Annotated[int, typer.Option(min=1, max=65535, help="The port.")] = 8000,
+    confirm_physical: Annotated[
+        bool,
+        typer.Option(help="Each physical robot action waits on the page for confirm or block."),
+    ] = False,
+    session_ttl: Annotated[
+        float, typer.Option(min=10.0, help="Seconds an unused session lives before it is ended.")
+    ] = 900.0,
+    max_sessions: Annotated[
+        int, typer.Option(min=1, help="Sessions held at once; more get HTTP 503.")
+    ] = 8,
+    log_dir: Annotated[
+        Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
+    ] = Path("serve-logs"),
+    qr: QrOption = "default",
+) -> None:
+    """The browser demo: type or speak to the robot in a web page (the `web` extra)."""
+    try:
+        import uvicorn
+
+        from micobot.web import SessionSettings, create_app
+    except ImportError as exc:
+        _err.print(
+            f"[bold red]error:[/] the browser demo needs the web extra ({escape(str(exc))}): "
+            "pip install -e '.[web]'",
+            soft_wrap=True,
+        )
+        raise typer.Exit(1) from None
+    try:
+        log_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise typer.BadParameter(
+            f"cannot write {log_dir}: {exc.strerror}", param_hint="--log-dir"
+        ) from None
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        _err.print(
+            f"[yellow]warning:[/] listening on {escape(host)}: anyone who can reach it can "
+            "start sessions (there are no accounts); see docs/web.md",
+            soft_wrap=True,
+        )
+    settings = SessionSettings(
+        confirm_physical=confirm_physical,
+        ttl_s=session_ttl,
+        max_sessions=max_sessions,
+        log_dir=log_dir,
+        qr=qr,
+    )
+    _out.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
+    uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")
 
 
 @app.command("collect-rollouts")

@@ -83,3 +83,19 @@ class InfeasibleAllocation(MicobotError):
 
 class AllocationTooLarge(MicobotError):
     """Too many cardinality constraints at once for the exact solver's state space."""
+
+
+class SessionError(MicobotError):
+    """A browser-demo session cannot do what was asked (see :mod:`micobot.web`)."""
+
+
+class UnknownSession(SessionError):
+    """No live session has this id: it never existed, has ended or has expired."""
+
+
+class SessionsFull(SessionError):
+    """The server holds its maximum number of sessions; a new one must wait."""
+
+
+class NotYourTurn(SessionError):
+    """The session is not waiting for what was sent (a line, or a confirm-or-block)."""
