@@ -633,7 +633,7 @@ def serve(
     except ImportError as exc:
         _err.print(
             f"[bold red]error:[/] the browser demo needs the web extra ({escape(str(exc))}): "
-            "pip install -e '.[web]'",
+            + escape("pip install -e '.[web]'"),
             soft_wrap=True,
         )
         raise typer.Exit(1) from None

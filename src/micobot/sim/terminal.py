@@ -123,10 +123,10 @@ def plan_tree(
         if row.abstract != abstract:
             abstract = row.abstract
             lines.append(f"{abstract + 1}. {row.abstract_name}")
-        who = "the robot" if row.agent is Agent.ROBOT else "you"
         if row.state is StepState.DONE:
-            status = f"done by {who}"
+            status = f"done by {'the robot' if row.agent is Agent.ROBOT else 'you'}"
         else:
+            who = "robot" if row.agent is Agent.ROBOT else "you"
             status = f"{who} (planned)" if row.state is StepState.PLANNED else "open"
             if row.next:
                 status += ", next"
