@@ -212,3 +212,11 @@ def test_slash_state_shows_the_plan_as_a_note(client):
     assert notes
     assert notes[-1].startswith("p_H")
     assert state["phase"] == "your_turn"
+
+
+def test_a_robot_model_that_cannot_load_is_a_400_not_a_crash(make_client, tmp_path: Path):
+    client = make_client(qr=str(tmp_path / "no-model-here"))
+    response = client.post("/api/sessions", json={"task": "pour_package"})
+    assert response.status_code == 400
+    assert "no-model-here" in response.json()["detail"]
+    assert len(client.app.state.sessions) == 0

@@ -15,7 +15,7 @@ from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from micobot.errors import NotYourTurn, SessionError, SessionsFull, UnknownSession
+from micobot.errors import MicobotError, NotYourTurn, SessionsFull, UnknownSession
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.web.sessions import MAX_CHARS, Session, SessionSettings, SessionStore
 
@@ -104,9 +104,9 @@ def create_app(
             response.headers.setdefault(key, value)
         return response
 
-    @app.exception_handler(SessionError)
-    async def _session_error(request: Request, exc: SessionError) -> JSONResponse:
-        status, headers = 400, {}
+    @app.exception_handler(MicobotError)
+    async def _micobot_error(request: Request, exc: MicobotError) -> JSONResponse:
+        status, headers = 400, {}  # e.g. a --qr model that does not fit the chosen task
         if isinstance(exc, UnknownSession):
             status = 404
         elif isinstance(exc, SessionsFull):
