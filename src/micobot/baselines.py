@@ -2,8 +2,9 @@
 
 Each method is a factory: given a task, the simulated person's profile and a sandbox, it
 returns the robot's policy and the profile the person plays with (the R-init ablation
-silences the person's initiative). Methods that need other parts of the system (the LLM
-allocator, the RL policy) are not here yet.
+silences the person's initiative). ``rl`` is the paper's hierarchical RL baseline, run
+from the policy trained with ``micobot train-rl`` that ships with the task (see
+:mod:`micobot.rl`). The LLM allocator is not here yet.
 """
 
 from __future__ import annotations
@@ -129,6 +130,13 @@ def _b2(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Se
     return Setup(policy, replace(profile, p_help=1.0, initiative=0.0))
 
 
+def _rl(task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float) -> Setup:
+    """The hierarchical RL baseline (Appendix H), trained with p_help = 1."""
+    from micobot.rl import RLPolicy
+
+    return Setup(RLPolicy(task), profile)
+
+
 def _coin(step: int, rng: np.random.Generator) -> bool:
     return bool(rng.random() < 0.5)
 
@@ -151,5 +159,6 @@ METHODS: dict[str, Factory] = {
     "h-init": _micobot(initiative="human"),
     "no-p-help": _micobot(fixed_p_help=0.5),
     "no-hierarchy": _micobot(hierarchy=False),
+    "rl": _rl,
 }
 """Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes."""

@@ -291,7 +291,10 @@ def run(
     ] = None,
     hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
     method: Annotated[
-        str, typer.Option(help="micobot (the dialog stack) or ask (the plain first policy).")
+        str,
+        typer.Option(
+            help="micobot (the dialog stack), ask (the plain first policy) or rl (the RL baseline)."
+        ),
     ] = "micobot",
     initiative: Annotated[
         str,
@@ -362,8 +365,8 @@ def run(
         q_robot = robot_q(sim.world, qr)
     except MicobotError as exc:
         raise _fail(exc) from None
-    if method not in ("micobot", "ask"):
-        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    if method not in ("micobot", "ask", "rl"):
+        raise typer.BadParameter(f"'{method}': use micobot, ask or rl", param_hint="--method")
     if initiative not in ("mixed", "robot", "human"):
         raise typer.BadParameter(
             f"'{initiative}': use mixed, robot or human", param_hint="--initiative"
@@ -371,7 +374,14 @@ def run(
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
     policy: Any
-    if method == "ask":
+    if method == "rl":
+        from micobot.rl import RLPolicy
+
+        try:
+            policy = RLPolicy(the_task)
+        except MicobotError as exc:
+            raise _fail(exc) from None
+    elif method == "ask":
         policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
     else:
         policy = MicobotPolicy(
@@ -457,8 +467,8 @@ def bench(
     methods: Annotated[
         str,
         typer.Option(
-            help="Comma-separated methods: micobot, ask, random, oracle, r-init, h-init, "
-            "no-p-help, no-hierarchy."
+            help="Comma-separated methods: micobot, ask, random, oracle, recb, b2, r-init, "
+            "h-init, no-p-help, no-hierarchy, rl."
         ),
     ] = "micobot,ask,random,oracle",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
@@ -482,7 +492,14 @@ def bench(
 
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
-        _load(name)
+        loaded = _load(name)
+        if "rl" in [m.strip() for m in methods.split(",")]:
+            from micobot.rl import shipped_actor
+
+            try:  # before any episode runs, not after the other methods' ones
+                shipped_actor(loaded)
+            except MicobotError as exc:
+                raise _fail(exc) from None
     try:
         jobs = sweep.plan_sweep(
             tasks,
@@ -549,8 +566,8 @@ def chat(
     from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
 
     the_task = _load(task)
-    if method not in ("micobot", "ask"):
-        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    if method not in ("micobot", "ask", "rl"):
+        raise typer.BadParameter(f"'{method}': use micobot, ask or rl", param_hint="--method")
     try:
         layout = layout_task(the_task)
         world_q = robot_q(World(the_task), qr)
@@ -655,6 +672,42 @@ def train_qr_command(
     _out.print(
         f"mean |error| {mean:.2f} s after {iterations} iterations; saved in {escape(str(out))}"
     )
+
+
+@app.command("train-rl")
+def train_rl_command(
+    task: TaskOption = "pour_package",
+    timesteps: Annotated[int, typer.Option(min=1, help="Environment steps of PPO.")] = 30_000,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of PyTorch, PPO and the episodes.")] = 0,
+    out: Annotated[
+        Path | None, typer.Option(help="Folder for rl.npz and rl.json (default: models/TASK).")
+    ] = None,
+) -> None:
+    """Train the RL baseline (PPO, the rl extra) against a person who always helps; save it."""
+    from micobot.rl import save_actor, train
+
+    the_task = _load(task)
+    folder = out if out is not None else Path("models") / the_task.name
+    command = f"micobot train-rl --task {task} --timesteps {timesteps} --seed {seed} --out {folder}"
+    try:
+        actor, _ = train(the_task, timesteps=timesteps, seed=seed, command=command)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    save_actor(actor, folder)
+    schema = actor.schema
+    table = Table(title=f"PPO on {the_task.name}: the last 100 training episodes")
+    for column in ("timesteps", "mean return (= success)", "mean length"):
+        table.add_column(column, justify="right")
+    for point in schema["return_curve"]:
+        table.add_row(str(point["timesteps"]), str(point["mean_return"]), str(point["mean_length"]))
+    _out.print(table)
+    for setting, e in schema["evaluation"].items():
+        _out.print(
+            f"deterministic, {setting}: success {e['success']:.0%}, "
+            f"{e['steps_completed']:.1f}/{len(the_task.steps)} steps, "
+            f"human share {e['human_share']:.2f} ({e['episodes']} episodes)"
+        )
+    _out.print(f"trained in {schema['train_wall_s']} s; saved in {escape(str(folder))}")
 
 
 def _print_event(event: Any) -> None:
