@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import pickle
+
+import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+import micobot.sim
 from micobot.sim.collaboration import ActionKind
 from micobot.sim.humans import HumanProfile
 from micobot.sim.rlenv import (
@@ -121,3 +125,25 @@ def test_same_seed_same_episode():
     assert len(a) == len(b)
     assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
     assert len(a) != len(c) or not all(np.array_equal(x, y) for x, y in zip(a, c, strict=False))
+
+
+@pytest.mark.parametrize("env_id", sorted(micobot.sim.ALLOCATOR_ENV_IDS.values()))
+def test_registered_ids_make_the_allocator_env(env_id: str):
+    env = gym.make(env_id).unwrapped
+    assert isinstance(env, AllocatorEnv)
+    name = next(k for k, v in micobot.sim.ALLOCATOR_ENV_IDS.items() if v == env_id)
+    assert env.task.name == name
+
+
+def test_pickle_round_trip_continues_identically():
+    env = AllocatorEnv("pour_package", HumanProfile(p_help=0.5, initiative=0.3))
+    env.reset(seed=5)
+    env.step(ASK)
+    clone = pickle.loads(pickle.dumps(env))
+    for k in range(6):
+        a = env.step(np.array([k % 2, 1]))
+        b = clone.step(np.array([k % 2, 1]))
+        assert np.array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+        if a[2] or a[3]:
+            break

@@ -38,6 +38,15 @@ __all__ = [
 ]
 
 from micobot.sim.env import ENV_IDS, CollabEnv, register_envs
+from micobot.sim.rlenv import ALLOCATOR_ENV_IDS, AllocatorEnv, register_allocator_envs
 
 register_envs()
-__all__ += ["ENV_IDS", "CollabEnv", "register_envs"]
+register_allocator_envs()
+__all__ += [
+    "ALLOCATOR_ENV_IDS",
+    "ENV_IDS",
+    "AllocatorEnv",
+    "CollabEnv",
+    "register_allocator_envs",
+    "register_envs",
+]

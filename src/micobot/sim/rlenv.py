@@ -31,6 +31,9 @@ Reward: 1 when every step is done (sparse: steps are done in plan order by const
 else 0.
 
 Termination: the collaboration's (the paper's four conditions); truncation after 4T steps.
+
+Registered as ``micobot/PourPackageAllocator-v0`` and so on (:data:`ALLOCATOR_ENV_IDS`)
+when :mod:`micobot.sim` is imported.
 """
 
 from __future__ import annotations
@@ -58,6 +61,12 @@ TILE_SIZE = 4
 """Pixels per grid cell of the picture before downsampling."""
 HUMAN_ACTS: tuple[str | None, ...] = (None, *(a.value for a in HumanAct))
 RESULTS: tuple[str | None, ...] = (None, "success", "failure", "invalid", "blocked", "said")
+ALLOCATOR_ENV_IDS = {
+    "pour_package": "micobot/PourPackageAllocator-v0",
+    "assemble_car": "micobot/AssembleCarAllocator-v0",
+    "pack_gift_box": "micobot/PackGiftBoxAllocator-v0",
+    "serve_dinner": "micobot/ServeDinnerAllocator-v0",
+}
 TRAINING_PROFILE = HumanProfile(p_help=1.0, initiative=0.1)
 """The simulated person the shipped policies were trained with (the paper's p_help = 1; the
 bench's default initiative)."""
@@ -187,3 +196,12 @@ class AllocatorEnv(gym.Env[np.ndarray, np.ndarray]):
         terminated = done is not None and done is not Termination.MAX_STEPS
         truncated = done is Termination.MAX_STEPS
         return self.encoder(observation), reward, terminated, truncated, info
+
+
+def register_allocator_envs() -> None:
+    """Register a versioned environment id for every built-in task (idempotent)."""
+    for name, env_id in ALLOCATOR_ENV_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(
+                env_id, entry_point="micobot.sim.rlenv:AllocatorEnv", kwargs={"task": name}
+            )
