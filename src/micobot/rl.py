@@ -194,9 +194,10 @@ def shipped_actor(task: Task) -> Actor:
     """
     folder = shipped_folder(task)
     if folder is None:
+        where = Path(str(resources.files("micobot") / "models" / task.name))
         raise RLModelError(
-            f"no trained RL policy ships for task '{task.name}'; train it with "
-            f"`micobot train-rl --task {task.name} --out DIR` and pass that folder"
+            f"no trained RL policy for task '{task.name}' in {where}; train it with "
+            f"`micobot train-rl --task {task.name} --out {where}`"
         )
     return load_actor(folder, task)
 
