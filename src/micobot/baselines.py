@@ -4,7 +4,9 @@ Each method is a factory: given a task, the simulated person's profile, a sandbo
 the language engines, it returns the robot's policy and the profile the person plays with
 (the R-init ablation silences the person's initiative). MICoBot and its ablations take
 their language parts from the engines (offline by default); ``llm`` is the pure-LLM
-allocator and needs a language model.
+allocator and needs a language model; ``rl`` is the paper's hierarchical RL baseline,
+run from the policy trained with ``micobot train-rl`` that ships with the task (see
+:mod:`micobot.rl`).
 """
 
 from __future__ import annotations
@@ -208,6 +210,15 @@ def _llm(
     return Setup(LLMAllocationPolicy(task, engines), profile)
 
 
+def _rl(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
+    """The hierarchical RL baseline (Appendix H), trained with p_help = 1."""
+    from micobot.rl import RLPolicy
+
+    return Setup(RLPolicy(task), profile)
+
+
 def _coin(step: int, rng: np.random.Generator) -> bool:
     return bool(rng.random() < 0.5)
 
@@ -233,6 +244,7 @@ METHODS: dict[str, Factory] = {
     "h-init": _micobot(initiative="human"),
     "no-p-help": _micobot(fixed_p_help=0.5),
     "no-hierarchy": _micobot(hierarchy=False),
+    "rl": _rl,
 }
 """Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes;
 ``llm`` needs a language model."""

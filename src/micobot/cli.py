@@ -383,7 +383,11 @@ def run(
     ] = None,
     hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
     method: Annotated[
-        str, typer.Option(help="micobot (the dialog stack) or ask (the plain first policy).")
+        str,
+        typer.Option(
+            help="micobot (the dialog stack), ask (the plain first policy), llm (the pure-LLM "
+            "baseline) or rl (the RL baseline)."
+        ),
     ] = "micobot",
     initiative: Annotated[
         str,
@@ -459,8 +463,8 @@ def run(
         layout = layout_task(the_task)
     except MicobotError as exc:
         raise _fail(exc) from None
-    if method not in ("micobot", "ask", "llm"):
-        raise typer.BadParameter(f"'{method}': use micobot, ask or llm", param_hint="--method")
+    if method not in ("micobot", "ask", "llm", "rl"):
+        raise typer.BadParameter(f"'{method}': use micobot, ask, llm or rl", param_hint="--method")
     engines = _engines(
         engine,
         meta=meta_planner,
@@ -489,7 +493,14 @@ def run(
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
     policy: Any
-    if method == "ask":
+    if method == "rl":
+        from micobot.rl import RLPolicy
+
+        try:
+            policy = RLPolicy(the_task)
+        except MicobotError as exc:
+            raise _fail(exc) from None
+    elif method == "ask":
         policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
     elif method == "llm":
         from micobot.baselines import LLMAllocationPolicy
@@ -607,7 +618,7 @@ def bench(
         str,
         typer.Option(
             help="Comma-separated methods: micobot, ask, random, oracle, recb, b2, llm "
-            "(needs a language model), r-init, h-init, no-p-help, no-hierarchy."
+            "(needs a language model), rl, r-init, h-init, no-p-help, no-hierarchy."
         ),
     ] = "micobot,ask,random,oracle",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
@@ -642,7 +653,14 @@ def bench(
 
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
-        _load(name)
+        loaded = _load(name)
+        if "rl" in [m.strip() for m in methods.split(",")]:
+            from micobot.rl import shipped_actor
+
+            try:  # before any episode runs, not after the other methods' ones
+                shipped_actor(loaded)
+            except MicobotError as exc:
+                raise _fail(exc) from None
     names = [m.strip() for m in methods.split(",") if m.strip()]
     engines = _engines(
         engine,
@@ -917,6 +935,42 @@ def train_qr_command(
     _out.print(
         f"mean |error| {mean:.2f} s after {iterations} iterations; saved in {escape(str(out))}"
     )
+
+
+@app.command("train-rl")
+def train_rl_command(
+    task: TaskOption = "pour_package",
+    timesteps: Annotated[int, typer.Option(min=1, help="Environment steps of PPO.")] = 30_000,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of PyTorch, PPO and the episodes.")] = 0,
+    out: Annotated[
+        Path | None, typer.Option(help="Folder for rl.npz and rl.json (default: models/TASK).")
+    ] = None,
+) -> None:
+    """Train the RL baseline (PPO, the rl extra) against a person who always helps; save it."""
+    from micobot.rl import save_actor, train
+
+    the_task = _load(task)
+    folder = out if out is not None else Path("models") / the_task.name
+    command = f"micobot train-rl --task {task} --timesteps {timesteps} --seed {seed} --out {folder}"
+    try:
+        actor, _ = train(the_task, timesteps=timesteps, seed=seed, command=command)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    save_actor(actor, folder)
+    schema = actor.schema
+    table = Table(title=f"PPO on {the_task.name}: the last 100 training episodes")
+    for column in ("timesteps", "mean return (= success)", "mean length"):
+        table.add_column(column, justify="right")
+    for point in schema["return_curve"]:
+        table.add_row(str(point["timesteps"]), str(point["mean_return"]), str(point["mean_length"]))
+    _out.print(table)
+    for setting, e in schema["evaluation"].items():
+        _out.print(
+            f"deterministic, {setting}: success {e['success']:.0%}, "
+            f"{e['steps_completed']:.1f}/{len(the_task.steps)} steps, "
+            f"human share {e['human_share']:.2f} ({e['episodes']} episodes)"
+        )
+    _out.print(f"trained in {schema['train_wall_s']} s; saved in {escape(str(folder))}")
 
 
 def _print_event(event: Any) -> None:
