@@ -223,6 +223,52 @@ def tasks_validate(
         raise typer.Exit(1)
 
 
+@tasks_app.command("estimate-costs")
+def tasks_estimate_costs(
+    file: Annotated[Path, typer.Argument(help="The task file to complete (edited in place).")],
+    engine: EngineOption = "llm",
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+    dry_run: Annotated[
+        bool, typer.Option(help="Print the estimates without writing the file.")
+    ] = False,
+) -> None:
+    """Have a language model estimate the human seconds a task file lacks (as the paper did).
+
+    Steps without `human_s` get one, marked `human_s_estimated: true`; steps marked so get a
+    new estimate; numbers set by hand are left alone.
+    """
+    from micobot.llm.costs import estimate_costs
+
+    if engine != "llm":
+        raise typer.BadParameter("estimating costs needs a language model: --engine llm")
+    if not file.is_file():
+        raise typer.BadParameter(f"no task file at {file}", param_hint="FILE")
+    engines = _engines(
+        engine,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+    )
+    try:
+        estimates = estimate_costs(file, engines.client, dry_run=dry_run)
+    except MicobotError as exc:
+        raise _fail(exc) from None
+    if not estimates:
+        _out.print(f"{escape(str(file))}: every human cost is set by hand; nothing to estimate")
+        return
+    for e in estimates:
+        was = f" (was {e.previous:g} s)" if e.previous is not None else ""
+        _out.print(f"step {e.step}: {escape(e.does)}: {e.seconds:g} s{was}")
+    verb = "would write" if dry_run else "wrote"
+    _out.print(f"{verb} {len(estimates)} estimate(s) to {escape(str(file))}")
+
+
 @app.command()
 def plan(
     task: TaskOption = "pour_package",

@@ -183,6 +183,16 @@ def parse_task(text: str, path: str = "<string>", skills: SkillLibrary = DEFAULT
 # -- pass 1: YAML and schema -------------------------------------------------------------
 
 
+def read_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
+    """A task file's YAML: its node tree (with positions) and its data, read the way task
+    files are (YAML 1.2 booleans, no alias bombs).
+
+    Raises:
+        TaskFileError: for invalid YAML.
+    """
+    return _parse_yaml(text, path)
+
+
 def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
     try:
         root = yaml.compose(text, Loader=_Loader)
@@ -298,6 +308,11 @@ def _data_path(loc: tuple[str | int, ...], data: Any, missing: bool) -> FieldPat
 def _explain(error: Any, path: FieldPath) -> tuple[str, str]:
     kind, ctx = error["type"], error.get("ctx") or {}
     name = str(path[-1]) if path else "field"
+    if kind == "missing" and name == "human_s":
+        return "a required field is missing", (
+            "add `human_s:`, the seconds a person needs with everything within reach, or "
+            "have a language model estimate it: `micobot tasks estimate-costs FILE --engine llm`"
+        )
     if kind == "missing":
         return "a required field is missing", f"add `{name}:` (see docs/tasks.md)"
     if kind == "extra_forbidden":
