@@ -157,3 +157,19 @@ def test_the_ray_backend_gives_the_same_records(tmp_path: Path):
     local = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "local")}
     remote = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "ray")}
     assert local == remote
+    assert bench.run_sweep(jobs, tmp_path / "ray", workers=2, backend="ray") == 0  # resumes
+
+
+def test_alpha_is_part_of_the_key_and_reaches_every_method(tmp_path: Path):
+    own = bench.plan_sweep(["pour_package"], ["micobot"], ["positive"], [1.0], 2)
+    cheap = bench.plan_sweep(["pour_package"], ["micobot"], ["positive"], [1.0], 2, alpha=1.0)
+    assert {j.key for j in own}.isdisjoint(j.key for j in cheap)
+    assert [j.seed for j in own] == [j.seed for j in cheap]  # the same people
+    bench.run_sweep(own + cheap, tmp_path)
+    summary = bench.summarise(bench.load_records(tmp_path))
+    assert set(summary) == {"pour_package", "pour_package (alpha 1)"}
+    # effort counts for less at alpha 1: the person is given every step (alpha 10: two)
+    assert summary["pour_package (alpha 1)"]["micobot"]["human_share"] == 1.0
+    assert summary["pour_package"]["micobot"]["human_share"] < 0.5
+    with pytest.raises(ValueError, match="alpha must be positive"):
+        bench.plan_sweep(["pour_package"], ["micobot"], alpha=0.0)

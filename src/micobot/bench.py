@@ -47,6 +47,7 @@ class Job:
     initiative: float = 0.1
     p_c: float | None = None  # RECB: MICoBot's share of human steps on this task
     engine: str = "offline"  # EngineChoice.label(): which engine each language part uses
+    alpha: float | None = None  # the human-effort factor, when not the task's own
 
     @property
     def seed(self) -> int:
@@ -56,7 +57,8 @@ class Job:
     @property
     def key(self) -> str:
         method = self.method if self.engine == "offline" else f"{self.method}@{self.engine}"
-        return f"{self.task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+        task = self.task if self.alpha is None else f"{self.task}@alpha={self.alpha:g}"
+        return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
 
     @property
     def needs_llm(self) -> bool:
@@ -71,6 +73,7 @@ def plan_sweep(
     trials: int = 10,
     initiative: float = 0.1,
     engine: str = "offline",
+    alpha: float | None = None,
 ) -> list[Job]:
     """Every job of the sweep, in a fixed order.
 
@@ -81,13 +84,15 @@ def plan_sweep(
         if m not in METHODS:
             raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
     engine = EngineChoice.from_label(engine).label()
+    if alpha is not None and not alpha > 0:
+        raise ValueError(f"alpha must be positive, got {alpha}")
     for mood in moods:
         Mood(mood)
     for p in p_helps:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
     return [
-        Job(t, m, mood, p, trial, initiative, engine=engine)
+        Job(t, m, mood, p, trial, initiative, engine=engine, alpha=alpha)
         for t in tasks
         for m in methods
         for mood in moods
@@ -132,6 +137,8 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     """Play one episode; return its record. ``settings``: the language model's, for jobs
     that use one."""
     task, layout = _world(job.task)
+    if job.alpha is not None:  # every method weighs the person's effort the same way
+        task = task.model_copy(update={"alpha": job.alpha})
     profile = HumanProfile(p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative)
     engines = _engines(job.engine, settings if job.needs_llm else None)
     p_c = job.p_c if job.p_c is not None else 0.5
@@ -259,7 +266,9 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
     for r in records:
         engine = r.get("engine", "offline")
         method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
-        groups[(r["task"], method)].append(r)
+        alpha = r.get("alpha")
+        task = r["task"] if alpha is None else f"{r['task']} (alpha {alpha:g})"
+        groups[(task, method)].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     for (task, method), rows in sorted(groups.items()):
         settings: dict[str, list[dict[str, Any]]] = defaultdict(list)
@@ -286,6 +295,7 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return {
         "episodes": len(rows),
         "success_rate": success,
+        "success_se": float(np.sqrt(success * (1 - success) / len(rows))),
         "steps_completed": float(np.mean([x["steps_completed"] / x["steps_total"] for x in s])),
         "human_share": mean("human_share"),
         "human_effort_s": effort,
@@ -326,6 +336,10 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
             )
     lines += [
         "",
+        "Standard errors of the overall success rate (binomial): "
+        + ", ".join(f"{name} ±{m['success_se']:.0%}" for name, m in methods.items())
+        + ".",
+        "",
         "| method | success % per s of human effort | help requests | initial acceptance | "
         "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | "
         "p_H MAE vs acceptance so far | faults |",
@@ -364,13 +378,22 @@ def plot_success_vs_effort(summary: dict[str, dict[str, dict[str, Any]]], path: 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for task, methods in summary.items():
-        for name, m in methods.items():
-            ax.scatter(m["human_effort_s"], 100 * m["success_rate"], label=f"{name} ({task})")
-    ax.set_xlabel("human effort (s)")
-    ax.set_ylabel("success rate (%)")
-    ax.legend(fontsize="x-small")
+    tasks = list(summary)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 4), squeeze=False)
+    for ax, task in zip(axes[0], tasks, strict=True):
+        points: dict[tuple[float, float], list[str]] = defaultdict(list)
+        for name, m in summary[task].items():  # methods that tie share one labelled point
+            points[(round(m["human_effort_s"], 1), round(100 * m["success_rate"], 1))].append(name)
+        for (x, y), names in points.items():
+            ours = "micobot" in names
+            ax.scatter(x, y, color="tab:red" if ours else "tab:blue", zorder=4 if ours else 3)
+            label = " = ".join(names)
+            ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7)
+        ax.set_title(task, fontsize="small")
+        ax.set_xlabel("human effort (s)")
+        ax.set_ylim(-5, 105)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("success rate (%)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -664,14 +664,19 @@ def bench(
         str,
         typer.Option(
             help="Comma-separated methods: micobot, ask, random, oracle, recb, b2, llm "
-            "(needs a language model), rl, r-init, h-init, no-p-help, no-hierarchy."
+            "(needs a language model), rl, r-init, h-init, no-p-help, no-hierarchy "
+            "(default: all but llm)."
         ),
-    ] = "micobot,ask,random,oracle",
+    ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
     moods: Annotated[str, typer.Option(help="Comma-separated moods.")] = "positive,negative",
     p_help: Annotated[
         str, typer.Option("--p-help", help="Comma-separated p_help values.")
     ] = "0,0.3,0.7,1",
+    alpha: Annotated[
+        float | None,
+        typer.Option(help="The human-effort factor for every method (default: each task's)."),
+    ] = None,
     workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
     backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
     out: Annotated[
@@ -730,6 +735,7 @@ def bench(
             [float(p) for p in p_help.split(",") if p.strip()],
             trials,
             engine=engines.choice.label(),
+            alpha=alpha,
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
