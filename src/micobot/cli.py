@@ -898,8 +898,21 @@ def serve(
         Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
     ] = Path("serve-logs"),
     qr: QrOption = "default",
+    engine: EngineOption = "offline",
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
 ) -> None:
-    """The browser demo: type or speak to the robot in a web page (the `web` extra)."""
+    """The browser demo: type or speak to the robot in a web page (the `web` extra).
+
+    With --engine llm the model understands the visitor, words the robot's lines and
+    estimates p_H; the meta-planner stays offline, so typed words never steer sandboxed code.
+    """
     try:
         import uvicorn
 
@@ -923,12 +936,27 @@ def serve(
             "start sessions (there are no accounts); see docs/web.md",
             soft_wrap=True,
         )
+    engines = _engines(
+        engine,
+        meta="offline",
+        nlu=nlu,
+        nlg=nlg,
+        p_help=p_help_estimator,
+        human="offline",
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout=llm_timeout,
+        cache=llm_cache,
+    )
     settings = SessionSettings(
         confirm_physical=confirm_physical,
         ttl_s=session_ttl,
         max_sessions=max_sessions,
         log_dir=log_dir,
         qr=qr,
+        engines=engines.choice,
+        llm=engines.settings,
     )
     _out.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
     uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")

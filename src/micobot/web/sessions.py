@@ -19,7 +19,7 @@ import secrets
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
 from typing import IO, Any
@@ -27,8 +27,10 @@ from typing import IO, Any
 from PIL import Image
 
 from micobot.agent import Agent
+from micobot.engines import EngineChoice, Engines
 from micobot.errors import NotYourTurn, SessionsFull, UnknownSession
 from micobot.executors import OperatorGate
+from micobot.llm.settings import LLMSettings
 from micobot.program.sandbox import Sandbox
 from micobot.robotq import robot_q
 from micobot.sim.collaboration import Collaboration, SimulatedSkills
@@ -70,6 +72,10 @@ class SessionSettings:
             the state so far (the page then polls).
         tile_size: Pixels per grid cell in the picture.
         qr: The robot's Q-function (see :func:`micobot.robotq.robot_q`).
+        engines: Which engine understands the person, words the robot's lines and
+            estimates p_H. The meta-planner is always the offline one here, so that nothing
+            a visitor types can steer the code the sandbox runs.
+        llm: The language model's settings, when a part uses it.
     """
 
     confirm_physical: bool = False
@@ -79,6 +85,12 @@ class SessionSettings:
     turn_timeout_s: float = 30.0
     tile_size: int = 24
     qr: str = "default"
+    engines: EngineChoice = field(default_factory=EngineChoice)
+    llm: LLMSettings | None = None
+
+    def __post_init__(self) -> None:
+        if self.engines.meta != "offline":
+            raise ValueError("the browser demo keeps the meta-planner offline (see docs/web.md)")
 
 
 _QUIT = None  # the inbox's quit signal
@@ -118,8 +130,12 @@ class Session:
         layout = layout_task(task)
         world = World(task)
         self._sandbox = Sandbox()
+        self._engines = Engines(settings.engines, settings.llm)
         self._policy = MicobotPolicy(
-            task, runner=self._sandbox, q_robot=robot_q(world, settings.qr)
+            task,
+            runner=self._sandbox,
+            q_robot=robot_q(world, settings.qr),
+            **self._engines.policy_parts(task),
         )
         self._human = TerminalHuman(
             self._read_line, self._note, self._state_text, max_chars=MAX_CHARS, narrate=False
@@ -231,7 +247,9 @@ class Session:
         try:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             handle = self.log_path.open("a", encoding="utf-8")
-            result = run_episode(self._sim, self._policy, self.seed, log=handle)
+            result = run_episode(
+                self._sim, self._policy, self.seed, log=handle, meter=self._engines.usage
+            )
             summary = dict(result.summary)
             with self._changed:
                 self.summary = summary
