@@ -91,29 +91,31 @@ LlmCacheOption = Annotated[
 
 def _engines(
     engine: str,
+    parts: tuple[str | None, str | None, str | None, str | None, str | None] = (None,) * 5,
+    llm: tuple[Path | None, str | None, str | None, float | None, Path | None] = (None,) * 5,
     *,
-    meta: str | None = None,
-    nlu: str | None = None,
-    nlg: str | None = None,
-    p_help: str | None = None,
-    human: str | None = None,
-    config: Path | None = None,
-    base_url: str | None = None,
-    model: str | None = None,
-    timeout: float | None = None,
-    cache: Path | None = None,
     need_llm: bool = False,
 ) -> Any:
-    """The language engines the flags ask for (settings only when a model is used)."""
-    from micobot.engines import EngineChoice, Engines
+    """The language engines the flags ask for (settings only when a model is used).
+
+    Args:
+        engine: ``--engine``.
+        parts: ``--meta-planner``, ``--nlu``, ``--nlg``, ``--p-help-estimator``,
+            ``--human-engine`` (``None``: as ``--engine``).
+        llm: ``--llm-config``, ``--llm-base-url``, ``--llm-model``, ``--llm-timeout``,
+            ``--llm-cache``.
+        need_llm: Load the settings even if no part uses the model (``--method llm``).
+    """
+    from micobot.engines import PARTS, EngineChoice, Engines
     from micobot.llm.settings import load_settings
 
     try:
-        choice = EngineChoice.of(engine, meta=meta, nlu=nlu, nlg=nlg, p_help=p_help, human=human)
+        choice = EngineChoice.of(engine, **dict(zip(PARTS, parts, strict=True)))
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
     settings = None
     if choice.uses_llm or need_llm:
+        config, base_url, model, timeout, cache = llm
         overrides = {"base_url": base_url, "model": model, "timeout_s": timeout, "cache_dir": cache}
         try:
             settings = load_settings(overrides, config=config)
@@ -247,14 +249,7 @@ def tasks_estimate_costs(
         raise typer.BadParameter("estimating costs needs a language model: --engine llm")
     if not file.is_file():
         raise typer.BadParameter(f"no task file at {file}", param_hint="FILE")
-    engines = _engines(
-        engine,
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
-    )
+    engines = _engines(engine, llm=(llm_config, llm_base_url, llm_model, llm_timeout, llm_cache))
     try:
         estimates = estimate_costs(file, engines.client, dry_run=dry_run)
     except MicobotError as exc:
@@ -511,18 +506,11 @@ def run(
         raise _fail(exc) from None
     if method not in ("micobot", "ask", "llm", "rl"):
         raise typer.BadParameter(f"'{method}': use micobot, ask, llm or rl", param_hint="--method")
+    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
     engines = _engines(
         engine,
-        meta=meta_planner,
-        nlu=nlu,
-        nlg=nlg,
-        p_help=p_help_estimator,
-        human=human_engine,
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
+        parts,
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
         need_llm=method == "llm",
     )
     robot = _operator_gate(the_task) if confirm_physical else None
@@ -626,12 +614,8 @@ def parse(
             raise typer.BadParameter(f"the task has steps 1 to {n}", param_hint=hint)
     engines = _engines(
         engine,
-        nlu=nlu,
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
+        (None, nlu, None, None, None),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
     )
     parser: Any = (
         LLMParser(the_task, engines.client)
@@ -713,18 +697,11 @@ def bench(
             except MicobotError as exc:
                 raise _fail(exc) from None
     names = [m.strip() for m in methods.split(",") if m.strip()]
+    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
     engines = _engines(
         engine,
-        meta=meta_planner,
-        nlu=nlu,
-        nlg=nlg,
-        p_help=p_help_estimator,
-        human=human_engine,
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
+        parts,
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
         need_llm="llm" in names,
     )
     try:
@@ -820,16 +797,8 @@ def chat(
         raise _fail(exc) from None
     engines = _engines(
         engine,
-        meta=meta_planner,
-        nlu=nlu,
-        nlg=nlg,
-        p_help=p_help_estimator,
-        human="offline",
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
+        (meta_planner, nlu, nlg, p_help_estimator, "offline"),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
     )
     policy: Any = (
         MicobotPolicy(the_task, q_robot=world_q, **engines.policy_parts(the_task))
@@ -938,16 +907,8 @@ def serve(
         )
     engines = _engines(
         engine,
-        meta="offline",
-        nlu=nlu,
-        nlg=nlg,
-        p_help=p_help_estimator,
-        human="offline",
-        config=llm_config,
-        base_url=llm_base_url,
-        model=llm_model,
-        timeout=llm_timeout,
-        cache=llm_cache,
+        ("offline", nlu, nlg, p_help_estimator, "offline"),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
     )
     settings = SessionSettings(
         confirm_physical=confirm_physical,
