@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import pexpect
 import pytest
@@ -68,10 +69,27 @@ def test_long_lines_are_cut():
 
 
 def test_chat_in_a_pseudo_terminal_to_success(tmp_path: Path):
+    records = chat_to_the_end(tmp_path)
+    assert records[-1]["summary"]["llm_calls"] == 0
+
+
+def test_chat_on_the_llm_engine_to_success(tmp_path: Path):
+    from micobot.taskfile import load_task
+    from tests.llm.server import Faithful, serve
+
+    with serve(Faithful(load_task("pour_package"))) as server:
+        records = chat_to_the_end(tmp_path, "--engine", "llm", "--llm-base-url", server.base_url)
+    assert set(server.prompts()) >= {"understand", "speak", "helpfulness", "metaplanner"}
+    assert records[-1]["summary"]["llm_calls"] == len(server.requests)
+
+
+def chat_to_the_end(tmp_path: Path, *flags: str) -> list[dict[str, Any]]:
+    """Play `micobot chat` in a pseudo-terminal, agreeing to every request; return the log."""
     log = tmp_path / "chat.jsonl"
+    args = ["-m", "micobot", "chat", "--task", "pour_package", "--seed", "0", "--log", str(log)]
     child = pexpect.spawn(
         sys.executable,
-        ["-m", "micobot", "chat", "--task", "pour_package", "--seed", "0", "--log", str(log)],
+        [*args, *flags],
         encoding="utf-8",
         timeout=60,
         env={"COLUMNS": "200", "NO_COLOR": "1", "PATH": "/usr/bin:/bin"},
@@ -90,3 +108,4 @@ def test_chat_in_a_pseudo_terminal_to_success(tmp_path: Path):
     assert "success" in output
     records = [json.loads(line) for line in log.read_text().splitlines()]
     assert records[-1]["summary"]["success"] is True
+    return records
