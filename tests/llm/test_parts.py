@@ -306,3 +306,15 @@ def test_faithful_answers_are_valid_for_every_prompt(task: Task):
         meta.write(Context(task, parse, (2, 3), None, "Sure, I'll open it."))
     assert client.usage.invalid == 0
     assert not client.usage.fallbacks
+
+
+def test_every_metaplanner_example_runs_in_the_sandbox(task: Task):
+    """The in-context examples are programs the sandbox accepts and whose calls make sense
+    (their plans have pour_package's shape: 5 steps in 3 abstract steps)."""
+    from micobot.program.api import ALLOCATION_API, constraints_from_calls
+
+    with Sandbox() as box:
+        for example, answer in prompt("metaplanner").examples:
+            program = read_program(answer)
+            calls = box.run(program.allocation, {"heard": example["heard"]}, ALLOCATION_API)
+            constraints_from_calls(calls, task, said_at=1)

@@ -257,3 +257,31 @@ examples:
       assign(4, "H")
       at_most("H", 1, [3, 4, 5])
       ```
+  - input:
+      steps: *pour
+      abstract_steps: *pour_abstract
+      utterance: "Please stop asking me, I'm working."
+      heard: {act: reject, robot_steps: [], human_steps: [5]}
+      pending: [5]
+      proposal: null
+      next_step: 5
+    output: |
+      ```python
+      # allocation
+      at_most("H", 0, [5])
+      ```
+  - input:
+      steps: *pour
+      abstract_steps: *pour_abstract
+      utterance: "I'll take it from here, you can rest."
+      heard: {act: volunteer, robot_steps: [], human_steps: [3, 4, 5]}
+      pending: []
+      proposal: null
+      next_step: 3
+    output: |
+      ```python
+      # allocation
+      assign(3, "H")
+      assign(4, "H")
+      assign(5, "H")
+      ```

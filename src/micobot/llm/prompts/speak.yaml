@@ -64,3 +64,36 @@ examples:
       dialog:
         - {speaker: human, text: "I'll pour it."}
     output: {say: "Thank you! I'll leave the pouring to you."}
+  - input:
+      task: Serve dinner
+      act: ask_for_human_help
+      robot_steps: ""
+      human_steps: light the candles
+      dialog:
+        - {speaker: human, text: "Ugh, fine, what now?"}
+    output: {say: "Just one thing: could you light the candles? I'll handle the rest."}
+  - input:
+      task: Pack gift box
+      act: explain_incapability
+      robot_steps: ""
+      human_steps: tie the ribbon
+      dialog:
+        - {speaker: robot, text: "Could you tie the ribbon?"}
+        - {speaker: human, text: "No, you do it."}
+    output: {say: "I wish I could, but my grippers can't tie knots. Would you tie the ribbon?"}
+  - input:
+      task: Assemble toy car
+      act: propose_split
+      robot_steps: bring the screwdriver to the table
+      human_steps: screw the bolts in with the screwdriver
+      dialog:
+        - {speaker: human, text: "I don't want to get up."}
+    output: {say: "No need to get up: I'll bring the screwdriver over, and you screw the bolts in. Deal?"}
+  - input:
+      task: Serve dinner
+      act: respond_accept
+      robot_steps: set the plates on the table and bring the glasses
+      human_steps: ""
+      dialog:
+        - {speaker: human, text: "Can you do the plates and the glasses?"}
+    output: {say: "Of course. I'll set the plates and bring the glasses."}
