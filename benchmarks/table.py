@@ -22,7 +22,7 @@ from typing import Annotated, Any
 import typer
 
 from micobot import bench
-from micobot.baselines import METHODS
+from micobot.baselines import METHODS, NEEDS_LLM
 
 TASKS = ("pour_package", "assemble_car", "pack_gift_box")
 RIVALS = ("random", "rl", "r-init", "h-init", "no-p-help", "no-hierarchy")
@@ -33,7 +33,7 @@ def main(
     trials: Annotated[int, typer.Option(help="Trials per human setting.")] = 10,
     out: Annotated[Path | None, typer.Option(help="Keep the sweep here (default: temp).")] = None,
 ) -> None:
-    methods = [m for m in METHODS if m != "llm"]
+    methods = [m for m in METHODS if m not in NEEDS_LLM]
     folder = out or Path(tempfile.mkdtemp(prefix="micobot-table-"))
     jobs = bench.plan_sweep(list(TASKS), methods, trials=trials)
     start = time.perf_counter()

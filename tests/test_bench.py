@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from micobot import bench
-from micobot.baselines import METHODS
+from micobot.baselines import METHODS, NEEDS_LLM
 from micobot.errors import MicobotError
 from tests.clirun import micobot
 
@@ -82,7 +82,7 @@ def test_unknown_method_or_bad_p_help_is_a_clear_error():
 
 def test_every_registered_method_plays_an_episode():
     for name in METHODS:
-        if name == "llm":  # needs a language model: tests/llm
+        if name in NEEDS_LLM:  # needs a language model: tests/llm
             with pytest.raises(MicobotError, match="needs its settings"):
                 bench.run_job(bench.Job("pour_package", name, "negative", 0.7, 0))
             continue

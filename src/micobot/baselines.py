@@ -219,6 +219,14 @@ def _rl(
     return Setup(RLPolicy(task), profile)
 
 
+def _b1(
+    task: Task, profile: HumanProfile, box: ProgramRunner, p_c: float, engines: Engines
+) -> Setup:
+    """B1 (Table II): the LLM baseline with oracle skills and a person who always agrees."""
+    person = replace(profile, p_help=1.0, initiative=0.0)
+    return Setup(LLMAllocationPolicy(task, engines), person, PerfectSkills(task))
+
+
 def _coin(step: int, rng: np.random.Generator) -> bool:
     return bool(rng.random() < 0.5)
 
@@ -240,6 +248,7 @@ METHODS: dict[str, Factory] = {
     "recb": _recb,
     "b2": _b2,
     "llm": _llm,
+    "b1": _b1,
     "r-init": _r_init,
     "h-init": _micobot(initiative="human"),
     "no-p-help": _micobot(fixed_p_help=0.5),
@@ -247,4 +256,6 @@ METHODS: dict[str, Factory] = {
     "rl": _rl,
 }
 """Every method :mod:`micobot.bench` can run, by name. ``recb`` needs MICoBot's episodes;
-``llm`` needs a language model."""
+``llm`` and ``b1`` need a language model (:data:`NEEDS_LLM`)."""
+
+NEEDS_LLM = frozenset({"llm", "b1"})

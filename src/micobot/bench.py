@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from micobot.baselines import METHODS
+from micobot.baselines import METHODS, NEEDS_LLM
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.settings import LLMSettings
@@ -62,7 +62,7 @@ class Job:
 
     @property
     def needs_llm(self) -> bool:
-        return self.method == "llm" or self.engine != "offline"
+        return self.method in NEEDS_LLM or self.engine != "offline"
 
 
 def plan_sweep(

@@ -647,9 +647,9 @@ def bench(
     methods: Annotated[
         str,
         typer.Option(
-            help="Comma-separated methods: micobot, ask, random, oracle, recb, b2, llm "
-            "(needs a language model), rl, r-init, h-init, no-p-help, no-hierarchy "
-            "(default: all but llm)."
+            help="Comma-separated methods: micobot, ask, random, oracle, recb, b1 and llm "
+            "(these two need a language model), b2, rl, r-init, h-init, no-p-help, "
+            "no-hierarchy (default: all but b1 and llm)."
         ),
     ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
@@ -685,6 +685,7 @@ def bench(
     from rich.progress import Progress
 
     from micobot import bench as sweep
+    from micobot.baselines import NEEDS_LLM
 
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
@@ -702,7 +703,7 @@ def bench(
         engine,
         parts,
         (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
-        need_llm="llm" in names,
+        need_llm=bool(NEEDS_LLM & set(names)),
     )
     try:
         jobs = sweep.plan_sweep(

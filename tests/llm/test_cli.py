@@ -119,6 +119,34 @@ def test_a_bad_llm_config_is_a_clear_error(tmp_path: Path):
     assert "offline or llm" in out.stderr
 
 
+def test_b1_is_the_llm_allocator_with_oracle_skills_and_a_helpful_person(
+    tmp_path: Path, faithful: Server
+):
+    out = micobot(
+        "bench",
+        "--task",
+        "pour_package",
+        "--methods",
+        "b1",
+        "--trials",
+        "2",
+        "--moods",
+        "negative",
+        "--p-help",
+        "0",
+        "--llm-config",
+        settings_file(tmp_path, faithful),
+        "--out",
+        str(tmp_path / "b"),
+        "--json",
+    )
+    assert out.returncode == 0, out.stderr
+    b1 = json.loads(out.stdout)["methods"]["b1"]
+    # the person always agrees and the robot's skills never fail: every episode succeeds
+    assert b1["success_rate"] == 1.0
+    assert "allocate" in faithful.prompts()
+
+
 def test_bench_with_the_llm_method_caches_and_resumes(tmp_path: Path, faithful: Server, task: Task):
     args = [
         "bench",
