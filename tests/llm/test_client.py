@@ -31,6 +31,13 @@ def test_an_answer_comes_back_with_its_tokens_counted():
     assert client.usage.tokens == 12  # the server's usage: 10 prompt + 2 completion
 
 
+def test_a_reasoning_models_thinking_is_not_part_of_the_answer():
+    text = '<think>Maybe {"act": "reject"}? No.</think>\n{"act": "accept"}'
+    with serve(lambda body: text) as server:
+        client = LLMClient(fast(server.base_url))
+        assert client.complete("test", QUESTION) == '\n{"act": "accept"}'
+
+
 def test_the_cache_answers_a_repeated_request_without_the_server(tmp_path: Path):
     with serve(lambda body: "cached words") as server:
         first = LLMClient(fast(server.base_url, cache_dir=tmp_path))

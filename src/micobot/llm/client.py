@@ -210,6 +210,7 @@ class LLMClient:
         self.usage.tokens += tokens
         choices = response.choices or []
         text = (choices[0].message.content or "") if choices else ""
+        text = _THINKING.sub("", text)  # reasoning models' <think> sections are not answers
         if self.cache is not None:
             self.cache.put(key, body, text, tokens)
         return text
@@ -261,6 +262,7 @@ def _describe(exc: Exception) -> str:
     return f"cannot reach the server ({name})"
 
 
+_THINKING = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL)
 _FENCE = re.compile(r"```[a-zA-Z]*\s*\n(.*?)```", re.DOTALL)
 
 
