@@ -835,6 +835,7 @@ def chat(
     try:
         result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.usage)
     except QuitChat:
+        handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
         typer.echo(f"ended at your request; the transcript so far is in {log}")
         raise typer.Exit(0) from None
     finally:

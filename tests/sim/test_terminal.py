@@ -109,3 +109,21 @@ def chat_to_the_end(tmp_path: Path, *flags: str) -> list[dict[str, Any]]:
     records = [json.loads(line) for line in log.read_text().splitlines()]
     assert records[-1]["summary"]["success"] is True
     return records
+
+
+def test_quit_in_the_chat_ends_the_transcript_with_a_record(tmp_path: Path):
+    log = tmp_path / "chat.jsonl"
+    child = pexpect.spawn(
+        sys.executable,
+        ["-m", "micobot", "chat", "--task", "pour_package", "--log", str(log)],
+        encoding="utf-8",
+        timeout=60,
+        env={"COLUMNS": "200", "NO_COLOR": "1", "PATH": "/usr/bin:/bin"},
+    )
+    child.expect("you> ")
+    child.sendline("/quit")
+    child.expect(pexpect.EOF)
+    child.close()
+    assert child.exitstatus == 0
+    last = json.loads(log.read_text().splitlines()[-1])
+    assert last["ended"] == "quit"

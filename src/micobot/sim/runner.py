@@ -64,7 +64,6 @@ def run_episode(
     policy.reset(
         collaboration.task, np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
     )
-    seen = 0
     if log is not None:
         _write(
             log, {"turn": 0, "seed": seed, "events": [e.to_json() for e in collaboration.events]}
