@@ -37,7 +37,7 @@ def episodes(task_name: str, n: int, engines: Engines, box: Sandbox) -> list[dic
         profile = HumanProfile(p_help=(0.3, 0.7, 1.0)[seed % 3], initiative=0.1)
         human = OfflineHuman(profile, phrasing=engines.human_phrasing())
         start = time.perf_counter()
-        result = run_episode(Collaboration(task, layout, human), policy, seed, meter=engines.usage)
+        result = run_episode(Collaboration(task, layout, human), policy, seed, meter=engines.meter)
         out.append({**result.summary, "wall_s": time.perf_counter() - start})
     return out
 

@@ -48,6 +48,7 @@ class Job:
     p_c: float | None = None  # RECB: MICoBot's share of human steps on this task
     engine: str = "offline"  # EngineChoice.label(): which engine each language part uses
     alpha: float | None = None  # the human-effort factor, when not the task's own
+    model: str | None = None  # the language model, for jobs that use one
 
     @property
     def seed(self) -> int:
@@ -57,6 +58,8 @@ class Job:
     @property
     def key(self) -> str:
         method = self.method if self.engine == "offline" else f"{self.method}@{self.engine}"
+        if self.needs_llm and self.model is not None:  # another model: other episodes
+            method += f"~{self.model}"
         task = self.task if self.alpha is None else f"{self.task}@alpha={self.alpha:g}"
         return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
 
@@ -74,6 +77,7 @@ def plan_sweep(
     initiative: float = 0.1,
     engine: str = "offline",
     alpha: float | None = None,
+    model: str | None = None,
 ) -> list[Job]:
     """Every job of the sweep, in a fixed order.
 
@@ -92,7 +96,7 @@ def plan_sweep(
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
     return [
-        Job(t, m, mood, p, trial, initiative, engine=engine, alpha=alpha)
+        Job(t, m, mood, p, trial, initiative, engine=engine, alpha=alpha, model=model)
         for t in tasks
         for m in methods
         for mood in moods
@@ -146,7 +150,7 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     policy = setup.policy
     human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
-    meter = engines.client.usage if job.needs_llm else None
+    meter = engines.client if job.needs_llm else None
     result = run_episode(world, policy, job.seed, meter=meter)
     planner = getattr(policy, "planner", None)
     estimates = list(getattr(getattr(planner, "estimator", None), "history", []) or [])

@@ -562,7 +562,7 @@ def run(
 
     handle = _open_log(log) if log is not None else None
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.usage)
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
     finally:
         if handle is not None:
             handle.close()
@@ -714,6 +714,7 @@ def bench(
             trials,
             engine=engines.choice.label(),
             alpha=alpha,
+            model=engines.settings.model if engines.settings is not None else None,
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
@@ -833,7 +834,7 @@ def chat(
 
     handle = _open_log(log)
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.usage)
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
     except QuitChat:
         handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
         typer.echo(f"ended at your request; the transcript so far is in {log}")

@@ -105,6 +105,12 @@ class Engines:
     def usage(self) -> Usage | None:
         return self._client.usage if self._client is not None else None
 
+    @property
+    def meter(self) -> LLMClient | None:
+        """What :func:`~micobot.sim.runner.run_episode` resets and reads each episode (the
+        client: its usage, and its breaker, closed again at the start of an episode)."""
+        return self._client
+
     def policy_parts(self, task: Any) -> dict[str, Any]:
         """Keyword arguments for :class:`~micobot.sim.policies.MicobotPolicy`."""
         c = self.choice

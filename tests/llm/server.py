@@ -36,6 +36,8 @@ class Reply:
     delay_s: float = 0.0  # wait this long first (past the client's timeout: a hang)
     drop: bool = False  # close the connection without answering
     headers: tuple[tuple[str, str], ...] = ()
+    raw: str | None = None  # send this body as it is, instead of a chat completion
+    content_type: str = "application/json"
 
 
 Script = Callable[[dict[str, Any]], "Reply | str"]
@@ -111,10 +113,10 @@ def serve(script: Script) -> Iterator[Server]:
                         "total_tokens": 10 + words,
                     },
                 }
-            data = json.dumps(payload).encode()
+            data = json.dumps(payload).encode() if reply.raw is None else reply.raw.encode()
             try:
                 self.send_response(reply.status)
-                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Type", reply.content_type)
                 self.send_header("Content-Length", str(len(data)))
                 for name, value in reply.headers:
                     self.send_header(name, value)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -195,3 +196,125 @@ def test_a_bad_config_file_names_the_file_and_the_field(tmp_path: Path, text: st
     with pytest.raises(LLMConfigError, match=message) as info:
         load_settings(config=config, environ={})
     assert str(config) in str(info.value) or "settings" in str(info.value)
+
+
+def completion(message: object, usage: object = None) -> str:
+    """A chat completion's JSON with ``message`` as its first choice's message."""
+    body = {
+        "id": "x",
+        "object": "chat.completion",
+        "created": 0,
+        "model": "m",
+        "choices": [{"index": 0, "message": message, "finish_reason": "stop"}],
+    }
+    if usage is not None:
+        body["usage"] = usage
+    return json.dumps(body)
+
+
+@pytest.mark.parametrize(
+    "reply",
+    [
+        Reply(raw="<html>502 Bad Gateway</html>", content_type="text/html"),
+        Reply(raw="plain words", content_type="text/plain"),
+        Reply(raw='{"choices": [{"message": '),  # broken JSON
+        Reply(raw="[]"),
+        Reply(raw="null"),
+        Reply(raw='{"error": "oops"}'),  # an error, sent with status 200
+        Reply(raw=json.dumps({"choices": []})),
+        Reply(raw=json.dumps({"choices": "abc"})),
+        Reply(raw=completion(None)),
+        Reply(raw=completion({"role": "assistant", "content": 42})),
+    ],
+)
+def test_a_malformed_response_is_a_failure_not_a_crash(reply: Reply, tmp_path: Path):
+    with serve(lambda body: reply) as server:
+        client = LLMClient(fast(server.base_url, cache_dir=tmp_path, breaker_after=2))
+        for _ in range(3):
+            with pytest.raises(EngineUnavailable):
+                client.complete("test", QUESTION)
+    assert client.usage.failures == 3
+    assert len(server.requests) == 2  # malformed answers count towards the breaker
+    assert not list(tmp_path.rglob("*.json"))  # and are never cached
+
+
+def test_odd_but_usable_responses_are_read():
+    replies = iter(
+        [
+            Reply(
+                raw=completion({"role": "assistant", "content": "fine"}, {"total_tokens": "abc"})
+            ),
+            Reply(
+                raw=completion(
+                    {
+                        "role": "assistant",
+                        "content": [{"type": "text", "text": "a"}, {"type": "text", "text": "b"}],
+                    }
+                )
+            ),
+            Reply(raw=completion({"role": "assistant", "content": "x" * 100_000})),
+        ]
+    )
+    with serve(lambda body: next(replies)) as server:
+        client = LLMClient(fast(server.base_url))
+        assert client.complete("test", QUESTION) == "fine"  # a bad usage count is ignored
+        assert client.complete("test", QUESTION) == "ab"  # content parts are joined
+        assert len(client.complete("test", QUESTION)) == 32_000  # a huge answer is cut
+    assert client.usage.tokens == 0
+
+
+def test_a_lone_surrogate_does_not_break_the_next_request(tmp_path: Path):
+    surrogate = Reply(raw=completion({"role": "assistant", "content": "hi \ud800"}))
+    with serve(lambda body: surrogate) as server:
+        client = LLMClient(fast(server.base_url, cache_dir=tmp_path))
+        text = client.complete("test", QUESTION)
+        again = client.complete("test", [*QUESTION, {"role": "assistant", "content": text}])
+    assert text == "hi ?"
+    assert again == "hi ?"
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_deeply_nested_json_is_an_answer_error():
+    with pytest.raises(AnswerError, match="nested too deeply"):
+        extract_json('{"a": ' + "[" * 100_000)
+
+
+def test_an_unwritable_cache_is_noted_not_fatal(tmp_path: Path):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    with serve(lambda body: "ok") as server:
+        client = LLMClient(fast(server.base_url, cache_dir=blocked))
+        assert client.complete("test", QUESTION) == "ok"
+    assert any("cache: cannot write" in m for m in client.usage.messages)
+
+
+def test_a_new_episode_closes_the_breaker():
+    with serve(lambda body: Reply(status=500)) as server:
+        client = LLMClient(fast(server.base_url, breaker_after=1, breaker_cooldown_s=600))
+        for _ in range(2):
+            with pytest.raises(EngineUnavailable):
+                client.complete("test", QUESTION)
+        client.reset()  # what run_episode does first
+        with pytest.raises(EngineUnavailable):
+            client.complete("test", QUESTION)
+    assert len(server.requests) == 2
+    assert client.usage.failures == 1
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("base_url", "http://[::1", "not a URL"),
+        ("base_url", "127.0.0.1:8080/v1", "http://"),
+        ("api_key", "sk-…", "HTTP header"),
+    ],
+)
+def test_settings_that_would_fail_mid_episode_are_refused_up_front(
+    field: str, value: str, message: str
+):
+    with pytest.raises(LLMConfigError, match=message):
+        load_settings({field: value}, environ={})
+
+
+def test_the_cache_folder_may_start_with_the_home_folder():
+    assert "~" not in str(load_settings({"cache_dir": "~/.cache/m"}, environ={}).cache_dir)

@@ -45,7 +45,7 @@ def episode(
         HumanProfile(p_help=p_help, initiative=0.1), phrasing=engines.human_phrasing()
     )
     sim = Collaboration(task, layout_task(task), human)
-    return run_episode(sim, policy, seed, meter=engines.usage)
+    return run_episode(sim, policy, seed, meter=engines.meter)
 
 
 def test_an_episode_runs_on_the_llm_engine_through_every_part(task: Task, faithful):
@@ -105,6 +105,11 @@ FAULTS: dict[str, tuple[Any, dict[str, Any]]] = {
     ),
     "http_500": (lambda body: Reply(status=500), {}),
     "hang_past_the_timeout": (lambda body: Reply("late", delay_s=2.0), {"timeout_s": 0.3}),
+    "an_html_page": (lambda body: Reply(raw="<html>502</html>", content_type="text/html"), {}),
+    "a_completion_with_no_message": (
+        lambda body: Reply(raw='{"choices": [{"index": 0, "message": null}]}'),
+        {},
+    ),
 }
 
 
@@ -127,7 +132,13 @@ def test_every_fault_is_survived_counted_and_reported(task: Task, kind: str):
     if kind in ("malformed_code", "code_the_sandbox_refuses"):
         assert set(s["llm_fallbacks"]) == {"meta"}
         assert s["faults"] >= 5
-    if kind in ("http_500", "hang_past_the_timeout", "closed_port"):
+    if kind in (
+        "http_500",
+        "hang_past_the_timeout",
+        "closed_port",
+        "an_html_page",
+        "a_completion_with_no_message",
+    ):
         assert s["llm_failures"] >= 3  # until the breaker opened
         assert len(s["llm_fallbacks"]) >= 3  # every part did without the model
 

@@ -81,6 +81,7 @@ def test_the_parser_uses_the_models_reading(task: Task):
         ('{"act": "accept", "human_steps": [9]}', "step 9 does not exist"),
         ('{"act": "accept", "human_steps": [1]}', "step 1 is already done"),
         ("I think they agree.", "no JSON object"),
+        ('{"act": "propose_split", "robot_steps": [5], "human_steps": [5]}', "both"),
     ],
 )
 def test_an_invalid_reading_is_fed_back_then_a_valid_one_used(task: Task, bad: str, reason: str):

@@ -125,9 +125,13 @@ class ResponseCache:
         path.parent.mkdir(parents=True, exist_ok=True)
         record = {"request": request, "text": text, "tokens": tokens}
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            json.dump(record, handle, ensure_ascii=False)
-        os.replace(tmp, path)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as handle:
+                json.dump(record, handle, ensure_ascii=False)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
 
 
 class LLMClient:
@@ -158,7 +162,6 @@ class LLMClient:
             timeout=settings.timeout_s,
             max_retries=settings.max_retries,
         )
-        self._errors = (openai.APIError,)
         self._clock = clock
         self._failed_in_a_row = 0
         self._open_until = float("-inf")
@@ -194,7 +197,8 @@ class LLMClient:
         start = time.perf_counter()
         try:
             response = self._openai.chat.completions.create(**body)
-        except self._errors as exc:
+            text, tokens = _read_response(response)
+        except Exception as exc:  # whatever a server sends (or fails to), never fatal
             self.usage.seconds += time.perf_counter() - start
             self.usage.failures += 1
             self._failed_in_a_row += 1
@@ -206,14 +210,23 @@ class LLMClient:
         self.usage.seconds += time.perf_counter() - start
         self._failed_in_a_row = 0
         self.usage.calls += 1
-        tokens = int(getattr(response.usage, "total_tokens", 0) or 0)
         self.usage.tokens += tokens
-        choices = response.choices or []
-        text = (choices[0].message.content or "") if choices else ""
-        text = _THINKING.sub("", text)  # reasoning models' <think> sections are not answers
         if self.cache is not None:
-            self.cache.put(key, body, text, tokens)
+            try:
+                self.cache.put(key, body, text, tokens)
+            except OSError as exc:
+                self.usage.note(f"cache: cannot write {self.cache.folder} ({exc.strerror})")
         return text
+
+    def reset(self) -> None:
+        """Start an episode: zero the usage and close the breaker, so that one episode's
+        outage does not decide the next one's fall-backs."""
+        self.usage.reset()
+        self._failed_in_a_row = 0
+        self._open_until = float("-inf")
+
+    def summary(self) -> dict[str, object]:
+        return self.usage.summary()
 
     def ask(
         self,
@@ -235,7 +248,7 @@ class LLMClient:
             text = self.complete(part, conversation)
             try:
                 return parse(text)
-            except AnswerError as exc:
+            except (AnswerError, RecursionError) as exc:
                 reason = str(exc)
                 self.usage.invalid += 1
                 self.usage.note(f"{part}: invalid answer ({reason})")
@@ -252,14 +265,61 @@ def retry_message(reason: str) -> str:
     return f"That answer cannot be used: {reason}. Answer again, in exactly the format asked for."
 
 
+MAX_ANSWER = 32_000
+"""Characters of an answer that are read; the rest is cut (no part needs more)."""
+
+
+def _read_response(response: Any) -> tuple[str, int]:
+    """The answer's text and token count, from whatever the server sent.
+
+    Raises:
+        MalformedResponse: when it is not a chat completion with a text message.
+    """
+    choices = getattr(response, "choices", None)
+    if not isinstance(choices, list):
+        raise MalformedResponse(f"no list of choices in the answer ({type(response).__name__})")
+    if not choices:
+        raise MalformedResponse("the answer has no choices")
+    message = getattr(choices[0], "message", None)
+    if message is None:
+        raise MalformedResponse("the first choice has no message")
+    content = getattr(message, "content", None)
+    if isinstance(content, list):  # content parts: keep the text ones
+        content = "".join(_part_text(p) for p in content)
+    if content is None:
+        content = ""
+    if not isinstance(content, str):
+        raise MalformedResponse(f"the message's content is a {type(content).__name__}")
+    try:
+        tokens = int(getattr(getattr(response, "usage", None), "total_tokens", 0) or 0)
+    except (TypeError, ValueError):
+        tokens = 0
+    text = _THINKING.sub("", content[: 4 * MAX_ANSWER])[:MAX_ANSWER]
+    # lone surrogates would break the next request's encoding: replace them
+    return text.encode("utf-8", "replace").decode("utf-8"), max(tokens, 0)
+
+
+def _part_text(part: Any) -> str:
+    text = part.get("text") if isinstance(part, dict) else getattr(part, "text", None)
+    return text if isinstance(text, str) else ""
+
+
+class MalformedResponse(ValueError):
+    """The server's answer is not a chat completion."""
+
+
 def _describe(exc: Exception) -> str:
     status = getattr(exc, "status_code", None)
     if status is not None:
         return f"the server answered HTTP {status}"
     name = type(exc).__name__
+    if isinstance(exc, MalformedResponse):
+        return f"the server's answer is malformed: {exc}"
     if "Timeout" in name:
         return "the server did not answer within the timeout"
-    return f"cannot reach the server ({name})"
+    if "Connection" in name:
+        return f"cannot reach the server ({name})"
+    return f"the request failed ({name}: {str(exc)[:200]})"
 
 
 _THINKING = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL)
@@ -281,6 +341,8 @@ def extract_json(text: str) -> Any:
         while start != -1:
             try:
                 value, _ = decoder.raw_decode(candidate, start)
+            except RecursionError:
+                raise AnswerError("the answer's JSON is nested too deeply") from None
             except ValueError:
                 start = candidate.find("{", start + 1)
                 continue

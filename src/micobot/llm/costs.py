@@ -26,7 +26,7 @@ from micobot.llm.client import AnswerError, LLMClient
 from micobot.llm.prompts import prompt
 from micobot.taskfile import load_task, parse_task, read_yaml
 
-MAX_SECONDS = 600.0
+MIN_SECONDS, MAX_SECONDS = 0.1, 600.0
 
 
 @dataclass(frozen=True)
@@ -81,8 +81,10 @@ def estimate_costs(path: Path, client: LLMClient, *, dry_run: bool = False) -> l
                 f"seconds has {len(seconds)} numbers; give one per step, {len(steps)}"
             )
         for n, value in enumerate(seconds, start=1):
-            if not 0 < value <= MAX_SECONDS:
-                raise AnswerError(f"step {n}: {value} s is not between 0 and {MAX_SECONDS:g}")
+            if not MIN_SECONDS <= value <= MAX_SECONDS:
+                raise AnswerError(
+                    f"step {n}: {value} s is not between {MIN_SECONDS:g} and {MAX_SECONDS:g}"
+                )
         return seconds
 
     data_in = {"task": task.title, "steps": steps}

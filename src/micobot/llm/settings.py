@@ -12,9 +12,10 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlsplit
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from micobot.errors import MicobotError
 
@@ -59,6 +60,30 @@ class LLMSettings(BaseModel):
     breaker_after: int = Field(default=3, ge=1)
     breaker_cooldown_s: float = Field(default=60.0, ge=0)
     cache_dir: Path | None = None
+
+    @field_validator("base_url")
+    @classmethod
+    def _an_http_address(cls, value: str) -> str:
+        try:
+            parts = urlsplit(value)
+            parts.port  # noqa: B018 - raises for a bad port
+        except ValueError as exc:
+            raise ValueError(f"not a URL ({exc}); e.g. http://127.0.0.1:11434/v1") from None
+        if parts.scheme not in ("http", "https") or not parts.hostname:
+            raise ValueError("use an http:// or https:// address, e.g. http://127.0.0.1:11434/v1")
+        return value
+
+    @field_validator("api_key")
+    @classmethod
+    def _printable_ascii(cls, value: str) -> str:
+        if not value.isascii() or not value.isprintable():
+            raise ValueError("the API key has characters an HTTP header cannot carry")
+        return value
+
+    @field_validator("cache_dir")
+    @classmethod
+    def _home(cls, value: Path | None) -> Path | None:
+        return value.expanduser() if value is not None else None
 
 
 _ENV = {

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from micobot.dialog.understanding import OfflineParser, Parse
 from micobot.llm.answers import ParseAnswer, read, steps_in_range
-from micobot.llm.client import LLMClient, LLMError
+from micobot.llm.client import AnswerError, LLMClient, LLMError
 from micobot.llm.prompts import prompt, task_objects, task_steps
 from micobot.task import Task
 
@@ -44,12 +44,12 @@ class LLMParser:
 
         def check(answer: str) -> Parse:
             parsed = read(ParseAnswer, answer)
-            return Parse(
-                parsed.act,
-                steps_in_range(parsed.robot_steps, n, next_step, also),
-                steps_in_range(parsed.human_steps, n, next_step, also),
-                self.fallback.sentiment(text),
-            )
+            robot = steps_in_range(parsed.robot_steps, n, next_step, also)
+            human = steps_in_range(parsed.human_steps, n, next_step, also)
+            if set(robot) & set(human):
+                both = ", ".join(str(s + 1) for s in sorted(set(robot) & set(human)))
+                raise AnswerError(f"step {both} cannot go to both the robot and the person")
+            return Parse(parsed.act, robot, human, self.fallback.sentiment(text))
 
         try:
             return self.client.ask(self.part, prompt("understand").messages(data), check)

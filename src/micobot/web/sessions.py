@@ -248,7 +248,7 @@ class Session:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             handle = self.log_path.open("a", encoding="utf-8")
             result = run_episode(
-                self._sim, self._policy, self.seed, log=handle, meter=self._engines.usage
+                self._sim, self._policy, self.seed, log=handle, meter=self._engines.meter
             )
             summary = dict(result.summary)
             with self._changed:
