@@ -163,8 +163,10 @@ def test_a_second_identical_run_is_free_and_the_same(task: Task, faithful, tmp_p
 def test_the_llm_worded_person_keeps_to_their_hidden_helpfulness(
     task: Task, faithful, p_help: float
 ):
-    """Plain requests answered through the model: the acceptance rate follows p_help, and
-    the robot's parser reads the model's words as the act that was decided."""
+    """Plain requests answered through the model. The simulation draws each decision from
+    p_help (docs/llm.md), so the acceptance rate follows it by construction; what can fail
+    here is the path: a decision lost or changed in the model's wording (the robot's
+    parser must read every line as the act decided), or a fall-back to the templates."""
     from micobot.dialog.understanding import OfflineParser
 
     client = LLMClient(fast(faithful.base_url))
