@@ -1,0 +1,440 @@
+"""Episodes: `micobot run`, `parse`, `chat` and `serve`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+
+from micobot.cli.common import (
+    EngineOption,
+    EstimatorOption,
+    HumanEngineOption,
+    LlmCacheOption,
+    LlmConfigOption,
+    LlmModelOption,
+    LlmTimeoutOption,
+    LlmUrlOption,
+    MetaOption,
+    NlgOption,
+    NluOption,
+    QrOption,
+    TaskOption,
+    app,
+    check_render_target,
+    console,
+    engines_from_flags,
+    err_console,
+    fail,
+    load,
+    open_log,
+    operator_gate,
+    print_event,
+    print_usage,
+    save_frames,
+)
+from micobot.errors import MicobotError
+from micobot.world import World
+
+
+@app.command()
+def run(
+    task: TaskOption = "pour_package",
+    p_help: Annotated[
+        float, typer.Option("--p-help", help="The simulated human's chance of agreeing to help.")
+    ] = 0.7,
+    mood: Annotated[
+        str, typer.Option(help="positive or negative (how the human speaks).")
+    ] = "positive",
+    human_initiative: Annotated[
+        float,
+        typer.Option(help="Chance per turn that the human volunteers, asks or proposes a split."),
+    ] = 0.1,
+    human_silence: Annotated[float, typer.Option(help="Chance that the human says nothing.")] = 0.0,
+    seed: Annotated[int, typer.Option(min=0, help="The episode's seed.")] = 0,
+    alpha: Annotated[
+        float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
+    ] = None,
+    hierarchy: Annotated[bool, typer.Option(help="Talk about abstract steps.")] = True,
+    method: Annotated[
+        str,
+        typer.Option(
+            help="micobot (the dialog stack), ask (the plain first policy), llm (the pure-LLM "
+            "baseline) or rl (the RL baseline)."
+        ),
+    ] = "micobot",
+    initiative: Annotated[
+        str,
+        typer.Option(
+            help="mixed, robot (R-init: the human's initiatives are not taken up) or human."
+        ),
+    ] = "mixed",
+    fixed_p_help: Annotated[
+        float | None,
+        typer.Option(help="Keep the robot's p_H at this value (the w/o p_H ablation)."),
+    ] = None,
+    confirm_physical: Annotated[
+        bool,
+        typer.Option(
+            help="Show each physical action and wait for the operator to confirm or block it."
+        ),
+    ] = False,
+    qr: QrOption = "default",
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    human_engine: HumanEngineOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+    log: Annotated[
+        Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
+    ] = None,
+    render: Annotated[
+        Path | None, typer.Option(help="Record pictures: a .gif file, or a folder for PNG frames.")
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object at the end.")
+    ] = False,
+) -> None:
+    """Run one simulated episode and print the dialog as it happens (offline by default)."""
+    from micobot.robotq import robot_q
+    from micobot.sim import (
+        AskForHelpPolicy,
+        Collaboration,
+        HumanProfile,
+        MicobotPolicy,
+        Mood,
+        OfflineHuman,
+        layout_task,
+        run_episode,
+    )
+    from micobot.sim.render import Renderer
+
+    the_task = load(task)
+    moods = [m.value for m in Mood]
+    if mood not in moods:
+        raise typer.BadParameter(f"'{mood}': use one of {', '.join(moods)}", param_hint="--mood")
+    for hint, value in (
+        ("--p-help", p_help),
+        ("--human-initiative", human_initiative),
+        ("--human-silence", human_silence),
+    ):
+        if not 0.0 <= value <= 1.0:
+            raise typer.BadParameter(f"must be in [0, 1], got {value}", param_hint=hint)
+    profile = HumanProfile(
+        p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
+    )
+    if render is not None:
+        check_render_target(render)
+    if alpha is not None and alpha <= 0:
+        raise typer.BadParameter("must be positive", param_hint="--alpha")
+    try:
+        layout = layout_task(the_task)
+    except MicobotError as exc:
+        raise fail(exc) from None
+    if method not in ("micobot", "ask", "llm", "rl"):
+        raise typer.BadParameter(f"'{method}': use micobot, ask, llm or rl", param_hint="--method")
+    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
+    engines = engines_from_flags(
+        engine,
+        parts,
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+        need_llm=method == "llm",
+    )
+    robot = operator_gate(the_task) if confirm_physical else None
+    human = OfflineHuman(profile, phrasing=engines.human_phrasing())
+    sim = Collaboration(the_task, layout, human, robot=robot)
+    try:
+        q_robot = robot_q(sim.world, qr)
+    except MicobotError as exc:
+        raise fail(exc) from None
+    if initiative not in ("mixed", "robot", "human"):
+        raise typer.BadParameter(
+            f"'{initiative}': use mixed, robot or human", param_hint="--initiative"
+        )
+    if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
+        raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
+    policy: Any
+    if method == "rl":
+        from micobot.rl import RLPolicy
+
+        try:
+            policy = RLPolicy(the_task)
+        except MicobotError as exc:
+            raise fail(exc) from None
+    elif method == "ask":
+        policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
+    elif method == "llm":
+        from micobot.baselines import LLMAllocationPolicy
+
+        policy = LLMAllocationPolicy(the_task, engines)
+    else:
+        policy = MicobotPolicy(
+            the_task,
+            alpha=alpha,
+            hierarchy=hierarchy,
+            q_robot=q_robot,
+            initiative=initiative,
+            fixed_p_help=fixed_p_help,
+            **engines.policy_parts(the_task),
+        )
+    renderer = Renderer(sim.world, layout, 16) if render is not None else None
+    frames: list[Any] = []
+
+    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+        if renderer is not None:
+            frames.append(renderer.frame(observation.state))
+        if not as_json:
+            for e in events:
+                print_event(e)
+
+    handle = open_log(log) if log is not None else None
+    try:
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+    finally:
+        if handle is not None:
+            handle.close()
+    if render is not None:
+        save_frames(frames, render)
+    summary = dict(result.summary)
+    if as_json:
+        summary["dialog"] = result.dialog()
+        typer.echo(json.dumps(summary))
+        return
+    outcome = "[green]success[/]" if summary["success"] else f"[red]{summary['termination']}[/]"
+    console.print(
+        f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "
+        f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
+        f"{summary['turns']} turns, {summary['time_s']:.0f} s"
+    )
+    print_usage(summary)
+
+
+@app.command()
+def parse(
+    utterance: Annotated[str, typer.Option("--utterance", "-u", help="What the human says.")],
+    task: TaskOption = "pour_package",
+    pending_step: Annotated[
+        list[int] | None,
+        typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
+    ] = None,
+    next_step: Annotated[int, typer.Option(help="The first step (1-based) not yet done.")] = 1,
+    engine: EngineOption = "offline",
+    nlu: NluOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Understand one human utterance: its act and its steps (offline parser by default)."""
+    from micobot.dialog.understanding import OfflineParser
+    from micobot.llm.understanding import LLMParser
+
+    the_task = load(task)
+    n = len(the_task.steps)
+    for value, hint in [
+        *((p, "--pending-step") for p in pending_step or ()),
+        (next_step, "--next-step"),
+    ]:
+        if not 1 <= value <= n:
+            raise typer.BadParameter(f"the task has steps 1 to {n}", param_hint=hint)
+    engines = engines_from_flags(
+        engine,
+        (None, nlu, None, None, None),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+    )
+    parser: Any = (
+        LLMParser(the_task, engines.client)
+        if engines.choice.nlu == "llm"
+        else OfflineParser(the_task)
+    )
+    result = parser.parse(
+        utterance, pending=[p - 1 for p in pending_step or ()], next_step=next_step - 1
+    )
+    usage = engines.usage.summary() if engines.usage is not None else {}
+    if as_json:
+        typer.echo(json.dumps({**result.to_json(), **usage}))
+        return
+    data = result.to_json()
+    console.print(
+        f"[bold]{data['act']}[/]  robot steps {data['robot_steps'] or '-'}  "
+        f"human steps {data['human_steps'] or '-'}  sentiment {data['sentiment']:+.2f}"
+    )
+    if usage:
+        print_usage(usage)
+
+
+@app.command()
+def chat(
+    task: TaskOption = "pour_package",
+    seed: Annotated[int, typer.Option(min=0, help="The episode's seed (the robot's luck).")] = 0,
+    method: Annotated[str, typer.Option(help="micobot or ask.")] = "micobot",
+    qr: QrOption = "default",
+    confirm_physical: Annotated[
+        bool, typer.Option(help="Show each physical action and wait for confirm or block.")
+    ] = False,
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+    log: Annotated[Path, typer.Option(help="Where the transcript (JSONL) is appended.")] = Path(
+        "chat.jsonl"
+    ),
+) -> None:
+    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
+    from micobot.robotq import robot_q
+    from micobot.sim import AskForHelpPolicy, Collaboration, MicobotPolicy, layout_task, run_episode
+    from micobot.sim.progress import latest_allocation
+    from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
+
+    the_task = load(task)
+    if method not in ("micobot", "ask"):
+        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    try:
+        layout = layout_task(the_task)
+        world_q = robot_q(World(the_task), qr)
+    except MicobotError as exc:
+        raise fail(exc) from None
+    engines = engines_from_flags(
+        engine,
+        (meta_planner, nlu, nlg, p_help_estimator, "offline"),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+    )
+    policy: Any = (
+        MicobotPolicy(the_task, q_robot=world_q, **engines.policy_parts(the_task))
+        if method == "micobot"
+        else AskForHelpPolicy(the_task, q_robot=world_q)
+    )
+    holder: dict[str, Any] = {}
+
+    def state_text() -> str:
+        sim = holder["sim"]
+        notes = policy.annotations()
+        allocation, start = latest_allocation(notes, sim.next_step)
+        p_help = float(notes.get("p_help", 0.5))
+        return plan_tree(the_task, tuple(sim.done_by), sim.next_step, allocation, start, p_help)
+
+    def read(prompt: str) -> str:
+        try:
+            return input(prompt)
+        except EOFError:
+            return "/quit"
+
+    robot = operator_gate(the_task) if confirm_physical else None
+    person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
+    sim = Collaboration(the_task, layout, person, robot=robot)
+    holder["sim"] = sim
+
+    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+        for e in events:
+            if e.speaker.value == "human" and e.kind == "do":
+                typer.echo(f"you did step {e.step + 1}: {e.text}")
+
+    handle = open_log(log)
+    try:
+        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+    except QuitChat:
+        handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
+        typer.echo(f"ended at your request; the transcript so far is in {log}")
+        raise typer.Exit(0) from None
+    finally:
+        handle.close()
+    s = result.summary
+    outcome = "success" if s["success"] else str(s["termination"])
+    typer.echo(
+        f"{outcome}: {s['steps_completed']}/{s['steps_total']} steps, {s['human_steps']} by you, "
+        f"{s['turns']} turns; transcript in {log}"
+    )
+
+
+@app.command()
+def serve(
+    host: Annotated[
+        str,
+        typer.Option(help="The address to listen on (any other than 127.0.0.1 exposes the demo)."),
+    ] = "127.0.0.1",
+    port: Annotated[int, typer.Option(min=1, max=65535, help="The port.")] = 8000,
+    confirm_physical: Annotated[
+        bool,
+        typer.Option(help="Each physical robot action waits on the page for confirm or block."),
+    ] = False,
+    session_ttl: Annotated[
+        float, typer.Option(min=10.0, help="Seconds an unused session lives before it is ended.")
+    ] = 900.0,
+    max_sessions: Annotated[
+        int, typer.Option(min=1, help="Sessions held at once; more get HTTP 503.")
+    ] = 8,
+    log_dir: Annotated[
+        Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
+    ] = Path("serve-logs"),
+    qr: QrOption = "default",
+    engine: EngineOption = "offline",
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+) -> None:
+    """The browser demo: type or speak to the robot in a web page (the `web` extra).
+
+    With --engine llm the model understands the visitor, words the robot's lines and
+    estimates p_H; the meta-planner stays offline, so typed words never steer sandboxed code.
+    """
+    try:
+        import uvicorn
+
+        from micobot.web import SessionSettings, create_app
+    except ImportError as exc:
+        err_console.print(
+            f"[bold red]error:[/] the browser demo needs the web extra ({escape(str(exc))}): "
+            + escape("pip install -e '.[web]'"),
+            soft_wrap=True,
+        )
+        raise typer.Exit(1) from None
+    try:
+        log_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise typer.BadParameter(
+            f"cannot write {log_dir}: {exc.strerror}", param_hint="--log-dir"
+        ) from None
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        err_console.print(
+            f"[yellow]warning:[/] listening on {escape(host)}: anyone who can reach it can "
+            "start sessions (there are no accounts); see docs/web.md",
+            soft_wrap=True,
+        )
+    engines = engines_from_flags(
+        engine,
+        ("offline", nlu, nlg, p_help_estimator, "offline"),
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+    )
+    settings = SessionSettings(
+        confirm_physical=confirm_physical,
+        ttl_s=session_ttl,
+        max_sessions=max_sessions,
+        log_dir=log_dir,
+        qr=qr,
+        engines=engines.choice,
+        llm=engines.settings,
+    )
+    console.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
+    uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")

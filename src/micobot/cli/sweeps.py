@@ -1,0 +1,153 @@
+"""`micobot bench`: sweeps of methods against the same simulated people."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.markup import escape
+
+from micobot.cli.common import (
+    EngineOption,
+    EstimatorOption,
+    HumanEngineOption,
+    LlmCacheOption,
+    LlmConfigOption,
+    LlmModelOption,
+    LlmTimeoutOption,
+    LlmUrlOption,
+    MetaOption,
+    NlgOption,
+    NluOption,
+    app,
+    console,
+    engines_from_flags,
+    err_console,
+    fail,
+    load,
+)
+from micobot.errors import MicobotError
+
+
+@app.command()
+def bench(
+    task: Annotated[
+        list[str] | None,
+        typer.Option("--task", "-t", help="Tasks (repeatable; default: the paper's three)."),
+    ] = None,
+    methods: Annotated[
+        str,
+        typer.Option(
+            help="Comma-separated methods: micobot, ask, random, oracle, recb, b1 and llm "
+            "(these two need a language model), b2, rl, r-init, h-init, no-p-help, "
+            "no-hierarchy (default: all but b1 and llm)."
+        ),
+    ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy",
+    trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
+    moods: Annotated[str, typer.Option(help="Comma-separated moods.")] = "positive,negative",
+    p_help: Annotated[
+        str, typer.Option("--p-help", help="Comma-separated p_help values.")
+    ] = "0,0.3,0.7,1",
+    alpha: Annotated[
+        float | None,
+        typer.Option(help="The human-effort factor for every method (default: each task's)."),
+    ] = None,
+    workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
+    backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
+    out: Annotated[
+        Path, typer.Option(help="Folder for episodes.jsonl, the tables and the plot.")
+    ] = Path("bench"),
+    engine: EngineOption = "offline",
+    meta_planner: MetaOption = None,
+    nlu: NluOption = None,
+    nlg: NlgOption = None,
+    p_help_estimator: EstimatorOption = None,
+    human_engine: HumanEngineOption = None,
+    llm_config: LlmConfigOption = None,
+    llm_base_url: LlmUrlOption = None,
+    llm_model: LlmModelOption = None,
+    llm_timeout: LlmTimeoutOption = None,
+    llm_cache: LlmCacheOption = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object at the end.")
+    ] = False,
+) -> None:
+    """Sweep methods against the same simulated people; resumable; writes the paper's tables."""
+    from rich.progress import Progress
+
+    from micobot import bench as sweep
+    from micobot.baselines import NEEDS_LLM
+
+    tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
+    for name in tasks:
+        loaded = load(name)
+        if "rl" in [m.strip() for m in methods.split(",")]:
+            from micobot.rl import shipped_actor
+
+            try:  # before any episode runs, not after the other methods' ones
+                shipped_actor(loaded)
+            except MicobotError as exc:
+                raise fail(exc) from None
+    names = [m.strip() for m in methods.split(",") if m.strip()]
+    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
+    engines = engines_from_flags(
+        engine,
+        parts,
+        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+        need_llm=bool(NEEDS_LLM & set(names)),
+    )
+    try:
+        jobs = sweep.plan_sweep(
+            tasks,
+            names,
+            [m.strip() for m in moods.split(",") if m.strip()],
+            [float(p) for p in p_help.split(",") if p.strip()],
+            trials,
+            engine=engines.choice.label(),
+            alpha=alpha,
+            model=engines.settings.model if engines.settings is not None else None,
+        )
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    done = sweep.done_keys(out)
+    remaining = sum(j.key not in done for j in jobs)
+    with Progress(console=err_console, disable=as_json) as progress:
+        bar = progress.add_task("episodes", total=remaining)
+        if backend not in ("local", "ray"):
+            raise typer.BadParameter(f"'{backend}': use local or ray", param_hint="--backend")
+        try:
+            ran = sweep.run_sweep(
+                jobs,
+                out,
+                workers=workers,
+                backend=backend,
+                on_done=lambda _: progress.advance(bar),
+                settings=engines.settings,
+            )
+        except MicobotError as exc:
+            raise fail(exc) from None
+    wanted = {j.key for j in jobs}
+    records = [r for r in sweep.load_records(out) if r.get("key") in wanted]
+    summary = sweep.summarise(records)
+    tables = "\n".join(sweep.table(t, ms) for t, ms in summary.items())
+    (out / "tables.md").write_text(tables, encoding="utf-8")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
+    try:
+        sweep.plot_success_vs_effort(summary, out / "success_vs_effort.png")
+        sweep.plot_p_help(records, out / "p_help.png")
+    except ImportError:
+        err_console.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
+    if as_json:
+        overall = sweep.summarise({**r, "task": "all"} for r in records).get("all", {})
+        payload = {
+            "episodes_run": ran,
+            "episodes": len(records),
+            "methods": overall,
+            "tasks": summary,
+        }
+        typer.echo(json.dumps(payload))
+        return
+    console.print(f"{ran} episodes run, {len(records)} in {escape(str(out))}; tables in tables.md")
+    typer.echo(tables)
