@@ -21,7 +21,6 @@ import itertools
 import json
 import platform
 import time
-import zipfile
 from dataclasses import asdict, dataclass, field, replace
 from importlib import metadata, resources
 from pathlib import Path
@@ -30,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from micobot.errors import MicobotError
+from micobot.modelfiles import read_arrays, read_schema
 from micobot.sim.collaboration import Collaboration, Observation, RobotAction
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
@@ -141,14 +141,7 @@ def load_actor(folder: Path, task: Task) -> Actor:
             another task or observation, saying how to retrain.
     """
     retrain = f"train it with `micobot train-rl --task {task.name} --out {folder}`"
-    try:
-        schema = json.loads((folder / SCHEMA).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RLModelError(
-            f"{folder / SCHEMA}: cannot read the RL policy's schema ({exc}); {retrain}"
-        ) from None
-    if not isinstance(schema, dict) or schema.get("format") != FORMAT:
-        raise RLModelError(f"{folder / SCHEMA}: not a micobot RL policy ({FORMAT}); {retrain}")
+    schema = read_schema(folder / SCHEMA, FORMAT, "RL policy", retrain, RLModelError)
     encoder = ObservationEncoder(task)
     heads = [int(n) for n in ActionDecoder(task).space.nvec]
     if schema.get("observation") != encoder.names() or schema.get("heads") != heads:
@@ -156,16 +149,12 @@ def load_actor(folder: Path, task: Task) -> Actor:
             f"{folder / SCHEMA}: trained for task '{schema.get('task')}' with another "
             f"observation or action than task '{task.name}' has; {retrain}"
         )
-    try:
-        with np.load(folder / WEIGHTS, allow_pickle=False) as data:
-            n = int(schema["layers"])
-            layers = tuple(
-                (
-                    np.asarray(data[f"w{i}"], dtype=np.float32),
-                    np.asarray(data[f"b{i}"], dtype=np.float32),
-                )
-                for i in range(n)
-            )
+
+    def build(data: dict[str, np.ndarray]) -> Actor:
+        layers = tuple(
+            (data[f"w{i}"].astype(np.float32), data[f"b{i}"].astype(np.float32))
+            for i in range(int(schema["layers"]))
+        )
         width = encoder.size
         for w, b in layers:
             if w.ndim != 2 or w.shape[0] != width or b.shape != (w.shape[1],):
@@ -173,11 +162,9 @@ def load_actor(folder: Path, task: Task) -> Actor:
             width = w.shape[1]
         if width != sum(heads):
             raise ValueError("the last layer does not fit the action heads")
-    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise RLModelError(
-            f"{folder / WEIGHTS}: cannot read the RL policy's weights ({exc}); {retrain}"
-        ) from None
-    return Actor(layers, tuple(heads), schema)
+        return Actor(layers, tuple(heads), schema)
+
+    return read_arrays(folder / WEIGHTS, build, "RL policy", retrain, RLModelError)
 
 
 def shipped_folder(task: Task) -> Path | None:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import warnings
-import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -34,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from micobot.errors import MicobotError
+from micobot.modelfiles import read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
 from micobot.world import World, WorldState
@@ -181,14 +181,7 @@ def load(folder: Path, task: Task) -> TrainedQR:
             different feature set, saying how to retrain.
     """
     retrain = f"retrain it with `micobot train-qr --task {task.name} --out {folder}`"
-    try:
-        schema = json.loads((folder / SCHEMA).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RobotQError(
-            f"{folder / SCHEMA}: cannot read the model's schema ({exc}); {retrain}"
-        ) from None
-    if not isinstance(schema, dict) or schema.get("format") != FORMAT:
-        raise RobotQError(f"{folder / SCHEMA}: not a micobot Q_R model ({FORMAT}); {retrain}")
+    schema = read_schema(folder / SCHEMA, FORMAT, "Q_R model", retrain, RobotQError)
     expected = feature_names(task)
     if schema.get("features") != expected:
         have = schema.get("features")
@@ -198,9 +191,9 @@ def load(folder: Path, task: Task) -> TrainedQR:
             f"{folder / SCHEMA}: trained for task '{schema.get('task')}' on other features than "
             f"task '{task.name}' has (missing {missing[:3]}, unexpected {extra[:3]}); {retrain}"
         )
-    try:
-        with np.load(folder / WEIGHTS, allow_pickle=False) as data:
-            a = {k: np.asarray(data[k], dtype=float) for k in data.files}
+
+    def build(arrays: dict[str, np.ndarray]) -> TrainedQR:
+        a = {k: v.astype(float) for k, v in arrays.items()}
         n, hidden = a["w0"].shape
         shapes_ok = (
             n == len(expected)
@@ -212,7 +205,7 @@ def load(folder: Path, task: Task) -> TrainedQR:
         )
         if not shapes_ok:
             raise ValueError("the arrays' shapes do not fit the features")
-        model = TrainedQR(
+        return TrainedQR(
             a["scaler_mean"],
             a["scaler_scale"],
             a["w0"],
@@ -223,11 +216,8 @@ def load(folder: Path, task: Task) -> TrainedQR:
             float(a["target"][1]),
             schema,
         )
-    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise RobotQError(
-            f"{folder / WEIGHTS}: cannot read the model's weights ({exc}); {retrain}"
-        ) from None
-    return model
+
+    return read_arrays(folder / WEIGHTS, build, "Q_R model", retrain, RobotQError)
 
 
 class LearnedRobotQ:
