@@ -366,7 +366,11 @@ def test_a_do_on_a_step_that_is_not_next_is_invalid_and_changes_nothing():
     new = c.events[events:]
     assert [e.kind for e in new] == ["fail"] * 4
     assert all(e.speaker is Speaker.ROBOT for e in new)
+    assert new[0].text == "cannot do step 4: step 2 is next"  # steps numbered as people do
     assert c.robot_busy_s == 0.0
+    # nothing happened that the person could see: no failure to tell the robot about
+    seen = c.human.views[-4:]  # type: ignore[attr-defined]
+    assert all(v.robot_did is None and v.robot_succeeded is None for v in seen)
 
 
 def test_speech_takes_time_by_the_word_and_waiting_takes_its_declared_seconds():

@@ -299,7 +299,8 @@ class Collaboration:
         did, succeeded, said, result = None, None, None, None
         if action.kind is ActionKind.DO:
             result = self._robot_do(action.step)
-            did, succeeded = action.step, result == "success"
+            if result != "invalid":  # an attempt at a step not due does nothing to see
+                did, succeeded = action.step, result == "success"
         elif action.kind is ActionKind.SAY and action.utterance is not None:
             said = action.utterance
             self._robot_say(said)
@@ -340,7 +341,8 @@ class Collaboration:
             self._log(
                 Speaker.ROBOT,
                 "fail",
-                f"cannot do step {step_index}: step {self.next_step + 1} is next",
+                f"cannot do step {'?' if step_index is None else step_index + 1}: "
+                f"step {self.next_step + 1} is next",
             )
             return "invalid"
         step = self.task.steps[step_index]
