@@ -7,6 +7,12 @@ many pseudo-refusals. The estimate is the posterior mean clipped to [0.02, 0.98]
 Eq. 1's weight ``alpha / p_H`` stays finite. Refusals are carried by the dialog act, not
 by the lexicon, which scores "No, I am busy, do it yourself." as neutral.
 
+The prior is Jeffreys' Beta(1/2, 1/2) and a fully positive or negative remark is worth a
+quarter of an answer. With Beta(1, 1) and half an answer per remark, the estimate trailed
+the person's running acceptance rate (the paper's reference) by 0.20-0.28 in the
+benchmark; with these, by 0.15-0.21, and no method's success changed
+(docs/results.md).
+
 :class:`FixedHelpfulness` keeps p_H constant: the paper's "w/o p_H" ablation. Every
 estimator keeps its history of estimates for the log.
 """
@@ -41,12 +47,12 @@ class BetaSentimentHelpfulness:
     """A Beta posterior over accept/refuse answers, shaded by sentiment.
 
     Args:
-        prior: Pseudo-counts (acceptances, refusals) before the first answer.
+        prior: Pseudo-counts (acceptances, refusals) before the first answer (Jeffreys').
         sentiment_weight: Pseudo-counts one fully positive (or negative) remark is worth.
     """
 
     def __init__(
-        self, prior: tuple[float, float] = (1.0, 1.0), sentiment_weight: float = 0.5
+        self, prior: tuple[float, float] = (0.5, 0.5), sentiment_weight: float = 0.25
     ) -> None:
         if min(prior) <= 0:
             raise ValueError(f"prior pseudo-counts must be positive, got {prior}")
