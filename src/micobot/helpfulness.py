@@ -10,7 +10,7 @@ by the lexicon, which scores "No, I am busy, do it yourself." as neutral.
 The prior is Jeffreys' Beta(1/2, 1/2) and a fully positive or negative remark is worth a
 quarter of an answer. With Beta(1, 1) and half an answer per remark, the estimate trailed
 the person's running acceptance rate (the paper's reference) by 0.20-0.28 in the
-benchmark; with these, by 0.15-0.21, and no method's success changed
+benchmark; with these, by 0.15-0.21, and MICoBot's success did not change
 (docs/results.md).
 
 :class:`FixedHelpfulness` keeps p_H constant: the paper's "w/o p_H" ablation. Every
