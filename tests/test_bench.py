@@ -173,3 +173,14 @@ def test_alpha_is_part_of_the_key_and_reaches_every_method(tmp_path: Path):
     assert summary["pour_package"]["micobot"]["human_share"] < 0.5
     with pytest.raises(ValueError, match="alpha must be positive"):
         bench.plan_sweep(["pour_package"], ["micobot"], alpha=0.0)
+
+
+def test_the_summary_does_not_depend_on_the_order_episodes_finished(tmp_path: Path):
+    import random
+
+    bench.run_sweep(small(("micobot", "random"), trials=3), tmp_path)
+    records = bench.load_records(tmp_path)
+    shuffled = list(records)
+    random.Random(0).shuffle(shuffled)
+    assert shuffled != records
+    assert bench.summarise(shuffled) == bench.summarise(records)  # to the last digit

@@ -274,7 +274,10 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
         task = r["task"] if alpha is None else f"{r['task']} (alpha {alpha:g})"
         groups[(task, method)].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
-    for (task, method), rows in sorted(groups.items()):
+    for (task, method), unordered in sorted(groups.items()):
+        # workers finish in any order: sum in key order, so that the figures are the same
+        # to the last digit however the sweep ran
+        rows = sorted(unordered, key=lambda r: str(r.get("key", "")))
         settings: dict[str, list[dict[str, Any]]] = defaultdict(list)
         for r in rows:
             settings[f"{r['mood']} {r['p_help']:g}"].append(r)
