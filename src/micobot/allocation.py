@@ -37,7 +37,7 @@ from micobot.constraints import (
 )
 from micobot.errors import AllocationTooLarge, InfeasibleAllocation
 from micobot.qfunctions import QFunction
-from micobot.task import Step
+from micobot.task import Step, Task
 from micobot.world import World, WorldState
 
 Solver = Literal["dp", "brute"]
@@ -286,6 +286,22 @@ class PlannedStep:
     q_robot: float
     q_human: float
     weighted: float
+
+
+def human_run(
+    task: Task, agents: Sequence[Agent], first: int, *, hierarchy: bool
+) -> tuple[int, ...]:
+    """The steps from ``first`` on that ``agents`` gives the human in a row, within
+    ``first``'s abstract step (only ``first`` itself without the plan hierarchy): what the
+    robot asks for at once. ``agents`` holds the agent of each step from ``first`` on.
+    Empty when ``first`` is the robot's."""
+    stop = task.bundles[task.steps[first].abstract].stop if hierarchy else first + 1
+    run: list[int] = []
+    for step, agent in zip(range(first, stop), agents, strict=False):
+        if agent is not Agent.HUMAN:
+            break
+        run.append(step)
+    return tuple(run)
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from micobot.agent import Agent
+from micobot.allocation import human_run
 from micobot.dialog.acts import RobotAct
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
 from micobot.engines import Engines
@@ -107,12 +108,14 @@ class LLMAllocationPolicy:
     R's, and otherwise asks plainly for the human's run of steps within its abstract step.
 
     A turn the model gives no valid allocation keeps the previous one; with none, the
-    robot takes every step it can do (counted as a fall-back).
+    robot takes every step it can do (counted as a fall-back). Its words are the engines'
+    (templates, or the model's with ``--nlg llm``).
     """
 
     def __init__(self, task: Task, engines: Engines) -> None:
         self.task, self.engines = task, engines
         self.allocator = LLMAllocator(task, engines.client)
+        self.generation = engines.generation(task)
         self._rng = np.random.default_rng(0)
         self._dialog: list[tuple[str, str]] = []
         self._plan: dict[int, Agent] = {}
@@ -136,18 +139,13 @@ class LLMAllocationPolicy:
                 self._plan.setdefault(s, Agent.ROBOT if can else Agent.HUMAN)
         if self._plan[nxt] is Agent.ROBOT:
             return RobotAction.do(nxt)
-        bundle = task.bundles[task.steps[nxt].abstract]
-        run: list[int] = []
-        for s in range(nxt, bundle.stop):
-            if self._plan[s] is not Agent.HUMAN:
-                break
-            run.append(s)
-        text = fill(
-            choose(templates("robot")["ask_for_human_help"], self._rng),
-            steps=describe_steps(task, run, self._rng),
+        agents = [self._plan[s] for s in range(nxt, len(task.steps))]
+        run = human_run(task, agents, nxt, hierarchy=True)
+        text = self.generation.line(
+            RobotAct.ASK_FOR_HELP.value, (), run, self._rng, dialog=self._dialog
         )
         self._dialog.append(("robot", text))
-        return RobotAction.say(RobotAct.ASK_FOR_HELP, text, human_steps=tuple(run))
+        return RobotAction.say(RobotAct.ASK_FOR_HELP, text, human_steps=run)
 
     def annotations(self) -> dict[str, object]:
         nxt = min(self._plan, default=0)

@@ -130,10 +130,18 @@ class Engines:
             parts["meta"] = LLMMetaPlanner(task, self.client)
             parts["fallback_meta"] = CountedFallback(OfflineMetaPlanner(), self.client)
         if c.nlg == "llm":
-            from micobot.llm.generation import LLMGeneration
-
-            parts["generation"] = LLMGeneration(task, self.client)
+            parts["generation"] = self.generation(task)
         return parts
+
+    def generation(self, task: Any) -> Any:
+        """The robot's words (:class:`~micobot.dialog.phrasing.Generation`) for ``task``."""
+        if self.choice.nlg != "llm":
+            from micobot.dialog.phrasing import TemplateGeneration
+
+            return TemplateGeneration(task)
+        from micobot.llm.generation import LLMGeneration
+
+        return LLMGeneration(task, self.client)
 
     def human_phrasing(self) -> Any:
         """The simulated human's ``phrasing`` hook (``None``: templates)."""

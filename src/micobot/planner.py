@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, cast
 
 from micobot.agent import Agent
-from micobot.allocation import Allocator, Plan
+from micobot.allocation import Allocator, Plan, human_run
 from micobot.constraints import ConstraintSet
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
@@ -266,14 +266,5 @@ def _fallback(plan: Plan, task: Task, next_step: int, hierarchy: bool) -> Decisi
     """The decision when no program can run: do the robot's step, or ask for the human's."""
     if not plan.steps or plan.allocation[0] is Agent.ROBOT:
         return Decision("do_next")
-    bundle = (
-        task.bundles[task.steps[next_step].abstract]
-        if hierarchy
-        else range(next_step, next_step + 1)
-    )
-    run = []
-    for planned in plan.steps:
-        if planned.step.index not in bundle or planned.agent is not Agent.HUMAN:
-            break
-        run.append(planned.step.index)
-    return Decision("ask", human_steps=tuple(run) or (next_step,))
+    run = human_run(task, plan.allocation, next_step, hierarchy=hierarchy)
+    return Decision("ask", human_steps=run or (next_step,))

@@ -24,7 +24,7 @@ from micobot.errors import TaskFileError
 from micobot.llm.answers import CostsAnswer, read
 from micobot.llm.client import AnswerError, LLMClient
 from micobot.llm.prompts import prompt
-from micobot.taskfile import load_task, parse_task, read_yaml
+from micobot.taskfile import parse_task, read_yaml
 
 MIN_SECONDS, MAX_SECONDS = 0.1, 600.0
 
@@ -102,7 +102,6 @@ def estimate_costs(path: Path, client: LLMClient, *, dry_run: bool = False) -> l
         new = new[:start] + insert + new[end:]
     parse_task(new, str(path))  # never write a file that no longer loads
     _replace(path, new)
-    load_task(path)
     return estimates
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from micobot.agent import Agent
+from micobot.allocation import human_run
 from micobot.constraints import Assign, AtMost, Constraint, Forbid
 from micobot.errors import MicobotError
 from micobot.program.sandbox import Call
@@ -158,14 +159,9 @@ def selection_inputs(
     ``bundle_robot_can`` those of the current abstract step the robot can do.
     """
     remaining = list(range(next_step, len(task.steps)))
-    alloc = dict(zip(remaining, allocation, strict=True))
     abstract = task.steps[next_step].abstract if remaining else 0
     bundle = list(task.bundles[abstract]) if hierarchy else [next_step]
-    run = []
-    for s in remaining:
-        if s not in bundle or alloc[s] is not Agent.HUMAN:
-            break
-        run.append(s + 1)
+    run = human_run(task, allocation, next_step, hierarchy=hierarchy) if remaining else ()
     cannot = set(infeasible)
     return {
         "next_step": next_step + 1,
@@ -179,7 +175,7 @@ def selection_inputs(
         "p_help": round(p_help, 4),
         "initiative": initiative,
         "split_offered": split_offered,
-        "human_run": run,
+        "human_run": [s + 1 for s in run],
         "bundle": [s + 1 for s in bundle if s >= next_step],
         "bundle_robot_can": [s + 1 for s in bundle if s >= next_step and s not in cannot],
         "bundle_robot_cannot": [s + 1 for s in bundle if s >= next_step and s in cannot],

@@ -14,7 +14,7 @@ from typing import Protocol
 import numpy as np
 
 from micobot.agent import Agent
-from micobot.allocation import Allocator, Plan
+from micobot.allocation import Allocator, Plan, human_run
 from micobot.constraints import Assign, ConstraintSet
 from micobot.dialog.acts import HumanAct, RobotAct, Utterance
 from micobot.dialog.phrasing import (
@@ -130,18 +130,8 @@ class AskForHelpPolicy:
     def _human_run(self, first: int) -> tuple[int, ...]:
         """The human's steps from ``first`` on, within its abstract step (or just it)."""
         assert self.plan is not None
-        bundle = (
-            self.task.bundles[self.task.steps[first].abstract]
-            if self.hierarchy
-            else range(first, first + 1)
-        )
-        run = []
-        for planned in self.plan.steps:
-            s = planned.step.index
-            if s not in bundle or planned.agent is not Agent.HUMAN:
-                break
-            run.append(s)
-        return tuple(run) or (first,)
+        run = human_run(self.task, self.plan.allocation, first, hierarchy=self.hierarchy)
+        return run or (first,)
 
     def _understand(self, heard: Utterance) -> None:
         said_at = self._said = self._said + 1
