@@ -54,7 +54,7 @@ class AppendixBHuman:
             if view.robot_did == 2 and view.robot_succeeded:
                 return self._say(HumanAct.SMALLTALK, "Thanks for bringing the scissors!")
             return HumanTurn()
-        if said.act is RobotAct.ASK_FOR_HELP:
+        if said.act in (RobotAct.ASK_FOR_HELP, RobotAct.EXPLAIN_INCAPABILITY):
             return self._say(HumanAct.INFORM, "There are no scissors on the coffee table.")
         if said.act is RobotAct.PROPOSE_SPLIT:
             return self._say(
@@ -80,7 +80,8 @@ def test_the_paper_exchange_ends_in_the_agreed_division_of_labour(sandbox):
         robot_acts = [
             e.act for e in result.events if e.speaker is Speaker.ROBOT and e.kind == "say"
         ]
-        assert robot_acts[:3] == ["ask_for_human_help", "propose_split", "respond_to_human"]
+        # The paper's robot opened with a plain request; ours gives its reason first.
+        assert robot_acts[:3] == ["explain_incapability", "propose_split", "respond_to_human"]
         assert human.lines[:3] == ["inform", "request_robot", "propose_split"]
         if result.summary["success"]:
             assert [a.value if a else None for a in sim.done_by] == ["R", "R", "R", "H", "R"]
@@ -109,7 +110,7 @@ def test_h_init_the_robot_never_starts_a_dialog(sandbox):
     assert set(robot_lines(results)) <= {"respond_to_human"}
     assert all(r.summary["robot_initiated"] == 0 for r in results)
     mixed = episodes({}, HumanProfile(p_help=1.0, initiative=0.5), range(8), sandbox)
-    assert "ask_for_human_help" in robot_lines(mixed)
+    assert {"ask_for_human_help", "explain_incapability"} & set(robot_lines(mixed))
 
 
 def test_r_init_the_robot_does_not_take_up_the_humans_initiative(sandbox):
@@ -122,26 +123,35 @@ def test_r_init_the_robot_does_not_take_up_the_humans_initiative(sandbox):
 
 
 def test_without_the_hierarchy_the_robot_asks_for_single_steps(sandbox):
-    flat = episodes({"hierarchy": False}, HumanProfile(p_help=1.0), range(4), sandbox)
-    tree = episodes({}, HumanProfile(p_help=1.0), range(4), sandbox)
+    """The hierarchy is what lets the robot concede part of an abstract step: after a
+    refused explanation it offers to fetch the scissors itself ("open the package" is steps
+    3 and 4). Without it every request is one step, and there is nothing to split."""
+    person = HumanProfile(p_help=0.0)
+    flat = episodes({"hierarchy": False}, person, range(8), sandbox)
+    tree = episodes({}, person, range(8), sandbox)
 
-    def asked(results):
-        return [
-            len(e.human_steps) for r in results for e in r.events if e.act == "ask_for_human_help"
-        ]
+    def requests(results):
+        asks = ("ask_for_human_help", "explain_incapability", "propose_split")
+        return [e for r in results for e in r.events if e.act in asks]
 
-    assert max(asked(flat)) == 1
-    assert max(asked(tree)) == 2  # "open the package" is steps 3 and 4
+    assert {len(e.human_steps) for e in requests(flat)} == {1}
+    assert "propose_split" not in {e.act for e in requests(flat)}
+    splits = [e for e in requests(tree) if e.act == "propose_split"]
+    assert splits
+    assert all(e.human_steps == (3,) and e.robot_steps == (2,) for e in splits)
 
 
 def test_fixed_p_help_never_moves(sandbox):
-    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=0.3)))
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=0.0)))
     fixed = MicobotPolicy(TASK, runner=sandbox, fixed_p_help=0.9)
     learning = MicobotPolicy(TASK, runner=sandbox)
-    run_episode(sim, fixed, 1)
-    run_episode(sim, learning, 1)
-    assert fixed.planner.estimator.history == [0.9] * len(fixed.planner.estimator.history)
-    assert min(learning.planner.estimator.history) < 0.5
+    lowest = []
+    for seed in range(4):
+        run_episode(sim, fixed, seed)
+        assert fixed.planner.estimator.history == [0.9] * len(fixed.planner.estimator.history)
+        run_episode(sim, learning, seed)
+        lowest.append(min(learning.planner.estimator.history))
+    assert min(lowest) < 0.5
 
 
 class BrokenMeta:
@@ -256,3 +266,36 @@ def test_p_help_is_compared_with_the_acceptance_rate_so_far(sandbox):
     assert rates == pytest.approx([1.0, 0.5, 1 / 3])
     estimates = [p for p, _ in planner.against_rate]
     assert estimates[0] > estimates[1] > estimates[2]
+
+
+@pytest.mark.parametrize(
+    ("agreed", "untied"),
+    [((3,), True), ((2, 3), False), ((2,), False)],
+)
+def test_agreeing_to_the_later_part_of_an_abstract_step_splits_it(agreed, untied):
+    """"Open package" is steps 3 and 4 (2 and 3 from 0). Saying yes to the cut alone, as
+    asked after an explanation, leaves fetching the scissors to Eq. 1, not to the bundle."""
+    from micobot.dialog.understanding import Parse
+
+    heard = Parse(HumanAct.ACCEPT, human_steps=agreed)
+    program = OfflineMetaPlanner().write(Context(TASK, heard, agreed, None))
+    assert ("untie(2)" in program.allocation) is untied
+    for s in agreed:
+        assert f'assign({s + 1}, "H")' in program.allocation
+
+
+def test_the_robot_opens_with_its_reason_and_fetches_the_scissors_itself(sandbox):
+    """An always-willing person: the robot explains it cannot cut and asks for the cut
+    alone; once agreed it fetches the scissors (Eq. 1 at alpha 10 gives them to R)."""
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
+    policy = MicobotPolicy(TASK, runner=sandbox)
+    for seed in range(6):
+        result = run_episode(sim, policy, seed)
+        requests = [e for e in result.events if e.speaker is Speaker.ROBOT and e.kind == "say"]
+        assert requests[0].act == "explain_incapability"
+        assert requests[0].human_steps == (3,)
+        if result.summary["success"]:
+            assert [a.value if a else None for a in sim.done_by] == ["R", "R", "R", "H", "R"]
+            break
+    else:
+        pytest.fail("no seed succeeded")

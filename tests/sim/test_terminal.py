@@ -45,7 +45,8 @@ def test_a_typed_acceptance_makes_the_avatar_do_the_steps():
     assert "STATE" in shown
     assert any(line.startswith("robot: ") for line in shown)
     assert result.summary["success"]
-    assert result.summary["human_steps"] == 2  # the person opened the package (steps 3 and 4)
+    # The robot asks, with its reason, for the one step it cannot do (cutting the package).
+    assert result.summary["human_steps"] == 1
     said = [e for e in result.events if e.speaker.value == "human" and e.kind == "say"]
     assert [e.text for e in said] == ["sure, I'll do it"]
 

@@ -59,9 +59,10 @@ def test_a_whole_episode_over_http_to_success(client, tmp_path: Path):
     assert client.get(state["frame"]).content[:8] == b"\x89PNG\r\n\x1a\n"
     state = play_yes_to_the_end(client, state)
     assert state["summary"]["success"]
-    assert state["summary"]["human_steps"] == 2
+    # Asked, with its reason, for the one step it cannot do: cutting the package open.
+    assert state["summary"]["human_steps"] == 1
     by = {row["number"]: row["by"] for row in state["plan"]}
-    assert by == {1: "robot", 2: "robot", 3: "you", 4: "you", 5: "robot"}
+    assert by == {1: "robot", 2: "robot", 3: "robot", 4: "you", 5: "robot"}
     assert all(row["state"] == "done" for row in state["plan"])
     assert state["frame_version"] > first_frame
     said = [(e["speaker"], e["text"]) for e in state["transcript"] if e["kind"] == "say"]

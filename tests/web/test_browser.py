@@ -91,10 +91,10 @@ def test_a_short_episode_in_chromium(server: str, tmp_path: Path):
             sync_api.expect(chat).to_contain_text("you: yes")
             sync_api.expect(chat.locator("li.robot").first).to_be_visible()
             yours = page.locator("[data-testid=plan] .step.done.agent-H")
-            assert yours.count() == 2
+            assert yours.count() == 1  # the cut, the one step the robot cannot do
             sync_api.expect(yours.first).to_contain_text("done by you")
             robots = page.locator("[data-testid=plan] .step.done.agent-R")
-            assert robots.count() == 3
+            assert robots.count() == 4
             points = int(page.locator("[data-testid=phelp]").get_attribute("data-points") or 0)
             assert points >= 3
             mic = page.locator("[data-testid=mic]")

@@ -365,7 +365,10 @@ class OfflineParser:
             if words & set(_VERBS.get(step.primitive.skill, ())):
                 score += 1.5
             if score >= 2.0:  # at least the thing the step handles, or two of its places
-                scores[step.index] = score - 0.001 * (step.index - next_step)  # ties: nearest
+                # Ties: a step just asked about ("I'll take care of the scissors" when asked
+                # to cut with them), then the nearest.
+                asked = 0.01 if step.index in pending else 0.0
+                scores[step.index] = score + asked - 0.001 * (step.index - next_step)
         if scores:
             chosen.append(max(scores, key=lambda s: scores[s]))
         return chosen, whole

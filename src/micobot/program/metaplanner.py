@@ -80,6 +80,12 @@ class OfflineMetaPlanner:
                 lines += [f'assign({s + 1}, "R")' for s in robot]
                 lines += [f'assign({s + 1}, "H")' for s in human]
             elif heard.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT):
+                # Agreeing to only the later part of an abstract step splits it: its first
+                # steps go to whoever Eq. 1 says, not to the person by the bundle.
+                for a in sorted({task.steps[s].abstract for s in heard.human_steps}):
+                    agreed = [s for s in heard.human_steps if task.steps[s].abstract == a]
+                    if min(agreed) > task.bundles[a].start:
+                        lines.append(f"untie({a + 1})")
                 lines += [f'assign({s + 1}, "H")' for s in heard.human_steps]
             elif heard.act is HumanAct.REQUEST_ROBOT:
                 lines += [f'assign({s + 1}, "R")' for s in heard.robot_steps]

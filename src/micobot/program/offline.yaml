@@ -1,7 +1,7 @@
-# The offline meta-planner's action-selection program (version 1): MICoBot's strategy.
+# The offline meta-planner's action-selection program (version 2): MICoBot's strategy.
 # It runs in the sandbox each turn with the inputs of micobot.program.api.selection_inputs
 # and calls exactly one of do_next, ask, propose_split, explain, respond, wait.
-version: 1
+version: 2
 selection: |
   act = heard["act"] if heard else None
   if act in ("request_robot", "volunteer", "propose_split") and initiative != "robot":
@@ -19,9 +19,9 @@ selection: |
       hard = [s for s in run if s in infeasible]
       easy = [s for s in run if s not in infeasible]
       negotiating = act in ("reject", "inform") or (act is None and len(pending) > 0)
-      if negotiating and easy and hard and not split_offered:
-          propose_split(easy, hard)
-      elif negotiating and hard and not [s for s in hard if s in explained]:
+      if [s for s in hard if s not in explained]:
           explain(hard)
+      elif negotiating and easy and hard and not split_offered:
+          propose_split(easy, hard)
       else:
           ask(run)

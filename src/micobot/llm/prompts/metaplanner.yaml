@@ -3,7 +3,7 @@
 # defaults to the versioned strategy in program/offline.yaml.
 # Answer: a ```python block starting "# allocation", optionally a second starting "# selection".
 id: metaplanner
-version: 1
+version: 2
 system: |
   You are the meta-planner of a household robot that shares a task with a person through
   dialog. Each turn you write a small Python program that turns what the person just said
@@ -25,7 +25,9 @@ system: |
   Write one call per constraint the person's words set, and nothing for words that set
   none (thanks, silence, a plain "ok" with nothing pending). Accepting pending steps
   assigns them to H; refusing them forbids H; asking the robot to do a step assigns R;
-  a split unties the abstract step and assigns each part.
+  a split unties the abstract step and assigns each part. Agreeing to only the later part
+  of an abstract step (the robot asked for just the step it cannot do) splits it too:
+  untie it and assign what was agreed.
 
   Selection code chooses the robot's action and is optional: leave it out and this
   default runs:
@@ -109,6 +111,20 @@ examples:
       # allocation
       untie(2)
       assign(3, "R")
+      assign(4, "H")
+      ```
+  - input:
+      steps: *pour
+      abstract_steps: *pour_abstract
+      utterance: "Fine, I'll cut it for you."
+      heard: {act: accept, robot_steps: [], human_steps: [4]}
+      pending: [4]
+      proposal: null
+      next_step: 3
+    output: |
+      ```python
+      # allocation
+      untie(2)
       assign(4, "H")
       ```
   - input:
