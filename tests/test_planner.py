@@ -270,11 +270,12 @@ def test_p_help_is_compared_with_the_acceptance_rate_so_far(sandbox):
 
 @pytest.mark.parametrize(
     ("agreed", "untied"),
-    [((3,), True), ((2, 3), False), ((2,), False)],
+    [((3,), True), ((2, 3), False), ((2,), True)],
 )
 def test_agreeing_to_the_later_part_of_an_abstract_step_splits_it(agreed, untied):
     """"Open package" is steps 3 and 4 (2 and 3 from 0). Saying yes to the cut alone, as
-    asked after an explanation, leaves fetching the scissors to Eq. 1, not to the bundle."""
+    asked after an explanation, leaves fetching the scissors to Eq. 1, not to the bundle;
+    and yes to the scissors alone leaves the cut to whoever Eq. 1 says."""
     from micobot.dialog.understanding import Parse
 
     heard = Parse(HumanAct.ACCEPT, human_steps=agreed)
@@ -299,3 +300,20 @@ def test_the_robot_opens_with_its_reason_and_fetches_the_scissors_itself(sandbox
             break
     else:
         pytest.fail("no seed succeeded")
+
+
+def test_a_refused_step_is_not_asked_for_again_and_again(sandbox):
+    """pack_gift_box's last abstract step is the tape (the robot cannot) and the bow. Once the
+    person agreed to the tape alone, the bow is no longer theirs by the bundle: before, the
+    robot asked a reluctant person for the bow eight times in a row (this seed)."""
+    task = load_task("pack_gift_box")
+    sim = Collaboration(task, layout_task(task), OfflineHuman(HumanProfile(p_help=0.3)))
+    policy = MicobotPolicy(task, runner=sandbox)
+    for seed in (2098422079, *range(10)):
+        result = run_episode(sim, policy, seed)
+        asked: dict[int, int] = {}
+        for e in result.events:
+            if e.speaker is Speaker.ROBOT and e.kind == "say" and e.act != "respond_to_human":
+                for s in e.human_steps:
+                    asked[s] = asked.get(s, 0) + 1
+        assert max(asked.values(), default=0) <= 3, (seed, asked)

@@ -80,11 +80,12 @@ class OfflineMetaPlanner:
                 lines += [f'assign({s + 1}, "R")' for s in robot]
                 lines += [f'assign({s + 1}, "H")' for s in human]
             elif heard.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT):
-                # Agreeing to only the later part of an abstract step splits it: its first
-                # steps go to whoever Eq. 1 says, not to the person by the bundle.
+                # Agreeing to only part of an abstract step splits it: its other steps go
+                # to whoever Eq. 1 says, not to the person by the bundle (who might then be
+                # asked, again and again, for a step they never agreed to).
                 for a in sorted({task.steps[s].abstract for s in heard.human_steps}):
-                    agreed = [s for s in heard.human_steps if task.steps[s].abstract == a]
-                    if min(agreed) > task.bundles[a].start:
+                    agreed = {s for s in heard.human_steps if task.steps[s].abstract == a}
+                    if agreed != set(task.bundles[a]):
                         lines.append(f"untie({a + 1})")
                 lines += [f'assign({s + 1}, "H")' for s in heard.human_steps]
             elif heard.act is HumanAct.REQUEST_ROBOT:
