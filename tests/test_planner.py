@@ -272,10 +272,10 @@ def test_p_help_is_compared_with_the_acceptance_rate_so_far(sandbox):
     ("agreed", "untied"),
     [((3,), True), ((2, 3), False), ((2,), True)],
 )
-def test_agreeing_to_the_later_part_of_an_abstract_step_splits_it(agreed, untied):
-    """"Open package" is steps 3 and 4 (2 and 3 from 0). Saying yes to the cut alone, as
-    asked after an explanation, leaves fetching the scissors to Eq. 1, not to the bundle;
-    and yes to the scissors alone leaves the cut to whoever Eq. 1 says."""
+def test_agreeing_to_part_of_an_abstract_step_splits_it(agreed, untied):
+    """The abstract step "Open package" is steps 3 and 4 (2 and 3 from 0). Saying yes to
+    the cut alone, as asked after an explanation, leaves fetching the scissors to Eq. 1,
+    not to the bundle; yes to the scissors alone leaves the cut to whoever Eq. 1 says."""
     from micobot.dialog.understanding import Parse
 
     heard = Parse(HumanAct.ACCEPT, human_steps=agreed)

@@ -25,9 +25,9 @@ system: |
   Write one call per constraint the person's words set, and nothing for words that set
   none (thanks, silence, a plain "ok" with nothing pending). Accepting pending steps
   assigns them to H; refusing them forbids H; asking the robot to do a step assigns R;
-  a split unties the abstract step and assigns each part. Agreeing to only the later part
-  of an abstract step (the robot asked for just the step it cannot do) splits it too:
-  untie it and assign what was agreed.
+  a split unties the abstract step and assigns each part. Agreeing to only part of an
+  abstract step (the robot asked for just the step it cannot do) splits it too: untie it
+  and assign what was agreed.
 
   Selection code chooses the robot's action and is optional: leave it out and this
   default runs:
