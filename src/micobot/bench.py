@@ -391,11 +391,24 @@ def plot_success_vs_effort(summary: dict[str, dict[str, dict[str, Any]]], path: 
         points: dict[tuple[float, float], list[str]] = defaultdict(list)
         for name, m in summary[task].items():  # methods that tie share one labelled point
             points[(round(m["human_effort_s"], 1), round(100 * m["success_rate"], 1))].append(name)
-        for (x, y), names in points.items():
+        xs = [x for x, _ in points]
+        near_x = 0.15 * ((max(xs) - min(xs)) or 1.0)
+        placed: list[tuple[float, float]] = []
+        for (x, y), names in sorted(points.items(), key=lambda kv: -kv[0][1]):
             ours = "micobot" in names
             ax.scatter(x, y, color="tab:red" if ours else "tab:blue", zorder=4 if ours else 3)
+            # Labels of close points are stacked downwards rather than drawn over each other.
+            below = sum(1 for px, py in placed if abs(px - x) < near_x and abs(py - y) < 6)
+            placed.append((x, y))
             label = " = ".join(names)
-            ax.annotate(label, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7)
+            ax.annotate(
+                label,
+                (x, y),
+                textcoords="offset points",
+                xytext=(12, 3 - 9 * below) if below else (4, 3),
+                fontsize=7,
+                arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "grey"} if below else None,
+            )
         ax.set_title(task, fontsize="small")
         ax.set_xlabel("human effort (s)")
         ax.set_ylim(-5, 105)
