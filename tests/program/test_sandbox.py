@@ -300,12 +300,16 @@ def test_a_timeout_kills_the_worker_and_the_next_run_starts_a_fresh_one(sandbox)
     assert sandbox.worker_pid not in (None, old_pid)
 
 
-def test_the_memory_limit_is_the_workers_address_space(sandbox):
-    # This machine could give 600 MB (it has far more); the worker's RLIMIT_AS cannot.
-    assert run(sandbox, "x = 'a' * 100000000\nassign(len(x))") == [Call("assign", (100000000,))]
-    with pytest.raises(ProgramFault, match=r"line 1: memory limit \(512 MB\) exceeded"):
-        run(sandbox, "x = 'a' * 600000000\nassign(len(x))")
-    assert run(sandbox, GOOD) == GOOD_CALLS
+def test_the_memory_limit_is_the_workers_address_space():
+    # This machine could give 600 MB (it has far more); the worker's RLIMIT_AS cannot. The
+    # test is about memory, not time: filling 100 MB can take longer than the default 0.5 s
+    # wall clock on a busy machine (it did once in CI), so the clock is generous here.
+    with Sandbox(timeout_s=10.0) as box:
+        ok = run(box, "x = 'a' * 100000000\nassign(len(x))")
+        assert ok == [Call("assign", (100000000,))]
+        with pytest.raises(ProgramFault, match=r"line 1: memory limit \(512 MB\) exceeded"):
+            run(box, "x = 'a' * 600000000\nassign(len(x))")
+        assert run(box, GOOD) == GOOD_CALLS
 
 
 def test_the_cpu_backstop_stops_a_worker_the_wall_clock_did_not():
