@@ -175,6 +175,21 @@ def test_alpha_is_part_of_the_key_and_reaches_every_method(tmp_path: Path):
         bench.plan_sweep(["pour_package"], ["micobot"], alpha=0.0)
 
 
+def test_the_persons_bonus_rule_is_part_of_the_key_and_of_the_table(tmp_path: Path):
+    args = (["pour_package"], ["micobot", "recb"], ["negative"], [0.0], 3)
+    add, top = bench.plan_sweep(*args), bench.plan_sweep(*args, bonuses="max")
+    assert {j.key for j in add}.isdisjoint(j.key for j in top)
+    assert [j.seed for j in add] == [j.seed for j in top]  # the same people otherwise
+    bench.run_sweep(add + top, tmp_path)
+    summary = bench.summarise(bench.load_records(tmp_path))
+    assert set(summary) == {"pour_package", "pour_package (bonuses max)"}
+    assert set(summary["pour_package (bonuses max)"]) == {"micobot", "recb"}
+    rules = {(r["method"], r["bonuses"]) for r in bench.load_records(tmp_path)}
+    assert rules == {(m, b) for m in ("micobot", "recb") for b in ("add", "max")}
+    with pytest.raises(ValueError, match="bonuses must be add or max"):
+        bench.plan_sweep(["pour_package"], ["micobot"], bonuses="both")
+
+
 def test_the_summary_does_not_depend_on_the_order_episodes_finished(tmp_path: Path):
     import random
 

@@ -49,6 +49,7 @@ class Job:
     engine: str = "offline"  # EngineChoice.label(): which engine each language part uses
     alpha: float | None = None  # the human-effort factor, when not the task's own
     model: str | None = None  # the language model, for jobs that use one
+    bonuses: str = "add"  # how the simulated person combines its negotiation bonuses
 
     @property
     def seed(self) -> int:
@@ -61,6 +62,8 @@ class Job:
         if self.needs_llm and self.model is not None:  # another model: other episodes
             method += f"~{self.model}"
         task = self.task if self.alpha is None else f"{self.task}@alpha={self.alpha:g}"
+        if self.bonuses != "add":  # another person: other episodes
+            task += f"@bonuses={self.bonuses}"
         return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
 
     @property
@@ -78,6 +81,7 @@ def plan_sweep(
     engine: str = "offline",
     alpha: float | None = None,
     model: str | None = None,
+    bonuses: str = "add",
 ) -> list[Job]:
     """Every job of the sweep, in a fixed order.
 
@@ -90,13 +94,25 @@ def plan_sweep(
     engine = EngineChoice.from_label(engine).label()
     if alpha is not None and not alpha > 0:
         raise ValueError(f"alpha must be positive, got {alpha}")
+    HumanProfile(bonuses=bonuses)  # raises for anything but add or max
     for mood in moods:
         Mood(mood)
     for p in p_helps:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
     return [
-        Job(t, m, mood, p, trial, initiative, engine=engine, alpha=alpha, model=model)
+        Job(
+            t,
+            m,
+            mood,
+            p,
+            trial,
+            initiative,
+            engine=engine,
+            alpha=alpha,
+            model=model,
+            bonuses=bonuses,
+        )
         for t in tasks
         for m in methods
         for mood in moods
@@ -143,7 +159,9 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     task, layout = _world(job.task)
     if job.alpha is not None:  # every method weighs the person's effort the same way
         task = task.model_copy(update={"alpha": job.alpha})
-    profile = HumanProfile(p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative)
+    profile = HumanProfile(
+        p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative, bonuses=job.bonuses
+    )
     engines = _engines(job.engine, settings if job.needs_llm else None)
     p_c = job.p_c if job.p_c is not None else 0.5
     setup = METHODS[job.method](task, profile, _sandbox(), p_c, engines)
@@ -205,7 +223,10 @@ def run_sweep(
         for batch in (todo, None):
             if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
                 shares = _micobot_shares(load_records(folder))
-                batch = [replace(j, p_c=shares.get(j.task, 0.5)) for j in later]
+                batch = [
+                    replace(j, p_c=shares.get(_label(j.task, j.alpha, j.bonuses), 0.5))
+                    for j in later
+                ]
             if backend == "ray":
                 for record in _on_ray(batch, workers, settings):
                     keep(record)
@@ -237,12 +258,26 @@ def _on_ray(
         yield ray.get(done[0])
 
 
+def _label(task: str, alpha: float | None, bonuses: str) -> str:
+    """The task as the tables name it, with its non-default alpha and person, if any:
+    ``pour_package (alpha 1, bonuses max)``."""
+    extras = [f"alpha {alpha:g}"] if alpha is not None else []
+    if bonuses != "add":
+        extras.append(f"bonuses {bonuses}")
+    return f"{task} ({', '.join(extras)})" if extras else task
+
+
+def _record_label(r: dict[str, Any]) -> str:
+    return _label(r["task"], r.get("alpha"), r.get("bonuses", "add"))
+
+
 def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
-    """MICoBot's proportion of steps done by the human, per task (RECB's p_c)."""
+    """MICoBot's proportion of steps done by the human, per task as the tables name it
+    (RECB's p_c)."""
     shares: dict[str, list[float]] = defaultdict(list)
     for r in records:
         if r["method"] == "micobot":
-            shares[r["task"]].append(r["summary"]["human_share"])
+            shares[_record_label(r)].append(r["summary"]["human_share"])
     return {t: float(np.mean(v)) for t, v in shares.items()}
 
 
@@ -270,9 +305,7 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
     for r in records:
         engine = r.get("engine", "offline")
         method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
-        alpha = r.get("alpha")
-        task = r["task"] if alpha is None else f"{r['task']} (alpha {alpha:g})"
-        groups[(task, method)].append(r)
+        groups[(_record_label(r), method)].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     for (task, method), unordered in sorted(groups.items()):
         # workers finish in any order: sum in key order, so that the figures are the same

@@ -119,6 +119,20 @@ def test_a_split_with_robot_steps_raises_acceptance_by_split_bonus(p, bonus):
     assert close(acceptance(h, robot(RobotAct.PROPOSE_SPLIT, (2, 3))), p)
 
 
+@pytest.mark.parametrize(("bonuses", "expected"), [("add", 0.1 + 0.2 + 0.3), ("max", 0.1 + 0.3)])
+def test_an_explained_split_gets_both_bonuses_or_the_larger(bonuses, expected):
+    profile = HumanProfile(p_help=0.1, explain_bonus=0.2, split_bonus=0.3, bonuses=bonuses)
+    h = human(profile)
+    h.respond(view(POUR, robot(RobotAct.EXPLAIN_INCAPABILITY, (3,))))  # now explained
+    rate = acceptance(h, robot(RobotAct.PROPOSE_SPLIT, (3,), robot_steps=(2,)))
+    assert close(rate, expected), (bonuses, rate, expected)
+
+
+def test_the_bonus_rule_is_add_or_max():
+    with pytest.raises(ValueError, match="bonuses must be add or max"):
+        HumanProfile(bonuses="sum")
+
+
 def test_a_split_asking_less_than_the_last_request_gets_the_bonus():
     profile = HumanProfile(p_help=0.3, split_bonus=0.4, explain_bonus=0.0)
     h = human(profile)

@@ -54,6 +54,13 @@ def bench(
         float | None,
         typer.Option(help="The human-effort factor for every method (default: each task's)."),
     ] = None,
+    bonuses: Annotated[
+        str,
+        typer.Option(
+            help="How the simulated person combines the explanation and split bonuses: add "
+            "(the default) or max (the larger only)."
+        ),
+    ] = "add",
     workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
     backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
     out: Annotated[
@@ -108,6 +115,7 @@ def bench(
             engine=engines.choice.label(),
             alpha=alpha,
             model=engines.settings.model if engines.settings is not None else None,
+            bonuses=bonuses,
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None

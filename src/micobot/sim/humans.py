@@ -46,6 +46,9 @@ class HumanProfile:
             a step it asks for.
         split_bonus: Added to ``p_help`` for a split that leaves the human less to do than
             the robot's previous request.
+        bonuses: ``add``: a request both explained and split gets both bonuses; ``max``:
+            only the larger one (a person whom reasons and concessions persuade no more
+            together than apart).
     """
 
     p_help: float = 1.0
@@ -54,8 +57,11 @@ class HumanProfile:
     silence: float = 0.0
     explain_bonus: float = 0.25
     split_bonus: float = 0.25
+    bonuses: str = "add"
 
     def __post_init__(self) -> None:
+        if self.bonuses not in ("add", "max"):
+            raise ValueError(f"bonuses must be add or max, got {self.bonuses!r}")
         for name in ("p_help", "initiative", "silence", "explain_bonus", "split_bonus"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -117,16 +123,17 @@ class OfflineHuman:
             return HumanTurn()
         if self._rng.random() < self.profile.silence:
             return HumanTurn()
-        p, kind = self.profile.p_help, "plain"
+        bonus, kind = [0.0], "plain"
         if said.act is RobotAct.EXPLAIN_INCAPABILITY:
             self._explained.update(steps)
         if self._explained & set(steps):
-            p, kind = p + self.profile.explain_bonus, "explained"
+            bonus, kind = [*bonus, self.profile.explain_bonus], "explained"
         if said.act is RobotAct.PROPOSE_SPLIT and (
             (self._last_request is not None and len(steps) < self._last_request) or said.robot_steps
         ):
-            p, kind = p + self.profile.split_bonus, "split"
+            bonus, kind = [*bonus, self.profile.split_bonus], "split"
         self._last_request = len(steps)
+        p = self.profile.p_help + (sum(bonus) if self.profile.bonuses == "add" else max(bonus))
         accepted = bool(self._rng.random() < min(1.0, p))
         self.answers.append((kind, accepted))
         if accepted:
