@@ -290,6 +290,8 @@ def test_human_effort_never_rises_as_the_human_weight_rises(name, hierarchy):
 
 @pytest.mark.parametrize("name", PAPER_TASKS)
 def test_a_stated_constraint_is_honoured_unless_infeasible(name):
+    """A constraint the person states is kept unless the robot's incapabilities rule it
+    out; the plan's bundles give way to it first."""
     alloc = allocator(name)
     task = alloc.world.task
     n = len(task.steps)
@@ -298,25 +300,31 @@ def test_a_stated_constraint_is_honoured_unless_infeasible(name):
     candidates: list[Constraint] = [Assign(s, a) for s in range(n) for a in (R, H)]
     candidates += [Forbid(s, a) for s in range(n) for a in (R, H)]
     candidates += [AtMost(H, k) for k in range(n)] + [AtMost(R, k) for k in range(n)]
-    honoured = relaxed = 0
+    counts = {"honoured": 0, "ungrouped": 0, "relaxed": 0}
+
+    def possible(constraints: list[Constraint]) -> bool:
+        compiled = compile_constraints(constraints, n)
+        return any(compiled.satisfied(a) for a in itertools.product((R, H), repeat=n))
+
     for c in candidates:
-        every = [*hard, *base, c]
-        compiled = compile_constraints(every, n)
-        feasible = any(compiled.satisfied(a) for a in itertools.product((R, H), repeat=n))
         for p_help in (1.0, 0.3):
             plan = alloc.allocate(
                 alloc.world.initial_state(), alpha=10.0, p_help=p_help, constraints=base.add(c)
             )
-            assert compile_constraints([*hard, *base], n).satisfied(plan.allocation)
-            if feasible:
+            kept = [x for x in [*hard, *base, c] if x not in plan.relaxed]
+            assert compile_constraints(kept, n).satisfied(plan.allocation)
+            if possible([*hard, *base, c]):
                 assert plan.relaxed == ()
-                assert compiled.satisfied(plan.allocation)
-                honoured += 1
+                counts["honoured"] += 1
+            elif possible([*hard, c]):
+                assert c not in plan.relaxed
+                assert plan.relaxed
+                assert all(isinstance(x, Bundle) for x in plan.relaxed)
+                counts["ungrouped"] += 1
             else:
                 assert plan.relaxed == (c,)
-                relaxed += 1
-    assert honoured > 0
-    assert relaxed > 0
+                counts["relaxed"] += 1
+    assert all(counts.values()), counts
 
 
 def test_a_split_lets_the_robot_take_part_of_a_bundle():
@@ -363,3 +371,16 @@ def test_bundle_keeps_an_abstract_step_with_one_agent():
 def test_bundle_constraint_type_rejects_empty_ranges():
     with pytest.raises(ConstraintError):
         Bundle(3, 2)
+
+
+def test_the_plans_bundles_give_way_to_what_the_person_said():
+    """Step 4 only the person can do; they agreed to it and refused step 3, its bundle-mate.
+    The grouping goes, not the refusal; a bundle someone said is relaxed like any other."""
+    problem = random_problem(np.random.default_rng(2), 6)
+    said = [Forbid(3, R, hard=True), Assign(3, H, said_at=1), Forbid(2, H, said_at=2)]
+    solution, dropped = solve_relaxed(problem, [Bundle(2, 3), *said])
+    assert dropped == (Bundle(2, 3),)
+    assert solution.allocation[2] is R
+    assert solution.allocation[3] is H
+    solution, dropped = solve_relaxed(problem, [Bundle(2, 3, said_at=0), *said])
+    assert dropped == (Forbid(2, H, said_at=2),)  # the newest, as ever

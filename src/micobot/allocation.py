@@ -29,6 +29,7 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.constraints import (
+    Bundle,
     Compiled,
     Constraint,
     Forbid,
@@ -242,7 +243,10 @@ def solve_relaxed(
     When the whole set is infeasible, soft constraints are taken from the oldest to the
     newest and each is kept only if it leaves a feasible problem: the newest constraint
     in a conflict is the one dropped (the paper's relaxation), and constraints that
-    conflict with nothing are kept. Hard constraints are never dropped.
+    conflict with nothing are kept. The plan's own bundles (said at -1) come after every
+    dialog constraint: what the person said outranks a grouping that only shapes how the
+    robot talks (a refused step is not asked for again because its bundle-mate was
+    agreed). Hard constraints are never dropped.
 
     Returns:
         The solution and the constraints that were dropped, in the order they were said.
@@ -266,7 +270,10 @@ def solve_relaxed(
         return solution, ()
     kept = [c for c in constraints if c.hard]
     dropped = []
-    for c in sorted((c for c in constraints if not c.hard), key=lambda c: c.said_at):
+    def order(c: Constraint) -> tuple[bool, int]:
+        return (isinstance(c, Bundle) and c.said_at < 0, c.said_at)
+
+    for c in sorted((c for c in constraints if not c.hard), key=order):
         if attempt([*kept, c]) is not None:
             kept.append(c)
         else:
