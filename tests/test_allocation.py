@@ -377,7 +377,11 @@ def test_the_plans_bundles_give_way_to_what_the_person_said():
     """Step 4 only the person can do; they agreed to it and refused step 3, its bundle-mate.
     The grouping goes, not the refusal; a bundle someone said is relaxed like any other."""
     problem = random_problem(np.random.default_rng(2), 6)
-    said = [Forbid(3, R, hard=True), Assign(3, H, said_at=1), Forbid(2, H, said_at=2)]
+    said: list[Constraint] = [
+        Forbid(3, R, hard=True),
+        Assign(3, H, said_at=1),
+        Forbid(2, H, said_at=2),
+    ]
     solution, dropped = solve_relaxed(problem, [Bundle(2, 3), *said])
     assert dropped == (Bundle(2, 3),)
     assert solution.allocation[2] is R

@@ -270,6 +270,7 @@ def solve_relaxed(
         return solution, ()
     kept = [c for c in constraints if c.hard]
     dropped = []
+
     def order(c: Constraint) -> tuple[bool, int]:
         return (isinstance(c, Bundle) and c.said_at < 0, c.said_at)
 
