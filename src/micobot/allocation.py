@@ -249,7 +249,8 @@ def solve_relaxed(
     agreed). Hard constraints are never dropped.
 
     Returns:
-        The solution and the constraints that were dropped, in the order they were said.
+        The solution and the constraints that were dropped, in the order they were weighed
+        (dialog constraints as said, then the plan's bundles).
 
     Raises:
         InfeasibleAllocation: when the hard constraints alone admit no allocation.

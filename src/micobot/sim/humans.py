@@ -5,7 +5,8 @@ A :class:`HumanProfile` holds the hidden parameters; the robot's planner never r
 fresh draw: it accepts a plain request with probability ``p_help``; a request that
 explains an incapability, or a split that leaves it less to do than the robot asked for
 before, is accepted with that probability raised by ``explain_bonus`` or ``split_bonus``
-(the paper's 55% to 86% after negotiation). The same bonuses apply to every method.
+(by both for an explained split, or by the larger with ``bonuses="max"``; the paper's 55%
+to 86% after negotiation). The same bonuses apply to every method.
 With probability ``initiative`` per turn it takes the initiative: it volunteers for the
 next abstract step, asks the robot to do the next step, or proposes to split the current
 abstract step. With probability ``silence`` it answers nothing. ``mood`` only changes
