@@ -124,17 +124,19 @@ class OfflineHuman:
             return HumanTurn()
         if self._rng.random() < self.profile.silence:
             return HumanTurn()
-        bonus, kind = [0.0], "plain"
+        explain = split = 0.0
+        kind = "plain"
         if said.act is RobotAct.EXPLAIN_INCAPABILITY:
             self._explained.update(steps)
         if self._explained & set(steps):
-            bonus, kind = [*bonus, self.profile.explain_bonus], "explained"
+            explain, kind = self.profile.explain_bonus, "explained"
         if said.act is RobotAct.PROPOSE_SPLIT and (
             (self._last_request is not None and len(steps) < self._last_request) or said.robot_steps
         ):
-            bonus, kind = [*bonus, self.profile.split_bonus], "split"
+            split, kind = self.profile.split_bonus, "split"
         self._last_request = len(steps)
-        p = self.profile.p_help + (sum(bonus) if self.profile.bonuses == "add" else max(bonus))
+        bonus = explain + split if self.profile.bonuses == "add" else max(explain, split)
+        p = self.profile.p_help + bonus
         accepted = bool(self._rng.random() < min(1.0, p))
         self.answers.append((kind, accepted))
         if accepted:
