@@ -17,17 +17,10 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
+from micobot.interaction import Observation, RobotAction
 from micobot.program.sandbox import Call, Sandbox
-from micobot.sim import (
-    Collaboration,
-    HumanProfile,
-    MicobotPolicy,
-    Mood,
-    OfflineHuman,
-    layout_task,
-    run_episode,
-)
-from micobot.sim.collaboration import Observation, RobotAction
+from micobot.robot import MicobotPolicy
+from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import builtin_tasks, load_task
 
 

@@ -17,15 +17,8 @@ from typing import Annotated
 
 import typer
 
-from micobot.sim import (
-    AskForHelpPolicy,
-    Collaboration,
-    HumanProfile,
-    Mood,
-    OfflineHuman,
-    layout_task,
-    run_episode,
-)
+from micobot.robot import AskForHelpPolicy
+from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import builtin_tasks, load_task
 
 SETTINGS = [(mood, p) for mood in Mood for p in (0.0, 0.3, 0.7, 1.0)]

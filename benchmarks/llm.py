@@ -21,8 +21,9 @@ import typer
 
 from micobot.engines import EngineChoice, Engines
 from micobot.llm.settings import LLMSettings
+from micobot.methods import build
 from micobot.program.sandbox import Sandbox
-from micobot.sim import Collaboration, HumanProfile, MicobotPolicy, OfflineHuman, layout_task
+from micobot.sim import Collaboration, HumanProfile, OfflineHuman, layout_task
 from micobot.sim.runner import run_episode
 from micobot.taskfile import load_task
 from tests.llm.server import Faithful, serve
@@ -33,8 +34,8 @@ def episodes(task_name: str, n: int, engines: Engines, box: Sandbox) -> list[dic
     layout = layout_task(task)
     out = []
     for seed in range(n):
-        policy = MicobotPolicy(task, runner=box, **engines.policy_parts(task))
         profile = HumanProfile(p_help=(0.3, 0.7, 1.0)[seed % 3], initiative=0.1)
+        policy = build("micobot", task, profile, engines=engines, runner=box).policy
         human = OfflineHuman(profile, phrasing=engines.human_phrasing())
         start = time.perf_counter()
         result = run_episode(Collaboration(task, layout, human), policy, seed, meter=engines.meter)

@@ -12,18 +12,10 @@ from typing import Annotated
 
 import typer
 
+from micobot.interaction import RobotPolicy
 from micobot.program.sandbox import Sandbox
-from micobot.sim import (
-    AskForHelpPolicy,
-    Collaboration,
-    HumanProfile,
-    MicobotPolicy,
-    Mood,
-    OfflineHuman,
-    RobotPolicy,
-    layout_task,
-    run_episode,
-)
+from micobot.robot import AskForHelpPolicy, MicobotPolicy
+from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import load_task
 
 HELP = (0.0, 0.3, 0.7, 1.0)

@@ -22,7 +22,7 @@ from typing import Annotated, Any
 import typer
 
 from micobot import bench
-from micobot.baselines import METHODS, NEEDS_LLM
+from micobot.methods import METHODS, NEEDS_LLM
 
 TASKS = ("pour_package", "assemble_car", "pack_gift_box")
 RIVALS = ("random", "rl", "r-init", "h-init", "no-p-help", "no-hierarchy")

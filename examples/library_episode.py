@@ -18,15 +18,8 @@ import numpy as np
 
 from micobot.executors import Outcome, Status
 from micobot.program.sandbox import Sandbox
-from micobot.sim import (
-    Collaboration,
-    HumanProfile,
-    MicobotPolicy,
-    Mood,
-    OfflineHuman,
-    layout_task,
-    run_episode,
-)
+from micobot.robot import MicobotPolicy
+from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
 from micobot.task import Step
 from micobot.taskfile import load_task
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from micobot import bench
-from micobot.baselines import METHODS, NEEDS_LLM
 from micobot.errors import MicobotError
+from micobot.methods import METHODS, NEEDS_LLM
 from tests.clirun import micobot
 
 

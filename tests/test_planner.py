@@ -9,20 +9,13 @@ from hypothesis import strategies as st
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
-from micobot.executors import OperatorGate
+from micobot.executors import OperatorGate, SimulatedSkills
+from micobot.interaction import HumanTurn
 from micobot.program.api import Program
 from micobot.program.metaplanner import Context, OfflineMetaPlanner
 from micobot.program.sandbox import Sandbox
-from micobot.sim import (
-    Collaboration,
-    HumanProfile,
-    HumanTurn,
-    MicobotPolicy,
-    OfflineHuman,
-    layout_task,
-    run_episode,
-)
-from micobot.sim.collaboration import SimulatedSkills
+from micobot.robot import MicobotPolicy
+from micobot.sim import Collaboration, HumanProfile, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import load_task
 
 TASK = load_task("pour_package")

@@ -9,12 +9,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from micobot.baselines import METHODS
 from micobot.bench import Job, run_job
+from micobot.errors import RLModelError
+from micobot.methods import METHODS
 from micobot.rl import (
     Actor,
     PPOSettings,
-    RLModelError,
     RLPolicy,
     evaluate,
     load_actor,

@@ -8,16 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from micobot.errors import RobotQError
 from micobot.qfunctions import PriorRobotQ
-from micobot.robotq import (
-    LearnedRobotQ,
-    RobotQError,
-    load,
-    robot_q,
-    save,
-    shipped_model_folder,
-    train,
-)
+from micobot.robotq import LearnedRobotQ, load, robot_q, save, shipped_model_folder, train
 from micobot.sim.rollouts import collect, load_rollouts, save_rollouts, train_qr
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World

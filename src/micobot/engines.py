@@ -10,38 +10,62 @@ counterpart turn by turn, so an episode always completes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
-from typing import Any
+from dataclasses import dataclass, fields
+from enum import StrEnum
+from typing import TYPE_CHECKING
 
+from micobot.dialog.phrasing import Generation
 from micobot.errors import MicobotError
+from micobot.helpfulness import HelpfulnessEstimator
 from micobot.llm.client import LLMClient, Usage
 from micobot.llm.settings import LLMSettings
+from micobot.task import Task
+
+if TYPE_CHECKING:
+    from micobot.planner import Understanding
+    from micobot.program.metaplanner import MetaPlanner
+    from micobot.sim.humans import Phrasing
 
 PARTS = ("meta", "nlu", "nlg", "p_help", "human")
-ENGINES = ("offline", "llm")
+
+
+class Engine(StrEnum):
+    """What runs a language part."""
+
+    OFFLINE = "offline"  # rules and templates: deterministic, no network
+    LLM = "llm"  # a language model on an OpenAI-compatible server
+
+
+ENGINES = tuple(e.value for e in Engine)
 
 
 @dataclass(frozen=True)
 class EngineChoice:
-    """``offline`` or ``llm`` for each language part."""
+    """The engine of each language part (a name is taken for its :class:`Engine`)."""
 
-    meta: str = "offline"
-    nlu: str = "offline"
-    nlg: str = "offline"
-    p_help: str = "offline"
-    human: str = "offline"
+    meta: Engine = Engine.OFFLINE
+    nlu: Engine = Engine.OFFLINE
+    nlg: Engine = Engine.OFFLINE
+    p_help: Engine = Engine.OFFLINE
+    human: Engine = Engine.OFFLINE
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if value not in ENGINES:
-                raise ValueError(f"{f.name}: '{value}' is not an engine; use offline or llm")
+            object.__setattr__(self, f.name, _engine(f.name, getattr(self, f.name)))
 
     @classmethod
     def of(cls, engine: str = "offline", **parts: str | None) -> EngineChoice:
-        """Every part on ``engine``, except those given (``None``: as ``engine``)."""
-        choice = cls(**dict.fromkeys(PARTS, engine))
-        return replace(choice, **{k: v for k, v in parts.items() if v is not None})
+        """Every part on ``engine``, except those given (``None``: as ``engine``).
+
+        Raises:
+            ValueError: for an unknown part or engine.
+        """
+        unknown = sorted(set(parts) - set(PARTS))
+        if unknown:
+            raise ValueError(f"unknown part '{unknown[0]}': the parts are {', '.join(PARTS)}")
+        every = _engine("engine", engine)
+        chosen = {p: every if parts.get(p) is None else _engine(p, parts[p]) for p in PARTS}
+        return cls(**chosen)
 
     @classmethod
     def from_label(cls, label: str) -> EngineChoice:
@@ -53,21 +77,36 @@ class EngineChoice:
         if "=" not in label:
             return cls.of(label)
         parts = dict(item.split("=", 1) for item in label.split(",") if item)
-        unknown = sorted(set(parts) - set(PARTS))
-        if unknown:
-            raise ValueError(f"unknown part '{unknown[0]}': the parts are {', '.join(PARTS)}")
-        return cls(**parts)
+        return cls.of("offline", **parts)
 
     @property
     def uses_llm(self) -> bool:
-        return any(getattr(self, p) == "llm" for p in PARTS)
+        return any(getattr(self, p) is Engine.LLM for p in PARTS)
 
     def label(self) -> str:
         """``offline``, ``llm``, or the mix (``meta=llm,nlu=offline,...``)."""
-        values = {getattr(self, p) for p in PARTS}
+        values = {getattr(self, p).value for p in PARTS}
         if len(values) == 1:
             return str(values.pop())
-        return ",".join(f"{p}={getattr(self, p)}" for p in PARTS)
+        return ",".join(f"{p}={getattr(self, p).value}" for p in PARTS)
+
+
+def _engine(part: str, value: object) -> Engine:
+    if value not in ENGINES:
+        raise ValueError(f"{part}: '{value}' is not an engine; use offline or llm")
+    return Engine(value)
+
+
+@dataclass(frozen=True)
+class RobotParts:
+    """The language parts of MICoBot's policy that an engine replaces (``None``: the
+    offline part)."""
+
+    parser: Understanding | None = None
+    estimator: HelpfulnessEstimator | None = None
+    meta: MetaPlanner | None = None
+    fallback_meta: MetaPlanner | None = None
+    generation: Generation | None = None
 
 
 class Engines:
@@ -111,31 +150,33 @@ class Engines:
         client: its usage, and its breaker, closed again at the start of an episode)."""
         return self._client
 
-    def policy_parts(self, task: Any) -> dict[str, Any]:
-        """Keyword arguments for :class:`~micobot.sim.policies.MicobotPolicy`."""
+    def robot_parts(self, task: Task) -> RobotParts:
+        """The parts of :class:`~micobot.robot.MicobotPolicy` on the language model."""
         c = self.choice
-        parts: dict[str, Any] = {}
-        if c.nlu == "llm":
+        parser: Understanding | None = None
+        estimator: HelpfulnessEstimator | None = None
+        meta: MetaPlanner | None = None
+        fallback_meta: MetaPlanner | None = None
+        if c.nlu is Engine.LLM:
             from micobot.llm.understanding import LLMParser
 
-            parts["parser"] = LLMParser(task, self.client)
-        if c.p_help == "llm":
+            parser = LLMParser(task, self.client)
+        if c.p_help is Engine.LLM:
             from micobot.llm.helpfulness import LLMHelpfulness
 
-            parts["estimator"] = LLMHelpfulness(self.client)
-        if c.meta == "llm":
+            estimator = LLMHelpfulness(self.client)
+        if c.meta is Engine.LLM:
             from micobot.llm.metaplanner import CountedFallback, LLMMetaPlanner
             from micobot.program.metaplanner import OfflineMetaPlanner
 
-            parts["meta"] = LLMMetaPlanner(task, self.client)
-            parts["fallback_meta"] = CountedFallback(OfflineMetaPlanner(), self.client)
-        if c.nlg == "llm":
-            parts["generation"] = self.generation(task)
-        return parts
+            meta = LLMMetaPlanner(task, self.client)
+            fallback_meta = CountedFallback(OfflineMetaPlanner(), self.client)
+        generation = self.generation(task) if c.nlg is Engine.LLM else None
+        return RobotParts(parser, estimator, meta, fallback_meta, generation)
 
-    def generation(self, task: Any) -> Any:
-        """The robot's words (:class:`~micobot.dialog.phrasing.Generation`) for ``task``."""
-        if self.choice.nlg != "llm":
+    def generation(self, task: Task) -> Generation:
+        """The robot's words for ``task``."""
+        if self.choice.nlg is not Engine.LLM:
             from micobot.dialog.phrasing import TemplateGeneration
 
             return TemplateGeneration(task)
@@ -143,9 +184,9 @@ class Engines:
 
         return LLMGeneration(task, self.client)
 
-    def human_phrasing(self) -> Any:
+    def human_phrasing(self) -> Phrasing | None:
         """The simulated human's ``phrasing`` hook (``None``: templates)."""
-        if self.choice.human != "llm":
+        if self.choice.human is not Engine.LLM:
             return None
         from micobot.llm.human import LLMHumanPhrasing
 

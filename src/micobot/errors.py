@@ -91,6 +91,18 @@ class EngineUnavailable(LanguageModelError):
     failures): don't ask again this turn, use the offline engine."""
 
 
+class AnswerError(LanguageModelError):
+    """An answer does not have the required form; the message says why, for the model."""
+
+
+class MalformedResponse(LanguageModelError):
+    """The server's answer is not a chat completion."""
+
+
+class LLMConfigError(MicobotError):
+    """The language-model settings are malformed (the message names the source and field)."""
+
+
 class AllocationTooLarge(MicobotError):
     """Too many cardinality constraints at once for the exact solver's state space."""
 
@@ -109,3 +121,36 @@ class SessionsFull(SessionError):
 
 class NotYourTurn(SessionError):
     """The session is not waiting for what was sent (a line, or a confirm-or-block)."""
+
+
+class ProgramError(MicobotError):
+    """A meta-planner's program cannot be used: its calls make no sense (an unknown step, a
+    bad agent, no action), or (the subclasses) the allow-list rejected it or it faulted.
+    Fault recovery (:func:`~micobot.program.metaplanner.run_with_recovery`) meets all three
+    the same way."""
+
+
+class ProgramRejected(ProgramError):
+    """A program failed :func:`check_program`; nothing of it ran.
+
+    Attributes:
+        reason: What is wrong and, where it helps, what to write instead.
+        line: The 1-based line, or ``None`` when the problem is the source as a whole.
+    """
+
+    def __init__(self, reason: str, line: int | None = None) -> None:
+        self.reason = reason
+        self.line = line
+        super().__init__(f"line {line}: {reason}" if line is not None else reason)
+
+
+class LayoutError(MicobotError):
+    """The task's geometry cannot be laid out as a connected grid."""
+
+
+class RobotQError(MicobotError):
+    """A learned Q_R cannot be loaded or does not fit the task."""
+
+
+class RLModelError(MicobotError):
+    """A trained RL policy is missing, cannot be read, or does not fit the task."""

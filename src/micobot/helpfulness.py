@@ -24,6 +24,7 @@ from typing import Protocol
 from micobot.dialog.acts import HumanAct
 
 LOW, HIGH = 0.02, 0.98
+"""The bounds p_H is clipped to, so that Eq. 1's weight ``alpha / p_H`` stays finite."""
 
 
 class HelpfulnessEstimator(Protocol):
@@ -49,14 +50,18 @@ class BetaSentimentHelpfulness:
     Args:
         prior: Pseudo-counts (acceptances, refusals) before the first answer (Jeffreys').
         sentiment_weight: Pseudo-counts one fully positive (or negative) remark is worth.
+        offer_weight: Pseudo-acceptances an offer (volunteering, proposing a split) is worth.
     """
 
     def __init__(
-        self, prior: tuple[float, float] = (0.5, 0.5), sentiment_weight: float = 0.25
+        self,
+        prior: tuple[float, float] = (0.5, 0.5),
+        sentiment_weight: float = 0.25,
+        offer_weight: float = 0.5,
     ) -> None:
         if min(prior) <= 0:
             raise ValueError(f"prior pseudo-counts must be positive, got {prior}")
-        self.prior, self.sentiment_weight = prior, sentiment_weight
+        self.prior, self.sentiment_weight, self.offer_weight = prior, sentiment_weight, offer_weight
         self.reset()
 
     def reset(self) -> None:
@@ -75,7 +80,7 @@ class BetaSentimentHelpfulness:
         elif answered_request and act is HumanAct.REJECT:
             self.refusals += 1.0
         elif act in (HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
-            self.accepts += 0.5  # offering to do something says as much as agreeing
+            self.accepts += self.offer_weight  # an offer says about half what agreeing does
         shade = max(-1.0, min(1.0, sentiment)) * self.sentiment_weight
         if shade > 0:
             self.accepts += shade

@@ -11,7 +11,8 @@ it is handed its parser, estimator, meta-planner, sandbox and Q-functions.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, cast
+from enum import StrEnum
+from typing import Protocol
 
 from micobot.agent import Agent
 from micobot.allocation import Allocator, Plan, human_run
@@ -20,6 +21,7 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
 from micobot.errors import MicobotError
 from micobot.helpfulness import HelpfulnessEstimator
+from micobot.interaction import Move, TurnReport
 from micobot.program.api import (
     ALLOCATION_API,
     SELECTION_API,
@@ -36,8 +38,17 @@ from micobot.program.metaplanner import (
     ProgramRunner,
     run_with_recovery,
 )
+from micobot.program.sandbox import Call
 from micobot.task import Task
 from micobot.world import WorldState
+
+
+class Initiative(StrEnum):
+    """Who may take the initiative in dialog (the paper's R-init and H-init ablations)."""
+
+    MIXED = "mixed"  # either side
+    ROBOT = "robot"  # the person's initiatives are not taken up
+    HUMAN = "human"  # the robot never initiates dialog
 
 
 class Understanding(Protocol):
@@ -79,8 +90,7 @@ class MicobotPlanner:
             meta-planner behind a language model's).
         alpha: The human-effort factor.
         hierarchy: Talk in abstract steps and bundle them (the plan hierarchy).
-        initiative: ``mixed``, ``robot`` (the human's initiatives are not taken up) or
-            ``human`` (the robot never initiates dialog).
+        initiative: Who may take the initiative.
     """
 
     def __init__(
@@ -93,15 +103,14 @@ class MicobotPlanner:
         *,
         alpha: float,
         hierarchy: bool = True,
-        initiative: str = "mixed",
+        initiative: Initiative = Initiative.MIXED,
         fallback_meta: MetaPlanner | None = None,
     ) -> None:
-        if initiative not in ("mixed", "robot", "human"):
-            raise ValueError(f"initiative must be mixed, robot or human, not {initiative!r}")
         self.allocator, self.parser, self.estimator = allocator, parser, estimator
         self.meta, self.runner, self.fallback_meta = meta, runner, fallback_meta
         self.task = allocator.world.task
-        self.alpha, self.hierarchy, self.initiative = alpha, hierarchy, initiative
+        self.alpha, self.hierarchy = alpha, hierarchy
+        self.initiative = Initiative(initiative)
         self.reset()
 
     def reset(self) -> None:
@@ -135,7 +144,7 @@ class MicobotPlanner:
             if answered and heard.act in (HumanAct.REJECT, HumanAct.INFORM):
                 d.refused.update(d.pending)
         if (
-            self.initiative == "robot"
+            self.initiative is Initiative.ROBOT
             and heard is not None
             and heard.act
             in (
@@ -156,7 +165,7 @@ class MicobotPlanner:
                     "robot_steps": [s + 1 for s in context.heard.robot_steps],
                     "human_steps": [s + 1 for s in context.heard.human_steps],
                 }
-            calls: list[Any] = []
+            calls: list[Call] = []
             if program.allocation.strip():  # an empty program makes no calls: skip the trip
                 inputs = {"heard": heard_data, "next_step": next_step + 1}
                 calls = self.runner.run(program.allocation, inputs, ALLOCATION_API)
@@ -190,7 +199,7 @@ class MicobotPlanner:
                 explained=sorted(d.explained),
                 relaxed=[str(c) for c in plan.relaxed],
                 p_help=p_help,
-                initiative=self.initiative,
+                initiative=self.initiative.value,
                 hierarchy=self.hierarchy,
                 split_offered=abstract in d.split_offered,
             )
@@ -202,7 +211,6 @@ class MicobotPlanner:
         try:
             program, outcome = run_with_recovery(
                 self.meta,
-                self.runner,
                 context,
                 run,
                 self.last_good,
@@ -225,7 +233,7 @@ class MicobotPlanner:
             self._remember(decision, heard)
             self.record = TurnRecord(heard, p_help, plan, decision, Program("", ""))
             return decision
-        constraints, plan, decision = cast(tuple[ConstraintSet, Plan, Decision], outcome)
+        constraints, plan, decision = outcome
         self.constraints, self.last_good = constraints, program
         self._remember(decision, heard)
         self.record = TurnRecord(heard, p_help, plan, decision, program)
@@ -235,36 +243,37 @@ class MicobotPlanner:
         d = self.dialog
         if heard is not None and heard.act in (HumanAct.ACCEPT, HumanAct.REJECT):
             d.pending, d.proposal = (), None
-        if decision.kind in ("ask", "explain", "propose_split"):
+        move = decision.move
+        if move.spec.asks:
             d.pending = decision.human_steps
             d.proposal = (
-                (decision.robot_steps, decision.human_steps)
-                if decision.kind == "propose_split"
-                else None
+                (decision.robot_steps, decision.human_steps) if move is Move.PROPOSE_SPLIT else None
             )
-            if decision.kind == "explain":
+            if move is Move.EXPLAIN:
                 d.explained.update(decision.human_steps)
-            if decision.kind == "propose_split":
+            if move is Move.PROPOSE_SPLIT:
                 d.split_offered.update(self.task.steps[s].abstract for s in decision.human_steps)
-        elif decision.kind in ("do_next", "respond"):
+        elif move is not Move.WAIT:  # done a step, or answered the person
             d.pending, d.proposal = (), None
 
-    def annotations(self) -> dict[str, Any]:
+    def report(self) -> TurnReport:
+        """The turn as the log records it."""
         plan = self.record.plan if self.record else None
-        return {
-            "p_help": round(self.estimator.p_help, 4),
-            "allocation": "".join(a.value for a in plan.allocation) if plan else "",
-            "allocation_from": plan.steps[0].step.index + 1 if plan and plan.steps else None,
-            "relaxed": [str(c) for c in plan.relaxed] if plan else [],
-            "faults": self.faults.faults,
-            "fault_messages": self.faults.messages[-5:],
-            "heard": self.record.heard.to_json() if self.record and self.record.heard else None,
-        }
+        heard = self.record.heard if self.record else None
+        return TurnReport(
+            p_help=round(self.estimator.p_help, 4),
+            allocation="".join(a.value for a in plan.allocation) if plan else "",
+            allocation_from=plan.steps[0].step.index + 1 if plan and plan.steps else None,
+            relaxed=tuple(str(c) for c in plan.relaxed) if plan else (),
+            faults=self.faults.faults,
+            fault_messages=tuple(self.faults.messages[-5:]),
+            heard=heard.to_json() if heard else None,
+        )
 
 
 def _fallback(plan: Plan, task: Task, next_step: int, hierarchy: bool) -> Decision:
     """The decision when no program can run: do the robot's step, or ask for the human's."""
     if not plan.steps or plan.allocation[0] is Agent.ROBOT:
-        return Decision("do_next")
+        return Decision(Move.DO_NEXT)
     run = human_run(task, plan.allocation, next_step, hierarchy=hierarchy)
-    return Decision("ask", human_steps=run or (next_step,))
+    return Decision(Move.ASK, human_steps=run or (next_step,))

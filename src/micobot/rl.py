@@ -28,9 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from micobot.errors import MicobotError
+from micobot.errors import RLModelError
+from micobot.interaction import Observation, RobotAction, TurnReport
 from micobot.modelfiles import read_arrays, read_schema
-from micobot.sim.collaboration import Collaboration, Observation, RobotAction
+from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
 from micobot.sim.rlenv import TRAINING_PROFILE, ActionDecoder, AllocatorEnv, ObservationEncoder
@@ -40,10 +41,6 @@ from micobot.task import Task
 FORMAT = "micobot-rl/1"
 WEIGHTS, SCHEMA = "rl.npz", "rl.json"
 EVAL_SEED = 1_000_000  # evaluation episodes use seeds from here, apart from training's draws
-
-
-class RLModelError(MicobotError):
-    """A trained RL policy is missing, cannot be read, or does not fit the task."""
 
 
 @dataclass(frozen=True)
@@ -190,7 +187,7 @@ def shipped_actor(task: Task) -> Actor:
 
 
 class RLPolicy:
-    """The trained RL baseline as a :class:`~micobot.sim.policies.RobotPolicy` (numpy only).
+    """The trained RL baseline as a :class:`~micobot.interaction.RobotPolicy` (numpy only).
 
     Args:
         task: The task.
@@ -216,11 +213,13 @@ class RLPolicy:
         self._last = (who, physical)
         return self.decoder((who, physical), observation.next_step, self._rng)
 
-    def annotations(self) -> dict[str, object]:
+    def report(self) -> TurnReport:
         if self._last is None:
-            return {}
+            return TurnReport()
         who, physical = self._last
-        return {"rl_allocator": "human" if who else "robot", "rl_physical": physical}
+        return TurnReport(
+            extra={"rl_allocator": "human" if who else "robot", "rl_physical": physical}
+        )
 
 
 def evaluate(

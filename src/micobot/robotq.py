@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from micobot.errors import MicobotError
+from micobot.errors import RobotQError
 from micobot.modelfiles import read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
@@ -40,10 +40,6 @@ from micobot.world import World, WorldState
 
 FORMAT = "micobot-qr/1"
 WEIGHTS, SCHEMA = "qr.npz", "qr.json"
-
-
-class RobotQError(MicobotError):
-    """A learned Q_R cannot be loaded or does not fit the task."""
 
 
 def primitives_of(task: Task) -> list[str]:

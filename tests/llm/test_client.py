@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from micobot.llm import AnswerError, EngineUnavailable, LLMClient, LLMError, ResponseCache
+from micobot.errors import LLMConfigError
+from micobot.llm import AnswerError, EngineUnavailable, LanguageModelError, LLMClient, ResponseCache
 from micobot.llm.client import extract_json
-from micobot.llm.settings import LLMConfigError, load_settings
+from micobot.llm.settings import load_settings
 from tests.llm.conftest import closed_port, fast
 from tests.llm.server import Reply, serve
 
@@ -141,7 +142,7 @@ def test_an_invalid_answer_is_fed_back_with_the_reason():
 def test_ask_gives_up_after_its_tries():
     with serve(lambda body: "") as server:
         client = LLMClient(fast(server.base_url, tries=3))
-        with pytest.raises(LLMError, match="no valid answer in 3 tries"):
+        with pytest.raises(LanguageModelError, match="no valid answer in 3 tries"):
             client.ask("test", QUESTION, extract_json)
     assert len(server.requests) == 3
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from micobot.errors import TaskFileError
-from micobot.llm import LLMClient, LLMError
+from micobot.llm import LanguageModelError, LLMClient
 from micobot.llm.costs import estimate_costs
 from micobot.taskfile import builtin_task_text, load_task
 from tests.clirun import micobot
@@ -96,7 +96,7 @@ def test_bad_estimates_are_fed_back_and_never_written(tmp_path: Path):
     before = path.read_text()
     with (
         serve(lambda body: json.dumps({"seconds": [3, -1, 4]})) as server,
-        pytest.raises(LLMError),
+        pytest.raises(LanguageModelError),
     ):
         estimate_costs(path, LLMClient(fast(server.base_url)))
     assert "give one per step, 5" in server.requests[1]["messages"][-1]["content"]

@@ -12,18 +12,12 @@ import pytest
 
 from micobot.dialog.acts import RobotAct, Speaker, Utterance
 from micobot.engines import EngineChoice, Engines
+from micobot.interaction import HumanView, Termination
 from micobot.llm import LLMClient
 from micobot.llm.human import LLMHumanPhrasing
 from micobot.llm.prompts import prompt_id
-from micobot.sim import (
-    Collaboration,
-    HumanProfile,
-    MicobotPolicy,
-    OfflineHuman,
-    layout_task,
-    run_episode,
-)
-from micobot.sim.collaboration import HumanView, Termination
+from micobot.methods import build
+from micobot.sim import Collaboration, HumanProfile, OfflineHuman, layout_task, run_episode
 from micobot.task import Task
 from micobot.world import World
 from tests.llm.conftest import closed_port, fast
@@ -40,7 +34,7 @@ def episode(
     **settings,
 ):
     engines = Engines(EngineChoice.of("llm"), fast(base_url, cache_dir=cache, **settings))
-    policy = MicobotPolicy(task, **engines.policy_parts(task))
+    policy = build("micobot", task, HumanProfile(), engines=engines).policy
     human = OfflineHuman(
         HumanProfile(p_help=p_help, initiative=0.1), phrasing=engines.human_phrasing()
     )

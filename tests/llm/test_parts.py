@@ -13,7 +13,8 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.phrasing import TemplateGeneration
 from micobot.dialog.understanding import OfflineParser
 from micobot.helpfulness import BetaSentimentHelpfulness
-from micobot.llm import LLMClient, LLMError
+from micobot.interaction import Move
+from micobot.llm import LanguageModelError, LLMClient
 from micobot.llm.allocator import LLMAllocator
 from micobot.llm.generation import LLMGeneration
 from micobot.llm.helpfulness import LLMHelpfulness
@@ -175,7 +176,7 @@ def test_a_faulty_program_is_requeried_with_the_reason_then_the_offline_one_runs
     assert p.faults.faults == 5
     assert client.usage.fallbacks == {"meta": 1}
     assert "fell back to the offline meta-planner" in p.faults.messages[-1]
-    assert decision.kind in ("do_next", "ask")
+    assert decision.move in (Move.DO_NEXT, Move.ASK)
 
 
 def test_a_dead_server_skips_the_requeries(task: Task):
@@ -199,7 +200,7 @@ def test_a_selection_block_replaces_the_default_strategy():
 def test_the_robots_line_is_the_models(task: Task):
     with serve(scripted('{"say": "Would you be so kind as to open the package?"}')) as server:
         gen = LLMGeneration(task, LLMClient(fast(server.base_url)))
-        line = gen.line("ask_for_human_help", (), (2, 3), np.random.default_rng(0))
+        line = gen.line(Move.ASK, (), (2, 3), np.random.default_rng(0))
     assert line == "Would you be so kind as to open the package?"
     sent = last_input(server.requests[0])
     assert sent["act"] == "ask_for_human_help"
@@ -212,12 +213,8 @@ def test_the_robots_line_is_the_models(task: Task):
 def test_a_bad_line_falls_back_to_the_template(task: Task, bad: str):
     with serve(scripted(bad)) as server:
         client = LLMClient(fast(server.base_url))
-        line = LLMGeneration(task, client).line(
-            "ask_for_human_help", (), (4,), np.random.default_rng(1)
-        )
-    template = TemplateGeneration(task).line(
-        "ask_for_human_help", (), (4,), np.random.default_rng(1)
-    )
+        line = LLMGeneration(task, client).line(Move.ASK, (), (4,), np.random.default_rng(1))
+    template = TemplateGeneration(task).line(Move.ASK, (), (4,), np.random.default_rng(1))
     assert line == template
     assert client.usage.fallbacks == {"nlg": 1}
     assert client.usage.invalid == 3
@@ -288,7 +285,7 @@ def test_the_allocator_raises_when_every_answer_is_wrong(task: Task):
         pass
     with serve(scripted('{"allocation": "RH"}')) as server:
         allocator = LLMAllocator(task, LLMClient(fast(server.base_url)))
-        with pytest.raises(LLMError):
+        with pytest.raises(LanguageModelError):
             allocator.allocate(World(task).initial_state(), 3, [])
     assert "2 letters" not in server.requests[1]["messages"][-1]["content"]  # 2 were right
 
@@ -299,7 +296,7 @@ def test_faithful_answers_are_valid_for_every_prompt(task: Task):
     with serve(Faithful(task)) as server:
         client = LLMClient(fast(server.base_url))
         LLMParser(task, client).parse("Sure, I'll open it.", pending=[2, 3], next_step=2)
-        LLMGeneration(task, client).line("propose_split", (2,), (3,), np.random.default_rng(0))
+        LLMGeneration(task, client).line(Move.PROPOSE_SPLIT, (2,), (3,), np.random.default_rng(0))
         LLMHelpfulness(client).observe(HumanAct.ACCEPT, 0.0, answered_request=True, text="ok")
         LLMAllocator(task, client).allocate(World(task).initial_state(), 0, [])
         meta = LLMMetaPlanner(task, client)

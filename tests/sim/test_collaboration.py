@@ -11,19 +11,16 @@ import pytest
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
-from micobot.sim import (
-    AskForHelpPolicy,
-    Collaboration,
-    HumanProfile,
+from micobot.interaction import (
     HumanTurn,
     HumanView,
-    OfflineHuman,
+    Move,
     RobotAction,
     SimulatedHuman,
     Termination,
-    layout_task,
-    run_episode,
 )
+from micobot.robot import AskForHelpPolicy
+from micobot.sim import Collaboration, HumanProfile, OfflineHuman, layout_task, run_episode
 from micobot.task import Task
 from micobot.taskfile import builtin_task_text, load_task, parse_task
 
@@ -97,7 +94,7 @@ def ended(c: Collaboration) -> Termination | None:
     return c.termination
 
 
-def ask(*steps: int, act: RobotAct = RobotAct.ASK_FOR_HELP) -> RobotAction:
+def ask(*steps: int, act: Move = Move.ASK) -> RobotAction:
     return RobotAction.say(act, "Could you please do this for me?", human_steps=steps)
 
 
@@ -194,7 +191,7 @@ def test_infeasible_twice_in_a_row():
 
 @pytest.mark.parametrize(
     "between",
-    [RobotAction.wait(), RobotAction.say(RobotAct.ASK_FOR_HELP, "Hmm.")],
+    [RobotAction.wait(), RobotAction.say(Move.ASK, "Hmm.")],
     ids=["wait", "say"],
 )
 def test_infeasible_attempts_not_in_a_row_do_not_end_the_episode(between):
@@ -214,7 +211,7 @@ def test_human_refused_twice():
     c.step(ask(0, 1, 2))
     c.step(ask(OPEN_PACKAGE))
     assert ended(c) is None
-    c.step(ask(OPEN_PACKAGE, act=RobotAct.EXPLAIN_INCAPABILITY))
+    c.step(ask(OPEN_PACKAGE, act=Move.EXPLAIN))
     assert ended(c) is Termination.HUMAN_REFUSED_TWICE
     summary = c.summary()
     assert summary["termination"] == "human_refused_twice"
@@ -377,7 +374,7 @@ def test_speech_takes_time_by_the_word_and_waiting_takes_its_declared_seconds():
     c = collab(POUR, SilentHuman())
     c.step(RobotAction.wait())
     assert c.time_s == c.wait_s > 0
-    c.step(RobotAction.say(RobotAct.ASK_FOR_HELP, "one two three four"))
+    c.step(RobotAction.say(Move.ASK, "one two three four"))
     assert c.time_s == pytest.approx(c.wait_s + 4 * c.speech_s_per_word)
 
 
@@ -386,7 +383,7 @@ def test_the_human_sees_what_the_robot_said_and_did():
     c = collab(POUR, human)
     assert c.observe(None).human_utterance is not None
     assert c.events[0].speaker is Speaker.HUMAN
-    c.step(ask(0, act=RobotAct.PROPOSE_SPLIT))
+    c.step(ask(0, act=Move.PROPOSE_SPLIT))
     c.step(RobotAction.do(1))
     first, second = human.views
     assert first.robot_utterance is not None

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import pytest
 
+from micobot.interaction import Termination
+from micobot.robot import AskForHelpPolicy
 from micobot.sim import (
-    AskForHelpPolicy,
     Collaboration,
     EpisodeResult,
     HumanProfile,
     OfflineHuman,
-    Termination,
     layout_task,
     run_episode,
 )

@@ -11,7 +11,8 @@ import pytest
 
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.phrasing import templates
-from micobot.sim import HumanProfile, HumanTurn, HumanView, Mood, OfflineHuman
+from micobot.interaction import HumanTurn, HumanView
+from micobot.sim import HumanProfile, Mood, OfflineHuman
 from micobot.task import Task
 from micobot.taskfile import load_task
 from micobot.world import World
@@ -130,7 +131,7 @@ def test_an_explained_split_gets_both_bonuses_or_the_larger(bonuses, expected):
 
 def test_the_bonus_rule_is_add_or_max():
     with pytest.raises(ValueError, match="bonuses must be add or max"):
-        HumanProfile(bonuses="sum")
+        HumanProfile(bonuses="sum")  # type: ignore[arg-type]  # a name from a flag
 
 
 def test_a_split_asking_less_than_the_last_request_gets_the_bonus():

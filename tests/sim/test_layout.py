@@ -7,7 +7,8 @@ import itertools
 import numpy as np
 import pytest
 
-from micobot.sim import LayoutError, layout_task
+from micobot.errors import LayoutError
+from micobot.sim import layout_task
 from micobot.taskfile import builtin_task_text, builtin_tasks, load_task, parse_task
 from micobot.world import World
 

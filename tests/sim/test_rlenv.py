@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import micobot.sim
-from micobot.sim.collaboration import ActionKind
+from micobot.interaction import Move
 from micobot.sim.humans import HumanProfile
 from micobot.sim.rlenv import (
     HUMAN_ACTS,
@@ -73,14 +73,14 @@ def test_actions_map_to_asking_doing_a_step_or_waiting():
     decode = ActionDecoder(task)
     rng = np.random.default_rng(0)
     ask = decode([1, 4], 2, rng)
-    assert ask.kind is ActionKind.SAY
+    assert ask.move is Move.ASK
     assert ask.utterance is not None
     assert ask.utterance.human_steps == (2,)
     assert ask.utterance.act.value == "ask_for_human_help"
     assert decode([0, 4], 2, rng).step == 4
-    assert decode([0, 4], 2, rng).kind is ActionKind.DO
-    assert decode([0, 5], 2, rng).kind is ActionKind.WAIT
-    assert decode([1, 0], 5, rng).kind is ActionKind.WAIT  # nothing left to do
+    assert decode([0, 4], 2, rng).move is Move.DO_NEXT
+    assert decode([0, 5], 2, rng).move is Move.WAIT
+    assert decode([1, 0], 5, rng).move is Move.WAIT  # nothing left to do
 
 
 def test_reward_is_sparse_and_only_for_the_whole_task():

@@ -10,9 +10,10 @@ from typing import Any
 import pexpect
 import pytest
 
+from micobot.person import QuitChat, TerminalHuman
 from micobot.program.sandbox import Sandbox
-from micobot.sim import Collaboration, MicobotPolicy, layout_task, run_episode
-from micobot.sim.terminal import QuitChat, TerminalHuman
+from micobot.robot import MicobotPolicy
+from micobot.sim import Collaboration, layout_task, run_episode
 from micobot.taskfile import load_task
 
 TASK = load_task("pour_package")
@@ -63,7 +64,7 @@ def test_long_lines_are_cut():
     person.max_chars = 50
     sim = Collaboration(TASK, layout_task(TASK), person)
     sim.reset(0)
-    from micobot.sim.collaboration import RobotAction
+    from micobot.interaction import RobotAction
 
     sim.step(RobotAction.wait())
     assert all(len(e.text) <= 50 for e in sim.events if e.speaker.value == "human")

@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("fastapi", reason="the web extra is not installed: pip install -e '.[web]'")
 
-from micobot.engines import EngineChoice
+from micobot.engines import Engine, EngineChoice
 from micobot.taskfile import load_task
 from micobot.web import SessionSettings
 from tests.llm.conftest import fast
@@ -21,7 +21,8 @@ from tests.web.test_api import play_yes_to_the_end, start
 def test_a_whole_episode_with_the_model_understanding_and_speaking(make_client, tmp_path: Path):
     with serve(Faithful(load_task("pour_package"))) as server:
         client = make_client(
-            engines=EngineChoice(nlu="llm", nlg="llm", p_help="llm"), llm=fast(server.base_url)
+            engines=EngineChoice(nlu=Engine.LLM, nlg=Engine.LLM, p_help=Engine.LLM),
+            llm=fast(server.base_url),
         )
         state = play_yes_to_the_end(client, start(client))
     assert state["summary"]["success"]

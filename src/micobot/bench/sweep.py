@@ -24,13 +24,14 @@ from typing import Any
 
 import numpy as np
 
-from micobot.baselines import METHODS, NEEDS_LLM
 from micobot.bench.metrics import record_label, task_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.settings import LLMSettings
+from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, build
+from micobot.robot import MicobotPolicy
 from micobot.sim.collaboration import Collaboration
-from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
+from micobot.sim.humans import Bonuses, HumanProfile, Mood, OfflineHuman
 from micobot.sim.layout import GridLayout, layout_task
 from micobot.sim.runner import run_episode
 from micobot.task import Task
@@ -98,7 +99,7 @@ def plan_sweep(
     engine = EngineChoice.from_label(engine).label()
     if alpha is not None and not alpha > 0:
         raise ValueError(f"alpha must be positive, got {alpha}")
-    HumanProfile(bonuses=bonuses)  # raises for anything but add or max
+    Bonuses.parse(bonuses)
     for mood in moods:
         Mood(mood)
     for p in p_helps:
@@ -164,19 +165,23 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     if job.alpha is not None:  # every method weighs the person's effort the same way
         task = task.model_copy(update={"alpha": job.alpha})
     profile = HumanProfile(
-        p_help=job.p_help, mood=Mood(job.mood), initiative=job.initiative, bonuses=job.bonuses
+        p_help=job.p_help,
+        mood=Mood(job.mood),
+        initiative=job.initiative,
+        bonuses=Bonuses(job.bonuses),
     )
     engines = _engines(job.engine, settings if job.needs_llm else None)
-    p_c = job.p_c if job.p_c is not None else 0.5
-    setup = METHODS[job.method](task, profile, _sandbox(), p_c, engines)
-    policy = setup.policy
+    options = RobotOptions(p_c=job.p_c if job.p_c is not None else 0.5)
+    setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
     human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
     meter = engines.client if job.needs_llm else None
-    result = run_episode(world, policy, job.seed, meter=meter)
-    planner = getattr(policy, "planner", None)
-    estimates = list(getattr(getattr(planner, "estimator", None), "history", []) or [])
-    against = [list(pair) for pair in getattr(planner, "against_rate", [])]
+    result = run_episode(world, setup.policy, job.seed, meter=meter)
+    estimates: list[float] = []
+    against: list[list[float]] = []
+    if isinstance(setup.policy, MicobotPolicy):  # the methods that estimate p_H from words
+        estimates = list(setup.policy.planner.estimator.history)
+        against = [list(pair) for pair in setup.policy.planner.against_rate]
     return {
         "key": job.key,
         **asdict(job),

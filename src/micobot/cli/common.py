@@ -3,16 +3,21 @@ loading tasks, and the episode helpers."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import IO, TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.markup import escape
 
 from micobot.errors import MicobotError
-from micobot.task import Task
+from micobot.interaction import Event, EventKind
+from micobot.task import Step, Task
 from micobot.taskfile import load_task
+
+if TYPE_CHECKING:
+    from micobot.engines import Engines
 
 app = typer.Typer(
     name="micobot",
@@ -82,36 +87,62 @@ LlmCacheOption = Annotated[
 ]
 
 
-def engines_from_flags(
-    engine: str,
-    parts: tuple[str | None, str | None, str | None, str | None, str | None] = (None,) * 5,
-    llm: tuple[Path | None, str | None, str | None, float | None, Path | None] = (None,) * 5,
-    *,
-    need_llm: bool = False,
-) -> Any:
+@dataclass(frozen=True)
+class EngineFlags:
+    """The language-engine flags of a command, as given (``None``: not given).
+
+    Attributes:
+        engine: ``--engine``, the engine of every part not named.
+        meta, nlu, nlg, p_help, human: ``--meta-planner``, ``--nlu``, ``--nlg``,
+            ``--p-help-estimator``, ``--human-engine``.
+        config, base_url, model, timeout_s, cache_dir: ``--llm-config``,
+            ``--llm-base-url``, ``--llm-model``, ``--llm-timeout``, ``--llm-cache``.
+    """
+
+    engine: str = "offline"
+    meta: str | None = None
+    nlu: str | None = None
+    nlg: str | None = None
+    p_help: str | None = None
+    human: str | None = None
+    config: Path | None = None
+    base_url: str | None = None
+    model: str | None = None
+    timeout_s: float | None = None
+    cache_dir: Path | None = None
+
+
+def engines_from_flags(flags: EngineFlags, *, need_llm: bool = False) -> Engines:
     """The language engines the flags ask for (settings only when a model is used).
 
     Args:
-        engine: ``--engine``.
-        parts: ``--meta-planner``, ``--nlu``, ``--nlg``, ``--p-help-estimator``,
-            ``--human-engine`` (``None``: as ``--engine``).
-        llm: ``--llm-config``, ``--llm-base-url``, ``--llm-model``, ``--llm-timeout``,
-            ``--llm-cache``.
+        flags: The command's engine flags.
         need_llm: Load the settings even if no part uses the model (``--method llm``).
     """
-    from micobot.engines import PARTS, EngineChoice, Engines
+    from micobot.engines import EngineChoice, Engines  # the client imports openai: lazily
     from micobot.llm.settings import load_settings
 
     try:
-        choice = EngineChoice.of(engine, **dict(zip(PARTS, parts, strict=True)))
+        choice = EngineChoice.of(
+            flags.engine,
+            meta=flags.meta,
+            nlu=flags.nlu,
+            nlg=flags.nlg,
+            p_help=flags.p_help,
+            human=flags.human,
+        )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
     settings = None
     if choice.uses_llm or need_llm:
-        config, base_url, model, timeout, cache = llm
-        overrides = {"base_url": base_url, "model": model, "timeout_s": timeout, "cache_dir": cache}
+        overrides = {
+            "base_url": flags.base_url,
+            "model": flags.model,
+            "timeout_s": flags.timeout_s,
+            "cache_dir": flags.cache_dir,
+        }
         try:
-            settings = load_settings(overrides, config=config)
+            settings = load_settings(overrides, config=flags.config)
         except MicobotError as exc:
             raise fail(exc) from None
     return Engines(choice, settings)
@@ -146,31 +177,26 @@ def load(spec: str) -> Task:
         raise fail(exc) from None
 
 
-def print_event(event: Any) -> None:
+def print_event(event: Event) -> None:
     who = "[green]robot[/]" if event.speaker.value == "robot" else "[blue]human[/]"
-    if event.kind == "say":
+    step = event.step + 1 if event.step is not None else "?"
+    if event.kind is EventKind.SAY:
         console.print(f"{who} [dim]({escape(event.act or '')})[/] {escape(event.text)}")
-    elif event.kind == "do":
-        console.print(f"{who} [dim]does[/] step {event.step + 1}: {escape(event.text)}")
-    elif event.kind == "blocked":
+    elif event.kind is EventKind.DO:
+        console.print(f"{who} [dim]does[/] step {step}: {escape(event.text)}")
+    elif event.kind is EventKind.BLOCKED:
         console.print(f"{who} [yellow]blocked by the operator[/]: {escape(event.text)}")
     else:
         console.print(f"{who} [red]fails[/] {escape(event.text)}")
 
 
-def operator_gate(task: Task) -> Any:
-    """The simulator's skills behind the operator's confirm-or-block prompt."""
-    from micobot.executors import OperatorGate
-    from micobot.sim.collaboration import SimulatedSkills
-
-    def ask_operator(step: Any) -> bool:
-        question = f"operator: let the robot do step {step.number}, {step.primitive}?"
-        return typer.confirm(question, default=True)
-
-    return OperatorGate(SimulatedSkills(task), ask_operator)
+def ask_operator(step: Step) -> bool:
+    """The operator's confirm-or-block prompt for one physical action (``--confirm-physical``)."""
+    question = f"operator: let the robot do step {step.number}, {step.primitive}?"
+    return typer.confirm(question, default=True)
 
 
-def open_log(path: Path) -> Any:
+def open_log(path: Path) -> IO[str]:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         return path.open("a", encoding="utf-8")

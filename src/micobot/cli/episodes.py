@@ -10,6 +10,7 @@ import typer
 from rich.markup import escape
 
 from micobot.cli.common import (
+    EngineFlags,
     EngineOption,
     EstimatorOption,
     HumanEngineOption,
@@ -24,6 +25,7 @@ from micobot.cli.common import (
     QrOption,
     TaskOption,
     app,
+    ask_operator,
     check_render_target,
     console,
     engines_from_flags,
@@ -31,13 +33,13 @@ from micobot.cli.common import (
     fail,
     load,
     open_log,
-    operator_gate,
     print_event,
     print_usage,
     save_frames,
 )
+from micobot.dialog.acts import Speaker
 from micobot.errors import MicobotError
-from micobot.world import World
+from micobot.interaction import Event, EventKind, Observation, RobotAction
 
 
 @app.command()
@@ -63,7 +65,7 @@ def run(
         str,
         typer.Option(
             help="micobot (the dialog stack), ask (the plain first policy), llm (the pure-LLM "
-            "baseline) or rl (the RL baseline)."
+            "baseline), rl (the RL baseline), or any method of `micobot bench` but recb."
         ),
     ] = "micobot",
     initiative: Annotated[
@@ -105,12 +107,11 @@ def run(
     ] = False,
 ) -> None:
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
-    from micobot.robotq import robot_q
+    from micobot.methods import METHODS, RobotOptions, build
+    from micobot.planner import Initiative
     from micobot.sim import (
-        AskForHelpPolicy,
         Collaboration,
         HumanProfile,
-        MicobotPolicy,
         Mood,
         OfflineHuman,
         layout_task,
@@ -140,56 +141,49 @@ def run(
         layout = layout_task(the_task)
     except MicobotError as exc:
         raise fail(exc) from None
-    if method not in ("micobot", "ask", "llm", "rl"):
-        raise typer.BadParameter(f"'{method}': use micobot, ask, llm or rl", param_hint="--method")
-    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
-    engines = engines_from_flags(
+    runnable = [m for m in METHODS if m != "recb"]  # RECB needs MICoBot's measured share
+    if method not in runnable:
+        raise typer.BadParameter(f"'{method}': use {', '.join(runnable)}", param_hint="--method")
+    flags = EngineFlags(
         engine,
-        parts,
-        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
-        need_llm=method == "llm",
+        meta_planner,
+        nlu,
+        nlg,
+        p_help_estimator,
+        human_engine,
+        llm_config,
+        llm_base_url,
+        llm_model,
+        llm_timeout,
+        llm_cache,
     )
-    robot = operator_gate(the_task) if confirm_physical else None
-    human = OfflineHuman(profile, phrasing=engines.human_phrasing())
-    sim = Collaboration(the_task, layout, human, robot=robot)
-    try:
-        q_robot = robot_q(sim.world, qr)
-    except MicobotError as exc:
-        raise fail(exc) from None
-    if initiative not in ("mixed", "robot", "human"):
+    engines = engines_from_flags(flags, need_llm=METHODS[method].needs_llm)
+    initiatives = [i.value for i in Initiative]
+    if initiative not in initiatives:
         raise typer.BadParameter(
-            f"'{initiative}': use mixed, robot or human", param_hint="--initiative"
+            f"'{initiative}': use {', '.join(initiatives)}", param_hint="--initiative"
         )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
-    policy: Any
-    if method == "rl":
-        from micobot.rl import RLPolicy
-
-        try:
-            policy = RLPolicy(the_task)
-        except MicobotError as exc:
-            raise fail(exc) from None
-    elif method == "ask":
-        policy = AskForHelpPolicy(the_task, alpha=alpha, hierarchy=hierarchy, q_robot=q_robot)
-    elif method == "llm":
-        from micobot.baselines import LLMAllocationPolicy
-
-        policy = LLMAllocationPolicy(the_task, engines)
-    else:
-        policy = MicobotPolicy(
-            the_task,
-            alpha=alpha,
-            hierarchy=hierarchy,
-            q_robot=q_robot,
-            initiative=initiative,
-            fixed_p_help=fixed_p_help,
-            **engines.policy_parts(the_task),
-        )
+    options = RobotOptions(
+        alpha=alpha,
+        qr=qr,
+        hierarchy=hierarchy,
+        initiative=Initiative(initiative),
+        fixed_p_help=fixed_p_help,
+        confirm=ask_operator if confirm_physical else None,
+    )
+    try:
+        setup = build(method, the_task, profile, options=options, engines=engines)
+    except MicobotError as exc:
+        raise fail(exc) from None
+    human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
+    sim = Collaboration(the_task, layout, human, robot=setup.robot)
+    policy = setup.policy
     renderer = Renderer(sim.world, layout, 16) if render is not None else None
     frames: list[Any] = []
 
-    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+    def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
         if renderer is not None:
             frames.append(renderer.frame(observation.state))
         if not as_json:
@@ -238,7 +232,9 @@ def parse(
 ) -> None:
     """Understand one human utterance: its act and its steps (offline parser by default)."""
     from micobot.dialog.understanding import OfflineParser
+    from micobot.engines import Engine
     from micobot.llm.understanding import LLMParser
+    from micobot.planner import Understanding
 
     the_task = load(task)
     n = len(the_task.steps)
@@ -248,18 +244,23 @@ def parse(
     ]:
         if not 1 <= value <= n:
             raise typer.BadParameter(f"the task has steps 1 to {n}", param_hint=hint)
-    engines = engines_from_flags(
+    flags = EngineFlags(
         engine,
-        (None, nlu, None, None, None),
-        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+        nlu=nlu,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout_s=llm_timeout,
+        cache_dir=llm_cache,
     )
-    parser: Any = (
+    engines = engines_from_flags(flags)
+    parser: Understanding = (
         LLMParser(the_task, engines.client)
-        if engines.choice.nlu == "llm"
+        if engines.choice.nlu is Engine.LLM
         else OfflineParser(the_task)
     )
     result = parser.parse(
-        utterance, pending=[p - 1 for p in pending_step or ()], next_step=next_step - 1
+        utterance, pending=tuple(p - 1 for p in pending_step or ()), next_step=next_step - 1
     )
     usage = engines.usage.summary() if engines.usage is not None else {}
     if as_json:
@@ -278,7 +279,10 @@ def parse(
 def chat(
     task: TaskOption = "pour_package",
     seed: Annotated[int, typer.Option(min=0, help="The episode's seed (the robot's luck).")] = 0,
-    method: Annotated[str, typer.Option(help="micobot or ask.")] = "micobot",
+    method: Annotated[
+        str,
+        typer.Option(help="micobot, ask, or an ablation that can play with a person (r-init ...)."),
+    ] = "micobot",
     qr: QrOption = "default",
     confirm_physical: Annotated[
         bool, typer.Option(help="Show each physical action and wait for confirm or block.")
@@ -298,37 +302,40 @@ def chat(
     ),
 ) -> None:
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
-    from micobot.robotq import robot_q
-    from micobot.sim import AskForHelpPolicy, Collaboration, MicobotPolicy, layout_task, run_episode
-    from micobot.sim.progress import latest_allocation
-    from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
+    from micobot.methods import METHODS, RobotOptions, build
+    from micobot.person import QuitChat, TerminalHuman, plan_tree
+    from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
 
     the_task = load(task)
-    if method not in ("micobot", "ask"):
-        raise typer.BadParameter(f"'{method}': use micobot or ask", param_hint="--method")
+    playable = [name for name, m in METHODS.items() if m.with_people]
+    if method not in playable:
+        raise typer.BadParameter(f"'{method}': use {', '.join(playable)}", param_hint="--method")
+    flags = EngineFlags(
+        engine,
+        meta_planner,
+        nlu,
+        nlg,
+        p_help_estimator,
+        "offline",
+        llm_config,
+        llm_base_url,
+        llm_model,
+        llm_timeout,
+        llm_cache,
+    )
+    engines = engines_from_flags(flags)
+    options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None)
     try:
         layout = layout_task(the_task)
-        world_q = robot_q(World(the_task), qr)
+        setup = build(method, the_task, HumanProfile(), options=options, engines=engines)
     except MicobotError as exc:
         raise fail(exc) from None
-    engines = engines_from_flags(
-        engine,
-        (meta_planner, nlu, nlg, p_help_estimator, "offline"),
-        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
-    )
-    policy: Any = (
-        MicobotPolicy(the_task, q_robot=world_q, **engines.policy_parts(the_task))
-        if method == "micobot"
-        else AskForHelpPolicy(the_task, q_robot=world_q)
-    )
-    holder: dict[str, Any] = {}
+    policy = setup.policy
+    holder: dict[str, Collaboration] = {}
 
     def state_text() -> str:
         sim = holder["sim"]
-        notes = policy.annotations()
-        allocation, start = latest_allocation(notes, sim.next_step)
-        p_help = float(notes.get("p_help", 0.5))
-        return plan_tree(the_task, tuple(sim.done_by), sim.next_step, allocation, start, p_help)
+        return plan_tree(the_task, tuple(sim.done_by), sim.next_step, policy.report())
 
     def read(prompt: str) -> str:
         try:
@@ -336,14 +343,13 @@ def chat(
         except EOFError:
             return "/quit"
 
-    robot = operator_gate(the_task) if confirm_physical else None
     person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
-    sim = Collaboration(the_task, layout, person, robot=robot)
+    sim = Collaboration(the_task, layout, person, robot=setup.robot)
     holder["sim"] = sim
 
-    def on_turn(observation: Any, action: Any, events: list[Any]) -> None:
+    def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
         for e in events:
-            if e.speaker.value == "human" and e.kind == "do":
+            if e.speaker is Speaker.HUMAN and e.kind is EventKind.DO and e.step is not None:
                 typer.echo(f"you did step {e.step + 1}: {e.text}")
 
     handle = open_log(log)
@@ -422,11 +428,20 @@ def serve(
             "start sessions (there are no accounts); see docs/web.md",
             soft_wrap=True,
         )
-    engines = engines_from_flags(
+    flags = EngineFlags(
         engine,
-        ("offline", nlu, nlg, p_help_estimator, "offline"),
-        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
+        "offline",
+        nlu,
+        nlg,
+        p_help_estimator,
+        "offline",
+        llm_config,
+        llm_base_url,
+        llm_model,
+        llm_timeout,
+        llm_cache,
     )
+    engines = engines_from_flags(flags)
     settings = SessionSettings(
         confirm_physical=confirm_physical,
         ttl_s=session_ttl,

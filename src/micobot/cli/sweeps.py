@@ -10,6 +10,7 @@ import typer
 from rich.markup import escape
 
 from micobot.cli.common import (
+    EngineFlags,
     EngineOption,
     EstimatorOption,
     HumanEngineOption,
@@ -85,7 +86,7 @@ def bench(
     from rich.progress import Progress
 
     from micobot import bench as sweep
-    from micobot.baselines import NEEDS_LLM
+    from micobot.methods import NEEDS_LLM
 
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
@@ -98,13 +99,20 @@ def bench(
             except MicobotError as exc:
                 raise fail(exc) from None
     names = [m.strip() for m in methods.split(",") if m.strip()]
-    parts = (meta_planner, nlu, nlg, p_help_estimator, human_engine)
-    engines = engines_from_flags(
+    flags = EngineFlags(
         engine,
-        parts,
-        (llm_config, llm_base_url, llm_model, llm_timeout, llm_cache),
-        need_llm=bool(NEEDS_LLM & set(names)),
+        meta_planner,
+        nlu,
+        nlg,
+        p_help_estimator,
+        human_engine,
+        llm_config,
+        llm_base_url,
+        llm_model,
+        llm_timeout,
+        llm_cache,
     )
+    engines = engines_from_flags(flags, need_llm=bool(NEEDS_LLM & set(names)))
     try:
         jobs = sweep.plan_sweep(
             tasks,

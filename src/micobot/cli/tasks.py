@@ -11,6 +11,7 @@ from rich.table import Table
 from rich.tree import Tree
 
 from micobot.cli.common import (
+    EngineFlags,
     EngineOption,
     LlmCacheOption,
     LlmConfigOption,
@@ -125,9 +126,15 @@ def tasks_estimate_costs(
         raise typer.BadParameter("estimating costs needs a language model: --engine llm")
     if not file.is_file():
         raise typer.BadParameter(f"no task file at {file}", param_hint="FILE")
-    engines = engines_from_flags(
-        engine, llm=(llm_config, llm_base_url, llm_model, llm_timeout, llm_cache)
+    flags = EngineFlags(
+        engine,
+        config=llm_config,
+        base_url=llm_base_url,
+        model=llm_model,
+        timeout_s=llm_timeout,
+        cache_dir=llm_cache,
     )
+    engines = engines_from_flags(flags)
     try:
         estimates = estimate_costs(file, engines.client, dry_run=dry_run)
     except MicobotError as exc:

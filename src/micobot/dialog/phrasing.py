@@ -12,13 +12,17 @@ import re
 from collections.abc import Mapping, Sequence
 from functools import cache
 from importlib import resources
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import yaml
 
+from micobot.agent import Agent
 from micobot.skills import DEFAULT_SKILLS
 from micobot.task import Task
+
+if TYPE_CHECKING:
+    from micobot.interaction import Move
 
 
 @cache
@@ -95,48 +99,46 @@ def fill(template: str, **slots: str) -> str:
 
 
 class Generation(Protocol):
-    """The robot's words for a verbal primitive (templates, or a language model)."""
+    """The robot's words for a verbal move (templates, or a language model)."""
 
     def line(
         self,
-        key: str,
+        move: Move,
         robot_steps: Sequence[int],
         human_steps: Sequence[int],
         rng: np.random.Generator,
         *,
         dialog: Sequence[tuple[str, str]] = (),
     ) -> str:
-        """One line for ``key`` (a verbal primitive: ``ask_for_human_help``,
-        ``propose_split``, ``explain_incapability``, ``respond_accept``, ``respond_reject``,
-        ``respond_thanks``) about the given 0-based steps; ``dialog`` is the latest
+        """One line saying ``move`` about the given 0-based steps; ``dialog`` is the latest
         ``(speaker, text)`` lines."""
         ...
 
 
 class TemplateGeneration:
-    """The offline engine's words: a template from ``robot.yaml``, its slots filled with
-    the steps in words."""
+    """The offline engine's words: a template from ``robot.yaml`` (the move's key in
+    :data:`~micobot.interaction.MOVES`), its slots filled with the steps in words."""
 
     def __init__(self, task: Task) -> None:
         self.task = task
 
     def line(
         self,
-        key: str,
+        move: Move,
         robot_steps: Sequence[int],
         human_steps: Sequence[int],
         rng: np.random.Generator,
         *,
         dialog: Sequence[tuple[str, str]] = (),
     ) -> str:
-        task = self.task
-        if key == "propose_split":
+        task, spec = self.task, move.spec
+        key = spec.template_for(robot_steps)
+        if spec.about is None:
             slots = {
                 "robot_part": describe_steps(task, robot_steps, rng),
                 "human_part": describe_steps(task, human_steps, rng),
             }
-        elif key in ("respond_accept", "respond_thanks"):
-            slots = {"steps": describe_steps(task, robot_steps, rng)}
         else:
-            slots = {"steps": describe_steps(task, human_steps, rng)}
+            steps = robot_steps if spec.about is Agent.ROBOT else human_steps
+            slots = {"steps": describe_steps(task, steps, rng)}
         return fill(choose(templates("robot")[key], rng), **slots)

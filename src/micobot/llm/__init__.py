@@ -2,23 +2,24 @@
 
 from __future__ import annotations
 
+from micobot.errors import LLMConfigError
 from micobot.llm.client import (
     AnswerError,
     EngineUnavailable,
+    LanguageModelError,
     LLMClient,
-    LLMError,
     ResponseCache,
     Usage,
 )
-from micobot.llm.settings import LLMConfigError, LLMSettings, load_settings
+from micobot.llm.settings import LLMSettings, load_settings
 
 __all__ = [
     "AnswerError",
     "EngineUnavailable",
     "LLMClient",
     "LLMConfigError",
-    "LLMError",
     "LLMSettings",
+    "LanguageModelError",
     "ResponseCache",
     "Usage",
     "load_settings",

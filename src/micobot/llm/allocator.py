@@ -33,7 +33,7 @@ class LLMAllocator:
         """The agents of steps ``next_step`` to the last.
 
         Raises:
-            LLMError: when the model gives no valid allocation.
+            LanguageModelError: when the model gives no valid allocation.
         """
         task = self.task
         remaining = task.steps[next_step:]

@@ -27,19 +27,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
-from micobot.errors import EngineUnavailable, LanguageModelError
+from micobot.errors import AnswerError, EngineUnavailable, LanguageModelError, MalformedResponse
 from micobot.llm.settings import LLMSettings
 
 T = TypeVar("T")
 Message = Mapping[str, str]
 
-
-LLMError = LanguageModelError
-__all__ = ["AnswerError", "EngineUnavailable", "LLMClient", "LLMError", "ResponseCache", "Usage"]
-
-
-class AnswerError(ValueError):
-    """An answer does not have the required form; the message says why, for the model."""
+__all__ = [
+    "AnswerError",
+    "EngineUnavailable",
+    "LLMClient",
+    "LanguageModelError",
+    "MalformedResponse",
+    "ResponseCache",
+    "Usage",
+]
 
 
 @dataclass
@@ -239,7 +241,7 @@ class LLMClient:
         """Ask until ``parse`` accepts an answer; each rejection is fed back with its reason.
 
         Raises:
-            LLMError: after ``tries`` invalid answers, or when the server fails.
+            LanguageModelError: after ``tries`` invalid answers, or when the server fails.
         """
         attempts = tries if tries is not None else self.settings.tries
         conversation = list(messages)
@@ -257,7 +259,7 @@ class LLMClient:
                     {"role": "assistant", "content": text[:4000]},
                     {"role": "user", "content": retry_message(reason)},
                 ]
-        raise LLMError(f"{part}: no valid answer in {attempts} tries (last: {reason})")
+        raise LanguageModelError(f"{part}: no valid answer in {attempts} tries (last: {reason})")
 
 
 def retry_message(reason: str) -> str:
@@ -302,10 +304,6 @@ def _read_response(response: Any) -> tuple[str, int]:
 def _part_text(part: Any) -> str:
     text = part.get("text") if isinstance(part, dict) else getattr(part, "text", None)
     return text if isinstance(text, str) else ""
-
-
-class MalformedResponse(ValueError):
-    """The server's answer is not a chat completion."""
 
 
 def _describe(exc: Exception) -> str:

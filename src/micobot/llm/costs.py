@@ -47,7 +47,7 @@ def estimate_costs(path: Path, client: LLMClient, *, dry_run: bool = False) -> l
 
     Raises:
         TaskFileError: when the file is malformed in any other way.
-        LLMError: when the model gives no valid estimate.
+        LanguageModelError: when the model gives no valid estimate.
     """
     text = path.read_text(encoding="utf-8")
     try:

@@ -7,8 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from micobot.dialog.phrasing import TemplateGeneration, describe_steps
+from micobot.interaction import Move
 from micobot.llm.answers import spoken_line
-from micobot.llm.client import LLMClient, LLMError
+from micobot.llm.client import LanguageModelError, LLMClient
 from micobot.llm.prompts import prompt
 from micobot.task import Task
 
@@ -28,7 +29,7 @@ class LLMGeneration:
 
     def line(
         self,
-        key: str,
+        move: Move,
         robot_steps: Sequence[int],
         human_steps: Sequence[int],
         rng: np.random.Generator,
@@ -38,13 +39,13 @@ class LLMGeneration:
         task = self.task
         data = {
             "task": task.title,
-            "act": key,
+            "act": move.spec.template_for(robot_steps),
             "robot_steps": describe_steps(task, robot_steps) if robot_steps else "",
             "human_steps": describe_steps(task, human_steps) if human_steps else "",
             "dialog": [{"speaker": s, "text": t} for s, t in dialog[-6:]],
         }
         try:
             return self.client.ask(self.part, prompt("speak").messages(data), spoken_line)
-        except LLMError as exc:
+        except LanguageModelError as exc:
             self.client.usage.fallback(self.part, str(exc))
-            return self.fallback.line(key, robot_steps, human_steps, rng, dialog=dialog)
+            return self.fallback.line(move, robot_steps, human_steps, rng, dialog=dialog)

@@ -7,7 +7,7 @@ from typing import Any
 from micobot.dialog.acts import HumanAct
 from micobot.helpfulness import HIGH, LOW, BetaSentimentHelpfulness, HelpfulnessEstimator
 from micobot.llm.answers import HelpAnswer, read
-from micobot.llm.client import LLMClient, LLMError
+from micobot.llm.client import LanguageModelError, LLMClient
 from micobot.llm.prompts import prompt
 
 WINDOW = 12  # the person's latest lines the model sees
@@ -50,7 +50,7 @@ class LLMHelpfulness:
         messages = prompt("helpfulness").messages({"said": self._said[-WINDOW:]})
         try:
             p = self.client.ask(self.part, messages, lambda a: read(HelpAnswer, a).p_help)
-        except LLMError as exc:
+        except LanguageModelError as exc:
             self.client.usage.fallback(self.part, str(exc))
             p = offline
         self._p = min(HIGH, max(LOW, p))

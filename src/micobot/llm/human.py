@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from micobot.llm.answers import spoken_line
-from micobot.llm.client import LLMClient, LLMError
+from micobot.llm.client import LanguageModelError, LLMClient
 from micobot.llm.prompts import prompt
 
 
@@ -32,6 +32,6 @@ class LLMHumanPhrasing:
     def __call__(self, request: Mapping[str, str]) -> str | None:
         try:
             return self.client.ask(self.part, prompt("human").messages(dict(request)), spoken_line)
-        except LLMError as exc:
+        except LanguageModelError as exc:
             self.client.usage.fallback(self.part, str(exc))
             return None

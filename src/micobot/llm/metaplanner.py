@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import re
 
+from micobot.errors import ProgramError
 from micobot.llm.client import LLMClient, Message, retry_message
 from micobot.llm.prompts import prompt, task_steps
-from micobot.program.api import Program, ProgramError
+from micobot.program.api import Program
 from micobot.program.metaplanner import Context, MetaPlanner, offline_strategy
 from micobot.task import Task
 

@@ -17,11 +17,7 @@ from urllib.parse import urlsplit
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from micobot.errors import MicobotError
-
-
-class LLMConfigError(MicobotError):
-    """The language-model settings are malformed (the message names the source and field)."""
+from micobot.errors import LLMConfigError
 
 
 class LLMSettings(BaseModel):

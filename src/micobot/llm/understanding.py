@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 from micobot.dialog.understanding import OfflineParser, Parse
 from micobot.llm.answers import ParseAnswer, read, steps_in_range
-from micobot.llm.client import AnswerError, LLMClient, LLMError
+from micobot.llm.client import AnswerError, LanguageModelError, LLMClient
 from micobot.llm.prompts import prompt, task_objects, task_steps
 from micobot.task import Task
 
@@ -53,6 +53,6 @@ class LLMParser:
 
         try:
             return self.client.ask(self.part, prompt("understand").messages(data), check)
-        except LLMError as exc:
+        except LanguageModelError as exc:
             self.client.usage.fallback(self.part, str(exc))
             return self.fallback.parse(text, pending=pending, next_step=next_step)

@@ -2,12 +2,8 @@
 
 from __future__ import annotations
 
-from micobot.program.allowlist import (
-    ALLOWED_BUILTINS,
-    ALLOWED_METHODS,
-    ProgramRejected,
-    check_program,
-)
+from micobot.errors import ProgramRejected
+from micobot.program.allowlist import ALLOWED_BUILTINS, ALLOWED_METHODS, check_program
 from micobot.program.plaindata import MAX_DATA_DEPTH, PlainData, Scalar
 from micobot.program.sandbox import Call, ProgramFault, Sandbox
 

@@ -15,7 +15,7 @@ import warnings
 from collections.abc import Collection, Iterable
 from typing import NoReturn
 
-from micobot.errors import MicobotError
+from micobot.errors import ProgramRejected
 
 ALLOWED_BUILTINS = frozenset(
     {
@@ -37,20 +37,6 @@ ALLOWED_METHODS = frozenset(
 FILENAME = "<program>"
 """The file name programs are parsed and compiled under (tracebacks name it)."""
 _MAX_NODE_DEPTH = 100  # keeps the recursive checker and the compiler far from the C stack
-
-
-class ProgramRejected(MicobotError):
-    """A program failed :func:`check_program`; nothing of it ran.
-
-    Attributes:
-        reason: What is wrong and, where it helps, what to write instead.
-        line: The 1-based line, or ``None`` when the problem is the source as a whole.
-    """
-
-    def __init__(self, reason: str, line: int | None = None) -> None:
-        self.reason = reason
-        self.line = line
-        super().__init__(f"line {line}: {reason}" if line is not None else reason)
 
 
 def check_program(

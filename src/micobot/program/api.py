@@ -18,16 +18,13 @@ from typing import Any
 from micobot.agent import Agent
 from micobot.allocation import human_run
 from micobot.constraints import Assign, AtMost, Constraint, Forbid
-from micobot.errors import MicobotError
+from micobot.errors import ProgramError
+from micobot.interaction import Move
 from micobot.program.sandbox import Call
 from micobot.task import Task
 
 ALLOCATION_API = ("assign", "forbid", "at_most", "untie")
 SELECTION_API = ("do_next", "ask", "propose_split", "explain", "respond", "wait")
-
-
-class ProgramError(MicobotError):
-    """A program's calls do not make sense (an unknown step, a bad agent, no action)."""
 
 
 @dataclass(frozen=True)
@@ -43,17 +40,21 @@ class Decision:
     """The action selection code's choice.
 
     Attributes:
-        kind: ``do_next``, ``ask``, ``propose_split``, ``explain``, ``respond`` or ``wait``.
-        robot_steps: 0-based steps the robot takes on (``propose_split``, ``respond``).
-        human_steps: 0-based steps asked of the human (``ask``, ``propose_split``,
-            ``explain``), or refused by the robot (``respond`` with ``accept=False``).
-        accept: For ``respond``.
+        move: What the robot does (``respond(True, ...)`` is :attr:`Move.ACCEPT`,
+            ``respond(False, ...)`` :attr:`Move.REJECT`).
+        robot_steps: 0-based steps the robot takes on (a split, an acceptance).
+        human_steps: 0-based steps asked of the human (ask, split, explain), or refused by
+            the robot (reject).
     """
 
-    kind: str
+    move: Move
     robot_steps: tuple[int, ...] = ()
     human_steps: tuple[int, ...] = ()
-    accept: bool | None = None
+
+    @property
+    def accept(self) -> bool | None:
+        """For a response: whether the robot takes the person's request up."""
+        return self.move.spec.accept
 
 
 @dataclass(frozen=True)
@@ -117,23 +118,24 @@ def decision_from_calls(calls: Sequence[Call], task: Task) -> Decision:
     call, n = actions[0], len(task.steps)
     if call.name in ("do_next", "wait"):
         _arity(call, 0)
-        return Decision(call.name)
+        return Decision(Move(call.name))
     if call.name in ("ask", "explain"):
         _arity(call, 1)
-        return Decision(call.name, human_steps=tuple(_steps(call, call.args[0], n, nonempty=True)))
+        steps = tuple(_steps(call, call.args[0], n, nonempty=True))
+        return Decision(Move(call.name), human_steps=steps)
     if call.name == "propose_split":
         _arity(call, 2)
         robot = tuple(_steps(call, call.args[0], n, nonempty=True))
         human = tuple(_steps(call, call.args[1], n, nonempty=True))
         if set(robot) & set(human):
             raise ProgramError(f"{_show(call)}: a step cannot go to both")
-        return Decision("propose_split", robot, human)
+        return Decision(Move.PROPOSE_SPLIT, robot, human)
     _arity(call, 2)  # respond(accept, steps)
     accept = call.args[0]
     if not isinstance(accept, bool):
         raise ProgramError(f"{_show(call)}: respond(accept, steps) needs True or False")
     steps = tuple(_steps(call, call.args[1], n))
-    return Decision("respond", steps if accept else (), () if accept else steps, accept)
+    return Decision(Move.ACCEPT, steps) if accept else Decision(Move.REJECT, human_steps=steps)
 
 
 def selection_inputs(

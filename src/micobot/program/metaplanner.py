@@ -14,20 +14,22 @@ server is down skips the re-queries. Every fault is counted.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import yaml
 
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
-from micobot.errors import EngineUnavailable, MicobotError
-from micobot.program.api import ALLOCATION_API, Program, ProgramError
+from micobot.errors import EngineUnavailable, MicobotError, ProgramError
+from micobot.program.api import Program
 from micobot.program.sandbox import Call
 from micobot.task import Task
+
+T = TypeVar("T")
 
 
 class ProgramRunner(Protocol):
@@ -115,14 +117,13 @@ class FaultLog:
 
 def run_with_recovery(
     meta: MetaPlanner,
-    runner: ProgramRunner,
     context: Context,
-    run_program: Any,
+    run_program: Callable[[Program], T],
     last_good: Program | None,
     log: FaultLog,
     *,
     fallback: MetaPlanner | None = None,
-) -> tuple[Program, Any]:
+) -> tuple[Program, T]:
     """Write and run a program with the paper's fault recovery.
 
     ``run_program(program)`` runs both parts and returns their result, raising
@@ -162,9 +163,3 @@ def run_with_recovery(
             log.add(f"last good program: {exc}")
             raise
     raise ProgramError("no program ran and none ran before")
-
-
-def allocation_calls(
-    runner: ProgramRunner, program: Program, inputs: Mapping[str, Any]
-) -> Sequence[Call]:
-    return runner.run(program.allocation, inputs, ALLOCATION_API)

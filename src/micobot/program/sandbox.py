@@ -40,13 +40,8 @@ from multiprocessing.process import BaseProcess
 from types import CodeType, TracebackType
 from typing import TypeAlias, TypeVar
 
-from micobot.errors import MicobotError
-from micobot.program.allowlist import (
-    ALLOWED_BUILTINS,
-    FILENAME,
-    ProgramRejected,
-    check_program,
-)
+from micobot.errors import MicobotError, ProgramRejected
+from micobot.program.allowlist import ALLOWED_BUILTINS, FILENAME, check_program
 from micobot.program.plaindata import (
     Meter,
     NotPlainData,

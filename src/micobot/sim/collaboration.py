@@ -9,11 +9,13 @@ Description:
     assumption); the robot succeeds with the task's declared probability.
 
 Observation:
-    :class:`Observation`: the symbolic state (with both agents' sites), which steps are
-    done and by whom, the human's latest utterance (or none), the time.
+    :class:`~micobot.interaction.Observation`: the symbolic state (with both agents'
+    sites), which steps are done and by whom, the human's latest utterance (or none), the
+    time.
 
 Action:
-    :class:`RobotAction`: do the next step, say a verbal primitive with its text, or wait.
+    :class:`~micobot.interaction.RobotAction`: do the next step, say a verbal primitive with
+    its text, or wait.
 
 Termination (paper, Sec. V):
     ``success`` (every step done); ``irrecoverable_failure`` (a robot primitive failed in
@@ -32,171 +34,27 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import StrEnum
-from typing import Protocol
 
 import numpy as np
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
-from micobot.executors import Outcome, PhysicalExecutor, Status
+from micobot.executors import PhysicalExecutor, SimulatedSkills, Status
+from micobot.interaction import (
+    Event,
+    EventKind,
+    HumanTurn,
+    HumanView,
+    Move,
+    Observation,
+    RobotAction,
+    SimulatedHuman,
+    StepResult,
+    Termination,
+)
 from micobot.sim.layout import GridLayout
-from micobot.task import Step, Task
-from micobot.world import World, WorldState
-
-
-class SimulatedSkills:
-    """The simulator's physical executor: the task's capability table.
-
-    An attempt succeeds with the step's declared probability and takes the drive plus the
-    manipulation time; a failed one costs the task's timeout, as in Q_R.
-    """
-
-    def __init__(self, task: Task) -> None:
-        self.timeout = task.timeout_s
-        self._rng = np.random.default_rng(0)
-
-    def reset(self, rng: np.random.Generator) -> None:
-        self._rng = rng
-
-    def execute(self, step: Step, travel_s: float) -> Outcome:
-        if self._rng.random() < step.robot.success:
-            return Outcome(Status.SUCCESS, travel_s + step.robot.duration_s)
-        return Outcome(Status.FAILURE, self.timeout)
-
-
-class ActionKind(StrEnum):
-    DO = "do"
-    SAY = "say"
-    WAIT = "wait"
-
-
-@dataclass(frozen=True)
-class RobotAction:
-    """What the robot does in one environment step; build it with the named constructors."""
-
-    kind: ActionKind
-    step: int | None = None
-    utterance: Utterance | None = None
-
-    @classmethod
-    def do(cls, step: int) -> RobotAction:
-        """Perform low-level step ``step`` (0-based), which must be the next in the plan."""
-        return cls(ActionKind.DO, step=step)
-
-    @classmethod
-    def say(
-        cls,
-        act: RobotAct,
-        text: str,
-        *,
-        robot_steps: Sequence[int] = (),
-        human_steps: Sequence[int] = (),
-        accept: bool | None = None,
-    ) -> RobotAction:
-        """Say a verbal primitive: ``human_steps`` are asked of the human, ``robot_steps``
-        offered by the robot (``propose_split``), ``accept`` answers the human."""
-        utterance = Utterance(
-            Speaker.ROBOT, act, text, tuple(robot_steps), tuple(human_steps), accept
-        )
-        return cls(ActionKind.SAY, utterance=utterance)
-
-    @classmethod
-    def wait(cls) -> RobotAction:
-        return cls(ActionKind.WAIT)
-
-
-class Termination(StrEnum):
-    SUCCESS = "success"
-    IRRECOVERABLE_FAILURE = "irrecoverable_failure"
-    INFEASIBLE_TWICE = "infeasible_twice"
-    HUMAN_REFUSED_TWICE = "human_refused_twice"
-    MAX_STEPS = "max_steps"
-
-
-@dataclass(frozen=True)
-class Observation:
-    """What the robot observes after each environment step.
-
-    ``human_utterance`` carries the human's dialog act as well as the words; a robot that
-    understands language itself should read only ``text``.
-    """
-
-    state: WorldState
-    next_step: int
-    done_by: tuple[Agent | None, ...]
-    human_utterance: Utterance | None
-    last_result: str | None
-    turn: int
-    time_s: float
-
-
-@dataclass(frozen=True)
-class HumanView:
-    """What the human perceives of the robot's move before answering."""
-
-    task: Task
-    state: WorldState
-    next_step: int
-    done_by: tuple[Agent | None, ...]
-    committed: frozenset[int]
-    robot_utterance: Utterance | None
-    robot_did: int | None
-    robot_succeeded: bool | None
-    turn: int
-
-
-@dataclass(frozen=True)
-class HumanTurn:
-    """The human's answer: what it says (or ``None``), and the steps it commits to do."""
-
-    utterance: Utterance | None = None
-    commits: tuple[int, ...] = ()
-
-
-class SimulatedHuman(Protocol):
-    """A simulated person: the offline template human, or one driven by a language model."""
-
-    def reset(self, task: Task, rng: np.random.Generator) -> Utterance | None:
-        """Start an episode; return an opening line (or ``None``)."""
-        ...
-
-    def respond(self, view: HumanView) -> HumanTurn:
-        """Answer the robot's move."""
-        ...
-
-
-@dataclass
-class Event:
-    """One thing that happened, as the log records it."""
-
-    time_s: float
-    turn: int
-    speaker: Speaker
-    kind: str  # "say", "do", "fail"
-    text: str
-    act: str | None = None
-    step: int | None = None
-    robot_steps: tuple[int, ...] = ()
-    human_steps: tuple[int, ...] = ()
-
-    def to_json(self) -> dict[str, object]:
-        out: dict[str, object] = {
-            "time_s": round(self.time_s, 3),
-            "turn": self.turn,
-            "speaker": self.speaker.value,
-            "kind": self.kind,
-            "text": self.text,
-        }
-        if self.act is not None:
-            out["act"] = self.act
-        if self.step is not None:
-            out["step"] = self.step + 1
-        if self.robot_steps:
-            out["robot_steps"] = [s + 1 for s in self.robot_steps]
-        if self.human_steps:
-            out["human_steps"] = [s + 1 for s in self.human_steps]
-        return out
+from micobot.task import Task
+from micobot.world import World
 
 
 @dataclass
@@ -275,7 +133,7 @@ class Collaboration:
     def finished(self) -> bool:
         return self.termination is not None
 
-    def observe(self, last_result: str | None) -> Observation:
+    def observe(self, last_result: StepResult | None) -> Observation:
         return Observation(
             self.state,
             self.next_step,
@@ -296,18 +154,21 @@ class Collaboration:
             raise RuntimeError("the episode has ended: call reset()")
         self.turn += 1
         self._last_human = None
-        did, succeeded, said, result = None, None, None, None
-        if action.kind is ActionKind.DO:
+        did: int | None = None
+        succeeded: bool | None = None
+        said: Utterance | None = None
+        result: StepResult | None = None
+        if action.move is Move.DO_NEXT:
             result = self._robot_do(action.step)
-            if result != "invalid":  # an attempt at a step not due does nothing to see
-                did, succeeded = action.step, result == "success"
-        elif action.kind is ActionKind.SAY and action.utterance is not None:
+            if result is not StepResult.INVALID:  # an attempt at a step not due: nothing to see
+                did, succeeded = action.step, result is StepResult.SUCCESS
+        elif action.utterance is not None:
             said = action.utterance
-            self._robot_say(said)
-            result = "said"
-        if action.kind is ActionKind.WAIT:
+            self._robot_say(said, action.move)
+            result = StepResult.SAID
+        if action.move is Move.WAIT:
             self.time_s += self.wait_s
-        if action.kind is not ActionKind.DO:
+        if action.move is not Move.DO_NEXT:
             self.counters.infeasible_attempts_in_a_row = 0
         if not self.finished:
             view = HumanView(
@@ -336,32 +197,32 @@ class Collaboration:
 
     # -- the robot ----------------------------------------------------------------------
 
-    def _robot_do(self, step_index: int | None) -> str:
+    def _robot_do(self, step_index: int | None) -> StepResult:
         if step_index is None or step_index != self.next_step:
             self._log(
                 Speaker.ROBOT,
-                "fail",
+                EventKind.FAIL,
                 f"cannot do step {'?' if step_index is None else step_index + 1}: "
                 f"step {self.next_step + 1} is next",
             )
-            return "invalid"
+            return StepResult.INVALID
         step = self.task.steps[step_index]
         route = self.world.route(self.state, step.primitive)
         cells = self._route_cells(self.state.robot, route)
         outcome = self.robot.execute(step, cells * self.robot_s_per_cell)
         if outcome.status is Status.BLOCKED:
-            self._log(Speaker.ROBOT, "blocked", str(step.primitive), step=step_index)
-            return "blocked"
+            self._log(Speaker.ROBOT, EventKind.BLOCKED, str(step.primitive), step=step_index)
+            return StepResult.BLOCKED
         if outcome.status is Status.SUCCESS:
             self.state = self.world.apply(self.state, step.primitive, Agent.ROBOT, step=step)
             self._advance(step_index, Agent.ROBOT, outcome.seconds, busy=True)
-            self._log(Speaker.ROBOT, "do", str(step.primitive), step=step_index)
+            self._log(Speaker.ROBOT, EventKind.DO, str(step.primitive), step=step_index)
             self.counters.infeasible_attempts_in_a_row = 0
-            return "success"
+            return StepResult.SUCCESS
         self.time_s += outcome.seconds
         self.robot_busy_s += outcome.seconds
         self.state = self.state.with_agent(Agent.ROBOT, route[0])
-        self._log(Speaker.ROBOT, "fail", str(step.primitive), step=step_index)
+        self._log(Speaker.ROBOT, EventKind.FAIL, str(step.primitive), step=step_index)
         if step_index in self.infeasible:
             self.counters.infeasible_attempts_in_a_row += 1
             if self.counters.infeasible_attempts_in_a_row >= 2:
@@ -370,16 +231,11 @@ class Collaboration:
             self.counters.infeasible_attempts_in_a_row = 0
         if not step.robot.recoverable:
             self.termination = Termination.IRRECOVERABLE_FAILURE
-        return "failure"
+        return StepResult.FAILURE
 
-    def _robot_say(self, utterance: Utterance) -> None:
+    def _robot_say(self, utterance: Utterance, move: Move) -> None:
         self._speak(utterance)
-        asking = utterance.act in (
-            RobotAct.ASK_FOR_HELP,
-            RobotAct.PROPOSE_SPLIT,
-            RobotAct.EXPLAIN_INCAPABILITY,
-        )
-        if asking and utterance.human_steps:
+        if move.spec.asks and utterance.human_steps:
             self.counters.help_requests += 1
         if utterance.act is not RobotAct.RESPOND:
             self._initiated(Speaker.ROBOT)
@@ -417,7 +273,7 @@ class Collaboration:
             self.human_effort_s += spent
             self.committed.discard(index)
             self._advance(index, Agent.HUMAN, spent, busy=False)
-            self._log(Speaker.HUMAN, "do", str(step.primitive), step=index)
+            self._log(Speaker.HUMAN, EventKind.DO, str(step.primitive), step=index)
         if self.next_step >= self.n_steps and not self.finished:
             self.termination = Termination.SUCCESS
 
@@ -445,7 +301,7 @@ class Collaboration:
                 self.time_s,
                 self.turn,
                 u.speaker,
-                "say",
+                EventKind.SAY,
                 u.text,
                 u.act.value,
                 None,
@@ -457,7 +313,9 @@ class Collaboration:
     def _initiated(self, who: Speaker) -> None:
         self.counters.initiators.append(who)
 
-    def _log(self, speaker: Speaker, kind: str, text: str, *, step: int | None = None) -> None:
+    def _log(
+        self, speaker: Speaker, kind: EventKind, text: str, *, step: int | None = None
+    ) -> None:
         self.events.append(Event(self.time_s, self.turn, speaker, kind, text, None, step))
 
     # -- metrics ------------------------------------------------------------------------

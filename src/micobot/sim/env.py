@@ -13,16 +13,17 @@ Observation (``Dict``):
     ``utterance``: the human's latest words ("" for silence).
 
 Action (``Dict``):
-    ``type``: 0 do the next step, 1 ask for help, 2 propose a split, 3 explain an
-    incapability, 4 accept and 5 reject the human's request, 6 wait; ``human_steps`` and
-    ``robot_steps``: which low-level steps a verbal primitive concerns; ``text``: the words.
+    ``type``: a :class:`~micobot.interaction.Move` by its position: 0 do the next step,
+    1 ask for help, 2 propose a split, 3 explain an incapability, 4 accept and 5 reject the
+    human's request, 6 wait; ``human_steps`` and ``robot_steps``: which low-level steps a
+    verbal move concerns; ``text``: the words.
 
 Reward: 1 when every step is done (sparse), else 0.
 
 Termination: the paper's four conditions; truncation after 4T steps.
 
-Registered as ``micobot/PourPackage-v0``, ``micobot/AssembleCar-v0``,
-``micobot/PackGiftBox-v0`` and ``micobot/ServeDinner-v0`` when :mod:`micobot.sim` is imported.
+Registered for every built-in task when :mod:`micobot.sim` is imported, as
+``micobot/PourPackage-v0`` and so on (:data:`ENV_IDS`, from the task's name).
 """
 
 from __future__ import annotations
@@ -35,38 +36,28 @@ import numpy as np
 from gymnasium import spaces
 
 from micobot.agent import Agent
-from micobot.dialog.acts import RobotAct
-from micobot.sim.collaboration import (
-    Collaboration,
-    Observation,
-    RobotAction,
-    SimulatedHuman,
-    Termination,
-)
+from micobot.interaction import Move, Observation, RobotAction, SimulatedHuman, Termination
+from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
 from micobot.sim.render import Renderer
 from micobot.skills import SetFlag
 from micobot.task import Furniture, Task, TaskObject
-from micobot.taskfile import load_task
+from micobot.taskfile import builtin_tasks, load_task
 
 CHARSET = frozenset(string.printable) - frozenset("\t\n\r\x0b\x0c")
 MAX_TEXT = 400
-_ACTS = (
-    None,
-    RobotAct.ASK_FOR_HELP,
-    RobotAct.PROPOSE_SPLIT,
-    RobotAct.EXPLAIN_INCAPABILITY,
-    RobotAct.RESPOND,
-    RobotAct.RESPOND,
-)
 
-ENV_IDS = {
-    "pour_package": "micobot/PourPackage-v0",
-    "assemble_car": "micobot/AssembleCar-v0",
-    "pack_gift_box": "micobot/PackGiftBox-v0",
-    "serve_dinner": "micobot/ServeDinner-v0",
-}
+
+def env_id(task_name: str, kind: str = "", version: int = 0) -> str:
+    """The registered id of a built-in task's environment: ``pack_gift_box`` becomes
+    ``micobot/PackGiftBox-v0`` (``kind="Allocator"``: ``micobot/PackGiftBoxAllocator-v0``)."""
+    camel = "".join(word.capitalize() for word in task_name.split("_"))
+    return f"micobot/{camel}{kind}-v{version}"
+
+
+ENV_IDS = {name: env_id(name) for name in builtin_tasks()}
+"""The collaboration environment's id for every built-in task."""
 
 
 class CollabEnv(gym.Env[dict[str, Any], dict[str, Any]]):
@@ -115,7 +106,7 @@ class CollabEnv(gym.Env[dict[str, Any], dict[str, Any]]):
         )
         self.action_space = spaces.Dict(
             {
-                "type": spaces.Discrete(7),
+                "type": spaces.Discrete(len(Move)),
                 "human_steps": spaces.MultiBinary(n),
                 "robot_steps": spaces.MultiBinary(n),
                 "text": spaces.Text(MAX_TEXT, min_length=0, charset=CHARSET),
@@ -134,20 +125,17 @@ class CollabEnv(gym.Env[dict[str, Any], dict[str, Any]]):
     def step(
         self, action: dict[str, Any]
     ) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
-        kind = int(action["type"])
+        move = Move.from_action(int(action["type"]))
         human = tuple(int(i) for i in np.flatnonzero(action.get("human_steps", ())))
         robot = tuple(int(i) for i in np.flatnonzero(action.get("robot_steps", ())))
         text = str(action.get("text", ""))[:MAX_TEXT]
-        if kind == 0:
-            move = RobotAction.do(self.sim.next_step)
-        elif kind == 6:
-            move = RobotAction.wait()
+        if move is Move.DO_NEXT:
+            robot_action = RobotAction.do(self.sim.next_step)
+        elif move is Move.WAIT:
+            robot_action = RobotAction.wait()
         else:
-            accept = {4: True, 5: False}.get(kind)
-            act = _ACTS[kind]
-            assert act is not None
-            move = RobotAction.say(act, text, robot_steps=robot, human_steps=human, accept=accept)
-        self._last = self.sim.step(move)
+            robot_action = RobotAction.say(move, text, robot_steps=robot, human_steps=human)
+        self._last = self.sim.step(robot_action)
         done = self.sim.termination
         terminated = done is not None and done is not Termination.MAX_STEPS
         truncated = done is Termination.MAX_STEPS
@@ -202,6 +190,6 @@ def _flags(task: Task, world: Any) -> list[tuple[str, str]]:
 
 def register_envs() -> None:
     """Register a versioned environment id for every built-in task (idempotent)."""
-    for name, env_id in ENV_IDS.items():
-        if env_id not in gym.registry:
-            gym.register(env_id, entry_point="micobot.sim.env:CollabEnv", kwargs={"task": name})
+    for name, collab_id in ENV_IDS.items():
+        if collab_id not in gym.registry:
+            gym.register(collab_id, entry_point="micobot.sim.env:CollabEnv", kwargs={"task": name})

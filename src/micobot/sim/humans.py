@@ -25,13 +25,31 @@ import numpy as np
 
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.phrasing import choose, describe_steps, fill, main_object, templates
-from micobot.sim.collaboration import HumanTurn, HumanView
+from micobot.interaction import HumanTurn, HumanView
 from micobot.task import Task
 
 
 class Mood(StrEnum):
     POSITIVE = "positive"
     NEGATIVE = "negative"
+
+
+class Bonuses(StrEnum):
+    """How the explanation and split bonuses combine on one request."""
+
+    ADD = "add"  # both, for a request both explained and split
+    MAX = "max"  # only the larger: reasons and concessions persuade no more together
+
+    @classmethod
+    def parse(cls, name: str) -> Bonuses:
+        """The rule of this name.
+
+        Raises:
+            ValueError: naming the rules, for any other name.
+        """
+        if name not in tuple(cls):
+            raise ValueError(f"bonuses must be add or max, got {name!r}")
+        return cls(name)
 
 
 @dataclass(frozen=True)
@@ -47,9 +65,7 @@ class HumanProfile:
             a step it asks for.
         split_bonus: Added to ``p_help`` for a split that leaves the human less to do than
             the robot's previous request.
-        bonuses: ``add``: a request both explained and split gets both bonuses; ``max``:
-            only the larger one (a person whom reasons and concessions persuade no more
-            together than apart).
+        bonuses: How the two bonuses combine on one request.
     """
 
     p_help: float = 1.0
@@ -58,11 +74,10 @@ class HumanProfile:
     silence: float = 0.0
     explain_bonus: float = 0.25
     split_bonus: float = 0.25
-    bonuses: str = "add"
+    bonuses: Bonuses = Bonuses.ADD
 
     def __post_init__(self) -> None:
-        if self.bonuses not in ("add", "max"):
-            raise ValueError(f"bonuses must be add or max, got {self.bonuses!r}")
+        object.__setattr__(self, "bonuses", Bonuses.parse(self.bonuses))
         for name in ("p_help", "initiative", "silence", "explain_bonus", "split_bonus"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -135,7 +150,7 @@ class OfflineHuman:
         ):
             split, kind = self.profile.split_bonus, "split"
         self._last_request = len(steps)
-        bonus = explain + split if self.profile.bonuses == "add" else max(explain, split)
+        bonus = explain + split if self.profile.bonuses is Bonuses.ADD else max(explain, split)
         p = self.profile.p_help + bonus
         accepted = bool(self._rng.random() < min(1.0, p))
         self.answers.append((kind, accepted))

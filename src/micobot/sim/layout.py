@@ -15,16 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from micobot.errors import MicobotError
+from micobot.errors import LayoutError
 from micobot.task import Point, Task
 from micobot.world import World
 
 Cell = tuple[int, int]
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1))
-
-
-class LayoutError(MicobotError):
-    """The task's geometry cannot be laid out as a connected grid."""
 
 
 @dataclass(frozen=True)

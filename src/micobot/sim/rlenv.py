@@ -17,7 +17,7 @@ Description:
 Observation (``Box``, float32, in [0, 1]), built by :class:`ObservationEncoder`:
     one-hot of the next plan step (``T``); one-hot of the human's latest dialog act
     (nothing, or a :class:`~micobot.dialog.acts.HumanAct`; the simulated human's act, the
-    oracle understanding that :class:`~micobot.sim.policies.AskForHelpPolicy` also uses);
+    oracle understanding that :class:`~micobot.robot.AskForHelpPolicy` also uses);
     one-hot of the result of the robot's last move (none, success, failure, invalid,
     blocked, said); the apartment picture, greyscale and box-downsampled to
     :data:`IMAGE_SHAPE`.
@@ -45,14 +45,16 @@ import numpy as np
 from gymnasium import spaces
 from PIL import Image
 
-from micobot.dialog.acts import HumanAct, RobotAct
+from micobot.dialog.acts import HumanAct
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
-from micobot.sim.collaboration import Collaboration, Observation, RobotAction, Termination
+from micobot.interaction import Move, Observation, RobotAction, StepResult, Termination
+from micobot.sim.collaboration import Collaboration
+from micobot.sim.env import env_id
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
 from micobot.sim.render import Renderer
 from micobot.task import Task
-from micobot.taskfile import load_task
+from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World, WorldState
 
 IMAGE_SHAPE = (8, 16)
@@ -60,13 +62,9 @@ IMAGE_SHAPE = (8, 16)
 TILE_SIZE = 4
 """Pixels per grid cell of the picture before downsampling."""
 HUMAN_ACTS: tuple[str | None, ...] = (None, *(a.value for a in HumanAct))
-RESULTS: tuple[str | None, ...] = (None, "success", "failure", "invalid", "blocked", "said")
-ALLOCATOR_ENV_IDS = {
-    "pour_package": "micobot/PourPackageAllocator-v0",
-    "assemble_car": "micobot/AssembleCarAllocator-v0",
-    "pack_gift_box": "micobot/PackGiftBoxAllocator-v0",
-    "serve_dinner": "micobot/ServeDinnerAllocator-v0",
-}
+RESULTS: tuple[StepResult | None, ...] = (None, *StepResult)
+ALLOCATOR_ENV_IDS = {name: env_id(name, "Allocator") for name in builtin_tasks()}
+"""The RL baseline's training environment's id for every built-in task."""
 TRAINING_PROFILE = HumanProfile(p_help=1.0, initiative=0.1)
 """The simulated person the shipped policies were trained with (the paper's p_help = 1; the
 bench's default initiative)."""
@@ -147,10 +145,10 @@ class ActionDecoder:
             return RobotAction.wait()
         if who == 1:
             text = fill(
-                choose(templates("robot")[RobotAct.ASK_FOR_HELP.value], rng),
+                choose(templates("robot")[Move.ASK.spec.template_for(())], rng),
                 steps=describe_steps(self.task, (next_step,), rng),
             )
-            return RobotAction.say(RobotAct.ASK_FOR_HELP, text, human_steps=(next_step,))
+            return RobotAction.say(Move.ASK, text, human_steps=(next_step,))
         if physical < self.n_steps:
             return RobotAction.do(physical)
         return RobotAction.wait()
@@ -200,8 +198,8 @@ class AllocatorEnv(gym.Env[np.ndarray, np.ndarray]):
 
 def register_allocator_envs() -> None:
     """Register a versioned environment id for every built-in task (idempotent)."""
-    for name, env_id in ALLOCATOR_ENV_IDS.items():
-        if env_id not in gym.registry:
+    for name, allocator_id in ALLOCATOR_ENV_IDS.items():
+        if allocator_id not in gym.registry:
             gym.register(
-                env_id, entry_point="micobot.sim.rlenv:AllocatorEnv", kwargs={"task": name}
+                allocator_id, entry_point="micobot.sim.rlenv:AllocatorEnv", kwargs={"task": name}
             )

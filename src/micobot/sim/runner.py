@@ -9,8 +9,8 @@ from typing import IO, Any, Protocol
 
 import numpy as np
 
-from micobot.sim.collaboration import Collaboration, Event, Observation, RobotAction
-from micobot.sim.policies import RobotPolicy
+from micobot.interaction import Event, EventKind, Observation, RobotAction, RobotPolicy
+from micobot.sim.collaboration import Collaboration
 
 
 class Meter(Protocol):
@@ -31,9 +31,9 @@ class EpisodeResult:
 
     def dialog(self) -> list[dict[str, str]]:
         return [
-            {"speaker": e.speaker.value, "act": e.act or e.kind, "text": e.text}
+            {"speaker": e.speaker.value, "act": e.act or e.kind.value, "text": e.text}
             for e in self.events
-            if e.kind == "say"
+            if e.kind is EventKind.SAY
         ]
 
 
@@ -87,13 +87,13 @@ def run_episode(
                     "human": observation.state.human,
                     "done_by": "".join(a.value if a else "." for a in observation.done_by),
                 },
-                **policy.annotations(),
+                **policy.report().to_json(),
             }
             _write(log, record)
         if on_turn is not None:
             on_turn(observation, action, new)
     summary = collaboration.summary()
-    summary["faults"] = int(policy.annotations().get("faults", 0) or 0)  # type: ignore[call-overload]
+    summary["faults"] = policy.report().faults
     summary["seed"] = seed
     summary.update(meter.summary() if meter is not None else {"llm_calls": 0, "llm_tokens": 0})
     if log is not None:

@@ -2,11 +2,11 @@
 
 The episode loop (:func:`~micobot.sim.runner.run_episode`) is synchronous and asks the
 human for a line each turn. A :class:`Session` runs it in a worker thread whose human is
-a :class:`~micobot.sim.terminal.TerminalHuman` reading from the session's inbox: a request
+a :class:`~micobot.person.TerminalHuman` reading from the session's inbox: a request
 hands over the person's line (or a confirm-or-block answer for ``--confirm-physical``) and
 waits until the robot needs the person again or the episode ends. Whose move it is is the
 session's :class:`Phase`. Ending a session puts a quit signal in the inbox, so that the
-blocked worker raises :class:`~micobot.sim.terminal.QuitChat` and exits.
+blocked worker raises :class:`~micobot.person.QuitChat` and exits.
 """
 
 from __future__ import annotations
@@ -27,19 +27,17 @@ from typing import IO, Any
 from PIL import Image
 
 from micobot.agent import Agent
-from micobot.engines import EngineChoice, Engines
+from micobot.engines import Engine, EngineChoice, Engines
 from micobot.errors import NotYourTurn, SessionsFull, UnknownSession
-from micobot.executors import OperatorGate
 from micobot.llm.settings import LLMSettings
+from micobot.methods import RobotOptions, build
+from micobot.person import QuitChat, TerminalHuman, plan_progress, plan_tree
 from micobot.program.sandbox import Sandbox
-from micobot.robotq import robot_q
-from micobot.sim.collaboration import Collaboration, SimulatedSkills
+from micobot.sim.collaboration import Collaboration
+from micobot.sim.humans import HumanProfile
 from micobot.sim.layout import layout_task
-from micobot.sim.policies import MicobotPolicy
-from micobot.sim.progress import latest_allocation, plan_progress
 from micobot.sim.render import Renderer
 from micobot.sim.runner import run_episode
-from micobot.sim.terminal import QuitChat, TerminalHuman, plan_tree
 from micobot.task import Step, Task
 from micobot.world import World, WorldState
 
@@ -89,7 +87,7 @@ class SessionSettings:
     llm: LLMSettings | None = None
 
     def __post_init__(self) -> None:
-        if self.engines.meta != "offline":
+        if self.engines.meta is not Engine.OFFLINE:
             raise ValueError("the browser demo keeps the meta-planner offline (see docs/web.md)")
 
 
@@ -128,25 +126,27 @@ class Session:
         self._seen = 0
 
         layout = layout_task(task)
-        world = World(task)
         self._sandbox = Sandbox()
         self._engines = Engines(settings.engines, settings.llm)
-        self._policy = MicobotPolicy(
-            task,
-            runner=self._sandbox,
-            q_robot=robot_q(world, settings.qr),
-            **self._engines.policy_parts(task),
+        options = RobotOptions(
+            qr=settings.qr,
+            confirm=self._confirm if settings.confirm_physical else None,
+            offline_meta=True,
         )
+        setup = build(
+            "micobot",
+            task,
+            HumanProfile(),
+            options=options,
+            engines=self._engines,
+            runner=self._sandbox,
+        )
+        self._policy = setup.policy
         self._human = TerminalHuman(
             self._read_line, self._note, self._state_text, max_chars=MAX_CHARS, narrate=False
         )
-        gate = (
-            OperatorGate(SimulatedSkills(task), self._confirm)
-            if settings.confirm_physical
-            else None
-        )
-        self._sim = Collaboration(task, layout, self._human, robot=gate)
-        self._renderer = Renderer(world, layout, settings.tile_size)
+        self._sim = Collaboration(task, layout, self._human, robot=setup.robot)
+        self._renderer = Renderer(World(task), layout, settings.tile_size)
         self.log_path = settings.log_dir / (
             f"{time.strftime('%Y%m%d-%H%M%S')}-{task.name}-{secrets.token_hex(4)}.jsonl"
         )
@@ -298,21 +298,16 @@ class Session:
             )
 
     def _state_text(self) -> str:
-        notes = self._policy.annotations()
-        allocation, start = latest_allocation(notes, self._sim.next_step)
-        p_help = float(notes.get("p_help", 0.5))  # type: ignore[arg-type]
-        return plan_tree(
-            self.task, tuple(self._sim.done_by), self._sim.next_step, allocation, start, p_help
-        )
+        sim = self._sim
+        return plan_tree(self.task, tuple(sim.done_by), sim.next_step, self._policy.report())
 
     def _sync(self) -> None:
         """Copy what happened since the last sync into the page's plain data (worker side)."""
         sim = self._sim
         events = [e.to_json() for e in sim.events[self._seen :]]
         self._seen = len(sim.events)
-        notes = self._policy.annotations()
-        allocation, start = latest_allocation(notes, sim.next_step)
-        rows = plan_progress(self.task, tuple(sim.done_by), sim.next_step, allocation, start)
+        report = self._policy.report()
+        rows = plan_progress(self.task, tuple(sim.done_by), sim.next_step, report)
         plan = [
             {
                 "index": r.index,
@@ -333,7 +328,7 @@ class Session:
             buffer = io.BytesIO()
             Image.fromarray(self._renderer.frame(sim.state)).save(buffer, format="PNG")
             frame = buffer.getvalue()
-        p_help = float(notes.get("p_help", 0.5))  # type: ignore[arg-type]
+        p_help = report.p_help if report.p_help is not None else 0.5
         with self._changed:
             self._transcript.extend(events)
             self._plan = plan

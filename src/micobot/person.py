@@ -1,23 +1,30 @@
-"""A person at a terminal as the human partner: `micobot chat`.
+"""A real person as the human partner, and the plan as they see it.
 
-:class:`TerminalHuman` meets the :class:`~micobot.sim.collaboration.SimulatedHuman`
-protocol with a real person: each turn it shows what the robot just said and did, reads a
-line (Enter alone is silence), and commits the person to the steps their words accept or
+:class:`TerminalHuman` meets the :class:`~micobot.interaction.SimulatedHuman` protocol
+with a real person: each turn it shows what the robot just said and did, reads a line
+(Enter alone is silence), and commits the person to the steps their words accept or
 volunteer for, so that their avatar does them in the simulator. The words reach the robot
-as text; the robot understands them with its own parser, like any other utterance.
+as text; the robot understands them with its own parser, like any other utterance. The
+terminal chat (``micobot chat``) reads lines from ``input``; the browser demo
+(:mod:`micobot.web`) from a session's inbox.
+
+:func:`plan_progress` and :func:`plan_tree` show the plan's progress: each step's status
+and agent, done or planned by the robot's latest allocation (its
+:class:`~micobot.interaction.TurnReport`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.understanding import OfflineParser
-from micobot.sim.collaboration import HumanTurn, HumanView
-from micobot.sim.progress import StepState, plan_progress
+from micobot.interaction import HumanTurn, HumanView, TurnReport
 from micobot.task import Task
 
 HELP = """Type what you would say to the robot; press Enter alone to stay silent.
@@ -105,21 +112,14 @@ class TerminalHuman:
 
 
 def plan_tree(
-    task: Task,
-    done_by: tuple[Agent | None, ...],
-    next_step: int,
-    allocation: str,
-    allocation_from: int,
-    p_help: float,
+    task: Task, done_by: tuple[Agent | None, ...], next_step: int, report: TurnReport
 ) -> str:
-    """The plan hierarchy with each step's agent (done or planned) and status, and p_H.
-
-    ``allocation`` is the robot's latest plan, one letter per step from step index
-    ``allocation_from`` on.
-    """
+    """The plan hierarchy with each step's agent (done or planned) and status, and p_H,
+    from the robot's latest report."""
+    p_help = report.p_help if report.p_help is not None else 0.5
     lines = [f"p_H (the robot's estimate that you help when asked): {p_help:.2f}"]
     abstract = -1
-    for row in plan_progress(task, done_by, next_step, allocation, allocation_from):
+    for row in plan_progress(task, done_by, next_step, report):
         if row.abstract != abstract:
             abstract = row.abstract
             lines.append(f"{abstract + 1}. {row.abstract_name}")
@@ -132,3 +132,76 @@ def plan_tree(
                 status += ", next"
         lines.append(f"   {row.number}. {row.primitive}  [{status}]")
     return "\n".join(lines)
+
+
+class StepState(StrEnum):
+    """Where a step stands: done, planned by the robot's latest allocation, or neither."""
+
+    DONE = "done"
+    PLANNED = "planned"
+    OPEN = "open"
+
+
+@dataclass(frozen=True)
+class StepStatus:
+    """One low-level step of the plan as the person sees it.
+
+    Attributes:
+        index: The step's 0-based index.
+        number: Its 1-based number, as the robot says it.
+        abstract: The 0-based index of its abstract step.
+        abstract_name: The abstract step's name.
+        primitive: The primitive, e.g. ``pickplace(bowl, coffee_table)``.
+        state: Done, planned or open.
+        agent: Who did it (done) or is to do it (planned); ``None`` when open.
+        next: Whether it is the next step of the plan.
+    """
+
+    index: int
+    number: int
+    abstract: int
+    abstract_name: str
+    primitive: str
+    state: StepState
+    agent: Agent | None
+    next: bool
+
+
+def plan_progress(
+    task: Task, done_by: tuple[Agent | None, ...], next_step: int, report: TurnReport
+) -> tuple[StepStatus, ...]:
+    """Every step's status, in plan order.
+
+    Args:
+        task: The task.
+        done_by: Who did each step (``None`` for steps not done).
+        next_step: The index of the next step.
+        report: The robot's latest report: its allocation, one letter (``H``/``R``) per
+            step from its first step on.
+    """
+    first = report.allocation_start(next_step)
+    planned = dict(zip(range(first, len(task.steps)), report.allocation, strict=False))
+    rows = []
+    for a, abstract in enumerate(task.plan):
+        for s in task.bundles[a]:
+            did = done_by[s]
+            letter = planned.get(s)
+            if did is not None:
+                state, agent = StepState.DONE, did
+            elif letter in ("H", "R"):
+                state, agent = StepState.PLANNED, Agent(letter)
+            else:
+                state, agent = StepState.OPEN, None
+            rows.append(
+                StepStatus(
+                    s,
+                    task.steps[s].number,
+                    a,
+                    abstract.name,
+                    str(task.steps[s].primitive),
+                    state,
+                    agent,
+                    s == next_step,
+                )
+            )
+    return tuple(rows)

@@ -1,22 +1,27 @@
-"""Robot policies for the simulation, and the protocol every policy meets.
+"""The robot: MICoBot's three levels assembled, and the plain policy it is compared with.
+
+:class:`MicobotPolicy` is MICoBot: the meta-planner (L1) writes each turn's program, the
+planner (L2) runs it and solves Eq. 1, and the verbal and physical executors (L3) act.
+It understands the person's words with its own parser, never the simulated person's act,
+so the same policy plays with a simulated person (:mod:`micobot.sim`), a person at a
+terminal (``micobot chat``) or in the browser (``micobot serve``).
 
 :class:`AskForHelpPolicy` is the first, plain policy: follow Eq. 1's allocation, do the
 robot's steps, ask for help on the human's with a template, and replan after every
 answer. It does not negotiate (no explanations, no splits of its own). It reads the
-dialog act the simulated human attaches to each line (an oracle understanding); the
-dialog stack replaces it with a policy that negotiates and understands the words.
+dialog act the simulated human attaches to each line (an oracle understanding).
+
+Both meet :class:`~micobot.interaction.RobotPolicy`.
 """
 
 from __future__ import annotations
-
-from typing import Protocol
 
 import numpy as np
 
 from micobot.agent import Agent
 from micobot.allocation import Allocator, Plan, human_run
 from micobot.constraints import Assign, ConstraintSet
-from micobot.dialog.acts import HumanAct, RobotAct, Utterance
+from micobot.dialog.acts import HumanAct, Utterance
 from micobot.dialog.phrasing import (
     Generation,
     TemplateGeneration,
@@ -26,27 +31,18 @@ from micobot.dialog.phrasing import (
     templates,
 )
 from micobot.dialog.understanding import OfflineParser
+from micobot.executors import VerbalExecutor
 from micobot.helpfulness import BetaSentimentHelpfulness, FixedHelpfulness, HelpfulnessEstimator
-from micobot.planner import MicobotPlanner, Understanding
+from micobot.interaction import Move, Observation, RobotAction, RobotPolicy, TurnReport
+from micobot.planner import Initiative, MicobotPlanner, Understanding
 from micobot.program.api import Decision
 from micobot.program.metaplanner import MetaPlanner, OfflineMetaPlanner, ProgramRunner
 from micobot.qfunctions import HumanQ, QFunction
 from micobot.robotq import robot_q
-from micobot.sim.collaboration import Observation, RobotAction
 from micobot.task import Task
 from micobot.world import World
 
-
-class RobotPolicy(Protocol):
-    """Chooses the robot's action each environment step."""
-
-    def reset(self, task: Task, rng: np.random.Generator) -> None: ...
-
-    def act(self, observation: Observation) -> RobotAction: ...
-
-    def annotations(self) -> dict[str, object]:
-        """What the log records of the policy's state (p_H, allocation, ...)."""
-        ...
+__all__ = ["AskForHelpPolicy", "MicobotPolicy", "RobotPolicy"]
 
 
 class AskForHelpPolicy:
@@ -57,7 +53,8 @@ class AskForHelpPolicy:
         alpha: The human-effort factor (the task's by default).
         q_robot: The robot's Q-function (the task's shipped model, else the prior).
         hierarchy: Talk about and bundle abstract steps (the plan hierarchy).
-        prior: Beta prior pseudo-counts (accepts, refusals) for p_H.
+        prior: Beta prior pseudo-counts (accepts, refusals) for p_H, which counts the
+            person's accept and refuse acts (no sentiment: it reads the acts, not words).
     """
 
     def __init__(
@@ -74,26 +71,28 @@ class AskForHelpPolicy:
         self.alpha = alpha if alpha is not None else task.alpha
         self.allocator = Allocator(self.world, q_robot or robot_q(self.world), HumanQ(self.world))
         self.hierarchy = hierarchy
-        self.prior = prior
+        self.estimator = BetaSentimentHelpfulness(prior, sentiment_weight=0.0, offer_weight=0.0)
+        self.words = VerbalExecutor(TemplateGeneration(task))
         self.reset(task, np.random.default_rng(0))
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng = rng
-        self.accepts, self.refusals = self.prior
+        self.estimator.reset()
         self.constraints = ConstraintSet.for_task(task, hierarchy=self.hierarchy)
         self.plan: Plan | None = None
         self._said = 0
 
     @property
     def p_help(self) -> float:
-        return float(np.clip(self.accepts / (self.accepts + self.refusals), 0.02, 0.98))
+        return self.estimator.p_help
 
-    def annotations(self) -> dict[str, object]:
-        return {
-            "p_help": round(self.p_help, 4),
-            "allocation": "".join(a.value for a in self.plan.allocation) if self.plan else "",
-            "relaxed": [str(c) for c in self.plan.relaxed] if self.plan else [],
-        }
+    def report(self) -> TurnReport:
+        plan = self.plan
+        return TurnReport(
+            p_help=round(self.p_help, 4),
+            allocation="".join(a.value for a in plan.allocation) if plan else "",
+            relaxed=tuple(str(c) for c in plan.relaxed) if plan else (),
+        )
 
     def act(self, observation: Observation) -> RobotAction:
         heard = observation.human_utterance
@@ -101,16 +100,13 @@ class AskForHelpPolicy:
             self._understand(heard)
         if observation.next_step >= len(self.task.steps):
             return RobotAction.wait()
-        last_doer = (
-            observation.done_by[observation.next_step - 1] if observation.next_step else None
-        )
         self.plan = self.allocator.allocate(
             observation.state,
             alpha=self.alpha,
             p_help=self.p_help,
             constraints=self.constraints,
             first=observation.next_step,
-            last_doer=last_doer,
+            last_doer=observation.last_doer,
         )
         if heard is not None and heard.act in (
             HumanAct.REQUEST_ROBOT,
@@ -121,11 +117,8 @@ class AskForHelpPolicy:
         nxt = observation.next_step
         if self.plan.allocation[0] is Agent.ROBOT:
             return RobotAction.do(nxt)
-        ask = self._human_run(nxt)
-        line = self._line(
-            RobotAct.ASK_FOR_HELP.value, steps=describe_steps(self.task, ask, self._rng)
-        )
-        return RobotAction.say(RobotAct.ASK_FOR_HELP, line, human_steps=ask)
+        ask = Decision(Move.ASK, human_steps=self._human_run(nxt))
+        return self.words.execute(ask, nxt, self._rng)
 
     def _human_run(self, first: int) -> tuple[int, ...]:
         """The human's steps from ``first`` on, within its abstract step (or just it)."""
@@ -135,12 +128,11 @@ class AskForHelpPolicy:
 
     def _understand(self, heard: Utterance) -> None:
         said_at = self._said = self._said + 1
+        assert isinstance(heard.act, HumanAct), "the person's line carries a human act"
+        self.estimator.observe(heard.act, 0.0, answered_request=True)
         if heard.act is HumanAct.ACCEPT:
-            self.accepts += 1
             for s in heard.human_steps:
                 self.constraints = self.constraints.add(Assign(s, Agent.HUMAN, said_at))
-        elif heard.act is HumanAct.REJECT:
-            self.refusals += 1
         elif heard.act in (HumanAct.VOLUNTEER, HumanAct.REQUEST_ROBOT, HumanAct.PROPOSE_SPLIT):
             if heard.act is HumanAct.PROPOSE_SPLIT:
                 self.constraints = self.constraints.untie([*heard.robot_steps, *heard.human_steps])
@@ -155,21 +147,17 @@ class AskForHelpPolicy:
         steps = describe_steps(
             self.task, cannot or heard.robot_steps or heard.human_steps, self._rng
         )
+        # The plain policy names the person's own steps when it thanks them, which costs a
+        # draw that the template engine's thank-you does not make: its words are its own.
         if cannot:
-            return RobotAction.say(
-                RobotAct.RESPOND,
-                self._line("respond_reject", steps=steps),
-                human_steps=tuple(cannot),
-                accept=False,
-            )
-        if heard.robot_steps:
-            line = self._line("respond_accept", steps=steps)
-        else:
-            line = self._line("respond_thanks")
-        return RobotAction.say(RobotAct.RESPOND, line, robot_steps=heard.robot_steps, accept=True)
+            line = self._line(Move.REJECT, (), steps)
+            return RobotAction.say(Move.REJECT, line, human_steps=tuple(cannot))
+        line = self._line(Move.ACCEPT, heard.robot_steps, steps)
+        return RobotAction.say(Move.ACCEPT, line, robot_steps=heard.robot_steps)
 
-    def _line(self, key: str, **slots: str) -> str:
-        return fill(choose(templates("robot")[key], self._rng), **slots)
+    def _line(self, move: Move, robot_steps: tuple[int, ...], steps: str) -> str:
+        key = move.spec.template_for(robot_steps)
+        return fill(choose(templates("robot")[key], self._rng), steps=steps)
 
 
 class MicobotPolicy:
@@ -184,7 +172,7 @@ class MicobotPolicy:
         alpha: The human-effort factor (the task's by default).
         q_robot: The robot's Q-function (the task's shipped model, else the prior).
         hierarchy: Talk in abstract steps (the plan hierarchy).
-        initiative: ``mixed``, ``robot`` (R-init) or ``human`` (H-init).
+        initiative: Mixed, robot-only (R-init) or human-only (H-init).
         fixed_p_help: Keep p_H at this value (the "w/o p_H" ablation).
         parser: Language understanding (the offline parser by default).
         estimator: p_H (the offline Beta–sentiment estimator by default).
@@ -203,7 +191,7 @@ class MicobotPolicy:
         alpha: float | None = None,
         q_robot: QFunction | None = None,
         hierarchy: bool = True,
-        initiative: str = "mixed",
+        initiative: Initiative = Initiative.MIXED,
         fixed_p_help: float | None = None,
         parser: Understanding | None = None,
         estimator: HelpfulnessEstimator | None = None,
@@ -211,7 +199,7 @@ class MicobotPolicy:
         generation: Generation | None = None,
         fallback_meta: MetaPlanner | None = None,
     ) -> None:
-        from micobot.program.sandbox import Sandbox
+        from micobot.program.sandbox import Sandbox  # the worker process starts on first use
 
         self.task = task
         world = World(task)
@@ -229,7 +217,7 @@ class MicobotPolicy:
             initiative=initiative,
             fallback_meta=fallback_meta or (offline_meta if meta is not None else None),
         )
-        self.generation = generation or TemplateGeneration(task)
+        self.words = VerbalExecutor(generation or TemplateGeneration(task))
         self._rng = np.random.default_rng(0)
         self._dialog: list[tuple[str, str]] = []
 
@@ -242,8 +230,8 @@ class MicobotPolicy:
     def p_help(self) -> float:
         return self.planner.estimator.p_help
 
-    def annotations(self) -> dict[str, object]:
-        return self.planner.annotations()
+    def report(self) -> TurnReport:
+        return self.planner.report()
 
     def act(self, observation: Observation) -> RobotAction:
         if observation.next_step >= len(self.task.steps):
@@ -251,36 +239,13 @@ class MicobotPolicy:
         heard = observation.human_utterance
         if heard is not None:
             self._dialog = [*self._dialog[-7:], ("human", heard.text)]
-        last = observation.done_by[observation.next_step - 1] if observation.next_step else None
         decision = self.planner.turn(
-            heard.text if heard else None, observation.state, observation.next_step, last
+            heard.text if heard else None,
+            observation.state,
+            observation.next_step,
+            observation.last_doer,
         )
-        action = self._execute(decision, observation.next_step)
+        action = self.words.execute(decision, observation.next_step, self._rng, dialog=self._dialog)
         if action.utterance is not None:
             self._dialog = [*self._dialog[-7:], ("robot", action.utterance.text)]
         return action
-
-    def _execute(self, decision: Decision, next_step: int) -> RobotAction:
-        """L3 for words: a verbal primitive becomes a grounded utterance."""
-        robot, human = decision.robot_steps, decision.human_steps
-
-        def line(key: str) -> str:
-            return self.generation.line(key, robot, human, self._rng, dialog=self._dialog)
-
-        if decision.kind == "do_next":
-            return RobotAction.do(next_step)
-        if decision.kind == "wait":
-            return RobotAction.wait()
-        if decision.kind in ("ask", "explain"):
-            act = RobotAct.ASK_FOR_HELP if decision.kind == "ask" else RobotAct.EXPLAIN_INCAPABILITY
-            return RobotAction.say(act, line(act.value), human_steps=human)
-        if decision.kind == "propose_split":
-            return RobotAction.say(
-                RobotAct.PROPOSE_SPLIT, line("propose_split"), robot_steps=robot, human_steps=human
-            )
-        if decision.accept:
-            key = "respond_accept" if robot else "respond_thanks"
-            return RobotAction.say(RobotAct.RESPOND, line(key), robot_steps=robot, accept=True)
-        return RobotAction.say(
-            RobotAct.RESPOND, line("respond_reject"), human_steps=human, accept=False
-        )
