@@ -122,10 +122,26 @@ def test_paper_lines_and_paraphrases(task, text, pending, act, robot, human):
     }
 
 
-def test_done_steps_are_not_meant():
+@pytest.mark.parametrize(
+    ("next_step", "act", "robot"),
+    [
+        # bringing the shears (step 3) is still to do: that is the step meant
+        (2, "request_robot", [3]),
+        # it is done: the remaining step that handles them (cutting with them, step 4)
+        (3, "request_robot", [4]),
+        # both are done: nothing is left that the shears could mean
+        (4, "other", []),
+    ],
+)
+def test_done_steps_are_not_meant(next_step, act, robot):
     parser = OfflineParser(load_task("pour_package"))
-    parse = parser.parse("Could you bring the shears?", next_step=4)
-    assert parse.act is not HumanAct.REQUEST_ROBOT or 3 not in parse.robot_steps
+    parse = parser.parse("Could you bring the shears?", next_step=next_step)
+    assert parse.to_json() | {"sentiment": 0} == {
+        "act": act,
+        "robot_steps": robot,
+        "human_steps": [],
+        "sentiment": 0,
+    }
 
 
 def test_sentiment_shades_but_does_not_decide():
