@@ -187,8 +187,14 @@ def simulated_lines(task, rng, n):
                 yield human._say(HumanAct.ACCEPT, "accept", rest), rest, rest[-1] + 1
 
 
-def test_the_parser_understands_the_simulated_human():
-    """Over ~1000 templated lines on the four tasks, with aliases: acts and steps."""
+def test_regression_guard_parser_reads_the_simulated_persons_own_templates():
+    """A regression guard: the parser still reads the ~1000 lines the simulated person makes
+    from its own templates (``dialog/templates/human.yaml``) on the four tasks.
+
+    The parser's rules were written with these templates in view, so the scores say that
+    nothing the simulation relies on has broken, not how well the parser understands people.
+    """
+    # Not a measure of accuracy on people's words: these are the templates, not held-out text.
     rng = np.random.default_rng(0)
     acts: collections.Counter[HumanAct] = collections.Counter()
     steps: collections.Counter[HumanAct] = collections.Counter()
