@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from micobot.dialog.acts import HumanAct
-from micobot.dialog.understanding import OfflineParser
+from micobot.dialog.understanding import OfflineParser, Parse
 from micobot.sim.humans import HumanProfile, Mood, OfflineHuman
 from micobot.taskfile import builtin_tasks, load_task
 
@@ -219,9 +219,78 @@ def test_regression_guard_parser_reads_the_simulated_persons_own_templates():
     assert steps[HumanAct.VOLUNTEER] / total[HumanAct.VOLUNTEER] >= 0.7
 
 
+# Words of pour_package and of the parser's cues, so that generated text reaches every act
+# and names steps (arbitrary unicode almost always parses as "other").
+_PHRASES = (
+    "sure",
+    "ok",
+    "no",
+    "not now",
+    "I will",
+    "I'll",
+    "let me",
+    "could you",
+    "you",
+    "please",
+    "bring",
+    "open",
+    "pour",
+    "the scissors",
+    "the shears",
+    "the package",
+    "the bowl",
+    "onto the plate",
+    "open the package",
+    "and then",
+    "if",
+    "so that",
+    ",",
+    "thanks",
+    "that one",
+    "do it",
+    "there are no",
+    "if you bring the scissors",
+    "I will pour the package",
+)
+_PHRASE_TEXT = st.lists(st.sampled_from(_PHRASES), max_size=6).map(" ".join)
+_STEPS_OF_POUR_PACKAGE = 5
+
+
+def _check_well_formed(parse: Parse, pending: list[int], next_step: int) -> None:
+    """What the parser guarantees for any text, pending request and next step.
+
+    Steps before ``next_step`` may be meant when a pending request reaches back to them
+    (the person may already have done what they agree to): the floor is the earliest of
+    both. Each act carries the steps its kind says and no others.
+    """
+    floor = min((*pending, next_step))
+    robot, human = parse.robot_steps, parse.human_steps
+    assert all(floor <= s < _STEPS_OF_POUR_PACKAGE for s in (*robot, *human))
+    assert not set(robot) & set(human)
+    assert -1.0 <= parse.sentiment <= 1.0
+    if parse.act in (HumanAct.ACCEPT, HumanAct.REJECT):
+        assert pending
+        assert (robot, human) == ((), tuple(pending))  # the request answered, as asked
+    elif parse.act is HumanAct.PROPOSE_SPLIT:
+        assert robot
+        assert human
+    elif parse.act is HumanAct.REQUEST_ROBOT:
+        assert robot
+        assert not human
+    elif parse.act is HumanAct.VOLUNTEER:
+        assert human
+        assert not robot
+    else:
+        assert (robot, human) == ((), ())
+    if parse.act not in (HumanAct.ACCEPT, HumanAct.REJECT):
+        assert list(robot) == sorted(set(robot))
+        assert list(human) == sorted(set(human))
+
+
 @settings(max_examples=300, deadline=None)
 @given(
     text=st.one_of(
+        _PHRASE_TEXT,
         st.text(max_size=300),
         st.text(alphabet=st.characters(codec="utf-8"), min_size=0, max_size=50).map(
             lambda t: t * 200
@@ -242,13 +311,54 @@ def test_regression_guard_parser_reads_the_simulated_persons_own_templates():
     pending=st.lists(st.integers(0, 4), max_size=3),
     next_step=st.integers(0, 4),
 )
-def test_any_text_parses_without_error(text, pending, next_step):
+def test_any_text_parses_to_a_well_formed_act(text, pending, next_step):
     parse = OfflineParser(load_task("pour_package")).parse(
         text, pending=pending, next_step=next_step
     )
-    assert isinstance(parse.act, HumanAct)
-    assert all(next_step <= s < 5 for s in (*parse.robot_steps, *parse.human_steps))
-    assert -1.0 <= parse.sentiment <= 1.0
+    _check_well_formed(parse, pending, next_step)
+    if not text.strip():
+        assert parse == Parse(HumanAct.OTHER)
+
+
+def test_the_phrases_reach_every_act_and_the_pending_floor():
+    """The property above is only as good as its inputs: its phrases must reach every act,
+    and steps before ``next_step`` that only a pending request brings into view."""
+    task = load_task("pour_package")
+    assert len(task.steps) == _STEPS_OF_POUR_PACKAGE
+    parser = OfflineParser(task)
+    acts: set[HumanAct] = set()
+    below_next = 0
+    rng = np.random.default_rng(0)
+    for _ in range(300):  # sentences as _PHRASE_TEXT draws them
+        text = " ".join(rng.choice(_PHRASES, size=int(rng.integers(0, 7))))
+        for pending, next_step in (([], 0), ([2, 3], 2), ([2, 3], 4)):
+            parse = parser.parse(text, pending=pending, next_step=next_step)
+            _check_well_formed(parse, pending, next_step)
+            acts.add(parse.act)
+            below_next += any(s < next_step for s in (*parse.robot_steps, *parse.human_steps))
+    assert acts == {*HumanAct}
+    assert below_next >= 10
+
+
+def test_sure_answers_a_pending_request_for_a_step_already_done():
+    # hypothesis's counterexample to "no step before next_step is meant", and the reason the
+    # property's floor is the earliest of the pending steps and next_step
+    parse = OfflineParser(load_task("pour_package")).parse("Sure", pending=[0], next_step=1)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (HumanAct.ACCEPT, (), (0,))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="parse() documents that steps before next_step are not meant except the pending "
+    "request's, but a pending request lowers the floor for every step: here step 3 (done, "
+    "not pending) is meant",
+)
+def test_a_pending_request_does_not_bring_other_done_steps_back():
+    parse = OfflineParser(load_task("pour_package")).parse(
+        "Could you bring the shears?", pending=[0], next_step=3
+    )
+    # as without the pending request: the remaining step that handles the shears (step 4)
+    assert (parse.act, parse.robot_steps) == (HumanAct.REQUEST_ROBOT, (3,))
 
 
 def test_cli_parse_json():
