@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from micobot.agent import Agent
 from micobot.constraints import (
+    CONSTRAINT_SYNTAX,
     Assign,
     AtMost,
     Bundle,
@@ -52,12 +53,25 @@ def test_text_form_round_trips(text):
 
 
 @pytest.mark.parametrize(
-    "text", ["", "4", "4=X", "0=H", "H<=", "H<=1@0", "H<=1@5-3", "3-1", "robot do 4", "0-2"]
+    ("text", "named", "fix"),
+    [
+        ("", "''", CONSTRAINT_SYNTAX),
+        ("4", "'4'", CONSTRAINT_SYNTAX),
+        ("4=X", "'4=X'", "use R (robot) or H (human)"),
+        ("0=H", "'0=H'", "numbered from 1"),
+        ("H<=", "'H<='", CONSTRAINT_SYNTAX),
+        ("H<=1@0", "'H<=1@0'", "numbered from 1"),
+        ("H<=1@5-3", "'H<=1@5-3'", "numbered from 1"),
+        ("3-1", "bundle 3-1", "the range is empty"),
+        ("robot do 4", "'robot do 4'", CONSTRAINT_SYNTAX),
+        ("0-2", "'0-2'", "numbered from 1"),
+    ],
 )
-def test_bad_constraint_text_says_what_is_accepted(text):
+def test_bad_constraint_text_says_what_is_accepted(text, named, fix):
     with pytest.raises(ConstraintError) as exc:
         parse_constraint(text)
-    assert text.strip() in str(exc.value) or "numbered from 1" in str(exc.value)
+    assert named in str(exc.value)
+    assert fix in str(exc.value)
 
 
 @given(st.text(max_size=40))
