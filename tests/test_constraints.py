@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
+import dataclasses
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from micobot.agent import Agent
@@ -74,10 +74,50 @@ def test_bad_constraint_text_says_what_is_accepted(text, named, fix):
     assert fix in str(exc.value)
 
 
-@given(st.text(max_size=40))
-def test_any_text_parses_or_raises_constraint_error(text):
-    with contextlib.suppress(ConstraintError):
-        parse_constraint(text)
+_AGENTS = st.sampled_from(list(Agent))
+_STEPS = st.integers(0, 120)
+# hard and reason have no text form: the strategy leaves them at the defaults the parser uses,
+# and said_at, which the parser takes as an argument, is drawn separately. A scope of no
+# steps (at_most(H, k, []) in allocation code) has no text form either: "H<=1@" is rejected.
+_SCOPES = st.none() | st.frozensets(_STEPS, min_size=1, max_size=8)
+_CONSTRAINTS = st.one_of(
+    st.builds(Assign, _STEPS, _AGENTS),
+    st.builds(Forbid, _STEPS, _AGENTS),
+    st.builds(AtMost, _AGENTS, st.integers(0, 120), _SCOPES),
+    st.tuples(_STEPS, st.integers(0, 6)).map(lambda t: Bundle(t[0], t[0] + t[1])),
+)
+
+
+@given(constraint=_CONSTRAINTS, said_at=st.integers(-1, 500))
+def test_every_constraint_reads_back_from_its_text_form(constraint, said_at):
+    constraint = dataclasses.replace(constraint, said_at=said_at)
+    assert parse_constraint(str(constraint), said_at=said_at) == constraint
+
+
+# Text in the shape of the syntax, so that about half of it parses (arbitrary text never
+# does), with bad agents, step 0 and reversed ranges among it.
+_NEAR_SYNTAX = st.one_of(
+    st.from_regex(r"\s?\d{1,3}\s?!?=\s?(h|r|H|R|human|robot|Robot|x)\s?", fullmatch=True),
+    st.from_regex(
+        r"\s?(H|r|human|Robot|x)\s?<=\s?\d{1,3}"
+        r"(\s?@\s?\d{1,2}(-\d{1,2})?(,\s?\d{1,2}(-\d{1,2})?){0,2})?\s?",
+        fullmatch=True,
+    ),
+    st.from_regex(r"\s?\d{1,3}\s?-\s?\d{1,3}(\s?together)?\s?", fullmatch=True),
+)
+
+
+@settings(max_examples=300)
+@given(st.text(max_size=40) | _NEAR_SYNTAX)
+def test_any_text_parses_to_its_normal_form_or_raises_constraint_error(text):
+    """Every refusal is a ConstraintError (the CLI turns those into a message, anything else
+    into a traceback), and whatever is accepted, however spaced or spelt ("1 = r"), reads back
+    the same from its text form."""
+    try:
+        constraint = parse_constraint(text)
+    except ConstraintError:
+        return
+    assert parse_constraint(str(constraint)) == constraint
 
 
 def test_said_at_is_kept():
