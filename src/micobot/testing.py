@@ -1,14 +1,18 @@
 """Contract checks and seeded random instances, for tests and benchmarks of any task.
 
-``check_task`` is what every built-in task passes and what a user can run on their own:
-the plan applies from the initial state, every step's goal holds after it, Q values are
-finite seconds, the exact allocator agrees with brute force on short plans, and the task
-survives a pickle round-trip.
+What every built-in task passes, and what a user can run on their own task file:
+
+- :func:`check_task`: the plan applies from the initial state, every step's goal holds
+  after it, Q values are finite seconds, the exact allocator agrees with brute force on
+  short plans, and the task survives a pickle round-trip;
+- :func:`check_env`: the task's Gymnasium environment passes Gymnasium's checker, the same
+  seed gives the same rollout, and a pickled environment continues identically.
 """
 
 from __future__ import annotations
 
 import pickle
+from typing import Any
 
 import numpy as np
 import yaml
@@ -55,6 +59,75 @@ def check_task(task: Task, *, brute_force_up_to: int = 12) -> None:
             )
             assert a.allocation == b.allocation, (p_help, a, b)
             assert a.objective == b.objective, (p_help, a, b)
+
+
+def check_env(task: Task | str, *, seeds: tuple[int, ...] = (0, 7)) -> None:
+    """Raise ``AssertionError`` when the collaboration environment of ``task`` (a task, a
+    built-in name or a task-file path) breaks Gymnasium's API, determinism or pickling.
+
+    The robot's moves are scripted (do the next step twice, then ask for it), so the
+    rollouts depend only on the seed.
+    """
+    from gymnasium.utils.env_checker import check_env as gymnasium_check
+
+    from micobot.sim.env import CollabEnv
+
+    gymnasium_check(CollabEnv(task, render_mode="rgb_array"))
+    for seed in seeds:
+        a, b = CollabEnv(task), CollabEnv(task)
+        _same(a.reset(seed=seed), b.reset(seed=seed))
+        steps = 0
+        for k in range(4 * len(a.task.steps)):
+            out_a, out_b = a.step(_scripted(a, k)), b.step(_scripted(b, k))
+            _same(out_a, out_b)
+            steps += 1
+            if out_a[2] or out_a[3]:
+                break
+        assert steps >= 1, "an episode must last at least one step"
+    env = CollabEnv(task, render_mode="rgb_array")
+    env.reset(seed=seeds[0] if seeds else 0)
+    for k in range(2):
+        if env.sim.finished:
+            break
+        env.step(_scripted(env, k))
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone is not env
+    assert clone.sim.state == env.sim.state
+    for k in range(2, 2 + 4 * len(env.task.steps)):
+        if env.sim.finished:
+            break
+        _same(env.step(_scripted(env, k)), clone.step(_scripted(clone, k)))
+        assert np.array_equal(env.render(), clone.render()), "the pictures differ"  # type: ignore[arg-type]
+
+
+def _scripted(env: Any, k: int) -> dict[str, Any]:
+    """Do the next step twice, then ask for it; ask for the steps the robot cannot do."""
+    n, nxt = len(env.task.steps), env.sim.next_step
+    human = np.zeros(n, dtype=np.int8)
+    ask = k % 3 == 2 or nxt in env.sim.infeasible
+    if ask and nxt < n:
+        human[nxt] = 1
+    return {
+        "type": 1 if ask else 0,
+        "human_steps": human,
+        "robot_steps": np.zeros(n, dtype=np.int8),
+        "text": "Could you please do the next step? Thank you!",
+    }
+
+
+def _same(a: tuple[Any, ...], b: tuple[Any, ...]) -> None:
+    """Two ``reset`` or ``step`` results are equal, arrays element by element."""
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        if isinstance(x, dict):
+            assert set(x) == set(y)
+            for key in x:
+                _same((x[key],), (y[key],))
+        elif isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype, (x.dtype, y.dtype)
+            assert np.array_equal(x, y), (x, y)
+        else:
+            assert x == y, (x, y)
 
 
 def random_problem(

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-import pickle
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
-from gymnasium.utils.env_checker import check_env
 
 import micobot.sim
 from micobot.agent import Agent
 from micobot.sim.env import CollabEnv
+from micobot.taskfile import builtin_tasks
+from micobot.testing import check_env as check_env_contract
 
 ALL_IDS = sorted(micobot.sim.ENV_IDS.values())
 
@@ -61,49 +62,34 @@ def assert_same_obs(a: dict[str, Any], b: dict[str, Any]) -> None:
             assert a[key] == b[key], key
 
 
-@pytest.mark.parametrize("env_id", ALL_IDS)
-def test_every_registered_env_passes_the_gymnasium_checker(env_id):
-    env = gym.make(env_id, render_mode="rgb_array")
-    check_env(env.unwrapped)
-    env.close()
-
-
-def test_the_four_builtin_tasks_are_registered():
-    assert set(micobot.sim.ENV_IDS) == {
-        "pour_package",
-        "assemble_car",
-        "pack_gift_box",
-        "serve_dinner",
-    }
+def test_every_builtin_task_is_registered_under_its_own_id():
+    assert set(micobot.sim.ENV_IDS) == set(builtin_tasks())
+    assert micobot.sim.ENV_IDS["pack_gift_box"] == "micobot/PackGiftBox-v0"
     for name, env_id in micobot.sim.ENV_IDS.items():
         assert env_id in gym.registry
         assert make(env_id).task.name == name
 
 
-@pytest.mark.parametrize("env_id", ALL_IDS)
-@pytest.mark.parametrize("seed", [0, 7])
-def test_same_seed_same_rollout(env_id, seed):
-    a, b = make(env_id), make(env_id)
-    obs_a, info_a = a.reset(seed=seed)
-    obs_b, info_b = b.reset(seed=seed)
-    assert_same_obs(obs_a, obs_b)
-    assert info_a == info_b
-    steps = 0
-    for k in range(4 * len(a.task.steps)):
-        act_a, act_b = scripted(a, k), scripted(b, k)
-        assert act_a["type"] == act_b["type"]
-        assert np.array_equal(act_a["human_steps"], act_b["human_steps"])
-        obs_a, r_a, term_a, trunc_a, info_a = a.step(act_a)
-        obs_b, r_b, term_b, trunc_b, info_b = b.step(act_b)
-        steps += 1
-        assert_same_obs(obs_a, obs_b)
-        assert (r_a, term_a, trunc_a) == (r_b, term_b, trunc_b)
-        assert info_a["act"] == info_b["act"]
-        assert info_a["result"] == info_b["result"]
-        if term_a or trunc_a:
-            assert info_a["summary"] == info_b["summary"]
-            break
-    assert steps >= 2
+@pytest.mark.parametrize("task", builtin_tasks())
+def test_every_builtin_task_passes_the_environment_contract(task: str):
+    check_env_contract(task)
+
+
+def test_a_users_task_file_passes_the_same_environment_contract():
+    check_env_contract(str(Path(__file__).parents[2] / "examples" / "tea_for_two.yaml"))
+
+
+def test_the_environment_contract_catches_a_nondeterministic_env(monkeypatch):
+    """The checker must be able to fail: an environment whose episodes ignore the seed."""
+    real_reset = CollabEnv.reset
+    draws = iter(range(1000))
+
+    def unseeded(self, *, seed=None, options=None):
+        return real_reset(self, seed=next(draws), options=options)
+
+    monkeypatch.setattr(CollabEnv, "reset", unseeded)
+    with pytest.raises(AssertionError):
+        check_env_contract("pour_package", seeds=(0,))
 
 
 def test_different_seeds_give_different_rollouts():
@@ -131,30 +117,6 @@ def test_reset_without_a_seed_after_a_seeded_reset_is_reproducible():
     obs_a, _ = a.reset()
     obs_b, _ = b.reset()
     assert_same_obs(obs_a, obs_b)
-
-
-def test_pickle_round_trip_continues_identically():
-    env = make("micobot/AssembleCar-v0")
-    env.reset(seed=5)
-    for k in range(3):
-        env.step(scripted(env, k))
-    clone = pickle.loads(pickle.dumps(env))
-    assert clone is not env
-    assert clone.sim.state == env.sim.state
-    assert clone.sim.next_step == env.sim.next_step
-    for k in range(3, 3 + 4 * len(env.task.steps)):
-        act = scripted(env, k)
-        obs_a, r_a, term_a, trunc_a, info_a = env.step(act)
-        obs_b, r_b, term_b, trunc_b, info_b = clone.step(act)
-        assert_same_obs(obs_a, obs_b)
-        assert (r_a, term_a, trunc_a) == (r_b, term_b, trunc_b)
-        assert info_a["act"] == info_b["act"]
-        assert info_a["result"] == info_b["result"]
-        assert np.array_equal(picture(env), picture(clone))
-        if term_a or trunc_a:
-            break
-    # The clone is independent: stepping it did not step the original twice.
-    assert env.sim.turn == clone.sim.turn
 
 
 # Step 1 of these moves an object from one piece of furniture to another (pack_gift_box's

@@ -1,4 +1,5 @@
-"""Dialog: the acts both speakers use, and (later) understanding and generation."""
+"""Dialog: the acts both speakers use (`acts`), the offline understanding (`understanding`)
+and the robot's wording (`phrasing`, over `templates/*.yaml`)."""
 
 from __future__ import annotations
 

@@ -20,8 +20,10 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import Enum
 from functools import cached_property
 
+from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct
 from micobot.task import Furniture, Task, TaskObject
 
@@ -128,6 +130,14 @@ _VERBS: dict[str, tuple[str, ...]] = {
 }
 
 
+class _Doer(Enum):
+    """Who a clause says acts, before clauses without a subject take their neighbours'."""
+
+    HUMAN = Agent.HUMAN
+    ROBOT = Agent.ROBOT
+    ORDER = None  # a bare verb: an order to the robot, unless it continues someone's sentence
+
+
 @dataclass(frozen=True)
 class Parse:
     """What an utterance does.
@@ -212,8 +222,8 @@ class OfflineParser:
         accepting = bool(_ACCEPT.search(clean)) and not negative
         # Steps named through an abstract step are "soft": in a split, the low-level steps
         # the other side names explicitly are taken out of them.
-        hard: dict[str, set[int]] = {"R": set(), "H": set()}
-        soft: dict[str, set[int]] = {"R": set(), "H": set()}
+        hard: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
+        soft: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
         mentioned = False
         last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
         for clause, agent in self._clauses(self._tokenise(clean)):
@@ -222,13 +232,14 @@ class OfflineParser:
                 continue
             mentioned = True
             last = explicit + whole
-            if agent in ("H", "R") and _NEGATIVE.search(clause):
+            if agent is None:
+                continue
+            if _NEGATIVE.search(clause):
                 continue  # "don't bring the bowl", "I won't": not a commitment
-            if agent in hard:
-                hard[agent].update(explicit)
-                soft[agent].update(whole)
-        robot_set = hard["R"] | (soft["R"] - hard["H"])
-        human_set = (hard["H"] | (soft["H"] - hard["R"])) - robot_set
+            hard[agent].update(explicit)
+            soft[agent].update(whole)
+        robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
+        human_set = (hard[Agent.HUMAN] | (soft[Agent.HUMAN] - hard[Agent.ROBOT])) - robot_set
         robot, human = sorted(robot_set), sorted(human_set)
         reporting = bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)
         if reporting and not human and not (pending and accepting):
@@ -278,19 +289,19 @@ class OfflineParser:
 
     # -- clauses and agents --------------------------------------------------------------
 
-    def _clauses(self, clean: str) -> list[tuple[str, str | None]]:
-        """Clauses with who acts in each (``"H"``, ``"R"`` or ``None``)."""
+    def _clauses(self, clean: str) -> list[tuple[str, Agent | None]]:
+        """Clauses with who acts in each (``None``: no one said)."""
         parts = [p for p in _SPLIT.split(clean) if p and p.strip()]
-        out = []
+        out: list[tuple[str, _Doer | None]] = []
         for part in parts:
             part = part.strip()
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             if bare or _HUMAN_SUBJECT.search(part) or _HUMAN_ANYWHERE.search(part):
-                agent: str | None = "H"
+                agent: _Doer | None = _Doer.HUMAN
             elif _ROBOT_SUBJECT.search(part):
-                agent = "R"
+                agent = _Doer.ROBOT
             elif self._imperative(part):
-                agent = "R?"  # a bare verb: an order, unless it continues someone's sentence
+                agent = _Doer.ORDER
             else:
                 agent = None
             out.append((part, agent))
@@ -298,13 +309,16 @@ class OfflineParser:
         # doing this one: fold the flaps", "just cover the box, will you?").
         known = [a for _, a in out if a is not None]
         if not known:
-            return out
-        filled: list[tuple[str, str | None]] = []
-        last: str | None = None
-        for part, agent in out:
-            if agent == "R?":
-                agent = last or "R"
-            last = agent or last
+            return [(part, None) for part, _ in out]
+        filled: list[tuple[str, Agent | None]] = []
+        last: Agent | None = None
+        for part, doer in out:
+            agent_now: Agent | None = None
+            if doer is _Doer.ORDER:
+                agent_now = last or Agent.ROBOT
+            elif doer is not None:
+                agent_now = doer.value
+            last = agent_now or last
             filled.append((part, last))
         first = next((a for _, a in filled if a is not None), None)
         return [(part, agent or first) for part, agent in filled]
