@@ -9,7 +9,7 @@ import pytest
 
 from micobot.program.plaindata import (
     MAX_DATA_DEPTH,
-    Meter,
+    ByteBudget,
     NotPlainData,
     TooLarge,
     dumps,
@@ -20,7 +20,7 @@ from micobot.program.plaindata import (
 
 def test_plain_data_is_copied_with_its_structure_and_shares_no_container():
     value = {"a": [1, 2.5, (None, True)], 3: "x", None: {"deep": [[[]]]}}
-    copy = plain_copy(value, Meter(10_000))
+    copy = plain_copy(value, ByteBudget(10_000))
     assert copy == value
     assert type(copy) is dict
     assert copy["a"] is not value["a"]
@@ -50,26 +50,26 @@ class Sneaky(str):
 )
 def test_anything_else_is_not_plain_data(value):
     with pytest.raises(NotPlainData):
-        plain_copy(value, Meter(10_000))
+        plain_copy(value, ByteBudget(10_000))
 
 
 def test_five_levels_of_nesting_are_plain_and_cycles_are_stopped():
-    assert plain_copy([[[[[0]]]]], Meter(100)) == [[[[[0]]]]]
+    assert plain_copy([[[[[0]]]]], ByteBudget(100)) == [[[[[0]]]]]
     assert MAX_DATA_DEPTH == 5
     cycle: list[object] = []
     cycle.append(cycle)
     with pytest.raises(NotPlainData, match="nest more than 5"):
-        plain_copy(cycle, Meter(10_000))
+        plain_copy(cycle, ByteBudget(10_000))
 
 
 def test_the_budget_is_charged_and_enforced():
-    meter = Meter(100)
-    plain_copy("x" * 49, meter)
-    assert meter.left == 50
+    budget = ByteBudget(100)
+    plain_copy("x" * 49, budget)
+    assert budget.left == 50
     with pytest.raises(TooLarge):
-        plain_copy(["y" * 30, "z" * 30], meter)
+        plain_copy(["y" * 30, "z" * 30], budget)
     with pytest.raises(TooLarge):
-        plain_copy(2 ** (8 * 200), Meter(100))  # a big integer costs its bytes
+        plain_copy(2 ** (8 * 200), ByteBudget(100))  # a big integer costs its bytes
 
 
 def test_the_codec_round_trips_plain_data_and_refuses_any_global():

@@ -35,7 +35,7 @@ class TooLarge(Exception):
     """Plain data over its size budget (internal, like :class:`NotPlainData`)."""
 
 
-class Meter:
+class ByteBudget:
     """What is left of a size budget, in approximate bytes.
 
     A string costs its length plus one, an integer its bytes, any other scalar 8, a
@@ -58,12 +58,12 @@ class Meter:
             raise TooLarge
 
 
-def plain_copy(value: object, meter: Meter, depth: int = 0) -> PlainData:
-    """Copy plain data with exact builtin types, charging ``meter``.
+def plain_copy(value: object, budget: ByteBudget, depth: int = 0) -> PlainData:
+    """Copy plain data with exact builtin types, charging ``budget``.
 
     Args:
         value: What to copy.
-        meter: The budget to charge.
+        budget: The budget to charge.
         depth: How many containers enclose ``value`` already.
 
     Returns:
@@ -75,28 +75,28 @@ def plain_copy(value: object, meter: Meter, depth: int = 0) -> PlainData:
         TooLarge: The budget ran out.
     """
     if type(value) is str:
-        meter.spend(len(value) + 1)
+        budget.spend(len(value) + 1)
         return value
     if type(value) is int:
-        meter.spend(value.bit_length() // 8 + 1)
+        budget.spend(value.bit_length() // 8 + 1)
         return value
     if value is None or type(value) is bool or type(value) is float:
-        meter.spend(8)
+        budget.spend(8)
         return value
     if type(value) is not list and type(value) is not tuple and type(value) is not dict:
         raise NotPlainData(f"a {type(value).__name__} is not plain data")
     if depth >= MAX_DATA_DEPTH:
         raise NotPlainData(f"containers nest more than {MAX_DATA_DEPTH} deep")
-    meter.spend(2)
+    budget.spend(2)
     if type(value) is dict:
         copy: dict[Scalar, PlainData] = {}
         for key, item in value.items():
             if type(key) not in _SCALAR_TYPES:
                 raise NotPlainData(f"a dict key of type {type(key).__name__} is not plain data")
-            plain_copy(key, meter, depth + 1)  # to charge it: a scalar is its own copy
-            copy[key] = plain_copy(item, meter, depth + 1)
+            plain_copy(key, budget, depth + 1)  # to charge it: a scalar is its own copy
+            copy[key] = plain_copy(item, budget, depth + 1)
         return copy
-    items = [plain_copy(item, meter, depth + 1) for item in value]
+    items = [plain_copy(item, budget, depth + 1) for item in value]
     return items if type(value) is list else tuple(items)
 
 

@@ -48,7 +48,7 @@ from micobot.program.allowlist import (
     check_program,
 )
 from micobot.program.plaindata import (
-    Meter,
+    ByteBudget,
     NotPlainData,
     PlainData,
     TooLarge,
@@ -181,7 +181,7 @@ class Sandbox:
             max_chars=max_chars,
             max_depth=max_depth,
         )
-        # Pickles of plain data stay within a small multiple of the metered size.
+        # Pickles of plain data stay within a small multiple of the size charged to its budget.
         self._max_reply_bytes = 8 * max_output_bytes + 4096
         self._lock = threading.Lock()
         self._worker: _Worker | None = None
@@ -262,11 +262,11 @@ class Sandbox:
             _remember(self._passed, key, None)
 
     def _plain_inputs(self, inputs: Mapping[str, PlainData]) -> dict[str, PlainData]:
-        meter = Meter(self._max_input_bytes)
+        budget = ByteBudget(self._max_input_bytes)
         copies: dict[str, PlainData] = {}
         for name, value in inputs.items():
             try:
-                copies[name] = plain_copy(value, meter)
+                copies[name] = plain_copy(value, budget)
             except NotPlainData as exc:
                 raise TypeError(f"input {name!r}: {exc}") from None
             except TooLarge:
@@ -337,7 +337,7 @@ class Sandbox:
         elif type(reply) is tuple and len(reply) == 2 and reply[0] == "ok":
             entries = reply[1]
             if type(entries) is list and len(entries) <= limits.max_calls:
-                meter = Meter(limits.max_output_bytes)
+                budget = ByteBudget(limits.max_output_bytes)
                 calls: list[Call] = []
                 try:
                     for entry in entries:
@@ -346,8 +346,8 @@ class Sandbox:
                         name, args = entry
                         if type(name) is not str or name not in api or type(args) is not tuple:
                             break
-                        meter.spend(len(name) + 2)
-                        calls.append(Call(name, tuple(plain_copy(a, meter) for a in args)))
+                        budget.spend(len(name) + 2)
+                        calls.append(Call(name, tuple(plain_copy(a, budget) for a in args)))
                     else:
                         return calls
                 except (NotPlainData, TooLarge):
@@ -558,7 +558,7 @@ class _Recorder:
         self.calls: list[tuple[str, tuple[PlainData, ...]]] = []
         self._max_calls = max_calls
         self._max_output_bytes = max_output_bytes
-        self._meter = Meter(max_output_bytes)
+        self._budget = ByteBudget(max_output_bytes)
 
     def stub(self, name: str) -> Callable[..., None]:
         """A function that records its positional arguments as a call to ``name``."""
@@ -571,10 +571,10 @@ class _Recorder:
             copied: list[PlainData] = []
             position = 0
             try:
-                self._meter.spend(len(name) + 2)
+                self._budget.spend(len(name) + 2)
                 for arg in args:
                     position += 1
-                    copied.append(plain_copy(arg, self._meter))
+                    copied.append(plain_copy(arg, self._budget))
             except NotPlainData as exc:
                 raise _Abort(f"argument {position} of {name}() is not plain data: {exc}") from None
             except TooLarge:
