@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from micobot.program import Call, PlainData, ProgramFault, ProgramRejected, Sandbox, check_program
 from micobot.program.plaindata import dumps
-from micobot.program.sandbox import _execute, _Limits
+from micobot.program.worker import Limits, execute
 
 API = ("assign", "ask")
 STEPS: list[PlainData] = [
@@ -359,7 +359,7 @@ def test_the_parent_rejects_a_malformed_reply_and_replaces_the_worker(sandbox):
     assert sandbox.worker_pid != pid
 
 
-LIMITS = _Limits(
+LIMITS = Limits(
     memory_bytes=512 << 20,
     cpu_backstop_s=2,
     max_calls=200,
@@ -389,12 +389,12 @@ class Unprintable(Exception):
 def test_the_worker_turns_any_exception_into_a_fault(exception, reason, restart):
     # In this process, with the check skipped: the worker's last line of defence.
     source = "x = 1\nraise error"
-    reply = _execute(source, {"error": exception}, [], LIMITS, check=False)
+    reply = execute(source, {"error": exception}, [], LIMITS, check=False)
     assert reply == ("fault", 2, reason, restart)
 
 
 def test_even_an_unchecked_program_cannot_import():
-    reply = _execute("import os", {}, [], LIMITS, check=False)
+    reply = execute("import os", {}, [], LIMITS, check=False)
     assert reply == ("fault", 1, "ImportError: __import__ not found", False)
 
 
@@ -402,8 +402,8 @@ def test_each_run_gets_fresh_builtins():
     # Even a program that reached the builtins dict (here: unchecked, in this process)
     # changes only its own copy.
     poison = "__builtins__['len'] = None\n__builtins__.clear()"
-    assert _execute(poison, {}, [], LIMITS, check=False) == ("ok", [])
-    assert _execute("assign(len([1, 2]))", {}, ["assign"], LIMITS) == ("ok", [("assign", (2,))])
+    assert execute(poison, {}, [], LIMITS, check=False) == ("ok", [])
+    assert execute("assign(len([1, 2]))", {}, ["assign"], LIMITS) == ("ok", [("assign", (2,))])
 
 
 def test_the_cache_keys_on_the_api_and_input_names(sandbox):
