@@ -6,40 +6,44 @@ and the allocator of Eq. 1.
 
 from __future__ import annotations
 
-from micobot.agent import Agent
-from micobot.allocation import (
-    AllocationProblem,
-    Allocator,
-    Plan,
-    PlannedStep,
-    Solution,
-    solve_brute,
-    solve_dp,
-    solve_relaxed,
-)
-from micobot.constraints import (
-    Assign,
-    AtMost,
-    Bundle,
-    Constraint,
-    ConstraintSet,
-    Forbid,
-    compile_constraints,
-    parse_constraint,
-)
-from micobot.errors import (
-    ConstraintError,
-    InfeasibleAllocation,
-    MicobotError,
-    PreconditionError,
-    TaskFileError,
-    UnknownTaskError,
-)
-from micobot.qfunctions import HumanQ, PriorRobotQ, QFunction, q_value
-from micobot.skills import DEFAULT_SKILLS, Skill, SkillLibrary
-from micobot.task import Primitive, Step, Task
-from micobot.taskfile import builtin_tasks, load_task, parse_task
-from micobot.world import World, WorldState
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from micobot.agent import Agent
+    from micobot.allocation import (
+        AllocationProblem,
+        Allocator,
+        Plan,
+        PlannedStep,
+        Solution,
+        solve_brute,
+        solve_dp,
+        solve_relaxed,
+    )
+    from micobot.constraints import (
+        Assign,
+        AtMost,
+        Bundle,
+        Constraint,
+        ConstraintSet,
+        Forbid,
+        compile_constraints,
+        parse_constraint,
+    )
+    from micobot.errors import (
+        ConstraintError,
+        InfeasibleAllocation,
+        MicobotError,
+        PreconditionError,
+        TaskFileError,
+        UnknownTaskError,
+    )
+    from micobot.qfunctions import HumanQ, PriorRobotQ, QFunction, q_value
+    from micobot.skills import DEFAULT_SKILLS, Skill, SkillLibrary
+    from micobot.task import Primitive, Step, Task
+    from micobot.taskfile import builtin_tasks, load_task, parse_task
+    from micobot.world import World, WorldState
 
 __version__ = "0.1.0.dev0"
 
@@ -84,3 +88,56 @@ __all__ = [
     "solve_dp",
     "solve_relaxed",
 ]
+
+# Where each name above is defined, imported on first use (PEP 562): a process that needs one
+# corner of the package, such as the sandbox's worker, then loads no numpy, pydantic or yaml.
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "micobot.agent": ("Agent",),
+    "micobot.allocation": (
+        "AllocationProblem",
+        "Allocator",
+        "Plan",
+        "PlannedStep",
+        "Solution",
+        "solve_brute",
+        "solve_dp",
+        "solve_relaxed",
+    ),
+    "micobot.constraints": (
+        "Assign",
+        "AtMost",
+        "Bundle",
+        "Constraint",
+        "ConstraintSet",
+        "Forbid",
+        "compile_constraints",
+        "parse_constraint",
+    ),
+    "micobot.errors": (
+        "ConstraintError",
+        "InfeasibleAllocation",
+        "MicobotError",
+        "PreconditionError",
+        "TaskFileError",
+        "UnknownTaskError",
+    ),
+    "micobot.qfunctions": ("HumanQ", "PriorRobotQ", "QFunction", "q_value"),
+    "micobot.skills": ("DEFAULT_SKILLS", "Skill", "SkillLibrary"),
+    "micobot.task": ("Primitive", "Step", "Task"),
+    "micobot.taskfile": ("builtin_tasks", "load_task", "parse_task"),
+    "micobot.world": ("World", "WorldState"),
+}
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+if not TYPE_CHECKING:  # hidden from type checkers, which would otherwise accept any name
+
+    def __getattr__(name: str) -> object:
+        module = _MODULE_OF.get(name)
+        if module is None:
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        value = getattr(importlib.import_module(module), name)
+        globals()[name] = value  # later lookups find it without coming here
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted(set(globals()) | set(__all__))

@@ -12,8 +12,12 @@ and the plain-data codec that both sides use. The two sides speak plain data ove
   memory fault, say); the worker then exits. It exits too when the pipe closes or a
   request is malformed.
 
-This module imports the standard library, the allow-list and the plain-data codec, and
-nothing of the parent's side.
+A spawned worker imports this module, and with it the packages ``micobot`` and
+``micobot.program``, whose ``__init__`` modules import what they export only on first use.
+This module imports the standard library, the allow-list and the plain-data codec, nothing
+else: a worker holds no numpy, pydantic or yaml, unless its parent's main module imports
+them, since a ``spawn`` child reruns that module first (docs/performance.md has the
+worker's memory both ways).
 """
 
 from __future__ import annotations
