@@ -7,16 +7,28 @@ a new program every time (a distinct comment defeats both caches, so the program
 checked twice and compiled). The worker's start-up is timed too: it is paid on the first
 run and after each fault that discards the worker (a timeout, the memory limit, a crash).
 
-    python benchmarks/sandbox.py                # 2000 runs of each
-    python benchmarks/sandbox.py --runs 500
+Last, the worker's resident memory (``VmRSS`` in ``/proc/PID/status``, so Linux only) after
+its first run, in fresh interpreters started for the purpose. A ``spawn`` worker reruns its
+parent's main module, so the figure depends on what that module imports; two parents are
+measured: one that imports only :mod:`micobot.program` (started with ``python -c``, whose
+main module the worker does not rerun) and a script that imports :mod:`micobot.cli` first,
+as the ``micobot`` console script does. A bare interpreter is the floor.
+
+    python benchmarks/sandbox.py                # 2000 runs of each, memory over 5 starts
+    python benchmarks/sandbox.py --runs 500 --memory-starts 9
 
 Timings are wall-clock per run, median and 99th percentile; run on a quiet machine.
 """
 
 from __future__ import annotations
 
+import json
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -58,9 +70,41 @@ def time_runs(box: Sandbox, sources: list[str]) -> list[float]:
     return times
 
 
+# Prints the worker's VmRSS in kB after one run; argv[1] is the program, inputs and API.
+MEASURE_WORKER = """
+import json, sys
+from pathlib import Path
+from micobot.program import Sandbox
+source, inputs, api = json.loads(sys.argv[1])
+with Sandbox() as box:
+    box.run(source, inputs, api)
+    status = Path(f"/proc/{box.worker_pid}/status").read_text()
+print(next(line.split()[1] for line in status.splitlines() if line.startswith("VmRSS:")))
+"""
+# The console script's own first import, ahead of the measurement.
+CLI_PARENT = "from micobot.cli import app\nif __name__ == '__main__':\n"
+BARE = """
+from pathlib import Path
+status = Path("/proc/self/status").read_text()
+print(next(line.split()[1] for line in status.splitlines() if line.startswith("VmRSS:")))
+"""
+
+
+def resident_mb(command: list[str], starts: int) -> float:
+    """The median over ``starts`` runs of ``command``, which prints a VmRSS in kB."""
+    kilobytes = [
+        int(subprocess.run(command, capture_output=True, text=True, check=True).stdout)
+        for _ in range(starts)
+    ]
+    return statistics.median(kilobytes) / 1024
+
+
 def main(
     runs: Annotated[int, typer.Option(help="Runs per measurement.")] = 2000,
     starts: Annotated[int, typer.Option(help="Worker start-ups to time.")] = 5,
+    memory_starts: Annotated[
+        int, typer.Option(help="Fresh processes whose worker's memory to measure (0: none).")
+    ] = 5,
 ) -> None:
     print(f"Sandbox.run round trip, {runs} runs each (warm worker)\n")
     print("| program | median ms | p99 ms |")
@@ -83,6 +127,21 @@ def main(
         start_times.append(time.perf_counter() - started)
         box.close()
     print(f"\nworker start-up: median {statistics.median(start_times) * 1e3:.0f} ms over {starts}")
+    if memory_starts:
+        request = json.dumps([PROGRAM, INPUTS, list(API)])
+        print(f"\nResident memory (VmRSS) after one run, median of {memory_starts} starts\n")
+        print("| process | MB |")
+        print("|---|---:|")
+        mb = resident_mb([sys.executable, "-c", MEASURE_WORKER, request], memory_starts)
+        print(f"| the worker, parent imports only micobot.program | {mb:.1f} |")
+        with tempfile.TemporaryDirectory() as tmp:
+            script = Path(tmp) / "cli_parent.py"
+            indented = "".join(f"    {line}\n" for line in MEASURE_WORKER.strip().splitlines())
+            script.write_text(CLI_PARENT + indented)
+            mb = resident_mb([sys.executable, str(script), request], memory_starts)
+        print(f"| the worker, parent's main imports micobot.cli | {mb:.1f} |")
+        mb = resident_mb([sys.executable, "-c", BARE], memory_starts)
+        print(f"| a bare interpreter (python -c) | {mb:.1f} |")
 
 
 if __name__ == "__main__":

@@ -103,8 +103,9 @@ class Sandbox:
 
     Args:
         timeout_s: Wall-clock seconds a program may run, from the parent's point of view.
-        memory_mb: The worker's address-space limit, interpreter included (about 160 MB
-            of it is the interpreter and micobot's imports).
+        memory_mb: The worker's address-space limit, interpreter included (about 20 MB
+            of it is the interpreter and the worker's imports, about 160 MB when the
+            parent's main module, which the worker reruns, imports micobot's CLI).
         cpu_backstop_s: CPU seconds per program after which the kernel stops the worker;
             it matters only if the parent cannot enforce the timeout.
         max_calls: The most API calls a program may make.
