@@ -144,6 +144,23 @@ class ProgramRejected(ProgramError):
         super().__init__(f"line {line}: {reason}" if line is not None else reason)
 
 
+class ProgramFault(ProgramError):
+    """A checked program failed while running: an exception, a limit, or a dead worker.
+
+    The calls it made before failing are discarded: a program either runs to its end or
+    has no effect.
+
+    Attributes:
+        reason: What happened (``"timed out after 0.5 s"``, ``"NameError: ..."``).
+        line: The program's line when it failed, when known.
+    """
+
+    def __init__(self, reason: str, line: int | None = None) -> None:
+        self.reason = reason
+        self.line = line
+        super().__init__(f"line {line}: {reason}" if line is not None else reason)
+
+
 class LayoutError(MicobotError):
     """The task's geometry cannot be laid out as a connected grid."""
 

@@ -12,6 +12,7 @@ What every built-in task passes, and what a user can run on their own task file:
 from __future__ import annotations
 
 import pickle
+import warnings
 from typing import Any
 
 import numpy as np
@@ -72,7 +73,9 @@ def check_env(task: Task | str, *, seeds: tuple[int, ...] = (0, 7)) -> None:
 
     from micobot.sim.env import CollabEnv
 
-    gymnasium_check(CollabEnv(task, render_mode="rgb_array"))
+    with warnings.catch_warnings():  # a task outside the registry has no spec: nothing wrong
+        warnings.filterwarnings("ignore", message=".*alternative render modes.*")
+        gymnasium_check(CollabEnv(task, render_mode="rgb_array"))
     for seed in seeds:
         a, b = CollabEnv(task), CollabEnv(task)
         _same(a.reset(seed=seed), b.reset(seed=seed))

@@ -8,8 +8,4 @@ from __future__ import annotations
 from micobot.cli import episodes, plan, sweeps, tasks, training  # noqa: F401 - registration
 from micobot.cli.common import app
 
-__all__ = ["app", "main"]
-
-
-def main() -> None:  # pragma: no cover - the console script calls app directly
-    app()
+__all__ = ["app"]
