@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import zlib
 from pathlib import Path
 
 import pytest
@@ -10,6 +11,7 @@ import pytest
 from micobot import bench
 from micobot.errors import MicobotError
 from micobot.methods import METHODS, NEEDS_LLM
+from micobot.people.zoo import family_label
 from tests.clirun import micobot
 
 
@@ -118,15 +120,18 @@ def test_cli_bench_json_resume_and_files(tmp_path: Path):
     assert first.returncode == 0, first.stderr
     data = json.loads(first.stdout)
     assert data["episodes_run"] == 4
-    assert set(data["methods"]) == {"micobot", "random"}
+    ours = data["people"]["calibrated"]
+    assert ours["person"] == [family_label("calibrated")]
+    assert set(ours["methods"]) == {"micobot", "random"}
     for key in ("success_rate", "steps_completed", "human_share", "human_effort_s"):
-        assert key in data["methods"]["micobot"]
+        assert key in ours["methods"]["micobot"]
     again = json.loads(micobot(*args).stdout)
     assert again["episodes_run"] == 0
-    assert (tmp_path / "tables.md").read_text().startswith("## pour_package")
-    assert (tmp_path / "success_vs_effort.png").stat().st_size > 1000
-    assert (tmp_path / "p_help.png").stat().st_size > 1000
-    assert set(again["tasks"]) == {"pour_package"}
+    assert (tmp_path / "tables.md").read_text().startswith("# people: calibrated (calibrated@")
+    assert "## pour_package" in (tmp_path / "tables.md").read_text()
+    assert (tmp_path / "success_vs_effort-calibrated.png").stat().st_size > 1000
+    assert (tmp_path / "p_help-calibrated.png").stat().st_size > 1000
+    assert set(again["people"]["calibrated"]["tasks"]) == {"pour_package"}
     bad = micobot("bench", "--methods", "telepathy", "--out", str(tmp_path))
     assert bad.returncode == 2
     assert "unknown method" in bad.stderr + bad.stdout
@@ -199,3 +204,57 @@ def test_the_summary_does_not_depend_on_the_order_episodes_finished(tmp_path: Pa
     random.Random(0).shuffle(shuffled)
     assert shuffled != records
     assert bench.summarise(shuffled) == bench.summarise(records)  # to the last digit
+
+
+def test_dev_and_test_seeds_are_disjoint_and_fixed_in_advance():
+    dev = bench.plan_sweep(
+        ["pour_package", "assemble_car", "pack_gift_box"], ["micobot"], trials=40
+    )
+    test = bench.plan_sweep(
+        ["pour_package", "assemble_car", "pack_gift_box"], ["micobot"], trials=40, seeds="test"
+    )
+    assert {j.seed for j in dev}.isdisjoint(j.seed for j in test)
+    assert len({j.seed for j in test}) == len(test)
+    # fixed: the first test seed is written down, so a change to the rule shows
+    assert test[0].seed == zlib.crc32(b"test|pour_package|positive|0|0")
+    assert dev[0].seed == zlib.crc32(b"pour_package|positive|0|0")  # what strategy 2 was tuned on
+    with pytest.raises(ValueError, match="unknown seeds"):
+        bench.plan_sweep(["pour_package"], ["micobot"], seeds="holdout")
+
+
+def record(success: bool, effort: float) -> dict[str, object]:
+    return {"summary": {"success": success, "human_effort_s": effort}}
+
+
+def test_a_difference_is_a_lead_or_a_trail_only_when_fishers_test_says_so():
+    ten = [record(True, 10.0)] * 10
+    none = [record(False, 10.0)] * 10
+    assert bench.compare(none, ten)["verdict"] == "trails"
+    assert bench.compare(ten, none)["verdict"] == "leads"
+    close = [record(True, 10.0)] * 6 + [record(False, 10.0)] * 4
+    tie = bench.compare(close, [record(True, 10.0)] * 8 + [record(False, 10.0)] * 2)
+    assert tie["verdict"] == "ties"
+    assert 0.05 < tie["fisher_p"] < 1.0
+    assert tie["effort_p"] == 1.0
+
+
+def test_wilson_intervals_are_not_zero_width_at_the_edges():
+    low, high = bench.wilson(80, 80)
+    assert high == 1.0
+    assert 0.9 < low < 0.99
+    low, high = bench.wilson(0, 10)
+    assert low == 0.0
+    assert 0.2 < high < 0.35
+
+
+def test_every_record_knows_the_person_it_was_played_with(tmp_path: Path):
+    jobs = bench.plan_sweep(
+        ["pour_package"], ["micobot"], ["positive"], [0.7], 1, people=["stubborn", "legacy"]
+    )
+    bench.run_sweep(jobs, tmp_path)
+    people = {(r["people"], r["person"]) for r in bench.load_records(tmp_path)}
+    assert people == {("stubborn", family_label("stubborn")), ("legacy", "legacy@1")}
+    assert all(
+        r["person_sha256"] is None or len(r["person_sha256"]) == 64
+        for r in bench.load_records(tmp_path)
+    )

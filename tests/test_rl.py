@@ -172,7 +172,7 @@ def test_cli_bench_runs_rl_and_refuses_a_task_without_a_policy(tmp_path: Path):
     assert result.returncode == 0, result.stderr
     payload = json.loads(result.stdout)
     assert payload["episodes"] == 8
-    assert set(payload["methods"]) == {"rl", "random"}
+    assert set(payload["people"]["calibrated"]["methods"]) == {"rl", "random"}
     missing = micobot("bench", "-t", "serve_dinner", "--methods", "rl", "--out", str(out))
     assert missing.returncode == 2
     assert "train-rl --task serve_dinner" in missing.stderr

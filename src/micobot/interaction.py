@@ -214,7 +214,12 @@ class HumanTurn:
 
 class SimulatedHuman(Protocol):
     """The human partner: a simulated person, or a real one typing (see
-    :mod:`micobot.person`)."""
+    :mod:`micobot.person`).
+
+    A ``label`` attribute, where there is one, names the model of the person
+    (``calibrated@2``, ``legacy@1``, ``typed``); every episode's summary records it (the
+    class's name otherwise).
+    """
 
     def reset(self, task: Task, rng: np.random.Generator) -> Utterance | None:
         """Start an episode; return an opening line (or ``None``)."""

@@ -38,7 +38,7 @@ class QuitChat(Exception):
 
 
 class TerminalHuman:
-    """The human partner, typed by a person.
+    """The human partner, typed by a person (``label``: ``typed``).
 
     Args:
         read: Reads one line after showing a prompt (``input`` at a terminal).
@@ -59,6 +59,7 @@ class TerminalHuman:
         max_chars: int = 500,
         narrate: bool = True,
     ) -> None:
+        self.label = "typed"
         self.read, self.write, self.describe_state = read, write, describe_state
         self.max_chars, self.narrate = max_chars, narrate
         self._parser: OfflineParser | None = None

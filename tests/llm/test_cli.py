@@ -141,7 +141,7 @@ def test_b1_is_the_llm_allocator_with_oracle_skills_and_a_helpful_person(
         "--json",
     )
     assert out.returncode == 0, out.stderr
-    b1 = json.loads(out.stdout)["methods"]["b1"]
+    b1 = json.loads(out.stdout)["people"]["calibrated"]["methods"]["b1"]
     # the person always agrees and the robot's skills never fail: every episode succeeds
     assert b1["success_rate"] == 1.0
     assert "allocate" in faithful.prompts()
@@ -172,8 +172,8 @@ def test_bench_with_the_llm_method_caches_and_resumes(tmp_path: Path, faithful: 
     assert first.returncode == 0, first.stderr
     data = json.loads(first.stdout)
     assert data["episodes_run"] == 2
-    assert set(data["methods"]) == {"micobot@llm", "llm@llm"}
-    assert data["methods"]["micobot@llm"]["llm_calls"] > 0
+    assert set(data["people"]["calibrated"]["methods"]) == {"micobot@llm", "llm@llm"}
+    assert data["people"]["calibrated"]["methods"]["micobot@llm"]["llm_calls"] > 0
     assert (tmp_path / "b" / "llm-cache").is_dir()  # on by default for benchmarks
     sent = len(faithful.requests)
     (tmp_path / "b" / "episodes.jsonl").unlink()  # rerun everything: the cache answers

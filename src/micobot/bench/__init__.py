@@ -7,10 +7,11 @@ Markdown tables and plots.
 
 from __future__ import annotations
 
-from micobot.bench.metrics import summarise
-from micobot.bench.report import plot_p_help, plot_success_vs_effort, table
+from micobot.bench.metrics import compare, family_labels, summarise, summarise_families, wilson
+from micobot.bench.report import families_report, plot_p_help, plot_success_vs_effort, table
 from micobot.bench.sweep import (
     EPISODES,
+    SEED_SETS,
     Job,
     done_keys,
     load_records,
@@ -21,8 +22,12 @@ from micobot.bench.sweep import (
 
 __all__ = [
     "EPISODES",
+    "SEED_SETS",
     "Job",
+    "compare",
     "done_keys",
+    "families_report",
+    "family_labels",
     "load_records",
     "plan_sweep",
     "plot_p_help",
@@ -30,5 +35,7 @@ __all__ = [
     "run_job",
     "run_sweep",
     "summarise",
+    "summarise_families",
     "table",
+    "wilson",
 ]

@@ -2,6 +2,12 @@
 
 The task's name in the figures (``task_label``) carries its non-default alpha and person:
 episodes of another variant are another row, and RECB's share is taken per variant.
+Families of simulated people are summarised apart (:func:`summarise_families`).
+
+Every method is compared with MICoBot as the paper's Table III does: Fisher's exact test
+on success, the Mann-Whitney U test on the person's effort (two-sided, scipy), and a
+Wilson interval for each success rate. A difference whose p-value is not below
+:data:`ALPHA` is a tie.
 """
 
 from __future__ import annotations
@@ -11,6 +17,11 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
+from scipy import stats
+
+ALPHA = 0.05
+"""The significance level below which a difference is a lead or a trail, not a tie."""
+REFERENCE = "micobot"
 
 
 def task_label(task: str, alpha: float | None, bonuses: str) -> str:
@@ -42,6 +53,7 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
         method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
         groups[(record_label(r), method)].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
+    rows_of: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for (task, method), unordered in sorted(groups.items()):
         # workers finish in any order: sum in key order, so that the figures are the same
         # to the last digit however the sweep ran
@@ -49,11 +61,74 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
         settings: dict[str, list[dict[str, Any]]] = defaultdict(list)
         for r in rows:
             settings[f"{r['mood']} {r['p_help']:g}"].append(r)
+        rows_of[(task, method)] = rows
         out[task][method] = {
             **_metrics(rows),
             "settings": {name: _metrics(rs) for name, rs in sorted(settings.items())},
         }
+    for (task, method), rows in rows_of.items():
+        reference = rows_of.get((task, REFERENCE))
+        if reference is not None and method != REFERENCE:
+            out[task][method]["vs_micobot"] = compare(rows, reference)
     return dict(out)
+
+
+def summarise_families(
+    records: Iterable[dict[str, Any]],
+) -> dict[str, dict[str, dict[str, dict[str, Any]]]]:
+    """:func:`summarise` for each family of simulated people, by the name the sweep gave
+    it (``legacy`` for records without one)."""
+    families: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        families[str(r.get("people", "legacy"))].append(r)
+    return {name: summarise(rs) for name, rs in sorted(families.items())}
+
+
+def family_labels(records: Iterable[dict[str, Any]]) -> dict[str, list[str]]:
+    """For each family name, the ``name@version`` labels its records carry (one, unless a
+    folder holds episodes of two versions)."""
+    labels: dict[str, set[str]] = defaultdict(set)
+    for r in records:
+        labels[str(r.get("people", "legacy"))].add(str(r.get("person", "legacy@1")))
+    return {name: sorted(found) for name, found in sorted(labels.items())}
+
+
+def compare(rows: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """A method's episodes against the reference's (MICoBot's): Fisher's exact test on
+    success, Mann-Whitney U on the person's effort, and the verdict at :data:`ALPHA`.
+
+    ``verdict`` is ``leads`` or ``trails`` (the method against the reference, on
+    success) when Fisher's p is below :data:`ALPHA`, else ``ties``.
+    """
+    k, n = sum(bool(r["summary"]["success"]) for r in rows), len(rows)
+    k0, n0 = sum(bool(r["summary"]["success"]) for r in reference), len(reference)
+    _, fisher_p = stats.fisher_exact([[k, n - k], [k0, n0 - k0]])
+    efforts = [float(r["summary"]["human_effort_s"]) for r in rows]
+    efforts0 = [float(r["summary"]["human_effort_s"]) for r in reference]
+    if len(set(efforts) | set(efforts0)) > 1:
+        effort_p = float(stats.mannwhitneyu(efforts, efforts0, alternative="two-sided").pvalue)
+    else:
+        effort_p = 1.0  # every episode took the same effort: nothing to tell apart
+    verdict = "ties"
+    if fisher_p < ALPHA:
+        verdict = "leads" if k / n > k0 / n0 else "trails"
+    return {
+        "successes": k,
+        "episodes": n,
+        "fisher_p": float(fisher_p),
+        "effort_median_s": float(np.median(efforts)),
+        "effort_median_micobot_s": float(np.median(efforts0)),
+        "effort_p": effort_p,
+        "verdict": verdict,
+    }
+
+
+def wilson(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """The Wilson score interval of a success rate (scipy's ``binomtest``)."""
+    if n == 0:
+        return (0.0, 1.0)
+    ci = stats.binomtest(successes, n).proportion_ci(confidence_level=confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -64,13 +139,14 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         return float(np.mean(values)) if values else None
 
     success = float(np.mean([x["success"] for x in s]))
+    low, high = wilson(sum(bool(x["success"]) for x in s), len(s))
     effort = mean("human_effort_s") or 0.0
     errors = [abs(e - r["p_help"]) for r in rows for e in r.get("p_help_estimates", [])]
     running = [abs(e - rate) for r in rows for e, rate in r.get("p_help_vs_acceptance", [])]
     return {
         "episodes": len(rows),
         "success_rate": success,
-        "success_se": float(np.sqrt(success * (1 - success) / len(rows))),
+        "success_ci": [low, high],
         "steps_completed": float(np.mean([x["steps_completed"] / x["steps_total"] for x in s])),
         "human_share": mean("human_share"),
         "human_effort_s": effort,

@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from micobot.bench.metrics import ALPHA
+
 
 def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
     """The paper-style table of one task, as Markdown."""
@@ -32,9 +34,28 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
             )
     lines += [
         "",
-        "Standard errors of the overall success rate (binomial): "
-        + ", ".join(f"{name} ±{m['success_se']:.0%}" for name, m in methods.items())
-        + ".",
+        "Against MICoBot (Fisher's exact test on success, Mann-Whitney U on the person's "
+        f"effort; a p-value of {ALPHA:g} or more is a tie), with 95% Wilson intervals:",
+        "",
+        "| method | success | 95% interval | Fisher p | verdict | median effort (s) | "
+        "Mann-Whitney p |",
+        "|---|---:|---:|---:|---|---:|---:|",
+    ]
+    for name, m in methods.items():
+        low, high = m["success_ci"]
+        versus = m.get("vs_micobot")
+        if versus is None:
+            lines.append(
+                f"| {name} | {m['success_rate']:.0%} | {low:.0%}–{high:.0%} | — | — | — | — |"
+            )
+            continue
+        lines.append(
+            f"| {name} | {m['success_rate']:.0%} | {low:.0%}–{high:.0%} | "
+            f"{_p(versus['fisher_p'])} | {versus['verdict']} | "
+            f"{versus['effort_median_s']:.1f} vs {versus['effort_median_micobot_s']:.1f} | "
+            f"{_p(versus['effort_p'])} |"
+        )
+    lines += [
         "",
         "| method | success % per s of human effort | help requests | initial acceptance | "
         "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | "
@@ -56,6 +77,21 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
         ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def families_report(
+    summaries: dict[str, dict[str, dict[str, dict[str, Any]]]], labels: dict[str, list[str]]
+) -> str:
+    """Every family's tables, one section a family (``# people: calibrated (calibrated@1)``)."""
+    parts = []
+    for family, summary in summaries.items():
+        tables = "\n".join(table(t, ms) for t, ms in summary.items())
+        parts.append(f"# people: {family} ({', '.join(labels.get(family, []))})\n\n{tables}")
+    return "\n".join(parts)
+
+
+def _p(value: float) -> str:
+    return "<0.001" if value < 0.001 else f"{value:.3f}"
 
 
 def _fmt(value: float | None, fmt: str) -> str:

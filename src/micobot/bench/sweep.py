@@ -24,20 +24,23 @@ from typing import Any
 
 import numpy as np
 
-from micobot.bench.metrics import record_label, task_label
+from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.settings import LLMSettings
 from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, build
+from micobot.people.zoo import LEGACY, check_families, family_label, family_sha256, make_person
 from micobot.robot import MicobotPolicy
 from micobot.sim.collaboration import Collaboration
-from micobot.sim.humans import Bonuses, HumanProfile, Mood, OfflineHuman
+from micobot.sim.humans import Bonuses, HumanProfile, Mood
 from micobot.sim.layout import GridLayout, layout_task
 from micobot.sim.runner import run_episode
 from micobot.task import Task
 from micobot.taskfile import load_task
 
 EPISODES = "episodes.jsonl"
+SEED_SETS = ("dev", "test")
+"""Tune on dev seeds, report on test seeds (docs/bench.md)."""
 
 
 @dataclass(frozen=True)
@@ -54,12 +57,17 @@ class Job:
     engine: str = "offline"  # EngineChoice.label(): which engine each language part uses
     alpha: float | None = None  # the human-effort factor, when not the task's own
     model: str | None = None  # the language model, for jobs that use one
-    bonuses: str = "add"  # how the simulated person combines its negotiation bonuses
+    bonuses: str = "add"  # how the legacy person combines its negotiation bonuses
+    people: str = "calibrated"  # the family of simulated people (micobot.people.zoo)
+    seeds: str = "dev"  # dev (tune on these) or test (report on these)
 
     @property
     def seed(self) -> int:
-        """The same for every method: the person, and the world's draws, are shared."""
-        return zlib.crc32(f"{self.task}|{self.mood}|{self.p_help:g}|{self.trial}".encode())
+        """The same for every method and family: the person's and the world's draws are
+        shared. Test seeds are a disjoint set fixed in advance; dev seeds are the ones the
+        strategy was tuned on."""
+        salt = "" if self.seeds == "dev" else f"{self.seeds}|"
+        return zlib.crc32(f"{salt}{self.task}|{self.mood}|{self.p_help:g}|{self.trial}".encode())
 
     @property
     def key(self) -> str:
@@ -69,6 +77,10 @@ class Job:
         task = self.task if self.alpha is None else f"{self.task}@alpha={self.alpha:g}"
         if self.bonuses != "add":  # another person: other episodes
             task += f"@bonuses={self.bonuses}"
+        if self.people != LEGACY:
+            task += f"@people={self.people}"
+        if self.seeds != "dev":
+            task += f"@seeds={self.seeds}"
         return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
 
     @property
@@ -87,12 +99,18 @@ def plan_sweep(
     alpha: float | None = None,
     model: str | None = None,
     bonuses: str = "add",
+    people: Sequence[str] = ("calibrated",),
+    seeds: str = "dev",
 ) -> list[Job]:
     """Every job of the sweep, in a fixed order.
 
     Raises:
-        ValueError: naming an unknown method or mood, or a p_help outside [0, 1].
+        ValueError: naming an unknown method, mood, family or seed set, or a p_help
+            outside [0, 1].
     """
+    check_families(list(people))
+    if seeds not in SEED_SETS:
+        raise ValueError(f"unknown seeds '{seeds}': use {' or '.join(SEED_SETS)}")
     for m in methods:
         if m not in METHODS:
             raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
@@ -117,7 +135,10 @@ def plan_sweep(
             alpha=alpha,
             model=model,
             bonuses=bonuses,
+            people=family,
+            seeds=seeds,
         )
+        for family in people
         for t in tasks
         for m in methods
         for mood in moods
@@ -173,7 +194,7 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     engines = _engines(job.engine, settings if job.needs_llm else None)
     options = RobotOptions(p_c=job.p_c if job.p_c is not None else 0.5)
     setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
-    human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
+    human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
     meter = engines.client if job.needs_llm else None
     result = run_episode(world, setup.policy, job.seed, meter=meter)
@@ -185,6 +206,8 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     return {
         "key": job.key,
         **asdict(job),
+        "person": family_label(job.people),
+        "person_sha256": family_sha256(job.people),
         "summary": result.summary,
         "p_help_estimates": estimates,
         "p_help_vs_acceptance": against,
@@ -232,10 +255,7 @@ def run_sweep(
         for batch in (todo, None):
             if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
                 shares = _micobot_shares(load_records(folder))
-                batch = [
-                    replace(j, p_c=shares.get(task_label(j.task, j.alpha, j.bonuses), 0.5))
-                    for j in later
-                ]
+                batch = [replace(j, p_c=shares.get(_share_key(asdict(j)), 0.5)) for j in later]
             if backend == "ray":
                 for record in _on_ray(batch, workers, settings):
                     keep(record)
@@ -267,13 +287,18 @@ def _on_ray(
         yield ray.get(done[0])
 
 
+def _share_key(r: dict[str, Any]) -> str:
+    """RECB's p_c is MICoBot's share on the same task variant, people and seeds."""
+    return f"{record_label(r)}|{r.get('people', LEGACY)}|{r.get('seeds', 'dev')}"
+
+
 def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
-    """MICoBot's proportion of steps done by the human, per task as the tables name it
-    (RECB's p_c)."""
+    """MICoBot's proportion of steps done by the human, per task as the tables name it,
+    family and seed set (RECB's p_c)."""
     shares: dict[str, list[float]] = defaultdict(list)
     for r in records:
         if r["method"] == "micobot":
-            shares[record_label(r)].append(r["summary"]["human_share"])
+            shares[_share_key(r)].append(r["summary"]["human_share"])
     return {t: float(np.mean(v)) for t, v in shares.items()}
 
 

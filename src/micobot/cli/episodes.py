@@ -53,9 +53,19 @@ def run(
     ] = "positive",
     human_initiative: Annotated[
         float,
-        typer.Option(help="Chance per turn that the human volunteers, asks or proposes a split."),
+        typer.Option(
+            help="The legacy person's chance per turn of volunteering, asking or proposing a "
+            "split; with any other family, 0 silences the person's initiative."
+        ),
     ] = 0.1,
     human_silence: Annotated[float, typer.Option(help="Chance that the human says nothing.")] = 0.0,
+    people: Annotated[
+        str,
+        typer.Option(
+            help="The simulated person's family: calibrated, no-negotiation, stubborn, "
+            "impatient, legacy, or a profile file (docs/people.md)."
+        ),
+    ] = "calibrated",
     seed: Annotated[int, typer.Option(min=0, help="The episode's seed.")] = 0,
     alpha: Annotated[
         float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
@@ -108,12 +118,12 @@ def run(
 ) -> None:
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.methods import METHODS, RobotOptions, build
+    from micobot.people.zoo import make_person
     from micobot.planner import Initiative
     from micobot.sim import (
         Collaboration,
         HumanProfile,
         Mood,
-        OfflineHuman,
         layout_task,
         run_episode,
     )
@@ -177,7 +187,10 @@ def run(
         setup = build(method, the_task, profile, options=options, engines=engines)
     except MicobotError as exc:
         raise fail(exc) from None
-    human = OfflineHuman(setup.profile, phrasing=engines.human_phrasing())
+    try:
+        human = make_person(people, setup.profile, phrasing=engines.human_phrasing())
+    except (ValueError, MicobotError) as exc:
+        raise typer.BadParameter(str(exc), param_hint="--people") from None
     sim = Collaboration(the_task, layout, human, robot=setup.robot)
     policy = setup.policy
     renderer = Renderer(sim.world, layout, 16) if render is not None else None

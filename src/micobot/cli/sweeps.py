@@ -58,10 +58,21 @@ def bench(
     bonuses: Annotated[
         str,
         typer.Option(
-            help="How the simulated person combines the explanation and split bonuses: add "
+            help="How the legacy person combines the explanation and split bonuses: add "
             "(the default) or max (the larger only)."
         ),
     ] = "add",
+    people: Annotated[
+        str,
+        typer.Option(
+            help="Comma-separated families of simulated people: calibrated, no-negotiation, "
+            "stubborn, impatient, legacy (docs/people.md). One table each."
+        ),
+    ] = "calibrated",
+    seeds: Annotated[
+        str,
+        typer.Option(help="dev (tune on these) or test (report on these; docs/bench.md)."),
+    ] = "dev",
     workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
     backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
     out: Annotated[
@@ -124,6 +135,8 @@ def bench(
             alpha=alpha,
             model=engines.settings.model if engines.settings is not None else None,
             bonuses=bonuses,
+            people=[f.strip() for f in people.split(",") if f.strip()],
+            seeds=seeds,
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
@@ -146,22 +159,34 @@ def bench(
             raise fail(exc) from None
     wanted = {j.key for j in jobs}
     records = [r for r in sweep.load_records(out) if r.get("key") in wanted]
-    summary = sweep.summarise(records)
-    tables = "\n".join(sweep.table(t, ms) for t, ms in summary.items())
+    families = sweep.summarise_families(records)
+    labels = sweep.family_labels(records)
+    tables = sweep.families_report(families, labels)
     (out / "tables.md").write_text(tables, encoding="utf-8")
-    (out / "summary.json").write_text(json.dumps(summary, indent=2), encoding="utf-8")
+    (out / "summary.json").write_text(json.dumps(families, indent=2), encoding="utf-8")
     try:
-        sweep.plot_success_vs_effort(summary, out / "success_vs_effort.png")
-        sweep.plot_p_help(records, out / "p_help.png")
+        for family, summary in families.items():
+            name = Path(family).stem  # a family given as a profile file is named by it
+            sweep.plot_success_vs_effort(summary, out / f"success_vs_effort-{name}.png")
+            ours = [r for r in records if r.get("people", "legacy") == family]
+            sweep.plot_p_help(ours, out / f"p_help-{name}.png")
     except ImportError:
         err_console.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
     if as_json:
-        overall = sweep.summarise({**r, "task": "all"} for r in records).get("all", {})
-        payload = {
+        payload: dict[str, object] = {
             "episodes_run": ran,
             "episodes": len(records),
-            "methods": overall,
-            "tasks": summary,
+            "seeds": seeds,
+            "people": {
+                family: {
+                    "person": labels.get(family, []),
+                    "methods": sweep.summarise(
+                        {**r, "task": "all"} for r in records if r.get("people", "legacy") == family
+                    ).get("all", {}),
+                    "tasks": summary,
+                }
+                for family, summary in families.items()
+            },
         }
         typer.echo(json.dumps(payload))
         return

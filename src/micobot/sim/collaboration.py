@@ -329,6 +329,7 @@ class Collaboration:
         human_steps = sum(a is Agent.HUMAN for a in done)
         return {
             "task": self.task.name,
+            "person": str(getattr(self.human, "label", type(self.human).__name__)),
             "success": self.termination is Termination.SUCCESS,
             "termination": self.termination.value if self.termination else None,
             "steps_completed": len(done),

@@ -99,6 +99,8 @@ class OfflineHuman:
             it returns ``None``). What the person does never depends on it.
     """
 
+    label = "legacy@1"
+
     def __init__(self, profile: HumanProfile, *, phrasing: Phrasing | None = None) -> None:
         self.profile = profile
         self.phrasing = phrasing
