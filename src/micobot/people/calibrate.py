@@ -7,11 +7,12 @@ Two stages, both on dev seeds:
    setting, 8 settings each). None of the three negotiates, so none of them depends on
    MICoBot's dialog strategy: they fix how often the person takes the initiative, how
    that scales with helpfulness, and how refusals and repeated requests wear it down. A
-   grid over ``initiative``, ``initiative_floor``, ``waiting``, ``refusal_memory`` and
+   grid over ``acceptance_floor``, ``initiative``, ``waiting``, ``refusal_memory`` and
    ``annoyance``,
    then the best few again with more trials; the least squared error wins.
 2. **Table IV's acceptance** (55% at the first request, 86% after negotiation, with real
-   people). A fixed probe, not our strategy: a person with p_help 0.55 is asked for the
+   people). A fixed probe, not our strategy: a person who accepts 55% of first requests
+   is asked for the
    package opening (both its steps) plainly; on a refusal the robot offers to bring the
    scissors if the person cuts; on another, it says why it cannot cut (each step is
    real: the split asks for less, the explanation gives a new reason). The one bonus
@@ -61,15 +62,18 @@ TABLE_IV = {"initial_acceptance": 0.55, "acceptance_after_negotiation": 0.86}
 """The paper's Table IV (real-world study, MICoBot): acceptance of help requests."""
 
 GRID: Mapping[str, tuple[float, ...]] = {
-    "initiative": (0.0, 0.01, 0.03, 0.1),
-    "initiative_floor": (0.0, 0.5),
-    "waiting": (0.0, 0.05, 0.15),
+    "acceptance_floor": (0.0, 0.1, 0.2),
+    "initiative": (0.0, 0.01, 0.03),
+    "waiting": (0.0, 0.05),
     "refusal_memory": (0.15, 0.3, 0.45),
     "annoyance": (0.0, 0.15, 0.3),
 }
-"""The grid of stage 1 (a first, coarser grid put the best refusal memory at its top, 0.3,
-and the best initiative at its bottom, 0.02, with H-init still at 32%: it now reaches
-further, and fits the waiting initiative too)."""
+"""The grid of stage 1. It is the third: the first (initiative 0.02 to 0.2) put the best
+initiative at its bottom with H-init still at 32% (paper 5%); the second (initiative 0
+to 0.1, waiting 0 to 0.15, initiative floor 0 or 0.5) found initiative 0 and no waiting
+(RMSE 0.10), but random at p_help 0 at 0% where the paper has 20%: the paper's people of
+p_help 0 helped now and then, which the acceptance floor now fits. The initiative floor
+is fixed at 0 (both grids chose it)."""
 BONUSES = tuple(round(0.05 * i, 2) for i in range(11))
 
 Runner = Callable[[Sequence[str], Path, int], Mapping[str, Mapping[str, Sequence[float]]]]
@@ -148,9 +152,11 @@ def probe(parameters: PersonParameters, *, people: int = 2000, seed: int = 0) ->
     )
     first = eventual = 0
     rng = np.random.default_rng(seed)
+    floor = parameters.acceptance_floor  # the person who accepts 55% of first requests
+    p_help = max(0.0, (TABLE_IV["initial_acceptance"] - floor) / (1.0 - floor))
     for i in range(people):
         mood = Mood.POSITIVE if i % 2 == 0 else Mood.NEGATIVE
-        person = Person(HumanProfile(p_help=0.55, mood=mood), profile)
+        person = Person(HumanProfile(p_help=p_help, mood=mood), profile)
         person.reset(task, np.random.default_rng(rng.integers(2**32)))
         for turn, (act, text) in enumerate(lines):
             said = Utterance(Speaker.ROBOT, act, text)
@@ -173,7 +179,7 @@ def calibrate(
     on_step: Callable[[str], None] | None = None,
 ) -> Fit:
     """Fit the free parameters (see the module docstring) and return the fit."""
-    base = PersonParameters()
+    base = PersonParameters(initiative_floor=0.0)  # both earlier grids chose 0
     names = list(grid)
     scored: list[tuple[float, PersonParameters]] = []
     with tempfile.TemporaryDirectory() as folder:

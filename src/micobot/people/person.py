@@ -7,11 +7,12 @@ Description:
     robot's structured act) and answers what it understood:
 
     - A request it can pin to steps it accepts with probability
-      ``p_help + explain_bonus [the robot, for the first time, said it cannot do one of
+      ``p + explain_bonus [the robot, for the first time, said it cannot do one of
       them] + split_bonus [it asks strictly less than the refused request before: fewer
       steps or fewer seconds] - refusal_memory x [times it refused one of them before] -
       annoyance x [times running the same request came with nothing new]``, clipped to
-      [0, 1]. A person in a negative mood is ``negative_annoyance`` times as easily
+      [0, 1], where ``p = acceptance_floor + (1 - acceptance_floor) x p_help``. A person
+      in a negative mood is ``negative_annoyance`` times as easily
       annoyed. Agreeing commits it to exactly the steps it understood.
     - A request it cannot pin to steps ("Could you open the bowl?"), it asks back about.
     - When the robot did not speak, it may take the initiative with a chance that grows
@@ -141,7 +142,7 @@ class Person:
         if heard.unclear or not steps:
             return HumanTurn(self._say("clarify", ()))
         q = self.parameters
-        p = self.setting.p_help
+        p = q.acceptance_floor + (1.0 - q.acceptance_floor) * self.setting.p_help
         kind = "plain"
         reasons = set(steps) & set(heard.cannot) - self._explained
         if reasons:

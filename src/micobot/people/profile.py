@@ -28,6 +28,9 @@ class PersonParameters(BaseModel):
     """How a person v2 behaves (the acceptance rule is in :mod:`micobot.people.person`).
 
     Attributes:
+        acceptance_floor: How often a person of p_help 0 still agrees: a plain request is
+            accepted with ``acceptance_floor + (1 - acceptance_floor) x p_help`` (the
+            paper's people of p_help 0 helped now and then: 2 to 3 in 10 succeeded).
         explain_bonus: Added to p_help for a request for a step the robot has just, for the
             first time, said it cannot do (once per step).
         split_bonus: Added for a request that asks for strictly less than the one before
@@ -48,6 +51,7 @@ class PersonParameters(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    acceptance_floor: Share = 0.0
     explain_bonus: Share = 0.25
     split_bonus: Share = 0.25
     refusal_memory: Share = 0.1
