@@ -40,11 +40,10 @@ import numpy as np
 import yaml
 
 from micobot.dialog.acts import HumanAct, Speaker, Utterance
-from micobot.dialog.phrasing import choose, describe_steps, fill, main_object
 from micobot.interaction import HumanTurn, HumanView
 from micobot.people.hearing import Heard, Listener
 from micobot.people.profile import PersonProfile
-from micobot.sim.humans import HumanProfile, Mood, Phrasing
+from micobot.sim.humans import HumanProfile, Mood, Phrasing, word_line
 from micobot.task import Task
 
 _ACTS = {
@@ -209,32 +208,17 @@ class Person:
         self, key: str, steps: tuple[int, ...], *, robot: tuple[int, ...] = (), task: str = ""
     ) -> Utterance:
         assert self._task is not None
-        rng, act = self._rng, _ACTS[key]
-        text = None
-        if self.phrasing is not None:
-            text = self.phrasing(
-                {
-                    "task": self._task.title,
-                    "mood": self.setting.mood.value,
-                    "robot_said": self._robot_said,
-                    "decision": key,
-                    "steps": describe_steps(self._task, steps) if steps else "",
-                    "robot_part": describe_steps(self._task, robot) if robot else "",
-                }
-            )
-        if text is None:
-            text = fill(
-                choose(phrases()[key][self.setting.mood.value], rng),
-                task=task,
-                steps=describe_steps(self._task, steps, rng),
-                thing=main_object(self._task, steps or robot, rng),
-                robot_part=describe_steps(self._task, robot, rng),
-                human_part=describe_steps(self._task, steps, rng),
-            )
-        gives = act in (
-            HumanAct.ACCEPT,
-            HumanAct.REJECT,
-            HumanAct.VOLUNTEER,
-            HumanAct.PROPOSE_SPLIT,
+        act = _ACTS[key]
+        text = word_line(
+            self._task,
+            key,
+            steps,
+            robot,
+            phrases()[key][self.setting.mood.value],
+            self._rng,
+            phrasing=self.phrasing,
+            mood=self.setting.mood,
+            robot_said=self._robot_said,
+            task_words=task,
         )
-        return Utterance(Speaker.HUMAN, act, text, robot, steps if gives else ())
+        return Utterance(Speaker.HUMAN, act, text, robot, steps if act in _GIVES else ())

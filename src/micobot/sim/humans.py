@@ -17,7 +17,7 @@ how it speaks; its lines come from ``dialog/templates/human.yaml``, or from a
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -88,6 +88,44 @@ Phrasing = Callable[[Mapping[str, str]], "str | None"]
 """Words a decided line: given ``task``, ``mood``, ``robot_said``, ``decision`` (the
 template key: ``accept``, ``reject``, ``volunteer``...), ``steps`` and ``robot_part`` in
 words, return the line, or ``None`` for the template's."""
+
+
+def word_line(
+    task: Task,
+    key: str,
+    steps: tuple[int, ...],
+    robot: tuple[int, ...],
+    options: Sequence[str],
+    rng: np.random.Generator,
+    *,
+    phrasing: Phrasing | None,
+    mood: Mood,
+    robot_said: str,
+    task_words: str = "",
+) -> str:
+    """A simulated person's line for a decided ``key``: the ``phrasing`` hook's words, or
+    one of ``options`` (the person's phrase bank) with its slots filled."""
+    if phrasing is not None:
+        text = phrasing(
+            {
+                "task": task.title,
+                "mood": mood.value,
+                "robot_said": robot_said,
+                "decision": key,
+                "steps": describe_steps(task, steps) if steps else "",
+                "robot_part": describe_steps(task, robot) if robot else "",
+            }
+        )
+        if text is not None:
+            return text
+    return fill(
+        choose(options, rng),
+        task=task_words,
+        steps=describe_steps(task, steps, rng),
+        thing=main_object(task, steps or robot, rng),
+        robot_part=describe_steps(task, robot, rng),
+        human_part=describe_steps(task, steps, rng),
+    )
 
 
 class OfflineHuman:
@@ -191,29 +229,19 @@ class OfflineHuman:
         task: str = "",
     ) -> Utterance:
         assert self._task is not None
-        rng = self._rng
-        text = None
-        if self.phrasing is not None:
-            text = self.phrasing(
-                {
-                    "task": self._task.title,
-                    "mood": self.profile.mood.value,
-                    "robot_said": self._robot_said,
-                    "decision": key,
-                    "steps": describe_steps(self._task, steps) if steps else "",
-                    "robot_part": describe_steps(self._task, robot) if robot else "",
-                }
-            )
-        if text is None:
-            options = templates("human")[key][self.profile.mood.value]
-            text = fill(
-                choose(options, rng),
-                task=task,
-                steps=describe_steps(self._task, steps, rng),
-                thing=main_object(self._task, steps or robot, rng),
-                robot_part=describe_steps(self._task, robot, rng),
-                human_part=describe_steps(self._task, steps, rng),
-            )
+        options = templates("human")[key][self.profile.mood.value]
+        text = word_line(
+            self._task,
+            key,
+            steps,
+            robot,
+            options,
+            self._rng,
+            phrasing=self.phrasing,
+            mood=self.profile.mood,
+            robot_said=self._robot_said,
+            task_words=task,
+        )
         gives = act in (
             HumanAct.ACCEPT,
             HumanAct.REJECT,
