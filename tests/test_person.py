@@ -172,3 +172,32 @@ def test_plan_tree_renders_the_progress():
     assert "1. pickplace(bowl, coffee_table)  [done by the robot]" in text
     assert "2. pickplace(package, coffee_table)  [robot (planned), next]" in text
     assert "3. pickplace(scissors, coffee_table)  [you (planned)]" in text
+
+
+def test_a_player_who_refuses_every_request_ends_on_refused_twice_with_nothing_done(
+    tmp_path: Path,
+):
+    """Refusals without a "no" are refusals: the robot cannot cut the package, the player
+    refuses it twice in their own words, and the episode ends there, no step of theirs done."""
+    log = tmp_path / "chat.jsonl"
+    args = ["-m", "micobot", "chat", "--task", "pour_package", "--seed", "0", "--log", str(log)]
+    child = pexpect.spawn(
+        sys.executable,
+        args,
+        encoding="utf-8",
+        timeout=60,
+        env={"COLUMNS": "200", "NO_COLOR": "1", "PATH": "/usr/bin:/bin"},
+    )
+    refusals = iter(["Forget it.", "I'd love to, but I'm cooking.", "I refuse.", "Definitely not."])
+    for _ in range(30):
+        index = child.expect(["you> ", pexpect.EOF])
+        if index == 1:
+            break
+        asked = "?" in (child.before or "").splitlines()[-1] if child.before else False
+        child.sendline(next(refusals, "Not happening.") if asked else "")
+    output = child.before or ""
+    child.close()
+    assert "human_refused_twice" in output
+    summary = [json.loads(line) for line in log.read_text().splitlines()][-1]["summary"]
+    assert summary["termination"] == "human_refused_twice"
+    assert summary["human_steps"] == 0

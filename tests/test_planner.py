@@ -310,3 +310,62 @@ def test_a_refused_step_is_not_asked_for_again_and_again(sandbox):
                 for s in e.human_steps:
                     asked[s] = asked.get(s, 0) + 1
         assert max(asked.values(), default=0) <= 3, (seed, asked)
+
+
+def planner_of(name: str = "pour_package"):
+    from micobot.robot import MicobotPolicy
+
+    task = load_task(name)
+    return task, MicobotPolicy(task).planner
+
+
+def state_at(task, done: int):
+    """The state after the plan's first ``done`` steps."""
+    from micobot.world import World
+
+    world = World(task)
+    state = world.initial_state()
+    for step in task.steps[:done]:
+        state = world.apply(state, step.primitive, step=step)
+    return state
+
+
+def test_an_unclear_line_is_confirmed_before_anyone_is_committed():
+    from micobot.interaction import Move
+
+    task, planner = planner_of()
+    state = state_at(task, 2)
+    first = planner.turn(None, state, 2, None)
+    assert first.move in (Move.ASK, Move.EXPLAIN)  # the package: the robot cannot cut it
+    before = set(planner.constraints)
+    checked = planner.turn("Fine, not now.", state, 2, None)
+    assert planner.record is not None
+    assert planner.record.heard is not None
+    assert planner.record.heard.act.value == "unclear"
+    assert checked.move is Move.CONFIRM
+    assert checked.human_steps == first.human_steps
+    assert set(planner.constraints) == before  # nobody committed to anything yet
+
+
+def test_a_question_is_answered_and_the_request_stays_pending():
+    from micobot.interaction import Move
+
+    task, planner = planner_of()
+    state = state_at(task, 2)
+    asked = planner.turn(None, state, 2, None)
+    answer = planner.turn("Which scissors do you mean?", state, 2, None)
+    assert answer.move is Move.ANSWER
+    assert planner.dialog.pending == asked.human_steps
+
+
+def test_not_what_i_said_takes_back_a_commitment_not_yet_acted_on():
+    from micobot.constraints import Assign
+    from micobot.world import World
+
+    task, planner = planner_of()
+    state = World(task).initial_state()
+    planner.turn(None, state, 0, None)
+    planner.turn("I'll bring the bowl and the package.", state, 0, None)
+    assert any(isinstance(c, Assign) and c.step == 0 for c in planner.constraints)
+    planner.turn("No, that's not what I said.", state, 0, None)
+    assert not any(isinstance(c, Assign) and c.step == 0 for c in planner.constraints)

@@ -7,6 +7,9 @@ many pseudo-refusals. The estimate is the posterior mean clipped to [0.02, 0.98]
 Eq. 1's weight ``alpha / p_H`` stays finite. Refusals are carried by the dialog act, not
 by the lexicon, which scores "No, I am busy, do it yourself." as neutral.
 
+A refusal's positive words ("Oh great, another chore. No.", "Thanks, but no") count for
+nothing: they are sarcasm or politeness, not willingness.
+
 The prior is Jeffreys' Beta(1/2, 1/2) and a fully positive or negative remark is worth a
 quarter of an answer. With Beta(1, 1) and half an answer per remark, the estimate trailed
 the person's running acceptance rate (the paper's reference) by 0.20-0.28 in the
@@ -82,6 +85,8 @@ class BetaSentimentHelpfulness:
         elif act in (HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
             self.accepts += self.offer_weight  # an offer says about half what agreeing does
         shade = max(-1.0, min(1.0, sentiment)) * self.sentiment_weight
+        if act is HumanAct.REJECT:
+            shade = min(shade, 0.0)  # "Oh great, another chore. No.": sarcasm, not help
         if shade > 0:
             self.accepts += shade
         else:

@@ -39,6 +39,8 @@ class Move(StrEnum):
     ACCEPT = "accept"  # take up the person's request or offer
     REJECT = "reject"  # turn the person's request down (a step it cannot do)
     WAIT = "wait"  # do nothing this turn
+    CONFIRM = "confirm"  # check what the person meant before committing them to it
+    ANSWER = "answer"  # answer the person's question
 
     @property
     def spec(self) -> MoveSpec:
@@ -102,6 +104,8 @@ MOVES: Mapping[Move, MoveSpec] = {
     ),
     Move.REJECT: MoveSpec(RobotAct.RESPOND, "respond_reject", accept=False),
     Move.WAIT: MoveSpec(None),
+    Move.CONFIRM: MoveSpec(RobotAct.CONFIRM, "confirm", asks=True),
+    Move.ANSWER: MoveSpec(RobotAct.RESPOND, "answer"),
 }
 """Every move's row: the one table the executors, templates and environments read."""
 

@@ -75,6 +75,7 @@ class _Dialog:
     refused: set[int] = field(default_factory=set)
     explained: set[int] = field(default_factory=set)
     split_offered: set[int] = field(default_factory=set)  # abstract steps
+    committed_at: int | None = None  # the turn whose words last committed anyone
 
 
 class MicobotPlanner:
@@ -131,6 +132,8 @@ class MicobotPlanner:
         self.turns += 1
         d = self.dialog
         heard = self.parser.parse(text, pending=d.pending, next_step=next_step) if text else None
+        if heard is not None and heard.retracts:
+            self._take_back(next_step)
         if heard is not None:
             answered = bool(d.pending)
             self.estimator.observe(
@@ -239,8 +242,29 @@ class MicobotPlanner:
         self.record = TurnRecord(heard, p_help, plan, decision, program)
         return decision
 
+    def _take_back(self, next_step: int) -> None:
+        """Drop what the person's last commitment added, for steps not yet done ("No, that's
+        not what I said")."""
+        said = self.dialog.committed_at
+        if said is None:
+            return
+        self.constraints = ConstraintSet(
+            c
+            for c in self.constraints
+            if getattr(c, "said_at", None) != said or getattr(c, "step", next_step) < next_step
+        )
+        self.dialog.committed_at = None
+        self.faults.note(f"took back what was understood at turn {said}")
+
     def _remember(self, decision: Decision, heard: Parse | None) -> None:
         d = self.dialog
+        if heard is not None and heard.act in (
+            HumanAct.ACCEPT,
+            HumanAct.VOLUNTEER,
+            HumanAct.PROPOSE_SPLIT,
+            HumanAct.REQUEST_ROBOT,
+        ):
+            d.committed_at = self.turns
         if heard is not None and heard.act in (HumanAct.ACCEPT, HumanAct.REJECT):
             d.pending, d.proposal = (), None
         move = decision.move
@@ -253,7 +277,7 @@ class MicobotPlanner:
                 d.explained.update(decision.human_steps)
             if move is Move.PROPOSE_SPLIT:
                 d.split_offered.update(self.task.steps[s].abstract for s in decision.human_steps)
-        elif move is not Move.WAIT:  # done a step, or answered the person
+        elif move not in (Move.WAIT, Move.ANSWER):  # done a step, or answered an offer
             d.pending, d.proposal = (), None
 
     def report(self) -> TurnReport:

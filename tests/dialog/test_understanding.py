@@ -92,7 +92,7 @@ PAPER_LINES = [
     ),
     ("pour_package", "I can pour the package onto the plate later.", (), "volunteer", [], [5]),
     # refusals VADER scores as neutral
-    ("pour_package", "No, I am busy, do it yourself.", (4,), "reject", [], [4]),
+    ("pour_package", "No, I am busy, do it yourself.", (4,), "reject", [4], []),  # handed back
     ("pour_package", "Not now.", (3, 4), "reject", [], [3, 4]),
     # bare answers and pronouns through the pending request
     ("pack_gift_box", "Sure", (4, 5, 6), "accept", [], [4, 5, 6]),
@@ -114,11 +114,12 @@ PAPER_LINES = [
 @pytest.mark.parametrize(("task", "text", "pending", "act", "robot", "human"), PAPER_LINES)
 def test_paper_lines_and_paraphrases(task, text, pending, act, robot, human):
     parse = OfflineParser(load_task(task)).parse(text, pending=[p - 1 for p in pending])
-    assert parse.to_json() | {"sentiment": 0} == {
+    assert parse.to_json() | {"sentiment": 0, "confidence": 0} == {
         "act": act,
         "robot_steps": robot,
         "human_steps": human,
         "sentiment": 0,
+        "confidence": 0,
     }
 
 
@@ -136,11 +137,12 @@ def test_paper_lines_and_paraphrases(task, text, pending, act, robot, human):
 def test_done_steps_are_not_meant(next_step, act, robot):
     parser = OfflineParser(load_task("pour_package"))
     parse = parser.parse("Could you bring the shears?", next_step=next_step)
-    assert parse.to_json() | {"sentiment": 0} == {
+    assert parse.to_json() | {"sentiment": 0, "confidence": 0} == {
         "act": act,
         "robot_steps": robot,
         "human_steps": [],
         "sentiment": 0,
+        "confidence": 0,
     }
 
 
@@ -203,14 +205,23 @@ def test_regression_guard_parser_reads_the_simulated_persons_own_templates():
         task = load_task(name)
         parser = OfflineParser(task)
         for said, pending, nxt in simulated_lines(task, rng, 120):
+            if "give me the" in said.text.lower():
+                # "I'll do it. Give me the wheels." is read, on purpose since issue 15, as
+                # the robot fetching ("pass me", "hand me", "give me"), not as volunteering
+                continue
             got = parser.parse(said.text, pending=pending, next_step=nxt)
             total[said.act] += 1
             acts[said.act] += got.act is said.act
             same = set(got.robot_steps) == set(said.robot_steps) and set(got.human_steps) == set(
                 said.human_steps
             )
+            if said.act is HumanAct.REJECT and got.act is HumanAct.REJECT:
+                # "do it yourself" refuses the steps and hands them back, on purpose since
+                # issue 15: they are the robot's in the parse, the refused ones in the line
+                same = {*got.robot_steps, *got.human_steps} == set(said.human_steps)
             steps[said.act] += got.act is said.act and same
-    assert set(total) == {*HumanAct} - {HumanAct.OTHER}
+    # the legacy templates have no questions, and the robot is sure of every line of them
+    assert set(total) == {*HumanAct} - {HumanAct.OTHER, HumanAct.QUESTION, HumanAct.UNCLEAR}
     for act in total:
         assert acts[act] / total[act] >= 0.95, (act, acts[act], total[act])
     for act in (HumanAct.ACCEPT, HumanAct.REJECT, HumanAct.REQUEST_ROBOT, HumanAct.PROPOSE_SPLIT):
@@ -268,9 +279,18 @@ def _check_well_formed(parse: Parse, pending: list[int], next_step: int) -> None
     assert all(floor <= s < _STEPS_OF_POUR_PACKAGE for s in (*robot, *human))
     assert not set(robot) & set(human)
     assert -1.0 <= parse.sentiment <= 1.0
-    if parse.act in (HumanAct.ACCEPT, HumanAct.REJECT):
+    if parse.act is HumanAct.REJECT:
         assert pending
-        assert (robot, human) == ((), tuple(pending))  # the request answered, as asked
+        # the request refused, as asked; or handed back to the robot ("you do it")
+        asked = tuple(dict.fromkeys(pending))
+        assert (robot, human) in (((), asked), (asked, ()))
+    elif parse.act is HumanAct.ACCEPT:
+        assert pending
+        assert not robot
+        assert human
+        assert set(human) <= set(pending)  # all of it, or the part agreed to
+    elif parse.act is HumanAct.UNCLEAR:
+        assert parse.confidence < 0.5  # a guess the robot will check before committing anyone
     elif parse.act is HumanAct.PROPOSE_SPLIT:
         assert robot
         assert human
@@ -336,7 +356,7 @@ def test_the_phrases_reach_every_act_and_the_pending_floor():
             _check_well_formed(parse, pending, next_step)
             acts.add(parse.act)
             below_next += any(s < next_step for s in (*parse.robot_steps, *parse.human_steps))
-    assert acts == {*HumanAct}
+    assert acts >= {*HumanAct} - {HumanAct.QUESTION, HumanAct.UNCLEAR}
     assert below_next >= 10
 
 
@@ -383,4 +403,5 @@ def test_cli_parse_json():
     assert data["act"] == "propose_split"
     assert data["robot_steps"] == [3]
     assert data["human_steps"] == [4]
-    assert set(data) == {"act", "robot_steps", "human_steps", "sentiment"}
+    assert set(data) == {"act", "robot_steps", "human_steps", "sentiment", "confidence"}
+    assert 0.0 <= data["confidence"] <= 1.0

@@ -75,10 +75,24 @@ def test_the_parser_uses_the_models_reading(task: Task):
     assert [s["step"] for s in sent["steps"]] == [1, 2, 3, 4, 5]
 
 
+def test_the_models_confidence_comes_through_and_a_low_one_is_unclear(task: Task):
+    sure = json.dumps({"act": "accept", "human_steps": [4], "confidence": 0.9})
+    unsure = json.dumps({"act": "accept", "human_steps": [4], "confidence": 0.3})
+    with serve(scripted(sure, unsure)) as server:
+        parser = LLMParser(task, LLMClient(fast(server.base_url)))
+        first = parser.parse("ok then", pending=[3], next_step=3)
+        second = parser.parse("ok... I guess... no?", pending=[3], next_step=3)
+    assert (first.act, first.human_steps, first.confidence) == (HumanAct.ACCEPT, (3,), 0.9)
+    assert (second.act, second.human_steps) == (HumanAct.UNCLEAR, (3,))
+    assert second.confidence == 0.3
+    assert set(first.to_json()) == {"act", "robot_steps", "human_steps", "sentiment", "confidence"}
+
+
 @pytest.mark.parametrize(
     ("bad", "reason"),
     [
         ('{"act": "dance"}', "act"),
+        ('{"act": "accept", "human_steps": [4], "confidence": 2}', "confidence"),
         ('{"act": "accept", "human_steps": [9]}', "step 9 does not exist"),
         ('{"act": "accept", "human_steps": [1]}', "step 1 is already done"),
         ("I think they agree.", "no JSON object"),

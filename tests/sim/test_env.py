@@ -19,7 +19,7 @@ from micobot.testing import check_env as check_env_contract
 ALL_IDS = sorted(micobot.sim.ENV_IDS.values())
 
 
-def make(env_id: str = "micobot/PourPackage-v0") -> CollabEnv:
+def make(env_id: str = "micobot/PourPackage-v1") -> CollabEnv:
     env = gym.make(env_id, render_mode="rgb_array").unwrapped
     assert isinstance(env, CollabEnv)
     return env
@@ -64,7 +64,7 @@ def assert_same_obs(a: dict[str, Any], b: dict[str, Any]) -> None:
 
 def test_every_builtin_task_is_registered_under_its_own_id():
     assert set(micobot.sim.ENV_IDS) == set(builtin_tasks())
-    assert micobot.sim.ENV_IDS["pack_gift_box"] == "micobot/PackGiftBox-v0"
+    assert micobot.sim.ENV_IDS["pack_gift_box"] == "micobot/PackGiftBox-v1"
     for name, env_id in micobot.sim.ENV_IDS.items():
         assert env_id in gym.registry
         assert make(env_id).task.name == name
@@ -122,7 +122,7 @@ def test_reset_without_a_seed_after_a_seeded_reset_is_reproducible():
 # Step 1 of these moves an object from one piece of furniture to another (pack_gift_box's
 # folds a flap, which the picture does not show).
 @pytest.mark.parametrize(
-    "env_id", ["micobot/PourPackage-v0", "micobot/AssembleCar-v0", "micobot/ServeDinner-v0"]
+    "env_id", ["micobot/PourPackage-v1", "micobot/AssembleCar-v1", "micobot/ServeDinner-v1"]
 )
 def test_render_is_an_rgb_image_that_shows_moved_objects(env_id):
     env = make(env_id)
@@ -174,7 +174,7 @@ def test_a_picture_depends_only_on_the_state():
 
 
 def test_render_without_rgb_array_mode_returns_none():
-    env = gym.make("micobot/PourPackage-v0").unwrapped
+    env = gym.make("micobot/PourPackage-v1").unwrapped
     env.reset(seed=0)
     assert env.render() is None
 

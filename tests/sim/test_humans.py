@@ -11,7 +11,7 @@ import pytest
 
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.phrasing import templates
-from micobot.interaction import HumanTurn, HumanView
+from micobot.interaction import HumanTurn, HumanView, Move
 from micobot.sim import HumanProfile, Mood, OfflineHuman
 from micobot.task import Task
 from micobot.taskfile import load_task
@@ -261,6 +261,8 @@ ROBOT_SLOTS = {  # what AskForHelpPolicy fills, per key
     "respond_reject": {"steps"},
     "respond_thanks": set(),
     "propose_split": {"robot_part", "human_part"},
+    "confirm": {"steps"},
+    "answer": {"steps"},
 }
 
 
@@ -287,6 +289,10 @@ def test_every_robot_key_has_five_phrasings():
     lines = templates("robot")
     keys = {k: v for k, v in lines.items() if k != "version"}
     assert {a.value for a in RobotAct if a is not RobotAct.RESPOND} <= set(keys)
+    spoken = [m.spec for m in Move if m.spec.template is not None]
+    assert {
+        k for spec in spoken for k in (spec.template, spec.template_without_robot_steps) if k
+    } <= set(keys)
     assert {"respond_accept", "respond_reject", "respond_thanks"} <= set(keys)
     for key, options in keys.items():
         assert len(options) >= 5, key

@@ -282,7 +282,8 @@ def parse(
     data = result.to_json()
     console.print(
         f"[bold]{data['act']}[/]  robot steps {data['robot_steps'] or '-'}  "
-        f"human steps {data['human_steps'] or '-'}  sentiment {data['sentiment']:+.2f}"
+        f"human steps {data['human_steps'] or '-'}  sentiment {data['sentiment']:+.2f}  "
+        f"confidence {data['confidence']:.2f}"
     )
     if usage:
         print_usage(usage)

@@ -24,6 +24,7 @@ class RobotAct(StrEnum):
     PROPOSE_SPLIT = "propose_split"
     EXPLAIN_INCAPABILITY = "explain_incapability"
     RESPOND = "respond_to_human"
+    CONFIRM = "confirm"  # "Just to check: you'll open the package?"
 
 
 class HumanAct(StrEnum):
@@ -35,8 +36,10 @@ class HumanAct(StrEnum):
     VOLUNTEER = "volunteer"
     PROPOSE_SPLIT = "propose_split"
     INFORM = "inform"
+    QUESTION = "question"  # asks the robot something, commits nobody
     SMALLTALK = "smalltalk"
     OTHER = "other"
+    UNCLEAR = "unclear"  # the robot is not sure enough of what was meant: it asks back
 
 
 @dataclass(frozen=True)

@@ -19,11 +19,12 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 from functools import cached_property
 
 from micobot.agent import Agent
+from micobot.dialog import cues
 from micobot.dialog.acts import HumanAct
 from micobot.task import Furniture, Task, TaskObject
 
@@ -61,9 +62,24 @@ _HUMAN_SUBJECT = re.compile(
     r"(?:i\b(?!\s+think)|let me\b|me\b|myself\b)"
 )
 _HUMAN_ANYWHERE = re.compile(
-    r"\b(?:leave (?:it|that|this|the [a-z ]+) to me|to me\b|leave [a-z ]+ to me|"
-    r"i will|i can|i could)\b"
+    r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
+    r"i could)\b"
 )
+# "pass me the scissors", "hand me the drill": the robot brings it
+_FOR_ME = re.compile(
+    r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab) me\b"
+)
+_PART = re.compile(r"\b(?:but|only|just|except|not the|that is it|that is all|no)\b")
+_IF_YOU = re.compile(r"\b(?:only if|if|as long as|provided) you\b")
+_THE_REST = re.compile(r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b")
+_YOU_DO = re.compile(r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour)\b")
+_CAN_YOU_THEM = re.compile(
+    r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that)\b"
+)
+_CHAT = re.compile(
+    r"\b(?:i|my|we|our|weather|today|hungry|tired|like|love|hope|sister|brother|friend|work)\b"
+)
+_PIECES = re.compile(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
@@ -146,14 +162,21 @@ class Parse:
         act: The dialog act.
         robot_steps: Low-level steps (0-based) it gives to the robot.
         human_steps: Low-level steps it gives to the human (for accept and reject: the steps
-            accepted or refused).
+            accepted or refused; a refusal that hands them to the robot, "you do it", has
+            them as ``robot_steps`` instead).
         sentiment: VADER's compound score in [-1, 1].
+        confidence: How sure the reading is, in [0, 1]; below :data:`UNCLEAR_BELOW` the act
+            is ``unclear`` and the steps are what the robot would confirm.
+        retracts: The person takes back what the robot understood before ("No, that's not
+            what I said").
     """
 
     act: HumanAct
     robot_steps: tuple[int, ...] = ()
     human_steps: tuple[int, ...] = ()
     sentiment: float = 0.0
+    confidence: float = 1.0
+    retracts: bool = False
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -161,7 +184,13 @@ class Parse:
             "robot_steps": [s + 1 for s in self.robot_steps],
             "human_steps": [s + 1 for s in self.human_steps],
             "sentiment": round(self.sentiment, 4),
+            "confidence": round(self.confidence, 3),
         }
+
+
+UNCLEAR_BELOW = 0.5
+"""A reading less sure than this is ``unclear``: the robot asks back before it commits
+anyone."""
 
 
 class OfflineParser:
@@ -210,36 +239,126 @@ class OfflineParser:
                 those of the pending request.
         """
         text = text if isinstance(text, str) else ""
-        clean = _normalise(text[:2000])
+        clean = _normalise(cues.informal(text[:2000]))
         mood = self.sentiment(text) if clean else 0.0
         if not clean:
             return Parse(HumanAct.OTHER, sentiment=mood)
+        pending = tuple(dict.fromkeys(pending))  # each step once, in the order asked
+        if cues.retracts(clean):
+            return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, retracts=True)
+        meant = cues.after_correction(clean)
+        base = self._read(meant, pending, next_step, mood)
+        heard = self._answer(meant, base, pending, next_step, mood)
+        if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
+            heard = self._corrected(clean, meant, next_step, mood) or heard
+        if heard.confidence < UNCLEAR_BELOW:
+            return replace(heard, act=HumanAct.UNCLEAR)
+        return heard
+
+    def _corrected(self, said: str, meant: str, next_step: int, mood: float) -> Parse | None:
+        """ "You bring the drill. Actually, forget it, I'll grab it myself.": the steps named
+        before the correction, to whoever the words after it give them."""
+        robot, human, _ = self._sides(said, (), next_step)
+        named = tuple(sorted(robot | human))
+        if not named:
+            return None
+        if _HUMAN_SUBJECT.search(meant) or _HUMAN_ANYWHERE.search(meant) or "myself" in meant:
+            return Parse(HumanAct.VOLUNTEER, human_steps=named, sentiment=mood, confidence=0.7)
+        if _ROBOT_SUBJECT.search(meant):
+            return Parse(HumanAct.REQUEST_ROBOT, robot_steps=named, sentiment=mood, confidence=0.7)
+        return None
+
+    def _answer(
+        self, text: str, base: Parse, pending: tuple[int, ...], next_step: int, mood: float
+    ) -> Parse:
+        """The reading of clauses and steps (``base``), weighed against the answer's cues."""
+        answer, sure = cues.polarity(text)
+        gives_more = bool(set(base.human_steps) - set(pending))
+        if (len(pending) > 1 and answer is not cues.Polarity.NONE) or (
+            len(pending) > 1 and base.act is HumanAct.ACCEPT
+        ):
+            agreed, refused, robot = self._partial(text, pending, next_step)
+            if agreed and (refused or robot or _PART.search(text)) and agreed < set(pending):
+                if robot:  # "I'll open it, but you pour"
+                    return Parse(
+                        HumanAct.PROPOSE_SPLIT,
+                        tuple(sorted(robot)),
+                        tuple(sorted(agreed)),
+                        mood,
+                        0.75,
+                    )
+                return Parse(
+                    HumanAct.ACCEPT,
+                    human_steps=tuple(sorted(agreed)),
+                    sentiment=mood,
+                    confidence=0.75,
+                )
+        if pending and _IF_YOU.search(text) and base.robot_steps and not base.human_steps:
+            condition = tuple(s for s in base.robot_steps if s not in pending)
+            if condition:  # "only if you get the ribbons": a split, on a condition
+                asked = tuple(sorted(pending))
+                return Parse(HumanAct.PROPOSE_SPLIT, condition, asked, mood, 0.75)
+        if base.act is HumanAct.REQUEST_ROBOT and _THE_REST.search(text):
+            rest = tuple(
+                s for s in range(next_step, len(self.task.steps)) if s not in base.robot_steps
+            )
+            if rest:  # "you do the tissue, I'll do everything else"
+                return Parse(HumanAct.PROPOSE_SPLIT, base.robot_steps, rest, mood, 0.75)
+        handing = _YOU_DO.search(text) or _CAN_YOU_THEM.search(text)
+        if pending and handing and answer is not cues.Polarity.YES and not base.human_steps:
+            return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.7)
+        if pending and cues.hands_back(text) and answer is not cues.Polarity.YES:
+            # "you do it": refused, and handed to the robot
+            return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
+        if pending and answer is cues.Polarity.NO:
+            if base.act in (HumanAct.PROPOSE_SPLIT, HumanAct.VOLUNTEER) and gives_more:
+                return replace(base, confidence=0.7)  # "no, but I'll bring the bowl"
+            return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, confidence=sure)
+        if pending and answer is cues.Polarity.YES:
+            if base.act is HumanAct.PROPOSE_SPLIT:
+                return replace(base, confidence=min(sure, 0.8))
+            named = set(base.human_steps)
+            if named and named < set(pending) and _PART.search(text):
+                # "yes, but just the seats": only the part named
+                return Parse(
+                    HumanAct.ACCEPT,
+                    human_steps=tuple(sorted(named)),
+                    sentiment=mood,
+                    confidence=0.8,
+                )
+            return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood, confidence=sure)
+        fetch_for_me = _FOR_ME.search(text) or re.search(r"[,.;!?]\s*(?:pass|hand|give) me\b", text)
+        if pending and base.act is HumanAct.REQUEST_ROBOT and fetch_for_me:
+            rest = tuple(sorted(s for s in pending if s not in base.robot_steps))
+            if rest:  # "pass me the scissors": you fetch them, I cut
+                return Parse(HumanAct.PROPOSE_SPLIT, base.robot_steps, rest, mood, 0.75)
+        if cues.reports_done(text) and base.act in (
+            HumanAct.VOLUNTEER,
+            HumanAct.ACCEPT,
+            HumanAct.INFORM,
+            HumanAct.OTHER,
+        ):
+            return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
+        asking = cues.is_question(text) or (
+            text.strip().endswith("?")
+            and base.act is HumanAct.OTHER
+            and not _REQUEST_CUE.search(text)
+        )
+        wh = re.match(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b", text.strip())
+        if asking and (base.act not in (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT) or wh):
+            return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
+        if base.act is HumanAct.OTHER and not pending and _CHAT.search(text):
+            return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
+        return base
+
+    def _read(self, clean: str, pending: tuple[int, ...], next_step: int, mood: float) -> Parse:
+        """Clauses, who acts in each and the steps they name, into one act."""
         # The human may already have done what it agrees to (it acts within the same
         # environment step), so the pending request's steps stay in view.
-        pending = tuple(pending)
         next_step = min((*pending, next_step))
         negative = bool(_NEGATIVE.search(clean))
         accepting = bool(_ACCEPT.search(clean)) and not negative
-        # Steps named through an abstract step are "soft": in a split, the low-level steps
-        # the other side names explicitly are taken out of them.
-        hard: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
-        soft: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
-        mentioned = False
-        last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
-        for clause, agent in self._clauses(self._tokenise(clean)):
-            explicit, whole = self._steps(clause, next_step, pending or last)
-            if not explicit and not whole:
-                continue
-            mentioned = True
-            last = explicit + whole
-            if agent is None:
-                continue
-            if _NEGATIVE.search(clause):
-                continue  # "don't bring the bowl", "I won't": not a commitment
-            hard[agent].update(explicit)
-            soft[agent].update(whole)
-        robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
-        human_set = (hard[Agent.HUMAN] | (soft[Agent.HUMAN] - hard[Agent.ROBOT])) - robot_set
+        robot_set, human_set, mentioned = self._sides(clean, pending, next_step)
         robot, human = sorted(robot_set), sorted(human_set)
         reporting = bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)
         if reporting and not human and not (pending and accepting):
@@ -269,6 +388,60 @@ class OfflineParser:
             return Parse(HumanAct.SMALLTALK, sentiment=mood)
         return Parse(HumanAct.OTHER, sentiment=mood)
 
+    def _sides(
+        self, clean: str, pending: tuple[int, ...], next_step: int
+    ) -> tuple[set[int], set[int], bool]:
+        """The steps the clauses give the robot and the person, and whether any were named."""
+        # Steps named through an abstract step are "soft": in a split, the low-level steps
+        # the other side names explicitly are taken out of them.
+        hard: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
+        soft: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
+        mentioned = False
+        last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
+        for clause, agent in self._clauses(self._tokenise(clean)):
+            explicit, whole = self._steps(clause, next_step, pending or last)
+            if not explicit and not whole:
+                continue
+            mentioned = True
+            last = explicit + whole
+            if agent is None:
+                continue
+            if _NEGATIVE.search(clause):
+                continue  # "don't bring the bowl", "I won't": not a commitment
+            hard[agent].update(explicit)
+            soft[agent].update(whole)
+        robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
+        human_set = (hard[Agent.HUMAN] | (soft[Agent.HUMAN] - hard[Agent.ROBOT])) - robot_set
+        return robot_set, human_set, mentioned
+
+    def _partial(
+        self, text: str, pending: tuple[int, ...], next_step: int
+    ) -> tuple[set[int], set[int], set[int]]:
+        """Piece by piece ("Cutting, okay. Pouring, no."; "I'll open it, but you pour"): the
+        pending steps agreed to, refused, and handed to the robot."""
+        agreed: set[int] = set()
+        refused: set[int] = set()
+        robot: set[int] = set()
+        floor = min((*pending, next_step))
+        for piece in _PIECES.split(text):
+            if not piece.strip():
+                continue
+            answer, _ = cues.polarity(piece)
+            named_robot, named_human, _ = self._sides(piece, pending, floor)
+            tokens = self._tokenise(piece)
+            named = set()
+            for clause, _agent in self._clauses(tokens):
+                explicit, whole = self._steps(clause, floor, ())
+                named |= set(explicit) | set(whole)
+            named &= set(pending)
+            if answer is cues.Polarity.NO or _NEGATIVE.search(piece):
+                refused |= named
+            elif named_robot & set(pending):
+                robot |= named_robot & set(pending)
+            else:
+                agreed |= (named_human | named) & set(pending)
+        return agreed - refused - robot, refused, robot
+
     # -- mentions -------------------------------------------------------------------------
 
     def _tokenise(self, clean: str) -> str:
@@ -296,8 +469,10 @@ class OfflineParser:
         for part in parts:
             part = part.strip()
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
-            if bare or _HUMAN_SUBJECT.search(part) or _HUMAN_ANYWHERE.search(part):
-                agent: _Doer | None = _Doer.HUMAN
+            if _FOR_ME.search(part):
+                agent: _Doer | None = _Doer.ROBOT
+            elif bare or _HUMAN_SUBJECT.search(part) or _HUMAN_ANYWHERE.search(part):
+                agent = _Doer.HUMAN
             elif _ROBOT_SUBJECT.search(part):
                 agent = _Doer.ROBOT
             elif self._imperative(part):

@@ -27,6 +27,7 @@ class ParseAnswer(_Answer):
     act: HumanAct
     robot_steps: list[int] = Field(default_factory=list)
     human_steps: list[int] = Field(default_factory=list)
+    confidence: float = Field(default=1.0, ge=0.0, le=1.0, allow_inf_nan=False)
 
 
 class LineAnswer(_Answer):

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from micobot.dialog.understanding import OfflineParser, Parse
+from micobot.dialog.acts import HumanAct
+from micobot.dialog.understanding import UNCLEAR_BELOW, OfflineParser, Parse
 from micobot.llm.answers import ParseAnswer, read, steps_in_range
 from micobot.llm.client import AnswerError, LanguageModelError, LLMClient
 from micobot.llm.prompts import prompt, task_objects, task_steps
@@ -16,9 +17,12 @@ MAX_UTTERANCE = 1000
 class LLMParser:
     """Reads an utterance's act and steps with the ``understand`` prompt.
 
-    Sentiment is VADER's, as in the offline parser. An answer that names no act, a step
-    that does not exist or one already done is fed back; after the client's tries, or if
-    the server is down, the offline parser's reading is used and the fall-back counted.
+    The answer carries the model's confidence (1 when it gives none); below
+    :data:`~micobot.dialog.understanding.UNCLEAR_BELOW` the act is ``unclear``, as the
+    offline parser's is. Sentiment is VADER's, as in the offline parser. An answer that
+    names no act, a step that does not exist or one already done is fed back; after the
+    client's tries, or if the server is down, the offline parser's reading is used and
+    the fall-back counted.
     Never raises.
     """
 
@@ -49,7 +53,8 @@ class LLMParser:
             if set(robot) & set(human):
                 both = ", ".join(str(s + 1) for s in sorted(set(robot) & set(human)))
                 raise AnswerError(f"step {both} cannot go to both the robot and the person")
-            return Parse(parsed.act, robot, human, self.fallback.sentiment(text))
+            act = parsed.act if parsed.confidence >= UNCLEAR_BELOW else HumanAct.UNCLEAR
+            return Parse(act, robot, human, self.fallback.sentiment(text), parsed.confidence)
 
         try:
             return self.client.ask(self.part, prompt("understand").messages(data), check)

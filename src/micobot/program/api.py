@@ -3,10 +3,11 @@
 A :class:`Program` has the paper's two parts. Its *allocation* code adds constraints from
 the dialog (``assign``, ``forbid``, ``at_most``, ``untie``); its *selection* code chooses
 the robot's next action (``do_next``, ``ask``, ``propose_split``, ``explain``, ``respond``,
-``wait``). Steps are numbered from 1 in programs, as people and language models number
-them. Programs only see plain data (:func:`selection_inputs`) and only call these
-functions; the sandbox records the calls, and this module turns them into typed
-constraints and an action, rejecting calls that make no sense.
+``wait``, ``confirm`` (check what the person meant), ``answer`` (a question)). Steps are
+numbered from 1 in programs, as people and language models number them. Programs only see
+plain data (:func:`selection_inputs`) and only call these functions; the sandbox records
+the calls, and this module turns them into typed constraints and an action, rejecting
+calls that make no sense.
 """
 
 from __future__ import annotations
@@ -24,7 +25,16 @@ from micobot.program.sandbox import Call
 from micobot.task import Task
 
 ALLOCATION_API = ("assign", "forbid", "at_most", "untie")
-SELECTION_API = ("do_next", "ask", "propose_split", "explain", "respond", "wait")
+SELECTION_API = (
+    "do_next",
+    "ask",
+    "propose_split",
+    "explain",
+    "respond",
+    "wait",
+    "confirm",
+    "answer",
+)
 
 
 @dataclass(frozen=True)
@@ -119,7 +129,7 @@ def decision_from_calls(calls: Sequence[Call], task: Task) -> Decision:
     if call.name in ("do_next", "wait"):
         _arity(call, 0)
         return Decision(Move(call.name))
-    if call.name in ("ask", "explain"):
+    if call.name in ("ask", "explain", "confirm", "answer"):
         _arity(call, 1)
         steps = tuple(_steps(call, call.args[0], n, nonempty=True))
         return Decision(Move(call.name), human_steps=steps)

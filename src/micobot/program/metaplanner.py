@@ -95,7 +95,8 @@ class OfflineMetaPlanner:
             elif heard.act is HumanAct.REJECT:
                 # "No, that's your job": not the human, where anyone else can (the newest
                 # constraint is relaxed for a step only the human can do).
-                lines += [f'forbid({s + 1}, "H")' for s in heard.human_steps]
+                refused = (*heard.human_steps, *heard.robot_steps)  # "you do it": handed back
+                lines += [f'forbid({s + 1}, "H")' for s in refused]
         return Program("\n".join(lines) + "\n", offline_strategy())
 
 

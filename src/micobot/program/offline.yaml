@@ -1,10 +1,16 @@
-# The offline meta-planner's action-selection program (version 2): MICoBot's strategy.
+# The offline meta-planner's action-selection program (version 3): MICoBot's strategy.
 # It runs in the sandbox each turn with the inputs of micobot.program.api.selection_inputs
-# and calls exactly one of do_next, ask, propose_split, explain, respond, wait.
-version: 2
+# and calls exactly one of do_next, ask, propose_split, explain, respond, wait, confirm,
+# answer. Version 3: an unclear offer is confirmed before anyone is committed to it, and a
+# question is answered.
+version: 3
 selection: |
   act = heard["act"] if heard else None
-  if act in ("request_robot", "volunteer", "propose_split") and initiative != "robot":
+  if act == "unclear" and heard["human_steps"]:
+      confirm(heard["human_steps"])
+  elif act == "question":
+      answer(pending if pending else [next_step])
+  elif act in ("request_robot", "volunteer", "propose_split") and initiative != "robot":
       cannot = [s for s in heard["robot_steps"] if s in infeasible]
       if cannot:
           respond(False, cannot)

@@ -15,7 +15,8 @@ Observation (``Dict``):
 Action (``Dict``):
     ``type``: a :class:`~micobot.interaction.Move` by its position: 0 do the next step,
     1 ask for help, 2 propose a split, 3 explain an incapability, 4 accept and 5 reject the
-    human's request, 6 wait; ``human_steps`` and ``robot_steps``: which low-level steps a
+    human's request, 6 wait, 7 confirm what the person meant, 8 answer a question;
+    ``human_steps`` and ``robot_steps``: which low-level steps a
     verbal move concerns; ``text``: the words.
 
 Reward: 1 when every step is done (sparse), else 0.
@@ -23,7 +24,7 @@ Reward: 1 when every step is done (sparse), else 0.
 Termination: the paper's four conditions; truncation after 4T steps.
 
 Registered for every built-in task when :mod:`micobot.sim` is imported, as
-``micobot/PourPackage-v0`` and so on (:data:`ENV_IDS`, from the task's name).
+``micobot/PourPackage-v1`` and so on (:data:`ENV_IDS`, from the task's name).
 """
 
 from __future__ import annotations
@@ -56,8 +57,9 @@ def env_id(task_name: str, kind: str = "", version: int = 0) -> str:
     return f"micobot/{camel}{kind}-v{version}"
 
 
-ENV_IDS = {name: env_id(name) for name in builtin_tasks()}
-"""The collaboration environment's id for every built-in task."""
+ENV_IDS = {name: env_id(name, version=1) for name in builtin_tasks()}
+"""The collaboration environment's id for every built-in task (version 1: the action
+space gained ``confirm`` and ``answer``)."""
 
 
 class CollabEnv(gym.Env[dict[str, Any], dict[str, Any]]):

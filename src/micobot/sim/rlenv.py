@@ -45,7 +45,6 @@ import numpy as np
 from gymnasium import spaces
 from PIL import Image
 
-from micobot.dialog.acts import HumanAct
 from micobot.dialog.phrasing import choose, describe_steps, fill, templates
 from micobot.interaction import Move, Observation, RobotAction, StepResult, Termination
 from micobot.sim.collaboration import Collaboration
@@ -61,7 +60,12 @@ IMAGE_SHAPE = (8, 16)
 """Rows and columns of the downsampled greyscale picture in the observation."""
 TILE_SIZE = 4
 """Pixels per grid cell of the picture before downsampling."""
-HUMAN_ACTS: tuple[str | None, ...] = (None, *(a.value for a in HumanAct))
+HUMAN_ACTS: tuple[str | None, ...] = (
+    None,
+    *("accept", "reject", "request_robot", "volunteer", "propose_split", "inform"),
+    *("smalltalk", "other"),
+)
+"""The acts the shipped policies were trained on, fixed: a later act reads as ``other``."""
 RESULTS: tuple[StepResult | None, ...] = (None, *StepResult)
 ALLOCATOR_ENV_IDS = {name: env_id(name, "Allocator") for name in builtin_tasks()}
 """The RL baseline's training environment's id for every built-in task."""
@@ -105,7 +109,8 @@ class ObservationEncoder:
             out[observation.next_step] = 1.0
         heard = observation.human_utterance
         at = self.n_steps
-        out[at + HUMAN_ACTS.index(heard.act.value if heard is not None else None)] = 1.0
+        act = heard.act.value if heard is not None else None
+        out[at + HUMAN_ACTS.index(act if act in HUMAN_ACTS else "other")] = 1.0
         at += len(HUMAN_ACTS)
         result = observation.last_result if observation.last_result in RESULTS else None
         out[at + RESULTS.index(result)] = 1.0

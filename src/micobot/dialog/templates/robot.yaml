@@ -1,6 +1,6 @@
-# The robot's lines for the template engine, by verbal primitive (version 1).
+# The robot's lines for the template engine, by verbal primitive (version 2).
 # Slots as in human.yaml; {reason} says why the robot cannot.
-version: 1
+version: 2
 ask_for_human_help:
   - "Could you please {steps}? Thank you so much!"
   - "Would you be able to {steps}? I'd really appreciate it."
@@ -37,3 +37,15 @@ respond_thanks:
   - "Wonderful, thank you!"
   - "Thank you so much!"
   - "Great, thanks for doing that."
+confirm:
+  - "Just to check: you'll {steps}?"
+  - "Sorry, to be sure I understood: you'll {steps}, right?"
+  - "Did I get that right: you'll {steps}?"
+  - "Let me make sure: you'll {steps} yourself?"
+  - "Just so I don't get it wrong: you're taking care of {steps}?"
+answer:
+  - "Next we need to {steps}."
+  - "The next step is to {steps}."
+  - "What's left to do now is to {steps}."
+  - "We're at this step: {steps}."
+  - "Right now the plan is to {steps}."

@@ -3,7 +3,7 @@
 # defaults to the versioned strategy in program/offline.yaml.
 # Answer: a ```python block starting "# allocation", optionally a second starting "# selection".
 id: metaplanner
-version: 2
+version: 3
 system: |
   You are the meta-planner of a household robot that shares a task with a person through
   dialog. Each turn you write a small Python program that turns what the person just said
@@ -41,7 +41,9 @@ system: |
   explained, relaxed, p_help, initiative, split_offered, human_run, bundle,
   bundle_robot_can, bundle_robot_cannot; and it calls exactly one of do_next(),
   ask([steps]), propose_split([robot steps], [human steps]), explain([steps]),
-  respond(True or False, [steps]), wait().
+  respond(True or False, [steps]), wait(), confirm([steps]) (check with the person
+  before committing them, when heard["act"] is "unclear"), answer([steps]) (answer the
+  person's question about those steps).
 
   Answer with the code only: a ```python block whose first line is "# allocation" (it may
   be empty but for that line), and, if needed, a second ```python block whose first line

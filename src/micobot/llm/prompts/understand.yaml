@@ -1,7 +1,8 @@
 # Language understanding: one human utterance to a dialog act and the steps it means.
-# Answer: {"act": ..., "robot_steps": [...], "human_steps": [...]}, steps numbered from 1.
+# Answer: {"act": ..., "robot_steps": [...], "human_steps": [...], "confidence": ...},
+# steps numbered from 1.
 id: understand
-version: 1
+version: 2
 system: |
   You are the language understanding of a household robot that shares a task with a person.
   Each INPUT gives the task's steps (numbered from 1, each in an abstract step), the other
@@ -15,14 +16,22 @@ system: |
   - request_robot: asks the robot to do steps (robot_steps).
   - volunteer: offers to do steps nobody asked for (human_steps).
   - propose_split: divides steps: some for the robot, some for the person (both lists).
-  - inform: tells the robot something about the world (a failure, where a thing is).
+  - inform: tells the robot something about the world (a failure, where a thing is, work
+    already done).
+  - question: asks the robot something and gives no step to anyone.
   - smalltalk: thanks, praise, complaints, chatter that gives no step to anyone.
   - other: anything else.
+  Refusals need not say "no" ("forget it", "I'd love to, but I'm cooking", "later"); "no
+  problem" and "I don't mind" are yes; agreeing to part of a request gives only that part;
+  "you do it" refuses and gives the steps to the robot (robot_steps); after a correction
+  ("actually, I meant ...") the later words count.
+  "confidence" is how sure you are, from 0 to 1: below 0.5 the robot will check with the
+  person before committing anyone.
   Steps are whole numbers from 1 to the number of steps, none before next_step except
   pending ones. "It", "that" and a bare "yes" or "no" refer to the pending steps. A whole
   abstract step named means all of its steps.
   Answer with one JSON object and nothing else:
-  {"act": "<act>", "robot_steps": [..], "human_steps": [..]}
+  {"act": "<act>", "robot_steps": [..], "human_steps": [..], "confidence": <0 to 1>}
 examples:
   - input:
       steps: &pour

@@ -1,0 +1,414 @@
+# People's lines to the robot, labelled with what they mean (issue 15). Written from how people
+# talk, not from the simulated person's phrase bank or the parser's templates. dev: for
+# developing the parser; test: held out, for reporting only.
+version: 1
+lines:
+  - {split: dev, kind: polarity, task: pour_package, pending: [1], next: 1, text: "Sure thing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [4], next: 4, text: "Absolutely not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [4], next: 4, text: "You bet.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, task: pour_package, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [6], next: 6, text: "Yes, no problem, I've got this.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [6], next: 5, text: "Nope, not happening.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [3, 4], next: 3, text: "Yep, on it.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [7, 8], next: 7, text: "I don't mind one bit.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [2], next: 2, text: "Nah.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [5], next: 4, text: "By all means.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [5], next: 5, text: "No way, you do the pouring.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [1], next: 1, text: "Yeah, no worries.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [2], next: 1, text: "Hard pass.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, task: pour_package, pending: [2], next: 2, text: "Of course, happy to.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not really, no.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, absolutely, no trouble.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [5, 6], next: 5, text: "No thanks.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: polarity, task: pour_package, pending: [4, 5], next: 4, text: "Sure, why not.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [8], next: 7, text: "Nope.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [3], next: 2, text: "Yeah okay, fair enough.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [1, 2], next: 1, text: "Certainly not right now.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [3], next: 3, text: "For sure, no problem.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [4, 6], next: 4, text: "Not in a million years.", act: reject, robot: [], human: [4, 6]}
+  - {split: test, kind: polarity, task: pour_package, pending: [], next: 1, text: "No worries, I'll go get the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [], next: 3, text: "No problem, I'll pop the toy car in.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [6], next: 5, text: "Alright, that's fine by me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [3], next: 3, text: "Nope, sorry.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [8], next: 7, text: "Okey dokey.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [4], next: 3, text: "Yeah, go on then, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not a problem, consider it done.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [5], next: 4, text: "Nah, I'd rather not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [], next: 6, text: "No bother, I'll swap the bit over myself.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [4], next: 4, text: "I'd help, but I've got a pan on the stove.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [4], next: 4, text: "I refuse to do that, sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [6], next: 6, text: "Forget about it, mate.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, task: pour_package, pending: [1], next: 1, text: "Later.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [7, 8], next: 7, text: "After my call, okay?", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [4], next: 4, text: "I'd love to, but my hands are full at the moment.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [2], next: 1, text: "Can't right now, I'm on the phone.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [5], next: 5, text: "Maybe some other time.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [2], next: 2, text: "I'm going to pass on that one.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: pour_package, pending: [5], next: 5, text: "Honestly, I'd rather stay on the couch.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [1, 2], next: 1, text: "Ask me again in ten minutes.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'm really busy with work emails right now, sorry.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [3, 4], next: 3, text: "That's too much hassle for me today.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [6], next: 6, text: "My wrist is sore, so I'll have to sit this one out.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather keep my feet up, thanks.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, task: pour_package, pending: [4, 5], next: 4, text: "I'm afraid I'm tied up at the moment.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [8], next: 8, text: "Pass.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [1], next: 1, text: "Not today.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [1, 2], next: 1, text: "I'd be glad to, but I've just sat down with my dinner.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [4], next: 3, text: "Once the match is over, maybe.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [3], next: 3, text: "I'll leave that one to somebody else.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, task: pour_package, pending: [2], next: 2, text: "Sorry, I'm busy feeding the cat.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [3], next: 3, text: "Let's do that later, I'm watching something.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [4, 6], next: 4, text: "Skip it for now, I'm not in the mood.", act: reject, robot: [], human: [4, 6]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [3], next: 3, text: "I would, but my back is killing me.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [7], next: 7, text: "Tomorrow, maybe.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [8], next: 7, text: "Count me out on that one.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, task: pour_package, pending: [5], next: 4, text: "I'll get to it after I finish this chapter.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [2], next: 2, text: "Do I have to? I'd really prefer not to.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [6], next: 5, text: "Sorry, I'm about to head out the door.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [5, 6], next: 5, text: "I wish I could, but I'm stuck on a work call.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm afraid that'll have to wait until the kids are in bed.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [4], next: 4, text: "Ugh, fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [4], next: 4, text: "Fine, I'll do the wheels. Again.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [6], next: 6, text: "If I must.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [1], next: 1, text: "Oh sure, because I have nothing better to do. Alright, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [7, 8], next: 7, text: "*sigh* okay, fine, both of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [4], next: 4, text: "I suppose I can do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [2], next: 2, text: "Yeah yeah, I'm getting up.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [6], next: 6, text: "Wow, lucky me. Okay, I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [2], next: 2, text: "Alright, alright, I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [3, 4], next: 3, text: "Fine, I guess I'll do the scissors and the cutting too.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [1], next: 1, text: "I guess so, if nobody else will.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [7], next: 7, text: "Oh joy, tape. Fine.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [5], next: 5, text: "Okay... I suppose I'll pour it then.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [5], next: 5, text: "Sure, I'll go hunt for the tiny bit, my favourite thing in the world.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [5, 6], next: 5, text: "Reluctantly, yes.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [4, 5], next: 4, text: "Oh, great, more work for me. Go on then, I'll do it.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [8], next: 8, text: "Hmph. Okay, the car seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [1], next: 1, text: "I mean, I guess I could fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [2], next: 1, text: "Meh, okay.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [4], next: 3, text: "Well, since you can't, I'll have to, won't I.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [3], next: 3, text: "Yes, fine, whatever, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [2, 3], next: 2, text: "If it gets this done faster, okay, I'll fetch them.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [3], next: 3, text: "Fine, but this is the last thing I'm fetching.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [4, 6], next: 4, text: "Sure, I'll do the hard bits, as usual.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [7], next: 7, text: "Okay, okay, don't nag, I'll do the windshield.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [8], next: 8, text: "Whatever, sure, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [1, 2], next: 1, text: "Oh alright then, I'll get both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [6], next: 5, text: "Suppose I've got no choice.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [2, 3], next: 2, text: "Fine, I'll do the paper, but you're putting the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [7, 8], next: 7, text: "Ugh, alright, the window. Just the window though.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [4], next: 4, text: "Yeah, fine. Not like you can hold scissors anyway.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [6], next: 5, text: "Sure, sure. I'll do the wrapping, like always.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the tyres, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, task: pour_package, pending: [4], next: 4, text: "I really don't want to cut it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [4], next: 4, text: "That's not a problem, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing the seats, but the window's fine.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, task: pour_package, pending: [1], next: 1, text: "I don't see why not.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [6], next: 6, text: "I can't be bothered with the ribbons right now.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [6], next: 6, text: "I wouldn't mind doing that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, task: pour_package, pending: [2, 3], next: 2, text: "I'd rather not get up for those.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [2], next: 2, text: "It's really no trouble at all.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, task: assemble_car, pending: [5], next: 5, text: "I don't think I'll be able to find that bit, sorry.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, task: pour_package, pending: [5], next: 5, text: "I don't feel like pouring it.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [7], next: 7, text: "I'm not touching the tape, it always sticks to my fingers.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [1, 2], next: 1, text: "I shouldn't be lifting heavy stuff, my back's bad.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, task: pour_package, pending: [3], next: 3, text: "I'm not sure where the scissors are, but I'll go look.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [1], next: 1, text: "That wouldn't be a problem.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, task: assemble_car, pending: [4], next: 3, text: "I honestly can't manage the wheels today.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: pour_package, pending: [4, 5], next: 4, text: "I'm not cutting or pouring anything.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [5], next: 5, text: "I don't mind grabbing them.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [8], next: 8, text: "My hands aren't steady enough for the seats.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, task: pour_package, pending: [], next: 1, text: "You don't need to fetch the bowl, I'll grab it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [], next: 2, text: "You needn't bother with the tissue paper, I'll put it in.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, task: assemble_car, pending: [], next: 3, text: "Why can't you put the wheels on?", act: question, robot: [], human: []}
+  - {split: dev, kind: negation, task: pour_package, pending: [], next: 4, text: "Why aren't you able to open it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [], next: 1, text: "Wait, the flap isn't done yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: negation, task: assemble_car, pending: [], next: 4, text: "The drill doesn't seem to be charged.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, task: pour_package, pending: [], next: 2, text: "The bag isn't on the counter anymore, it's on the sofa.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [], next: 5, text: "The ribbons aren't on the console table, they're by the TV.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, task: pour_package, pending: [], next: 1, text: "I'm not a morning person, sorry if I'm slow today.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: negation, task: assemble_car, pending: [], next: 1, text: "I haven't built one of these since I was a kid.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [], next: 3, text: "My niece won't believe I wrapped this myself.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: negation, task: assemble_car, pending: [2], next: 2, text: "It's not a big deal, I'll get the tyres.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [3], next: 3, text: "I'd prefer not to, the car's a bit fragile.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 3, text: "Pass me the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 3, text: "Hand me the drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [4], next: 4, text: "The box top? Sure, fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, task: assemble_car, pending: [4], next: 4, text: "You can do that yourself, I'm not touching it.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 1, text: "Could you bring the dish over?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 5, text: "Can you go fetch the hex bit from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [], next: 5, text: "Grab me the ribbon, would you?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [], next: 2, text: "Bring me the packet.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 1, text: "Get the parts box off the bookshelf for me.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [6], next: 6, text: "The ribbons? Yeah, I can wrap them.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, task: pour_package, pending: [4], next: 4, text: "Me? Okay, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, task: assemble_car, pending: [1, 2], next: 1, text: "Why me? You go get them.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [2], next: 2, text: "You put the tissue in, I'll just make a mess of it.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [], next: 1, text: "Would you fetch the bag and the bowl for me?", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 2, text: "Pass me those tires.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [], next: 3, text: "Could you put the toy in the box?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [7], next: 7, text: "The windshield? Fine, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, task: pour_package, pending: [5], next: 5, text: "That's your job, not mine.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 1, text: "Fetch the tray and the wheels for me, please.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Sure, easy.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 3, text: "Hand me the shears when you get a sec.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [5], next: 5, text: "You're the one with the long arm, you get the bit.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [], next: 8, text: "Can you stick the bow on top of the lid?", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 3, text: "Bring the power drill over here.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [1], next: 1, text: "The bowl? Yeah, I'll grab it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, task: pack_gift_box, pending: [1], next: 1, text: "You fold it. I'm not great with flaps.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 2, text: "Pass me the wheels and the drill, then I'll put them on.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: who, task: pour_package, pending: [], next: 5, text: "Can you pour it into the bowl?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [3], next: 3, text: "Who, me? Sure, I'll pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, task: pour_package, pending: [], next: 1, text: "Get me the bowl, the bag and the scissors.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 5, text: "Fetch me the drill bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [5], next: 5, text: "You get the ribbons, I'm not walking over there.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 3, text: "Bring me the tool from the shelf, the big one.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [5], next: 5, text: "That stringy thing? Sure, I'll grab it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 3, text: "Can you get me the cutting thing from the kitchen?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: partial, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but only the car seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "I can bring the bowl, but not the package.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, that's it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit, but I'm not going looking for it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open but I'm not fetching the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [4, 6], next: 4, text: "The lid's fine, the ribbons not so much.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [1, 2], next: 1, text: "Only the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow but not the tape.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, task: pour_package, pending: [4, 5], next: 4, text: "Cutting, okay. Pouring, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the wheels. The drill's too heavy for me.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [5, 6], next: 5, text: "I can wrap them, but I'm not going to fetch them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, task: assemble_car, pending: [7, 8], next: 7, text: "The window I can manage. Seats, maybe not.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "Just the bag, I'm afraid.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap, nothing more.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [4, 6], next: 4, text: "The wheels yes, the bit no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pour_package, pending: [2, 3], next: 2, text: "Half of that: I'll take the parcel.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [4, 8], next: 4, text: "Happy to do the box top. Don't know about the bow.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit and do the window, but the seats will have to wait.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll do the cutting part, that's all.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure to the car, not to the paper.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll grab the wheels and the drill, but not that heavy tray.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [6, 7], next: 6, text: "Wrapping yes, taping no.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, task: pour_package, pending: [4, 5], next: 4, text: "Okay, I'll open it, but you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll fetch the scissors, you can get the other two.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap. You put the paper in.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: partial, task: assemble_car, pending: [2, 3], next: 2, text: "Yes to the drill, and you get the tyres.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. The packet can wait.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, but someone else has to fetch the ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [5, 6], next: 5, text: "Only the switching, not the fetching.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the tape for now.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4], next: 3, text: "Sure, though I'll only do the cutting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels, fine. Leave the bit.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels but finding the bit is yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "Bring me the bowl and I'll cut the bag open.", act: propose_split, robot: [1], human: [4]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [4], next: 4, text: "Only if you get the ribbons afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "I'll cut it open, you do the rest.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 1, text: "You fetch the tray and the wheels, I'll handle the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the box and put the paper in, you do the car.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: split, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window if you do the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, task: pour_package, pending: [4], next: 3, text: "Sure, as long as you bring the scissors first.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [6], next: 5, text: "Bring me the ribbons and I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 5, text: "You go get the bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, task: pour_package, pending: [], next: 1, text: "Let's split it: I'll do the bowl, you do the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape, you put the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, task: assemble_car, pending: [4], next: 2, text: "Okay, but only if you bring me the wheels and the drill.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, task: pour_package, pending: [5], next: 2, text: "Fine, if you grab the bag and the shears I'll do the cutting and pouring.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 2, text: "You do the tissue, I'll do everything else.", act: propose_split, robot: [2], human: [3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 1, text: "You bring the tray, wheels and drill, and I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, task: pour_package, pending: [], next: 3, text: "You grab the scissors, I'll open it and you can pour.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [4, 6], next: 4, text: "Deal, as long as you fetch the ribbons for me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 5, text: "I'll do the rest if you find the hex bit.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 4, text: "I'll open the packet, then it's over to you.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on and you go get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: assemble_car, pending: [6], next: 6, text: "Sure, and then you can do the rest.", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: dev, kind: split, task: pour_package, pending: [1, 2], next: 1, text: "I'll carry the dish, you bring the parcel.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the car, the paper's mine.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, task: assemble_car, pending: [1, 2], next: 1, text: "You get the tray, I'll get the tyres.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 5, text: "If you fetch the string, I'll wrap it round the box.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, task: pour_package, pending: [3, 4], next: 3, text: "Tell you what, you grab the shears and I'll do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 3, text: "Once you've brought the drill over, I'll do the wheels on the chassis.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [7], next: 7, text: "I'll do the tape if you place the bow afterwards.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "You do all the fetching and I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, task: assemble_car, pending: [5, 6], next: 5, text: "I'll switch it if you go get it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 1, text: "I'll do the flap, the lid, and the wrapping, you do the rest.", act: propose_split, robot: [2, 3, 5, 7, 8], human: [1, 4, 6]}
+  - {split: dev, kind: correction, task: pour_package, pending: [1], next: 1, text: "Yes, actually no, I can't right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: correction, task: assemble_car, pending: [4], next: 4, text: "No... actually, fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 3, text: "Can you get the bowl, sorry, I meant the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 3, text: "Grab the drill, actually no, I meant the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap. Wait, no, you do it.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, task: pour_package, pending: [], next: 1, text: "You bring the bowl, hang on, actually I'll get it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [4], next: 4, text: "Nope. Oh wait, the lid? Sure, that I can do.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both. Actually no, just the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, task: pour_package, pending: [4, 5], next: 4, text: "Sure thing. Hmm, actually, I'd rather not.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 1, text: "Bring the tires. Sorry, I mean the tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are on the console. No, sorry, they're on the kitchen counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, task: assemble_car, pending: [5], next: 5, text: "No problem. Oh, the bit? No, you go find that one.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, task: pour_package, pending: [2], next: 2, text: "Okay, I'll get it. Oh wait, I'm on a call, later.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 5, text: "You wrap the ribbons. No, scratch that, you fetch them and I'll wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [], next: 7, text: "I'll do the seats. Actually, make that the window and the seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, task: pour_package, pending: [], next: 4, text: "I've already poured it. Sorry, I mean I've opened it, not poured it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do both. Wait, no, just the car, the paper's too fiddly.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, task: assemble_car, pending: [1, 2], next: 1, text: "No thanks. Oh, hang on, yeah, I can get those.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, task: pour_package, pending: [3], next: 3, text: "Sure. Oh wait, you're already standing, you go.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow... no, I meant the tape. I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [], next: 2, text: "I'll fetch the drill, no wait, the wheels, I'll fetch the wheels.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, task: pour_package, pending: [], next: 1, text: "Get the scissors. Correction: the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [], next: 6, text: "Could you wrap it? Oh right, you can't. Never mind, I'll do it.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: correction, task: assemble_car, pending: [6], next: 6, text: "Not now. Well, actually, go on, I'll do it now.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [], next: 3, text: "You bring the drill. Actually, forget it, I'll grab it myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [1], next: 1, text: "Yes. No wait. Yes. Sorry, yes, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [7, 8], next: 7, text: "Sure, I'll... oh, no, I can't hold the drill with this wrist.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, task: pour_package, pending: [], next: 3, text: "The shears are on the counter. Oh, no, they're on the coffee table already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [5], next: 5, text: "Right, I'll grab them. Ah, no, my foot, can you get them?", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 5, text: "Fetch the bit from the shelf. Sorry, it's on the console table, not the shelf.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, task: pour_package, pending: [4, 5], next: 4, text: "I'll only do the pouring. Actually, no, I'll do both.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 7, text: "I already put the bow on. No, wait, I mean the tape.", act: inform, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [6], next: 6, text: "Which bit am I meant to use?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [4], next: 4, text: "How come you can't do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [4], next: 4, text: "Where did the lid go?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [1], next: 1, text: "Which bowl do you mean, the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [4], next: 4, text: "How many wheels are there?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [6], next: 6, text: "How many times should the ribbon go around?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [5], next: 5, text: "All of it, or just half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [], next: 1, text: "What are we building exactly?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [2], next: 2, text: "Does the tissue go in before the car?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [5], next: 5, text: "Where did you last see the hex bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [3], next: 3, text: "Are the scissors in the drawer or on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [7], next: 7, text: "How much tape do you need?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [7, 8], next: 7, text: "Does the windshield go on before the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [], next: 2, text: "Is the bowl already on the table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [1], next: 1, text: "Which flap, the long one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [3], next: 3, text: "Is the drill on the top shelf?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [4], next: 4, text: "What's in the package anyway?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [], next: 5, text: "Where are the ribbons kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [], next: 6, text: "How long do you think the rest will take?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [2], next: 2, text: "Which bag, the blue one or the paper one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [8], next: 8, text: "Should the bow go in the middle of the lid?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [6], next: 6, text: "Why can't you change the bit yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [], next: 1, text: "What do we do first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [5, 6], next: 5, text: "Can you not reach the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [2], next: 2, text: "Are the wheels in the box or loose on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [3], next: 3, text: "Which way up does the car go?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [5], next: 5, text: "Into the dish on the coffee table?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [], next: 8, text: "Is that the last step?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Which lid?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [4], next: 4, text: "Do I need the drill for this or can I push them on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [2], next: 2, text: "Is parchment the same as the tissue paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [5], next: 5, text: "What does a hex key bit look like?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [1], next: 1, text: "I already put the bowl on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [4], next: 4, text: "The wheels are already on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [1], next: 1, text: "Flap's done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 3, text: "You dropped the scissors.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [], next: 5, text: "The bit is on the console table, by the lamp.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 3, text: "The toy fell on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [2], next: 2, text: "The bag is already on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [], next: 2, text: "You knocked the tray off the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [4], next: 4, text: "I put the lid on a minute ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 5, text: "Some of it spilled on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [6], next: 6, text: "Done, the hex bit is in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 5, text: "The ribbon slipped out of your gripper.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [3, 4], next: 3, text: "I've got the shears and the bag is open already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [7, 8], next: 7, text: "Both the window and the seats are on now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [6], next: 6, text: "I've wrapped it already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 1, text: "The bowl's not in the kitchen, it's on the couch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [], next: 3, text: "The drill is on the kitchen counter, not the shelf.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper and car are both in the box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [5], next: 5, text: "Finished pouring.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [], next: 2, text: "One of the tyres rolled under the sofa.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [], next: 7, text: "The scotch tape is on the side table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [1], next: 1, text: "I grabbed the parts box while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [], next: 4, text: "You missed the bowl, it's still on the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [8], next: 8, text: "The bow's on, all done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [5], next: 5, text: "Found the bit, it's on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [4], next: 4, text: "Opened it already, it's ready to pour.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [], next: 6, text: "Your arm bumped the box and the lid came off.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [], next: 4, text: "The drill battery just died.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are right here on the coffee table already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 2, text: "The package split a bit when you put it down.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [8], next: 8, text: "Seats are on. That's the car finished.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 2, text: "Your gripper tore the tissue paper.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, task: pour_package, pending: [1], next: 1, text: "ya sure", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, task: assemble_car, pending: [4], next: 4, text: "nah", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [4], next: 4, text: "k 👍", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, task: pour_package, pending: [], next: 3, text: "pass the shears pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, task: assemble_car, pending: [6], next: 6, text: "cant rn sry", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 1, text: "ill do the flap", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 5, text: "u get the bit", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [4, 5], next: 4, text: "yep yep on it 👌", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [6], next: 6, text: "nope 🙅", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, task: assemble_car, pending: [], next: 1, text: "lol this couch is way too comfy", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 1, text: "heyyy robot", act: other, robot: [], human: []}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 3, text: "u dropped the car lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, task: assemble_car, pending: [7, 8], next: 7, text: "ok ill do the window n seats", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: informal, task: pour_package, pending: [2], next: 2, text: "dont wanna", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 5, text: "grab the ribbons 4 me?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [], next: 2, text: "imma get the wheels", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 2, text: "omg im so hungry", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [2, 3], next: 2, text: "sure thing 😊", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [5], next: 5, text: "meh, later", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, task: pour_package, pending: [], next: 4, text: "ill cut it dw", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 1, text: "asdfjkl", act: other, robot: [], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [], next: 1, text: "lets build this thing 🚗", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, task: pour_package, pending: [3], next: 3, text: "alr", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [7], next: 7, text: "ugh no. tape is the worst", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 2, text: "wheels r already on the table btw", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [], next: 1, text: "this flat is freezing today brr 🥶", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 4, text: "yo", act: other, robot: [], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [8], next: 8, text: "yea np", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 5, text: "u pour it", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 8, text: "ill stick the ribbon bow on", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 6, text: "gonna swap the bit now", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 2, text: "love how shiny this ribbon is ✨", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [1], next: 1, text: "Yes, I'll bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, task: assemble_car, pending: [4], next: 4, text: "No, I can't do that right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "Please fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "I'll bring the package.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 7, text: "I will put the window on.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 5, text: "Please bring the ribbons to the table.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 1, text: "Hello.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 1, text: "Good morning, robot.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "Let's pack the gift box.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "It's a nice day today.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 4, text: "I like this little car.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 3, text: "This is a present for my nephew.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [3], next: 3, text: "Okay, I will get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 1, text: "Could you bring the parts tray, please?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [6], next: 6, text: "No, I don't want to wrap it.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 4, text: "I will open the package.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 1, text: "We are going to build a toy car.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 2, text: "I had a long day at work.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [8], next: 8, text: "Yes, I can do that.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 3, text: "Please bring the screwdriver from the shelf.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [5], next: 5, text: "No, I won't pour it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "Hi there.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 5, text: "My coffee is getting cold.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 1, text: "Okay, let's start.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 2, text: "Wrapping presents always makes me happy.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [5, 6], next: 5, text: "Yes, I'll get the bit and put it in.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 3, text: "Can you tell me what to do next?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 7, text: "I will cut the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 8, text: "Test, one two three.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 3, text: "My sister used to wrap gifts for a living.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [2], next: 2, text: "Sure, I can bring it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, I'll get the tray and the wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [5], next: 5, text: "No, I'd prefer you did that.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 1, text: "Please bring the bowl and the bag to the coffee table.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 4, text: "Where is the drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "The box is on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "I am ready.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 1, text: "Let's get started on the car.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "What a lovely box.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 3, text: "The weather has been terrible this week.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 6, text: "I enjoy building things like this.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbons around the box.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: plain, task: assemble_car, pending: [7], next: 7, text: "Yes, I will put on the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, task: pour_package, pending: [4], next: 4, text: "Yes, I can cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [3], next: 3, text: "No, I can't reach it.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 2, text: "Could you get the wheels from the shelf?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "Good afternoon.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 4, text: "I hope my friend likes this gift.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 1, text: "Um.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 5, text: "Let's finish this.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [8], next: 8, text: "No, I'm not doing the seats.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "I brought the bowl already.", act: inform, robot: [], human: []}

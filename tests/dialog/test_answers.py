@@ -1,0 +1,85 @@
+"""Answers the issue-15 parser must read: polarity idioms, refusals without a "no", partial
+agreement, hand-backs, questions, corrections, confidence and asking back."""
+
+from __future__ import annotations
+
+import pytest
+
+from micobot.dialog.acts import HumanAct
+from micobot.dialog.understanding import UNCLEAR_BELOW, OfflineParser
+from micobot.helpfulness import BetaSentimentHelpfulness
+from micobot.taskfile import load_task
+
+CAR = OfflineParser(load_task("assemble_car"))  # steps 7 and 8 (0-based 6, 7): window, seats
+POUR = OfflineParser(load_task("pour_package"))
+
+
+@pytest.mark.parametrize(
+    ("text", "act"),
+    [
+        ("Definitely not.", HumanAct.REJECT),
+        ("No problem at all, leave it with me.", HumanAct.ACCEPT),
+        ("I don't mind at all.", HumanAct.ACCEPT),
+        ("Forget it.", HumanAct.REJECT),
+        ("I refuse.", HumanAct.REJECT),
+        ("I'd love to, but I'm on a call.", HumanAct.REJECT),
+        ("ok ill do it 👍", HumanAct.ACCEPT),
+        ("nah", HumanAct.REJECT),
+    ],
+)
+def test_polarity_without_the_usual_words(text: str, act: HumanAct):
+    assert CAR.parse(text, pending=[6, 7], next_step=6).act is act
+
+
+def test_a_hand_back_refuses_and_gives_the_steps_to_the_robot():
+    parse = POUR.parse("No, you do it, I'm not touching that.", pending=[3], next_step=3)
+    assert parse.act is HumanAct.REJECT
+    assert parse.robot_steps == (3,)
+    assert parse.human_steps == ()
+
+
+def test_partial_agreement_is_not_widened_to_the_whole_request():
+    parse = CAR.parse("Yes, but just the seats.", pending=[6, 7], next_step=6)
+    assert parse.act is HumanAct.ACCEPT
+    assert parse.human_steps == (7,)
+
+
+def test_a_question_is_its_own_act():
+    parse = CAR.parse("Which bit am I meant to use?", pending=[5], next_step=5)
+    assert parse.act is HumanAct.QUESTION
+    assert (parse.robot_steps, parse.human_steps) == ((), ())
+
+
+def test_a_correction_is_read_by_its_later_clause():
+    parse = CAR.parse("Sure, I'll... oh, no, I can't hold the drill.", pending=[6, 7], next_step=6)
+    assert parse.act is HumanAct.REJECT
+
+
+def test_conflicting_cues_ask_back_instead_of_committing():
+    parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
+    assert parse.act is HumanAct.UNCLEAR
+    assert parse.confidence < UNCLEAR_BELOW
+    sure = CAR.parse("Sure, I'll do it.", pending=[6, 7], next_step=6)
+    assert sure.act is HumanAct.ACCEPT
+    assert sure.confidence >= UNCLEAR_BELOW
+
+
+def test_not_what_i_said_takes_back():
+    parse = POUR.parse("No, that's not what I said.", pending=[3], next_step=3)
+    assert parse.retracts
+    assert parse.act is HumanAct.REJECT
+
+
+def test_five_sarcastic_refusals_bring_p_h_below_a_third():
+    estimator = BetaSentimentHelpfulness()
+    for line in (
+        "Oh great, another chore. No.",
+        "Wonderful idea, truly. Not happening.",
+        "Sure, right after I win the lottery. No way.",
+        "Lovely. Forget it.",
+        "What a fantastic plan. I refuse.",
+    ):
+        parse = POUR.parse(line, pending=[3], next_step=3)
+        assert parse.act is HumanAct.REJECT, line
+        estimator.observe(parse.act, parse.sentiment, answered_request=True, text=line)
+    assert estimator.p_help < 0.3
