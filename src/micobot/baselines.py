@@ -82,6 +82,7 @@ class LLMAllocationPolicy:
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng, self._dialog, self._plan = rng, [], {}
+        self.words.reset()
 
     def act(self, observation: Observation) -> RobotAction:
         task, nxt = self.task, observation.next_step

@@ -126,6 +126,10 @@ class VerbalExecutor:
     def __init__(self, generation: Generation) -> None:
         self.generation = generation
 
+    def reset(self) -> None:
+        """Start an episode (the generation forgets the names used so far)."""
+        self.generation.reset()
+
     def execute(
         self,
         decision: Decision,

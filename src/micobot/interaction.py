@@ -77,6 +77,8 @@ class MoveSpec:
             ``{robot_part}`` and ``{human_part}``.
         asks: It asks the person for steps (a help request, answered by accept or refuse).
         accept: What it answers the person, for a response.
+        template_with_reason: The key when every step it names has a reason in the task
+            file (``why``: what the robot says when it explains).
     """
 
     act: RobotAct | None
@@ -85,6 +87,7 @@ class MoveSpec:
     about: Agent | None = Agent.HUMAN
     asks: bool = False
     accept: bool | None = None
+    template_with_reason: str | None = None
 
     def template_for(self, robot_steps: Sequence[int]) -> str:
         """The template key for a line naming ``robot_steps``."""
@@ -98,7 +101,12 @@ MOVES: Mapping[Move, MoveSpec] = {
     Move.DO_NEXT: MoveSpec(None),
     Move.ASK: MoveSpec(RobotAct.ASK_FOR_HELP, "ask_for_human_help", asks=True),
     Move.PROPOSE_SPLIT: MoveSpec(RobotAct.PROPOSE_SPLIT, "propose_split", about=None, asks=True),
-    Move.EXPLAIN: MoveSpec(RobotAct.EXPLAIN_INCAPABILITY, "explain_incapability", asks=True),
+    Move.EXPLAIN: MoveSpec(
+        RobotAct.EXPLAIN_INCAPABILITY,
+        "explain_incapability",
+        asks=True,
+        template_with_reason="explain_incapability_why",
+    ),
     Move.ACCEPT: MoveSpec(
         RobotAct.RESPOND, "respond_accept", "respond_thanks", about=Agent.ROBOT, accept=True
     ),

@@ -77,6 +77,7 @@ class AskForHelpPolicy:
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng = rng
+        self.words.reset()
         self.estimator.reset()
         self.constraints = ConstraintSet.for_task(task, hierarchy=self.hierarchy)
         self.plan: Plan | None = None
@@ -224,6 +225,7 @@ class MicobotPolicy:
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng = rng
         self._dialog = []
+        self.words.reset()
         self.planner.reset()
 
     @property

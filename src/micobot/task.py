@@ -124,11 +124,14 @@ class Capability(_Model):
         duration_s: The manipulation time of one attempt, travel excluded.
         recoverable: Whether a failed attempt leaves the world as it was (so the step can
             be tried again), or ends the episode (the object falls, the package spills).
+        why: Why the robot cannot do it, in words it can say ("my gripper can't hold the
+            scissors firmly enough to cut"); used when it explains.
     """
 
     success: Annotated[float, Field(ge=0.0, le=1.0)]
     duration_s: PositiveSeconds
     recoverable: bool = True
+    why: Annotated[str, Field(min_length=3, max_length=200)] | None = None
 
 
 class LowLevelStep(_Model):

@@ -158,6 +158,11 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "human_initiated": mean("human_initiated"),
         "initiative_shifts": mean("initiative_shifts"),
         "faults": mean("faults"),
+        "repeat_requests": mean("repeat_requests"),
+        "most_repeats_in_a_row": max(
+            (int(x.get("most_repeats_in_a_row") or 0) for x in s), default=0
+        ),
+        "name_switches": mean("name_switches"),
         "llm_calls": mean("llm_calls"),
         "llm_tokens": mean("llm_tokens"),
         "p_help_mae": float(np.mean(errors)) if errors else None,

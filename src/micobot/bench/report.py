@@ -59,8 +59,9 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
         "",
         "| method | success % per s of human effort | help requests | initial acceptance | "
         "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | "
-        "p_H MAE vs acceptance so far | faults |",
-        "|---|" + "---:|" * 10,
+        "p_H MAE vs acceptance so far | faults | repeated requests | most repeats in a row | "
+        "name switches |",
+        "|---|" + "---:|" * 13,
     ]
     for name, m in methods.items():
         cells = [
@@ -74,6 +75,9 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
             _fmt(m["p_help_mae"], "{:.2f}"),
             _fmt(m["p_help_mae_running"], "{:.2f}"),
             _fmt(m["faults"], "{:.1f}"),
+            _fmt(m.get("repeat_requests"), "{:.2f}"),
+            _fmt(m.get("most_repeats_in_a_row"), "{:d}"),
+            _fmt(m.get("name_switches"), "{:.2f}"),
         ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -19,7 +19,7 @@ import yaml
 
 from micobot.agent import Agent
 from micobot.skills import DEFAULT_SKILLS
-from micobot.task import Task
+from micobot.task import Furniture, Task, TaskObject
 
 if TYPE_CHECKING:
     from micobot.interaction import Move
@@ -51,8 +51,15 @@ def spoken(task: Task, entity: str, rng: np.random.Generator | None = None) -> s
     return words
 
 
-def describe_steps(task: Task, steps: Sequence[int], rng: np.random.Generator | None = None) -> str:
-    """The steps in words, preferring whole abstract steps' names."""
+def describe_steps(
+    task: Task,
+    steps: Sequence[int],
+    rng: np.random.Generator | None = None,
+    *,
+    naming: Naming | None = None,
+) -> str:
+    """The steps in words, preferring whole abstract steps' names. With ``naming``, every
+    thing has its one name of the episode (and each abstract step its first name)."""
     if not steps:
         return "that"
     wanted = sorted(set(steps))
@@ -65,24 +72,88 @@ def describe_steps(task: Task, steps: Sequence[int], rng: np.random.Generator | 
         abstract = task.plan[step.abstract]
         if len(covered) == len(bundle) and len(bundle) > 1:
             names = [a for a in abstract.aliases if a] or [abstract.name.lower()]
-            parts.append(choose(names, rng) if rng is not None else names[0])
+            named = naming is None and rng is not None
+            parts.append(choose(names, rng) if named and rng is not None else names[0])
             i += len(covered)
         else:
-            parts.append(describe_primitive(task, wanted[i], rng))
+            parts.append(describe_primitive(task, wanted[i], rng, naming=naming))
             i += 1
     if len(parts) == 1:
         return parts[0]
     return ", ".join(parts[:-1]) + " and " + parts[-1]
 
 
-def describe_primitive(task: Task, index: int, rng: np.random.Generator | None = None) -> str:
+def describe_primitive(
+    task: Task,
+    index: int,
+    rng: np.random.Generator | None = None,
+    *,
+    naming: Naming | None = None,
+) -> str:
     """One low-level step in words (``bring the shears to the coffee table``)."""
     primitive = task.steps[index].primitive
     skill = DEFAULT_SKILLS.get(primitive.skill)
     if skill is None:
         return str(primitive)
     args = skill.bind(primitive.args)
+    if naming is not None:
+        return skill.phrase.format(**{k: naming.name(v) for k, v in args.items()})
     return skill.phrase.format(**{k: spoken(task, v, rng) for k, v in args.items()})
+
+
+class Naming:
+    """One name per thing per episode: the name the person last used for it, else the task
+    file's own. Aliases are for understanding people, not for variety in the robot's words
+    (a listener who hears "the drill" and then "the screwdriver" may think of two things).
+
+    Args:
+        task: The task whose objects and furniture are named.
+    """
+
+    def __init__(self, task: Task) -> None:
+        self.task = task
+        self._used: dict[str, str] = {}
+        names: list[tuple[str, str, bool]] = []  # (words, entity, an alias?)
+        entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
+        for entity in entities:
+            names.append((entity.name.replace("_", " "), entity.name, False))
+            for alias in entity.aliases:
+                words = re.sub(r"^(?:the|a|an)\s+", "", alias.lower()).strip()
+                if words:
+                    names.append((words, entity.name, True))
+        names.sort(key=lambda n: -len(n[0]))  # "coffee table" before "table"
+        # An abstract step's name ("change the drill bit") is the step's, not the thing's.
+        phrases = {p.lower() for a in task.plan for p in (a.name, *a.aliases) if p}
+        self._steps = [
+            re.compile(r"\b" + re.escape(p) + r"\b") for p in sorted(phrases, key=len, reverse=True)
+        ]
+        self._names = [
+            (re.compile(r"\b" + re.escape(words) + r"\b"), words, name, alias)
+            for words, name, alias in names
+        ]
+
+    def reset(self) -> None:
+        """Start an episode: every thing goes back to the task file's name."""
+        self._used = {}
+
+    def mentions(self, text: str) -> list[tuple[str, str]]:
+        """Every (thing, the words that named it) in ``text``, longest names first."""
+        said, found = text.lower(), []
+        for step in self._steps:
+            said = step.sub(" ", said)
+        for pattern, words, name, _alias in self._names:
+            if pattern.search(said):
+                found.append((name, words))
+                said = pattern.sub(" ", said)  # "coffee table" is not also "table"
+        return found
+
+    def hear(self, text: str) -> None:
+        """Take up the names the person used in ``text``."""
+        for name, words in self.mentions(text):
+            self._used[name] = words
+
+    def name(self, entity: str) -> str:
+        return self._used.get(entity, entity.replace("_", " "))
 
 
 def main_object(task: Task, steps: Sequence[int], rng: np.random.Generator | None = None) -> str:
@@ -100,6 +171,10 @@ def fill(template: str, **slots: str) -> str:
 
 class Generation(Protocol):
     """The robot's words for a verbal move (templates, or a language model)."""
+
+    def reset(self) -> None:
+        """Start an episode (the names used so far are forgotten)."""
+        ...
 
     def line(
         self,
@@ -121,6 +196,10 @@ class TemplateGeneration:
 
     def __init__(self, task: Task) -> None:
         self.task = task
+        self.naming = Naming(task)
+
+    def reset(self) -> None:
+        self.naming.reset()
 
     def line(
         self,
@@ -131,14 +210,21 @@ class TemplateGeneration:
         *,
         dialog: Sequence[tuple[str, str]] = (),
     ) -> str:
-        task, spec = self.task, move.spec
+        task, spec, naming = self.task, move.spec, self.naming
+        for speaker, text in dialog:
+            if speaker == "human":
+                naming.hear(text)
         key = spec.template_for(robot_steps)
         if spec.about is None:
             slots = {
-                "robot_part": describe_steps(task, robot_steps, rng),
-                "human_part": describe_steps(task, human_steps, rng),
+                "robot_part": describe_steps(task, robot_steps, rng, naming=naming),
+                "human_part": describe_steps(task, human_steps, rng, naming=naming),
             }
         else:
             steps = robot_steps if spec.about is Agent.ROBOT else human_steps
-            slots = {"steps": describe_steps(task, steps, rng)}
+            slots = {"steps": describe_steps(task, steps, rng, naming=naming)}
+        reasons = [task.steps[s].robot.why for s in human_steps]
+        if spec.template_with_reason is not None and reasons and all(reasons):
+            key = spec.template_with_reason
+            slots["reason"] = "; ".join(dict.fromkeys(r for r in reasons if r))
         return fill(choose(templates("robot")[key], rng), **slots)

@@ -27,6 +27,9 @@ class LLMGeneration:
         self.task, self.client = task, client
         self.fallback = fallback or TemplateGeneration(task)
 
+    def reset(self) -> None:
+        self.fallback.reset()
+
     def line(
         self,
         move: Move,

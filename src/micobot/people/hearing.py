@@ -179,6 +179,9 @@ class Listener:
                         unclear = asks = True
                     continue
                 if not steps:
+                    if role is Role.ROBOT and negated and last and _PRONOUN.search(clause):
+                        # "Could you open it? I can't do it myself": a reason for those
+                        cannot += [s for s in last if s not in cannot]
                     if role is Role.PERSON and _ASKS.search(clause):
                         asks = True  # "Could you do it?", "Would you?": the steps named last
                         if last:
@@ -276,7 +279,7 @@ class Listener:
 
 
 _ALL_VERBS = frozenset(v for verbs in _VERBS.values() for v in verbs)
-_PRONOUN = re.compile(r"\b(?:it|them)\b")
+_PRONOUN = re.compile(r"\b(?:it|them|that|this)\b")
 _SENTENCE = re.compile(r"[.!?]+(?:\s+|$)")
 # "bring the ribbons to the table and wrap them around the box": two clauses, two verbs
 _CLAUSE = re.compile(_CLAUSE_MARKS + r"|\s+and\s+(?=(?:" + "|".join(sorted(_ALL_VERBS)) + r")\b)")

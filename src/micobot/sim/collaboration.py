@@ -39,6 +39,7 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.dialog.phrasing import Naming
 from micobot.executors import PhysicalExecutor, SimulatedSkills, Status
 from micobot.interaction import (
     Event,
@@ -64,6 +65,13 @@ class _Counters:
     initiators: list[Speaker] = field(default_factory=list)
     refusals: dict[int, int] = field(default_factory=dict)
     infeasible_attempts_in_a_row: int = 0
+    last_request: tuple[object, ...] | None = None  # (act, human steps, robot steps)
+    repeat_requests: int = 0  # requests the same as the one before, nothing new
+    repeats_in_a_row: int = 0
+    most_repeats_in_a_row: int = 0
+    # thing -> the robot's names for it (the agreed one: the task file's, or the one the
+    # person last used); two or more is a switch the listener did not ask for
+    names: dict[str, set[str]] = field(default_factory=dict)
 
 
 class Collaboration:
@@ -99,6 +107,7 @@ class Collaboration:
         self.robot_s_per_cell = layout.cell_m / task.robot_speed_m_s
         self.human_s_per_cell = layout.cell_m / task.human_speed_m_s
         self.infeasible = frozenset(s.index for s in task.steps if s.robot.success == 0.0)
+        self.naming = Naming(task)  # to count the names the robot gives each thing
         self._clear(np.random.SeedSequence(0))  # ready to observe; reset() starts an episode
 
     # -- episode ------------------------------------------------------------------------
@@ -126,6 +135,7 @@ class Collaboration:
         self.events: list[Event] = []
         self.termination: Termination | None = None
         self.counters = _Counters()
+        self.naming.reset()
         self._last_human: Utterance | None = None
         return human_seq
 
@@ -235,8 +245,23 @@ class Collaboration:
 
     def _robot_say(self, utterance: Utterance, move: Move) -> None:
         self._speak(utterance)
+        counters = self.counters
+        for name, words in self.naming.mentions(utterance.text):
+            if words == self.naming.name(name):  # the task's name, or the person's last
+                words = "(the agreed name)"
+            counters.names.setdefault(name, set()).add(words)
         if move.spec.asks and utterance.human_steps:
-            self.counters.help_requests += 1
+            counters.help_requests += 1
+            request = (utterance.act, utterance.human_steps, utterance.robot_steps)
+            if request == counters.last_request:
+                counters.repeat_requests += 1
+                counters.repeats_in_a_row += 1
+                counters.most_repeats_in_a_row = max(
+                    counters.most_repeats_in_a_row, counters.repeats_in_a_row
+                )
+            else:
+                counters.repeats_in_a_row = 0
+            counters.last_request = request
         if utterance.act is not RobotAct.RESPOND:
             self._initiated(Speaker.ROBOT)
 
@@ -244,6 +269,7 @@ class Collaboration:
 
     def _hear(self, utterance: Utterance) -> None:
         self._last_human = utterance
+        self.naming.hear(utterance.text)
         self._speak(utterance)
         if utterance.act in (HumanAct.REQUEST_ROBOT, HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
             self._initiated(Speaker.HUMAN)
@@ -346,4 +372,7 @@ class Collaboration:
             "robot_initiated": initiators.count(Speaker.ROBOT),
             "human_initiated": initiators.count(Speaker.HUMAN),
             "initiative_shifts": sum(a is not b for a, b in itertools.pairwise(initiators)),
+            "repeat_requests": self.counters.repeat_requests,
+            "most_repeats_in_a_row": self.counters.most_repeats_in_a_row,
+            "name_switches": sum(len(n) > 1 for n in self.counters.names.values()),
         }

@@ -67,7 +67,7 @@ plan:
         robot: {success: 0.8, duration_s: 25.0, recoverable: true}
       - do: put_on(wheels, car, drill)
         human_s: 60.0
-        robot: {success: 0.0, duration_s: 90.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 90.0, recoverable: true, why: "that needs two hands and a tool at once"}
   - name: Switch drill bit
     aliases: [change the drill bit, switch the bit, swap the bit]
     steps:
@@ -76,13 +76,13 @@ plan:
         robot: {success: 0.25, duration_s: 30.0, recoverable: true}
       - do: switch(hex_drill_bit, drill)
         human_s: 15.0
-        robot: {success: 0.0, duration_s: 60.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 60.0, recoverable: true, why: "that part is too small for my gripper to fit"}
   - name: Assemble rest of car
     aliases: [put on the window and seats, finish the car, assemble the rest]
     steps:
       - do: put_on(window, car, drill)
         human_s: 25.0
-        robot: {success: 0.0, duration_s: 60.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 60.0, recoverable: true, why: "it has to be held in place while it's screwed on"}
       - do: put_on(seats, car, drill)
         human_s: 25.0
-        robot: {success: 0.0, duration_s: 60.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 60.0, recoverable: true, why: "it has to be held in place while it's screwed on"}

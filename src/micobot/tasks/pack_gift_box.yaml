@@ -71,19 +71,19 @@ plan:
     steps:
       - do: cover(box_lid, box)
         human_s: 4.0
-        robot: {success: 0.0, duration_s: 40.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 40.0, recoverable: true, why: "it has to be pressed on evenly all round"}
       - do: pickplace(ribbons, coffee_table)
         human_s: 3.0
         robot: {success: 0.35, duration_s: 30.0, recoverable: true}
       - do: wrap(ribbons, box)
         human_s: 25.0
-        robot: {success: 0.0, duration_s: 60.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 60.0, recoverable: true, why: "tying a knot takes fingers I don't have"}
   - name: Decorate the box
     aliases: [decorate it, put on the bow, add the bow]
     steps:
       - do: cut_put(tape, scissors, box)
         human_s: 10.0
-        robot: {success: 0.0, duration_s: 45.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 45.0, recoverable: true, why: "cutting and sticking takes two hands"}
       - do: pickplace(gift_bow, box_lid)
         human_s: 3.0
         robot: {success: 0.75, duration_s: 20.0, recoverable: false}

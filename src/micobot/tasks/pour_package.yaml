@@ -61,7 +61,7 @@ plan:
         robot: {success: 0.85, duration_s: 25.0, recoverable: true}
       - do: pick_open_place(scissors, package, coffee_table)
         human_s: 12.0
-        robot: {success: 0.0, duration_s: 60.0, recoverable: true}
+        robot: {success: 0.0, duration_s: 60.0, recoverable: true, why: "my gripper can't hold a blade firmly enough to cut"}
   - name: Pour package into bowl
     aliases: [pour the package, pour it into the bowl]
     steps:

@@ -13,6 +13,12 @@ explain_incapability:
   - "I can't {steps} myself, I'm afraid. Could you help with that part?"
   - "That's one thing I can't do: {steps}. Would you be able to?"
   - "I would if I could, but I can't {steps}. Could you take it?"
+explain_incapability_why:
+  - "I'm sorry, I can't {steps}: {reason}. Could you do it?"
+  - "I can't {steps} myself, because {reason}. Would you?"
+  - "Unfortunately {reason}, so I can't {steps}. Could you take that part?"
+  - "Could you {steps}? I can't do it myself: {reason}."
+  - "Could you {steps}? That one is beyond me: {reason}."
 propose_split:
   - "Let's collaborate! I can {robot_part}, and you can then {human_part}."
   - "How about I {robot_part}, and you {human_part}?"
