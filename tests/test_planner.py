@@ -369,3 +369,21 @@ def test_not_what_i_said_takes_back_a_commitment_not_yet_acted_on():
     assert any(isinstance(c, Assign) and c.step == 0 for c in planner.constraints)
     planner.turn("No, that's not what I said.", state, 0, None)
     assert not any(isinstance(c, Assign) and c.step == 0 for c in planner.constraints)
+
+
+def test_silence_is_an_answer_the_same_request_is_not_made_a_fourth_time():
+    from micobot.interaction import Move
+
+    task, planner = planner_of()
+    state = state_at(task, 3)  # the cut is next: the robot cannot do it
+    moves = [planner.turn(None, state, 3, None) for _ in range(8)]
+    requests = [(m.move, m.human_steps) for m in moves if m.move.spec.asks]
+    assert requests  # it does ask
+    runs, last, run = [], None, 0
+    for m in moves:
+        key = (m.move, m.human_steps) if m.move.spec.asks else None
+        run = run + 1 if key is not None and key == last else 1
+        last = key
+        runs.append(run)
+    assert max(runs) <= 3  # the first time and two repeats, then it waits
+    assert Move.WAIT in [m.move for m in moves[3:]]

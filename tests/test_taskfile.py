@@ -403,7 +403,7 @@ BAD_FILES = [
     ),
     Bad(
         "misspelt_capability_field",
-        _text("duration_s: 60.0, recoverable: true}", "duration_s: 60.0, recoverabel: true}"),
+        _text("duration_s: 60.0, recoverable: true,", "duration_s: 60.0, recoverabel: true,"),
         "plan[1].steps[1].robot.recoverabel",
         "recoverabel: true",
         ("unknown field `recoverabel`", "did you mean `recoverable`?"),

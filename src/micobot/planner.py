@@ -76,6 +76,9 @@ class _Dialog:
     explained: set[int] = field(default_factory=set)
     split_offered: set[int] = field(default_factory=set)  # abstract steps
     committed_at: int | None = None  # the turn whose words last committed anyone
+    last_request: tuple[Move, tuple[int, ...], tuple[int, ...]] | None = None
+    repeats: int = 0  # times running the last request was made again, nothing new
+    request_step: int = -1  # the plan's next step when it was made
 
 
 class MicobotPlanner:
@@ -121,6 +124,7 @@ class MicobotPlanner:
         self.faults = FaultLog()
         self.last_good: Program | None = None
         self.turns = 0
+        self._next_step = 0
         self.record: TurnRecord | None = None
         self.answers: list[bool] = []  # the person's accept (True) / refuse answers so far
         self.against_rate: list[tuple[float, float]] = []  # (p_H, acceptance rate so far)
@@ -130,10 +134,20 @@ class MicobotPlanner:
     ) -> Decision:
         """Decide the robot's next action after the human said ``text`` (``None``: silence)."""
         self.turns += 1
+        self._next_step = next_step
         d = self.dialog
         heard = self.parser.parse(text, pending=d.pending, next_step=next_step) if text else None
         if heard is not None and heard.retracts:
             self._take_back(next_step)
+        d = self.dialog
+        refusal = heard is None or heard.act in (
+            HumanAct.REJECT,
+            HumanAct.OTHER,
+            HumanAct.SMALLTALK,
+            HumanAct.INFORM,
+        )
+        if next_step != d.request_step or not refusal:  # something new: a step, an answer
+            d.last_request, d.repeats = None, 0
         if heard is not None:
             answered = bool(d.pending)
             self.estimator.observe(
@@ -205,6 +219,8 @@ class MicobotPlanner:
                 initiative=self.initiative.value,
                 hierarchy=self.hierarchy,
                 split_offered=abstract in d.split_offered,
+                last_request=d.last_request[1] if d.last_request else (),
+                repeats=d.repeats,
             )
             decision = decision_from_calls(
                 self.runner.run(program.selection, inputs, SELECTION_API), self.task
@@ -269,6 +285,9 @@ class MicobotPlanner:
             d.pending, d.proposal = (), None
         move = decision.move
         if move.spec.asks:
+            request = (move, decision.human_steps, decision.robot_steps)
+            d.repeats = d.repeats + 1 if request == d.last_request else 0
+            d.last_request, d.request_step = request, self._next_step
             d.pending = decision.human_steps
             d.proposal = (
                 (decision.robot_steps, decision.human_steps) if move is Move.PROPOSE_SPLIT else None

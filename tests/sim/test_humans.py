@@ -261,6 +261,7 @@ ROBOT_SLOTS = {  # what AskForHelpPolicy fills, per key
     "respond_reject": {"steps"},
     "respond_thanks": set(),
     "propose_split": {"robot_part", "human_part"},
+    "explain_incapability_why": {"steps", "reason"},
     "confirm": {"steps"},
     "answer": {"steps"},
 }

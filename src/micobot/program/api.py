@@ -163,8 +163,14 @@ def selection_inputs(
     initiative: str,
     hierarchy: bool,
     split_offered: bool,
+    last_request: Sequence[int] = (),
+    repeats: int = 0,
 ) -> dict[str, Any]:
     """The plain data a selection program reads (steps 1-based).
+
+    ``last_request`` is the steps of the robot's last request and ``repeats`` how many
+    times running it has been made again with nothing new since (no step done, no answer
+    but a refusal or silence).
 
     ``allocation`` covers the remaining steps; ``human_run`` is the human's run of steps
     from the next one, within its abstract step when the hierarchy is on, and
@@ -187,6 +193,8 @@ def selection_inputs(
         "p_help": round(p_help, 4),
         "initiative": initiative,
         "split_offered": split_offered,
+        "last_request": [s + 1 for s in last_request],
+        "repeats": repeats,
         "human_run": [s + 1 for s in run],
         "bundle": [s + 1 for s in bundle if s >= next_step],
         "bundle_robot_can": [s + 1 for s in bundle if s >= next_step and s not in cannot],

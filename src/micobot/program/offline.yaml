@@ -1,9 +1,11 @@
-# The offline meta-planner's action-selection program (version 3): MICoBot's strategy.
+# The offline meta-planner's action-selection program (version 4): MICoBot's strategy.
 # It runs in the sandbox each turn with the inputs of micobot.program.api.selection_inputs
 # and calls exactly one of do_next, ask, propose_split, explain, respond, wait, confirm,
 # answer. Version 3: an unclear offer is confirmed before anyone is committed to it, and a
-# question is answered.
-version: 3
+# question is answered. Version 4: silence is an answer: the same request is not made a
+# fourth time running with nothing new; the robot does the step itself if it can, else it
+# waits.
+version: 4
 selection: |
   act = heard["act"] if heard else None
   if act == "unclear" and heard["human_steps"]:
@@ -26,8 +28,19 @@ selection: |
       easy = [s for s in run if s not in infeasible]
       negotiating = act in ("reject", "inform") or (act is None and len(pending) > 0)
       if [s for s in hard if s not in explained]:
-          explain(hard)
+          want = ["explain", hard]
       elif negotiating and easy and hard and not split_offered:
+          want = ["split", hard]
+      else:
+          want = ["ask", run]
+      if repeats >= 2 and sorted(want[1]) == sorted(last_request):
+          if next_step in infeasible:
+              wait()
+          else:
+              do_next()
+      elif want[0] == "explain":
+          explain(hard)
+      elif want[0] == "split":
           propose_split(easy, hard)
       else:
           ask(run)
