@@ -387,3 +387,19 @@ def test_silence_is_an_answer_the_same_request_is_not_made_a_fourth_time():
         runs.append(run)
     assert max(runs) <= 3  # the first time and two repeats, then it waits
     assert Move.WAIT in [m.move for m in moves[3:]]
+
+
+def test_the_robot_never_confirms_or_answers_about_a_step_already_done():
+    from micobot.interaction import Move
+
+    task, planner = planner_of()
+    asked = planner.turn(None, state_at(task, 2), 2, None)
+    assert 2 in asked.human_steps or 3 in asked.human_steps
+    planner.dialog.pending = (2, 3)  # asked for the scissors and the cut; the scissors got done
+    checked = planner.turn("Fine, not now.", state_at(task, 3), 3, None)
+    assert checked.move is Move.CONFIRM
+    assert checked.human_steps == (3,)  # not the scissors, which are on the table
+    planner.dialog.pending = (2, 3)
+    answer = planner.turn("Which one do you mean?", state_at(task, 3), 3, None)
+    assert answer.move is Move.ANSWER
+    assert answer.human_steps == (3,)

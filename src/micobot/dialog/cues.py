@@ -106,7 +106,7 @@ _NO = re.compile(
     r"count me out|leave me out|not a chance|not in a million|not doing (?:it|that|this)|"
     r"not going to|will not|do not want|would rather not|rather not|not now|not right now|"
     r"not at the moment|not today|not yet|maybe later|later|after (?:my|i|the|this|lunch|dinner)|"
-    r"in a (?:bit|minute|while|moment|sec|second)|give me (?:a|an) (?:minute|hour|sec|second)|"
+    r"give me (?:an) hour|"
     r"busy|cooking|on (?:a|the) (?:call|phone)|not my job|not touching|can not right now|"
     r"i can not|i could not|no can do|i do not think so|not really|hard pass|skip|"
     r"not feeling it|not up for|too tired|my hands are full|ask me later|another time|"

@@ -8,10 +8,12 @@
 version: 4
 selection: |
   act = heard["act"] if heard else None
-  if act == "unclear" and heard["human_steps"]:
-      confirm(heard["human_steps"])
+  unsure = [s for s in heard["human_steps"] if s >= next_step] if heard else []
+  open_asked = [s for s in pending if s >= next_step]
+  if act == "unclear" and unsure:
+      confirm(unsure)
   elif act == "question":
-      answer(pending if pending else [next_step])
+      answer(open_asked if open_asked else [next_step])
   elif act in ("request_robot", "volunteer", "propose_split") and initiative != "robot":
       cannot = [s for s in heard["robot_steps"] if s in infeasible]
       if cannot:
