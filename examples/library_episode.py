@@ -5,7 +5,8 @@ Run from the repository root:
     .venv/bin/python examples/library_episode.py
 
 It plays one MICoBot episode on the documented example task (examples/tea_for_two.yaml)
-against an offline simulated person, with a stand-in for a real robot's stack: a
+against the calibrated simulated person (micobot.people: it hears the robot's words, not
+its acts), with a stand-in for a real robot's stack: a
 `PhysicalExecutor` whose every action succeeds after a fixed time and is printed, as a
 robot driver would execute and report it.
 """
@@ -17,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from micobot.executors import Outcome, Status
+from micobot.people import make_person
 from micobot.program.sandbox import Sandbox
 from micobot.robot import MicobotPolicy
-from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
+from micobot.sim import Collaboration, HumanProfile, Mood, layout_task, run_episode
 from micobot.task import Step
 from micobot.taskfile import load_task
 
@@ -44,7 +46,7 @@ class PrintingRobot:
 def main() -> dict[str, object]:
     task = load_task(Path(__file__).with_name("tea_for_two.yaml"))
     robot = PrintingRobot()
-    person = OfflineHuman(HumanProfile(p_help=0.7, mood=Mood.POSITIVE, initiative=0.2))
+    person = make_person("calibrated", HumanProfile(p_help=0.7, mood=Mood.POSITIVE))
     world = Collaboration(task, layout_task(task), person, robot=robot)
     with Sandbox() as sandbox:
         result = run_episode(world, MicobotPolicy(task, runner=sandbox), seed=1)
