@@ -10,7 +10,7 @@ import pytest
 @pytest.mark.parametrize("package", ["micobot", "micobot.program"])
 def test_every_public_name_is_the_object_its_module_defines(package):
     module = importlib.import_module(package)
-    lazy = module._MODULE_OF
+    lazy = {name: mod for mod, names in module._EXPORTS.items() for name in names}
     assert sorted(lazy) == sorted(name for name in module.__all__ if name != "__version__")
     for name in module.__all__:
         value = getattr(module, name)

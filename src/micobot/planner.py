@@ -124,7 +124,6 @@ class MicobotPlanner:
         self.faults = FaultLog()
         self.last_good: Program | None = None
         self.turns = 0
-        self._next_step = 0
         self.record: TurnRecord | None = None
         self.answers: list[bool] = []  # the person's accept (True) / refuse answers so far
         self.against_rate: list[tuple[float, float]] = []  # (p_H, acceptance rate so far)
@@ -134,7 +133,6 @@ class MicobotPlanner:
     ) -> Decision:
         """Decide the robot's next action after the human said ``text`` (``None``: silence)."""
         self.turns += 1
-        self._next_step = next_step
         d = self.dialog
         heard = self.parser.parse(text, pending=d.pending, next_step=next_step) if text else None
         if heard is not None and heard.retracts:
@@ -249,12 +247,12 @@ class MicobotPlanner:
                 last_doer=last_doer,
             )
             decision = _fallback(plan, self.task, next_step, self.hierarchy)
-            self._remember(decision, heard)
+            self._remember(decision, heard, next_step)
             self.record = TurnRecord(heard, p_help, plan, decision, Program("", ""))
             return decision
         constraints, plan, decision = outcome
         self.constraints, self.last_good = constraints, program
-        self._remember(decision, heard)
+        self._remember(decision, heard, next_step)
         self.record = TurnRecord(heard, p_help, plan, decision, program)
         return decision
 
@@ -272,7 +270,7 @@ class MicobotPlanner:
         self.dialog.committed_at = None
         self.faults.note(f"took back what was understood at turn {said}")
 
-    def _remember(self, decision: Decision, heard: Parse | None) -> None:
+    def _remember(self, decision: Decision, heard: Parse | None, next_step: int) -> None:
         d = self.dialog
         if heard is not None and heard.act in (
             HumanAct.ACCEPT,
@@ -287,7 +285,7 @@ class MicobotPlanner:
         if move.spec.asks:
             request = (move, decision.human_steps, decision.robot_steps)
             d.repeats = d.repeats + 1 if request == d.last_request else 0
-            d.last_request, d.request_step = request, self._next_step
+            d.last_request, d.request_step = request, next_step
             d.pending = decision.human_steps
             d.proposal = (
                 (decision.robot_steps, decision.human_steps) if move is Move.PROPOSE_SPLIT else None

@@ -159,10 +159,11 @@ def after_correction(text: str) -> str:
     for match in _CORRECTION.finditer(text):
         if text[match.end() :].strip():
             last = match
-    if last is None or (last.start() == 0 and not text[last.end() :].strip()):
+    if last is None:
         return text
     rest = text[last.end() :].strip()
-    return rest if len(rest.split()) >= 2 or last.start() > 0 else text
+    # a line that opens with "sorry," keeps its words unless two or more follow
+    return rest if last.start() > 0 or len(rest.split()) >= 2 else text
 
 
 def polarity(text: str) -> tuple[Polarity, float]:

@@ -69,6 +69,8 @@ _HUMAN_ANYWHERE = re.compile(
 _FOR_ME = re.compile(
     r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab) me\b"
 )
+_FOR_ME_LATER = re.compile(r"[,.;!?]\s*(?:pass|hand|give) me\b")  # "ok, hand me the bit"
+_WH = re.compile(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b")
 _PART = re.compile(r"\b(?:but|only|just|except|not the|that is it|that is all|no)\b")
 _IF_YOU = re.compile(r"\b(?:only if|if|as long as|provided) you\b")
 _THE_REST = re.compile(r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b")
@@ -327,7 +329,7 @@ class OfflineParser:
                     confidence=0.8,
                 )
             return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood, confidence=sure)
-        fetch_for_me = _FOR_ME.search(text) or re.search(r"[,.;!?]\s*(?:pass|hand|give) me\b", text)
+        fetch_for_me = _FOR_ME.search(text) or _FOR_ME_LATER.search(text)
         if pending and base.act is HumanAct.REQUEST_ROBOT and fetch_for_me:
             rest = tuple(sorted(s for s in pending if s not in base.robot_steps))
             if rest:  # "pass me the scissors": you fetch them, I cut
@@ -344,7 +346,7 @@ class OfflineParser:
             and base.act is HumanAct.OTHER
             and not _REQUEST_CUE.search(text)
         )
-        wh = re.match(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b", text.strip())
+        wh = _WH.match(text.strip())
         if asking and (base.act not in (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT) or wh):
             return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
         if base.act is HumanAct.OTHER and not pending and _CHAT.search(text):

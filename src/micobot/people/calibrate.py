@@ -31,7 +31,6 @@ import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -265,8 +264,5 @@ def rows_table(rows: Mapping[str, Mapping[str, float]], *, fitted: bool) -> str:
 
 
 def as_rows(results: Mapping[str, Mapping[str, Sequence[float]]]) -> dict[str, dict[str, float]]:
+    """Each method's success per setting, from its episodes' outcomes."""
     return {m: {s: float(np.mean(v)) for s, v in r.items()} for m, r in results.items()}
-
-
-def describe(parameters: PersonParameters) -> dict[str, Any]:
-    return parameters.model_dump()

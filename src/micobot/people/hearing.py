@@ -295,8 +295,3 @@ def _role(clause: str) -> Role | None:
     if person:
         return Role.PERSON
     return None
-
-
-def spoken_steps(heard: Heard) -> Sequence[int]:
-    """The steps a line is about, asked or offered, in plan order."""
-    return sorted({*heard.asked, *heard.offered, *heard.cannot})

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from micobot._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from micobot.errors import ProgramFault, ProgramRejected
@@ -33,17 +34,5 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
     "micobot.program.plaindata": ("MAX_DATA_DEPTH", "PlainData", "Scalar"),
     "micobot.program.sandbox": ("Call", "Sandbox"),
 }
-_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
-
 if not TYPE_CHECKING:  # hidden from type checkers, which would otherwise accept any name
-
-    def __getattr__(name: str) -> object:
-        module = _MODULE_OF.get(name)
-        if module is None:
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-        value = getattr(importlib.import_module(module), name)
-        globals()[name] = value  # later lookups find it without coming here
-        return value
-
-    def __dir__() -> list[str]:
-        return sorted(set(globals()) | set(__all__))
+    __getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)
