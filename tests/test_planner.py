@@ -403,3 +403,45 @@ def test_the_robot_never_confirms_or_answers_about_a_step_already_done():
     answer = planner.turn("Which one do you mean?", state_at(task, 3), 3, None)
     assert answer.move is Move.ANSWER
     assert answer.human_steps == (3,)
+
+
+class AlwaysFails:
+    """A robot whose every physical attempt fails (a broken gripper)."""
+
+    def reset(self, rng: np.random.Generator) -> None:
+        pass
+
+    def execute(self, step, travel_s: float):
+        from micobot.executors import Outcome, Status
+
+        return Outcome(Status.FAILURE, travel_s + step.robot.duration_s)
+
+
+def failures_in_a_row(result) -> int:
+    best = run = 0
+    last = None
+    for e in result.events:
+        if e.kind == "fail":
+            run = run + 1 if e.step == last else 1
+            last = e.step
+            best = max(best, run)
+        elif e.kind == "do":
+            run, last = 0, None
+    return best
+
+
+@pytest.mark.parametrize("learn", [True, False])
+def test_a_robot_that_keeps_failing_asks_for_help_instead_of_retrying_blindly(sandbox, learn):
+    """The robot fails every attempt. With experience, Q_R of the step it failed falls until
+    Eq. 1 gives the step to the (willing) person, who is asked and does it; the paper's fixed
+    Q_R keeps trying the same step."""
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)), robot=AlwaysFails())
+    policy = MicobotPolicy(TASK, runner=sandbox, learn=learn)
+    result = run_episode(sim, policy, 0)
+    if learn:
+        assert failures_in_a_row(result) <= 3
+        assert sim.done_by[0] is Agent.HUMAN  # the bowl: asked for, and brought
+        assert policy.experience is not None and policy.experience.attempts[0][1] >= 1
+    else:
+        assert failures_in_a_row(result) >= 6
+        assert policy.experience is None

@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from micobot.agent import Agent
 from micobot.qfunctions import HumanQ, PriorRobotQ, QFunction, q_value
@@ -90,3 +92,63 @@ def test_both_q_functions_meet_the_protocol():
 @pytest.mark.parametrize("name", builtin_tasks())
 def test_every_built_in_task_passes_the_contract_checks(name):
     check_task(load_task(name))
+
+
+# -- the robot's experience within an episode ----------------------------------------------
+
+
+def experienced(strength: float = 4.0):
+    from micobot.qfunctions import ExperiencedRobotQ
+
+    task, world = pour()
+    return task, world, ExperiencedRobotQ(PriorRobotQ(world), task.timeout_s, strength)
+
+
+def test_experience_without_attempts_is_the_base_q():
+    task, world, q = experienced()
+    state = world.initial_state()
+    for step in task.steps:
+        base = PriorRobotQ(world).values(state, step, world.sites)
+        assert np.array_equal(q.values(state, step, world.sites), base)
+
+
+@given(failures=st.integers(1, 6), strength=st.floats(0.5, 20.0))
+@settings(max_examples=40, deadline=None)
+def test_each_failure_makes_the_step_dearer_and_can_cost_more_than_one_timeout(failures, strength):
+    task, world, q = experienced(strength)
+    state = world.initial_state()
+    step = task.steps[0]  # p = 0.9
+    site = [state.robot]
+    before = float(q.values(state, step, site)[0])
+    costs = []
+    for _ in range(failures):
+        q.observe(step, succeeded=False)
+        costs.append(float(q.values(state, step, site)[0]))
+    assert all(b < a for a, b in zip([before, *costs], costs, strict=False))
+    assert q.success(step) < step.robot.success
+    # retries included: a step failed often enough costs more than a single timeout
+    for _ in range(40):
+        q.observe(step, succeeded=False)
+    assert float(q.values(state, step, site)[0]) < -task.timeout_s
+
+
+def test_successes_raise_the_estimate_and_reset_forgets():
+    task, world, q = experienced()
+    state = world.initial_state()
+    step = task.steps[2]  # the scissors, p = 0.85
+    base = float(q.values(state, step, [state.robot])[0])
+    version = q.version
+    q.observe(step, succeeded=True)
+    assert q.version != version
+    assert q.success(step) > step.robot.success
+    assert float(q.values(state, step, [state.robot])[0]) > base
+    q.reset()
+    assert float(q.values(state, step, [state.robot])[0]) == base
+    assert q.attempts == {}
+
+
+def test_experience_keeps_feasibility_of_its_base():
+    task, world, q = experienced()
+    state = world.initial_state()
+    for step in task.steps:
+        assert q.feasible(state, step) == PriorRobotQ(world).feasible(state, step)

@@ -393,9 +393,11 @@ class Allocator:
 
         The tables do not depend on where the agents stand (every site is a column), so a
         turn that only moved or spoke reuses them. Q-functions must be pure functions of
-        (state, step, sites), as the protocol says, for this to hold.
+        (state, step, sites), as the protocol says, for this to hold; one that learns (the
+        robot's experience) says so by a ``version`` that changes with what it learnt.
         """
-        key = (first, tuple(sorted(state.locations.items())), state.flags)
+        version = getattr(self.q_robot, "version", 0)
+        key = (first, tuple(sorted(state.locations.items())), state.flags, version)
         cached = self._cache.get(key)
         if cached is not None:
             return cached

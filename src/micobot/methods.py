@@ -104,6 +104,7 @@ class _Build:
         initiative: Initiative | None = None,
         fixed_p_help: float | None = None,
         hierarchy: bool | None = None,
+        learn: bool = True,
     ) -> MicobotPolicy:
         """MICoBot with the options, except what the method fixes (not ``None``)."""
         o = self.options
@@ -129,6 +130,7 @@ class _Build:
             meta=parts.meta,
             generation=parts.generation,
             fallback_meta=parts.fallback_meta,
+            learn=learn,
         )
 
 
@@ -177,6 +179,7 @@ def _oracle(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | No
         meta=parts.meta,
         generation=parts.generation,
         fallback_meta=parts.fallback_meta,
+        learn=False,  # it knows the true success rates already
     )
     return policy, b.profile, None
 
@@ -249,6 +252,11 @@ METHODS: Mapping[str, Method] = {
     "no-hierarchy": Method(
         "MICoBot talking in low-level steps",
         lambda b: (b.micobot(hierarchy=False), b.profile, None),
+        with_people=True,
+    ),
+    "fixed-qr": Method(
+        "MICoBot with the paper's fixed Q_R: it does not learn from its own failures",
+        lambda b: (b.micobot(learn=False), b.profile, None),
         with_people=True,
     ),
     "rl": Method("the hierarchical RL baseline (Appendix H), trained with p_help = 1", _rl),

@@ -16,7 +16,7 @@ from typing import Protocol
 
 from micobot.agent import Agent
 from micobot.allocation import Allocator, Plan, human_run
-from micobot.constraints import ConstraintSet
+from micobot.constraints import Assign, ConstraintSet
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
 from micobot.errors import MicobotError
@@ -255,6 +255,17 @@ class MicobotPlanner:
         self._remember(decision, heard, next_step)
         self.record = TurnRecord(heard, p_help, plan, decision, program)
         return decision
+
+    def release(self, step: int) -> None:
+        """Let Eq. 1 reconsider who does ``step`` on its own: the robot has failed at it more
+        than once, so neither the words that gave it to the robot nor its abstract step's
+        bundle bind it any more (the robot may now ask for this one step alone)."""
+        kept = ConstraintSet(
+            c for c in self.constraints if not (isinstance(c, Assign) and c.step == step)
+        ).untie([step])
+        if len(kept) != len(self.constraints):
+            self.constraints = kept
+            self.faults.note(f"step {step + 1}: failed again, so who does it is open again")
 
     def _take_back(self, next_step: int) -> None:
         """Drop what the person's last commitment added, for steps not yet done ("No, that's

@@ -85,3 +85,74 @@ class PriorRobotQ:
 def q_value(q: QFunction, state: WorldState, step: Step, agent: Agent) -> float:
     """Q of ``step`` for ``agent`` standing where ``state`` puts it."""
     return float(q.values(state, step, [state.at(agent)])[0])
+
+
+PRIOR_STRENGTH = 2.0
+"""How many attempts the capability table's success rate is worth against what the robot
+sees in the episode (chosen on dev seeds: docs/robot-q.md)."""
+
+
+class ExperiencedRobotQ:
+    """The robot's Q corrected by what it has seen of its own attempts in this episode.
+
+    The paper's Q_R is fixed: a robot that fails a step keeps the same estimate and tries
+    again. Here each step's success probability is a Beta posterior whose prior is the
+    capability table's ``p`` worth ``prior_strength`` attempts; every observed success or
+    failure updates it. ``attempt`` is the seconds of one attempt that make the base Q (the
+    prior's or a learned model's) consistent with ``p``: ``Q_base = -(p * attempt + (1 - p)
+    * timeout)``.
+
+    - A step the robot has only succeeded at keeps that one-attempt form, with the
+      posterior in place of ``p``.
+    - A step it has failed at is still to be done, and a robot that keeps it will try
+      again. Its Q is then minus the expected seconds until it is done, retries included:
+      ``-(attempt + (1 - p_post) / p_post * timeout)``.
+
+    After a failure or two at a weak skill, Eq. 1 hands the step to the person, whom the
+    robot then asks. The one-attempt form that the paper uses undercounts a step that needs
+    retrying: its cost can never exceed ``timeout``, however often the robot fails.
+
+    Args:
+        base: The robot's Q before experience (:func:`micobot.robotq.robot_q`).
+        timeout_s: What a failure costs (the task's timeout).
+        prior_strength: How many attempts the capability table's ``p`` is worth.
+    """
+
+    def __init__(
+        self, base: QFunction, timeout_s: float, prior_strength: float = PRIOR_STRENGTH
+    ) -> None:
+        if not prior_strength > 0:
+            raise ValueError(f"prior_strength must be positive, got {prior_strength}")
+        self.base, self.timeout, self.prior_strength = base, timeout_s, prior_strength
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the episode's attempts."""
+        self.attempts: dict[int, tuple[int, int]] = {}  # step -> (successes, failures)
+        self.version = 0  # bumped on every observation: callers cache by it
+
+    def observe(self, step: Step, succeeded: bool) -> None:
+        """One attempt of ``step`` by the robot, and how it went."""
+        wins, losses = self.attempts.get(step.index, (0, 0))
+        self.attempts[step.index] = (wins + succeeded, losses + (not succeeded))
+        self.version += 1
+
+    def success(self, step: Step) -> float:
+        """The posterior mean of the robot's success at ``step``."""
+        p = step.robot.success
+        wins, losses = self.attempts.get(step.index, (0, 0))
+        return (p * self.prior_strength + wins) / (self.prior_strength + wins + losses)
+
+    def values(self, state: WorldState, step: Step, sites: Sequence[str]) -> np.ndarray:
+        q = self.base.values(state, step, sites)
+        p = step.robot.success
+        if step.index not in self.attempts or p <= 0.0:
+            return q
+        attempt = np.maximum((-q - (1.0 - p) * self.timeout) / p, 0.0)
+        p_now = self.success(step)
+        if self.attempts[step.index][1] == 0:
+            return np.minimum(-(p_now * attempt + (1.0 - p_now) * self.timeout), 0.0)
+        return -(attempt + (1.0 - p_now) / p_now * self.timeout)
+
+    def feasible(self, state: WorldState, step: Step) -> bool:
+        return self.base.feasible(state, step)

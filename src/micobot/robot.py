@@ -33,11 +33,18 @@ from micobot.dialog.phrasing import (
 from micobot.dialog.understanding import OfflineParser
 from micobot.executors import VerbalExecutor
 from micobot.helpfulness import BetaSentimentHelpfulness, FixedHelpfulness, HelpfulnessEstimator
-from micobot.interaction import Move, Observation, RobotAction, RobotPolicy, TurnReport
+from micobot.interaction import (
+    Move,
+    Observation,
+    RobotAction,
+    RobotPolicy,
+    StepResult,
+    TurnReport,
+)
 from micobot.planner import Initiative, MicobotPlanner, Understanding
 from micobot.program.api import Decision
 from micobot.program.metaplanner import MetaPlanner, OfflineMetaPlanner, ProgramRunner
-from micobot.qfunctions import HumanQ, QFunction
+from micobot.qfunctions import ExperiencedRobotQ, HumanQ, QFunction
 from micobot.robotq import robot_q
 from micobot.task import Task
 from micobot.world import World
@@ -182,6 +189,9 @@ class MicobotPolicy:
         generation: The robot's words (templates by default).
         fallback_meta: Writes a turn's program when ``meta``'s fail (the offline
             meta-planner when ``meta`` is given).
+        learn: Correct Q_R by the robot's own successes and failures within the episode
+            (:class:`~micobot.qfunctions.ExperiencedRobotQ`); ``False`` keeps the paper's
+            fixed Q_R.
     """
 
     def __init__(
@@ -199,6 +209,7 @@ class MicobotPolicy:
         meta: MetaPlanner | None = None,
         generation: Generation | None = None,
         fallback_meta: MetaPlanner | None = None,
+        learn: bool = True,
     ) -> None:
         from micobot.program.sandbox import Sandbox  # the worker process starts on first use
 
@@ -207,8 +218,10 @@ class MicobotPolicy:
         if fixed_p_help is not None:
             estimator = FixedHelpfulness(fixed_p_help)
         offline_meta = OfflineMetaPlanner()
+        q_robot = q_robot or robot_q(world)
+        self.experience = ExperiencedRobotQ(q_robot, task.timeout_s) if learn else None
         self.planner = MicobotPlanner(
-            Allocator(world, q_robot or robot_q(world), HumanQ(world)),
+            Allocator(world, self.experience or q_robot, HumanQ(world)),
             parser or OfflineParser(task),
             estimator or BetaSentimentHelpfulness(),
             meta or offline_meta,
@@ -221,12 +234,16 @@ class MicobotPolicy:
         self.words = VerbalExecutor(generation or TemplateGeneration(task))
         self._rng = np.random.default_rng(0)
         self._dialog: list[tuple[str, str]] = []
+        self._tried: int | None = None  # the step the robot last attempted
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng = rng
         self._dialog = []
+        self._tried = None
         self.words.reset()
         self.planner.reset()
+        if self.experience is not None:
+            self.experience.reset()
 
     @property
     def p_help(self) -> float:
@@ -236,6 +253,7 @@ class MicobotPolicy:
         return self.planner.report()
 
     def act(self, observation: Observation) -> RobotAction:
+        self._learn(observation)
         if observation.next_step >= len(self.task.steps):
             return RobotAction.wait()
         heard = observation.human_utterance
@@ -250,4 +268,17 @@ class MicobotPolicy:
         action = self.words.execute(decision, observation.next_step, self._rng, dialog=self._dialog)
         if action.utterance is not None:
             self._dialog = [*self._dialog[-7:], ("robot", action.utterance.text)]
+        self._tried = action.step if action.move is Move.DO_NEXT else None
         return action
+
+    def _learn(self, observation: Observation) -> None:
+        """Count how the robot's last attempt went (an operator's block is no attempt)."""
+        tried, self._tried = self._tried, None
+        result = observation.last_result
+        if self.experience is None or tried is None:
+            return
+        if result in (StepResult.SUCCESS, StepResult.FAILURE):
+            step = self.task.steps[tried]
+            self.experience.observe(step, result is StepResult.SUCCESS)
+            if result is StepResult.FAILURE and self.experience.attempts[tried][1] >= 2:
+                self.planner.release(tried)

@@ -43,9 +43,9 @@ def bench(
         typer.Option(
             help="Comma-separated methods: micobot, ask, random, oracle, recb, b1 and llm "
             "(these two need a language model), b2, rl, r-init, h-init, no-p-help, "
-            "no-hierarchy (default: all but b1 and llm)."
+            "no-hierarchy, fixed-qr (default: all but b1 and llm)."
         ),
-    ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy",
+    ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy,fixed-qr",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
     moods: Annotated[str, typer.Option(help="Comma-separated moods.")] = "positive,negative",
     p_help: Annotated[

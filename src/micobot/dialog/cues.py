@@ -50,6 +50,23 @@ _INFORMAL = (
     (r"\bidk\b", "i do not know"),
     (r"\bsry\b", "sorry"),
     (r"\bprob\b", "probably"),
+    (r"\bwheres\b", "where is"),
+    (r"\bwhats\b", "what is"),
+    (r"\bhows\b", "how is"),
+    (r"\b(?:m8|mate|bro|dude|pal|buddy|mister)\b", " "),
+    (r"\b4 me\b", "for me"),
+    (r"\b2 me\b", "to me"),
+    (r"\bem\b", "them"),
+    (r"\bomw\b", "on my way"),
+    (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
+    (r"\bye+s+\b", "yes"),
+    (r"\bno+\b", "no"),
+    (r"\bneedn't\b|\bneednt\b", "need not"),
+    (r"\bshouldn't\b|\bshouldnt\b", "should not"),
+    (r"\bwouldn't\b|\bwouldnt\b", "would not"),
+    (r"\bcouldn't\b|\bcouldnt\b", "could not"),
+    (r"\bhaven't\b|\bhavent\b", "have not"),
+    (r"\bain't\b", "is not"),
 )
 _EMOJI = (
     (r"[\U0001F44D\u2705\U0001F44C\u2714]", " ok "),  # thumbs up, check marks, OK hand
@@ -80,11 +97,15 @@ _YES_IDIOM = re.compile(
     r"\b(?:no problem|not a problem|no worries|not a big deal|no big deal|do not mind|"
     r"would not mind|wouldn't mind|don't mind|why not|no reason not to|can not say no|"
     r"how could i say no|not at all,? (?:leave|i will|i'll)|i do not see why not|"
-    r"can not complain|of course not,? (?:i|i will))\b"
+    r"can not complain|of course not,? (?:i|i will)|no bother|no sweat|no trouble|"
+    r"not a bother|not any trouble|nothing to it|can not say i mind|will not say no|"
+    r"would not say no|any reason not to|no reason why not|not opposed|no objection)\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
-    r"right|go on|okay|gladly|happily|aye|affirmative|deal|done)\b|"
+    r"right|righto|right-o|go on|okay|gladly|happily|aye|affirmative|deal|done|by all means|"
+    r"with pleasure|my pleasure|roger|will do|can do|go for it|i am on it|sure|"
+    r"on my way|coming)\b|"
     r"\b(?:i will do it|i will do that|i will do this|i can do (?:it|that|this)|on it|will do|"
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
@@ -113,7 +134,26 @@ _NO = re.compile(
     r"some other time|i am not doing|i am not going|no chance|nope|ask me again|too much|"
     r"hassle|rather keep|prefer not|would prefer not|^pass\b|somebody else|someone else|"
     r"should not be|not steady|not strong enough|can wait|not fetching|not going to fetch|"
-    r"do i have to|not for me)\b"
+    r"do i have to|not for me|neither|none of (?:them|it|those)|not me)\b"
+)
+# A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
+_SARCASM = re.compile(
+    r"\b(?:as if|yeah,? right|yes,? right|oh sure,? because|because i have (?:got )?nothing better|"
+    r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
+    r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
+    r"sure,? and (?:i will|then)|good one)\b"
+)
+_EXCUSE = re.compile(
+    r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
+    r"(?:let me|i have to|i need to|i must|i want to|gotta) (?:just )?finish|first\W*$|"
+    r"give me (?:a|an|five|ten|two|a few|some|one) ?(?:minute|minutes|sec|second|seconds|"
+    r"moment|mo|min|mins|hour|bit)?|hang on|hold on|one sec|just a sec|sit (?:this|that) one out|"
+    r"i would rather you|i would prefer you|rather you did|find another way|"
+    r"all thumbs|too (?:sticky|tired|busy|heavy|far|lazy|sore|hard|fiddly)|i am (?:holding|"
+    r"busy|cooking|eating|on|in|watching|working|feeding|driving|out|not able|unable)|"
+    r"i have (?:hurt|injured|a bad|got a bad)|my (?:back|wrist|hands|hand|arm|knee|leg|eyes)\b|"
+    r"not (?:able|strong|tall|good) enough|not in the mood|not now|can not be bothered|"
+    r"let me (?:finish|drink|eat|sit|rest|relax)|i would rather (?:stay|sit|not|keep|rest))"
 )
 _BUT = re.compile(r"\bbut\b|\bhowever\b|\bthough\b|\bexcept\b")
 _POLITE_REFUSAL = re.compile(
@@ -127,8 +167,9 @@ _HAND_BACK = re.compile(
     r"all yours|over to you|you have got this|your turn)\b"
 )
 _CORRECTION = re.compile(
-    r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm )?(?:actually|wait|no wait|sorry|scratch that|"
-    r"i mean|i meant|on second thought|hang on|correction|let me rephrase|never mind)\b"
+    r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
+    r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
+    r"never mind|make that|rather|or rather|no no)\b"
     r"[,.!]?\s*(?:no\b[,.!]?\s*)?"
 )
 _QUESTION_START = re.compile(
@@ -145,6 +186,14 @@ _REPORT = re.compile(
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got)|i did (?:it|that|this|the)|(?:it|that) is done|"
     r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured))\b"
+)
+# "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
+# robot's attempt went, not a request.
+_FAILED = re.compile(
+    r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
+    r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
+    r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
+    r"did not (?:work|go)|not quite|nearly|almost had it|missed)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
@@ -172,6 +221,8 @@ def polarity(text: str) -> tuple[Polarity, float]:
     Idioms whose negation means yes come first; a polite or deferring refusal ("I'd love
     to, but ...") is a no; of a yes and a no on either side of a "but", the later wins.
     """
+    if _SARCASM.search(text):
+        return Polarity.NO, 0.8
     if _YES_IDIOM.search(text) and not _POLITE_REFUSAL.search(text):
         return Polarity.YES, 0.9
     if _POLITE_REFUSAL.search(text):
@@ -193,14 +244,34 @@ def polarity(text: str) -> tuple[Polarity, float]:
         return Polarity.NO, 0.9
     if yes:
         return Polarity.YES, 0.9
+    if _EXCUSE.search(text):  # "I'm holding the baby", "let me finish my tea first"
+        return Polarity.NO, 0.7
     if _YES_ANYWHERE.search(text):  # "The lid? Sure, fine.", "Ugh, fine."
         return Polarity.YES, 0.75
     return Polarity.NONE, 0.0
 
 
+# "you get them", "u go get em", "I'd rather you did that one": the robot as the subject of
+# a doing verb, in a clause of its own (not "thank you", "you know", "are you sure").
+_YOU_ACT = re.compile(
+    r"(?:^|[,.;!?]\s*|\b(?:no|nope|not me|rather|but|so|then|and)\s+)(?:you|you can|you could|"
+    r"you should|you will|you go|you just)\s+(?!know|are|were|see|mean|think|sure|there|"
+    r"again|too|guys|two|all)(?:go\s+)?[a-z]+"
+)
+_YOURS = re.compile(
+    r"\byourself\b|\brather you\b|\b(?:a job|one|that|this|it) (?:is )?for you\b|\bon you\b"
+)
+
+
 def hands_back(text: str) -> bool:
     """The person gives the step back to the robot ("you do it", "do it yourself")."""
-    return bool(_HAND_BACK.search(text))
+    return bool(_HAND_BACK.search(text) or _YOURS.search(text))
+
+
+def robot_does(text: str) -> bool:
+    """A clause has the robot do something ("you get them", "u go get em"); with a refusal,
+    the refused step is handed to it."""
+    return bool(_YOU_ACT.search(text))
 
 
 def is_question(text: str) -> bool:
@@ -216,6 +287,60 @@ def reports_done(text: str) -> bool:
     return bool(_REPORT.search(text))
 
 
+def reports_failure(text: str) -> bool:
+    """The person tells the robot how its attempt went wrong ("you dropped the bowl")."""
+    return bool(_FAILED.search(text)) and not _REQUEST.search(text)
+
+
 def retracts(text: str) -> bool:
     """ "No, that's not what I said": the person takes back what the robot understood."""
     return bool(_NOT_WHAT_I_SAID.search(text))
+
+
+_ORDINALS = (
+    (re.compile(r"\b(?:first|former|1st)\b"), 0),
+    (re.compile(r"\b(?:second|2nd)\b"), 1),
+    (re.compile(r"\b(?:third|3rd)\b"), 2),
+    (re.compile(r"\b(?:last|latter|final)\b"), -1),
+    (re.compile(r"\bmiddle\b"), "middle"),
+)
+_FIRST_N = re.compile(r"\b(?:first|last) (two|three|2|3)\b")
+_EXCEPT = re.compile(
+    r"\b(?:all but|everything but|everything except|all except|except|but not|apart from|"
+    r"other than)\b"
+)
+_OTHER_ONE = re.compile(r"\bthe other (?:one|bit|part|step)\b")
+
+
+def picks(text: str, pending: tuple[int, ...]) -> tuple[int, ...] | None:
+    """The pending steps a line picks out by position ("the second one", "the first two",
+    "all but the last", "the former"), in the order asked; ``None`` when it names no position."""
+    if len(pending) < 2:
+        return None
+    n = _FIRST_N.search(text)
+    if n:
+        k = {"two": 2, "three": 3}.get(n.group(1)) or int(n.group(1))
+        chosen = pending[:k] if n.group(0).startswith("first") else pending[-k:]
+        return _except(text, pending, chosen)
+    named: list[int] = []
+    for pattern, at in _ORDINALS:
+        if pattern.search(text):
+            if at == "middle":
+                if len(pending) == 3:
+                    named.append(pending[1])
+            elif isinstance(at, int) and -len(pending) <= at < len(pending):
+                named.append(pending[at])
+    if not named:
+        return None
+    return _except(text, pending, tuple(dict.fromkeys(named)))
+
+
+def _except(text: str, pending: tuple[int, ...], named: tuple[int, ...]) -> tuple[int, ...]:
+    if _EXCEPT.search(text):
+        return tuple(s for s in pending if s not in named)
+    return named
+
+
+def other_one(text: str) -> bool:
+    """ "the other one": of two pending steps, the one the line does not name."""
+    return bool(_OTHER_ONE.search(text))

@@ -26,7 +26,7 @@ from functools import cached_property
 from micobot.agent import Agent
 from micobot.dialog import cues
 from micobot.dialog.acts import HumanAct
-from micobot.task import Furniture, Task, TaskObject
+from micobot.task import Furniture, Step, Task, TaskObject
 
 _CONTRACTIONS = (
     (r"\bi'm\b", "i am"),
@@ -133,6 +133,7 @@ _VERBS: dict[str, tuple[str, ...]] = {
         "pick",
         "hand",
         "give",
+        "fetch",
     ),
     "pick_open_place": ("open", "cut", "unseal", "uncork"),
     "pick_pour_place": ("pour", "empty", "tip", "fill", "dump"),
@@ -274,6 +275,9 @@ class OfflineParser:
         self, text: str, base: Parse, pending: tuple[int, ...], next_step: int, mood: float
     ) -> Parse:
         """The reading of clauses and steps (``base``), weighed against the answer's cues."""
+        positional = self._positional(text, pending, mood)
+        if positional is not None:
+            return positional
         answer, sure = cues.polarity(text)
         gives_more = bool(set(base.human_steps) - set(pending))
         if (len(pending) > 1 and answer is not cues.Polarity.NONE) or (
@@ -309,7 +313,10 @@ class OfflineParser:
         handing = _YOU_DO.search(text) or _CAN_YOU_THEM.search(text)
         if pending and handing and answer is not cues.Polarity.YES and not base.human_steps:
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.7)
-        if pending and cues.hands_back(text) and answer is not cues.Polarity.YES:
+        handed = cues.hands_back(text) or (
+            cues.robot_does(text) and answer is cues.Polarity.NO and not base.human_steps
+        )
+        if pending and handed and answer is not cues.Polarity.YES:
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
         if pending and answer is cues.Polarity.NO:
@@ -353,6 +360,61 @@ class OfflineParser:
             return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
         return base
 
+    def _positional(self, text: str, pending: tuple[int, ...], mood: float) -> Parse | None:
+        """ "The first two, yes.", "The former, yes; the latter, you.", "All but the last.":
+        pending steps picked out by their place in the request, piece by piece."""
+        if len(pending) < 2 or cues.picks(text, pending) is None:
+            return None
+        human: list[int] = []
+        robot: list[int] = []
+        refused: list[int] = []
+        others: list[str] = []
+        for piece in _PIECES.split(text):
+            if not piece.strip():
+                continue
+            if cues.other_one(piece):
+                others.append(piece)
+                continue
+            chosen = cues.picks(piece, pending)
+            if not chosen:
+                continue
+            answer, _ = cues.polarity(piece)
+            if _ROBOT_SUBJECT.search(piece) and not _HUMAN_SUBJECT.search(piece):
+                robot.extend(chosen)
+            elif answer is cues.Polarity.NO:
+                refused.extend(chosen)
+            else:
+                human.extend(chosen)
+        for piece in others:
+            rest = [s for s in pending if s not in (*human, *robot, *refused)]
+            if _ROBOT_SUBJECT.search(piece) and not _HUMAN_SUBJECT.search(piece):
+                robot.extend(rest)
+            elif cues.polarity(piece)[0] is cues.Polarity.NO:
+                refused.extend(rest)
+            else:
+                human.extend(rest)
+        human = [s for s in dict.fromkeys(human) if s not in robot and s not in refused]
+        if robot and human:
+            return Parse(
+                HumanAct.PROPOSE_SPLIT, tuple(sorted(robot)), tuple(sorted(human)), mood, 0.75
+            )
+        if human:
+            return Parse(
+                HumanAct.ACCEPT, human_steps=tuple(sorted(human)), sentiment=mood, confidence=0.75
+            )
+        if robot:
+            return Parse(
+                HumanAct.REJECT, robot_steps=tuple(sorted(robot)), sentiment=mood, confidence=0.7
+            )
+        if refused:
+            kept = tuple(s for s in pending if s not in refused)
+            if kept and cues.polarity(text)[0] is not cues.Polarity.NO:
+                return Parse(HumanAct.ACCEPT, human_steps=kept, sentiment=mood, confidence=0.6)
+            return Parse(
+                HumanAct.REJECT, human_steps=tuple(sorted(refused)), sentiment=mood, confidence=0.6
+            )
+        return None
+
     def _read(self, clean: str, pending: tuple[int, ...], next_step: int, mood: float) -> Parse:
         """Clauses, who acts in each and the steps they name, into one act."""
         # The human may already have done what it agrees to (it acts within the same
@@ -362,7 +424,9 @@ class OfflineParser:
         accepting = bool(_ACCEPT.search(clean)) and not negative
         robot_set, human_set, mentioned = self._sides(clean, pending, next_step)
         robot, human = sorted(robot_set), sorted(human_set)
-        reporting = bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)
+        reporting = bool(_INFORM.search(clean) or cues.reports_failure(clean)) and not (
+            _REQUEST_CUE.search(clean)
+        )
         if reporting and not human and not (pending and accepting):
             return Parse(HumanAct.INFORM, sentiment=mood)  # "you failed at the box flap"
         if self._title and self._title in clean and not pending:
@@ -542,7 +606,7 @@ class OfflineParser:
         things = {self._entities[int(i)][0] for i in re.findall(r"@e(\d+)", clause)}
         chosen: list[int] = []
         if not things:
-            return chosen, whole
+            return (self._by_verb(clause, remaining, pending) if not whole else []), whole
         words = set(clause.split())
         scores: dict[int, float] = {}
         for step in remaining:
@@ -563,6 +627,45 @@ class OfflineParser:
         if scores:
             chosen.append(max(scores, key=lambda s: scores[s]))
         return chosen, whole
+
+    @staticmethod
+    def _by_verb(clause: str, remaining: Sequence[Step], pending: Sequence[int]) -> list[int]:
+        """Steps named by what is done, with no thing named ("you pour, I'll do the cutting",
+        "all the fetching"): a verb (or its "-ing" noun) that only one kind of remaining step
+        uses; fetching verbs only with "all" or "everything"."""
+        words = {_verb(w) for w in clause.split()}
+        every = bool(re.search(r"\b(?:all|everything|every)\b", clause))
+        skills = {s.primitive.skill for s in remaining}
+        meant = [
+            skill
+            for skill in skills
+            if words & set(_VERBS.get(skill, ()))
+            and not any(
+                words & set(_VERBS.get(skill, ())) <= set(_VERBS.get(other, ()))
+                for other in skills - {skill}
+            )
+        ]
+        if len(meant) != 1 or (meant[0] == "pickplace" and not every):
+            return []
+        steps = [s.index for s in remaining if s.primitive.skill == meant[0]]
+        if every:
+            return steps
+        asked = [s for s in steps if s in pending]
+        return asked or steps[:1]
+
+
+def _verb(word: str) -> str:
+    """ "cutting" -> "cut", "pouring" -> "pour", "tying" -> "tie", "fetches" -> "fetch"."""
+    if word.endswith("ying") and len(word) > 5:
+        return word[:-4] + "ie"
+    if word.endswith("ing") and len(word) > 5:
+        stem = word[:-3]
+        if len(stem) > 2 and stem[-1] == stem[-2]:  # cutting, wrapping, swapping
+            stem = stem[:-1]
+        return stem
+    if word.endswith("es") and word[:-2].endswith(("ch", "sh")):
+        return word[:-2]
+    return word
 
 
 def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
