@@ -441,7 +441,8 @@ def test_a_robot_that_keeps_failing_asks_for_help_instead_of_retrying_blindly(sa
     if learn:
         assert failures_in_a_row(result) <= 3
         assert sim.done_by[0] is Agent.HUMAN  # the bowl: asked for, and brought
-        assert policy.experience is not None and policy.experience.attempts[0][1] >= 1
+        assert policy.experience is not None
+        assert policy.experience.attempts[0][1] >= 1
     else:
         assert failures_in_a_row(result) >= 6
         assert policy.experience is None
