@@ -1,9 +1,11 @@
-"""The offline parser on people's words it was not written from (tests/dialog/corpus.yaml).
+"""The offline parser on people's words it was not written from.
 
-The corpus was written for issue 15 from how people talk, not from the simulated person's
-phrase bank or the parser's templates. ``dev`` lines may guide the parser's rules; ``test``
-lines are held out and only measured. The floors below are regression guards at today's
-figures (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
+Two corpora, by two authors, written for issue 15 from how people talk, not from the
+simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines) and
+``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
+corpus). ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
+measured. The floors below are regression guards a little under today's figures
+(docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
 """
 
 from __future__ import annotations
@@ -19,20 +21,20 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
-CORPUS = Path(__file__).with_name("corpus.yaml")
+CORPORA = ("corpus.yaml", "corpus-b.yaml")
 
 
 @cache
-def lines() -> list[dict[str, Any]]:
-    data = yaml.safe_load(CORPUS.read_text(encoding="utf-8"))
+def lines(corpus: str = "corpus.yaml") -> list[dict[str, Any]]:
+    data = yaml.safe_load(Path(__file__).with_name(corpus).read_text(encoding="utf-8"))
     return list(data["lines"])
 
 
-def score(split: str) -> tuple[float, float]:
+def score(split: str, corpus: str = "corpus.yaml") -> tuple[float, float]:
     """Act and steps both right, and wrong commitments (wrong and not ``unclear``)."""
     parsers: dict[str, OfflineParser] = {}
     right = wrong = n = 0
-    for x in (x for x in lines() if x["split"] == split):
+    for x in (x for x in lines(corpus) if x["split"] == split):
         parser = parsers.setdefault(x["task"], OfflineParser(load_task(x["task"])))
         got = parser.parse(
             x["text"], pending=[s - 1 for s in x["pending"]], next_step=x["next"] - 1
@@ -48,20 +50,36 @@ def score(split: str) -> tuple[float, float]:
     return right / n, wrong / n
 
 
-def test_the_corpus_is_large_split_and_labelled_with_known_acts():
-    assert len(lines()) >= 300
-    splits = {x["split"] for x in lines()}
+@pytest.mark.parametrize("corpus", CORPORA)
+def test_the_corpus_is_large_split_and_labelled_with_known_acts(corpus):
+    assert len(lines(corpus)) >= 300
+    splits = {x["split"] for x in lines(corpus)}
     assert splits == {"dev", "test"}
     acts = {a.value for a in HumanAct}
-    assert all(x["act"] in acts for x in lines())
-    texts = [(x["task"], x["text"]) for x in lines()]
+    assert all(x["act"] in acts for x in lines(corpus))
+    texts = [(x["task"], x["text"]) for x in lines(corpus)]
     assert len(set(texts)) == len(texts)
 
 
+def test_a_line_in_both_corpora_is_in_the_same_split():
+    """Short answers ("Nope.", "Later.") occur in both; one held out in either is held out
+    in both, so no test line is tuned on through the other corpus."""
+    first = {x["text"].lower(): x["split"] for x in lines("corpus.yaml")}
+    shared = [x for x in lines("corpus-b.yaml") if x["text"].lower() in first]
+    assert shared
+    assert all(x["split"] == first[x["text"].lower()] for x in shared)
+
+
 @pytest.mark.parametrize(
-    ("split", "right_at_least", "wrong_at_most"), [("dev", 0.82, 0.17), ("test", 0.64, 0.36)]
+    ("corpus", "split", "right_at_least", "wrong_at_most"),
+    [
+        ("corpus.yaml", "dev", 0.89, 0.11),
+        ("corpus.yaml", "test", 0.72, 0.28),
+        ("corpus-b.yaml", "dev", 0.82, 0.18),
+        ("corpus-b.yaml", "test", 0.76, 0.23),
+    ],
 )
-def test_the_parser_holds_its_ground_on_the_corpus(split, right_at_least, wrong_at_most):
-    right, wrong = score(split)
+def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):
+    right, wrong = score(split, corpus)
     assert right >= right_at_least, right
     assert wrong <= wrong_at_most, wrong

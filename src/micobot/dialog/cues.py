@@ -134,7 +134,8 @@ _NO = re.compile(
     r"some other time|i am not doing|i am not going|no chance|nope|ask me again|too much|"
     r"hassle|rather keep|prefer not|would prefer not|^pass\b|somebody else|someone else|"
     r"should not be|not steady|not strong enough|can wait|not fetching|not going to fetch|"
-    r"do i have to|not for me|neither|none of (?:them|it|those)|not me)\b"
+    r"do i have to|not for me|neither|none of (?:them|it|those)|not me|i am not [a-z]+ing|"
+    r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving)\b"
 )
 # A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
 _SARCASM = re.compile(
@@ -149,12 +150,14 @@ _EXCUSE = re.compile(
     r"give me (?:a|an|five|ten|two|a few|some|one) ?(?:minute|minutes|sec|second|seconds|"
     r"moment|mo|min|mins|hour|bit)?|hang on|hold on|one sec|just a sec|sit (?:this|that) one out|"
     r"i would rather you|i would prefer you|rather you did|find another way|"
+    r"(?:have|got|need|must) to (?:go|leave|run)|"
     r"all thumbs|too (?:sticky|tired|busy|heavy|far|lazy|sore|hard|fiddly)|i am (?:holding|"
     r"busy|cooking|eating|on|in|watching|working|feeding|driving|out|not able|unable)|"
     r"i have (?:hurt|injured|a bad|got a bad)|my (?:back|wrist|hands|hand|arm|knee|leg|eyes)\b|"
     r"not (?:able|strong|tall|good) enough|not in the mood|not now|can not be bothered|"
     r"let me (?:finish|drink|eat|sit|rest|relax)|i would rather (?:stay|sit|not|keep|rest))"
 )
+_SENTENCE = re.compile(r"[.!?;]+|\.\.\.|\u2026|\s-\s")
 _BUT = re.compile(r"\bbut\b|\bhowever\b|\bthough\b|\bexcept\b")
 _POLITE_REFUSAL = re.compile(
     r"\b(?:i would love to|i would like to|i would help|i would do it|i would|i wish i could|"
@@ -176,6 +179,10 @@ _QUESTION_START = re.compile(
     r"^(?:which|what|where|why|how|when|who|whose|is|are|was|were|do|does|did|has|have|"
     r"should|shall i|can i|could i|am i|is it|is there|are there|any)\b"
 )
+_WH_QUESTION = re.compile(
+    r"^(?:which|what|where|why|how (?!about)|when|whose)\b"
+    r"(?!.*\b(?:i will|let me|you do|you get)\b)"
+)
 _OFFER_QUESTION = re.compile(
     r"\b(?:shall i|should i|want me to|do you want me to|would you like me to|need me to|"
     r"can i help|let me|how about i|what if i)\b"
@@ -185,7 +192,12 @@ _REPORT = re.compile(
     r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got)|i did (?:it|that|this|the)|(?:it|that) is done|"
-    r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured))\b"
+    r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured)|"
+    r"earlier|a minute ago|a moment ago|just now|^found (?:it|them|the)|i found|"
+    r"i (?:spilled|spilt|dropped|broke|knocked|lost|tore|ripped|bent|finished|opened|poured|"
+    r"folded|wrapped|brought|fetched|moved|attached|swapped|switched|cut|taped)\b|"
+    r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
+    r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short)))\b"
 )
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.
@@ -193,7 +205,7 @@ _FAILED = re.compile(
     r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
-    r"did not (?:work|go)|not quite|nearly|almost had it|missed)\b"
+    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
@@ -239,7 +251,16 @@ def polarity(text: str) -> tuple[Polarity, float]:
             if _YES.search(later) and not _NO.search(later):
                 return Polarity.YES, 0.75
         first = Polarity.YES if yes.start() < no.start() else Polarity.NO
-        return (Polarity.NO if first is Polarity.YES else Polarity.YES), 0.4  # unsure
+        later = Polarity.NO if first is Polarity.YES else Polarity.YES
+        sentences = [p for p in _SENTENCE.split(text) if p.strip()]
+        for sentence in reversed(sentences):  # "Nope. Hmm, fine, I'll go.": changed mind
+            y, n = _YES.search(sentence), _NO.search(sentence) or _EXCUSE.search(sentence)
+            if bool(y) != bool(n):
+                return (Polarity.YES if y else Polarity.NO), 0.75
+        return later, 0.4  # unsure
+    changed = _changed_mind(text)
+    if changed is not None:  # "Nope. Hmm, fine, I'll go.": the last sentence's answer
+        return changed, 0.75
     if no:
         return Polarity.NO, 0.9
     if yes:
@@ -263,6 +284,28 @@ _YOURS = re.compile(
 )
 
 
+_INTERJECTION = re.compile(r"^(?:(?:oh|ah|hmm+|um+|er+|well|wait|ok so|so|then|ugh)[\s,.!]*)+")
+
+
+def _changed_mind(text: str) -> Polarity | None:
+    """Of sentences that answer differently, the last one's answer (``None``: they agree,
+    or fewer than two answer)."""
+    answers = []
+    for sentence in _SENTENCE.split(text):
+        sentence = _INTERJECTION.sub("", sentence.strip(" ,"))
+        if not sentence:
+            continue
+        y = _YES.search(sentence) or _YES_ANYWHERE.search(sentence)
+        n = _NO.search(sentence) or _EXCUSE.search(sentence) or _FIRM_NO.search(sentence)
+        if _YES_IDIOM.search(sentence):
+            y, n = y or _YES_IDIOM.search(sentence), None
+        if bool(y) != bool(n):
+            answers.append(Polarity.YES if y else Polarity.NO)
+    if len(set(answers)) < 2:
+        return None
+    return answers[-1]
+
+
 def hands_back(text: str) -> bool:
     """The person gives the step back to the robot ("you do it", "do it yourself")."""
     return bool(_HAND_BACK.search(text) or _YOURS.search(text))
@@ -276,9 +319,16 @@ def robot_does(text: str) -> bool:
 
 def is_question(text: str) -> bool:
     """A question for information, not a request to the robot nor an offer."""
+    stripped = text.strip()
+    sentences = [p.strip() for p in re.split(r"(?<=[.!?])\s+", stripped) if p.strip()]
+    last = sentences[-1] if sentences else stripped
+    for candidate in dict.fromkeys((stripped, last)):
+        if _WH_QUESTION.match(candidate) and (
+            candidate.endswith("?") or len(candidate.split()) <= 6
+        ):
+            return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
     if _REQUEST.search(text) or _OFFER_QUESTION.search(text) or "how about" in text:
         return False
-    stripped = text.strip()
     return stripped.endswith("?") and bool(_QUESTION_START.search(stripped))
 
 
@@ -290,6 +340,32 @@ def reports_done(text: str) -> bool:
 def reports_failure(text: str) -> bool:
     """The person tells the robot how its attempt went wrong ("you dropped the bowl")."""
     return bool(_FAILED.search(text)) and not _REQUEST.search(text)
+
+
+_EVALUATIVE = re.compile(
+    r"\b(?:so|such|how|what a|really|very|pretty|quite) (?!much|many|long)[a-z]+|\b(?:lovely|"
+    r"pretty|amazing|awesome|great|nice|cute|cool|tacky|ugly|loud|beautiful|gorgeous|clever|"
+    r"smart|tired|glad|happy|love|hate|bored|fun|teamwork|cheers|ta|lol|haha|wow|gosh|phew|"
+    r"nephew|niece|weather|song|music|coffee|tea|dinner|weekend|birthday|sister|brother|mum|"
+    r"mom|dad|friend|wife|husband|kids|used to|for a living)\b|!$"
+)
+_FACT = re.compile(
+    r"\b(?:there (?:is|are)|is on|are on|is in|are in|is at|are at|is by|are by|missing|still|"
+    r"not there|already|where|would be nice|would be better|should be|laying|lying|wrong|"
+    r"upside down|crooked|loose|flatter|straighter|tighter)\b"
+)
+
+
+def rhetorical(text: str) -> bool:
+    """A question that refuses ("Why would I?", "Do I look like your butler?")."""
+    return bool(_NO.search(text) or _SARCASM.search(text))
+
+
+def chats(text: str, sentiment: float) -> bool:
+    """Small talk: an evaluative or social line with no fact about the task in it."""
+    if _FACT.search(text) or reports_done(text) or reports_failure(text):
+        return False
+    return bool(_EVALUATIVE.search(text)) or abs(sentiment) >= 0.4
 
 
 def retracts(text: str) -> bool:

@@ -109,6 +109,16 @@ _REQUEST_CUE = re.compile(
     r"\b(?:could you|can you|would you|will you|please|you should|i think you|would you mind|"
     r"your turn|handle|yourself|yours|go)\b"
 )
+# "get it", "do that", "wrap them": the pending (or just named) steps
+_DOING_IT = re.compile(
+    r"\b(?:do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
+    r"find|switch|swap|attach|fit) (?:it|that|this|them|those|that one|this one)"
+    r"(?! (?:to|on|in|into|onto|with|from) @)\b"
+)
+_CORRECTION_TAIL = re.compile(
+    r"[\s,.;!?]*(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|scratch that|er|"
+    r"erm|oops|i mean|i meant|make that|or rather|rather|no no|no)?[\s,.;!?]*$"
+)
 _PRONOUN_ONLY = re.compile(
     r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
 )
@@ -250,6 +260,8 @@ class OfflineParser:
         if cues.retracts(clean):
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, retracts=True)
         meant = cues.after_correction(clean)
+        if meant != clean:
+            meant = self._substituted(clean, meant) or meant
         base = self._read(meant, pending, next_step, mood)
         heard = self._answer(meant, base, pending, next_step, mood)
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
@@ -257,6 +269,27 @@ class OfflineParser:
         if heard.confidence < UNCLEAR_BELOW:
             return replace(heard, act=HumanAct.UNCLEAR)
         return heard
+
+    def _substituted(self, said: str, meant: str) -> str | None:
+        """ "Fetch me the scissors. Scratch that, the bowl.": a correction that names only a
+        thing takes the place of the last thing named before it, in the earlier sentence."""
+        if _HUMAN_SUBJECT.search(meant) or _ROBOT_SUBJECT.search(meant):
+            return None
+        if self._imperative(meant.strip()) or cues.polarity(meant)[0] is not cues.Polarity.NONE:
+            return None
+        # "not the package, the bowl": the last thing named is the one meant
+        replacement = re.sub(r"^(?:no,? )?not (?:the |that |this )?[a-z ]+?,\s*", "", meant)
+        replacement = re.sub(r"\bi mean\b|\bi meant\b", "", replacement).strip(" ,.!?")
+        if not _spans(self._entity_patterns, replacement):
+            return None
+        before = said[: said.rfind(meant)] if meant in said else ""
+        before = cues.after_correction(_CORRECTION_TAIL.sub("", before)) if before else ""
+        before = _CORRECTION_TAIL.sub("", before)
+        spans = _spans(self._entity_patterns, before) + _spans(self._abstract_patterns, before)
+        if not spans:
+            return None
+        start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
+        return f"{before[:start]}{replacement}{before[end:]}".strip()
 
     def _corrected(self, said: str, meant: str, next_step: int, mood: float) -> Parse | None:
         """ "You bring the drill. Actually, forget it, I'll grab it myself.": the steps named
@@ -279,6 +312,14 @@ class OfflineParser:
         if positional is not None:
             return positional
         answer, sure = cues.polarity(text)
+        if cues.is_question(text) and not cues.rhetorical(text):
+            return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
+        if (
+            cues.reports_done(text)
+            and not _HUMAN_ANYWHERE.search(text)
+            and base.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT, HumanAct.INFORM, HumanAct.OTHER)
+        ):  # "Done, the hex bit is in.", "I put the paper in earlier."
+            return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
         gives_more = bool(set(base.human_steps) - set(pending))
         if (len(pending) > 1 and answer is not cues.Polarity.NONE) or (
             len(pending) > 1 and base.act is HumanAct.ACCEPT
@@ -313,9 +354,19 @@ class OfflineParser:
         handing = _YOU_DO.search(text) or _CAN_YOU_THEM.search(text)
         if pending and handing and answer is not cues.Polarity.YES and not base.human_steps:
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.7)
+        offered = base.human_steps if base.act is not HumanAct.REJECT else ()
         handed = cues.hands_back(text) or (
-            cues.robot_does(text) and answer is cues.Polarity.NO and not base.human_steps
+            cues.robot_does(text) and answer is cues.Polarity.NO and not offered
         )
+        if (
+            pending
+            and base.act is HumanAct.REQUEST_ROBOT
+            and set(base.robot_steps) == set(pending)
+            and answer is not cues.Polarity.YES
+        ):  # asked to fold it, "you fold it": refused, and handed back
+            return Parse(
+                HumanAct.REJECT, robot_steps=base.robot_steps, sentiment=mood, confidence=0.75
+            )
         if pending and handed and answer is not cues.Polarity.YES:
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
@@ -350,7 +401,8 @@ class OfflineParser:
             return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
         asking = cues.is_question(text) or (
             text.strip().endswith("?")
-            and base.act is HumanAct.OTHER
+            and base.act in (HumanAct.OTHER, HumanAct.INFORM)
+            and not cues.reports_failure(text)
             and not _REQUEST_CUE.search(text)
         )
         wh = _WH.match(text.strip())
@@ -358,12 +410,21 @@ class OfflineParser:
             return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
         if base.act is HumanAct.OTHER and not pending and _CHAT.search(text):
             return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
+        if (
+            base.act in (HumanAct.OTHER, HumanAct.INFORM)
+            and answer is cues.Polarity.NONE
+            and not text.rstrip().endswith("?")
+            and not (self._title and self._title in text)
+            and not text.startswith("let us")
+            and cues.chats(text, mood)
+        ):  # "what a lovely bowl", "that drill is so loud", "great teamwork!"
+            return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
         return base
 
     def _positional(self, text: str, pending: tuple[int, ...], mood: float) -> Parse | None:
         """ "The first two, yes.", "The former, yes; the latter, you.", "All but the last.":
         pending steps picked out by their place in the request, piece by piece."""
-        if len(pending) < 2 or cues.picks(text, pending) is None:
+        if len(pending) < 2 or cues.is_question(text) or cues.picks(text, pending) is None:
             return None
         human: list[int] = []
         robot: list[int] = []
@@ -596,8 +657,8 @@ class OfflineParser:
     ) -> tuple[list[int], list[int]]:
         """The steps a clause means: those named one by one, and those of abstract steps
         named as a whole."""
-        if _PRONOUN_ONLY.match(_strip_fillers(clause)) or re.search(
-            r"\b(?:do|does) (?:it|that|this)\b", clause
+        if _PRONOUN_ONLY.match(_strip_fillers(clause)) or (
+            _DOING_IT.search(clause) and (pending or "@" in clause)
         ):
             return list(pending), []
         remaining = [s for s in self.task.steps if s.index >= next_step]

@@ -1,0 +1,647 @@
+# People's lines to the robot, labelled with what they mean (issue 15), a second corpus.
+# Written by a second author who saw neither the parser, nor the simulated person's phrase
+# bank, nor the first corpus (tests/dialog/corpus.yaml): only the task files and their step
+# lists. 16 kinds, 40 lines each; dev (half of each kind) may guide the parser, test is held
+# out and only measured.
+version: 1
+lines:
+  - {split: test, kind: plain, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, task: pour_package, pending: [3], next: 3, text: "No, I'd rather not.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "Could you bring the package over to the coffee table?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 4, text: "I'll cut the package open.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, task: pour_package, pending: [5], next: 5, text: "Sure, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, task: pour_package, pending: [2], next: 2, text: "No.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "Please fetch the mixing bowl from the kitchen.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [4], next: 4, text: "Okay, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 3, text: "Can you get the snips for me?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [], next: 5, text: "I'll do the pouring.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 1, text: "I can grab the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, task: pour_package, pending: [3], next: 3, text: "Yes, okay.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, task: pour_package, pending: [], next: 5, text: "Would you pour the package into the bowl, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, task: pour_package, pending: [2], next: 2, text: "Sorry, no, I can't.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, task: assemble_car, pending: [1], next: 1, text: "Yes, I'll fetch the parts tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [4], next: 4, text: "No, I won't.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 2, text: "Bring the wheels over, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [], next: 6, text: "I'll swap the drill bit.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: plain, task: assemble_car, pending: [7], next: 7, text: "Yes, I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [3], next: 3, text: "No, I can't do that.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 5, text: "Can you go and find the little hex thingy for the drill?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [8], next: 8, text: "Alright, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 4, text: "I'll attach the wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, task: assemble_car, pending: [5], next: 5, text: "Nope.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 3, text: "Please bring me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, task: assemble_car, pending: [6], next: 6, text: "Yes.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, task: assemble_car, pending: [], next: 1, text: "Fetch the parts tray from the shelf, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [4], next: 4, text: "No, I don't want to.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbon spool over from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 7, text: "I'll do the sellotape.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [2], next: 2, text: "Okay, I'll put the tissue paper in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [6], next: 6, text: "No, sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 3, text: "Can you put the toy car in the box?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [8], next: 8, text: "Sure.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [3], next: 3, text: "No, I'd prefer not to.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, task: pack_gift_box, pending: [], next: 8, text: "Please put the bow on the lid.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the box flap.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, task: pack_gift_box, pending: [7], next: 7, text: "Yes, I can do that.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, task: pour_package, pending: [1], next: 1, text: "No problem.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [4], next: 4, text: "I don't mind.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, task: pour_package, pending: [3], next: 3, text: "Definitely not.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, task: pour_package, pending: [5], next: 5, text: "Not a chance.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [2], next: 2, text: "Sure thing.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, task: pour_package, pending: [4], next: 4, text: "Absolutely not.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, task: pour_package, pending: [1], next: 1, text: "Of course.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [5], next: 5, text: "You bet.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, task: pour_package, pending: [2], next: 2, text: "No way.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, task: pour_package, pending: [3], next: 3, text: "By all means.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, task: pour_package, pending: [4], next: 4, text: "Nah, not happening.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [1], next: 1, text: "Not on your life.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, task: pour_package, pending: [5], next: 5, text: "Happy to.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, task: pour_package, pending: [2], next: 2, text: "Why not, sure.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [4], next: 4, text: "Fine by me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [1], next: 1, text: "Nah, forget it.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [7], next: 7, text: "Yeah, alright then.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [6], next: 6, text: "No chance.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [2], next: 2, text: "Certainly.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [8], next: 8, text: "Not likely.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [3], next: 3, text: "Can do.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [5], next: 5, text: "Hell no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [4], next: 4, text: "No worries.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [7], next: 7, text: "Negative.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [6], next: 6, text: "Affirmative.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, task: assemble_car, pending: [1], next: 1, text: "Over my dead body.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, task: assemble_car, pending: [8], next: 8, text: "Sounds good.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [1], next: 1, text: "Not a problem at all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [4], next: 4, text: "No can do.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [6], next: 6, text: "I don't mind at all.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [2], next: 2, text: "Not a hope.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [7], next: 7, text: "Yep, no bother.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [3], next: 3, text: "Certainly not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [5], next: 5, text: "With pleasure.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [8], next: 8, text: "Nuh-uh.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [4], next: 4, text: "Righto.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [1], next: 1, text: "Not in a million years.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, I'm game.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, task: pack_gift_box, pending: [7], next: 7, text: "Not today, no.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, task: pack_gift_box, pending: [2], next: 2, text: "Sure, no sweat.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: pour_package, pending: [1], next: 1, text: "I'm on the phone, maybe later.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [4], next: 4, text: "I'd love to, but my hands are covered in paint.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, task: pour_package, pending: [3], next: 3, text: "After my call.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [5], next: 5, text: "It'll have to wait, I'm in the middle of something.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, task: pour_package, pending: [2], next: 2, text: "I've just sat down, sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [4], next: 4, text: "Ask me again in ten minutes.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, task: pour_package, pending: [1], next: 1, text: "My back's killing me today, I'll pass.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [3], next: 3, text: "I'd rather you did that one.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, task: pour_package, pending: [5], next: 5, text: "I'm afraid I can't right now.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [2], next: 2, text: "Let me finish my tea first.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: pour_package, pending: [4], next: 4, text: "I'm rubbish with scissors, I'll give that a miss.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [1], next: 1, text: "Not just yet.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, task: pour_package, pending: [5], next: 5, text: "I'll pass on that one.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: pour_package, pending: [2], next: 2, text: "Hmm, I'd rather not get up.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [4], next: 4, text: "I'd love to, but I've got a work call in two minutes.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [1], next: 1, text: "I can't reach that shelf, I'm afraid.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [3], next: 3, text: "Later, maybe.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [7], next: 7, text: "I'm knackered, let's do that bit another time.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [5], next: 5, text: "Once the match is over.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [8], next: 8, text: "I've hurt my wrist, so I'll sit this one out.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [2], next: 2, text: "Could you get them instead?", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [6], next: 6, text: "That's beyond me, I've never changed a drill bit.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [4], next: 4, text: "In a bit, I'm eating.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [1], next: 1, text: "Give me a few minutes first.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [7], next: 7, text: "I'd really prefer to skip that.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, task: assemble_car, pending: [3], next: 3, text: "Let me just finish this email.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, task: assemble_car, pending: [5], next: 5, text: "I can't be bothered hunting for it, honestly.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [1], next: 1, text: "I'm holding the baby, sorry.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [4], next: 4, text: "I'd love to, but I need to take this call.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [6], next: 6, text: "Later.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [2], next: 2, text: "I'll leave that to you.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [7], next: 7, text: "My fingers are too sticky for tape right now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [3], next: 3, text: "Maybe after lunch.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather stay on the sofa, thanks.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [8], next: 8, text: "I'm useless at that kind of thing, I'll pass.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [4], next: 4, text: "Hang on, I'm watching the end of this.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [1], next: 1, text: "Sorry, can't right this second.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [6], next: 6, text: "I'm all thumbs with ribbon, you'll have to find another way.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, task: pack_gift_box, pending: [7], next: 7, text: "Tomorrow, perhaps.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, task: pack_gift_box, pending: [2], next: 2, text: "Give me five, I'm just finishing a text.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [1], next: 1, text: "Ugh, fine, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [4], next: 4, text: "Oh sure, because I've got nothing better to do.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [3], next: 3, text: "I suppose so.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [5], next: 5, text: "Yeah, right. As if.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [2], next: 2, text: "If I must.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [4], next: 4, text: "Fine. Whatever. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [1], next: 1, text: "Oh yes, let me just drop everything for a bowl. Not happening.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [3], next: 3, text: "Sigh... okay, okay, scissors coming.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [5], next: 5, text: "Grudgingly, yes.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [2], next: 2, text: "Oh brilliant, more errands for me. Go fetch it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, task: pour_package, pending: [4], next: 4, text: "I guess it's gotta be me, huh. Fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [1], next: 1, text: "Do I look like your butler? Pass.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: pour_package, pending: [5], next: 5, text: "Alright, alright, I'll pour it, stop nagging.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, task: pour_package, pending: [3], next: 3, text: "Wow, what a thrilling job. Hard pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [4], next: 4, text: "Oh, lovely, sixty seconds of drilling. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [1], next: 1, text: "Oh sure, I'll just leap off the couch for you. Not happening.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [7], next: 7, text: "Okay, fine, but you owe me.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [6], next: 6, text: "Oh great, fiddly bits. My favourite. Yeah, no.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [2], next: 2, text: "If it gets this over with faster, fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [8], next: 8, text: "*sigh* seats it is.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [3], next: 3, text: "Oh, of course, I'm the only one who moves around here. Go get it yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [5], next: 5, text: "I suppose I can dig for it. Reluctantly.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [4], next: 4, text: "Oh yes, I'd LOVE to spend my evening drilling wheels. Not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [1], next: 1, text: "Meh. Okay.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [7], next: 7, text: "Sure, why don't I do everything while you stand there. Forget it.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, task: assemble_car, pending: [6], next: 6, text: "Grr. Fine. Bit swap, coming up.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, task: assemble_car, pending: [8], next: 8, text: "Ha. Funny. No.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [1], next: 1, text: "Okay, okay, I'll fold the stupid flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [4], next: 4, text: "Oh, because pressing a lid is sooo hard for you. Nope.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [6], next: 6, text: "Fine, I'll wrap it, but I'm not happy about it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [2], next: 2, text: "Yeah, I'll get right on that... never.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [7], next: 7, text: "Tape duty again? Ugh. Fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [3], next: 3, text: "Oh sure, let me just put my whole life on hold for a toy car. Nah.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [5], next: 5, text: "I guess. If there's really nobody else.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [8], next: 8, text: "Whatever, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [1], next: 1, text: "Gosh, what would you do without me. Not doing it though.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [6], next: 6, text: "Seriously? Okay. Fine. Ribbons.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [4], next: 4, text: "Right, because I live to serve. No thanks.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, task: pack_gift_box, pending: [2], next: 2, text: "Sure, sure, tissue paper, whatever you say.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, task: pack_gift_box, pending: [7], next: 7, text: "Oh joy, more sticky tape. Count me out.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: who, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [4], next: 4, text: "You do it, I'm not touching that.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [3], next: 3, text: "The scissors? Sure.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 2, text: "Hand me the pouch, would you?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [5], next: 5, text: "Pour it? Yeah, I'll do that.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 3, text: "Get the cutting thing for me.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [1], next: 1, text: "You get it. I'm comfy.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 4, text: "You pour, I'll cut.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: who, task: pour_package, pending: [2], next: 2, text: "The package? Yep, got it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 1, text: "Could you bring me the dish?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, task: pour_package, pending: [4], next: 4, text: "Why me? You do it.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [], next: 4, text: "Leave the cutting to me.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: who, task: pour_package, pending: [5], next: 5, text: "Your job, not mine.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, task: pour_package, pending: [3], next: 3, text: "Bring them yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 3, text: "Pass me the drill gun.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 2, text: "Hand me the tyres, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [4], next: 4, text: "The wheels? Sure, I'll drill them on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, task: assemble_car, pending: [5], next: 5, text: "You find it, my eyes aren't good enough for tiny bits.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 1, text: "Bring me the tray of parts.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [6], next: 6, text: "The bit? Okay.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 5, text: "Fetch me the six-sided bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [7], next: 7, text: "Me? Sure, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, task: assemble_car, pending: [3], next: 3, text: "You're closer, you grab it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, task: assemble_car, pending: [], next: 6, text: "I'll be the one switching the bit.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: who, task: assemble_car, pending: [8], next: 8, text: "Seats? Yeah, leave those with me.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, task: assemble_car, pending: [1], next: 1, text: "That's a job for you, not me.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, task: assemble_car, pending: [], next: 2, text: "Wheels over here, please, robot.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [], next: 5, text: "Pass me the curly ribbon stuff.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [1], next: 1, text: "You fold it, I'm not in the mood.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [], next: 3, text: "Pop the car in the box for me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper? Fine, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on the lid for me, would you?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [6], next: 6, text: "Me, wrapping? Sure thing.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, task: pack_gift_box, pending: [3], next: 3, text: "You do that one, I'll only drop it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [], next: 7, text: "I'll handle the tape myself.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: who, task: pack_gift_box, pending: [5], next: 5, text: "You go, the console table's on your side.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [], next: 5, text: "Bring me the ribbon from over there.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yeah, okay.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, task: pack_gift_box, pending: [8], next: 8, text: "You put it on, I'm not touching that glittery thing.", act: reject, robot: [8], human: []}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but not the package.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it open, but I'm not going to fetch the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "Just the package.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, task: pour_package, pending: [4, 5], next: 4, text: "Yes to opening it, but I don't want to do the pouring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pour_package, pending: [3, 4, 5], next: 3, text: "Only the cutting.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "The bowl, sure. The package, nah.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, task: pour_package, pending: [2, 3], next: 2, text: "I'll bring the package, not the scissors.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, task: pour_package, pending: [4, 5], next: 4, text: "Pouring I can do. The cutting, not so much.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can grab the bowl and the scissors, but the package is too heavy for me.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4], next: 3, text: "Yeah, I'll get the scissors, but cutting's not my thing.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl, I'm afraid.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, that's all.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, task: pour_package, pending: [2, 3], next: 2, text: "The snips yes, the sack no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll open and pour it, but I'm not walking to the kitchen for scissors.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, task: assemble_car, pending: [1, 2], next: 1, text: "Yes but only the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, but only the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, task: assemble_car, pending: [3, 4], next: 3, text: "I'll put the wheels on, but I'm not getting the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [5, 6], next: 5, text: "I can swap the bit once it's here, but I won't go searching for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, task: assemble_car, pending: [7, 8], next: 7, text: "The window's fine. Seats, no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the tray and the drill, not the wheels.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and the bit swap, but finding the hex bit is beyond me.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [2, 3], next: 2, text: "Just the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Seats and window yes, the bit no.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [1, 2], next: 1, text: "Only the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, task: assemble_car, pending: [3, 4], next: 3, text: "I'll fetch the drill. The wheels can wait.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window but not the seats.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, task: assemble_car, pending: [5, 6], next: 5, text: "Fine, I'll look for the bit, but I'm not fitting it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the little car in, not the crinkly paper.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid yes, ribbons no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll do the wrapping but I'm not fetching the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap and put the paper in, that's it.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Only the lid, sorry.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [2, 3], next: 2, text: "The tissue paper, sure. The car, no.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [6, 7], next: 6, text: "I can tie the ribbon, but taping is too fiddly.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow I'll do, the tape I won't.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [1, 2], next: 1, text: "Only the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and wrap the ribbons round, but go get them yourself.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: partial, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch the ribbons, but I'm not wrapping anything.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car yes, tissue no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "You get the bowl and I'll get the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl if you bring the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 3, text: "Bring me the snippers and I'll cut the bag open.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, task: pour_package, pending: [], next: 1, text: "You fetch everything, I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 3, text: "Get the scissors, I'll do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: dev, kind: split, task: pour_package, pending: [4], next: 4, text: "Only if you pour it afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "I'll grab the bowl; you do the rest.", act: propose_split, robot: [2, 3, 4, 5], human: [1]}
+  - {split: dev, kind: split, task: pour_package, pending: [1, 2, 3], next: 1, text: "You take the bowl and the package, I'll get the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 2, text: "Fetch the package and I'll handle everything after that.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: dev, kind: split, task: pour_package, pending: [], next: 4, text: "I'll cut the package open if you do the pouring.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "Let's split it: the bowl's yours, the package and scissors are mine.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, task: pour_package, pending: [2, 3], next: 2, text: "I'll take the package; the scissors are on you.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, task: pour_package, pending: [], next: 1, text: "All the fetching is yours, all the rest is mine.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, task: pour_package, pending: [], next: 3, text: "Scissors are on you, the cutting's on me.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 1, text: "Bring me the wheels and I'll put them on.", act: propose_split, robot: [2], human: [4]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 3, text: "Get the drill, I'll do the rest.", act: propose_split, robot: [3], human: [4, 5, 6, 7, 8]}
+  - {split: test, kind: split, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit only if you find it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 1, text: "You fetch the box of bits and the tyres, I'll get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 1, text: "You do all the fetching and I'll do everything else.", act: propose_split, robot: [1, 2, 3, 5], human: [4, 6, 7, 8]}
+  - {split: dev, kind: split, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window if you do the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 5, text: "Find the hex bit and I'll take it from there.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, task: assemble_car, pending: [4], next: 3, text: "Sure, as long as you bring the drill over first.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, task: assemble_car, pending: [], next: 2, text: "I'll get the wheels, you grab the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 4, text: "You go look for the bit while I do the wheels.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll take the tray, you bring the wheels and the drill.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, task: assemble_car, pending: [], next: 1, text: "Fetch the tray and I'll do everything else.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels are yours, drill's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll do the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid if you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 5, text: "Bring me the spool of ribbon and I'll wrap it round.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car in, I'll do the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape if you put the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [1], next: 1, text: "Only if you put the car in afterwards.", act: propose_split, robot: [3], human: [1]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper's yours, car's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid, the ribbon wrapping and the tape; you fetch the ribbons and place the bow.", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [6, 7, 8], next: 5, text: "Fine, all of it, as long as you go get the ribbons first.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 3, text: "Put the car in and I'll handle everything after.", act: propose_split, robot: [3], human: [4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [5, 6], next: 5, text: "You fetch them, I'll tie them.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap and put the paper in; you do the car.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: split, task: pack_gift_box, pending: [], next: 7, text: "Do the bow and I'll sort the tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 1, text: "Can you get the bowl, sorry, I meant the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 1, text: "I'll grab the package. No wait, the bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, task: pour_package, pending: [1], next: 1, text: "Yes... actually no, I can't.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, task: pour_package, pending: [3], next: 3, text: "No... actually, fine, yes.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, task: pour_package, pending: [], next: 2, text: "Bring the bowl, I mean the package.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 4, text: "You pour it... sorry, I'll pour it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, task: pour_package, pending: [4], next: 4, text: "Sure, I'll... hang on, no, my hands are full.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 1, text: "Fetch me the scissors. Scratch that, the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, task: pour_package, pending: [2], next: 2, text: "Nah. Wait, yeah, okay, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 1, text: "I'll get the scissors, er, the package I mean.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, task: pour_package, pending: [5], next: 5, text: "You do it. Actually, never mind, I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 1, text: "Could you bring the package? Sorry, not the package, the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, task: pour_package, pending: [1], next: 1, text: "I'll bring it. Oh hold on, you bring it, I'm on a call.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, task: pour_package, pending: [], next: 3, text: "I'll get the scissors. Actually, you get them.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 1, text: "Get the wheels, sorry, I meant the power tool.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, task: assemble_car, pending: [], next: 5, text: "I'll do the window, oops, I meant the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, task: assemble_car, pending: [4], next: 4, text: "No... well, okay, yes.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [7], next: 7, text: "Yes, I'll do it... actually no, I have to go.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 1, text: "Bring me the tray, no, the tyres.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, task: assemble_car, pending: [], next: 6, text: "You swap the bit, sorry, I'll swap it, you can't.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 3, text: "Pass me the drill bit. Sorry, the drill itself.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, task: assemble_car, pending: [1], next: 1, text: "I'll get the tray... erm, actually, you get it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 7, text: "I'll put on the seats. I mean the window, the seats come later.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: correction, task: assemble_car, pending: [5], next: 5, text: "Nope. Hmm, fine, I'll go look for it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 2, text: "Fetch the hex bit, no wait, the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, task: assemble_car, pending: [8], next: 8, text: "I'll do... ugh, no, my hand's cramping.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, task: assemble_car, pending: [], next: 1, text: "You get the drill, I mean the parts tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [], next: 5, text: "Bring me the sellotape, sorry, the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 1, text: "I'll put the lid on, no, I'll fold the flap.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [2], next: 2, text: "Yes. Wait, no, the paper always tears when I touch it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [4], next: 4, text: "No. Actually, fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [], next: 3, text: "Put the bow on, sorry, I mean put the car into the box.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 6, text: "I'll do the tape... I mean, I'll wrap the ribbons.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [8], next: 8, text: "Sure... oh, hang on, you do it, my hands are sticky.", act: reject, robot: [8], human: []}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 2, text: "Put the car in. No, sorry, the tissue paper.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [7], next: 7, text: "Nah... well, alright then, yes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 4, text: "You put the lid on... sorry, you can't, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold it. Actually, no, you fold it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, task: pack_gift_box, pending: [], next: 5, text: "Grab the gift bow, oops, the ribbons I mean.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, task: pack_gift_box, pending: [6], next: 6, text: "Not now. Oh, fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: question, task: pour_package, pending: [3], next: 3, text: "Where are the snips?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [1], next: 1, text: "Which bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [4], next: 4, text: "Do I cut along the top or the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [5], next: 5, text: "How much should I pour in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [], next: 1, text: "What's in the package anyway?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [2], next: 2, text: "Is the package on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [], next: 3, text: "What are we doing after the scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [1, 2], next: 1, text: "Are they both in the kitchen?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [], next: 5, text: "Is the bowl big enough for all of it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [3], next: 3, text: "Which scissors, the kitchen ones or the orange ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [], next: 2, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pour_package, pending: [5], next: 5, text: "Should I pour it all or just half?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pour_package, pending: [2], next: 2, text: "Is it heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [3], next: 3, text: "Where's the drill driver?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [5], next: 5, text: "What does a hex bit look like?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [4], next: 4, text: "How many screws per wheel?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [], next: 1, text: "Which shelf is the tray on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [6], next: 6, text: "Which way does the bit go in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [7, 8], next: 7, text: "Does it matter which one goes first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [], next: 4, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [1], next: 1, text: "Is the parts tray the blue one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [8], next: 8, text: "How many seats are there?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [], next: 5, text: "Why do we need a different bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [2], next: 2, text: "Are the wheels in a bag or loose?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: assemble_car, pending: [], next: 7, text: "What's left after the window?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: assemble_car, pending: [5], next: 5, text: "Have you checked the console table for the bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [1], next: 1, text: "Which flap?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [4], next: 4, text: "Does the top just push on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [5], next: 5, text: "Where are the ribbons?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [2], next: 2, text: "Should the tissue go in before the car?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [], next: 7, text: "Where's the tape?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [6], next: 6, text: "Bow knot or just a simple knot?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [], next: 1, text: "Who's this present for, anyway?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [8], next: 8, text: "Does the bow go in the middle of the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [3], next: 3, text: "Does the toy car go in as it is, unwrapped?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [7], next: 7, text: "How much tape do you want?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [], next: 5, text: "Are the ribbons red or gold?", act: question, robot: [], human: []}
+  - {split: test, kind: question, task: pack_gift_box, pending: [2, 3], next: 2, text: "Which of those is quicker?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, task: pack_gift_box, pending: [], next: 4, text: "Are you able to do the lid, or is that one of the things you can't?", act: question, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [1], next: 1, text: "I already brought the bowl.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [3], next: 3, text: "The scissors are in the drawer, not on the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 2, text: "You dropped the package.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [4], next: 4, text: "I've opened it already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [5], next: 5, text: "Done, it's all in the bowl.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [2], next: 2, text: "The package is already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 3, text: "I couldn't find the scissors.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [4], next: 4, text: "The scissors are blunt, they won't cut it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 1, text: "The bowl's got a crack in it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [5], next: 5, text: "I spilled some on the carpet.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [], next: 4, text: "There's a tear in the bag already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [3], next: 3, text: "The scissors are right here next to me.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pour_package, pending: [1, 2], next: 1, text: "Both are already on the coffee table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pour_package, pending: [], next: 5, text: "The bowl is full now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [3], next: 3, text: "The drill's up on the bookcase.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [4], next: 4, text: "I've done the wheels.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [], next: 5, text: "The hex bit isn't on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [6], next: 6, text: "The bit's stuck, I can't get it in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [1], next: 1, text: "The tray's already here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [], next: 2, text: "One of the wheels is missing.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [7], next: 7, text: "Windscreen's on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [], next: 3, text: "The drill battery is dead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [8], next: 8, text: "Finished the seats.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [2], next: 2, text: "You knocked a wheel under the couch.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [], next: 6, text: "I swapped the bit while you were away.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: assemble_car, pending: [5], next: 5, text: "Found it, it was in my pocket the whole time.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: assemble_car, pending: [4], next: 4, text: "The wheels won't screw on, the holes don't line up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [1], next: 1, text: "The flap's already folded.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 3, text: "You dropped the toy car on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [4], next: 4, text: "The lid doesn't fit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [6], next: 6, text: "I've wrapped it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 2, text: "The thin white paper ripped.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [7], next: 7, text: "We're out of tape.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [8], next: 8, text: "The bow's on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [2], next: 2, text: "I put the paper in earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [], next: 7, text: "The scissors are under the wrapping paper.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [3], next: 3, text: "The car's already in the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon's too short to go round.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, task: pack_gift_box, pending: [], next: 5, text: "There are only two ribbons left.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [1], next: 1, text: "ya ill get it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, task: pour_package, pending: [4], next: 4, text: "nah u do it", act: reject, robot: [4], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [], next: 3, text: "can u grab the scissor thing pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, task: pour_package, pending: [5], next: 5, text: "k 👍", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, task: pour_package, pending: [2], next: 2, text: "nope not rn", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 4, text: "ill cut the bag open dw", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, task: pour_package, pending: [3], next: 3, text: "sure thing 😊", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 1, text: "bring bowl plz thx", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [4], next: 4, text: "cant rn srry", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 4, text: "u pour ill cut", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: informal, task: pour_package, pending: [1, 2], next: 1, text: "yh both fine", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 2, text: "get the packet 4 me", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, task: pour_package, pending: [5], next: 5, text: "lol no", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, task: pour_package, pending: [], next: 1, text: "wheres the bowl", act: question, robot: [], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [4], next: 4, text: "ok ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 3, text: "pass the drill m8", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [7], next: 7, text: "nah cba", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 6, text: "ill swap the bit np", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: informal, task: assemble_car, pending: [2], next: 2, text: "yep 🙂", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [], next: 5, text: "find the hex bit 4 me?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [8], next: 8, text: "ye ill do the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, task: assemble_car, pending: [1], next: 1, text: "nuh u get it", act: reject, robot: [1], human: []}
+  - {split: test, kind: informal, task: assemble_car, pending: [], next: 4, text: "wheels r done", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, task: assemble_car, pending: [6], next: 6, text: "idk how 2 do that, no", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, task: assemble_car, pending: [], next: 1, text: "bring tray n wheels pls", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: informal, task: assemble_car, pending: [3], next: 3, text: "omw to get it 🏃", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, task: assemble_car, pending: [5], next: 5, text: "where even is it lol", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [1], next: 1, text: "yea ok", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [4], next: 4, text: "nah", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 5, text: "grab the ribbons pls 🎀", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [6], next: 6, text: "fine ill wrap it 🙄", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 7, text: "ill do tape", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [2], next: 2, text: "u do it im lazy", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [], next: 3, text: "put the car in the box thx", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [8], next: 8, text: "ok ill put the bow on", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [7], next: 7, text: "not rn busy", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 4, text: "lid done ✅", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [3], next: 3, text: "yesss", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, task: pack_gift_box, pending: [], next: 1, text: "ty robot ur the best", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, task: pack_gift_box, pending: [5], next: 5, text: "nope u go get em", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, task: pour_package, pending: [4], next: 4, text: "I'm not cutting that open.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: pour_package, pending: [], next: 1, text: "You needn't bother with the bowl, I'll get it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, task: pour_package, pending: [], next: 3, text: "Don't worry about the cutters, I'll fetch them.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, task: pour_package, pending: [5], next: 5, text: "I don't want to pour it.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, task: pour_package, pending: [2], next: 2, text: "I'm not going to the kitchen again.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, task: pour_package, pending: [], next: 5, text: "Don't you pour the package, I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, task: pour_package, pending: [3], next: 3, text: "I won't be fetching anything today.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, task: pour_package, pending: [1], next: 1, text: "I don't see why not.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, task: pour_package, pending: [4], next: 4, text: "It's not like I have a choice, is it? Fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: pour_package, pending: [], next: 2, text: "No need for you to get the package, I'll grab it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, task: pour_package, pending: [5], next: 5, text: "I wouldn't mind doing that.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, task: pour_package, pending: [2], next: 2, text: "I don't mind getting it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, task: pour_package, pending: [3], next: 3, text: "I'm not fetching the scissors, you do it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, task: pour_package, pending: [], next: 4, text: "Don't even try the cutting, leave it to me.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [], next: 3, text: "You needn't bother, I'll get the drill myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, task: assemble_car, pending: [7], next: 7, text: "I'm not doing the windscreen, not after last time.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [8], next: 8, text: "Not a problem, I'll fix the seats on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, task: assemble_car, pending: [], next: 5, text: "Don't go looking for the bit, I know where it is, I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [6], next: 6, text: "I'm never doing that again.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, task: assemble_car, pending: [1], next: 1, text: "I don't have time for the tray.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [2], next: 2, text: "Can't say I mind.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, task: assemble_car, pending: [], next: 8, text: "Don't touch the little chairs, I'll put them on.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [5], next: 5, text: "I'm not crawling around for a tiny bit, you find it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, task: assemble_car, pending: [3], next: 3, text: "I don't see a problem with that.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, task: assemble_car, pending: [4], next: 4, text: "I won't say no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, task: assemble_car, pending: [7], next: 7, text: "It's not my job to fit windows.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [1], next: 1, text: "I'm not folding anything.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [], next: 4, text: "Don't bother with the lid, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [6], next: 6, text: "I won't wrap it, I'm terrible at knots.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [2], next: 2, text: "I don't mind doing the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [], next: 3, text: "You needn't put the car in, I'll do that.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [7], next: 7, text: "I'm not doing the tape, it always sticks to itself.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [5], next: 5, text: "Not me, you get them.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [8], next: 8, text: "Wouldn't dream of saying no.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [], next: 1, text: "Don't fold the flap, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [3], next: 3, text: "I'm not putting the car in, I'll drop it.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [4], next: 4, text: "I don't see any reason not to.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, task: pack_gift_box, pending: [], next: 6, text: "There's no need for you to wrap the ribbons, I'll do it.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: negation, task: pack_gift_box, pending: [2], next: 2, text: "I'd rather not, you do the tissue paper.", act: reject, robot: [2], human: []}
+  - {split: test, kind: compound, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the bowl, and could you grab the package?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: compound, task: pour_package, pending: [4], next: 4, text: "Okay, I'll open it, and then you can pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, task: pour_package, pending: [], next: 1, text: "I've already got the bowl here; can you bring the package?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: compound, task: pour_package, pending: [3], next: 3, text: "Sure, I'll get the scissors and cut the bag open, but you do the pouring.", act: propose_split, robot: [5], human: [3, 4]}
+  - {split: test, kind: compound, task: pour_package, pending: [], next: 1, text: "Thanks for waiting! Could you bring the bowl and the package?", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: compound, task: pour_package, pending: [2], next: 2, text: "I'll bring the package; where are the scissors, by the way?", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the bowl, you do the package, and I'll cut it open after.", act: propose_split, robot: [2], human: [1, 4]}
+  - {split: dev, kind: compound, task: pour_package, pending: [], next: 3, text: "Pass me the snips, I'll open the bag, then you pour it in.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: compound, task: pour_package, pending: [4], next: 4, text: "Yes, cutting's fine, and thanks for bringing everything.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, task: pour_package, pending: [], next: 1, text: "Get the bowl, get the scissors, and I'll grab the package on my way.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: compound, task: pour_package, pending: [], next: 2, text: "The bowl's on the table already, so just bring the package.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: compound, task: pour_package, pending: [5], next: 5, text: "Okay, I'll pour it. Lovely day, isn't it?", act: accept, robot: [], human: [5]}
+  - {split: test, kind: compound, task: pour_package, pending: [], next: 4, text: "I'll cut the bag open and pour it, you just watch.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: dev, kind: compound, task: pour_package, pending: [2, 3], next: 2, text: "Yes to the package; the scissors you can fetch.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: compound, task: assemble_car, pending: [1], next: 1, text: "Sure, I'll get the tray, and you bring the wheels and the drill.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: compound, task: assemble_car, pending: [4], next: 4, text: "Yep, wheels are mine. Can you look for the hex bit meanwhile?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, task: assemble_car, pending: [], next: 1, text: "Grab the tray of bits, then the tyres, then the drill, please.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: compound, task: assemble_car, pending: [5, 6], next: 5, text: "I'll find the bit and swap it, so just wait there till I'm done.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: compound, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, and the window and seats too.", act: volunteer, robot: [], human: [4, 7, 8]}
+  - {split: dev, kind: compound, task: assemble_car, pending: [3], next: 3, text: "Okay, I'll get the drill. Do you know if it's charged?", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, task: assemble_car, pending: [7, 8], next: 7, text: "Window yes, seats yes, and thanks for asking nicely.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: compound, task: assemble_car, pending: [], next: 2, text: "The tray's here already. Could you fetch the wheels, and I'll drill them on?", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: compound, task: assemble_car, pending: [], next: 5, text: "Find me the hex bit and I'll fit it, then do the window.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: compound, task: assemble_car, pending: [2], next: 2, text: "Yes, wheels. Oh, and bring the drill too, would you?", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: compound, task: assemble_car, pending: [], next: 3, text: "Nice job with the tray! Now the drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: compound, task: assemble_car, pending: [4], next: 4, text: "I'll drill the wheels on; where did you put the drill?", act: accept, robot: [], human: [4]}
+  - {split: test, kind: compound, task: assemble_car, pending: [8], next: 8, text: "Seats, fine, and then we're done, right?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold the flap, and you put the toy car in.", act: propose_split, robot: [3], human: [1]}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [4], next: 4, text: "Sure, I'll do the lid, and you fetch the ribbons for me.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [], next: 2, text: "Put the tissue paper in and then the car, please.", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap the ribbons and do the tape, and you pop the bow on.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [2], next: 2, text: "Okay, paper's going in. Is the car next?", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid; you go get the ribbons; I'll wrap them when they're here.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [7], next: 7, text: "Yes to the tape, and thank you, you've been great.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap and put the car in; you try the tissue paper.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [3], next: 3, text: "Sure, car's going in, then you can get the ribbons.", act: propose_split, robot: [5], human: [3]}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [8], next: 8, text: "I'll do the bow. Where did the tape end up?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [], next: 7, text: "Tape's done; put the bow on the lid please.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: compound, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch them and I'll tie them. Pretty colours!", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: compound, task: pack_gift_box, pending: [], next: 4, text: "I'll handle the lid and the tape; you fetch the ribbons.", act: propose_split, robot: [5], human: [4, 7]}
+  - {split: test, kind: offtopic, task: pour_package, pending: [1], next: 1, text: "Thanks, you're very helpful.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [], next: 1, text: "Hello there!", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [], next: 1, text: "Let's pour the package into the bowl.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [3], next: 3, text: "What a lovely bowl that is.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [4], next: 4, text: "Ugh, it's so hot in here today.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [], next: 1, text: "Good morning, robot.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [5], next: 5, text: "asdfgh", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [], next: 5, text: "That package smells amazing.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [2], next: 2, text: "You're doing great, by the way.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [], next: 1, text: "Okay, let's get started.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [], next: 3, text: "Bye for now.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [1], next: 1, text: "I love this song.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pour_package, pending: [4], next: 4, text: "Scissors always remind me of primary school.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pour_package, pending: [], next: 5, text: "Great teamwork!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 1, text: "Let's build the toy car.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [4], next: 4, text: "My nephew is going to love this car.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 1, text: "Hi!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [3], next: 3, text: "That drill is so loud.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 8, text: "Thank you so much.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [7], next: 7, text: "Blah blah blah.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 5, text: "I hate these tiny bits, they always roll away.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [6], next: 6, text: "Cheers, mate.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 1, text: "Right, time to put the car together.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [2], next: 2, text: "Nice weather for it.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 7, text: "Wow, it actually looks like a car now.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: assemble_car, pending: [8], next: 8, text: "Purple seats, how tacky.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: assemble_car, pending: [], next: 1, text: "Good evening.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [], next: 1, text: "Let's wrap this present.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 1, text: "Hey robot.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [4], next: 4, text: "This box is so pretty.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 5, text: "It's my mum's birthday tomorrow.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [6], next: 6, text: "Thanks for being patient with me.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 8, text: "That bow is very shiny.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [2], next: 2, text: "Gosh, I'm tired.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 1, text: "Let's pack the gift box together.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [7], next: 7, text: "Qwerty qwerty.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 3, text: "This toy car is older than you.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [5], next: 5, text: "You're a clever little machine.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, task: pack_gift_box, pending: [], next: 1, text: "Good afternoon!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, task: pack_gift_box, pending: [8], next: 8, text: "I'm so glad we're nearly done.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: multi, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll bring both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, task: pour_package, pending: [3, 4], next: 3, text: "No, I won't do either.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: multi, task: pour_package, pending: [4, 5], next: 4, text: "Sure, I'll cut it open and pour it.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, task: pour_package, pending: [1, 2, 3], next: 1, text: "Nope, none of that.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, task: pour_package, pending: [2, 3], next: 2, text: "Yeah, I can get them both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, task: pour_package, pending: [1, 2], next: 1, text: "No, I'm not fetching either of them.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, task: pour_package, pending: [3, 4, 5], next: 3, text: "Okay, all three, leave it with me.", act: accept, robot: [], human: [3, 4, 5]}
+  - {split: dev, kind: multi, task: pour_package, pending: [4, 5], next: 4, text: "Sorry, I can't do any of that right now.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, task: pour_package, pending: [1, 2, 3], next: 1, text: "Sure, I'll bring everything over.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, task: pour_package, pending: [2, 3], next: 2, text: "No, you get them both.", act: reject, robot: [2, 3], human: []}
+  - {split: test, kind: multi, task: pour_package, pending: [1, 3], next: 1, text: "Yes to both.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: multi, task: pour_package, pending: [4, 5], next: 4, text: "Not doing any of it.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, task: pour_package, pending: [3, 4], next: 3, text: "Fine, both.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, task: pour_package, pending: [1, 2], next: 1, text: "Neither, sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, I'll get the tray and the wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [7, 8], next: 7, text: "No, I'm not doing the window or the seats.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, task: assemble_car, pending: [5, 6], next: 5, text: "Sure, I'll find the bit and put it on.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [1, 2, 3], next: 1, text: "No, I'm not getting any of those.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, task: assemble_car, pending: [3, 4], next: 3, text: "Okay, drill and wheels, I'm on it.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Nope, none of them.", act: reject, robot: [], human: [6, 7, 8]}
+  - {split: test, kind: multi, task: assemble_car, pending: [7, 8], next: 7, text: "Yep, window and seats, both fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [2, 3], next: 2, text: "No, can't do either.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, task: assemble_car, pending: [4, 5, 6], next: 4, text: "All of that, yes.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [1, 2], next: 1, text: "No, you fetch both.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: multi, task: assemble_car, pending: [5, 6], next: 5, text: "No to both.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: multi, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Yes, I'll do all three.", act: accept, robot: [], human: [6, 7, 8]}
+  - {split: test, kind: multi, task: assemble_car, pending: [2, 3], next: 2, text: "Sure, both of them.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes, I'll put both in.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "No, none of that.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [7, 8], next: 7, text: "Sure, tape and bow, no problem.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [5, 6], next: 5, text: "No, I'm not doing either of those.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Okay, flap, paper and car. Got it.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [4, 5], next: 4, text: "No, sorry, neither.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [6, 7], next: 6, text: "Yes to both, easy.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [2, 3], next: 2, text: "Nah, you do both.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Yep, all three.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [7, 8], next: 7, text: "No, not those.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [1, 2], next: 1, text: "Sure, I'll do both of those.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, task: pack_gift_box, pending: [3, 4], next: 3, text: "No, not right now, neither of them.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "Yes, all of it.", act: accept, robot: [], human: [5, 6, 7]}
+  - {split: test, kind: context, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the first one.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: context, task: pour_package, pending: [1, 2], next: 1, text: "The second one's fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, task: pour_package, pending: [3, 4], next: 3, text: "Neither.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: context, task: pour_package, pending: [4, 5], next: 4, text: "Just the second bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, task: pour_package, pending: [3], next: 3, text: "That one I can do.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, task: pour_package, pending: [2, 3], next: 2, text: "Both, sure.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: context, task: pour_package, pending: [4, 5], next: 4, text: "You take the last one, I'll do the first.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: context, task: pour_package, pending: [1, 2, 3], next: 1, text: "The first two, yes.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, task: pour_package, pending: [3, 4, 5], next: 3, text: "Only the middle one.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, task: pour_package, pending: [5], next: 5, text: "Not that one, no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: context, task: pour_package, pending: [2, 3], next: 2, text: "The latter.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, task: pour_package, pending: [1, 2, 3], next: 1, text: "All but the last.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, task: pour_package, pending: [4], next: 4, text: "That? Sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, task: pour_package, pending: [1, 2], next: 1, text: "The former, yes; the latter, you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: context, task: assemble_car, pending: [1, 2], next: 1, text: "The first one, yeah.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: context, task: assemble_car, pending: [7, 8], next: 7, text: "Only the second one.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: context, task: assemble_car, pending: [5, 6], next: 5, text: "Neither of those.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: context, task: assemble_car, pending: [3, 4], next: 3, text: "Both of them, fine.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: context, task: assemble_car, pending: [6, 7, 8], next: 6, text: "The last two.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, task: assemble_car, pending: [4], next: 4, text: "That one's too hard for me.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: context, task: assemble_car, pending: [1, 2, 3], next: 1, text: "The first and the last.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: context, task: assemble_car, pending: [7, 8], next: 7, text: "You do the other one, I'll take the first.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: context, task: assemble_car, pending: [5, 6], next: 5, text: "The second bit, sure, not the first.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, task: assemble_car, pending: [2, 3], next: 2, text: "Neither one, sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: context, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Just the first.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, task: assemble_car, pending: [3], next: 3, text: "That's fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, task: assemble_car, pending: [4, 5, 6], next: 4, text: "The first and third, yes.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [2, 3], next: 2, text: "The first one.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [4, 5], next: 4, text: "Second one only.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [6, 7], next: 6, text: "Neither, I'm afraid.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [7, 8], next: 7, text: "Both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Everything except the middle one.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Only the last one.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [5], next: 5, text: "That I can do.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [2, 3], next: 2, text: "The latter's yours, the former's mine.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [7, 8], next: 7, text: "The other one, not the tape.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "First two, fine.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [6], next: 6, text: "Not that.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: context, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll take the first, you take the second.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: context, task: pack_gift_box, pending: [3, 4], next: 3, text: "Neither of them, sorry.", act: reject, robot: [], human: [3, 4]}
