@@ -12,7 +12,7 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.allocation import human_run
-from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.dialog.phrasing import TemplateGeneration
 from micobot.engines import Engines
 from micobot.errors import LanguageModelError
 from micobot.executors import VerbalExecutor
@@ -40,22 +40,23 @@ class FixedAllocationPolicy:
         self.task, self.human_step, self.redraw = task, human_step, redraw
         self._rng = np.random.default_rng(0)
         self._mine: dict[int, bool] = {}
+        self.words = TemplateGeneration(task)  # one name per thing per episode
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng, self._mine = rng, {}
+        self.words.reset()
 
     def act(self, observation: Observation) -> RobotAction:
         nxt = observation.next_step
+        if observation.human_utterance is not None:  # take up the person's names
+            self.words.naming.hear(observation.human_utterance.text)
         if nxt >= len(self.task.steps):
             return RobotAction.wait()
         if self.redraw or nxt not in self._mine:
             self._mine[nxt] = not self.human_step(nxt, self._rng)
         if self._mine[nxt]:
             return RobotAction.do(nxt)
-        # Its own wording: it draws the template before the names, the template engine
-        # the other way round, and the benchmark's episodes are kept as they were.
-        template = choose(templates("robot")[Move.ASK.spec.template_for(())], self._rng)
-        text = fill(template, steps=describe_steps(self.task, (nxt,), self._rng))
+        text = self.words.line(Move.ASK, (), (nxt,), self._rng)
         return RobotAction.say(Move.ASK, text, human_steps=(nxt,))
 
     def report(self) -> TurnReport:

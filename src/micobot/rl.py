@@ -207,8 +207,11 @@ class RLPolicy:
 
     def reset(self, task: Task, rng: np.random.Generator) -> None:
         self._rng, self._last = rng, None
+        self.decoder.reset()
 
     def act(self, observation: Observation) -> RobotAction:
+        if observation.human_utterance is not None:
+            self.decoder.hear(observation.human_utterance.text)
         who, physical = (int(a) for a in self.actor.act(self.encoder(observation))[0])
         self._last = (who, physical)
         return self.decoder((who, physical), observation.next_step, self._rng)

@@ -105,6 +105,7 @@ class Furniture(_Model):
     size: tuple[Metres, Metres] = (1.0, 0.6)
     aliases: tuple[str, ...] = ()
     states: dict[Name, bool] = Field(default_factory=dict)
+    plural: bool | None = None  # grammar: inflect reads the name when unset
 
 
 class TaskObject(_Model):
@@ -114,6 +115,7 @@ class TaskObject(_Model):
     on: Name
     aliases: tuple[str, ...] = ()
     states: dict[Name, bool] = Field(default_factory=dict)
+    plural: bool | None = None  # grammar: inflect reads the name when unset
 
 
 class Capability(_Model):

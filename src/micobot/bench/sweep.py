@@ -28,13 +28,13 @@ from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.settings import LLMSettings
-from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, build
+from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, Setup, build
 from micobot.people.zoo import LEGACY, check_families, family_label, family_sha256, make_person
 from micobot.robot import MicobotPolicy
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import Bonuses, HumanProfile, Mood
 from micobot.sim.layout import GridLayout, layout_task
-from micobot.sim.runner import run_episode
+from micobot.sim.runner import EpisodeResult, run_episode
 from micobot.task import Task
 from micobot.taskfile import load_task
 
@@ -182,6 +182,26 @@ def _engines(label: str, settings: LLMSettings | None) -> Engines:
 def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     """Play one episode; return its record. ``settings``: the language model's, for jobs
     that use one."""
+    result, setup = play(job, settings)
+    estimates: list[float] = []
+    against: list[list[float]] = []
+    if isinstance(setup.policy, MicobotPolicy):  # the methods that estimate p_H from words
+        estimates = list(setup.policy.planner.estimator.history)
+        against = [list(pair) for pair in setup.policy.planner.against_rate]
+    return {
+        "key": job.key,
+        **asdict(job),
+        "person": family_label(job.people),
+        "person_sha256": family_sha256(job.people),
+        "summary": result.summary,
+        "p_help_estimates": estimates,
+        "p_help_vs_acceptance": against,
+    }
+
+
+def play(job: Job, settings: LLMSettings | None = None) -> tuple[EpisodeResult, Setup]:
+    """Play one episode of ``job``: its whole result (events and dialog included) and the
+    robot, person and skills it was played with."""
     task, layout = _world(job.task)
     if job.alpha is not None:  # every method weighs the person's effort the same way
         task = task.model_copy(update={"alpha": job.alpha})
@@ -197,21 +217,7 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
     human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
     meter = engines.client if job.needs_llm else None
-    result = run_episode(world, setup.policy, job.seed, meter=meter)
-    estimates: list[float] = []
-    against: list[list[float]] = []
-    if isinstance(setup.policy, MicobotPolicy):  # the methods that estimate p_H from words
-        estimates = list(setup.policy.planner.estimator.history)
-        against = [list(pair) for pair in setup.policy.planner.against_rate]
-    return {
-        "key": job.key,
-        **asdict(job),
-        "person": family_label(job.people),
-        "person_sha256": family_sha256(job.people),
-        "summary": result.summary,
-        "p_help_estimates": estimates,
-        "p_help_vs_acceptance": against,
-    }
+    return run_episode(world, setup.policy, job.seed, meter=meter), setup
 
 
 def run_sweep(

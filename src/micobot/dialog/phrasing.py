@@ -18,6 +18,7 @@ import numpy as np
 import yaml
 
 from micobot.agent import Agent
+from micobot.dialog.grammar import agree
 from micobot.skills import DEFAULT_SKILLS
 from micobot.task import Furniture, Task, TaskObject
 
@@ -227,4 +228,4 @@ class TemplateGeneration:
         if spec.template_with_reason is not None and reasons and all(reasons):
             key = spec.template_with_reason
             slots["reason"] = "; ".join(dict.fromkeys(r for r in reasons if r))
-        return fill(choose(templates("robot")[key], rng), **slots)
+        return agree(fill(choose(templates("robot")[key], rng), **slots), task)

@@ -26,6 +26,7 @@ from functools import cached_property
 from micobot.agent import Agent
 from micobot.dialog import cues
 from micobot.dialog.acts import HumanAct
+from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
 
 _CONTRACTIONS = (
@@ -223,7 +224,9 @@ class OfflineParser:
                 (e.name, sorted({_normalise(n) for n in names if n}, key=len, reverse=True))
             )
         self._entity_patterns = [_pattern(words) for _, words in self._entities]
-        self._title = _normalise(task.title)
+        # the task itself, as its title says it and as the robot's words do ("pour the
+        # package into the bowl"): an instruction, not a step
+        self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
         self._abstract_words = [
             sorted({_normalise(n) for n in (a.name, *a.aliases)}, key=len, reverse=True)
             for a in task.plan
@@ -231,6 +234,9 @@ class OfflineParser:
         self._abstract_patterns = [
             _pattern([w for w in words if len(w.split()) >= 2]) for words in self._abstract_words
         ]
+
+    def _names_task(self, text: str) -> bool:
+        return any(title in text for title in self._titles)
 
     @cached_property
     def _vader(self) -> object:
@@ -364,9 +370,7 @@ class OfflineParser:
             and set(base.robot_steps) == set(pending)
             and answer is not cues.Polarity.YES
         ):  # asked to fold it, "you fold it": refused, and handed back
-            return Parse(
-                HumanAct.REJECT, robot_steps=base.robot_steps, sentiment=mood, confidence=0.75
-            )
+            return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.75)
         if pending and handed and answer is not cues.Polarity.YES:
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
@@ -414,7 +418,7 @@ class OfflineParser:
             base.act in (HumanAct.OTHER, HumanAct.INFORM)
             and answer is cues.Polarity.NONE
             and not text.rstrip().endswith("?")
-            and not (self._title and self._title in text)
+            and not self._names_task(text)
             and not text.startswith("let us")
             and cues.chats(text, mood)
         ):  # "what a lovely bowl", "that drill is so loud", "great teamwork!"
@@ -490,7 +494,7 @@ class OfflineParser:
         )
         if reporting and not human and not (pending and accepting):
             return Parse(HumanAct.INFORM, sentiment=mood)  # "you failed at the box flap"
-        if self._title and self._title in clean and not pending:
+        if self._names_task(clean) and not pending:
             return Parse(HumanAct.OTHER, sentiment=mood)  # the task itself: an instruction
         if pending and _REFUSE.search(clean) and not human:
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)

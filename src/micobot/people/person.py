@@ -40,6 +40,7 @@ import numpy as np
 import yaml
 
 from micobot.dialog.acts import HumanAct, Speaker, Utterance
+from micobot.dialog.grammar import activity
 from micobot.interaction import HumanTurn, HumanView
 from micobot.people.hearing import Heard, Listener
 from micobot.people.profile import PersonProfile
@@ -110,7 +111,7 @@ class Person:
         self._rng, self._task = rng, task
         self._listener = Listener(task)
         self._clear()
-        return self._say("opening", (), task=task.title.lower())
+        return self._say("opening", (), task=activity(task))
 
     def respond(self, view: HumanView) -> HumanTurn:
         assert self._listener is not None, "reset() starts an episode"

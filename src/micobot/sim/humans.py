@@ -24,6 +24,7 @@ from enum import StrEnum
 import numpy as np
 
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
+from micobot.dialog.grammar import activity, agree
 from micobot.dialog.phrasing import choose, describe_steps, fill, main_object, templates
 from micobot.interaction import HumanTurn, HumanView
 from micobot.task import Task
@@ -118,13 +119,16 @@ def word_line(
         )
         if text is not None:
             return text
-    return fill(
-        choose(options, rng),
-        task=task_words,
-        steps=describe_steps(task, steps, rng),
-        thing=main_object(task, steps or robot, rng),
-        robot_part=describe_steps(task, robot, rng),
-        human_part=describe_steps(task, steps, rng),
+    return agree(
+        fill(
+            choose(options, rng),
+            task=task_words,
+            steps=describe_steps(task, steps, rng),
+            thing=main_object(task, steps or robot, rng),
+            robot_part=describe_steps(task, robot, rng),
+            human_part=describe_steps(task, steps, rng),
+        ),
+        task,
     )
 
 
@@ -153,7 +157,7 @@ class OfflineHuman:
         self._rng, self._task = rng, task
         self._explained, self._last_request = set(), None
         self.answers = []
-        return self._say(HumanAct.OTHER, "opening", (), task=task.title.lower())
+        return self._say(HumanAct.OTHER, "opening", (), task=activity(task))
 
     def respond(self, view: HumanView) -> HumanTurn:
         said = view.robot_utterance

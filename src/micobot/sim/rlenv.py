@@ -45,7 +45,7 @@ import numpy as np
 from gymnasium import spaces
 from PIL import Image
 
-from micobot.dialog.phrasing import choose, describe_steps, fill, templates
+from micobot.dialog.phrasing import TemplateGeneration
 from micobot.interaction import Move, Observation, RobotAction, StepResult, Termination
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.env import env_id
@@ -143,16 +143,22 @@ class ActionDecoder:
         self.task = task
         self.n_steps = len(task.steps)
         self.space = spaces.MultiDiscrete([2, self.n_steps + 1])
+        self.words = TemplateGeneration(task)  # one name per thing per episode
+
+    def reset(self) -> None:
+        """Start an episode."""
+        self.words.reset()
+
+    def hear(self, text: str) -> None:
+        """The person's words: a thing they name is called their way from now on."""
+        self.words.naming.hear(text)
 
     def __call__(self, action: Any, next_step: int, rng: np.random.Generator) -> RobotAction:
         who, physical = (int(a) for a in np.asarray(action).reshape(-1)[:2])
         if next_step >= self.n_steps:
             return RobotAction.wait()
         if who == 1:
-            text = fill(
-                choose(templates("robot")[Move.ASK.spec.template_for(())], rng),
-                steps=describe_steps(self.task, (next_step,), rng),
-            )
+            text = self.words.line(Move.ASK, (), (next_step,), rng)
             return RobotAction.say(Move.ASK, text, human_steps=(next_step,))
         if physical < self.n_steps:
             return RobotAction.do(physical)
@@ -183,6 +189,7 @@ class AllocatorEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         episode_seed = int(self.np_random.integers(2**31)) if seed is None else seed
+        self.decoder.reset()
         return self.encoder(self.sim.reset(episode_seed)), {}
 
     def step(

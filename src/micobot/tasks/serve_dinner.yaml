@@ -56,7 +56,7 @@ objects:
   - {name: sponge, on: sink, aliases: [dishcloth, scrubber]}
   - {name: tablecloth, on: cupboard, aliases: [table cloth, cloth]}
   - {name: plates, on: cupboard, aliases: [dinner plates, dishes, plate]}
-  - {name: cutlery, on: cupboard, aliases: [silverware, knives and forks, forks]}
+  - {name: cutlery, on: cupboard, aliases: [silverware, knives and forks, forks], plural: false}
   - {name: napkins, on: cupboard, aliases: [napkin, serviettes], states: {folded: false}}
   - {name: wine_glasses, on: cupboard, aliases: [wine glass, wineglasses]}
   - {name: water_glasses, on: cupboard, aliases: [water glass, tumblers, glasses]}

@@ -48,7 +48,7 @@ confirm:
   - "Sorry, to be sure I understood: you'll {steps}, right?"
   - "Did I get that right: you'll {steps}?"
   - "Let me make sure: you'll {steps} yourself?"
-  - "Just so I don't get it wrong: you're taking care of {steps}?"
+  - "Just so I don't get it wrong: you'll {steps} yourself, then?"
 answer:
   - "Next we need to {steps}."
   - "The next step is to {steps}."

@@ -1,0 +1,728 @@
+# People's lines to the robot, labelled with what they mean (issue 15), a third corpus.
+# Written by a third author in six voices (older adults, non-native speakers, teenagers
+# texting, busy parents, British/Australian/Irish colloquial, engineers), who saw neither
+# the parser, nor the simulated person's phrase bank, nor the other corpora: only the task
+# files. 16 kinds, 45 lines each; dev may guide the parser, test is held out and only
+# measured. A line that is also in another corpus keeps that corpus's split.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: older, task: pour_package, pending: [1], next: 1, text: "Yes, I can fetch the bowl from the kitchen, that's no trouble at all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: nonnative, task: pour_package, pending: [2], next: 1, text: "Okay, I go and bring the pouch.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: teen, task: pour_package, pending: [], next: 1, text: "can u grab the bowl from the kitchen", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: parent, task: pour_package, pending: [3], next: 3, text: "Yep, getting the scissors now.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl and the packet meself.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: technical, task: pour_package, pending: [4], next: 4, text: "Confirmed. I will cut the package open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: older, task: pour_package, pending: [], next: 3, text: "Would you be so kind as to bring the scissors through from the kitchen?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: nonnative, task: pour_package, pending: [5], next: 5, text: "Yes, I pour it in the bowl now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: teen, task: pour_package, pending: [1], next: 1, text: "ok getting the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: parent, task: pour_package, pending: [], next: 5, text: "You pour it. Go.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: colloquial, task: pour_package, pending: [2], next: 2, text: "Go on then, I'll bring the bag of stuff over.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: technical, task: pour_package, pending: [], next: 1, text: "Request: transport the bowl to the coffee table.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: older, task: pour_package, pending: [4], next: 4, text: "Certainly, I shall open it for you.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: nonnative, task: pour_package, pending: [], next: 4, text: "I will open the package, I have the scissors in hand.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: teen, task: pour_package, pending: [3], next: 3, text: "sure ill get the scissors", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "Fine, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: colloquial, task: assemble_car, pending: [], next: 1, text: "Fetch us the wheels off the shelf, would you?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "Acknowledged. Mounting the wheels now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: older, task: assemble_car, pending: [], next: 3, text: "I think I'll go and get the drill myself, if that's all right.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: nonnative, task: assemble_car, pending: [2], next: 2, text: "Yes, I take the wheels to the table.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: teen, task: assemble_car, pending: [], next: 5, text: "go get the hex bit pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [6], next: 6, text: "Yeah, I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: colloquial, task: assemble_car, pending: [7], next: 7, text: "Right, I'll do the windscreen.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: technical, task: assemble_car, pending: [], next: 8, text: "I will install the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: older, task: assemble_car, pending: [3], next: 3, text: "Yes, I can bring the drill over, dear.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: nonnative, task: assemble_car, pending: [], next: 1, text: "Please you bring the box with the parts.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "ok doing the seats", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [], next: 2, text: "Bring the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: colloquial, task: assemble_car, pending: [5], next: 5, text: "Sure, I'll nip over and grab the hex bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: technical, task: assemble_car, pending: [1], next: 1, text: "Affirmative. Retrieving the parts tray from the shelf.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: older, task: pack_gift_box, pending: [1], next: 1, text: "Oh yes, I can fold that little flap down.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: nonnative, task: pack_gift_box, pending: [], next: 2, text: "You put the paper inside the box, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: pack_gift_box, pending: [3], next: 3, text: "ya ill put the car in", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "Yep, lid's going on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: colloquial, task: pack_gift_box, pending: [], next: 5, text: "Grab us the ribbons from the console.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: technical, task: pack_gift_box, pending: [6], next: 6, text: "Confirmed. I will wrap the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: older, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape bit myself, I rather enjoy it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: nonnative, task: pack_gift_box, pending: [8], next: 8, text: "Yes, I put the bow on top.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: teen, task: pack_gift_box, pending: [], next: 1, text: "can u fold the flap", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "Sure, tissue's going in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: colloquial, task: pack_gift_box, pending: [], next: 3, text: "Pop the little car in the box for us.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: technical, task: pack_gift_box, pending: [5], next: 5, text: "Acknowledged, retrieving the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: older, task: pack_gift_box, pending: [], next: 8, text: "Would you place the bow on the lid for me, please?", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: plain, speaker: nonnative, task: pack_gift_box, pending: [], next: 4, text: "I close the box with the lid, is easy for me.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "k doing the tape", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: parent, task: pour_package, pending: [1], next: 1, text: "Sure thing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: colloquial, task: pour_package, pending: [2], next: 1, text: "Too right, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: technical, task: pour_package, pending: [3], next: 3, text: "Negative.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: older, task: pour_package, pending: [4], next: 4, text: "Oh, by all means.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: pour_package, pending: [5], next: 5, text: "No, no. Not me.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: teen, task: pour_package, pending: [1], next: 1, text: "yeh fr", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Nope.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: colloquial, task: pour_package, pending: [3], next: 3, text: "Yeah, go on, I'll grab them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: technical, task: pour_package, pending: [2], next: 2, text: "Affirmative.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: older, task: pour_package, pending: [1], next: 1, text: "I'm afraid not, dear.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "Yes yes, of course.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: teen, task: pour_package, pending: [5], next: 5, text: "nah", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: parent, task: pour_package, pending: [2], next: 1, text: "Uh-huh.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: colloquial, task: pour_package, pending: [4], next: 4, text: "Not on your life.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: technical, task: pour_package, pending: [5], next: 5, text: "Roger, wilco.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: older, task: assemble_car, pending: [1], next: 1, text: "Why, certainly.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: assemble_car, pending: [2], next: 2, text: "Okay, no problem.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "bet", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "Mm-hm, yep.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: colloquial, task: assemble_car, pending: [5], next: 5, text: "Nah, mate.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: technical, task: assemble_car, pending: [6], next: 6, text: "Negative on that.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: older, task: assemble_car, pending: [7], next: 7, text: "Heavens, no.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: assemble_car, pending: [8], next: 8, text: "Yes, sure, sure.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [1], next: 1, text: "nope", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: parent, task: assemble_car, pending: [2], next: 1, text: "Yeah yeah.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: colloquial, task: assemble_car, pending: [3], next: 3, text: "Sound.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "Affirmative, commencing.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: older, task: assemble_car, pending: [5], next: 5, text: "Oh, absolutely.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: nonnative, task: assemble_car, pending: [6], next: 6, text: "No, sorry.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "hell no", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Yup.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: colloquial, task: pack_gift_box, pending: [2], next: 2, text: "Grand, yeah.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: technical, task: pack_gift_box, pending: [3], next: 3, text: "That is a no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: older, task: pack_gift_box, pending: [4], next: 4, text: "Indeed, I'd be glad to.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: pack_gift_box, pending: [5], next: 5, text: "Is ok, yes.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "ye ye", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "No way.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: colloquial, task: pack_gift_box, pending: [8], next: 8, text: "Not a chance.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: technical, task: pack_gift_box, pending: [1], next: 1, text: "Yes. Proceeding.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: older, task: pack_gift_box, pending: [2], next: 2, text: "Most certainly not.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: nonnative, task: pack_gift_box, pending: [3], next: 3, text: "Of course, yes.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "yesss 👍", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Nuh-uh.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: colloquial, task: pack_gift_box, pending: [6], next: 6, text: "Ah go on so, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: technical, task: pack_gift_box, pending: [8], next: 8, text: "Copy, will do.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: older, task: pour_package, pending: [1], next: 1, text: "I'm afraid my hip is playing up today, I'd rather not walk to the kitchen.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pour_package, pending: [2], next: 1, text: "I am busy with phone now, cannot.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: teen, task: pour_package, pending: [3], next: 3, text: "cant rn im in a game", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Can't, I've got the baby on my hip.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: pour_package, pending: [5], next: 5, text: "I'd love to but me hands are full.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: technical, task: pour_package, pending: [1], next: 1, text: "That request conflicts with my current task. Declined.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: older, task: pour_package, pending: [3], next: 3, text: "I'd really prefer to stay seated, if it's all the same to you.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pour_package, pending: [4], next: 4, text: "My hand is hurt, I cannot use the scissor.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: teen, task: pour_package, pending: [2], next: 2, text: "maybe later tbh", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Later. I'm on a call.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: pour_package, pending: [1], next: 1, text: "I'm knackered, love, I'll pass on that one.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: technical, task: pour_package, pending: [4], next: 4, text: "I lack the bandwidth for that right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: older, task: pour_package, pending: [2], next: 2, text: "Oh, I'm rather tired just now, I'll have to beg off that one.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pour_package, pending: [5], next: 5, text: "I am eating now, after maybe.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: pour_package, pending: [4], next: 4, text: "ugh i just did my nails 💅 pass", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "Can't, I'm stirring the pasta.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: assemble_car, pending: [2], next: 2, text: "I'm wrecked, I'll sit that one out, mate.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: technical, task: assemble_car, pending: [3], next: 3, text: "I'm unavailable for the next ten minutes.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: older, task: assemble_car, pending: [4], next: 4, text: "My eyes aren't what they used to be for that fiddly work, I'm afraid.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: nonnative, task: assemble_car, pending: [5], next: 5, text: "I don't know where is it, I cannot find.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "im literally so tired rn", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [7], next: 7, text: "Not now, kid's screaming.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: assemble_car, pending: [8], next: 8, text: "I'll give that one a miss, ta.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "I'd have to decline; my wrist is strained.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: older, task: assemble_car, pending: [1], next: 1, text: "I'm terribly sorry, but I really must sit this one out.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: nonnative, task: assemble_car, pending: [6], next: 6, text: "This is too small for my fingers, I am not good.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "pass lol", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [3], next: 3, text: "Maybe later, I'm swamped.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: assemble_car, pending: [5], next: 5, text: "Ah, I'm after sitting down, can't be bothered.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: technical, task: assemble_car, pending: [8], next: 8, text: "I'll have to defer that until after my meeting.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: older, task: pack_gift_box, pending: [1], next: 1, text: "I'd love to help, but my arthritis makes folding rather painful.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pack_gift_box, pending: [2], next: 2, text: "I am cooking, I cannot come now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [3], next: 3, text: "cant im on ft w my bf", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "Can't, changing a diaper.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: pack_gift_box, pending: [5], next: 5, text: "I'm not arsed walking over there, sorry.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: technical, task: pack_gift_box, pending: [6], next: 6, text: "Knot-tying is outside my skill set. Decline.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: older, task: pack_gift_box, pending: [7], next: 7, text: "I'm rather all thumbs with tape, I'd best not.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pack_gift_box, pending: [8], next: 8, text: "Later. Now I am tired.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "bruh im doing hw", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "Hold on— actually I can't, the oven's beeping.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: colloquial, task: pack_gift_box, pending: [4], next: 4, text: "I'll give that a skip, I've a cuppa on the go.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: technical, task: pack_gift_box, pending: [5], next: 5, text: "I must decline; I'm mid-compile.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: older, task: pack_gift_box, pending: [6], next: 6, text: "I'm sorry, dear, I simply haven't the strength in my fingers for that today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: nonnative, task: pack_gift_box, pending: [7], next: 7, text: "I have to go outside now, sorry.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "rather not ngl", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pour_package, pending: [1], next: 1, text: "Ugh, fine. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pour_package, pending: [2], next: 2, text: "Suppose I'll have to, won't I.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pour_package, pending: [3], next: 3, text: "Fine. Under protest.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: older, task: pour_package, pending: [4], next: 4, text: "Well, I suppose if nobody else is going to, I'd better open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: pour_package, pending: [5], next: 5, text: "Okay okay, I do it, but I don't like.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: teen, task: pour_package, pending: [1], next: 1, text: "omg fine 🙄", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Oh sure, let me just drop everything. Not happening.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pour_package, pending: [3], next: 3, text: "Yeah, right, and I'll do the dishes after too, shall I? Dream on.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pour_package, pending: [4], next: 4, text: "Oh, excellent plan, I'll clear my calendar. That's a hard pass.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: older, task: pour_package, pending: [5], next: 5, text: "Oh, very well, if I must.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: pour_package, pending: [1], next: 1, text: "Always me, always me. Okay, I bring.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: teen, task: pour_package, pending: [3], next: 3, text: "wow love being ur servant. ok", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Fine, whatever, give me a second.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pour_package, pending: [5], next: 5, text: "Oh aye, sure, I'll pour it and fan you while I'm at it. Not a hope.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pour_package, pending: [2], next: 2, text: "Grudgingly affirmative.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: older, task: assemble_car, pending: [1], next: 1, text: "Oh, I suppose my poor knees can manage one more trip.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: assemble_car, pending: [2], next: 2, text: "Hmm. Okay. If I must.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "sure bc i have nothing better to do 🙃 jk ill get it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "Yes, fine, I'll do the wheels. Happy?", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: assemble_car, pending: [5], next: 5, text: "Ah brilliant, hunting for a tiny bit under the sofa, my favourite. Not likely.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: technical, task: assemble_car, pending: [6], next: 6, text: "Wonderful, another manual intervention. Fine, swapping it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: older, task: assemble_car, pending: [7], next: 7, text: "Oh, of course, because I have such steady hands at my age. I think not.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: assemble_car, pending: [8], next: 8, text: "Okay... but after this, I sit.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "yeah sure lemme just do ur whole job lmao. no.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "Fine. Fine! Getting it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: assemble_car, pending: [2], next: 2, text: "Go on then, twist my arm.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: technical, task: assemble_car, pending: [3], next: 3, text: "Oh yes, my life's ambition: fetching drills. Declined.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: older, task: assemble_car, pending: [6], next: 6, text: "Oh, I'll try, though goodness knows these little parts vex me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: assemble_car, pending: [7], next: 7, text: "Okay, I do. But you owe me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "ughhh ok ok", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Fine, I'll fold it, whatever.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pack_gift_box, pending: [2], next: 2, text: "I'd rather not, but go on, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pack_gift_box, pending: [3], next: 3, text: "Sure, I'll place it. Not like I had plans.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: older, task: pack_gift_box, pending: [4], next: 4, text: "Oh, must I? Very well then, dear.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: pack_gift_box, pending: [5], next: 5, text: "Why always me walk? Okay, okay, I bring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "oh yay my fav thing ever, tying bows. not doing it", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "Oh great, sticky tape, just what I needed today. Nope.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pack_gift_box, pending: [8], next: 8, text: "Yeah grand, I'll do it, don't go on about it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pack_gift_box, pending: [1], next: 1, text: "Outstanding. Another trivial fold. Fine, executing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: older, task: pack_gift_box, pending: [3], next: 3, text: "Oh, I suppose it won't put itself in the box, will it. All right.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: nonnative, task: pack_gift_box, pending: [4], next: 4, text: "Lid again me? Okay. Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [5], next: 5, text: "sure let me walk alllll the way over there 🙄 ... fine", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "Oh yeah, I'll just wrap it with my third hand. Not happening.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: colloquial, task: pack_gift_box, pending: [7], next: 7, text: "Ah sure, why not, it's not like I've a life.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: technical, task: pack_gift_box, pending: [2], next: 2, text: "Fantastic, tissue paper, the pinnacle of engineering. Pass.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: older, task: pour_package, pending: [], next: 1, text: "Would you pass me the bowl, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: nonnative, task: pour_package, pending: [2], next: 2, text: "Me? Okay, yes, I bring it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: teen, task: pour_package, pending: [3], next: 3, text: "u do it im not getting up", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [], next: 3, text: "Hand me the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: pour_package, pending: [5], next: 5, text: "You pour it, I'm not touching that, I'll only spill it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: technical, task: pour_package, pending: [1], next: 1, text: "Me? Fine, I'll fetch it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: older, task: pour_package, pending: [], next: 2, text: "Could you bring the packet over for me, dear?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "Not me, you. You bring the scissor.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pour_package, pending: [4], next: 4, text: "wait me?? ok fine ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [], next: 5, text: "Pour it for me, would you.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "Give us the dish, would ya.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: technical, task: pour_package, pending: [2], next: 2, text: "You're better placed for that. You fetch it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: older, task: pour_package, pending: [4], next: 4, text: "Oh, you mean me? Why yes, of course I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: nonnative, task: pour_package, pending: [], next: 3, text: "Bring me the cutting thing, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pour_package, pending: [5], next: 5, text: "ur the robot, u pour it", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [], next: 2, text: "Pass me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: assemble_car, pending: [1], next: 1, text: "Who, me? Ah, go on, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: technical, task: assemble_car, pending: [3], next: 3, text: "Assign that to yourself. You get the drill.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: older, task: assemble_car, pending: [], next: 3, text: "Could you fetch the drill for me, please?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: nonnative, task: assemble_car, pending: [4], next: 4, text: "Me put the wheels? Okay, I try.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: teen, task: assemble_car, pending: [], next: 5, text: "find me the hex thingy pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "You get it. I'm not crawling around for that.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: assemble_car, pending: [6], next: 6, text: "Me, swap it? Yeah alright.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: technical, task: assemble_car, pending: [], next: 1, text: "Retrieve the tray for me.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: older, task: assemble_car, pending: [7], next: 7, text: "Oh, you'd like me to do the windscreen? Very well.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: nonnative, task: assemble_car, pending: [2], next: 2, text: "You go, you bring the wheels, my leg is bad.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "me?? the seats?? ok", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [], next: 5, text: "Bring me the bit. The hex one.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: assemble_car, pending: [3], next: 3, text: "You fetch it, I'm not going near that shelf.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: technical, task: assemble_car, pending: [1], next: 1, text: "Negative for me; you bring it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: older, task: pack_gift_box, pending: [], next: 5, text: "Would you be a dear and bring me the ribbons?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: nonnative, task: pack_gift_box, pending: [1], next: 1, text: "You fold, not me. I watch.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "me?? fine ill put the tissue in", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: parent, task: pack_gift_box, pending: [], next: 3, text: "Put the car in for me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: pack_gift_box, pending: [5], next: 5, text: "You grab it, I'm not walking over there.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: technical, task: pack_gift_box, pending: [4], next: 4, text: "Me? Understood, lidding it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: older, task: pack_gift_box, pending: [], next: 8, text: "Could you set the bow on the lid for me?", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: nonnative, task: pack_gift_box, pending: [3], next: 3, text: "You put car, I don't touch, I will break.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [], next: 5, text: "get me the ribbon thing", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "You do it. I'm not touching the bow, I'll crush it.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: colloquial, task: pack_gift_box, pending: [6], next: 6, text: "Me? Wrap it? Go on then.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap for me.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: older, task: pack_gift_box, pending: [7], next: 7, text: "Oh, is that meant for me? Well, yes, I'll cut a bit of tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: nonnative, task: pack_gift_box, pending: [2], next: 2, text: "Why me? You do it, you have arms.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [], next: 2, text: "put the tissue paper in for me", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: partial, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. Just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: colloquial, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the packet, but the bowl can wait.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: technical, task: pour_package, pending: [3, 4], next: 3, text: "I'll handle the cutting. Fetching the scissors is not my concern.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: older, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the bowl, dear, but that packet's a bit heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: nonnative, task: pour_package, pending: [4, 5], next: 4, text: "I open it, yes. Pour, I don't know.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: teen, task: pour_package, pending: [2, 3], next: 2, text: "ill get the bag but not the scissors", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: parent, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll open it. That's it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: colloquial, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll fetch the scissors, but I'm not carrying the bowl or the bag.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: technical, task: pour_package, pending: [4, 5], next: 4, text: "I accept the opening. The pour I decline.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: older, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the bowl and the bag, but I'd rather not handle scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: nonnative, task: pour_package, pending: [1, 2], next: 1, text: "Only bowl I can bring.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "ok ill cut it open but im not fetching anything", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: parent, task: pour_package, pending: [2, 3], next: 2, text: "Scissors, yes. Bag, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: colloquial, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring, not the cutting.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: technical, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll take the first two items. Not the scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: older, task: assemble_car, pending: [1, 2], next: 1, text: "I can carry the tray, but the wheels would be a second trip I can't face.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: nonnative, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Wheels and drill, okay. The tray, no.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "ill do the seats only", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit. Not looking for it though.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: colloquial, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels, but I'm not fetching the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: technical, task: assemble_car, pending: [7, 8], next: 7, text: "Window: accepted. Seats: rejected.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: older, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I can change the bit, but the window and the seats are too much for me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: nonnative, task: assemble_car, pending: [2, 3], next: 2, text: "The drill I bring. Wheels, not.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [4, 5, 6], next: 4, text: "wheels yes the hex stuff no", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, fine. Wheels, no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: colloquial, task: assemble_car, pending: [5, 6, 7], next: 5, text: "I'll do the bit swap and the windscreen, but I'm not hunting for the bit.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: technical, task: assemble_car, pending: [4, 5], next: 4, text: "I'll mount the wheels. Bit retrieval, declined.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: older, task: assemble_car, pending: [7, 8], next: 7, text: "I'll see to the seats, but I'd rather not attempt the window.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: nonnative, task: assemble_car, pending: [3, 4], next: 3, text: "I only bring drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [1, 2, 3], next: 1, text: "only the tray ok", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car, yes. Tissue, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: colloquial, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll pop the lid on, the ribbon can wait.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: technical, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap. Taping is out of scope for me.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: older, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap, but that tissue paper always tears on me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: nonnative, task: pack_gift_box, pending: [5, 6], next: 5, text: "I bring ribbons. Wrap, no, I am bad.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill put the car in but not the paper", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape, fine. Not the bow.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: colloquial, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll fetch the ribbons but I'm not doing the lid.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: technical, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll execute the fold only.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: older, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "I'd be glad to do the tape, but not the fetching or the wrapping.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: nonnative, task: pack_gift_box, pending: [3, 4], next: 3, text: "The lid, okay. The car, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "ill wrap it n do tape but thats it", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "Lid only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: colloquial, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll stick the bow on, not faffing with tape.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: technical, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Accept lid and wrap. Ribbon retrieval, no.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: split, speaker: older, task: pour_package, pending: [], next: 1, text: "Perhaps you could bring the bowl, and I'll see to everything else.", act: propose_split, robot: [1], human: [2, 3, 4, 5]}
+  - {split: test, kind: split, speaker: nonnative, task: pour_package, pending: [], next: 1, text: "You bring bowl and packet, I do the rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: teen, task: pour_package, pending: [], next: 3, text: "u get the scissors n ill cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: parent, task: pour_package, pending: [4], next: 4, text: "I'll cut it if you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "I'll do the lot, you put your feet up.", act: volunteer, robot: [], human: [1, 2, 3, 4, 5]}
+  - {split: test, kind: split, speaker: technical, task: pour_package, pending: [], next: 2, text: "Proposal: you fetch the package and scissors; I handle everything after that.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: older, task: pour_package, pending: [1, 2], next: 1, text: "I'll fetch the bowl if you'd be so good as to bring the packet.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: nonnative, task: pour_package, pending: [], next: 3, text: "You do everything, I am tired today.", act: request_robot, robot: [3, 4, 5], human: []}
+  - {split: dev, kind: split, speaker: teen, task: pour_package, pending: [], next: 1, text: "u do the bowl and bag ill do scissors and cutting and u pour", act: propose_split, robot: [1, 2, 5], human: [3, 4]}
+  - {split: test, kind: split, speaker: parent, task: pour_package, pending: [], next: 4, text: "I'll cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: colloquial, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open if you fetch the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: technical, task: pour_package, pending: [], next: 1, text: "Division of labour: you handle transport of the bowl; I handle the remainder.", act: propose_split, robot: [1], human: [2, 3, 4, 5]}
+  - {split: dev, kind: split, speaker: older, task: pour_package, pending: [], next: 2, text: "If you bring the scissors, I'll fetch the packet myself and open it.", act: propose_split, robot: [3], human: [2, 4]}
+  - {split: test, kind: split, speaker: nonnative, task: pour_package, pending: [1, 2], next: 1, text: "I bring the packet, you bring the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: teen, task: pour_package, pending: [], next: 1, text: "ill do everything except the pour, thats ur job", act: propose_split, robot: [5], human: [1, 2, 3, 4]}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [], next: 1, text: "You get the tray and wheels, I'll do the rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Fetch the drill and I'll sort the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: technical, task: assemble_car, pending: [], next: 5, text: "Bit retrieval: you. Bit installation and remaining assembly: me.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: older, task: assemble_car, pending: [], next: 5, text: "If you'd fetch the little hex bit, I'll see to fitting it and everything after.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: nonnative, task: assemble_car, pending: [], next: 1, text: "You bring tray, wheels, drill and bit, I do all the building.", act: propose_split, robot: [1, 2, 3, 5], human: [4, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: teen, task: assemble_car, pending: [3, 4], next: 3, text: "ill do wheels if u grab the drill", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [], next: 2, text: "You bring the wheels, I'll grab the drill.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: colloquial, task: assemble_car, pending: [], next: 1, text: "I'll do the lot meself, don't worry.", act: volunteer, robot: [], human: [1, 2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: technical, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Accept tray and drill. Wheels are yours.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: split, speaker: older, task: assemble_car, pending: [], next: 1, text: "I'll bring the tray, dear, if you would fetch the wheels and the drill.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: nonnative, task: assemble_car, pending: [], next: 4, text: "I put wheels, you search the small bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: teen, task: assemble_car, pending: [], next: 1, text: "u do all of it lol", act: request_robot, robot: [1, 2, 3, 4, 5, 6, 7, 8], human: []}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "Find it and I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Tell you what, you grab the drill and the hex bit, and I'll do the rest.", act: propose_split, robot: [3, 5], human: [4, 6, 7, 8]}
+  - {split: test, kind: split, speaker: technical, task: assemble_car, pending: [], next: 6, text: "I'll take everything from here.", act: volunteer, robot: [], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: older, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap and put the tissue in, and perhaps you could pop the car in after.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: nonnative, task: pack_gift_box, pending: [], next: 4, text: "I close lid, you bring ribbon.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: teen, task: pack_gift_box, pending: [], next: 1, text: "u fold it n ill do the rest", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons, I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: colloquial, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap it if you fetch the ribbon.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: technical, task: pack_gift_box, pending: [], next: 7, text: "I tape, you place the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: older, task: pack_gift_box, pending: [], next: 1, text: "Would you mind doing everything, dear? I'm quite worn out.", act: request_robot, robot: [1, 2, 3, 4, 5, 6, 7, 8], human: []}
+  - {split: test, kind: split, speaker: nonnative, task: pack_gift_box, pending: [], next: 2, text: "You put paper and car, I do lid and all after.", act: propose_split, robot: [2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do the paper u do the car", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: parent, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap and tape, you do the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: colloquial, task: pack_gift_box, pending: [], next: 1, text: "You fold, I'll stick the paper in, then you pop the car in.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: technical, task: pack_gift_box, pending: [], next: 4, text: "Lid: me. Ribbon fetch: you. Wrap, tape: me. Bow: you.", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: dev, kind: split, speaker: older, task: pack_gift_box, pending: [], next: 1, text: "I think I'll manage the whole thing myself today.", act: volunteer, robot: [], human: [1, 2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: nonnative, task: pack_gift_box, pending: [4], next: 4, text: "I do lid if you bring ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: teen, task: pack_gift_box, pending: [], next: 5, text: "grab the ribbons n do the bow, ill do everything else", act: propose_split, robot: [5, 8], human: [6, 7]}
+  - {split: dev, kind: correction, speaker: parent, task: pour_package, pending: [1], next: 1, text: "Yeah I'll get— no, you get it, I've got the baby.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: colloquial, task: pour_package, pending: [2], next: 2, text: "No, hang on, I'll fetch it meself.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: technical, task: pour_package, pending: [3], next: 3, text: "Negative. Correction: affirmative, I'll retrieve them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: older, task: pour_package, pending: [], next: 1, text: "Would you fetch the bowl— oh, no, the packet, I mean, the packet.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: nonnative, task: pour_package, pending: [4], next: 4, text: "Yes I open— ah, no, sorry, my hand, I cannot.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [5], next: 5, text: "ya ill pour it wait nvm u do it", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: pour_package, pending: [], next: 1, text: "Bring me the bowl— the scissors. Scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: colloquial, task: pour_package, pending: [1, 2], next: 1, text: "I'll do both— actually, just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: technical, task: pour_package, pending: [], next: 1, text: "You take the bowl. Correction: I take the bowl, you take the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: older, task: pour_package, pending: [5], next: 5, text: "Oh, I'll pour it, I'm sure— no, on second thought, my hands shake so, you'd better.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "No... okay, yes, I bring.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [], next: 1, text: "can u get the bag actually no the bowl", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: pour_package, pending: [4], next: 4, text: "No— wait. Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: colloquial, task: pour_package, pending: [2], next: 1, text: "You grab the packet— ah no, leave it, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: technical, task: pour_package, pending: [], next: 2, text: "I'll fetch the package. Amend: you fetch it.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: older, task: assemble_car, pending: [1], next: 1, text: "Yes, I'll get the tray— oh dear, no, my back. Would you?", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: nonnative, task: assemble_car, pending: [], next: 2, text: "You bring wheels— no, drill. Drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "nah— ok fine ill do it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "You get it— no, I'm up anyway, I'll grab them.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: colloquial, task: assemble_car, pending: [], next: 7, text: "I'll do the seats— no, sorry, the windscreen, I meant the windscreen.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: technical, task: assemble_car, pending: [5], next: 5, text: "Affirmative— correction, negative. You locate the bit.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: older, task: assemble_car, pending: [6], next: 6, text: "Oh, I couldn't possibly— well, actually, yes, I think I can manage it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: nonnative, task: assemble_car, pending: [3, 4], next: 3, text: "I bring drill and put wheels— no, only wheels, you bring drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [], next: 1, text: "get the wheels wait no the tray", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: assemble_car, pending: [8], next: 8, text: "Can't— ugh, fine, yes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "I'll grab the drill— actually, you grab it, I'm shattered.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: technical, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both. Revision: window only.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: older, task: assemble_car, pending: [], next: 5, text: "Could you fetch the wheels— no, silly me, I mean that little hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: nonnative, task: assemble_car, pending: [2], next: 2, text: "No, I not— okay, yes, I bring.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "ok ill swap it... wait nah u do it", act: reject, robot: [6], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "I've got it— no, you do it, I'm on the phone.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: colloquial, task: pack_gift_box, pending: [], next: 2, text: "Pop the car in— no, tissue first, tissue.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: technical, task: pack_gift_box, pending: [3], next: 3, text: "Declined. Retracting that — accepted.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: older, task: pack_gift_box, pending: [4], next: 4, text: "I'll put the lid on— oh, no, wait, you'd better, my fingers are stiff.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: correction, speaker: nonnative, task: pack_gift_box, pending: [], next: 5, text: "I bring ribbons— no, you bring, please.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "nope. ok wait yes ill wrap it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do both. No— just the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: colloquial, task: pack_gift_box, pending: [], next: 8, text: "I'll stick the bow on— ah no, you do it, ta.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap. Correction: I fold the flap.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: older, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue, and— no, actually, the car as well, both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: correction, speaker: nonnative, task: pack_gift_box, pending: [8], next: 8, text: "You put bow— ah no, I do it, you drop maybe.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: teen, task: pack_gift_box, pending: [], next: 2, text: "put the paper in— wait no the car", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "You get— no, never mind, I'll grab the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: colloquial, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid and the ribbons— actually, just the lid, you fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: technical, task: pack_gift_box, pending: [6], next: 6, text: "I'll wrap it. Amendment: I'll pass on that.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: question, speaker: older, task: pour_package, pending: [1], next: 1, text: "Which bowl would you like, dear, the blue one or the white?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pour_package, pending: [], next: 1, text: "Where is the packet now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pour_package, pending: [3], next: 3, text: "wait where r the scissors", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pour_package, pending: [], next: 2, text: "How long will this take?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: colloquial, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: pour_package, pending: [], next: 3, text: "What is your success rate on pick-and-place?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: pour_package, pending: [5], next: 5, text: "Should I pour all of it in, or just a little?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pour_package, pending: [], next: 4, text: "The scissors, where you put them?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pour_package, pending: [], next: 1, text: "what r we even making lol", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Is the bag in the kitchen?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: pour_package, pending: [], next: 5, text: "Is the bowl big enough for the whole lot?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: pour_package, pending: [], next: 1, text: "What's the total step count for this task?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: pour_package, pending: [], next: 4, text: "Is it the top of the packet I'm meant to cut, or the side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "Why I need scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pour_package, pending: [], next: 5, text: "can u even pour without spilling", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 1, text: "Where's the tray?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: assemble_car, pending: [2], next: 2, text: "Which shelf are the wheels on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: assemble_car, pending: [], next: 5, text: "What size is the hex bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: assemble_car, pending: [], next: 4, text: "How many wheels ought there to be, dear?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: assemble_car, pending: [6], next: 6, text: "How I change the bit? Which way?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: assemble_car, pending: [], next: 7, text: "does the window go on before the seats", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: assemble_car, pending: [], next: 8, text: "How many seats are there, then?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: assemble_car, pending: [5], next: 5, text: "Where was the bit last observed?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: assemble_car, pending: [], next: 1, text: "Is the tray terribly heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: assemble_car, pending: [], next: 6, text: "Why you cannot put the bit yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "how long does the wheels part take", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 2, text: "Are all four wheels there?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: assemble_car, pending: [7], next: 7, text: "Which way round does the windscreen go?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: assemble_car, pending: [], next: 8, text: "Are the seats torque-sensitive?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: pack_gift_box, pending: [1], next: 1, text: "Which flap do you mean, the long one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pack_gift_box, pending: [], next: 2, text: "The paper, how much I put?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pack_gift_box, pending: [], next: 3, text: "is the car going in the box or nah", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "Where's the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: pack_gift_box, pending: [], next: 5, text: "Where'd the ribbons get to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: pack_gift_box, pending: [6], next: 6, text: "How many wraps are required?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: pack_gift_box, pending: [], next: 7, text: "How much tape would you like on it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pack_gift_box, pending: [8], next: 8, text: "Where I put the bow, the middle?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pack_gift_box, pending: [], next: 1, text: "whats left to do", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pack_gift_box, pending: [], next: 6, text: "Is this gonna take long?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: colloquial, task: pack_gift_box, pending: [2], next: 2, text: "D'you want the tissue scrunched or flat?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: technical, task: pack_gift_box, pending: [], next: 4, text: "What is the remaining task sequence?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: older, task: pack_gift_box, pending: [], next: 8, text: "What colour is the bow meant to be, do you know?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nonnative, task: pack_gift_box, pending: [], next: 5, text: "Ribbons are where? I don't see.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "wheres the tape", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 1, text: "Bowl's already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pour_package, pending: [], next: 2, text: "I've brought the packet over already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: pour_package, pending: [], next: 3, text: "Status: scissors are on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: pour_package, pending: [4], next: 4, text: "I've opened it, dear, it was easier than I expected.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: pour_package, pending: [], next: 5, text: "You spill some on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pour_package, pending: [], next: 1, text: "u dropped the bowl lmao", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 3, text: "Scissors aren't in the kitchen.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pour_package, pending: [], next: 2, text: "The bag's got a hole in it, mind.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: pour_package, pending: [], next: 5, text: "Pour complete.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: pour_package, pending: [], next: 1, text: "I believe the bowl is in the cupboard, not on the counter.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: pour_package, pending: [], next: 3, text: "I already put scissors there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pour_package, pending: [], next: 4, text: "its open already", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 2, text: "You knocked the packet off the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pour_package, pending: [], next: 5, text: "That's it poured, all done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: pour_package, pending: [], next: 1, text: "Observation: you missed the table edge; the bowl is on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: assemble_car, pending: [], next: 1, text: "I've put the tray on the table for you.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: assemble_car, pending: [], next: 2, text: "One wheel is missing, I see only three.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: assemble_car, pending: [], next: 3, text: "drill's dead btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: assemble_car, pending: [], next: 4, text: "Wheels are on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: assemble_car, pending: [], next: 5, text: "The hex bit's in me pocket, I had it all along.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: assemble_car, pending: [], next: 5, text: "You failed the grasp on the bit. It's under the console.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: assemble_car, pending: [], next: 6, text: "I've changed the bit over now, I think it's in properly.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: assemble_car, pending: [], next: 7, text: "Window is finish.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: assemble_car, pending: [], next: 8, text: "seats done", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: assemble_car, pending: [], next: 2, text: "You dropped a wheel.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Drill's on the table already, sorted.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: assemble_car, pending: [], next: 4, text: "Wheel assembly complete; all four torqued.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: assemble_car, pending: [], next: 1, text: "I'm afraid the tray's rather wobbly on that shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: assemble_car, pending: [], next: 7, text: "The screw for window is broken.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: assemble_car, pending: [], next: 5, text: "the bit is literally right there on the side table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pack_gift_box, pending: [], next: 2, text: "Tissue's in, no bother.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: pack_gift_box, pending: [], next: 3, text: "The car is in the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: pack_gift_box, pending: [], next: 4, text: "I've popped the lid on, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: pack_gift_box, pending: [], next: 5, text: "You drop the ribbons on floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [], next: 6, text: "wrapped it already", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 7, text: "Out of tape.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pack_gift_box, pending: [], next: 8, text: "You've knocked the bow on the floor, ya muppet.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: technical, task: pack_gift_box, pending: [], next: 2, text: "Your gripper tore the tissue paper.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: older, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are on the little table by the door, I saw them earlier.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nonnative, task: pack_gift_box, pending: [], next: 3, text: "The car is already inside, I put.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [], next: 4, text: "lid doesnt fit lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 6, text: "Ribbon's tied.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: colloquial, task: pack_gift_box, pending: [], next: 7, text: "Tape's on, all done there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "The flap tab is torn; folding may be unreliable.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: older, task: pour_package, pending: [1], next: 1, text: "Righto, I'll toddle off and fetch the dish.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: nonnative, task: pour_package, pending: [], next: 2, text: "Hey robot, you go bring the bag, ya?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [3], next: 3, text: "kk omw to get em", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: parent, task: pour_package, pending: [], next: 1, text: "Grab the bowl, bud.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: colloquial, task: pour_package, pending: [4], next: 4, text: "Yeah, I'll have a go at it, no bother.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: technical, task: pour_package, pending: [], next: 5, text: "Go ahead and dump it in the bowl.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: older, task: pour_package, pending: [2], next: 2, text: "Oh, go on then, I'll nip and get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: nonnative, task: pour_package, pending: [], next: 3, text: "Scissor, you get, okay?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [], next: 4, text: "lemme cut it", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Yup yup, pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "Chuck us the bowl over, would ya?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: technical, task: pour_package, pending: [1], next: 1, text: "Yeah, I'll get the bowl, no sweat.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: older, task: pour_package, pending: [], next: 3, text: "Be a love and fetch the snippers.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: nonnative, task: pour_package, pending: [4], next: 4, text: "Okay boss, I cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [], next: 5, text: "ur turn to pour it in", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Yeah yeah, I'm getting the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Fetch the drill, there's a good lad.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "Sure, I'll slap the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: older, task: assemble_car, pending: [], next: 1, text: "I'll just pop over and get the tray myself, no bother at all.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: nonnative, task: assemble_car, pending: [], next: 5, text: "Hey, you find the small bit, okay?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "ez ill swap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: parent, task: assemble_car, pending: [], next: 7, text: "I got the window, leave it to me.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: colloquial, task: assemble_car, pending: [8], next: 8, text: "Yeah, sound, I'll bang the seats on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: technical, task: assemble_car, pending: [], next: 2, text: "Go grab the wheels, would you.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: older, task: assemble_car, pending: [3], next: 3, text: "Oh, I'll fetch that old drill, no fuss.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: nonnative, task: assemble_car, pending: [], next: 4, text: "I make the wheels, okay?", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [], next: 1, text: "yo get the tray", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "Yeah, I'll dig out the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: colloquial, task: assemble_car, pending: [], next: 6, text: "Leave the bit to me, I'll whack it in.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: technical, task: assemble_car, pending: [7, 8], next: 7, text: "Yep, I'll knock out both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: older, task: pack_gift_box, pending: [], next: 1, text: "I'll just give that flap a fold myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: nonnative, task: pack_gift_box, pending: [2], next: 2, text: "Okay okay, paper I put.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [], next: 3, text: "yeet the car in the box", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "Yep, lid, got it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: colloquial, task: pack_gift_box, pending: [], next: 5, text: "Nip over and grab the ribbons, ta.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: technical, task: pack_gift_box, pending: [6], next: 6, text: "Cool, I'll tie it up.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: older, task: pack_gift_box, pending: [], next: 7, text: "I'll do a spot of taping, leave it with me.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: nonnative, task: pack_gift_box, pending: [], next: 8, text: "You put the bow, friend.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "bet ill fold it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [], next: 2, text: "Toss the tissue in, would ya.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: colloquial, task: pack_gift_box, pending: [3], next: 3, text: "Grand, I'll stick the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: technical, task: pack_gift_box, pending: [], next: 5, text: "Fetch the ribbon, chop chop.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: older, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I'll pop the bow on, love.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: nonnative, task: pack_gift_box, pending: [], next: 6, text: "I make the ribbon around, okay.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "ya ill tape it up", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: parent, task: pour_package, pending: [1], next: 1, text: "Don't worry, I'll sort the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: colloquial, task: pour_package, pending: [], next: 2, text: "Don't you bother with the packet, I'll get it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: technical, task: pour_package, pending: [3], next: 3, text: "I don't object.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: older, task: pour_package, pending: [4], next: 4, text: "I don't suppose I could, dear, not with these hands.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: nonnative, task: pour_package, pending: [5], next: 5, text: "I don't mind, I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [], next: 1, text: "dont get the bowl ill do it", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: parent, task: pour_package, pending: [2], next: 2, text: "I can't not do it, can I. Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: colloquial, task: pour_package, pending: [3], next: 3, text: "No, I wouldn't mind at all, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: technical, task: pour_package, pending: [4], next: 4, text: "That's not something I can do right now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: older, task: pour_package, pending: [], next: 5, text: "You needn't pour it, I'll do that myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: nonnative, task: pour_package, pending: [1], next: 1, text: "Not a problem, I bring.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [4], next: 4, text: "not doing that", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: parent, task: pour_package, pending: [], next: 3, text: "No need, I'll grab the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: colloquial, task: pour_package, pending: [5], next: 5, text: "I'd not be able for that, sorry.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: technical, task: pour_package, pending: [2], next: 2, text: "I see no reason not to.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: older, task: assemble_car, pending: [1], next: 1, text: "Oh, I don't think I'd manage that tray, I'm afraid.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: nonnative, task: assemble_car, pending: [], next: 2, text: "You don't go, I bring the wheels.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "i dont mind getting it", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: colloquial, task: assemble_car, pending: [], next: 5, text: "Don't go looking for the bit, I know where it is, I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: technical, task: assemble_car, pending: [6], next: 6, text: "No objection.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: older, task: assemble_car, pending: [7], next: 7, text: "It isn't that I don't want to, dear, it's that I can't see well enough.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: nonnative, task: assemble_car, pending: [8], next: 8, text: "Why not, I do it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [], next: 3, text: "u dont have to get the drill ill grab it", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "Not a chance I'm finding that.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: colloquial, task: assemble_car, pending: [2], next: 2, text: "Wouldn't say no to a stretch, I'll grab 'em.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: technical, task: assemble_car, pending: [], next: 1, text: "Do not retrieve the tray; I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: older, task: assemble_car, pending: [6], next: 6, text: "I shouldn't think I could fit that tiny thing, no.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: nonnative, task: assemble_car, pending: [4], next: 4, text: "Not problem, I put wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "not rn not ever", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Not now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: colloquial, task: pack_gift_box, pending: [], next: 2, text: "Don't be touching that tissue, you'll tear it, I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: technical, task: pack_gift_box, pending: [3], next: 3, text: "I don't see a problem with that.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: older, task: pack_gift_box, pending: [4], next: 4, text: "I'm not sure I'm up to it, dear, I'll have to say I can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: nonnative, task: pack_gift_box, pending: [], next: 5, text: "You don't need to go, I bring ribbons.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "i dont wanna", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "Don't mind if I do.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: colloquial, task: pack_gift_box, pending: [8], next: 8, text: "I won't, sorry, I'd only squash it.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "No need for you to fold it. I'll do the fold.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: older, task: pack_gift_box, pending: [2], next: 2, text: "I don't see why not.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: nonnative, task: pack_gift_box, pending: [3], next: 3, text: "I not want to touch the car, is for my grandson, is fragile.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "dont do the bow ill do it", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "I'm not walking over there.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: colloquial, task: pack_gift_box, pending: [6], next: 6, text: "Not a bother, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: technical, task: pack_gift_box, pending: [7], next: 7, text: "Can't see why I shouldn't.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: older, task: pour_package, pending: [1], next: 1, text: "Yes, I'll fetch the bowl, and thank you, you're ever so helpful.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: compound, speaker: nonnative, task: pour_package, pending: [1], next: 1, text: "Okay I bring bowl, and you bring packet.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: compound, speaker: teen, task: pour_package, pending: [], next: 3, text: "scissors r in the drawer, go get em", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: compound, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Yeah, I'll cut it, then you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: compound, speaker: colloquial, task: pour_package, pending: [], next: 2, text: "Bowl's here already, so just grab the bag, ta.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: compound, speaker: technical, task: pour_package, pending: [3], next: 3, text: "Affirmative on the scissors. Also, the bowl has a chip in it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: compound, speaker: older, task: pour_package, pending: [], next: 4, text: "The scissors are here now, so I'll open the packet, and then you can pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, speaker: nonnative, task: pour_package, pending: [], next: 1, text: "Hello! You bring bowl please, and thank you.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: compound, speaker: teen, task: pour_package, pending: [4], next: 4, text: "ok ill cut it, ur kinda cute for a robot ngl", act: accept, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: parent, task: pour_package, pending: [], next: 3, text: "Scissors are in the drawer— grab them, and I'll do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: compound, speaker: colloquial, task: pour_package, pending: [2], next: 2, text: "Grand, I'll get the bag. Lovely weather for it too.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, speaker: technical, task: pour_package, pending: [], next: 1, text: "Two things: fetch the bowl, then fetch the package.", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: compound, speaker: older, task: pour_package, pending: [5], next: 5, text: "Oh, I'd be glad to pour it, and may I say, it smells lovely.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: compound, speaker: nonnative, task: pour_package, pending: [], next: 5, text: "I open the bag already, now you pour please.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: compound, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "ya ill get both and btw ur wheel is squeaking", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: compound, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "I'll get the tray; you grab the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: compound, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Wheels are on the table, so fetch us the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: compound, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "Confirmed, mounting wheels. Note: one cap is missing.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: older, task: assemble_car, pending: [], next: 5, text: "Thank you for the drill, dear, and could you possibly find that hex bit?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: compound, speaker: nonnative, task: assemble_car, pending: [5, 6], next: 5, text: "You find bit, I put it on drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: compound, speaker: teen, task: assemble_car, pending: [], next: 1, text: "hiii can u get the tray", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: compound, speaker: parent, task: assemble_car, pending: [7], next: 7, text: "Yeah, window's mine— and good job on the drill.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: colloquial, task: assemble_car, pending: [], next: 2, text: "Cheers for the tray, now the wheels, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: compound, speaker: technical, task: assemble_car, pending: [3], next: 3, text: "Acknowledged. I'll fetch the drill. Is the battery charged?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: compound, speaker: older, task: assemble_car, pending: [], next: 6, text: "The bit's arrived, lovely, so I'll fit it on now.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: nonnative, task: assemble_car, pending: [], next: 1, text: "Good morning! Please, the tray, you bring.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: compound, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "ok doing seats, also this car is kinda ugly lol", act: accept, robot: [], human: [8]}
+  - {split: test, kind: compound, speaker: parent, task: assemble_car, pending: [], next: 3, text: "Wheels are here, drill's not. Get it.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: compound, speaker: colloquial, task: assemble_car, pending: [6], next: 6, text: "Right, I'll swap it, and fair play on finding it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: technical, task: assemble_car, pending: [], next: 7, text: "Bit is installed. I'll proceed with the window and seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: compound, speaker: older, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold the flap, dear, and then perhaps you'd put the tissue in?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: compound, speaker: nonnative, task: pack_gift_box, pending: [], next: 3, text: "Paper is in the box, now you put the car.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: compound, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "kk ill put the lid on, also where r the ribbons", act: accept, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "Lid's on. Ribbons, go.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: compound, speaker: colloquial, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, I'll wrap it, and you're a star for fetching them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: technical, task: pack_gift_box, pending: [], next: 7, text: "Ribbons are wrapped. I'll handle the tape; you handle the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: compound, speaker: older, task: pack_gift_box, pending: [], next: 2, text: "Hello there! I wonder if you'd put the tissue paper in for me.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: compound, speaker: nonnative, task: pack_gift_box, pending: [2, 3], next: 2, text: "I put paper, you put car.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: compound, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "tape done, now u do the bow", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: compound, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Fine, folding it. Where's the tape?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: colloquial, task: pack_gift_box, pending: [], next: 5, text: "Lid's on grand, so go and get the ribbons from the console, would you.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: compound, speaker: technical, task: pack_gift_box, pending: [7], next: 7, text: "Affirmative on tape. Scissors are dull, by the way.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: older, task: pack_gift_box, pending: [], next: 4, text: "Oh, the car's in now, so I'll put the lid on myself.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: nonnative, task: pack_gift_box, pending: [], next: 6, text: "Thank you for ribbons. Now I wrap.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: compound, speaker: teen, task: pack_gift_box, pending: [3], next: 3, text: "ok car going in and then thats it for me", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [], next: 1, text: "Ugh, what a day.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pour_package, pending: [1], next: 1, text: "Bloody freezing in here today.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pour_package, pending: [], next: 1, text: "Let's run the pour task.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: pour_package, pending: [], next: 2, text: "Good afternoon to you.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "My son is coming today from the airport.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pour_package, pending: [], next: 1, text: "lol this song slaps", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [], next: 4, text: "Thanks.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "Right, let's get this snack into a bowl, shall we.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pour_package, pending: [], next: 5, text: "Nice work on the fetching.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: pour_package, pending: [4], next: 4, text: "Oh, you do remind me of my late husband's vacuum cleaner.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: pour_package, pending: [], next: 1, text: "Hello, robot.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pour_package, pending: [], next: 3, text: "asdfgh", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [5], next: 5, text: "The kids are driving me up the wall.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pour_package, pending: [], next: 1, text: "Howya.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pour_package, pending: [], next: 1, text: "Abort the current task.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: assemble_car, pending: [], next: 1, text: "My grandson had a car just like this one, you know.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: assemble_car, pending: [], next: 1, text: "Good morning.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: assemble_car, pending: [2], next: 2, text: "ur so slow omg", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: assemble_car, pending: [], next: 1, text: "Let's build the car.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: assemble_car, pending: [], next: 3, text: "Cheers, you're a legend.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: assemble_car, pending: [4], next: 4, text: "Interesting gripper design.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: assemble_car, pending: [], next: 5, text: "What a beautiful afternoon it is.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: assemble_car, pending: [], next: 1, text: "We make the small car now, together.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: assemble_car, pending: [], next: 6, text: "hiiii", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: assemble_car, pending: [6], next: 6, text: "Love the little car.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: assemble_car, pending: [], next: 7, text: "Thanks a million.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: assemble_car, pending: [], next: 1, text: "Start task: assemble the toy car.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: assemble_car, pending: [], next: 8, text: "I do hope it's not going to rain later.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: assemble_car, pending: [], next: 4, text: "Thank you very much, you are very kind.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: assemble_car, pending: [], next: 1, text: "banana phone", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "Hi.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pack_gift_box, pending: [], next: 1, text: "Let's get this pressie wrapped.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pack_gift_box, pending: [3], next: 3, text: "You're surprisingly quiet for a robot.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: pack_gift_box, pending: [], next: 1, text: "Hello, dear, I'm ready when you are.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: pack_gift_box, pending: [], next: 2, text: "This gift is for my niece birthday.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pack_gift_box, pending: [], next: 4, text: "this is so boring 😴", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "Thanks, buddy.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pack_gift_box, pending: [], next: 1, text: "Morning!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "Initialize gift packing.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: older, task: pack_gift_box, pending: [5], next: 5, text: "You're such a clever machine, aren't you?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nonnative, task: pack_gift_box, pending: [], next: 6, text: "Very nice colour, this ribbon.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pack_gift_box, pending: [], next: 7, text: "ur actually kinda funny", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pack_gift_box, pending: [], next: 8, text: "Let's wrap up the gift box thing.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: colloquial, task: pack_gift_box, pending: [], next: 3, text: "Ah, you're a gem, so you are.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: technical, task: pack_gift_box, pending: [], next: 1, text: "qwerty", act: other, robot: [], human: []}
+  - {split: dev, kind: multi, speaker: older, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'd be happy to bring both of those through.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, speaker: nonnative, task: pour_package, pending: [1, 2, 3], next: 1, text: "Yes, I bring all.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "nahh not doing any of that", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: multi, speaker: parent, task: pour_package, pending: [4, 5], next: 4, text: "Yep, both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, speaker: colloquial, task: pour_package, pending: [1, 2], next: 1, text: "No, I'm not doing either, sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, speaker: technical, task: pour_package, pending: [2, 3], next: 2, text: "Affirmative on all items.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: older, task: pour_package, pending: [3, 4, 5], next: 3, text: "Oh, I'm afraid I couldn't manage any of that today.", act: reject, robot: [], human: [3, 4, 5]}
+  - {split: test, kind: multi, speaker: nonnative, task: pour_package, pending: [4, 5], next: 4, text: "Yes, I do it both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, speaker: teen, task: pour_package, pending: [1, 2, 3], next: 1, text: "ok all 3 got it", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, speaker: parent, task: pour_package, pending: [2, 3], next: 2, text: "No. None of it.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: colloquial, task: pour_package, pending: [1, 2, 3], next: 1, text: "Ah, go on, I'll do the lot.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, speaker: technical, task: pour_package, pending: [4, 5], next: 4, text: "Negative on both.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, speaker: older, task: pour_package, pending: [1, 2], next: 1, text: "No, I'm sorry, dear, neither of those.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, speaker: nonnative, task: pour_package, pending: [3, 4], next: 3, text: "No, all no.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: teen, task: pour_package, pending: [2, 3], next: 2, text: "yea both", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "Fine, both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: colloquial, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Yeah, I'll grab the lot off the shelf.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, speaker: technical, task: assemble_car, pending: [7, 8], next: 7, text: "Affirmative, both installations.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: older, task: assemble_car, pending: [5, 6], next: 5, text: "Oh, no, I don't think I'm up to either of those.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: multi, speaker: nonnative, task: assemble_car, pending: [2, 3], next: 2, text: "Yes yes, the two things I bring.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: teen, task: assemble_car, pending: [6, 7, 8], next: 6, text: "nope none of those", act: reject, robot: [], human: [6, 7, 8]}
+  - {split: test, kind: multi, speaker: parent, task: assemble_car, pending: [3, 4], next: 3, text: "Yes to both.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: colloquial, task: assemble_car, pending: [7, 8], next: 7, text: "No, mate, not doing either.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: technical, task: assemble_car, pending: [4, 5, 6], next: 4, text: "All three accepted.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: multi, speaker: older, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, I'll see to both, dear.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, speaker: nonnative, task: assemble_car, pending: [5, 6], next: 5, text: "No, both no, sorry.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: multi, speaker: teen, task: assemble_car, pending: [1, 2, 3], next: 1, text: "ya ill do all that", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: multi, speaker: parent, task: assemble_car, pending: [6, 7, 8], next: 6, text: "No. None of that.", act: reject, robot: [], human: [6, 7, 8]}
+  - {split: dev, kind: multi, speaker: colloquial, task: assemble_car, pending: [3, 4], next: 3, text: "Grand, I'll do the both of them.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: multi, speaker: technical, task: assemble_car, pending: [2, 3], next: 2, text: "Negative on all items.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: older, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes, I'll put both in, with pleasure.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: nonnative, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Yes, all, I do.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: multi, speaker: teen, task: pack_gift_box, pending: [7, 8], next: 7, text: "nah not doing those", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: parent, task: pack_gift_box, pending: [1, 2], next: 1, text: "Yep, on it, both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: colloquial, task: pack_gift_box, pending: [5, 6], next: 5, text: "No, I'm not able for either.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: multi, speaker: technical, task: pack_gift_box, pending: [4, 5], next: 4, text: "Both accepted.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: multi, speaker: older, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "No, dear, I'm afraid not, none of those.", act: reject, robot: [], human: [6, 7, 8]}
+  - {split: test, kind: multi, speaker: nonnative, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Okay, all three I do.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "nope to both", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Yeah, both, fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: colloquial, task: pack_gift_box, pending: [1, 2], next: 1, text: "Ah no, I'll pass on both of those.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: multi, speaker: technical, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "Confirmed for all three.", act: accept, robot: [], human: [5, 6, 7]}
+  - {split: dev, kind: multi, speaker: older, task: pack_gift_box, pending: [4, 5], next: 4, text: "Oh yes, I can do both of those.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: nonnative, task: pack_gift_box, pending: [7, 8], next: 7, text: "No, not these two.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: teen, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "yes all of it", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: context, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "The first one, sure.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: colloquial, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the second one.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, speaker: technical, task: pour_package, pending: [2, 3], next: 2, text: "Neither.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: context, speaker: older, task: pour_package, pending: [3], next: 3, text: "Oh, yes, I can do that one.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, speaker: nonnative, task: pour_package, pending: [4, 5], next: 4, text: "The last one I do.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "the 2nd one ig", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: context, speaker: parent, task: pour_package, pending: [4], next: 4, text: "That? No.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: context, speaker: colloquial, task: pour_package, pending: [1, 2, 3], next: 1, text: "The first two, aye.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: context, speaker: technical, task: pour_package, pending: [4, 5], next: 4, text: "Both, then.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: context, speaker: older, task: pour_package, pending: [2, 3], next: 2, text: "I'll do the latter, dear.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, speaker: nonnative, task: pour_package, pending: [3], next: 3, text: "This one, no. You do it.", act: reject, robot: [3], human: []}
+  - {split: test, kind: context, speaker: teen, task: pour_package, pending: [4, 5], next: 4, text: "neither lol", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: context, speaker: parent, task: pour_package, pending: [1, 2, 3], next: 1, text: "Just the last one.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: colloquial, task: pour_package, pending: [2, 3], next: 2, text: "I'll do the former.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: context, speaker: technical, task: pour_package, pending: [5], next: 5, text: "That's fine.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: older, task: assemble_car, pending: [7, 8], next: 7, text: "I'll manage the first of those, dear.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: context, speaker: nonnative, task: assemble_car, pending: [1, 2], next: 1, text: "Second one, I bring.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "the second one sure", act: accept, robot: [], human: [6]}
+  - {split: test, kind: context, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "Neither of those.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: context, speaker: colloquial, task: assemble_car, pending: [3, 4], next: 3, text: "The second one, grand, the first I'll leave.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: technical, task: assemble_car, pending: [6, 7, 8], next: 6, text: "The first two. Not the third.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: context, speaker: older, task: assemble_car, pending: [4], next: 4, text: "That one? Oh, very well.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: nonnative, task: assemble_car, pending: [2, 3], next: 2, text: "This one I do, the first.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, speaker: teen, task: assemble_car, pending: [1, 2, 3], next: 1, text: "last one", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, speaker: parent, task: assemble_car, pending: [4, 5], next: 4, text: "Both. Fine.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: context, speaker: colloquial, task: assemble_car, pending: [7, 8], next: 7, text: "You do that second one, I'll do the first.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: context, speaker: technical, task: assemble_car, pending: [5, 6], next: 5, text: "The latter only.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: context, speaker: older, task: assemble_car, pending: [1, 2], next: 1, text: "Neither, I'm afraid, dear.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: context, speaker: nonnative, task: assemble_car, pending: [6, 7, 8], next: 6, text: "The middle one I do.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: context, speaker: teen, task: assemble_car, pending: [2, 3], next: 2, text: "both of em", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: context, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "First one, yeah.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, speaker: colloquial, task: pack_gift_box, pending: [4, 5], next: 4, text: "Ah, the second one's no bother.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: context, speaker: technical, task: pack_gift_box, pending: [7, 8], next: 7, text: "Second item only.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: context, speaker: older, task: pack_gift_box, pending: [1], next: 1, text: "Oh, that I can do, dear.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: context, speaker: nonnative, task: pack_gift_box, pending: [5, 6], next: 5, text: "Both of them, no.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: context, speaker: teen, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "the first 2 ok", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: context, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "That? Yeah, fine.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, speaker: colloquial, task: pack_gift_box, pending: [2, 3], next: 2, text: "Neither, sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: context, speaker: technical, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Items one and three.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: context, speaker: older, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the latter of the two, if I may.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: nonnative, task: pack_gift_box, pending: [3], next: 3, text: "This? Okay.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: teen, task: pack_gift_box, pending: [7, 8], next: 7, text: "the last one", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: parent, task: pack_gift_box, pending: [5, 6], next: 5, text: "The first one, not the other.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: colloquial, task: pack_gift_box, pending: [1, 2], next: 1, text: "Both of those, no bother.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, speaker: technical, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "The last two.", act: accept, robot: [], human: [3, 4]}
