@@ -171,3 +171,11 @@ class RobotQError(MicobotError):
 
 class RLModelError(MicobotError):
     """A trained RL policy is missing, cannot be read, or does not fit the task."""
+
+
+class ProtocolError(MicobotError):
+    """A robot-protocol message is malformed or of another version (``docs/robot.md``)."""
+
+
+class RobotLinkError(MicobotError):
+    """The robot's driver cannot be reached, or refused the brain (``docs/robot.md``)."""

@@ -170,13 +170,15 @@ class StepResult(StrEnum):
 
 
 class Termination(StrEnum):
-    """Why an episode ended (paper, Sec. V), or ``max_steps`` for truncation."""
+    """Why an episode ended (paper, Sec. V), ``max_steps`` for truncation, or
+    ``robot_lost`` when a real robot's driver is gone (a fault, not a result)."""
 
     SUCCESS = "success"
     IRRECOVERABLE_FAILURE = "irrecoverable_failure"
     INFEASIBLE_TWICE = "infeasible_twice"
     HUMAN_REFUSED_TWICE = "human_refused_twice"
     MAX_STEPS = "max_steps"
+    ROBOT_LOST = "robot_lost"  # the robot's driver went away (docs/robot.md)
 
 
 @dataclass(frozen=True)

@@ -55,6 +55,8 @@ class RobotOptions:
             blocks it; ``None``: no gate.
         offline_meta: Keep the meta-planner offline whatever the engines say (the browser
             demo: nothing a visitor types may steer the code the sandbox runs).
+        robot: A real robot's executor (:class:`micobot.remote.RemoteRobot`): it does the
+            physical steps instead of the simulator's or the oracle's skills.
     """
 
     alpha: float | None = None
@@ -65,6 +67,7 @@ class RobotOptions:
     p_c: float = 0.5
     confirm: Callable[[Step], bool] | None = None
     offline_meta: bool = False
+    robot: PhysicalExecutor | None = None
 
     def __post_init__(self) -> None:
         if self.alpha is not None and not self.alpha > 0:
@@ -288,7 +291,7 @@ def build(
     opts = options or RobotOptions()
     context = _Build(task, profile, opts, engines or Engines(), runner)
     policy, person, robot = spec.make(context)
-    skills = robot or SimulatedSkills(task)
+    skills = opts.robot or robot or SimulatedSkills(task)
     if opts.confirm is not None:
         skills = OperatorGate(skills, opts.confirm)
     return Setup(policy, person, skills)

@@ -37,6 +37,13 @@ from micobot.cli.common import (
     print_usage,
     save_frames,
 )
+from micobot.cli.robot import (
+    McapOption,
+    RobotDeadlineOption,
+    RobotOption,
+    connect_robot,
+    open_mcap,
+)
 from micobot.dialog.acts import Speaker
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction
@@ -115,6 +122,9 @@ def run(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
+    mcap: McapOption = None,
 ) -> None:
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.methods import METHODS, RobotOptions, build
@@ -175,6 +185,8 @@ def run(
         )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
+    recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
+    remote = connect_robot(robot, the_task, robot_deadline, recorder) if robot else None
     options = RobotOptions(
         alpha=alpha,
         qr=qr,
@@ -182,6 +194,7 @@ def run(
         initiative=Initiative(initiative),
         fixed_p_help=fixed_p_help,
         confirm=ask_operator if confirm_physical else None,
+        robot=remote,
     )
     try:
         setup = build(method, the_task, profile, options=options, engines=engines)
@@ -205,10 +218,21 @@ def run(
 
     handle = open_log(log) if log is not None else None
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+        result = run_episode(
+            sim,
+            policy,
+            seed,
+            log=handle,
+            on_turn=on_turn,
+            meter=engines.meter,
+            recorder=recorder,
+        )
     finally:
-        if handle is not None:
-            handle.close()
+        for closing in (handle, remote, recorder):
+            if closing is not None:
+                closing.close()
+    if remote is not None and remote.lost is not None:
+        err_console.print(f"[bold red]robot lost:[/] {escape(remote.lost)}", soft_wrap=True)
     if render is not None:
         save_frames(frames, render)
     summary = dict(result.summary)

@@ -22,6 +22,14 @@ Termination (paper, Sec. V):
     a way the task declares unrecoverable); ``infeasible_twice`` (the robot attempted a
     step it cannot do twice in a row); ``human_refused_twice`` (the human refused twice a
     step the robot cannot do). Truncation: ``max_steps`` after 4T environment steps.
+    ``robot_lost``: the robot's driver went away (a robot over the protocol,
+    ``docs/robot.md``).
+
+Perception: a physical executor that perceives (:class:`~micobot.executors.WorldSensor`)
+reports what it saw before each turn and after each of its actions; what it reports
+(where agents and objects are, steps it saw the person do) overrides the forward model,
+which fills in only what it does not report. A step seen done by the person is theirs:
+it is done, the robot does not do it again.
 
 Timing: robot travel is grid path length x seconds per cell (cell size / speed) plus the
 step's manipulation seconds; a failed attempt costs the task's timeout, as in Q_R. Human
@@ -31,6 +39,7 @@ travel is the same on foot plus the step's stationary seconds. Speech takes
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -40,7 +49,15 @@ import numpy as np
 from micobot.agent import Agent
 from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.phrasing import Naming
-from micobot.executors import PhysicalExecutor, SimulatedSkills, Status
+from micobot.errors import PreconditionError
+from micobot.executors import (
+    PhysicalExecutor,
+    SimulatedSkills,
+    Status,
+    Voice,
+    WorldReport,
+    WorldSensor,
+)
 from micobot.interaction import (
     Event,
     EventKind,
@@ -55,7 +72,7 @@ from micobot.interaction import (
 )
 from micobot.sim.layout import GridLayout
 from micobot.task import Task
-from micobot.world import World
+from micobot.world import World, WorldState
 
 
 @dataclass
@@ -72,6 +89,10 @@ class _Counters:
     # thing -> the robot's names for it (the agreed one: the task file's, or the one the
     # person last used); two or more is a switch the listener did not ask for
     names: dict[str, set[str]] = field(default_factory=dict)
+    robot_timeouts: int = 0  # physical calls past their deadline (cancelled)
+    robot_cancelled: int = 0  # physical calls the operator stopped in flight
+    seen_done: set[int] = field(default_factory=set)  # steps a robot saw the person do
+    seen_by_robot: int = 0  # of them, steps the robot's report made done
 
 
 class Collaboration:
@@ -118,6 +139,7 @@ class Collaboration:
         opening = self.human.reset(self.task, np.random.default_rng(human_seq))
         if opening is not None:
             self._hear(opening)
+        self._perceive()
         return self.observe(None)
 
     def _clear(self, seq: np.random.SeedSequence) -> np.random.SeedSequence:
@@ -164,12 +186,15 @@ class Collaboration:
             raise RuntimeError("the episode has ended: call reset()")
         self.turn += 1
         self._last_human = None
+        if self._perceive():  # what arrived while the robot decided finished the task
+            return self.observe(None)
         did: int | None = None
         succeeded: bool | None = None
         said: Utterance | None = None
         result: StepResult | None = None
         if action.move is Move.DO_NEXT:
             result = self._robot_do(action.step)
+            self._perceive()  # what the robot saw while it acted, before the person answers
             if result is not StepResult.INVALID:  # an attempt at a step not due: nothing to see
                 did, succeeded = action.step, result is StepResult.SUCCESS
         elif action.utterance is not None:
@@ -198,6 +223,7 @@ class Collaboration:
                 self._note_answer(said, answer)
             self.committed.update(s for s in answer.commits if s >= self.next_step)
             self._human_work()
+        self._perceive()
         if not self.finished:
             if self.next_step >= self.n_steps:
                 self.termination = Termination.SUCCESS
@@ -209,30 +235,46 @@ class Collaboration:
 
     def _robot_do(self, step_index: int | None) -> StepResult:
         if step_index is None or step_index != self.next_step:
+            seen = step_index is not None and self.done_by[step_index] is Agent.HUMAN
+            why = "the person has done it" if seen else f"step {self.next_step + 1} is next"
             self._log(
                 Speaker.ROBOT,
                 EventKind.FAIL,
-                f"cannot do step {'?' if step_index is None else step_index + 1}: "
-                f"step {self.next_step + 1} is next",
+                f"cannot do step {'?' if step_index is None else step_index + 1}: {why}",
             )
             return StepResult.INVALID
         step = self.task.steps[step_index]
         route = self.world.route(self.state, step.primitive)
         cells = self._route_cells(self.state.robot, route)
         outcome = self.robot.execute(step, cells * self.robot_s_per_cell)
-        if outcome.status is Status.BLOCKED:
-            self._log(Speaker.ROBOT, EventKind.BLOCKED, str(step.primitive), step=step_index)
+        what = str(step.primitive) + (f" ({outcome.note})" if outcome.note else "")
+        if outcome.status is Status.LOST:
+            self.time_s += outcome.seconds
+            self._log(Speaker.ROBOT, EventKind.FAIL, what, step=step_index)
+            self.termination = Termination.ROBOT_LOST
+            return StepResult.FAILURE
+        if outcome.status in (Status.BLOCKED, Status.CANCELLED):
+            if outcome.status is Status.CANCELLED:
+                self.counters.robot_cancelled += 1
+                self.time_s += outcome.seconds
+                self.robot_busy_s += outcome.seconds
+            self._log(Speaker.ROBOT, EventKind.BLOCKED, what, step=step_index)
+            self._overlay(outcome.changed)
             return StepResult.BLOCKED
         if outcome.status is Status.SUCCESS:
             self.state = self.world.apply(self.state, step.primitive, Agent.ROBOT, step=step)
+            self._overlay(outcome.changed)
             self._advance(step_index, Agent.ROBOT, outcome.seconds, busy=True)
-            self._log(Speaker.ROBOT, EventKind.DO, str(step.primitive), step=step_index)
+            self._log(Speaker.ROBOT, EventKind.DO, what, step=step_index)
             self.counters.infeasible_attempts_in_a_row = 0
             return StepResult.SUCCESS
+        if outcome.status is Status.TIMEOUT:
+            self.counters.robot_timeouts += 1
         self.time_s += outcome.seconds
         self.robot_busy_s += outcome.seconds
         self.state = self.state.with_agent(Agent.ROBOT, route[0])
-        self._log(Speaker.ROBOT, EventKind.FAIL, str(step.primitive), step=step_index)
+        self._overlay(outcome.changed)  # a step can half-work: the robot says what it did
+        self._log(Speaker.ROBOT, EventKind.FAIL, what, step=step_index)
         if step_index in self.infeasible:
             self.counters.infeasible_attempts_in_a_row += 1
             if self.counters.infeasible_attempts_in_a_row >= 2:
@@ -245,6 +287,8 @@ class Collaboration:
 
     def _robot_say(self, utterance: Utterance, move: Move) -> None:
         self._speak(utterance)
+        if isinstance(self.robot, Voice):
+            self.robot.say(utterance.text, utterance.act.value)
         counters = self.counters
         for name, words in self.naming.mentions(utterance.text):
             if words == self.naming.name(name):  # the task's name, or the person's last
@@ -302,6 +346,55 @@ class Collaboration:
             self._log(Speaker.HUMAN, EventKind.DO, str(step.primitive), step=index)
         if self.next_step >= self.n_steps and not self.finished:
             self.termination = Termination.SUCCESS
+
+    # -- perception ---------------------------------------------------------------------
+
+    def _perceive(self) -> bool:
+        """Take in what a perceiving robot saw (nothing for the simulator's skills);
+        returns whether the episode has ended."""
+        if self.finished or not isinstance(self.robot, WorldSensor):
+            return self.finished
+        report = self.robot.perceive()
+        if report is None:
+            return False
+        self.counters.seen_done.update(s for s in report.done_by_human if s >= self.next_step)
+        while not self.finished and self.next_step in self.counters.seen_done:
+            self._seen_done_by_human(self.next_step)
+        self._overlay(report)
+        if self.next_step >= self.n_steps and not self.finished:
+            self.termination = Termination.SUCCESS
+        return self.finished
+
+    def _seen_done_by_human(self, index: int) -> None:
+        step = self.task.steps[index]
+        route = self.world.route(self.state, step.primitive)
+        walk = self._route_cells(self.state.human, route) * self.human_s_per_cell
+        spent = walk + step.human_s  # not seen: the forward model's estimate
+        # where our model disagrees with what the robot saw, its report is the truth
+        with contextlib.suppress(PreconditionError):
+            self.state = self.world.apply(self.state, step.primitive, Agent.HUMAN, step=step)
+        self.human_effort_s += spent
+        self.counters.seen_done.discard(index)
+        self.counters.seen_by_robot += 1
+        self._advance(index, Agent.HUMAN, spent, busy=False)
+        self._log(Speaker.HUMAN, EventKind.DO, f"{step.primitive} (seen by the robot)", step=index)
+
+    def _overlay(self, report: WorldReport | None) -> None:
+        """What the robot reports replaces the forward model's belief (names it does not
+        know are left out: :class:`~micobot.remote.RemoteRobot` checks them first)."""
+        if report is None or report.empty:
+            return
+        sites, world = set(self.world.sites), self.world
+        locations = dict(self.state.locations)
+        for obj, where in report.locations.items():
+            if obj in world.objects and (where in world.objects or where in world.furniture):
+                locations[obj] = where
+        flags = set(self.state.flags)
+        for (entity, name), value in report.flags.items():
+            (flags.add if value else flags.discard)((entity, name))
+        robot = report.robot if report.robot in sites else self.state.robot
+        human = report.human if report.human in sites else self.state.human
+        self.state = WorldState(locations, frozenset(flags), robot, human)
 
     # -- shared -------------------------------------------------------------------------
 
@@ -375,4 +468,7 @@ class Collaboration:
             "repeat_requests": self.counters.repeat_requests,
             "most_repeats_in_a_row": self.counters.most_repeats_in_a_row,
             "name_switches": sum(len(n) > 1 for n in self.counters.names.values()),
+            "robot_timeouts": self.counters.robot_timeouts,
+            "robot_cancelled": self.counters.robot_cancelled,
+            "seen_by_robot": self.counters.seen_by_robot,
         }

@@ -1,16 +1,28 @@
-"""Running an episode: the turn loop, its JSONL log written as it goes, and its summary."""
+"""Running an episode: the turn loop, its JSONL log written as it goes, and its summary.
+
+A recorder (:class:`EpisodeRecorder`, such as :class:`micobot.recording.McapRecorder`)
+sees the same turns as the log, as they happen.
+"""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import IO, Any, Protocol
 
 import numpy as np
 
-from micobot.interaction import Event, EventKind, Observation, RobotAction, RobotPolicy
+from micobot.interaction import (
+    Event,
+    EventKind,
+    Observation,
+    RobotAction,
+    RobotPolicy,
+    TurnReport,
+)
 from micobot.sim.collaboration import Collaboration
+from micobot.world import WorldState
 
 
 class Meter(Protocol):
@@ -20,6 +32,22 @@ class Meter(Protocol):
     def reset(self) -> None: ...
 
     def summary(self) -> dict[str, object]: ...
+
+
+class EpisodeRecorder(Protocol):
+    """Records an episode as it goes, beside the JSONL log (an MCAP file, say)."""
+
+    def start(self, seed: int, events: Sequence[Event], state: WorldState) -> None: ...
+
+    def turn(
+        self,
+        observation: Observation,
+        action: RobotAction | None,
+        events: Sequence[Event],
+        report: TurnReport,
+    ) -> None: ...
+
+    def finish(self, summary: Mapping[str, Any]) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -45,6 +73,7 @@ def run_episode(
     log: IO[str] | None = None,
     on_turn: Callable[[Observation, RobotAction | None, list[Event]], None] | None = None,
     meter: Meter | None = None,
+    recorder: EpisodeRecorder | None = None,
 ) -> EpisodeResult:
     """Play one episode to its end.
 
@@ -57,6 +86,7 @@ def run_episode(
             (for printing or rendering as the episode goes).
         meter: Counts the episode's language-model use (``llm_calls``, ``llm_tokens``...
             in the summary; 0 without one).
+        recorder: Records each turn as it happens (the caller closes it).
     """
     if meter is not None:
         meter.reset()
@@ -68,6 +98,8 @@ def run_episode(
         _write(
             log, {"turn": 0, "seed": seed, "events": [e.to_json() for e in collaboration.events]}
         )
+    if recorder is not None:
+        recorder.start(seed, collaboration.events, observation.state)
     if on_turn is not None:
         on_turn(observation, None, list(collaboration.events))
     seen = len(collaboration.events)
@@ -90,6 +122,8 @@ def run_episode(
                 **policy.report().to_json(),
             }
             _write(log, record)
+        if recorder is not None:
+            recorder.turn(observation, action, new, policy.report())
         if on_turn is not None:
             on_turn(observation, action, new)
     summary = collaboration.summary()
@@ -98,6 +132,8 @@ def run_episode(
     summary.update(meter.summary() if meter is not None else {"llm_calls": 0, "llm_tokens": 0})
     if log is not None:
         _write(log, {"summary": summary})
+    if recorder is not None:
+        recorder.finish(summary)
     return EpisodeResult(summary, tuple(collaboration.events))
 
 
