@@ -355,15 +355,28 @@ def _action(action: RobotAction | None) -> dict[str, object] | None:
 
 
 def read_messages(path: Path) -> list[tuple[str, str, dict[str, Any]]]:
-    """Every message of a recording, in order: ``(topic, schema name, decoded JSON)``.
+    """Every message of a recording, in the order written: ``(topic, schema name, JSON)``.
 
-    Reads a file cut short (no index at its end) up to the cut.
+    Reads the records one by one (``mcap``'s stream reader), so a file cut short (a killed
+    process: no index at its end) is read up to the cut.
     """
-    from mcap.reader import make_reader
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
 
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
     out: list[tuple[str, str, dict[str, Any]]] = []
     with path.open("rb") as handle:
-        reader = make_reader(handle)
-        for schema, channel, message in reader.iter_messages(log_time_order=False):
-            out.append((channel.topic, schema.name if schema else "", json.loads(message.data)))
+        try:
+            for record in StreamReader(handle, skip_magic=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record.name
+                elif isinstance(record, Channel):
+                    channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    topic, schema = channels[record.channel_id]
+                    out.append((topic, schema, json.loads(record.data)))
+        except (McapError, ValueError):
+            pass  # the cut: what came before it is whole
     return out

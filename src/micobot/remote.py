@@ -18,6 +18,7 @@ an exception out of the episode: the episode ends (``robot_lost``) and its log i
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import queue
 import threading
@@ -99,6 +100,7 @@ class RemoteRobot:
         self.tap = tap
         self._world = World(task)
         self._ws: ClientConnection | None = None
+        self._stack = contextlib.ExitStack()
         self._replies: queue.Queue[object] = queue.Queue()
         self._lock = threading.Lock()
         self._pending = _Merge()
@@ -121,7 +123,16 @@ class RemoteRobot:
             return
         s = self.settings
         try:
-            ws = connect(self.url, open_timeout=s.connect_timeout_s, ping_interval=None)
+            # no proxy (a robot is on the local network) and no compression (latency)
+            ws = self._stack.enter_context(
+                connect(
+                    self.url,
+                    open_timeout=s.connect_timeout_s,
+                    ping_interval=None,
+                    proxy=None,
+                    compression=None,
+                )
+            )
         except (OSError, WebSocketException, TimeoutError) as exc:
             raise RobotLinkError(
                 f"cannot reach the robot driver at {self.url}: {exc}; start one "
@@ -158,6 +169,7 @@ class RemoteRobot:
         self._stop.set()
         if self._ws is not None:
             self._ws.close()
+        self._stack.close()
         for thread in self._threads:
             thread.join(timeout=2.0)
         self._threads.clear()
@@ -361,11 +373,10 @@ class RemoteRobot:
         n = len(self.task.steps)
         done = tuple(s - 1 for s in seen.done_by_human if s <= n)
         bad.extend(f"done_by_human: the task has no step {s}" for s in seen.done_by_human if s > n)
+        robot, human = site(seen.robot, "robot"), site(seen.human, "human")
         for problem in bad:
             self._fault(f"driver report: {problem}")
-        return WorldReport(
-            site(seen.robot, "robot"), site(seen.human, "human"), locations, flags, done
-        )
+        return WorldReport(robot, human, locations, flags, done)
 
 
 class _Merge:

@@ -355,11 +355,10 @@ class Collaboration:
         if self.finished or not isinstance(self.robot, WorldSensor):
             return self.finished
         report = self.robot.perceive()
-        if report is None:
-            return False
-        self.counters.seen_done.update(s for s in report.done_by_human if s >= self.next_step)
+        if report is not None:
+            self.counters.seen_done.update(s for s in report.done_by_human if s >= self.next_step)
         while not self.finished and self.next_step in self.counters.seen_done:
-            self._seen_done_by_human(self.next_step)
+            self._seen_done_by_human(self.next_step)  # seen earlier, next only now
         self._overlay(report)
         if self.next_step >= self.n_steps and not self.finished:
             self.termination = Termination.SUCCESS

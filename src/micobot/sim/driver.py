@@ -165,7 +165,7 @@ class SimDriver:
         for sig in (signal.SIGINT, signal.SIGTERM):
             with contextlib.suppress(NotImplementedError, RuntimeError):
                 loop.add_signal_handler(sig, stopping)
-        async with serve(self._session, host, port, ping_interval=None) as server:
+        async with serve(self._session, host, port, ping_interval=None, compression=None) as server:
             bound = next(iter(server.sockets)).getsockname()[1]
             if ready is not None:
                 ready(bound)
