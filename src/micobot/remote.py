@@ -21,9 +21,10 @@ from __future__ import annotations
 import contextlib
 import itertools
 import queue
+import signal
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -207,6 +208,27 @@ class RemoteRobot:
         start = time.monotonic()
         if not self._send(call):
             return Outcome(Status.LOST, 0.0, note=f"robot driver lost: {self.lost}")
+        with self._ctrl_c_cancels():
+            return self._await(call, start, deadline)
+
+    @contextlib.contextmanager
+    def _ctrl_c_cancels(self) -> Iterator[None]:
+        """While a step runs, Ctrl-C at the terminal is the operator's stop for it (in the
+        main thread only, where Python handles signals)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def stop(signum: int, frame: object) -> None:
+            self.cancel("cancelled by the operator (Ctrl-C)")
+
+        previous = signal.signal(signal.SIGINT, stop)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+    def _await(self, call: protocol.Execute, start: float, deadline: float) -> Outcome:
         stopping: tuple[Status, str, float] | None = None  # (status, why, when) once cancelled
         while True:
             now = time.monotonic()
@@ -226,9 +248,6 @@ class RemoteRobot:
             try:
                 reply = self._replies.get(timeout=0.05)
             except queue.Empty:
-                continue
-            except KeyboardInterrupt:  # the operator at the terminal: stop this action
-                self.cancel("cancelled by the operator (Ctrl-C)")
                 continue
             if reply is _LOST:
                 return Outcome(

@@ -63,7 +63,9 @@ def test_a_helpful_person_and_the_robot_get_the_task_done_over_the_socket(tmp_pa
             (channel.topic, schema.name if schema else "", json.loads(message.data))
             for schema, channel, message in reader.iter_messages(log_time_order=False)
         ]
-        schemas = {s.name: s.encoding for s in reader.get_summary().schemas.values()}
+        index = reader.get_summary()
+    assert index is not None
+    schemas = {s.name: s.encoding for s in index.schemas.values()}
     turns = [m for topic, _, m in messages if topic == "/turn"]
     assert [t["turn"] for t in turns] == list(range(1, data["turns"] + 1))
     doing = [t for t in turns if t["action"]["move"] == "do_next"]
@@ -177,3 +179,73 @@ def test_no_driver_at_the_address_is_a_clear_error():
     assert "cannot reach the robot driver at ws://127.0.0.1:9" in out.stderr
     assert "micobot robot sim" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_chat_sends_the_steps_and_the_words_through_the_robot(tmp_path):
+    import pexpect
+
+    log, mcap = tmp_path / "chat.jsonl", tmp_path / "chat.mcap"
+    with sim_driver() as driver:
+        args = ["-m", "micobot", "chat", "--seed", "0", "--log", str(log)]
+        child = pexpect.spawn(
+            sys.executable,
+            [*args, "--robot", driver.url, "--mcap", str(mcap)],
+            encoding="utf-8",
+            timeout=60,
+            env={**os.environ, "COLUMNS": "200", "NO_COLOR": "1"},
+        )
+        for _ in range(20):
+            if child.expect(["you> ", pexpect.EOF]) == 1:
+                break
+            child.sendline("ok, I will do that")
+        child.close()
+        printed = driver.output()
+    records = jsonl(log)
+    assert records[-1]["summary"]["success"] is True
+    robot_lines = [
+        e["text"]
+        for r in records
+        for e in r.get("events", [])
+        if e["speaker"] == "robot" and e["kind"] == "say"
+    ]
+    assert robot_lines
+    assert [line.removeprefix("say: ") for line in printed if line.startswith("say: ")] == (
+        robot_lines
+    )
+    robot_did = [
+        e["step"]
+        for r in records
+        for e in r.get("events", [])
+        if e["speaker"] == "robot" and e["kind"] == "do"
+    ]
+    assert [int(x.split("step ")[1].split()[0]) for x in printed if x.startswith("execute")] == (
+        robot_did
+    )
+    from micobot.recording import read_messages
+
+    turns = [m for t, _, m in read_messages(mcap) if t == "/turn"]
+    assert [t["turn"] for t in turns] == list(range(1, records[-1]["summary"]["turns"] + 1))
+
+
+def test_ctrl_c_at_the_terminal_cancels_the_step_in_flight_and_the_episode_goes_on(tmp_path):
+    import pexpect
+
+    log = tmp_path / "episode.jsonl"
+    with sim_driver("--hang-step", "1", "--hang-s", "60") as driver:
+        child = pexpect.spawn(
+            sys.executable,
+            ["-m", "micobot", "run", "--robot", driver.url, "--log", str(log), "--p-help", "0.9"],
+            encoding="utf-8",
+            timeout=60,
+            env={**os.environ, "COLUMNS": "200", "NO_COLOR": "1"},
+        )
+        driver.wait_for("hanging on step")
+        child.sendintr()
+        driver.wait_for("outcome 1: cancelled")
+        child.expect(pexpect.EOF)
+        child.close()
+    summary = jsonl(log)[-1]["summary"]
+    assert summary["robot_cancelled"] == 1
+    blocked = [e for r in jsonl(log)[1:-1] for e in r["events"] if e["kind"] == "blocked"]
+    assert "cancelled by the operator (Ctrl-C)" in blocked[0]["text"]
+    assert summary["success"] is True

@@ -14,7 +14,7 @@ from micobot.errors import ProtocolError
 
 DOCS = Path(__file__).parents[2] / "docs" / "robot.md"
 
-SAMPLES: list[protocol._Message] = [
+SAMPLES: list[protocol.Message] = [
     protocol.Hello(role="brain", name="micobot", task="pour_package"),
     protocol.Execute(
         id="7",

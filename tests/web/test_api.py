@@ -221,3 +221,18 @@ def test_a_robot_model_that_cannot_load_is_a_400_not_a_crash(make_client, tmp_pa
     assert response.status_code == 400
     assert "no-model-here" in response.json()["detail"]
     assert len(client.app.state.sessions) == 0
+
+
+def test_each_session_is_recorded_as_mcap_when_asked(make_client, tmp_path: Path):
+    from micobot.recording import read_messages
+
+    client = make_client(mcap_dir=tmp_path / "mcap")
+    state = play_yes_to_the_end(client, start(client))
+    assert state["summary"]["success"]
+    [recording] = list((tmp_path / "mcap").glob("*.mcap"))
+    assert recording.stem == Path(state["log"]).stem
+    messages = read_messages(recording)
+    turns = [m for topic, _, m in messages if topic == "/turn"]
+    assert [t["turn"] for t in turns] == list(range(1, state["turn"] + 1))
+    said = [e["text"] for e in state["transcript"] if e["kind"] == "say"]
+    assert [m["message"] for topic, _, m in messages if topic == "/dialog"] == said

@@ -338,6 +338,9 @@ def chat(
     log: Annotated[Path, typer.Option(help="Where the transcript (JSONL) is appended.")] = Path(
         "chat.jsonl"
     ),
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
+    mcap: McapOption = None,
 ) -> None:
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
     from micobot.methods import METHODS, RobotOptions, build
@@ -362,7 +365,9 @@ def chat(
         llm_cache,
     )
     engines = engines_from_flags(flags)
-    options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None)
+    recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
+    remote = connect_robot(robot, the_task, robot_deadline, recorder) if robot else None
+    options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None, robot=remote)
     try:
         layout = layout_task(the_task)
         setup = build(method, the_task, HumanProfile(), options=options, engines=engines)
@@ -392,13 +397,25 @@ def chat(
 
     handle = open_log(log)
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+        result = run_episode(
+            sim,
+            policy,
+            seed,
+            log=handle,
+            on_turn=on_turn,
+            meter=engines.meter,
+            recorder=recorder,
+        )
     except QuitChat:
         handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
         typer.echo(f"ended at your request; the transcript so far is in {log}")
         raise typer.Exit(0) from None
     finally:
-        handle.close()
+        for closing in (handle, remote, recorder):
+            if closing is not None:
+                closing.close()
+    if remote is not None and remote.lost is not None:
+        err_console.print(f"[bold red]robot lost:[/] {escape(remote.lost)}", soft_wrap=True)
     s = result.summary
     outcome = "success" if s["success"] else str(s["termination"])
     typer.echo(
@@ -427,6 +444,10 @@ def serve(
     log_dir: Annotated[
         Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
     ] = Path("serve-logs"),
+    mcap_dir: Annotated[
+        Path | None,
+        typer.Option(help="Record each session as MCAP here too (docs/robot.md)."),
+    ] = None,
     qr: QrOption = "default",
     engine: EngineOption = "offline",
     nlu: NluOption = None,
@@ -488,6 +509,7 @@ def serve(
         qr=qr,
         engines=engines.choice,
         llm=engines.settings,
+        mcap_dir=mcap_dir,
     )
     console.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
     uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")

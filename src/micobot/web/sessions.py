@@ -33,6 +33,7 @@ from micobot.llm.settings import LLMSettings
 from micobot.methods import RobotOptions, build
 from micobot.person import QuitChat, TerminalHuman, plan_progress, plan_tree
 from micobot.program.sandbox import Sandbox
+from micobot.recording import McapRecorder
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile
 from micobot.sim.layout import layout_task
@@ -74,6 +75,8 @@ class SessionSettings:
             estimates p_H. The meta-planner is always the offline one here, so that nothing
             a visitor types can steer the code the sandbox runs.
         llm: The language model's settings, when a part uses it.
+        mcap_dir: Each session is also recorded here as MCAP (``None``: not recorded;
+            docs/robot.md).
     """
 
     confirm_physical: bool = False
@@ -85,6 +88,7 @@ class SessionSettings:
     qr: str = "default"
     engines: EngineChoice = field(default_factory=EngineChoice)
     llm: LLMSettings | None = None
+    mcap_dir: Path | None = None
 
     def __post_init__(self) -> None:
         if self.engines.meta is not Engine.OFFLINE:
@@ -244,11 +248,23 @@ class Session:
 
     def _play(self) -> None:
         handle: IO[str] | None = None
+        recorder: McapRecorder | None = None
         try:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             handle = self.log_path.open("a", encoding="utf-8")
+            if self.settings.mcap_dir is not None:
+                recorder = McapRecorder(
+                    self.settings.mcap_dir / f"{self.log_path.stem}.mcap",
+                    self.task,
+                    frame=self._renderer.frame,
+                )
             result = run_episode(
-                self._sim, self._policy, self.seed, log=handle, meter=self._engines.meter
+                self._sim,
+                self._policy,
+                self.seed,
+                log=handle,
+                meter=self._engines.meter,
+                recorder=recorder,
             )
             summary = dict(result.summary)
             with self._changed:
@@ -264,6 +280,8 @@ class Session:
         finally:
             if handle is not None:
                 handle.close()
+            if recorder is not None:
+                recorder.close()
             self._sandbox.close()
             self._sync()
             with self._changed:
