@@ -100,21 +100,26 @@ class RemoteRobot:
         self.url, self.task, self.settings = url, task, settings or LinkSettings()
         self.tap = tap
         self._world = World(task)
+        self._lock = threading.Lock()
+        self._ids = itertools.count(1)
+        self.driver_name = ""
+        self.timeouts = 0
+        self.faults: list[str] = []
+        self._fresh()
+
+    def _fresh(self) -> None:
+        """The state of a link not yet connected."""
         self._ws: ClientConnection | None = None
         self._stack = contextlib.ExitStack()
         self._replies: queue.Queue[object] = queue.Queue()
-        self._lock = threading.Lock()
         self._pending = _Merge()
         self._heard: list[str] = []
         self._cancel_reason: str | None = None
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
-        self._ids = itertools.count(1)
         self._last_seen = time.monotonic()
+        self._used = False  # an execute was sent on this connection
         self.lost: str | None = None
-        self.driver_name = ""
-        self.timeouts = 0
-        self.faults: list[str] = []
 
     # -- the link -----------------------------------------------------------------------
 
@@ -185,8 +190,12 @@ class RemoteRobot:
     # -- PhysicalExecutor ---------------------------------------------------------------
 
     def reset(self, rng: np.random.Generator) -> None:
-        """Start an episode: connect if not yet connected (the driver's state is its own)."""
+        """Start an episode: connect, or connect again after an episode or a loss (one
+        connection is one episode for the driver)."""
         self.timeouts = 0
+        if self._ws is not None and (self._used or self.lost is not None):
+            self.close()
+            self._fresh()
         self.connect()
 
     def execute(self, step: Step, travel_s: float) -> Outcome:
@@ -205,10 +214,11 @@ class RemoteRobot:
         )
         with self._lock:
             self._cancel_reason = None
-        start = time.monotonic()
-        if not self._send(call):
-            return Outcome(Status.LOST, 0.0, note=f"robot driver lost: {self.lost}")
-        with self._ctrl_c_cancels():
+        self._used = True
+        with self._ctrl_c_cancels():  # before sending: the step runs from then on
+            start = time.monotonic()
+            if not self._send(call):
+                return Outcome(Status.LOST, 0.0, note=f"robot driver lost: {self.lost}")
             return self._await(call, start, deadline)
 
     @contextlib.contextmanager

@@ -164,3 +164,20 @@ def test_settings_that_cannot_work_are_refused():
         LinkSettings(heartbeat_s=2.0, lost_after_s=1.0)
     with pytest.raises(RobotLinkError, match="not a WebSocket address"):
         RemoteRobot("http://localhost:1", TASK)
+
+
+def test_each_episode_gets_its_own_connection_and_a_lost_one_is_replaced():
+    with sim_driver("--drop-after", "2") as driver:
+        robot = RemoteRobot(driver.url, TASK, FAST)
+        try:
+            robot.reset(np.random.default_rng(0))
+            assert robot.execute(TASK.steps[0], 5.0).status in (Status.SUCCESS, Status.FAILURE)
+            assert robot.execute(TASK.steps[1], 5.0).status is Status.LOST  # dropped
+            robot.reset(np.random.default_rng(1))
+            assert robot.lost is None
+            again = robot.execute(TASK.steps[0], 5.0)  # a fresh apartment: step 1 is not done
+        finally:
+            robot.close()
+        driver.wait_for("episode 2: brain connected")
+    assert again.status in (Status.SUCCESS, Status.FAILURE)
+    assert "already done" not in again.note

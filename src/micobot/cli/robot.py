@@ -113,7 +113,7 @@ def sim(
     hang_s: Annotated[float, typer.Option(min=0.0, help="How long a hang lasts (seconds).")] = 10.0,
     drop_after: Annotated[
         int | None,
-        typer.Option(min=1, help="Drop the connection on receiving this many execute messages."),
+        typer.Option(min=1, help="Drop each connection on its N-th execute message (mid-step)."),
     ] = None,
     person_does: Annotated[
         list[int] | None,

@@ -54,7 +54,7 @@ class DriverSettings:
         fail_rate: An extra chance that a step the robot can do fails anyway.
         hang_steps: 1-based steps whose first attempt hangs (until cancelled).
         hang_s: How long a hang lasts, in real seconds.
-        drop_after: Close the connection on receiving this many ``execute`` (mid-step).
+        drop_after: Drop each connection on its this-many-th ``execute`` (mid-step).
         person_does: 1-based steps the apartment's person does as soon as they are next.
         heartbeat_s: Seconds between heartbeats.
         seed: The first episode's seed (each connection after it adds one).
@@ -149,7 +149,6 @@ class SimDriver:
         self.task, self.settings = task, settings or DriverSettings()
         self._print = say or (lambda line: print(line, flush=True))
         self._episodes = 0
-        self._executes = 0
 
     async def serve_forever(
         self, host: str, port: int, *, ready: Callable[[int], None] | None = None
@@ -193,6 +192,7 @@ class SimDriver:
         self._print(f"episode {self._episodes}: brain connected (seed {seed})")
         beats = asyncio.create_task(self._beat(ws))
         action: tuple[str, asyncio.Task[None]] | None = None
+        executes = 0
         try:
             if 1 in self.settings.person_does:
                 await self._person(ws, flat, 0)
@@ -203,11 +203,11 @@ class SimDriver:
                     self._print(f"bad message: {exc}")
                     continue
                 if isinstance(message, protocol.Execute):
-                    self._executes += 1
+                    executes += 1
                     self._print(f"execute {message.id}: step {message.step} {message.text}")
                     drop = self.settings.drop_after
-                    if drop is not None and self._executes >= drop:
-                        self._print(f"dropping the connection (execute {self._executes})")
+                    if drop is not None and executes >= drop:
+                        self._print(f"dropping the connection (execute {executes})")
                         ws.transport.abort()
                         return
                     job = asyncio.create_task(self._execute(ws, flat, message))
