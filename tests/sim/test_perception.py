@@ -132,3 +132,25 @@ def test_the_person_seen_finishing_the_task_ends_it_in_success():
     c = episode(SeeingRobot([], [everything]))
     assert c.termination is Termination.SUCCESS
     assert all(a is Agent.HUMAN for a in c.done_by)
+
+
+def test_the_operators_gate_passes_on_what_the_robot_sees_says_and_cancels():
+    from micobot.executors import OperatorGate
+
+    class CancellableRobot(SeeingRobot):
+        def __init__(self) -> None:
+            super().__init__([], [WorldReport(done_by_human=(0,))])
+            self.cancels: list[str] = []
+
+        def cancel(self, reason: str) -> None:
+            self.cancels.append(reason)
+
+    inner = CancellableRobot()
+    gate = OperatorGate(inner, lambda step: True)
+    c = Collaboration(POUR, layout_task(POUR), ScriptedHuman(), robot=gate)
+    c.reset(0)
+    assert c.done_by[0] is Agent.HUMAN  # seen through the gate
+    c.step(RobotAction.say(Move.ASK, "Could you?", human_steps=(3,)))
+    assert inner.said == ["Could you?"]
+    gate.cancel("stop")
+    assert inner.cancels == ["stop"]

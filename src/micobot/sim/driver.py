@@ -190,7 +190,10 @@ class SimDriver:
         name = f"micobot robot sim ({self.task.name})"
         await self._send(ws, protocol.Hello(role="driver", name=name))
         self._print(f"episode {self._episodes}: brain connected (seed {seed})")
-        beats = asyncio.create_task(self._beat(ws))
+        # at least as often as the brain beats, so that it never takes us for lost
+        beats = asyncio.create_task(
+            self._beat(ws, min(self.settings.heartbeat_s, hello.heartbeat_s))
+        )
         action: tuple[str, asyncio.Task[None]] | None = None
         executes = 0
         try:
@@ -279,11 +282,11 @@ class SimDriver:
         )
         await self._send(ws, report)
 
-    async def _beat(self, ws: ServerConnection) -> None:
+    async def _beat(self, ws: ServerConnection, every_s: float) -> None:
         with contextlib.suppress(ConnectionClosed):
             while True:
                 await self._send(ws, protocol.Heartbeat(t=round(time.time(), 3)))
-                await asyncio.sleep(self.settings.heartbeat_s)
+                await asyncio.sleep(max(every_s, 0.01))
 
     @staticmethod
     async def _send(ws: ServerConnection, message: protocol._Message) -> None:
