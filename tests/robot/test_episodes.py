@@ -249,3 +249,35 @@ def test_ctrl_c_at_the_terminal_cancels_the_step_in_flight_and_the_episode_goes_
     blocked = [e for r in jsonl(log)[1:-1] for e in r["events"] if e["kind"] == "blocked"]
     assert "cancelled by the operator (Ctrl-C)" in blocked[0]["text"]
     assert summary["success"] is True
+
+
+def test_chat_hears_the_person_through_the_robots_microphone(tmp_path):
+    import pexpect
+
+    log = tmp_path / "chat.jsonl"
+    with sim_driver("--person-says", "ok, I will do that") as driver:
+        args = ["-m", "micobot", "chat", "--seed", "0", "--log", str(log), "--robot", driver.url]
+        child = pexpect.spawn(
+            sys.executable,
+            [*args, "--listen-s", "0.3"],
+            encoding="utf-8",
+            timeout=60,
+            env={**os.environ, "COLUMNS": "200", "NO_COLOR": "1"},
+        )
+        child.expect(pexpect.EOF)  # nobody types: the person speaks, or is silent
+        output = child.before or ""
+        child.close()
+        printed = driver.output()
+    assert "(heard on the robot) ok, I will do that" in output
+    records = jsonl(log)
+    assert records[-1]["summary"]["success"] is True
+    human = [
+        e["text"]
+        for r in records
+        for e in r.get("events", [])
+        if e["speaker"] == "human" and e["kind"] == "say"
+    ]
+    assert human
+    assert set(human) == {"ok, I will do that"}
+    assert printed.count("heard: ok, I will do that") == len(human)
+    assert records[-1]["summary"]["human_steps"] >= 1

@@ -38,10 +38,12 @@ from micobot.cli.common import (
     save_frames,
 )
 from micobot.cli.robot import (
+    ListenOption,
     McapOption,
     RobotDeadlineOption,
     RobotOption,
     connect_robot,
+    listener,
     open_mcap,
 )
 from micobot.dialog.acts import Speaker
@@ -340,6 +342,7 @@ def chat(
     ),
     robot: RobotOption = None,
     robot_deadline: RobotDeadlineOption = None,
+    listen_s: ListenOption = None,
     mcap: McapOption = None,
 ) -> None:
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
@@ -386,7 +389,9 @@ def chat(
         except EOFError:
             return "/quit"
 
-    person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
+    # with a robot, the person may speak to it instead of typing
+    reader = listener(remote, typer.echo, listen_s) if remote is not None else read
+    person = TerminalHuman(reader, lambda line: typer.echo(line), state_text)
     sim = Collaboration(the_task, layout, person, robot=setup.robot)
     holder["sim"] = sim
 

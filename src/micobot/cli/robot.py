@@ -4,6 +4,10 @@
 from __future__ import annotations
 
 import json
+import select
+import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -12,6 +16,7 @@ import typer
 from micobot.cli.common import app, fail, load
 
 if TYPE_CHECKING:
+    from micobot.executors import Voice
     from micobot.recording import McapRecorder
     from micobot.remote import RemoteRobot
     from micobot.task import Task
@@ -46,6 +51,45 @@ McapOption = Annotated[
         rich_help_panel=_PANEL,
     ),
 ]
+
+
+ListenOption = Annotated[
+    float | None,
+    typer.Option(
+        "--listen-s",
+        min=0.01,
+        help="With --robot: each turn, wait this many seconds for speech heard on the robot "
+        "or a typed line, then take silence (default: wait for a typed line or speech).",
+        rich_help_panel=_PANEL,
+    ),
+]
+
+
+def listener(
+    voice: Voice, echo: Callable[[str], None], wait_s: float | None
+) -> Callable[[str], str]:
+    """A person's line from the robot's microphone (``heard``) or the terminal, whichever
+    comes first; silence after ``wait_s`` seconds, ``/quit`` at the end of input."""
+
+    def read(prompt: str) -> str:
+        sys.stdout.write(prompt)
+        sys.stdout.flush()
+        until = time.monotonic() + wait_s if wait_s is not None else None
+        while True:
+            heard = voice.heard()
+            if heard:
+                text = " ".join(heard)
+                echo(f"(heard on the robot) {text}")
+                return text
+            if until is not None and time.monotonic() >= until:
+                echo("(silence)")
+                return ""
+            ready, _, _ = select.select([sys.stdin], [], [], 0.05)
+            if ready:
+                line = sys.stdin.readline()
+                return line.rstrip("\n") if line else "/quit"
+
+    return read
 
 
 def connect_robot(
@@ -123,6 +167,13 @@ def sim(
         ),
     ] = None,
     heartbeat: Annotated[float, typer.Option(min=0.01, help="Seconds between heartbeats.")] = 1.0,
+    person_says: Annotated[
+        str | None,
+        typer.Option(
+            help="What the apartment's person answers each question the robot says, through "
+            "the robot's microphone (a heard message)."
+        ),
+    ] = None,
 ) -> None:
     """The reference robot driver: the simulated apartment behind the robot protocol.
 
@@ -142,6 +193,7 @@ def sim(
         person_does=_steps(person_does, "--person-does", n),
         heartbeat_s=heartbeat,
         seed=seed,
+        person_says=person_says,
     )
     try:
         run_driver(the_task, host, port, settings)

@@ -58,6 +58,8 @@ class DriverSettings:
         person_does: 1-based steps the apartment's person does as soon as they are next.
         heartbeat_s: Seconds between heartbeats.
         seed: The first episode's seed (each connection after it adds one).
+        person_says: What the apartment's person answers, through the robot's microphone
+            (a ``heard`` message), to each question the robot says (``None``: nothing).
     """
 
     latency_s: float = 0.0
@@ -68,6 +70,7 @@ class DriverSettings:
     person_does: tuple[int, ...] = ()
     heartbeat_s: float = 1.0
     seed: int = 0
+    person_says: str | None = None
 
     def __post_init__(self) -> None:
         if self.latency_s < 0 or self.hang_s < 0:
@@ -221,6 +224,10 @@ class SimDriver:
                         action[1].cancel()
                 elif isinstance(message, protocol.Say):
                     self._print(f"say: {message.text}")
+                    answer = self.settings.person_says
+                    if answer is not None and "?" in message.text:
+                        self._print(f"heard: {answer}")
+                        await self._send(ws, protocol.Heard(text=answer, confidence=1.0))
         except ConnectionClosed:
             pass
         finally:
