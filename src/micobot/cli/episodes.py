@@ -453,6 +453,8 @@ def serve(
         Path | None,
         typer.Option(help="Record each session as MCAP here too (docs/robot.md)."),
     ] = None,
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
     qr: QrOption = "default",
     engine: EngineOption = "offline",
     nlu: NluOption = None,
@@ -492,6 +494,12 @@ def serve(
             "start sessions (there are no accounts); see docs/web.md",
             soft_wrap=True,
         )
+    if robot is not None and max_sessions > 1:  # one robot, one visitor at a time
+        err_console.print(
+            "[yellow]note:[/] with --robot, one session at a time (--max-sessions 1)",
+            soft_wrap=True,
+        )
+        max_sessions = 1
     flags = EngineFlags(
         engine,
         "offline",
@@ -515,6 +523,8 @@ def serve(
         engines=engines.choice,
         llm=engines.settings,
         mcap_dir=mcap_dir,
+        robot_url=robot,
+        robot_deadline_s=robot_deadline,
     )
     console.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
     uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")

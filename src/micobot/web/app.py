@@ -15,7 +15,13 @@ from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from micobot.errors import MicobotError, NotYourTurn, SessionsFull, UnknownSession
+from micobot.errors import (
+    MicobotError,
+    NotYourTurn,
+    RobotLinkError,
+    SessionsFull,
+    UnknownSession,
+)
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.web.sessions import MAX_CHARS, Session, SessionSettings, SessionStore
 
@@ -113,6 +119,8 @@ def create_app(
             status, headers = 503, {"Retry-After": "60"}
         elif isinstance(exc, NotYourTurn):
             status = 409
+        elif isinstance(exc, RobotLinkError):
+            status = 502  # the robot's driver, behind this server, is not there
         return JSONResponse({"detail": str(exc)}, status_code=status, headers=headers)
 
     @app.get("/", include_in_schema=False)
@@ -157,6 +165,13 @@ def create_app(
         """Confirm or block the robot's pending physical action (``--confirm-physical``)."""
         session = sessions.get(session_id)
         session.confirm(body.allow)
+        return session.snapshot()
+
+    @app.post("/api/sessions/{session_id}/cancel")
+    def cancel(session_id: SessionId) -> dict[str, Any]:
+        """Stop the robot's physical step in flight (``serve --robot``; docs/robot.md)."""
+        session = sessions.get(session_id)
+        session.cancel()
         return session.snapshot()
 
     @app.delete("/api/sessions/{session_id}", status_code=204)

@@ -34,6 +34,7 @@ from micobot.methods import RobotOptions, build
 from micobot.person import QuitChat, TerminalHuman, plan_progress, plan_tree
 from micobot.program.sandbox import Sandbox
 from micobot.recording import McapRecorder
+from micobot.remote import LinkSettings, RemoteRobot
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile
 from micobot.sim.layout import layout_task
@@ -77,6 +78,9 @@ class SessionSettings:
         llm: The language model's settings, when a part uses it.
         mcap_dir: Each session is also recorded here as MCAP (``None``: not recorded;
             docs/robot.md).
+        robot_url: A robot driver's address: each session's physical steps and the robot's
+            lines go to it, one connection a session (``None``: the simulator's skills).
+        robot_deadline_s: Seconds a robot step may take (``None``: the task's timeout).
     """
 
     confirm_physical: bool = False
@@ -89,6 +93,8 @@ class SessionSettings:
     engines: EngineChoice = field(default_factory=EngineChoice)
     llm: LLMSettings | None = None
     mcap_dir: Path | None = None
+    robot_url: str | None = None
+    robot_deadline_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.engines.meta is not Engine.OFFLINE:
@@ -130,12 +136,18 @@ class Session:
         self._seen = 0
 
         layout = layout_task(task)
+        self._robot: RemoteRobot | None = None
+        if settings.robot_url is not None:  # first: a driver that is not there costs nothing
+            link = LinkSettings(deadline_s=settings.robot_deadline_s)
+            self._robot = RemoteRobot(settings.robot_url, task, link)
+            self._robot.connect()
         self._sandbox = Sandbox()
         self._engines = Engines(settings.engines, settings.llm)
         options = RobotOptions(
             qr=settings.qr,
             confirm=self._confirm if settings.confirm_physical else None,
             offline_meta=True,
+            robot=self._robot,
         )
         setup = build(
             "micobot",
@@ -180,6 +192,19 @@ class Session:
             NotYourTurn: when no physical action is waiting for confirmation.
         """
         self._hand_over(Phase.CONFIRM, "confirm" if allow else "block", "a confirm or block")
+
+    def cancel(self) -> None:
+        """Stop the robot's physical step in flight (the operator's stop on the page).
+
+        Raises:
+            NotYourTurn: when the session has no robot, or the robot is not acting.
+        """
+        with self._changed:
+            acting = self.phase is Phase.ROBOT
+        if self._robot is None or not acting:
+            raise NotYourTurn("there is no robot step in flight to cancel")
+        self._robot.cancel("cancelled by the operator (web page)")
+        self._await_person()
 
     def close(self, reason: str = "ended") -> None:
         """End the episode (if it is still going) and its worker thread, and free the sandbox."""
@@ -258,6 +283,8 @@ class Session:
                     self.task,
                     frame=self._renderer.frame,
                 )
+                if self._robot is not None:
+                    self._robot.tap = recorder.protocol
             result = run_episode(
                 self._sim,
                 self._policy,
@@ -280,6 +307,8 @@ class Session:
         finally:
             if handle is not None:
                 handle.close()
+            if self._robot is not None:
+                self._robot.close()
             if recorder is not None:
                 recorder.close()
             self._sandbox.close()
