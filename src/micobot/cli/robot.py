@@ -104,6 +104,8 @@ def connect_robot(
         robot = RemoteRobot(url, task, LinkSettings(deadline_s=deadline_s), tap=tap)
         robot.connect()
     except MicobotError as exc:
+        if recorder is not None:
+            recorder.close()  # a whole (empty) recording, not a torn one
         raise fail(exc) from None
     return robot
 
