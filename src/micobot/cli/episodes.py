@@ -37,6 +37,15 @@ from micobot.cli.common import (
     print_usage,
     save_frames,
 )
+from micobot.cli.robot import (
+    ListenOption,
+    McapOption,
+    RobotDeadlineOption,
+    RobotOption,
+    connect_robot,
+    listener,
+    open_mcap,
+)
 from micobot.dialog.acts import Speaker
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction
@@ -115,6 +124,9 @@ def run(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
+    mcap: McapOption = None,
 ) -> None:
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.methods import METHODS, RobotOptions, build
@@ -175,6 +187,8 @@ def run(
         )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
+    recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
+    remote = connect_robot(robot, the_task, robot_deadline, recorder) if robot else None
     options = RobotOptions(
         alpha=alpha,
         qr=qr,
@@ -182,6 +196,7 @@ def run(
         initiative=Initiative(initiative),
         fixed_p_help=fixed_p_help,
         confirm=ask_operator if confirm_physical else None,
+        robot=remote,
     )
     try:
         setup = build(method, the_task, profile, options=options, engines=engines)
@@ -205,10 +220,21 @@ def run(
 
     handle = open_log(log) if log is not None else None
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+        result = run_episode(
+            sim,
+            policy,
+            seed,
+            log=handle,
+            on_turn=on_turn,
+            meter=engines.meter,
+            recorder=recorder,
+        )
     finally:
-        if handle is not None:
-            handle.close()
+        for closing in (handle, remote, recorder):
+            if closing is not None:
+                closing.close()
+    if remote is not None and remote.lost is not None:
+        err_console.print(f"[bold red]robot lost:[/] {escape(remote.lost)}", soft_wrap=True)
     if render is not None:
         save_frames(frames, render)
     summary = dict(result.summary)
@@ -314,6 +340,10 @@ def chat(
     log: Annotated[Path, typer.Option(help="Where the transcript (JSONL) is appended.")] = Path(
         "chat.jsonl"
     ),
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
+    listen_s: ListenOption = None,
+    mcap: McapOption = None,
 ) -> None:
     """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
     from micobot.methods import METHODS, RobotOptions, build
@@ -338,7 +368,9 @@ def chat(
         llm_cache,
     )
     engines = engines_from_flags(flags)
-    options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None)
+    recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
+    remote = connect_robot(robot, the_task, robot_deadline, recorder) if robot else None
+    options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None, robot=remote)
     try:
         layout = layout_task(the_task)
         setup = build(method, the_task, HumanProfile(), options=options, engines=engines)
@@ -357,7 +389,9 @@ def chat(
         except EOFError:
             return "/quit"
 
-    person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
+    # with a robot, the person may speak to it instead of typing
+    reader = listener(remote, typer.echo, listen_s) if remote is not None else read
+    person = TerminalHuman(reader, lambda line: typer.echo(line), state_text)
     sim = Collaboration(the_task, layout, person, robot=setup.robot)
     holder["sim"] = sim
 
@@ -368,13 +402,25 @@ def chat(
 
     handle = open_log(log)
     try:
-        result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
+        result = run_episode(
+            sim,
+            policy,
+            seed,
+            log=handle,
+            on_turn=on_turn,
+            meter=engines.meter,
+            recorder=recorder,
+        )
     except QuitChat:
         handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
         typer.echo(f"ended at your request; the transcript so far is in {log}")
         raise typer.Exit(0) from None
     finally:
-        handle.close()
+        for closing in (handle, remote, recorder):
+            if closing is not None:
+                closing.close()
+    if remote is not None and remote.lost is not None:
+        err_console.print(f"[bold red]robot lost:[/] {escape(remote.lost)}", soft_wrap=True)
     s = result.summary
     outcome = "success" if s["success"] else str(s["termination"])
     typer.echo(
@@ -403,6 +449,12 @@ def serve(
     log_dir: Annotated[
         Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
     ] = Path("serve-logs"),
+    mcap_dir: Annotated[
+        Path | None,
+        typer.Option(help="Record each session as MCAP here too (docs/robot.md)."),
+    ] = None,
+    robot: RobotOption = None,
+    robot_deadline: RobotDeadlineOption = None,
     qr: QrOption = "default",
     engine: EngineOption = "offline",
     nlu: NluOption = None,
@@ -442,6 +494,12 @@ def serve(
             "start sessions (there are no accounts); see docs/web.md",
             soft_wrap=True,
         )
+    if robot is not None and max_sessions > 1:  # one robot, one visitor at a time
+        err_console.print(
+            "[yellow]note:[/] with --robot, one session at a time (--max-sessions 1)",
+            soft_wrap=True,
+        )
+        max_sessions = 1
     flags = EngineFlags(
         engine,
         "offline",
@@ -464,6 +522,9 @@ def serve(
         qr=qr,
         engines=engines.choice,
         llm=engines.settings,
+        mcap_dir=mcap_dir,
+        robot_url=robot,
+        robot_deadline_s=robot_deadline,
     )
     console.print(f"micobot serve: http://{escape(host)}:{port}/ (Ctrl-C stops it)", soft_wrap=True)
     uvicorn.run(create_app(settings), host=host, port=port, log_level="warning")
