@@ -16,7 +16,9 @@ from mcap.reader import make_reader
 from tests.clirun import micobot
 from tests.robot.driver import sim_driver
 
-ALL_ROBOT_STEPS = ("--hang-step", "1", "--hang-step", "2", "--hang-step", "3", "--hang-step", "5")
+# Every step the robot may do whose failure it can recover from (pour_package's step 5, the
+# pour, ends the episode when it fails, and a step cancelled at its deadline has failed).
+ALL_ROBOT_STEPS = ("--hang-step", "1", "--hang-step", "2", "--hang-step", "3")
 
 
 def run_json(*args: str) -> dict[str, Any]:

@@ -57,6 +57,8 @@ _INFORMAL = (
     (r"\b4 me\b", "for me"),
     (r"\b2 me\b", "to me"),
     (r"\bem\b", "them"),
+    (r"\bn\b", "and"),
+    (r"\b(?:r|are)\b(?= (?:the|you|u)\b)", "are"),
     (r"\bomw\b", "on my way"),
     (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
     (r"\bye+s+\b", "yes"),
@@ -74,14 +76,43 @@ _EMOJI = (
 )
 
 
+_INTERRUPTED = re.compile(r"(?<=[a-z])[\u2014\u2013]+\s*|(?<=[a-z])\s?--\s*")  # "get— no, you"
+_PAUSE = re.compile(r"\s+[\u2014\u2013-]+\s+")  # "Wait — ok, yes"
+# Run-on lines ("ill do the paper u do the car"): a new clause starts at a new subject,
+# unless the word before it asks ("could you"), joins or governs it ("thank you", "if you").
+_NEW_SUBJECT = re.compile(r"\s(?=(?:you|i'll|i will|i am going to|i can|let me)\b)")
+_NOT_A_BOUNDARY = frozenset(
+    "can could would will shall should do does did thank thanks if when that as so and but or "
+    "than then because while once after before unless until whether are were have has had "
+    "let want need tell see mind bet love hate like told ask asked for to with help make "
+    "see, mean, guess, think, hope, know, suppose, wish, reckon, believe".replace(",", "").split()
+)
+
+
+def run_ons(text: str) -> str:
+    """``text`` with a comma where a run-on line starts a new subject."""
+    out = []
+    last = 0
+    for m in _NEW_SUBJECT.finditer(text):
+        before = text[: m.start()].rstrip()
+        word = re.sub(r"[^a-z']", "", before.split()[-1]) if before.split() else ""
+        if word and word not in _NOT_A_BOUNDARY and before[-1:] not in ",.;:!?":
+            out.append(text[last : m.start()] + ",")
+            last = m.start()
+    return "".join(out) + text[last:]
+
+
 def informal(text: str) -> str:
-    """Lower-cased ``text`` with informal spellings and answer emoji written out."""
+    """Lower-cased ``text`` with informal spellings and answer emoji written out, a word
+    broken off by a dash read as a self-correction, and run-on lines cut into clauses."""
     out = text.lower().replace("\u2019", "'")
+    out = _INTERRUPTED.sub(", sorry, ", out)
+    out = _PAUSE.sub(". ", out)
     for pattern, words in _EMOJI:
         out = re.sub(pattern, words, out)
     for pattern, words in _INFORMAL:
         out = re.sub(pattern, words, out)
-    return out
+    return run_ons(out)
 
 
 class Polarity(Enum):
@@ -105,7 +136,8 @@ _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
     r"right|righto|right-o|go on|okay|gladly|happily|aye|affirmative|deal|done|by all means|"
     r"with pleasure|my pleasure|roger|will do|can do|go for it|i am on it|sure|"
-    r"on my way|coming)\b|"
+    r"on my way|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
+    r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet)\b|"
     r"\b(?:i will do it|i will do that|i will do this|i can do (?:it|that|this)|on it|will do|"
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
@@ -135,6 +167,8 @@ _NO = re.compile(
     r"hassle|rather keep|prefer not|would prefer not|^pass\b|somebody else|someone else|"
     r"should not be|not steady|not strong enough|can wait|not fetching|not going to fetch|"
     r"do i have to|not for me|neither|none of (?:them|it|those)|not me|i am not [a-z]+ing|"
+    r"declined?|rejected|negative|give (?:that|it|this)(?: one)? a miss|beg off|pass$|"
+    r"not my (?:concern|problem|thing|department|area)|out of (?:my )?scope|no can do|"
     r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving)\b"
 )
 # A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
@@ -155,7 +189,10 @@ _EXCUSE = re.compile(
     r"busy|cooking|eating|on|in|watching|working|feeding|driving|out|not able|unable)|"
     r"i have (?:hurt|injured|a bad|got a bad)|my (?:back|wrist|hands|hand|arm|knee|leg|eyes)\b|"
     r"not (?:able|strong|tall|good) enough|not in the mood|not now|can not be bothered|"
-    r"let me (?:finish|drink|eat|sit|rest|relax)|i would rather (?:stay|sit|not|keep|rest))"
+    r"let me (?:finish|drink|eat|sit|rest|relax)|i would rather (?:stay|sit|not|keep|rest)|"
+    r"prefer to (?:stay|sit|rest|keep)|i am (?:literally |so |really |rather |quite |too )+"
+    r"(?:tired|busy|exhausted|worn out|knackered|shattered)|doing (?:my )?(?:hw|homework)|"
+    r"just did my nails|worn out|knackered|shattered)"
 )
 _SENTENCE = re.compile(r"[.!?;]+|\.\.\.|\u2026|\s-\s")
 _BUT = re.compile(r"\bbut\b|\bhowever\b|\bthough\b|\bexcept\b")
@@ -173,7 +210,11 @@ _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no)\b"
-    r"[,.!]?\s*(?:no\b[,.!]?\s*)?"
+    r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?"
+)
+_FIRST_WORD_CORRECTS = re.compile(
+    r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"
+    r"make that|no wait|wait,? no|sorry,? i meant|sorry,? i mean)\b"
 )
 _QUESTION_START = re.compile(
     r"^(?:which|what|where|why|how|when|who|whose|is|are|was|were|do|does|did|has|have|"
@@ -205,7 +246,8 @@ _FAILED = re.compile(
     r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
-    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b"
+    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed|"
+    r"you (?:did not|have not|never|could not) [a-z]+)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
@@ -223,7 +265,9 @@ def after_correction(text: str) -> str:
     if last is None:
         return text
     rest = text[last.end() :].strip()
-    # a line that opens with "sorry," keeps its words unless two or more follow
+    if last.start() == 0 and not _FIRST_WORD_CORRECTS.match(text):
+        return text  # "Oops, you dropped it.", "Sorry, I'm busy": nothing before to correct
+    # a line that opens with "actually," keeps its words unless two or more follow
     return rest if last.start() > 0 or len(rest.split()) >= 2 else text
 
 

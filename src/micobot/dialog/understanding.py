@@ -68,11 +68,14 @@ _HUMAN_ANYWHERE = re.compile(
 )
 # "pass me the scissors", "hand me the drill": the robot brings it
 _FOR_ME = re.compile(
-    r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab) me\b"
+    r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab|find|chuck|"
+    r"toss|throw) (?:me|us)\b|\bfor (?:me|us)\b"
 )
 _FOR_ME_LATER = re.compile(r"[,.;!?]\s*(?:pass|hand|give) me\b")  # "ok, hand me the bit"
 _WH = re.compile(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b")
-_PART = re.compile(r"\b(?:but|only|just|except|not the|that is it|that is all|no)\b")
+_PART = re.compile(
+    r"\b(?:but|only|just|except|not the|that is it|that is all|no|not|though|declined|rejected)\b"
+)
 _IF_YOU = re.compile(r"\b(?:only if|if|as long as|provided) you\b")
 _THE_REST = re.compile(r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b")
 _YOU_DO = re.compile(r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour)\b")
@@ -83,6 +86,8 @@ _CHAT = re.compile(
     r"\b(?:i|my|we|our|weather|today|hungry|tired|like|love|hope|sister|brother|friend|work)\b"
 )
 _PIECES = re.compile(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
+# an answer's parts: "Scissors, yes. Bag, no." keeps each thing with its answer
+_ANSWER_PIECES = re.compile(r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
@@ -112,10 +117,17 @@ _REQUEST_CUE = re.compile(
 )
 # "get it", "do that", "wrap them": the pending (or just named) steps
 _DOING_IT = re.compile(
-    r"\b(?:do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
+    r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit) (?:it|that|this|them|those|that one|this one)"
     r"(?! (?:to|on|in|into|onto|with|from) @)\b"
 )
+_GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
+# "everything", "the lot", "all of it": every remaining step ("except" the ones named)
+_EVERYTHING = re.compile(
+    r"\b(?:everything|the lot|all of it|the whole thing|the whole lot|all the steps|it all|"
+    r"all of them|every step|all the work)\b(?! else)"
+)
+_BUT_FOR = re.compile(r"\b(?:except|but|apart from|other than|besides|bar)\b")
 _CORRECTION_TAIL = re.compile(
     r"[\s,.;!?]*(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|scratch that|er|"
     r"erm|oops|i mean|i meant|make that|or rather|rather|no no|no)?[\s,.;!?]*$"
@@ -145,6 +157,12 @@ _VERBS: dict[str, tuple[str, ...]] = {
         "hand",
         "give",
         "fetch",
+        "pop",
+        "stick",
+        "chuck",
+        "pass",
+        "find",
+        "locate",
     ),
     "pick_open_place": ("open", "cut", "unseal", "uncork"),
     "pick_pour_place": ("pour", "empty", "tip", "fill", "dump"),
@@ -529,7 +547,11 @@ class OfflineParser:
         soft: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
         mentioned = False
         last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
+        rest: Agent | None = None  # who takes "the rest", once the other clauses are read
         for clause, agent in self._clauses(self._tokenise(clean)):
+            if _THE_REST.search(clause) and agent is not None and not _NEGATIVE.search(clause):
+                rest, mentioned = agent, True
+                continue
             explicit, whole = self._steps(clause, next_step, pending or last)
             if not explicit and not whole:
                 continue
@@ -543,6 +565,9 @@ class OfflineParser:
             soft[agent].update(whole)
         robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
         human_set = (hard[Agent.HUMAN] | (soft[Agent.HUMAN] - hard[Agent.ROBOT])) - robot_set
+        if rest is not None and (robot_set or human_set):  # "you fold it, I'll do the rest"
+            others = set(range(next_step, len(self.task.steps))) - robot_set - human_set
+            (robot_set if rest is Agent.ROBOT else human_set).update(others)
         return robot_set, human_set, mentioned
 
     def _partial(
@@ -554,7 +579,7 @@ class OfflineParser:
         refused: set[int] = set()
         robot: set[int] = set()
         floor = min((*pending, next_step))
-        for piece in _PIECES.split(text):
+        for piece in _ANSWER_PIECES.split(text):
             if not piece.strip():
                 continue
             answer, _ = cues.polarity(piece)
@@ -661,11 +686,28 @@ class OfflineParser:
     ) -> tuple[list[int], list[int]]:
         """The steps a clause means: those named one by one, and those of abstract steps
         named as a whole."""
-        if _PRONOUN_ONLY.match(_strip_fillers(clause)) or (
-            _DOING_IT.search(clause) and (pending or "@" in clause)
-        ):
+        if _PRONOUN_ONLY.match(_strip_fillers(clause)):
             return list(pending), []
+        doing = _DOING_IT.search(clause)
+        if doing and not pending and "@" not in clause and doing.group(1) in _GENERIC_DOING:
+            return [next_step], []  # "ok, I'll do it" with nothing asked: the step at hand
+        if doing and (pending or "@" in clause):
+            verb = doing.group(1)
+            narrowed = [
+                s
+                for s in pending
+                if verb not in _GENERIC_DOING
+                and verb in _VERBS.get(self.task.steps[s].primitive.skill, ())
+            ]
+            return narrowed or list(pending), []  # "I'll open it": of cutting and pouring
         remaining = [s for s in self.task.steps if s.index >= next_step]
+        if _EVERYTHING.search(clause):
+            every = [s.index for s in remaining]
+            cut = _BUT_FOR.search(clause)
+            if cut is None:
+                return every, []
+            named, whole = self._steps(clause[cut.end() :], next_step, ())
+            return [s for s in every if s not in {*named, *whole}], []
         named = [int(a) for a in re.findall(r"@a(\d+)", clause)]
         whole = sorted({s.index for s in remaining if s.abstract in named})
         things = {self._entities[int(i)][0] for i in re.findall(r"@e(\d+)", clause)}
