@@ -171,3 +171,25 @@ class RobotQError(MicobotError):
 
 class RLModelError(MicobotError):
     """A trained RL policy is missing, cannot be read, or does not fit the task."""
+
+
+class DesignFileError(TaskFileError):
+    """A study design file could not be read or does not describe a valid study (the
+    message names the file, the field, its line and the fix, as for task files)."""
+
+
+class StudyError(MicobotError):
+    """A study request that cannot be carried out (the message says why and what to do)."""
+
+
+class UnknownParticipant(StudyError):
+    """No participant has this code."""
+
+
+class WrongStage(StudyError):
+    """A participant's request for a stage they are not at (e.g. answering trial 2's
+    questionnaire during trial 1)."""
+
+
+class StoreError(StudyError):
+    """The study database cannot be opened, migrated or does not hold a study."""

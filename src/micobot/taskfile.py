@@ -193,6 +193,12 @@ def read_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
     return _parse_yaml(text, path)
 
 
+def schema_problems(exc: ValidationError, data: Any, root: yaml.Node | None) -> list[Problem]:
+    """A pydantic error on data read by :func:`read_yaml` as :class:`Problem` rows, each
+    with its field, line and fix (how every YAML file of ours reports a schema error)."""
+    return _schema_problems(exc, data, root)
+
+
 def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
     try:
         root = yaml.compose(text, Loader=_Loader)

@@ -5,7 +5,15 @@ One module per group of commands; each registers its commands on the shared ``ap
 
 from __future__ import annotations
 
-from micobot.cli import episodes, people, plan, sweeps, tasks, training  # noqa: F401 - registration
+from micobot.cli import (  # noqa: F401 - registration
+    episodes,
+    people,
+    plan,
+    study,
+    sweeps,
+    tasks,
+    training,
+)
 from micobot.cli.common import app
 
 __all__ = ["app"]

@@ -103,10 +103,19 @@ class Session:
         seed: The episode's seed (the robot's luck).
         settings: The server's settings.
         now: The creation time on the store's clock.
+        method: The robot, by its name in :data:`micobot.methods.METHODS` (the study
+            server plays each condition's).
     """
 
     def __init__(
-        self, session_id: str, task: Task, seed: int, settings: SessionSettings, now: float
+        self,
+        session_id: str,
+        task: Task,
+        seed: int,
+        settings: SessionSettings,
+        now: float,
+        *,
+        method: str = "micobot",
     ) -> None:
         self.id, self.task, self.seed, self.settings = session_id, task, seed, settings
         self.last_used = now
@@ -134,7 +143,7 @@ class Session:
             offline_meta=True,
         )
         setup = build(
-            "micobot",
+            method,
             task,
             HumanProfile(),
             options=options,
