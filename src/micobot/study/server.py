@@ -130,7 +130,7 @@ def create_study_app(study: Study, secret: str) -> FastAPI:
                 401, "the experimenter's secret is missing or wrong", {"WWW-Authenticate": "Bearer"}
             )
 
-    Experimenter = Annotated[None, Depends(experimenter)]
+    secured = [Depends(experimenter)]
 
     @app.get("/p/{code}", include_in_schema=False)
     def participant_page(code: Code) -> FileResponse:
@@ -168,17 +168,17 @@ def create_study_app(study: Study, secret: str) -> FastAPI:
     def preference(code: Code, body: Preference) -> dict[str, Any]:
         return study.prefer(code, body.choice)
 
-    @app.get("/api/experimenter/overview")
-    def overview(_: Experimenter) -> dict[str, Any]:
+    @app.get("/api/experimenter/overview", dependencies=secured)
+    def overview() -> dict[str, Any]:
         return study.overview()
 
-    @app.post("/api/experimenter/participants", status_code=201)
-    def enroll(_: Experimenter) -> dict[str, Any]:
+    @app.post("/api/experimenter/participants", status_code=201, dependencies=secured)
+    def enroll() -> dict[str, Any]:
         p = study.enroll()
         return {"number": p.number, "code": p.code, "link": f"/p/{p.code}"}
 
-    @app.post("/api/experimenter/gate")
-    def gate(_: Experimenter, body: Gate) -> dict[str, Any]:
+    @app.post("/api/experimenter/gate", dependencies=secured)
+    def gate(body: Gate) -> dict[str, Any]:
         return study.gate(body.trial, body.allow)
 
     app.mount("/static", StaticFiles(directory=_STATIC), name="static")
