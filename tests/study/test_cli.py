@@ -1,0 +1,79 @@
+"""`micobot study init | simulate | analyze | export` as a user runs them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pyarrow.parquet as pq
+
+from tests.clirun import micobot
+
+
+def test_init_simulate_analyze_export(tmp_path: Path):
+    d = tmp_path / "D"
+    assert micobot("study", "init", str(d)).returncode == 0
+    db = str(d / "s.db")
+    run = micobot("study", "simulate", "--design", str(d / "offline.yaml"), "--participants", "4",
+                  "--db", db)
+    assert run.returncode == 0, run.stderr
+    assert "simulated 4 participants (8 trials)" in run.stdout
+    out = micobot("study", "analyze", db, "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["participants"]["complete"] == 4
+    assert set(report["conditions"]) == {"micobot", "no-hierarchy"}
+    assert sum(c["trials"] for c in report["conditions"].values()) == 8
+    prefs = [c["preferred_pct"] for c in report["conditions"].values()]
+    assert abs(sum(prefs) - 100.0) < 1e-9
+    metrics = {t["metric"]: t for t in report["tests"]}
+    assert metrics["success"]["test"].startswith("Fisher")
+    for item in ("satisfaction", "communication", "help_amount", "limitations"):
+        assert metrics[f"likert:{item}"]["test"].startswith("Wilcoxon")
+        assert metrics[f"likert:{item}"]["n"] == 4
+        assert 0.0 <= metrics[f"likert:{item}"]["p_value"] <= 1.0
+    table = micobot("study", "analyze", db, "--plots", str(tmp_path / "plots"))
+    assert table.returncode == 0 and "Table III" in table.stdout
+    assert (tmp_path / "plots" / "likert.png").stat().st_size > 1000
+    exported = micobot("study", "export", db, "--out", str(tmp_path / "x"))
+    assert exported.returncode == 0, exported.stderr
+    trials = pq.read_table(tmp_path / "x" / "trials.parquet").to_pylist()
+    assert len(trials) == 8
+    assert {t["design"] for t in trials} == {"offline"}
+    assert all(t["exported_with"] and t["design_sha256"] for t in trials)
+    answers = (tmp_path / "x" / "answers.csv").read_text().splitlines()
+    assert len(answers) == 1 + 4 * (4 * 2 + 1)  # header, 4 items x 2 trials + a preference each
+    assert "code" not in answers[0].split(",")  # participants by number, never by their code
+
+
+def test_a_second_simulation_adds_participants_and_a_bad_design_fails_clearly(tmp_path: Path):
+    d = tmp_path / "D"
+    micobot("study", "init", str(d))
+    db = str(d / "s.db")
+    for _ in range(2):
+        micobot("study", "simulate", "--design", str(d / "offline.yaml"), "--participants", "1",
+                "--db", db)
+    report = json.loads(micobot("study", "analyze", db, "--json").stdout)
+    assert report["participants"]["enrolled"] == 2
+    other = micobot("study", "simulate", "--design", str(d / "paper.yaml"), "--participants", "1",
+                    "--db", db)
+    assert other.returncode != 0 and "holds the data of design 'offline'" in other.stderr
+    bad = d / "bad.yaml"
+    bad.write_text("name: bad\ntasks: [pour_package]\nconditions: []\n")
+    failed = micobot("study", "simulate", "--design", str(bad), "--db", str(d / "b.db"))
+    assert failed.returncode != 0 and "bad.yaml:3: conditions:" in failed.stderr
+
+
+def test_serve_refuses_to_start_without_a_secret(tmp_path: Path):
+    d = tmp_path / "D"
+    micobot("study", "init", str(d))
+    import os
+
+    env_secret = os.environ.pop("MICOBOT_STUDY_SECRET", None)
+    try:
+        run = micobot("study", "serve", "--design", str(d / "offline.yaml"), "--db", str(d / "s.db"))
+    finally:
+        if env_secret is not None:
+            os.environ["MICOBOT_STUDY_SECRET"] = env_secret
+    assert run.returncode != 0
+    assert "MICOBOT_STUDY_SECRET" in run.stderr
