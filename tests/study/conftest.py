@@ -8,13 +8,15 @@ from typing import Any
 
 import pytest
 
-pytest.importorskip("sqlalchemy", reason="the study extra is not installed: pip install -e '.[study]'")
+pytest.importorskip(
+    "sqlalchemy", reason="the study extra is not installed: pip install -e '.[study]'"
+)
 pytest.importorskip("alembic", reason="the study extra is not installed")
 
-from micobot.study.design import LoadedDesign, parse_design  # noqa: E402
-from micobot.study.service import Study  # noqa: E402
-from micobot.study.store import Store  # noqa: E402
-from micobot.web.sessions import SessionSettings  # noqa: E402
+from micobot.study.design import LoadedDesign, parse_design
+from micobot.study.service import Study
+from micobot.study.store import Store
+from micobot.web.sessions import SessionSettings
 
 SMALL = """
 name: small
@@ -41,7 +43,9 @@ def study(tmp_path: Path) -> Iterator[Study]:
     store.close()
 
 
-def play_trial(study: Study, code: str, *, turns: int = 60, stop_after: int | None = None) -> dict[str, Any]:
+def play_trial(
+    study: Study, code: str, *, turns: int = 60, stop_after: int | None = None
+) -> dict[str, Any]:
     """Play the participant's current trial: say the next of LINES on their turn, approve
     every gate as the experimenter; stop after ``stop_after`` lines if given."""
     said = 0

@@ -62,7 +62,10 @@ def _play_trial(page, operator, gated: list[int]) -> None:
             page.fill("#line", LINES[said % len(LINES)])
             page.click("#say")
             said += 1
-            page.wait_for_function("() => !document.querySelector('#line') || document.querySelector('#line').value === ''")
+            page.wait_for_function(
+                "() => !document.querySelector('#line')"
+                " || document.querySelector('#line').value === ''"
+            )
         page.wait_for_timeout(150)
     raise AssertionError("the trial did not end")
 
@@ -86,11 +89,13 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
             operator.wait_for_selector("#panel:not([hidden])")
             ratings = [(4, 3, 5, 2), (1, 2, 3, 4), (5, 5, 4, 4), (2, 1, 1, 3)]
             choices = ("first", "second")
-            codes, gated = [], []
+            codes: list[str] = []
+            gated: list[int] = []
             for k in range(2):
                 operator.click("#enroll")
                 operator.wait_for_function(
-                    f"() => document.querySelector('#new-link').textContent.startsWith('participant {k}:')"
+                    "() => document.querySelector('#new-link').textContent"
+                    f".startsWith('participant {k}:')"
                 )
                 link = operator.locator("#participant-link")
                 url = link.get_attribute("href")
@@ -98,7 +103,9 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
                 codes.append(url.rsplit("/", 1)[1])
                 context = browser.new_context()
                 page = context.new_page()
-                page.on("request", lambda r: None if r.url.startswith(server) else outside.append(r.url))
+                page.on(
+                    "request", lambda r: None if r.url.startswith(server) else outside.append(r.url)
+                )
                 page.goto(url)
                 page.click("#agree")
                 for position in (1, 2):
@@ -115,7 +122,8 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
                         assert name not in body
                     for item, value in zip(
                         ("satisfaction", "communication", "help_amount", "limitations"),
-                        ratings[2 * k + position - 1], strict=True,
+                        ratings[2 * k + position - 1],
+                        strict=True,
                     ):
                         page.check(f"#{item}-{value}")
                     page.click("#submit-answers")
@@ -128,22 +136,24 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
                 "() => document.querySelectorAll('#participants tr').length === 2"
             )
             assert operator.locator("#participants .status").all_inner_texts() == [
-                "complete", "complete"
+                "complete",
+                "complete",
             ]
         finally:
             browser.close()
     assert outside == []
     people = {p.code: p for p in study.store.participants()}
-    got = {}
+    got: dict[tuple[int, int, str], int | str | None] = {}
     for a in study.store.answers():
         number = next(p.number for p in people.values() if p.id == a.participant_id)
         got[(number, a.position, a.item)] = a.value if a.item != "preference" else a.choice
-    expected = {}
+    expected: dict[tuple[int, int, str], int | str] = {}
     for k in range(2):
         for position in (1, 2):
             for item, value in zip(
                 ("satisfaction", "communication", "help_amount", "limitations"),
-                ratings[2 * k + position - 1], strict=True,
+                ratings[2 * k + position - 1],
+                strict=True,
             ):
                 expected[(k, position, item)] = value
         expected[(k, 0, "preference")] = choices[k]
@@ -159,6 +169,8 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
     for k, code in enumerate(codes):
         order = people[code].order
         for position in (1, 2):
-            by_condition.setdefault(order[position - 1], []).append(ratings[2 * k + position - 1][0])
+            by_condition.setdefault(order[position - 1], []).append(
+                ratings[2 * k + position - 1][0]
+            )
     assert sat == {n: sum(v) / len(v) for n, v in by_condition.items()}
     json.dumps(report)

@@ -14,8 +14,9 @@ def test_init_simulate_analyze_export(tmp_path: Path):
     d = tmp_path / "D"
     assert micobot("study", "init", str(d)).returncode == 0
     db = str(d / "s.db")
-    run = micobot("study", "simulate", "--design", str(d / "offline.yaml"), "--participants", "4",
-                  "--db", db)
+    run = micobot(
+        "study", "simulate", "--design", str(d / "offline.yaml"), "--participants", "4", "--db", db
+    )
     assert run.returncode == 0, run.stderr
     assert "simulated 4 participants (8 trials)" in run.stdout
     out = micobot("study", "analyze", db, "--json")
@@ -33,7 +34,8 @@ def test_init_simulate_analyze_export(tmp_path: Path):
         assert metrics[f"likert:{item}"]["n"] == 4
         assert 0.0 <= metrics[f"likert:{item}"]["p_value"] <= 1.0
     table = micobot("study", "analyze", db, "--plots", str(tmp_path / "plots"))
-    assert table.returncode == 0 and "Table III" in table.stdout
+    assert table.returncode == 0
+    assert "Table III" in table.stdout
     assert (tmp_path / "plots" / "likert.png").stat().st_size > 1000
     exported = micobot("study", "export", db, "--out", str(tmp_path / "x"))
     assert exported.returncode == 0, exported.stderr
@@ -51,17 +53,28 @@ def test_a_second_simulation_adds_participants_and_a_bad_design_fails_clearly(tm
     micobot("study", "init", str(d))
     db = str(d / "s.db")
     for _ in range(2):
-        micobot("study", "simulate", "--design", str(d / "offline.yaml"), "--participants", "1",
-                "--db", db)
+        micobot(
+            "study",
+            "simulate",
+            "--design",
+            str(d / "offline.yaml"),
+            "--participants",
+            "1",
+            "--db",
+            db,
+        )
     report = json.loads(micobot("study", "analyze", db, "--json").stdout)
     assert report["participants"]["enrolled"] == 2
-    other = micobot("study", "simulate", "--design", str(d / "paper.yaml"), "--participants", "1",
-                    "--db", db)
-    assert other.returncode != 0 and "holds the data of design 'offline'" in other.stderr
+    other = micobot(
+        "study", "simulate", "--design", str(d / "paper.yaml"), "--participants", "1", "--db", db
+    )
+    assert other.returncode != 0
+    assert "holds the data of design 'offline'" in other.stderr
     bad = d / "bad.yaml"
     bad.write_text("name: bad\ntasks: [pour_package]\nconditions: []\n")
     failed = micobot("study", "simulate", "--design", str(bad), "--db", str(d / "b.db"))
-    assert failed.returncode != 0 and "bad.yaml:3: conditions:" in failed.stderr
+    assert failed.returncode != 0
+    assert "bad.yaml:3: conditions:" in failed.stderr
 
 
 def test_serve_refuses_to_start_without_a_secret(tmp_path: Path):
@@ -71,7 +84,9 @@ def test_serve_refuses_to_start_without_a_secret(tmp_path: Path):
 
     env_secret = os.environ.pop("MICOBOT_STUDY_SECRET", None)
     try:
-        run = micobot("study", "serve", "--design", str(d / "offline.yaml"), "--db", str(d / "s.db"))
+        run = micobot(
+            "study", "serve", "--design", str(d / "offline.yaml"), "--db", str(d / "s.db")
+        )
     finally:
         if env_secret is not None:
             os.environ["MICOBOT_STUDY_SECRET"] = env_secret

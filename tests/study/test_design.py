@@ -28,14 +28,29 @@ def test_the_shipped_designs_are_valid(tmp_path: Path):
 @pytest.mark.parametrize(
     ("text", "field", "line"),
     [
-        ("name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: nope}\n"
-         "  - {name: b, method: micobot}\n", "conditions[0].method", 4),
-        ("name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n",
-         "conditions", 3),
-        ("name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n"
-         "  - {name: b, method: ask}\norder: zigzag\n", "order", 6),
-        ("name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n"
-         "  - {name: b, method: ask, engine: meta=llm}\n", "conditions[1].engine", 5),
+        (
+            "name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: nope}\n"
+            "  - {name: b, method: micobot}\n",
+            "conditions[0].method",
+            4,
+        ),
+        (
+            "name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n",
+            "conditions",
+            3,
+        ),
+        (
+            "name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n"
+            "  - {name: b, method: ask}\norder: zigzag\n",
+            "order",
+            6,
+        ),
+        (
+            "name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n"
+            "  - {name: b, method: ask, engine: meta=llm}\n",
+            "conditions[1].engine",
+            5,
+        ),
     ],
 )
 def test_a_bad_design_names_the_field_and_line(text: str, field: str, line: int):
@@ -65,7 +80,8 @@ def _design(n: int, scheme: str, ntasks: int) -> Design:
     tasks = ["pour_package", "assemble_car", "pack_gift_box"][:ntasks]
     preference = "" if n == 2 else "preference: null\n"
     return parse_design(
-        f"name: x\ntasks: [{', '.join(tasks)}]\norder: {scheme}\n{preference}conditions:\n{conditions}"
+        f"name: x\ntasks: [{', '.join(tasks)}]\norder: {scheme}\n{preference}"
+        f"conditions:\n{conditions}"
     ).design
 
 
@@ -86,10 +102,12 @@ def test_every_task_meets_every_order_equally_often(n: int, scheme: str, ntasks:
     # each condition is at each position equally often (the square's columns)
     for position in range(n):
         at = Counter(row[position] for row in rows)
-        assert len(set(at.values())) == 1 and len(at) == n
+        assert len(set(at.values())) == 1
+        assert len(at) == n
 
 
 def test_a_williams_square_balances_which_condition_follows_which():
     design = _design(4, "latin_square", 1)
     pairs = Counter((row[i], row[i + 1]) for row in orders(design) for i in range(3))
-    assert len(pairs) == 12 and set(pairs.values()) == {1}
+    assert len(pairs) == 12
+    assert set(pairs.values()) == {1}

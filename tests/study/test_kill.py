@@ -9,13 +9,14 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
 
 pytest.importorskip("uvicorn", reason="the web extra is not installed")
 
-from tests.study.conftest import SMALL  # noqa: E402
+from tests.study.conftest import SMALL
 
 SECRET = "kill-test-secret-123"
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,9 +31,24 @@ def _port() -> int:
 def _start(design: Path, db: Path, port: int, logs: Path) -> subprocess.Popen[bytes]:
     env = {**os.environ, "MICOBOT_STUDY_SECRET": SECRET, "PYTHONPATH": str(ROOT / "src")}
     process = subprocess.Popen(
-        [sys.executable, "-m", "micobot", "study", "serve", "--design", str(design),
-         "--db", str(db), "--port", str(port), "--log-dir", str(logs)],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        [
+            sys.executable,
+            "-m",
+            "micobot",
+            "study",
+            "serve",
+            "--design",
+            str(design),
+            "--db",
+            str(db),
+            "--port",
+            str(port),
+            "--log-dir",
+            str(logs),
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
     )
     for _ in range(300):
         try:
@@ -40,22 +56,25 @@ def _start(design: Path, db: Path, port: int, logs: Path) -> subprocess.Popen[by
             return process
         except httpx.TransportError:
             if process.poll() is not None:
-                raise AssertionError(process.stderr.read().decode() if process.stderr else "died")
+                message = process.stderr.read().decode() if process.stderr else "died"
+                raise AssertionError(message) from None
             time.sleep(0.1)
     process.kill()
     raise AssertionError("the study server did not start")
 
 
-def _advance(client: httpx.Client, code: str, lines: int) -> dict:
+def _advance(client: httpx.Client, code: str, lines: int) -> dict[str, Any]:
     """Say ``lines`` lines (approving gates on the way); return the state."""
     auth = {"Authorization": f"Bearer {SECRET}"}
-    state = client.get(f"/api/p/{code}").json()
+    state: dict[str, Any] = client.get(f"/api/p/{code}").json()
     said = 0
     for _ in range(60):
         trial = state["trial"]
         if trial["waiting_for_experimenter"]:
             gate = client.get("/api/experimenter/overview", headers=auth).json()["gates"][0]
-            client.post("/api/experimenter/gate", json={"trial": gate["trial"], "allow": True}, headers=auth)
+            client.post(
+                "/api/experimenter/gate", json={"trial": gate["trial"], "allow": True}, headers=auth
+            )
             state = client.get(f"/api/p/{code}").json()
         elif trial["phase"] == "your_turn":
             if said == lines:

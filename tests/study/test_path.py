@@ -32,9 +32,7 @@ def test_a_whole_path_stores_exactly_the_answers_given(study: Study):
     assert len(done["completion_code"]) == 8
     answers = study.store.answers()
     likert = {(a.position, a.item): a.value for a in answers if a.item != "preference"}
-    assert likert == {
-        (pos, k): (v + pos) % 5 + 1 for pos in (1, 2) for k, v in ANSWERS.items()
-    }
+    assert likert == {(pos, k): (v + pos) % 5 + 1 for pos in (1, 2) for k, v in ANSWERS.items()}
     [pref] = [a for a in answers if a.item == "preference"]
     assert (pref.choice, pref.condition) == ("second", p.order[1])
     trials = study.store.trials()
@@ -42,10 +40,13 @@ def test_a_whole_path_stores_exactly_the_answers_given(study: Study):
     assert all(t.status == "complete" and t.summary for t in trials)
     for t in trials:  # every line the participant said is an input, in order
         lines = [i.value for i in study.store.inputs(t.id) if i.kind == "line"]
-        said = [e.text for e in study.store.events(t.id) if e.speaker == "human" and e.kind == "say"]
+        said = [
+            e.text for e in study.store.events(t.id) if e.speaker == "human" and e.kind == "say"
+        ]
         assert [line for line in lines if line] == said
         gates = [i for i in study.store.inputs(t.id) if i.kind == "gate"]
-        assert gates and all(g.value == "approve" and g.by == "experimenter" for g in gates)
+        assert gates
+        assert all(g.value == "approve" and g.by == "experimenter" for g in gates)
 
 
 def test_a_request_for_another_stage_changes_nothing(study: Study):
@@ -82,7 +83,8 @@ def test_questionnaire_rejects_missing_and_out_of_range_items(study: Study):
 def test_declining_consent_ends_the_path(study: Study):
     p = study.enroll()
     state = study.consent(p.code, False)
-    assert state["stage"] == "done" and state["declined"]
+    assert state["stage"] == "done"
+    assert state["declined"]
     assert study.store.trials() == []
 
 

@@ -39,7 +39,8 @@ pytestmark = pytest.mark.skipif(
 
 @pytest.fixture(scope="module")
 def postgres_url() -> Iterator[str]:
-    assert INITDB is not None and PG_CTL is not None
+    assert INITDB is not None
+    assert PG_CTL is not None
     folder = Path(tempfile.mkdtemp(prefix="micobot-pg-"))
     prefix: list[str] = []
     user = pwd.getpwuid(os.getuid()).pw_name
@@ -54,16 +55,23 @@ def postgres_url() -> Iterator[str]:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    subprocess.run([*prefix, INITDB, "-D", str(data), "-A", "trust", "-U", user],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [*prefix, INITDB, "-D", str(data), "-A", "trust", "-U", user],
+        check=True,
+        capture_output=True,
+    )
     options = f"-k {folder} -p {port} -c listen_addresses='' -c fsync=off"
-    subprocess.run([*prefix, PG_CTL, "-D", str(data), "-o", options, "-l", str(folder / "log"),
-                    "-w", "start"], check=True, capture_output=True)
+    subprocess.run(
+        [*prefix, PG_CTL, "-D", str(data), "-o", options, "-l", str(folder / "log"), "-w", "start"],
+        check=True,
+        capture_output=True,
+    )
     try:
         yield f"postgresql+psycopg://{user}@/postgres?host={folder}&port={port}"
     finally:
-        subprocess.run([*prefix, PG_CTL, "-D", str(data), "-m", "immediate", "stop"],
-                       capture_output=True)
+        subprocess.run(
+            [*prefix, PG_CTL, "-D", str(data), "-m", "immediate", "stop"], capture_output=True
+        )
         shutil.rmtree(folder, ignore_errors=True)
 
 
@@ -84,14 +92,20 @@ def test_a_live_path_and_a_simulation_on_postgresql(postgres_url: str, tmp_path:
         study.consent(p.code, True)
         study.begin_trial(p.code, 1)
         assert play_trial(study, p.code)["stage"] == "questionnaire"
-        study.answer(p.code, 1, {"satisfaction": 2, "communication": 3, "help_amount": 4,
-                                 "limitations": 5})
+        study.answer(
+            p.code, 1, {"satisfaction": 2, "communication": 3, "help_amount": 4, "limitations": 5}
+        )
         simulate(study, 3)
     finally:
         study.close()
     report = analyze(store)
-    assert report["participants"] == {"enrolled": 4, "complete": 3, "incomplete": 1,
-                                      "declined": 0, "simulated": 3}
+    assert report["participants"] == {
+        "enrolled": 4,
+        "complete": 3,
+        "incomplete": 1,
+        "declined": 0,
+        "simulated": 3,
+    }
     assert sum(c["trials"] for c in report["conditions"].values()) == 7
     assert {t["metric"] for t in report["tests"]} >= {"success", "steps_completed_pct"}
     rows = tables(store)

@@ -7,11 +7,11 @@ from collections.abc import Iterator
 import pytest
 
 pytest.importorskip("fastapi", reason="the web extra is not installed")
-from fastapi.testclient import TestClient  # noqa: E402
+from fastapi.testclient import TestClient
 
-from micobot.errors import StudyError  # noqa: E402
-from micobot.study.server import create_study_app  # noqa: E402
-from micobot.study.service import Study  # noqa: E402
+from micobot.errors import StudyError
+from micobot.study.server import create_study_app
+from micobot.study.service import Study
 
 SECRET = "correct-horse-battery"
 
@@ -65,7 +65,11 @@ def test_participant_responses_never_name_a_condition(client: TestClient):
             break
         if state["trial"]["waiting_for_experimenter"]:
             gate = client.get("/api/experimenter/overview", headers=_auth()).json()["gates"][0]
-            client.post("/api/experimenter/gate", json={"trial": gate["trial"], "allow": True}, headers=_auth())
+            client.post(
+                "/api/experimenter/gate",
+                json={"trial": gate["trial"], "allow": True},
+                headers=_auth(),
+            )
             state = client.get(f"/api/p/{code}").json()
         elif state["trial"]["phase"] == "your_turn":
             state = client.post(f"/api/p/{code}/say", json={"text": "sure, I'll do it"}).json()

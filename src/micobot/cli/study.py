@@ -66,7 +66,9 @@ def _llm(
 ) -> LLMSettings | None:
     if not any(c.needs_llm for c in loaded.design.conditions):
         return None
-    flags = EngineFlags("offline", None, None, None, None, None, config, base_url, model, timeout, cache)
+    flags = EngineFlags(
+        "offline", None, None, None, None, None, config, base_url, model, timeout, cache
+    )
     return engines_from_flags(flags, need_llm=True).settings
 
 

@@ -69,12 +69,12 @@ def analyze(store: Store) -> dict[str, Any]:
         )
     likert: dict[str, dict[str, dict[int, int]]] = defaultdict(lambda: defaultdict(dict))
     preferred: dict[str, int] = dict.fromkeys(names, 0)
-    for a in store.answers():
-        number = people[a.participant_id].number
-        if a.item == "preference" and a.condition is not None:
-            preferred[a.condition] += 1
-        elif a.value is not None and a.condition is not None:
-            likert[a.item][a.condition][number] = a.value
+    for answer in store.answers():
+        number = people[answer.participant_id].number
+        if answer.item == "preference" and answer.condition is not None:
+            preferred[answer.condition] += 1
+        elif answer.value is not None and answer.condition is not None:
+            likert[answer.item][answer.condition][number] = answer.value
     by_condition = {n: [t for t in trials if t.condition == n] for n in names}
     conditions: dict[str, Any] = {}
     voters = sum(preferred.values())

@@ -435,7 +435,9 @@ class Store:
     def inputs(self, trial_id: int) -> list[InputRow]:
         with self.transaction() as s:
             return list(
-                s.scalars(select(InputRow).where(InputRow.trial_id == trial_id).order_by(InputRow.seq))
+                s.scalars(
+                    select(InputRow).where(InputRow.trial_id == trial_id).order_by(InputRow.seq)
+                )
             )
 
     def add_events(self, trial_id: int, first_seq: int, events: Sequence[dict[str, Any]]) -> None:
@@ -461,7 +463,9 @@ class Store:
     def event_count(self, trial_id: int) -> int:
         with self.transaction() as s:
             return int(
-                s.scalar(select(func.count()).select_from(EventRow).where(EventRow.trial_id == trial_id))
+                s.scalar(
+                    select(func.count()).select_from(EventRow).where(EventRow.trial_id == trial_id)
+                )
                 or 0
             )
 
@@ -500,7 +504,9 @@ class Store:
 
     def answers(self, participant_id: int | None = None) -> list[AnswerRow]:
         with self.transaction() as s:
-            query = select(AnswerRow).order_by(AnswerRow.participant_id, AnswerRow.position, AnswerRow.id)
+            query = select(AnswerRow).order_by(
+                AnswerRow.participant_id, AnswerRow.position, AnswerRow.id
+            )
             if participant_id is not None:
                 query = query.where(AnswerRow.participant_id == participant_id)
             return list(s.scalars(query))
