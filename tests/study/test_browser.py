@@ -132,8 +132,9 @@ def test_two_participants_and_an_experimenter_in_chromium(server: str, study: St
                 assert len(page.locator("#completion-code").inner_text()) == 8
                 context.close()
             assert gated, "the experimenter approved physical actions"
-            operator.wait_for_function(
-                "() => document.querySelectorAll('#participants tr').length === 2"
+            operator.wait_for_function(  # the page polls: the last answer shows within seconds
+                "() => [...document.querySelectorAll('#participants .status')]"
+                ".map((c) => c.textContent).join() === 'complete,complete'"
             )
             assert operator.locator("#participants .status").all_inner_texts() == [
                 "complete",

@@ -6,8 +6,13 @@ import json
 from pathlib import Path
 
 import pyarrow.parquet as pq
+import pytest
+from typer.testing import CliRunner
 
+from micobot.cli import app
 from tests.clirun import micobot
+
+runner = CliRunner()
 
 
 def test_init_simulate_analyze_export(tmp_path: Path):
@@ -50,45 +55,49 @@ def test_init_simulate_analyze_export(tmp_path: Path):
 
 def test_a_second_simulation_adds_participants_and_a_bad_design_fails_clearly(tmp_path: Path):
     d = tmp_path / "D"
-    micobot("study", "init", str(d))
+    assert runner.invoke(app, ["study", "init", str(d)]).exit_code == 0
     db = str(d / "s.db")
     for _ in range(2):
-        micobot(
-            "study",
-            "simulate",
-            "--design",
-            str(d / "offline.yaml"),
-            "--participants",
-            "1",
-            "--db",
-            db,
+        run = runner.invoke(
+            app,
+            [
+                "study",
+                "simulate",
+                "--design",
+                str(d / "offline.yaml"),
+                "--participants",
+                "1",
+                "--db",
+                db,
+            ],
         )
-    report = json.loads(micobot("study", "analyze", db, "--json").stdout)
+        assert run.exit_code == 0, run.output
+    report = json.loads(runner.invoke(app, ["study", "analyze", db, "--json"]).stdout)
     assert report["participants"]["enrolled"] == 2
-    other = micobot(
-        "study", "simulate", "--design", str(d / "paper.yaml"), "--participants", "1", "--db", db
-    )
-    assert other.returncode != 0
+    other = runner.invoke(app, ["study", "simulate", "--design", str(d / "paper.yaml"), "--db", db])
+    assert other.exit_code != 0
     assert "holds the data of design 'offline'" in other.stderr
     bad = d / "bad.yaml"
     bad.write_text("name: bad\ntasks: [pour_package]\nconditions: []\n")
-    failed = micobot("study", "simulate", "--design", str(bad), "--db", str(d / "b.db"))
-    assert failed.returncode != 0
+    failed = runner.invoke(app, ["study", "simulate", "--design", str(bad), "--db", db])
+    assert failed.exit_code != 0
     assert "bad.yaml:3: conditions:" in failed.stderr
 
 
-def test_serve_refuses_to_start_without_a_secret(tmp_path: Path):
-    d = tmp_path / "D"
-    micobot("study", "init", str(d))
-    import os
-
-    env_secret = os.environ.pop("MICOBOT_STUDY_SECRET", None)
-    try:
-        run = micobot(
-            "study", "serve", "--design", str(d / "offline.yaml"), "--db", str(d / "s.db")
-        )
-    finally:
-        if env_secret is not None:
-            os.environ["MICOBOT_STUDY_SECRET"] = env_secret
-    assert run.returncode != 0
+def test_serve_refuses_to_start_without_a_secret(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    monkeypatch.delenv("MICOBOT_STUDY_SECRET", raising=False)
+    runner.invoke(app, ["study", "init", str(tmp_path)])
+    run = runner.invoke(
+        app,
+        [
+            "study",
+            "serve",
+            "--design",
+            str(tmp_path / "offline.yaml"),
+            "--db",
+            str(tmp_path / "s.db"),
+        ],
+    )
+    assert run.exit_code != 0
     assert "MICOBOT_STUDY_SECRET" in run.stderr
+    assert not (tmp_path / "s.db").exists()  # refused before anything was made

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from micobot.errors import DesignFileError
+from micobot.errors import DesignFileError, TaskFileError
 from micobot.study import assign, orders, parse_design, write_designs
 from micobot.study.design import Design, load_design
 
@@ -111,3 +111,36 @@ def test_a_williams_square_balances_which_condition_follows_which():
     pairs = Counter((row[i], row[i + 1]) for row in orders(design) for i in range(3))
     assert len(pairs) == 12
     assert set(pairs.values()) == {1}
+
+
+def test_a_task_path_is_not_a_task():
+    with pytest.raises(
+        DesignFileError, match=r"<string>:2: tasks: .*unknown task '/etc/passwd'.*docs/study.md"
+    ):
+        parse_design(
+            "name: x\ntasks: [/etc/passwd]\nconditions:\n  - {name: a, method: micobot}\n"
+            "  - {name: b, method: ask}\n"
+        )
+
+
+_GOOD = (
+    "name: x\ntasks: [pour_package]\nconditions:\n  - {name: a, method: micobot}\n"
+    "  - {name: b, method: ask}\n"
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.text(max_size=200)
+    | st.builds(lambda i, t: _GOOD[:i] + t, st.integers(0, 120), st.text(max_size=30))
+)
+def test_any_text_is_a_design_or_a_design_error(text: str):
+    try:
+        loaded = parse_design(text, "fuzz.yaml")
+    except TaskFileError as exc:  # DesignFileError, or the YAML reader's; anything else fails
+        problems, message = exc.problems, str(exc)
+    else:
+        assert len(loaded.design.conditions) >= 2
+        return
+    assert problems
+    assert message.startswith("fuzz.yaml")

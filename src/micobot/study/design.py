@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -24,7 +24,7 @@ from micobot.errors import DesignFileError, MicobotError, Problem
 from micobot.methods import METHODS
 from micobot.people.zoo import check_families
 from micobot.task import Task
-from micobot.taskfile import load_task, read_yaml, schema_problems
+from micobot.taskfile import builtin_tasks, read_yaml, schema_problems
 
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z][a-z0-9_-]*$")]
 
@@ -204,8 +204,10 @@ class Design(_Model):
     @field_validator("tasks")
     @classmethod
     def _builtin_tasks(cls, tasks: tuple[str, ...]) -> tuple[str, ...]:
-        for name in tasks:
-            load_task(name)  # UnknownTaskError (a MicobotError) names the built-ins
+        names = builtin_tasks()
+        for name in tasks:  # never a path: the server reads no task file from elsewhere
+            if name not in names:
+                raise ValueError(f"unknown task '{name}': use one of {', '.join(names)}")
         return tasks
 
     @model_validator(mode="after")
@@ -282,9 +284,11 @@ def parse_design(text: str, path: str = "<string>") -> LoadedDesign:
     try:
         design = Design.model_validate(data)
     except ValidationError as exc:
-        raise DesignFileError(path, schema_problems(exc, data, root)) from None
-    except MicobotError as exc:  # an unknown task, from the validator
-        raise DesignFileError(path, [Problem("tasks", str(exc), "name a built-in task")]) from None
+        problems = [
+            replace(p, fix=p.fix.replace("docs/tasks.md", "docs/study.md"))
+            for p in schema_problems(exc, data, root)
+        ]
+        raise DesignFileError(path, problems) from None
     return LoadedDesign(design, text, path)
 
 

@@ -249,7 +249,8 @@ class Study:
         row = self.store.trial(p.id, p.position) or self._open(p, p.position)
         with self._lock:
             trial = self._live.get(row.id)
-            if trial is not None and trial.alive:
+            # not yet started (another request is starting it) or still running: share it
+            if trial is not None and (trial.alive or trial.phase is not Phase.FINISHED):
                 return trial
             condition = self.design.condition(row.condition)
             settings = SessionSettings(

@@ -119,7 +119,12 @@ class StudyTrial(Session):
         self._next_seq += 1
 
     def _sync(self) -> None:
-        self._record()
+        try:
+            self._record()
+        except Exception:
+            _log.exception("trial %s: cannot write to the study database", self.trial_id)
+            if self.summary is None and self.error is None and self.ended is None:
+                raise  # mid-episode: the episode stops (never goes on unrecorded) and says why
         super()._sync()
 
     def _record(self) -> None:
