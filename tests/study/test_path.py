@@ -21,8 +21,8 @@ def test_a_whole_path_stores_exactly_the_answers_given(study: Study):
     assert study.state(p.code)["stage"] == "consent"
     study.consent(p.code, True)
     for position in (1, 2):
-        state = study.begin_trial(p.code, position)
-        assert state["stage"] == "trial"
+        study.begin_trial(p.code, position)
+        assert study.state(p.code)["stage"] == "trial"
         state = play_trial(study, p.code)
         assert state["stage"] == "questionnaire"
         assert state["position"] == position
@@ -96,7 +96,9 @@ def test_an_unknown_code_reads_nothing(study: Study):
 
 def test_no_participant_state_names_a_condition(study: Study):
     p = study.enroll()
-    seen = [study.state(p.code), study.consent(p.code, True), study.begin_trial(p.code, 1)]
+    seen = [study.state(p.code), study.consent(p.code, True)]
+    study.begin_trial(p.code, 1)
+    seen.append(study.state(p.code))
     seen.append(play_trial(study, p.code))
     text = json.dumps(seen)
     for name in ("alpha", "beta", "micobot", "no-hierarchy", "p_help", "llm_calls"):
@@ -136,4 +138,25 @@ def test_a_database_of_another_design_is_refused(tmp_path: Path):
     other = small_design(small_design().text.replace("name: small", "name: other"))
     with pytest.raises(StudyError, match="holds the data of design 'small'"):
         Study(other, store)
+    store.close()
+
+
+def test_simulated_participants_walk_the_path_without_a_live_session(tmp_path: Path):
+    from micobot.study.simulate import simulate
+
+    store = Store(tmp_path / "s.db")
+    study = Study(small_design(), store, SessionSettings(log_dir=tmp_path / "logs"))
+    done = simulate(study, 2)
+    assert (done.participants, done.trials) == (2, 4)
+    assert study._live == {}
+    assert not (tmp_path / "logs").exists()  # no browser session was started
+    people = store.participants()
+    assert [(p.stage, p.status, p.simulated) for p in people] == [("done", "complete", True)] * 2
+    for t in store.trials():
+        said = [e.text for e in store.events(t.id) if e.speaker == "human" and e.kind == "say"]
+        lines = [i.value for i in store.inputs(t.id) if i.kind == "line"]
+        assert lines == said
+        gates = [i for i in store.inputs(t.id) if i.kind == "gate"]
+        assert all(g.by == "simulated" and g.value == "approve" for g in gates)
+    assert len(store.answers()) == 2 * (2 * 4 + 1)
     store.close()

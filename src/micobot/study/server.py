@@ -150,7 +150,8 @@ def create_study_app(study: Study, secret: str) -> FastAPI:
 
     @app.post("/api/p/{code}/start")
     def start(code: Code, body: Start) -> dict[str, Any]:
-        return study.begin_trial(code, body.position)
+        study.begin_trial(code, body.position)
+        return study.state(code)
 
     @app.post("/api/p/{code}/say")
     def say(code: Code, body: Line) -> dict[str, Any]:

@@ -101,12 +101,13 @@ class Study:
             self._move(p, Stage.CONSENT, Stage.DONE, 1, status=Status.DECLINED)
         return self.state(code)
 
-    def begin_trial(self, code: str, position: int) -> dict[str, Any]:
-        """Leave trial ``position``'s instructions and start it."""
+    def begin_trial(self, code: str, position: int) -> None:
+        """Leave trial ``position``'s instructions for the trial, and record it as begun
+        (its episode starts when the participant's page next asks for :meth:`state`;
+        ``simulate`` plays it with a simulated person instead)."""
         p = self.store.participant(code)
         self._move(p, Stage.INSTRUCTIONS, Stage.TRIAL, position)
         self._open(p, position)
-        return self.state(code)
 
     def say(self, code: str, text: str) -> dict[str, Any]:
         p = self._at(code, Stage.TRIAL)
