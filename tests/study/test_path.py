@@ -160,3 +160,35 @@ def test_simulated_participants_walk_the_path_without_a_live_session(tmp_path: P
         assert all(g.by == "simulated" and g.value == "approve" for g in gates)
     assert len(store.answers()) == 2 * (2 * 4 + 1)
     store.close()
+
+
+def test_a_trial_whose_model_fell_back_is_not_counted_under_its_condition(tmp_path: Path):
+    from sqlalchemy import update
+
+    from micobot.study.analysis import analyze
+    from micobot.study.simulate import simulate
+    from micobot.study.store import TrialRow
+
+    store = Store(tmp_path / "s.db")
+    study = Study(small_design(), store)
+    simulate(study, 3)
+    before = analyze(store)
+    first = store.participants()[0]
+    [fallen] = [t for t in store.trials(first.id) if t.condition == "beta"]
+    summary = json.loads(fallen.summary or "{}")
+    summary["llm_fallbacks"] = {"allocator": 3}
+    with store.transaction() as s:
+        s.execute(
+            update(TrialRow).where(TrialRow.id == fallen.id).values(summary=json.dumps(summary))
+        )
+    after = analyze(store)
+    assert before["conditions"]["beta"]["trials"] == 3
+    assert after["conditions"]["beta"]["trials"] == 2
+    assert after["conditions"]["beta"]["trials_fell_back"] == 1
+    assert after["conditions"]["alpha"]["trials"] == 3
+    assert after["conditions"]["beta"]["likert"]["satisfaction"]["n"] == 2
+    assert after["conditions"]["alpha"]["likert"]["satisfaction"]["n"] == 3
+    paired = {t["metric"]: t["n"] for t in after["tests"]}
+    assert paired["likert:satisfaction"] == 2
+    assert paired["preference"] == 2  # the first participant's choice is not counted
+    store.close()

@@ -184,6 +184,13 @@ def simulate(
         f"{done.seconds:.1f} s into {escape(store.url)}",
         soft_wrap=True,
     )
+    if done.fell_back:
+        err_console.print(
+            f"[yellow]warning:[/] in {done.fell_back} trials the language model failed and a "
+            "part fell back to the offline engine (is the model server up? docs/llm.md): "
+            "`study analyze` counts them apart, never under their condition",
+            soft_wrap=True,
+        )
 
 
 @study_app.command("export")
@@ -255,6 +262,12 @@ def _print(report: dict[str, Any]) -> None:
         f"{p['declined']} declined ({p['simulated']} simulated); "
         f"{report['trials_counted']} trials counted, {report['trials_failed']} failed"
     )
+    for name, c in report["conditions"].items():
+        if c["trials_fell_back"]:
+            console.print(
+                f"[yellow]{name}: {c['trials_fell_back']} trials fell back to the offline "
+                "engine (the model failed): not counted[/]"
+            )
     names = list(report["conditions"])
     table = Table(title="Table I: per condition")
     table.add_column("metric")

@@ -7,8 +7,9 @@ success (trials as independent, as the paper did), and Wilcoxon's signed-rank te
 paired measures (steps completed, human share, each Likert item: one pair per participant
 who finished both trials). The preference carries a two-sided binomial test against 50 %
 (the paper reports the share only). Only finished trials count; a trial that ended in an
-error and a participant who did not finish are counted and reported, never silently
-dropped.
+error, a trial whose language model failed and fell back to the offline engine (it is not
+the condition it is named for), and a participant who did not finish are counted and
+reported, never silently dropped.
 """
 
 from __future__ import annotations
@@ -53,10 +54,16 @@ def analyze(store: Store) -> dict[str, Any]:
     people = {p.id: p for p in store.participants()}
     trials: list[_Trial] = []
     errors = 0
+    fell_back: dict[str, int] = dict.fromkeys(names, 0)
+    tainted: set[tuple[int, int]] = set()  # (participant, position) of fallen-back trials
     for t in store.trials():
         if t.status != "complete" or t.summary is None:
             errors += t.error is not None
             continue
+        if fell_back_summary(json.loads(t.summary)):
+            fell_back[t.condition] = fell_back.get(t.condition, 0) + 1
+            tainted.add((t.participant_id, t.position))
+            continue  # never counted under the name of the method that fell back
         trials.append(
             _Trial(
                 participant=people[t.participant_id].number,
@@ -69,8 +76,13 @@ def analyze(store: Store) -> dict[str, Any]:
         )
     likert: dict[str, dict[str, dict[int, int]]] = defaultdict(lambda: defaultdict(dict))
     preferred: dict[str, int] = dict.fromkeys(names, 0)
+    tainted_people = {pid for pid, _ in tainted}
     for answer in store.answers():
         number = people[answer.participant_id].number
+        if (answer.participant_id, answer.position) in tainted or (
+            answer.position == 0 and answer.participant_id in tainted_people
+        ):
+            continue  # a rating (or a choice) of a robot that was not its condition
         if answer.item == "preference" and answer.condition is not None:
             preferred[answer.condition] += 1
         elif answer.value is not None and answer.condition is not None:
@@ -82,6 +94,7 @@ def analyze(store: Store) -> dict[str, Any]:
         ts = by_condition[n]
         conditions[n] = {
             "trials": len(ts),
+            "trials_fell_back": fell_back[n],
             "success_pct": _pct([t.success for t in ts]),
             "success_by_task": {
                 task: _pct([t.success for t in ts if t.task == task]) for task in design.tasks
@@ -144,6 +157,12 @@ def analyze(store: Store) -> dict[str, Any]:
         "questionnaire": [{"id": q.id, "text": q.text} for q in design.questionnaire],
         "tests": tests,
     }
+
+
+def fell_back_summary(summary: dict[str, Any]) -> bool:
+    """Whether a trial's language model failed and a part fell back to the offline engine
+    (such a trial is excluded from its condition and counted apart)."""
+    return bool(summary.get("llm_fallbacks")) or bool(summary.get("llm_failures"))
 
 
 def _pct(values: list[bool]) -> float | None:

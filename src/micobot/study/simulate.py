@@ -36,6 +36,7 @@ from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, Mood
 from micobot.sim.layout import layout_task
 from micobot.sim.runner import run_episode
+from micobot.study.analysis import fell_back_summary
 from micobot.study.design import Design
 from micobot.study.service import CHOICES, Study
 from micobot.study.store import Stage
@@ -52,6 +53,7 @@ class Simulated:
     participants: int
     trials: int
     seconds: float
+    fell_back: int = 0  # trials whose language model failed (excluded from the analysis)
 
 
 def participant_setting(design: Design, number: int) -> HumanProfile:
@@ -104,7 +106,7 @@ def simulate(
     started = time.perf_counter()
     design = study.design
     sandbox = Sandbox()
-    trials = 0
+    trials = fell_back = 0
     try:
         for _ in range(participants):
             p = study.enroll(simulated=True)
@@ -116,6 +118,7 @@ def simulate(
                 study.begin_trial(p.code, position)
                 summary = _play(study, p.code, position, setting, sandbox, llm)
                 trials += 1
+                fell_back += fell_back_summary(summary)
                 ids = [q.id for q in design.questionnaire]
                 answers = likert_answers(summary, ids, rng)
                 sums.append(sum(answers.values()))
@@ -127,7 +130,7 @@ def simulate(
                 on_participant(p.number)
     finally:
         sandbox.close()
-    return Simulated(participants, trials, time.perf_counter() - started)
+    return Simulated(participants, trials, time.perf_counter() - started, fell_back)
 
 
 def _play(
