@@ -10,6 +10,7 @@ nothing and says where they are.
 
 from __future__ import annotations
 
+import json
 import logging
 import secrets
 import threading
@@ -18,6 +19,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from micobot.errors import NotYourTurn, StudyError, WrongStage
+from micobot.study.analysis import fell_back_summary
 from micobot.study.design import LoadedDesign, assign, trial_seed
 from micobot.study.store import AnswerRow, ParticipantRow, Stage, Status, Store, TrialRow
 from micobot.study.trial import StudyTrial
@@ -187,6 +189,9 @@ class Study:
                             "success": t.success,
                             "steps_completed": t.steps_completed,
                             "steps_total": t.steps_total,
+                            # the model failed and a part ran offline: not its condition
+                            "fell_back": bool(t.summary)
+                            and fell_back_summary(json.loads(t.summary or "{}")),
                         }
                         for t in trials.get(p.id, [])
                     ],

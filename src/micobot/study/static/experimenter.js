@@ -46,7 +46,8 @@ function show(overview) {
   body.replaceChildren();
   for (const p of overview.participants) {
     const trials = p.trials.map((t) => `${t.position}:${t.condition} ${t.status}` +
-      (t.steps_total ? ` ${t.steps_completed}/${t.steps_total}${t.success ? " ✓" : ""}` : "")).join("; ");
+      (t.steps_total ? ` ${t.steps_completed}/${t.steps_total}${t.success ? " ✓" : ""}` : "") +
+      (t.fell_back ? " (the model failed: ran offline)" : "")).join("; ");
     body.append(el("tr", { "data-number": String(p.number) },
       el("td", { text: String(p.number) }),
       el("td", {}, el("a", { href: `/p/${p.code}`, text: p.code })),
