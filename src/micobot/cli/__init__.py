@@ -10,6 +10,7 @@ from micobot.cli import (  # noqa: F401 - registration
     people,
     plan,
     robot,
+    study,
     sweeps,
     tasks,
     training,
