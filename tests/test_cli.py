@@ -63,11 +63,11 @@ def test_plan_accepts_a_task_file_path(tmp_path: Path):
     ("args", "message"),
     [
         (("plan", "--task", "no_such_task"), "unknown task 'no_such_task'"),
-        (("plan", "--p-help", "0"), "(0, 1]"),
+        (("plan", "--robot-p-help", "0"), "(0, 1]"),
         (("plan", "-c", "robot does it"), "cannot read the constraint"),
         (("plan", "-c", "9=H"), "steps 1 to 5"),
         (("plan", "--split", "7"), "abstract steps 1 to 3"),
-        (("plan", "--solver", "magic"), "dp or brute"),
+        (("plan", "--solver", "magic"), "--solver: 'magic' is not one of dp, brute"),
     ],
 )
 def test_bad_input_is_a_clear_error(args, message):

@@ -178,6 +178,20 @@ class Termination(StrEnum):
     HUMAN_REFUSED_TWICE = "human_refused_twice"
     MAX_STEPS = "max_steps"
 
+    @property
+    def words(self) -> str:
+        """The ending in plain words, for people (``micobot run`` and ``chat``, the web page)."""
+        return _ENDINGS[self]
+
+
+_ENDINGS = {
+    Termination.SUCCESS: "the task is done",
+    Termination.IRRECOVERABLE_FAILURE: "a step failed in a way that cannot be undone",
+    Termination.INFEASIBLE_TWICE: "the robot was twice in a row given a step it cannot do",
+    Termination.HUMAN_REFUSED_TWICE: "the person twice refused a step the robot cannot do",
+    Termination.MAX_STEPS: "out of time: the episode's step budget (4 per plan step) ran out",
+}
+
 
 @dataclass(frozen=True)
 class Observation:

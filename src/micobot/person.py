@@ -27,10 +27,14 @@ from micobot.dialog.understanding import OfflineParser
 from micobot.interaction import HumanTurn, HumanView, TurnReport
 from micobot.task import Task
 
-HELP = """Type what you would say to the robot; press Enter alone to stay silent.
-  /state  the plan: who does each step, what is done, the robot's p_H
-  /help   this text
-  /quit   end the episode"""
+COMMANDS = {
+    "/state": "the plan: who does each step, what is done, the robot's p_H",
+    "/help": "this text",
+    "/quit": "end the episode (the transcript so far is kept)",
+}
+HELP = "Type what you would say to the robot; press Enter alone to stay silent.\n" + "\n".join(
+    f"  {word:<7} {what}" for word, what in COMMANDS.items()
+)
 
 
 class QuitChat(Exception):
@@ -86,6 +90,9 @@ class TerminalHuman:
                 self.write(HELP)
             elif line == "/state":
                 self.write(self.describe_state())
+            elif _is_command(line):  # never sent to the robot as speech, costs no turn
+                word = line.split()[0]
+                self.write(f"{word} is not a command here ({', '.join(COMMANDS)}); /help says more")
             else:
                 break
         if not line:
@@ -110,6 +117,11 @@ class TerminalHuman:
             self.write(f"robot {outcome} step {step.number}: {step.primitive}")
         if view.robot_utterance is not None:
             self.write(f"robot: {view.robot_utterance.text}")
+
+
+def _is_command(line: str) -> bool:
+    """A line that looks like a command (``/plan``), not speech (``/`` alone, ``/ yes``)."""
+    return len(line) > 1 and line[0] == "/" and line[1].isalpha()
 
 
 def plan_tree(

@@ -8,6 +8,8 @@ from typing import Any
 
 import pytest
 
+from micobot.interaction import Termination
+
 pytest.importorskip("fastapi", reason="the web extra is not installed: pip install -e '.[web]'")
 
 
@@ -188,7 +190,11 @@ def test_confirm_physical_waits_for_the_person_and_can_block(make_client):
     client = make_client(confirm_physical=True)
     state = start(client)
     assert state["phase"] == "confirm"
-    assert state["pending"] == {"step": 1, "primitive": "pickplace(bowl, coffee_table)"}
+    assert state["pending"] == {
+        "step": 1,
+        "primitive": "pickplace(bowl, coffee_table)",
+        "words": "bring the bowl to the coffee table",
+    }
     say = client.post(f"/api/sessions/{state['session']}/say", json={"text": "yes"})
     assert say.status_code == 409
     state = client.post(f"/api/sessions/{state['session']}/confirm", json={"allow": False}).json()
@@ -206,13 +212,58 @@ def test_confirm_physical_waits_for_the_person_and_can_block(make_client):
     assert state["plan"][0]["by"] == "robot"
 
 
-def test_slash_state_shows_the_plan_as_a_note(client):
+def test_slash_state_points_at_the_plan_pane_and_does_not_repeat_the_plan(client):
     state = start(client)
     state = client.post(f"/api/sessions/{state['session']}/say", json={"text": "/state"}).json()
     notes = [e["text"] for e in state["transcript"] if e["speaker"] == "system"]
     assert notes
-    assert notes[-1].startswith("p_H")
+    assert "plan is on the right" in notes[-1]
+    assert "p_H) is 0." in notes[-1]
+    for row in state["plan"]:  # the pane has every step; the note has none of them
+        assert row["primitive"] not in notes[-1]
+        assert row["words"] not in notes[-1]
     assert state["phase"] == "your_turn"
+
+
+def test_the_plan_and_the_events_carry_plain_words_beside_the_code(client):
+    state = start(client)
+    first = state["plan"][0]
+    assert first["primitive"] == "pickplace(bowl, coffee_table)"
+    assert first["words"] == "bring the bowl to the coffee table"
+    done = [e for e in state["transcript"] if e.get("step") is not None]
+    assert done, state["transcript"]
+    assert all("_" not in e["words"] for e in done)
+
+
+def test_an_unknown_slash_word_is_answered_and_costs_no_turn(client):
+    state = start(client)
+    turn = state["turn"]
+    state = client.post(f"/api/sessions/{state['session']}/say", json={"text": "/plan"}).json()
+    notes = [e["text"] for e in state["transcript"] if e["speaker"] == "system"]
+    assert "/plan" in notes[-1] and "/help" in notes[-1]
+    assert state["turn"] == turn
+    assert not [e for e in state["transcript"] if e["speaker"] == "human"]
+
+
+def test_the_ending_is_said_in_words(client):
+    state = start(client)
+    sid = state["session"]
+    for _ in range(20):
+        if state["finished"]:
+            break
+        state = client.post(f"/api/sessions/{sid}/say", json={"text": "no, never"}).json()
+    assert state["finished"]
+    assert state["ending"] in {t.words for t in Termination}
+    assert "_" not in state["ending"]
+
+
+def test_the_legend_names_every_object_with_where_it_rests(client):
+    state = start(client)
+    legend = {m["name"]: m for m in state["legend"]}
+    assert set(legend) == {"bowl", "package", "scissors"}
+    assert legend["package"]["where"] == "on the kitchen counter"
+    assert legend["package"]["states"] == []
+    assert len({m["letter"] for m in state["legend"]}) == 3
 
 
 def test_a_robot_model_that_cannot_load_is_a_400_not_a_crash(make_client, tmp_path: Path):

@@ -114,3 +114,62 @@ def test_a_short_episode_in_chromium(server: str, tmp_path: Path):
             assert page.locator("[data-testid=plan] .step.done.agent-H").count() == 0
         finally:
             browser.close()
+
+
+def test_the_page_explains_itself_legend_labels_and_plain_plan(server: str):
+    """Before start a placeholder, not a broken image; after it, a legend of every marker,
+    the plan in words with the code in a tooltip, a p_H plot with a tick per turn and marks
+    for answers, the ending in words, and a favicon."""
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=str(CHROMIUM),
+            args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+        )
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 900})
+            page.goto(server + "/")
+            sync_api.expect(page.locator("[data-testid=frame-placeholder]")).to_be_visible()
+            sync_api.expect(page.locator("[data-testid=frame]")).to_be_hidden()
+            icon = page.locator("link[rel=icon]").get_attribute("href")
+            assert icon and page.request.get(server + icon).ok
+            page.select_option("[data-testid=task]", "pour_package")
+            page.click("[data-testid=start]")
+            status = page.locator("[data-testid=status]")
+            sync_api.expect(status).to_contain_text("Your turn", timeout=15_000)
+            sync_api.expect(page.locator("[data-testid=frame-placeholder]")).to_be_hidden()
+            legend = page.locator("[data-testid=legend]")
+            for words in ("the robot", "you", "bowl", "package", "scissors", "kitchen counter"):
+                sync_api.expect(legend).to_contain_text(words)
+            assert legend.locator("li.object").count() == 3
+            alt = page.locator("[data-testid=frame]").get_attribute("alt") or ""
+            assert "green square" in alt and "legend" in alt
+            first = page.locator("[data-testid=plan] .step .primitive").first
+            sync_api.expect(first).to_have_text("1. bring the bowl to the coffee table")
+            assert first.get_attribute("title") == "pickplace(bowl, coffee_table)"
+            plan_text = page.locator("[data-testid=plan]").inner_text()
+            assert "pickplace(" not in plan_text and "_" not in plan_text
+            line = page.locator("[data-testid=line]")
+            for _ in range(20):  # silent until asked, then refuse every time
+                if page.locator("[data-testid=summary]").is_visible():
+                    break
+                said = page.locator("[data-testid=chat] li.robot.say")
+                asked = said.count() > 0 and "?" in said.last.inner_text()
+                line.fill("no, I won't" if asked else "")
+                line.press("Enter")
+                page.wait_for_function(
+                    "() => !document.getElementById('line').disabled"
+                    " || !document.getElementById('summary').hidden",
+                    timeout=15_000,
+                )
+            summary = page.locator("[data-testid=summary]")
+            sync_api.expect(summary).to_contain_text("the person twice refused a step")
+            assert "human_refused_twice" not in summary.inner_text()
+            assert ".jsonl" not in summary.inner_text()
+            canvas = page.locator("[data-testid=phelp]")
+            ticks = int(canvas.get_attribute("data-ticks") or 0)
+            points = int(canvas.get_attribute("data-points") or 0)
+            assert ticks >= min(points, 12) > 2  # a tick per turn, not only the first and last
+            assert int(canvas.get_attribute("data-refused") or 0) >= 2
+            assert int(canvas.get_attribute("data-accepted") or 0) == 0
+        finally:
+            browser.close()

@@ -1,8 +1,27 @@
-"""What every command shares: the app, consoles, common options, the engines from flags,
-loading tasks, and the episode helpers."""
+"""What every command shares: the app and its conventions, consoles, common options, the
+engines from flags, loading tasks, and the episode helpers.
+
+The conventions every command gets without asking (a command added by any module, or a
+sub-app added with ``app.add_typer``, inherits them):
+
+- ``-h`` as well as ``--help``; ``micobot --version``; shell completion
+  (``--install-completion``, ``--show-completion``);
+- one error style, ``error: WHERE: WHAT`` and a line naming the help to read, for click's
+  own errors (bad choice, bad number, missing value, unknown option or command) and for
+  ``typer.BadParameter`` raised by a command (:class:`MicobotGroup`);
+- choices listed in ``--help``: annotate the option with the ``Enum`` of the closed set
+  (``Mood``, ``Engine``) or a ``Literal``, never ``str``;
+- output not hard-wrapped when piped (the consoles soft-wrap: a line is a line in a log);
+- :func:`deprecated_alias` for an old flag name kept working with a warning;
+- :func:`writable_folder`: a folder is created only when its parent exists, and the
+  command says so.
+"""
 
 from __future__ import annotations
 
+import re
+import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Annotated, Any
@@ -10,7 +29,17 @@ from typing import IO, TYPE_CHECKING, Annotated, Any
 import typer
 from rich.console import Console
 from rich.markup import escape
+from typer._click.core import ParameterSource  # typer vendors its own click
+from typer._click.exceptions import (
+    BadOptionUsage,
+    ClickException,
+    MissingParameter,
+    NoSuchOption,
+)
+from typer._click.globals import get_current_context
+from typer.core import TyperGroup
 
+from micobot.engines import Engine
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind
 from micobot.task import Step, Task
@@ -19,18 +48,200 @@ from micobot.taskfile import load_task
 if TYPE_CHECKING:
     from micobot.engines import Engines
 
+
+def _hint(exc: ClickException) -> str | None:
+    """Where the error is: the flag or argument, unquoted (``--mood``, ``FILE``)."""
+    hint = getattr(exc, "param_hint", None)
+    if isinstance(hint, str):
+        return hint
+    if isinstance(hint, Sequence) and hint:
+        return " / ".join(hint)
+    param = getattr(exc, "param", None)
+    opts = [o for o in getattr(param, "opts", ()) if o.startswith("-")]
+    if opts:
+        longs = [o for o in opts if o.startswith("--")]
+        return str((longs or opts)[0])
+    name = getattr(param, "name", None)
+    return str(name).upper() if name else None
+
+
+def error_message(exc: ClickException) -> str:
+    """The one line of an error: ``error: WHERE: WHAT`` (``error: WHAT`` when nowhere).
+
+    >>> error_message(BadParameter("'happy' is not one of 'positive', 'negative'.",
+    ...                            param_hint="--mood"))
+    "error: --mood: 'happy' is not one of positive, negative"
+    """
+    where = _hint(exc)
+    what = exc.message
+    if isinstance(exc, MissingParameter):
+        what = "missing: give a value" if exc.param_type != "argument" else "missing: give one"
+    elif isinstance(exc, NoSuchOption):
+        where, what = exc.option_name, "no such option"
+        if exc.possibilities:
+            what += f" (did you mean {', '.join(sorted(exc.possibilities))}?)"
+    elif isinstance(exc, BadOptionUsage):
+        where, what = exc.option_name, re.sub(r"^Option '[^']*' ", "", exc.message)
+    found = re.fullmatch(r"No such command '(.*)'\.(?: Did you mean '(.*)'\?)?", what)
+    if found:
+        where, what = f"'{found.group(1)}'", "no such command"
+        ctx = getattr(exc, "ctx", None)
+        if found.group(2):
+            what += f" (did you mean {found.group(2)}?)"
+        elif ctx is not None and isinstance(ctx.command, TyperGroup):
+            what += f"; the commands are {', '.join(ctx.command.list_commands(ctx))}"
+    what = re.sub(r"^value error, ", "", what, flags=re.IGNORECASE)  # typer's coercion prefix
+    choice = re.fullmatch(r"(.*) is not one of (.*?)\.?", what)
+    if choice:  # typer's Enum and Literal choices: the choices as words, not reprs
+        words = re.sub(r"'([^']*)'", r"\1", choice.group(2))
+        what = f"{choice.group(1)} is not one of {words}"
+    what = what.strip().rstrip(".")
+    if what[:1].isupper() and not what[1:2].isupper():
+        what = what[0].lower() + what[1:]
+    return f"error: {where}: {what}" if where else f"error: {what}"
+
+
+class MicobotGroup(TyperGroup):
+    """The root group: every usage error, from click or a command, in the one style."""
+
+    def main(
+        self,
+        args: Sequence[str] | None = None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        windows_expand_args: bool = True,
+        **extra: Any,
+    ) -> Any:
+        try:
+            code = super().main(args, prog_name, complete_var, False, windows_expand_args, **extra)
+        except ClickException as exc:
+            if type(exc).__name__ != "NoArgsIsHelpError":  # that one has printed the help
+                err_console.print(escape(error_message(exc)), soft_wrap=True)
+                ctx = getattr(exc, "ctx", None)
+                if ctx is not None:
+                    err_console.print(f"(see '{escape(ctx.command_path)} -h')", soft_wrap=True)
+            if not standalone_mode:
+                raise
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            err_console.print("error: stopped", soft_wrap=True)
+            if not standalone_mode:
+                raise
+            sys.exit(1)
+        if standalone_mode:
+            sys.exit(code if isinstance(code, int) else 0)
+        return code
+
+
 app = typer.Typer(
     name="micobot",
+    cls=MicobotGroup,
     help="A robot and a person share a household task by talking it over (MICoBot).",
     no_args_is_help=True,
-    add_completion=False,
     pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
 tasks_app = typer.Typer(help="List, show and check tasks.", invoke_without_command=True)
 app.add_typer(tasks_app, name="tasks")
 
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            number = version("micobot")
+        except PackageNotFoundError:  # run from a source tree that is not installed
+            from micobot import __version__ as number
+        typer.echo(f"micobot {number}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """A robot and a person share a household task by talking it over (MICoBot)."""
+
+
+# soft_wrap: piped output is not cut at 80 columns (a robot's line stays one line in a log)
+console = Console(highlight=False, soft_wrap=True)
+err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def check_choice(value: str, choices: Sequence[str], flag: str) -> str:
+    """``value`` if it is one of ``choices`` (a registry's names, known only at run time).
+
+    Raises:
+        typer.BadParameter: in the one style, ``'x' is not one of a, b``.
+    """
+    if value not in choices:
+        raise typer.BadParameter(f"'{value}' is not one of {', '.join(choices)}", param_hint=flag)
+    return value
+
+
+def warn(message: str) -> None:
+    """A warning on stderr, in the one style (``warning: WHAT``)."""
+    err_console.print(f"[yellow]warning:[/] {escape(message)}", soft_wrap=True)
+
+
+def deprecated_alias(old: str, new: str) -> Any:
+    """A hidden option ``old`` kept working for ``new``; read it with :func:`prefer`.
+
+    ``p_help_old: Annotated[float | None, deprecated_alias("--p-help", "--person-p-help")]``
+    """
+    return typer.Option(old, hidden=True, help=f"Deprecated: use {new}.")
+
+
+def prefer(new_value: Any, old_value: Any, *, old: str, new: str) -> Any:
+    """``new_value``, or ``old_value`` (with a deprecation warning) when the old flag was given.
+
+    Raises:
+        typer.BadParameter: when both flags are given.
+    """
+    if old_value is None:
+        return new_value
+    ctx = get_current_context(silent=True)
+    given_new = False
+    if ctx is not None:
+        name = new.lstrip("-").replace("-", "_")
+        source = ctx.get_parameter_source(name)
+        given_new = source is ParameterSource.COMMANDLINE
+    if given_new:
+        raise typer.BadParameter(f"give {new} only ({old} is its old name)", param_hint=old)
+    warn(f"{old} is deprecated here: use {new}")
+    return old_value
+
+
+def writable_folder(folder: Path, flag: str) -> None:
+    """Make sure ``folder`` exists: create it (and say so) when its parent does, else fail.
+
+    Raises:
+        typer.BadParameter: when the parent is missing or the folder cannot be made.
+    """
+    if folder.is_dir():
+        return
+    if folder.exists():
+        raise typer.BadParameter(f"{folder} is a file, not a folder", param_hint=flag)
+    if not folder.parent.is_dir():
+        raise typer.BadParameter(
+            f"no folder {folder.parent}: create it first (nothing is created silently)",
+            param_hint=flag,
+        )
+    try:
+        folder.mkdir()
+    except OSError as exc:
+        raise typer.BadParameter(
+            f"cannot create {folder}: {exc.strerror}", param_hint=flag
+        ) from None
+    err_console.print(f"created folder {escape(str(folder))}", soft_wrap=True)
+
 
 QrOption = Annotated[
     str,
@@ -45,22 +256,24 @@ TaskOption = Annotated[
 ]
 _PANEL = "Language engines (docs/llm.md)"
 EngineOption = Annotated[
-    str,
-    typer.Option(help="offline or llm: the engine of every language part.", rich_help_panel=_PANEL),
+    Engine,
+    typer.Option(help="The engine of every language part.", rich_help_panel=_PANEL),
 ]
 
 
 def _part(flag: str, what: str) -> Any:
     return typer.Option(
-        flag, help=f"offline or llm: {what} (default: --engine).", rich_help_panel=_PANEL
+        flag, help=f"{what.capitalize()} (default: --engine).", rich_help_panel=_PANEL
     )
 
 
-MetaOption = Annotated[str | None, _part("--meta-planner", "the meta-planner")]
-NluOption = Annotated[str | None, _part("--nlu", "understanding the person")]
-NlgOption = Annotated[str | None, _part("--nlg", "the robot's words")]
-EstimatorOption = Annotated[str | None, _part("--p-help-estimator", "the p_H estimator")]
-HumanEngineOption = Annotated[str | None, _part("--human-engine", "the simulated person's words")]
+MetaOption = Annotated[Engine | None, _part("--meta-planner", "the meta-planner")]
+NluOption = Annotated[Engine | None, _part("--nlu", "understanding the person")]
+NlgOption = Annotated[Engine | None, _part("--nlg", "the robot's words")]
+EstimatorOption = Annotated[Engine | None, _part("--p-help-estimator", "the p_H estimator")]
+HumanEngineOption = Annotated[
+    Engine | None, _part("--human-engine", "the simulated person's words")
+]
 LlmConfigOption = Annotated[
     Path | None,
     typer.Option(help="A YAML file of LLM settings (docs/llm.md).", rich_help_panel=_PANEL),

@@ -26,31 +26,40 @@ from micobot.cli.common import (
     TaskOption,
     app,
     ask_operator,
+    check_choice,
     check_render_target,
     console,
+    deprecated_alias,
     engines_from_flags,
     err_console,
     fail,
     load,
     open_log,
+    prefer,
     print_event,
     print_usage,
     save_frames,
 )
 from micobot.dialog.acts import Speaker
+from micobot.engines import Engine
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction
+from micobot.planner import Initiative
+from micobot.sim.humans import Mood
 
 
 @app.command()
 def run(
     task: TaskOption = "pour_package",
-    p_help: Annotated[
-        float, typer.Option("--p-help", help="The simulated human's chance of agreeing to help.")
+    person_p_help: Annotated[
+        float,
+        typer.Option(
+            help="The simulated person's hidden helpfulness: their chance of agreeing to help "
+            "(the robot never reads it; its own estimate is p_H)."
+        ),
     ] = 0.7,
-    mood: Annotated[
-        str, typer.Option(help="positive or negative (how the human speaks).")
-    ] = "positive",
+    p_help_old: Annotated[float | None, deprecated_alias("--p-help", "--person-p-help")] = None,
+    mood: Annotated[Mood, typer.Option(help="How the simulated person speaks.")] = Mood.POSITIVE,
     human_initiative: Annotated[
         float,
         typer.Option(
@@ -79,11 +88,11 @@ def run(
         ),
     ] = "micobot",
     initiative: Annotated[
-        str,
+        Initiative,
         typer.Option(
-            help="mixed, robot (R-init: the human's initiatives are not taken up) or human."
+            help="Who may take the initiative (robot: R-init, the human's are not taken up)."
         ),
-    ] = "mixed",
+    ] = Initiative.MIXED,
     fixed_p_help: Annotated[
         float | None,
         typer.Option(help="Keep the robot's p_H at this value (the w/o p_H ablation)."),
@@ -95,7 +104,7 @@ def run(
         ),
     ] = False,
     qr: QrOption = "default",
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
     nlg: NlgOption = None,
@@ -119,29 +128,20 @@ def run(
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.methods import METHODS, RobotOptions, build
     from micobot.people.zoo import make_person
-    from micobot.planner import Initiative
-    from micobot.sim import (
-        Collaboration,
-        HumanProfile,
-        Mood,
-        layout_task,
-        run_episode,
-    )
-    from micobot.sim.render import Renderer
+    from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
+    from micobot.sim.picture import Picture, caption_for
 
     the_task = load(task)
-    moods = [m.value for m in Mood]
-    if mood not in moods:
-        raise typer.BadParameter(f"'{mood}': use one of {', '.join(moods)}", param_hint="--mood")
+    p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
     for hint, value in (
-        ("--p-help", p_help),
+        ("--person-p-help", p_help),
         ("--human-initiative", human_initiative),
         ("--human-silence", human_silence),
     ):
         if not 0.0 <= value <= 1.0:
             raise typer.BadParameter(f"must be in [0, 1], got {value}", param_hint=hint)
     profile = HumanProfile(
-        p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
+        p_help=p_help, mood=mood, initiative=human_initiative, silence=human_silence
     )
     if render is not None:
         check_render_target(render)
@@ -152,8 +152,7 @@ def run(
     except MicobotError as exc:
         raise fail(exc) from None
     runnable = [m for m in METHODS if m != "recb"]  # RECB needs MICoBot's measured share
-    if method not in runnable:
-        raise typer.BadParameter(f"'{method}': use {', '.join(runnable)}", param_hint="--method")
+    check_choice(method, runnable, "--method")
     flags = EngineFlags(
         engine,
         meta_planner,
@@ -168,18 +167,13 @@ def run(
         llm_cache,
     )
     engines = engines_from_flags(flags, need_llm=METHODS[method].needs_llm)
-    initiatives = [i.value for i in Initiative]
-    if initiative not in initiatives:
-        raise typer.BadParameter(
-            f"'{initiative}': use {', '.join(initiatives)}", param_hint="--initiative"
-        )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
     options = RobotOptions(
         alpha=alpha,
         qr=qr,
         hierarchy=hierarchy,
-        initiative=Initiative(initiative),
+        initiative=initiative,
         fixed_p_help=fixed_p_help,
         confirm=ask_operator if confirm_physical else None,
     )
@@ -193,12 +187,13 @@ def run(
         raise typer.BadParameter(str(exc), param_hint="--people") from None
     sim = Collaboration(the_task, layout, human, robot=setup.robot)
     policy = setup.policy
-    renderer = Renderer(sim.world, layout, 16) if render is not None else None
+    picture = Picture(the_task, layout) if render is not None else None
     frames: list[Any] = []
 
     def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
-        if renderer is not None:
-            frames.append(renderer.frame(observation.state))
+        if picture is not None:  # one frame per turn, captioned with who did and said what
+            caption = caption_for(observation.turn, events, the_task)
+            frames.append(picture.frame(observation.state, caption))
         if not as_json:
             for e in events:
                 print_event(e)
@@ -234,7 +229,7 @@ def parse(
         typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
     ] = None,
     next_step: Annotated[int, typer.Option(help="The first step (1-based) not yet done.")] = 1,
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     nlu: NluOption = None,
     llm_config: LlmConfigOption = None,
     llm_base_url: LlmUrlOption = None,
@@ -301,7 +296,7 @@ def chat(
     confirm_physical: Annotated[
         bool, typer.Option(help="Show each physical action and wait for confirm or block.")
     ] = False,
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
     nlg: NlgOption = None,
@@ -321,16 +316,14 @@ def chat(
     from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
 
     the_task = load(task)
-    playable = [name for name, m in METHODS.items() if m.with_people]
-    if method not in playable:
-        raise typer.BadParameter(f"'{method}': use {', '.join(playable)}", param_hint="--method")
+    check_choice(method, [name for name, m in METHODS.items() if m.with_people], "--method")
     flags = EngineFlags(
         engine,
         meta_planner,
         nlu,
         nlg,
         p_help_estimator,
-        "offline",
+        Engine.OFFLINE,
         llm_config,
         llm_base_url,
         llm_model,
@@ -404,7 +397,7 @@ def serve(
         Path, typer.Option(help="Each session's transcript (JSONL) is written here.")
     ] = Path("serve-logs"),
     qr: QrOption = "default",
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     nlu: NluOption = None,
     nlg: NlgOption = None,
     p_help_estimator: EstimatorOption = None,
@@ -444,11 +437,11 @@ def serve(
         )
     flags = EngineFlags(
         engine,
-        "offline",
+        Engine.OFFLINE,
         nlu,
         nlg,
         p_help_estimator,
-        "offline",
+        Engine.OFFLINE,
         llm_config,
         llm_base_url,
         llm_model,

@@ -3,21 +3,23 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import typer
 from rich.markup import escape
 from rich.table import Table
 
 from micobot.agent import Agent
-from micobot.allocation import Allocator, Plan, Solver
+from micobot.allocation import Allocator, Plan
 from micobot.cli.common import (
     QrOption,
     TaskOption,
     app,
     console,
+    deprecated_alias,
     fail,
     load,
+    prefer,
 )
 from micobot.constraints import ConstraintSet, parse_constraint
 from micobot.errors import MicobotError
@@ -32,9 +34,11 @@ def plan(
     alpha: Annotated[
         float | None, typer.Option(help="Human-effort factor; the task's default when omitted.")
     ] = None,
-    p_help: Annotated[
-        float, typer.Option("--p-help", help="Probability the human agrees when asked, in (0, 1].")
+    robot_p_help: Annotated[
+        float,
+        typer.Option(help="The robot's estimate p_H that the person agrees when asked, in (0, 1]."),
     ] = 1.0,
+    p_help_old: Annotated[float | None, deprecated_alias("--p-help", "--robot-p-help")] = None,
     constraint: Annotated[
         list[str] | None,
         typer.Option(
@@ -50,7 +54,9 @@ def plan(
     hierarchy: Annotated[
         bool, typer.Option(help="Bundle each abstract step's low-level steps to one agent.")
     ] = True,
-    solver: Annotated[str, typer.Option(help="dp (exact, fast) or brute (all 2^T).")] = "dp",
+    solver: Annotated[
+        Literal["dp", "brute"], typer.Option(help="dp: exact and fast; brute: all 2^T.")
+    ] = "dp",
     qr: QrOption = "default",
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
@@ -59,11 +65,10 @@ def plan(
 
     the_task = load(task)
     world = World(the_task)
+    p_help = prefer(robot_p_help, p_help_old, old="--p-help", new="--robot-p-help")
     try:
-        if solver not in ("dp", "brute"):
-            raise typer.BadParameter("use dp or brute", param_hint="--solver")
         if not 0.0 < p_help <= 1.0:
-            raise typer.BadParameter("must be in (0, 1]", param_hint="--p-help")
+            raise typer.BadParameter("must be in (0, 1]", param_hint="--robot-p-help")
         if alpha is not None and alpha <= 0:
             raise typer.BadParameter("must be positive", param_hint="--alpha")
         constraints = ConstraintSet.for_task(the_task, hierarchy=hierarchy)
@@ -75,7 +80,7 @@ def plan(
             constraints = constraints.untie(the_task.bundles[number - 1])
         for said_at, text in enumerate(constraint or ()):
             constraints = constraints.add(parse_constraint(text, said_at))
-        allocator = Allocator(world, robot_q(world, qr), HumanQ(world), _solver(solver))
+        allocator = Allocator(world, robot_q(world, qr), HumanQ(world), solver)
         result = allocator.allocate(
             world.initial_state(),
             alpha=alpha if alpha is not None else the_task.alpha,
@@ -88,10 +93,6 @@ def plan(
         typer.echo(json.dumps(_plan_json(the_task, result, solver)))
     else:
         _print_plan(the_task, world, result)
-
-
-def _solver(name: str) -> Solver:
-    return "brute" if name == "brute" else "dp"
 
 
 def _plan_json(task: Task, result: Plan, solver: str) -> dict[str, Any]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import typer
 from rich.markup import escape
@@ -24,11 +24,15 @@ from micobot.cli.common import (
     NluOption,
     app,
     console,
+    deprecated_alias,
     engines_from_flags,
     err_console,
     fail,
     load,
+    prefer,
+    warn,
 )
+from micobot.engines import Engine
 from micobot.errors import MicobotError
 
 
@@ -48,9 +52,11 @@ def bench(
     ] = "micobot,ask,random,oracle,recb,b2,rl,r-init,h-init,no-p-help,no-hierarchy",
     trials: Annotated[int, typer.Option(min=1, help="Trials per human setting.")] = 10,
     moods: Annotated[str, typer.Option(help="Comma-separated moods.")] = "positive,negative",
-    p_help: Annotated[
-        str, typer.Option("--p-help", help="Comma-separated p_help values.")
+    person_p_help: Annotated[
+        str,
+        typer.Option(help="Comma-separated values of the simulated person's hidden helpfulness."),
     ] = "0,0.3,0.7,1",
+    p_help_old: Annotated[str | None, deprecated_alias("--p-help", "--person-p-help")] = None,
     alpha: Annotated[
         float | None,
         typer.Option(help="The human-effort factor for every method (default: each task's)."),
@@ -70,15 +76,17 @@ def bench(
         ),
     ] = "calibrated",
     seeds: Annotated[
-        str,
-        typer.Option(help="dev (tune on these) or test (report on these; docs/bench.md)."),
+        Literal["dev", "test"],
+        typer.Option(help="dev: tune on these; test: report on these (docs/bench.md)."),
     ] = "dev",
     workers: Annotated[int, typer.Option(min=1, help="Worker processes (or Ray CPUs).")] = 1,
-    backend: Annotated[str, typer.Option(help="local, or ray (the ray extra).")] = "local",
+    backend: Annotated[
+        Literal["local", "ray"], typer.Option(help="Local processes, or Ray (the ray extra).")
+    ] = "local",
     out: Annotated[
         Path, typer.Option(help="Folder for episodes.jsonl, the tables and the plot.")
     ] = Path("bench"),
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
     nlg: NlgOption = None,
@@ -99,6 +107,7 @@ def bench(
     from micobot import bench as sweep
     from micobot.methods import NEEDS_LLM
 
+    p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
         loaded = load(name)
@@ -144,8 +153,6 @@ def bench(
     remaining = sum(j.key not in done for j in jobs)
     with Progress(console=err_console, disable=as_json) as progress:
         bar = progress.add_task("episodes", total=remaining)
-        if backend not in ("local", "ray"):
-            raise typer.BadParameter(f"'{backend}': use local or ray", param_hint="--backend")
         try:
             ran = sweep.run_sweep(
                 jobs,
@@ -171,7 +178,7 @@ def bench(
             ours = [r for r in records if r.get("people", "legacy") == family]
             sweep.plot_p_help(ours, out / f"p_help-{name}.png")
     except ImportError:
-        err_console.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
+        warn("matplotlib is not installed, so no plots: pip install 'micobot[bench]'")
     if as_json:
         payload: dict[str, object] = {
             "episodes_run": ran,

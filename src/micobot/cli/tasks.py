@@ -25,6 +25,7 @@ from micobot.cli.common import (
     load,
     tasks_app,
 )
+from micobot.engines import Engine
 from micobot.errors import MicobotError
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World
@@ -105,7 +106,7 @@ def tasks_validate(
 @tasks_app.command("estimate-costs")
 def tasks_estimate_costs(
     file: Annotated[Path, typer.Argument(help="The task file to complete (edited in place).")],
-    engine: EngineOption = "llm",
+    engine: EngineOption = Engine.LLM,
     llm_config: LlmConfigOption = None,
     llm_base_url: LlmUrlOption = None,
     llm_model: LlmModelOption = None,

@@ -11,6 +11,7 @@ blocked worker raises :class:`~micobot.person.QuitChat` and exits.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import logging
@@ -29,14 +30,15 @@ from PIL import Image
 from micobot.agent import Agent
 from micobot.engines import Engine, EngineChoice, Engines
 from micobot.errors import NotYourTurn, SessionsFull, UnknownSession
+from micobot.interaction import Event, Termination
 from micobot.llm.settings import LLMSettings
 from micobot.methods import RobotOptions, build
-from micobot.person import QuitChat, TerminalHuman, plan_progress, plan_tree
+from micobot.person import QuitChat, TerminalHuman, plan_progress
 from micobot.program.sandbox import Sandbox
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile
 from micobot.sim.layout import layout_task
-from micobot.sim.render import Renderer
+from micobot.sim.picture import Picture
 from micobot.sim.runner import run_episode
 from micobot.task import Step, Task
 from micobot.world import World, WorldState
@@ -68,7 +70,7 @@ class SessionSettings:
         log_dir: Each session's JSONL log is written here.
         turn_timeout_s: How long a request waits for the robot's move before it returns
             the state so far (the page then polls).
-        tile_size: Pixels per grid cell in the picture.
+        picture_width: The apartment picture's width in pixels (at least 640).
         qr: The robot's Q-function (see :func:`micobot.robotq.robot_q`).
         engines: Which engine understands the person, words the robot's lines and
             estimates p_H. The meta-planner is always the offline one here, so that nothing
@@ -81,7 +83,7 @@ class SessionSettings:
     max_sessions: int = 8
     log_dir: Path = Path("serve-logs")
     turn_timeout_s: float = 30.0
-    tile_size: int = 24
+    picture_width: int = 800
     qr: str = "default"
     engines: EngineChoice = field(default_factory=EngineChoice)
     llm: LLMSettings | None = None
@@ -92,6 +94,13 @@ class SessionSettings:
 
 
 _QUIT = None  # the inbox's quit signal
+_STOPPED = {
+    "quit": "you ended it",
+    "ended": "you ended it",
+    "expired": "it was left unused too long and expired",
+    "server stopped": "the server stopped",
+    "error": "an error stopped it",
+}
 
 
 class Session:
@@ -146,7 +155,9 @@ class Session:
             self._read_line, self._note, self._state_text, max_chars=MAX_CHARS, narrate=False
         )
         self._sim = Collaboration(task, layout, self._human, robot=setup.robot)
-        self._renderer = Renderer(World(task), layout, settings.tile_size)
+        self._picture = Picture(task, layout, settings.picture_width, human="you")
+        self._world = World(task)
+        self._legend: list[dict[str, Any]] = []
         self.log_path = settings.log_dir / (
             f"{time.strftime('%Y%m%d-%H%M%S')}-{task.name}-{secrets.token_hex(4)}.jsonl"
         )
@@ -213,9 +224,17 @@ class Session:
                 "finished": self.phase is Phase.FINISHED,
                 "ended": self.ended,
                 "summary": self.summary,
+                "ending": self._ending(),
+                "legend": list(self._legend),
                 "error": self.error,
                 "log": self.log_path.name,
             }
+
+    def _ending(self) -> str | None:
+        """How the episode ended, in words (``None`` while it goes on)."""
+        if self.summary is not None:
+            return Termination(self.summary["termination"]).words
+        return _STOPPED.get(self.ended or "", self.ended)
 
     def _hand_over(self, phase: Phase, item: str, what: str) -> None:
         with self._changed:
@@ -288,7 +307,11 @@ class Session:
 
     def _confirm(self, step: Step) -> bool:
         with self._changed:
-            self._pending = {"step": step.number, "primitive": str(step.primitive)}
+            self._pending = {
+                "step": step.number,
+                "primitive": str(step.primitive),
+                "words": self._step_words(step.index),
+            }
         return self._wait_for(Phase.CONFIRM) == "confirm"
 
     def _note(self, line: str) -> None:
@@ -298,13 +321,18 @@ class Session:
             )
 
     def _state_text(self) -> str:
-        sim = self._sim
-        return plan_tree(self.task, tuple(sim.done_by), sim.next_step, self._policy.report())
+        # The page shows the plan beside the dialog: /state says where, and p_H, not the plan.
+        p_help = self._policy.report().p_help
+        estimate = f"{p_help:.2f}" if p_help is not None else "not estimated yet"
+        return (
+            "The plan is on the right (who does each step, what is done); "
+            f"the robot's estimate that you help when asked (p_H) is {estimate}."
+        )
 
     def _sync(self) -> None:
         """Copy what happened since the last sync into the page's plain data (worker side)."""
         sim = self._sim
-        events = [e.to_json() for e in sim.events[self._seen :]]
+        events = [self._event(e) for e in sim.events[self._seen :]]
         self._seen = len(sim.events)
         report = self._policy.report()
         rows = plan_progress(self.task, tuple(sim.done_by), sim.next_step, report)
@@ -315,6 +343,7 @@ class Session:
                 "abstract": r.abstract,
                 "abstract_name": r.abstract_name,
                 "primitive": r.primitive,
+                "words": self._step_words(r.index),
                 "state": r.state.value,
                 "agent": r.agent.value if r.agent else None,
                 "by": None if r.agent is None else "you" if r.agent is Agent.HUMAN else "robot",
@@ -322,12 +351,13 @@ class Session:
             }
             for r in rows
         ]
-        frame = None
+        frame, legend = None, self._legend
         if sim.state != self._drawn:
             self._drawn = sim.state
             buffer = io.BytesIO()
-            Image.fromarray(self._renderer.frame(sim.state)).save(buffer, format="PNG")
+            Image.fromarray(self._picture.frame(sim.state)).save(buffer, format="PNG")
             frame = buffer.getvalue()
+            legend = [dataclasses.asdict(m) for m in self._picture.legend(sim.state)]
         p_help = report.p_help if report.p_help is not None else 0.5
         with self._changed:
             self._transcript.extend(events)
@@ -338,6 +368,18 @@ class Session:
                 self._p_help.append({"turn": sim.turn, "p_help": p_help})
             if frame is not None:
                 self._frame, self._frame_version = frame, self._frame_version + 1
+                self._legend = legend
+
+    def _step_words(self, index: int) -> str:
+        """A step in plain words (``bring the bowl to the coffee table``), as `tasks show`."""
+        step = self.task.steps[index]
+        return self._world.skill(step.primitive).describe(step.primitive.args)
+
+    def _event(self, event: Event) -> dict[str, Any]:
+        out = event.to_json()
+        if event.step is not None:
+            out["words"] = self._step_words(event.step)
+        return out
 
 
 class SessionStore:

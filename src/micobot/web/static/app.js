@@ -120,9 +120,12 @@ function render(snapshot) {
   if (snapshot.frame_version !== state.frameVersion) {
     state.frameVersion = snapshot.frame_version;
     $("frame").src = snapshot.frame;
+    $("frame").hidden = false;
+    $("frame-placeholder").hidden = true;
   }
+  renderLegend(snapshot.legend || []);
   renderPlan(snapshot.plan);
-  drawPHelp(snapshot.p_help);
+  drawPHelp(snapshot.p_help, snapshot.transcript);
   renderConfirm(snapshot.pending);
   renderSummary(snapshot);
   const messages = {
@@ -137,8 +140,29 @@ function render(snapshot) {
   if (snapshot.phase === "your_turn") $("line").focus();
 }
 
+function renderLegend(markers) {
+  const list = $("legend");
+  for (const item of [...list.querySelectorAll("li.object")]) item.remove();
+  for (const m of markers) {
+    const item = document.createElement("li");
+    item.className = "object";
+    item.dataset.object = m.name;
+    const key = document.createElement("span");
+    key.className = "key";
+    key.style.background = m.colour;
+    key.textContent = m.letter;
+    const where = document.createElement("span");
+    where.className = "where";
+    const states = m.states.length ? `, ${m.states.join(", ")}` : "";
+    where.textContent = ` (${m.where}${states})`;
+    item.append(key, ` ${m.label}`, where);
+    list.append(item);
+  }
+}
+
 function chatLine(entry) {
   const step = entry.step ? `step ${entry.step}: ` : "";
+  if (entry.words) entry = { ...entry, text: entry.words };
   if (entry.speaker === "system") return ["system", entry.text];
   const who = entry.speaker === "robot" ? "robot" : "you";
   const verbs = {
@@ -203,7 +227,9 @@ function renderPlan(plan) {
     letter.textContent = step.agent || "·";
     const text = document.createElement("span");
     text.className = "primitive";
-    text.textContent = `${step.number}. ${step.primitive}`;
+    text.textContent = `${step.number}. ${step.words}`;
+    text.title = step.primitive; // the code, for those who want it
+    text.dataset.code = step.primitive;
     const tag = document.createElement("span");
     tag.className = "status";
     tag.textContent = label + (step.next ? ", next" : "");
@@ -212,12 +238,16 @@ function renderPlan(plan) {
   }
 }
 
-function drawPHelp(history) {
+// The person's answers as the robot's parser read them: the marks on the p_H plot.
+const ACCEPTED = new Set(["accept", "volunteer", "propose_split"]);
+const REFUSED = new Set(["reject"]);
+
+function drawPHelp(history, transcript = []) {
   const canvas = $("phelp");
   const g = canvas.getContext("2d");
   const w = canvas.width;
   const h = canvas.height;
-  const pad = { left: 34, right: 10, top: 10, bottom: 22 };
+  const pad = { left: 36, right: 12, top: 10, bottom: 34 };
   g.clearRect(0, 0, w, h);
   g.font = "11px sans-serif";
   g.fillStyle = "#555";
@@ -233,10 +263,34 @@ function drawPHelp(history) {
     g.stroke();
     g.fillText(p.toFixed(2), 2, y(p) + 4);
   }
-  g.fillText("turn", (pad.left + w - pad.right) / 2 - 10, h - 6);
-  g.fillText("0", pad.left - 3, h - 6);
-  g.fillText(String(lastTurn), x(lastTurn) - 8, h - 6);
-  if (!history.length) return;
+  // A tick and a number for every turn (every 2nd, 5th... when there are many).
+  const every = [1, 2, 5, 10, 20, 50].find((k) => lastTurn / k <= 12) || 100;
+  let ticks = 0;
+  g.strokeStyle = "#999";
+  for (let turn = 0; turn <= lastTurn; turn += every) {
+    g.beginPath();
+    g.moveTo(x(turn), y(0));
+    g.lineTo(x(turn), y(0) + 4);
+    g.stroke();
+    const label = String(turn);
+    g.fillText(label, x(turn) - g.measureText(label).width / 2, y(0) + 15);
+    ticks++;
+  }
+  canvas.dataset.ticks = String(ticks);
+  g.fillText("turn", (pad.left + w - pad.right) / 2 - 10, h - 3);
+  const marks = { accepted: 0, refused: 0 };
+  if (!history.length) {
+    canvas.dataset.points = "0";
+    canvas.dataset.accepted = "0";
+    canvas.dataset.refused = "0";
+    return;
+  }
+  const at = new Map(history.map((p) => [p.turn, p.p_help]));
+  const pAt = (turn) => {
+    let best = history[0].p_help;
+    for (const p of history) if (p.turn <= turn) best = p.p_help;
+    return at.has(turn) ? at.get(turn) : best;
+  };
   g.strokeStyle = "#2a5bd7";
   g.lineWidth = 2;
   g.beginPath();
@@ -248,17 +302,44 @@ function drawPHelp(history) {
   g.fillStyle = "#2a5bd7";
   for (const point of history) {
     g.beginPath();
-    g.arc(x(point.turn), y(point.p_help), 3, 0, 2 * Math.PI);
+    g.arc(x(point.turn), y(point.p_help), 2.5, 0, 2 * Math.PI);
     g.fill();
+  }
+  for (const entry of transcript) {
+    if (entry.speaker !== "human" || entry.kind !== "say" || !entry.act) continue;
+    // The robot hears the answer at the turn after it is said: mark the estimate then.
+    const turn = Math.min(entry.turn + 1, lastTurn);
+    const cx = x(turn);
+    const cy = y(pAt(turn));
+    g.lineWidth = 2.5;
+    if (ACCEPTED.has(entry.act)) {
+      g.fillStyle = "#1f7a35";
+      g.beginPath();
+      g.arc(cx, cy, 5, 0, 2 * Math.PI);
+      g.fill();
+      marks.accepted++;
+    } else if (REFUSED.has(entry.act)) {
+      g.strokeStyle = "#c0392b";
+      g.beginPath();
+      g.moveTo(cx - 5, cy - 5);
+      g.lineTo(cx + 5, cy + 5);
+      g.moveTo(cx + 5, cy - 5);
+      g.lineTo(cx - 5, cy + 5);
+      g.stroke();
+      marks.refused++;
+    }
   }
   canvas.dataset.points = String(history.length);
   canvas.dataset.last = history[history.length - 1].p_help.toFixed(3);
+  canvas.dataset.accepted = String(marks.accepted);
+  canvas.dataset.refused = String(marks.refused);
 }
 
 function renderConfirm(pending) {
   $("confirm").hidden = !pending;
   if (pending) {
-    $("confirm-text").textContent = `The robot wants to do step ${pending.step}: ${pending.primitive}.`;
+    $("confirm-text").textContent = `The robot wants to do step ${pending.step}: ${pending.words}.`;
+    $("confirm-text").title = pending.primitive;
   }
 }
 
@@ -267,14 +348,15 @@ function renderSummary(snapshot) {
   const s = snapshot.summary;
   box.hidden = !snapshot.finished;
   if (!snapshot.finished) return;
+  const ending = snapshot.ending || "it stopped";
   if (!s) {
-    box.textContent = `Ended: ${snapshot.ended || "stopped"}.`;
+    box.textContent = `The episode ended: ${ending}.`;
     return;
   }
-  const outcome = s.success ? "Success" : `Ended (${s.termination})`;
+  const outcome = s.success ? "Success" : "The episode ended";
   box.textContent =
-    `${outcome}: ${s.steps_completed}/${s.steps_total} steps, ${s.human_steps} by you ` +
-    `(${s.human_effort_s.toFixed(1)} s of effort), ${s.turns} turns. Log: ${snapshot.log}`;
+    `${outcome}: ${ending}. ${s.steps_completed} of ${s.steps_total} steps done, ` +
+    `${s.human_steps} by you (${s.human_effort_s.toFixed(1)} s of your effort), in ${s.turns} turns.`;
 }
 
 function setUpSpeech() {
