@@ -9,10 +9,11 @@ from pathlib import Path
 
 
 def micobot(
-    *args: str, cwd: Path | None = None, timeout: float = 300
+    *args: str, cwd: Path | None = None, timeout: float = 300, env: dict[str, str] | None = None
 ) -> subprocess.CompletedProcess[str]:
-    """``python -m micobot ARGS`` in a subprocess, wide and uncoloured output, never raising."""
-    env = {**os.environ, "COLUMNS": "200", "NO_COLOR": "1"}
+    """``python -m micobot ARGS`` in a subprocess, wide and uncoloured output, never raising
+    (``env``: variables to set on top, e.g. a narrow ``COLUMNS``)."""
+    env = {**os.environ, "COLUMNS": "200", "NO_COLOR": "1", **(env or {})}
     return subprocess.run(
         [sys.executable, "-m", "micobot", *args],
         capture_output=True,

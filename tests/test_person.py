@@ -4,6 +4,7 @@ and the plan as the person sees it (done, planned or open, and by whom)."""
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -134,6 +135,53 @@ def test_quit_in_the_chat_ends_the_transcript_with_a_record(tmp_path: Path):
     assert last["ended"] == "quit"
 
 
+def _chat(log: Path) -> pexpect.spawn:
+    env = {"COLUMNS": "200", "NO_COLOR": "1", "PATH": "/usr/bin:/bin"}
+    if "PYTHONPATH" in os.environ:  # the code under test, not only the installed one
+        env["PYTHONPATH"] = os.environ["PYTHONPATH"]
+    return pexpect.spawn(
+        sys.executable,
+        ["-m", "micobot", "chat", "--task", "pour_package", "--log", str(log)],
+        encoding="utf-8",
+        timeout=60,
+        env=env,
+    )
+
+
+def test_ctrl_c_in_the_chat_ends_it_cleanly_and_keeps_the_transcript(tmp_path: Path):
+    log = tmp_path / "chat.jsonl"
+    child = _chat(log)
+    child.expect("you> ")
+    child.sendintr()  # Ctrl-C at the terminal: the whole foreground group, workers too
+    child.expect(pexpect.EOF)
+    child.close()
+    out = child.before or ""
+    assert "Traceback" not in out
+    assert "KeyboardInterrupt" not in out
+    assert f"the transcript so far is in {log}" in " ".join(out.split())
+    assert child.exitstatus == 130
+    last = json.loads(log.read_text().splitlines()[-1])
+    assert last["ended"] == "interrupted"
+
+
+def test_an_unknown_slash_word_is_answered_by_the_chat_not_sent_to_the_robot():
+    person, shown = scripted(["/plan", "/exit now", "/quit"])
+    sim = Collaboration(TASK, layout_task(TASK), person)
+    with Sandbox() as box, pytest.raises(QuitChat):
+        run_episode(sim, MicobotPolicy(TASK, runner=box), 0)
+    answers = [line for line in shown if "is not a command here" in line]
+    assert [a.split()[0] for a in answers] == ["/plan", "/exit"]
+    assert "/help" in answers[0]
+    assert not [e for e in sim.events if e.speaker.value == "human" and e.kind == "say"]
+
+
+@pytest.mark.parametrize(("line", "command"), [("/plan", True), ("/", False), ("/ yes", False)])
+def test_what_counts_as_a_command(line: str, command: bool):
+    from micobot.person import _is_command
+
+    assert _is_command(line) is command
+
+
 # -- the plan as the person sees it ----------------------------------------
 
 
@@ -169,9 +217,10 @@ def test_plan_tree_renders_the_progress():
     report = TurnReport(p_help=0.42, allocation="RHHR", allocation_from=2)
     text = plan_tree(TASK, (Agent.ROBOT, None, None, None, None), 1, report)
     assert "p_H (the robot's estimate that you help when asked): 0.42" in text
-    assert "1. pickplace(bowl, coffee_table)  [done by the robot]" in text
-    assert "2. pickplace(package, coffee_table)  [robot (planned), next]" in text
-    assert "3. pickplace(scissors, coffee_table)  [you (planned)]" in text
+    assert "1. bring the bowl to the coffee table  [done by the robot]" in text
+    assert "2. bring the package to the coffee table  [robot (planned), next]" in text
+    assert "3. bring the scissors to the coffee table  [you (planned)]" in text
+    assert "pickplace" not in text
 
 
 def test_a_player_who_refuses_every_request_ends_on_refused_twice_with_nothing_done(

@@ -166,3 +166,13 @@ def test_cli_train_then_plan_and_run_with_the_model(tmp_path: Path):
     assert bad.returncode == 2
     assert "Traceback" not in bad.stderr
     assert "train-qr" in bad.stderr
+
+
+def test_a_fit_that_stops_before_converging_says_so_in_its_schema():
+    task = load_task("pour_package")
+    data = collect(task, 20, seed=1)
+    cut_short = train(task, data.x, data.seconds, seed=5, max_iter=3)
+    assert cut_short.schema["iterations"] == 3
+    assert cut_short.schema["converged"] is False
+    enough = train(task, data.x, data.seconds, seed=5, max_iter=3000)
+    assert enough.schema["converged"] is (enough.schema["iterations"] < 3000)

@@ -26,6 +26,7 @@ from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.understanding import OfflineParser
 from micobot.interaction import HumanTurn, HumanView, TurnReport
 from micobot.task import Task
+from micobot.world import World
 
 COMMANDS = {
     "/state": "the plan: who does each step, what is done, the robot's p_H",
@@ -114,9 +115,16 @@ class TerminalHuman:
         if view.robot_did is not None:
             step = task.steps[view.robot_did]
             outcome = "did" if view.robot_succeeded else "tried and failed"
-            self.write(f"robot {outcome} step {step.number}: {step.primitive}")
+            self.write(f"robot {outcome} step {step.number}: {step_words(task, view.robot_did)}")
         if view.robot_utterance is not None:
             self.write(f"robot: {view.robot_utterance.text}")
+
+
+def step_words(task: Task, index: int) -> str:
+    """Step ``index`` in plain words (``bring the bowl to the coffee table``), as
+    ``micobot tasks show`` says it; its primitive is the code behind the words."""
+    step = task.steps[index]
+    return World(task).skill(step.primitive).describe(step.primitive.args)
 
 
 def _is_command(line: str) -> bool:
@@ -143,7 +151,7 @@ def plan_tree(
             status = f"{who} (planned)" if row.state is StepState.PLANNED else "open"
             if row.next:
                 status += ", next"
-        lines.append(f"   {row.number}. {row.primitive}  [{status}]")
+        lines.append(f"   {row.number}. {step_words(task, row.index)}  [{status}]")
     return "\n".join(lines)
 
 

@@ -122,11 +122,13 @@ def train(
         n_iter_no_change=50,
         random_state=seed,
     )
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(record=True) as caught:
         # Noisy targets (a success or the timeout) keep Adam from "converging"; the
-        # held-out errors, not the warning, say whether the fit is good enough.
-        warnings.simplefilter("ignore", ConvergenceWarning)
+        # held-out errors, not the warning, say whether the fit is good enough. The warning
+        # is kept in the schema (``converged``), for `micobot train-qr` to report.
+        warnings.simplefilter("always", ConvergenceWarning)
         network.fit(scaler.transform(x), (target - mean) / scale)
+    unconverged = [w for w in caught if issubclass(w.category, ConvergenceWarning)]
     schema = {
         "format": FORMAT,
         "task": task.name,
@@ -137,6 +139,7 @@ def train(
         "infeasible_fraction": 0.95,
         "seed": seed,
         "iterations": int(network.n_iter_),
+        "converged": not unconverged,
         **(extra_schema or {}),
     }
     return TrainedQR(

@@ -240,7 +240,8 @@ def test_an_unknown_slash_word_is_answered_and_costs_no_turn(client):
     turn = state["turn"]
     state = client.post(f"/api/sessions/{state['session']}/say", json={"text": "/plan"}).json()
     notes = [e["text"] for e in state["transcript"] if e["speaker"] == "system"]
-    assert "/plan" in notes[-1] and "/help" in notes[-1]
+    assert "/plan" in notes[-1]
+    assert "/help" in notes[-1]
     assert state["turn"] == turn
     assert not [e for e in state["transcript"] if e["speaker"] == "human"]
 

@@ -131,7 +131,8 @@ def test_the_page_explains_itself_legend_labels_and_plain_plan(server: str):
             sync_api.expect(page.locator("[data-testid=frame-placeholder]")).to_be_visible()
             sync_api.expect(page.locator("[data-testid=frame]")).to_be_hidden()
             icon = page.locator("link[rel=icon]").get_attribute("href")
-            assert icon and page.request.get(server + icon).ok
+            assert icon
+            assert page.request.get(server + icon).ok
             page.select_option("[data-testid=task]", "pour_package")
             page.click("[data-testid=start]")
             status = page.locator("[data-testid=status]")
@@ -142,12 +143,14 @@ def test_the_page_explains_itself_legend_labels_and_plain_plan(server: str):
                 sync_api.expect(legend).to_contain_text(words)
             assert legend.locator("li.object").count() == 3
             alt = page.locator("[data-testid=frame]").get_attribute("alt") or ""
-            assert "green square" in alt and "legend" in alt
+            assert "green square" in alt
+            assert "legend" in alt
             first = page.locator("[data-testid=plan] .step .primitive").first
             sync_api.expect(first).to_have_text("1. bring the bowl to the coffee table")
             assert first.get_attribute("title") == "pickplace(bowl, coffee_table)"
             plan_text = page.locator("[data-testid=plan]").inner_text()
-            assert "pickplace(" not in plan_text and "_" not in plan_text
+            assert "pickplace(" not in plan_text
+            assert "_" not in plan_text
             line = page.locator("[data-testid=line]")
             for _ in range(20):  # silent until asked, then refuse every time
                 if page.locator("[data-testid=summary]").is_visible():

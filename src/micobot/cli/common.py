@@ -383,11 +383,12 @@ def fail(exc: MicobotError) -> typer.Exit:
     return typer.Exit(2)
 
 
-def load(spec: str) -> Task:
+def load(spec: str, flag: str = "--task") -> Task:
+    """The task ``spec`` names (a built-in name or a file); a bad one is ``flag``'s error."""
     try:
         return load_task(spec)
     except MicobotError as exc:
-        raise fail(exc) from None
+        raise typer.BadParameter(str(exc), param_hint=flag) from None
 
 
 def print_event(event: Event) -> None:
@@ -409,18 +410,23 @@ def ask_operator(step: Step) -> bool:
     return typer.confirm(question, default=True)
 
 
-def open_log(path: Path) -> IO[str]:
+def open_log(path: Path, flag: str = "--log") -> IO[str]:
+    """Open ``path`` to append to; its folder must exist (nothing is created silently)."""
+    if not path.parent.is_dir():
+        message = f"no folder {path.parent}: create it first, or name a file in an existing one"
+        raise typer.BadParameter(message, param_hint=flag)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         return path.open("a", encoding="utf-8")
     except OSError as exc:
-        raise typer.BadParameter(
-            f"cannot write {path}: {exc.strerror}", param_hint="--log"
-        ) from None
+        raise typer.BadParameter(f"cannot write {path}: {exc.strerror}", param_hint=flag) from None
 
 
 def check_render_target(target: Path) -> None:
-    """Fail before the episode, not after it, when the pictures cannot be written."""
+    """Fail before the episode, not after it, when the pictures cannot be written.
+
+    A ``.gif`` goes into an existing folder; a folder of PNG frames is created (and the
+    command says so) when its parent exists.
+    """
     gif = target.suffix.lower() == ".gif"
     if gif and target.is_dir():
         raise typer.BadParameter(f"{target} is a folder; name a .gif file", param_hint="--render")
@@ -430,8 +436,12 @@ def check_render_target(target: Path) -> None:
     if target.exists() and not target.is_dir() and not gif:
         message = f"{target} is a file; give a folder for PNG frames"
         raise typer.BadParameter(message, param_hint="--render")
+    if gif and not target.parent.is_dir():
+        message = f"no folder {target.parent}: create it first (nothing is created silently)"
+        raise typer.BadParameter(message, param_hint="--render")
+    if not gif:
+        writable_folder(target, "--render")
     try:
-        (target.parent if gif else target).mkdir(parents=True, exist_ok=True)
         probe = target if gif else target / ".micobot-probe"
         existed = probe.exists()
         probe.touch()
@@ -446,10 +456,8 @@ def save_frames(frames: list[Any], target: Path) -> None:
     from PIL import Image
 
     images = [Image.fromarray(f) for f in frames]
-    if target.suffix.lower() == ".gif":
-        target.parent.mkdir(parents=True, exist_ok=True)
-        images[0].save(target, save_all=True, append_images=images[1:], duration=600, loop=0)
+    if target.suffix.lower() == ".gif":  # 1.5 s a frame: time to read its caption
+        images[0].save(target, save_all=True, append_images=images[1:], duration=1500, loop=0)
     else:
-        target.mkdir(parents=True, exist_ok=True)
         for i, image in enumerate(images):
             image.save(target / f"frame_{i:04d}.png")

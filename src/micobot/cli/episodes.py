@@ -39,11 +39,12 @@ from micobot.cli.common import (
     print_event,
     print_usage,
     save_frames,
+    writable_folder,
 )
 from micobot.dialog.acts import Speaker
 from micobot.engines import Engine
 from micobot.errors import MicobotError
-from micobot.interaction import Event, EventKind, Observation, RobotAction
+from micobot.interaction import Event, EventKind, Observation, RobotAction, Termination
 from micobot.planner import Initiative
 from micobot.sim.humans import Mood
 
@@ -211,7 +212,8 @@ def run(
         summary["dialog"] = result.dialog()
         typer.echo(json.dumps(summary))
         return
-    outcome = "[green]success[/]" if summary["success"] else f"[red]{summary['termination']}[/]"
+    ending = Termination(summary["termination"])
+    outcome = "[green]success[/]" if summary["success"] else f"[red]ended, {ending.words}[/]"
     console.print(
         f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "
         f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
@@ -310,9 +312,9 @@ def chat(
         "chat.jsonl"
     ),
 ) -> None:
-    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
+    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit, Ctrl-C)."""
     from micobot.methods import METHODS, RobotOptions, build
-    from micobot.person import QuitChat, TerminalHuman, plan_tree
+    from micobot.person import QuitChat, TerminalHuman, plan_tree, step_words
     from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
 
     the_task = load(task)
@@ -357,22 +359,27 @@ def chat(
     def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
         for e in events:
             if e.speaker is Speaker.HUMAN and e.kind is EventKind.DO and e.step is not None:
-                typer.echo(f"you did step {e.step + 1}: {e.text}")
+                typer.echo(f"you did step {e.step + 1}: {step_words(the_task, e.step)}")
 
     handle = open_log(log)
     try:
         result = run_episode(sim, policy, seed, log=handle, on_turn=on_turn, meter=engines.meter)
-    except QuitChat:
-        handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
-        typer.echo(f"ended at your request; the transcript so far is in {log}")
-        raise typer.Exit(0) from None
+    except (QuitChat, KeyboardInterrupt) as stop:
+        # Ctrl-C ends the chat as /quit does: the transcript so far is kept, no traceback.
+        how = "quit" if isinstance(stop, QuitChat) else "interrupted"
+        handle.write(json.dumps({"ended": how, "turn": sim.turn}) + "\n")
+        handle.close()
+        why = "at your request" if how == "quit" else "by Ctrl-C"
+        typer.echo(f"\nended {why} at turn {sim.turn}; the transcript so far is in {log}")
+        raise typer.Exit(0 if how == "quit" else 130) from None
     finally:
         handle.close()
     s = result.summary
-    outcome = "success" if s["success"] else str(s["termination"])
+    ending = Termination(s["termination"])
+    outcome = "success" if s["success"] else "ended"
     typer.echo(
-        f"{outcome}: {s['steps_completed']}/{s['steps_total']} steps, {s['human_steps']} by you, "
-        f"{s['turns']} turns; transcript in {log}"
+        f"{outcome}, {ending.words}: {s['steps_completed']}/{s['steps_total']} steps, "
+        f"{s['human_steps']} by you, {s['turns']} turns; transcript in {log}"
     )
 
 
@@ -423,12 +430,7 @@ def serve(
             soft_wrap=True,
         )
         raise typer.Exit(1) from None
-    try:
-        log_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise typer.BadParameter(
-            f"cannot write {log_dir}: {exc.strerror}", param_hint="--log-dir"
-        ) from None
+    writable_folder(log_dir, "--log-dir")
     if host not in ("127.0.0.1", "localhost", "::1"):
         err_console.print(
             f"[yellow]warning:[/] listening on {escape(host)}: anyone who can reach it can "

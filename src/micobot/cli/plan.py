@@ -79,7 +79,10 @@ def plan(
                 )
             constraints = constraints.untie(the_task.bundles[number - 1])
         for said_at, text in enumerate(constraint or ()):
-            constraints = constraints.add(parse_constraint(text, said_at))
+            try:
+                constraints = constraints.add(parse_constraint(text, said_at))
+            except MicobotError as exc:
+                raise typer.BadParameter(str(exc), param_hint="--constraint") from None
         allocator = Allocator(world, robot_q(world, qr), HumanQ(world), solver)
         result = allocator.allocate(
             world.initial_state(),

@@ -57,7 +57,7 @@ def tasks_show(
     name: Annotated[str, typer.Argument(help="A built-in task name or the path of a task file.")],
 ) -> None:
     """Print a task's plan hierarchy, with human costs and robot capabilities."""
-    task = load(name)
+    task = load(name, "NAME")
     world = World(task)
     tree = Tree(
         f"[bold]{escape(task.title)}[/] ({task.name}, version {task.version}, alpha {task.alpha:g})"

@@ -15,6 +15,7 @@ from micobot.cli.common import (
     console,
     fail,
     load,
+    warn,
 )
 from micobot.errors import MicobotError
 
@@ -72,6 +73,12 @@ def train_qr_command(
     console.print(
         f"mean |error| {mean:.2f} s after {iterations} iterations; saved in {escape(str(out))}"
     )
+    if not model.schema.get("converged", True):
+        warn(
+            f"the network had not converged after {iterations} iterations (scikit-learn's "
+            "ConvergenceWarning); judge it by the held-out errors above, or give more "
+            "--rollouts"
+        )
 
 
 @app.command("train-rl")
