@@ -108,7 +108,7 @@ def test_cli_bench_json_resume_and_files(tmp_path: Path):
         "micobot,random",
         "--trials",
         "1",
-        "--p-help",
+        "--person-p-help",
         "0.3,1",
         "--moods",
         "positive",
@@ -258,3 +258,51 @@ def test_every_record_knows_the_person_it_was_played_with(tmp_path: Path):
         r["person_sha256"] is None or len(r["person_sha256"]) == 64
         for r in bench.load_records(tmp_path)
     )
+
+
+def test_the_effort_plot_has_wilson_bars_the_papers_order_and_no_label_over_a_point(
+    tmp_path: Path,
+):
+    pytest.importorskip("matplotlib")
+    from micobot.bench.metrics import wilson
+    from micobot.bench.report import plot_success_vs_effort, task_order
+
+    def method(successes: int, n: int, effort: float) -> dict[str, object]:
+        return {
+            "success_rate": successes / n,
+            "success_ci": list(wilson(successes, n)),
+            "human_effort_s": effort,
+        }
+
+    crowded = {  # close points, as a sweep's table gives them
+        "micobot": method(17, 20, 14.0),
+        "ask": method(16, 20, 15.0),
+        "random": method(9, 20, 14.5),
+        "oracle": method(18, 20, 13.5),
+        "recb": method(16, 20, 15.0),  # ties ask: one point, labelled "ask = recb"
+        "b2": method(10, 20, 30.0),
+    }
+    summary = {"serve_dinner": crowded, "pack_gift_box": crowded, "pour_package": crowded}
+    drawn = plot_success_vs_effort(summary, tmp_path / "plot.png")
+    assert (tmp_path / "plot.png").stat().st_size > 10_000
+    assert list(drawn) == ["pour_package", "pack_gift_box", "serve_dinner"]
+    assert task_order(["b", "assemble_car", "a", "pour_package"]) == [
+        "pour_package",
+        "assemble_car",
+        "a",
+        "b",
+    ]
+    for points in drawn.values():
+        assert sorted(len(p["methods"]) for p in points) == [1, 1, 1, 1, 2]
+        for p in points:
+            low, high = p["interval"]
+            assert low < p["success"] < high  # a bar of the Wilson interval, not a dot
+            for other in points:
+                b, o = p["label_box"], other["point_box"]
+                assert not (b[0] < o[2] and o[0] < b[2] and b[1] < o[3] and o[1] < b[3]), (
+                    p["methods"],
+                    other["methods"],
+                )
+    low, high = wilson(17, 20)
+    ours = next(p for p in drawn["pour_package"] if "micobot" in p["methods"])
+    assert ours["interval"] == pytest.approx((100 * low, 100 * high))

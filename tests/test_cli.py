@@ -26,7 +26,7 @@ def test_plan_json_has_the_documented_fields():
 
 def test_plan_reports_relaxed_constraints_and_honours_the_rest():
     out = micobot(
-        "plan", "-t", "pour_package", "--json", "-c", "4=R", "-c", "5=H", "--p-help", "0.5"
+        "plan", "-t", "pour_package", "--json", "-c", "4=R", "-c", "5=H", "--robot-p-help", "0.5"
     )
     assert out.returncode == 0, out.stderr
     plan = json.loads(out.stdout)

@@ -7,6 +7,7 @@ naming the flag (or argument) at fault.
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -34,8 +35,8 @@ BAD = [
     (["run", "--person-p-help", "2"], "--person-p-help", "must be in [0, 1]"),
     (["run", "--method", "nope"], "--method", "'nope' is not one of micobot, ask"),
     (["run", "--task", "no_such_task"], "--task", "unknown task 'no_such_task'"),
-    (["run", "--render", "/nonexistent/dir/x.gif"], "--render", "no folder /nonexistent/dir"),
-    (["run", "--log", "/nonexistent/dir/x.jsonl"], "--log", "no folder /nonexistent/dir"),
+    (["run", "--render", "/dev/null/x.gif"], "--render", "no folder /dev/null"),
+    (["run", "--log", "/dev/null/x.jsonl"], "--log", "no folder /dev/null"),
     (["runn"], "'runn'", "no such command (did you mean run?)"),
     (["parse"], "--utterance", "missing"),
     (["tasks", "show"], "NAME", "missing"),
@@ -117,10 +118,11 @@ def test_the_old_p_help_name_still_works_with_a_warning():
 
 def test_a_frames_folder_is_created_only_under_an_existing_folder_and_said(tmp_path: Path):
     target = tmp_path / "frames"
-    made = runner.invoke(app, ["run", "--seed", "1", "--render", str(target)])
+    made = runner.invoke(app, ["run", "--seed", "1", "--render", str(target), "--json"])
     assert made.exit_code == 0, made.stderr
     assert f"created folder {target}" in " ".join(made.stderr.split())
-    assert sorted(target.glob("frame_*.png"))
+    turns = json.loads(made.stdout)["turns"]
+    assert len(sorted(target.glob("frame_*.png"))) == turns + 1  # the start, then one a turn
     deep = tmp_path / "no" / "such" / "frames"
     refused = runner.invoke(app, ["run", "--seed", "1", "--render", str(deep)])
     assert refused.exit_code == 2

@@ -69,12 +69,12 @@ def test_run_json_has_the_summary_and_the_dialog():
 
 def test_run_json_is_deterministic_and_depends_on_the_seed():
     assert run_json("--seed", "3") == run_json("--seed", "3")
-    runs = [json.dumps(run_json("--seed", str(s), "--p-help", "0.5")) for s in (4, 5, 6)]
+    runs = [json.dumps(run_json("--seed", str(s), "--person-p-help", "0.5")) for s in (4, 5, 6)]
     assert len(set(runs)) > 1
 
 
 def test_run_honours_the_task_and_the_human():
-    data = run_json("--task", "assemble_car", "--p-help", "1", "--human-initiative", "0")
+    data = run_json("--task", "assemble_car", "--person-p-help", "1", "--human-initiative", "0")
     assert data["task"] == "assemble_car"
     assert data["steps_total"] == 8
     assert data["human_steps"] >= 4  # steps 4, 6, 7 and 8 only the human can do
@@ -143,8 +143,8 @@ def test_run_prints_the_dialog_and_the_outcome():
 @pytest.mark.parametrize(
     ("args", "words"),
     [
-        (["--p-help", "2"], ["--p-help", "[0, 1]"]),
-        (["--p-help", "-0.5"], ["--p-help", "[0, 1]"]),
+        (["--person-p-help", "2"], ["--person-p-help", "[0, 1]"]),
+        (["--p-help", "-0.5"], ["--person-p-help", "[0, 1]", "deprecated"]),
         (["--human-silence", "1.5"], ["--human-silence", "[0, 1]"]),
         (["--mood", "grumpy"], ["grumpy", "--mood", "positive, negative"]),
         (["--task", "no_such_task"], ["unknown task", "pour_package"]),
@@ -164,11 +164,13 @@ def test_an_unwritable_log_path_gives_a_message_not_a_traceback(tmp_path, where)
     target = tmp_path / "missing" / "episode.jsonl" if where == "missing_folder" else tmp_path
     out = micobot("run", "--seed", "1", "--log", str(target))
     assert "Traceback" not in out.stderr, out.stderr[-600:]
-    if out.returncode == 0:  # creating the missing folder, as --render does, is fine too
-        assert target.is_file()
+    assert out.returncode == 2  # nothing is created silently: the folder must exist
+    message = " ".join(out.stderr.split())
+    if where == "missing_folder":
+        assert f"--log: no folder {target.parent}" in message
+        assert not target.parent.exists()
     else:
-        assert out.returncode == 2
-        assert str(target) in " ".join(out.stderr.split())
+        assert str(target) in message
 
 
 def test_rendering_onto_an_existing_file_gives_a_message_not_a_traceback(tmp_path):

@@ -167,7 +167,7 @@ def test_cli_bench_runs_rl_and_refuses_a_task_without_a_policy(tmp_path: Path):
     out = tmp_path / "bench"
     result = micobot(
         "bench", "-t", "pour_package", "--methods", "rl,random", "--trials", "2",
-        "--p-help", "0,1", "--moods", "positive", "--out", str(out), "--json",
+        "--person-p-help", "0,1", "--moods", "positive", "--out", str(out), "--json",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     payload = json.loads(result.stdout)
@@ -179,7 +179,7 @@ def test_cli_bench_runs_rl_and_refuses_a_task_without_a_policy(tmp_path: Path):
 
 
 def test_cli_run_method_rl():
-    result = micobot("run", "--method", "rl", "--p-help", "1", "--seed", "1", "--json")
+    result = micobot("run", "--method", "rl", "--person-p-help", "1", "--seed", "1", "--json")
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["success"] is True
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 def main() -> None:
     from micobot.cli import app
 
-    app()
+    app(prog_name="micobot")  # not "python -m micobot": the help and errors name the command
 
 
 if __name__ == "__main__":

@@ -107,45 +107,136 @@ def _setting_order(name: str) -> tuple[int, float]:
     return (0 if mood == "positive" else 1, float(p))
 
 
-def plot_success_vs_effort(summary: dict[str, dict[str, dict[str, Any]]], path: Path) -> None:
-    """Success rate against human effort, one point per method and task (the paper's Fig. 5)."""
+PAPER_TASKS = ("pour_package", "assemble_car", "pack_gift_box")
+"""The paper's tasks in its order (Tasks 1-3); other tasks follow, by name."""
+
+
+def task_order(tasks: Sequence[str]) -> list[str]:
+    """``tasks`` in the paper's order, then the rest alphabetically."""
+    rank = {t: i for i, t in enumerate(PAPER_TASKS)}
+    return sorted(tasks, key=lambda t: (rank.get(t, len(rank)), t))
+
+
+def plot_success_vs_effort(
+    summary: dict[str, dict[str, dict[str, Any]]], path: Path
+) -> dict[str, list[dict[str, Any]]]:
+    """Success rate against human effort, one point per method and task (the paper's Fig. 5),
+    with each rate's 95% Wilson interval as an error bar, panels in the paper's task order,
+    and every label placed where it covers no point and no other label.
+
+    Returns:
+        For each task, the points drawn: the methods (those that tie share one), their
+        effort, success and interval, and each label's and point's box in pixels (for tests).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tasks = list(summary)
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 4), squeeze=False)
+    tasks = task_order(list(summary))
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.8 * len(tasks), 4.2), squeeze=False)
+    drawn: dict[str, list[dict[str, Any]]] = {}
+    panels = []
     for ax, task in zip(axes[0], tasks, strict=True):
         points: dict[tuple[float, float], list[str]] = defaultdict(list)
+        intervals: dict[tuple[float, float], tuple[float, float]] = {}
         for name, m in summary[task].items():  # methods that tie share one labelled point
-            points[(round(m["human_effort_s"], 1), round(100 * m["success_rate"], 1))].append(name)
-        xs = [x for x, _ in points]
-        near_x = 0.15 * ((max(xs) - min(xs)) or 1.0)
-        placed: list[tuple[float, float]] = []
-        for (x, y), names in sorted(points.items(), key=lambda kv: -kv[0][1]):
+            key = (round(m["human_effort_s"], 1), round(100 * m["success_rate"], 1))
+            points[key].append(name)
+            low, high = m.get("success_ci") or (m["success_rate"], m["success_rate"])
+            intervals[key] = (100 * low, 100 * high)
+        for (x, y), names in points.items():
             ours = "micobot" in names
-            ax.scatter(x, y, color="tab:red" if ours else "tab:blue", zorder=4 if ours else 3)
-            # Labels of close points are stacked downwards rather than drawn over each other.
-            below = sum(1 for px, py in placed if abs(px - x) < near_x and abs(py - y) < 6)
-            placed.append((x, y))
-            label = " = ".join(names)
-            ax.annotate(
-                label,
-                (x, y),
-                textcoords="offset points",
-                xytext=(12, 3 - 9 * below) if below else (4, 3),
-                fontsize=7,
-                arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "grey"} if below else None,
+            low, high = intervals[(x, y)]
+            ax.errorbar(
+                x,
+                y,
+                yerr=[[y - low], [high - y]],
+                fmt="o",
+                color="tab:red" if ours else "tab:blue",
+                ecolor="tab:red" if ours else "tab:blue",
+                elinewidth=1,
+                capsize=3,
+                alpha=0.9,
+                zorder=4 if ours else 3,
             )
         ax.set_title(task, fontsize="small")
         ax.set_xlabel("human effort (s)")
-        ax.set_ylim(-5, 105)
+        ax.set_ylim(-5, 110)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("success rate (%)")
-    fig.tight_layout()
+        ax.margins(x=0.18)  # room for the labels of the outermost points
+        panels.append((ax, task, points, intervals))
+    axes[0][0].set_ylabel("success rate (%), 95% Wilson interval")
+    fig.tight_layout()  # before the labels: they are placed where the points end up
+    for ax, task, points, intervals in panels:
+        drawn[task] = _place_labels(fig, ax, points, intervals)
+    fig.canvas.draw()
+    for ax, task in zip(axes[0], tasks, strict=True):  # the boxes after the final layout
+        for point in drawn[task]:
+            point["label_box"] = _box(point.pop("_label").get_window_extent())
+            point["point_box"] = _point_box(ax, point["effort_s"], point["success"])
     fig.savefig(path, dpi=120)
     plt.close(fig)
+    return drawn
+
+
+def _box(extent: Any) -> tuple[float, float, float, float]:
+    return (float(extent.x0), float(extent.y0), float(extent.x1), float(extent.y1))
+
+
+def _point_box(ax: Any, x: float, y: float, r: float = 4.0) -> tuple[float, float, float, float]:
+    px, py = ax.transData.transform((x, y))
+    return (float(px - r), float(py - r), float(px + r), float(py + r))
+
+
+def _overlaps(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _place_labels(
+    fig: Any,
+    ax: Any,
+    points: dict[tuple[float, float], list[str]],
+    intervals: dict[tuple[float, float], tuple[float, float]],
+) -> list[dict[str, Any]]:
+    """Label each point at the first of a few offsets where the label covers no point and no
+    label placed before it (the highest points first); the last offset when none is free."""
+    offsets = [(6, 4), (6, -12), (-6, 4), (-6, -12), (6, 14), (-6, 14), (6, -22), (-6, -22)]
+    renderer = fig.canvas.get_renderer()
+    placed: list[tuple[float, float, float, float]] = []
+    out = []
+    for (x, y), names in sorted(points.items(), key=lambda kv: -kv[0][1]):
+        others = [_point_box(ax, px, py) for px, py in points]
+        label = " = ".join(names)
+        annotation = None
+        for dx, dy in offsets:
+            if annotation is not None:
+                annotation.remove()
+            annotation = ax.annotate(
+                label,
+                (x, y),
+                textcoords="offset points",
+                xytext=(dx, dy),
+                ha="left" if dx > 0 else "right",
+                fontsize=7,
+                zorder=5,
+            )
+            box = _box(annotation.get_window_extent(renderer))
+            if not any(_overlaps(box, o) for o in others + placed):
+                break
+        assert annotation is not None
+        placed.append(_box(annotation.get_window_extent(renderer)))
+        low, high = intervals[(x, y)]
+        out.append(
+            {
+                "methods": names,
+                "effort_s": x,
+                "success": y,
+                "interval": (low, high),
+                "_label": annotation,
+            }
+        )
+    return out
 
 
 def plot_p_help(records: Sequence[dict[str, Any]], path: Path) -> None:

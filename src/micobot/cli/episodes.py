@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -346,11 +347,16 @@ def chat(
         sim = holder["sim"]
         return plan_tree(the_task, tuple(sim.done_by), sim.next_step, policy.report())
 
+    typed = sys.stdin.isatty()
+
     def read(prompt: str) -> str:
         try:
-            return input(prompt)
+            line = input(prompt)
         except EOFError:
             return "/quit"
+        if not typed:  # lines from a pipe or a file are shown, so the transcript reads whole
+            typer.echo(line)
+        return line
 
     person = TerminalHuman(read, lambda line: typer.echo(line), state_text)
     sim = Collaboration(the_task, layout, person, robot=setup.robot)
