@@ -135,3 +135,11 @@ def test_piped_output_is_not_hard_wrapped():
     long_lines = [line for line in out.stdout.splitlines() if len(line) > 40]
     assert long_lines  # the robot's sentences stay whole lines
     assert any(line.rstrip().endswith("?") for line in long_lines)
+
+
+def test_a_piped_tree_is_neither_wrapped_nor_cropped_at_80_columns():
+    out = micobot("tasks", "show", "pour_package", env={"COLUMNS": ""})
+    assert out.returncode == 0, out.stderr
+    line = next(x for x in out.stdout.splitlines() if "2. pickplace(package" in x)
+    assert len(line) > 80
+    assert line.endswith("(human 3 s; robot p=0.9)")

@@ -19,6 +19,7 @@ sub-app added with ``app.add_typer``, inherits them):
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 from collections.abc import Sequence
@@ -170,9 +171,17 @@ def _root(
     """A robot and a person share a household task by talking it over (MICoBot)."""
 
 
+def _width(stream: IO[str]) -> int | None:
+    """The consoles' width: the terminal's, or ``COLUMNS``; piped, wide enough never to cut
+    a table or a tree (rich would otherwise wrap or crop them at 80 columns)."""
+    if stream.isatty() or os.environ.get("COLUMNS"):
+        return None
+    return 1000
+
+
 # soft_wrap: piped output is not cut at 80 columns (a robot's line stays one line in a log)
-console = Console(highlight=False, soft_wrap=True)
-err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+console = Console(highlight=False, soft_wrap=True, width=_width(sys.stdout))
+err_console = Console(stderr=True, highlight=False, soft_wrap=True, width=_width(sys.stderr))
 
 
 def check_choice(value: str, choices: Sequence[str], flag: str) -> str:
