@@ -116,7 +116,7 @@ def test_a_bad_llm_config_is_a_clear_error(tmp_path: Path):
     assert "unknown setting 'timeout'" in out.stderr
     out = micobot("run", "--engine", "gpt")
     assert out.returncode == 2
-    assert "offline or llm" in out.stderr
+    assert "--engine: 'gpt' is not one of offline, llm" in out.stderr
 
 
 def test_b1_is_the_llm_allocator_with_oracle_skills_and_a_helpful_person(
