@@ -108,19 +108,17 @@ def gif_frames(out: Path) -> list[Path]:
     with suppress(SystemExit):
         app(["run", "--seed", "2", "--render", str(gif)], standalone_mode=False)
     image = Image.open(gif)
-    picks = sorted({0, image.n_frames // 2, image.n_frames - 1})
+    picks = {"first": 0, "mid": image.n_frames // 2, "last": image.n_frames - 1}
     frames = []
-    for i in picks:
+    for name, i in picks.items():
         image.seek(i)
-        frames.append(out / f"episode-frame-{i}.png")
+        frames.append(out / f"episode-{name}.png")
         image.convert("RGB").save(frames[-1])
     return frames
 
 
 def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
-    for old in OUT.glob("episode-frame-*.png"):
-        old.unlink()
     made = [*gif_frames(OUT), *page_screenshots(OUT)]
     for path in made:
         print(path.relative_to(ROOT))

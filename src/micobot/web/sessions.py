@@ -83,7 +83,7 @@ class SessionSettings:
     max_sessions: int = 8
     log_dir: Path = Path("serve-logs")
     turn_timeout_s: float = 30.0
-    picture_width: int = 800
+    picture_width: int = 640  # the page shows it about 580 px wide: its text stays legible
     qr: str = "default"
     engines: EngineChoice = field(default_factory=EngineChoice)
     llm: LLMSettings | None = None
