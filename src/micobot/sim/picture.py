@@ -121,6 +121,10 @@ def caption_for(turn: int, events: Iterable[Event], task: Task, human: str = "pe
     return Caption(turn, tuple(lines) or ("nobody moved",))
 
 
+def _overlap(a: Sequence[float], b: Sequence[float]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
 @cache
 def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     return ImageFont.load_default(size=size)
@@ -277,9 +281,25 @@ class Picture:
             if tw + 6 <= box[2] - box[0] and box[3] - box[1] >= 40:
                 draw.text((cx - tw / 2, box[1] + 3), label, fill=_INK, font=font)  # inside, on top
                 continue
-            # Too small to hold its name: the label sits under it (above, at the map's edge).
-            ty = box[3] + 3 if box[3] + 18 < self.map_bottom else box[1] - 17
-            tx = min(max(cx - tw / 2, self.margin + 2), self.width - self.margin - tw - 2)
+            # Too small to hold its name: the label sits under it, else above, right or left
+            # of it, wherever it is on the map and clear of the agents.
+            centred = min(max(cx - tw / 2, self.margin + 2), self.width - self.margin - tw - 2)
+            middle = (box[1] + box[3]) / 2 - 7
+            candidates = [
+                (centred, box[3] + 3),
+                (centred, box[1] - 17),
+                (box[2] + 5, middle),
+                (box[0] - tw - 5, middle),
+            ]
+            agents = self._agent_boxes(state)
+            tx, ty = candidates[0]
+            for x, y in candidates:
+                label_box = (x - 2, y, x + tw + 2, y + 15)
+                on_map = self.top <= y and y + 15 <= self.map_bottom
+                on_map = on_map and self.margin <= x and x + tw <= self.width - self.margin
+                if on_map and not any(_overlap(label_box, a) for a in agents):
+                    tx, ty = x, y
+                    break
             draw.rectangle((tx - 2, ty, tx + tw + 2, ty + 15), fill=(255, 255, 255))
             draw.text((tx, ty), label, fill=_INK, font=font)
 
@@ -316,14 +336,26 @@ class Picture:
                 tw = draw.textlength(letter, font=font)
                 draw.text((x - tw / 2, cy - 7), letter, fill=(255, 255, 255), font=font)
 
-    def _agents(self, draw: ImageDraw.ImageDraw, state: WorldState) -> None:
+    def _agent_points(
+        self, state: WorldState, r: int = 12
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Where the robot and the person are drawn (side by side when they share a cell)."""
         robot = self._xy(*self.layout.cell_position(self.layout.access[state.robot]))
         human = self._xy(*self.layout.cell_position(self.layout.access[state.human]))
-        r = 12
         if abs(robot[0] - human[0]) < 2 * r + 4 and abs(robot[1] - human[1]) < 2 * r + 4:
             # One cell, two agents: side by side, so that neither hides the other.
             mid = ((robot[0] + human[0]) / 2, (robot[1] + human[1]) / 2)
             robot, human = (mid[0] - r - 2, mid[1]), (mid[0] + r + 2, mid[1])
+        return robot, human
+
+    def _agent_boxes(self, state: WorldState) -> list[tuple[float, float, float, float]]:
+        """The pixels the agents and their names cover (labels keep out of them)."""
+        (rx, ry), (hx, hy) = self._agent_points(state)
+        return [(rx - 60, ry - 14, rx + 14, ry + 16), (hx - 14, hy - 16, hx + 70, hy + 16)]
+
+    def _agents(self, draw: ImageDraw.ImageDraw, state: WorldState) -> None:
+        r = 12
+        robot, human = self._agent_points(state, r)
         x, y = robot  # a square with an R: unlike any object's round marker
         draw.rounded_rectangle((x - r, y - r, x + r, y + r), radius=4, fill=_ROBOT, outline=_INK)
         draw.text((x - 4, y - 7), "R", fill=(255, 255, 255), font=_font(12))
