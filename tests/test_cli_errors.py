@@ -12,6 +12,8 @@ import re
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from micobot import __version__
@@ -143,3 +145,16 @@ def test_a_piped_tree_is_neither_wrapped_nor_cropped_at_80_columns():
     line = next(x for x in out.stdout.splitlines() if "2. pickplace(package" in x)
     assert len(line) > 80
     assert line.endswith("(human 3 s; robot p=0.9)")
+
+
+@given(
+    st.text(st.characters(blacklist_categories=("Cc", "Cs")), min_size=1, max_size=80),
+    st.from_regex(r"--[a-z]{1,10}(-[a-z]{1,6})?", fullmatch=True),
+)
+def test_any_bad_parameter_becomes_one_line_naming_its_flag(message: str, flag: str):
+    from typer._click.exceptions import BadParameter
+
+    line = error_message(BadParameter(message, param_hint=flag))
+    assert line.startswith(f"error: {flag}: ")
+    assert "\n" not in line or "\n" in message
+    assert not line.endswith(".")

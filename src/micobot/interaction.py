@@ -189,7 +189,7 @@ _ENDINGS = {
     Termination.IRRECOVERABLE_FAILURE: "a step failed in a way that cannot be undone",
     Termination.INFEASIBLE_TWICE: "the robot was twice in a row given a step it cannot do",
     Termination.HUMAN_REFUSED_TWICE: "the person twice refused a step the robot cannot do",
-    Termination.MAX_STEPS: "out of time: the episode's step budget (4 per plan step) ran out",
+    Termination.MAX_STEPS: "the step budget ran out (4 environment steps per plan step)",
 }
 
 

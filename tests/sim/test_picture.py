@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from micobot.dialog.acts import Speaker
 from micobot.interaction import Event, EventKind
@@ -107,3 +109,19 @@ def test_marker_letters_are_initials_and_stay_unique():
     }
     letters = _letters(["wine_glasses", "water_glasses", "salad_bowl", "snack_bowl"])
     assert len(set(letters.values())) == 4
+
+
+names = st.lists(
+    st.from_regex(r"[a-z]{1,8}(_[a-z]{1,8}){0,2}", fullmatch=True),
+    min_size=1,
+    max_size=40,
+    unique=True,
+)
+
+
+@given(names)
+def test_any_objects_get_unique_short_marker_letters(objects: list[str]):
+    letters = _letters(objects)
+    assert set(letters) == set(objects)
+    assert len(set(letters.values())) == len(objects)
+    assert all(1 <= len(v) <= 3 for v in letters.values() if not v.isdigit())

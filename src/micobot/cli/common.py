@@ -400,17 +400,23 @@ def load(spec: str, flag: str = "--task") -> Task:
         raise typer.BadParameter(str(exc), param_hint=flag) from None
 
 
-def print_event(event: Event) -> None:
+def print_event(event: Event, task: Task | None = None) -> None:
+    """One event as a line; with ``task``, a step is said in words (as ``tasks show``)."""
     who = "[green]robot[/]" if event.speaker.value == "robot" else "[blue]human[/]"
     step = event.step + 1 if event.step is not None else "?"
+    what = event.text
+    if task is not None and event.step is not None:
+        from micobot.person import step_words
+
+        what = step_words(task, event.step)
     if event.kind is EventKind.SAY:
         console.print(f"{who} [dim]({escape(event.act or '')})[/] {escape(event.text)}")
     elif event.kind is EventKind.DO:
-        console.print(f"{who} [dim]does[/] step {step}: {escape(event.text)}")
+        console.print(f"{who} [dim]does[/] step {step}: {escape(what)}")
     elif event.kind is EventKind.BLOCKED:
-        console.print(f"{who} [yellow]blocked by the operator[/]: {escape(event.text)}")
+        console.print(f"{who} [yellow]blocked by the operator[/]: {escape(what)}")
     else:
-        console.print(f"{who} [red]fails[/] {escape(event.text)}")
+        console.print(f"{who} [red]fails[/] step {step}: {escape(what)}")
 
 
 def ask_operator(step: Step) -> bool:

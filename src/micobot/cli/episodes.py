@@ -198,7 +198,7 @@ def run(
             frames.append(picture.frame(observation.state, caption))
         if not as_json:
             for e in events:
-                print_event(e)
+                print_event(e, the_task)
 
     handle = open_log(log) if log is not None else None
     try:
