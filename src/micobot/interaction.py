@@ -180,6 +180,20 @@ class Termination(StrEnum):
     MAX_STEPS = "max_steps"
     ROBOT_LOST = "robot_lost"  # the robot's driver went away (docs/robot.md)
 
+    @property
+    def words(self) -> str:
+        """The ending in plain words, for people (``micobot run`` and ``chat``, the web page)."""
+        return _ENDINGS[self]
+
+
+_ENDINGS = {
+    Termination.SUCCESS: "the task is done",
+    Termination.IRRECOVERABLE_FAILURE: "a step failed in a way that cannot be undone",
+    Termination.INFEASIBLE_TWICE: "the robot was twice in a row given a step it cannot do",
+    Termination.HUMAN_REFUSED_TWICE: "the person twice refused a step the robot cannot do",
+    Termination.MAX_STEPS: "the step budget ran out (4 environment steps per plan step)",
+}
+
 
 @dataclass(frozen=True)
 class Observation:

@@ -26,11 +26,16 @@ from micobot.dialog.acts import HumanAct, RobotAct, Speaker, Utterance
 from micobot.dialog.understanding import OfflineParser
 from micobot.interaction import HumanTurn, HumanView, TurnReport
 from micobot.task import Task
+from micobot.world import World
 
-HELP = """Type what you would say to the robot; press Enter alone to stay silent.
-  /state  the plan: who does each step, what is done, the robot's p_H
-  /help   this text
-  /quit   end the episode"""
+COMMANDS = {
+    "/state": "the plan: who does each step, what is done, the robot's p_H",
+    "/help": "this text",
+    "/quit": "end the episode (the transcript so far is kept)",
+}
+HELP = "Type what you would say to the robot; press Enter alone to stay silent.\n" + "\n".join(
+    f"  {word:<7} {what}" for word, what in COMMANDS.items()
+)
 
 
 class QuitChat(Exception):
@@ -86,6 +91,9 @@ class TerminalHuman:
                 self.write(HELP)
             elif line == "/state":
                 self.write(self.describe_state())
+            elif _is_command(line):  # never sent to the robot as speech, costs no turn
+                word = line.split()[0]
+                self.write(f"{word} is not a command here ({', '.join(COMMANDS)}); /help says more")
             else:
                 break
         if not line:
@@ -107,9 +115,21 @@ class TerminalHuman:
         if view.robot_did is not None:
             step = task.steps[view.robot_did]
             outcome = "did" if view.robot_succeeded else "tried and failed"
-            self.write(f"robot {outcome} step {step.number}: {step.primitive}")
+            self.write(f"robot {outcome} step {step.number}: {step_words(task, view.robot_did)}")
         if view.robot_utterance is not None:
             self.write(f"robot: {view.robot_utterance.text}")
+
+
+def step_words(task: Task, index: int) -> str:
+    """Step ``index`` in plain words (``bring the bowl to the coffee table``), as
+    ``micobot tasks show`` says it; its primitive is the code behind the words."""
+    step = task.steps[index]
+    return World(task).skill(step.primitive).describe(step.primitive.args)
+
+
+def _is_command(line: str) -> bool:
+    """A line that looks like a command (``/plan``), not speech (``/`` alone, ``/ yes``)."""
+    return len(line) > 1 and line[0] == "/" and line[1].isalpha()
 
 
 def plan_tree(
@@ -131,7 +151,7 @@ def plan_tree(
             status = f"{who} (planned)" if row.state is StepState.PLANNED else "open"
             if row.next:
                 status += ", next"
-        lines.append(f"   {row.number}. {row.primitive}  [{status}]")
+        lines.append(f"   {row.number}. {step_words(task, row.index)}  [{status}]")
     return "\n".join(lines)
 
 

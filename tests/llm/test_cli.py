@@ -25,7 +25,7 @@ def test_run_on_the_llm_engine_reports_its_usage(tmp_path: Path, faithful: Serve
         "llm",
         "--seed",
         "2",
-        "--p-help",
+        "--person-p-help",
         "1",
         "--llm-config",
         settings_file(tmp_path, faithful),
@@ -61,7 +61,7 @@ def test_run_the_pure_llm_baseline(tmp_path: Path, faithful: Server):
         "llm",
         "--seed",
         "2",
-        "--p-help",
+        "--person-p-help",
         "1",
         "--llm-config",
         settings_file(tmp_path, faithful),
@@ -116,7 +116,7 @@ def test_a_bad_llm_config_is_a_clear_error(tmp_path: Path):
     assert "unknown setting 'timeout'" in out.stderr
     out = micobot("run", "--engine", "gpt")
     assert out.returncode == 2
-    assert "offline or llm" in out.stderr
+    assert "--engine: 'gpt' is not one of offline, llm" in out.stderr
 
 
 def test_b1_is_the_llm_allocator_with_oracle_skills_and_a_helpful_person(
@@ -132,7 +132,7 @@ def test_b1_is_the_llm_allocator_with_oracle_skills_and_a_helpful_person(
         "2",
         "--moods",
         "negative",
-        "--p-help",
+        "--person-p-help",
         "0",
         "--llm-config",
         settings_file(tmp_path, faithful),
@@ -158,7 +158,7 @@ def test_bench_with_the_llm_method_caches_and_resumes(tmp_path: Path, faithful: 
         "1",
         "--moods",
         "positive",
-        "--p-help",
+        "--person-p-help",
         "1",
         "--engine",
         "llm",

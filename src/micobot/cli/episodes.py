@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -26,16 +27,20 @@ from micobot.cli.common import (
     TaskOption,
     app,
     ask_operator,
+    check_choice,
     check_render_target,
     console,
+    deprecated_alias,
     engines_from_flags,
     err_console,
     fail,
     load,
     open_log,
+    prefer,
     print_event,
     print_usage,
     save_frames,
+    writable_folder,
 )
 from micobot.cli.robot import (
     ListenOption,
@@ -47,19 +52,25 @@ from micobot.cli.robot import (
     open_mcap,
 )
 from micobot.dialog.acts import Speaker
+from micobot.engines import Engine
 from micobot.errors import MicobotError
-from micobot.interaction import Event, EventKind, Observation, RobotAction
+from micobot.interaction import Event, EventKind, Observation, RobotAction, Termination
+from micobot.planner import Initiative
+from micobot.sim.humans import Mood
 
 
 @app.command()
 def run(
     task: TaskOption = "pour_package",
-    p_help: Annotated[
-        float, typer.Option("--p-help", help="The simulated human's chance of agreeing to help.")
+    person_p_help: Annotated[
+        float,
+        typer.Option(
+            help="The simulated person's hidden helpfulness: their chance of agreeing to help "
+            "(the robot never reads it; its own estimate is p_H)."
+        ),
     ] = 0.7,
-    mood: Annotated[
-        str, typer.Option(help="positive or negative (how the human speaks).")
-    ] = "positive",
+    p_help_old: Annotated[float | None, deprecated_alias("--p-help", "--person-p-help")] = None,
+    mood: Annotated[Mood, typer.Option(help="How the simulated person speaks.")] = Mood.POSITIVE,
     human_initiative: Annotated[
         float,
         typer.Option(
@@ -88,11 +99,11 @@ def run(
         ),
     ] = "micobot",
     initiative: Annotated[
-        str,
+        Initiative,
         typer.Option(
-            help="mixed, robot (R-init: the human's initiatives are not taken up) or human."
+            help="Who may take the initiative (robot: R-init, the human's are not taken up)."
         ),
-    ] = "mixed",
+    ] = Initiative.MIXED,
     fixed_p_help: Annotated[
         float | None,
         typer.Option(help="Keep the robot's p_H at this value (the w/o p_H ablation)."),
@@ -104,7 +115,7 @@ def run(
         ),
     ] = False,
     qr: QrOption = "default",
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
     nlg: NlgOption = None,
@@ -131,29 +142,20 @@ def run(
     """Run one simulated episode and print the dialog as it happens (offline by default)."""
     from micobot.methods import METHODS, RobotOptions, build
     from micobot.people.zoo import make_person
-    from micobot.planner import Initiative
-    from micobot.sim import (
-        Collaboration,
-        HumanProfile,
-        Mood,
-        layout_task,
-        run_episode,
-    )
-    from micobot.sim.render import Renderer
+    from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
+    from micobot.sim.picture import Picture, caption_for
 
     the_task = load(task)
-    moods = [m.value for m in Mood]
-    if mood not in moods:
-        raise typer.BadParameter(f"'{mood}': use one of {', '.join(moods)}", param_hint="--mood")
+    p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
     for hint, value in (
-        ("--p-help", p_help),
+        ("--person-p-help", p_help),
         ("--human-initiative", human_initiative),
         ("--human-silence", human_silence),
     ):
         if not 0.0 <= value <= 1.0:
             raise typer.BadParameter(f"must be in [0, 1], got {value}", param_hint=hint)
     profile = HumanProfile(
-        p_help=p_help, mood=Mood(mood), initiative=human_initiative, silence=human_silence
+        p_help=p_help, mood=mood, initiative=human_initiative, silence=human_silence
     )
     if render is not None:
         check_render_target(render)
@@ -164,8 +166,7 @@ def run(
     except MicobotError as exc:
         raise fail(exc) from None
     runnable = [m for m in METHODS if m != "recb"]  # RECB needs MICoBot's measured share
-    if method not in runnable:
-        raise typer.BadParameter(f"'{method}': use {', '.join(runnable)}", param_hint="--method")
+    check_choice(method, runnable, "--method")
     flags = EngineFlags(
         engine,
         meta_planner,
@@ -180,11 +181,6 @@ def run(
         llm_cache,
     )
     engines = engines_from_flags(flags, need_llm=METHODS[method].needs_llm)
-    initiatives = [i.value for i in Initiative]
-    if initiative not in initiatives:
-        raise typer.BadParameter(
-            f"'{initiative}': use {', '.join(initiatives)}", param_hint="--initiative"
-        )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
     recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
@@ -193,7 +189,7 @@ def run(
         alpha=alpha,
         qr=qr,
         hierarchy=hierarchy,
-        initiative=Initiative(initiative),
+        initiative=initiative,
         fixed_p_help=fixed_p_help,
         confirm=ask_operator if confirm_physical else None,
         robot=remote,
@@ -208,15 +204,16 @@ def run(
         raise typer.BadParameter(str(exc), param_hint="--people") from None
     sim = Collaboration(the_task, layout, human, robot=setup.robot)
     policy = setup.policy
-    renderer = Renderer(sim.world, layout, 16) if render is not None else None
+    picture = Picture(the_task, layout) if render is not None else None
     frames: list[Any] = []
 
     def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
-        if renderer is not None:
-            frames.append(renderer.frame(observation.state))
+        if picture is not None:  # one frame per turn, captioned with who did and said what
+            caption = caption_for(observation.turn, events, the_task)
+            frames.append(picture.frame(observation.state, caption))
         if not as_json:
             for e in events:
-                print_event(e)
+                print_event(e, the_task)
 
     handle = open_log(log) if log is not None else None
     try:
@@ -242,7 +239,8 @@ def run(
         summary["dialog"] = result.dialog()
         typer.echo(json.dumps(summary))
         return
-    outcome = "[green]success[/]" if summary["success"] else f"[red]{summary['termination']}[/]"
+    ending = Termination(summary["termination"])
+    outcome = "[green]success[/]" if summary["success"] else f"[red]ended, {ending.words}[/]"
     console.print(
         f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "
         f"{summary['human_steps']} by the human ({summary['human_effort_s']:.1f} s of effort), "
@@ -260,7 +258,7 @@ def parse(
         typer.Option(help="A step (1-based) of the robot's pending request; repeatable."),
     ] = None,
     next_step: Annotated[int, typer.Option(help="The first step (1-based) not yet done.")] = 1,
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     nlu: NluOption = None,
     llm_config: LlmConfigOption = None,
     llm_base_url: LlmUrlOption = None,
@@ -327,7 +325,7 @@ def chat(
     confirm_physical: Annotated[
         bool, typer.Option(help="Show each physical action and wait for confirm or block.")
     ] = False,
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
     nlg: NlgOption = None,
@@ -345,22 +343,20 @@ def chat(
     listen_s: ListenOption = None,
     mcap: McapOption = None,
 ) -> None:
-    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit)."""
+    """Be the human: type to the robot (Enter alone is silence; /help, /state, /quit, Ctrl-C)."""
     from micobot.methods import METHODS, RobotOptions, build
-    from micobot.person import QuitChat, TerminalHuman, plan_tree
+    from micobot.person import QuitChat, TerminalHuman, plan_tree, step_words
     from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
 
     the_task = load(task)
-    playable = [name for name, m in METHODS.items() if m.with_people]
-    if method not in playable:
-        raise typer.BadParameter(f"'{method}': use {', '.join(playable)}", param_hint="--method")
+    check_choice(method, [name for name, m in METHODS.items() if m.with_people], "--method")
     flags = EngineFlags(
         engine,
         meta_planner,
         nlu,
         nlg,
         p_help_estimator,
-        "offline",
+        Engine.OFFLINE,
         llm_config,
         llm_base_url,
         llm_model,
@@ -383,11 +379,16 @@ def chat(
         sim = holder["sim"]
         return plan_tree(the_task, tuple(sim.done_by), sim.next_step, policy.report())
 
+    typed = sys.stdin.isatty()
+
     def read(prompt: str) -> str:
         try:
-            return input(prompt)
+            line = input(prompt)
         except EOFError:
             return "/quit"
+        if not typed:  # lines from a pipe or a file are shown, so the transcript reads whole
+            typer.echo(line)
+        return line
 
     # with a robot, the person may speak to it instead of typing
     reader = listener(remote, typer.echo, listen_s) if remote is not None else read
@@ -398,7 +399,7 @@ def chat(
     def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:
         for e in events:
             if e.speaker is Speaker.HUMAN and e.kind is EventKind.DO and e.step is not None:
-                typer.echo(f"you did step {e.step + 1}: {e.text}")
+                typer.echo(f"you did step {e.step + 1}: {step_words(the_task, e.step)}")
 
     handle = open_log(log)
     try:
@@ -411,10 +412,14 @@ def chat(
             meter=engines.meter,
             recorder=recorder,
         )
-    except QuitChat:
-        handle.write(json.dumps({"ended": "quit", "turn": sim.turn}) + "\n")
-        typer.echo(f"ended at your request; the transcript so far is in {log}")
-        raise typer.Exit(0) from None
+    except (QuitChat, KeyboardInterrupt) as stop:
+        # Ctrl-C ends the chat as /quit does: the transcript so far is kept, no traceback.
+        how = "quit" if isinstance(stop, QuitChat) else "interrupted"
+        handle.write(json.dumps({"ended": how, "turn": sim.turn}) + "\n")
+        handle.flush()
+        why = "at your request" if how == "quit" else "by Ctrl-C"
+        typer.echo(f"\nended {why} at turn {sim.turn}; the transcript so far is in {log}")
+        raise typer.Exit(0 if how == "quit" else 130) from None
     finally:
         for closing in (handle, remote, recorder):
             if closing is not None:
@@ -422,10 +427,11 @@ def chat(
     if remote is not None and remote.lost is not None:
         err_console.print(f"[bold red]robot lost:[/] {escape(remote.lost)}", soft_wrap=True)
     s = result.summary
-    outcome = "success" if s["success"] else str(s["termination"])
+    ending = Termination(s["termination"])
+    outcome = "success" if s["success"] else "ended"
     typer.echo(
-        f"{outcome}: {s['steps_completed']}/{s['steps_total']} steps, {s['human_steps']} by you, "
-        f"{s['turns']} turns; transcript in {log}"
+        f"{outcome}, {ending.words}: {s['steps_completed']}/{s['steps_total']} steps, "
+        f"{s['human_steps']} by you, {s['turns']} turns; transcript in {log}"
     )
 
 
@@ -456,7 +462,7 @@ def serve(
     robot: RobotOption = None,
     robot_deadline: RobotDeadlineOption = None,
     qr: QrOption = "default",
-    engine: EngineOption = "offline",
+    engine: EngineOption = Engine.OFFLINE,
     nlu: NluOption = None,
     nlg: NlgOption = None,
     p_help_estimator: EstimatorOption = None,
@@ -482,12 +488,7 @@ def serve(
             soft_wrap=True,
         )
         raise typer.Exit(1) from None
-    try:
-        log_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise typer.BadParameter(
-            f"cannot write {log_dir}: {exc.strerror}", param_hint="--log-dir"
-        ) from None
+    writable_folder(log_dir, "--log-dir")
     if host not in ("127.0.0.1", "localhost", "::1"):
         err_console.print(
             f"[yellow]warning:[/] listening on {escape(host)}: anyone who can reach it can "
@@ -502,11 +503,11 @@ def serve(
         max_sessions = 1
     flags = EngineFlags(
         engine,
-        "offline",
+        Engine.OFFLINE,
         nlu,
         nlg,
         p_help_estimator,
-        "offline",
+        Engine.OFFLINE,
         llm_config,
         llm_base_url,
         llm_model,

@@ -10,6 +10,7 @@ nothing and says where they are.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import secrets
@@ -259,15 +260,10 @@ class Study:
             if trial is not None and (trial.alive or trial.phase is not Phase.FINISHED):
                 return trial
             condition = self.design.condition(row.condition)
-            settings = SessionSettings(
+            settings = dataclasses.replace(  # the server's settings, the condition's engines
+                self.settings,
                 confirm_physical=self.design.operator_gate,
-                ttl_s=self.settings.ttl_s,
-                log_dir=self.settings.log_dir,
-                turn_timeout_s=self.settings.turn_timeout_s,
-                tile_size=self.settings.tile_size,
-                qr=self.settings.qr,
                 engines=condition.engines,
-                llm=self.settings.llm,
             )
             trial = StudyTrial(
                 self.store,
