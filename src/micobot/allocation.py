@@ -48,6 +48,13 @@ MAX_BRUTE_STEPS = 22
 """Brute force's limit: 2^22 allocations take about a minute in Python."""
 MAX_DP_CELLS = 50_000_000
 """The largest dynamic programme solved (steps x places x budget sizes), about 50 MB."""
+MAX_DP_BUDGETS = 16
+"""The most cardinality budgets one programme carries (each is an axis of its tables;
+numpy stops at 64, and 16 budgets of the smallest size already make 65,536 states per
+place)."""
+MAX_RELAX_CELLS = 4 * MAX_DP_CELLS
+"""The most DP states one :func:`solve_relaxed` call may weigh over all its attempts: the
+host's work per turn is bounded whatever a program asks for."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +118,29 @@ class Solution:
     objective: float
 
 
+def dp_cells(problem: AllocationProblem, compiled: Compiled) -> int:
+    """The number of states :func:`solve_dp` would hold for this problem.
+
+    Raises:
+        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets or :data:`MAX_DP_CELLS`
+            states; nothing has been allocated then.
+    """
+    T, L = problem.q_robot.shape
+    nb = len(compiled.budgets)
+    if nb > MAX_DP_BUDGETS:
+        raise AllocationTooLarge(
+            f"{nb} cardinality constraints at once (limit {MAX_DP_BUDGETS}); "
+            "keep at most one or two 'at most k steps' limits"
+        )
+    cells = int(T * 2 * L * math.prod(b.count + 1 for b in compiled.budgets))
+    if cells > MAX_DP_CELLS:
+        raise AllocationTooLarge(
+            f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "
+            f"(limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
+        )
+    return cells
+
+
 def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     """The exact optimum by dynamic programming over (previous doer, other's place, budgets).
 
@@ -122,6 +152,7 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
         return Solution((), 0.0)
     budgets = compiled.budgets
     nb = len(budgets)
+    dp_cells(problem, compiled)  # the state space is checked before anything is allocated
     shape = (2, L, *(b.count + 1 for b in budgets))
     first_prev = problem.last_doer or Agent.ROBOT
     starts = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
@@ -147,12 +178,6 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     same, other = np.empty(shape), np.empty(shape)
     # takes_over[t, g, l, b...]: from the state where the previous doer carried step t - 1
     # and g stands at l, the optimum has g do step t. Ties go to the robot.
-    cells = T * math.prod(shape)
-    if cells > MAX_DP_CELLS:
-        raise AllocationTooLarge(
-            f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "
-            f"(limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
-        )
     takes_over = np.empty((T, *shape), dtype=bool)
     forced = compiled.same_as_prev.tolist()
     for t in range(T - 1, -1, -1):
@@ -237,6 +262,7 @@ def solve_relaxed(
     *,
     first: int = 0,
     solver: Solver = "dp",
+    max_cells: int = MAX_RELAX_CELLS,
 ) -> tuple[Solution, tuple[Constraint, ...]]:
     """Solve under ``constraints``, relaxing the newest ones that make it infeasible.
 
@@ -254,14 +280,24 @@ def solve_relaxed(
 
     Raises:
         InfeasibleAllocation: when the hard constraints alone admit no allocation.
+        AllocationTooLarge: when one attempt's state space, or all attempts' together,
+            pass :data:`MAX_DP_CELLS` or ``max_cells``.
     """
     solve = SOLVERS[solver]
     n = first + problem.n_steps
+    spent = 0
 
     def attempt(kept: Iterable[Constraint]) -> Solution | None:
+        nonlocal spent
         compiled = compile_constraints(kept, n, first, problem.last_doer)
         if not compiled.allowed.any(axis=1).all():
             return None  # a step nobody may do: infeasible without solving
+        spent += dp_cells(problem, compiled) if solver == "dp" else 1
+        if spent > max_cells:
+            raise AllocationTooLarge(
+                f"relaxing {len(constraints)} constraints would weigh more than "
+                f"{max_cells:,} states; say fewer 'at most k steps' limits at once"
+            )
         try:
             return solve(problem, compiled)
         except InfeasibleAllocation:

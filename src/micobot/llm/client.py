@@ -15,6 +15,7 @@ counts calls, tokens, seconds, faults and fall-backs, per episode.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -116,11 +117,37 @@ class ResponseCache:
         return self.folder / key[:2] / f"{key}.json"
 
     def get(self, key: str) -> dict[str, Any] | None:
+        """The stored answer, or ``None``. An entry that is not a record micobot writes (a
+        text of at most :data:`MAX_ANSWER` characters, a whole number of tokens) is evicted:
+        the cache is read as untrusted as the server."""
+        path = self._path(key)
         try:
-            data = json.loads(self._path(key).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+            raw = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
             return None
-        return data if isinstance(data, dict) and isinstance(data.get("text"), str) else None
+        except (OSError, ValueError):
+            self.evict(key)
+            return None
+        try:
+            data = json.loads(raw)
+        except (ValueError, RecursionError):
+            data = None
+        valid = (
+            isinstance(data, dict)
+            and isinstance(data.get("text"), str)
+            and len(data["text"]) <= MAX_ANSWER
+            and type(data.get("tokens", 0)) is int
+        )
+        if not valid:
+            self.evict(key)
+            return None
+        assert isinstance(data, dict)
+        return data
+
+    def evict(self, key: str) -> None:
+        """Forget one answer (it was malformed, or what it said faulted downstream)."""
+        with contextlib.suppress(OSError):
+            self._path(key).unlink(missing_ok=True)
 
     def put(self, key: str, request: Mapping[str, Any], text: str, tokens: int) -> None:
         path = self._path(key)
@@ -167,6 +194,7 @@ class LLMClient:
         self._clock = clock
         self._failed_in_a_row = 0
         self._open_until = float("-inf")
+        self._asked: dict[str, list[Message]] = {}
 
     def request(self, messages: Sequence[Message]) -> dict[str, Any]:
         """The request body for ``messages``: also the cache key."""
@@ -188,6 +216,7 @@ class LLMClient:
             EngineUnavailable: the server failed (after the client's retries) or the
                 breaker is open.
         """
+        self._asked[part] = list(messages)
         body = self.request(messages)
         key = ResponseCache.key(body) if self.cache is not None else ""
         if self.cache is not None and (hit := self.cache.get(key)) is not None:
@@ -219,6 +248,18 @@ class LLMClient:
             except OSError as exc:
                 self.usage.note(f"cache: cannot write {self.cache.folder} ({exc.strerror})")
         return text
+
+    def forget(self, messages: Sequence[Message]) -> None:
+        """Evict the cached answer to ``messages``: what it said could not be used (a
+        program that faulted), so a rerun asks the server again rather than replaying it."""
+        if self.cache is not None:
+            self.cache.evict(ResponseCache.key(self.request(messages)))
+
+    def forget_last(self, part: str) -> None:
+        """Evict the cached answer to ``part``'s latest question (see :meth:`forget`)."""
+        messages = self._asked.pop(part, None)
+        if messages is not None:
+            self.forget(messages)
 
     def reset(self) -> None:
         """Start an episode: zero the usage and close the breaker, so that one episode's

@@ -72,6 +72,10 @@ class LLMMetaPlanner:
             },
         }
         messages: list[Message] = prompt("metaplanner").messages(data)
+        if feedback is not None:
+            # the previous answer's program was rejected or faulted: a cached copy of it
+            # must not be replayed on the next run
+            self.client.forget_last(self.part)
         if feedback is not None and self._last is not None:
             messages += [
                 {"role": "assistant", "content": self._last[:MAX_CODE]},
@@ -83,6 +87,7 @@ class LLMMetaPlanner:
             return read_program(text)
         except ProgramError:
             self.client.usage.invalid += 1
+            self.client.forget(messages)
             raise
 
 
@@ -112,4 +117,6 @@ class CountedFallback:
 
     def write(self, context: Context, *, feedback: str | None = None) -> Program:
         self.client.usage.fallback(LLMMetaPlanner.part, feedback or "no program of the model ran")
+        # the model's last program did not run either: its cached copy goes too
+        self.client.forget_last(LLMMetaPlanner.part)
         return self.inner.write(context, feedback=feedback)

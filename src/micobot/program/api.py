@@ -12,6 +12,7 @@ calls that make no sense.
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -35,6 +36,13 @@ SELECTION_API = (
     "confirm",
     "answer",
 )
+
+MAX_AT_MOST = 4
+"""The most ``at_most`` limits one allocation program may set (each multiplies the exact
+solver's state space; the prompts' examples use one)."""
+EXTRA_CONSTRAINTS = 8
+"""Beyond one ``assign``/``forbid`` per step and agent, how many more constraints one
+program may set (a program that sets more is repeating itself)."""
 
 
 @dataclass(frozen=True)
@@ -79,12 +87,23 @@ def constraints_from_calls(
 ) -> tuple[list[Constraint], list[Untie]]:
     """Typed constraints and untie requests from the allocation code's calls.
 
+    Every value is checked and bounded here, before the host uses it: at most
+    :data:`MAX_AT_MOST` limits and ``2 * steps + EXTRA_CONSTRAINTS`` constraints, counts
+    no larger than the plan.
+
     Raises:
-        ProgramError: naming the call, for a step, agent or count that does not exist.
+        ProgramError: naming the call, for a step, agent or count that does not exist, or
+            for more constraints than the limits above.
     """
     n = len(task.steps)
     constraints: list[Constraint] = []
     unties: list[Untie] = []
+    most = 2 * n + EXTRA_CONSTRAINTS
+    if len(calls) > most + len(task.plan):
+        raise ProgramError(
+            f"the allocation code made {len(calls)} calls; at most {most + len(task.plan)} "
+            "make sense for this task (one per constraint the person's words set)"
+        )
     for call in calls:
         if call.name in ("assign", "forbid"):
             _arity(call, 2)
@@ -95,8 +114,12 @@ def constraints_from_calls(
             if len(call.args) not in (2, 3):
                 raise ProgramError(f"{_show(call)}: at_most(agent, k) or at_most(agent, k, steps)")
             agent, k = _agent(call, call.args[0]), call.args[1]
-            if not isinstance(k, int) or isinstance(k, bool) or k < 0:
-                raise ProgramError(f"{_show(call)}: k must be a whole number of at least 0")
+            if not isinstance(k, int) or isinstance(k, bool) or not 0 <= k <= n:
+                raise ProgramError(f"{_show(call)}: k must be a whole number from 0 to {n}")
+            if sum(isinstance(c, AtMost) for c in constraints) >= MAX_AT_MOST:
+                raise ProgramError(
+                    f"{_show(call)}: at most {MAX_AT_MOST} 'at_most' limits in one program"
+                )
             steps = call.args[2] if len(call.args) == 3 else None
             scope = None if steps is None else frozenset(_steps(call, steps, n))
             constraints.append(AtMost(agent, k, scope, said_at))
@@ -110,6 +133,11 @@ def constraints_from_calls(
             raise ProgramError(
                 f"{_show(call)}: allocation code may call {', '.join(ALLOCATION_API)}"
             )
+    if len(constraints) > most:
+        raise ProgramError(
+            f"the allocation code set {len(constraints)} constraints; at most {most} make "
+            "sense for this task"
+        )
     return constraints, unties
 
 
@@ -202,8 +230,36 @@ def selection_inputs(
     }
 
 
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 3, 8, 8, 4
+_REPR.maxstring, _REPR.maxother = 40, 40
+
+
+def _brief(value: Any) -> str:
+    """A short ``repr`` of a program's value that cannot fail (a 16,385-digit int cannot be
+    written in decimal under Python's default limit, and need not be)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"<a {value.bit_length()}-bit number>"
+    if isinstance(value, list | tuple | dict) and _has_huge_int(value, 4):
+        return f"<a {type(value).__name__} holding a huge number>"
+    try:
+        return _REPR.repr(value)
+    except Exception:  # only a message is at stake
+        return f"<a {type(value).__name__}>"
+
+
+def _has_huge_int(value: Any, depth: int) -> bool:
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value.bit_length() > 64
+    if depth and isinstance(value, list | tuple):
+        return any(_has_huge_int(v, depth - 1) for v in value[:16])
+    if depth and isinstance(value, dict):
+        return any(_has_huge_int(v, depth - 1) for v in [*value, *value.values()][:16])
+    return False
+
+
 def _show(call: Call) -> str:
-    return f"{call.name}({', '.join(map(repr, call.args))})"
+    return f"{call.name}({', '.join(map(_brief, call.args))})"
 
 
 def _arity(call: Call, n: int) -> None:

@@ -10,6 +10,12 @@ that faults is re-queried up to 2 times; then the newest human utterance is igno
 more tries; then a fall-back meta-planner (the offline one, behind a language model)
 writes the turn's program; then the last good program is kept. A language model whose
 server is down skips the re-queries. Every fault is counted.
+
+The host's code that consumes a program (turning its calls into constraints, solving
+Eq. 1 under them, reading its decision) is part of the trust boundary: any exception it
+raises while consuming a program, not only a :class:`MicobotError`, is a counted fault
+that recovery meets like any other. A bug in that code still shows, in the fault log, by
+its exception's name.
 """
 
 from __future__ import annotations
@@ -24,7 +30,7 @@ import yaml
 
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
-from micobot.errors import EngineUnavailable, MicobotError, ProgramError
+from micobot.errors import EngineUnavailable, MicobotError, ProgramError, ProgramFault
 from micobot.program.api import Program
 from micobot.program.sandbox import Call
 from micobot.task import Task
@@ -148,12 +154,17 @@ def run_with_recovery(
         except MicobotError as exc:
             feedback = str(exc)
             log.add(f"try {attempt + 1}: {feedback}")
+        except Exception as exc:  # the host choked on a program's output: a fault too
+            feedback = host_fault(exc)
+            log.add(f"try {attempt + 1}: {feedback}")
     if fallback is not None:
         try:
             program = fallback.write(context)
             result = run_program(program)
         except MicobotError as exc:
             log.add(f"fall-back meta-planner: {exc}")
+        except Exception as exc:
+            log.add(f"fall-back meta-planner: {host_fault(exc)}")
         else:
             log.note("fell back to the offline meta-planner for this turn")
             return program, result
@@ -163,4 +174,17 @@ def run_with_recovery(
         except MicobotError as exc:
             log.add(f"last good program: {exc}")
             raise
+        except Exception as exc:
+            reason = host_fault(exc)
+            log.add(f"last good program: {reason}")
+            raise ProgramFault(reason) from exc
     raise ProgramError("no program ran and none ran before")
+
+
+def host_fault(exc: Exception) -> str:
+    """A fault message for an exception the host raised while consuming a program."""
+    try:
+        detail = str(exc)[:200]
+    except Exception:  # only a message is at stake
+        detail = ""
+    return f"the program's output could not be used ({type(exc).__name__}: {detail})"
