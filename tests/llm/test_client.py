@@ -289,16 +289,16 @@ def test_an_unwritable_cache_is_noted_not_fatal(tmp_path: Path):
     assert any("cache: cannot write" in m for m in client.usage.messages)
 
 
-def test_a_new_episode_closes_the_breaker():
+def test_a_new_episode_leaves_the_breaker_open():
     with serve(lambda body: Reply(status=500)) as server:
         client = LLMClient(fast(server.base_url, breaker_after=1, breaker_cooldown_s=600))
         for _ in range(2):
             with pytest.raises(EngineUnavailable):
                 client.complete("test", QUESTION)
-        client.reset()  # what run_episode does first
+        client.reset()  # what run_episode does first: the usage only
         with pytest.raises(EngineUnavailable):
             client.complete("test", QUESTION)
-    assert len(server.requests) == 2
+    assert len(server.requests) == 1  # a dead server is not waited on again per episode
     assert client.usage.failures == 1
 
 

@@ -2,11 +2,16 @@
 
 One :class:`LLMClient` talks to one OpenAI-compatible server. It sends every request with
 an explicit timeout and ``max_tokens``; the ``openai`` client retries connection errors,
-timeouts, HTTP 429 and 5xx with exponential backoff. Each successful answer is stored in
+timeouts, HTTP 429 and 5xx with exponential backoff. Its timeout only bounds silence, so
+each question also has a wall-clock deadline (``LLMSettings.deadline_s``): the request
+runs in a helper thread, and past the deadline the client gives up on it, counts a
+failure and closes that connection pool (the helper thread then ends at the server's
+next byte, or at the inactivity timeout). Each successful answer is stored in
 an on-disk :class:`ResponseCache` keyed by the full request, so a rerun makes no requests
 and gives the same episode. After ``breaker_after`` failed requests in a row the client
 stops calling the server for a while and raises :class:`EngineUnavailable` at once, so the
-parts fall back to the offline engine without waiting on a dead server every turn.
+parts fall back to the offline engine without waiting on a dead server every turn; the
+breaker's state lasts across episodes (a new episode zeroes the usage only).
 
 :meth:`LLMClient.ask` asks a question whose answer must pass a parser: an invalid answer
 is shown back to the model with the parser's reason, up to ``tries`` times. :class:`Usage`
@@ -21,6 +26,7 @@ import json
 import os
 import re
 import tempfile
+import threading
 import time
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
@@ -180,21 +186,50 @@ class LLMClient:
         cache: ResponseCache | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        import openai
-
         self.settings = settings
         self.cache = cache or (ResponseCache(settings.cache_dir) if settings.cache_dir else None)
         self.usage = Usage()
-        self._openai = openai.OpenAI(
-            base_url=settings.base_url,
-            api_key=settings.api_key,
-            timeout=settings.timeout_s,
-            max_retries=settings.max_retries,
-        )
+        self._openai = self._new_openai()
         self._clock = clock
         self._failed_in_a_row = 0
         self._open_until = float("-inf")
         self._asked: dict[str, list[Message]] = {}
+
+    def _new_openai(self) -> Any:
+        import openai
+
+        s = self.settings
+        return openai.OpenAI(
+            base_url=s.base_url, api_key=s.api_key, timeout=s.timeout_s, max_retries=s.max_retries
+        )
+
+    def _create(self, body: Mapping[str, Any]) -> Any:
+        """``chat.completions.create`` within the wall-clock deadline.
+
+        Raises:
+            DeadlinePassed: when no whole answer came within the deadline.
+        """
+        deadline = self.settings.request_deadline_s
+        client, box, done = self._openai, {}, threading.Event()
+
+        def call() -> None:
+            try:
+                box["response"] = client.chat.completions.create(**body)
+            except BaseException as exc:  # handed to the caller's thread
+                box["error"] = exc
+            finally:
+                done.set()
+
+        threading.Thread(target=call, name="micobot-llm-request", daemon=True).start()
+        if not done.wait(deadline):
+            # give the stuck request up: a fresh pool for the next one, and this one's
+            # connections closed (off this thread, which must not wait on it)
+            self._openai = self._new_openai()
+            threading.Thread(target=client.close, name="micobot-llm-close", daemon=True).start()
+            raise DeadlinePassed(f"no whole answer within the {deadline:g} s deadline")
+        if "error" in box:
+            raise box["error"]
+        return box["response"]
 
     def request(self, messages: Sequence[Message]) -> dict[str, Any]:
         """The request body for ``messages``: also the cache key."""
@@ -227,7 +262,7 @@ class LLMClient:
             raise EngineUnavailable(f"{part}: the LLM server failed repeatedly; not calling it")
         start = time.perf_counter()
         try:
-            response = self._openai.chat.completions.create(**body)
+            response = self._create(body)
             text, tokens = _read_response(response)
         except Exception as exc:  # whatever a server sends (or fails to), never fatal
             self.usage.seconds += time.perf_counter() - start
@@ -262,11 +297,15 @@ class LLMClient:
             self.forget(messages)
 
     def reset(self) -> None:
-        """Start an episode: zero the usage and close the breaker, so that one episode's
-        outage does not decide the next one's fall-backs."""
+        """Start an episode: zero the usage. The breaker is left as it is: a server that
+        failed in the last episode is not waited on again for each new one (episodes that
+        fell back are marked as such in their summaries)."""
         self.usage.reset()
-        self._failed_in_a_row = 0
-        self._open_until = float("-inf")
+
+    @property
+    def breaker_open(self) -> bool:
+        """Whether the breaker is open now (the server is not being called)."""
+        return self._clock() < self._open_until
 
     def summary(self) -> dict[str, object]:
         return self.usage.summary()
@@ -301,6 +340,10 @@ class LLMClient:
                     {"role": "user", "content": retry_message(reason)},
                 ]
         raise LanguageModelError(f"{part}: no valid answer in {attempts} tries (last: {reason})")
+
+
+class DeadlinePassed(Exception):
+    """A request outlived its wall-clock deadline (internal: it becomes a failure)."""
 
 
 def retry_message(reason: str) -> str:
@@ -354,6 +397,8 @@ def _describe(exc: Exception) -> str:
     name = type(exc).__name__
     if isinstance(exc, MalformedResponse):
         return f"the server's answer is malformed: {exc}"
+    if isinstance(exc, DeadlinePassed):
+        return f"the server sent {exc}"
     if "Timeout" in name:
         return "the server did not answer within the timeout"
     if "Connection" in name:

@@ -27,8 +27,14 @@ class LLMSettings(BaseModel):
         base_url: The server's ``/v1`` address (OpenAI, vLLM, Ollama, llama.cpp's server).
         model: The model name the server knows.
         api_key: Sent as the bearer token; local servers accept any value.
-        timeout_s: Seconds one HTTP request may take (the ``openai`` client's default is
-            600 s, far too long for a turn of dialog).
+        timeout_s: Seconds the server may stay silent within one HTTP request (the
+            ``openai`` client's default is 600 s, far too long for a turn of dialog). It is
+            an inactivity timeout: a server that drips a byte a second never trips it,
+            which is what ``deadline_s`` is for.
+        deadline_s: Wall-clock seconds one question may take, whatever the server sends
+            (a slow drip, a never-ending body), the client's retries included; ``None``:
+            ``(timeout_s + 1) * (max_retries + 1)``, a second per try for the client's
+            backoff (93 s with the defaults).
         max_retries: Retries of one request on a connection error, a timeout, HTTP 429 or
             5xx, with the client's exponential backoff (honouring ``Retry-After``).
         max_tokens: The answer's length limit, always sent.
@@ -38,7 +44,9 @@ class LLMSettings(BaseModel):
         breaker_after: After this many failed requests in a row, stop calling the server
             for ``breaker_cooldown_s`` and use the offline engine (so a dead server costs a
             few timeouts, not one per turn).
-        breaker_cooldown_s: How long the breaker stays open.
+        breaker_cooldown_s: How long the breaker stays open. Its state lasts as long as
+            the client: across the episodes of a run or of a sweep's worker, so a dead
+            server costs ``breaker_after`` deadlines once, not once per episode.
         cache_dir: A folder for the on-disk response cache (``None``: no cache).
     """
 
@@ -48,6 +56,7 @@ class LLMSettings(BaseModel):
     model: str = "llama3.1:8b"
     api_key: str = Field(default="not-needed", repr=False)
     timeout_s: float = Field(default=30.0, gt=0, le=600)
+    deadline_s: float | None = Field(default=None, gt=0, le=3600)
     max_retries: int = Field(default=2, ge=0, le=10)
     max_tokens: int = Field(default=512, ge=16, le=32768)
     temperature: float = Field(default=0.0, ge=0, le=2)
@@ -56,6 +65,13 @@ class LLMSettings(BaseModel):
     breaker_after: int = Field(default=3, ge=1)
     breaker_cooldown_s: float = Field(default=60.0, ge=0)
     cache_dir: Path | None = None
+
+    @property
+    def request_deadline_s(self) -> float:
+        """The wall-clock limit of one question (``deadline_s`` or its default)."""
+        if self.deadline_s is not None:
+            return self.deadline_s
+        return (self.timeout_s + 1.0) * (self.max_retries + 1)
 
     @field_validator("base_url")
     @classmethod
