@@ -94,11 +94,19 @@ def test_parse_with_the_model(tmp_path: Path, faithful: Server):
     assert data["llm_calls"] == 1
 
 
-def test_a_dead_server_still_gives_an_episode(tmp_path: Path):
+def test_a_dead_server_still_gives_an_episode_when_fall_backs_are_allowed(tmp_path: Path):
     from tests.llm.conftest import closed_port
 
     out = micobot(
-        "run", "--engine", "llm", "--llm-base-url", closed_port(), "--llm-timeout", "1", "--json"
+        "run",
+        "--engine",
+        "llm",
+        "--llm-base-url",
+        closed_port(),
+        "--llm-timeout",
+        "1",
+        "--allow-fallback",
+        "--json",
     )
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)

@@ -4,6 +4,10 @@ The task's name in the figures (``task_label``) carries its non-default alpha an
 episodes of another variant are another row, and RECB's share is taken per variant.
 Families of simulated people are summarised apart (:func:`summarise_families`).
 
+An episode in which any language part fell back to the offline engine is not the method
+it was asked for: it is shown apart, as ``method (fell back)``, never under the method's
+own name, and a resumed sweep runs it again (:func:`fell_back`).
+
 Every method is compared with MICoBot as the paper's Table III does: Fisher's exact test
 on success, the Mann-Whitney U test on the person's effort (two-sided, scipy), and a
 Wilson interval for each success rate. A difference whose p-value is not below
@@ -18,6 +22,8 @@ from typing import Any
 
 import numpy as np
 from scipy import stats
+
+from micobot.llm.client import fell_back
 
 ALPHA = 0.05
 """The significance level below which a difference is a lead or a trail, not a tie."""
@@ -38,6 +44,18 @@ def record_label(r: dict[str, Any]) -> str:
     return task_label(r["task"], r.get("alpha"), r.get("bonuses", "add"))
 
 
+FELL_BACK = " (fell back)"
+"""What a method's row is called for its episodes in which some language part fell back."""
+
+
+def method_label(r: dict[str, Any]) -> str:
+    """The method of an episode record as the tables name it: ``micobot@llm``, or
+    ``micobot@llm (fell back)`` when a language part fell back."""
+    engine = r.get("engine", "offline")
+    method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
+    return method + FELL_BACK if fell_back(r.get("summary", {})) else method
+
+
 def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
     """Per task and method: the paper's metrics, overall and per human setting.
 
@@ -49,9 +67,7 @@ def summarise(records: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str
     """
     groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in records:
-        engine = r.get("engine", "offline")
-        method = r["method"] if engine == "offline" else f"{r['method']}@{engine}"
-        groups[(record_label(r), method)].append(r)
+        groups[(record_label(r), method_label(r))].append(r)
     out: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     rows_of: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for (task, method), unordered in sorted(groups.items()):

@@ -27,6 +27,7 @@ import numpy as np
 from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
+from micobot.llm.client import fell_back
 from micobot.llm.settings import LLMSettings
 from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, build
 from micobot.people.zoo import LEGACY, check_families, family_label, family_sha256, make_person
@@ -148,17 +149,12 @@ def plan_sweep(
 
 
 def done_keys(folder: Path) -> set[str]:
-    """The keys of the episodes already in ``folder``'s log (a torn last line is ignored)."""
-    path = folder / EPISODES
-    if not path.is_file():
-        return set()
-    keys = set()
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            keys.add(json.loads(line)["key"])
-        except (json.JSONDecodeError, KeyError, TypeError):
-            continue
-    return keys
+    """The keys of the episodes already in ``folder``'s log (a torn last line is ignored).
+
+    An episode in which a language part fell back is not done: a rerun, with the server
+    up, plays it again (and :func:`load_records` keeps the newer record of a key).
+    """
+    return {str(r["key"]) for r in load_records(folder) if not fell_back(r.get("summary", {}))}
 
 
 @cache
@@ -303,12 +299,19 @@ def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
-    """The records in ``folder``'s log, in the order written (lines that are not JSON skipped)."""
+    """The records in ``folder``'s log, one per key: the last one written of each key, in
+    the order first written (lines that are not JSON records with a key are skipped).
+
+    A key written twice (a resumed fall-back, or a log two writers appended to before the
+    sweep lock existed) counts once, so duplicates never weigh in the tables.
+    """
     path = folder / EPISODES
-    records = []
+    records: dict[str, dict[str, Any]] = {}
     for line in path.read_text(encoding="utf-8").splitlines() if path.is_file() else []:
         try:
-            records.append(json.loads(line))
+            record = json.loads(line)
         except json.JSONDecodeError:
             continue
-    return records
+        if isinstance(record, dict) and isinstance(record.get("key"), str):
+            records[record["key"]] = record  # a dict keeps the first position of a key
+    return list(records.values())

@@ -112,12 +112,27 @@ class EngineFlags:
     cache_dir: Path | None = None
 
 
-def engines_from_flags(flags: EngineFlags, *, need_llm: bool = False) -> Engines:
+AllowFallbackOption = Annotated[
+    bool,
+    typer.Option(
+        help="Go on when the LLM server cannot be reached, with the offline engine in its "
+        "place (such episodes are marked as fallen back, and run exits 0).",
+        rich_help_panel=_PANEL,
+    ),
+]
+
+
+def engines_from_flags(
+    flags: EngineFlags, *, need_llm: bool = False, allow_fallback: bool | None = None
+) -> Engines:
     """The language engines the flags ask for (settings only when a model is used).
 
     Args:
         flags: The command's engine flags.
         need_llm: Load the settings even if no part uses the model (``--method llm``).
+        allow_fallback: ``None``: do not look for the server now. ``False``: when a part
+            uses the model, make sure its server answers first, and stop with a clear
+            message (exit 2) when it does not. ``True``: look, but only warn.
     """
     from micobot.engines import EngineChoice, Engines  # the client imports openai: lazily
     from micobot.llm.settings import load_settings
@@ -145,7 +160,19 @@ def engines_from_flags(flags: EngineFlags, *, need_llm: bool = False) -> Engines
             settings = load_settings(overrides, config=flags.config)
         except MicobotError as exc:
             raise fail(exc) from None
-    return Engines(choice, settings)
+    engines = Engines(choice, settings)
+    if settings is not None and allow_fallback is not None:
+        try:
+            engines.client.check()
+        except MicobotError as exc:
+            if not allow_fallback:
+                raise fail(exc) from None
+            err_console.print(
+                f"[yellow]warning:[/] {escape(str(exc))}; going on with the offline engine "
+                "in its place (--allow-fallback)",
+                soft_wrap=True,
+            )
+    return engines
 
 
 def print_usage(summary: dict[str, Any]) -> None:

@@ -10,6 +10,7 @@ import typer
 from rich.markup import escape
 
 from micobot.cli.common import (
+    AllowFallbackOption,
     EngineFlags,
     EngineOption,
     EstimatorOption,
@@ -40,6 +41,7 @@ from micobot.cli.common import (
 from micobot.dialog.acts import Speaker
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction
+from micobot.llm.client import fell_back
 
 
 @app.command()
@@ -106,6 +108,7 @@ def run(
     llm_model: LlmModelOption = None,
     llm_timeout: LlmTimeoutOption = None,
     llm_cache: LlmCacheOption = None,
+    allow_fallback: AllowFallbackOption = False,
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
     ] = None,
@@ -167,7 +170,9 @@ def run(
         llm_timeout,
         llm_cache,
     )
-    engines = engines_from_flags(flags, need_llm=METHODS[method].needs_llm)
+    engines = engines_from_flags(
+        flags, need_llm=METHODS[method].needs_llm, allow_fallback=allow_fallback
+    )
     initiatives = [i.value for i in Initiative]
     if initiative not in initiatives:
         raise typer.BadParameter(
@@ -212,10 +217,29 @@ def run(
     if render is not None:
         save_frames(frames, render)
     summary = dict(result.summary)
+    # an episode with no answer from the model at all is the offline engine's, not this one
+    all_fell_back = (
+        engines.settings is not None
+        and fell_back(summary)
+        and not summary.get("llm_calls")
+        and not summary.get("llm_cached")
+    )
     if as_json:
         summary["dialog"] = result.dialog()
         typer.echo(json.dumps(summary))
-        return
+    else:
+        _print_outcome(summary)
+    if all_fell_back and not allow_fallback:
+        err_console.print(
+            "[bold red]error:[/] the language model answered nothing in this episode: every "
+            "LLM part fell back to the offline engine (see the fall-backs above). Fix the "
+            "server, or pass --allow-fallback to accept that.",
+            soft_wrap=True,
+        )
+        raise typer.Exit(3)
+
+
+def _print_outcome(summary: dict[str, Any]) -> None:
     outcome = "[green]success[/]" if summary["success"] else f"[red]{summary['termination']}[/]"
     console.print(
         f"\n{outcome}: {summary['steps_completed']}/{summary['steps_total']} steps, "

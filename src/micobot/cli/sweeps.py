@@ -10,6 +10,7 @@ import typer
 from rich.markup import escape
 
 from micobot.cli.common import (
+    AllowFallbackOption,
     EngineFlags,
     EngineOption,
     EstimatorOption,
@@ -30,6 +31,7 @@ from micobot.cli.common import (
     load,
 )
 from micobot.errors import MicobotError
+from micobot.llm.client import fell_back
 
 
 @app.command()
@@ -89,6 +91,7 @@ def bench(
     llm_model: LlmModelOption = None,
     llm_timeout: LlmTimeoutOption = None,
     llm_cache: LlmCacheOption = None,
+    allow_fallback: AllowFallbackOption = False,
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
@@ -123,7 +126,9 @@ def bench(
         llm_timeout,
         llm_cache,
     )
-    engines = engines_from_flags(flags, need_llm=bool(NEEDS_LLM & set(names)))
+    engines = engines_from_flags(
+        flags, need_llm=bool(NEEDS_LLM & set(names)), allow_fallback=allow_fallback
+    )
     try:
         jobs = sweep.plan_sweep(
             tasks,
@@ -172,10 +177,19 @@ def bench(
             sweep.plot_p_help(ours, out / f"p_help-{name}.png")
     except ImportError:
         err_console.print("matplotlib is not installed: no plot (pip install -e '.[bench]')")
+    fallen = sum(fell_back(r.get("summary", {})) for r in records)
+    if fallen:
+        err_console.print(
+            f"[yellow]{fallen} episode(s) fell back to the offline engine in some language "
+            "part[/]: they are shown apart as 'method (fell back)', and a rerun over this "
+            "folder plays them again",
+            soft_wrap=True,
+        )
     if as_json:
         payload: dict[str, object] = {
             "episodes_run": ran,
             "episodes": len(records),
+            "episodes_fell_back": fallen,
             "seeds": seeds,
             "people": {
                 family: {

@@ -48,6 +48,7 @@ __all__ = [
     "MalformedResponse",
     "ResponseCache",
     "Usage",
+    "fell_back",
 ]
 
 
@@ -92,6 +93,7 @@ class Usage:
 
     def summary(self) -> dict[str, object]:
         return {
+            "llm_fell_back": bool(self.fallbacks),
             "llm_calls": self.calls,
             "llm_cached": self.cached,
             "llm_tokens": self.tokens,
@@ -101,6 +103,12 @@ class Usage:
             "llm_fallbacks": dict(sorted(self.fallbacks.items())),
             "llm_messages": list(self.messages[-5:]),
         }
+
+
+def fell_back(summary: Mapping[str, Any]) -> bool:
+    """Whether any language part of an episode (its summary) used the offline engine in
+    its place."""
+    return bool(summary.get("llm_fell_back") or summary.get("llm_fallbacks"))
 
 
 class ResponseCache:
@@ -209,14 +217,19 @@ class LLMClient:
         Raises:
             DeadlinePassed: when no whole answer came within the deadline.
         """
+        return self._within_deadline(lambda client: client.chat.completions.create(**body))
+
+    def _within_deadline(self, ask: Callable[[Any], T]) -> T:
         deadline = self.settings.request_deadline_s
-        client, box, done = self._openai, {}, threading.Event()
+        client, done = self._openai, threading.Event()
+        answers: list[T] = []
+        errors: list[BaseException] = []
 
         def call() -> None:
             try:
-                box["response"] = client.chat.completions.create(**body)
+                answers.append(ask(client))
             except BaseException as exc:  # handed to the caller's thread
-                box["error"] = exc
+                errors.append(exc)
             finally:
                 done.set()
 
@@ -227,9 +240,30 @@ class LLMClient:
             self._openai = self._new_openai()
             threading.Thread(target=client.close, name="micobot-llm-close", daemon=True).start()
             raise DeadlinePassed(f"no whole answer within the {deadline:g} s deadline")
-        if "error" in box:
-            raise box["error"]
-        return box["response"]
+        if errors:
+            raise errors[0]
+        return answers[0]
+
+    def check(self) -> None:
+        """Make sure the server can be reached before a run relies on it: one ``GET
+        /models`` within the deadline. Any HTTP answer will do (some servers do not list
+        their models); a refused connection, a timeout or the deadline will not.
+
+        Raises:
+            EngineUnavailable: naming the address and what to do.
+        """
+        import openai
+
+        try:
+            self._within_deadline(lambda client: client.models.list())
+        except openai.APIStatusError:
+            return
+        except Exception as exc:  # whatever stood in the way, the message says it
+            raise EngineUnavailable(
+                f"the LLM server at {self.settings.base_url} cannot be used "
+                f"({_describe(exc)}): start it or give --llm-base-url, or use "
+                "--engine offline"
+            ) from None
 
     def request(self, messages: Sequence[Message]) -> dict[str, Any]:
         """The request body for ``messages``: also the cache key."""
