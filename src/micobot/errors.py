@@ -107,6 +107,10 @@ class AllocationTooLarge(MicobotError):
     """Too many cardinality constraints at once for the exact solver's state space."""
 
 
+class SweepLocked(MicobotError):
+    """Another process is writing the sweep's folder (see :mod:`micobot.bench.folder`)."""
+
+
 class SessionError(MicobotError):
     """A browser-demo session cannot do what was asked (see :mod:`micobot.web`)."""
 

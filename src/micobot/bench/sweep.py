@@ -13,6 +13,7 @@ reference (``micobot.bench.sweep.run_job``).
 from __future__ import annotations
 
 import json
+import os
 import zlib
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -24,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from micobot.bench.folder import SweepLock
 from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
@@ -31,6 +33,7 @@ from micobot.llm.client import fell_back
 from micobot.llm.settings import LLMSettings
 from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, build
 from micobot.people.zoo import LEGACY, check_families, family_label, family_sha256, make_person
+from micobot.processes import die_with_parent
 from micobot.robot import MicobotPolicy
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import Bonuses, HumanProfile, Mood
@@ -227,10 +230,28 @@ def run_sweep(
     model's, for the ``llm`` method and LLM engines; their response cache is in
     ``folder/llm-cache`` unless they name one, so a rerun is reproducible and free.
 
+    The folder has one writer at a time (:class:`~micobot.bench.folder.SweepLock`), and
+    worker processes end when this process does, even when it is killed.
+
     Returns:
         How many episodes were run.
+
+    Raises:
+        SweepLocked: when another process is writing ``folder``.
     """
     folder.mkdir(parents=True, exist_ok=True)
+    with SweepLock(folder):
+        return _run_sweep(jobs, folder, workers, backend, on_done, settings)
+
+
+def _run_sweep(
+    jobs: Iterable[Job],
+    folder: Path,
+    workers: int,
+    backend: str,
+    on_done: Callable[[dict[str, Any]], None] | None,
+    settings: LLMSettings | None,
+) -> int:
     if settings is not None and settings.cache_dir is None:
         settings = settings.model_copy(update={"cache_dir": folder / "llm-cache"})
     done = done_keys(folder)
@@ -259,7 +280,9 @@ def run_sweep(
                 for job in batch:
                     keep(run_job(job, settings))
             else:
-                with ProcessPoolExecutor(workers) as pool:
+                with ProcessPoolExecutor(
+                    workers, initializer=die_with_parent, initargs=(os.getpid(),)
+                ) as pool:
                     futures = [pool.submit(run_job, j, settings) for j in batch]
                     for future in as_completed(futures):
                         keep(future.result())

@@ -14,8 +14,9 @@ and the plain-data codec that both sides use. The two sides speak plain data ove
 
 A spawned worker imports this module, and with it the packages ``micobot`` and
 ``micobot.program``, whose ``__init__`` modules import what they export only on first use.
-This module imports the standard library, the allow-list and the plain-data codec, nothing
-else: a worker holds no numpy, pydantic or yaml, unless its parent's main module imports
+This module imports the standard library, the allow-list, the plain-data codec and
+:mod:`micobot.processes` (the worker ends itself when its parent is gone), nothing else:
+a worker holds no numpy, pydantic or yaml, unless its parent's main module imports
 them, since a ``spawn`` child reruns that module first (docs/performance.md has the
 worker's memory both ways).
 """
@@ -34,6 +35,7 @@ from types import CodeType, TracebackType
 from typing import TypeAlias, TypeVar
 
 from micobot.errors import ProgramRejected
+from micobot.processes import die_with_parent
 from micobot.program.allowlist import ALLOWED_BUILTINS, FILENAME, check_program
 from micobot.program.plaindata import (
     ByteBudget,
@@ -90,6 +92,7 @@ def serve(conn: Connection, limits: Limits) -> None:
     The target of the worker process.
     """
     warnings.simplefilter("ignore")  # compiling programs must not write to stderr
+    die_with_parent()  # a parent killed with SIGKILL never closes the pipe for us
     cpu_hard = _limit_resources(limits)
     gc.freeze()  # the imports are permanent: keep collections down to what programs made
     compiled: dict[_CodeKey, CodeType] = {}
