@@ -56,7 +56,8 @@ def _children() -> dict[int, int]:
 
 def _descendants(root: int) -> set[int]:
     parents = _children()
-    found, frontier = set(), {root}
+    found: set[int] = set()
+    frontier = {root}
     while frontier:
         frontier = {pid for pid, parent in parents.items() if parent in frontier} - found
         found |= frontier

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -47,6 +48,8 @@ class RobotOptions:
     Attributes:
         alpha: The human-effort factor (the task's when ``None``).
         qr: The robot's Q-function (:func:`micobot.robotq.robot_q`'s spec).
+        rl_policy: The RL baseline's policy: ``default`` (the one shipped with a built-in
+            task) or the folder of one from ``micobot train-rl``.
         hierarchy: Talk about abstract steps.
         initiative: Who may take the initiative.
         fixed_p_help: Hold p_H at this value (the "w/o p_H" ablation).
@@ -59,6 +62,7 @@ class RobotOptions:
 
     alpha: float | None = None
     qr: str = "default"
+    rl_policy: str = "default"
     hierarchy: bool = True
     initiative: Initiative = Initiative.MIXED
     fixed_p_help: float | None = None
@@ -198,9 +202,11 @@ def _b2(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | None]:
 
 
 def _rl(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | None]:
-    from micobot.rl import RLPolicy
+    from micobot.rl import RLPolicy, load_actor
 
-    return RLPolicy(b.task), b.profile, None
+    spec = b.options.rl_policy
+    actor = None if spec == "default" else load_actor(Path(spec), b.task)
+    return RLPolicy(b.task, actor), b.profile, None
 
 
 METHODS: Mapping[str, Method] = {

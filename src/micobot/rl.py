@@ -37,6 +37,7 @@ from micobot.sim.layout import layout_task
 from micobot.sim.rlenv import TRAINING_PROFILE, ActionDecoder, AllocatorEnv, ObservationEncoder
 from micobot.sim.runner import run_episode
 from micobot.task import Task
+from micobot.taskfile import builtin_tasks, world_sha256
 
 FORMAT = "micobot-rl/1"
 WEIGHTS, SCHEMA = "rl.npz", "rl.json"
@@ -146,6 +147,13 @@ def load_actor(folder: Path, task: Task) -> Actor:
             f"{folder / SCHEMA}: trained for task '{schema.get('task')}' with another "
             f"observation or action than task '{task.name}' has; {retrain}"
         )
+    if schema.get("world_sha256") != world_sha256(task):
+        raise RLModelError(
+            f"{folder / SCHEMA}: trained on other content than task '{task.name}' has "
+            f"(world_sha256 {str(schema.get('world_sha256'))[:12]} != {world_sha256(task)[:12]}): "
+            f"the rl method needs a policy trained on this task file; {retrain}, then "
+            f"--rl-policy {folder}"
+        )
 
     def build(data: dict[str, np.ndarray]) -> Actor:
         layers = tuple(
@@ -178,10 +186,11 @@ def shipped_actor(task: Task) -> Actor:
     """
     folder = shipped_folder(task)
     if folder is None:
-        where = Path(str(resources.files("micobot") / "models" / task.name))
+        spec = task.name if task.name in builtin_tasks() else "TASKFILE"
         raise RLModelError(
-            f"no trained RL policy for task '{task.name}' in {where}; train it with "
-            f"`micobot train-rl --task {task.name} --out {where}`"
+            f"no trained RL policy ships for task '{task.name}': the rl method needs one; "
+            f"train it with `micobot train-rl --task {spec} --out DIR`, then "
+            "--rl-policy DIR"
         )
     return load_actor(folder, task)
 
@@ -312,6 +321,7 @@ def train(
         "format": FORMAT,
         "task": task.name,
         "task_version": task.version,
+        "world_sha256": world_sha256(task),
         "observation": encoder.names(),
         "action": ["who: 0 robot, 1 ask the human", "physical: k < T do step k+1, T wait"],
         "activation": "tanh",

@@ -36,6 +36,7 @@ from micobot.errors import RobotQError
 from micobot.modelfiles import read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
+from micobot.taskfile import world_sha256
 from micobot.world import World, WorldState
 
 FORMAT = "micobot-qr/1"
@@ -131,6 +132,7 @@ def train(
         "format": FORMAT,
         "task": task.name,
         "task_version": task.version,
+        "world_sha256": world_sha256(task),
         "features": feature_names(task),
         "primitives": primitives_of(task),
         "timeout_s": task.timeout_s,
@@ -257,9 +259,25 @@ def robot_q(world: World, spec: str = "default") -> QFunction:
     """
     if spec == "prior":
         return PriorRobotQ(world)
-    if spec == "default":
-        folder = shipped_model_folder(world.task)
-        if folder is None:
-            return PriorRobotQ(world)
-        return LearnedRobotQ(world, load(folder, world.task))
-    return LearnedRobotQ(world, load(Path(spec), world.task))
+    folder = shipped_model_folder(world.task) if spec == "default" else Path(spec)
+    if folder is None:
+        return PriorRobotQ(world)
+    model = load(folder, world.task)
+    trained_on = model.schema.get("world_sha256")
+    if trained_on != world_sha256(world.task):
+        # same name and steps, other content (an edited copy of a built-in task, say):
+        # the model learned other rooms or durations, so the prior is the honest choice
+        warnings.warn(
+            f"{folder / SCHEMA}: trained on other content than task '{world.task.name}' "
+            f"has (world_sha256 {str(trained_on)[:12]} != {world_sha256(world.task)[:12]}); "
+            f"using the prior Q_R. Train one: micobot train-qr --task TASKFILE --out DIR, "
+            "then --qr DIR",
+            ModelMismatch,
+            stacklevel=2,
+        )
+        return PriorRobotQ(world)
+    return LearnedRobotQ(world, model)
+
+
+class ModelMismatch(UserWarning):
+    """A trained model was made for other task content than the task it is asked for."""

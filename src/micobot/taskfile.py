@@ -14,6 +14,7 @@ Validation happens in three passes, and every problem it finds names the file, t
 from __future__ import annotations
 
 import difflib
+import hashlib
 import re
 from collections.abc import Iterator, Sequence
 from functools import cache
@@ -79,6 +80,23 @@ _Loader.add_implicit_resolver(
     re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
     list("tTfF"),
 )
+
+
+def task_sha256(task: Task) -> str:
+    """The SHA-256 of a task's content (every field, canonically; comments and layout of
+    its file do not count). Sweep keys and trained models carry it, so an edited task,
+    even one that keeps its name, is never taken for the one they were made with."""
+    return hashlib.sha256(task.model_dump_json().encode("utf-8")).hexdigest()
+
+
+_NOT_THE_WORLD = {"alpha", "version", "title", "description", "notes"}
+
+
+def world_sha256(task: Task) -> str:
+    """The SHA-256 of what a trained model learned from: the task's content but for its
+    human-effort factor, version and prose (an alpha variant keeps its models)."""
+    data = task.model_dump_json(exclude=_NOT_THE_WORLD)
+    return hashlib.sha256(data.encode("utf-8")).hexdigest()
 
 
 def builtin_tasks() -> tuple[str, ...]:

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from micobot.bench.folder import SweepLock
+from micobot.bench.folder import SweepLock, code_version, models_sha256, record_run
 from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
@@ -40,7 +40,7 @@ from micobot.sim.humans import Bonuses, HumanProfile, Mood
 from micobot.sim.layout import GridLayout, layout_task
 from micobot.sim.runner import run_episode
 from micobot.task import Task
-from micobot.taskfile import load_task
+from micobot.taskfile import load_task, task_sha256
 
 EPISODES = "episodes.jsonl"
 SEED_SETS = ("dev", "test")
@@ -64,6 +64,14 @@ class Job:
     bonuses: str = "add"  # how the legacy person combines its negotiation bonuses
     people: str = "calibrated"  # the family of simulated people (micobot.people.zoo)
     seeds: str = "dev"  # dev (tune on these) or test (report on these)
+    qr: str = "default"  # the robot's Q_R (micobot.robotq.robot_q's spec)
+    rl_policy: str = "default"  # the RL baseline's policy folder
+    # what the episode was made of: a change to any of these is another episode
+    task_sha256: str = ""  # micobot.taskfile.task_sha256 of the task as loaded
+    person: str = ""  # the family's name@version
+    person_sha256: str | None = None  # the family's profile file
+    models_sha256: str = ""  # of the trained models given by --qr / --rl-policy, if any
+    code: str = ""  # micobot's version
 
     @property
     def seed(self) -> int:
@@ -85,7 +93,13 @@ class Job:
             task += f"@people={self.people}"
         if self.seeds != "dev":
             task += f"@seeds={self.seeds}"
-        return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+        made_of = f"#task={self.task_sha256[:16]}|person={self.person}:"
+        made_of += f"{(self.person_sha256 or '')[:12]}|code={self.code}"
+        if self.qr == "prior":
+            made_of += "|qr=prior"
+        if self.models_sha256:
+            made_of += f"|models={self.models_sha256[:16]}"
+        return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}{made_of}"
 
     @property
     def needs_llm(self) -> bool:
@@ -105,12 +119,17 @@ def plan_sweep(
     bonuses: str = "add",
     people: Sequence[str] = ("calibrated",),
     seeds: str = "dev",
+    qr: str = "default",
+    rl_policy: str = "default",
 ) -> list[Job]:
-    """Every job of the sweep, in a fixed order.
+    """Every job of the sweep, in a fixed order. Each job carries the content hash of its
+    task and person, micobot's version and the hash of any model given, so that a rerun
+    after any of them changed plays new episodes instead of reporting the old ones.
 
     Raises:
         ValueError: naming an unknown method, mood, family or seed set, or a p_help
             outside [0, 1].
+        MicobotError: when a task cannot be loaded.
     """
     check_families(list(people))
     if seeds not in SEED_SETS:
@@ -127,6 +146,10 @@ def plan_sweep(
     for p in p_helps:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
+    hashes = {t: task_sha256(load_task(t)) for t in tasks}
+    persons = {f: (family_label(f), family_sha256(f)) for f in people}
+    given = [Path(m) for m in (qr, rl_policy) if m not in ("default", "prior")]
+    models = models_sha256(given) if given else ""
     return [
         Job(
             t,
@@ -141,6 +164,13 @@ def plan_sweep(
             bonuses=bonuses,
             people=family,
             seeds=seeds,
+            qr=qr,
+            rl_policy=rl_policy,
+            task_sha256=hashes[t],
+            person=persons[family][0],
+            person_sha256=persons[family][1],
+            models_sha256=models,
+            code=code_version(),
         )
         for family in people
         for t in tasks
@@ -191,7 +221,9 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
         bonuses=Bonuses(job.bonuses),
     )
     engines = _engines(job.engine, settings if job.needs_llm else None)
-    options = RobotOptions(p_c=job.p_c if job.p_c is not None else 0.5)
+    options = RobotOptions(
+        p_c=job.p_c if job.p_c is not None else 0.5, qr=job.qr, rl_policy=job.rl_policy
+    )
     setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
     human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
@@ -221,6 +253,7 @@ def run_sweep(
     backend: str = "local",
     on_done: Callable[[dict[str, Any]], None] | None = None,
     settings: LLMSettings | None = None,
+    manifest: dict[str, Any] | None = None,
 ) -> int:
     """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
 
@@ -229,6 +262,8 @@ def run_sweep(
     or starts one on this machine with ``workers`` CPUs). ``settings`` are the language
     model's, for the ``llm`` method and LLM engines; their response cache is in
     ``folder/llm-cache`` unless they name one, so a rerun is reproducible and free.
+    ``manifest`` (what the front end knows of the run: its command and settings) is
+    added to ``folder/manifest.json`` with the versions and hashes of what the jobs use.
 
     The folder has one writer at a time (:class:`~micobot.bench.folder.SweepLock`), and
     worker processes end when this process does, even when it is killed.
@@ -240,7 +275,9 @@ def run_sweep(
         SweepLocked: when another process is writing ``folder``.
     """
     folder.mkdir(parents=True, exist_ok=True)
+    jobs = list(jobs)
     with SweepLock(folder):
+        record_run(folder, jobs, manifest or {}, settings)
         return _run_sweep(jobs, folder, workers, backend, on_done, settings)
 
 

@@ -40,6 +40,14 @@ QrOption = Annotated[
         "prior (the capability table) or a folder from `micobot train-qr`.",
     ),
 ]
+RlPolicyOption = Annotated[
+    str,
+    typer.Option(
+        "--rl-policy",
+        help="The rl method's policy: default (the one shipped with a built-in task) or a "
+        "folder from `micobot train-rl`.",
+    ),
+]
 TaskOption = Annotated[
     str, typer.Option("--task", "-t", help="A built-in task name or the path of a task file.")
 ]

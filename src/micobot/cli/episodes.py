@@ -24,6 +24,7 @@ from micobot.cli.common import (
     NlgOption,
     NluOption,
     QrOption,
+    RlPolicyOption,
     TaskOption,
     app,
     ask_operator,
@@ -97,6 +98,7 @@ def run(
         ),
     ] = False,
     qr: QrOption = "default",
+    rl_policy: RlPolicyOption = "default",
     engine: EngineOption = "offline",
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
@@ -183,6 +185,7 @@ def run(
     options = RobotOptions(
         alpha=alpha,
         qr=qr,
+        rl_policy=rl_policy,
         hierarchy=hierarchy,
         initiative=Initiative(initiative),
         fixed_p_help=fixed_p_help,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -23,6 +24,8 @@ from micobot.cli.common import (
     MetaOption,
     NlgOption,
     NluOption,
+    QrOption,
+    RlPolicyOption,
     app,
     console,
     engines_from_flags,
@@ -92,6 +95,8 @@ def bench(
     llm_timeout: LlmTimeoutOption = None,
     llm_cache: LlmCacheOption = None,
     allow_fallback: AllowFallbackOption = False,
+    qr: QrOption = "default",
+    rl_policy: RlPolicyOption = "default",
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object at the end.")
     ] = False,
@@ -105,11 +110,22 @@ def bench(
     tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
     for name in tasks:
         loaded = load(name)
+        if qr != "default":
+            from micobot.robotq import robot_q
+            from micobot.world import World
+
+            try:  # a model that does not fit is said now, not from a worker
+                robot_q(World(loaded), qr)
+            except MicobotError as exc:
+                raise fail(exc) from None
         if "rl" in [m.strip() for m in methods.split(",")]:
-            from micobot.rl import shipped_actor
+            from micobot.rl import load_actor, shipped_actor
 
             try:  # before any episode runs, not after the other methods' ones
-                shipped_actor(loaded)
+                if rl_policy == "default":
+                    shipped_actor(loaded)
+                else:
+                    load_actor(Path(rl_policy), loaded)
             except MicobotError as exc:
                 raise fail(exc) from None
     names = [m.strip() for m in methods.split(",") if m.strip()]
@@ -142,9 +158,13 @@ def bench(
             bonuses=bonuses,
             people=[f.strip() for f in people.split(",") if f.strip()],
             seeds=seeds,
+            qr=qr,
+            rl_policy=rl_policy,
         )
     except ValueError as exc:
         raise typer.BadParameter(str(exc)) from None
+    except MicobotError as exc:
+        raise fail(exc) from None
     done = sweep.done_keys(out)
     remaining = sum(j.key not in done for j in jobs)
     with Progress(console=err_console, disable=as_json) as progress:
@@ -159,6 +179,25 @@ def bench(
                 backend=backend,
                 on_done=lambda _: progress.advance(bar),
                 settings=engines.settings,
+                manifest={
+                    "command": ["micobot", *sys.argv[1:]],
+                    "settings": {
+                        "tasks": tasks,
+                        "methods": names,
+                        "trials": trials,
+                        "moods": moods,
+                        "p_help": p_help,
+                        "alpha": alpha,
+                        "bonuses": bonuses,
+                        "people": people,
+                        "seeds": seeds,
+                        "workers": workers,
+                        "backend": backend,
+                        "engine": engines.choice.label(),
+                        "qr": qr,
+                        "rl_policy": rl_policy,
+                    },
+                },
             )
         except MicobotError as exc:
             raise fail(exc) from None
