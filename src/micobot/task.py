@@ -19,13 +19,29 @@ from pydantic_core import PydanticCustomError
 Name = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=64)]
 """An identifier: lower case letters, digits and underscores, starting with a letter."""
 
-Coordinate = Annotated[float, Field(allow_inf_nan=False)]
+# Bounds that keep a valid file cheap to lay out and meaningful to simulate: a 3 KB file
+# with a 3,000 m room once took `tasks validate` past 150 s and 10 GB (the grid has a cell
+# every 0.5 m), and `duration_s: 1e308` gave episodes that "succeeded" in 1e308 s.
+MAX_COORDINATE_M = 1_000.0
+"""The farthest a point may be from the origin along either axis."""
+MAX_SIZE_M = 100.0
+"""The largest side of a room or a piece of furniture."""
+MAX_SECONDS = 86_400.0
+"""The longest duration anywhere in a task (a day)."""
+MAX_SPEED_M_S = 10.0
+"""The fastest walking or driving speed."""
+MAX_ALPHA = 1_000.0
+"""The largest human-effort factor (the paper uses 10 and 0.3)."""
+MAX_VERSION = 1_000_000
+
+Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE_M, le=MAX_COORDINATE_M, allow_inf_nan=False)]
 Point = tuple[Coordinate, Coordinate]
 """A position in metres, ``[x, y]``."""
 
-Seconds = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-PositiveSeconds = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-Metres = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+Seconds = Annotated[float, Field(ge=0.0, le=MAX_SECONDS, allow_inf_nan=False)]
+PositiveSeconds = Annotated[float, Field(gt=0.0, le=MAX_SECONDS, allow_inf_nan=False)]
+Metres = Annotated[float, Field(gt=0.0, le=MAX_SIZE_M, allow_inf_nan=False)]
+Speed = Annotated[float, Field(gt=0.0, le=MAX_SPEED_M_S, allow_inf_nan=False)]
 
 _PRIMITIVE = re.compile(r"^\s*([A-Za-z_]\w*)\s*\((.*)\)\s*$", re.DOTALL)
 _ARG = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -206,14 +222,14 @@ class Task(_Model):
     """A collaborative household task (see ``docs/tasks.md`` for the file format)."""
 
     name: Name
-    version: Annotated[int, Field(ge=0)] = 0
+    version: Annotated[int, Field(ge=0, le=MAX_VERSION)] = 0
     title: Annotated[str, Field(min_length=1)]
     description: str = ""
     notes: str = ""
-    alpha: Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+    alpha: Annotated[float, Field(gt=0.0, le=MAX_ALPHA, allow_inf_nan=False)]
     timeout_s: PositiveSeconds
-    human_speed_m_s: Metres = 1.4
-    robot_speed_m_s: Metres = 0.5
+    human_speed_m_s: Speed = 1.4
+    robot_speed_m_s: Speed = 0.5
     rooms: Annotated[tuple[Room, ...], Field(min_length=1)]
     doors: tuple[Door, ...] = ()
     furniture: Annotated[tuple[Furniture, ...], Field(min_length=1)]

@@ -63,12 +63,48 @@ def _fields_at(path: FieldPath) -> list[str]:
     return sorted(model.model_fields) if model else []
 
 
+MAX_FILE_BYTES = 1_000_000
+"""The largest task file read (the built-in tasks are under 20 KB)."""
+MAX_DEPTH = 32
+"""The deepest YAML nesting read (a task needs 6; 10,000 levels overflowed the stack)."""
+MAX_DIGITS = 30
+"""The longest integer read (a 5,000-digit one cannot even be converted by default)."""
+MAX_EXTENT_M = 200.0
+"""The widest span of the rooms along either axis (the grid has a cell every 0.5 m)."""
+
+
 class _Loader(yaml.SafeLoader):
     """YAML 1.2 booleans: only ``true``/``false``, so ``on:`` and ``no`` stay words.
 
     PyYAML follows YAML 1.1, where the key ``on`` (``objects[].on``, ``states: {on: ...}``)
-    would silently become ``True``.
+    would silently become ``True``. Nesting deeper than :data:`MAX_DEPTH` and integers
+    longer than :data:`MAX_DIGITS` are YAML errors with their line, not a stack overflow
+    or Python's digit limit.
     """
+
+    _depth = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise yaml.composer.ComposerError(
+                    None, None, f"the YAML is nested more than {MAX_DEPTH} levels deep", mark
+                )
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_yaml_int(self, node: Any) -> Any:
+        if len(str(node.value).replace("_", "").lstrip("+-")) > MAX_DIGITS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a number longer than {MAX_DIGITS} digits", node.start_mark
+            )
+        return super().construct_yaml_int(node)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 
 
 _Loader.yaml_implicit_resolvers = {
@@ -139,6 +175,8 @@ def load_task(spec: str | Path, skills: SkillLibrary = DEFAULT_SKILLS) -> Task:
             raise UnknownTaskError(f"no task file at {text}: check the path")
         raise UnknownTaskError(_unknown_message(text))
     try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise TaskFileError(str(path), [_too_big(path.stat().st_size)])
         content = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise TaskFileError(
@@ -173,6 +211,8 @@ def parse_task(text: str, path: str = "<string>", skills: SkillLibrary = DEFAULT
     Raises:
         TaskFileError: naming ``path``, each offending field and its line, and a fix.
     """
+    if len(text) > MAX_FILE_BYTES:
+        raise TaskFileError(path, [_too_big(len(text))])
     root, data = _parse_yaml(text, path)
     if not isinstance(data, dict):
         raise TaskFileError(
@@ -190,12 +230,23 @@ def parse_task(text: str, path: str = "<string>", skills: SkillLibrary = DEFAULT
         task = Task.model_validate(data)
     except ValidationError as exc:
         raise TaskFileError(path, _schema_problems(exc, data, root)) from None
-    problems = [_locate(p, f, fix, root) for p, f, fix in _reference_problems(task, skills)]
+    problems = [_locate(p, f, fix, root) for p, f, fix in _extent_problems(task)]
+    if not problems:  # rooms too far apart: what else is wrong follows from it
+        problems = [_locate(p, f, fix, root) for p, f, fix in _reference_problems(task, skills)]
     if not problems:
         problems = [_locate(p, f, fix, root) for p, f, fix in _plan_problems(task, skills)]
     if problems:
         raise TaskFileError(path, problems)
     return task
+
+
+def _too_big(size: int) -> Problem:
+    return Problem(
+        "",
+        f"the file is {size:,} bytes; a task file is at most {MAX_FILE_BYTES:,}",
+        "describe the task in fewer words (the built-in tasks are under 20 KB)",
+        1,
+    )
 
 
 # -- pass 1: YAML and schema -------------------------------------------------------------
@@ -220,9 +271,12 @@ def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
         mark = exc.problem_mark or exc.context_mark
         at = mark.line + 1 if mark is not None else None
         what = exc.problem or "invalid YAML"
-        raise TaskFileError(
-            path, [Problem("", f"invalid YAML: {what}", "fix the YAML syntax at that line", at)]
-        ) from None
+        fix = "fix the YAML syntax at that line"
+        if what.startswith("the YAML is nested"):
+            fix = f"nest at most {MAX_DEPTH} levels (a task needs 6)"
+        elif what.startswith("a number longer"):
+            fix = "write a whole number of at most 30 digits"
+        raise TaskFileError(path, [Problem("", f"invalid YAML: {what}", fix, at)]) from None
     except yaml.YAMLError as exc:
         raise TaskFileError(
             path, [Problem("", f"invalid YAML: {exc}", "fix the YAML syntax")]
@@ -453,6 +507,21 @@ def _choose(name: str, names: Sequence[str] | dict[str, Any] | set[str]) -> str:
     close = difflib.get_close_matches(name, options, n=1)
     hint = f"did you mean '{close[0]}'? " if close else ""
     return f"{hint}use one of: {', '.join(options)}"
+
+
+def _extent_problems(task: Task) -> Iterator[_Found]:
+    """Rooms spread wider than :data:`MAX_EXTENT_M`: a grid too large to lay out."""
+    for axis, name in enumerate("xy"):
+        low = min(r.corner[axis] for r in task.rooms)
+        high = max(r.corner[axis] + r.size[axis] for r in task.rooms)
+        if high - low > MAX_EXTENT_M:
+            far = max(range(len(task.rooms)), key=lambda i: abs(task.rooms[i].corner[axis]))
+            yield (
+                ("rooms", far, "corner"),
+                f"the rooms span {high - low:g} m along {name}, more than {MAX_EXTENT_M:g} m",
+                "place the rooms next to each other, within 200 m a side",
+            )
+            return
 
 
 def _name_problems(task: Task) -> Iterator[_Found]:
