@@ -11,6 +11,7 @@ from __future__ import annotations
 import ast
 import keyword
 import re
+import threading
 import warnings
 from collections.abc import Collection, Iterable
 from typing import NoReturn
@@ -37,6 +38,10 @@ ALLOWED_METHODS = frozenset(
 FILENAME = "<program>"
 """The file name programs are parsed and compiled under (tracebacks name it)."""
 _MAX_NODE_DEPTH = 100  # keeps the recursive checker and the compiler far from the C stack
+_PARSE_LOCK = threading.Lock()
+"""``ast.parse`` one thread at a time: in CPython 3.11 concurrent parses can fail with
+``SystemError: AST constructor recursion depth mismatch`` (python/cpython#106905), which
+killed 1 browser-demo session in 200 under 8 threads. A parse takes microseconds."""
 
 
 def check_program(
@@ -102,7 +107,8 @@ def check_program(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # invalid escapes and the like are not our business
-            tree = ast.parse(source, FILENAME)
+            with _PARSE_LOCK:
+                tree = ast.parse(source, FILENAME)
     except SyntaxError as exc:
         raise ProgramRejected(f"syntax error: {exc.msg}", exc.lineno) from None
     except (ValueError, RecursionError, MemoryError, OverflowError) as exc:

@@ -11,12 +11,14 @@ from typing import Annotated, Any
 from fastapi import FastAPI, Request, Response
 from fastapi import Path as PathParam
 from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from micobot.errors import MicobotError, NotYourTurn, SessionsFull, UnknownSession
 from micobot.taskfile import builtin_tasks, load_task
+from micobot.web.limits import BodyLimit, validation_error
 from micobot.web.sessions import MAX_CHARS, Session, SessionSettings, SessionStore
 
 _STATIC = Path(__file__).with_name("static")
@@ -54,6 +56,15 @@ class Line(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     text: str = Field(default="", max_length=MAX_CHARS)
+
+    @field_validator("text")
+    @classmethod
+    def _encodable(cls, text: str) -> str:
+        try:  # a lone surrogate (JSON "\ud800") is a str that no log or page can hold
+            text.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ValueError("the text holds a character that is not Unicode text") from None
+        return text
 
 
 class Confirmation(BaseModel):
@@ -94,6 +105,8 @@ def create_app(
         lifespan=lifespan,
     )
     app.state.sessions = sessions
+    app.add_middleware(BodyLimit)
+    app.add_exception_handler(RequestValidationError, validation_error)
 
     @app.middleware("http")
     async def _security_headers(
