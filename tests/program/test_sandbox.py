@@ -491,3 +491,29 @@ def test_checked_programs_give_calls_or_faults_never_anything_else(sandbox, part
         calls = []  # the one error allowed
     assert all(isinstance(call, Call) and call.name in API for call in calls)
     assert run(sandbox, GOOD) == GOOD_CALLS
+
+
+def test_the_worker_starts_with_a_scrubbed_environment(monkeypatch):
+    import os
+    from pathlib import Path
+
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-secret-for-the-test")
+    monkeypatch.setenv("MICOBOT_LLM_API_KEY", "another-secret")
+    monkeypatch.setenv("LANG", "C.UTF-8")
+    with Sandbox() as box:
+        box.start()
+        pid = box.worker_pid
+        assert pid is not None
+        environ = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+        names = {entry.split(b"=", 1)[0].decode() for entry in environ if entry}
+        assert b"sk-secret-for-the-test" not in b"\0".join(environ)
+        assert "OPENAI_API_KEY" not in names
+        assert "MICOBOT_LLM_API_KEY" not in names
+        assert "LANG" in names  # what the worker may need is kept
+        from micobot.program.sandbox import KEPT_ENVIRONMENT
+
+        # nothing of the parent's environment but what is kept (a terminal library may
+        # setenv COLUMNS behind os.environ's back; that is not the parent's to scrub)
+        assert not (names - KEPT_ENVIRONMENT) & set(os.environ)
+        assert box.run("f(1)", {}, ["f"])[0].args == (1,)  # and it works
+    assert os.environ["OPENAI_API_KEY"] == "sk-secret-for-the-test"  # the parent's is back

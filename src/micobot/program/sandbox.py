@@ -18,6 +18,13 @@ This module is the parent's side (the timeout, restarts, the check before sendin
 check of each reply); what runs in the worker process is :mod:`micobot.program.worker`,
 which imports nothing of this module.
 
+The worker starts with a scrubbed environment: only :data:`KEPT_ENVIRONMENT` (locale, paths,
+Python's own settings) is passed on, never an API key or any other secret the parent holds
+(before, ``/proc/<worker>/environ`` showed them all). ``multiprocessing`` has no way to give
+a child its own environment, so the parent's is narrowed for the moment of the start,
+under a lock, and restored at once; a thread of the parent that reads a removed variable
+in that moment does not see it.
+
 Limits, honestly: the worker is an ordinary process, not an operating-system sandbox (no
 seccomp, no namespaces, and it runs as the parent's user); were the allow-list bypassed, a
 program could do what that user can. The allow-list keeps a program away from the
@@ -32,7 +39,7 @@ import os
 import signal
 import threading
 import weakref
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Iterator, Mapping
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
@@ -51,7 +58,50 @@ from micobot.program.plaindata import (
 )
 from micobot.program.worker import REASON_CHARS, Limits, remember, serve
 
-__all__ = ["Call", "PlainData", "ProgramFault", "ProgramRejected", "Sandbox", "check_program"]
+__all__ = [
+    "KEPT_ENVIRONMENT",
+    "Call",
+    "PlainData",
+    "ProgramFault",
+    "ProgramRejected",
+    "Sandbox",
+    "check_program",
+]
+
+KEPT_ENVIRONMENT = frozenset(
+    {
+        "PATH",
+        "HOME",
+        "TMPDIR",
+        "TZ",
+        "LANG",
+        "LANGUAGE",
+        "LC_ALL",
+        "LC_CTYPE",
+        "SYSTEMROOT",  # Windows cannot start Python without it
+        "PYTHONPATH",
+        "PYTHONHOME",
+        "PYTHONHASHSEED",
+        "PYTHONIOENCODING",
+        "PYTHONUTF8",
+        "PYTHONDONTWRITEBYTECODE",
+    }
+)
+"""The environment variables a sandbox worker is started with (when the parent has them)."""
+_ENVIRONMENT_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _scrubbed_environment() -> Iterator[None]:
+    """The parent's environment narrowed to :data:`KEPT_ENVIRONMENT` inside the block."""
+    with _ENVIRONMENT_LOCK:
+        removed = {k: v for k, v in os.environ.items() if k not in KEPT_ENVIRONMENT}
+        try:
+            for key in removed:
+                del os.environ[key]
+            yield
+        finally:
+            os.environ.update(removed)
 
 
 @dataclass(frozen=True)
@@ -329,7 +379,8 @@ class _Worker:
         )
         self.owner = os.getpid()
         try:
-            self.process.start()
+            with _scrubbed_environment():
+                self.process.start()
         except BaseException:
             self.conn.close()
             raise
