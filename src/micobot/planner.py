@@ -169,7 +169,15 @@ class MicobotPlanner:
             )
         ):
             heard = Parse(HumanAct.OTHER, sentiment=heard.sentiment)  # R-init: not taken up
-        context = Context(self.task, heard, d.pending, d.proposal, text if heard else None)
+        context = Context(
+            self.task,
+            heard,
+            d.pending,
+            d.proposal,
+            text if heard else None,
+            next_step=next_step,
+            state=state,
+        )
         p_help = self.estimator.p_help
 
         def run(program: Program) -> tuple[ConstraintSet, Plan, Decision]:

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from micobot.llm.client import MAX_ANSWER, ResponseCache
-from micobot.llm.prompts import prompt_id
+from micobot.llm.prompts import prompt_id, read_input
 from micobot.task import Task
 from tests.llm.conftest import closed_port
 from tests.llm.server import Faithful, serve
@@ -75,3 +76,26 @@ def test_a_malformed_cache_entry_is_evicted(tmp_path: Path):
         path.write_text(bad)
         assert cache.get(key) is None
         assert not path.exists()
+
+
+def test_the_meta_planner_is_given_next_step_and_the_symbolic_state(task: Task):
+    faithful = Faithful(task)
+    seen: list[dict[str, Any]] = []
+
+    def script(body):
+        if prompt_id(body["messages"]) == "metaplanner":
+            seen.append(read_input(body["messages"][-1]["content"]))
+        return faithful(body)
+
+    with serve(script) as server:
+        s = episode(task, server.base_url, p_help=1.0).summary
+    assert s["faults"] == 0
+    assert seen  # the person spoke, so the model was asked
+    for data in seen:
+        assert 1 <= data["next_step"] <= len(task.steps)
+        state = data["state"]
+        assert set(state["objects"]) == {o.name for o in task.objects}
+        assert {"robot_at", "human_at", "true"} <= set(state)
+    # the state moves with the episode: the objects are not where they started every time
+    assert len({json.dumps(d["state"], sort_keys=True) for d in seen}) > 1
+    assert len({d["next_step"] for d in seen}) > 1

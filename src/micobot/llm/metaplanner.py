@@ -13,6 +13,7 @@ said nothing needs no model: its program is the default strategy alone.
 from __future__ import annotations
 
 import re
+from typing import Any
 
 from micobot.errors import ProgramError
 from micobot.llm.client import LLMClient, Message, retry_message
@@ -20,6 +21,7 @@ from micobot.llm.prompts import prompt, task_steps
 from micobot.program.api import Program
 from micobot.program.metaplanner import Context, MetaPlanner, offline_strategy
 from micobot.task import Task
+from micobot.world import WorldState
 
 _BLOCK = re.compile(r"```(?:python|py)?[ \t]*\n(.*?)```", re.DOTALL)
 MAX_CODE = 4000
@@ -70,6 +72,8 @@ class LLMMetaPlanner:
                 "robot": [s + 1 for s in context.proposal[0]],
                 "human": [s + 1 for s in context.proposal[1]],
             },
+            "next_step": context.next_step + 1,
+            "state": None if context.state is None else symbolic_state(context.state),
         }
         messages: list[Message] = prompt("metaplanner").messages(data)
         if feedback is not None:
@@ -89,6 +93,17 @@ class LLMMetaPlanner:
             self.client.usage.invalid += 1
             self.client.forget(messages)
             raise
+
+
+def symbolic_state(state: WorldState) -> dict[str, Any]:
+    """The symbolic state as the prompt's input gives it: where each object rests, what is
+    true of which thing, and where the robot and the person stand."""
+    return {
+        "objects": dict(sorted(state.locations.items())),
+        "true": sorted(f"{entity}.{flag}" for entity, flag in state.flags),
+        "robot_at": state.robot,
+        "human_at": state.human,
+    }
 
 
 def read_program(text: str) -> Program:

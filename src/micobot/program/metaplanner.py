@@ -21,7 +21,7 @@ its exception's name.
 from __future__ import annotations
 
 from collections.abc import Callable, Collection, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from typing import Any, Protocol, TypeVar
@@ -34,6 +34,7 @@ from micobot.errors import EngineUnavailable, MicobotError, ProgramError, Progra
 from micobot.program.api import Program
 from micobot.program.sandbox import Call
 from micobot.task import Task
+from micobot.world import WorldState
 
 T = TypeVar("T")
 
@@ -53,6 +54,8 @@ class Context:
     pending: tuple[int, ...]  # steps (0-based) asked of the human, if a request is pending
     proposal: tuple[tuple[int, ...], tuple[int, ...]] | None  # the robot's pending split (R, H)
     text: str | None = None  # the words the human said (``heard`` is their parse)
+    next_step: int = 0  # the first step (0-based) not yet done
+    state: WorldState | None = None  # the symbolic state now
 
 
 class MetaPlanner(Protocol):
@@ -143,7 +146,7 @@ def run_with_recovery(
         MicobotError: when every try and the last good program fail.
     """
     feedback: str | None = None
-    quiet = Context(context.task, None, context.pending, context.proposal)
+    quiet = replace(context, heard=None, text=None)
     for attempt, ctx in enumerate([context] * 3 + [quiet] * 2):
         try:
             program = meta.write(ctx, feedback=feedback)

@@ -3,7 +3,7 @@
 # defaults to the versioned strategy in program/offline.yaml.
 # Answer: a ```python block starting "# allocation", optionally a second starting "# selection".
 id: metaplanner
-version: 3
+version: 4
 system: |
   You are the meta-planner of a household robot that shares a task with a person through
   dialog. Each turn you write a small Python program that turns what the person just said
@@ -14,7 +14,9 @@ system: |
   each a group of steps the robot talks about together); what the person just said
   ("utterance", or null for silence) and how the language understanding read it
   ("heard"); the steps the robot asked the person to do ("pending"); the robot's pending
-  offer to split a step ("proposal"); and the first step not yet done ("next_step").
+  offer to split a step ("proposal"); the first step not yet done ("next_step"); and, when
+  the planner has it, the symbolic state now ("state": where each object rests, what is
+  true of which thing, and where the robot and the person stand).
 
   Allocation code may call only these functions, with literal numbers:
   - assign(step, "H" or "R"): that agent must do the step.
