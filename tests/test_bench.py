@@ -176,8 +176,10 @@ def test_alpha_is_part_of_the_key_and_reaches_every_method(tmp_path: Path):
     # effort counts for less at alpha 1: the person is given every step (alpha 10: two)
     assert summary["pour_package (alpha 1)"]["micobot"]["human_share"] == 1.0
     assert summary["pour_package"]["micobot"]["human_share"] < 0.5
-    with pytest.raises(ValueError, match="alpha must be positive"):
+    with pytest.raises(ValueError, match=r"alpha must be in \(0, 1000\]"):
         bench.plan_sweep(["pour_package"], ["micobot"], alpha=0.0)
+    with pytest.raises(ValueError, match="alpha must be in"):  # once a traceback in run
+        bench.plan_sweep(["pour_package"], ["micobot"], alpha=1e308)
 
 
 def test_the_persons_bonus_rule_is_part_of_the_key_and_of_the_table(tmp_path: Path):

@@ -178,3 +178,10 @@ def test_rendering_onto_an_existing_file_gives_a_message_not_a_traceback(tmp_pat
     assert "Traceback" not in out.stderr, out.stderr[-600:]
     assert out.returncode == 2
     assert str(target) in " ".join(out.stderr.split())
+
+
+def test_an_absurd_alpha_is_a_clear_error_not_a_traceback():
+    out = micobot("run", "--alpha", "1e308")
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
+    assert "must be in (0, 1000]" in out.stderr

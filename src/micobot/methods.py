@@ -36,7 +36,7 @@ from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.robot import AskForHelpPolicy, MicobotPolicy
 from micobot.robotq import robot_q
 from micobot.sim.humans import HumanProfile
-from micobot.task import Step, Task
+from micobot.task import MAX_ALPHA, Step, Task
 from micobot.world import World
 
 
@@ -71,8 +71,8 @@ class RobotOptions:
     offline_meta: bool = False
 
     def __post_init__(self) -> None:
-        if self.alpha is not None and not self.alpha > 0:
-            raise ValueError(f"alpha must be positive, got {self.alpha}")
+        if self.alpha is not None and not 0 < self.alpha <= MAX_ALPHA:
+            raise ValueError(f"alpha must be in (0, {MAX_ALPHA:g}], got {self.alpha}")
         if self.fixed_p_help is not None and not 0.02 <= self.fixed_p_help <= 1.0:
             raise ValueError(f"fixed p_H must be in [0.02, 1], got {self.fixed_p_help}")
         if not 0.0 <= self.p_c <= 1.0:

@@ -39,7 +39,7 @@ from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import Bonuses, HumanProfile, Mood
 from micobot.sim.layout import GridLayout, layout_task
 from micobot.sim.runner import run_episode
-from micobot.task import Task
+from micobot.task import MAX_ALPHA, Task
 from micobot.taskfile import load_task, task_sha256
 
 EPISODES = "episodes.jsonl"
@@ -138,8 +138,8 @@ def plan_sweep(
         if m not in METHODS:
             raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
     engine = EngineChoice.from_label(engine).label()
-    if alpha is not None and not alpha > 0:
-        raise ValueError(f"alpha must be positive, got {alpha}")
+    if alpha is not None and not 0 < alpha <= MAX_ALPHA:
+        raise ValueError(f"alpha must be in (0, {MAX_ALPHA:g}], got {alpha}")
     Bonuses.parse(bonuses)
     for mood in moods:
         Mood(mood)

@@ -43,6 +43,7 @@ from micobot.dialog.acts import Speaker
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction
 from micobot.llm.client import fell_back
+from micobot.task import MAX_ALPHA
 
 
 @app.command()
@@ -150,8 +151,8 @@ def run(
     )
     if render is not None:
         check_render_target(render)
-    if alpha is not None and alpha <= 0:
-        raise typer.BadParameter("must be positive", param_hint="--alpha")
+    if alpha is not None and not 0 < alpha <= MAX_ALPHA:
+        raise typer.BadParameter(f"must be in (0, {MAX_ALPHA:g}]", param_hint="--alpha")
     try:
         layout = layout_task(the_task)
     except MicobotError as exc:
