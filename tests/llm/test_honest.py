@@ -96,3 +96,12 @@ def test_the_tables_never_put_a_fallen_back_episode_under_the_method():
     rows = summarise(records)["t"]
     assert rows["micobot@llm"]["episodes"] == 1
     assert rows["micobot@llm (fell back)"]["episodes"] == 1
+
+
+def test_chat_on_a_dead_server_stops_before_the_person_types(tmp_path: Path):
+    url = closed_port()
+    out = micobot(
+        "chat", "--engine", "llm", "--llm-base-url", url, "--log", str(tmp_path / "c.jsonl")
+    )
+    assert out.returncode == 2
+    assert url in out.stderr

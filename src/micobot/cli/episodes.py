@@ -365,7 +365,7 @@ def chat(
         llm_timeout,
         llm_cache,
     )
-    engines = engines_from_flags(flags)
+    engines = engines_from_flags(flags, allow_fallback=False)  # a person is about to type
     options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None)
     try:
         layout = layout_task(the_task)
