@@ -12,17 +12,28 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from micobot.agent import Agent
-from micobot.allocation import MAX_DP_CELLS, AllocationProblem, dp_cells, solve_dp, solve_relaxed
+from micobot.allocation import (
+    MAX_DP_CELLS,
+    AllocationProblem,
+    Allocator,
+    dp_cells,
+    solve_dp,
+    solve_relaxed,
+)
 from micobot.constraints import Assign, AtMost, Constraint, compile_constraints
-from micobot.errors import AllocationTooLarge, ProgramError
+from micobot.errors import AllocationTooLarge, MicobotError, ProgramError
 from micobot.program.api import ALLOCATION_API, Program, constraints_from_calls
 from micobot.program.metaplanner import Context, OfflineMetaPlanner
-from micobot.program.sandbox import Sandbox
+from micobot.program.sandbox import Call, Sandbox
+from micobot.qfunctions import HumanQ, PriorRobotQ
 from micobot.robot import MicobotPolicy
 from micobot.sim import Collaboration, HumanProfile, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import load_task
+from micobot.world import World
 
 DINNER = load_task("serve_dinner")
 PAIRS = list(itertools.combinations(range(1, len(DINNER.steps) + 1), 2))
@@ -123,3 +134,50 @@ def test_relaxation_has_a_work_budget_over_all_its_attempts():
         solve_relaxed(problem, limits, max_cells=5 * dp_cells(problem, compiled))
     _, relaxed = solve_relaxed(problem, limits)
     assert relaxed
+
+
+_VALUES = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(10**40), max_value=10**40)
+    | st.builds(pow, st.just(10), st.sampled_from([19, 400, 5000, 16384]))  # huge, lazily
+    | st.sampled_from([0, 1, 5, 37, 38])
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=8)
+    | st.sampled_from(["H", "R", "h", "robot"]),
+    lambda inner: (
+        st.lists(inner, max_size=6) | st.dictionaries(st.text(max_size=3), inner, max_size=3)
+    ),
+    max_leaves=12,
+)
+_CALLS = st.lists(
+    st.builds(
+        Call,
+        st.sampled_from([*ALLOCATION_API, "ask", "nope"]),
+        st.lists(_VALUES, max_size=4).map(tuple),
+    ),
+    max_size=60,
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(calls=_CALLS)
+def test_any_calls_are_constraints_or_a_program_error_and_the_solver_copes(calls):
+    try:
+        constraints, _ = constraints_from_calls(calls, DINNER, 0)
+    except ProgramError as exc:
+        message = str(exc)
+    else:
+        message = ""
+    if message:
+        assert len(message) < 1000
+        return
+    world = World(DINNER)
+    allocator = Allocator(world, PriorRobotQ(world), HumanQ(world))
+    try:
+        plan = allocator.allocate(
+            world.initial_state(), alpha=10.0, p_help=0.5, constraints=constraints
+        )
+    except MicobotError:
+        return
+    assert len(plan.allocation) == len(DINNER.steps)
