@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.robot import AskForHelpPolicy, MicobotPolicy
 from micobot.robotq import robot_q
 from micobot.sim.humans import HumanProfile
-from micobot.task import Step, Task
+from micobot.task import MAX_ALPHA, Step, Task
 from micobot.world import World
 
 
@@ -47,6 +48,8 @@ class RobotOptions:
     Attributes:
         alpha: The human-effort factor (the task's when ``None``).
         qr: The robot's Q-function (:func:`micobot.robotq.robot_q`'s spec).
+        rl_policy: The RL baseline's policy: ``default`` (the one shipped with a built-in
+            task) or the folder of one from ``micobot train-rl``.
         hierarchy: Talk about abstract steps.
         initiative: Who may take the initiative.
         fixed_p_help: Hold p_H at this value (the "w/o p_H" ablation).
@@ -61,6 +64,7 @@ class RobotOptions:
 
     alpha: float | None = None
     qr: str = "default"
+    rl_policy: str = "default"
     hierarchy: bool = True
     initiative: Initiative = Initiative.MIXED
     fixed_p_help: float | None = None
@@ -70,8 +74,8 @@ class RobotOptions:
     robot: PhysicalExecutor | None = None
 
     def __post_init__(self) -> None:
-        if self.alpha is not None and not self.alpha > 0:
-            raise ValueError(f"alpha must be positive, got {self.alpha}")
+        if self.alpha is not None and not 0 < self.alpha <= MAX_ALPHA:
+            raise ValueError(f"alpha must be in (0, {MAX_ALPHA:g}], got {self.alpha}")
         if self.fixed_p_help is not None and not 0.02 <= self.fixed_p_help <= 1.0:
             raise ValueError(f"fixed p_H must be in [0.02, 1], got {self.fixed_p_help}")
         if not 0.0 <= self.p_c <= 1.0:
@@ -204,9 +208,11 @@ def _b2(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | None]:
 
 
 def _rl(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | None]:
-    from micobot.rl import RLPolicy
+    from micobot.rl import RLPolicy, load_actor
 
-    return RLPolicy(b.task), b.profile, None
+    spec = b.options.rl_policy
+    actor = None if spec == "default" else load_actor(Path(spec), b.task)
+    return RLPolicy(b.task, actor), b.profile, None
 
 
 METHODS: Mapping[str, Method] = {

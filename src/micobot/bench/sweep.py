@@ -13,6 +13,7 @@ reference (``micobot.bench.sweep.run_job``).
 from __future__ import annotations
 
 import json
+import os
 import zlib
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -24,19 +25,22 @@ from typing import Any
 
 import numpy as np
 
+from micobot.bench.folder import SweepLock, code_version, models_sha256, record_run
 from micobot.bench.metrics import record_label
 from micobot.engines import EngineChoice, Engines
 from micobot.errors import MicobotError
+from micobot.llm.client import fell_back
 from micobot.llm.settings import LLMSettings
 from micobot.methods import METHODS, NEEDS_LLM, RobotOptions, Setup, build
 from micobot.people.zoo import LEGACY, check_families, family_label, family_sha256, make_person
+from micobot.processes import die_with_parent
 from micobot.robot import MicobotPolicy
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import Bonuses, HumanProfile, Mood
 from micobot.sim.layout import GridLayout, layout_task
 from micobot.sim.runner import EpisodeResult, run_episode
-from micobot.task import Task
-from micobot.taskfile import load_task
+from micobot.task import MAX_ALPHA, Task
+from micobot.taskfile import load_task, task_sha256
 
 EPISODES = "episodes.jsonl"
 SEED_SETS = ("dev", "test")
@@ -60,6 +64,14 @@ class Job:
     bonuses: str = "add"  # how the legacy person combines its negotiation bonuses
     people: str = "calibrated"  # the family of simulated people (micobot.people.zoo)
     seeds: str = "dev"  # dev (tune on these) or test (report on these)
+    qr: str = "default"  # the robot's Q_R (micobot.robotq.robot_q's spec)
+    rl_policy: str = "default"  # the RL baseline's policy folder
+    # what the episode was made of: a change to any of these is another episode
+    task_sha256: str = ""  # micobot.taskfile.task_sha256 of the task as loaded
+    person: str = ""  # the family's name@version
+    person_sha256: str | None = None  # the family's profile file
+    models_sha256: str = ""  # of the trained models given by --qr / --rl-policy, if any
+    code: str = ""  # micobot's version
 
     @property
     def seed(self) -> int:
@@ -81,7 +93,13 @@ class Job:
             task += f"@people={self.people}"
         if self.seeds != "dev":
             task += f"@seeds={self.seeds}"
-        return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}"
+        made_of = f"#task={self.task_sha256[:16]}|person={self.person}:"
+        made_of += f"{(self.person_sha256 or '')[:12]}|code={self.code}"
+        if self.qr == "prior":
+            made_of += "|qr=prior"
+        if self.models_sha256:
+            made_of += f"|models={self.models_sha256[:16]}"
+        return f"{task}|{method}|{self.mood}|{self.p_help:g}|{self.trial}|{self.seed}{made_of}"
 
     @property
     def needs_llm(self) -> bool:
@@ -101,12 +119,17 @@ def plan_sweep(
     bonuses: str = "add",
     people: Sequence[str] = ("calibrated",),
     seeds: str = "dev",
+    qr: str = "default",
+    rl_policy: str = "default",
 ) -> list[Job]:
-    """Every job of the sweep, in a fixed order.
+    """Every job of the sweep, in a fixed order. Each job carries the content hash of its
+    task and person, micobot's version and the hash of any model given, so that a rerun
+    after any of them changed plays new episodes instead of reporting the old ones.
 
     Raises:
         ValueError: naming an unknown method, mood, family or seed set, or a p_help
             outside [0, 1].
+        MicobotError: when a task cannot be loaded.
     """
     check_families(list(people))
     if seeds not in SEED_SETS:
@@ -115,14 +138,18 @@ def plan_sweep(
         if m not in METHODS:
             raise ValueError(f"unknown method '{m}': use {', '.join(METHODS)}")
     engine = EngineChoice.from_label(engine).label()
-    if alpha is not None and not alpha > 0:
-        raise ValueError(f"alpha must be positive, got {alpha}")
+    if alpha is not None and not 0 < alpha <= MAX_ALPHA:
+        raise ValueError(f"alpha must be in (0, {MAX_ALPHA:g}], got {alpha}")
     Bonuses.parse(bonuses)
     for mood in moods:
         Mood(mood)
     for p in p_helps:
         if not 0.0 <= p <= 1.0:
             raise ValueError(f"p_help must be in [0, 1], got {p}")
+    hashes = {t: task_sha256(load_task(t)) for t in tasks}
+    persons = {f: (family_label(f), family_sha256(f)) for f in people}
+    given = [Path(m) for m in (qr, rl_policy) if m not in ("default", "prior")]
+    models = models_sha256(given) if given else ""
     return [
         Job(
             t,
@@ -137,6 +164,13 @@ def plan_sweep(
             bonuses=bonuses,
             people=family,
             seeds=seeds,
+            qr=qr,
+            rl_policy=rl_policy,
+            task_sha256=hashes[t],
+            person=persons[family][0],
+            person_sha256=persons[family][1],
+            models_sha256=models,
+            code=code_version(),
         )
         for family in people
         for t in tasks
@@ -148,17 +182,12 @@ def plan_sweep(
 
 
 def done_keys(folder: Path) -> set[str]:
-    """The keys of the episodes already in ``folder``'s log (a torn last line is ignored)."""
-    path = folder / EPISODES
-    if not path.is_file():
-        return set()
-    keys = set()
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            keys.add(json.loads(line)["key"])
-        except (json.JSONDecodeError, KeyError, TypeError):
-            continue
-    return keys
+    """The keys of the episodes already in ``folder``'s log (a torn last line is ignored).
+
+    An episode in which a language part fell back is not done: a rerun, with the server
+    up, plays it again (and :func:`load_records` keeps the newer record of a key).
+    """
+    return {str(r["key"]) for r in load_records(folder) if not fell_back(r.get("summary", {}))}
 
 
 @cache
@@ -212,7 +241,9 @@ def play(job: Job, settings: LLMSettings | None = None) -> tuple[EpisodeResult, 
         bonuses=Bonuses(job.bonuses),
     )
     engines = _engines(job.engine, settings if job.needs_llm else None)
-    options = RobotOptions(p_c=job.p_c if job.p_c is not None else 0.5)
+    options = RobotOptions(
+        p_c=job.p_c if job.p_c is not None else 0.5, qr=job.qr, rl_policy=job.rl_policy
+    )
     setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
     human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
@@ -228,6 +259,7 @@ def run_sweep(
     backend: str = "local",
     on_done: Callable[[dict[str, Any]], None] | None = None,
     settings: LLMSettings | None = None,
+    manifest: dict[str, Any] | None = None,
 ) -> int:
     """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
 
@@ -236,11 +268,33 @@ def run_sweep(
     or starts one on this machine with ``workers`` CPUs). ``settings`` are the language
     model's, for the ``llm`` method and LLM engines; their response cache is in
     ``folder/llm-cache`` unless they name one, so a rerun is reproducible and free.
+    ``manifest`` (what the front end knows of the run: its command and settings) is
+    added to ``folder/manifest.json`` with the versions and hashes of what the jobs use.
+
+    The folder has one writer at a time (:class:`~micobot.bench.folder.SweepLock`), and
+    worker processes end when this process does, even when it is killed.
 
     Returns:
         How many episodes were run.
+
+    Raises:
+        SweepLocked: when another process is writing ``folder``.
     """
     folder.mkdir(parents=True, exist_ok=True)
+    jobs = list(jobs)
+    with SweepLock(folder):
+        record_run(folder, jobs, manifest or {}, settings)
+        return _run_sweep(jobs, folder, workers, backend, on_done, settings)
+
+
+def _run_sweep(
+    jobs: Iterable[Job],
+    folder: Path,
+    workers: int,
+    backend: str,
+    on_done: Callable[[dict[str, Any]], None] | None,
+    settings: LLMSettings | None,
+) -> int:
     if settings is not None and settings.cache_dir is None:
         settings = settings.model_copy(update={"cache_dir": folder / "llm-cache"})
     done = done_keys(folder)
@@ -269,7 +323,9 @@ def run_sweep(
                 for job in batch:
                     keep(run_job(job, settings))
             else:
-                with ProcessPoolExecutor(workers) as pool:
+                with ProcessPoolExecutor(
+                    workers, initializer=die_with_parent, initargs=(os.getpid(),)
+                ) as pool:
                     futures = [pool.submit(run_job, j, settings) for j in batch]
                     for future in as_completed(futures):
                         keep(future.result())
@@ -309,12 +365,19 @@ def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
-    """The records in ``folder``'s log, in the order written (lines that are not JSON skipped)."""
+    """The records in ``folder``'s log, one per key: the last one written of each key, in
+    the order first written (lines that are not JSON records with a key are skipped).
+
+    A key written twice (a resumed fall-back, or a log two writers appended to before the
+    sweep lock existed) counts once, so duplicates never weigh in the tables.
+    """
     path = folder / EPISODES
-    records = []
+    records: dict[str, dict[str, Any]] = {}
     for line in path.read_text(encoding="utf-8").splitlines() if path.is_file() else []:
         try:
-            records.append(json.loads(line))
+            record = json.loads(line)
         except json.JSONDecodeError:
             continue
-    return records
+        if isinstance(record, dict) and isinstance(record.get("key"), str):
+            records[record["key"]] = record  # a dict keeps the first position of a key
+    return list(records.values())

@@ -11,6 +11,7 @@ import typer
 from rich.markup import escape
 
 from micobot.cli.common import (
+    AllowFallbackOption,
     EngineFlags,
     EngineOption,
     EstimatorOption,
@@ -24,6 +25,7 @@ from micobot.cli.common import (
     NlgOption,
     NluOption,
     QrOption,
+    RlPolicyOption,
     TaskOption,
     app,
     ask_operator,
@@ -55,8 +57,10 @@ from micobot.dialog.acts import Speaker
 from micobot.engines import Engine
 from micobot.errors import MicobotError
 from micobot.interaction import Event, EventKind, Observation, RobotAction, Termination
+from micobot.llm.client import fell_back
 from micobot.planner import Initiative
 from micobot.sim.humans import Mood
+from micobot.task import MAX_ALPHA
 
 
 @app.command()
@@ -115,6 +119,7 @@ def run(
         ),
     ] = False,
     qr: QrOption = "default",
+    rl_policy: RlPolicyOption = "default",
     engine: EngineOption = Engine.OFFLINE,
     meta_planner: MetaOption = None,
     nlu: NluOption = None,
@@ -126,6 +131,7 @@ def run(
     llm_model: LlmModelOption = None,
     llm_timeout: LlmTimeoutOption = None,
     llm_cache: LlmCacheOption = None,
+    allow_fallback: AllowFallbackOption = False,
     log: Annotated[
         Path | None, typer.Option(help="Append the episode's JSONL log to this file.")
     ] = None,
@@ -159,8 +165,8 @@ def run(
     )
     if render is not None:
         check_render_target(render)
-    if alpha is not None and alpha <= 0:
-        raise typer.BadParameter("must be positive", param_hint="--alpha")
+    if alpha is not None and not 0 < alpha <= MAX_ALPHA:
+        raise typer.BadParameter(f"must be in (0, {MAX_ALPHA:g}]", param_hint="--alpha")
     try:
         layout = layout_task(the_task)
     except MicobotError as exc:
@@ -180,7 +186,9 @@ def run(
         llm_timeout,
         llm_cache,
     )
-    engines = engines_from_flags(flags, need_llm=METHODS[method].needs_llm)
+    engines = engines_from_flags(
+        flags, need_llm=METHODS[method].needs_llm, allow_fallback=allow_fallback
+    )
     if fixed_p_help is not None and not 0.02 <= fixed_p_help <= 1.0:
         raise typer.BadParameter("must be in [0.02, 1]", param_hint="--fixed-p-help")
     recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
@@ -188,6 +196,7 @@ def run(
     options = RobotOptions(
         alpha=alpha,
         qr=qr,
+        rl_policy=rl_policy,
         hierarchy=hierarchy,
         initiative=initiative,
         fixed_p_help=fixed_p_help,
@@ -235,10 +244,29 @@ def run(
     if render is not None:
         save_frames(frames, render)
     summary = dict(result.summary)
+    # an episode with no answer from the model at all is the offline engine's, not this one
+    all_fell_back = (
+        engines.settings is not None
+        and fell_back(summary)
+        and not summary.get("llm_calls")
+        and not summary.get("llm_cached")
+    )
     if as_json:
         summary["dialog"] = result.dialog()
         typer.echo(json.dumps(summary))
-        return
+    else:
+        _print_outcome(summary)
+    if all_fell_back and not allow_fallback:
+        err_console.print(
+            "[bold red]error:[/] the language model answered nothing in this episode: every "
+            "LLM part fell back to the offline engine (see the fall-backs above). Fix the "
+            "server, or pass --allow-fallback to accept that.",
+            soft_wrap=True,
+        )
+        raise typer.Exit(3)
+
+
+def _print_outcome(summary: dict[str, Any]) -> None:
     ending = Termination(summary["termination"])
     outcome = "[green]success[/]" if summary["success"] else f"[red]ended, {ending.words}[/]"
     console.print(
@@ -363,7 +391,7 @@ def chat(
         llm_timeout,
         llm_cache,
     )
-    engines = engines_from_flags(flags)
+    engines = engines_from_flags(flags, allow_fallback=False)  # a person is about to type
     recorder = open_mcap(mcap, the_task, method=method, robot=robot) if mcap else None
     remote = connect_robot(robot, the_task, robot_deadline, recorder) if robot else None
     options = RobotOptions(qr=qr, confirm=ask_operator if confirm_physical else None, robot=remote)

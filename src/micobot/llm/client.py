@@ -2,11 +2,16 @@
 
 One :class:`LLMClient` talks to one OpenAI-compatible server. It sends every request with
 an explicit timeout and ``max_tokens``; the ``openai`` client retries connection errors,
-timeouts, HTTP 429 and 5xx with exponential backoff. Each successful answer is stored in
+timeouts, HTTP 429 and 5xx with exponential backoff. Its timeout only bounds silence, so
+each question also has a wall-clock deadline (``LLMSettings.deadline_s``): the request
+runs in a helper thread, and past the deadline the client gives up on it, counts a
+failure and closes that connection pool (the helper thread then ends at the server's
+next byte, or at the inactivity timeout). Each successful answer is stored in
 an on-disk :class:`ResponseCache` keyed by the full request, so a rerun makes no requests
 and gives the same episode. After ``breaker_after`` failed requests in a row the client
 stops calling the server for a while and raises :class:`EngineUnavailable` at once, so the
-parts fall back to the offline engine without waiting on a dead server every turn.
+parts fall back to the offline engine without waiting on a dead server every turn; the
+breaker's state lasts across episodes (a new episode zeroes the usage only).
 
 :meth:`LLMClient.ask` asks a question whose answer must pass a parser: an invalid answer
 is shown back to the model with the parser's reason, up to ``tries`` times. :class:`Usage`
@@ -15,11 +20,13 @@ counts calls, tokens, seconds, faults and fall-backs, per episode.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import re
 import tempfile
+import threading
 import time
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
@@ -41,6 +48,7 @@ __all__ = [
     "MalformedResponse",
     "ResponseCache",
     "Usage",
+    "fell_back",
 ]
 
 
@@ -85,6 +93,7 @@ class Usage:
 
     def summary(self) -> dict[str, object]:
         return {
+            "llm_fell_back": bool(self.fallbacks),
             "llm_calls": self.calls,
             "llm_cached": self.cached,
             "llm_tokens": self.tokens,
@@ -94,6 +103,12 @@ class Usage:
             "llm_fallbacks": dict(sorted(self.fallbacks.items())),
             "llm_messages": list(self.messages[-5:]),
         }
+
+
+def fell_back(summary: Mapping[str, Any]) -> bool:
+    """Whether any language part of an episode (its summary) used the offline engine in
+    its place."""
+    return bool(summary.get("llm_fell_back") or summary.get("llm_fallbacks"))
 
 
 class ResponseCache:
@@ -116,11 +131,37 @@ class ResponseCache:
         return self.folder / key[:2] / f"{key}.json"
 
     def get(self, key: str) -> dict[str, Any] | None:
+        """The stored answer, or ``None``. An entry that is not a record micobot writes (a
+        text of at most :data:`MAX_ANSWER` characters, a whole number of tokens) is evicted:
+        the cache is read as untrusted as the server."""
+        path = self._path(key)
         try:
-            data = json.loads(self._path(key).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+            raw = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
             return None
-        return data if isinstance(data, dict) and isinstance(data.get("text"), str) else None
+        except (OSError, ValueError):
+            self.evict(key)
+            return None
+        try:
+            data = json.loads(raw)
+        except (ValueError, RecursionError):
+            data = None
+        valid = (
+            isinstance(data, dict)
+            and isinstance(data.get("text"), str)
+            and len(data["text"]) <= MAX_ANSWER
+            and type(data.get("tokens", 0)) is int
+        )
+        if not valid:
+            self.evict(key)
+            return None
+        assert isinstance(data, dict)
+        return data
+
+    def evict(self, key: str) -> None:
+        """Forget one answer (it was malformed, or what it said faulted downstream)."""
+        with contextlib.suppress(OSError):
+            self._path(key).unlink(missing_ok=True)
 
     def put(self, key: str, request: Mapping[str, Any], text: str, tokens: int) -> None:
         path = self._path(key)
@@ -153,20 +194,76 @@ class LLMClient:
         cache: ResponseCache | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        import openai
-
         self.settings = settings
         self.cache = cache or (ResponseCache(settings.cache_dir) if settings.cache_dir else None)
         self.usage = Usage()
-        self._openai = openai.OpenAI(
-            base_url=settings.base_url,
-            api_key=settings.api_key,
-            timeout=settings.timeout_s,
-            max_retries=settings.max_retries,
-        )
+        self._openai = self._new_openai()
         self._clock = clock
         self._failed_in_a_row = 0
         self._open_until = float("-inf")
+        self._asked: dict[str, list[Message]] = {}
+
+    def _new_openai(self) -> Any:
+        import openai
+
+        s = self.settings
+        return openai.OpenAI(
+            base_url=s.base_url, api_key=s.api_key, timeout=s.timeout_s, max_retries=s.max_retries
+        )
+
+    def _create(self, body: Mapping[str, Any]) -> Any:
+        """``chat.completions.create`` within the wall-clock deadline.
+
+        Raises:
+            DeadlinePassed: when no whole answer came within the deadline.
+        """
+        return self._within_deadline(lambda client: client.chat.completions.create(**body))
+
+    def _within_deadline(self, ask: Callable[[Any], T]) -> T:
+        deadline = self.settings.request_deadline_s
+        client, done = self._openai, threading.Event()
+        answers: list[T] = []
+        errors: list[BaseException] = []
+
+        def call() -> None:
+            try:
+                answers.append(ask(client))
+            except BaseException as exc:  # handed to the caller's thread
+                errors.append(exc)
+            finally:
+                done.set()
+
+        threading.Thread(target=call, name="micobot-llm-request", daemon=True).start()
+        if not done.wait(deadline):
+            # give the stuck request up: a fresh pool for the next one, and this one's
+            # connections closed (off this thread, which must not wait on it)
+            self._openai = self._new_openai()
+            threading.Thread(target=client.close, name="micobot-llm-close", daemon=True).start()
+            raise DeadlinePassed(f"no whole answer within the {deadline:g} s deadline")
+        if errors:
+            raise errors[0]
+        return answers[0]
+
+    def check(self) -> None:
+        """Make sure the server can be reached before a run relies on it: one ``GET
+        /models`` within the deadline. Any HTTP answer will do (some servers do not list
+        their models); a refused connection, a timeout or the deadline will not.
+
+        Raises:
+            EngineUnavailable: naming the address and what to do.
+        """
+        import openai
+
+        try:
+            self._within_deadline(lambda client: client.models.list())
+        except openai.APIStatusError:
+            return
+        except Exception as exc:  # whatever stood in the way, the message says it
+            raise EngineUnavailable(
+                f"the LLM server at {self.settings.base_url} cannot be used "
+                f"({_describe(exc)}): start it or give --llm-base-url, or use "
+                "--engine offline"
+            ) from None
 
     def request(self, messages: Sequence[Message]) -> dict[str, Any]:
         """The request body for ``messages``: also the cache key."""
@@ -188,6 +285,7 @@ class LLMClient:
             EngineUnavailable: the server failed (after the client's retries) or the
                 breaker is open.
         """
+        self._asked[part] = list(messages)
         body = self.request(messages)
         key = ResponseCache.key(body) if self.cache is not None else ""
         if self.cache is not None and (hit := self.cache.get(key)) is not None:
@@ -198,7 +296,7 @@ class LLMClient:
             raise EngineUnavailable(f"{part}: the LLM server failed repeatedly; not calling it")
         start = time.perf_counter()
         try:
-            response = self._openai.chat.completions.create(**body)
+            response = self._create(body)
             text, tokens = _read_response(response)
         except Exception as exc:  # whatever a server sends (or fails to), never fatal
             self.usage.seconds += time.perf_counter() - start
@@ -220,12 +318,28 @@ class LLMClient:
                 self.usage.note(f"cache: cannot write {self.cache.folder} ({exc.strerror})")
         return text
 
+    def forget(self, messages: Sequence[Message]) -> None:
+        """Evict the cached answer to ``messages``: what it said could not be used (a
+        program that faulted), so a rerun asks the server again rather than replaying it."""
+        if self.cache is not None:
+            self.cache.evict(ResponseCache.key(self.request(messages)))
+
+    def forget_last(self, part: str) -> None:
+        """Evict the cached answer to ``part``'s latest question (see :meth:`forget`)."""
+        messages = self._asked.pop(part, None)
+        if messages is not None:
+            self.forget(messages)
+
     def reset(self) -> None:
-        """Start an episode: zero the usage and close the breaker, so that one episode's
-        outage does not decide the next one's fall-backs."""
+        """Start an episode: zero the usage. The breaker is left as it is: a server that
+        failed in the last episode is not waited on again for each new one (episodes that
+        fell back are marked as such in their summaries)."""
         self.usage.reset()
-        self._failed_in_a_row = 0
-        self._open_until = float("-inf")
+
+    @property
+    def breaker_open(self) -> bool:
+        """Whether the breaker is open now (the server is not being called)."""
+        return self._clock() < self._open_until
 
     def summary(self) -> dict[str, object]:
         return self.usage.summary()
@@ -260,6 +374,10 @@ class LLMClient:
                     {"role": "user", "content": retry_message(reason)},
                 ]
         raise LanguageModelError(f"{part}: no valid answer in {attempts} tries (last: {reason})")
+
+
+class DeadlinePassed(Exception):
+    """A request outlived its wall-clock deadline (internal: it becomes a failure)."""
 
 
 def retry_message(reason: str) -> str:
@@ -313,6 +431,8 @@ def _describe(exc: Exception) -> str:
     name = type(exc).__name__
     if isinstance(exc, MalformedResponse):
         return f"the server's answer is malformed: {exc}"
+    if isinstance(exc, DeadlinePassed):
+        return f"the server sent {exc}"
     if "Timeout" in name:
         return "the server did not answer within the timeout"
     if "Connection" in name:
