@@ -128,10 +128,15 @@ def task_sha256(task: Task) -> str:
 _NOT_THE_WORLD = {"alpha", "version", "title", "description", "notes"}
 
 
+_GRAMMAR = {"plural"}  # how a thing's name is spoken, not what it is
+
+
 def world_sha256(task: Task) -> str:
     """The SHA-256 of what a trained model learned from: the task's content but for its
-    human-effort factor, version and prose (an alpha variant keeps its models)."""
-    data = task.model_dump_json(exclude=_NOT_THE_WORLD)
+    human-effort factor, version, prose and grammar (an alpha variant keeps its models)."""
+    exclude: dict[str, Any] = dict.fromkeys(_NOT_THE_WORLD, True)
+    exclude |= {group: {"__all__": _GRAMMAR} for group in ("objects", "furniture")}
+    data = task.model_dump_json(exclude=exclude)
     return hashlib.sha256(data.encode("utf-8")).hexdigest()
 
 
