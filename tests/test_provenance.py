@@ -122,7 +122,9 @@ def test_how_a_thing_is_spoken_does_not_change_the_world_a_model_learned():
     """``plural:`` is grammar for the robot's words; the Q_R it was trained with still fits."""
     same = parse_task(ORIGINAL)
     spoken = parse_task(ORIGINAL.replace("{name: scissors,", "{name: scissors, plural: true,", 1))
-    assert spoken.object_named("scissors").plural is True
+    scissors = spoken.object_named("scissors")
+    assert scissors is not None
+    assert scissors.plural is True
     assert task_sha256(spoken) != task_sha256(same)  # another task for a sweep's key
     assert world_sha256(spoken) == world_sha256(same)
     assert isinstance(robot_q(World(spoken)), LearnedRobotQ)
