@@ -80,7 +80,11 @@ _INTERRUPTED = re.compile(r"(?<=[a-z])[\u2014\u2013]+\s*|(?<=[a-z])\s?--\s*")  #
 _PAUSE = re.compile(r"\s+[\u2014\u2013-]+\s+")  # "Wait — ok, yes"
 # Run-on lines ("ill do the paper u do the car"): a new clause starts at a new subject,
 # unless the word before it asks ("could you"), joins or governs it ("thank you", "if you").
-_NEW_SUBJECT = re.compile(r"\s(?=(?:you|i'll|i will|i am going to|i can|let me)\b)")
+_NEW_SUBJECT = re.compile(
+    r"\s(?=(?:you (?:do|get|grab|bring|take|pour|fetch|fold|wrap|put|open|cut|find|go|can|"
+    r"could|should|will|handle|carry|pick|tie|swap|switch|fit|make|finish)|you'll|i'll|i will|"
+    r"i am going to|i can|let me)\b)"
+)
 _NOT_A_BOUNDARY = frozenset(
     "can could would will shall should do does did thank thanks if when that as so and but or "
     "than then because while once after before unless until whether are were have has had "
