@@ -13,7 +13,7 @@ import pexpect
 import pytest
 
 from micobot.agent import Agent
-from micobot.interaction import TurnReport
+from micobot.interaction import Termination, TurnReport
 from micobot.person import QuitChat, StepState, TerminalHuman, plan_progress, plan_tree
 from micobot.program.sandbox import Sandbox
 from micobot.robot import MicobotPolicy
@@ -246,7 +246,7 @@ def test_a_player_who_refuses_every_request_ends_on_refused_twice_with_nothing_d
         child.sendline(next(refusals, "Not happening.") if asked else "")
     output = child.before or ""
     child.close()
-    assert "human_refused_twice" in output
+    assert Termination.HUMAN_REFUSED_TWICE.words in output  # the ending, in words
     summary = [json.loads(line) for line in log.read_text().splitlines()][-1]["summary"]
     assert summary["termination"] == "human_refused_twice"
     assert summary["human_steps"] == 0

@@ -446,3 +446,44 @@ def test_a_robot_that_keeps_failing_asks_for_help_instead_of_retrying_blindly(sa
     else:
         assert failures_in_a_row(result) >= 6
         assert policy.experience is None
+
+
+def test_every_part_of_a_compound_proposal_gets_its_reply():
+    """ "You bring the bowl, open the package, and I'll bring the scissors": the robot takes
+    the bowl, says it cannot open the package, and thanks the person for the scissors, in
+    one line (before, it answered only the part it could not do)."""
+    from micobot.dialog.phrasing import TemplateGeneration
+    from micobot.executors import VerbalExecutor
+    from micobot.interaction import Move
+    from micobot.world import World
+
+    task, planner = planner_of()
+    state = World(task).initial_state()
+    said = "You bring the bowl and open the package, and I'll bring the scissors."
+    decision = planner.turn(said, state, 0, None)
+    assert planner.record is not None
+    heard = planner.record.heard
+    assert heard is not None
+    assert heard.act.value == "propose_split"
+    assert [p.move for p in decision.parts] == [Move.ACCEPT, Move.REJECT, Move.ACCEPT]
+    assert decision.robot_steps == (0,)  # the bowl, taken on
+    assert decision.human_steps == (3,)  # the cut, refused
+    action = VerbalExecutor(TemplateGeneration(task)).execute(decision, 0, np.random.default_rng(0))
+    assert action.utterance is not None
+    text = action.utterance.text.lower()
+    assert "bowl" in text
+    assert "open the package" in text
+    assert "thank" in text
+
+
+def test_only_respond_may_be_called_once_per_part():
+    from micobot.errors import ProgramError
+    from micobot.program.api import decision_from_calls
+    from micobot.program.sandbox import Call
+
+    task = load_task("pour_package")
+    both = decision_from_calls([Call("respond", (True, [1])), Call("respond", (False, [4]))], task)
+    assert both.robot_steps == (0,)
+    assert both.human_steps == (3,)
+    with pytest.raises(ProgramError, match="exactly one"):
+        decision_from_calls([Call("ask", ([1],)), Call("respond", (True, [1]))], task)

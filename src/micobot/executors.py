@@ -226,5 +226,9 @@ class VerbalExecutor:
         if move is Move.WAIT:
             return RobotAction.wait()
         robot, human = decision.robot_steps, decision.human_steps
-        text = self.generation.line(move, robot, human, rng, dialog=dialog)
+        parts = decision.parts or (decision,)
+        text = " ".join(
+            self.generation.line(p.move, p.robot_steps, p.human_steps, rng, dialog=dialog)
+            for p in parts
+        )
         return RobotAction.say(move, text, robot_steps=robot, human_steps=human)

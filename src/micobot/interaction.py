@@ -192,6 +192,7 @@ _ENDINGS = {
     Termination.INFEASIBLE_TWICE: "the robot was twice in a row given a step it cannot do",
     Termination.HUMAN_REFUSED_TWICE: "the person twice refused a step the robot cannot do",
     Termination.MAX_STEPS: "the step budget ran out (4 environment steps per plan step)",
+    Termination.ROBOT_LOST: "the robot's driver stopped answering",
 }
 
 

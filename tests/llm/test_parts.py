@@ -190,7 +190,9 @@ def test_a_faulty_program_is_requeried_with_the_reason_then_the_offline_one_runs
     assert p.faults.faults == 5
     assert client.usage.fallbacks == {"meta": 1}
     assert "fell back to the offline meta-planner" in p.faults.messages[-1]
-    assert decision.move in (Move.DO_NEXT, Move.ASK)
+    # the offline program's choice: "I'll do it" with nothing asked offers the step at hand,
+    # which it takes up (thanks), or it acts or asks
+    assert decision.move in (Move.DO_NEXT, Move.ASK, Move.ACCEPT)
 
 
 def test_a_dead_server_skips_the_requeries(task: Task):

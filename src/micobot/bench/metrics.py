@@ -179,6 +179,7 @@ def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             (int(x.get("most_repeats_in_a_row") or 0) for x in s), default=0
         ),
         "name_switches": mean("name_switches"),
+        "unanswered_parts": mean("unanswered_parts"),
         "llm_calls": mean("llm_calls"),
         "llm_tokens": mean("llm_tokens"),
         "p_help_mae": float(np.mean(errors)) if errors else None,

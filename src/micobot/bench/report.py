@@ -60,8 +60,8 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
         "| method | success % per s of human effort | help requests | initial acceptance | "
         "after negotiation | R-initiated | H-initiated | initiative shifts | p_H MAE | "
         "p_H MAE vs acceptance so far | faults | repeated requests | most repeats in a row | "
-        "name switches |",
-        "|---|" + "---:|" * 13,
+        "name switches | unanswered parts |",
+        "|---|" + "---:|" * 14,
     ]
     for name, m in methods.items():
         cells = [
@@ -78,6 +78,7 @@ def table(task: str, methods: dict[str, dict[str, Any]]) -> str:
             _fmt(m.get("repeat_requests"), "{:.2f}"),
             _fmt(m.get("most_repeats_in_a_row"), "{:d}"),
             _fmt(m.get("name_switches"), "{:.2f}"),
+            _fmt(m.get("unanswered_parts"), "{:.2f}"),
         ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -507,8 +507,8 @@ class OfflineParser:
         accepting = bool(_ACCEPT.search(clean)) and not negative
         robot_set, human_set, mentioned = self._sides(clean, pending, next_step)
         robot, human = sorted(robot_set), sorted(human_set)
-        reporting = bool(_INFORM.search(clean) or cues.reports_failure(clean)) and not (
-            _REQUEST_CUE.search(clean)
+        reporting = (bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)) or (
+            cues.reports_failure(clean)
         )
         if reporting and not human and not (pending and accepting):
             return Parse(HumanAct.INFORM, sentiment=mood)  # "you failed at the box flap"

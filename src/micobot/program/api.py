@@ -68,6 +68,16 @@ class Decision:
     move: Move
     robot_steps: tuple[int, ...] = ()
     human_steps: tuple[int, ...] = ()
+    parts: tuple[Decision, ...] = ()  # a reply to each part of a compound line, in order
+
+    @classmethod
+    def replies(cls, parts: Sequence[Decision]) -> Decision:
+        """One reply made of ``parts`` (each a ``respond``): it takes on the steps the
+        accepting parts take, and refuses the steps the refusing parts refuse."""
+        robot = tuple(s for p in parts if p.move is Move.ACCEPT for s in p.robot_steps)
+        refused = tuple(s for p in parts if p.move is Move.REJECT for s in p.human_steps)
+        move = Move.ACCEPT if robot or not refused else Move.REJECT
+        return cls(move, robot, refused, tuple(parts))
 
     @property
     def accept(self) -> bool | None:
@@ -148,10 +158,14 @@ def decision_from_calls(calls: Sequence[Call], task: Task) -> Decision:
         ProgramError: when there is no action, more than one, or a bad argument.
     """
     actions = [c for c in calls if c.name in SELECTION_API]
+    if len(actions) == len(calls) > 1 and all(c.name == "respond" for c in calls):
+        # a reply to each part: "sure, I'll bring the cutlery; I can't fold the napkins"
+        return Decision.replies([decision_from_calls([c], task) for c in calls])
     if len(actions) != 1 or len(calls) != 1:
         names = ", ".join(SELECTION_API)
         raise ProgramError(
-            f"selection code must call exactly one of {names}, made {len(calls)} calls"
+            f"selection code must call exactly one of {names} (or respond once per part "
+            f"of what the person said), made {len(calls)} calls"
         )
     call, n = actions[0], len(task.steps)
     if call.name in ("do_next", "wait"):

@@ -1,11 +1,13 @@
-# The offline meta-planner's action-selection program (version 4): MICoBot's strategy.
+# The offline meta-planner's action-selection program (version 5): MICoBot's strategy.
 # It runs in the sandbox each turn with the inputs of micobot.program.api.selection_inputs
 # and calls exactly one of do_next, ask, propose_split, explain, respond, wait, confirm,
-# answer. Version 3: an unclear offer is confirmed before anyone is committed to it, and a
-# question is answered. Version 4: silence is an answer: the same request is not made a
-# fourth time running with nothing new; the robot does the step itself if it can, else it
-# waits.
-version: 4
+# answer (or respond once for each part of a compound line). Version 3: an unclear offer is
+# confirmed before anyone is committed to it, and a question is answered. Version 4:
+# silence is an answer: the same request is not made a fourth time running with nothing
+# new; the robot does the step itself if it can, else it waits. Version 5: every part of a
+# compound line gets its reply (the steps the robot takes on, the ones it cannot do, and
+# thanks for the person's own part).
+version: 5
 selection: |
   act = heard["act"] if heard else None
   unsure = [s for s in heard["human_steps"] if s >= next_step] if heard else []
@@ -16,10 +18,13 @@ selection: |
       answer(open_asked if open_asked else [next_step])
   elif act in ("request_robot", "volunteer", "propose_split") and initiative != "robot":
       cannot = [s for s in heard["robot_steps"] if s in infeasible]
+      can = [s for s in heard["robot_steps"] if s not in infeasible]
+      if can or not cannot:
+          respond(True, can)
       if cannot:
           respond(False, cannot)
-      else:
-          respond(True, heard["robot_steps"])
+      if heard["human_steps"] and (can or cannot):
+          respond(True, [])
   elif allocation[0] == "R":
       do_next()
   elif initiative == "human":

@@ -93,6 +93,9 @@ class _Counters:
     robot_cancelled: int = 0  # physical calls the operator stopped in flight
     seen_done: set[int] = field(default_factory=set)  # steps a robot saw the person do
     seen_by_robot: int = 0  # of them, steps the robot's report made done
+    # the steps the person's last line asked of the robot, until the robot's next move
+    asked_of_robot: tuple[int, ...] = ()
+    unanswered_parts: int = 0  # of those, steps the robot's next move neither took nor refused
 
 
 class Collaboration:
@@ -192,6 +195,7 @@ class Collaboration:
         succeeded: bool | None = None
         said: Utterance | None = None
         result: StepResult | None = None
+        self._answered(action)
         if action.move is Move.DO_NEXT:
             result = self._robot_do(action.step)
             self._perceive()  # what the robot saw while it acted, before the person answers
@@ -317,6 +321,20 @@ class Collaboration:
         self._speak(utterance)
         if utterance.act in (HumanAct.REQUEST_ROBOT, HumanAct.VOLUNTEER, HumanAct.PROPOSE_SPLIT):
             self._initiated(Speaker.HUMAN)
+            self.counters.asked_of_robot = utterance.robot_steps
+
+    def _answered(self, action: RobotAction) -> None:
+        """Count the parts of the person's last proposal the robot's move leaves unanswered:
+        steps asked of it that its reply neither takes on nor refuses (doing the step at
+        once answers it too)."""
+        asked, self.counters.asked_of_robot = self.counters.asked_of_robot, ()
+        if not asked:
+            return
+        if action.utterance is not None:
+            replied = {*action.utterance.robot_steps, *action.utterance.human_steps}
+        else:
+            replied = {action.step} if action.step is not None else set()
+        self.counters.unanswered_parts += sum(s not in replied for s in asked)
 
     def _note_answer(self, said: Utterance | None, answer: HumanTurn) -> None:
         if said is None or not said.human_steps or answer.utterance is None:
@@ -467,6 +485,7 @@ class Collaboration:
             "repeat_requests": self.counters.repeat_requests,
             "most_repeats_in_a_row": self.counters.most_repeats_in_a_row,
             "name_switches": sum(len(n) > 1 for n in self.counters.names.values()),
+            "unanswered_parts": self.counters.unanswered_parts,
             "robot_timeouts": self.counters.robot_timeouts,
             "robot_cancelled": self.counters.robot_cancelled,
             "seen_by_robot": self.counters.seen_by_robot,
