@@ -1,9 +1,10 @@
 """The offline parser on people's words it was not written from.
 
-Two corpora, by two authors, written for issue 15 from how people talk, not from the
-simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines) and
+Three corpora, by three authors, written for issue 15 from how people talk, not from the
+simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
-corpus). ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
+corpus), and ``corpus-c.yaml`` (720 lines in six voices, by a third author).
+``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
 """
@@ -21,7 +22,7 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
-CORPORA = ("corpus.yaml", "corpus-b.yaml")
+CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml")
 
 
 @cache
@@ -61,22 +62,28 @@ def test_the_corpus_is_large_split_and_labelled_with_known_acts(corpus):
     assert len(set(texts)) == len(texts)
 
 
-def test_a_line_in_both_corpora_is_in_the_same_split():
-    """Short answers ("Nope.", "Later.") occur in both; one held out in either is held out
-    in both, so no test line is tuned on through the other corpus."""
-    first = {x["text"].lower(): x["split"] for x in lines("corpus.yaml")}
-    shared = [x for x in lines("corpus-b.yaml") if x["text"].lower() in first]
+def test_a_line_in_two_corpora_is_in_the_same_split():
+    """Short answers ("Nope.", "Later.") occur in more than one; a line held out in one is
+    held out in all, so no test line is tuned on through another corpus."""
+    seen: dict[str, str] = {}
+    shared = 0
+    for corpus in CORPORA:
+        for x in lines(corpus):
+            text = x["text"].lower()
+            shared += text in seen
+            assert seen.setdefault(text, x["split"]) == x["split"], x["text"]
     assert shared
-    assert all(x["split"] == first[x["text"].lower()] for x in shared)
 
 
 @pytest.mark.parametrize(
     ("corpus", "split", "right_at_least", "wrong_at_most"),
     [
-        ("corpus.yaml", "dev", 0.89, 0.11),
-        ("corpus.yaml", "test", 0.72, 0.28),
-        ("corpus-b.yaml", "dev", 0.82, 0.18),
-        ("corpus-b.yaml", "test", 0.76, 0.23),
+        ("corpus.yaml", "dev", 0.90, 0.10),
+        ("corpus.yaml", "test", 0.74, 0.26),
+        ("corpus-b.yaml", "dev", 0.83, 0.17),
+        ("corpus-b.yaml", "test", 0.78, 0.21),
+        ("corpus-c.yaml", "dev", 0.84, 0.16),
+        ("corpus-c.yaml", "test", 0.75, 0.24),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

@@ -251,7 +251,8 @@ _FAILED = re.compile(
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
     r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed|"
-    r"you (?:did not|have not|never|could not) [a-z]+)\b"
+    r"you (?:did not|have not|never|could not) [a-z]+|made a (?:mess|hash|pig's ear)|"
+    r"messed (?:it |that |this )?up|botched|fluffed|flubbed|blew it|knocked (?:it|that) over)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
