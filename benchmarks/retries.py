@@ -16,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-from micobot.bench.sweep import Job, play, plan_sweep
+from micobot.bench.sweep import Job, plan_sweep, play
 from micobot.interaction import EventKind
 
 PAPER_TASKS = ("pour_package", "assemble_car", "pack_gift_box")
