@@ -43,7 +43,10 @@ def main(
     seeds: Annotated[str, typer.Option(help="dev or test")] = "dev",
     workers: Annotated[int, typer.Option(min=1)] = 2,
 ) -> None:
-    print("| task | method | episodes | failed attempts | episodes with 3+ running | success | human share |")
+    print(
+        "| task | method | episodes | failed attempts | episodes with 3+ running | success "
+        "| human share |"
+    )
     print("|---|---|---:|---:|---:|---:|---:|")
     with ProcessPoolExecutor(workers) as pool:
         for task in PAPER_TASKS:

@@ -138,13 +138,16 @@ class MicobotPlanner:
         if heard is not None and heard.retracts:
             self._take_back(next_step)
         d = self.dialog
-        refusal = heard is None or heard.act in (
-            HumanAct.REJECT,
-            HumanAct.OTHER,
-            HumanAct.SMALLTALK,
-            HumanAct.INFORM,
+        # Something new: a step done, or words that commit someone. Anything else (a
+        # refusal, a question, small talk, a line not understood) leaves the request as it
+        # was, so asking again is a repeat.
+        news = heard is not None and heard.act in (
+            HumanAct.ACCEPT,
+            HumanAct.VOLUNTEER,
+            HumanAct.REQUEST_ROBOT,
+            HumanAct.PROPOSE_SPLIT,
         )
-        if next_step != d.request_step or not refusal:  # something new: a step, an answer
+        if next_step != d.request_step or news:
             d.last_request, d.repeats = None, 0
         if heard is not None:
             answered = bool(d.pending)

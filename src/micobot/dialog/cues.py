@@ -355,6 +355,21 @@ def _changed_mind(text: str) -> Polarity | None:
     return answers[-1]
 
 
+def agrees_somewhere(text: str) -> bool:
+    """Some part of ``text`` says yes, or the person takes something on ("Cutting, okay.",
+    "I'll open it"): a no elsewhere may then be a partial answer."""
+    return any(
+        _YES.search(p) or _YES_ANYWHERE.search(p) or _TAKES_ON.search(p)
+        for p in _SENTENCE.split(text) + _BUT.split(text)
+    )
+
+
+_TAKES_ON = re.compile(
+    r"\b(?:i will|i can|i am going to|let me|leave [a-z ]+ to me|accepted|i (?:bring|do|take|"
+    r"accept|get|grab|fetch|open|pour|fold|wrap|handle|cut|put|swap|switch|find|attach|mount))\b"
+)
+
+
 def hands_back(text: str) -> bool:
     """The person gives the step back to the robot ("you do it", "do it yourself")."""
     return bool(_HAND_BACK.search(text) or _YOURS.search(text))
@@ -423,7 +438,7 @@ def retracts(text: str) -> bool:
 
 
 _ORDINALS = (
-    (re.compile(r"\b(?:first|former|1st)\b"), 0),
+    (re.compile(r"\b(?:first|former|1st)\b(?! (?:time|thing|of all|place))"), 0),
     (re.compile(r"\b(?:second|2nd)\b"), 1),
     (re.compile(r"\b(?:third|3rd)\b"), 2),
     (re.compile(r"\b(?:last|latter|final)\b"), -1),

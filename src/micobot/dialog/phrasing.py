@@ -140,8 +140,13 @@ class Naming:
     def mentions(self, text: str) -> list[tuple[str, str]]:
         """Every (thing, the words that named it) in ``text``, longest names first."""
         said, found = text.lower(), []
+        things = [m.span() for pattern, *_ in self._names for m in pattern.finditer(said)]
         for step in self._steps:
-            said = step.sub(" ", said)
+            # an abstract step's name goes, unless a thing's name runs on past its end
+            # ("fold the box" in "fold the box flap" is the flap's)
+            for m in reversed(list(step.finditer(said))):
+                if not any(t0 < m.end() < t1 for t0, t1 in things):
+                    said = said[: m.start()] + " " + said[m.end() :]
         for pattern, words, name, _alias in self._names:
             if pattern.search(said):
                 found.append((name, words))

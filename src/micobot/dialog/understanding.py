@@ -91,7 +91,8 @@ _ANSWER_PIECES = re.compile(r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b"
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
-    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never)\b"
+    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|am not|"
+    r"not able|unable)\b"
 )
 _REFUSE = re.compile(
     r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
@@ -291,7 +292,12 @@ class OfflineParser:
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
             heard = self._corrected(clean, meant, next_step, mood) or heard
         if heard.confidence < UNCLEAR_BELOW:
-            return replace(heard, act=HumanAct.UNCLEAR)
+            return replace(
+                heard,
+                act=HumanAct.UNCLEAR,
+                robot_steps=tuple(sorted(heard.robot_steps)),
+                human_steps=tuple(sorted(heard.human_steps)),
+            )
         return heard
 
     def _substituted(self, said: str, meant: str) -> str | None:
@@ -349,6 +355,8 @@ class OfflineParser:
             len(pending) > 1 and base.act is HumanAct.ACCEPT
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
+            if answer is cues.Polarity.NO and not cues.agrees_somewhere(text):
+                agreed = set()  # "I heard you the first time, and sorry, but no."
             if agreed and (refused or robot or _PART.search(text)) and agreed < set(pending):
                 if robot:  # "I'll open it, but you pour"
                     return Parse(

@@ -73,10 +73,12 @@ class Decision:
     @classmethod
     def replies(cls, parts: Sequence[Decision]) -> Decision:
         """One reply made of ``parts`` (each a ``respond``): it takes on the steps the
-        accepting parts take, and refuses the steps the refusing parts refuse."""
+        accepting parts take, and refuses the steps the refusing parts refuse. A reply that
+        refuses anything is a refusal ("I'm happy to place the scissors on the coffee
+        table. However, I'm not able to open the package": the paper's Appendix B)."""
         robot = tuple(s for p in parts if p.move is Move.ACCEPT for s in p.robot_steps)
         refused = tuple(s for p in parts if p.move is Move.REJECT for s in p.human_steps)
-        move = Move.ACCEPT if robot or not refused else Move.REJECT
+        move = Move.REJECT if refused else Move.ACCEPT
         return cls(move, robot, refused, tuple(parts))
 
     @property
