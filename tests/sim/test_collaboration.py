@@ -457,3 +457,45 @@ def test_every_log_line_parses_and_the_last_is_the_summary():
     assert last["summary"]["seed"] == 2
     times = [r["time_s"] for r in turns]
     assert times == sorted(times)
+
+
+class ProposingHuman:
+    """Opens with a proposal: the robot to bring the bowl and open the package."""
+
+    def reset(self, task: Task, rng: np.random.Generator) -> Utterance | None:
+        return Utterance(
+            Speaker.HUMAN,
+            HumanAct.REQUEST_ROBOT,
+            "You bring the bowl and open the package.",
+            robot_steps=(0, OPEN_PACKAGE),
+        )
+
+    def respond(self, view: HumanView) -> HumanTurn:
+        return HumanTurn()
+
+
+@pytest.mark.parametrize(
+    ("reply", "unanswered"),
+    [
+        # only the part it cannot do: the bowl is left unanswered
+        (RobotAction.say(Move.REJECT, "I can't open it.", human_steps=(OPEN_PACKAGE,)), 1),
+        # both parts: one reply takes the bowl and refuses the cut
+        (
+            RobotAction.say(
+                Move.REJECT,
+                "Sure, I'll bring the bowl. I can't open the package.",
+                robot_steps=(0,),
+                human_steps=(OPEN_PACKAGE,),
+            ),
+            0,
+        ),
+        # doing the asked step at once answers that part
+        (RobotAction.do(0), 1),
+    ],
+)
+def test_unanswered_parts_counts_the_steps_asked_of_the_robot_its_move_left_out(reply, unanswered):
+    sim = Collaboration(POUR, layout_task(POUR), ProposingHuman())
+    sim.reset(0)
+    sim.step(reply)
+    sim.step(RobotAction.wait())  # the next move answers nothing new
+    assert sim.summary()["unanswered_parts"] == unanswered
