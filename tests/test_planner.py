@@ -487,3 +487,24 @@ def test_only_respond_may_be_called_once_per_part():
     assert both.human_steps == (3,)
     with pytest.raises(ProgramError, match="exactly one"):
         decision_from_calls([Call("ask", ([1],)), Call("respond", (True, [1]))], task)
+
+
+def test_constraints_too_large_to_solve_with_no_program_running_are_not_fatal():
+    """The sandbox is down and the constraints so far overflow the exact solver: the turn
+    still decides, on the plan's own constraints, and says so in its faults."""
+    from micobot.constraints import AtMost, ConstraintSet
+    from micobot.world import World
+
+    task = load_task("serve_dinner")
+    policy = MicobotPolicy(task, runner=DeadSandbox())
+    planner = policy.planner
+    n = len(task.steps)
+    caps = [
+        AtMost(Agent.HUMAN, 1, frozenset({a, b}), said_at=1)
+        for a, b in zip(range(0, n, 2), range(1, n, 2), strict=False)
+    ]
+    planner.constraints = ConstraintSet([*planner.constraints, *caps])
+    decision = planner.turn(None, World(task).initial_state(), 0, None)
+    assert decision is not None
+    assert any("cannot be solved" in m for m in planner.faults.messages)
+    assert not any(isinstance(c, AtMost) for c in planner.constraints)
