@@ -249,8 +249,9 @@ class MicobotPlanner:
             # Not even the last good program ran (the sandbox itself is down, say): never
             # fatal. Follow Eq. 1 under the constraints so far: act, or ask for help.
             self.faults.add(f"no program ran ({exc}); fell back to the plan")
-            try:
-                plan = self.allocator.allocate(
+
+            def eq1() -> Plan:
+                return self.allocator.allocate(
                     state,
                     alpha=self.alpha,
                     p_help=p_help,
@@ -258,17 +259,13 @@ class MicobotPlanner:
                     first=next_step,
                     last_doer=last_doer,
                 )
+
+            try:
+                plan = eq1()
             except MicobotError as too_much:  # the constraints themselves: keep the plan's own
                 self.faults.add(f"the constraints so far cannot be solved ({too_much}); dropped")
                 self.constraints = ConstraintSet.for_task(self.task, hierarchy=self.hierarchy)
-                plan = self.allocator.allocate(
-                    state,
-                    alpha=self.alpha,
-                    p_help=p_help,
-                    constraints=self.constraints,
-                    first=next_step,
-                    last_doer=last_doer,
-                )
+                plan = eq1()
             decision = _fallback(plan, self.task, next_step, self.hierarchy)
             self._remember(decision, heard, next_step)
             self.record = TurnRecord(heard, p_help, plan, decision, Program("", ""))
