@@ -76,11 +76,30 @@ def test_every_robot_line_of_every_template_passes_the_grammar_check(name):
                 rng = np.random.default_rng(seed)
                 generation.reset()
                 heard = [("human", f"the {aliases[seed % len(aliases)]}")] if seed % 2 else []
-                if move is Move.PROPOSE_SPLIT:
-                    robot, human = steps[:1], steps[1:] or steps[:1]
+                if move is Move.PROPOSE_SPLIT and len(steps) > 1:
+                    # the robot first, the person first, and taking turns
+                    splits = [
+                        (steps[:1], steps[1:]),
+                        (steps[1:], steps[:1]),
+                        (steps[1::2], steps[::2]),
+                    ]
                 else:
-                    robot = human = steps
-                line = generation.line(move, robot, human, rng, dialog=heard)
-                assert grammar.problems(line, task) == [], line
-                checked += 1
+                    splits = [(steps, steps)]
+                for robot, human in splits:
+                    line = generation.line(move, robot, human, rng, dialog=heard)
+                    assert grammar.problems(line, task) == [], line
+                    checked += 1
     assert checked > 200
+
+
+def test_a_split_is_said_in_the_plans_order():
+    """pack_gift_box's lid (4) and wrap (6) for the person, the ribbons (5) for the robot:
+    the line says them 4, 5, 6, whoever does each."""
+    task = load_task("pack_gift_box")
+    generation = TemplateGeneration(task)
+    for seed in range(5):
+        line = generation.line(Move.PROPOSE_SPLIT, (4,), (3, 5), np.random.default_rng(seed))
+        lid, ribbons, wrap = (line.index(w) for w in ("lid", "bring the ribbons", "wrap"))
+        assert lid < ribbons < wrap, line
+        line = generation.line(Move.PROPOSE_SPLIT, (5,), (3,), np.random.default_rng(seed))
+        assert line.index("lid") < line.index("wrap"), line  # the person's step comes first

@@ -169,6 +169,29 @@ def main_object(task: Task, steps: Sequence[int], rng: np.random.Generator | Non
     return spoken(task, task.steps[min(steps)].primitive.args[0], rng)
 
 
+def _turns(
+    robot_steps: Sequence[int], human_steps: Sequence[int]
+) -> list[tuple[Agent, tuple[int, ...]]]:
+    """The split's steps in plan order, as runs of one doer's consecutive steps."""
+    doers = {**dict.fromkeys(robot_steps, Agent.ROBOT), **dict.fromkeys(human_steps, Agent.HUMAN)}
+    runs: list[tuple[Agent, tuple[int, ...]]] = []
+    for step in sorted(doers):
+        if runs and runs[-1][0] is doers[step]:
+            runs[-1] = (doers[step], (*runs[-1][1], step))
+        else:
+            runs.append((doers[step], (step,)))
+    return runs
+
+
+def _split_order(robot_steps: Sequence[int], human_steps: Sequence[int]) -> str:
+    """``robot_first``, ``you_first`` or ``in_turn``: which template says the split in plan
+    order."""
+    runs = _turns(robot_steps, human_steps)
+    if len(runs) <= 2:
+        return "robot_first" if not runs or runs[0][0] is Agent.ROBOT else "you_first"
+    return "in_turn"
+
+
 def fill(template: str, **slots: str) -> str:
     """Fill ``template``'s slots; the first letter is capitalised."""
     text = template.format(**slots)
@@ -226,6 +249,14 @@ class TemplateGeneration:
                 "robot_part": describe_steps(task, robot_steps, rng, naming=naming),
                 "human_part": describe_steps(task, human_steps, rng, naming=naming),
             }
+            order = _split_order(robot_steps, human_steps)
+            if order != "robot_first":  # every split is said in the plan's order
+                key = f"{key}_{order}"
+                slots["turns"] = ", then ".join(
+                    f"{'I' if doer is Agent.ROBOT else 'you'} "
+                    f"{describe_steps(task, run, rng, naming=naming)}"
+                    for doer, run in _turns(robot_steps, human_steps)
+                )
         else:
             steps = robot_steps if spec.about is Agent.ROBOT else human_steps
             slots = {"steps": describe_steps(task, steps, rng, naming=naming)}

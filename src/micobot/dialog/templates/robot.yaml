@@ -25,6 +25,18 @@ propose_split:
   - "I'll {robot_part} for you; could you then {human_part}?"
   - "Let's split it: I {robot_part}, you {human_part}. Does that work?"
   - "I can {robot_part} myself; would you {human_part}?"
+propose_split_you_first:
+  - "Could you {human_part}? Then I can {robot_part}."
+  - "How about you {human_part}, and I {robot_part} after that?"
+  - "Let's split it: you {human_part} first, then I {robot_part}. Does that work?"
+  - "Would you {human_part}? I'll {robot_part} once that's done."
+  - "If you {human_part}, I can then {robot_part}."
+propose_split_in_turn:
+  - "Let's take turns: {turns}. Does that work?"
+  - "How about this, in order: {turns}?"
+  - "Let's split it step by step: {turns}."
+  - "Here's a plan: {turns}. Would that suit you?"
+  - "Shall we go like this: {turns}?"
 respond_accept:
   - "Great! I'll happily {steps}."
   - "Sure, I'll {steps}."
