@@ -261,6 +261,8 @@ ROBOT_SLOTS = {  # what AskForHelpPolicy fills, per key
     "respond_reject": {"steps"},
     "respond_thanks": set(),
     "propose_split": {"robot_part", "human_part"},
+    "propose_split_you_first": {"robot_part", "human_part"},
+    "propose_split_in_turn": {"turns"},
     "explain_incapability_why": {"steps", "reason"},
     "confirm": {"steps"},
     "answer": {"steps"},
