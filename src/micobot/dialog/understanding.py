@@ -21,7 +21,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from enum import Enum
-from functools import cached_property
+from functools import cache
 
 from micobot.agent import Agent
 from micobot.dialog import cues
@@ -257,11 +257,9 @@ class OfflineParser:
     def _names_task(self, text: str) -> bool:
         return any(title in text for title in self._titles)
 
-    @cached_property
+    @property
     def _vader(self) -> object:
-        from vaderSentiment.vaderSentiment import SentimentIntensityAnalyzer
-
-        return SentimentIntensityAnalyzer()
+        return _analyser()
 
     def sentiment(self, text: str) -> float:
         scores = self._vader.polarity_scores(text[:2000])  # type: ignore[attr-defined]
@@ -781,6 +779,15 @@ def _verb(word: str) -> str:
     if word.endswith("es") and word[:-2].endswith(("ch", "sh")):
         return word[:-2]
     return word
+
+
+@cache
+def _analyser() -> object:
+    """VADER's analyser, one per process: it is stateless, and reading its lexicon costs
+    more than a whole offline episode (issue 19)."""
+    from vaderSentiment.vaderSentiment import SentimentIntensityAnalyzer
+
+    return SentimentIntensityAnalyzer()
 
 
 def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
