@@ -82,3 +82,24 @@ def test_participant_responses_never_name_a_condition(client: TestClient):
     for text in bodies:
         for name in ("alpha", "beta", "micobot", "hierarchy", "p_help"):
             assert name not in text, name
+
+
+def test_the_study_api_takes_the_demos_limits(client: TestClient):
+    """The same guard as the demo's: no 500 on a non-finite number, no body over 64 KB,
+    the security headers on every answer."""
+    code = client.post("/api/experimenter/participants", headers=_auth()).json()["code"]
+    nan = client.post(
+        f"/api/p/{code}/consent",
+        content=b'{"agree": NaN}',
+        headers={"content-type": "application/json"},
+    )
+    assert nan.status_code == 422
+    assert "NaN" not in nan.text
+    big = client.post(
+        f"/api/p/{code}/say",
+        content=b'{"text": "' + b"a" * 70_000 + b'"}',
+        headers={"content-type": "application/json"},
+    )
+    assert big.status_code == 413
+    assert "aaaa" not in big.text
+    assert big.headers["X-Content-Type-Options"] == "nosniff"

@@ -12,7 +12,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import hmac
-from collections.abc import AsyncIterator, Awaitable, Callable
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -25,16 +25,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from micobot.errors import MicobotError, NotYourTurn, StudyError, UnknownParticipant, WrongStage
 from micobot.study.service import Study
+from micobot.web.limits import guard
 from micobot.web.sessions import MAX_CHARS
 
 _STATIC = Path(__file__).with_name("static")
-_HEADERS = {
-    "Content-Security-Policy": "default-src 'self'; img-src 'self'; object-src 'none'; "
-    "base-uri 'none'; frame-ancestors 'none'; form-action 'none'",
-    "X-Content-Type-Options": "nosniff",
-    "Referrer-Policy": "no-referrer",
-    "Cache-Control": "no-store",
-}
 SECRET_ENV = "MICOBOT_STUDY_SECRET"
 MIN_SECRET = 12
 Code = Annotated[str, PathParam(min_length=8, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")]
@@ -104,15 +98,7 @@ def create_study_app(study: Study, secret: str) -> FastAPI:
 
     app = FastAPI(title="micobot study", lifespan=lifespan, docs_url=None, redoc_url=None)
     app.state.study = study
-
-    @app.middleware("http")
-    async def _security_headers(
-        request: Request, call_next: Callable[[Request], Awaitable[Response]]
-    ) -> Response:
-        response = await call_next(request)
-        for key, value in _HEADERS.items():
-            response.headers.setdefault(key, value)
-        return response
+    guard(app)
 
     @app.exception_handler(MicobotError)
     async def _micobot_error(request: Request, exc: MicobotError) -> JSONResponse:

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from collections.abc import AsyncIterator, Awaitable, Callable
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Annotated, Any
 
 from fastapi import FastAPI, Request, Response
 from fastapi import Path as PathParam
 from fastapi.concurrency import run_in_threadpool
-from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, ConfigDict, Field, field_validator
@@ -24,18 +23,10 @@ from micobot.errors import (
     UnknownSession,
 )
 from micobot.taskfile import builtin_tasks, load_task
-from micobot.web.limits import BodyLimit, validation_error
+from micobot.web.limits import guard
 from micobot.web.sessions import MAX_CHARS, Session, SessionSettings, SessionStore
 
 _STATIC = Path(__file__).with_name("static")
-_HEADERS = {
-    # The page loads nothing from elsewhere and nothing runs inline.
-    "Content-Security-Policy": "default-src 'self'; img-src 'self'; object-src 'none'; "
-    "base-uri 'none'; frame-ancestors 'none'; form-action 'none'",
-    "X-Content-Type-Options": "nosniff",
-    "Referrer-Policy": "no-referrer",
-    "Cache-Control": "no-store",
-}
 SessionId = Annotated[str, PathParam(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")]
 
 
@@ -111,17 +102,7 @@ def create_app(
         lifespan=lifespan,
     )
     app.state.sessions = sessions
-    app.add_middleware(BodyLimit)
-    app.add_exception_handler(RequestValidationError, validation_error)
-
-    @app.middleware("http")
-    async def _security_headers(
-        request: Request, call_next: Callable[[Request], Awaitable[Response]]
-    ) -> Response:
-        response = await call_next(request)
-        for key, value in _HEADERS.items():
-            response.headers.setdefault(key, value)
-        return response
+    guard(app)
 
     @app.exception_handler(MicobotError)
     async def _micobot_error(request: Request, exc: MicobotError) -> JSONResponse:

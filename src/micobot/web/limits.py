@@ -1,5 +1,6 @@
-"""What the demo's API takes from a request: at most :data:`MAX_BODY_BYTES` of body, and
-errors that never echo the input.
+"""What the demo's and the study's APIs take from a request: at most :data:`MAX_BODY_BYTES`
+of body, and errors that never echo the input; and the headers every answer carries.
+:func:`guard` puts all of it on an app.
 
 FastAPI's default answer to an invalid body repeats the input; a body holding NaN,
 Infinity, ``1e400`` or a lone surrogate then cannot be encoded as JSON, and the visitor
@@ -14,19 +15,44 @@ FastAPI the project supports (0.110) has no body limit.
 from __future__ import annotations
 
 import json
+from collections.abc import Awaitable, Callable
 from typing import Any
 
-from fastapi import Request
+from fastapi import FastAPI, Request, Response
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-__all__ = ["MAX_BODY_BYTES", "BodyLimit", "validation_error"]
+__all__ = ["MAX_BODY_BYTES", "SECURITY_HEADERS", "BodyLimit", "guard", "validation_error"]
 
 MAX_BODY_BYTES = 64 * 1024
 """The largest request body taken (a line of dialog is at most a few hundred bytes)."""
 _MESSAGE_CHARS = 200
+SECURITY_HEADERS = {
+    # The pages load nothing from elsewhere and nothing runs inline.
+    "Content-Security-Policy": "default-src 'self'; img-src 'self'; object-src 'none'; "
+    "base-uri 'none'; frame-ancestors 'none'; form-action 'none'",
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",
+    "Cache-Control": "no-store",
+}
+
+
+def guard(app: FastAPI) -> None:
+    """The body limit, errors that never echo the input, and :data:`SECURITY_HEADERS` on
+    every answer of ``app``."""
+    app.add_middleware(BodyLimit)
+    app.add_exception_handler(RequestValidationError, validation_error)
+
+    @app.middleware("http")
+    async def _security_headers(
+        request: Request, call_next: Callable[[Request], Awaitable[Response]]
+    ) -> Response:
+        response = await call_next(request)
+        for key, value in SECURITY_HEADERS.items():
+            response.headers.setdefault(key, value)
+        return response
 
 
 class BodyLimit:
