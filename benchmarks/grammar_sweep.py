@@ -21,12 +21,11 @@ from typing import Annotated
 
 import typer
 
+from micobot.bench.report import PAPER_TASKS
 from micobot.bench.sweep import Job, plan_sweep, play
 from micobot.dialog import grammar
 from micobot.methods import METHODS, NEEDS_LLM
 from micobot.taskfile import load_task
-
-PAPER_TASKS = ("pour_package", "assemble_car", "pack_gift_box")
 
 
 def check(job: Job) -> tuple[int, list[str], int]:

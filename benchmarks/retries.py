@@ -16,10 +16,9 @@ from typing import Annotated
 
 import typer
 
+from micobot.bench.report import PAPER_TASKS
 from micobot.bench.sweep import Job, plan_sweep, play
 from micobot.interaction import EventKind
-
-PAPER_TASKS = ("pour_package", "assemble_car", "pack_gift_box")
 
 
 def count(job: Job) -> tuple[int, int, bool, float]:

@@ -113,10 +113,11 @@ def bench(
     from rich.progress import Progress
 
     from micobot import bench as sweep
+    from micobot.bench.report import PAPER_TASKS
     from micobot.methods import NEEDS_LLM
 
     p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
-    tasks = task or ["pour_package", "assemble_car", "pack_gift_box"]
+    tasks = task or list(PAPER_TASKS)
     for name in tasks:
         loaded = load(name)
         if qr != "default":

@@ -63,12 +63,11 @@ _INFORMAL = (
     (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
     (r"\bye+s+\b", "yes"),
     (r"\bno+\b", "no"),
-    (r"\bneedn't\b|\bneednt\b", "need not"),
-    (r"\bshouldn't\b|\bshouldnt\b", "should not"),
-    (r"\bwouldn't\b|\bwouldnt\b", "would not"),
-    (r"\bcouldn't\b|\bcouldnt\b", "could not"),
-    (r"\bhaven't\b|\bhavent\b", "have not"),
-    (r"\bain't\b", "is not"),
+    (r"\bneednt\b", "need not"),
+    (r"\bshouldnt\b", "should not"),
+    (r"\bwouldnt\b", "would not"),
+    (r"\bcouldnt\b", "could not"),
+    (r"\bhavent\b", "have not"),
 )
 _EMOJI = (
     (r"[\U0001F44D\u2705\U0001F44C\u2714]", " ok "),  # thumbs up, check marks, OK hand
@@ -260,13 +259,28 @@ _NOT_WHAT_I_SAID = re.compile(
 )
 
 
-def after_correction(text: str) -> str:
-    """The part of ``text`` after its last correction marker (all of it without one), when
-    something follows the marker."""
+def _last_correction(text: str) -> re.Match[str] | None:
+    """``text``'s last correction marker that something follows."""
     last = None
     for match in _CORRECTION.finditer(text):
         if text[match.end() :].strip():
             last = match
+    return last
+
+
+def before_correction(text: str) -> str:
+    """What ``text`` said before its last correction (after any earlier one): "fetch me
+    the scissors" in "Fetch me the scissors. Scratch that, the bowl."."""
+    last = _last_correction(text)
+    if last is None:
+        return text
+    return after_correction(text[: last.start()].rstrip(" ,.;:!?"))
+
+
+def after_correction(text: str) -> str:
+    """The part of ``text`` after its last correction marker (all of it without one), when
+    something follows the marker."""
+    last = _last_correction(text)
     if last is None:
         return text
     rest = text[last.end() :].strip()

@@ -183,15 +183,6 @@ def _turns(
     return runs
 
 
-def _split_order(robot_steps: Sequence[int], human_steps: Sequence[int]) -> str:
-    """``robot_first``, ``you_first`` or ``in_turn``: which template says the split in plan
-    order."""
-    runs = _turns(robot_steps, human_steps)
-    if len(runs) <= 2:
-        return "robot_first" if not runs or runs[0][0] is Agent.ROBOT else "you_first"
-    return "in_turn"
-
-
 def fill(template: str, **slots: str) -> str:
     """Fill ``template``'s slots; the first letter is capitalised."""
     text = template.format(**slots)
@@ -249,14 +240,18 @@ class TemplateGeneration:
                 "robot_part": describe_steps(task, robot_steps, rng, naming=naming),
                 "human_part": describe_steps(task, human_steps, rng, naming=naming),
             }
-            order = _split_order(robot_steps, human_steps)
-            if order != "robot_first":  # every split is said in the plan's order
-                key = f"{key}_{order}"
+            # every split is said in the plan's order: the robot's part first, the
+            # person's part first, or in turns when the parts interleave
+            turns = _turns(robot_steps, human_steps)
+            if len(turns) > 2:
+                key = f"{key}_in_turn"
                 slots["turns"] = ", then ".join(
                     f"{'I' if doer is Agent.ROBOT else 'you'} "
                     f"{describe_steps(task, run, rng, naming=naming)}"
-                    for doer, run in _turns(robot_steps, human_steps)
+                    for doer, run in turns
                 )
+            elif turns and turns[0][0] is Agent.HUMAN:
+                key = f"{key}_you_first"
         else:
             steps = robot_steps if spec.about is Agent.ROBOT else human_steps
             slots = {"steps": describe_steps(task, steps, rng, naming=naming)}

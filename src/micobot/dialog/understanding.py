@@ -44,6 +44,12 @@ _CONTRACTIONS = (
     (r"\bdon't\b", "do not"),
     (r"\bdoesn't\b", "does not"),
     (r"\bdidn't\b", "did not"),
+    (r"\bneedn't\b", "need not"),
+    (r"\bshouldn't\b", "should not"),
+    (r"\bwouldn't\b", "would not"),
+    (r"\bcouldn't\b", "could not"),
+    (r"\bhaven't\b", "have not"),
+    (r"\bain't\b", "is not"),
     (r"\bisn't\b", "is not"),
     (r"\baren't\b", "are not"),
     (r"\bthat's\b", "that is"),
@@ -129,10 +135,6 @@ _EVERYTHING = re.compile(
     r"all of them|every step|all the work)\b(?! else)"
 )
 _BUT_FOR = re.compile(r"\b(?:except|but|apart from|other than|besides|bar)\b")
-_CORRECTION_TAIL = re.compile(
-    r"[\s,.;!?]*(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|scratch that|er|"
-    r"erm|oops|i mean|i meant|make that|or rather|rather|no no|no)?[\s,.;!?]*$"
-)
 _PRONOUN_ONLY = re.compile(
     r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
 )
@@ -310,9 +312,7 @@ class OfflineParser:
         replacement = re.sub(r"\bi mean\b|\bi meant\b", "", replacement).strip(" ,.!?")
         if not _spans(self._entity_patterns, replacement):
             return None
-        before = said[: said.rfind(meant)] if meant in said else ""
-        before = cues.after_correction(_CORRECTION_TAIL.sub("", before)) if before else ""
-        before = _CORRECTION_TAIL.sub("", before)
+        before = cues.before_correction(said)
         spans = _spans(self._entity_patterns, before) + _spans(self._abstract_patterns, before)
         if not spans:
             return None
