@@ -101,3 +101,19 @@ def test_serve_refuses_to_start_without_a_secret(tmp_path: Path, monkeypatch: py
     assert run.exit_code != 0
     assert "MICOBOT_STUDY_SECRET" in run.stderr
     assert not (tmp_path / "s.db").exists()  # refused before anything was made
+
+
+def test_without_the_study_extra_a_study_command_says_what_to_install(monkeypatch, tmp_path):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name == "sqlalchemy" else real(name, *a),
+    )
+    result = runner.invoke(app, ["study", "analyze", str(tmp_path / "s.db")])
+    assert result.exit_code == 1
+    assert "pip install -e '.[study]'" in result.output
+    assert "sqlalchemy" in result.output
+    assert "Traceback" not in result.output

@@ -37,6 +37,23 @@ study_app = typer.Typer(
 )
 app.add_typer(study_app, name="study")
 
+_STUDY_EXTRA = ("sqlalchemy", "alembic", "pyarrow")  # pyproject.toml's `study` extra
+
+
+@study_app.callback()
+def _needs_the_study_extra() -> None:
+    """Every study command stores or reads a database: without the extra, say so."""
+    import importlib.util
+
+    missing = [name for name in _STUDY_EXTRA if importlib.util.find_spec(name) is None]
+    if missing:
+        err_console.print(
+            f"[bold red]error:[/] the study needs the study extra ({', '.join(missing)} "
+            "missing): " + escape("pip install -e '.[study]'"),
+            soft_wrap=True,
+        )
+        raise typer.Exit(1)
+
 DesignOption = Annotated[Path, typer.Option("--design", help="The study's design file (YAML).")]
 DbOption = Annotated[
     str,
