@@ -249,9 +249,7 @@ _FAILED = re.compile(
     r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
-    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed|"
-    r"you (?:did not|have not|never|could not) [a-z]+|made a (?:mess|hash|pig's ear)|"
-    r"messed (?:it |that |this )?up|botched|fluffed|flubbed|blew it|knocked (?:it|that) over)\b"
+    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
@@ -452,7 +450,7 @@ def retracts(text: str) -> bool:
 
 
 _ORDINALS = (
-    (re.compile(r"\b(?:first|former|1st)\b(?! (?:time|thing|of all|place))"), 0),
+    (re.compile(r"\b(?:first|former|1st)\b"), 0),
     (re.compile(r"\b(?:second|2nd)\b"), 1),
     (re.compile(r"\b(?:third|3rd)\b"), 2),
     (re.compile(r"\b(?:last|latter|final)\b"), -1),

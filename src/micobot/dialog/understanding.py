@@ -97,8 +97,7 @@ _ANSWER_PIECES = re.compile(r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b"
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
-    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|am not|"
-    r"not able|unable)\b"
+    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never)\b"
 )
 _REFUSE = re.compile(
     r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
