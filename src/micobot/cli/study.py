@@ -54,6 +54,7 @@ def _needs_the_study_extra() -> None:
         )
         raise typer.Exit(1)
 
+
 DesignOption = Annotated[Path, typer.Option("--design", help="The study's design file (YAML).")]
 DbOption = Annotated[
     str,
