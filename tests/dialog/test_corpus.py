@@ -1,9 +1,10 @@
 """The offline parser on people's words it was not written from.
 
-Three corpora, by three authors, written for issue 15 from how people talk, not from the
+Four corpora, by four authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
-corpus), and ``corpus-c.yaml`` (720 lines in six voices, by a third author).
+corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author) and
+``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -22,7 +23,7 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
-CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml")
+CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml", "corpus-d.yaml")
 
 
 @cache
@@ -78,12 +79,14 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
 @pytest.mark.parametrize(
     ("corpus", "split", "right_at_least", "wrong_at_most"),
     [
-        ("corpus.yaml", "dev", 0.90, 0.10),
-        ("corpus.yaml", "test", 0.74, 0.26),
-        ("corpus-b.yaml", "dev", 0.83, 0.17),
-        ("corpus-b.yaml", "test", 0.78, 0.21),
-        ("corpus-c.yaml", "dev", 0.84, 0.16),
-        ("corpus-c.yaml", "test", 0.75, 0.24),
+        ("corpus.yaml", "dev", 0.92, 0.08),
+        ("corpus.yaml", "test", 0.78, 0.22),
+        ("corpus-b.yaml", "dev", 0.86, 0.14),
+        ("corpus-b.yaml", "test", 0.80, 0.19),
+        ("corpus-c.yaml", "dev", 0.85, 0.15),
+        ("corpus-c.yaml", "test", 0.79, 0.20),
+        ("corpus-d.yaml", "dev", 0.83, 0.16),
+        ("corpus-d.yaml", "test", 0.73, 0.26),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

@@ -212,7 +212,9 @@ _HAND_BACK = re.compile(
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
-    r"never mind|make that|rather|or rather|no no)\b"
+    r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
+    # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
+    r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank))\b"
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?"
 )
 _FIRST_WORD_CORRECTS = re.compile(
@@ -249,7 +251,11 @@ _FAILED = re.compile(
     r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
-    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b"
+    r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b|"
+    # a thing that will not do what it should: "the bit won't go in", "the ribbon's too short"
+    r"\b(?:will not|would not|does not|did not|can not) (?:go|fit|stay|close|open|reach|stick|"
+    r"come|turn|work|budge)\b|\b(?:is|are|was|were) (?:too|not) (?:short|long|big|small|tight|"
+    r"loose|on|in|there|here)\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
@@ -393,9 +399,25 @@ def robot_does(text: str) -> bool:
     return bool(_YOU_ACT.search(text))
 
 
+_NOT_A_QUESTION = re.compile(
+    # "what a nice flat", "how lovely": exclamations; "isn't it?", "aren't you?": a tag
+    r"^(?:what an? |how (?:lovely|nice|cute|sweet|kind|clever|funny|odd|strange|weird)\b)|"
+    r"\b(?:is not|are not|was not|were not|do not|does not|did not|have not|has not) "
+    r"(?:it|you|they|he|she|we|that|this|there)\?$"
+)
+
+
+def exclaims(text: str) -> bool:
+    """An exclamation or a tag question ("what a nice flat", "lovely weather, isn't it?"):
+    a remark, whatever its question mark."""
+    return bool(_NOT_A_QUESTION.search(text.strip()))
+
+
 def is_question(text: str) -> bool:
     """A question for information, not a request to the robot nor an offer."""
     stripped = text.strip()
+    if _NOT_A_QUESTION.search(stripped):
+        return False
     sentences = [p.strip() for p in re.split(r"(?<=[.!?])\s+", stripped) if p.strip()]
     last = sentences[-1] if sentences else stripped
     for candidate in dict.fromkeys((stripped, last)):
@@ -449,11 +471,21 @@ def retracts(text: str) -> bool:
     return bool(_NOT_WHAT_I_SAID.search(text))
 
 
+def _ordinal(words: str) -> re.Pattern[str]:
+    """An ordinal that picks a pending step ("the first", "second one", "Last, yes"), not
+    one that orders work ("fetch the scissors first", "first fold the flap")."""
+    return re.compile(
+        rf"\b(?:the|that|this|a) (?:very )?(?:{words})\b|"
+        rf"\b(?:{words}) (?:one|ones|bit|part|step|thing|item|task|job|of them|two|three)\b|"
+        rf"^(?:{words})(?:$|[,.!?;]| (?:yes|no|ok|sure|fine|please|i|you)\b)"
+    )
+
+
 _ORDINALS = (
-    (re.compile(r"\b(?:first|former|1st)\b"), 0),
-    (re.compile(r"\b(?:second|2nd)\b"), 1),
-    (re.compile(r"\b(?:third|3rd)\b"), 2),
-    (re.compile(r"\b(?:last|latter|final)\b"), -1),
+    (_ordinal("first|former|1st"), 0),
+    (_ordinal("second|2nd"), 1),
+    (_ordinal("third|3rd"), 2),
+    (_ordinal("last|latter|final"), -1),
     (re.compile(r"\bmiddle\b"), "middle"),
 )
 _FIRST_N = re.compile(r"\b(?:first|last) (two|three|2|3)\b")

@@ -24,7 +24,7 @@ from enum import Enum
 from functools import cache
 
 from micobot.agent import Agent
-from micobot.dialog import cues
+from micobot.dialog import actmodel, cues
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
@@ -70,8 +70,29 @@ _HUMAN_SUBJECT = re.compile(
 )
 _HUMAN_ANYWHERE = re.compile(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
-    r"i could)\b"
+    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part))\b"
 )
+# "only the bowl I take", "the tape I do": the person acts, in any word order (not "I think
+# you should ...", "I need you to ...")
+_I_ACT = re.compile(
+    r"\bi (?!think|guess|mean|meant|hope|wish|know|need|want|said|told|heard|see|saw|wonder|"
+    r"suppose|believe|would like|would love|would rather|am not sure|have no|do not know|"
+    r"do not think|do not mind|hate|love|like|asked)[a-z]+"
+)
+_BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
+_QUESTION_LEAD = re.compile(
+    r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
+)
+_COMMITTING = frozenset(
+    [
+        HumanAct.ACCEPT,
+        HumanAct.REJECT,
+        HumanAct.VOLUNTEER,
+        HumanAct.REQUEST_ROBOT,
+        HumanAct.PROPOSE_SPLIT,
+    ]
+)
+_NOT = re.compile(r"\b(?:not|never|no longer)\b")
 # "pass me the scissors", "hand me the drill": the robot brings it
 _FOR_ME = re.compile(
     r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab|find|chuck|"
@@ -226,16 +247,28 @@ UNCLEAR_BELOW = 0.5
 """A reading less sure than this is ``unclear``: the robot asks back before it commits
 anyone."""
 
+OVERRIDE_ABOVE = 0.7
+"""When the rules find no commitment in a line (a remark, a question, nothing) and the
+learned act model gives a committing act at least this, the model's act is taken, with the
+steps the rules find for it ("Fiiiine 😩" to a request: an acceptance)."""
+
+KNOWN_WORDS = 0.7
+"""The learned act model's opinion counts only when it knows at least this share of the
+utterance's words (it says "accept" to "I refuse." if it never saw "refuse")."""
+
 
 class OfflineParser:
     """Understands a task's human utterances without a language model.
 
     Args:
         task: The task whose steps, objects and aliases utterances refer to.
+        acts: The learned act model that fills the rules' gaps (:mod:`micobot.dialog.actmodel`):
+            ``True`` for the one shipped, ``False`` or ``None`` for the rules alone.
     """
 
-    def __init__(self, task: Task) -> None:
+    def __init__(self, task: Task, *, acts: actmodel.ActModel | bool | None = True) -> None:
         self.task = task
+        self.acts = actmodel.shipped() if acts is True else (acts or None)
         self._entities: list[tuple[str, list[str]]] = []
         entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
         for e in entities:
@@ -290,6 +323,8 @@ class OfflineParser:
         heard = self._answer(meant, base, pending, next_step, mood)
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
             heard = self._corrected(clean, meant, next_step, mood) or heard
+        if self.acts is not None and not heard.retracts:
+            heard = self._weighed(heard, clean, pending, next_step)
         if heard.confidence < UNCLEAR_BELOW:
             return replace(
                 heard,
@@ -299,9 +334,53 @@ class OfflineParser:
             )
         return heard
 
+    def _weighed(self, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int) -> Parse:
+        """The rules' reading, or the learned act model's when the rules found no
+        commitment and the model is sure of one."""
+        assert self.acts is not None
+        feats = actmodel.features(self.masked(clean), actmodel.context(pending))
+        if self.acts.known(feats) < KNOWN_WORDS:
+            return heard
+        opinion = self.acts.probabilities(feats)
+        best = HumanAct(max(opinion, key=opinion.__getitem__))
+        # The rules read structure (negation, contrast, corrections) that a bag of words
+        # cannot, and the model is sure of itself where they disagree (measured: letting it
+        # doubt or overrule their commitments cost more right readings than it saved wrong
+        # ones, docs/dialog.md). It fills the gaps they leave.
+        if heard.act in _COMMITTING or best not in _COMMITTING:
+            return heard
+        if opinion[best.value] < OVERRIDE_ABOVE:
+            return heard
+        other = self._as_act(best, heard, clean, pending, next_step)
+        return heard if other is None else replace(other, confidence=opinion[best.value])
+
+    def _as_act(
+        self, act: HumanAct, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int
+    ) -> Parse | None:
+        """``act`` with the steps the words give it, or ``None`` if they give it none."""
+        mood = heard.sentiment
+        if act in (HumanAct.QUESTION, HumanAct.INFORM, HumanAct.SMALLTALK, HumanAct.OTHER):
+            return Parse(act, sentiment=mood)
+        robot, human, _ = self._sides(clean, pending, next_step)
+        named = tuple(sorted(robot | human | set(heard.robot_steps) | set(heard.human_steps)))
+        if act is HumanAct.ACCEPT and pending:
+            return Parse(act, human_steps=pending, sentiment=mood)
+        if act is HumanAct.REJECT and pending:
+            if cues.hands_back(clean) or _YOU_DO.search(clean):
+                return Parse(act, robot_steps=pending, sentiment=mood)
+            return Parse(act, human_steps=pending, sentiment=mood)
+        if act is HumanAct.REQUEST_ROBOT and (named or pending):
+            return Parse(act, robot_steps=named or pending, sentiment=mood)
+        if act is HumanAct.VOLUNTEER and named:
+            return Parse(act, human_steps=named, sentiment=mood)
+        if act is HumanAct.PROPOSE_SPLIT and robot and human:
+            return Parse(act, tuple(sorted(robot)), tuple(sorted(human)), mood)
+        return None
+
     def _substituted(self, said: str, meant: str) -> str | None:
         """ "Fetch me the scissors. Scratch that, the bowl.": a correction that names only a
         thing takes the place of the last thing named before it, in the earlier sentence."""
+        meant = re.sub(r"^(?:i mean|i meant)\b[, ]*", "", meant)
         if _HUMAN_SUBJECT.search(meant) or _ROBOT_SUBJECT.search(meant):
             return None
         if self._imperative(meant.strip()) or cues.polarity(meant)[0] is not cues.Polarity.NONE:
@@ -347,6 +426,8 @@ class OfflineParser:
             and base.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT, HumanAct.INFORM, HumanAct.OTHER)
         ):  # "Done, the hex bit is in.", "I put the paper in earlier."
             return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
+        if base.act is HumanAct.INFORM and cues.reports_failure(text):
+            return base  # "the bit won't go in": how it went, not an answer
         gives_more = bool(set(base.human_steps) - set(pending))
         if (len(pending) > 1 and answer is not cues.Polarity.NONE) or (
             len(pending) > 1 and base.act is HumanAct.ACCEPT
@@ -369,6 +450,8 @@ class OfflineParser:
                     sentiment=mood,
                     confidence=0.75,
                 )
+        if base.act is HumanAct.PROPOSE_SPLIT and _IF_YOU.search(text) and base.human_steps:
+            return replace(base, confidence=0.75)  # "I'll cut it, only if you get the scissors"
         if pending and _IF_YOU.search(text) and base.robot_steps and not base.human_steps:
             condition = tuple(s for s in base.robot_steps if s not in pending)
             if condition:  # "only if you get the ribbons": a split, on a condition
@@ -428,6 +511,7 @@ class OfflineParser:
             return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
         asking = cues.is_question(text) or (
             text.strip().endswith("?")
+            and not cues.exclaims(text)
             and base.act in (HumanAct.OTHER, HumanAct.INFORM)
             and not cues.reports_failure(text)
             and not _REQUEST_CUE.search(text)
@@ -595,13 +679,19 @@ class OfflineParser:
                 explicit, whole = self._steps(clause, floor, ())
                 named |= set(explicit) | set(whole)
             named &= set(pending)
-            if answer is cues.Polarity.NO or _NEGATIVE.search(piece):
+            negated = answer is cues.Polarity.NO or bool(_NEGATIVE.search(piece))
+            if negated or (answer is not cues.Polarity.YES and _NOT.search(piece)):
                 refused |= named
             elif named_robot & set(pending):
                 robot |= named_robot & set(pending)
             else:
                 agreed |= (named_human | named) & set(pending)
         return agreed - refused - robot, refused, robot
+
+    def masked(self, clean: str) -> str:
+        """A normalised utterance with the things it names as ``thing`` and the abstract
+        steps as ``step``: what the learned act model reads."""
+        return re.sub(r"@e\d+", "thing", re.sub(r"@a\d+", "step", self._tokenise(clean)))
 
     # -- mentions -------------------------------------------------------------------------
 
@@ -632,7 +722,16 @@ class OfflineParser:
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             if _FOR_ME.search(part):
                 agent: _Doer | None = _Doer.ROBOT
-            elif bare or _HUMAN_SUBJECT.search(part) or _HUMAN_ANYWHERE.search(part):
+            elif (
+                bare
+                or _HUMAN_SUBJECT.search(part)
+                or _HUMAN_ANYWHERE.search(part)
+                or (
+                    _I_ACT.search(part)
+                    and not _ROBOT_SUBJECT.search(part)
+                    and not _QUESTION_LEAD.match(part)
+                )
+            ):
                 agent = _Doer.HUMAN
             elif _ROBOT_SUBJECT.search(part):
                 agent = _Doer.ROBOT
@@ -641,6 +740,19 @@ class OfflineParser:
             else:
                 agent = None
             out.append((part, agent))
+        # A thing named alone before a clause that names none is that clause's object, in
+        # any word order: "window I will fix, seats you do", "the car you put in".
+        for i in range(len(out) - 1):
+            (part, doer), (after, then) = out[i], out[i + 1]
+            if (
+                doer is None
+                and _BARE_MENTION.match(part)
+                and then
+                and "@" not in after
+                and len(after.split()) <= 4
+                and not _THE_REST.search(after)
+            ):
+                out[i] = (part, then)
         # A clause without a subject belongs to its neighbours' speaker ("would you mind
         # doing this one: fold the flaps", "just cover the box, will you?").
         known = [a for _, a in out if a is not None]

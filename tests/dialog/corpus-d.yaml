@@ -1,0 +1,643 @@
+# People's lines to the robot, labelled with what they mean (issue 15), a fourth corpus. Written by a fourth author who saw neither the parser, nor the simulated person's phrase bank, nor the other corpora: only the task files. 16 kinds, 40 lines each; dev may guide the parser, test is held out and only measured.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: american, task: pour_package, pending: [4], next: 4, text: "No.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: british, task: pour_package, pending: [], next: 1, text: "Could you bring the bowl over, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: child, task: pour_package, pending: [], next: 3, text: "I can get the scissors!", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: engineer, task: pour_package, pending: [5], next: 5, text: "Yes.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "Okay, I cut the package open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: grandma, task: pour_package, pending: [], next: 2, text: "Would you fetch the package from the counter for me, dear?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: german, task: pour_package, pending: [3], next: 3, text: "No, I will not get the scissors.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: hindi, task: pour_package, pending: [], next: 1, text: "I will bring the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: teen, task: pour_package, pending: [5], next: 5, text: "ok", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: phone, task: pour_package, pending: [4], next: 4, text: "nope", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: chinese, task: pour_package, pending: [], next: 5, text: "Please you pour it into the bowl.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "Sure, I'll bring both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: american, task: assemble_car, pending: [], next: 4, text: "I'll put the wheels on.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: engineer, task: assemble_car, pending: [4], next: 4, text: "Yes. I'll mount the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: british, task: assemble_car, pending: [6], next: 6, text: "I'm afraid not.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: child, task: assemble_car, pending: [], next: 1, text: "Can you get the parts tray?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: grandpa, task: assemble_car, pending: [], next: 3, text: "I'll fetch the drill myself, it's heavy for you.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: hindi, task: assemble_car, pending: [7], next: 7, text: "Yes, I will fix the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "no", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: spanish, task: assemble_car, pending: [], next: 2, text: "Can you bring the wheels please", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: nurse, task: assemble_car, pending: [5], next: 5, text: "Okay, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: german, task: assemble_car, pending: [], next: 5, text: "Please bring me the hex bit from the console.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: american, task: assemble_car, pending: [6], next: 6, text: "Yep, swapping the bit now.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: phone, task: assemble_car, pending: [], next: 7, text: "I'll do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: chinese, task: assemble_car, pending: [8], next: 8, text: "No, I don't want.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: engineer, task: assemble_car, pending: [], next: 3, text: "Get the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "Yes, of course. I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: child, task: pack_gift_box, pending: [2], next: 2, text: "nooo", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: grandma, task: pack_gift_box, pending: [], next: 3, text: "Could you put the little car in the box?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: hindi, task: pack_gift_box, pending: [], next: 5, text: "Please get the ribbons from the side table.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: american, task: pack_gift_box, pending: [6], next: 6, text: "Sure.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "nah", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: spanish, task: pack_gift_box, pending: [], next: 8, text: "I will put the bow on top, okay?", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: german, task: pack_gift_box, pending: [2], next: 2, text: "Yes, I will put the tissue paper in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: engineer, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: phone, task: pack_gift_box, pending: [6], next: 6, text: "No, I can't right now.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: chinese, task: pack_gift_box, pending: [], next: 7, text: "I do the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: grandpa, task: pack_gift_box, pending: [5], next: 5, text: "Yes, I'll go and get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: british, task: pour_package, pending: [1], next: 1, text: "No problem at all, leave it with me.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: american, task: pour_package, pending: [4], next: 4, text: "Definitely not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: grandma, task: pour_package, pending: [3], next: 3, text: "I don't mind at all, love.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: engineer, task: pour_package, pending: [5], next: 5, text: "Not a chance.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: teen, task: pour_package, pending: [2], next: 2, text: "why not lol", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: german, task: pour_package, pending: [4], next: 4, text: "No, no, it is no problem, I cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "Not in a million years, I've been on my feet for twelve hours.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "Claro, no problem.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "No issues, I will only get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: phone, task: pour_package, pending: [4], next: 4, text: "I'd rather not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: child, task: pour_package, pending: [2], next: 2, text: "Duh, of course!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: chinese, task: pour_package, pending: [4], next: 4, text: "Why not? I can do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: british, task: pour_package, pending: [5], next: 5, text: "I'd be only too happy to.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: american, task: pack_gift_box, pending: [2], next: 2, text: "No way, José.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: grandpa, task: assemble_car, pending: [4], next: 4, text: "Can't see why not.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: engineer, task: assemble_car, pending: [6], next: 6, text: "Negative.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: british, task: assemble_car, pending: [7], next: 7, text: "Not at all, I'd be glad to.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "absolutely not", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: nurse, task: assemble_car, pending: [5], next: 5, text: "You bet.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: german, task: assemble_car, pending: [4], next: 4, text: "Nein, certainly not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: spanish, task: assemble_car, pending: [6], next: 6, text: "No problem, no problem.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: hindi, task: assemble_car, pending: [2], next: 2, text: "Not possible for me, sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: american, task: assemble_car, pending: [7, 8], next: 7, text: "Sure thing, no worries.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: phone, task: assemble_car, pending: [3], next: 3, text: "Yeah no, not happening.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: child, task: assemble_car, pending: [4], next: 4, text: "No duh I can do that", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: chinese, task: assemble_car, pending: [8], next: 8, text: "Of course no problem.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: grandma, task: assemble_car, pending: [6], next: 6, text: "Heavens, no. My eyes aren't what they were.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "Wouldn't dream of saying no.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "hard pass", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "Don't see why not.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: engineer, task: pack_gift_box, pending: [6], next: 6, text: "No objection.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: american, task: pack_gift_box, pending: [7], next: 7, text: "Nope, not a chance.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: hindi, task: pack_gift_box, pending: [5], next: 5, text: "No no, no trouble at all, I will get.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: german, task: pack_gift_box, pending: [6], next: 6, text: "That is not a problem for me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: spanish, task: pack_gift_box, pending: [3], next: 3, text: "Ni hablar, no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: grandpa, task: pack_gift_box, pending: [8], next: 8, text: "I wouldn't say no to that, I love a bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: phone, task: pack_gift_box, pending: [7], next: 7, text: "I couldn't possibly, sorry.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: child, task: pack_gift_box, pending: [2], next: 2, text: "Never ever!", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: chinese, task: pack_gift_box, pending: [4], next: 4, text: "Not bad idea, I do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: british, task: pack_gift_box, pending: [6], next: 6, text: "I shan't say no.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: grandma, task: pour_package, pending: [1], next: 1, text: "I'd help, but I'm cooking.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: american, task: pour_package, pending: [4], next: 4, text: "Forget it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: engineer, task: pour_package, pending: [3], next: 3, text: "I refuse.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: phone, task: pour_package, pending: [2], next: 2, text: "Later. After my call.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: british, task: pour_package, pending: [5], next: 5, text: "I'd love to, but I've just done my nails.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "I can't, my back is killing me.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "not my problem", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: german, task: pour_package, pending: [4], next: 4, text: "This I will not do.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: spanish, task: pour_package, pending: [3], next: 3, text: "Ahora mismo imposible, maybe later.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: hindi, task: pour_package, pending: [5], next: 5, text: "I am having my tea, I will do after some time.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: child, task: pour_package, pending: [2], next: 2, text: "Mum says I'm not allowed in the kitchen.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: chinese, task: pour_package, pending: [4], next: 4, text: "I am very busy now, cannot.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: british, task: pour_package, pending: [1], next: 1, text: "I'd rather you sorted that one out.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: american, task: assemble_car, pending: [7], next: 7, text: "Not gonna happen.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: engineer, task: assemble_car, pending: [4], next: 4, text: "Out of scope for me today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: grandpa, task: assemble_car, pending: [6], next: 6, text: "I'd love to, dear, but my hands shake too much for those tiny bits.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Give me ten minutes, I need to sit down.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: phone, task: assemble_car, pending: [5], next: 5, text: "Hang on, I'm on with the bank, later.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "pass", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: german, task: assemble_car, pending: [8], next: 8, text: "I must decline.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: hindi, task: assemble_car, pending: [4], next: 4, text: "Sorry yaar, I cannot do it today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: spanish, task: assemble_car, pending: [2], next: 2, text: "Lo siento, I am cooking the paella.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: child, task: assemble_car, pending: [6], next: 6, text: "I don't want to, it's boring.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: american, task: assemble_car, pending: [3], next: 3, text: "Count me out.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: british, task: assemble_car, pending: [7], next: 7, text: "I'm terribly sorry, I simply can't manage it.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: chinese, task: assemble_car, pending: [8], next: 8, text: "Maybe tomorrow.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: grandma, task: assemble_car, pending: [5], next: 5, text: "After my programme finishes, sweetheart.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: nurse, task: pack_gift_box, pending: [1], next: 1, text: "I'm too wiped to fold anything.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "i literally cant rn", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: british, task: pack_gift_box, pending: [4], next: 4, text: "I'd rather not, if it's all the same to you.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: engineer, task: pack_gift_box, pending: [7], next: 7, text: "Won't.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: phone, task: pack_gift_box, pending: [5], next: 5, text: "In a minute, I'm on the phone.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: spanish, task: pack_gift_box, pending: [2], next: 2, text: "Imposible, my hands are wet.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: german, task: pack_gift_box, pending: [6], next: 6, text: "I will not wrap this, it is too complicated.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: hindi, task: pack_gift_box, pending: [7], next: 7, text: "Let it be, I am not in mood.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: grandpa, task: pack_gift_box, pending: [3], next: 3, text: "I'd help, but my knees won't have it today.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: child, task: pack_gift_box, pending: [4], next: 4, text: "I'm playing my game!!", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: american, task: pack_gift_box, pending: [6, 7], next: 6, text: "Can't, gotta run to a meeting.", act: reject, robot: [], human: [6, 7]}
+  - {split: dev, kind: refusal, speaker: chinese, task: pack_gift_box, pending: [8], next: 8, text: "Later later.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "do it urself", act: reject, robot: [1], human: []}
+  - {split: dev, kind: reluctant, speaker: teen, task: pour_package, pending: [1], next: 1, text: "ugh fine", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: american, task: pour_package, pending: [4], next: 4, text: "Oh sure, because I have nothing better to do.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "Fine, I suppose I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: british, task: pour_package, pending: [5], next: 5, text: "Oh, marvellous, yet another job for me. Go on then.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: engineer, task: pour_package, pending: [2], next: 2, text: "If I must.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: teen, task: pour_package, pending: [3], next: 3, text: "wow yeah let me just drop everything for the scissors 🙄", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: grandpa, task: pour_package, pending: [1, 2], next: 1, text: "Oh, alright, alright, I'll get them, don't nag.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: german, task: pour_package, pending: [4], next: 4, text: "Okay, okay. If there is no other way, I cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: phone, task: pour_package, pending: [5], next: 5, text: "Yeah right, with one hand while I'm on the phone? Sure.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "Ay, bueno, okay, I do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: child, task: pour_package, pending: [2], next: 2, text: "Whyyy me... okay.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "Haan haan, what else, I will get it only.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: american, task: pour_package, pending: [4], next: 4, text: "Great, love that for me. Whatever, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Oh brilliant, more work. Ask someone who's slept.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "sure lemme just become a mechanic real quick", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: engineer, task: assemble_car, pending: [6], next: 6, text: "Fine. Swapping it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: british, task: assemble_car, pending: [7], next: 7, text: "Oh, how delightful. I'll do it, I suppose.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: american, task: assemble_car, pending: [8], next: 8, text: "Oh yeah, totally, right after I win the lottery.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: grandma, task: assemble_car, pending: [5], next: 5, text: "Well, I suppose my legs still work. Alright.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: german, task: assemble_car, pending: [4], next: 4, text: "Ja, ja, I will do the wheels. Again I do everything.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: phone, task: assemble_car, pending: [6], next: 6, text: "Yeah, because I've got a spare hand, obviously.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: hindi, task: assemble_car, pending: [7, 8], next: 7, text: "Achha fine, I will do both, what to do.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: child, task: assemble_car, pending: [2], next: 2, text: "Fiiiine 😩", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: spanish, task: assemble_car, pending: [4], next: 4, text: "Oh yes, of course, I love to work while you watch. Qué bien.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: assemble_car, pending: [8], next: 8, text: "Whatever gets me to bed sooner. Okay.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: chinese, task: assemble_car, pending: [6], next: 6, text: "Okay lah, I do, no choice.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "cool cool cool so im the robot now", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "Oh go on then, if I must.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: american, task: pack_gift_box, pending: [6], next: 6, text: "Sure, let me just grow a third hand.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: grandpa, task: pack_gift_box, pending: [4], next: 4, text: "Grumble grumble. Yes, alright, the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "omg fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: engineer, task: pack_gift_box, pending: [2], next: 2, text: "Yes, because clearly I'm the tissue paper department.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Mm. Fine. Give me a sec.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: spanish, task: pack_gift_box, pending: [5], next: 5, text: "Bueno... I go for the ribbons. Again me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: german, task: pack_gift_box, pending: [7], next: 7, text: "Wonderful, another job. Of course I will not do that.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: hindi, task: pack_gift_box, pending: [3], next: 3, text: "Okay baba, I am putting the car, happy now?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: phone, task: pack_gift_box, pending: [8], next: 8, text: "Oh absolutely, bow duty, the dream job. Get real.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: child, task: pack_gift_box, pending: [1], next: 1, text: "ok but only cuz you asked nicely", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: chinese, task: pack_gift_box, pending: [4], next: 4, text: "Aiya, fine fine, I close it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: american, task: pack_gift_box, pending: [2], next: 2, text: "Oh wow, what an honour. Pass.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: american, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: nurse, task: pour_package, pending: [], next: 3, text: "Hand me the scissors, would you?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: british, task: pour_package, pending: [4], next: 4, text: "The package? Sure.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: teen, task: pour_package, pending: [4], next: 4, text: "u do it im not touching that", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: grandma, task: pour_package, pending: [], next: 2, text: "Be a dear and bring me the packet.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: german, task: pour_package, pending: [5], next: 5, text: "Me? Okay, I pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: engineer, task: pour_package, pending: [1], next: 1, text: "You're closer. You get it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: child, task: pour_package, pending: [3], next: 3, text: "The scissors? I'm not allowed to touch scissors. You get them.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: hindi, task: pour_package, pending: [], next: 2, text: "You only bring the packet, na.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "I pour? Okay, sí.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: phone, task: pour_package, pending: [], next: 1, text: "Grab me that bowl, thanks.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: chinese, task: pour_package, pending: [2], next: 2, text: "Why me? You go.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: british, task: pour_package, pending: [4], next: 4, text: "Me? Cut it? Yes, alright.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: american, task: pour_package, pending: [5], next: 5, text: "Nah, you pour, I'll watch.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: engineer, task: assemble_car, pending: [], next: 3, text: "Hand me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: grandpa, task: assemble_car, pending: [], next: 2, text: "Fetch me those wheels, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: nurse, task: assemble_car, pending: [4], next: 4, text: "The wheels? Sure.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "ur the robot, u get it", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: german, task: assemble_car, pending: [], next: 5, text: "Bring me the hex bit, please.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: spanish, task: assemble_car, pending: [6], next: 6, text: "The bit? Okay, I change it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: child, task: assemble_car, pending: [], next: 1, text: "Can you give me the tray with all the parts?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: hindi, task: assemble_car, pending: [1], next: 1, text: "You take the tray, I am sitting.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: british, task: assemble_car, pending: [7], next: 7, text: "The window? Happy to.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: phone, task: assemble_car, pending: [3], next: 3, text: "You grab it, I'm on a call.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: american, task: assemble_car, pending: [], next: 3, text: "Bring me the drill, quick.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: chinese, task: assemble_car, pending: [8], next: 8, text: "Seats? Okay, I do.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: grandma, task: assemble_car, pending: [2], next: 2, text: "Oh, you do that, dear, I'm not climbing to the shelf.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: british, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: american, task: pack_gift_box, pending: [], next: 5, text: "Pass me the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "the tissue?? u do it, i hate that crinkly stuff", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "The ribbons? Yeah, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: engineer, task: pack_gift_box, pending: [], next: 5, text: "Get me the ribbon from the console.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: german, task: pack_gift_box, pending: [1], next: 1, text: "You fold it, I am not touching that.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: hindi, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Okay, I will do.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: child, task: pack_gift_box, pending: [3], next: 3, text: "The car? Me? Yay!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: grandpa, task: pack_gift_box, pending: [], next: 5, text: "Would you bring me that ribbon from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: spanish, task: pack_gift_box, pending: [8], next: 8, text: "You put the bow, you are the robot.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: phone, task: pack_gift_box, pending: [4], next: 4, text: "Lid? Yeah yeah, sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: chinese, task: pack_gift_box, pending: [3], next: 3, text: "You put the car, I am tired.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: british, task: pack_gift_box, pending: [], next: 2, text: "Would you pop the tissue paper in for me?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: partial, speaker: nurse, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it but not fetch the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: american, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, not the bag.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: british, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the package, but not the bowl, I'm afraid.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: engineer, task: pour_package, pending: [4, 5], next: 4, text: "Cut, yes. Pour, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: grandma, task: pour_package, pending: [3, 4], next: 3, text: "I'll fetch the scissors, dear, but I can't do the cutting with my arthritis.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teen, task: pour_package, pending: [4, 5], next: 4, text: "ill open it but im not pouring", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: german, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl I take. The package not.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: spanish, task: pour_package, pending: [2, 3], next: 2, text: "The package yes, the scissors no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: hindi, task: pour_package, pending: [3, 4, 5], next: 3, text: "Cutting I will do, rest I cannot.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: child, task: pour_package, pending: [1, 2], next: 1, text: "I can carry the bowl but the bag is too heavy", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: phone, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour it, but I'm not cutting anything right now.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: chinese, task: pour_package, pending: [2, 3], next: 2, text: "Scissors okay. Package no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: british, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll do the cutting and pouring, but not the fetching.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: american, task: pour_package, pending: [1, 2, 3], next: 1, text: "Just the scissors, that's all I've got time for.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: engineer, task: assemble_car, pending: [1, 2], next: 1, text: "Tray yes. Wheels no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: grandpa, task: assemble_car, pending: [3, 4], next: 3, text: "I'll put the wheels on, but I'm not getting up for the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Not the seats.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "ill swap it but im not going to get it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: german, task: assemble_car, pending: [4, 5, 6], next: 4, text: "The wheels I make. The bit, both things, not.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: spanish, task: assemble_car, pending: [7, 8], next: 7, text: "The seats okay, the window no.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: hindi, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I will get tray and wheels, drill I cannot lift.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: british, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit, but I shan't fiddle about changing it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: child, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the wheels! Not the drill though, it's scary.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: phone, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit and that's it for now.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: chinese, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels I put on. Drill you bring.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: partial, speaker: american, task: assemble_car, pending: [4, 6], next: 4, text: "The wheels I can do. The bit thing, forget it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: grandma, task: assemble_car, pending: [7, 8], next: 7, text: "I'll manage the little seats, but that window's fiddly.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: british, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in, but not the tissue paper.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: teen, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "lid ok. ribbons no", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: nurse, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them but I'm not walking over to get them.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: engineer, task: pack_gift_box, pending: [6, 7], next: 6, text: "Wrap: yes. Tape: no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: german, task: pack_gift_box, pending: [1, 2], next: 1, text: "The flap I fold, the paper not.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: spanish, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow yes, the tape I hate.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: hindi, task: pack_gift_box, pending: [4, 6, 7], next: 4, text: "Lid and ribbon I will do, tape not possible.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: child, task: pack_gift_box, pending: [2, 3], next: 2, text: "I wanna do the car! Not the paper.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: grandpa, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll pop the lid on, but my legs won't carry me to the console.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: phone, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Just the bow, I've only got one hand free.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: chinese, task: pack_gift_box, pending: [5, 6], next: 5, text: "I bring ribbon, wrap I don't know how.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: american, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap and that's it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: british, task: pack_gift_box, pending: [6, 7], next: 6, text: "Happy to do the tape; the ribbons I'll leave, thanks.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: split, speaker: american, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl but the package is yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: nurse, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: british, task: pour_package, pending: [], next: 1, text: "Shall we say I fetch the bowl and you fetch the package?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: engineer, task: pour_package, pending: [4, 5], next: 4, text: "I cut. You pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: grandma, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open, dear, only if you fetch the scissors first.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: teen, task: pour_package, pending: [], next: 1, text: "u get the bowl n bag ill do the rest", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: german, task: pour_package, pending: [1, 2, 3], next: 1, text: "I bring the scissors, you bring bowl and package.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: spanish, task: pour_package, pending: [4, 5], next: 4, text: "I open the bag, you pour, okay?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: hindi, task: pour_package, pending: [], next: 3, text: "You bring scissors, I will cut and pour.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: child, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl and I get the bag, deal?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: phone, task: pour_package, pending: [4], next: 3, text: "I'll do the cutting, you do the rest.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: chinese, task: pour_package, pending: [2, 3], next: 2, text: "Package I bring, scissors you.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: american, task: pour_package, pending: [], next: 1, text: "You handle the fetching, I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: nurse, task: pour_package, pending: [1, 2, 3], next: 1, text: "You get the bowl and the bag, I'll grab the scissors on my way.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: engineer, task: assemble_car, pending: [4], next: 3, text: "Bring the drill, I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: british, task: assemble_car, pending: [1, 2], next: 1, text: "I'll take the tray if you'd be so kind as to bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: grandpa, task: assemble_car, pending: [5, 6], next: 5, text: "You fetch that little bit, I'll put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "ill do the window u do the seats", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: german, task: assemble_car, pending: [], next: 1, text: "You bring tray, wheels and drill, I do all the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: spanish, task: assemble_car, pending: [4, 6], next: 4, text: "I do the wheels, and the bit, only if you bring it to me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: hindi, task: assemble_car, pending: [7, 8], next: 7, text: "Window I will fix, seats you do.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: child, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I get the tray and you get the wheels and the drill", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: nurse, task: assemble_car, pending: [6], next: 5, text: "Find me the hex bit and I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: phone, task: assemble_car, pending: [], next: 2, text: "You get the wheels, I'll do the rest once I'm off the phone.", act: propose_split, robot: [2], human: [3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: american, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels are yours, drill's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: chinese, task: assemble_car, pending: [], next: 3, text: "You bring drill, I put wheel.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: grandma, task: assemble_car, pending: [7, 8], next: 7, text: "You do the seats, love, and I'll see to the window.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold the flap, you do the rest.", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: dev, kind: split, speaker: american, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue, you drop the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: nurse, task: pack_gift_box, pending: [6], next: 5, text: "Bring me the ribbons and I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: teen, task: pack_gift_box, pending: [7, 8], next: 7, text: "u stick the bow on ill do tape", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: engineer, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid: me. Ribbons: you.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: german, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper I put in, the car you put in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: spanish, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and I put the paper and the car, sí?", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: hindi, task: pack_gift_box, pending: [6], next: 5, text: "I will wrap only if you are bringing the ribbons first.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: child, task: pack_gift_box, pending: [3], next: 3, text: "I'll put the car in if you do the bow at the end!", act: propose_split, robot: [8], human: [3]}
+  - {split: dev, kind: split, speaker: grandpa, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and tie the ribbon, you fetch it from the console.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: phone, task: pack_gift_box, pending: [7, 8], next: 7, text: "You do the bow, I'll tape it when I'm done here.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: chinese, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap I do, paper you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: british, task: pack_gift_box, pending: [], next: 5, text: "If you fetch the ribbons, I'll do everything else.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: correction, speaker: american, task: pour_package, pending: [], next: 1, text: "Get the bowl, actually no, I meant the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "Sure, I'll cut it... actually no, my hands are shaking, I can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: british, task: pour_package, pending: [1], next: 1, text: "I'm afraid I can't — oh, actually, yes, go on, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: engineer, task: pour_package, pending: [], next: 3, text: "Fetch the bowl. Correction: the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: grandma, task: pour_package, pending: [2], next: 2, text: "No, dear, I — oh wait, it's only the bag? Yes, I can do that.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [5], next: 5, text: "nah wait actually ya ill pour", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: german, task: pour_package, pending: [], next: 2, text: "Bring the scissors, no sorry, I mean the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: spanish, task: pour_package, pending: [3, 4], next: 3, text: "I cut it, and the scissors... no, wait, you bring the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: hindi, task: pour_package, pending: [], next: 1, text: "I will bring the bowl, no no, you bring it, I am busy.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: child, task: pour_package, pending: [4], next: 4, text: "Yes! Um, no wait, I'm not allowed scissors.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: phone, task: pour_package, pending: [], next: 4, text: "Can you pour it— oh wait, no, it's not even open yet. I'll open it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: chinese, task: pour_package, pending: [1, 2], next: 1, text: "Okay I bring both. Ah no, only bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: british, task: pour_package, pending: [], next: 2, text: "Would you fetch the scissors? Sorry, no, I meant the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: american, task: assemble_car, pending: [8], next: 8, text: "Nope. Wait, yeah, fine, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: engineer, task: assemble_car, pending: [], next: 1, text: "Get the wheels. No. Tray first.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: grandpa, task: assemble_car, pending: [4], next: 4, text: "Yes, I'll do the — hang on, no, my glasses are upstairs. Can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both. Actually, no, just the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [], next: 3, text: "get the wheels wait no i meant the drill", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: german, task: assemble_car, pending: [6], next: 6, text: "No, I do not — ah, it is only the bit change? Okay, I do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: spanish, task: assemble_car, pending: [], next: 5, text: "Bring me the drill, no, perdón, the bit, the little one.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: hindi, task: assemble_car, pending: [8], next: 8, text: "I cannot, sorry. Actually wait, seats only? Okay I will do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: british, task: assemble_car, pending: [5], next: 5, text: "Yes, I'll fetch the bit. Oh, actually, no, would you mind getting it?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: child, task: assemble_car, pending: [2], next: 2, text: "No! Wait, yes, I want to do the wheels!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: phone, task: assemble_car, pending: [], next: 1, text: "You get the wheels — sorry, I mean the parts tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: american, task: assemble_car, pending: [4], next: 4, text: "Yeah sure. Ugh, no, actually, I can't, I'm late.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: chinese, task: assemble_car, pending: [], next: 2, text: "Bring drill. No no, wheels, bring wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: grandma, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window — no, I tell a lie, it's the seats I can do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: british, task: pack_gift_box, pending: [], next: 3, text: "Could you put the paper in — sorry, I meant the car.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: american, task: pack_gift_box, pending: [4], next: 4, text: "Nah. Wait, the lid? Yeah, fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Yes, I'll wrap it. No actually, I really can't, I'm shattered.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: teen, task: pack_gift_box, pending: [], next: 5, text: "grab the bow jk i meant ribbons", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: engineer, task: pack_gift_box, pending: [7], next: 7, text: "No. Scratch that. Yes.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: german, task: pack_gift_box, pending: [], next: 1, text: "Put in the car. No, stop, first fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: spanish, task: pack_gift_box, pending: [2, 3], next: 2, text: "I put both, no, only the car, the paper is difficult.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: hindi, task: pack_gift_box, pending: [5], next: 5, text: "Okay I will bring, actually no, you bring it, my leg is paining.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: child, task: pack_gift_box, pending: [8], next: 8, text: "I'll do the bow — wait no, YOU do it, it's your turn!", act: reject, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: grandpa, task: pack_gift_box, pending: [], next: 5, text: "Fetch the tape, would you — no, no, the ribbons, I mean. The tape's right here.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: phone, task: pack_gift_box, pending: [6], next: 6, text: "Can't right now. Oh, hang on, call's over. Yes, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: chinese, task: pack_gift_box, pending: [4], next: 4, text: "Yes I put lid. Ah sorry, no, I cannot.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: british, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll do the flap and the paper. Actually, scratch the paper, just the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: question, speaker: american, task: pour_package, pending: [4], next: 4, text: "Why can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandma, task: pour_package, pending: [1], next: 1, text: "Where is the bowl, dear?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: engineer, task: pour_package, pending: [], next: 3, text: "What's next?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teen, task: pour_package, pending: [4], next: 4, text: "wait why cant u cut it urself", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: british, task: pour_package, pending: [2], next: 2, text: "Which package do you mean, the blue one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pour_package, pending: [5], next: 5, text: "How much do I pour, all of it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: pour_package, pending: [], next: 1, text: "What is the plan exactly?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: pour_package, pending: [3], next: 3, text: "Where are the scissors? In the kitchen?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: hindi, task: pour_package, pending: [4], next: 4, text: "Why you are not able to cut?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: child, task: pour_package, pending: [], next: 2, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: phone, task: pour_package, pending: [1, 2], next: 1, text: "Sorry, what did you say?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chinese, task: pour_package, pending: [5], next: 5, text: "Pour into the bowl or where?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: british, task: pour_package, pending: [4], next: 4, text: "Would you not be able to manage it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: american, task: assemble_car, pending: [], next: 6, text: "Is the bit in yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: engineer, task: assemble_car, pending: [6], next: 6, text: "Which bit? Hex?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandpa, task: assemble_car, pending: [4], next: 4, text: "How do I put the wheels on, then?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nurse, task: assemble_car, pending: [5], next: 5, text: "Where's the hex bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "wait which one is the window piece", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: assemble_car, pending: [], next: 3, text: "Where is the drill, on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: assemble_car, pending: [8], next: 8, text: "The seats go where, in front?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: hindi, task: assemble_car, pending: [6], next: 6, text: "Why you cannot switch it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: child, task: assemble_car, pending: [], next: 1, text: "What are we building?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: british, task: assemble_car, pending: [4], next: 4, text: "Do I need the drill for that?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: phone, task: assemble_car, pending: [], next: 5, text: "What step are we on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: american, task: assemble_car, pending: [7, 8], next: 7, text: "How long is this gonna take?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chinese, task: assemble_car, pending: [5], next: 5, text: "Bit is on which table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: grandma, task: assemble_car, pending: [2], next: 2, text: "Are the wheels the black round ones?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "Which flap, the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: american, task: pack_gift_box, pending: [], next: 4, text: "What's left?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "how am i supposed to tie it", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "Why can't you put the paper in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: engineer, task: pack_gift_box, pending: [5], next: 5, text: "Where are the ribbons?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: pack_gift_box, pending: [], next: 3, text: "Should the car go in now or later?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: pack_gift_box, pending: [4], next: 4, text: "The lid, where is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: hindi, task: pack_gift_box, pending: [7], next: 7, text: "How much tape I should cut?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: child, task: pack_gift_box, pending: [], next: 1, text: "Is the car going to be a present?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: grandpa, task: pack_gift_box, pending: [6], next: 6, text: "What colour ribbon did you bring?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: phone, task: pack_gift_box, pending: [8], next: 8, text: "Hold on — what do you need?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: chinese, task: pack_gift_box, pending: [], next: 1, text: "What I do first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: british, task: pack_gift_box, pending: [4], next: 4, text: "Is there a particular way the lid goes on?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: american, task: pour_package, pending: [1], next: 1, text: "Done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: pour_package, pending: [], next: 3, text: "I already brought the scissors over.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: british, task: pour_package, pending: [4], next: 4, text: "I'm afraid the packet won't cut, the scissors are blunt.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: engineer, task: pour_package, pending: [], next: 2, text: "Bowl's on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teen, task: pour_package, pending: [5], next: 5, text: "poured it lol", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: grandma, task: pour_package, pending: [2], next: 2, text: "I've already put the packet out, dear, it's by your arm.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: pour_package, pending: [4], next: 4, text: "It is open now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: spanish, task: pour_package, pending: [], next: 5, text: "Ay, I spilled some on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "Scissors I have kept on the table only.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: child, task: pour_package, pending: [4], next: 4, text: "I did it! It's open!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: phone, task: pour_package, pending: [], next: 1, text: "The bowl's got a crack in it, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chinese, task: pour_package, pending: [5], next: 5, text: "Finish. All inside bowl.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: british, task: pour_package, pending: [], next: 4, text: "The bag's torn at the side, rather.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: american, task: assemble_car, pending: [1, 2], next: 1, text: "Both are already on the table, dude.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: engineer, task: assemble_car, pending: [4], next: 4, text: "Wheels on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: grandpa, task: assemble_car, pending: [], next: 2, text: "I've put the wheels on the table already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: assemble_car, pending: [6], next: 6, text: "The bit won't go in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "window done 👍", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: assemble_car, pending: [], next: 5, text: "The bit is not on the console, I looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: spanish, task: assemble_car, pending: [8], next: 8, text: "Listo, the seats are on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: hindi, task: assemble_car, pending: [4], next: 4, text: "One wheel is not fitting properly.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: child, task: assemble_car, pending: [], next: 3, text: "I got the drill already!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: british, task: assemble_car, pending: [5], next: 5, text: "I've fetched it, it's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: phone, task: assemble_car, pending: [6], next: 6, text: "Done, swapped.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: american, task: assemble_car, pending: [], next: 1, text: "The tray's already here, it was on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chinese, task: assemble_car, pending: [7], next: 7, text: "Window is broken, cannot fix.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: grandma, task: assemble_car, pending: [8], next: 8, text: "That's the seats in, I think, though one's a bit wonky.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "Done, the flap's folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: american, task: pack_gift_box, pending: [], next: 3, text: "I already put the car in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "the lid wont fit", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "I already put the paper in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: engineer, task: pack_gift_box, pending: [6], next: 6, text: "Wrapped.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are here already, I brought them.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: spanish, task: pack_gift_box, pending: [7], next: 7, text: "The tape is finished, there is no more.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: hindi, task: pack_gift_box, pending: [8], next: 8, text: "Bow I have put on top.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: child, task: pack_gift_box, pending: [3], next: 3, text: "I put the car in and it's upside down, oops.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: grandpa, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon's too short to go round, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: phone, task: pack_gift_box, pending: [], next: 8, text: "Bow fell on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chinese, task: pack_gift_box, pending: [4], next: 4, text: "Lid is closed.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "I've done it, though it didn't want to stay down.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: american, task: pour_package, pending: [4], next: 4, text: "I'm not doing the cutting.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "I don't not want to.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: british, task: pour_package, pending: [], next: 1, text: "Not the bowl, the package, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: engineer, task: pour_package, pending: [1, 2], next: 1, text: "Not the package. Bowl only.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: grandma, task: pour_package, pending: [4], next: 4, text: "I wouldn't say I can't, dear. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [5], next: 5, text: "not not doing it lol fine", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: german, task: pour_package, pending: [], next: 3, text: "Do not bring the bowl, it is already here. Bring the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: spanish, task: pour_package, pending: [3, 4], next: 3, text: "I don't cut it, I only bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: hindi, task: pour_package, pending: [4], next: 4, text: "It's not that I cannot, I will do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: child, task: pour_package, pending: [2], next: 2, text: "I never said I wouldn't! I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: phone, task: pour_package, pending: [5], next: 5, text: "I'm not saying no, just... yeah, fine, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: chinese, task: pour_package, pending: [1, 2], next: 1, text: "Not bowl. Package I bring.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: british, task: pour_package, pending: [4], next: 4, text: "I don't think I'll be doing that, no.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: american, task: pour_package, pending: [], next: 1, text: "Don't get the bowl, get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: engineer, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: grandpa, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window, but I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "Not the drill yet, get the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "its not like i dont want to, ill do it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: german, task: assemble_car, pending: [5, 6], next: 5, text: "I do not fetch it, but changing it I do.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: spanish, task: assemble_car, pending: [4], next: 4, text: "No es que no quiera... okay, I do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: hindi, task: assemble_car, pending: [8], next: 8, text: "Not seats, I am not doing.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: child, task: assemble_car, pending: [1, 2], next: 1, text: "Not the tray! The wheels!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: british, task: assemble_car, pending: [], next: 3, text: "Don't bother with the tray, it's here. The drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: phone, task: assemble_car, pending: [6], next: 6, text: "I can't not do it, can I. Fine.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: american, task: assemble_car, pending: [7], next: 7, text: "Not doing it. Nope.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: chinese, task: assemble_car, pending: [], next: 5, text: "Not drill, bring the bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: grandma, task: assemble_car, pending: [4], next: 4, text: "I'd never refuse you, pet. Wheels it is.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: british, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not the tissue paper — the car I'll happily do.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: american, task: pack_gift_box, pending: [4], next: 4, text: "I'm not not gonna do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "im not wrapping anything", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: nurse, task: pack_gift_box, pending: [], next: 5, text: "Not the bow, the ribbons. Can you grab them?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: engineer, task: pack_gift_box, pending: [1], next: 1, text: "Not folding it.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: german, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape not, only the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: spanish, task: pack_gift_box, pending: [4], next: 4, text: "I don't say I won't do it. I do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: hindi, task: pack_gift_box, pending: [], next: 3, text: "Don't put the paper, it is already in. Put the car.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: child, task: pack_gift_box, pending: [8], next: 8, text: "It's not that I don't want to do the bow... okay I'll do it!", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: grandpa, task: pack_gift_box, pending: [5, 6], next: 5, text: "I won't go and fetch them, but I'll not say no to wrapping.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: phone, task: pack_gift_box, pending: [7], next: 7, text: "Not now, not later, not doing the tape.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: chinese, task: pack_gift_box, pending: [2], next: 2, text: "Not difficult, I can.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: british, task: pack_gift_box, pending: [6], next: 6, text: "I'm not unwilling, just slow. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: compound, speaker: american, task: pour_package, pending: [1], next: 1, text: "Yeah I'll grab the bowl, and can you get the bag?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: compound, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "Thanks for asking, and yes, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: compound, speaker: british, task: pour_package, pending: [], next: 3, text: "The bowl and package are out already; would you fetch the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: compound, speaker: engineer, task: pour_package, pending: [4], next: 4, text: "Scissors are here. Cutting now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: grandma, task: pour_package, pending: [5], next: 5, text: "Oh, it smells lovely, what is it? Yes, I'll pour it, dear.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: compound, speaker: teen, task: pour_package, pending: [4], next: 4, text: "ok but this is so dumb and also my hands r sticky", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: german, task: pour_package, pending: [1], next: 1, text: "I fetch the bowl, then we see, I am tired.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: compound, speaker: spanish, task: pour_package, pending: [], next: 4, text: "I finished with the scissors, now I cut it, you wait.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "I am getting the scissors, after that you tell me next step.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: child, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl and the bag, and then I'm having a snack!", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: compound, speaker: phone, task: pour_package, pending: [4], next: 4, text: "Hold on, I'm talking to my sister. Yes, fine, I'll cut it. No, not you, Sarah.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: chinese, task: pour_package, pending: [5], next: 5, text: "It is open already, I pour now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: compound, speaker: british, task: pour_package, pending: [4], next: 4, text: "I'll cut it open, and then you can pour, if you like.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, speaker: american, task: pour_package, pending: [], next: 2, text: "Bowl's done, package next, you grab it, I'm busy.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: compound, speaker: engineer, task: assemble_car, pending: [4], next: 4, text: "Drill's charged. Wheels going on now. Get the bit after.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, speaker: grandpa, task: assemble_car, pending: [], next: 2, text: "I've brought the tray, lad, so you fetch the wheels and I'll put the kettle on.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: compound, speaker: nurse, task: assemble_car, pending: [6], next: 6, text: "Bit's here, I'll swap it, then I'm getting coffee.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "fine ill do the window but ur doing the seats", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: compound, speaker: german, task: assemble_car, pending: [4], next: 4, text: "The wheels are difficult, but okay, I do it, then I need a break.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: spanish, task: assemble_car, pending: [], next: 3, text: "The tray and the wheels are here, bring the drill please, and thank you.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: compound, speaker: hindi, task: assemble_car, pending: [5], next: 5, text: "Okay I will go, and while I am going, you keep the drill ready.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: compound, speaker: child, task: assemble_car, pending: [8], next: 8, text: "I did the window already and I'll do the seats too!", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: compound, speaker: british, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, and thank you for fetching everything, you're very kind.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: compound, speaker: phone, task: assemble_car, pending: [6], next: 6, text: "Yep — sorry, not you — yes, I'll change the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: compound, speaker: american, task: assemble_car, pending: [], next: 1, text: "Get the tray, get the wheels, I'll get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: compound, speaker: chinese, task: assemble_car, pending: [4], next: 4, text: "Wheels I put, also where is drill?", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: grandma, task: assemble_car, pending: [5, 6], next: 5, text: "I'll find that little bit, it's on the console I think, and pop it in the drill.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: compound, speaker: british, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold the flap, and do mind the tape, it's rather sticky.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: american, task: pack_gift_box, pending: [4], next: 4, text: "Lid's going on, then you grab the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: compound, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "ugh fine ill do the paper and then im done for today", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: compound, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons are here, I'll wrap them, then I'm going to bed.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: engineer, task: pack_gift_box, pending: [], next: 3, text: "Paper's in. Put the car in.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: compound, speaker: german, task: pack_gift_box, pending: [7], next: 7, text: "The tape I do, and the scissors I need, where are they?", act: accept, robot: [], human: [7]}
+  - {split: test, kind: compound, speaker: spanish, task: pack_gift_box, pending: [], next: 5, text: "The lid is on, now please the ribbons from the console.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: compound, speaker: hindi, task: pack_gift_box, pending: [3], next: 3, text: "Car I am putting, then you tell me what is next.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: child, task: pack_gift_box, pending: [8], next: 8, text: "Yay I love bows! I'll do it and then can we play?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: compound, speaker: grandpa, task: pack_gift_box, pending: [4, 6], next: 4, text: "I'll do the lid, and the ribbon once you've fetched it.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: compound, speaker: phone, task: pack_gift_box, pending: [7], next: 7, text: "Hang on — yeah, Mum, I'm here — okay robot, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: chinese, task: pack_gift_box, pending: [1], next: 1, text: "I fold, then you put paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: compound, speaker: british, task: pack_gift_box, pending: [], next: 8, text: "That's the tape done; would you put the bow on, please?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: context, speaker: american, task: pour_package, pending: [1], next: 1, text: "That one's fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: nurse, task: pour_package, pending: [3, 4], next: 3, text: "The second, sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: british, task: pour_package, pending: [1, 2], next: 1, text: "Both, yes.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, speaker: engineer, task: pour_package, pending: [4], next: 4, text: "That too.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: grandma, task: pour_package, pending: [2, 3], next: 2, text: "The first one, yes, dear. Not the other.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: context, speaker: teen, task: pour_package, pending: [5], next: 5, text: "same answer as before. no", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: context, speaker: german, task: pour_package, pending: [4, 5], next: 4, text: "Both of them, okay.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: context, speaker: spanish, task: pour_package, pending: [1, 2], next: 1, text: "Sí, the two.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: context, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "That also I will do.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: child, task: pour_package, pending: [1, 2], next: 1, text: "Just the first one!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: context, speaker: phone, task: pour_package, pending: [4], next: 4, text: "Mm-hm.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: context, speaker: chinese, task: pour_package, pending: [2, 3], next: 2, text: "Second one okay.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, speaker: british, task: pour_package, pending: [5], next: 5, text: "Go on, then.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: american, task: pack_gift_box, pending: [6, 7], next: 6, text: "Neither.", act: reject, robot: [], human: [6, 7]}
+  - {split: dev, kind: context, speaker: engineer, task: assemble_car, pending: [1, 2], next: 1, text: "First yes, second no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: grandpa, task: assemble_car, pending: [4], next: 4, text: "Same as last time, I'll see to it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: context, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: context, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "the 2nd one i guess", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, speaker: german, task: assemble_car, pending: [6], next: 6, text: "Which one, this?", act: question, robot: [], human: []}
+  - {split: test, kind: context, speaker: spanish, task: assemble_car, pending: [7, 8], next: 7, text: "Only the last.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: hindi, task: assemble_car, pending: [4], next: 4, text: "Same like before, okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: context, speaker: child, task: assemble_car, pending: [2, 3], next: 2, text: "Both!! both!!", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: context, speaker: british, task: assemble_car, pending: [8], next: 8, text: "That as well, yes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: context, speaker: phone, task: assemble_car, pending: [5, 6], next: 5, text: "Uh-huh, the first bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: context, speaker: american, task: assemble_car, pending: [6], next: 6, text: "Fine, that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: context, speaker: chinese, task: assemble_car, pending: [7, 8], next: 7, text: "Neither one.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, speaker: grandma, task: assemble_car, pending: [4], next: 4, text: "If that's what's needed, then yes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: context, speaker: british, task: pack_gift_box, pending: [4], next: 4, text: "That one's okay by me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: american, task: pack_gift_box, pending: [2, 3], next: 2, text: "The second one, sure thing.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: teen, task: pack_gift_box, pending: [6, 7], next: 6, text: "both ig", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: context, speaker: nurse, task: pack_gift_box, pending: [1], next: 1, text: "Yeah, that.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: engineer, task: pack_gift_box, pending: [5, 6], next: 5, text: "Second only.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: context, speaker: german, task: pack_gift_box, pending: [7, 8], next: 7, text: "The first, yes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: context, speaker: spanish, task: pack_gift_box, pending: [4], next: 4, text: "Eso sí.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: hindi, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both I will do.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: context, speaker: child, task: pack_gift_box, pending: [8], next: 8, text: "That's the fun one, yes!", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: grandpa, task: pack_gift_box, pending: [6], next: 6, text: "Not that one, I'm afraid.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: context, speaker: phone, task: pack_gift_box, pending: [7, 8], next: 7, text: "Sure, those.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, speaker: chinese, task: pack_gift_box, pending: [1], next: 1, text: "This one easy, okay.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: american, task: pack_gift_box, pending: [4, 6], next: 4, text: "Just the first, the other one's yours.", act: propose_split, robot: [6], human: [4]}
+  - {split: dev, kind: offtopic, speaker: british, task: pour_package, pending: [], next: 1, text: "What a nice apartment.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: american, task: pour_package, pending: [1], next: 1, text: "Man, it's hot today.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: grandma, task: pour_package, pending: [], next: 3, text: "Did I ever tell you about my cat, Biscuit?", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pour_package, pending: [4], next: 4, text: "lmaooo", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nurse, task: pour_package, pending: [], next: 2, text: "Thanks, you're a lifesaver.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: german, task: pour_package, pending: [5], next: 5, text: "The weather in this country is terrible.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: engineer, task: pour_package, pending: [], next: 1, text: "Nice firmware.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: spanish, task: pour_package, pending: [], next: 4, text: "Mi madre makes this every Sunday, you know?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: hindi, task: pour_package, pending: [3], next: 3, text: "Arre, cricket match is going on, India is winning!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: child, task: pour_package, pending: [], next: 1, text: "Knock knock!", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: phone, task: pour_package, pending: [4], next: 4, text: "No, Sarah, I said Tuesday.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: chinese, task: pour_package, pending: [], next: 5, text: "You are very cute robot.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: british, task: pour_package, pending: [2], next: 2, text: "Lovely weather we're having, isn't it?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: american, task: pack_gift_box, pending: [], next: 3, text: "Thanks, buddy.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: engineer, task: assemble_car, pending: [], next: 1, text: "My kid's going to love this car.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: grandpa, task: assemble_car, pending: [4], next: 4, text: "In my day toys were made of wood, you know.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "God, I need a coffee.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "this song slaps 🎵", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: german, task: assemble_car, pending: [], next: 3, text: "You robots will take all our jobs one day, haha.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: spanish, task: assemble_car, pending: [7], next: 7, text: "It is raining again, qué horror.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: hindi, task: assemble_car, pending: [], next: 2, text: "Thank you so much, you are very helpful.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: child, task: assemble_car, pending: [8], next: 8, text: "What's your favourite colour? Mine's green.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: british, task: assemble_car, pending: [], next: 4, text: "Cheers for that.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: phone, task: assemble_car, pending: [5], next: 5, text: "Yeah, yeah, I'll pick up milk on the way.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: american, task: assemble_car, pending: [], next: 1, text: "Ugh, Mondays.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: chinese, task: assemble_car, pending: [6], next: 6, text: "Hmm.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: grandma, task: assemble_car, pending: [], next: 7, text: "You're a clever little thing, aren't you?", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: british, task: pack_gift_box, pending: [], next: 1, text: "Whose birthday is it again? Oh, never mind.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: american, task: pack_gift_box, pending: [4], next: 4, text: "Traffic was insane this morning.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: teen, task: pack_gift_box, pending: [], next: 2, text: "bruh 💀", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Night shift was brutal, honestly.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: engineer, task: pack_gift_box, pending: [], next: 5, text: "Good job so far.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: german, task: pack_gift_box, pending: [7], next: 7, text: "In Germany we wrap presents much more neatly, haha.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: spanish, task: pack_gift_box, pending: [], next: 3, text: "Gracias, robotito.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: hindi, task: pack_gift_box, pending: [8], next: 8, text: "My nephew's birthday is tomorrow only, he is turning six.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: child, task: pack_gift_box, pending: [], next: 1, text: "Why did the robot cross the road? To get to the other byte!", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: grandpa, task: pack_gift_box, pending: [4], next: 4, text: "Have you seen my reading glasses anywhere?", act: question, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: phone, task: pack_gift_box, pending: [], next: 6, text: "Sure, sure, put him on.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: chinese, task: pack_gift_box, pending: [5], next: 5, text: "So cold today, I wear two sweaters.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: british, task: pack_gift_box, pending: [], next: 8, text: "Thank you ever so much, that's been a great help.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [1], next: 1, text: "k ill get it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: american, task: pour_package, pending: [], next: 2, text: "grab the bag pls", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [4], next: 4, text: "nahhh 🙅", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: nurse, task: pour_package, pending: [], next: 3, text: "can u get teh sissors", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: child, task: pour_package, pending: [5], next: 5, text: "yesss i wanna pour!!! 🥣", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: phone, task: pour_package, pending: [2], next: 2, text: "sec... ya ok", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: spanish, task: pour_package, pending: [], next: 1, text: "u bring bowl porfa", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: hindi, task: pour_package, pending: [4], next: 4, text: "ok ok doing 👍", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [3], next: 3, text: "idc u do it", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: american, task: pour_package, pending: [], next: 5, text: "pour it already lol", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: chinese, task: pour_package, pending: [4], next: 4, text: "ok i cut 😊", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: german, task: pour_package, pending: [], next: 4, text: "i make the cuting", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "ya both np", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: teen, task: pack_gift_box, pending: [], next: 5, text: "wheres the ribbons tho", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "ugh ok doin the wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: american, task: assemble_car, pending: [], next: 2, text: "wheels plz thx", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: child, task: assemble_car, pending: [6], next: 6, text: "i cant do it its too tiny 😢", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: engineer, task: assemble_car, pending: [], next: 3, text: "drill pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "srsly?? fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: phone, task: assemble_car, pending: [8], next: 8, text: "brb", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: spanish, task: assemble_car, pending: [5], next: 5, text: "ya voy, i get the bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: hindi, task: assemble_car, pending: [], next: 1, text: "plz bring tray na", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "dont wanna 😤", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: german, task: assemble_car, pending: [], next: 7, text: "i do windo", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: american, task: assemble_car, pending: [8], next: 8, text: "yup on it", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: chinese, task: assemble_car, pending: [4], next: 4, text: "cant, hands dirty 😅", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "wheres the hex bit", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "ya ok", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: american, task: pack_gift_box, pending: [], next: 5, text: "get the ribons", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: child, task: pack_gift_box, pending: [3], next: 3, text: "me me me!! 🚗", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "nope 💅", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: hindi, task: pack_gift_box, pending: [4], next: 4, text: "lid done ✅", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: phone, task: pack_gift_box, pending: [7], next: 7, text: "ya ya ok", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: spanish, task: pack_gift_box, pending: [], next: 3, text: "put the car plis", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "k", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: german, task: pack_gift_box, pending: [], next: 8, text: "i do the bow 🎀", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "u do it im lazy", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: chinese, task: pack_gift_box, pending: [6], next: 6, text: "wrap? ok 👌", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: american, task: pack_gift_box, pending: [], next: 1, text: "fold teh flap", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: child, task: pack_gift_box, pending: [], next: 4, text: "lol ur so slow 😂", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: multi, speaker: american, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl and the package?", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: multi, speaker: nurse, task: pour_package, pending: [], next: 1, text: "I'll get the bowl, the bag and the scissors.", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: british, task: pour_package, pending: [], next: 4, text: "I'll cut it open and pour it in, if that's alright.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: engineer, task: pour_package, pending: [], next: 1, text: "Fetch bowl, package, scissors.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: grandma, task: pour_package, pending: [], next: 2, text: "Would you bring the packet and the scissors, love?", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: multi, speaker: teen, task: pour_package, pending: [], next: 3, text: "ill do scissors n cutting", act: volunteer, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: german, task: pour_package, pending: [], next: 1, text: "Please bring all three things from the kitchen.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: multi, speaker: spanish, task: pour_package, pending: [1, 2, 3], next: 1, text: "Sí, I bring everything from the kitchen.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: hindi, task: pour_package, pending: [], next: 2, text: "You bring packet and scissors both.", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: multi, speaker: child, task: pour_package, pending: [], next: 1, text: "I want to do everything!", act: volunteer, robot: [], human: [1, 2, 3, 4, 5]}
+  - {split: dev, kind: multi, speaker: phone, task: pour_package, pending: [4, 5], next: 4, text: "Yeah, I'll cut it and pour it.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: chinese, task: pour_package, pending: [], next: 1, text: "You bring bowl and bag, please.", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: multi, speaker: british, task: pour_package, pending: [], next: 3, text: "I'll fetch the scissors and open the packet myself.", act: volunteer, robot: [], human: [3, 4]}
+  - {split: test, kind: multi, speaker: american, task: pour_package, pending: [], next: 1, text: "You do the fetching: bowl, bag, scissors.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: engineer, task: assemble_car, pending: [], next: 1, text: "Bring tray, wheels and drill.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: multi, speaker: grandpa, task: assemble_car, pending: [], next: 1, text: "I'll fetch the tray and the wheels, I need to stretch my legs.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: nurse, task: assemble_car, pending: [], next: 7, text: "I'll do the window and the seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: teen, task: assemble_car, pending: [], next: 1, text: "get the tray n wheels", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: multi, speaker: german, task: assemble_car, pending: [], next: 5, text: "I get the bit and I change it myself.", act: volunteer, robot: [], human: [5, 6]}
+  - {split: test, kind: multi, speaker: spanish, task: assemble_car, pending: [], next: 2, text: "Bring the wheels and the drill, please.", act: request_robot, robot: [2, 3], human: []}
+  - {split: dev, kind: multi, speaker: hindi, task: assemble_car, pending: [4, 6, 7, 8], next: 4, text: "All these I will do, no problem.", act: accept, robot: [], human: [4, 6, 7, 8]}
+  - {split: test, kind: multi, speaker: child, task: assemble_car, pending: [], next: 1, text: "Can you get the tray and the wheels and the drill?", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: british, task: assemble_car, pending: [], next: 4, text: "I'll put the wheels on, then fetch the hex bit and change it.", act: volunteer, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: multi, speaker: phone, task: assemble_car, pending: [4, 6], next: 4, text: "Yeah, I'll do the wheels and the bit thing, give me a minute.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: multi, speaker: american, task: assemble_car, pending: [], next: 1, text: "Get me the tray, the wheels, the drill, and that little bit thing.", act: request_robot, robot: [1, 2, 3, 5], human: []}
+  - {split: test, kind: multi, speaker: chinese, task: assemble_car, pending: [], next: 7, text: "Window and seats, I do both.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: grandma, task: assemble_car, pending: [], next: 1, text: "Fetch the tray and the wheels from the shelf, would you, pet?", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: multi, speaker: british, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap and pop the tissue paper in.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: american, task: pack_gift_box, pending: [], next: 2, text: "Put the paper and the car in the box.", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: multi, speaker: teen, task: pack_gift_box, pending: [], next: 4, text: "ill do the lid, get the ribbons n wrap em", act: volunteer, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: multi, speaker: nurse, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape and the bow.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: engineer, task: pack_gift_box, pending: [], next: 1, text: "Fold flap. Insert paper and car.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: german, task: pack_gift_box, pending: [4, 6], next: 4, text: "Yes, lid and ribbon wrapping, both I do.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: multi, speaker: spanish, task: pack_gift_box, pending: [], next: 2, text: "I put the paper and the car inside.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: hindi, task: pack_gift_box, pending: [], next: 5, text: "Bring ribbons and put the bow on top also.", act: request_robot, robot: [5, 8], human: []}
+  - {split: test, kind: multi, speaker: child, task: pack_gift_box, pending: [], next: 1, text: "Can I do the flap and the paper and the car?", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: grandpa, task: pack_gift_box, pending: [4, 6, 7], next: 4, text: "Aye, I'll do the lid, the ribbon and the tape, no bother.", act: accept, robot: [], human: [4, 6, 7]}
+  - {split: test, kind: multi, speaker: phone, task: pack_gift_box, pending: [], next: 2, text: "Could you do the paper and the car while I'm on this call?", act: request_robot, robot: [2, 3], human: []}
+  - {split: dev, kind: multi, speaker: chinese, task: pack_gift_box, pending: [], next: 6, text: "I wrap ribbon, and tape, and bow, all me.", act: volunteer, robot: [], human: [6, 7, 8]}
+  - {split: test, kind: multi, speaker: british, task: pack_gift_box, pending: [], next: 1, text: "Would you mind folding the flap and fetching the ribbons?", act: request_robot, robot: [1, 5], human: []}
