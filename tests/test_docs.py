@@ -144,7 +144,7 @@ def test_a_changed_output_line_in_the_docs_fails_the_comparison(tmp_path: Path):
     assert matches(example.expected, actual)
     lines = list(example.expected)
     changed = next(i for i, line in enumerate(lines) if line.startswith("success"))
-    lines[changed] = lines[changed].replace("7 turns", "4 turns")
+    lines[changed] = lines[changed].replace("8 turns", "4 turns")
     assert lines != list(example.expected)
     assert not matches(tuple(lines), actual)
     assert not matches((*example.expected, "one more line"), actual)

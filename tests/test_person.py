@@ -50,8 +50,9 @@ def test_a_typed_acceptance_makes_the_avatar_do_the_steps():
     assert "STATE" in shown
     assert any(line.startswith("robot: ") for line in shown)
     assert result.summary["success"]
-    # The robot asks, with its reason, for the one step it cannot do (cutting the package).
-    assert result.summary["human_steps"] == 1
+    # The robot asks for the abstract step Eq. 1 gives the person (fetching the scissors
+    # and cutting the package open); the typed yes gives both to the avatar.
+    assert result.summary["human_steps"] == 2
     said = [e for e in result.events if e.speaker.value == "human" and e.kind == "say"]
     assert [e.text for e in said] == ["sure, I'll do it"]
 

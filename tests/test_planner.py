@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -73,8 +75,9 @@ def test_the_paper_exchange_ends_in_the_agreed_division_of_labour(sandbox):
         robot_acts = [
             e.act for e in result.events if e.speaker is Speaker.ROBOT and e.kind == "say"
         ]
-        # The paper's robot opened with a plain request; ours gives its reason first.
-        assert robot_acts[:3] == ["explain_incapability", "propose_split", "respond_to_human"]
+        # As the paper's robot, it opens with a plain request for the whole run, then
+        # concedes: it offers to fetch the scissors, saying why it cannot open the package.
+        assert robot_acts[:3] == ["ask_for_human_help", "propose_split", "respond_to_human"]
         assert human.lines[:3] == ["inform", "request_robot", "propose_split"]
         if result.summary["success"]:
             assert [a.value if a else None for a in sim.done_by] == ["R", "R", "R", "H", "R"]
@@ -129,9 +132,14 @@ def test_without_the_hierarchy_the_robot_asks_for_single_steps(sandbox):
 
     assert {len(e.human_steps) for e in requests(flat)} == {1}
     assert "propose_split" not in {e.act for e in requests(flat)}
-    splits = [e for e in requests(tree) if e.act == "propose_split"]
-    assert splits
-    assert all(e.human_steps == (3,) and e.robot_steps == (2,) for e in splits)
+    # with it, a refused request for the whole abstract step is followed by one for strictly
+    # less: the robot fetches the scissors (or offers to) and asks only for the cutting
+    conceded = 0
+    for r in tree:
+        asked = [e.human_steps for e in requests([r])]
+        conceded += any(set(b) < set(a) for a, b in itertools.pairwise(asked))
+    assert conceded
+    assert {(2, 3)} <= {e.human_steps for e in requests(tree)}
 
 
 def test_fixed_p_help_never_moves(sandbox):
@@ -278,14 +286,16 @@ def test_agreeing_to_part_of_an_abstract_step_splits_it(agreed, untied):
         assert f'assign({s + 1}, "H")' in program.allocation
 
 
-def test_the_robot_opens_with_its_reason_and_fetches_the_scissors_itself(sandbox):
-    """An always-willing person: the robot explains it cannot cut and asks for the cut
-    alone; once agreed it fetches the scissors (Eq. 1 at alpha 10 gives them to R)."""
+def test_a_person_who_seems_willing_is_asked_only_for_what_the_robot_cannot_do(sandbox):
+    """Once p_H is high, the robot explains it cannot cut and asks for the cut alone, not
+    for the whole abstract step Eq. 1 gives the person; once agreed it fetches the scissors
+    (Eq. 1 at alpha 10 then gives them to R)."""
     sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=1.0)))
-    policy = MicobotPolicy(TASK, runner=sandbox)
+    policy = MicobotPolicy(TASK, runner=sandbox, fixed_p_help=0.9)
     for seed in range(6):
         result = run_episode(sim, policy, seed)
-        requests = [e for e in result.events if e.speaker is Speaker.ROBOT and e.kind == "say"]
+        asks = ("ask_for_human_help", "explain_incapability", "propose_split")
+        requests = [e for e in result.events if e.speaker is Speaker.ROBOT and e.act in asks]
         assert requests[0].act == "explain_incapability"
         assert requests[0].human_steps == (3,)
         if result.summary["success"]:
@@ -293,6 +303,27 @@ def test_the_robot_opens_with_its_reason_and_fetches_the_scissors_itself(sandbox
             break
     else:
         pytest.fail("no seed succeeded")
+
+
+def test_a_reluctant_person_is_asked_for_the_whole_step_and_then_for_strictly_less(sandbox):
+    """p_H low: the first request is the abstract step Eq. 1 gives the person (scissors
+    and cut); after a refusal the robot concedes the part it can do and asks for the cut
+    alone, with its reason, never for the same again."""
+    sim = Collaboration(TASK, LAYOUT, OfflineHuman(HumanProfile(p_help=0.0)))
+    policy = MicobotPolicy(TASK, runner=sandbox, fixed_p_help=0.2)
+    asks = ("ask_for_human_help", "explain_incapability", "propose_split")
+    seen = 0
+    for seed in range(8):
+        result = run_episode(sim, policy, seed)
+        requests = [e for e in result.events if e.speaker is Speaker.ROBOT and e.act in asks]
+        if len(requests) < 2:
+            continue
+        seen += 1
+        first, second = requests[:2]
+        assert first.human_steps == (2, 3)
+        assert set(second.human_steps) < set(first.human_steps)
+        assert "blade" in second.text or "cut" in second.text
+    assert seen
 
 
 def test_a_refused_step_is_not_asked_for_again_and_again(sandbox):

@@ -264,6 +264,7 @@ ROBOT_SLOTS = {  # what AskForHelpPolicy fills, per key
     "propose_split_you_first": {"robot_part", "human_part"},
     "propose_split_in_turn": {"turns"},
     "explain_incapability_why": {"steps", "reason"},
+    "split_reason": {"steps", "reason"},
     "confirm": {"steps"},
     "answer": {"steps"},
 }

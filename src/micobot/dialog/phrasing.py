@@ -259,4 +259,18 @@ class TemplateGeneration:
         if spec.template_with_reason is not None and reasons and all(reasons):
             key = spec.template_with_reason
             slots["reason"] = "; ".join(dict.fromkeys(r for r in reasons if r))
-        return agree(fill(choose(templates("robot")[key], rng), **slots), task)
+        line = fill(choose(templates("robot")[key], rng), **slots)
+        if spec.about is None:  # a split says why the robot leaves the person's part to them
+            line = f"{self._split_reason(human_steps, rng)}{line}"
+        return agree(line, task)
+
+    def _split_reason(self, human_steps: Sequence[int], rng: np.random.Generator) -> str:
+        """ "I can't wrap the ribbons myself: {why}. ", for the person's steps of a split
+        that the task gives a reason for (nothing when it gives none)."""
+        why = [s for s in human_steps if self.task.steps[s].robot.why]
+        if not why:
+            return ""
+        reasons = "; ".join(dict.fromkeys(str(self.task.steps[s].robot.why) for s in why))
+        steps = describe_steps(self.task, why, rng, naming=self.naming)
+        said = fill(choose(templates("robot")["split_reason"], rng), steps=steps, reason=reasons)
+        return f"{said[0].upper()}{said[1:]} "

@@ -347,8 +347,8 @@ class OfflineParser:
         # cannot, and the model is sure of itself where they disagree (measured: letting it
         # doubt or overrule their commitments cost more right readings than it saved wrong
         # ones, docs/dialog.md). It fills the gaps they leave.
-        if heard.act in _COMMITTING or best not in _COMMITTING:
-            return heard
+        if heard.act in _COMMITTING or best not in _COMMITTING or self._names_task(clean):
+            return heard  # (the task named as a whole is an instruction, not a step)
         if opinion[best.value] < OVERRIDE_ABOVE:
             return heard
         other = self._as_act(best, heard, clean, pending, next_step)

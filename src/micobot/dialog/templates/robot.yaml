@@ -25,6 +25,12 @@ propose_split:
   - "I'll {robot_part} for you; could you then {human_part}?"
   - "Let's split it: I {robot_part}, you {human_part}. Does that work?"
   - "I can {robot_part} myself; would you {human_part}?"
+split_reason:  # said before a split whose person's part the robot cannot do, with the task's why
+  - "I can't {steps} myself: {reason}."
+  - "I'm not able to {steps}, because {reason}."
+  - "Unfortunately {reason}, so I can't {steps}."
+  - "{steps} is beyond me: {reason}."
+  - "I can't {steps}, I'm afraid: {reason}."
 propose_split_you_first:
   - "Could you {human_part}? Then I can {robot_part}."
   - "How about you {human_part}, and I {robot_part} after that?"
