@@ -29,6 +29,7 @@ import numpy as np
 
 from micobot.agent import Agent
 from micobot.constraints import (
+    Budget,
     Bundle,
     Compiled,
     Constraint,
@@ -43,7 +44,6 @@ from micobot.world import World, WorldState
 
 Solver = Literal["dp", "brute"]
 _AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
-_Index = tuple[int | slice, ...]
 MAX_BRUTE_STEPS = 22
 """Brute force's limit: 2^22 allocations take about a minute in Python."""
 MAX_DP_CELLS = 50_000_000
@@ -118,101 +118,208 @@ class Solution:
     objective: float
 
 
-def dp_cells(problem: AllocationProblem, compiled: Compiled) -> int:
-    """The number of states :func:`solve_dp` would hold for this problem.
+@dataclass(frozen=True)
+class _Segment:
+    """Steps ``start .. stop - 1``, over which the same budgets are live (``axes``)."""
+
+    start: int
+    stop: int
+    axes: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """A reduced problem and its tables: which budgets are axes at which steps."""
+
+    compiled: Compiled
+    segments: tuple[_Segment, ...]
+    cells: int
+
+
+def _layout(problem: AllocationProblem, compiled: Compiled) -> _Layout | None:
+    """The reduced problem (:meth:`Compiled.reduced`) and its tables' shapes, or ``None``
+    when it is infeasible.
+
+    A budget is an axis of the tables only over its window, from the first step it counts
+    to the last: before the window nothing has been spent from it, and after it nothing
+    more can be.
 
     Raises:
-        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets or :data:`MAX_DP_CELLS`
-            states; nothing has been allocated then.
+        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets live at once or
+            :data:`MAX_DP_CELLS` states.
     """
+    reduced = compiled.reduced(problem.last_doer)
+    if reduced is None:
+        return None
     T, L = problem.q_robot.shape
-    nb = len(compiled.budgets)
-    if nb > MAX_DP_BUDGETS:
+    windows = []
+    for b in reduced.budgets:
+        steps = np.flatnonzero(b.scope)
+        windows.append((int(steps[0]), int(steps[-1])))
+    cuts = sorted({0, T, *(lo for lo, _ in windows), *(hi + 1 for _, hi in windows)})
+    segments, cells, widest = [], 0, 0
+    for start, stop in itertools.pairwise(cuts):
+        axes = tuple(j for j, (lo, hi) in enumerate(windows) if lo <= start and stop - 1 <= hi)
+        segments.append(_Segment(start, stop, axes))
+        cells += (stop - start) * 2 * L * math.prod(reduced.budgets[j].count + 1 for j in axes)
+        widest = max(widest, len(axes))
+    if widest > MAX_DP_BUDGETS:
         raise AllocationTooLarge(
-            f"{nb} cardinality constraints at once (limit {MAX_DP_BUDGETS}); "
+            f"{widest} cardinality constraints at once (limit {MAX_DP_BUDGETS}); "
             "keep at most one or two 'at most k steps' limits"
         )
-    cells = int(T * 2 * L * math.prod(b.count + 1 for b in compiled.budgets))
     if cells > MAX_DP_CELLS:
         raise AllocationTooLarge(
-            f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "
-            f"(limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
+            f"{len(reduced.budgets)} cardinality constraint(s) over {T} steps make {cells:,} "
+            f"states (limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
         )
-    return cells
+    return _Layout(reduced, tuple(segments), cells)
+
+
+def dp_cells(problem: AllocationProblem, compiled: Compiled) -> int:
+    """The number of states :func:`solve_dp` would hold for this problem (0 when it is
+    infeasible, which it finds without tables).
+
+    Raises:
+        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets live at once or
+            :data:`MAX_DP_CELLS` states; nothing has been allocated then.
+    """
+    layout = _layout(problem, compiled)
+    return 0 if layout is None else layout.cells
 
 
 def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     """The exact optimum by dynamic programming over (previous doer, other's place, budgets).
 
+    Solves the reduced problem (:meth:`Compiled.reduced`), each budget an axis only over
+    its window of steps (:func:`dp_cells`).
+
     Raises:
         InfeasibleAllocation: when no allocation satisfies ``compiled``.
+        AllocationTooLarge: see :func:`dp_cells`.
     """
-    T, L = problem.q_robot.shape
-    if T == 0:
+    if problem.n_steps == 0:
         return Solution((), 0.0)
-    budgets = compiled.budgets
-    nb = len(budgets)
-    dp_cells(problem, compiled)  # the state space is checked before anything is allocated
-    shape = (2, L, *(b.count + 1 for b in budgets))
+    layout = _layout(problem, compiled)  # the state space is checked before anything is allocated
+    if layout is None:
+        raise InfeasibleAllocation("no allocation satisfies the constraints")
+    return _solve_arrays(problem, layout)
+
+
+def _start(problem: AllocationProblem) -> tuple[int, int, list[int]]:
+    """Who did the step before the first (row 0 the robot, 1 the human), where the other
+    agent stands, and ``prev_end[t]``: where whoever did step ``t - 1`` stands before
+    step ``t``."""
     first_prev = problem.last_doer or Agent.ROBOT
     starts = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
-    # Before step t, whoever did step t - 1 stands at prev_end[t].
     prev_end = [starts[first_prev], *problem.end[:-1].tolist()]
+    return _AGENTS.index(first_prev), starts[first_prev.other], prev_end
+
+
+def _spends(budgets: Sequence[Budget], n_steps: int) -> list[tuple[int, int]]:
+    """Per step, for the robot and the human: the budgets doing it spends from (a bitmask)."""
+    masks = [[0, 0] for _ in range(n_steps)]
+    for j, b in enumerate(budgets):
+        g = _AGENTS.index(b.agent)
+        for t in np.flatnonzero(b.scope).tolist():
+            masks[t][g] |= 1 << j
+    return [(r, h) for r, h in masks]
+
+
+def _solve_arrays(problem: AllocationProblem, layout: _Layout) -> Solution:
+    """The programme over numpy tables, one segment of live budgets at a time, last first.
+
+    ``P[p, l, b...]``: the best value of steps ``t ..`` when row ``p`` did step ``t - 1``
+    and the other agent stands at ``l`` with ``b - 1`` left of each live budget. Index 0
+    of a budget axis holds ``-inf`` (overspent), so spending from a budget is a view of
+    ``P``, not a copy. ``Y[g, p]``: the same, given that ``g`` does step ``t``; ties go to
+    the robot.
+    """
+    T, L = problem.q_robot.shape
+    compiled = layout.compiled
+    budgets = compiled.budgets
+    p, other_at, prev_end = _start(problem)
     W = problem.weighted(compiled)  # (2, T, L)
-    w_same = W[:, np.arange(T), prev_end].T.reshape(T, 2, 1, *([1] * nb)).copy()
-    w_other = W.transpose(1, 0, 2).reshape(T, 2, L, *([1] * nb)).copy()
-    # Doing step t as agent g spends one from these budgets (axes of value[g] after l).
-    scopes = [(_AGENTS.index(b.agent), b.scope.tolist()) for b in budgets]
-    spends = [
-        [[1 + j for j, (a, scope) in enumerate(scopes) if a == g and scope[t]] for g in (0, 1)]
-        for t in range(T)
-    ]
-    shifts: dict[tuple[int, int], tuple[_Index, _Index, _Index]] = {}
-    for g in (0, 1):
-        for axis in range(1, 1 + nb):
-            lead = (g, *[slice(None)] * axis)
-            shifts[g, axis] = ((*lead, slice(1, None)), (*lead, slice(None, -1)), (*lead, 0))
-    # value[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
-    # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
-    value = np.zeros(shape)
-    same, other = np.empty(shape), np.empty(shape)
-    # takes_over[t, g, l, b...]: from the state where the previous doer carried step t - 1
-    # and g stands at l, the optimum has g do step t. Ties go to the robot.
-    takes_over = np.empty((T, *shape), dtype=bool)
-    forced = compiled.same_as_prev.tolist()
-    for t in range(T - 1, -1, -1):
-        # The value after step t, by who did it. Doing step t spends from some budgets:
-        # shift those axes in place (value is rewritten below anyway).
-        nxt = value
-        for g, axes in enumerate(spends[t]):
-            for axis in axes:
-                dst, src, empty = shifts[g, axis]
-                nxt[dst] = nxt[src]
-                nxt[empty] = -np.inf
-        # The previous doer p does step t from prev_end; the other agent stays at l.
-        np.add(w_same[t], nxt, out=same)  # indexed by p
-        # The other agent g does it from l; p is then the one left at prev_end.
-        np.add(w_other[t], nxt[:, prev_end[t]][:, None], out=other)  # indexed by g
-        if forced[t]:
-            np.copyto(value, same)
-        else:
-            np.maximum(same, other[::-1], out=value)
-            np.greater(other[1], same[0], out=takes_over[t, 1])
-            np.greater_equal(other[0], same[1], out=takes_over[t, 0])
-    p, other_at = _AGENTS.index(first_prev), starts[first_prev.other]
+    w_same = W[:, np.arange(T), prev_end].T.copy()  # (T, 2): the previous doer does step t
+    w_other = W.transpose(1, 0, 2).copy()  # (T, 2, L): the other agent does it from l
+    bound = compiled.same_as_prev.tolist()
+    spends = _spends(budgets, T)
+    # human_does[t][p, l, b...]: from that state the human does step t (None: step t goes
+    # to whoever did step t - 1).
+    human_does: list[np.ndarray | None] = [None] * T
+    axes: tuple[int, ...] = ()
+    P = np.zeros((2, L))
+    for seg in reversed(layout.segments):
+        n = len(seg.axes)
+        sizes = [budgets[j].count + 1 for j in seg.axes]
+        # What follows the segment, in its layout: a budget whose window starts after the
+        # segment still has its whole count; one whose window ends inside it is no axis of
+        # what follows (nothing there spends from it).
+        follows = P[
+            (
+                slice(None),
+                slice(None),
+                *[slice(1, None) if j in seg.axes else budgets[j].count + 1 for j in axes],
+            )
+        ].reshape(2, L, *[s if j in axes else 1 for j, s in zip(seg.axes, sizes, strict=True)])
+        P = np.full((2, L, *(s + 1 for s in sizes)), -np.inf)
+        value = P[(slice(None), slice(None), *[slice(1, None)] * n)]
+        value[...] = follows
+        axes = seg.axes
+        Y = np.empty((2, 2, L, *sizes))
+        Y4 = Y.reshape(4, L, *sizes)
+        went_on, took_over = Y4[0::3], Y4[1:3]  # Y[g, g] and Y[g, 1 - g], by g
+        ws = w_same[seg.start : seg.stop].reshape(-1, 2, 1, *[1] * n)
+        wo = w_other[seg.start : seg.stop].reshape(-1, 2, L, *[1] * n)
+        row = P.strides[0]
+        steps = [P.strides[2 + k] for k in range(n)]
+        views: dict[tuple[int, int], np.ndarray] = {}
+        gathers: dict[tuple[int, int, int], np.ndarray] = {}
+        for t in range(seg.stop - 1, seg.start - 1, -1):
+            key = spends[t]
+            nxt = views.get(key)
+            if nxt is None:
+                # Row g reads index b (b - 1 left) on the axes g spends from, b + 1 on the rest.
+                start = [
+                    g * row + sum(s for k, s in enumerate(steps) if not key[g] >> axes[k] & 1)
+                    for g in (0, 1)
+                ]
+                nxt = views[key] = np.ndarray(
+                    (2, L, *sizes),
+                    np.float64,
+                    buffer=P,
+                    offset=start[0],
+                    strides=(start[1] - start[0], *P.strides[1:]),
+                )
+            e = prev_end[t]
+            i = t - seg.start
+            if bound[t]:
+                np.add(ws[i], nxt, out=value)  # numpy buffers the overlap
+                continue
+            gather = gathers.get((*key, e))
+            if gather is None:
+                gather = gathers[(*key, e)] = nxt[:, e, None]
+            np.add(ws[i], nxt, out=went_on)
+            np.add(wo[i], gather, out=took_over)
+            np.maximum(Y[0], Y[1], out=value)
+            human_does[t] = np.greater(Y[1], Y[0])
     left = [b.count for b in budgets]
-    best = float(value[(p, other_at, *left)])
+    best = float(P[(p, other_at, *[left[j] + 1 for j in axes])])
     if best == -np.inf:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
+    live: list[tuple[int, ...]] = [()] * T
+    for seg in layout.segments:
+        live[seg.start : seg.stop] = [seg.axes] * (seg.stop - seg.start)
     allocation = []
     for t in range(T):
-        g = p
-        if not forced[t] and takes_over[(t, 1 - p, other_at, *left)]:
-            g = 1 - p
+        choice = human_does[t]
+        g = p if choice is None else int(choice[(p, other_at, *[left[j] for j in live[t]])])
         if g != p:
             other_at = prev_end[t]
-        for axis in spends[t][g]:
-            left[axis - 1] -= 1
+        if mask := spends[t][g]:
+            for j in range(len(budgets)):
+                if mask >> j & 1:
+                    left[j] -= 1
         p = g
         allocation.append(_AGENTS[g])
     return Solution(tuple(allocation), best)

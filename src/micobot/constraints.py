@@ -263,6 +263,54 @@ class Compiled:
                 return False
         return True
 
+    def reduced(self, last_doer: Agent | None = None) -> Compiled | None:
+        """An equivalent set that is cheaper to solve, or ``None`` when none is satisfiable.
+
+        Equivalent means :meth:`satisfied` agrees on every allocation (given ``last_doer``).
+        A step tied to the previous one shares what that one may do (so a bundle holding a
+        step the robot cannot do goes to the human whole). A budget does not count the
+        steps that must go to its agent: they come off its count, so a limit such as "the
+        steps that fall to me anyway plus 3" becomes "3 of the others". A budget that can no
+        longer bind is dropped, and one with nothing left forbids its agent the rest of its
+        scope. Each budget left is an axis of the exact solver's tables, of size count + 1.
+        """
+        allowed = self.allowed.copy()
+        T = allowed.shape[0]
+        if T == 0:
+            return self
+        starts = np.flatnonzero(~self.same_as_prev)
+        if starts.size == 0 or starts[0] != 0:
+            starts = np.concatenate(([0], starts))
+        group = np.cumsum(~self.same_as_prev) - (0 if self.same_as_prev[0] else 1)
+        if self.same_as_prev[0]:
+            # Step 0 is tied to whoever did the last completed step.
+            if last_doer is None:
+                return None
+            allowed[:, 1 - _COLUMN[last_doer]] &= group != 0
+        budgets = list(self.budgets)
+        while True:
+            allowed = np.logical_and.reduceat(allowed, starts, axis=0)[group]
+            if not allowed.any(axis=1).all():
+                return None
+            robot_only, human_only = allowed[:, 0] & ~allowed[:, 1], allowed[:, 1] & ~allowed[:, 0]
+            free = allowed[:, 0] & allowed[:, 1]
+            kept: list[Budget] = []
+            changed = False
+            for b in budgets:
+                forced = robot_only if b.agent is Agent.ROBOT else human_only
+                count = b.count - int(np.count_nonzero(b.scope & forced))
+                scope = b.scope & free
+                if count < 0:
+                    return None
+                if count == 0:
+                    allowed[scope, _COLUMN[b.agent]] = False
+                    changed = changed or bool(scope.any())
+                elif count < np.count_nonzero(scope):
+                    kept.append(Budget(b.agent, count, scope))
+            budgets = kept
+            if not changed:
+                return Compiled(allowed, self.same_as_prev, _prune(budgets))
+
 
 _COLUMN = {Agent.ROBOT: 0, Agent.HUMAN: 1}
 
