@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -363,6 +363,43 @@ def solve_brute(problem: AllocationProblem, compiled: Compiled) -> Solution:
 SOLVERS = {"dp": solve_dp, "brute": solve_brute}
 
 
+def _satisfiable(reduced: Compiled, charge: Callable[[int], None]) -> bool:
+    """Whether some allocation satisfies a reduced set (:meth:`Compiled.reduced`), without
+    Eq. 1's values: only the budgets can still conflict.
+
+    The steps tied together by bundles go to one agent as a group; each budget left counts
+    free steps only, so giving every group to the other agent spends nothing from it.
+    Budgets of one agent alone are therefore always met; budgets of both are weighed by
+    the counts left after each group, a set of at most ``prod(count + 1)`` vectors, each
+    one charged to ``charge``.
+    """
+    budgets = reduced.budgets
+    if len({b.agent for b in budgets}) < 2:
+        return True
+    starts = np.flatnonzero(~reduced.same_as_prev)
+    if starts.size == 0 or starts[0] != 0:
+        starts = np.concatenate(([0], starts))
+    scopes = np.stack([b.scope for b in budgets]).astype(np.int64)  # (budgets, T)
+    spent = np.add.reduceat(scopes, starts, axis=1).T.tolist()  # per group, per budget
+    robot = [b.agent is Agent.ROBOT for b in budgets]
+    lefts = {tuple(b.count for b in budgets)}
+    for group in spent:
+        if not any(group):
+            continue
+        charge(len(lefts))
+        by_robot = [c if r else 0 for c, r in zip(group, robot, strict=True)]
+        by_human = [0 if r else c for c, r in zip(group, robot, strict=True)]
+        lefts = {
+            after
+            for left in lefts
+            for cost in (by_robot, by_human)
+            if min(after := tuple(x - c for x, c in zip(left, cost, strict=True))) >= 0
+        }
+        if not lefts:
+            return False
+    return True
+
+
 def solve_relaxed(
     problem: AllocationProblem,
     constraints: Sequence[Constraint],
@@ -381,52 +418,75 @@ def solve_relaxed(
     robot talks (a refused step is not asked for again because its bundle-mate was
     agreed). Hard constraints are never dropped.
 
+    With the ``"dp"`` solver, "feasible" is decided without Eq. 1's values (the reduced
+    constraints, then the budgets' counts alone), and Eq. 1 is solved once, on what is
+    kept. The ``"brute"`` reference solves every set it weighs, and must agree.
+
     Returns:
         The solution and the constraints that were dropped, in the order they were weighed
         (dialog constraints as said, then the plan's bundles).
 
     Raises:
         InfeasibleAllocation: when the hard constraints alone admit no allocation.
-        AllocationTooLarge: when one attempt's state space, or all attempts' together,
-            pass :data:`MAX_DP_CELLS` or ``max_cells``.
+        AllocationTooLarge: when the solve's state space passes :data:`MAX_DP_CELLS`, or
+            the work of every check and the solve together passes ``max_cells``.
     """
-    solve = SOLVERS[solver]
     n = first + problem.n_steps
     spent = 0
 
-    def attempt(kept: Iterable[Constraint]) -> Solution | None:
+    def charge(cells: int) -> None:
         nonlocal spent
-        compiled = compile_constraints(kept, n, first, problem.last_doer)
-        if not compiled.allowed.any(axis=1).all():
-            return None  # a step nobody may do: infeasible without solving
-        spent += dp_cells(problem, compiled) if solver == "dp" else 1
+        spent += cells
         if spent > max_cells:
             raise AllocationTooLarge(
                 f"relaxing {len(constraints)} constraints would weigh more than "
                 f"{max_cells:,} states; say fewer 'at most k steps' limits at once"
             )
-        try:
-            return solve(problem, compiled)
-        except InfeasibleAllocation:
-            return None
 
-    if (solution := attempt(constraints)) is not None:
-        return solution, ()
+    def compiled(kept: Iterable[Constraint], onto: Compiled | None = None) -> Compiled:
+        return compile_constraints(kept, n, first, problem.last_doer, onto=onto)
+
+    def feasible(candidate: Compiled) -> bool:
+        if solver == "brute":
+            charge(1)
+            try:
+                solve_brute(problem, candidate)
+            except InfeasibleAllocation:
+                return False
+            return True
+        charge(problem.n_steps)
+        reduced = candidate.reduced(problem.last_doer)
+        return reduced is not None and _satisfiable(reduced, charge)
+
+    def solve(candidate: Compiled) -> Solution:
+        if solver == "brute":
+            return solve_brute(problem, candidate)
+        layout = _layout(problem, candidate)
+        if layout is None:
+            raise InfeasibleAllocation("no allocation satisfies the constraints")
+        charge(layout.cells)
+        return _solve_arrays(problem, layout)
+
+    everything = compiled(constraints)
+    if feasible(everything):
+        return solve(everything), ()
     kept = [c for c in constraints if c.hard]
+    base = compiled(kept)
+    if not feasible(base):
+        raise InfeasibleAllocation("the hard constraints alone admit no allocation")
     dropped = []
 
     def order(c: Constraint) -> tuple[bool, int]:
         return (isinstance(c, Bundle) and c.said_at < 0, c.said_at)
 
     for c in sorted((c for c in constraints if not c.hard), key=order):
-        if attempt([*kept, c]) is not None:
+        candidate = compiled([c], onto=base)
+        if feasible(candidate):
             kept.append(c)
+            base = candidate
         else:
             dropped.append(c)
-    solution = attempt(kept)
-    if solution is None:
-        raise InfeasibleAllocation("the hard constraints alone admit no allocation")
-    return solution, tuple(dropped)
+    return solve(base), tuple(dropped)
 
 
 @dataclass(frozen=True)

@@ -320,16 +320,23 @@ def compile_constraints(
     n_steps: int,
     first: int = 0,
     last_doer: Agent | None = None,
+    *,
+    onto: Compiled | None = None,
 ) -> Compiled:
     """Compile constraints on plan steps ``first .. n_steps - 1`` for the solvers.
 
     Constraints on completed steps are ignored; a bundle that straddles ``first`` binds the
-    remaining steps to ``last_doer`` (who did step ``first - 1``), when known.
+    remaining steps to ``last_doer`` (who did step ``first - 1``), when known. With
+    ``onto`` (compiled for the same steps), the result is that of compiling its
+    constraints and then these: how a relaxation weighs one more constraint at a time.
     """
     T = n_steps - first
-    allowed = np.ones((T, 2), dtype=bool)
-    same = np.zeros(T, dtype=bool)
-    budgets: list[Budget] = []
+    if onto is None:
+        allowed = np.ones((T, 2), dtype=bool)
+        same = np.zeros(T, dtype=bool)
+        budgets: list[Budget] = []
+    else:
+        allowed, same, budgets = onto.allowed.copy(), onto.same_as_prev.copy(), [*onto.budgets]
     for c in constraints:
         if isinstance(c, Assign | Forbid):
             t = c.step - first

@@ -112,28 +112,39 @@ def test_the_solver_checks_its_state_space_before_allocating():
         dp_cells(problem, compiled)
     with pytest.raises(AllocationTooLarge):  # not numpy's MemoryError or ValueError
         solve_dp(problem, compiled)
-    axes = [AtMost(Agent.HUMAN, 0, frozenset({a - 1, b - 1})) for a, b in PAIRS[:70]]
-    compiled = compile_constraints(axes, len(DINNER.steps), 0, None)
-    assert len(compiled.budgets) > 62
-    with pytest.raises(AllocationTooLarge):
+    live = [AtMost(Agent.HUMAN, 1, frozenset({0, s, 36})) for s in range(1, 36)]
+    compiled = compile_constraints(live, len(DINNER.steps), 0, None)
+    assert len(compiled.budgets) == 35  # every one an axis over all 37 steps
+    with pytest.raises(AllocationTooLarge, match="35 cardinality constraints at once"):
         solve_dp(problem, compiled)
+
+
+def test_limits_of_zero_are_no_axes_but_forbid_their_steps():
+    problem = _problem(len(DINNER.steps))
+    zeros = [AtMost(Agent.HUMAN, 0, frozenset({a - 1, b - 1})) for a, b in PAIRS[:70]]
+    compiled = compile_constraints(zeros, len(DINNER.steps), 0, None)
+    assert len(compiled.budgets) > 62  # more than numpy's 64 axes, had they been axes
+    assert dp_cells(problem, compiled) == len(DINNER.steps) * 2 * 3
+    assert solve_dp(problem, compiled).allocation == (Agent.ROBOT,) * len(DINNER.steps)
 
 
 def test_relaxation_has_a_work_budget_over_all_its_attempts():
     problem = _problem(len(DINNER.steps))
-    # each attempt is within the per-solve limit, but the relaxation tries many
     limits: list[Constraint] = [
-        AtMost(Agent.HUMAN, 0, frozenset({a - 1, b - 1}), said_at=i)
+        AtMost(Agent.HUMAN, 1, frozenset({a - 1, b - 1}), said_at=i)
         for i, (a, b) in enumerate(PAIRS[:12])
     ]
     limits += [AtMost(Agent.HUMAN, 3, frozenset(range(8)), said_at=20)]
     limits += [Assign(s, Agent.HUMAN, said_at=30 + s) for s in range(8)]  # conflicts: relax
-    compiled = compile_constraints(limits, len(DINNER.steps), 0, None)
-    assert dp_cells(problem, compiled) <= MAX_DP_CELLS
-    with pytest.raises(AllocationTooLarge):
-        solve_relaxed(problem, limits, max_cells=5 * dp_cells(problem, compiled))
     _, relaxed = solve_relaxed(problem, limits)
     assert relaxed
+    kept = [c for c in limits if c not in relaxed]
+    solve = dp_cells(problem, compile_constraints(kept, len(DINNER.steps), 0, None))
+    assert 0 < solve <= MAX_DP_CELLS
+    # the checks that weighed each constraint count too, not the final solve alone
+    with pytest.raises(AllocationTooLarge):
+        solve_relaxed(problem, limits, max_cells=solve)
+    solve_relaxed(problem, limits, max_cells=solve + 30 * len(DINNER.steps))
 
 
 _VALUES = st.recursive(
