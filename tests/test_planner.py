@@ -499,9 +499,13 @@ def test_constraints_too_large_to_solve_with_no_program_running_are_not_fatal():
     policy = MicobotPolicy(task, runner=DeadSandbox())
     planner = policy.planner
     n = len(task.steps)
+    # Steps 1-6 and 24-28 are the only ones both agents may do; a cap on one of each
+    # spans steps 6 to 24, so all 30 are axes of the tables at once (caps on disjoint
+    # windows of steps would be solved one window at a time).
     caps = [
         AtMost(Agent.HUMAN, 1, frozenset({a, b}), said_at=1)
-        for a, b in zip(range(0, n, 2), range(1, n, 2), strict=False)
+        for a in range(6)
+        for b in range(23, 28)
     ]
     planner.constraints = ConstraintSet([*planner.constraints, *caps])
     decision = planner.turn(None, World(task).initial_state(), 0, None)
