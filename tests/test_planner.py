@@ -498,7 +498,6 @@ def test_constraints_too_large_to_solve_with_no_program_running_are_not_fatal():
     task = load_task("serve_dinner")
     policy = MicobotPolicy(task, runner=DeadSandbox())
     planner = policy.planner
-    n = len(task.steps)
     # Steps 1-6 and 24-28 are the only ones both agents may do; a cap on one of each
     # spans steps 6 to 24, so all 30 are axes of the tables at once (caps on disjoint
     # windows of steps would be solved one window at a time).
