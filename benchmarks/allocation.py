@@ -9,6 +9,7 @@ objective) and on the allocation.
 
     python benchmarks/allocation.py                 # the full table
     python benchmarks/allocation.py --sizes 8 16    # some sizes only
+    python benchmarks/allocation.py --targets-only  # issue 19's figures beside their targets
 
 CP-SAT needs the ``bench`` extra (``pip install -e '.[bench]'``); without it its column
 says "n/a". Timings are medians; run on a quiet machine and compare ratios within one run.
@@ -46,6 +47,7 @@ from micobot.constraints import (
     Forbid,
     compile_constraints,
 )
+from micobot.errors import AllocationTooLarge
 from micobot.qfunctions import HumanQ, PriorRobotQ
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.testing import random_problem
@@ -60,6 +62,7 @@ class Instance:
     problem: AllocationProblem
     compiled: Compiled
     unconstrained: Compiled
+    kept: list[Constraint]
 
 
 def make_instance(n_steps: int, seed: int) -> Instance:
@@ -86,6 +89,7 @@ def make_instance(n_steps: int, seed: int) -> Instance:
         problem,
         compile_constraints(kept, n_steps, 0, problem.last_doer),
         compile_constraints([], n_steps, 0, problem.last_doer),
+        kept,
     )
 
 
@@ -177,6 +181,54 @@ def fmt(seconds: float | None) -> str:
     return f"{seconds:.2f} s"
 
 
+def windowed_caps(n_steps: int, seed: int) -> tuple[AllocationProblem, Compiled]:
+    """The T-step instance above, its cap over every step raised by 10 (so that it still
+    binds once the steps forced on the person are taken out), and four caps of one step in
+    three ("H<=1@101,103,104" and the like) on steps either agent may do, outside any
+    bundle, from steps 100, 300, 500 and 700 on."""
+    inst = make_instance(n_steps, seed)
+    c = inst.compiled
+    alone = c.allowed.all(axis=1) & ~c.same_as_prev & ~np.append(c.same_as_prev[1:], False)
+    caps = [
+        AtMost(Agent.HUMAN, 1, frozenset(int(s) for s in np.flatnonzero(alone[lo:])[:3] + lo))
+        for lo in (100, 300, 500, 700)
+    ]
+    kept = [
+        AtMost(x.agent, x.count + 10, x.steps, x.said_at) if isinstance(x, AtMost) else x
+        for x in inst.kept
+    ]
+    return inst.problem, compile_constraints([*kept, *caps], n_steps, 0, inst.problem.last_doer)
+
+
+TARGETS = ((16, 60e-6), (200, 1e-3), (1000, 10e-3))
+"""Issue 19: Eq. 1 with a cap (the instances above), T and the most seconds."""
+WINDOWED_TARGET_S = 20e-3
+
+
+def targets() -> None:
+    """Issue 19's figures for Eq. 1, each beside its target."""
+    print("| figure | target | measured | |")
+    print("|---|---:|---:|---|")
+    for n, limit in TARGETS:
+        inst = make_instance(n, n)
+        t = median_seconds(partial(solve_dp, inst.problem, inst.compiled), budget_s=1.0)
+        verdict = "met" if t < limit else "not met"
+        print(f"| Eq. 1 with a cap, T = {n} | under {fmt(limit)} | {fmt(t)} | {verdict} |")
+    problem, compiled = windowed_caps(1000, 1000)
+    try:
+        solve_dp(problem, compiled)
+    except AllocationTooLarge as exc:
+        print(
+            f"| four windowed caps, T = 1000 | under {fmt(WINDOWED_TARGET_S)} | size error "
+            f"({str(exc).split(';')[0]}) | not met |"
+        )
+    else:
+        t = median_seconds(partial(solve_dp, problem, compiled), budget_s=1.0)
+        verdict = "met" if t < WINDOWED_TARGET_S else "not met"
+        figure = f"| four windowed caps, T = 1000 | under {fmt(WINDOWED_TARGET_S)}"
+        print(f"{figure} | {fmt(t)} | {verdict} |")
+
+
 def main(
     sizes: Annotated[list[int] | None, typer.Option(help="Plan lengths T to run.")] = None,
     seed: Annotated[int, typer.Option(help="Seed of the random instances.")] = 0,
@@ -187,7 +239,13 @@ def main(
         float, typer.Option(help="Stop CP-SAT past this many seconds.")
     ] = 20.0,
     cpsat: Annotated[bool, typer.Option(help="Include OR-Tools CP-SAT.")] = True,
+    targets_only: Annotated[
+        bool, typer.Option(help="Only issue 19's figures beside their targets.")
+    ] = False,
 ) -> None:
+    if targets_only:
+        targets()
+        return
     use_cpsat = cpsat and have_cpsat()
     todo = sorted(sizes or SIZES)
     print(f"Eq. 1 solvers, random instances over {PLACES} places, seed {seed}\n")
@@ -247,6 +305,8 @@ def main(
             )
         )
         print(f"| {name} | {len(task.steps)} | {fmt(t)} |")
+    print("\nAgainst the targets of issue 19\n")
+    targets()
 
 
 if __name__ == "__main__":

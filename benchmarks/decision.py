@@ -6,6 +6,8 @@ the sandbox, Eq. 1, the selection program in the sandbox, the utterance), and se
 the time spent in the sandbox's round trips.
 
     python benchmarks/decision.py [--episodes 80]
+
+Each task's p99 is printed beside issue 19's target (under 2 ms on every built-in task).
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ from micobot.program.sandbox import Call, Sandbox
 from micobot.robot import MicobotPolicy
 from micobot.sim import Collaboration, HumanProfile, Mood, OfflineHuman, layout_task, run_episode
 from micobot.taskfile import builtin_tasks, load_task
+
+P99_TARGET_MS = 2.0
+"""Issue 19: one decision's p99 on every built-in task, serve_dinner included."""
 
 
 class TimedSandbox:
@@ -55,8 +60,11 @@ class TimedPolicy(MicobotPolicy):
 def main(episodes: Annotated[int, typer.Option(help="Episodes per task.")] = 80) -> None:
     settings = [(mood, p) for mood in Mood for p in (0.0, 0.3, 0.7, 1.0)]
     print(f"{episodes} episodes per task, 8 human settings, warm sandbox worker\n")
-    print("| task | turns | median ms | p99 ms | sandbox share of the median turn |")
-    print("|---|---:|---:|---:|---:|")
+    print(
+        f"| task | turns | median ms | p99 ms | p99 under {P99_TARGET_MS:g} ms "
+        "| sandbox share of the median turn |"
+    )
+    print("|---|---:|---:|---:|---|---:|")
     with Sandbox() as box:
         timed = TimedSandbox(box)
         everything: list[tuple[float, float]] = []
@@ -75,9 +83,11 @@ def main(episodes: Annotated[int, typer.Option(help="Episodes per task.")] = 80)
             total = np.array([t for t, _ in policy.turns])
             share = np.array([s / t for t, s in policy.turns])
             everything += policy.turns
+            p99 = np.percentile(total, 99) * 1e3
+            verdict = "met" if p99 < P99_TARGET_MS else "not met"
             print(
                 f"| {name} | {len(total)} | {np.median(total) * 1e3:.2f} | "
-                f"{np.percentile(total, 99) * 1e3:.2f} | {np.median(share):.0%} |"
+                f"{p99:.2f} | {verdict} | {np.median(share):.0%} |"
             )
         total = np.array([t for t, _ in everything])
         median, p99 = np.median(total) * 1e3, np.percentile(total, 99) * 1e3
