@@ -11,7 +11,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from micobot.agent import Agent
-from micobot.allocation import MAX_DP_CELLS, dp_cells, solve_brute, solve_dp, solve_relaxed
+from micobot.allocation import (
+    MAX_DP_CELLS,
+    Solution,
+    dp_cells,
+    solve_brute,
+    solve_dp,
+    solve_relaxed,
+)
 from micobot.constraints import Assign, AtMost, Constraint, compile_constraints
 from micobot.errors import InfeasibleAllocation
 from micobot.testing import random_constraints, random_problem
@@ -49,17 +56,20 @@ def instance(seed: int, n_steps: int, n_caps: int, ties: bool):
     return problem, constraints + windowed_caps(rng, n_steps, n_caps)
 
 
-EXAMPLES = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
-INSTANCES = {
-    "seed": st.integers(0, 2**32 - 1),
-    "n_steps": st.integers(1, 11),
-    "n_caps": st.integers(0, 4),
-    "ties": st.booleans(),
-}
+def examples(n: int) -> settings:
+    return settings(max_examples=n, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-@settings(max_examples=300, **EXAMPLES)
-@given(**INSTANCES)
+instances = given(
+    seed=st.integers(0, 2**32 - 1),
+    n_steps=st.integers(1, 11),
+    n_caps=st.integers(0, 4),
+    ties=st.booleans(),
+)
+
+
+@examples(300)
+@instances
 def test_the_reduced_constraints_admit_exactly_the_same_allocations(seed, n_steps, n_caps, ties):
     problem, constraints = instance(seed, n_steps, n_caps, ties)
     compiled = compile_constraints(constraints, n_steps, 0, problem.last_doer)
@@ -76,8 +86,8 @@ def test_the_reduced_constraints_admit_exactly_the_same_allocations(seed, n_step
             assert not (b.scope & ~free).any()
 
 
-@settings(max_examples=400, **EXAMPLES)
-@given(**INSTANCES)
+@examples(400)
+@instances
 def test_windowed_caps_and_forced_steps_give_brute_forces_optimum(seed, n_steps, n_caps, ties):
     problem, constraints = instance(seed, n_steps, n_caps, ties)
     compiled = compile_constraints(constraints, n_steps, 0, problem.last_doer)
@@ -90,13 +100,13 @@ def test_windowed_caps_and_forced_steps_give_brute_forces_optimum(seed, n_steps,
     assert solve_dp(problem, compiled) == expected  # allocation (ties included) and objective
 
 
-@settings(max_examples=400, **EXAMPLES)
-@given(**INSTANCES)
+@examples(400)
+@instances
 def test_relaxing_by_feasibility_checks_drops_what_solving_each_set_drops(
     seed, n_steps, n_caps, ties
 ):
     problem, constraints = instance(seed, n_steps, n_caps, ties)
-    outcomes = []
+    outcomes: list[tuple[Solution, tuple[Constraint, ...]] | None] = []
     for solver in ("dp", "brute"):
         try:
             solution, dropped = solve_relaxed(problem, constraints, solver=solver)
