@@ -170,3 +170,26 @@ def test_four_windowed_caps_on_a_thousand_steps_are_solved_exactly():
         problem, compile_constraints(constraints[: -len(caps)], T, 0, problem.last_doer)
     )
     assert free.objective > solution.objective
+
+
+@examples(200)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_steps=st.integers(1, 10),
+    n_places=st.sampled_from([1, 2, 5, 16, 17, 24]),
+    ties=st.booleans(),
+)
+def test_either_table_layout_gives_brute_forces_optimum_without_caps(seed, n_steps, n_places, ties):
+    """Without caps, up to 16 places run over plain lists and past that over numpy's
+    tables: both against brute force."""
+    rng = np.random.default_rng(seed)
+    problem = random_problem(rng, n_steps, n_places, ties=ties)
+    constraints = [c for c in random_constraints(rng, n_steps, 5) if not isinstance(c, AtMost)]
+    compiled = compile_constraints(constraints, n_steps, 0, problem.last_doer)
+    try:
+        expected = solve_brute(problem, compiled)
+    except InfeasibleAllocation:
+        with pytest.raises(InfeasibleAllocation):
+            solve_dp(problem, compiled)
+        return
+    assert solve_dp(problem, compiled) == expected

@@ -52,6 +52,10 @@ MAX_DP_BUDGETS = 16
 """The most cardinality budgets one programme carries (each is an axis of its tables;
 numpy stops at 64, and 16 budgets of the smallest size already make 65,536 states per
 place)."""
+MAX_LIST_PLACES = 16
+"""Up to this many places, a programme without budgets runs over plain Python lists:
+per step a few list comprehensions over the places, which cost less than numpy's four
+calls there (measured in docs/performance.md)."""
 MAX_RELAX_CELLS = 4 * MAX_DP_CELLS
 """The most DP states one :func:`solve_relaxed` call may weigh over all its attempts: the
 host's work per turn is bounded whatever a program asks for."""
@@ -148,10 +152,12 @@ def _layout(problem: AllocationProblem, compiled: Compiled) -> _Layout | None:
         AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets live at once or
             :data:`MAX_DP_CELLS` states.
     """
+    T, L = problem.q_robot.shape
+    if not compiled.budgets:  # nothing to reduce: the programme finds infeasibility itself
+        return _Layout(compiled, (_Segment(0, T, ()),), T * 2 * L)
     reduced = compiled.reduced(problem.last_doer)
     if reduced is None:
         return None
-    T, L = problem.q_robot.shape
     windows = []
     for b in reduced.budgets:
         steps = np.flatnonzero(b.scope)
@@ -177,8 +183,8 @@ def _layout(problem: AllocationProblem, compiled: Compiled) -> _Layout | None:
 
 
 def dp_cells(problem: AllocationProblem, compiled: Compiled) -> int:
-    """The number of states :func:`solve_dp` would hold for this problem (0 when it is
-    infeasible, which it finds without tables).
+    """The number of states :func:`solve_dp` would hold for this problem (0 when its
+    budgets make it infeasible, which it finds without tables).
 
     Raises:
         AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets live at once or
@@ -203,6 +209,12 @@ def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     layout = _layout(problem, compiled)  # the state space is checked before anything is allocated
     if layout is None:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
+    return _solve(problem, layout)
+
+
+def _solve(problem: AllocationProblem, layout: _Layout) -> Solution:
+    if not layout.compiled.budgets and problem.q_robot.shape[1] <= MAX_LIST_PLACES:
+        return _solve_lists(problem, layout.compiled)
     return _solve_arrays(problem, layout)
 
 
@@ -224,6 +236,53 @@ def _spends(budgets: Sequence[Budget], n_steps: int) -> list[tuple[int, int]]:
         for t in np.flatnonzero(b.scope).tolist():
             masks[t][g] |= 1 << j
     return [(r, h) for r, h in masks]
+
+
+def _solve_lists(problem: AllocationProblem, compiled: Compiled) -> Solution:
+    """The programme without budgets in plain Python: per step, two lists over the other
+    agent's place, faster at up to :data:`MAX_LIST_PLACES` places than numpy's calls.
+
+    ``values[t] = (V0, V1)``: ``V0[l]`` is the best value of steps ``t ..`` when the robot
+    did step ``t - 1`` and the human stands at ``l``; ``V1`` the same with the roles
+    swapped. The choices are not stored: the walk forward adds up the same two floats
+    again, so it compares exactly what the backward pass compared. Ties go to the robot.
+    """
+    T, L = problem.q_robot.shape
+    p, other_at, prev_end = _start(problem)
+    W = problem.weighted(compiled)
+    robot, human = W[0].tolist(), W[1].tolist()
+    bound = compiled.same_as_prev.tolist()
+    V0, V1 = [0.0] * L, [0.0] * L
+    values = [(V0, V1)] * (T + 1)
+    for t in range(T - 1, -1, -1):
+        e, r, h = prev_end[t], robot[t], human[t]
+        s0, s1 = r[e], h[e]  # the previous doer goes on from where step t - 1 ended
+        if bound[t]:
+            V0, V1 = [s0 + v for v in V0], [s1 + v for v in V1]
+        else:
+            c0, c1 = V0[e], V1[e]  # the other agent took over: the previous doer waits at e
+            went_on, took_over = [s0 + v for v in V0], [w + c1 for w in h]  # from p = 0
+            N0 = [a if a >= b else b for a, b in zip(went_on, took_over, strict=True)]
+            took_over, went_on = [w + c0 for w in r], [s1 + v for v in V1]  # from p = 1
+            V1 = [a if a >= b else b for a, b in zip(took_over, went_on, strict=True)]
+            V0 = N0
+        values[t] = (V0, V1)
+    best = values[0][p][other_at]
+    if best == -math.inf:
+        raise InfeasibleAllocation("no allocation satisfies the constraints")
+    allocation = []
+    for t in range(T):
+        if not bound[t]:
+            (n0, n1), e, r, h = values[t + 1], prev_end[t], robot[t], human[t]
+            if p == 0:
+                g = int(h[other_at] + n1[e] > r[e] + n0[other_at])
+            else:
+                g = int(h[e] + n1[other_at] > r[other_at] + n0[e])
+            if g != p:
+                other_at = e
+            p = g
+        allocation.append(_AGENTS[p])
+    return Solution(tuple(allocation), best)
 
 
 def _solve_arrays(problem: AllocationProblem, layout: _Layout) -> Solution:
@@ -465,7 +524,7 @@ def solve_relaxed(
         if layout is None:
             raise InfeasibleAllocation("no allocation satisfies the constraints")
         charge(layout.cells)
-        return _solve_arrays(problem, layout)
+        return _solve(problem, layout)
 
     everything = compiled(constraints)
     if feasible(everything):

@@ -274,45 +274,49 @@ class Compiled:
         longer bind is dropped, and one with nothing left forbids its agent the rest of its
         scope. Each budget left is an axis of the exact solver's tables, of size count + 1.
         """
-        allowed = self.allowed.copy()
-        T = allowed.shape[0]
-        if T == 0:
+        same = self.same_as_prev
+        if same.size == 0:
             return self
-        starts = np.flatnonzero(~self.same_as_prev)
-        if starts.size == 0 or starts[0] != 0:
-            starts = np.concatenate(([0], starts))
-        group = np.cumsum(~self.same_as_prev) - (0 if self.same_as_prev[0] else 1)
-        if self.same_as_prev[0]:
-            # Step 0 is tied to whoever did the last completed step.
+        # Who may do each step, as bits (1 the robot, 2 the human); a group is a step and
+        # the steps tied to it.
+        code = self.allowed @ _BITS
+        new = ~same
+        group = np.cumsum(new)
+        if same[0]:  # the first group is tied to whoever did the last completed step
             if last_doer is None:
                 return None
-            allowed[:, 1 - _COLUMN[last_doer]] &= group != 0
+            code[group == 0] &= _BITS[_COLUMN[last_doer]]
+            starts = np.flatnonzero(np.concatenate(([True], new[1:])))
+        else:
+            group -= 1
+            starts = np.flatnonzero(new)
         budgets = list(self.budgets)
         while True:
-            allowed = np.logical_and.reduceat(allowed, starts, axis=0)[group]
-            if not allowed.any(axis=1).all():
+            code = np.bitwise_and.reduceat(code, starts)[group]
+            if not code.all():
                 return None
-            robot_only, human_only = allowed[:, 0] & ~allowed[:, 1], allowed[:, 1] & ~allowed[:, 0]
-            free = allowed[:, 0] & allowed[:, 1]
+            only = {Agent.ROBOT: code == 1, Agent.HUMAN: code == 2}
+            free = code == 3
             kept: list[Budget] = []
             changed = False
             for b in budgets:
-                forced = robot_only if b.agent is Agent.ROBOT else human_only
-                count = b.count - int(np.count_nonzero(b.scope & forced))
+                count = b.count - int(np.count_nonzero(b.scope & only[b.agent]))
                 scope = b.scope & free
                 if count < 0:
                     return None
                 if count == 0:
-                    allowed[scope, _COLUMN[b.agent]] = False
+                    code[scope] &= 3 - _BITS[_COLUMN[b.agent]]
                     changed = changed or bool(scope.any())
                 elif count < np.count_nonzero(scope):
                     kept.append(Budget(b.agent, count, scope))
             budgets = kept
             if not changed:
-                return Compiled(allowed, self.same_as_prev, _prune(budgets))
+                allowed = (code[:, None] & _BITS) != 0
+                return Compiled(allowed, same, _prune(budgets))
 
 
 _COLUMN = {Agent.ROBOT: 0, Agent.HUMAN: 1}
+_BITS = np.array([1, 2])
 
 
 def compile_constraints(
