@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from micobot.agent import Agent
 from micobot.allocation import (
     MAX_DP_CELLS,
+    MAX_LIST_PLACES,
     Solution,
     dp_cells,
     solve_brute,
@@ -176,12 +177,12 @@ def test_four_windowed_caps_on_a_thousand_steps_are_solved_exactly():
 @given(
     seed=st.integers(0, 2**32 - 1),
     n_steps=st.integers(1, 10),
-    n_places=st.sampled_from([1, 2, 5, 16, 17, 24]),
+    n_places=st.sampled_from([1, 2, 5, MAX_LIST_PLACES, MAX_LIST_PLACES + 1, 24]),
     ties=st.booleans(),
 )
 def test_either_table_layout_gives_brute_forces_optimum_without_caps(seed, n_steps, n_places, ties):
-    """Without caps, up to 16 places run over plain lists and past that over numpy's
-    tables: both against brute force."""
+    """Without caps, up to MAX_LIST_PLACES places run over plain lists and past that over
+    numpy's tables: both against brute force."""
     rng = np.random.default_rng(seed)
     problem = random_problem(rng, n_steps, n_places, ties=ties)
     constraints = [c for c in random_constraints(rng, n_steps, 5) if not isinstance(c, AtMost)]

@@ -52,10 +52,11 @@ MAX_DP_BUDGETS = 16
 """The most cardinality budgets one programme carries (each is an axis of its tables;
 numpy stops at 64, and 16 budgets of the smallest size already make 65,536 states per
 place)."""
-MAX_LIST_PLACES = 16
-"""Up to this many places, a programme without budgets runs over plain Python lists:
-per step a few list comprehensions over the places, which cost less than numpy's four
-calls there (measured in docs/performance.md)."""
+MAX_LIST_PLACES = 12
+"""Up to this many places, a programme without budgets runs over plain Python lists: per
+step a few list comprehensions over the places cost less than numpy's four calls there
+(1.1 to 2× faster at 4 to 11 places and 8 to 37 steps, slower from 16 places on;
+docs/performance.md). Every built-in task has 4 to 11."""
 MAX_RELAX_CELLS = 4 * MAX_DP_CELLS
 """The most DP states one :func:`solve_relaxed` call may weigh over all its attempts: the
 host's work per turn is bounded whatever a program asks for."""
@@ -240,7 +241,7 @@ def _spends(budgets: Sequence[Budget], n_steps: int) -> list[tuple[int, int]]:
 
 def _solve_lists(problem: AllocationProblem, compiled: Compiled) -> Solution:
     """The programme without budgets in plain Python: per step, two lists over the other
-    agent's place, faster at up to :data:`MAX_LIST_PLACES` places than numpy's calls.
+    agent's place, faster up to :data:`MAX_LIST_PLACES` places than numpy's calls.
 
     ``values[t] = (V0, V1)``: ``V0[l]`` is the best value of steps ``t ..`` when the robot
     did step ``t - 1`` and the human stands at ``l``; ``V1`` the same with the roles
