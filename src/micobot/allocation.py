@@ -262,11 +262,13 @@ def _solve_lists(problem: AllocationProblem, compiled: Compiled) -> Solution:
             V0, V1 = [s0 + v for v in V0], [s1 + v for v in V1]
         else:
             c0, c1 = V0[e], V1[e]  # the other agent took over: the previous doer waits at e
-            went_on, took_over = [s0 + v for v in V0], [w + c1 for w in h]  # from p = 0
-            N0 = [a if a >= b else b for a, b in zip(went_on, took_over, strict=True)]
-            took_over, went_on = [w + c0 for w in r], [s1 + v for v in V1]  # from p = 1
-            V1 = [a if a >= b else b for a, b in zip(took_over, went_on, strict=True)]
-            V0 = N0
+            # From p = 0: the robot goes on, or the human takes over; from p = 1 the
+            # robot takes over, or the human goes on. (One pass each: the walrus saves
+            # building the two options as lists; the lengths are L by construction.)
+            V0, V1 = (
+                [a if (a := s0 + v) >= (b := w + c1) else b for v, w in zip(V0, h, strict=False)],
+                [a if (a := w + c0) >= (b := s1 + v) else b for v, w in zip(V1, r, strict=False)],
+            )
         values[t] = (V0, V1)
     best = values[0][p][other_at]
     if best == -math.inf:

@@ -281,20 +281,22 @@ class Compiled:
         # the steps tied to it.
         code = self.allowed @ _BITS
         new = ~same
-        group = np.cumsum(new)
+        group = new.cumsum()
         if same[0]:  # the first group is tied to whoever did the last completed step
             if last_doer is None:
                 return None
             code[group == 0] &= _BITS[_COLUMN[last_doer]]
-            starts = np.flatnonzero(np.concatenate(([True], new[1:])))
+            starts = np.concatenate(([True], new[1:])).nonzero()[0]
         else:
             group -= 1
-            starts = np.flatnonzero(new)
+            starts = new.nonzero()[0]
         budgets = list(self.budgets)
         while True:
             code = np.bitwise_and.reduceat(code, starts)[group]
             if not code.all():
                 return None
+            if not budgets:
+                return Compiled((code[:, None] & _BITS) != 0, same, ())
             only = {Agent.ROBOT: code == 1, Agent.HUMAN: code == 2}
             free = code == 3
             kept: list[Budget] = []
@@ -311,8 +313,7 @@ class Compiled:
                     kept.append(Budget(b.agent, count, scope))
             budgets = kept
             if not changed:
-                allowed = (code[:, None] & _BITS) != 0
-                return Compiled(allowed, same, _prune(budgets))
+                return Compiled((code[:, None] & _BITS) != 0, same, _prune(budgets))
 
 
 _COLUMN = {Agent.ROBOT: 0, Agent.HUMAN: 1}
