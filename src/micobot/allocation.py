@@ -10,7 +10,9 @@ over every allocation ``g`` satisfying the dialog's constraints, by enumerating 
 each agent stands does. Before step ``t`` one agent stands where step ``t - 1`` ended, so
 the state of a dynamic programme is (who did the previous step, where the other agent
 stands, what is left of each cardinality budget): ``O(T * L * B)`` for ``L`` places and
-budget sizes ``B``, against ``2^T``.
+budget sizes ``B``, against ``2^T``. The budgets are those of the reduced constraints
+(:meth:`~micobot.constraints.Compiled.reduced`: a step that must go to an agent comes off
+its budgets), and each is part of the state only over its window of steps.
 
 Ties are broken deterministically towards the robot: among optimal allocations, the one
 giving the robot the earliest step where they differ. Both solvers sum the objective
