@@ -10,7 +10,9 @@ over every allocation ``g`` satisfying the dialog's constraints, by enumerating 
 each agent stands does. Before step ``t`` one agent stands where step ``t - 1`` ended, so
 the state of a dynamic programme is (who did the previous step, where the other agent
 stands, what is left of each cardinality budget): ``O(T * L * B)`` for ``L`` places and
-budget sizes ``B``, against ``2^T``.
+budget sizes ``B``, against ``2^T``. The budgets are those of the reduced constraints
+(:meth:`~micobot.constraints.Compiled.reduced`: a step that must go to an agent comes off
+its budgets), and each is part of the state only over its window of steps.
 
 Ties are broken deterministically towards the robot: among optimal allocations, the one
 giving the robot the earliest step where they differ. Both solvers sum the objective
@@ -27,6 +29,7 @@ from typing import Literal
 
 import numpy as np
 
+from micobot import dp
 from micobot.agent import Agent
 from micobot.constraints import (
     Bundle,
@@ -36,22 +39,18 @@ from micobot.constraints import (
     check_steps,
     compile_constraints,
 )
+from micobot.dp import MAX_DP_BUDGETS as MAX_DP_BUDGETS  # re-exported: the solver's limits
+from micobot.dp import MAX_DP_CELLS as MAX_DP_CELLS
+from micobot.dp import MAX_LIST_PLACES as MAX_LIST_PLACES
 from micobot.errors import AllocationTooLarge, InfeasibleAllocation
 from micobot.qfunctions import QFunction
 from micobot.task import Step, Task
 from micobot.world import World, WorldState
 
 Solver = Literal["dp", "brute"]
-_AGENTS = (Agent.ROBOT, Agent.HUMAN)  # column order of every table
-_Index = tuple[int | slice, ...]
+_AGENTS = dp.AGENTS  # column order of every table
 MAX_BRUTE_STEPS = 22
 """Brute force's limit: 2^22 allocations take about a minute in Python."""
-MAX_DP_CELLS = 50_000_000
-"""The largest dynamic programme solved (steps x places x budget sizes), about 50 MB."""
-MAX_DP_BUDGETS = 16
-"""The most cardinality budgets one programme carries (each is an axis of its tables;
-numpy stops at 64, and 16 budgets of the smallest size already make 65,536 states per
-place)."""
 MAX_RELAX_CELLS = 4 * MAX_DP_CELLS
 """The most DP states one :func:`solve_relaxed` call may weigh over all its attempts: the
 host's work per turn is bounded whatever a program asks for."""
@@ -119,103 +118,33 @@ class Solution:
 
 
 def dp_cells(problem: AllocationProblem, compiled: Compiled) -> int:
-    """The number of states :func:`solve_dp` would hold for this problem.
+    """The number of states :func:`solve_dp` would hold for this problem (0 when its
+    budgets make it infeasible, which it finds without tables).
 
     Raises:
-        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets or :data:`MAX_DP_CELLS`
-            states; nothing has been allocated then.
+        AllocationTooLarge: past :data:`MAX_DP_BUDGETS` budgets live at once or
+            :data:`MAX_DP_CELLS` states; nothing has been allocated then.
     """
-    T, L = problem.q_robot.shape
-    nb = len(compiled.budgets)
-    if nb > MAX_DP_BUDGETS:
-        raise AllocationTooLarge(
-            f"{nb} cardinality constraints at once (limit {MAX_DP_BUDGETS}); "
-            "keep at most one or two 'at most k steps' limits"
-        )
-    cells = int(T * 2 * L * math.prod(b.count + 1 for b in compiled.budgets))
-    if cells > MAX_DP_CELLS:
-        raise AllocationTooLarge(
-            f"{nb} cardinality constraint(s) over {T} steps make {cells:,} states "
-            f"(limit {MAX_DP_CELLS:,}); keep at most one or two 'at most k steps' limits"
-        )
-    return cells
+    tables = dp.layout(problem, compiled)
+    return 0 if tables is None else tables.cells
 
 
 def solve_dp(problem: AllocationProblem, compiled: Compiled) -> Solution:
     """The exact optimum by dynamic programming over (previous doer, other's place, budgets).
 
+    Solves the reduced problem (:meth:`Compiled.reduced`), each budget an axis only over
+    its window of steps (:func:`dp_cells`).
+
     Raises:
         InfeasibleAllocation: when no allocation satisfies ``compiled``.
+        AllocationTooLarge: see :func:`dp_cells`.
     """
-    T, L = problem.q_robot.shape
-    if T == 0:
+    if problem.n_steps == 0:
         return Solution((), 0.0)
-    budgets = compiled.budgets
-    nb = len(budgets)
-    dp_cells(problem, compiled)  # the state space is checked before anything is allocated
-    shape = (2, L, *(b.count + 1 for b in budgets))
-    first_prev = problem.last_doer or Agent.ROBOT
-    starts = {Agent.ROBOT: problem.robot_at, Agent.HUMAN: problem.human_at}
-    # Before step t, whoever did step t - 1 stands at prev_end[t].
-    prev_end = [starts[first_prev], *problem.end[:-1].tolist()]
-    W = problem.weighted(compiled)  # (2, T, L)
-    w_same = W[:, np.arange(T), prev_end].T.reshape(T, 2, 1, *([1] * nb)).copy()
-    w_other = W.transpose(1, 0, 2).reshape(T, 2, L, *([1] * nb)).copy()
-    # Doing step t as agent g spends one from these budgets (axes of value[g] after l).
-    scopes = [(_AGENTS.index(b.agent), b.scope.tolist()) for b in budgets]
-    spends = [
-        [[1 + j for j, (a, scope) in enumerate(scopes) if a == g and scope[t]] for g in (0, 1)]
-        for t in range(T)
-    ]
-    shifts: dict[tuple[int, int], tuple[_Index, _Index, _Index]] = {}
-    for g in (0, 1):
-        for axis in range(1, 1 + nb):
-            lead = (g, *[slice(None)] * axis)
-            shifts[g, axis] = ((*lead, slice(1, None)), (*lead, slice(None, -1)), (*lead, 0))
-    # value[p, l, b...]: the best value of steps t.. when p did step t - 1 and the other agent
-    # stands at l with budgets b left. Row p = 0 is the robot, 1 the human.
-    value = np.zeros(shape)
-    same, other = np.empty(shape), np.empty(shape)
-    # takes_over[t, g, l, b...]: from the state where the previous doer carried step t - 1
-    # and g stands at l, the optimum has g do step t. Ties go to the robot.
-    takes_over = np.empty((T, *shape), dtype=bool)
-    forced = compiled.same_as_prev.tolist()
-    for t in range(T - 1, -1, -1):
-        # The value after step t, by who did it. Doing step t spends from some budgets:
-        # shift those axes in place (value is rewritten below anyway).
-        nxt = value
-        for g, axes in enumerate(spends[t]):
-            for axis in axes:
-                dst, src, empty = shifts[g, axis]
-                nxt[dst] = nxt[src]
-                nxt[empty] = -np.inf
-        # The previous doer p does step t from prev_end; the other agent stays at l.
-        np.add(w_same[t], nxt, out=same)  # indexed by p
-        # The other agent g does it from l; p is then the one left at prev_end.
-        np.add(w_other[t], nxt[:, prev_end[t]][:, None], out=other)  # indexed by g
-        if forced[t]:
-            np.copyto(value, same)
-        else:
-            np.maximum(same, other[::-1], out=value)
-            np.greater(other[1], same[0], out=takes_over[t, 1])
-            np.greater_equal(other[0], same[1], out=takes_over[t, 0])
-    p, other_at = _AGENTS.index(first_prev), starts[first_prev.other]
-    left = [b.count for b in budgets]
-    best = float(value[(p, other_at, *left)])
-    if best == -np.inf:
+    tables = dp.layout(problem, compiled)  # the state space is checked before anything is allocated
+    if tables is None:
         raise InfeasibleAllocation("no allocation satisfies the constraints")
-    allocation = []
-    for t in range(T):
-        g = p
-        if not forced[t] and takes_over[(t, 1 - p, other_at, *left)]:
-            g = 1 - p
-        if g != p:
-            other_at = prev_end[t]
-        for axis in spends[t][g]:
-            left[axis - 1] -= 1
-        p = g
-        allocation.append(_AGENTS[g])
-    return Solution(tuple(allocation), best)
+    return Solution(*dp.solve(problem, tables))
 
 
 def solve_brute(problem: AllocationProblem, compiled: Compiled) -> Solution:
@@ -274,52 +203,75 @@ def solve_relaxed(
     robot talks (a refused step is not asked for again because its bundle-mate was
     agreed). Hard constraints are never dropped.
 
+    With the ``"dp"`` solver, "feasible" is decided without Eq. 1's values (the reduced
+    constraints, then the budgets' counts alone), and Eq. 1 is solved once, on what is
+    kept. The ``"brute"`` reference solves every set it weighs, and must agree.
+
     Returns:
         The solution and the constraints that were dropped, in the order they were weighed
         (dialog constraints as said, then the plan's bundles).
 
     Raises:
         InfeasibleAllocation: when the hard constraints alone admit no allocation.
-        AllocationTooLarge: when one attempt's state space, or all attempts' together,
-            pass :data:`MAX_DP_CELLS` or ``max_cells``.
+        AllocationTooLarge: when the solve's state space passes :data:`MAX_DP_CELLS`, or
+            the work of every check and the solve together passes ``max_cells``.
     """
-    solve = SOLVERS[solver]
     n = first + problem.n_steps
     spent = 0
 
-    def attempt(kept: Iterable[Constraint]) -> Solution | None:
+    def charge(cells: int) -> None:
         nonlocal spent
-        compiled = compile_constraints(kept, n, first, problem.last_doer)
-        if not compiled.allowed.any(axis=1).all():
-            return None  # a step nobody may do: infeasible without solving
-        spent += dp_cells(problem, compiled) if solver == "dp" else 1
+        spent += cells
         if spent > max_cells:
             raise AllocationTooLarge(
                 f"relaxing {len(constraints)} constraints would weigh more than "
                 f"{max_cells:,} states; say fewer 'at most k steps' limits at once"
             )
-        try:
-            return solve(problem, compiled)
-        except InfeasibleAllocation:
-            return None
 
-    if (solution := attempt(constraints)) is not None:
-        return solution, ()
+    def compiled(kept: Iterable[Constraint], onto: Compiled | None = None) -> Compiled:
+        return compile_constraints(kept, n, first, problem.last_doer, onto=onto)
+
+    def feasible(candidate: Compiled) -> bool:
+        if solver == "brute":
+            charge(1)
+            try:
+                solve_brute(problem, candidate)
+            except InfeasibleAllocation:
+                return False
+            return True
+        charge(problem.n_steps)
+        reduced = candidate.reduced(problem.last_doer)
+        return reduced is not None and dp.satisfiable(reduced, charge)
+
+    def solve(candidate: Compiled) -> Solution:
+        if solver == "brute":
+            return solve_brute(problem, candidate)
+        tables = dp.layout(problem, candidate)
+        if tables is None:
+            raise InfeasibleAllocation("no allocation satisfies the constraints")
+        charge(tables.cells)
+        return Solution(*dp.solve(problem, tables))
+
+    everything = compiled(constraints)
+    if feasible(everything):
+        return solve(everything), ()
     kept = [c for c in constraints if c.hard]
+    base = compiled(kept)
+    if not feasible(base):
+        raise InfeasibleAllocation("the hard constraints alone admit no allocation")
     dropped = []
 
     def order(c: Constraint) -> tuple[bool, int]:
         return (isinstance(c, Bundle) and c.said_at < 0, c.said_at)
 
     for c in sorted((c for c in constraints if not c.hard), key=order):
-        if attempt([*kept, c]) is not None:
+        candidate = compiled([c], onto=base)
+        if feasible(candidate):
             kept.append(c)
+            base = candidate
         else:
             dropped.append(c)
-    solution = attempt(kept)
-    if solution is None:
-        raise InfeasibleAllocation("the hard constraints alone admit no allocation")
-    return solution, tuple(dropped)
+    return solve(base), tuple(dropped)
 
 
 @dataclass(frozen=True)

@@ -263,8 +263,61 @@ class Compiled:
                 return False
         return True
 
+    def reduced(self, last_doer: Agent | None = None) -> Compiled | None:
+        """An equivalent set that is cheaper to solve, or ``None`` when none is satisfiable.
+
+        Equivalent means :meth:`satisfied` agrees on every allocation (given ``last_doer``).
+        A step tied to the previous one shares what that one may do (so a bundle holding a
+        step the robot cannot do goes to the human whole). A budget does not count the
+        steps that must go to its agent: they come off its count, so a limit such as "the
+        steps that fall to me anyway plus 3" becomes "3 of the others". A budget that can no
+        longer bind is dropped, and one with nothing left forbids its agent the rest of its
+        scope. Each budget left is an axis of the exact solver's tables, of size count + 1.
+        """
+        same = self.same_as_prev
+        if same.size == 0:
+            return self
+        # Who may do each step, as bits (1 the robot, 2 the human); a group is a step and
+        # the steps tied to it.
+        code = self.allowed @ _BITS
+        new = ~same
+        group = new.cumsum()
+        if same[0]:  # the first group is tied to whoever did the last completed step
+            if last_doer is None:
+                return None
+            code[group == 0] &= _BITS[_COLUMN[last_doer]]
+            starts = np.concatenate(([True], new[1:])).nonzero()[0]
+        else:
+            group -= 1
+            starts = new.nonzero()[0]
+        budgets = list(self.budgets)
+        while True:
+            code = np.bitwise_and.reduceat(code, starts)[group]
+            if not code.all():
+                return None
+            if not budgets:
+                return Compiled((code[:, None] & _BITS) != 0, same, ())
+            only = {Agent.ROBOT: code == 1, Agent.HUMAN: code == 2}
+            free = code == 3
+            kept: list[Budget] = []
+            changed = False
+            for b in budgets:
+                count = b.count - int(np.count_nonzero(b.scope & only[b.agent]))
+                scope = b.scope & free
+                if count < 0:
+                    return None
+                if count == 0:
+                    code[scope] &= 3 - _BITS[_COLUMN[b.agent]]
+                    changed = changed or bool(scope.any())
+                elif count < np.count_nonzero(scope):
+                    kept.append(Budget(b.agent, count, scope))
+            budgets = kept
+            if not changed:
+                return Compiled((code[:, None] & _BITS) != 0, same, _prune(budgets))
+
 
 _COLUMN = {Agent.ROBOT: 0, Agent.HUMAN: 1}
+_BITS = np.array([1, 2])
 
 
 def compile_constraints(
@@ -272,16 +325,23 @@ def compile_constraints(
     n_steps: int,
     first: int = 0,
     last_doer: Agent | None = None,
+    *,
+    onto: Compiled | None = None,
 ) -> Compiled:
     """Compile constraints on plan steps ``first .. n_steps - 1`` for the solvers.
 
     Constraints on completed steps are ignored; a bundle that straddles ``first`` binds the
-    remaining steps to ``last_doer`` (who did step ``first - 1``), when known.
+    remaining steps to ``last_doer`` (who did step ``first - 1``), when known. With
+    ``onto`` (compiled for the same steps), the result is that of compiling its
+    constraints and then these: how a relaxation weighs one more constraint at a time.
     """
     T = n_steps - first
-    allowed = np.ones((T, 2), dtype=bool)
-    same = np.zeros(T, dtype=bool)
-    budgets: list[Budget] = []
+    if onto is None:
+        allowed = np.ones((T, 2), dtype=bool)
+        same = np.zeros(T, dtype=bool)
+        budgets: list[Budget] = []
+    else:
+        allowed, same, budgets = onto.allowed.copy(), onto.same_as_prev.copy(), [*onto.budgets]
     for c in constraints:
         if isinstance(c, Assign | Forbid):
             t = c.step - first
