@@ -99,7 +99,26 @@ def test_a_split_is_said_in_the_plans_order():
     generation = TemplateGeneration(task)
     for seed in range(5):
         line = generation.line(Move.PROPOSE_SPLIT, (4,), (3, 5), np.random.default_rng(seed))
+        line = line.split(". ", 1)[1]  # after the sentence that says why (both have a why)
         lid, ribbons, wrap = (line.index(w) for w in ("lid", "bring the ribbons", "wrap"))
         assert lid < ribbons < wrap, line
         line = generation.line(Move.PROPOSE_SPLIT, (5,), (3,), np.random.default_rng(seed))
+        line = line.split(". ", 1)[1]
         assert line.index("lid") < line.index("wrap"), line  # the person's step comes first
+
+
+def test_a_split_says_why_the_robot_leaves_the_persons_part_to_them():
+    """The person's step has a ``why`` in the task file: the split gives it first; a split
+    whose person's part has none says nothing of the sort."""
+    task = load_task("assemble_car")
+    generation = TemplateGeneration(task)
+    why = task.steps[3].robot.why
+    assert why
+    for seed in range(8):
+        line = generation.line(Move.PROPOSE_SPLIT, (2,), (3,), np.random.default_rng(seed))
+        assert why in line, line
+        assert line.index(why) < line.index("bring the drill"), line
+        assert grammar.problems(line, task) == [], line
+    plain = generation.line(Move.PROPOSE_SPLIT, (0,), (1,), np.random.default_rng(0))
+    assert "because" not in plain
+    assert ":" not in plain

@@ -338,18 +338,18 @@ class OfflineParser:
         """The rules' reading, or the learned act model's when the rules found no
         commitment and the model is sure of one."""
         assert self.acts is not None
+        # The rules read structure (negation, contrast, corrections) that a bag of words
+        # cannot, and the model is sure of itself where they disagree (measured: letting it
+        # doubt or overrule their commitments cost more right readings than it saved wrong
+        # ones, docs/dialog.md). It fills the gaps they leave.
+        if heard.act in _COMMITTING or self._names_task(clean):
+            return heard  # (the task named as a whole is an instruction, not a step)
         feats = actmodel.features(self.masked(clean), actmodel.context(pending))
         if self.acts.known(feats) < KNOWN_WORDS:
             return heard
         opinion = self.acts.probabilities(feats)
         best = HumanAct(max(opinion, key=opinion.__getitem__))
-        # The rules read structure (negation, contrast, corrections) that a bag of words
-        # cannot, and the model is sure of itself where they disagree (measured: letting it
-        # doubt or overrule their commitments cost more right readings than it saved wrong
-        # ones, docs/dialog.md). It fills the gaps they leave.
-        if heard.act in _COMMITTING or best not in _COMMITTING or self._names_task(clean):
-            return heard  # (the task named as a whole is an instruction, not a step)
-        if opinion[best.value] < OVERRIDE_ABOVE:
+        if best not in _COMMITTING or opinion[best.value] < OVERRIDE_ABOVE:
             return heard
         other = self._as_act(best, heard, clean, pending, next_step)
         return heard if other is None else replace(other, confidence=opinion[best.value])
@@ -357,10 +357,9 @@ class OfflineParser:
     def _as_act(
         self, act: HumanAct, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int
     ) -> Parse | None:
-        """``act`` with the steps the words give it, or ``None`` if they give it none."""
+        """The committing ``act`` with the steps the words give it, or ``None`` if they give
+        it none."""
         mood = heard.sentiment
-        if act in (HumanAct.QUESTION, HumanAct.INFORM, HumanAct.SMALLTALK, HumanAct.OTHER):
-            return Parse(act, sentiment=mood)
         robot, human, _ = self._sides(clean, pending, next_step)
         named = tuple(sorted(robot | human | set(heard.robot_steps) | set(heard.human_steps)))
         if act is HumanAct.ACCEPT and pending:
