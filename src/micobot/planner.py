@@ -230,6 +230,11 @@ class MicobotPlanner:
                 split_offered=abstract in d.split_offered,
                 last_request=d.last_request[1] if d.last_request else (),
                 repeats=d.repeats,
+                promised=[
+                    c.step
+                    for c in constraints
+                    if isinstance(c, Assign) and c.agent is Agent.HUMAN and c.step >= next_step
+                ],
             )
             decision = decision_from_calls(
                 self.runner.run(program.selection, inputs, SELECTION_API), self.task

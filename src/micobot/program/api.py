@@ -209,8 +209,12 @@ def selection_inputs(
     split_offered: bool,
     last_request: Sequence[int] = (),
     repeats: int = 0,
+    promised: Sequence[int] = (),
 ) -> dict[str, Any]:
     """The plain data a selection program reads (steps 1-based).
+
+    ``promised`` is the steps not yet done that the person's own words gave them (they
+    accepted, volunteered or proposed them): a request need not ask for them again.
 
     ``last_request`` is the steps of the robot's last request and ``repeats`` how many
     times running it has been made again with nothing new since (no step done, no answer
@@ -239,6 +243,7 @@ def selection_inputs(
         "split_offered": split_offered,
         "last_request": [s + 1 for s in last_request],
         "repeats": repeats,
+        "promised": [s + 1 for s in sorted(set(promised)) if s >= next_step],
         "human_run": [s + 1 for s in run],
         "bundle": [s + 1 for s in bundle if s >= next_step],
         "bundle_robot_can": [s + 1 for s in bundle if s >= next_step and s not in cannot],

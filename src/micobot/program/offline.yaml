@@ -39,6 +39,7 @@ selection: |
       wait()
   else:
       run = human_run if human_run else [next_step]
+      run = [s for s in run if s not in promised] or run
       hard = [s for s in run if s in infeasible]
       easy = [s for s in run if s not in infeasible]
       fresh = [s for s in hard if s not in explained]
