@@ -114,7 +114,19 @@ _CHAT = re.compile(
 )
 _PIECES = re.compile(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
 # an answer's parts: "Scissors, yes. Bag, no." keeps each thing with its answer
-_ANSWER_PIECES = re.compile(r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b")
+_ANSWER_PIECES = re.compile(
+    r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b|"
+    # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
+    # ("car yes, tissue no"); not the one in "Scissors, yes."
+    r",(?=\s*(?:not|never)\b)|(?<=\byes),|(?<=\bno),|(?<=\bok),|(?<=\bokay),|(?<=\bfine),|"
+    r"(?<=\bsure),"
+)
+# a piece that only names things ("the drill or the wheels"): it continues the one before
+_ELLIPSIS = re.compile(
+    r"^(?:(?:and|or|nor|also|too|then|the|a|an|that|this|those|these|@[ae]\d+)\b\s*)+$"
+)
+# "just the drill", "lid only": the named part of a request, and nothing else
+_ONLY = re.compile(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
@@ -428,8 +440,9 @@ class OfflineParser:
         if base.act is HumanAct.INFORM and cues.reports_failure(text):
             return base  # "the bit won't go in": how it went, not an answer
         gives_more = bool(set(base.human_steps) - set(pending))
-        if (len(pending) > 1 and answer is not cues.Polarity.NONE) or (
-            len(pending) > 1 and base.act is HumanAct.ACCEPT
+        only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(_ONLY.search(text))
+        if len(pending) > 1 and (
+            answer is not cues.Polarity.NONE or base.act is HumanAct.ACCEPT or only
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
             if answer is cues.Polarity.NO and not cues.agrees_somewhere(text):
@@ -667,6 +680,8 @@ class OfflineParser:
         refused: set[int] = set()
         robot: set[int] = set()
         floor = min((*pending, next_step))
+        last: set[int] | None = None  # where the piece before put its steps
+        bare: set[int] = set()
         for piece in _ANSWER_PIECES.split(text):
             if not piece.strip():
                 continue
@@ -679,12 +694,28 @@ class OfflineParser:
                 named |= set(explicit) | set(whole)
             named &= set(pending)
             negated = answer is cues.Polarity.NO or bool(_NEGATIVE.search(piece))
-            if negated or (answer is not cues.Polarity.YES and _NOT.search(piece)):
+            negated = negated or (answer is not cues.Polarity.YES and bool(_NOT.search(piece)))
+            mine = (named_human | named) & set(pending)
+            if last is not None and named and _ELLIPSIS.match(tokens.strip(" ,")):
+                last |= named  # "I won't bring the tray, the drill or the wheels"
+            elif negated and not mine and last is agreed and bare:
+                refused |= bare  # "The bit, both things, not."
+                agreed -= bare
+                last = refused
+            elif negated:
                 refused |= named
+                last = refused
+            elif answer is cues.Polarity.YES and mine:  # "Wrap: yes." ("wrap" is no order)
+                agreed |= mine
+                last = agreed
             elif named_robot & set(pending):
                 robot |= named_robot & set(pending)
-            else:
-                agreed |= (named_human | named) & set(pending)
+                last = robot
+            elif mine:
+                agreed |= mine
+                last = agreed
+            # steps named with no answer of their own, which a following "not" may refuse
+            bare = mine if answer is cues.Polarity.NONE and not negated else set()
         return agreed - refused - robot, refused, robot
 
     def masked(self, clean: str) -> str:
