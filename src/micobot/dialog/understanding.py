@@ -80,6 +80,10 @@ _I_ACT = re.compile(
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
+_UNDER_WAY = re.compile(
+    r"^(?:(?:ok|okay|sure|yes|fine|right)\s+)*(?:the |that |this )?@[ae]\d+ (?:'s|is|are) "
+    r"(?:going|getting|being)\b(?! to be)"
+)
 _QUESTION_LEAD = re.compile(
     r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
 )
@@ -750,8 +754,10 @@ class OfflineParser:
         for part in parts:
             part = part.strip()
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
-            if _FOR_ME.search(part):
-                agent: _Doer | None = _Doer.ROBOT
+            if _UNDER_WAY.match(part):
+                agent: _Doer | None = _Doer.HUMAN  # "car's going in": the speaker is at it
+            elif _FOR_ME.search(part):
+                agent = _Doer.ROBOT
             elif (
                 bare
                 or _HUMAN_SUBJECT.search(part)
@@ -846,7 +852,11 @@ class OfflineParser:
                 if verb not in _GENERIC_DOING
                 and verb in _VERBS.get(self.task.steps[s].primitive.skill, ())
             ]
-            return narrowed or list(pending), []  # "I'll open it": of cutting and pouring
+            if narrowed or verb in _GENERIC_DOING or "@" in clause:
+                return narrowed or list(pending), []  # "I'll open it": of cutting and pouring
+            # "you can pour it" when asked to cut: the step that verb names, not the one asked
+            remaining = [s for s in self.task.steps if s.index >= next_step]
+            return self._by_verb(clause, remaining, ()) or list(pending), []
         remaining = [s for s in self.task.steps if s.index >= next_step]
         if _EVERYTHING.search(clause):
             every = [s.index for s in remaining]
