@@ -183,7 +183,8 @@ _SARCASM = re.compile(
 )
 _EXCUSE = re.compile(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
-    r"(?:let me|i have to|i need to|i must|i want to|gotta) (?:just )?finish|first\W*$|"
+    r"(?:let me|i have to|i need to|i must|i want to|gotta) (?:just )?finish|"
+    r"(?<!\bthe )(?<!\bthis )(?<!\bthat )\bfirst\W*$|"
     r"give me (?:a|an|five|ten|two|a few|some|one) ?(?:minute|minutes|sec|second|seconds|"
     r"moment|mo|min|mins|hour|bit)?|hang on|hold on|one sec|just a sec|sit (?:this|that) one out|"
     r"i would rather you|i would prefer you|rather you did|find another way|"
@@ -243,7 +244,11 @@ _REPORT = re.compile(
     r"i (?:spilled|spilt|dropped|broke|knocked|lost|tore|ripped|bent|finished|opened|poured|"
     r"folded|wrapped|brought|fetched|moved|attached|swapped|switched|cut|taped)\b|"
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
-    r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short)))\b"
+    r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
+    # "Pour complete.", "poured it", "wrapped!": the work named as done, with no one asked
+    r"(?:complete|completed|finished|done)\W*$|"
+    r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|"
+    r"mounted|installed) (?:it|them|that|the)\b)\b"
 )
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.

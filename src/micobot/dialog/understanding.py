@@ -80,6 +80,10 @@ _I_ACT = re.compile(
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
+_ALL_BUT = re.compile(
+    r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
+    r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
+)
 _UNDER_WAY = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine|right)\s+)*(?:the |that |this )?@[ae]\d+ (?:'s|is|are) "
     r"(?:going|getting|being)\b(?! to be)"
@@ -553,6 +557,11 @@ class OfflineParser:
         pending steps picked out by their place in the request, piece by piece."""
         if len(pending) < 2 or cues.is_question(text) or cues.picks(text, pending) is None:
             return None
+        if _ALL_BUT.match(text):  # "All but the last.": one piece, whatever its "but"
+            chosen = cues.picks(text, pending) or ()
+            return Parse(
+                HumanAct.ACCEPT, human_steps=tuple(sorted(chosen)), sentiment=mood, confidence=0.75
+            )
         human: list[int] = []
         robot: list[int] = []
         refused: list[int] = []
