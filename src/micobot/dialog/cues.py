@@ -133,7 +133,10 @@ _YES_IDIOM = re.compile(
     r"how could i say no|not at all,? (?:leave|i will|i'll)|i do not see why not|"
     r"can not complain|of course not,? (?:i|i will)|no bother|no sweat|no trouble|"
     r"not a bother|not any trouble|nothing to it|can not say i mind|will not say no|"
-    r"would not say no|any reason not to|no reason why not|not opposed|no objection)\b"
+    r"would not say no|any reason not to|no reason why not|not opposed|no objection|"
+    r"do not object|have no objection|can not see why (?:i|not)|see no reason (?:not|why not)|"
+    r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
+    r"(?:i can|i will|for me)|not not)\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -156,7 +159,8 @@ _FIRM_NO = re.compile(
     r"[.!?,;]\s*no\b[.!]*"
 )
 _NO = re.compile(
-    r"^(?:no|not now|never|negative)\b|\b(?:definitely not|absolutely not|certainly not|"
+    r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
+    r"\b(?:definitely not|absolutely not|certainly not|"
     r"of course not|no way|not happening|forget it|forget about it|i refuse|refuse to|"
     r"i will pass|i would pass|i'll pass|pass on (?:that|this|it)|no thanks|no thank you|"
     r"count me out|leave me out|not a chance|not in a million|not doing (?:it|that|this)|"
@@ -246,7 +250,8 @@ _REPORT = re.compile(
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
     r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
     # "Pour complete.", "poured it", "wrapped!": the work named as done, with no one asked
-    r"(?:complete|completed|finished|done)\W*$|"
+    r"(?<!nearly )(?<!almost )(?<!not )(?<!be )(?<!get )(?<!been )"
+    r"\b(?:complete|completed|finished|done)\W*$|"
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|"
     r"mounted|installed) (?:it|them|that|the)\b)\b"
 )
