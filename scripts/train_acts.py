@@ -18,8 +18,8 @@ import numpy as np
 import typer
 import yaml
 
-from micobot.dialog import actmodel, cues
-from micobot.dialog.understanding import OfflineParser, _normalise
+from micobot.dialog import actmodel
+from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,7 +45,7 @@ def examples(lines: list[dict[str, Any]]) -> list[tuple[list[str], str]]:
         parser = parsers.get(line["task"])
         if parser is None:
             parser = parsers[line["task"]] = OfflineParser(load_task(line["task"]), acts=False)
-        clean = _normalise(cues.informal(line["text"]))
+        clean = parser.cleaned(line["text"])
         pending = [s - 1 for s in line["pending"]]
         out.append(
             (actmodel.features(parser.masked(clean), actmodel.context(pending)), line["act"])

@@ -34,6 +34,7 @@ _INFORMAL = (
     (r"\bthats\b", "that is"),
     (r"\bits\b(?= (?:fine|ok|okay|done|yours|mine|on|in|not|all|a|the)\b)", "it is"),
     (r"\bu\b", "you"),
+    (r"\br\b", "are"),
     (r"\bur\b", "your"),
     (r"\bya\b", "you"),
     (r"\bgonna\b", "going to"),
@@ -183,7 +184,10 @@ _SARCASM = re.compile(
     r"\b(?:as if|yeah,? right|yes,? right|oh sure,? because|because i have (?:got )?nothing better|"
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
-    r"sure,? and (?:i will|then)|good one)\b"
+    r"sure,? and (?:i will|then)|good one|get real|"
+    # "sure, let me just grow a third hand": a yes to something no one can do
+    r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
+    r"(?:a|my) (?:third|extra) (?:hand|arm)|the dream job|the pinnacle of)\b"
 )
 _EXCUSE = re.compile(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
@@ -424,11 +428,27 @@ def exclaims(text: str) -> bool:
     return bool(_NOT_A_QUESTION.search(text.strip()))
 
 
+_BARE_QUESTION = re.compile(
+    # a question typed without its question mark: "does the window go on before the seats",
+    # "where are the scissors", "is the car going in the box or nah"
+    r"^(?:(?:wait|ok|so|um|hey|and|but)\W+)?(?:(?:does|did|is|are|was|were|has|have) "
+    r"(?:the|it|this|that|there|he|she|they|we|my|your)\b|do (?:you|i|we)\b|"
+    r"(?:where|what|which|why|how|when|who)\b(?! about))"
+)
+
+
 def is_question(text: str) -> bool:
     """A question for information, not a request to the robot nor an offer."""
     stripped = text.strip()
     if _NOT_A_QUESTION.search(stripped):
         return False
+    if (
+        not stripped.endswith(("?", ".", "!"))
+        and _BARE_QUESTION.match(stripped)
+        and not _REQUEST.search(stripped)
+        and not _OFFER_QUESTION.search(stripped)
+    ):
+        return True
     sentences = [p.strip() for p in re.split(r"(?<=[.!?])\s+", stripped) if p.strip()]
     last = sentences[-1] if sentences else stripped
     for candidate in dict.fromkeys((stripped, last)):

@@ -17,6 +17,7 @@ helpfulness estimate: the act carries refusals, which VADER often scores as neut
 
 from __future__ import annotations
 
+import difflib
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -83,6 +84,10 @@ _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )
 _ALL_BUT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
+)
+_VAGUE = re.compile(
+    r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"
+    r"gadget|bit|one|piece)\b"
 )
 _UNDER_WAY = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine|right)\s+)*(?:the |that |this )?@[ae]\d+ (?:'s|is|are) "
@@ -297,6 +302,16 @@ class OfflineParser:
                 (e.name, sorted({_normalise(n) for n in names if n}, key=len, reverse=True))
             )
         self._entity_patterns = [_pattern(words) for _, words in self._entities]
+        # each word of a thing's names, and the thing's first name, for "the hex thingy"
+        # and for spelling slips ("the ribons"): a word of one thing only
+        owners: dict[str, set[int]] = {}
+        for i, (_, words) in enumerate(self._entities):
+            for phrase in words:
+                for word in phrase.split():
+                    if len(word) >= 3 and word not in _FILLER:
+                        owners.setdefault(word, set()).add(i)
+        self._owned = {w: next(iter(o)) for w, o in owners.items() if len(o) == 1}
+        self._known = frozenset(owners)
         # the task itself, as its title says it and as the robot's words do ("pour the
         # package into the bowl"): an instruction, not a step
         self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
@@ -329,7 +344,7 @@ class OfflineParser:
                 those of the pending request.
         """
         text = text if isinstance(text, str) else ""
-        clean = _normalise(cues.informal(text[:2000]))
+        clean = self.cleaned(text)
         mood = self.sentiment(text) if clean else 0.0
         if not clean:
             return Parse(HumanAct.OTHER, sentiment=mood)
@@ -353,6 +368,38 @@ class OfflineParser:
                 human_steps=tuple(sorted(heard.human_steps)),
             )
         return heard
+
+    def cleaned(self, text: str) -> str:
+        """``text`` as the rules and the act model read it: informal spelling undone,
+        lower case, punctuation kept, a vague or misspelt thing's name made its own."""
+        return self._respelled(_normalise(cues.informal(text[:2000])))
+
+    def _respelled(self, clean: str) -> str:
+        """A line that names no thing, with a vague or misspelt name made the thing's own:
+        "the hex thingy" is the hex drill bit, "the ribons" the ribbons (a word of one
+        thing's names only, and a close spelling only for words of five letters or more)."""
+        if not clean or _spans(self._entity_patterns, clean) or len(clean) > 200:
+            return clean
+
+        def name(i: int) -> str:
+            return self._entities[i][1][-1]  # the shortest of its names
+
+        def vague(m: re.Match[str]) -> str:
+            owner = self._owned.get(m.group(1))
+            return f"the {name(owner)}" if owner is not None else m.group(0)
+
+        out = _VAGUE.sub(vague, clean)
+        if out != clean:
+            return out
+        words = clean.split()
+        for k, word in enumerate(words):
+            bare = word.strip(",.;:!?")
+            if len(bare) < 5 or bare in self._known:
+                continue
+            close = difflib.get_close_matches(bare, self._owned, n=1, cutoff=0.85)
+            if close:
+                words[k] = word.replace(bare, close[0])
+        return " ".join(words)
 
     def _weighed(self, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int) -> Parse:
         """The rules' reading, or the learned act model's when the rules found no
