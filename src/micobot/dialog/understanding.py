@@ -605,9 +605,9 @@ class OfflineParser:
         if len(pending) < 2 or cues.is_question(text) or cues.picks(text, pending) is None:
             return None
         if _ALL_BUT.match(text):  # "All but the last.": one piece, whatever its "but"
-            chosen = cues.picks(text, pending) or ()
+            kept = cues.picks(text, pending) or ()
             return Parse(
-                HumanAct.ACCEPT, human_steps=tuple(sorted(chosen)), sentiment=mood, confidence=0.75
+                HumanAct.ACCEPT, human_steps=tuple(sorted(kept)), sentiment=mood, confidence=0.75
             )
         human: list[int] = []
         robot: list[int] = []
