@@ -79,14 +79,14 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
 @pytest.mark.parametrize(
     ("corpus", "split", "right_at_least", "wrong_at_most"),
     [
-        ("corpus.yaml", "dev", 0.92, 0.08),
-        ("corpus.yaml", "test", 0.78, 0.22),
-        ("corpus-b.yaml", "dev", 0.86, 0.14),
-        ("corpus-b.yaml", "test", 0.80, 0.19),
-        ("corpus-c.yaml", "dev", 0.85, 0.15),
-        ("corpus-c.yaml", "test", 0.79, 0.20),
-        ("corpus-d.yaml", "dev", 0.83, 0.16),
-        ("corpus-d.yaml", "test", 0.73, 0.26),
+        ("corpus.yaml", "dev", 0.94, 0.06),
+        ("corpus.yaml", "test", 0.81, 0.19),
+        ("corpus-b.yaml", "dev", 0.90, 0.10),
+        ("corpus-b.yaml", "test", 0.83, 0.16),
+        ("corpus-c.yaml", "dev", 0.90, 0.10),
+        ("corpus-c.yaml", "test", 0.80, 0.19),
+        ("corpus-d.yaml", "dev", 0.87, 0.12),
+        ("corpus-d.yaml", "test", 0.78, 0.21),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):
