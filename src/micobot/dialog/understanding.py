@@ -85,6 +85,11 @@ _ALL_BUT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
 )
+_LEAVE_IT = re.compile(r"\bleave (?:it|that|this|them) (?:to|with) me\b")
+_STATE = re.compile(
+    r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
+    r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b"
+)
 _VAGUE = re.compile(
     r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"
     r"gadget|bit|one|piece)\b"
@@ -671,6 +676,8 @@ class OfflineParser:
         reporting = (bool(_INFORM.search(clean)) and not _REQUEST_CUE.search(clean)) or (
             cues.reports_failure(clean)
         )
+        if not robot and not human and _STATE.search(self._tokenise(clean)):
+            reporting = reporting or not _REQUEST_CUE.search(clean)  # "Flap's done."
         if reporting and not human and not (pending and accepting):
             return Parse(HumanAct.INFORM, sentiment=mood)  # "you failed at the box flap"
         if self._names_task(clean) and not pending:
@@ -713,6 +720,8 @@ class OfflineParser:
             if _THE_REST.search(clause) and agent is not None and not _NEGATIVE.search(clause):
                 rest, mentioned = agent, True
                 continue
+            if _STATE.search(clause) and not _REQUEST_CUE.search(clause):
+                continue  # "the bowl and package are out already": how things are, no step
             explicit, whole = self._steps(clause, next_step, pending or last)
             if not explicit and not whole:
                 continue
@@ -895,8 +904,8 @@ class OfflineParser:
     ) -> tuple[list[int], list[int]]:
         """The steps a clause means: those named one by one, and those of abstract steps
         named as a whole."""
-        if _PRONOUN_ONLY.match(_strip_fillers(clause)):
-            return list(pending), []
+        if _PRONOUN_ONLY.match(_strip_fillers(clause)) or _LEAVE_IT.search(clause):
+            return list(pending), []  # "that one", "leave it to me": what was just named
         doing = _DOING_IT.search(clause)
         if doing and not pending and "@" not in clause and doing.group(1) in _GENERIC_DOING:
             return [next_step], []  # "ok, I'll do it" with nothing asked: the step at hand
