@@ -924,7 +924,8 @@ class OfflineParser:
             return self._by_verb(clause, remaining, ()) or list(pending), []
         remaining = [s for s in self.task.steps if s.index >= next_step]
         if _EVERYTHING.search(clause):
-            every = [s.index for s in remaining]
+            # "you fetch everything": every step of that kind; "everything": every step
+            every = self._by_verb(clause, remaining, ()) or [s.index for s in remaining]
             cut = _BUT_FOR.search(clause)
             if cut is None:
                 return every, []
@@ -963,7 +964,8 @@ class OfflineParser:
         "all the fetching"): a verb (or its "-ing" noun) that only one kind of remaining step
         uses; fetching verbs only with "all" or "everything"."""
         words = {_verb(w) for w in clause.split()}
-        every = bool(re.search(r"\b(?:all|everything|every)\b", clause))
+        # "all the fetching", "everything", and "the fetching" (the work as a whole)
+        every = bool(re.search(r"\b(?:all|everything|every)\b|\bthe [a-z]+ing\b", clause))
         skills = {s.primitive.skill for s in remaining}
         meant = [
             skill
