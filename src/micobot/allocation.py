@@ -37,8 +37,9 @@ from micobot.constraints import (
     compile_constraints,
 )
 from micobot.errors import AllocationTooLarge, InfeasibleAllocation
-from micobot.qfunctions import QFunction
+from micobot.qfunctions import QFunction, cache_key
 from micobot.task import Step, Task
+from micobot.taskcache import BoundedCache, world_key
 from micobot.world import World, WorldState
 
 Solver = Literal["dp", "brute"]
@@ -322,6 +323,13 @@ def solve_relaxed(
     return solution, tuple(dropped)
 
 
+_Tables = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[Forbid, ...]]
+SHARED_TABLES = 4096
+"""How many states' Q tables a process keeps for all its allocators (each read-only; one
+of a 37-step task over 12 places is about 7 kB, so at most about 30 MB)."""
+_SHARED: BoundedCache[_Tables] = BoundedCache(SHARED_TABLES)
+
+
 @dataclass(frozen=True)
 class PlannedStep:
     """One remaining step of an allocation, with the values Eq. 1 weighed."""
@@ -397,9 +405,8 @@ class Allocator:
             raise ValueError(f"unknown solver {solver!r}: use one of {', '.join(SOLVERS)}")
         self.world, self.q_robot, self.q_human, self.solver = world, q_robot, q_human, solver
         self._place_index = {p: i for i, p in enumerate(world.sites)}
-        self._cache: dict[
-            object, tuple[np.ndarray, np.ndarray, np.ndarray, tuple[Forbid, ...]]
-        ] = {}
+        self._cache: dict[object, _Tables] = {}
+        self._world_key = world_key(world)
 
     def problem(
         self,
@@ -422,21 +429,35 @@ class Allocator:
         )
         return problem, list(hard)
 
-    def _tables(
-        self, state: WorldState, first: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[Forbid, ...]]:
+    def _tables(self, state: WorldState, first: int) -> _Tables:
         """Q tables over every site for steps ``first ..``, cached by the objects' state.
 
         The tables do not depend on where the agents stand (every site is a column), so a
         turn that only moved or spoke reuses them. Q-functions must be pure functions of
         (state, step, sites), as the protocol says, for this to hold; one that learns (the
         robot's experience) says so by a ``version`` that changes with what it learnt.
+
+        When the world and both Q-functions have content keys
+        (:func:`~micobot.qfunctions.cache_key`), the tables are shared by every allocator
+        in the process (issue 19: a new episode's allocator otherwise starts empty and
+        misses half its calls). The key then holds everything they are made from, the
+        robot's experience included, so an episode never meets tables made from another's
+        attempts; they are read-only.
         """
-        version = getattr(self.q_robot, "version", 0)
-        key = (first, tuple(sorted(state.locations.items())), state.flags, version)
+        objects = (first, tuple(sorted(state.locations.items())), state.flags)
+        keys = (self._world_key, cache_key(self.q_robot), cache_key(self.q_human))
+        if None not in keys:
+            return _SHARED.get((*keys, *objects), lambda: self._make_tables(state, first))
+        key = (*objects, getattr(self.q_robot, "version", 0))
         cached = self._cache.get(key)
         if cached is not None:
             return cached
+        if len(self._cache) >= 256:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[key] = self._make_tables(state, first)
+        return self._cache[key]
+
+    def _make_tables(self, state: WorldState, first: int) -> _Tables:
         steps = self.world.task.steps[first:]
         states = self.world.rollout(state, steps)
         places = self.world.sites
@@ -454,10 +475,7 @@ class Allocator:
                 )
         for table in (q_robot, q_human, end):
             table.setflags(write=False)
-        if len(self._cache) >= 256:
-            self._cache.pop(next(iter(self._cache)))
-        self._cache[key] = (q_robot, q_human, end, tuple(hard))
-        return self._cache[key]
+        return q_robot, q_human, end, tuple(hard)
 
     def allocate(
         self,

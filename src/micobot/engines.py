@@ -20,8 +20,10 @@ from micobot.helpfulness import HelpfulnessEstimator
 from micobot.llm.client import LLMClient, Usage
 from micobot.llm.settings import LLMSettings
 from micobot.task import Task
+from micobot.taskcache import BoundedCache, task_key
 
 if TYPE_CHECKING:
+    from micobot.dialog.understanding import OfflineParser
     from micobot.planner import Understanding
     from micobot.program.metaplanner import MetaPlanner
     from micobot.sim.humans import Phrasing
@@ -97,10 +99,22 @@ def _engine(part: str, value: object) -> Engine:
     return Engine(value)
 
 
+_PARSERS: BoundedCache[OfflineParser] = BoundedCache(32)
+
+
+def offline_parser(task: Task) -> OfflineParser:
+    """The offline parser of ``task``, one per task content in a process: it keeps nothing
+    between calls (its patterns are compiled from the task alone, and ``parse`` changes
+    nothing; a test holds it to that), and compiling them cost 2.7 ms an episode."""
+    from micobot.dialog.understanding import OfflineParser
+
+    return _PARSERS.get(task_key(task), lambda: OfflineParser(task))
+
+
 @dataclass(frozen=True)
 class RobotParts:
     """The language parts of MICoBot's policy that an engine replaces (``None``: the
-    offline part)."""
+    offline part; the offline parser is the process's shared one, :func:`offline_parser`)."""
 
     parser: Understanding | None = None
     estimator: HelpfulnessEstimator | None = None
@@ -160,7 +174,9 @@ class Engines:
         if c.nlu is Engine.LLM:
             from micobot.llm.understanding import LLMParser
 
-            parser = LLMParser(task, self.client)
+            parser = LLMParser(task, self.client, fallback=offline_parser(task))
+        else:
+            parser = offline_parser(task)
         if c.p_help is Engine.LLM:
             from micobot.llm.helpfulness import LLMHelpfulness
 

@@ -3,10 +3,16 @@
 The robot's learned Q-function (:mod:`micobot.robotq`) and the RL baseline's policy
 (:mod:`micobot.rl`) are both stored this way. Reading checks the format tag, and any
 problem is an error of the caller's type naming the file and how to retrain.
+
+A process reads each file once (issue 19: every episode built its robot by reading the
+model again): what was read is kept by the file's resolved path, size and modification
+time, so a file rewritten by ``micobot train-qr`` in the same process is read anew. A
+schema is handed out as a copy, arrays read-only.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import zipfile
 from collections.abc import Callable
@@ -16,8 +22,30 @@ from typing import Any, TypeVar
 import numpy as np
 
 from micobot.errors import MicobotError
+from micobot.taskcache import BoundedCache
 
 T = TypeVar("T")
+
+_SCHEMAS: BoundedCache[Any] = BoundedCache(64)
+_ARRAYS: BoundedCache[dict[str, np.ndarray]] = BoundedCache(64)
+
+
+def _file_key(path: Path) -> tuple[str, int, int, int]:
+    """The file as it is now (raises ``OSError`` when it cannot be seen)."""
+    st = path.stat()
+    return (str(path.resolve()), st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _read_json(path: Path) -> Any:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: np.array(data[k]) for k in data.files}
+    for a in arrays.values():
+        a.setflags(write=False)  # shared by every reader in this process
+    return arrays
 
 
 def read_schema(
@@ -29,7 +57,7 @@ def read_schema(
         error: when the file is missing, unreadable, or of another format.
     """
     try:
-        schema = json.loads(path.read_text(encoding="utf-8"))
+        schema = copy.deepcopy(_SCHEMAS.get(_file_key(path), lambda: _read_json(path)))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise error(f"{path}: cannot read the {what}'s schema ({exc}); {retrain}") from None
     if not isinstance(schema, dict) or schema.get("format") != fmt:
@@ -52,8 +80,7 @@ def read_arrays(
         error: when the file is missing or corrupt, or ``build`` rejects its arrays.
     """
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: np.asarray(data[k]) for k in data.files}
+        arrays = dict(_ARRAYS.get(_file_key(path), lambda: _read_npz(path)))
         return build(arrays)
     except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise error(f"{path}: cannot read the {what}'s weights ({exc}); {retrain}") from None

@@ -10,13 +10,14 @@ Every value is in seconds and at most zero.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from micobot.agent import Agent
 from micobot.task import Step
+from micobot.taskcache import world_key
 from micobot.world import World, WorldState
 
 
@@ -37,12 +38,28 @@ class QFunction(Protocol):
         ...
 
 
+def cache_key(q: QFunction) -> Hashable | None:
+    """What ``q``'s values are a pure function of, besides (state, step, sites): equal keys
+    give equal values, in any episode of any process. ``None`` (a Q-function without a
+    ``cache_key`` attribute, or one made from content that is not hashed) means its values
+    are not shared beyond its own instance. The built-in keys begin with the Q-function's
+    class, so that a subclass that changes the values never shares its base's.
+
+    The planner's Q tables are shared between episodes under this key
+    (:class:`~micobot.allocation.Allocator`).
+    """
+    key = getattr(q, "cache_key", None)
+    return key if isinstance(key, Hashable) else None
+
+
 class HumanQ:
     """``Q_H = -(stationary seconds + metres walked / walking speed)``."""
 
     def __init__(self, world: World, speed_m_s: float | None = None) -> None:
         self.world = world
         self.speed = speed_m_s if speed_m_s is not None else world.task.human_speed_m_s
+        task = world_key(world)
+        self.cache_key = None if task is None else (type(self), task, self.speed)
 
     def values(self, state: WorldState, step: Step, sites: Sequence[str]) -> np.ndarray:
         walk = self.world.travel(state, step.primitive, sites) / self.speed
@@ -70,6 +87,8 @@ class PriorRobotQ:
         self.min_success = min_success
         self.speed = world.task.robot_speed_m_s
         self.timeout = world.task.timeout_s
+        task = world_key(world)
+        self.cache_key = None if task is None else (type(self), task, min_success)
 
     def values(self, state: WorldState, step: Step, sites: Sequence[str]) -> np.ndarray:
         p = step.robot.success
@@ -130,6 +149,16 @@ class ExperiencedRobotQ:
         """Forget the episode's attempts."""
         self.attempts: dict[int, tuple[int, int]] = {}  # step -> (successes, failures)
         self.version = 0  # bumped on every observation: callers cache by it
+
+    @property
+    def cache_key(self) -> Hashable | None:
+        """The base's key, the prior and this episode's attempts: two episodes that have
+        seen the same attempts have the same values, and no others do."""
+        base = cache_key(self.base)
+        if base is None:
+            return None
+        attempts = tuple(sorted(self.attempts.items()))
+        return (type(self), base, self.timeout, self.prior_strength, attempts)
 
     def observe(self, step: Step, succeeded: bool) -> None:
         """One attempt of ``step`` by the robot, and how it went."""

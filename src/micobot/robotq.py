@@ -22,10 +22,12 @@ and their schema in a JSON file (task, features, primitives, timeout, training c
 
 from __future__ import annotations
 
+import hashlib
 import json
 import warnings
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -36,6 +38,7 @@ from micobot.errors import RobotQError
 from micobot.modelfiles import read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
+from micobot.taskcache import world_key
 from micobot.taskfile import world_sha256
 from micobot.world import World, WorldState
 
@@ -87,6 +90,16 @@ class TrainedQR:
     target_scale: float
     schema: dict[str, Any]
     network: Any = None  # the scikit-learn estimator, when trained in this process
+
+    @cached_property
+    def digest(self) -> str:
+        """The SHA-256 of the arrays and the schema: what the predictions are a function of
+        (the planner's shared Q tables are keyed by it)."""
+        h = hashlib.sha256(json.dumps(self.schema, sort_keys=True, default=str).encode())
+        for a in (self.mean, self.scale, self.w0, self.b0, self.w1, self.b1):
+            h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+        h.update(np.array([self.target_mean, self.target_scale], dtype=float).tobytes())
+        return h.hexdigest()
 
     def predict_seconds(self, x: np.ndarray) -> np.ndarray:
         """Expected seconds to success (``-Q``), clipped to [0, timeout]."""
@@ -235,6 +248,8 @@ class LearnedRobotQ:
         self.threshold = float(model.schema["infeasible_fraction"]) * float(
             model.schema["timeout_s"]
         )
+        task = world_key(world)
+        self.cache_key: Hashable | None = None if task is None else (type(self), task, model.digest)
 
     def values(self, state: WorldState, step: Step, sites: Sequence[str]) -> np.ndarray:
         xy = np.array([self.world.coordinates[s] for s in sites], dtype=float)

@@ -21,6 +21,7 @@ from micobot.agent import Agent
 from micobot.dialog.grammar import agree
 from micobot.skills import DEFAULT_SKILLS
 from micobot.task import Furniture, Task, TaskObject
+from micobot.taskcache import BoundedCache, task_key
 
 if TYPE_CHECKING:
     from micobot.interaction import Move
@@ -102,6 +103,56 @@ def describe_primitive(
     return skill.phrase.format(**{k: spoken(task, v, rng) for k, v in args.items()})
 
 
+class _Names:
+    """What :class:`Naming` reads from a task: the patterns of its things' names and of its
+    abstract steps, and what each text it was asked about mentions. Made once per task
+    content in a process (issue 19: every episode compiled them again, and a robot that
+    words a line re-reads the last eight lines of the dialog); immutable but for the
+    memo, whose values are tuples."""
+
+    def __init__(self, task: Task) -> None:
+        names: list[tuple[str, str, bool]] = []  # (words, entity, an alias?)
+        entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
+        for entity in entities:
+            names.append((entity.name.replace("_", " "), entity.name, False))
+            for alias in entity.aliases:
+                words = re.sub(r"^(?:the|a|an)\s+", "", alias.lower()).strip()
+                if words:
+                    names.append((words, entity.name, True))
+        names.sort(key=lambda n: -len(n[0]))  # "coffee table" before "table"
+        # An abstract step's name ("change the drill bit") is the step's, not the thing's.
+        phrases = {p.lower() for a in task.plan for p in (a.name, *a.aliases) if p}
+        self.steps = tuple(
+            re.compile(r"\b" + re.escape(p) + r"\b") for p in sorted(phrases, key=len, reverse=True)
+        )
+        self.names = tuple(
+            (re.compile(r"\b" + re.escape(words) + r"\b"), words, name, alias)
+            for words, name, alias in names
+        )
+        self._said: BoundedCache[tuple[tuple[str, str], ...]] = BoundedCache(4096)
+
+    def mentions(self, text: str) -> tuple[tuple[str, str], ...]:
+        return self._said.get(text, lambda: self._read(text))
+
+    def _read(self, text: str) -> tuple[tuple[str, str], ...]:
+        said, found = text.lower(), []
+        things = [m.span() for pattern, *_ in self.names for m in pattern.finditer(said)]
+        for step in self.steps:
+            # an abstract step's name goes, unless a thing's name runs on past its end
+            # ("fold the box" in "fold the box flap" is the flap's)
+            for m in reversed(list(step.finditer(said))):
+                if not any(t0 < m.end() < t1 for t0, t1 in things):
+                    said = said[: m.start()] + " " + said[m.end() :]
+        for pattern, words, name, _alias in self.names:
+            if pattern.search(said):
+                found.append((name, words))
+                said = pattern.sub(" ", said)  # "coffee table" is not also "table"
+        return tuple(found)
+
+
+_NAMES: BoundedCache[_Names] = BoundedCache(32)
+
+
 class Naming:
     """One name per thing per episode: the name the person last used for it, else the task
     file's own. Aliases are for understanding people, not for variety in the robot's words
@@ -114,24 +165,7 @@ class Naming:
     def __init__(self, task: Task) -> None:
         self.task = task
         self._used: dict[str, str] = {}
-        names: list[tuple[str, str, bool]] = []  # (words, entity, an alias?)
-        entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
-        for entity in entities:
-            names.append((entity.name.replace("_", " "), entity.name, False))
-            for alias in entity.aliases:
-                words = re.sub(r"^(?:the|a|an)\s+", "", alias.lower()).strip()
-                if words:
-                    names.append((words, entity.name, True))
-        names.sort(key=lambda n: -len(n[0]))  # "coffee table" before "table"
-        # An abstract step's name ("change the drill bit") is the step's, not the thing's.
-        phrases = {p.lower() for a in task.plan for p in (a.name, *a.aliases) if p}
-        self._steps = [
-            re.compile(r"\b" + re.escape(p) + r"\b") for p in sorted(phrases, key=len, reverse=True)
-        ]
-        self._names = [
-            (re.compile(r"\b" + re.escape(words) + r"\b"), words, name, alias)
-            for words, name, alias in names
-        ]
+        self._names = _NAMES.get(task_key(task), lambda: _Names(task))
 
     def reset(self) -> None:
         """Start an episode: every thing goes back to the task file's name."""
@@ -139,19 +173,7 @@ class Naming:
 
     def mentions(self, text: str) -> list[tuple[str, str]]:
         """Every (thing, the words that named it) in ``text``, longest names first."""
-        said, found = text.lower(), []
-        things = [m.span() for pattern, *_ in self._names for m in pattern.finditer(said)]
-        for step in self._steps:
-            # an abstract step's name goes, unless a thing's name runs on past its end
-            # ("fold the box" in "fold the box flap" is the flap's)
-            for m in reversed(list(step.finditer(said))):
-                if not any(t0 < m.end() < t1 for t0, t1 in things):
-                    said = said[: m.start()] + " " + said[m.end() :]
-        for pattern, words, name, _alias in self._names:
-            if pattern.search(said):
-                found.append((name, words))
-                said = pattern.sub(" ", said)  # "coffee table" is not also "table"
-        return found
+        return list(self._names.mentions(text))
 
     def hear(self, text: str) -> None:
         """Take up the names the person used in ``text``."""

@@ -1,0 +1,200 @@
+"""What a process reuses between episodes: the same values as made anew, never another
+episode's experience, files read once until they change."""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import micobot.allocation as allocation
+import micobot.modelfiles as modelfiles
+from micobot.agent import Agent
+from micobot.allocation import Allocator
+from micobot.bench.sweep import plan_sweep, run_job
+from micobot.engines import offline_parser
+from micobot.qfunctions import ExperiencedRobotQ, HumanQ, PriorRobotQ, cache_key
+from micobot.robotq import LearnedRobotQ, load, robot_q, shipped_model_folder
+from micobot.skills import DEFAULT_SKILLS
+from micobot.taskcache import BoundedCache
+from micobot.taskfile import load_task
+from micobot.world import World
+
+
+def test_a_bounded_cache_keeps_the_most_recently_used_and_makes_each_value_once():
+    cache: BoundedCache[int] = BoundedCache(2)
+    made: list[str] = []
+
+    def make(key: str) -> int:
+        made.append(key)
+        return len(made)
+
+    assert cache.get("a", lambda: make("a")) == 1
+    assert cache.get("b", lambda: make("b")) == 2
+    assert cache.get("a", lambda: make("a")) == 1  # a is now the most recent
+    cache.get("c", lambda: make("c"))  # so b goes
+    assert len(cache) == 2
+    assert cache.get("a", lambda: make("a")) == 1
+    assert cache.get("b", lambda: make("b")) == 4
+    assert made == ["a", "b", "c", "b"]
+    with pytest.raises(ValueError, match="at least one"):
+        BoundedCache(0)
+
+
+def test_threads_asking_at_once_all_get_the_one_value_kept():
+    cache: BoundedCache[object] = BoundedCache(4)
+    got: list[object] = []
+    barrier = threading.Barrier(8)
+
+    def ask() -> None:
+        barrier.wait()
+        got.append(cache.get("k", object))
+
+    threads = [threading.Thread(target=ask) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len({id(v) for v in got}) == 1
+
+
+def _allocator(task: str, *, attempts: tuple[tuple[int, bool], ...] = ()) -> Allocator:
+    """A new episode's allocator: fresh world and Q-functions, as every build makes them."""
+    world = World(load_task(task))
+    experience = ExperiencedRobotQ(robot_q(world), world.task.timeout_s)
+    for step, succeeded in attempts:
+        experience.observe(world.task.steps[step], succeeded)
+    return Allocator(world, experience, HumanQ(world))
+
+
+def test_a_new_episodes_allocator_reuses_the_tables_another_made():
+    first, second = _allocator("pack_gift_box"), _allocator("pack_gift_box")
+    state = first.world.initial_state()
+    assert first._tables(state, 0) is second._tables(state, 0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seen=st.lists(st.tuples(st.integers(0, 7), st.booleans()), max_size=4),
+    first=st.integers(0, 7),
+)
+def test_shared_tables_are_those_made_anew_and_never_another_episodes(
+    seen: list[tuple[int, bool]], first: int
+):
+    # One episode saw some attempts (its tables go into the process's cache); a fresh
+    # episode with none, and one that saw the same, must get what an allocator that shares
+    # nothing makes.
+    world = World(load_task("assemble_car"))
+    state = world.initial_state()
+    for step in world.task.steps[:first]:
+        state = world.apply(state, step.primitive, Agent.ROBOT, step=step)
+    _allocator("assemble_car", attempts=tuple(seen)).allocate(
+        state, alpha=1.0, p_help=0.5, first=first
+    )
+    for attempts in ((), tuple(seen)):
+        shared = _allocator("assemble_car", attempts=attempts)
+        alone = _allocator("assemble_car", attempts=attempts)
+        alone._world_key = None  # as for a world whose content is not hashed
+        made = zip(shared._tables(state, first), alone._tables(state, first), strict=True)
+        for got, want in made:
+            if isinstance(want, np.ndarray):
+                assert np.array_equal(got, want)
+                assert not got.flags.writeable
+            else:
+                assert got == want
+
+
+def test_the_experience_and_the_model_are_part_of_the_key():
+    world = World(load_task("assemble_car"))
+    base = robot_q(world)
+    assert isinstance(base, LearnedRobotQ)
+    fresh, seen = (ExperiencedRobotQ(base, world.task.timeout_s) for _ in range(2))
+    again = ExperiencedRobotQ(robot_q(World(load_task("assemble_car"))), world.task.timeout_s)
+    assert cache_key(fresh) == cache_key(again)  # another episode's objects, the same content
+    before = cache_key(seen)
+    seen.observe(world.task.steps[2], False)
+    assert cache_key(seen) != before
+    seen.reset()
+    assert cache_key(seen) == before
+    assert cache_key(PriorRobotQ(world)) != cache_key(base)
+    assert cache_key(PriorRobotQ(world)) != cache_key(PriorRobotQ(world, min_success=0.2))
+    other = World(world.task, DEFAULT_SKILLS.with_skill(next(iter(DEFAULT_SKILLS.values()))))
+    assert cache_key(HumanQ(other)) is None  # a skill library of its own: not shared
+
+    class Slower(HumanQ):  # a subclass that changes the values never shares its base's
+        pass
+
+    assert cache_key(Slower(world)) != cache_key(HumanQ(world))
+
+
+def test_an_alpha_variant_of_a_task_does_not_share_the_originals_tables():
+    task = load_task("pour_package")
+    variant = task.model_copy(update={"alpha": task.alpha * 2})
+    assert cache_key(HumanQ(World(task))) != cache_key(HumanQ(World(variant)))
+
+
+def test_the_shared_parser_keeps_nothing_between_calls():
+    task = load_task("pack_gift_box")
+    parser = offline_parser(task)
+    assert offline_parser(load_task("pack_gift_box")) is parser  # per task content
+    before = pickle.dumps(vars(parser))
+    for text in ("I'll fold the box, you get the ribbon", "no", "that one", "", "x" * 3000):
+        parser.parse(text, pending=(1, 2), next_step=1)
+    assert pickle.dumps(vars(parser)) == before
+
+
+def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch):
+    task = load_task("pour_package")
+    folder = shipped_model_folder(task)
+    assert folder is not None
+    for name in ("qr.npz", "qr.json"):
+        (tmp_path / name).write_bytes((folder / name).read_bytes())
+    reads: list[Path] = []
+    real = modelfiles._read_npz
+    monkeypatch.setattr(modelfiles, "_read_npz", lambda p: reads.append(p) or real(p))
+    first, second = load(tmp_path, task), load(tmp_path, task)
+    assert len(reads) == 1
+    assert first.digest == second.digest
+    first.schema["task"] = "tampered"  # a reader's copy: the next one is unharmed
+    assert load(tmp_path, task).schema["task"] == task.name
+    with np.load(tmp_path / "qr.npz") as data:
+        arrays = {k: data[k] for k in data.files}
+    arrays["b1"] = arrays["b1"] + 1.0
+    np.savez(tmp_path / "qr.npz", **arrays)
+    os.utime(tmp_path / "qr.npz", ns=(1, 1))  # another mtime whatever the clock's grain
+    third = load(tmp_path, task)
+    assert len(reads) == 2
+    assert third.digest != first.digest
+    assert third.b1[0] == pytest.approx(first.b1[0] + 1.0)
+    assert json.loads((tmp_path / "qr.json").read_text())["task"] == task.name
+
+
+def test_episodes_after_others_in_one_process_are_those_played_alone(monkeypatch):
+    jobs = plan_sweep(["pack_gift_box"], ["micobot", "fixed-qr", "ask"], trials=1)
+    jobs = [j for j in jobs if j.p_help in (0.3, 1.0)]
+    together = [run_job(j) for j in jobs]
+    for job, record in zip(jobs, together, strict=True):
+        _fresh_process(monkeypatch)
+        assert run_job(job) == record, job.key
+
+
+def _fresh_process(monkeypatch) -> None:
+    """Empty every cache issue 19 added, as in a process that has played nothing."""
+    from micobot import engines
+    from micobot.dialog import phrasing
+
+    for cache in (
+        allocation._SHARED,
+        engines._PARSERS,
+        phrasing._NAMES,
+        modelfiles._ARRAYS,
+        modelfiles._SCHEMAS,
+    ):
+        cache.clear()
