@@ -104,7 +104,7 @@ def test_shared_tables_are_those_made_anew_and_never_another_episodes(
         alone._world_key = None  # as for a world whose content is not hashed
         made = zip(shared._tables(state, first), alone._tables(state, first), strict=True)
         for got, want in made:
-            if isinstance(want, np.ndarray):
+            if isinstance(got, np.ndarray) and isinstance(want, np.ndarray):
                 assert np.array_equal(got, want)
                 assert not got.flags.writeable
             else:
@@ -158,7 +158,12 @@ def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch)
         (tmp_path / name).write_bytes((folder / name).read_bytes())
     reads: list[Path] = []
     real = modelfiles._read_npz
-    monkeypatch.setattr(modelfiles, "_read_npz", lambda p: reads.append(p) or real(p))
+
+    def counted(path: Path) -> dict[str, np.ndarray]:
+        reads.append(path)
+        return real(path)
+
+    monkeypatch.setattr(modelfiles, "_read_npz", counted)
     first, second = load(tmp_path, task), load(tmp_path, task)
     assert len(reads) == 1
     assert first.digest == second.digest
@@ -198,3 +203,22 @@ def _fresh_process(monkeypatch) -> None:
         modelfiles._SCHEMAS,
     ):
         cache.clear()
+
+
+def test_a_layout_is_laid_out_once_per_task_content_and_cannot_be_written():
+    from micobot.sim.layout import layout_task
+
+    task = load_task("serve_dinner")
+    layout = layout_task(task)
+    assert layout_task(load_task("serve_dinner")) is layout
+    assert layout_task(task, cell_m=0.25) is not layout
+    with pytest.raises(ValueError, match="read-only"):
+        layout.wall[0, 0] = not layout.wall[0, 0]
+
+
+def test_a_pickled_cache_is_an_empty_one_of_the_same_size():
+    cache: BoundedCache[int] = BoundedCache(3)
+    cache.get("a", lambda: 1)
+    copy = pickle.loads(pickle.dumps(cache))
+    assert (copy.size, len(copy)) == (3, 0)
+    assert copy.get("a", lambda: 2) == 2

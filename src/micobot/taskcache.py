@@ -48,6 +48,11 @@ class BoundedCache(Generic[V]):
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
+    def __reduce__(self) -> tuple[type[BoundedCache[V]], tuple[int]]:
+        """A pickled (or deep-copied) cache is an empty one of the same size: what it held
+        can be made again, and its lock cannot travel."""
+        return type(self), (self.size,)
+
     def __len__(self) -> int:
         return len(self._entries)
 

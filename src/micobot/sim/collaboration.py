@@ -124,6 +124,10 @@ class Collaboration:
     ) -> None:
         self.task, self.layout, self.human = task, layout, human
         self.robot: PhysicalExecutor = robot or SimulatedSkills(task)
+        # asked once: a runtime protocol check costs about 25 µs, and _perceive runs
+        # several times a turn (issue 19)
+        self._voice = self.robot if isinstance(self.robot, Voice) else None
+        self._sensor = self.robot if isinstance(self.robot, WorldSensor) else None
         self.world = World(task)
         self.n_steps = len(task.steps)
         self.max_steps = max_steps if max_steps is not None else 4 * self.n_steps
@@ -291,8 +295,8 @@ class Collaboration:
 
     def _robot_say(self, utterance: Utterance, move: Move) -> None:
         self._speak(utterance)
-        if isinstance(self.robot, Voice):
-            self.robot.say(utterance.text, utterance.act.value)
+        if self._voice is not None:
+            self._voice.say(utterance.text, utterance.act.value)
         counters = self.counters
         for name, words in self.naming.mentions(utterance.text):
             if words == self.naming.name(name):  # the task's name, or the person's last
@@ -370,9 +374,9 @@ class Collaboration:
     def _perceive(self) -> bool:
         """Take in what a perceiving robot saw (nothing for the simulator's skills);
         returns whether the episode has ended."""
-        if self.finished or not isinstance(self.robot, WorldSensor):
+        if self.finished or self._sensor is None:
             return self.finished
-        report = self.robot.perceive()
+        report = self._sensor.perceive()
         if report is not None:
             self.counters.seen_done.update(s for s in report.done_by_human if s >= self.next_step)
         while not self.finished and self.next_step in self.counters.seen_done:

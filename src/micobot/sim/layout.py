@@ -17,6 +17,7 @@ import numpy as np
 
 from micobot.errors import LayoutError
 from micobot.task import Point, Task
+from micobot.taskcache import BoundedCache, task_key
 from micobot.world import World
 
 Cell = tuple[int, int]
@@ -87,12 +88,20 @@ class GridLayout:
 
 
 def layout_task(task: Task, cell_m: float = 0.5) -> GridLayout:
-    """Lay ``task`` out on a grid.
+    """Lay ``task`` out on a grid (once per task content and cell size in a process: the
+    layout is shared, its arrays read-only).
 
     Raises:
         LayoutError: when a site cannot be reached from the agents' starts (a room with no
             door, furniture blocking a doorway), naming the site and what to do.
     """
+    return _LAYOUTS.get((task_key(task), cell_m), lambda: _lay_out(task, cell_m))
+
+
+_LAYOUTS: BoundedCache[GridLayout] = BoundedCache(32)
+
+
+def _lay_out(task: Task, cell_m: float) -> GridLayout:
     x0 = min(r.corner[0] for r in task.rooms)
     y0 = min(r.corner[1] for r in task.rooms)
     x1 = max(r.corner[0] + r.size[0] for r in task.rooms)
@@ -170,6 +179,8 @@ def layout_task(task: Task, cell_m: float = 0.5) -> GridLayout:
                 f"{', '.join(unreachable)} cannot be reached from {agent_site}: add a door "
                 "between the rooms, or move furniture out of the way"
             )
+    for array in (wall, steps):
+        array.setflags(write=False)  # shared by every episode of the process
     return GridLayout(cell_m, wall, tuple(doors), furniture, access, sites, steps, (x0, y0))
 
 

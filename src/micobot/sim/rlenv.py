@@ -53,6 +53,7 @@ from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
 from micobot.sim.render import Renderer
 from micobot.task import Task
+from micobot.taskcache import BoundedCache, task_key
 from micobot.taskfile import builtin_tasks, load_task
 from micobot.world import World, WorldState
 
@@ -84,14 +85,19 @@ class ObservationEncoder:
     """
 
     def __init__(self, task: Task, tile_size: int = TILE_SIZE) -> None:
-        self.task = task
+        self.task, self.tile_size = task, tile_size
         self.n_steps = len(task.steps)
-        self.renderer = Renderer(World(task), layout_task(task), tile_size)
+        self._renderer: Renderer | None = None
         self.size = self.n_steps + len(HUMAN_ACTS) + len(RESULTS) + IMAGE_SHAPE[0] * IMAGE_SHAPE[1]
         self.space = spaces.Box(0.0, 1.0, (self.size,), np.float32)
-        # The picture is a pure function of the symbolic state, and an episode visits only a
-        # handful of states: drawing each once makes the environment about twice as fast.
-        self._pictures: dict[WorldState, np.ndarray] = {}
+        self._key = task_key(task)
+
+    @property
+    def renderer(self) -> Renderer:
+        """The apartment's renderer, made when a picture is first drawn."""
+        if self._renderer is None:
+            self._renderer = Renderer(World(self.task), layout_task(self.task), self.tile_size)
+        return self._renderer
 
     def names(self) -> list[str]:
         """A name for each entry of the vector, in order (recorded in the model's schema)."""
@@ -119,10 +125,23 @@ class ObservationEncoder:
         return out
 
     def picture(self, state: WorldState) -> np.ndarray:
-        """The downsampled picture of ``state`` (see :func:`downsample`), drawn once."""
-        if state not in self._pictures:
-            self._pictures[state] = downsample(self.renderer.frame(state))
-        return self._pictures[state]
+        """The downsampled picture of ``state`` (see :func:`downsample`), read-only.
+
+        The picture is a pure function of the symbolic state, and episodes visit only a
+        handful of states: each is drawn once in a process, for every encoder of the same
+        task content (drawing them once per episode made the environment about twice as
+        fast; once per process saves a renderer per episode too, issue 19).
+        """
+
+        def draw() -> np.ndarray:
+            picture = downsample(self.renderer.frame(state))
+            picture.setflags(write=False)
+            return picture
+
+        return _PICTURES.get((self._key, self.tile_size, state), draw)
+
+
+_PICTURES: BoundedCache[np.ndarray] = BoundedCache(4096)
 
 
 def downsample(image: np.ndarray) -> np.ndarray:
