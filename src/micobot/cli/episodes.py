@@ -149,7 +149,6 @@ def run(
     from micobot.methods import METHODS, RobotOptions, build
     from micobot.people.zoo import make_person
     from micobot.sim import Collaboration, HumanProfile, layout_task, run_episode
-    from micobot.sim.picture import Picture, caption_for
 
     the_task = load(task)
     p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
@@ -213,7 +212,11 @@ def run(
         raise typer.BadParameter(str(exc), param_hint="--people") from None
     sim = Collaboration(the_task, layout, human, robot=setup.robot)
     policy = setup.policy
-    picture = Picture(the_task, layout) if render is not None else None
+    picture = None
+    if render is not None:  # PIL and the drawing only when a picture is asked for
+        from micobot.sim.picture import Picture, caption_for
+
+        picture = Picture(the_task, layout)
     frames: list[Any] = []
 
     def on_turn(observation: Observation, action: RobotAction | None, events: list[Event]) -> None:

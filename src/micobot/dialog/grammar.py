@@ -38,9 +38,38 @@ _DETERMINERS = (
 
 @cache
 def _engine() -> object:
+    """inflect's engine, imported without typeguard's instrumentation.
+
+    inflect 7 decorates its methods with typeguard's ``@typechecked``, which re-reads and
+    re-compiles each of them when the module is imported: 1.4 s of every command's first
+    line on this machine (jaraco/inflect#212, agronholm/typeguard#468). During that one
+    import ``typechecked`` is the identity, so the methods are inflect's own, unchecked
+    (they are only ever handed ``str`` here); whatever ``typeguard`` was in
+    ``sys.modules`` before is put back.
+    """
+    import sys
+    import types
+
+    if "inflect" not in sys.modules:
+        before = sys.modules.get("typeguard")
+        stand_in = types.ModuleType("typeguard")
+        stand_in.typechecked = _unchecked  # type: ignore[attr-defined]
+        sys.modules["typeguard"] = stand_in
+        try:
+            import inflect
+        finally:
+            if before is None:
+                del sys.modules["typeguard"]
+            else:
+                sys.modules["typeguard"] = before
     import inflect
 
     return inflect.engine()
+
+
+def _unchecked(target: object = None, **_options: object) -> object:
+    """``typeguard.typechecked`` as the identity, used bare or with options."""
+    return target if target is not None else (lambda f: f)
 
 
 def _inflect_plural(words: str) -> bool:

@@ -23,7 +23,8 @@ Reward: 1 when every step is done (sparse), else 0.
 
 Termination: the paper's four conditions; truncation after 4T steps.
 
-Registered for every built-in task when :mod:`micobot.sim` is imported, as
+Registered for every built-in task when this module is imported (and by :mod:`micobot.sim`
+when Gymnasium is imported before it; see :mod:`micobot.sim.registry`), as
 ``micobot/PourPackage-v1`` and so on (:data:`ENV_IDS`, from the task's name).
 """
 
@@ -41,25 +42,16 @@ from micobot.interaction import Move, Observation, RobotAction, SimulatedHuman, 
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
+from micobot.sim.registry import ENV_IDS, env_id, register_envs
 from micobot.sim.render import Renderer
 from micobot.skills import SetFlag
 from micobot.task import Furniture, Task, TaskObject
-from micobot.taskfile import builtin_tasks, load_task
+from micobot.taskfile import load_task
+
+__all__ = ["ENV_IDS", "CollabEnv", "env_id", "register_envs"]
 
 CHARSET = frozenset(string.printable) - frozenset("\t\n\r\x0b\x0c")
 MAX_TEXT = 400
-
-
-def env_id(task_name: str, kind: str = "", version: int = 0) -> str:
-    """The registered id of a built-in task's environment: ``pack_gift_box`` becomes
-    ``micobot/PackGiftBox-v0`` (``kind="Allocator"``: ``micobot/PackGiftBoxAllocator-v0``)."""
-    camel = "".join(word.capitalize() for word in task_name.split("_"))
-    return f"micobot/{camel}{kind}-v{version}"
-
-
-ENV_IDS = {name: env_id(name, version=1) for name in builtin_tasks()}
-"""The collaboration environment's id for every built-in task (version 1: the action
-space gained ``confirm`` and ``answer``)."""
 
 
 class CollabEnv(gym.Env[dict[str, Any], dict[str, Any]]):
@@ -190,8 +182,4 @@ def _flags(task: Task, world: Any) -> list[tuple[str, str]]:
     return sorted(found)
 
 
-def register_envs() -> None:
-    """Register a versioned environment id for every built-in task (idempotent)."""
-    for name, collab_id in ENV_IDS.items():
-        if collab_id not in gym.registry:
-            gym.register(collab_id, entry_point="micobot.sim.env:CollabEnv", kwargs={"task": name})
+register_envs()

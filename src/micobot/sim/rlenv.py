@@ -32,8 +32,9 @@ else 0.
 
 Termination: the collaboration's (the paper's four conditions); truncation after 4T steps.
 
-Registered as ``micobot/PourPackageAllocator-v0`` and so on (:data:`ALLOCATOR_ENV_IDS`)
-when :mod:`micobot.sim` is imported.
+Registered as ``micobot/PourPackageAllocator-v0`` and so on
+(:data:`micobot.sim.registry.ALLOCATOR_ENV_IDS`) when this module is imported (and by
+:mod:`micobot.sim` when Gymnasium is imported before it; see :mod:`micobot.sim.registry`).
 """
 
 from __future__ import annotations
@@ -48,13 +49,13 @@ from PIL import Image
 from micobot.dialog.phrasing import TemplateGeneration
 from micobot.interaction import Move, Observation, RobotAction, StepResult, Termination
 from micobot.sim.collaboration import Collaboration
-from micobot.sim.env import env_id
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
+from micobot.sim.registry import register_allocator_envs
 from micobot.sim.render import Renderer
 from micobot.task import Task
 from micobot.taskcache import BoundedCache, task_key
-from micobot.taskfile import builtin_tasks, load_task
+from micobot.taskfile import load_task
 from micobot.world import World, WorldState
 
 IMAGE_SHAPE = (8, 16)
@@ -68,8 +69,6 @@ HUMAN_ACTS: tuple[str | None, ...] = (
 )
 """The acts the shipped policies were trained on, fixed: a later act reads as ``other``."""
 RESULTS: tuple[StepResult | None, ...] = (None, *StepResult)
-ALLOCATOR_ENV_IDS = {name: env_id(name, "Allocator") for name in builtin_tasks()}
-"""The RL baseline's training environment's id for every built-in task."""
 TRAINING_PROFILE = HumanProfile(p_help=1.0, initiative=0.1)
 """The simulated person the shipped policies were trained with (the paper's p_help = 1; the
 bench's default initiative)."""
@@ -227,10 +226,4 @@ class AllocatorEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.encoder(observation), reward, terminated, truncated, info
 
 
-def register_allocator_envs() -> None:
-    """Register a versioned environment id for every built-in task (idempotent)."""
-    for name, allocator_id in ALLOCATOR_ENV_IDS.items():
-        if allocator_id not in gym.registry:
-            gym.register(
-                allocator_id, entry_point="micobot.sim.rlenv:AllocatorEnv", kwargs={"task": name}
-            )
+register_allocator_envs()
