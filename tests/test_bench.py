@@ -7,6 +7,8 @@ import zlib
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from micobot import bench
 from micobot.errors import MicobotError
@@ -163,6 +165,21 @@ def test_the_ray_backend_gives_the_same_records(tmp_path: Path):
     remote = {r["key"]: r["summary"] for r in bench.load_records(tmp_path / "ray")}
     assert local == remote
     assert bench.run_sweep(jobs, tmp_path / "ray", workers=2, backend="ray") == 0  # resumes
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(0, 3000), cpus=st.integers(1, 64))
+def test_ray_batches_cover_every_job_once_in_order_in_a_few_tasks_per_cpu(n: int, cpus: int):
+    from micobot.bench.sweep import RAY_MAX_BATCH, RAY_TASKS_PER_CPU, ray_batches
+
+    jobs = list(range(n))  # any sequence: the batches only cut it
+    batches = ray_batches(jobs, cpus)  # type: ignore[arg-type]
+    assert [j for b in batches for j in b] == jobs
+    assert all(0 < len(b) <= RAY_MAX_BATCH for b in batches)
+    if n:
+        wanted = cpus * RAY_TASKS_PER_CPU
+        assert len(batches) <= wanted or len(batches[0]) == RAY_MAX_BATCH
+        assert len(batches) >= min(n, wanted) // 2  # not one batch for a whole cluster
 
 
 def test_alpha_is_part_of_the_key_and_reaches_every_method(tmp_path: Path):

@@ -51,17 +51,23 @@ def test_the_environments_are_registered_whichever_is_imported_first():
 
 
 def test_inflect_is_imported_without_typeguard_and_typeguard_is_left_as_it_was():
-    assert _python(
-        """
+    assert (
+        _python(
+            """
         import sys
         from micobot.dialog.grammar import _inflect_plural
         print(_inflect_plural("toy blocks"), _inflect_plural("bowl"), "typeguard" in sys.modules)
         """
-    ) == "True False False"
-    assert _python(
-        """
+        )
+        == "True False False"
+    )
+    assert (
+        _python(
+            """
         import sys, typeguard
         from micobot.dialog.grammar import _inflect_plural
         print(_inflect_plural("scissors"), sys.modules["typeguard"] is typeguard)
         """
-    ) == "True True"
+        )
+        == "True True"
+    )

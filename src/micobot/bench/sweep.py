@@ -6,8 +6,10 @@ does not depend on the method. Each finished episode is appended to ``episodes.j
 once and keyed by (task, method, mood, p_help, trial, seed), so a rerun over the same
 folder skips what is done and a killed sweep loses only the episodes in flight.
 
-``run_job`` is a module-level function, so that worker processes and Ray can pickle it by
-reference (``micobot.bench.sweep.run_job``).
+``run_job`` and ``run_batch`` are module-level functions, so that worker processes and Ray
+can pickle them by reference (``micobot.bench.sweep.run_job``). A Ray task carries a
+batch of episodes (:func:`ray_batches`), so that the cluster's overhead is paid once per
+batch (issue 19: one episode per task made Ray slower than local processes at every size).
 """
 
 from __future__ import annotations
@@ -332,21 +334,48 @@ def _run_sweep(
     return len(todo) + len(later)
 
 
+RAY_TASKS_PER_CPU = 4
+"""How many Ray tasks each CPU gets: enough for the cluster to balance a table whose
+episodes differ in length, few enough that Ray's overhead (a task's scheduling, its
+arguments and records through the object store) is paid per batch, not per episode."""
+RAY_MAX_BATCH = 256
+"""The most episodes one Ray task plays: a killed sweep loses at most the batches in
+flight, and their records arrive at least this often."""
+
+
+def run_batch(jobs: Sequence[Job], settings: LLMSettings | None = None) -> list[dict[str, Any]]:
+    """Play ``jobs`` one after the other in this process; their records, in order (a Ray
+    task: one worker process builds the per-task parts once for the whole batch)."""
+    return [run_job(job, settings) for job in jobs]
+
+
+def ray_batches(jobs: Sequence[Job], cpus: int) -> list[list[Job]]:
+    """``jobs`` cut into consecutive batches, :data:`RAY_TASKS_PER_CPU` per CPU (at most
+    :data:`RAY_MAX_BATCH` episodes each): consecutive jobs share a task and a method, so a
+    batch reuses what its worker made for the first of them."""
+    if not jobs:
+        return []
+    size = min(RAY_MAX_BATCH, max(1, -(-len(jobs) // (max(1, cpus) * RAY_TASKS_PER_CPU))))
+    return [list(jobs[i : i + size]) for i in range(0, len(jobs), size)]
+
+
 def _on_ray(
     jobs: Sequence[Job], workers: int, settings: LLMSettings | None
 ) -> Iterator[dict[str, Any]]:
-    """Run ``jobs`` as Ray tasks; yield each record as it finishes."""
+    """Run ``jobs`` as Ray tasks of a batch each (:func:`ray_batches`); yield each record
+    as its batch finishes."""
     try:
         import ray
     except ImportError as exc:
         raise MicobotError("the ray backend needs the ray extra: pip install -e '.[ray]'") from exc
     if not ray.is_initialized():
         ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-    remote = ray.remote(run_job)
-    pending = [remote.remote(j, settings) for j in jobs]
+    cpus = int(ray.cluster_resources().get("CPU", workers))
+    remote = ray.remote(run_batch)
+    pending = [remote.remote(batch, settings) for batch in ray_batches(jobs, cpus)]
     while pending:
         done, pending = ray.wait(pending, num_returns=1)
-        yield ray.get(done[0])
+        yield from ray.get(done[0])
 
 
 def _share_key(r: dict[str, Any]) -> str:

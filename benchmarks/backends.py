@@ -1,0 +1,74 @@
+"""Local processes against Ray: the same sweep end to end, at several sizes.
+
+Each run is the command a researcher types, ``micobot bench --workers K --backend B``
+over the paper's three tasks and every method but ``llm`` and ``b1`` (the default table)
+with ``--trials N``, into a fresh folder, in a fresh interpreter: Ray's start and shutdown
+are in the figure, as they are in the researcher's wait. Runs alternate between the
+back-ends, size by size. Ray runs a local cluster of K CPUs (``ray.init(num_cpus=K)``);
+since issue 19 each of its tasks plays a batch of episodes (``bench.sweep.ray_batches``).
+
+    python benchmarks/backends.py [--trials 1,3,10] [--workers 2] [--repeats 3]
+
+Prints the median wall time of each back-end per size and where Ray overtakes local
+processes (if it does at any size measured).
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def one_run(trials: int, workers: int, backend: str) -> float:
+    """Seconds for one ``micobot bench`` of ``trials`` trials on ``backend``."""
+    with tempfile.TemporaryDirectory(prefix="micobot-backends-") as folder:
+        command = [sys.executable, "-m", "micobot", "bench", "--trials", str(trials)]
+        command += ["--workers", str(workers), "--backend", backend, "--json"]
+        command += ["--out", str(Path(folder) / "sweep")]
+        started = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True, env=dict(os.environ))
+        wall = time.perf_counter() - started
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
+    return wall
+
+
+def main(
+    trials: Annotated[str, typer.Option(help="Comma-separated trials per setting.")] = "1,3,10",
+    workers: Annotated[int, typer.Option(help="Local processes, and Ray's CPUs.")] = 2,
+    repeats: Annotated[int, typer.Option(help="Runs of each back-end per size.")] = 3,
+) -> None:
+    sizes = [int(t) for t in trials.split(",") if t.strip()]
+    episodes_per_trial = 12 * 8 * 3  # methods x settings x tasks of the default table
+    print(f"`micobot bench --workers {workers}`, local processes against Ray, {repeats} runs\n")
+    print("| trials | episodes | local: median s | Ray: median s | Ray / local |")
+    print("|---:|---:|---:|---:|---:|")
+    overtakes = None
+    for n in sizes:
+        times: dict[str, list[float]] = {"local": [], "ray": []}
+        for _ in range(repeats):
+            for backend in times:
+                times[backend].append(one_run(n, workers, backend))
+        local, ray = statistics.median(times["local"]), statistics.median(times["ray"])
+        print(
+            f"| {n} | {n * episodes_per_trial} | {local:.1f} | {ray:.1f} | {ray / local:.2f} |",
+            flush=True,
+        )
+        if ray < local and overtakes is None:
+            overtakes = n
+    if overtakes is None:
+        print(f"\nRay does not overtake {workers} local processes at any size measured.")
+    else:
+        print(f"\nRay overtakes {workers} local processes from {overtakes} trials per setting.")
+
+
+if __name__ == "__main__":
+    typer.run(main)
