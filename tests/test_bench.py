@@ -173,7 +173,7 @@ def test_ray_batches_cover_every_job_once_in_order_in_a_few_tasks_per_cpu(n: int
     from micobot.bench.sweep import RAY_MAX_BATCH, RAY_TASKS_PER_CPU, ray_batches
 
     jobs = list(range(n))  # any sequence: the batches only cut it
-    batches = ray_batches(jobs, cpus)  # type: ignore[arg-type]
+    batches = ray_batches(jobs, cpus)
     assert [j for b in batches for j in b] == jobs
     assert all(0 < len(b) <= RAY_MAX_BATCH for b in batches)
     if n:

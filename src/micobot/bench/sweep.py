@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, replace
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -334,6 +334,7 @@ def _run_sweep(
     return len(todo) + len(later)
 
 
+_J = TypeVar("_J")
 RAY_TASKS_PER_CPU = 4
 """How many Ray tasks each CPU gets: enough for the cluster to balance a table whose
 episodes differ in length, few enough that Ray's overhead (a task's scheduling, its
@@ -349,7 +350,7 @@ def run_batch(jobs: Sequence[Job], settings: LLMSettings | None = None) -> list[
     return [run_job(job, settings) for job in jobs]
 
 
-def ray_batches(jobs: Sequence[Job], cpus: int) -> list[list[Job]]:
+def ray_batches(jobs: Sequence[_J], cpus: int) -> list[list[_J]]:
     """``jobs`` cut into consecutive batches, :data:`RAY_TASKS_PER_CPU` per CPU (at most
     :data:`RAY_MAX_BATCH` episodes each): consecutive jobs share a task and a method, so a
     batch reuses what its worker made for the first of them."""
