@@ -222,3 +222,13 @@ def test_a_pickled_cache_is_an_empty_one_of_the_same_size():
     copy = pickle.loads(pickle.dumps(cache))
     assert (copy.size, len(copy)) == (3, 0)
     assert copy.get("a", lambda: 2) == 2
+
+
+def test_a_tasks_key_is_its_content_whichever_object_holds_it():
+    from micobot.taskcache import task_key
+    from micobot.taskfile import task_sha256
+
+    task = load_task("pour_package")
+    assert task_key(task) == task_key(load_task("pour_package")) == task_sha256(task)
+    variant = task.model_copy(update={"alpha": task.alpha * 2})
+    assert task_key(variant) == task_sha256(variant) != task_key(task)

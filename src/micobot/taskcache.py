@@ -82,11 +82,22 @@ class BoundedCache(Generic[V]):
 
 
 def task_key(task: Task) -> str:
-    """A task's content key: its SHA-256 (:func:`micobot.taskfile.task_sha256`, about 20 µs),
-    so that an edited task, even one that keeps its name, never meets the old one's values."""
+    """A task's content key: its SHA-256 (:func:`micobot.taskfile.task_sha256`), so that an
+    edited task, even one that keeps its name, never meets the old one's values.
+
+    Hashing a task takes 20 to 70 µs and an episode asks about seven times, so the key is
+    kept per task object (a frozen model): the entry holds the object, so its ``id`` cannot
+    be handed to another while the entry lives.
+    """
     from micobot.taskfile import task_sha256
 
-    return task_sha256(task)
+    held = _KEYS.get(id(task), lambda: (task, task_sha256(task)))
+    if held[0] is not task:  # cannot happen while the entry holds it; kept as a guard
+        return task_sha256(task)
+    return held[1]
+
+
+_KEYS: BoundedCache[tuple[Task, str]] = BoundedCache(256)
 
 
 def world_key(world: World) -> str | None:
