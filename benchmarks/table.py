@@ -12,9 +12,9 @@ its verdict against MICoBot (Fisher's exact test: leads, ties or trails).
     python benchmarks/table.py --people all --against /path/to/old/src --runs 3
 
 ``--people all`` is every family of the zoo. ``--against SRC`` first times the command
-itself, ``micobot bench --workers K --people F``, for each family and in all, under this
-checkout's code and under ``SRC`` (another checkout's ``src``), alternating, ``--runs``
-times each in fresh interpreters, and prints the medians and their ratio.
+itself, ``micobot bench --workers K --people F,...`` (every family given, in one command),
+under this checkout's code and under ``SRC`` (another checkout's ``src``), alternating,
+``--runs`` times each in fresh interpreters, and prints the medians and their ratio.
 
 Targets (issue 19), printed beside each figure: the whole offline table (one family) in at
 most a third of the time the code before issue 19 takes side by side, and under 10 s on a
@@ -90,7 +90,7 @@ def compare(
     """Time ``micobot bench`` per family and for all families, this code against ``against``."""
     versions = {"this": HERE, "before": against.resolve()}
     base = ["bench", "--workers", str(workers), "--seeds", seeds, "--trials", str(trials)]
-    rows = [[f] for f in families] + ([families] if len(families) > 1 else [])
+    rows = [families]  # one family: the whole offline table; several: all of them in one go
     print(f"`micobot bench --workers {workers}`, {runs} runs each, alternating (this: {HERE})\n")
     print("| families | this: median (runs) | before: median (runs) | this / before | target |")
     print("|---|---:|---:|---:|---|")
