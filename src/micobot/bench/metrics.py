@@ -21,7 +21,6 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from micobot.llm.client import fell_back
 
@@ -116,6 +115,8 @@ def compare(rows: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]])
     ``verdict`` is ``leads`` or ``trails`` (the method against the reference, on
     success) when Fisher's p is below :data:`ALPHA`, else ``ties``.
     """
+    from scipy import stats  # here, not at the top: a sweep's workers never test (0.8 s)
+
     k, n = sum(bool(r["summary"]["success"]) for r in rows), len(rows)
     k0, n0 = sum(bool(r["summary"]["success"]) for r in reference), len(reference)
     _, fisher_p = stats.fisher_exact([[k, n - k], [k0, n0 - k0]])
@@ -141,6 +142,8 @@ def compare(rows: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]])
 
 def wilson(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """The Wilson score interval of a success rate (scipy's ``binomtest``)."""
+    from scipy import stats
+
     if n == 0:
         return (0.0, 1.0)
     ci = stats.binomtest(successes, n).proportion_ci(confidence_level=confidence, method="wilson")
