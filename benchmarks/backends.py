@@ -8,9 +8,11 @@ back-ends, size by size. Ray runs a local cluster of K CPUs (``ray.init(num_cpus
 since issue 19 each of its tasks plays a batch of episodes (``bench.sweep.ray_batches``).
 
     python benchmarks/backends.py [--trials 1,3,10] [--workers 2] [--repeats 3]
+    python benchmarks/backends.py --against /path/to/old/src   # Ray before batching too
 
 Prints the median wall time of each back-end per size and where Ray overtakes local
-processes (if it does at any size measured).
+processes (if it does at any size measured); with ``--against SRC``, also Ray under that
+checkout's code (one episode per Ray task before issue 19), in the same alternation.
 """
 
 from __future__ import annotations
@@ -26,15 +28,18 @@ from typing import Annotated
 
 import typer
 
+HERE = Path(__file__).resolve().parents[1] / "src"
 
-def one_run(trials: int, workers: int, backend: str) -> float:
-    """Seconds for one ``micobot bench`` of ``trials`` trials on ``backend``."""
+
+def one_run(trials: int, workers: int, backend: str, src: Path = HERE) -> float:
+    """Seconds for one ``micobot bench`` of ``trials`` trials on ``backend`` under ``src``."""
     with tempfile.TemporaryDirectory(prefix="micobot-backends-") as folder:
         command = [sys.executable, "-m", "micobot", "bench", "--trials", str(trials)]
         command += ["--workers", str(workers), "--backend", backend, "--json"]
         command += ["--out", str(Path(folder) / "sweep")]
         started = time.perf_counter()
-        done = subprocess.run(command, capture_output=True, text=True, env=dict(os.environ))
+        env = {**os.environ, "PYTHONPATH": str(src)}
+        done = subprocess.run(command, capture_output=True, text=True, env=env)
         wall = time.perf_counter() - started
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
@@ -45,21 +50,30 @@ def main(
     trials: Annotated[str, typer.Option(help="Comma-separated trials per setting.")] = "1,3,10",
     workers: Annotated[int, typer.Option(help="Local processes, and Ray's CPUs.")] = 2,
     repeats: Annotated[int, typer.Option(help="Runs of each back-end per size.")] = 3,
+    against: Annotated[
+        Path | None, typer.Option(help="Another checkout's src: its Ray runs alongside.")
+    ] = None,
 ) -> None:
     sizes = [int(t) for t in trials.split(",") if t.strip()]
     episodes_per_trial = 12 * 8 * 3  # methods x settings x tasks of the default table
     print(f"`micobot bench --workers {workers}`, local processes against Ray, {repeats} runs\n")
-    print("| trials | episodes | local: median s | Ray: median s | Ray / local |")
-    print("|---:|---:|---:|---:|---:|")
+    before = " Ray before batching: median s |" if against else ""
+    print(f"| trials | episodes | local: median s | Ray: median s | Ray / local |{before}")
+    print("|---:|---:|---:|---:|---:|" + ("---:|" if against else ""))
     overtakes = None
+    runs = {"local": ("local", HERE), "ray": ("ray", HERE)}
+    if against:
+        runs["ray before"] = ("ray", against.resolve())
     for n in sizes:
-        times: dict[str, list[float]] = {"local": [], "ray": []}
+        times: dict[str, list[float]] = {name: [] for name in runs}
         for _ in range(repeats):
-            for backend in times:
-                times[backend].append(one_run(n, workers, backend))
+            for name, (backend, src) in runs.items():
+                times[name].append(one_run(n, workers, backend, src))
         local, ray = statistics.median(times["local"]), statistics.median(times["ray"])
+        old = f" {statistics.median(times['ray before']):.1f} |" if against else ""
         print(
-            f"| {n} | {n * episodes_per_trial} | {local:.1f} | {ray:.1f} | {ray / local:.2f} |",
+            f"| {n} | {n * episodes_per_trial} | {local:.1f} | {ray:.1f} | {ray / local:.2f} |"
+            f"{old}",
             flush=True,
         )
         if ray < local and overtakes is None:
