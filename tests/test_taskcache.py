@@ -181,19 +181,20 @@ def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch)
     assert json.loads((tmp_path / "qr.json").read_text())["task"] == task.name
 
 
-def test_episodes_after_others_in_one_process_are_those_played_alone(monkeypatch):
-    jobs = plan_sweep(["pack_gift_box"], ["micobot", "fixed-qr", "ask"], trials=1)
+def test_episodes_after_others_in_one_process_are_those_played_alone():
+    jobs = plan_sweep(["pack_gift_box"], ["micobot", "fixed-qr", "ask", "rl"], trials=1)
     jobs = [j for j in jobs if j.p_help in (0.3, 1.0)]
     together = [run_job(j) for j in jobs]
     for job, record in zip(jobs, together, strict=True):
-        _fresh_process(monkeypatch)
+        _fresh_process()
         assert run_job(job) == record, job.key
 
 
-def _fresh_process(monkeypatch) -> None:
+def _fresh_process() -> None:
     """Empty every cache issue 19 added, as in a process that has played nothing."""
-    from micobot import engines
+    from micobot import engines, taskcache
     from micobot.dialog import phrasing
+    from micobot.sim import layout, rlenv
 
     for cache in (
         allocation._SHARED,
@@ -201,6 +202,9 @@ def _fresh_process(monkeypatch) -> None:
         phrasing._NAMES,
         modelfiles._ARRAYS,
         modelfiles._SCHEMAS,
+        layout._LAYOUTS,
+        rlenv._PICTURES,
+        taskcache._KEYS,
     ):
         cache.clear()
 
