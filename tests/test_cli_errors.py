@@ -136,7 +136,7 @@ def test_piped_output_is_not_hard_wrapped():
     assert out.returncode == 0, out.stderr
     long_lines = [line for line in out.stdout.splitlines() if len(line) > 40]
     assert long_lines  # the robot's sentences stay whole lines
-    assert any(line.rstrip().endswith("?") for line in long_lines)
+    assert any(line.startswith("robot (") and "?" in line for line in long_lines)
 
 
 def test_a_piped_tree_is_neither_wrapped_nor_cropped_at_80_columns():
