@@ -32,8 +32,9 @@ else 0.
 
 Termination: the collaboration's (the paper's four conditions); truncation after 4T steps.
 
-Registered as ``micobot/PourPackageAllocator-v0`` and so on (:data:`ALLOCATOR_ENV_IDS`)
-when :mod:`micobot.sim` is imported.
+Registered as ``micobot/PourPackageAllocator-v0`` and so on
+(:data:`micobot.sim.registry.ALLOCATOR_ENV_IDS`) when this module is imported (and by
+:mod:`micobot.sim` when Gymnasium is imported before it; see :mod:`micobot.sim.registry`).
 """
 
 from __future__ import annotations
@@ -48,12 +49,13 @@ from PIL import Image
 from micobot.dialog.phrasing import TemplateGeneration
 from micobot.interaction import Move, Observation, RobotAction, StepResult, Termination
 from micobot.sim.collaboration import Collaboration
-from micobot.sim.env import env_id
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
+from micobot.sim.registry import register_allocator_envs
 from micobot.sim.render import Renderer
 from micobot.task import Task
-from micobot.taskfile import builtin_tasks, load_task
+from micobot.taskcache import BoundedCache, task_key
+from micobot.taskfile import load_task
 from micobot.world import World, WorldState
 
 IMAGE_SHAPE = (8, 16)
@@ -67,8 +69,6 @@ HUMAN_ACTS: tuple[str | None, ...] = (
 )
 """The acts the shipped policies were trained on, fixed: a later act reads as ``other``."""
 RESULTS: tuple[StepResult | None, ...] = (None, *StepResult)
-ALLOCATOR_ENV_IDS = {name: env_id(name, "Allocator") for name in builtin_tasks()}
-"""The RL baseline's training environment's id for every built-in task."""
 TRAINING_PROFILE = HumanProfile(p_help=1.0, initiative=0.1)
 """The simulated person the shipped policies were trained with (the paper's p_help = 1; the
 bench's default initiative)."""
@@ -84,14 +84,19 @@ class ObservationEncoder:
     """
 
     def __init__(self, task: Task, tile_size: int = TILE_SIZE) -> None:
-        self.task = task
+        self.task, self.tile_size = task, tile_size
         self.n_steps = len(task.steps)
-        self.renderer = Renderer(World(task), layout_task(task), tile_size)
+        self._renderer: Renderer | None = None
         self.size = self.n_steps + len(HUMAN_ACTS) + len(RESULTS) + IMAGE_SHAPE[0] * IMAGE_SHAPE[1]
         self.space = spaces.Box(0.0, 1.0, (self.size,), np.float32)
-        # The picture is a pure function of the symbolic state, and an episode visits only a
-        # handful of states: drawing each once makes the environment about twice as fast.
-        self._pictures: dict[WorldState, np.ndarray] = {}
+        self._key = task_key(task)
+
+    @property
+    def renderer(self) -> Renderer:
+        """The apartment's renderer, made when a picture is first drawn."""
+        if self._renderer is None:
+            self._renderer = Renderer(World(self.task), layout_task(self.task), self.tile_size)
+        return self._renderer
 
     def names(self) -> list[str]:
         """A name for each entry of the vector, in order (recorded in the model's schema)."""
@@ -119,10 +124,23 @@ class ObservationEncoder:
         return out
 
     def picture(self, state: WorldState) -> np.ndarray:
-        """The downsampled picture of ``state`` (see :func:`downsample`), drawn once."""
-        if state not in self._pictures:
-            self._pictures[state] = downsample(self.renderer.frame(state))
-        return self._pictures[state]
+        """The downsampled picture of ``state`` (see :func:`downsample`), read-only.
+
+        The picture is a pure function of the symbolic state, and episodes visit only a
+        handful of states: each is drawn once in a process, for every encoder of the same
+        task content (drawing them once per episode made the environment about twice as
+        fast; once per process saves a renderer per episode too, issue 19).
+        """
+
+        def draw() -> np.ndarray:
+            picture = downsample(self.renderer.frame(state))
+            picture.setflags(write=False)
+            return picture
+
+        return _PICTURES.get((self._key, self.tile_size, state), draw)
+
+
+_PICTURES: BoundedCache[np.ndarray] = BoundedCache(4096)
 
 
 def downsample(image: np.ndarray) -> np.ndarray:
@@ -208,10 +226,4 @@ class AllocatorEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.encoder(observation), reward, terminated, truncated, info
 
 
-def register_allocator_envs() -> None:
-    """Register a versioned environment id for every built-in task (idempotent)."""
-    for name, allocator_id in ALLOCATOR_ENV_IDS.items():
-        if allocator_id not in gym.registry:
-            gym.register(
-                allocator_id, entry_point="micobot.sim.rlenv:AllocatorEnv", kwargs={"task": name}
-            )
+register_allocator_envs()
