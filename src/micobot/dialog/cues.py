@@ -106,16 +106,17 @@ def run_ons(text: str) -> str:
     return "".join(out) + text[last:]
 
 
+_SPELLINGS = tuple((re.compile(p), w) for p, w in (*_EMOJI, *_INFORMAL))  # compiled once
+
+
 def informal(text: str) -> str:
     """Lower-cased ``text`` with informal spellings and answer emoji written out, a word
     broken off by a dash read as a self-correction, and run-on lines cut into clauses."""
     out = text.lower().replace("\u2019", "'")
     out = _INTERRUPTED.sub(", sorry, ", out)
     out = _PAUSE.sub(". ", out)
-    for pattern, words in _EMOJI:
-        out = re.sub(pattern, words, out)
-    for pattern, words in _INFORMAL:
-        out = re.sub(pattern, words, out)
+    for pattern, words in _SPELLINGS:
+        out = pattern.sub(words, out)
     return run_ons(out)
 
 

@@ -317,6 +317,8 @@ class OfflineParser:
                         owners.setdefault(word, set()).add(i)
         self._owned = {w: next(iter(o)) for w, o in owners.items() if len(o) == 1}
         self._known = frozenset(owners)
+        self._close: dict[str, str | None] = {}  # a word's close spelling, once looked up
+        self._tokens: dict[str, str] = {}  # a text's tokens, once worked out
         # the task itself, as its title says it and as the robot's words do ("pour the
         # package into the bowl"): an instruction, not a step
         self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
@@ -397,13 +399,20 @@ class OfflineParser:
         if out != clean:
             return out
         words = clean.split()
+        if len(words) > 16:
+            return clean
         for k, word in enumerate(words):
             bare = word.strip(",.;:!?")
             if len(bare) < 5 or bare in self._known:
                 continue
-            close = difflib.get_close_matches(bare, self._owned, n=1, cutoff=0.85)
+            close = self._close.get(bare, "")
+            if close == "":
+                found = difflib.get_close_matches(bare, self._owned, n=1, cutoff=0.85)
+                close = self._close[bare] = found[0] if found else None
+                if len(self._close) > 4096:
+                    self._close.clear()
             if close:
-                words[k] = word.replace(bare, close[0])
+                words[k] = word.replace(bare, close)
         return " ".join(words)
 
     def _weighed(self, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int) -> Parse:
@@ -801,6 +810,15 @@ class OfflineParser:
         its end ("bring the parts tray" is the tray, not "bring the parts"). Tokens keep
         phrases such as "put on the window and seats" whole when clauses are split.
         """
+        done = self._tokens.get(clean)
+        if done is not None:
+            return done  # one line is tokenised by several readings of it
+        if len(self._tokens) > 512:
+            self._tokens.clear()
+        self._tokens[clean] = done = self._tokenised(clean)
+        return done
+
+    def _tokenised(self, clean: str) -> str:
         things = _spans(self._entity_patterns, clean)
         steps = _spans(self._abstract_patterns, clean)
         steps = [
@@ -1040,12 +1058,16 @@ def _spans(patterns: Sequence[re.Pattern[str] | None], text: str) -> list[tuple[
     ]
 
 
+_CONTRACTED = tuple((re.compile(p), r) for p, r in _CONTRACTIONS)  # compiled once
+_STRAY = re.compile(r"[^a-z0-9',;:.!? ]+")
+_SPACES = re.compile(r"\s+")
+
+
 def _normalise(text: str) -> str:
     text = text.lower().replace("’", "'")
-    for pattern, repl in _CONTRACTIONS:
-        text = re.sub(pattern, repl, text)
-    text = re.sub(r"[^a-z0-9',;:.!? ]+", " ", text)
-    return re.sub(r"\s+", " ", text).strip()
+    for pattern, repl in _CONTRACTED:
+        text = pattern.sub(repl, text)
+    return _SPACES.sub(" ", _STRAY.sub(" ", text)).strip()
 
 
 def _strip_fillers(clause: str) -> str:
