@@ -280,7 +280,7 @@ anyone."""
 OVERRIDE_ABOVE = 0.7
 """When the rules find no commitment in a line (a remark, a question, nothing) and the
 learned act model gives a committing act at least this, the model's act is taken, with the
-steps the rules find for it ("Fiiiine 😩" to a request: an acceptance)."""
+steps the rules find for it ("why not lol" to a request: an acceptance)."""
 
 KNOWN_WORDS = 0.7
 """The learned act model's opinion counts only when it knows at least this share of the
