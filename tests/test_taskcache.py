@@ -144,10 +144,18 @@ def test_the_shared_parser_keeps_nothing_between_calls():
     task = load_task("pack_gift_box")
     parser = offline_parser(task)
     assert offline_parser(load_task("pack_gift_box")) is parser  # per task content
-    before = pickle.dumps(vars(parser))
-    for text in ("I'll fold the box, you get the ribbon", "no", "that one", "", "x" * 3000):
-        parser.parse(text, pending=(1, 2), next_step=1)
-    assert pickle.dumps(vars(parser)) == before
+
+    def state() -> bytes:  # what a reading may depend on: all but the pure look-up memos
+        return pickle.dumps({k: v for k, v in vars(parser).items() if not k.startswith("_memo")})
+
+    before = state()
+    lines = ("I'll fold the box, you get the ribon", "no", "that one", "", "x" * 3000)
+    first = [parser.parse(text, pending=(1, 2), next_step=1) for text in lines]
+    assert state() == before
+    for name, memo in vars(parser).items():
+        if name.startswith("_memo"):
+            memo.clear()  # the memos only save work: emptied, every reading is the same
+    assert [parser.parse(text, pending=(1, 2), next_step=1) for text in lines] == first
 
 
 def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch):

@@ -317,8 +317,8 @@ class OfflineParser:
                         owners.setdefault(word, set()).add(i)
         self._owned = {w: next(iter(o)) for w, o in owners.items() if len(o) == 1}
         self._known = frozenset(owners)
-        self._close: dict[str, str | None] = {}  # a word's close spelling, once looked up
-        self._tokens: dict[str, str] = {}  # a text's tokens, once worked out
+        self._memo_close: dict[str, str | None] = {}  # a word's close spelling, once looked up
+        self._memo_tokens: dict[str, str] = {}  # a text's tokens, once worked out
         # the task itself, as its title says it and as the robot's words do ("pour the
         # package into the bowl"): an instruction, not a step
         self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
@@ -405,12 +405,12 @@ class OfflineParser:
             bare = word.strip(",.;:!?")
             if len(bare) < 5 or bare in self._known:
                 continue
-            close = self._close.get(bare, "")
+            close = self._memo_close.get(bare, "")
             if close == "":
                 found = difflib.get_close_matches(bare, self._owned, n=1, cutoff=0.85)
-                close = self._close[bare] = found[0] if found else None
-                if len(self._close) > 4096:
-                    self._close.clear()
+                close = self._memo_close[bare] = found[0] if found else None
+                if len(self._memo_close) > 4096:
+                    self._memo_close.clear()
             if close:
                 words[k] = word.replace(bare, close)
         return " ".join(words)
@@ -810,12 +810,12 @@ class OfflineParser:
         its end ("bring the parts tray" is the tray, not "bring the parts"). Tokens keep
         phrases such as "put on the window and seats" whole when clauses are split.
         """
-        done = self._tokens.get(clean)
+        done = self._memo_tokens.get(clean)
         if done is not None:
             return done  # one line is tokenised by several readings of it
-        if len(self._tokens) > 512:
-            self._tokens.clear()
-        self._tokens[clean] = done = self._tokenised(clean)
+        if len(self._memo_tokens) > 512:
+            self._memo_tokens.clear()
+        self._memo_tokens[clean] = done = self._tokenised(clean)
         return done
 
     def _tokenised(self, clean: str) -> str:
