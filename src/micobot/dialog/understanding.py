@@ -85,6 +85,10 @@ _ALL_BUT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
 )
+_GREETING = re.compile(
+    r"^(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening|day)|greetings|yo)"
+    r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
+)
 _LEAVE_IT = re.compile(r"\bleave (?:it|that|this|them) (?:to|with) me\b")
 _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
@@ -356,6 +360,8 @@ class OfflineParser:
         if not clean:
             return Parse(HumanAct.OTHER, sentiment=mood)
         pending = tuple(dict.fromkeys(pending))  # each step once, in the order asked
+        if _GREETING.match(clean):  # "Hello there!", "Good morning, robot.": an opening
+            return Parse(HumanAct.OTHER, sentiment=mood)
         if cues.retracts(clean):
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, retracts=True)
         meant = cues.after_correction(clean)
