@@ -17,33 +17,20 @@ checkout's code (one episode per Ray task before issue 19), in the same alternat
 
 from __future__ import annotations
 
-import os
 import statistics
-import subprocess
-import sys
-import tempfile
-import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from table import time_command  # the same timing of a whole command, under any src
 
 HERE = Path(__file__).resolve().parents[1] / "src"
 
 
 def one_run(trials: int, workers: int, backend: str, src: Path = HERE) -> float:
     """Seconds for one ``micobot bench`` of ``trials`` trials on ``backend`` under ``src``."""
-    with tempfile.TemporaryDirectory(prefix="micobot-backends-") as folder:
-        command = [sys.executable, "-m", "micobot", "bench", "--trials", str(trials)]
-        command += ["--workers", str(workers), "--backend", backend, "--json"]
-        command += ["--out", str(Path(folder) / "sweep")]
-        started = time.perf_counter()
-        env = {**os.environ, "PYTHONPATH": str(src)}
-        done = subprocess.run(command, capture_output=True, text=True, env=env)
-        wall = time.perf_counter() - started
-    if done.returncode != 0:
-        raise SystemExit(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
-    return wall
+    args = ["bench", "--trials", str(trials), "--workers", str(workers), "--backend", backend]
+    return time_command([*args, "--json"], src)
 
 
 def main(

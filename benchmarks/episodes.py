@@ -21,17 +21,14 @@ Target (issue 19): MICoBot's 640 episodes of Task 1 under 2.5 s end to end with 
 
 from __future__ import annotations
 
-import os
 import statistics
-import subprocess
-import sys
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from table import time_command  # the same timing of a whole command, under any src
 
 from micobot.bench.sweep import Job, plan_sweep, run_job
 from micobot.taskfile import builtin_tasks
@@ -47,18 +44,8 @@ def run_chunk(jobs: list[Job]) -> int:
 
 def end_to_end(src: Path, method: str, trials: int, workers: int) -> float:
     """Seconds for the whole ``micobot bench`` command on Task 1 under ``src``."""
-    with tempfile.TemporaryDirectory(prefix="micobot-episodes-") as folder:
-        command = [sys.executable, "-m", "micobot", "bench", "--task", "pour_package"]
-        command += ["--methods", method, "--trials", str(trials), "--workers", str(workers)]
-        command += ["--json", "--out", str(Path(folder) / "out")]
-        started = time.perf_counter()
-        done = subprocess.run(
-            command, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(src)}
-        )
-        wall = time.perf_counter() - started
-    if done.returncode != 0:
-        raise SystemExit(f"{' '.join(command)} under {src} failed:\n{done.stderr[-2000:]}")
-    return wall
+    args = ["bench", "--task", "pour_package", "--methods", method, "--trials", str(trials)]
+    return time_command([*args, "--workers", str(workers), "--json"], src)
 
 
 def main(

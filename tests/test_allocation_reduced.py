@@ -87,18 +87,25 @@ def test_the_reduced_constraints_admit_exactly_the_same_allocations(seed, n_step
             assert not (b.scope & ~free).any()
 
 
-@examples(400)
-@instances
-def test_windowed_caps_and_forced_steps_give_brute_forces_optimum(seed, n_steps, n_caps, ties):
-    problem, constraints = instance(seed, n_steps, n_caps, ties)
-    compiled = compile_constraints(constraints, n_steps, 0, problem.last_doer)
+def assert_dp_is_brute_force(problem, compiled) -> None:
+    """The DP's allocation (ties included) and objective are brute force's, or both find
+    the constraints infeasible."""
     try:
         expected = solve_brute(problem, compiled)
     except InfeasibleAllocation:
         with pytest.raises(InfeasibleAllocation):
             solve_dp(problem, compiled)
         return
-    assert solve_dp(problem, compiled) == expected  # allocation (ties included) and objective
+    assert solve_dp(problem, compiled) == expected
+
+
+@examples(400)
+@instances
+def test_windowed_caps_and_forced_steps_give_brute_forces_optimum(seed, n_steps, n_caps, ties):
+    problem, constraints = instance(seed, n_steps, n_caps, ties)
+    assert_dp_is_brute_force(
+        problem, compile_constraints(constraints, n_steps, 0, problem.last_doer)
+    )
 
 
 @examples(400)
@@ -186,11 +193,6 @@ def test_either_table_layout_gives_brute_forces_optimum_without_caps(seed, n_ste
     rng = np.random.default_rng(seed)
     problem = random_problem(rng, n_steps, n_places, ties=ties)
     constraints = [c for c in random_constraints(rng, n_steps, 5) if not isinstance(c, AtMost)]
-    compiled = compile_constraints(constraints, n_steps, 0, problem.last_doer)
-    try:
-        expected = solve_brute(problem, compiled)
-    except InfeasibleAllocation:
-        with pytest.raises(InfeasibleAllocation):
-            solve_dp(problem, compiled)
-        return
-    assert solve_dp(problem, compiled) == expected
+    assert_dp_is_brute_force(
+        problem, compile_constraints(constraints, n_steps, 0, problem.last_doer)
+    )
