@@ -418,8 +418,7 @@ _NOT_A_QUESTION = re.compile(
     # "what a nice flat", "how lovely": exclamations; "isn't it?", "aren't you?": a tag
     r"^(?:what an? |how (?:lovely|nice|cute|sweet|kind|clever|funny|odd|strange|weird)\b)|"
     r"\b(?:is not|are not|was not|were not|do not|does not|did not|have not|has not) "
-    r"(?:it|you|they|he|she|we|that|this|there)\?$|"
-    r"\b(?:you know that|know what i mean|right|eh|huh|innit|yeah)\?$"
+    r"(?:it|you|they|he|she|we|that|this|there)\?$"
 )
 
 
