@@ -44,6 +44,31 @@ def test_partial_agreement_is_not_widened_to_the_whole_request():
     assert parse.human_steps == (7,)
 
 
+@pytest.mark.parametrize(
+    ("text", "agreed"),
+    [
+        # the refusal names its step through a pronoun, or names none at all
+        ("Fine, I'll bring the bowl, but I'm not going to fetch it.", (0,)),
+        ("I'll get the bowl. The other thing is not happening.", (0,)),
+        # both clauses in one piece: the speaker's own, not negated, clause stands
+        ("The bowl I get, the package I won't carry.", (0,)),
+        ("Sure, I'll get the bowl, but don't expect the package from me.", (0,)),
+    ],
+)
+def test_a_refusal_within_an_answer_refuses_only_its_own_part(text: str, agreed: tuple[int]):
+    parse = POUR.parse(text, pending=[0, 1], next_step=0)
+    assert (parse.act, parse.human_steps, parse.robot_steps) == (HumanAct.ACCEPT, agreed, ())
+
+
+def test_a_condition_on_the_robot_inside_a_refusal_is_a_split():
+    parse = POUR.parse("I'll cut it, but only if you bring the scissors.", pending=[2, 3])
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        (2,),
+        (3,),
+    )
+
+
 def test_a_question_is_its_own_act():
     parse = CAR.parse("Which bit am I meant to use?", pending=[5], next_step=5)
     assert parse.act is HumanAct.QUESTION

@@ -766,6 +766,7 @@ class OfflineParser:
         floor = min((*pending, next_step))
         last: set[int] | None = None  # where the piece before put its steps
         bare: set[int] = set()
+        rest_refused = False
         for piece in _ANSWER_PIECES.split(text):
             if not piece.strip():
                 continue
@@ -773,10 +774,19 @@ class OfflineParser:
             named_robot, named_human, _ = self._sides(piece, pending, floor)
             tokens = self._tokenise(piece)
             named = set()
+            denied = set()  # what a clause that says no names
             for clause, _agent in self._clauses(tokens):
                 explicit, whole = self._steps(clause, floor, ())
                 named |= set(explicit) | set(whole)
+                if (
+                    _NOT.search(clause)
+                    or _NEGATIVE.search(clause)
+                    or cues.polarity(clause)[0] is cues.Polarity.NO
+                ):
+                    explicit, whole = self._steps(clause, floor, pending)  # "fetch them"
+                    denied |= set(explicit) | set(whole)
             named &= set(pending)
+            kept = (named_human & set(pending)) - denied  # what the speaker still takes on
             negated = answer is cues.Polarity.NO or bool(_NEGATIVE.search(piece))
             negated = negated or (answer is not cues.Polarity.YES and bool(_NOT.search(piece)))
             mine = (named_human | named) & set(pending)
@@ -787,7 +797,14 @@ class OfflineParser:
                 agreed -= bare
                 last = refused
             elif negated:
-                refused |= named
+                # a clause of the piece that commits the speaker stands ("the tray and
+                # wheels I get, the drill I cannot lift"): only the rest is refused
+                agreed |= kept
+                if _ROBOT_SUBJECT.search(piece):  # "only if you fetch the scissors"
+                    robot |= named_robot & set(pending)
+                refused |= named - kept - robot
+                if not named and agreed and last is agreed:
+                    rest_refused = True  # "I'll wrap. Taping is out of scope for me."
                 last = refused
             elif answer is cues.Polarity.YES and mine:  # "Wrap: yes." ("wrap" is no order)
                 agreed |= mine
@@ -798,8 +815,12 @@ class OfflineParser:
             elif mine:
                 agreed |= mine
                 last = agreed
-            # steps named with no answer of their own, which a following "not" may refuse
-            bare = mine if answer is cues.Polarity.NONE and not negated else set()
+            # steps named with no answer and nobody acting, which a following "not" may
+            # refuse ("The bit, both things, not."; not "I'll get it, but cutting's not ...")
+            unowned = not named_human and not named_robot
+            bare = mine if answer is cues.Polarity.NONE and not negated and unowned else set()
+        if rest_refused:
+            refused |= set(pending) - agreed - robot
         return agreed - refused - robot, refused, robot
 
     def masked(self, clean: str) -> str:
