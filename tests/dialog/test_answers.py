@@ -69,6 +69,39 @@ def test_a_condition_on_the_robot_inside_a_refusal_is_a_split():
     )
 
 
+@pytest.mark.parametrize(
+    "text",
+    [
+        "The package is torn.",
+        "The scissors seem to be jammed.",
+        "The bowl's not on the counter, I checked.",
+        "The package is still missing, no idea where it went.",
+    ],
+)
+def test_how_a_thing_is_is_a_report_not_an_answer(text: str):
+    parse = POUR.parse(text, pending=[1], next_step=1)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (HumanAct.INFORM, (), ())
+
+
+def test_an_it_after_a_report_means_the_thing_reported():
+    parse = POUR.parse("The package is in the kitchen, could you get it?", next_step=0)
+    assert (parse.act, parse.robot_steps) == (HumanAct.REQUEST_ROBOT, (1,))
+
+
+@pytest.mark.parametrize(
+    ("text", "next_step", "robot"),
+    [
+        ("Could you hand me the whatsit?", 2, (2,)),  # the scissors are next
+        ("Just grab me the yellow one.", 1, (1,)),  # the package
+        ("Could you hand me the whatsit?", 3, ()),  # cutting is next: no fetch to guess
+    ],
+)
+def test_a_fetch_of_a_thing_not_named_is_the_next_fetch(text, next_step, robot):
+    parse = POUR.parse(text, next_step=next_step)
+    assert parse.robot_steps == robot
+    assert parse.act is (HumanAct.REQUEST_ROBOT if robot else HumanAct.OTHER)
+
+
 def test_a_question_is_its_own_act():
     parse = CAR.parse("Which bit am I meant to use?", pending=[5], next_step=5)
     assert parse.act is HumanAct.QUESTION

@@ -92,7 +92,19 @@ _GREETING = re.compile(
 _LEAVE_IT = re.compile(r"\bleave (?:it|that|this|them) (?:to|with) me\b")
 _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
-    r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b"
+    r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b|"
+    # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
+    r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
+    r"(?: not| still| too| so| very| a bit| totally| completely)* (?:stuck|blunt|dead|broken|"
+    r"missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|bent|loose|short|"
+    r"crooked|wonky|cracked|charged|on the|in the|under the|not on|not in|not there)\b"
+)
+# "hand me the pouch", "be a love and fetch the snippers": a fetch of a thing the task does
+# not name, which is most likely the next thing to fetch
+_FETCH_UNNAMED = re.compile(
+    r"^(?:(?:please|just|yo|hey|so|and|now|okay|ok|right|can you|could you|would you|will you|"
+    r"be a love and|be a dear and|go and|go)\s+)*(?:pass|hand|give|bring|get|fetch|grab|chuck|"
+    r"toss)(?: me| us)? (?:the|that|this|my|those|these) [a-z]"
 )
 _VAGUE = re.compile(
     r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"
@@ -710,6 +722,14 @@ class OfflineParser:
             return Parse(HumanAct.VOLUNTEER, human_steps=tuple(human), sentiment=mood)
         if robot:
             return Parse(HumanAct.REQUEST_ROBOT, robot_steps=tuple(robot), sentiment=mood)
+        if (
+            not mentioned
+            and not pending
+            and next_step < len(self.task.steps)
+            and self.task.steps[next_step].primitive.skill == "pickplace"
+            and _FETCH_UNNAMED.match(clean)
+        ):  # a guess, and said to be one
+            return Parse(HumanAct.REQUEST_ROBOT, (next_step,), sentiment=mood, confidence=0.6)
         if pending and accepting:
             return Parse(HumanAct.ACCEPT, human_steps=pending, sentiment=mood)
         if pending and negative:
@@ -736,7 +756,11 @@ class OfflineParser:
                 rest, mentioned = agent, True
                 continue
             if _STATE.search(clause) and not _REQUEST_CUE.search(clause):
-                continue  # "the bowl and package are out already": how things are, no step
+                # "the bowl and package are out already": how things are, no step; but
+                # what it names is what an "it" after it means ("..., could you get it?")
+                explicit, whole = self._steps(clause, next_step, pending or last)
+                last = explicit + whole or last
+                continue
             explicit, whole = self._steps(clause, next_step, pending or last)
             if not explicit and not whole:
                 continue
