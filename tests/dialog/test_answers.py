@@ -113,6 +113,24 @@ def test_a_correction_is_read_by_its_later_clause():
     assert parse.act is HumanAct.REJECT
 
 
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # markers in a row: what was meant comes after the last of them
+        ("Could you cut it? No, hang on, I mean pour it.", [], "request_robot", (4,), ()),
+        ("You fetch it, no, never mind, I'll fetch the scissors.", [2], "accept", (), (2,)),
+        # "X first": the thing that comes first, not an excuse
+        ("Bring the package. No. The bowl first.", [], "request_robot", (0,), ()),
+        # a yes taken back, with nothing after it that agrees again
+        ("Okay. Oh no, wait, my back is killing me.", [3], "reject", (), (3,)),
+        ("Fine. No, sorry, I'll do it anyway.", [3], "accept", (), (3,)),
+    ],
+)
+def test_a_correction_is_read_by_what_was_meant(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
 def test_conflicting_cues_ask_back_instead_of_committing():
     parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR

@@ -227,6 +227,10 @@ _CORRECTION = re.compile(
     r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank))\b"
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?"
 )
+_MARKER_AHEAD = re.compile(
+    r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
+    r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|no)\b[,.!:;]?\s*"
+)
 _FIRST_WORD_CORRECTS = re.compile(
     r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"
     r"make that|no wait|wait,? no|sorry,? i meant|sorry,? i mean)\b"
@@ -306,7 +310,13 @@ def after_correction(text: str) -> str:
     if last.start() == 0 and not _FIRST_WORD_CORRECTS.match(text):
         return text  # "Oops, you dropped it.", "Sorry, I'm busy": nothing before to correct
     # a line that opens with "actually," keeps its words unless two or more follow
-    return rest if last.start() > 0 or len(rest.split()) >= 2 else text
+    if last.start() == 0 and len(rest.split()) < 2:
+        return text
+    # markers in a row ("no, I tell a lie, ...", "sorry, no, never mind, ..."): what the
+    # speaker meant comes after the last of them
+    while (more := _MARKER_AHEAD.match(rest)) and rest[more.end() :].strip():
+        rest = rest[more.end() :]
+    return rest
 
 
 def polarity(text: str) -> tuple[Polarity, float]:
@@ -495,6 +505,26 @@ def chats(text: str, sentiment: float) -> bool:
     if _FACT.search(text) or reports_done(text) or reports_failure(text):
         return False
     return bool(_EVALUATIVE.search(text)) or abs(sentiment) >= 0.4
+
+
+_NO_THEN_MARKERS = re.compile(
+    r"\b(?:no|nope|nah)\b\W*(?:(?:i tell a lie|never mind|i mean|actually|sorry|wait|"
+    r"hang on|hold on|scratch that)\b\W*)*$"
+)
+_RE_AGREES = re.compile(
+    r"\b(?:i will|i can|i am going to|i am gonna|let me|i shall|yes|yeah|sure|okay|ok|fine|"
+    r"alright|go on)\b"
+)
+
+
+def takes_back_yes(said: str, meant: str) -> bool:
+    """ "Yes. Wait, no, the paper always tears when I touch it.": a yes taken back by a
+    correction's "no", with nothing after it that agrees again."""
+    before = said[: len(said) - len(meant)] if said.endswith(meant) else ""
+    if not before or not _NO_THEN_MARKERS.search(before):
+        return False
+    first = before_correction(said)
+    return polarity(first)[0] is Polarity.YES and not _RE_AGREES.search(meant)
 
 
 def retracts(text: str) -> bool:

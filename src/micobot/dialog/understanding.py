@@ -381,6 +381,13 @@ class OfflineParser:
             meant = self._substituted(clean, meant) or meant
         base = self._read(meant, pending, next_step, mood)
         heard = self._answer(meant, base, pending, next_step, mood)
+        if (
+            pending
+            and heard.act is HumanAct.ACCEPT
+            and cues.takes_back_yes(clean, meant)
+            and not _PART.search(meant)  # not "no, just the window"
+        ):
+            heard = Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, confidence=0.7)
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
             heard = self._corrected(clean, meant, next_step, mood) or heard
         if self.acts is not None and not heard.retracts:
@@ -481,7 +488,8 @@ class OfflineParser:
         meant = re.sub(r"^(?:i mean|i meant)\b[, ]*", "", meant)
         if _HUMAN_SUBJECT.search(meant) or _ROBOT_SUBJECT.search(meant):
             return None
-        if self._imperative(meant.strip()) or cues.polarity(meant)[0] is not cues.Polarity.NONE:
+        ordered = re.sub(r"\s*\bfirst\W*$", "", meant)  # "tray first": an order, no excuse
+        if self._imperative(meant.strip()) or cues.polarity(ordered)[0] is not cues.Polarity.NONE:
             return None
         # "not the package, the bowl": the last thing named is the one meant
         replacement = re.sub(r"^(?:no,? )?not (?:the |that |this )?[a-z ]+?,\s*", "", meant)
