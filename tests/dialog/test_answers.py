@@ -131,6 +131,49 @@ def test_a_correction_is_read_by_what_was_meant(text, pending, act, robot, human
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
 
 
+@pytest.mark.parametrize(
+    ("text", "robot", "human"),
+    [
+        # "it" after a thing handed to the robot: that thing's next step, by its verb
+        ("Fetch the package and I'll cut it open.", (1,), (3,)),
+        ("You get the package, I'll pour it.", (1,), (4,)),
+        ("Grab the scissors, then I'll cut it.", (2,), (3,)),
+    ],
+)
+def test_it_after_the_robots_part_is_the_things_next_step(text, robot, human):
+    parse = POUR.parse(text, next_step=0)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        robot,
+        human,
+    )
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "You needn't bother with the package, I'll get it.",
+        "No need for you to fetch the package, I will do it.",
+    ],
+)
+def test_no_need_for_the_robot_is_no_request(text: str):
+    parse = POUR.parse(text, next_step=1)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (HumanAct.VOLUNTEER, (), (1,))
+
+
+@pytest.mark.parametrize(
+    ("text", "human"),
+    [
+        ("Okay, I'll get the package.", (1,)),  # one thing of two named: that one
+        ("Okay, I'll get the bowl and the package.", (0, 1)),
+        ("Okay, I'll get them.", (0, 1)),  # a word that takes in the whole request
+    ],
+)
+def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human):
+    parse = POUR.parse(text, pending=[0, 1], next_step=0)
+    assert (parse.act, parse.human_steps) == (HumanAct.ACCEPT, human)
+
+
 def test_conflicting_cues_ask_back_instead_of_committing():
     parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR

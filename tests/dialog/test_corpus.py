@@ -1,10 +1,12 @@
 """The offline parser on people's words it was not written from.
 
-Four corpora, by four authors, written for issue 15 from how people talk, not from the
+Five corpora, by five authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
-corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author) and
-``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus).
+corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
+``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus) and
+``corpus-e.yaml`` (640 lines in ten voices, a speech recogniser's among them, by a fifth,
+who saw only the task files and the paper; measured whole before any rule was read from it).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -23,7 +25,7 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
-CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml", "corpus-d.yaml")
+CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml", "corpus-d.yaml", "corpus-e.yaml")
 
 
 @cache
@@ -79,14 +81,16 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
 @pytest.mark.parametrize(
     ("corpus", "split", "right_at_least", "wrong_at_most"),
     [
-        ("corpus.yaml", "dev", 0.94, 0.06),
-        ("corpus.yaml", "test", 0.81, 0.19),
-        ("corpus-b.yaml", "dev", 0.90, 0.10),
-        ("corpus-b.yaml", "test", 0.83, 0.16),
-        ("corpus-c.yaml", "dev", 0.90, 0.10),
-        ("corpus-c.yaml", "test", 0.80, 0.19),
-        ("corpus-d.yaml", "dev", 0.87, 0.12),
-        ("corpus-d.yaml", "test", 0.78, 0.21),
+        ("corpus.yaml", "dev", 0.95, 0.05),
+        ("corpus.yaml", "test", 0.82, 0.18),
+        ("corpus-b.yaml", "dev", 0.93, 0.07),
+        ("corpus-b.yaml", "test", 0.87, 0.13),
+        ("corpus-c.yaml", "dev", 0.91, 0.09),
+        ("corpus-c.yaml", "test", 0.82, 0.18),
+        ("corpus-d.yaml", "dev", 0.89, 0.10),
+        ("corpus-d.yaml", "test", 0.79, 0.20),
+        ("corpus-e.yaml", "dev", 0.76, 0.23),
+        ("corpus-e.yaml", "test", 0.76, 0.24),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

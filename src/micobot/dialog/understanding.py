@@ -81,6 +81,13 @@ _I_ACT = re.compile(
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
+# a piece that only names things ("the tray and the wheels", "just the tape, love"), not
+# one that says something of them ("that window looks fiddly"): what is left of it when
+# these go is at most a word
+_MENTION_WORDS = re.compile(
+    r"\b(?:only|just|and|or|also|the|that|this|those|these|both|too|please|then|plus|"
+    r"as well)\b|@[ae]\d+|[^\w\s']"
+)
 _ALL_BUT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
@@ -160,11 +167,18 @@ _ELLIPSIS = re.compile(
     r"^(?:(?:and|or|nor|also|too|then|the|a|an|that|this|those|these|@[ae]\d+)\b\s*)+$"
 )
 # "just the drill", "lid only": the named part of a request, and nothing else
+# words that may take in the whole request ("I'll get it and put it in", "both", "that")
+_WHOLE_ASK = re.compile(
+    r"\b(?:it|them|em|both|all|everything|that|those|these|the lot|each)\b(?! (?:the )?@)|"
+    # a verb that takes on a thing's whole business: "I'll handle the scissors"
+    r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
+)
 _ONLY = re.compile(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
-    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never)\b"
+    r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|need not|"
+    r"no need)\b"
 )
 _REFUSE = re.compile(
     r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
@@ -191,7 +205,8 @@ _REQUEST_CUE = re.compile(
 # "get it", "do that", "wrap them": the pending (or just named) steps
 _DOING_IT = re.compile(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
-    r"find|switch|swap|attach|fit) (?:it|that|this|them|those|that one|this one)"
+    r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
+    r"install|change|replace|screw) (?:it|that|this|them|those|that one|this one)"
     r"(?! (?:to|on|in|into|onto|with|from) @)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
@@ -245,6 +260,8 @@ _VERBS: dict[str, tuple[str, ...]] = {
     "turn_on": ("turn", "switch", "heat", "preheat", "start"),
     "light": ("light", "ignite"),
 }
+
+_ALL_VERBS = frozenset(v for verbs in _VERBS.values() for v in verbs)
 
 
 class _Doer(Enum):
@@ -542,7 +559,13 @@ class OfflineParser:
             agreed, refused, robot = self._partial(text, pending, next_step)
             if answer is cues.Polarity.NO and not cues.agrees_somewhere(text):
                 agreed = set()  # "I heard you the first time, and sorry, but no."
-            if agreed and (refused or robot or _PART.search(text)) and agreed < set(pending):
+            narrowed = (
+                refused
+                or robot
+                or _PART.search(text)
+                or not _WHOLE_ASK.search(self._tokenise(text))
+            )
+            if agreed and narrowed and agreed < set(pending):
                 if robot:  # "I'll open it, but you pour"
                     return Parse(
                         HumanAct.PROPOSE_SPLIT,
@@ -759,6 +782,9 @@ class OfflineParser:
         mentioned = False
         last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
         rest: Agent | None = None  # who takes "the rest", once the other clauses are read
+        last_agent: Agent | None = None  # who the previous clause with a doer gave steps to
+        last_given: list[int] = []
+        last_words: set[str] = set()
         for clause, agent in self._clauses(self._tokenise(clean)):
             if _THE_REST.search(clause) and agent is not None and not _NEGATIVE.search(clause):
                 rest, mentioned = agent, True
@@ -770,6 +796,16 @@ class OfflineParser:
                 last = explicit + whole or last
                 continue
             explicit, whole = self._steps(clause, next_step, pending or last)
+            words = set(clause.split())
+            if (
+                agent is Agent.HUMAN
+                and last_agent is Agent.ROBOT
+                and "@" not in clause
+                and words & {"it", "them", "em"}
+                and (not explicit or set(explicit) == set(last_given))
+                and not _ALL_VERBS & words & last_words
+            ):  # "bring the wheels, I'll put them on": the thing's next step, not the same
+                explicit = self._after(last_given, words) or explicit
             if not explicit and not whole:
                 continue
             mentioned = True
@@ -777,7 +813,9 @@ class OfflineParser:
             if agent is None:
                 continue
             if _NEGATIVE.search(clause):
+                last_agent = None
                 continue  # "don't bring the bowl", "I won't": not a commitment
+            last_agent, last_given, last_words = agent, explicit, set(clause.split())
             hard[agent].update(explicit)
             soft[agent].update(whole)
         robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
@@ -844,7 +882,7 @@ class OfflineParser:
             elif named_robot & set(pending):
                 robot |= named_robot & set(pending)
                 last = robot
-            elif mine:
+            elif mine and (named_human or len(_MENTION_WORDS.sub(" ", tokens).split()) <= 1):
                 agreed |= mine
                 last = agreed
             # steps named with no answer and nobody acting, which a following "not" may
@@ -1034,6 +1072,17 @@ class OfflineParser:
         if scores:
             chosen.append(max(scores, key=lambda s: scores[s]))
         return chosen, whole
+
+    def _after(self, steps: Sequence[int], words: set[str]) -> list[int]:
+        """The step after ``steps`` that handles the same thing, by a verb of ``words`` if
+        one names it, else the first."""
+        if not steps:
+            return []
+        primitives = [self.task.steps[s].primitive for s in steps]
+        things = {p.args[0] for p in primitives if p.args}
+        later = [t for t in self.task.steps[max(steps) + 1 :] if things & set(t.primitive.args)]
+        named = [t for t in later if words & set(_VERBS.get(t.primitive.skill, ()))]
+        return [(named or later)[0].index] if later else []
 
     @staticmethod
     def _by_verb(clause: str, remaining: Sequence[Step], pending: Sequence[int]) -> list[int]:

@@ -1,0 +1,643 @@
+# People's lines to the robot, labelled with what they mean, a fifth corpus. Written by a fifth author who saw neither the parser, nor the simulated person's phrase bank, nor the other corpora: only the task files and the paper. 16 kinds, 40 lines each; dev may guide the parser, test is held out and only measured.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: asr, task: pour_package, pending: [2], next: 2, text: "um yeah sure i'll get the packet", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: asr, task: assemble_car, pending: [3], next: 3, text: "no i can't right now", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: asr, task: pack_gift_box, pending: [1], next: 1, text: "okay folding the flap now", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: asr, task: assemble_car, pending: [5], next: 5, text: "uh no sorry", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: parent, task: pour_package, pending: [3], next: 3, text: "Sure, I'll bring the scissors over. Emma, put those down!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "Yep, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "No, sorry, I've got the baby on my lap.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Okay, I'll pour it in. Jack, sit down please.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: french, task: assemble_car, pending: [4], next: 4, text: "Yes, I put the wheels on the car.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: french, task: pack_gift_box, pending: [6], next: 6, text: "No, I cannot do the ribbon now, désolé.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: french, task: pour_package, pending: [1], next: 1, text: "Oui, I bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: french, task: pack_gift_box, pending: [8], next: 8, text: "Okay, I put the bow on top.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: japanese, task: pour_package, pending: [4], next: 4, text: "Yes, of course. I will cut the package open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: japanese, task: assemble_car, pending: [7], next: 7, text: "Certainly. I will attach the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: japanese, task: pack_gift_box, pending: [2], next: 2, text: "I am very sorry, but no. Not at this moment.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: japanese, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, I will bring the tray and the wheels. Thank you for asking.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: aussie, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, righto, I'll pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: aussie, task: pour_package, pending: [2], next: 2, text: "Nah, not right now mate.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: aussie, task: assemble_car, pending: [6], next: 6, text: "Yeah, I'll swap the bit over.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: aussie, task: pack_gift_box, pending: [7], next: 7, text: "Yep, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: manager, task: assemble_car, pending: [1], next: 1, text: "Fine. Getting the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: manager, task: pour_package, pending: [3], next: 3, text: "No.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: manager, task: pack_gift_box, pending: [5], next: 5, text: "Yes. Ribbons. On it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: manager, task: assemble_car, pending: [8], next: 8, text: "No. Not now.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: elderly, task: pour_package, pending: [1, 2], next: 1, text: "Oh, yes, dear, I can fetch the bowl and the package for you.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: elderly, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold that flap down for you, just give me a moment to get up.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: elderly, task: assemble_car, pending: [3], next: 3, text: "No, I'd better not, my hands aren't what they used to be.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: elderly, task: pour_package, pending: [5], next: 5, text: "Yes, I'll pour it. I used to make this for my grandchildren every morning, you know.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: student, task: pack_gift_box, pending: [2], next: 2, text: "yeah sure i got the tissue paper", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: student, task: assemble_car, pending: [4], next: 4, text: "nah, not doing that one", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: student, task: pour_package, pending: [2], next: 2, text: "yeah i'll grab the package", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: student, task: pack_gift_box, pending: [8], next: 8, text: "nope", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: southern, task: assemble_car, pending: [5], next: 5, text: "Sure thing, I'll go get that hex bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: southern, task: pour_package, pending: [4], next: 4, text: "Yes ma'am, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: southern, task: pack_gift_box, pending: [4], next: 4, text: "No, not right now, hon.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: southern, task: assemble_car, pending: [2], next: 2, text: "Yep, I'll fetch them wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: tired, task: pour_package, pending: [3], next: 3, text: "Yeah, okay, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: tired, task: pack_gift_box, pending: [6], next: 6, text: "No. Sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: tired, task: assemble_car, pending: [7], next: 7, text: "Okay. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: tired, task: pack_gift_box, pending: [5], next: 5, text: "Yeah. I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: asr, task: pour_package, pending: [1], next: 1, text: "no problem i'll get the bow", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: asr, task: assemble_car, pending: [2], next: 2, text: "i'd rather not um", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: asr, task: pack_gift_box, pending: [3], next: 3, text: "not at all happy to", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: asr, task: assemble_car, pending: [7], next: 7, text: "no worries i got the window", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: parent, task: pour_package, pending: [4], next: 4, text: "No bother, I'll cut it. Leo, give me back the scissors, love.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "Not a chance, I've got two kids hanging off me.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "Don't see why not. Hang on, Sophie, I'm talking to the robot.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "I'll pass on that one, sorry.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: french, task: assemble_car, pending: [1], next: 1, text: "But of course, with pleasure.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: french, task: pour_package, pending: [2], next: 2, text: "Pas du tout, it's no trouble, I take the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: french, task: pack_gift_box, pending: [5], next: 5, text: "I prefer not, if it's okay for you.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: french, task: assemble_car, pending: [8], next: 8, text: "Why not, I do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: japanese, task: pack_gift_box, pending: [4], next: 4, text: "Hmm, that would be a little difficult for me.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: japanese, task: pour_package, pending: [5], next: 5, text: "It is no trouble at all. Please leave it to me.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: japanese, task: pour_package, pending: [3], next: 3, text: "I would be glad to.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: japanese, task: pack_gift_box, pending: [7], next: 7, text: "I will consider it... perhaps another time would be better.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: aussie, task: assemble_car, pending: [3], next: 3, text: "Yeah nah, can't be stuffed, mate.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: aussie, task: pour_package, pending: [3], next: 3, text: "Nah yeah, no worries, I'll grab the shears.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: aussie, task: pour_package, pending: [2], next: 2, text: "Too easy.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: aussie, task: assemble_car, pending: [4], next: 4, text: "Not on your life, mate, those wheels are a nightmare.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: manager, task: pour_package, pending: [1, 2], next: 1, text: "Not a problem. Bowl and package, coming.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "Absolutely not.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: manager, task: assemble_car, pending: [2], next: 2, text: "Consider it done.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: manager, task: pour_package, pending: [4], next: 4, text: "Out of the question.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: elderly, task: pour_package, pending: [4], next: 4, text: "Oh, I don't mind at all, dear. I've opened more bags than you've had hot dinners.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: elderly, task: assemble_car, pending: [7], next: 7, text: "I'd sooner not, if it's all the same to you. My eyes are no good for little screws.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: elderly, task: pack_gift_box, pending: [2], next: 2, text: "Well, I wouldn't say no to being useful.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: elderly, task: pour_package, pending: [5], next: 5, text: "Oh, I think I'll give that a miss, dear.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: student, task: pour_package, pending: [5], next: 5, text: "bet", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: student, task: pack_gift_box, pending: [4], next: 4, text: "say less", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: student, task: pour_package, pending: [2], next: 2, text: "hard pass ngl", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: student, task: assemble_car, pending: [1], next: 1, text: "lowkey i'm good on that one", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: southern, task: pack_gift_box, pending: [5], next: 5, text: "I'm fixin' to go get them ribbons right now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: southern, task: pour_package, pending: [3], next: 3, text: "I reckon not, sugar.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: southern, task: assemble_car, pending: [8], next: 8, text: "Shoot, why not. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: southern, task: pack_gift_box, pending: [7], next: 7, text: "Well I'll be happy to, darlin'.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: tired, task: pour_package, pending: [1], next: 1, text: "I'd really rather not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: tired, task: assemble_car, pending: [6], next: 6, text: "Sure, whatever, no problem.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: tired, task: pack_gift_box, pending: [8], next: 8, text: "Can't say I want to. No.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: tired, task: assemble_car, pending: [2], next: 2, text: "Not a problem.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: asr, task: assemble_car, pending: [3, 4], next: 3, text: "i'm not doing the wheels but i'll get the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: asr, task: pour_package, pending: [1], next: 1, text: "i don't mind getting the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: asr, task: pack_gift_box, pending: [4], next: 4, text: "i can't um i can't do the lid not now", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: asr, task: pour_package, pending: [2], next: 2, text: "there's no reason i can't get the package sure", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "I won't touch the tissue paper, but I'll put the car in. Max, not in your mouth!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "I'm not not doing it, just give me a sec to sort the kids.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "I don't have time to cut it open, but I can grab the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "Don't worry, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: french, task: pour_package, pending: [4], next: 4, text: "I don't say no, I cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: french, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window, it is too fragile for me, but the seats yes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: french, task: pack_gift_box, pending: [5], next: 5, text: "I don't think I can go to the console now.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: french, task: assemble_car, pending: [2], next: 2, text: "It's not a problem for me, I never refuse to help.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: japanese, task: assemble_car, pending: [5, 6], next: 5, text: "I cannot find small things well, so not the bit itself, but I can change it on the drill.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: japanese, task: pack_gift_box, pending: [1], next: 1, text: "It is not that I don't want to. I simply cannot right now.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: japanese, task: pour_package, pending: [5], next: 5, text: "There is no need to worry. I will pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: japanese, task: pack_gift_box, pending: [6, 7], next: 6, text: "I don't think I can tie the ribbon nicely, but the tape I can do.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: aussie, task: pour_package, pending: [1, 2], next: 1, text: "Not the dish, but I'll grab the bag, yeah.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: aussie, task: assemble_car, pending: [4], next: 4, text: "I'm not gonna say no to that, mate.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: aussie, task: pack_gift_box, pending: [3], next: 3, text: "Can't, mate, not with my hands full.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: aussie, task: assemble_car, pending: [8], next: 8, text: "Wouldn't not do it, would I? Chuck it here.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: manager, task: pack_gift_box, pending: [4, 5], next: 4, text: "Not the ribbons. The lid, fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: manager, task: assemble_car, pending: [1, 2], next: 1, text: "I'm not fetching anything. Neither of those.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: manager, task: pour_package, pending: [3], next: 3, text: "Not now. Not later either.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: manager, task: assemble_car, pending: [6], next: 6, text: "No need to ask twice. Done in a sec.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: elderly, task: pour_package, pending: [2], next: 2, text: "Well, I don't see why I shouldn't. I'll bring the packet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: elderly, task: pack_gift_box, pending: [7], next: 7, text: "I'm not sure I can manage the tape, dear, my fingers don't work like they did.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: elderly, task: assemble_car, pending: [7], next: 7, text: "I never said I wouldn't help. I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: elderly, task: pack_gift_box, pending: [5, 6], next: 5, text: "Not the wrapping, no, but I can fetch the ribbons from the side table.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: student, task: assemble_car, pending: [3], next: 3, text: "i'm not gonna lie i don't want to, so no", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: student, task: pour_package, pending: [4, 5], next: 4, text: "i won't pour it but i don't mind cutting it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: student, task: pack_gift_box, pending: [2], next: 2, text: "can't say no to that i guess", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: student, task: assemble_car, pending: [2], next: 2, text: "i'm not getting up for the wheels", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: southern, task: pack_gift_box, pending: [1], next: 1, text: "Ain't no trouble at all, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: southern, task: pour_package, pending: [5], next: 5, text: "I don't reckon I can, my hands are all greasy.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: southern, task: assemble_car, pending: [5], next: 5, text: "Not a thing wrong with me fetchin' that bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: southern, task: pack_gift_box, pending: [8], next: 8, text: "I ain't puttin' no bow on nothin'.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: tired, task: assemble_car, pending: [4], next: 4, text: "I can't face the wheels right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: tired, task: pour_package, pending: [1, 2], next: 1, text: "Not the package. Just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: tired, task: pack_gift_box, pending: [6], next: 6, text: "Don't make me do the ribbons. Please.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: tired, task: pour_package, pending: [3], next: 3, text: "I didn't say I wouldn't. Getting them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: asr, task: pour_package, pending: [1], next: 1, text: "i'm kind of in the middle of something", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: asr, task: pour_package, pending: [4], next: 4, text: "maybe later i'm eating", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: asr, task: pack_gift_box, pending: [2], next: 2, text: "can you do that one i'm on a call", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: asr, task: assemble_car, pending: [1, 2], next: 1, text: "um ask me again in like ten minutes", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "I'd love to, but I'm changing a nappy right now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: parent, task: pour_package, pending: [2], next: 2, text: "My hands are covered in jam, could you do it?", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "After the kids are in bed, maybe. Lily, bath time!", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "I've got the little one asleep on me, I can't move.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: french, task: pour_package, pending: [3], next: 3, text: "Ah, I am busy with my email for the moment. After, maybe.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: french, task: assemble_car, pending: [7], next: 7, text: "I would like, but my back, it hurts today.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: french, task: pack_gift_box, pending: [5], next: 5, text: "You can go yourself, it is not far, the console.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: french, task: assemble_car, pending: [2], next: 2, text: "Tout à l'heure, okay? I finish my coffee first.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: japanese, task: assemble_car, pending: [6], next: 6, text: "I am terribly sorry. That may be a bit difficult for me today.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: japanese, task: pour_package, pending: [4], next: 4, text: "I would like to help, but I am afraid I must finish this report first.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: japanese, task: pack_gift_box, pending: [1], next: 1, text: "Ah... I see. Perhaps it would be better if you did it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: japanese, task: pack_gift_box, pending: [8], next: 8, text: "Thank you for asking. However, I will have to decline this time.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: aussie, task: pour_package, pending: [1], next: 1, text: "Mate, I've only just sat down.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: aussie, task: assemble_car, pending: [3], next: 3, text: "Reckon you can grab the drill yourself, champ.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: aussie, task: pour_package, pending: [3], next: 3, text: "Give us a minute, the cricket's on.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: aussie, task: assemble_car, pending: [8], next: 8, text: "I'd love to, mate, but I'm flat out with work stuff.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "That's above my pay grade.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: manager, task: pour_package, pending: [5], next: 5, text: "Do it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: manager, task: pour_package, pending: [4], next: 4, text: "I have a meeting in two minutes. Find another way.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: manager, task: pour_package, pending: [2], next: 2, text: "That's what I bought you for. Fetch it yourself.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: elderly, task: pour_package, pending: [3], next: 3, text: "Oh, my knees won't take me to the kitchen and back today, I'm afraid.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: elderly, task: assemble_car, pending: [5], next: 5, text: "I'd love to help, sweetheart, but I can't see anything that small without my glasses, and heaven knows where I put them.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: elderly, task: pack_gift_box, pending: [2], next: 2, text: "Maybe after my programme finishes, dear.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: elderly, task: pour_package, pending: [4], next: 4, text: "My arthritis is playing up something terrible.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: student, task: pour_package, pending: [3], next: 3, text: "i'm literally mid-assignment rn", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: student, task: pour_package, pending: [4], next: 4, text: "eh i'll do it later maybe", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: student, task: pour_package, pending: [2], next: 2, text: "can't, deadline at midnight", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: student, task: assemble_car, pending: [6], next: 6, text: "ngl you'd be better at that than me", act: reject, robot: [6], human: []}
+  - {split: dev, kind: refusal, speaker: southern, task: pack_gift_box, pending: [5], next: 5, text: "Bless your heart, but I just got comfortable.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: southern, task: pour_package, pending: [5], next: 5, text: "I'd surely like to, but I'm fixin' to head out the door.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: southern, task: assemble_car, pending: [2], next: 2, text: "Y'all are gonna have to get them wheels without me.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: southern, task: pack_gift_box, pending: [7], next: 7, text: "Maybe in a little bit, I'm tied up right now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: tired, task: assemble_car, pending: [7], next: 7, text: "ugh. Can't. Too tired.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: tired, task: pour_package, pending: [1, 2], next: 1, text: "Tomorrow, maybe.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: tired, task: pour_package, pending: [5], next: 5, text: "Later.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: tired, task: pour_package, pending: [2], next: 2, text: "I've been on my feet twelve hours.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: asr, task: pour_package, pending: [3], next: 3, text: "ugh fine i'll get the scissors i guess", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: asr, task: assemble_car, pending: [4], next: 4, text: "oh sure let me just drop everything for the wheels not happening", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: asr, task: pack_gift_box, pending: [2], next: 2, text: "i mean i suppose so yeah", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: asr, task: assemble_car, pending: [6], next: 6, text: "yeah right like that's gonna happen", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pour_package, pending: [1], next: 1, text: "Oh fine, I'll get the bowl. Like I don't do everything else in this house.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Sure, right after I cook dinner, do the laundry and solve world hunger.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Alright, alright, I'll get the wheels. Noah, stop whining, Mummy's coming.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "If I must.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: french, task: assemble_car, pending: [8], next: 8, text: "Bof... okay, okay, I do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: french, task: pour_package, pending: [5], next: 5, text: "Oh yes, of course, I have all the time in the world. Non, really, no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: french, task: pack_gift_box, pending: [7], next: 7, text: "Pff, d'accord. I do the tape, but it is the last.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: french, task: assemble_car, pending: [3], next: 3, text: "Mais bien sûr, and after I carry you also, no?", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: japanese, task: pour_package, pending: [2], next: 2, text: "Well... if there is no one else, I suppose I will bring it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: japanese, task: pack_gift_box, pending: [6], next: 6, text: "I see. Then... I will try to wrap the ribbons, somehow.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: japanese, task: assemble_car, pending: [5], next: 5, text: "Ah, again? Very well, I will bring the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: japanese, task: pour_package, pending: [4], next: 4, text: "Yes, yes. I will open it. Since it seems I must.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: aussie, task: assemble_car, pending: [1], next: 1, text: "Yeah, yeah, keep your hair on, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: aussie, task: pack_gift_box, pending: [8], next: 8, text: "Oh yeah, mate, I'll get right on that. Not.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: aussie, task: pour_package, pending: [3], next: 3, text: "Strewth, fine, where are the bloody scissors then.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: aussie, task: pack_gift_box, pending: [4], next: 4, text: "Sure, and I'll pay your power bill while I'm at it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: manager, task: assemble_car, pending: [7], next: 7, text: "Fine. But this is the last thing I do today.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: manager, task: pour_package, pending: [1, 2], next: 1, text: "Wonderful. Exactly what I hired a robot for. No.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: manager, task: pack_gift_box, pending: [3], next: 3, text: "Whatever. I'll do it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: manager, task: assemble_car, pending: [4], next: 4, text: "Great, so I'm doing the hard part again. Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: elderly, task: pack_gift_box, pending: [7], next: 7, text: "Oh, go on then, I'll have a go at the tape, though heaven knows it'll be crooked.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: elderly, task: pour_package, pending: [4], next: 4, text: "Oh, I suppose it'll have to be me, won't it? Pass me my reading glasses first.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: elderly, task: assemble_car, pending: [6], next: 6, text: "Oh yes, dear, and then I'll run a marathon. I can't see those tiny bits.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: elderly, task: pack_gift_box, pending: [2], next: 2, text: "Well, if nobody else will, I'll put the paper in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: student, task: pour_package, pending: [5], next: 5, text: "ugh ok fine i'll pour it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: student, task: assemble_car, pending: [2], next: 2, text: "wow ok yeah sure let me just do your whole job for you. no", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: student, task: pack_gift_box, pending: [1], next: 1, text: "i mean... i GUESS", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: student, task: assemble_car, pending: [8], next: 8, text: "yeah i'll do the seats, not like i have a life or anything", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: southern, task: pour_package, pending: [2], next: 2, text: "Well, I reckon I'll get the dang package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: southern, task: pack_gift_box, pending: [5], next: 5, text: "Oh sure, sugar, I'll just drop everything for some ribbon. Not today.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: southern, task: assemble_car, pending: [5], next: 5, text: "Lord have mercy, alright, I'll fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: southern, task: pack_gift_box, pending: [6], next: 6, text: "Fine, fine, I'll wrap the dang thing.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: tired, task: pour_package, pending: [3], next: 3, text: "ugh. fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: tired, task: assemble_car, pending: [1], next: 1, text: "*sigh* okay. tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: tired, task: pack_gift_box, pending: [3], next: 3, text: "Oh sure, I'd love nothing more. Not happening.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: tired, task: pour_package, pending: [5], next: 5, text: "Yeah yeah. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: asr, task: assemble_car, pending: [], next: 3, text: "pass me the drill", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: asr, task: pour_package, pending: [4], next: 4, text: "you do it i'm not touching that", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: asr, task: pack_gift_box, pending: [4], next: 4, text: "the lid sure", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: asr, task: assemble_car, pending: [5], next: 5, text: "me uh okay yeah i'll get the bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [], next: 1, text: "Can you bring me the bowl? I've got Oscar on my hip.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: parent, task: pack_gift_box, pending: [3], next: 3, text: "The car? Yeah, fine, Ruby's been playing with it anyway, I'll pop it in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "Why is it always me? You put the wheels on.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: parent, task: pack_gift_box, pending: [], next: 2, text: "Let me do the tissue paper, you'll only scrunch it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: french, task: pour_package, pending: [3], next: 3, text: "The scissors? Me? Okay, I bring them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: french, task: assemble_car, pending: [], next: 2, text: "Give me the wheels, please, on the table.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: french, task: pack_gift_box, pending: [8], next: 8, text: "Why me? It is you, the robot, you do it.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: french, task: assemble_car, pending: [], next: 7, text: "Leave the window, I do it myself.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: japanese, task: pack_gift_box, pending: [7], next: 7, text: "The tape, is it? Certainly.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: japanese, task: pour_package, pending: [], next: 2, text: "If it is not too much trouble, could you bring me the package?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: japanese, task: assemble_car, pending: [6], next: 6, text: "Oh, you would like me to do it? Yes, of course.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: japanese, task: pack_gift_box, pending: [1], next: 1, text: "I think perhaps you are better suited to folding, robot-san.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: aussie, task: assemble_car, pending: [1], next: 1, text: "Me, mate? Yeah, no dramas, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: aussie, task: pour_package, pending: [], next: 5, text: "Chuck it in the bowl yourself, mate, you don't need me for that.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: aussie, task: pack_gift_box, pending: [5], next: 5, text: "Go on, you grab the ribbons, you're closer.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: aussie, task: assemble_car, pending: [], next: 5, text: "Pass us the hex bit, will ya?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: manager, task: pour_package, pending: [], next: 2, text: "Package. Here. Now.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "That's your job, not mine.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: manager, task: assemble_car, pending: [], next: 8, text: "I'll do the seats. Stay out of the way.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: manager, task: pack_gift_box, pending: [], next: 1, text: "You. Fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: elderly, task: pour_package, pending: [1], next: 1, text: "Who, me? Oh, the bowl. Yes, alright, I can do that.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: elderly, task: assemble_car, pending: [2], next: 2, text: "Can't you fetch the wheels yourself, love? You've got wheels of your own, ha!", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: elderly, task: pack_gift_box, pending: [], next: 8, text: "Bring me that pretty bow, would you, dear?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: elderly, task: pour_package, pending: [], next: 4, text: "Let me cut it, dear, I've done it a thousand times.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: student, task: pack_gift_box, pending: [2], next: 2, text: "wait you want ME to do the tissue paper? ok sure", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: student, task: assemble_car, pending: [], next: 1, text: "yo grab me the parts tray", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: student, task: pour_package, pending: [3], next: 3, text: "you get the scissors, i'm comfy", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: student, task: pack_gift_box, pending: [], next: 4, text: "i got the lid, don't even try", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: southern, task: assemble_car, pending: [3], next: 3, text: "The drill? Why sure, I'll fetch it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: southern, task: pour_package, pending: [], next: 3, text: "Hand me them scissors, would ya?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: southern, task: pack_gift_box, pending: [3], next: 3, text: "Honey, you go on and put the car in yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: southern, task: assemble_car, pending: [], next: 4, text: "Y'all let me handle them wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: tired, task: pour_package, pending: [2], next: 2, text: "You get it.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: tired, task: pack_gift_box, pending: [], next: 5, text: "Just bring me the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: tired, task: assemble_car, pending: [7], next: 7, text: "The window? Fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: tired, task: pour_package, pending: [], next: 5, text: "You pour.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: partial, speaker: asr, task: pour_package, pending: [1, 2], next: 1, text: "yes but only the bow", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: asr, task: assemble_car, pending: [7, 8], next: 7, text: "i can do the seats just the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: asr, task: pack_gift_box, pending: [2, 3], next: 2, text: "uh the car yeah the tissue not really", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: asr, task: assemble_car, pending: [3, 4], next: 3, text: "okay i'll get the drill for now", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I can do the lid, the rest will have to wait. Freya, shoes on!", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the package on my way back from the kitchen, that's all I can carry with the baby.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "The tray, yes. The wheels, the kids have hidden them somewhere, I'll have to hunt for them later.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the tape, love.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: french, task: assemble_car, pending: [5, 6], next: 5, text: "The bit I go and get, yes. To change it, we see after.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: french, task: pour_package, pending: [3, 4], next: 3, text: "I take the scissors, but the cutting, not now.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: french, task: pack_gift_box, pending: [5, 6], next: 5, text: "Only the ribbons I bring, the wrapping is too much.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: french, task: assemble_car, pending: [7, 8], next: 7, text: "The window, d'accord. For the seats, later.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: japanese, task: pour_package, pending: [4, 5], next: 4, text: "I will open the package. The pouring, perhaps another time.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: japanese, task: pack_gift_box, pending: [2, 3], next: 2, text: "I can place the tissue paper. For the car, I am not so sure.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: japanese, task: assemble_car, pending: [3, 4], next: 3, text: "Attaching the wheels is a little much for me, but I can bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: japanese, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I will do the ribbons and the tape. The bow, I am afraid, I must leave.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: partial, speaker: aussie, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the wheels, but the tray's a bit of a hike, mate.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: aussie, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes, packet no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: aussie, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid's fine. Ribbons, not so much.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: aussie, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and that's it for me, champ.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: manager, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow only.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: manager, task: pour_package, pending: [2, 3], next: 2, text: "Package, yes. Not the scissors.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: manager, task: assemble_car, pending: [5, 6], next: 5, text: "Swap the bit, fine. Finding it is not my problem.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: manager, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and paper. Nothing else.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: elderly, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I can fetch the scissors alright, but cutting it open, I don't know, my grip's not what it was.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: elderly, task: assemble_car, pending: [7, 8], next: 7, text: "The seats I can manage, I think, dear. That window looks fiddly.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: elderly, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch the ribbons for you, but I'd make a proper hash of wrapping them.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: elderly, task: pour_package, pending: [1, 2, 3], next: 1, text: "The bowl and the bag, yes. What was the third thing? Never mind, just those two.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: student, task: assemble_car, pending: [1, 2], next: 1, text: "just the tray tbh", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: student, task: pack_gift_box, pending: [2, 3], next: 2, text: "i'll do the car but not the tissue paper, that stuff's annoying", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: student, task: pour_package, pending: [4, 5], next: 4, text: "ngl i'll cut it but i'm not pouring", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: student, task: assemble_car, pending: [3, 4], next: 3, text: "i'll do the wheels part, not the drill fetching", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: southern, task: pour_package, pending: [1, 2], next: 1, text: "I'll fetch that bowl, but the package is gonna have to wait.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: southern, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and grab them ribbons, but I ain't wrappin' 'em.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: southern, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get that hex bit, sure. Switchin' it is another story.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: southern, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow I can do, darlin'.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: tired, task: pour_package, pending: [2, 3], next: 2, text: "Just the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: tired, task: assemble_car, pending: [7, 8], next: 7, text: "Window. That's all I've got in me.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: tired, task: pack_gift_box, pending: [2, 3], next: 2, text: "Only the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: tired, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it. That's it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: split, speaker: asr, task: pour_package, pending: [], next: 3, text: "if you bring the scissors i'll cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: asr, task: assemble_car, pending: [3], next: 3, text: "you get the drill and i'll do the wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: asr, task: pack_gift_box, pending: [2, 3], next: 2, text: "i'll do the tissue paper you put the car in", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: asr, task: pour_package, pending: [1, 2], next: 1, text: "you get the bowl i'll get the package", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [], next: 1, text: "You grab the tray and the wheels, I'll put them on once the twins are asleep.", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: dev, kind: split, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping if you fetch the ribbons. Zoe, leave the cat alone.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: parent, task: pour_package, pending: [], next: 1, text: "If you get the bowl, I'll grab the package and the scissors.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "You find the hex bit, you're better at searching than my kids, and I'll swap it on.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: french, task: pour_package, pending: [], next: 4, text: "I cut the package and you, you pour it in the bowl.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: french, task: assemble_car, pending: [], next: 5, text: "You bring the bit, I change it, d'accord?", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: french, task: pack_gift_box, pending: [], next: 5, text: "You take the ribbons from the console and I do the knot.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: french, task: assemble_car, pending: [1, 2], next: 1, text: "I take the tray, you take the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: japanese, task: pack_gift_box, pending: [2, 3], next: 2, text: "Perhaps I could arrange the tissue paper, and you could place the car afterwards?", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: japanese, task: pour_package, pending: [], next: 1, text: "If you would be kind enough to bring the bowl and the package, I will go for the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: japanese, task: assemble_car, pending: [3, 4], next: 3, text: "Would it be alright if you brought the drill? Then I shall attach the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: japanese, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will cut the tape, and then, if you don't mind, you might place the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: aussie, task: pour_package, pending: [], next: 2, text: "Tell you what, you grab the packet, I'll sort the scissors.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: aussie, task: assemble_car, pending: [7, 8], next: 7, text: "I'll whack the window on if you do the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: aussie, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll chuck the paper and the car in.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: aussie, task: pour_package, pending: [3, 4], next: 3, text: "Fetch the shears, mate, and I'll open it up.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: manager, task: assemble_car, pending: [], next: 1, text: "You get the tray. I get the wheels. Go.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: manager, task: pack_gift_box, pending: [5, 6], next: 5, text: "You fetch the ribbons. I wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: manager, task: pour_package, pending: [4, 5], next: 4, text: "I cut. You pour. Move.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: manager, task: pack_gift_box, pending: [], next: 7, text: "I tape, you put the bow on. Quickly.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: elderly, task: pour_package, pending: [], next: 1, text: "How about you bring me the bowl and the package, dear, and I'll do the pouring once it's open.", act: propose_split, robot: [1, 2], human: [5]}
+  - {split: dev, kind: split, speaker: elderly, task: assemble_car, pending: [5, 6], next: 5, text: "If you could find that little hex bit for me, I'll put it in the drill. I know how to do that, my late husband showed me.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: elderly, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the little car in, dear, and I'll lay the tissue paper first.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: elderly, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll pop the lid on, and you fetch the ribbons, and then we'll see about the wrapping.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: student, task: assemble_car, pending: [7, 8], next: 7, text: "i'll do the seats if you do the window lol", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: student, task: pour_package, pending: [], next: 1, text: "lowkey you get the bowl and i'll do the rest", act: propose_split, robot: [1], human: [2, 3, 4, 5]}
+  - {split: test, kind: split, speaker: student, task: pack_gift_box, pending: [], next: 7, text: "i'll cut the tape, you do the rest", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: student, task: pour_package, pending: [3, 4], next: 3, text: "if u bring the scissors i'll cut it ig", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: southern, task: pack_gift_box, pending: [], next: 1, text: "Tell ya what, I'll fold the flap and y'all put the paper in.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: southern, task: assemble_car, pending: [], next: 1, text: "You fetch the tray and the wheels, and I'll go get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: southern, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, and you can pour it in the bowl, sugar.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: southern, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put that tissue paper in and I'll set the car on top.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: tired, task: pour_package, pending: [], next: 2, text: "You get the package, I'll do the rest.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: tired, task: assemble_car, pending: [], next: 2, text: "Bring the wheels. I'll put them on.", act: propose_split, robot: [2], human: [4]}
+  - {split: dev, kind: split, speaker: tired, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid. You get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: tired, task: assemble_car, pending: [5, 6], next: 5, text: "You find it, I'll put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: compound, speaker: asr, task: pour_package, pending: [1], next: 1, text: "yeah i'll get the bowl and um can you turn the tv down after", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: asr, task: assemble_car, pending: [4], next: 4, text: "no i'm busy how many steps are left anyway", act: reject, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: asr, task: pack_gift_box, pending: [], next: 3, text: "the paper's in already so i'll put the car in now and then you can do the bow later", act: propose_split, robot: [8], human: [3]}
+  - {split: dev, kind: compound, speaker: asr, task: assemble_car, pending: [], next: 7, text: "okay wheels are done the bit is on now i'll do the window", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Yes, I'll bring the package. Then can you tell me what's next? Ella, juice, not milk!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "I'd love to, but the baby's up. Maybe after her nap, and can you remind me then?", act: reject, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "Sure, I'll get the tray, it's right by the kids' books anyway. Don't start the drill while they're near, okay?", act: accept, robot: [], human: [1]}
+  - {split: test, kind: compound, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap now while they're quiet, and then you can carry on with the paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: compound, speaker: french, task: assemble_car, pending: [3], next: 3, text: "Okay, I bring the drill, but after, you explain me how it works, because I never used this one.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: french, task: pour_package, pending: [4], next: 4, text: "No, I don't cut it, I have a cut on my finger already. You understand? It is not possible.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: compound, speaker: french, task: pack_gift_box, pending: [7], next: 7, text: "Yes, the tape I do it. And the scissors, they are where? Ah, I see them.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: compound, speaker: french, task: pour_package, pending: [], next: 5, text: "The package is open now. I pour it myself, it is faster.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: compound, speaker: japanese, task: pack_gift_box, pending: [2], next: 2, text: "Yes, I will put the tissue paper in. Also, thank you very much for your hard work so far.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, speaker: japanese, task: assemble_car, pending: [6], next: 6, text: "I understand. I will change the bit. Please tell me if I am doing it wrong.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: compound, speaker: japanese, task: pour_package, pending: [3], next: 3, text: "I am sorry, I am on a video call with my office. I will help after. Thank you for understanding.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: compound, speaker: japanese, task: assemble_car, pending: [], next: 5, text: "The wheels are attached now. Next, shall I bring the hex bit? I will go.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: compound, speaker: aussie, task: pour_package, pending: [5], next: 5, text: "Yeah, I'll pour it, mate. Good job on the bowl, by the way, didn't spill a thing.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: compound, speaker: aussie, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, nah. I'm not doing the lid. You've had a good crack at it though, fair play.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: aussie, task: assemble_car, pending: [2], next: 2, text: "Righto, wheels coming. Where'd you put the drill, though? It's not on the shelf.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, speaker: aussie, task: pack_gift_box, pending: [], next: 8, text: "Tape's on. I'll stick the bow on too and we're done, how good is that.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: compound, speaker: manager, task: assemble_car, pending: [7], next: 7, text: "Fine. Window. Then we're done talking about it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: compound, speaker: manager, task: pour_package, pending: [1], next: 1, text: "No. Get it yourself. And be quick.", act: reject, robot: [1], human: []}
+  - {split: test, kind: compound, speaker: manager, task: pack_gift_box, pending: [5], next: 5, text: "Yes, I'll get the ribbons. Next time, ask before I sit down.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: compound, speaker: manager, task: assemble_car, pending: [8], next: 8, text: "Seats, fine. How long until this thing is finished?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: compound, speaker: elderly, task: pour_package, pending: [2], next: 2, text: "Oh, the package? Yes, yes, I'll bring it over. You know, I had a dog who used to steal packages like that off the counter.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: compound, speaker: elderly, task: pack_gift_box, pending: [3], next: 3, text: "Pardon? Oh, the car in the box. Yes, I can do that. Is it for my grandson? He loves cars.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: elderly, task: assemble_car, pending: [5], next: 5, text: "I'm afraid I can't, dear, I've got my feet up. What's a hex bit anyhow?", act: reject, robot: [], human: [5]}
+  - {split: test, kind: compound, speaker: elderly, task: pour_package, pending: [], next: 3, text: "I'll go and get the scissors from the kitchen, and while I'm up I'll put the kettle on.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: student, task: assemble_car, pending: [4], next: 4, text: "ok i'll do the wheels but after that i gotta finish my essay so you're on your own", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: student, task: pack_gift_box, pending: [8], next: 8, text: "nah not the bow, but you did the ribbons really clean ngl", act: reject, robot: [], human: [8]}
+  - {split: test, kind: compound, speaker: student, task: pour_package, pending: [], next: 1, text: "yo i'll grab the bowl, also are you recording this", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: student, task: pack_gift_box, pending: [1], next: 1, text: "sure i'll fold it, it's like two seconds. what's after that", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: southern, task: pour_package, pending: [3], next: 3, text: "Well sure, I'll fetch them scissors. And then y'all can tell me what's next.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: southern, task: assemble_car, pending: [], next: 3, text: "The wheels are on the table now. I'll fetch the drill while I'm up.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: compound, speaker: southern, task: pack_gift_box, pending: [6], next: 6, text: "No, darlin', I gotta start supper. You tell me when the ribbons are ready and I'll come back.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: compound, speaker: southern, task: assemble_car, pending: [1], next: 1, text: "Yes ma'am, I'll get the tray. Lord, this shelf is dusty.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: compound, speaker: tired, task: pack_gift_box, pending: [7], next: 7, text: "Fine, I'll do the tape. Then I'm going to bed.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: compound, speaker: tired, task: pour_package, pending: [4], next: 4, text: "No. My hand's sore. Ask me tomorrow.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: compound, speaker: tired, task: assemble_car, pending: [6], next: 6, text: "ugh. okay. I'll switch it. Then leave me alone for a bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: compound, speaker: tired, task: pack_gift_box, pending: [], next: 3, text: "Paper's in. I'll put the car in too.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: multi, speaker: asr, task: assemble_car, pending: [], next: 7, text: "i'll do the seats and the window", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: asr, task: pour_package, pending: [], next: 1, text: "can you bring the bowl and the package", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: multi, speaker: asr, task: pack_gift_box, pending: [4, 5], next: 4, text: "yeah lid and ribbons sure", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: asr, task: assemble_car, pending: [1, 2], next: 1, text: "no not the tray or the wheels sorry", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: parent, task: pack_gift_box, pending: [], next: 2, text: "I'll do the tissue paper and the car, they want to help. Gently, Isla, gently!", act: volunteer, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "Yep, bowl and bag, I'm heading to the kitchen anyway.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: parent, task: assemble_car, pending: [], next: 5, text: "Could you get the hex bit and then I'll swap it and do the window and seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: multi, speaker: parent, task: pour_package, pending: [], next: 3, text: "Can you grab the scissors and then pour it after I've cut it?", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: multi, speaker: french, task: pour_package, pending: [3, 4], next: 3, text: "Yes, I bring the scissors and I open the package.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: french, task: pack_gift_box, pending: [], next: 7, text: "I do the tape and I put the bow, it is fine.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: french, task: assemble_car, pending: [], next: 1, text: "Please, you bring the tray, the wheels and the drill.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: french, task: pack_gift_box, pending: [2, 3], next: 2, text: "No, the paper and the car, I cannot, I have the hands dirty.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: multi, speaker: japanese, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, I will attach both the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: japanese, task: pack_gift_box, pending: [], next: 4, text: "If it is alright, I would like to put on the lid and fetch the ribbons.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: japanese, task: pour_package, pending: [], next: 1, text: "Could you please bring the bowl, the package, and the scissors?", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: multi, speaker: japanese, task: assemble_car, pending: [5, 6], next: 5, text: "Fetching the bit and changing it... I am sorry, both would be difficult for me.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: multi, speaker: aussie, task: pour_package, pending: [], next: 3, text: "I'll grab the shears, cut the bag and tip it in the bowl, easy.", act: volunteer, robot: [], human: [3, 4, 5]}
+  - {split: test, kind: multi, speaker: aussie, task: assemble_car, pending: [3, 4], next: 3, text: "Yeah, drill and wheels, leave it with me.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: aussie, task: pack_gift_box, pending: [], next: 5, text: "Can you grab the ribbons and then stick the bow on at the end?", act: request_robot, robot: [5, 8], human: []}
+  - {split: test, kind: multi, speaker: aussie, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Yeah, flap, paper, car, no dramas.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: multi, speaker: manager, task: assemble_car, pending: [], next: 1, text: "Tray and wheels. Bring them. Now.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: multi, speaker: manager, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it and pour it. Stand back.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: manager, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'm not wrapping or taping anything.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: multi, speaker: manager, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, the bit and the window. You handle the fetching.", act: propose_split, robot: [5], human: [4, 6, 7]}
+  - {split: dev, kind: multi, speaker: elderly, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid, the ribbons and the wrapping? Oh my, that's a lot, but alright, I'll do all three.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: multi, speaker: elderly, task: pour_package, pending: [], next: 2, text: "Would you fetch the packet and the scissors for me, dear? The kitchen's such a long way.", act: request_robot, robot: [2, 3], human: []}
+  - {split: dev, kind: multi, speaker: elderly, task: assemble_car, pending: [], next: 6, text: "I can switch the bit and pop the window on, I used to build model aeroplanes.", act: volunteer, robot: [], human: [6, 7]}
+  - {split: dev, kind: multi, speaker: elderly, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh, I'll do the tape and the bow, dear, I like the pretty bits.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: multi, speaker: student, task: pour_package, pending: [1, 2], next: 1, text: "ya i'll get the bowl and the package", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: student, task: assemble_car, pending: [], next: 2, text: "can u grab the wheels and the drill", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: multi, speaker: student, task: pack_gift_box, pending: [], next: 1, text: "i'll fold the flap and put the tissue paper in", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: multi, speaker: student, task: assemble_car, pending: [7, 8], next: 7, text: "window and seats? nah, both of those are a no", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: southern, task: pack_gift_box, pending: [], next: 2, text: "I'll put the paper and that little car in the box for ya.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: southern, task: pour_package, pending: [2, 3], next: 2, text: "Sure, I'll fetch the package and them scissors.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: multi, speaker: southern, task: assemble_car, pending: [], next: 1, text: "Would y'all bring me the tray, the wheels and the drill?", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: multi, speaker: southern, task: pour_package, pending: [], next: 4, text: "I'll cut that package open and pour it in the bowl.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: test, kind: multi, speaker: tired, task: assemble_car, pending: [3, 4], next: 3, text: "Drill and wheels. Fine.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: multi, speaker: tired, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not the tape, not the bow.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: multi, speaker: tired, task: pour_package, pending: [], next: 1, text: "Bring the bowl and the package.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: multi, speaker: tired, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid and go get the ribbons.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: test, kind: correction, speaker: asr, task: pour_package, pending: [1], next: 1, text: "i'll get it no wait i can't", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: asr, task: assemble_car, pending: [], next: 3, text: "bring me the drill sorry the bit the hex bit", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: asr, task: pack_gift_box, pending: [7], next: 7, text: "no um actually yeah fine i'll do the tape", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: asr, task: pour_package, pending: [], next: 2, text: "can you get the bowl i mean the package the bowl's here", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Yeah, I'll grab the wh... oh no, Lucas has just spilled his drink. Sorry, I can't.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: parent, task: pack_gift_box, pending: [], next: 2, text: "I'll put the car in, no, hang on, the paper goes first, doesn't it. I'll do the paper.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Sorry, not now... actually, you know what, they're quiet, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both, no, just the window, I have to do the school run.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: french, task: pour_package, pending: [3], next: 3, text: "I bring the bowl... non, pardon, the scissors, yes, I bring them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: french, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I do the lid. Ah non, attends, I cannot, my hands are full of glue.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: french, task: assemble_car, pending: [], next: 7, text: "You can do the seats? Ah no, you cannot. Then I do the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: french, task: pour_package, pending: [1, 2], next: 1, text: "I take both. No, only the package, the bowl is too far.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: japanese, task: assemble_car, pending: [5], next: 5, text: "I am afraid I... no, excuse me, I think I can. I will bring it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: japanese, task: pack_gift_box, pending: [2, 3], next: 2, text: "I will place the car. Ah, sorry, I mean the tissue paper. Only the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: japanese, task: pour_package, pending: [4], next: 4, text: "Certainly, I will... oh, I am sorry, I see my hands are wet. I must decline.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: japanese, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the bow? Ah, no, excuse me, the ribbons, please.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: aussie, task: assemble_car, pending: [4], next: 4, text: "Nah, can't be... ah, stuff it, yeah, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: aussie, task: pour_package, pending: [2], next: 2, text: "Yeah, I'll grab the bowl, er, the packet, I mean.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: aussie, task: pack_gift_box, pending: [8], next: 8, text: "Yep, on it. Oh hang on, my phone's going, I'll have to leave that one, sorry mate.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: aussie, task: assemble_car, pending: [], next: 1, text: "You grab the wheels, or actually, no, the tray, mate.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "Yes. No. I don't have time. No.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: manager, task: pour_package, pending: [], next: 3, text: "Get the bowl. Scratch that, get the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: manager, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels. Correction, the drill too.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: manager, task: pack_gift_box, pending: [1], next: 1, text: "No. Fine, actually. I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: elderly, task: pour_package, pending: [2], next: 2, text: "The bowl? Oh, the package, you said. Yes, I can bring that, dear.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: elderly, task: assemble_car, pending: [6], next: 6, text: "Yes, I'll put the wheels, oh, no, you said the bit, didn't you. Well, no, I can't see to do that, dear.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: elderly, task: pack_gift_box, pending: [3], next: 3, text: "I'm not sure I... oh, it's only the little car. Of course I can do that.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: elderly, task: pour_package, pending: [], next: 4, text: "Could you cut it... oh, you can't with those hands, can you. I'll cut it myself, then.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: student, task: pack_gift_box, pending: [5], next: 5, text: "yeah ok wait no i'm in a call, can't", act: reject, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: student, task: assemble_car, pending: [], next: 5, text: "grab me the drill, nvm the drill's here, the bit i mean", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: student, task: pour_package, pending: [5], next: 5, text: "nah... ok fine actually i'll do it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: student, task: pack_gift_box, pending: [7, 8], next: 7, text: "i'll do the bow, no wait, the tape, you can do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, speaker: southern, task: assemble_car, pending: [1], next: 1, text: "Sure, I'll get that tray, oh shoot, I just remembered I got the oven on. Can't right now, hon.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: southern, task: pour_package, pending: [3], next: 3, text: "No, well, hold on, I reckon I can fetch them scissors after all.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: southern, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the ribbons, no, I mean the lid. Just the lid, sugar.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: southern, task: assemble_car, pending: [], next: 8, text: "I'll put the window on, no, that's done already, the seats I mean.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: tired, task: pack_gift_box, pending: [2], next: 2, text: "Fine. No. Wait. Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: tired, task: pour_package, pending: [1], next: 1, text: "Okay, I'll... no. Can't.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: tired, task: assemble_car, pending: [7], next: 7, text: "No... ugh, okay. Window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: tired, task: pack_gift_box, pending: [], next: 6, text: "Wrap it, or, no, you can't. I'll wrap it.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: question, speaker: asr, task: pour_package, pending: [], next: 3, text: "where are the scissors", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: asr, task: assemble_car, pending: [], next: 5, text: "um what's next", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: asr, task: pack_gift_box, pending: [5], next: 5, text: "where's the ribbon is it on the console", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: asr, task: assemble_car, pending: [4], next: 4, text: "how long is the drilling gonna take", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself? Hold on, Ben, I'm listening to the robot.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "How many steps are left? I need to pick the kids up at three.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 3, text: "Is the drill safe to leave on the table with a toddler around?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "Which paper, the tissue or the wrapping paper the kids drew on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: french, task: assemble_car, pending: [5], next: 5, text: "Where is it, the hex bit? I don't see.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: french, task: pour_package, pending: [], next: 5, text: "We pour all the package or only one half?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: french, task: pack_gift_box, pending: [7], next: 7, text: "How much tape you need? A long piece?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: french, task: assemble_car, pending: [], next: 2, text: "What is the next step after the wheels, please?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: japanese, task: pour_package, pending: [1], next: 1, text: "Excuse me, which bowl would you like me to use?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: japanese, task: pack_gift_box, pending: [], next: 4, text: "May I ask, are you able to put on the lid yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: japanese, task: assemble_car, pending: [6], next: 6, text: "I am sorry, how does one change the bit on this drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: japanese, task: pour_package, pending: [], next: 3, text: "Is there anything I should be doing at the moment?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: aussie, task: assemble_car, pending: [], next: 3, text: "Can you even hold a drill with them claws, mate?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: aussie, task: pack_gift_box, pending: [8], next: 8, text: "Where d'ya want the bow, dead centre?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: aussie, task: pour_package, pending: [2], next: 2, text: "Which packet, the chips or the cereal?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: aussie, task: assemble_car, pending: [], next: 7, text: "How many more steps we got, mate?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: manager, task: pack_gift_box, pending: [], next: 6, text: "Status?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: manager, task: pour_package, pending: [], next: 5, text: "How long until it's done?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: manager, task: assemble_car, pending: [1], next: 1, text: "Why do you need me for that?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: manager, task: pack_gift_box, pending: [3], next: 3, text: "Which car? There are two on the table.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: elderly, task: pour_package, pending: [3], next: 3, text: "The scissors? Where would those be, dear, in the drawer by the sink?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: elderly, task: assemble_car, pending: [], next: 5, text: "What's the difference between a hex bit and the other kind? My husband always did these things.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: elderly, task: pack_gift_box, pending: [6], next: 6, text: "Sorry, what did you say? Something about ribbons?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: elderly, task: pack_gift_box, pending: [], next: 1, text: "Does the tissue paper go in before the car, dear, or after?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: student, task: assemble_car, pending: [], next: 8, text: "wait can you actually do the seats or nah", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: student, task: pour_package, pending: [5], next: 5, text: "do i pour the whole thing", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: student, task: pack_gift_box, pending: [], next: 2, text: "how long does this whole thing take", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: student, task: assemble_car, pending: [2], next: 2, text: "where are the wheels even", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: southern, task: pour_package, pending: [], next: 4, text: "Is that package open yet, or are y'all still waitin' on me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: southern, task: pack_gift_box, pending: [4], next: 4, text: "Which way's the lid go on, sugar?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: southern, task: assemble_car, pending: [7], next: 7, text: "Do I use the same bit for the window, or do I gotta switch it back?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: southern, task: pour_package, pending: [], next: 1, text: "What all do we need from the kitchen?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pack_gift_box, pending: [], next: 7, text: "What's left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: assemble_car, pending: [3], next: 3, text: "Where's the drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pour_package, pending: [], next: 2, text: "Are we nearly done?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pack_gift_box, pending: [1], next: 1, text: "Which flap?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: asr, task: pour_package, pending: [1], next: 1, text: "the bowl's already on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: asr, task: assemble_car, pending: [], next: 5, text: "done with the wheels", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: asr, task: pack_gift_box, pending: [], next: 7, text: "okay the ribbon's tied", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: asr, task: assemble_car, pending: [3], next: 3, text: "the drill battery is dead", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 3, text: "Package is on the table. The kids helped carry it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 3, text: "Right, tissue paper's in, and someone's already drawn on it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: assemble_car, pending: [], next: 2, text: "The tray's on the table, but my son took one of the seats out to play with.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "We're out of tape. The kids used it all on their drawings.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: french, task: pour_package, pending: [4], next: 4, text: "The scissors, they are very blunt, they don't cut well.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: french, task: assemble_car, pending: [], next: 7, text: "Voilà, the bit is changed.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: french, task: pack_gift_box, pending: [], next: 2, text: "I have folded the flap, it is finished.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: french, task: pour_package, pending: [], next: 1, text: "The bowl is a bit dirty, there is something inside.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: japanese, task: assemble_car, pending: [], next: 3, text: "I have placed the wheels on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: japanese, task: pack_gift_box, pending: [4], next: 4, text: "Excuse me, the lid seems to be a little bent.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: japanese, task: pour_package, pending: [], next: 5, text: "I have opened the package. It is ready now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: japanese, task: assemble_car, pending: [7], next: 7, text: "The window appears to have a small crack, I am afraid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: aussie, task: pack_gift_box, pending: [], next: 8, text: "Tape's on, mate.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: aussie, task: pour_package, pending: [2], next: 2, text: "The packet's already open, someone's had a go at it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: aussie, task: assemble_car, pending: [], next: 8, text: "Window's on. Bit wonky, but she'll be right.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: aussie, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons aren't on the console, mate, they're in the bin.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: manager, task: pour_package, pending: [], next: 4, text: "Scissors are on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: manager, task: assemble_car, pending: [1], next: 1, text: "Already did it. Tray's there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: manager, task: pack_gift_box, pending: [], next: 4, text: "Car's in the box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: manager, task: assemble_car, pending: [5], next: 5, text: "The bit is already in the drill.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: elderly, task: pour_package, pending: [3], next: 3, text: "I don't think there are any scissors in that kitchen, dear, I looked this morning.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: elderly, task: pack_gift_box, pending: [], next: 5, text: "There, the lid's on. It took me a while, but it's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: elderly, task: assemble_car, pending: [], next: 4, text: "I've put the drill on the table for you. Goodness, it's heavy.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: elderly, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper's all crumpled, dear, it's been in the drawer for years.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: student, task: assemble_car, pending: [], next: 6, text: "hex bit's on the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: pour_package, pending: [], next: 2, text: "bowl's there", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: student, task: pack_gift_box, pending: [8], next: 8, text: "the bow's kinda squished ngl", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: assemble_car, pending: [4], next: 4, text: "one of the wheels is missing a cap", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southern, task: pack_gift_box, pending: [], next: 6, text: "Them ribbons are on the table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southern, task: pour_package, pending: [5], next: 5, text: "That bowl's got a crack in it, sugar, it might leak.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: southern, task: assemble_car, pending: [], next: 8, text: "All done with that window.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southern, task: pour_package, pending: [], next: 2, text: "I already set the bowl out on the coffee table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: pack_gift_box, pending: [], next: 2, text: "Flap's done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: assemble_car, pending: [8], next: 8, text: "Seats are already on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: tired, task: pour_package, pending: [], next: 5, text: "It's open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: pack_gift_box, pending: [1], next: 1, text: "Box is already folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: asr, task: pour_package, pending: [3], next: 3, text: "yeah ill get the sizzers", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: asr, task: assemble_car, pending: [], next: 2, text: "gimme the wheels", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: asr, task: pack_gift_box, pending: [8], next: 8, text: "nah gonna skip that", act: reject, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: asr, task: assemble_car, pending: [7], next: 7, text: "k ill do the windo", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: parent, task: pour_package, pending: [1], next: 1, text: "ya ill grab the bowl 👍", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "lid's on, kids r fine, dont ask lol", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "cant rn, baby crying", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "ok doin the tissue", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: french, task: assemble_car, pending: [3], next: 3, text: "ok i bring drill 👌", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: french, task: pour_package, pending: [], next: 5, text: "u pour pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: french, task: pack_gift_box, pending: [6], next: 6, text: "non sry cant do ribon", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: french, task: assemble_car, pending: [], next: 8, text: "i do seats now, its ok", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: japanese, task: pack_gift_box, pending: [4], next: 4, text: "yes i will do lid 🙇", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: japanese, task: pour_package, pending: [2], next: 2, text: "sorry... maybe later pls 🙏", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: japanese, task: assemble_car, pending: [6], next: 6, text: "ok! i change bit ^^", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: japanese, task: pack_gift_box, pending: [], next: 7, text: "thank u robot-san, so kind 😊", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: aussie, task: pour_package, pending: [4], next: 4, text: "yeh nah cbf cuttin it", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: aussie, task: assemble_car, pending: [1], next: 1, text: "yep grabbin the tray", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: aussie, task: pack_gift_box, pending: [5], next: 5, text: "ribbons? ez, on it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: aussie, task: pour_package, pending: [], next: 3, text: "chuck us the sheers", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: manager, task: assemble_car, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: manager, task: pack_gift_box, pending: [], next: 1, text: "fold flap. asap", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: manager, task: pour_package, pending: [3], next: 3, text: "no. u do it", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: manager, task: assemble_car, pending: [], next: 5, text: "wheres the bit", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: elderly, task: pack_gift_box, pending: [3], next: 3, text: "yes dear i wil put the car in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: elderly, task: pour_package, pending: [5], next: 5, text: "ok i pour it now ☺", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: elderly, task: assemble_car, pending: [2], next: 2, text: "oh i cant dear my hip", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: elderly, task: pack_gift_box, pending: [], next: 7, text: "all done the ribons are on.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: student, task: assemble_car, pending: [8], next: 8, text: "ya ya seats ok", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: student, task: pour_package, pending: [1, 2], next: 1, text: "ill do both np", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: student, task: pack_gift_box, pending: [7], next: 7, text: "tape?? ugh fine 🙄", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: student, task: assemble_car, pending: [], next: 5, text: "wheels r on 💯", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: southern, task: pour_package, pending: [2], next: 2, text: "yall i got the pakage", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: southern, task: pack_gift_box, pending: [1], next: 1, text: "sure thang hun", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: southern, task: assemble_car, pending: [7], next: 7, text: "nah not fixin to do that window", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: southern, task: pour_package, pending: [], next: 3, text: "wheres them scissors at", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: tired, task: pack_gift_box, pending: [6], next: 6, text: "no. 😩", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: tired, task: assemble_car, pending: [5], next: 5, text: "fine w/e", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: tired, task: pour_package, pending: [], next: 2, text: "bowls there", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: tired, task: pack_gift_box, pending: [], next: 8, text: "u do bow", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: context, speaker: asr, task: pour_package, pending: [1, 2], next: 1, text: "both", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, speaker: asr, task: assemble_car, pending: [7, 8], next: 7, text: "the second one yeah", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: asr, task: pack_gift_box, pending: [4, 5], next: 4, text: "uh just the first one", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: asr, task: assemble_car, pending: [3], next: 3, text: "that one's fine", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "The first one, yes. Finn, give Mummy the car back so I can... never mind, just the first.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: context, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "Neither, sorry, I'm stuck with these two.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: context, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do the second part, you do the first.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: context, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Both of those, yes, while they're watching cartoons.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, speaker: french, task: assemble_car, pending: [1, 2], next: 1, text: "The first, I take it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: french, task: pour_package, pending: [3, 4], next: 3, text: "The two, no problem.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: context, speaker: french, task: pack_gift_box, pending: [5, 6], next: 5, text: "Only the last one, the first is for you.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: context, speaker: french, task: assemble_car, pending: [8], next: 8, text: "This one, yes, I do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: context, speaker: japanese, task: pour_package, pending: [4, 5], next: 4, text: "The latter would be difficult, but the former I can do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: context, speaker: japanese, task: pack_gift_box, pending: [1], next: 1, text: "That, I can do. Certainly.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: japanese, task: assemble_car, pending: [3, 4], next: 3, text: "I can do both of those.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: context, speaker: japanese, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The first two, if that is acceptable.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: context, speaker: aussie, task: assemble_car, pending: [5, 6], next: 5, text: "Second one's all yours, mate, I'll do the first.", act: propose_split, robot: [6], human: [5]}
+  - {split: dev, kind: context, speaker: aussie, task: pour_package, pending: [2, 3], next: 2, text: "Yeah, both, easy.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: context, speaker: aussie, task: pack_gift_box, pending: [6], next: 6, text: "That? Nah.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: context, speaker: aussie, task: assemble_car, pending: [7, 8], next: 7, text: "Just the one, the first one.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: context, speaker: manager, task: pour_package, pending: [1, 2], next: 1, text: "The second. Not the first.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: context, speaker: manager, task: pack_gift_box, pending: [7, 8], next: 7, text: "Both. Fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: context, speaker: manager, task: assemble_car, pending: [2], next: 2, text: "That one you can do.", act: reject, robot: [2], human: []}
+  - {split: test, kind: context, speaker: manager, task: pack_gift_box, pending: [2, 3], next: 2, text: "Neither.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: context, speaker: elderly, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, the first thing you said, dear, I'll do that one. What was the second?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: context, speaker: elderly, task: pack_gift_box, pending: [5, 6], next: 5, text: "Both of them? Well, I suppose I can manage both.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: context, speaker: elderly, task: pour_package, pending: [4, 5], next: 4, text: "The last one, dear, the pouring. The other one's too fiddly for me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: context, speaker: elderly, task: pack_gift_box, pending: [3], next: 3, text: "That one? Oh yes, that's easy enough.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: context, speaker: student, task: pour_package, pending: [3, 4], next: 3, text: "the first one ig", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: context, speaker: student, task: assemble_car, pending: [3, 4], next: 3, text: "both are fine", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: context, speaker: student, task: pack_gift_box, pending: [7, 8], next: 7, text: "not the first one, the other one", act: accept, robot: [], human: [8]}
+  - {split: test, kind: context, speaker: student, task: assemble_car, pending: [5], next: 5, text: "that's a you thing", act: reject, robot: [5], human: []}
+  - {split: dev, kind: context, speaker: southern, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the both of 'em.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: context, speaker: southern, task: pack_gift_box, pending: [2, 3], next: 2, text: "The second'n, darlin'. The first'n's yours.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: context, speaker: southern, task: assemble_car, pending: [7, 8], next: 7, text: "Them two? Sure.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: context, speaker: southern, task: pour_package, pending: [5], next: 5, text: "That there? I reckon so.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: tired, task: pack_gift_box, pending: [4, 5], next: 4, text: "The second.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: context, speaker: tired, task: assemble_car, pending: [1, 2], next: 1, text: "First one.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: context, speaker: tired, task: pour_package, pending: [2, 3], next: 2, text: "Neither. Sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: context, speaker: tired, task: pack_gift_box, pending: [8], next: 8, text: "That one, fine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: offtopic, speaker: asr, task: pour_package, pending: [], next: 2, text: "thanks robot good job", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: asr, task: assemble_car, pending: [3], next: 3, text: "hey siri set a timer for ten minutes", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: asr, task: pour_package, pending: [], next: 3, text: "the fur wash uh mm", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: asr, task: assemble_car, pending: [], next: 5, text: "you're doing great buddy", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: parent, task: pour_package, pending: [3], next: 3, text: "Charlie, get down from there right now!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [], next: 2, text: "You're so patient, you know that? More patient than me.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [], next: 1, text: "Who wants fish fingers for dinner? Hands up!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Mia, stop hitting your brother, I mean it.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: french, task: assemble_car, pending: [], next: 4, text: "Merci, you are very gentle, robot.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: french, task: pour_package, pending: [1], next: 1, text: "Allô? Oui, maman, je suis occupée, je te rappelle.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: french, task: pour_package, pending: [], next: 1, text: "Bonjour, my friend, how are you today?", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: french, task: assemble_car, pending: [6], next: 6, text: "Chéri, tu as vu mes lunettes?", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: japanese, task: pour_package, pending: [], next: 5, text: "Thank you very much for your help. You are very skilful.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: japanese, task: pack_gift_box, pending: [1], next: 1, text: "Ah, moshi moshi? Yes, this is Tanaka speaking.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: japanese, task: assemble_car, pending: [], next: 7, text: "Good morning. It is a pleasure to work with you today.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: japanese, task: pack_gift_box, pending: [], next: 8, text: "I hope my colleague arrives soon, the train must be delayed.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: aussie, task: assemble_car, pending: [2], next: 2, text: "Oi, Dazza, did you leave the ute lights on?", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: aussie, task: pour_package, pending: [], next: 4, text: "Good on ya, mate, you're a legend.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: aussie, task: pour_package, pending: [], next: 4, text: "Strewth, it's hot today, isn't it.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: aussie, task: pour_package, pending: [], next: 5, text: "Ripper of a game last night, eh.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: manager, task: pour_package, pending: [4], next: 4, text: "Send the Q3 numbers to finance by five. No excuses.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: manager, task: pour_package, pending: [], next: 2, text: "Decent work so far.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: manager, task: pour_package, pending: [], next: 3, text: "Karen, push my two o'clock to three.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: manager, task: pack_gift_box, pending: [], next: 1, text: "Morning.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: elderly, task: pour_package, pending: [], next: 3, text: "You remind me of that robot on the telly, what was it called, the one with the little arms.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: elderly, task: assemble_car, pending: [5], next: 5, text: "Is that the postman at the door? Harold, get the door, would you!", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: elderly, task: pour_package, pending: [], next: 3, text: "You're a clever little thing, aren't you.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: elderly, task: pack_gift_box, pending: [6], next: 6, text: "Oh, this programme's my favourite, turn it up, Harold.", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: student, task: pour_package, pending: [], next: 2, text: "bro the wifi is so bad in here", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: student, task: pour_package, pending: [5], next: 5, text: "lol you're kinda cute ngl", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: student, task: pack_gift_box, pending: [], next: 3, text: "wait hang on, texting my group chat", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: student, task: assemble_car, pending: [], next: 6, text: "you're lowkey the best lab partner i've had", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: southern, task: pour_package, pending: [], next: 1, text: "Well hey there, how y'all doin' this mornin'?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: southern, task: pack_gift_box, pending: [7], next: 7, text: "Bubba, go feed them dogs before supper!", act: other, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: southern, task: assemble_car, pending: [], next: 7, text: "Bless your little metal heart, you're doin' just fine.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: southern, task: pour_package, pending: [2], next: 2, text: "Mama, I'll call you back, I'm busy with the robot.", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: tired, task: pack_gift_box, pending: [], next: 5, text: "Thanks.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: offtopic, speaker: tired, task: assemble_car, pending: [4], next: 4, text: "Mm... did somebody let the cat out?", act: other, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: tired, task: pour_package, pending: [], next: 4, text: "Good job.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: offtopic, speaker: tired, task: pack_gift_box, pending: [], next: 8, text: "ugh, my head.", act: other, robot: [], human: []}
