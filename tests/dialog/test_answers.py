@@ -25,6 +25,11 @@ POUR = OfflineParser(load_task("pour_package"))
         ("I'd love to, but I'm on a call.", HumanAct.REJECT),
         ("ok ill do it 👍", HumanAct.ACCEPT),
         ("nah", HumanAct.REJECT),
+        ("No dramas.", HumanAct.ACCEPT),
+        ("There's no reason I can't.", HumanAct.ACCEPT),
+        ("That's way above my pay grade.", HumanAct.REJECT),
+        ("Sorry love, I only just sat down.", HumanAct.REJECT),
+        ("I ain't doin' that.", HumanAct.REJECT),
     ],
 )
 def test_polarity_without_the_usual_words(text: str, act: HumanAct):

@@ -65,6 +65,11 @@ _INFORMAL = (
     (r"\bye+s+\b", "yes"),
     (r"\bno+\b", "no"),
     (r"\bneednt\b", "need not"),
+    (r"\bain'?t\b", "am not"),
+    (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
+    (r"\by'?all\b", "you"),
+    (r"\bfixin'? to\b", "going to"),
+    (r"\b(\w{2,})in'(?=[\s,.!?]|$)", r"\1ing"),  # "puttin'", "wrappin'"
     (r"\bshouldnt\b", "should not"),
     (r"\bwouldnt\b", "would not"),
     (r"\bcouldnt\b", "could not"),
@@ -138,7 +143,8 @@ _YES_IDIOM = re.compile(
     r"would not say no|any reason not to|no reason why not|not opposed|no objection|"
     r"do not object|have no objection|can not see why (?:i|not)|see no reason (?:not|why not)|"
     r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
-    r"(?:i can|i will|for me)|not not)\b"
+    r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
+    r"no reason,? (?:why )?i (?:can not|could not|should not))\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -178,7 +184,8 @@ _NO = re.compile(
     r"do i have to|not for me|neither|none of (?:them|it|those)|not me|i am not [a-z]+ing|"
     r"declined?|rejected|negative|give (?:that|it|this)(?: one)? a miss|beg off|pass$|"
     r"not my (?:concern|problem|thing|department|area)|out of (?:my )?scope|no can do|"
-    r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving)\b"
+    r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving|"
+    r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down))\b"
 )
 # A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
 _SARCASM = re.compile(
@@ -242,6 +249,10 @@ _QUESTION_START = re.compile(
 _WH_QUESTION = re.compile(
     r"^(?:which|what|where|why|how (?!about)|when|whose)\b"
     r"(?!.*\b(?:i will|let me|you do|you get)\b)"
+)
+_QUESTION_OPENER = re.compile(
+    r"^(?:(?:sorry|excuse me|pardon|um|uh|oh|so|and|wait|hey|hmm|er|may i ask|"
+    r"just wondering|quick question)\W+)+"
 )
 _OFFER_QUESTION = re.compile(
     r"\b(?:shall i|should i|want me to|do you want me to|would you like me to|need me to|"
@@ -461,14 +472,17 @@ def is_question(text: str) -> bool:
         return True
     sentences = [p.strip() for p in re.split(r"(?<=[.!?])\s+", stripped) if p.strip()]
     last = sentences[-1] if sentences else stripped
-    for candidate in dict.fromkeys((stripped, last)):
+    opened = _QUESTION_OPENER.sub("", stripped)  # "Excuse me, which bowl ...?"
+    for candidate in dict.fromkeys((stripped, last, opened)):
         if _WH_QUESTION.match(candidate) and (
             candidate.endswith("?") or len(candidate.split()) <= 6
         ):
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
     if _REQUEST.search(text) or _OFFER_QUESTION.search(text) or "how about" in text:
         return False
-    return stripped.endswith("?") and bool(_QUESTION_START.search(stripped))
+    return stripped.endswith("?") and bool(
+        _QUESTION_START.search(stripped) or _QUESTION_START.search(opened)
+    )
 
 
 def reports_done(text: str) -> bool:
