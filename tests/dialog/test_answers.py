@@ -179,6 +179,27 @@ def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human
     assert (parse.act, parse.human_steps) == (HumanAct.ACCEPT, human)
 
 
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # what the robot can do, asked: a question, not a request
+        ("Can you actually cut a package?", [], "question", (), ()),
+        ("Are you even able to pour?", [], "question", (), ()),
+        ("can you carry the bowl or not", [], "question", (), ()),
+        ("Can you carry the bowl?", [], "request_robot", (0,), ()),
+        # an interjection before an order, "them" for "the"
+        ("oi fetch them scissors", [], "request_robot", (2,), ()),
+        # a thing in its place is a report
+        ("Bowl's on.", [], "inform", (), ()),
+        # "the rest can wait": the rest is not taken on
+        ("I'll get the bowl, the rest can wait.", [0, 1, 2], "accept", (), (0,)),
+    ],
+)
+def test_questions_orders_reports_and_deferrals(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
 def test_conflicting_cues_ask_back_instead_of_committing():
     parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR

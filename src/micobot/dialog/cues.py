@@ -66,6 +66,7 @@ _INFORMAL = (
     (r"\bno+\b", "no"),
     (r"\bneednt\b", "need not"),
     (r"\bain'?t\b", "am not"),
+    (r"\bd'?accord\b", "ok"),
     (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
     (r"\by'?all\b", "you"),
     (r"\bfixin'? to\b", "going to"),
@@ -249,6 +250,11 @@ _QUESTION_START = re.compile(
 _WH_QUESTION = re.compile(
     r"^(?:which|what|where|why|how (?!about)|when|whose)\b"
     r"(?!.*\b(?:i will|let me|you do|you get)\b)"
+)
+_ABILITY_QUESTION = re.compile(
+    r"\b(?:can|could) you (?:even|actually|really|physically)\b|"
+    r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
+    r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$"
 )
 _QUESTION_OPENER = re.compile(
     r"^(?:(?:sorry|excuse me|pardon|um|uh|oh|so|and|wait|hey|hmm|er|may i ask|"
@@ -478,6 +484,8 @@ def is_question(text: str) -> bool:
             candidate.endswith("?") or len(candidate.split()) <= 6
         ):
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
+    if _ABILITY_QUESTION.search(stripped):
+        return True  # "can you even hold a drill?": what the robot can do, not a request
     if _REQUEST.search(text) or _OFFER_QUESTION.search(text) or "how about" in text:
         return False
     return stripped.endswith("?") and bool(

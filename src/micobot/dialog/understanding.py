@@ -104,7 +104,9 @@ _STATE = re.compile(
     r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
     r"(?: not| still| too| so| very| a bit| totally| completely)* (?:stuck|blunt|dead|broken|"
     r"missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|bent|loose|short|"
-    r"crooked|wonky|cracked|charged|on the|in the|under the|not on|not in|not there)\b"
+    r"crooked|wonky|cracked|charged|on the|in the|under the|not on|not in|not there)\b|"
+    # "Tape's on.", "window's in now": a thing in its place
+    r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
 )
 # "hand me the pouch", "be a love and fetch the snippers": a fetch of a thing the task does
 # not name, which is most likely the next thing to fetch
@@ -786,7 +788,12 @@ class OfflineParser:
         last_given: list[int] = []
         last_words: set[str] = set()
         for clause, agent in self._clauses(self._tokenise(clean)):
-            if _THE_REST.search(clause) and agent is not None and not _NEGATIVE.search(clause):
+            if (
+                _THE_REST.search(clause)
+                and agent is not None
+                and not _NEGATIVE.search(clause)
+                and cues.polarity(clause)[0] is not cues.Polarity.NO  # "the rest can wait"
+            ):
                 rest, mentioned = agent, True
                 continue
             if _STATE.search(clause) and not _REQUEST_CUE.search(clause):
@@ -923,6 +930,7 @@ class OfflineParser:
         ]
         out = _replace(clean, steps, "a")
         out = _replace(out, _spans(self._entity_patterns, out), "e")
+        out = re.sub(r"\bthem\s+(@e\d+)", r"the \1", out)  # "grab them ribbons"
         return re.sub(r"\s+", " ", out).strip()
 
     # -- clauses and agents --------------------------------------------------------------
@@ -1000,6 +1008,12 @@ class OfflineParser:
             "kindly",
             "ok",
             "okay",
+            "yo",
+            "oi",
+            "hey",
+            "so",
+            "then",
+            "and",
         ):
             words = words[1:]
         if not words:
