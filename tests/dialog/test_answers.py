@@ -30,6 +30,8 @@ POUR = OfflineParser(load_task("pour_package"))
         ("That's way above my pay grade.", HumanAct.REJECT),
         ("Sorry love, I only just sat down.", HumanAct.REJECT),
         ("I ain't doin' that.", HumanAct.REJECT),
+        ("Hmm, that might be a little tricky for me.", HumanAct.REJECT),
+        ("Windows, seats, the glamour of it all. Pass.", HumanAct.REJECT),
     ],
 )
 def test_polarity_without_the_usual_words(text: str, act: HumanAct):

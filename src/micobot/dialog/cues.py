@@ -67,6 +67,7 @@ _INFORMAL = (
     (r"\bneednt\b", "need not"),
     (r"\bain'?t\b", "am not"),
     (r"\bd'?accord\b", "ok"),
+    (r"\bd'?you\b", "do you"),
     (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
     (r"\by'?all\b", "you"),
     (r"\bfixin'? to\b", "going to"),
@@ -165,7 +166,8 @@ _YES = re.compile(
 _YES_ANYWHERE = re.compile(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
 _FIRM_NO = re.compile(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
-    r"[.!?,;]\s*no\b[.!]*"
+    r"[.!?,;]\s*no\b[.!]*|"
+    r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$"  # "... Pass.": no thanks
 )
 _NO = re.compile(
     r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
@@ -186,7 +188,10 @@ _NO = re.compile(
     r"declined?|rejected|negative|give (?:that|it|this)(?: one)? a miss|beg off|pass$|"
     r"not my (?:concern|problem|thing|department|area)|out of (?:my )?scope|no can do|"
     r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving|"
-    r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down))\b"
+    r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down)|"
+    # "that may be a bit difficult for me": a polite no
+    r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
+    r"really )?(?:difficult|hard|tricky|much|a problem|beyond me) for me)\b"
 )
 # A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
 _SARCASM = re.compile(

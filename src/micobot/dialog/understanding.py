@@ -108,6 +108,12 @@ _STATE = re.compile(
     # "Tape's on.", "window's in now": a thing in its place
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
 )
+# "that may be difficult for me": how a step seems to the speaker, not a fetch for them
+_JUDGED_FOR_ME = re.compile(
+    r"\b(?:difficult|hard|easy|much|tricky|heavy|fiddly|impossible|possible|good|bad|fine|"
+    r"ok|okay|tough|awkward|far|high|low|big|small|complicated|tiring|painful|enough|a lot) "
+    r"for (?:me|us)\b"
+)
 # "hand me the pouch", "be a love and fetch the snippers": a fetch of a thing the task does
 # not name, which is most likely the next thing to fetch
 _FETCH_UNNAMED = re.compile(
@@ -944,7 +950,7 @@ class OfflineParser:
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             if _UNDER_WAY.match(part):
                 agent: _Doer | None = _Doer.HUMAN  # "car's going in": the speaker is at it
-            elif _FOR_ME.search(part):
+            elif _FOR_ME.search(_JUDGED_FOR_ME.sub(" ", part)):  # not "too hard for me"
                 agent = _Doer.ROBOT
             elif (
                 bare
@@ -1016,7 +1022,7 @@ class OfflineParser:
             "and",
         ):
             words = words[1:]
-        if not words:
+        if not words or words == ["pass"]:  # "Pass.": a no thanks, not "pass it"
             return False
         if words[0].startswith("@a"):  # abstract steps are named by verb phrases
             return True
