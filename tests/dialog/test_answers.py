@@ -83,6 +83,8 @@ def test_a_condition_on_the_robot_inside_a_refusal_is_a_split():
         "The scissors seem to be jammed.",
         "The bowl's not on the counter, I checked.",
         "The package is still missing, no idea where it went.",
+        "The bowl's got a crack in it.",
+        "The package is too wet to go on, sorry.",
     ],
 )
 def test_how_a_thing_is_is_a_report_not_an_answer(text: str):
@@ -200,6 +202,24 @@ def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human
 def test_questions_orders_reports_and_deferrals(text, pending, act, robot, human):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+def test_a_fault_beside_a_cant_is_a_report_not_a_refusal():
+    parse = POUR.parse("The scissors are jammed, I can't get them open.", pending=[3])
+    assert parse.act is HumanAct.INFORM
+
+
+@pytest.mark.parametrize(
+    ("text", "act", "human"),
+    [
+        ("Yes, I can fetch the bowl and the package for you.", "accept", (0, 1)),
+        ("The second. Not the first.", "accept", (1,)),
+        ("Not the first one. The second, fine.", "accept", (1,)),
+    ],
+)
+def test_for_you_and_picks_with_a_not(text, act, human):
+    parse = POUR.parse(text, pending=[0, 1], next_step=0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, (), human)
 
 
 def test_conflicting_cues_ask_back_instead_of_committing():

@@ -97,16 +97,27 @@ _GREETING = re.compile(
     r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
 )
 _LEAVE_IT = re.compile(r"\bleave (?:it|that|this|them) (?:to|with) me\b")
+_FAULT = (
+    r"stuck|blunt|dead|broken|missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|"
+    r"bent|loose|short|crooked|wonky|cracked"
+)
 _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
     r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b|"
     # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
     r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
-    r"(?: not| still| too| so| very| a bit| totally| completely)* (?:stuck|blunt|dead|broken|"
-    r"missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|bent|loose|short|"
-    r"crooked|wonky|cracked|charged|on the|in the|under the|not on|not in|not there)\b|"
+    rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT}|charged|on the|"
+    r"in the|under the|not on|not in|not there)\b|"
+    # "that bowl's got a crack in it", "the box has a hole"
+    r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)|"
     # "Tape's on.", "window's in now": a thing in its place
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
+)
+# a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
+_YOU_NOT_DOING = re.compile(
+    r"\b(?:for|to|with|from|than|thank|behind|near|beside|about|without|of) you\b|"
+    r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
+    r"good|lovely|a dear|an angel)\b"
 )
 # "that may be difficult for me": how a step seems to the speaker, not a fetch for them
 _JUDGED_FOR_ME = re.compile(
@@ -120,6 +131,12 @@ _FETCH_UNNAMED = re.compile(
     r"^(?:(?:please|just|yo|hey|so|and|now|okay|ok|right|can you|could you|would you|will you|"
     r"be a love and|be a dear and|go and|go)\s+)*(?:pass|hand|give|bring|get|fetch|grab|chuck|"
     r"toss)(?: me| us)? (?:the|that|this|my|those|these) [a-z]"
+)
+# a thing that is not as it should be: a report of how things are, even beside a "can't"
+_FAULTY = re.compile(
+    rf"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
+    rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT})\b|"
+    r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)"
 )
 _VAGUE = re.compile(
     r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"
@@ -208,7 +225,8 @@ _INFORM = re.compile(
 )
 _REQUEST_CUE = re.compile(
     r"\b(?:could you|can you|would you|will you|please|you should|i think you|would you mind|"
-    r"your turn|handle|yourself|yours|go)\b"
+    r"your turn|handle|yourself|yours|"
+    r"(?<!to )go(?! (?:round|around|in|on|through|with|off|out|well|wrong|far)\b))\b"
 )
 # "get it", "do that", "wrap them": the pending (or just named) steps
 _DOING_IT = re.compile(
@@ -557,8 +575,10 @@ class OfflineParser:
             and base.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT, HumanAct.INFORM, HumanAct.OTHER)
         ):  # "Done, the hex bit is in.", "I put the paper in earlier."
             return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
-        if base.act is HumanAct.INFORM and cues.reports_failure(text):
-            return base  # "the bit won't go in": how it went, not an answer
+        if base.act is HumanAct.INFORM and (
+            cues.reports_failure(text) or _FAULTY.search(self._tokenise(text))
+        ):
+            return base  # "the bit won't go in", "the bit's stuck": how it went, not an answer
         gives_more = bool(set(base.human_steps) - set(pending))
         only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(_ONLY.search(text))
         if len(pending) > 1 and (
@@ -696,7 +716,7 @@ class OfflineParser:
             answer, _ = cues.polarity(piece)
             if _ROBOT_SUBJECT.search(piece) and not _HUMAN_SUBJECT.search(piece):
                 robot.extend(chosen)
-            elif answer is cues.Polarity.NO:
+            elif answer is cues.Polarity.NO or _NEGATIVE.search(piece.strip()):  # "Not the first."
                 refused.extend(chosen)
             else:
                 human.extend(chosen)
@@ -963,7 +983,7 @@ class OfflineParser:
                 )
             ):
                 agent = _Doer.HUMAN
-            elif _ROBOT_SUBJECT.search(part):
+            elif _ROBOT_SUBJECT.search(_YOU_NOT_DOING.sub(" ", part)):
                 agent = _Doer.ROBOT
             elif self._imperative(part):
                 agent = _Doer.ORDER
