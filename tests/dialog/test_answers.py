@@ -222,6 +222,22 @@ def test_for_you_and_picks_with_a_not(text, act, human):
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, (), human)
 
 
+@pytest.mark.parametrize(
+    ("text", "pending", "robot", "human"),
+    [
+        ("I'll get the bowl; the package is on you.", [0, 1], (1,), (0,)),
+        ("The fetching's on you, the cutting's on me.", [], (0, 1, 2), (3,)),
+    ],
+)
+def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=0)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        robot,
+        human,
+    )
+
+
 def test_conflicting_cues_ask_back_instead_of_committing():
     parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR

@@ -56,6 +56,7 @@ _CONTRACTIONS = (
     (r"\bthat's\b", "that is"),
     (r"\bit's\b", "it is"),
     (r"\bthere's\b", "there is"),
+    (r"\b([a-z]+ing)'s\b", r"\1 is"),  # "the cutting's on me"
     (r"\bwhat's\b", "what is"),
     (r"\bone's\b", "one is"),
     (r"\btake care of\b", "handle"),
@@ -585,7 +586,8 @@ class OfflineParser:
             answer is not cues.Polarity.NONE or base.act is HumanAct.ACCEPT or only
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
-            if answer is cues.Polarity.NO and not cues.agrees_somewhere(text):
+            mine = set(base.human_steps) & agreed  # "I'll take the package; the rest is yours"
+            if answer is cues.Polarity.NO and not cues.agrees_somewhere(text) and not mine:
                 agreed = set()  # "I heard you the first time, and sorry, but no."
             narrowed = (
                 refused
@@ -635,7 +637,7 @@ class OfflineParser:
             and answer is not cues.Polarity.YES
         ):  # asked to fold it, "you fold it": refused, and handed back
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.75)
-        if pending and handed and answer is not cues.Polarity.YES:
+        if pending and handed and answer is not cues.Polarity.YES and not offered:
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
         if pending and answer is cues.Polarity.NO:
