@@ -227,6 +227,11 @@ def test_for_you_and_picks_with_a_not(text, act, human):
     [
         ("I'll get the bowl; the package is on you.", [0, 1], (1,), (0,)),
         ("The fetching's on you, the cutting's on me.", [], (0, 1, 2), (3,)),
+        # "it" of a two-step request, the other side naming one: the other step
+        ("I'll cut it if you go get it.", [2, 3], (2,), (3,)),
+        # a proposal put as a question, and an "it" with a place after it
+        ("Shall we say I get the bowl and you get the package?", [], (1,), (0,)),
+        ("I open the package and you, you pour it in the bowl.", [], (4,), (2, 3)),
     ],
 )
 def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):

@@ -149,6 +149,7 @@ _UNDER_WAY = re.compile(
 )
 _QUESTION_LEAD = re.compile(
     r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
+    r"(?! we say| about i| if i)"  # "shall we say I fetch the bowl": a proposal
 )
 _COMMITTING = frozenset(
     [
@@ -234,7 +235,7 @@ _DOING_IT = re.compile(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
     r"install|change|replace|screw) (?:it|that|this|them|those|that one|this one)"
-    r"(?! (?:to|on|in|into|onto|with|from) @)\b"
+    r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
 # "everything", "the lot", "all of it": every remaining step ("except" the ones named)
@@ -1075,7 +1076,11 @@ class OfflineParser:
                 and verb in _VERBS.get(self.task.steps[s].primitive.skill, ())
             ]
             if narrowed or verb in _GENERIC_DOING or "@" in clause:
-                return narrowed or list(pending), []  # "I'll open it": of cutting and pouring
+                if narrowed or len(pending) < 2:
+                    return narrowed or list(pending), []  # "I'll open it": of cutting, pouring
+                # "you go get it" of two steps asked: either, so the side that names one
+                # explicitly keeps it ("I'll switch it if you go get it")
+                return [], list(pending)
             # "you can pour it" when asked to cut: the step that verb names, not the one asked
             remaining = [s for s in self.task.steps if s.index >= next_step]
             return self._by_verb(clause, remaining, ()) or list(pending), []
