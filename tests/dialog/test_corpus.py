@@ -1,12 +1,14 @@
 """The offline parser on people's words it was not written from.
 
-Five corpora, by five authors, written for issue 15 from how people talk, not from the
+Six corpora, by six authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
-``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus) and
+``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus),
 ``corpus-e.yaml`` (640 lines in ten voices, a speech recogniser's among them, by a fifth,
-who saw only the task files and the paper; measured whole before any rule was read from it).
+who saw only the task files and the paper; measured whole before any rule was read from it)
+and ``corpus-f.yaml`` (480 lines, the issue's kinds only, eight voices, by a sixth author
+under the same rules; measured whole likewise).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -25,7 +27,14 @@ from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
-CORPORA = ("corpus.yaml", "corpus-b.yaml", "corpus-c.yaml", "corpus-d.yaml", "corpus-e.yaml")
+CORPORA = (
+    "corpus.yaml",
+    "corpus-b.yaml",
+    "corpus-c.yaml",
+    "corpus-d.yaml",
+    "corpus-e.yaml",
+    "corpus-f.yaml",
+)
 
 
 @cache
@@ -91,6 +100,8 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-d.yaml", "test", 0.79, 0.20),
         ("corpus-e.yaml", "dev", 0.76, 0.23),
         ("corpus-e.yaml", "test", 0.76, 0.24),
+        ("corpus-f.yaml", "dev", 0.83, 0.17),
+        ("corpus-f.yaml", "test", 0.77, 0.23),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

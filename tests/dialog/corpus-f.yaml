@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean, a sixth corpus. Written by a sixth author who saw neither the parser, nor the simulated person's phrase bank, nor the other corpora: only the task files and the paper. 12 kinds, 40 lines each; dev may guide the parser, test is held out and only measured.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Alright, I'll bring the bowl over.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Certainly. I'll fetch the parts tray and the wheels from the shelf for you.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "I'd be glad to fold the flap of the box down myself, if that helps things along.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: retiree, task: pour_package, pending: [], next: 3, text: "Would you be so kind as to bring the scissors through from the kitchen?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "No, thank you, I won't do the lid.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: teenager, task: pack_gift_box, pending: [3], next: 3, text: "yeah ok", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: teenager, task: pour_package, pending: [2], next: 2, text: "nah", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: teenager, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: teenager, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: teenager, task: pour_package, pending: [4, 5], next: 4, text: "Sure, I'll cut it and pour it.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: plain, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll grab the bowl and the bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "Can you get me the hex bit from the console?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "No. You do the tissue paper.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, window and seats, I'll do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: nurse, task: pour_package, pending: [], next: 5, text: "I'll pour it in.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: irish, task: pack_gift_box, pending: [1], next: 1, text: "Grand, I'll fold it so.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: irish, task: pour_package, pending: [3], next: 3, text: "No, I won't, sorry.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: irish, task: assemble_car, pending: [], next: 1, text: "Would you bring over the parts tray there?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: irish, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape now, so.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: irish, task: assemble_car, pending: [4], next: 4, text: "Yeah, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: scot, task: assemble_car, pending: [2], next: 2, text: "Aye, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: scot, task: pack_gift_box, pending: [5, 6], next: 5, text: "Aye, I'll get the ribbons and wrap them roond the box.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: plain, speaker: scot, task: pour_package, pending: [], next: 1, text: "Can ye fetch the bowl?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: scot, task: assemble_car, pending: [6], next: 6, text: "Naw, I'm no doing that.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: scot, task: pack_gift_box, pending: [], next: 8, text: "I'll stick the bow on.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: german, task: pour_package, pending: [5], next: 5, text: "Yes, I pour it into the bowl.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: german, task: pour_package, pending: [1], next: 1, text: "No, this I will not do.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: german, task: pack_gift_box, pending: [3], next: 3, text: "Yes, I put the car in the box.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: german, task: assemble_car, pending: [], next: 3, text: "Please bring me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: german, task: pour_package, pending: [], next: 4, text: "I cut the package open, okay?", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: indian, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes, I will put the tissue paper and the car inside.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: indian, task: pour_package, pending: [], next: 2, text: "Please bring the packet to the table.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: indian, task: assemble_car, pending: [5], next: 5, text: "No, you only do it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: indian, task: assemble_car, pending: [], next: 7, text: "I will fix the window myself.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: indian, task: pack_gift_box, pending: [8], next: 8, text: "Okay, I'll put the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: voice, task: pour_package, pending: [1], next: 1, text: "yes ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: voice, task: assemble_car, pending: [8], next: 8, text: "no i dont want to do the seats", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: voice, task: pack_gift_box, pending: [], next: 4, text: "can you put the lid on", act: request_robot, robot: [4], human: []}
+  - {split: test, kind: plain, speaker: voice, task: pour_package, pending: [3, 4], next: 3, text: "sure i can get the scissors and cut the package", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: plain, speaker: voice, task: assemble_car, pending: [], next: 2, text: "i'll bring the wheels over", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "Oh, no trouble at all, I'll fetch both the bowl and the parcel.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: retiree, task: assemble_car, pending: [4], next: 4, text: "I'd really rather not, if it's all the same to you. My hands aren't what they were.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "Not at all, not at all, I'd be delighted to fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "Well, I wouldn't say no to doing that, actually.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "I don't mind fetching the drill myself, you know.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: teenager, task: pour_package, pending: [3], next: 3, text: "no problem", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: teenager, task: pack_gift_box, pending: [2, 3], next: 2, text: "not a chance", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: teenager, task: pack_gift_box, pending: [4], next: 4, text: "no worries", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: teenager, task: assemble_car, pending: [6], next: 6, text: "rather not tbh", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: teenager, task: pack_gift_box, pending: [5], next: 5, text: "Not happening.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "Don't mind if I do.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: nurse, task: assemble_car, pending: [3, 4], next: 3, text: "I'd sooner not, to be honest, I've been on my feet for twelve hours.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: polarity, speaker: nurse, task: pack_gift_box, pending: [7, 8], next: 7, text: "Fine by me, I'll do the tape and the bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "Can't say I'm keen.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: nurse, task: pour_package, pending: [5], next: 5, text: "I don't mind.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: irish, task: pour_package, pending: [1], next: 1, text: "Not a bother, I'll get the dish.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: irish, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ah, no bother at all.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: irish, task: assemble_car, pending: [7], next: 7, text: "Ah, I'd rather leave that one, if it's all the same.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: irish, task: pour_package, pending: [], next: 4, text: "Sure I don't mind opening the bag myself.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: irish, task: assemble_car, pending: [8], next: 8, text: "Go way, not a hope.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: scot, task: pack_gift_box, pending: [6], next: 6, text: "Nae bother.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: scot, task: pour_package, pending: [3, 4], next: 3, text: "No bother, I'll get the shears and cut it open.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: polarity, speaker: scot, task: assemble_car, pending: [2], next: 2, text: "I'd rather no, pal.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: scot, task: pack_gift_box, pending: [1], next: 1, text: "Wouldnae mind at all.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: scot, task: assemble_car, pending: [4], next: 4, text: "Not on your life.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: german, task: pour_package, pending: [5], next: 5, text: "No problem, this I can do.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: german, task: assemble_car, pending: [1], next: 1, text: "I would rather not do this, sorry.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: german, task: pack_gift_box, pending: [8], next: 8, text: "Not at all, I do it gladly.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: german, task: pour_package, pending: [2], next: 2, text: "Of course not, it disturbs me not. I bring the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: german, task: pack_gift_box, pending: [4, 5], next: 4, text: "I have nothing against it. Lid and ribbons, I do.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: indian, task: assemble_car, pending: [3], next: 3, text: "No issues, I will bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: indian, task: pour_package, pending: [4, 5], next: 4, text: "Not a problem at all, I will cut and pour both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: indian, task: pack_gift_box, pending: [7], next: 7, text: "I would prefer not to do the tape actually.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: indian, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Why not, I will do all three.", act: accept, robot: [], human: [6, 7, 8]}
+  - {split: dev, kind: polarity, speaker: indian, task: pack_gift_box, pending: [3], next: 3, text: "No need to even ask, I will put the car.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: voice, task: pour_package, pending: [1], next: 1, text: "no problem at all", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: voice, task: assemble_car, pending: [5], next: 5, text: "id rather not", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: voice, task: pack_gift_box, pending: [2], next: 2, text: "i dont mind doing that", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: voice, task: pour_package, pending: [3], next: 3, text: "not at all happy to", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: voice, task: assemble_car, pending: [2, 3], next: 2, text: "no way", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Oh, I'd love to, dear, but my knee has been playing up terribly since Tuesday.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "I'm afraid I must decline; I've only just sat down with my crossword.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pack_gift_box, pending: [6], next: 6, text: "Perhaps a little later, once my tea has cooled a touch.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "I'm terribly sorry, but I couldn't possibly manage scissors with these hands.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: retiree, task: assemble_car, pending: [2], next: 2, text: "Would you mind terribly doing it yourself? I'm quite settled here.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: teenager, task: pack_gift_box, pending: [1], next: 1, text: "later", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: teenager, task: pack_gift_box, pending: [4], next: 4, text: "busy", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: teenager, task: pour_package, pending: [2, 3], next: 2, text: "can't be bothered", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: teenager, task: pour_package, pending: [5], next: 5, text: "after this game", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teenager, task: pack_gift_box, pending: [2], next: 2, text: "you do it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: nurse, task: pour_package, pending: [3], next: 3, text: "Not right now, I'm on the phone.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: nurse, task: assemble_car, pending: [4], next: 4, text: "I've literally just sat down after a twelve hour shift.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: nurse, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Give me ten minutes, I need to eat something first.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: refusal, speaker: nurse, task: pour_package, pending: [5], next: 5, text: "After my call, okay?", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Honestly, I'm too wrecked for that tonight.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: irish, task: pack_gift_box, pending: [5], next: 5, text: "Ah I would, but I'm up to my eyes here.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: irish, task: pour_package, pending: [1, 2], next: 1, text: "I'll leave that to yourself, if you don't mind.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: refusal, speaker: irish, task: assemble_car, pending: [5], next: 5, text: "I'm only after sitting down, I'll do it in a while.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: irish, task: pack_gift_box, pending: [8], next: 8, text: "Forget it.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: irish, task: assemble_car, pending: [2], next: 2, text: "Can't, I'm minding the baby.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: scot, task: pour_package, pending: [4], next: 4, text: "Ach, I cannae be bothered the now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: scot, task: pack_gift_box, pending: [7], next: 7, text: "Maybe efter.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: scot, task: assemble_car, pending: [8], next: 8, text: "I'd love tae, but my hands are full wi' the dinner.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: scot, task: pour_package, pending: [3], next: 3, text: "Dinnae fancy it.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: scot, task: pack_gift_box, pending: [3], next: 3, text: "Gonnae dae it yersel?", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: german, task: assemble_car, pending: [3], next: 3, text: "Sorry, at the moment I must work.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: german, task: pour_package, pending: [5], next: 5, text: "This I refuse.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: german, task: pack_gift_box, pending: [1], next: 1, text: "Later maybe, now I must finish my email.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: german, task: assemble_car, pending: [1, 2], next: 1, text: "Unfortunately I have at the moment not the time.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: german, task: pour_package, pending: [2], next: 2, text: "That you can do yourself, I think.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: indian, task: assemble_car, pending: [4], next: 4, text: "I am having one urgent call, I'll do afterwards.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: indian, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Sorry yaar, I cannot do all this now.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: refusal, speaker: indian, task: pour_package, pending: [1], next: 1, text: "You only do it na, I'm busy.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: indian, task: assemble_car, pending: [7], next: 7, text: "I refuse, I'm not good with these small screws.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: indian, task: pack_gift_box, pending: [2], next: 2, text: "Kindly do it yourself, I'm having my food.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: voice, task: pour_package, pending: [4, 5], next: 4, text: "just forget it", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, speaker: voice, task: assemble_car, pending: [6], next: 6, text: "maybe later im on a call", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: voice, task: pack_gift_box, pending: [5], next: 5, text: "i'd love to but i cant right now", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: voice, task: pour_package, pending: [3], next: 3, text: "i refuse", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: voice, task: assemble_car, pending: [1], next: 1, text: "after my show", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "Well, I suppose if nobody else is going to, I'll fetch the parcel.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "Oh, very well. I shan't pretend to enjoy it, but I'll bring the drill and do the wheels.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pack_gift_box, pending: [6], next: 6, text: "Oh, marvellous, yet another job for the old man. Fine, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "Oh yes, because I have nothing better to do all day than open packets for a machine.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: retiree, task: assemble_car, pending: [8], next: 8, text: "I suppose I must. Go on then, the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: teenager, task: pour_package, pending: [1], next: 1, text: "ugh fine", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: teenager, task: pour_package, pending: [1, 2], next: 1, text: "whatever, i'll get them", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: teenager, task: pack_gift_box, pending: [4], next: 4, text: "yeah right, like that's happening", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: teenager, task: pack_gift_box, pending: [5], next: 5, text: "fiiine", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: teenager, task: pack_gift_box, pending: [1], next: 1, text: "Oh sure, let me just drop everything for a cardboard flap.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: nurse, task: pour_package, pending: [3], next: 3, text: "Fine. Fine, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: nurse, task: pack_gift_box, pending: [2, 3], next: 2, text: "If I must. Tissue and the car, then I'm sitting down.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: nurse, task: assemble_car, pending: [4], next: 4, text: "Oh great, more drilling, just what I wanted after work. Yeah okay, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: pour_package, pending: [5], next: 5, text: "Oh brilliant, me pouring, as if I haven't lifted enough today.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: assemble_car, pending: [6], next: 6, text: "I guess. Give me a sec.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: irish, task: pack_gift_box, pending: [7], next: 7, text: "Go on so, I'll do the bleedin' tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: irish, task: pour_package, pending: [4, 5], next: 4, text: "Ah for God's sake. Right, I'll cut it and pour it, happy now?", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: reluctant, speaker: irish, task: assemble_car, pending: [2], next: 2, text: "Oh aye, I'll hop up and get the wheels, and then I'll fly to the moon after.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: irish, task: pack_gift_box, pending: [5], next: 5, text: "Suppose I'll have to, won't I.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: irish, task: assemble_car, pending: [7, 8], next: 7, text: "Grand, grand. Not like I'd planned to relax or anything. I'll do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: scot, task: pour_package, pending: [1], next: 1, text: "Aye, fine, I'll get the bowl. Again.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: scot, task: assemble_car, pending: [3], next: 3, text: "Oh aye, and I'll build ye a whole new car while I'm at it. Get it yersel.", act: reject, robot: [3], human: []}
+  - {split: test, kind: reluctant, speaker: scot, task: pack_gift_box, pending: [8], next: 8, text: "Och, gie it here, I'll dae the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: scot, task: pour_package, pending: [2], next: 2, text: "S'pose so.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: scot, task: assemble_car, pending: [5, 6], next: 5, text: "Right, aye, fine, the bit and the swap. Happy noo?", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: german, task: pour_package, pending: [3], next: 3, text: "Okay, okay. If it must be, I bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: german, task: assemble_car, pending: [4], next: 4, text: "Na gut, then I do the wheels. But only this time.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: german, task: pack_gift_box, pending: [3], next: 3, text: "Ja, sure, and after that I also clean your whole house, yes?", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: german, task: pour_package, pending: [5], next: 5, text: "Okay, when it really must be, I pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: german, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Fine, then I make the lid and the ribbons, all of it. Again I do the most work.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: reluctant, speaker: indian, task: assemble_car, pending: [1, 2], next: 1, text: "Okay okay, I will bring, what to do.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: indian, task: pour_package, pending: [1], next: 1, text: "Haan fine, I will get the bowl, no choice it seems.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: indian, task: pack_gift_box, pending: [2], next: 2, text: "Wah, very nice, I should do everything and you will just watch? Not doing.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: indian, task: assemble_car, pending: [7], next: 7, text: "Achha fine, I'll do the window. Next time you do.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: indian, task: pack_gift_box, pending: [6], next: 6, text: "Okay baba, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: voice, task: pour_package, pending: [4], next: 4, text: "yeah fine whatever ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: voice, task: assemble_car, pending: [2], next: 2, text: "oh sure because i love walking to the shelf", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: voice, task: pack_gift_box, pending: [1], next: 1, text: "i guess so", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: voice, task: assemble_car, pending: [6], next: 6, text: "ok fine i'll swap the bit", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: voice, task: pack_gift_box, pending: [7, 8], next: 7, text: "fine ill do both of them i suppose", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: who, speaker: retiree, task: pour_package, pending: [], next: 3, text: "Would you pass me the scissors, please?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: retiree, task: assemble_car, pending: [4], next: 4, text: "You do it, dear, I'm not touching that drill.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Oh, certainly, I'll pop it on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "Could you bring them instead? My hip, you see.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: who, speaker: retiree, task: assemble_car, pending: [], next: 5, text: "Might you hand me that little hex bit from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: teenager, task: assemble_car, pending: [], next: 3, text: "pass me the drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: teenager, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Sure.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: teenager, task: pour_package, pending: [], next: 2, text: "hand me the bag", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: teenager, task: pour_package, pending: [2], next: 2, text: "you do it then", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: teenager, task: pack_gift_box, pending: [8], next: 8, text: "me? fine", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "The package? Yeah, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: nurse, task: assemble_car, pending: [], next: 1, text: "Hand me the parts tray when you get a chance.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "You do that one, I'm not fiddling with tissue.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: nurse, task: pour_package, pending: [], next: 1, text: "Bring the bowl over for me, would you?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: nurse, task: assemble_car, pending: [8], next: 8, text: "Seats? Me? Yeah okay.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: irish, task: pack_gift_box, pending: [], next: 3, text: "Would you pop the car into the box for me?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: irish, task: pour_package, pending: [5], next: 5, text: "Pour it? Sure I will.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: irish, task: assemble_car, pending: [3], next: 3, text: "Yourself, I'd say. I'm not going near that shelf.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: irish, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on for me, would you?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: irish, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Aye, go on.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: scot, task: pour_package, pending: [3], next: 3, text: "The scissors? Aye, nae bother.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: scot, task: assemble_car, pending: [], next: 2, text: "Pass us the wheels, pal.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: scot, task: pack_gift_box, pending: [6], next: 6, text: "You dae it, I'm no touching they ribbons.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: scot, task: pour_package, pending: [], next: 2, text: "Gonnae hand us the packet?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: scot, task: assemble_car, pending: [1], next: 1, text: "Me? Aye, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: german, task: pour_package, pending: [2], next: 2, text: "You bring it, please, not me.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: german, task: assemble_car, pending: [7], next: 7, text: "The window? Yes, good, I make it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: german, task: pack_gift_box, pending: [], next: 5, text: "Give me please the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: german, task: assemble_car, pending: [], next: 3, text: "Can you give me the drill, please?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: german, task: pack_gift_box, pending: [1], next: 1, text: "The flap? That I do, yes.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: indian, task: pour_package, pending: [], next: 3, text: "Pass me the shears please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: indian, task: assemble_car, pending: [6], next: 6, text: "You do it only, I'm not touching that bit.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: who, speaker: indian, task: pack_gift_box, pending: [3], next: 3, text: "The toy car? Yes yes, I'll put.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: indian, task: assemble_car, pending: [], next: 2, text: "Kindly hand me the tyres.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: indian, task: pack_gift_box, pending: [], next: 4, text: "Can you close the lid for me?", act: request_robot, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: voice, task: pour_package, pending: [1], next: 1, text: "the bowl sure", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: voice, task: assemble_car, pending: [], next: 5, text: "pass me the hex pit", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: voice, task: pack_gift_box, pending: [7], next: 7, text: "you do it im not touching the tape", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: voice, task: pour_package, pending: [], next: 5, text: "can you pour it for me", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: voice, task: pack_gift_box, pending: [4], next: 4, text: "me okay ill do the lid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I can manage the bowl, but the parcel is rather heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: retiree, task: assemble_car, pending: [7, 8], next: 7, text: "I'll gladly do the window, but I'd rather leave the seats for now.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: retiree, task: pack_gift_box, pending: [4, 5], next: 4, text: "I can put the lid on, certainly, though I shan't go traipsing over to the console for ribbons.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: retiree, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the tray and the wheels, but that drill frightens me, I'm afraid.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: retiree, task: pour_package, pending: [3, 4], next: 3, text: "The scissors, yes, of course. The cutting, I'm not so sure about.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teenager, task: pour_package, pending: [3, 4], next: 3, text: "just the scissors", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teenager, task: pack_gift_box, pending: [2, 3], next: 2, text: "only the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: teenager, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut it, not pouring tho", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: teenager, task: pack_gift_box, pending: [5, 6], next: 5, text: "wrap them yeah, not fetching them", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: teenager, task: pack_gift_box, pending: [7, 8], next: 7, text: "bow yes tape no", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: nurse, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and the bag. Scissors you can get.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: nurse, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit, the rest can wait.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: nurse, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them once they're here, but I'm not fetching them.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: nurse, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels, yes. The tray's too heavy for me right now.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: nurse, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and tissue, fine. That's all I've got in me.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: irish, task: pour_package, pending: [4, 5], next: 4, text: "Sure I'll pour it, but I'll not be cutting anything.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: irish, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and wrap the ribbon, but you'll have to fetch it for me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: partial, speaker: irish, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the bow, so.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: irish, task: pour_package, pending: [2, 3], next: 2, text: "Grand, I'll get the packet; the scissors can stay where they are for now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: irish, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels alright, but I'm not getting up for the drill.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: scot, task: pack_gift_box, pending: [7, 8], next: 7, text: "Aye, but just the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: scot, task: assemble_car, pending: [1, 2], next: 1, text: "Aye, the wheels, but no the tray.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: scot, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, aye. The bag's no my problem.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: scot, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the wee car, aye?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: scot, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit but I cannae dae the swap.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: german, task: assemble_car, pending: [7, 8], next: 7, text: "The window I do, the seats not.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: german, task: pour_package, pending: [3, 4], next: 3, text: "Cutting I can do, but the scissors bring you.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: german, task: pack_gift_box, pending: [5, 6], next: 5, text: "Yes, but only the ribbons I bring, the wrapping I cannot.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: german, task: assemble_car, pending: [1, 2, 3], next: 1, text: "The tray and the drill, yes. The wheels not.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: german, task: pour_package, pending: [4, 5], next: 4, text: "Only the opening, yes.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: indian, task: pack_gift_box, pending: [4, 5], next: 4, text: "I will do lid only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: indian, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and scissors I can bring, package not now.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: indian, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Window and seats okay, bit changing I don't know how.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: partial, speaker: indian, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I will fold the flap, that's it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: indian, task: assemble_car, pending: [3, 4], next: 3, text: "Drill I'll get. Wheels, let us see later.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: voice, task: pour_package, pending: [4, 5], next: 4, text: "yes but just the pouring", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: voice, task: assemble_car, pending: [1, 2], next: 1, text: "ill get the tray not the wheels", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: voice, task: pack_gift_box, pending: [7, 8], next: 7, text: "only the bow", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: voice, task: pour_package, pending: [1, 2], next: 1, text: "just the package", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: voice, task: assemble_car, pending: [7, 8], next: 7, text: "yeah the window but not the seats", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: split, speaker: retiree, task: pour_package, pending: [3, 4], next: 3, text: "If you'd be good enough to bring the scissors, I'll see to cutting the parcel open.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "Here's a thought: you bring the drill over and I'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: retiree, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on, and perhaps you could fetch the ribbons afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: retiree, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you find that fiddly little bit first; then I'll change it over.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: retiree, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl, and you might do the rest, if you would.", act: propose_split, robot: [2, 3, 4, 5], human: [1]}
+  - {split: dev, kind: split, speaker: teenager, task: assemble_car, pending: [1, 2], next: 1, text: "u get the tray, i'll get wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: teenager, task: pack_gift_box, pending: [], next: 7, text: "i'll tape it, you do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: teenager, task: pour_package, pending: [3, 4], next: 3, text: "only if you get the scissors", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: teenager, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape's mine, bow's yours", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: teenager, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "i'll fold it. u do the rest", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: test, kind: split, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "You grab the bowl, I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: nurse, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: nurse, task: pack_gift_box, pending: [5, 6], next: 5, text: "Get me the ribbons and I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "I'll swap the bit if you fetch it from the console table.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: nurse, task: pour_package, pending: [], next: 3, text: "I'll open it once you've brought the shears.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: irish, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, sure, and you can pop the car in after.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: irish, task: assemble_car, pending: [], next: 1, text: "You get the tray and I'll get the wheels, will we do it that way?", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: irish, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, and the pouring's yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: irish, task: pack_gift_box, pending: [7, 8], next: 7, text: "Do the bow yourself and I'll do the tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: irish, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit and do the window, you do the rest.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: scot, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and the bag if you get the scissors.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: scot, task: pour_package, pending: [1, 2], next: 1, text: "Ye fetch the bowl, I'll bring the packet.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: scot, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid's mine. You get the ribbons and I'll wrap them.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: scot, task: assemble_car, pending: [], next: 7, text: "I'll dae the windae, you dae the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: scot, task: pour_package, pending: [], next: 1, text: "Only if ye bring the bowl, then I'll get the packet.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: german, task: pour_package, pending: [4, 5], next: 4, text: "I open the package, but the pouring makes you.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: german, task: assemble_car, pending: [5, 6], next: 5, text: "When you bring me the hex bit, then I switch it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: german, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "The flap and the paper I make, the car you put in.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: german, task: assemble_car, pending: [3, 4], next: 3, text: "Only if you the drill bring, I do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: german, task: pack_gift_box, pending: [], next: 5, text: "You bring the ribbons, I wrap them, okay?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: indian, task: pour_package, pending: [], next: 3, text: "Please pass me the scissors, I'll open the bag.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: indian, task: assemble_car, pending: [7, 8], next: 7, text: "Window I'll do, seats you do.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: indian, task: pack_gift_box, pending: [7, 8], next: 7, text: "You put the bow, tape I will do.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: indian, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll get tray and wheels, drill you bring.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: indian, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl, you bring the packet, ok?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: voice, task: pack_gift_box, pending: [2, 3], next: 2, text: "you do the tissue paper ill put the car in", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: voice, task: assemble_car, pending: [], next: 3, text: "bring me the drill and ill put the wheels on", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: voice, task: pour_package, pending: [], next: 4, text: "ill cut it you do the rest", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: voice, task: pack_gift_box, pending: [5, 6], next: 5, text: "only if you bring the ribbons ill wrap", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: voice, task: pack_gift_box, pending: [], next: 3, text: "you put the car in ill do the lid", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Yes, I'll bring the bowl. Oh, actually no, my back won't have it today, I'm sorry.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels, and... no, forgive me, I meant I'll bring the drill, not the wheels.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "No, I don't think... actually, yes, why ever not, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: retiree, task: pour_package, pending: [], next: 2, text: "Could you fetch the bowl? No, hold on, the bowl's already here. The parcel, I mean.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: retiree, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Sorry, the window. I mean the window, not the seats.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: teenager, task: pack_gift_box, pending: [2], next: 2, text: "yeah, wait no", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: teenager, task: pack_gift_box, pending: [1], next: 1, text: "nah... ok fine i'll fold it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: teenager, task: pour_package, pending: [3], next: 3, text: "sure, nah actually you get them", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: teenager, task: assemble_car, pending: [], next: 5, text: "get the drill, no, the bit", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: teenager, task: pack_gift_box, pending: [2, 3], next: 2, text: "i'll do the paper, wait no, the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: nurse, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it and pour it. No, scratch that, just the cutting.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: nurse, task: assemble_car, pending: [1], next: 1, text: "Can't right now. Oh, whatever, fine, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: nurse, task: pack_gift_box, pending: [5], next: 5, text: "I'll grab the ribbons. Hang on, no, my phone's going, I can't.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: nurse, task: pour_package, pending: [], next: 3, text: "I'll bring the scissors. Actually, no, you bring them, I'll do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: nurse, task: assemble_car, pending: [6], next: 6, text: "Yeah I'll swap it. Hmm, no, you'd better... no, you can't, can you. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: irish, task: pack_gift_box, pending: [6], next: 6, text: "Ah I won't, no... go on so, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: irish, task: pour_package, pending: [2], next: 2, text: "I'll get the bowl for you. The bag, sorry, I meant the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: irish, task: assemble_car, pending: [4], next: 4, text: "Sure, I'll do it. Ah no, hang on, I've to collect the kids. I can't.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: irish, task: pack_gift_box, pending: [], next: 8, text: "Would you put the bow on? Ah no, you're grand, I'll do it myself.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: irish, task: assemble_car, pending: [1, 2], next: 1, text: "I'll get the both of them. Actually, just the tray, my hands are full.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: scot, task: pour_package, pending: [5], next: 5, text: "Aye, I'll pour it. Och, naw, wait, I'll spill it. You dae it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: scot, task: pack_gift_box, pending: [3], next: 3, text: "Naw... aye, fine, I'll pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: scot, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll dae the bow. Naw, sorry, the tape. The tape, no the bow.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: scot, task: assemble_car, pending: [], next: 2, text: "I'll fetch the tray. Och, it's there already. The wheels then.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: scot, task: pour_package, pending: [1, 2], next: 1, text: "Aye, both. Well, actually, just the bowl, ma hands are sair.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: german, task: pour_package, pending: [3], next: 3, text: "Yes, I bring it... no, stop, I have now no time. Sorry.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: german, task: assemble_car, pending: [5, 6], next: 5, text: "I bring the bit and switch it. No, correction: only switching, the bit you bring.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: german, task: pack_gift_box, pending: [3], next: 3, text: "No, this I don't... okay, okay, I do it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: german, task: assemble_car, pending: [8], next: 8, text: "I make the window. Ah, sorry, I mean the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: german, task: pour_package, pending: [4, 5], next: 4, text: "I do both, ah no, only the pouring. The cutting is too hard for me.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: indian, task: pack_gift_box, pending: [2], next: 2, text: "Yes, I will do... actually no, you please do, I am having lunch.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: indian, task: pour_package, pending: [], next: 1, text: "Bring the package please. Sorry, sorry, the bowl first, the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: indian, task: assemble_car, pending: [7], next: 7, text: "No, I can't... okay, okay, I'll do it, no problem.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: indian, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll get the ribbons and do the lid. No, only lid, ribbons you bring.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: indian, task: pour_package, pending: [2, 3], next: 2, text: "I'll bring the scissors. Sorry, packet, I meant the packet only.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: voice, task: pour_package, pending: [3], next: 3, text: "yes i'll get the scissors actually no cant", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: voice, task: assemble_car, pending: [], next: 1, text: "can you get the tray no wait i'll get it", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: voice, task: pack_gift_box, pending: [8], next: 8, text: "no wait yes ill put the bow on", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: voice, task: pour_package, pending: [1, 2], next: 1, text: "ill get the bowl and the package no actually just the package", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: voice, task: assemble_car, pending: [4], next: 4, text: "okay ill do the wheels no sorry i meant i cant", act: reject, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Where exactly would I find the bowl, dear? Is it in the cupboard?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: assemble_car, pending: [], next: 4, text: "And what do we do after the wheels, might I ask?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "Would you not be able to manage the lid yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: pour_package, pending: [], next: 3, text: "How long will it take you to bring the scissors, do you think?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "Which one is the hex bit? They all look alike to my old eyes.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teenager, task: assemble_car, pending: [], next: 2, text: "what's next", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teenager, task: pack_gift_box, pending: [], next: 5, text: "where are the ribbons", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teenager, task: pour_package, pending: [4], next: 4, text: "why can't u do it", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teenager, task: pack_gift_box, pending: [2, 3], next: 2, text: "both?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teenager, task: pack_gift_box, pending: [8], next: 8, text: "which bow", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pour_package, pending: [], next: 5, text: "Is it ready to pour yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nurse, task: pack_gift_box, pending: [7], next: 7, text: "Is the tape even sticky enough?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "Do you want it flat or scrunched up?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "Can you not carry a bag yourself, or is that beyond you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nurse, task: assemble_car, pending: [], next: 6, text: "How many steps are left after the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: irish, task: pack_gift_box, pending: [1], next: 1, text: "Which way does the flap go, in or out?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: irish, task: pour_package, pending: [3], next: 3, text: "Are the scissors not on the table already?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: irish, task: assemble_car, pending: [7], next: 7, text: "Is it the window first or the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: irish, task: pack_gift_box, pending: [], next: 3, text: "Did you get the car in yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: irish, task: assemble_car, pending: [], next: 5, text: "Where's the bit gone at all?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: scot, task: pour_package, pending: [5], next: 5, text: "All of it intae the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: scot, task: assemble_car, pending: [2], next: 2, text: "Whit wheels? The wee black ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: scot, task: pack_gift_box, pending: [6], next: 6, text: "Can ye no tie a knot yersel?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: scot, task: pour_package, pending: [], next: 1, text: "Whit dae we start wi'?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: scot, task: assemble_car, pending: [8], next: 8, text: "How long will the seats take, d'ye reckon?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: german, task: pour_package, pending: [1, 2], next: 1, text: "Where are the bowl and the package? In the kitchen?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: german, task: assemble_car, pending: [], next: 6, text: "How does one change the bit on this drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: pack_gift_box, pending: [5], next: 5, text: "Where lie the ribbons? On the side table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: pour_package, pending: [4], next: 4, text: "Why do you not cut it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: german, task: assemble_car, pending: [4], next: 4, text: "Which drill bit need I for the wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: indian, task: pack_gift_box, pending: [3], next: 3, text: "Car should go on top of the tissue or below?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: indian, task: pour_package, pending: [], next: 2, text: "Should I bring the packet or you will bring?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: indian, task: pour_package, pending: [2], next: 2, text: "Where is the packet kept?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: indian, task: pack_gift_box, pending: [], next: 7, text: "How much tape is required?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: indian, task: assemble_car, pending: [6, 7, 8], next: 6, text: "All three I have to do, is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: voice, task: pour_package, pending: [3], next: 3, text: "where are the scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: voice, task: assemble_car, pending: [], next: 3, text: "what do we do next", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: voice, task: pack_gift_box, pending: [4], next: 4, text: "cant you put the lid on", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: voice, task: pour_package, pending: [], next: 4, text: "is the package open already", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: voice, task: assemble_car, pending: [5], next: 5, text: "which one is the hex bit", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Oh, I've already brought the bowl through, dear, it's sitting on the coffee table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: assemble_car, pending: [], next: 4, text: "There we are, all four wheels are on and quite snug.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "I folded that flap down earlier, while you were busy.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: pour_package, pending: [], next: 4, text: "I'm afraid these scissors are rather blunt; they won't cut the parcel.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "I've looked high and low, and that hex bit simply isn't on the side table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teenager, task: pack_gift_box, pending: [], next: 3, text: "done", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teenager, task: pack_gift_box, pending: [], next: 2, text: "paper's in", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teenager, task: pour_package, pending: [4], next: 4, text: "already cut it", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teenager, task: assemble_car, pending: [6], next: 6, text: "bit's stuck", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teenager, task: pack_gift_box, pending: [7], next: 7, text: "tape's run out", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "The bag's already on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: assemble_car, pending: [7], next: 7, text: "Window's on. Done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: pack_gift_box, pending: [3], next: 3, text: "I already put the car in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: pour_package, pending: [], next: 5, text: "Okay, poured. A bit spilled on the table though.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "The wheels aren't on the shelf, someone's moved them.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: irish, task: pack_gift_box, pending: [4], next: 4, text: "The lid's on already, I did it a minute ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: irish, task: pour_package, pending: [3], next: 3, text: "The scissors are here already, so.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: irish, task: assemble_car, pending: [8], next: 8, text: "I've the seats on there now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: irish, task: pack_gift_box, pending: [], next: 6, text: "That ribbon's wrapped, grand job.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: irish, task: pour_package, pending: [], next: 2, text: "Dish is on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: scot, task: pour_package, pending: [], next: 2, text: "I've pit the packet on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: scot, task: assemble_car, pending: [4], next: 4, text: "The wheels are on already, I did them efter lunch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: scot, task: pack_gift_box, pending: [8], next: 8, text: "The bow's fell aff.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: scot, task: pour_package, pending: [5], next: 5, text: "It's a' in the bowl noo.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: scot, task: pack_gift_box, pending: [], next: 6, text: "The ribbon's snapped.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: pour_package, pending: [], next: 1, text: "The bowl I have already put on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: assemble_car, pending: [3], next: 3, text: "The drill is already here, on the table it lies.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons I have already brought.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: german, task: assemble_car, pending: [], next: 7, text: "The window is broken, one corner is missing.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: german, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper is torn, it has a hole.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: indian, task: pour_package, pending: [4], next: 4, text: "Package is already opened, I did it just now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: indian, task: assemble_car, pending: [1], next: 1, text: "Tray I've already kept on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: indian, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons are already tied, see.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: indian, task: assemble_car, pending: [], next: 5, text: "Hex bit is not there on the console.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: indian, task: pack_gift_box, pending: [], next: 7, text: "Tape is over, only the empty roll is left.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: voice, task: pour_package, pending: [], next: 3, text: "the scissors are on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: voice, task: assemble_car, pending: [2], next: 2, text: "i already brought the wheels", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: voice, task: pack_gift_box, pending: [1], next: 1, text: "the flap is done", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: voice, task: pour_package, pending: [], next: 5, text: "i poured it in", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: voice, task: assemble_car, pending: [], next: 8, text: "the seats wont go on", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "I shan't be getting the parcel, but I will bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "It isn't the drill I mind; it's the wheels I can't face. I'll fetch the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: retiree, task: pack_gift_box, pending: [2], next: 2, text: "I'm not refusing, you understand. I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: retiree, task: pour_package, pending: [], next: 2, text: "Not the bowl, the parcel; would you fetch the parcel for me?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: retiree, task: assemble_car, pending: [8], next: 8, text: "I never said I wouldn't do the seats. Of course I will.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: teenager, task: assemble_car, pending: [1, 2], next: 1, text: "not the tray. wheels ok", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: teenager, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid yeah, not getting ribbons", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: teenager, task: pour_package, pending: [], next: 3, text: "not the bowl, the scissors. get the scissors", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: teenager, task: pack_gift_box, pending: [4], next: 4, text: "not saying no", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: teenager, task: pack_gift_box, pending: [8], next: 8, text: "not doing the bow", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: nurse, task: pour_package, pending: [4, 5], next: 4, text: "I'm not pouring, but I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: nurse, task: assemble_car, pending: [5, 6], next: 5, text: "I'm not going hunting for the bit, but I'll swap it once it's here.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: nurse, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Not the flap. The paper and the car I can do.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, speaker: nurse, task: pour_package, pending: [3], next: 3, text: "I can't not help, can I. Fine, scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: nurse, task: assemble_car, pending: [], next: 7, text: "Don't bother with the window, I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: irish, task: pack_gift_box, pending: [5, 6], next: 5, text: "I won't get the ribbons, but I'll wrap them for you alright.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: irish, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, the packet, I'll get the packet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: irish, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing the seats, but I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: irish, task: pack_gift_box, pending: [3], next: 3, text: "It's not that I won't, it's that I can't reach it.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: irish, task: assemble_car, pending: [], next: 3, text: "No, not the wheels, would you bring the drill?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: scot, task: pour_package, pending: [2, 3], next: 2, text: "No the scissors, just the packet.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: scot, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'm no getting the drill but I'll bring the tray and wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: scot, task: pack_gift_box, pending: [7], next: 7, text: "I'm no saying I won't. I'll dae it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: scot, task: pack_gift_box, pending: [6], next: 6, text: "Naw, no the ribbons. I'll no touch them.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: scot, task: pack_gift_box, pending: [], next: 1, text: "No the lid, the flap. I'll fold the flap.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: german, task: pour_package, pending: [4, 5], next: 4, text: "Not the cutting, but the pouring, this I do.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: german, task: assemble_car, pending: [7, 8], next: 7, text: "Not only the window, also the seats I do.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: german, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper not, but the car yes.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: german, task: pour_package, pending: [], next: 1, text: "Not the package, first the bowl, please bring.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: german, task: assemble_car, pending: [2], next: 2, text: "I don't say I don't want. I bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: indian, task: pour_package, pending: [3, 4], next: 3, text: "Not scissors, only cutting I'll do.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: indian, task: pour_package, pending: [5], next: 5, text: "I'm not saying no, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: indian, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Not ribbons, only lid I'll put.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: indian, task: assemble_car, pending: [], next: 5, text: "Not the drill, the bit, please bring the bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: indian, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I won't do the ribbon or the tape, bow I can put.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: voice, task: pour_package, pending: [1, 2], next: 1, text: "not the bowl the package i can do the package", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: voice, task: assemble_car, pending: [3, 4], next: 3, text: "im not doing the wheels but ill get the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: voice, task: pack_gift_box, pending: [2, 3], next: 2, text: "not the car the tissue paper", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: voice, task: pour_package, pending: [4], next: 4, text: "its not that i wont ill do it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: voice, task: assemble_car, pending: [5, 6], next: 5, text: "i wont switch it but ill fetch the bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Yes of course dear, ill fetch the bowl x", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "could u bring the drill pls, thank u kindly", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: retiree, task: pack_gift_box, pending: [4, 5], next: 4, text: "Happy to do teh lid, but not the ribons i'm afraid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: retiree, task: pour_package, pending: [], next: 5, text: "ive poured it in, all done :)", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: retiree, task: assemble_car, pending: [7], next: 7, text: "no thankyou, not the window, my eyes arent good enuf", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: teenager, task: pack_gift_box, pending: [2], next: 2, text: "ye", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: teenager, task: pack_gift_box, pending: [], next: 5, text: "get ribbons pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: teenager, task: pour_package, pending: [4, 5], next: 4, text: "k", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: informal, speaker: teenager, task: assemble_car, pending: [6], next: 6, text: "nope 💀", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: teenager, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do da car u do paper", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: informal, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "yep got it 👍", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: nurse, task: pour_package, pending: [], next: 1, text: "cn u grab the bowl", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: nurse, task: pack_gift_box, pending: [8], next: 8, text: "cant rn, sorry", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: nurse, task: pour_package, pending: [3], next: 3, text: "scissors r already there", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: nurse, task: assemble_car, pending: [4, 5], next: 4, text: "wheels yes bit no", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: irish, task: pack_gift_box, pending: [1], next: 1, text: "grand ill do it 😊", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: irish, task: pour_package, pending: [], next: 2, text: "wud ya bring the bag over", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: irish, task: pack_gift_box, pending: [3], next: 3, text: "ya no bother", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: irish, task: pack_gift_box, pending: [6], next: 6, text: "ah no cant do knots lol", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: irish, task: assemble_car, pending: [], next: 8, text: "seats r on", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: scot, task: pour_package, pending: [5], next: 5, text: "aye nae bother 👍", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: scot, task: assemble_car, pending: [1, 2], next: 1, text: "aye ill get baith", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: scot, task: pack_gift_box, pending: [], next: 3, text: "wheres the wee car", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: scot, task: assemble_car, pending: [7], next: 7, text: "cannae dae it the noo", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: scot, task: pour_package, pending: [], next: 3, text: "get us the shears pal", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: german, task: pour_package, pending: [1, 2], next: 1, text: "ok i bring both", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: german, task: assemble_car, pending: [5], next: 5, text: "wo is the bit??", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: german, task: pack_gift_box, pending: [7], next: 7, text: "ja ok i make the tape", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: german, task: assemble_car, pending: [], next: 4, text: "i do the wheels now ok", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: german, task: pack_gift_box, pending: [4], next: 4, text: "no sry, the lid makes you", act: reject, robot: [4], human: []}
+  - {split: dev, kind: informal, speaker: indian, task: pour_package, pending: [4], next: 4, text: "ok wil do", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: indian, task: assemble_car, pending: [8], next: 8, text: "nt now pls, later", act: reject, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: indian, task: pack_gift_box, pending: [], next: 2, text: "u put tissue plz", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: indian, task: pour_package, pending: [], next: 1, text: "bowl kept on table ✅", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: indian, task: assemble_car, pending: [3, 4], next: 3, text: "drill u bring, i'll do wheels 👍", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: informal, speaker: voice, task: pour_package, pending: [2], next: 2, text: "yeah i'll get the back", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: voice, task: assemble_car, pending: [], next: 2, text: "can you bring the wheels over hear", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: voice, task: pack_gift_box, pending: [5], next: 5, text: "nah not now", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: voice, task: assemble_car, pending: [6], next: 6, text: "okay i'll switch the bid", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: voice, task: pack_gift_box, pending: [], next: 8, text: "i'll put the bo on", act: volunteer, robot: [], human: [8]}
