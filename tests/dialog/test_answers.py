@@ -243,6 +243,29 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
     )
 
 
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # as a speech recogniser writes it: no punctuation, no capitals
+        ("bowl yes package no", [0, 1], "accept", (), (0,)),
+        ("i will get the package not the bowl", [0, 1], "accept", (), (1,)),
+        ("could you get the bowl no wait i will get it", [], "volunteer", (), (0,)),
+        ("yes i will cut it actually no i cant", [3], "reject", (), (3,)),
+        # Scots and Irish English
+        ("Aye, I'll fetch the bowl, but I cannae carry the package.", [0, 1], "accept", (), (0,)),
+        ("I'm no cutting that.", [3], "reject", (), (3,)),
+        ("I'm only after sitting down.", [3], "reject", (), (3,)),
+        # a yes in a moment, manners that are no consent
+        ("Alright. Give me a sec.", [3], "accept", (), (3,)),
+        ("I'll leave that to you, if you don't mind.", [3], "reject", (3,), ()),
+        ("fiiine", [3], "accept", (), (3,)),
+    ],
+)
+def test_speech_dialects_and_manners(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
 def test_conflicting_cues_ask_back_instead_of_committing():
     parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR

@@ -66,6 +66,21 @@ _INFORMAL = (
     (r"\bno+\b", "no"),
     (r"\bneednt\b", "need not"),
     (r"\bain'?t\b", "am not"),
+    (r"([a-z])\1{2,}", r"\1"),  # "fiiine", "yesss": a stretched letter
+    (r"\b(can|do|will|wull|would|could|should|did)(?:nae|na)\b", r"\1 not"),  # "cannae"
+    (r"\bwull not\b", "will not"),
+    (r"\bdae\b", "do"),
+    (r"\byersel\b", "yourself"),
+    (r"\bmasel\b", "myself"),
+    (r"\bye\b(?! olde)", "you"),
+    (r"\bnoo\b", "now"),
+    (r"\bthey (?=[a-z]+s\b)", "the "),  # "they ribbons"
+    (r"\b(i am|i'm|am|is|are) no (?=[a-z]+ing\b|the\b|doing|going|getting)", r"\1 not "),
+    (r"(?<![,.;!?] )(?<!^)\bno the\b", "not the"),  # "the wheels, but no the tray"
+    (r"\bshan'?t\b", "shall not"),
+    (r"\b(?:haan|haanji|ji haan|han ji)\b", "yes"),
+    (r"\bonly after (?=[a-z]+ing\b)", "just "),  # "I'm only after sitting down"
+    (r"\bs'pose\b", "i suppose"),
     (r"\bd'?accord\b", "ok"),
     (r"\bd'?you\b", "do you"),
     (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
@@ -146,14 +161,16 @@ _YES_IDIOM = re.compile(
     r"do not object|have no objection|can not see why (?:i|not)|see no reason (?:not|why not)|"
     r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
     r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
-    r"no reason,? (?:why )?i (?:can not|could not|should not))\b"
+    r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
+    r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so)\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
     r"right|righto|right-o|go on|okay|gladly|happily|aye|affirmative|deal|done|by all means|"
     r"with pleasure|my pleasure|roger|will do|can do|go for it|i am on it|sure|"
     r"on my way|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
-    r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet)\b|"
+    r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet|i guess|"
+    r"i suppose|guess so|suppose so)\b|"
     r"\b(?:i will do it|i will do that|i will do this|i can do (?:it|that|this)|on it|will do|"
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
@@ -189,6 +206,7 @@ _NO = re.compile(
     r"not my (?:concern|problem|thing|department|area)|out of (?:my )?scope|no can do|"
     r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving|"
     r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down)|"
+    r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # "that may be a bit difficult for me": a polite no
     r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
     r"really )?(?:difficult|hard|tricky|much|a problem|beyond me) for me)\b"
@@ -198,6 +216,7 @@ _SARCASM = re.compile(
     r"\b(?:as if|yeah,? right|yes,? right|oh sure,? because|because i have (?:got )?nothing better|"
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
+    r"let me just drop everything|while i am at it|"
     r"sure,? and (?:i will|then)|good one|get real|"
     # "sure, let me just grow a third hand": a yes to something no one can do
     r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
@@ -230,7 +249,8 @@ _POLITE_REFUSAL = re.compile(
 _HAND_BACK = re.compile(
     r"\b(?:you do it|you do that|you can do it|you can do that|do it yourself|do that yourself|"
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
-    r"all yours|over to you|you have got this|your turn)\b"
+    r"all yours|over to you|you have got this|your turn|"
+    r"leave (?:that|it|this|them) (?:to|with|for) (?:you|yourself)|get (?:it|them) yourself)\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
@@ -238,7 +258,10 @@ _CORRECTION = re.compile(
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
     r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank))\b"
-    r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?"
+    r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?|"
+    # unpunctuated, as a speech recogniser writes it: "can you get the tray no wait i'll ..."
+    r"(?<=\w )(?:no wait|wait no|actually no|no sorry|sorry i meant|sorry i mean|no i mean|"
+    r"no i meant|no actually|scratch that|wait actually)\b\s*"
 )
 _MARKER_AHEAD = re.compile(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
@@ -257,7 +280,7 @@ _WH_QUESTION = re.compile(
     r"(?!.*\b(?:i will|let me|you do|you get)\b)"
 )
 _ABILITY_QUESTION = re.compile(
-    r"\b(?:can|could) you (?:even|actually|really|physically)\b|"
+    r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$"
 )
@@ -341,12 +364,20 @@ def after_correction(text: str) -> str:
     return rest
 
 
+_POLITE_TAG = re.compile(r",?\s*\bif you (?:do not|would not|don't|wouldn't) mind\b")
+_SHORT_WAIT = re.compile(
+    r"^(?:(?:just|ok|okay)\s+)?(?:give me|gimme|one|just a|wait a|hang on a|hold on a)\s+"
+    r"(?:a\s+)?(?:sec|second|minute|moment|mo|min|tick)$"
+)
+
+
 def polarity(text: str) -> tuple[Polarity, float]:
     """Whether ``text`` answers a request with yes or no, and how sure the cues are.
 
     Idioms whose negation means yes come first; a polite or deferring refusal ("I'd love
     to, but ...") is a no; of a yes and a no on either side of a "but", the later wins.
     """
+    text = _POLITE_TAG.sub(" ", text)  # "..., if you don't mind": manners, not consent
     if _SARCASM.search(text):
         return Polarity.NO, 0.8
     if _YES_IDIOM.search(text) and not _POLITE_REFUSAL.search(text):
@@ -369,6 +400,8 @@ def polarity(text: str) -> tuple[Polarity, float]:
         sentences = [p for p in _SENTENCE.split(text) if p.strip()]
         for sentence in reversed(sentences):  # "Nope. Hmm, fine, I'll go.": changed mind
             y, n = _YES.search(sentence), _NO.search(sentence) or _EXCUSE.search(sentence)
+            if n and not y and _SHORT_WAIT.match(sentence.strip(" .!,")):
+                continue  # "Fine. Give me a sec.": a yes in a moment
             if bool(y) != bool(n):
                 return (Polarity.YES if y else Polarity.NO), 0.75
         return later, 0.4  # unsure
@@ -379,7 +412,14 @@ def polarity(text: str) -> tuple[Polarity, float]:
         return Polarity.NO, 0.9
     if yes:
         return Polarity.YES, 0.9
-    if _EXCUSE.search(text):  # "I'm holding the baby", "let me finish my tea first"
+    excuse = _EXCUSE.search(text)
+    if (
+        excuse
+        and _YES_ANYWHERE.search(text)
+        and _SHORT_WAIT.match(text[excuse.start() :].strip(" .!,"))
+    ):
+        return Polarity.YES, 0.75  # "Mm. Fine. Give me a sec."
+    if excuse:  # "I'm holding the baby", "let me finish my tea first"
         return Polarity.NO, 0.7
     if _YES_ANYWHERE.search(text):  # "The lid? Sure, fine.", "Ugh, fine."
         return Polarity.YES, 0.75
@@ -413,6 +453,8 @@ def _changed_mind(text: str) -> Polarity | None:
         n = _NO.search(sentence) or _EXCUSE.search(sentence) or _FIRM_NO.search(sentence)
         if _YES_IDIOM.search(sentence):
             y, n = y or _YES_IDIOM.search(sentence), None
+        if n and not y and _SHORT_WAIT.match(sentence.strip(" .!,")):
+            continue  # "I guess. Give me a sec.": a yes in a moment
         if bool(y) != bool(n):
             answers.append(Polarity.YES if y else Polarity.NO)
     if len(set(answers)) < 2:

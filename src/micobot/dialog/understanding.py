@@ -56,6 +56,7 @@ _CONTRACTIONS = (
     (r"\bthat's\b", "that is"),
     (r"\bit's\b", "it is"),
     (r"\bthere's\b", "there is"),
+    (r"\bshan't\b", "shall not"),
     (r"\b([a-z]+ing)'s\b", r"\1 is"),  # "the cutting's on me"
     (r"\bwhat's\b", "what is"),
     (r"\bone's\b", "one is"),
@@ -111,8 +112,15 @@ _STATE = re.compile(
     r"in the|under the|not on|not in|not there)\b|"
     # "that bowl's got a crack in it", "the box has a hole"
     r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)|"
+    # "that ribbon's wrapped": a thing as the work left it
+    r"@[ae]\d+ (?:is|are|'s|'re) (?:now |all |already )?(?:wrapped|opened|open|cut|poured|"
+    r"attached|fitted|swapped|switched|folded|taped|tied|mounted|covered)\b|"
     # "Tape's on.", "window's in now": a thing in its place
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
+)
+_LEAVE_TO_YOU = re.compile(
+    r"\bleave (?:that|it|this|them|the rest|@[ae]\d+|the @[ae]\d+) (?:to|with|for) "
+    r"(?:you|yourself)\b"
 )
 # a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
 _YOU_NOT_DOING = re.compile(
@@ -187,7 +195,10 @@ _ANSWER_PIECES = re.compile(
     # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
     # ("car yes, tissue no"); not the one in "Scissors, yes."
     r",(?=\s*(?:not|never)\b)|(?<=\byes),|(?<=\bno),|(?<=\bok),|(?<=\bokay),|(?<=\bfine),|"
-    r"(?<=\bsure),"
+    r"(?<=\bsure),|"
+    # unpunctuated ("wheels yes bit no", "i will get the tray not the wheels"): after a
+    # yes or no that follows a word, and before a "not the"
+    r"(?<=\w yes) (?=\w)|(?<=\w no) (?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
 )
 # a piece that only names things ("the drill or the wheels"): it continues the one before
 _ELLIPSIS = re.compile(
@@ -584,7 +595,9 @@ class OfflineParser:
         gives_more = bool(set(base.human_steps) - set(pending))
         only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(_ONLY.search(text))
         if len(pending) > 1 and (
-            answer is not cues.Polarity.NONE or base.act is HumanAct.ACCEPT or only
+            answer is not cues.Polarity.NONE
+            or base.act in (HumanAct.ACCEPT, HumanAct.REJECT)
+            or only
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
             mine = set(base.human_steps) & agreed  # "I'll take the package; the rest is yours"
@@ -973,8 +986,8 @@ class OfflineParser:
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             if _UNDER_WAY.match(part):
                 agent: _Doer | None = _Doer.HUMAN  # "car's going in": the speaker is at it
-            elif _FOR_ME.search(_JUDGED_FOR_ME.sub(" ", part)):  # not "too hard for me"
-                agent = _Doer.ROBOT
+            elif _FOR_ME.search(_JUDGED_FOR_ME.sub(" ", part)) or _LEAVE_TO_YOU.search(part):
+                agent = _Doer.ROBOT  # "pass me the bowl", "I'll leave that to you"
             elif (
                 bare
                 or _HUMAN_SUBJECT.search(part)
