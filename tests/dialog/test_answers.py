@@ -259,6 +259,9 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         ("Alright. Give me a sec.", [3], "accept", (), (3,)),
         ("I'll leave that to you, if you don't mind.", [3], "reject", (3,), ()),
         ("fiiine", [3], "accept", (), (3,)),
+        # "just X" with an excuse: the excuse is for the rest
+        ("Just the bowl, my back is killing me.", [0, 1], "accept", (), (0,)),
+        ("The package is wrapped up, lovely job.", [], "inform", (), ()),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

@@ -600,7 +600,8 @@ class OfflineParser:
             or only
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
-            mine = set(base.human_steps) & agreed  # "I'll take the package; the rest is yours"
+            # "I'll take the package; the rest is yours", "just the tray, my hands are full"
+            mine = (set(base.human_steps) & agreed) or (agreed if _ONLY.search(text) else set())
             if answer is cues.Polarity.NO and not cues.agrees_somewhere(text) and not mine:
                 agreed = set()  # "I heard you the first time, and sorry, but no."
             narrowed = (
@@ -701,6 +702,7 @@ class OfflineParser:
             and not text.rstrip().endswith("?")
             and not self._names_task(text)
             and not text.startswith("let us")
+            and not _STATE.search(self._tokenise(text))  # "the ribbon's wrapped, grand job"
             and cues.chats(text, mood)
         ):  # "what a lovely bowl", "that drill is so loud", "great teamwork!"
             return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
@@ -918,6 +920,8 @@ class OfflineParser:
             elif negated:
                 # a clause of the piece that commits the speaker stands ("the tray and
                 # wheels I get, the drill I cannot lift"): only the rest is refused
+                if not kept and named and _ONLY.search(tokens) and not denied:
+                    kept = named  # "just the tray, my hands are full": the excuse is the rest's
                 agreed |= kept
                 if _ROBOT_SUBJECT.search(piece):  # "only if you fetch the scissors"
                     robot |= named_robot & set(pending)
