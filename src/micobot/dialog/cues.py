@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 from enum import Enum
+from functools import lru_cache
 
 _INFORMAL = (
     (r"\bill\b", "i will"),
@@ -131,6 +132,7 @@ def run_ons(text: str) -> str:
 _SPELLINGS = tuple((re.compile(p), w) for p, w in (*_EMOJI, *_INFORMAL))  # compiled once
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text; people repeat themselves
 def informal(text: str) -> str:
     """Lower-cased ``text`` with informal spellings and answer emoji written out, a word
     broken off by a dash read as a self-correction, and run-on lines cut into clauses."""

@@ -22,7 +22,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from enum import Enum
-from functools import cache
+from functools import cache, lru_cache
 
 from micobot.agent import Agent
 from micobot.dialog import actmodel, cues
@@ -1235,6 +1235,7 @@ _STRAY = re.compile(r"[^a-z0-9',;:.!? ]+")
 _SPACES = re.compile(r"\s+")
 
 
+@lru_cache(maxsize=4096)
 def _normalise(text: str) -> str:
     text = text.lower().replace("’", "'")
     for pattern, repl in _CONTRACTED:
