@@ -262,6 +262,9 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         # "just X" with an excuse: the excuse is for the rest
         ("Just the bowl, my back is killing me.", [0, 1], "accept", (), (0,)),
         ("The package is wrapped up, lovely job.", [], "inform", (), ()),
+        # a hedge turns its part down: "for the package, I'm not so sure"
+        ("I can bring the bowl. The package, I'm not so sure.", [0, 1], "accept", (), (0,)),
+        ("The bowl I'll get; the package, I'm afraid, I must leave.", [0, 1], "accept", (), (0,)),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

@@ -209,6 +209,10 @@ _NO = re.compile(
     r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving|"
     r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down)|"
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
+    # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
+    r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later)|"
+    r"i am afraid(?! so| of)|"
+    r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
     r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
     r"really )?(?:difficult|hard|tricky|much|a problem|beyond me) for me)\b"

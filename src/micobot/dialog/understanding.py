@@ -64,8 +64,8 @@ _CONTRACTIONS = (
 )
 # Clause boundaries; the captured connective tells how clauses relate.
 _SPLIT = re.compile(
-    r"\s*(?:[,;:.!?]+|\b(?:and then|so that|so|then|and|but|if|once|after|before|while|only if)"
-    r"\b)\s*"
+    r"\s*(?:[,;:.!?]+|\b(?:and then|so that|(?<!not )(?<!not quite )so(?! sure\b| much\b| good\b)|"
+    r"then|and|but|if|once|after|before|while|only if)\b)\s*"
 )
 _HUMAN_SUBJECT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
@@ -896,9 +896,14 @@ class OfflineParser:
             tokens = self._tokenise(piece)
             named = set()
             denied = set()  # what a clause that says no names
-            for clause, _agent in self._clauses(tokens):
+            mentioned = set()  # what a clause that only names things names ("for the car")
+            affirms = False  # a clause of the speaker's own that says no "no"
+            for clause, agent in self._clauses(tokens):
                 explicit, whole = self._steps(clause, floor, ())
                 named |= set(explicit) | set(whole)
+                bare_clause = len(_MENTION_WORDS.sub(" ", clause).split()) <= 1
+                if bare_clause:
+                    mentioned |= set(explicit) | set(whole)
                 if (
                     _NOT.search(clause)
                     or _NEGATIVE.search(clause)
@@ -906,6 +911,8 @@ class OfflineParser:
                 ):
                     explicit, whole = self._steps(clause, floor, pending)  # "fetch them"
                     denied |= set(explicit) | set(whole)
+                elif agent is Agent.HUMAN and not bare_clause:
+                    affirms = True
             named &= set(pending)
             kept = (named_human & set(pending)) - denied  # what the speaker still takes on
             negated = answer is cues.Polarity.NO or bool(_NEGATIVE.search(piece))
@@ -919,7 +926,10 @@ class OfflineParser:
                 last = refused
             elif negated:
                 # a clause of the piece that commits the speaker stands ("the tray and
-                # wheels I get, the drill I cannot lift"): only the rest is refused
+                # wheels I get, the drill I cannot lift"): only the rest is refused; a
+                # thing only named takes the piece's no ("for the car, I'm not so sure")
+                if not affirms:
+                    kept -= mentioned
                 if not kept and named and _ONLY.search(tokens) and not denied:
                     kept = named  # "just the tray, my hands are full": the excuse is the rest's
                 agreed |= kept
