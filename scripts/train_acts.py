@@ -16,9 +16,9 @@ from typing import Annotated, Any
 
 import numpy as np
 import typer
-import yaml
 
 from micobot.dialog import actmodel
+from micobot.dialog.scoring import corpus_lines
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
 
@@ -29,12 +29,7 @@ OUT = ROOT / "src" / "micobot" / "dialog" / "models" / actmodel.MODEL_FILE
 
 def dev_lines(paths: list[Path] = CORPORA) -> list[dict[str, Any]]:
     """Every dev line of the corpora, in file order."""
-    lines = []
-    for path in paths:
-        for line in yaml.safe_load(path.read_text())["lines"]:
-            if line["split"] == "dev":
-                lines.append(line)
-    return lines
+    return [line for path in paths for line in corpus_lines(path, "dev")]
 
 
 def examples(lines: list[dict[str, Any]]) -> list[tuple[list[str], str]]:

@@ -24,8 +24,7 @@ import pytest
 import yaml
 
 from micobot.dialog.acts import HumanAct
-from micobot.dialog.understanding import OfflineParser
-from micobot.taskfile import load_task
+from micobot.dialog.scoring import score_lines
 
 CORPORA = (
     "corpus.yaml",
@@ -45,22 +44,8 @@ def lines(corpus: str = "corpus.yaml") -> list[dict[str, Any]]:
 
 def score(split: str, corpus: str = "corpus.yaml") -> tuple[float, float]:
     """Act and steps both right, and wrong commitments (wrong and not ``unclear``)."""
-    parsers: dict[str, OfflineParser] = {}
-    right = wrong = n = 0
-    for x in (x for x in lines(corpus) if x["split"] == split):
-        parser = parsers.setdefault(x["task"], OfflineParser(load_task(x["task"])))
-        got = parser.parse(
-            x["text"], pending=[s - 1 for s in x["pending"]], next_step=x["next"] - 1
-        )
-        ok = (
-            got.act.value == x["act"]
-            and sorted(s + 1 for s in got.robot_steps) == sorted(x["robot"])
-            and sorted(s + 1 for s in got.human_steps) == sorted(x["human"])
-        )
-        n += 1
-        right += ok
-        wrong += not ok and got.act is not HumanAct.UNCLEAR
-    return right / n, wrong / n
+    got = score_lines(x for x in lines(corpus) if x["split"] == split)
+    return got.right_share, got.wrong_share
 
 
 @pytest.mark.parametrize("corpus", CORPORA)
