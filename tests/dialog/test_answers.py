@@ -265,6 +265,9 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         # a hedge turns its part down: "for the package, I'm not so sure"
         ("I can bring the bowl. The package, I'm not so sure.", [0, 1], "accept", (), (0,)),
         ("The bowl I'll get; the package, I'm afraid, I must leave.", [0, 1], "accept", (), (0,)),
+        # a thing asked for with a "please", after thanks; "find that X"
+        ("Thanks for the bowl, and the package now, please.", [], "request_robot", (1,), ()),
+        ("Lovely, and could you find that package?", [], "request_robot", (1,), ()),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

@@ -245,7 +245,7 @@ _REQUEST_CUE = re.compile(
 _DOING_IT = re.compile(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
-    r"install|change|replace|screw) (?:it|that|this|them|those|that one|this one)"
+    r"install|change|replace|screw) (?:it|that|this|them|those|that one|this one)(?!\s*@)"
     r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
@@ -799,6 +799,15 @@ class OfflineParser:
             return Parse(HumanAct.VOLUNTEER, human_steps=tuple(human), sentiment=mood)
         if robot:
             return Parse(HumanAct.REQUEST_ROBOT, robot_steps=tuple(robot), sentiment=mood)
+        if not pending and not human and re.search(r"\bplease\b", clean):
+            asked = [  # "Cheers for the tray, now the wheels, please.": a thing, asked for
+                s
+                for clause, _ in self._clauses(self._tokenise(clean))
+                if _BARE_MENTION.match(_strip_fillers(clause))
+                for s in self._steps(clause, next_step, ())[0]
+            ]
+            if asked:
+                return Parse(HumanAct.REQUEST_ROBOT, robot_steps=tuple(asked), sentiment=mood)
         if (
             not mentioned
             and not pending
