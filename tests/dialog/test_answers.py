@@ -268,6 +268,10 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         # a thing asked for with a "please", after thanks; "find that X"
         ("Thanks for the bowl, and the package now, please.", [], "request_robot", (1,), ()),
         ("Lovely, and could you find that package?", [], "request_robot", (1,), ()),
+        # reports: a step named done; the robot's slip told in the present tense
+        ("Cutting done!", [], "inform", (), ()),
+        ("You spill the package, look.", [], "inform", (), ()),
+        ("Consider it done.", [3], "accept", (), (3,)),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

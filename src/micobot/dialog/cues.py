@@ -322,6 +322,8 @@ _FAILED = re.compile(
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
     r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b|"
+    # present tense, as some non-native speakers report: "you spill some on the table"
+    r"\byou (?:spill|miss|knock|break|tear|bump)s?\b|\byou drop\w* .*\bon (?:the )?floor\b|"
     # a thing that will not do what it should: "the bit won't go in", "the ribbon's too short"
     r"\b(?:will not|would not|does not|did not|can not) (?:go|fit|stay|close|open|reach|stick|"
     r"come|turn|work|budge)\b|\b(?:is|are|was|were) (?:too|not) (?:short|long|big|small|tight|"
