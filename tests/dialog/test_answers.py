@@ -31,6 +31,9 @@ POUR = OfflineParser(load_task("pour_package"))
         ("Sorry love, I only just sat down.", HumanAct.REJECT),
         ("I ain't doin' that.", HumanAct.REJECT),
         ("Hmm, that might be a little tricky for me.", HumanAct.REJECT),
+        ("No duh, obviously.", HumanAct.ACCEPT),
+        ("Sure, right after I solve world hunger.", HumanAct.REJECT),
+        ("no hmm actually yeah ok ill do them", HumanAct.ACCEPT),
         ("Windows, seats, the glamour of it all. Pass.", HumanAct.REJECT),
     ],
 )

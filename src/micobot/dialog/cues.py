@@ -164,7 +164,8 @@ _YES_IDIOM = re.compile(
     r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
     r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
     r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
-    r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so)\b"
+    r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so|no duh|"
+    r"not that i (?:can not|could not))\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -211,7 +212,7 @@ _NO = re.compile(
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later)|"
-    r"i am afraid(?! so| of)|"
+    r"i am afraid(?! so| of)|later maybe|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
     r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
@@ -222,7 +223,7 @@ _SARCASM = re.compile(
     r"\b(?:as if|yeah,? right|yes,? right|oh sure,? because|because i have (?:got )?nothing better|"
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
-    r"let me just drop everything|while i am at it|"
+    r"let me just drop everything|while i am at it|solve world hunger|cure cancer|"
     r"sure,? and (?:i will|then)|good one|get real|"
     # "sure, let me just grow a third hand": a yes to something no one can do
     r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
@@ -267,7 +268,8 @@ _CORRECTION = re.compile(
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?|"
     # unpunctuated, as a speech recogniser writes it: "can you get the tray no wait i'll ..."
     r"(?<=\w )(?:no wait|wait no|actually no|no sorry|sorry i meant|sorry i mean|no i mean|"
-    r"no i meant|no actually|scratch that|wait actually)\b\s*"
+    r"no i meant|no actually|scratch that|wait actually|actually(?= (?:yes|yeah|fine|ok|sure)\b))"
+    r"\b\s*"
 )
 _MARKER_AHEAD = re.compile(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
