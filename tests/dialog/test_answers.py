@@ -275,6 +275,8 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         ("Cutting done!", [], "inform", (), ()),
         ("You spill the package, look.", [], "inform", (), ()),
         ("Consider it done.", [3], "accept", (), (3,)),
+        ("gonna cut the package open now", [], "volunteer", (), (2, 3)),  # as "I'll ..."
+        ("The bowl doesn't seem to be on the counter.", [0], "inform", (), ()),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

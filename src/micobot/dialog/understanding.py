@@ -69,7 +69,7 @@ _SPLIT = re.compile(
 )
 _HUMAN_SUBJECT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
-    r"(?:i\b(?!\s+think)|let me\b|me\b|myself\b)"
+    r"(?:i\b(?!\s+think)|let me\b|me\b|myself\b|going to (?!be\b)|about to\b)"
 )
 _HUMAN_ANYWHERE = re.compile(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
@@ -107,7 +107,8 @@ _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
     r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b|"
     # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
-    r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
+    r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?|does not seem|do not seem|"
+    r"does not look|do not look)(?: to be)?"
     rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT}|charged|on the|"
     r"in the|under the|not on|not in|not there)\b|"
     # "that bowl's got a crack in it", "the box has a hole"
@@ -250,7 +251,8 @@ _REQUEST_CUE = re.compile(
 _DOING_IT = re.compile(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
-    r"install|change|replace|screw) (?:it|that|this|them|those|that one|this one)(?!\s*@)"
+    r"install|change|replace|screw|search|look|hunt)(?:ing)?(?: for)? "
+    r"(?:it|that|this|them|those|that one|this one)(?!\s*@)"
     r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
@@ -291,6 +293,9 @@ _VERBS: dict[str, tuple[str, ...]] = {
         "pass",
         "find",
         "locate",
+        "search",
+        "look",
+        "hunt",
     ),
     "pick_open_place": ("open", "cut", "unseal", "uncork"),
     "pick_pour_place": ("pour", "empty", "tip", "fill", "dump"),
