@@ -1,14 +1,15 @@
 """The offline parser on people's words it was not written from.
 
-Six corpora, by six authors, written for issue 15 from how people talk, not from the
+Seven corpora, by seven authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
 ``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus),
 ``corpus-e.yaml`` (640 lines in ten voices, a speech recogniser's among them, by a fifth,
 who saw only the task files and the paper; measured whole before any rule was read from it)
-and ``corpus-f.yaml`` (480 lines, the issue's kinds only, eight voices, by a sixth author
-under the same rules; measured whole likewise).
+``corpus-f.yaml`` (480 lines, the issue's kinds only, eight voices, by a sixth author
+under the same rules; measured whole likewise) and ``corpus-g.yaml`` (480 lines, likewise,
+by a seventh).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -33,6 +34,7 @@ CORPORA = (
     "corpus-d.yaml",
     "corpus-e.yaml",
     "corpus-f.yaml",
+    "corpus-g.yaml",
 )
 
 
@@ -87,6 +89,8 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-e.yaml", "test", 0.76, 0.24),
         ("corpus-f.yaml", "dev", 0.83, 0.17),
         ("corpus-f.yaml", "test", 0.77, 0.23),
+        ("corpus-g.yaml", "dev", 0.82, 0.18),
+        ("corpus-g.yaml", "test", 0.77, 0.22),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

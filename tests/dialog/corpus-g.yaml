@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean, a seventh corpus. Written by a seventh author who saw neither the parser, nor the simulated person's phrase bank, nor the other corpora: only the task files and the paper. 12 kinds, 40 lines each; dev may guide the parser, test is held out and only measured.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: chef, task: pour_package, pending: [1], next: 1, text: "Yep, on it, bowl's coming over.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: gamer, task: assemble_car, pending: [1, 2], next: 1, text: "ok ill grab the tray and the wheels", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: farmer, task: pack_gift_box, pending: [1], next: 1, text: "Sure, I'll fold that flap down.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "Yes, I can cut the package open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: welsh, task: assemble_car, pending: [3], next: 3, text: "No, I won't get the drill, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: nigerian, task: pack_gift_box, pending: [4], next: 4, text: "Yes o, I will put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "No, I don't want to pour it.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: dictation, task: assemble_car, pending: [4], next: 4, text: "yes i will put the wheels on", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: chef, task: pack_gift_box, pending: [], next: 2, text: "I'll put the tissue paper in.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: gamer, task: pour_package, pending: [], next: 1, text: "can u bring the bowl", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: farmer, task: assemble_car, pending: [], next: 7, text: "I'll do the window and the seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: lawyer, task: pack_gift_box, pending: [], next: 5, text: "Could you fetch the ribbons from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: welsh, task: pour_package, pending: [], next: 3, text: "You get the scissors and I'll cut it open, yeah?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: nigerian, task: assemble_car, pending: [], next: 5, text: "Abeg bring the hex bit from the side table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: spanish, task: pack_gift_box, pending: [], next: 8, text: "I will put the bow on the lid.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: dictation, task: pour_package, pending: [], next: 2, text: "where is the package", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: chef, task: assemble_car, pending: [], next: 2, text: "Tray's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: gamer, task: pack_gift_box, pending: [6], next: 6, text: "nah not wrapping the ribbons", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: farmer, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll fetch both of them.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: lawyer, task: assemble_car, pending: [5, 6], next: 5, text: "Certainly, I will fetch the bit and change it over.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: plain, speaker: welsh, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes, I'll put the tissue and the car in, no bother.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: nigerian, task: pour_package, pending: [3], next: 3, text: "No, I no fit bring the scissors now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: spanish, task: assemble_car, pending: [7], next: 7, text: "Yes, I put the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: dictation, task: pack_gift_box, pending: [7], next: 7, text: "no i dont want to do the tape", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: chef, task: pour_package, pending: [], next: 4, text: "What's next?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: gamer, task: assemble_car, pending: [], next: 4, text: "drill's already on the table btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: farmer, task: pack_gift_box, pending: [], next: 1, text: "Is the flap meant to go inside or out?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: lawyer, task: pour_package, pending: [], next: 5, text: "The package is open now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: welsh, task: assemble_car, pending: [], next: 5, text: "Wheels are on, all four of them.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: nigerian, task: pack_gift_box, pending: [], next: 3, text: "Put the toy car inside the box for me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: spanish, task: pour_package, pending: [], next: 1, text: "You bring the bowl, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: dictation, task: assemble_car, pending: [], next: 2, text: "okay you bring the wheels and ill put them on", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: plain, speaker: chef, task: pack_gift_box, pending: [4, 5], next: 4, text: "Yep, lid and ribbons, got it.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: plain, speaker: gamer, task: pour_package, pending: [4, 5], next: 4, text: "sure ill cut it and pour", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: plain, speaker: farmer, task: assemble_car, pending: [1], next: 1, text: "No, you fetch the tray yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: lawyer, task: pack_gift_box, pending: [8], next: 8, text: "No, I would rather not do the bow.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: welsh, task: pour_package, pending: [2], next: 2, text: "Yes, lovely, I'll get the package now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: nigerian, task: assemble_car, pending: [8], next: 8, text: "Yes, I will fix the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: spanish, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Ok, I fold the flap and put the paper and the car.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: plain, speaker: dictation, task: pour_package, pending: [], next: 5, text: "can you pour it into the bowl", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: chef, task: pour_package, pending: [1], next: 1, text: "Say no more.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: gamer, task: assemble_car, pending: [2], next: 2, text: "bet", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: farmer, task: pack_gift_box, pending: [1], next: 1, text: "Don't mind if I do.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "I see no reason why not.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: welsh, task: assemble_car, pending: [3], next: 3, text: "Go on then, I will.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: nigerian, task: pack_gift_box, pending: [4], next: 4, text: "No wahala, I go do am.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "Why not? I pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: dictation, task: assemble_car, pending: [5], next: 5, text: "no problem ill get the bit", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: chef, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not a chance, I'm slammed.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: gamer, task: pour_package, pending: [1, 2], next: 1, text: "yeah no, not doing that", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: farmer, task: assemble_car, pending: [4], next: 4, text: "Not on your life.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: lawyer, task: pack_gift_box, pending: [6], next: 6, text: "Yes, well, I think not.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: welsh, task: pour_package, pending: [3], next: 3, text: "No, no, that's fine, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: nigerian, task: assemble_car, pending: [7], next: 7, text: "Ah, why not? I go fix the window myself.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: spanish, task: pack_gift_box, pending: [8], next: 8, text: "No problem, the bow is for me.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: dictation, task: pour_package, pending: [2], next: 2, text: "no worries got the package", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: chef, task: assemble_car, pending: [1, 2], next: 1, text: "You bet, tray and wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: gamer, task: pack_gift_box, pending: [5], next: 5, text: "say less", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: farmer, task: pour_package, pending: [5], next: 5, text: "Can't see why not.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: lawyer, task: assemble_car, pending: [6], next: 6, text: "I would be only too happy to.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: welsh, task: pack_gift_box, pending: [1], next: 1, text: "Yes, no, I'm not folding that, sorry love.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: nigerian, task: pour_package, pending: [4], next: 4, text: "I no go lie, I no fit cut am.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: spanish, task: assemble_car, pending: [8], next: 8, text: "No, no, is no problem, I do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: dictation, task: pack_gift_box, pending: [3], next: 3, text: "absolutely not", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: chef, task: pour_package, pending: [1, 2], next: 1, text: "Heard, bowl and bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "nope np i got the drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: farmer, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem in the world.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: lawyer, task: pack_gift_box, pending: [4], next: 4, text: "I can hardly refuse.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: welsh, task: assemble_car, pending: [5], next: 5, text: "Duw, I'd rather not, to be honest.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: nigerian, task: pack_gift_box, pending: [2], next: 2, text: "Na so, I don hear.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: spanish, task: assemble_car, pending: [2], next: 2, text: "Claro, no problem.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: dictation, task: assemble_car, pending: [7, 8], next: 7, text: "sure not a problem ill do both", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: chef, task: pack_gift_box, pending: [4], next: 4, text: "Negative.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: gamer, task: pour_package, pending: [5], next: 5, text: "hard pass", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: farmer, task: assemble_car, pending: [2], next: 2, text: "I don't see why I shouldn't.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: lawyer, task: pack_gift_box, pending: [5, 6], next: 5, text: "I wouldn't object to that.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: polarity, speaker: welsh, task: pour_package, pending: [4, 5], next: 4, text: "Not half, I'll do both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: nigerian, task: assemble_car, pending: [4], next: 4, text: "Ehn, no be today I start to fear drill. I go do am.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: spanish, task: pack_gift_box, pending: [6], next: 6, text: "Never in my life I wrap ribbons, sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: dictation, task: pour_package, pending: [3], next: 3, text: "i wouldnt mind grabbing the scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: chef, task: pour_package, pending: [4], next: 4, text: "I've got my hands full with the stock, can't right now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "in a match rn, cant", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: farmer, task: pack_gift_box, pending: [6], next: 6, text: "My hands are too stiff for knots these days.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: lawyer, task: pour_package, pending: [5], next: 5, text: "I'd prefer not to, if it's all the same to you.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: welsh, task: assemble_car, pending: [7, 8], next: 7, text: "I've done my wrist in, see, so I'll have to pass on those.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: refusal, speaker: nigerian, task: pack_gift_box, pending: [1], next: 1, text: "Let me rest small first, my back dey pain me.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: spanish, task: pack_gift_box, pending: [1, 2], next: 1, text: "Sorry, now I am very tired, maybe later.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: dictation, task: assemble_car, pending: [1], next: 1, text: "im on the phone right now can it wait", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: chef, task: pack_gift_box, pending: [7], next: 7, text: "Pass. Tape's your department.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: refusal, speaker: gamer, task: pack_gift_box, pending: [3], next: 3, text: "ehh maybe later", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: farmer, task: assemble_car, pending: [3], next: 3, text: "I'll let you handle that one.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: lawyer, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm going to have to decline on both counts.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: welsh, task: pour_package, pending: [2], next: 2, text: "I'd rather stay put on the sofa, if you don't mind.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: nigerian, task: assemble_car, pending: [5], next: 5, text: "I beg, find am yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: spanish, task: pack_gift_box, pending: [4], next: 4, text: "Sorry, I am busy with the cooking now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: dictation, task: pour_package, pending: [4], next: 4, text: "i just did my nails cant touch scissors", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: chef, task: assemble_car, pending: [2], next: 2, text: "Can't, I'm mid-prep.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: gamer, task: pack_gift_box, pending: [5], next: 5, text: "ur closer to the console lol", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: farmer, task: pour_package, pending: [5], next: 5, text: "I'd sooner you did the pouring.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: lawyer, task: assemble_car, pending: [6], next: 6, text: "Regrettably, I lack the dexterity for that.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: welsh, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I'd love to, but I'm just off out the door.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: nigerian, task: assemble_car, pending: [1], next: 1, text: "Make I finish this call first.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: spanish, task: assemble_car, pending: [2, 3], next: 2, text: "I cannot now, my back hurts.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: dictation, task: pack_gift_box, pending: [1], next: 1, text: "not right now maybe in a bit", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: chef, task: pour_package, pending: [1, 2], next: 1, text: "Hands are dirty, I'll pass.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: gamer, task: assemble_car, pending: [7], next: 7, text: "im afk for like 10 min", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: farmer, task: pack_gift_box, pending: [3], next: 3, text: "Ask me again after I've had my tea.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: lawyer, task: pack_gift_box, pending: [5], next: 5, text: "I'm afraid I'm rather occupied at the moment.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: welsh, task: assemble_car, pending: [1, 2], next: 1, text: "I'm all cwtched up here, love, you'll have to manage without me.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: refusal, speaker: nigerian, task: pack_gift_box, pending: [6, 7], next: 6, text: "I dey tired, I beg leave am for now.", act: reject, robot: [], human: [6, 7]}
+  - {split: dev, kind: refusal, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "I prefer that you do it.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: refusal, speaker: dictation, task: assemble_car, pending: [8], next: 8, text: "i would rather not do the seats", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: chef, task: pack_gift_box, pending: [2], next: 2, text: "Tissue's fiddly, I'll leave it.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: gamer, task: assemble_car, pending: [5], next: 5, text: "pass", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: farmer, task: assemble_car, pending: [5, 6], next: 5, text: "Can't be fussed with all that, sorry.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: refusal, speaker: lawyer, task: pack_gift_box, pending: [4], next: 4, text: "I'd rather not commit to that just now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: welsh, task: pour_package, pending: [5], next: 5, text: "Maybe in a minute, I'm watching my programme.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: nigerian, task: assemble_car, pending: [3], next: 3, text: "Oga, that one pass my power today.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: spanish, task: pack_gift_box, pending: [8], next: 8, text: "Ay, I have the hands full now.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: dictation, task: pour_package, pending: [2, 3], next: 2, text: "cant right now im cooking dinner", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: chef, task: pour_package, pending: [4], next: 4, text: "Fine, fine, I'll cut the bag, happy?", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "ugh fine ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: farmer, task: pack_gift_box, pending: [6], next: 6, text: "Well, I suppose somebody's got to tie it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: lawyer, task: pour_package, pending: [1, 2], next: 1, text: "If I must, I shall fetch them both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: welsh, task: assemble_car, pending: [7], next: 7, text: "Oh go on then, twist my arm.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: nigerian, task: pack_gift_box, pending: [4], next: 4, text: "Haba, okay now, I go do am.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "Ay, okay, okay, I pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: dictation, task: assemble_car, pending: [5, 6], next: 5, text: "fine whatever ill get the bit and switch it", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: chef, task: pack_gift_box, pending: [7], next: 7, text: "Oh sure, I'll just drop everything and tape your box.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: pour_package, pending: [3], next: 3, text: "yeah sure right after i finish this raid", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: farmer, task: assemble_car, pending: [1], next: 1, text: "Oh aye, and I'll milk the cows while I'm at it.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: lawyer, task: pack_gift_box, pending: [5], next: 5, text: "Yes, of course, because I have nothing better to do.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: welsh, task: pour_package, pending: [2], next: 2, text: "Yes, alright, I'll get the packet, don't go on.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: nigerian, task: assemble_car, pending: [3], next: 3, text: "See this robot o. Okay, I don hear, I go bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: spanish, task: pack_gift_box, pending: [1], next: 1, text: "Okay... I fold it, but is the last thing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: dictation, task: pour_package, pending: [4], next: 4, text: "oh great my favourite thing cutting bags fine ill do it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: chef, task: assemble_car, pending: [2, 3], next: 2, text: "Yeah, yeah, wheels and drill, keep your shirt on.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: pack_gift_box, pending: [2], next: 2, text: "wow ok i guess im the tissue guy now", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: farmer, task: pour_package, pending: [5], next: 5, text: "Suppose I'd better, or it'll end up on the floor.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: lawyer, task: assemble_car, pending: [8], next: 8, text: "Very well. Under protest, I'll attach the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: welsh, task: pack_gift_box, pending: [3], next: 3, text: "Oh, lovely, another job for me. Fine.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: nigerian, task: pour_package, pending: [1], next: 1, text: "Na me be your houseboy abi? Oya, I go carry the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: spanish, task: assemble_car, pending: [6], next: 6, text: "Sure, and also I do your taxes, no?", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: dictation, task: pack_gift_box, pending: [8], next: 8, text: "yeah right as if i have time for bows", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: chef, task: pour_package, pending: [3], next: 3, text: "Sure, I'll sprout a third arm and grab the shears.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: assemble_car, pending: [7, 8], next: 7, text: "oh totally ill get right on that... not", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: farmer, task: pack_gift_box, pending: [4], next: 4, text: "Go on, I'll put the blessed lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: lawyer, task: pour_package, pending: [4, 5], next: 4, text: "I suppose I can be persuaded to do both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: reluctant, speaker: welsh, task: assemble_car, pending: [1], next: 1, text: "Oh yes, I'll hop right up, shall I? Not likely.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: nigerian, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ehen, so na me go do everything? Okay o, I go bring the ribbon and wrap am.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: spanish, task: pour_package, pending: [2], next: 2, text: "Yes, yes, always me. Okay, I bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: dictation, task: assemble_car, pending: [4], next: 4, text: "great more work for me fine ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: chef, task: pack_gift_box, pending: [1, 2], next: 1, text: "Whatever. Flap and tissue, done in a sec.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "k fine", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: farmer, task: assemble_car, pending: [5], next: 5, text: "Aye, and pigs might fly.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: lawyer, task: pack_gift_box, pending: [7], next: 7, text: "Oh, splendid, I live to cut tape. Certainly not.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: welsh, task: pour_package, pending: [4], next: 4, text: "I'll do it, but I'm not happy about it, mind.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: nigerian, task: assemble_car, pending: [2], next: 2, text: "Chai. Okay, I go bring the tyres.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: spanish, task: pack_gift_box, pending: [6, 7], next: 6, text: "Oh yes, of course, and after I clean all the house, no? Forget it.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: reluctant, speaker: dictation, task: pour_package, pending: [5], next: 5, text: "sure why dont i just do everything around here fine im pouring it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: chef, task: pour_package, pending: [], next: 3, text: "Pass me the shears.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: gamer, task: assemble_car, pending: [], next: 3, text: "hand me the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: farmer, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure, I'll do that.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "I think you ought to do that one yourself.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: welsh, task: assemble_car, pending: [], next: 5, text: "Pass us that hex bit, there's a love.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: nigerian, task: pack_gift_box, pending: [], next: 5, text: "Bring me the ribbon from the console table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: spanish, task: pour_package, pending: [1], next: 1, text: "The bowl? Yes, I bring.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: dictation, task: assemble_car, pending: [2], next: 2, text: "the wheels sure", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: chef, task: pack_gift_box, pending: [2], next: 2, text: "You do the tissue.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: gamer, task: pack_gift_box, pending: [6], next: 6, text: "u do it", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: farmer, task: assemble_car, pending: [1, 2], next: 1, text: "Me? Fetch the tray and the wheels? Alright then.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: who, speaker: lawyer, task: assemble_car, pending: [], next: 1, text: "Would you kindly hand me the parts tray?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: welsh, task: pour_package, pending: [2], next: 2, text: "The package, is it? Yes, I'll fetch it now.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: nigerian, task: assemble_car, pending: [6], next: 6, text: "Me? Switch the bit? Oya, I go do am.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: spanish, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: dictation, task: pour_package, pending: [], next: 2, text: "pass me the bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: chef, task: assemble_car, pending: [5], next: 5, text: "Bit? Yours, you're closer.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: gamer, task: pack_gift_box, pending: [5], next: 5, text: "ribbons? u get them", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: farmer, task: pour_package, pending: [3], next: 3, text: "Scissors? You fetch 'em.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: lawyer, task: assemble_car, pending: [7], next: 7, text: "The window? Yes, that falls to me, I suppose.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: welsh, task: pack_gift_box, pending: [], next: 8, text: "Can you pop the bow on top for me?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: nigerian, task: pour_package, pending: [], next: 1, text: "Abeg pass me that bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: spanish, task: assemble_car, pending: [], next: 2, text: "Give me the wheels, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: dictation, task: pack_gift_box, pending: [6], next: 6, text: "you do it", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: chef, task: pour_package, pending: [1, 2], next: 1, text: "Me? Nah, you grab 'em.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: who, speaker: gamer, task: assemble_car, pending: [8], next: 8, text: "seats? sure ez", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: farmer, task: pack_gift_box, pending: [], next: 3, text: "You pop the toy car in the box.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: lawyer, task: pour_package, pending: [5], next: 5, text: "The pouring? Very well, leave it with me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: welsh, task: assemble_car, pending: [], next: 1, text: "Fetch me the tray off the shelf, will you?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: nigerian, task: pack_gift_box, pending: [7], next: 7, text: "Na you go do the tape.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "Cut it? Me? Okay, I do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: dictation, task: assemble_car, pending: [], next: 3, text: "can you give me the power drill", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: chef, task: pack_gift_box, pending: [3], next: 3, text: "The car? Yeah, I've got it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: gamer, task: pour_package, pending: [], next: 2, text: "yo toss me the packet", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: farmer, task: assemble_car, pending: [4], next: 4, text: "Wheels on? Aye, leave that with me.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: lawyer, task: pack_gift_box, pending: [1], next: 1, text: "Am I to fold the flap? Very well.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: welsh, task: pour_package, pending: [], next: 3, text: "Bring the scissors over here for me, would you?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: nigerian, task: assemble_car, pending: [1], next: 1, text: "Why not you? You bring the tray.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: spanish, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Is better you do it.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: dictation, task: pour_package, pending: [3], next: 3, text: "who me sure ill get the scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: chef, task: pour_package, pending: [1, 2], next: 1, text: "Bowl, yes. Package, you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: partial, speaker: gamer, task: assemble_car, pending: [1, 2], next: 1, text: "i can get the tray but not the wheels", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: farmer, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in, but that tissue's too fiddly for me.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: lawyer, task: pour_package, pending: [4, 5], next: 4, text: "I can cut it open; the pouring I must decline.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: welsh, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit over, but I'm not going hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: nigerian, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I go cover am with the lid, but the ribbon matter no be my own.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: spanish, task: pour_package, pending: [3, 4], next: 3, text: "The scissors I bring, but cut, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: dictation, task: assemble_car, pending: [7, 8], next: 7, text: "i can do the window not the seats", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: chef, task: pack_gift_box, pending: [5, 6], next: 5, text: "Wrap, yes. Fetch, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: gamer, task: pour_package, pending: [1, 2, 3], next: 1, text: "ill grab the bowl and scissors, skip the bag", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: farmer, task: assemble_car, pending: [2, 3, 4], next: 2, text: "I'll fetch the wheels and the drill, but I'm not fitting them.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, speaker: lawyer, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape, yes. The bow I shall leave to you.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: partial, speaker: welsh, task: pour_package, pending: [2, 3], next: 2, text: "Just the package, mind, not the scissors.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: nigerian, task: assemble_car, pending: [1, 2], next: 1, text: "Na only the tray I fit carry.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: spanish, task: pack_gift_box, pending: [1, 2], next: 1, text: "Only the flap, the paper is difficult for me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: dictation, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it but you pour", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: partial, speaker: chef, task: assemble_car, pending: [3, 4], next: 3, text: "Drill I'll grab. Wheels, later.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: gamer, task: pack_gift_box, pending: [3, 4], next: 3, text: "lid yeah, car nah", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: farmer, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl. That bag's too heavy for my back.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: lawyer, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I am willing to switch the bit, but the window and seats are beyond me today.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: welsh, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the ribbons, but the tape can wait.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: nigerian, task: pour_package, pending: [3, 4, 5], next: 3, text: "I go cut am and pour am, but you bring the scissors.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: dev, kind: partial, speaker: spanish, task: assemble_car, pending: [4, 5], next: 4, text: "The wheels yes, the bit no, I never find it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: dictation, task: pack_gift_box, pending: [4, 5], next: 4, text: "sure on the lid but not the ribbons", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: chef, task: pour_package, pending: [3, 4], next: 3, text: "Just the cutting. Shears, you.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: gamer, task: assemble_car, pending: [5, 6], next: 5, text: "can do the switch, cant find the bit tho", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: farmer, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll stick the bow on, can't be doing with tape.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: lawyer, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can fetch the bowl and the package; the scissors, I'd rather not handle.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: welsh, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, but the window's a two-person job, see.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: nigerian, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and tissue I fit do. The car, leave am.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: spanish, task: pour_package, pending: [4, 5], next: 4, text: "I pour, but cut the bag, no, I don't like scissors.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: dictation, task: assemble_car, pending: [1, 2, 3], next: 1, text: "ill bring the tray and the wheels the drill is too heavy", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: chef, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue, sure. Car's all yours.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: partial, speaker: gamer, task: pour_package, pending: [2, 3], next: 2, text: "only the packet", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: farmer, task: assemble_car, pending: [2, 3], next: 2, text: "Just the wheels, mind.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: lawyer, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch the ribbons, though I'm hopeless at wrapping.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: welsh, task: pour_package, pending: [1, 2], next: 1, text: "The package, yes, but the bowl's in the dishwasher.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: nigerian, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels I go fix. The bit matter, later.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: spanish, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I do the ribbon and the bow, the tape no.", act: accept, robot: [], human: [6, 8]}
+  - {split: test, kind: partial, speaker: dictation, task: pour_package, pending: [1, 2, 3], next: 1, text: "just the bowl for now", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: split, speaker: chef, task: pour_package, pending: [], next: 1, text: "You grab the bowl, I'll grab the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: gamer, task: assemble_car, pending: [], next: 1, text: "u get the tray n wheels, ill do the drill", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: farmer, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap, you do the rest.", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: test, kind: split, speaker: lawyer, task: pour_package, pending: [], next: 3, text: "If you bring the scissors, I shall open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: welsh, task: assemble_car, pending: [], next: 3, text: "Bring me the drill and I'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: nigerian, task: pack_gift_box, pending: [], next: 4, text: "I go cover am with the lid, you go carry the ribbon come.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: spanish, task: pour_package, pending: [], next: 4, text: "I cut the bag and you pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: dictation, task: assemble_car, pending: [], next: 5, text: "you get the hex bit and ill switch it", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: chef, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons, I'll wrap and tape.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: gamer, task: pour_package, pending: [], next: 1, text: "ill do the scissors and cutting, u do the rest", act: propose_split, robot: [1, 2, 5], human: [3, 4]}
+  - {split: dev, kind: split, speaker: farmer, task: assemble_car, pending: [], next: 5, text: "I'll do the window and the seats if you fetch me the bit first.", act: propose_split, robot: [5], human: [7, 8]}
+  - {split: dev, kind: split, speaker: lawyer, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbons and cut the tape; you may place the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: welsh, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl and I'll bring the package, alright?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: nigerian, task: assemble_car, pending: [1, 2], next: 1, text: "Make you carry the tray, I go carry the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: spanish, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car, I put the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: dictation, task: pour_package, pending: [], next: 2, text: "if you bring the package ill cut it open", act: propose_split, robot: [2], human: [4]}
+  - {split: dev, kind: split, speaker: chef, task: assemble_car, pending: [], next: 4, text: "Wheels on me, bit on you.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: gamer, task: pack_gift_box, pending: [], next: 2, text: "ill do the tissue, u do the car", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: farmer, task: pour_package, pending: [], next: 1, text: "You bring the bowl over and I'll do all the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5]}
+  - {split: test, kind: split, speaker: lawyer, task: assemble_car, pending: [], next: 1, text: "Let us divide it: you fetch the tray, the wheels and the drill; I shall fit the wheels.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: welsh, task: pack_gift_box, pending: [], next: 7, text: "You do the bow and I'll sort the tape, is it?", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: nigerian, task: pour_package, pending: [], next: 1, text: "Na you go bring everything come, I go cut and pour.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: spanish, task: assemble_car, pending: [], next: 6, text: "I change the bit, and the rest... you do it.", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: dev, kind: split, speaker: dictation, task: pack_gift_box, pending: [], next: 1, text: "ill fold the flap and put the tissue in you do the car", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: chef, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: gamer, task: assemble_car, pending: [7, 8], next: 7, text: "window mine seats urs", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: farmer, task: pack_gift_box, pending: [4, 5], next: 4, text: "If you get the ribbons, I'll put the lid on.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: lawyer, task: pour_package, pending: [3], next: 3, text: "Provided you bring the scissors, I'll handle the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: welsh, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit, I'll do the swapping.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: nigerian, task: pack_gift_box, pending: [], next: 3, text: "You put the car inside, then I go cover am.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: spanish, task: pour_package, pending: [], next: 2, text: "You bring the bag, and I do the rest.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: dictation, task: assemble_car, pending: [], next: 1, text: "you bring the parts and the wheels and i will do the rest", act: propose_split, robot: [1, 2], human: [3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: chef, task: pack_gift_box, pending: [], next: 6, text: "You do the bow, I'll do everything else.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: gamer, task: pour_package, pending: [], next: 3, text: "u grab scissors, i cut, u pour", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: farmer, task: assemble_car, pending: [], next: 2, text: "You fetch the wheels and the drill, and I'll get 'em on.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: lawyer, task: pack_gift_box, pending: [], next: 1, text: "I propose that I do the flap and the tissue paper, and you do the toy car.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: welsh, task: pour_package, pending: [], next: 1, text: "I'll do the pouring if you fetch the bowl first.", act: propose_split, robot: [1], human: [5]}
+  - {split: test, kind: split, speaker: nigerian, task: assemble_car, pending: [], next: 7, text: "I go do the windshield, the seats na your own.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: spanish, task: pack_gift_box, pending: [], next: 5, text: "First you bring the ribbons, after I wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: dictation, task: pour_package, pending: [1, 2, 3], next: 1, text: "you get the bowl and the bag ill get the scissors", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: correction, speaker: chef, task: pour_package, pending: [1], next: 1, text: "Yep, wait, no, my hands are full. You get it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "nah... actually ye ill do it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: farmer, task: pack_gift_box, pending: [2], next: 2, text: "No... well, go on, I'll put the tissue in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: lawyer, task: pour_package, pending: [], next: 2, text: "Please bring the bowl. I mean the package.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: welsh, task: assemble_car, pending: [], next: 5, text: "Pass me the drill, no, the bit, sorry.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: nigerian, task: pack_gift_box, pending: [], next: 7, text: "I go do the lid, sorry, I mean the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "Yes I cut... ah no, sorry, I cannot, my hand hurts.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: dictation, task: assemble_car, pending: [1, 2], next: 1, text: "yes ill get the tray and the wheels actually just the tray", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: chef, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll grab the ribbon. Scratch that, you grab it, I'll wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, speaker: gamer, task: pour_package, pending: [], next: 3, text: "can u get the scissors wait nvm ill get em", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: farmer, task: assemble_car, pending: [], next: 1, text: "I'll fetch the tray. No, hang on, you fetch it, my knee's playing up.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: lawyer, task: pack_gift_box, pending: [4], next: 4, text: "I will not... rather, I will, on reflection.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: welsh, task: pour_package, pending: [2, 3], next: 2, text: "I'll get the scissors, no, the package, I mean.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: nigerian, task: assemble_car, pending: [7, 8], next: 7, text: "I go do the seats... no, make I do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: spanish, task: pack_gift_box, pending: [1], next: 1, text: "No, I don't... wait, yes, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: dictation, task: pour_package, pending: [], next: 5, text: "you pour it no wait i will", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: chef, task: assemble_car, pending: [2, 3], next: 2, text: "Both. Nah, just the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: gamer, task: pack_gift_box, pending: [], next: 8, text: "ill put the bow on actually u do it", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: farmer, task: pour_package, pending: [5], next: 5, text: "Aye, I'll pour. Hold on, no, you'd better do it, I'll only spill it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: lawyer, task: assemble_car, pending: [], next: 3, text: "I'll fetch the drill. Correction: you fetch the drill, and I shall fit the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: welsh, task: pack_gift_box, pending: [], next: 2, text: "You put the car in, no, wait, the tissue goes first, you do the tissue.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: nigerian, task: pour_package, pending: [1], next: 1, text: "I no fit... okay okay, I go bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: spanish, task: assemble_car, pending: [], next: 2, text: "Bring me the tray... no, sorry, the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: dictation, task: pack_gift_box, pending: [6], next: 6, text: "no i cant oh wait yes i can do the ribbons", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: chef, task: pour_package, pending: [], next: 4, text: "I'll cut it. Oh, hang on, it's already open.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: gamer, task: assemble_car, pending: [5, 6], next: 5, text: "ye both... wait no just the switch", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: farmer, task: pack_gift_box, pending: [7], next: 7, text: "Can't do it. Actually, you know what, I can. Give it here.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: lawyer, task: pour_package, pending: [3, 4], next: 3, text: "I'll do both. Well, no: only the scissors; the cutting I'll leave.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: welsh, task: assemble_car, pending: [8], next: 8, text: "Yes, oh, hang on, I've got to go. You'll have to do the seats.", act: reject, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: nigerian, task: pack_gift_box, pending: [], next: 5, text: "Abeg bring the tape, I mean the ribbon.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: spanish, task: pour_package, pending: [], next: 1, text: "I bring the bowl... no, better you bring it.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: dictation, task: assemble_car, pending: [3], next: 3, text: "sure ill get the drill actually no im too tired", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: chef, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap's mine. Tissue too. Actually no, tissue's yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: gamer, task: pour_package, pending: [2], next: 2, text: "no wait yeah sure got it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: farmer, task: assemble_car, pending: [], next: 6, text: "Swap the bit for me, would you? No, forget that, I'll do it myself.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: lawyer, task: pack_gift_box, pending: [3], next: 3, text: "Yes, certainly. Oh, on second thought, I'd rather you did it; I might drop the car.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: welsh, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour, not the cutting. Other way round, sorry, I'll cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: nigerian, task: assemble_car, pending: [], next: 4, text: "Wheels don finish. Ah no, one remain.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: spanish, task: pack_gift_box, pending: [4], next: 4, text: "Yes, the lid... ah, no, no, you do it, please.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: correction, speaker: dictation, task: pour_package, pending: [], next: 3, text: "get me the bowl i mean the scissors", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: question, speaker: chef, task: pour_package, pending: [], next: 1, text: "Where'd you put the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: gamer, task: assemble_car, pending: [], next: 4, text: "how many wheels r there", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: farmer, task: pack_gift_box, pending: [], next: 1, text: "Which way does the flap fold?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "Why precisely can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: welsh, task: assemble_car, pending: [], next: 5, text: "Where's the hex bit to, then?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nigerian, task: pack_gift_box, pending: [], next: 6, text: "How many times I go wrap the ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: spanish, task: pour_package, pending: [], next: 5, text: "All the package goes in the bowl, or only half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dictation, task: assemble_car, pending: [], next: 3, text: "is the drill charged", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: chef, task: pack_gift_box, pending: [4], next: 4, text: "Lid now or after the ribbons?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: gamer, task: pour_package, pending: [3], next: 3, text: "wait why do we even need scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: farmer, task: assemble_car, pending: [7], next: 7, text: "Does the window go on before the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: lawyer, task: pack_gift_box, pending: [], next: 7, text: "How long a piece of tape would you like?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: welsh, task: pour_package, pending: [], next: 2, text: "Is that the packet on the counter, love?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nigerian, task: assemble_car, pending: [], next: 5, text: "Which one be the hex bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: pack_gift_box, pending: [], next: 2, text: "Where I put the tissue paper, in the bottom?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: dictation, task: pour_package, pending: [], next: 1, text: "which bowl the big one or the small one", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chef, task: assemble_car, pending: [1, 2], next: 1, text: "Tray and wheels, they on the shelf?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: gamer, task: pack_gift_box, pending: [], next: 8, text: "whats left after the bow", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: farmer, task: pour_package, pending: [], next: 3, text: "Whereabouts are the scissors kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lawyer, task: assemble_car, pending: [6], next: 6, text: "Could you explain why you are unable to change the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: welsh, task: pack_gift_box, pending: [], next: 5, text: "Which ribbon do you want, the red or the gold?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nigerian, task: pour_package, pending: [5], next: 5, text: "You sure say the bowl big reach?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: assemble_car, pending: [], next: 1, text: "What is the next step?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dictation, task: pack_gift_box, pending: [], next: 3, text: "should the car go in before the lid", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chef, task: pour_package, pending: [], next: 4, text: "Got any other shears besides these?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: gamer, task: assemble_car, pending: [], next: 8, text: "r we almost done", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: farmer, task: pack_gift_box, pending: [], next: 4, text: "Does the lid just sit on, or does it want pressing down?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lawyer, task: pour_package, pending: [], next: 1, text: "Is there anything you would like me to do at this stage?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: welsh, task: assemble_car, pending: [], next: 2, text: "How many tyres is it, four?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nigerian, task: pack_gift_box, pending: [], next: 1, text: "Abeg, wetin I suppose do first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: spanish, task: pour_package, pending: [4], next: 4, text: "Why you cannot use scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dictation, task: assemble_car, pending: [], next: 6, text: "what bit do i put on the drill", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chef, task: pack_gift_box, pending: [], next: 7, text: "Where's the tape roll got to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: gamer, task: pour_package, pending: [], next: 5, text: "can u even pour lol", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: farmer, task: assemble_car, pending: [], next: 3, text: "Is it the big drill or the little one you're after?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lawyer, task: pack_gift_box, pending: [2], next: 2, text: "Is there a particular way the tissue ought to be arranged?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: welsh, task: pour_package, pending: [], next: 1, text: "Shall I do something, or are you alright?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nigerian, task: assemble_car, pending: [], next: 7, text: "Na the windshield first or the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: spanish, task: pack_gift_box, pending: [], next: 8, text: "The bow goes on the lid or on the side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dictation, task: pour_package, pending: [], next: 2, text: "did you bring the package yet", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chef, task: pour_package, pending: [], next: 3, text: "Bowl and bag are on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: gamer, task: assemble_car, pending: [], next: 3, text: "wheels r on the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: farmer, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lawyer, task: pour_package, pending: [], next: 5, text: "I have opened the package.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: welsh, task: assemble_car, pending: [], next: 5, text: "The drill's dead, battery's gone.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nigerian, task: pack_gift_box, pending: [], next: 5, text: "I don put the lid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: spanish, task: pour_package, pending: [], next: 2, text: "I bring the bowl already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dictation, task: assemble_car, pending: [], next: 6, text: "i found the hex bit its on the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chef, task: pack_gift_box, pending: [], next: 4, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: gamer, task: pour_package, pending: [], next: 5, text: "bag ripped lol stuff everywhere", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: farmer, task: assemble_car, pending: [], next: 5, text: "Wheels are all on, tight as you like.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lawyer, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are not on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: welsh, task: pour_package, pending: [], next: 3, text: "There's no scissors in the kitchen, see.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nigerian, task: assemble_car, pending: [], next: 7, text: "The bit don change.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: spanish, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper is in the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dictation, task: pour_package, pending: [], next: 5, text: "the package is open", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chef, task: assemble_car, pending: [], next: 1, text: "Tray's not on the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: gamer, task: pack_gift_box, pending: [], next: 8, text: "tape done", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: farmer, task: pour_package, pending: [], next: 5, text: "I've poured it in. Bit spilled, mind.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lawyer, task: assemble_car, pending: [], next: 8, text: "I have attached the window.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: welsh, task: pack_gift_box, pending: [], next: 6, text: "Ribbons are on the table now, I fetched them myself.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nigerian, task: pour_package, pending: [], next: 4, text: "The scissors don reach table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: spanish, task: assemble_car, pending: [], next: 4, text: "The drill is on the table, I put it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: dictation, task: pack_gift_box, pending: [], next: 1, text: "the flap keeps popping back up", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chef, task: pour_package, pending: [4], next: 4, text: "Already did it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: gamer, task: assemble_car, pending: [2], next: 2, text: "already got the wheels", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: farmer, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are already here.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lawyer, task: pour_package, pending: [], next: 1, text: "The bowl appears to be cracked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: welsh, task: assemble_car, pending: [], next: 8, text: "That's the seats on. All done, I think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nigerian, task: pack_gift_box, pending: [], next: 7, text: "The tape don finish.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: spanish, task: pour_package, pending: [], next: 3, text: "The bag is very heavy.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: dictation, task: assemble_car, pending: [], next: 3, text: "the tray and the wheels are here", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chef, task: pack_gift_box, pending: [], next: 8, text: "Bow fell on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: gamer, task: pour_package, pending: [], next: 3, text: "scissors r here", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: farmer, task: assemble_car, pending: [], next: 4, text: "The drill bit's snapped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lawyer, task: pack_gift_box, pending: [], next: 3, text: "I've placed the tissue paper in the box, though it is somewhat creased.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: welsh, task: pour_package, pending: [2], next: 2, text: "The package is on the table already, look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nigerian, task: assemble_car, pending: [], next: 1, text: "The shelf is empty o.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: spanish, task: pack_gift_box, pending: [], next: 4, text: "The car is inside, finally.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dictation, task: pour_package, pending: [], next: 1, text: "i put the bowl on the coffee table", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: chef, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, just the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "not saying no, ill get it", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: farmer, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll not do the tissue, but the car I can.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "I don't object to cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: welsh, task: assemble_car, pending: [4], next: 4, text: "I can't not help, can I? Go on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: nigerian, task: pack_gift_box, pending: [6], next: 6, text: "I no dey refuse, I go wrap am.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "Is not problem, I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: dictation, task: assemble_car, pending: [7, 8], next: 7, text: "not the window but i can do the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: chef, task: pack_gift_box, pending: [4], next: 4, text: "Not now, not ever.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: gamer, task: pour_package, pending: [3], next: 3, text: "i never said i wouldnt, gimme a sec", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: farmer, task: assemble_car, pending: [1, 2], next: 1, text: "Never said I wouldn't. I'll fetch both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: lawyer, task: pack_gift_box, pending: [7, 8], next: 7, text: "It's not that I won't do the tape; it's the bow I'd rather not do.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: welsh, task: pour_package, pending: [2, 3], next: 2, text: "I won't do the scissors, mind, only the packet.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: nigerian, task: assemble_car, pending: [5], next: 5, text: "I no dey go find am, that bit too small for my eye.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: spanish, task: pack_gift_box, pending: [1], next: 1, text: "I don't mind to fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: dictation, task: pour_package, pending: [4, 5], next: 4, text: "i dont mind cutting but i wont pour", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: chef, task: assemble_car, pending: [6], next: 6, text: "Don't worry, I've got the bit swap.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: gamer, task: pack_gift_box, pending: [5, 6], next: 5, text: "not fetching them but ill wrap", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: farmer, task: pour_package, pending: [1], next: 1, text: "I wouldn't mind a stretch, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: lawyer, task: assemble_car, pending: [2, 3], next: 2, text: "I shan't fetch the drill, though the wheels are no trouble.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: welsh, task: pack_gift_box, pending: [3], next: 3, text: "Don't you go dropping it, I'll put the car in myself.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: nigerian, task: pour_package, pending: [5], next: 5, text: "No be say I no wan pour am o, but my hand dey shake.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: spanish, task: assemble_car, pending: [7, 8], next: 7, text: "Not only the window, the seats also, I do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: dictation, task: pack_gift_box, pending: [8], next: 8, text: "dont worry about the bow ill do it", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: chef, task: pour_package, pending: [3, 4], next: 3, text: "Shears, no. Cutting, no problem.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "not gonna lie i dont want to", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: farmer, task: pack_gift_box, pending: [4, 5], next: 4, text: "Nothing wrong with my arms, I'll do the lid and fetch the ribbons.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: negation, speaker: lawyer, task: pour_package, pending: [5], next: 5, text: "I'm not unwilling to pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: welsh, task: assemble_car, pending: [1], next: 1, text: "It's not heavy, is it? I'll fetch the tray, no trouble.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: nigerian, task: pack_gift_box, pending: [1, 2], next: 1, text: "I no go fold am, but the tissue I go put.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: spanish, task: pour_package, pending: [2], next: 2, text: "No, not you, I bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: dictation, task: assemble_car, pending: [5, 6], next: 5, text: "i cant find bits but i can switch it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: chef, task: pack_gift_box, pending: [6, 7], next: 6, text: "No ribbons. Tape, fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: gamer, task: pour_package, pending: [1, 2, 3], next: 1, text: "not the scissors, the rest ok", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: farmer, task: assemble_car, pending: [7], next: 7, text: "Not a bother, that window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: lawyer, task: pack_gift_box, pending: [2], next: 2, text: "I am not refusing, merely asking for a moment; yes, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: welsh, task: pour_package, pending: [3, 4], next: 3, text: "Not unless you fetch the scissors first, then I'll cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: negation, speaker: nigerian, task: assemble_car, pending: [3], next: 3, text: "Nobody go bring am if I no bring am, so I go bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: spanish, task: pack_gift_box, pending: [7], next: 7, text: "I never do tape before, but okay, I try.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: dictation, task: pour_package, pending: [], next: 5, text: "dont pour it ill do it", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: chef, task: pour_package, pending: [1], next: 1, text: "yep bowls comin 👍", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "ya ill do teh wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: farmer, task: pack_gift_box, pending: [1], next: 1, text: "ok ill fold it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: lawyer, task: pour_package, pending: [4], next: 4, text: "Yes, Ill cut it open shortly.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: welsh, task: assemble_car, pending: [3], next: 3, text: "cant right now luv sorry x", act: reject, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: nigerian, task: pack_gift_box, pending: [4], next: 4, text: "ok ok i go do d lid 😅", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: spanish, task: pour_package, pending: [5], next: 5, text: "si si i pour it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: dictation, task: assemble_car, pending: [1, 2], next: 1, text: "yes ill get the try and the wheels", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: chef, task: pack_gift_box, pending: [], next: 5, text: "grab the ribbns pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: gamer, task: pour_package, pending: [], next: 2, text: "brb grabbing the bag", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: farmer, task: assemble_car, pending: [], next: 2, text: "u fetch the tyres", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: lawyer, task: pack_gift_box, pending: [2, 3], next: 2, text: "Happy to do both :)", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: informal, speaker: welsh, task: pour_package, pending: [], next: 3, text: "wheres the sissors gone", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: nigerian, task: assemble_car, pending: [5], next: 5, text: "abeg u find am, i no sabi d bit 🙏", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: spanish, task: pack_gift_box, pending: [6], next: 6, text: "no puedo, sorry 😔", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: dictation, task: pour_package, pending: [], next: 4, text: "the packages open now", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: chef, task: assemble_car, pending: [7, 8], next: 7, text: "windw n seats on me 👊", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: gamer, task: pack_gift_box, pending: [8], next: 8, text: "nah u do the bow lol", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: farmer, task: pour_package, pending: [2], next: 2, text: "ok gettin the pakage", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: lawyer, task: assemble_car, pending: [], next: 6, text: "I'll swtich the bit.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: welsh, task: pack_gift_box, pending: [], next: 1, text: "ill fold the flap then 🙂", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: nigerian, task: pour_package, pending: [3, 4], next: 3, text: "ok i go bring d scissors n cut am", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: informal, speaker: spanish, task: assemble_car, pending: [], next: 1, text: "pls you bring the tray", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: dictation, task: pack_gift_box, pending: [], next: 7, text: "i dont no where the tape is", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: chef, task: pour_package, pending: [], next: 5, text: "all poured ✅", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: gamer, task: assemble_car, pending: [], next: 3, text: "idk where the drill is", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: farmer, task: pack_gift_box, pending: [4, 5], next: 4, text: "yep both", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: informal, speaker: lawyer, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can get the bowl & package, not the scissors tho.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: welsh, task: assemble_car, pending: [6], next: 6, text: "yeh go on then", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: nigerian, task: pack_gift_box, pending: [], next: 4, text: "car don enter box ✔️", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: spanish, task: pour_package, pending: [], next: 1, text: "you can bring bowl? pls", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: dictation, task: assemble_car, pending: [], next: 8, text: "can you do the seets", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: chef, task: pack_gift_box, pending: [2], next: 2, text: "nope 🙅 u do the tissue", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: gamer, task: pour_package, pending: [4, 5], next: 4, text: "k ill cut it, u pour", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: informal, speaker: farmer, task: assemble_car, pending: [], next: 5, text: "wheels r on", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: lawyer, task: pack_gift_box, pending: [], next: 5, text: "Whats the next step?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: welsh, task: pour_package, pending: [5], next: 5, text: "ooh go on, ill pour 😊", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: nigerian, task: assemble_car, pending: [], next: 7, text: "i go do windscreen", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: spanish, task: pack_gift_box, pending: [7], next: 7, text: "ok i make the tape thing", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: dictation, task: pour_package, pending: [], next: 2, text: "thx robot", act: smalltalk, robot: [], human: []}
