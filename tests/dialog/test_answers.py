@@ -277,6 +277,15 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         ("Consider it done.", [3], "accept", (), (3,)),
         ("gonna cut the package open now", [], "volunteer", (), (2, 3)),  # as "I'll ..."
         ("The bowl doesn't seem to be on the counter.", [0], "inform", (), ()),
+        # Nigerian English; a choice asked; a preference for the robot hands back
+        ("No wahala, I go do am.", [3], "accept", (), (3,)),
+        ("I no fit cut am.", [3], "reject", (), (3,)),
+        ("Bowl now or after the package?", [0], "question", (), ()),
+        ("I'd prefer that you cut it.", [3], "reject", (3,), ()),
+        ("Bowl on me, package on you.", [], "propose_split", (1,), (0,)),
+        # a double negation is a yes; "I never said I wouldn't" takes nothing back
+        ("I'm not unwilling to cut it.", [3], "accept", (), (3,)),
+        ("I never said I wouldn't.", [3], "accept", (), (3,)),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

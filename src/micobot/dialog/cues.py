@@ -82,6 +82,14 @@ _INFORMAL = (
     (r"\b(?:haan|haanji|ji haan|han ji)\b", "yes"),
     (r"\bonly after (?=[a-z]+ing\b)", "just "),  # "I'm only after sitting down"
     (r"\bs'pose\b", "i suppose"),
+    (r"\babeg\b,?", "please"),
+    (r"\bno wahala\b", "no problem"),
+    (r"\bi no (?:fit|go fit)\b", "i can not"),
+    (r"\bi no (?:dey )?go\b", "i will not"),
+    (r"\bi go (?=do|carry|bring|get|cut|fetch|find|put|pour|wrap|fold|help)\b", "i will "),
+    (r"\b(do|cut|find|carry|bring|get|fetch|pour|wrap|fold|fix|change|put) am\b", r"\1 it"),
+    (r"\burs\b", "yours"),
+    (r"\b(?:afk|brb)\b", "away"),
     (r"\bd'?accord\b", "ok"),
     (r"\bd'?you\b", "do you"),
     (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
@@ -165,7 +173,9 @@ _YES_IDIOM = re.compile(
     r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
     r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
     r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so|no duh|"
-    r"not that i (?:can not|could not))\b"
+    r"not that i (?:can not|could not)|twist my arm|go on then|not unwilling|"
+    r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
+    r"never said i (?:would not|will not|could not|can not|was not))\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -186,6 +196,7 @@ _YES = re.compile(
 _YES_ANYWHERE = re.compile(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
 _FIRM_NO = re.compile(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
+    r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"[.!?,;]\s*no\b[.!]*|"
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$"  # "... Pass.": no thanks
 )
@@ -212,7 +223,7 @@ _NO = re.compile(
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later)|"
-    r"i am afraid(?! so| of)|later maybe|"
+    r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
     r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
@@ -224,6 +235,7 @@ _SARCASM = re.compile(
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
     r"let me just drop everything|while i am at it|solve world hunger|cure cancer|"
+    r"(?:yes|sure|ok)\W+(?:\w+\W+)?right after i|"
     r"sure,? and (?:i will|then)|good one|get real|"
     # "sure, let me just grow a third hand": a yes to something no one can do
     r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
@@ -257,7 +269,8 @@ _HAND_BACK = re.compile(
     r"\b(?:you do it|you do that|you can do it|you can do that|do it yourself|do that yourself|"
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
-    r"leave (?:that|it|this|them) (?:to|with|for) (?:you|yourself)|get (?:it|them) yourself)\b"
+    r"leave (?:that|it|this|them) (?:to|with|for) (?:you|yourself)|get (?:it|them) yourself|"
+    r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me)\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
@@ -290,8 +303,10 @@ _WH_QUESTION = re.compile(
 _ABILITY_QUESTION = re.compile(
     r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
-    r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$"
+    r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
+    r"\b(?:can|could|would) you (?:explain|tell me|say) (?:why|how|what|where|which|when|if)\b"
 )
+_ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$")
 _QUESTION_OPENER = re.compile(
     r"^(?:(?:sorry|excuse me|pardon|um|uh|oh|so|and|wait|hey|hmm|er|may i ask|"
     r"just wondering|quick question)\W+)+"
@@ -333,7 +348,8 @@ _FAILED = re.compile(
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
-    r"i never said|you misunderstood|that is wrong|you got it wrong)\b"
+    r"i never said(?! i (?:would not|will not|could not|can not|was not))|you misunderstood|"
+    r"that is wrong|you got it wrong)\b"
 )
 
 
@@ -543,6 +559,12 @@ def is_question(text: str) -> bool:
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
     if _ABILITY_QUESTION.search(stripped):
         return True  # "can you even hold a drill?": what the robot can do, not a request
+    if (
+        stripped.endswith("?")
+        and _ALTERNATIVES.search(stripped)
+        and not _OFFER_QUESTION.search(stripped)
+    ):
+        return True  # "Lid now or after the ribbons?": which of two, asked
     if _REQUEST.search(text) or _OFFER_QUESTION.search(text) or "how about" in text:
         return False
     return stripped.endswith("?") and bool(
@@ -576,6 +598,8 @@ _FACT = re.compile(
 
 def rhetorical(text: str) -> bool:
     """A question that refuses ("Why would I?", "Do I look like your butler?")."""
+    if _ALTERNATIVES.search(text.strip()):
+        return False  # "Lid now or after the ribbons?": a choice, not a refusal
     return bool(_NO.search(text) or _SARCASM.search(text))
 
 

@@ -69,17 +69,19 @@ _SPLIT = re.compile(
 )
 _HUMAN_SUBJECT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
-    r"(?:i\b(?!\s+think)|let me\b|me\b|myself\b|going to (?!be\b)|about to\b)"
+    r"(?:i\b(?!\s+(?:think|prefer|would prefer|would sooner|would rather))|let me\b|me\b|"
+    r"myself\b|going to (?!be\b)|about to\b)"
 )
 _HUMAN_ANYWHERE = re.compile(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
-    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part))\b"
+    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part))\b|@[ae]\d+ (?:mine|on me)\b"
 )
 # "only the bowl I take", "the tape I do": the person acts, in any word order (not "I think
 # you should ...", "I need you to ...")
 _I_ACT = re.compile(
     r"\bi (?!think|guess|mean|meant|hope|wish|know|need|want|said|told|heard|see|saw|wonder|"
-    r"suppose|believe|would like|would love|would rather|am not sure|have no|do not know|"
+    r"suppose|believe|would like|would love|would rather|would prefer|would sooner|prefer|"
+    r"am not sure|have no|do not know|"
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
@@ -222,7 +224,7 @@ _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
     r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|need not|"
-    r"no need)\b"
+    r"no need|shall not)\b"
 )
 _REFUSE = re.compile(
     r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
