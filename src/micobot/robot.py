@@ -175,8 +175,11 @@ class MicobotPolicy:
 
     Args:
         task: The task.
-        runner: The sandbox programs run in (a :class:`micobot.program.sandbox.Sandbox` by
-            default, one worker process per policy).
+        runner: Runs the programs (by default a
+            :class:`~micobot.program.trust.TrustedRunner` of its own: the offline
+            meta-planner's programs in process, any other in a sandbox worker process,
+            started when first needed; every program in the worker when ``meta`` is given
+            or ``MICOBOT_SANDBOX_ALL=1``).
         alpha: The human-effort factor (the task's by default).
         q_robot: The robot's Q-function (the task's shipped model, else the prior).
         hierarchy: Talk in abstract steps (the plan hierarchy).
@@ -211,7 +214,7 @@ class MicobotPolicy:
         fallback_meta: MetaPlanner | None = None,
         learn: bool = True,
     ) -> None:
-        from micobot.program.sandbox import Sandbox  # the worker process starts on first use
+        from micobot.program.trust import program_runner  # a worker starts on first use
 
         self.task = task
         world = World(task)
@@ -225,7 +228,7 @@ class MicobotPolicy:
             parser or OfflineParser(task),
             estimator or BetaSentimentHelpfulness(),
             meta or offline_meta,
-            runner or Sandbox(),
+            runner or program_runner(offline_meta=meta is None),
             alpha=alpha if alpha is not None else task.alpha,
             hierarchy=hierarchy,
             initiative=initiative,

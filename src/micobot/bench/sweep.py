@@ -29,7 +29,7 @@ import numpy as np
 
 from micobot.bench.folder import SweepLock, code_version, models_sha256, record_run
 from micobot.bench.metrics import record_label
-from micobot.engines import EngineChoice, Engines
+from micobot.engines import Engine, EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.client import fell_back
 from micobot.llm.settings import LLMSettings
@@ -206,6 +206,15 @@ def _sandbox() -> Any:
 
 
 @cache
+def _runner(offline_meta: bool) -> Any:
+    from micobot.program.trust import program_runner
+
+    # The offline meta-planner's own programs run in process; a language model's always
+    # in the (shared) sandbox, whose worker starts only when a program needs it.
+    return program_runner(_sandbox(), offline_meta=offline_meta)
+
+
+@cache
 def _engines(label: str, settings: LLMSettings | None) -> Engines:
     return Engines(EngineChoice.from_label(label), settings)  # one client per process
 
@@ -246,7 +255,8 @@ def play(job: Job, settings: LLMSettings | None = None) -> tuple[EpisodeResult, 
     options = RobotOptions(
         p_c=job.p_c if job.p_c is not None else 0.5, qr=job.qr, rl_policy=job.rl_policy
     )
-    setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
+    runner = _runner(engines.choice.meta is Engine.OFFLINE)
+    setup = build(job.method, task, profile, options=options, engines=engines, runner=runner)
     human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
     meter = engines.client if job.needs_llm else None

@@ -43,7 +43,7 @@ from collections.abc import Collection, Iterator, Mapping
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
-from types import TracebackType
+from types import CodeType, TracebackType
 
 from micobot.errors import ProgramFault, ProgramRejected
 from micobot.program.allowlist import check_program
@@ -56,7 +56,7 @@ from micobot.program.plaindata import (
     loads,
     plain_copy,
 )
-from micobot.program.worker import REASON_CHARS, Limits, remember, serve
+from micobot.program.worker import REASON_CHARS, Limits, execute, remember, serve
 
 __all__ = [
     "KEPT_ENVIRONMENT",
@@ -195,6 +195,7 @@ class Sandbox:
         self._lock = threading.Lock()
         self._worker: _Worker | None = None
         self._passed: dict[tuple[str, frozenset[str], frozenset[str]], None] = {}
+        self._compiled: dict[tuple[str, tuple[str, ...], tuple[str, ...]], CodeType] = {}
 
     def run(self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]) -> list[Call]:
         """Check and run a program; return the API calls it made, in order.
@@ -223,6 +224,32 @@ class Sandbox:
             api_names = frozenset(api)
             request = dumps((source, self._plain_inputs(inputs), sorted(api_names)))
             return self._calls(self._exchange(request), api_names)
+
+    def run_in_process(
+        self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]
+    ) -> list[Call]:
+        """Check and run a program in this process, as the worker would run it.
+
+        For the project's own programs only (the offline meta-planner's, which
+        :class:`~micobot.program.trust.TrustedRunner` recognises): the program passes the
+        same check as in :meth:`run`, gets the same plain-data copy of the inputs, runs
+        through the worker's own function (:func:`~micobot.program.worker.execute`: fresh
+        globals, the recording stubs, the call and output limits) and its calls are checked
+        as a worker's reply is, so it gives the same calls or the same fault as :meth:`run`.
+        What it lacks is the process: no wall-clock timeout, no memory or CPU limit, and
+        the interpreter is the parent's own. Nothing here starts the worker.
+
+        Raises:
+            ProgramRejected, ProgramFault, TypeError, ValueError: as :meth:`run`.
+        """
+        with self._lock:
+            self._check(source, inputs, api)
+            api_names = frozenset(api)
+            plain = self._plain_inputs(inputs)
+            reply = execute(
+                source, plain, sorted(api_names), self._limits, self._compiled, interruptible=True
+            )
+            return self._calls(reply, api_names, from_worker=False)
 
     def start(self) -> None:
         """Start the worker now rather than on the first run (it takes a fraction of a second).
@@ -334,13 +361,17 @@ class Sandbox:
             self._discard()
             raise ProgramFault(f"the worker sent back {exc}") from None
 
-    def _calls(self, reply: object, api: frozenset[str]) -> list[Call]:
-        """Check a reply as untrusted data and turn it into calls or a fault."""
+    def _calls(self, reply: object, api: frozenset[str], *, from_worker: bool = True) -> list[Call]:
+        """Check a reply as untrusted data and turn it into calls or a fault.
+
+        ``from_worker=False``: the reply of a run in this process, whose faults say nothing
+        about the worker (which is left running).
+        """
         limits = self._limits
         if type(reply) is tuple and len(reply) == 4 and reply[0] == "fault":
             _, line, reason, restart = reply
             if (line is None or type(line) is int) and type(reason) is str:
-                if restart is not False:
+                if restart is not False and from_worker:
                     self._discard()
                 raise ProgramFault(reason[:REASON_CHARS], line)
         elif type(reply) is tuple and len(reply) == 2 and reply[0] == "ok":
@@ -361,7 +392,8 @@ class Sandbox:
                         return calls
                 except (NotPlainData, TooLarge):
                     pass
-        self._discard()
+        if from_worker:
+            self._discard()
         raise ProgramFault("the worker sent back a malformed reply")
 
 

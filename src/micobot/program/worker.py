@@ -140,8 +140,13 @@ def execute(
     compiled: dict[_CodeKey, CodeType] | None = None,
     *,
     check: bool = True,
+    interruptible: bool = False,
 ) -> Reply:
     """Run one program with fresh globals; the reply is plain data.
+
+    The worker runs every program through this function, and so does the parent for the
+    project's own programs (:meth:`~micobot.program.sandbox.Sandbox.run_in_process`), so
+    both give the same reply for the same program and inputs.
 
     Args:
         source: The program.
@@ -150,6 +155,8 @@ def execute(
         limits: The limits.
         compiled: Code already checked and compiled, by program, API and input names.
         check: ``False`` skips the check, only to test the worker's own containment.
+        interruptible: Let :class:`KeyboardInterrupt` through rather than make it a fault:
+            in the parent's own process Ctrl-C must stop the command, not one program.
 
     Returns:
         ``("ok", [(name, args), ...])`` or ``("fault", line, reason, restart)``, where
@@ -169,6 +176,10 @@ def execute(
         return ("fault", _program_line(exc.__traceback__), f"memory limit{limit} exceeded", True)
     except _Abort as exc:
         return ("fault", _program_line(exc.__traceback__), exc.reason, False)
+    except KeyboardInterrupt as exc:
+        if interruptible:
+            raise
+        return ("fault", _program_line(exc.__traceback__), _describe(exc), False)
     except BaseException as exc:  # SystemExit, KeyboardInterrupt and the rest: all faults
         return ("fault", _program_line(exc.__traceback__), _describe(exc), False)
     return ("ok", recorder.calls)

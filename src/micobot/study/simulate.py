@@ -26,12 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from micobot.engines import Engines
+from micobot.engines import Engine, Engines
 from micobot.interaction import Event, Observation, RobotAction
 from micobot.llm.settings import LLMSettings
 from micobot.methods import RobotOptions, build
 from micobot.people import make_person
 from micobot.program.sandbox import Sandbox
+from micobot.program.trust import program_runner
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, Mood
 from micobot.sim.layout import layout_task
@@ -160,7 +161,8 @@ def _play(
         return True
 
     options = RobotOptions(qr=study.settings.qr, confirm=approve if design.operator_gate else None)
-    setup = build(condition.method, task, setting, options=options, engines=engines, runner=sandbox)
+    runner = program_runner(sandbox, offline_meta=engines.choice.meta is Engine.OFFLINE)
+    setup = build(condition.method, task, setting, options=options, engines=engines, runner=runner)
     person = make_person(design.simulation.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout_task(task), person, robot=setup.robot)
     written = [0]

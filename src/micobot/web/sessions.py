@@ -34,7 +34,7 @@ from micobot.interaction import Event, Termination
 from micobot.llm.settings import LLMSettings
 from micobot.methods import RobotOptions, build
 from micobot.person import QuitChat, TerminalHuman, plan_progress
-from micobot.program.sandbox import Sandbox
+from micobot.program.trust import program_runner
 from micobot.recording import McapRecorder
 from micobot.remote import LinkSettings, RemoteRobot
 from micobot.sim.collaboration import Collaboration
@@ -159,7 +159,9 @@ class Session:
             link = LinkSettings(deadline_s=settings.robot_deadline_s)
             self._robot = RemoteRobot(settings.robot_url, task, link)
             self._robot.connect()
-        self._sandbox = Sandbox()
+        # The meta-planner is always the offline one here (SessionSettings): its own
+        # programs run in process, and the sandbox's worker starts only if one is not.
+        self._runner = program_runner(offline_meta=True)
         self._engines = Engines(settings.engines, settings.llm)
         options = RobotOptions(
             qr=settings.qr,
@@ -173,7 +175,7 @@ class Session:
             HumanProfile(),
             options=options,
             engines=self._engines,
-            runner=self._sandbox,
+            runner=self._runner,
         )
         self._policy = setup.policy
         self._human = TerminalHuman(
@@ -339,7 +341,7 @@ class Session:
                 self._robot.close()
             if recorder is not None:
                 recorder.close()
-            self._sandbox.close()
+            self._runner.close()
             self._sync()
             with self._changed:
                 if self.summary is None and self.ended is None:
