@@ -139,6 +139,27 @@ def test_cli_bench_json_resume_and_files(tmp_path: Path):
     assert "unknown method" in bad.stderr + bad.stdout
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 1.0), min_size=2, max_size=40),
+    st.randoms(use_true_random=False),
+)
+def test_recbs_share_does_not_depend_on_the_order_micobots_records_arrived_in(shares, rnd):
+    # Two workers hand records back in whichever order they finish. np.mean's last bit
+    # depended on that order (0.4647619047619048 or ...047 on assemble_car's dev table).
+    def records(values):
+        return [
+            {"method": "micobot", "task": "pour_package", "summary": {"human_share": v}}
+            for v in values
+        ]
+
+    shuffled = list(shares)
+    rnd.shuffle(shuffled)
+    first = bench.sweep._micobot_shares(records(shares))
+    assert first == bench.sweep._micobot_shares(records(shuffled))
+    assert next(iter(first.values())) == pytest.approx(sum(shares) / len(shares))
+
+
 def test_recb_uses_micobots_human_share_and_b2_gives_the_human_only_what_the_robot_cannot(
     tmp_path: Path,
 ):

@@ -15,6 +15,7 @@ batch (issue 19: one episode per task made Ray slower than local processes at ev
 from __future__ import annotations
 
 import json
+import math
 import os
 import zlib
 from collections import defaultdict
@@ -24,8 +25,6 @@ from dataclasses import asdict, dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
-
-import numpy as np
 
 from micobot.bench.folder import SweepLock, code_version, models_sha256, record_run
 from micobot.bench.metrics import record_label
@@ -401,7 +400,9 @@ def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
     for r in records:
         if r["method"] == "micobot":
             shares[_share_key(r)].append(r["summary"]["human_share"])
-    return {t: float(np.mean(v)) for t, v in shares.items()}
+    # fsum is exactly rounded, so the mean does not depend on the order the workers'
+    # records arrived in (np.mean's did, in its last bit, and RECB's records with it).
+    return {t: math.fsum(v) / len(v) for t, v in shares.items()}
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
