@@ -3,6 +3,7 @@ episode's experience, files read once until they change."""
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import pickle
@@ -175,8 +176,15 @@ def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch)
     first, second = load(tmp_path, task), load(tmp_path, task)
     assert len(reads) == 1
     assert first.digest == second.digest
-    first.schema["task"] = "tampered"  # a reader's copy: the next one is unharmed
+    assert first is second  # read and checked once: shared, so nobody may change it
+    with pytest.raises(TypeError, match="cannot be changed"):
+        first.schema["task"] = "tampered"
+    with pytest.raises(TypeError, match="cannot be changed"):
+        first.schema.update(task="tampered")
+    with pytest.raises(ValueError, match="read-only"):
+        first.b1[0] = 0.0
     assert load(tmp_path, task).schema["task"] == task.name
+    assert copy.deepcopy(first.schema) == first.schema  # copies and pickles still work
     with np.load(tmp_path / "qr.npz") as data:
         arrays = {k: data[k] for k in data.files}
     arrays["b1"] = arrays["b1"] + 1.0
@@ -200,7 +208,7 @@ def test_episodes_after_others_in_one_process_are_those_played_alone():
 
 def _fresh_process() -> None:
     """Empty every cache issue 19 added, as in a process that has played nothing."""
-    from micobot import engines, taskcache
+    from micobot import engines, rl, robotq, taskcache
     from micobot.dialog import phrasing
     from micobot.sim import layout, rlenv
 
@@ -213,6 +221,9 @@ def _fresh_process() -> None:
         layout._LAYOUTS,
         rlenv._PICTURES,
         taskcache._KEYS,
+        taskcache._WORLD_KEYS,
+        robotq._MODELS,
+        rl._ACTORS,
     ):
         cache.clear()
 

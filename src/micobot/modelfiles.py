@@ -7,7 +7,8 @@ problem is an error of the caller's type naming the file and how to retrain.
 A process reads each file once (issue 19: every episode built its robot by reading the
 model again): what was read is kept by the file's resolved path, size and modification
 time, so a file rewritten by ``micobot train-qr`` in the same process is read anew. A
-schema is handed out as a copy, arrays read-only.
+schema is handed out as a copy, arrays read-only; a model that a process shares whole (the
+robot's Q model, the RL actor) holds its schema :func:`frozen`.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import json
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, NoReturn, TypeVar
 
 import numpy as np
 
@@ -30,10 +31,37 @@ _SCHEMAS: BoundedCache[Any] = BoundedCache(64)
 _ARRAYS: BoundedCache[dict[str, np.ndarray]] = BoundedCache(64)
 
 
-def _file_key(path: Path) -> tuple[str, int, int, int]:
-    """The file as it is now (raises ``OSError`` when it cannot be seen)."""
+def file_key(path: Path) -> tuple[str, int, int, int]:
+    """The file as it is now: its resolved path, inode, size and modification time (a key
+    for what was made from it; raises ``OSError`` when it cannot be seen)."""
     st = path.stat()
     return (str(path.resolve()), st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+class FrozenDict(dict[str, Any]):
+    """A dict that refuses every change: a schema shared by every reader in a process.
+
+    It is still a ``dict`` to ``json`` and to readers; copy it (``dict(schema)``) to change.
+    """
+
+    def _refuse(self, *args: object, **kwargs: object) -> NoReturn:
+        raise TypeError("a shared model schema cannot be changed; change a copy: dict(schema)")
+
+    __setitem__ = __delitem__ = update = pop = popitem = setdefault = clear = _refuse
+    __ior__ = _refuse
+
+    def __reduce__(self) -> tuple[type[FrozenDict], tuple[dict[str, Any]]]:
+        return type(self), (dict(self),)  # pickled and copied without a refused __setitem__
+
+
+def frozen(value: Any) -> Any:
+    """``value`` (a schema, as JSON gives it) with every dict frozen and every list a tuple:
+    the same JSON, which no reader can change."""
+    if isinstance(value, dict):
+        return FrozenDict({k: frozen(v) for k, v in value.items()})
+    if isinstance(value, list):
+        return tuple(frozen(v) for v in value)
+    return value
 
 
 def _read_json(path: Path) -> Any:
@@ -57,7 +85,7 @@ def read_schema(
         error: when the file is missing, unreadable, or of another format.
     """
     try:
-        schema = copy.deepcopy(_SCHEMAS.get(_file_key(path), lambda: _read_json(path)))
+        schema = copy.deepcopy(_SCHEMAS.get(file_key(path), lambda: _read_json(path)))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise error(f"{path}: cannot read the {what}'s schema ({exc}); {retrain}") from None
     if not isinstance(schema, dict) or schema.get("format") != fmt:
@@ -80,7 +108,7 @@ def read_arrays(
         error: when the file is missing or corrupt, or ``build`` rejects its arrays.
     """
     try:
-        arrays = dict(_ARRAYS.get(_file_key(path), lambda: _read_npz(path)))
+        arrays = dict(_ARRAYS.get(file_key(path), lambda: _read_npz(path)))
         return build(arrays)
     except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise error(f"{path}: cannot read the {what}'s weights ({exc}); {retrain}") from None

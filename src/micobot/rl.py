@@ -30,13 +30,14 @@ import numpy as np
 
 from micobot.errors import RLModelError
 from micobot.interaction import Observation, RobotAction, TurnReport
-from micobot.modelfiles import read_arrays, read_schema
+from micobot.modelfiles import file_key, frozen, read_arrays, read_schema
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
 from micobot.sim.rlenv import TRAINING_PROFILE, ActionDecoder, AllocatorEnv, ObservationEncoder
 from micobot.sim.runner import run_episode
 from micobot.task import Task
+from micobot.taskcache import BoundedCache, task_key
 from micobot.taskfile import builtin_tasks, world_sha256
 
 FORMAT = "micobot-rl/1"
@@ -131,13 +132,28 @@ def save_actor(actor: Actor, folder: Path) -> None:
     (folder / SCHEMA).write_text(json.dumps(schema, indent=2) + "\n", encoding="utf-8")
 
 
+_ACTORS: BoundedCache[Actor] = BoundedCache(64)
+"""Policies read and checked, by their files as they are now and the task's content."""
+
+
 def load_actor(folder: Path, task: Task) -> Actor:
     """Read a policy saved by :func:`save_actor` and check that it fits ``task``.
+
+    A process reads and checks a policy once for the same files and task content (every
+    ``rl`` episode builds its robot; issue 19): the actor is shared, its arrays read-only.
 
     Raises:
         RLModelError: naming the file, when it is missing or corrupt, or was trained for
             another task or observation, saying how to retrain.
     """
+    try:
+        key = (file_key(folder / SCHEMA), file_key(folder / WEIGHTS), task_key(task))
+    except OSError:  # not there: reading it says so, with the fix
+        return _load_actor(folder, task)
+    return _ACTORS.get(key, lambda: _load_actor(folder, task))
+
+
+def _load_actor(folder: Path, task: Task) -> Actor:
     retrain = f"train it with `micobot train-rl --task {task.name} --out {folder}`"
     schema = read_schema(folder / SCHEMA, FORMAT, "RL policy", retrain, RLModelError)
     encoder = ObservationEncoder(task)
@@ -167,7 +183,10 @@ def load_actor(folder: Path, task: Task) -> Actor:
             width = w.shape[1]
         if width != sum(heads):
             raise ValueError("the last layer does not fit the action heads")
-        return Actor(layers, tuple(heads), schema)
+        for w, b in layers:
+            w.setflags(write=False)  # shared by every episode of this process
+            b.setflags(write=False)
+        return Actor(layers, tuple(heads), frozen(schema))
 
     return read_arrays(folder / WEIGHTS, build, "RL policy", retrain, RLModelError)
 

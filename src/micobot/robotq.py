@@ -35,10 +35,10 @@ from typing import Any
 import numpy as np
 
 from micobot.errors import RobotQError
-from micobot.modelfiles import read_arrays, read_schema
+from micobot.modelfiles import file_key, frozen, read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
-from micobot.taskcache import world_key
+from micobot.taskcache import BoundedCache, world_key, world_sha256_of
 from micobot.taskfile import world_sha256
 from micobot.world import World, WorldState
 
@@ -187,13 +187,28 @@ def save(model: TrainedQR, folder: Path) -> None:
     (folder / SCHEMA).write_text(json.dumps(model.schema, indent=2) + "\n", encoding="utf-8")
 
 
+_MODELS: BoundedCache[TrainedQR] = BoundedCache(64)
+"""Models read and checked, by their files as they are now and the features asked for."""
+
+
 def load(folder: Path, task: Task) -> TrainedQR:
     """Read a model saved by :func:`save` and check that it fits ``task``.
+
+    A process reads and checks a model once for the same files and features (every
+    episode builds its robot; issue 19): the model is shared, so nothing may change it.
 
     Raises:
         RobotQError: naming the file, when it is missing or corrupt, or was trained on a
             different feature set, saying how to retrain.
     """
+    try:
+        key = (file_key(folder / SCHEMA), file_key(folder / WEIGHTS), *feature_names(task))
+    except OSError:  # not there: reading it says so, with the fix
+        return _load(folder, task)
+    return _MODELS.get(key, lambda: _load(folder, task))
+
+
+def _load(folder: Path, task: Task) -> TrainedQR:
     retrain = f"retrain it with `micobot train-qr --task {task.name} --out {folder}`"
     schema = read_schema(folder / SCHEMA, FORMAT, "Q_R model", retrain, RobotQError)
     expected = feature_names(task)
@@ -219,6 +234,8 @@ def load(folder: Path, task: Task) -> TrainedQR:
         )
         if not shapes_ok:
             raise ValueError("the arrays' shapes do not fit the features")
+        for value in a.values():
+            value.setflags(write=False)  # shared by every episode of this process
         return TrainedQR(
             a["scaler_mean"],
             a["scaler_scale"],
@@ -228,7 +245,7 @@ def load(folder: Path, task: Task) -> TrainedQR:
             a["b1"],
             float(a["target"][0]),
             float(a["target"][1]),
-            schema,
+            frozen(schema),
         )
 
     return read_arrays(folder / WEIGHTS, build, "Q_R model", retrain, RobotQError)
@@ -282,7 +299,7 @@ def robot_q(world: World, spec: str = "default") -> QFunction:
         return PriorRobotQ(world)
     model = load(folder, world.task)
     trained_on = model.schema.get("world_sha256")
-    if trained_on != world_sha256(world.task):
+    if trained_on != world_sha256_of(world.task):
         # same name and steps, other content (an edited copy of a built-in task, say):
         # the model learned other rooms or durations, so the prior is the honest choice
         warnings.warn(

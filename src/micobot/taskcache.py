@@ -91,13 +91,26 @@ def task_key(task: Task) -> str:
     """
     from micobot.taskfile import task_sha256
 
-    held = _KEYS.get(id(task), lambda: (task, task_sha256(task)))
+    return _held(_KEYS, task, task_sha256)
+
+
+def world_sha256_of(task: Task) -> str:
+    """:func:`micobot.taskfile.world_sha256` (what a trained model learned from), kept per
+    task object as :func:`task_key` is: every episode's robot checks its model against it."""
+    from micobot.taskfile import world_sha256
+
+    return _held(_WORLD_KEYS, task, world_sha256)
+
+
+def _held(cache: BoundedCache[tuple[Task, str]], task: Task, digest: Callable[[Task], str]) -> str:
+    held = cache.get(id(task), lambda: (task, digest(task)))
     if held[0] is not task:  # cannot happen while the entry holds it; kept as a guard
-        return task_sha256(task)
+        return digest(task)
     return held[1]
 
 
 _KEYS: BoundedCache[tuple[Task, str]] = BoundedCache(256)
+_WORLD_KEYS: BoundedCache[tuple[Task, str]] = BoundedCache(256)
 
 
 def world_key(world: World) -> str | None:
