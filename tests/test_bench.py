@@ -287,6 +287,31 @@ def test_wilson_intervals_are_not_zero_width_at_the_edges():
     assert 0.2 < high < 0.35
 
 
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 100_000).flatmap(lambda n: st.tuples(st.integers(0, n), st.just(n))))
+def test_the_wilson_interval_is_scipys_to_the_last_bit(case):
+    from scipy import special, stats
+
+    successes, n = case
+    ci = stats.binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert bench.wilson(successes, n) == (float(ci.low), float(ci.high))
+    assert float(special.ndtri(0.975)) == bench.metrics.Z_95
+
+
+def test_the_wilson_interval_at_small_counts_and_other_confidences_is_scipys():
+    from scipy import stats
+
+    for n in range(1, 41):
+        for k in range(n + 1):
+            for confidence in (0.95, 0.9):
+                ci = stats.binomtest(k, n).proportion_ci(
+                    confidence_level=confidence, method="wilson"
+                )
+                assert bench.wilson(k, n, confidence) == (float(ci.low), float(ci.high))
+    with pytest.raises(ValueError, match="in \\[0, n\\]"):
+        bench.wilson(11, 10)
+
+
 def test_every_record_knows_the_person_it_was_played_with(tmp_path: Path):
     jobs = bench.plan_sweep(
         ["pour_package"], ["micobot"], ["positive"], [0.7], 1, people=["stubborn", "legacy"]

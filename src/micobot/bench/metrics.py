@@ -10,12 +10,13 @@ own name, and a resumed sweep runs it again (:func:`fell_back`).
 
 Every method is compared with MICoBot as the paper's Table III does: Fisher's exact test
 on success, the Mann-Whitney U test on the person's effort (two-sided, scipy), and a
-Wilson interval for each success rate. A difference whose p-value is not below
-:data:`ALPHA` is a tie.
+Wilson interval for each success rate (scipy's, computed here at 95%: :func:`wilson`).
+A difference whose p-value is not below :data:`ALPHA` is a tie.
 """
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -140,14 +141,43 @@ def compare(rows: Sequence[dict[str, Any]], reference: Sequence[dict[str, Any]])
     }
 
 
-def wilson(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """The Wilson score interval of a success rate (scipy's ``binomtest``)."""
-    from scipy import stats
+Z_95 = 1.959963984540054
+"""``scipy.special.ndtri(0.975)``, the two-sided 95% normal quantile (a test checks it;
+``statistics.NormalDist().inv_cdf(0.975)`` is one ulp off)."""
 
+
+def wilson(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """The Wilson score interval of a success rate: scipy's ``binomtest(successes, n)
+    .proportion_ci(confidence, method="wilson")``.
+
+    At 95% it is computed here, with scipy's own operations in scipy's order (Newcombe
+    1998), so the floats are scipy's (a hypothesis test compares them): a sweep's summary
+    then imports ``scipy.stats`` (0.4 to 0.7 s) only for the tests between methods, and a
+    sweep of one method not at all. Any other confidence asks scipy.
+
+    Raises:
+        ValueError: unless ``0 <= successes <= n``.
+    """
+    if not 0 <= successes <= n:
+        raise ValueError(f"a success count must be in [0, n], got {successes} of {n}")
     if n == 0:
         return (0.0, 1.0)
-    ci = stats.binomtest(successes, n).proportion_ci(confidence_level=confidence, method="wilson")
-    return (float(ci.low), float(ci.high))
+    if confidence != 0.95:
+        from scipy import stats
+
+        ci = stats.binomtest(successes, n).proportion_ci(
+            confidence_level=confidence, method="wilson"
+        )
+        return (float(ci.low), float(ci.high))
+    z = Z_95
+    p = successes / n
+    denom = 2 * (n + z**2)
+    center = (2 * n * p + z**2) / denom
+    q = 1 - p
+    delta = z / denom * math.sqrt(4 * n * p * q + z**2)
+    low = 0.0 if successes == 0 else center - delta
+    high = 1.0 if successes == n else center + delta
+    return (float(low), float(high))
 
 
 def _metrics(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
