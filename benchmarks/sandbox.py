@@ -17,7 +17,10 @@ as the ``micobot`` console script does. A bare interpreter is the floor.
     python benchmarks/sandbox.py                # 2000 runs of each, memory over 5 starts
     python benchmarks/sandbox.py --runs 500 --memory-starts 9
 
-Timings are wall-clock per run, median and 99th percentile; run on a quiet machine.
+Timings are wall-clock per run, median and 99th percentile; run on a quiet machine. The
+same program run in process (``Sandbox.run_in_process``, what a trusted program of the
+offline meta-planner costs) is timed beside the round trips. Target (issue 19): a worker
+starts in under 80 ms.
 """
 
 from __future__ import annotations
@@ -60,11 +63,16 @@ def percentiles(seconds: list[float]) -> tuple[float, float]:
     return statistics.median(ordered) * 1e3, p99 * 1e3
 
 
-def time_runs(box: Sandbox, sources: list[str]) -> list[float]:
+START_TARGET_MS = 80.0
+"""Issue 19: a sandbox worker starts in under 80 ms."""
+
+
+def time_runs(box: Sandbox, sources: list[str], *, in_process: bool = False) -> list[float]:
+    run = box.run_in_process if in_process else box.run
     times = []
     for source in sources:
         started = time.perf_counter()
-        calls = box.run(source, INPUTS, API)
+        calls = run(source, INPUTS, API)
         times.append(time.perf_counter() - started)
         assert calls[0] == Call("assign", (0, "robot")), calls
     return times
@@ -120,6 +128,10 @@ def main(
         print(
             f"| a new one each run (parsed, checked twice, compiled) | {median:.3f} | {p99:.3f} |"
         )
+        # What a trusted program costs (micobot.program.trust): the same check, copies and
+        # worker function, in this process.
+        median, p99 = percentiles(time_runs(box, [PROGRAM] * runs, in_process=True))
+        print(f"| the same each run, in process (run_in_process) | {median:.3f} | {p99:.3f} |")
     start_times = []
     for _ in range(starts):
         box = Sandbox()
@@ -127,7 +139,12 @@ def main(
         box.start()
         start_times.append(time.perf_counter() - started)
         box.close()
-    print(f"\nworker start-up: median {statistics.median(start_times) * 1e3:.0f} ms over {starts}")
+    start_ms = statistics.median(start_times) * 1e3
+    verdict = "met" if start_ms < START_TARGET_MS else "NOT met"
+    print(
+        f"\nworker start-up: median {start_ms:.0f} ms over {starts}; "
+        f"target under {START_TARGET_MS:g} ms: {verdict}"
+    )
     if memory_starts:
         request = json.dumps([PROGRAM, INPUTS, list(API)])
         print(f"\nResident memory (VmRSS) after one run, median of {memory_starts} starts\n")
