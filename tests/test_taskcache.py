@@ -112,6 +112,38 @@ def test_shared_tables_are_those_made_anew_and_never_another_episodes(
                 assert got == want
 
 
+def test_after_an_attempt_only_the_tried_steps_row_is_made_again(monkeypatch):
+    for cache in (allocation._SHARED, allocation._ROWS, allocation._ROLLOUTS):
+        cache.clear()
+    made: list[int] = []
+    real = Allocator._make_row
+
+    def counted(self, state, step):
+        made.append(step.index)
+        return real(self, state, step)
+
+    monkeypatch.setattr(Allocator, "_make_row", counted)
+    episode = _allocator("serve_dinner")
+    state = episode.world.initial_state()
+    before = episode._tables(state, 0)
+    assert made == list(range(len(episode.world.task.steps)))
+    experience = episode.q_robot
+    assert isinstance(experience, ExperiencedRobotQ)
+    experience.observe(episode.world.task.steps[3], False)
+    made.clear()
+    after = episode._tables(state, 0)
+    assert made == [3]  # the other rows, and the rollout, are the ones made before
+    assert not np.array_equal(after[0][3], before[0][3])  # a failure costs the robot more
+    assert np.array_equal(np.delete(after[0], 3, 0), np.delete(before[0], 3, 0))
+    assert np.array_equal(after[1], before[1])
+    made.clear()
+    other = _allocator("serve_dinner", attempts=((3, False),))  # another episode, same attempts
+    assert all(
+        np.array_equal(a, b) for a, b in zip(other._tables(state, 0)[:3], after[:3], strict=True)
+    )
+    assert made == []
+
+
 def test_the_experience_and_the_model_are_part_of_the_key():
     world = World(load_task("assemble_car"))
     base = robot_q(world)
@@ -214,6 +246,8 @@ def _fresh_process() -> None:
 
     for cache in (
         allocation._SHARED,
+        allocation._ROWS,
+        allocation._ROLLOUTS,
         engines._PARSERS,
         phrasing._NAMES,
         modelfiles._ARRAYS,

@@ -43,7 +43,7 @@ from micobot.dp import MAX_DP_BUDGETS as MAX_DP_BUDGETS  # re-exported: the solv
 from micobot.dp import MAX_DP_CELLS as MAX_DP_CELLS
 from micobot.dp import MAX_LIST_PLACES as MAX_LIST_PLACES
 from micobot.errors import AllocationTooLarge, InfeasibleAllocation
-from micobot.qfunctions import QFunction, cache_key
+from micobot.qfunctions import QFunction, cache_key, row_key
 from micobot.task import Step, Task
 from micobot.taskcache import BoundedCache, world_key
 from micobot.world import World, WorldState
@@ -280,6 +280,12 @@ SHARED_TABLES = 4096
 """How many states' Q tables a process keeps for all its allocators (each read-only; one
 of a 37-step task over 12 places is about 7 kB, so at most about 30 MB)."""
 _SHARED: BoundedCache[_Tables] = BoundedCache(SHARED_TABLES)
+_Row = tuple[np.ndarray, np.ndarray, int, bool]
+SHARED_ROWS = 1 << 16
+"""How many steps' rows (Q_R and Q_H over every site, the end site, the robot's
+feasibility) a process keeps for all its allocators (about 0.3 kB each over 12 places)."""
+_ROWS: BoundedCache[_Row] = BoundedCache(SHARED_ROWS)
+_ROLLOUTS: BoundedCache[tuple[WorldState, ...]] = BoundedCache(SHARED_TABLES)
 
 
 @dataclass(frozen=True)
@@ -411,23 +417,57 @@ class Allocator:
 
     def _make_tables(self, state: WorldState, first: int) -> _Tables:
         steps = self.world.task.steps[first:]
-        states = self.world.rollout(state, steps)
-        places = self.world.sites
-        T, L = len(steps), len(places)
+        states = self._rollout(state, first)
+        T, L = len(steps), len(self.world.sites)
         q_robot, q_human = np.empty((T, L)), np.empty((T, L))
         end = np.empty(T, dtype=int)
         hard = []
         for t, (s, step) in enumerate(zip(states, steps, strict=True)):
-            q_robot[t] = self.q_robot.values(s, step, places)
-            q_human[t] = self.q_human.values(s, step, places)
-            end[t] = self._place_index[self.world.end_site(s, step.primitive)]
-            if not self.q_robot.feasible(s, step):
+            q_robot[t], q_human[t], end[t], feasible = self._row(s, step)
+            if not feasible:
                 hard.append(
                     Forbid(step.index, Agent.ROBOT, hard=True, reason="the robot cannot do it")
                 )
         for table in (q_robot, q_human, end):
             table.setflags(write=False)
         return q_robot, q_human, end, tuple(hard)
+
+    def _rollout(self, state: WorldState, first: int) -> tuple[WorldState, ...]:
+        """The states before steps ``first ..``, shared by the process's allocators: the
+        robot's experience makes new tables for a state whose rollout is already known.
+        Kept by the objects' state, as the tables are (the rows do not depend on where the
+        agents stand)."""
+
+        def roll() -> tuple[WorldState, ...]:
+            return tuple(self.world.rollout(state, self.world.task.steps[first:]))
+
+        if self._world_key is None:
+            return roll()
+        return _ROLLOUTS.get((self._world_key, first, *state.objects), roll)
+
+    def _row(self, state: WorldState, step: Step) -> _Row:
+        """One step's row of the tables, shared by every allocator in the process.
+
+        The tables of a new state often differ from an old one's in no row: the state
+        after a step done is the one the old rollout foresaw for it, and the robot's
+        experience changes only the rows of the steps it tried. So each row is kept by the
+        step, the objects' state before it and each Q-function's
+        :func:`~micobot.qfunctions.row_key` (for the robot's experience, the attempts at
+        that step alone).
+        """
+        keys = (self._world_key, row_key(self.q_robot, step), row_key(self.q_human, step))
+        if None in keys:
+            return self._make_row(state, step)
+        return _ROWS.get((*keys, step.index, *state.objects), lambda: self._make_row(state, step))
+
+    def _make_row(self, state: WorldState, step: Step) -> _Row:
+        places = self.world.sites
+        robot = np.asarray(self.q_robot.values(state, step, places), dtype=float)
+        human = np.asarray(self.q_human.values(state, step, places), dtype=float)
+        robot.setflags(write=False)
+        human.setflags(write=False)
+        end = self._place_index[self.world.end_site(state, step.primitive)]
+        return robot, human, end, bool(self.q_robot.feasible(state, step))
 
     def allocate(
         self,

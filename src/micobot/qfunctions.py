@@ -52,6 +52,20 @@ def cache_key(q: QFunction) -> Hashable | None:
     return key if isinstance(key, Hashable) else None
 
 
+def row_key(q: QFunction, step: Step) -> Hashable | None:
+    """What ``q``'s values for ``step`` are a pure function of, besides (state, step,
+    sites): ``q.row_key(step)`` when ``q`` has one, else :func:`cache_key`. A Q-function
+    whose values for one step can stay the same while its ``cache_key`` changes (the robot's
+    experience: an attempt at one step changes that step's values only) says so with a
+    ``row_key`` method; a subclass that makes a step's values depend on more must override
+    it. The planner shares each step's row of its tables under this key
+    (:class:`~micobot.allocation.Allocator`).
+    """
+    method = getattr(q, "row_key", None)
+    key = method(step) if callable(method) else cache_key(q)
+    return key if isinstance(key, Hashable) else None
+
+
 class HumanQ:
     """``Q_H = -(stationary seconds + metres walked / walking speed)``."""
 
@@ -159,6 +173,15 @@ class ExperiencedRobotQ:
             return None
         attempts = tuple(sorted(self.attempts.items()))
         return (type(self), base, self.timeout, self.prior_strength, attempts)
+
+    def row_key(self, step: Step) -> Hashable | None:
+        """The base's key, the prior and this episode's attempts at ``step`` alone: a
+        step's values depend on nothing else the robot has seen."""
+        base = cache_key(self.base)
+        if base is None:
+            return None
+        attempts = self.attempts.get(step.index)
+        return (type(self), base, self.timeout, self.prior_strength, step.index, attempts)
 
     def observe(self, step: Step, succeeded: bool) -> None:
         """One attempt of ``step`` by the robot, and how it went."""

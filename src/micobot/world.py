@@ -54,6 +54,12 @@ class WorldState:
     def __hash__(self) -> int:
         return hash(self._key)
 
+    @property
+    def objects(self) -> tuple[tuple[tuple[str, str], ...], frozenset[tuple[str, str]]]:
+        """The objects' state, canonically: the sorted locations and the flags (the agents
+        left out: what the planner's Q tables are kept by)."""
+        return self._key[0], self._key[1]  # type: ignore[return-value]
+
     def at(self, agent: Agent) -> str:
         """The site where ``agent`` stands."""
         return self.robot if agent is Agent.ROBOT else self.human
