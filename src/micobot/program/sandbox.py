@@ -29,6 +29,18 @@ Limits, honestly: the worker is an ordinary process, not an operating-system san
 seccomp, no namespaces, and it runs as the parent's user); were the allow-list bypassed, a
 program could do what that user can. The allow-list keeps a program away from the
 interpreter; the process keeps a runaway program away from the planner.
+
+Trusted programs run without the process. :meth:`Sandbox.run_in_process` runs a program in
+the parent through the same check, the same plain-data copies, the worker's own
+:func:`~micobot.program.worker.execute` and the same checks of its calls, so it gives the
+same calls or the same fault, but without the worker's wall-clock timeout, memory limit
+and CPU backstop. Only :class:`~micobot.program.trust.TrustedRunner` calls it, and only
+for the offline meta-planner's own programs (the strategy shipped in
+``program/offline.yaml``, byte for byte, and allocation lines of its fixed form, matched in
+full): code this repository ships, whose cost is bounded by its inputs. For those
+programs the boundary is the allow-list and the repository's review, not a process. A
+language model's programs, and any program that differs by a byte, still go to the worker;
+``MICOBOT_SANDBOX_ALL=1`` sends every program there (see :mod:`micobot.program.trust`).
 """
 
 from __future__ import annotations
