@@ -21,12 +21,15 @@ BENCH = ["-m", "micobot", "bench", "--task", "pour_package", "--methods", "micob
 BENCH += ["--moods", "positive", "--p-help", "0.7", "--json"]
 
 
-def _bench(folder: Path, trials: int, *more: str) -> subprocess.Popen[str]:
+def _bench(
+    folder: Path, trials: int, *more: str, env: dict[str, str] | None = None
+) -> subprocess.Popen[str]:
     return subprocess.Popen(
         [sys.executable, *BENCH, "--trials", str(trials), "--out", str(folder), *more],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        env=None if env is None else {**os.environ, **env},
     )
 
 
@@ -112,9 +115,23 @@ def test_records_are_one_per_key_the_newest_winning(tmp_path: Path):
     assert done_keys(tmp_path) == {"a", "b"}  # a fallen-back episode is not done
 
 
+def test_a_sweep_of_offline_programs_starts_no_sandbox_worker(tmp_path: Path):
+    folder = tmp_path / "b"
+    sweep = _bench(folder, 40, "--workers", "2", env={"MICOBOT_SANDBOX_ALL": "0"})
+    try:
+        _wait_for(lambda: len(load_records(folder)) >= 20)  # MICoBot's episodes well under way
+        family = _descendants(sweep.pid)
+    finally:
+        os.kill(sweep.pid, signal.SIGKILL)
+        sweep.wait(30)
+    assert len(family) == 2  # the two pool workers, and no sandbox worker under either
+
+
 def test_kill_9_of_a_sweep_with_workers_leaves_no_process(tmp_path: Path):
     folder = tmp_path / "b"
-    sweep = _bench(folder, 200, "--workers", "2")
+    # Every program in the sandbox, so that each pool worker has a sandbox worker to leave
+    # behind (by default the offline programs run in process and start none).
+    sweep = _bench(folder, 200, "--workers", "2", env={"MICOBOT_SANDBOX_ALL": "1"})
     try:
         # the pool workers and their sandbox workers are up once episodes come in
         _wait_for(
