@@ -139,6 +139,27 @@ def test_cli_bench_json_resume_and_files(tmp_path: Path):
     assert "unknown method" in bad.stderr + bad.stdout
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 1.0), min_size=2, max_size=40),
+    st.randoms(use_true_random=False),
+)
+def test_recbs_share_does_not_depend_on_the_order_micobots_records_arrived_in(shares, rnd):
+    # Two workers hand records back in whichever order they finish. np.mean's last bit
+    # depended on that order (0.4647619047619048 or ...047 on assemble_car's dev table).
+    def records(values):
+        return [
+            {"method": "micobot", "task": "pour_package", "summary": {"human_share": v}}
+            for v in values
+        ]
+
+    shuffled = list(shares)
+    rnd.shuffle(shuffled)
+    first = bench.sweep._micobot_shares(records(shares))
+    assert first == bench.sweep._micobot_shares(records(shuffled))
+    assert next(iter(first.values())) == pytest.approx(sum(shares) / len(shares))
+
+
 def test_recb_uses_micobots_human_share_and_b2_gives_the_human_only_what_the_robot_cannot(
     tmp_path: Path,
 ):
@@ -264,6 +285,31 @@ def test_wilson_intervals_are_not_zero_width_at_the_edges():
     low, high = bench.wilson(0, 10)
     assert low == 0.0
     assert 0.2 < high < 0.35
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 100_000).flatmap(lambda n: st.tuples(st.integers(0, n), st.just(n))))
+def test_the_wilson_interval_is_scipys_to_the_last_bit(case):
+    from scipy import special, stats
+
+    successes, n = case
+    ci = stats.binomtest(successes, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert bench.wilson(successes, n) == (float(ci.low), float(ci.high))
+    assert float(special.ndtri(0.975)) == bench.metrics.Z_95
+
+
+def test_the_wilson_interval_at_small_counts_and_other_confidences_is_scipys():
+    from scipy import stats
+
+    for n in range(1, 41):
+        for k in range(n + 1):
+            for confidence in (0.95, 0.9):
+                ci = stats.binomtest(k, n).proportion_ci(
+                    confidence_level=confidence, method="wilson"
+                )
+                assert bench.wilson(k, n, confidence) == (float(ci.low), float(ci.high))
+    with pytest.raises(ValueError, match="in \\[0, n\\]"):
+        bench.wilson(11, 10)
 
 
 def test_every_record_knows_the_person_it_was_played_with(tmp_path: Path):

@@ -3,6 +3,7 @@ episode's experience, files read once until they change."""
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import pickle
@@ -111,6 +112,38 @@ def test_shared_tables_are_those_made_anew_and_never_another_episodes(
                 assert got == want
 
 
+def test_after_an_attempt_only_the_tried_steps_row_is_made_again(monkeypatch):
+    for cache in (allocation._SHARED, allocation._ROWS, allocation._ROLLOUTS):
+        cache.clear()
+    made: list[int] = []
+    real = Allocator._make_row
+
+    def counted(self, state, step):
+        made.append(step.index)
+        return real(self, state, step)
+
+    monkeypatch.setattr(Allocator, "_make_row", counted)
+    episode = _allocator("serve_dinner")
+    state = episode.world.initial_state()
+    before = episode._tables(state, 0)
+    assert made == list(range(len(episode.world.task.steps)))
+    experience = episode.q_robot
+    assert isinstance(experience, ExperiencedRobotQ)
+    experience.observe(episode.world.task.steps[3], False)
+    made.clear()
+    after = episode._tables(state, 0)
+    assert made == [3]  # the other rows, and the rollout, are the ones made before
+    assert not np.array_equal(after[0][3], before[0][3])  # a failure costs the robot more
+    assert np.array_equal(np.delete(after[0], 3, 0), np.delete(before[0], 3, 0))
+    assert np.array_equal(after[1], before[1])
+    made.clear()
+    other = _allocator("serve_dinner", attempts=((3, False),))  # another episode, same attempts
+    assert all(
+        np.array_equal(a, b) for a, b in zip(other._tables(state, 0)[:3], after[:3], strict=True)
+    )
+    assert made == []
+
+
 def test_the_experience_and_the_model_are_part_of_the_key():
     world = World(load_task("assemble_car"))
     base = robot_q(world)
@@ -175,8 +208,15 @@ def test_a_model_file_is_read_once_until_it_changes(tmp_path: Path, monkeypatch)
     first, second = load(tmp_path, task), load(tmp_path, task)
     assert len(reads) == 1
     assert first.digest == second.digest
-    first.schema["task"] = "tampered"  # a reader's copy: the next one is unharmed
+    assert first is second  # read and checked once: shared, so nobody may change it
+    with pytest.raises(TypeError, match="cannot be changed"):
+        first.schema["task"] = "tampered"
+    with pytest.raises(TypeError, match="cannot be changed"):
+        first.schema.update(task="tampered")
+    with pytest.raises(ValueError, match="read-only"):
+        first.b1[0] = 0.0
     assert load(tmp_path, task).schema["task"] == task.name
+    assert copy.deepcopy(first.schema) == first.schema  # copies and pickles still work
     with np.load(tmp_path / "qr.npz") as data:
         arrays = {k: data[k] for k in data.files}
     arrays["b1"] = arrays["b1"] + 1.0
@@ -200,12 +240,14 @@ def test_episodes_after_others_in_one_process_are_those_played_alone():
 
 def _fresh_process() -> None:
     """Empty every cache issue 19 added, as in a process that has played nothing."""
-    from micobot import engines, taskcache
+    from micobot import engines, rl, robotq, taskcache
     from micobot.dialog import phrasing
     from micobot.sim import layout, rlenv
 
     for cache in (
         allocation._SHARED,
+        allocation._ROWS,
+        allocation._ROLLOUTS,
         engines._PARSERS,
         phrasing._NAMES,
         modelfiles._ARRAYS,
@@ -213,6 +255,9 @@ def _fresh_process() -> None:
         layout._LAYOUTS,
         rlenv._PICTURES,
         taskcache._KEYS,
+        taskcache._WORLD_KEYS,
+        robotq._MODELS,
+        rl._ACTORS,
     ):
         cache.clear()
 

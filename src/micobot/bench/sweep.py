@@ -15,6 +15,7 @@ batch (issue 19: one episode per task made Ray slower than local processes at ev
 from __future__ import annotations
 
 import json
+import math
 import os
 import zlib
 from collections import defaultdict
@@ -25,11 +26,9 @@ from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
 
-import numpy as np
-
 from micobot.bench.folder import SweepLock, code_version, models_sha256, record_run
 from micobot.bench.metrics import record_label
-from micobot.engines import EngineChoice, Engines
+from micobot.engines import Engine, EngineChoice, Engines
 from micobot.errors import MicobotError
 from micobot.llm.client import fell_back
 from micobot.llm.settings import LLMSettings
@@ -206,6 +205,15 @@ def _sandbox() -> Any:
 
 
 @cache
+def _runner(offline_meta: bool) -> Any:
+    from micobot.program.trust import program_runner
+
+    # The offline meta-planner's own programs run in process; a language model's always
+    # in the (shared) sandbox, whose worker starts only when a program needs it.
+    return program_runner(_sandbox(), offline_meta=offline_meta)
+
+
+@cache
 def _engines(label: str, settings: LLMSettings | None) -> Engines:
     return Engines(EngineChoice.from_label(label), settings)  # one client per process
 
@@ -246,7 +254,8 @@ def play(job: Job, settings: LLMSettings | None = None) -> tuple[EpisodeResult, 
     options = RobotOptions(
         p_c=job.p_c if job.p_c is not None else 0.5, qr=job.qr, rl_policy=job.rl_policy
     )
-    setup = build(job.method, task, profile, options=options, engines=engines, runner=_sandbox())
+    runner = _runner(engines.choice.meta is Engine.OFFLINE)
+    setup = build(job.method, task, profile, options=options, engines=engines, runner=runner)
     human = make_person(job.people, setup.profile, phrasing=engines.human_phrasing())
     world = Collaboration(task, layout, human, robot=setup.robot)
     meter = engines.client if job.needs_llm else None
@@ -391,7 +400,9 @@ def _micobot_shares(records: Iterable[dict[str, Any]]) -> dict[str, float]:
     for r in records:
         if r["method"] == "micobot":
             shares[_share_key(r)].append(r["summary"]["human_share"])
-    return {t: float(np.mean(v)) for t, v in shares.items()}
+    # fsum is exactly rounded, so the mean does not depend on the order the workers'
+    # records arrived in (np.mean's did, in its last bit, and RECB's records with it).
+    return {t: math.fsum(v) / len(v) for t, v in shares.items()}
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
