@@ -286,6 +286,17 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         # a double negation is a yes; "I never said I wouldn't" takes nothing back
         ("I'm not unwilling to cut it.", [3], "accept", (), (3,)),
         ("I never said I wouldn't.", [3], "accept", (), (3,)),
+        # a yes idiom in a piece is no negation; "are no trouble" is one piece
+        ("i dont mind cutting but i wont pour", [3, 4], "accept", (), (3,)),
+        ("I won't fetch the bowl, though the package is no trouble.", [0, 1], "accept", (), (1,)),
+        ("can do the cutting, cant pour tho", [3, 4], "accept", (), (3,)),
+        (
+            "i will get the bowl and the package the scissors are too far",
+            [0, 1, 2],
+            "accept",
+            (),
+            (0, 1),
+        ),
     ],
 )
 def test_speech_dialects_and_manners(text, pending, act, robot, human):

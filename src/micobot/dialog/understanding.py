@@ -65,7 +65,8 @@ _CONTRACTIONS = (
 # Clause boundaries; the captured connective tells how clauses relate.
 _SPLIT = re.compile(
     r"\s*(?:[,;:.!?]+|\b(?:and then|so that|(?<!not )(?<!not quite )so(?! sure\b| much\b| good\b)|"
-    r"then|and|but|if|once|after|before|while|only if)\b)\s*"
+    r"then|and|but|if|once|after|before|while|only if)\b|"
+    r"(?<=@[ae]\d) (?=(?:the |that |this )?@[ae]\d+ (?:is|are|was|were|'s)\b))\s*"
 )
 _HUMAN_SUBJECT = re.compile(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
@@ -202,11 +203,14 @@ _ANSWER_PIECES = re.compile(
     r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b|"
     # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
     # ("car yes, tissue no"); not the one in "Scissors, yes."
-    r",(?=\s*(?:not|never)\b)|(?<=\byes),|(?<=\bno),|(?<=\bok),|(?<=\bokay),|(?<=\bfine),|"
+    r",(?=\s*(?:not|never|can not|will not|i can not|i will not)\b)|"
+    r"(?<=\byes),|(?<=\bno),|(?<=\bok),|(?<=\bokay),|(?<=\bfine),|"
     r"(?<=\bsure),|"
     # unpunctuated ("wheels yes bit no", "i will get the tray not the wheels"): after a
     # yes or no that follows a word, and before a "not the"
-    r"(?<=\w yes) (?=\w)|(?<=\w no) (?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
+    r"(?<=\w yes) (?=\w)|(?<=\w no)(?<!are no)(?<!is no)(?<!'s no) "
+    r"(?!(?:problem|trouble|worries|bother|way|need|rush|hurry|chance|thanks|idea|sweat|issue)s?\b)"
+    r"(?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
 )
 # a piece that only names things ("the drill or the wheels"): it continues the one before
 _ELLIPSIS = re.compile(
@@ -925,10 +929,10 @@ class OfflineParser:
                 bare_clause = len(_MENTION_WORDS.sub(" ", clause).split()) <= 1
                 if bare_clause:
                     mentioned |= set(explicit) | set(whole)
-                if (
-                    _NOT.search(clause)
-                    or _NEGATIVE.search(clause)
-                    or cues.polarity(clause)[0] is cues.Polarity.NO
+                said = cues.polarity(clause)[0]
+                if said is cues.Polarity.NO or (
+                    said is not cues.Polarity.YES
+                    and (_NOT.search(clause) or _NEGATIVE.search(clause))
                 ):
                     explicit, whole = self._steps(clause, floor, pending)  # "fetch them"
                     denied |= set(explicit) | set(whole)
@@ -936,8 +940,10 @@ class OfflineParser:
                     affirms = True
             named &= set(pending)
             kept = (named_human & set(pending)) - denied  # what the speaker still takes on
-            negated = answer is cues.Polarity.NO or bool(_NEGATIVE.search(piece))
-            negated = negated or (answer is not cues.Polarity.YES and bool(_NOT.search(piece)))
+            negated = answer is cues.Polarity.NO or (
+                answer is not cues.Polarity.YES  # "i do not mind cutting": a yes
+                and bool(_NEGATIVE.search(piece) or _NOT.search(piece))
+            )
             mine = (named_human | named) & set(pending)
             if last is not None and named and _ELLIPSIS.match(tokens.strip(" ,")):
                 last |= named  # "I won't bring the tray, the drill or the wheels"
