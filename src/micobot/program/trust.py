@@ -36,7 +36,6 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Collection, Mapping
-from types import TracebackType
 
 from micobot.errors import MicobotError
 from micobot.program.api import ALLOCATION_API, SELECTION_API
@@ -156,12 +155,7 @@ class TrustedRunner:
     def __enter__(self) -> TrustedRunner:
         return self
 
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
