@@ -133,6 +133,20 @@ def test_a_correction_is_read_by_its_later_clause():
         ("You fetch it, no, never mind, I'll fetch the scissors.", [2], "accept", (), (2,)),
         # "X first": the thing that comes first, not an excuse
         ("Bring the package. No. The bowl first.", [], "request_robot", (0,), ()),
+        # a thing put right after a comma, an unpunctuated "oh wait" and "nvm"
+        ("I'll get the bowl, no, the package, I mean.", [0, 1], "accept", (), (1,)),
+        ("no i cant oh wait yes i can cut it", [3], "accept", (), (3,)),
+        ("can u get the bowl wait nvm ill get it", [], "volunteer", (), (0,)),
+        # "only X" after a correction, with an excuse for the rest
+        ("I'll get both. No, only the bowl, the package is too heavy.", [0, 1], "accept", (), (0,)),
+        (
+            "I'll do both. Well, no: only the bowl; the package I'll leave.",
+            [0, 1],
+            "accept",
+            (),
+            (0,),
+        ),
+        ("Naw, no the package. I'll no touch it.", [1], "reject", (), (1,)),
         # a yes taken back, with nothing after it that agrees again
         ("Okay. Oh no, wait, my back is killing me.", [3], "reject", (), (3,)),
         ("Fine. No, sorry, I'll do it anyway.", [3], "accept", (), (3,)),

@@ -79,6 +79,11 @@ _INFORMAL = (
     (r"\b(i am|i'm|am|is|are) no (?=[a-z]+ing\b|the\b|doing|going|getting)", r"\1 not "),
     (r"(?<![,.;!?] )(?<!^)\bno the\b", "not the"),  # "the wheels, but no the tray"
     (r"\bshan'?t\b", "shall not"),
+    # Scots "I'll no touch them"
+    (
+        r"\b(will|can|would|could|do|did) no (?!longer|problem|more|worries|bother)(?=[a-z])",
+        r"\1 not ",
+    ),
     (r"\b(?:haan|haanji|ji haan|han ji)\b", "yes"),
     (r"\bonly after (?=[a-z]+ing\b)", "just "),  # "I'm only after sitting down"
     (r"\bs'pose\b", "i suppose"),
@@ -90,6 +95,7 @@ _INFORMAL = (
     (r"\b(do|cut|find|carry|bring|get|fetch|pour|wrap|fold|fix|change|put) am\b", r"\1 it"),
     (r"\burs\b", "yours"),
     (r"\b(?:afk|brb)\b", "away"),
+    (r"\bnvm\b", "never mind"),
     (r"\bd'?accord\b", "ok"),
     (r"\bd'?you\b", "do you"),
     (r"^y'?all,? (?=i\b)", ""),  # "yall i got it": said to the room
@@ -224,6 +230,7 @@ _NO = re.compile(
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later)|"
     r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
+    r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
     r"(?:may|might|would|could|is|will be) (?:be )?(?:a bit |a little |rather |quite |too |very |"
@@ -277,11 +284,14 @@ _CORRECTION = re.compile(
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
-    r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank))\b"
+    r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank)|"
+    # "I'll get the scissors, no, the package, I mean": a thing put right after a comma
+    r"(?<=, )(?<!no, )no(?=,? (?:the|only|just|i mean)\b))\b"
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?|"
     # unpunctuated, as a speech recogniser writes it: "can you get the tray no wait i'll ..."
     r"(?<=\w )(?:no wait|wait no|actually no|no sorry|sorry i meant|sorry i mean|no i mean|"
-    r"no i meant|no actually|scratch that|wait actually|actually(?= (?:yes|yeah|fine|ok|sure)\b))"
+    r"no i meant|no actually|scratch that|wait actually|actually(?= (?:yes|yeah|fine|ok|sure)\b)|"
+    r"oh wait|(?:wait )?never mind|wait(?= (?:yes|yeah|ok|okay|sure|i can|i will)\b))"
     r"\b\s*"
 )
 _MARKER_AHEAD = re.compile(

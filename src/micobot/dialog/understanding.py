@@ -957,8 +957,9 @@ class OfflineParser:
                 # thing only named takes the piece's no ("for the car, I'm not so sure")
                 if not affirms:
                     kept -= mentioned
-                if not kept and named and _ONLY.search(tokens) and not denied:
-                    kept = named  # "just the tray, my hands are full": the excuse is the rest's
+                if not kept and named and _ONLY.search(tokens):
+                    kept = named - denied  # "just the tray, my hands are full": the excuse
+                    # is the rest's
                 agreed |= kept
                 if _ROBOT_SUBJECT.search(piece):  # "only if you fetch the scissors"
                     robot |= named_robot & set(pending)
