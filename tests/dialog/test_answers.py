@@ -147,6 +147,10 @@ def test_a_correction_is_read_by_its_later_clause():
             (0,),
         ),
         ("Naw, no the package. I'll no touch it.", [1], "reject", (), (1,)),
+        # "not you, I ...": the speaker takes it; "go on, you ...", "why not you?": handed back
+        ("No, not you, I'll cut it.", [3], "accept", (), (3,)),
+        ("Go on, you cut it, you're right there.", [3], "reject", (3,), ()),
+        ("Why not you? You bring the scissors.", [2], "reject", (2,), ()),
         # a yes taken back, with nothing after it that agrees again
         ("Okay. Oh no, wait, my back is killing me.", [3], "reject", (), (3,)),
         ("Fine. No, sorry, I'll do it anyway.", [3], "accept", (), (3,)),

@@ -169,7 +169,7 @@ class Polarity(Enum):
 # Negated words that mean yes: checked before any "no" or "not".
 _YES_IDIOM = re.compile(
     r"\b(?:no problem|not a problem|no worries|not a big deal|no big deal|do not mind|"
-    r"would not mind|wouldn't mind|don't mind|why not|no reason not to|can not say no|"
+    r"would not mind|wouldn't mind|don't mind|why not(?! you)|no reason not to|can not say no|"
     r"how could i say no|not at all,? (?:leave|i will|i'll)|i do not see why not|"
     r"can not complain|of course not,? (?:i|i will)|no bother|no sweat|no trouble|"
     r"not a bother|not any trouble|nothing to it|can not say i mind|will not say no|"
@@ -180,12 +180,14 @@ _YES_IDIOM = re.compile(
     r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
     r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so|no duh|"
     r"not that i (?:can not|could not)|twist my arm|go on then|not unwilling|"
+    r"not you,? (?:i|me)\b(?! am not| will not| can not)|"
     r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
     r"never said i (?:would not|will not|could not|can not|was not))\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
-    r"right|righto|right-o|go on|okay|gladly|happily|aye|affirmative|deal|done|by all means|"
+    r"right|righto|right-o|go on(?!,? you\b)|okay|gladly|happily|aye|affirmative|deal|done|"
+    r"by all means|"
     r"with pleasure|my pleasure|roger|will do|can do|go for it|i am on it|sure|"
     r"on my way|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
     r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet|i guess|"
@@ -195,7 +197,7 @@ _YES = re.compile(
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
     r"i am in(?! the| a | my)|i will handle|i will take care|fine by me|works for me|"
     r"sounds good|sounds fine|"
-    r"fair enough|why not|let me do (?:it|that)|i can manage|i will manage|no problem|"
+    r"fair enough|why not(?! you)|let me do (?:it|that)|i can manage|i will manage|no problem|"
     r"i could do (?:it|that)|i can help|i will help|i am on it|coming up|yes please|you bet|"
     r"no trouble|not a problem|would not be a problem|reluctantly|alr|alright then|oh alright)\b"
 )
@@ -228,7 +230,7 @@ _NO = re.compile(
     r"above my pay grade|i (?:just |only just )?(?:got comfortable|sat down)|"
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
-    r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later)|"
+    r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later|about)|"
     r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
@@ -277,7 +279,8 @@ _HAND_BACK = re.compile(
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
     r"leave (?:that|it|this|them) (?:to|with|for) (?:you|yourself)|get (?:it|them) yourself|"
-    r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me)\b"
+    r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
+    r"why not you)\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
@@ -400,7 +403,10 @@ def after_correction(text: str) -> str:
     return rest
 
 
-_POLITE_TAG = re.compile(r",?\s*\bif you (?:do not|would not|don't|wouldn't) mind\b")
+_POLITE_TAG = re.compile(
+    r",?\s*\bif you (?:do not|would not|don't|wouldn't) mind\b|"
+    r"[.!,]?\s*\bhappy now\?*$"  # "Fine, the bit and the swap. Happy now?": a grumble
+)
 _SHORT_WAIT = re.compile(
     r"^(?:(?:just|ok|okay)\s+)?(?:give me|gimme|one|just a|wait a|hang on a|hold on a)\s+"
     r"(?:a\s+)?(?:sec|second|minute|moment|mo|min|tick)$"
