@@ -291,6 +291,7 @@ def test_on_you_and_on_me_divide_the_work(text, pending, robot, human):
         ("Lovely, and could you find that package?", [], "request_robot", (1,), ()),
         # reports: a step named done; the robot's slip told in the present tense
         ("Cutting done!", [], "inform", (), ()),
+        ("Right, the cutting job is complete.", [3], "inform", (), ()),  # "complete" and its "."
         ("You spill the package, look.", [], "inform", (), ()),
         ("Consider it done.", [3], "accept", (), (3,)),
         ("gonna cut the package open now", [], "volunteer", (), (2, 3)),  # as "I'll ..."

@@ -178,7 +178,7 @@ _YES_IDIOM = re.compile(
     r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
     r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
     r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
-    r"no choice|(?:do not|do not) mind (?:\w+ing)|i suppose so|i guess so|no duh|"
+    r"no choice|do not mind \w+ing|i suppose so|i guess so|no duh|"
     r"not that i (?:can not|could not)|twist my arm|go on then|not unwilling|"
     r"not you,? (?:i|me)\b(?! am not| will not| can not)|"
     r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
@@ -329,6 +329,11 @@ _OFFER_QUESTION = re.compile(
     r"can i help|let me|how about i|what if i)\b"
 )
 _REQUEST = re.compile(r"\b(?:could you|can you|would you|will you|would you mind|please)\b")
+# the work named as done at the end of a line ("Pour complete.", "wrapped, all done!")
+_DONE_AT_END = (
+    r"(?<!nearly )(?<!almost )(?<!not )(?<!be )(?<!get )(?<!been )(?<!consider it )"
+    r"(?<!have it )(?<!get it )\b(?:complete|completed|finished|done)\W*$"
+)
 _REPORT = re.compile(
     r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
@@ -339,11 +344,13 @@ _REPORT = re.compile(
     r"folded|wrapped|brought|fetched|moved|attached|swapped|switched|cut|taped)\b|"
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
     r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
-    # "Pour complete.", "poured it", "wrapped!": the work named as done, with no one asked
-    r"(?<!nearly )(?<!almost )(?<!not )(?<!be )(?<!get )(?<!been )"
-    r"\b(?:complete|completed|finished|done)\W*$|"
+    # "poured it", "wrapped!": the work named as done, with no one asked
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|"
-    r"mounted|installed) (?:it|them|that|the)\b)\b"
+    r"mounted|installed) (?:it|them|that|the)\b)\b|" + _DONE_AT_END
+)
+# "Pour complete.", "wheels done!": a line that is only a step or thing and that it is done
+_DONE_LINE = re.compile(
+    r"^(?!as good as|will be|it will)(?:the )?[a-z]+(?: [a-z]+)? " + _DONE_AT_END
 )
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.
@@ -591,6 +598,11 @@ def is_question(text: str) -> bool:
 def reports_done(text: str) -> bool:
     """The person says some work is already done ("I already brought the bowl")."""
     return bool(_REPORT.search(text))
+
+
+def names_done(text: str) -> bool:
+    """The line is only a step or thing and that it is done ("Pour complete.")."""
+    return bool(_DONE_LINE.match(text))
 
 
 def reports_failure(text: str) -> bool:

@@ -138,11 +138,6 @@ _JUDGED_FOR_ME = re.compile(
     r"ok|okay|tough|awkward|far|high|low|big|small|complicated|tiring|painful|enough|a lot) "
     r"for (?:me|us)\b"
 )
-# "Pour complete.", "wheels done!": a step or thing named, and that it is done
-_DONE_LINE = re.compile(
-    r"^(?!consider|as good as|will be|it will)(?:the )?[a-z]+(?: [a-z]+)? "
-    r"(?:complete|completed|done|finished)\W*$"
-)
 # "hand me the pouch", "be a love and fetch the snippers": a fetch of a thing the task does
 # not name, which is most likely the next thing to fetch
 _FETCH_UNNAMED = re.compile(
@@ -602,7 +597,7 @@ class OfflineParser:
             cues.reports_done(text)
             and not _HUMAN_ANYWHERE.search(text)
             and base.act in (HumanAct.VOLUNTEER, HumanAct.ACCEPT, HumanAct.INFORM, HumanAct.OTHER)
-        ) or _DONE_LINE.match(text):  # "Done, the hex bit is in.", "Pour complete."
+        ) or cues.names_done(text):  # "Done, the hex bit is in.", "Pour complete."
             return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
         if base.act is HumanAct.INFORM and (
             cues.reports_failure(text) or _FAULTY.search(self._tokenise(text))
@@ -1104,7 +1099,7 @@ class OfflineParser:
             return False
         if words[0].startswith("@a"):  # abstract steps are named by verb phrases
             return True
-        return any(words[0] in verbs for verbs in _VERBS.values()) or words[0] in (
+        return words[0] in _ALL_VERBS or words[0] in (
             "do",
             "finish",
             "take",
