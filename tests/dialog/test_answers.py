@@ -154,6 +154,17 @@ def test_a_correction_is_read_by_its_later_clause():
         # a yes taken back, with nothing after it that agrees again
         ("Okay. Oh no, wait, my back is killing me.", [3], "reject", (), (3,)),
         ("Fine. No, sorry, I'll do it anyway.", [3], "accept", (), (3,)),
+        # "them" after a correction: the thing the words taken back named
+        (
+            "I'll grab the shears. Actually no, you grab them, I'll cut.",
+            [],
+            "propose_split",
+            (2,),
+            (3,),
+        ),
+        # "only X" beside the robot's part: the speaker's part
+        ("Both? No, only the bowl, you bring the bag.", [0, 1], "propose_split", (1,), (0,)),
+        ("just the bowl, the bag is yours", [0, 1], "propose_split", (1,), (0,)),
     ],
 )
 def test_a_correction_is_read_by_what_was_meant(text, pending, act, robot, human):
@@ -212,6 +223,16 @@ def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human
         ("Are you even able to pour?", [], "question", (), ()),
         ("can you carry the bowl or not", [], "question", (), ()),
         ("Can you carry the bowl?", [], "request_robot", (0,), ()),
+        # whether the robot can, asked back: a question, not a hand-back; with a reason, one
+        ("Can't you cut it?", [3], "question", (), ()),
+        ("couldnt you do that one", [3], "question", (), ()),
+        ("Would you not manage it yourself?", [3], "question", (), ()),
+        ("Can't you do it yourself, I'm busy.", [3], "reject", (3,), ()),
+        ("I cant you do it", [3], "reject", (3,), ()),
+        # "not only", "&", a bare "ye"
+        ("Not only the bowl, the bag too.", [0, 1], "accept", (), (0, 1)),
+        ("bowl & bag yes", [0, 1, 2], "accept", (), (0, 1)),
+        ("ye", [4], "accept", (), (4,)),
         # an interjection before an order, "them" for "the"
         ("oi fetch them scissors", [], "request_robot", (2,), ()),
         # a thing in its place is a report

@@ -73,7 +73,10 @@ _INFORMAL = (
     (r"\bdae\b", "do"),
     (r"\byersel\b", "yourself"),
     (r"\bmasel\b", "myself"),
+    (r"^ye\W*$", "yes"),  # a whole answer; within a line, Scots "ye" is "you"
     (r"\bye\b(?! olde)", "you"),
+    (r"\s*&\s*", " and "),
+    (r"^not (?:only|just) (?=(?:the|that|this) )", ""),  # "not only the window, the seats too"
     (r"\bnoo\b", "now"),
     (r"\bthey (?=[a-z]+s\b)", "the "),  # "they ribbons"
     (r"\b(i am|i'm|am|is|are) no (?=[a-z]+ing\b|the\b|doing|going|getting)", r"\1 not "),
@@ -137,12 +140,18 @@ def run_ons(text: str) -> str:
     for m in _NEW_SUBJECT.finditer(text):
         before = text[: m.start()].rstrip()
         word = re.sub(r"[^a-z']", "", before.split()[-1]) if before.split() else ""
-        if word and word not in _NOT_A_BOUNDARY and before[-1:] not in ",.;:!?":
+        clause = re.split(r"[,.;:!?]", before)[-1].split()
+        # "can not you ...", "can't you ...": a question opens the clause, not a subject
+        asks = (len(clause) == 2 and clause[0] in _AUXILIARIES and word == "not") or (
+            len(clause) == 1 and word.endswith("n't")
+        )
+        if word and word not in _NOT_A_BOUNDARY and before[-1:] not in ",.;:!?" and not asks:
             out.append(text[last : m.start()] + ",")
             last = m.start()
     return "".join(out) + text[last:]
 
 
+_AUXILIARIES = frozenset(["can", "could", "would", "will", "do", "does", "did", "should", "shall"])
 _SPELLINGS = tuple((re.compile(p), w) for p, w in (*_EMOJI, *_INFORMAL))  # compiled once
 
 
@@ -319,6 +328,18 @@ _ABILITY_QUESTION = re.compile(
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
     r"\b(?:can|could|would) you (?:explain|tell me|say) (?:why|how|what|where|which|when|if)\b"
 )
+# "Can't you put the lid on?", "would you not be able to manage it yourself?": asking if the
+# robot can, not handing the step back (which gives a reason: "..., I'm busy")
+_CHALLENGE = re.compile(
+    r"^(?:(?:can|could|would|will) not you|(?:can|could|would) you (?:not|no))\b[^,;.!]*\??$"
+)
+
+
+def challenges(text: str) -> bool:
+    """ "Can't you put the lid on?": whether the robot can, asked, not a step handed back."""
+    return bool(_CHALLENGE.match(text.strip()))
+
+
 _ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$")
 _QUESTION_OPENER = re.compile(
     r"^(?:(?:sorry|excuse me|pardon|um|uh|oh|so|and|wait|hey|hmm|er|may i ask|"
@@ -580,7 +601,7 @@ def is_question(text: str) -> bool:
             candidate.endswith("?") or len(candidate.split()) <= 6
         ):
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
-    if _ABILITY_QUESTION.search(stripped):
+    if _ABILITY_QUESTION.search(stripped) or challenges(stripped):
         return True  # "can you even hold a drill?": what the robot can do, not a request
     if (
         stripped.endswith("?")
@@ -626,8 +647,8 @@ _FACT = re.compile(
 
 def rhetorical(text: str) -> bool:
     """A question that refuses ("Why would I?", "Do I look like your butler?")."""
-    if _ALTERNATIVES.search(text.strip()):
-        return False  # "Lid now or after the ribbons?": a choice, not a refusal
+    if _ALTERNATIVES.search(text.strip()) or challenges(text):
+        return False  # "Lid now or after the ribbons?", "Couldn't you?": asked, not refused
     return bool(_NO.search(text) or _SARCASM.search(text))
 
 

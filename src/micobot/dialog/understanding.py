@@ -85,6 +85,7 @@ _I_ACT = re.compile(
     r"am not sure|have no|do not know|"
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
+_ONLY_MENTION = re.compile(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
 # a piece that only names things ("the tray and the wheels", "just the tape, love"), not
 # one that says something of them ("that window looks fiddly"): what is left of it when
@@ -263,6 +264,7 @@ _EVERYTHING = re.compile(
     r"all of them|every step|all the work)\b(?! else)"
 )
 _BUT_FOR = re.compile(r"\b(?:except|but|apart from|other than|besides|bar)\b")
+_REFERRING = re.compile(r"\b(?:it|them|those|that one|this one)\b")
 _PRONOUN_ONLY = re.compile(
     r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
 )
@@ -445,7 +447,7 @@ class OfflineParser:
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, retracts=True)
         meant = cues.after_correction(clean)
         if meant != clean:
-            meant = self._substituted(clean, meant) or meant
+            meant = self._substituted(clean, meant) or self._referred(clean, meant) or meant
         base = self._read(meant, pending, next_step, mood)
         heard = self._answer(meant, base, pending, next_step, mood)
         if (
@@ -515,8 +517,9 @@ class OfflineParser:
         # cannot, and the model is sure of itself where they disagree (measured: letting it
         # doubt or overrule their commitments cost more right readings than it saved wrong
         # ones, docs/dialog.md). It fills the gaps they leave.
-        if heard.act in _COMMITTING or self._names_task(clean):
-            return heard  # (the task named as a whole is an instruction, not a step)
+        if heard.act in _COMMITTING or self._names_task(clean) or cues.challenges(clean):
+            return heard  # (the task named as a whole is an instruction, not a step; "can't
+            # you ...?" asks what a bag of words reads as a hand-back)
         feats = actmodel.features(self.masked(clean), actmodel.context(pending))
         if self.acts.known(feats) < KNOWN_WORDS:
             return heard
@@ -569,6 +572,19 @@ class OfflineParser:
             return None
         start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
         return f"{before[:start]}{replacement}{before[end:]}".strip()
+
+    def _referred(self, said: str, meant: str) -> str | None:
+        """ "I'll bring the scissors. Actually, no, you bring them.": a correction that names
+        no thing means, by "it" or "them", the last thing named before it."""
+        pronoun = _REFERRING.search(meant)
+        if pronoun is None or _spans(self._entity_patterns, meant):
+            return None
+        before = cues.before_correction(said)
+        spans = _spans(self._entity_patterns, before)
+        if not spans:
+            return None
+        start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
+        return f"{meant[: pronoun.start()]}{before[start:end]}{meant[pronoun.end() :]}"
 
     def _corrected(self, said: str, meant: str, next_step: int, mood: float) -> Parse | None:
         """ "You bring the drill. Actually, forget it, I'll grab it myself.": the steps named
@@ -1056,6 +1072,13 @@ class OfflineParser:
                 and not _THE_REST.search(after)
             ):
                 out[i] = (part, then)
+        # "only the lid, you bring the ribbons": the part a speaker keeps, named alone beside
+        # what they hand the robot
+        if any(doer is _Doer.ROBOT for _, doer in out):
+            out = [
+                (part, _Doer.HUMAN if doer is None and _ONLY_MENTION.match(part) else doer)
+                for part, doer in out
+            ]
         # A clause without a subject belongs to its neighbours' speaker ("would you mind
         # doing this one: fold the flaps", "just cover the box, will you?").
         known = [a for _, a in out if a is not None]
