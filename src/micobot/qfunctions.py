@@ -11,7 +11,7 @@ Every value is in seconds and at most zero.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import Protocol, runtime_checkable
+from typing import Protocol, cast, runtime_checkable
 
 import numpy as np
 
@@ -172,7 +172,7 @@ class ExperiencedRobotQ:
         if base is None:
             return None
         attempts = tuple(sorted(self.attempts.items()))
-        return (type(self), base, self.timeout, self.prior_strength, attempts)
+        return cast(Hashable, (type(self), base, self.timeout, self.prior_strength, attempts))
 
     def row_key(self, step: Step) -> Hashable | None:
         """The base's key, the prior and this episode's attempts at ``step`` alone: a
@@ -181,7 +181,8 @@ class ExperiencedRobotQ:
         if base is None:
             return None
         attempts = self.attempts.get(step.index)
-        return (type(self), base, self.timeout, self.prior_strength, step.index, attempts)
+        key = (type(self), base, self.timeout, self.prior_strength, step.index, attempts)
+        return cast(Hashable, key)
 
     def observe(self, step: Step, succeeded: bool) -> None:
         """One attempt of ``step`` by the robot, and how it went."""
@@ -203,8 +204,8 @@ class ExperiencedRobotQ:
         attempt = np.maximum((-q - (1.0 - p) * self.timeout) / p, 0.0)
         p_now = self.success(step)
         if self.attempts[step.index][1] == 0:
-            return np.minimum(-(p_now * attempt + (1.0 - p_now) * self.timeout), 0.0)
-        return -(attempt + (1.0 - p_now) / p_now * self.timeout)
+            return np.asarray(np.minimum(-(p_now * attempt + (1.0 - p_now) * self.timeout), 0.0))
+        return np.asarray(-(attempt + (1.0 - p_now) / p_now * self.timeout))
 
     def feasible(self, state: WorldState, step: Step) -> bool:
         return self.base.feasible(state, step)

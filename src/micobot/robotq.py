@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -266,7 +266,9 @@ class LearnedRobotQ:
             model.schema["timeout_s"]
         )
         task = world_key(world)
-        self.cache_key: Hashable | None = None if task is None else (type(self), task, model.digest)
+        self.cache_key: Hashable | None = (
+            None if task is None else cast(Hashable, (type(self), task, model.digest))
+        )
 
     def values(self, state: WorldState, step: Step, sites: Sequence[str]) -> np.ndarray:
         xy = np.array([self.world.coordinates[s] for s in sites], dtype=float)

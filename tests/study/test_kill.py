@@ -84,7 +84,7 @@ def _advance(client: httpx.Client, code: str, lines: int) -> dict[str, Any]:
         else:
             state = client.get(f"/api/p/{code}").json()
         if state["stage"] != "trial":
-            return state
+            return dict(state)
     raise AssertionError(state)
 
 
