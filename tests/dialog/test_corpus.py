@@ -1,6 +1,6 @@
 """The offline parser on people's words it was not written from.
 
-Seven corpora, by seven authors, written for issue 15 from how people talk, not from the
+Nine corpora, by nine authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
@@ -9,7 +9,8 @@ corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
 who saw only the task files and the paper; measured whole before any rule was read from it)
 ``corpus-f.yaml`` (480 lines, the issue's kinds only, eight voices, by a sixth author
 under the same rules; measured whole likewise) and ``corpus-g.yaml`` (480 lines, likewise,
-by a seventh).
+by a seventh), ``corpus-h.yaml`` and ``corpus-i.yaml`` (480 lines each, likewise, by an
+eighth and a ninth, in eight voices each).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -35,6 +36,8 @@ CORPORA = (
     "corpus-e.yaml",
     "corpus-f.yaml",
     "corpus-g.yaml",
+    "corpus-h.yaml",
+    "corpus-i.yaml",
 )
 
 
@@ -91,6 +94,10 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-f.yaml", "test", 0.77, 0.23),
         ("corpus-g.yaml", "dev", 0.82, 0.18),
         ("corpus-g.yaml", "test", 0.77, 0.22),
+        ("corpus-h.yaml", "dev", 0.71, 0.27),
+        ("corpus-h.yaml", "test", 0.80, 0.19),
+        ("corpus-i.yaml", "dev", 0.78, 0.22),
+        ("corpus-i.yaml", "test", 0.78, 0.21),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

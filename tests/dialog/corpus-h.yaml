@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by an eighth author who saw only the task files and the paper.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: texter, task: pour_package, pending: [1], next: 1, text: "ok getting the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: texter, task: assemble_car, pending: [], next: 3, text: "ill grab the drill off the shelf", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: texter, task: pack_gift_box, pending: [5], next: 5, text: "no sorry cant get up rn", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: texter, task: pour_package, pending: [], next: 3, text: "where r the scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: texter, task: assemble_car, pending: [1, 2], next: 1, text: "ill get the tray u get the wheels", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: plain, speaker: teacher, task: pack_gift_box, pending: [1], next: 1, text: "Certainly. I shall fold the flap now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: teacher, task: pour_package, pending: [], next: 5, text: "The package is open now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: teacher, task: assemble_car, pending: [5], next: 5, text: "I would rather you fetched the bit yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: teacher, task: pack_gift_box, pending: [], next: 2, text: "I will put the tissue paper and the car in the box myself.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: teacher, task: pour_package, pending: [2], next: 2, text: "Is the package the brown one on the counter?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: jamaican, task: pour_package, pending: [3], next: 3, text: "Yeah man, mi wi bring di scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: jamaican, task: assemble_car, pending: [], next: 2, text: "Bring di wheels dem fi mi, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: jamaican, task: pack_gift_box, pending: [8], next: 8, text: "No, mi nah do dat one.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: jamaican, task: pour_package, pending: [], next: 1, text: "Dis robot look good, eeh?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: jamaican, task: assemble_car, pending: [3, 4], next: 3, text: "You bring di drill an mi wi put on di wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: singapore, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ok can, I put both in.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: singapore, task: pour_package, pending: [], next: 5, text: "You pour it into the bowl can?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: singapore, task: assemble_car, pending: [], next: 5, text: "The hex bit is on the side table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: singapore, task: pack_gift_box, pending: [], next: 4, text: "I do the lid ok.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: singapore, task: assemble_car, pending: [1], next: 1, text: "No lah, I'm busy.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: blunt, task: pour_package, pending: [1, 2], next: 1, text: "Yes. Both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: blunt, task: assemble_car, pending: [4], next: 4, text: "On it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: blunt, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: blunt, task: pour_package, pending: [], next: 3, text: "Scissors where?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: blunt, task: assemble_car, pending: [6], next: 6, text: "No.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: apologetic, task: pack_gift_box, pending: [3], next: 3, text: "Oh, yes, sorry, of course, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: apologetic, task: pour_package, pending: [4], next: 4, text: "Sure, sorry, I can cut it open, I hope I don't make a mess.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: apologetic, task: assemble_car, pending: [], next: 7, text: "Sorry to jump in, but I could do the window and the seats, if that's alright?", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: apologetic, task: pack_gift_box, pending: [], next: 6, text: "Sorry, um, should the ribbons go over the lid or under it?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: apologetic, task: pour_package, pending: [], next: 2, text: "I'm so sorry, I think I knocked the bowl off the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: southafrican, task: assemble_car, pending: [2], next: 2, text: "Ja, I'll fetch the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: southafrican, task: pour_package, pending: [], next: 1, text: "I'll bring the bowl and the packet, hey.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: southafrican, task: pack_gift_box, pending: [4], next: 4, text: "Ja, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: southafrican, task: assemble_car, pending: [], next: 3, text: "Lekker, this car's looking sharp.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: southafrican, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap, you do the tissue paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: plain, speaker: transcript, task: pour_package, pending: [5], next: 5, text: "yeah yeah okay I'll pour it in", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: transcript, task: assemble_car, pending: [], next: 1, text: "no not you I was talking to my sister", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: transcript, task: pack_gift_box, pending: [7], next: 7, text: "no no I don't want to do the tape", act: reject, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: transcript, task: pour_package, pending: [], next: 3, text: "um can you bring the scissors over", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: transcript, task: assemble_car, pending: [5, 6], next: 5, text: "wait what's the hex bit for", act: question, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: texter, task: pour_package, pending: [2], next: 2, text: "np ill grab the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: texter, task: assemble_car, pending: [3], next: 3, text: "yeah nah not doing that", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: texter, task: pack_gift_box, pending: [6], next: 6, text: "dont mind doing the ribbons", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: texter, task: pour_package, pending: [4], next: 4, text: "sure when pigs fly", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: texter, task: assemble_car, pending: [5], next: 5, text: "why not ill get the bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: teacher, task: pack_gift_box, pending: [1], next: 1, text: "I have no objection to folding the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: teacher, task: pour_package, pending: [1], next: 1, text: "I don't see why not. I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: teacher, task: assemble_car, pending: [7], next: 7, text: "Certainly not.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: teacher, task: pack_gift_box, pending: [], next: 3, text: "I wouldn't dream of letting you do the car; I'll put it in myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: teacher, task: pour_package, pending: [5], next: 5, text: "I can hardly say no to that. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: jamaican, task: assemble_car, pending: [1], next: 1, text: "No problem, man, mi get di tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: jamaican, task: pack_gift_box, pending: [2], next: 2, text: "Mi cyaan say no, mi wi put in di paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: jamaican, task: pour_package, pending: [3], next: 3, text: "Fi real? Mi? Not a chance.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: jamaican, task: assemble_car, pending: [], next: 4, text: "Mi nah mind doing di wheels dem.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: jamaican, task: pack_gift_box, pending: [8], next: 8, text: "Why not, man, mi put on di bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: singapore, task: pour_package, pending: [1, 2], next: 1, text: "No problem lah, I bring both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: singapore, task: assemble_car, pending: [2], next: 2, text: "Sure sure, next time lah.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: singapore, task: pack_gift_box, pending: [4], next: 4, text: "Not a problem one, I close the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: singapore, task: pour_package, pending: [], next: 3, text: "Why not I take the scissors myself lah.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: singapore, task: assemble_car, pending: [6], next: 6, text: "Don't mind lah, I switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: blunt, task: pack_gift_box, pending: [5], next: 5, text: "I'm good. Pass.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: blunt, task: pour_package, pending: [4], next: 4, text: "No problem.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: blunt, task: assemble_car, pending: [8], next: 8, text: "Yeah, no.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: blunt, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem. Taping.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: blunt, task: pour_package, pending: [2], next: 2, text: "Good luck with that.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: apologetic, task: assemble_car, pending: [3], next: 3, text: "Oh no, no, I don't mind at all, I'll get the drill!", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: apologetic, task: pack_gift_box, pending: [3], next: 3, text: "Sorry, I'd be lying if I said I minded. I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: apologetic, task: pour_package, pending: [], next: 5, text: "No, no, please, don't, I'll pour it, sorry!", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: apologetic, task: assemble_car, pending: [5], next: 5, text: "Thanks, but, um, no thanks, sorry, I'd better not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: apologetic, task: pack_gift_box, pending: [1], next: 1, text: "No, it's no trouble at all, sorry, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: southafrican, task: pour_package, pending: [3], next: 3, text: "Ja, no, shot, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: southafrican, task: assemble_car, pending: [4], next: 4, text: "Ag, ja, maybe in another life, boet.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: southafrican, task: pack_gift_box, pending: [], next: 2, text: "No, no, leave the tissue paper, I'll sort it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: southafrican, task: pour_package, pending: [5], next: 5, text: "Can't say no to that. I'll pour it now now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: southafrican, task: assemble_car, pending: [2], next: 2, text: "No stress, I'll grab the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: transcript, task: pack_gift_box, pending: [6], next: 6, text: "no yeah yeah no that's fine I'll wrap them", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: transcript, task: pour_package, pending: [1], next: 1, text: "yeah no I'm not I'm not gonna get up for that", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: transcript, task: assemble_car, pending: [7], next: 7, text: "I mean I wouldn't say no I'll do the window", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: transcript, task: pack_gift_box, pending: [8], next: 8, text: "uh I'm good thanks I'll I'll pass on that one", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: transcript, task: pour_package, pending: [4], next: 4, text: "not a problem not a problem I'll cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: texter, task: pour_package, pending: [1], next: 1, text: "on a call rn cant", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: texter, task: assemble_car, pending: [4], next: 4, text: "maybe later, swamped w emails", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: texter, task: pack_gift_box, pending: [5], next: 5, text: "pass, u get them", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: texter, task: pack_gift_box, pending: [3], next: 3, text: "forget it lol", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: texter, task: assemble_car, pending: [8], next: 8, text: "not rn boss has me on a deadline", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: teacher, task: pack_gift_box, pending: [2], next: 2, text: "I'd love to, but my hands are full at the moment.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: teacher, task: pour_package, pending: [4], next: 4, text: "I must decline. My wrist is rather sore today.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: teacher, task: assemble_car, pending: [5], next: 5, text: "I'd prefer you fetched the bit yourself; it's your step.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: teacher, task: pack_gift_box, pending: [7], next: 7, text: "Let me finish marking this first, then we shall see.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: teacher, task: assemble_car, pending: [1], next: 1, text: "I refuse, on principle; that shelf is your department.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: jamaican, task: pour_package, pending: [2], next: 2, text: "Mi busy, man. Later.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: jamaican, task: assemble_car, pending: [3], next: 3, text: "Mi back a hurt mi today, cyaan manage it.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: jamaican, task: pack_gift_box, pending: [4], next: 4, text: "Lawd, mi hands dem full. Soon come.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: jamaican, task: pour_package, pending: [5], next: 5, text: "Yuh do it nuh, mi a watch di match.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: jamaican, task: assemble_car, pending: [7, 8], next: 7, text: "Mi tired fi true. Leave dem fi now.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: singapore, task: pack_gift_box, pending: [1], next: 1, text: "Aiyo, I in a meeting lah, later.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: singapore, task: pour_package, pending: [3], next: 3, text: "Cannot lah, I eating.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: singapore, task: assemble_car, pending: [2, 3], next: 2, text: "Wah, later lah, I very tired already.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: singapore, task: pack_gift_box, pending: [6], next: 6, text: "Don't want lah. You try.", act: reject, robot: [6], human: []}
+  - {split: test, kind: refusal, speaker: singapore, task: pour_package, pending: [1, 2], next: 1, text: "After my call can? Now no time.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: blunt, task: assemble_car, pending: [6], next: 6, text: "Busy.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: blunt, task: pack_gift_box, pending: [3], next: 3, text: "Pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: blunt, task: pour_package, pending: [2], next: 2, text: "Your job.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: blunt, task: assemble_car, pending: [1, 2], next: 1, text: "Later.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: blunt, task: pack_gift_box, pending: [8], next: 8, text: "Not happening.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: apologetic, task: pour_package, pending: [4], next: 4, text: "I'm so sorry, I'd really love to help but I'm terrible with scissors, I'd only make a mess of it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: apologetic, task: assemble_car, pending: [5], next: 5, text: "Oh gosh, sorry, I'm just in the middle of something, would it be awful if I didn't?", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: apologetic, task: pack_gift_box, pending: [5], next: 5, text: "Sorry, I really don't think I can get up right now, my knee's bad, I'm sorry.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: apologetic, task: pour_package, pending: [1], next: 1, text: "I hate to say it, sorry, but could you maybe do that one? I'm stuck on a call.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: apologetic, task: assemble_car, pending: [7], next: 7, text: "Um, sorry, I'd rather leave the window, if that's okay, I'm really not confident with the drill.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: southafrican, task: pack_gift_box, pending: [2], next: 2, text: "Eish, not now, hey, I'm in the middle of supper.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: southafrican, task: pour_package, pending: [3], next: 3, text: "Ag, sorry boet, my hands are sticky. You fetch them.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: southafrican, task: assemble_car, pending: [4], next: 4, text: "Ag, I can't be bothered now, man.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: southafrican, task: pack_gift_box, pending: [7], next: 7, text: "Ja, I'd love to, but I'm watching the rugby.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: southafrican, task: pour_package, pending: [5], next: 5, text: "Leave it for now, I'm on the phone.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: transcript, task: assemble_car, pending: [2], next: 2, text: "um I'm kind of in the middle of something right now so", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: transcript, task: pack_gift_box, pending: [1], next: 1, text: "oh I uh I'd rather not honestly", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: transcript, task: pour_package, pending: [2], next: 2, text: "can you can you just do it yourself I'm busy", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: transcript, task: assemble_car, pending: [3], next: 3, text: "after this after this email okay not right now", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: transcript, task: pack_gift_box, pending: [4], next: 4, text: "I I really can't right now my hands are full", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: texter, task: pour_package, pending: [4], next: 4, text: "ugh fine ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: texter, task: assemble_car, pending: [2], next: 2, text: "oh sure bc i have nothing else to do 🙄", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: texter, task: pack_gift_box, pending: [1], next: 1, text: "fiiine folding it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: texter, task: assemble_car, pending: [6], next: 6, text: "whatever ill swap the bit", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: texter, task: pour_package, pending: [2], next: 2, text: "wow yes my dream, fetching bags for a robot. pass", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: teacher, task: pack_gift_box, pending: [4], next: 4, text: "Very well, if I must. I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: teacher, task: assemble_car, pending: [4], next: 4, text: "Oh, splendid, another chore for the pensioner. I think not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: teacher, task: pour_package, pending: [3], next: 3, text: "I suppose someone has to. I'll fetch the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: teacher, task: pack_gift_box, pending: [6], next: 6, text: "Oh yes, naturally, I have nothing better to do with my afternoon than wrap ribbons for a machine.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: teacher, task: assemble_car, pending: [8], next: 8, text: "Against my better judgement, I shall do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: jamaican, task: pour_package, pending: [1], next: 1, text: "Cho! Awright, mi get di bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: jamaican, task: assemble_car, pending: [3], next: 3, text: "Oh yes, mi a yuh servant now? Mi nah get no drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: jamaican, task: pack_gift_box, pending: [2], next: 2, text: "Kiss mi teeth... fine, mi put in di paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: jamaican, task: assemble_car, pending: [5], next: 5, text: "Hmph, awright den, mi wi find di likkle bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: jamaican, task: pack_gift_box, pending: [7], next: 7, text: "Sure, mi wi do it right after mi win di lotto.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: singapore, task: pour_package, pending: [5], next: 5, text: "Aiyo, ok lor, I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: singapore, task: assemble_car, pending: [1], next: 1, text: "Wah, so nice, I must do everything is it? Don't want.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: singapore, task: pack_gift_box, pending: [8], next: 8, text: "Ok lor, like that also must ask. I put the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: singapore, task: assemble_car, pending: [7], next: 7, text: "Sian... ok, I do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: singapore, task: pour_package, pending: [4], next: 4, text: "Wah lau, you think I very free ah? Don't want.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: blunt, task: pack_gift_box, pending: [5], next: 5, text: "Fine. Ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: blunt, task: assemble_car, pending: [2, 3], next: 2, text: "Ugh. Fine. Both.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: blunt, task: pour_package, pending: [1], next: 1, text: "Oh sure. Right away. Not.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: blunt, task: pack_gift_box, pending: [3], next: 3, text: "Whatever. Car's going in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: blunt, task: assemble_car, pending: [8], next: 8, text: "Great idea. Do it yourself.", act: reject, robot: [8], human: []}
+  - {split: test, kind: reluctant, speaker: apologetic, task: pour_package, pending: [2], next: 2, text: "Oh, um, I guess, okay, sorry, I'll get the bag, I suppose.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: apologetic, task: assemble_car, pending: [4], next: 4, text: "Fine, sorry, I mean, yes, okay, I'll do the wheels. Sorry, long day.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: apologetic, task: pack_gift_box, pending: [6], next: 6, text: "Alright, alright, sorry, I'll wrap it, I just wish I didn't have to.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: apologetic, task: pour_package, pending: [5], next: 5, text: "Oh, sure, sorry, because I'm so good at not spilling things... I'd really rather not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: apologetic, task: assemble_car, pending: [6], next: 6, text: "I suppose it's only fair, sorry. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: southafrican, task: pack_gift_box, pending: [4], next: 4, text: "Ag, fine man, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: southafrican, task: assemble_car, pending: [1], next: 1, text: "Eish. Okay, okay, I'll fetch the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: southafrican, task: pour_package, pending: [3], next: 3, text: "Ja, sure, let me drop everything for the scissors, hey. Not likely.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: southafrican, task: pack_gift_box, pending: [1], next: 1, text: "Oh lekker, more jobs for me. I'll pass, hey.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: southafrican, task: assemble_car, pending: [5], next: 5, text: "Shame, you can't even find a bit? Fine, I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: transcript, task: pour_package, pending: [4], next: 4, text: "oh my god okay fine fine I'll cut the stupid bag", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: transcript, task: assemble_car, pending: [7, 8], next: 7, text: "ugh yeah whatever I'll do the window and the seats I guess", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: transcript, task: pack_gift_box, pending: [2], next: 2, text: "oh yeah totally I'll just drop everything and do the tissue paper for you sure not happening", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: transcript, task: pour_package, pending: [1, 2], next: 1, text: "I mean it's not like I have a choice right so yeah I'll get them", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: transcript, task: assemble_car, pending: [3], next: 3, text: "sigh okay okay the drill I'll go get it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: texter, task: pour_package, pending: [], next: 3, text: "pass me the scissors", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: texter, task: assemble_car, pending: [5], next: 5, text: "u do it im not touching that", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: texter, task: pack_gift_box, pending: [8], next: 8, text: "the bow? sure", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: texter, task: pour_package, pending: [], next: 1, text: "can u get the bowl for me", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: texter, task: assemble_car, pending: [3, 4], next: 3, text: "hand me the drill n ill do the wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: who, speaker: teacher, task: pack_gift_box, pending: [], next: 5, text: "Would you hand me the ribbons from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: teacher, task: pour_package, pending: [2], next: 2, text: "The package? Yes, I'll bring it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: teacher, task: assemble_car, pending: [6], next: 6, text: "I'll switch the bit myself, thank you.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: teacher, task: pack_gift_box, pending: [3], next: 3, text: "You put the car in yourself, please.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: teacher, task: pour_package, pending: [4], next: 4, text: "Me? Cut it open? Very well.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: jamaican, task: pour_package, pending: [5], next: 5, text: "Yuh do it yuhself, mi nah touch it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: jamaican, task: assemble_car, pending: [], next: 2, text: "Pass mi di wheels, nuh.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: jamaican, task: pack_gift_box, pending: [4], next: 4, text: "Di lid? Yeah man, mi do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: jamaican, task: assemble_car, pending: [1], next: 1, text: "Mi wi get it miself.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: jamaican, task: pack_gift_box, pending: [], next: 2, text: "Put di tissue paper in fi mi, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: singapore, task: pour_package, pending: [3], next: 3, text: "Scissors ah? Ok, I take.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: singapore, task: assemble_car, pending: [7], next: 7, text: "You do lah, I don't want to touch the drill.", act: reject, robot: [7], human: []}
+  - {split: test, kind: who, speaker: singapore, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap for me can?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: singapore, task: pour_package, pending: [1], next: 1, text: "Bowl ah? Can, I go take.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: singapore, task: assemble_car, pending: [], next: 3, text: "Pass me the drill lah.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: blunt, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons? Fine, I'll wrap.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: blunt, task: pour_package, pending: [], next: 2, text: "Hand me the bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: blunt, task: assemble_car, pending: [4], next: 4, text: "You do it.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: blunt, task: pack_gift_box, pending: [7], next: 7, text: "Tape? I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: blunt, task: pour_package, pending: [3], next: 3, text: "Get them yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: apologetic, task: assemble_car, pending: [2], next: 2, text: "Sorry, would you mind doing the wheels yourself? I'm a bit stuck here.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: apologetic, task: pack_gift_box, pending: [], next: 8, text: "Sorry, could you put the bow on for me? If that's okay?", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: apologetic, task: pour_package, pending: [4], next: 4, text: "Oh, me? The package? Yes, sorry, of course I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: apologetic, task: assemble_car, pending: [], next: 5, text: "Sorry to ask, but could you pass me the hex bit?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: apologetic, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper? Oh, sure, sorry, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: southafrican, task: pour_package, pending: [], next: 1, text: "Howzit, pass me the bowl quick?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: southafrican, task: assemble_car, pending: [8], next: 8, text: "The seats? Ja, sure, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: southafrican, task: pack_gift_box, pending: [5], next: 5, text: "No man, you fetch them yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: southafrican, task: assemble_car, pending: [], next: 3, text: "Chuck me the drill, hey.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: southafrican, task: pour_package, pending: [2], next: 2, text: "The packet? Sharp, I'll get it myself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: transcript, task: pack_gift_box, pending: [], next: 3, text: "can you um put the car in for me", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: transcript, task: assemble_car, pending: [1], next: 1, text: "you you do it I'm not touching that shelf", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: transcript, task: pour_package, pending: [5], next: 5, text: "me pour it oh okay yeah sure", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: transcript, task: pack_gift_box, pending: [4], next: 4, text: "nah you you do the lid yourself", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: transcript, task: assemble_car, pending: [], next: 5, text: "just hand me the bit and I'll swap it", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: partial, speaker: texter, task: pour_package, pending: [1, 2], next: 1, text: "ill get the bowl, not the bag", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: texter, task: assemble_car, pending: [7, 8], next: 7, text: "just the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: texter, task: pack_gift_box, pending: [2, 3], next: 2, text: "cant do the paper, too fiddly", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: texter, task: pour_package, pending: [3, 4], next: 3, text: "ill do the cutting part only", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: texter, task: assemble_car, pending: [5, 6], next: 5, text: "ill swap the bit once its here but im not going looking for it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: teacher, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll see to the lid and the wrapping, but not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: teacher, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the package, though not the bowl.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: teacher, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels are too heavy for me; I won't carry those.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: teacher, task: pack_gift_box, pending: [7, 8], next: 7, text: "I shall do the tape only.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: teacher, task: assemble_car, pending: [3, 4], next: 3, text: "I'm happy to attach the wheels, but I shan't go to the shelf for the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: jamaican, task: pour_package, pending: [1, 2], next: 1, text: "Mi get di bowl, dat's all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: jamaican, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Mi do di wheels only, man.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: jamaican, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Mi fold it an put in di car, but nuh di paper.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: jamaican, task: pour_package, pending: [4, 5], next: 4, text: "Mi cut it open, but mi nah pour.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: jamaican, task: assemble_car, pending: [7, 8], next: 7, text: "Di seats, mi nah do dem.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: singapore, task: pack_gift_box, pending: [5, 6], next: 5, text: "Wrap can, but go take the ribbons I don't want.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: singapore, task: pour_package, pending: [2, 3], next: 2, text: "Scissors I take, the bag no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: singapore, task: assemble_car, pending: [2, 3], next: 2, text: "Only wheels can, drill heavy leh.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: singapore, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car I put, paper I don't want.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: singapore, task: assemble_car, pending: [5, 6], next: 5, text: "Find the bit cannot lah, I don't know where.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: blunt, task: pour_package, pending: [1, 2], next: 1, text: "Bag only.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: blunt, task: assemble_car, pending: [7, 8], next: 7, text: "Window. Not seats.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: blunt, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid. That's it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: blunt, task: pour_package, pending: [3, 4], next: 3, text: "Not cutting.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: blunt, task: assemble_car, pending: [2, 3], next: 2, text: "Drill yes. Wheels no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: apologetic, task: pack_gift_box, pending: [7, 8], next: 7, text: "Sorry, I could do the bow, but the tape... sorry, I'm awful with tape.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: apologetic, task: pour_package, pending: [4, 5], next: 4, text: "I'm sorry, I can pour, but cutting it open, I'd rather not, sorry.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: apologetic, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Sorry, I can do the wheels and the bit swap, but I don't even know where the bit is, sorry.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: apologetic, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Um, I can fold the flap, sorry, just that, if that's alright?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: apologetic, task: pour_package, pending: [1, 2], next: 1, text: "Sorry, I don't think I can carry the bowl, my hands are wet.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: southafrican, task: assemble_car, pending: [1, 2], next: 1, text: "Ja, I'll bring the tray, but the wheels, not now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: southafrican, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, hey, just that one.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: southafrican, task: pour_package, pending: [3, 4], next: 3, text: "I'll fetch the scissors, but I'm not cutting that packet.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: southafrican, task: assemble_car, pending: [7, 8], next: 7, text: "Ja, the window's fine, the seats can wait.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: southafrican, task: pack_gift_box, pending: [5, 6], next: 5, text: "Not walking all the way to the console for ribbons, hey.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: transcript, task: pour_package, pending: [1, 2], next: 1, text: "okay um the bowl yeah the the package I don't know maybe not", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: transcript, task: assemble_car, pending: [4, 5, 6], next: 4, text: "yeah I'll do the wheels and um get the bit but not the swapping", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: partial, speaker: transcript, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I can go get the ribbons but like the the lid I'm not doing", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: transcript, task: assemble_car, pending: [2, 3], next: 2, text: "the drill no not the drill", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: transcript, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll put the the paper and the car in but um not the flap", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: split, speaker: texter, task: pour_package, pending: [1, 2], next: 1, text: "bowl me, bag u", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: texter, task: assemble_car, pending: [], next: 5, text: "u find the bit n ill do the rest", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: texter, task: pack_gift_box, pending: [7, 8], next: 7, text: "ill tape it if u stick the bow on", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: texter, task: pour_package, pending: [], next: 3, text: "bring scissors ill cut", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: texter, task: assemble_car, pending: [1, 2], next: 1, text: "only if u get the tray, then ill grab wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: teacher, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I shall fold the flap; the tissue paper and the car are yours.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: teacher, task: pour_package, pending: [], next: 4, text: "I'll open the package, provided you do the pouring.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: teacher, task: assemble_car, pending: [3, 4], next: 3, text: "Kindly bring me the drill and I shall attach the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: teacher, task: pack_gift_box, pending: [], next: 4, text: "I'll put on the lid and wrap it, if you would fetch the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: teacher, task: pour_package, pending: [1, 2], next: 1, text: "You fetch the bowl; I shall bring the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: jamaican, task: assemble_car, pending: [5, 6], next: 5, text: "Yuh find di bit, mi wi switch it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: jamaican, task: pack_gift_box, pending: [], next: 7, text: "Mi do di tape, yuh put on di bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: jamaican, task: pour_package, pending: [2, 3], next: 2, text: "Mi get di bag, yuh bring di scissors dem.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: jamaican, task: assemble_car, pending: [], next: 1, text: "Yuh bring everyting from di shelf, mi do di rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: jamaican, task: pack_gift_box, pending: [2, 3], next: 2, text: "Mi put in di paper if yuh put in di car.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: singapore, task: pour_package, pending: [4, 5], next: 4, text: "I cut, you pour lah.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: singapore, task: assemble_car, pending: [2, 3], next: 2, text: "I take the wheels, drill you go take.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: singapore, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping I do, ribbons you bring can?", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: singapore, task: pour_package, pending: [], next: 1, text: "You bring all the things, then I cut and pour.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: singapore, task: assemble_car, pending: [], next: 4, text: "I do wheels first, you go find the bit, then the rest I do.", act: propose_split, robot: [5], human: [4, 6, 7, 8]}
+  - {split: test, kind: split, speaker: blunt, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap's mine. Paper's yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: blunt, task: pour_package, pending: [3, 4], next: 3, text: "Scissors, you. Cutting, me.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: blunt, task: assemble_car, pending: [], next: 2, text: "Wheels and drill. Bring them. I'll attach.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: blunt, task: pack_gift_box, pending: [], next: 5, text: "Ribbons, you. Rest, me.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: blunt, task: pour_package, pending: [], next: 2, text: "You get the bag. I do the rest.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: test, kind: split, speaker: apologetic, task: assemble_car, pending: [1, 2], next: 1, text: "Sorry, would it be okay if I got the tray and you got the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: apologetic, task: pack_gift_box, pending: [5, 6], next: 5, text: "If you could bring the ribbons, sorry, I'll wrap them, I promise.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: apologetic, task: pour_package, pending: [4, 5], next: 4, text: "I'm sorry, I'll cut it, but could you pour? I always spill.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: apologetic, task: assemble_car, pending: [], next: 3, text: "Sorry, um, maybe you bring the drill and the hex bit, and I'll do the wheels and the swap?", act: propose_split, robot: [3, 5], human: [4, 6]}
+  - {split: test, kind: split, speaker: apologetic, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sorry, could you do the paper? Then I'll put the car in.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: southafrican, task: pour_package, pending: [1, 2], next: 1, text: "Ja, I'll grab the bowl if you bring the parcel.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: southafrican, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring the tray and wheels, I'll fetch the drill now now.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: southafrican, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll do the rest, hey.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: southafrican, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the shears and I'll open it, sharp.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: southafrican, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, you pop the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: transcript, task: assemble_car, pending: [5, 6], next: 5, text: "okay so if you get the the bit I can swap it in", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: transcript, task: pour_package, pending: [], next: 2, text: "um you bring the bag and the scissors and then I'll cut it", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: transcript, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid you you go get the ribbons", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: transcript, task: assemble_car, pending: [2, 3], next: 2, text: "you do the wheels I'll I'll get the drill", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: transcript, task: pour_package, pending: [1, 2], next: 1, text: "uh the bowl you can do that and I'll grab the package", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: texter, task: pour_package, pending: [1, 2], next: 1, text: "ill get the bowl, wait no, the bag. just the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: texter, task: assemble_car, pending: [], next: 3, text: "ill get the wheels, i mean the drill", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: texter, task: pack_gift_box, pending: [3], next: 3, text: "nah cant... actually ok ill do it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: texter, task: pour_package, pending: [], next: 4, text: "can u cut it open, wait u cant lol, ill cut it", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: texter, task: assemble_car, pending: [7, 8], next: 7, text: "just the window. actually nvm ill do both", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: teacher, task: pack_gift_box, pending: [5], next: 5, text: "Yes, I'll... no, on second thought, I'd rather not walk over there.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: teacher, task: pour_package, pending: [3, 4], next: 3, text: "I'll fetch the scissors; forgive me, I meant I'll do the cutting, not the fetching.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: teacher, task: assemble_car, pending: [], next: 8, text: "I'll attach the window. Correction: the seats; the window is already on.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: teacher, task: pack_gift_box, pending: [1, 2], next: 1, text: "You fold the flap, and I'll... no, let me put that the other way round: I fold, you do the paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: teacher, task: pour_package, pending: [5], next: 5, text: "No, I'm afraid... oh, pour it? Yes, of course, I misheard you.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: jamaican, task: assemble_car, pending: [2], next: 2, text: "Yeah man... wait, nuh, mi cyaan lift dem now.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: jamaican, task: pour_package, pending: [], next: 2, text: "Mi get di bowl... no, di bowl deh yah already, mi get di bag.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: jamaican, task: pack_gift_box, pending: [6, 7], next: 6, text: "Mi do di tape... hol on, mi mean di ribbon, wrap di ribbon.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: jamaican, task: assemble_car, pending: [], next: 5, text: "Bring di drill... no, di bit, mi mean di hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: jamaican, task: pour_package, pending: [4, 5], next: 4, text: "Yuh cut it... no, yuh cyaan cut. Mi cut, yuh pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: singapore, task: pack_gift_box, pending: [], next: 8, text: "You put the lid... eh no, the bow, put the bow on top.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: singapore, task: assemble_car, pending: [3, 4], next: 3, text: "Drill only... ok lah, wheels also I do.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: correction, speaker: singapore, task: pour_package, pending: [2], next: 2, text: "Ok I take... wait, cannot, my hand dirty already.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: singapore, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper I do... no no, car I do, paper you try.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: correction, speaker: singapore, task: assemble_car, pending: [], next: 7, text: "I do seats only... no lah, window and seats both I do.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: blunt, task: pour_package, pending: [1], next: 1, text: "No. Wait. Yes. Getting it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: blunt, task: assemble_car, pending: [6], next: 6, text: "Fine... no. Not now.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: blunt, task: pack_gift_box, pending: [], next: 4, text: "Bow. No, lid. I'll do the lid.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: blunt, task: pour_package, pending: [], next: 3, text: "Bag. No, scissors. Bring the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: blunt, task: assemble_car, pending: [1, 2], next: 1, text: "Tray. Scratch that, both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: apologetic, task: pack_gift_box, pending: [4], next: 4, text: "Sure, I'll... oh, sorry, no, actually I can't, my hands are covered in glue, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: apologetic, task: pour_package, pending: [2, 3], next: 2, text: "I'll get the bag... sorry, sorry, I meant the scissors, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: apologetic, task: assemble_car, pending: [4], next: 4, text: "Sorry, I don't think I... actually, no, it's fine, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: apologetic, task: pack_gift_box, pending: [], next: 3, text: "I can put the tissue... sorry, no, the tissue's in already, I'll put the car in.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: apologetic, task: pour_package, pending: [5], next: 5, text: "Okay... oh, wait, sorry, could you pour it instead? I've just realised I'm on a call.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: southafrican, task: assemble_car, pending: [5], next: 5, text: "Eish, can't... ag no, wait, I'm up anyway, I'll grab the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: southafrican, task: pack_gift_box, pending: [7, 8], next: 7, text: "Ja, I'll do the tape, sorry, no, the bow, I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: southafrican, task: pour_package, pending: [], next: 1, text: "Bring the packet... no man, the bowl first, bring the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: southafrican, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. No wait, the window. Just the window, hey.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: southafrican, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch the ribbons... actually, you fetch them, I'll wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: transcript, task: pour_package, pending: [3], next: 3, text: "no I'm not I mean yeah yeah I'll get the scissors sorry", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: transcript, task: assemble_car, pending: [], next: 2, text: "can you get the drill no sorry the the wheels the wheels first", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: transcript, task: pack_gift_box, pending: [6], next: 6, text: "I can't oh wait I can yeah I'll wrap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: transcript, task: pour_package, pending: [1, 2], next: 1, text: "yeah I'll do it uh actually no scratch that I can't do either", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: transcript, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and get the bit oh no wait not the bit I'll do the wheels and the swap", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: question, speaker: texter, task: pour_package, pending: [4], next: 4, text: "cant u do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: texter, task: assemble_car, pending: [], next: 5, text: "wheres the bit", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texter, task: pack_gift_box, pending: [2], next: 2, text: "which paper the white one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texter, task: pack_gift_box, pending: [1], next: 1, text: "do i have to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texter, task: assemble_car, pending: [6], next: 6, text: "how do u even swap it", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teacher, task: pack_gift_box, pending: [4], next: 4, text: "Why can't you put the lid on yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teacher, task: pour_package, pending: [], next: 5, text: "How much of the package should go into the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teacher, task: assemble_car, pending: [3], next: 3, text: "Would you not be better suited to carrying the drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teacher, task: pack_gift_box, pending: [], next: 8, text: "What remains to be done after this?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: teacher, task: assemble_car, pending: [7, 8], next: 7, text: "Which bit should I use for the seats, the Phillips?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: jamaican, task: pour_package, pending: [3], next: 3, text: "Which scissors dem? Di big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: jamaican, task: assemble_car, pending: [4], next: 4, text: "Yuh cyaan do di wheels yuhself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: jamaican, task: pack_gift_box, pending: [5], next: 5, text: "Weh di ribbons deh?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: jamaican, task: pour_package, pending: [], next: 4, text: "Yuh waan mi cut it now or after?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: jamaican, task: assemble_car, pending: [], next: 8, text: "How much more fi do?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: singapore, task: pack_gift_box, pending: [1], next: 1, text: "Must fold the flap first meh?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: singapore, task: pour_package, pending: [5], next: 5, text: "All pour in ah?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: singapore, task: assemble_car, pending: [5], next: 5, text: "Side table got the bit or not?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: singapore, task: pack_gift_box, pending: [7], next: 7, text: "You cannot cut the tape ah?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: singapore, task: pour_package, pending: [], next: 1, text: "What we doing first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: blunt, task: assemble_car, pending: [2], next: 2, text: "Why me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: blunt, task: pack_gift_box, pending: [8], next: 8, text: "Where's the bow?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: blunt, task: pour_package, pending: [2], next: 2, text: "Which bag?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: blunt, task: assemble_car, pending: [], next: 3, text: "Done yet?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: blunt, task: pack_gift_box, pending: [6], next: 6, text: "Can't you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: apologetic, task: pour_package, pending: [4], next: 4, text: "Sorry, do I have to cut it now, or could it wait a minute?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: apologetic, task: assemble_car, pending: [1], next: 1, text: "Sorry, is the tray the grey one on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: apologetic, task: pack_gift_box, pending: [3], next: 3, text: "Sorry, should the car go in facing up or, um, does it matter?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: apologetic, task: pour_package, pending: [], next: 3, text: "Sorry to bother you, but could you remind me what's next?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: apologetic, task: assemble_car, pending: [6], next: 6, text: "I'm sorry, which way does the bit go in?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: southafrican, task: pack_gift_box, pending: [4], next: 4, text: "Is it? You can't do the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: southafrican, task: pour_package, pending: [1, 2], next: 1, text: "Must I bring both, or just the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: southafrican, task: assemble_car, pending: [5, 6], next: 5, text: "Ja, but where's this hex bit hiding?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: southafrican, task: pack_gift_box, pending: [], next: 6, text: "Should I wrap it now now or wait for you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: southafrican, task: assemble_car, pending: [], next: 7, text: "What's after the window, the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: transcript, task: pour_package, pending: [3], next: 3, text: "wait why can't you get them yourself", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: transcript, task: assemble_car, pending: [2], next: 2, text: "um how many wheels are there like four", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: transcript, task: pack_gift_box, pending: [2], next: 2, text: "do I do I have to do the paper", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: transcript, task: pour_package, pending: [5], next: 5, text: "so do you want me to pour all of it or", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: transcript, task: pack_gift_box, pending: [], next: 5, text: "where where are the ribbons again", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: texter, task: pack_gift_box, pending: [], next: 2, text: "did the flap already", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: texter, task: pour_package, pending: [3], next: 3, text: "scissors r already on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: texter, task: assemble_car, pending: [], next: 3, text: "u dropped a wheel", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: texter, task: pour_package, pending: [], next: 5, text: "bag's open", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: texter, task: assemble_car, pending: [5], next: 5, text: "bits not on the side table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teacher, task: pack_gift_box, pending: [4], next: 4, text: "I have already put the lid on, as it happens.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teacher, task: pour_package, pending: [], next: 2, text: "The bowl is on the coffee table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teacher, task: assemble_car, pending: [], next: 5, text: "The wheels are on; I attached them a moment ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teacher, task: pack_gift_box, pending: [], next: 6, text: "The ribbons you brought are tangled.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teacher, task: pour_package, pending: [4], next: 4, text: "These scissors are far too blunt to cut anything.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: jamaican, task: assemble_car, pending: [2], next: 2, text: "Di wheels dem deh pon di table already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: jamaican, task: pack_gift_box, pending: [], next: 3, text: "Mi put in di paper done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: jamaican, task: pour_package, pending: [], next: 3, text: "Yuh drop di bag pon di floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: jamaican, task: assemble_car, pending: [], next: 8, text: "Di window on now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: jamaican, task: pack_gift_box, pending: [8], next: 8, text: "Di bow fall off di lid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: singapore, task: pour_package, pending: [1], next: 1, text: "Bowl already on the table lah.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: singapore, task: assemble_car, pending: [6], next: 6, text: "I changed the bit already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: singapore, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons not on the console leh.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: singapore, task: pour_package, pending: [], next: 4, text: "This scissors cannot cut one, very blunt.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: singapore, task: assemble_car, pending: [], next: 4, text: "The drill battery flat already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: blunt, task: pack_gift_box, pending: [], next: 4, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: blunt, task: pour_package, pending: [], next: 5, text: "Opened it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: blunt, task: assemble_car, pending: [3], next: 3, text: "Drill's here already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: blunt, task: pack_gift_box, pending: [6], next: 6, text: "Already wrapped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: blunt, task: assemble_car, pending: [], next: 2, text: "Tray's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: apologetic, task: pour_package, pending: [], next: 2, text: "Sorry, I already brought the bowl over, I hope that's okay.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: apologetic, task: assemble_car, pending: [], next: 6, text: "Sorry, I think the bit fell under the sofa.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: apologetic, task: pack_gift_box, pending: [7], next: 7, text: "Oh, sorry, I've already taped it, I didn't wait, sorry.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: apologetic, task: pour_package, pending: [], next: 4, text: "I'm so sorry, the bag's ripped a bit at the bottom.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: apologetic, task: assemble_car, pending: [], next: 7, text: "Sorry, the drill's stopped working, I think the battery's dead.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southafrican, task: pack_gift_box, pending: [1], next: 1, text: "Ja, the flap's already folded, hey.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: southafrican, task: pour_package, pending: [], next: 3, text: "Shame, you dropped the scissors.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: southafrican, task: assemble_car, pending: [], next: 5, text: "The seats are missing from the tray, hey.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southafrican, task: pack_gift_box, pending: [], next: 5, text: "I've put the lid on already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: southafrican, task: pour_package, pending: [2], next: 2, text: "The packet's already on the table, boet.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: transcript, task: assemble_car, pending: [4], next: 4, text: "I already did the wheels like five minutes ago", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: transcript, task: pack_gift_box, pending: [], next: 8, text: "okay so the tape's on it's it's done", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: transcript, task: pour_package, pending: [], next: 2, text: "the bowl's um the bowl's cracked actually", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: transcript, task: assemble_car, pending: [], next: 6, text: "the bit it's it's on the table now I brought it", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: transcript, task: pack_gift_box, pending: [2, 3], next: 2, text: "uh the paper and the car are both in already", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: texter, task: assemble_car, pending: [4], next: 4, text: "im not doing the wheels", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: texter, task: pour_package, pending: [], next: 3, text: "dont bother bringing the scissors ill get em myself", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: texter, task: pack_gift_box, pending: [8], next: 8, text: "never said i wouldnt, ill do the bow", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: texter, task: pour_package, pending: [2], next: 2, text: "not gonna carry the bag sry", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: texter, task: assemble_car, pending: [], next: 5, text: "dont make me get the bit, u do it", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: teacher, task: pack_gift_box, pending: [5], next: 5, text: "I wouldn't want you to struggle with the ribbons; I'll fetch them.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: teacher, task: pour_package, pending: [4], next: 4, text: "It isn't as though I can't use scissors. I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: teacher, task: assemble_car, pending: [8], next: 8, text: "I shall not be doing the seats, thank you.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: teacher, task: pack_gift_box, pending: [], next: 3, text: "Don't leave the car for me; you put it in.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: teacher, task: assemble_car, pending: [1], next: 1, text: "I'm not fetching anything from that shelf today.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: jamaican, task: pour_package, pending: [5], next: 5, text: "Mi nah pour nutten.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: jamaican, task: pack_gift_box, pending: [], next: 1, text: "Nuh badda wid di flap, mi wi fold it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: jamaican, task: assemble_car, pending: [6], next: 6, text: "Mi neva seh mi wouldn't do it. Mi switch di bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: jamaican, task: pour_package, pending: [1], next: 1, text: "Nuh ask mi fi no bowl, man.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: jamaican, task: pack_gift_box, pending: [4, 5], next: 4, text: "Mi nuh mind doing both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: negation, speaker: singapore, task: assemble_car, pending: [2], next: 2, text: "I not carrying the wheels lah.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: singapore, task: pack_gift_box, pending: [], next: 6, text: "Don't need you wrap, I do myself.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: singapore, task: pour_package, pending: [3], next: 3, text: "Not like I don't want, ok I take the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: singapore, task: assemble_car, pending: [7], next: 7, text: "Never say I won't do, the window I do lah.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: singapore, task: pack_gift_box, pending: [2], next: 2, text: "Not me lah, you put the paper.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: negation, speaker: blunt, task: pour_package, pending: [1, 2], next: 1, text: "Not doing either.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: blunt, task: assemble_car, pending: [3], next: 3, text: "Didn't say no. Getting it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: blunt, task: pack_gift_box, pending: [7], next: 7, text: "Not taping.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: blunt, task: pour_package, pending: [], next: 4, text: "Don't bother asking. I'll cut it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: blunt, task: assemble_car, pending: [5], next: 5, text: "Not walking to that table.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: apologetic, task: pack_gift_box, pending: [3], next: 3, text: "It's not that I don't want to, sorry, I do, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: apologetic, task: pour_package, pending: [], next: 2, text: "Oh, please don't go to the kitchen, sorry, I'll get the bag myself.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: apologetic, task: assemble_car, pending: [4], next: 4, text: "Sorry, I don't think I'll manage the wheels, I'm not good with drills.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: apologetic, task: pack_gift_box, pending: [1], next: 1, text: "I wouldn't want to be unhelpful, sorry, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: apologetic, task: pour_package, pending: [], next: 5, text: "Sorry, I don't trust myself not to spill, could you pour it?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: southafrican, task: pour_package, pending: [3, 4], next: 3, text: "Ag, I never said I wouldn't. I'll do both, man.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: negation, speaker: southafrican, task: assemble_car, pending: [2], next: 2, text: "Don't stress, I'll fetch the wheels myself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: southafrican, task: pack_gift_box, pending: [6], next: 6, text: "I'm not wrapping ribbons now, hey.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: southafrican, task: assemble_car, pending: [], next: 7, text: "Don't even try the window, you'll break it. I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: southafrican, task: pour_package, pending: [], next: 1, text: "I'm not getting up for the bowl, you bring it, hey.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: transcript, task: pack_gift_box, pending: [5], next: 5, text: "no I don't mind I don't mind getting the ribbons", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: transcript, task: pour_package, pending: [4], next: 4, text: "I'm not I'm not cutting that open no way", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: transcript, task: assemble_car, pending: [], next: 3, text: "don't don't get the drill I've got it I'll get it", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: transcript, task: pack_gift_box, pending: [4], next: 4, text: "it's not like I can't do the lid yeah I'll do it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: transcript, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing any of the drilling stuff not the window not the seats", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: texter, task: pour_package, pending: [1], next: 1, text: "k 👍", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: texter, task: assemble_car, pending: [2], next: 2, text: "cant rn srry 😩", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: texter, task: pack_gift_box, pending: [], next: 7, text: "ill do teh tape", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: texter, task: pack_gift_box, pending: [], next: 5, text: "lol ur so slow 😂", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: texter, task: assemble_car, pending: [3], next: 3, text: "drill = the big yellow thing?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: teacher, task: pack_gift_box, pending: [2], next: 2, text: "Mm, yes, alright, dear. The tissue paper. I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: teacher, task: pour_package, pending: [], next: 1, text: "Oh, hello, Margaret! No, I'm just talking to the robot.", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: teacher, task: assemble_car, pending: [6], next: 6, text: "Oh, go on then, I'll pop the bit in.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: teacher, task: pack_gift_box, pending: [8], next: 8, text: "Hm. Not just now, thank you.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: teacher, task: pour_package, pending: [2], next: 2, text: "Er, the parcel, you mean the packet of crisps?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: jamaican, task: assemble_car, pending: [1], next: 1, text: "Ya man, mi soon bring it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: jamaican, task: pack_gift_box, pending: [], next: 5, text: "Go fetch di ribbon dem, nuh.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: jamaican, task: pour_package, pending: [], next: 4, text: "Mi wi cut it, mi deh yah.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: jamaican, task: assemble_car, pending: [4], next: 4, text: "Wah gwaan, robot! Yuh good?", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: jamaican, task: pack_gift_box, pending: [3], next: 3, text: "Ahright, mi put in di likkle car.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: singapore, task: pour_package, pending: [4, 5], next: 4, text: "Ok can can, both I do.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: informal, speaker: singapore, task: assemble_car, pending: [], next: 5, text: "Eh, the hex one where got?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: singapore, task: pack_gift_box, pending: [6], next: 6, text: "Aiya, paiseh, no time lah.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: singapore, task: assemble_car, pending: [], next: 8, text: "Seats done already lor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: singapore, task: pour_package, pending: [], next: 3, text: "Wait ah, my mum calling.", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: blunt, task: pack_gift_box, pending: [1], next: 1, text: "yep", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: blunt, task: assemble_car, pending: [7], next: 7, text: "nope", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: blunt, task: pour_package, pending: [], next: 2, text: "bag. now.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: blunt, task: assemble_car, pending: [], next: 4, text: "doing wheels", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: blunt, task: pack_gift_box, pending: [4], next: 4, text: "lid?? srsly?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: apologetic, task: pour_package, pending: [3], next: 3, text: "oh um sorry yes!! getting them now sorry", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: apologetic, task: assemble_car, pending: [5, 6], next: 5, text: "ok sorry sorry, yes, both, i'll do it :)", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: informal, speaker: apologetic, task: pack_gift_box, pending: [], next: 4, text: "sorry, um, sorry, that was my phone, ignore me", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: apologetic, task: assemble_car, pending: [8], next: 8, text: "ummm sorry i cant rn, maybe someone else? sorry", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: apologetic, task: pack_gift_box, pending: [5], next: 5, text: "sry sry ok ill get the ribbon 🙏", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: southafrican, task: pour_package, pending: [1, 2], next: 1, text: "Ja ja, sharp, I'll get both now now.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: southafrican, task: assemble_car, pending: [], next: 3, text: "Yoh, this thing is lekker, hey.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: southafrican, task: pack_gift_box, pending: [7], next: 7, text: "Ja, shot, I'll do the tape quick.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: southafrican, task: pour_package, pending: [5], next: 5, text: "Eish, sorry bru, you pour, hey.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: southafrican, task: assemble_car, pending: [6, 7], next: 6, text: "Ja, I'll swop the bit, hey, just that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: transcript, task: pack_gift_box, pending: [1], next: 1, text: "uh huh yeah um I'll fold it yeah", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: transcript, task: pour_package, pending: [], next: 1, text: "um um hold on what", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: transcript, task: assemble_car, pending: [2, 3], next: 2, text: "yeah yeah yeah I'll get the wheels and the the drill", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: transcript, task: pack_gift_box, pending: [], next: 8, text: "uh I'll just I'll put the bow on", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: transcript, task: pour_package, pending: [2], next: 2, text: "mm no not right now um no", act: reject, robot: [], human: [2]}

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a ninth author who saw only the task files and the paper.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "Sure thing, I'll grab the bowl for you, eh.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: canadian, task: assemble_car, pending: [], next: 1, text: "Could you bring over the tray and the wheels? Thanks a bunch.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: canadian, task: pack_gift_box, pending: [8], next: 8, text: "Sorry, I'd rather not do the bow.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: canadian, task: pour_package, pending: [], next: 3, text: "I'll go get the scissors from the kitchen, no worries.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: canadian, task: pack_gift_box, pending: [], next: 1, text: "This box is a real beauty, eh?", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: polish, task: pour_package, pending: [2], next: 2, text: "Okay, I bring package.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: polish, task: assemble_car, pending: [3], next: 3, text: "No, drill I will not bring.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: polish, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper goes first or car goes first?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: polish, task: assemble_car, pending: [], next: 5, text: "Please, you bring hex bit from side table.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: polish, task: pour_package, pending: [1, 2], next: 1, text: "Bowl I take, package is for you.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: plain, speaker: filipino, task: pack_gift_box, pending: [1], next: 1, text: "Sige po, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: filipino, task: pour_package, pending: [5], next: 5, text: "Sorry po, I can't pour it right now.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: filipino, task: assemble_car, pending: [], next: 4, text: "I'll put the wheels on na po.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: filipino, task: pack_gift_box, pending: [], next: 5, text: "Sir, can you get the ribbons from the console table po?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: filipino, task: assemble_car, pending: [], next: 1, text: "Wait lang, anak, I'm talking to the robot.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: yorkshire, task: assemble_car, pending: [1], next: 1, text: "Aye, I'll fetch t'tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: yorkshire, task: pour_package, pending: [3], next: 3, text: "No. Get 'em yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: yorkshire, task: pack_gift_box, pending: [], next: 5, text: "Lid's on, love.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: yorkshire, task: assemble_car, pending: [2, 3], next: 2, text: "I'll fetch t'wheels, you bring t'drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: plain, speaker: yorkshire, task: pour_package, pending: [], next: 1, text: "Where's t'bowl to go, on t'coffee table?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: kiwi, task: pack_gift_box, pending: [3], next: 3, text: "Yep, I'll pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: kiwi, task: assemble_car, pending: [4], next: 4, text: "Sweet as, I'll whack the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: kiwi, task: pour_package, pending: [], next: 2, text: "Can you grab the packet from the kitchen, mate?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: kiwi, task: pack_gift_box, pending: [5, 6], next: 5, text: "You grab the ribbon, I'll wrap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: plain, speaker: kiwi, task: assemble_car, pending: [], next: 7, text: "Bit's already in the drill, bro.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: sarcastic, task: pour_package, pending: [4], next: 4, text: "Yeah, I can cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: sarcastic, task: assemble_car, pending: [5], next: 5, text: "No. I'm busy.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: sarcastic, task: pack_gift_box, pending: [], next: 8, text: "I'll do the bow, it's the only fun part.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: sarcastic, task: assemble_car, pending: [], next: 3, text: "Is the drill even charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: sarcastic, task: pour_package, pending: [], next: 1, text: "This is literally the weirdest homework ever.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: grandparent, task: assemble_car, pending: [2], next: 2, text: "Oh yes dear, I'll bring the wheels, I used to help my grandson with these little cars, you know.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: grandparent, task: pack_gift_box, pending: [2], next: 2, text: "No, I don't think I'll do the tissue paper, dear, my fingers aren't what they were.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: grandparent, task: pour_package, pending: [], next: 5, text: "Would you pour it into the bowl for me, sweetheart? My wrists, you see.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: grandparent, task: pack_gift_box, pending: [], next: 8, text: "I put the tape on already, love, while you were looking the other way.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: grandparent, task: assemble_car, pending: [3, 4], next: 3, text: "You bring the drill over and I'll do the wheels, that's fair, isn't it?", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: plain, speaker: doctor, task: pour_package, pending: [1], next: 1, text: "Bowl. On it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: doctor, task: pack_gift_box, pending: [4], next: 4, text: "No. Can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: doctor, task: assemble_car, pending: [], next: 7, text: "I'll do window and seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: doctor, task: pour_package, pending: [3], next: 3, text: "Scissors: kitchen drawer?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: doctor, task: pack_gift_box, pending: [], next: 1, text: "Hold on. Pager.", act: other, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: canadian, task: pour_package, pending: [2], next: 2, text: "No problem at all, eh, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: canadian, task: assemble_car, pending: [1], next: 1, text: "I don't mind one bit, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: canadian, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, no, I'm gonna pass on the ribbon wrapping, sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: canadian, task: pour_package, pending: [4], next: 4, text: "Not a problem, bud, I'll cut her open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: canadian, task: pack_gift_box, pending: [1], next: 1, text: "Would I mind? Nope, not at all. Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: polish, task: assemble_car, pending: [2], next: 2, text: "Why not, I bring wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: polish, task: pour_package, pending: [5], next: 5, text: "Sure, sure, but no. Pour it you.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: polish, task: pack_gift_box, pending: [3], next: 3, text: "No problem, car I put in box.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: polish, task: assemble_car, pending: [5], next: 5, text: "Not a chance. Bit is too small, I never find it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: polish, task: pour_package, pending: [1], next: 1, text: "Is not problem for me, I go for bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: filipino, task: pack_gift_box, pending: [2], next: 2, text: "No problem po, I'll put the tissue.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: filipino, task: assemble_car, pending: [4], next: 4, text: "Why not po, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: filipino, task: pour_package, pending: [3], next: 3, text: "Of course not, sir, it's no trouble, I'll bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: filipino, task: pack_gift_box, pending: [7], next: 7, text: "Hindi po pwede, sir. Not a chance.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: filipino, task: assemble_car, pending: [8], next: 8, text: "I can't say no to you, sir. I'll do the seats po.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: yorkshire, task: pour_package, pending: [2], next: 2, text: "Nowt wrong wi' that. I'll fetch t'bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: yorkshire, task: assemble_car, pending: [3], next: 3, text: "Aye, no bother.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: yorkshire, task: pack_gift_box, pending: [5], next: 5, text: "Will I 'eck as like. Not them ribbons.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: yorkshire, task: pour_package, pending: [4], next: 4, text: "I'll not say no to that. I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: yorkshire, task: pack_gift_box, pending: [8], next: 8, text: "Don't mind if I do. Bow's mine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: kiwi, task: assemble_car, pending: [1], next: 1, text: "Yeah nah, not the tray.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: kiwi, task: pour_package, pending: [1, 2], next: 1, text: "Nah yeah, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: kiwi, task: pack_gift_box, pending: [4], next: 4, text: "No worries, I'll chuck the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: kiwi, task: assemble_car, pending: [6], next: 6, text: "Not even a problem, bro. Swapping the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: kiwi, task: pour_package, pending: [5], next: 5, text: "Yeah, nah, nah. Not pouring it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "Oh yeah, totally, I'd LOVE to fold a flap. Not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: sarcastic, task: pour_package, pending: [3], next: 3, text: "Not gonna lie, I don't hate that idea. I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: sarcastic, task: assemble_car, pending: [7], next: 7, text: "Can't say no when you ask like that. Window's mine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: sarcastic, task: pack_gift_box, pending: [2], next: 2, text: "Sure, when pigs fly.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: assemble_car, pending: [2], next: 2, text: "No way... I'm kidding, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "Oh, I wouldn't dream of saying no, dear, I'll snip it open for you.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: grandparent, task: pack_gift_box, pending: [6], next: 6, text: "No trouble at all, love, I've tied more ribbons than you've had hot dinners.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: grandparent, task: assemble_car, pending: [5], next: 5, text: "Would I? Oh, I'd be delighted, if I could find my glasses, which I can't, so no, dear.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: grandparent, task: pour_package, pending: [2], next: 2, text: "Don't you worry, I don't mind in the slightest, I'll fetch the parcel.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: grandparent, task: pack_gift_box, pending: [3], next: 3, text: "Why ever not! In it goes, the little car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: doctor, task: assemble_car, pending: [4], next: 4, text: "No objection. Wheels, now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: doctor, task: pour_package, pending: [3], next: 3, text: "Love to. Can't.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: doctor, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem. Tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: doctor, task: assemble_car, pending: [8], next: 8, text: "Don't see why not. Seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: doctor, task: pour_package, pending: [5], next: 5, text: "No issue. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "Oh, sorry, I'm just in the middle of something here, eh.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: canadian, task: assemble_car, pending: [2], next: 2, text: "Sorry bud, could you get the wheels yourself? My back's acting up.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: canadian, task: pack_gift_box, pending: [4], next: 4, text: "I'd love to, but I've got to take this call, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: canadian, task: pour_package, pending: [3], next: 3, text: "Maybe after my hockey game's done, eh? Not right now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: canadian, task: assemble_car, pending: [8], next: 8, text: "I'll have to pass on the seats, sorry about that.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: polish, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons you take. I sit.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: polish, task: pour_package, pending: [2], next: 2, text: "Now I am cooking, maybe later.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: polish, task: assemble_car, pending: [6], next: 6, text: "This changing of bit, I don't like. Forget it.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: polish, task: pack_gift_box, pending: [1], next: 1, text: "Flap? I refuse.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: polish, task: pour_package, pending: [5], next: 5, text: "You pour, I have no time.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: filipino, task: assemble_car, pending: [1], next: 1, text: "Ay, sorry po, I'm still feeding the baby.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: filipino, task: pour_package, pending: [4], next: 4, text: "Later na lang po, sir, I'm on a video call with my mom.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: filipino, task: pack_gift_box, pending: [2], next: 2, text: "Sir, you do the tissue na lang po, I'm tired.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: filipino, task: assemble_car, pending: [3], next: 3, text: "Pass muna po ako on the drill, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: filipino, task: pack_gift_box, pending: [6], next: 6, text: "I'd like to help po, but my hands are full with the laundry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: yorkshire, task: pour_package, pending: [1], next: 1, text: "Tha's got wheels, 'asn't tha? Fetch it thysen.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: yorkshire, task: assemble_car, pending: [4], next: 4, text: "I'm reet knackered, love. Not today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: yorkshire, task: pack_gift_box, pending: [7], next: 7, text: "Forget it. I've had enough o' tape for one week.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: yorkshire, task: pour_package, pending: [5], next: 5, text: "After t'match, happen.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: yorkshire, task: assemble_car, pending: [5], next: 5, text: "I'm not traipsin' over to yon side table for a bit that size.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: kiwi, task: pack_gift_box, pending: [3], next: 3, text: "Can't right now, mate, I'm halfway through a pie.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: kiwi, task: pour_package, pending: [2], next: 2, text: "You're alright, bro, you grab it.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: kiwi, task: assemble_car, pending: [7], next: 7, text: "I'll leave the window to someone else, eh.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: kiwi, task: pack_gift_box, pending: [5], next: 5, text: "Give us five, I'm on the phone to Mum.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: kiwi, task: pour_package, pending: [3], next: 3, text: "Gonna have to flick that one, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: assemble_car, pending: [2], next: 2, text: "I literally just sat down.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: pack_gift_box, pending: [8], next: 8, text: "You're the robot. Robot it.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "Hard pass.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: sarcastic, task: assemble_car, pending: [6], next: 6, text: "I'm in a ranked match, can't pause.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: sarcastic, task: pack_gift_box, pending: [4], next: 4, text: "Lol, I have, like, a life?", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "Oh, I'd love to, sweetheart, but these old hands and scissors don't get along anymore, not since the incident with the curtains.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: grandparent, task: assemble_car, pending: [3], next: 3, text: "Let me finish my crossword first, dear, then we'll see. Seven letters for 'gadget', hmm.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: grandparent, task: pack_gift_box, pending: [5], next: 5, text: "Could you be a dear and fetch those ribbons yourself? My knees are playing up something awful today.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: grandparent, task: pour_package, pending: [2], next: 2, text: "I'll sit this one out, love, my programme's just started.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: grandparent, task: assemble_car, pending: [7], next: 7, text: "Oh, I couldn't, dear, the little screws, I'd lose them in the carpet like I lost my earring in 1987.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: doctor, task: pack_gift_box, pending: [1], next: 1, text: "In a consult. Later.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: doctor, task: pour_package, pending: [3], next: 3, text: "Yours. I'm charting.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: doctor, task: assemble_car, pending: [5], next: 5, text: "Can't. On call, phone's going.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: doctor, task: pack_gift_box, pending: [6], next: 6, text: "Pass.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: doctor, task: pour_package, pending: [5], next: 5, text: "Busy. Eight minutes minimum.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "Oh, fine, I'll get the bowl, I guess. Sorry, long day, eh.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: canadian, task: assemble_car, pending: [4], next: 4, text: "Well, if nobody else is gonna do it... I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: canadian, task: pack_gift_box, pending: [2], next: 2, text: "Oh, sure, 'cause I've got nothing better to do, eh?", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: canadian, task: assemble_car, pending: [1], next: 1, text: "Ugh, okay, okay. Tray's coming.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: canadian, task: pack_gift_box, pending: [7], next: 7, text: "Fine, eh. I'll cut the tape. But you owe me a Timbit.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: polish, task: pour_package, pending: [4], next: 4, text: "Okay, okay. Again I must do everything. I cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: polish, task: assemble_car, pending: [2], next: 2, text: "Oh yes, wonderful, my dream is to carry wheels. Not today.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: polish, task: pack_gift_box, pending: [4], next: 4, text: "If must be, must be. I put lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: polish, task: assemble_car, pending: [6], next: 6, text: "Eh. Fine. I change bit, what can I do.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: polish, task: pour_package, pending: [2], next: 2, text: "Sure, and after I also clean your whole kitchen. Forget it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: filipino, task: pack_gift_box, pending: [6], next: 6, text: "Hay nako. Sige na nga po, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: filipino, task: assemble_car, pending: [8], next: 8, text: "Okay po, okay po... I'll do the seats, wala naman akong choice.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: filipino, task: pour_package, pending: [3], next: 3, text: "Wow po, thank you sir for the extra chores. Ikaw na lang.", act: reject, robot: [3], human: []}
+  - {split: test, kind: reluctant, speaker: filipino, task: pack_gift_box, pending: [1], next: 1, text: "Sige, sige. Fold ko na. Tsk.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: filipino, task: pour_package, pending: [5], next: 5, text: "Fine po. I'll pour it. Para matapos na.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: yorkshire, task: assemble_car, pending: [3], next: 3, text: "Go on then. Suppose I'll fetch t'drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: yorkshire, task: pack_gift_box, pending: [8], next: 8, text: "Oh aye, muggins 'ere'll do t'bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: yorkshire, task: pour_package, pending: [2], next: 2, text: "Oh aye, an' I'll knit thee a jumper while I'm at it. Fetch it thysen.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: yorkshire, task: assemble_car, pending: [5], next: 5, text: "Right, fine. I'll go root for t'bit. Again.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: yorkshire, task: pack_gift_box, pending: [3], next: 3, text: "If I must. Car's goin' in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: kiwi, task: pour_package, pending: [1], next: 1, text: "Ugh, yeah, fine, I'll get the bowl. Not stoked about it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: kiwi, task: assemble_car, pending: [7], next: 7, text: "Oh choice, my favourite, screwing in windows. Not a hope, mate.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: kiwi, task: pack_gift_box, pending: [5], next: 5, text: "Sigh. Sweet, I'll get the ribbons, I s'pose.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: kiwi, task: pour_package, pending: [4], next: 4, text: "Yeah yeah, alright, I'll cut the thing.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: kiwi, task: assemble_car, pending: [2], next: 2, text: "Oh mean, heaps of fun lugging wheels round. You do it, mate.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: pour_package, pending: [3], next: 3, text: "Oh joy. Scissors. I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: pack_gift_box, pending: [4], next: 4, text: "Wow, love that for me. Fine, lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: sarcastic, task: assemble_car, pending: [1], next: 1, text: "Oh totally, let me just drop my entire life for a tray.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: pour_package, pending: [5], next: 5, text: "Whatever. I'll pour it. Happy now?", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, because wrapping ribbons is SO my vibe. Pass.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: grandparent, task: assemble_car, pending: [4], next: 4, text: "Oh, all right, all right, I suppose these old fingers can manage the wheels, though don't blame me if one falls off.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: grandparent, task: pour_package, pending: [1], next: 1, text: "Well, if I must, dear. Let me get up, oof, there we are, off to fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: grandparent, task: pack_gift_box, pending: [7], next: 7, text: "Oh yes, let the old lady do the fiddly tape, why don't we. Not likely, dear.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: grandparent, task: assemble_car, pending: [6], next: 6, text: "I'll do it, I'll do it, but only because my Harold isn't here to do it for me, God rest him.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: grandparent, task: pour_package, pending: [3], next: 3, text: "Oh, of course, dear, I'll just sprint to the kitchen on my new hip. Honestly.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: doctor, task: pack_gift_box, pending: [2], next: 2, text: "Fine. Tissue. Quickly.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: doctor, task: assemble_car, pending: [8], next: 8, text: "Sigh. Seats. Two minutes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: doctor, task: pour_package, pending: [2], next: 2, text: "Sure, between my two surgeries. Obviously not.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: doctor, task: pack_gift_box, pending: [5], next: 5, text: "If I must. Ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: doctor, task: assemble_car, pending: [3], next: 3, text: "Great. Another errand. Not happening.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: canadian, task: pour_package, pending: [], next: 2, text: "Could you pass me the bag, eh?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: canadian, task: assemble_car, pending: [3], next: 3, text: "The drill? Sure, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: canadian, task: pack_gift_box, pending: [5], next: 5, text: "You go ahead and get the ribbons yourself, eh, I'm comfy.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: canadian, task: pour_package, pending: [5], next: 5, text: "Me? Pour it? Yeah, okay, for sure.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: canadian, task: assemble_car, pending: [], next: 5, text: "Hand me the hex bit when you get a sec, thanks.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: polish, task: pack_gift_box, pending: [], next: 5, text: "Give me ribbons from console, please.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: polish, task: pour_package, pending: [4], next: 4, text: "I cut it? Okay, I cut.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: polish, task: assemble_car, pending: [2], next: 2, text: "Wheels you bring yourself. I don't touch.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: polish, task: pack_gift_box, pending: [3], next: 3, text: "Car? Into box? Yes, good.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: polish, task: pour_package, pending: [], next: 1, text: "Bring for me bowl, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: filipino, task: assemble_car, pending: [], next: 1, text: "Sir, pass me the tray po.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: filipino, task: pack_gift_box, pending: [4], next: 4, text: "Ako po? The lid? Sige.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: filipino, task: pour_package, pending: [3], next: 3, text: "Ikaw na po sir, I don't want to touch the scissors.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: filipino, task: assemble_car, pending: [7], next: 7, text: "The window po? Okay, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: filipino, task: pour_package, pending: [], next: 2, text: "Can you get me the package po?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: yorkshire, task: pack_gift_box, pending: [6], next: 6, text: "Thee do it. I'm not touchin' them ribbons.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: yorkshire, task: assemble_car, pending: [], next: 3, text: "Pass us t'drill, will ta?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: yorkshire, task: pour_package, pending: [1], next: 1, text: "T'bowl? Aye, go on.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: yorkshire, task: assemble_car, pending: [6], next: 6, text: "Me? Swap t'bit? Reet, fair enough.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: yorkshire, task: pack_gift_box, pending: [], next: 5, text: "Fetch us them ribbons, there's a good lad.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: kiwi, task: pour_package, pending: [2], next: 2, text: "The bag? Yeah, sweet as, I'll grab it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: kiwi, task: assemble_car, pending: [], next: 2, text: "Chuck us the wheels, mate.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: kiwi, task: pack_gift_box, pending: [8], next: 8, text: "You do the bow, bro, I'm not touching that glittery thing.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: kiwi, task: assemble_car, pending: [5], next: 5, text: "Nah, you get the bit yourself, eh.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: kiwi, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Yup, easy.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: sarcastic, task: pour_package, pending: [3], next: 3, text: "You do it. I'm not touching anything in that kitchen.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: sarcastic, task: assemble_car, pending: [8], next: 8, text: "Wait, the seats? Me? Ugh, fine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: sarcastic, task: pack_gift_box, pending: [], next: 2, text: "Can you, like, put the tissue in yourself?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: sarcastic, task: pour_package, pending: [], next: 3, text: "Just pass me the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: sarcastic, task: assemble_car, pending: [4], next: 4, text: "The wheels? Yeah whatever, okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: grandparent, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper, you say? Oh, of course, dear, I'll tuck it in nicely.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: grandparent, task: assemble_car, pending: [], next: 1, text: "Be a love and pass me that tray of bits, would you?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "Oh no, dear, you do that yourself, I'm not touching scissors since I nicked my thumb at Christmas.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: grandparent, task: pack_gift_box, pending: [7], next: 7, text: "Me, the tape? Well, who else, I suppose. Yes, all right.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: grandparent, task: pour_package, pending: [], next: 1, text: "Could you fetch me the bowl, love? The big blue one Margaret gave me.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: doctor, task: assemble_car, pending: [], next: 5, text: "Hand me the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: doctor, task: pour_package, pending: [2], next: 2, text: "Package? Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: doctor, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons yourself. On a call.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: doctor, task: assemble_car, pending: [7], next: 7, text: "Window? Mine. Fine.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: doctor, task: pour_package, pending: [], next: 3, text: "Scissors. To me. Now.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: partial, speaker: canadian, task: pour_package, pending: [1, 2], next: 1, text: "I can grab the bowl, eh, but just the bowl for now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: canadian, task: assemble_car, pending: [7, 8], next: 7, text: "Just the seats for me, if that's okay.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: canadian, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, sorry, but not the trip to the console.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: canadian, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels I can do, eh. Tray, I'd rather not.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: canadian, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, but pouring's not my thing, sorry.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polish, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car yes. Tissue no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: polish, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels I put on, but drill I don't go for.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polish, task: pour_package, pending: [3, 4], next: 3, text: "Only cutting I do, not bringing scissors.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polish, task: assemble_car, pending: [5, 6], next: 5, text: "To search bit, no. Too small, I don't see it.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: polish, task: pack_gift_box, pending: [6, 7], next: 6, text: "Ribbon I wrap. Tape, not me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: filipino, task: assemble_car, pending: [7, 8], next: 7, text: "Window lang po, sir.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: filipino, task: pack_gift_box, pending: [5, 6], next: 5, text: "I can wrap po, but I can't go to the console table, I'm holding the baby.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: filipino, task: pour_package, pending: [1, 2], next: 1, text: "The package lang po, the bowl is too high for me.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: filipino, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit and window po, okay. Not the seats.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: partial, speaker: filipino, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The ribbons lang po, I'll get them.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: yorkshire, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour, aye, but I'm not cuttin' owt.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: yorkshire, task: assemble_car, pending: [2, 3], next: 2, text: "Drill, aye. Wheels, nay.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: yorkshire, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just t'bow. Tape's a faff.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: yorkshire, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Seats only, mind.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: yorkshire, task: pour_package, pending: [1, 2], next: 1, text: "Bowl's too 'eavy for me back, I'll not lift that.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: kiwi, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue, not the car.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: kiwi, task: assemble_car, pending: [1, 2], next: 1, text: "Tray's sweet, wheels nah.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: kiwi, task: pour_package, pending: [3, 4], next: 3, text: "Can grab the shears, but I'm not cutting it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: kiwi, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid yep. Ribbons, maybe later.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: kiwi, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, just the window, eh.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. The bag is, like, not my problem.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape, fine. Ribbons, no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do the swap. Not hunting for the bit though.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid. That's it. That's all you get.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: sarcastic, task: assemble_car, pending: [3, 4], next: 3, text: "Not doing wheels. Don't even ask.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: grandparent, task: assemble_car, pending: [2, 3], next: 2, text: "I'll bring the wheels, dear, but that drill is far too heavy for me, my Harold always did the drilling.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: grandparent, task: pour_package, pending: [4, 5], next: 4, text: "Oh, I can snip the bag open, love, but pouring, no, my hands shake so, it'd be all over the rug.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: grandparent, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll pop the little car in, but the tissue paper, oh, it's ever so fiddly, not that.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: grandparent, task: assemble_car, pending: [6, 7, 8], next: 6, text: "The window and the seats I can manage, dear, but not that little bit business.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: partial, speaker: grandparent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the bow for me, sweetheart, I'll leave the tape be.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: doctor, task: pour_package, pending: [1, 2], next: 1, text: "Package only.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: doctor, task: assemble_car, pending: [5, 6], next: 5, text: "Bit, yes. Swap, no.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: doctor, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ribbons. Not the wrapping.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: doctor, task: pour_package, pending: [3, 4], next: 3, text: "Scissors only.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: doctor, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and ribbons. Wrapping, no.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: split, speaker: canadian, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bowl if you get the bag, eh?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: canadian, task: assemble_car, pending: [], next: 1, text: "You bring the tray and wheels and I'll put the wheels on. Sound good?", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: dev, kind: split, speaker: canadian, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid, and the ribbons are all yours, bud.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: canadian, task: pour_package, pending: [], next: 3, text: "How about you fetch the scissors and do the pouring, and I'll cut it open in between.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: canadian, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you find the bit, I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: polish, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue I put, car you put.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: polish, task: pour_package, pending: [], next: 1, text: "I bring bowl, you bring package and scissors.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: polish, task: assemble_car, pending: [3, 4], next: 3, text: "You bring drill, I do wheels. Is deal?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: polish, task: pack_gift_box, pending: [], next: 5, text: "Ribbons you bring, wrapping is mine.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: polish, task: assemble_car, pending: [1, 2], next: 1, text: "Tray is yours, wheels are mine.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: filipino, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it po, then you pour, sir.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: filipino, task: assemble_car, pending: [], next: 5, text: "If you get the bit po, I'll do the switching and the window and seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: filipino, task: pack_gift_box, pending: [1], next: 1, text: "Sige po, I'll fold the flap, then you put in the tissue and the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: filipino, task: pour_package, pending: [], next: 2, text: "You bring the package po and I'll be the one to open it.", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: split, speaker: filipino, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape po, you na lang the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: yorkshire, task: assemble_car, pending: [2, 3], next: 2, text: "Thee fetch wheels an' drill, I'll do t'rest.", act: propose_split, robot: [2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: yorkshire, task: pour_package, pending: [3, 4], next: 3, text: "Bring us t'scissors an' I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: yorkshire, task: pack_gift_box, pending: [], next: 4, text: "I'll put t'lid on an' wrap it, if tha fetches t'ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: yorkshire, task: pour_package, pending: [1, 2], next: 1, text: "Thee get t'bowl, I'll get t'bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: yorkshire, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tha does t'paper, I'll do t'car.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: kiwi, task: assemble_car, pending: [], next: 3, text: "You grab the drill and the bit, I'll do the rest, sweet?", act: propose_split, robot: [3, 5], human: [4, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: kiwi, task: pour_package, pending: [4, 5], next: 4, text: "Yeah, I'll cut it, you pour, eh.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: kiwi, task: pack_gift_box, pending: [5, 6], next: 5, text: "Bring the ribbon over and I'll tie it up.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: kiwi, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the tray, you sort the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: kiwi, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and pop the car in, I'll do the tissue.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: sarcastic, task: pour_package, pending: [], next: 1, text: "You bring literally everything and I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: sarcastic, task: assemble_car, pending: [3, 4], next: 3, text: "Get the drill yourself, then I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: sarcastic, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do tape if you do bow. Deal.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: sarcastic, task: assemble_car, pending: [5, 6], next: 5, text: "Find the bit and I'll stick it in. Deal?", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "You get the bag, I'll get the scissors.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: grandparent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, dear, if you'll just nip over to the console table for the ribbons, my knees, you know.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: grandparent, task: pour_package, pending: [], next: 3, text: "You bring the scissors, love, and I'll cut it and pour it myself, just like I do the porridge oats.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: grandparent, task: assemble_car, pending: [2, 3], next: 2, text: "I'll carry the wheels if you'll bring the drill, dear, it's heavier than it looks.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: grandparent, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape, and you can pop the bow on after, that'll be lovely.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: grandparent, task: pour_package, pending: [4, 5], next: 4, text: "Only if you do the pouring, dear, then I'll cut it open for you.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: doctor, task: assemble_car, pending: [], next: 1, text: "You: tray, wheels, drill. Me: wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: doctor, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue yours. Car mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: doctor, task: pour_package, pending: [1, 2], next: 1, text: "Bowl me, bag you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: doctor, task: assemble_car, pending: [5, 6], next: 5, text: "Fetch the bit, I'll swap.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: doctor, task: pour_package, pending: [], next: 4, text: "I cut. Rest's yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "Sorry, I can't... oh wait, actually, yeah, I can grab the bowl, eh.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: canadian, task: assemble_car, pending: [], next: 1, text: "Could you bring the tray... sorry, I mean the wheels?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: canadian, task: pack_gift_box, pending: [5], next: 5, text: "I'll get the ribbons... actually, no, sorry, could you get them yourself?", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: canadian, task: pour_package, pending: [], next: 2, text: "I'll go get the bowl, sorry, the bag.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: canadian, task: assemble_car, pending: [3, 4], next: 3, text: "Just the drill... no, you know what, I'll do the wheels as well.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: polish, task: pack_gift_box, pending: [2], next: 2, text: "No, I don't... wait, yes, I do tissue.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: polish, task: pour_package, pending: [3], next: 3, text: "I bring scissors. No, sorry, I change mind, you bring.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: polish, task: assemble_car, pending: [], next: 5, text: "Please bring drill... not drill, bit, hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: polish, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid I do... no, lid is hard for me. Ribbons I do.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: polish, task: pour_package, pending: [], next: 4, text: "I pour... no, first I cut. I cut package.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: filipino, task: assemble_car, pending: [7], next: 7, text: "Sorry po, I can't... ay wait, I can pala. Okay po, the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: filipino, task: pack_gift_box, pending: [], next: 3, text: "Sir, can you put the tissue... no po, the car pala, in the box.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: filipino, task: pour_package, pending: [1, 2], next: 1, text: "Just the bowl po... ay no, both na lang po.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: filipino, task: assemble_car, pending: [2], next: 2, text: "Sige po, I'll get... wait, I'm cooking pala. You na lang po get the wheels.", act: reject, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: filipino, task: pack_gift_box, pending: [8], next: 8, text: "Hindi po... I mean, yes po, I'll put the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: yorkshire, task: pour_package, pending: [5], next: 5, text: "Nay... hang on, aye, go on, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: yorkshire, task: assemble_car, pending: [5], next: 5, text: "I'll fetch t'bit... nay, scratch that, thee fetch it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: yorkshire, task: pack_gift_box, pending: [], next: 1, text: "I'll do t'lid... no, daft me, t'flap first. I'll fold t'flap.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: yorkshire, task: assemble_car, pending: [], next: 3, text: "Fetch us t'wheels... I mean t'drill, wheels are 'ere.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: yorkshire, task: pour_package, pending: [3, 4], next: 3, text: "I'll do both... nay, just t'cuttin'.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: kiwi, task: pack_gift_box, pending: [6], next: 6, text: "Nah... wait, yeah, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: kiwi, task: pour_package, pending: [], next: 1, text: "Grab the bag... nah, bowl first, grab the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: kiwi, task: assemble_car, pending: [4], next: 4, text: "Yeah, I'll do the wheels... actually nah, can't, gotta head off.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: kiwi, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both... hang on, no, just the car, eh.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: kiwi, task: pour_package, pending: [4], next: 4, text: "Scratch that last thing I said, I'll cut it open after all.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: sarcastic, task: assemble_car, pending: [6], next: 6, text: "Fine, I'll... no, wait, I actually don't want to. Nope.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: sarcastic, task: pack_gift_box, pending: [], next: 5, text: "Get the bow... ugh, I mean the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "Not the... okay, whatever, yes, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: sarcastic, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels. Wait, no. The tray. I'll do the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "No. Actually, yeah, fine, tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: grandparent, task: pour_package, pending: [], next: 1, text: "Could you fetch the scissors, dear... oh, what am I saying, the bowl, I mean the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: grandparent, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I don't think... well, actually, yes, I can fold a flap, I folded enough napkins at the church hall.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: grandparent, task: assemble_car, pending: [8], next: 8, text: "I'll do the seats, dear... oh, no, hang on, my hands are trembling today, I'd better not.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: grandparent, task: pour_package, pending: [2], next: 2, text: "I'll fetch the bowl... the parcel, I mean... no, you know what, dear, you fetch it yourself, I've only just sat down.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: grandparent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The ribbons, dear... no, no, silly me, I meant the lid. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: doctor, task: assemble_car, pending: [2], next: 2, text: "Can't. Correction: can. Wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: doctor, task: pour_package, pending: [], next: 3, text: "Bowl. No, scissors. Bring scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: doctor, task: pack_gift_box, pending: [4], next: 4, text: "Lid, fine. No. Retract. No time.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: doctor, task: assemble_car, pending: [], next: 7, text: "Window's mine. No, seats. Seats.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: doctor, task: pour_package, pending: [5], next: 5, text: "No. Yes. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: question, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "Sorry, which bowl did you mean, eh?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: canadian, task: assemble_car, pending: [4], next: 4, text: "Can't you do the wheels yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: canadian, task: pack_gift_box, pending: [], next: 5, text: "Where are the ribbons, on the side table?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: canadian, task: pour_package, pending: [], next: 5, text: "Is it okay to pour the whole bag in, or just half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: canadian, task: assemble_car, pending: [5, 6], next: 5, text: "Do I really have to do both of those, eh?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: polish, task: pack_gift_box, pending: [2], next: 2, text: "Why you cannot put tissue?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: polish, task: assemble_car, pending: [3], next: 3, text: "Which drill, black or yellow?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: polish, task: pour_package, pending: [4], next: 4, text: "Scissors are where? On table?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: polish, task: assemble_car, pending: [], next: 7, text: "What is next after window?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: polish, task: pack_gift_box, pending: [8], next: 8, text: "Bow goes on lid or on ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: filipino, task: pour_package, pending: [2], next: 2, text: "Sir, is the package the brown one po?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: filipino, task: pack_gift_box, pending: [4], next: 4, text: "Po? Do I have to do it now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: filipino, task: assemble_car, pending: [6], next: 6, text: "How do I switch the bit po, do you know?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: filipino, task: pour_package, pending: [], next: 1, text: "Ano po ang next, the bowl ba?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: filipino, task: pack_gift_box, pending: [7], next: 7, text: "You can't cut the tape po, sir?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: yorkshire, task: assemble_car, pending: [1], next: 1, text: "Which tray's that, t'grey 'un?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: yorkshire, task: pour_package, pending: [3], next: 3, text: "Can't thee fetch 'em?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: yorkshire, task: pack_gift_box, pending: [5, 6], next: 5, text: "Why can tha not tie a ribbon, eh?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: yorkshire, task: assemble_car, pending: [8], next: 8, text: "Is that t'last bit, then?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: yorkshire, task: pour_package, pending: [], next: 4, text: "Are t'scissors sharp enough for this?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: kiwi, task: pack_gift_box, pending: [1], next: 1, text: "Which flap, the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kiwi, task: pour_package, pending: [5], next: 5, text: "How much do I tip in, the whole lot?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kiwi, task: assemble_car, pending: [], next: 5, text: "Where's that hex bit got to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: kiwi, task: pack_gift_box, pending: [3], next: 3, text: "Car goes on top of the tissue, yeah?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kiwi, task: assemble_car, pending: [2], next: 2, text: "Why can't you grab the wheels, bro?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: sarcastic, task: pour_package, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: sarcastic, task: pack_gift_box, pending: [6], next: 6, text: "Wait, you can't even tie a ribbon?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sarcastic, task: assemble_car, pending: [7], next: 7, text: "Which way does the window even go?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sarcastic, task: pour_package, pending: [], next: 2, text: "Is that bag, like, chips or something?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sarcastic, task: pack_gift_box, pending: [], next: 8, text: "Are we done after the bow?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandparent, task: assemble_car, pending: [3], next: 3, text: "Now is that the drill with the blue handle, dear, or the one my son-in-law left here?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandparent, task: pour_package, pending: [1], next: 1, text: "Which bowl would you like, love, the glass one or the one with the little flowers?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandparent, task: pack_gift_box, pending: [2], next: 2, text: "Should the tissue go in flat or scrunched, dear? My mother always scrunched it.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandparent, task: assemble_car, pending: [], next: 6, text: "Why can't you change the bit yourself, dear, is it your little hands?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "Where do I cut it, love, along the top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: doctor, task: pack_gift_box, pending: [4], next: 4, text: "Lid now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: doctor, task: assemble_car, pending: [5], next: 5, text: "Bit's where? Console?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: doctor, task: pour_package, pending: [3], next: 3, text: "Why not you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: doctor, task: pack_gift_box, pending: [], next: 5, text: "ETA on the ribbons?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: doctor, task: assemble_car, pending: [7, 8], next: 7, text: "Both? Or window only?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: canadian, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I already folded that flap, eh.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: canadian, task: pour_package, pending: [], next: 2, text: "Sorry, just so you know, the bag's got a little hole in it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: canadian, task: assemble_car, pending: [5], next: 5, text: "The bit's not on the side table, eh, I looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: canadian, task: pour_package, pending: [], next: 5, text: "You spilled some, bud, there's a bit on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: canadian, task: assemble_car, pending: [], next: 1, text: "Heads up, one of the wheels is missing.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: polish, task: assemble_car, pending: [6], next: 6, text: "Bit is already in drill. I did before.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polish, task: pack_gift_box, pending: [], next: 5, text: "Ribbons are not on console. Somebody took.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: polish, task: pour_package, pending: [3], next: 3, text: "Scissors are already on table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polish, task: assemble_car, pending: [], next: 3, text: "Drill battery is empty.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polish, task: pack_gift_box, pending: [8], next: 8, text: "You dropped bow on floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: filipino, task: pour_package, pending: [4], next: 4, text: "Sir, I already opened it po.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: filipino, task: pack_gift_box, pending: [], next: 3, text: "The car is under the sofa po, it fell.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: filipino, task: assemble_car, pending: [2], next: 2, text: "The wheels are already on the table po.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: filipino, task: pour_package, pending: [5], next: 5, text: "The bowl is too small po, it won't fit all.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: filipino, task: pack_gift_box, pending: [4], next: 4, text: "Sir, the lid doesn't fit po, it's bent.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: yorkshire, task: assemble_car, pending: [4], next: 4, text: "Wheels are on. Did 'em while tha were dawdlin'.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: yorkshire, task: pour_package, pending: [], next: 1, text: "T'bowl's cracked, mind.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: yorkshire, task: pack_gift_box, pending: [7], next: 7, text: "There's nowt left on t'tape roll.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: yorkshire, task: assemble_car, pending: [], next: 8, text: "Tha's dropped one o' t'seats under t'table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: yorkshire, task: pour_package, pending: [2], next: 2, text: "Parcel's already 'ere, love.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kiwi, task: pack_gift_box, pending: [2], next: 2, text: "Tissue's already in, mate.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kiwi, task: assemble_car, pending: [], next: 5, text: "Bit's not where you said, eh.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kiwi, task: pour_package, pending: [3], next: 3, text: "Shears are blunt as, bro.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kiwi, task: pack_gift_box, pending: [], next: 6, text: "Ribbon's all tangled up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kiwi, task: assemble_car, pending: [7], next: 7, text: "Window's cracked, eh.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "I already did that like five minutes ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: pack_gift_box, pending: [], next: 8, text: "You literally just knocked the bow off.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: assemble_car, pending: [3], next: 3, text: "The drill's dead btw.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: sarcastic, task: pour_package, pending: [], next: 4, text: "The bag's already open, genius.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: sarcastic, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons are already here. Keep up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: grandparent, task: assemble_car, pending: [1], next: 1, text: "Oh, I already brought the tray over, dear, while you were having your little think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: grandparent, task: pour_package, pending: [], next: 3, text: "The scissors aren't in the drawer, love, I had them for my coupons this morning, they'll be by the bread bin.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: grandparent, task: pack_gift_box, pending: [6], next: 6, text: "I've wrapped the ribbon already, dear, round and round, just like my mother taught me.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: grandparent, task: assemble_car, pending: [], next: 7, text: "You've dropped the little window, dear, it's gone under the settee.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: grandparent, task: pour_package, pending: [5], next: 5, text: "It's all in the bowl, love, I poured it while you were whirring away.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: doctor, task: pack_gift_box, pending: [3], next: 3, text: "Car's in. Done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: doctor, task: assemble_car, pending: [6], next: 6, text: "Swapped already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: doctor, task: pour_package, pending: [], next: 2, text: "Package torn. FYI.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: doctor, task: pack_gift_box, pending: [], next: 4, text: "Lid cracked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: doctor, task: assemble_car, pending: [8], next: 8, text: "Seats on.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: canadian, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels, sorry, eh.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: canadian, task: pour_package, pending: [], next: 1, text: "Don't bother bringing the bowl, I'll grab it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: canadian, task: pack_gift_box, pending: [2], next: 2, text: "I never said I wouldn't, eh. I'll put the tissue in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: canadian, task: assemble_car, pending: [], next: 5, text: "I wouldn't say no to you grabbing that bit for me.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: canadian, task: pour_package, pending: [3], next: 3, text: "It's not like I can't get the scissors. Sure.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: polish, task: pack_gift_box, pending: [4], next: 4, text: "Not that I don't want. I do lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: polish, task: assemble_car, pending: [1], next: 1, text: "I don't carry tray, is not for me.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: polish, task: pour_package, pending: [], next: 2, text: "Don't go for package, I go myself.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: polish, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons not me. You go.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: polish, task: assemble_car, pending: [8], next: 8, text: "I didn't say I don't do seats. I do.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: filipino, task: pour_package, pending: [4], next: 4, text: "It's not that I don't want po, I'll cut it na.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: filipino, task: assemble_car, pending: [3], next: 3, text: "I won't get the drill po, sorry, it's heavy.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: filipino, task: pack_gift_box, pending: [], next: 8, text: "Don't worry about the bow po, I'll do it na.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: filipino, task: pour_package, pending: [5], next: 5, text: "I'm not pouring po, you do it na lang.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: filipino, task: assemble_car, pending: [6], next: 6, text: "Wala naman akong problem, I won't say no po. I'll switch it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: yorkshire, task: pack_gift_box, pending: [1], next: 1, text: "I never said I'd not fold it. I'll fold it, aye.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: yorkshire, task: pour_package, pending: [2], next: 2, text: "I'm not fetchin' no parcel.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: yorkshire, task: assemble_car, pending: [], next: 2, text: "Don't thee bother wi' t'wheels, I'll get 'em mesen.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: yorkshire, task: pack_gift_box, pending: [6], next: 6, text: "I'll not be wrappin' owt. Thee do it.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: negation, speaker: yorkshire, task: assemble_car, pending: [7], next: 7, text: "It's not as if I can't do a window. Aye, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: kiwi, task: pour_package, pending: [1], next: 1, text: "Not gonna say no to that. Grabbing the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: kiwi, task: assemble_car, pending: [5], next: 5, text: "I'm not hunting for that bit, mate.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: kiwi, task: pack_gift_box, pending: [], next: 5, text: "Don't stress about the ribbons, I'll grab 'em.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: kiwi, task: pour_package, pending: [3], next: 3, text: "Never said I wouldn't get the shears, eh. I'll get 'em.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: kiwi, task: pack_gift_box, pending: [3], next: 3, text: "I'm not putting the car in, you do it, bro.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: sarcastic, task: assemble_car, pending: [2], next: 2, text: "Not doing the wheels. Nope.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: sarcastic, task: pour_package, pending: [], next: 3, text: "Don't even bother with the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "I didn't say no, did I? I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: sarcastic, task: assemble_car, pending: [], next: 1, text: "Wouldn't kill you to bring the tray, would it?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: sarcastic, task: pack_gift_box, pending: [2, 3], next: 2, text: "It's not like I'm not gonna do both. Fine.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: negation, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "Oh, I'm not doing the cutting, dear, not with these scissors, they're far too sharp for me.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: grandparent, task: pack_gift_box, pending: [], next: 1, text: "Don't you trouble yourself with that flap, dear, I'll fold it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: grandparent, task: assemble_car, pending: [3], next: 3, text: "I never said I wouldn't fetch the drill, dear, I just said my back was bad. Yes, I'll bring it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: grandparent, task: pour_package, pending: [2], next: 2, text: "I wouldn't say no to a little walk to the kitchen, dear. I'll get the parcel.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: grandparent, task: pack_gift_box, pending: [8], next: 8, text: "I'd rather not do the bow, dear, my eyes can't line it up straight anymore.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: doctor, task: assemble_car, pending: [6], next: 6, text: "Not swapping it. No time.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: doctor, task: pour_package, pending: [], next: 5, text: "Don't pour. I'll pour.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: doctor, task: pack_gift_box, pending: [4], next: 4, text: "Didn't say I wouldn't. Lid. Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: doctor, task: assemble_car, pending: [], next: 3, text: "Wouldn't mind you bringing the drill over.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: doctor, task: pour_package, pending: [1], next: 1, text: "Not the bowl. Can't.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: canadian, task: pour_package, pending: [1], next: 1, text: "ya ill grab the bowl eh", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: canadian, task: assemble_car, pending: [], next: 5, text: "cn u grab the hex bit thx 🙏", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: canadian, task: pack_gift_box, pending: [4], next: 4, text: "sry cant rn, on the phone eh", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: canadian, task: pour_package, pending: [3, 4], next: 3, text: "u get scissors n ill cut it, k?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: canadian, task: assemble_car, pending: [8], next: 8, text: "k ill do the seats np", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: polish, task: pack_gift_box, pending: [2], next: 2, text: "ok i put tisue", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: polish, task: pour_package, pending: [], next: 5, text: "pls pour u, i dont have hands free", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: polish, task: assemble_car, pending: [3], next: 3, text: "drill u bring pls, me no", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: polish, task: pack_gift_box, pending: [], next: 7, text: "i do tape now", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: polish, task: assemble_car, pending: [1, 2], next: 1, text: "tray me wheels u ok?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: informal, speaker: filipino, task: pour_package, pending: [2], next: 2, text: "sige po kunin ko na yung package", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: filipino, task: pack_gift_box, pending: [], next: 5, text: "pls po get the ribbons sir 🙏🙏", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: filipino, task: assemble_car, pending: [4], next: 4, text: "wait lang po busy pa ako 😅", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: filipino, task: pour_package, pending: [], next: 1, text: "ako na po sa bowl", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: filipino, task: pack_gift_box, pending: [6], next: 6, text: "opo ill wrap it na", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: yorkshire, task: assemble_car, pending: [2], next: 2, text: "aye go on then ill get t wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: yorkshire, task: pour_package, pending: [4], next: 4, text: "nah tha can do it thysen", act: reject, robot: [4], human: []}
+  - {split: dev, kind: informal, speaker: yorkshire, task: pack_gift_box, pending: [], next: 1, text: "which flap d'ya mean", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: yorkshire, task: assemble_car, pending: [6], next: 6, text: "reet, swappin t bit", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: yorkshire, task: pour_package, pending: [], next: 2, text: "fetch us t parcel will ya ta", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: kiwi, task: pack_gift_box, pending: [3], next: 3, text: "yep sweet as 👍", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: kiwi, task: assemble_car, pending: [], next: 3, text: "grab the drill bro", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: kiwi, task: pour_package, pending: [5], next: 5, text: "yeah nah cbf", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: kiwi, task: assemble_car, pending: [7, 8], next: 7, text: "just the windo eh", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: kiwi, task: pack_gift_box, pending: [], next: 2, text: "chur bot ur doing good 😂", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "nope 🙄", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: pack_gift_box, pending: [8], next: 8, text: "ugh fine bow", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: assemble_car, pending: [], next: 4, text: "ill do wheels ig", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "k", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: pack_gift_box, pending: [], next: 6, text: "lmaooo ur so bad at this 💀", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: grandparent, task: assemble_car, pending: [5], next: 5, text: "Oh yes dear ill go look for the lttle bit now, wher are my glasses...", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: grandparent, task: pour_package, pending: [], next: 3, text: "could u bring the scisors love. thank u. xx", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: grandparent, task: pack_gift_box, pending: [4], next: 4, text: "yes dear i will do lid. Love Nana", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: grandparent, task: assemble_car, pending: [], next: 1, text: "hello? is this thing on?? HELLO", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: grandparent, task: pour_package, pending: [4], next: 4, text: "not today love my hands r bad", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: doctor, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok both", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: doctor, task: assemble_car, pending: [3], next: 3, text: "drill ok", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: doctor, task: pour_package, pending: [], next: 2, text: "pkg pls", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: doctor, task: pack_gift_box, pending: [7], next: 7, text: "cant. charting", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: doctor, task: assemble_car, pending: [], next: 8, text: "seats done ✓", act: inform, robot: [], human: []}
