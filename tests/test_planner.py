@@ -369,7 +369,7 @@ def test_an_unclear_line_is_confirmed_before_anyone_is_committed():
     first = planner.turn(None, state, 2, None)
     assert first.move in (Move.ASK, Move.EXPLAIN)  # the package: the robot cannot cut it
     before = set(planner.constraints)
-    checked = planner.turn("Fine, not now.", state, 2, None)
+    checked = planner.turn("Sure, I'm busy.", state, 2, None)
     assert planner.record is not None
     assert planner.record.heard is not None
     assert planner.record.heard.act.value == "unclear"
@@ -427,7 +427,7 @@ def test_the_robot_never_confirms_or_answers_about_a_step_already_done():
     asked = planner.turn(None, state_at(task, 2), 2, None)
     assert 2 in asked.human_steps or 3 in asked.human_steps
     planner.dialog.pending = (2, 3)  # asked for the scissors and the cut; the scissors got done
-    checked = planner.turn("Fine, not now.", state_at(task, 3), 3, None)
+    checked = planner.turn("Sure, I'm busy.", state_at(task, 3), 3, None)
     assert checked.move is Move.CONFIRM
     assert checked.human_steps == (3,)  # not the scissors, which are on the table
     planner.dialog.pending = (2, 3)

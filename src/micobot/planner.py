@@ -159,7 +159,11 @@ class MicobotPlanner:
                 # The paper's reference for p_H: the share of requests accepted so far.
                 rate = sum(self.answers) / len(self.answers)
                 self.against_rate.append((self.estimator.p_help, rate))
-            if answered and heard.act in (HumanAct.REJECT, HumanAct.INFORM):
+            if answered and heard.act is HumanAct.REJECT:
+                # the part a refusal names ("the wheels are too heavy for me"), or all of it
+                named = set(heard.human_steps) | set(heard.robot_steps)
+                d.refused.update(named & set(d.pending) or d.pending)
+            elif answered and heard.act is HumanAct.INFORM:
                 d.refused.update(d.pending)
         if (
             self.initiative is Initiative.ROBOT

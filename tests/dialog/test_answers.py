@@ -345,7 +345,7 @@ def test_speech_dialects_and_manners(text, pending, act, robot, human):
 
 
 def test_conflicting_cues_ask_back_instead_of_committing():
-    parse = CAR.parse("Fine, not now.", pending=[6, 7], next_step=6)
+    parse = CAR.parse("Sure, I'm busy.", pending=[6, 7], next_step=6)
     assert parse.act is HumanAct.UNCLEAR
     assert parse.confidence < UNCLEAR_BELOW
     sure = CAR.parse("Sure, I'll do it.", pending=[6, 7], next_step=6)
@@ -372,3 +372,36 @@ def test_five_sarcastic_refusals_bring_p_h_below_a_third():
         assert parse.act is HumanAct.REJECT, line
         estimator.observe(parse.act, parse.sentiment, answered_request=True, text=line)
     assert estimator.p_help < 0.3
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # a refusal that names one thing of the request refuses that thing alone
+        ("The bag's too heavy for me, I won't lift it.", [0, 1], "reject", (), (1,)),
+        ("cant do the shears, my hands shake", [2, 3], "reject", (), (2,)),
+        # but not one that takes in the whole request
+        ("No, I'm not doing the bowl or the bag.", [0, 1], "reject", (), (0, 1)),
+        # a refusal denied is no answer; what follows it is
+        ("It's not as if I can't cut. Fine, I'll cut it.", [3], "accept", (), (3,)),
+        ("Not that I don't want to. I just can't right now.", [3], "reject", (), (3,)),
+        # a yes put off, or to a day that never comes
+        ("Sure, later.", [4], "reject", (), (4,)),
+        ("yeah when pigs fly", [4], "reject", (), (4,)),
+        ("Oh yes, I'd adore pouring it. Not.", [4], "reject", (), (4,)),
+        ("No chance... just kidding, I'll pour it.", [4], "accept", (), (4,)),
+        # asking whether one must is a question, not a refusal
+        ("Do I have to?", [4], "question", (), ()),
+        # "yeah nah" says no, "ja, no" yes; dialect words written out
+        ("yeah nah, not the bowl", [0], "reject", (), (0,)),
+        ("Ja, no, fine, I'll grab the bowl.", [0], "accept", (), (0,)),
+        ("Yuh bring di scissors, mi wi cut it.", [2, 3], "propose_split", (2,), (3,)),
+        ("Don't tha bother, I'll fetch t'bowl mesen.", [], "volunteer", (), (0,)),
+        ("I get the bowl, just that one.", [0, 1], "accept", (), (0,)),
+    ],
+)
+def test_partial_refusals_denied_refusals_put_off_yeses_and_dialects(
+    text, pending, act, robot, human
+):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

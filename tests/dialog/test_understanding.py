@@ -219,6 +219,12 @@ def test_regression_guard_parser_reads_the_simulated_persons_own_templates():
                 # "do it yourself" refuses the steps and hands them back, on purpose since
                 # issue 15: they are the robot's in the parse, the refused ones in the line
                 same = {*got.robot_steps, *got.human_steps} == set(said.human_steps)
+                # a refusal that names one thing of a request refuses that thing, since
+                # issue 15's corpora h and i ("the wheels are too heavy for me, I won't carry
+                # those"): the templates name one thing and mean the whole request
+                same = same or (
+                    not got.robot_steps and set(got.human_steps) < set(said.human_steps)
+                )
             steps[said.act] += got.act is said.act and same
     # the legacy templates have no questions, and the robot is sure of every line of them
     assert set(total) == {*HumanAct} - {HumanAct.OTHER, HumanAct.QUESTION, HumanAct.UNCLEAR}
@@ -281,9 +287,12 @@ def _check_well_formed(parse: Parse, pending: list[int], next_step: int) -> None
     assert -1.0 <= parse.sentiment <= 1.0
     if parse.act is HumanAct.REJECT:
         assert pending
-        # the request refused, as asked; or handed back to the robot ("you do it")
+        # the request refused, as asked, or the part of it a refusal names ("the wheels
+        # are too heavy for me"); or handed back to the robot ("you do it")
         asked = tuple(dict.fromkeys(pending))
-        assert (robot, human) in (((), asked), (asked, ()))
+        assert (robot, human) in (((), asked), (asked, ())) or (
+            not robot and human and set(human) < set(asked)
+        )
     elif parse.act is HumanAct.ACCEPT:
         assert pending
         assert not robot

@@ -22,6 +22,45 @@ from enum import Enum
 from functools import lru_cache
 
 _INFORMAL = (
+    # answers that open with both words: "yeah nah" (Australia, New Zealand) and "yeah no"
+    # say no, "nah yeah" and South African "ja, no" say yes
+    (
+        r"^(?:yeah|yea|yes)[,.]? (?:nah|naw)\b|"
+        r"^yeah,? no\b(?![ ,]+(?:problem|worries|bother|stress))",
+        "no",
+    ),
+    (r"^(?:nah|naw|no),? (?:yeah|ja)\b|^ja,? (?:no|nee)\b", "yes"),
+    (r"\bja\b", "yes"),
+    (r"\bsweet as\b", "ok"),
+    # Jamaican English: "mi wi bring it", "yuh do it yuhself", "di bowl", "mi nah touch it"
+    (r"\bya man\b", "yes"),
+    (r"\bmi (?:nah|nuh|naa|nah go)\b", "i will not"),
+    (r"\bmi (?:wi|will|a go|ago|gwine|soon)\b", "i will"),
+    (r"\bwaan\b", "want"),
+    (r"\bpon\b", "on"),
+    (r"\b(want|give|tell|for|to|help|pass|hand|bring|show) mi\b", r"\1 me"),
+    (r"\bmi\b(?= (?:[a-z]+)\b)", "i"),
+    (r"\byuhself\b", "yourself"),
+    (r"\byuh\b", "you"),
+    (r"\bcyaan\b", "can not"),
+    (r"\bdi\b", "the"),
+    (r"\bdat\b", "that"),
+    (r"\bdis\b", "this"),
+    (r"\bever(?:y)?ting\b", "everything"),
+    (r"(?<=[a-z]) dem\b(?=\W*$|[,.])", ""),  # "di scissors dem": a plural, not "them"
+    # Yorkshire: "tha fetches t'ribbons", "I'll get 'em mesen", "owt", "nowt"
+    (r"\b(?:thee|tha)\b", "you"),
+    (r"\bt'(?=[a-z])", "the "),
+    (r"\bmesen\b", "myself"),
+    (r"\bnowt\b", "nothing"),
+    (r"\bowt\b", "anything"),
+    (r"\ban'(?=\s)", "and"),
+    (r"\bwi'(?=\s)", "with"),
+    # Singapore's particles and Filipino "po" carry manners, not meaning
+    (r"[,]?\s*\b(?:lah|leh|lor|hor|meh|po)\b", ""),
+    (r"\bsige\b", "ok"),
+    # "..., just that one", "dat's all": what was named and nothing else
+    (r",? (?:hey,? )?(?:just|only) (?:that|this)(?: one)?(?=\s*(?:[,.!?]|$))", ", nothing else"),
     (r"\bill\b", "i will"),
     (r"\bim\b", "i am"),
     (r"\bive\b", "i have"),
@@ -82,6 +121,7 @@ _INFORMAL = (
     (r"\b(i am|i'm|am|is|are) no (?=[a-z]+ing\b|the\b|doing|going|getting)", r"\1 not "),
     (r"(?<![,.;!?] )(?<!^)\bno the\b", "not the"),  # "the wheels, but no the tray"
     (r"\bshan'?t\b", "shall not"),
+    (r"^i not (?=[a-z]+ing\b)", "i am not "),  # "I not carrying the wheels"
     # Scots "I'll no touch them"
     (
         r"\b(will|can|would|could|do|did) no (?!longer|problem|more|worries|bother)(?=[a-z])",
@@ -128,7 +168,7 @@ _NEW_SUBJECT = re.compile(
 _NOT_A_BOUNDARY = frozenset(
     "can could would will shall should do does did thank thanks if when that as so and but or "
     "than then because while once after before unless until whether are were have has had "
-    "let want need tell see mind bet love hate like told ask asked for to with help make "
+    "let want need tell see mind bet love hate like told ask asked for to with help make all "
     "see, mean, guess, think, hope, know, suppose, wish, reckon, believe".replace(",", "").split()
 )
 
@@ -191,7 +231,10 @@ _YES_IDIOM = re.compile(
     r"not that i (?:can not|could not)|twist my arm|go on then|not unwilling|"
     r"not you,? (?:i|me)\b(?! am not| will not| can not)|"
     r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
-    r"never said i (?:would not|will not|could not|can not|was not))\b"
+    r"never said i (?:would not|will not|could not|can not|was not)|"
+    # a refusal denied: "I didn't say I don't do seats"
+    r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|"
+    r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
 _YES = re.compile(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -214,7 +257,8 @@ _YES_ANYWHERE = re.compile(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
 _FIRM_NO = re.compile(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
-    r"[.!?,;]\s*no\b[.!]*|"
+    r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
+    r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|"
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$"  # "... Pass.": no thanks
 )
 _NO = re.compile(
@@ -232,7 +276,7 @@ _NO = re.compile(
     r"some other time|i am not doing|i am not going|no chance|nope|ask me again|too much|"
     r"hassle|rather keep|prefer not|would prefer not|^pass\b|somebody else|someone else|"
     r"should not be|not steady|not strong enough|can wait|not fetching|not going to fetch|"
-    r"do i have to|not for me|neither|none of (?:them|it|those)|not me|i am not [a-z]+ing|"
+    r"not for me|neither|none of (?:them|it|those)|not me|i am not [a-z]+ing|"
     r"declined?|rejected|negative|give (?:that|it|this)(?: one)? a miss|beg off|pass$|"
     r"not my (?:concern|problem|thing|department|area)|out of (?:my )?scope|no can do|"
     r"(?:have|got|need|must) to (?:go|leave|run|dash)|gotta (?:go|run)|i am off|i am leaving|"
@@ -240,7 +284,7 @@ _NO = re.compile(
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later|about)|"
-    r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
+    r"i am afraid(?! so| of)|later maybe|i am away|i will be away|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
@@ -257,7 +301,10 @@ _SARCASM = re.compile(
     r"sure,? and (?:i will|then)|good one|get real|"
     # "sure, let me just grow a third hand": a yes to something no one can do
     r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
-    r"(?:a|my) (?:third|extra) (?:hand|arm)|the dream job|the pinnacle of)\b"
+    r"(?:a|my) (?:third|extra) (?:hand|arm)|the dream job|the pinnacle of|"
+    # a yes put off to a day that never comes
+    r"when pigs fly|pigs might fly|hell freezes over|in another life|(?:win|won) the lott(?:o|ery)|"
+    r"when the cows come home|not in this lifetime|not in a million years)\b"
 )
 _EXCUSE = re.compile(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
@@ -295,6 +342,7 @@ _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
+    r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
     r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank)|"
     # "I'll get the scissors, no, the package, I mean": a thing put right after a comma
@@ -441,6 +489,16 @@ _SHORT_WAIT = re.compile(
 )
 
 
+_PUT_OFF = re.compile(
+    r"\b(?:later|next time|not now|not right now|not yet|another time|some other time|"
+    r"tomorrow)\W*$"
+)
+_DENIED_REFUSAL = re.compile(
+    r"\b(?:it is |it was )?not (?:that|like|as if|as though) i (?:do not|can not|will not|"
+    r"could not|would not|am not)(?: want(?: to)?| like(?: it)?| mind| able(?: to)?)?\b"
+)
+
+
 def polarity(text: str) -> tuple[Polarity, float]:
     """Whether ``text`` answers a request with yes or no, and how sure the cues are.
 
@@ -448,6 +506,9 @@ def polarity(text: str) -> tuple[Polarity, float]:
     to, but ...") is a no; of a yes and a no on either side of a "but", the later wins.
     """
     text = _POLITE_TAG.sub(" ", text)  # "..., if you don't mind": manners, not consent
+    # "it's not as if I can't ...", "not that I don't want to": neither yes nor no, what
+    # follows answers ("... I'll open it", "... I simply cannot right now")
+    text = _DENIED_REFUSAL.sub(" ", text)
     if _SARCASM.search(text):
         return Polarity.NO, 0.8
     if _YES_IDIOM.search(text) and not _POLITE_REFUSAL.search(text):
@@ -467,6 +528,9 @@ def polarity(text: str) -> tuple[Polarity, float]:
                 return Polarity.YES, 0.75
         first = Polarity.YES if yes.start() < no.start() else Polarity.NO
         later = Polarity.NO if first is Polarity.YES else Polarity.YES
+        put_off = _PUT_OFF.search(text)
+        if first is Polarity.YES and put_off and put_off.start() > yes.start():
+            return Polarity.NO, 0.75  # "Sure, later.", "sure sure, next time": put off
         sentences = [p for p in _SENTENCE.split(text) if p.strip()]
         for sentence in reversed(sentences):  # "Nope. Hmm, fine, I'll go.": changed mind
             y, n = _YES.search(sentence), _NO.search(sentence) or _EXCUSE.search(sentence)

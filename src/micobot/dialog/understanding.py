@@ -219,6 +219,7 @@ _WHOLE_ASK = re.compile(
     # a verb that takes on a thing's whole business: "I'll handle the scissors"
     r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
 )
+_ANY_OF = re.compile(r"\b(?:those|these|them|both|all|either|neither|any|or|and)\b")
 _ONLY = re.compile(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
@@ -649,6 +650,21 @@ class OfflineParser:
                 return Parse(
                     HumanAct.ACCEPT,
                     human_steps=tuple(sorted(agreed)),
+                    sentiment=mood,
+                    confidence=0.75,
+                )
+            if (
+                not agreed
+                and not robot
+                and refused
+                and refused < set(pending)
+                and not _ANY_OF.search(text)
+            ):
+                # "the wheels are too heavy for me, I won't carry those": that part refused,
+                # nothing said of the rest
+                return Parse(
+                    HumanAct.REJECT,
+                    human_steps=tuple(sorted(refused)),
                     sentiment=mood,
                     confidence=0.75,
                 )
