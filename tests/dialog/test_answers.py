@@ -405,3 +405,56 @@ def test_partial_refusals_denied_refusals_put_off_yeses_and_dialects(
 ):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # a thing and whose it is
+        ("bowl me, bag you", [0, 1], "propose_split", (1,), (0,)),
+        ("The bowl I take, the bag is for you.", [0, 1], "propose_split", (1,), (0,)),
+        (
+            "I'll do the bowl; the bag and the shears are yours.",
+            [0, 1, 2],
+            "propose_split",
+            (1, 2),
+            (0,),
+        ),
+        # but "for you" beside what the speaker does is no one's part
+        ("I can bring the bowl and the bag for you.", [0, 1], "accept", (), (0, 1)),
+        # questions behind an apology, "yet?", a question left hanging on "or"
+        ("I'm sorry, which bowl do you mean?", [0], "question", (), ()),
+        ("Sorry to bother you, but could you remind me what's next?", [], "question", (), ()),
+        ("Poured yet?", [], "question", (), ()),
+        ("so should i pour all of it or", [4], "question", (), ()),
+        # how the robot's attempt went, with adverbs, and a thing not where it was said to be
+        ("You literally just dropped the bag.", [], "inform", (), ()),
+        ("Scissors aren't where you said.", [], "inform", (), ()),
+        # the subject left out
+        ("Can grab the bowl, but I'm not carrying the bag.", [0, 1], "accept", (), (0,)),
+    ],
+)
+def test_whose_it_is_apologetic_questions_reports_and_a_subject_left_out(
+    text, pending, act, robot, human
+):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+def test_the_rest_is_yours_with_no_the():
+    parse = POUR.parse("I cut. Rest's yours.", next_step=3)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        (4,),
+        (3,),
+    )
+
+
+def test_put_on_fits_a_thing_rather_than_bringing_it():
+    parse = CAR.parse("You bring the tray and the wheels, and I'll put the wheels on.")
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        (0, 1),
+        (3,),
+    )
+    assert CAR.parse("Put the wheels on the table.").robot_steps == (1,)

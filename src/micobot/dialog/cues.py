@@ -122,6 +122,12 @@ _INFORMAL = (
     (r"(?<![,.;!?] )(?<!^)\bno the\b", "not the"),  # "the wheels, but no the tray"
     (r"\bshan'?t\b", "shall not"),
     (r"^i not (?=[a-z]+ing\b)", "i am not "),  # "I not carrying the wheels"
+    # the subject left out: "can grab the shears, but ...", "will do the lid"
+    (
+        r"^(can|could|will) (?=(?:grab|get|fetch|bring|do|cut|pour|fold|wrap|put|take|open|tie|"
+        r"swap|switch|fix|carry|handle|manage) \w)",
+        r"i \1 ",
+    ),
     # Scots "I'll no touch them"
     (
         r"\b(will|can|would|could|do|did) no (?!longer|problem|more|worries|bother)(?=[a-z])",
@@ -374,7 +380,10 @@ _ABILITY_QUESTION = re.compile(
     r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
-    r"\b(?:can|could|would) you (?:explain|tell me|say) (?:why|how|what|where|which|when|if)\b"
+    r"\b(?:can|could|would) you (?:explain|tell me|say|remind me) (?:why|how|what|where|which|"
+    r"when|if)\b|"
+    # "done yet?", "so do you want me to pour all of it or": asked, whatever the words
+    r"\byet\?$|\bor\W*$"
 )
 # "Can't you put the lid on?", "would you not be able to manage it yourself?": asking if the
 # robot can, not handing the step back (which gives a reason: "..., I'm busy")
@@ -390,7 +399,8 @@ def challenges(text: str) -> bool:
 
 _ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$")
 _QUESTION_OPENER = re.compile(
-    r"^(?:(?:sorry|excuse me|pardon|um|uh|oh|so|and|wait|hey|hmm|er|may i ask|"
+    r"^(?:(?:sorry|i am sorry|sorry to (?:bother|trouble) you,? but|excuse me|pardon|um|uh|oh|"
+    r"so|and|wait|hey|hmm|er|may i ask|"
     r"just wondering|quick question)\W+)+"
 )
 _OFFER_QUESTION = re.compile(
@@ -424,7 +434,8 @@ _DONE_LINE = re.compile(
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.
 _FAILED = re.compile(
-    r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:just\s+|totally\s+|completely\s+)?"
+    r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+"
+    r"(?:(?:just|totally|completely|literally|actually|really|only)\s+){0,2}"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
     r"did not (?:work|go|make it)|not quite|nearly|almost had it|missed|failed)\b|"
@@ -433,7 +444,7 @@ _FAILED = re.compile(
     # a thing that will not do what it should: "the bit won't go in", "the ribbon's too short"
     r"\b(?:will not|would not|does not|did not|can not) (?:go|fit|stay|close|open|reach|stick|"
     r"come|turn|work|budge)\b|\b(?:is|are|was|were) (?:too|not) (?:short|long|big|small|tight|"
-    r"loose|on|in|there|here)\b"
+    r"loose|on|in|there|here|where)\b|'s not where\b"
 )
 _NOT_WHAT_I_SAID = re.compile(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"

@@ -185,7 +185,14 @@ _PART = re.compile(
     r"\b(?:but|only|just|except|not the|that is it|that is all|no|not|though|declined|rejected)\b"
 )
 _IF_YOU = re.compile(r"\b(?:only if|if|as long as|provided) you\b")
-_THE_REST = re.compile(r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b")
+# a thing and whose it is: "bowl me, bag you", "the car is yours", "the package is for you"
+_WHOSE = re.compile(
+    r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
+    r"me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
+)
+_THE_REST = re.compile(
+    r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
+)
 _YOU_DO = re.compile(r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour)\b")
 _CAN_YOU_THEM = re.compile(
     r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that)\b"
@@ -314,6 +321,10 @@ _VERBS: dict[str, tuple[str, ...]] = {
     "light": ("light", "ignite"),
 }
 
+_PUT_ON = re.compile(
+    r"\b(?:put|putting|popping|pop|stick|sticking|bolt|bolting) (?:on\b|(?:the |them |it |those |"
+    r"these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
+)
 _ALL_VERBS = frozenset(v for verbs in _VERBS.values() for v in verbs)
 
 
@@ -1053,8 +1064,11 @@ class OfflineParser:
         for part in parts:
             part = part.strip()
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
-            if _UNDER_WAY.match(part):
-                agent: _Doer | None = _Doer.HUMAN  # "car's going in": the speaker is at it
+            owner = _WHOSE.match(part)
+            if owner:  # "bowl me, bag you", "the package is for you"
+                agent: _Doer | None = _Doer.HUMAN if owner.group(1) else _Doer.ROBOT
+            elif _UNDER_WAY.match(part):
+                agent = _Doer.HUMAN  # "car's going in": the speaker is at it
             elif _FOR_ME.search(_JUDGED_FOR_ME.sub(" ", part)) or _LEAVE_TO_YOU.search(part):
                 agent = _Doer.ROBOT  # "pass me the bowl", "I'll leave that to you"
             elif (
@@ -1083,7 +1097,8 @@ class OfflineParser:
                 doer is None
                 and _BARE_MENTION.match(part)
                 and then
-                and "@" not in after
+                # "the paper and the car are yours", but not "just the bowl, the bag is yours"
+                and ("@" not in after or (_WHOSE.match(after) and not _ONLY_MENTION.match(part)))
                 and len(after.split()) <= 4
                 and not _THE_REST.search(after)
             ):
@@ -1200,6 +1215,8 @@ class OfflineParser:
                 continue
             if words & set(_VERBS.get(step.primitive.skill, ())):
                 score += 1.5
+            if step.primitive.skill == "put_on" and _PUT_ON.search(clause):
+                score += 1.0  # "I'll put the wheels on": fitting them, not bringing them
             if score >= 2.0:  # at least the thing the step handles, or two of its places
                 # Ties: a step just asked about ("I'll take care of the scissors" when asked
                 # to cut with them), then the nearest.
