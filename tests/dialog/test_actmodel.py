@@ -90,8 +90,9 @@ def test_the_model_fills_a_gap_the_rules_leave():
     """A grunt the rules cannot place, to a pending request: the model's acceptance."""
     sure = _model({"w=mmkay": {"accept": 6.0}}, {})
     line = "Mmkay."
+    # the rules alone cannot place it: to a pending request, they ask back
     assert OfflineParser(CAR, acts=False).parse(line, pending=[3], next_step=3).act is (
-        HumanAct.OTHER
+        HumanAct.UNCLEAR
     )
     got = OfflineParser(CAR, acts=sure).parse(line, pending=[3], next_step=3)
     assert got.act is HumanAct.ACCEPT
@@ -114,4 +115,4 @@ def test_a_model_that_does_not_know_the_words_stays_silent(known: float):
     """ "Mmkay" unknown to the model: its opinion does not count."""
     model = _model({"w=other": {"accept": 6.0}}, {"accept": 6.0 * (1 - known)})
     got = OfflineParser(CAR, acts=model).parse("Mmkay.", pending=[3], next_step=3)
-    assert got.act is HumanAct.OTHER
+    assert got.act is HumanAct.UNCLEAR  # the rules' own reading: they ask back

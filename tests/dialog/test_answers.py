@@ -458,3 +458,17 @@ def test_put_on_fits_a_thing_rather_than_bringing_it():
         (3,),
     )
     assert CAR.parse("Put the wheels on the table.").robot_steps == (1,)
+
+
+def test_words_that_answer_a_request_with_nothing_readable_are_asked_back():
+    """To a pending request, a line the rules cannot place is ``unclear`` with the steps
+    asked, so the robot checks instead of taking it for no answer."""
+    got = POUR.parse("Hrmph.", pending=[0], next_step=0)
+    assert (got.act, got.human_steps) == (HumanAct.UNCLEAR, (0,))
+    assert got.confidence < UNCLEAR_BELOW
+    # with nothing asked, it is just a remark
+    assert POUR.parse("Hrmph.").act is HumanAct.OTHER
+    # questions that challenge the robot stay questions
+    assert POUR.parse("Wait, you can't even cut it?", pending=[3], next_step=3).act is (
+        HumanAct.QUESTION
+    )

@@ -57,7 +57,7 @@ _INFORMAL = (
     (r"\ban'(?=\s)", "and"),
     (r"\bwi'(?=\s)", "with"),
     # Singapore's particles and Filipino "po" carry manners, not meaning
-    (r"[,]?\s*\b(?:lah|leh|lor|hor|meh|po)\b", ""),
+    (r"[,]?\s*\b(?:lah|leh|lor|hor|meh|po)\b(?:[?!,](?=\s))?", ""),
     (r"\bsige\b", "ok"),
     # "..., just that one", "dat's all": what was named and nothing else
     (r",? (?:hey,? )?(?:just|only) (?:that|this)(?: one)?(?=\s*(?:[,.!?]|$))", ", nothing else"),
@@ -175,6 +175,7 @@ _NOT_A_BOUNDARY = frozenset(
     "can could would will shall should do does did thank thanks if when that as so and but or "
     "than then because while once after before unless until whether are were have has had "
     "let want need tell see mind bet love hate like told ask asked for to with help make all "
+    "though "
     "see, mean, guess, think, hope, know, suppose, wish, reckon, believe".replace(",", "").split()
 )
 
@@ -388,7 +389,8 @@ _ABILITY_QUESTION = re.compile(
 # "Can't you put the lid on?", "would you not be able to manage it yourself?": asking if the
 # robot can, not handing the step back (which gives a reason: "..., I'm busy")
 _CHALLENGE = re.compile(
-    r"^(?:(?:can|could|would|will) not you|(?:can|could|would) you (?:not|no))\b[^,;.!]*\??$"
+    r"^(?:(?:can|could|would|will) not you|(?:can|could|would) you (?:not|no)|"
+    r"(?:wait,? |so,? |hang on,? )?you (?:can|could) not (?=.*\?$))\b[^,;.!]*\??$"
 )
 
 
@@ -505,7 +507,7 @@ _PUT_OFF = re.compile(
     r"tomorrow)\W*$"
 )
 _DENIED_REFUSAL = re.compile(
-    r"\b(?:it is |it was )?not (?:that|like|as if|as though) i (?:do not|can not|will not|"
+    r"\b(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
     r"could not|would not|am not)(?: want(?: to)?| like(?: it)?| mind| able(?: to)?)?\b"
 )
 

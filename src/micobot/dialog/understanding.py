@@ -473,6 +473,12 @@ class OfflineParser:
             heard = self._corrected(clean, meant, next_step, mood) or heard
         if self.acts is not None and not heard.retracts:
             heard = self._weighed(heard, clean, pending, next_step)
+        if pending and heard.act is HumanAct.OTHER:
+            # words that answer the robot's request with nothing the rules or the model can
+            # read ("brb", "Will I 'eck as like"): the robot asks back rather than take them
+            # for no answer (on corpora h and i as they arrived, none of ten such readings
+            # was right)
+            heard = replace(heard, human_steps=pending, confidence=0.3)
         if heard.confidence < UNCLEAR_BELOW:
             return replace(
                 heard,
