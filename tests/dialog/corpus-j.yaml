@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a tenth author who saw only the task files and the paper; standard English only.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: participant, task: pour_package, pending: [1, 2], next: 1, text: "Okay, I'll bring the bowl and the bag over.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: participant, task: assemble_car, pending: [3], next: 3, text: "No, I'd rather not get up for the drill.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: participant, task: pack_gift_box, pending: [], next: 1, text: "Can you fold the flap on the box, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: participant, task: pour_package, pending: [], next: 3, text: "I'll pour it into the bowl once it's open.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: participant, task: assemble_car, pending: [7, 8], next: 7, text: "Do the seats go on before the window or after?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: busy, task: pour_package, pending: [3], next: 3, text: "Yep, getting the scissors now, hang on.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: busy, task: pack_gift_box, pending: [2, 3], next: 2, text: "No, I'm in the middle of something, can't do those.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: busy, task: assemble_car, pending: [], next: 1, text: "Bring the tray and the wheels over, I'm working.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: busy, task: pack_gift_box, pending: [], next: 8, text: "I'll put the bow on top once I've sent this email.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: busy, task: pour_package, pending: [2], next: 2, text: "The bag's already on the table, I brought it earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: friendly, task: pack_gift_box, pending: [1], next: 1, text: "Oh, happy to! I'll fold that flap down for you.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: friendly, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the tray, and could you be a dear and bring the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: plain, speaker: friendly, task: pour_package, pending: [], next: 1, text: "This is kind of fun, honestly. I've never worked with a robot before.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: friendly, task: assemble_car, pending: [6], next: 6, text: "Sure thing, I'll pop the hex bit into the drill.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: friendly, task: pour_package, pending: [4], next: 4, text: "Is it okay if I cut the whole top off, or just a little corner?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: curt, task: pour_package, pending: [2], next: 2, text: "No.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: curt, task: assemble_car, pending: [4], next: 4, text: "Doing the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: curt, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: curt, task: assemble_car, pending: [], next: 5, text: "Bit's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: curt, task: pack_gift_box, pending: [7, 8], next: 7, text: "Where's the tape?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: careful, task: assemble_car, pending: [3], next: 3, text: "Okay, I'll bring the drill from the shelf to the coffee table.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: careful, task: pour_package, pending: [1, 2], next: 1, text: "Just to confirm, you want both the bowl and the package brought from the kitchen counter?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: careful, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and wrap the ribbon, but I'd like you to fetch the ribbons from the console table.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: plain, speaker: careful, task: pour_package, pending: [], next: 3, text: "Once the scissors are here, I'll be the one to cut the package open.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: careful, task: assemble_car, pending: [8], next: 8, text: "I'd prefer not to do the seats, thank you.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Pouring. Stand back, this is a delicate operation.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: joker, task: assemble_car, pending: [], next: 1, text: "Go on, show me what those arms can do. Bring the parts tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: joker, task: pack_gift_box, pending: [3], next: 3, text: "The car goes in the box. A car, in a box. Sure, I'll do it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: joker, task: pack_gift_box, pending: [], next: 1, text: "You'd make a terrible gift wrapper, no offense.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "I'm going to pass on the wheels, thanks.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: hesitant, task: pour_package, pending: [3], next: 3, text: "Um, I guess I can get the scissors. Yeah, okay.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: hesitant, task: assemble_car, pending: [5], next: 5, text: "Is the bit the little silver one? I'm not totally sure which one you mean.", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: hesitant, task: pack_gift_box, pending: [2], next: 2, text: "I don't think I'll do the tissue paper, sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: hesitant, task: pour_package, pending: [], next: 1, text: "Maybe I'll get the bowl? Yeah. I'll get the bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: hesitant, task: assemble_car, pending: [4], next: 4, text: "Okay... I think I can do the wheels. Let me try.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: texting, task: pour_package, pending: [1], next: 1, text: "ok getting the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: texting, task: pack_gift_box, pending: [8], next: 8, text: "no cant do the bow rn", act: reject, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: texting, task: assemble_car, pending: [], next: 3, text: "can u bring the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: texting, task: pour_package, pending: [4], next: 4, text: "where r the scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: texting, task: pack_gift_box, pending: [], next: 4, text: "lid is on already", act: inform, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: participant, task: pour_package, pending: [4], next: 4, text: "No problem, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: participant, task: assemble_car, pending: [1, 2], next: 1, text: "I don't mind getting those.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: participant, task: pack_gift_box, pending: [6], next: 6, text: "Not a chance, I'm terrible with ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: participant, task: assemble_car, pending: [7], next: 7, text: "Why not? I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: participant, task: pack_gift_box, pending: [1], next: 1, text: "No, I don't mind at all. I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: busy, task: pour_package, pending: [2], next: 2, text: "No worries, grabbing the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: busy, task: assemble_car, pending: [6], next: 6, text: "Yeah, no. Not right now.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: busy, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not a problem, I'll put them in.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: busy, task: pour_package, pending: [5], next: 5, text: "Honestly? Yes, I'd mind. I'm on a call.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: busy, task: assemble_car, pending: [3], next: 3, text: "Can't say no to that, I'm up anyway.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: friendly, task: pack_gift_box, pending: [4], next: 4, text: "Oh, no, not at all, I'd love to do the lid!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: friendly, task: pour_package, pending: [1], next: 1, text: "I'd be lying if I said no. Getting the bowl now!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: friendly, task: assemble_car, pending: [8], next: 8, text: "No trouble at all! The seats are all mine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: friendly, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I'm good, thank you! Could you get the ribbons instead?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: friendly, task: pour_package, pending: [3], next: 3, text: "You don't even have to ask twice. Scissors coming up.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: curt, task: assemble_car, pending: [4], next: 4, text: "Yeah, right. As if.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: curt, task: pour_package, pending: [1, 2], next: 1, text: "Don't see why not.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: curt, task: pack_gift_box, pending: [7], next: 7, text: "I'm good, thanks.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: curt, task: assemble_car, pending: [5], next: 5, text: "No issue. Getting the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: curt, task: pack_gift_box, pending: [3], next: 3, text: "Fat chance.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: careful, task: pour_package, pending: [4], next: 4, text: "I wouldn't object to that. I'll cut the package open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: careful, task: assemble_car, pending: [2], next: 2, text: "Certainly not. I've done enough carrying today.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: careful, task: pack_gift_box, pending: [1], next: 1, text: "No, that's no trouble. I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: careful, task: pour_package, pending: [5], next: 5, text: "I don't see why not. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: careful, task: pack_gift_box, pending: [8], next: 8, text: "I'd love to say yes, but no. Please put the bow on yourself.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: polarity, speaker: joker, task: assemble_car, pending: [3], next: 3, text: "Oh, absolutely. Right after I win the lottery.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: joker, task: pour_package, pending: [2], next: 2, text: "Would I mind? Does a robot dream of electric sheep? No, I don't mind. Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "I suppose I can't say no to a face like that. Ribbons it is.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: joker, task: assemble_car, pending: [7, 8], next: 7, text: "Tempting. No.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: joker, task: pour_package, pending: [1], next: 1, text: "Far be it from me to refuse a robot. Bowl coming up.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: hesitant, task: pack_gift_box, pending: [2], next: 2, text: "Um, no, I don't mind. I can do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: hesitant, task: assemble_car, pending: [6], next: 6, text: "I mean... yes, I could, but... no, I don't think so.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: hesitant, task: pour_package, pending: [3], next: 3, text: "I guess there's no reason not to. Okay, scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: hesitant, task: pack_gift_box, pending: [4], next: 4, text: "Sure. Well, no, actually, I'd rather not do the lid.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: hesitant, task: assemble_car, pending: [1], next: 1, text: "Not... not a problem, I think? Yeah. I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: texting, task: pour_package, pending: [4], next: 4, text: "np ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: texting, task: assemble_car, pending: [4], next: 4, text: "lol no", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: texting, task: pack_gift_box, pending: [6], next: 6, text: "dont mind, ill wrap it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: texting, task: assemble_car, pending: [8], next: 8, text: "why not lol, ill do the seats", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: texting, task: pack_gift_box, pending: [1], next: 1, text: "nah im good", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: participant, task: pour_package, pending: [4], next: 4, text: "I'd rather not handle the scissors, if that's okay.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: participant, task: assemble_car, pending: [3], next: 3, text: "Maybe later. I just sat down.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: participant, task: pack_gift_box, pending: [7], next: 7, text: "Could you take care of the tape instead? I'd rather not.", act: reject, robot: [7], human: []}
+  - {split: test, kind: refusal, speaker: participant, task: assemble_car, pending: [6], next: 6, text: "I'll pass on that one.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: participant, task: pour_package, pending: [1], next: 1, text: "You can get the bowl. I'm comfortable here.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: busy, task: assemble_car, pending: [4], next: 4, text: "After my call. Give me ten minutes.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: busy, task: pour_package, pending: [2], next: 2, text: "I'm swamped, you grab the bag.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: busy, task: pack_gift_box, pending: [1], next: 1, text: "Can't right now, I'm typing something.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: busy, task: assemble_car, pending: [7, 8], next: 7, text: "Not now, I've got a deadline.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: busy, task: pack_gift_box, pending: [5], next: 5, text: "Hold that thought, I'm on the phone.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: friendly, task: pour_package, pending: [3], next: 3, text: "Oh, I'd love to, but my knee's been acting up. Would you mind getting them?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: friendly, task: pack_gift_box, pending: [2], next: 2, text: "Aw, you're sweet to ask, but I think you'd do a lovely job with the tissue paper yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: friendly, task: assemble_car, pending: [5], next: 5, text: "I'd really rather not go hunting for that little bit, if it's all the same to you.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: friendly, task: pour_package, pending: [5], next: 5, text: "Oh gosh, I'm always the one who spills. I'd better not pour, sorry!", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: friendly, task: pack_gift_box, pending: [8], next: 8, text: "I'm going to sit this one out, if that's okay with you!", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: curt, task: assemble_car, pending: [2], next: 2, text: "Do it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: curt, task: pour_package, pending: [4], next: 4, text: "Forget it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "I refuse.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: curt, task: assemble_car, pending: [1], next: 1, text: "Pass.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: curt, task: pour_package, pending: [3], next: 3, text: "Your job.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: careful, task: pack_gift_box, pending: [4], next: 4, text: "I'd prefer to leave the lid for now; I don't want to close it before checking the paper.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: careful, task: assemble_car, pending: [6], next: 6, text: "I'm not comfortable changing drill bits; I've never done it before.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: careful, task: pour_package, pending: [2], next: 2, text: "I'd rather you brought the package, since you're already standing.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: careful, task: pack_gift_box, pending: [3], next: 3, text: "I'll have to decline the car for the moment. My hands are full.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: careful, task: assemble_car, pending: [8], next: 8, text: "Let's leave the seats aside. I won't be doing them.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: joker, task: pour_package, pending: [1], next: 1, text: "I would, but the couch has claimed me. It won't let go.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "You've got wheels, I've got a couch. You get the ribbons.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "My union says I'm on break.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Let's just say my pouring career ended in an incident.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: joker, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper and I have history. I'll leave that one to you.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: hesitant, task: assemble_car, pending: [3], next: 3, text: "Um, could we maybe wait on the drill? I'm not sure I want to get up.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: hesitant, task: pour_package, pending: [4], next: 4, text: "I'd maybe rather not, with the scissors... sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: hesitant, task: pack_gift_box, pending: [7], next: 7, text: "Hmm, I think I'll skip the tape, if that's all right?", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: hesitant, task: assemble_car, pending: [5], next: 5, text: "Would it be okay if you got the bit? I, um, I'd rather stay put.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: hesitant, task: pack_gift_box, pending: [1], next: 1, text: "Maybe in a bit? I don't really feel up to it right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: texting, task: pour_package, pending: [2], next: 2, text: "cant rn sorry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: texting, task: assemble_car, pending: [7], next: 7, text: "maybe l8r", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: texting, task: pack_gift_box, pending: [4], next: 4, text: "u do it", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: texting, task: pour_package, pending: [3], next: 3, text: "busy, ask me later", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: texting, task: assemble_car, pending: [2], next: 2, text: "ugh not today", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: participant, task: pour_package, pending: [4], next: 4, text: "Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: participant, task: assemble_car, pending: [2], next: 2, text: "I guess I have to. Okay, the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: participant, task: pack_gift_box, pending: [6], next: 6, text: "Oh sure, because wrapping ribbon is exactly how I wanted to spend my afternoon.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: participant, task: assemble_car, pending: [7], next: 7, text: "All right, all right. I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: participant, task: pour_package, pending: [5], next: 5, text: "If I must.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: busy, task: pack_gift_box, pending: [3], next: 3, text: "Fine, whatever, car in the box. Done in a sec.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: busy, task: assemble_car, pending: [3], next: 3, text: "Oh great, yes, let me just drop everything and fetch the drill.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: busy, task: pour_package, pending: [1], next: 1, text: "Ugh, okay, okay. Bowl. One second.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: busy, task: pack_gift_box, pending: [7], next: 7, text: "Fine, I'll do the tape, but then leave me alone for a bit.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: busy, task: assemble_car, pending: [6], next: 6, text: "Sure, I'll swap the bit, right after the three other things I'm doing. Not happening.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: friendly, task: pour_package, pending: [2], next: 2, text: "Oh, all right, you've twisted my arm. I'll get the bag!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: friendly, task: assemble_car, pending: [8], next: 8, text: "Well, since you asked so nicely... fine, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: friendly, task: pack_gift_box, pending: [5], next: 5, text: "Ha, okay, okay, I'll get up for the ribbons. You owe me one!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: friendly, task: pour_package, pending: [4], next: 4, text: "Oh, alright, I suppose I'll do the cutting. I was hoping to stay cozy, but fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: friendly, task: assemble_car, pending: [1], next: 1, text: "Oh, I'd just love to walk over to that shelf in my socks! Ha, not likely.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: curt, task: assemble_car, pending: [4], next: 4, text: "Whatever. Fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: curt, task: pack_gift_box, pending: [1], next: 1, text: "Ugh. Fine. Flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: curt, task: pour_package, pending: [3], next: 3, text: "Oh yeah, sure. I'll get right on that. Not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: curt, task: pack_gift_box, pending: [8], next: 8, text: "Yeah, yeah. Bow. Fine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: curt, task: pour_package, pending: [1, 2], next: 1, text: "Oh, wonderful, more fetching. Hard pass.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: careful, task: assemble_car, pending: [5], next: 5, text: "Fine. I'll get the bit, although I did think that was going to be your job.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: careful, task: pack_gift_box, pending: [2], next: 2, text: "Alright, I'll do the tissue paper, even though I'd hoped not to.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: careful, task: pour_package, pending: [5], next: 5, text: "Oh, certainly, I'll just pour it while also keeping my notes in order. That's a no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: careful, task: assemble_car, pending: [7, 8], next: 7, text: "If nobody else is going to do the window and the seats, then I suppose I will.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: careful, task: pack_gift_box, pending: [4], next: 4, text: "Very well. I'll put the lid on. Reluctantly.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: joker, task: pour_package, pending: [3], next: 3, text: "Oh joy, a scissors errand. I'll go.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "Yes, because nothing says relaxing like fetching wheels. Pass.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: joker, task: pack_gift_box, pending: [6], next: 6, text: "Living the dream. Fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "Oh, splendid, the fun part. Fine, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: joker, task: pour_package, pending: [2], next: 2, text: "Sure, and while I'm up I'll repaint the kitchen. Get the bag yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: hesitant, task: pack_gift_box, pending: [7], next: 7, text: "I... okay, fine. I'll cut the tape, I guess.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: hesitant, task: assemble_car, pending: [3], next: 3, text: "I really wasn't going to get up, but... okay. Fine. The drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: hesitant, task: pour_package, pending: [4], next: 4, text: "Hmm. I suppose I'll cut it, if there's really no other way.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: hesitant, task: pack_gift_box, pending: [3], next: 3, text: "Oh, sure, I'll just do everything, then? No... I'd rather not do the car.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: hesitant, task: assemble_car, pending: [6], next: 6, text: "Fine... I'll try to swap the bit. I don't love it, though.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: texting, task: pour_package, pending: [5], next: 5, text: "ugh fine ill pour it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: texting, task: pack_gift_box, pending: [5], next: 5, text: "oh sure let me just walk across the room for u. nope", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: texting, task: assemble_car, pending: [8], next: 8, text: "fiiine seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: texting, task: pack_gift_box, pending: [2], next: 2, text: "k whatever ill do the paper", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: texting, task: assemble_car, pending: [1], next: 1, text: "ok ok getting the tray 🙄", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: participant, task: assemble_car, pending: [], next: 3, text: "Could you hand me the drill?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: participant, task: pour_package, pending: [4], next: 4, text: "The package? Sure, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: participant, task: pack_gift_box, pending: [], next: 8, text: "Can you put the bow on for me?", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: participant, task: assemble_car, pending: [5], next: 5, text: "You get the bit, please. I'm not going over there.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: participant, task: pour_package, pending: [], next: 2, text: "Pass me the bag, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: busy, task: pour_package, pending: [], next: 3, text: "Hand me the shears when you get a sec.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: busy, task: pack_gift_box, pending: [5], next: 5, text: "You do it, I'm tied up.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: busy, task: assemble_car, pending: [6], next: 6, text: "Me? Yeah, fine, I'll switch it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: busy, task: pack_gift_box, pending: [], next: 2, text: "Just pop the tissue paper in for me.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: busy, task: assemble_car, pending: [], next: 1, text: "Pass me the parts tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: friendly, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Oh, of course, I'll fold it!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: friendly, task: pour_package, pending: [], next: 1, text: "Would you be a darling and bring me the bowl?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: friendly, task: assemble_car, pending: [2], next: 2, text: "Oh, how about you bring the wheels yourself? I'd love to see you do it!", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: friendly, task: pack_gift_box, pending: [3], next: 3, text: "Me, the car? Sure, I'd be delighted.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: friendly, task: pour_package, pending: [5], next: 5, text: "You pour it! You've earned the honor.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: curt, task: pour_package, pending: [4], next: 4, text: "You do it. I'm not touching those scissors.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: curt, task: assemble_car, pending: [], next: 5, text: "Hand me the bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "Me? Fine.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: curt, task: pour_package, pending: [], next: 2, text: "Give me the bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: curt, task: assemble_car, pending: [8], next: 8, text: "Seats are yours.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: careful, task: pack_gift_box, pending: [4], next: 4, text: "You mean me, not you? All right, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: careful, task: assemble_car, pending: [], next: 2, text: "Would you please bring the wheels over to me at the coffee table?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: careful, task: pour_package, pending: [3], next: 3, text: "The scissors from the kitchen? Yes, I can bring those.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: careful, task: pack_gift_box, pending: [8], next: 8, text: "I'd like you to place the bow yourself, please.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: careful, task: assemble_car, pending: [3], next: 3, text: "I think it makes more sense for you to bring me the drill.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "Me, with the drill? What could go wrong. Sure.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: joker, task: pack_gift_box, pending: [], next: 5, text: "Fetch me the ribbons, good robot.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: joker, task: pour_package, pending: [2], next: 2, text: "You're the one with the fancy arm. You bring the bag.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: joker, task: assemble_car, pending: [], next: 1, text: "Be a pal and pass me the tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: joker, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Me? I'm honored. Sure.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: hesitant, task: pour_package, pending: [1], next: 1, text: "Oh, me? The bowl? Um, sure, okay.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: hesitant, task: assemble_car, pending: [7], next: 7, text: "Could... could you do the window yourself? I'd really rather not.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: hesitant, task: pack_gift_box, pending: [], next: 3, text: "Maybe you could put the car in for me? If that's okay?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: hesitant, task: assemble_car, pending: [5], next: 5, text: "Wait, me? The hex bit? I guess... yeah, I can get it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: hesitant, task: pour_package, pending: [], next: 4, text: "Um, could you maybe cut it open for me?", act: request_robot, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: texting, task: pour_package, pending: [], next: 3, text: "pass me the scissors pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: texting, task: assemble_car, pending: [4], next: 4, text: "u do it im not touching the drill", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: texting, task: pack_gift_box, pending: [2], next: 2, text: "the paper? ya ill do it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: texting, task: assemble_car, pending: [], next: 2, text: "hand me the wheels thx", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: texting, task: pack_gift_box, pending: [8], next: 8, text: "nah u put the bow on", act: reject, robot: [8], human: []}
+  - {split: dev, kind: partial, speaker: participant, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: participant, task: pour_package, pending: [1, 2], next: 1, text: "I can get the bowl, but not the package.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: participant, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: participant, task: assemble_car, pending: [3, 4], next: 3, text: "The wheels I can do. The drill, not so much.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: participant, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: busy, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting, but I'm not getting up for the scissors.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: busy, task: assemble_car, pending: [1, 2], next: 1, text: "Only the wheels, I'm busy.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: busy, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car, yes. Paper, no time.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: busy, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit, but I can't go looking for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: busy, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid, sure. The ribbon stuff will have to wait.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: friendly, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd be glad to do the tissue paper! The car I'll leave to you, if that's okay.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: partial, speaker: friendly, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, I'll happily do the window. Not sure about the seats yet, though.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: friendly, task: pour_package, pending: [1, 2], next: 1, text: "The bag, absolutely! The bowl, hmm, maybe not.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: friendly, task: assemble_car, pending: [3, 4], next: 3, text: "I'd love to do the wheels, but would you mind fetching the drill first?", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: friendly, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow, it's the best part! The tape's not really my thing.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: curt, task: assemble_car, pending: [5, 6], next: 5, text: "Bit, yes. Swapping, no.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: curt, task: pour_package, pending: [3, 4], next: 3, text: "Scissors only.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: curt, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ribbons. That's it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: curt, task: assemble_car, pending: [1, 2], next: 1, text: "Tray. Not the wheels.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: curt, task: pour_package, pending: [1, 2], next: 1, text: "Bag yes. Bowl's yours.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: partial, speaker: careful, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the tissue paper in, but I'd rather not handle the toy car.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: careful, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I can do the first two, the lid and fetching the ribbons, but not the wrapping.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: partial, speaker: careful, task: pour_package, pending: [3, 4], next: 3, text: "To be precise: I'll open the package, but I won't bring the scissors.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: careful, task: assemble_car, pending: [5, 6], next: 5, text: "I'm willing to fetch the bit from the console table. Putting it in the drill is another matter.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: careful, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the package, but only the package. The bowl can wait.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: joker, task: pour_package, pending: [1, 2], next: 1, text: "Half a yes: the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: joker, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow. The tape and I are not on speaking terms.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: joker, task: assemble_car, pending: [7, 8], next: 7, text: "The seats, fine. The window can stay on the tray and think about what it's done.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: joker, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. I draw the line at tissue paper.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "I'll do the tray. The wheels can roll themselves over.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: hesitant, task: pour_package, pending: [3, 4], next: 3, text: "I could get the scissors, maybe? But cutting it, I'm not so sure.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: hesitant, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Um, the lid, and I guess I'll get the ribbons. But wrapping, no, I'd make a mess.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: hesitant, task: assemble_car, pending: [5, 6], next: 5, text: "I don't know if I can find the bit... but I could put it in, I think, once it's here.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: hesitant, task: pack_gift_box, pending: [7, 8], next: 7, text: "Maybe just the tape? The bow, I'm not sure.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: hesitant, task: assemble_car, pending: [3, 4], next: 3, text: "I'll, um, I'll get the drill. The wheels I'm less sure about.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: texting, task: pour_package, pending: [1, 2], next: 1, text: "ill get the bag not the bowl", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: texting, task: assemble_car, pending: [7, 8], next: 7, text: "just the window", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: texting, task: pack_gift_box, pending: [2, 3], next: 2, text: "only the car ok", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: texting, task: assemble_car, pending: [1, 2], next: 1, text: "wheels yes tray u", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: partial, speaker: texting, task: pour_package, pending: [3, 4], next: 3, text: "ill cut it but not gettin the scissors", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: split, speaker: participant, task: pour_package, pending: [], next: 1, text: "I'll bring the bowl if you bring the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: participant, task: assemble_car, pending: [5, 6], next: 5, text: "Bring me the bit and I'll put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: participant, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape, you do the rest.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: participant, task: assemble_car, pending: [3, 4], next: 3, text: "If you get the drill, I'll attach the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: participant, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping; the ribbons are yours to fetch.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: busy, task: pour_package, pending: [3, 4], next: 3, text: "Get me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: busy, task: assemble_car, pending: [], next: 1, text: "You do the tray, I'll grab the wheels on my way back.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: busy, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's me, car's you.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: busy, task: assemble_car, pending: [], next: 5, text: "Find me the bit and I'll finish the car from there.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: busy, task: pour_package, pending: [], next: 1, text: "You get the bowl and the bag, I'll handle the scissors and the rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: test, kind: split, speaker: friendly, task: pack_gift_box, pending: [], next: 1, text: "How about you fold the flap, and then I'll put the paper and the car in?", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: friendly, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag if you could get the bowl. Teamwork!", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: friendly, task: assemble_car, pending: [], next: 1, text: "If you bring everything over, the tray, the wheels and the drill, I'll happily put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: friendly, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll cut the tape, and you get the honor of placing the bow!", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: friendly, task: assemble_car, pending: [5, 6], next: 5, text: "You fetch the bit, and I'll do the fiddly swapping part.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: curt, task: pour_package, pending: [], next: 3, text: "Scissors, you. Cutting, me. Then you pour.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: curt, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrap, me. Ribbons, you.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: curt, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap. I'll fill the box.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: curt, task: pack_gift_box, pending: [], next: 2, text: "You do paper. I do car.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: curt, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it. Only if you get the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: careful, task: assemble_car, pending: [], next: 1, text: "Let's divide it: you bring the tray and the drill, I'll bring the wheels.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: careful, task: pack_gift_box, pending: [2, 3], next: 2, text: "Here's what I suggest: you place the tissue paper, and I'll put the toy car in afterwards.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: careful, task: pour_package, pending: [], next: 3, text: "I'll open the package and pour it, provided you bring the scissors first.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: careful, task: assemble_car, pending: [5, 6], next: 5, text: "If you fetch the hex bit from the console table, I'll switch it and do the rest of the car.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: careful, task: pack_gift_box, pending: [], next: 5, text: "You bring the ribbons over; I'll wrap them and do the tape.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: joker, task: pour_package, pending: [1, 2], next: 1, text: "I'll take the bowl, you take the bag. Fair's fair.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: joker, task: assemble_car, pending: [], next: 2, text: "You bring the wheels, I'll bring the drill. We'll call it a merger.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: joker, task: pack_gift_box, pending: [7, 8], next: 7, text: "Deal: I wrestle the tape, you do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: joker, task: pour_package, pending: [], next: 4, text: "I'll do the stabby part, you do the pouring.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "The tray's mine. The wheels can ride with you.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: hesitant, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Could you maybe get the ribbons? Then I'll do the lid and... the wrapping, I think.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: hesitant, task: pour_package, pending: [4], next: 4, text: "I'll cut it, I suppose, but could you maybe do the pouring after?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: hesitant, task: pour_package, pending: [1, 2], next: 1, text: "Um, I'll get the bag, I guess, and you get the bowl? If that's okay.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: hesitant, task: pack_gift_box, pending: [], next: 2, text: "Maybe you do the paper and I do the car? Or... yeah, let's do that.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: hesitant, task: assemble_car, pending: [5, 6], next: 5, text: "I think I could switch the bit, if you find it for me first?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: texting, task: pour_package, pending: [3, 4], next: 3, text: "u get scissors ill cut", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: texting, task: assemble_car, pending: [], next: 2, text: "wheels = u, drill = me", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: texting, task: pack_gift_box, pending: [7, 8], next: 7, text: "ill tape it, u do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: texting, task: pour_package, pending: [], next: 1, text: "bowl is urs, ill grab the bag n scissors", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: texting, task: assemble_car, pending: [3, 4], next: 3, text: "drill pls then wheels r mine", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: participant, task: pour_package, pending: [], next: 1, text: "I'll get the bowl. Sorry, the bag. I'll get the bag.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: participant, task: assemble_car, pending: [3], next: 3, text: "No... wait, yes, I'll get the drill. I misheard you.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: participant, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper. Actually, no, I meant the car. Just the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: participant, task: assemble_car, pending: [], next: 5, text: "Could you bring the drill? Sorry, not the drill, the bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: participant, task: pour_package, pending: [5], next: 5, text: "Sure, I'll pour it. Hang on, actually, no, I can't right now.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: busy, task: pack_gift_box, pending: [4], next: 4, text: "Can't. Oh wait, the lid? Yeah, I can do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: busy, task: assemble_car, pending: [], next: 2, text: "Grab the tray. No, scratch that, grab the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: busy, task: pour_package, pending: [3], next: 3, text: "Yep. Hold on, no. I'm mid-email. Can't get the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: busy, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons. Actually, forget it, I'll get them on my way.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: busy, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window. Oh, fine, and the seats too.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: friendly, task: pour_package, pending: [1], next: 1, text: "Oh, I'll bring the bag! Wait, silly me, you said the bowl. Yes, the bowl!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: friendly, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get the bit and swap it! Actually, could you fetch it? I'll still do the swap.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, speaker: friendly, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I'd rather not... no, you know what, I'll do the bow. It's cute.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: friendly, task: pour_package, pending: [], next: 4, text: "Could you cut it open? Oh, wait, you can't hold scissors, can you. Never mind, I'll do it!", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: friendly, task: assemble_car, pending: [], next: 2, text: "Would you bring me the tray? Oh, hang on, the tray's already here. The wheels, I mean!", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: curt, task: pour_package, pending: [2], next: 2, text: "I'll get... no. You get it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: curt, task: pack_gift_box, pending: [1], next: 1, text: "No. Wait. Fine, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: curt, task: assemble_car, pending: [], next: 3, text: "Wheels. No, drill. Bring the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "Yes. No. Not doing the wrapping.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: curt, task: pour_package, pending: [], next: 5, text: "You pour. Actually, I'll pour.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: careful, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray and the wheels. Correction: just the wheels. The tray I'll leave.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: careful, task: pack_gift_box, pending: [2], next: 2, text: "I'll put the lid on. Sorry, I misspoke: I'll put the tissue paper in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: careful, task: pour_package, pending: [3, 4], next: 3, text: "I'll bring the scissors and cut it. Let me revise that: you bring the scissors, I'll cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: careful, task: assemble_car, pending: [6], next: 6, text: "I'll do the window. No, I mean the bit swap. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: careful, task: pack_gift_box, pending: [], next: 7, text: "Could you do the tape? Sorry, not the tape, the bow. Could you put the bow on?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: joker, task: pour_package, pending: [1, 2], next: 1, text: "No. Wait, I was thinking of the dishes at home. Yes, I'll get the bowl and the bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: joker, task: assemble_car, pending: [8], next: 8, text: "Seats? Sure. Oh, wait, I remember this part. Nope, that's all you.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: joker, task: pack_gift_box, pending: [3], next: 3, text: "I refuse. Kidding. I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: joker, task: assemble_car, pending: [], next: 4, text: "You do the wheels. Ha, no, scratch that, you don't have the hands for it. I'll do them.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: joker, task: pour_package, pending: [4], next: 4, text: "Give me the scissors. Actually, you know what, you cut it. Live a little.", act: reject, robot: [4], human: []}
+  - {split: test, kind: correction, speaker: hesitant, task: pack_gift_box, pending: [5], next: 5, text: "No, I can't... Actually, wait, yes, I can get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: hesitant, task: assemble_car, pending: [2], next: 2, text: "Okay, I'll get the... hmm, no, sorry, I don't think I want to get the wheels after all.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: hesitant, task: pour_package, pending: [], next: 3, text: "Could you get the bowl? Oh, no, it's here already. The scissors, I meant.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: hesitant, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, I think? Or, um, actually, just the bow. Yeah, just the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: hesitant, task: assemble_car, pending: [5], next: 5, text: "I'll look for the bit. Well... no, could you look for it instead?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: texting, task: pour_package, pending: [2], next: 2, text: "no wait yes ill get the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: texting, task: assemble_car, pending: [], next: 1, text: "bring the wheels, i mean the tray", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: texting, task: pack_gift_box, pending: [2, 3], next: 2, text: "just the paper... eh nvm ill do both", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: texting, task: assemble_car, pending: [3], next: 3, text: "ok ill get it. actually nvm u get it", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: texting, task: pour_package, pending: [], next: 5, text: "ill open it. wait its open already lol. ill pour then", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: question, speaker: participant, task: pour_package, pending: [4], next: 4, text: "Can't you cut it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: participant, task: assemble_car, pending: [1, 2], next: 1, text: "Where are the wheels kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: participant, task: pack_gift_box, pending: [], next: 1, text: "What's the next step after the flap?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: participant, task: assemble_car, pending: [6], next: 6, text: "Which bit is the hex one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: participant, task: pour_package, pending: [], next: 5, text: "Should I pour all of it or just some?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: busy, task: assemble_car, pending: [4], next: 4, text: "Do I have to do that right now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: busy, task: pack_gift_box, pending: [5], next: 5, text: "How long until you need the ribbons?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: busy, task: pour_package, pending: [1], next: 1, text: "Is the bowl in the sink or on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: busy, task: pack_gift_box, pending: [7], next: 7, text: "Where'd the tape go?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: busy, task: assemble_car, pending: [], next: 5, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: friendly, task: pack_gift_box, pending: [2], next: 2, text: "Ooh, do you want the tissue paper folded or scrunched?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: friendly, task: pour_package, pending: [3], next: 3, text: "Are you able to carry scissors safely? I'm just curious!", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: friendly, task: assemble_car, pending: [8], next: 8, text: "Do the seats face forward? I want to get it right!", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: friendly, task: pack_gift_box, pending: [], next: 8, text: "Is the bow supposed to go in the middle of the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: friendly, task: pour_package, pending: [5], next: 5, text: "Oh, is this cereal? What are we making?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: curt, task: pour_package, pending: [2], next: 2, text: "Why me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: curt, task: assemble_car, pending: [3], next: 3, text: "Which drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: curt, task: pack_gift_box, pending: [4], next: 4, text: "Now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: curt, task: assemble_car, pending: [5], next: 5, text: "Where's the bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "How tight?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: careful, task: assemble_car, pending: [7], next: 7, text: "Does the window attach with screws, or does it clip in?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: careful, task: pour_package, pending: [4], next: 4, text: "Just to check, do you want me to open it fully, or only enough to pour?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: careful, task: pack_gift_box, pending: [3], next: 3, text: "Should the toy car go on top of the tissue paper or underneath it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: careful, task: assemble_car, pending: [2], next: 2, text: "Do you need all four wheels, or only the front ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: careful, task: pour_package, pending: [], next: 1, text: "Before we start, which of these steps can you actually do yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: joker, task: pack_gift_box, pending: [1], next: 1, text: "Is this a trick question, or is it really just a flap?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "Do I get paid overtime for the wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: joker, task: pour_package, pending: [3], next: 3, text: "Scissors? Running with them, or walking?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: joker, task: pack_gift_box, pending: [8], next: 8, text: "If I put the bow on crooked, will you judge me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: joker, task: assemble_car, pending: [], next: 1, text: "So what exactly do you do around here?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: hesitant, task: pour_package, pending: [2], next: 2, text: "Um, is the package the brown bag? Or the other thing?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: hesitant, task: assemble_car, pending: [6], next: 6, text: "Do I... do I have to take the old bit out first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: hesitant, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons? There are, like, a few colors, I think?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: hesitant, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged, do you know?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: hesitant, task: pour_package, pending: [1], next: 1, text: "Sorry, does it matter which bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texting, task: pack_gift_box, pending: [2], next: 2, text: "wait do i have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: texting, task: assemble_car, pending: [8], next: 8, text: "how many seats", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texting, task: pour_package, pending: [4], next: 4, text: "which scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texting, task: pack_gift_box, pending: [7], next: 7, text: "how much tape??", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: texting, task: assemble_car, pending: [], next: 5, text: "r we almost done?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: participant, task: pack_gift_box, pending: [1], next: 1, text: "I already did the flap.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: participant, task: pour_package, pending: [3], next: 3, text: "The scissors are already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: participant, task: assemble_car, pending: [], next: 5, text: "The bit's not on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: participant, task: assemble_car, pending: [], next: 2, text: "You dropped one of the wheels.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: participant, task: pour_package, pending: [], next: 4, text: "I cut it open while you were turning around.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: busy, task: pour_package, pending: [1], next: 1, text: "Bowl's already there, look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: busy, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console. Someone moved them.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: busy, task: assemble_car, pending: [4], next: 4, text: "Did the wheels already, while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: busy, task: pack_gift_box, pending: [], next: 7, text: "We're out of tape.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: busy, task: assemble_car, pending: [], next: 3, text: "Drill battery's dead.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: friendly, task: assemble_car, pending: [1], next: 1, text: "Oh, I actually brought the tray over earlier! It's right here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: friendly, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper's already in there, I did it while you were thinking!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: friendly, task: pour_package, pending: [2], next: 2, text: "Heads up, the bag's got a little tear in it already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: friendly, task: pack_gift_box, pending: [], next: 8, text: "I put the bow on already, it looks so pretty!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: friendly, task: assemble_car, pending: [7], next: 7, text: "The window's on! It clicked right in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: curt, task: pour_package, pending: [4], next: 4, text: "Already open.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: curt, task: assemble_car, pending: [6], next: 6, text: "Bit's switched.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: curt, task: pack_gift_box, pending: [3], next: 3, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: curt, task: pour_package, pending: [], next: 5, text: "You spilled it everywhere.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: curt, task: assemble_car, pending: [8], next: 8, text: "Seats are on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: careful, task: pack_gift_box, pending: [4], next: 4, text: "For the record, the lid is already on; I did it a minute ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: careful, task: assemble_car, pending: [5], next: 5, text: "The hex bit isn't on the side table; there's only a Phillips bit there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: careful, task: pour_package, pending: [], next: 4, text: "You've put the scissors right on the edge of the table; they're about to fall.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: careful, task: pack_gift_box, pending: [], next: 6, text: "The ribbon is about ten centimeters too short to go all the way round.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: careful, task: assemble_car, pending: [], next: 7, text: "I've already put the window and the seats on, so the car is finished.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Poured. The bowl is now full and I am a hero.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: joker, task: assemble_car, pending: [3], next: 3, text: "The drill is already here. It's been here the whole time, staring at us.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: joker, task: pack_gift_box, pending: [], next: 5, text: "You just dropped the ribbons on the floor. Smooth.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "Good news, the wheels are on the table. Bad news, one of them rolled under the couch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: joker, task: pack_gift_box, pending: [7], next: 7, text: "Taped. I now have tape on four fingers.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: hesitant, task: pour_package, pending: [1], next: 1, text: "Um, the bowl's got water in it? I don't know if that matters.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: hesitant, task: assemble_car, pending: [4], next: 4, text: "I, uh, I think I already put the wheels on? They look on, anyway.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: hesitant, task: pack_gift_box, pending: [], next: 1, text: "Oh, the flap's kind of torn, I think. Sorry.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: hesitant, task: pour_package, pending: [2], next: 2, text: "I think there are two bags on the counter. I'm not sure which one is the package.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: hesitant, task: assemble_car, pending: [], next: 6, text: "The bit sort of fell out of the drill. I think.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: texting, task: pack_gift_box, pending: [8], next: 8, text: "bow is on", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: texting, task: assemble_car, pending: [5], next: 5, text: "already got the bit its here", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: texting, task: pour_package, pending: [5], next: 5, text: "u knocked the bowl over", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: texting, task: pack_gift_box, pending: [], next: 2, text: "tissue paper is all crumpled", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: texting, task: pour_package, pending: [], next: 1, text: "theres no bowl in the kitchen", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: participant, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: participant, task: pour_package, pending: [3], next: 3, text: "I wouldn't say no to a little walk. I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: participant, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, I'll get them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: participant, task: assemble_car, pending: [7, 8], next: 7, text: "I never said I wouldn't. I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: participant, task: pack_gift_box, pending: [2], next: 2, text: "I don't think I'm going to do the tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: busy, task: pour_package, pending: [1], next: 1, text: "Not the bowl, not now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: busy, task: assemble_car, pending: [], next: 3, text: "Don't go for the drill, I'll grab it, I'm right next to it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: busy, task: pack_gift_box, pending: [7], next: 7, text: "It's not like I can't do the tape. Fine, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: busy, task: assemble_car, pending: [5], next: 5, text: "I'm not going over there. You get the bit.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: busy, task: pour_package, pending: [], next: 5, text: "Don't wait for me to pour it, just go ahead.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: friendly, task: pack_gift_box, pending: [3], next: 3, text: "I don't mind one bit! I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: friendly, task: assemble_car, pending: [2], next: 2, text: "I'd never say no to you! Bringing the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: friendly, task: pour_package, pending: [], next: 2, text: "Oh, don't you worry about the bag, I'll fetch it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: friendly, task: pack_gift_box, pending: [8], next: 8, text: "I don't think I'll do the bow, if you don't mind. Would you?", act: reject, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: friendly, task: assemble_car, pending: [6], next: 6, text: "There's no way I'm letting you struggle with that bit. I'll switch it!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: curt, task: pour_package, pending: [2], next: 2, text: "Not getting the bag.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: curt, task: assemble_car, pending: [1], next: 1, text: "Didn't say no. Getting it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: curt, task: pack_gift_box, pending: [4], next: 4, text: "I'm not your lid person.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: curt, task: assemble_car, pending: [], next: 8, text: "Don't touch the seats. Mine.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "Not me. You.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: negation, speaker: careful, task: pour_package, pending: [5], next: 5, text: "I'm not going to pour it; I'd spill it.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: careful, task: assemble_car, pending: [3], next: 3, text: "I won't refuse. I'll bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: careful, task: pack_gift_box, pending: [1], next: 1, text: "I don't think it should be me who folds it; you're closer to the box.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: careful, task: pour_package, pending: [], next: 3, text: "You needn't bring the scissors. I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: careful, task: assemble_car, pending: [4], next: 4, text: "Nobody else is going to do the wheels, so I will.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: joker, task: pack_gift_box, pending: [2], next: 2, text: "I'm not not doing the tissue paper. Which means yes.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: joker, task: pour_package, pending: [1], next: 1, text: "I'm not made for fetching. That's your department.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: joker, task: assemble_car, pending: [], next: 5, text: "Don't even try for the bit, you'll be at it all day. I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: joker, task: pack_gift_box, pending: [7], next: 7, text: "Tape? No way. Not in this lifetime.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: joker, task: pour_package, pending: [4], next: 4, text: "It's not like you can do it. I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: hesitant, task: assemble_car, pending: [7], next: 7, text: "I don't... I don't really want to do the window, I don't think.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: hesitant, task: pack_gift_box, pending: [], next: 4, text: "You don't have to do the lid... I mean, I can do it. I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: hesitant, task: pour_package, pending: [2], next: 2, text: "I wouldn't mind getting the bag, I think. Okay.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: hesitant, task: assemble_car, pending: [2], next: 2, text: "I'd rather not get the wheels... Maybe you could?", act: reject, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: hesitant, task: pack_gift_box, pending: [5], next: 5, text: "It's not that far, I guess. I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: texting, task: pour_package, pending: [3], next: 3, text: "im not getting the scissors u do it", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: texting, task: assemble_car, pending: [], next: 1, text: "dont go for the tray ill grab it", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: texting, task: pack_gift_box, pending: [8], next: 8, text: "never said no lol ill do the bow", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: texting, task: pour_package, pending: [], next: 4, text: "dont worry about cutting it ill do it", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: texting, task: assemble_car, pending: [6], next: 6, text: "not doing the bit thing", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: participant, task: pour_package, pending: [1], next: 1, text: "uh yeah sure, I'll grab it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: participant, task: assemble_car, pending: [], next: 2, text: "hey can you get the wheels real quick", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: participant, task: pack_gift_box, pending: [4], next: 4, text: "mm-hm, lid, got it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: participant, task: assemble_car, pending: [6], next: 6, text: "wait so the hex thing goes in the drill?? how", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: participant, task: pour_package, pending: [5], next: 5, text: "eh not rn", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: busy, task: pack_gift_box, pending: [3], next: 3, text: "yup yup car going in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: busy, task: pour_package, pending: [], next: 2, text: "gonna need the bag over here, can u grab it", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: busy, task: assemble_car, pending: [4], next: 4, text: "uhh not now, I'm in the middle of something", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: busy, task: pack_gift_box, pending: [], next: 5, text: "i'll grab the ribbons in a sec", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: busy, task: assemble_car, pending: [], next: 5, text: "ok yeah I'll call you back, bye", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: friendly, task: pour_package, pending: [3], next: 3, text: "ooh yes!! scissors coming right up 😊", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: friendly, task: pack_gift_box, pending: [2], next: 2, text: "aww sure thing, I'll do the tissue paper ♥", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: friendly, task: assemble_car, pending: [], next: 1, text: "haha you're doing great, little buddy", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: friendly, task: pack_gift_box, pending: [8], next: 8, text: "yesss the bow is the best part, I'll do it!!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: friendly, task: assemble_car, pending: [1, 2], next: 1, text: "ok so I'll get the tray n you get the wheels? 🙂", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: informal, speaker: curt, task: assemble_car, pending: [3], next: 3, text: "nah", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: curt, task: pour_package, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: curt, task: pack_gift_box, pending: [6], next: 6, text: "ur job", act: reject, robot: [6], human: []}
+  - {split: test, kind: informal, speaker: curt, task: pour_package, pending: [], next: 1, text: "bowl. go", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: curt, task: assemble_car, pending: [8], next: 8, text: "yep", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: careful, task: pack_gift_box, pending: [1], next: 1, text: "um, just to be sure, the flap on the left side or the right?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: careful, task: pour_package, pending: [2], next: 2, text: "ok, so, the bag from the counter, yes? ok I'll bring it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: careful, task: assemble_car, pending: [5, 6], next: 5, text: "alright so I'll get the hex bit and then swap it in, fine", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: informal, speaker: careful, task: pack_gift_box, pending: [7, 8], next: 7, text: "uh, I'll do the tape part, but not the bow, if that's clear", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: careful, task: pour_package, pending: [], next: 5, text: "er, could you pour it into the bowl? carefully pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "wheels? consider it done", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "lol ribbons. no.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: joker, task: pour_package, pending: [1], next: 1, text: "bowl fetching mission: accepted 🫡", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: joker, task: assemble_car, pending: [], next: 7, text: "10/10 car, would assemble again", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: joker, task: pack_gift_box, pending: [4], next: 4, text: "it's lid o'clock. on it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: hesitant, task: pour_package, pending: [3], next: 3, text: "um... ok yeah i can get the scissors i think", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: hesitant, task: assemble_car, pending: [1], next: 1, text: "uhh idk, i dont really wanna get the tray", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: hesitant, task: pack_gift_box, pending: [2, 3], next: 2, text: "hmm maybe just the car?? not the paper", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: hesitant, task: pour_package, pending: [4], next: 4, text: "wait do i cut it on the top or?? idk", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: hesitant, task: assemble_car, pending: [6], next: 6, text: "ok um i'll try the bit. if it doesnt work sorry", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: texting, task: pack_gift_box, pending: [1], next: 1, text: "ya ill fold it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: texting, task: pour_package, pending: [2], next: 2, text: "nah u get the bag", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: texting, task: assemble_car, pending: [], next: 4, text: "ill do the wheels brb", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: texting, task: pack_gift_box, pending: [], next: 8, text: "can u do the bow thx 👍", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: texting, task: assemble_car, pending: [3], next: 3, text: "omw to get the drill", act: accept, robot: [], human: [3]}
