@@ -472,3 +472,34 @@ def test_words_that_answer_a_request_with_nothing_readable_are_asked_back():
     assert POUR.parse("Wait, you can't even cut it?", pending=[3], next_step=3).act is (
         HumanAct.QUESTION
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # the step asked for instead, of the robot
+        ("I'd love to, but my back hurts. Would you mind getting it?", [0], "reject", (0,), ()),
+        ("I'd like you to fetch the shears yourself.", [2], "reject", (2,), ()),
+        ("It makes more sense for you to bring the bowl.", [0], "reject", (0,), ()),
+        ("Bowl? Sure. Wait, no, that's all you.", [0], "reject", (0,), ()),
+        ("I'll leave that one to you.", [0], "reject", (0,), ()),
+        # refusals without a "no", in standard English
+        ("I'm not comfortable handling scissors.", [2], "reject", (), (2,)),
+        ("Could we maybe wait on the bowl?", [0], "reject", (), (0,)),
+        ("I'm not your pouring person.", [4], "reject", (), (4,)),
+        ("maybe l8r", [4], "reject", (), (4,)),
+        # a claim about the robot denied, and a joke taken back
+        ("It's not like you can cut it. I'll do it.", [3], "accept", (), (3,)),
+        ("I refuse. Kidding. I'll pour it.", [4], "accept", (), (4,)),
+        # at it, as asked
+        ("Pouring. Stand back.", [4], "accept", (), (4,)),
+        # reports of how a thing is
+        ("Scissors are dead blunt, the bag's now open though.", [], "inform", (), ()),
+        ("Cut. That was harder than it looked.", [], "inform", (), ()),
+    ],
+)
+def test_hand_backs_refusals_denials_and_reports_in_standard_english(
+    text, pending, act, robot, human
+):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

@@ -99,7 +99,9 @@ _INFORMAL = (
     (r"\b2 me\b", "to me"),
     (r"\bem\b", "them"),
     (r"\bn\b", "and"),
-    (r"\b(?:r|are)\b(?= (?:the|you|u)\b)", "are"),
+    (r"\b(?:r|are)\b(?= (?:the|you|u|mine|yours|urs)\b)", "are"),
+    (r"\bl8r\b", "later"),
+    (r"\bb4\b", "before"),
     (r"\bomw\b", "on my way"),
     (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
     (r"\bye+s+\b", "yes"),
@@ -291,7 +293,10 @@ _NO = re.compile(
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later|about)|"
-    r"i am afraid(?! so| of)|later maybe|i am away|i will be away|next time(?=\W*$)|"
+    r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
+    r"(?:i am )?not (?:comfortable|confident|keen on|a fan of)|"
+    r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"
+    r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
     # "that may be a bit difficult for me": a polite no
@@ -341,15 +346,23 @@ _HAND_BACK = re.compile(
     r"\b(?:you do it|you do that|you can do it|you can do that|do it yourself|do that yourself|"
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
-    r"leave (?:that|it|this|them) (?:to|with|for) (?:you|yourself)|get (?:it|them) yourself|"
+    r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
+    r"get (?:it|them) yourself|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
-    r"why not you)\b"
+    r"why not you|that is all you|"
+    # the robot asked for the step instead: "would you mind getting them?", "I'd like you to
+    # place the bow yourself", "it makes more sense for you to bring it", "... Would you?"
+    r"would you mind (?:getting|doing|bringing|fetching|grabbing|taking|placing|putting)|"
+    r"(?:i would like|i want|i need) you to|(?:sense|better|easier) for you to|"
+    r"(?:get|do|bring|fetch|grab|place|put|take|pour|fold|cut) (?:[a-z]+ ){0,3}yourself|"
+    r"would you(?=\?$))\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
+    r"(?<=[.!] )(?:kidding|joking)|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
     r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank)|"
     # "I'll get the scissors, no, the package, I mean": a thing put right after a comma
@@ -402,7 +415,7 @@ def challenges(text: str) -> bool:
 _ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$")
 _QUESTION_OPENER = re.compile(
     r"^(?:(?:sorry|i am sorry|sorry to (?:bother|trouble) you,? but|excuse me|pardon|um|uh|oh|"
-    r"so|and|wait|hey|hmm|er|may i ask|"
+    r"so|and|wait|hey|hmm|er|ooh|ah|may i ask|just to (?:confirm|check|clarify|be sure)|"
     r"just wondering|quick question)\W+)+"
 )
 _OFFER_QUESTION = re.compile(
@@ -424,6 +437,10 @@ _REPORT = re.compile(
     r"i (?:spilled|spilt|dropped|broke|knocked|lost|tore|ripped|bent|finished|opened|poured|"
     r"folded|wrapped|brought|fetched|moved|attached|swapped|switched|cut|taped)\b|"
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
+    r"is now (?:full|empty|open|done|ready|finished|on|in)\b|"
+    r"(?:is|are|'s) (?:dead|flat|out of (?:battery|charge))\b|"
+    r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|cut|"
+    r"switched|fitted|tied)[.!]|"
     r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
     # "poured it", "wrapped!": the work named as done, with no one asked
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|"
@@ -507,9 +524,21 @@ _PUT_OFF = re.compile(
     r"tomorrow)\W*$"
 )
 _DENIED_REFUSAL = re.compile(
-    r"\b(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
-    r"could not|would not|am not)(?: want(?: to)?| like(?: it)?| mind| able(?: to)?)?\b"
+    r"\b(?:(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
+    r"could not|would not|am not)|(?:it is )?not (?:like|as if|as though) you (?:can|could))\b"
+    # the rest of that clause: "... can't do the lid yeah I'll do it" keeps "yeah I'll do it"
+    r"[^,.;:!?]*?(?=[,.;:!?]|\s(?:yes|ok|so|fine|i will|i can|i shall|i do)\b|$)"
 )
+
+
+def without_denials(text: str) -> str:
+    """``text`` without the refusals it denies ("it's not as if I can't ...", "not that I
+    don't want to", "it's not like you can do it"): they say neither yes nor no, nor who
+    does what; what follows them answers ("... I'll open it", "... I simply cannot")."""
+    if "not" not in text:
+        return text
+    out, denied = _DENIED_REFUSAL.subn("", text)
+    return re.sub(r"^[\s,.;:]+", "", out) if denied else text
 
 
 def polarity(text: str) -> tuple[Polarity, float]:
@@ -519,9 +548,6 @@ def polarity(text: str) -> tuple[Polarity, float]:
     to, but ...") is a no; of a yes and a no on either side of a "but", the later wins.
     """
     text = _POLITE_TAG.sub(" ", text)  # "..., if you don't mind": manners, not consent
-    # "it's not as if I can't ...", "not that I don't want to": neither yes nor no, what
-    # follows answers ("... I'll open it", "... I simply cannot right now")
-    text = _DENIED_REFUSAL.sub(" ", text)
     if _SARCASM.search(text):
         return Polarity.NO, 0.8
     if _YES_IDIOM.search(text) and not _POLITE_REFUSAL.search(text):

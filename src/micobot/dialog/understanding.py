@@ -124,8 +124,11 @@ _STATE = re.compile(
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
 )
 _LEAVE_TO_YOU = re.compile(
-    r"\bleave (?:that|it|this|them|the rest|@[ae]\d+|the @[ae]\d+) (?:to|with|for) "
-    r"(?:you|yourself)\b"
+    r"\bleave (?:that|it|this|them|those|that one|this one|the rest|@[ae]\d+|the @[ae]\d+) "
+    r"(?:to|with|for) (?:you|yourself)\b|"
+    # "I'd like you to place the bow", "it makes more sense for you to bring me the drill"
+    r"\bi (?:would like|want|need|would prefer|would rather|would love) (?:for )?you to\b|"
+    r"\b(?:sense|better|easier|quicker) for you to\b"
 )
 # a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
 _YOU_NOT_DOING = re.compile(
@@ -321,6 +324,9 @@ _VERBS: dict[str, tuple[str, ...]] = {
     "light": ("light", "ignite"),
 }
 
+_GERUND = re.compile(
+    r"^(?:(?:ok|okay|sure|yes|fine|right|alright|on it)\W+)*([a-z]{3,}ing)\b(?!.*\?$)"
+)
 _PUT_ON = re.compile(
     r"\b(?:put|putting|popping|pop|stick|sticking|bolt|bolting) (?:on\b|(?:the |them |it |those |"
     r"these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
@@ -491,7 +497,7 @@ class OfflineParser:
     def cleaned(self, text: str) -> str:
         """``text`` as the rules and the act model read it: informal spelling undone,
         lower case, punctuation kept, a vague or misspelt thing's name made its own."""
-        return self._respelled(_normalise(cues.informal(text[:2000])))
+        return self._respelled(cues.without_denials(_normalise(cues.informal(text[:2000]))))
 
     def _respelled(self, clean: str) -> str:
         """A line that names no thing, with a vague or misspelt name made the thing's own:
@@ -591,6 +597,18 @@ class OfflineParser:
         start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
         return f"{before[:start]}{replacement}{before[end:]}".strip()
 
+    def _started(self, text: str, pending: tuple[int, ...]) -> tuple[int, ...]:
+        """The pending steps a line opening on the "-ing" of their verb says are under way
+        ("Pouring. Stand back.", "Swapping the bit."), or none."""
+        opened = _GERUND.match(text)
+        if opened is None:
+            return ()
+        word = opened.group(1)
+        stems = {word[:-3], word[:-3] + "e", word[:-4]}  # pour-ing, tap-ing, swapp-ing
+        return tuple(
+            s for s in pending if stems & set(_VERBS.get(self.task.steps[s].primitive.skill, ()))
+        )
+
     def _referred(self, said: str, meant: str) -> str | None:
         """ "I'll bring the scissors. Actually, no, you bring them.": a correction that names
         no thing means, by "it" or "them", the last thing named before it."""
@@ -637,6 +655,10 @@ class OfflineParser:
             cues.reports_failure(text) or _FAULTY.search(self._tokenise(text))
         ):
             return base  # "the bit won't go in", "the bit's stuck": how it went, not an answer
+        if pending and base.act in (HumanAct.INFORM, HumanAct.OTHER):
+            started = self._started(text, pending)
+            if started:  # "Pouring. Stand back.", "folding it now": at it, as asked
+                return Parse(HumanAct.ACCEPT, human_steps=started, sentiment=mood, confidence=0.75)
         gives_more = bool(set(base.human_steps) - set(pending))
         only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(_ONLY.search(text))
         if len(pending) > 1 and (
