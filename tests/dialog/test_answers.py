@@ -493,6 +493,10 @@ def test_words_that_answer_a_request_with_nothing_readable_are_asked_back():
         ("I refuse. Kidding. I'll pour it.", [4], "accept", (), (4,)),
         # at it, as asked
         ("Pouring. Stand back.", [4], "accept", (), (4,)),
+        # a thing and "please" asks the robot; a hedge turns its part down
+        ("bag please, then the bowl's mine", [0, 1], "propose_split", (1,), (0,)),
+        ("I'll get the bowl. The bag is another matter.", [0, 1], "accept", (), (0,)),
+        ("I'll get the bowl. The bag I'm less sure about.", [0, 1], "accept", (), (0,)),
         # reports of how a thing is
         ("Scissors are dead blunt, the bag's now open though.", [], "inform", (), ()),
         ("Cut. That was harder than it looked.", [], "inform", (), ()),

@@ -293,6 +293,7 @@ _NO = re.compile(
     r"i am just (?:sitting|sat) down|(?:would|had) rather leave|"
     # hedges that turn a part down: "for the car, I'm not so sure", "we see after"
     r"(?:i am )?not so sure(?: about)?|i must leave|we (?:will |can )?see (?:after|later|about)|"
+    r"(?:is|that is|'s) (?:another|a different) (?:matter|story)|(?:i am )?less sure(?: about)?|"
     r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
     r"(?:i am )?not (?:comfortable|confident|keen on|a fan of)|"
     r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"

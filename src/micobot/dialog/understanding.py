@@ -193,6 +193,7 @@ _WHOSE = re.compile(
     r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
     r"me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
 )
+_THING_PLEASE = re.compile(r"^(?:the |that |those )?@e\d+,? please\W*$")
 _THE_REST = re.compile(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
@@ -1095,6 +1096,8 @@ class OfflineParser:
             owner = _WHOSE.match(part)
             if owner:  # "bowl me, bag you", "the package is for you"
                 agent: _Doer | None = _Doer.HUMAN if owner.group(1) else _Doer.ROBOT
+            elif _THING_PLEASE.match(part):
+                agent = _Doer.ROBOT  # "drill please", "scissors, please"
             elif _UNDER_WAY.match(part):
                 agent = _Doer.HUMAN  # "car's going in": the speaker is at it
             elif _FOR_ME.search(_JUDGED_FOR_ME.sub(" ", part)) or _LEAVE_TO_YOU.search(part):
