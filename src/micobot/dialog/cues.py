@@ -105,7 +105,7 @@ _INFORMAL = (
     (r"\bomw\b", "on my way"),
     (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
     (r"\bye+s+\b", "yes"),
-    (r"\bno+\b", "no"),
+    (r"\bnooo+\b", "no"),  # stretched ("noooo"); Scots "noo" is "now", below
     (r"\bneednt\b", "need not"),
     (r"\bain'?t\b", "am not"),
     (r"([a-z])\1{2,}", r"\1"),  # "fiiine", "yesss": a stretched letter
@@ -242,7 +242,7 @@ _YES_IDIOM = re.compile(
     r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
     r"never said i (?:would not|will not|could not|can not|was not)|"
     # a refusal denied: "I didn't say I don't do seats"
-    r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|"
+    r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|"
     r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
 _YES = re.compile(
@@ -268,7 +268,8 @@ _FIRM_NO = re.compile(
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
     r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|"
-    r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$"  # "... Pass.": no thanks
+    r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$|"  # "... Pass.": no thanks
+    r"(?:^|[.!?]\s*)(?:i am )?not doing(?: it| that| this)?[.!]*$"
 )
 _NO = re.compile(
     r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
@@ -522,7 +523,7 @@ _SHORT_WAIT = re.compile(
 
 _PUT_OFF = re.compile(
     r"\b(?:later|next time|not now|not right now|not yet|another time|some other time|"
-    r"tomorrow)\W*$"
+    r"tomorrow|in a while|later on)(?: maybe| perhaps| i guess)?\W*$"
 )
 _DENIED_REFUSAL = re.compile(
     r"\b(?:(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
