@@ -1,6 +1,6 @@
 """The offline parser on people's words it was not written from.
 
-Ten corpora, by ten authors, written for issue 15 from how people talk, not from the
+Twelve corpora, by twelve authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
@@ -11,7 +11,8 @@ who saw only the task files and the paper; measured whole before any rule was re
 under the same rules; measured whole likewise) and ``corpus-g.yaml`` (480 lines, likewise,
 by a seventh), ``corpus-h.yaml`` and ``corpus-i.yaml`` (480 lines each, likewise, by an
 eighth and a ninth, in eight voices each), and ``corpus-j.yaml`` (480 lines in standard
-English only, by a tenth).
+English only, by a tenth), ``corpus-k.yaml`` and ``corpus-l.yaml`` (480 lines each, standard
+English spoken aloud and typed into a chat, by an eleventh and a twelfth).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -40,6 +41,8 @@ CORPORA = (
     "corpus-h.yaml",
     "corpus-i.yaml",
     "corpus-j.yaml",
+    "corpus-k.yaml",
+    "corpus-l.yaml",
 )
 
 
@@ -102,6 +105,10 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-i.yaml", "test", 0.78, 0.21),
         ("corpus-j.yaml", "dev", 0.82, 0.17),
         ("corpus-j.yaml", "test", 0.80, 0.19),
+        ("corpus-k.yaml", "dev", 0.87, 0.12),
+        ("corpus-k.yaml", "test", 0.85, 0.15),
+        ("corpus-l.yaml", "dev", 0.81, 0.18),
+        ("corpus-l.yaml", "test", 0.81, 0.18),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

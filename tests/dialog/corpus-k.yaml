@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by an eleventh author who saw only the task files and the paper; standard English only.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "Yeah, okay. I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: nurse, task: assemble_car, pending: [], next: 1, text: "I can get the tray down from the shelf, I'm up anyway.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "Sure, I'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: nurse, task: pour_package, pending: [], next: 3, text: "Could you fetch the scissors from the kitchen for me, please? My feet are killing me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: nurse, task: assemble_car, pending: [7], next: 7, text: "No. Sorry. Not right now, I can barely keep my eyes open.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: retiree, task: assemble_car, pending: [2], next: 2, text: "Affirmative. Wheels, coming up.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: retiree, task: pour_package, pending: [], next: 4, text: "What happens if the bag tears when I cut it?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "For the record, the flap is folded and creased.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "I'll handle the pour myself. You'd spill it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "No, I'd rather you fetched the bit. That's your job.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "Yep, doing the tissue paper now. Max, put that down.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: parent, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl over? I've got the baby on my hip.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [3], next: 3, text: "Mm-hm, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "I'll go get the ribbons off the console table.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "Noah, honey, not the drill, that's Daddy's.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: student, task: pour_package, pending: [2], next: 2, text: "Yeah sure, I'll grab the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: student, task: assemble_car, pending: [1, 2], next: 1, text: "You get the tray and I'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: plain, speaker: student, task: pack_gift_box, pending: [3], next: 3, text: "Nah, not right now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: student, task: pour_package, pending: [], next: 5, text: "Honestly that was kind of fun.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: student, task: pack_gift_box, pending: [], next: 8, text: "I'll stick the bow on at the end.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: manager, task: assemble_car, pending: [], next: 1, text: "Bring the tray and the wheels to the coffee table.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: manager, task: pour_package, pending: [3], next: 3, text: "Okay, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: manager, task: pack_gift_box, pending: [5], next: 5, text: "No. You get the ribbons, that's what you're for.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: manager, task: assemble_car, pending: [], next: 6, text: "Where's the hex bit now?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: manager, task: pour_package, pending: [], next: 4, text: "Package is open. Next.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: host, task: pack_gift_box, pending: [1], next: 1, text: "Yes, yes, I'll fold the flap, quick.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: host, task: pour_package, pending: [], next: 2, text: "Get the bag from the kitchen, would you? People are coming at seven.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: host, task: assemble_car, pending: [8], next: 8, text: "I'll do the seats. Then I really need to vacuum.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: host, task: pack_gift_box, pending: [], next: 6, text: "Are we nearly done? How many steps left?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: host, task: pour_package, pending: [5], next: 5, text: "Okay, you do the pouring, I've got to set the table.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: skeptic, task: pour_package, pending: [1], next: 1, text: "Alright. I'll get the bowl myself. Let's see how this goes.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: skeptic, task: assemble_car, pending: [], next: 5, text: "You fetch the bit. I want to see if you can even find it.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: skeptic, task: pack_gift_box, pending: [], next: 3, text: "Can you actually see the toy car from there?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: skeptic, task: assemble_car, pending: [4], next: 4, text: "No, I'll pass.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: skeptic, task: pour_package, pending: [], next: 3, text: "The bowl you brought has a crack in it.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: polite, task: pack_gift_box, pending: [2], next: 2, text: "Oh, of course, I'd be happy to put the paper in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: polite, task: assemble_car, pending: [], next: 3, text: "Would you mind bringing the drill over when you have a moment?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: polite, task: pour_package, pending: [], next: 2, text: "Thank you, that's very kind of you.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: polite, task: pack_gift_box, pending: [7], next: 7, text: "I'm terribly sorry, but I'd rather not handle the tape just now.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: polite, task: assemble_car, pending: [1], next: 1, text: "Yes, I can certainly bring the tray, thank you for asking.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "No problem, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: nurse, task: assemble_car, pending: [3], next: 3, text: "I don't mind grabbing the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "Not a chance, love, I can't lift my arms anymore.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "Why not. I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: nurse, task: pack_gift_box, pending: [8], next: 8, text: "Oh, no no, that's fine, I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "I'd be lying if I said I wanted to go hunting for that bit. So, no.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Can't see why not.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: retiree, task: pack_gift_box, pending: [2], next: 2, text: "No objection. Tissue paper it is.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: retiree, task: assemble_car, pending: [7], next: 7, text: "Not a problem in the slightest.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "Never in a million years would I let you near that pour. I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [3], next: 3, text: "Sure, no worries.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: parent, task: pour_package, pending: [3], next: 3, text: "Absolutely not, I'm not carrying scissors around with her underfoot.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Yeah, no, I can't right now, he's climbing the bookshelf.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "No, yeah, totally, I'll grab the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: parent, task: pour_package, pending: [1], next: 1, text: "No reason I can't. Bowl, coming up.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: student, task: assemble_car, pending: [1], next: 1, text: "Bet.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: student, task: pack_gift_box, pending: [1], next: 1, text: "Sure, when pigs fly. It's your turn.", act: reject, robot: [1], human: []}
+  - {split: test, kind: polarity, speaker: student, task: pour_package, pending: [2], next: 2, text: "I mean, I don't hate the idea. Sure.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: student, task: assemble_car, pending: [8], next: 8, text: "Yeah, no. Not happening.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: student, task: pack_gift_box, pending: [6], next: 6, text: "No cap, I can do the ribbon thing.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: manager, task: pour_package, pending: [3], next: 3, text: "No issue. Done in a sec.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: manager, task: assemble_car, pending: [4], next: 4, text: "Not a chance. Figure out something else.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: manager, task: pack_gift_box, pending: [7], next: 7, text: "I have no problem with that. Taping now.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: manager, task: pour_package, pending: [5], next: 5, text: "Don't worry about it, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: manager, task: assemble_car, pending: [5], next: 5, text: "Sure, sure. Fetch it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: host, task: pack_gift_box, pending: [2], next: 2, text: "Not at all, I'll put the paper in right now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: host, task: pour_package, pending: [2], next: 2, text: "Nope, no trouble at all, grabbing the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: host, task: assemble_car, pending: [3], next: 3, text: "Ha, I wish. No time.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: host, task: pack_gift_box, pending: [8], next: 8, text: "Why wouldn't I? Bow's going on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: host, task: assemble_car, pending: [7, 8], next: 7, text: "Don't see why not, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: skeptic, task: pour_package, pending: [1], next: 1, text: "I suppose I can't exactly say no.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: skeptic, task: assemble_car, pending: [2], next: 2, text: "Oh, sure, right after you learn to fly.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: skeptic, task: pack_gift_box, pending: [3], next: 3, text: "Not that I trust you with it, but no, it's fine, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: skeptic, task: pour_package, pending: [4], next: 4, text: "No doubt you'd botch it, so yes, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: skeptic, task: assemble_car, pending: [1], next: 1, text: "Nice try. Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: polarity, speaker: polite, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I don't mind at all, I'll fetch the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: polite, task: pour_package, pending: [3], next: 3, text: "I'd hate to say no, but I'm afraid I must.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: polite, task: assemble_car, pending: [6], next: 6, text: "It's no trouble whatsoever, I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: polite, task: pack_gift_box, pending: [4], next: 4, text: "Oh no, please, allow me. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: polite, task: pour_package, pending: [5], next: 5, text: "I wouldn't dream of refusing. Of course I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "Give me ten minutes, I only just sat down.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: nurse, task: assemble_car, pending: [4], next: 4, text: "I'd love to, but my hands are shaking after that shift.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "Can you do it? I'm wiped.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: nurse, task: pour_package, pending: [5], next: 5, text: "Not tonight, sweetheart.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: nurse, task: assemble_car, pending: [1], next: 1, text: "Mm, I think I'm going to sit this one out.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pack_gift_box, pending: [7], next: 7, text: "I'll pass on the tape. Never could find the end of a roll.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pour_package, pending: [3], next: 3, text: "I've done my forty years of fetching things. You go.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "That bit is your department, I believe.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "After the news. Remind me then.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "My knuckles won't cooperate with a flap today, I'm afraid.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Hang on, I've got to change a diaper first.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: parent, task: pour_package, pending: [2], next: 2, text: "I can't, she's asleep on me.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: parent, task: pack_gift_box, pending: [3], next: 3, text: "Ugh, I'm holding the baby, you put the car in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [3], next: 3, text: "Not with a toddler around. I'm keeping well away from the drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "Maybe later, when she's napping.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: student, task: pour_package, pending: [1], next: 1, text: "I'm literally on a call, one sec.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: student, task: assemble_car, pending: [7], next: 7, text: "Eh, I'll skip that one.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: student, task: pack_gift_box, pending: [5], next: 5, text: "Can't be bothered, honestly.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: student, task: pour_package, pending: [4], next: 4, text: "I've got a deadline at midnight. Gonna have to pass.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: student, task: assemble_car, pending: [6], next: 6, text: "Forget it, I have zero idea how to swap bits.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: manager, task: pack_gift_box, pending: [4], next: 4, text: "I don't have time for this. Handle it.", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: manager, task: pour_package, pending: [2], next: 2, text: "Forget it. You get the package.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: manager, task: assemble_car, pending: [1], next: 1, text: "Not my job.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "I refuse. Find another way.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: manager, task: assemble_car, pending: [8], next: 8, text: "I'm in meetings all afternoon.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: host, task: pour_package, pending: [1], next: 1, text: "I'm up to my elbows in dough, can't.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: host, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I really can't right now, the doorbell's about to go.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: host, task: assemble_car, pending: [2], next: 2, text: "After I've done the dishes. Sorry!", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: host, task: pour_package, pending: [3], next: 3, text: "I'm a bit swamped, could you manage it?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: host, task: pack_gift_box, pending: [7], next: 7, text: "I've still got the appetizers to plate, sorry.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: skeptic, task: assemble_car, pending: [5], next: 5, text: "You find it. You're the one with the cameras.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: skeptic, task: pour_package, pending: [5], next: 5, text: "I'm not your servant.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: skeptic, task: pack_gift_box, pending: [1], next: 1, text: "Do it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: skeptic, task: assemble_car, pending: [4], next: 4, text: "I'd rather watch you struggle with it.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: refusal, speaker: skeptic, task: pour_package, pending: [3], next: 3, text: "Pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: polite, task: pack_gift_box, pending: [2], next: 2, text: "I'd love to help, but I'm afraid my hands are full at the moment.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: polite, task: assemble_car, pending: [3], next: 3, text: "I'm so sorry, would you be able to get it instead?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: polite, task: pour_package, pending: [4], next: 4, text: "Perhaps a little later, if that's all right?", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: polite, task: assemble_car, pending: [8], next: 8, text: "I'm afraid I'll have to decline; the seats are rather fiddly for me.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: polite, task: pack_gift_box, pending: [6], next: 6, text: "If it's all the same to you, I'd prefer not to do the ribbon.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "Fine. Fine, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: assemble_car, pending: [7], next: 7, text: "Oh, great, more work. Okay, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, because I haven't been on my feet for twelve hours. Not happening.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "If I have to. Fine, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: nurse, task: pack_gift_box, pending: [6], next: 6, text: "Ugh. Okay. Ribbons. Give me a second.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: assemble_car, pending: [2], next: 2, text: "Well, since nobody else is volunteering. Wheels it is.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "Oh, splendid, another job for the old man. Very well.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pack_gift_box, pending: [7], next: 7, text: "Yes, of course, I've nothing better to do than wrestle with sticky tape. No.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: assemble_car, pending: [6], next: 6, text: "I suppose the bit won't swap itself. All right.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "Marvelous. I pay good money for a robot and fetch the bowl myself. Fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Sure, let me just add that to my list of ten thousand things. Fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: parent, task: assemble_car, pending: [3], next: 3, text: "Oh yeah, let me just leave the toddler alone next to the outlet. No.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Whatever, yeah, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Okay okay okay, I'll get the ribbons, stop asking.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: parent, task: assemble_car, pending: [8], next: 8, text: "Great. Perfect. Love that for me. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: student, task: pour_package, pending: [3], next: 3, text: "Ugh, fine, whatever.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: student, task: assemble_car, pending: [1], next: 1, text: "Oh joy, cardio. I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: student, task: pack_gift_box, pending: [4], next: 4, text: "Wow, yeah, because I totally wanna get up right now. Hard pass.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: student, task: pour_package, pending: [5], next: 5, text: "Guess I'll pour it then, since apparently that's my job now.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: student, task: pack_gift_box, pending: [8], next: 8, text: "Yeah, yeah, I'll do the stupid bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: manager, task: assemble_car, pending: [4], next: 4, text: "Clearly I'm doing everything today. Fine, the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: manager, task: pour_package, pending: [1], next: 1, text: "Oh sure, let me drop everything for a bowl. Not a chance.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: manager, task: pack_gift_box, pending: [2], next: 2, text: "I didn't buy you so I could— forget it. I'll do the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: manager, task: assemble_car, pending: [5], next: 5, text: "Right, because my time is worth nothing. Get it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: manager, task: pack_gift_box, pending: [3], next: 3, text: "If that's what it takes to finish this. Car's going in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: host, task: pour_package, pending: [3], next: 3, text: "Perfect timing, as always. Yes, fine, scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: host, task: assemble_car, pending: [2], next: 2, text: "Oh wonderful, exactly what I needed, a trip to the shelf. I'm not going.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: host, task: pack_gift_box, pending: [6], next: 6, text: "Fine! Fine. I'll wrap it. But quickly.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: host, task: pour_package, pending: [4], next: 4, text: "Oh, of course, let me just cut it open while the oven's beeping at me. Sure. Not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: host, task: assemble_car, pending: [7], next: 7, text: "All right, all right, the window. Then I'm done.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: skeptic, task: pack_gift_box, pending: [4], next: 4, text: "Can't even put a lid on. Shocking. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: skeptic, task: pour_package, pending: [2], next: 2, text: "Oh, I see, the smart robot needs me to fetch things. Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: skeptic, task: assemble_car, pending: [6], next: 6, text: "Yes, and I'll design your next model while I'm at it. No.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: skeptic, task: pour_package, pending: [5], next: 5, text: "Sure, why not, let's add pouring to the list of things you can't do. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: skeptic, task: pack_gift_box, pending: [7], next: 7, text: "Let me guess, tape's too hard for you too. Fine, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: polite, task: assemble_car, pending: [1], next: 1, text: "Oh. Well. I suppose I could, if there's really no one else.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: polite, task: pour_package, pending: [3], next: 3, text: "I'd really rather not, but all right, just this once.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: polite, task: pack_gift_box, pending: [5], next: 5, text: "Yes, well, I suppose somebody has to. I'll fetch them.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: polite, task: assemble_car, pending: [8], next: 8, text: "Oh, how lovely, more fiddly little pieces. Alright then, the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: polite, task: pour_package, pending: [1], next: 1, text: "Oh, certainly, I'll just abandon my tea, shall I? I'd rather not, actually.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: nurse, task: pour_package, pending: [], next: 3, text: "Pass me the scissors, love.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: nurse, task: assemble_car, pending: [4], next: 4, text: "You do it, I'm not touching that drill tonight.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yeah, sure.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "Could you get it for me? My back's gone.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "Bring me the wheels, would you.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "Hand me the ribbons when you've a moment.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "The package? Certainly, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "I'll get the bit myself. You'd take all afternoon.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: retiree, task: pack_gift_box, pending: [3], next: 3, text: "Do it yourself, there's a good machine.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "I'd like the drill over here by the car, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Me? Oh. Yeah, okay, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [], next: 1, text: "Grab me the tray, I can't get up.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "You put the paper in, I've got sticky hands.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [], next: 2, text: "Can I have the bag over here?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Yep, she can help me with that one.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: student, task: assemble_car, pending: [2], next: 2, text: "Wheels? Yeah, I got 'em.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: student, task: pour_package, pending: [], next: 1, text: "Yo, toss me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: student, task: pack_gift_box, pending: [1], next: 1, text: "You fold it, you've got the little claw hands.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: student, task: assemble_car, pending: [8], next: 8, text: "Wait, me? The seats? ...Okay, sure.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: student, task: pour_package, pending: [3], next: 3, text: "Nah, you get the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: manager, task: pack_gift_box, pending: [], next: 5, text: "Get me the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: manager, task: assemble_car, pending: [3], next: 3, text: "You bring it. I'll wait.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: manager, task: pour_package, pending: [4], next: 4, text: "Me? Fine. Opening it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: manager, task: pack_gift_box, pending: [3], next: 3, text: "That's on you. Put the car in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: manager, task: assemble_car, pending: [], next: 5, text: "I need the hex bit on this table. Now.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: host, task: pour_package, pending: [2], next: 2, text: "Bring it to me, I'm already at the table.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: host, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon? Oh, sure, I can wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: host, task: assemble_car, pending: [1], next: 1, text: "You go, I'm setting out glasses.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: host, task: pour_package, pending: [], next: 3, text: "Shears, please! Over here!", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: host, task: pack_gift_box, pending: [], next: 8, text: "Can you stick the bow on for me? I have to get the door.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: skeptic, task: assemble_car, pending: [2], next: 2, text: "Why me? You've got wheels yourself. Go get them.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: skeptic, task: pour_package, pending: [], next: 1, text: "Show me you can bring the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: skeptic, task: pack_gift_box, pending: [4], next: 4, text: "Cover it? Me? ...Yeah, all right.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: skeptic, task: assemble_car, pending: [5], next: 5, text: "I'll fetch the bit myself, thanks. I've seen you try.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: skeptic, task: pour_package, pending: [5], next: 5, text: "You pour it. I'll watch.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: polite, task: pack_gift_box, pending: [], next: 5, text: "Might you pass me the ribbons, please?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: polite, task: pour_package, pending: [3], next: 3, text: "The scissors? Oh yes, of course, I'll fetch them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: polite, task: assemble_car, pending: [7], next: 7, text: "Would it be terribly rude to ask you to do that one yourself?", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: polite, task: pack_gift_box, pending: [], next: 3, text: "If it's not too much trouble, could you place the toy car in the box for me?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: polite, task: assemble_car, pending: [], next: 1, text: "Would you mind handing me the parts tray?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: partial, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. The bag's too heavy for me right now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window, the seats can wait.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: nurse, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper, yes. The car, not yet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: nurse, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it open, but I'm not walking all the way to the kitchen for the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: nurse, task: assemble_car, pending: [1, 2], next: 1, text: "Not the tray. I can't lift the tray.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: retiree, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap the ribbon. The tape defeats me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: retiree, task: assemble_car, pending: [2, 3], next: 2, text: "The drill, yes. The wheels I'll leave.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: retiree, task: pour_package, pending: [4, 5], next: 4, text: "Cutting is fine. Pouring I won't.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: retiree, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap and put the paper in. Not the car.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: retiree, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit over, but I'm not hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl, I've got one free hand.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid, but I can't go over to the console, he'll follow me.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "Seats yes, window no, he's already chewed on it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: parent, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pour but not the cutting.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car. The paper's all crumpled from her playing with it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: student, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the wheels, not the tray though.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: student, task: pack_gift_box, pending: [6, 7], next: 6, text: "Ribbon yeah, tape nah.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: student, task: pour_package, pending: [2, 3], next: 2, text: "I'll get the bag but I have no clue where the scissors are.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: student, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. Seats I can do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: student, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap's fine, but the tissue paper? I'm not touching that.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: manager, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and bag, yes. Scissors, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: manager, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit. Switching it is more than I'm doing today.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: manager, task: pack_gift_box, pending: [4, 5], next: 4, text: "The lid. That's all.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: manager, task: assemble_car, pending: [2, 3], next: 2, text: "Only the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: manager, task: pour_package, pending: [4, 5], next: 4, text: "I'm not cutting that bag.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: host, task: pack_gift_box, pending: [2, 3], next: 2, text: "Quickly, the paper I can do, the car later.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: host, task: pour_package, pending: [2, 3], next: 2, text: "Scissors fine, I'm in the kitchen anyway. The bag, not right now.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: host, task: assemble_car, pending: [7, 8], next: 7, text: "Window only, I've got to get changed.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: host, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape, yes. The bow, no time, sorry.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: host, task: assemble_car, pending: [3, 4], next: 3, text: "I'll bring the drill, but the wheels are going to take too long.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: skeptic, task: pour_package, pending: [1, 2], next: 1, text: "I'll take the bag. Not the bowl.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: skeptic, task: assemble_car, pending: [5, 6], next: 5, text: "Switching the bit, fine. Finding it, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: skeptic, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "The car, and that's it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: skeptic, task: assemble_car, pending: [1, 2], next: 1, text: "Not the wheels.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: skeptic, task: pour_package, pending: [3, 4], next: 3, text: "I'm doing the cutting. Only the cutting.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polite, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'd be glad to do the lid, though I'd rather not go over to the console table.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polite, task: assemble_car, pending: [7, 8], next: 7, text: "I could manage the seats, perhaps, but I'm not confident with the window.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: polite, task: pour_package, pending: [4, 5], next: 4, text: "I'll happily open it, if you don't mind me leaving the pouring for now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: polite, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm afraid I can only manage the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: polite, task: assemble_car, pending: [2, 3], next: 2, text: "I'm sorry, I can't do the drill, but the wheels are fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: split, speaker: nurse, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, you get the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: nurse, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: nurse, task: pack_gift_box, pending: [4, 5], next: 4, text: "You fetch the ribbons, I'll put the lid on.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: nurse, task: pour_package, pending: [], next: 3, text: "If you bring the scissors I'll open the bag.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "You get the bit and I'll switch it over, okay?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap. The paper and the car are yours.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: retiree, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cutting, and you can do the pouring, provided you don't make a mess of it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Tray's yours, wheels are mine.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "Only if you get the ribbons will I wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "You do the rest; I'll put the lid on, wrap the ribbon round and do the tape.", act: propose_split, robot: [1, 2, 3, 5, 8], human: [4, 6, 7]}
+  - {split: dev, kind: split, speaker: parent, task: pour_package, pending: [2, 3], next: 2, text: "You grab the bag, I'll get the scissors, I'm going that way anyway.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper if you do the car.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: parent, task: assemble_car, pending: [], next: 2, text: "Can you bring the wheels? Then I'll put them on.", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: split, speaker: parent, task: pour_package, pending: [], next: 4, text: "I'll open it, you pour it. Don't let him grab it.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: parent, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ribbons you, wrapping me.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: student, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit, I'll pop it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: student, task: pour_package, pending: [1, 2, 3], next: 1, text: "I got the bowl and the bag, you do scissors.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: student, task: pack_gift_box, pending: [], next: 7, text: "I'll tape it up if you do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: student, task: assemble_car, pending: [2, 3], next: 2, text: "You do the wheels, I'll do the drill.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: student, task: pour_package, pending: [], next: 2, text: "grab the package and I'll cut it", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: split, speaker: manager, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold. You do the paper and the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: manager, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring the tray and the wheels. I'll get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: manager, task: pour_package, pending: [3, 4], next: 3, text: "Scissors are your job. I'll cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: manager, task: pack_gift_box, pending: [], next: 4, text: "I do the lid, you do the ribbons, I wrap.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: manager, task: assemble_car, pending: [], next: 5, text: "Bit's on you. I'll do the swap and the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: host, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl, I'll grab the bag on my way back.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: host, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll cover it if you run and get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: host, task: assemble_car, pending: [5, 6], next: 5, text: "Bring the bit over and I'll switch it in between trays of canapés.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: host, task: pack_gift_box, pending: [], next: 2, text: "You do the paper, I'll pop the car in after.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: host, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, you pour, deal?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: skeptic, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the wheels. Let's see you fetch the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: skeptic, task: pour_package, pending: [], next: 1, text: "Bowl's yours. Package is mine. Don't drop it.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: skeptic, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, but the bow's yours, and don't crush it.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: skeptic, task: assemble_car, pending: [], next: 1, text: "Only if you get the tray first will I go for the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: skeptic, task: pour_package, pending: [2, 3], next: 2, text: "You get the parcel. The scissors I'll get, I'm not letting you carry those.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: polite, task: pack_gift_box, pending: [2, 3], next: 2, text: "Perhaps I could do the tissue paper, and you might put the car in?", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: polite, task: assemble_car, pending: [3, 4], next: 3, text: "Would you be so kind as to bring the drill? Then I'll attach the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: polite, task: pour_package, pending: [1, 2], next: 1, text: "Would you fetch the bowl, and I'll see to the package?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: polite, task: pack_gift_box, pending: [5, 6], next: 5, text: "I wonder if you'd fetch the ribbons, and I'll do the wrapping.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: polite, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I could bring the drill, if you'd be so good as to see to the tray and the wheels.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: correction, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "I'll get the bowl— no, wait, you get it, I'm done in.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "Bring me the drill— sorry, the wheels. Wheels first.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: nurse, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll get the ribbons, no, scratch that, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: nurse, task: pour_package, pending: [], next: 3, text: "Can you grab the bag— the scissors, I mean, the bag's already here.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: nurse, task: assemble_car, pending: [7, 8], next: 7, text: "Both— actually, just the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: retiree, task: pack_gift_box, pending: [], next: 2, text: "I'll put the car in. Correction: the tissue paper first, then the car.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "No. Hm, on reflection, yes, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "You fetch the bit. No, belay that, I know exactly where it is. I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "The lid— I mean the flap. Yes, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: retiree, task: pour_package, pending: [2, 3], next: 2, text: "I'll take the scissors and— no, let me rephrase. I'll take the package; you take the scissors.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: correction, speaker: parent, task: assemble_car, pending: [1], next: 1, text: "Yeah, I'll— oh, no, wait, she's got the remote. Can you get the tray?", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: parent, task: pour_package, pending: [], next: 1, text: "Could you get the bag? Sorry, the bowl, the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: parent, task: pack_gift_box, pending: [3], next: 3, text: "Nope— oh, the car? Yeah, fine, I'll do the car.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: parent, task: assemble_car, pending: [], next: 3, text: "I'll get the drill, actually no, can you get it, I've got him on my lap.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do both. Wait, no, just the tape, she's run off with the bow.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: student, task: pour_package, pending: [4], next: 4, text: "nah— wait, actually yeah, I can cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: student, task: assemble_car, pending: [2, 3], next: 2, text: "I'll grab the drill, you get the— no wait, I'll just do both.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: student, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons. Or, um, no, I'll get them, you're slow.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: student, task: pour_package, pending: [], next: 5, text: "You can pour— actually, I'll pour, I wanna do it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: student, task: assemble_car, pending: [6], next: 6, text: "Sure, I'll swap— hold on, which one— ugh, no, I don't know how, sorry.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: manager, task: pack_gift_box, pending: [2], next: 2, text: "Not now. Actually, fine, I'll do the paper now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: manager, task: pour_package, pending: [1, 2], next: 1, text: "You get both. No, change of plan: I take the bowl, you take the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: correction, speaker: manager, task: assemble_car, pending: [], next: 5, text: "Bring the drill— the bit. The hex bit. The drill's already here.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: manager, task: pack_gift_box, pending: [], next: 8, text: "I'll do the bow. Scratch that, you do it.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: manager, task: assemble_car, pending: [4], next: 4, text: "I'll do the window. I mean the wheels, the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: host, task: pour_package, pending: [], next: 2, text: "Bring me the bowl— no, it's here already, the bag, I mean.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: host, task: pack_gift_box, pending: [5, 6], next: 5, text: "You get the ribbons and I'll— no, forget that, I'll do both, it's faster.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: correction, speaker: host, task: assemble_car, pending: [8], next: 8, text: "Can't, sorry. Oh wait, seats? I thought you said sheets. Yes, fine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: host, task: pour_package, pending: [3], next: 3, text: "Yes! Hang on, no, I'm in the middle of the salad, you get them.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: host, task: pack_gift_box, pending: [], next: 1, text: "Could you do the flap— wait, you can't fold, can you? Never mind, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: skeptic, task: assemble_car, pending: [3], next: 3, text: "No. Wait. Fine, I'll get the drill, but only because you'd drop it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: skeptic, task: pour_package, pending: [], next: 2, text: "You get the package. Hmm, no, I'll get it, I don't want it squashed.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: skeptic, task: pack_gift_box, pending: [3, 4], next: 3, text: "I'll put the lid on and— no, sorry, the car goes in first. Only the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: skeptic, task: assemble_car, pending: [], next: 1, text: "Fetch the wheels. Hold on. The tray comes first, doesn't it? Fetch the tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: skeptic, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it and you pour it. Actually, no, I'll do both, I don't trust you with the pour.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: correction, speaker: polite, task: pack_gift_box, pending: [], next: 2, text: "Could you pop the car in, please? Oh, forgive me, I meant the tissue paper.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: polite, task: assemble_car, pending: [1], next: 1, text: "I'm afraid I can't— oh, the tray? Sorry, I misheard. Yes, of course.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: polite, task: pour_package, pending: [3], next: 3, text: "Would you mind bringing— oh, sorry, you asked me. Yes, I'll bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: polite, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I'd rather you did the bow... no, actually, I'd like to do it myself, if that's all right.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: polite, task: assemble_car, pending: [2], next: 2, text: "Sorry, could you— no, I'll manage the wheels myself, don't trouble yourself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "Where are the wheels, on the top shelf?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: nurse, task: pack_gift_box, pending: [2], next: 2, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pour_package, pending: [], next: 5, text: "How much do I pour, all of it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "Which lid, the white one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "Why can't you fetch it? Is it too small for your grip?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: pour_package, pending: [], next: 3, text: "Which scissors? There are two pairs in the drawer.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: pack_gift_box, pending: [], next: 6, text: "How many times should the ribbon go round?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: assemble_car, pending: [6], next: 6, text: "Is it the hex bit you want in, or the Phillips?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: pour_package, pending: [], next: 1, text: "Does it matter which bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pack_gift_box, pending: [3], next: 3, text: "Wait, now? Right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 4, text: "Is the drill safe to leave out on the table with a toddler around?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Which bag, the one on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: assemble_car, pending: [], next: 8, text: "What's left after the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "Sorry, what did you say? I missed that.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: student, task: pour_package, pending: [], next: 1, text: "wait what are we doing again", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: student, task: assemble_car, pending: [4], next: 4, text: "Can you even use a drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: student, task: pack_gift_box, pending: [], next: 5, text: "Why are the ribbons on the other table anyway?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: student, task: pour_package, pending: [5], next: 5, text: "Do I pour it straight into the bowl or what?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: student, task: assemble_car, pending: [], next: 1, text: "How long is this gonna take?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: manager, task: pack_gift_box, pending: [7], next: 7, text: "Why can't you handle tape?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: manager, task: pour_package, pending: [], next: 2, text: "What's the holdup?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: manager, task: assemble_car, pending: [1, 2], next: 1, text: "Do you need both right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: manager, task: pack_gift_box, pending: [], next: 8, text: "Is that the last step?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: manager, task: assemble_car, pending: [], next: 6, text: "Who's swapping the bit, you or me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: host, task: pour_package, pending: [1], next: 1, text: "Is the big bowl okay or do you need the small one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: host, task: assemble_car, pending: [], next: 7, text: "Do the window and seats need the drill too?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: host, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are where, the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: host, task: pour_package, pending: [], next: 4, text: "Is the bag open yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: host, task: pack_gift_box, pending: [], next: 3, text: "Does the car go in before the paper or after?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: skeptic, task: assemble_car, pending: [5], next: 5, text: "Why should I?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: skeptic, task: pour_package, pending: [], next: 3, text: "Do you even know what scissors are?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: skeptic, task: pack_gift_box, pending: [1], next: 1, text: "What happens if I say no?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: skeptic, task: assemble_car, pending: [], next: 2, text: "How do I know you won't drop the wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: skeptic, task: pour_package, pending: [5], next: 5, text: "Are you going to ask me to do everything?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: polite, task: pack_gift_box, pending: [], next: 2, text: "Would it be all right if I asked what comes next?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: polite, task: assemble_car, pending: [3], next: 3, text: "Sorry, did you want the cordless drill or the other one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: polite, task: pour_package, pending: [], next: 5, text: "Might I ask how you decide who does what?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: polite, task: pack_gift_box, pending: [8], next: 8, text: "Should the bow go in the middle of the lid, do you think?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: polite, task: assemble_car, pending: [], next: 7, text: "Is there a particular order for the window and the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: pour_package, pending: [], next: 1, text: "The bowl's already on the table, I put it there earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: assemble_car, pending: [3], next: 3, text: "The drill's dead. Battery's flat.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: pack_gift_box, pending: [], next: 4, text: "I've already done the lid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: nurse, task: pour_package, pending: [], next: 4, text: "Opened it. Bit of a mess, but it's open.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: nurse, task: assemble_car, pending: [], next: 5, text: "You dropped one of the wheels, it rolled under the couch.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "The flap's been folded for five minutes, actually.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: pour_package, pending: [3], next: 3, text: "Those scissors are as blunt as a spoon.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: assemble_car, pending: [], next: 5, text: "The bit isn't on the console table. Someone's moved it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: pack_gift_box, pending: [], next: 6, text: "I've wrapped the ribbon round twice and tied it off.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: assemble_car, pending: [], next: 6, text: "For your records, the bit's switched and the drill's ready.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [2], next: 2, text: "The bag's already here, she carried it over.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 3, text: "She's put the car in the box herself. So that's done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: assemble_car, pending: [], next: 2, text: "The tray's on the table, I moved it when I was tidying up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 5, text: "Oops, I spilled some of it on the rug.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "The ribbons are all tangled, he's been playing with them.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: assemble_car, pending: [], next: 2, text: "wheels are on the table btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: pour_package, pending: [4], next: 4, text: "Already cut it lol.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: student, task: pack_gift_box, pending: [], next: 5, text: "Ribbons are here now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: assemble_car, pending: [7], next: 7, text: "The window's cracked.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: student, task: pour_package, pending: [], next: 2, text: "You put the bowl right on the edge, it's kinda about to fall.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: manager, task: pack_gift_box, pending: [], next: 1, text: "Flap's done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: manager, task: assemble_car, pending: [5], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: manager, task: pour_package, pending: [], next: 2, text: "The package is on the table. I brought it in myself.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: manager, task: pack_gift_box, pending: [], next: 7, text: "Tape's on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: manager, task: assemble_car, pending: [], next: 7, text: "Window's attached.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: host, task: pour_package, pending: [], next: 3, text: "The scissors are already on the table, I used them for the flowers.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: host, task: pack_gift_box, pending: [4], next: 4, text: "The lid's on, I did it while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: host, task: assemble_car, pending: [], next: 1, text: "The parts tray isn't on the shelf, it's out in the hallway.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: host, task: pack_gift_box, pending: [], next: 5, text: "There's only one ribbon left, the red one.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: host, task: pour_package, pending: [], next: 5, text: "You knocked the bowl over when you turned.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: skeptic, task: assemble_car, pending: [], next: 3, text: "You put the wheels on the floor, not the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: skeptic, task: pour_package, pending: [1], next: 1, text: "You already brought the bowl. Five minutes ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: skeptic, task: pack_gift_box, pending: [2], next: 2, text: "The paper's in. I did it before you asked.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: skeptic, task: assemble_car, pending: [], next: 6, text: "The bit you brought is the wrong one. It's a Phillips.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: skeptic, task: pack_gift_box, pending: [], next: 8, text: "The bow's squashed. Nice work.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: polite, task: pour_package, pending: [], next: 2, text: "Just so you know, I've already brought the bag over.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polite, task: assemble_car, pending: [2], next: 2, text: "I think the wheels may already be on the table, actually.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: polite, task: pack_gift_box, pending: [], next: 3, text: "I've taken the liberty of putting the car in already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polite, task: pour_package, pending: [], next: 4, text: "I'm afraid the scissors seem to have gone missing.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: polite, task: assemble_car, pending: [], next: 7, text: "I've finished the window, for what it's worth.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: nurse, task: pour_package, pending: [2], next: 2, text: "I'm not getting the bag, sorry, I just can't.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: nurse, task: assemble_car, pending: [7], next: 7, text: "I wouldn't say no to doing the window, it's easy enough.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: nurse, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, I'll get them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: nurse, task: pour_package, pending: [4], next: 4, text: "I never said I wouldn't cut it. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: nurse, task: assemble_car, pending: [], next: 2, text: "No need for you to go, I'll get the wheels.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: retiree, task: pack_gift_box, pending: [3], next: 3, text: "It isn't that I won't put the car in. It's that I'd rather you did.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "I'm not unwilling. I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "Don't you dare touch the drill, I'll bring it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: retiree, task: pack_gift_box, pending: [7], next: 7, text: "I can't claim I'm not capable of taping a box. Fine, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: retiree, task: assemble_car, pending: [4], next: 4, text: "Not the wheels. Not today.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: parent, task: pour_package, pending: [], next: 1, text: "Don't worry about the bowl, I've got it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "I'm not doing the lid, she'll just pull it off again.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "It's not like I can't get the wheels. Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: parent, task: pour_package, pending: [], next: 3, text: "Don't bring the scissors over, I'll get them myself and keep them up high.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: parent, task: pack_gift_box, pending: [8], next: 8, text: "Didn't I say I'd do the bow? I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: student, task: assemble_car, pending: [6], next: 6, text: "I'm not not gonna do it, y'know? Yeah, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: student, task: pour_package, pending: [1], next: 1, text: "I don't wanna get the bowl.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: student, task: pack_gift_box, pending: [], next: 2, text: "don't put the paper in, I'll do it, you'll crumple it", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: student, task: assemble_car, pending: [8], next: 8, text: "Not gonna lie, the seats look fun. I'll do 'em.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: student, task: pour_package, pending: [5], next: 5, text: "I'm not pouring that, no way.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: manager, task: pack_gift_box, pending: [1], next: 1, text: "I'm not folding anything.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: manager, task: assemble_car, pending: [3], next: 3, text: "I won't say no. Drill, coming.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: manager, task: pour_package, pending: [], next: 2, text: "Don't wait for me. Get the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: manager, task: pack_gift_box, pending: [6], next: 6, text: "I don't want to do the ribbons, you do it.", act: reject, robot: [6], human: []}
+  - {split: test, kind: negation, speaker: manager, task: assemble_car, pending: [5], next: 5, text: "Don't bother asking, I'm not fetching the bit.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: host, task: pour_package, pending: [3], next: 3, text: "I'm not saying no, just let me... okay, yes, scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: host, task: pack_gift_box, pending: [], next: 8, text: "Don't touch the bow, I'll put it on myself, it has to look perfect.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: host, task: assemble_car, pending: [1], next: 1, text: "Not now, and not the tray.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: host, task: pour_package, pending: [], next: 5, text: "Don't pour it yet, I'll do it when they get here.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: host, task: pack_gift_box, pending: [2], next: 2, text: "I can't not do it, can I? Fine, tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: skeptic, task: assemble_car, pending: [], next: 5, text: "Don't even try for the bit, I'll get it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: skeptic, task: pour_package, pending: [4], next: 4, text: "I never said I'd cut it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: skeptic, task: pack_gift_box, pending: [3], next: 3, text: "You won't see me putting that car in.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: skeptic, task: assemble_car, pending: [7], next: 7, text: "I wouldn't trust you with the window, so I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: skeptic, task: pour_package, pending: [1], next: 1, text: "Nobody said you couldn't get the bowl yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: polite, task: pack_gift_box, pending: [5], next: 5, text: "I don't suppose you could fetch the ribbons instead?", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: polite, task: assemble_car, pending: [2], next: 2, text: "I wouldn't mind getting the wheels at all.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: polite, task: pour_package, pending: [], next: 2, text: "Please don't trouble yourself with the package, I'll bring it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: polite, task: pack_gift_box, pending: [4], next: 4, text: "I'd never refuse you, of course I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: polite, task: assemble_car, pending: [8], next: 8, text: "I'm not terribly keen on the seats, if I'm honest. I'd rather not.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: nurse, task: pour_package, pending: [1], next: 1, text: "yeh ok gettin the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: nurse, task: assemble_car, pending: [], next: 3, text: "cn u bring the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: nurse, task: pack_gift_box, pending: [4], next: 4, text: "mm ok, lid. gimme a sec", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: nurse, task: pour_package, pending: [], next: 5, text: "uhh im so tired... can u pour it pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: nurse, task: assemble_car, pending: [8], next: 8, text: "nah cant do seats rn sorry x", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "Er, righto, I'll nip over for the ribbons.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: retiree, task: pour_package, pending: [3], next: 3, text: "Hm. Yes. Scissors. On it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: retiree, task: assemble_car, pending: [], next: 5, text: "Bit's gone walkabout. Not on the console.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: retiree, task: pack_gift_box, pending: [7], next: 7, text: "Tape. Righto. Leave it w/ me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: retiree, task: pour_package, pending: [], next: 1, text: "um. bowl. you. please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "yep yep yep wheels ok", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [], next: 1, text: "can u do the flap im holding her", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: parent, task: pour_package, pending: [4], next: 4, text: "uhhh hold on— no sweetie not the— ok sorry. yeah ill cut it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: parent, task: assemble_car, pending: [], next: 4, text: "wheels r on 👍", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "cant rn 😩 hes screaming", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: student, task: pour_package, pending: [2], next: 2, text: "ya ill grab the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: student, task: assemble_car, pending: [1, 2], next: 1, text: "u get the tray ill get wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: informal, speaker: student, task: pack_gift_box, pending: [3], next: 3, text: "lol ok car goin in", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: student, task: pour_package, pending: [], next: 3, text: "wheres the scissors tho", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: student, task: assemble_car, pending: [7], next: 7, text: "nahhh windows urs... wait u cant lol. fine ill do it", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: manager, task: pack_gift_box, pending: [], next: 8, text: "bow. you. now.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: manager, task: pour_package, pending: [5], next: 5, text: "k", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: manager, task: assemble_car, pending: [], next: 5, text: "Get the bit asap.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: manager, task: pack_gift_box, pending: [2], next: 2, text: "Yep, paper, done in 2.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: manager, task: pour_package, pending: [], next: 2, text: "ty. now the pkg, go", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: host, task: assemble_car, pending: [3], next: 3, text: "omg yes ok drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: host, task: pack_gift_box, pending: [5], next: 5, text: "ribbons? ugh ok ok gettin em", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: host, task: pour_package, pending: [], next: 1, text: "bowl pls!! guests r here in 10", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: host, task: assemble_car, pending: [], next: 7, text: "wuts left? just window n seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: host, task: pack_gift_box, pending: [], next: 8, text: "gonna do the bow myself, it needs 2 look nice", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: skeptic, task: pour_package, pending: [1], next: 1, text: "u do it. ur the robot", act: reject, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: skeptic, task: assemble_car, pending: [4], next: 4, text: "uh huh. sure. whatevs, ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: skeptic, task: pack_gift_box, pending: [], next: 2, text: "r u even listening", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: skeptic, task: pour_package, pending: [], next: 3, text: "ok ur turn. scissors", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: skeptic, task: assemble_car, pending: [6], next: 6, text: "ugh fine swappin the bit", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: polite, task: pack_gift_box, pending: [1], next: 1, text: "Oh, um, yes, I'll fold it, no worries :)", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: polite, task: pour_package, pending: [2], next: 2, text: "Sorry, um, I cant quite reach the bag, would u mind?", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: polite, task: assemble_car, pending: [], next: 2, text: "thank u so much for the tray!!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: polite, task: pack_gift_box, pending: [], next: 4, text: "um, excuse me, is the lid next?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: polite, task: pour_package, pending: [5], next: 5, text: "er, if its ok ill pour it myself, thx", act: accept, robot: [], human: [5]}

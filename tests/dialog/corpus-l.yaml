@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a twelfth author who saw only the task files and the paper; standard English only.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "yep grabbing the bowl rn", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "nah cant do the drill rn", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: gamer, task: pack_gift_box, pending: [], next: 5, text: "yo can u grab the ribbons from the side table", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: gamer, task: assemble_car, pending: [], next: 1, text: "ill get the tray and wheels, u get the drill", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: gamer, task: pour_package, pending: [], next: 3, text: "where are the scissors even", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: academic, task: pack_gift_box, pending: [1], next: 1, text: "Certainly, I can fold the flap of the box; that seems straightforward enough.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: academic, task: pour_package, pending: [], next: 1, text: "I think I'll take care of the bowl and the package myself, given that I'm closer to the kitchen anyway.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: academic, task: assemble_car, pending: [7], next: 7, text: "Yes, I can attach the window now, provided the correct bit is already in the drill.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: academic, task: assemble_car, pending: [], next: 5, text: "Would you be able to fetch the hex bit from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: academic, task: pour_package, pending: [], next: 4, text: "For the record, the package appears to be made of fairly thick plastic, so it may take a moment to cut.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: minimal, task: pour_package, pending: [2], next: 2, text: "Okay.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: minimal, task: pack_gift_box, pending: [8], next: 8, text: "Got it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: minimal, task: assemble_car, pending: [2], next: 2, text: "No.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: minimal, task: pack_gift_box, pending: [], next: 2, text: "You do the paper.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: minimal, task: assemble_car, pending: [], next: 6, text: "Which bit?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: emoji, task: pack_gift_box, pending: [3], next: 3, text: "Yes!! Popping the car in now 🚗", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: emoji, task: pour_package, pending: [], next: 1, text: "I'll grab the bowl! 🥣", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: emoji, task: assemble_car, pending: [4], next: 4, text: "Nope, not doing the wheels 🙅", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: emoji, task: pour_package, pending: [], next: 5, text: "Can you pour it in for me? 🙏", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: emoji, task: pack_gift_box, pending: [], next: 6, text: "Ribbons are on the table now! 🎀", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: sarcastic, task: assemble_car, pending: [1], next: 1, text: "Yes, I'll get the tray. Try to contain your excitement.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: sarcastic, task: pour_package, pending: [3], next: 3, text: "No. You've got arms, get the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: sarcastic, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid, since apparently that's beyond you.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: sarcastic, task: assemble_car, pending: [], next: 2, text: "What exactly are you planning to do while I'm doing all the work?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: sarcastic, task: pour_package, pending: [], next: 4, text: "Well, the bag is on the table. As requested.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: anxious, task: pack_gift_box, pending: [2], next: 2, text: "Okay, I'll put the tissue paper in, I hope that's the right paper", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: anxious, task: assemble_car, pending: [5], next: 5, text: "I'm sorry, I'd rather not go to the console table, can you get the bit?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: anxious, task: pour_package, pending: [], next: 2, text: "Should I bring the package now or wait for you?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: anxious, task: pack_gift_box, pending: [], next: 7, text: "I can do the tape if that's okay?", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: anxious, task: assemble_car, pending: [], next: 3, text: "Um, I think I knocked the drill off the shelf, it's on the floor now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: cheerful, task: pour_package, pending: [4], next: 4, text: "Of course! I'll cut it open right now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: cheerful, task: assemble_car, pending: [], next: 7, text: "Ooh, I'll put the window on, that's the fun part!", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: cheerful, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over? Thanks so much!", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: cheerful, task: pour_package, pending: [], next: 1, text: "You bring the bowl and I'll fetch the package, teamwork!", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: cheerful, task: pack_gift_box, pending: [], next: 1, text: "This is so much fun, I love wrapping presents.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: brit, task: assemble_car, pending: [8], next: 8, text: "Right, I'll sort the seats out.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: brit, task: pour_package, pending: [], next: 3, text: "Could you fetch the scissors, please? Cheers.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: brit, task: pack_gift_box, pending: [6], next: 6, text: "No, sorry, I'm rubbish at ribbons.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: brit, task: assemble_car, pending: [], next: 5, text: "Is the bit on the console table or has someone nicked it?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: brit, task: pour_package, pending: [], next: 5, text: "Sorry, not you, I was talking to my flatmate.", act: other, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "no prob, on it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "not a chance lol", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: gamer, task: pack_gift_box, pending: [2], next: 2, text: "i dont mind doing the paper", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: gamer, task: assemble_car, pending: [7], next: 7, text: "why not, ill slap the window on", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: gamer, task: pour_package, pending: [5], next: 5, text: "yeah no. not pouring that", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: academic, task: pack_gift_box, pending: [4], next: 4, text: "I wouldn't object to doing the lid, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: academic, task: pour_package, pending: [2], next: 2, text: "I can't really say no to that, I suppose; I'll bring the package over.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: academic, task: assemble_car, pending: [5], next: 5, text: "I'm not at all opposed to fetching the bit, since the console table is just behind me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: academic, task: pack_gift_box, pending: [6], next: 6, text: "Yes, well, I'd love to, except I have absolutely no idea how to tie a ribbon, so I'll have to decline.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: academic, task: pour_package, pending: [3], next: 3, text: "I can hardly refuse, can I? I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: minimal, task: assemble_car, pending: [2], next: 2, text: "No problem.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: minimal, task: pack_gift_box, pending: [1], next: 1, text: "Not a chance.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: minimal, task: pour_package, pending: [4], next: 4, text: "Why not.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: minimal, task: assemble_car, pending: [8], next: 8, text: "Yeah, no.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: minimal, task: pack_gift_box, pending: [8], next: 8, text: "No worries.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: emoji, task: pour_package, pending: [1], next: 1, text: "No problemo!! 👍", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: emoji, task: assemble_car, pending: [6], next: 6, text: "Yeah right 😂 no way", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: emoji, task: pack_gift_box, pending: [3], next: 3, text: "I don't mind at all! 🚗💨", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: emoji, task: pour_package, pending: [5], next: 5, text: "Sure... NOT 🙃", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: emoji, task: assemble_car, pending: [4], next: 4, text: "Never say never! I'll do the wheels 🛞", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'd be delighted. Absolutely not.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "Not like I have a choice. Fine, bag's coming.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: assemble_car, pending: [1], next: 1, text: "Sure, and while I'm at it I'll build you a new gripper. No.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: pack_gift_box, pending: [5], next: 5, text: "Can't think of a reason not to, sadly. I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: sarcastic, task: pour_package, pending: [4], next: 4, text: "No, no, it's fine, I'll cut the stupid bag.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: anxious, task: assemble_car, pending: [3], next: 3, text: "No, no, that's fine, I can get the drill!", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: anxious, task: pack_gift_box, pending: [2], next: 2, text: "I don't not want to... sorry, yes, I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: anxious, task: pour_package, pending: [1], next: 1, text: "I wouldn't say no, I mean, yes I can get the bowl, if that's right?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: anxious, task: assemble_car, pending: [7], next: 7, text: "I'd say yes but honestly I'd break it, so no, sorry, not the window.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: anxious, task: pack_gift_box, pending: [4], next: 4, text: "No trouble at all! Lid's going on now, I hope that's okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: cheerful, task: pour_package, pending: [3], next: 3, text: "Don't mind if I do! Scissors coming up.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: cheerful, task: assemble_car, pending: [2], next: 2, text: "No problem whatsoever, wheels are on their way!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: cheerful, task: pack_gift_box, pending: [1], next: 1, text: "Nothing would make me happier! Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: cheerful, task: pour_package, pending: [5], next: 5, text: "Oh, I'd love to, really, but no, I'll leave the pouring to you!", act: reject, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: cheerful, task: assemble_car, pending: [8], next: 8, text: "Can't say no to that! Seats it is.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: brit, task: pack_gift_box, pending: [6], next: 6, text: "Not a problem, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: brit, task: pour_package, pending: [2], next: 2, text: "Not on your nelly.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: brit, task: assemble_car, pending: [5], next: 5, text: "Go on then, why not.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: brit, task: pack_gift_box, pending: [7], next: 7, text: "Fat chance, mate.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: brit, task: assemble_car, pending: [4], next: 4, text: "No bother, I'll get the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "cant rn im in a match", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "after this round maybe, not now", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: gamer, task: pack_gift_box, pending: [6], next: 6, text: "ribbons r ur problem dude", act: reject, robot: [6], human: []}
+  - {split: dev, kind: refusal, speaker: gamer, task: pour_package, pending: [4], next: 4, text: "forget it, not cutting anything", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: gamer, task: assemble_car, pending: [5], next: 5, text: "bro the bit is all the way over there, u get it", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: academic, task: pack_gift_box, pending: [1], next: 1, text: "I'd love to help with the flap, but I'm in the middle of replying to an email that really can't wait.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: academic, task: pour_package, pending: [5], next: 5, text: "I'm afraid I'd rather leave the pouring to you, as I have a tendency to spill things.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: academic, task: assemble_car, pending: [7], next: 7, text: "I'll have to decline that one; I've never been particularly good with fiddly plastic parts.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: academic, task: pack_gift_box, pending: [4], next: 4, text: "Perhaps later, once I've finished this call; for now I'd prefer to stay where I am.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: academic, task: pour_package, pending: [2], next: 2, text: "That seems like something you are perfectly capable of doing yourself, so I'll leave the package to you.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: minimal, task: assemble_car, pending: [2], next: 2, text: "Busy.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: minimal, task: pack_gift_box, pending: [3], next: 3, text: "You do it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: minimal, task: pour_package, pending: [3], next: 3, text: "Not now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: minimal, task: assemble_car, pending: [8], next: 8, text: "I refuse.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: minimal, task: pack_gift_box, pending: [5], next: 5, text: "Later maybe.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: emoji, task: pour_package, pending: [1], next: 1, text: "Ugh I'm so comfy on the couch 🛋️ you get it!", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: emoji, task: assemble_car, pending: [6], next: 6, text: "Sorry, hands full 😅 can't do the bit right now", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: emoji, task: pack_gift_box, pending: [8], next: 8, text: "I'm on the phone!! 📞 just skip me for this one", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: emoji, task: pour_package, pending: [4], next: 4, text: "Scissors scare me 😬 I'll pass", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: emoji, task: assemble_car, pending: [3], next: 3, text: "Not in the mood 😴", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: pack_gift_box, pending: [2], next: 2, text: "I'd sooner eat the tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: assemble_car, pending: [1], next: 1, text: "You're the one who's already standing. Off you go.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: pour_package, pending: [5], next: 5, text: "Tempting, but I've got a very important nap to get back to.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Let me check my schedule. Ah, it's full.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: sarcastic, task: assemble_car, pending: [4], next: 4, text: "I came here to supervise, not to do wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: anxious, task: pour_package, pending: [3], next: 3, text: "I'm really sorry, I don't think I should be running around with scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: anxious, task: pack_gift_box, pending: [6], next: 6, text: "I'm scared I'll mess the ribbon up, could you maybe ask me later?", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: anxious, task: assemble_car, pending: [5], next: 5, text: "Sorry, is it okay if I don't? I'm supposed to stay on the couch side, I think.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: anxious, task: pour_package, pending: [1], next: 1, text: "Oh gosh, I can't right now, I'm holding a cup of tea, sorry!", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: anxious, task: assemble_car, pending: [8], next: 8, text: "I'd rather not do the seats, I keep thinking I'll strip the screws.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: cheerful, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I'd love to, but I'm just finishing my sandwich! Maybe you can do it?", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: cheerful, task: pour_package, pending: [2], next: 2, text: "Ahh, give me five minutes, I'm on a roll with this crossword!", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: cheerful, task: assemble_car, pending: [2], next: 2, text: "I'm going to sit this one out, you grab the wheels, you've got this!", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: cheerful, task: pack_gift_box, pending: [7], next: 7, text: "Tape and I have a long history of not getting along, so I'm going to skip that one!", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: cheerful, task: pour_package, pending: [5], next: 5, text: "Let's leave the pouring for after my call, okay?", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: brit, task: assemble_car, pending: [3], next: 3, text: "Sorry, I'm a bit tied up at the moment.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: brit, task: pack_gift_box, pending: [5], next: 5, text: "Can't be doing with that right now, you fetch the ribbons.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: brit, task: pour_package, pending: [4], next: 4, text: "I'll give that a miss, ta.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: brit, task: assemble_car, pending: [7], next: 7, text: "Bit knackered, to be honest. Leave the window for now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: brit, task: pack_gift_box, pending: [2], next: 2, text: "I'm just putting the kettle on, so I'll have to pass on the tissue.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "ugh fine ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "ok ok ill do the wheels jeez", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: pack_gift_box, pending: [5], next: 5, text: "oh sure lemme just pause my game for ribbons. not happening", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: pour_package, pending: [4], next: 4, text: "whatever, ill cut it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: gamer, task: assemble_car, pending: [8], next: 8, text: "fiiine seats. happy now?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: academic, task: pack_gift_box, pending: [2], next: 2, text: "Well, I suppose, if there's truly no alternative, I can place the tissue paper in the box.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: academic, task: pour_package, pending: [3], next: 3, text: "Oh, certainly, because walking to the kitchen was precisely how I hoped to spend my afternoon. I'll pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: academic, task: assemble_car, pending: [6], next: 6, text: "Very well, though I must say I'm doing this under mild protest: I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: academic, task: pack_gift_box, pending: [8], next: 8, text: "I suppose it falls to me, as usual; I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: academic, task: pour_package, pending: [5], next: 5, text: "If I must, I'll pour it, although I'm hardly the steadiest of hands.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: minimal, task: assemble_car, pending: [1], next: 1, text: "Fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: minimal, task: pack_gift_box, pending: [4], next: 4, text: "Whatever. Lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: minimal, task: pour_package, pending: [2], next: 2, text: "Ugh. Okay.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: minimal, task: assemble_car, pending: [7], next: 7, text: "If I must.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: minimal, task: pack_gift_box, pending: [6], next: 6, text: "Oh joy. Fine.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: emoji, task: pour_package, pending: [4], next: 4, text: "Fine 🙄 I'll cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: emoji, task: assemble_car, pending: [2], next: 2, text: "Ughhh okay 😩 wheels coming", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: emoji, task: pack_gift_box, pending: [7], next: 7, text: "Oh yeah sure, I LOVE tape 🙃 ...not doing it", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: emoji, task: pour_package, pending: [1], next: 1, text: "Okay okay 😤 bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: emoji, task: assemble_car, pending: [5], next: 5, text: "Ugh, aaall the way to the console? 😒 Fine, getting the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "Oh joy. Flap-folding. My life's ambition. Fine.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: assemble_car, pending: [3], next: 3, text: "Oh sure, because I have nothing better to do than fetch your drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: sarcastic, task: pour_package, pending: [5], next: 5, text: "Yes, master. Pouring now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: sarcastic, task: pack_gift_box, pending: [3], next: 3, text: "Wow, the car goes in the box? What a twist. I'll do it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: sarcastic, task: assemble_car, pending: [7], next: 7, text: "Oh, I'd be thrilled. Truly. Ask me again never.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: anxious, task: pour_package, pending: [2], next: 2, text: "I guess... okay, I'll bring it, I just hope I don't drop it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: anxious, task: assemble_car, pending: [4], next: 4, text: "Um, fine, I'll try the wheels, but please don't blame me if one falls off", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: anxious, task: pack_gift_box, pending: [4], next: 4, text: "Okay... I mean, I don't really want to, but I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: anxious, task: pour_package, pending: [3], next: 3, text: "I suppose I have to, don't I? Okay, scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: anxious, task: assemble_car, pending: [8], next: 8, text: "Fine, sorry, I'm just tired. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: cheerful, task: pack_gift_box, pending: [6], next: 6, text: "Haha, okay, you've twisted my arm! Ribbon time.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: cheerful, task: assemble_car, pending: [5], next: 5, text: "Well, since you asked so nicely... fine, I'll go get the bit!", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: cheerful, task: pour_package, pending: [1], next: 1, text: "Oh, alright, I'll grab the bowl, but you owe me one!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: cheerful, task: pack_gift_box, pending: [8], next: 8, text: "Oh sure, and then shall I also wrap YOU up with a bow? Ha, no, I'll skip this one.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: cheerful, task: assemble_car, pending: [1], next: 1, text: "Alright, alright, I'll get the tray, you persuasive little robot!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: brit, task: pour_package, pending: [4], next: 4, text: "Go on then, I'll cut the blasted thing open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: brit, task: assemble_car, pending: [2], next: 2, text: "Oh, marvellous, more fetching. Fine, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: brit, task: pack_gift_box, pending: [5], next: 5, text: "Oh yes, I'll just pop over and get the ribbons, shall I? Not likely.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: brit, task: pour_package, pending: [5], next: 5, text: "Suppose I'd better, hadn't I. Pouring it now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: brit, task: assemble_car, pending: [6], next: 6, text: "Right, fine, I'll swap the bit over. Honestly.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: gamer, task: pour_package, pending: [], next: 1, text: "pass me the bowl", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "u do it, im not touching that drill", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: gamer, task: pack_gift_box, pending: [3], next: 3, text: "the car? ya sure", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: gamer, task: assemble_car, pending: [], next: 2, text: "hand me the wheels real quick", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: gamer, task: pour_package, pending: [5], next: 5, text: "me? pour it? ok bet", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: academic, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over for me, so that I can get to them from here?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: academic, task: pour_package, pending: [2], next: 2, text: "The package? Yes, of course, I'll bring it over myself.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: academic, task: assemble_car, pending: [5], next: 5, text: "I'd rather you fetched the bit yourself, since you're nearer to the console table than I am.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: academic, task: pack_gift_box, pending: [4], next: 4, text: "You mean me, personally? Very well, I'll place the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: academic, task: assemble_car, pending: [], next: 1, text: "Would you mind handing me the parts tray when you have a moment?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: minimal, task: pour_package, pending: [], next: 3, text: "Scissors, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: minimal, task: pack_gift_box, pending: [2], next: 2, text: "Me? Fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: minimal, task: assemble_car, pending: [1], next: 1, text: "You.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: minimal, task: pour_package, pending: [1], next: 1, text: "Bowl? Sure.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: minimal, task: assemble_car, pending: [], next: 3, text: "Drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: emoji, task: assemble_car, pending: [], next: 3, text: "Pass me the drill pls 🔧", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: emoji, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Sure thing! 📦", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: emoji, task: pour_package, pending: [3], next: 3, text: "You do it!! 🤖✂️ I'm not moving", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: emoji, task: assemble_car, pending: [8], next: 8, text: "Who, me?? Okay!! 💺", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: emoji, task: pack_gift_box, pending: [], next: 3, text: "Can you put the car in yourself? 🚗🙏", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "You're asking me? You're the robot. Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: sarcastic, task: assemble_car, pending: [2], next: 2, text: "The wheels? Shocking. Fine, I'll get them.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: sarcastic, task: pack_gift_box, pending: [], next: 2, text: "How about you do the paper yourself, for once.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: sarcastic, task: assemble_car, pending: [], next: 5, text: "Be a dear and fetch me the bit, would you.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: sarcastic, task: pour_package, pending: [4], next: 4, text: "Me, cut it? Since you can't, I guess I'll have to.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: anxious, task: pack_gift_box, pending: [5], next: 5, text: "Sorry, did you mean me? The ribbons? Okay, I'll go get them.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: anxious, task: pour_package, pending: [], next: 2, text: "Could you maybe bring the bag to me? If that's not too much trouble?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: anxious, task: assemble_car, pending: [3], next: 3, text: "I'd honestly feel better if you got the drill yourself, sorry.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: anxious, task: pack_gift_box, pending: [8], next: 8, text: "Wait, the bow is for me to do? Oh, okay, sure.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: anxious, task: pour_package, pending: [5], next: 5, text: "I don't want to be the one who spills it... could you pour it?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: cheerful, task: assemble_car, pending: [], next: 2, text: "Hand me those wheels, would you? Thanks a bunch!", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: cheerful, task: pour_package, pending: [3], next: 3, text: "Scissors? You got it!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: cheerful, task: pack_gift_box, pending: [6], next: 6, text: "Ribbon wrapping, for me? Yay, okay!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: cheerful, task: assemble_car, pending: [1], next: 1, text: "Oh, you're so much closer, why don't you grab the tray yourself?", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: cheerful, task: pour_package, pending: [], next: 1, text: "Be a sweetheart and pass me the bowl!", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: brit, task: pack_gift_box, pending: [], next: 5, text: "Chuck us the ribbons, would you?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: brit, task: assemble_car, pending: [6], next: 6, text: "Me? Swap the bit? Go on, then.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: brit, task: pour_package, pending: [2], next: 2, text: "You're nearer, you fetch the parcel.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: brit, task: assemble_car, pending: [], next: 3, text: "Pass us the drill when you get a sec, cheers.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: brit, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yeah, I'll sort it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: gamer, task: pour_package, pending: [1, 2], next: 1, text: "ill grab the bowl, not the bag tho", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: gamer, task: assemble_car, pending: [7, 8], next: 7, text: "ye but just the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: gamer, task: pack_gift_box, pending: [2, 3], next: 2, text: "car yes paper no", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: gamer, task: assemble_car, pending: [1, 2, 3], next: 1, text: "tray n wheels ok, drill nah", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: gamer, task: pour_package, pending: [4, 5], next: 4, text: "i can cut it but pouring is all u", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: partial, speaker: academic, task: pack_gift_box, pending: [6, 7], next: 6, text: "I can manage the tape, I think, but I'd rather not attempt the ribbons.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: academic, task: assemble_car, pending: [5, 6], next: 5, text: "I'm happy to switch the bit once it's here, though I'd prefer not to walk over to fetch it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: academic, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can bring the bowl and the scissors, but the package is rather heavy for me.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: academic, task: pack_gift_box, pending: [4, 5], next: 4, text: "Only the lid, I'm afraid; the ribbons are too far away for me to reach conveniently.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: academic, task: assemble_car, pending: [2, 3], next: 2, text: "I'll do one of those, namely the drill, but not both.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: minimal, task: pour_package, pending: [3, 4], next: 3, text: "Just cutting.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: minimal, task: assemble_car, pending: [7, 8], next: 7, text: "Window only.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: minimal, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, not tape.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: minimal, task: pour_package, pending: [1, 2], next: 1, text: "Only the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: minimal, task: assemble_car, pending: [1, 2], next: 1, text: "Tray yes.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: emoji, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue! The car too? Hmm no 🙅‍♀️", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: emoji, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels yes 🛞 bit no 😅", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: emoji, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and bag! 🥣📦 Scissors, not so much 😬", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: emoji, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ribbons from the console? Sure 🎀 Wrapping them? Nope!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: emoji, task: assemble_car, pending: [7, 8], next: 7, text: "Only the seats pls 🙏", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it. The pouring I trust you to mess up all on your own.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: partial, speaker: sarcastic, task: assemble_car, pending: [1, 2, 3], next: 1, text: "All three? Generous. I'll take the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: sarcastic, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape, fine. The ribbon you can admire from a distance.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: sarcastic, task: pour_package, pending: [2, 3], next: 2, text: "The bag, sure. The scissors? Don't push it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: sarcastic, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit, but I'm not your fetch dog.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: anxious, task: assemble_car, pending: [2, 3], next: 2, text: "I can do the wheels, but could I not do the drill? It's heavy...", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: anxious, task: pack_gift_box, pending: [4, 5], next: 4, text: "I think I can do the lid, just not the ribbons, is that okay?", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: anxious, task: pour_package, pending: [1, 2], next: 1, text: "Um, I'll bring the bowl, but maybe not the package, sorry", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: anxious, task: pack_gift_box, pending: [7, 8], next: 7, text: "Is it alright if I only do the bow? The tape always sticks to my fingers.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: anxious, task: assemble_car, pending: [7, 8], next: 7, text: "I'll try the window. The seats I'm less sure about, so maybe not those.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: cheerful, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open, sure! Can you do the scissors bit though?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: partial, speaker: cheerful, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ooh, I'll do the toy car! You can keep the paper.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: partial, speaker: cheerful, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Wheels and drill, absolutely! Not the tray though, it's huge.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, speaker: cheerful, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap it, love that part! Not fetching though.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: cheerful, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can get the bowl! The rest, hmm, not right now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: brit, task: assemble_car, pending: [5, 6], next: 5, text: "I'll nip over for the bit, but I'm not faffing about swapping it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: brit, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue's fine, car's not.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: brit, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring, but I'm not cutting it, sorry.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: brit, task: assemble_car, pending: [1, 2], next: 1, text: "Just the tray for now, ta.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: brit, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the ribbon bit, not the tape.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: split, speaker: gamer, task: assemble_car, pending: [], next: 1, text: "ill grab the tray, u do wheels", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: gamer, task: pour_package, pending: [3, 4], next: 3, text: "bring me the scissors n ill cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: gamer, task: pack_gift_box, pending: [], next: 2, text: "u do the paper, i got the car", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: gamer, task: assemble_car, pending: [5, 6], next: 5, text: "only if u get the bit, then ill swap it", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: gamer, task: pour_package, pending: [], next: 3, text: "ill do the cutting, u do the rest", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: academic, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll take care of the lid, provided that you fetch the ribbons from the console table.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: academic, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Perhaps you could bring the tray and the wheels, and I'll fetch the drill, since it's the heaviest.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: academic, task: pour_package, pending: [1, 2], next: 1, text: "It would be most efficient if you brought the bowl while I retrieved the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: academic, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbons and tape it, and then the bow would be yours to put on.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: academic, task: assemble_car, pending: [], next: 3, text: "If you bring me the drill, I can then attach the wheels myself.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: minimal, task: pour_package, pending: [1, 2], next: 1, text: "Bowl you, bag me.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: minimal, task: assemble_car, pending: [], next: 2, text: "You wheels, me drill.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: minimal, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine, bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: minimal, task: pour_package, pending: [], next: 4, text: "I cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: minimal, task: assemble_car, pending: [5, 6], next: 5, text: "You fetch, I swap.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: emoji, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the tissue paper and I'll put the car in! 🚗✨", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: emoji, task: pour_package, pending: [], next: 1, text: "Teamwork!! 🤝 I get the bowl, you bring the bag", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: emoji, task: assemble_car, pending: [2, 3, 4], next: 2, text: "Bring me the wheels and drill and I'll put them on 🔧🛞", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: emoji, task: pack_gift_box, pending: [], next: 5, text: "You grab the ribbons 🎀 I'll do the wrapping!", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: emoji, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it ✂️ you pour 🥣", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: sarcastic, task: assemble_car, pending: [], next: 1, text: "I'll carry the tray, since you'd probably drop it. Wheels are your problem.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: sarcastic, task: pour_package, pending: [2, 3], next: 2, text: "You bring the scissors, I'll get the bag. Revolutionary, I know.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: sarcastic, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll do the tissue paper. Try not to crush it.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: sarcastic, task: assemble_car, pending: [], next: 3, text: "The drill's on you. The wheels I'll do, since you'd probably drill through your own hand.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: sarcastic, task: pack_gift_box, pending: [4, 5], next: 4, text: "You get the ribbons and I'll put the lid on, then we can both pretend this was your idea.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: anxious, task: pour_package, pending: [1, 2, 3], next: 1, text: "Could we split it? Maybe you bring the bowl and scissors and I get the package?", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: anxious, task: assemble_car, pending: [4, 5], next: 4, text: "I'll try the wheels if you could get the bit, is that fair?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: anxious, task: pack_gift_box, pending: [], next: 7, text: "I could do the tape, and maybe you do the bow? Sorry if that's wrong.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: anxious, task: pour_package, pending: [3, 4, 5], next: 3, text: "If you bring the scissors, I'll cut it and pour it, I think I can manage.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: anxious, task: assemble_car, pending: [1, 2], next: 1, text: "Maybe I get the wheels and you get the tray? If that's alright, I don't want to mess up.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: cheerful, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Let's share! You fold the flap, I'll do the paper and pop the car in!", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: cheerful, task: pour_package, pending: [], next: 3, text: "You bring the scissors and I'll do the snipping! Deal?", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: cheerful, task: assemble_car, pending: [], next: 5, text: "How about this: you get the bit, I swap it in, then I'll do the window and seats too!", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: cheerful, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons and I'll do everything after that!", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: cheerful, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, then you do the honours and pour it in!", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: brit, task: assemble_car, pending: [1, 2], next: 1, text: "Tell you what, you fetch the tray, I'll grab the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: brit, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape if you pop the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: brit, task: pour_package, pending: [], next: 2, text: "You get the parcel and I'll sort the scissors.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: brit, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels are yours, drill's mine, sorted.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: brit, task: pack_gift_box, pending: [], next: 4, text: "I'll pop the lid on, then you fetch the ribbons and I'll do the rest.", act: propose_split, robot: [5], human: [4, 6, 7, 8]}
+  - {split: dev, kind: correction, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "ya ill get it, wait no, u get it", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: gamer, task: assemble_car, pending: [], next: 2, text: "grab the drill, no wait, the wheels", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: gamer, task: pack_gift_box, pending: [2], next: 2, text: "nah cant... actually nvm ill do the paper", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: gamer, task: pour_package, pending: [], next: 2, text: "ill get the bowl... scratch that, the bag", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: gamer, task: assemble_car, pending: [7, 8], next: 7, text: "seats only, wait no, window only", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: academic, task: pack_gift_box, pending: [3], next: 3, text: "I'm afraid I can't at the moment... actually, on reflection, I can put the car in; it's right here.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: academic, task: pour_package, pending: [], next: 3, text: "Could you bring the bowl, or rather, I mean the scissors, since the bowl is already here?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: academic, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit and switch it. Well, correction: I'll switch it, but I'd prefer that you fetched it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, speaker: academic, task: pack_gift_box, pending: [], next: 5, text: "I'll handle the ribbons, by which I mean wrapping them, not fetching them; the fetching I'll leave to you.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: academic, task: pour_package, pending: [4], next: 4, text: "Yes, I'll pour it. Sorry, I misspoke: I'll cut it open, since pouring comes afterwards.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: minimal, task: assemble_car, pending: [1], next: 1, text: "No. Wait, yes.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: minimal, task: pour_package, pending: [], next: 1, text: "You do the bowl. No, the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: minimal, task: pack_gift_box, pending: [4], next: 4, text: "Sure. Actually, no.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: minimal, task: assemble_car, pending: [3], next: 3, text: "You do it. Wait, I will.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: minimal, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape. Sorry, bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: emoji, task: pour_package, pending: [3], next: 3, text: "Nope 🙅 wait actually yes I'll get the scissors! ✂️", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: emoji, task: pack_gift_box, pending: [], next: 5, text: "Can you bring the bow? 🎀 oops I mean the ribbons!!", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: emoji, task: assemble_car, pending: [2], next: 2, text: "Yes!! 😄 oh wait, my hands are full, can you do it instead? 🙏", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: emoji, task: pour_package, pending: [], next: 5, text: "I'll cut it ✂️ oh it's already open lol, I'll pour it then 🥣", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: emoji, task: assemble_car, pending: [], next: 7, text: "I'll do the seats 💺 no wait, I meant the window! 🪟", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "No. Actually, fine, because watching you try would take all day.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "Sure, I'll get the bowl. The bag, I mean. Apparently we're on the bag now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: sarcastic, task: assemble_car, pending: [4], next: 4, text: "Put the seats on? Oh, wheels. Right. Yes, fine, the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: sarcastic, task: pack_gift_box, pending: [], next: 6, text: "You wrap it. Wait, you can't, can you. Fine, I'll wrap it.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: sarcastic, task: pour_package, pending: [5], next: 5, text: "Yes, I'll pour. No, you know what, you pour it, you need the practice.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: anxious, task: assemble_car, pending: [3], next: 3, text: "Okay, I'll get the drill, oh wait, sorry, I can't reach the shelf, could you?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: anxious, task: pour_package, pending: [1, 2], next: 1, text: "I'll do both, um, actually just the bowl, sorry, I'm not sure I can carry the bag too", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: anxious, task: pack_gift_box, pending: [], next: 2, text: "Sorry, could you put the car in? No, sorry, I meant the tissue paper.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: anxious, task: assemble_car, pending: [6], next: 6, text: "No, I can't... sorry, actually I think I can swap the bit, yes.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: anxious, task: pack_gift_box, pending: [8], next: 8, text: "I'll do the lid! Oh no, sorry, the lid's on already, you meant the bow. Yes, the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: cheerful, task: pour_package, pending: [4], next: 4, text: "Sure, I'll bring the scissors! Oops, they're already here, I'll cut it open!", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: cheerful, task: assemble_car, pending: [], next: 1, text: "I'll grab the wheels! Oh wait, the tray's not here yet, I'll get that instead.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: cheerful, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do both! Actually, scratch that, just the ribbon, the tape's a bit fiddly.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: cheerful, task: pour_package, pending: [], next: 1, text: "Could you bring the package? No wait, the bowl, silly me!", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: cheerful, task: assemble_car, pending: [8], next: 8, text: "Nah, I'll pass... oh, go on, I'll do the seats after all!", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: brit, task: pack_gift_box, pending: [5], next: 5, text: "Can't, sorry. Oh, hang on, I'm up anyway, I'll grab the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: brit, task: assemble_car, pending: [], next: 5, text: "Fetch us the drill, would you? Sorry, the bit, I mean the bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: brit, task: pour_package, pending: [2], next: 2, text: "Righto, getting the bowl. Sorry, the bag. Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: brit, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, you do the... no, hang on, you can't. I'll do both then.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: brit, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll sort the car; actually, I'll do the tissue as well, go on.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: question, speaker: gamer, task: pour_package, pending: [4], next: 4, text: "wait why cant u cut it", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: gamer, task: assemble_car, pending: [], next: 5, text: "wheres the bit", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: gamer, task: pack_gift_box, pending: [6], next: 6, text: "do i have to", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: gamer, task: pour_package, pending: [5], next: 5, text: "all of it in the bowl or like half", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "which drill the black one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: academic, task: pack_gift_box, pending: [2], next: 2, text: "Before I do that, could you clarify whether the tissue paper should go underneath the car or over it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: academic, task: pour_package, pending: [3], next: 3, text: "Is there a particular reason you can't fetch the scissors yourself, given that you seem to manage the bowl perfectly well?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: academic, task: assemble_car, pending: [6], next: 6, text: "Which bit is the hex one, exactly? There seem to be several in the case.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: academic, task: pack_gift_box, pending: [], next: 4, text: "What happens after the lid goes on? Are the ribbons next, or the tape?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: academic, task: pour_package, pending: [1], next: 1, text: "Would it be acceptable for me to use a different bowl, since this one appears to be slightly cracked?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: minimal, task: assemble_car, pending: [2], next: 2, text: "Which wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: minimal, task: pour_package, pending: [3], next: 3, text: "Can't you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: minimal, task: pack_gift_box, pending: [], next: 8, text: "What's next?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: minimal, task: pack_gift_box, pending: [1], next: 1, text: "Why me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: minimal, task: pour_package, pending: [], next: 3, text: "Where's the bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: emoji, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons, the red or gold? 🎀🤔", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: emoji, task: pour_package, pending: [2], next: 2, text: "Is it the brown parcel? 📦", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: emoji, task: assemble_car, pending: [], next: 1, text: "Wait how many steps are there?? 😅", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: emoji, task: assemble_car, pending: [4], next: 4, text: "Do all four wheels go on or just two? 🛞", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: emoji, task: pack_gift_box, pending: [3], next: 3, text: "The car goes in AFTER the paper right? 🚗", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "Do you ever do anything yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: sarcastic, task: assemble_car, pending: [7], next: 7, text: "And what exactly will you be doing while I put the window on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sarcastic, task: pack_gift_box, pending: [4], next: 4, text: "You can't put a lid on a box? Really?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: sarcastic, task: pour_package, pending: [], next: 5, text: "Is the bowl big enough, or are we planning a second mess?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: sarcastic, task: assemble_car, pending: [5], next: 5, text: "Can't you just get it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: anxious, task: pack_gift_box, pending: [1], next: 1, text: "Which way do I fold the flap? I don't want to tear it.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: anxious, task: pour_package, pending: [4], next: 4, text: "Am I allowed to get up off the couch for this?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: anxious, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged? I don't want to pick up the wrong one.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: anxious, task: pack_gift_box, pending: [7], next: 7, text: "How much tape should I use? Is one strip enough?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: anxious, task: pour_package, pending: [5], next: 5, text: "What if I spill it, is that a problem?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: cheerful, task: assemble_car, pending: [8], next: 8, text: "Ooh, do the seats go in facing forward?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: cheerful, task: pour_package, pending: [], next: 1, text: "So what are we making with this package, anyway?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: cheerful, task: pack_gift_box, pending: [8], next: 8, text: "Where should the bow go, right in the middle?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: cheerful, task: assemble_car, pending: [], next: 2, text: "Can you carry all four wheels at once?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: cheerful, task: pour_package, pending: [2], next: 2, text: "Do you need the scissors too, or just the bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: brit, task: pack_gift_box, pending: [6], next: 6, text: "How many times round d'you want the ribbon?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: brit, task: assemble_car, pending: [1], next: 1, text: "Is that the tray on the top shelf?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: brit, task: pour_package, pending: [3], next: 3, text: "Which ones, the kitchen scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: brit, task: assemble_car, pending: [], next: 7, text: "Are we doing the window or the seats first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: brit, task: pack_gift_box, pending: [5], next: 5, text: "Must I?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "bowls already on the table lol", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: gamer, task: assemble_car, pending: [], next: 5, text: "bit isnt on the console btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: gamer, task: pack_gift_box, pending: [], next: 4, text: "flap done, paper done, car done", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: gamer, task: assemble_car, pending: [3], next: 3, text: "drill battery is dead", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: gamer, task: pour_package, pending: [], next: 3, text: "u dropped the bag", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: academic, task: pack_gift_box, pending: [5], next: 5, text: "I should mention that the ribbons appear to have already been moved to the coffee table by someone.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: academic, task: pour_package, pending: [4], next: 4, text: "I've already cut the package open, so that step can be considered complete.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: academic, task: assemble_car, pending: [4], next: 4, text: "The wheels are on, although the rear left one wobbles somewhat.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: academic, task: pour_package, pending: [], next: 5, text: "For your information, the scissors are rather blunt, but they did the job.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: academic, task: pack_gift_box, pending: [], next: 8, text: "The tape has been applied to both sides of the box, as far as I can tell.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: minimal, task: assemble_car, pending: [6], next: 6, text: "Done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: minimal, task: pour_package, pending: [3], next: 3, text: "Already here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: minimal, task: pack_gift_box, pending: [7], next: 7, text: "No tape left.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: minimal, task: assemble_car, pending: [], next: 3, text: "Wheels dropped.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: minimal, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: emoji, task: pour_package, pending: [], next: 4, text: "Scissors are on the table! ✂️✅", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: emoji, task: pack_gift_box, pending: [2], next: 2, text: "Oops the tissue paper ripped 😭", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: emoji, task: assemble_car, pending: [8], next: 8, text: "Seats are on already!! 🎉", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: emoji, task: assemble_car, pending: [], next: 2, text: "You knocked the tray over 😱", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: emoji, task: pour_package, pending: [5], next: 5, text: "It's poured!! 🥣✨", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: pack_gift_box, pending: [3], next: 3, text: "The car has been in the box for five minutes. Keep up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: assemble_car, pending: [5], next: 5, text: "The bit you want is already in the drill. Has been all along.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "The bag is on the table. It's been sitting there since you asked the first time.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: sarcastic, task: pack_gift_box, pending: [], next: 6, text: "You've dropped the ribbons on the floor. Congratulations.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sarcastic, task: assemble_car, pending: [], next: 7, text: "The window's cracked, by the way. Not that I touched it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: anxious, task: pour_package, pending: [], next: 5, text: "I think I cut it open already? Sorry, I did it before you asked", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: anxious, task: pack_gift_box, pending: [4], next: 4, text: "Oh, um, I already put the lid on, I hope that's okay", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: anxious, task: assemble_car, pending: [2], next: 2, text: "The wheels are already here, I think, I'm sorry if I moved them", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: anxious, task: pour_package, pending: [], next: 3, text: "I think the bowl might have a crack in it, sorry", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: anxious, task: pack_gift_box, pending: [], next: 8, text: "The ribbon came undone a bit, I'm really sorry", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: cheerful, task: assemble_car, pending: [1], next: 1, text: "The tray's right here on the table already!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: cheerful, task: pour_package, pending: [4], next: 4, text: "All done, it's open!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: cheerful, task: pack_gift_box, pending: [], next: 8, text: "Ribbons are wrapped and looking fabulous!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: cheerful, task: assemble_car, pending: [], next: 5, text: "I've got the wheels on, and they spin really nicely!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: cheerful, task: pack_gift_box, pending: [1], next: 1, text: "I folded the flap while you were thinking!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: brit, task: pour_package, pending: [2], next: 2, text: "Parcel's already on the table, mate.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: brit, task: assemble_car, pending: [], next: 5, text: "The bit's gone walkabout, it's not on the console.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: brit, task: pack_gift_box, pending: [8], next: 8, text: "Bow's on, all sorted.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: brit, task: pour_package, pending: [], next: 5, text: "You've spilt a bit on the table there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: brit, task: assemble_car, pending: [7], next: 7, text: "Window's already on, I did it a minute ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: gamer, task: assemble_car, pending: [4], next: 4, text: "im not doing the wheels", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: gamer, task: pour_package, pending: [], next: 2, text: "dont bother bringing it, ill get the bag myself", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: gamer, task: pack_gift_box, pending: [8], next: 8, text: "never said i wouldnt, ill do the bow", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: gamer, task: pour_package, pending: [5], next: 5, text: "i wouldnt say no to pouring", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: gamer, task: assemble_car, pending: [1], next: 1, text: "not gonna lie i dont wanna get the tray", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: academic, task: pack_gift_box, pending: [6], next: 6, text: "It's not that I'm unwilling to do the ribbons; I simply can't do them well. Still, I'll try.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: academic, task: pour_package, pending: [3], next: 3, text: "I don't think it would be unreasonable for you to get the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: academic, task: assemble_car, pending: [7], next: 7, text: "I wouldn't dream of refusing; I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: academic, task: pack_gift_box, pending: [4], next: 4, text: "I don't see why I shouldn't; I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: academic, task: assemble_car, pending: [], next: 5, text: "There's no need for you to fetch the bit; I'm not far from the console, so I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: minimal, task: pour_package, pending: [4], next: 4, text: "Not cutting it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: minimal, task: pack_gift_box, pending: [3], next: 3, text: "Won't say no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: minimal, task: assemble_car, pending: [], next: 3, text: "Don't. I'll get the drill.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: minimal, task: pack_gift_box, pending: [5], next: 5, text: "Not me.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: minimal, task: pour_package, pending: [1], next: 1, text: "Never said no.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: emoji, task: assemble_car, pending: [8], next: 8, text: "I'm not NOT doing the seats 😏 okay I'll do them", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: emoji, task: pour_package, pending: [], next: 1, text: "Don't bring the bowl! I've got it 🥣", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: emoji, task: pack_gift_box, pending: [2], next: 2, text: "I can't not help with the tissue paper 🥰", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: emoji, task: assemble_car, pending: [6], next: 6, text: "Nope, not swapping any bits today 🙅‍♂️", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: emoji, task: pack_gift_box, pending: [7], next: 7, text: "Not gonna say no to tape duty! 😄", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: sarcastic, task: pour_package, pending: [2], next: 2, text: "It's not like I'd refuse. Bringing the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: sarcastic, task: assemble_car, pending: [3], next: 3, text: "I'm not your personal drill courier.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: sarcastic, task: pack_gift_box, pending: [], next: 1, text: "Don't touch the flap, you'll crease it. I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: sarcastic, task: pour_package, pending: [4], next: 4, text: "I never said I wouldn't cut it. I said I'd rather not. There's a difference. Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: sarcastic, task: assemble_car, pending: [5], next: 5, text: "Not a single part of me wants to fetch that bit. So, no.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: anxious, task: pack_gift_box, pending: [6], next: 6, text: "I don't think I can't do it... I mean, yes, I can do the ribbons", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: anxious, task: pour_package, pending: [], next: 3, text: "You don't need to get the scissors, I can get them, if that's okay", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: anxious, task: assemble_car, pending: [2], next: 2, text: "I don't really want to get the wheels, I'm sorry, I'm not good with the shelf", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: anxious, task: pack_gift_box, pending: [], next: 8, text: "Please don't do the bow yet, I'd like to do it myself", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: anxious, task: pour_package, pending: [5], next: 5, text: "I wouldn't mind pouring it, I just don't want to spill", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: cheerful, task: assemble_car, pending: [4], next: 4, text: "I can't see why not, wheels it is!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: cheerful, task: pack_gift_box, pending: [5], next: 5, text: "Don't you worry about the ribbons, I'll grab them!", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: cheerful, task: pour_package, pending: [1], next: 1, text: "Not a problem in the world!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: cheerful, task: assemble_car, pending: [8], next: 8, text: "I'm not doing the seats today, sorry, but I'll cheer you on!", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: cheerful, task: pack_gift_box, pending: [], next: 3, text: "No need to put the car in, I'll do it!", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: brit, task: pour_package, pending: [3], next: 3, text: "Shan't, sorry. Scissors are your job.", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: brit, task: assemble_car, pending: [6], next: 6, text: "Wouldn't say no to swapping the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: brit, task: pack_gift_box, pending: [4], next: 4, text: "I'm not having you fuss over the lid, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: brit, task: assemble_car, pending: [], next: 2, text: "Don't bother with the wheels, I'll fetch them myself.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: brit, task: pour_package, pending: [5], next: 5, text: "Not pouring it, sorry, I've got my good jumper on.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: gamer, task: pour_package, pending: [1], next: 1, text: "k omw", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: gamer, task: assemble_car, pending: [], next: 2, text: "brb grabbing wheels", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: gamer, task: pack_gift_box, pending: [6], next: 6, text: "nahh idk how to do ribbons tbh", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: gamer, task: pour_package, pending: [], next: 5, text: "u pour it ill watch lol", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: gamer, task: assemble_car, pending: [5], next: 5, text: "wer is the bit??", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: academic, task: pack_gift_box, pending: [2], next: 2, text: "yes, ill put the tisue paper in, though it may need smoothing out afterwards", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: academic, task: pour_package, pending: [], next: 3, text: "um, could you perhaps bring the scisors over, when you have a moment", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: academic, task: assemble_car, pending: [7], next: 7, text: "hm, i suppose the window is mine then, ok", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: academic, task: pour_package, pending: [4], next: 4, text: "uh, the package seems to be open already, someone must have cut it", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: academic, task: assemble_car, pending: [], next: 8, text: "thats the window done, so ill move on to the seats now, i think", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: minimal, task: pack_gift_box, pending: [3], next: 3, text: "k", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: minimal, task: assemble_car, pending: [1], next: 1, text: "nah", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: minimal, task: pour_package, pending: [2], next: 2, text: "ya sure", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: minimal, task: pack_gift_box, pending: [], next: 5, text: "u get ribons", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: minimal, task: assemble_car, pending: [6], next: 6, text: "uhh wat bit", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: emoji, task: pour_package, pending: [3], next: 3, text: "omg yes ✂️✂️", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: emoji, task: pack_gift_box, pending: [8], next: 8, text: "ummm not rn 😅", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: emoji, task: assemble_car, pending: [], next: 3, text: "can u get the drill plz 🥺", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: emoji, task: pour_package, pending: [], next: 2, text: "lol u dropped the bag 😂", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: emoji, task: pack_gift_box, pending: [4], next: 4, text: "ok ok lids going on 💕", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: assemble_car, pending: [2], next: 2, text: "wow ok sure, wheels, whatever", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: sarcastic, task: pour_package, pending: [5], next: 5, text: "uh no, u pour it, ur the robot", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "cool cool cool, i fold the flap, very exciting", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: sarcastic, task: assemble_car, pending: [6], next: 6, text: "lol no. swap ur own bits", act: reject, robot: [6], human: []}
+  - {split: test, kind: informal, speaker: sarcastic, task: pour_package, pending: [1], next: 1, text: "gee thx for asking so nicely. fine, bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: anxious, task: pack_gift_box, pending: [7], next: 7, text: "um ok ill try the tape?? sorry if i mess it up", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: anxious, task: assemble_car, pending: [3], next: 3, text: "uhh sorry cant rn, can u get it", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: anxious, task: pour_package, pending: [], next: 4, text: "wait is it ok if i cut it now", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: anxious, task: assemble_car, pending: [8], next: 8, text: "ok doing the seats now i think??", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: anxious, task: pack_gift_box, pending: [], next: 6, text: "sry the ribbon fell off the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: cheerful, task: pour_package, pending: [4], next: 4, text: "yesss cutting it now!!", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: cheerful, task: assemble_car, pending: [], next: 1, text: "ill grab the tray n the wheels brb", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: cheerful, task: pack_gift_box, pending: [5], next: 5, text: "sure thing, grabbin the ribbons :)", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: cheerful, task: pour_package, pending: [], next: 5, text: "haha this is so fun, ur doing great", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: cheerful, task: assemble_car, pending: [6], next: 6, text: "ooh ok bit swap time lets goo", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: brit, task: pack_gift_box, pending: [2], next: 2, text: "yeah go on then, tissues going in", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: brit, task: pour_package, pending: [1], next: 1, text: "cant rn mate, on the phone", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: brit, task: assemble_car, pending: [], next: 5, text: "cheers for the drill, ill grab the bit myself", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: brit, task: pack_gift_box, pending: [], next: 8, text: "all sorted, lids on n ribbons done", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: brit, task: pour_package, pending: [], next: 2, text: "ta for the bowl, ur a star", act: smalltalk, robot: [], human: []}
