@@ -507,3 +507,35 @@ def test_hand_backs_refusals_denials_and_reports_in_standard_english(
 ):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # a yes that hands the step straight back is no yes
+        ("Sure, sure. Pour it yourself.", [4], "reject", (4,), ()),
+        ("Yeah, when pigs fly. Your turn.", [4], "reject", (4,), ()),
+        ("I don't have time for this. Handle it.", [4], "reject", (4,), ()),
+        ("Not right now, you fetch the bowl.", [0], "reject", (0,), ()),
+        ("You.", [0], "reject", (0,), ()),
+        # yeses behind a "no"
+        ("No cap, I'll pour it.", [4], "accept", (), (4,)),
+        ("No, no, it's fine, I'll pour it.", [4], "accept", (), (4,)),
+        ("Well, it won't pour itself. Fine.", [4], "accept", (), (4,)),
+        # an apology before an excuse is no correction
+        ("No, sorry, I'm hopeless at pouring.", [4], "reject", (), (4,)),
+        ("Sorry, I'm a bit tied up at the moment.", [4], "reject", (), (4,)),
+        ("I'll have to pass on the pouring, sorry about that.", [4], "reject", (), (4,)),
+        # "only if you ... will I ..."
+        ("Only if you bring the shears will I cut it.", [], "propose_split", (2,), (3,)),
+        # "I've got it" takes it on
+        ("Don't worry about the bowl, I've got it.", [], "volunteer", (), (0,)),
+        # what happened to a thing
+        ("The bag ripped.", [], "inform", (), ()),
+        ("The bowl's about to fall off the table.", [], "inform", (), ()),
+        ("No scissors left in the drawer.", [], "inform", (), ()),
+    ],
+)
+def test_hand_backs_after_a_yes_apologies_and_what_happened(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

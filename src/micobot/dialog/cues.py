@@ -124,6 +124,7 @@ _INFORMAL = (
     (r"(?<![,.;!?] )(?<!^)\bno the\b", "not the"),  # "the wheels, but no the tray"
     (r"\bshan'?t\b", "shall not"),
     (r"^i not (?=[a-z]+ing\b)", "i am not "),  # "I not carrying the wheels"
+    (r"\b((?:only )?if you [^,.;!?]+?) will i\b", r"\1, i will"),  # "only if you ... will I wrap"
     # the subject left out: "can grab the shears, but ...", "will do the lid"
     (
         r"^(can|could|will) (?=(?:grab|get|fetch|bring|do|cut|pour|fold|wrap|put|take|open|tie|"
@@ -242,7 +243,9 @@ _YES_IDIOM = re.compile(
     r"(?:do not|can not) see why i (?:should not|would not|could not|can not)|"
     r"never said i (?:would not|will not|could not|can not|was not)|"
     # a refusal denied: "I didn't say I don't do seats"
-    r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|"
+    r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|no cap|"
+    r"no doubt|no,? no,? (?:it is|that is|'s) fine|can not (?:really )?say no|"
+    r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
     r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
 _YES = re.compile(
@@ -275,7 +278,8 @@ _NO = re.compile(
     r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
     r"\b(?:definitely not|absolutely not|certainly not|"
     r"of course not|no way|not happening|forget it|forget about it|i refuse|refuse to|"
-    r"i will pass|i would pass|i'll pass|pass on (?:that|this|it)|no thanks|no thank you|"
+    r"i will pass|i would pass|i'll pass|pass on (?:that|this|it|the|those)\b|no thanks|"
+    r"no thank you|"
     r"count me out|leave me out|not a chance|not in a million|not doing (?:it|that|this)|"
     r"not going to|will not|do not want|would rather not|rather not|not now|not right now|"
     r"not at the moment|not today|not yet|maybe later|later|after (?:my|i|the|this|lunch|dinner)|"
@@ -298,6 +302,7 @@ _NO = re.compile(
     r"i am afraid(?! so| of)|later maybe|i am away|i will be away|"
     r"(?:i am )?not (?:comfortable|confident|keen on|a fan of)|"
     r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"
+    r"tied up|snowed under|swamped|(?:do not|have no) (?:have )?(?:the )?time|no time for|"
     r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
@@ -311,13 +316,14 @@ _SARCASM = re.compile(
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
     r"let me just drop everything|while i am at it|solve world hunger|cure cancer|"
-    r"(?:yes|sure|ok)\W+(?:\w+\W+)?right after i|"
+    r"(?:yes|sure|ok)\W+(?:\w+\W+)?right after (?:i|you)|"
     r"sure,? and (?:i will|then)|good one|get real|"
     # "sure, let me just grow a third hand": a yes to something no one can do
     r"let me just (?:become|grow|turn into|learn|sprout|magic|conjure)|"
     r"(?:a|my) (?:third|extra) (?:hand|arm)|the dream job|the pinnacle of|"
     # a yes put off to a day that never comes
-    r"when pigs fly|pigs might fly|hell freezes over|in another life|(?:win|won) the lott(?:o|ery)|"
+    r"when pigs fly|pigs might fly|hell freezes over|in another life|learn to fly|grow wings|"
+    r"(?:win|won) the lott(?:o|ery)|"
     r"when the cows come home|not in this lifetime|not in a million years)\b"
 )
 _EXCUSE = re.compile(
@@ -351,7 +357,8 @@ _HAND_BACK = re.compile(
     r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
     r"get (?:it|them) yourself|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
-    r"why not you|that is all you|"
+    r"why not you|that is all you|^you(?=\W*$)|"
+    r"(?:^|[.!?] )(?:handle|deal with|sort) (?:it|that|this)\b|"
     # the robot asked for the step instead: "would you mind getting them?", "I'd like you to
     # place the bow yourself", "it makes more sense for you to bring it", "... Would you?"
     r"would you mind (?:getting|doing|bringing|fetching|grabbing|taking|placing|putting)|"
@@ -433,14 +440,16 @@ _DONE_AT_END = (
 _REPORT = re.compile(
     r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
-    r"cut|taken|fetched|finished|moved|got)|i did (?:it|that|this|the)|(?:it|that) is done|"
+    r"cut|taken|fetched|finished|moved|got(?! (?:it|this|that|them)\b))|"
+    r"i did (?:it|that|this|the)|(?:it|that) is done|"
     r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured)|"
     r"earlier|a minute ago|a moment ago|just now|^found (?:it|them|the)|i found|"
     r"i (?:spilled|spilt|dropped|broke|knocked|lost|tore|ripped|bent|finished|opened|poured|"
     r"folded|wrapped|brought|fetched|moved|attached|swapped|switched|cut|taped)\b|"
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
     r"is now (?:full|empty|open|done|ready|finished|on|in)\b|"
-    r"(?:is|are|'s) (?:dead|flat|out of (?:battery|charge))\b|"
+    r"(?:is|are|'s) (?:dead|flat|out of (?:battery|charge))\b|^no [a-z]+ left\b|run out of|"
+    r"gone missing|about to (?:fall|tip|drop|slip)|did the job|"
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|cut|"
     r"switched|fitted|tied)[.!]|"
     r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
@@ -474,12 +483,26 @@ _NOT_WHAT_I_SAID = re.compile(
 )
 
 
+_SORRY = re.compile(r"(?:oh |ah |um |hmm |er )?sorry")
+# what an apology before an excuse goes on with ("sorry, I'm rubbish at ribbons")
+_EXCUSE_AFTER = re.compile(
+    r"(?:i am|i have|i just|i really|i can not|i could not|i do not|i did not|i was|my|but|about|"
+    r"that was|for|to bother|if)\b"
+)
+
+
 def _last_correction(text: str) -> re.Match[str] | None:
     """``text``'s last correction marker that something follows."""
     last = None
     for match in _CORRECTION.finditer(text):
-        if text[match.end() :].strip():
-            last = match
+        rest = text[match.end() :].strip()
+        if not rest:
+            continue
+        # "No, sorry, I'm rubbish at ribbons", "..., sorry, I'm not sure I can carry it": an
+        # apology before an excuse, not a correction
+        if _SORRY.fullmatch(match.group(0).strip(" ,.;:!?")) and _EXCUSE_AFTER.match(rest):
+            continue
+        last = match
     return last
 
 

@@ -102,10 +102,13 @@ _GREETING = re.compile(
     r"^(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening|day)|greetings|yo)"
     r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
 )
-_LEAVE_IT = re.compile(r"\bleave (?:it|that|this|them) (?:to|with) me\b")
+# "leave it to me", "I've got it": what was just named, the speaker's
+_LEAVE_IT = re.compile(
+    r"\bleave (?:it|that|this|them) (?:to|with) me\b|^i (?:have )?got (?:it|this|that|them)\W*$"
+)
 _FAULT = (
     r"stuck|blunt|dead|broken|missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|"
-    r"bent|loose|short|crooked|wonky|cracked"
+    r"bent|loose|short|crooked|wonky|cracked|squashed|crushed|dented|gone missing|undone"
 )
 _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
@@ -115,6 +118,10 @@ _STATE = re.compile(
     r"does not look|do not look)(?: to be)?"
     rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT}|charged|on the|"
     r"in the|under the|not on|not in|not there)\b|"
+    # what happened to a thing: "the tissue paper ripped", "the ribbon came undone"
+    r"@[ae]\d+ (?:just |has |have )?(?:ripped|tore|torn|broke|snapped|fell|came undone|came off|"
+    r"slipped|spilled|spilt|cracked|bent|jammed|split|been (?:applied|done|put on|wrapped|"
+    r"attached|fitted|taped|folded))\b|"
     # "that bowl's got a crack in it", "the box has a hole"
     r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)|"
     # "that ribbon's wrapped": a thing as the work left it
@@ -197,7 +204,10 @@ _THING_PLEASE = re.compile(r"^(?:the |that |those )?@e\d+,? please\W*$")
 _THE_REST = re.compile(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
-_YOU_DO = re.compile(r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour)\b")
+_YOU_DO = re.compile(
+    r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour|fetch|carry|handle|"
+    r"find|fold|wrap|cut|place|move)\b"
+)
 _CAN_YOU_THEM = re.compile(
     r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that)\b"
 )
@@ -329,8 +339,8 @@ _GERUND = re.compile(
     r"^(?:(?:ok|okay|sure|yes|fine|right|alright|on it)\W+)*([a-z]{3,}ing)\b(?!.*\?$)"
 )
 _PUT_ON = re.compile(
-    r"\b(?:put|putting|popping|pop|stick|sticking|bolt|bolting) (?:on\b|(?:the |them |it |those |"
-    r"these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
+    r"\b(?:put|putting|popping|pop|place|placing|stick|sticking|bolt|bolting) (?:on\b|"
+    r"(?:the |them |it |those |these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
 )
 _ALL_VERBS = frozenset(v for verbs in _VERBS.values() for v in verbs)
 
@@ -722,7 +732,8 @@ class OfflineParser:
             if rest:  # "you do the tissue, I'll do everything else"
                 return Parse(HumanAct.PROPOSE_SPLIT, base.robot_steps, rest, mood, 0.75)
         handing = _YOU_DO.search(text) or _CAN_YOU_THEM.search(text)
-        if pending and handing and answer is not cues.Polarity.YES and not base.human_steps:
+        takes = base.human_steps if base.act is not HumanAct.REJECT else ()  # not refused ones
+        if pending and handing and answer is not cues.Polarity.YES and not takes:
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.7)
         offered = base.human_steps if base.act is not HumanAct.REJECT else ()
         handed = cues.hands_back(text) or (
@@ -732,10 +743,15 @@ class OfflineParser:
             pending
             and base.act is HumanAct.REQUEST_ROBOT
             and set(base.robot_steps) == set(pending)
-            and answer is not cues.Polarity.YES
-        ):  # asked to fold it, "you fold it": refused, and handed back
+            and (answer is not cues.Polarity.YES or cues.hands_back(text))
+        ):  # asked to fold it, "you fold it", "sure, sure, fetch it yourself": handed back
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.75)
-        if pending and handed and answer is not cues.Polarity.YES and not offered:
+        if (
+            pending
+            and handed
+            and answer is not cues.Polarity.YES
+            and (not offered or (answer is cues.Polarity.NO and set(offered) <= set(pending)))
+        ):
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
         if pending and answer is cues.Polarity.NO:
@@ -1246,7 +1262,7 @@ class OfflineParser:
                 continue
             if words & set(_VERBS.get(step.primitive.skill, ())):
                 score += 1.5
-            if step.primitive.skill == "put_on" and _PUT_ON.search(clause):
+            if step.primitive.skill in ("put_on", "cover") and _PUT_ON.search(clause):
                 score += 1.0  # "I'll put the wheels on": fitting them, not bringing them
             if score >= 2.0:  # at least the thing the step handles, or two of its places
                 # Ties: a step just asked about ("I'll take care of the scissors" when asked
