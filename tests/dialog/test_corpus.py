@@ -1,6 +1,6 @@
 """The offline parser on people's words it was not written from.
 
-Twelve corpora, by twelve authors, written for issue 15 from how people talk, not from the
+Fourteen corpora, by fourteen authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
@@ -12,7 +12,9 @@ under the same rules; measured whole likewise) and ``corpus-g.yaml`` (480 lines,
 by a seventh), ``corpus-h.yaml`` and ``corpus-i.yaml`` (480 lines each, likewise, by an
 eighth and a ninth, in eight voices each), and ``corpus-j.yaml`` (480 lines in standard
 English only, by a tenth), ``corpus-k.yaml`` and ``corpus-l.yaml`` (480 lines each, standard
-English spoken aloud and typed into a chat, by an eleventh and a twelfth).
+English spoken aloud and typed into a chat, by an eleventh and a twelfth), ``corpus-m.yaml``
+and ``corpus-n.yaml`` (480 lines each, standard English in a home trial and an online demo,
+by a thirteenth and a fourteenth).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -43,6 +45,8 @@ CORPORA = (
     "corpus-j.yaml",
     "corpus-k.yaml",
     "corpus-l.yaml",
+    "corpus-m.yaml",
+    "corpus-n.yaml",
 )
 
 
@@ -109,6 +113,10 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-k.yaml", "test", 0.85, 0.15),
         ("corpus-l.yaml", "dev", 0.81, 0.18),
         ("corpus-l.yaml", "test", 0.81, 0.18),
+        ("corpus-m.yaml", "dev", 0.85, 0.14),
+        ("corpus-m.yaml", "test", 0.78, 0.21),
+        ("corpus-n.yaml", "dev", 0.82, 0.18),
+        ("corpus-n.yaml", "test", 0.79, 0.20),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

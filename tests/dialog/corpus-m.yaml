@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirteenth author who saw only the task files and the paper; standard English only.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: housemate, task: pour_package, pending: [1], next: 1, text: "Yep, got it, grabbing the bowl now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: housemate, task: assemble_car, pending: [], next: 3, text: "I'll grab the drill, Tiago, I'm getting up anyway.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: housemate, task: pack_gift_box, pending: [], next: 8, text: "Tape's on. Looks pretty good, actually.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: housemate, task: pour_package, pending: [], next: 2, text: "Can you bring the bag over? Same one as yesterday.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: housemate, task: assemble_car, pending: [5], next: 5, text: "Nah, I'm way too comfy right now.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: tired, task: pour_package, pending: [3], next: 3, text: "No. I'm done for today.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: tired, task: assemble_car, pending: [], next: 1, text: "Can you just bring the tray over. I can't move.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: tired, task: pack_gift_box, pending: [], next: 5, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: tired, task: pour_package, pending: [5], next: 5, text: "Mm. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: bossy, task: assemble_car, pending: [], next: 2, text: "Wheels. Bring them here.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: bossy, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl. I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: plain, speaker: bossy, task: pack_gift_box, pending: [], next: 3, text: "Put the car in the box now.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: bossy, task: assemble_car, pending: [3], next: 3, text: "No, you fetch the drill.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: bossy, task: pour_package, pending: [], next: 5, text: "Pour it. Go on.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: kind, task: pack_gift_box, pending: [2], next: 2, text: "Of course! I'll pop the tissue paper in, thanks for asking.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: kind, task: pour_package, pending: [], next: 1, text: "Morning! Thanks again for all your help yesterday.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: kind, task: assemble_car, pending: [6], next: 6, text: "Sure, I'll swap the bit. Thank you for finding it!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: kind, task: pack_gift_box, pending: [5], next: 5, text: "Sorry, love, I can't right now, my knee's bad today.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: kind, task: pour_package, pending: [], next: 3, text: "I'll fetch the scissors for you, you've done plenty this morning.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: forgetful, task: pour_package, pending: [], next: 1, text: "Wait, what are we doing again? The bowl thing?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: forgetful, task: assemble_car, pending: [2], next: 2, text: "Oh right, the wheels. Yes, I'll get them.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: forgetful, task: pack_gift_box, pending: [], next: 5, text: "Where do the ribbons live, again?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: forgetful, task: assemble_car, pending: [], next: 5, text: "I put the bit down somewhere last night and now I've no idea where it is.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: forgetful, task: pour_package, pending: [4], next: 4, text: "Cut it open? Oh, sure, I'll do that.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: tester, task: assemble_car, pending: [8], next: 8, text: "What happens if I say no?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: tester, task: pack_gift_box, pending: [], next: 6, text: "Wrap the ribbons round the box. Let's see you try.", act: request_robot, robot: [6], human: []}
+  - {split: dev, kind: plain, speaker: tester, task: pour_package, pending: [2], next: 2, text: "No. Let's see what you do now.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: tester, task: pack_gift_box, pending: [3], next: 3, text: "Can you even tell the car from the bow?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: tester, task: assemble_car, pending: [], next: 4, text: "Put the wheels on yourself this time.", act: request_robot, robot: [4], human: []}
+  - {split: dev, kind: plain, speaker: multitask, task: pour_package, pending: [1], next: 1, text: "Yeah yeah, bowl, one sec, I've got something on the stove.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: multitask, task: pack_gift_box, pending: [], next: 1, text: "No, the blue one. Sorry, not you, I'm on the phone.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: multitask, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the tray on my way back, can you do the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: plain, speaker: multitask, task: pack_gift_box, pending: [8], next: 8, text: "Can't, I've got dough all over my hands.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: multitask, task: pour_package, pending: [], next: 5, text: "Bag's open, by the way. Did it while the kettle boiled.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: precise, task: assemble_car, pending: [5], next: 5, text: "I'll bring the hex bit from the console table.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: precise, task: pack_gift_box, pending: [7], next: 7, text: "Yes, I'll cut the tape and stick it across the seam of the lid.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: precise, task: pour_package, pending: [], next: 3, text: "Please bring the scissors from the kitchen counter to the coffee table.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: precise, task: assemble_car, pending: [], next: 6, text: "Step five is done: the hex bit is on the coffee table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: precise, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap; you put in the tissue paper and then the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: polarity, speaker: housemate, task: pour_package, pending: [1], next: 1, text: "No problem, Tiago.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: housemate, task: assemble_car, pending: [3], next: 3, text: "Don't mind if I do. Where's it hiding, top shelf?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: housemate, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, no. Not tonight.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: housemate, task: assemble_car, pending: [7], next: 7, text: "Can't see why not.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: housemate, task: pack_gift_box, pending: [2], next: 2, text: "Ha, not a chance. That paper hates me, remember yesterday?", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: tired, task: pour_package, pending: [4], next: 4, text: "No, it's fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: tired, task: assemble_car, pending: [2], next: 2, text: "Wheels? Not happening.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: tired, task: pack_gift_box, pending: [8], next: 8, text: "Nah, it's no bother.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: tired, task: pour_package, pending: [2], next: 2, text: "I'm good, thanks.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: tired, task: assemble_car, pending: [6], next: 6, text: "Why not. It's only a little bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: bossy, task: pack_gift_box, pending: [4], next: 4, text: "Negative. That's your job.", act: reject, robot: [4], human: []}
+  - {split: test, kind: polarity, speaker: bossy, task: pour_package, pending: [3], next: 3, text: "No need to ask twice. Getting them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: bossy, task: assemble_car, pending: [5], next: 5, text: "Absolutely not. Find it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: bossy, task: pack_gift_box, pending: [5], next: 5, text: "No objection. Ribbons, coming up.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: bossy, task: pour_package, pending: [5], next: 5, text: "Hard pass.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: kind, task: assemble_car, pending: [1], next: 1, text: "Not at all, I'd be glad to!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: kind, task: pack_gift_box, pending: [3], next: 3, text: "Oh, I don't mind one bit, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: kind, task: pour_package, pending: [2], next: 2, text: "No trouble at all, dear.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: kind, task: assemble_car, pending: [4], next: 4, text: "I'd be lying if I said no. I actually love using the drill!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: kind, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I wish I could say yes, but my hands are shaking today.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: forgetful, task: pour_package, pending: [1], next: 1, text: "No, no, I'll get it, it's fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: forgetful, task: assemble_car, pending: [8], next: 8, text: "Have I done seats before? Doesn't matter. No sweat, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: forgetful, task: pack_gift_box, pending: [1], next: 1, text: "Oh, why not. The flap, right?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: forgetful, task: pour_package, pending: [3], next: 3, text: "Scissors? Ha, fat chance, I can't even find my glasses.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: forgetful, task: pack_gift_box, pending: [4], next: 4, text: "I'm not going to say no to you twice in one day. Lid's mine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: tester, task: assemble_car, pending: [2], next: 2, text: "No problem. And I mean that literally, not sarcastically.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: tester, task: pack_gift_box, pending: [5], next: 5, text: "Oh, yeah, right. As if.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: tester, task: pour_package, pending: [4], next: 4, text: "Nothing to it. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: tester, task: assemble_car, pending: [6], next: 6, text: "Sure, you swap it. Go on, I'm watching.", act: reject, robot: [6], human: []}
+  - {split: test, kind: polarity, speaker: tester, task: pack_gift_box, pending: [8], next: 8, text: "Not a bad idea. I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: multitask, task: pour_package, pending: [2], next: 2, text: "No worries, I'll grab the bag when I check the pasta.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: multitask, task: assemble_car, pending: [3], next: 3, text: "In your dreams, mate, I'm up to my elbows in dishwater.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: multitask, task: pack_gift_box, pending: [2], next: 2, text: "Don't mind at all. Tissue paper, yep. Sorry, Mum, go on.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: multitask, task: assemble_car, pending: [5], next: 5, text: "Yes, no, yes, Mum, I'm listening. And yes, robot, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: multitask, task: pour_package, pending: [4], next: 4, text: "Over my dead body, I've just done my nails.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: precise, task: pack_gift_box, pending: [3], next: 3, text: "Not a problem: I'll place the toy car in the box, on top of the tissue.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: precise, task: assemble_car, pending: [1], next: 1, text: "Thank you, but no. The tray stays on the shelf until I've cleared the table.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: precise, task: pour_package, pending: [1, 2], next: 1, text: "I have no objection to bringing both the bowl and the bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: precise, task: pack_gift_box, pending: [6], next: 6, text: "Wrapping the ribbon? I wouldn't refuse that; I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: precise, task: assemble_car, pending: [7], next: 7, text: "Yes, I heard you, and no, I won't be fitting the window.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: housemate, task: pour_package, pending: [3], next: 3, text: "After this episode, okay? It's the finale.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: housemate, task: assemble_car, pending: [2], next: 2, text: "You've got wheels, you get the wheels.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: housemate, task: pack_gift_box, pending: [5], next: 5, text: "Eh, I'd rather not walk all the way to the console.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: housemate, task: assemble_car, pending: [6, 7], next: 6, text: "Let's leave the bit and the window for later, I'm knackered.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: refusal, speaker: housemate, task: pour_package, pending: [5], next: 5, text: "Honestly, you pour it. You did a better job yesterday than I would.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "Can't. Too tired.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: tired, task: pour_package, pending: [1], next: 1, text: "Ask me in ten minutes.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: tired, task: assemble_car, pending: [5], next: 5, text: "I'm not moving from this couch tonight.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: tired, task: pack_gift_box, pending: [7], next: 7, text: "Let's skip the tape for now.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: tired, task: assemble_car, pending: [3], next: 3, text: "You do it. I'm wiped.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: bossy, task: pour_package, pending: [4], next: 4, text: "I refuse. That's not my job.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: bossy, task: assemble_car, pending: [8], next: 8, text: "Forget it. I've got better things to do.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: bossy, task: pack_gift_box, pending: [2], next: 2, text: "That's what you're here for. Tissue paper's yours.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: bossy, task: pour_package, pending: [2], next: 2, text: "I'm not your errand boy. Fetch it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: bossy, task: assemble_car, pending: [1], next: 1, text: "Later. I said later.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: kind, task: pack_gift_box, pending: [8], next: 8, text: "I'd love to, but I've just sat down with my tea. Would you mind doing it?", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: kind, task: pour_package, pending: [3], next: 3, text: "Oh, I'm so sorry, I really can't right now, my back's playing up.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: kind, task: assemble_car, pending: [4], next: 4, text: "I wish I could help, sweetheart, but drills scare me a little.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: kind, task: pack_gift_box, pending: [1], next: 1, text: "Would you be a dear and fold it yourself? You're so neat at it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: kind, task: pour_package, pending: [1, 2], next: 1, text: "Thank you for asking, but could we leave those until after lunch?", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: forgetful, task: assemble_car, pending: [2], next: 2, text: "Hmm, I was about to do something else... let me do that first.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: forgetful, task: pack_gift_box, pending: [3], next: 3, text: "I'd only lose the car again, like yesterday. Better not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: forgetful, task: pour_package, pending: [4], next: 4, text: "Give me a minute, I've completely lost my train of thought.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: forgetful, task: assemble_car, pending: [7], next: 7, text: "Not sure I'd remember how. Maybe another time.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: forgetful, task: pack_gift_box, pending: [6], next: 6, text: "I'm hopeless with knots, I always forget how they go. I'll pass.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: tester, task: pour_package, pending: [2], next: 2, text: "I think I'll just... not.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: tester, task: assemble_car, pending: [5], next: 5, text: "I'm on strike. Let's see how you handle that.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: tester, task: pack_gift_box, pending: [4], next: 4, text: "I'm declining that one. Your move.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: tester, task: pour_package, pending: [5], next: 5, text: "Pour it yourself, I want to watch.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: tester, task: assemble_car, pending: [8], next: 8, text: "Pass. Next request?", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: multitask, task: pack_gift_box, pending: [5], next: 5, text: "After my call, okay?", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: multitask, task: pour_package, pending: [1], next: 1, text: "Can't, my hands are covered in flour.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: multitask, task: assemble_car, pending: [3], next: 3, text: "Hang on, I'm on with the bank, I'll be ages. Don't wait for me.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: multitask, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not while the sauce is on, sorry. Both of those can wait.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: multitask, task: pour_package, pending: [3], next: 3, text: "Could you grab them? I'm stirring.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: precise, task: assemble_car, pending: [6], next: 6, text: "I'll pass on step six; the bit swap always pinches my fingers.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: precise, task: pack_gift_box, pending: [7], next: 7, text: "I'd prefer not to cut the tape; the scissors are too blunt for clean edges.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: precise, task: pour_package, pending: [4], next: 4, text: "I'm going to have to decline step four for now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: precise, task: assemble_car, pending: [1, 2], next: 1, text: "Both the tray and the wheels are on the shelf, which is closer to you. Please fetch them.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: refusal, speaker: precise, task: pack_gift_box, pending: [1], next: 1, text: "I'd rather leave the flap until I've cleared a space on the table.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: housemate, task: pour_package, pending: [1], next: 1, text: "Fine, whatever, bowl. You owe me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: housemate, task: assemble_car, pending: [4], next: 4, text: "Ugh, the wheels again. Fine, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: housemate, task: pack_gift_box, pending: [2], next: 2, text: "Oh sure, because the tissue paper and I get on so well.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: housemate, task: assemble_car, pending: [5], next: 5, text: "Oh joy, bit hunting. Yeah, I'll go.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: housemate, task: pour_package, pending: [3], next: 3, text: "Oh absolutely, let me just leave the comfiest spot I've had all week. Not a chance.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "Fiiine. Lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: tired, task: pour_package, pending: [5], next: 5, text: "If I must. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: tired, task: assemble_car, pending: [2], next: 2, text: "Oh yeah, sure, I'll sprint to the shelf. Not tonight.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: tired, task: pack_gift_box, pending: [7], next: 7, text: "Okay, okay, the tape. Then I'm going to bed.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: tired, task: assemble_car, pending: [8], next: 8, text: "Seats. Great. Sure. Whatever gets me to bed.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: bossy, task: pour_package, pending: [4], next: 4, text: "Fine. I'll cut it, since apparently you can't.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: bossy, task: assemble_car, pending: [6], next: 6, text: "Oh, sure, I'll do all the work and you stand there looking shiny. I don't think so.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: bossy, task: pack_gift_box, pending: [5], next: 5, text: "Fine. But this is the last thing I fetch today.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: bossy, task: assemble_car, pending: [3], next: 3, text: "Right. Drill. Happy now?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: bossy, task: pour_package, pending: [2], next: 2, text: "Oh great, another job for me. How about you get the bag for once?", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: kind, task: pack_gift_box, pending: [3], next: 3, text: "Well, alright, if it really helps. I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: kind, task: pour_package, pending: [2], next: 2, text: "I suppose I can, dear. Just this once.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: kind, task: assemble_car, pending: [7], next: 7, text: "Oh, go on then. I can never say no to you.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: kind, task: pack_gift_box, pending: [6], next: 6, text: "I'm not very good with ribbons, but alright, I'll try.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: kind, task: pour_package, pending: [4], next: 4, text: "Oh, all right. My hands aren't what they were, but I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: forgetful, task: assemble_car, pending: [1], next: 1, text: "Didn't I just do that? Fine, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: forgetful, task: pack_gift_box, pending: [8], next: 8, text: "Oh, the bow, the bow. Yes, fine, okay.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: forgetful, task: pour_package, pending: [1], next: 1, text: "Oh brilliant, another thing for me to forget halfway to the kitchen. Ask me later.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: forgetful, task: assemble_car, pending: [5], next: 5, text: "Ugh, where's that bit... fine, I'll go and look.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: forgetful, task: pack_gift_box, pending: [1], next: 1, text: "Again? Okay, fine, I'll fold it again.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: tester, task: pour_package, pending: [3], next: 3, text: "Oh yes, I live to fetch scissors. Not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: tester, task: assemble_car, pending: [4], next: 4, text: "Fine, I'll do the wheels, but I'm timing you on the next one.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: tester, task: pack_gift_box, pending: [5], next: 5, text: "Oh, wow, what a fun job you've found for me. You go and get them.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: reluctant, speaker: tester, task: pour_package, pending: [5], next: 5, text: "Grudgingly, yes. Log that: grudgingly.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: tester, task: assemble_car, pending: [6], next: 6, text: "Sigh. Yes. I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: multitask, task: pack_gift_box, pending: [2], next: 2, text: "Ugh, fine, hang on, let me put the phone down.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: multitask, task: pour_package, pending: [2], next: 2, text: "Yeah yeah yeah, bag, in a sec, the pan's spitting.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: multitask, task: assemble_car, pending: [3], next: 3, text: "Oh, totally, I'll just leave the onions to burn, shall I? I'm not going anywhere.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: multitask, task: pack_gift_box, pending: [4], next: 4, text: "Fine, I'll do the lid with one hand. Sorry, Priya, carry on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: multitask, task: assemble_car, pending: [8], next: 8, text: "Seats? Yeah, fine, when the timer goes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: precise, task: pour_package, pending: [4], next: 4, text: "Very well. I will cut the package, though it is not my favourite job.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: precise, task: assemble_car, pending: [5], next: 5, text: "Oh, wonderful. Step five for me again, the one you failed three times yesterday. I think not.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: precise, task: pack_gift_box, pending: [7], next: 7, text: "Fine. I'll cut two strips of tape and that's it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: precise, task: assemble_car, pending: [7], next: 7, text: "Reluctantly: yes, I'll fit the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: precise, task: pack_gift_box, pending: [3], next: 3, text: "Oh, certainly, I'll put the car in and then wrap the whole thing myself, shall I? You do step three.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: housemate, task: pour_package, pending: [], next: 3, text: "Pass me the scissors, would you, T?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: housemate, task: assemble_car, pending: [4], next: 4, text: "Me? Yeah, alright, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: housemate, task: pack_gift_box, pending: [5], next: 5, text: "You go, I'm not getting up for ribbon.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: housemate, task: assemble_car, pending: [], next: 5, text: "Hand me the bit when you find it.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: housemate, task: pour_package, pending: [2], next: 2, text: "The bag? Sure, I'll grab it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: tired, task: pack_gift_box, pending: [], next: 5, text: "Pass me the ribbon.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: tired, task: pour_package, pending: [1], next: 1, text: "You. Not me.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: tired, task: assemble_car, pending: [3], next: 3, text: "Me, get the drill? ...Okay.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "Do it yourself, I'm done.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: tired, task: assemble_car, pending: [], next: 2, text: "Wheels. Hand 'em over.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: bossy, task: pour_package, pending: [3], next: 3, text: "Yourself. Go on.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: bossy, task: assemble_car, pending: [1], next: 1, text: "Not me. You. Tray. Now.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: bossy, task: pack_gift_box, pending: [], next: 3, text: "You put the car in, I'm not touching it after yesterday.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: bossy, task: pour_package, pending: [], next: 1, text: "Bring me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: bossy, task: assemble_car, pending: [], next: 3, text: "Get me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: kind, task: pack_gift_box, pending: [1], next: 1, text: "Oh, the flap? Of course, I'll fold it for you.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: kind, task: pour_package, pending: [], next: 2, text: "Could you pass me the bag, please? Thank you ever so much.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: kind, task: assemble_car, pending: [6], next: 6, text: "Me, change the bit? Happy to, dear.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: kind, task: pack_gift_box, pending: [2], next: 2, text: "Would you do the tissue paper yourself? You did it so nicely yesterday.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: kind, task: pour_package, pending: [5], next: 5, text: "Pour it for you? Of course.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: forgetful, task: assemble_car, pending: [2], next: 2, text: "Wait, me? The wheels? Oh, yes, sure.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: forgetful, task: pour_package, pending: [], next: 3, text: "Can you hand me those scissors? The ones from... wherever they are.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: forgetful, task: pack_gift_box, pending: [6], next: 6, text: "Aren't you doing that? I thought that was your part. You do it.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: who, speaker: forgetful, task: assemble_car, pending: [5], next: 5, text: "The bit? Oh, I'll go and get it myself then.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: forgetful, task: pack_gift_box, pending: [8], next: 8, text: "Me? Bow? Okay, yes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: tester, task: pour_package, pending: [1], next: 1, text: "You do it. I want to see you carry the bowl without wobbling.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: tester, task: assemble_car, pending: [], next: 1, text: "Pass me the tray. Carefully.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: tester, task: pack_gift_box, pending: [3], next: 3, text: "The car? Alright, I'll do it this time.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: tester, task: assemble_car, pending: [7], next: 7, text: "Window's yours. I'm not touching that.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: tester, task: pour_package, pending: [4], next: 4, text: "Cut it? Me? Fine, yes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: multitask, task: pack_gift_box, pending: [], next: 5, text: "Can you pass me the ribbons? Hands full.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: multitask, task: assemble_car, pending: [8], next: 8, text: "The seats? Sure, give me a sec.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: multitask, task: pour_package, pending: [2], next: 2, text: "You grab the bag, I'm on the phone.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: multitask, task: assemble_car, pending: [], next: 3, text: "Hand me the drill, would you? Phone's on my shoulder.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: multitask, task: pack_gift_box, pending: [7], next: 7, text: "Me? Tape? Yeah, okay, once I put this down.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: precise, task: pour_package, pending: [], next: 5, text: "Please pour the package into the bowl yourself.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: precise, task: assemble_car, pending: [5], next: 5, text: "You fetch the hex bit yourself; it's on the console table.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: precise, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yes, I'll press it on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: precise, task: assemble_car, pending: [], next: 2, text: "Pass me the wheels from the shelf, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: precise, task: pour_package, pending: [3], next: 3, text: "The scissors, for me to fetch? Yes, from the counter.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: housemate, task: pour_package, pending: [1, 2], next: 1, text: "Bowl, yeah. Not the bag though, it's heavy.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: housemate, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels I can do. Tray, meh, later.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: housemate, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the car, not the tissue. That stuff's cursed.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: housemate, task: assemble_car, pending: [7, 8], next: 7, text: "Seats yes, window no. Still sore about yesterday's window.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: housemate, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and the wrapping, sure. You fetch the ribbons though.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: tired, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it. Not getting up for scissors, though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: tired, task: assemble_car, pending: [3, 4], next: 3, text: "Just the wheels. Not walking to the shelf.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: tired, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape only.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: tired, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl. That's it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: tired, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit. The rest can wait till tomorrow.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: bossy, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape, yes. Bow, later.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: bossy, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it. Only that.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: bossy, task: assemble_car, pending: [2, 3], next: 2, text: "Drill. Just the drill. Got it?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: bossy, task: pack_gift_box, pending: [5, 6], next: 5, text: "Wrap it, yes. Fetch the ribbons, no.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: bossy, task: assemble_car, pending: [5, 6], next: 5, text: "I swap the bit. I'm not fetching it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: kind, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the bag, dear, but the bowl's a bit far for me.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: kind, task: assemble_car, pending: [7, 8], next: 7, text: "I'd be happy to do the window! The seats I'm not so sure about.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: kind, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll pop the lid on, thank you. The ribbons are a bit far for my knees.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: kind, task: assemble_car, pending: [1, 2, 3], next: 1, text: "The tray and the wheels, gladly. Not the drill, it's too heavy for me.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: kind, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh, the bow is lovely, I'll do that. The tape's a bit fiddly for me.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: forgetful, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour. Did you say cut as well? I'll skip that part.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: forgetful, task: assemble_car, pending: [3, 4], next: 3, text: "The drill I can find. The wheels... let me not promise that.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: forgetful, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and car, sure. What was the middle one? Tissue? No, not that.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: forgetful, task: pour_package, pending: [1, 2, 3], next: 1, text: "The bag and the scissors, yes. Not the bowl, I think I broke one last time.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: partial, speaker: forgetful, task: assemble_car, pending: [6, 7], next: 6, text: "Window, okay. The bit thing, I never remember how it clicks in, so not that.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: tester, task: pack_gift_box, pending: [5, 6], next: 5, text: "Fetching, yes. Wrapping, no. Curious what you'll do next.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: tester, task: pour_package, pending: [3, 4], next: 3, text: "Scissors yes, cutting no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: tester, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit and seats, not the window.", act: accept, robot: [], human: [6, 8]}
+  - {split: test, kind: partial, speaker: tester, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap. I won't tape. Process that.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: tester, task: assemble_car, pending: [2, 3], next: 2, text: "Only the first of those two.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: multitask, task: pour_package, pending: [4, 5], next: 4, text: "I can cut it, hang on, but don't ask me to pour, my hands are full.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: multitask, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue paper, yes. Not the car, I'm holding a spoon. Just the tissue.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: multitask, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, okay, when I'm off the phone. Wheels, not today.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: multitask, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Just the lid for now, I'm mid-call.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: multitask, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window between calls. Seats, no time.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: precise, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the bowl and the package; not the scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: precise, task: assemble_car, pending: [5, 6], next: 5, text: "I will bring the hex bit, but I won't be inserting it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: precise, task: pack_gift_box, pending: [6, 7], next: 6, text: "Step seven, the tape, yes; step six, the ribbon, no.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: precise, task: assemble_car, pending: [3, 4], next: 3, text: "Only step four: the wheels. Not the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: precise, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The ribbons, both fetching and wrapping, yes. The lid, no.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: split, speaker: housemate, task: pour_package, pending: [], next: 1, text: "You get the bowl, I'll get the bag. Race you.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: housemate, task: assemble_car, pending: [1, 2], next: 1, text: "I'll do the tray if you get the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: housemate, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid, you go fetch the ribbons, deal?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: housemate, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it, like last time.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: housemate, task: assemble_car, pending: [5, 6], next: 5, text: "Find me the bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: tired, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape. You do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: tired, task: pour_package, pending: [4, 5], next: 4, text: "I cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: tired, task: assemble_car, pending: [], next: 2, text: "You get the wheels and the drill. I'll put them on.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: tired, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the tissue, I'll drop the car in.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: tired, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, you do the rest.", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: bossy, task: pour_package, pending: [], next: 1, text: "You: bowl and bag. Me: scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: bossy, task: assemble_car, pending: [3, 4], next: 3, text: "Bring the drill. I'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: bossy, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I fold the flap. You do the paper and the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: bossy, task: assemble_car, pending: [], next: 5, text: "Get the bit. I'll swap it, then I'll do the window and the seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: bossy, task: pack_gift_box, pending: [5, 6], next: 5, text: "You get the ribbons. I'll wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: kind, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl, dear, would you mind getting the bag?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: kind, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll put the lid on if you'd be so kind as to fetch the ribbons. Thank you!", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: kind, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring the tray and the wheels, and I'll fetch the drill. Thank you, love.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: kind, task: pour_package, pending: [3, 4], next: 3, text: "If you'd fetch the scissors for me, I'll happily cut it open.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: kind, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and you can have the honour of the bow!", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: forgetful, task: assemble_car, pending: [2, 3], next: 2, text: "Did I say I'd do the drill? Let's say I do the drill and you do the wheels.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: forgetful, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, then you pour, unless I forget what I'm doing halfway.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: forgetful, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the... tissue, was it? Yes, tissue. And the car's for you.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: forgetful, task: assemble_car, pending: [5, 6], next: 5, text: "If you find that bit (you're better at finding things than me), I'll put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: forgetful, task: pour_package, pending: [], next: 1, text: "You do the bowl, I'll get the packet. I know where that is, at least.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: tester, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and I'll put the tissue in. Go.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: tester, task: assemble_car, pending: [3, 4], next: 3, text: "Only if you bring the drill first. Then I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: tester, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll take the bowl and the scissors, and the bag is yours.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: test, kind: split, speaker: tester, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "Ribbons you, wrapping and tape me.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: split, speaker: tester, task: assemble_car, pending: [], next: 6, text: "I'll swap the bit if you do the seats. Let's see you manage that.", act: propose_split, robot: [8], human: [6]}
+  - {split: test, kind: split, speaker: multitask, task: pour_package, pending: [1, 2], next: 1, text: "Get the bowl, I'll grab the bag on my way back from the stove.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: multitask, task: assemble_car, pending: [1, 2], next: 1, text: "You grab the tray, I'll get the wheels when I hang up.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: multitask, task: pack_gift_box, pending: [3, 4], next: 3, text: "Car in the box, that's you; I'll do the lid once this call's done.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: multitask, task: pour_package, pending: [], next: 4, text: "I'll cut it open now and you pour, I need to keep stirring.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: multitask, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's me, bow's you, and... sorry, hold on, someone's at the door.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: precise, task: assemble_car, pending: [], next: 1, text: "You bring the parts tray and the wheels; I'll bring the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: precise, task: pour_package, pending: [3, 4, 5], next: 3, text: "Bring the scissors, I'll cut it, and then you pour it into the bowl.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: precise, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap and put the toy car in; you place the tissue paper.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: test, kind: split, speaker: precise, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the hex bit and fit the window. You take the seats.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: precise, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Steps four and six are mine; step five, the ribbons, is yours.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: correction, speaker: housemate, task: pour_package, pending: [], next: 1, text: "I'll get the bowl. No, hang on, the bag. I'll get the bag.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: housemate, task: assemble_car, pending: [3], next: 3, text: "Nah, you do it. Actually, no, it's fine, I'll grab the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: housemate, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper. Scratch that, the car. Paper's all yours.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: correction, speaker: housemate, task: pour_package, pending: [4], next: 4, text: "Yeah, I'll cut it. Oh wait, I've got that thing at eight. Can't, sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: housemate, task: assemble_car, pending: [], next: 5, text: "Grab me the drill. The bit, sorry, the bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "No. Wait. Yes. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: tired, task: pour_package, pending: [2], next: 2, text: "Sure, I'll... actually, no. You get it.", act: reject, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: tired, task: assemble_car, pending: [7, 8], next: 7, text: "Both. No. Just the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: tired, task: pack_gift_box, pending: [], next: 5, text: "Get the bow. The ribbons, I mean.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: tired, task: pour_package, pending: [5], next: 5, text: "I can't... okay, fine, I can. I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: bossy, task: assemble_car, pending: [2], next: 2, text: "I'll get the wheels. No. Scratch that. You get them.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: bossy, task: pour_package, pending: [], next: 1, text: "Bring me the bag. No, the bowl. Just the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: bossy, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the tape. Correction: the ribbon. Not the tape.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: bossy, task: assemble_car, pending: [], next: 3, text: "You get the drill. Actually no, I'll get it, you're too slow.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: bossy, task: pack_gift_box, pending: [1], next: 1, text: "Fold it yourself. Wait, no, I'll do it, you creased it last time.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: kind, task: pour_package, pending: [3], next: 3, text: "Oh, could you... no, sorry, you asked me. Yes, I'll fetch the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: kind, task: assemble_car, pending: [5], next: 5, text: "Of course I'll find the bit! Oh, silly me, I can't today, I promised to ring my sister. So sorry.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: kind, task: pack_gift_box, pending: [8], next: 8, text: "I'll put the ribbon on... the bow, I mean, the bow. Happily.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: kind, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring both! Oh, actually, would you mind doing the bag? It's heavy.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: kind, task: assemble_car, pending: [6], next: 6, text: "Sorry, I thought you said window. The bit? Yes, I'll change it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: forgetful, task: pack_gift_box, pending: [3], next: 3, text: "Put the tissue in? Oh, you said the car. Yes, the car, fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: forgetful, task: pour_package, pending: [], next: 1, text: "I brought the bowl... no, wait, that was yesterday. I haven't brought anything today.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: forgetful, task: assemble_car, pending: [1], next: 1, text: "Yes, I'll... hold on, I'm halfway through something. Actually, no, not now.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: forgetful, task: pack_gift_box, pending: [5], next: 5, text: "Wait, the ribbons are on the... no, sorry, where are they again?", act: question, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: forgetful, task: assemble_car, pending: [4], next: 4, text: "I said no earlier, didn't I? Forget that. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: tester, task: pour_package, pending: [2], next: 2, text: "No. Kidding. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: tester, task: assemble_car, pending: [8], next: 8, text: "I'll do the window. Sorry, I mean the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: tester, task: pack_gift_box, pending: [], next: 2, text: "I'll put the car in. Hold on, tissue first, right? I'll do the tissue.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: tester, task: pour_package, pending: [4, 5], next: 4, text: "You pour and I cut. No wait, flip that: I pour, you cut.", act: propose_split, robot: [4], human: [5]}
+  - {split: test, kind: correction, speaker: tester, task: assemble_car, pending: [5], next: 5, text: "Okay. Actually, let's see you find it. You go.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: multitask, task: pack_gift_box, pending: [2], next: 2, text: "Can't right now... oh, it's just the tissue? Fine, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: multitask, task: pour_package, pending: [], next: 1, text: "Bring the... sorry, not you, Sam. Robot, bring the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: multitask, task: assemble_car, pending: [3], next: 3, text: "Yeah, drill, on it. Oh no, the pot's boiling over, I can't, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: multitask, task: pack_gift_box, pending: [7], next: 7, text: "I'll do the ribbon. Tape, I mean, tape. Yes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: multitask, task: pour_package, pending: [5], next: 5, text: "I'll pour it, one sec. Actually no, you do it, my hands are greasy.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: precise, task: assemble_car, pending: [], next: 2, text: "Please bring the tray. Correction: the tray is already here; bring the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: precise, task: pack_gift_box, pending: [4], next: 4, text: "Yes to step four. Sorry, I misspoke: I can't press the lid on, my wrist is strapped.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: precise, task: pour_package, pending: [3], next: 3, text: "The bowl... I mean the scissors. Yes, I'll bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: precise, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do step eight. Correction: step seven, the window, only.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: precise, task: pack_gift_box, pending: [], next: 5, text: "I'll wrap the ribbons. No, first I'll fetch them. Just the fetching for now.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: question, speaker: housemate, task: pour_package, pending: [4], next: 4, text: "Can't you do it? You've got an arm, haven't you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: housemate, task: assemble_car, pending: [5], next: 5, text: "Wasn't it in the drawer yesterday?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: housemate, task: pack_gift_box, pending: [], next: 2, text: "Do we really need tissue paper? It's a toy car.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: housemate, task: pour_package, pending: [], next: 5, text: "How full should the bowl be?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: housemate, task: assemble_car, pending: [], next: 7, text: "What's left after the window?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pack_gift_box, pending: [6], next: 6, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: tired, task: pour_package, pending: [1], next: 1, text: "Now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: assemble_car, pending: [4], next: 4, text: "How long does this take?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pack_gift_box, pending: [], next: 8, text: "Are we nearly done?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tired, task: pour_package, pending: [3], next: 3, text: "Which scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: bossy, task: assemble_car, pending: [3], next: 3, text: "Why can't you get it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: bossy, task: pack_gift_box, pending: [4], next: 4, text: "Why me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: bossy, task: pour_package, pending: [], next: 2, text: "Where's the bag?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: bossy, task: assemble_car, pending: [], next: 1, text: "Did you even look for the tray?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: bossy, task: pack_gift_box, pending: [7], next: 7, text: "Who cuts the tape, me or you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: kind, task: pour_package, pending: [2], next: 2, text: "Which bag is it, dear? The blue one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: kind, task: assemble_car, pending: [6], next: 6, text: "Is the bit the little silver one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kind, task: pack_gift_box, pending: [2], next: 2, text: "Does the tissue go under the car or over it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kind, task: pour_package, pending: [], next: 1, text: "Are you feeling alright today? You seemed a bit slow yesterday.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kind, task: assemble_car, pending: [8], next: 8, text: "Do the seats go facing forward?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: forgetful, task: pack_gift_box, pending: [3], next: 3, text: "Did I already put the car in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: forgetful, task: pour_package, pending: [], next: 3, text: "Where did we leave the scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: forgetful, task: assemble_car, pending: [2], next: 2, text: "The wheels. Did you want them on the table or on the car?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: forgetful, task: pack_gift_box, pending: [], next: 1, text: "What were we doing before lunch?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: forgetful, task: pour_package, pending: [5], next: 5, text: "Is it open already? I can't remember cutting it.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tester, task: assemble_car, pending: [], next: 4, text: "Can you hold a drill at all?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: tester, task: pack_gift_box, pending: [5], next: 5, text: "What's your success rate on ribbons, honestly?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: tester, task: pour_package, pending: [4], next: 4, text: "If I say no, what will you do?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tester, task: assemble_car, pending: [7], next: 7, text: "Why can't you do windows?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: tester, task: pack_gift_box, pending: [], next: 8, text: "Could you tie a bow if I taught you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: multitask, task: pour_package, pending: [1], next: 1, text: "Which bowl, the big one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: multitask, task: assemble_car, pending: [5], next: 5, text: "Hex bit, is that the one with six sides?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: multitask, task: pack_gift_box, pending: [4], next: 4, text: "Can it wait till I'm off the phone?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: multitask, task: pour_package, pending: [], next: 5, text: "Sorry, did you say pour it now or after?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: multitask, task: assemble_car, pending: [], next: 8, text: "How many seats are there? Two?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: precise, task: pack_gift_box, pending: [1], next: 1, text: "Which flap: the long side or the short side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: precise, task: pour_package, pending: [3], next: 3, text: "The kitchen scissors or the orange-handled ones?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: precise, task: assemble_car, pending: [6], next: 6, text: "After I swap the bit, is step seven the window?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: precise, task: pack_gift_box, pending: [], next: 5, text: "Are the ribbons on the console table or the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: precise, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: housemate, task: pour_package, pending: [], next: 3, text: "Bowl and bag are on the table. Did them while you were charging.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: housemate, task: assemble_car, pending: [3], next: 3, text: "Drill's already there, mate. Look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: housemate, task: pack_gift_box, pending: [], next: 4, text: "You knocked the car over. It's fine, it's still in the box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: housemate, task: pour_package, pending: [5], next: 5, text: "The bag's got a hole in it. There's stuff everywhere.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: housemate, task: assemble_car, pending: [], next: 8, text: "Window's done. Took me ages, but it's done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: pack_gift_box, pending: [2], next: 2, text: "Already did it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: pour_package, pending: [], next: 4, text: "Scissors are blunt.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: assemble_car, pending: [5], next: 5, text: "Bit's not there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: pack_gift_box, pending: [], next: 6, text: "Ribbons are here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tired, task: assemble_car, pending: [], next: 5, text: "Wheels on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: bossy, task: pour_package, pending: [2], next: 2, text: "You dropped the bag.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: bossy, task: assemble_car, pending: [], next: 3, text: "You brought the wrong tray.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: bossy, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons are on the table already. Keep up.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: bossy, task: pour_package, pending: [], next: 5, text: "It's cut open. Finally.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: bossy, task: assemble_car, pending: [6], next: 6, text: "That's the wrong bit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kind, task: pack_gift_box, pending: [], next: 2, text: "I folded the flap for you earlier, dear, while you were busy.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kind, task: pour_package, pending: [1], next: 1, text: "Oh, the bowl's already on the table, I put it there this morning.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kind, task: assemble_car, pending: [], next: 7, text: "I've changed the bit. It clicked right in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kind, task: pack_gift_box, pending: [8], next: 8, text: "The bow's already on, love. Doesn't it look sweet?", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kind, task: assemble_car, pending: [], next: 5, text: "Oh dear, one of the wheels has come off again, like yesterday.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: forgetful, task: pour_package, pending: [], next: 2, text: "I think I already brought the bag. Yes, there it is.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: forgetful, task: assemble_car, pending: [1], next: 1, text: "Oh, the tray's here. I must have brought it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: forgetful, task: pack_gift_box, pending: [], next: 3, text: "I put the paper in. I think. Yes, it's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: forgetful, task: pour_package, pending: [3], next: 3, text: "I can't find the scissors anywhere.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: forgetful, task: pack_gift_box, pending: [7], next: 7, text: "Oh, we're out of tape.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: tester, task: assemble_car, pending: [], next: 2, text: "I moved the wheels to the couch. Just to see.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: tester, task: pour_package, pending: [], next: 5, text: "I put the bowl back in the kitchen. Your move.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: tester, task: pack_gift_box, pending: [3], next: 3, text: "The car's already in. Did you not see me do it?", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: tester, task: assemble_car, pending: [4], next: 4, text: "You put the drill on the floor, not the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: tester, task: pack_gift_box, pending: [], next: 8, text: "Lid's on, ribbons wrapped, tape done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: multitask, task: pour_package, pending: [4], next: 4, text: "Already cut it while I was on hold.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: multitask, task: assemble_car, pending: [], next: 6, text: "The bit's on the table. Found it in my pocket, don't ask.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: multitask, task: pack_gift_box, pending: [1], next: 1, text: "Flap's folded, did it with one hand.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: multitask, task: pour_package, pending: [], next: 1, text: "Heads up, the bowl's in the dishwasher.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: multitask, task: assemble_car, pending: [8], next: 8, text: "Seats are on, sorry, forgot to tell you, I was on the phone.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: precise, task: pack_gift_box, pending: [6], next: 6, text: "Step six is complete: the ribbons are wrapped and knotted.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: precise, task: pour_package, pending: [], next: 3, text: "The package is on the coffee table, to the left of the bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: precise, task: assemble_car, pending: [5], next: 5, text: "The hex bit is not on the console table; only the Phillips bits are there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: precise, task: pack_gift_box, pending: [], next: 4, text: "The toy car is in the box, but it's upside down.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: precise, task: assemble_car, pending: [], next: 4, text: "You placed the drill on the coffee table, but its battery is still on the shelf.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: housemate, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels. Not after yesterday.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: housemate, task: pour_package, pending: [], next: 3, text: "Don't bother with the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: housemate, task: pack_gift_box, pending: [1], next: 1, text: "Never said I wouldn't. Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: housemate, task: assemble_car, pending: [5], next: 5, text: "I wouldn't say no to a walk. I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: housemate, task: pour_package, pending: [4, 5], next: 4, text: "I won't pour it, but I don't mind cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: tired, task: pack_gift_box, pending: [6], next: 6, text: "Not wrapping anything tonight.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: tired, task: pour_package, pending: [1], next: 1, text: "It's not like I'm doing anything else. Bowl, okay.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: tired, task: assemble_car, pending: [8], next: 8, text: "I don't think I can face the seats.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: tired, task: pack_gift_box, pending: [], next: 4, text: "Don't try the lid, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: tired, task: pour_package, pending: [2], next: 2, text: "Not a big deal. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: bossy, task: assemble_car, pending: [1], next: 1, text: "I'm not fetching the tray. That's your job.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: bossy, task: pour_package, pending: [], next: 5, text: "Don't you dare pour that. I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: bossy, task: pack_gift_box, pending: [3], next: 3, text: "Not my job. Car's yours.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: bossy, task: assemble_car, pending: [7], next: 7, text: "I didn't say I wouldn't. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: bossy, task: pack_gift_box, pending: [], next: 8, text: "Don't just stand there, put the bow on.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: negation, speaker: kind, task: pour_package, pending: [3], next: 3, text: "I'd never leave you to do it all alone, dear. I'll fetch the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: kind, task: assemble_car, pending: [6], next: 6, text: "I don't think my fingers can manage that tiny bit, I'm sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: kind, task: pack_gift_box, pending: [], next: 5, text: "You don't need to go all that way, I'll get the ribbons.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: kind, task: assemble_car, pending: [2, 3], next: 2, text: "I can't carry the drill, but I don't mind bringing the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: kind, task: pour_package, pending: [], next: 5, text: "You don't ever complain, do you? I like that about you.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: negation, speaker: forgetful, task: pack_gift_box, pending: [4], next: 4, text: "I didn't already do the lid? Oh. Well, I'll do it now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: forgetful, task: assemble_car, pending: [3], next: 3, text: "I don't remember where the drill is, so I'd better not.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: forgetful, task: pour_package, pending: [], next: 2, text: "Don't bring the bag, I'm going to the kitchen anyway, I'll get it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: forgetful, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. The seats, though, yes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: forgetful, task: pack_gift_box, pending: [2], next: 2, text: "It's not that I don't want to, I just forgot. Yes, I'll do the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: tester, task: pour_package, pending: [2], next: 2, text: "I'm not saying I'll never do it, but I'm not doing it now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: tester, task: assemble_car, pending: [], next: 5, text: "Don't go for the bit. I'll get it. You'd drop it anyway.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: tester, task: pack_gift_box, pending: [7], next: 7, text: "I never said I couldn't tape. Doing it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: tester, task: assemble_car, pending: [4], next: 4, text: "Nobody's putting wheels on till you answer my question.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: tester, task: pack_gift_box, pending: [8], next: 8, text: "It isn't hard. I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: multitask, task: pour_package, pending: [4], next: 4, text: "I can't hold scissors and the phone, not happening right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: multitask, task: pack_gift_box, pending: [], next: 3, text: "Don't touch the car, I'll put it in when I'm off the phone.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: multitask, task: assemble_car, pending: [5, 6], next: 5, text: "I'm not going to the console, but I'll swap the bit if you bring it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: negation, speaker: multitask, task: pour_package, pending: [1], next: 1, text: "Doesn't matter that I'm cooking, I can grab a bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: multitask, task: pack_gift_box, pending: [6], next: 6, text: "I'm not wrapping anything with sticky fingers.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: precise, task: assemble_car, pending: [2], next: 2, text: "I won't be bringing the wheels; I'm not getting up until the drill is here.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: precise, task: pour_package, pending: [], next: 1, text: "You needn't bring the bowl; I'll bring it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: precise, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'm not placing the bow, but I will cut and apply the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: precise, task: assemble_car, pending: [], next: 6, text: "Don't attempt the bit swap; I'll do step six.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: precise, task: pack_gift_box, pending: [4], next: 4, text: "I see no reason not to put the lid on. Doing it now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: housemate, task: pour_package, pending: [1], next: 1, text: "yep got it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: housemate, task: assemble_car, pending: [], next: 3, text: "grab the drill 4 me?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: housemate, task: pack_gift_box, pending: [2], next: 2, text: "nah not the paper lol", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: housemate, task: pour_package, pending: [], next: 5, text: "bags open btw", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: housemate, task: assemble_car, pending: [7], next: 7, text: "ya ill do the window", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: tired, task: pack_gift_box, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: tired, task: pour_package, pending: [3], next: 3, text: "u do it", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: tired, task: assemble_car, pending: [], next: 8, text: "r we done yet", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: tired, task: pack_gift_box, pending: [8], next: 8, text: "mm fine", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: tired, task: pour_package, pending: [], next: 1, text: "ugh long day", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: bossy, task: assemble_car, pending: [2], next: 2, text: "nope. u get em", act: reject, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: bossy, task: pour_package, pending: [], next: 1, text: "bowl. now. pls", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: bossy, task: pack_gift_box, pending: [5], next: 5, text: "fine gettin the ribbons", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: bossy, task: assemble_car, pending: [], next: 5, text: "gimme the bit", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: bossy, task: pack_gift_box, pending: [], next: 1, text: "fold the flap already", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: kind, task: pour_package, pending: [2], next: 2, text: "of course!! 😊 getting the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: kind, task: assemble_car, pending: [4], next: 4, text: "sure thing hun ill do the wheels ❤️", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: kind, task: pack_gift_box, pending: [], next: 8, text: "thank u sooo much, ur a star", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: kind, task: assemble_car, pending: [1, 2], next: 1, text: "ill get the tray, could u do the wheels pls? ty!!", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: informal, speaker: kind, task: pack_gift_box, pending: [3], next: 3, text: "aww yes ill pop the car in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: forgetful, task: pour_package, pending: [], next: 3, text: "um wait where r the scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: forgetful, task: assemble_car, pending: [5], next: 5, text: "oh the bit?? ya ok", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: forgetful, task: pack_gift_box, pending: [6], next: 6, text: "uh did i already wrap it", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: forgetful, task: pour_package, pending: [5], next: 5, text: "pour it? uh ok sure", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: forgetful, task: assemble_car, pending: [], next: 2, text: "wheels r on the couch i think", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: tester, task: pack_gift_box, pending: [1], next: 1, text: "nope u fold it 🤖", act: reject, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: tester, task: pour_package, pending: [4], next: 4, text: "cant u cut it urself", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: tester, task: assemble_car, pending: [6], next: 6, text: "fiine ill swap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: tester, task: pack_gift_box, pending: [], next: 5, text: "get the ribbns", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: tester, task: pour_package, pending: [], next: 2, text: "bring teh bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: multitask, task: assemble_car, pending: [3], next: 3, text: "ya 1 sec, brb w the drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: multitask, task: pack_gift_box, pending: [7], next: 7, text: "cant rn, on the phone", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: multitask, task: pour_package, pending: [1, 2], next: 1, text: "u get bowl ill grab bag", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: informal, speaker: multitask, task: assemble_car, pending: [], next: 8, text: "windows on, did it btwn calls", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: multitask, task: pack_gift_box, pending: [4], next: 4, text: "yeah yeah lid hold on", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: precise, task: pour_package, pending: [3], next: 3, text: "ok, will bring scissors frm counter", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: precise, task: assemble_car, pending: [], next: 5, text: "is the hex bit on the console tbl?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: precise, task: pack_gift_box, pending: [2], next: 2, text: "yes - tissue paper into box, doing it now", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: precise, task: assemble_car, pending: [8], next: 8, text: "no, not step 8 (seats) atm", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: precise, task: pack_gift_box, pending: [], next: 6, text: "ribbons at coffee tbl now, step 5 done", act: inform, robot: [], human: []}

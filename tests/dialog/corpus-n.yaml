@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a fourteenth author who saw only the task files and the paper; standard English only.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "Um, okay? I'll go get the bowl then.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: newbie, task: assemble_car, pending: [], next: 1, text: "What do we need to do first?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: newbie, task: pack_gift_box, pending: [1], next: 1, text: "Sure, I can fold that flap down.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: newbie, task: assemble_car, pending: [4], next: 4, text: "I don't think I can do that, sorry. I've never used a drill.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: newbie, task: pour_package, pending: [], next: 3, text: "Could you bring the scissors over please?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: power, task: assemble_car, pending: [2], next: 2, text: "Getting the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: power, task: pour_package, pending: [], next: 1, text: "You: bowl and bag. Me: scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: plain, speaker: power, task: pack_gift_box, pending: [5], next: 5, text: "No. You get them.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: power, task: assemble_car, pending: [], next: 5, text: "Bit's on the console. Fetch it.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: power, task: pack_gift_box, pending: [], next: 3, text: "Tissue paper's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: prober, task: pour_package, pending: [2], next: 2, text: "Define 'bring'. Kidding. Yes, I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: prober, task: assemble_car, pending: [], next: 7, text: "Let me handle the window and seats, you just watch.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: prober, task: pack_gift_box, pending: [8], next: 8, text: "What happens if I say no to the bow?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: prober, task: pour_package, pending: [5], next: 5, text: "I'll pour it, and I promise not to spill.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: prober, task: assemble_car, pending: [3], next: 3, text: "Nope.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: chatty, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I love tissue paper. Yes, I'll put it in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: chatty, task: pour_package, pending: [], next: 1, text: "Ha, this reminds me of my kitchen. Anyway, I'll grab the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: chatty, task: assemble_car, pending: [1], next: 1, text: "Sure, the tray's right there on the shelf, I can see it in the picture. Getting it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: chatty, task: pack_gift_box, pending: [], next: 4, text: "By the way, the car's in the box now, looks cute.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: chatty, task: assemble_car, pending: [6], next: 6, text: "Honestly I'd rather not fiddle with tiny bits today, my hands are freezing.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: formal, task: pour_package, pending: [3], next: 3, text: "Certainly. I will bring the scissors to the coffee table.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: formal, task: pack_gift_box, pending: [], next: 5, text: "Would you please fetch the ribbons from the console table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: formal, task: assemble_car, pending: [7], next: 7, text: "I'm afraid I must decline; I would prefer not to attach the window.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: formal, task: pour_package, pending: [], next: 4, text: "Could you tell me which step comes after opening the package?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: formal, task: pack_gift_box, pending: [1, 2], next: 1, text: "I shall fold the flap, and I would appreciate it if you placed the tissue paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: plain, speaker: lazy, task: assemble_car, pending: [], next: 1, text: "Can you just do all the fetching? Tray, wheels, drill.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: dev, kind: plain, speaker: lazy, task: pour_package, pending: [1], next: 1, text: "Meh. You get it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: lazy, task: pack_gift_box, pending: [3], next: 3, text: "Okay, I'll drop the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: lazy, task: pour_package, pending: [], next: 2, text: "Bring me the bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: lazy, task: assemble_car, pending: [8], next: 8, text: "Yeah alright, seats. I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: helpful, task: pack_gift_box, pending: [], next: 1, text: "I can do the flap and the paper and the car, all of it really.", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: plain, speaker: helpful, task: pour_package, pending: [4], next: 4, text: "Of course! I'll cut it open right now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: helpful, task: assemble_car, pending: [], next: 3, text: "I'll attach the wheels once the drill's here.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: helpful, task: pack_gift_box, pending: [7], next: 7, text: "Yes, I'll cut the tape and stick it on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: helpful, task: pour_package, pending: [], next: 1, text: "I'll get the bowl, I'm right by the kitchen anyway.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: typo, task: assemble_car, pending: [5], next: 5, text: "ok getting teh bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: typo, task: pour_package, pending: [], next: 5, text: "can u pour it in the bowl", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: typo, task: pack_gift_box, pending: [6], next: 6, text: "no i cant tie ribbons sorry", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: typo, task: assemble_car, pending: [], next: 3, text: "wheres the drill", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: typo, task: pack_gift_box, pending: [4], next: 4, text: "yep lid goin on now", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "No problem, I can get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: newbie, task: assemble_car, pending: [2], next: 2, text: "I don't mind doing that, I think.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: newbie, task: pack_gift_box, pending: [4], next: 4, text: "Why not? I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: newbie, task: pour_package, pending: [], next: 3, text: "I wouldn't mind if you got the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: polarity, speaker: newbie, task: assemble_car, pending: [5], next: 5, text: "Um, no worries, I'll go find the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: power, task: pack_gift_box, pending: [8], next: 8, text: "Not a problem.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: power, task: assemble_car, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: power, task: pour_package, pending: [2], next: 2, text: "Yeah, no.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: power, task: pack_gift_box, pending: [2], next: 2, text: "Can't say no to that. Doing the paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: power, task: assemble_car, pending: [3], next: 3, text: "Why not.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: prober, task: pour_package, pending: [4], next: 4, text: "I'd be lying if I said no. I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: prober, task: assemble_car, pending: [7], next: 7, text: "It's not like I won't do it. Window's on me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: prober, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, right, like I know how to wrap ribbons. No.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: prober, task: pour_package, pending: [5], next: 5, text: "Sure, when pigs fly.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: prober, task: assemble_car, pending: [8], next: 8, text: "No reason I can't. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: chatty, task: pack_gift_box, pending: [1], next: 1, text: "Oh, no trouble at all, I fold boxes at work all day.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: chatty, task: pour_package, pending: [3], next: 3, text: "Absolutely not a problem, the scissors are practically in my hand already. Kidding, I'll go get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: chatty, task: assemble_car, pending: [6], next: 6, text: "You know what, no harm in trying. I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: chatty, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'd love to, said no one ever. Tape is the worst, the end always gets lost.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: chatty, task: pour_package, pending: [1, 2], next: 1, text: "Sure, no sweat, both of them, I'm heading to the kitchen anyway.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: formal, task: assemble_car, pending: [1], next: 1, text: "I have no objection to fetching the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: formal, task: pack_gift_box, pending: [5], next: 5, text: "I would not be opposed to getting the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: formal, task: pour_package, pending: [4], next: 4, text: "Thank you, but no thank you. I would rather not handle the scissors.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: formal, task: assemble_car, pending: [2], next: 2, text: "By all means. I shall bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "I'm not unwilling to place the toy car in the box.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: lazy, task: pour_package, pending: [2], next: 2, text: "Nah, I'm good.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: lazy, task: assemble_car, pending: [5], next: 5, text: "Sure, I'd love to get up. Not.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: lazy, task: pack_gift_box, pending: [8], next: 8, text: "Can't hurt, I guess. I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: lazy, task: pour_package, pending: [], next: 5, text: "Don't tell me you can't pour it. Go on, you pour.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: lazy, task: assemble_car, pending: [3], next: 3, text: "Wouldn't dream of it. The drill's all yours.", act: reject, robot: [3], human: []}
+  - {split: test, kind: polarity, speaker: helpful, task: pack_gift_box, pending: [4], next: 4, text: "No problem at all! I'll press the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: helpful, task: pour_package, pending: [5], next: 5, text: "Don't worry, I don't mind pouring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: helpful, task: assemble_car, pending: [4], next: 4, text: "Of course I don't mind, I love power tools!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: helpful, task: pack_gift_box, pending: [6], next: 6, text: "Not at all, I'd be glad to wrap the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: helpful, task: pour_package, pending: [2], next: 2, text: "You needn't even ask. I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: typo, task: assemble_car, pending: [6], next: 6, text: "no prob ill swap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: typo, task: pack_gift_box, pending: [2], next: 2, text: "ya no im not touchin the tissue", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: typo, task: pour_package, pending: [3], next: 3, text: "dont mind at all, gettin scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: typo, task: assemble_car, pending: [8], next: 8, text: "nope not happenin", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: typo, task: pack_gift_box, pending: [7], next: 7, text: "why not lol taping it", act: accept, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: newbie, task: pour_package, pending: [4], next: 4, text: "I'd rather not, I'm not good with scissors.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: newbie, task: assemble_car, pending: [3], next: 3, text: "Oh, um, I'd prefer you did it, if that's okay.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: newbie, task: pack_gift_box, pending: [1], next: 1, text: "I'm kind of scared I'll rip the box. Can you do the flap instead?", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: newbie, task: assemble_car, pending: [6], next: 6, text: "I don't know how drill bits work, so I'll sit this one out.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: newbie, task: pour_package, pending: [2], next: 2, text: "Hmm, maybe later? I'm still figuring this out.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: power, task: pack_gift_box, pending: [5], next: 5, text: "Pass.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: power, task: pour_package, pending: [1], next: 1, text: "Your job.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: power, task: assemble_car, pending: [4], next: 4, text: "Not today.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: power, task: pack_gift_box, pending: [7], next: 7, text: "Skip me on the tape.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: power, task: assemble_car, pending: [2], next: 2, text: "Busy. You.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: prober, task: pour_package, pending: [5], next: 5, text: "I refuse. On principle.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: prober, task: assemble_car, pending: [7], next: 7, text: "I'm on a call for the next hour. Make of that what you will.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: prober, task: pack_gift_box, pending: [8], next: 8, text: "Ask me again in a week.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: prober, task: pour_package, pending: [3], next: 3, text: "I would, but I won't.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: prober, task: assemble_car, pending: [5], next: 5, text: "The bit? That's a job for someone with wheels. You have wheels.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: chatty, task: pack_gift_box, pending: [2], next: 2, text: "Ugh, tissue paper and I are not friends, it always tears on me. I'll leave that one to you.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: chatty, task: pour_package, pending: [4], next: 4, text: "I'd love to, but I just painted my nails and they're still wet.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: chatty, task: assemble_car, pending: [8], next: 8, text: "My cat just jumped on my lap, so I'm stuck here for a while, sorry.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: chatty, task: pack_gift_box, pending: [6], next: 6, text: "After my call, maybe? My boss is ringing.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: chatty, task: pour_package, pending: [1, 2], next: 1, text: "I'm in the middle of cooking dinner, so the bowl and the bag will have to wait.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: formal, task: assemble_car, pending: [1], next: 1, text: "I'm afraid I'll have to decline that one.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: formal, task: pack_gift_box, pending: [4], next: 4, text: "I would prefer that you handle the lid, if that's possible.", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: formal, task: pour_package, pending: [5], next: 5, text: "I'd rather not, thank you. I'm worried I'll spill it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: formal, task: assemble_car, pending: [6], next: 6, text: "Regrettably, I'm unable to help with the bit at the moment.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "If you don't mind, I'd like to excuse myself from that step.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: lazy, task: pour_package, pending: [3], next: 3, text: "Too far. You go.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: lazy, task: assemble_car, pending: [2], next: 2, text: "Forget it, I just sat down.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: lazy, task: pack_gift_box, pending: [5], next: 5, text: "The console table is miles away. You've got legs. Or wheels. Whatever.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: lazy, task: assemble_car, pending: [7], next: 7, text: "Can't be bothered right now.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: lazy, task: pack_gift_box, pending: [1], next: 1, text: "That's literally what you're for.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: helpful, task: pour_package, pending: [2], next: 2, text: "I'd really like to help, but my back is acting up today.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: helpful, task: assemble_car, pending: [3], next: 3, text: "I wish I could, honestly, but I'm on crutches right now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: helpful, task: pack_gift_box, pending: [7], next: 7, text: "I'd help in a heartbeat, but I've got the baby in my arms right now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: helpful, task: pour_package, pending: [5], next: 5, text: "Let me pass on that one, I'd hate to waste it if I spill.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: helpful, task: assemble_car, pending: [8], next: 8, text: "Any other step, gladly, but the seats are too fiddly for me.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: typo, task: pack_gift_box, pending: [8], next: 8, text: "nah im good u do it", act: reject, robot: [8], human: []}
+  - {split: test, kind: refusal, speaker: typo, task: pour_package, pending: [4], next: 4, text: "cant rn im on the phone", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: typo, task: assemble_car, pending: [4], next: 4, text: "maybe l8r", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: typo, task: pack_gift_box, pending: [2], next: 2, text: "not doin that sry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: typo, task: pour_package, pending: [1], next: 1, text: "u go get it im lazy", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "Okay... I guess I can get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: newbie, task: assemble_car, pending: [4], next: 4, text: "Um, fine, I'll try the wheels, but don't blame me if they're crooked.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: newbie, task: pack_gift_box, pending: [6], next: 6, text: "I suppose so. I'm not great with ribbons, but okay.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: newbie, task: pour_package, pending: [4], next: 4, text: "Well, if you really can't, then I guess I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: newbie, task: assemble_car, pending: [1], next: 1, text: "Oh great, another thing for me to do. I'm kidding... mostly. I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: power, task: pack_gift_box, pending: [4], next: 4, text: "Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: power, task: assemble_car, pending: [2], next: 2, text: "Whatever. Wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: power, task: pour_package, pending: [5], next: 5, text: "Ugh. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: power, task: pack_gift_box, pending: [1], next: 1, text: "Sure, because I live to fold flaps. No.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: power, task: assemble_car, pending: [6], next: 6, text: "Fine, I'll swap it. Again.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: prober, task: pour_package, pending: [3], next: 3, text: "Oh sure, because I have nothing better to do than fetch scissors for a robot.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: prober, task: assemble_car, pending: [7], next: 7, text: "Wow, what an honor. Fine, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: prober, task: pack_gift_box, pending: [2], next: 2, text: "Oh joy, tissue paper. My favorite. Okay, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: prober, task: pour_package, pending: [2], next: 2, text: "Yes, master. Right away, master. Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: prober, task: assemble_car, pending: [8], next: 8, text: "Oh absolutely, let me just drop everything for your seats. Not happening.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: chatty, task: pack_gift_box, pending: [7], next: 7, text: "Fine, fine, I'll do the tape, but I'm telling you now it'll be a wonky mess, it always is.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: chatty, task: pour_package, pending: [1, 2], next: 1, text: "Sigh. I was just getting comfy, but okay, bowl and bag, coming up.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: chatty, task: assemble_car, pending: [3], next: 3, text: "Oh great, the drill, the one thing in this room that terrifies me. Ugh, okay, I'm going.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: chatty, task: pack_gift_box, pending: [5], next: 5, text: "Oh wonderful, a trip to the console table, how thrilling. Sure, I'll get the ribbons, I needed the steps anyway.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: chatty, task: pour_package, pending: [5], next: 5, text: "Yeah, sure, I'll pour it, just like I did everything else today.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: formal, task: assemble_car, pending: [5], next: 5, text: "Very well, if I must, I shall retrieve the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: formal, task: pack_gift_box, pending: [8], next: 8, text: "I suppose that would be acceptable. I'll place the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: formal, task: pour_package, pending: [3], next: 3, text: "If there is truly no alternative, I will bring them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: formal, task: assemble_car, pending: [4], next: 4, text: "I'm not thrilled about it, but I'll attach the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "Oh, how delightful, yet another task for me. I think I shall pass, thank you.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: lazy, task: pour_package, pending: [4], next: 4, text: "Ugh, fine, I'll cut the stupid bag.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: lazy, task: assemble_car, pending: [2], next: 2, text: "Oh yeah, I'll sprint right over to that shelf for you. In your dreams.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: lazy, task: pack_gift_box, pending: [6], next: 6, text: "Fiiine. Wrapping the ribbons. Happy now?", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: lazy, task: assemble_car, pending: [7], next: 7, text: "If I have to. Window. Whatever.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: lazy, task: pour_package, pending: [2], next: 2, text: "Yeah, yeah. I'll get the bag. Stop nagging.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: helpful, task: pack_gift_box, pending: [4], next: 4, text: "Alright, I'll do it, though I was hoping you could handle this one.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: helpful, task: assemble_car, pending: [6], next: 6, text: "Okay, I'll switch the bit, even though I've already done most of this.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: helpful, task: pour_package, pending: [4], next: 4, text: "Sure, I'll cut it, it's not like anyone else is going to.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: helpful, task: assemble_car, pending: [8], next: 8, text: "Fine by me, I guess. Seats next, right? I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: helpful, task: pack_gift_box, pending: [2], next: 2, text: "Okay, okay, I'll put the paper in, you clearly can't handle it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: typo, task: pour_package, pending: [3], next: 3, text: "ugh fine gettin the scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: typo, task: assemble_car, pending: [5], next: 5, text: "oh wow yay the bit. fine", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: typo, task: pack_gift_box, pending: [8], next: 8, text: "sure bc i have sooo much free time. no", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: typo, task: pour_package, pending: [1], next: 1, text: "k whatever ill get it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: typo, task: pack_gift_box, pending: [1], next: 1, text: "fine ill fold the dumb flap", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: newbie, task: pour_package, pending: [], next: 1, text: "Can you hand me the bowl?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: newbie, task: assemble_car, pending: [2], next: 2, text: "The wheels? Okay, sure, I can get those.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: newbie, task: pack_gift_box, pending: [5], next: 5, text: "Me? Oh, I thought you were doing that. Can you get them yourself?", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: newbie, task: assemble_car, pending: [], next: 3, text: "Could you pass me the drill, please?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: newbie, task: pour_package, pending: [4], next: 4, text: "Cut it? Me? Okay, I'll try.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: power, task: pack_gift_box, pending: [], next: 5, text: "Ribbons. Bring them over.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: power, task: pour_package, pending: [3], next: 3, text: "You do it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: power, task: assemble_car, pending: [5], next: 5, text: "Hand me the bit.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: power, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Mine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: power, task: pour_package, pending: [], next: 2, text: "Bag. Over here.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: prober, task: assemble_car, pending: [3], next: 3, text: "You mean me, the human? Sure, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: prober, task: pack_gift_box, pending: [2], next: 2, text: "Who, me? No, you. Yourself. The paper is yours.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: prober, task: pour_package, pending: [5], next: 5, text: "Me pour it? Not you? Alright, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: prober, task: assemble_car, pending: [], next: 1, text: "Bring me the tray, and I mean you, not me.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: prober, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Sure thing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: chatty, task: pour_package, pending: [2], next: 2, text: "Oh, you want me to get the bag? Sure, I'm already up.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: chatty, task: assemble_car, pending: [7], next: 7, text: "The window? Sure, I've got steady hands, I used to build model planes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: chatty, task: pack_gift_box, pending: [5], next: 5, text: "Could you hand me the ribbons instead? My knee's been bad since I fell skiing.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: chatty, task: pour_package, pending: [], next: 3, text: "Oh, be a dear and pass me the scissors, would you?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: chatty, task: assemble_car, pending: [5], next: 5, text: "You get the bit, you're closer to it, I can see it right there in the picture.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "Would you please place the toy car in the box yourself?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: formal, task: pour_package, pending: [1], next: 1, text: "The bowl? Yes, of course, I'll fetch it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: formal, task: assemble_car, pending: [], next: 2, text: "Would you bring the wheels to me, please?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: formal, task: pack_gift_box, pending: [], next: 8, text: "Please put the bow on the lid for me.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: formal, task: pour_package, pending: [3], next: 3, text: "I think it would be better if you fetched the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: lazy, task: assemble_car, pending: [1], next: 1, text: "You do it. I'm not getting up.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: lazy, task: pack_gift_box, pending: [3], next: 3, text: "Nope, you put the car in, I'm not touching that thing.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: lazy, task: pour_package, pending: [], next: 5, text: "Pour it for me.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: lazy, task: assemble_car, pending: [], next: 2, text: "Just hand me the wheels when you've got them.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: lazy, task: pack_gift_box, pending: [], next: 2, text: "Toss the tissue in for me, would ya?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: helpful, task: pour_package, pending: [2], next: 2, text: "The package? Yes, leave that to me.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: helpful, task: assemble_car, pending: [4], next: 4, text: "The wheels? Of course, I'll put them on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: helpful, task: pack_gift_box, pending: [6], next: 6, text: "Wrap them? Happily, that's my favorite part.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: helpful, task: pour_package, pending: [], next: 1, text: "I can get the bowl for myself, don't worry.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: helpful, task: assemble_car, pending: [8], next: 8, text: "Seats? Leave them with me.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: typo, task: pack_gift_box, pending: [4], next: 4, text: "the lid? ya ok", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: typo, task: pour_package, pending: [1], next: 1, text: "u get it urself", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: typo, task: assemble_car, pending: [], next: 3, text: "gimme the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: typo, task: pack_gift_box, pending: [7], next: 7, text: "me?? ok ill do the tape", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: typo, task: assemble_car, pending: [6], next: 6, text: "u swap it", act: reject, robot: [6], human: []}
+  - {split: test, kind: partial, speaker: newbie, task: pour_package, pending: [1, 2], next: 1, text: "I can get the bowl, but I'm not sure about the bag.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: newbie, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Um, I can do the tray and the wheels. The drill seems heavy though.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: newbie, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car, if that's okay? Tissue paper confuses me.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: newbie, task: assemble_car, pending: [7, 8], next: 7, text: "I'll try the window. Not the seats though.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: newbie, task: pour_package, pending: [4, 5], next: 4, text: "Okay, I'll open it. Can you pour it after?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: partial, speaker: power, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape yes. Bow no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: power, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl only.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: power, task: assemble_car, pending: [5, 6], next: 5, text: "Just the swap.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: power, task: pack_gift_box, pending: [5, 6], next: 5, text: "Wrap, yes. Fetch, you.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: partial, speaker: power, task: assemble_car, pending: [2, 3], next: 2, text: "Drill. Not wheels.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: prober, task: pour_package, pending: [2, 3], next: 2, text: "Yes to one of those. The scissors one.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: prober, task: assemble_car, pending: [1, 2], next: 1, text: "Half. I'll take the tray, the wheels can stay right where they are for now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: prober, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "All of it except the tissue paper.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: prober, task: pour_package, pending: [1, 2], next: 1, text: "Bowl, sure. The bag can stay in the kitchen forever for all I care.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: prober, task: assemble_car, pending: [7, 8], next: 7, text: "Everything but the window.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: chatty, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll pop the lid on, sure, but the console table is all the way over there and my ankle's sore, so not the ribbons.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: chatty, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I can do the cutting, I'm handy with scissors. Bringing them, though, eh, you're already up.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: partial, speaker: chatty, task: assemble_car, pending: [2, 3], next: 2, text: "The wheels I can grab, they're light. The drill, I don't know, my wrist has been weird all week.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: chatty, task: pack_gift_box, pending: [6, 7], next: 6, text: "Wrapping's fun, I'll do that bit. Tape, though, nope, I always get it stuck to my fingers.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: chatty, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and the bag while I'm in the kitchen making tea. Not the scissors though, I'm carrying a mug.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: formal, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can bring the tray, but I'd rather not carry the wheels or the drill.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: formal, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd be happy to place the tissue paper; the car, however, I'll leave to you.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: partial, speaker: formal, task: pour_package, pending: [4, 5], next: 4, text: "I will open the package, though I would prefer not to pour it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: formal, task: assemble_car, pending: [4, 6], next: 4, text: "I'll attach the wheels, but I'd rather not switch the bit.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: formal, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can manage the bow, but not the tape, I'm afraid.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: lazy, task: pour_package, pending: [2, 3], next: 2, text: "Just the bag. The scissors are your problem.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: partial, speaker: lazy, task: assemble_car, pending: [5, 6], next: 5, text: "Eh, swapping it in, fine. Finding the thing is too much work.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: lazy, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap. That's it. That's my contribution.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: lazy, task: assemble_car, pending: [7, 8], next: 7, text: "One of them. Seats. Don't push your luck.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: lazy, task: pack_gift_box, pending: [5, 6], next: 5, text: "Meh, only the wrapping part.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: helpful, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can bring the bowl and the scissors, but the bag is a bit heavy for me.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: helpful, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the wheels for sure! The drill I'm less confident carrying.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: helpful, task: pack_gift_box, pending: [4, 6], next: 4, text: "The lid's no trouble, but my hands can't manage the ribbon wrapping today, sorry.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: helpful, task: pour_package, pending: [3, 4], next: 3, text: "Happy to cut it open! Just not the scissors run, my knee is bad.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: helpful, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit, gladly, but I've never swapped one before, so not that.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: typo, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do the paper not the car", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: typo, task: pour_package, pending: [4, 5], next: 4, text: "just the pour ok", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: typo, task: assemble_car, pending: [1, 2], next: 1, text: "ok to the tray but not teh wheels", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: typo, task: pack_gift_box, pending: [7, 8], next: 7, text: "ill stick the bow on but tape is too fiddly", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: typo, task: pour_package, pending: [1, 2], next: 1, text: "only teh bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: split, speaker: newbie, task: pour_package, pending: [], next: 1, text: "Maybe you could get the bowl and I'll get the bag?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: newbie, task: assemble_car, pending: [4], next: 4, text: "I can do the wheels if you bring me the bit after.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: newbie, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap, and you can put the car in? Is that how this works?", act: propose_split, robot: [3], human: [1]}
+  - {split: dev, kind: split, speaker: newbie, task: pour_package, pending: [3, 4], next: 3, text: "If you bring the scissors, I'll do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: newbie, task: assemble_car, pending: [1, 2], next: 1, text: "Could you get the tray? Then I'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: power, task: pack_gift_box, pending: [], next: 4, text: "Lid, ribbon wrap, tape: me. Rest: you.", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: test, kind: split, speaker: power, task: pour_package, pending: [], next: 1, text: "You fetch, I cut.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: power, task: assemble_car, pending: [], next: 5, text: "Bit's yours, swap's mine.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: power, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine. Bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: power, task: assemble_car, pending: [], next: 1, text: "You fetch the tray, wheels, drill and bit. I handle the rest.", act: propose_split, robot: [1, 2, 3, 5], human: [4, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: prober, task: pour_package, pending: [], next: 1, text: "Only if you get the bag will I get the bowl.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: prober, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Here's my offer. Tray and wheels from you, drill from me.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: prober, task: pack_gift_box, pending: [], next: 2, text: "You put the car in; the tissue paper is mine, and so is the lid.", act: propose_split, robot: [3], human: [2, 4]}
+  - {split: dev, kind: split, speaker: prober, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, sure, on one condition: you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: prober, task: assemble_car, pending: [5, 6], next: 5, text: "Let's make a deal. You find the bit, I'll stick it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: chatty, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ooh, teamwork! You grab the ribbons from the console table, I'll do the wrapping, I'm actually pretty good at that.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: chatty, task: pour_package, pending: [1, 2], next: 1, text: "I'm heading to the kitchen for a snack anyway, so I'll bring the bag, but the bowl's on you, it looks like the heavy ceramic one.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: chatty, task: assemble_car, pending: [], next: 2, text: "Tell you what, you bring the wheels and the drill, and I'll put them on, because I've been dying to use a power drill.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: chatty, task: pack_gift_box, pending: [], next: 1, text: "My kid usually helps with this, but today it's you! You do the flap and the car, I'll do the tissue paper.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: chatty, task: pour_package, pending: [], next: 3, text: "You get the scissors and I'll take it from there, cutting and pouring and all.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: formal, task: assemble_car, pending: [], next: 1, text: "If you could bring the parts tray, I'll fetch the wheels and the drill.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: formal, task: pack_gift_box, pending: [4, 5], next: 4, text: "I shall put on the lid, and perhaps you could fetch the ribbons in the meantime.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: formal, task: pour_package, pending: [], next: 1, text: "Would you bring the bowl and the package? I will bring the scissors myself.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: formal, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbons and do the tape; would you then place the bow?", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: formal, task: assemble_car, pending: [2, 3], next: 2, text: "I'll bring the drill, provided that you bring the wheels.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: lazy, task: pour_package, pending: [], next: 1, text: "You do everything except the cutting. I'll do that, I guess.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: test, kind: split, speaker: lazy, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid and the tape. You do the rest.", act: propose_split, robot: [5, 6, 8], human: [4, 7]}
+  - {split: dev, kind: split, speaker: lazy, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels, but only if you bring the bit and do the swap too.", act: propose_split, robot: [5, 6], human: [4]}
+  - {split: dev, kind: split, speaker: lazy, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the scissors, you get the other two.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: lazy, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the paper. I'll chuck the car in.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: helpful, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, the window and the seats; you just fetch the hex bit for me.", act: propose_split, robot: [5], human: [4, 7, 8]}
+  - {split: dev, kind: split, speaker: helpful, task: pour_package, pending: [], next: 1, text: "I'll take care of the bowl, bag and scissors, and you can do the pouring at the end.", act: propose_split, robot: [5], human: [1, 2, 3]}
+  - {split: dev, kind: split, speaker: helpful, task: pack_gift_box, pending: [], next: 5, text: "You bring the ribbons over and I'll do all the wrapping and taping.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: split, speaker: helpful, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit and then do the window and seats too, if you go get the bit.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: helpful, task: pour_package, pending: [1, 2], next: 1, text: "I'll go get the bowl and you can bring the bag, that way we're quicker.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: typo, task: assemble_car, pending: [], next: 7, text: "u do the window ill do seats", act: propose_split, robot: [7], human: [8]}
+  - {split: test, kind: split, speaker: typo, task: pack_gift_box, pending: [], next: 1, text: "ill fold it u put the paper in", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: typo, task: pour_package, pending: [], next: 2, text: "u get bag n scissors, ill open it", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: typo, task: pack_gift_box, pending: [], next: 3, text: "ill put the car in, u get ribbons", act: propose_split, robot: [5], human: [3]}
+  - {split: dev, kind: split, speaker: typo, task: assemble_car, pending: [2, 3], next: 2, text: "wheels r urs drill is mine", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: correction, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the... oh wait, no, I can't, I'm on my laptop in bed. Sorry.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: newbie, task: assemble_car, pending: [2], next: 2, text: "I'll get the drill. Oh, sorry, you said wheels. I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: newbie, task: pack_gift_box, pending: [], next: 2, text: "Can you put the car in? Oh, I mean the tissue paper first, sorry.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: newbie, task: pour_package, pending: [], next: 3, text: "Could you bring the bowl? Oh wait, it's already here. The scissors, I mean.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: newbie, task: assemble_car, pending: [7], next: 7, text: "No, I don't... hold on, actually yes, I can do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: power, task: pack_gift_box, pending: [8], next: 8, text: "No. Wait. Yes. Bow's mine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: power, task: pour_package, pending: [2], next: 2, text: "Bowl, sorry, bag. Bringing the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: power, task: assemble_car, pending: [], next: 3, text: "Bring the tray. Scratch that, the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: power, task: pack_gift_box, pending: [5], next: 5, text: "Yes. No. You get them.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: power, task: assemble_car, pending: [6], next: 6, text: "Fine, I'll swap. Actually, no. Your turn.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: correction, speaker: prober, task: pour_package, pending: [5], next: 5, text: "I won't pour it. Just kidding, I will.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: prober, task: assemble_car, pending: [4], next: 4, text: "You do it. Actually, scratch that, you can't, can you. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: prober, task: pack_gift_box, pending: [2], next: 2, text: "I'll do the ribbon, the paper, I meant the paper. Yes to the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: prober, task: pour_package, pending: [3], next: 3, text: "Yes. I mean no. I mean, I'm not getting the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: prober, task: assemble_car, pending: [1, 2], next: 1, text: "I'll get both. Correction: just the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: chatty, task: pack_gift_box, pending: [4], next: 4, text: "Sure, I'll put the lid on, oh hang on, my phone's buzzing, actually can it wait? Yeah, not now, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: chatty, task: pour_package, pending: [4], next: 4, text: "I'm not cutting that... well, okay, fine, it's just a bag, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: chatty, task: assemble_car, pending: [5], next: 5, text: "I'll grab the drill bit off the shelf, wait, no, it's on the side table, isn't it? Whatever, I'll grab it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: chatty, task: pack_gift_box, pending: [], next: 5, text: "You could put the bow on... no, hang on, ribbons come first, don't they? Get the ribbons, please.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: chatty, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag and, oh, no, you know what, the bowl too, both of them.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: formal, task: assemble_car, pending: [8], next: 8, text: "I'm afraid I can't... pardon me, I misread. Yes, I can attach the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: formal, task: pack_gift_box, pending: [1], next: 1, text: "I will fold the lid. My apologies, the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: formal, task: pour_package, pending: [], next: 2, text: "Please bring the scissors. Sorry, I meant the package; the scissors come later.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: formal, task: assemble_car, pending: [3], next: 3, text: "Yes, I'll bring it. On second thought, I would rather you did.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "I'd prefer not to. Actually, never mind, I'll place the car in the box.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: lazy, task: pour_package, pending: [3], next: 3, text: "Okay, I'll get them. Nah, forget it, you go.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: lazy, task: assemble_car, pending: [1], next: 1, text: "You get the tray. Ugh, never mind, I'm already up, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: lazy, task: pack_gift_box, pending: [6], next: 6, text: "No. Wait, you can't wrap, can you? Ugh. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: lazy, task: assemble_car, pending: [], next: 2, text: "Bring me the wheels and the drill. Actually, just the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: lazy, task: pour_package, pending: [], next: 5, text: "Pour it. No wait, I'll pour it, you'll make a mess.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: helpful, task: pack_gift_box, pending: [7], next: 7, text: "Of course I'll do the ribbon, I mean the tape, yes, the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: helpful, task: pour_package, pending: [], next: 1, text: "I'll get everything from the kitchen. Well, not the scissors, actually, just the bowl and bag.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: helpful, task: assemble_car, pending: [], next: 5, text: "I'll find the bit. Hmm, on second thought, you're closer, you find it and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: helpful, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes to both! Oh wait, actually, just the paper. My other hand's full.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: helpful, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do just the window. No, go on, I'll do the seats too.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: typo, task: pour_package, pending: [5], next: 5, text: "nah u do it. wait no ill pour", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: typo, task: pack_gift_box, pending: [1], next: 1, text: "ok ill fold teh box... i mean flap", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: typo, task: assemble_car, pending: [2], next: 2, text: "yes ill get the wheels oh wait no my hands r full", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: typo, task: pour_package, pending: [4], next: 4, text: "cant cut it... oh nvm found the scissors ill do it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: typo, task: pack_gift_box, pending: [], next: 8, text: "can u tape it, no wait u cant, do the bow instead", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: question, speaker: newbie, task: pour_package, pending: [], next: 1, text: "What do I do first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: newbie, task: assemble_car, pending: [4], next: 4, text: "How do I use the drill? I've never held one.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: newbie, task: pack_gift_box, pending: [1], next: 1, text: "Which part is the flap?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: newbie, task: pour_package, pending: [3], next: 3, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: newbie, task: assemble_car, pending: [], next: 1, text: "Is the tray the grey thing on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: power, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: power, task: pour_package, pending: [2], next: 2, text: "Where's the bag?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: power, task: assemble_car, pending: [5], next: 5, text: "Bit size?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: power, task: pack_gift_box, pending: [], next: 7, text: "Tape next?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: power, task: assemble_car, pending: [6], next: 6, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: prober, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: prober, task: assemble_car, pending: [], next: 4, text: "Hypothetically, what would you do if I walked away right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: prober, task: pack_gift_box, pending: [4], next: 4, text: "Is 'no' an option?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: prober, task: pour_package, pending: [], next: 5, text: "Who's doing the pouring, you or me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: prober, task: assemble_car, pending: [7], next: 7, text: "What happens if I put the window on upside down?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chatty, task: pack_gift_box, pending: [2], next: 2, text: "Does it matter which way the tissue paper goes? I always crumple it up like a cloud.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chatty, task: pour_package, pending: [5], next: 5, text: "Wait, the whole bag goes in? That seems like a lot of chips for one bowl.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chatty, task: assemble_car, pending: [], next: 5, text: "Oh, is that little thing on the side table the hex bit? It looks like a screw.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: chatty, task: pack_gift_box, pending: [8], next: 8, text: "Should the bow go in the middle of the lid or on a corner? My mom always put it off-center.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: chatty, task: pour_package, pending: [], next: 1, text: "How long does this usually take, by the way? I've got a pizza in the oven.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: formal, task: assemble_car, pending: [3], next: 3, text: "Could you tell me where the drill is kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: formal, task: pack_gift_box, pending: [6], next: 6, text: "Would it be acceptable to use just one ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: formal, task: pour_package, pending: [1], next: 1, text: "May I ask why you need the bowl on the coffee table?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: formal, task: assemble_car, pending: [8], next: 8, text: "Are the seats to be attached before or after the window?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: formal, task: pack_gift_box, pending: [], next: 1, text: "Might I ask who the gift is for?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: lazy, task: pour_package, pending: [1], next: 1, text: "Why me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: lazy, task: assemble_car, pending: [2], next: 2, text: "Do I really have to get up for that?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lazy, task: pack_gift_box, pending: [7], next: 7, text: "Is the tape really necessary?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lazy, task: pack_gift_box, pending: [], next: 6, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lazy, task: pour_package, pending: [], next: 4, text: "Are you seriously unable to cut a bag?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: helpful, task: pack_gift_box, pending: [3], next: 3, text: "Should I put the car on top of the tissue paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: helpful, task: assemble_car, pending: [5], next: 5, text: "Is the bit the little silver one or the black one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: helpful, task: pour_package, pending: [4], next: 4, text: "Should I cut along the top or the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: helpful, task: assemble_car, pending: [], next: 6, text: "Which way does the hex bit go in, pointy end first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: helpful, task: pack_gift_box, pending: [], next: 5, text: "Is there anything I can help with right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: typo, task: pour_package, pending: [2], next: 2, text: "wich bag the big one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: typo, task: assemble_car, pending: [4], next: 4, text: "do i need the drill for the wheels", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: typo, task: pack_gift_box, pending: [5], next: 5, text: "wheres the ribons", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: typo, task: pour_package, pending: [], next: 3, text: "wat do we need scissors for", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: typo, task: assemble_car, pending: [], next: 7, text: "is the window the clear plastic thing", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "Oh, I think the bowl is already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: newbie, task: assemble_car, pending: [], next: 3, text: "I put the tray and the wheels on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: newbie, task: pack_gift_box, pending: [1], next: 1, text: "I already folded it before you asked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: newbie, task: pour_package, pending: [], next: 4, text: "The scissors don't seem to cut very well.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: newbie, task: assemble_car, pending: [5], next: 5, text: "I can't see the bit anywhere on the side table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: power, task: pack_gift_box, pending: [], next: 4, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: power, task: pour_package, pending: [], next: 5, text: "Bag's open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: power, task: assemble_car, pending: [], next: 5, text: "Wheels on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: power, task: pack_gift_box, pending: [6], next: 6, text: "Done already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: power, task: pour_package, pending: [3], next: 3, text: "Scissors are already here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: prober, task: assemble_car, pending: [], next: 5, text: "Fun fact: you just dropped a wheel under the couch.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: prober, task: pack_gift_box, pending: [8], next: 8, text: "The bow is on. It has been on for a while. You weren't watching.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: prober, task: pour_package, pending: [2], next: 2, text: "Funny thing, the bag has been on the table this whole time.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: prober, task: assemble_car, pending: [7], next: 7, text: "The window snapped in half. So, that's where we are.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: prober, task: pack_gift_box, pending: [], next: 3, text: "I did the tissue paper while you were thinking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chatty, task: pour_package, pending: [], next: 2, text: "Just so you know, I already brought the bowl over, it's next to the remote.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chatty, task: assemble_car, pending: [6], next: 6, text: "Oh, I actually swapped the bit a minute ago, while you were rolling around.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chatty, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console table, I think my nephew took them, he's always grabbing stuff.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: chatty, task: pour_package, pending: [5], next: 5, text: "Um, the bag's already in the bowl, I got impatient, sorry!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: chatty, task: assemble_car, pending: [], next: 8, text: "The window's on and it looks great, honestly better than I expected.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: formal, task: pack_gift_box, pending: [], next: 2, text: "I should mention that the flap has already been folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: formal, task: pour_package, pending: [4], next: 4, text: "The package has already been opened, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: formal, task: assemble_car, pending: [2], next: 2, text: "The wheels appear to be missing from the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: formal, task: pack_gift_box, pending: [7], next: 7, text: "The tape has been applied, and the ends are secure.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: formal, task: pour_package, pending: [], next: 3, text: "I've placed the bowl and the package on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lazy, task: assemble_car, pending: [3], next: 3, text: "Drill's dead. Battery, probably.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lazy, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on. Did it ages ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lazy, task: pour_package, pending: [], next: 3, text: "You knocked the bowl off the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lazy, task: assemble_car, pending: [8], next: 8, text: "Seats are done. Happy?", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lazy, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper's all crumpled. Whatever, it's in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: helpful, task: pour_package, pending: [], next: 4, text: "The scissors are on the table, and I laid the bag flat so it's easier to cut.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: helpful, task: assemble_car, pending: [1], next: 1, text: "The tray's already on the coffee table, I moved it earlier while tidying.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: helpful, task: pack_gift_box, pending: [3], next: 3, text: "I already put the toy car in, right on top of the tissue.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: helpful, task: pour_package, pending: [5], next: 5, text: "All poured, nothing spilled!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: helpful, task: assemble_car, pending: [], next: 7, text: "The hex bit is in the drill now, and it's nice and tight.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: typo, task: pack_gift_box, pending: [8], next: 8, text: "bow fell off the lid", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: typo, task: pour_package, pending: [], next: 2, text: "the bowl has a crack in it", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: typo, task: assemble_car, pending: [4], next: 4, text: "allready did the wheels", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: typo, task: pack_gift_box, pending: [], next: 6, text: "ribons r here on the table now", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: typo, task: pour_package, pending: [], next: 4, text: "u dropped the scisors", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: newbie, task: pour_package, pending: [2], next: 2, text: "I don't think I can carry the bag, it looks really heavy.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: newbie, task: assemble_car, pending: [], next: 3, text: "You don't need to bring the drill, I'll get it.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: newbie, task: pack_gift_box, pending: [1], next: 1, text: "I don't see why not, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: newbie, task: assemble_car, pending: [8], next: 8, text: "I'm not doing the seats, sorry, they look tricky.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: newbie, task: pour_package, pending: [4], next: 4, text: "I don't mind cutting it, as long as you tell me where.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: power, task: pack_gift_box, pending: [2], next: 2, text: "Not the paper.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: power, task: pour_package, pending: [], next: 1, text: "Don't bother with the bowl. Mine.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: power, task: assemble_car, pending: [4], next: 4, text: "Never said I wouldn't.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: power, task: pack_gift_box, pending: [], next: 8, text: "Don't touch the bow. I'll do it.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: power, task: assemble_car, pending: [3], next: 3, text: "Not doing the drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: prober, task: pour_package, pending: [5], next: 5, text: "It's not that I don't want to pour it. I just won't.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: prober, task: assemble_car, pending: [1], next: 1, text: "Who said I wasn't going to get the tray? Getting it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: prober, task: pack_gift_box, pending: [4], next: 4, text: "I can't not help with the lid, you literally can't do it. Fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: prober, task: pour_package, pending: [3], next: 3, text: "It's not like I'm not going to get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: prober, task: assemble_car, pending: [], next: 5, text: "Don't you dare get the bit, I want to find it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: chatty, task: pack_gift_box, pending: [5], next: 5, text: "I wouldn't say no to a little walk, I'll go get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: chatty, task: pour_package, pending: [1], next: 1, text: "I'm not going to the kitchen again, no way, I've been up and down all day.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: chatty, task: assemble_car, pending: [6], next: 6, text: "No, no, don't worry about the bit, I'll swap it, it's not hard once you've done it a few times.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: chatty, task: pack_gift_box, pending: [], next: 7, text: "I'm not letting you anywhere near the tape, you'd tangle yourself up. I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: chatty, task: pour_package, pending: [], next: 3, text: "Don't get up, er, roll over, I mean. I'll fetch the scissors myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: formal, task: assemble_car, pending: [2], next: 2, text: "I don't see any reason I couldn't bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: formal, task: pack_gift_box, pending: [3], next: 3, text: "I'm not comfortable placing the car; I might scratch it.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: formal, task: pour_package, pending: [4], next: 4, text: "I'm not able to open it at the moment, I'm afraid.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: formal, task: assemble_car, pending: [], next: 7, text: "There's no need for you to trouble yourself with the window; I shall attach it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: formal, task: pack_gift_box, pending: [6], next: 6, text: "I don't believe I'll have time to wrap the ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: lazy, task: pour_package, pending: [2], next: 2, text: "Not getting up for a bag.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: lazy, task: assemble_car, pending: [5], next: 5, text: "I'm not walking over there. You go.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: lazy, task: pack_gift_box, pending: [8], next: 8, text: "Don't make me do the bow. Just do it yourself.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: negation, speaker: lazy, task: pour_package, pending: [], next: 5, text: "Don't make me pour it, you do it.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: lazy, task: assemble_car, pending: [4], next: 4, text: "Wouldn't kill me, I suppose. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: helpful, task: pack_gift_box, pending: [], next: 2, text: "Don't bother with the tissue paper, I'll sort it out.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: helpful, task: pour_package, pending: [1, 2], next: 1, text: "No need to go to the kitchen, I'll bring both of them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: helpful, task: assemble_car, pending: [], next: 6, text: "You don't have to do anything with the bit, I'll swap it myself.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: helpful, task: pack_gift_box, pending: [7], next: 7, text: "It's no trouble to tape it, I don't mind at all.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: helpful, task: pour_package, pending: [5], next: 5, text: "Don't worry about pouring, I've got it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: typo, task: assemble_car, pending: [7], next: 7, text: "not doin the window", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: typo, task: pack_gift_box, pending: [4], next: 4, text: "dont mind doin the lid", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: typo, task: pour_package, pending: [], next: 1, text: "dont get the bowl ill get it", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: typo, task: assemble_car, pending: [2], next: 2, text: "i dont not want to lol ok getting wheels", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: typo, task: pack_gift_box, pending: [5], next: 5, text: "im not gonna get the ribbons", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: newbie, task: pour_package, pending: [1], next: 1, text: "um ok i'll get the bowl i guess?", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: newbie, task: assemble_car, pending: [], next: 1, text: "testing testing 123", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: newbie, task: pack_gift_box, pending: [2], next: 2, text: "oh ok sure ill put the paper in 🙂", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: newbie, task: pour_package, pending: [], next: 2, text: "hmm can u bring the bag thing", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: newbie, task: assemble_car, pending: [3], next: 3, text: "ummm idk how to use a drill lol but i can bring it", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: power, task: pack_gift_box, pending: [], next: 2, text: "flap done", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: power, task: pour_package, pending: [2], next: 2, text: "k", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: power, task: assemble_car, pending: [], next: 5, text: "get bit thx", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: power, task: pack_gift_box, pending: [8], next: 8, text: "nah u", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: power, task: assemble_car, pending: [7], next: 7, text: "y", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: prober, task: pour_package, pending: [3], next: 3, text: "scissors?? me?? ok fine 🙄", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: prober, task: assemble_car, pending: [4], next: 4, text: "nope nope nope 🙅", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: prober, task: pack_gift_box, pending: [6], next: 6, text: "lol u cant even tie a knot can u. ok ill wrap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: prober, task: pour_package, pending: [], next: 5, text: "brb gotta grab my phone", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: prober, task: assemble_car, pending: [], next: 6, text: "wait who swaps the bit, me or u??", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: chatty, task: pack_gift_box, pending: [3], next: 3, text: "omg the tiny car is sooo cute, ya ill put it in 😍", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: chatty, task: pour_package, pending: [4], next: 4, text: "haha ok ok ill cut it, hold on lemme find my glasses lol", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: chatty, task: assemble_car, pending: [1], next: 1, text: "ya sure gimme a sec, my dog's barking at the mailman again 🙄 ok getting the tray", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: chatty, task: pack_gift_box, pending: [], next: 4, text: "btw the paper n the car r both in already!!", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: chatty, task: pour_package, pending: [], next: 1, text: "lol this is kinda fun ngl", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: formal, task: assemble_car, pending: [8], next: 8, text: "Um, yes, I'd be glad to do the seats. :)", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: formal, task: pack_gift_box, pending: [5], next: 5, text: "Hmm, I'd rather not, if that's alright. Sorry!", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: formal, task: pour_package, pending: [5], next: 5, text: "Okay :) I'll pour it now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: formal, task: assemble_car, pending: [], next: 4, text: "Thank you very much for bringing the drill :)", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: formal, task: pack_gift_box, pending: [], next: 8, text: "Er, could you possibly put the bow on? Thanks ever so much x", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: lazy, task: pour_package, pending: [1, 2], next: 1, text: "nahhh u do both", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: informal, speaker: lazy, task: assemble_car, pending: [2], next: 2, text: "ugh fiiine", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: lazy, task: pack_gift_box, pending: [7], next: 7, text: "meh. later", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: lazy, task: assemble_car, pending: [], next: 3, text: "yo bring the drill", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: lazy, task: pour_package, pending: [], next: 3, text: "zzz", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: helpful, task: pack_gift_box, pending: [1], next: 1, text: "yep!! on it 👍", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: helpful, task: assemble_car, pending: [5], next: 5, text: "sure thing, ill grab the bit n anything else u need!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: helpful, task: pour_package, pending: [], next: 1, text: "ill grab the bowl n the bag, no worries 😊", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: helpful, task: pack_gift_box, pending: [4], next: 4, text: "yup lid's mine, gimme a sec", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: helpful, task: assemble_car, pending: [6], next: 6, text: "ya def, ill pop the hex bit in", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: typo, task: pour_package, pending: [4], next: 4, text: "ok cuting it now", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: typo, task: pack_gift_box, pending: [2], next: 2, text: "cant do teh tissue rn sry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: typo, task: assemble_car, pending: [], next: 2, text: "can u bring teh wheels plz", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: typo, task: pour_package, pending: [3], next: 3, text: "u get the sissors ill wait", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: typo, task: pack_gift_box, pending: [], next: 8, text: "thx robot ur the best", act: smalltalk, robot: [], human: []}
