@@ -539,3 +539,28 @@ def test_hand_backs_refusals_denials_and_reports_in_standard_english(
 def test_hand_backs_after_a_yes_apologies_and_what_happened(text, pending, act, robot, human):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        ("No, it's fine, I'll pour it.", [4], "accept", (), (4,)),
+        ("no prob ill pour it", [4], "accept", (), (4,)),
+        ("Thank you, but no. The bowl stays where it is.", [0], "reject", (), (0,)),
+        ("Better not, I'd only spill it.", [4], "reject", (), (4,)),
+        ("Oh sure, I'll sprint over there. Not tonight.", [0], "reject", (), (0,)),
+        ("Let's leave the bowl for later, I'm knackered.", [0], "reject", (), (0,)),
+        # questions
+        ("Can you even hold scissors at all?", [], "question", (), ()),
+        ("Could you open a bag if I showed you how?", [], "question", (), ()),
+        ("Do we really need the bowl?", [], "question", (), ()),
+        ("Can it wait till I'm off the phone?", [4], "question", (), ()),
+        ("Should I cut along the top or the side?", [3], "question", (), ()),
+        # where a thing is not
+        ("I can't find the shears anywhere.", [2], "inform", (), ()),
+        ("All poured, nothing spilled!", [], "inform", (), ()),
+    ],
+)
+def test_more_standard_english_yeses_noes_questions_and_reports(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

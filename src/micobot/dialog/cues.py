@@ -87,7 +87,7 @@ _INFORMAL = (
     (r"\b(?:yep|yup|yeah|yea|yah|ya+s+|yass)\b", "yes"),
     (r"\b(?:nah|nope|naw)\b", "no"),
     (r"\b(?:k|kk|okie|okey|okay|oki)\b", "ok"),
-    (r"\bnp\b", "no problem"),
+    (r"\b(?:np|no prob|no probs)\b", "no problem"),
     (r"\bidk\b", "i do not know"),
     (r"\bsry\b", "sorry"),
     (r"\bprob\b", "probably"),
@@ -99,7 +99,7 @@ _INFORMAL = (
     (r"\b2 me\b", "to me"),
     (r"\bem\b", "them"),
     (r"\bn\b", "and"),
-    (r"\b(?:r|are)\b(?= (?:the|you|u|mine|yours|urs)\b)", "are"),
+    (r"\b(?:r|are)\b(?= (?:the|you|u|mine|yours|urs|here|there|on|in|done|ready)\b)", "are"),
     (r"\bl8r\b", "later"),
     (r"\bb4\b", "before"),
     (r"\bomw\b", "on my way"),
@@ -244,7 +244,8 @@ _YES_IDIOM = re.compile(
     r"never said i (?:would not|will not|could not|can not|was not)|"
     # a refusal denied: "I didn't say I don't do seats"
     r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|no cap|"
-    r"no doubt|no,? no,? (?:it is|that is|'s) fine|can not (?:really )?say no|"
+    r"no doubt|no,? (?:no,? )?(?:it is|that is|'s) fine,? i\b|can not (?:really )?say no|"
+    r"no,? (?:no,? )?do not worry,? i\b|no harm in trying|"
     r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
     r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
@@ -270,7 +271,7 @@ _FIRM_NO = re.compile(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
-    r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|"
+    r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|\b(?:but|and) no\b(?! problem| worries| bother)|"
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$|"  # "... Pass.": no thanks
     r"(?:^|[.!?]\s*)(?:i am )?not doing(?: it| that| this)?[.!]*$"
 )
@@ -303,6 +304,8 @@ _NO = re.compile(
     r"(?:i am )?not (?:comfortable|confident|keen on|a fan of)|"
     r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"
     r"tied up|snowed under|swamped|(?:do not|have no) (?:have )?(?:the )?time|no time for|"
+    r"knackered|exhausted|worn out|shattered|better not|not tonight|said no one ever|"
+    r"(?:leave|save|keep) (?:it|that|this|them|the [a-z ]+?) (?:for|till|until) later|"
     r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
     r"make a (?:proper |right |real )?(?:hash|mess|muck) of|not what it (?:was|used to be)|"
@@ -405,6 +408,10 @@ _ABILITY_QUESTION = re.compile(
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
     r"\b(?:can|could|would) you (?:explain|tell me|say|remind me) (?:why|how|what|where|which|"
     r"when|if)\b|"
+    # "can you hold a drill at all?", "could you tie a bow if I taught you?": about the robot
+    r"\b(?:can|could) you [^,.;!?]*(?:\bat all|\bif i [^,.;!?]*)\?$|"
+    # "do we really need tissue paper?", "can it wait till I'm off the phone?"
+    r"^(?:do|does) we (?:really |even )?need\b|"
     # "done yet?", "so do you want me to pour all of it or": asked, whatever the words
     r"\byet\?$|\bor\W*$"
 )
@@ -421,7 +428,14 @@ def challenges(text: str) -> bool:
     return bool(_CHALLENGE.match(text.strip()))
 
 
-_ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$")
+_ASKS_TO_WAIT = re.compile(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, not "can wait"
+# "should I cut along the top or the side?", "did you want them on the table or on the car?":
+# which of two ways, asked
+_WHICH_WAY = re.compile(
+    r"(?:^|[.!?] )(?:should|shall|do|does|did|would|will) (?:i|we|you|it|the \w+)\b[^,;.!?]* or "
+    r"(?!not\b)[^,;.!?]*\?"
+)
+_ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)
 _QUESTION_OPENER = re.compile(
     r"^(?:(?:sorry|i am sorry|sorry to (?:bother|trouble) you,? but|excuse me|pardon|um|uh|oh|"
     r"so|and|wait|hey|hmm|er|ooh|ah|may i ask|just to (?:confirm|check|clarify|be sure)|"
@@ -449,7 +463,8 @@ _REPORT = re.compile(
     r"is (?:full|empty|open|stuck|broken|blunt|done|ready|finished|on|in) now|"
     r"is now (?:full|empty|open|done|ready|finished|on|in)\b|"
     r"(?:is|are|'s) (?:dead|flat|out of (?:battery|charge))\b|^no [a-z]+ left\b|run out of|"
-    r"gone missing|about to (?:fall|tip|drop|slip)|did the job|"
+    r"gone missing|about to (?:fall|tip|drop|slip)|did the job|no idea where|"
+    r"^all (?:poured|done|wrapped|taped|folded|in|on)\b|has been (?:on|in|there|here)\b|"
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|cut|"
     r"switched|fitted|tied)[.!]|"
     r"(?:is|are) (?:stuck|blunt|broken|jammed|empty|too (?:small|big|short))|"
@@ -729,12 +744,12 @@ def is_question(text: str) -> bool:
             candidate.endswith("?") or len(candidate.split()) <= 6
         ):
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
-    if _ABILITY_QUESTION.search(stripped) or challenges(stripped):
+    if _ABILITY_QUESTION.search(stripped) or challenges(stripped) or _ASKS_TO_WAIT.match(stripped):
         return True  # "can you even hold a drill?": what the robot can do, not a request
     if (
         stripped.endswith("?")
         and _ALTERNATIVES.search(stripped)
-        and not _OFFER_QUESTION.search(stripped)
+        and (not _OFFER_QUESTION.search(stripped) or _WHICH_WAY.search(stripped))
     ):
         return True  # "Lid now or after the ribbons?": which of two, asked
     if _REQUEST.search(text) or _OFFER_QUESTION.search(text) or "how about" in text:
@@ -742,6 +757,17 @@ def is_question(text: str) -> bool:
     return stripped.endswith("?") and bool(
         _QUESTION_START.search(stripped) or _QUESTION_START.search(opened)
     )
+
+
+_MISSING = re.compile(
+    r"\b(?:i )?(?:can not|could not|do not|can't) (?:find|see|spot) (?:the |that |it|them|any)"
+    r"[^,.;!?]*\b(?:anywhere|at all)\b|\bno idea where\b"
+)
+
+
+def says_missing(text: str) -> bool:
+    """ "I can't find the scissors anywhere": where a thing is not, a report, not a refusal."""
+    return bool(_MISSING.search(text))
 
 
 def reports_done(text: str) -> bool:
@@ -775,7 +801,7 @@ _FACT = re.compile(
 
 def rhetorical(text: str) -> bool:
     """A question that refuses ("Why would I?", "Do I look like your butler?")."""
-    if _ALTERNATIVES.search(text.strip()) or challenges(text):
+    if _ALTERNATIVES.search(text.strip()) or challenges(text) or _ASKS_TO_WAIT.match(text):
         return False  # "Lid now or after the ribbons?", "Couldn't you?": asked, not refused
     return bool(_NO.search(text) or _SARCASM.search(text))
 

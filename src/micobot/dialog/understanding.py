@@ -656,6 +656,10 @@ class OfflineParser:
         answer, sure = cues.polarity(text)
         if cues.is_question(text) and not cues.rhetorical(text):
             return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
+        if cues.says_missing(text) and not cues.robot_does(text):
+            return Parse(
+                HumanAct.INFORM, sentiment=mood, confidence=0.8
+            )  # "can't find it anywhere"
         if (
             cues.reports_done(text)
             and not _HUMAN_ANYWHERE.search(text)
