@@ -564,3 +564,28 @@ def test_hand_backs_after_a_yes_apologies_and_what_happened(text, pending, act, 
 def test_more_standard_english_yeses_noes_questions_and_reports(text, pending, act, robot, human):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        # a question, then a remark that commits no one
+        ("Which bowl? There are two on the counter.", [], "question", (), ()),
+        ("The bag goes in after the bowl, right?", [], "question", (), ()),
+        # "a bit" as "somewhat" names no bit
+        ("Sorry, I'm a bit tied up at the moment.", [4], "reject", (), (4,)),
+        # a bare "I will." after a correction, and hand-backs at the end of a line
+        ("You do it. Wait, I will.", [4], "accept", (), (4,)),
+        ("I can't quite reach the bag, would you mind?", [1], "reject", (1,), ()),
+        ("I'd love to, but no, I'll leave the pouring to you!", [4], "reject", (4,), ()),
+        ("No scissors left.", [2], "inform", (), ()),
+    ],
+)
+def test_questions_before_remarks_a_bit_and_hand_backs_at_the_end(text, pending, act, robot, human):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+def test_a_bit_that_is_the_drill_bit_is_still_named():
+    assert CAR.parse("Could you bring the bit?").robot_steps == (4,)
+    assert CAR.parse("The bit is a bit stuck.").act is HumanAct.INFORM

@@ -257,6 +257,7 @@ _YES = re.compile(
     r"on my way|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
     r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet|i guess|"
     r"i suppose|guess so|suppose so)\b|"
+    r"^(?:ok,? |fine,? |alright,? )?i (?:will|shall|can)\W*$|"
     r"\b(?:i will do it|i will do that|i will do this|i can do (?:it|that|this)|on it|will do|"
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
@@ -367,7 +368,7 @@ _HAND_BACK = re.compile(
     r"would you mind (?:getting|doing|bringing|fetching|grabbing|taking|placing|putting)|"
     r"(?:i would like|i want|i need) you to|(?:sense|better|easier) for you to|"
     r"(?:get|do|bring|fetch|grab|place|put|take|pour|fold|cut) (?:[a-z]+ ){0,3}yourself|"
-    r"would you(?=\?$))\b"
+    r"would you(?=\?$)|would you mind(?=\W*$)|leave the [a-z]+ (?:to|for|with) you)\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
@@ -428,6 +429,12 @@ def challenges(text: str) -> bool:
     return bool(_CHALLENGE.match(text.strip()))
 
 
+# what a remark after a question may not do for the line to stay a question
+_COMMITS = re.compile(
+    r"\b(?:i will|let me|i can|i shall|you (?:do|get|bring|fetch|grab|take|go|pour|put)|please|"
+    r"could you|can you|would you)\b"
+)
+_TAG_QUESTION = re.compile(r"(?:,|\s)(?:right|correct|yeah|yes|is it|is that right)\?+\W*$")
 _ASKS_TO_WAIT = re.compile(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, not "can wait"
 # "should I cut along the top or the side?", "did you want them on the table or on the car?":
 # which of two ways, asked
@@ -744,6 +751,17 @@ def is_question(text: str) -> bool:
             candidate.endswith("?") or len(candidate.split()) <= 6
         ):
             return True  # "how much should I pour?", "wheres the bowl", "The lid? Which lid?"
+    first = _QUESTION_OPENER.sub("", sentences[0]) if len(sentences) > 1 else ""
+    after = " ".join(sentences[1:])
+    if (
+        first.endswith("?")
+        and _WH_QUESTION.match(first)
+        and not _COMMITS.search(after)
+        and polarity(after)[0] is Polarity.NONE  # "Why would I? Not my job.": a refusal
+    ):
+        return True  # "Which scissors? There are two pairs in the drawer."
+    if _TAG_QUESTION.search(stripped) and not _COMMITS.search(stripped):
+        return True  # "The car goes in after the paper, right?"
     if _ABILITY_QUESTION.search(stripped) or challenges(stripped) or _ASKS_TO_WAIT.match(stripped):
         return True  # "can you even hold a drill?": what the robot can do, not a request
     if (
@@ -761,7 +779,8 @@ def is_question(text: str) -> bool:
 
 _MISSING = re.compile(
     r"\b(?:i )?(?:can not|could not|do not|can't) (?:find|see|spot) (?:the |that |it|them|any)"
-    r"[^,.;!?]*\b(?:anywhere|at all)\b|\bno idea where\b"
+    r"[^,.;!?]*\b(?:anywhere|at all)\b|\bno idea where\b|^no [a-z]+ left\b|"
+    r"\b(?:have|has) run out of\b"
 )
 
 

@@ -110,14 +110,19 @@ _FAULT = (
     r"stuck|blunt|dead|broken|missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|"
     r"bent|loose|short|crooked|wonky|cracked|squashed|crushed|dented|gone missing|undone"
 )
+# "a bit" as "somewhat" ("a bit tied up", "a bit heavy"), not a drill bit
+_A_BIT = re.compile(
+    r"\ba bit (?=(?:of|more|less|much|too|late|later|early|busy|tired|heavy|tricky|fiddly|hard|"
+    r"difficult|short|long|loose|tight|slow|far|[a-z]+(?:ed|y|ish))\b)"
+)
 _STATE = re.compile(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
     r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b|"
     # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
     r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?|does not seem|do not seem|"
     r"does not look|do not look)(?: to be)?"
-    rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT}|charged|on the|"
-    r"in the|under the|not on|not in|not there)\b|"
+    r"(?: not| still| too| so| very| a bit| a little| totally| completely)*"
+    rf" (?:{_FAULT}|charged|on the|in the|under the|not on|not in|not there)\b|"
     # what happened to a thing: "the tissue paper ripped", "the ribbon came undone"
     r"@[ae]\d+ (?:just |has |have )?(?:ripped|tore|torn|broke|snapped|fell|came undone|came off|"
     r"slipped|spilled|spilt|cracked|bent|jammed|split|been (?:applied|done|put on|wrapped|"
@@ -1094,6 +1099,7 @@ class OfflineParser:
         return done
 
     def _tokenised(self, clean: str) -> str:
+        clean = _A_BIT.sub("a little ", clean)  # "a bit tied up": no hex bit
         things = _spans(self._entity_patterns, clean)
         steps = _spans(self._abstract_patterns, clean)
         steps = [
