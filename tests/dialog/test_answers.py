@@ -579,6 +579,9 @@ def test_more_standard_english_yeses_noes_questions_and_reports(text, pending, a
         ("I can't quite reach the bag, would you mind?", [1], "reject", (1,), ()),
         ("I'd love to, but no, I'll leave the pouring to you!", [4], "reject", (4,), ()),
         ("No scissors left.", [2], "inform", (), ()),
+        # things named, one turned down; a thing in its place, said without a verb
+        ("Bowl. Not the bag.", [0, 1], "accept", (), (0,)),
+        ("Bowl on.", [], "inform", (), ()),
     ],
 )
 def test_questions_before_remarks_a_bit_and_hand_backs_at_the_end(text, pending, act, robot, human):

@@ -132,7 +132,8 @@ _STATE = re.compile(
     # "that ribbon's wrapped": a thing as the work left it
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now |all |already )?(?:wrapped|opened|open|cut|poured|"
     r"attached|fitted|swapped|switched|folded|taped|tied|mounted|covered)\b|"
-    # "Tape's on.", "window's in now": a thing in its place
+    # "Tape's on.", "window's in now", "Wheels on.": a thing in its place
+    r"^(?:the )?@[ae]\d+ (?:on|done|sorted)(?: now)?\W*$|"
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
 )
 _LEAVE_TO_YOU = re.compile(
@@ -680,7 +681,10 @@ class OfflineParser:
             if started:  # "Pouring. Stand back.", "folding it now": at it, as asked
                 return Parse(HumanAct.ACCEPT, human_steps=started, sentiment=mood, confidence=0.75)
         gives_more = bool(set(base.human_steps) - set(pending))
-        only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(_ONLY.search(text))
+        # "just the tray", "Drill. Not wheels.": things named, some of them turned down
+        only = base.act in (HumanAct.INFORM, HumanAct.OTHER) and bool(
+            _ONLY.search(text) or _PART.search(text)
+        )
         if len(pending) > 1 and (
             answer is not cues.Polarity.NONE
             or base.act in (HumanAct.ACCEPT, HumanAct.REJECT)
@@ -688,7 +692,9 @@ class OfflineParser:
         ):
             agreed, refused, robot = self._partial(text, pending, next_step)
             # "I'll take the package; the rest is yours", "just the tray, my hands are full"
-            mine = (set(base.human_steps) & agreed) or (agreed if _ONLY.search(text) else set())
+            mine = (set(base.human_steps) & agreed) or (
+                agreed if only or _ONLY.search(text) else set()
+            )
             if answer is cues.Polarity.NO and not cues.agrees_somewhere(text) and not mine:
                 agreed = set()  # "I heard you the first time, and sorry, but no."
             narrowed = (
