@@ -1,6 +1,6 @@
 """The offline parser on people's words it was not written from.
 
-Fourteen corpora, by fourteen authors, written for issue 15 from how people talk, not from the
+Sixteen corpora, by sixteen authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
@@ -14,7 +14,9 @@ eighth and a ninth, in eight voices each), and ``corpus-j.yaml`` (480 lines in s
 English only, by a tenth), ``corpus-k.yaml`` and ``corpus-l.yaml`` (480 lines each, standard
 English spoken aloud and typed into a chat, by an eleventh and a twelfth), ``corpus-m.yaml``
 and ``corpus-n.yaml`` (480 lines each, standard English in a home trial and an online demo,
-by a thirteenth and a fourteenth).
+by a thirteenth and a fourteenth), ``corpus-o.yaml`` (480 lines of the kinds the issue
+names as hard, by a fifteenth) and ``corpus-p.yaml`` (480 lines by participants of an
+in-lab study, by a sixteenth).
 ``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
@@ -47,6 +49,8 @@ CORPORA = (
     "corpus-l.yaml",
     "corpus-m.yaml",
     "corpus-n.yaml",
+    "corpus-o.yaml",
+    "corpus-p.yaml",
 )
 
 
@@ -117,6 +121,10 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-m.yaml", "test", 0.78, 0.21),
         ("corpus-n.yaml", "dev", 0.82, 0.18),
         ("corpus-n.yaml", "test", 0.79, 0.20),
+        ("corpus-o.yaml", "dev", 0.82, 0.17),
+        ("corpus-o.yaml", "test", 0.82, 0.18),
+        ("corpus-p.yaml", "dev", 0.89, 0.10),
+        ("corpus-p.yaml", "test", 0.86, 0.13),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

@@ -1,0 +1,486 @@
+# People's lines to the robot, labelled with what they mean. Written by a fifteenth author who saw only the task files and the paper; standard English only.
+# Voices: adult1 brisk and clipped, no-nonsense; adult2 warm, chatty and very polite ("dear", "love");
+# adult3 grumpy and sarcastic; adult4 anxious and hesitant, apologises, lots of "um"; adult5 playful joker who teases the robot;
+# adult6 formal, precise, older; adult7 laid-back and casual ("man", "yeah"); adult8 distracted parent juggling kids, phone and cooking.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Yep. Tray's coming.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "Oh, of course, I'll fold that flap down for you right now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "No. I only just sat down.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "Um, are the wheels the ones in the little bag on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: adult5, task: pack_gift_box, pending: [], next: 2, text: "I'll tuck the tissue paper in, I'm great at making it look fancy.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: adult6, task: pour_package, pending: [], next: 1, text: "Please bring the bowl from the kitchen to the coffee table.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "Sure, I'll grab the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: adult8, task: pack_gift_box, pending: [5], next: 5, text: "No, sorry, I can't get up right now, I'm feeding the baby.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: adult1, task: pack_gift_box, pending: [8], next: 8, text: "I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: adult2, task: pour_package, pending: [2], next: 2, text: "Yes, I'll fetch the package from the kitchen, just give me a moment.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "That drill's battery is nearly dead, just so you know.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult4, task: pack_gift_box, pending: [2, 3], next: 2, text: "Um, I could do the tissue paper, if you maybe do the car?", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: plain, speaker: adult5, task: pour_package, pending: [], next: 3, text: "Fetch me the scissors, would you, robot?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "Where exactly is the hex bit kept?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, I'll wrap the ribbon round it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: adult8, task: pour_package, pending: [], next: 5, text: "Package is open, by the way.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult1, task: pour_package, pending: [3], next: 3, text: "Getting the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: adult2, task: assemble_car, pending: [1, 2], next: 1, text: "Certainly, I'll bring both the tray and the wheels over.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: adult3, task: pack_gift_box, pending: [7], next: 7, text: "No. I hate fiddling with tape.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: adult4, task: pour_package, pending: [5], next: 5, text: "Should I pour all of it, or just some?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult5, task: assemble_car, pending: [], next: 1, text: "This car is going to be the fastest toy in the house.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult6, task: pack_gift_box, pending: [4], next: 4, text: "Very well, I shall put the lid on the box.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: adult7, task: pour_package, pending: [], next: 2, text: "I'll go get the bag.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: adult8, task: assemble_car, pending: [7, 8], next: 7, text: "OK, window and seats, I'm on it, give me two minutes.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: adult1, task: assemble_car, pending: [], next: 5, text: "Get the hex bit from the side table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: adult2, task: pack_gift_box, pending: [], next: 3, text: "Oh, that little car is adorable, my nephew is going to love it.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: adult3, task: pour_package, pending: [4], next: 4, text: "Right. I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: adult4, task: assemble_car, pending: [8], next: 8, text: "Sorry, do the seats go in facing forwards?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult5, task: pack_gift_box, pending: [5], next: 5, text: "I'll get the ribbons, I'm closest to the console anyway.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: adult6, task: pour_package, pending: [1], next: 1, text: "I would prefer not to walk to the kitchen at the moment.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: adult7, task: assemble_car, pending: [], next: 2, text: "The wheels are already on the table, dude.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: adult8, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold the flap while the kettle boils.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: adult1, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper in the box, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: adult2, task: pour_package, pending: [3, 4], next: 3, text: "If you'd be kind enough to bring the scissors, I'll happily cut the bag open.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: plain, speaker: adult3, task: assemble_car, pending: [3], next: 3, text: "No. You've got wheels, you fetch it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: adult4, task: pack_gift_box, pending: [4], next: 4, text: "Okay, I think I can manage the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: adult5, task: pour_package, pending: [], next: 1, text: "What's in the package, anyway? Please say cookies.", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: adult6, task: assemble_car, pending: [4], next: 4, text: "I will attach the wheels now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: adult7, task: pack_gift_box, pending: [], next: 5, text: "I'll stick the bow on at the end.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "Yes, I'll pour it in, the kids are starving.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Not a problem.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: adult2, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I don't mind one bit, I love fiddling with tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "Yeah, no.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "No, no, it's fine, I'll get the wheels, honestly.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: adult5, task: pack_gift_box, pending: [3], next: 3, text: "Not in a million years, robot.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "I have no objection whatsoever; I shall fetch the package.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "Why not, I'll grab the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: adult8, task: pack_gift_box, pending: [1], next: 1, text: "Can't see why not. Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "Not a hope.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "Oh, it's no bother at all, I'll bring the scissors over.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "Never let it be said I don't pull my weight. Fine, the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "Um, no, I don't mind getting the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "Cut it open? Don't mind if I do!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "I'm afraid that is quite out of the question.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: adult7, task: pack_gift_box, pending: [8], next: 8, text: "No worries, bow's going on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "No, yeah, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Don't see a problem. Cutting it now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "I couldn't possibly say no to you, I'll switch the bit over.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: adult3, task: pack_gift_box, pending: [6], next: 6, text: "Oh, I'd just love to wrap ribbons all afternoon. Not.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: adult4, task: pour_package, pending: [1], next: 1, text: "I-I don't see why I couldn't. Sure, the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: adult5, task: assemble_car, pending: [7], next: 7, text: "Yes, I will put the window on, said no one ever.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: adult6, task: pack_gift_box, pending: [7], next: 7, text: "I see no reason to object. I shall do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Yeah nah, not the bag.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: adult8, task: assemble_car, pending: [8], next: 8, text: "I can hardly refuse, can I? Seats, fine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: adult1, task: assemble_car, pending: [2], next: 2, text: "Hard pass.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: adult2, task: pack_gift_box, pending: [3], next: 3, text: "Goodness, no, it's no trouble, I'll pop the car in the box.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: adult3, task: pour_package, pending: [3], next: 3, text: "Oh yes, absolutely, right after I win the lottery.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: adult4, task: assemble_car, pending: [5], next: 5, text: "Oh, no, not a problem, um, I'll look for the hex bit on the side table.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "Would I ever turn down tissue paper duty? Never. Gimme.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: adult6, task: pour_package, pending: [5], next: 5, text: "I think not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: adult7, task: assemble_car, pending: [1], next: 1, text: "Nothing stopping me, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: adult8, task: pack_gift_box, pending: [4], next: 4, text: "I'm not going to say no, am I, the lid's right here.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: adult1, task: pack_gift_box, pending: [5], next: 5, text: "Wouldn't dream of refusing. Ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: adult2, task: pour_package, pending: [1], next: 1, text: "I'd love nothing more, truly, but my knee says otherwise, so the bowl will have to be yours.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: polarity, speaker: adult3, task: assemble_car, pending: [2, 3], next: 2, text: "Right, of course. Because fetching wheels and a drill is what weekends are for. Ask someone else.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: adult4, task: pack_gift_box, pending: [8], next: 8, text: "No, of course I'll do the bow, sorry, yes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: adult5, task: pour_package, pending: [3], next: 3, text: "Is the Pope Catholic? Scissors, coming up.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: adult6, task: assemble_car, pending: [7, 8], next: 7, text: "I would be delighted to, were it not for my wrist. I must decline the window and the seats.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: adult7, task: pack_gift_box, pending: [1], next: 1, text: "Not gonna lie, I'm not folding that.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: adult8, task: pour_package, pending: [4], next: 4, text: "Never said no, did I? Give me a sec, I'm cutting it now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Can't. On a call in two minutes.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "I'd adore helping, truly, but my hands are covered in flour right now.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: adult3, task: pour_package, pending: [2], next: 2, text: "Pass. Get it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: adult4, task: assemble_car, pending: [3], next: 3, text: "Um, I'm, I'm sorry, I really don't think I'd be safe carrying the drill.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper? Me? With these clumsy paws? You're better off doing it yourself, buddy.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: adult6, task: pour_package, pending: [1], next: 1, text: "I must decline; I am in the middle of my crossword.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: adult7, task: assemble_car, pending: [2], next: 2, text: "Later, man.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: adult8, task: pack_gift_box, pending: [5], next: 5, text: "After I've put the kids to bed, maybe.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: adult1, task: pack_gift_box, pending: [3], next: 3, text: "Busy. Ask me later.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "Oh, I wish I could, but I've just settled the cat on my lap and I can't bear to move her.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "Don't even think about it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: adult4, task: pack_gift_box, pending: [4], next: 4, text: "I'd, um, rather not, if that's okay? I always squash the lid.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "Me and scissors don't mix. Find someone else, pal.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "Perhaps another time.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Eh, I'll pass on the ribbon thing.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "Give me ten minutes, I've got a pan on the stove.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: adult1, task: pour_package, pending: [3], next: 3, text: "Scissors are your job.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: adult2, task: assemble_car, pending: [1], next: 1, text: "I'm so sorry, I've just sat down with my tea and my back is killing me today.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: adult3, task: pack_gift_box, pending: [7], next: 7, text: "Tape. Ugh. Not my department.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: adult4, task: pour_package, pending: [2], next: 2, text: "I'm really not comfortable going into the kitchen right now, my roommate's having a meltdown in there.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: adult5, task: assemble_car, pending: [6], next: 6, text: "I'd love to swap the bit, but I've got butterfingers and that thing is tiny.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: adult6, task: pack_gift_box, pending: [8], next: 8, text: "I shall leave the bow to you.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: adult7, task: pour_package, pending: [1], next: 1, text: "I'm good, thanks.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: adult8, task: assemble_car, pending: [7], next: 7, text: "Hang on, the baby's crying. The window will have to wait.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: adult1, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats after lunch.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: refusal, speaker: adult2, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I'd love to, but my fingers are sticky from the jam and I'd ruin the paper.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: adult3, task: pour_package, pending: [4], next: 4, text: "Why do I keep you around if I'm the one cutting things? Do it yourself.", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: adult4, task: assemble_car, pending: [1], next: 1, text: "Sorry, sorry, after my meeting, I promise.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: adult5, task: pack_gift_box, pending: [3], next: 3, text: "I'm officially on strike. The car's all yours.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "I am rather occupied at the moment.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "Can't be bothered, honestly.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: adult8, task: pack_gift_box, pending: [7], next: 7, text: "I've got a phone in one hand and a toddler in the other, so the tape will have to wait.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: adult1, task: pack_gift_box, pending: [6], next: 6, text: "Skip me on the ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: adult2, task: pour_package, pending: [4], next: 4, text: "I'd really rather not handle the scissors, dear, my hands aren't what they were.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: adult3, task: assemble_car, pending: [5], next: 5, text: "I'm not your errand boy.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: adult4, task: pack_gift_box, pending: [1], next: 1, text: "Oh gosh, I'm hopeless at folding things, I'd just wreck it. Sorry.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: adult5, task: pour_package, pending: [5], next: 5, text: "I would, but I've just painted my nails. Tragic, I know.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: adult6, task: assemble_car, pending: [2], next: 2, text: "I'm afraid I must ask you to fetch the wheels yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: adult7, task: pack_gift_box, pending: [8], next: 8, text: "Eh, bow's all you.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: adult8, task: pour_package, pending: [3], next: 3, text: "Can't right now, I'm on hold with the bank.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Fine. Tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "Oh, all right then, I suppose I can fold the flap, since you asked so nicely.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "Oh sure, I'll fetch the bowl, right after I grow a third arm.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "I guess... okay, yeah, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "Ugh, tissue paper, my arch-nemesis. Fine, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "If I must, I shall fetch the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "Meh, fine, drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "Yes, fine, whatever gets this done quicker, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "Lid. Fine. Happy now?", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "Well, I was hoping you'd do it, but I'll fetch the scissors, dear.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "Wonderful. Just what I wanted to do today. Yes, I'll put the stupid wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "Um, okay, if nobody else will, I'll go and get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "Oh yes, because cutting bags open is my life's calling. Try again.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "Very well, though I do wish you could manage it yourself. I shall fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Ugh, fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "Yeah, yeah, I'll pour it, stop asking.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Again? Fine. Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "I'm not thrilled about it, I'll be honest, but I'll switch the bit over.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: adult3, task: pack_gift_box, pending: [8], next: 8, text: "Oh, absolutely, I'll stick the bow on, just as soon as I care. Which is never.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: adult4, task: pour_package, pending: [3], next: 3, text: "Oh... okay. I suppose I'm up anyway. Scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: adult5, task: assemble_car, pending: [7], next: 7, text: "Sure, I'll do the window, it's not like I had dreams.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: adult6, task: pack_gift_box, pending: [2], next: 2, text: "I suppose it falls to me. I will place the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Oh yeah, totally, I'll sprint to the kitchen for the bag. Real likely.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: adult8, task: assemble_car, pending: [8], next: 8, text: "Sigh. Seats. Yes. Just let me find my glasses.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: adult1, task: assemble_car, pending: [5], next: 5, text: "Oh, great idea. Me, crawling round the side table for a tiny bit. Pass.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: adult2, task: pack_gift_box, pending: [7], next: 7, text: "Oh, go on then, I'll do the tape, but you owe me a cup of tea.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: adult3, task: pour_package, pending: [5], next: 5, text: "Yes, yes, I'll pour the blessed thing in. Satisfied?", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: adult4, task: assemble_car, pending: [4], next: 4, text: "Okay, I'll try the wheels, but if I strip the screws it's not my fault.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: adult5, task: pack_gift_box, pending: [4], next: 4, text: "The lid, the great burden of my life. Yes, I'll put it on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: adult6, task: pour_package, pending: [1], next: 1, text: "I had hoped to remain seated, but very well, the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: adult7, task: assemble_car, pending: [2], next: 2, text: "Guess I'm getting the wheels then.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: adult8, task: pack_gift_box, pending: [6], next: 6, text: "Oh, sure, I'll wrap ribbons, I've got loads of free time between the laundry and the screaming.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: adult1, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both? Ugh. Fine. Doing it.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: adult2, task: pour_package, pending: [4], next: 4, text: "I'm not the best with scissors, but oh, all right, I'll cut it open for you.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: adult3, task: assemble_car, pending: [3], next: 3, text: "Yeah, I'd love to fetch your drill. I'd also love a pony.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: adult4, task: pack_gift_box, pending: [8], next: 8, text: "I suppose I can... put the bow on. If I have to.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: adult5, task: pour_package, pending: [1], next: 1, text: "Fiiine, the bowl. You're lucky you're cute.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: adult6, task: assemble_car, pending: [1], next: 1, text: "How delightful. Abandon my tea for a tray? I shall pass, thank you.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: adult7, task: pack_gift_box, pending: [3], next: 3, text: "Whatever, man, I'll drop the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: adult8, task: pour_package, pending: [2], next: 2, text: "Okay, okay, I'm going, I'm getting the bag, happy?", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: adult1, task: assemble_car, pending: [], next: 1, text: "Hand me the tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Oh, yes, of course, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "Your legs work. Well, wheels. Go get the bowl yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: adult4, task: assemble_car, pending: [], next: 3, text: "Um, could you maybe pass me the drill? If it's not too much trouble?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: adult5, task: pack_gift_box, pending: [], next: 5, text: "Be a pal and fetch me the ribbons from the console.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "The package? Certainly. I shall bring it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: adult7, task: assemble_car, pending: [2], next: 2, text: "Nah, you grab the wheels, bud.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: adult8, task: pack_gift_box, pending: [], next: 8, text: "Can you stick the bow on for me? My hands are full.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: adult1, task: pack_gift_box, pending: [3], next: 3, text: "Car's yours.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: adult2, task: pour_package, pending: [], next: 3, text: "Would you pass me the scissors, sweetheart?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: adult3, task: assemble_car, pending: [5], next: 5, text: "Find the bit yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: adult4, task: pack_gift_box, pending: [2], next: 2, text: "Me? The tissue paper? Oh, um, okay, sure.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: adult5, task: pour_package, pending: [5], next: 5, text: "You pour. I'll supervise.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: adult6, task: assemble_car, pending: [], next: 2, text: "Kindly bring the wheels to me here at the table.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: adult7, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Yeah, sure, I got it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: adult8, task: pour_package, pending: [1], next: 1, text: "Could you bring the bowl yourself? I'm stirring the sauce.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: adult1, task: pour_package, pending: [], next: 2, text: "Bag. Bring it here.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: adult2, task: assemble_car, pending: [3], next: 3, text: "The drill? Oh, that's easy enough, I'll fetch it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: adult3, task: pack_gift_box, pending: [1], next: 1, text: "You fold it. You've got, what, grippers? Use them.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: adult4, task: pour_package, pending: [3], next: 3, text: "Oh, um, would you mind grabbing the scissors for me instead? I'm a bit stuck under the blanket.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: adult5, task: assemble_car, pending: [], next: 5, text: "Go on, fetch me the hex bit and I'll give you a biscuit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: adult6, task: pack_gift_box, pending: [3], next: 3, text: "The toy car? Yes, I can place that in the box myself.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Bag? Yeah, I'll go grab it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: adult8, task: assemble_car, pending: [], next: 1, text: "Hand me the parts tray, would you, I'm trying to keep an eye on the twins.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: adult1, task: assemble_car, pending: [3], next: 3, text: "Drill's on you.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: adult2, task: pack_gift_box, pending: [], next: 5, text: "Oh, would you be a dear and bring the ribbons over for me?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: adult3, task: pour_package, pending: [], next: 3, text: "Scissors. Now. Hand 'em over.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: adult4, task: assemble_car, pending: [6], next: 6, text: "Switch the bit? Me? Um, okay, I can probably do that.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: adult5, task: pack_gift_box, pending: [8], next: 8, text: "Bow? Nope, that's a robot job, chief.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: adult6, task: pour_package, pending: [], next: 5, text: "I would like you to pour the package into the bowl yourself.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: adult7, task: assemble_car, pending: [1], next: 1, text: "You get the tray, I'm chilling.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: adult8, task: pack_gift_box, pending: [2], next: 2, text: "Paper? Sure, give me a second, I'll do it myself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: adult1, task: pack_gift_box, pending: [], next: 3, text: "Put the car in.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: adult2, task: pour_package, pending: [2], next: 2, text: "Oh, could you fetch the bag yourself this time? I've only just got comfortable.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: adult3, task: assemble_car, pending: [], next: 2, text: "Just get me the wheels, will you.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "Um, I think... you should get the ribbons? I'd probably trip.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "Cut it? With these hands? Ha, yes, okay, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: adult6, task: assemble_car, pending: [1], next: 1, text: "The tray is nearer to you than to me; please fetch it yourself.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: adult7, task: pack_gift_box, pending: [], next: 1, text: "Yo, fold that flap for me?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: adult8, task: pour_package, pending: [3], next: 3, text: "The scissors? Yeah, fine, I'll bring them, they're by the sink anyway.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: adult1, task: assemble_car, pending: [1, 2], next: 1, text: "Tray yes. Wheels, not now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: adult2, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll pop the little car in, but I'd rather leave the tissue paper, I always crumple it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: adult3, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bag. Just the bag. The rest can wait.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: adult4, task: assemble_car, pending: [7, 8], next: 7, text: "Um, I can do the seats, I think, but the window looks tricky.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: adult5, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape, sure. Ribbons, I'd just tie myself in knots.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: adult6, task: pour_package, pending: [1, 2], next: 1, text: "I shall bring the bowl; the package, however, I shall leave for now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: adult7, task: assemble_car, pending: [2, 3], next: 2, text: "Drill, yeah. Wheels, nah.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: adult8, task: pack_gift_box, pending: [1, 2], next: 1, text: "I can fold the flap while I'm on the phone, but the paper needs two hands.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: adult1, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: adult2, task: pour_package, pending: [4, 5], next: 4, text: "Of course I'll cut it open for you, though I'd rather not do the pouring, I'm terribly shaky.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: adult3, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and wheels. Not the drill, it weighs a ton.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: adult4, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh, um, the bow I can do. The tape... not so much, sorry.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: adult5, task: pour_package, pending: [1, 2], next: 1, text: "Package? Yes. Bowl? Eh, the bowl and I aren't speaking.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: adult6, task: assemble_car, pending: [5, 6], next: 5, text: "I shall switch the bit once it is here, but I will not go hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: adult7, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's fine, I'll do that part. Car, maybe later.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: adult8, task: pour_package, pending: [2, 3], next: 2, text: "Scissors yes, they're right next to me. Bag no, it's behind the kids' stuff.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: adult1, task: pour_package, pending: [4, 5], next: 4, text: "Not pouring.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: adult2, task: assemble_car, pending: [7, 8], next: 7, text: "I'm happy to put the window on, love, but the seats will have to wait until my hands stop aching.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: adult3, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap. That's it. That's all you get.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: adult4, task: pour_package, pending: [2, 3], next: 2, text: "I can, um, get the bag? The scissors kind of scare me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: adult5, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels? Never. Those things roll off everything.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: adult6, task: pack_gift_box, pending: [5, 6], next: 5, text: "I am willing to fetch the ribbons, though I shan't attempt the wrapping.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: adult7, task: pour_package, pending: [1, 2], next: 1, text: "Yeah I'll get the bowl, the bag's too heavy for me though.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: adult8, task: assemble_car, pending: [2, 3], next: 2, text: "The wheels, fine, but the drill's up too high for me with this bump.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: adult1, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels on, yes. Bit, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: adult2, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap the ribbon round, that's the fun part, but I'd sooner skip the tape.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: adult3, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'm not fetching scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: adult4, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Um, the tray and the drill I can carry, but the wheels keep rolling away from me.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: adult5, task: pack_gift_box, pending: [4, 5], next: 4, text: "Ribbons I'll fetch. The lid can sit there and think about what it did.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: adult6, task: pour_package, pending: [2, 3], next: 2, text: "The scissors I will not touch.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: adult7, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get the bit, but swapping it's beyond me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: adult8, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not the tissue paper, my fingers are all sticky from lunch.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: adult1, task: pack_gift_box, pending: [1, 2], next: 1, text: "Paper, yes. Flap, skip me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: adult2, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the bowl and the scissors, since they're together, but not the package.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: adult3, task: assemble_car, pending: [2, 3], next: 2, text: "The wheels can rot on that shelf for all I care.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: adult4, task: pack_gift_box, pending: [5, 6], next: 5, text: "I could wrap the ribbons, I guess, once they're here... but walking over there to get them, um, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: adult5, task: pour_package, pending: [3, 4], next: 3, text: "I'll be your scissor courier, but I'm not doing the cutting.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: adult6, task: assemble_car, pending: [7, 8], next: 7, text: "I decline to install the seats.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: adult7, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, sure. Tape, nah.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: adult8, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring, but the cutting's not happening with a baby on my lap.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: split, speaker: adult1, task: assemble_car, pending: [1, 2], next: 1, text: "I'll take the tray, you take the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: adult2, task: pack_gift_box, pending: [2, 3], next: 2, text: "Why don't I do the tissue paper, and you can pop the car in after?", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: adult3, task: pour_package, pending: [], next: 1, text: "Bring me the bowl and the bag and I'll open it. Happy?", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: dev, kind: split, speaker: adult4, task: assemble_car, pending: [], next: 5, text: "Um, if you can find the hex bit, I think I can do the swapping part?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: adult5, task: pack_gift_box, pending: [], next: 4, text: "I'll do all the fiddly stuff: lid, ribbon wrapping, tape. You do the rest, tin man.", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: dev, kind: split, speaker: adult6, task: pour_package, pending: [3, 4], next: 3, text: "Should you bring the scissors, I will see to the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: adult7, task: assemble_car, pending: [], next: 1, text: "You grab the tray and the drill, I'll get the wheels.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: adult8, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap, you do the paper and the car, I've got to run after my son in a sec.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: adult1, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid's mine. Ribbons yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: adult2, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl, dear, if you'd be so good as to bring the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels only if you go get that bit afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: adult4, task: pack_gift_box, pending: [], next: 6, text: "Maybe... I do the ribbon and the tape, and you, um, put the bow on at the end?", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: adult5, task: pour_package, pending: [1, 2], next: 1, text: "Deal: I grab the bag, you grab the bowl. Loser does the dishes.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: adult6, task: assemble_car, pending: [], next: 2, text: "If you bring me the wheels and the drill, I shall attach the wheels myself.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: adult7, task: pack_gift_box, pending: [1], next: 1, text: "You fold, I'll do the paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: adult8, task: pour_package, pending: [], next: 3, text: "You get the scissors, I'll cut it open, and you can pour it in while I stop the toddler eating crayons.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: adult1, task: pour_package, pending: [4, 5], next: 4, text: "I cut. You pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: adult2, task: assemble_car, pending: [5, 6], next: 5, text: "Oh, I'll gladly swap the bit, but you'll need to fetch it for me from the side table first.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: adult3, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons and I'll wrap them. Don't make me ask twice.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: adult4, task: pour_package, pending: [], next: 1, text: "Um, I could get the bag and the scissors if you get the bowl?", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: adult5, task: assemble_car, pending: [], next: 1, text: "I'll be the muscle for the tray and the drill, you roll over and fetch the wheels.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: split, speaker: adult6, task: pack_gift_box, pending: [2, 3], next: 2, text: "I shall place the car in the box, provided you lay the tissue paper first.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: adult7, task: pour_package, pending: [], next: 2, text: "You bring the bag and the scissors, I'll take care of pouring.", act: propose_split, robot: [2, 3], human: [5]}
+  - {split: dev, kind: split, speaker: adult8, task: assemble_car, pending: [], next: 3, text: "Bring the drill, I'll do the wheels, then you go find the bit.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: adult1, task: assemble_car, pending: [], next: 5, text: "Bit's yours. Swap, window, seats are mine.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: adult2, task: pack_gift_box, pending: [], next: 1, text: "How about I fold the flap and lay the tissue in, and you put the little car on top?", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: adult3, task: pour_package, pending: [2, 3], next: 2, text: "Scissors I'll get. Bag's your problem.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: adult4, task: assemble_car, pending: [], next: 1, text: "If it's okay, you could bring the tray, the wheels and the drill, and I'll, um, put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: adult5, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape if you do the bow. Teamwork makes the dream work.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: adult6, task: pour_package, pending: [], next: 1, text: "You fetch the three items from the kitchen; I shall do the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: adult7, task: assemble_car, pending: [2, 3], next: 2, text: "I'll do wheels, you do drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: adult8, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll put the lid on, you go grab the ribbons, I'm stuck here with the baby monitor anyway.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: adult1, task: pack_gift_box, pending: [7, 8], next: 7, text: "I tape. You do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: adult2, task: pour_package, pending: [1, 2, 3], next: 1, text: "Let me get the package, and would you bring the bowl and the scissors?", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: adult3, task: assemble_car, pending: [], next: 1, text: "You fetch the tray. I'll get the wheels and drill myself, since you'd take all day.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: adult4, task: pack_gift_box, pending: [], next: 1, text: "Um, could you fold the flap? Then I'll do the paper and the car.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: adult5, task: pour_package, pending: [], next: 1, text: "I'll do bag, scissors and the stabbing. You bring the bowl and do the pouring. Fair?", act: propose_split, robot: [1, 5], human: [2, 3, 4]}
+  - {split: test, kind: split, speaker: adult6, task: assemble_car, pending: [], next: 3, text: "If you would bring the drill, I will fit the wheels and change the bit afterwards.", act: propose_split, robot: [3], human: [4, 6]}
+  - {split: dev, kind: split, speaker: adult7, task: pack_gift_box, pending: [], next: 2, text: "You do the paper thing, I'll put the car in.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: adult8, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it, I've only got a minute.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Sure, I'll get the tray. Wait, no. You get it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I can't, I'm... actually, you know what, yes, I'll fold it, it'll only take a moment.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: adult3, task: pour_package, pending: [], next: 1, text: "Bring the bowl. No, the bag. The bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "Um, sorry, no, I... wait, I can do it, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: adult5, task: pack_gift_box, pending: [], next: 2, text: "I'll do the tissue paper, no wait, the car, I'll do the car.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "I shall have to decline... on second thought, I will fetch the package after all.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: adult7, task: assemble_car, pending: [], next: 3, text: "Grab me the tray, er, I mean the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, I'll put the car in, oh hang on, my hands are covered in paint, sorry, I can't.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "No. Actually, fine, lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "Yes, I'll bring the scissors... oh, actually, dear, would you mind getting them? I've just remembered my ankle.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "Not doing the wheels. Ugh, okay, scratch that, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "I, um, can't get the ribbons, wait, I mean I can, I was thinking of the tape.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: adult5, task: pour_package, pending: [], next: 4, text: "I'll pour it, oh wait, it isn't open. Okay, new plan: I cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "I regret I cannot... no, I misread the instruction. Yes, I shall fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Sure, I'll wrap the... nah, actually, not feeling it.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: adult8, task: pour_package, pending: [], next: 1, text: "Can you grab the bag, sorry, the bowl, I mean the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Cutting it. Hold on, where are my glasses. Never mind, can't do it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "Oh, I'd rather not fiddle with that... oh, go on, I'll change the bit, don't look so sad.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: adult3, task: pack_gift_box, pending: [], next: 7, text: "Do the tape, no, you can't do tape, can you. Do the bow.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: adult4, task: pour_package, pending: [1], next: 1, text: "Okay, the bag. Wait, you said the bowl? Sorry, yes, the bowl, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: adult5, task: assemble_car, pending: [], next: 7, text: "I'll do the seats. And the window! Both. Yes, both.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: adult6, task: pack_gift_box, pending: [2], next: 2, text: "Yes, I will place the tissue... forgive me, I have just seen the time. I must leave it to you.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Nah, you go. Actually wait, I'm up anyway, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: adult8, task: assemble_car, pending: [8], next: 8, text: "Yep, seats, doing it, hold on, the baby's up, sorry, I can't right now.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: adult1, task: assemble_car, pending: [], next: 2, text: "I'll get the wheels. No. Drill. I get the drill, you get the wheels.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: correction, speaker: adult2, task: pack_gift_box, pending: [], next: 3, text: "Could you put the tissue, oh silly me, it's already in. The car, I meant the car.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: adult3, task: pour_package, pending: [5], next: 5, text: "I'll pour. Actually, no, you pour, I'll only spill it everywhere.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: adult4, task: assemble_car, pending: [3], next: 3, text: "Sorry, I thought you said the tray. The drill, yes, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: adult5, task: pack_gift_box, pending: [], next: 8, text: "You do the bow. Oh wait, you'll drop it, won't you. I'll do the bow.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: adult6, task: pour_package, pending: [], next: 3, text: "Please bring me the bowl. I beg your pardon, I meant the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: adult7, task: assemble_car, pending: [1], next: 1, text: "I got it, I got, oh, nope, my foot's asleep. Your turn, buddy.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: adult8, task: pack_gift_box, pending: [7], next: 7, text: "I can't, I'm... oh wait, he's fallen asleep. Okay, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: adult1, task: pack_gift_box, pending: [8], next: 8, text: "I'll do it. Hmm, no. Bow's yours.", act: reject, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: adult2, task: pour_package, pending: [5], next: 5, text: "Oh, I couldn't possibly... well, actually, I suppose I could, it's only a little pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: adult3, task: assemble_car, pending: [2], next: 2, text: "Yeah, fine, the... no. No, I changed my mind. Not the wheels.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: adult4, task: pack_gift_box, pending: [], next: 1, text: "Could you, um, put the car in? No, sorry, the flap has to be folded first, could you fold the flap?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: adult5, task: pour_package, pending: [1, 2], next: 1, text: "Both! Wait, two trips? Just the bowl then.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: adult6, task: assemble_car, pending: [], next: 5, text: "Would you fetch the drill? Pardon me, it is already here. I meant the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: adult7, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car. Eh, actually both, whatever, I'm here.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: adult8, task: pour_package, pending: [], next: 3, text: "You grab the scissors. No, forget it, I'll get them, I'm going to the kitchen anyway.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: question, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Which tray?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "Oh, which flap do you mean, dear, the long one or the little side one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "Why can't you get it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "Um, sorry, are all four wheels on the shelf, or just two?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "If I do the tissue paper, what do I get?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult6, task: pour_package, pending: [], next: 1, text: "How long will this whole procedure take, approximately?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "The cordless one or the big one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "Wait, is the car supposed to go in before or after the paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "Lid on now, or after the ribbon?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "Are the scissors the orange-handled ones in the drawer, or the kitchen shears?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "Why exactly can't you put the wheels on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "Is it, um, are the ribbons the red ones or the gold ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "What happens if I just rip it open with my teeth?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "Could you tell me precisely where on the side table the bit is?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "How many times do I go round?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "Hold on, is the bowl clean? The kids had it earlier.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Need the scissors for that?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "Oh dear, I've never done this before, is it a twist or does it click in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult3, task: pack_gift_box, pending: [8], next: 8, text: "Can't you stick a bow on by yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult4, task: pour_package, pending: [1], next: 1, text: "Um, the big glass bowl or the plastic one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult5, task: assemble_car, pending: [], next: 1, text: "Can you even lift the tray, little buddy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult6, task: pack_gift_box, pending: [2], next: 2, text: "Is it necessary to fold the tissue paper first, or may it simply be laid in?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Wait, where's the bag even at?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult8, task: assemble_car, pending: [7], next: 7, text: "Does the window have to go on right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult1, task: assemble_car, pending: [5], next: 5, text: "Where's the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult2, task: pack_gift_box, pending: [7], next: 7, text: "How much tape would you like, dear, just a strip on each side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult3, task: pour_package, pending: [5], next: 5, text: "You seriously can't pour a bag into a bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult4, task: assemble_car, pending: [8], next: 8, text: "Um, sorry, is it both seats, or just the front one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult5, task: pack_gift_box, pending: [4], next: 4, text: "What if I put the lid on upside down, would anyone notice?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "Am I correct in thinking the package is the one on the counter by the kettle?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult7, task: assemble_car, pending: [], next: 6, text: "What's next after the bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult8, task: pack_gift_box, pending: [1], next: 1, text: "Sorry, what did you say? I was on the phone.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult1, task: pack_gift_box, pending: [3], next: 3, text: "Toy car's where?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult2, task: pour_package, pending: [], next: 5, text: "Shall I hold the bowl steady while you pour, or would that just get in your way?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult3, task: assemble_car, pending: [1], next: 1, text: "Why can't you carry it, is the tray too heavy for you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult4, task: pack_gift_box, pending: [6], next: 6, text: "Do you, um, do you need me to tie a bow or just wrap it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult5, task: pour_package, pending: [3], next: 3, text: "Scissors? What do you need scissors for, a haircut?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: adult6, task: assemble_car, pending: [7], next: 7, text: "Which screws belong to the window, the short ones or the long ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult7, task: pack_gift_box, pending: [5], next: 5, text: "Which console, the one by the door?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: adult8, task: pour_package, pending: [4], next: 4, text: "Do you want it cut along the top or down the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "Tray's already there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I folded that flap earlier while you were charging, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "The bowl's been on the table for ten minutes.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "Um, I think one of the wheels is missing, there are only three.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "Breaking news: the tissue paper is already in the box. You're welcome.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult6, task: pour_package, pending: [], next: 2, text: "I have brought the bowl myself.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "Drill's dead, bro.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "My son already put the car in, sorry, he couldn't wait.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "I'm afraid the scissors aren't in the kitchen, I think my husband took them to the garage.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "You dropped a wheel under the couch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "Oh, um, I already grabbed the ribbons, they're on my lap.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "Done! Bag is open. It fought back, but I won.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "The hex bit is not on the side table. I have looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Already wrapped it, man.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "The toddler already tipped half of it on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Already cut.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "Oh, I changed the bit over while you were busy, it's all set.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult3, task: pack_gift_box, pending: [8], next: 8, text: "The bow's been on for ages. Keep up.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult4, task: pour_package, pending: [2], next: 2, text: "Sorry, the bag's kind of torn at the corner, stuff's leaking out a bit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult5, task: assemble_car, pending: [1], next: 1, text: "The tray is where it belongs. I did it during the ads.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult6, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper has been placed in the box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult7, task: pour_package, pending: [], next: 3, text: "Bowl and bag are on the table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult8, task: assemble_car, pending: [7], next: 7, text: "The window's cracked, I think one of the kids sat on it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult1, task: assemble_car, pending: [5], next: 5, text: "Found the bit. It's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult2, task: pack_gift_box, pending: [7], next: 7, text: "I've taped it already, love, both sides.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult3, task: pour_package, pending: [3], next: 3, text: "The scissors are as blunt as a spoon.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult4, task: assemble_car, pending: [4], next: 4, text: "I, um, already put the wheels on last night, sorry, I should have said.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult5, task: pack_gift_box, pending: [4], next: 4, text: "The lid? On. Snug as a bug.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult6, task: pour_package, pending: [4], next: 4, text: "The package has already been opened; I did it a moment ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult7, task: assemble_car, pending: [], next: 3, text: "Got the wheels over already, they're by the car.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult8, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons fell behind the console table, I can see them but I can't reach.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult1, task: pack_gift_box, pending: [2], next: 2, text: "Paper's in. Car too.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult2, task: pour_package, pending: [1], next: 1, text: "Oh, I put the bowl out before you even asked, it's just there beside the lamp.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult3, task: assemble_car, pending: [3], next: 3, text: "There's no drill on the shelf. Someone's nicked it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult4, task: pack_gift_box, pending: [8], next: 8, text: "Sorry, um, the bow sort of got squashed, I sat on it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: adult5, task: pour_package, pending: [5], next: 5, text: "Poured! Like a pro. Not a single flake on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult6, task: assemble_car, pending: [8], next: 8, text: "The seats are already fitted. I attended to them earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult7, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded, fyi.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: adult8, task: pour_package, pending: [], next: 4, text: "Scissors are on the table, my daughter brought them.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "I'm not getting the tray.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: adult2, task: pack_gift_box, pending: [], next: 1, text: "Oh, don't you worry about the flap, I'll fold it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "I never said I wouldn't get the bowl. Relax.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "Um, it's not that I don't want to, it's just... it's fine, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "I don't do tissue paper. That's a you job.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: negation, speaker: adult6, task: pour_package, pending: [], next: 2, text: "There is no need for you to bring the package; I shall get it myself.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: adult7, task: assemble_car, pending: [], next: 3, text: "Wouldn't hate it if you grabbed the drill for me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "It wouldn't be the first toy car I've packed. Sure, in it goes.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "Not doing the lid.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: adult2, task: pour_package, pending: [], next: 3, text: "Don't trouble yourself with the scissors, dear, I'll fetch them when I get up for my tea.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "I'm not putting those wheels on, not today, not ever.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "I don't think I can get to the console without tripping over the cables, sorry.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "It's not like I've got anything better to do. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: adult6, task: assemble_car, pending: [], next: 5, text: "I would not object if you fetched the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "Not a big deal, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "I don't have a free hand. You'll have to pour it.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "Didn't say no. Cutting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "I'm not sure my fingers are nimble enough for that tiny bit, I'd honestly rather not.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: adult3, task: pack_gift_box, pending: [], next: 8, text: "Don't touch the bow. I'll do it. You'd only drop it.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: adult4, task: pour_package, pending: [1], next: 1, text: "No, no, I don't mind, I'm not doing anything, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: adult5, task: assemble_car, pending: [7], next: 7, text: "I don't do windows. Ha! Get it? Seriously though, you're on window duty.", act: reject, robot: [7], human: []}
+  - {split: test, kind: negation, speaker: adult6, task: pack_gift_box, pending: [2], next: 2, text: "I would not dream of letting you struggle with the tissue paper; I shall do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "Not gonna happen, the bag's miles away.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: adult8, task: assemble_car, pending: [8], next: 8, text: "It's not like the seats are going to put themselves on. Okay, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: adult1, task: assemble_car, pending: [], next: 5, text: "Don't go for the bit. I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: adult2, task: pack_gift_box, pending: [7], next: 7, text: "I don't think I'm the best person for tape, love, I always get it stuck to myself.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: adult3, task: pour_package, pending: [5], next: 5, text: "Nobody said I wasn't going to pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: adult4, task: assemble_car, pending: [1], next: 1, text: "I don't, um, I don't really feel up to carrying the tray, sorry.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: adult5, task: pack_gift_box, pending: [], next: 4, text: "Don't even try the lid, you'll crunch it. Let me handle it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: adult6, task: pour_package, pending: [3], next: 3, text: "I see no harm in bringing the scissors. None at all.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: adult7, task: assemble_car, pending: [2], next: 2, text: "Nah, not me, you get the wheels.", act: reject, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: adult8, task: pack_gift_box, pending: [1], next: 1, text: "I haven't got all day, but fine, the flap's easy.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: adult1, task: pack_gift_box, pending: [5], next: 5, text: "Not walking over there.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: adult2, task: pour_package, pending: [], next: 1, text: "Don't go all the way to the kitchen for the bowl, sweetheart, I'm heading there anyway and I'll bring it back.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: adult3, task: assemble_car, pending: [3], next: 3, text: "Wouldn't trust you with the drill anyway. I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: adult4, task: pack_gift_box, pending: [8], next: 8, text: "I'm not, um, I'm not very good at making bows look nice, I'd rather not.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: adult5, task: pour_package, pending: [], next: 5, text: "Don't you dare pour that. Mine.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: adult6, task: assemble_car, pending: [2], next: 2, text: "I can't say I'm eager, but I shall not refuse. The wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: adult7, task: pack_gift_box, pending: [3], next: 3, text: "Not feeling the car thing right now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: adult8, task: pour_package, pending: [3], next: 3, text: "I can't, I've got my hands in the dishwater.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: adult1, task: assemble_car, pending: [1], next: 1, text: "k getting tray", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: adult2, task: pack_gift_box, pending: [1], next: 1, text: "ooh yes ill fold it for u 😊", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: adult3, task: pour_package, pending: [1], next: 1, text: "nope not getting up lol", act: reject, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: adult4, task: assemble_car, pending: [2], next: 2, text: "um ok i guess i can get the wheels??", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: adult5, task: pack_gift_box, pending: [2], next: 2, text: "tissue paper?? thats all u buddy 🙃", act: reject, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: adult6, task: pour_package, pending: [2], next: 2, text: "understood. fetching the package now.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: adult7, task: assemble_car, pending: [3], next: 3, text: "ya ill grab the drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: adult8, task: pack_gift_box, pending: [3], next: 3, text: "sec... ok car goin in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: adult1, task: pack_gift_box, pending: [4], next: 4, text: "lid ok", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: adult2, task: pour_package, pending: [3], next: 3, text: "yes of course!! bringing the scissors now x", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: adult3, task: assemble_car, pending: [4], next: 4, text: "ugh no. not doin wheels today", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: adult4, task: pack_gift_box, pending: [5], next: 5, text: "uhh sure, ill get the ribbons i think", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: adult5, task: pour_package, pending: [4], next: 4, text: "stabbing the bag brb 🔪", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: adult6, task: assemble_car, pending: [5], next: 5, text: "where precisely is the bit? side table?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: adult7, task: pack_gift_box, pending: [6], next: 6, text: "yep wrappin it now", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: adult8, task: pour_package, pending: [5], next: 5, text: "cant rn baby asleep on me", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: adult1, task: pour_package, pending: [4], next: 4, text: "cutting", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: adult2, task: assemble_car, pending: [6], next: 6, text: "oh sure i can swap the bit, just a tick!", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: adult3, task: pack_gift_box, pending: [8], next: 8, text: "do the bow urself", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: adult4, task: pour_package, pending: [1], next: 1, text: "ummm ok bowl. getting it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: adult5, task: assemble_car, pending: [], next: 1, text: "yo robot bring me the tray pls 🙏", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: adult6, task: pack_gift_box, pending: [2], next: 2, text: "must the tissue paper be folded first", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: adult7, task: pour_package, pending: [2], next: 2, text: "sure thing gettin the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: adult8, task: assemble_car, pending: [7], next: 7, text: "ok ok window. 2 mins", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: adult1, task: assemble_car, pending: [5], next: 5, text: "bits not there", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: adult2, task: pack_gift_box, pending: [7], next: 7, text: "yes love ill do the tape 👍", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: adult3, task: pour_package, pending: [5], next: 5, text: "u pour it idc", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: adult4, task: assemble_car, pending: [8], next: 8, text: "umm yeah ok seats. hopefully i dont mess up lol", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: adult5, task: pack_gift_box, pending: [4], next: 4, text: "lid time 🎉", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: adult6, task: pour_package, pending: [1], next: 1, text: "not at the moment sorry. busy", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: adult7, task: assemble_car, pending: [2], next: 2, text: "already got em, theyre on the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: adult8, task: pack_gift_box, pending: [5], next: 5, text: "u get the ribbons ill do the wrapping", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: informal, speaker: adult1, task: pack_gift_box, pending: [], next: 2, text: "ill do paper n car", act: volunteer, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: adult2, task: pour_package, pending: [4], next: 4, text: "do u want me to cut the top off or just a little hole??", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: adult3, task: assemble_car, pending: [3], next: 3, text: "lol no. get ur own drill", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: adult4, task: pack_gift_box, pending: [8], next: 8, text: "oh um yea i can do the bow", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: adult5, task: pour_package, pending: [1, 2], next: 1, text: "bowl = me, bag = u 😎", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: informal, speaker: adult6, task: assemble_car, pending: [2], next: 2, text: "yes. will fetch the wheels shortly", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: adult7, task: pack_gift_box, pending: [3], next: 3, text: "yup car in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: adult8, task: pour_package, pending: [3], next: 3, text: "omw w the scissors", act: accept, robot: [], human: [3]}

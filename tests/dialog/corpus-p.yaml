@@ -1,0 +1,493 @@
+# People's lines to the robot, labelled with what they mean. Written by a sixteenth author who saw only the task files and the paper; standard English only.
+# Setting: participants of an in-lab user study with a mobile manipulator robot (as in the paper's Appendix F),
+# told to be natural, to refuse at times and to negotiate who does what. Voices:
+#   p01: 24, grad student, upbeat and chatty, thinks the robot is adorable.
+#   p02: 61, retired schoolteacher, polite and precise, a little wary of robots.
+#   p03: 33, software engineer on a laptop, terse and busy, sees the robot as a tool.
+#   p04: 20, undergraduate, sarcastic and teasing, likes to test the robot.
+#   p05: 46, nurse just off a night shift, tired and kind, would rather not leave the couch.
+#   p06: 38, parent of two, practical, likes to negotiate efficient splits.
+#   p07: 69, retired mechanical engineer, curious about the robot's abilities, a bit proud.
+#   p08: 26, shy and hesitant, apologises a lot, unsure the robot understands her.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: p01, task: pour_package, pending: [1], next: 1, text: "Sure! I'll go grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: p01, task: assemble_car, pending: [], next: 1, text: "I'll get the tray and the wheels, I need to stretch my legs anyway!", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: p01, task: pack_gift_box, pending: [4], next: 4, text: "Yep, lid's going on now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p01, task: pour_package, pending: [], next: 5, text: "Can you pour it into the bowl, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: p01, task: pack_gift_box, pending: [], next: 8, text: "Is the bow the last thing?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p02, task: pour_package, pending: [2], next: 2, text: "Yes, I can fetch the package for you.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "No, I'm sorry, I'd rather you looked for the bit.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: p02, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold the flap, yes.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: p02, task: assemble_car, pending: [], next: 7, text: "Would you please tell me which step comes after the window?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p02, task: pour_package, pending: [], next: 3, text: "The bowl and the package are both on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p03, task: assemble_car, pending: [3], next: 3, text: "No. Busy.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: p03, task: pour_package, pending: [4], next: 4, text: "Yeah, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p03, task: pack_gift_box, pending: [], next: 2, text: "You do the tissue paper and the car.", act: request_robot, robot: [2, 3], human: []}
+  - {split: dev, kind: plain, speaker: p03, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, window and seats, got it.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: p03, task: pour_package, pending: [], next: 1, text: "Just bring everything over, I'll open the bag when it's here.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: plain, speaker: p04, task: pack_gift_box, pending: [5], next: 5, text: "Nah.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: p04, task: pour_package, pending: [1], next: 1, text: "Yeah okay, bowl, on it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: p04, task: assemble_car, pending: [], next: 4, text: "I'm gonna do the wheels now, don't freak out.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p04, task: pour_package, pending: [], next: 2, text: "What's in the package anyway?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p04, task: pack_gift_box, pending: [], next: 4, text: "Robot, you did a great job with that car.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p05, task: pour_package, pending: [3], next: 3, text: "Could you get them instead? I've been on my feet all night.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: p05, task: assemble_car, pending: [4], next: 4, text: "Okay, I can do the wheels from here.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: p05, task: pack_gift_box, pending: [7], next: 7, text: "Mm-hm, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: p05, task: assemble_car, pending: [], next: 1, text: "Would you bring the tray over first?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: p05, task: pour_package, pending: [], next: 4, text: "Thank you, sweetheart.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the paper in, you put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: plain, speaker: p06, task: assemble_car, pending: [3], next: 3, text: "Yes, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: p06, task: pour_package, pending: [5], next: 5, text: "You pour, please.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: p06, task: pack_gift_box, pending: [], next: 5, text: "I'm going to get the ribbons myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: p06, task: assemble_car, pending: [], next: 5, text: "Is the hex bit the silver one?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p07, task: pour_package, pending: [1, 2], next: 1, text: "Alright, I'll bring the bowl and the bag both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: p07, task: assemble_car, pending: [6], next: 6, text: "Sure, I'll swap the bit. I've done this a thousand times.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: p07, task: pack_gift_box, pending: [], next: 1, text: "How do you fold a flap with only one arm?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p07, task: pour_package, pending: [], next: 5, text: "Package is open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p07, task: pack_gift_box, pending: [8], next: 8, text: "I'll set the bow on top.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: p08, task: assemble_car, pending: [2], next: 2, text: "Um, yes, I can bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: p08, task: pack_gift_box, pending: [3], next: 3, text: "Um, no, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: p08, task: pour_package, pending: [], next: 5, text: "Sorry, um, could you do the pouring?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: p08, task: assemble_car, pending: [], next: 8, text: "I think the seats are the last part?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p08, task: pack_gift_box, pending: [6], next: 6, text: "Okay. I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: p01, task: pour_package, pending: [1], next: 1, text: "No problem at all!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p01, task: assemble_car, pending: [2], next: 2, text: "I don't mind one bit, I'll grab the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p01, task: pack_gift_box, pending: [5], next: 5, text: "Why not! Ribbons, here I come.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: p01, task: pour_package, pending: [4], next: 4, text: "No no no, it's fine, I'll cut it!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p01, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I couldn't say no to you. Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: p02, task: assemble_car, pending: [4], next: 4, text: "I don't see why not.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p02, task: pour_package, pending: [2], next: 2, text: "I'd be lying if I said I wanted to, so no, thank you.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p02, task: pack_gift_box, pending: [4], next: 4, text: "I have no objection to that.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p02, task: assemble_car, pending: [1], next: 1, text: "Not at all, I'd be glad to.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p02, task: pour_package, pending: [5], next: 5, text: "Yes, well, I'd really rather not.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: p03, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, no. Not doing that.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: p03, task: assemble_car, pending: [5], next: 5, text: "No, yeah, fine, I'll find it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: p03, task: pour_package, pending: [3], next: 3, text: "Not a chance.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: p03, task: assemble_car, pending: [6], next: 6, text: "No reason I can't. Give me a sec.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: p03, task: pack_gift_box, pending: [2], next: 2, text: "I'm good, thanks.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p04, task: pour_package, pending: [1], next: 1, text: "Absolutely. Not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p04, task: assemble_car, pending: [3], next: 3, text: "Can't say no to a robot with puppy eyes. Getting the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: p04, task: pack_gift_box, pending: [8], next: 8, text: "Sure, when pigs fly.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: p04, task: pour_package, pending: [4], next: 4, text: "No way I'm letting you near scissors. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p04, task: assemble_car, pending: [7], next: 7, text: "Yeah, I'm gonna pass on that one.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: p05, task: pack_gift_box, pending: [3], next: 3, text: "Don't worry, I don't mind at all. Car's going in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: p05, task: pour_package, pending: [2], next: 2, text: "No worries, I'll grab the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p05, task: assemble_car, pending: [8], next: 8, text: "I can't say I'm not tired, but yes, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: p05, task: pack_gift_box, pending: [6], next: 6, text: "I'd love nothing more than to stay sitting right here. So, no, not the ribbons, sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: p05, task: pour_package, pending: [5], next: 5, text: "I wouldn't mind pouring it, actually.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: p06, task: assemble_car, pending: [1], next: 1, text: "No trouble, I'll take the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p06, task: pour_package, pending: [3], next: 3, text: "Yes... well, no. I'd better not, I'm expecting a call.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: p06, task: pack_gift_box, pending: [4], next: 4, text: "No need to ask twice, I've got the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p06, task: assemble_car, pending: [4], next: 4, text: "Not a problem, wheels are mine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: p06, task: pack_gift_box, pending: [5], next: 5, text: "Definitely not happening, that console's across the room.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: p07, task: pour_package, pending: [1, 2], next: 1, text: "Don't see any harm in it. Bowl and parcel, coming up.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: p07, task: assemble_car, pending: [5], next: 5, text: "I shouldn't say no, should I? Alright, I'll hunt for the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: p07, task: pack_gift_box, pending: [7], next: 7, text: "Not a bother. I'll cut a strip of tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: p07, task: assemble_car, pending: [6], next: 6, text: "No sooner said than done. I'll put the hex bit in.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: p07, task: pour_package, pending: [4], next: 4, text: "I'd be a fool to refuse. I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: p08, task: pack_gift_box, pending: [1], next: 1, text: "Um, no, of course, I can fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: p08, task: assemble_car, pending: [2], next: 2, text: "Yes, um, I mean, I'd actually rather not, sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: p08, task: pour_package, pending: [3], next: 3, text: "No, it's okay, it's fine, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: p08, task: pack_gift_box, pending: [2], next: 2, text: "I don't not want to? Um, okay, I'll put the tissue in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p08, task: assemble_car, pending: [8], next: 8, text: "Uh, no problem, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: p01, task: pour_package, pending: [2], next: 2, text: "Ahh, I'd love to, but I'm right in the middle of this email. Can you get the bag?", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: p01, task: assemble_car, pending: [3], next: 3, text: "Oh, maybe later? I just sat down.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: p01, task: pack_gift_box, pending: [6], next: 6, text: "I'm so sorry, my hands are full with my coffee right now!", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: p01, task: assemble_car, pending: [7], next: 7, text: "Hmm, I think I'll sit this one out.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: p01, task: pour_package, pending: [5], next: 5, text: "Could you be a star and do the pouring yourself?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: p02, task: pack_gift_box, pending: [4], next: 4, text: "I'm afraid I'll have to decline.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "I would prefer you fetched it. My knees aren't what they were.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: p02, task: pour_package, pending: [3], next: 3, text: "Not at the moment, thank you. Perhaps in a little while.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: p02, task: assemble_car, pending: [8], next: 8, text: "I'd rather leave the seats to someone else, if you don't mind.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: p02, task: pack_gift_box, pending: [1], next: 1, text: "Let me finish reading this page first, and then we'll see.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: p03, task: pour_package, pending: [1], next: 1, text: "After my call.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: p03, task: assemble_car, pending: [4], next: 4, text: "Can't right now, I'm pushing a fix.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: p03, task: pack_gift_box, pending: [5], next: 5, text: "Pass.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: p03, task: assemble_car, pending: [1, 2], next: 1, text: "Skip me on that. You can fetch the tray and the wheels.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: p03, task: pour_package, pending: [4], next: 4, text: "I'm slammed. Find another way.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p04, task: pack_gift_box, pending: [7], next: 7, text: "I refuse. On principle.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: p04, task: pour_package, pending: [2], next: 2, text: "Forget it.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p04, task: assemble_car, pending: [6], next: 6, text: "Hard pass, my guy.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: p04, task: pack_gift_box, pending: [3], next: 3, text: "You're the robot here, you put it in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: p04, task: assemble_car, pending: [5], next: 5, text: "Eh, I'm gonna let you handle the bit hunt.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: p05, task: pour_package, pending: [1], next: 1, text: "Oh, honey, I just got off a twelve-hour shift. Could you bring it?", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: p05, task: pack_gift_box, pending: [2], next: 2, text: "I'm too comfy on this couch, I'm sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p05, task: assemble_car, pending: [3], next: 3, text: "Maybe in a bit. My feet are killing me.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: p05, task: pack_gift_box, pending: [5], next: 5, text: "That's all the way over by the door... I'm going to say I'd rather not.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: p05, task: pour_package, pending: [4], next: 4, text: "Not now, love, I'm just going to close my eyes for a bit.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p06, task: assemble_car, pending: [2], next: 2, text: "Let me put the kids' lunch order in first, then ask me again.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: p06, task: pour_package, pending: [5], next: 5, text: "That's one you can handle perfectly well, go ahead.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: p06, task: pack_gift_box, pending: [8], next: 8, text: "I'd rather you did the bow, you're good at the light stuff.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: p06, task: assemble_car, pending: [7], next: 7, text: "I've got a meeting in two minutes, so it'll have to wait.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: p06, task: pack_gift_box, pending: [4], next: 4, text: "Not this time.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: p07, task: pour_package, pending: [3], next: 3, text: "I'd help, but my back's been giving me trouble today.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: p07, task: assemble_car, pending: [4], next: 4, text: "I think I'll give the drilling a miss today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p07, task: pack_gift_box, pending: [6], next: 6, text: "Wrapping ribbon was always my wife's department, I'm afraid. I'll pass.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: p07, task: pour_package, pending: [1], next: 1, text: "Let me finish my crossword first.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: p07, task: assemble_car, pending: [8], next: 8, text: "I've done my share, I think.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: p08, task: pack_gift_box, pending: [1], next: 1, text: "Um, I'd... sorry, could you maybe do it?", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: p08, task: assemble_car, pending: [2], next: 2, text: "Oh, um, I don't really feel comfortable getting up right now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p08, task: pour_package, pending: [2], next: 2, text: "Sorry, I'm, um, kind of in the middle of something.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p08, task: pack_gift_box, pending: [7], next: 7, text: "I'm really bad with tape, sorry, I'd rather not.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: p08, task: assemble_car, pending: [6], next: 6, text: "Uh, sorry, I think I'd mess it up. Could someone else...?", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: p01, task: pour_package, pending: [3], next: 3, text: "Ugh, okay, fine, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: p01, task: assemble_car, pending: [4], next: 4, text: "Sigh. Okay. Wheels. For you.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p01, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I guess I'll do the tissue paper, since you keep crumpling it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: p01, task: pour_package, pending: [2], next: 2, text: "Oh sure, because I wasn't comfy at all. Fine, getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: p01, task: pack_gift_box, pending: [5], next: 5, text: "Wow, again? Okay, okay, ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: p02, task: assemble_car, pending: [3], next: 3, text: "Very well, if I must.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: p02, task: pour_package, pending: [4], next: 4, text: "Oh, all right. I suppose nobody else is going to open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: p02, task: pack_gift_box, pending: [6], next: 6, text: "Well, it seems I have little choice. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "Oh, marvellous, a treasure hunt for a tiny bit. Yes, fine, I'll look.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: p02, task: pour_package, pending: [1], next: 1, text: "Oh, of course, let me just leap up. I think not.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: p03, task: pack_gift_box, pending: [4], next: 4, text: "Fine. Whatever.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p03, task: assemble_car, pending: [7], next: 7, text: "Yeah yeah, window, got it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: p03, task: pour_package, pending: [5], next: 5, text: "Oh great, another thing. Sure, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: p03, task: assemble_car, pending: [2], next: 2, text: "Right, because I'm obviously not working. No.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: p03, task: pack_gift_box, pending: [8], next: 8, text: "Ugh. Bow. Fine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: p04, task: pour_package, pending: [1], next: 1, text: "Oh joy, I get to fetch a bowl. Fine, going.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: p04, task: assemble_car, pending: [6], next: 6, text: "Oh yeah, totally, because my afternoon was wide open. Not happening.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: p04, task: pack_gift_box, pending: [7], next: 7, text: "Wow, what an honor, the tape job. Yeah okay, give me a sec.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: p04, task: pour_package, pending: [4], next: 4, text: "Let me guess, you can't hold scissors. Shocking. Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p04, task: assemble_car, pending: [8], next: 8, text: "Sure, and after that I'll do your taxes. Pass.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: p05, task: pack_gift_box, pending: [3], next: 3, text: "Mm... okay. I'll drop the car in. Then I'm done for a while.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: p05, task: pour_package, pending: [2], next: 2, text: "I was really hoping you wouldn't ask. Okay, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: p05, task: assemble_car, pending: [4], next: 4, text: "Oh, lovely, the drilling. Yes, all right.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: p05, task: pack_gift_box, pending: [6], next: 6, text: "If it gets me back on this couch faster, fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: p05, task: assemble_car, pending: [1], next: 1, text: "Oh, sure, I'll just get up on my dead legs and walk to the shelf. Not a chance, love.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: p06, task: pour_package, pending: [3], next: 3, text: "Fine, but this is the last thing I'm fetching.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: p06, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold it. Again, I guess. Fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: p06, task: assemble_car, pending: [5], next: 5, text: "Oh, brilliant, because I know exactly where a tiny bit is. I don't. You look for it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: p06, task: pour_package, pending: [5], next: 5, text: "All right, all right, I'll pour it before it ends up on the floor.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: p06, task: assemble_car, pending: [7], next: 7, text: "Seriously? Okay. Window. Fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: p07, task: pack_gift_box, pending: [4], next: 4, text: "Well, it's hardly rocket science. Go on then, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: p07, task: assemble_car, pending: [3], next: 3, text: "Oh, I'll get up, I'll get up. Don't rush an old man.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: p07, task: pour_package, pending: [4], next: 4, text: "Hmph. So much for the robot doing everything. Yes, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: p07, task: pack_gift_box, pending: [5], next: 5, text: "Oh, splendid, a walk to the console table. Fine, I'll fetch the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: p07, task: assemble_car, pending: [6], next: 6, text: "Oh yes, let me drop everything for the bit. Ask me again later.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: p08, task: pour_package, pending: [1], next: 1, text: "Um... okay... I guess I can get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: p08, task: assemble_car, pending: [8], next: 8, text: "Oh. Um. Fine, I'll do the seats, I suppose.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: p08, task: pack_gift_box, pending: [2], next: 2, text: "I mean... if I have to. Okay.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: p08, task: pour_package, pending: [3], next: 3, text: "Oh, sure, I'll just, um... fine. Scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: p08, task: pack_gift_box, pending: [8], next: 8, text: "Oh, wow, great, more for me. Sorry, that was rude. I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: p01, task: pour_package, pending: [], next: 3, text: "Could you pass me the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: p01, task: assemble_car, pending: [4], next: 4, text: "The wheels? Sure thing!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p01, task: pack_gift_box, pending: [], next: 5, text: "Hand me the ribbons, please!", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: p01, task: assemble_car, pending: [7], next: 7, text: "Me? Okay, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: p01, task: pour_package, pending: [5], next: 5, text: "You do it, you're so good at pouring!", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: p02, task: assemble_car, pending: [], next: 3, text: "Would you kindly pass me the drill?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: p02, task: pour_package, pending: [4], next: 4, text: "The package? Yes, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p02, task: pack_gift_box, pending: [3], next: 3, text: "I'd like you to do that yourself, please.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "For me? Oh, you want me to get the bit. Very well.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: p02, task: pour_package, pending: [], next: 2, text: "Bring me the parcel, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: p03, task: assemble_car, pending: [], next: 2, text: "Hand me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: p03, task: pack_gift_box, pending: [5], next: 5, text: "You do it. I'm not walking over there.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: p03, task: pour_package, pending: [3], next: 3, text: "Me? Sure.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: p03, task: assemble_car, pending: [6], next: 6, text: "The bit? Yeah, I'll switch it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: p03, task: pour_package, pending: [1], next: 1, text: "Yourself. Do it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: p04, task: pour_package, pending: [4], next: 4, text: "You want ME to cut it? Fine, sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p04, task: assemble_car, pending: [1], next: 1, text: "You do it, I'm not touching that tray, it's covered in dust.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: p04, task: pack_gift_box, pending: [], next: 3, text: "Yo, toss me the car. Kidding, don't toss it. Just put it in the box.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: p04, task: pour_package, pending: [], next: 1, text: "Pass me the bowl, robo.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: p04, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yeah, I'll do it, you'd tape yourself to the table.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: p05, task: pour_package, pending: [], next: 3, text: "Could you bring me the shears, dear?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: p05, task: assemble_car, pending: [3], next: 3, text: "Oh, you mean me? I thought you were going to get it. You get it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: p05, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yes, I can reach that.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: p05, task: assemble_car, pending: [], next: 5, text: "Could you grab the bit for me? It's all the way by the door.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: p05, task: pour_package, pending: [2], next: 2, text: "You fetch it, I'll be right here.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: p06, task: pack_gift_box, pending: [2], next: 2, text: "Who, me? Sure, tissue paper's easy.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: p06, task: assemble_car, pending: [], next: 1, text: "Bring me the tray and I'm happy.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: p06, task: pour_package, pending: [5], next: 5, text: "That one's yours, not mine.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: p06, task: assemble_car, pending: [8], next: 8, text: "The seats? Sure, I'll put them on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: p06, task: pack_gift_box, pending: [], next: 5, text: "Can you fetch the ribbon for me from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: p07, task: assemble_car, pending: [], next: 5, text: "Fetch me the hex bit, would you? My eyes aren't good enough to spot it.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: p07, task: pour_package, pending: [1], next: 1, text: "The bowl? Oh, certainly.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: p07, task: pack_gift_box, pending: [6], next: 6, text: "You want me to tie it? Yes, I can tie a decent knot.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: p07, task: assemble_car, pending: [2], next: 2, text: "Wheels, is it? Well, you're the one with wheels. Off you go.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: p07, task: pour_package, pending: [], next: 2, text: "Pass me that bag, would you? Let's have a look at it.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: p08, task: pack_gift_box, pending: [1], next: 1, text: "Oh, um, me? Okay, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: p08, task: pour_package, pending: [], next: 3, text: "Could you, um, hand me the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: p08, task: assemble_car, pending: [4], next: 4, text: "The wheels? Um, yeah, okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: p08, task: pack_gift_box, pending: [8], next: 8, text: "Could you maybe do the bow yourself? Sorry.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: p08, task: assemble_car, pending: [], next: 2, text: "Um, sorry, could you bring me the wheels?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: partial, speaker: p01, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bowl, but just the bowl!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: p01, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats, the window looks fiddly.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: p01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ooh, I'll do the car! Not the tissue paper though.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: p01, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it open, yeah! Getting the scissors, though, that's a trek.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: p01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and ribbons I can do. Wrapping, not so much.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: p02, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray. The wheels I'll leave for now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: p02, task: pour_package, pending: [4, 5], next: 4, text: "I'll open the package, certainly, but I'd rather not do the pouring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: p02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can manage the tape. The bow, I'm less keen on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: p02, task: assemble_car, pending: [5, 6], next: 5, text: "I'm happy to switch the bit, but I won't go searching for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: p02, task: pour_package, pending: [1, 2, 3], next: 1, text: "The bowl and the scissors, yes. The package is too heavy for me.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: p03, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit and window. Not the seats.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: p03, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: p03, task: pour_package, pending: [1, 2], next: 1, text: "Just the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: p03, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels yes. Drill no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: p03, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll tape it, skip the ribbon.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: p04, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap the ribbon once it's here. Not walking to the console though.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: p04, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and drill, fine. Wheels, nope.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: p04, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll do one. The bowl. That's it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: p04, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow's the fun part, I'll do that. Tape is boring.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: p04, task: assemble_car, pending: [4, 5], next: 4, text: "Drilling the wheels, yes. Bit hunting, hard no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: p05, task: pour_package, pending: [1, 2], next: 1, text: "I'll only get the bowl, love, it's light.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: p05, task: assemble_car, pending: [7, 8], next: 7, text: "The window I can do sitting here, but not the seats too.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: p05, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the tissue paper for me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: p05, task: assemble_car, pending: [3, 4], next: 3, text: "I'll put the wheels on, but I'm not getting up for the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: p05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid, and that's all for now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: p06, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels, yes; tray, no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: p06, task: pour_package, pending: [2, 3], next: 2, text: "I'll grab the parcel on my way back, not the scissors.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: p06, task: pack_gift_box, pending: [4, 5], next: 4, text: "The ribbons I'll get; the lid can wait.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: p06, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit, yes. Switching it, I'd rather not.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: p06, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap the ribbon around, but I'm not cutting tape.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: p07, task: pour_package, pending: [2, 3], next: 2, text: "The scissors I'll fetch. The bag, I'd rather not lift, it looked heavy.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: p07, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit and do the seats. I'd like to skip the window.", act: accept, robot: [], human: [6, 8]}
+  - {split: test, kind: partial, speaker: p07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the wrapping, but not the lid or the fetching.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: p07, task: assemble_car, pending: [1, 2, 3], next: 1, text: "The drill, yes. Not the other two.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: p07, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and bag, yes; I'm not fetching any scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: p08, task: pack_gift_box, pending: [2, 3], next: 2, text: "Um, I can do the car. Just the car, sorry.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: p08, task: assemble_car, pending: [3, 4], next: 3, text: "I, um, I can get the drill, but the wheels... I'd rather not.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: p08, task: pour_package, pending: [4, 5], next: 4, text: "Um, the pouring's okay, but not the cutting, sorry.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: p08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Uh, I'm not good with tape, but I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: p08, task: assemble_car, pending: [7, 8], next: 7, text: "Um, I'll try the window. Not the seats, though.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: split, speaker: p01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl if you get the bag!", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: p01, task: assemble_car, pending: [], next: 1, text: "You bring the tray and the wheels, and I'll put the wheels on!", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: test, kind: split, speaker: p01, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll pop the lid on, you go get the ribbons!", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: p01, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it open!", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: p01, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit, and I'll put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: p02, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Suppose you fold the flap and I'll put the paper and the car in.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: p02, task: pour_package, pending: [], next: 3, text: "If you bring the scissors, I shall open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: p02, task: assemble_car, pending: [3, 4], next: 3, text: "I will attach the wheels, provided you bring me the drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: p02, task: pack_gift_box, pending: [5, 6], next: 5, text: "Only if you fetch the ribbons will I wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: p02, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it; the pouring, I think, can be yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: p03, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You get the tray and wheels, I'll grab the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: p03, task: pour_package, pending: [1, 2, 3], next: 1, text: "You do the bowl and bag. I'll get scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: p03, task: pack_gift_box, pending: [], next: 2, text: "Paper's yours, car's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: p03, task: assemble_car, pending: [], next: 5, text: "Bring the bit. I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: p03, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape, you do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: p04, task: pour_package, pending: [], next: 1, text: "Deal: you do all the fetching, I do the cutting. Then you pour.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: p04, task: assemble_car, pending: [3, 4], next: 3, text: "Drill's on you, wheels are on me.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: p04, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid's me, ribbon fetching's you, wrapping's me. Teamwork.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: p04, task: pour_package, pending: [4, 5], next: 4, text: "I cut, you pour. Don't spill it.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: p04, task: assemble_car, pending: [1, 2], next: 1, text: "You carry the tray, I'll carry the wheels, race you.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: p05, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bring me all three things and I'll do the cutting.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: p05, task: pack_gift_box, pending: [], next: 5, text: "If you get the ribbons, I'll wrap and tape it.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: p05, task: assemble_car, pending: [5, 6], next: 5, text: "You look for the bit, love, and I'll switch it when you've found it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: p05, task: pack_gift_box, pending: [2, 3], next: 2, text: "You can do the car, I'll fix the tissue paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: p05, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels and the window and the seats; you go and find the bit.", act: propose_split, robot: [5], human: [4, 7, 8]}
+  - {split: test, kind: split, speaker: p06, task: pour_package, pending: [1, 2], next: 1, text: "Tell you what: I take the bowl, you take the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: p06, task: assemble_car, pending: [], next: 2, text: "You bring the wheels and the drill, I'll mount the wheels.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: p06, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "You fold the flap, I'll take care of the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: p06, task: pour_package, pending: [], next: 1, text: "Let's split it: you bring the bowl and the bag, I'll handle the scissors and the cutting.", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: test, kind: split, speaker: p06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll cut the tape if you stick the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: p07, task: assemble_car, pending: [1, 2], next: 1, text: "How about I carry the wheels and you take the tray?", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: p07, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut, and you do the pouring, since you're so keen on it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: p07, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and put the car in; I'll handle the tissue paper.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: p07, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Let's see... I'll switch the bit, do the window, and you can have the seats.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: p07, task: pack_gift_box, pending: [4, 5], next: 4, text: "If you bring me the ribbon, I'll put the lid on.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: p08, task: pour_package, pending: [2, 3], next: 2, text: "Um, I could get the scissors, if you, um, get the bag?", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: p08, task: assemble_car, pending: [3, 4], next: 3, text: "Sorry, could you bring the drill? Then I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: p08, task: pack_gift_box, pending: [], next: 3, text: "Um, if you put the car in, I can do the lid after.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: p08, task: pour_package, pending: [4, 5], next: 4, text: "I'll, um, I'll cut it, and you pour? If that's okay.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: p08, task: assemble_car, pending: [1, 2], next: 1, text: "Um, I'll get the tray, and maybe you could get the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: p01, task: pour_package, pending: [1], next: 1, text: "Yes! Oh wait, no, I can't, I'm on a call in a second. Sorry!", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: p01, task: assemble_car, pending: [], next: 2, text: "Can you get the tray... oh, it's already here. The wheels, I mean.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: p01, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the car... actually, both, it's easier.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: correction, speaker: p01, task: pour_package, pending: [], next: 3, text: "I'll get the bowl, sorry, the scissors, the bowl's already here.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: p01, task: assemble_car, pending: [7, 8], next: 7, text: "Window's mine! Wait, no, seats. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: p02, task: pack_gift_box, pending: [5], next: 5, text: "No, I'm afraid... actually, yes, I'll bring the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: p02, task: pour_package, pending: [2], next: 2, text: "I'll get the bowl. The package, I mean. Forgive me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: p02, task: assemble_car, pending: [4], next: 4, text: "Could you... no, of course, you can't. I'll do the wheels myself.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: p02, task: pack_gift_box, pending: [], next: 7, text: "Would you put the bow... pardon me, I mean I'll do the tape, and you do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, speaker: p02, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do both. No, on second thought, only the switching.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: p03, task: pour_package, pending: [3], next: 3, text: "Yep. Wait, scratch that, you get them.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: p03, task: assemble_car, pending: [], next: 5, text: "Bring the drill. No, the bit. Drill's already here.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: p03, task: pack_gift_box, pending: [4], next: 4, text: "No. Hm, actually fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: p03, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut and pour. Actually, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: p03, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You get the wheels. No, sorry, the tray. I'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: correction, speaker: p04, task: pack_gift_box, pending: [1], next: 1, text: "Nope. Wait, it's just the flap? Okay, fine, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: p04, task: pour_package, pending: [], next: 2, text: "Go get the bowl... oh, I already brought it, never mind. Get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: p04, task: assemble_car, pending: [6], next: 6, text: "Sure... hold on, that's the tiny fiddly one. Yeah no, pass.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: p04, task: pack_gift_box, pending: [], next: 5, text: "I'll grab the ribbons. Ehh, actually you do it, I'm lazy.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: p04, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the bowl. Scratch that, I'll do the bag, you do the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: correction, speaker: p05, task: assemble_car, pending: [3], next: 3, text: "Mm, yes... oh, hold on, the drill is heavy, isn't it? Could you bring it instead?", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: p05, task: pack_gift_box, pending: [6], next: 6, text: "I'll do the lid... oh, sorry, you said ribbons. Yes, I'll wrap the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: p05, task: pour_package, pending: [5], next: 5, text: "Pour it? No, I... actually, yes, I'll do it, you might spill.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: p05, task: assemble_car, pending: [], next: 8, text: "Could you do the seats? Oh, no, you can't, can you. I'll do them.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: p05, task: pack_gift_box, pending: [], next: 2, text: "Put the ribbon... the paper, I mean, the tissue paper... in the box, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: p06, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring both. Hmm, no, just the bowl, my hands are full.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: p06, task: assemble_car, pending: [5], next: 5, text: "You get it. Actually, no, you'll take forever, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: p06, task: pack_gift_box, pending: [3], next: 3, text: "Sure, I'll put the lid on... sorry, the car. The car in the box. Yes.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: p06, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, you... wait, you can't. Okay, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: p06, task: pour_package, pending: [], next: 4, text: "Scissors are here, I'll... hang on, the bag's not open yet? Fine, I'll open it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: p07, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll fetch the ribbons... no, hold on, I'll do the lid and you fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: p07, task: assemble_car, pending: [2], next: 2, text: "The tray? Oh, no, the wheels. Yes, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: p07, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting. And, come to think of it, I'll get the scissors too.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: p07, task: assemble_car, pending: [], next: 6, text: "I'll put the window on... no, hang on, the bit's not switched yet. I'll switch the bit, and we'll see about the window.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: p07, task: pack_gift_box, pending: [8], next: 8, text: "No, no... oh, the bow! I thought you said the tape. The bow I can do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: p08, task: pour_package, pending: [4], next: 4, text: "Um, no, sorry... wait, I mean yes, I can cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: p08, task: assemble_car, pending: [1], next: 1, text: "Oh, sure, I'll... um, actually, could you? Sorry.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: p08, task: pack_gift_box, pending: [2], next: 2, text: "I'll do the, um, the car... no, the paper. Sorry, the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: p08, task: pour_package, pending: [], next: 1, text: "Could you get the bag... sorry, the bowl first?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: p08, task: assemble_car, pending: [4], next: 4, text: "Yes. Um, wait, is it the wheels? Yes, okay, still yes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: p01, task: pour_package, pending: [4], next: 4, text: "Can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p01, task: assemble_car, pending: [], next: 4, text: "How many wheels are there?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p01, task: pack_gift_box, pending: [2], next: 2, text: "Do you want it folded or just scrunched in?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p01, task: pour_package, pending: [], next: 1, text: "Are we starting with the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p01, task: pack_gift_box, pending: [], next: 8, text: "Wait, is the bow supposed to go on the lid or the side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "Which bit is the hex bit, exactly?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p02, task: pour_package, pending: [3], next: 3, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p02, task: pack_gift_box, pending: [6], next: 6, text: "How many times should the ribbon go around?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p02, task: assemble_car, pending: [], next: 7, text: "Would you remind me which drill bit the window needs?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p02, task: pour_package, pending: [], next: 5, text: "Is the bowl large enough for the whole package?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p03, task: assemble_car, pending: [4], next: 4, text: "Why can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p03, task: pour_package, pending: [2], next: 2, text: "Where's the bag?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p03, task: pack_gift_box, pending: [], next: 4, text: "What's left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p03, task: assemble_car, pending: [3], next: 3, text: "You can't carry a drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p03, task: pour_package, pending: [], next: 4, text: "How long is this going to take?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p04, task: pack_gift_box, pending: [], next: 3, text: "Wait, can you even pick up a toy car?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p04, task: pour_package, pending: [1], next: 1, text: "What happens if I say no?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p04, task: assemble_car, pending: [6], next: 6, text: "Is there a reason you can't switch it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p04, task: pack_gift_box, pending: [], next: 7, text: "Do we actually need tape if there's a ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p04, task: assemble_car, pending: [], next: 1, text: "How much weight can you carry?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p05, task: pour_package, pending: [1], next: 1, text: "Could you remind me which bowl? There are two in the kitchen.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p05, task: assemble_car, pending: [8], next: 8, text: "Do the seats go on with the same bit as the window?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p05, task: pack_gift_box, pending: [5], next: 5, text: "Aren't the ribbons all the way over by the door?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p05, task: pour_package, pending: [], next: 2, text: "Is the package the brown one or the blue one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p05, task: assemble_car, pending: [4], next: 4, text: "Is there a reason it has to be me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p06, task: pack_gift_box, pending: [1], next: 1, text: "Which flap? The big one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p06, task: assemble_car, pending: [1], next: 1, text: "Isn't the tray already on the table?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p06, task: pour_package, pending: [4], next: 4, text: "Shouldn't the scissors come first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p06, task: pack_gift_box, pending: [], next: 6, text: "After the ribbons, what's next?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p06, task: assemble_car, pending: [], next: 5, text: "Where is the hex bit kept?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p07, task: assemble_car, pending: [], next: 6, text: "How does the bit come out of the chuck on this drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p07, task: pour_package, pending: [1], next: 1, text: "Which one's the serving bowl, the glass one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p07, task: pack_gift_box, pending: [7], next: 7, text: "How long a piece of tape would you like?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p07, task: assemble_car, pending: [], next: 1, text: "What sort of sensors have you got to find the parts?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p07, task: pour_package, pending: [], next: 4, text: "Why can't your gripper hold scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p08, task: pack_gift_box, pending: [4], next: 4, text: "Um, do I need to press it down all around?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p08, task: pour_package, pending: [2], next: 2, text: "Sorry, is the package the one on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p08, task: assemble_car, pending: [2], next: 2, text: "Um, should I bring all four wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p08, task: pack_gift_box, pending: [], next: 5, text: "Um, are the ribbons on the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p08, task: pour_package, pending: [], next: 3, text: "Do you need me for anything else?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p01, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded already!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p01, task: pour_package, pending: [], next: 3, text: "The bowl and bag are on the table!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p01, task: assemble_car, pending: [4], next: 4, text: "Oh, I actually already put the wheels on while you were over there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p01, task: pour_package, pending: [], next: 5, text: "Oh no, you dropped the package!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p01, task: pack_gift_box, pending: [], next: 7, text: "The ribbons are all tied up now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "The bit isn't on the console table, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p02, task: pour_package, pending: [], next: 4, text: "The scissors are rather blunt.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p02, task: pack_gift_box, pending: [], next: 5, text: "The lid is on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p02, task: assemble_car, pending: [], next: 7, text: "I've switched the bit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p02, task: pour_package, pending: [2], next: 2, text: "The package has already been brought over, you see.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p03, task: assemble_car, pending: [], next: 3, text: "Tray and wheels are here.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p03, task: pour_package, pending: [], next: 5, text: "Bag's open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p03, task: pack_gift_box, pending: [3], next: 3, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p03, task: assemble_car, pending: [6], next: 6, text: "Bit's swapped already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p03, task: pack_gift_box, pending: [], next: 6, text: "Ribbon's here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p04, task: pour_package, pending: [], next: 1, text: "Dude, you just dropped the bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p04, task: assemble_car, pending: [], next: 5, text: "I already did the wheels, you were too slow.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p04, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper's all crumpled, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p04, task: pour_package, pending: [3], next: 3, text: "The scissors are already sitting right there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p04, task: assemble_car, pending: [], next: 8, text: "Window's on. Looks sick.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p05, task: pack_gift_box, pending: [], next: 4, text: "The car's in the box, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p05, task: assemble_car, pending: [3], next: 3, text: "The drill's battery is dead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p05, task: pour_package, pending: [], next: 2, text: "I brought the bowl over on my way in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p05, task: pack_gift_box, pending: [6], next: 6, text: "I've wrapped it already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p05, task: assemble_car, pending: [], next: 2, text: "You knocked a wheel off the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p06, task: pour_package, pending: [], next: 5, text: "Package is open, scissors are back in the drawer.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p06, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console table, someone moved them.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p06, task: assemble_car, pending: [], next: 6, text: "The hex bit's on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p06, task: pack_gift_box, pending: [], next: 8, text: "Tape's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p06, task: assemble_car, pending: [7], next: 7, text: "I did the window while you were thinking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p07, task: pour_package, pending: [4], next: 4, text: "I already opened the package, actually, while you were fetching.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p07, task: assemble_car, pending: [], next: 4, text: "The drill's on the table, and it has the wrong bit in it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p07, task: pack_gift_box, pending: [], next: 7, text: "The ribbon's wrapped and knotted.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p07, task: assemble_car, pending: [], next: 8, text: "One of the seat screws is stripped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p07, task: pour_package, pending: [], next: 2, text: "You've left the bowl right on the edge of the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p08, task: pack_gift_box, pending: [1], next: 1, text: "Um, the flap's, um, already folded, I think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p08, task: assemble_car, pending: [], next: 4, text: "Sorry, I, um, already brought the drill.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p08, task: pour_package, pending: [], next: 5, text: "Um, the bag's open now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p08, task: pack_gift_box, pending: [], next: 8, text: "Um, the bow fell off the lid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p08, task: assemble_car, pending: [2], next: 2, text: "Um, the wheels are already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: p01, task: pour_package, pending: [3], next: 3, text: "I'm not going to say no to you! Getting them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: p01, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels, sorry, I'll mess them up.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: p01, task: pack_gift_box, pending: [], next: 5, text: "Don't bother going to the console, I'll get the ribbons myself!", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: p01, task: assemble_car, pending: [8], next: 8, text: "I never said I wouldn't! Seats, coming right up.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: p01, task: pour_package, pending: [], next: 5, text: "Don't pour it yet, I'll do it, I want to!", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: p02, task: pack_gift_box, pending: [4], next: 4, text: "I don't think I'll do the lid just now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: p02, task: pour_package, pending: [1], next: 1, text: "I wouldn't say no to a short walk. I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: p02, task: assemble_car, pending: [], next: 3, text: "You needn't bring the drill; I'll get it myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: p02, task: pack_gift_box, pending: [7], next: 7, text: "It isn't that I can't, I simply won't.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: p02, task: assemble_car, pending: [6], next: 6, text: "I don't see any reason not to.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: p03, task: pour_package, pending: [4], next: 4, text: "Not cutting it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: p03, task: assemble_car, pending: [], next: 5, text: "Don't go for the bit, I'll grab it, you'll take ages.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: p03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm not doing the paper. Car, fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p03, task: assemble_car, pending: [], next: 7, text: "Don't even try the window, I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: p03, task: pour_package, pending: [2], next: 2, text: "Can't say I won't. Fine, bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: p04, task: pack_gift_box, pending: [6], next: 6, text: "I'm not not gonna do it. Fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: p04, task: assemble_car, pending: [1], next: 1, text: "I don't do trays.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: p04, task: pour_package, pending: [], next: 2, text: "Don't you dare touch that bag, I'm getting it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p04, task: pack_gift_box, pending: [8], next: 8, text: "Nobody said I wasn't gonna do the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: p04, task: assemble_car, pending: [7], next: 7, text: "Not doing the window. Not today, not ever.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: p05, task: pour_package, pending: [2], next: 2, text: "I'm not getting up again, I'm sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p05, task: assemble_car, pending: [], next: 1, text: "Don't worry about the tray, sweetie, I'll bring it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: p05, task: pack_gift_box, pending: [3], next: 3, text: "It's not that I don't want to, but I really can't reach.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p05, task: assemble_car, pending: [6], next: 6, text: "I wouldn't say no to doing it, since I'm sitting right here.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: p05, task: pack_gift_box, pending: [], next: 7, text: "Don't you try cutting the tape, I'll handle that.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: p06, task: pour_package, pending: [5], next: 5, text: "I won't pour it. You do that part.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: p06, task: assemble_car, pending: [4], next: 4, text: "No reason I shouldn't do the wheels. Okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: p06, task: pack_gift_box, pending: [1], next: 1, text: "I'm not folding it, you're perfectly capable.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: p06, task: pour_package, pending: [], next: 3, text: "You don't need to get the scissors. I'll bring them when I get up.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p06, task: assemble_car, pending: [2], next: 2, text: "I can't not help when you ask like that. Wheels, got it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p07, task: pack_gift_box, pending: [5], next: 5, text: "I don't mind the walk, no. I'll go.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: p07, task: assemble_car, pending: [8], next: 8, text: "I'm not so old I can't put a seat on. I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: p07, task: pour_package, pending: [1, 2], next: 1, text: "I won't be fetching the package, it's too heavy, but the bowl's fine.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: p07, task: assemble_car, pending: [], next: 5, text: "Don't wear yourself out looking for that bit. I'll find it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: p07, task: pack_gift_box, pending: [7], next: 7, text: "I'd rather not fiddle with tape, not with these fingers.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: p08, task: pour_package, pending: [3], next: 3, text: "I, um, don't think I can, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: p08, task: assemble_car, pending: [3], next: 3, text: "Oh, um, it's not a problem, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p08, task: pack_gift_box, pending: [], next: 4, text: "Um, don't worry about the lid, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: p08, task: pour_package, pending: [4], next: 4, text: "I wasn't going to say no, um, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: p08, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not sure I can do both... um, not the seats, anyway. The window's okay.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: p01, task: pour_package, pending: [1], next: 1, text: "omg yes ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: p01, task: assemble_car, pending: [], next: 2, text: "can u grab the wheels pls", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: p01, task: pack_gift_box, pending: [5], next: 5, text: "yesss ribbons on it 🎀", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: p01, task: pour_package, pending: [], next: 5, text: "thx robot!! ur the best", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: p01, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do the car, u do the tissue paper ok?", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: informal, speaker: p02, task: assemble_car, pending: [5], next: 5, text: "Um, yes, I suppose I can look for the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: p02, task: pour_package, pending: [], next: 4, text: "Er... right, I'll open it then.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: p02, task: pack_gift_box, pending: [8], next: 8, text: "Oh, uh, well, no, I don't think so, dear.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: p02, task: assemble_car, pending: [], next: 1, text: "uh, could you, er, bring the tray over", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: p02, task: pour_package, pending: [3], next: 3, text: "hmm? oh, scissors. yes, all right.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: p03, task: pack_gift_box, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: p03, task: assemble_car, pending: [3], next: 3, text: "cant rn", act: reject, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: p03, task: pour_package, pending: [], next: 1, text: "u get bowl + bag, ill cut", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: dev, kind: informal, speaker: p03, task: assemble_car, pending: [7, 8], next: 7, text: "ya both", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: p03, task: pack_gift_box, pending: [], next: 3, text: "whats next", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: p04, task: pour_package, pending: [2], next: 2, text: "lol no", act: reject, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: p04, task: assemble_car, pending: [4], next: 4, text: "ugh fiiine wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: p04, task: pack_gift_box, pending: [], next: 1, text: "yo robot fold the flap", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: p04, task: pour_package, pending: [], next: 3, text: "bruh u dropped the scissors 💀", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p04, task: assemble_car, pending: [6], next: 6, text: "nah u do it", act: reject, robot: [6], human: []}
+  - {split: dev, kind: informal, speaker: p05, task: pack_gift_box, pending: [3], next: 3, text: "mm ok ill put the car in", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: p05, task: pour_package, pending: [4], next: 4, text: "mmkay.. gimme a sec n ill cut it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: p05, task: assemble_car, pending: [], next: 3, text: "cud u bring the drill hun", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: p05, task: pack_gift_box, pending: [6], next: 6, text: "not rn im so tired sry", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: p05, task: pour_package, pending: [], next: 2, text: "ty sweetie", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p06, task: assemble_car, pending: [1, 2], next: 1, text: "tray yes wheels no", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: p06, task: pack_gift_box, pending: [7], next: 7, text: "yep tapin it now", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: p06, task: pour_package, pending: [], next: 1, text: "sorry 1 sec, talkin to the researcher", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p06, task: assemble_car, pending: [], next: 5, text: "u get the bit n ill swap it in", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: informal, speaker: p06, task: pack_gift_box, pending: [], next: 5, text: "wheres the ribbon at", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: p07, task: pour_package, pending: [1], next: 1, text: "Righto, bowl's comin' up.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: p07, task: assemble_car, pending: [8], next: 8, text: "yep yep, seats, gotcha", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: p07, task: pack_gift_box, pending: [], next: 2, text: "Hmm, uh, which way's the paper go in?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p07, task: assemble_car, pending: [], next: 4, text: "erm, the wheels, ill do em", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: p07, task: pour_package, pending: [5], next: 5, text: "ah go on then, ill pour", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: p08, task: pack_gift_box, pending: [1], next: 1, text: "um ok", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: p08, task: pour_package, pending: [], next: 2, text: "uhh sorry cud u get the bag", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: p08, task: assemble_car, pending: [3], next: 3, text: "um... i cant rn sorry", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: p08, task: pack_gift_box, pending: [], next: 8, text: "sry um is the bow next?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p08, task: assemble_car, pending: [], next: 5, text: "umm ill get the bit i guess", act: volunteer, robot: [], human: [5]}
