@@ -592,3 +592,26 @@ def test_questions_before_remarks_a_bit_and_hand_backs_at_the_end(text, pending,
 def test_a_bit_that_is_the_drill_bit_is_still_named():
     assert CAR.parse("Could you bring the bit?").robot_steps == (4,)
     assert CAR.parse("The bit is a bit stuck.").act is HumanAct.INFORM
+
+
+@pytest.mark.parametrize(
+    ("text", "pending", "act", "robot", "human"),
+    [
+        ("yo robot bring me the bowl pls", [], "request_robot", (0,), ()),
+        ("Cutting? Nope, that's a robot job.", [3], "reject", (3,), ()),
+        ("I couldn't possibly say no to you, I'll cut it.", [3], "accept", (), (3,)),
+        ("Sure, I'll pour it, said no one ever.", [4], "reject", (), (4,)),
+        ("Pouring is my life's calling. Try again.", [4], "reject", (), (4,)),
+        ("I shall pass, thank you.", [4], "reject", (), (4,)),
+        ("I'm not the best person for scissors.", [2], "reject", (), (2,)),
+        ("I've never done this, is it a cut or a tear?", [3], "question", (), ()),
+        ("My son already brought the bowl, sorry, he couldn't wait.", [0], "inform", (), ()),
+        ("I put the bowl out before you even asked.", [0], "inform", (), ()),
+        ("The bag sort of got squashed, sorry.", [1], "inform", (), ()),
+    ],
+)
+def test_addressing_the_robot_jobs_and_irony_and_reports_with_excuses(
+    text, pending, act, robot, human
+):
+    parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

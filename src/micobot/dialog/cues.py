@@ -61,6 +61,9 @@ _INFORMAL = (
     (r"\bsige\b", "ok"),
     # "..., just that one", "dat's all": what was named and nothing else
     (r",? (?:hey,? )?(?:just|only) (?:that|this)(?: one)?(?=\s*(?:[,.!?]|$))", ", nothing else"),
+    # the robot addressed ("yo robot, bring me the tray", "..., robot."): no part of the ask
+    (r"^(?:(?:yo|hey|oi|ok|okay|so|right)[,]? )*(?:robot|tiago)\b[,:]?\s*", ""),
+    (r",? (?:robot|tiago)(?=\s*[.!?]*$)", ""),
     (r"\bill\b", "i will"),
     (r"\bim\b", "i am"),
     (r"\bive\b", "i have"),
@@ -246,6 +249,7 @@ _YES_IDIOM = re.compile(
     r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|no cap|"
     r"no doubt|no,? (?:no,? )?(?:it is|that is|'s) fine,? i\b|can not (?:really )?say no|"
     r"no,? (?:no,? )?do not worry,? i\b|no harm in trying|"
+    r"(?:can not|could not) (?:possibly |really )?say no|"
     r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
     r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
@@ -280,7 +284,8 @@ _NO = re.compile(
     r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
     r"\b(?:definitely not|absolutely not|certainly not|"
     r"of course not|no way|not happening|forget it|forget about it|i refuse|refuse to|"
-    r"i will pass|i would pass|i'll pass|pass on (?:that|this|it|the|those)\b|no thanks|"
+    r"i will pass|i would pass|i'll pass|i shall pass|not the (?:best|right) person|"
+    r"pass on (?:that|this|it|the|those)\b|no thanks|"
     r"no thank you|"
     r"count me out|leave me out|not a chance|not in a million|not doing (?:it|that|this)|"
     r"not going to|will not|do not want|would rather not|rather not|not now|not right now|"
@@ -328,7 +333,8 @@ _SARCASM = re.compile(
     # a yes put off to a day that never comes
     r"when pigs fly|pigs might fly|hell freezes over|in another life|learn to fly|grow wings|"
     r"(?:win|won) the lott(?:o|ery)|"
-    r"when the cows come home|not in this lifetime|not in a million years)\b"
+    r"when the cows come home|not in this lifetime|not in a million years|said no one ever|"
+    r"life(?:'s| is) calling|calling in life|try again|also love a pony)\b"
 )
 _EXCUSE = re.compile(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
@@ -361,7 +367,8 @@ _HAND_BACK = re.compile(
     r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
     r"get (?:it|them) yourself|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
-    r"why not you|that is all you|^you(?=\W*$)|"
+    r"why not you|that is all you|^you(?=\W*$)|(?:a|your) (?:robot|you) job|"
+    r"a job for (?:you|a robot)|"
     r"(?:^|[.!?] )(?:handle|deal with|sort) (?:it|that|this)\b|"
     # the robot asked for the step instead: "would you mind getting them?", "I'd like you to
     # place the bow yourself", "it makes more sense for you to bring it", "... Would you?"
@@ -439,7 +446,8 @@ _ASKS_TO_WAIT = re.compile(r"^can (?:it|that|this|they) wait\b.*\?$")  # a quest
 # "should I cut along the top or the side?", "did you want them on the table or on the car?":
 # which of two ways, asked
 _WHICH_WAY = re.compile(
-    r"(?:^|[.!?] )(?:should|shall|do|does|did|would|will) (?:i|we|you|it|the \w+)\b[^,;.!?]* or "
+    r"(?:^|[.!?,] )(?:should|shall|do|does|did|would|will|is|are) (?:i|we|you|it|the \w+)\b"
+    r"[^,;.!?]* or "
     r"(?!not\b)[^,;.!?]*\?"
 )
 _ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)
@@ -471,6 +479,7 @@ _REPORT = re.compile(
     r"is now (?:full|empty|open|done|ready|finished|on|in)\b|"
     r"(?:is|are|'s) (?:dead|flat|out of (?:battery|charge))\b|^no [a-z]+ left\b|run out of|"
     r"gone missing|about to (?:fall|tip|drop|slip)|did the job|no idea where|"
+    r"before you (?:even )?(?:asked|said)|got (?:squashed|crushed|broken|bent|torn|ripped|lost)|"
     r"^all (?:poured|done|wrapped|taped|folded|in|on)\b|has been (?:on|in|there|here)\b|"
     r"^(?:poured|opened|folded|wrapped|covered|attached|swapped|taped|fetched|brought|cut|"
     r"switched|fitted|tied)[.!]|"
@@ -509,7 +518,7 @@ _SORRY = re.compile(r"(?:oh |ah |um |hmm |er )?sorry")
 # what an apology before an excuse goes on with ("sorry, I'm rubbish at ribbons")
 _EXCUSE_AFTER = re.compile(
     r"(?:i am|i have|i just|i really|i can not|i could not|i do not|i did not|i was|my|but|about|"
-    r"that was|for|to bother|if)\b"
+    r"that was|for|to bother|if|he|she|they|we|it was)\b"
 )
 
 

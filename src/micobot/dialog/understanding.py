@@ -206,7 +206,9 @@ _WHOSE = re.compile(
     r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
     r"me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
 )
-_THING_PLEASE = re.compile(r"^(?:the |that |those )?@e\d+,? please\W*$")
+_THING_PLEASE = re.compile(
+    r"^(?:the |that |those )?@e\d+(?: (?:in|on|into|onto|over|to) [^,]*)?,? please\W*$"
+)
 _THE_REST = re.compile(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
@@ -676,7 +678,11 @@ class OfflineParser:
             cues.reports_failure(text) or _FAULTY.search(self._tokenise(text))
         ):
             return base  # "the bit won't go in", "the bit's stuck": how it went, not an answer
-        if pending and base.act in (HumanAct.INFORM, HumanAct.OTHER):
+        if (
+            pending
+            and base.act in (HumanAct.INFORM, HumanAct.OTHER)
+            and answer is not cues.Polarity.NO
+        ):
             started = self._started(text, pending)
             if started:  # "Pouring. Stand back.", "folding it now": at it, as asked
                 return Parse(HumanAct.ACCEPT, human_steps=started, sentiment=mood, confidence=0.75)
