@@ -608,6 +608,14 @@ def test_a_bit_that_is_the_drill_bit_is_still_named():
         ("My son already brought the bowl, sorry, he couldn't wait.", [0], "inform", (), ()),
         ("I put the bowl out before you even asked.", [0], "inform", (), ()),
         ("The bag sort of got squashed, sorry.", [1], "inform", (), ()),
+        # a refusal of "it" after a part taken on refuses the step its verb names
+        ("I'll happily cut it open, but I won't go looking for them.", [2, 3], "accept", (), (3,)),
+        ("Yeah, I'm gonna pass on that one.", [4], "reject", (), (4,)),
+        ("No, it's okay, it's fine, I'll pour it.", [4], "accept", (), (4,)),
+        ("Oh, sure, I'll... actually, could you? Sorry.", [4], "reject", (4,), ()),
+        ("I'm not pouring it, you're perfectly capable.", [4], "reject", (4,), ()),
+        ("ya both", [0, 1], "accept", (), (0, 1)),
+        ("The bag's all crumpled, by the way.", [], "inform", (), ()),
     ],
 )
 def test_addressing_the_robot_jobs_and_irony_and_reports_with_excuses(

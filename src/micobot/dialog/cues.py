@@ -79,6 +79,7 @@ _INFORMAL = (
     (r"\bu\b", "you"),
     (r"\br\b", "are"),
     (r"\bur\b", "your"),
+    (r"^ya\b(?=[,!.]|\s+(?:sure|ok|okay|both|fine|i|no problem|of course)\b|\s*$)", "yes"),
     (r"\bya\b", "you"),
     (r"\bgonna\b", "going to"),
     (r"\bwanna\b", "want to"),
@@ -247,7 +248,8 @@ _YES_IDIOM = re.compile(
     r"never said i (?:would not|will not|could not|can not|was not)|"
     # a refusal denied: "I didn't say I don't do seats"
     r"no stress|not even a problem|no hassle|no dramas|nope,? not at all|no fuss|no cap|"
-    r"no doubt|no,? (?:no,? )?(?:it is|that is|'s) fine,? i\b|can not (?:really )?say no|"
+    r"no doubt|no,? (?:no,? )?(?:(?:it is|that is|'s) (?:fine|ok|okay|alright),? )+i\b|"
+    r"can not (?:really )?say no|"
     r"no,? (?:no,? )?do not worry,? i\b|no harm in trying|"
     r"(?:can not|could not) (?:possibly |really )?say no|"
     r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
@@ -276,6 +278,7 @@ _FIRM_NO = re.compile(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
+    r"\b(?:going to|will|have to|must|shall) pass on\b|"
     r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|\b(?:but|and) no\b(?! problem| worries| bother)|"
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$|"  # "... Pass.": no thanks
     r"(?:^|[.!?]\s*)(?:i am )?not doing(?: it| that| this)?[.!]*$"
@@ -375,7 +378,8 @@ _HAND_BACK = re.compile(
     r"would you mind (?:getting|doing|bringing|fetching|grabbing|taking|placing|putting)|"
     r"(?:i would like|i want|i need) you to|(?:sense|better|easier) for you to|"
     r"(?:get|do|bring|fetch|grab|place|put|take|pour|fold|cut) (?:[a-z]+ ){0,3}yourself|"
-    r"would you(?=\?$)|would you mind(?=\W*$)|leave the [a-z]+ (?:to|for|with) you)\b"
+    r"(?:would|could|can) you(?=\?)|would you mind(?=\W*$)|"
+    r"you are (?:perfectly |more than )?capable|leave the [a-z]+ (?:to|for|with) you)\b"
 )
 _CORRECTION = re.compile(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"

@@ -108,7 +108,8 @@ _LEAVE_IT = re.compile(
 )
 _FAULT = (
     r"stuck|blunt|dead|broken|missing|empty|flat|jammed|gone|lost|torn|ripped|tangled|wet|dirty|"
-    r"bent|loose|short|crooked|wonky|cracked|squashed|crushed|dented|gone missing|undone"
+    r"bent|loose|short|crooked|wonky|cracked|squashed|crushed|dented|gone missing|undone|"
+    r"crumpled|creased|wrinkled|scratched|stained|smudged"
 )
 # "a bit" as "somewhat" ("a bit tied up", "a bit heavy"), not a drill bit
 _A_BIT = re.compile(
@@ -121,7 +122,7 @@ _STATE = re.compile(
     # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
     r"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?|does not seem|do not seem|"
     r"does not look|do not look)(?: to be)?"
-    r"(?: not| still| too| so| very| a bit| a little| totally| completely)*"
+    r"(?: not| still| too| so| very| a bit| a little| totally| completely| all| kind of)*"
     rf" (?:{_FAULT}|charged|on the|in the|under the|not on|not in|not there)\b|"
     # what happened to a thing: "the tissue paper ripped", "the ribbon came undone"
     r"@[ae]\d+ (?:just |has |have )?(?:ripped|tore|torn|broke|snapped|fell|came undone|came off|"
@@ -1067,8 +1068,10 @@ class OfflineParser:
                 agreed |= kept
                 if _ROBOT_SUBJECT.search(piece):  # "only if you fetch the scissors"
                     robot |= named_robot & set(pending)
-                refused |= named - kept - robot
-                if not named and agreed and last is agreed:
+                # "..., but I won't go searching for it": the step its verb narrows "it" to
+                narrowed = denied & set(pending) if denied & set(pending) < set(pending) else set()
+                refused |= (named or narrowed) - kept - robot
+                if not named and not narrowed and agreed and last is agreed:
                     rest_refused = True  # "I'll wrap. Taping is out of scope for me."
                 last = refused
             elif answer is cues.Polarity.YES and mine:  # "Wrap: yes." ("wrap" is no order)
