@@ -623,3 +623,22 @@ def test_addressing_the_robot_jobs_and_irony_and_reports_with_excuses(
 ):
     parse = POUR.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("text", "robot", "human"),
+    [
+        # a thing joined by "and" to the robot's list is the robot's
+        ("You fetch the bowl and the bag, I'll cut.", (0, 1), (3,)),
+        ("Bring me the bowl and the bag and I'll open it.", (0, 1), (3,)),
+        # but a thing named alone before a clause that has none is that clause's object
+        ("The bowl and the bag I'll get, the scissors you bring.", (2,), (0, 1)),
+    ],
+)
+def test_lists_and_things_named_first(text, robot, human):
+    parse = POUR.parse(text)
+    assert (parse.act, parse.robot_steps, parse.human_steps) == (
+        HumanAct.PROPOSE_SPLIT,
+        robot,
+        human,
+    )

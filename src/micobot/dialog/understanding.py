@@ -85,6 +85,7 @@ _I_ACT = re.compile(
     r"am not sure|have no|do not know|"
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
+_OBJECT = re.compile(r"\b(?:it|them|that|this|those|these|em)\b")
 _ONLY_MENTION = re.compile(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
 _BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
 # a piece that only names things ("the tray and the wheels", "just the tape, love"), not
@@ -1129,7 +1130,19 @@ class OfflineParser:
 
     def _clauses(self, clean: str) -> list[tuple[str, Agent | None]]:
         """Clauses with who acts in each (``None``: no one said)."""
-        parts = [p for p in _SPLIT.split(clean) if p and p.strip()]
+        parts: list[str] = []
+        joined: list[bool] = []  # whether "and" joins a part to the one before it
+        at, sep = 0, ""
+        for m in _SPLIT.finditer(clean):
+            if clean[at : m.start()].strip():
+                parts.append(clean[at : m.start()])
+                joined.append(sep.strip() == "and")
+                sep = ""
+            sep += m.group(0)
+            at = m.end()
+        if clean[at:].strip():
+            parts.append(clean[at:])
+            joined.append(sep.strip() == "and")
         out: list[tuple[str, _Doer | None]] = []
         for part in parts:
             part = part.strip()
@@ -1165,12 +1178,17 @@ class OfflineParser:
         # any word order: "window I will fix, seats you do", "the car you put in".
         for i in range(len(out) - 1):
             (part, doer), (after, then) = out[i], out[i + 1]
+            # "you fetch the bowl and the bag, I'll cut": the bag is the fetch's, in a list
+            listed = i > 0 and joined[i] and out[i - 1][1] is not None and "@" in out[i - 1][0]
             if (
                 doer is None
                 and _BARE_MENTION.match(part)
+                and not listed
                 and then
                 # "the paper and the car are yours", but not "just the bowl, the bag is yours"
                 and ("@" not in after or (_WHOSE.match(after) and not _ONLY_MENTION.match(part)))
+                # "window I will fix", not "bring the bowl and the bag and I'll open it"
+                and not _OBJECT.search(after)
                 and len(after.split()) <= 4
                 and not _THE_REST.search(after)
             ):
