@@ -616,6 +616,8 @@ def test_a_bit_that_is_the_drill_bit_is_still_named():
         ("I'm not pouring it, you're perfectly capable.", [4], "reject", (4,), ()),
         ("ya both", [0, 1], "accept", (), (0, 1)),
         ("The bag's all crumpled, by the way.", [], "inform", (), ()),
+        ("Bowl only, I've got to go.", [0, 1], "accept", (), (0,)),
+        ("Not the bag, my hands are all sticky.", [0, 1], "reject", (), (1,)),
     ],
 )
 def test_addressing_the_robot_jobs_and_irony_and_reports_with_excuses(

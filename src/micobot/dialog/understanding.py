@@ -250,7 +250,10 @@ _WHOLE_ASK = re.compile(
     # a verb that takes on a thing's whole business: "I'll handle the scissors"
     r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
 )
-_ANY_OF = re.compile(r"\b(?:those|these|them|both|all|either|neither|any|or|and)\b")
+_WHOLE = re.compile(r"\b(?:both|all|everything|them|the lot)\b")
+_ANY_OF = re.compile(
+    r"\b(?:those|these|them|both|all (?:of|the|three|two|four)|either|neither|any|or|and)\b"
+)
 _ONLY = re.compile(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
 _ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = re.compile(
@@ -584,6 +587,10 @@ class OfflineParser:
         robot, human, _ = self._sides(clean, pending, next_step)
         named = tuple(sorted(robot | human | set(heard.robot_steps) | set(heard.human_steps)))
         if act is HumanAct.ACCEPT and pending:
+            part = set(named) & set(pending)
+            if part and part < set(pending) and _ONLY.search(clean) and not _WHOLE.search(clean):
+                # "just the tray for now, ta", "window only": what is named and no more
+                return Parse(act, human_steps=tuple(sorted(part)), sentiment=mood)
             return Parse(act, human_steps=pending, sentiment=mood)
         if act is HumanAct.REJECT and pending:
             if cues.hands_back(clean) or _YOU_DO.search(clean):
