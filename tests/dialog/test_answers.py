@@ -617,6 +617,8 @@ def test_a_bit_that_is_the_drill_bit_is_still_named():
         ("ya both", [0, 1], "accept", (), (0, 1)),
         ("The bag's all crumpled, by the way.", [], "inform", (), ()),
         ("Bowl only, I've got to go.", [0, 1], "accept", (), (0,)),
+        # a correction that adds to what it follows
+        ("I'll get just the bowl. No, go on, I'll get the bag too.", [0, 1], "accept", (), (0, 1)),
         ("Not the bag, my hands are all sticky.", [0, 1], "reject", (), (1,)),
     ],
 )

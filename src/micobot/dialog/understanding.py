@@ -250,6 +250,8 @@ _WHOLE_ASK = re.compile(
     # a verb that takes on a thing's whole business: "I'll handle the scissors"
     r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
 )
+_ADDS = re.compile(r"\b(?:too|as well|also)\W*$")
+_JUST = re.compile(r"\b(?:just|only) (?=(?:the |that )?[a-z])")
 _WHOLE = re.compile(r"\b(?:both|all|everything|them|the lot)\b")
 _ANY_OF = re.compile(
     r"\b(?:those|these|them|both|all (?:of|the|three|two|four)|either|neither|any|or|and)\b"
@@ -488,7 +490,12 @@ class OfflineParser:
         if cues.retracts(clean):
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, retracts=True)
         meant = cues.after_correction(clean)
-        if meant != clean:
+        if meant != clean and _ADDS.search(meant):
+            # "Just the drill... no, you know what, I'll do the wheels as well": the
+            # correction adds to what it follows
+            meant = f"{cues.before_correction(clean).rstrip(' ,.;:!?')}, and {meant}"
+            meant = _JUST.sub("", meant)
+        elif meant != clean:
             meant = self._substituted(clean, meant) or self._referred(clean, meant) or meant
         base = self._read(meant, pending, next_step, mood)
         heard = self._answer(meant, base, pending, next_step, mood)
