@@ -65,3 +65,50 @@ def test_a_request_without_steps_refers_to_the_steps_named_last():
     assert heard.asked == (3,)
     assert not Listener(POUR).read("Thank you so much!", 2).asks
     assert Listener(POUR).read("Could you do it?", 2).unclear  # do what?
+
+
+@pytest.mark.parametrize("name", PAPER_TASKS)
+@settings(max_examples=60, deadline=None)
+@given(data=st.data())
+def test_a_remembered_reading_is_the_reading_made_afresh(name: str, data: st.DataObject):
+    """The shared listener keeps its readings (issue 19): a line read again, at any next
+    step, in any order, is heard exactly as a listener that keeps nothing hears it."""
+    task = load_task(name)
+    gen = TemplateGeneration(task)
+    remembering, afresh = Listener(task, remember=8), Listener(task, remember=0)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    lines = []
+    for _ in range(6):
+        nxt = data.draw(st.integers(0, len(task.steps) - 1))
+        move = data.draw(st.sampled_from([Move.ASK, Move.EXPLAIN, Move.ACCEPT]))
+        lines.append(
+            gen.line(move, (), (nxt,), rng)
+            if move is not Move.ACCEPT
+            else gen.line(move, (nxt,), (), rng)
+        )
+    lines.append(data.draw(st.text(st.sampled_from("abcdefghijklmnopqrstuvwxyz ,.?'"))))
+    for _ in range(30):  # more readings than it keeps: some are forgotten and made again
+        text = data.draw(st.sampled_from(lines))
+        nxt = data.draw(st.integers(0, len(task.steps)))
+        assert remembering.read(text, nxt) == afresh.read(text, nxt)
+
+
+def test_one_listener_per_task_content_in_a_process():
+    from micobot.people.hearing import listener
+
+    again = load_task("pour_package")  # another object, the same content
+    assert listener(POUR) is listener(again)
+    edited = POUR.model_copy(update={"title": POUR.title + " quickly"})
+    assert listener(edited) is not listener(POUR)
+    assert listener(load_task("assemble_car")).task.name == "assemble_car"
+
+
+def test_the_opening_words_are_the_tasks_activity_once_per_content():
+    from micobot.dialog.grammar import activity
+    from micobot.sim.humans import task_activity
+
+    for name in PAPER_TASKS:
+        task = load_task(name)
+        assert task_activity(task) == activity(task)
+    edited = POUR.model_copy(update={"title": "Pour the rice into the bowl"})
+    assert task_activity(edited) == activity(edited) != activity(POUR)

@@ -24,6 +24,11 @@ The reading, clause by clause:
 
 A line that asks the person something it cannot pin to steps is *unclear*: the person
 asks back.
+
+What a line means depends on the task, the line and the first step not yet done alone, and
+the robot says the same few lines again and again (87% of the readings in a bench sweep
+are of a line read before): a process shares one :class:`Listener` per task
+(:func:`listener`), which keeps its readings (issue 19).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from enum import Enum
 from functools import cached_property
 
 from micobot.task import Furniture, Task, TaskObject
+from micobot.taskcache import BoundedCache, task_key
 
 _VERBS: dict[str, tuple[str, ...]] = {
     "pickplace": ("bring", "take", "fetch", "carry", "move", "get", "grab", "place", "put"),
@@ -120,10 +126,13 @@ class Listener:
 
     Args:
         task: The task: its objects, furniture, abstract steps and their aliases.
+        remember: How many readings it keeps (a reading is a pure function of the line and
+            the next step; 0 keeps none).
     """
 
-    def __init__(self, task: Task) -> None:
+    def __init__(self, task: Task, *, remember: int = 4096) -> None:
         self.task = task
+        self._readings: BoundedCache[Heard] | None = BoundedCache(remember) if remember else None
 
     @cached_property
     def _things(self) -> list[tuple[re.Pattern[str], str]]:
@@ -153,6 +162,11 @@ class Listener:
     def read(self, text: str, next_step: int) -> Heard:
         """What ``text`` asks of the person and says of the robot, when ``next_step`` is the
         first step not yet done."""
+        if self._readings is None:
+            return self._read(text, next_step)
+        return self._readings.get((text, next_step), lambda: self._read(text, next_step))
+
+    def _read(self, text: str, next_step: int) -> Heard:
         clean = text.lower().replace("\u2019", "'")
         asked: list[int] = []
         offered: list[int] = []
@@ -283,6 +297,15 @@ _PRONOUN = re.compile(r"\b(?:it|them|that|this)\b")
 _SENTENCE = re.compile(r"[.!?]+(?:\s+|$)")
 # "bring the ribbons to the table and wrap them around the box": two clauses, two verbs
 _CLAUSE = re.compile(_CLAUSE_MARKS + r"|\s+and\s+(?=(?:" + "|".join(sorted(_ALL_VERBS)) + r")\b)")
+
+
+_LISTENERS: BoundedCache[Listener] = BoundedCache(64)
+
+
+def listener(task: Task) -> Listener:
+    """This process's listener for ``task``, shared by every person of every episode of it
+    (keyed by the task's content: an edited task gets a listener of its own)."""
+    return _LISTENERS.get(task_key(task), lambda: Listener(task))
 
 
 def _role(clause: str) -> Role | None:

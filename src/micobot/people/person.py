@@ -40,11 +40,10 @@ import numpy as np
 import yaml
 
 from micobot.dialog.acts import HumanAct, Speaker, Utterance
-from micobot.dialog.grammar import activity
 from micobot.interaction import HumanTurn, HumanView
-from micobot.people.hearing import Heard, Listener
+from micobot.people.hearing import Heard, Listener, listener
 from micobot.people.profile import PersonProfile
-from micobot.sim.humans import HumanProfile, Mood, Phrasing, word_line
+from micobot.sim.humans import HumanProfile, Mood, Phrasing, task_activity, word_line
 from micobot.task import Task
 
 _ACTS = {
@@ -109,9 +108,9 @@ class Person:
 
     def reset(self, task: Task, rng: np.random.Generator) -> Utterance | None:
         self._rng, self._task = rng, task
-        self._listener = Listener(task)
+        self._listener = listener(task)
         self._clear()
-        return self._say("opening", (), task=activity(task))
+        return self._say("opening", (), task=task_activity(task))
 
     def respond(self, view: HumanView) -> HumanTurn:
         assert self._listener is not None, "reset() starts an episode"

@@ -28,6 +28,7 @@ from micobot.dialog.grammar import activity, agree
 from micobot.dialog.phrasing import choose, describe_steps, fill, main_object, templates
 from micobot.interaction import HumanTurn, HumanView
 from micobot.task import Task
+from micobot.taskcache import BoundedCache, task_key
 
 
 class Mood(StrEnum):
@@ -157,7 +158,7 @@ class OfflineHuman:
         self._rng, self._task = rng, task
         self._explained, self._last_request = set(), None
         self.answers = []
-        return self._say(HumanAct.OTHER, "opening", (), task=activity(task))
+        return self._say(HumanAct.OTHER, "opening", (), task=task_activity(task))
 
     def respond(self, view: HumanView) -> HumanTurn:
         said = view.robot_utterance
@@ -254,3 +255,13 @@ class OfflineHuman:
         )
         human = steps if gives else ()
         return Utterance(Speaker.HUMAN, act, text, robot, human)
+
+
+_ACTIVITIES: BoundedCache[str] = BoundedCache(64)
+
+
+def task_activity(task: Task) -> str:
+    """:func:`micobot.dialog.grammar.activity` of ``task`` (its title as a verb phrase, for a
+    person's opening line), made once per task's content in a process: every episode's
+    person opens with it, and wording it takes about 150 µs."""
+    return _ACTIVITIES.get(task_key(task), lambda: activity(task))
