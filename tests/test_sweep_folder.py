@@ -124,7 +124,8 @@ def test_a_sweep_of_offline_programs_starts_no_sandbox_worker(tmp_path: Path):
     finally:
         os.kill(sweep.pid, signal.SIGKILL)
         sweep.wait(30)
-    assert len(family) == 2  # the two pool workers, and no sandbox worker under either
+    # the two pool workers and the reporting process, and no sandbox worker under any
+    assert len(family) == 3
 
 
 def test_kill_9_of_a_sweep_with_workers_leaves_no_process(tmp_path: Path):

@@ -18,9 +18,9 @@ import json
 import math
 import os
 import zlib
-from collections import defaultdict
+from collections import Counter, defaultdict, deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, replace
 from functools import cache
 from pathlib import Path
@@ -271,6 +271,7 @@ def run_sweep(
     on_done: Callable[[dict[str, Any]], None] | None = None,
     settings: LLMSettings | None = None,
     manifest: dict[str, Any] | None = None,
+    on_start: Callable[[list[dict[str, Any]]], None] | None = None,
 ) -> int:
     """Run the jobs not yet in ``folder``'s log, appending each record as it finishes.
 
@@ -281,6 +282,12 @@ def run_sweep(
     ``folder/llm-cache`` unless they name one, so a rerun is reproducible and free.
     ``manifest`` (what the front end knows of the run: its command and settings) is
     added to ``folder/manifest.json`` with the versions and hashes of what the jobs use.
+    ``on_start`` is handed the folder's records (:func:`load_records`) as read, under the
+    lock, before any job runs; ``on_done`` each new record as it is written. Together they
+    are the folder's records at the end, without reading the log again.
+
+    With worker processes, one pool plays every job: RECB's episodes of a task wait only
+    for MICoBot's of the same task (whose human share they use), not for the whole sweep.
 
     The folder has one writer at a time (:class:`~micobot.bench.folder.SweepLock`), and
     worker processes end when this process does, even when it is killed.
@@ -295,12 +302,16 @@ def run_sweep(
     jobs = list(jobs)
     with SweepLock(folder):
         record_run(folder, jobs, manifest or {}, settings)
-        return _run_sweep(jobs, folder, workers, backend, on_done, settings)
+        known = load_records(folder)
+        if on_start is not None:
+            on_start(known)
+        return _run_sweep(jobs, folder, known, workers, backend, on_done, settings)
 
 
 def _run_sweep(
     jobs: Iterable[Job],
     folder: Path,
+    known: list[dict[str, Any]],
     workers: int,
     backend: str,
     on_done: Callable[[dict[str, Any]], None] | None,
@@ -308,9 +319,10 @@ def _run_sweep(
 ) -> int:
     if settings is not None and settings.cache_dir is None:
         settings = settings.model_copy(update={"cache_dir": folder / "llm-cache"})
-    done = done_keys(folder)
+    done = {str(r["key"]) for r in known if not fell_back(r.get("summary", {}))}
     todo = [j for j in jobs if j.key not in done and j.method != "recb"]
     later = [j for j in jobs if j.key not in done and j.method == "recb"]
+    records = {str(r["key"]): r for r in known}  # the log as load_records reads it
     path = folder / EPISODES
     torn = path.is_file() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n")
     with path.open("a", encoding="utf-8") as log:
@@ -320,27 +332,87 @@ def _run_sweep(
         def keep(record: dict[str, Any]) -> None:
             log.write(json.dumps(record, separators=(",", ":")) + "\n")
             log.flush()
+            records[str(record["key"])] = record
             if on_done is not None:
                 on_done(record)
 
+        if backend != "ray" and workers > 1:
+            _in_pool(todo, later, records, workers, settings, keep)
+            return len(todo) + len(later)
         for batch in (todo, None):
             if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
-                shares = _micobot_shares(load_records(folder))
+                shares = _micobot_shares(records.values())
                 batch = [replace(j, p_c=shares.get(_share_key(asdict(j)), 0.5)) for j in later]
             if backend == "ray":
                 for record in _on_ray(batch, workers, settings):
                     keep(record)
-            elif workers <= 1:
+            else:
                 for job in batch:
                     keep(run_job(job, settings))
-            else:
-                with ProcessPoolExecutor(
-                    workers, initializer=die_with_parent, initargs=(os.getpid(),)
-                ) as pool:
-                    futures = [pool.submit(run_job, j, settings) for j in batch]
-                    for future in as_completed(futures):
-                        keep(future.result())
     return len(todo) + len(later)
+
+
+IN_FLIGHT_PER_WORKER = 4
+"""How many jobs each worker process has been handed and not finished: enough that a
+worker never waits for its next job, few enough that RECB's jobs, once MICoBot's share of
+their task is known, are played next instead of after everything else."""
+
+
+def _in_pool(
+    todo: Sequence[Job],
+    later: Sequence[Job],
+    records: dict[str, dict[str, Any]],
+    workers: int,
+    settings: LLMSettings | None,
+    keep: Callable[[dict[str, Any]], None],
+) -> None:
+    """Play ``todo`` in ``workers`` processes in their order, and each of RECB's jobs
+    (``later``) as soon as every MICoBot job of its share key (:func:`_share_key`) in
+    ``todo`` is done, before the rest of ``todo``. ``records``: the log's records by key,
+    which ``keep`` updates; RECB's ``p_c`` is taken from them as the two-pass sweep took
+    it from the log (:func:`_micobot_shares`), so the records are the same."""
+    waiting: dict[str, list[Job]] = defaultdict(list)
+    for job in later:
+        waiting[_share_key(asdict(job))].append(job)
+    shares = {id(j): _share_key(asdict(j)) for j in todo if j.method == "micobot"}
+    missing: Counter[str] = Counter(shares.values())
+    theirs: dict[str, set[str]] = defaultdict(set)  # MICoBot's records of each share key
+    for key, record in records.items():
+        if record["method"] == "micobot":
+            theirs[_share_key(record)].add(key)
+    ready: deque[Job] = deque()
+    queue: deque[Job] = deque(todo)
+
+    def release(share: str) -> None:
+        if share in waiting:
+            p_c = _micobot_shares(records[k] for k in theirs[share]).get(share, 0.5)
+            ready.extend(replace(j, p_c=p_c) for j in waiting.pop(share))
+
+    for share in list(waiting):
+        if not missing[share]:
+            release(share)
+    with ProcessPoolExecutor(workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
+        running: dict[Future[dict[str, Any]], Job] = {}
+
+        def feed() -> None:
+            while len(running) < workers * IN_FLIGHT_PER_WORKER and (ready or queue):
+                job = ready.popleft() if ready else queue.popleft()
+                running[pool.submit(run_job, job, settings)] = job
+
+        feed()
+        while running:
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                job = running.pop(future)
+                record = future.result()
+                keep(record)
+                if job.method == "micobot":
+                    share = shares[id(job)]
+                    theirs[share].add(str(record["key"]))
+                    missing[share] -= 1
+                    if not missing[share]:
+                        release(share)
+            feed()
 
 
 _J = TypeVar("_J")

@@ -175,17 +175,33 @@ def bench(
         raise typer.BadParameter(str(exc)) from None
     except MicobotError as exc:
         raise fail(exc) from None
-    done = sweep.done_keys(out)
-    remaining = sum(j.key not in done for j in jobs)
-    with Progress(console=err_console, disable=as_json) as progress:
-        bar = progress.add_task("episodes", total=remaining)
+    from micobot.bench.reporter import Reporter
+
+    # before the progress bar's thread and the sweep's pool: the reporting process forks
+    # from a process with no other thread, and imports scipy and matplotlib meanwhile
+    with (
+        Reporter(jobs, out) as reporter,
+        Progress(console=err_console, disable=as_json) as progress,
+    ):
+        bar = progress.add_task("episodes", total=None)
+
+        def started(known: list[dict[str, object]]) -> None:
+            done = {r["key"] for r in known if not fell_back(r.get("summary", {}))}  # type: ignore[arg-type]
+            progress.update(bar, total=sum(j.key not in done for j in jobs))
+            reporter.start(known)
+
+        def finished(record: dict[str, object]) -> None:
+            progress.advance(bar)
+            reporter.add(record)
+
         try:
             ran = sweep.run_sweep(
                 jobs,
                 out,
                 workers=workers,
                 backend=backend,
-                on_done=lambda _: progress.advance(bar),
+                on_start=started,
+                on_done=finished,
                 settings=engines.settings,
                 manifest={
                     "command": ["micobot", *sys.argv[1:]],
@@ -209,20 +225,13 @@ def bench(
             )
         except MicobotError as exc:
             raise fail(exc) from None
-    wanted = {j.key for j in jobs}
-    records = [r for r in sweep.load_records(out) if r.get("key") in wanted]
-    families = sweep.summarise_families(records)
+        report = reporter.finish()
+    records, families = report.records, report.families
     labels = sweep.family_labels(records)
     tables = sweep.families_report(families, labels)
     (out / "tables.md").write_text(tables, encoding="utf-8")
     (out / "summary.json").write_text(json.dumps(families, indent=2), encoding="utf-8")
-    try:
-        for family, summary in families.items():
-            name = Path(family).stem  # a family given as a profile file is named by it
-            sweep.plot_success_vs_effort(summary, out / f"success_vs_effort-{name}.png")
-            ours = [r for r in records if r.get("people", "legacy") == family]
-            sweep.plot_p_help(ours, out / f"p_help-{name}.png")
-    except ImportError:
+    if not report.plotted:
         warn("matplotlib is not installed, so no plots: pip install 'micobot[bench]'")
     fallen = sum(fell_back(r.get("summary", {})) for r in records)
     if fallen:

@@ -1,0 +1,108 @@
+"""The report made while a sweep runs, and the one pool that plays RECB after MICoBot's
+episodes of the same task: the same records, summaries and plots as a sweep in two passes
+summarised from its log."""
+
+from __future__ import annotations
+
+import json
+import random
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from micobot import bench
+from micobot.bench.reporter import Reporter
+
+
+def _jobs(trials: int = 2) -> list[bench.Job]:
+    return bench.plan_sweep(
+        ["pour_package", "assemble_car"],
+        ["micobot", "recb", "random"],
+        ["negative"],
+        [0.3, 1.0],
+        trials,
+        people=["calibrated", "stubborn"],
+    )
+
+
+@pytest.fixture(scope="module")
+def played(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[bench.Job], list[dict]]:
+    """One sweep's jobs and records (two families, two tasks, RECB), played once."""
+    folder = tmp_path_factory.mktemp("played")
+    jobs = _jobs()
+    bench.run_sweep(jobs, folder)
+    return jobs, bench.load_records(folder)
+
+
+def test_one_pool_gives_recb_the_share_the_two_pass_sweep_gave(tmp_path: Path, played):
+    """Two workers, RECB played as soon as MICoBot's episodes of its task are in, give the
+    records one process gives in two passes; so does a sweep resumed with part of MICoBot's
+    episodes (and records of other trials) already in the folder."""
+    jobs, one = played
+    bench.run_sweep(jobs, tmp_path / "two", workers=2)
+    assert sorted(map(json.dumps, bench.load_records(tmp_path / "two"))) == sorted(
+        map(json.dumps, one)
+    )
+    more = _jobs(trials=3)  # a third trial: MICoBot's share of every task moves
+    resumed = tmp_path / "resumed"
+    bench.run_sweep([j for j in more if j.method == "micobot"][::2], resumed, workers=2)
+    bench.run_sweep(more[: len(more) // 3], resumed, workers=2)
+    bench.run_sweep(more, resumed, workers=2)
+    bench.run_sweep(more, tmp_path / "once")
+    mine = {r["key"]: r for r in bench.load_records(resumed)}
+    assert mine == {r["key"]: r for r in bench.load_records(tmp_path / "once")}
+    recb = [r for r in mine.values() if r["method"] == "recb"]
+    assert recb
+    assert 0.5 not in {r["p_c"] for r in recb}  # every share measured
+
+
+def _log(folder: Path, lines: list[dict]) -> list[dict]:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / bench.EPISODES).write_text("".join(json.dumps(r) + "\n" for r in lines))
+    return bench.load_records(folder)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), known=st.floats(0.0, 1.0), background=st.booleans())
+def test_the_report_is_the_summary_of_the_folders_records(
+    tmp_path_factory: pytest.TempPathFactory, played, seed: int, known: float, background: bool
+):
+    """Whichever records were in the folder before, in whatever order the rest arrive,
+    with records of other jobs and fallen-back ones played again, the report made as they
+    come in is the summary of the log's records of the jobs, and its plots are the plots of
+    that summary (byte for byte)."""
+    jobs, records = played
+    rnd = random.Random(seed)
+    shuffled = list(records)
+    rnd.shuffle(shuffled)
+    cut = int(known * len(shuffled))
+    before, after = shuffled[:cut], shuffled[cut:]
+    other = {**records[0], "key": "another trial's key"}
+    fallen = [
+        {**r, "summary": {**r["summary"], "llm_fallbacks": {"nlu": 1}}}
+        for r in rnd.sample(after, min(3, len(after)))
+    ]
+    folder = tmp_path_factory.mktemp("report")
+    start = _log(folder / "log", [*before, other, *fallen])
+    reporter = Reporter(jobs, folder, background=background)
+    with reporter:
+        reporter.start(start)
+        for record in after:
+            reporter.add(record)
+        report = reporter.finish()
+    log = _log(folder / "log", [*before, other, *fallen, *after])
+    wanted = {j.key for j in jobs}
+    ours = [r for r in log if r["key"] in wanted]
+    assert report.records == ours
+    assert report.families == bench.summarise_families(ours)
+    assert json.dumps(report.families) == json.dumps(bench.summarise_families(ours))
+    if report.plotted:
+        for family, summary in report.families.items():
+            bench.plot_success_vs_effort(summary, folder / "effort.png")
+            bench.plot_p_help([r for r in ours if r["people"] == family], folder / "p.png")
+            assert (folder / f"success_vs_effort-{family}.png").read_bytes() == (
+                folder / "effort.png"
+            ).read_bytes()
+            assert (folder / f"p_help-{family}.png").read_bytes() == (folder / "p.png").read_bytes()
