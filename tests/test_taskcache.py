@@ -3,6 +3,7 @@ episode's experience, files read once until they change."""
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import os
@@ -20,7 +21,9 @@ import micobot.modelfiles as modelfiles
 from micobot.agent import Agent
 from micobot.allocation import Allocator
 from micobot.bench.sweep import plan_sweep, run_job
+from micobot.constraints import Assign, AtMost, Constraint, Forbid
 from micobot.engines import offline_parser
+from micobot.errors import MicobotError
 from micobot.qfunctions import ExperiencedRobotQ, HumanQ, PriorRobotQ, cache_key
 from micobot.robotq import LearnedRobotQ, load, robot_q, shipped_model_folder
 from micobot.skills import DEFAULT_SKILLS
@@ -110,6 +113,65 @@ def test_shared_tables_are_those_made_anew_and_never_another_episodes(
                 assert not got.flags.writeable
             else:
                 assert got == want
+
+
+_CONSTRAINT = st.one_of(
+    st.builds(Assign, st.integers(0, 7), st.sampled_from(Agent), st.integers(0, 9)),
+    st.builds(Forbid, st.integers(0, 7), st.sampled_from(Agent), st.integers(0, 9)),
+    st.builds(
+        AtMost,
+        st.sampled_from(Agent),
+        st.integers(0, 4),
+        st.none() | st.frozensets(st.integers(0, 7), min_size=1),
+        st.integers(0, 9),
+    ),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seen=st.lists(st.tuples(st.integers(0, 7), st.booleans()), max_size=3),
+    first=st.integers(0, 7),
+    constraints=st.lists(_CONSTRAINT, max_size=5),
+    p_help=st.sampled_from([0.05, 0.3, 0.5, 1.0]),
+    alpha=st.sampled_from([0.5, 1.0, 10.0]),
+    where=st.integers(0, 100),
+)
+def test_a_shared_plan_is_the_plan_made_anew_and_never_another_episodes(
+    seen: list[tuple[int, bool]],
+    first: int,
+    constraints: list[Constraint],
+    p_help: float,
+    alpha: float,
+    where: int,
+):
+    """A call like one before (in any episode of the process) gets the plan an allocator
+    that shares nothing makes, or the same error; another episode's experience, other
+    constraints or another place never hand it theirs."""
+    world = World(load_task("assemble_car"))
+    state = world.initial_state()
+    for step in world.task.steps[:first]:
+        state = world.apply(state, step.primitive, Agent.ROBOT, step=step)
+    site = world.sites[where % len(world.sites)]
+    state = state.with_agent(Agent.ROBOT, site)
+    args = {"alpha": alpha, "p_help": p_help, "constraints": constraints, "first": first}
+
+    def plan(allocator: Allocator) -> object:
+        try:
+            return allocator.allocate(state, **args)
+        except MicobotError as exc:
+            return type(exc), str(exc)
+
+    plan(_allocator("assemble_car", attempts=tuple(seen)))  # another episode's, shared
+    other = {**args, "constraints": constraints[:-1], "p_help": 1.0}
+    with contextlib.suppress(MicobotError):
+        _allocator("assemble_car").allocate(world.initial_state(), **other)
+    for attempts in ((), tuple(seen)):
+        alone = _allocator("assemble_car", attempts=attempts)
+        alone._world_key = None  # as for a world whose content is not hashed: nothing shared
+        want = plan(alone)
+        assert plan(_allocator("assemble_car", attempts=attempts)) == want
+        assert plan(_allocator("assemble_car", attempts=attempts)) == want  # now shared
 
 
 def test_after_an_attempt_only_the_tried_steps_row_is_made_again(monkeypatch):
@@ -242,12 +304,16 @@ def _fresh_process() -> None:
     """Empty every cache issue 19 added, as in a process that has played nothing."""
     from micobot import engines, rl, robotq, taskcache
     from micobot.dialog import phrasing
-    from micobot.sim import layout, rlenv
+    from micobot.people import hearing
+    from micobot.sim import humans, layout, rlenv
 
     for cache in (
         allocation._SHARED,
         allocation._ROWS,
         allocation._ROLLOUTS,
+        allocation._PLANS,
+        hearing._LISTENERS,
+        humans._ACTIVITIES,
         engines._PARSERS,
         phrasing._NAMES,
         modelfiles._ARRAYS,

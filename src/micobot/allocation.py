@@ -286,6 +286,11 @@ SHARED_ROWS = 1 << 16
 feasibility) a process keeps for all its allocators (about 0.3 kB each over 12 places)."""
 _ROWS: BoundedCache[_Row] = BoundedCache(SHARED_ROWS)
 _ROLLOUTS: BoundedCache[tuple[WorldState, ...]] = BoundedCache(SHARED_TABLES)
+SHARED_PLANS = 8192
+"""How many plans a process keeps for all its allocators: a call with the same tables, state
+(positions included), constraints, p_H, alpha, first step and last doer as one before gets
+the same (frozen) plan; 68% of a bench sweep's calls do."""
+_PLANS: BoundedCache[Plan] = BoundedCache(SHARED_PLANS)
 
 
 @dataclass(frozen=True)
@@ -494,6 +499,30 @@ class Allocator:
         """
         constraints = list(constraints)
         check_steps(constraints, len(self.world.task.steps))
+        keys = (self._world_key, cache_key(self.q_robot), cache_key(self.q_human))
+        if None not in keys:
+            # the plan is a pure function of all this (the tables' key, the solver and the
+            # call's own arguments), and immutable: shared as the tables are (issue 19)
+            key = (*keys, self.solver, state, alpha, p_help, tuple(constraints), first, last_doer)
+            try:
+                hash(key)
+            except TypeError:  # a constraint of unhashable values: made, not shared
+                pass
+            else:
+                return _PLANS.get(
+                    key, lambda: self._allocate(state, alpha, p_help, constraints, first, last_doer)
+                )
+        return self._allocate(state, alpha, p_help, constraints, first, last_doer)
+
+    def _allocate(
+        self,
+        state: WorldState,
+        alpha: float,
+        p_help: float,
+        constraints: list[Constraint],
+        first: int,
+        last_doer: Agent | None,
+    ) -> Plan:
         problem, hard = self.problem(
             state, alpha=alpha, p_help=p_help, first=first, last_doer=last_doer
         )
