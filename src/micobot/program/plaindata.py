@@ -74,30 +74,66 @@ def plain_copy(value: object, budget: ByteBudget, depth: int = 0) -> PlainData:
             :data:`MAX_DATA_DEPTH` (which also stops cycles).
         TooLarge: The budget ran out.
     """
-    if type(value) is str:
-        budget.spend(len(value) + 1)
-        return value
-    if type(value) is int:
-        budget.spend(value.bit_length() // 8 + 1)
-        return value
-    if value is None or type(value) is bool or type(value) is float:
+    kind = type(value)
+    if kind is str:
+        budget.spend(len(value) + 1)  # type: ignore[arg-type]
+    elif kind is int:
+        budget.spend(value.bit_length() // 8 + 1)  # type: ignore[attr-defined]
+    elif value is None or kind is bool or kind is float:
         budget.spend(8)
-        return value
-    if type(value) is not list and type(value) is not tuple and type(value) is not dict:
-        raise NotPlainData(f"a {type(value).__name__} is not plain data")
+    else:
+        return _copy_container(value, budget, depth)
+    return value  # type: ignore[return-value]  # exactly a bool, int, float, str or None
+
+
+def _copy_container(value: object, budget: ByteBudget, depth: int) -> PlainData:
+    # The scalars in a container are charged here, inline, in the order plain_copy would
+    # charge them one call each (a program's inputs are mostly scalars, and two calls a
+    # scalar were 4% of a bench episode: issue 19): the same copy, the same budget left
+    # and the same error at the same item (tests/program/test_plaindata.py).
+    kind = type(value)
+    if kind is not list and kind is not tuple and kind is not dict:
+        raise NotPlainData(f"a {kind.__name__} is not plain data")
     if depth >= MAX_DATA_DEPTH:
         raise NotPlainData(f"containers nest more than {MAX_DATA_DEPTH} deep")
     budget.spend(2)
-    if type(value) is dict:
+    inner = depth + 1
+    if kind is dict:
         copy: dict[Scalar, PlainData] = {}
-        for key, item in value.items():
+        for key, item in value.items():  # type: ignore[attr-defined]
             if type(key) not in _SCALAR_TYPES:
                 raise NotPlainData(f"a dict key of type {type(key).__name__} is not plain data")
-            plain_copy(key, budget, depth + 1)  # to charge it: a scalar is its own copy
-            copy[key] = plain_copy(item, budget, depth + 1)
+            plain_copy(key, budget, inner)  # to charge it: a scalar is its own copy
+            item_kind = type(item)
+            if item_kind is str:
+                budget.left -= len(item) + 1
+            elif item_kind is int:
+                budget.left -= item.bit_length() // 8 + 1
+            elif item is None or item_kind is bool or item_kind is float:
+                budget.left -= 8
+            else:
+                copy[key] = _copy_container(item, budget, inner)
+                continue
+            if budget.left < 0:
+                raise TooLarge
+            copy[key] = item
         return copy
-    items = [plain_copy(item, budget, depth + 1) for item in value]
-    return items if type(value) is list else tuple(items)
+    items: list[PlainData] = []
+    for item in value:  # type: ignore[attr-defined]
+        item_kind = type(item)
+        if item_kind is str:
+            budget.left -= len(item) + 1
+        elif item_kind is int:
+            budget.left -= item.bit_length() // 8 + 1
+        elif item is None or item_kind is bool or item_kind is float:
+            budget.left -= 8
+        else:
+            items.append(_copy_container(item, budget, inner))
+            continue
+        if budget.left < 0:  # ByteBudget.spend, inline
+            raise TooLarge
+        items.append(item)
+    return items if kind is list else tuple(items)
 
 
 def dumps(value: object) -> bytes:
