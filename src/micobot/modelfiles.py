@@ -15,8 +15,11 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import zipfile
 from collections.abc import Callable
+from functools import cache
+from importlib import resources
 from pathlib import Path
 from typing import Any, NoReturn, TypeVar
 
@@ -31,11 +34,21 @@ _SCHEMAS: BoundedCache[Any] = BoundedCache(64)
 _ARRAYS: BoundedCache[dict[str, np.ndarray]] = BoundedCache(64)
 
 
-def file_key(path: Path) -> tuple[str, int, int, int]:
-    """The file as it is now: its resolved path, inode, size and modification time (a key
-    for what was made from it; raises ``OSError`` when it cannot be seen)."""
-    st = path.stat()
-    return (str(path.resolve()), st.st_ino, st.st_size, st.st_mtime_ns)
+def file_key(path: Path) -> tuple[str, int, int, int, int]:
+    """The file as it is now: its absolute path, device, inode, size and modification time
+    (a key for what was made from it; raises ``OSError`` when it cannot be seen).
+
+    The device and inode say which file it is, so the path is not resolved: resolving took
+    a system call per folder of the path, and every episode's robot asks (issue 19)."""
+    st = os.stat(path)
+    return (os.path.abspath(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+@cache
+def models_root() -> Path:
+    """The folder of the models shipped with the package (``micobot/models``), found once:
+    every episode's robot looks for its task's model there."""
+    return Path(str(resources.files("micobot") / "models"))
 
 
 class FrozenDict(dict[str, Any]):

@@ -22,7 +22,7 @@ import json
 import platform
 import time
 from dataclasses import asdict, dataclass, field, replace
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,7 @@ import numpy as np
 
 from micobot.errors import RLModelError
 from micobot.interaction import Observation, RobotAction, TurnReport
-from micobot.modelfiles import file_key, frozen, read_arrays, read_schema
+from micobot.modelfiles import file_key, frozen, models_root, read_arrays, read_schema
 from micobot.sim.collaboration import Collaboration
 from micobot.sim.humans import HumanProfile, OfflineHuman
 from micobot.sim.layout import layout_task
@@ -193,7 +193,7 @@ def _load_actor(folder: Path, task: Task) -> Actor:
 
 def shipped_folder(task: Task) -> Path | None:
     """The folder of the RL policy that ships with a built-in task, if any."""
-    folder = Path(str(resources.files("micobot") / "models" / task.name))
+    folder = models_root() / task.name
     return folder if (folder / SCHEMA).is_file() else None
 
 

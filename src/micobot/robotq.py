@@ -28,14 +28,13 @@ import warnings
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from micobot.errors import RobotQError
-from micobot.modelfiles import file_key, frozen, read_arrays, read_schema
+from micobot.modelfiles import file_key, frozen, models_root, read_arrays, read_schema
 from micobot.qfunctions import PriorRobotQ, QFunction
 from micobot.task import Step, Task
 from micobot.taskcache import BoundedCache, world_key, world_sha256_of
@@ -281,7 +280,7 @@ class LearnedRobotQ:
 
 def shipped_model_folder(task: Task) -> Path | None:
     """The folder of the model that ships with a built-in task, if any."""
-    folder = Path(str(resources.files("micobot") / "models" / task.name))
+    folder = models_root() / task.name
     return folder if (folder / SCHEMA).is_file() else None
 
 
