@@ -2,7 +2,8 @@
 
 One module per noun: ``sweep`` plans the jobs, runs them and keeps their log (resumable);
 ``metrics`` turns the logged records into the paper's figures; ``report`` writes those as
-Markdown tables and plots.
+Markdown tables and plots; ``reporter`` makes them while the sweep runs, in a process of its
+own (what ``micobot bench`` does).
 """
 
 from __future__ import annotations
