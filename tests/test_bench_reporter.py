@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import random
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import given, settings
@@ -28,7 +29,9 @@ def _jobs(trials: int = 2) -> list[bench.Job]:
 
 
 @pytest.fixture(scope="module")
-def played(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[bench.Job], list[dict]]:
+def played(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> tuple[list[bench.Job], list[dict[str, Any]]]:
     """One sweep's jobs and records (two families, two tasks, RECB), played once."""
     folder = tmp_path_factory.mktemp("played")
     jobs = _jobs()
@@ -58,7 +61,7 @@ def test_one_pool_gives_recb_the_share_the_two_pass_sweep_gave(tmp_path: Path, p
     assert 0.5 not in {r["p_c"] for r in recb}  # every share measured
 
 
-def _log(folder: Path, lines: list[dict]) -> list[dict]:
+def _log(folder: Path, lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / bench.EPISODES).write_text("".join(json.dumps(r) + "\n" for r in lines))
     return bench.load_records(folder)

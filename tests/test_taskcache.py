@@ -154,18 +154,20 @@ def test_a_shared_plan_is_the_plan_made_anew_and_never_another_episodes(
         state = world.apply(state, step.primitive, Agent.ROBOT, step=step)
     site = world.sites[where % len(world.sites)]
     state = state.with_agent(Agent.ROBOT, site)
-    args = {"alpha": alpha, "p_help": p_help, "constraints": constraints, "first": first}
 
     def plan(allocator: Allocator) -> object:
         try:
-            return allocator.allocate(state, **args)
+            return allocator.allocate(
+                state, alpha=alpha, p_help=p_help, constraints=constraints, first=first
+            )
         except MicobotError as exc:
             return type(exc), str(exc)
 
     plan(_allocator("assemble_car", attempts=tuple(seen)))  # another episode's, shared
-    other = {**args, "constraints": constraints[:-1], "p_help": 1.0}
-    with contextlib.suppress(MicobotError):
-        _allocator("assemble_car").allocate(world.initial_state(), **other)
+    with contextlib.suppress(MicobotError):  # another call: other constraints, p_H, state
+        _allocator("assemble_car").allocate(
+            world.initial_state(), alpha=alpha, p_help=1.0, constraints=constraints[:-1]
+        )
     for attempts in ((), tuple(seen)):
         alone = _allocator("assemble_car", attempts=attempts)
         alone._world_key = None  # as for a world whose content is not hashed: nothing shared

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import pickle
+from collections.abc import Callable
 
 import pytest
 from hypothesis import given, settings
@@ -141,7 +142,7 @@ def test_the_inline_copy_is_the_one_call_a_value_copy(value: object, budget: int
     """Any value (sneaky subclasses, bytes, unhashable-free odd keys, deep nesting), any
     budget: the same copy, the same bytes left, or the same error with the same message."""
 
-    def outcome(copy: object) -> tuple[object, ...]:
+    def outcome(copy: Callable[[object, ByteBudget, int], object]) -> tuple[object, ...]:
         left = ByteBudget(budget)
         try:
             got = copy(value, left, depth)
