@@ -109,3 +109,23 @@ def test_the_report_is_the_summary_of_the_folders_records(
                 folder / "effort.png"
             ).read_bytes()
             assert (folder / f"p_help-{family}.png").read_bytes() == (folder / "p.png").read_bytes()
+
+
+@pytest.mark.parametrize("background", [False, True])
+def test_a_plot_that_fails_leaves_the_summary_to_be_written_first(
+    tmp_path: Path, played, monkeypatch: pytest.MonkeyPatch, background: bool
+):
+    """As the report made after the sweep did: the tables are written, then the error."""
+    import micobot.bench.reporter as reporting
+
+    def broken(*args: object) -> None:
+        raise RuntimeError("the plot broke")
+
+    monkeypatch.setattr(reporting, "plot_p_help", broken)  # a forked reporter has it too
+    jobs, records = played
+    with Reporter(jobs, tmp_path, background=background) as reporter:
+        reporter.start(records)
+        report = reporter.finish()
+    assert report.families == bench.summarise_families(records)
+    assert isinstance(report.failed, RuntimeError)
+    assert not report.plotted

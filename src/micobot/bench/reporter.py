@@ -48,11 +48,14 @@ class Report:
             a filter by key give them).
         families: Per family, its summary (:func:`summarise_families`).
         plotted: Whether the plots were drawn (``False`` without matplotlib).
+        failed: What a plot raised, if one did: for the caller to raise once it has
+            written the tables (as a report made after the sweep would have them).
     """
 
     records: list[dict[str, Any]]
     families: dict[str, Summary]
     plotted: bool = True
+    failed: BaseException | None = None
 
 
 @dataclass
@@ -169,8 +172,11 @@ class Reporter:
         self._advance(final=True)
         families = {name: self._summary(family) for name, family in sorted(self._families.items())}
         families = {name: summary for name, summary in families.items() if summary}
-        plotted = all(f.result() for family in self._families.values() for f in family.plots)
-        return Report(self._ours(), families, plotted)
+        plotted, failed = True, None
+        for future in (f for family in self._families.values() for f in family.plots):
+            failed = failed or future.exception()
+            plotted = plotted and failed is None and bool(future.result())
+        return Report(self._ours(), families, plotted, failed)
 
     def _ours(self, group: _Group | None = None) -> list[dict[str, Any]]:
         wanted = self._wanted if group is None else group.wanted
@@ -221,8 +227,11 @@ class Reporter:
     def _submit(self, fn: Any, *args: Any) -> Future[Any]:
         if self._pool is not None:
             return self._pool.submit(fn, *args)
-        done: Future[Any] = Future()
-        done.set_result(fn(*args))
+        done: Future[Any] = Future()  # here and now, failing as the process's would
+        try:
+            done.set_result(fn(*args))
+        except Exception as exc:
+            done.set_exception(exc)
         return done
 
 

@@ -231,6 +231,8 @@ def bench(
     tables = sweep.families_report(families, labels)
     (out / "tables.md").write_text(tables, encoding="utf-8")
     (out / "summary.json").write_text(json.dumps(families, indent=2), encoding="utf-8")
+    if report.failed is not None:
+        raise report.failed
     if not report.plotted:
         warn("matplotlib is not installed, so no plots: pip install 'micobot[bench]'")
     fallen = sum(fell_back(r.get("summary", {})) for r in records)
