@@ -414,3 +414,26 @@ def test_cli_parse_json():
     assert data["human_steps"] == [4]
     assert set(data) == {"act", "robot_steps", "human_steps", "sentiment", "confidence"}
     assert 0.0 <= data["confidence"] <= 1.0
+
+
+_SPELLING_TEXT = (
+    "ill im ive dont cant u r ur ya yeah nah ja no mi wi yuh di dat thee tha t'bowl mesen lah "
+    "po sige robot yo pls thx k np em n l8r b4 noo nooo fiiine yesss cannae haan abeg am urs "
+    "afk brb 👍 ❌ the bowl bag scissors , . ? !"
+)
+_SPELLING_WORDS = _SPELLING_TEXT.split()
+
+
+@settings(max_examples=300, deadline=None)
+@given(words=st.lists(st.sampled_from(_SPELLING_WORDS), max_size=12))
+def test_informal_spellings_skip_only_groups_that_cannot_match(words):
+    """The grouped spellings give what running every substitution in order gives."""
+    from micobot.dialog import cues
+
+    text = " ".join(words)
+    out = text.lower().replace("\u2019", "'")
+    out = cues._INTERRUPTED.sub(", sorry, ", out)
+    out = cues._PAUSE.sub(". ", out)
+    for pattern, replacement in cues._SPELLINGS:
+        out = pattern.sub(replacement, out)
+    assert cues.informal(text) == cues.run_ons(out)

@@ -209,6 +209,33 @@ _AUXILIARIES = frozenset(["can", "could", "would", "will", "do", "does", "did", 
 _SPELLINGS = tuple((re.compile(p), w) for p, w in (*_EMOJI, *_INFORMAL))  # compiled once
 
 
+# The spellings in groups, each with one pattern that finds whether any of them matches: a
+# group none of whose patterns matches leaves the text as it is, so it is skipped whole (the
+# same output as running every substitution, in a fraction of the time).
+def _grouped(
+    spellings: tuple[tuple[re.Pattern[str], str], ...], size: int = 12
+) -> tuple[tuple[re.Pattern[str], tuple[tuple[re.Pattern[str], str], ...]], ...]:
+    """Runs of up to ``size`` spellings, each with the alternation of their patterns; a
+    pattern with a back-reference ("fiiine") stands alone, as its group numbers would shift
+    inside an alternation."""
+    runs: list[list[tuple[re.Pattern[str], str]]] = [[]]
+    for spelling in spellings:
+        alone = re.search(r"\\[1-9]|\(\?P=", spelling[0].pattern) is not None
+        if alone or len(runs[-1]) == size:
+            runs.append([])
+        runs[-1].append(spelling)
+        if alone:
+            runs.append([])
+    return tuple(
+        (re.compile("|".join(f"(?:{p.pattern})" for p, _ in run)), tuple(run))
+        for run in runs
+        if run
+    )
+
+
+_GROUPS = _grouped(_SPELLINGS)
+
+
 @lru_cache(maxsize=4096)  # a pure function of the text; people repeat themselves
 def informal(text: str) -> str:
     """Lower-cased ``text`` with informal spellings and answer emoji written out, a word
@@ -216,8 +243,10 @@ def informal(text: str) -> str:
     out = text.lower().replace("\u2019", "'")
     out = _INTERRUPTED.sub(", sorry, ", out)
     out = _PAUSE.sub(". ", out)
-    for pattern, words in _SPELLINGS:
-        out = pattern.sub(words, out)
+    for any_of, chunk in _GROUPS:
+        if any_of.search(out):
+            for pattern, words in chunk:
+                out = pattern.sub(words, out)
     return run_ons(out)
 
 
