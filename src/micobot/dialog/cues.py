@@ -469,11 +469,6 @@ def challenges(text: str) -> bool:
     return bool(_CHALLENGE.match(text.strip()))
 
 
-# what a remark after a question may not do for the line to stay a question
-_COMMITS = re.compile(
-    r"\b(?:i will|let me|i can|i shall|you (?:do|get|bring|fetch|grab|take|go|pour|put)|please|"
-    r"could you|can you|would you)\b"
-)
 _TAG_QUESTION = re.compile(r"(?:,|\s)(?:right|correct|yeah|yes|is it|is that right)\?+\W*$")
 _ASKS_TO_WAIT = re.compile(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, not "can wait"
 # "should I cut along the top or the side?", "did you want them on the table or on the car?":
@@ -494,6 +489,11 @@ _OFFER_QUESTION = re.compile(
     r"can i help|let me|how about i|what if i)\b"
 )
 _REQUEST = re.compile(r"\b(?:could you|can you|would you|will you|would you mind|please)\b")
+# what a remark after a question may not do for the line to stay a question: commit anyone
+_COMMITS = re.compile(
+    r"\b(?:i will|let me|i can|i shall|you (?:do|get|bring|fetch|grab|take|go|pour|put))\b|"
+    + _REQUEST.pattern
+)
 # the work named as done at the end of a line ("Pour complete.", "wrapped, all done!")
 _DONE_AT_END = (
     r"(?<!nearly )(?<!almost )(?<!not )(?<!be )(?<!get )(?<!been )(?<!consider it )"

@@ -626,11 +626,22 @@ class OfflineParser:
         if not _spans(self._entity_patterns, replacement):
             return None
         before = cues.before_correction(said)
-        spans = _spans(self._entity_patterns, before) + _spans(self._abstract_patterns, before)
+        last = self._last_named(before, self._entity_patterns, self._abstract_patterns)
+        if last is None:
+            return None
+        start, end = last
+        return f"{before[:start]}{replacement}{before[end:]}".strip()
+
+    @staticmethod
+    def _last_named(
+        text: str, *patterns: Sequence[re.Pattern[str] | None]
+    ) -> tuple[int, int] | None:
+        """Where the last (and, of those ending together, longest) mention in ``text`` is."""
+        spans = [span for group in patterns for span in _spans(group, text)]
         if not spans:
             return None
         start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
-        return f"{before[:start]}{replacement}{before[end:]}".strip()
+        return start, end
 
     def _started(self, text: str, pending: tuple[int, ...]) -> tuple[int, ...]:
         """The pending steps a line opening on the "-ing" of their verb says are under way
@@ -651,10 +662,10 @@ class OfflineParser:
         if pronoun is None or _spans(self._entity_patterns, meant):
             return None
         before = cues.before_correction(said)
-        spans = _spans(self._entity_patterns, before)
-        if not spans:
+        last = self._last_named(before, self._entity_patterns)
+        if last is None:
             return None
-        start, end, _ = max(spans, key=lambda x: (x[1], x[1] - x[0]))
+        start, end = last
         return f"{meant[: pronoun.start()]}{before[start:end]}{meant[pronoun.end() :]}"
 
     def _corrected(self, said: str, meant: str, next_step: int, mood: float) -> Parse | None:
@@ -680,10 +691,8 @@ class OfflineParser:
         answer, sure = cues.polarity(text)
         if cues.is_question(text) and not cues.rhetorical(text):
             return Parse(HumanAct.QUESTION, sentiment=mood, confidence=0.8)
-        if cues.says_missing(text) and not cues.robot_does(text):
-            return Parse(
-                HumanAct.INFORM, sentiment=mood, confidence=0.8
-            )  # "can't find it anywhere"
+        if cues.says_missing(text) and not cues.robot_does(text):  # "can't find it anywhere"
+            return Parse(HumanAct.INFORM, sentiment=mood, confidence=0.8)
         if (
             cues.reports_done(text)
             and not _HUMAN_ANYWHERE.search(text)
