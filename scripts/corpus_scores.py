@@ -3,6 +3,7 @@
     python scripts/corpus_scores.py                # dev and test of every corpus
     python scripts/corpus_scores.py --split test   # the held-out splits only
     python scripts/corpus_scores.py --rules        # the rules alone, without the act model
+    python scripts/corpus_scores.py --no-verify    # the rules and the act model, no verifier
 
 Right: act and steps both as labelled. Wrong: a wrong reading that is not ``unclear``.
 The figures in docs/dialog.md come from this script.
@@ -26,19 +27,29 @@ CORPORA = sorted((ROOT / "tests" / "dialog").glob("corpus*.yaml"))
 
 
 def main(
-    split: Annotated[str | None, typer.Option(help="dev or test; both if not given")] = None,
+    split: Annotated[
+        str | None, typer.Option(help="dev, calib or test; all three if not given")
+    ] = None,
     rules: Annotated[bool, typer.Option(help="the rules alone, without the act model")] = False,
+    verify: Annotated[
+        bool, typer.Option(help="choose and gate readings with the verifier (the default)")
+    ] = True,
 ) -> None:
     parsers: dict[str, OfflineParser] = {}
 
     def parser_for(task: str) -> OfflineParser:
-        return parsers.setdefault(task, OfflineParser(load_task(task), acts=not rules))
+        return parsers.setdefault(
+            task, OfflineParser(load_task(task), acts=not rules, verify=verify and not rules)
+        )
 
     table = Table("corpus", "split", "lines", "right", "wrong commitments")
     totals: dict[str, list[int]] = {}
     for path in CORPORA:
-        for part in (split,) if split else ("dev", "test"):
-            got: Score = score_lines(corpus_lines(path, part), parser_for)
+        for part in (split,) if split else ("dev", "calib", "test"):
+            chosen = corpus_lines(path, part)
+            if not chosen:
+                continue
+            got: Score = score_lines(chosen, parser_for)
             total = totals.setdefault(part, [0, 0, 0])
             total[0] += got.n
             total[1] += got.right

@@ -4,8 +4,9 @@
     python scripts/train_acts.py --check    # exits 1 if the shipped model is not what the
                                             # corpora's dev lines give now
 
-Only lines with ``split: dev`` are read: the test splits stay held out, and the simulated
-person's phrase bank (``people/phrases.yaml``) is never read. See docs/dialog.md.
+Only lines with ``split: dev`` are read, and the paper's own lines (``tests/dialog/paper.yaml``,
+from which the rules were written): the test and calib splits stay held out, and the
+simulated person's phrase bank (``people/phrases.yaml``) is never read. See docs/dialog.md.
 """
 
 from __future__ import annotations
@@ -24,12 +25,14 @@ from micobot.taskfile import load_task
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPORA = sorted((ROOT / "tests" / "dialog").glob("corpus*.yaml"))
+PAPER = ROOT / "tests" / "dialog" / "paper.yaml"
 OUT = ROOT / "src" / "micobot" / "dialog" / "models" / actmodel.MODEL_FILE
 
 
 def dev_lines(paths: list[Path] = CORPORA) -> list[dict[str, Any]]:
-    """Every dev line of the corpora, in file order."""
-    return [line for path in paths for line in corpus_lines(path, "dev")]
+    """Every dev line of the corpora, in file order, then the paper's lines."""
+    paper = [{**line, "split": "dev"} for line in corpus_lines(PAPER)]
+    return [line for path in paths for line in corpus_lines(path, "dev")] + paper
 
 
 def examples(lines: list[dict[str, Any]]) -> list[tuple[list[str], str]]:
@@ -51,7 +54,7 @@ def examples(lines: list[dict[str, Any]]) -> list[tuple[list[str], str]]:
 def train(lines: list[dict[str, Any]]) -> actmodel.ActModel:
     model = actmodel.fit(examples(lines))
     meta = dict(model.meta)
-    meta["corpora"] = [p.name for p in CORPORA]
+    meta["corpora"] = [p.name for p in CORPORA] + [PAPER.name]
     meta["lines_sha256"] = actmodel.lines_sha256(lines)
     return actmodel.ActModel(model.classes, model.index, model.weights, model.bias, meta)
 

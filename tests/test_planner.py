@@ -93,6 +93,19 @@ def episodes(policy_kwargs, profile, seeds, sandbox):
     return [run_episode(sim, policy, s) for s in seeds]
 
 
+def answers_to_proposals(results):
+    """The robot's acts in reply to the person's proposals (volunteering, requests, splits)."""
+    proposals = {"volunteer", "request_robot", "propose_split"}
+    out = []
+    for r in results:
+        said = [e for e in r.events if e.kind == "say"]
+        for before, after in itertools.pairwise(said):
+            human_proposes = before.speaker is Speaker.HUMAN and before.act in proposals
+            if human_proposes and after.speaker is Speaker.ROBOT:
+                out.append(after.act)
+    return out
+
+
 def robot_lines(results):
     return [
         e.act for r in results for e in r.events if e.speaker is Speaker.ROBOT and e.kind == "say"
@@ -113,7 +126,11 @@ def test_r_init_the_robot_does_not_take_up_the_humans_initiative(sandbox):
     results = episodes(
         {"initiative": "robot"}, HumanProfile(p_help=1.0, initiative=0.6), range(8), sandbox
     )
-    assert "respond_to_human" not in robot_lines(results)
+    # the robot does not answer the person's proposals (it may answer a question: "That one
+    # failed, try again?" gets "Happy to, I'll bring the bowl")
+    replies = answers_to_proposals(results)
+    assert replies  # the person did propose
+    assert "respond_to_human" not in replies
     mixed = episodes({}, HumanProfile(p_help=1.0, initiative=0.6), range(8), sandbox)
     assert "respond_to_human" in robot_lines(mixed)
 
@@ -343,11 +360,17 @@ def test_a_refused_step_is_not_asked_for_again_and_again(sandbox):
         assert max(asked.values(), default=0) <= 3, (seed, asked)
 
 
-def planner_of(name: str = "pour_package"):
+def planner_of(name: str = "pour_package", *, doubting: bool = False):
+    """A task and MICoBot's planner for it; ``doubting``: with a parser whose verifier
+    doubts every reading, so that every answer is ``unclear`` (what the robot then does
+    is the planner's, whatever the parser's calibration)."""
+    from micobot.dialog.understanding import OfflineParser
+    from micobot.dialog.verifier import Verifier
     from micobot.robot import MicobotPolicy
 
     task = load_task(name)
-    return task, MicobotPolicy(task).planner
+    parser = OfflineParser(task, verify=Verifier({}, -5.0, 0.5, {})) if doubting else None
+    return task, MicobotPolicy(task, parser=parser).planner
 
 
 def state_at(task, done: int):
@@ -364,7 +387,7 @@ def state_at(task, done: int):
 def test_an_unclear_line_is_confirmed_before_anyone_is_committed():
     from micobot.interaction import Move
 
-    task, planner = planner_of()
+    task, planner = planner_of(doubting=True)
     state = state_at(task, 2)
     first = planner.turn(None, state, 2, None)
     assert first.move in (Move.ASK, Move.EXPLAIN)  # the package: the robot cannot cut it
@@ -423,13 +446,14 @@ def test_silence_is_an_answer_the_same_request_is_not_made_a_fourth_time():
 def test_the_robot_never_confirms_or_answers_about_a_step_already_done():
     from micobot.interaction import Move
 
-    task, planner = planner_of()
+    task, planner = planner_of(doubting=True)
     asked = planner.turn(None, state_at(task, 2), 2, None)
     assert 2 in asked.human_steps or 3 in asked.human_steps
     planner.dialog.pending = (2, 3)  # asked for the scissors and the cut; the scissors got done
     checked = planner.turn("Sure, I'm busy.", state_at(task, 3), 3, None)
     assert checked.move is Move.CONFIRM
     assert checked.human_steps == (3,)  # not the scissors, which are on the table
+    planner.parser = planner_of()[1].parser  # a question, read as one
     planner.dialog.pending = (2, 3)
     answer = planner.turn("Which one do you mean?", state_at(task, 3), 3, None)
     assert answer.move is Move.ANSWER

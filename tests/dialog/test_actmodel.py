@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +13,7 @@ from micobot.dialog import actmodel
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
+from tests.dialog import fitting
 
 ROOT = Path(__file__).resolve().parents[2]
 CAR = load_task("assemble_car")
@@ -35,13 +34,7 @@ def _model(scores: dict[str, dict[str, float]], bias: dict[str, float]) -> actmo
 
 def test_the_shipped_model_is_fitted_on_the_corpora_dev_lines_as_they_are_now():
     """Edit a dev line without refitting and this fails (``scripts/train_acts.py``)."""
-    out = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "train_acts.py"), "--check"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert out.returncode == 0, out.stdout + out.stderr
+    fitting.assert_up_to_date("train_acts.py")
     shipped = actmodel.shipped()
     assert shipped is not None
     assert shipped.meta["lines"] > 1000
@@ -49,11 +42,7 @@ def test_the_shipped_model_is_fitted_on_the_corpora_dev_lines_as_they_are_now():
 
 
 def test_the_fitting_script_reads_dev_lines_only():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        import train_acts  # type: ignore[import-not-found]
-    finally:
-        sys.path.remove(str(ROOT / "scripts"))
+    train_acts = fitting.script("train_acts")
     lines = train_acts.dev_lines()
     assert lines
     assert all(line["split"] == "dev" for line in lines)
@@ -94,7 +83,7 @@ def test_the_model_fills_a_gap_the_rules_leave():
     assert OfflineParser(CAR, acts=False).parse(line, pending=[3], next_step=3).act is (
         HumanAct.UNCLEAR
     )
-    got = OfflineParser(CAR, acts=sure).parse(line, pending=[3], next_step=3)
+    got = OfflineParser(CAR, acts=sure, verify=False).parse(line, pending=[3], next_step=3)
     assert got.act is HumanAct.ACCEPT
     assert got.human_steps == (3,)
     assert got.confidence > 0.7
@@ -102,9 +91,9 @@ def test_the_model_fills_a_gap_the_rules_leave():
 
 def test_the_model_never_overrules_what_the_rules_commit_to():
     """ "Sure, I'll... oh, no, I can't": a bag of words says yes; the rules read the
-    correction, and theirs is the reading."""
+    correction, and theirs is the reading (without the verifier, which weighs the two)."""
     fooled = _model({"w=sure": {"accept": 9.0}, "w=i": {"accept": 3.0}}, {})
-    got = OfflineParser(CAR, acts=fooled).parse(
+    got = OfflineParser(CAR, acts=fooled, verify=False).parse(
         "Sure, I'll... oh, no, I can't hold the drill.", pending=[6, 7], next_step=6
     )
     assert got.act is HumanAct.REJECT
@@ -114,5 +103,5 @@ def test_the_model_never_overrules_what_the_rules_commit_to():
 def test_a_model_that_does_not_know_the_words_stays_silent(known: float):
     """ "Mmkay" unknown to the model: its opinion does not count."""
     model = _model({"w=other": {"accept": 6.0}}, {"accept": 6.0 * (1 - known)})
-    got = OfflineParser(CAR, acts=model).parse("Mmkay.", pending=[3], next_step=3)
+    got = OfflineParser(CAR, acts=model, verify=False).parse("Mmkay.", pending=[3], next_step=3)
     assert got.act is HumanAct.UNCLEAR  # the rules' own reading: they ask back

@@ -1,5 +1,9 @@
-"""Answers the issue-15 parser must read: polarity idioms, refusals without a "no", partial
-agreement, hand-backs, questions, corrections, confidence and asking back."""
+"""Answers the issue-15 parser's rules must read: polarity idioms, refusals without a "no",
+partial agreement, hand-backs, questions, corrections, confidence and asking back.
+
+These pin the rules, so they read with the rules and the act model filling their gaps, not
+through the verifier, which may weigh the act model's reading above the rules' or ask back
+(``tests/dialog/test_verifier.py``; the corpora measure the whole)."""
 
 from __future__ import annotations
 
@@ -10,8 +14,9 @@ from micobot.dialog.understanding import UNCLEAR_BELOW, OfflineParser
 from micobot.helpfulness import BetaSentimentHelpfulness
 from micobot.taskfile import load_task
 
-CAR = OfflineParser(load_task("assemble_car"))  # steps 7 and 8 (0-based 6, 7): window, seats
-POUR = OfflineParser(load_task("pour_package"))
+# steps 7 and 8 of the car (0-based 6, 7): window, seats
+CAR = OfflineParser(load_task("assemble_car"), verify=False)
+POUR = OfflineParser(load_task("pour_package"), verify=False)
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,6 @@
 """The offline parser on people's words it was not written from.
 
-Sixteen corpora, by sixteen authors, written for issue 15 from how people talk, not from the
+Twenty-two corpora, by twenty-two authors, written for issue 15 from how people talk, not from the
 simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
@@ -16,8 +16,12 @@ English spoken aloud and typed into a chat, by an eleventh and a twelfth), ``cor
 and ``corpus-n.yaml`` (480 lines each, standard English in a home trial and an online demo,
 by a thirteenth and a fourteenth), ``corpus-o.yaml`` (480 lines of the kinds the issue
 names as hard, by a fifteenth) and ``corpus-p.yaml`` (480 lines by participants of an
-in-lab study, by a sixteenth).
-``dev`` lines may guide the parser's rules; ``test`` lines are held out and only
+in-lab study, by a sixteenth). Six more, ``corpus-q.yaml`` to ``corpus-v.yaml`` (480 lines
+each, by six more authors under the same rules: older people at home, speech through a
+recogniser, speakers of English as a second language, families in a field trial, a paid
+online study, a company's demo day), are split ``calib`` and ``test`` instead.
+``dev`` lines may guide the parser's rules and fit the act model; ``calib`` lines fit only
+the verifier (``scripts/train_verifier.py``); ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
 (docs/dialog.md), not the issue's bar of 90%: a change that loses ground fails.
 """
@@ -29,10 +33,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
 
 from micobot.dialog.acts import HumanAct
-from micobot.dialog.scoring import score_lines
+from micobot.dialog.scoring import corpus_lines, score_lines
 
 CORPORA = (
     "corpus.yaml",
@@ -51,13 +54,21 @@ CORPORA = (
     "corpus-n.yaml",
     "corpus-o.yaml",
     "corpus-p.yaml",
+    "corpus-q.yaml",
+    "corpus-r.yaml",
+    "corpus-s.yaml",
+    "corpus-t.yaml",
+    "corpus-u.yaml",
+    "corpus-v.yaml",
 )
+CALIBRATION = CORPORA[-6:]
+"""Corpora whose first half is ``calib``: read only by ``scripts/train_verifier.py``, never
+by a rule or the act model (a line they share with an older corpus keeps its split)."""
 
 
 @cache
 def lines(corpus: str = "corpus.yaml") -> list[dict[str, Any]]:
-    data = yaml.safe_load(Path(__file__).with_name(corpus).read_text(encoding="utf-8"))
-    return list(data["lines"])
+    return corpus_lines(Path(__file__).with_name(corpus))
 
 
 def score(split: str, corpus: str = "corpus.yaml") -> tuple[float, float]:
@@ -70,7 +81,10 @@ def score(split: str, corpus: str = "corpus.yaml") -> tuple[float, float]:
 def test_the_corpus_is_large_split_and_labelled_with_known_acts(corpus):
     assert len(lines(corpus)) >= 300
     splits = {x["split"] for x in lines(corpus)}
-    assert splits == {"dev", "test"}
+    if corpus in CALIBRATION:
+        assert {"calib", "test"} <= splits <= {"dev", "calib", "test"}
+    else:
+        assert splits == {"dev", "test"}
     acts = {a.value for a in HumanAct}
     assert all(x["act"] in acts for x in lines(corpus))
     texts = [(x["task"], x["text"]) for x in lines(corpus)]
@@ -93,38 +107,50 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
 @pytest.mark.parametrize(
     ("corpus", "split", "right_at_least", "wrong_at_most"),
     [
-        ("corpus.yaml", "dev", 0.95, 0.05),
-        ("corpus.yaml", "test", 0.82, 0.18),
-        ("corpus-b.yaml", "dev", 0.93, 0.07),
-        ("corpus-b.yaml", "test", 0.87, 0.13),
-        ("corpus-c.yaml", "dev", 0.91, 0.09),
-        ("corpus-c.yaml", "test", 0.82, 0.18),
-        ("corpus-d.yaml", "dev", 0.89, 0.10),
-        ("corpus-d.yaml", "test", 0.79, 0.20),
-        ("corpus-e.yaml", "dev", 0.76, 0.23),
-        ("corpus-e.yaml", "test", 0.76, 0.24),
-        ("corpus-f.yaml", "dev", 0.83, 0.17),
-        ("corpus-f.yaml", "test", 0.77, 0.23),
-        ("corpus-g.yaml", "dev", 0.82, 0.18),
-        ("corpus-g.yaml", "test", 0.77, 0.22),
-        ("corpus-h.yaml", "dev", 0.71, 0.27),
-        ("corpus-h.yaml", "test", 0.80, 0.19),
-        ("corpus-i.yaml", "dev", 0.78, 0.22),
-        ("corpus-i.yaml", "test", 0.78, 0.21),
-        ("corpus-j.yaml", "dev", 0.82, 0.17),
-        ("corpus-j.yaml", "test", 0.80, 0.19),
-        ("corpus-k.yaml", "dev", 0.87, 0.12),
-        ("corpus-k.yaml", "test", 0.85, 0.15),
-        ("corpus-l.yaml", "dev", 0.81, 0.18),
-        ("corpus-l.yaml", "test", 0.81, 0.18),
-        ("corpus-m.yaml", "dev", 0.85, 0.14),
-        ("corpus-m.yaml", "test", 0.78, 0.21),
-        ("corpus-n.yaml", "dev", 0.82, 0.18),
-        ("corpus-n.yaml", "test", 0.79, 0.20),
-        ("corpus-o.yaml", "dev", 0.82, 0.17),
-        ("corpus-o.yaml", "test", 0.82, 0.18),
-        ("corpus-p.yaml", "dev", 0.89, 0.10),
-        ("corpus-p.yaml", "test", 0.86, 0.13),
+        ("corpus.yaml", "dev", 0.98, 0.02),
+        ("corpus.yaml", "test", 0.89, 0.08),
+        ("corpus-b.yaml", "dev", 0.95, 0.04),
+        ("corpus-b.yaml", "test", 0.88, 0.08),
+        ("corpus-c.yaml", "dev", 0.96, 0.03),
+        ("corpus-c.yaml", "test", 0.84, 0.12),
+        ("corpus-d.yaml", "dev", 0.94, 0.05),
+        ("corpus-d.yaml", "test", 0.83, 0.14),
+        ("corpus-e.yaml", "dev", 0.93, 0.05),
+        ("corpus-e.yaml", "test", 0.85, 0.12),
+        ("corpus-f.yaml", "dev", 0.96, 0.03),
+        ("corpus-f.yaml", "test", 0.86, 0.11),
+        ("corpus-g.yaml", "dev", 0.96, 0.03),
+        ("corpus-g.yaml", "test", 0.85, 0.09),
+        ("corpus-h.yaml", "dev", 0.94, 0.05),
+        ("corpus-h.yaml", "test", 0.87, 0.10),
+        ("corpus-i.yaml", "dev", 0.91, 0.06),
+        ("corpus-i.yaml", "test", 0.90, 0.08),
+        ("corpus-j.yaml", "dev", 0.94, 0.05),
+        ("corpus-j.yaml", "test", 0.84, 0.12),
+        ("corpus-k.yaml", "dev", 0.95, 0.03),
+        ("corpus-k.yaml", "test", 0.86, 0.11),
+        ("corpus-l.yaml", "dev", 0.93, 0.06),
+        ("corpus-l.yaml", "test", 0.86, 0.11),
+        ("corpus-m.yaml", "dev", 0.95, 0.05),
+        ("corpus-m.yaml", "test", 0.80, 0.15),
+        ("corpus-n.yaml", "dev", 0.89, 0.07),
+        ("corpus-n.yaml", "test", 0.83, 0.12),
+        ("corpus-o.yaml", "dev", 0.94, 0.05),
+        ("corpus-o.yaml", "test", 0.86, 0.10),
+        ("corpus-p.yaml", "dev", 0.95, 0.05),
+        ("corpus-p.yaml", "test", 0.91, 0.08),
+        ("corpus-q.yaml", "calib", 0.87, 0.09),
+        ("corpus-q.yaml", "test", 0.88, 0.08),
+        ("corpus-r.yaml", "calib", 0.87, 0.10),
+        ("corpus-r.yaml", "test", 0.86, 0.12),
+        ("corpus-s.yaml", "calib", 0.88, 0.10),
+        ("corpus-s.yaml", "test", 0.83, 0.13),
+        ("corpus-t.yaml", "calib", 0.89, 0.09),
+        ("corpus-t.yaml", "test", 0.88, 0.09),
+        ("corpus-u.yaml", "calib", 0.82, 0.14),
+        ("corpus-u.yaml", "test", 0.86, 0.10),
+        ("corpus-v.yaml", "calib", 0.86, 0.11),
+        ("corpus-v.yaml", "test", 0.88, 0.10),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

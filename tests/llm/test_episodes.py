@@ -166,7 +166,10 @@ def test_the_llm_worded_person_keeps_to_their_hidden_helpfulness(
     client = LLMClient(fast(faithful.base_url))
     human = OfflineHuman(HumanProfile(p_help=p_help), phrasing=LLMHumanPhrasing(client))
     human.reset(task, np.random.default_rng(11))
-    parser = OfflineParser(task)
+    # the rules read the scripted wordings as decided; the verifier may ask back on some
+    # ("No, I am busy. I will not ...", which the act model reads as a yes), which is no
+    # decision lost in the wording
+    parser = OfflineParser(task, verify=False)
     state = World(task).initial_state()
     accepted = understood = 0
     n = 150

@@ -34,6 +34,8 @@ MODEL_FILE = "acts.npz"
 """The shipped model, in :mod:`micobot.dialog.models`."""
 
 _WORD = re.compile(r"[a-z0-9']+|[?!]")
+_SCOPE = re.compile(r"[a-z0-9']+|[?!,.;:]")
+_NEGATORS = frozenset(["not", "no", "never", "nothing", "nope", "nah"])
 
 
 def context(pending: Sequence[int]) -> str:
@@ -45,7 +47,8 @@ def features(masked: str, ctx: str) -> list[str]:
     """The features of a normalised utterance whose named things read ``thing``/``step``.
 
     Words, word pairs (with the sentence's start and end), letter groups of three to five
-    inside words, the first word, each word joined with the context, and the context alone.
+    inside words, the first word, each word joined with the context, the context alone, and
+    the words after a negation to the end of its clause.
     """
     words = _WORD.findall(masked)
     out = [f"ctx={ctx}"]
@@ -56,6 +59,16 @@ def features(masked: str, ctx: str) -> list[str]:
     out.extend(f"b={a}_{b}" for a, b in itertools.pairwise(padded))
     out.extend(f"x={ctx}_{w}" for w in words)
     out.append(f"first={words[0]}")
+    # words in a negation's scope, to the end of its clause ("i will not bring it": "bring"
+    # negated), so that a refusal is not the bag of its acceptance's words
+    negated = False
+    for token in _SCOPE.findall(masked):
+        if token in _NEGATORS:
+            negated = True
+        elif token in ",.;:?!":
+            negated = False
+        elif negated:
+            out.append(f"n={token}")
     for w in words:
         marked = f"<{w}>"
         for n in (3, 4, 5):

@@ -38,9 +38,12 @@ class Score:
         return self.wrong / self.n if self.n else 0.0
 
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's, when PyYAML has it: 6x
+
+
 def corpus_lines(path: Path, split: str | None = None) -> list[dict[str, Any]]:
     """The labelled lines of a corpus file (``tests/dialog/corpus*.yaml``), of one split."""
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    data = yaml.load(path.read_text(encoding="utf-8"), Loader=_LOADER)  # a safe loader
     return [x for x in data["lines"] if split is None or x["split"] == split]
 
 

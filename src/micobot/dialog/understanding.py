@@ -25,7 +25,7 @@ from enum import Enum
 from functools import cache, lru_cache
 
 from micobot.agent import Agent
-from micobot.dialog import actmodel, cues
+from micobot.dialog import actmodel, cues, verifier
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
@@ -182,6 +182,7 @@ _QUESTION_LEAD = re.compile(
     r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
     r"(?! we say| about i| if i)"  # "shall we say I fetch the bowl": a proposal
 )
+_ASKS = re.compile(r"\?|^(?:[a-z]+,? )?" + _QUESTION_LEAD.pattern.lstrip("^"))
 _COMMITTING = frozenset(
     [
         HumanAct.ACCEPT,
@@ -423,11 +424,22 @@ class OfflineParser:
         task: The task whose steps, objects and aliases utterances refer to.
         acts: The learned act model that fills the rules' gaps (:mod:`micobot.dialog.actmodel`):
             ``True`` for the one shipped, ``False`` or ``None`` for the rules alone.
+        verify: The verifier that chooses among the rules' and the act model's readings and
+            gives the chosen one its confidence (:mod:`micobot.dialog.verifier`): ``True``
+            for the one shipped, ``False`` or ``None`` to take the rules' reading, with the
+            act model filling their gaps. It needs the act model.
     """
 
-    def __init__(self, task: Task, *, acts: actmodel.ActModel | bool | None = True) -> None:
+    def __init__(
+        self,
+        task: Task,
+        *,
+        acts: actmodel.ActModel | bool | None = True,
+        verify: verifier.Verifier | bool | None = True,
+    ) -> None:
         self.task = task
         self.acts = actmodel.shipped() if acts is True else (acts or None)
+        self.verifier = verifier.shipped() if verify is True else (verify or None)
         self._entities: list[tuple[str, list[str]]] = []
         entities: list[TaskObject | Furniture] = [*task.objects, *task.furniture]
         for e in entities:
@@ -448,6 +460,12 @@ class OfflineParser:
         self._known = frozenset(owners)
         self._memo_close: dict[str, str | None] = {}  # a word's close spelling, once looked up
         self._memo_tokens: dict[str, str] = {}  # a text's tokens, once worked out
+        # the steps each side is given, once worked out: the rules and the verifier's
+        # candidates read the same words
+        self._memo_sides: dict[
+            tuple[str, tuple[int, ...], int], tuple[set[int], set[int], bool]
+        ] = {}
+        self._memo_clauses: dict[str, tuple[tuple[str, Agent | None], ...]] = {}
         # the task itself, as its title says it and as the robot's words do ("pour the
         # package into the bowl"): an instruction, not a step
         self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
@@ -479,6 +497,54 @@ class OfflineParser:
             next_step: The first step not yet done; earlier steps are not meant, except
                 those of the pending request.
         """
+        read = self._reading(text, pending, next_step)
+        if isinstance(read, Parse):
+            return read
+        heard, clean, meant, pending = read
+        unsure_below = UNCLEAR_BELOW
+        if self.acts is not None and self.verifier is not None:
+            cands, ctx = self._candidates(heard, clean, meant, pending, next_step)
+            rules = heard
+            heard = self._verified(heard, cands, ctx)
+            # a request of the robot that the rules read is answered (what it can do, taken;
+            # what it cannot, said), which commits no one the person did not name: the robot
+            # has nothing to confirm, so it is not doubted (one the act model proposed is)
+            asked_robot = heard.act is HumanAct.REQUEST_ROBOT and heard.act is rules.act
+            unsure_below = 0.0 if asked_robot else self.verifier.threshold
+        elif self.acts is not None:
+            heard = self._weighed(heard, clean, pending, next_step)
+        if pending and heard.act is HumanAct.OTHER:
+            # words that answer the robot's request with nothing the rules or the model can
+            # read ("brb", "Will I 'eck as like"): the robot asks back rather than take them
+            # for no answer (on corpora h and i as they arrived, none of ten such readings
+            # was right)
+            heard = replace(heard, human_steps=pending, confidence=min(heard.confidence, 0.3))
+        if heard.confidence < unsure_below or (pending and heard.act is HumanAct.OTHER):
+            return replace(
+                heard,
+                act=HumanAct.UNCLEAR,
+                robot_steps=tuple(sorted(heard.robot_steps)),
+                human_steps=tuple(sorted(heard.human_steps)),
+            )
+        return heard
+
+    def candidates(
+        self, text: str, *, pending: Sequence[int] = (), next_step: int = 0
+    ) -> tuple[list[verifier.Candidate], verifier.Context] | None:
+        """The readings the verifier chooses among for ``text``, and what it knows of the
+        line; ``None`` when the line is settled without it (nothing said, a greeting, a
+        retraction) or there is no act model. ``scripts/train_verifier.py`` fits on these."""
+        read = self._reading(text, pending, next_step)
+        if isinstance(read, Parse) or self.acts is None:
+            return None
+        heard, clean, meant, pending = read
+        return self._candidates(heard, clean, meant, pending, next_step)
+
+    def _reading(
+        self, text: str, pending: Sequence[int], next_step: int
+    ) -> Parse | tuple[Parse, str, str, tuple[int, ...]]:
+        """The rules' reading of ``text`` with the cleaned line, whether it corrects itself
+        and the pending steps; or the final reading when nothing more is to be weighed."""
         text = text if isinstance(text, str) else ""
         clean = self.cleaned(text)
         mood = self.sentiment(text) if clean else 0.0
@@ -508,22 +574,7 @@ class OfflineParser:
             heard = Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood, confidence=0.7)
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
             heard = self._corrected(clean, meant, next_step, mood) or heard
-        if self.acts is not None and not heard.retracts:
-            heard = self._weighed(heard, clean, pending, next_step)
-        if pending and heard.act is HumanAct.OTHER:
-            # words that answer the robot's request with nothing the rules or the model can
-            # read ("brb", "Will I 'eck as like"): the robot asks back rather than take them
-            # for no answer (on corpora h and i as they arrived, none of ten such readings
-            # was right)
-            heard = replace(heard, human_steps=pending, confidence=0.3)
-        if heard.confidence < UNCLEAR_BELOW:
-            return replace(
-                heard,
-                act=HumanAct.UNCLEAR,
-                robot_steps=tuple(sorted(heard.robot_steps)),
-                human_steps=tuple(sorted(heard.human_steps)),
-            )
-        return heard
+        return heard, clean, meant, pending
 
     def cleaned(self, text: str) -> str:
         """``text`` as the rules and the act model read it: informal spelling undone,
@@ -584,6 +635,76 @@ class OfflineParser:
             return heard
         other = self._as_act(best, heard, clean, pending, next_step)
         return heard if other is None else replace(other, confidence=opinion[best.value])
+
+    def _candidates(
+        self,
+        heard: Parse,
+        clean: str,
+        meant: str,
+        pending: tuple[int, ...],
+        next_step: int,
+    ) -> tuple[list[verifier.Candidate], verifier.Context]:
+        """The rules' reading and the act model's first two acts (each with the steps the
+        words give it), for the verifier to choose among."""
+        assert self.acts is not None
+        cands = [
+            verifier.Candidate(
+                heard.act, heard.robot_steps, heard.human_steps, "rules", heard.confidence
+            )
+        ]
+        opinion: dict[str, float] | None = None
+        known = 1.0
+        # the task named as a whole is an instruction, not a step; "can't you ...?" asks
+        # what a bag of words reads as a hand-back: the model has no say there
+        if not (self._names_task(clean) or cues.challenges(clean)):
+            feats = actmodel.features(self.masked(clean), actmodel.context(pending))
+            known = self.acts.known(feats)
+            opinion = self.acts.probabilities(feats)
+            ranked = sorted(opinion, key=opinion.__getitem__, reverse=True)
+            for rank, name in enumerate(ranked[:2], 1):
+                act = HumanAct(name)
+                if act is heard.act:
+                    continue
+                if heard.act in (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT):
+                    # what the rules read from who does what in each clause: on the calib
+                    # lines no other act the model proposed against a split was right (0 of
+                    # 123), and a request read is the robot's to answer, not to doubt
+                    break
+                if act is HumanAct.QUESTION and not _ASKS.search(clean):
+                    continue  # no question mark and no question's first word: no question
+                alt = (
+                    self._as_act(act, heard, clean, pending, next_step)
+                    if act in _COMMITTING
+                    else Parse(act)
+                )
+                if alt is not None:
+                    cands.append(
+                        verifier.Candidate(
+                            alt.act, alt.robot_steps, alt.human_steps, f"model{rank}"
+                        )
+                    )
+        doers = [doer for _, doer in self._clauses(self._tokenise(meant))]
+        roles = frozenset(d.name.lower() if d is not None else "none" for d in doers)
+        polarity = cues.polarity(meant)[0].name.lower() if pending else "none"
+        ctx = verifier.Context(
+            clean, pending, opinion, known, meant != clean, heard.act, roles, len(doers), polarity
+        )
+        return cands, ctx
+
+    def _verified(
+        self, heard: Parse, cands: list[verifier.Candidate], ctx: verifier.Context
+    ) -> Parse:
+        """The candidate the verifier scores highest (the rules' on a tie), with that score
+        as its confidence."""
+        assert self.verifier is not None
+        scored = [
+            (self.verifier.probability(verifier.signals(c, ctx)), -k) for k, c in enumerate(cands)
+        ]
+        p, k = max(scored)
+        best = cands[-k]
+        if best.source == "rules":
+            return replace(heard, confidence=p)
+        return Parse(best.act, best.robot_steps, best.human_steps, heard.sentiment, p)
 
     def _as_act(
         self, act: HumanAct, heard: Parse, clean: str, pending: tuple[int, ...], next_step: int
@@ -975,6 +1096,18 @@ class OfflineParser:
         self, clean: str, pending: tuple[int, ...], next_step: int
     ) -> tuple[set[int], set[int], bool]:
         """The steps the clauses give the robot and the person, and whether any were named."""
+        key = (clean, pending, next_step)
+        done = self._memo_sides.get(key)
+        if done is None:
+            if len(self._memo_sides) > 512:
+                self._memo_sides.clear()
+            done = self._memo_sides[key] = self._sides_of(clean, pending, next_step)
+        robot, human, mentioned = done
+        return set(robot), set(human), mentioned  # copies: callers add to them
+
+    def _sides_of(
+        self, clean: str, pending: tuple[int, ...], next_step: int
+    ) -> tuple[set[int], set[int], bool]:
         # Steps named through an abstract step are "soft": in a split, the low-level steps
         # the other side names explicitly are taken out of them.
         hard: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
@@ -1153,6 +1286,14 @@ class OfflineParser:
 
     def _clauses(self, clean: str) -> list[tuple[str, Agent | None]]:
         """Clauses with who acts in each (``None``: no one said)."""
+        done = self._memo_clauses.get(clean)
+        if done is None:
+            if len(self._memo_clauses) > 512:
+                self._memo_clauses.clear()
+            done = self._memo_clauses[clean] = tuple(self._clauses_of(clean))
+        return list(done)
+
+    def _clauses_of(self, clean: str) -> list[tuple[str, Agent | None]]:
         parts: list[str] = []
         joined: list[bool] = []  # whether "and" joins a part to the one before it
         at, sep = 0, ""

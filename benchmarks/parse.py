@@ -1,0 +1,84 @@
+"""What one utterance costs the offline understanding, on lines it has not seen.
+
+    python benchmarks/parse.py                       # this checkout
+    python benchmarks/parse.py --against /tmp/old    # and an export of other code, interleaved
+
+Every labelled corpus line (``tests/dialog/corpus*.yaml``) is parsed once per round by a
+parser made for the round, so no line is in its caches; a round's figure is the mean time
+per line, and the medians of the rounds are printed side by side with their ratio. Each
+code runs in its own process (``python -c``) with its own ``src`` first on the path.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+ROOT = Path(__file__).resolve().parent.parent
+
+_ROUND = r"""
+import json, sys, time
+from pathlib import Path
+import yaml
+from micobot.dialog.understanding import OfflineParser
+from micobot.taskfile import load_task
+lines = []
+for path in sorted(Path(sys.argv[1]).glob("corpus*.yaml")):
+    lines += yaml.safe_load(path.read_text(encoding="utf-8"))["lines"]
+tasks = {x["task"]: load_task(x["task"]) for x in lines}
+parsers = {name: OfflineParser(task) for name, task in tasks.items()}
+parsers[lines[0]["task"]].parse("warm up the imports")
+start = time.perf_counter()
+for x in lines:
+    parsers[x["task"]].parse(
+        x["text"], pending=[s - 1 for s in x["pending"]], next_step=x["next"] - 1
+    )
+print(json.dumps({"lines": len(lines), "us": (time.perf_counter() - start) / len(lines) * 1e6}))
+"""
+
+
+def _round(src: Path, corpora: Path) -> tuple[int, float]:
+    out = subprocess.run(
+        [sys.executable, "-c", _ROUND, str(corpora)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"},
+    )
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    return int(got["lines"]), float(got["us"])
+
+
+def main(
+    against: Annotated[
+        Path | None, typer.Option(help="An export of other code (its src/ is used).")
+    ] = None,
+    rounds: Annotated[int, typer.Option(min=1, help="Rounds per code, interleaved.")] = 3,
+) -> None:
+    corpora = ROOT / "tests" / "dialog"
+    codes = {"this checkout": ROOT / "src"}
+    if against is not None:
+        codes[str(against)] = against / "src"
+    times: dict[str, list[float]] = {name: [] for name in codes}
+    n = 0
+    for _ in range(rounds):
+        for name, src in codes.items():
+            n, us = _round(src, corpora)
+            times[name].append(us)
+    print(f"{n} corpus lines, each parsed once per round by a fresh parser; {rounds} rounds")
+    for name, got in times.items():
+        rows = ", ".join(f"{t:.0f}" for t in got)
+        print(f"  {name}: median {statistics.median(got):.0f} us a line (rounds: {rows})")
+    if against is not None:
+        mine, theirs = (statistics.median(t) for t in times.values())
+        print(f"  ratio, this checkout / {against}: {mine / theirs:.2f}")
+
+
+if __name__ == "__main__":
+    typer.run(main)

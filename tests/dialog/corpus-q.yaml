@@ -1,0 +1,493 @@
+# People's lines to the robot, labelled with what they mean. Written by a corpus-writing helper session (corpus q, older adults in a home trial).
+# Setting: older adults using an assistive home robot in their own homes or an assisted-living flat, during a home trial.
+# Voices:
+#   q01: 78-year-old retired nurse; brisk, practical, short sentences.
+#   q02: 83-year-old with arthritis; often cannot do fetching steps and says so indirectly (knees, hands, distance).
+#   q03: 70-year-old former accountant; negotiates precisely, conditions and amendments.
+#   q04: 74-year-old widower; lonely and chatty, drifts off topic (late wife Margaret, grandchildren).
+#   q05: 91-year-old; polite ('dear'), hard of hearing, echoes and asks things twice.
+#   q06: 67-year-old who distrusts the robot and tests it; curt, challenging.
+#   q07: adult daughter visiting her mother; speaks for her mother ('Mum', 'she') at times.
+#   q08: 72-year-old with a dry, often sarcastic sense of humour.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: q01, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll bring both. Give me a minute.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: q02, task: pour_package, pending: [], next: 1, text: "Would you bring the bowl through from the kitchen, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: q03, task: assemble_car, pending: [1, 2], next: 1, text: "I'll take the tray. You bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: q04, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I can fold that flap down for you, no trouble at all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: q05, task: pour_package, pending: [4], next: 4, text: "Oh yes, I can cut it open. I've got the scissors right here.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: q06, task: assemble_car, pending: [], next: 3, text: "Go and get the drill from the shelf.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: q07, task: pack_gift_box, pending: [4], next: 4, text: "I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: q08, task: pour_package, pending: [5], next: 5, text: "No, you can do the pouring.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: q01, task: assemble_car, pending: [], next: 7, text: "I'll do the window and the seats now.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: q02, task: pack_gift_box, pending: [], next: 2, text: "What goes in first, the paper or the car?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: q03, task: pour_package, pending: [], next: 1, text: "The bowl and the parcel are both still on the kitchen counter.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: q04, task: assemble_car, pending: [4], next: 4, text: "Right you are, I'll get those wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: q05, task: pack_gift_box, pending: [], next: 1, text: "Thank you, that's very kind of you.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: q06, task: pour_package, pending: [3], next: 3, text: "No, I'm not going to fetch the scissors.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: q07, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: plain, speaker: q08, task: pack_gift_box, pending: [8], next: 8, text: "Yes, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: q01, task: pack_gift_box, pending: [], next: 5, text: "Bring the ribbons over from the side table, would you?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: q02, task: assemble_car, pending: [], next: 7, text: "Is it the window next, or the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: q03, task: pack_gift_box, pending: [2, 3], next: 2, text: "Agreed. I'll put in the tissue paper and then the car.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: q04, task: pour_package, pending: [], next: 1, text: "My wife and I used to do this sort of thing together on Sunday afternoons.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: q05, task: assemble_car, pending: [3], next: 3, text: "Yes, I'll fetch the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: q06, task: pack_gift_box, pending: [], next: 1, text: "How many of these steps can you actually do on your own?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: q07, task: pour_package, pending: [], next: 1, text: "Mum, do you want a cushion behind you?", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: q08, task: assemble_car, pending: [], next: 5, text: "The wheels are on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: q01, task: pour_package, pending: [4, 5], next: 4, text: "Fine, I'll cut it and pour it.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: plain, speaker: q02, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather not, dear. That side table is a long way for me.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: q03, task: assemble_car, pending: [7, 8], next: 7, text: "Yes. Window first, then seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: q04, task: pack_gift_box, pending: [], next: 4, text: "I'll pop the lid on while you're thinking about it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: q05, task: pour_package, pending: [2], next: 2, text: "All right, I'll bring the parcel in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: q06, task: assemble_car, pending: [1], next: 1, text: "You get the tray. That's what you're for.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: q07, task: pack_gift_box, pending: [6, 7], next: 6, text: "Sure, I'll do the ribbon and the tape.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: plain, speaker: q08, task: pour_package, pending: [], next: 3, text: "Fetch the scissors, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: q01, task: assemble_car, pending: [], next: 1, text: "Where is the parts tray kept?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: q02, task: pour_package, pending: [], next: 5, text: "Could you pour it into the bowl for me?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: q03, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap; I'll put the paper and the car in.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: plain, speaker: q04, task: assemble_car, pending: [], next: 1, text: "Hmm, now then.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: q05, task: pack_gift_box, pending: [7], next: 7, text: "Yes, I can do the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: q06, task: pour_package, pending: [1], next: 1, text: "Fine. I'll get the bowl myself.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: q07, task: assemble_car, pending: [2, 3], next: 2, text: "Yeah, I'll grab the wheels and the drill.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: q08, task: pack_gift_box, pending: [], next: 8, text: "The bow's fallen off the lid.", act: inform, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: q01, task: pour_package, pending: [1], next: 1, text: "No problem, I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: q02, task: pack_gift_box, pending: [1], next: 1, text: "I don't mind doing the flap at all. That I can manage sitting down.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: q03, task: assemble_car, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: q04, task: pour_package, pending: [4], next: 4, text: "Why not? I've got nothing else on this afternoon.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: q05, task: pack_gift_box, pending: [8], next: 8, text: "I'd be lying if I said I didn't want to do the bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: q06, task: assemble_car, pending: [3], next: 3, text: "Yeah, no, I don't think so.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: q07, task: pour_package, pending: [2], next: 2, text: "No worries, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: q08, task: assemble_car, pending: [7], next: 7, text: "Sure, when pigs fly.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: q01, task: pack_gift_box, pending: [4], next: 4, text: "Not a problem.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: q02, task: pour_package, pending: [5], next: 5, text: "I can hardly say no, can I? Pouring I can do.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: q03, task: assemble_car, pending: [1, 2], next: 1, text: "I see no reason why not.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: polarity, speaker: q04, task: pack_gift_box, pending: [6], next: 6, text: "Mind? Not in the least. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: q05, task: pour_package, pending: [3], next: 3, text: "Not at all, dear, I'll go and get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: q06, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'd love to. Not.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: q07, task: assemble_car, pending: [8], next: 8, text: "I don't see why not, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: q08, task: pour_package, pending: [1, 2], next: 1, text: "I'll pass.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: q01, task: assemble_car, pending: [6], next: 6, text: "Don't mind if I do.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: q02, task: pack_gift_box, pending: [2, 3], next: 2, text: "No trouble at all. I can reach those from here.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: polarity, speaker: q03, task: pour_package, pending: [4], next: 4, text: "I can't see any objection to that. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: q04, task: assemble_car, pending: [5], next: 5, text: "Not likely, my friend.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: q05, task: pack_gift_box, pending: [5], next: 5, text: "No, no, it's fine, I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: q06, task: pour_package, pending: [5], next: 5, text: "I can't say I object.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: q07, task: pack_gift_box, pending: [1], next: 1, text: "Mum? Not a hope. You'll have to fold it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: polarity, speaker: q08, task: assemble_car, pending: [2], next: 2, text: "No objection here.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: q01, task: pour_package, pending: [3], next: 3, text: "Absolutely not.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: q02, task: assemble_car, pending: [], next: 1, text: "I don't suppose you could fetch the tray?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: polarity, speaker: q03, task: pack_gift_box, pending: [], next: 7, text: "No need for you to worry about the tape; I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: q04, task: pour_package, pending: [], next: 1, text: "You wouldn't mind getting the bowl and the bag, would you?", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: polarity, speaker: q05, task: assemble_car, pending: [4], next: 4, text: "Oh, I couldn't refuse you. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: q06, task: pack_gift_box, pending: [3], next: 3, text: "Fat chance.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: q07, task: pour_package, pending: [4], next: 4, text: "No, that's fine, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: q08, task: assemble_car, pending: [5, 6], next: 5, text: "I'd be lying if I said I was busy. I'll do both.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: polarity, speaker: q01, task: pack_gift_box, pending: [6, 7], next: 6, text: "Not today, thank you.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: polarity, speaker: q02, task: pour_package, pending: [1], next: 1, text: "My heart says yes, but my knees say no.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: q03, task: assemble_car, pending: [3], next: 3, text: "I have no problem with that.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: q04, task: pack_gift_box, pending: [8], next: 8, text: "Oh no, no, you do it, you've earned it.", act: reject, robot: [8], human: []}
+  - {split: test, kind: polarity, speaker: q05, task: pour_package, pending: [2], next: 2, text: "It's not that I don't want to, dear. I just can't carry it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: q06, task: assemble_car, pending: [], next: 7, text: "Don't you dare touch the window. I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: q07, task: pack_gift_box, pending: [2], next: 2, text: "Can't see why not.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: q08, task: pour_package, pending: [4], next: 4, text: "Oh yes, I'll get right on that. Some time next year.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: q01, task: pour_package, pending: [1, 2], next: 1, text: "Can't right now, I've got my blood pressure cuff on.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: q02, task: assemble_car, pending: [1, 2], next: 1, text: "Those shelves are rather high for me these days.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: q03, task: pack_gift_box, pending: [4], next: 4, text: "I'll do that after the news, not before.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: q04, task: pour_package, pending: [3], next: 3, text: "I'd love to, but I've only just got comfortable, and my programme's on in a minute.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: q05, task: assemble_car, pending: [4], next: 4, text: "I'm sorry, dear, I really couldn't manage a drill.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: q06, task: pack_gift_box, pending: [6], next: 6, text: "You do it. I want to see you try.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: q07, task: pour_package, pending: [4], next: 4, text: "She's not using scissors, not with her hands.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: q08, task: assemble_car, pending: [6], next: 6, text: "Life's too short to fiddle with drill bits.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: q01, task: pack_gift_box, pending: [5], next: 5, text: "Forget it, I'm not walking over there for a bit of ribbon.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: q02, task: pour_package, pending: [2], next: 2, text: "If I carry that bag, I'll drop it, and then we'll both be sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: q03, task: assemble_car, pending: [7, 8], next: 7, text: "I decline both, thank you.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: q04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, let me finish my tea first, then we'll see.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: refusal, speaker: q05, task: pour_package, pending: [5], next: 5, text: "My hands shake too much to pour anything, I'm afraid.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: q06, task: assemble_car, pending: [3], next: 3, text: "Get it yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: q07, task: pack_gift_box, pending: [7], next: 7, text: "It'll have to wait, I'm on the phone to the surgery.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: q08, task: pack_gift_box, pending: [1], next: 1, text: "I'm going to sit this one out.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: q01, task: assemble_car, pending: [5], next: 5, text: "Not my job. Find it yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: q02, task: pack_gift_box, pending: [5], next: 5, text: "The console table might as well be in France, love.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: q03, task: pour_package, pending: [1], next: 1, text: "I'd prefer not to, and I'd prefer you didn't ask again.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: q04, task: assemble_car, pending: [4], next: 4, text: "Oh, I'd only make a mess of it. My Margaret was the handy one.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: q05, task: pack_gift_box, pending: [8], next: 8, text: "Perhaps later, dear. I'm a bit tired just now.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: q06, task: pour_package, pending: [1, 2], next: 1, text: "That's what you're here for, isn't it? Off you go.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: refusal, speaker: q07, task: assemble_car, pending: [2, 3], next: 2, text: "We're both busy at the moment, sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: q08, task: pour_package, pending: [3], next: 3, text: "I refuse. On principle.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: q01, task: pack_gift_box, pending: [2], next: 2, text: "I'm up to my elbows in this crossword. Later.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: q02, task: assemble_car, pending: [3], next: 3, text: "That drill weighs more than my cat, dear. I wouldn't get it off the shelf.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: q03, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'm going to have to decline the ribbon and the tape.", act: reject, robot: [], human: [6, 7]}
+  - {split: calib, kind: refusal, speaker: q04, task: pour_package, pending: [5], next: 5, text: "Ah, I'd better not. Last time I poured anything it went all over the carpet.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: q05, task: assemble_car, pending: [7], next: 7, text: "Oh, I wouldn't know where to start with a window, dear.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: q06, task: pack_gift_box, pending: [3], next: 3, text: "Do your own work.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: q07, task: pour_package, pending: [5], next: 5, text: "Give us five minutes, I'm helping Mum with her tablets.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: q08, task: assemble_car, pending: [1], next: 1, text: "I'd rather eat the tray.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: q01, task: pour_package, pending: [4], next: 4, text: "Not while I'm doing my exercises.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: q02, task: pack_gift_box, pending: [4], next: 4, text: "My fingers won't press that lid on evenly, I'm afraid.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: q03, task: assemble_car, pending: [6], next: 6, text: "That's outside what I agreed to do today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: q04, task: pack_gift_box, pending: [7], next: 7, text: "Not just now, the grandchildren are about to ring.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: q05, task: pour_package, pending: [2], next: 2, text: "I'd better stay put, dear. I'm not steady on my feet today.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: q06, task: assemble_car, pending: [8], next: 8, text: "Forget it.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: q07, task: pack_gift_box, pending: [1], next: 1, text: "She'd rather not, and I've got my hands full.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: q08, task: pack_gift_box, pending: [2, 3], next: 2, text: "Thanks, but I'm otherwise engaged. With this sofa.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: q08, task: pour_package, pending: [1], next: 1, text: "Oh joy. Fine, I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: q08, task: assemble_car, pending: [4], next: 4, text: "Oh sure, because I have nothing better to do than drill wheels onto a toy.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: q01, task: pack_gift_box, pending: [4], next: 4, text: "Fine, I'll put the wretched lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q02, task: pour_package, pending: [4], next: 4, text: "Well, I suppose my hands will have to cope. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q03, task: assemble_car, pending: [5, 6], next: 5, text: "If I must. The bit and the swap. But that's my lot.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: reluctant, speaker: q04, task: pack_gift_box, pending: [2], next: 2, text: "Oh, all right then, though I'm no good at making it sit nicely.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: q05, task: pour_package, pending: [5], next: 5, text: "Well, if there's nobody else, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: q06, task: assemble_car, pending: [2], next: 2, text: "Fine, whatever. I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: q07, task: pack_gift_box, pending: [6], next: 6, text: "Ugh, fine, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: q08, task: pack_gift_box, pending: [1], next: 1, text: "Oh, marvellous. And after I fold your flap, shall I hoover the stairs too? Do it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: q01, task: pour_package, pending: [2], next: 2, text: "Right, right, I'll get the blasted bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: q02, task: assemble_car, pending: [7], next: 7, text: "My knuckles won't thank you, but go on, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: q03, task: pack_gift_box, pending: [7, 8], next: 7, text: "Reluctantly, yes. Tape and bow. Note that this is the last thing I'm doing.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: q04, task: pour_package, pending: [3], next: 3, text: "Oh, go on then. I'll fetch the scissors, seeing as you asked so nicely.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: q05, task: assemble_car, pending: [8], next: 8, text: "If I have to, I have to. The seats, was it? All right.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: q06, task: pack_gift_box, pending: [5], next: 5, text: "Oh, brilliant idea. I walk across the room so you can stand there. I don't think so.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: q07, task: pour_package, pending: [1, 2], next: 1, text: "Fine, I'll bring them both. Again.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: q08, task: assemble_car, pending: [3], next: 3, text: "What a thrill. Yes, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: q01, task: assemble_car, pending: [6], next: 6, text: "Oh, for heaven's sake. I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: q02, task: pack_gift_box, pending: [8], next: 8, text: "I suppose I can just about manage a bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: q03, task: pour_package, pending: [4], next: 4, text: "Oh, certainly, and shall I also do your taxes? Cutting it is not my job.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q04, task: assemble_car, pending: [1], next: 1, text: "Well, it gets me off the sofa, I suppose. I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: q05, task: pack_gift_box, pending: [3], next: 3, text: "Oh dear. Yes, all right, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: q06, task: pour_package, pending: [5], next: 5, text: "Whatever. I'll pour it. Don't say I never help.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: q07, task: assemble_car, pending: [4], next: 4, text: "Fine. I'll do the wheels. Mum, don't laugh.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q08, task: pour_package, pending: [2], next: 2, text: "Yes, because what every pensioner needs is to carry parcels for a machine. Hard pass.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: q01, task: pack_gift_box, pending: [6, 7], next: 6, text: "All right, all right. Ribbon and tape. Stand back.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: reluctant, speaker: q02, task: assemble_car, pending: [5], next: 5, text: "Oh lovely, a trip to the console table. My hips are thrilled. You'll have to find it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: q03, task: pack_gift_box, pending: [1], next: 1, text: "Fine. One flap. That's all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: q04, task: pour_package, pending: [4, 5], next: 4, text: "I suppose so. I'll cut it and pour it, and then you owe me a chat.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: reluctant, speaker: q05, task: assemble_car, pending: [2, 3], next: 2, text: "Oh, well, I'll try. The wheels and the drill. Slowly, mind.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: q06, task: pack_gift_box, pending: [7], next: 7, text: "Oh, of course, let the human do the fiddly bit again. Not this time.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: q07, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh great, yet another job for me. I don't think so, I'm run off my feet.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: q08, task: assemble_car, pending: [7, 8], next: 7, text: "Ah, the glamorous part. Go on, I'll do the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: q01, task: pour_package, pending: [3], next: 3, text: "Oh yes, let the old woman trot to the kitchen. You go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: q02, task: pack_gift_box, pending: [4], next: 4, text: "It'll take me a while, but fine, I'll press the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q03, task: assemble_car, pending: [4], next: 4, text: "Under protest, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: q04, task: pack_gift_box, pending: [5], next: 5, text: "Oh, that's a good one, me walking all the way over there. Nice try.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: q06, task: assemble_car, pending: [6], next: 6, text: "Fine. You clearly can't, so I will.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: q05, task: pour_package, pending: [1], next: 1, text: "Oh, if it's really necessary... yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: q01, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: q02, task: assemble_car, pending: [], next: 1, text: "Hand me the tray, would you, dear?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: q03, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yes, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: q04, task: pour_package, pending: [3], next: 3, text: "You do it, I'm not touching those scissors, they're sharp as anything.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: q05, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Oh, the bow. Yes, I'll do that.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: q06, task: assemble_car, pending: [3], next: 3, text: "Fetch it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: q07, task: pour_package, pending: [], next: 2, text: "Could you get the bag for Mum?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: q08, task: pack_gift_box, pending: [], next: 5, text: "Be a dear and bring me the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: q01, task: assemble_car, pending: [], next: 3, text: "I'll get the drill myself.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: q02, task: pack_gift_box, pending: [], next: 3, text: "Pop the car in for me, would you?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: q03, task: pour_package, pending: [], next: 5, text: "You pour it. Not me.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: q04, task: assemble_car, pending: [5], next: 5, text: "The bit? Sure, I'll find it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: q05, task: pour_package, pending: [], next: 1, text: "Could you bring me the bowl and the bag, please?", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: q06, task: pack_gift_box, pending: [1], next: 1, text: "Why me? You fold it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: q07, task: assemble_car, pending: [4], next: 4, text: "Me? Yeah, fine, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: q08, task: pour_package, pending: [], next: 3, text: "Hand me the shears.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: q01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both for me? Fine.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: who, speaker: q02, task: pour_package, pending: [4], next: 4, text: "Open it? Yes, I can do that sitting here.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: q03, task: assemble_car, pending: [], next: 1, text: "I'll bring the tray and wheels myself; you stay put.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: who, speaker: q04, task: pack_gift_box, pending: [], next: 5, text: "You'll get the ribbon for me, won't you? There's a good fellow.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: q05, task: assemble_car, pending: [3], next: 3, text: "You want me to get the drill? All right.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: q06, task: pour_package, pending: [5], next: 5, text: "You pour it. I'm watching.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: q07, task: pack_gift_box, pending: [], next: 4, text: "Leave the lid, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: q08, task: assemble_car, pending: [], next: 5, text: "Bring me the bit. If you can find it.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: q01, task: pour_package, pending: [], next: 2, text: "I'll get the parcel myself, you're too slow.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: q02, task: pack_gift_box, pending: [], next: 8, text: "Would you put the bow on for me? My fingers won't.", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: q03, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Fine, mine.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: q04, task: pour_package, pending: [1, 2], next: 1, text: "Oh, you do it, you've got wheels and I've got a bad hip.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: who, speaker: q05, task: pack_gift_box, pending: [6], next: 6, text: "Me, dear? Wrap it? Yes, all right.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: q06, task: assemble_car, pending: [], next: 7, text: "Who's doing the window, you or me?", act: question, robot: [], human: []}
+  - {split: calib, kind: who, speaker: q07, task: pour_package, pending: [4, 5], next: 4, text: "Both to me? Sure, I'll open it and pour it.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: who, speaker: q08, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for me, there's a good robot.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: q01, task: assemble_car, pending: [6], next: 6, text: "That's yours, not mine.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: q02, task: pour_package, pending: [], next: 3, text: "Fetch me the scissors, love. My legs are done for today.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: q03, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats for me? Agreed.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: who, speaker: q04, task: pack_gift_box, pending: [3], next: 3, text: "The car? Yes, yes, I'll pop it in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: q05, task: pour_package, pending: [], next: 1, text: "Do you want me to get the bowl, or will you?", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: q06, task: pack_gift_box, pending: [], next: 2, text: "Keep your hands off the tissue paper. I'll do it myself.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: q07, task: assemble_car, pending: [], next: 2, text: "Bring the wheels over for her, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: q08, task: pour_package, pending: [2], next: 2, text: "The bag? That's you, chum.", act: reject, robot: [2], human: []}
+  - {split: test, kind: partial, speaker: q01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but not the bag.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: q02, task: assemble_car, pending: [7, 8], next: 7, text: "I can manage the seats, I think, but not the window.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: q03, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car, yes. The tissue paper, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: q04, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, but pouring, no, my hands aren't steady.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: q05, task: assemble_car, pending: [2, 3], next: 2, text: "Just the drill, dear. The wheels are too much.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: q06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid. Nothing else.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: q07, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit in, but I'm not hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: q08, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it. Fetching the scissors, though, is where I draw the line.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: q01, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape yes, ribbon no.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: q02, task: pour_package, pending: [1, 2], next: 1, text: "The bowl's too heavy for me to carry, I'm afraid.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: q03, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the wheels only.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: q04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper. Not the car, though.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: q05, task: pour_package, pending: [4, 5], next: 4, text: "I'll just do the pouring, if that's all right.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: q06, task: assemble_car, pending: [7, 8], next: 7, text: "Not the seats.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: q07, task: pack_gift_box, pending: [4, 5], next: 4, text: "I can do the lid; the ribbons I haven't got time for.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: q08, task: assemble_car, pending: [2, 3], next: 2, text: "The wheels, fine. The drill, I'm not in the mood for.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: q01, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit and that's all.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: q02, task: pack_gift_box, pending: [4, 5], next: 4, text: "The lid I can do from here. The ribbons are over there, and so, unfortunately, is the rest of the room.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: q03, task: pour_package, pending: [1, 2], next: 1, text: "Only the parcel. I'm not carrying the bowl.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: q04, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, the window I'll do. The seats, well, I'm not up to them today.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: q05, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the bow, dear. Tape's too fiddly for me.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: q06, task: pour_package, pending: [1, 2], next: 1, text: "The bag? Forget it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: q07, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll get the scissors and open it, but I won't pour.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: partial, speaker: q08, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll stuff the paper in. The car is beneath me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: q01, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels and the swap, fine. Not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: q02, task: pour_package, pending: [4, 5], next: 4, text: "Snipping I can just about do. Not the pouring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: q03, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap. I won't walk over for the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: q04, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap for you, that's easy, but that's as far as I go.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: q05, task: assemble_car, pending: [1, 2], next: 1, text: "I can bring the tray. Not the wheels.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: q06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape. Only the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: q07, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels, yes. I'm not going looking for a bit.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: q08, task: pour_package, pending: [1, 2], next: 1, text: "The parcel I'll fetch. The bowl, no.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: q01, task: pour_package, pending: [3, 4], next: 3, text: "Scissors I'll get. Cutting, not today.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: q02, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap it in. I can't go looking for it, though.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: q03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, yes. Fetching the ribbons, no.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: q04, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, I'm going to the kitchen anyway for my pills. The bag's too heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: q05, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper, yes. Not the little car, dear.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: q06, task: assemble_car, pending: [5, 6], next: 5, text: "Find the bit? No.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: q07, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll do the ribbon and the bow. Not the tape.", act: accept, robot: [], human: [6, 8]}
+  - {split: test, kind: partial, speaker: q08, task: assemble_car, pending: [4, 5, 6], next: 4, text: "The wheels I'll do. The bit business, not a hope.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: split, speaker: q01, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the bowl but the bag's yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: q02, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it open.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: q03, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you fetch the bit will I switch it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: q04, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and do the wrapping if you fetch the ribbons for me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: q05, task: assemble_car, pending: [1, 2], next: 1, text: "You get the tray, dear, and I'll bring the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: q06, task: pack_gift_box, pending: [], next: 1, text: "You fold it, I'll fill it.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: q07, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: q08, task: assemble_car, pending: [2, 3], next: 2, text: "I'll grab the wheels. The drill's all yours.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: q01, task: assemble_car, pending: [], next: 1, text: "You bring the tray, the wheels and the drill, and I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: q02, task: pack_gift_box, pending: [], next: 2, text: "I'll put the paper in if you put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: q03, task: pour_package, pending: [], next: 1, text: "You fetch the bowl and the bag; I'll do the rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: test, kind: split, speaker: q04, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and the swapping if you find me the bit. My eyes aren't what they were.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: q05, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bag if you bring the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: q06, task: assemble_car, pending: [], next: 3, text: "You fetch the drill and the bit. I'll do the rest.", act: propose_split, robot: [3, 5], human: [4, 6, 7, 8]}
+  - {split: test, kind: split, speaker: q07, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll do the ribbon and tape, you pop the bow on.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: q08, task: pour_package, pending: [], next: 3, text: "Bring the scissors and I'll handle the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: calib, kind: split, speaker: q01, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "You do the flap. I'll put in the paper and the car.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: q02, task: assemble_car, pending: [], next: 1, text: "If you bring everything over from the shelf, I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: q03, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid: me. Ribbons: you.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: q04, task: pour_package, pending: [3, 4, 5], next: 3, text: "Bring me the scissors, would you, and I'll open it and pour it.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: q05, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and you can put the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: q06, task: pour_package, pending: [1, 2], next: 1, text: "Bowl's yours. I'll do the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: q07, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll take the wheels; you bring the tray and the drill.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: calib, kind: split, speaker: q08, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car I'll do. You wrestle with the tissue paper.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: q01, task: pour_package, pending: [], next: 4, text: "I'll cut it open. You do the pouring after.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: q02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Fetch me the ribbons, dear, and I'll wrap it once I've got the lid on.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: q03, task: assemble_car, pending: [5, 6, 7, 8], next: 5, text: "Conditional offer: you locate the hex bit, I do everything after it.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: q04, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons, and then leave the rest to me.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: q05, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, dear, if you'll pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: q06, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the drill, you bring the wheels. And don't drop them.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: q07, task: pour_package, pending: [], next: 1, text: "You bring everything over and I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: q08, task: assemble_car, pending: [], next: 5, text: "Find the bit, and I'll put it in. Deal?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: q01, task: pack_gift_box, pending: [], next: 4, text: "Lid, wrapping and tape are mine. You fetch the ribbon.", act: propose_split, robot: [5], human: [4, 6, 7]}
+  - {split: calib, kind: split, speaker: q02, task: pour_package, pending: [4, 5], next: 4, text: "I can manage the cutting, but I'd spill it if I poured, so that's yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: q03, task: pour_package, pending: [1, 2], next: 1, text: "Counter-proposal: I take the package, you take the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: q04, task: assemble_car, pending: [1, 2], next: 1, text: "Tell you what, I'll get the tray, you get the wheels, and we'll meet in the middle.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: q05, task: assemble_car, pending: [3, 4], next: 3, text: "If you bring the drill to me, I'll try the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: q06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape it. You do the bow. Let's see if you can.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: q07, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Mum'll fold the flap and I'll do the paper, and you can put the car in.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: q08, task: pack_gift_box, pending: [], next: 1, text: "You do the flap, the paper and the car; I'll do the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: calib, kind: correction, speaker: q01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. No, wait, the bag. Just the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: q02, task: assemble_car, pending: [], next: 1, text: "Could you bring the tray? Sorry, no, the wheels, I mean.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: q03, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the ribbons, correction, the lid; you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: q04, task: pour_package, pending: [], next: 3, text: "I'll bring the bowl, oh, no, it's already here, isn't it? The scissors, then. I'll get the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: q05, task: assemble_car, pending: [7, 8], next: 7, text: "The window, yes. Oh, no, sorry, I meant the seats. The seats I can do.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: q06, task: pack_gift_box, pending: [2], next: 2, text: "Fine, I'll... actually, no. Not doing it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: q07, task: pour_package, pending: [4], next: 4, text: "Can't, sorry. Oh, actually, yes I can, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: q08, task: assemble_car, pending: [3], next: 3, text: "Not a chance. Actually, scratch that, I'll get it, I'm up anyway.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: q01, task: pack_gift_box, pending: [], next: 5, text: "Get me the tape. No, the ribbons. The ribbons from the side table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: q02, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it. Oh, wait, my hands today. No, I'll just do the pouring.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: q03, task: assemble_car, pending: [5, 6], next: 5, text: "Both. Let me amend that: only the switching.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: q04, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow. And the tape, come to think of it, both of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: correction, speaker: q05, task: pour_package, pending: [], next: 1, text: "Could you fetch the bag? The bowl, I mean, the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: q06, task: assemble_car, pending: [], next: 7, text: "You do the window. No, wait, you can't, can you. I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: q07, task: pack_gift_box, pending: [1], next: 1, text: "Mum'll do it. Actually, no, she's dozed off. You'd better do it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: q08, task: pour_package, pending: [2], next: 2, text: "No. Hmm. Wait. Actually, yes, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: q01, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray, you the wheels. Sorry, other way round: you the tray, me the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: q02, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper, dear... no, the car, I'll do the car. That paper's too fiddly for me.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: q03, task: pour_package, pending: [3, 4], next: 3, text: "Just the scissors. Hm, scratch that, both; I'll open it too.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: q04, task: assemble_car, pending: [], next: 4, text: "I'll put the seats on, oh, hold on, no, wheels first, isn't it? I'll do the wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: q05, task: pack_gift_box, pending: [6], next: 6, text: "I can't tie bows any more, dear. Oh, it's just wrapping? Then yes, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: q06, task: pour_package, pending: [5], next: 5, text: "I'll pour. On second thoughts, you pour, I want to see how badly you do.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: q07, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels. And the bit. Actually, all three, let's just get it done.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: correction, speaker: q08, task: pack_gift_box, pending: [], next: 7, text: "Put the tape on. No, I'm being daft, you can't. The bow, then, you put the bow on.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: q01, task: pour_package, pending: [1], next: 1, text: "Can't, I'm... oh, never mind, yes, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: q02, task: assemble_car, pending: [3], next: 3, text: "Yes, I'll... no, actually, I'd better not lift that drill.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: q03, task: pack_gift_box, pending: [], next: 1, text: "I'll do steps one and two. Sorry, step one only; the tissue paper is yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: q04, task: pour_package, pending: [1, 2], next: 1, text: "I'll get them both. Oh, but my knee. No, you'd better get them, sorry.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: correction, speaker: q05, task: assemble_car, pending: [8], next: 8, text: "No, dear. Oh, the seats? I misheard. Yes, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: q06, task: pack_gift_box, pending: [5], next: 5, text: "I'll get the ribbons. Actually, no, you get them, you need the practice.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: q07, task: pour_package, pending: [], next: 3, text: "Can you bring the bowl? Sorry, Mum's just told me it's already there. The scissors, then.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: q08, task: assemble_car, pending: [6], next: 6, text: "You do it. Oh wait, you physically can't. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: q01, task: pack_gift_box, pending: [4], next: 4, text: "I already did... no, I didn't, did I? Right, I'll put the lid on now.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: q02, task: pour_package, pending: [], next: 5, text: "Would you cut it open for me? Oh, silly me, it's open already. Pour it, then.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: q03, task: assemble_car, pending: [7, 8], next: 7, text: "I'll take both. Amend that: the window, only the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: q04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car. No, go on, I'll do the paper as well.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: q05, task: pour_package, pending: [3], next: 3, text: "The bowl? Oh, the scissors. Sorry, dear. Yes, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: q06, task: assemble_car, pending: [2], next: 2, text: "Yes. No. No, I'm not getting the wheels.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: q07, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape. Oh, there's no tape left, is there. Just the bow, then.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: q08, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour. Sorry, I mean I'll cut. Not pour. Cut.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: question, speaker: q01, task: pour_package, pending: [4], next: 4, text: "Which end of the bag do I cut?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q02, task: assemble_car, pending: [2], next: 2, text: "Are the wheels heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q03, task: pack_gift_box, pending: [], next: 5, text: "How long will you take to fetch the ribbons?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q04, task: pour_package, pending: [], next: 1, text: "Is it cereal in that bag? It rattles like cereal.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q05, task: assemble_car, pending: [4], next: 4, text: "Sorry, what did you say? The wheels? Put the wheels on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q06, task: pack_gift_box, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q07, task: pour_package, pending: [4, 5], next: 4, text: "Does Mum need to do any of this, or is it just me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: q08, task: assemble_car, pending: [6], next: 6, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q01, task: pack_gift_box, pending: [], next: 1, text: "Which way does the flap fold, in or out?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q02, task: pour_package, pending: [1], next: 1, text: "Is it the big bowl or the little one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q03, task: assemble_car, pending: [], next: 1, text: "What is the total number of steps, and how many are assigned to me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q04, task: pack_gift_box, pending: [2], next: 2, text: "Is the tissue paper the pink stuff?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q05, task: pour_package, pending: [2], next: 2, text: "The bag? Did you say the bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q06, task: assemble_car, pending: [], next: 3, text: "Why can't you use the drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: q07, task: pack_gift_box, pending: [5], next: 5, text: "Where are the ribbons?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q08, task: pour_package, pending: [], next: 5, text: "And what happens if you spill it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: q01, task: assemble_car, pending: [5], next: 5, text: "Which bit is the hex one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q02, task: pack_gift_box, pending: [8], next: 8, text: "Is the bow the gold one or the red one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q03, task: pour_package, pending: [5], next: 5, text: "Into the bowl entirely, or only half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q04, task: assemble_car, pending: [7], next: 7, text: "What's the window made of, plastic?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q05, task: pack_gift_box, pending: [1], next: 1, text: "Fold it? Fold what, dear?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q06, task: pour_package, pending: [1], next: 1, text: "Why can't you fetch the bowl yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q07, task: assemble_car, pending: [1, 2], next: 1, text: "Is the tray the blue box on the top shelf?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q08, task: pack_gift_box, pending: [6], next: 6, text: "Which ribbon, the red or the silver?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: q01, task: pour_package, pending: [], next: 3, text: "What's next?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q02, task: assemble_car, pending: [], next: 5, text: "Will you be able to find the bit on your own?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q03, task: pack_gift_box, pending: [7], next: 7, text: "How many pieces of tape do you want, and how long?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q04, task: pour_package, pending: [5], next: 5, text: "All of it? The whole bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q05, task: assemble_car, pending: [8], next: 8, text: "The seats? You want me to do the seats? The seats?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q06, task: pack_gift_box, pending: [], next: 2, text: "How do I know you won't crumple the paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q07, task: pour_package, pending: [1], next: 1, text: "Is the bowl the one on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q08, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged, or am I in for a disappointment?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q01, task: pack_gift_box, pending: [3], next: 3, text: "Car on top of the paper, or under it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: q02, task: pour_package, pending: [3, 4], next: 3, text: "Would I need to get up for this?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q03, task: assemble_car, pending: [4], next: 4, text: "Is there a reason you can't do the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q04, task: pack_gift_box, pending: [], next: 8, text: "Is that the last step, the bow?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q05, task: pour_package, pending: [], next: 4, text: "Is the bag open yet, dear?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q06, task: assemble_car, pending: [5], next: 5, text: "Do you even know where the bit is?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Do you want all three done now or one at a time?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: q08, task: pour_package, pending: [4], next: 4, text: "Must it be today?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: q01, task: pack_gift_box, pending: [1], next: 1, text: "I already did the flap.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q02, task: assemble_car, pending: [5], next: 5, text: "The bit's not on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: q03, task: pour_package, pending: [], next: 2, text: "The bowl is on the coffee table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q04, task: assemble_car, pending: [], next: 3, text: "You dropped the wheels, they're under the sofa.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q05, task: pour_package, pending: [4], next: 4, text: "The bag's open already, dear.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q06, task: pack_gift_box, pending: [], next: 4, text: "You've put the car in upside down.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q07, task: assemble_car, pending: [7], next: 7, text: "Mum's already put the window on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: q08, task: pour_package, pending: [3], next: 3, text: "The scissors are as blunt as a spoon.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q01, task: pour_package, pending: [5], next: 5, text: "Done. It's in the bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q02, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are all tangled up.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q03, task: assemble_car, pending: [1, 2], next: 1, text: "The tray and the wheels were brought over this morning.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I put the paper in earlier, while you were charging.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q05, task: assemble_car, pending: [3], next: 3, text: "The drill's already here, dear, it's beside me.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q06, task: pour_package, pending: [], next: 1, text: "You've left the bowl on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q07, task: pack_gift_box, pending: [7], next: 7, text: "There's no tape left on the roll.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q08, task: assemble_car, pending: [6], next: 6, text: "The bit's in. I did it while you were dithering.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q01, task: assemble_car, pending: [4], next: 4, text: "Wheels are on. All four.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q02, task: pour_package, pending: [1, 2], next: 1, text: "My daughter brought the bowl and the bag in before she left.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q03, task: pack_gift_box, pending: [8], next: 8, text: "The bow is attached. That concludes it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q04, task: pour_package, pending: [3], next: 3, text: "The scissors are in the drawer by the sink, I think, not on the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q05, task: pack_gift_box, pending: [4], next: 4, text: "The lid is on, dear. I did it a moment ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q06, task: assemble_car, pending: [6], next: 6, text: "You brought the wrong bit. That's a flat one.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q07, task: pour_package, pending: [5], next: 5, text: "She's poured it. Mum did it while I was in the loo.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q08, task: pack_gift_box, pending: [6], next: 6, text: "Ribbon's done. Knot and everything.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q01, task: pack_gift_box, pending: [], next: 6, text: "The lid's on crooked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q02, task: assemble_car, pending: [7, 8], next: 7, text: "My son put the window and the seats on when he visited.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q03, task: pour_package, pending: [4], next: 4, text: "The package is open. I cut it two minutes ago.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q04, task: assemble_car, pending: [], next: 2, text: "That tray you brought, it's the wrong one. That's my sewing box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q05, task: pour_package, pending: [], next: 2, text: "The bowl's got a crack in it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q06, task: pack_gift_box, pending: [1], next: 1, text: "The flap's already down. Look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q07, task: assemble_car, pending: [4], next: 4, text: "The drill's battery is flat.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q08, task: pour_package, pending: [], next: 5, text: "You've spilled half of it on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q01, task: assemble_car, pending: [6], next: 6, text: "Bit's switched.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q02, task: pack_gift_box, pending: [3], next: 3, text: "The toy car's in the box already, dear.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q03, task: assemble_car, pending: [], next: 4, text: "You placed the drill on the edge of the table; it is about to fall.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: q04, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape's done and the bow's on. I did them while you were in the hall.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q05, task: assemble_car, pending: [1], next: 1, text: "The tray is here already, dear, on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q06, task: pour_package, pending: [2], next: 2, text: "The bag's already on the table. You put it there yourself.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q07, task: pack_gift_box, pending: [], next: 5, text: "The ribbons aren't on the console table, they're on the windowsill.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: q08, task: assemble_car, pending: [8], next: 8, text: "Seats are on. You may applaud.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: q01, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: q02, task: pour_package, pending: [], next: 4, text: "Don't bother trying to cut it, I'll do that part.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: q03, task: pack_gift_box, pending: [], next: 5, text: "Don't bother bringing the ribbons, I'll get them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: q04, task: assemble_car, pending: [7], next: 7, text: "I never said I wouldn't do the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: q05, task: pour_package, pending: [4], next: 4, text: "I don't see why I couldn't open it. Yes, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: q06, task: pack_gift_box, pending: [4], next: 4, text: "I didn't say no, did I? I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: q07, task: pour_package, pending: [1, 2], next: 1, text: "Mum's not getting up for that, and I'm not either.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: q08, task: assemble_car, pending: [2, 3], next: 2, text: "I won't be fetching anything today.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: q01, task: pack_gift_box, pending: [2, 3], next: 2, text: "I won't say no. Paper and car, coming up.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: q02, task: assemble_car, pending: [3], next: 3, text: "I can't lift that drill, not with these hands.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: q03, task: pour_package, pending: [5], next: 5, text: "Don't ask me to pour it; you're perfectly able.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: q04, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I wouldn't mind doing the bow at all.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: q05, task: assemble_car, pending: [5], next: 5, text: "I can't see small things any more, dear, so don't leave the bit to me. You find it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: q06, task: pour_package, pending: [3], next: 3, text: "Not fetching scissors for a robot. Not happening.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: q07, task: pack_gift_box, pending: [6], next: 6, text: "It's not like I can't wrap a ribbon. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: q08, task: pour_package, pending: [], next: 2, text: "Don't just stand there, get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: q01, task: assemble_car, pending: [], next: 5, text: "Don't make me walk over for that bit. You get it.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: q02, task: pack_gift_box, pending: [1], next: 1, text: "I'm not so old that I can't fold a flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: q03, task: assemble_car, pending: [7, 8], next: 7, text: "I won't do the seats, but I don't object to the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: q04, task: pour_package, pending: [2], next: 2, text: "I don't think I'll manage that bag today.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: q05, task: pack_gift_box, pending: [2], next: 2, text: "There's no reason I can't put the paper in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: q06, task: assemble_car, pending: [], next: 3, text: "Don't touch my drill. I'll get it.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: q07, task: pour_package, pending: [], next: 5, text: "Don't pour it, you'll spill it everywhere. I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: q08, task: pack_gift_box, pending: [7], next: 7, text: "Not doing the tape. Never liked tape.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: q01, task: pour_package, pending: [4, 5], next: 4, text: "Nobody else is going to cut it, so I will. The pouring too.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: negation, speaker: q02, task: assemble_car, pending: [7], next: 7, text: "Not the window, dear. My fingers won't hold the screws.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: q03, task: pack_gift_box, pending: [], next: 2, text: "You needn't bother with the paper or the car. I'll see to both.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: q04, task: assemble_car, pending: [1], next: 1, text: "I'd not mind a walk to the shelf, actually. I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: q05, task: pour_package, pending: [1], next: 1, text: "I don't think I'd better, dear. My balance isn't good.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: q06, task: pack_gift_box, pending: [3], next: 3, text: "Don't look at me. You put it in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: q07, task: assemble_car, pending: [4], next: 4, text: "It's not a problem, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: q08, task: pour_package, pending: [4], next: 4, text: "Wouldn't be the first parcel I've butchered. Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: q01, task: pack_gift_box, pending: [5], next: 5, text: "I'm not walking to that console table.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: q02, task: pour_package, pending: [], next: 3, text: "I can't get up just now. Would you mind fetching the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: q03, task: assemble_car, pending: [6], next: 6, text: "I don't dispute that you can't do it. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: q04, task: pack_gift_box, pending: [], next: 4, text: "No, no, don't you fuss with the lid, I'll press it on.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: q05, task: assemble_car, pending: [2], next: 2, text: "I couldn't carry the wheels, dear, not even one.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: q06, task: pour_package, pending: [], next: 1, text: "Don't expect me to fetch anything. Bowl and bag, go.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: negation, speaker: q07, task: pack_gift_box, pending: [4, 5], next: 4, text: "Neither of us can do those right now, sorry.", act: reject, robot: [], human: [4, 5]}
+  - {split: calib, kind: negation, speaker: q08, task: assemble_car, pending: [8], next: 8, text: "I didn't come all this way not to finish it. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: q07, task: pour_package, pending: [1], next: 1, text: "yeah ill grab the bowl", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: q06, task: assemble_car, pending: [], next: 3, text: "go get the drill then", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: q01, task: pack_gift_box, pending: [4], next: 4, text: "ok lid. on it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: q04, task: pour_package, pending: [], next: 1, text: "ummm... uh...", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q08, task: pack_gift_box, pending: [6], next: 6, text: "nope not wrapping anything lol", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: q02, task: assemble_car, pending: [1, 2], next: 1, text: "sorry cant do the shelf today, legs r bad", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: informal, speaker: q03, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it u pour it", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: informal, speaker: q05, task: pack_gift_box, pending: [2], next: 2, text: "sorry wat was that? the paper??", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: q07, task: assemble_car, pending: [5, 6], next: 5, text: "yep both 👍", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: informal, speaker: q06, task: pour_package, pending: [], next: 5, text: "u pour. go on", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: q04, task: assemble_car, pending: [4], next: 4, text: "oh uh yeah sure ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: q01, task: pour_package, pending: [3], next: 3, text: "u get the scissors im busy", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: q08, task: assemble_car, pending: [7, 8], next: 7, text: "seats ok window no", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: q02, task: pack_gift_box, pending: [8], next: 8, text: "ok dear ill do the bow 🎀", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: q03, task: assemble_car, pending: [], next: 5, text: "hw long till u find the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q05, task: pour_package, pending: [2], next: 2, text: "oh the bag? ok ok ill get it", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: q07, task: pack_gift_box, pending: [], next: 5, text: "can u grab the ribbons pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: q06, task: assemble_car, pending: [4], next: 4, text: "nah", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: q04, task: pack_gift_box, pending: [], next: 1, text: "haha ur good company u know", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: q08, task: pour_package, pending: [4], next: 4, text: "fine fine ill cut the stupid bag", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: q01, task: assemble_car, pending: [], next: 1, text: "ill bring tray wheels n drill", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: informal, speaker: q02, task: pour_package, pending: [4, 5], next: 4, text: "i can do the cutting not the pouring tho", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: q03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "lid + wrap = me. ribbons = u", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: informal, speaker: q05, task: assemble_car, pending: [3], next: 3, text: "the drill? did u say drill?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q06, task: pack_gift_box, pending: [3], next: 3, text: "do it urself", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: q07, task: pour_package, pending: [], next: 3, text: "scissors r on the table already", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q04, task: assemble_car, pending: [], next: 7, text: "hello? oh hi love, no im just doing the car thing with the robot", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: q08, task: pack_gift_box, pending: [1], next: 1, text: "ugh k. flap", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: q01, task: pack_gift_box, pending: [7, 8], next: 7, text: "yep tape n bow, got it", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: informal, speaker: q02, task: assemble_car, pending: [], next: 8, text: "r u able to do the seats?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: q03, task: pour_package, pending: [1, 2], next: 1, text: "just the bag, not bowl", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: q05, task: pack_gift_box, pending: [], next: 4, text: "thank u dear 😊", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q06, task: pour_package, pending: [1], next: 1, text: "whatever ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: q07, task: assemble_car, pending: [7, 8], next: 7, text: "kk ill do window n seats", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: q08, task: assemble_car, pending: [], next: 3, text: "u dropped a wheel btw", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: q04, task: pour_package, pending: [5], next: 5, text: "um yeah ok ill pour it, um, into the bowl yeah", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: q01, task: assemble_car, pending: [6], next: 6, text: "dont have time for the bit, u do it", act: reject, robot: [6], human: []}
+  - {split: calib, kind: informal, speaker: q02, task: pour_package, pending: [], next: 2, text: "cud u get the parcel pls, my knees", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: q05, task: assemble_car, pending: [5], next: 5, text: "ok ill look for the bitt", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: q06, task: pack_gift_box, pending: [], next: 7, text: "ill do the tape myself dont touch it", act: volunteer, robot: [], human: [7]}

@@ -1,0 +1,501 @@
+# People's lines to the robot, labelled with what they mean. Written by a lab-study transcript writer (spoken lines via a speech recogniser).
+#
+# Setting: a lab study in which participants SPEAK to the robot across the coffee table and a
+# speech recogniser transcribes them, so most lines read like speech: false starts, repeats,
+# fillers ("uh", "like", "you know"), run-ons, sparse punctuation. The recogniser spells words
+# correctly; only the `informal` lines (raw recogniser output plus messages typed on the study's
+# backup chat tablet) carry texting spellings, abbreviations and emoji.
+#
+# Voices:
+#   r01  fast-talking postdoc: run-on sentences, repeats words ("go go", "I I"), always mid-email or mid-analysis.
+#   r02  slow, careful speaker: pauses mid-sentence ("I'll... get the... bowl"), short plain words.
+#   r03  bored teenager: "like", "literally", "whatever", "ugh", minimal effort, sarcastic.
+#   r04  mother with a toddler on her lap or at her feet; some lines are partly addressed to the child.
+#   r05  logistics manager: crisp, clipped delegation ("You: flap, car. Me: lid."), no small talk.
+#   r06  engineer: asks about grippers, payload, success rates, likes to test the robot's limits.
+#   r07  very polite participant: softens everything, "I'm so sorry", "if that's all right".
+#   r08  tired night-shift worker: short, flat, "mm", "yeah", mentions sleep and long shifts.
+#
+# pending = the steps the robot's previous line asked the person to do; next = next plan step.
+version: 1
+lines:
+  - {split: calib, kind: plain, speaker: r01, task: pour_package, pending: [1, 2], next: 1, text: "Yeah yeah okay I'll grab the bowl and the bag, they're both on the counter right, okay, going.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: r02, task: pour_package, pending: [4], next: 4, text: "Okay. I'll... cut it open. Just a... second.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: r03, task: assemble_car, pending: [1, 2], next: 1, text: "No. I'm not getting up.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: r04, task: pack_gift_box, pending: [1], next: 1, text: "Yes I can fold the flap, hang on, Leo, sit down please, okay, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: r05, task: assemble_car, pending: [], next: 1, text: "Bring the tray and the wheels over from the shelf.", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: r06, task: pour_package, pending: [], next: 3, text: "I'll get the scissors myself. I'm curious how you'd grasp them, but let's not risk it.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: r07, task: pack_gift_box, pending: [4], next: 4, text: "Of course, I'll put the lid on for you.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: r08, task: pour_package, pending: [5], next: 5, text: "Nah. I'm not pouring it.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: r01, task: assemble_car, pending: [3, 4], next: 3, text: "Okay so you bring the drill and I'll do the wheels, that's the fastest way, go go.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: r02, task: pack_gift_box, pending: [2, 3], next: 2, text: "Should the... tissue paper go in... before the car?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r03, task: pour_package, pending: [], next: 2, text: "The bowl's on the table already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r05, task: assemble_car, pending: [1, 2], next: 1, text: "You take the wheels. I'll bring the tray.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: r06, task: assemble_car, pending: [5], next: 5, text: "Sure, uh, I'll fetch the hex bit from the side table, it's probably faster than you searching for it, you know.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: r07, task: pour_package, pending: [3], next: 3, text: "Yes, I'll bring the scissors over.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: r08, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah okay, uh, I'll put the window and the seats on.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: r04, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl from the kitchen? I've got her on my lap.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: r01, task: pack_gift_box, pending: [], next: 1, text: "I'll do the flap and the paper and the car it's like ten seconds don't even move", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: test, kind: plain, speaker: r02, task: assemble_car, pending: [4], next: 4, text: "Yes. I'll... put the wheels on now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: r03, task: pack_gift_box, pending: [5], next: 5, text: "Nope.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: r05, task: pour_package, pending: [1, 2], next: 1, text: "No. You bring both.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: r06, task: pack_gift_box, pending: [], next: 4, text: "Which of the remaining steps can you actually do on your own?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: r07, task: assemble_car, pending: [], next: 6, text: "This is actually quite fun, thank you.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: r08, task: pour_package, pending: [], next: 4, text: "The bag's open.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r04, task: assemble_car, pending: [], next: 8, text: "Sweetie, give Mommy the remote. No, the remote. Thank you.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r01, task: pour_package, pending: [], next: 3, text: "Get the scissors for me would you, I'm still reading this email.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: r02, task: pack_gift_box, pending: [6], next: 6, text: "Alright. I'll wrap... the ribbon around it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: r03, task: assemble_car, pending: [5, 6], next: 5, text: "Where's the bit even", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: r05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping. You get the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: plain, speaker: r06, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it? Is it the grip force?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: r07, task: pack_gift_box, pending: [1], next: 1, text: "Yes, certainly, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: r08, task: assemble_car, pending: [], next: 1, text: "Can you just bring all the stuff from the shelf. The tray, the wheels, the drill.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: plain, speaker: r04, task: pack_gift_box, pending: [3], next: 3, text: "Okay I'll put the car in, no honey, that's not your car, yes, I'll do it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: r01, task: assemble_car, pending: [6], next: 6, text: "Swap the bit, yep, on it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: r02, task: pour_package, pending: [5], next: 5, text: "I can... pour it. Yes.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: r03, task: pour_package, pending: [], next: 5, text: "This is kind of boring.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r05, task: assemble_car, pending: [8], next: 8, text: "Seats. I'll have them on in a minute.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: r06, task: pack_gift_box, pending: [8], next: 8, text: "You do the bow, it's well within your capabilities.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: plain, speaker: r07, task: pour_package, pending: [], next: 1, text: "Thank you, you're doing really well.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: r08, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yeah yeah I'll put the paper and the car in, so", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: plain, speaker: r04, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, can you get the package?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: polarity, speaker: r01, task: pour_package, pending: [1], next: 1, text: "No problem no problem, bowl, getting it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: r02, task: assemble_car, pending: [4], next: 4, text: "I don't... mind. I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: r03, task: pack_gift_box, pending: [6], next: 6, text: "Not a chance.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: r04, task: pour_package, pending: [3], next: 3, text: "Why not, I'm up anyway, Ellie put that down, yeah I'll grab the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: r05, task: assemble_car, pending: [7, 8], next: 7, text: "No objection. Window and seats are mine.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: r06, task: pack_gift_box, pending: [5], next: 5, text: "Yeah, no. Fetching ribbons is a good test of your gripper, you go get them.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: r07, task: pour_package, pending: [4], next: 4, text: "Oh, I wouldn't dream of saying no, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: r08, task: assemble_car, pending: [3], next: 3, text: "Yeah I'm gonna have to say no on the drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: r01, task: pack_gift_box, pending: [1], next: 1, text: "No no no it's fine I'll fold it, totally fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: r02, task: pour_package, pending: [5], next: 5, text: "Not... a problem. I'll... pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: r03, task: assemble_car, pending: [5], next: 5, text: "Yeah right.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: r04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh I don't mind at all, paper and car, I'll do it, Noah, gentle, yep.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: r05, task: pour_package, pending: [2], next: 2, text: "Can't see why not. Fetching the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "I'd be lying if I said I didn't want to see how this chuck works. I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: r07, task: pack_gift_box, pending: [7], next: 7, text: "Oh no, not at all, I'm happy to do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: r08, task: pour_package, pending: [1, 2], next: 1, text: "No worries. I'll bring them both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: r01, task: assemble_car, pending: [1, 2], next: 1, text: "Absolutely, absolutely not, sorry, I've got a meeting in like two minutes.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: r02, task: pack_gift_box, pending: [4], next: 4, text: "I... can't say no... to that. I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: r03, task: pour_package, pending: [4], next: 4, text: "Oh yeah, totally, I'd love to cut open a bag. Not.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: r04, task: assemble_car, pending: [2], next: 2, text: "No, no, it's okay, I'll get the wheels, she's asleep now.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: r05, task: pack_gift_box, pending: [8], next: 8, text: "Happy to say no to that one. Bow is yours.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: polarity, speaker: r06, task: pour_package, pending: [3], next: 3, text: "No reason not to. I'll bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: r07, task: assemble_car, pending: [8], next: 8, text: "Not a problem in the slightest, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: r08, task: pack_gift_box, pending: [1], next: 1, text: "Yeah... no. Not folding anything right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: r01, task: pour_package, pending: [5], next: 5, text: "Don't mind if I do, pouring, okay.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: r02, task: assemble_car, pending: [1], next: 1, text: "Well... I don't see why... I shouldn't. I'll bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: r03, task: pack_gift_box, pending: [3], next: 3, text: "I guess it wouldn't kill me. I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: r04, task: pour_package, pending: [4], next: 4, text: "Not a chance, not with her climbing all over me, sorry.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: r05, task: assemble_car, pending: [5, 6], next: 5, text: "No problem. Bit and swap, both mine.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: polarity, speaker: r06, task: pack_gift_box, pending: [2], next: 2, text: "I wouldn't say no to handling the tissue myself, given your success rate on it. I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: r07, task: pour_package, pending: [2], next: 2, text: "I'd love to say yes, but I'm going to have to say no to the parcel, sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: r08, task: assemble_car, pending: [4], next: 4, text: "Nah it's fine, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: r01, task: pack_gift_box, pending: [5], next: 5, text: "Yeah no totally, yeah, I'll go get the ribbons from the console.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: r02, task: pour_package, pending: [3], next: 3, text: "Oh... yes... I can see why you'd ask... but no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: r03, task: assemble_car, pending: [7], next: 7, text: "I don't hate that idea. Okay, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: r04, task: pack_gift_box, pending: [7, 8], next: 7, text: "Sure, with one hand and a toddler hanging off my leg? No, I can't do the tape and the bow right now.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: r05, task: pour_package, pending: [], next: 1, text: "No need to ask. I'm getting the bowl and the bag.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: r06, task: assemble_car, pending: [3, 4], next: 3, text: "Not a bad plan, except for the part where I do everything. No.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: polarity, speaker: r07, task: pack_gift_box, pending: [4], next: 4, text: "Oh, no trouble at all, of course, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: r08, task: pour_package, pending: [5], next: 5, text: "Ugh, no, I can do it. I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: r01, task: assemble_car, pending: [1, 2], next: 1, text: "Can't, can't, I'm literally mid-analysis here, I've got a script running and I need to watch it.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: r02, task: pour_package, pending: [4], next: 4, text: "I'd... rather... not handle the scissors. My hands... aren't steady.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: r03, task: pack_gift_box, pending: [1], next: 1, text: "Maybe later.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: r04, task: pour_package, pending: [1, 2], next: 1, text: "I've got her on my hip, I can't carry the bowl and the bag, sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: r05, task: assemble_car, pending: [5], next: 5, text: "Not my job. You find the bit.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: r06, task: pack_gift_box, pending: [7], next: 7, text: "I'll pass on the tape for now.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: r07, task: pour_package, pending: [3], next: 3, text: "I'm so sorry, I'd love to help, but I'd really prefer not to get up right now, if that's all right.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: r08, task: assemble_car, pending: [7, 8], next: 7, text: "After my coffee. Ask me again in like twenty minutes.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: r01, task: pour_package, pending: [5], next: 5, text: "Okay I would but my hands are covered in, I was eating chips, so I can't do the pouring, sorry.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: r02, task: pack_gift_box, pending: [6], next: 6, text: "I... don't think I can... tie that. My fingers... the arthritis.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: r03, task: assemble_car, pending: [4], next: 4, text: "Forget it.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: r04, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I really can't right now, she needs changing, I have to step out.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: refusal, speaker: r05, task: pour_package, pending: [2], next: 2, text: "Pass. I'm on the phone with a supplier.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "I'd rather not, I want to see you attempt it first.", act: reject, robot: [6], human: []}
+  - {split: test, kind: refusal, speaker: r07, task: pack_gift_box, pending: [8], next: 8, text: "Oh, I'm terribly sorry, would you mind doing the bow yourself? I'm just in the middle of this.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: r08, task: pour_package, pending: [4], next: 4, text: "I've been on my feet for twelve hours. I'm not cutting anything.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: r01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ah, not now, not now, give me five minutes, I'm on a call with my PI.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: r02, task: assemble_car, pending: [3], next: 3, text: "The drill is... heavy. I'd... prefer you... bring it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: r03, task: pour_package, pending: [3], next: 3, text: "I'm literally, like, in the middle of a game right now", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: r04, task: assemble_car, pending: [1], next: 1, text: "Not right now, I'm trying to get him to eat.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: r05, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons are on you. I'm handling other things.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: r06, task: pour_package, pending: [1], next: 1, text: "I'd prefer not to. A bowl is well under your payload, bring it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: r07, task: assemble_car, pending: [2], next: 2, text: "I hate to say it, but I don't think I can manage the wheels at the moment, I'm so sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: r08, task: pack_gift_box, pending: [3], next: 3, text: "I'm gonna sit this one out.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: r01, task: assemble_car, pending: [8], next: 8, text: "I I can't, I have to submit this abstract by noon, seriously, the seats are gonna have to wait.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: r02, task: pour_package, pending: [2], next: 2, text: "Perhaps... another time.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: r03, task: pack_gift_box, pending: [4], next: 4, text: "Can't be bothered.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: r04, task: pour_package, pending: [5], next: 5, text: "If I pour it she'll want to pour it and then it's everywhere, so I'll leave that one.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: r05, task: assemble_car, pending: [3, 4], next: 3, text: "I'm double booked. Can't take either of those.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: refusal, speaker: r06, task: pack_gift_box, pending: [1], next: 1, text: "I'll leave the flap to you, a fold is well within your skill set.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: r07, task: pour_package, pending: [1, 2], next: 1, text: "I'm really sorry, I would if I could, but my back's a bit sore today. Would it be terribly rude to ask you to get them?", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: r08, task: assemble_car, pending: [5, 6], next: 5, text: "My eyes won't focus on anything that small right now, sorry.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: r01, task: pour_package, pending: [4], next: 4, text: "Not right this second, I'm typing, ask me after, after this paragraph.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: r02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'm afraid... I'm not... up to it... today.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: r03, task: assemble_car, pending: [2], next: 2, text: "Ugh, I literally just sat down.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: r04, task: pack_gift_box, pending: [8], next: 8, text: "Hold on, no, Maya, not in your mouth, sorry, I can't do the bow, I don't have a hand free.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: r05, task: pour_package, pending: [3], next: 3, text: "Delegated to you. Scissors, go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: r06, task: assemble_car, pending: [4], next: 4, text: "I've got a calibration run going on my laptop, I can't step away from it.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: r07, task: pack_gift_box, pending: [2], next: 2, text: "That's kind of you to ask, but I think I'll let you try the tissue paper, if you don't mind.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: r08, task: pour_package, pending: [5], next: 5, text: "Not tonight. I'm done.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: r01, task: pour_package, pending: [3], next: 3, text: "Ugh fine fine, scissors, whatever, I'll get them, but I'm not happy about it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: r02, task: assemble_car, pending: [4], next: 4, text: "Well... if I must. I'll... do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: r03, task: pack_gift_box, pending: [1], next: 1, text: "Fine. Whatever.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: r04, task: pour_package, pending: [4], next: 4, text: "Oh great, one more thing, sure, I'll cut it, Mommy's doing everything today.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: r05, task: assemble_car, pending: [1, 2], next: 1, text: "Oh sure, let me drop my entire schedule to fetch your parts.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: r06, task: pack_gift_box, pending: [6], next: 6, text: "Fine, I'll tie it. Clearly knots aren't in your repertoire.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: r07, task: pour_package, pending: [5], next: 5, text: "Oh, alright then, I suppose I can pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: r08, task: assemble_car, pending: [7], next: 7, text: "Yeah yeah. Window. Fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: r01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Oh yeah totally, because I've got tons of time today, three whole things, amazing.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: calib, kind: reluctant, speaker: r02, task: pour_package, pending: [1], next: 1, text: "I... suppose... I can get the bowl. If I have to.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: r03, task: assemble_car, pending: [5], next: 5, text: "Oh wow, a treasure hunt for a tiny bit. Hard pass.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: r04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Fine, fine, paper and car, give me, no, don't touch that, okay, I'll do them.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: r05, task: pour_package, pending: [2], next: 2, text: "Fine. Bag. But that's the last fetch I'm doing.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "Oh, of course, I'll do all the fiddly parts and you take the credit. I don't think so.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: r07, task: pack_gift_box, pending: [7], next: 7, text: "Oh... well, alright, I'll do the tape, I suppose.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: r08, task: pour_package, pending: [4], next: 4, text: "Mm. Okay. Fine. I'll cut the stupid bag.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: r01, task: assemble_car, pending: [3], next: 3, text: "Oh sure, because I have nothing better to do than fetch drills, right, right.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: r02, task: pack_gift_box, pending: [8], next: 8, text: "Oh... alright... the bow. Fine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: r03, task: pour_package, pending: [1, 2], next: 1, text: "Oh joy. Bowl and bag. Sure. I'll go.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: r04, task: assemble_car, pending: [8], next: 8, text: "Yes okay okay, the seats, I'm doing it, you and her both, honestly.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: r05, task: pack_gift_box, pending: [4], next: 4, text: "Fine. I'll do the lid. Moving on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: r06, task: pour_package, pending: [3], next: 3, text: "Sure, I'll fetch the scissors, since apparently that's beyond your specs too.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: r07, task: assemble_car, pending: [2], next: 2, text: "Oh, I suppose I could, yes, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: r08, task: pack_gift_box, pending: [5], next: 5, text: "Oh yeah, love walking across the room at three in the morning. Nope.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: r01, task: pour_package, pending: [4], next: 4, text: "Okay okay I get it I get it, you can't cut, fine, I'll cut it, give me a sec.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: r02, task: assemble_car, pending: [5, 6], next: 5, text: "Oh... how lovely... more... chores. I'll pass.", act: reject, robot: [], human: [5, 6]}
+  - {split: calib, kind: reluctant, speaker: r03, task: pack_gift_box, pending: [3], next: 3, text: "Ugh. Fine. Car's going in. Happy?", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: r04, task: pour_package, pending: [2], next: 2, text: "Right, because carrying a toddler and a bag at the same time is so easy.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: r05, task: assemble_car, pending: [4], next: 4, text: "Not thrilled. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: r06, task: pack_gift_box, pending: [1], next: 1, text: "Oh brilliant, you can fold a flap perfectly well and you still want me to do it. Do it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: r07, task: pour_package, pending: [3], next: 3, text: "Oh... I'd really rather not, but... all right, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: r08, task: assemble_car, pending: [1], next: 1, text: "Ugh. Yeah. I'll get the tray. Whatever.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: r01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Fine, yes, tape and bow, sure, I'll do both, it's not like I had plans.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: r02, task: pour_package, pending: [5], next: 5, text: "Well... I'm not... overjoyed... but I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: r03, task: assemble_car, pending: [7, 8], next: 7, text: "Wow, great, more work, thanks so much. Not doing it.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: r04, task: pack_gift_box, pending: [6], next: 6, text: "Oh lovely, ribbons, with a toddler, great idea. Fine. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: r05, task: pour_package, pending: [1], next: 1, text: "Brilliant. Another request. Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: r06, task: assemble_car, pending: [3], next: 3, text: "Alright, alright, I'll bring the drill. Though I'd have liked to see you manage it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: r07, task: pack_gift_box, pending: [2], next: 2, text: "If there's truly no other way, then I suppose I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: r08, task: pour_package, pending: [4], next: 4, text: "Oh great, sharp things when I can barely see. Sounds fantastic. Not happening.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: r01, task: pour_package, pending: [], next: 3, text: "Pass me the scissors, yeah, the scissors, the kitchen ones.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: r02, task: assemble_car, pending: [5], next: 5, text: "The... bit? Yes. I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: r03, task: pack_gift_box, pending: [8], next: 8, text: "You do it, I'm not touching that bow, it's all sticky.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: r04, task: pour_package, pending: [1], next: 1, text: "The bowl? Sure, I'll grab it, she can come with me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: r05, task: assemble_car, pending: [], next: 1, text: "Hand me the tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: r06, task: pack_gift_box, pending: [2], next: 2, text: "You place the tissue. I want to see how your gripper handles something floppy.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: r07, task: pour_package, pending: [], next: 2, text: "Would you mind bringing the package over for me, please?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: r08, task: assemble_car, pending: [], next: 3, text: "Give me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: r01, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Oh yeah sure, I'll do the lid, easy.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: r02, task: pour_package, pending: [5], next: 5, text: "You... pour it... yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: r03, task: assemble_car, pending: [], next: 2, text: "Hand me the wheels or whatever.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: r04, task: pack_gift_box, pending: [], next: 5, text: "Can you get the ribbons for me? I can't leave her.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: r05, task: pour_package, pending: [3], next: 3, text: "Me? No. You.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "Me swap the bit? Sure, that makes sense given the tolerances.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: r07, task: pack_gift_box, pending: [], next: 8, text: "Could you pop the bow on for me, please?", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: r08, task: pour_package, pending: [4], next: 4, text: "Cut it? Yeah. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: r01, task: assemble_car, pending: [7, 8], next: 7, text: "Me? The window and the seats? Sure sure, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: who, speaker: r02, task: pack_gift_box, pending: [1], next: 1, text: "You can... fold it... yourself, I think.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: r03, task: pour_package, pending: [], next: 1, text: "Get me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: r04, task: assemble_car, pending: [4], next: 4, text: "You do the wheels, I'm not putting a drill anywhere near her.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: r05, task: pack_gift_box, pending: [3], next: 3, text: "The car? Mine. Putting it in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: r06, task: pour_package, pending: [], next: 5, text: "Pour it for me, I'd like to see your pour trajectory.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: r07, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, could you possibly fetch those yourself? I'd be ever so grateful.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: r08, task: pack_gift_box, pending: [], next: 5, text: "Bring me the ribbons, would you.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: r01, task: pour_package, pending: [2], next: 2, text: "The package? Yep yep, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: r02, task: assemble_car, pending: [], next: 5, text: "Could you... hand me... the hex bit?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: r03, task: pack_gift_box, pending: [6], next: 6, text: "Me? Wrap it? ...Okay fine.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: r04, task: pour_package, pending: [3], next: 3, text: "You grab them, I'm not having scissors around her.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: r05, task: assemble_car, pending: [3], next: 3, text: "The drill? Yes. I'll bring it myself.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: r06, task: pack_gift_box, pending: [4], next: 4, text: "The lid, by me? Fine, I'll do it, pressing it on evenly isn't something you can do.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: r07, task: pour_package, pending: [1], next: 1, text: "Oh, would you mind terribly getting the bowl yourself?", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: r08, task: assemble_car, pending: [], next: 2, text: "Just bring the wheels to me.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: r01, task: pack_gift_box, pending: [], next: 2, text: "No no I'll do the paper myself, you'll crumple it.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: r02, task: pour_package, pending: [], next: 1, text: "I'll... get the bowl... myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: r03, task: assemble_car, pending: [8], next: 8, text: "Why me? You do the seats.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: r04, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Oh sure, she can help me fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: r05, task: pour_package, pending: [], next: 5, text: "You pour.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: r06, task: assemble_car, pending: [], next: 5, text: "Fetch the hex bit for me, I'm curious whether your detector picks it up.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: r07, task: pack_gift_box, pending: [5], next: 5, text: "Me, get the ribbons? Oh, of course, happy to.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: r08, task: pour_package, pending: [], next: 3, text: "Could you bring the scissors for me.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: partial, speaker: r01, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes, bag no, I've only got one hand free, I'm holding my laptop.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: r02, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do... the seats. Just... the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: r03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. Not the paper.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: r04, task: assemble_car, pending: [1, 2], next: 1, text: "I can get the tray but not the wheels, she'll throw them.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: r05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, yes. Not fetching ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: r06, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting part, not the fetching part.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: r07, task: assemble_car, pending: [5, 6], next: 5, text: "I'm happy to swap the bit in, but I'd rather not go looking for it, if that's okay.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: r08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, yeah. Tape, no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: r01, task: assemble_car, pending: [3, 4], next: 3, text: "Not the drill, I'm not walking to the shelf, no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: r02, task: pour_package, pending: [3, 4], next: 3, text: "I can... bring the scissors. But the... cutting... no.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: r03, task: assemble_car, pending: [7, 8], next: 7, text: "Window, fine. Seats no.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: r04, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper I can do, the car she'll want to play with, so not that.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: r05, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and bag. Not scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: r06, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit but I'm not doing the swap, I want to look at the chuck first.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: r07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I can certainly put the lid on, but I'd rather leave the ribbons, if you don't mind.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: r08, task: pour_package, pending: [1, 2], next: 1, text: "Not the bag.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: r01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape yes, yes, tape, but the bow, no, no time.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: r02, task: assemble_car, pending: [1, 2], next: 1, text: "Only... the wheels.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: r03, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it but I'm not going to get the scissors.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: r04, task: assemble_car, pending: [7, 8], next: 7, text: "Seats yes, window not yet, she's grabbing at everything.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: r05, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue's a no.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: r06, task: pour_package, pending: [1, 2, 3], next: 1, text: "Just the scissors from me.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: r07, task: assemble_car, pending: [3, 4], next: 3, text: "I could bring the drill over, certainly, though I'm not sure I'm up to doing the wheels.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: r08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll get the ribbons and wrap them. Not the lid.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: partial, speaker: r01, task: assemble_car, pending: [5, 6], next: 5, text: "Don't make me hunt for the bit, I I can't, I'm terrible at finding small stuff.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: r02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on... and fetch the ribbons. Not the... wrapping.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: r03, task: assemble_car, pending: [1, 2], next: 1, text: "Tray. Just the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: r04, task: pour_package, pending: [3, 4], next: 3, text: "Not the cutting, not with her right here.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: r05, task: assemble_car, pending: [7, 8], next: 7, text: "Window only.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: r06, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow I'll place, the tape I'd rather skip for now.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: r07, task: pour_package, pending: [1, 2], next: 1, text: "I'd be glad to bring the package, but I'm afraid I can't carry the bowl too.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: r08, task: assemble_car, pending: [3, 4], next: 3, text: "I'll put the wheels on. Not going to the shelf for the drill though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: r01, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and the scissors, not the bag, the bag's heavy.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: r02, task: assemble_car, pending: [3, 4], next: 3, text: "The wheels... not those.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: r03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid. That's it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: r04, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll put the bow on but not the tape, she'll eat the tape.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: r05, task: pour_package, pending: [3, 4], next: 3, text: "Scissors, yes. Cutting, no.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: r06, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll carry the wheels and the drill. Not the tray, it's awkward to balance.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: r07, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd be happy to do the tissue paper, though I'd rather not handle the car, if that's alright.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: r08, task: assemble_car, pending: [5, 6], next: 5, text: "Swap, yeah. Finding it, no.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: split, speaker: r01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl you get the bag go go go", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: r02, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do... the window. You... the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: r03, task: pack_gift_box, pending: [], next: 2, text: "You do the paper, I'll do the car.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: r04, task: pour_package, pending: [3, 4], next: 3, text: "If you bring the scissors I'll cut it, I just can't walk to the kitchen with her.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: r05, task: assemble_car, pending: [], next: 1, text: "You bring the tray, wheels and drill. I'll put the wheels on once it's all here.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: r06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "You fetch the ribbons, since that's a pure pick-and-place, and I'll handle the lid and the knot.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: r07, task: pour_package, pending: [], next: 1, text: "Would you mind bringing the bowl and the package? I can fetch the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: r08, task: assemble_car, pending: [5, 6], next: 5, text: "Bring me the bit and I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: r01, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and I'll throw the paper and the car in, deal.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: r02, task: pour_package, pending: [], next: 1, text: "I'll get the... bowl. You do... the rest.", act: propose_split, robot: [2, 3, 4, 5], human: [1]}
+  - {split: calib, kind: split, speaker: r03, task: assemble_car, pending: [7, 8], next: 7, text: "Ugh, okay, window's on me but like, the seats are your problem.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: r04, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, can you put the bow on?", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: r05, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut. You pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: r06, task: assemble_car, pending: [], next: 3, text: "You fetch the drill and the hex bit, I'll do the wheels and the bit swap.", act: propose_split, robot: [3, 5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: r07, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm happy to do the tissue paper if you could put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: r08, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl. I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: r01, task: assemble_car, pending: [1, 2], next: 1, text: "Okay you take the tray, I'll take the wheels, and then we'll, yeah, we'll see.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: r02, task: pack_gift_box, pending: [], next: 4, text: "You get the... ribbons. I'll do... everything else.", act: propose_split, robot: [5], human: [4, 6, 7, 8]}
+  - {split: test, kind: split, speaker: r03, task: pour_package, pending: [], next: 3, text: "You get the scissors and I'll do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: r04, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels while she naps.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: r05, task: pack_gift_box, pending: [], next: 1, text: "You: flap, car, ribbons, bow. Me: paper, lid, wrapping, tape.", act: propose_split, robot: [1, 3, 5, 8], human: [2, 4, 6, 7]}
+  - {split: calib, kind: split, speaker: r06, task: pour_package, pending: [3, 4], next: 3, text: "Only if you bring the scissors. Then I'll open it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: r07, task: assemble_car, pending: [1, 2], next: 1, text: "I could bring the tray, if you wouldn't mind getting the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: r08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Get me the ribbons. I'll do the lid and tie them.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: r01, task: pour_package, pending: [], next: 1, text: "Okay plan, you fetch everything from the kitchen, bowl bag scissors, I'll cut and pour, yeah?", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: r02, task: assemble_car, pending: [5, 6], next: 5, text: "If you... find the bit... I can... put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: r03, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's me, bow's you.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: r04, task: pour_package, pending: [], next: 2, text: "You bring the bag and I'll cut it open, sweetie, wait, okay?", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: split, speaker: r05, task: assemble_car, pending: [], next: 5, text: "You find the bit. I'll handle the swap and the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: r06, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll lay the tissue in, since your success rate on paper is poor.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: r07, task: pour_package, pending: [3, 4], next: 3, text: "If you'd be kind enough to bring the scissors, I'll gladly open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: r08, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, I'll tie them, if you do the bow after.", act: propose_split, robot: [8], human: [6]}
+  - {split: calib, kind: split, speaker: r01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Mm okay you try the paper and I'll do the car.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: r02, task: pour_package, pending: [1, 2], next: 1, text: "Could you... get the bowl... and I'll... bring the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: r03, task: assemble_car, pending: [1, 2], next: 1, text: "Fine, tray's mine, wheels are yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: r04, task: pack_gift_box, pending: [], next: 4, text: "Could you get the ribbons and do the bow at the end, and I'll do the lid and the wrapping and the tape?", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: test, kind: split, speaker: r05, task: pour_package, pending: [1, 2], next: 1, text: "Bowl: me. Package: you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: r06, task: assemble_car, pending: [5, 6], next: 5, text: "You attempt the bit retrieval, and I'll do the swap once it's here.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: r07, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll see to the tape, and perhaps you could place the bow afterwards?", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: r08, task: pour_package, pending: [], next: 4, text: "I'll open the bag, then you can do the pouring, okay?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: r01, task: pour_package, pending: [1], next: 1, text: "Yeah I'll get the bag, the the bowl, sorry, the bowl, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: r02, task: assemble_car, pending: [], next: 3, text: "I'll bring the... tray... no, the drill. The drill.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: r03, task: pack_gift_box, pending: [8], next: 8, text: "Yeah okay, wait, no, actually I'm not doing the bow.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: r04, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl and, no, wait, I'll get the bowl, she wants to carry it, you get the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: r05, task: assemble_car, pending: [7, 8], next: 7, text: "Seats. Correction, window. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: r06, task: pack_gift_box, pending: [], next: 2, text: "Can you place the tissue, scratch that, the toy car, your tissue success rate is bad.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: r07, task: pour_package, pending: [4], next: 4, text: "Oh, I'd rather not, actually, no, that's fine, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: r08, task: assemble_car, pending: [2], next: 2, text: "Yeah sure... wait, no, the wheels are way over there. No.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: r01, task: pack_gift_box, pending: [], next: 1, text: "I'll do the flap, and the, the car, no not the car, the paper, flap and paper.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: r02, task: pour_package, pending: [3, 4], next: 3, text: "I'll get the scissors... but not... no, I'll do both. Both.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: r03, task: assemble_car, pending: [], next: 5, text: "Bring me the drill, I mean the bit. The hex one.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: r04, task: pack_gift_box, pending: [4], next: 4, text: "Can't right now, oh, she's let go, okay, yes, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: r05, task: pour_package, pending: [5], next: 5, text: "Yes. Hold on. Actually no. You pour.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "Can you not, no, right, the bit's too small for your gripper. Fine, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: r07, task: pack_gift_box, pending: [5], next: 5, text: "Yes, of course, oh, sorry, actually, would you mind getting the ribbons yourself? My knee's playing up.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: r08, task: pour_package, pending: [], next: 1, text: "Get the bowl. No. The bag. Get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: r01, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the drill and, wait, no, you bring the drill, I'll do the wheels, yeah that's better.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: r02, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do... the paper... sorry... I mean the car. Just the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: r03, task: pour_package, pending: [2], next: 2, text: "No. Ugh, okay, actually yes. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: r04, task: assemble_car, pending: [7, 8], next: 7, text: "I can only do the window, no, scratch that, she's with her dad now, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: correction, speaker: r05, task: pack_gift_box, pending: [7], next: 7, text: "Bow. No. Tape. I'll take the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: r06, task: pour_package, pending: [3], next: 3, text: "Sure, I'll grab them, actually, no, you bring the scissors, I want to see the grasp.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: r07, task: assemble_car, pending: [1], next: 1, text: "I'm afraid I can't, oh, wait, it's just the tray? Yes, of course I can bring that.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: r08, task: pack_gift_box, pending: [6], next: 6, text: "I'll bring the ribbons... no, they're here already. I'll wrap them, I mean.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: r01, task: pour_package, pending: [], next: 3, text: "Can you grab the bowl, no wait the bowl's here, the scissors, grab the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: r02, task: assemble_car, pending: [4], next: 4, text: "I... won't... no, I will. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: r03, task: pack_gift_box, pending: [], next: 3, text: "I'll do the paper. Wait, that's done. The car then.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: r04, task: pour_package, pending: [4], next: 4, text: "Yes, I'll cut, no, no, Jack, give that back, sorry, actually no, I can't, he's got the scissors.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: r05, task: assemble_car, pending: [5, 6], next: 5, text: "Just the swap. Correction: bit and swap. Both.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: correction, speaker: r06, task: pack_gift_box, pending: [1], next: 1, text: "You should be able to fold that, no, forget it, I'll fold it, it's faster.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: r07, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the package, oh, sorry, I meant the bowl. Just the bowl, if that's all right.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: r08, task: assemble_car, pending: [], next: 2, text: "I'll get the tray, uh, no, the tray's there. The wheels. I'll get the wheels.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: r01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Yeah all three, wait no, I'll skip getting the ribbons, lid and wrapping only.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: correction, speaker: r02, task: pour_package, pending: [5], next: 5, text: "No... wait. Yes. I'll... pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: r03, task: assemble_car, pending: [7], next: 7, text: "Okay I'll do the, no. Nah. Not doing the window.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: r04, task: pack_gift_box, pending: [], next: 7, text: "Can you do the tape, oh you can't, sorry, the bow, can you do the bow?", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: correction, speaker: r05, task: pour_package, pending: [2], next: 2, text: "Bag's mine. Wait. Reassign. Bag's yours.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: r06, task: assemble_car, pending: [8], next: 8, text: "Let me check whether, never mind, I know you can't hold it in place. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: r07, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll just do the car, no, sorry, I'll do both, it's no bother.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: correction, speaker: r08, task: pour_package, pending: [3], next: 3, text: "You get, no, forget it, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: question, speaker: r01, task: pour_package, pending: [4], next: 4, text: "Wait can you not cut it at all, like even if the scissors are already in your hand?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r02, task: assemble_car, pending: [5], next: 5, text: "Where... is the bit... exactly?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: r03, task: pack_gift_box, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r04, task: pour_package, pending: [3], next: 3, text: "Which scissors, the big ones or the kid ones?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r05, task: assemble_car, pending: [], next: 6, text: "What's next after the bit?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r06, task: pack_gift_box, pending: [6], next: 6, text: "What's stopping you from tying it, is it finger dexterity or perception?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r07, task: pour_package, pending: [], next: 1, text: "Sorry, could you remind me what the first step is?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: r08, task: assemble_car, pending: [4], next: 4, text: "How long does this take?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Does the paper go first or the car first, or does it not matter?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r02, task: pour_package, pending: [1], next: 1, text: "Is the bowl... in the kitchen?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: r03, task: assemble_car, pending: [1, 2], next: 1, text: "Why can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r04, task: pack_gift_box, pending: [], next: 5, text: "Where did the ribbons go? Not you, baby, I'm asking the robot.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r05, task: pour_package, pending: [2], next: 2, text: "Can't you get it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "What's the smallest part your gripper can handle?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r07, task: pack_gift_box, pending: [8], next: 8, text: "Would you like the bow in the middle of the lid, or off to one side?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r08, task: pour_package, pending: [5], next: 5, text: "All of it? The whole bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r01, task: assemble_car, pending: [3, 4], next: 3, text: "Okay how many wheels, four? And which screws, the ones in the tray?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r02, task: pack_gift_box, pending: [1], next: 1, text: "Which... flap?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r03, task: pour_package, pending: [], next: 4, text: "Are we like done yet", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r04, task: assemble_car, pending: [7], next: 7, text: "Is the drill safe to use with a kid in the room?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r05, task: pack_gift_box, pending: [5], next: 5, text: "Why aren't you getting them?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r06, task: pour_package, pending: [1], next: 1, text: "What's the payload limit on that arm? Could the bowl be too heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r07, task: assemble_car, pending: [2], next: 2, text: "Are the wheels the black ones on the top shelf?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r08, task: pack_gift_box, pending: [7], next: 7, text: "How much tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r01, task: pour_package, pending: [3, 4], next: 3, text: "Do you need me to do both or just the cutting, like what's the minimum?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r02, task: assemble_car, pending: [8], next: 8, text: "Do the seats go... in the front... or the back?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r03, task: pack_gift_box, pending: [2], next: 2, text: "Why me though?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r04, task: pour_package, pending: [5], next: 5, text: "Do I pour all of it or just half? She only eats half.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r05, task: assemble_car, pending: [1, 2], next: 1, text: "Is there a reason you can't carry both?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r06, task: pack_gift_box, pending: [], next: 1, text: "Does folding the flap use a force-controlled primitive or is it scripted?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r07, task: pour_package, pending: [4], next: 4, text: "Is there a particular way you'd like it opened?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r08, task: assemble_car, pending: [5], next: 5, text: "Which table's the bit on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Hang on, the tape, do I cut the tape first and then the bow or both together or what?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: r02, task: pour_package, pending: [], next: 2, text: "What... comes... after the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r03, task: assemble_car, pending: [7, 8], next: 7, text: "Can't you just do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r04, task: pack_gift_box, pending: [3], next: 3, text: "Can she put the car in? She's dying to.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r05, task: pour_package, pending: [3, 4], next: 3, text: "Why is the cutting on me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r06, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r07, task: pack_gift_box, pending: [6], next: 6, text: "I'm sorry, how many times should it go around?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: r08, task: pour_package, pending: [], next: 1, text: "Do I need to do anything?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r01, task: pour_package, pending: [1], next: 1, text: "Oh I already brought the bowl, it's right there, look, on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r02, task: assemble_car, pending: [5], next: 5, text: "The bit... isn't... on the side table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: r03, task: pack_gift_box, pending: [1], next: 1, text: "Already did it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r04, task: pour_package, pending: [], next: 5, text: "She knocked the bowl over, sorry, it's on the floor now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r05, task: assemble_car, pending: [], next: 3, text: "Tray and wheels are on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r06, task: pack_gift_box, pending: [], next: 3, text: "Your gripper just crushed the tissue paper.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r07, task: pour_package, pending: [], next: 4, text: "I'm so sorry, I think the scissors are a bit blunt.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r08, task: assemble_car, pending: [], next: 3, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r01, task: pack_gift_box, pending: [], next: 1, text: "Okay so flap's folded, paper's in, car's in, all done, I did it while you were talking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r02, task: pour_package, pending: [4], next: 4, text: "The bag... is open already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r03, task: assemble_car, pending: [], next: 7, text: "Uh the drill's like dead", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r04, task: pack_gift_box, pending: [], next: 6, text: "The ribbon's all tangled, she got into it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r05, task: pour_package, pending: [], next: 5, text: "Bag's cut.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r06, task: assemble_car, pending: [5, 6], next: 5, text: "The hex bit's already in the drill, someone left it there.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r07, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I've just noticed the ribbons aren't on the console table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r08, task: pour_package, pending: [], next: 2, text: "Uh, bowl's here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r01, task: assemble_car, pending: [], next: 6, text: "So I swapped the bit already, like while you were talking, it's done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r02, task: pack_gift_box, pending: [], next: 8, text: "The bow... fell... off.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r03, task: pour_package, pending: [], next: 5, text: "You spilled it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r04, task: assemble_car, pending: [7, 8], next: 7, text: "I put the window on while she was napping.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r05, task: pack_gift_box, pending: [4], next: 4, text: "Lid is on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r06, task: pour_package, pending: [], next: 3, text: "The scissors are on the left side of the counter, not where you looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r07, task: assemble_car, pending: [4], next: 4, text: "I've finished the wheels, I hope that's all right.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r08, task: pack_gift_box, pending: [], next: 7, text: "Tape's stuck to itself.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r01, task: pour_package, pending: [], next: 1, text: "Okay the bag's here, and the bowl, I brought both when I came back from the kitchen.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r02, task: assemble_car, pending: [], next: 4, text: "There are... only three wheels.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: r03, task: pack_gift_box, pending: [3], next: 3, text: "The car's already in the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r04, task: pour_package, pending: [], next: 5, text: "The bowl has crumbs in it, she was eating out of it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r05, task: assemble_car, pending: [7], next: 7, text: "Window done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r06, task: pack_gift_box, pending: [], next: 2, text: "The flap won't stay folded, the crease isn't holding.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r07, task: pour_package, pending: [5], next: 5, text: "I'm afraid I've already poured it, sorry, I got a bit ahead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r08, task: assemble_car, pending: [3], next: 3, text: "The drill's on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r01, task: pack_gift_box, pending: [], next: 8, text: "Wait, you put the bow on upside down.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r02, task: pour_package, pending: [1], next: 1, text: "I... put the bowl... on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r03, task: assemble_car, pending: [], next: 5, text: "There's no bit there.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r04, task: pack_gift_box, pending: [], next: 3, text: "The paper's ripped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r05, task: pour_package, pending: [], next: 4, text: "Scissors are here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r06, task: assemble_car, pending: [], next: 7, text: "The seats are missing from the tray.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: r07, task: pack_gift_box, pending: [7], next: 7, text: "I've put the tape on already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: r08, task: pour_package, pending: [], next: 5, text: "It's all in the bowl.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: r01, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels, no way, not with this drill, I've seen what it does.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: r02, task: pour_package, pending: [1], next: 1, text: "It's not... that I won't. I will. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: r03, task: pack_gift_box, pending: [], next: 1, text: "Don't bother with the flap, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: r04, task: assemble_car, pending: [2], next: 2, text: "I never said I wouldn't, did I? Getting the wheels now.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: r05, task: pour_package, pending: [], next: 3, text: "Don't bring the scissors. I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: r06, task: pack_gift_box, pending: [2], next: 2, text: "I'm not placing the tissue, you need the practice.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: r07, task: pour_package, pending: [5], next: 5, text: "Oh, I don't mind pouring it at all.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: r08, task: assemble_car, pending: [1, 2], next: 1, text: "Not getting up for that.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: r01, task: pour_package, pending: [2], next: 2, text: "I can't not help, it's fine, I'll get the bag, I'm going to the kitchen anyway.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: r02, task: pack_gift_box, pending: [6], next: 6, text: "I... don't think... I'll be wrapping... anything today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: r03, task: assemble_car, pending: [3], next: 3, text: "It's not like I can't carry a drill. Fine, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: r04, task: pour_package, pending: [4], next: 4, text: "I'm not cutting anything while she's awake.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: r05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "None of that is a problem. I'll do all three.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: negation, speaker: r06, task: assemble_car, pending: [5], next: 5, text: "No need to risk your twenty-five percent, I'll fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: r07, task: pack_gift_box, pending: [8], next: 8, text: "I don't think I'm the best person for the bow, would you mind doing it?", act: reject, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: r08, task: pour_package, pending: [3], next: 3, text: "Mm, not a big deal. I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: r01, task: pack_gift_box, pending: [7, 8], next: 7, text: "I wouldn't not do it, I mean yes, tape and bow, both mine.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: r02, task: assemble_car, pending: [], next: 4, text: "You don't... need to ask. I'll... do the wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: r03, task: pour_package, pending: [1], next: 1, text: "I'm not your maid.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: r04, task: pack_gift_box, pending: [3], next: 3, text: "I don't see why she can't help me, so yes, we'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: r05, task: assemble_car, pending: [7, 8], next: 7, text: "Neither. Not today.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: r06, task: pour_package, pending: [4], next: 4, text: "It's not that I don't trust you with scissors, you just can't cut. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: r07, task: assemble_car, pending: [3], next: 3, text: "I'd rather not carry the drill, if it's not too much trouble for you to fetch it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: negation, speaker: r08, task: pack_gift_box, pending: [1], next: 1, text: "Nothing wrong with folding a flap. I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: r01, task: assemble_car, pending: [], next: 1, text: "No no don't go to the shelf, I'm already up, I'll bring the tray and the wheels.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: r02, task: pour_package, pending: [3, 4], next: 3, text: "I... won't... say no. I'll... do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: negation, speaker: r03, task: pack_gift_box, pending: [5], next: 5, text: "Not walking over there.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: r04, task: assemble_car, pending: [], next: 5, text: "Don't go looking for the bit, I know where it is, I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: r05, task: pour_package, pending: [1, 2], next: 1, text: "I don't fetch. You fetch.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: negation, speaker: r06, task: pack_gift_box, pending: [], next: 8, text: "Don't wait for me on the bow, put it on yourself.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: r07, task: pour_package, pending: [], next: 2, text: "Oh, please don't trouble yourself with the package, I'll bring it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: r08, task: assemble_car, pending: [6], next: 6, text: "Never said I wouldn't. I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: r01, task: pour_package, pending: [5], next: 5, text: "Nope not pouring not pouring, I'll spill it everywhere, I always do.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: r02, task: pack_gift_box, pending: [2, 3], next: 2, text: "There's... no reason... I can't. I'll put them in.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: r03, task: assemble_car, pending: [8], next: 8, text: "Not like I've got anything else to do. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: r04, task: pack_gift_box, pending: [7], next: 7, text: "There's no way I'm doing tape with her pulling at my arm.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: r05, task: assemble_car, pending: [4], next: 4, text: "Not an issue. I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: r06, task: pour_package, pending: [], next: 1, text: "Don't hand the bowl to me, just put it on the table.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: r07, task: pack_gift_box, pending: [4], next: 4, text: "I wouldn't dream of leaving that to you, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: r08, task: pour_package, pending: [], next: 4, text: "Don't worry about opening it. I've got it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: r01, task: pour_package, pending: [1, 2], next: 1, text: "ok ok gettin bowl n bag brb", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: r02, task: assemble_car, pending: [4], next: 4, text: "um... ok... ill do the... wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: r03, task: pack_gift_box, pending: [1], next: 1, text: "nah", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: r04, task: pour_package, pending: [], next: 1, text: "cn u grab the bowl pls shes on my lap 😩", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: r05, task: assemble_car, pending: [], next: 1, text: "u bring tray wheels drill thx", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: informal, speaker: r06, task: pack_gift_box, pending: [6], next: 6, text: "y cant u tie it tho, finger dof?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: r07, task: pour_package, pending: [4], next: 4, text: "sry, id rather not cut it if thats ok 🙏", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: r08, task: assemble_car, pending: [7, 8], next: 7, text: "ya ill do window n seats", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: informal, speaker: r01, task: pack_gift_box, pending: [], next: 1, text: "lemme do the flap real quick", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: r02, task: pour_package, pending: [5], next: 5, text: "uh... yea... i can pour it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: r03, task: assemble_car, pending: [5], next: 5, text: "lol no", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: r04, task: pack_gift_box, pending: [2, 3], next: 2, text: "yep paper n car, on it", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: informal, speaker: r05, task: pour_package, pending: [1, 2], next: 1, text: "me bowl u bag", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: informal, speaker: r06, task: assemble_car, pending: [], next: 3, text: "bring the drill pls, wanna see ur grasp", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: r07, task: pack_gift_box, pending: [8], next: 8, text: "sure thing 😊 ill put the bow on", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: r08, task: pour_package, pending: [], next: 4, text: "scissors r on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: r01, task: assemble_car, pending: [3, 4], next: 3, text: "u get drill ill do wheels kk", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: informal, speaker: r02, task: pack_gift_box, pending: [4], next: 4, text: "ok... ill do the... lid", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: r03, task: pour_package, pending: [], next: 5, text: "this is sooo boring", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: r04, task: assemble_car, pending: [1], next: 1, text: "yea ill get teh tray", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: r05, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape yes bow no", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: r06, task: pour_package, pending: [3], next: 3, text: "nah u get em, i wanna c if u can", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: r07, task: assemble_car, pending: [], next: 5, text: "cud u pls get the bit 4 me", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: r08, task: pack_gift_box, pending: [5], next: 5, text: "cant rn", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: r01, task: pour_package, pending: [4], next: 4, text: "wait u cant cut?? like at all??", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: r02, task: assemble_car, pending: [1, 2], next: 1, text: "um... jus the wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: r03, task: pack_gift_box, pending: [4], next: 4, text: "do it urself", act: reject, robot: [4], human: []}
+  - {split: calib, kind: informal, speaker: r04, task: pour_package, pending: [3, 4], next: 3, text: "ya ya both, 1 sec shes crying", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: informal, speaker: r05, task: assemble_car, pending: [8], next: 8, text: "seats, mine 👍", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: r06, task: pack_gift_box, pending: [2], next: 2, text: "ok ill do the tissue, ur success rate on that is meh", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: r07, task: pour_package, pending: [], next: 1, text: "tysm ur doing great!!", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: r08, task: assemble_car, pending: [], next: 5, text: "wheels r on", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: r01, task: pack_gift_box, pending: [2, 3], next: 2, text: "car ya, paper nah", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: r02, task: pour_package, pending: [1], next: 1, text: "um where iz the bowl", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: r03, task: assemble_car, pending: [], next: 6, text: "ur kinda slow ngl", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: r04, task: pack_gift_box, pending: [], next: 5, text: "ribbons pls!!", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: r05, task: pour_package, pending: [5], next: 5, text: "no. u pour.", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: r06, task: assemble_car, pending: [6], next: 6, text: "k ill swap the bit, ur gripper wont fit", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: r07, task: pack_gift_box, pending: [1], next: 1, text: "omg yes of course ill fold it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: r08, task: pour_package, pending: [2], next: 2, text: "mmkay gettin the bag", act: accept, robot: [], human: [2]}

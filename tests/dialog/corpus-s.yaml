@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by a writer imagining an international university's user study (English as a second language).
+# Voices (speaker ids). Everyone is fluent; their English keeps traces of the first language, never caricature.
+#   s01: Spanish-speaking PhD student; quick and friendly, drops subjects ("is too heavy"), "vale", "no?" tags, the odd Spanish word (ay, uy, sí).
+#   s02: Mandarin-speaking engineer; terse and practical, drops articles and tense ("I bring tray", "already finish"), topic first ("Bag, you"), "can/cannot", "no need".
+#   s03: German-speaking professor; direct and precise, a little formal, "when" for "if", object-first order ("The flap I have already folded"), "ja", "correction:".
+#   s04: Hindi-speaking student; very polite, "kindly", "sorry", emphatic "only"/"itself" ("now itself"), present continuous ("I am having a call"), "no issues".
+#   s05: Arabic-speaking visitor; warm and courteous, "my friend", inshallah/wallah/yalla, copula sometimes dropped, "you want I ..." word order, literal idioms.
+#   s06: Japanese-speaking researcher; soft and hedging ("a little difficult", "maybe", "..."), refuses only very indirectly, rarely says a plain no.
+#   s07: Brazilian Portuguese-speaking undergraduate; warm and chatty, "ai", "nossa", "tá", "kkk", "robozinho", "you can to bring", "is ok for me".
+#   s08: Russian-speaking technician; blunt and short, article drops, "Is ..." for "it is", present for future ("I bring"), says no plainly.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: s01, task: pour_package, pending: [1], next: 1, text: "Yes, of course. I go to the kitchen for the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: s02, task: assemble_car, pending: [1, 2], next: 1, text: "OK. I bring tray and wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "Yes. I will put the lid on now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: s04, task: pour_package, pending: [3, 4], next: 3, text: "Sure, I will bring the scissors and open the packet also.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: plain, speaker: s05, task: assemble_car, pending: [], next: 3, text: "Please bring the drill from the shelf.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: s06, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I can fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: s07, task: pour_package, pending: [], next: 1, text: "Hey robot, I will get the bowl myself, I am already standing up anyway!", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: s08, task: assemble_car, pending: [4], next: 4, text: "No.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: s01, task: pack_gift_box, pending: [5], next: 5, text: "No, sorry, I don't want to walk to the console now.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: s02, task: pour_package, pending: [5], next: 5, text: "I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: s03, task: assemble_car, pending: [5, 6], next: 5, text: "Bring me the bit, then I change it myself.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: plain, speaker: s04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Where is the tissue paper kept?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: s05, task: pour_package, pending: [2], next: 2, text: "The bag is already on the table, my friend.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: s06, task: assemble_car, pending: [7], next: 7, text: "Which side of the car does the window go?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: s07, task: pack_gift_box, pending: [], next: 8, text: "Can you put the bow on top, please? My hands are full with the tape.", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: plain, speaker: s08, task: pour_package, pending: [1, 2], next: 1, text: "Bowl I bring. Bag you bring.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: s01, task: assemble_car, pending: [2], next: 2, text: "Vale, wheels, I'm on it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: s02, task: pack_gift_box, pending: [6], next: 6, text: "I wrap it. Give me one minute.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: s03, task: pour_package, pending: [4], next: 4, text: "No. Please find another solution.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: s04, task: assemble_car, pending: [8], next: 8, text: "Yes, definitely, I will fix the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: s05, task: pack_gift_box, pending: [7], next: 7, text: "Where is the tape? I don't see it.", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: s06, task: pour_package, pending: [], next: 3, text: "Could you bring the scissors, please?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: s07, task: assemble_car, pending: [3], next: 3, text: "Yes, I get the drill, it is just there on the shelf.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: s08, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I do flap, paper and car. Fast.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: calib, kind: plain, speaker: s01, task: pour_package, pending: [2], next: 2, text: "What kind of package is this? Rice?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: s02, task: assemble_car, pending: [], next: 5, text: "Bit is on console table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: s03, task: pack_gift_box, pending: [8], next: 8, text: "The bow I will put on, that is no work.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: s04, task: pour_package, pending: [], next: 5, text: "I will pour it in the bowl, you can relax.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: s05, task: assemble_car, pending: [6], next: 6, text: "Yes, I change the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: s06, task: pack_gift_box, pending: [3], next: 3, text: "Yes, I put the car inside.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: s07, task: pour_package, pending: [1], next: 1, text: "Oi, Mariana! Come here, look at the robot, it's so cute!", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: s08, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats. I do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: s01, task: pack_gift_box, pending: [4, 5], next: 4, text: "I put the lid, but the ribbons you bring, okay?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: plain, speaker: s02, task: pour_package, pending: [4], next: 4, text: "Package is open already.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: s03, task: assemble_car, pending: [2, 3], next: 2, text: "What is the next step after the drill?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: s04, task: pack_gift_box, pending: [6], next: 6, text: "Thank you so much, you are a very helpful robot.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: s05, task: pour_package, pending: [3], next: 3, text: "Okay, I bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: s06, task: assemble_car, pending: [], next: 1, text: "I will bring the parts tray.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: s07, task: pack_gift_box, pending: [2], next: 2, text: "Claro, I put the tissue paper, is so easy.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: s08, task: pour_package, pending: [], next: 1, text: "Start. Bring bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: polarity, speaker: s01, task: pour_package, pending: [1], next: 1, text: "No problem, I go for it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: s02, task: assemble_car, pending: [2], next: 2, text: "Not a problem. I bring.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "I don't mind. I put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: s04, task: pour_package, pending: [4], next: 4, text: "Why not? I will cut it open only.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: s05, task: assemble_car, pending: [3], next: 3, text: "Of course I don't mind, is a small thing.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: s06, task: pack_gift_box, pending: [6], next: 6, text: "Not bad idea. I will wrap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: s07, task: pour_package, pending: [2], next: 2, text: "Ai, no no, don't worry, I bring the bag!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: s08, task: assemble_car, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: s01, task: pack_gift_box, pending: [7], next: 7, text: "Would I mind? Not at all, I do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: s02, task: pour_package, pending: [3], next: 3, text: "No, no, is nothing. I take scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: s03, task: assemble_car, pending: [6], next: 6, text: "I cannot say no to this, it is my favourite step.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: s04, task: pack_gift_box, pending: [1], next: 1, text: "Not a big deal at all, I will fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: s05, task: pour_package, pending: [5], next: 5, text: "Yeah, no. The smell of this bag, I cannot.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: s06, task: assemble_car, pending: [7], next: 7, text: "Yes... yes, I understand. Maybe it is better if I do not do the window today.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: s07, task: pack_gift_box, pending: [5], next: 5, text: "Sure, and after I fly to the moon also, kkk. No, querido, the console is too far.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: s08, task: pour_package, pending: [1], next: 1, text: "No problem. I go for bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: s01, task: assemble_car, pending: [1], next: 1, text: "I can't say no to you, robot, I bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: s02, task: pack_gift_box, pending: [3], next: 3, text: "No big deal. I put car in box.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: s03, task: assemble_car, pending: [8], next: 8, text: "Nothing against it. I will do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: s04, task: pour_package, pending: [2], next: 2, text: "No no no, please don't say sorry, I will bring it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: s05, task: pack_gift_box, pending: [4], next: 4, text: "Why I would say no? I close the box with the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: s06, task: pour_package, pending: [3], next: 3, text: "Sure, sure. But today my back... maybe not so good for walking.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: s07, task: assemble_car, pending: [2], next: 2, text: "Of course not, I don't mind nothing! Give me one second, I get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: s08, task: pack_gift_box, pending: [2], next: 2, text: "Is no trouble. I do paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: s01, task: pack_gift_box, pending: [8], next: 8, text: "How could I say no? I put the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: s02, task: assemble_car, pending: [5], next: 5, text: "Not difficult. I bring bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: s03, task: pack_gift_box, pending: [6], next: 6, text: "No objection. I will wrap them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: s04, task: pour_package, pending: [5], next: 5, text: "Definitely not a problem for me, I will pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: s05, task: assemble_car, pending: [4], next: 4, text: "Yes, sure, when the camel flies.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: s06, task: pack_gift_box, pending: [7], next: 7, text: "Ah, yes, tape... is a little bit... maybe you can ask somebody else?", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: s07, task: pour_package, pending: [4], next: 4, text: "Nossa, I don't hate it at all, I love to cut things!", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: s08, task: assemble_car, pending: [6], next: 6, text: "Easy. Why not.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: s01, task: pack_gift_box, pending: [1], next: 1, text: "Not a chance that I let you break this box, I fold it myself.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: s02, task: pour_package, pending: [1, 2], next: 1, text: "No, I don't mind. Both I bring.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: s03, task: assemble_car, pending: [3], next: 3, text: "Yes, yes. Bring it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: s04, task: pack_gift_box, pending: [4, 5], next: 4, text: "It is not like I have anything better to do, so sure, I will do both.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: polarity, speaker: s05, task: pour_package, pending: [3], next: 3, text: "I will never say no to my friend robot. I bring.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: s06, task: assemble_car, pending: [8], next: 8, text: "Seats? Of course I don't dislike it. I will do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: s07, task: pack_gift_box, pending: [3], next: 3, text: "Is not like I don't want... but no, today no, I am eating my açaí.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: s08, task: pour_package, pending: [5], next: 5, text: "Of course not. Is your job.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: s01, task: pour_package, pending: [1], next: 1, text: "Ay, I'd love to, but I'm writing an email to my supervisor right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: s02, task: assemble_car, pending: [4], next: 4, text: "Busy now. Later.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "I refuse. This is your task.", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: s04, task: pour_package, pending: [3, 4], next: 3, text: "I am so sorry, actually I am having a call with my family in five minutes only.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: refusal, speaker: s05, task: assemble_car, pending: [1, 2], next: 1, text: "After my coffee, inshallah.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: s06, task: pack_gift_box, pending: [6], next: 6, text: "Ah... wrapping is... I am not so good with the ribbons. Maybe it is better if robot tries?", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: s07, task: pour_package, pending: [5], next: 5, text: "Ai, I'd love to, but my hands are all dirty from the lunch, you can to pour it?", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: s08, task: assemble_car, pending: [6], next: 6, text: "Forget it.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: s01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Mmm, maybe not now, I'm finishing one paragraph.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: s02, task: pour_package, pending: [2], next: 2, text: "You go. I am typing.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: s03, task: assemble_car, pending: [7], next: 7, text: "I have a meeting in two minutes. The window must wait.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: s04, task: pack_gift_box, pending: [5], next: 5, text: "Kindly excuse me, my leg is paining since morning.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: s05, task: pour_package, pending: [4], next: 4, text: "My hands shake today, I am scared to cut with this.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: s06, task: assemble_car, pending: [3], next: 3, text: "Hmm, the shelf is quite far... I will think about it.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: s07, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Ai, my nails, I just did them, they are still wet!", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: s08, task: pour_package, pending: [1], next: 1, text: "Not my job. You bring.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: s01, task: assemble_car, pending: [5], next: 5, text: "I'm in the middle of something, it has to wait.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: s02, task: pack_gift_box, pending: [1], next: 1, text: "Robot do it. My hands busy.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: s03, task: pour_package, pending: [5], next: 5, text: "Pouring is trivial. You can manage that yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: s04, task: assemble_car, pending: [8], next: 8, text: "I would have done it happily, but honestly I have to leave for my class now.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: s05, task: pack_gift_box, pending: [8], next: 8, text: "Please, you do the bow, my friend, I am a guest here.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: s06, task: pour_package, pending: [3], next: 3, text: "Ah, the kitchen... it is a little far for me, sorry.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: s07, task: assemble_car, pending: [2], next: 2, text: "Hmm, I think today is not my day for carry things, sorry sorry!", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: s08, task: pack_gift_box, pending: [4, 5], next: 4, text: "Later. Phone.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: refusal, speaker: s01, task: pour_package, pending: [4], next: 4, text: "Look, I'd rather you find another way, I'm terrible with scissors.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: s02, task: assemble_car, pending: [2, 3], next: 2, text: "I am waiting for the compile. Cannot leave laptop.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: s03, task: pack_gift_box, pending: [6, 7], next: 6, text: "Let us postpone that. I must first answer this e-mail.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: refusal, speaker: s04, task: pour_package, pending: [1, 2], next: 1, text: "Sorry to say, I am having some urgent work, kindly manage it yourself.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: refusal, speaker: s05, task: assemble_car, pending: [7], next: 7, text: "This one I leave for you, I have no idea about cars.", act: reject, robot: [7], human: []}
+  - {split: test, kind: refusal, speaker: s06, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper... hm. It tears so easily. Maybe I am not the right person.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: s07, task: pour_package, pending: [2], next: 2, text: "Ufa, I just sat down, you know? Five minutes, then maybe.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: s08, task: assemble_car, pending: [5], next: 5, text: "I refuse. Bit is small, my fingers big.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: s01, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Sorry, I'm on a video call, my camera is on.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: s02, task: pour_package, pending: [5], next: 5, text: "Not now, eating.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: s03, task: assemble_car, pending: [1], next: 1, text: "I have a bad back. Please take the tray yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: s04, task: pack_gift_box, pending: [3], next: 3, text: "I am really sorry, I am just now submitting my assignment, the deadline is in ten minutes.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: s05, task: pour_package, pending: [5], next: 5, text: "Wallah I would like to, but my hands are full with these papers.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: s06, task: assemble_car, pending: [6, 7], next: 6, text: "It is... hmm, maybe this is not so good for me. Sorry.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: refusal, speaker: s07, task: pack_gift_box, pending: [4], next: 4, text: "Ah, I'd love, but my friend is calling on WhatsApp, I need to answer!", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: s08, task: pour_package, pending: [3], next: 3, text: "Scissors? Take yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: s01, task: pour_package, pending: [1], next: 1, text: "Fine, whatever, I go for the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: s02, task: assemble_car, pending: [4], next: 4, text: "Okay okay. I do wheels. Always me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s03, task: pack_gift_box, pending: [6], next: 6, text: "Oh joy. Yes, I will wrap the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: s04, task: pour_package, pending: [4], next: 4, text: "Okay... if there is no other way, I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s05, task: assemble_car, pending: [2], next: 2, text: "Oh sure, because I have nothing better to do, no?", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: s06, task: pack_gift_box, pending: [4], next: 4, text: "Hmm... ok. If I must, I will put the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s07, task: pour_package, pending: [2], next: 2, text: "Aff, tá bom, tá bom, I bring the bag, you win.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: s08, task: assemble_car, pending: [6], next: 6, text: "Great. More work for me. Fine, I change it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: s01, task: pack_gift_box, pending: [7], next: 7, text: "Oh, sure, let me just drop my whole thesis to cut your tape.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: s02, task: pour_package, pending: [3], next: 3, text: "Fine. I go. Again.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: s03, task: assemble_car, pending: [7], next: 7, text: "Yes, yes, I do the window. What else would a professor do on a Tuesday.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: s04, task: pour_package, pending: [1, 2], next: 1, text: "Oh wow, both? Okay, fine, I will bring them, what to do.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: s05, task: pack_gift_box, pending: [5], next: 5, text: "Of course, of course, I am your servant now, yes? Ok, I bring the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: s06, task: assemble_car, pending: [8], next: 8, text: "Ah... seats also. Ok. I will do it, I suppose.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: s07, task: pack_gift_box, pending: [2], next: 2, text: "Oh, amazing, my favourite thing, tissue paper! Kidding, I do it, I do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: s08, task: pour_package, pending: [4], next: 4, text: "Yes, yes, I cut. Robot cannot cut, robot cannot anything.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s01, task: assemble_car, pending: [3], next: 3, text: "Oh great, a walk to the shelf. Exactly what I wanted. No, thanks.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: s02, task: pack_gift_box, pending: [1], next: 1, text: "Fine, I fold it. Happy now?", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: s03, task: pour_package, pending: [5], next: 5, text: "Oh, wonderful, another task for me. Really, you are doing great work. Do it yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: s04, task: assemble_car, pending: [1], next: 1, text: "Actually I was just resting but okay, fine, I will bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: s05, task: pour_package, pending: [2], next: 2, text: "Yalla, fine, I bring your bag. But this is the last one.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: s06, task: pack_gift_box, pending: [8], next: 8, text: "Ah, the bow... yes, ok, ok. I will do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: s07, task: assemble_car, pending: [5], next: 5, text: "Sure, querido, and after I also cook dinner for you? No way, you bring the bit.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: s08, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, yeah. Car in box. I do.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: s01, task: pour_package, pending: [3], next: 3, text: "Sure, robot, I'll be your personal assistant now. Go get them yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: s02, task: assemble_car, pending: [6, 7], next: 6, text: "Wow. Two things. Okay. I do both, but I am not happy.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: reluctant, speaker: s03, task: pack_gift_box, pending: [1], next: 1, text: "Well, if you are not able to fold a flap, then I will do it. Unbelievable.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: s04, task: pour_package, pending: [5], next: 5, text: "Hmm okay, okay, I will pour, no problem, no problem...", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: s05, task: assemble_car, pending: [8], next: 8, text: "Oh, very nice, you want I build the whole car alone, yes? Forget it.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: s06, task: pour_package, pending: [1], next: 1, text: "Ah... yes. I can go. It is fine. It is... fine.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: s07, task: pack_gift_box, pending: [6], next: 6, text: "Ai ai ai, ribbons, my enemy... okay, okay, I try, but if it is ugly is your fault!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: s08, task: assemble_car, pending: [2], next: 2, text: "Yes, boss. I go, boss.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: s01, task: pack_gift_box, pending: [4], next: 4, text: "Uff, fine. Lid. Happy?", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s02, task: pour_package, pending: [4], next: 4, text: "Of course, I have infinite free time. No.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: s03, task: assemble_car, pending: [5], next: 5, text: "Oh, naturally. The professor fetches the drill bit. Fine.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: s04, task: pack_gift_box, pending: [7], next: 7, text: "Okay, okay, I will do the tape... anyway my whole day is going like this only.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: s05, task: pour_package, pending: [3], next: 3, text: "Oh yes, sure, let me run to the kitchen, I am very young and full of energy. No, my friend, no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: s06, task: assemble_car, pending: [4], next: 4, text: "Ah... wheels... ok. It takes time but... ok, I will do.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: s07, task: pour_package, pending: [5], next: 5, text: "Sério? Me? After I already did the scissors? Ok, ok, fine, I pour, but you owe me one!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: s08, task: pack_gift_box, pending: [5], next: 5, text: "Oh, sure. I walk, you stand. Good system. No.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: s01, task: pour_package, pending: [], next: 3, text: "Can you pass me the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: s02, task: assemble_car, pending: [], next: 3, text: "Hand me drill.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yes, fine, I do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: s04, task: pour_package, pending: [1], next: 1, text: "Bowl? Me? Okay, sure, I will bring.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: s05, task: assemble_car, pending: [4], next: 4, text: "You do it. I am not touching this drill, it is too loud.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: s06, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons for me, please?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: s07, task: pour_package, pending: [2], next: 2, text: "Me? The bag? Tá, is ok for me, I get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: s08, task: assemble_car, pending: [5], next: 5, text: "Yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: s01, task: pack_gift_box, pending: [3], next: 3, text: "Let me do it, your grip is a bit... you know.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: s02, task: pour_package, pending: [5], next: 5, text: "I do myself.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: s03, task: assemble_car, pending: [], next: 5, text: "Fetch me the hex bit from the side table, please.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: s04, task: pack_gift_box, pending: [], next: 1, text: "Please do the flap for me, I am holding the paper.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: s05, task: pour_package, pending: [4], next: 4, text: "Me, cut? Ok, ok, give me one second.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: s06, task: assemble_car, pending: [2], next: 2, text: "Wheels... you mean I bring them? Ah, okay, I will.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: s07, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Ai, sure, sure, I do it for you, robozinho.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: s08, task: pour_package, pending: [1], next: 1, text: "You. Not me.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: s01, task: assemble_car, pending: [6], next: 6, text: "Me? Switch the bit? Okay, why not.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: s02, task: pack_gift_box, pending: [8], next: 8, text: "Bow, I put. You no touch.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: s03, task: pour_package, pending: [3], next: 3, text: "You want me to go to the kitchen for the scissors? You are standing right there. Go yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: s04, task: assemble_car, pending: [7], next: 7, text: "Window is for me? Okay, I will do it, no issues.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: s05, task: pack_gift_box, pending: [], next: 2, text: "You put the tissue paper, I watch.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: s06, task: pour_package, pending: [], next: 2, text: "Ah, sorry, can you hand me the bag?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: s07, task: assemble_car, pending: [8], next: 8, text: "The seats? Me? Okay, I do them, I love this part!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: s08, task: pack_gift_box, pending: [6], next: 6, text: "I do. Not you. You make mess.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: s01, task: pour_package, pending: [4], next: 4, text: "I'm not touching that bag with scissors, you do it.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: s02, task: assemble_car, pending: [1], next: 1, text: "Tray? Okay, I bring.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: s03, task: pack_gift_box, pending: [5, 6], next: 5, text: "Bring me the ribbons, and I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: who, speaker: s04, task: pour_package, pending: [2, 3], next: 2, text: "For me, both is no problem, I will bring them.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: who, speaker: s05, task: assemble_car, pending: [3], next: 3, text: "Why me? You are closer to the shelf. You go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: s06, task: pack_gift_box, pending: [1], next: 1, text: "Ah, I should fold? Yes, yes, I will.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: s07, task: pour_package, pending: [], next: 1, text: "Robozinho, bring me the bowl, por favor, I am so comfortable here on the sofa.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: s08, task: assemble_car, pending: [7], next: 7, text: "Window? Fine. Me.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: s01, task: pack_gift_box, pending: [8], next: 8, text: "You do the bow yourself, is easy, come on.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: s02, task: pour_package, pending: [], next: 5, text: "You pour for me.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: s03, task: assemble_car, pending: [], next: 2, text: "Pass me the wheels, please.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: s04, task: pack_gift_box, pending: [6], next: 6, text: "Sorry, me? I thought you will do the ribbons... okay, no problem, I will wrap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: s05, task: pour_package, pending: [3], next: 3, text: "The scissors? Yes, I bring, I know where they are.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: s06, task: assemble_car, pending: [5], next: 5, text: "Ah, you want me to bring the bit? Hmm, could you bring it yourself, maybe? You know where it is.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: s07, task: pack_gift_box, pending: [], next: 3, text: "Can you put the little car in the box for me? I want to take a video!", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: s08, task: pour_package, pending: [4], next: 4, text: "Cut? Me? Okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: s01, task: pour_package, pending: [1, 2], next: 1, text: "The bowl yes, but the bag no, is too heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: s02, task: assemble_car, pending: [7, 8], next: 7, text: "Only seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: s03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid and the wrapping I do, but I will not walk to the console table.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: s04, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it, that is fine, but kindly bring the scissors yourself.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: partial, speaker: s05, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I bring the tray and the wheels. The drill, it is too heavy for me.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: s06, task: pack_gift_box, pending: [1, 2], next: 1, text: "The flap I can do... the paper, maybe it is a little difficult for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: s07, task: pour_package, pending: [1, 2, 3], next: 1, text: "Ok, I bring the bowl and the scissors, but the bag... it is sticky, eww, no.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: s08, task: assemble_car, pending: [5, 6], next: 5, text: "Change bit, yes. Bring bit, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: s01, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape, sure. The bow, not really my thing.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: s02, task: pour_package, pending: [4, 5], next: 4, text: "I cut only. Pouring, not me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: s03, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I switch the bit and do the seats. The window, no.", act: accept, robot: [], human: [6, 8]}
+  - {split: test, kind: partial, speaker: s04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I will put the car only, the tissue paper I am not able to do nicely.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: s05, task: pour_package, pending: [2, 3], next: 2, text: "Scissors I can bring. The bag, no, I don't want to touch.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: s06, task: assemble_car, pending: [3, 4], next: 3, text: "Ah... the wheels I can do. But the drill from the shelf... it is a little heavy for me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: s07, task: pack_gift_box, pending: [5, 6], next: 5, text: "Yes, I go get the ribbons! But wrap them, no, I am horrible with knots kkk.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: s08, task: pour_package, pending: [3, 4, 5], next: 3, text: "Scissors and cut. Pour no.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: partial, speaker: s01, task: assemble_car, pending: [1, 2], next: 1, text: "I get the tray, not the wheels.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: s02, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and car okay. Paper no.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: s03, task: pour_package, pending: [1, 2], next: 1, text: "Yes, but only the package.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: s04, task: assemble_car, pending: [7, 8], next: 7, text: "I will do the window happily. The seats, sorry, kindly excuse me for that.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: s05, task: pack_gift_box, pending: [6, 7], next: 6, text: "The ribbon I wrap. The tape, I have no good nails for this.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: s06, task: pour_package, pending: [4, 5], next: 4, text: "Pour I can do. The cutting... I am not so confident.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: s07, task: assemble_car, pending: [2, 3], next: 2, text: "Ah, the drill I get, I love it, it's like a toy gun! The wheels, nah, not me.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: s08, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid yes. Ribbons far. No.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: s01, task: pour_package, pending: [3, 4], next: 3, text: "Yes to the cutting, no to the kitchen trip.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: s02, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels I do. Bit, I don't go.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: s03, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Everything except the tissue paper. That I leave to you.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: test, kind: partial, speaker: s04, task: pour_package, pending: [1, 2, 3], next: 1, text: "I am happy to bring the bowl and the package. For the scissors, sorry, I am scared of sharp things.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: s05, task: assemble_car, pending: [6, 7, 8], next: 6, text: "The bit I change. Window and seats, I don't know how to do, sorry.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: s06, task: pack_gift_box, pending: [6, 7], next: 6, text: "Ribbons... ah, maybe difficult. But the tape, yes, I can.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: s07, task: pour_package, pending: [4, 5], next: 4, text: "Cut yes, I am good with scissors! The pouring, ai, I always spill, better not me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: s08, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and drill. Wheels no.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: s01, task: pack_gift_box, pending: [2, 3], next: 2, text: "The toy car, sí. The tissue paper, mm, no, always tears when I touch it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: s02, task: pour_package, pending: [2, 3], next: 2, text: "Bag only.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: s03, task: assemble_car, pending: [5, 6], next: 5, text: "I will put the bit in the drill. Finding it on the side table is not my job.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: s04, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will put the bow, that is easy. Tape, sorry, my fingers are hurting.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: s05, task: pour_package, pending: [3, 4, 5], next: 3, text: "I will cut and pour. The scissors, no, the kitchen is far.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: partial, speaker: s06, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels, yes, I can bring. The drill... perhaps not.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: s07, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and paper I do, easy peasy! The car, not, it has a sharp part, I cut my finger yesterday.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: s08, task: pour_package, pending: [1, 2], next: 1, text: "Bag. Bowl, not.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: split, speaker: s01, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors and I cut the bag, vale?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: s02, task: assemble_car, pending: [3, 4], next: 3, text: "Bring drill, I do wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: s03, task: pack_gift_box, pending: [4, 5], next: 4, text: "I will put the lid on, but the ribbons are yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: s04, task: pour_package, pending: [1, 2], next: 1, text: "If you can bring the package, I will bring the bowl.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: s05, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you bring the bit, I change it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: s06, task: pack_gift_box, pending: [1, 2], next: 1, text: "Maybe you fold the flap, and I will put the paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: s07, task: pour_package, pending: [], next: 1, text: "Let's make a deal: you bring the bowl and the bag, and I do the scissors and the cutting, ok?", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: test, kind: split, speaker: s08, task: assemble_car, pending: [1, 2], next: 1, text: "Tray you. Wheels me.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: s01, task: pack_gift_box, pending: [6, 7], next: 6, text: "I wrap the ribbons if you do the tape.", act: propose_split, robot: [7], human: [6]}
+  - {split: test, kind: split, speaker: s02, task: pour_package, pending: [4, 5], next: 4, text: "I cut. You pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: s03, task: assemble_car, pending: [4], next: 4, text: "I do the wheels, and you do the rest.", act: propose_split, robot: [5, 6, 7, 8], human: [4]}
+  - {split: calib, kind: split, speaker: s04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I will put the tissue paper, and you kindly put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: s05, task: pour_package, pending: [3, 4, 5], next: 3, text: "You bring scissors, I do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: s06, task: assemble_car, pending: [7, 8], next: 7, text: "If it is ok... I do the window, and the seats, maybe you?", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: s07, task: pack_gift_box, pending: [], next: 1, text: "Ok, plan: I fold the flap, you put the paper and the car, and then we see, tá?", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: s08, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I change bit. Rest you.", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: calib, kind: split, speaker: s01, task: assemble_car, pending: [2, 3], next: 2, text: "Bring me the drill and I'll go for the wheels myself.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: s02, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape is mine. Bow is yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: s03, task: pour_package, pending: [], next: 3, text: "When you bring me the scissors, I open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: s04, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I will bring the tray and wheels, and you kindly bring the drill, is it okay?", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: split, speaker: s05, task: pack_gift_box, pending: [5, 6], next: 5, text: "The ribbons, you go bring, and the wrapping I make.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: s06, task: pour_package, pending: [2, 3], next: 2, text: "I will bring the scissors... and maybe the bag, you can bring?", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: s07, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I change the bit and do the window, and the seats you try, I believe in you!", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: s08, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and car, me. Paper, you.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: test, kind: split, speaker: s01, task: pour_package, pending: [4, 5], next: 4, text: "If you pour afterwards, I cut it now.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: s02, task: assemble_car, pending: [], next: 5, text: "You get bit, I switch.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: s03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid and the wrapping are my part, the fetching is your part.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: s04, task: pour_package, pending: [1], next: 1, text: "I will bring the bowl only if you are bringing the package after.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: s05, task: assemble_car, pending: [7, 8], next: 7, text: "Window for me, seats for you.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: s06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can do the tape... so perhaps the bow is for you?", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: s07, task: pour_package, pending: [], next: 1, text: "You bring everything from the kitchen and I do the cutting and pouring, combinado?", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: s08, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels I do. Bit you bring. I change.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: s01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Okay, look, paper I do because is delicate, and the car you can do, no?", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: s02, task: pour_package, pending: [2, 3], next: 2, text: "Bag, you. Scissors, I take.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: s03, task: assemble_car, pending: [2, 3, 4], next: 2, text: "Bring the wheels and the drill here, then I will mount them.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: s04, task: pack_gift_box, pending: [], next: 5, text: "Shall we do like this: you bring the ribbons and I will wrap them nicely.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: s05, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I wrap and I tape, the bow you put on top.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: s06, task: assemble_car, pending: [1, 2], next: 1, text: "I will take the tray... and if possible, you could take the wheels?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: s07, task: pack_gift_box, pending: [4, 5], next: 4, text: "Deal: you go get the ribbons and I close the box with the lid.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: s08, task: pour_package, pending: [1, 2, 3], next: 1, text: "Scissors I bring. Bowl and bag you.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: correction, speaker: s01, task: pour_package, pending: [1], next: 1, text: "Yes, I bring the bowl... ah no, wait, I can't, my hands are full. You bring it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: s02, task: assemble_car, pending: [], next: 2, text: "Bring drill. No, sorry, I mean wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: s03, task: pack_gift_box, pending: [4, 5], next: 4, text: "I will do the lid and the ribbons. No, correction: only the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: s04, task: pour_package, pending: [2], next: 2, text: "Sorry, I am not able... actually no, wait, I can do it, I will bring the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: s05, task: assemble_car, pending: [7], next: 7, text: "No, I don't... ah, sorry, I understood seats. Window is okay, I do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: s06, task: pack_gift_box, pending: [], next: 2, text: "Could you put the car... ah, sorry, not the car, the paper, please.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: s07, task: pour_package, pending: [3], next: 3, text: "Ok, I get the bowl... ai, what I am saying, the scissors! I get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: s08, task: assemble_car, pending: [5], next: 5, text: "I bring bit. No. Wait. You bring. I am busy.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: s01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Both, sure. Uy, no, only the bow, the tape I leave for later.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: s02, task: pour_package, pending: [], next: 1, text: "I bring bowl. Ah no, bag. Bowl you bring.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: s03, task: assemble_car, pending: [3, 4], next: 3, text: "I will fetch the drill... no, scratch that. You fetch the drill, I do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: s04, task: pack_gift_box, pending: [1], next: 1, text: "Kindly fold it for me... oh sorry, sorry, you asked me. Yes, I will fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: s05, task: pour_package, pending: [4, 5], next: 4, text: "I cut and I pour. Ah, no, only cut, pour is for you.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: s06, task: assemble_car, pending: [2], next: 2, text: "Yes, I will... ah, sorry, no. Today I cannot bring the wheels.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: s07, task: pack_gift_box, pending: [3], next: 3, text: "Sim, I put the paper... no, the car, the car! Sorry, I am confused, I put the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: s08, task: pour_package, pending: [5], next: 5, text: "No. ... Okay, yes. I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: s01, task: assemble_car, pending: [], next: 1, text: "Could you bring the wheels? Ay, sorry, I mean the tray.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: s02, task: pack_gift_box, pending: [5, 6], next: 5, text: "I wrap. Also bring. No, only wrap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: s03, task: pour_package, pending: [], next: 2, text: "Please bring the bowl. Ah, the bowl is already there. I mean the package.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: s04, task: assemble_car, pending: [8], next: 8, text: "I will not... sorry, my English, I wanted to say I will do it, the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: s05, task: pack_gift_box, pending: [], next: 8, text: "I put the bow. Hmm, no, you put it, I go wash my hands.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: s06, task: pour_package, pending: [1, 2], next: 1, text: "Both, yes... ah, sorry, maybe only the bowl. The bag is... sorry.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: s07, task: assemble_car, pending: [4], next: 4, text: "Nah, I... wait, the wheels? Oh, I thought was the seats. Wheels I can, yes, I do!", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: s08, task: pack_gift_box, pending: [], next: 6, text: "You wrap. No. You cannot wrap. I wrap.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: s01, task: pour_package, pending: [3, 4], next: 3, text: "Vale, I go for scissors and I cut. Mm, no, wait, the scissors you bring, I only cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: s02, task: assemble_car, pending: [6], next: 6, text: "Cannot. ... Okay, can. I change.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: s03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I do neither. Hm, no, that is unfair. I will do the car, at least.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: s04, task: pour_package, pending: [5], next: 5, text: "Please, you pour it. Oh no, wait, you will spill, better I will pour only.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: s05, task: assemble_car, pending: [1, 2], next: 1, text: "The tray, I bring... no, sorry, the wheels I bring. The tray is too big.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: s06, task: pack_gift_box, pending: [8], next: 8, text: "Ah, I will... no, sorry, I think it is better you do the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: s07, task: pour_package, pending: [], next: 4, text: "You cut the bag! Ai, no, sorry, you don't have hands for this, I cut.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: s08, task: assemble_car, pending: [3], next: 3, text: "Drill no. Ah, drill? Yes. Drill okay.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: s01, task: pack_gift_box, pending: [4], next: 4, text: "The lid, no, I... actually, yes, why not, I do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: s02, task: pour_package, pending: [1], next: 1, text: "Bag I bring. Sorry, bowl. Bowl I bring.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: s03, task: assemble_car, pending: [7, 8], next: 7, text: "Seats and window I will do. Correction: the window only, the seats not by me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: s04, task: pack_gift_box, pending: [6], next: 6, text: "Sorry, I cannot... oh, you said wrap? I thought you said cut. Wrapping I will do.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: s05, task: pour_package, pending: [2, 3], next: 2, text: "I bring the scissors... no, sorry, the bag, only the bag, I don't like to carry scissors.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: s06, task: assemble_car, pending: [], next: 5, text: "Could you... no, never mind, I will bring the bit myself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: s07, task: pack_gift_box, pending: [1, 2], next: 1, text: "Ok I fold the flap and... ai, no, the paper also, I do both!", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: s08, task: pour_package, pending: [], next: 3, text: "Scissors I bring. No. Bring you. Knee hurts.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: question, speaker: s01, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s02, task: assemble_car, pending: [4], next: 4, text: "Which drill bit for wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: s03, task: pack_gift_box, pending: [6], next: 6, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s04, task: pour_package, pending: [3], next: 3, text: "Which scissors, the big one or the small one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s05, task: assemble_car, pending: [1], next: 1, text: "Where is this tray? I don't see it.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s06, task: pack_gift_box, pending: [1], next: 1, text: "Excuse me, which flap do you mean?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s07, task: pour_package, pending: [5], next: 5, text: "All of it in the bowl, or just half? Is a lot of rice!", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s08, task: assemble_car, pending: [5], next: 5, text: "Why you cannot bring bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s01, task: pack_gift_box, pending: [], next: 1, text: "What we do first, the flap or the paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s02, task: pour_package, pending: [], next: 1, text: "How many step left?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s03, task: assemble_car, pending: [6], next: 6, text: "Why exactly can you not change the bit yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s04, task: pack_gift_box, pending: [5], next: 5, text: "Sorry, where is the console table? Near the door, is it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s05, task: pour_package, pending: [2], next: 2, text: "Is this the bag you mean, the yellow one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s06, task: assemble_car, pending: [7, 8], next: 7, text: "Which screws are for the window?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s07, task: pack_gift_box, pending: [3], next: 3, text: "Wait, the car goes on top of the paper or under?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s08, task: pour_package, pending: [4], next: 4, text: "You have no hands for scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s01, task: assemble_car, pending: [3], next: 3, text: "Do you need also the charger for the drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s02, task: pack_gift_box, pending: [7], next: 7, text: "How long tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s03, task: pour_package, pending: [1], next: 1, text: "How long would you need for the bowl, if you brought it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s04, task: assemble_car, pending: [2], next: 2, text: "Sorry, how many wheels I should bring, all four?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s05, task: pack_gift_box, pending: [4], next: 4, text: "The lid, it closes with force or I just put?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s06, task: pour_package, pending: [], next: 3, text: "Ah, what is next step, please?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s07, task: assemble_car, pending: [8], next: 8, text: "Do the seats go facing front? Obviously, no? Kkk", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s08, task: pack_gift_box, pending: [2], next: 2, text: "Paper for what? Box needs it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s01, task: pour_package, pending: [2], next: 2, text: "Do I have to bring it now or can wait?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s02, task: assemble_car, pending: [], next: 7, text: "Robot, you can do window?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s03, task: pack_gift_box, pending: [8], next: 8, text: "Must the bow be exactly in the centre?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s04, task: pour_package, pending: [5], next: 5, text: "Sorry, is the bag open already or I have to cut first?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s05, task: assemble_car, pending: [6], next: 6, text: "Can you show me how to put the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s06, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons... are you sure you cannot bring them?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s07, task: pour_package, pending: [1], next: 1, text: "Wait, the white bowl or the blue one? There are two!", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s08, task: assemble_car, pending: [2], next: 2, text: "Wheels where? Shelf top or bottom?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s01, task: pack_gift_box, pending: [2], next: 2, text: "Is there more tissue paper somewhere?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s02, task: pour_package, pending: [3], next: 3, text: "Scissors in which drawer?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s03, task: assemble_car, pending: [], next: 1, text: "What happens if I do nothing at all?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s04, task: pack_gift_box, pending: [4], next: 4, text: "The lid, should it go with the logo side up?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s05, task: pour_package, pending: [], next: 5, text: "You will pour, or I pour?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s06, task: assemble_car, pending: [4], next: 4, text: "Sorry, do I have to use the drill, or by hand is okay?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: s07, task: pack_gift_box, pending: [7], next: 7, text: "Do I cut the tape with the scissors or with the teeth? Kidding, kkk, where are the scissors?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: s08, task: pour_package, pending: [], next: 1, text: "Bowl first or bag first?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: s01, task: pour_package, pending: [1], next: 1, text: "I already brought the bowl, it's on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s02, task: assemble_car, pending: [], next: 2, text: "Wheels already on table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s03, task: pack_gift_box, pending: [1], next: 1, text: "The flap I have already folded.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s04, task: pour_package, pending: [3], next: 3, text: "Scissors are already here only, on the coffee table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s05, task: assemble_car, pending: [5], next: 5, text: "The bit is not on the side table. Somebody took it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s06, task: pack_gift_box, pending: [], next: 3, text: "Ah... the car fell on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s07, task: pour_package, pending: [], next: 5, text: "Ai, I already poured it, sorry, I was so hungry kkk.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s08, task: assemble_car, pending: [], next: 4, text: "You dropped wheels.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s01, task: pack_gift_box, pending: [4], next: 4, text: "The lid doesn't fit, is too small for this box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s02, task: pour_package, pending: [4], next: 4, text: "Bag has zipper. No need scissors.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s03, task: assemble_car, pending: [4], next: 4, text: "The wheels are on. I did them while you were talking.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s04, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons are not on the console table, I am seeing only some books there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s05, task: pour_package, pending: [2], next: 2, text: "The bag has a hole, some rice is on the floor.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s06, task: assemble_car, pending: [6], next: 6, text: "Ah, I think the bit is already changed. Someone did it before.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s07, task: pack_gift_box, pending: [2], next: 2, text: "I already put the tissue paper, look, it's so pretty!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s08, task: pour_package, pending: [], next: 3, text: "Scissors blunt.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s01, task: assemble_car, pending: [7], next: 7, text: "I already put the window, while you were thinking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s02, task: pack_gift_box, pending: [7], next: 7, text: "Tape finished. Roll is empty.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s03, task: pour_package, pending: [5], next: 5, text: "The bowl is too small for the whole package.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s04, task: assemble_car, pending: [1], next: 1, text: "Actually the tray is already on the coffee table, I brought it before only.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s05, task: pack_gift_box, pending: [8], next: 8, text: "I put the bow already, my friend.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s06, task: pour_package, pending: [1], next: 1, text: "The bowl... it has a small crack, I think.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s07, task: assemble_car, pending: [3], next: 3, text: "The drill has no battery, it's dead, nothing happens when I press!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s08, task: pack_gift_box, pending: [], next: 5, text: "Ribbons on floor. You drop.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s01, task: pour_package, pending: [4], next: 4, text: "Done, the bag is open.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s02, task: assemble_car, pending: [8], next: 8, text: "Seats done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s03, task: pack_gift_box, pending: [3], next: 3, text: "The toy car is in the box already. I put it there myself.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s04, task: pour_package, pending: [], next: 2, text: "The package is under the counter, not on it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s05, task: assemble_car, pending: [2], next: 2, text: "Only three wheels here. One is missing.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s06, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon is a little short... it does not go around.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s07, task: pour_package, pending: [3], next: 3, text: "Robozinho, the scissors is broken, one side is loose!", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s08, task: assemble_car, pending: [5], next: 5, text: "Bit wrong size. Is Phillips, not hex.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s01, task: pack_gift_box, pending: [], next: 4, text: "Oops, I sat on the lid. Is a bit bent now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s02, task: pour_package, pending: [], next: 4, text: "You put bag upside down.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s03, task: assemble_car, pending: [], next: 3, text: "The drill is already on the table. You did not notice.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s04, task: pack_gift_box, pending: [1, 2], next: 1, text: "I have done both already, flap and paper, before you asked.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: s05, task: pour_package, pending: [5], next: 5, text: "Is already in the bowl. I did it when you were going.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s06, task: assemble_car, pending: [7], next: 7, text: "Window... I did it some minutes ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s07, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons wrapped, and I made it very nice with a double knot.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: s08, task: pour_package, pending: [1], next: 1, text: "Bowl there already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: s01, task: pour_package, pending: [], next: 1, text: "Don't bother, I'll get the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: s02, task: assemble_car, pending: [4], next: 4, text: "I am not doing wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "I never said I would not do it. Give me a moment.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: s04, task: pour_package, pending: [3], next: 3, text: "It is not that I don't want to, I just cannot walk now, my foot is hurt.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: s05, task: assemble_car, pending: [3], next: 3, text: "I wouldn't say no. I bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: s06, task: pack_gift_box, pending: [6], next: 6, text: "I don't think I will wrap them... maybe you can ask the other person.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: s07, task: pour_package, pending: [], next: 2, text: "You don't need to bring the bag, I already put it on the table, look!", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: s08, task: assemble_car, pending: [6], next: 6, text: "Not hard. Not a problem. I do.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: s01, task: pack_gift_box, pending: [5], next: 5, text: "I'm not going all the way to the console for a ribbon.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: s02, task: pour_package, pending: [], next: 5, text: "No need you pour. I pour.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: s03, task: assemble_car, pending: [7, 8], next: 7, text: "I am not doing the seats, but the window, that I will do.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: s04, task: pack_gift_box, pending: [2], next: 2, text: "I don't mind doing it, it is not any trouble for me.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: s05, task: pour_package, pending: [4], next: 4, text: "I don't say I will not cut it. I cut, no problem.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: s06, task: assemble_car, pending: [1], next: 1, text: "It is not impossible for me... ok, I will bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: s07, task: pack_gift_box, pending: [], next: 3, text: "Não, don't worry, you don't have to put the car, I put it!", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: s08, task: pour_package, pending: [2], next: 2, text: "I do not bring bag. Not today.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: s01, task: assemble_car, pending: [2], next: 2, text: "It's not that I don't want, but I'm not bringing the wheels, I just washed my hands.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: s02, task: pack_gift_box, pending: [], next: 1, text: "Don't fold flap. I fold.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: s03, task: pour_package, pending: [4], next: 4, text: "Not that I enjoy it, but I will not leave it undone. I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: s04, task: assemble_car, pending: [5], next: 5, text: "Why would I not help? Of course I will bring the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: s05, task: pack_gift_box, pending: [7], next: 7, text: "I am not good with tape, so no, not me.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: s06, task: pour_package, pending: [], next: 1, text: "Please don't go to the kitchen, I will bring the bowl myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: s07, task: assemble_car, pending: [8], next: 8, text: "I never said no to the seats! Of course I do them!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: s08, task: pack_gift_box, pending: [4], next: 4, text: "Not you. Lid is mine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: s01, task: pour_package, pending: [2, 3], next: 2, text: "I'm not bringing the scissors, but the bag, okay, I bring it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: s02, task: assemble_car, pending: [], next: 5, text: "Don't bring bit. I get it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: s03, task: pack_gift_box, pending: [8], next: 8, text: "It would not be a problem for me, the bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: s04, task: pack_gift_box, pending: [], next: 7, text: "Please don't try the tape, you can't cut it, I will do it myself.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: s05, task: assemble_car, pending: [4], next: 4, text: "I don't want to do this. Not the wheels, not nothing.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: s06, task: pack_gift_box, pending: [1], next: 1, text: "I would not mind folding it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: s07, task: pour_package, pending: [4], next: 4, text: "I can't not help you, poor thing, you don't have fingers! I cut.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: s08, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels I don't bring. Drill I bring.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: s01, task: pack_gift_box, pending: [6], next: 6, text: "I'm not saying I won't wrap it, just give me one minute, vale?", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: s02, task: pour_package, pending: [1], next: 1, text: "Why not? Not far.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: s03, task: assemble_car, pending: [5], next: 5, text: "I won't be fetching that bit. It is not my job to search for small parts.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: s04, task: pack_gift_box, pending: [5], next: 5, text: "It is not that far, I will get the ribbons, don't worry.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: s05, task: pour_package, pending: [3], next: 3, text: "Don't worry, you don't need to do nothing, I bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: s06, task: assemble_car, pending: [8], next: 8, text: "It is not that I do not want... but the seats, I will not do today, sorry.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: s07, task: pack_gift_box, pending: [7, 8], next: 7, text: "I don't want to do the tape, but the bow I don't mind!", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: s08, task: pour_package, pending: [], next: 3, text: "No need scissors. Bag opens with hands.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: s01, task: pour_package, pending: [1], next: 1, text: "ok ok i go for the bowl 👍", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: s02, task: assemble_car, pending: [2], next: 2, text: "ok i bring wheels", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: s03, task: pack_gift_box, pending: [4], next: 4, text: "Ja ok, lid, I do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: s04, task: pour_package, pending: [3, 4], next: 3, text: "sure sure will do both pls wait 2 min", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: informal, speaker: s05, task: assemble_car, pending: [], next: 3, text: "pls bring the drill habibi", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: s06, task: pack_gift_box, pending: [1], next: 1, text: "um... ok, i fold", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: s07, task: pour_package, pending: [2], next: 2, text: "siiim i get the bag rs", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: s08, task: assemble_car, pending: [4], next: 4, text: "nope", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: s01, task: pack_gift_box, pending: [7], next: 7, text: "uff no tengo tiempo, u do the tape?", act: reject, robot: [7], human: []}
+  - {split: test, kind: informal, speaker: s02, task: pour_package, pending: [5], next: 5, text: "i pour np", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: s03, task: assemble_car, pending: [], next: 5, text: "Uh, the bit, bring it here please, ja?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: s04, task: pack_gift_box, pending: [2, 3], next: 2, text: "yaa i will put both dont worry", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: informal, speaker: s05, task: pour_package, pending: [4], next: 4, text: "cant now, after 10 min", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: s06, task: assemble_car, pending: [7], next: 7, text: "hmm... window... maybe l8r...", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: s07, task: pack_gift_box, pending: [], next: 5, text: "robozinho can u bring the ribbons pls 🥺", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: s08, task: pour_package, pending: [1], next: 1, text: "ya ya bowl i bring", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: s01, task: assemble_car, pending: [1], next: 1, text: "yesss tray coming", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: s02, task: pack_gift_box, pending: [6], next: 6, text: "cant wrap, u do", act: reject, robot: [6], human: []}
+  - {split: calib, kind: informal, speaker: s03, task: pour_package, pending: [], next: 3, text: "So, uh, I get the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: s04, task: assemble_car, pending: [8], next: 8, text: "ok will do seats now itself", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: s05, task: pack_gift_box, pending: [4], next: 4, text: "ok i put lid insha'Allah", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: s06, task: pour_package, pending: [3], next: 3, text: "ah... scissors... sorry, busy rn", act: reject, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: s07, task: assemble_car, pending: [5], next: 5, text: "ahh nao, i dont go there again 😩 u bring the bit", act: reject, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: s08, task: pack_gift_box, pending: [], next: 8, text: "bow u put", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: s01, task: pour_package, pending: [], next: 2, text: "can u bring the bag pls 🙏", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: s02, task: assemble_car, pending: [3, 4], next: 3, text: "u bring drill i do wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: s03, task: pack_gift_box, pending: [8], next: 8, text: "Hm, ja, bow, fine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: s04, task: pour_package, pending: [2], next: 2, text: "yes yes bringing d package", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: s05, task: assemble_car, pending: [6], next: 6, text: "whr is the bit?? i dont see", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: s06, task: pack_gift_box, pending: [3], next: 3, text: "ok... car in box, i do 🙂", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: s07, task: pour_package, pending: [5], next: 5, text: "kkkkk ok ok i pour", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: s08, task: assemble_car, pending: [], next: 1, text: "tray and wheels on table alredy. dont go", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: s01, task: pack_gift_box, pending: [5, 6], next: 5, text: "i bring ribbons but wrap no sé, u do it", act: propose_split, robot: [6], human: [5]}
+  - {split: calib, kind: informal, speaker: s02, task: pour_package, pending: [], next: 1, text: "bowl? i get", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: s03, task: assemble_car, pending: [4], next: 4, text: "Nope. Not the wheels, no.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: s04, task: pack_gift_box, pending: [1], next: 1, text: "thnk u so much robot ur the best 😊", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: s05, task: pour_package, pending: [1, 2], next: 1, text: "ok bowl and bag i bring now", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: s06, task: assemble_car, pending: [2], next: 2, text: "uhh... wheels... ok, i bring", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: s07, task: pack_gift_box, pending: [7], next: 7, text: "tape?? ugh ok fine 🙄", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: s08, task: pour_package, pending: [4], next: 4, text: "cut done", act: inform, robot: [], human: []}

@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by households on a week-long field trial, ordinary evenings.
+# Voices:
+#   t01: a father cooking dinner, half-listening; short, distracted answers, hands full of food.
+#   t02: a 12-year-old who bargains and wants the robot to do everything; whiny, cheeky, texts like a kid.
+#   t03: a grandmother, patient and thorough; polite, calls people "dear" and "love", mentions her hands and back.
+#   t04: a partner who is competitive and proud of doing things faster than the robot; brags, races.
+#   t05: a student home for the holidays, ironic and deadpan.
+#   t06: a busy working mother multitasking on the phone; clipped, always on a call or in a meeting.
+#   t07: a flatmate who is lazy but good-natured; "mate", "nah", "go on then", stays on the sofa.
+#   t08: a careful nine-to-five accountant who likes exact plans; formal, itemised, precise.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: t01, task: pour_package, pending: [1], next: 1, text: "Sure, I'll grab the bowl on my way past.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: t03, task: pour_package, pending: [4], next: 4, text: "Of course I'll cut it open for you. Just let me find my glasses first.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: t02, task: pour_package, pending: [4], next: 4, text: "No. I don't want to cut it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: t07, task: pour_package, pending: [], next: 1, text: "Could you bring the bowl and the bag over?", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: t08, task: pour_package, pending: [], next: 1, text: "You bring the bowl and the packet; I'll fetch the scissors and open it.", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: calib, kind: plain, speaker: t04, task: assemble_car, pending: [], next: 1, text: "I'll get the tray, the wheels and the drill myself. It's quicker.", act: volunteer, robot: [], human: [1, 2, 3]}
+  - {split: calib, kind: plain, speaker: t06, task: assemble_car, pending: [4], next: 4, text: "Yes, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: t05, task: assemble_car, pending: [], next: 5, text: "Where's the hex bit supposed to be, then?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t03, task: assemble_car, pending: [], next: 3, text: "The drill's on the second shelf, dear, behind the photo albums.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t01, task: pack_gift_box, pending: [1], next: 1, text: "Okay, folding the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: t08, task: pack_gift_box, pending: [], next: 1, text: "How many steps are there in total for the box?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t02, task: pack_gift_box, pending: [], next: 1, text: "Can you do the flap and put the paper in?", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: t07, task: pack_gift_box, pending: [4], next: 4, text: "Nah, sorry, not tonight.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: t04, task: pour_package, pending: [], next: 1, text: "Honestly, my nan moves faster than you.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t06, task: pour_package, pending: [], next: 1, text: "Sorry, not you, I was talking to my boss.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t01, task: assemble_car, pending: [], next: 1, text: "Kids, go wash your hands, dinner's in ten!", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t03, task: pack_gift_box, pending: [], next: 1, text: "What a lovely little box this is.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t05, task: pour_package, pending: [5], next: 5, text: "Yes, I'll pour it in.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: t08, task: assemble_car, pending: [7, 8], next: 7, text: "Yes. I will attach the window and then the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: t02, task: assemble_car, pending: [3], next: 3, text: "No, you get it!", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: t07, task: pour_package, pending: [], next: 1, text: "I'll do the pouring when it's ready, leave that bit for me.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "I'll fold it and put the paper and the car in; you go and get the ribbons.", act: propose_split, robot: [5], human: [1, 2, 3]}
+  - {split: test, kind: plain, speaker: t06, task: pack_gift_box, pending: [], next: 4, text: "The lid's already on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t03, task: pour_package, pending: [], next: 3, text: "Do you want the big scissors or the little kitchen ones?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: t01, task: pour_package, pending: [], next: 1, text: "The bowl's in the sink, it's dirty.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t08, task: pour_package, pending: [3], next: 3, text: "Yes, I'll bring the scissors over.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: t05, task: assemble_car, pending: [], next: 2, text: "Get the wheels, please.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: plain, speaker: t02, task: assemble_car, pending: [], next: 4, text: "I want to do the wheels with the drill!", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: t07, task: assemble_car, pending: [6], next: 6, text: "Yeah, I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: t03, task: pack_gift_box, pending: [6], next: 6, text: "Yes, I can tie the ribbon round it, that's no bother.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: t04, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape and the bow.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: t06, task: assemble_car, pending: [], next: 5, text: "Bring me the drill bit from the side table, please.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: t08, task: pack_gift_box, pending: [], next: 1, text: "Should the flap be folded inwards or outwards?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t01, task: pack_gift_box, pending: [], next: 1, text: "Good job, robot.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t05, task: pack_gift_box, pending: [2], next: 2, text: "No. You do the tissue paper.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: t02, task: pour_package, pending: [], next: 1, text: "Can you cut stuff?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: t07, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, you get the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: t03, task: assemble_car, pending: [8], next: 8, text: "Yes, I'll put the seats in now.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: t04, task: assemble_car, pending: [], next: 1, text: "Done. Tray's on the table already.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: t06, task: pack_gift_box, pending: [8], next: 8, text: "Yes, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: t01, task: pour_package, pending: [1], next: 1, text: "No problem, grabbing it now.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: t03, task: pour_package, pending: [4], next: 4, text: "I don't mind at all, dear.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: t02, task: assemble_car, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: t05, task: pack_gift_box, pending: [4], next: 4, text: "Why not. It's not like I had plans.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: t07, task: pack_gift_box, pending: [2], next: 2, text: "No worries, I'll chuck the paper in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: t04, task: assemble_car, pending: [7], next: 7, text: "No way am I letting you near that window. I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: t06, task: pour_package, pending: [4], next: 4, text: "Yeah, no. Not right now.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: t08, task: assemble_car, pending: [6], next: 6, text: "I see no reason not to. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: t01, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem, just give me a sec to find the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: t02, task: pour_package, pending: [5], next: 5, text: "Yeah right. Like I'm gonna pour it.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: t03, task: pack_gift_box, pending: [6], next: 6, text: "I'd be lying if I said I didn't enjoy tying ribbons. Of course I will.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: t05, task: assemble_car, pending: [3], next: 3, text: "Oh, absolutely, I'd love nothing more. No.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: t07, task: assemble_car, pending: [4], next: 4, text: "Sure... nah. Not doing that, mate.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: t04, task: pour_package, pending: [3], next: 3, text: "Nope, not a bother. Scissors coming up.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: t06, task: pack_gift_box, pending: [8], next: 8, text: "No, no, it's fine, I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: t08, task: pour_package, pending: [1, 2], next: 1, text: "I have no objection to fetching both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: t01, task: assemble_car, pending: [2], next: 2, text: "Can't see why not. I'll bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: t02, task: pack_gift_box, pending: [4], next: 4, text: "I guess I can't really say no to that. Okay, the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: t03, task: pour_package, pending: [], next: 1, text: "No, no, don't you trouble yourself with the bowl. I'll bring it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: t05, task: pour_package, pending: [4], next: 4, text: "Would I love to open a bag of crisps for a robot? Not really.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: t07, task: pack_gift_box, pending: [5], next: 5, text: "Yeah nah, I'm good.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: t04, task: assemble_car, pending: [8], next: 8, text: "No need to ask twice. Seats, done in a minute.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: t06, task: assemble_car, pending: [5], next: 5, text: "Not an issue, I'm walking past the side table anyway.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: t08, task: pack_gift_box, pending: [1], next: 1, text: "That's a no from me, I'm afraid; folding the flap is perfectly within your abilities.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: polarity, speaker: t01, task: pour_package, pending: [5], next: 5, text: "Wouldn't say no. I'll do the pouring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: t02, task: assemble_car, pending: [6], next: 6, text: "Yeah, in your dreams.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: t03, task: assemble_car, pending: [1], next: 1, text: "Oh, it's no trouble at all. I'll bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: t05, task: pack_gift_box, pending: [3], next: 3, text: "Not gonna say no to putting a toy car in a box. Peak of my week.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: t07, task: pour_package, pending: [2], next: 2, text: "Don't see a problem with that, I'll grab the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: t04, task: pack_gift_box, pending: [6], next: 6, text: "Not a hope. I did the last three.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: t06, task: pour_package, pending: [3], next: 3, text: "Sure, if you want me to hang up on my boss.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: t08, task: assemble_car, pending: [2], next: 2, text: "I'd be lying if I said I had time for that. No.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: t01, task: pack_gift_box, pending: [2], next: 2, text: "No bother, I'll do the paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: t03, task: pack_gift_box, pending: [], next: 8, text: "You leave that bow alone, sweetheart. I wouldn't miss doing it myself.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: t02, task: pour_package, pending: [1], next: 1, text: "Fine, no problem, I'll get the bowl. But you owe me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: t05, task: assemble_car, pending: [7, 8], next: 7, text: "Not like I'd refuse. Window and seats, sure.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: t07, task: assemble_car, pending: [], next: 3, text: "You wouldn't mind grabbing the drill, would you?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: t04, task: pour_package, pending: [], next: 1, text: "No, I'm not complaining. I just like winning.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: t06, task: pack_gift_box, pending: [7], next: 7, text: "Don't worry, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: t08, task: pour_package, pending: [4], next: 4, text: "Not unreasonable. I'll open the package.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t06, task: pour_package, pending: [4], next: 4, text: "After my call, okay? I can't right now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: t03, task: pack_gift_box, pending: [6], next: 6, text: "I'd love to, dear, but my fingers aren't up to knots tonight.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: t02, task: assemble_car, pending: [4], next: 4, text: "I'm busy. Gaming.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: t07, task: pour_package, pending: [1], next: 1, text: "Can't be bothered, mate. You get it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: t05, task: assemble_car, pending: [6], next: 6, text: "I refuse. On principle.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: t04, task: pack_gift_box, pending: [4], next: 4, text: "Forget it. I've done my share tonight.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t01, task: pour_package, pending: [3], next: 3, text: "Hands are covered in flour, sorry.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: t08, task: assemble_car, pending: [5], next: 5, text: "That one is in your column, not mine. Please fetch it yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: t06, task: pack_gift_box, pending: [2], next: 2, text: "I'm on the phone, I really can't.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: t03, task: pour_package, pending: [5], next: 5, text: "Oh, I'd rather you didn't ask me that one, my wrists are bad with pouring.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: t02, task: pack_gift_box, pending: [7], next: 7, text: "Uh, I have homework. Like, loads.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: t07, task: assemble_car, pending: [7, 8], next: 7, text: "Tomorrow, maybe. Not tonight.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: t04, task: pour_package, pending: [4], next: 4, text: "Pass. You asked me last time.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t05, task: pack_gift_box, pending: [1], next: 1, text: "You're the one with the folding skill. Knock yourself out.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: t08, task: pour_package, pending: [1, 2], next: 1, text: "I'm afraid that doesn't fit my schedule this evening.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: t01, task: assemble_car, pending: [3], next: 3, text: "Can't, the pan's boiling over.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: t06, task: assemble_car, pending: [8], next: 8, text: "Give me twenty minutes. I've got a deadline.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: t03, task: assemble_car, pending: [2], next: 2, text: "I'm afraid my back won't let me reach that shelf, love.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: t02, task: pour_package, pending: [2], next: 2, text: "Why me? You've got arms. Do it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: t07, task: pack_gift_box, pending: [4], next: 4, text: "Not feeling it tonight, sorry.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t04, task: assemble_car, pending: [6], next: 6, text: "I'm sitting this one out.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: t05, task: pour_package, pending: [3], next: 3, text: "Hard pass.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: t08, task: pack_gift_box, pending: [5], next: 5, text: "I'd prefer you handle the ribbons; it's a simple fetch.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: t01, task: pack_gift_box, pending: [1], next: 1, text: "I've got both hands in the sink, ask me later.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: t06, task: pour_package, pending: [5], next: 5, text: "Three emails to answer first. Later.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: t03, task: assemble_car, pending: [6], next: 6, text: "I'd rather not, if it's all the same to you. I don't understand these drills.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: t02, task: assemble_car, pending: [1], next: 1, text: "Ugh, you do it, you're the robot!", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: t07, task: pour_package, pending: [4], next: 4, text: "I'll pass on that one, cheers.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t04, task: pack_gift_box, pending: [8], next: 8, text: "You can manage a bow. I'm not your assistant.", act: reject, robot: [8], human: []}
+  - {split: test, kind: refusal, speaker: t05, task: assemble_car, pending: [2], next: 2, text: "Let me check my diary... oh dear, I'm busy for the rest of my life.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: t08, task: assemble_car, pending: [4], next: 4, text: "I have to decline. I'm not comfortable using a power drill.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: t01, task: pour_package, pending: [2], next: 2, text: "I've got onions on, I'm not leaving them.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: t06, task: pack_gift_box, pending: [6], next: 6, text: "I'm literally in a meeting.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: t03, task: pack_gift_box, pending: [3], next: 3, text: "I think you'd do that better than me, dear. Go on, you pop the car in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: t02, task: pack_gift_box, pending: [2], next: 2, text: "Only if you pay me, and robots don't have money.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: t07, task: assemble_car, pending: [5], next: 5, text: "I'm too comfy. Ask me something else.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: t04, task: pour_package, pending: [1], next: 1, text: "I'd love to, but I'm saving my energy for the hard bit.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: t05, task: pack_gift_box, pending: [8], next: 8, text: "I'll let you have the honour of doing the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: refusal, speaker: t08, task: pour_package, pending: [4], next: 4, text: "I'm unavailable until half past seven.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: t06, task: assemble_car, pending: [3], next: 3, text: "Can you just get it? I've got the kids on speaker.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: t05, task: pour_package, pending: [4], next: 4, text: "Fine, whatever. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t02, task: assemble_car, pending: [4], next: 4, text: "Ugh. Fine. But only because you can't.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t07, task: pack_gift_box, pending: [4], next: 4, text: "Oh joy. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: t06, task: pour_package, pending: [5], next: 5, text: "Oh sure, because I have nothing better to do.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: t04, task: assemble_car, pending: [6], next: 6, text: "Fine, I'll do it, and twice as fast as you'd manage.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: t01, task: pour_package, pending: [3], next: 3, text: "Yeah, alright, alright. Scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: t08, task: pack_gift_box, pending: [7], next: 7, text: "Very well. It isn't what I had planned, but I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: t03, task: assemble_car, pending: [7], next: 7, text: "Well, if nobody else will, I suppose I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: t05, task: pack_gift_box, pending: [5], next: 5, text: "Wow, what an honour. Sadly I'm going to have to skip it.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: t02, task: pour_package, pending: [1], next: 1, text: "Whaaat, why me. Fine, I'll get the stupid bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: t07, task: assemble_car, pending: [8], next: 8, text: "Suppose I'll do the seats then. Since you asked nicely.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: t06, task: pack_gift_box, pending: [6], next: 6, text: "Fine. Fine! I'll wrap it. One second.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: t04, task: pour_package, pending: [2], next: 2, text: "Oh, of course, let me do all the walking while you stand there. Get it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: t01, task: assemble_car, pending: [4], next: 4, text: "Mm. Go on then, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: t05, task: assemble_car, pending: [5], next: 5, text: "Yes, because walking to the side table is exactly how I wanted to spend my holidays.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: t03, task: pack_gift_box, pending: [2], next: 2, text: "Oh, all right then. I'll put the paper in, though I'm sure you could manage.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: t08, task: pour_package, pending: [4], next: 4, text: "If I must. Opening the package now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: t02, task: pack_gift_box, pending: [8], next: 8, text: "Oh great, more work for me. You do the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: reluctant, speaker: t07, task: pour_package, pending: [4], next: 4, text: "Ugh, my one weakness: being asked nicely. Fine, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t06, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, fine, window and seats, but I'm doing them with the phone on my shoulder.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: t04, task: pack_gift_box, pending: [1], next: 1, text: "Oh brilliant, another job for the human. Sure. Right after I win the lottery.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: t01, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, yeah. Lid. Got it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t05, task: pour_package, pending: [2], next: 2, text: "I live to serve. Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: t03, task: pour_package, pending: [], next: 5, text: "Oh, I suppose I'd better pour it myself, then.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: t08, task: assemble_car, pending: [4], next: 4, text: "This deviates from my plan, but fine. I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t02, task: pour_package, pending: [4], next: 4, text: "Fiiiine. I'll cut it. Happy now?", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: t07, task: pack_gift_box, pending: [7], next: 7, text: "Oh yeah, tape, love tape, can't get enough of it. Ask someone else.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: t06, task: pour_package, pending: [1, 2], next: 1, text: "Sigh. Fine, I'll bring both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: t04, task: assemble_car, pending: [2], next: 2, text: "Fine. Watch and learn.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: t01, task: assemble_car, pending: [5], next: 5, text: "Oh great, yes, let me just leave the steak to burn. Not now.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: t05, task: pack_gift_box, pending: [6], next: 6, text: "Gosh, wrapping ribbons, living the dream. Go on then, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: t08, task: pack_gift_box, pending: [4], next: 4, text: "I would rather not, but the lid is apparently mine. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: t03, task: assemble_car, pending: [3], next: 3, text: "Well, my knees won't thank me, but I'll fetch the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: t02, task: assemble_car, pending: [8], next: 8, text: "Oh wow, thanks for giving me the boring bit. Not doing it.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: t07, task: assemble_car, pending: [6], next: 6, text: "Reckon I'll have to, won't I. I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: t04, task: pour_package, pending: [5], next: 5, text: "Oh, of course, I'm the only one with hands round here. Pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: t06, task: pack_gift_box, pending: [3], next: 3, text: "Okay, okay, the car, I'm putting it in. Happy?", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: t05, task: assemble_car, pending: [7], next: 7, text: "Thrilling. Sign me up for the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: t01, task: pack_gift_box, pending: [8], next: 8, text: "Mm-hm, fine, the bow. Give me a sec.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: t08, task: pour_package, pending: [3], next: 3, text: "Oh, certainly, I'll drop everything for the scissors. Or I won't. I won't.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: t01, task: pour_package, pending: [], next: 3, text: "Pass me the scissors, would you?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: t02, task: assemble_car, pending: [], next: 2, text: "Hand me the wheels!", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: t07, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: t05, task: pour_package, pending: [4], next: 4, text: "You do it. I'm not touching that bag, it smells weird.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: t03, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Yes, I'll fetch them.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: t04, task: assemble_car, pending: [3], next: 3, text: "Me? Get the drill? Easy. Already on my way.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: t08, task: assemble_car, pending: [], next: 5, text: "Please bring the hex bit to me.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: t06, task: pour_package, pending: [1], next: 1, text: "Can you grab the bowl for me? I'm on a call.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: t02, task: pack_gift_box, pending: [2], next: 2, text: "Do it yourself!", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: t07, task: assemble_car, pending: [], next: 1, text: "Bring us the tray, pal.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: t01, task: assemble_car, pending: [4], next: 4, text: "Wheels on? Yep, fine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: t03, task: pour_package, pending: [], next: 5, text: "I'll pour it myself, thank you.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "Leave the flap, I'll do it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: t05, task: assemble_car, pending: [5], next: 5, text: "Get it yourself, that's literally your job.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: t08, task: pour_package, pending: [3], next: 3, text: "The scissors? Understood, I'll bring them.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: t06, task: pack_gift_box, pending: [], next: 5, text: "Could you get me the ribbons from the console?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: t02, task: pour_package, pending: [], next: 1, text: "Bring me the bowl and the bag. For me. Please?", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: t07, task: pour_package, pending: [5], next: 5, text: "Me pour it? Yeah, alright, I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: t01, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on for me, would you.", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: t03, task: assemble_car, pending: [6], next: 6, text: "Switch the little bit? Yes, I can manage that myself.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: t04, task: pour_package, pending: [2], next: 2, text: "The bag? Mine. Watch.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: t05, task: pack_gift_box, pending: [8], next: 8, text: "Nah, you put the bow on yourself.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: t08, task: pack_gift_box, pending: [], next: 2, text: "I would like you to put the tissue paper and the car into the box yourself.", act: request_robot, robot: [2, 3], human: []}
+  - {split: test, kind: who, speaker: t06, task: assemble_car, pending: [2], next: 2, text: "Wheels? Yeah, fine, I'll get them.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: t02, task: assemble_car, pending: [7], next: 7, text: "You do it, I'm not touching the window.", act: reject, robot: [7], human: []}
+  - {split: calib, kind: who, speaker: t07, task: pack_gift_box, pending: [], next: 3, text: "Pop the car in the box for us, yeah?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: t01, task: pour_package, pending: [4], next: 4, text: "Cut it? Me? Yeah, okay, hold on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: t03, task: pack_gift_box, pending: [], next: 5, text: "Would you be a dear and fetch me the ribbons?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: t04, task: assemble_car, pending: [], next: 5, text: "I'll get the bit myself. You'd take all night.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: t05, task: pour_package, pending: [], next: 2, text: "Pass me the parcel. I'd get up, but I've become one with the sofa.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: t08, task: assemble_car, pending: [7, 8], next: 7, text: "You want me to do both? Fine, I'll do the window and the seats myself.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: who, speaker: t06, task: pour_package, pending: [], next: 3, text: "Hand me the shears, quick.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: t02, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Okay, okay, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: t07, task: assemble_car, pending: [3], next: 3, text: "You get it, I'm not getting up.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: t01, task: assemble_car, pending: [], next: 2, text: "Hand me the tyres, would you?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: t03, task: pour_package, pending: [2], next: 2, text: "The parcel? Yes, I'll bring it through myself.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: t04, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Me. Obviously.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: t05, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap yourself, you're good at folding.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: t08, task: pour_package, pending: [], next: 1, text: "Please hand me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: t06, task: pack_gift_box, pending: [2], next: 2, text: "You do the paper, I'm on the phone.", act: reject, robot: [2], human: []}
+  - {split: test, kind: partial, speaker: t01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. Not the bag, my hands are full.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: t02, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: t03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in, dear, but the tissue paper I'll leave to you.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: partial, speaker: t04, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and wheels, sure. The drill can wait.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: t05, task: pack_gift_box, pending: [4, 5], next: 4, text: "The lid, fine. Ribbons, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: t06, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open, but I can't go to the kitchen for the scissors right now.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: t07, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Just the bit swap. The rest, dunno, later.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: t08, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the ribbon wrapping only; the tape I decline.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: t01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow yes, tape no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: t02, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour it! But I'm not cutting it, scissors are scary.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: t03, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, but those seats are too fiddly for me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: t04, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and car, yes. Tissue paper's a waste of time.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: t05, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the scissors. Only the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: t06, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels once the drill's here, but I'm not fetching it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: t07, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll tie it up, yeah, but I'm not walking over there for the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: t08, task: pour_package, pending: [1, 2], next: 1, text: "I can bring the package. The bowl is not part of my commitment.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: t01, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit over, sure, but I'm not hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: t02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Just the lid. That's it. That's all I'm doing.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: t03, task: pour_package, pending: [3, 4], next: 3, text: "I'll fetch the scissors, but my hands shake, so I'd rather not do the cutting.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: t04, task: assemble_car, pending: [4, 5], next: 4, text: "Wheels, yes. Bit, no, that's a treasure hunt.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: t05, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll do the bow. The other two sound like effort.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: t06, task: pour_package, pending: [4, 5], next: 4, text: "Okay, I'll open it, but I'm not pouring, I'd spill it while I'm on the phone.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: t07, task: assemble_car, pending: [1, 2], next: 1, text: "The tray I can do, the wheels not so much.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: t08, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do the bit and the window. The seats are not on my list.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: partial, speaker: t01, task: pour_package, pending: [2, 3], next: 2, text: "I'll grab the bag, yeah. Scissors, no, hands are wet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: t02, task: assemble_car, pending: [2, 3], next: 2, text: "Not the drill! The drill's way too heavy.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: t03, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh, I'll put the bow on, that's the nice part. The tape I can't cut with these hands.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: t04, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and bag, done before you blink. Scissors aren't my problem.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: t05, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. I'm emotionally unavailable for windows.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: t06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue, the car can wait.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: t07, task: pour_package, pending: [4, 5], next: 4, text: "Not the pouring, I'll make a mess.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: t08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, but not the fetching of the ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: t01, task: assemble_car, pending: [7, 8], next: 7, text: "Window, fine. Seats, ask me again after dinner.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: t02, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag 'cause it has snacks in it. Not the bowl.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: t03, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can manage the wheels, dear, but the tray and the drill are too heavy for me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: t04, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape, me. The ribbon's fiddly, not doing that.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: t05, task: pour_package, pending: [3, 4], next: 3, text: "Cutting? Not my department.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: t06, task: assemble_car, pending: [5, 6], next: 5, text: "I'll grab the bit on my way, but swapping it will have to wait.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: t07, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap. Paper, nah.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: t08, task: assemble_car, pending: [4, 5], next: 4, text: "I will not be fetching the hex bit. The wheels I haven't decided on.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: split, speaker: t04, task: assemble_car, pending: [], next: 1, text: "You bring the tray, the wheels and the drill, and I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: t02, task: pack_gift_box, pending: [], next: 1, text: "I'll do the lid if you do everything else.", act: propose_split, robot: [1, 2, 3, 5, 6, 7, 8], human: [4]}
+  - {split: test, kind: split, speaker: t01, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: t03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "If you fetch the ribbons, dear, I'll put the lid on and tie them.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: t05, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Seats are all yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: t06, task: pour_package, pending: [], next: 1, text: "You bring everything over from the kitchen, I'll open it and pour it when I'm off the phone.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: calib, kind: split, speaker: t01, task: pour_package, pending: [4], next: 4, text: "I'll cut it, but only if you do the pouring after.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: t08, task: assemble_car, pending: [], next: 1, text: "Proposal: you handle all the fetching, I handle all the assembly.", act: propose_split, robot: [1, 2, 3, 5], human: [4, 6, 7, 8]}
+  - {split: calib, kind: split, speaker: t01, task: pack_gift_box, pending: [], next: 1, text: "You fold it and put the paper and car in, I'll do the rest after dinner.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: t02, task: pour_package, pending: [], next: 1, text: "I'll pour, you do the rest.", act: propose_split, robot: [1, 2, 3, 4], human: [5]}
+  - {split: calib, kind: split, speaker: t03, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels, and you go and look for that little bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: t04, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap's mine. You wrestle with the tissue paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: t05, task: pour_package, pending: [1, 2], next: 1, text: "Bowl: you. Bag: me. Thrilling teamwork.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: t06, task: pack_gift_box, pending: [5], next: 5, text: "You go and get the ribbons and I'll wrap them when I hang up.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: t07, task: assemble_car, pending: [5, 6], next: 5, text: "Fetch the bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: t08, task: pack_gift_box, pending: [], next: 1, text: "Let's divide it: you do the flap, the ribbon fetching and the bow; I'll do the paper, the car, the lid, the wrapping and the tape.", act: propose_split, robot: [1, 5, 8], human: [2, 3, 4, 6, 7]}
+  - {split: calib, kind: split, speaker: t01, task: assemble_car, pending: [2, 3], next: 2, text: "You get the drill, I'll grab the wheels.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: t02, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels only if you get the bit afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: t03, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl through from the kitchen, and you carry the parcel, if you would.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: t04, task: pour_package, pending: [], next: 1, text: "I'll get the bag and the scissors, you get the bowl, and let's see who's back first.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: t05, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine, bow's yours. Try not to drop it.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: t06, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do the window and the seats if you swap the bit over.", act: propose_split, robot: [6], human: [7, 8]}
+  - {split: calib, kind: split, speaker: t07, task: pack_gift_box, pending: [], next: 1, text: "You do the flap, the paper and the car. I'll do the lid.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: t08, task: pour_package, pending: [3, 4], next: 3, text: "Conditional on you bringing the scissors, I will open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: t01, task: pour_package, pending: [], next: 1, text: "You get the bowl and the bag, I'll pour it in when I'm done here.", act: propose_split, robot: [1, 2], human: [5]}
+  - {split: calib, kind: split, speaker: t02, task: pack_gift_box, pending: [5, 6], next: 5, text: "You get the ribbons and I'll wrap them. Deal?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: t03, task: assemble_car, pending: [1, 2], next: 1, text: "You fetch the tray, love, and I'll bring the wheels down.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: t04, task: assemble_car, pending: [], next: 5, text: "Get me the bit and I'll finish the whole car.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: t05, task: pour_package, pending: [], next: 1, text: "I'll get the bowl and do the cutting. You handle the bag, the scissors and the pouring.", act: propose_split, robot: [2, 3, 5], human: [1, 4]}
+  - {split: test, kind: split, speaker: t06, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll put the paper in, you do the flap and the car.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: t07, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cutting, you do the rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: t08, task: assemble_car, pending: [4, 5], next: 4, text: "I'll attach the wheels; in parallel, you retrieve the hex bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: t01, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid, you grab the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: t02, task: assemble_car, pending: [], next: 1, text: "I'll get the wheels but you have to get the tray and the drill.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: calib, kind: split, speaker: t03, task: pack_gift_box, pending: [7, 8], next: 7, text: "If you pop the bow on, I'll do the sticky tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: t04, task: pour_package, pending: [], next: 1, text: "First one done wins: I'm on scissors and cutting, you're on bowl and bag.", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: test, kind: split, speaker: t05, task: assemble_car, pending: [], next: 5, text: "You fetch the bit, I'll swap it. Division of labour, very Adam Smith of us.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: t06, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the bag, you get the bowl and the scissors.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: t07, task: assemble_car, pending: [], next: 1, text: "You bring the tray and I'll bring the wheels, fair's fair.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: t08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Item one, I place the lid. Item two, you fetch the ribbons. Item three, I wrap.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: correction, speaker: t01, task: pour_package, pending: [], next: 1, text: "I'll get the bowl, sorry, the bag.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: t03, task: assemble_car, pending: [7], next: 7, text: "Oh, I can't... no, actually, yes, I can do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: t02, task: pack_gift_box, pending: [], next: 3, text: "Can you put the paper in? Wait, no, the car. Put the car in.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: t04, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag... no, scratch that, I'll get the bowl, you get the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: correction, speaker: t05, task: assemble_car, pending: [4], next: 4, text: "Sure. Actually no, I've changed my mind, I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t06, task: pour_package, pending: [5], next: 5, text: "I can't right now... oh wait, the call's on hold. Yes, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: t07, task: assemble_car, pending: [], next: 3, text: "Grab the wheels... nah, the drill, I mean. Grab the drill.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: t08, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the ribbon. Correction: I'll do the tape, not the ribbon.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: t01, task: assemble_car, pending: [], next: 1, text: "I'll grab the drill... no, the tray, I'll grab the tray.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: t02, task: pour_package, pending: [4], next: 4, text: "No! I mean yes. Yes, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t03, task: pack_gift_box, pending: [], next: 5, text: "Would you fetch the bow for me... oh, silly me, the ribbons, I mean.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: t04, task: assemble_car, pending: [5], next: 5, text: "Get it yourself. Actually no, I'll get it, you'd take forever.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: t05, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, fine, I'll do the lid. Wait, no. Scratch that. Not doing it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t06, task: assemble_car, pending: [], next: 5, text: "Could you bring the drill... sorry, the drill bit, the little hex one.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: t07, task: pour_package, pending: [3], next: 3, text: "Yeah okay... nah, actually you get them, I'm too comfy.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: t08, task: pour_package, pending: [], next: 1, text: "You fetch the bowl... correction: I fetch the bowl and the scissors, you fetch the package.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: test, kind: correction, speaker: t01, task: pack_gift_box, pending: [8], next: 8, text: "Can't, I'm... oh, it's just the bow? Yeah, go on, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: t02, task: assemble_car, pending: [1, 2], next: 1, text: "I'll do both! Um, no, just the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: t03, task: pour_package, pending: [], next: 3, text: "Could you bring me the bowl, dear? Oh no, it's here already. The scissors, I meant.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "I'll do the flap. And the paper. And the car... no, leave the car, just the flap and the paper.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: t05, task: pour_package, pending: [2], next: 2, text: "Get it yoursel... oh, you're busy with the scissors? Fine, I'll get the bag then.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: t06, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car... no, both, I'll do both.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: correction, speaker: t07, task: assemble_car, pending: [8], next: 8, text: "Nah. Wait, the seats? Seats are easy. Yeah, I'll do 'em.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: t08, task: assemble_car, pending: [], next: 6, text: "I will attach the wheels. No, the wheels are done. I mean I will switch the bit.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: t01, task: pour_package, pending: [4], next: 4, text: "Yeah... no, hang on, I can't, I've got raw chicken all over my hands.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t02, task: pack_gift_box, pending: [], next: 1, text: "Fold the lid. I mean the flap! Fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: t03, task: assemble_car, pending: [2, 3], next: 2, text: "I'll fetch the wheels... oh, no, I'm muddling them. The drill, I'll fetch the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: t04, task: pour_package, pending: [], next: 5, text: "You pour... nope, I'll pour. I'm quicker.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: t05, task: assemble_car, pending: [6], next: 6, text: "I refuse. Kidding. I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: t06, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll... sorry, no, I can't, I'm about to join a meeting.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: t07, task: pack_gift_box, pending: [5], next: 5, text: "I'll get them... actually nah, you get the ribbons, mate.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: t08, task: pack_gift_box, pending: [], next: 7, text: "Please do the tape. Sorry, I misspoke: please do the bow, and the tape is mine.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: correction, speaker: t01, task: assemble_car, pending: [4], next: 4, text: "Do it your... oh, the wheels, right, you can't. Fine, yeah, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t02, task: pour_package, pending: [], next: 2, text: "Get me the bowl. No wait, the bag! The bag with the sweets.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: t03, task: pack_gift_box, pending: [4], next: 4, text: "The ribbon? Oh, the lid. Yes, of course I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: t04, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window. No, forget that, I'll do both, window and seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: t05, task: pour_package, pending: [], next: 1, text: "I'll grab the bag. The bowl, sorry. The bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: t06, task: assemble_car, pending: [3], next: 3, text: "Can you... no, forget it, I'll fetch the drill myself.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: t07, task: pour_package, pending: [], next: 5, text: "Can you open it? Oh wait, it's open. Just pour it then.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: t08, task: pour_package, pending: [4], next: 4, text: "I decline. No, wait, I withdraw that; I'll open the package.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: t02, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: t05, task: pack_gift_box, pending: [6], next: 6, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t08, task: pour_package, pending: [3], next: 3, text: "Which scissors? The red ones or the kitchen shears?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t01, task: assemble_car, pending: [], next: 3, text: "Where's the drill gone?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t03, task: pack_gift_box, pending: [], next: 1, text: "Which way does the flap fold, dear?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t04, task: assemble_car, pending: [4], next: 4, text: "How long would it take you, out of interest?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t06, task: pour_package, pending: [1], next: 1, text: "Is it the big bowl or the small one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t07, task: pack_gift_box, pending: [], next: 4, text: "What's after the lid?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t02, task: assemble_car, pending: [], next: 5, text: "Why can't you do the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t05, task: pour_package, pending: [5], next: 5, text: "All of it? Into the bowl?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t08, task: assemble_car, pending: [], next: 1, text: "What is the total number of steps remaining?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t03, task: pour_package, pending: [], next: 2, text: "Is the parcel the one on the counter?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t01, task: pack_gift_box, pending: [7], next: 7, text: "How much tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "Do you ever get faster at this?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t06, task: assemble_car, pending: [5], next: 5, text: "Where exactly is this bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t07, task: pour_package, pending: [], next: 1, text: "Can you even carry a bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t02, task: pack_gift_box, pending: [2], next: 2, text: "Why do I have to do the paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t05, task: assemble_car, pending: [], next: 6, text: "What would happen if I just didn't swap the bit?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t08, task: pack_gift_box, pending: [], next: 5, text: "How many ribbons are there supposed to be?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t03, task: assemble_car, pending: [7], next: 7, text: "Does the window go on the front or the top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t01, task: pour_package, pending: [], next: 4, text: "Is it open yet?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t04, task: pour_package, pending: [5], next: 5, text: "You want me to pour it? Seriously?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t06, task: pack_gift_box, pending: [], next: 7, text: "Are we nearly done? I've got a call at eight.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t07, task: assemble_car, pending: [6], next: 6, text: "Couldn't you just give it a go?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t02, task: pour_package, pending: [], next: 2, text: "What's in the bag? Is it sweets?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t05, task: pack_gift_box, pending: [4], next: 4, text: "Is there a reason you can't press a lid down?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t08, task: pour_package, pending: [4], next: 4, text: "Should I cut along the top seam or the side?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t03, task: pack_gift_box, pending: [8], next: 8, text: "Where would you like the bow, dear, in the middle?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t01, task: assemble_car, pending: [2], next: 2, text: "All four wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t04, task: assemble_car, pending: [], next: 1, text: "How are you going to carry the tray and the wheels at once?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t06, task: pour_package, pending: [], next: 3, text: "Did you already bring the scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t07, task: pack_gift_box, pending: [3], next: 3, text: "The car goes in on top of the paper, right?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t02, task: assemble_car, pending: [7, 8], next: 7, text: "Do I have to do both?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t05, task: pour_package, pending: [], next: 1, text: "What happens if you drop the bowl?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t08, task: assemble_car, pending: [4], next: 4, text: "Which screws go with the wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t03, task: pour_package, pending: [5], next: 5, text: "Should I pour all of it, or just half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t01, task: pack_gift_box, pending: [], next: 1, text: "What are we doing again?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t04, task: pack_gift_box, pending: [5], next: 5, text: "Where are the ribbons, on the console?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: t06, task: assemble_car, pending: [], next: 8, text: "Is that the last step?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: t07, task: pour_package, pending: [2], next: 2, text: "Which bag? There's like three on the counter.", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: t03, task: pack_gift_box, pending: [], next: 1, text: "I already folded the flap, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: t01, task: assemble_car, pending: [], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t04, task: assemble_car, pending: [], next: 2, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t08, task: pour_package, pending: [], next: 4, text: "The package is open. I cut it at 18:42.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t02, task: pack_gift_box, pending: [], next: 3, text: "I put the car in already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t05, task: pour_package, pending: [], next: 3, text: "The scissors are blunt. Like, butter-knife blunt.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t06, task: assemble_car, pending: [], next: 3, text: "The drill battery's dead.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t07, task: pack_gift_box, pending: [], next: 5, text: "Ribbons are on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t01, task: pour_package, pending: [], next: 1, text: "Bowl's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t03, task: pour_package, pending: [5], next: 5, text: "I've already poured it, love, while you were talking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t04, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on. Did it while you were still asking.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t08, task: assemble_car, pending: [], next: 6, text: "The hex bit is now in the drill.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t02, task: pour_package, pending: [], next: 5, text: "You spilled it!! It's everywhere.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t05, task: assemble_car, pending: [7], next: 7, text: "Window's on. Has been for like five minutes.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t06, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper's all scrunched up.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t07, task: assemble_car, pending: [], next: 4, text: "Wheels are on. Bit wonky, but on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: t01, task: pack_gift_box, pending: [], next: 7, text: "We're out of tape.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t03, task: assemble_car, pending: [], next: 1, text: "The tray's too heavy for me, I've left it on the shelf.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t04, task: pour_package, pending: [], next: 3, text: "Scissors are already on the table, I brought them ages ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t08, task: pack_gift_box, pending: [], next: 8, text: "The bow is on the lid, centred.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t02, task: assemble_car, pending: [], next: 8, text: "The seats don't fit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t05, task: pack_gift_box, pending: [], next: 4, text: "The lid doesn't close properly, the car's too big.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t06, task: pour_package, pending: [], next: 2, text: "The bag's ripped at the bottom.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t07, task: pour_package, pending: [], next: 5, text: "Half of it's on the carpet.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t01, task: assemble_car, pending: [6], next: 6, text: "Already swapped it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t03, task: pack_gift_box, pending: [6], next: 6, text: "I've tied the ribbon already, dear, with a double knot.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t04, task: assemble_car, pending: [], next: 3, text: "Drill's here. Beat you.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t08, task: pour_package, pending: [], next: 1, text: "The bowl has a chip on the rim.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t02, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are all tangled.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t05, task: pour_package, pending: [], next: 4, text: "It's open. I bit it open. Don't ask.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t06, task: assemble_car, pending: [8], next: 8, text: "I did the seats earlier.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t07, task: pack_gift_box, pending: [2], next: 2, text: "Paper's in.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t01, task: pour_package, pending: [], next: 2, text: "The bag's in the cupboard, not on the counter.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t03, task: assemble_car, pending: [], next: 7, text: "This window has a crack in it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "Flap's folded. Twice as fast as you.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t08, task: assemble_car, pending: [], next: 2, text: "There are only three wheels in the tray.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: t02, task: pour_package, pending: [], next: 1, text: "You knocked the bowl off the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t05, task: assemble_car, pending: [], next: 5, text: "The bit you brought is the wrong one. That's a flathead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t06, task: pack_gift_box, pending: [], next: 8, text: "The bow fell off.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: t07, task: assemble_car, pending: [], next: 5, text: "Side table's empty, no bit.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: t02, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: t07, task: pour_package, pending: [], next: 1, text: "I wouldn't say no to you getting the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: t04, task: pour_package, pending: [], next: 2, text: "Don't bother bringing the bag, I'll get it myself.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: t05, task: pack_gift_box, pending: [4], next: 4, text: "Never said I wouldn't do the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: t03, task: assemble_car, pending: [7], next: 7, text: "I don't see why I couldn't do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: t01, task: pack_gift_box, pending: [1], next: 1, text: "Not me, you do the flap.", act: reject, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: t06, task: pour_package, pending: [4], next: 4, text: "I can't not take this call, sorry.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: t08, task: assemble_car, pending: [5], next: 5, text: "I am not fetching the hex bit.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: t02, task: pour_package, pending: [5], next: 5, text: "Don't make me pour it, you do it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: t07, task: pack_gift_box, pending: [6], next: 6, text: "It's not like I'm not gonna do it. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: t04, task: assemble_car, pending: [], next: 3, text: "Don't you dare get the drill, that's mine.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: t05, task: pour_package, pending: [3], next: 3, text: "Not saying no. Scissors, coming.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: t03, task: pack_gift_box, pending: [], next: 2, text: "You don't have to wait for me, dear, put the paper in yourself.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: t06, task: assemble_car, pending: [2], next: 2, text: "I'm not going up to that shelf in these heels.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: t08, task: pour_package, pending: [], next: 1, text: "Do not bring the bowl. I will bring it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: t01, task: pour_package, pending: [5], next: 5, text: "Don't worry about the pouring, I've got it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: t02, task: pack_gift_box, pending: [7], next: 7, text: "I'm never doing tape. Never ever.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: t07, task: assemble_car, pending: [], next: 1, text: "Not gonna lie, I'd love it if you brought the tray and the wheels.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: negation, speaker: t04, task: pack_gift_box, pending: [5], next: 5, text: "I'm not walking to the console for ribbons, you've got wheels.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: t05, task: assemble_car, pending: [6], next: 6, text: "I don't hate the idea. Fine, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: t03, task: pour_package, pending: [4], next: 4, text: "I'd rather not use the scissors, my hands aren't what they were.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: t06, task: pack_gift_box, pending: [], next: 8, text: "Don't wait for me on the bow, just put it on.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: t08, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, not the seats.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: t01, task: assemble_car, pending: [], next: 1, text: "No need to fetch the tray, I'll bring it in with me.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: t02, task: assemble_car, pending: [2], next: 2, text: "I don't want to get the wheels. You get them.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: t07, task: pour_package, pending: [], next: 3, text: "You needn't bother with the scissors, they're right by me. I'll grab 'em.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: t04, task: pour_package, pending: [4], next: 4, text: "Not a problem I can't solve in five seconds. Watch.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: t05, task: pack_gift_box, pending: [], next: 1, text: "I'm not folding anything tonight. The flap's on you.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: t03, task: assemble_car, pending: [4], next: 4, text: "I won't leave you stuck with the wheels. I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: t06, task: pour_package, pending: [1, 2], next: 1, text: "It's not a big deal, I'll bring them both.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: t08, task: pack_gift_box, pending: [4], next: 4, text: "I won't be doing the lid this evening.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: t01, task: pack_gift_box, pending: [3], next: 3, text: "Not now, I'm not free. You pop the car in.", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: t02, task: pour_package, pending: [2], next: 2, text: "I didn't say I won't get it! I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: t07, task: pack_gift_box, pending: [8], next: 8, text: "Ain't no way I'm doing the bow.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: t04, task: assemble_car, pending: [8], next: 8, text: "There's no way I'm letting you touch those seats. Mine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: t05, task: pour_package, pending: [], next: 4, text: "Aren't you supposed to be the one doing this?", act: question, robot: [], human: []}
+  - {split: test, kind: negation, speaker: t03, task: pack_gift_box, pending: [5], next: 5, text: "I shouldn't think that's any trouble; I'll fetch the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: t06, task: assemble_car, pending: [6], next: 6, text: "Not with this phone in my hand, I can't.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: t08, task: pour_package, pending: [5], next: 5, text: "I did not agree to pour. That is your step.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: t01, task: assemble_car, pending: [], next: 5, text: "The bit's not on the side table, don't bother looking.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t02, task: pour_package, pending: [1], next: 1, text: "ok ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: t07, task: assemble_car, pending: [], next: 1, text: "u get the tray n wheels n drill pls", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: calib, kind: informal, speaker: t05, task: pack_gift_box, pending: [4], next: 4, text: "nah lol", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: t06, task: pour_package, pending: [4], next: 4, text: "cant rn on a call 📞", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: t01, task: assemble_car, pending: [4], next: 4, text: "yep yep wheels on, gimme a sec", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: t03, task: pack_gift_box, pending: [2], next: 2, text: "um, well, yes, I suppose I can do the paper", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: t04, task: assemble_car, pending: [5], next: 5, text: "on it 💪", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: t08, task: pour_package, pending: [], next: 1, text: "re bowl: mine. re bag: yours. thx", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: informal, speaker: t02, task: pack_gift_box, pending: [], next: 1, text: "can u do the flap n the paper n the car pleeeease 🥺", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: test, kind: informal, speaker: t07, task: pour_package, pending: [5], next: 5, text: "yeh go on then, i'll pour it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: t05, task: assemble_car, pending: [6], next: 6, text: "nope. not swapping anything. bye", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: t06, task: pack_gift_box, pending: [8], next: 8, text: "k, bow, got it 👍", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: t01, task: pour_package, pending: [], next: 3, text: "uh, scissors? can you? ta", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: t03, task: assemble_car, pending: [], next: 8, text: "er, which ones are the seats, dear?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t04, task: pack_gift_box, pending: [], next: 1, text: "flaps mine dont touch it", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: t08, task: assemble_car, pending: [4], next: 4, text: "ok. wheels: me. eta 5 min.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: t02, task: assemble_car, pending: [7], next: 7, text: "nooo u do it", act: reject, robot: [7], human: []}
+  - {split: test, kind: informal, speaker: t07, task: pack_gift_box, pending: [], next: 5, text: "where r the ribbons at", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t05, task: pour_package, pending: [], next: 2, text: "bag's in the fridge fsr", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t06, task: assemble_car, pending: [], next: 1, text: "brb", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t01, task: pack_gift_box, pending: [7], next: 7, text: "mm-hm, tape, yeah, doin it", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: t03, task: pour_package, pending: [4], next: 4, text: "oh, um, all right, I'll cut it open", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: t04, task: pour_package, pending: [], next: 1, text: "lol ur so slow", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t08, task: pack_gift_box, pending: [], next: 4, text: "q: lid before ribbons or after?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t02, task: pour_package, pending: [], next: 5, text: "ooh ooh i wanna pour!!", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: t07, task: assemble_car, pending: [8], next: 8, text: "aight, seats", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: t05, task: pack_gift_box, pending: [5], next: 5, text: "u get em, ur literally standing right there", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: t06, task: pour_package, pending: [2], next: 2, text: "ya ill grab the bag on my way", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: t01, task: assemble_car, pending: [], next: 3, text: "drill's on the tbl already", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t03, task: pack_gift_box, pending: [], next: 8, text: "oh that's ever so pretty, well done", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t04, task: assemble_car, pending: [7, 8], next: 7, text: "both. easy. u timing me?", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: t08, task: pour_package, pending: [], next: 5, text: "pls pour contents into bowl. tks.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: t02, task: assemble_car, pending: [], next: 1, text: "ur kinda cool ngl", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: t07, task: pour_package, pending: [1, 2], next: 1, text: "mate im knackered, cant", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: t05, task: assemble_car, pending: [], next: 5, text: "wait is the bit the tiny silver thing", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t06, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid yes. ribbons idk, later", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: t01, task: pour_package, pending: [], next: 1, text: "uhh hang on... ow, hot, hot", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: t03, task: assemble_car, pending: [3], next: 3, text: "well, um, yes, I'll fetch the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: t04, task: pack_gift_box, pending: [2, 3], next: 2, text: "both, done b4 u blink", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: t08, task: assemble_car, pending: [], next: 6, text: "bit swapped. 19:05.", act: inform, robot: [], human: []}

@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by a crowdsourced web-chat study: paid online workers typing replies to a simulated household robot.
+# Voices (speaker ids):
+#   u01  meticulous worker: full, correct sentences, formal, occasionally a stray typo when rushed.
+#   u02  speed-runner: two or three words, drops articles, wants the next task.
+#   u03  over-explainer: long run-on replies with reasons, excuses and asides.
+#   u04  bored, flippant, sarcastic worker: eye-rolling, mocks the robot.
+#   u05  trickster: tries to trip the robot with double negatives and wordplay, but the meaning always resolves.
+#   u06  kind worker: polite, cheerful, thanks the robot constantly, exclamation marks, emoji.
+#   u07  terse order-giver: clipped imperatives and fragments.
+#   u08  confused worker: unsure of the task, hedges, asks a lot of questions.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: u01, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I will bring both the bowl and the package over to the coffee table.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: u02, task: pour_package, pending: [4], next: 4, text: "Okay, cutting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: u03, task: assemble_car, pending: [3, 4], next: 3, text: "Sure, I can do that. I'll walk over to the shelf, grab the drill, and then put the wheels on myself, since I know you can't really hold the drill and a wheel at the same time.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: plain, speaker: u04, task: pack_gift_box, pending: [1], next: 1, text: "No, I'm not folding anything.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: u05, task: pour_package, pending: [5], next: 5, text: "I'm not saying no. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: u06, task: pack_gift_box, pending: [2, 3], next: 2, text: "Of course! I'll put the tissue paper and the car in. Thank you for asking so nicely!", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: u07, task: assemble_car, pending: [], next: 1, text: "Bring the tray and the wheels.", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: u08, task: pour_package, pending: [3], next: 3, text: "Do you mean the scissors on the kitchen counter, or is there another pair somewhere?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u01, task: assemble_car, pending: [], next: 5, text: "I will fetch the hex bit from the console table myself, since you have trouble picking up small parts.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: u07, task: pour_package, pending: [], next: 5, text: "Pour it into the bowl.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: u04, task: assemble_car, pending: [7, 8], next: 7, text: "Nah, I'm on break. Not doing the window or the seats.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: u06, task: pour_package, pending: [], next: 1, text: "Hello there, robot! Thank you for working with me today.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u03, task: pack_gift_box, pending: [], next: 4, text: "Just so you know, I already folded the flap and put in both the tissue paper and the car while you were turned around, so the box is filled.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u02, task: pack_gift_box, pending: [5], next: 5, text: "Can't, busy.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: u08, task: assemble_car, pending: [], next: 3, text: "Wait, is it my turn or yours? What are we doing now?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u01, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will cut the tape and stick it on, and you can place the bow on the lid afterwards.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: plain, speaker: u05, task: assemble_car, pending: [1, 2], next: 1, text: "I won't not carry the tray. The wheels, though, you can bring.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: u07, task: pack_gift_box, pending: [], next: 8, text: "Put the bow on.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: plain, speaker: u02, task: assemble_car, pending: [4], next: 4, text: "Yep, on it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: u04, task: pour_package, pending: [], next: 2, text: "Hang on, Mom, I'm doing a task for money.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u06, task: assemble_car, pending: [5], next: 5, text: "Sure, I'll grab the hex bit for you. Thanks for telling me where it is!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: u03, task: pour_package, pending: [3, 4], next: 3, text: "Okay, so here's what I'm thinking: you go to the kitchen and bring the scissors, because that's an easy trip for you, and then I'll do the actual cutting, since that's the part you can't manage.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: u08, task: pack_gift_box, pending: [4], next: 4, text: "Sorry, which one is the lid? Is it the flat square piece next to the box?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u01, task: pour_package, pending: [], next: 3, text: "The bowl and the package are both on the coffee table now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u05, task: pack_gift_box, pending: [6], next: 6, text: "No. And no, that's not a double negative, it's just no. I'm not wrapping the ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: u07, task: assemble_car, pending: [6], next: 6, text: "Swapping it now.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: u02, task: pour_package, pending: [], next: 1, text: "Getting bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: u04, task: pack_gift_box, pending: [], next: 2, text: "This is the most exciting gift box of my entire life. Truly.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u06, task: pour_package, pending: [2], next: 2, text: "Yes, happy to! I'll bring the bag over. Thank you!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: u03, task: assemble_car, pending: [], next: 7, text: "For the record, the new bit is already in the drill, I switched it over a minute ago, so the drill is ready for the window now.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u08, task: pour_package, pending: [5], next: 5, text: "Do I pour the whole bag in, or just some of it?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u01, task: pack_gift_box, pending: [], next: 5, text: "Could you please bring the ribbons from the console table to the coffee table?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: u05, task: pour_package, pending: [1], next: 1, text: "Nope. I'm not getting the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: u07, task: pack_gift_box, pending: [1], next: 1, text: "No. You fold it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: u02, task: assemble_car, pending: [8], next: 8, text: "Seats, sure.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: u04, task: assemble_car, pending: [], next: 3, text: "How long is this going to take, exactly?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: u06, task: pack_gift_box, pending: [], next: 8, text: "The box looks lovely. Great teamwork, thank you!", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u03, task: pack_gift_box, pending: [], next: 2, text: "I'm going to put the tissue paper in now, because I noticed it's a bit floppy and you'd probably struggle with it, and it only takes me a second.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: u08, task: assemble_car, pending: [2], next: 2, text: "Are the wheels the round black things on the shelf, or are those something else?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: u01, task: pour_package, pending: [4], next: 4, text: "I'm sorry, but I would prefer not to cut the package open.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: u01, task: pour_package, pending: [1], next: 1, text: "No problem at all. I will bring the bowl over now.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: u02, task: assemble_car, pending: [3], next: 3, text: "No prob.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: u04, task: pack_gift_box, pending: [6], next: 6, text: "Sure, when pigs fly.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: u06, task: pour_package, pending: [2], next: 2, text: "I don't mind one bit! I'll bring the bag. Thank you!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: u05, task: assemble_car, pending: [4], next: 4, text: "I can't think of a reason not to do the wheels, so I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: u07, task: pack_gift_box, pending: [1], next: 1, text: "Why not. Folding it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: u03, task: pour_package, pending: [4], next: 4, text: "Honestly, I'd be lying if I said no, because I've been waiting to use those scissors the whole time, so yes, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: u08, task: assemble_car, pending: [5], next: 5, text: "Oh, it's no bother, I'll go look for the bit!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: u04, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, no.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: u05, task: pack_gift_box, pending: [4], next: 4, text: "It's not that I don't want to put the lid on. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: u02, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure, why not.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: u06, task: assemble_car, pending: [6], next: 6, text: "Not a problem! Thanks so much for asking so politely.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: u01, task: pack_gift_box, pending: [5], next: 5, text: "Thank you for asking, but I am quite comfortable on the couch, so I will pass.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: u07, task: pour_package, pending: [3], next: 3, text: "Pass.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: u03, task: assemble_car, pending: [1, 2], next: 1, text: "I mean, I don't see why not, they're both right there on the shelf and I have to get up anyway to stretch my legs, so yes, I'll bring the tray and the wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: u08, task: pack_gift_box, pending: [8], next: 8, text: "Oh, no, that's okay, I can do the bow!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: u05, task: pour_package, pending: [5], next: 5, text: "It would be a lie to say I'm not refusing. No pouring from me.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: u06, task: pack_gift_box, pending: [1], next: 1, text: "No worries at all, I'll fold the flap! Thank you!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: u01, task: assemble_car, pending: [6], next: 6, text: "I certainly wouldn't object to switching the bit. I'll do it now.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: u02, task: pour_package, pending: [1, 2], next: 1, text: "Nah, I'm good.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: u04, task: pour_package, pending: [4], next: 4, text: "Ugh, no, yeah, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: u07, task: assemble_car, pending: [2], next: 2, text: "No objection. Getting wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: u08, task: pour_package, pending: [3], next: 3, text: "Oh! No, I don't mind, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: u03, task: pack_gift_box, pending: [7, 8], next: 7, text: "That's a great idea in theory, and I'm sure it would look nice, but no, I'm going to sit this one out, the tape always sticks to my fingers.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: u05, task: assemble_car, pending: [8], next: 8, text: "I'm not not doing the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: u06, task: pack_gift_box, pending: [5], next: 5, text: "How could I say no to you? I'll get the ribbons!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: u01, task: pour_package, pending: [2], next: 2, text: "I would love to say yes. However, the answer is no.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: u02, task: pack_gift_box, pending: [4], next: 4, text: "Can't hurt. Doing it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: u04, task: assemble_car, pending: [5], next: 5, text: "Oh sure, great plan. Except no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: u07, task: pour_package, pending: [5], next: 5, text: "Don't see why not. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: u08, task: pack_gift_box, pending: [2, 3], next: 2, text: "I can't see any reason not to! I'll put the paper and the car in.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: u03, task: assemble_car, pending: [4], next: 4, text: "Normally I'm a yes person, I say yes to pretty much everything, but not this time. I'm not putting the wheels on.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: u05, task: pack_gift_box, pending: [1], next: 1, text: "No way I'm not folding that flap. Doing it now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: u06, task: assemble_car, pending: [1], next: 1, text: "Not at all, I'd be glad to bring the tray! Thanks!", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: u01, task: pack_gift_box, pending: [6], next: 6, text: "I see no reason to refuse. I will wrap the ribbons now.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: u02, task: assemble_car, pending: [7], next: 7, text: "Yeah right.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: u04, task: pack_gift_box, pending: [2], next: 2, text: "Wow, I would love nothing more. No.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: u07, task: pack_gift_box, pending: [8], next: 8, text: "No need to ask twice. Bow's going on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: u08, task: assemble_car, pending: [3, 4], next: 3, text: "Nope, no trouble at all! I'll get the drill and do the wheels too.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: polarity, speaker: u03, task: pour_package, pending: [], next: 1, text: "No, no, don't you go all the way to the kitchen, it's fine, I'm up anyway, I'll bring the bowl and the bag.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: u01, task: pour_package, pending: [1], next: 1, text: "I'm sorry, I can't right now; I'm in the middle of writing an email.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: u02, task: assemble_car, pending: [3], next: 3, text: "Busy. Later.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: u03, task: pack_gift_box, pending: [4], next: 4, text: "I would really love to help, but my hands are sticky from lunch and I don't want to get marks all over the lid, so I'm going to have to sit this one out.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: u04, task: pour_package, pending: [2], next: 2, text: "Get it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: u05, task: assemble_car, pending: [7], next: 7, text: "I refuse. No double meaning this time.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: u06, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I'm so sorry, I'd love to, but my knee is acting up today. Thank you for understanding!", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: u07, task: pack_gift_box, pending: [1], next: 1, text: "Your job.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: u08, task: pour_package, pending: [4], next: 4, text: "Um, sorry, I don't think I'm supposed to be using scissors during this study.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: u01, task: assemble_car, pending: [5, 6], next: 5, text: "After my call, perhaps. For now I have to decline.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: refusal, speaker: u02, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not now.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: u03, task: assemble_car, pending: [1, 2], next: 1, text: "So, the thing is, I literally just sat down and my laptop's on my lap with a bunch of cables, so getting up to go to the shelf right now would be a whole production. Maybe later.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: u04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Pass. I'm watching something.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: u05, task: pour_package, pending: [3], next: 3, text: "I won't. Simple as that.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: u06, task: assemble_car, pending: [4], next: 4, text: "I'm really sorry, I don't feel confident using a drill. Thank you for understanding, though!", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: u07, task: pour_package, pending: [5], next: 5, text: "You pour.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: u08, task: pack_gift_box, pending: [6], next: 6, text: "Oh gosh, I've never tied a ribbon properly in my life, I'd just mess it up. I'd better not.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: u01, task: pack_gift_box, pending: [8], next: 8, text: "I would prefer that you place the bow yourself; I am occupied at the moment.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: u02, task: pour_package, pending: [1, 2], next: 1, text: "You get them.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: u03, task: assemble_car, pending: [6], next: 6, text: "Honestly, swapping bits is one of those fiddly things I always get wrong, the chuck never tightens right for me, so I'd rather leave that one.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: u04, task: assemble_car, pending: [8], next: 8, text: "Forget it.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: u05, task: pack_gift_box, pending: [4], next: 4, text: "I'm not not busy. So I'm busy. Can't do the lid.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: u06, task: pour_package, pending: [3], next: 3, text: "I'd love to help, but I'm on a call with my sister right now. Thanks so much for being patient!", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: u07, task: assemble_car, pending: [2], next: 2, text: "Not my job. Wheels are yours.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: u08, task: assemble_car, pending: [3], next: 3, text: "I'm kind of in the middle of the survey part right now, sorry, I can't get up.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: u01, task: pour_package, pending: [4], next: 4, text: "I'd rather not handle the scissors, if it's all the same to you.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: u02, task: pack_gift_box, pending: [1], next: 1, text: "Maybe later.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: u03, task: pour_package, pending: [5], next: 5, text: "Ooh, I'd better not, I've spilled stuff like that all over the carpet before and I'd really rather not be responsible for another mess.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: u04, task: assemble_car, pending: [5], next: 5, text: "Hard pass. I'm not crawling around looking for a tiny bit.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: u05, task: pour_package, pending: [1], next: 1, text: "It's not that I can't. It's that I won't.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: u06, task: pack_gift_box, pending: [7], next: 7, text: "I'm so sorry, I'm hopeless with tape, so I'll have to skip this one. Thank you for understanding!", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: u07, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons are on you.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: u08, task: pour_package, pending: [2], next: 2, text: "Oh, I'm not sure I'm allowed to leave the couch in this scenario, so I'd better not get the bag.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: u01, task: assemble_car, pending: [7, 8], next: 7, text: "Unfortunately, I will have to decline both the window and the seats; my wrist is sore.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: u02, task: assemble_car, pending: [4], next: 4, text: "Pass on that.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: u03, task: pack_gift_box, pending: [5, 6], next: 5, text: "I've got a cramp in my foot from sitting cross-legged, so walking over to the console table and then wrapping all those ribbons is just not going to happen for a bit.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: u04, task: pour_package, pending: [3], next: 3, text: "You've got wheels. Go get the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: u05, task: assemble_car, pending: [6], next: 6, text: "Don't count on me for the bit.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: u06, task: assemble_car, pending: [1, 2], next: 1, text: "I'd really like to, but I've got my hands full with my baby right now. Thank you so much for understanding!", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: u07, task: pour_package, pending: [4], next: 4, text: "Not doing that.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: u08, task: pack_gift_box, pending: [8], next: 8, text: "Hmm, I think I'll leave the bow, if that's okay. I'm not sure I'd put it in the right spot.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: u04, task: pour_package, pending: [1], next: 1, text: "Fine, whatever. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: u04, task: pack_gift_box, pending: [6], next: 6, text: "Oh joy. Ribbon wrapping. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: u04, task: assemble_car, pending: [4], next: 4, text: "Oh sure, because I have nothing better to do than screw on tiny wheels.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: u02, task: assemble_car, pending: [5], next: 5, text: "Ugh, fine.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: u07, task: pour_package, pending: [4], next: 4, text: "Fine. Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: u01, task: pack_gift_box, pending: [4], next: 4, text: "If I must, I will put the lid on. But I would have preferred not to.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: u03, task: assemble_car, pending: [1, 2], next: 1, text: "Alright, alright, I'll get up and bring the tray and the wheels, even though I was really hoping you'd handle the shelf stuff, since that's kind of the whole point of having a robot.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: u05, task: pour_package, pending: [2], next: 2, text: "I suppose I can't not do it. Fine, I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: u06, task: pack_gift_box, pending: [7], next: 7, text: "Tape isn't really my favourite, but okay, I'll do it for you. Thanks for your patience!", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: u08, task: assemble_car, pending: [6], next: 6, text: "I guess, if nobody else can... okay, I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: u04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yeah, let me just drop everything for the tissue paper. Not happening.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: u02, task: pour_package, pending: [5], next: 5, text: "Sigh. Okay.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: u07, task: assemble_car, pending: [3], next: 3, text: "Whatever. Getting the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: u01, task: assemble_car, pending: [7], next: 7, text: "Oh, certainly, I'll just abandon my actual job to screw in a plastic window. I don't think so.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: u03, task: pour_package, pending: [3, 4], next: 3, text: "Okay, fine, I'll do it, I'll go get the scissors and cut the bag open, but just so you know I'm doing it under protest, because I specifically signed up thinking the robot did the work.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: reluctant, speaker: u05, task: pack_gift_box, pending: [1], next: 1, text: "Oh sure, I'll absolutely fold it. Not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: u06, task: assemble_car, pending: [8], next: 8, text: "I'm a little tired, but alright, I'll put the seats on. Thank you!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: u08, task: pour_package, pending: [1], next: 1, text: "Oh, do I have to? ... okay, okay, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: u04, task: pour_package, pending: [5], next: 5, text: "Right, because pouring stuff into a bowl is so hard for a robot. You do it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: u02, task: pack_gift_box, pending: [8], next: 8, text: "Meh. Fine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: u07, task: pack_gift_box, pending: [5], next: 5, text: "If I have to. Getting ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: u01, task: pour_package, pending: [2], next: 2, text: "Very well. I will bring the package, reluctantly.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: u03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ugh, okay, I'll do the whole sealing thing, lid, ribbons, wrapping, all of it, because I can tell you're going to keep asking until I say yes.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: reluctant, speaker: u05, task: assemble_car, pending: [2], next: 2, text: "Wow, what a treat, more wheels. I'm not doing it, and no, that's not a trick.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: u06, task: pour_package, pending: [4], next: 4, text: "Oh, alright, I'll cut it open. I wasn't really looking forward to it, but thank you for asking so nicely.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: u08, task: pack_gift_box, pending: [2], next: 2, text: "Fine, I'll try the tissue paper, though I'm not sure I'll do it right.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: u04, task: assemble_car, pending: [6], next: 6, text: "Swapping bits. Living the dream. Fine.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: u02, task: assemble_car, pending: [1], next: 1, text: "Lol sure, right after my nap.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: u07, task: pour_package, pending: [1, 2], next: 1, text: "Fine. Both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: u01, task: pack_gift_box, pending: [5], next: 5, text: "I suppose I have no choice. I will fetch the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: u03, task: assemble_car, pending: [4], next: 4, text: "Oh wonderful, yes, let me just become a mechanic in the middle of my shift, that sounds super fun, definitely something I'm about to do. Not.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: u05, task: pack_gift_box, pending: [8], next: 8, text: "It's not like I'm never going to do it. Fine, the bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: u06, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I'll fold it, even though I'm a bit swamped. Thank you for your patience!", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: u04, task: pack_gift_box, pending: [4], next: 4, text: "Sure, let me do everything. Actually, how about you do the lid for once?", act: reject, robot: [4], human: []}
+  - {split: calib, kind: reluctant, speaker: u08, task: assemble_car, pending: [7, 8], next: 7, text: "Um, okay... I guess I'll do the window and the seats, then.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: u02, task: pour_package, pending: [3], next: 3, text: "K, fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: u07, task: assemble_car, pending: [5], next: 5, text: "Great. Another errand. No thanks.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: u01, task: assemble_car, pending: [3, 4], next: 3, text: "Fine. I will bring the drill and attach the wheels, though I must say this is more than I expected to do.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: reluctant, speaker: u03, task: pack_gift_box, pending: [7], next: 7, text: "Okay, sure, whatever gets this done faster, I'll cut a bit of tape and stick it on. It's not my favourite thing in the world, but it's fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: u06, task: pour_package, pending: [5], next: 5, text: "Well, I was hoping you'd pour it, but that's alright, I'll do it. Thank you!", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: u07, task: pour_package, pending: [], next: 3, text: "Hand me the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: u02, task: assemble_car, pending: [], next: 5, text: "Pass me the bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: u04, task: pack_gift_box, pending: [4], next: 4, text: "You do it, I'm not touching that lid.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: u06, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure, I'd be happy to! Thank you!", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: u01, task: pour_package, pending: [2], next: 2, text: "The package? Certainly. I will bring it over myself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: u08, task: assemble_car, pending: [3], next: 3, text: "Me? The drill? Oh, okay, sure, I can get it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: u03, task: pour_package, pending: [], next: 1, text: "Could you grab the bowl for me? I'm kind of wedged in here between two cushions and a laptop charger.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: u05, task: pack_gift_box, pending: [], next: 8, text: "Don't put the bow on. I'll do it myself.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: u07, task: assemble_car, pending: [5], next: 5, text: "Fetch it yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: u02, task: pack_gift_box, pending: [], next: 2, text: "You do paper.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: u04, task: pour_package, pending: [5], next: 5, text: "Me? Pour it? Fine, sure.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: u06, task: assemble_car, pending: [], next: 3, text: "Would you mind bringing the drill over for me, please? Thank you so much!", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: u01, task: pack_gift_box, pending: [], next: 5, text: "Please bring me the ribbons from the console table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: u08, task: pour_package, pending: [4], next: 4, text: "Wait, do you want me to cut it, or are you cutting it?", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: u03, task: assemble_car, pending: [4], next: 4, text: "The wheels? Oh, yeah, sure, I'll put them on myself, you wouldn't be able to hold the drill steady anyway.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: u05, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not not asking you to do them. You do the window and the seats.", act: reject, robot: [7, 8], human: []}
+  - {split: test, kind: who, speaker: u07, task: pack_gift_box, pending: [1], next: 1, text: "Flap? Mine. Folding.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: u02, task: pour_package, pending: [1], next: 1, text: "You, not me.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: u04, task: assemble_car, pending: [], next: 2, text: "Hand me the wheels, tin can.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: u06, task: pour_package, pending: [3], next: 3, text: "The scissors? Of course, I'll fetch them myself! Thanks!", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: u01, task: assemble_car, pending: [6], next: 6, text: "I think you should be the one to switch the bit, not me.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: u08, task: pack_gift_box, pending: [], next: 3, text: "Is the car something I put in, or is that your job?", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: u03, task: pack_gift_box, pending: [2, 3], next: 2, text: "You know what, you go ahead and do both of those yourself, I'm not touching the tissue paper after last time, it tore the second I looked at it.", act: reject, robot: [2, 3], human: []}
+  - {split: calib, kind: who, speaker: u05, task: pour_package, pending: [], next: 2, text: "It's not that I don't want the bag. I want you to bring it to me.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: u07, task: pour_package, pending: [], next: 4, text: "I'll cut it. Myself.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: u02, task: assemble_car, pending: [8], next: 8, text: "Seats? Yep.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: u04, task: pack_gift_box, pending: [], next: 7, text: "Cut me a bit of tape, would ya.", act: request_robot, robot: [7], human: []}
+  - {split: calib, kind: who, speaker: u06, task: assemble_car, pending: [2], next: 2, text: "You want me to get the wheels? No trouble at all, leave it to me!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: u01, task: pour_package, pending: [], next: 5, text: "Would you please pour the package into the bowl for me?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: u08, task: assemble_car, pending: [1], next: 1, text: "Oh, the tray is for me to bring? Okay! I'll bring it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: u03, task: pour_package, pending: [], next: 2, text: "No need for you to go to the kitchen again, I'll grab the package myself on my way back from the fridge.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: u05, task: pack_gift_box, pending: [6], next: 6, text: "Not you. Me. I'm wrapping the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: u07, task: assemble_car, pending: [], next: 1, text: "You. Tray. Now.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: u02, task: pack_gift_box, pending: [5], next: 5, text: "Your turn.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: u04, task: pour_package, pending: [4], next: 4, text: "That's on you, not me. Cut it yourself.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: u06, task: pack_gift_box, pending: [], next: 1, text: "Let me fold the flap for you! It's no trouble at all.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: u01, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Yes, I'll place it on the lid myself.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: u08, task: pour_package, pending: [], next: 3, text: "Could you maybe bring me the scissors? I don't know where they are.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: u03, task: assemble_car, pending: [5], next: 5, text: "The hex bit? Sure, I know exactly where that is, it's on the little side table by the door, I'll get it for you.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: u05, task: assemble_car, pending: [3], next: 3, text: "Don't make me get the drill. You get it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: partial, speaker: u01, task: pour_package, pending: [1, 2], next: 1, text: "I can bring the bowl, but I won't be able to carry the package as well.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: u02, task: assemble_car, pending: [7, 8], next: 7, text: "Just seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: u03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'm happy to pop the lid on since it's right in front of me, but the ribbons are all the way over on the console table and I really don't want to get up, so just the lid for now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: u04, task: assemble_car, pending: [3, 4], next: 3, text: "I'll grab the drill. The wheels can wait till never.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: u05, task: pour_package, pending: [3, 4], next: 3, text: "I won't not cut it. The scissors, though, I'm not fetching.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: u06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll pop the car in, thank you! The tissue paper is a bit too fiddly for me, though.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: u07, task: assemble_car, pending: [5, 6], next: 5, text: "Bit switch, yes. Fetching, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: u08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Um, I can do the bow part. The tape I'd rather not, I never cut it straight.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: u01, task: assemble_car, pending: [1, 2], next: 1, text: "I would rather not bring the wheels.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: u02, task: pour_package, pending: [1, 2], next: 1, text: "Bag only.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: u03, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, because I actually think that one's kind of satisfying to screw in, but the seats have those tiny screws that I keep dropping, so I'll pass on those.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: u04, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'm not fetching ribbons or wrapping anything.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: partial, speaker: u05, task: assemble_car, pending: [3, 4], next: 3, text: "I'll get the drill. Don't think I'm not refusing the wheels, though, because I am.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: u06, task: pour_package, pending: [3, 4], next: 3, text: "I can bring the scissors for you! I'm a bit nervous about cutting, though. Thank you!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: u07, task: pack_gift_box, pending: [7, 8], next: 7, text: "No tape.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: u08, task: assemble_car, pending: [5, 6], next: 5, text: "I can go get the hex bit, I think I saw it. But I don't really know how to switch it, so I'll leave that.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: u01, task: pack_gift_box, pending: [2, 3], next: 2, text: "I will place the tissue paper in the box. The car, however, I would rather leave to someone else.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: u02, task: assemble_car, pending: [3, 4], next: 3, text: "Drill yes, wheels no.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: u03, task: pour_package, pending: [1, 2], next: 1, text: "So the bowl is the thing I really don't want to carry, because it's glass and I'm clumsy and I have a whole history of breaking bowls, so not the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: u04, task: assemble_car, pending: [7, 8], next: 7, text: "Window, fine. Seats, someone else's problem.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: u05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'm not not doing the lid, and I'm not not wrapping. But fetching the ribbons? That I'm not doing.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: u06, task: assemble_car, pending: [1, 2], next: 1, text: "Happy to bring the tray! The wheels might be a bit heavy for me, though, sorry. Thank you!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: u07, task: pour_package, pending: [1, 2], next: 1, text: "Bowl. Not bag.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: u08, task: pack_gift_box, pending: [2, 3], next: 2, text: "I don't think I can do the tissue paper part, it's really thin and I'll rip it.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: u01, task: assemble_car, pending: [5, 6], next: 5, text: "I will not go searching for the hex bit; I have no idea where it is.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: u02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Just the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: u03, task: assemble_car, pending: [3, 4], next: 3, text: "Okay, so the drill is on that top shelf that I can't reach without a stepstool, so I'm not getting that, but once it's down here I'm totally fine putting the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: u04, task: pour_package, pending: [3, 4], next: 3, text: "I'm not going to the kitchen for scissors.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: u05, task: assemble_car, pending: [7, 8], next: 7, text: "Never said I wouldn't do the seats. The window I'm not doing.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: u06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can cut and stick the tape, no trouble! I'd rather not do the bow, though. Thanks!", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: u07, task: assemble_car, pending: [5, 6], next: 5, text: "Not fetching the bit.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: u08, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut the bag open, okay. But I don't know where the scissors are, so I'm not getting those.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: u01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I will bring the ribbons and wrap them around the box. I would prefer not to do the lid.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: partial, speaker: u02, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels, ok. Not tray.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: u03, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow is the one thing I'm not going to do, because I've got zero design sense and it'll end up crooked, I promise you.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: u04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue paper? Nah. The car, sure, whatever.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: u05, task: pour_package, pending: [1, 2], next: 1, text: "Not the bag. That's a plain no, no tricks.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: u06, task: assemble_car, pending: [3, 4], next: 3, text: "I'm sorry, I really don't think I can do the wheels. Thank you for understanding!", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: u07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrap. Not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: u08, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, I can try the window. The seats look complicated, so not those, sorry.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: split, speaker: u01, task: pour_package, pending: [1, 2], next: 1, text: "I will bring the bowl if you could bring the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: u02, task: assemble_car, pending: [3, 4], next: 3, text: "Bring drill, I'll do wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: u03, task: pack_gift_box, pending: [], next: 1, text: "How about this: I fold the flap right now, since it's literally in front of me, and you take care of the rest.", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: calib, kind: split, speaker: u04, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Seats are yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: u05, task: pour_package, pending: [3, 4], next: 3, text: "I won't not cut it, as long as you bring the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: u06, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and would you be a dear and put the bow on? Thank you!", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: u07, task: pour_package, pending: [], next: 1, text: "You: bowl, bag. Me: rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: calib, kind: split, speaker: u08, task: assemble_car, pending: [5, 6], next: 5, text: "Um, okay, how about you bring me the hex bit and I put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: u01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I will put the lid on and wrap the ribbons, provided that you bring the ribbons over from the console table.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: u02, task: pour_package, pending: [1, 2], next: 1, text: "You bowl, me bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: u03, task: assemble_car, pending: [1, 2], next: 1, text: "Tell you what, the tray's a bit awkward for me to carry with my sore shoulder, so you bring the tray and I'll grab the wheels, they're light.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: u04, task: pack_gift_box, pending: [2, 3], next: 2, text: "Fine, I'll do the paper, but the car is on you.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: u05, task: assemble_car, pending: [3, 4], next: 3, text: "Only if you bring the drill will I not refuse the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: u06, task: pour_package, pending: [3, 4], next: 3, text: "Could you please bring the scissors? Then I'll happily cut the package open. Thank you!", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: u07, task: assemble_car, pending: [], next: 5, text: "Get the bit. I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: u08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Maybe I can do the lid and the wrapping, and you could fetch the ribbons, if that's okay.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: u01, task: assemble_car, pending: [5, 6], next: 5, text: "If you fetch the hex bit from the console table, I will switch it into the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: u02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape, you bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: u03, task: pour_package, pending: [], next: 3, text: "Alright, so since you literally can't cut things, I'll do the cutting, and you can handle the rest, the scissors and the pouring and whatever.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: u04, task: pack_gift_box, pending: [], next: 5, text: "Bring the ribbons over and I'll wrap the stupid thing.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: u05, task: pack_gift_box, pending: [1], next: 1, text: "I'm not folding it. But I'm not not doing the tissue paper either, so you fold, I do paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: u06, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray, and if you could bring the wheels, that would be wonderful. Thank you!", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: u07, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car's mine. Paper's yours.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: u08, task: pour_package, pending: [1, 2], next: 1, text: "Um, I could bring the bowl, and maybe you could get the package, if that's alright.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: u01, task: pour_package, pending: [], next: 1, text: "You bring everything to the coffee table, and I will open the package and pour it.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: u02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ribbons: you. Lid and wrap: me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: u03, task: pack_gift_box, pending: [7, 8], next: 7, text: "I think the fairest thing is that I do the tape, because you told me earlier you can't cut, and then you put the bow on after, since that's just picking something up and putting it down for you.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: u04, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit. I'll jam it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: u05, task: pour_package, pending: [4], next: 4, text: "I'll cut it open, on the condition that I don't have to pour it. That's yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: u06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper since it's a bit delicate, and you can pop the car in after! Thank you so much.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: u07, task: assemble_car, pending: [3, 4], next: 3, text: "Drill to me. I do wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: u08, task: assemble_car, pending: [1, 2], next: 1, text: "I'm not sure how this works, but maybe you bring the tray and I bring the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: u01, task: pack_gift_box, pending: [2, 3], next: 2, text: "I shall put in the tissue paper only if you place the toy car afterwards.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: u02, task: assemble_car, pending: [5, 6], next: 5, text: "Bit to me, I'll swap.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: u03, task: assemble_car, pending: [], next: 3, text: "Here's my plan, and stop me if it's dumb: you do all the fetching, so the drill and the bit, and I'll do every step that actually involves screwing something on or swapping things.", act: propose_split, robot: [3, 5], human: [4, 6, 7, 8]}
+  - {split: calib, kind: split, speaker: u04, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bowl. You deal with the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: u05, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape I won't say no to. The bow, that's you.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: u06, task: pour_package, pending: [1, 2], next: 1, text: "Would you mind getting the bowl? I'll bring the package along. Thank you!", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: u07, task: pack_gift_box, pending: [], next: 4, text: "Lid's me. Fetch ribbons. I wrap.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: u08, task: pour_package, pending: [3, 4], next: 3, text: "If you get the scissors, then I'll cut it, I think that's how it's supposed to go.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: correction, speaker: u01, task: pour_package, pending: [1], next: 1, text: "I can't bring the bowl right now. Actually, wait, I can; I'll bring it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: u02, task: assemble_car, pending: [], next: 2, text: "Get the drill. No, wheels.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: u03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll just do the car, actually no, scratch that, I'll do both, the tissue paper too, it's fine.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: correction, speaker: u04, task: pour_package, pending: [5], next: 5, text: "Fine, I'll pour it. Wait, no. You pour it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: u05, task: assemble_car, pending: [4], next: 4, text: "I'm not not doing the wheels. Wait, that means I am. Scratch that: I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: u06, task: pack_gift_box, pending: [], next: 8, text: "Could you put the tape on? Oh, sorry, I mean the bow! Could you put the bow on, please? Thank you!", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: u07, task: pour_package, pending: [], next: 1, text: "Get the bag. No. Bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: u08, task: assemble_car, pending: [5], next: 5, text: "Wait, is it the drill? Oh, no, sorry, the bit. Okay, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: u01, task: pack_gift_box, pending: [5], next: 5, text: "I will bring the tape. Sorry, I meant the ribbons; I will bring the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: u02, task: pour_package, pending: [1, 2], next: 1, text: "Bowl. Sorry, bag. Just the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: u03, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, and, hang on, actually you know what, I'll do the window too while I've got the drill in my hand.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: u04, task: pack_gift_box, pending: [1], next: 1, text: "Nope. Ugh, fine, scratch that, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: u05, task: pour_package, pending: [3], next: 3, text: "I won't bring the scissors. I mean, I won't NOT bring them. I'll bring them.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: u06, task: assemble_car, pending: [2], next: 2, text: "Oh, I'm sorry, I can't... wait, actually, yes I can! I'll bring the wheels. Thank you!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: u07, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's yours. Car's yours. Wait, no, car's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: correction, speaker: u08, task: pour_package, pending: [4], next: 4, text: "Um, I don't think I should... oh, it's just opening the bag? Sure, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: u01, task: assemble_car, pending: [], next: 3, text: "I will bring the parts tray. Pardon me, the tray is already here; I meant the drill.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: u02, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow. I mean tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: u03, task: pour_package, pending: [], next: 2, text: "The bag's still in the kitchen, oh wait, no, I'm wrong, I already brought it over, it's right here next to the bowl.", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: u04, task: assemble_car, pending: [6], next: 6, text: "Okay, I'll switch it. Wait, no, I won't. Not doing the bit.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: u05, task: pack_gift_box, pending: [8], next: 8, text: "I'll do the bow. Wait, scratch that. I won't not let you have this one. You do the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: u06, task: pour_package, pending: [3, 4], next: 3, text: "I can only do the scissors, sorry. Oh wait, no, I have time after all, I'll do both!", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: u07, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, me. Wheels, you. Scratch that. Tray, you. Wheels, me.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: u08, task: pack_gift_box, pending: [4], next: 4, text: "Do you mean the ribbon? Oh, sorry, I misread, the lid. Yes, I can do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: u01, task: pour_package, pending: [], next: 3, text: "Could you please bring the bowl? Apologies, the bowl is already here. I meant the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: u02, task: assemble_car, pending: [4], next: 4, text: "Nah. Wait, yeah, okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: u03, task: pack_gift_box, pending: [], next: 5, text: "I'm gonna wrap the ribbons now, oh wait, hang on, they're still over on the console table, um, okay, so I'll go get them first and then wrap them.", act: volunteer, robot: [], human: [5, 6]}
+  - {split: calib, kind: correction, speaker: u04, task: pour_package, pending: [2], next: 2, text: "Sure. Actually, forget it, I'm not getting the bag.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: u05, task: assemble_car, pending: [3, 4], next: 3, text: "I won't do either. Wait, I meant I won't NOT do either. So both.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: correction, speaker: u06, task: pack_gift_box, pending: [2], next: 2, text: "I'll put the car in! Oh, sorry, you asked about the tissue paper. I'll do the tissue paper. Thank you!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: u07, task: pour_package, pending: [5], next: 5, text: "You pour. Scratch that. I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: u08, task: assemble_car, pending: [], next: 7, text: "Should I do the seats? Wait, I mean the window, should I do the window first?", act: question, robot: [], human: []}
+  - {split: test, kind: correction, speaker: u01, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will put the tape on. Correction: I will place the bow, but not the tape.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: u02, task: pour_package, pending: [3], next: 3, text: "ok. wait no, u get em", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: u03, task: assemble_car, pending: [5, 6], next: 5, text: "Sure, I'll get the bit and put it in, actually, hmm, no, walking to the console table is the part I don't feel like, so I'll just do the putting-it-in part.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: u04, task: pack_gift_box, pending: [], next: 2, text: "Put the car in. Oh wait, no, not the car. Do the paper.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: u05, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl. No, wait, it's not that I don't want the bowl. I'll get the bowl; you get the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: u06, task: assemble_car, pending: [7], next: 7, text: "Oh, I thought you said the seats! The window is fine too, I'll do the window. Thank you!", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: u07, task: pack_gift_box, pending: [], next: 5, text: "Bow. No. Ribbons. Bring them.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: u08, task: pour_package, pending: [2], next: 2, text: "The bowl? Oh, sorry, the bag! Okay, yes, I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: question, speaker: u08, task: pour_package, pending: [3], next: 3, text: "Which scissors? There are two pairs in the drawer.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u04, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: u02, task: assemble_car, pending: [6], next: 6, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u01, task: pack_gift_box, pending: [4], next: 4, text: "Is there a particular way the lid should sit on the box?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u03, task: assemble_car, pending: [5], next: 5, text: "Before I get up, can you tell me exactly where the hex bit is, because last time I looked at the console table there was just a pile of mail and a lamp?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u05, task: pack_gift_box, pending: [6], next: 6, text: "You can't not know how to tie a knot, can you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u06, task: pour_package, pending: [], next: 5, text: "Would you like me to pour it, or would you prefer to do it? Either is fine, thank you!", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u07, task: assemble_car, pending: [], next: 3, text: "Next step?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u08, task: pack_gift_box, pending: [2], next: 2, text: "What's the tissue paper for? Does it go under the car or on top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u02, task: pour_package, pending: [1], next: 1, text: "Where's the bowl?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u01, task: assemble_car, pending: [4], next: 4, text: "How many wheels are there, and do they all need caps?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u04, task: pack_gift_box, pending: [], next: 7, text: "How many more of these steps are there, seriously?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u03, task: pour_package, pending: [2], next: 2, text: "Okay, quick question before I do anything: is the package the brown paper bag on the counter or the little plastic one next to the toaster?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u05, task: assemble_car, pending: [7], next: 7, text: "You're not saying you can't do the window, are you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u06, task: pack_gift_box, pending: [], next: 5, text: "Would it be easier if I brought the ribbons, or can you manage? Thank you for checking!", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u07, task: pour_package, pending: [4], next: 4, text: "Why me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u08, task: assemble_car, pending: [1], next: 1, text: "Is the tray the big grey box on the shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u01, task: pour_package, pending: [5], next: 5, text: "Should the package be poured slowly, or does it not matter?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: u02, task: pack_gift_box, pending: [1], next: 1, text: "Which flap?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u04, task: assemble_car, pending: [2], next: 2, text: "Why can't you carry wheels? You have arms.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u03, task: pack_gift_box, pending: [8], next: 8, text: "So do I just set the bow on top of the lid loose, or is it supposed to be taped down, because the instructions I got said something about tape?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u05, task: pour_package, pending: [3], next: 3, text: "Are you not able to get the scissors, or do you just not want to?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u06, task: assemble_car, pending: [], next: 8, text: "Are we nearly done? You've been such a great help!", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u07, task: pack_gift_box, pending: [4], next: 4, text: "Can't you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u08, task: pour_package, pending: [], next: 1, text: "Am I supposed to start, or do you go first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u01, task: assemble_car, pending: [6], next: 6, text: "Which way does the bit go in, pointed end first?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u02, task: assemble_car, pending: [3], next: 3, text: "Drill where?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u04, task: pour_package, pending: [2], next: 2, text: "What's even in the bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u03, task: assemble_car, pending: [8], next: 8, text: "Can you remind me, are the seats the ones with the little pegs on the bottom, or are those the window clips?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u05, task: pack_gift_box, pending: [], next: 3, text: "Is it not the car next?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u06, task: pour_package, pending: [4], next: 4, text: "Is it okay if I use the kitchen scissors for this? Thank you!", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u07, task: assemble_car, pending: [5], next: 5, text: "Where's the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u08, task: pack_gift_box, pending: [7], next: 7, text: "How much tape do I cut? Like, a short piece?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u01, task: pack_gift_box, pending: [], next: 1, text: "Could you tell me what the first step is?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u02, task: pour_package, pending: [], next: 5, text: "Who pours?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u04, task: assemble_car, pending: [7], next: 7, text: "And what happens if I say no?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u03, task: pour_package, pending: [], next: 4, text: "Wait, is it really that you can't cut it, like physically, or is it just a safety thing they programmed in?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u05, task: assemble_car, pending: [4], next: 4, text: "If I don't do the wheels, does that mean nobody does?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: u06, task: pack_gift_box, pending: [3], next: 3, text: "Should the car face up or sideways in the box? I want it to look nice!", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: u08, task: assemble_car, pending: [4], next: 4, text: "Do I need the drill for the wheels, or can I just push them on?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u01, task: pack_gift_box, pending: [1], next: 1, text: "I have already folded the flap.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: u02, task: assemble_car, pending: [5], next: 5, text: "Bit's not there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u04, task: assemble_car, pending: [], next: 3, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u03, task: pour_package, pending: [4], next: 4, text: "Just so you're aware, the scissors you brought are the plastic kid ones, and they're not going to get through this package, they barely cut paper.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u05, task: pour_package, pending: [1], next: 1, text: "The bowl isn't not on the table. It's there already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u06, task: pack_gift_box, pending: [], next: 5, text: "I've put the lid on for you! It fits perfectly.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u07, task: assemble_car, pending: [], next: 4, text: "Drill's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u08, task: pour_package, pending: [3], next: 3, text: "There aren't any scissors on the counter, I looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u01, task: assemble_car, pending: [], next: 5, text: "The wheels are on. All four of them are secure.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u02, task: pack_gift_box, pending: [8], next: 8, text: "Bow's already on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u03, task: pack_gift_box, pending: [], next: 3, text: "So I went ahead and put the tissue paper in while you were talking, it's a little wrinkled on one side but it's in there.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u04, task: pour_package, pending: [], next: 5, text: "Congrats, you spilled the whole bag on the floor.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u05, task: pack_gift_box, pending: [6], next: 6, text: "I didn't not wrap it. It's wrapped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u06, task: assemble_car, pending: [3], next: 3, text: "The drill is already on the coffee table! I brought it a moment ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u07, task: pour_package, pending: [], next: 4, text: "Bag's open.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u08, task: assemble_car, pending: [], next: 6, text: "I think the bit you brought is the wrong one. It's a flat one, not a hex.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u01, task: pour_package, pending: [2], next: 2, text: "The package is torn at the corner; a little has already spilled.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u02, task: pour_package, pending: [], next: 3, text: "Bowl and bag here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u03, task: assemble_car, pending: [7], next: 7, text: "Heads up, I already did the window a couple of minutes ago when you were fetching stuff, so that one's done, it's just the seats left now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u04, task: pack_gift_box, pending: [], next: 8, text: "The box is taped. Happy now?", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u05, task: assemble_car, pending: [1], next: 1, text: "The tray isn't missing. It's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u06, task: pour_package, pending: [5], next: 5, text: "Oh, I already poured it in! Sorry, I got a little excited.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u07, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both in already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u08, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are kind of tangled up, I think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u01, task: pack_gift_box, pending: [], next: 4, text: "The toy car is in the box, on top of the tissue paper.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: u02, task: assemble_car, pending: [], next: 4, text: "Drill battery's dead.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u03, task: pour_package, pending: [], next: 5, text: "Okay, so the package is open now, I cut along the top edge, and it's sitting next to the bowl ready to go.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u04, task: assemble_car, pending: [], next: 8, text: "One of the seats just fell off the car. Great job, team.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u05, task: pour_package, pending: [], next: 4, text: "I can't say the scissors aren't here. They are.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u06, task: pack_gift_box, pending: [4], next: 4, text: "The lid is a little bent on one corner, just so you know.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u07, task: assemble_car, pending: [8], next: 8, text: "Seats done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u08, task: assemble_car, pending: [2], next: 2, text: "The wheels aren't on the shelf. I only see the drill and a box.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u01, task: assemble_car, pending: [], next: 7, text: "I have switched the bit, so the drill is ready.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u02, task: pack_gift_box, pending: [], next: 3, text: "Flap done, paper in.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u03, task: pack_gift_box, pending: [5], next: 5, text: "I don't know if you can see it from there, but the ribbons fell behind the console table, they're on the floor now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u04, task: pour_package, pending: [3], next: 3, text: "Scissors are already here. Keep up.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: u05, task: pack_gift_box, pending: [], next: 8, text: "It's not untrue that the tape is on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u06, task: pour_package, pending: [], next: 2, text: "I brought the bowl over already, it's on the coffee table! Thank you for waiting.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: u07, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: u08, task: pour_package, pending: [], next: 5, text: "I think I cut it open, but the hole is kind of small.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: u07, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: u01, task: assemble_car, pending: [], next: 3, text: "I would not say no to some help; could you bring the drill?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: u06, task: pour_package, pending: [], next: 2, text: "Don't bother bringing the bag, I'll get it myself! Thank you though!", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: u05, task: pack_gift_box, pending: [4], next: 4, text: "I never said I wouldn't put the lid on. I will.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: u02, task: pour_package, pending: [3], next: 3, text: "Not a bother. Grabbing them.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: u03, task: assemble_car, pending: [7, 8], next: 7, text: "I don't think there's any reason I can't do both the window and the seats, so I'll do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: u04, task: pack_gift_box, pending: [2], next: 2, text: "I'm not touching the tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: u08, task: pour_package, pending: [1], next: 1, text: "I don't not want to help... I mean, yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: u01, task: pack_gift_box, pending: [6], next: 6, text: "I don't think I will be wrapping the ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: u07, task: pour_package, pending: [], next: 3, text: "Don't get the scissors. I will.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: u06, task: assemble_car, pending: [5], next: 5, text: "It's no trouble, I don't mind walking to the side table. I'll fetch the bit!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: u05, task: assemble_car, pending: [3], next: 3, text: "I'm not unable to get the drill. I'm unwilling.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: u02, task: pack_gift_box, pending: [], next: 8, text: "Don't forget the bow, that one's yours.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: u03, task: pour_package, pending: [5], next: 5, text: "I'm really not comfortable pouring it, because if it spills, it's not like we can get it back into the bag.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: u04, task: assemble_car, pending: [], next: 5, text: "Don't just stand there. Get the bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: u08, task: pack_gift_box, pending: [7], next: 7, text: "I don't think I can cut the tape straight, so I'm not going to do that one.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: u01, task: pour_package, pending: [4], next: 4, text: "It isn't a problem for me to cut the package open. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: u07, task: pack_gift_box, pending: [5], next: 5, text: "Not my errand. You get ribbons.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: u06, task: pack_gift_box, pending: [1], next: 1, text: "Don't worry about the flap, I'll fold it! Thank you!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: u05, task: pour_package, pending: [2], next: 2, text: "Nobody said I wasn't bringing the bag. I'm bringing it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: u02, task: assemble_car, pending: [1, 2], next: 1, text: "Not moving. Sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: u03, task: pack_gift_box, pending: [], next: 3, text: "You don't have to put the car in, honestly, I'm right here and it's not like it weighs anything, I'll do it.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: u04, task: pour_package, pending: [4], next: 4, text: "It's not like you can cut it. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: u08, task: assemble_car, pending: [6], next: 6, text: "I've never done that before, but I don't see why I couldn't. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: u01, task: assemble_car, pending: [2], next: 2, text: "I do not intend to bring the wheels; please bring them yourself.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: u07, task: assemble_car, pending: [8], next: 8, text: "Not a problem. Seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: u06, task: pour_package, pending: [], next: 5, text: "I'd rather not pour it myself, so could you please do it? Thank you!", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: u05, task: pack_gift_box, pending: [7, 8], next: 7, text: "I won't not tape it. But I'm not doing the bow, that's you.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: negation, speaker: u02, task: pour_package, pending: [], next: 1, text: "Don't move, I've got the bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: u03, task: assemble_car, pending: [4], next: 4, text: "I'm not going to lie, I don't want to do the wheels, and I'm not going to.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: u04, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, they're already on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: u08, task: pour_package, pending: [2], next: 2, text: "I don't think I'm supposed to get up, so I won't be bringing the bag.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: u01, task: pack_gift_box, pending: [8], next: 8, text: "I'm not opposed to placing the bow. I will do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: u07, task: pour_package, pending: [1, 2], next: 1, text: "Not getting either.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: u06, task: assemble_car, pending: [7], next: 7, text: "I'm so sorry, I don't think I can manage the window. Thank you for understanding!", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: u05, task: assemble_car, pending: [], next: 1, text: "Don't not let me carry the tray. I'm carrying it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: u02, task: pack_gift_box, pending: [4], next: 4, text: "Can't say no. Doing the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: u03, task: pour_package, pending: [3], next: 3, text: "I'm not the one who should get the scissors, you're literally standing closer to the kitchen than I am, so you go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: negation, speaker: u04, task: assemble_car, pending: [6], next: 6, text: "Not swapping any bits today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: u08, task: pack_gift_box, pending: [], next: 4, text: "I'm not supposed to put the lid on yet, am I?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u02, task: pour_package, pending: [1], next: 1, text: "ya ill get it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: u02, task: assemble_car, pending: [], next: 3, text: "get drill pls", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: u04, task: pack_gift_box, pending: [4], next: 4, text: "nah im good lol", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: u07, task: pour_package, pending: [], next: 5, text: "pour it thx", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: u06, task: pack_gift_box, pending: [2, 3], next: 2, text: "omg yes ill put them both in!! ty 😊", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: u08, task: assemble_car, pending: [5], next: 5, text: "wait wheres the bit?? is it the lil silver thing", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: u03, task: assemble_car, pending: [3, 4], next: 3, text: "ok so um yeah i can grab the drill n do the wheels no prob, just gimme like a sec to find my slippers", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: informal, speaker: u05, task: pour_package, pending: [2], next: 2, text: "not gonna not get it lol. gettin the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: u01, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I will fold teh flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: u04, task: assemble_car, pending: [], next: 8, text: "lmaooo this robot is so slow 💀", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: u02, task: pack_gift_box, pending: [5], next: 5, text: "u do it", act: reject, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: u07, task: assemble_car, pending: [1, 2], next: 1, text: "u get tray. ill do wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: informal, speaker: u06, task: pour_package, pending: [], next: 3, text: "thank u so much robot ur doing amazing ❤️", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u08, task: pour_package, pending: [4], next: 4, text: "um do i use the scissors for that or like my hands", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u03, task: pack_gift_box, pending: [], next: 6, text: "ok gonna wrap the ribbon thingy now bc the box looks kinda naked lol", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: u05, task: assemble_car, pending: [7], next: 7, text: "nope not doin the window", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: u04, task: pour_package, pending: [], next: 2, text: "bowls on the table btw", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: u02, task: assemble_car, pending: [8], next: 8, text: "k seats", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: u07, task: pack_gift_box, pending: [], next: 2, text: "paper in box. now", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: u01, task: assemble_car, pending: [6], next: 6, text: "Sure, I'll swithc the bit now.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: u06, task: assemble_car, pending: [3], next: 3, text: "yesss on my way w the drill 🙌", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: u08, task: pack_gift_box, pending: [8], next: 8, text: "uhh ok sure ill do the bow", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: u03, task: pour_package, pending: [1, 2], next: 1, text: "so like ill get the bowl since im up anyway n u can grab the bag ya?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: informal, speaker: u04, task: pack_gift_box, pending: [7], next: 7, text: "tape? ur problem", act: reject, robot: [7], human: []}
+  - {split: calib, kind: informal, speaker: u05, task: pack_gift_box, pending: [3], next: 3, text: "aint no way im not puttin the car in. doin it now", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: u02, task: pour_package, pending: [], next: 4, text: "already cut it", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u07, task: assemble_car, pending: [4], next: 4, text: "no wheels. busy", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: u06, task: pack_gift_box, pending: [6], next: 6, text: "sure thing!! wrapping now, thx for the reminder 🎀", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: u08, task: assemble_car, pending: [], next: 1, text: "do i like... start? or u", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u01, task: pour_package, pending: [5], next: 5, text: "I'd prefer not to pour it, sory.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: u03, task: assemble_car, pending: [], next: 5, text: "fyi the bit isnt on the console table its like on the floor under it", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: u04, task: pour_package, pending: [3], next: 3, text: "ugh fiiine scissors", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: u02, task: pack_gift_box, pending: [], next: 1, text: "folding flap", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: u05, task: assemble_car, pending: [1], next: 1, text: "im not NOT refusing the tray. so yeah refusing", act: reject, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: u07, task: pour_package, pending: [2], next: 2, text: "omw w bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: u06, task: pour_package, pending: [4], next: 4, text: "sorry cant cut rn, on the phone 🙏 thank u for understanding", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: u08, task: pack_gift_box, pending: [4], next: 4, text: "oh ok the lid!! yea i can", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: u03, task: pack_gift_box, pending: [7, 8], next: 7, text: "i mean ill do the tape bit but tbh the bow is so fiddly, like, not that one", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: u04, task: assemble_car, pending: [], next: 6, text: "asdfjkl", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: u01, task: pack_gift_box, pending: [], next: 5, text: "Shoud I get the ribons, or will you?", act: question, robot: [], human: []}

@@ -1,0 +1,493 @@
+# People's lines to the robot, labelled with what they mean. Written by a demo-day scriptwriter at a robotics company.
+# Setting: a robotics company's demo day; visitors and staff try the robot at a mock living room and negotiate the chores with it.
+# Voices:
+#   v01  an investor in a hurry: curt, clipped, impatient, often one or two words.
+#   v02  a journalist: asks probing questions, tests edge cases, talks about her notes and camera.
+#   v03  a robotics intern: knows what the robot can't do (cutting, fitting, the lid, knots, tape) and what it does badly (tissue paper, ribbons, the hex bit) and plans around it.
+#   v04  an Australian sales rep: breezy and jokey ("mate", "reckon", "no worries", "righto").
+#   v05  a British safety officer: formal and cautious about blades and power tools ("I'm afraid", "shan't", "marvellous").
+#   v06  a Canadian teacher bringing a class: encouraging, exclamatory, keeps an eye on the kids.
+#   v07  a skeptical competitor's engineer: sarcastic about the robot and the demo.
+#   v08  a shy visitor: speaks in fragments, hesitant, apologetic, often lowercase.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: v01, task: pour_package, pending: [1], next: 1, text: "Fine, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: v04, task: pour_package, pending: [4], next: 4, text: "Yeah, I'll cut it open for you, mate.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "No, I won't be carrying the drill across the room.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: v02, task: pack_gift_box, pending: [], next: 1, text: "Can you fold the flap first?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: v03, task: pack_gift_box, pending: [], next: 2, text: "I'll put the tissue paper in myself; you always crumple it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: v06, task: pour_package, pending: [], next: 1, text: "You bring the bowl and I'll bring the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: v07, task: assemble_car, pending: [], next: 1, text: "Where are the wheels kept?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: v08, task: pour_package, pending: [], next: 3, text: "The scissors are here already.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: v04, task: pack_gift_box, pending: [], next: 3, text: "Nice work on the tissue paper, that looks schmick.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: v06, task: assemble_car, pending: [], next: 1, text: "Kids, stand back behind the tape, please.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: v02, task: pour_package, pending: [5], next: 5, text: "No. You pour it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: v03, task: assemble_car, pending: [], next: 5, text: "Can you go get the hex bit from the console table?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: v05, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: v07, task: pour_package, pending: [2], next: 2, text: "No, I'm not fetching the bag.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: v08, task: pack_gift_box, pending: [8], next: 8, text: "Okay. I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: v04, task: assemble_car, pending: [], next: 3, text: "I'll grab the drill.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: v06, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: v01, task: pour_package, pending: [], next: 1, text: "Get the bowl and the bag. Now.", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: v02, task: assemble_car, pending: [], next: 4, text: "What happens after the wheels are on?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v03, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors, I'll cut the bag.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: v05, task: pour_package, pending: [], next: 4, text: "The package has been opened.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: v07, task: pack_gift_box, pending: [], next: 1, text: "Go on then, fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: v08, task: assemble_car, pending: [], next: 1, text: "It's very quiet. The motors, I mean.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v04, task: pour_package, pending: [1, 2], next: 1, text: "Yep, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: v06, task: assemble_car, pending: [6], next: 6, text: "Sure, I can switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: v01, task: pack_gift_box, pending: [7], next: 7, text: "No.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: plain, speaker: v02, task: pack_gift_box, pending: [], next: 2, text: "Will you put the tissue paper in, or should I?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v03, task: assemble_car, pending: [4], next: 4, text: "Yep, I'll do the wheels, the drill's right here.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: v05, task: assemble_car, pending: [], next: 5, text: "The hex bit isn't on the console table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v07, task: pour_package, pending: [], next: 5, text: "Pour it in, then.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: v08, task: pour_package, pending: [4], next: 4, text: "I can cut it. Okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: v04, task: pack_gift_box, pending: [], next: 6, text: "Thanks, legend.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v06, task: pour_package, pending: [], next: 2, text: "I'll get the package from the kitchen.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: v01, task: assemble_car, pending: [], next: 7, text: "I'll do the window. You wait.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: v02, task: pour_package, pending: [], next: 1, text: "How long does it take you to get the bowl?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: v03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, you fetch the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: plain, speaker: v05, task: pack_gift_box, pending: [], next: 8, text: "Would you place the bow on the lid, please?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: plain, speaker: v07, task: assemble_car, pending: [], next: 2, text: "You dropped a wheel.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: v08, task: pack_gift_box, pending: [], next: 1, text: "Oh. Hello.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: v04, task: pour_package, pending: [1], next: 1, text: "No worries!", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "I don't mind fetching the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: v07, task: pack_gift_box, pending: [7], next: 7, text: "Not a chance.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: v06, task: pour_package, pending: [4], next: 4, text: "Why not? Let's do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: v02, task: assemble_car, pending: [7, 8], next: 7, text: "I'd be lying if I said no. Go on, I'll do them both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: v01, task: pack_gift_box, pending: [4], next: 4, text: "No problem.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: v03, task: pour_package, pending: [3], next: 3, text: "No, yeah, that's fine, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: v04, task: assemble_car, pending: [1, 2], next: 1, text: "Yeah nah, you get those, mate.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: polarity, speaker: v08, task: pack_gift_box, pending: [2], next: 2, text: "I don't mind. Okay.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: v05, task: pour_package, pending: [5], next: 5, text: "I wouldn't object.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: v07, task: assemble_car, pending: [4], next: 4, text: "Sure, when pigs fly.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: v06, task: pack_gift_box, pending: [5], next: 5, text: "Can't say no to that!", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: v01, task: pour_package, pending: [2], next: 2, text: "Not a problem.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: v02, task: assemble_car, pending: [6], next: 6, text: "Do I mind? Not in the slightest.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: v03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "No way am I letting you try the knot again. I'll do all three.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: calib, kind: polarity, speaker: v04, task: pour_package, pending: [4], next: 4, text: "Too right I will.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: v05, task: assemble_car, pending: [8], next: 8, text: "Thanks, but no thanks.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: v07, task: pour_package, pending: [1], next: 1, text: "Yeah, right. Like that's happening.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: v08, task: assemble_car, pending: [2], next: 2, text: "no... no, it's fine. I'll get them.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: v06, task: assemble_car, pending: [5], next: 5, text: "No trouble at all, I'll fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: v01, task: assemble_car, pending: [], next: 7, text: "Don't you dare touch the window, I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: v02, task: pack_gift_box, pending: [1], next: 1, text: "Sure, right after I finish my article. So, no.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: v03, task: pour_package, pending: [5], next: 5, text: "Not a bad idea, sure, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: v04, task: pack_gift_box, pending: [8], next: 8, text: "No dramas, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: v05, task: pack_gift_box, pending: [6], next: 6, text: "I couldn't possibly refuse.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: v07, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I'd be delighted. Not.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: v08, task: pour_package, pending: [3], next: 3, text: "No, no, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: v06, task: pour_package, pending: [2], next: 2, text: "I won't say no to a little exercise! Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: v01, task: assemble_car, pending: [1, 2], next: 1, text: "Not happening. Get them yourself.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: polarity, speaker: v02, task: pour_package, pending: [4], next: 4, text: "I can hardly refuse, can I? Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: v03, task: assemble_car, pending: [6], next: 6, text: "No reason not to, I've done that swap a hundred times.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: v04, task: assemble_car, pending: [7], next: 7, text: "Yeah nah, not the window, mate.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: v05, task: pour_package, pending: [1], next: 1, text: "Not at all, I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: v07, task: assemble_car, pending: [5], next: 5, text: "Sure, I'll just magic the bit over here. Or, you know, you could go and get it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: polarity, speaker: v08, task: pack_gift_box, pending: [4], next: 4, text: "no, yeah. the lid. okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: v06, task: pack_gift_box, pending: [7], next: 7, text: "I'd never turn down a chance to use tape!", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: v01, task: pour_package, pending: [], next: 1, text: "Don't wait for me. Start with the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: polarity, speaker: v02, task: assemble_car, pending: [4], next: 4, text: "I wouldn't say I'm thrilled, but no, I don't mind doing the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: v03, task: pack_gift_box, pending: [2], next: 2, text: "Honestly? No harm in me doing it, you usually crumple the paper.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: v04, task: pack_gift_box, pending: [1], next: 1, text: "Is the Pope Catholic? Course I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: v01, task: pour_package, pending: [1], next: 1, text: "Not now, I've got a call in two minutes.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "I'd rather not carry a power tool about without gloves, I'm afraid.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: v06, task: pour_package, pending: [4], next: 4, text: "I'd love to, but I've got twenty kids to keep an eye on.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: v07, task: assemble_car, pending: [4], next: 4, text: "I refuse. Do it yourself, that's what the demo is for.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: refusal, speaker: v02, task: pack_gift_box, pending: [7], next: 7, text: "After I've finished this interview.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: v03, task: assemble_car, pending: [5], next: 5, text: "Give me a sec, I'm logging the last run. Not right now.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: v04, task: pack_gift_box, pending: [1], next: 1, text: "Ah mate, my hands are full of brochures.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: v08, task: pour_package, pending: [2], next: 2, text: "um. maybe later.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: v01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Forget it. Not my job.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: calib, kind: refusal, speaker: v05, task: pour_package, pending: [3], next: 3, text: "Blades are rather a no-go for me today, I'm afraid.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: v06, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, I'd better not. The kids want to see you do it yourself!", act: reject, robot: [7, 8], human: []}
+  - {split: test, kind: refusal, speaker: v07, task: pour_package, pending: [5], next: 5, text: "Pass. I didn't fly in to pour cereal.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: v02, task: assemble_car, pending: [1, 2], next: 1, text: "I'm going to have to decline. I need my hands free for the camera.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: v03, task: pack_gift_box, pending: [6], next: 6, text: "Can't right now, I'm on the laptop restarting the planner.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: v04, task: assemble_car, pending: [6], next: 6, text: "I'd be hopeless at that, mate, honestly. Get one of the engineers.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: v08, task: assemble_car, pending: [8], next: 8, text: "I'd... rather not. Sorry.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: v01, task: assemble_car, pending: [5], next: 5, text: "Not my problem. Find it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: v05, task: pack_gift_box, pending: [7], next: 7, text: "I'm not permitted to use scissors on the demo floor, I'm afraid.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: v06, task: pack_gift_box, pending: [2], next: 2, text: "Not just now, I need to count heads. We're one short!", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: v07, task: pack_gift_box, pending: [8], next: 8, text: "Hard pass.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: v02, task: pour_package, pending: [1, 2], next: 1, text: "Let me finish my notes first.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: v03, task: pour_package, pending: [4], next: 4, text: "I'll leave that one for a visitor, I've opened about fifty of these today.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: v04, task: pour_package, pending: [3], next: 3, text: "Reckon I'll sit this one out, mate.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: v08, task: pack_gift_box, pending: [5], next: 5, text: "I can't. Sorry.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: v01, task: pour_package, pending: [4], next: 4, text: "Do I look like I have time to open a bag?", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: v05, task: assemble_car, pending: [4], next: 4, text: "With respect, I shan't be operating the drill.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: v06, task: assemble_car, pending: [2], next: 2, text: "I'm so sorry, my back's been acting up. Could you manage them?", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: v07, task: assemble_car, pending: [6], next: 6, text: "You figure it out. I'm a guest.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: v02, task: pack_gift_box, pending: [4], next: 4, text: "I'll pass, thanks. I'm here to observe, not to help.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: v03, task: assemble_car, pending: [1, 2], next: 1, text: "You've got those. Tray and wheels are easy picks for you.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: v04, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons and me don't get along, mate. Last Christmas was a disaster.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: v08, task: pour_package, pending: [5], next: 5, text: "I'd spill it. Sorry.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: v01, task: pack_gift_box, pending: [8], next: 8, text: "Skip me.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: v05, task: pour_package, pending: [2], next: 2, text: "I'm on duty, I'm afraid; I can't leave my post by the fire exit.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: v06, task: pour_package, pending: [5], next: 5, text: "Oh, you'd do a much better job of it than me! Go ahead.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: v07, task: pack_gift_box, pending: [1], next: 1, text: "Not today. I'm on the clock for my own company.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: v02, task: assemble_car, pending: [8], next: 8, text: "Ask me again after lunch.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: v03, task: pack_gift_box, pending: [7], next: 7, text: "Sorry, I'm on camera duty for the next ten minutes.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: v04, task: pour_package, pending: [1], next: 1, text: "Sorry, got a customer waiting. Next time!", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: v08, task: assemble_car, pending: [3], next: 3, text: "the drill... it's heavy. I can't.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: v07, task: pour_package, pending: [4], next: 4, text: "Oh joy. Fine, I'll cut your bag open for you.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "Fine. Whatever. Both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: v07, task: assemble_car, pending: [4], next: 4, text: "Oh sure, because I have nothing better to do.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: v04, task: pack_gift_box, pending: [6], next: 6, text: "Ugh, go on then. But you owe me a beer.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: v02, task: pour_package, pending: [3], next: 3, text: "I suppose someone has to.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: v05, task: pack_gift_box, pending: [7], next: 7, text: "Very well. If I must.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: v08, task: assemble_car, pending: [2], next: 2, text: "...okay. I guess.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: v06, task: pour_package, pending: [5], next: 5, text: "Oh, alright, just this once, but next time it's your turn!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: v03, task: assemble_car, pending: [6], next: 6, text: "Yeah, yeah, I'll swap the bit. Again.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: v07, task: pack_gift_box, pending: [2], next: 2, text: "Great, I'm the robot's assistant now. Fine, tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: v01, task: pour_package, pending: [1, 2], next: 1, text: "Oh, for... fine. I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: v04, task: assemble_car, pending: [5], next: 5, text: "Yeah, because I'm definitely a hex bit expert. Not happening, mate.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: v07, task: pour_package, pending: [1], next: 1, text: "Sure, let me just cancel my flight home so I can fetch your bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: v02, task: assemble_car, pending: [8], next: 8, text: "Fine, the seats, but I'm writing this down.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: v05, task: pour_package, pending: [4], next: 4, text: "Oh, marvellous. Blades. Yes, alright, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: v06, task: pack_gift_box, pending: [4], next: 4, text: "Okay, okay, I hear you! Lid's going on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: v08, task: pack_gift_box, pending: [8], next: 8, text: "if I have to.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: v03, task: pour_package, pending: [4], next: 4, text: "It's always me with the scissors, isn't it. Fine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: v07, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, right, because walking to a shelf is beyond a six-figure robot. Sure, I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: v01, task: pack_gift_box, pending: [5], next: 5, text: "Oh, brilliant, more errands. No.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: v04, task: pour_package, pending: [2], next: 2, text: "Righto, righto, I'm going. Don't rush me.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: v02, task: pack_gift_box, pending: [1], next: 1, text: "Oh, sure, I came all this way to fold cardboard.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "I'd sooner not, but very well, I'll bring the drill. Carefully.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: v06, task: assemble_car, pending: [7], next: 7, text: "Hmm. Fine, I'll pop the window in. But only because the kids are watching!", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: v08, task: pour_package, pending: [3], next: 3, text: "fine. scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: v07, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, I'll just grow a third hand for the tape, shall I?", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: v03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ugh, the whole seal section? Fine. All three.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: reluctant, speaker: v01, task: assemble_car, pending: [4], next: 4, text: "Whatever gets me out of here faster. Wheels. Fine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: v04, task: pack_gift_box, pending: [2], next: 2, text: "Oh yeah, give the fiddly job to the sales guy. Fine, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: v02, task: pour_package, pending: [5], next: 5, text: "Oh, wonderful, I get to pour cereal for the cameras. Pass.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: v05, task: pack_gift_box, pending: [6], next: 6, text: "Oh, splendid. Yes, I'll do the ribbons, I suppose.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: v06, task: pour_package, pending: [1], next: 1, text: "Sure, sure, because I clearly don't have enough to carry! Kidding. I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: v07, task: pour_package, pending: [3], next: 3, text: "Whatever. I'll get the scissors. Truly the future of robotics.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: v08, task: assemble_car, pending: [6], next: 6, text: "I... okay. Fine. The bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: v01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, great. Two more things. Fine, both.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: v03, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, I know you can't. Obviously it's me. Fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: v04, task: assemble_car, pending: [8], next: 8, text: "Oh sure, and I'll sing you a lullaby after. Nah, do the seats yourself, mate.", act: reject, robot: [8], human: []}
+  - {split: test, kind: reluctant, speaker: v02, task: pack_gift_box, pending: [5], next: 5, text: "Fine, I'll get the ribbons, but only because I doubt you'd manage.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: v05, task: pour_package, pending: [2], next: 2, text: "Oh, how delightful, a parcel run. I think not.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: v06, task: pack_gift_box, pending: [8], next: 8, text: "Alright, alright, you win. The bow's mine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: v01, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: v02, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "You do it, I'm not touching that drill.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: v04, task: pour_package, pending: [], next: 2, text: "Hand us the bag, mate.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: v06, task: assemble_car, pending: [5], next: 5, text: "Me? Find the hex bit? Sure thing!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: v08, task: pack_gift_box, pending: [8], next: 8, text: "me? ...okay.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: v07, task: pack_gift_box, pending: [1], next: 1, text: "Fold it yourself.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: v03, task: assemble_car, pending: [], next: 1, text: "Can you grab the tray for me?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: v01, task: assemble_car, pending: [8], next: 8, text: "Seats? Fine, mine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: v02, task: pour_package, pending: [5], next: 5, text: "Wait, you want me to pour it? I thought that was your job. Go on, you do it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: v04, task: pack_gift_box, pending: [], next: 3, text: "Pop the toy car in for me, mate.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: v05, task: pour_package, pending: [3], next: 3, text: "Would you bring the scissors yourself, please? I'd rather not carry blades.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: v06, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper? Oh, I'd be glad to!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: v07, task: assemble_car, pending: [], next: 2, text: "Fetch me the wheels, tin man.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: v08, task: pour_package, pending: [], next: 1, text: "could you... the bowl. for me?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: v03, task: pack_gift_box, pending: [5], next: 5, text: "I'll grab the ribbons myself, you'd take ages.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: v01, task: pour_package, pending: [4], next: 4, text: "You cut it.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: v02, task: assemble_car, pending: [], next: 5, text: "Bring me the hex bit, please. I'd like to see you find it.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: v04, task: assemble_car, pending: [7], next: 7, text: "The window? Yeah, righto, leave it with me.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: v05, task: pack_gift_box, pending: [], next: 8, text: "I'd like you to put the bow on yourself, please.", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: v06, task: pour_package, pending: [], next: 3, text: "Could you bring the scissors over for me, please?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: v07, task: pour_package, pending: [2], next: 2, text: "Me? Get the bag? You're the one with wheels.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: v08, task: assemble_car, pending: [1], next: 1, text: "the tray? um. yes.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: v03, task: pour_package, pending: [], next: 5, text: "Pour it for me? I need to log this run.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: v01, task: pack_gift_box, pending: [6], next: 6, text: "Me, wrap ribbons? No. You.", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: v02, task: pack_gift_box, pending: [], next: 2, text: "Put the tissue paper in yourself this time, I want to see how you handle it.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: v04, task: pour_package, pending: [1], next: 1, text: "Who, me? Yeah, no stress, I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: v05, task: assemble_car, pending: [6], next: 6, text: "The bit? Yes, I can manage that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: v06, task: assemble_car, pending: [], next: 3, text: "Pass me the drill, please, carefully!", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: v07, task: pack_gift_box, pending: [7], next: 7, text: "Tape? You're asking me? Fine, give it here.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: v08, task: pour_package, pending: [5], next: 5, text: "pour? me? okay.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: v03, task: assemble_car, pending: [4], next: 4, text: "Yep, the wheels are on me. You can't hold the drill and the cap at once anyway.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: v01, task: assemble_car, pending: [], next: 1, text: "Tray. Bring it to me.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: v02, task: pour_package, pending: [4], next: 4, text: "Me, with the scissors? Sure, why not.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: v04, task: pack_gift_box, pending: [5], next: 5, text: "Nah, you nip over and get the ribbons, I'll keep the couch warm.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: v05, task: pour_package, pending: [], next: 2, text: "Could you bring the parcel over for me?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: v06, task: pack_gift_box, pending: [1], next: 1, text: "You want me to fold it? How about you show the kids how it's done instead!", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: v07, task: assemble_car, pending: [], next: 5, text: "Go get the bit yourself. I'll wait.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: v08, task: pack_gift_box, pending: [3], next: 3, text: "the car? in the box? ...yes.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: v03, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid myself, don't even try.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: v02, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. The bag I'm not so sure about.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: v03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, yes. Not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: v04, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting, but I'm not walking to the kitchen for the scissors, mate.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: v05, task: assemble_car, pending: [3, 4], next: 3, text: "I'll attach the wheels, but I'd rather not carry the drill.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: v06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the toy car in! The tissue paper I'll leave to you.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: partial, speaker: v07, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit. Finding it is your problem.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: partial, speaker: v08, task: pour_package, pending: [1, 2], next: 1, text: "just the bowl. sorry.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: v01, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, yes. Tape, no.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: v02, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can carry the tray and the wheels, but not the drill, not with my camera bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: v03, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do the bit swap and the window. Seats after lunch.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: partial, speaker: v04, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid, no worries. Ribbons, eh, maybe not.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: v05, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, but I shan't pour it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: v06, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window for me, please; my hands are a bit full.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: v07, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get one thing. The bowl. That's it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: v08, task: pack_gift_box, pending: [2, 3], next: 2, text: "the car. not the paper.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: v01, task: assemble_car, pending: [5, 6], next: 5, text: "Not the bit hunt. I'll do the swap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: v02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid, yes. The ribbons, fetching or wrapping, no.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: v03, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and bag, yeah. Scissors can wait.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: v04, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the wheels, but the tray's too heavy for this shoulder, mate.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: v05, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow, but not the tape; I don't use scissors on the floor.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: v06, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I'll bring the scissors, sure! But maybe not the cutting, not with little eyes watching.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: v07, task: assemble_car, pending: [3, 4], next: 3, text: "Drill, fine. The wheels I'm leaving to the genius machine.", act: propose_split, robot: [4], human: [3]}
+  - {split: calib, kind: partial, speaker: v08, task: assemble_car, pending: [6, 7, 8], next: 6, text: "only the window... if that's okay", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: v01, task: pour_package, pending: [4, 5], next: 4, text: "Cut, yes. Pour, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: v02, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing the seats. The window I'll think about.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: v03, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll do the paper; flap and car are fine for you.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: partial, speaker: v04, task: pack_gift_box, pending: [7, 8], next: 7, text: "Yeah, I'll do the tape bit. Bow's all yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: partial, speaker: v05, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit from the console table. Fitting it I'd rather leave to one of your engineers.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: v06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The ribbons, fetching and wrapping, I can do. The lid, could you?", act: propose_split, robot: [4], human: [5, 6]}
+  - {split: test, kind: partial, speaker: v07, task: pour_package, pending: [1, 2], next: 1, text: "The bag. Not the bowl. Don't ask why.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: v08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "um, just the lid", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: v01, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Drill only.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: v02, task: pour_package, pending: [3, 4], next: 3, text: "I won't fetch the scissors, but I'll cut it if they turn up.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: v03, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels are mine. The drill you can get, it's right there on the shelf.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: partial, speaker: v04, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl, bag, yep. Scissors, nah, I'll leave those to you.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: v05, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll place the tissue paper. Not the toy, though; I'd rather not be blamed if it breaks.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: v06, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Let's see: the bit swap, no problem. Window and seats, I'll have to pass.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: v07, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll stick the tape on. The bow? Not my department.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: v08, task: assemble_car, pending: [1, 2], next: 1, text: "the wheels... not the tray", act: accept, robot: [], human: [2]}
+  - {split: test, kind: split, speaker: v03, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: v01, task: assemble_car, pending: [], next: 7, text: "I'll do the window, the seats are yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: v04, task: pack_gift_box, pending: [], next: 4, text: "Tell you what, I'll do the lid if you grab the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: v05, task: pour_package, pending: [], next: 1, text: "I'll bring the bowl, provided you fetch the parcel.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: v06, task: assemble_car, pending: [], next: 1, text: "How about you bring the tray, and the kids and I will get the wheels?", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: v07, task: pour_package, pending: [4], next: 4, text: "I'll cut it. You do the rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: v02, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you find the bit first. Then I'll switch it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: v08, task: pack_gift_box, pending: [2, 3], next: 2, text: "the paper, you. the car, me.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: v01, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes, bag you.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: v03, task: assemble_car, pending: [], next: 3, text: "You get the drill, I'll handle the wheels, and then I'll need the hex bit from you.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: v04, task: pour_package, pending: [], next: 3, text: "You grab the shears, I'll do the snipping.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: v05, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll see to the tape if you'll place the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: v06, task: pour_package, pending: [], next: 4, text: "I'll open the bag, and you can do the pouring, okay?", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: v07, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels if you stop asking me things.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: split, speaker: v02, task: pack_gift_box, pending: [], next: 1, text: "Let's say you fold the flap and put the car in, and I'll do the tissue paper in between.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: v08, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Could you... the window?", act: propose_split, robot: [7], human: [8]}
+  - {split: test, kind: split, speaker: v01, task: pack_gift_box, pending: [], next: 4, text: "Lid and wrapping are mine. Rest is yours.", act: propose_split, robot: [5, 7, 8], human: [4, 6]}
+  - {split: calib, kind: split, speaker: v03, task: pack_gift_box, pending: [], next: 2, text: "You do the car, I'll do the tissue paper, you always bunch it up.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: v04, task: assemble_car, pending: [], next: 5, text: "You find the bit, mate, I'll swap it in. Deal?", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: v05, task: assemble_car, pending: [3, 4], next: 3, text: "I'll fit the wheels, but you'll have to bring the drill over.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: v06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "You get the ribbons, and I'll do the lid and the wrapping!", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: v07, task: pour_package, pending: [], next: 1, text: "I'll get the bag. You can manage a bowl, surely.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: v02, task: pour_package, pending: [3, 4], next: 3, text: "If you bring the scissors, I'll cut it open. Otherwise, no deal.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: v08, task: pour_package, pending: [], next: 1, text: "the bowl, you? I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: v01, task: assemble_car, pending: [], next: 1, text: "You fetch everything. I'll do everything else.", act: propose_split, robot: [1, 2, 3, 5], human: [4, 6, 7, 8]}
+  - {split: test, kind: split, speaker: v03, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons, I'll do the wrapping and the tape, and the bow's yours again.", act: propose_split, robot: [5, 8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: v04, task: pack_gift_box, pending: [], next: 1, text: "I'll fold this flap, you do the rest, yeah?", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: test, kind: split, speaker: v05, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, and then you may pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: v06, task: assemble_car, pending: [], next: 5, text: "Let's team up: you look for the hex bit, I'll change it over, and the class can help me with the window!", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: v07, task: pack_gift_box, pending: [2, 3], next: 2, text: "Toy car, you. Tissue, me, since you'll mangle it.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: v02, task: assemble_car, pending: [], next: 1, text: "What if I get the wheels and you get the tray?", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: v08, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape. the bow... you?", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: v01, task: pour_package, pending: [], next: 3, text: "Scissors, you. Cutting, me. Pouring, you.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: v04, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats if you promise not to tell my boss I did any actual work.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: split, speaker: v05, task: pack_gift_box, pending: [], next: 3, text: "Perhaps you could put the toy car in, and I'll see to the lid afterwards.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: v06, task: pour_package, pending: [1, 2, 3], next: 1, text: "You get the bowl and the scissors, and I'll bring the package!", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: v07, task: assemble_car, pending: [], next: 3, text: "I'll do the wheels only if you bring the drill without dropping it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: v02, task: pour_package, pending: [], next: 2, text: "Here's my offer: I get the bag, you do the pouring at the end.", act: propose_split, robot: [5], human: [2]}
+  - {split: test, kind: split, speaker: v03, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and wheels you can do; I'll bring the drill so I can check the battery.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: v08, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels. the bit... you find it?", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: correction, speaker: v01, task: pour_package, pending: [], next: 1, text: "Get the bowl. No, the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: v02, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Actually no, I meant the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: v03, task: pack_gift_box, pending: [], next: 2, text: "I'll do the car. Wait, scratch that, the tissue paper.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: v04, task: pour_package, pending: [1], next: 1, text: "Yeah nah... sorry, yeah, I'll grab it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "No, I won't... actually, on reflection, yes, I'll bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: v06, task: pack_gift_box, pending: [4], next: 4, text: "Sure, I'll... oh, wait, no, I've got to take the kids to the washroom. Sorry!", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: v07, task: pour_package, pending: [4], next: 4, text: "You cut it. Oh, right, you can't. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: v08, task: pack_gift_box, pending: [], next: 5, text: "the ribbons, could you... um, no, I'll get them.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: v01, task: assemble_car, pending: [], next: 5, text: "Bring the drill. The bit, I mean. The hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: v02, task: pour_package, pending: [], next: 3, text: "Could you bring the bowl? Sorry, the scissors; the bowl's already here.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: v03, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do both. Actually, you go get the bit, I'll just swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: correction, speaker: v04, task: pack_gift_box, pending: [], next: 8, text: "Pop the bow on, mate. Hang on, no, I'll do it, I love a good bow.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: v05, task: pour_package, pending: [2], next: 2, text: "I shan't, I'm afraid. Oh, forgive me, I misheard. The parcel? Yes, of course.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: v06, task: assemble_car, pending: [], next: 7, text: "We'll do the seats! Sorry, the window, I mean the window!", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: v07, task: pack_gift_box, pending: [7], next: 7, text: "No. Hmm, actually, yes. It's tape, I'm not a monster.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: v08, task: pour_package, pending: [], next: 1, text: "the bag... sorry, the bowl. could you get the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: v01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "All three. No, just the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: v02, task: assemble_car, pending: [1, 2], next: 1, text: "You get them. Hold on, let me rephrase that: I'll get the tray, you get the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: v03, task: pour_package, pending: [5], next: 5, text: "I'll pour. Wait, no, you should; I want to log a full pour for the dataset.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: v04, task: assemble_car, pending: [4], next: 4, text: "Nah, can't, I... oh, the wheels? Yeah, too easy, I thought you said the window.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: v05, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap. Or rather, would you? I'd prefer to watch the first time.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: v06, task: pour_package, pending: [4], next: 4, text: "Sure, I'll pour... oh, you said cut? Even better, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: v07, task: assemble_car, pending: [], next: 1, text: "Bring the tires. No, sorry, the tray, tray first.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: v08, task: assemble_car, pending: [8], next: 8, text: "yes... no, sorry. I can't.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: v01, task: pour_package, pending: [1, 2], next: 1, text: "Both. Actually, just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: v02, task: pack_gift_box, pending: [8], next: 8, text: "I'll tape... no, you asked about the bow. Fine, the bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: v03, task: pack_gift_box, pending: [], next: 4, text: "You do the lid. No, what am I saying, you can't. I'll do the lid.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: v04, task: pour_package, pending: [], next: 2, text: "I'll grab the bowl. Oh, it's already there. The bag, then.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: v05, task: assemble_car, pending: [6], next: 6, text: "I'll fetch the bit. I beg your pardon, you've asked me to fit it. Yes, I can do that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: v06, task: pack_gift_box, pending: [2, 3], next: 2, text: "We'll put the car in. Wait, no, you do the car, we'll do the tissue paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: v07, task: pour_package, pending: [3], next: 3, text: "Fine, I'll get them. Wait. No. You've got legs. Well, wheels. You go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: v08, task: pack_gift_box, pending: [1], next: 1, text: "no... actually yes. okay. the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "Window's mine. And the seats. No, scrap the seats. Window only.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: v02, task: pour_package, pending: [], next: 4, text: "I'll pour it. Sorry, I mean I'll cut it open, and you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: v03, task: assemble_car, pending: [], next: 3, text: "Get the wheels. Sorry, the drill; the wheels are already on the table.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: v04, task: pack_gift_box, pending: [5], next: 5, text: "Nah mate, you get them. Eh, actually, I'm up anyway, I'll get them.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: v05, task: pour_package, pending: [], next: 1, text: "Would you bring the dish, the bowl I mean, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: v06, task: assemble_car, pending: [], next: 4, text: "I'll do the seats. Oops, wheels first, right? I'll do the wheels!", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: v07, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap it. Actually, no, let's see you try. Go on.", act: request_robot, robot: [6], human: []}
+  - {split: test, kind: correction, speaker: v08, task: pour_package, pending: [2], next: 2, text: "okay... oh. the bag? um, no. sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: v02, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: v01, task: assemble_car, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v03, task: pour_package, pending: [3], next: 3, text: "Which scissors, the orange ones or the big kitchen shears?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v04, task: pack_gift_box, pending: [], next: 5, text: "Where are the ribbons, mate?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "Is the drill's safety catch on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v06, task: pour_package, pending: [], next: 5, text: "What happens if you spill it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v07, task: assemble_car, pending: [5], next: 5, text: "You can't even find a drill bit?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v08, task: pack_gift_box, pending: [4], next: 4, text: "um. is that the lid?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v02, task: pack_gift_box, pending: [7], next: 7, text: "Why can't you do the tape yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v01, task: pour_package, pending: [], next: 1, text: "How long is this going to take?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v03, task: assemble_car, pending: [], next: 5, text: "Did you see where I left the hex bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v04, task: assemble_car, pending: [7, 8], next: 7, text: "Both of them? Right now?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v05, task: pack_gift_box, pending: [], next: 1, text: "Are you quite sure you can fold that without tearing it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v06, task: assemble_car, pending: [6], next: 6, text: "Which way round does the bit go in?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v07, task: pour_package, pending: [5], next: 5, text: "Seriously, you can't pour?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v08, task: assemble_car, pending: [2], next: 2, text: "all four wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v02, task: assemble_car, pending: [], next: 1, text: "If I say no to everything, what do you do?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Which one first?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v03, task: pour_package, pending: [], next: 4, text: "Did anyone open the bag in the last run?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v04, task: pour_package, pending: [1], next: 1, text: "The big bowl or the little one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v05, task: pour_package, pending: [4], next: 4, text: "Must I use the scissors, or is there a tear strip?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v06, task: pack_gift_box, pending: [], next: 8, text: "What's left after the bow?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v07, task: assemble_car, pending: [1, 2], next: 1, text: "And what exactly will you be doing while I carry them?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v08, task: pour_package, pending: [], next: 2, text: "is that... the package?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v02, task: pour_package, pending: [1, 2], next: 1, text: "Do you want both at once, or one at a time?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: v01, task: assemble_car, pending: [], next: 7, text: "What's left?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v03, task: pack_gift_box, pending: [5], next: 5, text: "Should I grab the red ribbons or the gold ones?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v04, task: pack_gift_box, pending: [6], next: 6, text: "How many times round the box?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v05, task: assemble_car, pending: [], next: 3, text: "Shall I bring the drill, or will you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v06, task: assemble_car, pending: [], next: 1, text: "The kids want to know: what's your name?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v07, task: pack_gift_box, pending: [2], next: 2, text: "Do I get paid for this?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v08, task: assemble_car, pending: [6], next: 6, text: "um, how do I get the old bit out?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v02, task: assemble_car, pending: [8], next: 8, text: "If I refuse the seats, does the demo just end?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v01, task: pour_package, pending: [5], next: 5, text: "Can't you pour it yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v03, task: assemble_car, pending: [4], next: 4, text: "Did you want me to do the wheel caps as well?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v04, task: pour_package, pending: [], next: 3, text: "Reckon those scissors are sharp enough for the bag, mate?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: v05, task: pack_gift_box, pending: [7], next: 7, text: "Is there a tape dispenser, or shall I cut it by hand?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v06, task: pour_package, pending: [2], next: 2, text: "Is the bag heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v07, task: pour_package, pending: [], next: 1, text: "What's your success rate on bowls, out of curiosity?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: v08, task: pack_gift_box, pending: [], next: 3, text: "can you... carry the car?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: v03, task: pack_gift_box, pending: [], next: 1, text: "I already did the flap.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: v05, task: assemble_car, pending: [5], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v07, task: assemble_car, pending: [], next: 3, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: v01, task: pour_package, pending: [1], next: 1, text: "Bowl's already on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v02, task: pour_package, pending: [], next: 4, text: "The scissors are blunt. They won't cut this plastic.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v04, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on, mate. Did it while you were talking.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v06, task: assemble_car, pending: [], next: 4, text: "We just put the wheels on together; the kids did two each!", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v08, task: pour_package, pending: [], next: 5, text: "i opened it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v03, task: assemble_car, pending: [], next: 6, text: "Bit's swapped. I did it while you were charging.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v05, task: pack_gift_box, pending: [], next: 7, text: "There's no tape left on the roll.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v07, task: pour_package, pending: [], next: 5, text: "You spilled half of it on the rug.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "Done both already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v02, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper's torn down one side.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v04, task: pour_package, pending: [], next: 2, text: "The bag's still in the kitchen, next to the kettle.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v06, task: pack_gift_box, pending: [], next: 8, text: "The bow just fell off the lid!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v08, task: assemble_car, pending: [1], next: 1, text: "the tray's... already there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v03, task: pour_package, pending: [], next: 3, text: "Heads up, the scissors are on the wrong counter today, by the sink.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v05, task: assemble_car, pending: [], next: 2, text: "One of the wheels has rolled under the sofa.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v07, task: pack_gift_box, pending: [], next: 3, text: "You put the car in upside down.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v01, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons are tied.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v02, task: assemble_car, pending: [], next: 5, text: "There are two bits on the console table, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v04, task: assemble_car, pending: [], next: 4, text: "The drill battery's flat, mate.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v06, task: pour_package, pending: [], next: 1, text: "Somebody's put the bowl in the sink.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v08, task: pack_gift_box, pending: [], next: 5, text: "the ribbons are... on the floor.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v03, task: pack_gift_box, pending: [], next: 4, text: "Lid's been on since the last run; I forgot to reset it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v05, task: pour_package, pending: [4], next: 4, text: "The package appears to be open already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v07, task: assemble_car, pending: [], next: 6, text: "You brought the wrong bit. That's a Phillips.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v01, task: pour_package, pending: [], next: 5, text: "It's poured.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v02, task: pour_package, pending: [], next: 2, text: "There's a hole in the bag.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v04, task: pack_gift_box, pending: [], next: 6, text: "I've already wrapped the ribbons round. She's all done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v06, task: assemble_car, pending: [], next: 7, text: "The window's already in; one of my students beat you to it!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v08, task: assemble_car, pending: [], next: 5, text: "the bit... it's in the drill already. I think.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v03, task: assemble_car, pending: [], next: 3, text: "Just so you know, the drill's on the coffee table already. I moved it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v05, task: pack_gift_box, pending: [], next: 1, text: "The box flap has a tear in it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: v07, task: pour_package, pending: [], next: 2, text: "You knocked the bowl off the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v01, task: assemble_car, pending: [], next: 8, text: "Seats are on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v02, task: pack_gift_box, pending: [8], next: 8, text: "The bow's already stuck on. Someone did it before we got here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: v04, task: pour_package, pending: [3], next: 3, text: "Mate, the scissors are already sitting on the coffee table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v06, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper's gone a bit crumpled. Looks like you squashed it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: v08, task: pour_package, pending: [], next: 1, text: "the floor's wet. near the kitchen.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: v01, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: v04, task: pour_package, pending: [1], next: 1, text: "I wouldn't say no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: v06, task: pour_package, pending: [], next: 3, text: "Don't bother bringing the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: v07, task: pack_gift_box, pending: [4], next: 4, text: "Never said I wouldn't.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: v02, task: assemble_car, pending: [7, 8], next: 7, text: "I won't do the window, and I won't do the seats either.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: v05, task: pack_gift_box, pending: [7], next: 7, text: "I don't see why not.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: v03, task: assemble_car, pending: [], next: 5, text: "Don't go for the bit, you'll only knock it off the table. I'll fetch it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: v08, task: pour_package, pending: [4], next: 4, text: "not... not me. sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: v01, task: pour_package, pending: [], next: 1, text: "Don't just stand there. Get the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: negation, speaker: v02, task: pack_gift_box, pending: [6], next: 6, text: "It's not that I won't, it's that I can't tie a ribbon to save my life.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: v04, task: assemble_car, pending: [4], next: 4, text: "Not going to lie, I'd love a go with the drill.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: v05, task: pour_package, pending: [5], next: 5, text: "I shouldn't think that would be a problem.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: v06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm not putting the car in, but I'll do the tissue paper!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: v07, task: assemble_car, pending: [], next: 1, text: "Don't make me get the tray. You get it.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: v03, task: pour_package, pending: [], next: 5, text: "Don't pour it, I'll do it; you've been spilling all morning.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: v08, task: assemble_car, pending: [6], next: 6, text: "I don't mind. I can do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: v01, task: pack_gift_box, pending: [8], next: 8, text: "Not the bow. Not anything.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: v02, task: pour_package, pending: [2], next: 2, text: "There's no reason I can't get the bag. Fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: v04, task: pack_gift_box, pending: [], next: 4, text: "Don't you worry about the lid, mate, I've got it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: v05, task: assemble_car, pending: [8], next: 8, text: "I don't think I ought to, not without eye protection.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: v06, task: assemble_car, pending: [1, 2], next: 1, text: "I can't not help, can I? Both coming up!", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: v07, task: pour_package, pending: [3], next: 3, text: "I'm not your errand boy.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: v03, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, you grab them about one time in three. I'll go.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: v08, task: pack_gift_box, pending: [], next: 1, text: "you don't have to. I'll fold it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: v01, task: assemble_car, pending: [5], next: 5, text: "Not my job to find your parts.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: v02, task: assemble_car, pending: [3], next: 3, text: "It isn't that I don't want to bring the drill. I do. Give me a second.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: v04, task: pour_package, pending: [4], next: 4, text: "Can't say I've ever opened a bag with shears before, but I won't say no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: v05, task: pack_gift_box, pending: [], next: 2, text: "Don't place the tissue paper yet, please; I'll do it myself.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: v06, task: pour_package, pending: [1, 2], next: 1, text: "I won't get the bowl, but the bag, sure!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: v07, task: pack_gift_box, pending: [6], next: 6, text: "I'm not wrapping anything. Not today, not ever.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: v03, task: assemble_car, pending: [7], next: 7, text: "No reason I can't do the window now.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: v08, task: pour_package, pending: [], next: 2, text: "you don't need to get the bag. I'll go.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: v01, task: pour_package, pending: [3], next: 3, text: "Don't ask me again. No.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: v02, task: pack_gift_box, pending: [1], next: 1, text: "I wouldn't want to deprive you of the chance. You fold it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: negation, speaker: v04, task: assemble_car, pending: [6], next: 6, text: "Never done it before, but that won't stop me.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: v05, task: pour_package, pending: [], next: 4, text: "Please don't attempt the cutting; I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: v06, task: assemble_car, pending: [], next: 3, text: "No need to fetch the drill, I'll bring it, I'm closer!", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: v07, task: assemble_car, pending: [2], next: 2, text: "Not unless you pay me consulting fees.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: v03, task: pack_gift_box, pending: [8], next: 8, text: "There's no way I'm not doing the bow; you drop it every time.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: v08, task: pack_gift_box, pending: [7], next: 7, text: "it's not that hard... okay, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: v01, task: pour_package, pending: [1], next: 1, text: "k bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: v04, task: pack_gift_box, pending: [], next: 5, text: "grab the ribons pls mate ta", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: v07, task: assemble_car, pending: [4], next: 4, text: "lol no", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: v08, task: pour_package, pending: [2], next: 2, text: "um ok ill get it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: v06, task: assemble_car, pending: [1, 2], next: 1, text: "sure thing!! 👍 both", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: v02, task: pack_gift_box, pending: [7], next: 7, text: "idk... cant u do the tape?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v03, task: pour_package, pending: [3, 4], next: 3, text: "u grab the scisors, ill cut", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: informal, speaker: v05, task: assemble_car, pending: [6], next: 6, text: "ok will do, cheers", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: v01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "nah. lid only", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: v04, task: pour_package, pending: [], next: 5, text: "pour it in mate im starving lol", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: v07, task: pack_gift_box, pending: [2], next: 2, text: "ugh fine 🙄", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: v08, task: assemble_car, pending: [], next: 3, text: "uh.. can u get the drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: v02, task: pour_package, pending: [4], next: 4, text: "wait why cant u cut it", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v03, task: assemble_car, pending: [], next: 5, text: "brb grabbing the hex bit", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: v06, task: pack_gift_box, pending: [1], next: 1, text: "omg yes ill fold it!!", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: v05, task: pour_package, pending: [], next: 4, text: "bag's open btw", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v01, task: assemble_car, pending: [7, 8], next: 7, text: "seats ok window no", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: v04, task: assemble_car, pending: [], next: 2, text: "wheels r on the table already mate 👌", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v07, task: pour_package, pending: [5], next: 5, text: "nope u pour", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: v08, task: pack_gift_box, pending: [8], next: 8, text: "ok.. bow", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: v02, task: assemble_car, pending: [], next: 1, text: "so do i do the tray or do u??", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v03, task: pack_gift_box, pending: [], next: 2, text: "ill do tissue, u do teh car", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: informal, speaker: v06, task: pour_package, pending: [], next: 1, text: "can u pls bring the bowl 😊", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: v05, task: assemble_car, pending: [3], next: 3, text: "sorry cant, no gloves", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: v01, task: pour_package, pending: [4], next: 4, text: "yep fine", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: v04, task: pack_gift_box, pending: [6], next: 6, text: "haha nah ur on ribbons mate", act: reject, robot: [6], human: []}
+  - {split: calib, kind: informal, speaker: v07, task: assemble_car, pending: [], next: 7, text: "ill do the window i guess. u do seats lmao", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: informal, speaker: v08, task: pour_package, pending: [], next: 3, text: "scissors r on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v02, task: pack_gift_box, pending: [4], next: 4, text: "ok fine lid. still dont get why u cant tho", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: v03, task: assemble_car, pending: [4], next: 4, text: "yep on it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: v06, task: assemble_car, pending: [], next: 8, text: "grt job on the window everyone!!! 🎉", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: v05, task: pack_gift_box, pending: [], next: 7, text: "tape's run out fyi", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: v01, task: pack_gift_box, pending: [], next: 1, text: "fold it. hurry", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: v04, task: pour_package, pending: [2], next: 2, text: "yep righto on my way", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: v07, task: pack_gift_box, pending: [5], next: 5, text: "do it urself", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: v08, task: assemble_car, pending: [5], next: 5, text: "um.. ok ill look for the bit", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: v02, task: pour_package, pending: [], next: 2, text: "whats next after the bag?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: v03, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape me, bow u", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: informal, speaker: v06, task: pack_gift_box, pending: [], next: 3, text: "thx robot ur doing amazing", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: v05, task: pour_package, pending: [1], next: 1, text: "hang on pls, on the radio", act: reject, robot: [], human: [1]}

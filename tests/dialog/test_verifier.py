@@ -1,0 +1,132 @@
+"""The verifier: what it is fitted on, how it chooses a reading, and when the robot asks back."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from micobot.dialog import verifier
+from micobot.dialog.acts import HumanAct
+from micobot.dialog.understanding import OfflineParser
+from micobot.taskfile import load_task
+from tests.dialog import fitting
+
+ROOT = Path(__file__).resolve().parents[2]
+CAR = load_task("assemble_car")
+GIFT = load_task("pack_gift_box")
+
+
+def test_the_shipped_verifier_is_fitted_on_the_calib_lines_and_readings_as_they_are_now():
+    """Change a rule, refit the act model or edit a calib line without refitting the
+    verifier and this fails (``scripts/train_verifier.py``)."""
+    fitting.assert_up_to_date("train_verifier.py")
+    shipped = verifier.shipped()
+    assert shipped is not None
+    assert shipped.meta["lines"] > 1000
+    assert 0.0 < shipped.threshold < 1.0
+
+
+def test_the_verifier_reads_calib_lines_only_and_the_act_model_never_does():
+    lines = fitting.script("train_verifier").calib_lines()
+    assert lines
+    assert all(line["split"] == "calib" for _, line in lines)
+    dev = fitting.script("train_acts").dev_lines()
+    calib_texts = {(line["task"], line["text"]) for _, line in lines}
+    assert not calib_texts & {(line["task"], line["text"]) for line in dev}
+
+
+def _fixed(
+    weights: dict[str, float], bias: float = 0.0, threshold: float = 0.5
+) -> verifier.Verifier:
+    return verifier.Verifier(weights, bias, threshold, {})
+
+
+def test_the_candidate_scored_highest_is_the_reading():
+    """The rules' reading and the act model's second act (a refusal) for a plain yes: a
+    verifier that trusts the rules keeps theirs, one that trusts the model's second choice
+    takes it, each with its score as the confidence."""
+    line = "Sure, I'll get the wheels."
+    got = OfflineParser(CAR, verify=False).candidates(line, pending=[1], next_step=1)
+    assert got is not None
+    cands, _ = got
+    assert [(c.source, c.act) for c in cands] == [
+        ("rules", HumanAct.ACCEPT),
+        ("model2", HumanAct.REJECT),
+    ]
+    sceptic = _fixed({"src=rules": 5.0, "src=model2": -5.0})
+    kept = OfflineParser(CAR, verify=sceptic).parse(line, pending=[1], next_step=1)
+    assert (kept.act, kept.human_steps) == (HumanAct.ACCEPT, (1,))
+    assert kept.confidence > 0.99
+    trusting = _fixed({"src=rules": -5.0, "src=model2": 5.0}, threshold=0.1)
+    taken = OfflineParser(CAR, verify=trusting).parse(line, pending=[1], next_step=1)
+    assert (taken.act, taken.human_steps) == (HumanAct.REJECT, (1,))
+    assert taken.confidence > 0.99
+
+
+def test_no_other_act_is_weighed_against_a_split_the_rules_read():
+    got = OfflineParser(CAR, verify=False).candidates(
+        "Please bring me the drill so that I can put on the wheels."
+    )
+    assert got is not None
+    assert [c.source for c in got[0]] == ["rules"]
+    assert got[0][0].act is HumanAct.PROPOSE_SPLIT
+
+
+def test_below_the_threshold_the_robot_asks_back_with_the_steps_it_would_confirm():
+    unsure = _fixed({}, bias=0.0, threshold=0.9)  # every candidate scores 0.5
+    got = OfflineParser(GIFT, verify=unsure).parse(
+        "Yeah I'll do the lid.", pending=[3], next_step=3
+    )
+    assert got.act is HumanAct.UNCLEAR
+    assert got.human_steps == (3,)
+    assert got.confidence == pytest.approx(0.5)
+    sure = _fixed({}, bias=3.0, threshold=0.9)
+    assert OfflineParser(GIFT, verify=sure).parse(
+        "Yeah I'll do the lid.", pending=[3], next_step=3
+    ).act is (HumanAct.ACCEPT)
+
+
+def test_a_retraction_and_a_greeting_are_never_weighed():
+    doubting = _fixed({}, bias=-5.0, threshold=0.5)
+    parser = OfflineParser(CAR, verify=doubting)
+    assert parser.parse("No, that's not what I said.", pending=[2], next_step=2).retracts
+    assert parser.parse("Good morning, robot.").act is HumanAct.OTHER
+    assert parser.candidates("Good morning, robot.") is None
+
+
+def test_signals_name_the_candidate_its_source_and_the_models_opinion():
+    cand = verifier.Candidate(HumanAct.REJECT, (), (2,), "rules", 0.75)
+    ctx = verifier.Context("no way.", (2,), {"reject": 0.8, "accept": 0.2}, 1.0, False, cand.act)
+    sig = verifier.signals(cand, ctx)
+    assert sig["act=reject"] == 1.0
+    assert sig["src=rules"] == 1.0
+    assert sig["model_p"] == pytest.approx(0.8)
+    assert sig["model_margin"] == pytest.approx(0.6)
+    assert sig["model_agrees"] == 1.0
+    assert sig["rules_confidence"] == 0.75
+    silent = verifier.signals(cand, verifier.Context("no way.", (2,), None, 1.0, False, cand.act))
+    assert "model_p" not in silent
+    assert silent["model_silent"] == 1.0
+
+
+def test_save_and_load_keep_every_weight(tmp_path: Path):
+    v = _fixed({"act=accept": 0.25, "model_p": -1.5}, 0.125, 0.45)
+    v.save(tmp_path / "v.json")
+    back = verifier.Verifier.load(tmp_path / "v.json")
+    assert back == v
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.text(max_size=80),
+    st.lists(st.integers(0, 7), max_size=3),
+    st.integers(0, 7),
+)
+def test_any_line_gets_a_confidence_in_the_unit_interval(text: str, pending: list[int], nxt: int):
+    got = OfflineParser(CAR).parse(text, pending=pending, next_step=nxt)
+    assert 0.0 <= got.confidence <= 1.0
+    if got.act is HumanAct.UNCLEAR:
+        assert set(got.human_steps) | set(got.robot_steps) <= set(range(len(CAR.steps)))
