@@ -61,6 +61,36 @@ def test_one_pool_gives_recb_the_share_the_two_pass_sweep_gave(tmp_path: Path, p
     assert 0.5 not in {r["p_c"] for r in recb}  # every share measured
 
 
+def test_the_pool_plays_batches_of_several_episodes_with_the_same_records(
+    tmp_path: Path, played, monkeypatch: pytest.MonkeyPatch
+):
+    """Batches of up to eight consecutive jobs a pool task (RECB's released in the middle
+    of a batch of MICoBot's), whole or resumed in parts, give the records one process
+    gives."""
+    from micobot.bench import sweep
+
+    jobs, one = played
+    monkeypatch.setattr(sweep, "POOL_BATCHES_PER_WORKER", 1)
+    assert sweep.pool_batch(len(jobs), 2) == sweep.POOL_MAX_BATCH > 1
+    bench.run_sweep(jobs, tmp_path / "batched", workers=2)
+    assert sorted(map(json.dumps, bench.load_records(tmp_path / "batched"))) == sorted(
+        map(json.dumps, one)
+    )
+    for workers in (2, 1):  # resumed: RECB's first jobs take the share of what is in
+        bench.run_sweep(jobs[5:17], tmp_path / f"resumed{workers}", workers=workers)
+        bench.run_sweep(jobs, tmp_path / f"resumed{workers}", workers=workers)
+    two, one = (bench.load_records(tmp_path / f"resumed{w}") for w in (2, 1))
+    assert {r["key"]: r for r in two} == {r["key"]: r for r in one}
+
+
+def test_a_pool_batch_is_at_least_one_episode_and_at_most_the_cap():
+    from micobot.bench.sweep import POOL_BATCHES_PER_WORKER, POOL_MAX_BATCH, pool_batch
+
+    assert pool_batch(0, 2) == pool_batch(1, 2) == pool_batch(5, 0) == 1
+    assert pool_batch(2880, 2) == POOL_MAX_BATCH
+    assert pool_batch(3 * 2 * POOL_BATCHES_PER_WORKER, 2) == 3  # a small sweep: finer
+
+
 def _log(folder: Path, lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / bench.EPISODES).write_text("".join(json.dumps(r) + "\n" for r in lines))

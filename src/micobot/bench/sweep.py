@@ -352,10 +352,23 @@ def _run_sweep(
     return len(todo) + len(later)
 
 
-IN_FLIGHT_PER_WORKER = 4
-"""How many jobs each worker process has been handed and not finished: enough that a
-worker never waits for its next job, few enough that RECB's jobs, once MICoBot's share of
-their task is known, are played next instead of after everything else."""
+IN_FLIGHT_PER_WORKER = 2
+"""How many batches each worker process has been handed and not finished: enough that a
+worker never waits for its next batch, few enough that RECB's jobs, once MICoBot's share
+of their task is known, are played next instead of after everything else."""
+POOL_MAX_BATCH = 8
+"""The most episodes one pool task plays (:func:`pool_batch`). One episode a task cost the
+sweep's parent about 0.4 ms of CPU per episode (the job's and the record's pickles, the
+future, the executor's wake-ups: 1.3 s of the whole table's 2,880), CPU that two workers on
+two cores need (issue 19); eight leave the last batch's tail at a few tens of ms."""
+POOL_BATCHES_PER_WORKER = 16
+"""A small sweep is cut finer, so that its batches still spread over the workers."""
+
+
+def pool_batch(jobs: int, workers: int) -> int:
+    """How many consecutive jobs one pool task plays: :data:`POOL_MAX_BATCH`, fewer when
+    there are not :data:`POOL_BATCHES_PER_WORKER` such batches per worker."""
+    return max(1, min(POOL_MAX_BATCH, jobs // (max(1, workers) * POOL_BATCHES_PER_WORKER)))
 
 
 def _in_pool(
@@ -366,7 +379,8 @@ def _in_pool(
     settings: LLMSettings | None,
     keep: Callable[[dict[str, Any]], None],
 ) -> None:
-    """Play ``todo`` in ``workers`` processes in their order, and each of RECB's jobs
+    """Play ``todo`` in ``workers`` processes in their order, in batches of consecutive jobs
+    (:func:`pool_batch`; a batch's records are kept in its order), and each of RECB's jobs
     (``later``) as soon as every MICoBot job of its share key (:func:`_share_key`) in
     ``todo`` is done, before the rest of ``todo``. ``records``: the log's records by key,
     which ``keep`` updates; RECB's ``p_c`` is taken from them as the two-pass sweep took
@@ -392,26 +406,28 @@ def _in_pool(
         if not missing[share]:
             release(share)
     with ProcessPoolExecutor(workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
-        running: dict[Future[dict[str, Any]], Job] = {}
+        running: dict[Future[list[dict[str, Any]]], list[Job]] = {}
+        size = pool_batch(len(todo) + len(later), workers)
 
         def feed() -> None:
             while len(running) < workers * IN_FLIGHT_PER_WORKER and (ready or queue):
-                job = ready.popleft() if ready else queue.popleft()
-                running[pool.submit(run_job, job, settings)] = job
+                source = ready if ready else queue
+                batch = [source.popleft() for _ in range(min(size, len(source)))]
+                running[pool.submit(run_batch, batch, settings)] = batch
 
         feed()
         while running:
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in finished:
-                job = running.pop(future)
-                record = future.result()
-                keep(record)
-                if job.method == "micobot":
-                    share = shares[id(job)]
-                    theirs[share].add(str(record["key"]))
-                    missing[share] -= 1
-                    if not missing[share]:
-                        release(share)
+                batch = running.pop(future)
+                for job, record in zip(batch, future.result(), strict=True):
+                    keep(record)
+                    if job.method == "micobot":
+                        share = shares[id(job)]
+                        theirs[share].add(str(record["key"]))
+                        missing[share] -= 1
+                        if not missing[share]:
+                            release(share)
             feed()
 
 
