@@ -91,6 +91,46 @@ def test_a_pool_batch_is_at_least_one_episode_and_at_most_the_cap():
     assert pool_batch(3 * 2 * POOL_BATCHES_PER_WORKER, 2) == 3  # a small sweep: finer
 
 
+def test_the_sweep_warms_up_on_the_first_offline_job_of_each_task_and_method():
+    from micobot.bench.sweep import _warm_ups
+
+    jobs = [*_jobs(), *bench.plan_sweep(["pour_package"], ["llm"], ["positive"], [1.0], 1)]
+    warm = _warm_ups(jobs)
+    assert [(j.task, j.method) for j in warm] == [
+        ("pour_package", "micobot"),
+        ("pour_package", "recb"),
+        ("pour_package", "random"),
+        ("assemble_car", "micobot"),
+        ("assemble_car", "recb"),
+        ("assemble_car", "random"),
+    ]
+    assert all(j is next(k for k in jobs if (k.task, k.method) == (j.task, j.method)) for j in warm)
+
+
+def test_warm_ups_in_a_sandbox_worker_leave_the_pool_its_own(
+    tmp_path: Path, played, monkeypatch: pytest.MonkeyPatch
+):
+    """Every program in the sandbox's worker (MICOBOT_SANDBOX_ALL=1): the worker the sweep's
+    own warm-ups started is stopped before the pool forks, and the records are the same."""
+    from micobot.bench import sweep
+
+    jobs, one = played
+    monkeypatch.setenv("MICOBOT_SANDBOX_ALL", "1")
+    for made in (sweep._runner, sweep._sandbox):
+        made.cache_clear()
+    try:
+        bench.run_sweep(jobs, tmp_path / "all", workers=2)
+        assert sweep._runner(True).sandboxed > 0  # the warm-ups' programs went there
+        assert sweep._sandbox().worker_pid is None
+    finally:
+        sweep._sandbox().close()
+        for made in (sweep._runner, sweep._sandbox):
+            made.cache_clear()
+    assert sorted(map(json.dumps, bench.load_records(tmp_path / "all"))) == sorted(
+        map(json.dumps, one)
+    )
+
+
 def _log(folder: Path, lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / bench.EPISODES).write_text("".join(json.dumps(r) + "\n" for r in lines))

@@ -384,7 +384,10 @@ def _in_pool(
     (``later``) as soon as every MICoBot job of its share key (:func:`_share_key`) in
     ``todo`` is done, before the rest of ``todo``. ``records``: the log's records by key,
     which ``keep`` updates; RECB's ``p_c`` is taken from them as the two-pass sweep took
-    it from the log (:func:`_micobot_shares`), so the records are the same."""
+    it from the log (:func:`_micobot_shares`), so the records are the same.
+
+    The first offline job of each (task, method) is played here before the pool forks
+    (:func:`_warm_ups`), so the workers start with what it made."""
     waiting: dict[str, list[Job]] = defaultdict(list)
     for job in later:
         waiting[_share_key(asdict(job))].append(job)
@@ -405,6 +408,20 @@ def _in_pool(
     for share in list(waiting):
         if not missing[share]:
             release(share)
+
+    def done(job: Job, record: dict[str, Any]) -> None:
+        keep(record)
+        if job.method == "micobot":
+            share = shares[id(job)]
+            theirs[share].add(str(record["key"]))
+            missing[share] -= 1
+            if not missing[share]:
+                release(share)
+
+    for job in _warm_ups(queue):
+        queue.remove(job)
+        done(job, run_job(job, settings))
+    _sandbox().close()  # a sandbox worker started here must not be shared by the pool's
     with ProcessPoolExecutor(workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         running: dict[Future[list[dict[str, Any]]], list[Job]] = {}
         size = pool_batch(len(todo) + len(later), workers)
@@ -421,14 +438,19 @@ def _in_pool(
             for future in finished:
                 batch = running.pop(future)
                 for job, record in zip(batch, future.result(), strict=True):
-                    keep(record)
-                    if job.method == "micobot":
-                        share = shares[id(job)]
-                        theirs[share].add(str(record["key"]))
-                        missing[share] -= 1
-                        if not missing[share]:
-                            release(share)
+                    done(job, record)
             feed()
+
+
+def _warm_ups(jobs: Iterable[Job]) -> list[Job]:
+    """The first offline job of each (task, method): played by the sweep's own process
+    before its pool forks, so that every worker starts with what they made (the lazy
+    imports, the task's parser, models and caches) instead of making it again."""
+    first: dict[tuple[str, str], Job] = {}
+    for job in jobs:
+        if not job.needs_llm:
+            first.setdefault((job.task, job.method), job)
+    return list(first.values())
 
 
 _J = TypeVar("_J")
