@@ -4,6 +4,7 @@ summarised from its log."""
 
 from __future__ import annotations
 
+import gc
 import json
 import random
 from pathlib import Path
@@ -73,6 +74,7 @@ def test_the_pool_plays_batches_of_several_episodes_with_the_same_records(
     monkeypatch.setattr(sweep, "POOL_BATCHES_PER_WORKER", 1)
     assert sweep.pool_batch(len(jobs), 2) == sweep.POOL_MAX_BATCH > 1
     bench.run_sweep(jobs, tmp_path / "batched", workers=2)
+    assert gc.get_freeze_count() == 0  # frozen only while the pool forked
     assert sorted(map(json.dumps, bench.load_records(tmp_path / "batched"))) == sorted(
         map(json.dumps, one)
     )

@@ -14,6 +14,7 @@ batch (issue 19: one episode per task made Ray slower than local processes at ev
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
@@ -422,6 +423,11 @@ def _in_pool(
         queue.remove(job)
         done(job, run_job(job, settings))
     _sandbox().close()  # a sandbox worker started here must not be shared by the pool's
+    # What the warm-ups made is the workers' for good: frozen, their collector never walks
+    # it again (0.3 s of each worker's gen-2 collections in the whole table; the gc
+    # module's advice for a fork without exec). The pool forks every worker at its first
+    # submit; then this process collects as before.
+    gc.freeze()
     with ProcessPoolExecutor(workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         running: dict[Future[list[dict[str, Any]]], list[Job]] = {}
         size = pool_batch(len(todo) + len(later), workers)
@@ -433,6 +439,7 @@ def _in_pool(
                 running[pool.submit(run_batch, batch, settings)] = batch
 
         feed()
+        gc.unfreeze()
         while running:
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in finished:
