@@ -371,3 +371,14 @@ def test_the_effort_plot_has_wilson_bars_the_papers_order_and_no_label_over_a_po
     low, high = wilson(17, 20)
     ours = next(p for p in drawn["pour_package"] if "micobot" in p["methods"])
     assert ours["interval"] == pytest.approx((100 * low, 100 * high))
+
+
+def test_a_record_holds_its_jobs_fields_as_asdict_gives_them():
+    from dataclasses import asdict
+
+    from micobot.bench.sweep import run_job
+
+    job = small(("random",), trials=1)[0]
+    record = run_job(job)
+    assert {k: record[k] for k in asdict(job)} == asdict(job)
+    assert list(record)[1 : 1 + len(asdict(job))] == list(asdict(job))

@@ -23,7 +23,7 @@ from micobot.skills import (
 )
 from micobot.task import Primitive, Task
 from micobot.taskfile import builtin_tasks, load_task, parse_task
-from micobot.world import World, WorldState
+from micobot.world import World, WorldState, shared_world
 
 R, H = Agent.ROBOT, Agent.HUMAN
 
@@ -482,3 +482,23 @@ def test_a_custom_skill_needs_its_library() -> None:
     assert problem.line == GARDEN.splitlines().index("      - do: water(plant, can)") + 1
     assert problem.message == "unknown skill 'water'"
     assert str(exc.value).startswith(f"garden.yaml:{problem.line}: plan[0].steps[1].do: ")
+
+
+@pytest.mark.parametrize("name", builtin_tasks())
+def test_a_shared_world_is_one_per_task_content_and_a_fresh_worlds_equal(name: str) -> None:
+    task = load_task(name)
+    shared = shared_world(task)
+    assert shared_world(load_task(name)) is shared  # another object of the same content
+    edited = task.model_copy(update={"alpha": task.alpha / 2})
+    assert shared_world(edited) is not shared
+    assert shared_world(edited).task is edited
+    fresh = World(task)
+    state = shared.initial_state()
+    assert state == fresh.initial_state()
+    assert shared.sites == fresh.sites
+    assert shared.coordinates == fresh.coordinates
+    assert shared.rollout(state, task.steps) == fresh.rollout(state, task.steps)
+    for step in task.steps:
+        assert shared.travel(state, step.primitive, shared.sites).tolist() == (
+            fresh.travel(state, step.primitive, fresh.sites).tolist()
+        )

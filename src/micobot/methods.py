@@ -37,7 +37,7 @@ from micobot.robot import AskForHelpPolicy, MicobotPolicy
 from micobot.robotq import robot_q
 from micobot.sim.humans import HumanProfile
 from micobot.task import MAX_ALPHA, Step, Task
-from micobot.world import World
+from micobot.world import shared_world
 
 
 @dataclass(frozen=True)
@@ -103,7 +103,7 @@ class _Build:
     runner: ProgramRunner | None
 
     def q_robot(self) -> QFunction:
-        return robot_q(World(self.task), self.options.qr)
+        return robot_q(shared_world(self.task), self.options.qr)
 
     def micobot(
         self,
@@ -180,7 +180,7 @@ def _oracle(b: _Build) -> tuple[RobotPolicy, HumanProfile, PhysicalExecutor | No
         b.task,
         runner=b.runner,
         alpha=b.options.alpha,
-        q_robot=PriorRobotQ(World(b.task)),
+        q_robot=PriorRobotQ(shared_world(b.task)),
         fixed_p_help=max(0.02, b.profile.p_help),
         parser=parts.parser,
         meta=parts.meta,

@@ -47,7 +47,7 @@ from micobot.program.metaplanner import MetaPlanner, OfflineMetaPlanner, Program
 from micobot.qfunctions import ExperiencedRobotQ, HumanQ, QFunction
 from micobot.robotq import robot_q
 from micobot.task import Task
-from micobot.world import World
+from micobot.world import shared_world
 
 __all__ = ["AskForHelpPolicy", "MicobotPolicy", "RobotPolicy"]
 
@@ -74,7 +74,7 @@ class AskForHelpPolicy:
         prior: tuple[float, float] = (1.0, 1.0),
     ) -> None:
         self.task = task
-        self.world = World(task)
+        self.world = shared_world(task)
         self.alpha = alpha if alpha is not None else task.alpha
         self.allocator = Allocator(self.world, q_robot or robot_q(self.world), HumanQ(self.world))
         self.hierarchy = hierarchy
@@ -217,7 +217,7 @@ class MicobotPolicy:
         from micobot.program.trust import program_runner  # a worker starts on first use
 
         self.task = task
-        world = World(task)
+        world = shared_world(task)
         if fixed_p_help is not None:
             estimator = FixedHelpfulness(fixed_p_help)
         offline_meta = OfflineMetaPlanner()

@@ -22,6 +22,7 @@ from micobot.agent import Agent
 from micobot.errors import PreconditionError
 from micobot.skills import DEFAULT_SKILLS, Move, SetFlag, Skill, SkillLibrary
 from micobot.task import Furniture, Point, Primitive, Step, Task, TaskObject
+from micobot.taskcache import BoundedCache, task_key
 
 
 @dataclass(frozen=True)
@@ -261,3 +262,15 @@ class World:
     def start(self, agent: Agent) -> str:
         """The site ``agent`` starts at."""
         return self._starts[agent]
+
+
+_SHARED: BoundedCache[World] = BoundedCache(64)
+
+
+def shared_world(task: Task) -> World:
+    """The forward model of ``task`` over the default skills, one per task content in a
+    process (:func:`~micobot.taskcache.task_key`): every episode built three (the robot's,
+    its Q_R's and the simulation's; issue 19). A :class:`World` changes after it is made
+    only in its memo of bound primitives, each a pure function of its primitive, so
+    sharing it changes no value; its ``task`` is the first of equal content asked for."""
+    return _SHARED.get(task_key(task), lambda: World(task))

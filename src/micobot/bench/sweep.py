@@ -230,7 +230,7 @@ def run_job(job: Job, settings: LLMSettings | None = None) -> dict[str, Any]:
         against = [list(pair) for pair in setup.policy.planner.against_rate]
     return {
         "key": job.key,
-        **asdict(job),
+        **vars(job),  # its fields, as asdict gives them: all scalars, so no deep copy
         "person": family_label(job.people),
         "person_sha256": family_sha256(job.people),
         "summary": result.summary,

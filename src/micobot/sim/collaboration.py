@@ -72,7 +72,7 @@ from micobot.interaction import (
 )
 from micobot.sim.layout import GridLayout
 from micobot.task import Task
-from micobot.world import World, WorldState
+from micobot.world import WorldState, shared_world
 
 
 @dataclass
@@ -128,7 +128,7 @@ class Collaboration:
         # several times a turn (issue 19)
         self._voice = self.robot if isinstance(self.robot, Voice) else None
         self._sensor = self.robot if isinstance(self.robot, WorldSensor) else None
-        self.world = World(task)
+        self.world = shared_world(task)
         self.n_steps = len(task.steps)
         self.max_steps = max_steps if max_steps is not None else 4 * self.n_steps
         self.speech_s_per_word, self.wait_s = speech_s_per_word, wait_s
