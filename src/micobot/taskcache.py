@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from micobot.world import World
 
 V = TypeVar("V")
+_MISSING = object()
 
 
 class BoundedCache(Generic[V]):
@@ -61,10 +62,11 @@ class BoundedCache(Generic[V]):
         dropped). ``make`` runs outside the lock: two threads may both make a value, and
         the first one stored is the one kept and returned to both."""
         with self._lock:
-            if key in self._entries:
+            found = self._entries.get(key, _MISSING)  # one lookup fewer than `in` and `[]`:
+            if found is not _MISSING:  # a key of a state hashes its every object again
                 self._entries.move_to_end(key)
                 self.hits += 1
-                return self._entries[key]
+                return found  # type: ignore[return-value]
             self.misses += 1
         value = make()
         with self._lock:
