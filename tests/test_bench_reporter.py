@@ -4,6 +4,7 @@ summarised from its log."""
 
 from __future__ import annotations
 
+import gc
 import json
 import random
 from pathlib import Path
@@ -59,6 +60,77 @@ def test_one_pool_gives_recb_the_share_the_two_pass_sweep_gave(tmp_path: Path, p
     recb = [r for r in mine.values() if r["method"] == "recb"]
     assert recb
     assert 0.5 not in {r["p_c"] for r in recb}  # every share measured
+
+
+def test_the_pool_plays_batches_of_several_episodes_with_the_same_records(
+    tmp_path: Path, played, monkeypatch: pytest.MonkeyPatch
+):
+    """Batches of up to eight consecutive jobs a pool task (RECB's released in the middle
+    of a batch of MICoBot's), whole or resumed in parts, give the records one process
+    gives."""
+    from micobot.bench import sweep
+
+    jobs, one = played
+    monkeypatch.setattr(sweep, "POOL_BATCHES_PER_WORKER", 1)
+    assert sweep.pool_batch(len(jobs), 2) == sweep.POOL_MAX_BATCH > 1
+    bench.run_sweep(jobs, tmp_path / "batched", workers=2)
+    assert gc.get_freeze_count() == 0  # frozen only while the pool forked
+    assert sorted(map(json.dumps, bench.load_records(tmp_path / "batched"))) == sorted(
+        map(json.dumps, one)
+    )
+    for workers in (2, 1):  # resumed: RECB's first jobs take the share of what is in
+        bench.run_sweep(jobs[5:17], tmp_path / f"resumed{workers}", workers=workers)
+        bench.run_sweep(jobs, tmp_path / f"resumed{workers}", workers=workers)
+    two, one = (bench.load_records(tmp_path / f"resumed{w}") for w in (2, 1))
+    assert {r["key"]: r for r in two} == {r["key"]: r for r in one}
+
+
+def test_a_pool_batch_is_at_least_one_episode_and_at_most_the_cap():
+    from micobot.bench.sweep import POOL_BATCHES_PER_WORKER, POOL_MAX_BATCH, pool_batch
+
+    assert pool_batch(0, 2) == pool_batch(1, 2) == pool_batch(5, 0) == 1
+    assert pool_batch(2880, 2) == POOL_MAX_BATCH
+    assert pool_batch(3 * 2 * POOL_BATCHES_PER_WORKER, 2) == 3  # a small sweep: finer
+
+
+def test_the_sweep_warms_up_on_the_first_offline_job_of_each_task_and_method():
+    from micobot.bench.sweep import _warm_ups
+
+    jobs = [*_jobs(), *bench.plan_sweep(["pour_package"], ["llm"], ["positive"], [1.0], 1)]
+    warm = _warm_ups(jobs)
+    assert [(j.task, j.method) for j in warm] == [
+        ("pour_package", "micobot"),
+        ("pour_package", "recb"),
+        ("pour_package", "random"),
+        ("assemble_car", "micobot"),
+        ("assemble_car", "recb"),
+        ("assemble_car", "random"),
+    ]
+    assert all(j is next(k for k in jobs if (k.task, k.method) == (j.task, j.method)) for j in warm)
+
+
+def test_warm_ups_in_a_sandbox_worker_leave_the_pool_its_own(
+    tmp_path: Path, played, monkeypatch: pytest.MonkeyPatch
+):
+    """Every program in the sandbox's worker (MICOBOT_SANDBOX_ALL=1): the worker the sweep's
+    own warm-ups started is stopped before the pool forks, and the records are the same."""
+    from micobot.bench import sweep
+
+    jobs, one = played
+    monkeypatch.setenv("MICOBOT_SANDBOX_ALL", "1")
+    for made in (sweep._runner, sweep._sandbox):
+        made.cache_clear()
+    try:
+        bench.run_sweep(jobs, tmp_path / "all", workers=2)
+        assert sweep._runner(True).sandboxed > 0  # the warm-ups' programs went there
+        assert sweep._sandbox().worker_pid is None
+    finally:
+        sweep._sandbox().close()
+        for made in (sweep._runner, sweep._sandbox):
+            made.cache_clear()
+    assert sorted(map(json.dumps, bench.load_records(tmp_path / "all"))) == sorted(
+        map(json.dumps, one)
+    )
 
 
 def _log(folder: Path, lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
