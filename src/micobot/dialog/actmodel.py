@@ -35,7 +35,8 @@ MODEL_FILE = "acts.npz"
 
 _WORD = re.compile(r"[a-z0-9']+|[?!]")
 _SCOPE = re.compile(r"[a-z0-9']+|[?!,.;:]")
-_NEGATORS = frozenset(["not", "no", "never", "nothing", "nope", "nah"])
+NEGATORS = frozenset(["not", "no", "never", "nothing", "nope", "nah"])
+"""Words that open a negation's scope."""
 
 
 def context(pending: Sequence[int]) -> str:
@@ -63,7 +64,7 @@ def features(masked: str, ctx: str) -> list[str]:
     # negated), so that a refusal is not the bag of its acceptance's words
     negated = False
     for token in _SCOPE.findall(masked):
-        if token in _NEGATORS:
+        if token in NEGATORS:
             negated = True
         elif token in ",.;:?!":
             negated = False

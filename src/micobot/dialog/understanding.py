@@ -29,6 +29,7 @@ from micobot.dialog import actmodel, cues, verifier
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
+from micobot.taskcache import BoundedCache
 
 _CONTRACTIONS = (
     (r"\bi'm\b", "i am"),
@@ -182,6 +183,7 @@ _QUESTION_LEAD = re.compile(
     r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
     r"(?! we say| about i| if i)"  # "shall we say I fetch the bowl": a proposal
 )
+_BY_ROLES = (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT)
 _ASKS = re.compile(r"\?|^(?:[a-z]+,? )?" + _QUESTION_LEAD.pattern.lstrip("^"))
 _COMMITTING = frozenset(
     [
@@ -459,13 +461,13 @@ class OfflineParser:
         self._owned = {w: next(iter(o)) for w, o in owners.items() if len(o) == 1}
         self._known = frozenset(owners)
         self._memo_close: dict[str, str | None] = {}  # a word's close spelling, once looked up
-        self._memo_tokens: dict[str, str] = {}  # a text's tokens, once worked out
-        # the steps each side is given, once worked out: the rules and the verifier's
-        # candidates read the same words
-        self._memo_sides: dict[
-            tuple[str, tuple[int, ...], int], tuple[set[int], set[int], bool]
-        ] = {}
-        self._memo_clauses: dict[str, tuple[tuple[str, Agent | None], ...]] = {}
+        # a text's tokens, clauses and steps for each side, once worked out: the rules'
+        # readings and the verifier's candidates read the same words
+        self._memo_tokens: BoundedCache[str] = BoundedCache(512)
+        self._memo_clauses: BoundedCache[tuple[tuple[str, Agent | None], ...]] = BoundedCache(512)
+        self._memo_sides: BoundedCache[tuple[frozenset[int], frozenset[int], bool]] = BoundedCache(
+            512
+        )
         # the task itself, as its title says it and as the robot's words do ("pour the
         # package into the bowl"): an instruction, not a step
         self._titles = tuple({_normalise(task.title), _normalise(activity(task))} - {""})
@@ -623,18 +625,28 @@ class OfflineParser:
         # cannot, and the model is sure of itself where they disagree (measured: letting it
         # doubt or overrule their commitments cost more right readings than it saved wrong
         # ones, docs/dialog.md). It fills the gaps they leave.
-        if heard.act in _COMMITTING or self._names_task(clean) or cues.challenges(clean):
-            return heard  # (the task named as a whole is an instruction, not a step; "can't
-            # you ...?" asks what a bag of words reads as a hand-back)
-        feats = actmodel.features(self.masked(clean), actmodel.context(pending))
-        if self.acts.known(feats) < KNOWN_WORDS:
+        if heard.act in _COMMITTING:
             return heard
-        opinion = self.acts.probabilities(feats)
+        opinion, known = self._opinion(clean, pending)
+        if opinion is None or known < KNOWN_WORDS:
+            return heard
         best = HumanAct(max(opinion, key=opinion.__getitem__))
         if best not in _COMMITTING or opinion[best.value] < OVERRIDE_ABOVE:
             return heard
         other = self._as_act(best, heard, clean, pending, next_step)
         return heard if other is None else replace(other, confidence=opinion[best.value])
+
+    def _opinion(
+        self, clean: str, pending: tuple[int, ...]
+    ) -> tuple[dict[str, float] | None, float]:
+        """The act model's probability of each act, and the share of the line's words it
+        knows; no opinion where it has no say: the task named as a whole is an instruction,
+        not a step, and "can't you ...?" asks what a bag of words reads as a hand-back."""
+        assert self.acts is not None
+        if self._names_task(clean) or cues.challenges(clean):
+            return None, 1.0
+        feats = actmodel.features(self.masked(clean), actmodel.context(pending))
+        return self.acts.probabilities(feats), self.acts.known(feats)
 
     def _candidates(
         self,
@@ -652,24 +664,16 @@ class OfflineParser:
                 heard.act, heard.robot_steps, heard.human_steps, "rules", heard.confidence
             )
         ]
-        opinion: dict[str, float] | None = None
-        known = 1.0
-        # the task named as a whole is an instruction, not a step; "can't you ...?" asks
-        # what a bag of words reads as a hand-back: the model has no say there
-        if not (self._names_task(clean) or cues.challenges(clean)):
-            feats = actmodel.features(self.masked(clean), actmodel.context(pending))
-            known = self.acts.known(feats)
-            opinion = self.acts.probabilities(feats)
+        opinion, known = self._opinion(clean, pending)
+        # a split or a request the rules read from who does what in each clause stands
+        # alone: on the calib lines no other act the model proposed against a split was
+        # right (0 of 123), and a request is the robot's to answer, not to doubt
+        if opinion is not None and heard.act not in _BY_ROLES:
             ranked = sorted(opinion, key=opinion.__getitem__, reverse=True)
             for rank, name in enumerate(ranked[:2], 1):
                 act = HumanAct(name)
                 if act is heard.act:
                     continue
-                if heard.act in (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT):
-                    # what the rules read from who does what in each clause: on the calib
-                    # lines no other act the model proposed against a split was right (0 of
-                    # 123), and a request read is the robot's to answer, not to doubt
-                    break
                 if act is HumanAct.QUESTION and not _ASKS.search(clean):
                     continue  # no question mark and no question's first word: no question
                 alt = (
@@ -1096,18 +1100,14 @@ class OfflineParser:
         self, clean: str, pending: tuple[int, ...], next_step: int
     ) -> tuple[set[int], set[int], bool]:
         """The steps the clauses give the robot and the person, and whether any were named."""
-        key = (clean, pending, next_step)
-        done = self._memo_sides.get(key)
-        if done is None:
-            if len(self._memo_sides) > 512:
-                self._memo_sides.clear()
-            done = self._memo_sides[key] = self._sides_of(clean, pending, next_step)
-        robot, human, mentioned = done
+        robot, human, mentioned = self._memo_sides.get(
+            (clean, pending, next_step), lambda: self._sides_of(clean, pending, next_step)
+        )
         return set(robot), set(human), mentioned  # copies: callers add to them
 
     def _sides_of(
         self, clean: str, pending: tuple[int, ...], next_step: int
-    ) -> tuple[set[int], set[int], bool]:
+    ) -> tuple[frozenset[int], frozenset[int], bool]:
         # Steps named through an abstract step are "soft": in a split, the low-level steps
         # the other side names explicitly are taken out of them.
         hard: dict[Agent, set[int]] = {Agent.ROBOT: set(), Agent.HUMAN: set()}
@@ -1161,7 +1161,7 @@ class OfflineParser:
         if rest is not None and (robot_set or human_set):  # "you fold it, I'll do the rest"
             others = set(range(next_step, len(self.task.steps))) - robot_set - human_set
             (robot_set if rest is Agent.ROBOT else human_set).update(others)
-        return robot_set, human_set, mentioned
+        return frozenset(robot_set), frozenset(human_set), mentioned
 
     def _partial(
         self, text: str, pending: tuple[int, ...], next_step: int
@@ -1262,13 +1262,7 @@ class OfflineParser:
         its end ("bring the parts tray" is the tray, not "bring the parts"). Tokens keep
         phrases such as "put on the window and seats" whole when clauses are split.
         """
-        done = self._memo_tokens.get(clean)
-        if done is not None:
-            return done  # one line is tokenised by several readings of it
-        if len(self._memo_tokens) > 512:
-            self._memo_tokens.clear()
-        self._memo_tokens[clean] = done = self._tokenised(clean)
-        return done
+        return self._memo_tokens.get(clean, lambda: self._tokenised(clean))
 
     def _tokenised(self, clean: str) -> str:
         clean = _A_BIT.sub("a little ", clean)  # "a bit tied up": no hex bit
@@ -1286,12 +1280,7 @@ class OfflineParser:
 
     def _clauses(self, clean: str) -> list[tuple[str, Agent | None]]:
         """Clauses with who acts in each (``None``: no one said)."""
-        done = self._memo_clauses.get(clean)
-        if done is None:
-            if len(self._memo_clauses) > 512:
-                self._memo_clauses.clear()
-            done = self._memo_clauses[clean] = tuple(self._clauses_of(clean))
-        return list(done)
+        return list(self._memo_clauses.get(clean, lambda: tuple(self._clauses_of(clean))))
 
     def _clauses_of(self, clean: str) -> list[tuple[str, Agent | None]]:
         parts: list[str] = []

@@ -30,6 +30,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from micobot.dialog import actmodel
 from micobot.dialog.acts import HumanAct
 
 MODEL_FILE = "verifier.json"
@@ -42,7 +43,7 @@ _HEDGE = re.compile(
     r"might|unless|if)\b"
 )
 _CONTRAST = re.compile(r"\b(?:but|though|although|except|only|just|instead|rather)\b")
-_NEGATION = re.compile(r"\b(?:not|no|never|nothing|nope|nah|none)\b")
+_NEGATION = re.compile(rf"\b(?:{'|'.join(sorted(actmodel.NEGATORS | {'none'}))})\b")
 _SARCASM = re.compile(r"\b(?:oh|yeah right|sure,? because|great|wonderful|joy|lovely)\b")
 _SENTENCE_END = re.compile(r"[.!?]+(?:\s|$)")
 
