@@ -375,8 +375,8 @@ _SPELLING_WORDS = _SPELLING_TEXT.split()
 
 @settings(max_examples=300, deadline=None)
 @given(words=st.lists(st.sampled_from(_SPELLING_WORDS), max_size=12))
-def test_informal_spellings_skip_only_groups_that_cannot_match(words):
-    """The grouped spellings give what running every substitution in order gives."""
+def test_informal_spellings_skip_only_those_that_cannot_match(words):
+    """The gated spellings give what running every substitution in order gives."""
     from micobot.dialog import cues
 
     text = " ".join(words)
@@ -384,5 +384,5 @@ def test_informal_spellings_skip_only_groups_that_cannot_match(words):
     out = cues._INTERRUPTED.sub(", sorry, ", out)
     out = cues._PAUSE.sub(". ", out)
     for pattern, replacement in cues._SPELLINGS:
-        out = pattern.sub(replacement, out)
+        out = pattern.regex.sub(replacement, out)
     assert cues.informal(text) == cues.run_ons(out)

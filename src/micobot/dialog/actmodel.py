@@ -23,7 +23,7 @@ import json
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -71,10 +71,15 @@ def features(masked: str, ctx: str) -> list[str]:
         elif negated:
             out.append(f"n={token}")
     for w in words:
-        marked = f"<{w}>"
-        for n in (3, 4, 5):
-            out.extend(f"c={marked[i : i + n]}" for i in range(len(marked) - n + 1))
+        out.extend(_letter_groups(w))
     return list(dict.fromkeys(out))
+
+
+@lru_cache(maxsize=8192)  # words repeat from line to line: each word's groups made once
+def _letter_groups(word: str) -> tuple[str, ...]:
+    """The letter groups of three to five of ``<word>``, in order."""
+    marked = f"<{word}>"
+    return tuple(f"c={marked[i : i + n]}" for n in (3, 4, 5) for i in range(len(marked) - n + 1))
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,8 @@ import re
 from enum import Enum
 from functools import lru_cache
 
+from micobot.dialog.gated import gated
+
 _INFORMAL = (
     # answers that open with both words: "yeah nah" (Australia, New Zealand) and "yeah no"
     # say no, "nah yeah" and South African "ja, no" say yes
@@ -169,11 +171,11 @@ _EMOJI = (
 )
 
 
-_INTERRUPTED = re.compile(r"(?<=[a-z])[\u2014\u2013]+\s*|(?<=[a-z])\s?--\s*")  # "get— no, you"
-_PAUSE = re.compile(r"\s+[\u2014\u2013-]+\s+")  # "Wait — ok, yes"
+_INTERRUPTED = gated(r"(?<=[a-z])[\u2014\u2013]+\s*|(?<=[a-z])\s?--\s*")  # "get— no, you"
+_PAUSE = gated(r"\s+[\u2014\u2013-]+\s+")  # "Wait — ok, yes"
 # Run-on lines ("ill do the paper u do the car"): a new clause starts at a new subject,
 # unless the word before it asks ("could you"), joins or governs it ("thank you", "if you").
-_NEW_SUBJECT = re.compile(
+_NEW_SUBJECT = gated(
     r"\s(?=(?:you (?:do|get|grab|bring|take|pour|fetch|fold|wrap|put|open|cut|find|go|can|"
     r"could|should|will|handle|carry|pick|tie|swap|switch|fit|make|finish)|you'll|i'll|i will|"
     r"i am going to|i can|let me)\b)"
@@ -206,34 +208,8 @@ def run_ons(text: str) -> str:
 
 
 _AUXILIARIES = frozenset(["can", "could", "would", "will", "do", "does", "did", "should", "shall"])
-_SPELLINGS = tuple((re.compile(p), w) for p, w in (*_EMOJI, *_INFORMAL))  # compiled once
-
-
-# The spellings in groups, each with one pattern that finds whether any of them matches: a
-# group none of whose patterns matches leaves the text as it is, so it is skipped whole (the
-# same output as running every substitution, in a fraction of the time).
-def _grouped(
-    spellings: tuple[tuple[re.Pattern[str], str], ...], size: int = 12
-) -> tuple[tuple[re.Pattern[str], tuple[tuple[re.Pattern[str], str], ...]], ...]:
-    """Runs of up to ``size`` spellings, each with the alternation of their patterns; a
-    pattern with a back-reference ("fiiine") stands alone, as its group numbers would shift
-    inside an alternation."""
-    runs: list[list[tuple[re.Pattern[str], str]]] = [[]]
-    for spelling in spellings:
-        alone = re.search(r"\\[1-9]|\(\?P=", spelling[0].pattern) is not None
-        if alone or len(runs[-1]) == size:
-            runs.append([])
-        runs[-1].append(spelling)
-        if alone:
-            runs.append([])
-    return tuple(
-        (re.compile("|".join(f"(?:{p.pattern})" for p, _ in run)), tuple(run))
-        for run in runs
-        if run
-    )
-
-
-_GROUPS = _grouped(_SPELLINGS)
+# compiled once, each run only on a text that holds a piece of text it cannot match without
+_SPELLINGS = tuple((gated(p), w) for p, w in (*_EMOJI, *_INFORMAL))
 
 
 @lru_cache(maxsize=4096)  # a pure function of the text; people repeat themselves
@@ -243,10 +219,8 @@ def informal(text: str) -> str:
     out = text.lower().replace("\u2019", "'")
     out = _INTERRUPTED.sub(", sorry, ", out)
     out = _PAUSE.sub(". ", out)
-    for any_of, chunk in _GROUPS:
-        if any_of.search(out):
-            for pattern, words in chunk:
-                out = pattern.sub(words, out)
+    for pattern, words in _SPELLINGS:
+        out = pattern.sub(words, out)
     return run_ons(out)
 
 
@@ -259,7 +233,7 @@ class Polarity(Enum):
 
 
 # Negated words that mean yes: checked before any "no" or "not".
-_YES_IDIOM = re.compile(
+_YES_IDIOM = gated(
     r"\b(?:no problem|not a problem|no worries|not a big deal|no big deal|do not mind|"
     r"would not mind|wouldn't mind|don't mind|why not(?! you)|no reason not to|can not say no|"
     r"how could i say no|not at all,? (?:leave|i will|i'll)|i do not see why not|"
@@ -284,7 +258,7 @@ _YES_IDIOM = re.compile(
     r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
     r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
 )
-_YES = re.compile(
+_YES = gated(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
     r"right|righto|right-o|go on(?!,? you\b)|okay|gladly|happily|aye|affirmative|deal|done|"
     r"by all means|"
@@ -302,8 +276,8 @@ _YES = re.compile(
     r"i could do (?:it|that)|i can help|i will help|i am on it|coming up|yes please|you bet|"
     r"no trouble|not a problem|would not be a problem|reluctantly|alr|alright then|oh alright)\b"
 )
-_YES_ANYWHERE = re.compile(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
-_FIRM_NO = re.compile(
+_YES_ANYWHERE = gated(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
+_FIRM_NO = gated(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
@@ -312,7 +286,7 @@ _FIRM_NO = re.compile(
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$|"  # "... Pass.": no thanks
     r"(?:^|[.!?]\s*)(?:i am )?not doing(?: it| that| this)?[.!]*$"
 )
-_NO = re.compile(
+_NO = gated(
     r"^(?:no|not now|never|negative)\b|\bi not (?:want|wanna|like|can|will|do|go|touch)\b|"
     r"\b(?:definitely not|absolutely not|certainly not|"
     r"of course not|no way|not happening|forget it|forget about it|i refuse|refuse to|"
@@ -352,7 +326,7 @@ _NO = re.compile(
     r"really )?(?:difficult|hard|tricky|much|a problem|beyond me) for me)\b"
 )
 # A yes that means no: sarcasm, and "yes, but later" kinds of excuse that need no "no".
-_SARCASM = re.compile(
+_SARCASM = gated(
     r"\b(?:as if|yeah,? right|yes,? right|oh sure,? because|because i have (?:got )?nothing better|"
     r"nothing better to do|do i look like|in your dreams|over my dead body|dream on|"
     r"you wish|what am i,? your|am i your|who do you think i am|like i have time|"
@@ -368,7 +342,7 @@ _SARCASM = re.compile(
     r"when the cows come home|not in this lifetime|not in a million years|said no one ever|"
     r"life(?:'s| is) calling|calling in life|try again|also love a pony)\b"
 )
-_EXCUSE = re.compile(
+_EXCUSE = gated(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
     r"(?:let me|i have to|i need to|i must|i want to|gotta) (?:just )?finish|"
     r"(?<!\bthe )(?<!\bthis )(?<!\bthat )\bfirst\W*$|"
@@ -385,14 +359,14 @@ _EXCUSE = re.compile(
     r"(?:tired|busy|exhausted|worn out|knackered|shattered)|doing (?:my )?(?:hw|homework)|"
     r"just did my nails|worn out|knackered|shattered)"
 )
-_SENTENCE = re.compile(r"[.!?;]+|\.\.\.|\u2026|\s-\s")
-_BUT = re.compile(r"\bbut\b|\bhowever\b|\bthough\b|\bexcept\b")
-_POLITE_REFUSAL = re.compile(
+_SENTENCE = gated(r"[.!?;]+|\.\.\.|\u2026|\s-\s")
+_BUT = gated(r"\bbut\b|\bhowever\b|\bthough\b|\bexcept\b")
+_POLITE_REFUSAL = gated(
     r"\b(?:i would love to|i would like to|i would help|i would do it|i would|i wish i could|"
     r"love to|i want to|i would really like to|normally i would|happy to)\b[^.!?]*?\b(?:but|"
     r"however|though)\b"
 )
-_HAND_BACK = re.compile(
+_HAND_BACK = gated(
     r"\b(?:you do it|you do that|you can do it|you can do that|do it yourself|do that yourself|"
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
@@ -410,7 +384,7 @@ _HAND_BACK = re.compile(
     r"(?:would|could|can) you(?=\?)|would you mind(?=\W*$)|"
     r"you are (?:perfectly |more than )?capable|leave the [a-z]+ (?:to|for|with) you)\b"
 )
-_CORRECTION = re.compile(
+_CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
@@ -427,23 +401,23 @@ _CORRECTION = re.compile(
     r"oh wait|(?:wait )?never mind|wait(?= (?:yes|yeah|ok|okay|sure|i can|i will)\b))"
     r"\b\s*"
 )
-_MARKER_AHEAD = re.compile(
+_MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
     r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|no)\b[,.!:;]?\s*"
 )
-_FIRST_WORD_CORRECTS = re.compile(
+_FIRST_WORD_CORRECTS = gated(
     r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"
     r"make that|no wait|wait,? no|sorry,? i meant|sorry,? i mean)\b"
 )
-_QUESTION_START = re.compile(
+_QUESTION_START = gated(
     r"^(?:which|what|where|why|how|when|who|whose|is|are|was|were|do|does|did|has|have|"
     r"should|shall i|can i|could i|am i|is it|is there|are there|any)\b"
 )
-_WH_QUESTION = re.compile(
+_WH_QUESTION = gated(
     r"^(?:which|what|where|why|how (?!about)|when|whose)\b"
     r"(?!.*\b(?:i will|let me|you do|you get)\b)"
 )
-_ABILITY_QUESTION = re.compile(
+_ABILITY_QUESTION = gated(
     r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
@@ -458,7 +432,7 @@ _ABILITY_QUESTION = re.compile(
 )
 # "Can't you put the lid on?", "would you not be able to manage it yourself?": asking if the
 # robot can, not handing the step back (which gives a reason: "..., I'm busy")
-_CHALLENGE = re.compile(
+_CHALLENGE = gated(
     r"^(?:(?:can|could|would|will) not you|(?:can|could|would) you (?:not|no)|"
     r"(?:wait,? |so,? |hang on,? )?you (?:can|could) not (?=.*\?$))\b[^,;.!]*\??$"
 )
@@ -469,28 +443,28 @@ def challenges(text: str) -> bool:
     return bool(_CHALLENGE.match(text.strip()))
 
 
-_TAG_QUESTION = re.compile(r"(?:,|\s)(?:right|correct|yeah|yes|is it|is that right)\?+\W*$")
-_ASKS_TO_WAIT = re.compile(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, not "can wait"
+_TAG_QUESTION = gated(r"(?:,|\s)(?:right|correct|yeah|yes|is it|is that right)\?+\W*$")
+_ASKS_TO_WAIT = gated(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, not "can wait"
 # "should I cut along the top or the side?", "did you want them on the table or on the car?":
 # which of two ways, asked
-_WHICH_WAY = re.compile(
+_WHICH_WAY = gated(
     r"(?:^|[.!?,] )(?:should|shall|do|does|did|would|will|is|are) (?:i|we|you|it|the \w+)\b"
     r"[^,;.!?]* or "
     r"(?!not\b)[^,;.!?]*\?"
 )
-_ALTERNATIVES = re.compile(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)
-_QUESTION_OPENER = re.compile(
+_ALTERNATIVES = gated(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)
+_QUESTION_OPENER = gated(
     r"^(?:(?:sorry|i am sorry|sorry to (?:bother|trouble) you,? but|excuse me|pardon|um|uh|oh|"
     r"so|and|wait|hey|hmm|er|ooh|ah|may i ask|just to (?:confirm|check|clarify|be sure)|"
     r"just wondering|quick question)\W+)+"
 )
-_OFFER_QUESTION = re.compile(
+_OFFER_QUESTION = gated(
     r"\b(?:shall i|should i|want me to|do you want me to|would you like me to|need me to|"
     r"can i help|let me|how about i|what if i)\b"
 )
-_REQUEST = re.compile(r"\b(?:could you|can you|would you|will you|would you mind|please)\b")
+_REQUEST = gated(r"\b(?:could you|can you|would you|will you|would you mind|please)\b")
 # what a remark after a question may not do for the line to stay a question: commit anyone
-_COMMITS = re.compile(
+_COMMITS = gated(
     r"\b(?:i will|let me|i can|i shall|you (?:do|get|bring|fetch|grab|take|go|pour|put))\b|"
     + _REQUEST.pattern
 )
@@ -499,7 +473,7 @@ _DONE_AT_END = (
     r"(?<!nearly )(?<!almost )(?<!not )(?<!be )(?<!get )(?<!been )(?<!consider it )"
     r"(?<!have it )(?<!get it )\b(?:complete|completed|finished|done)\W*$"
 )
-_REPORT = re.compile(
+_REPORT = gated(
     r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got(?! (?:it|this|that|them)\b))|"
@@ -522,12 +496,10 @@ _REPORT = re.compile(
     r"mounted|installed) (?:it|them|that|the)\b)\b|" + _DONE_AT_END
 )
 # "Pour complete.", "wheels done!": a line that is only a step or thing and that it is done
-_DONE_LINE = re.compile(
-    r"^(?!as good as|will be|it will)(?:the )?[a-z]+(?: [a-z]+)? " + _DONE_AT_END
-)
+_DONE_LINE = gated(r"^(?!as good as|will be|it will)(?:the )?[a-z]+(?: [a-z]+)? " + _DONE_AT_END)
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.
-_FAILED = re.compile(
+_FAILED = gated(
     r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+"
     r"(?:(?:just|totally|completely|literally|actually|really|only)\s+){0,2}"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
@@ -540,16 +512,16 @@ _FAILED = re.compile(
     r"come|turn|work|budge)\b|\b(?:is|are|was|were) (?:too|not) (?:short|long|big|small|tight|"
     r"loose|on|in|there|here|where)\b|'s not where\b"
 )
-_NOT_WHAT_I_SAID = re.compile(
+_NOT_WHAT_I_SAID = gated(
     r"\b(?:not what i (?:said|meant|mean)|that is not what i|i did not say that|"
     r"i never said(?! i (?:would not|will not|could not|can not|was not))|you misunderstood|"
     r"that is wrong|you got it wrong)\b"
 )
 
 
-_SORRY = re.compile(r"(?:oh |ah |um |hmm |er )?sorry")
+_SORRY = gated(r"(?:oh |ah |um |hmm |er )?sorry")
 # what an apology before an excuse goes on with ("sorry, I'm rubbish at ribbons")
-_EXCUSE_AFTER = re.compile(
+_EXCUSE_AFTER = gated(
     r"(?:i am|i have|i just|i really|i can not|i could not|i do not|i did not|i was|my|but|about|"
     r"that was|for|to bother|if|he|she|they|we|it was)\b"
 )
@@ -598,21 +570,21 @@ def after_correction(text: str) -> str:
     return rest
 
 
-_POLITE_TAG = re.compile(
+_POLITE_TAG = gated(
     r",?\s*\bif you (?:do not|would not|don't|wouldn't) mind\b|"
     r"[.!,]?\s*\bhappy now\?*$"  # "Fine, the bit and the swap. Happy now?": a grumble
 )
-_SHORT_WAIT = re.compile(
+_SHORT_WAIT = gated(
     r"^(?:(?:just|ok|okay)\s+)?(?:give me|gimme|one|just a|wait a|hang on a|hold on a)\s+"
     r"(?:a\s+)?(?:sec|second|minute|moment|mo|min|tick)$"
 )
 
 
-_PUT_OFF = re.compile(
+_PUT_OFF = gated(
     r"\b(?:later|next time|not now|not right now|not yet|another time|some other time|"
     r"tomorrow|in a while|later on)(?: maybe| perhaps| i guess)?\W*$"
 )
-_DENIED_REFUSAL = re.compile(
+_DENIED_REFUSAL = gated(
     r"\b(?:(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
     r"could not|would not|am not)|(?:it is )?not (?:like|as if|as though) you (?:can|could))\b"
     # the rest of that clause: "... can't do the lid yeah I'll do it" keeps "yeah I'll do it"
@@ -630,6 +602,7 @@ def without_denials(text: str) -> str:
     return re.sub(r"^[\s,.;:]+", "", out) if denied else text
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text, asked of a clause often
 def polarity(text: str) -> tuple[Polarity, float]:
     """Whether ``text`` answers a request with yes or no, and how sure the cues are.
 
@@ -690,19 +663,20 @@ def polarity(text: str) -> tuple[Polarity, float]:
 
 # "you get them", "u go get em", "I'd rather you did that one": the robot as the subject of
 # a doing verb, in a clause of its own (not "thank you", "you know", "are you sure").
-_YOU_ACT = re.compile(
+_YOU_ACT = gated(
     r"(?:^|[,.;!?]\s*|\b(?:no|nope|not me|rather|but|so|then|and)\s+)(?:you|you can|you could|"
     r"you should|you will|you go|you just)\s+(?!know|are|were|see|mean|think|sure|there|"
     r"again|too|guys|two|all)(?:go\s+)?[a-z]+"
 )
-_YOURS = re.compile(
+_YOURS = gated(
     r"\byourself\b|\brather you\b|\b(?:a job|one|that|this|it) (?:is )?for you\b|\bon you\b"
 )
 
 
-_INTERJECTION = re.compile(r"^(?:(?:oh|ah|hmm+|um+|er+|well|wait|ok so|so|then|ugh)[\s,.!]*)+")
+_INTERJECTION = gated(r"^(?:(?:oh|ah|hmm+|um+|er+|well|wait|ok so|so|then|ugh)[\s,.!]*)+")
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text, asked of a clause often
 def _changed_mind(text: str) -> Polarity | None:
     """Of sentences that answer differently, the last one's answer (``None``: they agree,
     or fewer than two answer)."""
@@ -724,6 +698,7 @@ def _changed_mind(text: str) -> Polarity | None:
     return answers[-1]
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text, asked of a clause often
 def agrees_somewhere(text: str) -> bool:
     """Some part of ``text`` says yes, or the person takes something on ("Cutting, okay.",
     "I'll open it"): a no elsewhere may then be a partial answer."""
@@ -733,7 +708,7 @@ def agrees_somewhere(text: str) -> bool:
     )
 
 
-_TAKES_ON = re.compile(
+_TAKES_ON = gated(
     r"\b(?:i will|i can|i am going to|let me|leave [a-z ]+ to me|accepted|i (?:bring|do|take|"
     r"accept|get|grab|fetch|open|pour|fold|wrap|handle|cut|put|swap|switch|find|attach|mount))\b"
 )
@@ -750,7 +725,7 @@ def robot_does(text: str) -> bool:
     return bool(_YOU_ACT.search(text))
 
 
-_NOT_A_QUESTION = re.compile(
+_NOT_A_QUESTION = gated(
     # "what a nice flat", "how lovely": exclamations; "isn't it?", "aren't you?": a tag
     r"^(?:what an? |how (?:lovely|nice|cute|sweet|kind|clever|funny|odd|strange|weird)\b)|"
     r"\b(?:is not|are not|was not|were not|do not|does not|did not|have not|has not) "
@@ -764,7 +739,7 @@ def exclaims(text: str) -> bool:
     return bool(_NOT_A_QUESTION.search(text.strip()))
 
 
-_BARE_QUESTION = re.compile(
+_BARE_QUESTION = gated(
     # a question typed without its question mark: "does the window go on before the seats",
     # "where are the scissors", "is the car going in the box or nah"
     r"^(?:(?:wait|ok|so|um|hey|and|but)\W+)?(?:(?:does|did|is|are|was|were|has|have) "
@@ -773,6 +748,7 @@ _BARE_QUESTION = re.compile(
 )
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text, asked of a clause often
 def is_question(text: str) -> bool:
     """A question for information, not a request to the robot nor an offer."""
     stripped = text.strip()
@@ -819,7 +795,7 @@ def is_question(text: str) -> bool:
     )
 
 
-_MISSING = re.compile(
+_MISSING = gated(
     r"\b(?:i )?(?:can not|could not|do not|can't) (?:find|see|spot) (?:the |that |it|them|any)"
     r"[^,.;!?]*\b(?:anywhere|at all)\b|\bno idea where\b|^no [a-z]+ left\b|"
     r"\b(?:have|has) run out of\b"
@@ -846,14 +822,14 @@ def reports_failure(text: str) -> bool:
     return bool(_FAILED.search(text)) and not _REQUEST.search(text)
 
 
-_EVALUATIVE = re.compile(
+_EVALUATIVE = gated(
     r"\b(?:so|such|how|what a|really|very|pretty|quite) (?!much|many|long)[a-z]+|\b(?:lovely|"
     r"pretty|amazing|awesome|great|nice|cute|cool|tacky|ugly|loud|beautiful|gorgeous|clever|"
     r"smart|tired|glad|happy|love|hate|bored|fun|teamwork|cheers|ta|lol|haha|wow|gosh|phew|"
     r"nephew|niece|weather|song|music|coffee|tea|dinner|weekend|birthday|sister|brother|mum|"
     r"mom|dad|friend|wife|husband|kids|used to|for a living)\b|!$"
 )
-_FACT = re.compile(
+_FACT = gated(
     r"\b(?:there (?:is|are)|is on|are on|is in|are in|is at|are at|is by|are by|missing|still|"
     r"not there|already|where|would be nice|would be better|should be|laying|lying|wrong|"
     r"upside down|crooked|loose|flatter|straighter|tighter)\b"
@@ -874,11 +850,11 @@ def chats(text: str, sentiment: float) -> bool:
     return bool(_EVALUATIVE.search(text)) or abs(sentiment) >= 0.4
 
 
-_NO_THEN_MARKERS = re.compile(
+_NO_THEN_MARKERS = gated(
     r"\b(?:no|nope|nah)\b\W*(?:(?:i tell a lie|never mind|i mean|actually|sorry|wait|"
     r"hang on|hold on|scratch that)\b\W*)*$"
 )
-_RE_AGREES = re.compile(
+_RE_AGREES = gated(
     r"\b(?:i will|i can|i am going to|i am gonna|let me|i shall|yes|yeah|sure|okay|ok|fine|"
     r"alright|go on)\b"
 )
@@ -916,12 +892,12 @@ _ORDINALS = (
     (_ordinal("last|latter|final"), -1),
     (re.compile(r"\bmiddle\b"), "middle"),
 )
-_FIRST_N = re.compile(r"\b(?:first|last) (two|three|2|3)\b")
-_EXCEPT = re.compile(
+_FIRST_N = gated(r"\b(?:first|last) (two|three|2|3)\b")
+_EXCEPT = gated(
     r"\b(?:all but|everything but|everything except|all except|except|but not|apart from|"
     r"other than)\b"
 )
-_OTHER_ONE = re.compile(r"\bthe other (?:one|bit|part|step)\b")
+_OTHER_ONE = gated(r"\bthe other (?:one|bit|part|step)\b")
 
 
 def picks(text: str, pending: tuple[int, ...]) -> tuple[int, ...] | None:

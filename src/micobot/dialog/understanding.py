@@ -27,6 +27,7 @@ from functools import cache, lru_cache
 from micobot.agent import Agent
 from micobot.dialog import actmodel, cues, verifier
 from micobot.dialog.acts import HumanAct
+from micobot.dialog.gated import Gated, gated
 from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
 from micobot.taskcache import BoundedCache
@@ -64,48 +65,48 @@ _CONTRACTIONS = (
     (r"\btake care of\b", "handle"),
 )
 # Clause boundaries; the captured connective tells how clauses relate.
-_SPLIT = re.compile(
+_SPLIT = gated(
     r"\s*(?:[,;:.!?]+|\b(?:and then|so that|(?<!not )(?<!not quite )so(?! sure\b| much\b| good\b)|"
     r"then|and|but|if|once|after|before|while|only if)\b|"
     r"(?<=@[ae]\d) (?=(?:the |that |this )?@[ae]\d+ (?:is|are|was|were|'s)\b))\s*"
 )
-_HUMAN_SUBJECT = re.compile(
+_HUMAN_SUBJECT = gated(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
     r"(?:i\b(?!\s+(?:think|prefer|would prefer|would sooner|would rather))|let me\b|me\b|"
     r"myself\b|going to (?!be\b)|about to\b)"
 )
-_HUMAN_ANYWHERE = re.compile(
+_HUMAN_ANYWHERE = gated(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
     r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part))\b|@[ae]\d+ (?:mine|on me)\b"
 )
 # "only the bowl I take", "the tape I do": the person acts, in any word order (not "I think
 # you should ...", "I need you to ...")
-_I_ACT = re.compile(
+_I_ACT = gated(
     r"\bi (?!think|guess|mean|meant|hope|wish|know|need|want|said|told|heard|see|saw|wonder|"
     r"suppose|believe|would like|would love|would rather|would prefer|would sooner|prefer|"
     r"am not sure|have no|do not know|"
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
-_OBJECT = re.compile(r"\b(?:it|them|that|this|those|these|em)\b")
-_ONLY_MENTION = re.compile(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
-_BARE_MENTION = re.compile(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
+_OBJECT = gated(r"\b(?:it|them|that|this|those|these|em)\b")
+_ONLY_MENTION = gated(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
+_BARE_MENTION = gated(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
 # a piece that only names things ("the tray and the wheels", "just the tape, love"), not
 # one that says something of them ("that window looks fiddly"): what is left of it when
 # these go is at most a word
-_MENTION_WORDS = re.compile(
+_MENTION_WORDS = gated(
     r"\b(?:only|just|and|or|also|the|that|this|those|these|both|too|please|then|plus|"
     r"as well)\b|@[ae]\d+|[^\w\s']"
 )
-_ALL_BUT = re.compile(
+_ALL_BUT = gated(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
 )
-_GREETING = re.compile(
+_GREETING = gated(
     r"^(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening|day)|greetings|yo)"
     r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
 )
 # "leave it to me", "I've got it": what was just named, the speaker's
-_LEAVE_IT = re.compile(
+_LEAVE_IT = gated(
     r"\bleave (?:it|that|this|them) (?:to|with) me\b|^i (?:have )?got (?:it|this|that|them)\W*$"
 )
 _FAULT = (
@@ -114,11 +115,11 @@ _FAULT = (
     r"crumpled|creased|wrinkled|scratched|stained|smudged"
 )
 # "a bit" as "somewhat" ("a bit tied up", "a bit heavy"), not a drill bit
-_A_BIT = re.compile(
+_A_BIT = gated(
     r"\ba bit (?=(?:of|more|less|much|too|late|later|early|busy|tired|heavy|tricky|fiddly|hard|"
     r"difficult|short|long|loose|tight|slow|far|[a-z]+(?:ed|y|ish))\b)"
 )
-_STATE = re.compile(
+_STATE = gated(
     r"@[ae]\d+ (?:(?:is|are|'s|'re) (?:here|out|done|ready|charged|there|in place|sorted)|"
     r"(?:is|are|'s|'re) (?:\w+ )?already)\b|\balready (?:here|out|done|there|in)\b|"
     # how a thing is: "the scissors are blunt", "the bit's stuck", "one wheel is missing"
@@ -139,7 +140,7 @@ _STATE = re.compile(
     r"^(?:the )?@[ae]\d+ (?:on|done|sorted)(?: now)?\W*$|"
     r"@[ae]\d+ (?:is|are|'s|'re) (?:now )?(?:on|in|off|up)(?: now)?(?:$|[,.;!?])"
 )
-_LEAVE_TO_YOU = re.compile(
+_LEAVE_TO_YOU = gated(
     r"\bleave (?:that|it|this|them|those|that one|this one|the rest|@[ae]\d+|the @[ae]\d+) "
     r"(?:to|with|for) (?:you|yourself)\b|"
     # "I'd like you to place the bow", "it makes more sense for you to bring me the drill"
@@ -147,44 +148,44 @@ _LEAVE_TO_YOU = re.compile(
     r"\b(?:sense|better|easier|quicker) for you to\b"
 )
 # a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
-_YOU_NOT_DOING = re.compile(
+_YOU_NOT_DOING = gated(
     r"\b(?:for|to|with|from|than|thank|behind|near|beside|about|without|of) you\b|"
     r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
     r"good|lovely|a dear|an angel)\b"
 )
 # "that may be difficult for me": how a step seems to the speaker, not a fetch for them
-_JUDGED_FOR_ME = re.compile(
+_JUDGED_FOR_ME = gated(
     r"\b(?:difficult|hard|easy|much|tricky|heavy|fiddly|impossible|possible|good|bad|fine|"
     r"ok|okay|tough|awkward|far|high|low|big|small|complicated|tiring|painful|enough|a lot) "
     r"for (?:me|us)\b"
 )
 # "hand me the pouch", "be a love and fetch the snippers": a fetch of a thing the task does
 # not name, which is most likely the next thing to fetch
-_FETCH_UNNAMED = re.compile(
+_FETCH_UNNAMED = gated(
     r"^(?:(?:please|just|yo|hey|so|and|now|okay|ok|right|can you|could you|would you|will you|"
     r"be a love and|be a dear and|go and|go)\s+)*(?:pass|hand|give|bring|get|fetch|grab|chuck|"
     r"toss)(?: me| us)? (?:the|that|this|my|those|these) [a-z]"
 )
 # a thing that is not as it should be: a report of how things are, even beside a "can't"
-_FAULTY = re.compile(
+_FAULTY = gated(
     rf"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
     rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT})\b|"
     r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)"
 )
-_VAGUE = re.compile(
+_VAGUE = gated(
     r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"
     r"gadget|bit|one|piece)\b"
 )
-_UNDER_WAY = re.compile(
+_UNDER_WAY = gated(
     r"^(?:(?:ok|okay|sure|yes|fine|right)\s+)*(?:the |that |this )?@[ae]\d+ (?:'s|is|are) "
     r"(?:going|getting|being)\b(?! to be)"
 )
-_QUESTION_LEAD = re.compile(
+_QUESTION_LEAD = gated(
     r"^(?:should|shall|can|could|do|did|may|must|would|will|am|where|what|how|when|why|which)\b"
     r"(?! we say| about i| if i)"  # "shall we say I fetch the bowl": a proposal
 )
 _BY_ROLES = (HumanAct.PROPOSE_SPLIT, HumanAct.REQUEST_ROBOT)
-_ASKS = re.compile(r"\?|^(?:[a-z]+,? )?" + _QUESTION_LEAD.pattern.lstrip("^"))
+_ASKS = gated(r"\?|^(?:[a-z]+,? )?" + _QUESTION_LEAD.pattern.lstrip("^"))
 _COMMITTING = frozenset(
     [
         HumanAct.ACCEPT,
@@ -194,42 +195,42 @@ _COMMITTING = frozenset(
         HumanAct.PROPOSE_SPLIT,
     ]
 )
-_NOT = re.compile(r"\b(?:not|never|no longer)\b")
+_NOT = gated(r"\b(?:not|never|no longer)\b")
 # "pass me the scissors", "hand me the drill": the robot brings it
-_FOR_ME = re.compile(
+_FOR_ME = gated(
     r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab|find|chuck|"
     r"toss|throw) (?:me|us)\b|\bfor (?:me|us)\b"
 )
-_FOR_ME_LATER = re.compile(r"[,.;!?]\s*(?:pass|hand|give) me\b")  # "ok, hand me the bit"
-_WH = re.compile(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b")
-_PART = re.compile(
+_FOR_ME_LATER = gated(r"[,.;!?]\s*(?:pass|hand|give) me\b")  # "ok, hand me the bit"
+_WH = gated(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b")
+_PART = gated(
     r"\b(?:but|only|just|except|not the|that is it|that is all|no|not|though|declined|rejected)\b"
 )
-_IF_YOU = re.compile(r"\b(?:only if|if|as long as|provided) you\b")
+_IF_YOU = gated(r"\b(?:only if|if|as long as|provided) you\b")
 # a thing and whose it is: "bowl me, bag you", "the car is yours", "the package is for you"
-_WHOSE = re.compile(
+_WHOSE = gated(
     r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
     r"me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
 )
-_THING_PLEASE = re.compile(
+_THING_PLEASE = gated(
     r"^(?:the |that |those )?@e\d+(?: (?:in|on|into|onto|over|to) [^,]*)?,? please\W*$"
 )
-_THE_REST = re.compile(
+_THE_REST = gated(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
-_YOU_DO = re.compile(
+_YOU_DO = gated(
     r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour|fetch|carry|handle|"
     r"find|fold|wrap|cut|place|move)\b"
 )
-_CAN_YOU_THEM = re.compile(
+_CAN_YOU_THEM = gated(
     r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that)\b"
 )
-_CHAT = re.compile(
+_CHAT = gated(
     r"\b(?:i|my|we|our|weather|today|hungry|tired|like|love|hope|sister|brother|friend|work)\b"
 )
-_PIECES = re.compile(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
+_PIECES = gated(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
 # an answer's parts: "Scissors, yes. Bag, no." keeps each thing with its answer
-_ANSWER_PIECES = re.compile(
+_ANSWER_PIECES = gated(
     r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b|"
     # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
     # ("car yes, tissue no"); not the one in "Scissors, yes."
@@ -243,54 +244,54 @@ _ANSWER_PIECES = re.compile(
     r"(?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
 )
 # a piece that only names things ("the drill or the wheels"): it continues the one before
-_ELLIPSIS = re.compile(
+_ELLIPSIS = gated(
     r"^(?:(?:and|or|nor|also|too|then|the|a|an|that|this|those|these|@[ae]\d+)\b\s*)+$"
 )
 # "just the drill", "lid only": the named part of a request, and nothing else
 # words that may take in the whole request ("I'll get it and put it in", "both", "that")
-_WHOLE_ASK = re.compile(
+_WHOLE_ASK = gated(
     r"\b(?:it|them|em|both|all|everything|that|those|these|the lot|each)\b(?! (?:the )?@)|"
     # a verb that takes on a thing's whole business: "I'll handle the scissors"
     r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
 )
-_ADDS = re.compile(r"\b(?:too|as well|also)\W*$")
-_JUST = re.compile(r"\b(?:just|only) (?=(?:the |that )?[a-z])")
-_WHOLE = re.compile(r"\b(?:both|all|everything|them|the lot)\b")
-_ANY_OF = re.compile(
+_ADDS = gated(r"\b(?:too|as well|also)\W*$")
+_JUST = gated(r"\b(?:just|only) (?=(?:the |that )?[a-z])")
+_WHOLE = gated(r"\b(?:both|all|everything|them|the lot)\b")
+_ANY_OF = gated(
     r"\b(?:those|these|them|both|all (?:of|the|three|two|four)|either|neither|any|or|and)\b"
 )
-_ONLY = re.compile(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
-_ROBOT_SUBJECT = re.compile(r"\b(?:you|your|yourself|yours)\b")
-_NEGATIVE = re.compile(
+_ONLY = gated(r"\b(?:only|just|alone|that is it|that is all|nothing else)\b")
+_ROBOT_SUBJECT = gated(r"\b(?:you|your|yourself|yours)\b")
+_NEGATIVE = gated(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
     r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|need not|"
     r"no need|shall not)\b"
 )
-_REFUSE = re.compile(
+_REFUSE = gated(
     r"^(?:no|nope|nah)\b|\b(?:why would i|no way|not doing|i am busy|your job|do it yourself|"
     r"rather not|not now|not at the moment|maybe later|i am not)\b"
 )
-_ACCEPT = re.compile(
+_ACCEPT = gated(
     r"^(?:ok|okay|sure|yes|yeah|yep|fine|alright|all right|of course|certainly|absolutely|"
     r"happy to|will do|no problem|sounds good|if i must|sigh)\b|\b(?:leave it to me|i will do it|"
     r"i can do that|i will do that|i will take care|i will handle|i can do it|i will help)\b"
 )
-_SMALLTALK = re.compile(
+_SMALLTALK = gated(
     r"\b(?:thanks|thank you|good job|great job|nice|well done|awesome|you are doing great|"
     r"hurry up|taking forever|whatever|finally|took you long enough|looks good|cool|wow)\b"
 )
-_INFORM = re.compile(
+_INFORM = gated(
     r"\b(?:there (?:is|are)|is not|are not|isn't|missing|still|did not work|didn't work|failed|"
     r"dropped|missed|broke|fell|laying|lying|squished|would be nice|is on|are on|is in|wrong|"
     r"oops|did not make it|not there|you failed|you missed|you dropped)\b"
 )
-_REQUEST_CUE = re.compile(
+_REQUEST_CUE = gated(
     r"\b(?:could you|can you|would you|will you|please|you should|i think you|would you mind|"
     r"your turn|handle|yourself|yours|"
     r"(?<!to )go(?! (?:round|around|in|on|through|with|off|out|well|wrong|far)\b))\b"
 )
 # "get it", "do that", "wrap them": the pending (or just named) steps
-_DOING_IT = re.compile(
+_DOING_IT = gated(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
     r"install|change|replace|screw|search|look|hunt)(?:ing)?(?: for)? "
@@ -299,13 +300,13 @@ _DOING_IT = re.compile(
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
 # "everything", "the lot", "all of it": every remaining step ("except" the ones named)
-_EVERYTHING = re.compile(
+_EVERYTHING = gated(
     r"\b(?:everything|the lot|all of it|the whole thing|the whole lot|all the steps|it all|"
     r"all of them|every step|all the work)\b(?! else)"
 )
-_BUT_FOR = re.compile(r"\b(?:except|but|apart from|other than|besides|bar)\b")
-_REFERRING = re.compile(r"\b(?:it|them|those|that one|this one)\b")
-_PRONOUN_ONLY = re.compile(
+_BUT_FOR = gated(r"\b(?:except|but|apart from|other than|besides|bar)\b")
+_REFERRING = gated(r"\b(?:it|them|those|that one|this one)\b")
+_PRONOUN_ONLY = gated(
     r"^(?:it|that|this|that one|this one|the rest|them|those|that part|this part|do it|do that)$"
 )
 _FILLER_WORDS = (
@@ -353,10 +354,8 @@ _VERBS: dict[str, tuple[str, ...]] = {
     "light": ("light", "ignite"),
 }
 
-_GERUND = re.compile(
-    r"^(?:(?:ok|okay|sure|yes|fine|right|alright|on it)\W+)*([a-z]{3,}ing)\b(?!.*\?$)"
-)
-_PUT_ON = re.compile(
+_GERUND = gated(r"^(?:(?:ok|okay|sure|yes|fine|right|alright|on it)\W+)*([a-z]{3,}ing)\b(?!.*\?$)")
+_PUT_ON = gated(
     r"\b(?:put|putting|popping|pop|place|placing|stick|sticking|bolt|bolting) (?:on\b|"
     r"(?:the |them |it |those |these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
 )
@@ -460,6 +459,7 @@ class OfflineParser:
                         owners.setdefault(word, set()).add(i)
         self._owned = {w: next(iter(o)) for w, o in owners.items() if len(o) == 1}
         self._known = frozenset(owners)
+        self._memo_from: dict[int, tuple[Step, ...]] = {}  # the steps from one on
         self._memo_close: dict[str, str | None] = {}  # a word's close spelling, once looked up
         # a text's tokens, clauses and steps for each side, once worked out: the rules'
         # readings and the verifier's candidates read the same words
@@ -482,13 +482,8 @@ class OfflineParser:
     def _names_task(self, text: str) -> bool:
         return any(title in text for title in self._titles)
 
-    @property
-    def _vader(self) -> object:
-        return _analyser()
-
     def sentiment(self, text: str) -> float:
-        scores = self._vader.polarity_scores(text[:2000])  # type: ignore[attr-defined]
-        return float(scores["compound"])
+        return _compound(text[:2000])
 
     def parse(self, text: str, *, pending: Sequence[int] = (), next_step: int = 0) -> Parse:
         """The act of ``text``.
@@ -758,9 +753,7 @@ class OfflineParser:
         return f"{before[:start]}{replacement}{before[end:]}".strip()
 
     @staticmethod
-    def _last_named(
-        text: str, *patterns: Sequence[re.Pattern[str] | None]
-    ) -> tuple[int, int] | None:
+    def _last_named(text: str, *patterns: Sequence[Gated | None]) -> tuple[int, int] | None:
         """Where the last (and, of those ending together, longest) mention in ``text`` is."""
         spans = [span for group in patterns for span in _spans(group, text)]
         if not spans:
@@ -1404,6 +1397,13 @@ class OfflineParser:
 
     # -- steps ---------------------------------------------------------------------------
 
+    def _from(self, first: int) -> list[Step]:
+        """The task's steps from ``first`` on (a copy the caller may keep)."""
+        steps = self._memo_from.get(first)
+        if steps is None:
+            steps = self._memo_from[first] = tuple(s for s in self.task.steps if s.index >= first)
+        return list(steps)
+
     def _steps(
         self, clause: str, next_step: int, pending: Sequence[int]
     ) -> tuple[list[int], list[int]]:
@@ -1429,9 +1429,9 @@ class OfflineParser:
                 # explicitly keeps it ("I'll switch it if you go get it")
                 return [], list(pending)
             # "you can pour it" when asked to cut: the step that verb names, not the one asked
-            remaining = [s for s in self.task.steps if s.index >= next_step]
+            remaining = self._from(next_step)
             return self._by_verb(clause, remaining, ()) or list(pending), []
-        remaining = [s for s in self.task.steps if s.index >= next_step]
+        remaining = self._from(next_step)
         if _EVERYTHING.search(clause):
             # "you fetch everything": every step of that kind; "everything": every step
             every = self._by_verb(clause, remaining, ()) or [s.index for s in remaining]
@@ -1530,6 +1530,12 @@ def _analyser() -> object:
     return SentimentIntensityAnalyzer()
 
 
+@lru_cache(maxsize=4096)  # a pure function of the text; people repeat themselves
+def _compound(text: str) -> float:
+    """VADER's compound score of ``text``, from -1 (negative) to 1."""
+    return float(_analyser().polarity_scores(text)["compound"])  # type: ignore[attr-defined]
+
+
 def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
     """Replace the longest non-overlapping spans by ``@<mark><k>`` tokens."""
     taken: list[tuple[int, int]] = []
@@ -1543,16 +1549,17 @@ def _replace(text: str, spans: list[tuple[int, int, int]], mark: str) -> str:
     return text
 
 
-def _pattern(phrases: Sequence[str]) -> re.Pattern[str] | None:
-    """One regex for a thing's (or an abstract step's) phrases, longest first, plurals too."""
+def _pattern(phrases: Sequence[str]) -> Gated | None:
+    """One regex for a thing's (or an abstract step's) phrases, longest first, plurals too
+    (``None``: none is a name)."""
     kept = sorted((p for p in phrases if p and p not in _FILLER), key=len, reverse=True)
     if not kept:
         return None
     alternatives = "|".join(re.escape(p) for p in kept)
-    return re.compile(rf"(?<![a-z@])(?:{alternatives})(?:e?s)?(?![a-z])")
+    return gated(rf"(?<![a-z@])(?:{alternatives})(?:e?s)?(?![a-z])")
 
 
-def _spans(patterns: Sequence[re.Pattern[str] | None], text: str) -> list[tuple[int, int, int]]:
+def _spans(patterns: Sequence[Gated | None], text: str) -> list[tuple[int, int, int]]:
     """Every (start, end, index) at which one of ``patterns`` matches ``text``."""
     return [
         (m.start(), m.end(), i)
@@ -1562,9 +1569,9 @@ def _spans(patterns: Sequence[re.Pattern[str] | None], text: str) -> list[tuple[
     ]
 
 
-_CONTRACTED = tuple((re.compile(p), r) for p, r in _CONTRACTIONS)  # compiled once
-_STRAY = re.compile(r"[^a-z0-9',;:.!? ]+")
-_SPACES = re.compile(r"\s+")
+_CONTRACTED = tuple((gated(p), r) for p, r in _CONTRACTIONS)  # compiled once
+_STRAY = gated(r"[^a-z0-9',;:.!? ]+")
+_SPACES = gated(r"\s+")
 
 
 @lru_cache(maxsize=4096)

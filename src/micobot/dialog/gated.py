@@ -1,0 +1,140 @@
+"""Regexes that are not run on a text that cannot match them.
+
+Python's ``re`` tries a pattern at every position of a text unless the pattern begins with
+a literal, and the parser's cue patterns begin with ``\\b`` and a long alternation: on a
+line of two hundred characters one such search costs 10 to 20 µs, and a line is read with
+about a hundred of them. Most of those searches find nothing. A :class:`Gated` pattern
+knows pieces of text of which every match holds one (its *needles*, worked out from the
+pattern's own syntax tree) and asks the regex only when the text holds one: a substring
+test costs tens of nanoseconds. The answers are the regex's own, always.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from re import _constants as sre  # type: ignore[attr-defined]
+from re import _parser  # type: ignore[attr-defined]
+from typing import Any
+
+_Needles = frozenset[str]
+
+
+def needles(pattern: re.Pattern[str]) -> tuple[str, ...] | None:
+    """Strings of which the text holds at least one whenever ``pattern`` matches it
+    somewhere (lookarounds included: what they look at is in the text too); ``None`` when
+    the pattern gives none (it may match an empty string, or ignores case)."""
+    if pattern.flags & re.IGNORECASE:
+        return None
+    found = _required(_parser.parse(pattern.pattern, pattern.flags))
+    if not found or len(found) > MAX_NEEDLES:
+        return None
+    return tuple(sorted(found, key=lambda s: (len(s), s)))  # the likeliest first
+
+
+MAX_NEEDLES = 48
+"""More needles than this cost about what the regex costs: the pattern is not gated."""
+
+
+def _required(items: Any) -> _Needles | None:
+    """Of a sequence of regex items, the most selective set of strings one of which every
+    match holds; ``None`` if there is none."""
+    options: list[_Needles] = []
+    run: list[str] = []
+
+    def close_run() -> None:
+        if run:
+            options.append(frozenset(["".join(run)]))
+            run.clear()
+
+    for op, av in items:
+        if op is sre.LITERAL:
+            run.append(chr(av))
+            continue
+        close_run()
+        inner: _Needles | None = None
+        if op is sre.SUBPATTERN:
+            inner = _required(av[-1])
+        elif op is sre.BRANCH:
+            alternatives = [_required(alt) for alt in av[1]]
+            if all(a is not None for a in alternatives):
+                inner = frozenset().union(*alternatives)  # type: ignore[arg-type]
+        elif op in (sre.MAX_REPEAT, sre.MIN_REPEAT, sre.POSSESSIVE_REPEAT) and av[0] >= 1:
+            inner = _required(av[2])
+        elif op is sre.ASSERT:  # (?=...) and (?<=...): what they see is in the text
+            inner = _required(av[1])
+        elif op is sre.ATOMIC_GROUP:
+            inner = _required(av)
+        elif op is sre.IN and all(kind is sre.LITERAL for kind, _ in av):
+            inner = frozenset(chr(c) for _, c in av)  # [abc]: one of its characters
+        if inner:
+            options.append(inner)
+    close_run()
+    if not options:
+        return None
+    # the set whose shortest string is longest finds the fewest false alarms
+    return max(options, key=lambda o: (min(len(s) for s in o), -len(o)))
+
+
+class Gated:
+    """A compiled pattern, asked only of texts that hold one of its needles.
+
+    ``search``, ``match``, ``fullmatch``, ``finditer``, ``findall``, ``sub``, ``subn`` and
+    ``split`` give what the pattern gives; anything else is the pattern's own.
+    """
+
+    __slots__ = ("needles", "regex")
+
+    def __init__(self, regex: re.Pattern[str]) -> None:
+        self.regex = regex
+        self.needles = needles(regex)
+
+    @property
+    def pattern(self) -> str:
+        """The source of the regex (as ``re.Pattern.pattern``)."""
+        return self.regex.pattern
+
+    def _may(self, text: str) -> bool:
+        if self.needles is None:
+            return True
+        for needle in self.needles:  # noqa: SIM110 (a loop: any() of a generator costs more)
+            if needle in text:
+                return True
+        return False
+
+    def search(self, text: str, *args: Any) -> re.Match[str] | None:
+        return self.regex.search(text, *args) if self._may(text) else None
+
+    def match(self, text: str, *args: Any) -> re.Match[str] | None:
+        return self.regex.match(text, *args) if self._may(text) else None
+
+    def fullmatch(self, text: str, *args: Any) -> re.Match[str] | None:
+        return self.regex.fullmatch(text, *args) if self._may(text) else None
+
+    def finditer(self, text: str, *args: Any) -> Iterator[re.Match[str]]:
+        return self.regex.finditer(text, *args) if self._may(text) else iter(())
+
+    def findall(self, text: str, *args: Any) -> list[Any]:
+        return self.regex.findall(text, *args) if self._may(text) else []
+
+    def sub(self, repl: Any, text: str, count: int = 0) -> str:
+        return self.regex.sub(repl, text, count) if self._may(text) else text
+
+    def subn(self, repl: Any, text: str, count: int = 0) -> tuple[str, int]:
+        return self.regex.subn(repl, text, count) if self._may(text) else (text, 0)
+
+    def split(self, text: str, maxsplit: int = 0) -> list[str | Any]:
+        return self.regex.split(text, maxsplit) if self._may(text) else [text]
+
+    def __getattr__(self, name: str) -> Any:
+        if name in Gated.__slots__:  # not set yet (a copy being made)
+            raise AttributeError(name)
+        return getattr(self.regex, name)
+
+    def __repr__(self) -> str:
+        return f"Gated({self.regex!r}, needles={self.needles!r})"
+
+
+def gated(source: str, flags: int = 0) -> Gated:
+    """``re.compile(source, flags)``, gated."""
+    return Gated(re.compile(source, flags))

@@ -1,0 +1,140 @@
+"""Gated regexes answer as their regex does, and skip only texts that cannot match."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from micobot.dialog import cues, understanding
+from micobot.dialog.gated import MAX_NEEDLES, Gated, gated, needles
+from micobot.dialog.understanding import OfflineParser
+from micobot.taskfile import builtin_tasks, load_task
+
+
+def _project_patterns() -> list[Gated]:
+    found = [v for m in (cues, understanding) for v in vars(m).values() if isinstance(v, Gated)]
+    found += [p for p, _ in cues._SPELLINGS] + [p for p, _ in understanding._CONTRACTED]
+    for name in builtin_tasks():
+        parser = OfflineParser(load_task(name), acts=None, verify=None)
+        found += [p for p in (*parser._entity_patterns, *parser._abstract_patterns) if p]
+    return found
+
+
+def _span(m: re.Match[str] | None) -> tuple[int, int] | None:
+    return None if m is None else m.span()
+
+
+PATTERNS = _project_patterns()
+# words the texts are made of: every needle, and pieces of the project's own lines
+WORDS = sorted(
+    {n for p in PATTERNS for n in (p.needles or ())}
+    | {
+        "yes",
+        "no",
+        "not",
+        "i'll",
+        "i",
+        "will",
+        "you",
+        "do",
+        "it",
+        "the",
+        "bowl",
+        "later",
+        "sure",
+        "fine",
+        ",",
+        ".",
+        "?",
+        "!",
+        "but",
+        "and",
+        "can't",
+        "cannot",
+        "already",
+        "done",
+        "ok",
+        "nope",
+        "yeah",
+        "nah",
+        "mi",
+        "di",
+        "owt",
+        "thee",
+        "lah",
+        "👍",
+        "❌",
+    }
+)
+
+
+@pytest.mark.parametrize(
+    ("source", "expected"),
+    [
+        (r"\bfoo\b", ("foo",)),
+        (r"\b(?:wrap|fold)(?:ing)?\b", ("fold", "wrap")),
+        (r"(?<=bowl) now", ("bowl",)),  # a lookbehind's text is in the line too
+        (r"^(?:ab)?c", ("c",)),  # the optional part is not needed
+        (r"[xy]z", ("z",)),
+        (r"[xy]", ("x", "y")),
+        (r"(?:ab)?", None),  # matches the empty string
+        (r"\w+ing", ("ing",)),
+        (r"a|\d", None),  # a digit has no literal
+        (r"(?!no)\w+", None),  # a negative lookahead says what is not there
+    ],
+)
+def test_needles_are_what_every_match_holds(source, expected):
+    assert needles(re.compile(source)) == expected
+
+
+def test_a_case_blind_or_too_wide_pattern_is_not_gated():
+    assert needles(re.compile("foo", re.IGNORECASE)) is None
+    wide = "|".join(chr(97 + i % 26) + chr(97 + i // 26) + "x" for i in range(MAX_NEEDLES + 1))
+    assert needles(re.compile(wide)) is None
+    assert gated(wide).search("zz hax yy") is not None  # still answers, ungated
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    pattern=st.sampled_from(PATTERNS),
+    words=st.lists(st.sampled_from(WORDS), max_size=14),
+    glue=st.sampled_from([" ", "", ", "]),
+)
+def test_a_gated_pattern_answers_as_its_regex(pattern, words, glue):
+    text = glue.join(words)
+    regex = pattern.regex
+    assert _span(pattern.search(text)) == _span(regex.search(text))
+    assert [m.span() for m in pattern.finditer(text)] == [m.span() for m in regex.finditer(text)]
+    assert pattern.sub("@", text) == regex.sub("@", text)
+    assert pattern.subn("@", text) == regex.subn("@", text)
+    assert pattern.split(text) == regex.split(text)
+    assert pattern.findall(text) == regex.findall(text)
+    assert _span(pattern.match(text)) == _span(regex.match(text))
+    if pattern.needles is not None and not any(n in text for n in pattern.needles):
+        assert regex.search(text) is None  # what was skipped could not have matched
+
+
+def test_every_gate_of_the_project_holds_on_its_corpora():
+    """On every labelled line, each gated pattern finds what its regex finds."""
+    from pathlib import Path
+
+    from micobot.dialog.scoring import corpus_lines
+
+    lines = [
+        x["text"].lower()
+        for path in sorted(Path(__file__).parent.glob("corpus*.yaml"))[::3]
+        for x in corpus_lines(path)
+    ]
+    for pattern in PATTERNS[::2]:
+        for text in lines[::5]:
+            assert _span(pattern.search(text)) == _span(pattern.regex.search(text)), text
+
+
+def test_a_gated_pattern_is_still_a_pattern():
+    g = gated(r"\bbowl(s)?\b")
+    assert g.pattern == r"\bbowl(s)?\b"
+    assert g.groups == 1  # what it does not wrap is the regex's own
+    assert "needles=('bowl',)" in repr(g)
