@@ -102,7 +102,8 @@ class ActModel:
 
     def probabilities(self, feats: Iterable[str]) -> dict[str, float]:
         """The probability of each act, given the utterance's features."""
-        rows = [self.index[f] for f in feats if f in self.index]
+        get = self.index.get
+        rows = [i for f in feats if (i := get(f)) is not None]
         scores = self.bias + (self.weights[rows].sum(axis=0) if rows else 0.0)
         scores = np.exp(scores - scores.max())
         probs = scores / scores.sum()

@@ -360,6 +360,8 @@ _PUT_ON = gated(
     r"(?:the |them |it |those |these )?(?:@e\d+ )?on\b(?! (?:the |a |to |top of )?@))"
 )
 _ALL_VERBS = frozenset(v for verbs in _VERBS.values() for v in verbs)
+_VERB_SETS: dict[str, frozenset[str]] = {k: frozenset(v) for k, v in _VERBS.items()}
+_NO_VERBS: frozenset[str] = frozenset()
 
 
 class _Doer(Enum):
@@ -770,7 +772,9 @@ class OfflineParser:
         word = opened.group(1)
         stems = {word[:-3], word[:-3] + "e", word[:-4]}  # pour-ing, tap-ing, swapp-ing
         return tuple(
-            s for s in pending if stems & set(_VERBS.get(self.task.steps[s].primitive.skill, ()))
+            s
+            for s in pending
+            if stems & _VERB_SETS.get(self.task.steps[s].primitive.skill, _NO_VERBS)
         )
 
     def _referred(self, said: str, meant: str) -> str | None:
@@ -1449,14 +1453,13 @@ class OfflineParser:
         words = set(clause.split())
         scores: dict[int, float] = {}
         for step in remaining:
-            score = sum(
-                (2.0 if i == 0 else 1.0)
-                for i, arg in enumerate(step.primitive.args)
-                if arg in things
-            )
+            score = 0.0
+            for i, arg in enumerate(step.primitive.args):
+                if arg in things:
+                    score += 2.0 if i == 0 else 1.0
             if score == 0.0:
                 continue
-            if words & set(_VERBS.get(step.primitive.skill, ())):
+            if words & _VERB_SETS.get(step.primitive.skill, _NO_VERBS):
                 score += 1.5
             if step.primitive.skill in ("put_on", "cover") and _PUT_ON.search(clause):
                 score += 1.0  # "I'll put the wheels on": fitting them, not bringing them
@@ -1477,7 +1480,7 @@ class OfflineParser:
         primitives = [self.task.steps[s].primitive for s in steps]
         things = {p.args[0] for p in primitives if p.args}
         later = [t for t in self.task.steps[max(steps) + 1 :] if things & set(t.primitive.args)]
-        named = [t for t in later if words & set(_VERBS.get(t.primitive.skill, ()))]
+        named = [t for t in later if words & _VERB_SETS.get(t.primitive.skill, _NO_VERBS)]
         return [(named or later)[0].index] if later else []
 
     @staticmethod
@@ -1492,9 +1495,9 @@ class OfflineParser:
         meant = [
             skill
             for skill in skills
-            if words & set(_VERBS.get(skill, ()))
+            if words & _VERB_SETS.get(skill, _NO_VERBS)
             and not any(
-                words & set(_VERBS.get(skill, ())) <= set(_VERBS.get(other, ()))
+                words & _VERB_SETS.get(skill, _NO_VERBS) <= _VERB_SETS.get(other, _NO_VERBS)
                 for other in skills - {skill}
             )
         ]
