@@ -9,14 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from micobot.dialog import cues, understanding
-from micobot.dialog.gated import MAX_NEEDLES, Gated, gated, needles
+from micobot.dialog.gated import MAX_NEEDLES, Gated, Substitutions, gated, needles
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import builtin_tasks, load_task
 
 
 def _project_patterns() -> list[Gated]:
     found = [v for m in (cues, understanding) for v in vars(m).values() if isinstance(v, Gated)]
-    found += [p for p, _ in cues._SPELLINGS] + [p for p, _ in understanding._CONTRACTED]
+    found += [p for p, _ in (*cues._SPELLINGS.steps, *understanding._CONTRACTED.steps)]
     for name in builtin_tasks():
         parser = OfflineParser(load_task(name), acts=None, verify=None)
         found += [p for p in (*parser._entity_patterns, *parser._abstract_patterns) if p]
@@ -138,3 +138,33 @@ def test_a_gated_pattern_is_still_a_pattern():
     assert g.pattern == r"\bbowl(s)?\b"
     assert g.groups == 1  # what it does not wrap is the regex's own
     assert "needles=('bowl',)" in repr(g)
+
+
+CASCADE = [
+    (r"\bill\b", "i will"),  # makes the text the next one needs
+    (r"\bi will\b", "I_WILL"),
+    (r"\bu\b", "you"),
+    (r"\byou\b(?= do)", "YOU"),
+    (r"(?<=[a-z]) dem\b", ""),
+    (r"([a-z])\1{2,}", r"\1"),  # no needle: always tried
+    (r"\bwon't\b", "will not"),
+    (r"\bwill not\b", "WILL_NOT"),
+]
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    words=st.lists(
+        st.sampled_from(
+            ["ill", "i", "will", "u", "do", "you", "di", "dem", "won't", "not", "sooo"]
+        ),
+        max_size=10,
+    )
+)
+def test_substitutions_give_what_making_each_in_turn_gives(words):
+    """Even when one substitution makes the text a later one needs ("ill" → "i will")."""
+    text = " ".join(words)
+    expected = text
+    for source, repl in CASCADE:
+        expected = re.sub(source, repl, expected)
+    assert Substitutions(CASCADE)(text) == expected

@@ -383,6 +383,6 @@ def test_informal_spellings_skip_only_those_that_cannot_match(words):
     out = text.lower().replace("\u2019", "'")
     out = cues._INTERRUPTED.sub(", sorry, ", out)
     out = cues._PAUSE.sub(". ", out)
-    for pattern, replacement in cues._SPELLINGS:
+    for pattern, replacement in cues._SPELLINGS.steps:
         out = pattern.regex.sub(replacement, out)
     assert cues.informal(text) == cues.run_ons(out)

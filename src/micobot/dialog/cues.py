@@ -21,7 +21,7 @@ import re
 from enum import Enum
 from functools import lru_cache
 
-from micobot.dialog.gated import gated
+from micobot.dialog.gated import Substitutions, gated
 
 _INFORMAL = (
     # answers that open with both words: "yeah nah" (Australia, New Zealand) and "yeah no"
@@ -209,7 +209,7 @@ def run_ons(text: str) -> str:
 
 _AUXILIARIES = frozenset(["can", "could", "would", "will", "do", "does", "did", "should", "shall"])
 # compiled once, each run only on a text that holds a piece of text it cannot match without
-_SPELLINGS = tuple((gated(p), w) for p, w in (*_EMOJI, *_INFORMAL))
+_SPELLINGS = Substitutions((*_EMOJI, *_INFORMAL))
 
 
 @lru_cache(maxsize=4096)  # a pure function of the text; people repeat themselves
@@ -219,8 +219,7 @@ def informal(text: str) -> str:
     out = text.lower().replace("\u2019", "'")
     out = _INTERRUPTED.sub(", sorry, ", out)
     out = _PAUSE.sub(". ", out)
-    for pattern, words in _SPELLINGS:
-        out = pattern.sub(words, out)
+    out = _SPELLINGS(out)
     return run_ons(out)
 
 

@@ -12,7 +12,7 @@ test costs tens of nanoseconds. The answers are the regex's own, always.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from re import _constants as sre  # type: ignore[attr-defined]
 from re import _parser  # type: ignore[attr-defined]
 from typing import Any
@@ -138,3 +138,41 @@ class Gated:
 def gated(source: str, flags: int = 0) -> Gated:
     """``re.compile(source, flags)``, gated."""
     return Gated(re.compile(source, flags))
+
+
+class Substitutions:
+    """Substitutions made one after another, as ``for p, r in pairs: text = p.sub(r, text)``.
+
+    Which of them may apply is worked out once from the needles the text holds (one
+    substring test a needle, not one call a substitution), and again only after one of
+    them changes the text: a line of the parser's meets about 150 of them and changes by
+    two or three.
+    """
+
+    def __init__(self, pairs: Sequence[tuple[str, str]]) -> None:
+        self.steps = tuple((gated(p), r) for p, r in pairs)
+        self._always = frozenset(i for i, (p, _) in enumerate(self.steps) if p.needles is None)
+        by_needle: dict[str, list[int]] = {}
+        for i, (p, _) in enumerate(self.steps):
+            for needle in p.needles or ():
+                by_needle.setdefault(needle, []).append(i)
+        self._by_needle = tuple((n, tuple(i)) for n, i in by_needle.items())
+
+    def _maybe(self, text: str, start: int) -> list[int]:
+        """The substitutions from ``start`` on that may change ``text``, in order."""
+        found = set(self._always)
+        for needle, steps in self._by_needle:
+            if needle in text:
+                found.update(steps)
+        return sorted(i for i in found if i >= start)
+
+    def __call__(self, text: str) -> str:
+        todo, k = self._maybe(text, 0), 0
+        while k < len(todo):
+            pattern, repl = self.steps[todo[k]]
+            changed = pattern.regex.sub(repl, text)
+            if changed != text:
+                text, todo, k = changed, self._maybe(changed, todo[k] + 1), 0
+            else:
+                k += 1
+        return text

@@ -27,7 +27,7 @@ from functools import cache, lru_cache
 from micobot.agent import Agent
 from micobot.dialog import actmodel, cues, verifier
 from micobot.dialog.acts import HumanAct
-from micobot.dialog.gated import Gated, gated
+from micobot.dialog.gated import Gated, Substitutions, gated
 from micobot.dialog.grammar import activity
 from micobot.task import Furniture, Step, Task, TaskObject
 from micobot.taskcache import BoundedCache
@@ -1572,7 +1572,7 @@ def _spans(patterns: Sequence[Gated | None], text: str) -> list[tuple[int, int, 
     ]
 
 
-_CONTRACTED = tuple((gated(p), r) for p, r in _CONTRACTIONS)  # compiled once
+_CONTRACTED = Substitutions(_CONTRACTIONS)  # compiled once
 _STRAY = gated(r"[^a-z0-9',;:.!? ]+")
 _SPACES = gated(r"\s+")
 
@@ -1580,8 +1580,7 @@ _SPACES = gated(r"\s+")
 @lru_cache(maxsize=4096)
 def _normalise(text: str) -> str:
     text = text.lower().replace("’", "'")
-    for pattern, repl in _CONTRACTED:
-        text = pattern.sub(repl, text)
+    text = _CONTRACTED(text)
     return _SPACES.sub(" ", _STRAY.sub(" ", text)).strip()
 
 
