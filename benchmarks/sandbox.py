@@ -34,9 +34,12 @@ import time
 from pathlib import Path
 from typing import Annotated
 
-import typer
-
 from micobot.program import Call, PlainData, Sandbox
+
+# A spawned worker reruns this script's imports before its own (as it reruns the console
+# script's, micobot.__main__, which imports nothing): typer and the byte-code helper are
+# imported where the script runs as a script, so the timed start is the worker's alone
+# (typer 0.29 takes 40 to 75 ms to import, which the figure counted before).
 
 PROGRAM = """
 picked = []
@@ -132,6 +135,7 @@ def main(
         # worker function, in this process.
         median, p99 = percentiles(time_runs(box, [PROGRAM] * runs, in_process=True))
         print(f"| the same each run, in process (run_in_process) | {median:.3f} | {p99:.3f} |")
+    byte_compiled(Path(__file__).resolve().parents[1] / "src")  # what a worker imports
     start_times = []
     for _ in range(starts):
         box = Sandbox()
@@ -163,4 +167,7 @@ def main(
 
 
 if __name__ == "__main__":
+    import typer
+    from bytecode import byte_compiled  # timed as an install runs it: from byte code
+
     typer.run(main)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from bytecode import byte_compiled  # timed as an install runs it: from byte code
 
 TARGET_S = 0.5
 COMMAND = ("run", "--json")
@@ -47,7 +48,7 @@ main()
 
 def one_run(src: Path) -> tuple[float, float]:
     """(seconds to the first turn, seconds in all) of one fresh ``micobot run --json``."""
-    env = {**os.environ, "PYTHONPATH": str(src)}
+    env = {**os.environ, "PYTHONPATH": str(byte_compiled(src))}
     started = time.time()
     done = subprocess.run(
         [sys.executable, "-c", CHILD, *COMMAND], env=env, capture_output=True, text=True
@@ -69,7 +70,7 @@ def main(
     versions = {"this": here} | ({"other": other_src.resolve()} if other_src else {})
     first: dict[str, list[float]] = {name: [] for name in versions}
     total: dict[str, list[float]] = {name: [] for name in versions}
-    one_run(here)  # warm the file cache and the byte code
+    one_run(here)  # warm the file cache
     for _ in range(runs):
         for name, src in versions.items():
             to_turn, in_all = one_run(src)

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from bytecode import byte_compiled  # timed as an install runs it: from byte code
 
 from micobot import bench
 from micobot.methods import METHODS, NEEDS_LLM
@@ -49,7 +50,7 @@ HERE = Path(__file__).resolve().parents[1] / "src"
 
 def time_command(args: Sequence[str], src: Path) -> float:
     """Seconds for ``python -m micobot ARGS --out FRESH`` with ``src`` first on the path."""
-    env = {**os.environ, "PYTHONPATH": str(src)}
+    env = {**os.environ, "PYTHONPATH": str(byte_compiled(src))}
     with tempfile.TemporaryDirectory(prefix="micobot-bench-") as folder:
         command = [sys.executable, "-m", "micobot", *args, "--out", str(Path(folder) / "out")]
         started = time.perf_counter()
