@@ -11,17 +11,16 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from functools import cache
-from importlib import resources
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
-import yaml
 
 from micobot.agent import Agent
 from micobot.dialog.grammar import agree
 from micobot.skills import DEFAULT_SKILLS
 from micobot.task import Furniture, Task, TaskObject
 from micobot.taskcache import BoundedCache, task_key
+from micobot.yamldata import package_yaml
 
 if TYPE_CHECKING:
     from micobot.interaction import Move
@@ -30,8 +29,7 @@ if TYPE_CHECKING:
 @cache
 def templates(name: str) -> Mapping[str, Any]:
     """The template file ``dialog/templates/<name>.yaml`` (``human`` or ``robot``)."""
-    text = (resources.files("micobot.dialog") / "templates" / f"{name}.yaml").read_text("utf-8")
-    data = yaml.safe_load(text)
+    data = package_yaml("micobot.dialog", "templates", f"{name}.yaml")
     assert isinstance(data, dict), name
     return data
 

@@ -12,11 +12,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import load_task
+from micobot.yamldata import load_yaml
 
 __all__ = ["Score", "corpus_lines", "score_lines"]
 
@@ -38,12 +37,9 @@ class Score:
         return self.wrong / self.n if self.n else 0.0
 
 
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's, when PyYAML has it: 6x
-
-
 def corpus_lines(path: Path, split: str | None = None) -> list[dict[str, Any]]:
     """The labelled lines of a corpus file (``tests/dialog/corpus*.yaml``), of one split."""
-    data = yaml.load(path.read_text(encoding="utf-8"), Loader=_LOADER)  # a safe loader
+    data = load_yaml(path.read_text(encoding="utf-8"))
     return [x for x in data["lines"] if split is None or x["split"] == split]
 
 

@@ -14,15 +14,13 @@ import string
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
-from importlib import resources
 from typing import Any
-
-import yaml
 
 from micobot.dialog.phrasing import describe_primitive
 from micobot.llm.client import Message
 from micobot.program.metaplanner import offline_strategy
 from micobot.task import Task
+from micobot.yamldata import package_yaml
 
 PROMPTS = ("understand", "metaplanner", "speak", "helpfulness", "human", "allocate", "costs")
 
@@ -65,8 +63,7 @@ def prompt(name: str) -> Prompt:
     """The prompt ``llm/prompts/<name>.yaml``."""
     if name not in PROMPTS:
         raise ValueError(f"unknown prompt {name!r}: one of {', '.join(PROMPTS)}")
-    text = (resources.files("micobot.llm") / "prompts" / f"{name}.yaml").read_text("utf-8")
-    data = yaml.safe_load(text)
+    data = package_yaml("micobot.llm", "prompts", f"{name}.yaml")
     system = string.Template(str(data["system"])).safe_substitute(
         default_selection=offline_strategy().strip()
     )

@@ -18,6 +18,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from micobot.errors import LLMConfigError
+from micobot.yamldata import load_yaml
 
 
 class LLMSettings(BaseModel):
@@ -141,7 +142,7 @@ def load_settings(
 
 def _read_config(path: Path) -> dict[str, Any]:
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = load_yaml(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise LLMConfigError(f"{path}: cannot read the LLM config ({exc.strerror})") from None
     except yaml.YAMLError as exc:

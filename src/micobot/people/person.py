@@ -33,11 +33,9 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping
 from functools import cache
-from importlib import resources
 from typing import Any
 
 import numpy as np
-import yaml
 
 from micobot.dialog.acts import HumanAct, Speaker, Utterance
 from micobot.interaction import HumanTurn, HumanView
@@ -45,6 +43,7 @@ from micobot.people.hearing import Heard, Listener, listener
 from micobot.people.profile import PersonProfile
 from micobot.sim.humans import HumanProfile, Mood, Phrasing, task_activity, word_line
 from micobot.task import Task
+from micobot.yamldata import package_yaml
 
 _ACTS = {
     "opening": HumanAct.OTHER,
@@ -67,8 +66,7 @@ _GIVES = (HumanAct.ACCEPT, HumanAct.REJECT, HumanAct.VOLUNTEER, HumanAct.PROPOSE
 @cache
 def phrases() -> Mapping[str, Any]:
     """The person's phrase bank (``people/phrases.yaml``)."""
-    text = (resources.files("micobot.people") / "phrases.yaml").read_text("utf-8")
-    data = yaml.safe_load(text)
+    data = package_yaml("micobot.people", "phrases.yaml")
     assert isinstance(data, dict), "phrases.yaml is a mapping"
     return data
 

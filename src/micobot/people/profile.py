@@ -20,6 +20,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from micobot.errors import MicobotError
+from micobot.yamldata import load_yaml
 
 Share = Annotated[float, Field(ge=0.0, le=1.0)]
 
@@ -100,7 +101,7 @@ def load_profile(name: str) -> PersonProfile:
         raise MicobotError(f"no person profile '{name}': use one of {known}, or a .yaml path")
     text = path.read_text(encoding="utf-8")
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         raise MicobotError(f"{path}: not YAML ({exc}). Fix: see docs/people.md") from None
     if not isinstance(data, dict):

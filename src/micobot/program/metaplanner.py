@@ -23,10 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field, replace
 from functools import cache
-from importlib import resources
 from typing import Any, Protocol, TypeVar
-
-import yaml
 
 from micobot.dialog.acts import HumanAct
 from micobot.dialog.understanding import Parse
@@ -35,6 +32,7 @@ from micobot.program.api import Program
 from micobot.program.sandbox import Call
 from micobot.task import Task
 from micobot.world import WorldState
+from micobot.yamldata import package_yaml
 
 T = TypeVar("T")
 
@@ -66,8 +64,7 @@ class MetaPlanner(Protocol):
 
 @cache
 def offline_strategy() -> str:
-    text = (resources.files("micobot.program") / "offline.yaml").read_text(encoding="utf-8")
-    data = yaml.safe_load(text)
+    data = package_yaml("micobot.program", "offline.yaml")
     return str(data["selection"])
 
 
