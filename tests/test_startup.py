@@ -71,3 +71,22 @@ def test_inflect_is_imported_without_typeguard_and_typeguard_is_left_as_it_was()
         )
         == "True True"
     )
+
+
+def test_the_command_line_is_imported_frozen_and_the_collector_is_on_after():
+    # what the import made is never walked by a collection again; the command's own
+    # garbage still is collected
+    out = _python(
+        """
+        import gc, sys
+        from micobot.__main__ import main
+        frozen = gc.get_freeze_count()
+        sys.argv = ["micobot", "--version"]
+        try:
+            main()
+        except SystemExit:
+            pass
+        print(gc.isenabled(), gc.get_freeze_count() - frozen > 20_000)
+        """
+    )
+    assert out.splitlines()[-1] == "True True"

@@ -4,13 +4,26 @@ The command line is imported inside :func:`main`, not at the top: a sandbox work
 started with ``spawn``, which runs the parent's main script again in the child, and the
 console script's only import is then this light module, not the whole command line
 (typer, rich and everything the commands import; about 34 MB of a worker's 50).
+
+The collector is off while the command line is imported, and what the import made is
+frozen (``gc.freeze``): the modules, classes, compiled patterns and tables live as long as
+the process, and the collections that walked them again and again as they were made were
+55 to 85 ms of ``micobot run``'s start (issue 19). Later collections skip them too, and a
+worker forked from this process (``micobot bench``) inherits them frozen.
 """
 
 from __future__ import annotations
 
+import gc
+
 
 def main() -> None:
-    from micobot.cli import app
+    gc.disable()
+    try:
+        from micobot.cli import app
+    finally:
+        gc.freeze()
+        gc.enable()
 
     app(prog_name="micobot")  # not "python -m micobot": the help and errors name the command
 
