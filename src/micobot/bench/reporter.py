@@ -23,7 +23,7 @@ import os
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -124,7 +124,7 @@ class Reporter:
         self._groups: dict[str, _Group] = {}  # by key
         by_group: dict[tuple[str, str], set[str]] = defaultdict(set)
         for job in jobs:
-            by_group[(job.people, record_label(asdict(job)))].add(job.key)
+            by_group[(job.people, record_label(vars(job)))].add(job.key)  # asdict's fields
             self._wanted.add(job.key)
         for (family, label), keys in sorted(by_group.items()):
             group = _Group(family, label, keys, set(keys))

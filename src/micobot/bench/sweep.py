@@ -22,7 +22,7 @@ import zlib
 from collections import Counter, defaultdict, deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any, TypeVar
@@ -321,8 +321,11 @@ def _run_sweep(
     if settings is not None and settings.cache_dir is None:
         settings = settings.model_copy(update={"cache_dir": folder / "llm-cache"})
     done = {str(r["key"]) for r in known if not fell_back(r.get("summary", {}))}
-    todo = [j for j in jobs if j.key not in done and j.method != "recb"]
-    later = [j for j in jobs if j.key not in done and j.method == "recb"]
+    todo: list[Job] = []
+    later: list[Job] = []  # RECB's: they wait for MICoBot's share
+    for job in jobs:
+        if job.key not in done:
+            (later if job.method == "recb" else todo).append(job)
     records = {str(r["key"]): r for r in known}  # the log as load_records reads it
     path = folder / EPISODES
     torn = path.is_file() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n")
@@ -343,7 +346,7 @@ def _run_sweep(
         for batch in (todo, None):
             if batch is None:  # RECB after MICoBot: it uses MICoBot's measured human share
                 shares = _micobot_shares(records.values())
-                batch = [replace(j, p_c=shares.get(_share_key(asdict(j)), 0.5)) for j in later]
+                batch = [replace(j, p_c=shares.get(_share_key(vars(j)), 0.5)) for j in later]
             if backend == "ray":
                 for record in _on_ray(batch, workers, settings):
                     keep(record)
@@ -390,16 +393,18 @@ def _in_pool(
     The first offline job of each (task, method) is played here before the pool forks
     (:func:`_warm_ups`), so the workers start with what it made."""
     waiting: dict[str, list[Job]] = defaultdict(list)
-    for job in later:
-        waiting[_share_key(asdict(job))].append(job)
-    shares = {id(j): _share_key(asdict(j)) for j in todo if j.method == "micobot"}
+    for job in later:  # a job's fields as asdict gives them (scalars), without its deep copy
+        waiting[_share_key(vars(job))].append(job)
+    shares = {id(j): _share_key(vars(j)) for j in todo if j.method == "micobot"}
     missing: Counter[str] = Counter(shares.values())
     theirs: dict[str, set[str]] = defaultdict(set)  # MICoBot's records of each share key
     for key, record in records.items():
         if record["method"] == "micobot":
             theirs[_share_key(record)].add(key)
     ready: deque[Job] = deque()
-    queue: deque[Job] = deque(todo)
+    warm_ups = _warm_ups(todo)
+    played = {id(job) for job in warm_ups}  # by identity: deque.remove compared every field
+    queue: deque[Job] = deque(job for job in todo if id(job) not in played)
 
     def release(share: str) -> None:
         if share in waiting:
@@ -419,8 +424,7 @@ def _in_pool(
             if not missing[share]:
                 release(share)
 
-    for job in _warm_ups(queue):
-        queue.remove(job)
+    for job in warm_ups:
         done(job, run_job(job, settings))
     _sandbox().close()  # a sandbox worker started here must not be shared by the pool's
     # What the warm-ups made is the workers' for good: frozen, their collector never walks
