@@ -171,12 +171,14 @@ def plot_success_vs_effort(
     fig.tight_layout()  # before the labels: they are placed where the points end up
     for ax, task, points, intervals in panels:
         drawn[task] = _place_labels(fig, ax, points, intervals)
-    fig.canvas.draw()
-    for ax, task in zip(axes[0], tasks, strict=True):  # the boxes after the final layout
-        for point in drawn[task]:
-            point["label_box"] = _box(point.pop("_label").get_window_extent())
-            point["point_box"] = _point_box(ax, point["effort_s"], point["success"])
     fig.savefig(path, dpi=120)
+    # the boxes after the final layout, at the figure's own dpi (savefig's draw was at 120,
+    # and a text keeps the renderer it was last drawn with)
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]  # Agg's canvas has one
+    for ax, task in zip(axes[0], tasks, strict=True):
+        for point in drawn[task]:
+            point["label_box"] = _box(point.pop("_label").get_window_extent(renderer))
+            point["point_box"] = _point_box(ax, point["effort_s"], point["success"])
     plt.close(fig)
     return drawn
 
