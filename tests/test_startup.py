@@ -74,8 +74,8 @@ def test_inflect_is_imported_without_typeguard_and_typeguard_is_left_as_it_was()
 
 
 def test_the_command_line_is_imported_frozen_and_the_collector_is_on_after():
-    # what the import made is never walked by a collection again; the command's own
-    # garbage still is collected
+    # what the import made is never walked by a collection again, and once the command is
+    # done, nothing is left for the shutdown's collection to walk; the collector stays on
     out = _python(
         """
         import gc, sys
@@ -86,7 +86,7 @@ def test_the_command_line_is_imported_frozen_and_the_collector_is_on_after():
             main()
         except SystemExit:
             pass
-        print(gc.isenabled(), gc.get_freeze_count() - frozen > 20_000)
+        print(gc.isenabled(), gc.get_freeze_count() - frozen > 20_000, len(gc.get_objects()))
         """
     )
-    assert out.splitlines()[-1] == "True True"
+    assert out.splitlines()[-1] == "True True 0"
