@@ -71,3 +71,22 @@ def test_inflect_is_imported_without_typeguard_and_typeguard_is_left_as_it_was()
         )
         == "True True"
     )
+
+
+def test_the_command_line_is_imported_frozen_and_the_collector_is_on_after():
+    # what the import made is never walked by a collection again, and once the command is
+    # done, nothing is left for the shutdown's collection to walk; the collector stays on
+    out = _python(
+        """
+        import gc, sys
+        from micobot.__main__ import main
+        frozen = gc.get_freeze_count()
+        sys.argv = ["micobot", "--version"]
+        try:
+            main()
+        except SystemExit:
+            pass
+        print(gc.isenabled(), gc.get_freeze_count() - frozen > 20_000, len(gc.get_objects()))
+        """
+    )
+    assert out.splitlines()[-1] == "True True 0"
