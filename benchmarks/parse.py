@@ -76,7 +76,10 @@ def _instructions(src: Path, corpora: Path, every: int) -> tuple[int, float]:
     counts = []
     for mode in ("setup", "parse"):
         out = _run(src, corpora, every, mode, _CACHEGRIND)
-        counts.append(int(re.search(r"I\s+refs:\s+([\d,]+)", out.stderr)[1].replace(",", "")))
+        refs = re.search(r"I\s+refs:\s+([\d,]+)", out.stderr)
+        if refs is None:
+            raise RuntimeError(f"no instruction count from valgrind:\n{out.stderr[-2000:]}")
+        counts.append(int(refs[1].replace(",", "")))
         n = int(json.loads(out.stdout.strip().splitlines()[-1])["lines"])
     return n, (counts[1] - counts[0]) / n / 1e6
 
