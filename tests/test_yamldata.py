@@ -21,7 +21,13 @@ def _shipped(folder: Traversable) -> list[Traversable]:
     return found
 
 
-SHIPPED = sorted(_shipped(resources.files("micobot")), key=str)
+ROOT = resources.files("micobot")
+SHIPPED = sorted(_shipped(ROOT), key=str)
+
+
+def _name(path: Traversable) -> str:
+    """The file's path below the package (whatever folder the checkout is in)."""
+    return str(path)[len(str(ROOT)) + 1 :]
 
 
 def test_the_loader_is_libyamls_where_pyyaml_has_it():
@@ -32,13 +38,13 @@ def test_the_loader_is_libyamls_where_pyyaml_has_it():
 
 
 def test_every_shipped_yaml_file_is_found():
-    names = {str(path).split("/micobot/", 1)[1] for path in SHIPPED}
+    names = {_name(path) for path in SHIPPED}
     assert {"people/phrases.yaml", "program/offline.yaml", "dialog/templates/robot.yaml"} <= names
     assert {"llm/prompts/understand.yaml", "people/profiles/calibrated.yaml"} <= names
     assert len(SHIPPED) >= 20
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p).split("/micobot/", 1)[1])
+@pytest.mark.parametrize("path", SHIPPED, ids=_name)
 def test_every_shipped_file_loads_to_the_same_data_as_safe_load(path: Traversable):
     text = path.read_text(encoding="utf-8")
     expected = yaml.load(text, Loader=yaml.SafeLoader)
