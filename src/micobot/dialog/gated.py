@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator, Sequence
+from functools import cached_property
 from re import _constants as sre  # type: ignore[attr-defined]
 from re import _parser  # type: ignore[attr-defined]
 from typing import Any
@@ -83,11 +84,21 @@ class Gated:
     ``split`` give what the pattern gives; anything else is the pattern's own.
     """
 
-    __slots__ = ("needles", "regex")
+    __slots__ = ("_known", "_needles", "regex")
 
     def __init__(self, regex: re.Pattern[str]) -> None:
         self.regex = regex
-        self.needles = needles(regex)
+        # worked out at the first question, not at import: a module holds hundreds of
+        # patterns, and a process that imports it may never ask most of them anything
+        self._needles: tuple[str, ...] | None = None
+        self._known = False
+
+    @property
+    def needles(self) -> tuple[str, ...] | None:
+        """The pieces of text one of which every match holds (``None``: not gated)."""
+        if not self._known:
+            self._needles, self._known = needles(self.regex), True
+        return self._needles
 
     @property
     def pattern(self) -> str:
@@ -95,9 +106,10 @@ class Gated:
         return self.regex.pattern
 
     def _may(self, text: str) -> bool:
-        if self.needles is None:
+        found = self._needles if self._known else self.needles
+        if found is None:
             return True
-        for needle in self.needles:  # noqa: SIM110 (a loop: any() of a generator costs more)
+        for needle in found:  # noqa: SIM110 (a loop: any() of a generator costs more)
             if needle in text:
                 return True
         return False
@@ -151,17 +163,23 @@ class Substitutions:
 
     def __init__(self, pairs: Sequence[tuple[str, str]]) -> None:
         self.steps = tuple((gated(p), r) for p, r in pairs)
-        self._always = frozenset(i for i, (p, _) in enumerate(self.steps) if p.needles is None)
+
+    @cached_property
+    def _index(self) -> tuple[frozenset[int], tuple[tuple[str, tuple[int, ...]], ...]]:
+        """The substitutions always tried, and those each needle lets through (worked out
+        at the first text, not at import)."""
+        always = frozenset(i for i, (p, _) in enumerate(self.steps) if p.needles is None)
         by_needle: dict[str, list[int]] = {}
         for i, (p, _) in enumerate(self.steps):
             for needle in p.needles or ():
                 by_needle.setdefault(needle, []).append(i)
-        self._by_needle = tuple((n, tuple(i)) for n, i in by_needle.items())
+        return always, tuple((n, tuple(i)) for n, i in by_needle.items())
 
     def _maybe(self, text: str, start: int) -> list[int]:
         """The substitutions from ``start`` on that may change ``text``, in order."""
-        found = set(self._always)
-        for needle, steps in self._by_needle:
+        always, by_needle = self._index
+        found = set(always)
+        for needle, steps in by_needle:
             if needle in text:
                 found.update(steps)
         return sorted(i for i in found if i >= start)
