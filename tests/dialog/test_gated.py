@@ -168,3 +168,15 @@ def test_substitutions_give_what_making_each_in_turn_gives(words):
     for source, repl in CASCADE:
         expected = re.sub(source, repl, expected)
     assert Substitutions(CASCADE)(text) == expected
+
+
+def test_a_copy_of_a_gated_pattern_is_its_regex_only():
+    import pickle
+
+    g = gated(r"\bbowl\b")
+    before = pickle.dumps(g)
+    assert g.search("the bowl") is not None  # the needles are worked out now
+    assert pickle.dumps(g) == before  # a memo, not state
+    copy = pickle.loads(before)
+    assert copy.needles == ("bowl",)
+    assert copy.search("no bowl") is not None

@@ -138,6 +138,9 @@ class Gated:
     def split(self, text: str, maxsplit: int = 0) -> list[str | Any]:
         return self.regex.split(text, maxsplit) if self._may(text) else [text]
 
+    def __reduce__(self) -> tuple[type[Gated], tuple[re.Pattern[str]]]:
+        return Gated, (self.regex,)  # a copy works its needles out again: they are a memo
+
     def __getattr__(self, name: str) -> Any:
         if name in Gated.__slots__:  # not set yet (a copy being made)
             raise AttributeError(name)
