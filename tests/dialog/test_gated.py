@@ -84,6 +84,8 @@ WORDS = sorted(
         (r"\w+ing", ("ing",)),
         (r"a|\d", None),  # a digit has no literal
         (r"(?!no)\w+", None),  # a negative lookahead says what is not there
+        (r"(?i:bowl)", None),  # case-blind inside: "BOWL" matches too
+        (r"x(?i:bowl)", ("x",)),
     ],
 )
 def test_needles_are_what_every_match_holds(source, expected):

@@ -54,7 +54,7 @@ def _required(items: Any) -> _Needles | None:
             continue
         close_run()
         inner: _Needles | None = None
-        if op is sre.SUBPATTERN:
+        if op is sre.SUBPATTERN and not av[1] & re.IGNORECASE:  # not "(?i:...)"
             inner = _required(av[-1])
         elif op is sre.BRANCH:
             alternatives = [_required(alt) for alt in av[1]]

@@ -1401,12 +1401,12 @@ class OfflineParser:
 
     # -- steps ---------------------------------------------------------------------------
 
-    def _from(self, first: int) -> list[Step]:
-        """The task's steps from ``first`` on (a copy the caller may keep)."""
+    def _from(self, first: int) -> tuple[Step, ...]:
+        """The task's steps from ``first`` on (made once for each ``first``)."""
         steps = self._memo_from.get(first)
         if steps is None:
             steps = self._memo_from[first] = tuple(s for s in self.task.steps if s.index >= first)
-        return list(steps)
+        return steps
 
     def _steps(
         self, clause: str, next_step: int, pending: Sequence[int]
