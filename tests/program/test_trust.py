@@ -164,6 +164,34 @@ def test_faults_and_copies_are_the_same_in_process_as_in_the_worker(sandbox):
     here.close()
 
 
+def test_a_program_run_in_process_is_checked_once_and_its_code_kept(monkeypatch):
+    # The sandbox's own check and the worker's function used to check a new program twice
+    # (0.25 ms each for an allocation of a dozen lines): the tree checked is compiled once.
+    from micobot.program import worker as worker_module
+
+    checks: list[str] = []
+    real = sandbox_module.check_program
+
+    def counted(source: str, *args: Any, **kwargs: Any) -> ast.Module:
+        checks.append(source)
+        return real(source, *args, **kwargs)
+
+    monkeypatch.setattr(sandbox_module, "check_program", counted)
+    monkeypatch.setattr(worker_module, "check_program", counted)
+    box = Sandbox()
+    source = 'assign(2, "H")\nforbid(3, "R")\nuntie(4)\n'
+    inputs = {"heard": None, "next_step": 1}
+    first = box.run_in_process(source, inputs, ALLOCATION_API)
+    assert first == [Call("assign", (2, "H")), Call("forbid", (3, "R")), Call("untie", (4,))]
+    assert checks == [source]
+    assert box.run_in_process(source, inputs, ALLOCATION_API) == first
+    assert checks == [source]  # the second run neither checks nor compiles again
+    with pytest.raises(ProgramError):  # a program that fails the check still raises
+        box.run_in_process("import os\n", inputs, ALLOCATION_API)
+    assert box.worker_pid is None
+    box.close()
+
+
 def canonical(source: str) -> str | None:
     """The program rewritten from its syntax tree in the offline form, or ``None`` when a
     statement is anything but such a call (independent of the pattern under test)."""

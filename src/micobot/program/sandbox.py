@@ -45,6 +45,7 @@ language model's programs, and any program that differs by a byte, still go to t
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import multiprocessing
 import os
@@ -58,7 +59,7 @@ from multiprocessing.process import BaseProcess
 from types import CodeType, TracebackType
 
 from micobot.errors import ProgramFault, ProgramRejected
-from micobot.program.allowlist import check_program
+from micobot.program.allowlist import FILENAME, check_program
 from micobot.program.plaindata import (
     ByteBudget,
     NotPlainData,
@@ -68,7 +69,7 @@ from micobot.program.plaindata import (
     loads,
     plain_copy,
 )
-from micobot.program.worker import REASON_CHARS, Limits, execute, remember, serve
+from micobot.program.worker import REASON_CHARS, Limits, code_key, execute, remember, serve
 
 __all__ = [
     "KEPT_ENVIRONMENT",
@@ -255,9 +256,12 @@ class Sandbox:
             ProgramRejected, ProgramFault, TypeError, ValueError: as :meth:`run`.
         """
         with self._lock:
-            self._check(source, inputs, api)
+            tree = self._check(source, inputs, api)
             api_names = frozenset(api)
             plain = self._plain_inputs(inputs)
+            if tree is not None:  # checked just now: the worker's function need not again
+                key = code_key(source, plain, api_names)
+                remember(self._compiled, key, compile(tree, FILENAME, "exec"))
             reply = execute(
                 source, plain, sorted(api_names), self._limits, self._compiled, interruptible=True
             )
@@ -294,20 +298,24 @@ class Sandbox:
     ) -> None:
         self.close()
 
-    def _check(self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]) -> None:
-        """``check_program``, remembering what passed: an episode reruns the same programs."""
+    def _check(
+        self, source: str, inputs: Mapping[str, PlainData], api: Collection[str]
+    ) -> ast.Module | None:
+        """``check_program``, remembering what passed: an episode reruns the same programs.
+        Returns the syntax tree it checked, or ``None`` for a program that passed before."""
         key = None
         if type(source) is str and not isinstance(api, str):
             with contextlib.suppress(TypeError):  # unhashable names: the check says what is wrong
                 key = (source, frozenset(api), frozenset(inputs))
             if key in self._passed:
-                return
+                return None
         limits = self._limits
-        check_program(
+        tree = check_program(
             source, api, inputs=list(inputs), max_chars=limits.max_chars, max_depth=limits.max_depth
         )
         if key is not None:
             remember(self._passed, key, None)
+        return tree
 
     def _plain_inputs(self, inputs: Mapping[str, PlainData]) -> dict[str, PlainData]:
         budget = ByteBudget(self._max_input_bytes)

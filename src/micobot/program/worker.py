@@ -194,7 +194,7 @@ def _compile(
     check: bool,
 ) -> CodeType:
     """Check and compile a program, or reuse its code: code objects are immutable."""
-    key = (source, tuple(sorted(api)), tuple(sorted(inputs)))
+    key = code_key(source, inputs, api)
     code = compiled.get(key) if compiled is not None else None
     if code is None:
         if check:
@@ -207,6 +207,12 @@ def _compile(
         if compiled is not None and check:
             remember(compiled, key, code)
     return code
+
+
+def code_key(source: str, inputs: Collection[str], api: Collection[str]) -> _CodeKey:
+    """What a program's compiled code is kept by in ``compiled``: its source and the names
+    of its API functions and inputs."""
+    return (source, tuple(sorted(api)), tuple(sorted(inputs)))
 
 
 def remember(cache: dict[_K, _V], key: _K, value: _V) -> None:
