@@ -170,6 +170,16 @@ def test_a_correction_is_read_by_its_later_clause():
         # "only X" beside the robot's part: the speaker's part
         ("Both? No, only the bowl, you bring the bag.", [0, 1], "propose_split", (1,), (0,)),
         ("just the bowl, the bag is yours", [0, 1], "propose_split", (1,), (0,)),
+        # a "no" after an interjection takes back the question before it
+        ("Could you cut it? Oh no, you can't. I'll cut it then.", [], "volunteer", (), (3,)),
+        # "X too, why not": the correction adds to what it follows
+        (
+            "I'll get the bowl, and, ah, actually, the bag too, why not.",
+            [0, 1],
+            "accept",
+            (),
+            (0, 1),
+        ),
     ],
 )
 def test_a_correction_is_read_by_what_was_meant(text, pending, act, robot, human):
@@ -238,6 +248,17 @@ def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human
         ("Not only the bowl, the bag too.", [0, 1], "accept", (), (0, 1)),
         ("bowl & bag yes", [0, 1, 2], "accept", (), (0, 1)),
         ("ye", [4], "accept", (), (4,)),
+        # one letter typed: "y", "n"
+        ("y", [4], "accept", (), (4,)),
+        ("n.", [4], "reject", (), (4,)),
+        # whether the robot can, asked with "or no?" or "or is that beyond you?"
+        ("Could you pour it, or is that beyond you?", [], "question", (), ()),
+        ("The cutting, you could do it, or no?", [], "question", (), ()),
+        # which of two ways, with a comma before the "or"
+        ("Should I cut it now, or is that for later?", [], "question", (), ()),
+        # refusals without a no: unavailable, eventually
+        ("Let's just say I'm unavailable.", [2], "reject", (), (2,)),
+        ("I'll get to the scissors eventually.", [2], "reject", (), (2,)),
         # an interjection before an order, "them" for "the"
         ("oi fetch them scissors", [], "request_robot", (2,), ()),
         # a thing in its place is a report

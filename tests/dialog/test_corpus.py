@@ -1,7 +1,7 @@
 """The offline parser on people's words it was not written from.
 
-Twenty-two corpora, by twenty-two authors, written for issue 15 from how people talk, not from the
-simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
+Twenty-three corpora, by twenty-three authors, written for issue 15 from how people talk,
+not from the simulated person's phrase bank or the parser's templates: ``corpus.yaml`` (409 lines),
 ``corpus-b.yaml`` (640 lines, 16 kinds; its author saw neither the parser nor the first
 corpus), ``corpus-c.yaml`` (720 lines in six voices, by a third author),
 ``corpus-d.yaml`` (640 lines in nine voices, by a fourth, who saw no other corpus),
@@ -19,7 +19,9 @@ names as hard, by a fifteenth) and ``corpus-p.yaml`` (480 lines by participants 
 in-lab study, by a sixteenth). Six more, ``corpus-q.yaml`` to ``corpus-v.yaml`` (480 lines
 each, by six more authors under the same rules: older people at home, speech through a
 recogniser, speakers of English as a second language, families in a field trial, a paid
-online study, a company's demo day), are split ``calib`` and ``test`` instead.
+online study, a company's demo day), are split ``calib`` and ``test`` instead;
+``corpus-w.yaml`` (480 lines by a twenty-third author, participants of a lab's user study
+in a mock apartment) in thirds, ``dev``, ``calib`` and ``test``.
 ``dev`` lines may guide the parser's rules and fit the act model; ``calib`` lines fit only
 the verifier (``scripts/train_verifier.py``); ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
@@ -60,10 +62,11 @@ CORPORA = (
     "corpus-t.yaml",
     "corpus-u.yaml",
     "corpus-v.yaml",
+    "corpus-w.yaml",
 )
-CALIBRATION = CORPORA[-6:]
-"""Corpora whose first half is ``calib``: read only by ``scripts/train_verifier.py``, never
-by a rule or the act model (a line they share with an older corpus keeps its split)."""
+CALIBRATION = CORPORA[-7:]
+"""Corpora with a ``calib`` split: read only by ``scripts/train_verifier.py``, never by a
+rule or the act model (a line they share with an older corpus keeps its split)."""
 
 
 @cache
@@ -151,6 +154,9 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-u.yaml", "test", 0.86, 0.10),
         ("corpus-v.yaml", "calib", 0.86, 0.11),
         ("corpus-v.yaml", "test", 0.88, 0.10),
+        ("corpus-w.yaml", "dev", 0.94, 0.04),
+        ("corpus-w.yaml", "calib", 0.88, 0.09),
+        ("corpus-w.yaml", "test", 0.92, 0.07),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

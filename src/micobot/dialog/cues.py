@@ -33,6 +33,8 @@ _INFORMAL = (
     ),
     (r"^(?:nah|naw|no),? (?:yeah|ja)\b|^ja,? (?:no|nee)\b", "yes"),
     (r"\bja\b", "yes"),
+    (r"^y\W*$", "yes"),  # a line of one letter, typed: "y", "n"
+    (r"^n\W*$", "no"),
     (r"\bsweet as\b", "ok"),
     # Jamaican English: "mi wi bring it", "yuh do it yuhself", "di bowl", "mi nah touch it"
     (r"\bya man\b", "yes"),
@@ -316,6 +318,7 @@ _NO = gated(
     r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"
     r"tied up|snowed under|swamped|(?:do not|have no) (?:have )?(?:the )?time|no time for|"
     r"knackered|exhausted|worn out|shattered|better not|not tonight|said no one ever|"
+    r"unavailable|eventually|"
     r"(?:leave|save|keep) (?:it|that|this|them|the [a-z ]+?) (?:for|till|until) later|"
     r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
@@ -391,6 +394,7 @@ _CORRECTION = gated(
     r"(?<=[.!] )(?:kidding|joking)|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
     r"(?<=[.;!?] )no(?! problem| worries| bother| rush| hurry| way| thanks| thank)|"
+    r"(?<=[.;!?] (?:ah|oh|um) )no(?! problem| worries| bother| rush| hurry| way| thanks| thank)|"
     # "I'll get the scissors, no, the package, I mean": a thing put right after a comma
     r"(?<=, )(?<!no, )no(?=,? (?:the|only|just|i mean)\b))\b"
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?|"
@@ -420,6 +424,8 @@ _ABILITY_QUESTION = gated(
     r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
+    r"\b(?:(?:can|could) you|you (?:can|could))\b[^.;!?]*,? or (?:not|nah|no|is (?:that|it) "
+    r"(?:beyond|too \w+ for) you)\?+\W*$|"
     r"\b(?:can|could|would) you (?:explain|tell me|say|remind me) (?:why|how|what|where|which|"
     r"when|if)\b|"
     # "can you hold a drill at all?", "could you tie a bow if I taught you?": about the robot
@@ -448,7 +454,7 @@ _ASKS_TO_WAIT = gated(r"^can (?:it|that|this|they) wait\b.*\?$")  # a question, 
 # which of two ways, asked
 _WHICH_WAY = gated(
     r"(?:^|[.!?,] )(?:should|shall|do|does|did|would|will|is|are) (?:i|we|you|it|the \w+)\b"
-    r"[^,;.!?]* or "
+    r"[^,;.!?]*,? or "
     r"(?!not\b)[^,;.!?]*\?"
 )
 _ALTERNATIVES = gated(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)

@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by a twenty-third author, who saw only the task files and the paper: a corpus writer imagining participants in a university lab's mock-apartment user study, told only to talk to the robot as to a housemate.
+# Voices:
+#   w01 a polite graduate student, careful and hedging
+#   w02 a busy nurse between shifts, blunt and tired
+#   w03 a retired carpenter, practical, knows tools, a bit gruff
+#   w04 a teenager, sarcastic and lazy, standard spelling
+#   w05 a cheerful parent who narrates everything
+#   w06 a software engineer who tests the robot with tricky phrasings
+#   w07 an older woman, very courteous and indirect
+#   w08 a fluent non-native speaker of English with slightly unusual phrasing
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: w01, task: pour_package, pending: [1], next: 1, text: "Yes, I can bring the bowl over from the counter, that's fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: w02, task: pour_package, pending: [4], next: 4, text: "Yep. Give me a sec and I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: w03, task: assemble_car, pending: [], next: 4, text: "Right, I'll put the wheels on. Done this a hundred times.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: w04, task: pack_gift_box, pending: [], next: 1, text: "What are we even doing first?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w05, task: pack_gift_box, pending: [], next: 1, text: "Okay! I'm going to fold the flap down first, watch me.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: w06, task: assemble_car, pending: [], next: 1, text: "Please bring the parts tray from the shelf.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: w07, task: pour_package, pending: [], next: 1, text: "Would you be so kind as to bring the bowl and the package over?", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: w08, task: assemble_car, pending: [5], next: 5, text: "Okay, I will fetch the hex bit from the console for you.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: w01, task: pack_gift_box, pending: [4], next: 4, text: "Oh, yes, of course, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: w02, task: pack_gift_box, pending: [], next: 2, text: "I'll do the tissue paper, you put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: plain, speaker: w03, task: pour_package, pending: [], next: 3, text: "Where'd the scissors get to?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w04, task: assemble_car, pending: [], next: 8, text: "I put the window on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: w05, task: pour_package, pending: [], next: 1, text: "This is kind of fun, isn't it?", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w06, task: pack_gift_box, pending: [5], next: 5, text: "Affirmative, I'll get the ribbons from the console table.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: w07, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, dear, I'll do the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: w08, task: pack_gift_box, pending: [], next: 8, text: "Please put the bow on top of the lid.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: plain, speaker: w01, task: pour_package, pending: [5], next: 5, text: "Okay, I'll pour it into the bowl, I think I can manage that.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: w02, task: assemble_car, pending: [1, 2], next: 1, text: "Fine, tray and wheels. On it.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: w03, task: pack_gift_box, pending: [7], next: 7, text: "Sure, I'll cut a strip of tape and stick it on.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: w04, task: pour_package, pending: [], next: 2, text: "Bowl's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w05, task: assemble_car, pending: [], next: 3, text: "I'll run over and grab the drill off the shelf!", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: w06, task: pour_package, pending: [], next: 1, text: "How many steps are there in total?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w07, task: pack_gift_box, pending: [], next: 4, text: "Thank you, you've been very helpful so far.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: w08, task: pour_package, pending: [3], next: 3, text: "Yes, the scissors I can bring.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: w01, task: assemble_car, pending: [], next: 6, text: "Do I need to swap the bit now, or is that later?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: w02, task: pack_gift_box, pending: [], next: 3, text: "Put the car in the box.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: w03, task: assemble_car, pending: [6], next: 6, text: "Yeah, I'll swap the bit. Easy job.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: w04, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: w05, task: pour_package, pending: [], next: 3, text: "You bring the scissors and I'll do the cutting!", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: w06, task: assemble_car, pending: [2], next: 2, text: "Yes. I will bring the wheels to the coffee table.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: w07, task: pour_package, pending: [1], next: 1, text: "Certainly, I'll fetch the bowl for us.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: w08, task: pack_gift_box, pending: [], next: 6, text: "Okay, the ribbons I will wrap around the box.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: w01, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: w02, task: pour_package, pending: [], next: 4, text: "I'll cut it open.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: w03, task: assemble_car, pending: [], next: 1, text: "Go fetch the tray and the wheels off the shelf.", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: plain, speaker: w04, task: assemble_car, pending: [], next: 1, text: "Cool robot, I guess.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: w05, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes! Tissue paper in, then the little car, I love this part.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: w06, task: pour_package, pending: [], next: 5, text: "The package is open now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: w07, task: pack_gift_box, pending: [], next: 7, text: "Where would the tape be, do you know?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: w08, task: assemble_car, pending: [], next: 3, text: "Alright, I will carry the drill over here.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: w01, task: pour_package, pending: [1], next: 1, text: "Oh, no problem at all, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "Don't mind doing the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: w03, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, no. Not today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: w04, task: pour_package, pending: [4], next: 4, text: "Sure, when pigs fly.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: w05, task: pack_gift_box, pending: [1], next: 1, text: "Can't see why not! Folding the flap now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: w06, task: assemble_car, pending: [7], next: 7, text: "I can't say I won't do the window. So yes, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: w07, task: pour_package, pending: [3], next: 3, text: "I shouldn't think that would be any trouble at all. I'll fetch the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: w08, task: pack_gift_box, pending: [2], next: 2, text: "Yes, yes, maybe another time. Not now the tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: w01, task: assemble_car, pending: [1], next: 1, text: "No, no, it's fine, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: w02, task: pour_package, pending: [5], next: 5, text: "Great. Another chore. No.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: w03, task: assemble_car, pending: [3], next: 3, text: "No reason not to. I'll grab the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: w04, task: pack_gift_box, pending: [7], next: 7, text: "Oh wow, tape, my favorite. Hard pass.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: w05, task: pour_package, pending: [2], next: 2, text: "Nope, not a problem, I'll grab the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: w06, task: pack_gift_box, pending: [3], next: 3, text: "I don't not want to put the car in. Yes, I'll do it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: w07, task: assemble_car, pending: [8], next: 8, text: "Oh, I wouldn't dream of refusing. I'll see to the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: w08, task: pour_package, pending: [1], next: 1, text: "Sure, sure... but no, I don't take the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: w01, task: pack_gift_box, pending: [5], next: 5, text: "I don't mind at all, I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: w02, task: assemble_car, pending: [2], next: 2, text: "Oh yeah, sure. No.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: w03, task: pour_package, pending: [4], next: 4, text: "Never said I wouldn't. I'll cut the bag open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: w04, task: assemble_car, pending: [6], next: 6, text: "Totally, yeah, I'll get right on that. Not.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: w05, task: pack_gift_box, pending: [8], next: 8, text: "No worries, I'll pop the bow on top!", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: w06, task: pour_package, pending: [5], next: 5, text: "No, I don't have any objection to pouring it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: w07, task: pack_gift_box, pending: [6], next: 6, text: "That's a lovely idea, but no, I don't think I'll be wrapping it today.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: w08, task: assemble_car, pending: [4], next: 4, text: "Why not? I do not see any problem, I will fix the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: w01, task: pour_package, pending: [2, 3], next: 2, text: "Yes, I mean, I'd like to, but no, I can't get those right now.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: w02, task: pack_gift_box, pending: [1], next: 1, text: "Not a problem.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: w03, task: assemble_car, pending: [5], next: 5, text: "Can't hurt. I'll go find the hex bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: w04, task: pour_package, pending: [3], next: 3, text: "Yeah, sure, I'll get right up. Kidding. No.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: w05, task: assemble_car, pending: [1, 2], next: 1, text: "No trouble at all, I'll bring the tray and the wheels together!", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: w06, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I'm refusing. I won't put the lid on.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: w07, task: pour_package, pending: [4], next: 4, text: "I don't suppose it would hurt me to cut it open. Yes, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: w08, task: pack_gift_box, pending: [3], next: 3, text: "Okay, okay, but no, I prefer not to put the car in.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: w01, task: assemble_car, pending: [6], next: 6, text: "I can't think of a reason not to, so yes, I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: w02, task: pour_package, pending: [1], next: 1, text: "Sure. After a twelve-hour shift? No.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: w03, task: pack_gift_box, pending: [7], next: 7, text: "Wouldn't be the first time. I'll cut the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: w04, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, absolutely, I live for this. No.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: w05, task: pour_package, pending: [5], next: 5, text: "Don't you worry, I'll pour it in myself!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: w06, task: assemble_car, pending: [3], next: 3, text: "Sure would be nice if I said yes, but I'm not fetching the drill.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: w07, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I don't mind in the least. I'll lay the tissue paper in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: w08, task: assemble_car, pending: [8], next: 8, text: "Yes I understand you, but no, the seats I will not do.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: w01, task: pour_package, pending: [1], next: 1, text: "I'm so sorry, I'm in the middle of something, could it maybe wait?", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "I'm dead on my feet. Another time.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: w03, task: pack_gift_box, pending: [6], next: 6, text: "Later. My back's killing me.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: w04, task: pour_package, pending: [3], next: 3, text: "I'll pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: w05, task: pack_gift_box, pending: [2], next: 2, text: "Ooh, I'd love to, but I've got my hands full with the baby monitor right now!", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: w06, task: assemble_car, pending: [5], next: 5, text: "Ask me again after I finish this email.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: w07, task: pour_package, pending: [4], next: 4, text: "I'm afraid I'd rather not, if it's all the same to you.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: w08, task: pack_gift_box, pending: [4], next: 4, text: "I prefer to skip this one, sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: w01, task: assemble_car, pending: [1], next: 1, text: "Um, I'd rather not get up right now, if that's okay.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: w02, task: pour_package, pending: [5], next: 5, text: "Forget it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: w03, task: assemble_car, pending: [3], next: 3, text: "Got my hands full. Can't.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: w04, task: pack_gift_box, pending: [7], next: 7, text: "Meh. Maybe tomorrow.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: w05, task: pour_package, pending: [2], next: 2, text: "Oh, after my call, sweetie, I've got Grandma on the phone!", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: w06, task: pack_gift_box, pending: [1], next: 1, text: "Put that request in the queue. Low priority.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: w07, task: assemble_car, pending: [8], next: 8, text: "I'm terribly sorry, my eyes aren't what they used to be for little screws.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: w08, task: pour_package, pending: [1], next: 1, text: "At this moment it is difficult for me, maybe later.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: w01, task: pack_gift_box, pending: [5], next: 5, text: "I'd prefer to stay on the couch for this one, sorry.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: w02, task: assemble_car, pending: [2], next: 2, text: "In a minute.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: w03, task: pour_package, pending: [4], next: 4, text: "Not in the mood for cutting. Later.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: w04, task: assemble_car, pending: [6], next: 6, text: "Ugh, can it wait till never?", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: w05, task: pack_gift_box, pending: [8], next: 8, text: "I'll get to it... eventually! First I need a coffee.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: w06, task: pour_package, pending: [3], next: 3, text: "Denied.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: w07, task: pack_gift_box, pending: [3], next: 3, text: "Oh, I'd rather leave that one for now, dear.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: w08, task: assemble_car, pending: [4], next: 4, text: "For the wheels I am too tired now, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: w01, task: pour_package, pending: [5], next: 5, text: "I'm a little worried I'd spill it, so I'd rather not.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: w02, task: pack_gift_box, pending: [6], next: 6, text: "Skip me on that one.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: w03, task: assemble_car, pending: [7], next: 7, text: "Done enough for today.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: w04, task: pour_package, pending: [2], next: 2, text: "Busy. Like, really busy.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: w05, task: assemble_car, pending: [1], next: 1, text: "I'd love to, honey, but my hands are sticky from breakfast!", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: w06, task: pack_gift_box, pending: [2], next: 2, text: "Let's say I'm unavailable for that.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: w07, task: pour_package, pending: [3], next: 3, text: "Perhaps some other time.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: w08, task: pack_gift_box, pending: [7], next: 7, text: "The tape I will leave, I am occupied with my phone.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: w01, task: assemble_car, pending: [5, 6], next: 5, text: "I really should finish my reading first, sorry, maybe later?", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: refusal, speaker: w02, task: pour_package, pending: [1, 2], next: 1, text: "Not now.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: w03, task: pack_gift_box, pending: [4], next: 4, text: "Pass. Knees are shot.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: w04, task: assemble_car, pending: [3], next: 3, text: "Forget it, I'm not moving.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: w05, task: pour_package, pending: [4], next: 4, text: "Oh, gosh, after I finish folding the laundry, okay?", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: w06, task: assemble_car, pending: [7, 8], next: 7, text: "I decline both.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: w07, task: pack_gift_box, pending: [1], next: 1, text: "I'd best not, my hands are a bit shaky today.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: w08, task: pour_package, pending: [5], next: 5, text: "This I would rather not make, excuse me.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: w01, task: pour_package, pending: [1], next: 1, text: "Oh, um, I guess I could get the bowl. Fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "Ugh. Fine. Wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: w03, task: pack_gift_box, pending: [7], next: 7, text: "Suppose I'll have to do the tape, then.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: w04, task: pour_package, pending: [2], next: 2, text: "Wow, I get to carry a bag. Dream come true. Fine, whatever.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: w05, task: pack_gift_box, pending: [1], next: 1, text: "Oh, alright, alright, I'll fold the silly flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: w06, task: assemble_car, pending: [5], next: 5, text: "If I must. I'll fetch the hex bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: w07, task: pour_package, pending: [4], next: 4, text: "Well, I suppose if there's nobody else, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: w08, task: pack_gift_box, pending: [6], next: 6, text: "Okay... not my favorite, but I will wrap the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: w01, task: assemble_car, pending: [1, 2], next: 1, text: "I mean... okay, sure, I'll bring both, I guess.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: w02, task: pour_package, pending: [5], next: 5, text: "Oh sure, let me just pour that with my one free hand. Not happening.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: w03, task: assemble_car, pending: [6], next: 6, text: "Fine. I'll swap the darn bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: w04, task: pack_gift_box, pending: [4], next: 4, text: "Ugh, okay, lid. Happy now?", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: w05, task: pour_package, pending: [3], next: 3, text: "Fine, fine, I'll grab the scissors, but you owe me one!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: w06, task: pack_gift_box, pending: [2], next: 2, text: "Yes, because I clearly have nothing better to do. Pass.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: w07, task: assemble_car, pending: [8], next: 8, text: "Oh dear. Well, I suppose I can manage the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: w08, task: pour_package, pending: [1], next: 1, text: "Hmm, okay, if it must be me, I bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: w01, task: pack_gift_box, pending: [3], next: 3, text: "Okay... I'll put the car in, I suppose.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: w02, task: assemble_car, pending: [3], next: 3, text: "Whatever. Drill. Fine.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: w03, task: pour_package, pending: [4], next: 4, text: "Oh, sure, I'll just drop everything and cut your bag. Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: w04, task: assemble_car, pending: [7], next: 7, text: "Oh great, the window. Sure. I'll do it. Whatever.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: w05, task: pack_gift_box, pending: [5], next: 5, text: "Alright, alright, I'll trot over and get the ribbons, you slave driver!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: w06, task: pour_package, pending: [2], next: 2, text: "Fine, but I'm logging this as a complaint. I'll get the package.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: w07, task: pack_gift_box, pending: [8], next: 8, text: "Oh, how delightful, more fiddly work. I think I'll leave it, thank you.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: w08, task: assemble_car, pending: [2], next: 2, text: "Again me? Okay, okay, I bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: w01, task: pour_package, pending: [5], next: 5, text: "I... okay, fine, I'll pour it, but if it spills that's on me I guess.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: w02, task: pack_gift_box, pending: [6], next: 6, text: "Sure, why not, it's not like I wanted to sit down. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: w03, task: assemble_car, pending: [4], next: 4, text: "Hmph. Guess the wheels are mine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: w04, task: pour_package, pending: [4], next: 4, text: "Oh yeah, I'd love to cut a bag open. Said no one ever.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: w05, task: assemble_car, pending: [1], next: 1, text: "Okay, okay, I'm coming, I'll get the tray!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: w06, task: pack_gift_box, pending: [7], next: 7, text: "Against my better judgment: yes, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: w07, task: pour_package, pending: [3], next: 3, text: "Oh, how thrilling. I think I'll sit this one out, dear.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: w08, task: pack_gift_box, pending: [1], next: 1, text: "Ah, always the flap for me. Okay, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: w01, task: assemble_car, pending: [6], next: 6, text: "Oh, sure, I'll just magically know how to change a drill bit. Um, I'd rather not.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: w02, task: pour_package, pending: [1, 2], next: 1, text: "Yeah, yeah. Bowl and bag. Going.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: w03, task: pack_gift_box, pending: [4], next: 4, text: "Lid? Fine, fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: w04, task: assemble_car, pending: [8], next: 8, text: "Seats. Sure. Living the dream. Doing it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: w05, task: pour_package, pending: [5], next: 5, text: "Oh sure, and then I'll cook dinner and do the taxes too! Nice try.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: w06, task: assemble_car, pending: [7, 8], next: 7, text: "Grudgingly, yes. Both of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: w07, task: pack_gift_box, pending: [2], next: 2, text: "Well, I wasn't planning on it, but very well, I'll put the tissue in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: w08, task: pour_package, pending: [4], next: 4, text: "Fine, fine, I make the cut. But next time it is you.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: w01, task: pour_package, pending: [], next: 3, text: "Could you hand me the scissors, please?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: w02, task: assemble_car, pending: [], next: 3, text: "Pass me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: w03, task: pack_gift_box, pending: [4], next: 4, text: "You do the lid. I'm not touching that.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: w04, task: pour_package, pending: [4], next: 4, text: "Nah, you do it.", act: reject, robot: [4], human: []}
+  - {split: test, kind: who, speaker: w05, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure thing, I'll pop it on!", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: w06, task: assemble_car, pending: [2], next: 2, text: "I'd rather you did it. You're closer to the shelf.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: w07, task: pour_package, pending: [1], next: 1, text: "Oh, I think I'd rather you fetched it, if you don't mind.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: w08, task: pack_gift_box, pending: [], next: 5, text: "Please bring me the ribbons from the console.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: w01, task: assemble_car, pending: [5], next: 5, text: "The hex bit? Oh, okay, yes, I can find it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: w02, task: pour_package, pending: [], next: 1, text: "Bowl. Bring it here for me.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: w03, task: assemble_car, pending: [], next: 5, text: "Hand me the hex bit, would you.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: w04, task: pack_gift_box, pending: [2], next: 2, text: "You put the tissue paper in. I'm not touching it.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: w05, task: pour_package, pending: [3], next: 3, text: "The scissors? Oh, sure, I know exactly where those are!", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: w06, task: pack_gift_box, pending: [8], next: 8, text: "Negative. You do it.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: w07, task: assemble_car, pending: [], next: 1, text: "Might you bring the parts tray over for me, dear?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: w08, task: pour_package, pending: [2], next: 2, text: "I think better you do it, the package.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: w01, task: pack_gift_box, pending: [], next: 3, text: "Could you put the car in the box for me?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "Wheels? You do 'em.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: w03, task: pour_package, pending: [4], next: 4, text: "Cut it? Yeah, I'll do that.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: w04, task: assemble_car, pending: [], next: 3, text: "Yo, pass me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: w05, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Yep, I'm on it, folding it now!", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: w06, task: pour_package, pending: [5], next: 5, text: "You pour it. I don't want to be responsible for the mess.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: w07, task: pack_gift_box, pending: [6], next: 6, text: "The ribbons? Oh, yes, I'd be glad to wrap them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: w08, task: assemble_car, pending: [], next: 2, text: "Can you give me the wheels, please?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: w01, task: pour_package, pending: [], next: 5, text: "Would you pour it into the bowl for me?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: w02, task: pack_gift_box, pending: [5], next: 5, text: "You go get the ribbons. I'm sitting.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: w03, task: assemble_car, pending: [6], next: 6, text: "Switch the bit? Sure, that's two seconds.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: w04, task: pour_package, pending: [1], next: 1, text: "Why me? You get the bowl.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: w05, task: assemble_car, pending: [], next: 7, text: "Could you do the window for me, sweetheart?", act: request_robot, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: w06, task: pack_gift_box, pending: [3], next: 3, text: "Counter-proposal: you put the car in, not me.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: w07, task: pour_package, pending: [], next: 2, text: "I wonder, could you pass me the package?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: w08, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yes, this I can do.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: w01, task: assemble_car, pending: [8], next: 8, text: "Um, would you mind doing the seats instead? I'd rather you did.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: w02, task: pour_package, pending: [3], next: 3, text: "Scissors? Fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: w03, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on for me.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: w04, task: assemble_car, pending: [1], next: 1, text: "The tray? Ugh, okay.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: w05, task: pour_package, pending: [], next: 1, text: "Fetch me the bowl and the package, would you? Mom's tired!", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: w06, task: assemble_car, pending: [], next: 5, text: "Hand me the hex bit. Not the Phillips, the hex.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: w07, task: pack_gift_box, pending: [2], next: 2, text: "I'd so much rather you did that one, if it's no bother.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: w08, task: assemble_car, pending: [3], next: 3, text: "The drill? Okay, I bring it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: w01, task: pour_package, pending: [1, 2], next: 1, text: "Yes, but maybe just the bowl? The package looks heavy.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: w02, task: assemble_car, pending: [7, 8], next: 7, text: "Window, yes. Seats, no.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: w03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and tie the ribbons, but I'm not walking over to get them.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: w04, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it. Getting the scissors though? Nope.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: w05, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ooh, I'll do the car, but the tissue paper, not so much!", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: w06, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do the second one, not the first.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: w07, task: pour_package, pending: [4, 5], next: 4, text: "I can manage the cutting, dear, but I'd rather not do the pouring.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: w08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Only the bow I will do, not the tape.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: w01, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I could bring the tray and the wheels, I think, but the drill looks heavy.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: w02, task: pour_package, pending: [2, 3], next: 2, text: "Scissors, fine. Not the bag.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: w03, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels I'll put on. Not fetching the drill though.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: w04, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap. That's it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: w05, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the bowl, but that's all for now, I've got a pot on the stove!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: w06, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them if you bring them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: partial, speaker: w07, task: assemble_car, pending: [6, 7], next: 6, text: "I'd be happy to do the window, but the bit is a little beyond me.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: w08, task: pour_package, pending: [4, 5], next: 4, text: "The pouring yes, but the cutting no.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: w01, task: pack_gift_box, pending: [4, 5], next: 4, text: "Um, I can do the lid, yes, just not the ribbons, if that's okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: w02, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels. Only wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: w03, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting if you fetch the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: partial, speaker: w04, task: assemble_car, pending: [7, 8], next: 7, text: "Seats, fine. Window, no way.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: w05, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "Tissue and car, yes! The lid, let me think about it later.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: w06, task: pour_package, pending: [1, 2], next: 1, text: "Yes to the package, no to the bowl.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: w07, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll gladly wrap the ribbon, but I'll leave the tape, thank you.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: w08, task: assemble_car, pending: [4, 5], next: 4, text: "The wheels I will attach. For the hex bit, I don't want to search.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: w01, task: pour_package, pending: [2, 3], next: 2, text: "I'll bring the package, yes. Not the scissors, sorry.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: w02, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape yes, bow no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: w03, task: assemble_car, pending: [5, 6], next: 5, text: "Swap the bit, sure. Finding the little thing is on you though.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: partial, speaker: w04, task: pour_package, pending: [1, 2, 3], next: 1, text: "Just the scissors. Don't push it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: w05, task: assemble_car, pending: [1, 2], next: 1, text: "I'll get the tray for you, but my hands won't hold the wheels too!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: w06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid: yes. Ribbons: no. Wrapping: also no.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: w07, task: pour_package, pending: [3, 4], next: 3, text: "I'll bring the scissors, but I'd rather not do the cutting myself.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: w08, task: pack_gift_box, pending: [1, 2], next: 1, text: "Flap no, but tissue paper okay.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: w01, task: assemble_car, pending: [7, 8], next: 7, text: "I think I can do the first one, the window, but maybe not the seats?", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: w02, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut. You pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: partial, speaker: w03, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll lay the tissue in. Not the car.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: w04, task: assemble_car, pending: [6, 7], next: 6, text: "Bit, okay. Window, nah.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: w05, task: pour_package, pending: [2, 3], next: 2, text: "The package, yes, but the scissors are a bit much with my hands full!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: w06, task: assemble_car, pending: [1, 2, 3], next: 1, text: "First and third, yes. The second one, no.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: w07, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll happily tie the ribbons once they're here, but I'd rather not walk over for them.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: w08, task: assemble_car, pending: [3, 4], next: 3, text: "I bring the drill, but the wheels, no thanks.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: split, speaker: w01, task: pour_package, pending: [], next: 1, text: "Maybe you could bring the bowl and I'll get the package?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: w02, task: assemble_car, pending: [], next: 4, text: "You find the hex bit, I'll do the wheels.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: w03, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid and the wrapping, you fetch the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: w04, task: pour_package, pending: [], next: 3, text: "You get the scissors, I'll cut it, then you pour. Deal?", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: w05, task: pack_gift_box, pending: [], next: 1, text: "Let's see, I'll fold the flap and you can pop the tissue and the car in!", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: w06, task: assemble_car, pending: [], next: 1, text: "If you bring the tray, wheels and drill, I'll attach the wheels.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: w07, task: pour_package, pending: [], next: 4, text: "Perhaps I could cut it open, and then you might do the pouring?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: w08, task: pack_gift_box, pending: [], next: 7, text: "I make the tape, and you put the bow on top.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: w01, task: assemble_car, pending: [], next: 5, text: "If you could find the hex bit, I'm happy to do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: w02, task: pour_package, pending: [], next: 1, text: "Bring me bowl, bag, scissors. I'll do the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: w03, task: assemble_car, pending: [], next: 3, text: "Bring me the drill and I'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: w04, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid if you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: w05, task: pour_package, pending: [], next: 2, text: "You get the package, and I'll nip over for the scissors!", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: w06, task: pack_gift_box, pending: [], next: 2, text: "Tissue's mine, the car is yours. Final answer.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: w07, task: assemble_car, pending: [], next: 5, text: "I wonder if you might fetch the little hex bit, and I'll see to changing it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: w08, task: pour_package, pending: [], next: 1, text: "You bring the bowl and the package, the scissors I will take.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: w01, task: pack_gift_box, pending: [5, 6], next: 5, text: "Oh, um, how about you bring the ribbons and I'll do the wrapping?", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: w02, task: assemble_car, pending: [1, 2], next: 1, text: "Tray's mine. Wheels are yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: w03, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll fetch the scissors. You do the bowl and the bag.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: w04, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. You do the seats or whatever.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: w05, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and then you get to put the bow on, how fun!", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: w06, task: pour_package, pending: [4, 5], next: 4, text: "Only if you pour afterwards. Then yes, I'll cut it.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: w07, task: pack_gift_box, pending: [2, 3], next: 2, text: "I could put the car in, dear, if you wouldn't mind the tissue paper.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: w08, task: assemble_car, pending: [3, 4], next: 3, text: "You bring the drill, then I make the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: w01, task: pour_package, pending: [], next: 3, text: "I think it'd work if you get the scissors and I do everything after that?", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: calib, kind: split, speaker: w02, task: pack_gift_box, pending: [], next: 1, text: "You fold. I'll fill it and put the lid on.", act: propose_split, robot: [1], human: [2, 3, 4]}
+  - {split: calib, kind: split, speaker: w03, task: assemble_car, pending: [], next: 1, text: "You haul the tray over, I'll get the wheels myself.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: w04, task: pour_package, pending: [], next: 1, text: "Fine, I'll get the bowl, but you're getting the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: w05, task: assemble_car, pending: [], next: 2, text: "Here's the plan: you bring the wheels and the drill, and I'll be the mechanic!", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: w06, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons; everything after that is mine.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: w07, task: pour_package, pending: [], next: 1, text: "Might I suggest you bring the bowl, and I'll see to the package and the scissors?", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: w08, task: pack_gift_box, pending: [], next: 3, text: "You put the car inside, after that I close it with the lid.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: w01, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I could get the wheels, if you could bring the tray and the drill?", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: w02, task: pour_package, pending: [], next: 2, text: "You bring the package. I'll handle everything else.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: w03, task: pack_gift_box, pending: [], next: 6, text: "I'll tie the ribbon and do the tape. Bow's all yours.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: w04, task: assemble_car, pending: [], next: 1, text: "You get the tray and the wheels. I'll grab the drill, I guess.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: w05, task: pour_package, pending: [], next: 3, text: "I'll fetch the scissors, and you can do the pouring later, okay?", act: propose_split, robot: [5], human: [3]}
+  - {split: calib, kind: split, speaker: w06, task: assemble_car, pending: [], next: 5, text: "If you get the bit, I'll swap it; if you don't, I won't.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: w07, task: pack_gift_box, pending: [], next: 1, text: "Shall we say you fold the flap, and I'll lay in the tissue paper?", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: w08, task: assemble_car, pending: [], next: 7, text: "I make the window, the seats I leave for you.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: correction, speaker: w01, task: pour_package, pending: [1], next: 1, text: "Oh, no, sorry, I can't right now. Actually, wait, yes, I can get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: w02, task: assemble_car, pending: [], next: 2, text: "Get the wheels. No, scratch that, the drill.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: w03, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, I'll do the lid. Wait, no, my hands are full of glue. Can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: w04, task: pour_package, pending: [], next: 3, text: "You get the scissors. Actually never mind, I'll get them.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: w05, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, and, oh, actually, the car too, why not!", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: correction, speaker: w06, task: assemble_car, pending: [7], next: 7, text: "I'll do the window. Correction: you do the window.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: correction, speaker: w07, task: pour_package, pending: [], next: 2, text: "Could you bring the bowl... oh, it's already here. The package, I mean.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: w08, task: pack_gift_box, pending: [], next: 5, text: "Please bring the ribbons... no, wait, I take them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: w01, task: assemble_car, pending: [1, 2], next: 1, text: "I can do both, actually, um, no, sorry, just the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: w02, task: pour_package, pending: [4], next: 4, text: "No. Wait. Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: w03, task: assemble_car, pending: [], next: 4, text: "I'll drill the seats on... no, hang on, wheels first. I'll do the wheels.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: w04, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I'll fold it. Nah, actually, not feeling it.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: w05, task: pour_package, pending: [], next: 1, text: "Could you get the scissors? Oh wait, silly me, the bowl first, get the bowl!", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: w06, task: pack_gift_box, pending: [], next: 2, text: "You do the tissue paper and I'll do the car. No, swap that: I'll do the tissue paper, you do the car.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: w07, task: assemble_car, pending: [5], next: 5, text: "Oh, I'm not sure I'd find it. Well, actually, I think I know where it is. Yes, I'll fetch the hex bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: w08, task: pour_package, pending: [5], next: 5, text: "I pour it. No, sorry, better you pour it, my hand shakes.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: w01, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the... actually, sorry, can I ask, which ribbon goes on first?", act: question, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: w02, task: assemble_car, pending: [2], next: 2, text: "Can't. Actually, yeah, I can. Wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: w03, task: pour_package, pending: [], next: 4, text: "Scissors are still on the counter. No, wait, I brought them over already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: w04, task: assemble_car, pending: [], next: 1, text: "Bring the drill. Wait, no, tray and wheels first.", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: correction, speaker: w05, task: pack_gift_box, pending: [], next: 8, text: "You do the bow! Oh, actually, no, let me, I love bows!", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: w06, task: pour_package, pending: [1, 2], next: 1, text: "I won't do the bowl. Correction: I'll do the bowl and the package, both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: w07, task: pack_gift_box, pending: [4], next: 4, text: "I'd rather not... oh, on second thought, I'll put the lid on, it's no trouble.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: w08, task: assemble_car, pending: [], next: 8, text: "Can you do the seats? Ah no, you cannot. Then I do them.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: w01, task: pour_package, pending: [], next: 5, text: "Could you pour it? Actually, no, I'd better do it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: w02, task: pack_gift_box, pending: [6], next: 6, text: "Fine, I'll wrap it. Scratch that, I'm out.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: w03, task: assemble_car, pending: [6], next: 6, text: "I'll pass on the bit. Ah, hell, give it here, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: w04, task: pour_package, pending: [2], next: 2, text: "Okay, I'll get it. Wait, no, you get it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: w05, task: assemble_car, pending: [], next: 7, text: "I'll do the seats first! Oops, no, the window comes first, I'll do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: w06, task: pack_gift_box, pending: [], next: 1, text: "Don't fold the flap. Actually, disregard that; do fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: w07, task: pour_package, pending: [3], next: 3, text: "Oh, I couldn't possibly... well, no, actually, I can. I'll bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: w08, task: pack_gift_box, pending: [2], next: 2, text: "Okay I put the paper. Hmm, no, sorry, I change my mind, not now.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: w01, task: assemble_car, pending: [], next: 3, text: "I'll bring the, um, sorry, actually, where is the drill?", act: question, robot: [], human: []}
+  - {split: test, kind: correction, speaker: w02, task: pour_package, pending: [], next: 1, text: "You bring the package. No. You bring the bowl, I'll get the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: w03, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do both. Eh, no, just the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: w04, task: assemble_car, pending: [], next: 4, text: "The wheels are on. Wait, no, just three of them.", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: w05, task: pour_package, pending: [], next: 5, text: "I'll pour it... oh no, my hands are covered in flour, could you pour it instead?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: w06, task: assemble_car, pending: [3, 4], next: 3, text: "Yes to both. Amend that: yes to the wheels, and you get the drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: w07, task: pack_gift_box, pending: [], next: 1, text: "Would you fold the flap? Oh, never mind, I'll do it myself, dear.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: w08, task: pour_package, pending: [], next: 4, text: "The package is opened. Ah, no, sorry, only a little, not fully.", act: inform, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w01, task: pour_package, pending: [1], next: 1, text: "Sorry, which bowl did you mean, the big one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w02, task: assemble_car, pending: [], next: 1, text: "Where's the tray?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w03, task: pack_gift_box, pending: [], next: 6, text: "What kind of knot do you want on the ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w04, task: pour_package, pending: [], next: 1, text: "Do I actually have to do anything?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w05, task: pack_gift_box, pending: [2], next: 2, text: "Oh, does the tissue paper go in before the car?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w06, task: assemble_car, pending: [], next: 4, text: "Can you attach the wheels, or is that beyond you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w07, task: pour_package, pending: [], next: 4, text: "I wonder, are you able to cut things at all?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w08, task: pack_gift_box, pending: [], next: 5, text: "Where are the ribbons located?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w01, task: assemble_car, pending: [5], next: 5, text: "Um, where exactly is the hex bit? I don't see it.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w02, task: pour_package, pending: [], next: 3, text: "What's next?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w03, task: assemble_car, pending: [6], next: 6, text: "Which bit, the hex or the Phillips?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w04, task: pack_gift_box, pending: [], next: 1, text: "How long is this gonna take?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w05, task: pour_package, pending: [], next: 5, text: "Do I pour all of it, or just half?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w06, task: pack_gift_box, pending: [], next: 4, text: "If I don't put the lid on, can you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w07, task: assemble_car, pending: [], next: 1, text: "Would you tell me what comes after the wheels, please?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w08, task: pour_package, pending: [], next: 2, text: "The package, where is it now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w01, task: pack_gift_box, pending: [], next: 7, text: "Sorry, is the tape for the bow or for the box?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w02, task: assemble_car, pending: [2], next: 2, text: "All four wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w03, task: pour_package, pending: [], next: 4, text: "These scissors sharp enough?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w04, task: assemble_car, pending: [], next: 7, text: "Wait, is the window next or the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w05, task: pack_gift_box, pending: [], next: 8, text: "Where do you want the bow, dead center?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w06, task: pour_package, pending: [], next: 5, text: "What happens if the pour fails?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w07, task: pack_gift_box, pending: [], next: 4, text: "Which way round does the lid go, dear?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w08, task: assemble_car, pending: [], next: 3, text: "The drill, is it charged already?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w01, task: pour_package, pending: [], next: 1, text: "Is there anything you'd like me to do first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w02, task: pack_gift_box, pending: [], next: 3, text: "Car goes in now?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w03, task: assemble_car, pending: [], next: 4, text: "You got the screws, or are they in the tray?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w04, task: pour_package, pending: [2], next: 2, text: "Why can't you get the package yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w05, task: assemble_car, pending: [], next: 8, text: "Are we nearly done, little buddy?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w06, task: pack_gift_box, pending: [5], next: 5, text: "Why do you need me for that? Can't you carry ribbons?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w07, task: pour_package, pending: [], next: 5, text: "Would it be all right to pour it now, or should I wait?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w08, task: pack_gift_box, pending: [1], next: 1, text: "Which flap you mean, the front or the side one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w01, task: assemble_car, pending: [], next: 6, text: "How do I know when the bit is switched properly?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: w02, task: pour_package, pending: [], next: 1, text: "How many things do I have to carry?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w03, task: pack_gift_box, pending: [], next: 7, text: "How much tape you want?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w04, task: assemble_car, pending: [], next: 5, text: "Can you even pick up something that small?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w05, task: pour_package, pending: [3], next: 3, text: "The scissors in the drawer or the ones on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w06, task: assemble_car, pending: [7, 8], next: 7, text: "Is that two requests or one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: w07, task: pack_gift_box, pending: [], next: 2, text: "Is the tissue paper meant to go in folded or flat?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: w08, task: pack_gift_box, pending: [], next: 4, text: "For the lid, you can do it, or no?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w01, task: pour_package, pending: [], next: 2, text: "I, um, already put the bowl on the table, just so you know.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w02, task: assemble_car, pending: [], next: 1, text: "Tray's not on the shelf. Someone moved it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w03, task: pack_gift_box, pending: [], next: 1, text: "Flap's bent. Cardboard's cheap.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w04, task: pour_package, pending: [], next: 4, text: "The scissors are totally blunt.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w05, task: pack_gift_box, pending: [], next: 4, text: "Tissue paper's in, and the car's tucked in nice and cozy!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w06, task: assemble_car, pending: [], next: 4, text: "Status update: tray, wheels and drill are all on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w07, task: pour_package, pending: [], next: 2, text: "I believe you dropped the package, dear. It's on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w08, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are already here on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w01, task: assemble_car, pending: [4], next: 4, text: "Oh, I actually already put the wheels on earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w02, task: pour_package, pending: [5], next: 5, text: "Already poured.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w03, task: assemble_car, pending: [], next: 6, text: "Bit's stripped. Won't seat in the chuck.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w04, task: pack_gift_box, pending: [], next: 3, text: "Dude, you dropped the car.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w05, task: pour_package, pending: [], next: 5, text: "Look, it's open! I cut it right across the top.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w06, task: assemble_car, pending: [], next: 5, text: "For the record, the hex bit isn't on the console table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w07, task: pack_gift_box, pending: [], next: 7, text: "The tape is all used up, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w08, task: assemble_car, pending: [], next: 3, text: "The drill battery is empty, I think.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w01, task: pour_package, pending: [2], next: 2, text: "Oh, the package is already on the table, I think you brought it?", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w02, task: pack_gift_box, pending: [], next: 5, text: "Lid's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w03, task: pour_package, pending: [], next: 5, text: "Bag's open. Mind the crumbs.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w04, task: assemble_car, pending: [], next: 8, text: "Window's on. Kinda crooked, but whatever.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w05, task: assemble_car, pending: [], next: 2, text: "I've just put the tray on the table, ta-da!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w06, task: pack_gift_box, pending: [], next: 1, text: "Note that the box has two flaps, not one.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w07, task: pour_package, pending: [], next: 1, text: "There seem to be two bowls on the counter, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w08, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper is inside, I put it already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w01, task: assemble_car, pending: [], next: 7, text: "I switched the bit, I hope I did it right.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w02, task: pour_package, pending: [], next: 1, text: "Counter's a mess. Bowl's in the sink.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w03, task: pack_gift_box, pending: [], next: 7, text: "Ribbon's tied. Double knot.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w04, task: pour_package, pending: [3], next: 3, text: "Scissors are already on the table, genius.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w05, task: assemble_car, pending: [], next: 5, text: "All four wheels on and they spin! Vroom!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w06, task: pour_package, pending: [], next: 2, text: "FYI, the bowl has a crack in it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w07, task: pack_gift_box, pending: [], next: 2, text: "I've folded the flap down for you, it was no trouble.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w08, task: assemble_car, pending: [6], next: 6, text: "The bit is already changed, I did it before.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w01, task: pack_gift_box, pending: [], next: 6, text: "Sorry, I think the ribbon's a bit too short to go all the way round.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w02, task: assemble_car, pending: [], next: 3, text: "Wheels are here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w03, task: pour_package, pending: [], next: 1, text: "Package has a tear in it already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w04, task: pack_gift_box, pending: [], next: 8, text: "The bow fell off. Again.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: w05, task: pour_package, pending: [], next: 3, text: "Bowl's here, package is here, we're cooking now!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w06, task: assemble_car, pending: [], next: 1, text: "The wheels on the shelf are the wrong size for the axle.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: w07, task: pack_gift_box, pending: [], next: 5, text: "The lid doesn't seem to fit very snugly, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: w08, task: pack_gift_box, pending: [], next: 6, text: "The ribbons I put there, next to the box.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: w01, task: pour_package, pending: [], next: 3, text: "Oh, you don't have to go for the scissors, I can get them.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "Not doing wheels. Not today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: w03, task: pack_gift_box, pending: [], next: 6, text: "Don't bother with the ribbon, I'll tie it.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: w04, task: pour_package, pending: [2], next: 2, text: "I'm not getting up for a bag of chips.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: w05, task: pack_gift_box, pending: [], next: 4, text: "Oh, it's not a bother at all, I'll put the lid on myself!", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: w06, task: assemble_car, pending: [], next: 2, text: "It's not the case that I won't get the wheels. I will.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: w07, task: pour_package, pending: [], next: 5, text: "I wouldn't say no to you doing the pouring, dear.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: w08, task: pack_gift_box, pending: [1], next: 1, text: "Why not, it's not difficult, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: w01, task: assemble_car, pending: [], next: 5, text: "You don't have to look for the hex bit, I think I saw it, I'll grab it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: w02, task: pour_package, pending: [4], next: 4, text: "Don't make me cut it. Please.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: w03, task: assemble_car, pending: [], next: 7, text: "No need for you to fuss with the window or the seats, I'll do them.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: w04, task: pack_gift_box, pending: [], next: 2, text: "I'm not putting the paper in, you do it.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: w05, task: pour_package, pending: [], next: 1, text: "Don't forget the bowl! Could you bring it over?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: w06, task: pack_gift_box, pending: [5], next: 5, text: "I don't disagree. I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: w07, task: assemble_car, pending: [3], next: 3, text: "I don't think I could lift the drill, I'm sorry.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: w08, task: pour_package, pending: [], next: 3, text: "It's not a big thing, I can take the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: w01, task: pack_gift_box, pending: [], next: 8, text: "I don't think I'm any good at bows, would you put it on?", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: negation, speaker: w02, task: assemble_car, pending: [], next: 1, text: "Not carrying anything. You bring the tray, wheels, drill.", act: request_robot, robot: [1, 2, 3], human: []}
+  - {split: calib, kind: negation, speaker: w03, task: pour_package, pending: [], next: 5, text: "Don't you pour that, you'll spill it. I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: w04, task: assemble_car, pending: [8], next: 8, text: "Not my car, not my seats.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: w05, task: pack_gift_box, pending: [], next: 3, text: "Don't you touch that little car, I'm putting it in myself!", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: w06, task: pour_package, pending: [1, 2], next: 1, text: "I'm not not getting the bowl. The package, however, I am not getting.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: w07, task: pack_gift_box, pending: [6], next: 6, text: "I shan't make you struggle with the ribbon, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: w08, task: assemble_car, pending: [], next: 5, text: "I don't know where the hex bit is. Can you bring it, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: w01, task: pour_package, pending: [4], next: 4, text: "I don't think I'm comfortable using scissors, sorry.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: w02, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not the tissue. Car's fine.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: w03, task: assemble_car, pending: [], next: 6, text: "You don't need to fiddle with the bit. I'll swap it.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: w04, task: pour_package, pending: [], next: 2, text: "I'm not getting the package, so, you do it.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: w05, task: assemble_car, pending: [], next: 1, text: "Never let it be said I don't help! Tray coming up!", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: w06, task: pack_gift_box, pending: [], next: 8, text: "Do not put the bow on. I will put the bow on.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: w07, task: pour_package, pending: [], next: 1, text: "There's no need for you to go all the way to the kitchen, I'll bring the bowl and the package.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: w08, task: pack_gift_box, pending: [7], next: 7, text: "The tape I don't do, sorry, I am not good with it.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: w01, task: assemble_car, pending: [7], next: 7, text: "I don't think I should do the window, I might break it.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: w02, task: pour_package, pending: [], next: 3, text: "Scissors aren't here yet.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: w03, task: pack_gift_box, pending: [], next: 1, text: "I'm not folding cardboard. That's your job.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: w04, task: assemble_car, pending: [2], next: 2, text: "I'm not getting the wheels. You get them, you're the one with wheels.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: negation, speaker: w05, task: pour_package, pending: [], next: 5, text: "I wouldn't miss pouring it for the world!", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: w06, task: assemble_car, pending: [], next: 5, text: "I'm not saying don't get the hex bit. Get the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: w07, task: pack_gift_box, pending: [], next: 8, text: "I wouldn't say no to putting the bow on, it's the nicest part.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: w08, task: pour_package, pending: [1], next: 1, text: "The bowl is not for me, please you take it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: w01, task: pour_package, pending: [1], next: 1, text: "sure, ill get the bowl :)", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: w02, task: assemble_car, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: w03, task: pack_gift_box, pending: [6], next: 6, text: "ya ill tie it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: w04, task: pour_package, pending: [], next: 1, text: "u get the bowl n the bag lol", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: informal, speaker: w05, task: pack_gift_box, pending: [], next: 1, text: "ooh ill fold the flap!! 😊", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: w06, task: assemble_car, pending: [], next: 5, text: "u grab the hex bit, i swap it. ok?", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: informal, speaker: w07, task: pour_package, pending: [3], next: 3, text: "yes dear, ill bring the scissors x", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: w08, task: pack_gift_box, pending: [2], next: 2, text: "sry, not now the tissue paper", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: w01, task: assemble_car, pending: [1], next: 1, text: "👍", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: w02, task: pour_package, pending: [5], next: 5, text: "nah", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: w03, task: assemble_car, pending: [3], next: 3, text: "np, drill's comin", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: w04, task: pack_gift_box, pending: [4], next: 4, text: "lid's ur job lol", act: reject, robot: [4], human: []}
+  - {split: calib, kind: informal, speaker: w05, task: pour_package, pending: [], next: 2, text: "bowl's on the table!! 🎉", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: w06, task: pack_gift_box, pending: [], next: 3, text: "wats next after the car?", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: w07, task: assemble_car, pending: [], next: 1, text: "thank u so much, ur very kind", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: w08, task: pour_package, pending: [], next: 3, text: "where r the scissors pls", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: w01, task: pack_gift_box, pending: [5, 6], next: 5, text: "i can do the wrapping but not the getting, sry", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: w02, task: assemble_car, pending: [], next: 3, text: "drill. pls.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: w03, task: pour_package, pending: [4], next: 4, text: "ya ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: w04, task: assemble_car, pending: [7], next: 7, text: "nah m8", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: w05, task: pack_gift_box, pending: [], next: 8, text: "omg let me do the bow!!! 🎀", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: w06, task: pour_package, pending: [1], next: 1, text: "not gonna say no. ill get it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: w07, task: pack_gift_box, pending: [], next: 5, text: "lid is on now, dear", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: w08, task: assemble_car, pending: [2], next: 2, text: "ok i bring wheels", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: w01, task: pour_package, pending: [], next: 5, text: "do u want me to pour it or will u?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: w02, task: pack_gift_box, pending: [7], next: 7, text: "cant. busy.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: w03, task: assemble_car, pending: [], next: 5, text: "bit's not on the console", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: w04, task: pour_package, pending: [2], next: 2, text: "u do it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: w05, task: assemble_car, pending: [], next: 4, text: "ill do the wheels, love a good drill 😄", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: w06, task: pack_gift_box, pending: [1], next: 1, text: "y", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: w07, task: pour_package, pending: [], next: 1, text: "oops wrong chat, sorry", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: w08, task: pack_gift_box, pending: [], next: 5, text: "can u bring ribbons pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: w01, task: assemble_car, pending: [5, 6], next: 5, text: "yep ill do both 👍", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: informal, speaker: w02, task: pour_package, pending: [], next: 2, text: "omw to the kitchen, ill grab the package", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: w03, task: pack_gift_box, pending: [], next: 7, text: "ill do tape, u do bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: informal, speaker: w04, task: assemble_car, pending: [], next: 1, text: "this is so boring 🙄", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: w05, task: pour_package, pending: [4, 5], next: 4, text: "yesss ill cut n pour!! 🥳", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: informal, speaker: w06, task: assemble_car, pending: [8], next: 8, text: "negative, no seats 4 me", act: reject, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: w07, task: pack_gift_box, pending: [3], next: 3, text: "of course, ill put the car in", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: w08, task: pack_gift_box, pending: [], next: 6, text: "what is next step pls?", act: question, robot: [], human: []}
