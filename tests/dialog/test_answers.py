@@ -231,6 +231,20 @@ def test_an_answer_that_names_part_of_the_request_takes_on_that_part(text, human
 
 
 @pytest.mark.parametrize(
+    ("text", "act", "robot", "human"),
+    [
+        # a list of places, and a bare answer after a comma, belong to the pick before it
+        ("First and last, yes. The middle one, no.", "accept", (), (0, 2)),
+        ("The second and third, sure; the first, you.", "propose_split", (0,), (1, 2)),
+        ("The first one, no.", "reject", (), (0,)),
+    ],
+)
+def test_picks_by_place_keep_their_own_answer(text, act, robot, human):
+    parse = POUR.parse(text, pending=[0, 1, 2], next_step=0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
     ("text", "pending", "act", "robot", "human"),
     [
         # what the robot can do, asked: a question, not a request

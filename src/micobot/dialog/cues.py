@@ -886,8 +886,13 @@ def _ordinal(words: str) -> re.Pattern[str]:
     return re.compile(
         rf"\b(?:the|that|this|a) (?:very )?(?:{words})\b|"
         rf"\b(?:{words}) (?:one|ones|bit|part|step|thing|item|task|job|of them|two|three)\b|"
-        rf"^(?:{words})(?:$|[,.!?;]| (?:yes|no|ok|sure|fine|please|i|you)\b)"
+        rf"^(?:{words})(?:$|[,.!?;]| (?:yes|no|ok|sure|fine|please|i|you)\b)|"
+        # a list of them: "first and third, yes", "second and last"
+        rf"\b(?:{words}) and (?:the )?(?:{_PLACES})\b|\b(?:{_PLACES}) and (?:the )?(?:{words})\b"
     )
+
+
+_PLACES = "first|former|1st|second|2nd|third|3rd|last|latter|final"
 
 
 _ORDINALS = (

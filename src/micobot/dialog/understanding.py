@@ -989,9 +989,21 @@ class OfflineParser:
         robot: list[int] = []
         refused: list[int] = []
         others: list[str] = []
+        pieces: list[str] = []
         for piece in _PIECES.split(text):
             if not piece.strip():
                 continue
+            if (  # "first and third, yes", "the first, you": a bare answer after a comma
+                pieces  # answers the pick before it
+                and len(piece.split()) <= 2
+                and cues.picks(piece, pending) is None
+                and cues.picks(pieces[-1], pending) is not None
+                and cues.polarity(pieces[-1])[0] is cues.Polarity.NONE
+            ):
+                pieces[-1] = f"{pieces[-1]}, {piece.strip()}"
+            else:
+                pieces.append(piece)
+        for piece in pieces:
             if cues.other_one(piece):
                 others.append(piece)
                 continue
