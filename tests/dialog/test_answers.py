@@ -245,6 +245,23 @@ def test_picks_by_place_keep_their_own_answer(text, act, robot, human):
 
 
 @pytest.mark.parametrize(
+    ("text", "act", "human"),
+    [
+        # a gerund with a doubled consonant is the verb it is ("putting it", "cutting it")
+        ("Don't touch the bag, I'm getting it myself.", "volunteer", (1,)),
+        # "I am not ...ing" commits no one
+        ("I'm not fetching the scissors. That's your job.", None, ()),
+        ("I'm not bringing the bowl over.", None, ()),
+    ],
+)
+def test_gerunds_and_i_am_not(text, act, human):
+    parse = POUR.parse(text, next_step=0)
+    if act is not None:
+        assert parse.act.value == act
+    assert parse.human_steps == human
+
+
+@pytest.mark.parametrize(
     ("text", "pending", "act", "robot", "human"),
     [
         # what the robot can do, asked: a question, not a request

@@ -265,6 +265,7 @@ _ROBOT_SUBJECT = gated(r"\b(?:you|your|yourself|yours)\b")
 _NEGATIVE = gated(
     r"^(?:no|nope|nah|not)\b|\b(?:rather not|can not|will not|do not|not now|not at the moment|"
     r"not doing|am busy|i am busy|maybe later|why would i|your job|not the|no way|never|need not|"
+    r"am not|"
     r"no need|shall not)\b"
 )
 _REFUSE = gated(
@@ -294,7 +295,8 @@ _REQUEST_CUE = gated(
 _DOING_IT = gated(
     r"\b(do|does|get|grab|bring|fetch|handle|take|sort|manage|wrap|fold|open|pour|cut|tie|"
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
-    r"install|change|replace|screw|search|look|hunt)(?:ing)?(?: for)? "
+    r"install|change|replace|screw|search|look|hunt)"
+    r"(?:(?<=put|cut|get|set|pop)[tp]|(?<=wrap|swap)p)?(?:ing)?(?: for)? "  # "putting it"
     r"(?:it|that|this|them|those|that one|this one)(?!\s*@)"
     r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
