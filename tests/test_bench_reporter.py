@@ -201,3 +201,39 @@ def test_a_plot_that_fails_leaves_the_summary_to_be_written_first(
     assert report.families == bench.summarise_families(records)
     assert isinstance(report.failed, RuntimeError)
     assert not report.plotted
+
+
+def test_the_p_help_plot_is_drawn_once_micobots_records_are_in_and_again_if_one_changes(
+    tmp_path: Path, played
+):
+    """It needs only MICoBot's records: drawn as soon as the last of a family's is in, before
+    the rest of the sweep, the same PNG as drawn from the whole log; a MICoBot record that
+    comes in again after (another value) has it drawn again at the end."""
+    pytest.importorskip("matplotlib")
+    jobs, records = played
+    family = "calibrated"
+    ours = [r for r in records if r["people"] == family]
+    first = sorted(ours, key=lambda r: r["method"] != "micobot")  # MICoBot's first
+    path = tmp_path / f"p_help-{family}.png"
+    with Reporter([j for j in jobs if j.people == family], tmp_path, background=False) as r:
+        r.start([])
+        for record in first:
+            r.add(record)
+            if record["method"] != "micobot":
+                break
+        assert path.is_file()  # before the other methods' records are all in
+        drawn = path.read_bytes()
+        longest = max(
+            (x for x in ours if x["method"] == "micobot" and 0 < x["p_help"] < 1),
+            key=lambda x: len(x["p_help_estimates"]),
+        )
+        changed = {**longest, "p_help_estimates": [*longest["p_help_estimates"], 0.0, 1.0]}
+        for record in first:
+            r.add(changed if record["key"] == longest["key"] else record)
+        report = r.finish()
+    assert report.plotted
+    bench.plot_p_help(first, tmp_path / "early.png")
+    assert (tmp_path / "early.png").read_bytes() == drawn
+    final = [changed if x["key"] == longest["key"] else x for x in first]
+    bench.plot_p_help(final, tmp_path / "late.png")
+    assert path.read_bytes() == (tmp_path / "late.png").read_bytes() != drawn

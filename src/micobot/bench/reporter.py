@@ -15,6 +15,11 @@ it).
 
 The reporting process is forked before the sweep's pool and imports scipy and matplotlib
 at once, so that their import overlaps the first episodes instead of following the last.
+A front end can fork it earlier still (:func:`reporting_process`), before it loads the
+tasks and plans the sweep, so that the import overlaps that work too, on a core that would
+otherwise be idle. The p_H plot needs only MICoBot's records: it is drawn as soon as the
+last of a family's is in, while the sweep plays the rest, so that only the effort plot
+follows the last episode.
 """
 
 from __future__ import annotations
@@ -73,6 +78,9 @@ class _Family:
     groups: list[_Group] = field(default_factory=list)
     plots: list[Future[bool]] = field(default_factory=list)
     plotting: bool = False
+    micobot: set[str] = field(default_factory=set)  # MICoBot's keys not yet in
+    p_help: Future[bool] | None = None  # its p_H plot, once asked for
+    p_help_stale: bool = False  # a MICoBot record came in after it was asked for
 
 
 def _prepare(tests: bool) -> None:
@@ -89,9 +97,26 @@ def _prepare(tests: bool) -> None:
         from scipy import stats  # noqa: F401
 
 
-def _plots(summary: Summary, records: Sequence[dict[str, Any]], folder: Path, name: str) -> bool:
+def reporting_process(*, tests: bool) -> ProcessPoolExecutor:
+    """The process a :class:`Reporter` makes its summaries and plots in, forked now and
+    importing matplotlib (and scipy's tests when ``tests``, methods compared with MICoBot)
+    at once. Fork it before any thread starts; hand it to the reporter (``process=``),
+    which shuts it down, or shut it down yourself."""
+    pool = ProcessPoolExecutor(1, initializer=die_with_parent, initargs=(os.getpid(),))
+    pool.submit(_prepare, tests)  # starts it now, before any thread of the sweep
+    return pool
+
+
+def _plot_effort(summary: Summary, folder: Path, name: str) -> bool:
     try:
         plot_success_vs_effort(summary, folder / f"success_vs_effort-{name}.png")
+    except ImportError:
+        return False
+    return True
+
+
+def _plot_p_help(records: Sequence[dict[str, Any]], folder: Path, name: str) -> bool:
+    try:
         plot_p_help(records, folder / f"p_help-{name}.png")
     except ImportError:
         return False
@@ -106,7 +131,9 @@ class Reporter:
         folder: Where the plots go (``success_vs_effort-NAME.png``, ``p_help-NAME.png``).
         plots: Whether to draw the plots.
         background: Make the summaries and plots in a process of their own (``False``:
-            here, in :meth:`finish`).
+            here, as their records come in and in :meth:`finish`).
+        process: That process, forked already (:func:`reporting_process`); the reporter
+            shuts it down. By default it forks its own.
 
     Use it as a context manager, before the sweep's pool starts; hand :meth:`start` the
     folder's records (``run_sweep``'s ``on_start``) and :meth:`add` each new one
@@ -114,7 +141,13 @@ class Reporter:
     """
 
     def __init__(
-        self, jobs: Iterable[Job], folder: Path, *, plots: bool = True, background: bool = True
+        self,
+        jobs: Iterable[Job],
+        folder: Path,
+        *,
+        plots: bool = True,
+        background: bool = True,
+        process: ProcessPoolExecutor | None = None,
     ) -> None:
         jobs = list(jobs)
         self.folder, self.plots = folder, plots
@@ -123,22 +156,25 @@ class Reporter:
         self._families: dict[str, _Family] = {}
         self._groups: dict[str, _Group] = {}  # by key
         by_group: dict[tuple[str, str], set[str]] = defaultdict(set)
+        micobot: dict[str, set[str]] = defaultdict(set)
         for job in jobs:
-            by_group[(job.people, record_label(vars(job)))].add(job.key)  # asdict's fields
-            self._wanted.add(job.key)
+            key = job.key
+            by_group[(job.people, record_label(vars(job)))].add(key)  # asdict's fields
+            self._wanted.add(key)
+            if job.method == "micobot":
+                micobot[job.people].add(key)
         for (family, label), keys in sorted(by_group.items()):
             group = _Group(family, label, keys, set(keys))
             self._families.setdefault(family, _Family(family)).groups.append(group)
             for key in keys:
                 self._groups[key] = group
-        self._pool: ProcessPoolExecutor | None = None
-        if background:
-            self._pool = ProcessPoolExecutor(
-                1, initializer=die_with_parent, initargs=(os.getpid(),)
-            )
+        for family, keys in micobot.items():
+            self._families[family].micobot = set(keys)
+        self._pool: ProcessPoolExecutor | None = process
+        if process is None and background:
             methods = {(job.people, job.task, job.method) for job in jobs}
             tests = any(m != "micobot" and (f, t, "micobot") in methods for f, t, m in methods)
-            self._pool.submit(_prepare, tests)  # starts it now, before any thread of the sweep
+            self._pool = reporting_process(tests=tests)
 
     def __enter__(self) -> Reporter:
         return self
@@ -155,6 +191,7 @@ class Reporter:
             group = self._groups.get(key)
             if group is not None and not fell_back(record.get("summary", {})):
                 group.missing.discard(key)  # done: the sweep does not play it again
+                self._families[group.family].micobot.discard(key)
         self._advance()
 
     def add(self, record: dict[str, Any]) -> None:
@@ -162,9 +199,15 @@ class Reporter:
         key = str(record["key"])
         self._records[key] = record
         group = self._groups.get(key)
+        p_help_due = False
         if group is not None:
             group.missing.discard(key)
-        if (group is not None and not group.missing) or self._plots_due():
+            if record["method"] == "micobot":
+                family = self._families[group.family]
+                family.micobot.discard(key)
+                family.p_help_stale = family.p_help is not None  # drawn without this one
+                p_help_due = not family.micobot
+        if (group is not None and not group.missing) or p_help_due or self._plots_due():
             self._advance()
 
     def finish(self) -> Report:
@@ -177,6 +220,27 @@ class Reporter:
             failed = failed or future.exception()
             plotted = plotted and failed is None and bool(future.result())
         return Report(self._ours(), families, plotted, failed)
+
+    def _p_help_records(self, family: _Family) -> list[dict[str, Any]]:
+        """The family's records the p_H plot is drawn from, in the log's order: it draws the
+        first of the longest; only MICoBot's with estimates are candidates."""
+        records = [
+            r
+            for g in family.groups
+            for r in self._ours(g)
+            if r["method"] == "micobot" and r.get("p_help_estimates")
+        ]
+        order = {k: i for i, k in enumerate(self._records)}
+        records.sort(key=lambda r: order[str(r["key"])])
+        return records
+
+    def _plot_p_help(self, family: _Family) -> None:
+        """Ask for the family's p_H plot, from its records as they are now."""
+        name = Path(family.name).stem  # a family given as a profile file: its name
+        records = self._p_help_records(family)
+        family.p_help = self._submit(_plot_p_help, records, self.folder, name)
+        family.p_help_stale = False
+        family.plots.append(family.p_help)
 
     def _ours(self, group: _Group | None = None) -> list[dict[str, Any]]:
         wanted = self._wanted if group is None else group.wanted
@@ -194,7 +258,20 @@ class Reporter:
             for group in family.groups:
                 if group.summary is None and (not group.missing or final):
                     group.summary = self._submit(summarise, self._ours(group))
-            if family.plotting or not self.plots:
+            if not self.plots:
+                continue
+            # every MICoBot record is in: the p_H plot can be drawn while the sweep plays the
+            # rest (a family without such records waits for its summary: it draws nothing)
+            if (
+                family.p_help is None
+                and not family.micobot
+                and not final
+                and self._p_help_records(family)
+            ):
+                self._plot_p_help(family)
+            if family.plotting:
+                if final and family.p_help_stale:  # drawn before a record changed
+                    self._plot_p_help(family)
                 continue
             summaries = [g.summary for g in family.groups]
             if all(s is not None and (s.done() or final) for s in summaries):
@@ -202,18 +279,10 @@ class Reporter:
                 summary = self._summary(family)
                 if not summary:  # no records: summarise_families has no such family
                     continue
-                # the family's records in the log's order: the p_H plot draws the first of
-                # the longest; only MICoBot's with estimates are candidates
-                records = [
-                    r
-                    for g in family.groups
-                    for r in self._ours(g)
-                    if r["method"] == "micobot" and r.get("p_help_estimates")
-                ]
-                order = {k: i for i, k in enumerate(self._records)}
-                records.sort(key=lambda r: order[str(r["key"])])
                 name = Path(family.name).stem  # a family given as a profile file: its name
-                family.plots.append(self._submit(_plots, summary, records, self.folder, name))
+                family.plots.append(self._submit(_plot_effort, summary, self.folder, name))
+                if family.p_help is None or family.p_help_stale:
+                    self._plot_p_help(family)
 
     def _summary(self, family: _Family) -> Summary:
         """The family's summary: its tasks' (``groups`` are sorted by task, as

@@ -114,118 +114,120 @@ def bench(
 
     from micobot import bench as sweep
     from micobot.bench.report import PAPER_TASKS
+    from micobot.bench.reporter import Reporter, reporting_process
     from micobot.methods import NEEDS_LLM
 
     p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
-    tasks = task or list(PAPER_TASKS)
-    for name in tasks:
-        loaded = load(name)
-        if qr != "default":
-            from micobot.robotq import robot_q
-            from micobot.world import World
-
-            try:  # a model that does not fit is said now, not from a worker
-                robot_q(World(loaded), qr)
-            except MicobotError as exc:
-                raise fail(exc) from None
-        if "rl" in [m.strip() for m in methods.split(",")]:
-            from micobot.rl import load_actor, shipped_actor
-
-            try:  # before any episode runs, not after the other methods' ones
-                if rl_policy == "default":
-                    shipped_actor(loaded)
-                else:
-                    load_actor(Path(rl_policy), loaded)
-            except MicobotError as exc:
-                raise fail(exc) from None
     names = [m.strip() for m in methods.split(",") if m.strip()]
-    flags = EngineFlags(
-        engine,
-        meta_planner,
-        nlu,
-        nlg,
-        p_help_estimator,
-        human_engine,
-        llm_config,
-        llm_base_url,
-        llm_model,
-        llm_timeout,
-        llm_cache,
-    )
-    engines = engines_from_flags(
-        flags, need_llm=bool(NEEDS_LLM & set(names)), allow_fallback=allow_fallback
-    )
-    try:
-        jobs = sweep.plan_sweep(
-            tasks,
-            names,
-            [m.strip() for m in moods.split(",") if m.strip()],
-            [float(p) for p in p_help.split(",") if p.strip()],
-            trials,
-            engine=engines.choice.label(),
-            alpha=alpha,
-            model=engines.settings.model if engines.settings is not None else None,
-            bonuses=bonuses,
-            people=[f.strip() for f in people.split(",") if f.strip()],
-            seeds=seeds,
-            qr=qr,
-            rl_policy=rl_policy,
+    # The reporting process is forked first, while this process has no other thread: it
+    # imports matplotlib and scipy while the tasks load and the sweep is planned, on the
+    # core that would otherwise wait for this one (issue 19); the reporter shuts it down.
+    tests = "micobot" in names and any(m != "micobot" for m in names)
+    with reporting_process(tests=tests) as process:
+        tasks = task or list(PAPER_TASKS)
+        for name in tasks:
+            loaded = load(name)
+            if qr != "default":
+                from micobot.robotq import robot_q
+                from micobot.world import World
+
+                try:  # a model that does not fit is said now, not from a worker
+                    robot_q(World(loaded), qr)
+                except MicobotError as exc:
+                    raise fail(exc) from None
+            if "rl" in [m.strip() for m in methods.split(",")]:
+                from micobot.rl import load_actor, shipped_actor
+
+                try:  # before any episode runs, not after the other methods' ones
+                    if rl_policy == "default":
+                        shipped_actor(loaded)
+                    else:
+                        load_actor(Path(rl_policy), loaded)
+                except MicobotError as exc:
+                    raise fail(exc) from None
+        flags = EngineFlags(
+            engine,
+            meta_planner,
+            nlu,
+            nlg,
+            p_help_estimator,
+            human_engine,
+            llm_config,
+            llm_base_url,
+            llm_model,
+            llm_timeout,
+            llm_cache,
         )
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc)) from None
-    except MicobotError as exc:
-        raise fail(exc) from None
-    from micobot.bench.reporter import Reporter
-
-    # before the progress bar's thread and the sweep's pool: the reporting process forks
-    # from a process with no other thread, and imports scipy and matplotlib meanwhile
-    with (
-        Reporter(jobs, out) as reporter,
-        Progress(console=err_console, disable=as_json) as progress,
-    ):
-        bar = progress.add_task("episodes", total=None)
-
-        def started(known: list[dict[str, object]]) -> None:
-            done = {r["key"] for r in known if not fell_back(r.get("summary", {}))}  # type: ignore[arg-type]
-            progress.update(bar, total=sum(j.key not in done for j in jobs))
-            reporter.start(known)
-
-        def finished(record: dict[str, object]) -> None:
-            progress.advance(bar)
-            reporter.add(record)
-
+        engines = engines_from_flags(
+            flags, need_llm=bool(NEEDS_LLM & set(names)), allow_fallback=allow_fallback
+        )
         try:
-            ran = sweep.run_sweep(
-                jobs,
-                out,
-                workers=workers,
-                backend=backend,
-                on_start=started,
-                on_done=finished,
-                settings=engines.settings,
-                manifest={
-                    "command": ["micobot", *sys.argv[1:]],
-                    "settings": {
-                        "tasks": tasks,
-                        "methods": names,
-                        "trials": trials,
-                        "moods": moods,
-                        "p_help": p_help,
-                        "alpha": alpha,
-                        "bonuses": bonuses,
-                        "people": people,
-                        "seeds": seeds,
-                        "workers": workers,
-                        "backend": backend,
-                        "engine": engines.choice.label(),
-                        "qr": qr,
-                        "rl_policy": rl_policy,
-                    },
-                },
+            jobs = sweep.plan_sweep(
+                tasks,
+                names,
+                [m.strip() for m in moods.split(",") if m.strip()],
+                [float(p) for p in p_help.split(",") if p.strip()],
+                trials,
+                engine=engines.choice.label(),
+                alpha=alpha,
+                model=engines.settings.model if engines.settings is not None else None,
+                bonuses=bonuses,
+                people=[f.strip() for f in people.split(",") if f.strip()],
+                seeds=seeds,
+                qr=qr,
+                rl_policy=rl_policy,
             )
+        except ValueError as exc:
+            raise typer.BadParameter(str(exc)) from None
         except MicobotError as exc:
             raise fail(exc) from None
-        report = reporter.finish()
+        with (
+            Reporter(jobs, out, process=process) as reporter,
+            Progress(console=err_console, disable=as_json) as progress,
+        ):
+            bar = progress.add_task("episodes", total=None)
+
+            def started(known: list[dict[str, object]]) -> None:
+                done = {r["key"] for r in known if not fell_back(r.get("summary", {}))}  # type: ignore[arg-type]
+                progress.update(bar, total=sum(j.key not in done for j in jobs))
+                reporter.start(known)
+
+            def finished(record: dict[str, object]) -> None:
+                progress.advance(bar)
+                reporter.add(record)
+
+            try:
+                ran = sweep.run_sweep(
+                    jobs,
+                    out,
+                    workers=workers,
+                    backend=backend,
+                    on_start=started,
+                    on_done=finished,
+                    settings=engines.settings,
+                    manifest={
+                        "command": ["micobot", *sys.argv[1:]],
+                        "settings": {
+                            "tasks": tasks,
+                            "methods": names,
+                            "trials": trials,
+                            "moods": moods,
+                            "p_help": p_help,
+                            "alpha": alpha,
+                            "bonuses": bonuses,
+                            "people": people,
+                            "seeds": seeds,
+                            "workers": workers,
+                            "backend": backend,
+                            "engine": engines.choice.label(),
+                            "qr": qr,
+                            "rl_policy": rl_policy,
+                        },
+                    },
+                )
+            except MicobotError as exc:
+                raise fail(exc) from None
+            report = reporter.finish()
     records, families = report.records, report.families
     labels = sweep.family_labels(records)
     tables = sweep.families_report(families, labels)
