@@ -762,3 +762,57 @@ def test_any_mutation_gives_a_task_or_a_task_file_error(data: st.DataObject) -> 
         assert problem.message
         assert problem.fix
         assert problem.line is None or 1 <= problem.line <= lines
+
+
+_YAML_PIECES = [
+    "on",
+    "no",
+    "yes",
+    "off",
+    "true",
+    "False",
+    "~",
+    "null",
+    "0x1F",
+    "0o17",
+    "017",
+    "1_000",
+    "+12",
+    "-0",
+    "1e3",
+    "3.",
+    ".inf",
+    "-.Inf",
+    ".nan",
+    "2026-12-25",
+    "12:30:00",
+    "'quoted'",
+    '"esc\\u00e9"',
+    "plain words",
+    "ünïcode",
+]
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    pieces=st.lists(st.sampled_from(_YAML_PIECES), min_size=1, max_size=8),
+    task=st.sampled_from(BUILTINS),
+)
+def test_the_libyaml_data_pass_constructs_what_the_hardened_loader_does(
+    pieces: list[str], task: str
+) -> None:
+    """The data of a task file is read with libyaml's parser under the hardened loader's
+    constructors and resolvers (YAML 1.2 booleans, the digit limit): the same values, of the
+    same types and order, as the pure-Python loader gives, on every built-in task and on
+    mappings, lists, anchors and merge keys of scalars YAML 1.1 and 1.2 read apart."""
+    from micobot import taskfile
+
+    if not yaml.__with_libyaml__:
+        pytest.skip("PyYAML without libyaml: both passes are the pure-Python loader")
+    mapping = "\n".join(f"k{i}: {p}" for i, p in enumerate(pieces))
+    listed = "\n".join(f"- {p}" for p in pieces)
+    merged = f"base: &b\n  {pieces[0].join(['x: [', ']'])}\nmore:\n  <<: *b\n  y: {pieces[-1]}\n"
+    for text in (builtin_task_text(task), mapping, listed, merged, f"{pieces[0]}: {listed!r}"):
+        pure = yaml.load(text, Loader=taskfile._Loader)
+        libyaml = yaml.load(text, Loader=taskfile._DATA_LOADER)
+        assert repr(libyaml) == repr(pure)

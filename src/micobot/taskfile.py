@@ -101,7 +101,8 @@ class _Loader(yaml.SafeLoader):
             raise yaml.constructor.ConstructorError(
                 None, None, f"a number longer than {MAX_DIGITS} digits", node.start_mark
             )
-        return super().construct_yaml_int(node)
+        # not super(): the libyaml loader below constructs with this function too
+        return yaml.constructor.SafeConstructor.construct_yaml_int(self, node)
 
 
 _Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
@@ -116,6 +117,27 @@ _Loader.add_implicit_resolver(
     re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
     list("tTfF"),
 )
+
+
+if yaml.__with_libyaml__:
+    from yaml.cyaml import CParser
+
+    class _DataLoader(CParser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+        """:class:`_Loader`'s constructors and resolvers over libyaml's parser: the data of a
+        document the pure-Python pass (:func:`_parse_yaml`) has already composed and checked
+        (its depth, keys, anchors), so the same data, read in a fifth of the time."""
+
+        yaml_constructors = _Loader.yaml_constructors  # its int limit included
+        yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers  # its YAML 1.2 booleans
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+
+    _DATA_LOADER: type = _DataLoader
+else:  # a PyYAML built without libyaml
+    _DATA_LOADER = _Loader
 
 
 def task_sha256(task: Task) -> str:
@@ -277,7 +299,7 @@ def _parse_yaml(text: str, path: str) -> tuple[yaml.Node | None, Any]:
     try:
         root = yaml.compose(text, Loader=_Loader)
         _check_nodes(root, path)
-        return root, yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+        return root, yaml.load(text, Loader=_DATA_LOADER)  # _Loader's safe constructors
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         at = mark.line + 1 if mark is not None else None
