@@ -437,9 +437,13 @@ def _in_pool(
         size = pool_batch(len(todo) + len(later), workers)
 
         def feed() -> None:
-            while len(running) < workers * IN_FLIGHT_PER_WORKER and (ready or queue):
+            slots = workers * IN_FLIGHT_PER_WORKER
+            while len(running) < slots and (ready or queue):
                 source = ready if ready else queue
-                batch = [source.popleft() for _ in range(min(size, len(source)))]
+                # the last batches shrink, so that the workers finish together: a whole
+                # batch left to one worker kept the other idle for up to a batch's time
+                left = -(-(len(ready) + len(queue)) // slots)
+                batch = [source.popleft() for _ in range(min(size, len(source), left))]
                 running[pool.submit(run_batch, batch, settings)] = batch
 
         feed()
