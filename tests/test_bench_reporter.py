@@ -237,3 +237,17 @@ def test_the_p_help_plot_is_drawn_once_micobots_records_are_in_and_again_if_one_
     final = [changed if x["key"] == longest["key"] else x for x in first]
     bench.plot_p_help(final, tmp_path / "late.png")
     assert path.read_bytes() == (tmp_path / "late.png").read_bytes() != drawn
+
+
+def test_a_pool_worker_collects_with_the_pools_thresholds():
+    """What the warm-ups made is frozen and episodes make few cycles: a worker collects at
+    POOL_GC_THRESHOLD, not at Python's default (and this process keeps its own)."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from micobot.bench import sweep
+
+    mine = gc.get_threshold()
+    with ProcessPoolExecutor(1, initializer=sweep._pool_worker, initargs=(os.getpid(),)) as pool:
+        assert pool.submit(gc.get_threshold).result() == sweep.POOL_GC_THRESHOLD != mine
+    assert gc.get_threshold() == mine

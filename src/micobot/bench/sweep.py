@@ -432,7 +432,7 @@ def _in_pool(
     # module's advice for a fork without exec). The pool forks every worker at its first
     # submit; then this process collects as before.
     gc.freeze()
-    with ProcessPoolExecutor(workers, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
+    with ProcessPoolExecutor(workers, initializer=_pool_worker, initargs=(os.getpid(),)) as pool:
         running: dict[Future[list[dict[str, Any]]], list[Job]] = {}
         size = pool_batch(len(todo) + len(later), workers)
 
@@ -455,6 +455,20 @@ def _in_pool(
                 for job, record in zip(batch, future.result(), strict=True):
                     done(job, record)
             feed()
+
+
+POOL_GC_THRESHOLD = (20_000, 50, 1_000)
+"""The collector's thresholds in a pool worker (Python's are 700, 10, 10). An episode makes
+few reference cycles, and what the warm-ups made is frozen, so a worker collected about 160
+young, 14 middle and one full generation in the whole table, 0.10 to 0.13 s; with these, 5
+young ones, 0.06 s (``gc.callbacks``, issue 19). What it keeps meanwhile is a few tens of
+thousands of objects at most."""
+
+
+def _pool_worker(parent: int) -> None:
+    """A pool worker's start: it ends with ``parent`` and collects less often."""
+    die_with_parent(parent)
+    gc.set_threshold(*POOL_GC_THRESHOLD)
 
 
 def _warm_ups(jobs: Iterable[Job]) -> list[Job]:
