@@ -120,7 +120,7 @@ _Loader.add_implicit_resolver(
 
 
 if yaml.__with_libyaml__:
-    from yaml.cyaml import CParser
+    from yaml._yaml import CParser  # libyaml's parser, which yaml.cyaml builds its loaders on
 
     class _DataLoader(CParser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
         """:class:`_Loader`'s constructors and resolvers over libyaml's parser: the data of a
