@@ -117,15 +117,19 @@ def test_records_are_one_per_key_the_newest_winning(tmp_path: Path):
 
 def test_a_sweep_of_offline_programs_starts_no_sandbox_worker(tmp_path: Path):
     folder = tmp_path / "b"
-    sweep = _bench(folder, 40, "--workers", "2", env={"MICOBOT_SANDBOX_ALL": "0"})
+    # 400 episodes: the pool is still playing when its processes are counted (80 of them,
+    # about 0.2 s of two workers, could be over by the time the 20th record was seen)
+    sweep = _bench(folder, 200, "--workers", "2", env={"MICOBOT_SANDBOX_ALL": "0"})
     try:
         _wait_for(lambda: len(load_records(folder)) >= 20)  # MICoBot's episodes well under way
         family = _descendants(sweep.pid)
+        done = len(load_records(folder))
     finally:
         os.kill(sweep.pid, signal.SIGKILL)
         sweep.wait(30)
+    assert done < 400  # counted while the pool played
     # the two pool workers and the reporting process, and no sandbox worker under any
-    assert len(family) == 3
+    assert len(family) == 3, family
 
 
 def test_kill_9_of_a_sweep_with_workers_leaves_no_process(tmp_path: Path):
