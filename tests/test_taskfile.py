@@ -812,7 +812,13 @@ def test_the_libyaml_data_pass_constructs_what_the_hardened_loader_does(
     mapping = "\n".join(f"k{i}: {p}" for i, p in enumerate(pieces))
     listed = "\n".join(f"- {p}" for p in pieces)
     merged = f"base: &b\n  {pieces[0].join(['x: [', ']'])}\nmore:\n  <<: *b\n  y: {pieces[-1]}\n"
-    for text in (builtin_task_text(task), mapping, listed, merged, f"{pieces[0]}: {listed!r}"):
-        pure = yaml.load(text, Loader=taskfile._Loader)
+    flow = f"{pieces[0]}: [{', '.join(pieces)}]"
+    for text in (builtin_task_text(task), mapping, listed, merged, flow):
+        try:
+            pure = yaml.load(text, Loader=taskfile._Loader)
+        except yaml.YAMLError:  # not YAML: the data pass only reads what the first one read
+            with pytest.raises(yaml.YAMLError):
+                yaml.load(text, Loader=taskfile._DATA_LOADER)
+            continue
         libyaml = yaml.load(text, Loader=taskfile._DATA_LOADER)
         assert repr(libyaml) == repr(pure)
