@@ -251,3 +251,31 @@ def test_a_pool_worker_collects_with_the_pools_thresholds():
     with ProcessPoolExecutor(1, initializer=sweep._pool_worker, initargs=(os.getpid(),)) as pool:
         assert pool.submit(gc.get_threshold).result() == sweep.POOL_GC_THRESHOLD != mine
     assert gc.get_threshold() == mine
+
+
+def test_an_error_while_the_sweep_is_prepared_ends_the_early_reporting_process():
+    """`micobot bench` forks its reporting process before it loads the tasks: when that
+    fails (an unknown task, say), the process is ended, not waited for while it imports
+    scipy and matplotlib; without an error it is shut down as usual."""
+    import signal
+
+    from micobot.bench.reporter import early_reporting
+
+    workers: list[Any] = []
+
+    def prepare() -> None:
+        with early_reporting(tests=True) as pool:
+            assert pool.submit(sum, [1, 2]).result() == 3  # it runs
+            workers.extend(
+                pool._processes.values()
+            )  # the executor's own, as early_reporting reads them
+            raise RuntimeError("no such task")
+
+    with pytest.raises(RuntimeError, match="no such task"):
+        prepare()
+    assert [w.exitcode for w in workers] == [-signal.SIGTERM]
+    with early_reporting(tests=False) as pool:
+        workers = list(
+            pool._processes.values()
+        )  # the executor's own, as early_reporting reads them
+    assert [w.exitcode for w in workers] == [0]  # shut down as usual

@@ -26,8 +26,9 @@ from __future__ import annotations
 
 import os
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -105,6 +106,25 @@ def reporting_process(*, tests: bool) -> ProcessPoolExecutor:
     pool = ProcessPoolExecutor(1, initializer=die_with_parent, initargs=(os.getpid(),))
     pool.submit(_prepare, tests)  # starts it now, before any thread of the sweep
     return pool
+
+
+@contextmanager
+def early_reporting(*, tests: bool) -> Iterator[ProcessPoolExecutor]:
+    """:func:`reporting_process`, for a front end to fork before it prepares the sweep and
+    hand to its :class:`Reporter`. When the preparation fails, the process is ended at once
+    rather than waited for: its imports take about a second, and an error (an unknown task,
+    say) is not to wait for them."""
+    pool = reporting_process(tests=tests)
+    try:
+        yield pool
+    except BaseException:
+        # the executor has no public way to end a busy worker (until Python 3.14's
+        # terminate_workers); its worker processes are in _processes
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _plot_effort(summary: Summary, folder: Path, name: str) -> bool:
@@ -304,4 +324,4 @@ class Reporter:
         return done
 
 
-__all__ = ["Report", "Reporter"]
+__all__ = ["Report", "Reporter", "early_reporting", "reporting_process"]

@@ -114,16 +114,16 @@ def bench(
 
     from micobot import bench as sweep
     from micobot.bench.report import PAPER_TASKS
-    from micobot.bench.reporter import Reporter, reporting_process
+    from micobot.bench.reporter import Reporter, early_reporting
     from micobot.methods import NEEDS_LLM
 
     p_help = prefer(person_p_help, p_help_old, old="--p-help", new="--person-p-help")
     names = [m.strip() for m in methods.split(",") if m.strip()]
     # The reporting process is forked first, while this process has no other thread: it
     # imports matplotlib and scipy while the tasks load and the sweep is planned, on the
-    # core that would otherwise wait for this one (issue 19); the reporter shuts it down.
+    # core that would otherwise wait for this one (issue 19); an error here ends it at once.
     tests = "micobot" in names and any(m != "micobot" for m in names)
-    with reporting_process(tests=tests) as process:
+    with early_reporting(tests=tests) as process:
         tasks = task or list(PAPER_TASKS)
         for name in tasks:
             loaded = load(name)
