@@ -266,16 +266,13 @@ def test_an_error_while_the_sweep_is_prepared_ends_the_early_reporting_process()
     def prepare() -> None:
         with early_reporting(tests=True) as pool:
             assert pool.submit(sum, [1, 2]).result() == 3  # it runs
-            workers.extend(
-                pool._processes.values()
-            )  # the executor's own, as early_reporting reads them
+            # the executor's worker processes, where early_reporting finds them
+            workers.extend(pool._processes.values())
             raise RuntimeError("no such task")
 
     with pytest.raises(RuntimeError, match="no such task"):
         prepare()
     assert [w.exitcode for w in workers] == [-signal.SIGTERM]
     with early_reporting(tests=False) as pool:
-        workers = list(
-            pool._processes.values()
-        )  # the executor's own, as early_reporting reads them
+        workers = list(pool._processes.values())
     assert [w.exitcode for w in workers] == [0]  # shut down as usual
