@@ -272,7 +272,10 @@ def test_an_error_while_the_sweep_is_prepared_ends_the_early_reporting_process()
 
     with pytest.raises(RuntimeError, match="no such task"):
         prepare()
-    assert [w.exitcode for w in workers] == [-signal.SIGTERM]
+    # ended by SIGTERM (a handler the test process installed earlier, inherited by the fork,
+    # may exit with its number instead of dying of it), not shut down as usual
+    assert len(workers) == 1
+    assert workers[0].exitcode in (-signal.SIGTERM, signal.SIGTERM)
     with early_reporting(tests=False) as pool:
         workers = list(pool._processes.values())
     assert [w.exitcode for w in workers] == [0]  # shut down as usual
