@@ -6,7 +6,8 @@ Both construct the same data from the same text (``tests/test_yamldata.py`` hold
 it on every YAML file the package ships); the C one reads the person's phrase bank in about
 2 ms instead of 35 (issue 19). Task files keep their own hardened loader
 (:mod:`micobot.taskfile`: limits on depth and digits, YAML 1.2 booleans, line numbers for
-every field), which builds on the pure-Python one.
+every field): the pure-Python one composes and checks them, and their data is then read with
+that loader's constructors over libyaml's parser.
 """
 
 from __future__ import annotations
