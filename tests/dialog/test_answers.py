@@ -703,3 +703,51 @@ def test_lists_and_things_named_first(text, robot, human):
         robot,
         human,
     )
+
+
+@pytest.mark.parametrize(
+    ("parser", "text", "pending", "act", "robot", "human"),
+    [
+        # a carer or therapist speaking for the person they came with: the human side
+        (POUR, "He'll open the bag; can you bring the scissors?", [], "propose_split", (2,), (3,)),
+        (CAR, "You get the drill and she'll fit the wheels.", [], "propose_split", (2,), (3,)),
+        (POUR, "Pass him the bowl, please; he won't be walking today.", [0], "reject", (0,), ()),
+        # a no denied, or asked back and answered
+        (POUR, "I'm not saying no. I'll cut it.", [3], "accept", (), (3,)),
+        (POUR, "Refuse? Never. I'll fetch the scissors.", [2], "accept", (), (2,)),
+        (POUR, "Would I mind? Goodness, no. I'll cut it open.", [3], "accept", (), (3,)),
+        (
+            CAR,
+            "I wouldn't dream of making you carry the tray. I'll bring it.",
+            [0],
+            "accept",
+            (),
+            (0,),
+        ),
+        # a yes nobody means
+        (
+            POUR,
+            "Right, I'll just wander off and find the scissors for you, shall I?",
+            [2],
+            "reject",
+            (),
+            (2,),
+        ),
+        (POUR, "yeah let me just carry the bag with one arm, great idea", [1], "reject", (), (1,)),
+        # refusals without a no, and hand-backs
+        (POUR, "Bowl? I'm flat out.", [0], "reject", (), (0,)),
+        (POUR, "I'll bring the bowl. On second thoughts, you bring it.", [0], "reject", (0,), ()),
+        (POUR, "Nope, fetch it yerself.", [2], "reject", (2,), ()),
+        (POUR, "My hands are shaking too much. You'll have to do it.", [2], "reject", (2,), ()),
+        # what the robot did, and "both" of a request
+        (POUR, "You've knocked the bag off the table.", [], "inform", (), ()),
+        (POUR, "You bring both and I'll do the cutting.", [0, 1], "propose_split", (0, 1), (3,)),
+        # a correction said twice puts right what came before the first
+        (POUR, "Get the bag. Wait, the bowl, I mean the bowl.", [], "request_robot", (0,), ()),
+    ],
+)
+def test_carers_denied_noes_sarcastic_yeses_and_corrections_said_twice(
+    parser, text, pending, act, robot, human
+):
+    parse = parser.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

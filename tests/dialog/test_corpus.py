@@ -21,7 +21,10 @@ each, by six more authors under the same rules: older people at home, speech thr
 recogniser, speakers of English as a second language, families in a field trial, a paid
 online study, a company's demo day), are split ``calib`` and ``test`` instead;
 ``corpus-w.yaml`` (480 lines by a twenty-third author, participants of a lab's user study
-in a mock apartment) in thirds, ``dev``, ``calib`` and ``test``.
+in a mock apartment), ``corpus-y.yaml`` (a twenty-fifth: a rehabilitation clinic's pilot,
+patients, carers and therapists, who often speak for the person they came with) and
+``corpus-z.yaml`` (a twenty-sixth: households in eight English-speaking regions) in thirds,
+``dev``, ``calib`` and ``test``.
 ``dev`` lines may guide the parser's rules and fit the act model; ``calib`` lines fit only
 the verifier (``scripts/train_verifier.py``); ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
@@ -63,8 +66,10 @@ CORPORA = (
     "corpus-u.yaml",
     "corpus-v.yaml",
     "corpus-w.yaml",
+    "corpus-y.yaml",
+    "corpus-z.yaml",
 )
-CALIBRATION = CORPORA[-7:]
+CALIBRATION = CORPORA[-9:]
 """Corpora with a ``calib`` split: read only by ``scripts/train_verifier.py``, never by a
 rule or the act model (a line they share with an older corpus keeps its split)."""
 
@@ -157,6 +162,12 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-w.yaml", "dev", 0.94, 0.04),
         ("corpus-w.yaml", "calib", 0.88, 0.09),
         ("corpus-w.yaml", "test", 0.92, 0.07),
+        ("corpus-y.yaml", "dev", 0.92, 0.06),
+        ("corpus-y.yaml", "calib", 0.84, 0.13),
+        ("corpus-y.yaml", "test", 0.88, 0.09),
+        ("corpus-z.yaml", "dev", 0.96, 0.02),
+        ("corpus-z.yaml", "calib", 0.89, 0.08),
+        ("corpus-z.yaml", "test", 0.91, 0.08),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

@@ -111,6 +111,7 @@ _INFORMAL = (
     (r"\bl8r\b", "later"),
     (r"\bb4\b", "before"),
     (r"\bomw\b", "on my way"),
+    (r"\byerself\b", "yourself"),  # "get it yerself"
     (r"\b(?:nuh|nuh uh|nuhuh|nay)\b", "no"),
     (r"\bye+s+\b", "yes"),
     (r"\bnooo+\b", "no"),  # stretched ("noooo"); Scots "noo" is "now", below
@@ -186,7 +187,7 @@ _NOT_A_BOUNDARY = frozenset(
     "can could would will shall should do does did thank thanks if when that as so and but or "
     "than then because while once after before unless until whether are were have has had "
     "let want need tell see mind bet love hate like told ask asked for to with help make all "
-    "though "
+    "though making letting having asking watching seeing "
     "see, mean, guess, think, hope, know, suppose, wish, reckon, believe".replace(",", "").split()
 )
 
@@ -257,7 +258,12 @@ _YES_IDIOM = gated(
     r"no,? (?:no,? )?do not worry,? i\b|no harm in trying|"
     r"(?:can not|could not) (?:possibly |really )?say no|"
     r"(?:will not|is not going to|are not going to) [a-z]+ (?:itself|themselves)|"
-    r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not))\b"
+    r"(?:i did not|i do not|did i) say i (?:do not|would not|will not|can not|could not)|"
+    # a no denied, or asked back and answered: "I'm not saying no", "Me? Refuse? Never.",
+    # "Would I mind? Heavens, no.", "I wouldn't dream of making you carry them"
+    r"(?:i am )?not saying no|refuse\?\W*(?:never|no|not likely)|"
+    r"would i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
+    r"would not dream of (?:making|asking|letting|having) you)\b"
 )
 _YES = gated(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
@@ -318,7 +324,7 @@ _NO = gated(
     r"i am not sure i (?:want|can|should)|(?:could|can|shall) we (?:maybe |just )?wait|"
     r"tied up|snowed under|swamped|(?:do not|have no) (?:have )?(?:the )?time|no time for|"
     r"knackered|exhausted|worn out|shattered|better not|not tonight|said no one ever|"
-    r"unavailable|eventually|"
+    r"unavailable|eventually|flat out|not permitted|not allowed|(?:is|are) off the table|"
     r"(?:leave|save|keep) (?:it|that|this|them|the [a-z ]+?) (?:for|till|until) later|"
     r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
@@ -342,7 +348,10 @@ _SARCASM = gated(
     r"when pigs fly|pigs might fly|hell freezes over|in another life|learn to fly|grow wings|"
     r"(?:win|won) the lott(?:o|ery)|"
     r"when the cows come home|not in this lifetime|not in a million years|said no one ever|"
-    r"life(?:'s| is) calling|calling in life|try again|also love a pony)\b"
+    r"life(?:'s| is) calling|calling in life|try again|also love a pony|"
+    # "Oh sure, I'll just hop across the room on my new hip, shall I?", "let me just carry
+    # it with my broken wrist, great idea": a yes no one means
+    r"(?:i will|let me) just [^.?!]*(?:shall i\?|great idea|brilliant idea|good idea\W*$))"
 )
 _EXCUSE = gated(
     r"\b(?:have to wait|has to wait|will have to wait|can wait|in the middle of|"
@@ -373,7 +382,8 @@ _HAND_BACK = gated(
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
     r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
-    r"get (?:it|them) yourself|"
+    r"get (?:it|them) yourself|you will have to (?:do|get|fetch|bring|handle|manage) "
+    r"(?:it|that|this|them|that one|this one)|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
     r"why not you|that is all you|^you(?=\W*$)|(?:a|your) (?:robot|you) job|"
     r"a job for (?:you|a robot)|"
@@ -388,7 +398,7 @@ _HAND_BACK = gated(
 )
 _CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
-    r"scratch that|er|erm|oops|i mean|i meant|on second thought|correction|let me rephrase|"
+    r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
@@ -505,7 +515,7 @@ _DONE_LINE = gated(r"^(?!as good as|will be|it will)(?:the )?[a-z]+(?: [a-z]+)? 
 # "you left the ribbon behind", "your gripper came up empty", "the bowl slipped": how the
 # robot's attempt went, not a request.
 _FAILED = gated(
-    r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+"
+    r"\b(?:you|it|that|your (?:gripper|hand|arm|claw))\s+(?:have\s+|has\s+)?"  # "you've knocked"
     r"(?:(?:just|totally|completely|literally|actually|really|only)\s+){0,2}"
     r"(?:[a-z]{2,}ed|left|broke|fell|lost|forgot|tore|spilt|came up|came off|missed|went)\b|"
     r"\b(?:slipped|fumbled|dropped|knocked over|fell off|fell over|came up empty|"
@@ -554,6 +564,12 @@ def before_correction(text: str) -> str:
     if last is None:
         return text
     return after_correction(text[: last.start()].rstrip(" ,.;:!?"))
+
+
+def until_last_correction(text: str) -> str:
+    """``text`` up to its last correction marker (all of it without one)."""
+    last = _last_correction(text)
+    return text if last is None else text[: last.start()].rstrip(" ,.;:!?")
 
 
 def after_correction(text: str) -> str:
@@ -671,7 +687,9 @@ def polarity(text: str) -> tuple[Polarity, float]:
 _YOU_ACT = gated(
     r"(?:^|[,.;!?]\s*|\b(?:no|nope|not me|rather|but|so|then|and)\s+)(?:you|you can|you could|"
     r"you should|you will|you go|you just)\s+(?!know|are|were|see|mean|think|sure|there|"
-    r"again|too|guys|two|all)(?:go\s+)?[a-z]+"
+    r"again|too|guys|two|all|have\s+(?:had|been|done|got|[a-z]+ed)\b)(?:go\s+)?[a-z]+|"
+    # a carer's "hand her the wheels": the robot brings it to the person they speak for
+    r"^(?:please )?(?:hand|pass|give|bring|fetch|get) (?:her|him)\b"
 )
 _YOURS = gated(
     r"\byourself\b|\brather you\b|\b(?:a job|one|that|this|it) (?:is )?for you\b|\bon you\b"

@@ -38,8 +38,11 @@ _CONTRACTIONS = (
     (r"\bi'd\b", "i would"),
     (r"\bi've\b", "i have"),
     (r"\byou'll\b", "you will"),
+    (r"\b(he|she|we|they)'ll\b", r"\1 will"),  # "she'll cut it": a carer speaking for someone
+    (r"\b(he|she|we|they)'d (like|love|rather|prefer|sooner)\b", r"\1 would \2"),
     (r"\byou're\b", "you are"),
     (r"\byou'd\b", "you would"),
+    (r"\b(you|we|they)'ve\b", r"\1 have"),
     (r"\blet's\b", "let us"),
     (r"\bcan't\b", "can not"),
     (r"\bcannot\b", "can not"),
@@ -73,7 +76,11 @@ _SPLIT = gated(
 _HUMAN_SUBJECT = gated(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
     r"(?:i\b(?!\s+(?:think|prefer|would prefer|would sooner|would rather))|let me\b|me\b|"
-    r"myself\b|going to (?!be\b)|about to\b)"
+    r"myself\b|going to (?!be\b)|about to\b|"
+    # a carer or therapist speaking for the person they came with ("she will cut it", "he
+    # can manage the seats"): the human side of the task
+    r"(?:he|she)\s+(?:will|can|could|shall|is going to|is able to|would like to|manages?)\b"
+    r"(?!\s+not\b))"
 )
 _HUMAN_ANYWHERE = gated(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
@@ -199,7 +206,7 @@ _NOT = gated(r"\b(?:not|never|no longer)\b")
 # "pass me the scissors", "hand me the drill": the robot brings it
 _FOR_ME = gated(
     r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab|find|chuck|"
-    r"toss|throw) (?:me|us)\b|\bfor (?:me|us)\b"
+    r"toss|throw) (?:me|us|her|him)\b|\bfor (?:me|us)\b"  # "hand her the wheels": her carer asks
 )
 _FOR_ME_LATER = gated(r"[,.;!?]\s*(?:pass|hand|give) me\b")  # "ok, hand me the bit"
 _WH = gated(r"(?:which|what|where|why|how(?! about)|when|who|whose)\b")
@@ -297,7 +304,7 @@ _DOING_IT = gated(
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
     r"install|change|replace|screw|search|look|hunt)"
     r"(?:(?<=put|cut|get|set|pop)[tp]|(?<=wrap|swap)p)?(?:ing)?(?: for)? "  # "putting it"
-    r"(?:it|that|this|them|those|that one|this one)(?!\s*@)"
+    r"(?:it|that|this|them|those|that one|this one|(?<!do )both(?: of them)?)(?!\s*@)"
     r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
@@ -750,6 +757,13 @@ class OfflineParser:
         if not _spans(self._entity_patterns, replacement):
             return None
         before = cues.before_correction(said)
+        if before != said and _BARE_MENTION.match(self._tokenise(before.strip(" ,.;:!?"))):
+            # "Grab the scissors. Hang on, the bowl, I meant the bowl.": a correction said
+            # twice puts right what came before the first
+            earlier = cues.until_last_correction(said)
+            first = cues.after_correction(earlier)
+            if first != earlier:
+                return self._substituted(earlier, first)
         last = self._last_named(before, self._entity_patterns, self._abstract_patterns)
         if last is None:
             return None

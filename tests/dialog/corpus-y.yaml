@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by a twenty-fifth author, who saw only the task files and the paper: a writer imagining a rehabilitation day clinic's pilot of an assistive home robot: patients recovering from a stroke, a hand injury or a hip operation, their carers and occupational therapists, in the clinic's practice kitchen and living room.
+# Voices:
+#   y01 a man recovering from a stroke, short halting sentences, sometimes restarts a phrase
+#   y02 a woman with a bandaged right hand, cheerful, keen to do what she still can
+#   y03 an occupational therapist speaking for or coaching a patient, professional and precise
+#   y04 an elderly man after a hip operation, proud, dislikes being helped, grumbles
+#   y05 a teenage patient with a broken wrist, texts to the robot on a tablet (lowercase, abbreviations)
+#   y06 a carer (daughter of a patient), practical and quick, multi-tasking
+#   y07 a retired teacher, very articulate, long sentences with asides and conditions
+#   y08 a patient who tires quickly and often defers or hands steps back
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: y01, task: pour_package, pending: [1], next: 1, text: "Yes. Bowl. I'll... I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: y01, task: assemble_car, pending: [], next: 1, text: "You. Get the tray. Please.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: y01, task: pack_gift_box, pending: [1], next: 1, text: "No. Not today. My arm... no.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: y01, task: pour_package, pending: [], next: 3, text: "Thank you. Good... good robot.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y01, task: assemble_car, pending: [], next: 4, text: "The wheels. I'll put... I'll put them on.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: y02, task: pour_package, pending: [2], next: 2, text: "Happy to! I can carry the bag in my good hand.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: y02, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap, left-handed, watch me!", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: y02, task: assemble_car, pending: [3], next: 3, text: "Sure, I'll fetch the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: y02, task: pour_package, pending: [], next: 4, text: "Could you pour it into the bowl once I've snipped it open?", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: plain, speaker: y02, task: pack_gift_box, pending: [], next: 2, text: "What goes in first, the tissue or the car?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: y03, task: pour_package, pending: [4], next: 4, text: "Yes, Mr. Okoro will cut the package open; it's part of his grip practice today.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: y03, task: assemble_car, pending: [7, 8], next: 7, text: "We'll do the window and the seats together, he and I.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: y03, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: y03, task: pour_package, pending: [], next: 1, text: "Jonas, take your time standing up, there's no rush.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y03, task: assemble_car, pending: [], next: 2, text: "How heavy is the drill, roughly?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y04, task: pour_package, pending: [1], next: 1, text: "I'll get the bowl. I'm not an invalid.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "No. Do it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: y04, task: assemble_car, pending: [], next: 1, text: "I'll fetch the tray myself, thank you.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: y04, task: pour_package, pending: [], next: 5, text: "I'll pour it. Don't you go spilling it everywhere.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: y04, task: pack_gift_box, pending: [], next: 5, text: "Lid's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: y05, task: pour_package, pending: [3], next: 3, text: "ok ill get the scissors", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: y05, task: assemble_car, pending: [], next: 5, text: "can u get the hex bit", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: y05, task: pack_gift_box, pending: [2], next: 2, text: "no", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: y05, task: pack_gift_box, pending: [], next: 4, text: "whats after the lid", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: y05, task: assemble_car, pending: [6], next: 6, text: "yeah i can swap the bit one handed", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: y06, task: pour_package, pending: [1, 2], next: 1, text: "Yep, I'll grab the bowl and the bag on my way through.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: y06, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll sort the tissue paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: y06, task: assemble_car, pending: [4], next: 4, text: "Got it, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: y06, task: pour_package, pending: [], next: 4, text: "Mum, stay sitting down, your tea's right there.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y06, task: pack_gift_box, pending: [7], next: 7, text: "Yes, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: y07, task: pour_package, pending: [], next: 1, text: "If it's all the same to you, I'd rather fetch the bowl myself; I find the walk does me good.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: y07, task: assemble_car, pending: [1, 2], next: 1, text: "I should be delighted to bring both the tray and the wheels, provided nobody minds me taking it slowly.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: y07, task: pack_gift_box, pending: [8], next: 8, text: "No, I think not; my hands are rather shaky this afternoon, and a bow deserves better.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: y07, task: pour_package, pending: [], next: 4, text: "Would you be so kind as to tell me whether the package needs to be opened before it can be poured?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y07, task: assemble_car, pending: [], next: 3, text: "The drill, I notice, is already sitting on the coffee table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: y08, task: pour_package, pending: [2], next: 2, text: "Could you get it? I'm worn out.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: plain, speaker: y08, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: y08, task: assemble_car, pending: [], next: 2, text: "Would you bring the wheels over? I need to sit.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: plain, speaker: y08, task: assemble_car, pending: [8], next: 8, text: "Yes, I can do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: y08, task: pack_gift_box, pending: [], next: 3, text: "Thanks for doing the tissue paper.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: y01, task: assemble_car, pending: [1], next: 1, text: "No... no problem. Tray. I get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y01, task: pour_package, pending: [2], next: 2, text: "Not... not a chance. Too heavy.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: y01, task: pack_gift_box, pending: [1], next: 1, text: "Why not. I fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y01, task: assemble_car, pending: [3], next: 3, text: "I don't... I don't mind. The drill, yes.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: y01, task: pour_package, pending: [5], next: 5, text: "No. No, no, I can. I pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: y02, task: pack_gift_box, pending: [2], next: 2, text: "No bother at all, I'll pop the tissue in!", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: y02, task: assemble_car, pending: [5], next: 5, text: "Not a problem in the world, I'll nip over for the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: y02, task: pour_package, pending: [1], next: 1, text: "Would I mind? Not one bit! Bowl coming up.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y02, task: pack_gift_box, pending: [3], next: 3, text: "I can hardly say no to the little car, can I? In it goes.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: y02, task: assemble_car, pending: [8], next: 8, text: "Oh, I'd be lying if I said I could do the seats with this hand. Sorry!", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: y03, task: pour_package, pending: [4], next: 4, text: "No objection from us; she'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: y03, task: assemble_car, pending: [7], next: 7, text: "There's no reason he can't do the window; yes, he'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: y03, task: pack_gift_box, pending: [6], next: 6, text: "Absolutely not, I'm afraid; her splint mustn't be strained with ribbon work.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: y03, task: pour_package, pending: [2], next: 2, text: "Not at all a problem, Mr. Reyes can bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: y03, task: pour_package, pending: [], next: 5, text: "No, no, leave it; she'd like to do the pouring herself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: y04, task: assemble_car, pending: [4], next: 4, text: "Not a problem. I've been putting wheels on things since before you were a screw.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: y04, task: pour_package, pending: [3], next: 3, text: "Not on your life. Fetch them yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: y04, task: pack_gift_box, pending: [4], next: 4, text: "Mind? Of course not. I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: y04, task: assemble_car, pending: [6], next: 6, text: "Can I swap a drill bit? Is the Pope Catholic?", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: y04, task: pour_package, pending: [1], next: 1, text: "No way am I sitting here while you fiddle about. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y05, task: assemble_car, pending: [2], next: 2, text: "np, on it", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: y05, task: pack_gift_box, pending: [8], next: 8, text: "yeah no", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: y05, task: pour_package, pending: [2], next: 2, text: "not gonna lie i dont mind doing the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: y05, task: assemble_car, pending: [3], next: 3, text: "sure thing... NOT", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: y05, task: pack_gift_box, pending: [5], next: 5, text: "why not lol", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: y06, task: pour_package, pending: [1, 2], next: 1, text: "No, no, that's fine, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: y06, task: pack_gift_box, pending: [1], next: 1, text: "Don't see why not, the flap's right there.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y06, task: pack_gift_box, pending: [7], next: 7, text: "No trouble, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: y06, task: assemble_car, pending: [4], next: 4, text: "Not a hope, I'm on the phone to the pharmacy.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: y06, task: pour_package, pending: [3], next: 3, text: "I won't say no, give me a sec and I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: y07, task: pack_gift_box, pending: [1], next: 1, text: "I can't say I'd object in the least, so yes, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: y07, task: assemble_car, pending: [5], next: 5, text: "Far be it from me to refuse a small errand; I'll fetch the bit from the side table.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: y07, task: pour_package, pending: [4], next: 4, text: "I should be delighted, were it not for the fact that I cannot hold scissors at present; so, regrettably, no.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: y07, task: assemble_car, pending: [7, 8], next: 7, text: "It would hardly be fair of me to say no, would it? I'll do both the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: y07, task: pack_gift_box, pending: [6], next: 6, text: "Not for all the tea in China, I'm afraid; the ribbon is beyond my fingers today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: y08, task: pour_package, pending: [5], next: 5, text: "No, I'm okay, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: y08, task: assemble_car, pending: [2], next: 2, text: "I don't mind if you do it instead.", act: reject, robot: [2], human: []}
+  - {split: test, kind: polarity, speaker: y08, task: pack_gift_box, pending: [3], next: 3, text: "Sure, why wouldn't I. Car's going in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: y08, task: assemble_car, pending: [8], next: 8, text: "Not a chance today, sorry. I'm done in.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: y08, task: pack_gift_box, pending: [2], next: 2, text: "No, it's fine, you do the tissue.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: y01, task: pack_gift_box, pending: [1], next: 1, text: "My hand. It won't... it won't fold.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: y01, task: pour_package, pending: [1], next: 1, text: "Later. I... after my rest.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: y01, task: assemble_car, pending: [3], next: 3, text: "Too heavy. You. You bring it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: y01, task: pack_gift_box, pending: [4], next: 4, text: "I can't. I can't press... press it down.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: y01, task: pour_package, pending: [4], next: 4, text: "Scissors. I can't... not with this hand.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: y02, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I'd love to, but the tissue keeps sticking to my bandage! Could you do it?", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: y02, task: assemble_car, pending: [2], next: 2, text: "Ooh, I'd like to, but the wheels roll about and I've only one good hand.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: y02, task: pour_package, pending: [3], next: 3, text: "Ooh, bad timing, I'm right in the middle of my hand exercises!", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: y02, task: pack_gift_box, pending: [7], next: 7, text: "Tape's a two-handed job, sadly, and I'm a one-handed wonder today!", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: y02, task: assemble_car, pending: [6], next: 6, text: "I'd love to, truly, but that tiny bit would slip right out of my fingers.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: y03, task: pack_gift_box, pending: [5], next: 5, text: "I'd prefer she stays seated; the console table is a bit far for her at this stage.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: y03, task: pour_package, pending: [2], next: 2, text: "He's not cleared to carry anything in that hand yet, so we'll have to pass on that one.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: y03, task: assemble_car, pending: [4], next: 4, text: "Drilling is contraindicated for her this week; we'll have to decline that one.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: y03, task: pack_gift_box, pending: [8], next: 8, text: "Let's hold off on the bow until after her break, if you don't mind.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: y03, task: pour_package, pending: [5], next: 5, text: "Pouring's not on his programme today; I'd rather you handled it.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "I refuse. I'm not a child putting toys in boxes.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: y04, task: assemble_car, pending: [1], next: 1, text: "Forget it. I've done enough walking for one morning.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: y04, task: pour_package, pending: [1], next: 1, text: "Do I look like a waiter? Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: y04, task: pack_gift_box, pending: [6], next: 6, text: "This hip won't have me bending over that box to wrap ribbons.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: y04, task: assemble_car, pending: [5], next: 5, text: "Right across the room for a bit the size of my fingernail? I'll pass.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: y05, task: pack_gift_box, pending: [1], next: 1, text: "cant rn my wrist hurts", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: y05, task: pour_package, pending: [3], next: 3, text: "busy on my phone sry", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: y05, task: assemble_car, pending: [7], next: 7, text: "u do it", act: reject, robot: [7], human: []}
+  - {split: test, kind: refusal, speaker: y05, task: assemble_car, pending: [6], next: 6, text: "maybe later idk", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: y05, task: pour_package, pending: [5], next: 5, text: "pass, im good", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: y06, task: pack_gift_box, pending: [2, 3], next: 2, text: "Can't right now, I'm doing Mum's tablets.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: y06, task: pour_package, pending: [2], next: 2, text: "Not while I'm on hold with the GP, sorry.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: y06, task: assemble_car, pending: [3], next: 3, text: "Sorry, both hands full. You'll have to get it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: y06, task: pack_gift_box, pending: [5], next: 5, text: "Not just now, I'm sorting the wheelchair.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: y06, task: assemble_car, pending: [8], next: 8, text: "I've got to run Dad to the toilet, so that'll have to wait.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: y07, task: pack_gift_box, pending: [7], next: 7, text: "I would genuinely like to oblige, but cutting tape with my left hand is, as you might imagine, an invitation to disaster.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: y07, task: pour_package, pending: [4], next: 4, text: "Much as I appreciate being asked, I must decline; the therapist has forbidden me scissors until Thursday.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: y07, task: assemble_car, pending: [2], next: 2, text: "If you'd asked me a month ago I'd have leapt at it, but as things stand I think it wiser that you carry the wheels.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: y07, task: pack_gift_box, pending: [1], next: 1, text: "I'm in the middle of a rather good chapter, so the flap will have to wait until I've finished it.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: y07, task: pour_package, pending: [1], next: 1, text: "I'll let that one pass, if you don't mind; my hip is complaining.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: y08, task: pack_gift_box, pending: [4], next: 4, text: "I'm too tired for the lid just now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: y08, task: pour_package, pending: [3], next: 3, text: "Could you do that one? I need to rest.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: y08, task: assemble_car, pending: [4], next: 4, text: "Not today. I haven't the energy.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: y08, task: pour_package, pending: [2], next: 2, text: "You take the bag, I'm spent.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: y08, task: assemble_car, pending: [5], next: 5, text: "Maybe after I've had a lie down.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: y01, task: pour_package, pending: [1], next: 1, text: "Fine. Fine. I... get bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: y01, task: assemble_car, pending: [2], next: 2, text: "Oh... great. More walking. Okay.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: y01, task: pack_gift_box, pending: [4], next: 4, text: "Yes, yes. I do lid. If I must.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: y01, task: pour_package, pending: [3], next: 3, text: "Hmph. Okay. Scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: y01, task: assemble_car, pending: [6], next: 6, text: "Again? Fine. I... I swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: y02, task: pour_package, pending: [2], next: 2, text: "Oh, go on then, I'll wobble over for the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: y02, task: pack_gift_box, pending: [6], next: 6, text: "Oh brilliant, ribbons with one hand, my favourite. Fine, I'll have a go!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: y02, task: assemble_car, pending: [7], next: 7, text: "Well, I suppose somebody has to, and it may as well be me and my lefty.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: y02, task: pour_package, pending: [5], next: 5, text: "Oh yes, pour it with my bandaged paw, brilliant idea, and then you can mop the floor!", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: y02, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper again? Okay, okay, I'm on it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: y03, task: assemble_car, pending: [4], next: 4, text: "Well, it's not ideal for his wrist, but fine, he'll do the wheels with me supervising.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: y03, task: pour_package, pending: [4], next: 4, text: "Reluctantly, yes. She'll cut it, but we'll go slowly.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: y03, task: pack_gift_box, pending: [7], next: 7, text: "Oh, wonderful, another fine motor task right at the end of her session. Fine, she'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: y03, task: pour_package, pending: [1], next: 1, text: "Yes, I suppose she can fetch the bowl, though she's been up and down all morning.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: y03, task: assemble_car, pending: [5], next: 5, text: "Of course, because the physio told us to do extra laps of the room today. She'll stay put.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: y04, task: pour_package, pending: [2], next: 2, text: "Oh, marvellous. Up I get, then. Bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: y04, task: assemble_car, pending: [1], next: 1, text: "Oh sure, I'll just hop across the room on my new hip, shall I?", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "Fine. Whatever. I'll put the blasted car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: y04, task: pour_package, pending: [5], next: 5, text: "If it'll stop you nagging, I'll pour the wretched stuff.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: y04, task: assemble_car, pending: [8], next: 8, text: "Seats now, is it? Fine. Suppose you'd drill them on crooked anyway.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: y05, task: pour_package, pending: [3], next: 3, text: "ugh fine", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: y05, task: pack_gift_box, pending: [1], next: 1, text: "omg ok ok folding it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: y05, task: assemble_car, pending: [2], next: 2, text: "wow yeah let me just carry wheels w my broken wrist great idea", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: y05, task: pour_package, pending: [1], next: 1, text: "k whatever ill get the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: y05, task: pack_gift_box, pending: [5], next: 5, text: "sure bc i totally want to walk all the way over there 🙄", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: y06, task: assemble_car, pending: [3], next: 3, text: "Fine, fine, I'll get the drill, anything else while I'm up?", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: y06, task: pour_package, pending: [4], next: 4, text: "Oh great, yes, I'll do it, why not, I've only got three other things going.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: y06, task: pack_gift_box, pending: [8], next: 8, text: "Yeah, because I've got all day to faff with bows. Do it yourself.", act: reject, robot: [8], human: []}
+  - {split: test, kind: reluctant, speaker: y06, task: assemble_car, pending: [6], next: 6, text: "Go on then. Bit. Swapping it. Happy?", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: y06, task: pack_gift_box, pending: [3], next: 3, text: "Sure, I'll add it to the list. Car in the box, fine.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: y07, task: pack_gift_box, pending: [4], next: 4, text: "Well, since you so clearly lack the means, and since nobody else appears to be volunteering, I suppose the lid falls to me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: y07, task: pour_package, pending: [3], next: 3, text: "Oh, by all means, let me abandon my crossword at the crucial clue to fetch scissors that you could perfectly well fetch yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: y07, task: assemble_car, pending: [7], next: 7, text: "I had hoped to be a spectator for the remainder, but very well, I shall attempt the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: y07, task: pour_package, pending: [5], next: 5, text: "If I must, and it seems I must, then I'll pour it, though I make no promises about the carpet.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: y07, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper, is it? Splendid. Very well, in it goes, though I don't see why you couldn't manage it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: y08, task: assemble_car, pending: [4], next: 4, text: "Oh... all right. If I really have to.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: y08, task: pack_gift_box, pending: [6], next: 6, text: "Mm. Fine. But that's the last thing.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: y08, task: pour_package, pending: [4], next: 4, text: "Suppose so. Give me a minute, then I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: y08, task: assemble_car, pending: [2], next: 2, text: "Yeah, sure, I'll just find the energy from somewhere, shall I.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: y08, task: pack_gift_box, pending: [1], next: 1, text: "Okay, okay. Flap. Then I'm sitting down.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: y01, task: assemble_car, pending: [], next: 1, text: "Tray. You... you bring it. For me.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: y01, task: pour_package, pending: [1], next: 1, text: "Me? Bowl? ...Okay.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: y01, task: pack_gift_box, pending: [], next: 3, text: "Car. Put it in. You.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: y01, task: pack_gift_box, pending: [6], next: 6, text: "Not me. You. You do it.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: who, speaker: y01, task: pour_package, pending: [], next: 3, text: "Pass me... the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: y02, task: pour_package, pending: [2], next: 2, text: "The bag? Sure, I've got a free hand for that!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: y02, task: assemble_car, pending: [], next: 5, text: "Be a love and fetch me the hex bit?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: y02, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid myself, thanks, you're not built for it!", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: y02, task: assemble_car, pending: [7], next: 7, text: "Me do the window? Yes please, I've been itching to!", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: y02, task: pack_gift_box, pending: [], next: 8, text: "Could you pop the bow on for me?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: y03, task: assemble_car, pending: [2], next: 2, text: "Hand her the wheels, please; she'll not be carrying them today.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: y03, task: pour_package, pending: [], next: 1, text: "Could you bring the bowl to the table for Mrs. Dunn?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: y03, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Yes, that's hers; it's good finger practice.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: y03, task: assemble_car, pending: [], next: 3, text: "Would you pass Mr. Lee the drill, please?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: y03, task: pour_package, pending: [4], next: 4, text: "That one he'll do himself; it's exactly the grip we're working on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: y04, task: assemble_car, pending: [], next: 1, text: "I'll get the tray myself. Don't need you hovering.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: y04, task: pour_package, pending: [], next: 5, text: "Pour it yourself, then, since you're so keen.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: y04, task: pack_gift_box, pending: [6], next: 6, text: "Me? Wrap ribbons? Hmph. Go on, then.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: y04, task: assemble_car, pending: [8], next: 8, text: "You do the seats. I'm not touching that drill again.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: y04, task: pack_gift_box, pending: [], next: 2, text: "I'll do the paper. You'll only crumple it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: y05, task: assemble_car, pending: [], next: 2, text: "u get the wheels for me pls", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: y05, task: pour_package, pending: [3], next: 3, text: "me?? ok fine", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: y05, task: pack_gift_box, pending: [5], next: 5, text: "nah u go get it", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: y05, task: pour_package, pending: [4], next: 4, text: "cut it?? ya i got it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: y05, task: pour_package, pending: [], next: 2, text: "pass me the bag", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: y06, task: pour_package, pending: [], next: 1, text: "Grab the bowl for me, would you?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: y06, task: assemble_car, pending: [3], next: 3, text: "The drill? Yep, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: y06, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape, you stay put.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: y06, task: assemble_car, pending: [], next: 4, text: "Leave the wheels to me.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: y06, task: pack_gift_box, pending: [2], next: 2, text: "You do it, I've got Mum's coat in my hands.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: y07, task: assemble_car, pending: [5], next: 5, text: "I rather think that fetching the bit is a job for you, my metal friend, not for a man with one working hip.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: y07, task: pour_package, pending: [], next: 2, text: "When you have a moment, I'd be grateful if you would bring the package over for me.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: y07, task: pack_gift_box, pending: [3], next: 3, text: "The toy car? Why, yes, I'd be glad to; it's the most cheerful item on the table.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: y07, task: assemble_car, pending: [], next: 7, text: "Leave the window to me; I've fitted more fiddly things in my day, and I should hate to sit idle.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: y07, task: pour_package, pending: [5], next: 5, text: "Pour it yourself, if you'd be so kind; I've no wish to risk a spill.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: y08, task: assemble_car, pending: [1], next: 1, text: "Can you fetch it for me instead?", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: y08, task: pour_package, pending: [], next: 3, text: "Bring me the scissors, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: y08, task: pack_gift_box, pending: [4], next: 4, text: "The lid? ...Yes, all right, I can do that sitting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: y08, task: assemble_car, pending: [], next: 2, text: "You bring the wheels, please, I can't get up again.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: y08, task: pack_gift_box, pending: [8], next: 8, text: "You do the bow.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: partial, speaker: y01, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car. Just... just the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: y01, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes. Bag... no.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: y01, task: assemble_car, pending: [7, 8], next: 7, text: "Window. Only window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: y01, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl. I... do bowl. Not the rest.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: y01, task: pour_package, pending: [3, 4], next: 3, text: "I cut. The scissors... no. Can't walk.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: y02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll stick the bow on, happily! Tape's a bit beyond me though.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: y02, task: assemble_car, pending: [1, 2], next: 1, text: "I can bring the tray, it's light! The wheels might roll off on me.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: y02, task: pour_package, pending: [4, 5], next: 4, text: "Pouring, yes! Cutting, I'll have to sit that one out.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: y02, task: pack_gift_box, pending: [1, 2], next: 1, text: "The flap I can do one-handed! The tissue, not so much.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: y02, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do the swap, but I'm not going over to the side table for the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: y03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "She can manage the lid and the ribbon wrapping, but not the trip to the console table.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: y03, task: pour_package, pending: [1, 2, 3], next: 1, text: "He'll take the bowl and the package; the scissors, not yet.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: y03, task: assemble_car, pending: [7, 8], next: 7, text: "The seats are within her range today; the window isn't.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: y03, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape is good practice for her pincer grip, so yes to that; the bow, not today.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: y03, task: assemble_car, pending: [3, 4], next: 3, text: "He'll do the wheels, but carrying the drill is off the table for him.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: y04, task: pour_package, pending: [1, 2], next: 1, text: "The bowl, fine. Not lugging the bag as well.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: y04, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels I'll fetch. That tray's too awkward with this stick.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: y04, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ribbons, I'll get them and wrap them. Lid, no.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: partial, speaker: y04, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it. That's all.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: y04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper. The toy can wait.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: y05, task: pack_gift_box, pending: [1, 2], next: 1, text: "i can do the flap not the tissue", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: y05, task: pour_package, pending: [2, 3], next: 2, text: "just the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: y05, task: assemble_car, pending: [7, 8], next: 7, text: "seats ok window no", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: y05, task: assemble_car, pending: [5, 6], next: 5, text: "i can swap it but not fetch it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: y05, task: pour_package, pending: [4, 5], next: 4, text: "ill pour but cutting it w one hand? no", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: y06, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll grab the tray and the drill, the wheels'll have to wait.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: y06, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, not the car right now.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: y06, task: pour_package, pending: [1, 2, 3], next: 1, text: "Scissors I can get, the rest I haven't got hands for.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: y06, task: assemble_car, pending: [7, 8], next: 7, text: "Window, fine. Seats, not right now.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: y06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, yes. I'm not going for the ribbons, I've got the baby monitor.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: y07, task: pour_package, pending: [3, 4], next: 3, text: "I shall happily cut the package open; the walk to the kitchen for the scissors, however, I must leave aside.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: y07, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can manage the bow, I think, but as for cutting and sticking tape, my left hand is simply not up to it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: y07, task: assemble_car, pending: [5, 6], next: 5, text: "Fetching the bit I can certainly do, though fitting it into the chuck is rather more than my fingers will allow.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: y07, task: pack_gift_box, pending: [2, 3], next: 2, text: "The tissue paper, by all means; the car, if you don't object, I'd rather not, as I'm terrified of dropping it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: y07, task: pour_package, pending: [1, 2], next: 1, text: "Of those two, I'll take the bowl, which is light; the package looks heavier than I'd like.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: y08, task: assemble_car, pending: [3, 4], next: 3, text: "Just the drill. The wheels would wear me out.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: y08, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Only the flap, please. That's all I've got in me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: y08, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it. Not the pouring.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: y08, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Both is too much.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: y08, task: pack_gift_box, pending: [5, 6], next: 5, text: "I can wrap it, but I can't walk over for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: split, speaker: y01, task: pour_package, pending: [3, 4], next: 3, text: "You... scissors. I cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: y01, task: assemble_car, pending: [], next: 1, text: "I get tray. You... wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: y01, task: pack_gift_box, pending: [], next: 4, text: "Lid... me. Ribbons... you get them.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: y01, task: pack_gift_box, pending: [], next: 1, text: "You flap. I... I put paper in.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: y01, task: assemble_car, pending: [5, 6], next: 5, text: "Bit. You find it. I put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: y02, task: pour_package, pending: [], next: 3, text: "Bring me the scissors and I'll have that bag open in a jiffy, one-handed!", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: y02, task: pack_gift_box, pending: [], next: 7, text: "If you pop the bow on afterwards, I'll do the tape!", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: y02, task: assemble_car, pending: [1, 2], next: 1, text: "Tray's mine, wheels are yours, deal?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: y02, task: pour_package, pending: [4, 5], next: 4, text: "I'll snip it open, and you can do the pouring!", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: y02, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the tissue, I'll pop the car in!", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: y03, task: pour_package, pending: [1, 2], next: 1, text: "She'll carry the bowl; could you take the package, since it's heavier?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: y03, task: assemble_car, pending: [3, 4], next: 3, text: "If you bring the drill over, he'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: y03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "She'll do the lid and the wrapping, and you fetch the ribbons in between.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: y03, task: pour_package, pending: [], next: 3, text: "Let's have you bring the scissors; he'll open the bag, and you can pour.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: y03, task: assemble_car, pending: [], next: 5, text: "You fetch the bit, and she'll switch it and do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: y04, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open. You do the rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: y04, task: assemble_car, pending: [], next: 4, text: "Wheels and seats are mine. You can fetch that bit.", act: propose_split, robot: [5], human: [4, 8]}
+  - {split: calib, kind: split, speaker: y04, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold it, you can fiddle with the paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: y04, task: pour_package, pending: [], next: 2, text: "Bring the bag over and I'll pour it myself once it's open.", act: propose_split, robot: [2], human: [5]}
+  - {split: dev, kind: split, speaker: y04, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons, I'll wrap them. Properly.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: y05, task: pour_package, pending: [], next: 1, text: "u get bowl i get bag", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: y05, task: assemble_car, pending: [], next: 7, text: "ill do window u do seats", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: y05, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape is ur problem, ill do the bow", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: y05, task: assemble_car, pending: [3, 4], next: 3, text: "ill do wheels only if u bring the drill", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: y05, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it only if u pour after", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: y06, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bag, you do the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: y06, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll put the paper and the car in.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: y06, task: assemble_car, pending: [5, 6], next: 5, text: "Fetch me the bit and I'll swap it quick.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: y06, task: assemble_car, pending: [], next: 1, text: "You get the tray while I find Dad's glasses, then I'll fetch the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: y06, task: assemble_car, pending: [], next: 3, text: "Drill's yours, wheels are mine.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: y07, task: pour_package, pending: [3, 4, 5], next: 3, text: "My proposal, if you'll indulge me, is that you bring the scissors, I cut the bag, and you do the pouring, since your arm is steadier than mine.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: y07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on and wrap the ribbons, on the condition that you fetch them from the side table, since I'm under strict orders to stay seated.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: y07, task: assemble_car, pending: [], next: 1, text: "I'll bring the tray myself, as it's light, but I'd be obliged if you'd carry the wheels and the drill.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: y07, task: pour_package, pending: [], next: 1, text: "Let us divide the labour sensibly: you bring the bowl and the package, and I shall do the cutting when the time comes.", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: test, kind: split, speaker: y07, task: pack_gift_box, pending: [], next: 2, text: "If you would lay the tissue paper in, I'll follow with the car, which is, after all, the whole point of the exercise.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: y08, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the bowl if you do the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: y08, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels now; you fetch the bit while I rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: y08, task: pack_gift_box, pending: [], next: 3, text: "You put the car in, and I'll do the lid after a rest.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: y08, task: pour_package, pending: [], next: 4, text: "I'll open it, then you pour it. I'll be done after that.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: y08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine. Bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, speaker: y01, task: assemble_car, pending: [1], next: 1, text: "Yes. No... no. Can't. Sorry.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: y01, task: pour_package, pending: [], next: 1, text: "Bring the... the bag. No. Bowl. Bring bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: y01, task: pack_gift_box, pending: [2], next: 2, text: "No. Wait. Yes. I do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: y01, task: pour_package, pending: [], next: 3, text: "I get... the bowl. No. The scissors. Scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: y01, task: pour_package, pending: [3], next: 3, text: "You get... no. I get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: y02, task: assemble_car, pending: [2], next: 2, text: "I'll get the tray... oh, you said wheels! Yes, wheels, on it!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: y02, task: pack_gift_box, pending: [], next: 3, text: "Shall I do the paper? Oh silly me, it's already in. The car, then, I'll do the car!", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: y02, task: pour_package, pending: [4], next: 4, text: "Yes! Oh, wait, scissors, right hand, no, I'd better not. Sorry!", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: y02, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Sorry, I mean the window, the seats look tricky.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: y02, task: pack_gift_box, pending: [8], next: 8, text: "Could you do the bow? No, scratch that, I'll do it, it's the fun bit!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: y03, task: assemble_car, pending: [3], next: 3, text: "He'll fetch the drill. Actually, no; I'd rather he didn't carry it, please bring it yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: y03, task: pour_package, pending: [1, 2], next: 1, text: "She'll take both. Correction: just the bowl; the bag is too heavy for her.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: y03, task: pack_gift_box, pending: [], next: 4, text: "She'll do the ribbons; I'm sorry, I mean the lid, the ribbons come after.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: y03, task: assemble_car, pending: [], next: 6, text: "Could you switch the bit? Sorry, that was careless of me; you can't. He'll switch it.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: y03, task: pour_package, pending: [], next: 5, text: "Please pour it for him. On second thought, let him try the pouring; it's good practice.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: y04, task: assemble_car, pending: [4], next: 4, text: "No. Well... oh, go on, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: y04, task: pour_package, pending: [2], next: 2, text: "Get it yourself. Hang on, no, you'll drop it. I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "Fine, I'll put the car in... no, actually, you do it, my hip's playing up.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: y04, task: assemble_car, pending: [], next: 2, text: "Fetch me the drill. The wheels, I mean. Wheels first, obviously.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: y04, task: pack_gift_box, pending: [], next: 5, text: "I'll get the lid... the ribbons. The ribbons from over there.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: y05, task: assemble_car, pending: [5], next: 5, text: "ok wait no i cant", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: y05, task: pour_package, pending: [], next: 2, text: "can u get the bowl *bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: y05, task: pack_gift_box, pending: [1], next: 1, text: "nah... jk ill do it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: y05, task: pack_gift_box, pending: [], next: 7, text: "ill do the bow nvm i mean tape", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: y05, task: pour_package, pending: [5], next: 5, text: "yes i mean no sry", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: y06, task: pour_package, pending: [1], next: 1, text: "Yep, getting the... no, hang on, I've got Mum's tea in my hand. You get it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: y06, task: pack_gift_box, pending: [], next: 2, text: "I'll do the flap, oh, no, it's done already, I'll do the tissue then.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: y06, task: assemble_car, pending: [], next: 3, text: "Bring the tray... sorry, the drill. Tray's already here.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: y06, task: pack_gift_box, pending: [4, 5], next: 4, text: "Both. Actually, just the lid, I can't leave Mum long enough for the ribbons.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: y06, task: assemble_car, pending: [7], next: 7, text: "Can't, sorry. Oh wait, yes I can, she's asleep. Window, go.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: y07, task: pour_package, pending: [3], next: 3, text: "I'll fetch the scissors, or rather, on reflection, I'd better not, since my hip is protesting; would you?", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: y07, task: pack_gift_box, pending: [], next: 7, text: "I'll wrap the ribbon round, or, to be precise, I'll have a go at the tape, since the ribbon is already done.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: y07, task: assemble_car, pending: [], next: 1, text: "Would you bring the wheels? Forgive me, I misspoke; the tray first, then we'll see about the wheels.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: y07, task: pour_package, pending: [4, 5], next: 4, text: "I'll do both, I think. No, let me amend that: I'll cut it, but the pouring is yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: y07, task: assemble_car, pending: [8], next: 8, text: "No, I couldn't possibly; well, actually, since it's only the seats and I'm sitting down anyway, why not.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: y08, task: pack_gift_box, pending: [3], next: 3, text: "Okay. Oh, no, sorry, can you? I'm too shaky.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: y08, task: assemble_car, pending: [2], next: 2, text: "You get them. Wait, no, I've had a sit now. I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: y08, task: pour_package, pending: [], next: 2, text: "Could you bring the scissors? Sorry, no, the bag first.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: y08, task: pack_gift_box, pending: [5], next: 5, text: "Yes. Hmm, no. Not up to the walk after all.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: y08, task: assemble_car, pending: [6], next: 6, text: "Not now. Actually, I'll do it now, then rest.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: question, speaker: y01, task: pack_gift_box, pending: [4], next: 4, text: "Can't... can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y01, task: pour_package, pending: [], next: 1, text: "Where... where is the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y01, task: assemble_car, pending: [6], next: 6, text: "Me? Why me?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y01, task: assemble_car, pending: [], next: 5, text: "The bit. Where... where is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y01, task: pour_package, pending: [4], next: 4, text: "Which... which scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y02, task: pack_gift_box, pending: [2], next: 2, text: "Do you want it scrunched or flat, the tissue?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y02, task: assemble_car, pending: [], next: 3, text: "Can you even lift the drill, with those little grippers?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y02, task: pour_package, pending: [], next: 5, text: "Is the whole bag going in the bowl, or just half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y02, task: pack_gift_box, pending: [8], next: 8, text: "Ooh, which bow, the red one or the gold?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y02, task: assemble_car, pending: [7], next: 7, text: "Does the window go on before the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y03, task: pack_gift_box, pending: [6], next: 6, text: "Is there a reason you can't wrap the ribbons yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y03, task: pour_package, pending: [4], next: 4, text: "Are there any safety scissors available? She's not allowed sharp ones yet.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y03, task: assemble_car, pending: [4], next: 4, text: "Would the wheels need much force? I need to gauge whether it's safe for his wrist.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y03, task: pack_gift_box, pending: [], next: 4, text: "What's the next step after the toy car?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y03, task: pour_package, pending: [], next: 2, text: "How long would it take you to bring the package over?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y04, task: assemble_car, pending: [1], next: 1, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y04, task: pack_gift_box, pending: [4], next: 4, text: "Why can't you put a lid on a box? What are you for?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y04, task: pour_package, pending: [5], next: 5, text: "And what if I spill it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y04, task: assemble_car, pending: [], next: 2, text: "How many more things are you going to ask me to fetch?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "Which way round does the car go in, nose first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y05, task: pack_gift_box, pending: [], next: 1, text: "is the flap done or nah", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y05, task: pour_package, pending: [], next: 5, text: "do u pour or do i", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y05, task: assemble_car, pending: [5], next: 5, text: "wheres the bit", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y05, task: pack_gift_box, pending: [7], next: 7, text: "cant u do the tape", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y05, task: assemble_car, pending: [], next: 8, text: "r we almost done", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y06, task: pack_gift_box, pending: [5], next: 5, text: "Which table are the ribbons on?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y06, task: pour_package, pending: [1], next: 1, text: "Which bowl, the glass one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y06, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y06, task: pour_package, pending: [], next: 4, text: "Where's the bag gone?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y06, task: pour_package, pending: [], next: 3, text: "Are the scissors in the drawer or on the counter?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y07, task: pack_gift_box, pending: [1], next: 1, text: "Before I commit myself, might I ask whether the flap folds inwards or outwards?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y07, task: pour_package, pending: [2], next: 2, text: "Out of curiosity, what is it about the package that prevents you from carrying it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y07, task: assemble_car, pending: [], next: 6, text: "Am I right in thinking that, once the bit is changed, we proceed to the window and seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y07, task: pack_gift_box, pending: [], next: 5, text: "If I may ask, how does a robot with no fingers propose to tie a ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y07, task: assemble_car, pending: [8], next: 8, text: "Would you remind me which of these parts are the seats? They all look alike to me.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y08, task: pack_gift_box, pending: [4], next: 4, text: "Does it have to be now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y08, task: pour_package, pending: [3], next: 3, text: "Is it far, the kitchen?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: y08, task: assemble_car, pending: [2], next: 2, text: "How heavy are they?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: y08, task: pack_gift_box, pending: [], next: 6, text: "How many steps are left?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: y08, task: pour_package, pending: [5], next: 5, text: "Could I do it sitting down?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: y01, task: pour_package, pending: [], next: 2, text: "Bowl. Bowl is... on the table. Done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y01, task: assemble_car, pending: [], next: 2, text: "You... you dropped. The wheels.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y01, task: pack_gift_box, pending: [], next: 2, text: "Flap. I did it. Folded.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y01, task: pour_package, pending: [], next: 5, text: "Bag is... open. I cut it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y01, task: assemble_car, pending: [5], next: 5, text: "Bit... not there. Not on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y02, task: pour_package, pending: [], next: 3, text: "Bag's on the table, I carried it in my good hand!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y02, task: pack_gift_box, pending: [], next: 4, text: "Tissue's in and the car's tucked up inside, all done!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y02, task: assemble_car, pending: [], next: 4, text: "Oops, one of the wheels has rolled under the sofa!", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y02, task: pour_package, pending: [3], next: 3, text: "Oh, the scissors are already on the table, look, by the bowl!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y02, task: pack_gift_box, pending: [], next: 8, text: "The bow's fallen off the lid, bless it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y03, task: pour_package, pending: [], next: 5, text: "For the record, she has already opened the package.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y03, task: assemble_car, pending: [], next: 4, text: "He's attached two of the wheels; the other two are still on the tray.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y03, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper is in, but it's bunched up on one side.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y03, task: pour_package, pending: [], next: 1, text: "The bowl on the counter has a crack in it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y03, task: assemble_car, pending: [3], next: 3, text: "The drill battery is flat; the charger light is red.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y04, task: pour_package, pending: [], next: 3, text: "I've brought the bowl and the bag. While you were dithering.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y04, task: assemble_car, pending: [], next: 7, text: "Bit's in. Did it myself.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y04, task: pack_gift_box, pending: [], next: 4, text: "You've knocked the lid on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y04, task: pour_package, pending: [], next: 5, text: "Those scissors are blunt as a butter knife.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y04, task: assemble_car, pending: [], next: 8, text: "Window's on. Straight, too, unlike your efforts.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y05, task: pour_package, pending: [], next: 4, text: "scissors r on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y05, task: pack_gift_box, pending: [], next: 2, text: "flap done", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y05, task: assemble_car, pending: [], next: 4, text: "u dropped a wheel lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y05, task: pour_package, pending: [2], next: 2, text: "the bags not in the kitchen", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y05, task: pack_gift_box, pending: [], next: 6, text: "ribbons r here", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y06, task: pour_package, pending: [], next: 5, text: "Right, bag's open, scissors are back in the drawer.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y06, task: assemble_car, pending: [], next: 3, text: "Tray and wheels are on the table, I did them earlier.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y06, task: pack_gift_box, pending: [], next: 7, text: "Ribbons are on, tied nice and tight.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y06, task: pack_gift_box, pending: [], next: 2, text: "The flap's folded now, Mum did it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y06, task: assemble_car, pending: [], next: 5, text: "You've put the drill right on the edge, it's about to go.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y07, task: pour_package, pending: [], next: 3, text: "You may wish to know that the package has a small tear already, and is leaking onto the counter.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y07, task: pack_gift_box, pending: [], next: 5, text: "I have, in a fit of enthusiasm, already put the lid on the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y07, task: assemble_car, pending: [], next: 5, text: "I should mention that the wheels are on, all four of them, and reasonably straight.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y07, task: pour_package, pending: [], next: 2, text: "The bowl you brought, I'm afraid, is the little sugar bowl, not the serving bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y07, task: pack_gift_box, pending: [], next: 8, text: "The tape is on; I managed it with my left hand, which I consider a small triumph.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: y08, task: pour_package, pending: [], next: 3, text: "I brought the bag. That's me done for a bit.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y08, task: assemble_car, pending: [], next: 2, text: "The tray's on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y08, task: pack_gift_box, pending: [], next: 4, text: "Car's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: y08, task: pack_gift_box, pending: [], next: 5, text: "The lid's on. I did it slowly.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: y08, task: assemble_car, pending: [], next: 8, text: "I got the window on. I'm worn out.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: y01, task: assemble_car, pending: [4], next: 4, text: "I'm not... not doing wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: y01, task: pour_package, pending: [1], next: 1, text: "Not... not saying no. I get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: y01, task: pack_gift_box, pending: [], next: 3, text: "Don't... don't put car. I do it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: y01, task: pack_gift_box, pending: [4], next: 4, text: "Never said... I won't. I do lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: y01, task: pour_package, pending: [], next: 5, text: "Don't pour. I... I pour.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: y02, task: assemble_car, pending: [1], next: 1, text: "I'm not one to sit about, I'll get the tray!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: y02, task: pour_package, pending: [], next: 2, text: "Don't bother bringing the bag, I'll get it myself, I need the walk!", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: y02, task: pack_gift_box, pending: [3], next: 3, text: "It's not that I don't want to, it's that the car keeps slipping out of my left hand. Could you?", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: y02, task: assemble_car, pending: [5], next: 5, text: "There's nothing I'd like more than a little stroll to the side table. Bit coming up!", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: y02, task: pack_gift_box, pending: [7], next: 7, text: "I couldn't cut tape to save my life right now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: y03, task: assemble_car, pending: [6], next: 6, text: "I don't see why he shouldn't try swapping the bit; yes, he'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: y03, task: pour_package, pending: [], next: 3, text: "Please don't leave the scissors for her to fetch; bring them over yourself.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: negation, speaker: y03, task: pack_gift_box, pending: [6], next: 6, text: "She isn't able to tie the ribbon, and she won't be attempting it.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: y03, task: assemble_car, pending: [], next: 2, text: "Don't fetch the wheels; he'd like to do that himself.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: y03, task: pour_package, pending: [5], next: 5, text: "It's not unreasonable for her to pour, so yes, she'll do it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: y04, task: assemble_car, pending: [2], next: 2, text: "I never said I wouldn't. Give me a second, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: y04, task: pour_package, pending: [4], next: 4, text: "I'm not having you waving scissors about. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: y04, task: pack_gift_box, pending: [8], next: 8, text: "I'm not putting a bow on anything. Not at my age.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: y04, task: assemble_car, pending: [], next: 7, text: "Don't you go near that window. It's mine.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: y04, task: pack_gift_box, pending: [], next: 1, text: "Don't bother with the flap, I'll fold it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: y05, task: assemble_car, pending: [4], next: 4, text: "not doing the wheels srry", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: y05, task: pack_gift_box, pending: [2], next: 2, text: "i wouldnt say no", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: y05, task: pour_package, pending: [], next: 3, text: "dont get the scissors im getting them", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: y05, task: assemble_car, pending: [8], next: 8, text: "never said i wouldnt do the seats, ok ill do em", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: y05, task: pack_gift_box, pending: [4], next: 4, text: "i cant not help can i lol ok lid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: y06, task: assemble_car, pending: [3], next: 3, text: "Don't worry about the drill, I'm not that busy, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: y06, task: pour_package, pending: [2], next: 2, text: "I'm not leaving it to you, you'll split it. I'll grab the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: y06, task: pack_gift_box, pending: [5], next: 5, text: "I won't be able to get the ribbons, I'm not leaving Mum.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: y06, task: assemble_car, pending: [7, 8], next: 7, text: "Don't worry about the window or the seats, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: y06, task: pack_gift_box, pending: [], next: 8, text: "Don't do the bow yet, I'll do it once the tape's dry.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: y07, task: assemble_car, pending: [5], next: 5, text: "I wouldn't dream of letting you stumble about looking for the bit; I know exactly where it is, so I'll fetch it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: y07, task: pour_package, pending: [4], next: 4, text: "It isn't that I'm unwilling, you understand; it's simply that I'm not permitted scissors, so I shan't be cutting it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: y07, task: pack_gift_box, pending: [], next: 6, text: "There's no need for you to attempt the ribbon, which I gather you can't in any case; I'll wrap it.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: y07, task: assemble_car, pending: [4], next: 4, text: "It's not as though I haven't fitted a wheel or two in my time; I'll see to them.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: y07, task: pour_package, pending: [], next: 1, text: "Don't trouble yourself with the bowl; I shan't be able to rest until I've fetched it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: y08, task: assemble_car, pending: [1], next: 1, text: "I don't think I can. Not today.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: y08, task: pour_package, pending: [5], next: 5, text: "I'm not sure I've got it in me. You'd better pour.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: y08, task: pack_gift_box, pending: [1], next: 1, text: "It's not too much, the flap. I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: y08, task: pour_package, pending: [4], next: 4, text: "I won't manage the cutting, sorry. My fingers aren't working.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: y08, task: pour_package, pending: [3], next: 3, text: "I'd rather not get up, if you don't mind getting the scissors.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: y01, task: pack_gift_box, pending: [1], next: 1, text: "uh... yeah. yeah. fold it. me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: y01, task: pour_package, pending: [], next: 1, text: "um... bowl... you get... get bowl", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: y01, task: assemble_car, pending: [2], next: 2, text: "er... no. no. cant.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: y01, task: assemble_car, pending: [], next: 4, text: "uh the drill... on table... done", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: y01, task: pour_package, pending: [4], next: 4, text: "mm... ok. cut. i cut.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: y02, task: pack_gift_box, pending: [2], next: 2, text: "ooh yes pls! tissue time 😊", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: y02, task: assemble_car, pending: [], next: 5, text: "cn u grab the bit thx x", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: y02, task: pour_package, pending: [1], next: 1, text: "yep yep gettin the bowl!!", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: y02, task: pack_gift_box, pending: [8], next: 8, text: "bow?? yesss ill do it 🎀", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: y02, task: assemble_car, pending: [7], next: 7, text: "cant do the windw sorry, hands a mess 🙈", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: y03, task: pack_gift_box, pending: [4], next: 4, text: "Um, right, yep, she'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: y03, task: pour_package, pending: [], next: 2, text: "Uh, could ya bring the package over, ta.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: y03, task: assemble_car, pending: [4], next: 4, text: "Er, yeah, nah, not the wheels today, sorry.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: y03, task: pack_gift_box, pending: [], next: 5, text: "Okie, so, um, she's done the lid, ribbons next.", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: y03, task: pour_package, pending: [5], next: 5, text: "Mm-hm, yep, he'll pour.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: y04, task: pack_gift_box, pending: [3], next: 3, text: "Aye, go on, I'll shove the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: y04, task: assemble_car, pending: [3], next: 3, text: "Nah. Get it yerself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: y04, task: pour_package, pending: [2], next: 2, text: "I'll fetch the flamin bag, gimme a sec.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: y04, task: pack_gift_box, pending: [], next: 6, text: "I'm doin the ribbon, you keep yer mitts off.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: y04, task: assemble_car, pending: [], next: 5, text: "Wheels're on, no thanks to you.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: y05, task: pack_gift_box, pending: [5], next: 5, text: "nah cba", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: y05, task: pour_package, pending: [3], next: 3, text: "ya omw", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: y05, task: assemble_car, pending: [], next: 1, text: "can u get the tray 4 me pls", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: y05, task: pack_gift_box, pending: [7], next: 7, text: "idk how to do tape w 1 hand lol u do it", act: reject, robot: [7], human: []}
+  - {split: calib, kind: informal, speaker: y05, task: pour_package, pending: [], next: 5, text: "ill pour it 👍", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: y06, task: pack_gift_box, pending: [2, 3], next: 2, text: "yep both, hang on, two secs", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: informal, speaker: y06, task: pour_package, pending: [], next: 3, text: "Can u bring the scissors, cheers", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: y06, task: assemble_car, pending: [1], next: 1, text: "mm yep tray, on it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: y06, task: pour_package, pending: [], next: 5, text: "Bags open btw", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: y06, task: assemble_car, pending: [6], next: 6, text: "ugh cant rn, on the phone", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: y07, task: pack_gift_box, pending: [6], next: 6, text: "Well, um, I suppose, er, yes, I'll wrap the ribbon, if my fingers hold out.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: y07, task: assemble_car, pending: [], next: 2, text: "Er, would you, um, be good enough to bring the wheels over?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: y07, task: pour_package, pending: [4], next: 4, text: "Ah, hmm, well, no, not the cutting, I'm afraid, not with this hand, you see.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: y07, task: pack_gift_box, pending: [], next: 1, text: "Right, er, so, I'll fold the flap, shall I, since I'm, ah, sitting right here.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: y07, task: assemble_car, pending: [], next: 7, text: "Hmm, I gather the, er, the window's next; well, I'll do it, I s'pose.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: y08, task: pack_gift_box, pending: [4], next: 4, text: "mm... ok... lid", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: y08, task: pour_package, pending: [1], next: 1, text: "uh, can u do it? so tired", act: reject, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: y08, task: assemble_car, pending: [8], next: 8, text: "nah... later maybe", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: y08, task: pour_package, pending: [], next: 5, text: "u do the pouring pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: y08, task: pack_gift_box, pending: [], next: 8, text: "u do the bow pls", act: request_robot, robot: [8], human: []}

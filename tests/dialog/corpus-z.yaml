@@ -1,0 +1,504 @@
+# People's lines to the robot, labelled with what they mean. Written by a twenty-sixth author, who saw only the task files and the paper: a writer imagining a home-robot company's beta programme in households across Scotland, Ireland, northern England, Australia, the southern United States, India, Nigeria and Canada, with each household's everyday idiom in standard spelling.
+# Voices:
+#   z01 Glasgow, a bus driver, dry humour
+#   z02 Dublin, a retired nurse, chatty and warm
+#   z03 Leeds, a young dad, easygoing
+#   z04 Brisbane, a tradie (electrician), laid back
+#   z05 rural Georgia (US), a grandmother, polite and folksy
+#   z06 Bangalore, an IT manager, formal Indian English
+#   z07 Lagos, a university lecturer, Nigerian English, confident
+#   z08 Toronto, a student, polite, hedging
+version: 1
+lines:
+  # ---------------- plain ----------------
+  - {split: dev, kind: plain, speaker: z01, task: pour_package, pending: [1], next: 1, text: "Aye, I'll get the bowl. Two minutes, and that's a real two minutes, not a bus timetable two minutes.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: z01, task: assemble_car, pending: [1], next: 1, text: "No, you get the tray. I've been driving all day.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: z01, task: assemble_car, pending: [], next: 3, text: "Bring the drill over when you're ready.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: z01, task: pack_gift_box, pending: [1], next: 1, text: "Fine by me. I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: z01, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on the box.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: z02, task: pour_package, pending: [2], next: 2, text: "I will, of course. I'll bring the bag in from the kitchen now, pet.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: z02, task: pour_package, pending: [], next: 1, text: "Would you bring in the bowl for me, love? My knees aren't what they were.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: z02, task: assemble_car, pending: [4], next: 4, text: "Grand, I'll put the wheels on. Sure I've done harder things on a night shift.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: z02, task: pack_gift_box, pending: [], next: 2, text: "Sorry, that's my son on the phone. Hiya, love, yeah, I'm just doing the present now.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: z02, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbon round it myself. I love that part.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: z03, task: pour_package, pending: [3], next: 3, text: "Yeah, go on, I'll grab the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: z03, task: pour_package, pending: [5], next: 5, text: "Can't right now, I've got the little one on my lap. Can you pour it?", act: reject, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: z03, task: assemble_car, pending: [2], next: 2, text: "I'll get the wheels, no bother.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: z03, task: assemble_car, pending: [], next: 7, text: "Right, I'll do the window and the seats, you have a rest.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: z03, task: pack_gift_box, pending: [], next: 1, text: "Sorry, that wasn't to you. Leo, get down off the table!", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: z04, task: pour_package, pending: [1, 2], next: 1, text: "Yeah nah, mate, I'm flat out. You grab the bowl and the bag.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: z04, task: assemble_car, pending: [3, 4], next: 3, text: "Bring us the drill and I'll whack the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: plain, speaker: z04, task: assemble_car, pending: [], next: 5, text: "Where'd the hex bit end up?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: z04, task: pack_gift_box, pending: [5], next: 5, text: "No worries, I'll grab the ribbons off the side table.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: z04, task: pack_gift_box, pending: [], next: 7, text: "I'll sort the tape. I go through a roll a day at work.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: plain, speaker: z05, task: pour_package, pending: [], next: 1, text: "Honey, would you fetch me that bowl from the kitchen?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: z05, task: pour_package, pending: [4], next: 4, text: "Why, of course, sugar. I'll cut that bag open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: z05, task: assemble_car, pending: [8], next: 8, text: "I reckon I can manage the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: z05, task: pack_gift_box, pending: [3], next: 3, text: "I'll set the little car in there, don't you worry.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: z05, task: pack_gift_box, pending: [], next: 8, text: "My, that bow is just the prettiest thing.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: z06, task: pour_package, pending: [2], next: 2, text: "Okay, I will bring the packet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: z06, task: pour_package, pending: [], next: 3, text: "Kindly bring the scissors to the table.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: z06, task: assemble_car, pending: [1, 2], next: 1, text: "I will bring the tray. Wheels you please bring.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: plain, speaker: z06, task: assemble_car, pending: [6], next: 6, text: "The bit has to be changed, correct? I will do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: z06, task: pack_gift_box, pending: [1], next: 1, text: "No, I cannot do it now. Please fold the flap yourself.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: z07, task: pour_package, pending: [], next: 5, text: "Let me pour it into the bowl myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: z07, task: assemble_car, pending: [4], next: 4, text: "I will fix the wheels. Give me five minutes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: z07, task: assemble_car, pending: [], next: 2, text: "The wheels are still on the shelf o.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: z07, task: pack_gift_box, pending: [2], next: 2, text: "Abeg, put the tissue paper in yourself, I'm marking scripts.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: z07, task: pack_gift_box, pending: [4], next: 4, text: "Okay, the lid. I'm on it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: z08, task: pour_package, pending: [1], next: 1, text: "Um, sure, I can get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: z08, task: pour_package, pending: [], next: 3, text: "Sorry, could you maybe bring the scissors over? If that's okay.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: z08, task: assemble_car, pending: [5], next: 5, text: "Is the hex bit the little one, or the bigger one?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: z08, task: pack_gift_box, pending: [7], next: 7, text: "I'm gonna pass on the tape, sorry. Could you do it?", act: reject, robot: [7], human: []}
+  - {split: test, kind: plain, speaker: z08, task: pack_gift_box, pending: [], next: 8, text: "Thanks for putting the car in, that was really careful.", act: smalltalk, robot: [], human: []}
+  # ---------------- polarity ----------------
+  - {split: test, kind: polarity, speaker: z01, task: pour_package, pending: [1], next: 1, text: "No bother at all, I'll fetch it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: z01, task: pour_package, pending: [4], next: 4, text: "Aye, right, and I'll have a pint with the Pope after. Not happening.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: z01, task: assemble_car, pending: [2], next: 2, text: "Wouldn't say no to a walk, I've been sat in a cab all day. I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: z01, task: pack_gift_box, pending: [8], next: 8, text: "Can I put the bow on? Does a bus run late? Course I can.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: z01, task: pack_gift_box, pending: [4], next: 4, text: "No, I don't mind. The lid's mine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: z02, task: pour_package, pending: [2], next: 2, text: "Not a bother, love, I'll bring it in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: z02, task: pour_package, pending: [5], next: 5, text: "Ah, no, I wouldn't mind at all. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: z02, task: assemble_car, pending: [7], next: 7, text: "Sure why wouldn't I? I'll pop the window on.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: z02, task: assemble_car, pending: [3], next: 3, text: "Oh I'd love to, I would. Not a hope, pet, my feet are up.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: z02, task: pack_gift_box, pending: [1], next: 1, text: "No harm in it. I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: z03, task: pour_package, pending: [3], next: 3, text: "Can't see why not. I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: z03, task: assemble_car, pending: [1], next: 1, text: "No worries, I'll nab the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: z03, task: assemble_car, pending: [8], next: 8, text: "Oh aye, I'll do the seats when hell freezes over.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: z03, task: pack_gift_box, pending: [2], next: 2, text: "I'm not saying no, am I? Tissue paper's going in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: z03, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, no. Ribbons are beyond me, mate.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: z04, task: pour_package, pending: [1, 2], next: 1, text: "Nah, yeah, I'll grab 'em both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: z04, task: pour_package, pending: [3], next: 3, text: "Yeah nah, not the scissors, mate.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: z04, task: assemble_car, pending: [4], next: 4, text: "Too easy. Wheels are going on now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: z04, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem, I'll sort the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: z04, task: pack_gift_box, pending: [5], next: 5, text: "Won't hurt me to stretch the legs. Ribbons coming up.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: z05, task: pour_package, pending: [5], next: 5, text: "Lord, no, I don't mind one bit. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: z05, task: pour_package, pending: [2], next: 2, text: "Oh, I'd be happy to, if I were forty years younger. You go on and get it, sugar.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: polarity, speaker: z05, task: assemble_car, pending: [2], next: 2, text: "Ain't no trouble at all, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: z05, task: assemble_car, pending: [6], next: 6, text: "Would I mind? Heavens, no. I'll switch that bit for you.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: z05, task: pack_gift_box, pending: [3], next: 3, text: "Why not? Let me set the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: z06, task: pour_package, pending: [4], next: 4, text: "No issues, I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: z06, task: assemble_car, pending: [1], next: 1, text: "Why not? I will bring the tray now itself.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: z06, task: assemble_car, pending: [5, 6], next: 5, text: "How can I say no? I will get the bit and fit it also.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: polarity, speaker: z06, task: pack_gift_box, pending: [1], next: 1, text: "No, no, no problem at all. I will fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: z06, task: pack_gift_box, pending: [6], next: 6, text: "Yes, yes, I will see. Today it is not possible.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: z07, task: pour_package, pending: [1], next: 1, text: "No wahala at all. I'll bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: z07, task: pour_package, pending: [5], next: 5, text: "Me? Refuse? Never. Let me pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: z07, task: assemble_car, pending: [7], next: 7, text: "Not on your life. I'm not fixing that window.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: z07, task: pack_gift_box, pending: [4], next: 4, text: "I don't see any problem. I'll cover the box.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: z07, task: pack_gift_box, pending: [8], next: 8, text: "Why would I say no? I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: z08, task: pour_package, pending: [3], next: 3, text: "No, yeah, for sure, I'll grab the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: z08, task: pour_package, pending: [4], next: 4, text: "I mean, I'm not not gonna do it? Yeah, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: z08, task: assemble_car, pending: [3], next: 3, text: "Yeah, no, sorry, I'm gonna pass on the drill.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: z08, task: assemble_car, pending: [8], next: 8, text: "No worries, eh, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: z08, task: pack_gift_box, pending: [2], next: 2, text: "No, totally, that's fine, I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  # ---------------- refusal ----------------
+  - {split: test, kind: refusal, speaker: z01, task: pour_package, pending: [1], next: 1, text: "I'm on my tea break. Ask me again in twenty minutes.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: z01, task: pour_package, pending: [2, 3], next: 2, text: "You've got wheels, pal, I've got bad knees. You get them.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: refusal, speaker: z01, task: assemble_car, pending: [3], next: 3, text: "I've been holding a steering wheel for nine hours. I'm not holding a drill as well.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: z01, task: assemble_car, pending: [7, 8], next: 7, text: "Forget it. I'm done in for the day.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: z01, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons? I drive a bus, I don't do frills. Find somebody else.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: z02, task: pour_package, pending: [4], next: 4, text: "Ah, I'd love to, pet, but my hands are shaking today, I wouldn't trust myself with scissors.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: z02, task: assemble_car, pending: [1], next: 1, text: "I'm only after sitting down with my tea, love. Would you ever get it yourself?", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: z02, task: assemble_car, pending: [4], next: 4, text: "Let me finish my crossword first and we'll see.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: z02, task: pack_gift_box, pending: [1], next: 1, text: "I'm on the phone to my sister, love, she'll talk for an hour.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: z02, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ah, I'll leave that lot to someone younger, I've done my share today.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: refusal, speaker: z03, task: pour_package, pending: [2], next: 2, text: "Just changing a nappy, mate. Can't do the bag right now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: z03, task: pour_package, pending: [5], next: 5, text: "I'll leave that one to you, pal. My hands are sticky from the kids' ice lollies.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: z03, task: assemble_car, pending: [5], next: 5, text: "Not now, the football's on.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: z03, task: pack_gift_box, pending: [3], next: 3, text: "I'd rather not, I'll only drop it.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: z03, task: pack_gift_box, pending: [7], next: 7, text: "After I've put the baby down, maybe.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: z04, task: pour_package, pending: [3], next: 3, text: "Mate, I've just come off a twelve-hour shift. Get 'em yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: z04, task: pour_package, pending: [1], next: 1, text: "Later, I'm on the phone to the missus.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: z04, task: assemble_car, pending: [2], next: 2, text: "I'm on my smoko break, ask me after.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: z04, task: assemble_car, pending: [6], next: 6, text: "I'd rather not, that drill's a pain to open up. You have a go.", act: reject, robot: [6], human: []}
+  - {split: test, kind: refusal, speaker: z04, task: pack_gift_box, pending: [8], next: 8, text: "Give me a minute, I'm in the middle of something.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: z05, task: pour_package, pending: [1, 2], next: 1, text: "Oh, sugar, I just got settled in my rocker. You go on and fetch those.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: refusal, speaker: z05, task: assemble_car, pending: [3], next: 3, text: "Bless your heart for asking, but I don't trust myself with a power tool.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: z05, task: assemble_car, pending: [7], next: 7, text: "I'll have to pass, honey, my eyes aren't good enough for those little screws.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: z05, task: pack_gift_box, pending: [2], next: 2, text: "Maybe after my program's over, darling.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: z05, task: pack_gift_box, pending: [5], next: 5, text: "I'm fixing to start supper, honey, so I can't just now.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: z06, task: pour_package, pending: [2], next: 2, text: "Right now I am in a meeting. Kindly do it yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: z06, task: pour_package, pending: [4], next: 4, text: "I will revert on this after my call.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: z06, task: assemble_car, pending: [4], next: 4, text: "Please excuse me, this is not possible for me at the moment.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: z06, task: pack_gift_box, pending: [1], next: 1, text: "I have a deadline today itself. Please manage on your own.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: z06, task: pack_gift_box, pending: [8], next: 8, text: "That I will not do. I refuse.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: z07, task: pour_package, pending: [3], next: 3, text: "Abeg, I'm grading exam scripts. Get the scissors yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: z07, task: pour_package, pending: [5], next: 5, text: "I refuse. You said you can pour, so pour it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: z07, task: assemble_car, pending: [1], next: 1, text: "My dear, I have a lecture to prepare. Ask me later.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: z07, task: assemble_car, pending: [5], next: 5, text: "Let me finish this email first.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: z07, task: pack_gift_box, pending: [2], next: 2, text: "I'm not in the mood for tissue paper today, my friend.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: z08, task: pour_package, pending: [1], next: 1, text: "Oh, sorry, I'm kind of in the middle of an assignment right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: z08, task: assemble_car, pending: [2], next: 2, text: "I'd love to, but I have a class in like ten minutes.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: z08, task: assemble_car, pending: [8], next: 8, text: "I think I'll have to leave the seats for later, I'm really swamped, sorry.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: z08, task: pack_gift_box, pending: [4], next: 4, text: "Sorry, I'm on a video call with my prof.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: z08, task: pack_gift_box, pending: [7], next: 7, text: "I'd honestly rather you did it, if that's okay.", act: reject, robot: [7], human: []}
+  # ---------------- reluctant ----------------
+  - {split: dev, kind: reluctant, speaker: z01, task: pour_package, pending: [5], next: 5, text: "Oh, brilliant, my favourite job. Fine, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: z01, task: assemble_car, pending: [4], next: 4, text: "Great. Wheels. Just what I wanted on my day off. Go on then.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: z01, task: assemble_car, pending: [3], next: 3, text: "Oh aye, because I've nothing better to do than run about after drills.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: z01, task: pack_gift_box, pending: [2], next: 2, text: "Fine. Tissue paper. Whatever.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: z01, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'd be delighted, I'm sure. Do it yourself.", act: reject, robot: [7], human: []}
+  - {split: calib, kind: reluctant, speaker: z02, task: pour_package, pending: [3], next: 3, text: "Ah for God's sake. Fine, I'll get the scissors, I suppose.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: z02, task: pour_package, pending: [1], next: 1, text: "Oh yes, let the old woman do all the running, why don't we. Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: reluctant, speaker: z02, task: assemble_car, pending: [5], next: 5, text: "Well, if nobody else is going to find that bit, I suppose it'll have to be me.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: z02, task: pack_gift_box, pending: [4], next: 4, text: "I suppose I'll do the lid, since you can't.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: z02, task: pack_gift_box, pending: [6], next: 6, text: "Oh lovely, more ribbon. Go on, so, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: z03, task: pour_package, pending: [4], next: 4, text: "Yeah, all right, I'll cut it. Not like I've got three kids to feed.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: z03, task: pour_package, pending: [2], next: 2, text: "Oh sure, I'll just drop everything for a parcel, shall I? Get it yourself.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: z03, task: assemble_car, pending: [1], next: 1, text: "Ugh. Fine. Tray. Happy now?", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: z03, task: assemble_car, pending: [7], next: 7, text: "Go on then, I'll do the window. But I'm moaning about it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: z03, task: pack_gift_box, pending: [5], next: 5, text: "Oh yeah, I'll just nip to the side table with a baby on each arm, shall I? You get the ribbons.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: z04, task: pour_package, pending: [1], next: 1, text: "Strewth. Yeah, fine, I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: z04, task: assemble_car, pending: [2], next: 2, text: "Oh yeah, mate, I'll just hop up on my day off and carry wheels around. Reckon you can do that one.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: z04, task: assemble_car, pending: [6], next: 6, text: "Righto, righto, I'll swap the bit. Don't say I never do anything.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: z04, task: pack_gift_box, pending: [1], next: 1, text: "Fine, whatever, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: z04, task: pack_gift_box, pending: [8], next: 8, text: "Yeah, yeah, bow on top, got it. Happy days.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: z05, task: pour_package, pending: [2], next: 2, text: "Well, I suppose these old legs can make one more trip. I'll fetch the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: z05, task: pour_package, pending: [4], next: 4, text: "Oh, sure, honey, I'll just cut that with these arthritic hands of mine. You'd best find another way.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: z05, task: assemble_car, pending: [8], next: 8, text: "Well, if I must, I must. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: z05, task: pack_gift_box, pending: [3], next: 3, text: "Mercy, y'all never let a woman rest. All right, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: z05, task: pack_gift_box, pending: [6], next: 6, text: "Oh, I'd just love to wrap ribbon all evening instead of watching my stories. Not tonight, sugar.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: z06, task: pour_package, pending: [3], next: 3, text: "Okay, okay. If there is no other option, I will bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: z06, task: pour_package, pending: [5], next: 5, text: "Wonderful, as if I have nothing else to do at all. Please pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: z06, task: assemble_car, pending: [3, 4], next: 3, text: "Fine, I will do both. What to do.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, speaker: z06, task: assemble_car, pending: [7], next: 7, text: "Very good, let me also put the window, as if my work is not enough. Okay, fine, I will do it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: z06, task: pack_gift_box, pending: [2], next: 2, text: "Again me? Fine, I will put the paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: z07, task: pour_package, pending: [4], next: 4, text: "Ehn, so I'm the only one with hands in this house? Fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: z07, task: assemble_car, pending: [5], next: 5, text: "Oh, of course, let the professor go and search the console for a tiny bit. Find it yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: reluctant, speaker: z07, task: assemble_car, pending: [8], next: 8, text: "Okay o, I'll do the seats. But this is the last one.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: z07, task: pack_gift_box, pending: [7], next: 7, text: "Tape again? Fine. I'll do it, but I'm not happy.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: z07, task: pack_gift_box, pending: [1], next: 1, text: "Wonderful. Folding flaps, the reason I did a PhD. I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: z08, task: pour_package, pending: [1], next: 1, text: "I mean... I guess? Fine, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: z08, task: pour_package, pending: [3], next: 3, text: "Oh, totally, because my midterm can just wait, right? You get them.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: z08, task: assemble_car, pending: [4], next: 4, text: "Ugh, okay, fine, I'll do the wheels I guess.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: z08, task: pack_gift_box, pending: [5], next: 5, text: "Sure, I'll get them, whatever. Ribbons, right?", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: z08, task: pack_gift_box, pending: [8], next: 8, text: "Oh wow, yay, the bow. Lucky me. Okay, I'll do it.", act: accept, robot: [], human: [8]}
+  # ---------------- who ----------------
+  - {split: calib, kind: who, speaker: z01, task: pour_package, pending: [], next: 1, text: "Pass us the bowl when you're up, pal.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: z01, task: pour_package, pending: [2], next: 2, text: "You do it. I'm not touching that bag, it looks sticky.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: z01, task: assemble_car, pending: [5], next: 5, text: "The bit? Aye, fine, I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: z01, task: pack_gift_box, pending: [3], next: 3, text: "Do it yourself, you've got the arms for it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: z01, task: pack_gift_box, pending: [], next: 5, text: "Fetch the ribbons for me, would you?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: z02, task: pour_package, pending: [], next: 3, text: "Hand me the scissors, love, would you?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: z02, task: pour_package, pending: [5], next: 5, text: "Pour it? Me? Ah go on then.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: z02, task: assemble_car, pending: [], next: 3, text: "Would you get me the drill, pet?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: z02, task: assemble_car, pending: [4], next: 4, text: "Ah no, you do the wheels yourself, love, I'm only after sitting down.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: z02, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Sure I'll do that, it's the best bit.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: z03, task: pour_package, pending: [4], next: 4, text: "Me? Cut it? Yeah, go on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: z03, task: assemble_car, pending: [2], next: 2, text: "You get 'em, mate, I'm knee-deep in Lego.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: z03, task: assemble_car, pending: [], next: 5, text: "Grab us the hex bit, would you?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: z03, task: pack_gift_box, pending: [], next: 2, text: "Pop the tissue paper in for me, will you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: z03, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Aye, easy, I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: z04, task: pour_package, pending: [], next: 2, text: "Chuck us the parcel, mate.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: z04, task: pour_package, pending: [1], next: 1, text: "You grab it, mate, you're already on your feet.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: z04, task: assemble_car, pending: [], next: 3, text: "Hand us the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: z04, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yeah, righto, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: z04, task: pack_gift_box, pending: [2], next: 2, text: "You do the tissue paper yourself, mate, my hands are covered in grease.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: z05, task: pour_package, pending: [], next: 3, text: "Could you bring me those scissors, honey? I can't get up so quick.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: z05, task: pour_package, pending: [2], next: 2, text: "You go on and do it yourself, darling. I'll supervise.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: z05, task: assemble_car, pending: [8], next: 8, text: "The seats? Why, sure, I can do those.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: z05, task: assemble_car, pending: [], next: 2, text: "Bring me them wheels, would you, sugar?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: z05, task: pack_gift_box, pending: [4], next: 4, text: "Me put the lid on? Well, all right.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: z06, task: pour_package, pending: [5], next: 5, text: "You only pour it. I will not touch.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: z06, task: assemble_car, pending: [1], next: 1, text: "Tray? Yes, I will bring.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: z06, task: assemble_car, pending: [], next: 5, text: "Kindly fetch the hex bit for me from the side table.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: z06, task: pack_gift_box, pending: [], next: 8, text: "Please place the bow on the lid for me.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: z06, task: pack_gift_box, pending: [6], next: 6, text: "You do it yourself, I am not touching the ribbons.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: who, speaker: z07, task: pour_package, pending: [], next: 2, text: "Bring me the package, abeg.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: z07, task: pour_package, pending: [3], next: 3, text: "Get the scissors yourself, my friend.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: z07, task: assemble_car, pending: [7], next: 7, text: "The window? No wahala, I'll fix it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: z07, task: pack_gift_box, pending: [], next: 3, text: "Put the toy car in for me.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: z07, task: pack_gift_box, pending: [4], next: 4, text: "You want me to do the lid? Okay, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: z08, task: pour_package, pending: [1], next: 1, text: "Oh, the bowl? Yeah, sure.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: z08, task: pour_package, pending: [], next: 5, text: "Could you pour it for me, please? My hands are kind of full.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: z08, task: assemble_car, pending: [3], next: 3, text: "Um, could you maybe do that yourself? The drill kind of scares me.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: z08, task: assemble_car, pending: [], next: 2, text: "Could you pass me the wheels?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: z08, task: pack_gift_box, pending: [3], next: 3, text: "Me? The car? Okay, sure.", act: accept, robot: [], human: [3]}
+  # ---------------- partial ----------------
+  - {split: calib, kind: partial, speaker: z01, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. The bag's all yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: partial, speaker: z01, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting, but I'm not walking to the kitchen for scissors.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: z01, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window. The seats can wait.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: z01, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, aye. Wheels, no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: z01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the ribbon wrapping, but you're getting the ribbons yourself.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: z02, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open for you, love, but sure you can pour it yourself.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: partial, speaker: z02, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap the bit over, but I haven't a notion where it's got to, so I won't go looking for it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: z02, task: assemble_car, pending: [7, 8], next: 7, text: "The seats I'll do, grand, but leave the window for now, I need my glasses for that.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: z02, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the little car in, but not the tissue paper, it's too fiddly for my hands.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: z02, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the bow, pet. The tape would have me demented.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: z03, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bag. Not the bowl though.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: z03, task: pour_package, pending: [4, 5], next: 4, text: "Yeah, I'll open it. Pouring's not happening yet though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: z03, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels, yeah. Not fetching the drill though.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: z03, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap it once it's here, but I'm not getting up for the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: z03, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and paper, fine. I'm leaving the car.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: z04, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the bowl and the scissors. Bag's yours, mate.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: z04, task: pour_package, pending: [3, 4], next: 3, text: "Half of that. I'll get the scissors, but the cutting's not happening.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: z04, task: assemble_car, pending: [5, 6], next: 5, text: "I'll grab the bit, but I'm not swapping it, that drill's a shocker to open.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: z04, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit and window, no worries. Seats, nah.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: partial, speaker: z04, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll tape it and whack the bow on. Ribbon wrapping's not my thing.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: partial, speaker: z05, task: pour_package, pending: [1, 2], next: 1, text: "I can carry the bowl, honey, but that bag's too heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: z05, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray, sugar. Those wheels are too much for me.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: z05, task: assemble_car, pending: [7, 8], next: 7, text: "I'll put the window on. The seats, well, my fingers just won't do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: z05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on, sweetheart, and that's about all I've got in me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: z05, task: pack_gift_box, pending: [2, 3], next: 2, text: "The tissue paper I can do. You go on and put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: partial, speaker: z06, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl I can manage. Not the packet.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: z06, task: pour_package, pending: [1, 2, 3], next: 1, text: "I will bring the scissors only. Bowl and packet kindly bring yourself.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: partial, speaker: z06, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels fitting I will do. Drill, please you bring.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: z06, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape I will do. Bow not now.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: z06, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid and the wrapping I will do. Ribbons I will not fetch.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: z07, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, but I won't pour. Pouring is your job.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: partial, speaker: z07, task: pour_package, pending: [1, 2], next: 1, text: "Only the package, not the bowl.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: z07, task: assemble_car, pending: [5, 6], next: 5, text: "Bring the bit? Yes. Change it? Not today.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: z07, task: assemble_car, pending: [7, 8], next: 7, text: "The seats, yes. The window, no.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: z07, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in, but the tissue paper you must do yourself.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: partial, speaker: z08, task: pour_package, pending: [3, 4], next: 3, text: "I can get the scissors, but I'd rather not cut it, sorry.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: z08, task: assemble_car, pending: [1, 2], next: 1, text: "I can grab the wheels, I guess? Maybe not the tray though, it's kind of heavy.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: z08, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Um, I can do the bit, sure. The window and seats, though, maybe not? Sorry.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: z08, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll grab the ribbons, but I'm kind of bad at wrapping, so maybe not that part.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: z08, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow, for sure. The tape, not really.", act: accept, robot: [], human: [8]}
+  # ---------------- split ----------------
+  - {split: dev, kind: split, speaker: z01, task: pour_package, pending: [], next: 1, text: "I'll do the cutting, you do the rest.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: test, kind: split, speaker: z01, task: assemble_car, pending: [3, 4], next: 3, text: "Bring the drill over and I'll stick the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: z01, task: assemble_car, pending: [], next: 5, text: "Find me that bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: z01, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and I'll do the paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: z01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping I'll do, if you go and get the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: z02, task: pour_package, pending: [3, 4], next: 3, text: "If you bring me the scissors, love, I'll cut it open for you.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: z02, task: pour_package, pending: [], next: 1, text: "You bring the bowl and the bag and I'll look after the rest.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: test, kind: split, speaker: z02, task: assemble_car, pending: [], next: 5, text: "You fetch that bit, pet, and I'll do the rest myself.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: z02, task: pack_gift_box, pending: [], next: 2, text: "You put the tissue paper in and I'll put the car in after.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: z02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape only if you put the bow on after.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: z03, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl if you bring the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: z03, task: pour_package, pending: [], next: 4, text: "I'll open it up, and you can pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: z03, task: assemble_car, pending: [1, 2], next: 1, text: "You bring the tray, I'll carry the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: z03, task: assemble_car, pending: [], next: 6, text: "I'll swap the bit and do the window. Seats are yours.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: z03, task: pack_gift_box, pending: [], next: 5, text: "Grab the ribbons and I'll wrap them round.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: z04, task: pour_package, pending: [], next: 2, text: "You grab the parcel and the scissors, I'll do the cutting and pouring.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: z04, task: assemble_car, pending: [5, 6], next: 5, text: "Tell you what, you find the bit, I'll put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: z04, task: assemble_car, pending: [], next: 1, text: "You do the tray, I'll do the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: z04, task: pack_gift_box, pending: [], next: 3, text: "Chuck the car in the box and I'll put the lid on.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: z04, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbon and do the tape, you do the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: z05, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open if you'll do the pouring, sugar.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: z05, task: pour_package, pending: [], next: 1, text: "Honey, you bring the bowl, and I'll bring the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: z05, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, darling, if you'll take care of the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: z05, task: pack_gift_box, pending: [], next: 1, text: "I'll fold that flap if you'll put the tissue paper in.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: z05, task: pack_gift_box, pending: [], next: 5, text: "You go fetch those ribbons from the side table and I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: z06, task: pour_package, pending: [], next: 1, text: "Please do one thing: bring the bowl, packet and scissors. Cutting and pouring I will do.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: z06, task: pour_package, pending: [1, 2], next: 1, text: "You bring both, then I will cut and pour.", act: propose_split, robot: [1, 2], human: [4, 5]}
+  - {split: calib, kind: split, speaker: z06, task: assemble_car, pending: [], next: 3, text: "Drill you bring, wheels I will fix.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: z06, task: assemble_car, pending: [7, 8], next: 7, text: "Window I will do. For seats, kindly you try.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: z06, task: pack_gift_box, pending: [], next: 7, text: "Tape I will do, bow you put.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: z07, task: pour_package, pending: [], next: 3, text: "Oya, bring the scissors and I'll open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: z07, task: assemble_car, pending: [], next: 1, text: "Let me carry the tray; you bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: z07, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and change the bit, but you'll go and find the bit.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: z07, task: pack_gift_box, pending: [], next: 2, text: "You handle the tissue paper and the car, I'll handle the lid.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: z07, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap, then I'll do the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: z08, task: pour_package, pending: [], next: 2, text: "Maybe you could bring the bag, and I'll, like, cut it open?", act: propose_split, robot: [2], human: [4]}
+  - {split: test, kind: split, speaker: z08, task: pour_package, pending: [3, 4], next: 3, text: "Could you get the scissors? Then I can do the cutting part.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: z08, task: assemble_car, pending: [], next: 5, text: "If you grab the bit, I can switch it, I think.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: z08, task: pack_gift_box, pending: [], next: 4, text: "I can do the lid and the ribbon stuff if you bring the ribbons over?", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: z08, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and maybe you could do the bow?", act: propose_split, robot: [8], human: [7]}
+  # ---------------- correction ----------------
+  - {split: calib, kind: correction, speaker: z01, task: pour_package, pending: [1], next: 1, text: "Get it yourself. No, actually, go on, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: z01, task: pour_package, pending: [], next: 2, text: "Bring the bowl. No, wait, the bowl's here already. Bring the bag.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: z01, task: assemble_car, pending: [], next: 3, text: "I'll get the drill. Actually, scratch that, you get it, my back's gone.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: z01, task: pack_gift_box, pending: [], next: 4, text: "I'll do the ribbon. Sorry, the lid, I meant the lid.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: z01, task: pack_gift_box, pending: [8], next: 8, text: "Aye, I'll do it... on second thoughts, no, you do the bow, I'll only squash it.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: correction, speaker: z02, task: pour_package, pending: [3], next: 3, text: "I'll get them. Ah no, wait, my ankle's sore, you get the scissors, love.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: z02, task: pour_package, pending: [], next: 4, text: "I'll pour it in now. Oh wait, it's not even open yet. I'll cut it open, so.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: z02, task: assemble_car, pending: [2], next: 2, text: "The tray, is it? Oh, the wheels, sorry. Yes, I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: z02, task: assemble_car, pending: [], next: 7, text: "I'll do the seats. No, the window comes first, doesn't it. I'll do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: z02, task: pack_gift_box, pending: [5], next: 5, text: "I can't, love. Ah, actually, I can, go on, I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: z03, task: pour_package, pending: [5], next: 5, text: "Nah, you pour it. Actually no, I'll do it, you'll make a mess.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: z03, task: assemble_car, pending: [3], next: 3, text: "Yeah, I'll get the wheels. The drill, sorry, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: z03, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both. Hang on, just the window, the baby's awake.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: z03, task: pack_gift_box, pending: [], next: 2, text: "Can you put the car in? Wait, no, paper first. Can you put the paper in?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: z03, task: pack_gift_box, pending: [6], next: 6, text: "Leave it with me for later. Actually, no, I'll wrap it now.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: z04, task: pour_package, pending: [2], next: 2, text: "Yeah nah, you grab it. Actually, nah, I'll get it, I'm up anyway.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: z04, task: pour_package, pending: [], next: 1, text: "Grab the scissors, mate. Hang on, the bowl, I meant the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: z04, task: assemble_car, pending: [6], next: 6, text: "You do the bit swap, mate. Oh wait, you can't, can you? Righto, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: z04, task: pack_gift_box, pending: [1], next: 1, text: "Nah, not now. Ah, go on then, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: z04, task: pack_gift_box, pending: [], next: 7, text: "I'll tie the ribbon. Nope, done that already. I'll do the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: z05, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring them both. Well, no, just the bowl, my hands aren't free enough for both.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: z05, task: pour_package, pending: [], next: 3, text: "Honey, fetch me the bowl. Oh, no, I mean the scissors. The bowl's already here.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: z05, task: assemble_car, pending: [4], next: 4, text: "I can't, sugar. Well, now, let me think... yes, I reckon I can do the wheels after all.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: z05, task: assemble_car, pending: [], next: 5, text: "Bring me the window. No, I'm sorry, the bit, that little hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: z05, task: pack_gift_box, pending: [3], next: 3, text: "The tissue? Oh, the car. Sure, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: z06, task: pour_package, pending: [4], next: 4, text: "Please you cut it. Sorry, sorry, you cannot cut. I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: z06, task: assemble_car, pending: [1, 2], next: 1, text: "I will bring the wheels. Correction: both, tray also.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: z06, task: assemble_car, pending: [], next: 8, text: "Kindly do the window. Sorry, window is done, I meant the seats.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: z06, task: pack_gift_box, pending: [2], next: 2, text: "I will put the car. No, no, you asked for paper. Okay, paper I will put.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: z06, task: pack_gift_box, pending: [], next: 5, text: "I will bring the ribbons. Actually no, you please bring them, I am busy.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: z07, task: pour_package, pending: [2], next: 2, text: "Bring it yourself. Hmm, no, forget that, I'll bring the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: z07, task: pour_package, pending: [], next: 5, text: "You'll pour it. Wait o, you might spill it. Let me pour it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: z07, task: assemble_car, pending: [8], next: 8, text: "I'll do the window. I mean the seats. The seats, yes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: z07, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap for me. Sorry, let me fold it myself, it's quicker.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: z07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do all three. Actually no, the ribbons you should fetch; I'll do the lid and the wrapping.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: correction, speaker: z08, task: pour_package, pending: [3], next: 3, text: "Um, could you get them? Oh wait, sorry, never mind, I'll grab the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: z08, task: pour_package, pending: [4, 5], next: 4, text: "I'll do both. Oh, hmm, actually maybe you could pour? I'll just cut it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: z08, task: assemble_car, pending: [3, 4], next: 3, text: "I can do both, I think. Wait, no, just the wheels, sorry, I have to get ready soon.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: z08, task: assemble_car, pending: [], next: 5, text: "I'll get the bit. Um, actually, sorry, could you? My laptop's on my lap.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: z08, task: pack_gift_box, pending: [7], next: 7, text: "Sorry, no, I can't. Oh wait, yeah I can, it's just tape. I'll do it.", act: accept, robot: [], human: [7]}
+  # ---------------- question ----------------
+  - {split: dev, kind: question, speaker: z01, task: pour_package, pending: [4], next: 4, text: "Can't you do it yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z01, task: pour_package, pending: [], next: 2, text: "How long does it take you to bring a bag, then? Longer than the number 44?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z01, task: assemble_car, pending: [3], next: 3, text: "Which drill? The blue one or the one with the dodgy battery?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z01, task: assemble_car, pending: [], next: 5, text: "What's after the wheels, then?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z01, task: pack_gift_box, pending: [1], next: 1, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z02, task: pour_package, pending: [1], next: 1, text: "Which bowl, love? The big glass one or the wee white one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z02, task: assemble_car, pending: [2], next: 2, text: "Are they heavy, the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z02, task: assemble_car, pending: [6], next: 6, text: "And how would I know which bit is the hex one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z02, task: pack_gift_box, pending: [], next: 4, text: "Is that everything in the box now, or is there more to go in?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z02, task: pack_gift_box, pending: [6], next: 6, text: "Would you not be able to tie it yourself, no?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z03, task: pour_package, pending: [2], next: 2, text: "Is the bag the one on the counter?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z03, task: pour_package, pending: [], next: 5, text: "Are we pouring the whole lot in?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z03, task: assemble_car, pending: [4], next: 4, text: "Do you need all four wheels on, or just the front two?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z03, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper first, then the car?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z03, task: pack_gift_box, pending: [], next: 8, text: "Where's the bow gone? I had it a minute ago.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z04, task: pour_package, pending: [3], next: 3, text: "Why can't you grab them?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z04, task: pour_package, pending: [], next: 1, text: "What are we actually making here, mate?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z04, task: assemble_car, pending: [5], next: 5, text: "Is that the hex bit or a Phillips?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z04, task: assemble_car, pending: [], next: 4, text: "How tight do the wheels need to go on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z04, task: pack_gift_box, pending: [7], next: 7, text: "How much tape do you reckon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z05, task: pour_package, pending: [5], next: 5, text: "Now, do I pour the whole bag in, or just half?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z05, task: assemble_car, pending: [1], next: 1, text: "Is that tray the one on the top shelf, honey?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z05, task: assemble_car, pending: [], next: 3, text: "What comes next, sugar?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z05, task: pack_gift_box, pending: [4], next: 4, text: "Can't you put the lid on yourself, sweetheart?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z05, task: pack_gift_box, pending: [5], next: 5, text: "Where are those ribbons at, honey?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z06, task: pour_package, pending: [4], next: 4, text: "Why you cannot cut it? What is the issue?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z06, task: pour_package, pending: [], next: 3, text: "What is the status? Bowl and packet are there?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: z06, task: assemble_car, pending: [7, 8], next: 7, text: "Is it mandatory that I do both?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z06, task: pack_gift_box, pending: [1], next: 1, text: "Kindly clarify, which flap you are referring to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z06, task: pack_gift_box, pending: [], next: 6, text: "After tying the ribbons, what is remaining?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z07, task: pour_package, pending: [2], next: 2, text: "Is it the big package or the small one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z07, task: pour_package, pending: [], next: 4, text: "Have you brought the scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z07, task: assemble_car, pending: [8], next: 8, text: "Must I do the seats now, or can it wait?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z07, task: assemble_car, pending: [3], next: 3, text: "So you cannot carry a drill? Is it too heavy for you?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z07, task: pack_gift_box, pending: [3], next: 3, text: "Which car? The red one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z08, task: pour_package, pending: [1], next: 1, text: "Sorry, which one's the bowl, the white one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z08, task: assemble_car, pending: [1, 2], next: 1, text: "Do you need both right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z08, task: assemble_car, pending: [], next: 5, text: "Um, what's a hex bit, exactly?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: z08, task: pack_gift_box, pending: [2], next: 2, text: "Should the tissue paper go under the car or, like, around it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: z08, task: pack_gift_box, pending: [8], next: 8, text: "Does the bow go in the middle of the lid?", act: question, robot: [], human: []}
+  # ---------------- report ----------------
+  - {split: calib, kind: report, speaker: z01, task: pour_package, pending: [2], next: 2, text: "The bag's already on the table, pal. Been there since Tuesday.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z01, task: assemble_car, pending: [], next: 3, text: "Wheels are on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z01, task: assemble_car, pending: [4], next: 4, text: "I did the wheels while you were dawdling.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z01, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z01, task: pack_gift_box, pending: [5], next: 5, text: "You dropped the ribbon, it's under the couch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z02, task: pour_package, pending: [1], next: 1, text: "I've the bowl brought in already, love.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z02, task: pour_package, pending: [], next: 5, text: "The bag is open, I did it with the kitchen scissors.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z02, task: assemble_car, pending: [5], next: 5, text: "That bit's not on the side table, I looked.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z02, task: pack_gift_box, pending: [3], next: 3, text: "The car's in the box already, pet, I popped it in while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z02, task: pack_gift_box, pending: [], next: 7, text: "The tape's stuck to itself, it's a right mess.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z03, task: pour_package, pending: [3], next: 3, text: "Scissors are already out, they're by the bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z03, task: pour_package, pending: [], next: 5, text: "You've spilt some on the carpet, mate.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z03, task: assemble_car, pending: [], next: 2, text: "Tray's on the table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z03, task: assemble_car, pending: [6], next: 6, text: "Done the bit already while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z03, task: pack_gift_box, pending: [], next: 5, text: "The lid's on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z04, task: pour_package, pending: [4], next: 4, text: "Already cut it open with my pocket knife.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z04, task: assemble_car, pending: [3], next: 3, text: "Drill's no good, mate. Battery's dead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z04, task: assemble_car, pending: [], next: 8, text: "Window's on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z04, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper's in, but it's all scrunched up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z04, task: pack_gift_box, pending: [], next: 8, text: "You dropped the bow, mate. It's on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z05, task: pour_package, pending: [2], next: 2, text: "Honey, that bag's already sitting right here by my knee.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z05, task: pour_package, pending: [], next: 4, text: "Those scissors are dull as a butter knife.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z05, task: assemble_car, pending: [], next: 8, text: "I already got the window on, sugar.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z05, task: pack_gift_box, pending: [1], next: 1, text: "I folded that flap down already, sweetheart.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z05, task: pack_gift_box, pending: [], next: 6, text: "The ribbons got all tangled up.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z06, task: pour_package, pending: [5], next: 5, text: "Already I have poured it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z06, task: pour_package, pending: [], next: 3, text: "The bowl and packet are on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z06, task: assemble_car, pending: [2], next: 2, text: "The wheels I have already brought.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z06, task: assemble_car, pending: [], next: 6, text: "The hex bit is on the coffee table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z06, task: pack_gift_box, pending: [], next: 8, text: "Tape is done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z07, task: pour_package, pending: [], next: 3, text: "You've put the scissors on the floor, not the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z07, task: assemble_car, pending: [1], next: 1, text: "The tray is already here o.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z07, task: assemble_car, pending: [], next: 7, text: "The bit is in the drill, I changed it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z07, task: pack_gift_box, pending: [4], next: 4, text: "I've covered the box already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: z07, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are here, on the coffee table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z08, task: pour_package, pending: [1], next: 1, text: "Oh, um, I already brought the bowl, it's right here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z08, task: pour_package, pending: [], next: 4, text: "I think the bag's kind of torn at the bottom?", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z08, task: assemble_car, pending: [], next: 5, text: "Sorry, I think I stripped one of the wheel screws.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: z08, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper's already in, I did it earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: z08, task: pack_gift_box, pending: [], next: 8, text: "I put the tape on already.", act: inform, robot: [], human: []}
+  # ---------------- negation ----------------
+  - {split: calib, kind: negation, speaker: z01, task: pour_package, pending: [4], next: 4, text: "I'm not cutting anything, I'm not on the clock.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: z01, task: pour_package, pending: [], next: 1, text: "Don't bother bringing the bowl, I'll get it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: z01, task: assemble_car, pending: [8], next: 8, text: "I never said I wouldn't do the seats. Go on, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: z01, task: pack_gift_box, pending: [3], next: 3, text: "It's not like I can't put a toy car in a box. Fine, aye.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: z01, task: pack_gift_box, pending: [6], next: 6, text: "I'm not wrapping any ribbon, no way.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: z02, task: pour_package, pending: [2], next: 2, text: "Don't you go carrying that bag, love, I'll bring it myself.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: z02, task: pour_package, pending: [5], next: 5, text: "I can't say I'm not able for it. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: z02, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels today, pet, my wrist is at me.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: z02, task: assemble_car, pending: [], next: 5, text: "Don't be going looking for that bit, I'll find it myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: z02, task: pack_gift_box, pending: [7], next: 7, text: "It's not that I don't want to, love, I just can't see the end of the tape. You'll have to do it.", act: reject, robot: [7], human: []}
+  - {split: calib, kind: negation, speaker: z03, task: pour_package, pending: [3], next: 3, text: "No reason I can't grab them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: z03, task: assemble_car, pending: [2], next: 2, text: "I've not got time for the wheels, sorry, mate.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: z03, task: assemble_car, pending: [], next: 3, text: "Don't get the drill, I'll grab it on my way past.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: z03, task: pack_gift_box, pending: [4], next: 4, text: "I wouldn't mind doing the lid, to be fair.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: z03, task: pack_gift_box, pending: [8], next: 8, text: "I'm not letting you put the bow on, you'll drop it. I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: z04, task: pour_package, pending: [1], next: 1, text: "Not gonna happen, mate. Not getting off this couch for a bowl.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: z04, task: pour_package, pending: [], next: 5, text: "Don't pour it, I'll do it, you'll make a mess.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: z04, task: assemble_car, pending: [5], next: 5, text: "Never said I wouldn't. I'll grab the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: z04, task: pack_gift_box, pending: [1], next: 1, text: "I wouldn't say no to folding the flap. Easy job.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: z04, task: pack_gift_box, pending: [], next: 4, text: "Don't worry about the lid, I'll chuck it on myself.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: z05, task: pour_package, pending: [3], next: 3, text: "I don't reckon I can get up for those scissors, sugar.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: z05, task: pour_package, pending: [], next: 2, text: "Don't you trouble yourself with that bag, honey, I'll fetch it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: z05, task: assemble_car, pending: [2], next: 2, text: "I wouldn't dream of making you carry those wheels. I'll get them.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: z05, task: assemble_car, pending: [7], next: 7, text: "I'm not putting that window on, my hands are too shaky.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: z05, task: pack_gift_box, pending: [5], next: 5, text: "I don't mind fetching the ribbons one bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: z06, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, not the packet, nothing I am bringing now.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: z06, task: assemble_car, pending: [], next: 3, text: "No need for you to bring the drill, I will bring it myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: z06, task: assemble_car, pending: [6], next: 6, text: "I am not saying no. I will change the bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: z06, task: pack_gift_box, pending: [3], next: 3, text: "It is not that I cannot, I will not. You put the car.", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: z06, task: pack_gift_box, pending: [], next: 7, text: "Tape you don't do, I will do it.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: z07, task: pour_package, pending: [2], next: 2, text: "I'm not carrying any package today.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: z07, task: pour_package, pending: [], next: 3, text: "Don't go and bring the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: z07, task: assemble_car, pending: [1, 2], next: 1, text: "I didn't say I wouldn't help. I'll bring the tray and the wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: z07, task: pack_gift_box, pending: [6], next: 6, text: "It's not that I can't wrap it, I just won't.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: z07, task: pack_gift_box, pending: [], next: 8, text: "Don't touch the bow, I'll put it on.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: z08, task: pour_package, pending: [4], next: 4, text: "I'm not really comfortable using scissors, sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: z08, task: pour_package, pending: [], next: 1, text: "Don't worry about the bowl, I'll get it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: z08, task: assemble_car, pending: [4], next: 4, text: "I wouldn't say I can't do the wheels. Sure, I'll try.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: z08, task: assemble_car, pending: [], next: 6, text: "You don't have to switch the bit, I can do it.", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: z08, task: pack_gift_box, pending: [2, 3], next: 2, text: "I don't mind doing the paper, but not the car, sorry.", act: accept, robot: [], human: [2]}
+  # ---------------- informal ----------------
+  - {split: calib, kind: informal, speaker: z01, task: pour_package, pending: [1], next: 1, text: "aye ill get it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: z01, task: pour_package, pending: [], next: 3, text: "scissors pls pal", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: z01, task: assemble_car, pending: [2], next: 2, text: "nah get the wheels urself pal", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: z01, task: assemble_car, pending: [], next: 8, text: "uhh seats r mine", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: z01, task: pack_gift_box, pending: [3], next: 3, text: "done. cars in the box already lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: z02, task: pour_package, pending: [4], next: 4, text: "grand so, ill cut it open now x", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: z02, task: assemble_car, pending: [7], next: 7, text: "ah no love cant do the window, my glasses r broke", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: z02, task: assemble_car, pending: [], next: 3, text: "wud u get the drill 4 me pet", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: z02, task: pack_gift_box, pending: [1], next: 1, text: "yes love doin it now 🙂", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: z02, task: pack_gift_box, pending: [], next: 6, text: "ill tie the ribbon myself dont mind me 😊", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: z03, task: pour_package, pending: [2], next: 2, text: "yeh gimme a sec ill grab it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: z03, task: pour_package, pending: [], next: 5, text: "can u pour it mate ta", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: z03, task: assemble_car, pending: [4], next: 4, text: "um yeah ok doing the wheels now", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: z03, task: pack_gift_box, pending: [8], next: 8, text: "cba with the bow tbh, u do it", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: z03, task: pack_gift_box, pending: [], next: 2, text: "flaps done btw", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: z04, task: pour_package, pending: [1, 2], next: 1, text: "yep grabbin both", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: informal, speaker: z04, task: pour_package, pending: [3], next: 3, text: "nah mate u get em", act: reject, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: z04, task: assemble_car, pending: [], next: 5, text: "chuck us the bit ta", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: z04, task: assemble_car, pending: [6], next: 6, text: "yeah righto swappin it now 👍", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: z04, task: pack_gift_box, pending: [5], next: 5, text: "too easy, ribbons comin up", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: z05, task: pour_package, pending: [], next: 1, text: "honey could u bring the bowl, i cant find my glasses", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: z05, task: assemble_car, pending: [3], next: 3, text: "ok sugar ill get the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: z05, task: assemble_car, pending: [], next: 5, text: "well the wheels are on now i believe", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: z05, task: pack_gift_box, pending: [2], next: 2, text: "no honey u put the paper in, my hands r full", act: reject, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: z05, task: pack_gift_box, pending: [4], next: 4, text: "ok ill do the lid ❤️", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: z06, task: pour_package, pending: [2], next: 2, text: "ok will bring pkt", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: z06, task: pour_package, pending: [], next: 3, text: "pls bring scissors asap", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: z06, task: assemble_car, pending: [7, 8], next: 7, text: "window i will do. seats u do pls", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: informal, speaker: z06, task: pack_gift_box, pending: [6], next: 6, text: "cant do now, in meeting. will revert", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: z06, task: pack_gift_box, pending: [], next: 2, text: "flap i have folded already", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: z07, task: pour_package, pending: [5], next: 5, text: "oya let me pour it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: z07, task: pour_package, pending: [], next: 2, text: "abeg bring d package", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: z07, task: assemble_car, pending: [1], next: 1, text: "ok o im bringing the tray", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: z07, task: assemble_car, pending: [], next: 5, text: "pls get the bit 4 me", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: z07, task: pack_gift_box, pending: [3], next: 3, text: "car is in the box already o 😂", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: z08, task: pour_package, pending: [3], next: 3, text: "omg sorry yes getting the scissors rn", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: z08, task: assemble_car, pending: [8], next: 8, text: "hmm sure ill do the seats i guess", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: z08, task: assemble_car, pending: [], next: 3, text: "could u grab the drill pls? thx", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: z08, task: pack_gift_box, pending: [7], next: 7, text: "sry cant rn, studying", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: z08, task: pack_gift_box, pending: [], next: 6, text: "ribbons r on the table already btw", act: inform, robot: [], human: []}
