@@ -1297,7 +1297,9 @@ class OfflineParser:
             (a0, a1, a) for a0, a1, a in steps if not any(t0 < a1 < t1 for t0, t1, _ in things)
         ]
         out = _replace(clean, steps, "a")
-        out = _replace(out, _spans(self._entity_patterns, out), "e")
+        if steps:  # the things' places moved, and a step's name may have held one
+            things = _spans(self._entity_patterns, out)
+        out = _replace(out, things, "e")
         out = re.sub(r"\bthem\s+(@e\d+)", r"the \1", out)  # "grab them ribbons"
         return re.sub(r"\s+", " ", out).strip()
 
