@@ -751,3 +751,81 @@ def test_carers_denied_noes_sarcastic_yeses_and_corrections_said_twice(
 ):
     parse = parser.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+GIFT = OfflineParser(load_task("pack_gift_box"), verify=False)
+
+
+@pytest.mark.parametrize(
+    ("parser", "text", "pending", "act", "robot", "human"),
+    [
+        # markers in a row put right what came before the first of them
+        (
+            POUR,
+            "Can you get the scissors? No, sorry, I meant the bag.",
+            [],
+            "request_robot",
+            (1,),
+            (),
+        ),
+        (
+            POUR,
+            "Bring me the bag... oh, what am I saying, the bowl, I mean the bowl.",
+            [],
+            "request_robot",
+            (0,),
+            (),
+        ),
+        (
+            POUR,
+            "Bring the scissors, my mistake, the bag. Bring the bag.",
+            [],
+            "request_robot",
+            (1,),
+            (),
+        ),
+        (CAR, "I'll do both. No, on second thought, only the seats.", [6, 7], "accept", (), (7,)),
+        (
+            POUR,
+            "I'll do both, actually just the bowl, I'm not sure I can lift the bag.",
+            [0, 1],
+            "accept",
+            (),
+            (0,),
+        ),
+        # "just the X" opens an answer: the rest of it is a remark or an excuse
+        (CAR, "Just the seats, the window looks tricky.", [6, 7], "accept", (), (7,)),
+        (GIFT, "Only the lid, the ribbons are a faff.", [3, 4], "accept", (), (3,)),
+        (
+            CAR,
+            "Just the window, I reckon. Oh, fine, the seats as well.",
+            [6, 7],
+            "accept",
+            (),
+            (6, 7),
+        ),
+        # refusals and yeses in other words
+        (CAR, "The drill I'm declining.", [2], "reject", (), (2,)),
+        (POUR, "Pouring's a no from me.", [4], "reject", (), (4,)),
+        (GIFT, "You're having a laugh, mate.", [6], "reject", (), (6,)),
+        (POUR, "Couldn't be easier.", [0], "accept", (), (0,)),
+        (CAR, "I'm not against fetching the tray.", [0], "accept", (), (0,)),
+        (GIFT, "Off I go to the console, then.", [4], "accept", (), (4,)),
+        # hand-backs, and a verb of cutting
+        (POUR, "That one is yours, I'm afraid.", [2], "reject", (2,), ()),
+        (GIFT, "I'm no good with tape, could you, um...?", [6], "reject", (6,), ()),
+        (
+            POUR,
+            "You fetch the bowl and the bag, and I'll do the snipping.",
+            [],
+            "propose_split",
+            (0, 1),
+            (3,),
+        ),
+    ],
+)
+def test_corrections_in_a_row_narrowed_answers_and_more_refusals_and_yeses(
+    parser, text, pending, act, robot, human
+):
+    parse = parser.parse(text, pending=pending, next_step=pending[0] if pending else 0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

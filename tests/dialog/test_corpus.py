@@ -23,8 +23,11 @@ online study, a company's demo day), are split ``calib`` and ``test`` instead;
 ``corpus-w.yaml`` (480 lines by a twenty-third author, participants of a lab's user study
 in a mock apartment), ``corpus-y.yaml`` (a twenty-fifth: a rehabilitation clinic's pilot,
 patients, carers and therapists, who often speak for the person they came with) and
-``corpus-z.yaml`` (a twenty-sixth: households in eight English-speaking regions) in thirds,
-``dev``, ``calib`` and ``test``.
+``corpus-z.yaml`` (a twenty-sixth: households in eight English-speaking regions), and
+``corpus-x.yaml`` (a twenty-fourth: an online study answering videos of the robot),
+``corpus-aa.yaml`` and ``corpus-ab.yaml`` (a twenty-seventh and twenty-eighth: a usability
+lab and family homes, in only the six hardest kinds, 80 lines each) in thirds, ``dev``,
+``calib`` and ``test``.
 ``dev`` lines may guide the parser's rules and fit the act model; ``calib`` lines fit only
 the verifier (``scripts/train_verifier.py``); ``test`` lines are held out and only
 measured. The floors below are regression guards a little under today's figures
@@ -66,10 +69,13 @@ CORPORA = (
     "corpus-u.yaml",
     "corpus-v.yaml",
     "corpus-w.yaml",
+    "corpus-x.yaml",
     "corpus-y.yaml",
     "corpus-z.yaml",
+    "corpus-aa.yaml",
+    "corpus-ab.yaml",
 )
-CALIBRATION = CORPORA[-9:]
+CALIBRATION = CORPORA[-12:]
 """Corpora with a ``calib`` split: read only by ``scripts/train_verifier.py``, never by a
 rule or the act model (a line they share with an older corpus keeps its split)."""
 
@@ -162,12 +168,21 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-w.yaml", "dev", 0.94, 0.04),
         ("corpus-w.yaml", "calib", 0.88, 0.09),
         ("corpus-w.yaml", "test", 0.92, 0.07),
+        ("corpus-x.yaml", "dev", 0.92, 0.03),
+        ("corpus-x.yaml", "calib", 0.89, 0.05),
+        ("corpus-x.yaml", "test", 0.92, 0.06),
         ("corpus-y.yaml", "dev", 0.92, 0.06),
         ("corpus-y.yaml", "calib", 0.84, 0.13),
         ("corpus-y.yaml", "test", 0.88, 0.09),
         ("corpus-z.yaml", "dev", 0.96, 0.02),
         ("corpus-z.yaml", "calib", 0.89, 0.08),
         ("corpus-z.yaml", "test", 0.91, 0.08),
+        ("corpus-aa.yaml", "dev", 0.83, 0.09),
+        ("corpus-aa.yaml", "calib", 0.72, 0.15),
+        ("corpus-aa.yaml", "test", 0.76, 0.13),
+        ("corpus-ab.yaml", "dev", 0.85, 0.08),
+        ("corpus-ab.yaml", "calib", 0.77, 0.13),
+        ("corpus-ab.yaml", "test", 0.80, 0.13),
     ],
 )
 def test_the_parser_holds_its_ground_on_the_corpus(corpus, split, right_at_least, wrong_at_most):

@@ -187,7 +187,7 @@ _NOT_A_BOUNDARY = frozenset(
     "can could would will shall should do does did thank thanks if when that as so and but or "
     "than then because while once after before unless until whether are were have has had "
     "let want need tell see mind bet love hate like told ask asked for to with help make all "
-    "though making letting having asking watching seeing "
+    "though making letting having asking watching seeing sure "
     "see, mean, guess, think, hope, know, suppose, wish, reckon, believe".replace(",", "").split()
 )
 
@@ -262,15 +262,18 @@ _YES_IDIOM = gated(
     # a no denied, or asked back and answered: "I'm not saying no", "Me? Refuse? Never.",
     # "Would I mind? Heavens, no.", "I wouldn't dream of making you carry them"
     r"(?:i am )?not saying no|refuse\?\W*(?:never|no|not likely)|"
+    r"no biggie|why ever not|could not be easier|could not (?:possibly )?refuse|"
+    r"(?:i am )?not against|far be it from me not to|"
+    r"no (?:honest )?reason (?:i can think of )?(?:for me )?not to|"
     r"would i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
     r"would not dream of (?:making|asking|letting|having) you)\b"
 )
 _YES = gated(
     r"^(?:yes|ok|sure|fine|alright|all right|of course|certainly|absolutely|definitely|"
     r"right|righto|right-o|go on(?!,? you\b)|okay|gladly|happily|aye|affirmative|deal|done|"
-    r"by all means|"
+    r"by all means|agreed|"
     r"with pleasure|my pleasure|roger|will do|can do|go for it|i am on it|sure|"
-    r"on my way|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
+    r"on my way|off i (?:go|trot|pop)|coming|uh huh|uh-huh|mhm|mm hm|very well|accepted|affirmative|grudgingly|"
     r"copy|wilco|acknowledged|as you wish|go ahead|alrighty|okie dokie|sweet|bet|i guess|"
     r"i suppose|guess so|suppose so)\b|"
     r"^(?:ok,? |fine,? |alright,? )?i (?:will|shall|can)\W*$|"
@@ -278,7 +281,8 @@ _YES = gated(
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
     r"i am in(?! the| a | my)|i will handle|i will take care|fine by me|works for me|"
-    r"sounds good|sounds fine|"
+    r"sounds good|sounds fine|(?:call|consider) (?:that|it) (?:agreed|settled|a deal)|"
+    r"i will (?:give it a )?try|i will have a go|"
     r"fair enough|why not(?! you)|let me do (?:it|that)|i can manage|i will manage|no problem|"
     r"i could do (?:it|that)|i can help|i will help|i am on it|coming up|yes please|you bet|"
     r"no trouble|not a problem|would not be a problem|reluctantly|alr|alright then|oh alright)\b"
@@ -325,6 +329,11 @@ _NO = gated(
     r"tied up|snowed under|swamped|(?:do not|have no) (?:have )?(?:the )?time|no time for|"
     r"knackered|exhausted|worn out|shattered|better not|not tonight|said no one ever|"
     r"unavailable|eventually|flat out|not permitted|not allowed|(?:is|are) off the table|"
+    # "The wheels I'm declining.", "Cutting's a no from me.", "that's where I draw the line"
+    r"declining|a no from me|having a laugh|draw the line|let (?:those|that|it|them) pass|"
+    r"(?:no|not(?: very| that| much)?) good (?:at|with)|(?:rubbish|hopeless|useless|terrible) "
+    r"(?:at|with)|"
+    r"(?:have |had )?given up|as far as i go|leave (?:it|that|them|those|the [a-z]+) alone|"
     r"(?:leave|save|keep) (?:it|that|this|them|the [a-z ]+?) (?:for|till|until) later|"
     r"not (?:your|a|the) [a-z]+ (?:person|guy|girl)|next time(?=\W*$)|"
     r"i (?:will|shall) leave(?! (?:it|that|this|them) (?:to|with) me)\b|"
@@ -393,12 +402,15 @@ _HAND_BACK = gated(
     r"would you mind (?:getting|doing|bringing|fetching|grabbing|taking|placing|putting)|"
     r"(?:i would like|i want|i need) you to|(?:sense|better|easier) for you to|"
     r"(?:get|do|bring|fetch|grab|place|put|take|pour|fold|cut) (?:[a-z]+ ){0,3}yourself|"
-    r"(?:would|could|can) you(?=\?)|would you mind(?=\W*$)|"
+    r"(?:would|could|can) you(?=[\s,.]*(?:(?:um|uh|er|please)[\s,.]*)?\?)|would you mind(?=\W*$)|"
+    r"(?:that|this|it) one is (?:all )?yours|"
     r"you are (?:perfectly |more than )?capable|leave the [a-z]+ (?:to|for|with) you)\b"
 )
 _CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
+    r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|"
+    r"i take that back|that came out wrong|i am getting ahead of myself|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
@@ -416,6 +428,7 @@ _CORRECTION = gated(
 )
 _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
+    r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|"
     r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(
@@ -537,7 +550,8 @@ _NOT_WHAT_I_SAID = gated(
 _SORRY = gated(r"(?:oh |ah |um |hmm |er )?sorry")
 # what an apology before an excuse goes on with ("sorry, I'm rubbish at ribbons")
 _EXCUSE_AFTER = gated(
-    r"(?:i am|i have|i just|i really|i can not|i could not|i do not|i did not|i was|my|but|about|"
+    r"(?:i am|i have|i just|i really|i can not|i could not|i do not|i did not|i was|"
+    r"my(?! mistake| bad| error)|but|about|"
     r"that was|for|to bother|if|he|she|they|we|it was)\b"
 )
 
@@ -563,7 +577,23 @@ def before_correction(text: str) -> str:
     last = _last_correction(text)
     if last is None:
         return text
-    return after_correction(text[: last.start()].rstrip(" ,.;:!?"))
+    head = text[: last.start()].rstrip(" ,.;:!?")
+    # markers in a row ("Could you put the car in? No, sorry, I meant the paper."): what
+    # they put right comes before the first of them
+    while (prev := _last_correction(head)) is not None and prev.start() > 0:
+        if _only_markers(head[prev.end() :]):
+            head = head[: prev.start()].rstrip(" ,.;:!?")
+        else:
+            break
+    return after_correction(head)
+
+
+def _only_markers(text: str) -> bool:
+    """``text`` holds nothing but correction markers ("sorry", "no, wait")."""
+    rest = text.strip(" ,.;:!?")
+    while rest and (more := _MARKER_AHEAD.match(rest)):
+        rest = rest[more.end() :].strip(" ,.;:!?")
+    return not rest
 
 
 def until_last_correction(text: str) -> str:

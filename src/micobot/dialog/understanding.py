@@ -95,6 +95,7 @@ _I_ACT = gated(
     r"do not think|do not mind|hate|love|like|asked)[a-z]+"
 )
 _OBJECT = gated(r"\b(?:it|them|that|this|those|these|em)\b")
+_AS_WELL = gated(r"\b(?:as well|too|also)\b")
 _ONLY_MENTION = gated(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
 _BARE_MENTION = gated(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
 # a piece that only names things ("the tray and the wheels", "just the tape, love"), not
@@ -350,7 +351,7 @@ _VERBS: dict[str, tuple[str, ...]] = {
         "look",
         "hunt",
     ),
-    "pick_open_place": ("open", "cut", "unseal", "uncork"),
+    "pick_open_place": ("open", "cut", "unseal", "uncork", "snip", "slit", "slice"),
     "pick_pour_place": ("pour", "empty", "tip", "fill", "dump"),
     "put_on": ("put", "attach", "assemble", "screw", "drill", "install", "mount", "fit"),
     "switch": ("switch", "change", "swap", "replace", "put", "mount", "fit"),
@@ -1262,6 +1263,11 @@ class OfflineParser:
             elif named_robot & set(pending):
                 robot |= named_robot & set(pending)
                 last = robot
+            elif picked := self._only_first(tokens, floor, pending):
+                agreed |= picked  # "just the window, the baby's awake": the rest a remark
+                last = agreed
+            elif mine and last is agreed and _AS_WELL.search(piece):
+                agreed |= mine  # "Just the window, I think. Oh, go on, the seats as well."
             elif mine and (named_human or len(_MENTION_WORDS.sub(" ", tokens).split()) <= 1):
                 agreed |= mine
                 last = agreed
@@ -1272,6 +1278,14 @@ class OfflineParser:
         if rest_refused:
             refused |= set(pending) - agreed - robot
         return agreed - refused - robot, refused, robot
+
+    def _only_first(self, tokens: str, floor: int, pending: tuple[int, ...]) -> set[int]:
+        """The pending steps a piece opening on "just the X" or "only the X" picks out."""
+        clauses = self._clauses(tokens)
+        if not clauses or not _ONLY_MENTION.match(clauses[0][0]):
+            return set()
+        explicit, whole = self._steps(clauses[0][0], floor, ())
+        return (set(explicit) | set(whole)) & set(pending)
 
     def masked(self, clean: str) -> str:
         """A normalised utterance with the things it names as ``thing`` and the abstract

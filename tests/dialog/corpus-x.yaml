@@ -1,0 +1,492 @@
+# People's lines to the robot, labelled with what they mean. Written by a twenty-fourth author, who saw only the task files and the paper: a corpus writer imagining participants in an online study who watch short videos of a home robot at work and type (or say, transcribed) what they would answer it.
+# Voices:
+#   x01 a British pensioner, dry and understated
+#   x02 an American college athlete, upbeat and slangy, standard spelling
+#   x03 a restaurant chef, bossy, gives orders, impatient
+#   x04 a librarian, precise and soft-spoken, long sentences
+#   x05 a fluent Indian English speaker ("kindly", "do one thing", "itself", "only")
+#   x06 a speaker transcribed with repetitions and false starts
+#   x07 a ten-year-old typing, simple words, enthusiastic, sometimes refuses chores
+#   x08 a project manager who talks in plans and conditions
+version: 1
+lines:
+  - {split: calib, kind: plain, speaker: x01, task: pour_package, pending: [], next: 1, text: "I can fetch the bowl. I'm going that way anyway.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: x01, task: assemble_car, pending: [], next: 1, text: "Would you bring the parts tray over from the shelf, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: x01, task: pack_gift_box, pending: [1], next: 1, text: "Very well, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: x01, task: pour_package, pending: [], next: 3, text: "Where have the scissors got to?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: x01, task: pour_package, pending: [], next: 4, text: "I do like the way you trundle about. Most dignified.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: x02, task: assemble_car, pending: [], next: 2, text: "Yo, I'll grab the wheels real quick.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: x02, task: pack_gift_box, pending: [], next: 2, text: "I'll put the tissue paper in.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: x02, task: pour_package, pending: [], next: 5, text: "Go ahead and pour it into the bowl, buddy.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: x02, task: pour_package, pending: [3], next: 3, text: "Yep, getting the scissors now.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: x02, task: pack_gift_box, pending: [], next: 1, text: "Dude, this is way more fun than studying.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: x03, task: pour_package, pending: [], next: 1, text: "Bowl and package on the table. Now.", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: plain, speaker: x03, task: assemble_car, pending: [4], next: 4, text: "Fine, I'll put the wheels on. Stand back.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: x03, task: pack_gift_box, pending: [], next: 4, text: "Lid's mine. I'll put it on.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: x03, task: assemble_car, pending: [], next: 5, text: "Get me the hex bit from the console table.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: x03, task: pack_gift_box, pending: [], next: 3, text: "Car goes in. I'm doing it.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: x04, task: pack_gift_box, pending: [], next: 1, text: "Before we begin, could you tell me what order you intend to do things in?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: x04, task: pour_package, pending: [], next: 3, text: "I'll bring the scissors over from the kitchen counter, if that helps.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: x04, task: assemble_car, pending: [], next: 7, text: "I'll attach the window and then the seats, if that suits you.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: x04, task: pour_package, pending: [], next: 1, text: "Perhaps you could fetch the bowl, and I'll bring the package myself.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: x04, task: pack_gift_box, pending: [5], next: 5, text: "Of course, I'll fetch the ribbons from the console table.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: x05, task: pour_package, pending: [4], next: 4, text: "Yes, I will cut the package open, no issue.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: x05, task: assemble_car, pending: [1, 2], next: 1, text: "Okay, I will bring the tray and wheels both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: x05, task: pack_gift_box, pending: [], next: 3, text: "Kindly put the toy car in the box.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: x05, task: pour_package, pending: [], next: 2, text: "The bowl is already on the table itself.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: x05, task: pack_gift_box, pending: [], next: 1, text: "Beta, switch off the TV and come and help me.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: x06, task: assemble_car, pending: [5], next: 5, text: "I, I'll get the, the hex bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: x06, task: pour_package, pending: [], next: 2, text: "I can, um, I can bring the package.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: x06, task: pack_gift_box, pending: [], next: 7, text: "Okay, okay, the tape, I'll, I'll cut the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: x06, task: assemble_car, pending: [], next: 1, text: "You get the, the tray, and I'll, I'll grab the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: x06, task: pack_gift_box, pending: [], next: 8, text: "Is the, is the bow, where's the bow?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: x07, task: pack_gift_box, pending: [1], next: 1, text: "ok I'll fold it!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: x07, task: pour_package, pending: [], next: 5, text: "I want to pour it! Let me do the pouring!", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: x07, task: assemble_car, pending: [], next: 4, text: "This car is so cool!!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: x07, task: pack_gift_box, pending: [], next: 3, text: "Robot put the car in the box please.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: x07, task: assemble_car, pending: [], next: 7, text: "You're doing great robot!", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: x08, task: pour_package, pending: [], next: 1, text: "Plan: you bring the bowl and the package, I'll handle the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: plain, speaker: x08, task: assemble_car, pending: [], next: 1, text: "Let's divide it: you fetch tray, wheels and drill; I'll own the wheel assembly.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: plain, speaker: x08, task: pack_gift_box, pending: [4, 5], next: 4, text: "Sure, I'll take both the lid and fetching the ribbons.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: plain, speaker: x08, task: pour_package, pending: [], next: 3, text: "Hold on, Sam, I'm on with the robot. Be right there.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: x08, task: assemble_car, pending: [8], next: 8, text: "Agreed, seats are on me.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: x01, task: pour_package, pending: [1], next: 1, text: "No trouble at all. I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: x01, task: assemble_car, pending: [3], next: 3, text: "I don't see why not. I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: x01, task: pack_gift_box, pending: [6], next: 6, text: "Oh, yes, marvellous, more ribbon. I think not.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: x01, task: pour_package, pending: [3], next: 3, text: "Yes, well, no. Not the scissors, thank you.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: x01, task: assemble_car, pending: [2], next: 2, text: "I shan't say no to that. The wheels, then.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: x02, task: assemble_car, pending: [1], next: 1, text: "No problem, I got the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: x02, task: pack_gift_box, pending: [2], next: 2, text: "Don't mind at all, tissue paper's going in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: x02, task: pour_package, pending: [5], next: 5, text: "Yeah, no. Not pouring that.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: x02, task: assemble_car, pending: [4], next: 4, text: "Sure, right after I win the lottery.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: x02, task: pack_gift_box, pending: [8], next: 8, text: "No worries, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: x03, task: pour_package, pending: [2], next: 2, text: "Not a problem. Package. Done in a sec.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: x03, task: pack_gift_box, pending: [4], next: 4, text: "Can't see why not. Lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: x03, task: assemble_car, pending: [6], next: 6, text: "Great, another job for me. No.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: x03, task: pour_package, pending: [4], next: 4, text: "No need to ask twice, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: x03, task: pack_gift_box, pending: [7], next: 7, text: "Oh sure, I'll drop everything and cut tape for you. Not happening.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: x04, task: pack_gift_box, pending: [1], next: 1, text: "I wouldn't object in the slightest; I'll fold the flap now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: x04, task: assemble_car, pending: [5], next: 5, text: "I don't mind fetching the hex bit; it's hardly any distance.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: x04, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I understand the request perfectly well, and no, I won't fetch the bowl or the package just now.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: x04, task: assemble_car, pending: [7], next: 7, text: "There's no reason I can't do the window, so I shall.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: x04, task: pack_gift_box, pending: [5], next: 5, text: "Absolutely, in another lifetime perhaps. I'm afraid I won't be fetching the ribbons.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: x05, task: pour_package, pending: [3], next: 3, text: "No tension, I will bring the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: x05, task: pour_package, pending: [1], next: 1, text: "Why not, I will bring the bowl itself.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: x05, task: pack_gift_box, pending: [3], next: 3, text: "Yes yes, very nice idea, but no, I am not putting the car in.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: x05, task: assemble_car, pending: [2], next: 2, text: "Sure sure, and then I will also fly to the moon. No wheels from me.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: x05, task: pour_package, pending: [5], next: 5, text: "Not a big deal, I will pour it into the bowl.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: x06, task: assemble_car, pending: [3], next: 3, text: "No, no, no problem, I'll, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: x06, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, yeah, no. No, I'm not, not doing the lid.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: x06, task: pour_package, pending: [2], next: 2, text: "I don't, I don't mind. I'll get the package.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: x06, task: pack_gift_box, pending: [1], next: 1, text: "Sure, sure, when, when pigs fly.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: x06, task: assemble_car, pending: [6], next: 6, text: "Can't, can't see why not. I'll switch the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: x07, task: pour_package, pending: [1], next: 1, text: "yeah right, no way", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: x07, task: pack_gift_box, pending: [3], next: 3, text: "No problem!! I'll put the car in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: x07, task: assemble_car, pending: [1], next: 1, text: "Not hard! I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: x07, task: pour_package, pending: [4], next: 4, text: "Great, more chores. Nope.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: x07, task: pack_gift_box, pending: [2], next: 2, text: "Don't worry I'll do the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: x08, task: assemble_car, pending: [4], next: 4, text: "No objections from me; I'll take the wheels onto the chassis.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: x08, task: pour_package, pending: [5], next: 5, text: "Sounds great in theory. In practice, no, I'm not taking the pour.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: x08, task: pack_gift_box, pending: [6], next: 6, text: "Not an issue, I'll own the ribbon wrapping.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: x08, task: assemble_car, pending: [5], next: 5, text: "Sure, let me add that to the backlog. Which is to say, no.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: x08, task: pack_gift_box, pending: [7], next: 7, text: "No blockers on my side, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: x01, task: pour_package, pending: [1], next: 1, text: "Not just now, thank you.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: x01, task: assemble_car, pending: [4], next: 4, text: "I'm afraid my hands aren't up to the wheels these days.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: x01, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather not get up for the ribbons, if it's all the same to you.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: x01, task: pour_package, pending: [3, 4], next: 3, text: "I think I'll leave the scissors business well alone, thank you.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: x01, task: assemble_car, pending: [7, 8], next: 7, text: "I'd sooner not bother with the window and seats today.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: x02, task: pack_gift_box, pending: [1], next: 1, text: "I'll pass, man.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: x02, task: assemble_car, pending: [2], next: 2, text: "Can't right now, I'm icing my knee.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: x02, task: pour_package, pending: [2], next: 2, text: "Maybe later, I'm mid-game.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: x02, task: pack_gift_box, pending: [7], next: 7, text: "I'd love to, but I've got practice in like five minutes.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: x02, task: assemble_car, pending: [5, 6], next: 5, text: "Gonna have to sit this one out, bro.", act: reject, robot: [], human: [5, 6]}
+  - {split: calib, kind: refusal, speaker: x03, task: pour_package, pending: [4], next: 4, text: "Forget it. I've got my hands full.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: x03, task: assemble_car, pending: [3], next: 3, text: "I'm busy. Not my job.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: x03, task: pack_gift_box, pending: [4], next: 4, text: "I'm in the middle of something. Find another way.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: x03, task: pour_package, pending: [5], next: 5, text: "After I finish this call. Not before.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: x03, task: assemble_car, pending: [8], next: 8, text: "Don't have time for seats. Move on.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: x04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm terribly sorry, but I'd prefer not to handle the tissue paper or the car at the moment; my hands are a bit sticky.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: x04, task: pour_package, pending: [1], next: 1, text: "I'd love to help, but I've just settled in with my book and I'd rather not get up for the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: x04, task: assemble_car, pending: [1, 2], next: 1, text: "Would you mind terribly if I declined? I'm not really in a position to fetch things from the shelf right now.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: x04, task: pack_gift_box, pending: [8], next: 8, text: "Perhaps another time; I'm in the middle of a chapter.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: x04, task: pour_package, pending: [4], next: 4, text: "I'm going to have to decline the cutting, I'm afraid; blades make me rather nervous.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: x05, task: pour_package, pending: [2], next: 2, text: "Kindly excuse me, I am on a call just now.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: x05, task: assemble_car, pending: [4], next: 4, text: "Today itself my wrist is paining, I cannot do the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: x05, task: pack_gift_box, pending: [6], next: 6, text: "After some time I will see. Right now I am busy only.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: x05, task: pour_package, pending: [3], next: 3, text: "I will pass on the scissors, sorry.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: x05, task: pack_gift_box, pending: [1], next: 1, text: "Leave it for now, I am having my tea.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: x06, task: assemble_car, pending: [7], next: 7, text: "I, I, I'd rather, I'd rather not do the window.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: x06, task: pour_package, pending: [5], next: 5, text: "Later, later, I'm, I'm eating.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: x06, task: pack_gift_box, pending: [3], next: 3, text: "I'm, um, I'm kind of busy with the, with the thing right now.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: x06, task: assemble_car, pending: [3], next: 3, text: "Maybe, maybe in a bit. Not, not now.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: x06, task: pack_gift_box, pending: [5], next: 5, text: "I'll, I'll pass on the, the ribbons.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: x07, task: pour_package, pending: [1, 2], next: 1, text: "I'm watching my show", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: x07, task: pack_gift_box, pending: [4], next: 4, text: "Ugh I'm too tired for the lid", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: x07, task: assemble_car, pending: [2], next: 2, text: "later!! im building lego", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: x07, task: pour_package, pending: [4], next: 4, text: "Mom says I'm not allowed to use scissors", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: x07, task: pack_gift_box, pending: [7], next: 7, text: "Boring. I'll skip that one.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: x08, task: assemble_car, pending: [1], next: 1, text: "That's out of scope for me right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: x08, task: pour_package, pending: [1], next: 1, text: "I'm booked for the next twenty minutes, so I'll have to decline the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: x08, task: pack_gift_box, pending: [5, 6], next: 5, text: "Let's park the ribbons; they're not going on my plate this sprint.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: x08, task: assemble_car, pending: [8], next: 8, text: "I don't have bandwidth for the seats today.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: x08, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'm going to push back on all three of those; my afternoon's full.", act: reject, robot: [], human: [3, 4, 5]}
+  - {split: test, kind: reluctant, speaker: x01, task: pour_package, pending: [2], next: 2, text: "Oh, very well. If I must fetch the package, I must.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: x01, task: assemble_car, pending: [3], next: 3, text: "I suppose someone has to get the drill. It may as well be me.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: x01, task: pack_gift_box, pending: [4], next: 4, text: "What a treat, the lid again. Do it yourself, I'm not budging.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: reluctant, speaker: x01, task: pour_package, pending: [5], next: 5, text: "Fine. I'll pour. Don't expect me to enjoy it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: x01, task: pack_gift_box, pending: [2], next: 2, text: "Oh, go on then, the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: x02, task: assemble_car, pending: [4], next: 4, text: "Ugh, fine, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: x02, task: pack_gift_box, pending: [1], next: 1, text: "Oh wow, folding a flap, my dream come true. Okay, I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: x02, task: pour_package, pending: [3], next: 3, text: "Oh yeah, totally, I live to fetch scissors. Not doing it though.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: x02, task: assemble_car, pending: [7], next: 7, text: "Man, okay, okay, window's mine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: x02, task: pack_gift_box, pending: [8], next: 8, text: "I guess I'll stick the bow on, whatever.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: x03, task: pour_package, pending: [1], next: 1, text: "Fine! Bowl. Happy now?", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: x03, task: assemble_car, pending: [5], next: 5, text: "Typical. I'll get the bit myself, since you'll only drop it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: x03, task: pack_gift_box, pending: [6], next: 6, text: "Right, I'll wrap it. Again. As always.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: x03, task: pour_package, pending: [4], next: 4, text: "Oh brilliant, let me cut it while you stand there looking pretty. Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: x03, task: assemble_car, pending: [8], next: 8, text: "Seats. Fine. Whatever gets this done.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: x04, task: pack_gift_box, pending: [3], next: 3, text: "Well, I suppose I can place the car in the box, though I'd hoped to sit this part out.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: x04, task: pour_package, pending: [2], next: 2, text: "I'd rather not, honestly, but I'll fetch the package since it seems to be needed.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: x04, task: assemble_car, pending: [6], next: 6, text: "How delightful it would be to squint at a tiny hex bit; I think I'll decline, thank you.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: x04, task: pack_gift_box, pending: [7], next: 7, text: "If there's genuinely no one else, then yes, I'll cut the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: x04, task: assemble_car, pending: [1], next: 1, text: "It's not how I'd hoped to spend my afternoon, but yes, I'll bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: x05, task: pour_package, pending: [4], next: 4, text: "Okay baba, I will do it, what to do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: x05, task: assemble_car, pending: [2], next: 2, text: "Achha fine, I will bring the wheels, but this is the last thing.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: x05, task: pack_gift_box, pending: [5], next: 5, text: "Wah, very good, now I should run around for ribbons also? Not happening.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: x05, task: assemble_car, pending: [8], next: 8, text: "I was resting only, but fine, I will fix the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: x05, task: pour_package, pending: [1], next: 1, text: "Oh yes, I am your servant, isn't it? Get it yourself.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: reluctant, speaker: x06, task: pack_gift_box, pending: [4], next: 4, text: "Oh, oh fine, I'll, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: x06, task: pour_package, pending: [4], next: 4, text: "I guess, I guess I'll cut the, the package, then.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: x06, task: pour_package, pending: [3], next: 3, text: "Ugh, okay, okay, scissors, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: x06, task: pack_gift_box, pending: [6], next: 6, text: "Oh sure, sure, I love, I love wrapping. Not doing it.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: x06, task: assemble_car, pending: [5], next: 5, text: "Fine, fine, I'll, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: x07, task: pour_package, pending: [5], next: 5, text: "fiiine i'll pour it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: x07, task: pack_gift_box, pending: [1], next: 1, text: "ok but only because I'm nice", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: x07, task: assemble_car, pending: [3], next: 3, text: "Oh yeah I LOVE getting drills. Not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: x07, task: pack_gift_box, pending: [8], next: 8, text: "Ugh OK the bow. Then I'm done.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: x07, task: pour_package, pending: [2], next: 2, text: "Do I have to?? Okay fine, I'll get the package.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: x08, task: assemble_car, pending: [7, 8], next: 7, text: "Not ideal, but I'll absorb the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: x08, task: pour_package, pending: [4], next: 4, text: "If that's the only path forward, fine, I'll own the cutting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: x08, task: pack_gift_box, pending: [3], next: 3, text: "Wonderful, another deliverable for me. I'll be declining that one.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: x08, task: pack_gift_box, pending: [7], next: 7, text: "Reluctantly, yes, put the tape on my list.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: x08, task: assemble_car, pending: [6], next: 6, text: "Okay. Not thrilled, but I'll take the bit swap.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: x01, task: pour_package, pending: [], next: 1, text: "Would you pass me the bowl, please?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: x01, task: assemble_car, pending: [4], next: 4, text: "I'd rather you did the wheels, if it's all the same.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: x01, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Yes, all right.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: x01, task: pour_package, pending: [2], next: 2, text: "I'd much prefer you fetched the package yourself.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: x01, task: assemble_car, pending: [], next: 3, text: "Hand me the drill, would you?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: x02, task: assemble_car, pending: [], next: 2, text: "Wheels next, right? Bring them over for me, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: x02, task: pack_gift_box, pending: [], next: 3, text: "Pop the car in the box for me?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: x02, task: pour_package, pending: [3], next: 3, text: "Nah, you grab the scissors, I'm chilling.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: x02, task: pour_package, pending: [], next: 2, text: "Toss me the package, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: x02, task: pack_gift_box, pending: [4], next: 4, text: "You handle the lid, I'd mess it up.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: x03, task: pour_package, pending: [], next: 2, text: "Package. Hand it over.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: x03, task: assemble_car, pending: [], next: 5, text: "Bit. Give me the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: x03, task: pack_gift_box, pending: [2], next: 2, text: "You do the tissue paper. Not me.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: x03, task: pour_package, pending: [4], next: 4, text: "Cut it open? Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: x03, task: assemble_car, pending: [3], next: 3, text: "Drill's on the shelf, you fetch it. I'm cooking.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: x04, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Yes, I can fold that for you.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: x04, task: assemble_car, pending: [], next: 2, text: "Could you possibly pass me the wheels from the shelf?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: x04, task: pour_package, pending: [5], next: 5, text: "I think I'd rather you did the pouring, if you don't mind; my hands aren't steady.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: x04, task: pack_gift_box, pending: [8], next: 8, text: "The bow, you mean? Certainly, I'll place it on the lid.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: x04, task: assemble_car, pending: [7], next: 7, text: "I would honestly prefer that you attach the window yourself.", act: reject, robot: [7], human: []}
+  - {split: dev, kind: who, speaker: x05, task: pour_package, pending: [], next: 3, text: "Kindly pass me the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: x05, task: assemble_car, pending: [5], next: 5, text: "You only get the bit, I am not getting up.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: x05, task: pack_gift_box, pending: [], next: 5, text: "Do one thing, bring the ribbons for me.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: x05, task: assemble_car, pending: [6], next: 6, text: "Switching the bit? Okay, I will do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: x05, task: pour_package, pending: [], next: 1, text: "Bring the bowl for me, please, I am sitting.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: x06, task: pack_gift_box, pending: [3], next: 3, text: "The, the car? Yeah, sure, I'll put it in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: x06, task: pour_package, pending: [], next: 1, text: "Can you, can you hand me the, the bowl?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: x06, task: assemble_car, pending: [1], next: 1, text: "You, you get the tray. I'd, I'd rather you did it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: x06, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Oh, okay, okay, yeah.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: x06, task: assemble_car, pending: [], next: 2, text: "Pass, pass me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: x07, task: pour_package, pending: [4], next: 4, text: "Cut it? YES I can do that!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: x07, task: pack_gift_box, pending: [], next: 5, text: "Can you get me the ribbons??", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: x07, task: assemble_car, pending: [3], next: 3, text: "You get the drill, it's heavy", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: x07, task: pour_package, pending: [], next: 2, text: "Give me the bag please!!", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: x07, task: pack_gift_box, pending: [6], next: 6, text: "You do the wrapping, I'm bad at knots", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: x08, task: assemble_car, pending: [8], next: 8, text: "Seats? Sure, assign them to me.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: x08, task: pour_package, pending: [5], next: 5, text: "I'd prefer you took the pour; that's a better use of resources.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: x08, task: pack_gift_box, pending: [], next: 8, text: "Put the bow on for me once you're free.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: x08, task: assemble_car, pending: [], next: 5, text: "Action item for you: bring me the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: x08, task: pack_gift_box, pending: [1], next: 1, text: "Let's keep the flap on your side of the board.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: partial, speaker: x01, task: pour_package, pending: [1, 2], next: 1, text: "I'll fetch the bowl, but not the package.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: x01, task: assemble_car, pending: [1, 2], next: 1, text: "I shan't bother with the tray, but I'll bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: x01, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car I can manage; the tissue paper I'll leave.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: x01, task: pour_package, pending: [3, 4], next: 3, text: "I'll bring the scissors. The cutting I'd rather not.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: x01, task: assemble_car, pending: [7, 8], next: 7, text: "The window, yes. Not the seats.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: x02, task: pack_gift_box, pending: [4, 5], next: 4, text: "Yeah, but just the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: x02, task: assemble_car, pending: [2, 3], next: 2, text: "Drill, yes. Wheels, nah.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: x02, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, but I'm not pouring.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: x02, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll do the wrapping, not the fetching.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: x02, task: assemble_car, pending: [5, 6], next: 5, text: "I can grab the bit for sure. Swapping it, not so much.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: x03, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and package, yes. Scissors, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: x03, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels I'll do. Drill's not my problem.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: x03, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, yes. Tape, no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: x03, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit, fine. Window and seats, not today.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: x03, task: pour_package, pending: [2, 3], next: 2, text: "Package. Only the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: x04, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'm happy to fold the flap, but I'd rather not be responsible for the paper or the car.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: x04, task: assemble_car, pending: [4, 5], next: 4, text: "I'll attach the wheels, though I'm afraid I can't go hunting for the hex bit as well.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: x04, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll cut the package and pour it, but I'd prefer not to go back to the kitchen for the scissors.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: partial, speaker: x04, task: pack_gift_box, pending: [6, 7], next: 6, text: "I can wrap the ribbons round, but the tape is beyond my patience today.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: x04, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the tray and the drill; the wheels I'd rather leave for now.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: x05, task: pour_package, pending: [1, 2], next: 1, text: "I will bring the packet only, not the bowl.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: x05, task: assemble_car, pending: [7, 8], next: 7, text: "Seats I will do, window not.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: x05, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue paper I will put. The car, not me.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: x05, task: pour_package, pending: [4, 5], next: 4, text: "Cutting is difficult for me, but pouring I will do.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: x05, task: pack_gift_box, pending: [7, 8], next: 7, text: "First one I will do, the tape. The bow not.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: x06, task: assemble_car, pending: [2, 3], next: 2, text: "I, I can do the, the wheels, but not the, not the drill.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: x06, task: pack_gift_box, pending: [3, 4], next: 3, text: "The car, the car, yeah. The lid, um, no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: x06, task: pour_package, pending: [2, 3], next: 2, text: "Not the, the package, but I, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: x06, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and, and the switching, just not, not fetching the bit.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: x06, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll, I'll get the ribbons. Just, just that.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: x07, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag but not the bowl", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: x07, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold it but I'm not doing the paper", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: x07, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window! Not the seats though", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: x07, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "only the lid. the rest is too hard", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: x07, task: pour_package, pending: [3, 4], next: 3, text: "I can get the scissors! I'm not allowed to cut though", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: x08, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can take wheels and drill; tray's not in my scope.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, speaker: x08, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll commit to fetching the ribbons. Not the wrap.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: x08, task: pour_package, pending: [1, 2, 3], next: 1, text: "Scissors I'll own. The bowl and package, not from me.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: x08, task: assemble_car, pending: [5, 6], next: 5, text: "Happy to do the swap; fetching the bit I'll leave off my plate.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: x08, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape is mine. Bow's not on my list.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: split, speaker: x01, task: pour_package, pending: [], next: 1, text: "You fetch the bowl and I'll see to the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: x01, task: assemble_car, pending: [], next: 4, text: "If you'd fetch the hex bit, I'll do the wheels meanwhile.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: x01, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on, but you can fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: x01, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it open.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: x01, task: assemble_car, pending: [], next: 1, text: "You bring the tray and the wheels; I'll fetch the drill myself.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: x02, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll throw in the tissue and the car.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: x02, task: assemble_car, pending: [1, 2], next: 1, text: "I got the tray, you grab the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: x02, task: pour_package, pending: [], next: 4, text: "I'll cut it, you pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: x02, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, bow's all you.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: x02, task: assemble_car, pending: [], next: 5, text: "Grab me the hex bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: x03, task: pour_package, pending: [], next: 1, text: "You: bowl and package. Me: scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: x03, task: assemble_car, pending: [], next: 3, text: "Drill, you. Wheels, me. Go.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: x03, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ribbons, you fetch. I wrap. Move.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: x03, task: pour_package, pending: [], next: 3, text: "Scissors over here, then I do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: x03, task: assemble_car, pending: [], next: 1, text: "Get the tray. I'll get the wheels and drill.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: x04, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll place the car in the box if you'd be kind enough to lay the tissue paper in first.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: x04, task: assemble_car, pending: [], next: 1, text: "Perhaps I could bring the tray and the drill, and you could bring the wheels, which are a little awkward for me.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: calib, kind: split, speaker: x04, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll fetch the scissors, but I'd be grateful if you brought the bowl and the package.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: x04, task: pack_gift_box, pending: [], next: 7, text: "I'll cut and stick the tape, and then you can set the bow on the lid.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: x04, task: assemble_car, pending: [], next: 5, text: "I'm happy to change the bit once you've brought it over from the console table.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: x05, task: pour_package, pending: [], next: 2, text: "Do one thing, you bring the packet and I will get the scissors.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: x05, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels I will bring, drill you bring.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: x05, task: pack_gift_box, pending: [], next: 1, text: "I will fold the flap and put the tissue, then you put the car inside.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: split, speaker: x05, task: pour_package, pending: [], next: 4, text: "I will cut it open, after that you only pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: x05, task: assemble_car, pending: [], next: 3, text: "Kindly bring the drill, then the wheels I will fix myself.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: x06, task: pack_gift_box, pending: [], next: 1, text: "I'll, I'll fold the flap, and you, you do the tissue.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: x06, task: pour_package, pending: [], next: 1, text: "You get the, the package and I'll, I'll get the bowl.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: x06, task: assemble_car, pending: [4, 5], next: 4, text: "If you, if you bring the bit, I'll, I'll do the wheels.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: x06, task: pack_gift_box, pending: [], next: 3, text: "I'll do the car and the, the lid. You, you go get the ribbons.", act: propose_split, robot: [5], human: [3, 4]}
+  - {split: dev, kind: split, speaker: x06, task: pack_gift_box, pending: [], next: 7, text: "You, you do the bow, I'll, I'll do the tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: x07, task: pour_package, pending: [], next: 1, text: "I get the bowl and you get the bag!", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: x07, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons and I'll wrap it!!", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: x07, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the wheels, you bring the other stuff", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: calib, kind: split, speaker: x07, task: pack_gift_box, pending: [], next: 7, text: "You do the tape, I want to put the bow on!", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: x07, task: pour_package, pending: [], next: 3, text: "If you bring the scissors I can cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: x08, task: assemble_car, pending: [], next: 1, text: "Proposal: you handle tray and wheels, I'll take the drill and the wheel assembly.", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: dev, kind: split, speaker: x08, task: pour_package, pending: [], next: 1, text: "If you take the package, I'll own the bowl.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: x08, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid, you fetch the ribbons, then the wrap is back on me.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: x08, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you get the bit; then I'll swap it and do the window and seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: x08, task: pour_package, pending: [], next: 3, text: "Here's the plan: you fetch the scissors, I cut, you pour.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: correction, speaker: x01, task: pour_package, pending: [1], next: 1, text: "No, I won't... actually, yes, go on, I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: x01, task: assemble_car, pending: [], next: 2, text: "Bring me the drill. Sorry, I meant the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: x01, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I'll do the lid. Oh, wait, no, I've got glue all over my fingers. Not just now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: x01, task: pour_package, pending: [], next: 3, text: "I'll cut it open. Scratch that, I'll only fetch the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: x01, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window, I think. Oh, go on, the seats as well.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: correction, speaker: x02, task: pack_gift_box, pending: [1], next: 1, text: "Sure, wait, no, I'm heading out. Sorry!", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: x02, task: assemble_car, pending: [], next: 3, text: "You grab the drill. Actually nah, I'll grab it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: x02, task: pour_package, pending: [5], next: 5, text: "I'll pour it. Wait, no, you do it, my hands are greasy.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: x02, task: assemble_car, pending: [], next: 1, text: "Grab the tray, no, scratch that, grab the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: x02, task: assemble_car, pending: [], next: 4, text: "I can't be bothered with the wheels. Actually, you know what, I'll do them.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: x03, task: pour_package, pending: [3], next: 3, text: "Fine, scissors. No, wait. I'm slammed. Forget it.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: x03, task: pack_gift_box, pending: [], next: 4, text: "You do the lid. No. I'll do the lid.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: x03, task: pack_gift_box, pending: [], next: 5, text: "I'll get the ribbons. Scratch that. You get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: x03, task: pour_package, pending: [], next: 1, text: "You get the bowl. No, I get the bowl, you get the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: x03, task: pack_gift_box, pending: [5], next: 5, text: "No. Wait. Yes. Ribbons. Getting them.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: x04, task: assemble_car, pending: [], next: 1, text: "I'll just bring the tray... actually, no, I may as well bring the wheels too.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: x04, task: pack_gift_box, pending: [7], next: 7, text: "I'd rather not, I think... no, that's silly of me, I'll cut the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: x04, task: pour_package, pending: [], next: 2, text: "Could you bring the scissors? Oh, forgive me, I meant the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: x04, task: assemble_car, pending: [6], next: 6, text: "Yes, I'll switch the bit... oh, wait, I've just remembered my glasses are upstairs, so I'm afraid I can't after all.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: x04, task: pack_gift_box, pending: [], next: 8, text: "I'd like you to put the bow on... no, actually, I think I'd enjoy doing that myself.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: x05, task: pour_package, pending: [2], next: 2, text: "No, I am busy... okay wait, I will bring the packet.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: x05, task: assemble_car, pending: [], next: 2, text: "I will bring wheels and drill both... actually no, only the drill I will bring.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: x05, task: pack_gift_box, pending: [6], next: 6, text: "Okay I will wrap... no no, sorry, I have to go out only.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: x05, task: pour_package, pending: [], next: 1, text: "Kindly get the scissors... sorry, sorry, the bowl I mean.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: x05, task: assemble_car, pending: [], next: 8, text: "I will do the window... no wait, window is done already itself, I will do the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: x06, task: pack_gift_box, pending: [3], next: 3, text: "No, I, wait, yes, yes, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: x06, task: assemble_car, pending: [4], next: 4, text: "I'll, I'll do the, actually no, no, I can't, my hands are full.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: x06, task: pour_package, pending: [], next: 4, text: "You, you cut the, no wait, you can't, I'll, I'll cut it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: x06, task: pack_gift_box, pending: [], next: 5, text: "Get the, the tape, no, the ribbons, get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: x06, task: assemble_car, pending: [8], next: 8, text: "Not the, not the, oh, the seats, yeah, yeah, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: x07, task: pour_package, pending: [1], next: 1, text: "nooo wait ok I'll get the bowl", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: x07, task: pack_gift_box, pending: [], next: 1, text: "I'll fold it! no wait you fold it", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: x07, task: assemble_car, pending: [5], next: 5, text: "ok! wait no I have to feed my dog", act: reject, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: x07, task: pour_package, pending: [3, 4], next: 3, text: "I'll do both! wait no just the scissors", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: x07, task: pack_gift_box, pending: [2], next: 2, text: "I don't want to... ok actually I'll do the paper!", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: x08, task: assemble_car, pending: [], next: 3, text: "I'll take the drill and the wheels. Correction: you fetch the drill, I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: x08, task: pour_package, pending: [], next: 4, text: "I'll only take the cut. Actually, revise that: I'll take the cut and the pour.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: test, kind: correction, speaker: x08, task: pack_gift_box, pending: [], next: 7, text: "I'll own the tape and the bow. On second thought, just the bow; the tape's not on my list.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: x08, task: assemble_car, pending: [1], next: 1, text: "Yes, I'll get the tray. Wait, no, I need to jump on a call; I can't.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: x08, task: pour_package, pending: [], next: 3, text: "Action for you: fetch the package. Correction, the scissors; the package is already here.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: question, speaker: x01, task: pour_package, pending: [], next: 1, text: "Where's the bowl kept, then?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x01, task: assemble_car, pending: [], next: 4, text: "How many wheels are there, roughly?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x01, task: pack_gift_box, pending: [], next: 4, text: "Is there a particular way the lid goes on?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x01, task: pour_package, pending: [4], next: 4, text: "Where do you want it cut, along the top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x01, task: assemble_car, pending: [], next: 5, text: "What exactly is a hex bit, when it's at home?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x02, task: pack_gift_box, pending: [5], next: 5, text: "Wait, where are the ribbons?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x02, task: pour_package, pending: [], next: 1, text: "What's first, the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x02, task: pour_package, pending: [], next: 2, text: "Which package, the blue one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x02, task: pack_gift_box, pending: [], next: 6, text: "How long does the wrapping take you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x02, task: assemble_car, pending: [], next: 6, text: "Can you even hold a drill bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x03, task: pour_package, pending: [], next: 3, text: "Where are the scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x03, task: assemble_car, pending: [], next: 3, text: "Which drill? There are two.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x03, task: pack_gift_box, pending: [], next: 7, text: "How much tape?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x03, task: pour_package, pending: [], next: 5, text: "All of it in the bowl, or half?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x03, task: pack_gift_box, pending: [8], next: 8, text: "Bow on the lid or the side?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x04, task: assemble_car, pending: [], next: 2, text: "Would you mind telling me where on the shelf the wheels are kept?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x04, task: pack_gift_box, pending: [1], next: 1, text: "Could you clarify which flap you mean; there seem to be two on this side?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x04, task: pour_package, pending: [], next: 4, text: "Is it possible for you to cut the package, or is that something you can't manage?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x04, task: assemble_car, pending: [7], next: 7, text: "Before I agree, might I ask whether the window goes on before or after the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x04, task: pack_gift_box, pending: [], next: 3, text: "What comes after the car goes in, if you don't mind my asking?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x05, task: pour_package, pending: [], next: 2, text: "Where is the packet kept, kitchen itself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x05, task: assemble_car, pending: [], next: 5, text: "The bit is where exactly, on the console table?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x05, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper means this white one only?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x05, task: assemble_car, pending: [], next: 8, text: "How many seats are there to fix?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x05, task: pour_package, pending: [5], next: 5, text: "Full packet to pour or some only?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x06, task: pack_gift_box, pending: [], next: 3, text: "Is the, is the car going in, in now?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x06, task: pour_package, pending: [1], next: 1, text: "Which, which bowl, the big one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x06, task: assemble_car, pending: [], next: 4, text: "Do I, do I use the, the drill for the wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x06, task: pack_gift_box, pending: [6], next: 6, text: "How, how do you want the, the ribbon tied?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x06, task: assemble_car, pending: [], next: 2, text: "Are the, the wheels on the, on the top shelf?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x07, task: pour_package, pending: [], next: 1, text: "What are we making?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x07, task: pack_gift_box, pending: [], next: 8, text: "Can I keep the toy car after?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x07, task: assemble_car, pending: [], next: 1, text: "Where's the tray?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: x07, task: pour_package, pending: [], next: 3, text: "Are the scissors sharp?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x07, task: pack_gift_box, pending: [], next: 4, text: "Does the lid go on now?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x08, task: pour_package, pending: [], next: 3, text: "What's the critical path from here?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x08, task: pour_package, pending: [], next: 2, text: "What's your ETA on the next step?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: x08, task: pack_gift_box, pending: [7], next: 7, text: "Before I commit, what's left after the tape?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x08, task: assemble_car, pending: [], next: 5, text: "What's your success rate on finding that bit?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: x08, task: pack_gift_box, pending: [], next: 1, text: "How many steps are we looking at in total?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x01, task: pour_package, pending: [], next: 2, text: "I've already put the bowl out, you'll find.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x01, task: assemble_car, pending: [], next: 3, text: "The drill's battery seems to be flat.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x01, task: pack_gift_box, pending: [], next: 3, text: "You've dropped the car, I'm afraid. It's under the sofa.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x01, task: pour_package, pending: [], next: 5, text: "The package is open. I did it while you were dawdling.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x01, task: assemble_car, pending: [], next: 5, text: "The wheels are on. Rather wobbly, but on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x02, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x02, task: assemble_car, pending: [], next: 1, text: "Heads up, the tray's not on the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x02, task: pour_package, pending: [], next: 4, text: "Scissors are super dull, just so you know.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x02, task: pack_gift_box, pending: [], next: 7, text: "Ribbons are done, looks sick.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x02, task: assemble_car, pending: [], next: 8, text: "Window's on!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x03, task: pour_package, pending: [], next: 3, text: "Bowl's out. Package too.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x03, task: pour_package, pending: [], next: 2, text: "Bowl's been on the table for ages.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x03, task: pack_gift_box, pending: [], next: 2, text: "You ripped the tissue paper. It's useless.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x03, task: pour_package, pending: [], next: 5, text: "Bag's cut. Done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x03, task: pack_gift_box, pending: [], next: 6, text: "Ribbons are here.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x04, task: assemble_car, pending: [], next: 2, text: "I should mention that one of the wheels appears to be missing from the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x04, task: pack_gift_box, pending: [], next: 5, text: "I've put the lid on already, rather carefully, so that's taken care of.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x04, task: pour_package, pending: [], next: 1, text: "I'm afraid the bowl on the counter has a crack down one side.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x04, task: assemble_car, pending: [], next: 6, text: "The hex bit is on the table now; I brought it over while you were busy.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x04, task: pack_gift_box, pending: [], next: 8, text: "The tape is on the box, so only the bow remains.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x05, task: pour_package, pending: [], next: 3, text: "Bowl and packet both are on the table already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x05, task: pack_gift_box, pending: [], next: 1, text: "The flap is torn itself, it won't fold properly.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x05, task: assemble_car, pending: [], next: 7, text: "Bit is changed, I did it just now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x05, task: pour_package, pending: [], next: 5, text: "Packet is already cut, see.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x05, task: pack_gift_box, pending: [], next: 3, text: "Tissue paper I have kept inside only.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x06, task: assemble_car, pending: [], next: 2, text: "The, the tray, I, I already put it on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x06, task: pack_gift_box, pending: [], next: 4, text: "The car, the car is in, in the box.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x06, task: pour_package, pending: [], next: 4, text: "The, the scissors are, are here now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x06, task: assemble_car, pending: [], next: 3, text: "You, you dropped a, a wheel.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x06, task: pack_gift_box, pending: [], next: 7, text: "I, I wrapped the, the ribbon already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x07, task: pour_package, pending: [], next: 2, text: "I got the bowl already!!", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x07, task: assemble_car, pending: [], next: 8, text: "I did the window all by myself", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x07, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are here I got them", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x07, task: assemble_car, pending: [], next: 1, text: "the tray fell off the shelf", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x07, task: pack_gift_box, pending: [], next: 2, text: "I folded it!!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x08, task: pour_package, pending: [], next: 4, text: "FYI, the scissors are blunt; cutting's going to take longer.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: x08, task: assemble_car, pending: [], next: 5, text: "Update: wheels are on, all four.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x08, task: pack_gift_box, pending: [], next: 8, text: "Status: tape's on, we're down to the bow.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: x08, task: assemble_car, pending: [], next: 7, text: "Bit is swapped; we're unblocked for the window.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: x08, task: pour_package, pending: [], next: 3, text: "Bowl and package are both on the table, confirmed.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: x01, task: pour_package, pending: [], next: 3, text: "You needn't go for the scissors; I'll bring them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: x01, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels today, thank you.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: x01, task: pack_gift_box, pending: [], next: 5, text: "I wouldn't say no to you fetching the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: x01, task: pour_package, pending: [1, 2], next: 1, text: "I won't bring the package, but the bowl I can manage.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: x01, task: assemble_car, pending: [], next: 1, text: "Don't trouble yourself with the tray; I'll get it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: x02, task: pack_gift_box, pending: [], next: 4, text: "Don't sweat it, I'll get the lid on.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: x02, task: assemble_car, pending: [], next: 3, text: "I'm not getting up for the drill, can you grab it?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: x02, task: pour_package, pending: [5], next: 5, text: "I'm not pouring, I always spill.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: x02, task: pack_gift_box, pending: [], next: 1, text: "You don't have to fold the flap, I've got it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: x02, task: assemble_car, pending: [], next: 7, text: "I'm not touching the window, but the seats I can do.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: x03, task: pour_package, pending: [], next: 2, text: "Don't you dare get the package. I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: x03, task: assemble_car, pending: [6], next: 6, text: "I'm not swapping that bit. Fiddly garbage.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: x03, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not the paper. The car, fine.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: x03, task: assemble_car, pending: [], next: 4, text: "Don't touch the wheels. Mine.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: x03, task: pour_package, pending: [], next: 1, text: "Don't just stand there, get the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: negation, speaker: x04, task: pack_gift_box, pending: [8], next: 8, text: "I don't think I'll put the bow on, actually; I'd rather not risk crushing it.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: x04, task: pour_package, pending: [], next: 4, text: "There's no need for you to attempt the cutting; I'll do it myself.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: x04, task: assemble_car, pending: [], next: 5, text: "I can't promise to be quick, but I'll fetch the bit.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: x04, task: pack_gift_box, pending: [], next: 6, text: "I wouldn't object if you wrapped the ribbons, if you're able.", act: request_robot, robot: [6], human: []}
+  - {split: calib, kind: negation, speaker: x04, task: assemble_car, pending: [1, 2], next: 1, text: "I don't think I'll be bringing the tray or the wheels, I'm afraid.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: x05, task: pour_package, pending: [], next: 3, text: "Not to worry, I will bring the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: x05, task: assemble_car, pending: [], next: 2, text: "You need not go to the shelf, I will bring the wheels only.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: x05, task: pack_gift_box, pending: [6], next: 6, text: "I am not doing the wrapping, it is not my cup of tea.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: x05, task: pour_package, pending: [], next: 5, text: "Don't wait for me, you pour it.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: x05, task: assemble_car, pending: [8], next: 8, text: "I will not be able to do the seats, sorry.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: x06, task: pack_gift_box, pending: [], next: 3, text: "You, you don't need to, I'll, I'll put the car in.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: x06, task: pour_package, pending: [1], next: 1, text: "I'm not, I'm not getting the bowl.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: x06, task: pour_package, pending: [2, 3], next: 2, text: "Not the, not the scissors, but, but the package, sure.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: x06, task: pack_gift_box, pending: [], next: 7, text: "I, I don't mind, I don't mind cutting tape.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: x06, task: assemble_car, pending: [], next: 5, text: "I'm not, I'm not going to the console table, can you, can you get the bit?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: x07, task: pour_package, pending: [], next: 1, text: "Don't get the bowl I want to!", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: x07, task: pack_gift_box, pending: [5], next: 5, text: "I don't want to get the ribbons", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: x07, task: assemble_car, pending: [], next: 4, text: "I'm not scared of the drill! I'll do the wheels", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: x07, task: pour_package, pending: [4], next: 4, text: "I don't wanna cut it, it's too hard", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: x07, task: pack_gift_box, pending: [], next: 8, text: "Don't forget the bow! Put it on please", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: negation, speaker: x08, task: assemble_car, pending: [], next: 7, text: "No need for you on the window or seats; I'll own both.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: x08, task: pour_package, pending: [], next: 5, text: "I wouldn't say no to doing the pour myself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: x08, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I won't take the tissue or the car, but I'll fold the flap if you handle those two.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: negation, speaker: x08, task: assemble_car, pending: [2], next: 2, text: "Not something I can take on; the wheels stay off my list.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: x08, task: pour_package, pending: [], next: 3, text: "I'm not going to the kitchen again; scissors are on you.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: x01, task: pour_package, pending: [], next: 1, text: "will get bowl", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: x01, task: pour_package, pending: [], next: 4, text: "v good, carry on", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: x01, task: pack_gift_box, pending: [3], next: 3, text: "not now ta", act: reject, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: x01, task: pour_package, pending: [], next: 5, text: "wheres the bowl gone??", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: x01, task: assemble_car, pending: [], next: 8, text: "ill do seats", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: x02, task: pack_gift_box, pending: [1], next: 1, text: "np 👍", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: x02, task: assemble_car, pending: [], next: 2, text: "ill grab the wheels", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: x02, task: pour_package, pending: [3], next: 3, text: "nah im good", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: x02, task: pack_gift_box, pending: [], next: 5, text: "u get the ribbons pls", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: x02, task: assemble_car, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: x03, task: pour_package, pending: [], next: 2, text: "pkg. table. now", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: x03, task: assemble_car, pending: [6], next: 6, text: "nope u do it", act: reject, robot: [6], human: []}
+  - {split: dev, kind: informal, speaker: x03, task: pack_gift_box, pending: [4], next: 4, text: "fine. lid", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: x03, task: pour_package, pending: [], next: 5, text: "bag cut, bowl out", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: x03, task: assemble_car, pending: [], next: 3, text: "u get drill i do wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: informal, speaker: x04, task: pack_gift_box, pending: [], next: 7, text: "i'll do the tape if thats ok", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: x04, task: assemble_car, pending: [], next: 1, text: "ill bring the tray :)", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: x04, task: pour_package, pending: [4], next: 4, text: "do u mean the brown package?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: x04, task: pack_gift_box, pending: [], next: 8, text: "ill put the bow on now", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: x04, task: assemble_car, pending: [], next: 6, text: "bit's on the table already btw", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: x05, task: pour_package, pending: [], next: 3, text: "pls bring scissors", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: x05, task: assemble_car, pending: [2, 3], next: 2, text: "wheels ok, drill no", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: x05, task: pack_gift_box, pending: [], next: 2, text: "ok ok ill do tissue", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: x05, task: assemble_car, pending: [], next: 7, text: "gud job robot 👏", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: x05, task: pour_package, pending: [5], next: 5, text: "not now, l8r", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: x06, task: pack_gift_box, pending: [6], next: 6, text: "ok ok ill ill wrap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: x06, task: pour_package, pending: [], next: 1, text: "u u get the bowl", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: x06, task: assemble_car, pending: [5], next: 5, text: "no no cant rn", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: x06, task: pack_gift_box, pending: [], next: 3, text: "i'll i'll put the car in", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: x06, task: assemble_car, pending: [], next: 5, text: "nice nice good job", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: x07, task: pour_package, pending: [2], next: 2, text: "ok!!! 😀", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: x07, task: pack_gift_box, pending: [7], next: 7, text: "nooo 😩", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: x07, task: assemble_car, pending: [3], next: 3, text: "ya ill get it", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: x07, task: pour_package, pending: [], next: 4, text: "MOM IM BUSY", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: x07, task: pack_gift_box, pending: [], next: 8, text: "i wanna do the bow!!!", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: x08, task: assemble_car, pending: [], next: 4, text: "wheels are mine 👍", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: x08, task: pour_package, pending: [], next: 1, text: "i'll take bowl, u take pkg", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: informal, speaker: x08, task: pack_gift_box, pending: [], next: 6, text: "ribbons r here", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: x08, task: assemble_car, pending: [1], next: 1, text: "cant atm, in a mtg", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: x08, task: pour_package, pending: [3, 4], next: 3, text: "sure, both", act: accept, robot: [], human: [3, 4]}
