@@ -822,6 +822,31 @@ GIFT = OfflineParser(load_task("pack_gift_box"), verify=False)
             (0, 1),
             (3,),
         ),
+        # hand-backs, refusals and whose a thing is, in a recogniser's words
+        (CAR, "honestly that's a you problem", [2], "reject", (2,), ()),
+        (GIFT, "Taping is beyond what I'm prepared to do.", [6], "reject", (), (6,)),
+        (
+            POUR,
+            "i will fetch the bag no excuse me i will fetch the bowl",
+            [],
+            "volunteer",
+            (),
+            (0,),
+        ),
+        (GIFT, "The lid's me if you fetch the ribbons.", [3, 4], "propose_split", (4,), (3,)),
+        (
+            POUR,
+            "I'll get the scissors — strike that — the bag. Let me get the bag.",
+            [],
+            "volunteer",
+            (),
+            (1,),
+        ),
+        (CAR, "Not that I'm keen, but I won't refuse.", [1], "accept", (), (1,)),
+        (POUR, "Wouldn't miss it for the world.", [0], "accept", (), (0,)),
+        (CAR, "I'd be daft not to, it's right here.", [2], "accept", (), (2,)),
+        (CAR, "I'm not averse to the seats.", [7], "accept", (), (7,)),
+        (CAR, "The fetching I'm leaving with you.", [4], "reject", (4,), ()),
     ],
 )
 def test_corrections_in_a_row_narrowed_answers_and_more_refusals_and_yeses(

@@ -263,7 +263,8 @@ _YES_IDIOM = gated(
     # "Would I mind? Heavens, no.", "I wouldn't dream of making you carry them"
     r"(?:i am )?not saying no|refuse\?\W*(?:never|no|not likely)|"
     r"no biggie|why ever not|could not be easier|could not (?:possibly )?refuse|"
-    r"(?:i am )?not against|far be it from me not to|"
+    r"(?:i am )?not (?:against|averse to)|far be it from me not to|"
+    r"(?:i )?(?:will|would) not refuse|(?:i )?would not miss it|(?:would )?be daft not to|"
     r"no (?:honest )?reason (?:i can think of )?(?:for me )?not to|"
     r"would i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
     r"would not dream of (?:making|asking|letting|having) you)\b"
@@ -332,6 +333,8 @@ _NO = gated(
     r"unavailable|eventually|flat out|not permitted|not allowed|(?:is|are) off the table|"
     # "The wheels I'm declining.", "Cutting's a no from me.", "that's where I draw the line"
     r"declining|a no from me|having a laugh|draw the line|let (?:those|that|it|them) pass|"
+    r"not agreed|"
+    r"(?:outside|beyond) what i am (?:willing|able|prepared)|(?:not|less than) willing|unwilling|"
     r"(?:no|not(?: very| that| much)?) good (?:at|with)|(?:rubbish|hopeless|useless|terrible) "
     r"(?:at|with)|"
     r"(?:have |had )?given up|as far as i go|leave (?:it|that|them|those|the [a-z]+) alone|"
@@ -404,13 +407,14 @@ _HAND_BACK = gated(
     r"(?:i would like|i want|i need) you to|(?:sense|better|easier) for you to|"
     r"(?:get|do|bring|fetch|grab|place|put|take|pour|fold|cut) (?:[a-z]+ ){0,3}yourself|"
     r"(?:would|could|can) you(?=[\s,.]*(?:(?:um|uh|er|please)[\s,.]*)?\?)|would you mind(?=\W*$)|"
-    r"(?:that|this|it) one is (?:all )?yours|"
+    r"(?:that|this|it) one is (?:all )?yours|a you problem|(?<!not )(?<!no )your problem|"
+    r"(?:i am )?leaving (?:[a-z]+ ){0,3}(?:with|to) you|"
     r"you are (?:perfectly |more than )?capable|leave the [a-z]+ (?:to|for|with) you)\b"
 )
 _CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
-    r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|"
+    r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
     r"i take that back|that came out wrong|i am getting ahead of myself|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
@@ -422,14 +426,15 @@ _CORRECTION = gated(
     r"(?<=, )(?<!no, )no(?=,? (?:the|only|just|i mean)\b))\b"
     r"[,.!:]?\s*(?:no\b[,.!:]?\s*)?|"
     # unpunctuated, as a speech recogniser writes it: "can you get the tray no wait i'll ..."
-    r"(?<=\w )(?:no wait|wait no|actually no|no sorry|sorry i meant|sorry i mean|no i mean|"
+    r"(?<=\w )(?:no wait|wait no|actually no|no sorry|no excuse me|sorry i meant|sorry i mean|"
+    r"no i mean|"
     r"no i meant|no actually|scratch that|wait actually|actually(?= (?:yes|yeah|fine|ok|sure)\b)|"
     r"oh wait|(?:wait )?never mind|wait(?= (?:yes|yeah|ok|okay|sure|i can|i will)\b))"
     r"\b\s*"
 )
 _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
-    r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|"
+    r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|strike that|"
     r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(

@@ -218,7 +218,7 @@ _IF_YOU = gated(r"\b(?:only if|if|as long as|provided) you\b")
 # a thing and whose it is: "bowl me, bag you", "the car is yours", "the package is for you"
 _WHOSE = gated(
     r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
-    r"me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
+    r"(?:is |are |'s )?me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
 )
 _THING_PLEASE = gated(
     r"^(?:the |that |those )?@e\d+(?: (?:in|on|into|onto|over|to) [^,]*)?,? please\W*$"
