@@ -1,0 +1,493 @@
+# People's lines to the robot, labelled with what they mean. Written by a twenty-ninth author, who saw only the task files and the paper: a writer imagining spoken replies captured by the robot's microphone and written down by a speech recogniser, in busy homes: people talking while doing something else, with fillers, restarts, missing punctuation and the odd misheard word.
+# Kinds: partial, correction, negation, split, reluctant, refusal (80 lines each).
+# Voices:
+#   ac01 a man cooking dinner, distracted, talks in bursts
+#   ac02 a woman on a video call who mutes to answer the robot, quick and clipped
+#   ac03 a grandfather who speaks slowly with long pauses written as "..."
+#   ac04 a teenager with headphones, mumbles, slangy
+#   ac05 a careful engineer who restates and corrects precisely
+#   ac06 a tired night-shift worker, short, irritable
+#   ac07 a cheerful retiree who rambles and changes her mind
+#   ac08 a polite non-native speaker whose recognised speech has no commas
+version: 1
+lines:
+  - {split: dev, kind: partial, speaker: ac01, task: pour_package, pending: [1, 2], next: 1, text: "bowl yeah. grab it in a sec. the bag though no, my hands are all garlic", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: ac01, task: pour_package, pending: [1, 2, 3], next: 1, text: "hang on the oil's spitting... ok scissors i'll bring, they're right here by the hob. the other two no", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: ac01, task: pour_package, pending: [4, 5], next: 4, text: "cutting it yeah i'll do that when i sit down. the pouring not me, i'll spill it everywhere", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: ac01, task: pour_package, pending: [1, 2], next: 1, text: "just the bag. the bag. bowl's still got soup in it, not touching that", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: ac01, task: assemble_car, pending: [1, 2, 3], next: 1, text: "the drill's fine i'll bring the drill... stir stir stir... tray and wheels nope", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: ac01, task: assemble_car, pending: [7, 8], next: 7, text: "seats ok. window later not now", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: ac01, task: assemble_car, pending: [4, 5], next: 4, text: "wheels on, yeah i'll do that one. the bit bit i can't, no idea where it went", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ac01, task: pack_gift_box, pending: [1, 2], next: 1, text: "flap sure two seconds. paper no i've got wet hands it'll go soggy", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ac01, task: pack_gift_box, pending: [6, 7], next: 6, text: "ribbon i can wrap. tape ugh no, the tape's a nightmare with oven gloves on", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: ac01, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "lid... yeah lid. not going over to the console for the ribbons and not wrapping them either, just the lid", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac01, task: assemble_car, pending: [2], next: 2, text: "yep i'll grab the wheels— no hang on pan's boiling over, you get them", act: reject, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: ac01, task: assemble_car, pending: [], next: 3, text: "can you bring the tray— no the drill, the drill, tray's already there", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: ac01, task: assemble_car, pending: [4], next: 4, text: "i'll do the wheels yeah... actually no scratch that i've got the onions going, can't right now", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: ac01, task: assemble_car, pending: [7, 8], next: 7, text: "both of them fine— well the window. just the window, seats after dinner", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: ac01, task: pour_package, pending: [1], next: 1, text: "the bowl? nah you... no okay i'll get it, i'm in the kitchen anyway", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: ac01, task: pour_package, pending: [], next: 2, text: "grab the scissors— no the bag, i meant the bag, scissors are here with me", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: ac01, task: pour_package, pending: [5], next: 5, text: "i'll pour it... oh wait no my hands are covered in flour, you pour it", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: ac01, task: pack_gift_box, pending: [], next: 4, text: "i'll do the bow— lid. the lid i mean. the lid", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac01, task: pack_gift_box, pending: [5], next: 5, text: "nope— oh the ribbons? thought you said the rice. yeah i'll get the ribbons", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: ac01, task: pack_gift_box, pending: [7], next: 7, text: "go on then you do the tape. wait can you even do tape? no you can't right, i'll do it", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: ac01, task: pack_gift_box, pending: [1], next: 1, text: "i'm not saying no just let me turn the gas down first. then the flap yeah", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac01, task: pack_gift_box, pending: [4], next: 4, text: "don't wait on me for the lid, i'm not coming over till the rice is done", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: ac01, task: pack_gift_box, pending: [], next: 5, text: "don't bother with the ribbons i'll grab em on my way through", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: ac01, task: pack_gift_box, pending: [8], next: 8, text: "i'm not doing the bow. it's two seconds for you", act: reject, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: ac01, task: pour_package, pending: [3], next: 3, text: "scissors aren't going anywhere without me, they're the good ones, i'll bring them", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: ac01, task: pour_package, pending: [4], next: 4, text: "can't cut it right now, not with garlic hands", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: ac01, task: pour_package, pending: [], next: 5, text: "don't you pour it. i'll do it. last time you got it all over the rug", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: ac01, task: assemble_car, pending: [2], next: 2, text: "nobody's getting the wheels but me i know which ones go on", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac01, task: assemble_car, pending: [], next: 5, text: "no need to go hunting for the bit, i'll bring it over when i come through", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: ac01, task: assemble_car, pending: [6], next: 6, text: "i never said i wouldn't swap the bit. give us a sec i'll do it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: split, speaker: ac01, task: pour_package, pending: [1, 2], next: 1, text: "you get the bowl, i'll bring the bag it's right by me", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: ac01, task: pour_package, pending: [3, 4], next: 3, text: "scissors over to the table and i'll cut it when i sit down", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac01, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut it you pour. deal", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac01, task: pour_package, pending: [], next: 1, text: "right. you do bowl and bag, i'll do the scissors and the cutting", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: dev, kind: split, speaker: ac01, task: assemble_car, pending: [1, 2, 3], next: 1, text: "tray and wheels you, drill me. i'm not trusting you with the drill", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: ac01, task: assemble_car, pending: [4, 5], next: 4, text: "i'll put the wheels on if you go find the bit", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac01, task: assemble_car, pending: [], next: 5, text: "you get the hex bit, i'll swap it in", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: ac01, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "flap and paper me, you drop the car in", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: split, speaker: ac01, task: pack_gift_box, pending: [5, 6], next: 5, text: "fetch the ribbons and i'll wrap em, soon as this is off the heat", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: ac01, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape's me bow's you", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac01, task: assemble_car, pending: [4], next: 4, text: "oh great, wheels. with the pasta about to boil over. fine. fine i'll do it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ac01, task: assemble_car, pending: [2], next: 2, text: "oh sure let me just abandon the sauce and run to the shelf for you. brilliant idea", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac01, task: assemble_car, pending: [7], next: 7, text: "yeah yeah window whatever, give me a minute", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac01, task: assemble_car, pending: [6, 7, 8], next: 6, text: "course it's me. it's always me. go on then, bit, window, seats, all of it", act: accept, robot: [], human: [6, 7, 8]}
+  - {split: calib, kind: reluctant, speaker: ac01, task: pour_package, pending: [2], next: 2, text: "ugh. bag. fine", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac01, task: pour_package, pending: [4], next: 4, text: "oh brilliant more cutting, like i haven't done enough chopping tonight. yeah alright", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac01, task: pour_package, pending: [1], next: 1, text: "oh yeah because i've got a spare hand just lying around. get it yourself", act: reject, robot: [1], human: []}
+  - {split: dev, kind: reluctant, speaker: ac01, task: pack_gift_box, pending: [2], next: 2, text: "oh wonderful tissue paper my favourite... go on then", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac01, task: pack_gift_box, pending: [4], next: 4, text: "lid. right. sure. why not, nothing's burning. yet", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac01, task: pack_gift_box, pending: [6], next: 6, text: "yeah let me just wrap the ribbon round with garlic fingers, that'll look lovely. dream on", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: ac01, task: pack_gift_box, pending: [1], next: 1, text: "can't, i've got a pan on", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac01, task: pack_gift_box, pending: [5], next: 5, text: "after the rice. ask me after the rice", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: ac01, task: pack_gift_box, pending: [8], next: 8, text: "bow's yours mate i'm elbow deep in mince", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: ac01, task: pack_gift_box, pending: [6, 7], next: 6, text: "i'd love to but this sauce needs stirring every ten seconds", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: refusal, speaker: ac01, task: pour_package, pending: [1, 2], next: 1, text: "not leaving this pan, sorry, grab them yourself", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: refusal, speaker: ac01, task: pour_package, pending: [5], next: 5, text: "five minutes. gimme five minutes and ask again", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: ac01, task: pour_package, pending: [3], next: 3, text: "i'm literally holding a knife and a hot pan so", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: ac01, task: assemble_car, pending: [3], next: 3, text: "drill? mate i'm cooking", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: ac01, task: assemble_car, pending: [5], next: 5, text: "forget the bit for now, dinner first", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: ac01, task: assemble_car, pending: [8], next: 8, text: "seats can wait till we've eaten", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: ac02, task: assemble_car, pending: [1, 2], next: 1, text: "tray yes. wheels no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ac02, task: assemble_car, pending: [2, 3], next: 2, text: "wheels, fine. not the drill, too loud for the call", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: ac02, task: assemble_car, pending: [6, 7, 8], next: 6, text: "just the bit swap. window and seats after my meeting", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: ac02, task: assemble_car, pending: [4, 5], next: 4, text: "can't do the wheels on camera. bit, yes, i'll grab it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: ac02, task: pour_package, pending: [1, 2, 3], next: 1, text: "only the scissors. quick. back on in a sec", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: ac02, task: pour_package, pending: [1, 2], next: 1, text: "the bag i can grab. bowl, can't, it's the heavy one and i've got a coffee in my hand", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: ac02, task: pour_package, pending: [3, 4], next: 3, text: "scissors i'll grab on my way back. cutting, no, not on camera", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: ac02, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "flap and car. not the paper", act: accept, robot: [], human: [1, 3]}
+  - {split: calib, kind: partial, speaker: ac02, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "tape and bow i can do. not the wrapping", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: partial, speaker: ac02, task: pack_gift_box, pending: [4, 5], next: 4, text: "muted. lid's fine. ribbons no time", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: ac02, task: pack_gift_box, pending: [2], next: 2, text: "yes— no. sorry. wasn't talking to you. yes paper, i'll do it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: ac02, task: pack_gift_box, pending: [4], next: 4, text: "can't, you— wait, you can't do lids. right. fine, me", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: ac02, task: pack_gift_box, pending: [], next: 5, text: "you get the bow— ribbons. ribbons first.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ac02, task: pack_gift_box, pending: [6], next: 6, text: "i'll wrap it. actually no, meeting's restarting. later", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: ac02, task: pour_package, pending: [1, 2], next: 1, text: "both— just the bowl, sorry, just the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ac02, task: pour_package, pending: [3], next: 3, text: "you bring them. no— i have them here, i'll bring them", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: ac02, task: pour_package, pending: [], next: 4, text: "can you open— no, you can't cut, can you. i'll open it, you pour", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: ac02, task: assemble_car, pending: [3], next: 3, text: "drill, yep— oh hang on, the drill's in the other room? then no, you get it", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: ac02, task: assemble_car, pending: [], next: 4, text: "bring the wheels— sorry, i mean the bit. wheels are here", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ac02, task: assemble_car, pending: [7, 8], next: 7, text: "seats— window. window only, sorry", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: ac02, task: pour_package, pending: [], next: 1, text: "don't get the bowl, i'll bring it on my way back from the kitchen", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: ac02, task: pour_package, pending: [2], next: 2, text: "not me. i'm presenting", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: ac02, task: pour_package, pending: [4], next: 4, text: "wouldn't say no to a break anyway. i'll cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ac02, task: pour_package, pending: [3], next: 3, text: "not the scissors, not while i'm on camera", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: ac02, task: assemble_car, pending: [5], next: 5, text: "no reason i can't grab the bit. on it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: ac02, task: assemble_car, pending: [4], next: 4, text: "i'm not doing wheels during a client call", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: ac02, task: assemble_car, pending: [], next: 7, text: "you don't have to ask, i'll do the window and seats after this", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: ac02, task: pack_gift_box, pending: [1], next: 1, text: "haven't got a hand free. you fold it", act: reject, robot: [1], human: []}
+  - {split: calib, kind: negation, speaker: ac02, task: pack_gift_box, pending: [8], next: 8, text: "not the bow, nope. too fiddly on a call", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: ac02, task: pack_gift_box, pending: [], next: 2, text: "don't touch the tissue paper, you'll crumple it. mine", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: split, speaker: ac02, task: assemble_car, pending: [1, 2], next: 1, text: "tray, you. wheels, me.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: ac02, task: assemble_car, pending: [3, 4], next: 3, text: "bring the drill, i'll do the wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac02, task: assemble_car, pending: [5, 6], next: 5, text: "bit's yours, swapping's mine", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: ac02, task: assemble_car, pending: [], next: 1, text: "get the tray and the drill. i'll bring the wheels", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: ac02, task: pour_package, pending: [1, 2, 3], next: 1, text: "you, bowl and bag. me, scissors", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: ac02, task: pour_package, pending: [4, 5], next: 4, text: "fine if you pour. i'll cut", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac02, task: pour_package, pending: [], next: 3, text: "grab the scissors, i'll open it between calls", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac02, task: pack_gift_box, pending: [2, 3], next: 2, text: "paper's mine, car's yours", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: ac02, task: pack_gift_box, pending: [4, 5], next: 4, text: "only if you get the ribbons. then the lid's mine", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: ac02, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "wrap and tape, me. bow, you", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: reluctant, speaker: ac02, task: pack_gift_box, pending: [1], next: 1, text: "okay. flap. happy?", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: ac02, task: pack_gift_box, pending: [4], next: 4, text: "oh perfect timing. sure. lid. whatever", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac02, task: pack_gift_box, pending: [6], next: 6, text: "right, because i can wrap ribbons with one hand and present with the other", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: ac02, task: pack_gift_box, pending: [7], next: 7, text: "yeah yeah tape. fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac02, task: pour_package, pending: [2], next: 2, text: "seriously? now? ...fine, bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac02, task: pour_package, pending: [4], next: 4, text: "oh sure, let me cut things open on camera, very professional", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac02, task: pour_package, pending: [5], next: 5, text: "if i must. pouring", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: ac02, task: assemble_car, pending: [2], next: 2, text: "great. wheels. love that for me", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: ac02, task: assemble_car, pending: [6], next: 6, text: "oh good the fiddly one. fine, i'll swap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: ac02, task: assemble_car, pending: [3], next: 3, text: "sure, i'll just carry a power drill across the room mid call, totally normal", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: ac02, task: pour_package, pending: [1], next: 1, text: "after this call", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac02, task: pour_package, pending: [2], next: 2, text: "i'm presenting. you get it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: ac02, task: pour_package, pending: [4], next: 4, text: "in a meeting. later", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: ac02, task: pour_package, pending: [5], next: 5, text: "can't, on camera. you pour", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: ac02, task: assemble_car, pending: [2], next: 2, text: "give me twenty minutes", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: ac02, task: assemble_car, pending: [4], next: 4, text: "i'd love to but i'm sharing my screen", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ac02, task: assemble_car, pending: [8], next: 8, text: "skip me on that one", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: ac02, task: pack_gift_box, pending: [2], next: 2, text: "muted for you. can't. sorry", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: ac02, task: pack_gift_box, pending: [5], next: 5, text: "ribbons? you grab them. i'm stuck here", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: ac02, task: pack_gift_box, pending: [8], next: 8, text: "forget it, i'm slammed", act: reject, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: ac03, task: pack_gift_box, pending: [1, 2], next: 1, text: "well... the flap... i can manage the flap... but that tissue paper... no... my fingers aren't what they were", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ac03, task: pack_gift_box, pending: [2, 3], next: 2, text: "the little car... yes... i'll pop the car in... the paper... i'd rather not", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: ac03, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "the lid... aye... i'll put the lid on... but i'm not walking to that side table... and the ribbon wrapping... no", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ac03, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape... hmm... tape's fiddly... the bow i'll do... just the bow", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: ac03, task: pour_package, pending: [1, 2], next: 1, text: "the bowl... that's the blue one... yes... the bowl i can carry... not the bag as well", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: ac03, task: pour_package, pending: [4, 5], next: 4, text: "i'll... cut it open... yes... but i won't pour... hands shake, you see", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ac03, task: pour_package, pending: [1, 2, 3], next: 1, text: "the scissors and the bowl... i'll bring those two... the packet... no... too heavy for me", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: ac03, task: assemble_car, pending: [1, 2, 3], next: 1, text: "the tray... yes... the wheels... mm, yes... the drill... no... not the drill... i don't hold with those things", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: ac03, task: assemble_car, pending: [7, 8], next: 7, text: "the window... i think i can... the seats... no... my eyes, you know", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: ac03, task: assemble_car, pending: [4, 5], next: 4, text: "putting the wheels on... that i'll do... but the little bit... i'd never find it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: ac03, task: pour_package, pending: [1], next: 1, text: "i'll... no... wait... yes... yes, i'll bring the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ac03, task: pour_package, pending: [2], next: 2, text: "you bring the... no... no, i'll fetch the bag... you've done enough", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: ac03, task: pour_package, pending: [], next: 3, text: "the... the scissors... would you... no... i mean the bowl... oh, the bowl's there already... so the scissors... yes, bring the scissors please", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: ac03, task: pour_package, pending: [4], next: 4, text: "i'll do it... hm... no, i'll not... my hands... you'll have to ask someone else", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac03, task: assemble_car, pending: [2], next: 2, text: "the wheels... no... i thought you said the tray... ah, wheels... fine, i'll get them", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: ac03, task: assemble_car, pending: [5], next: 5, text: "you go and get the drill... no... the bit... i mean the bit... you fetch it", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: ac03, task: assemble_car, pending: [7], next: 7, text: "i'll put the seat... the window... the window on... that's what you asked... yes", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: ac03, task: pack_gift_box, pending: [1], next: 1, text: "no... oh... the flap... i thought you said the flask... yes, i'll fold it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: ac03, task: pack_gift_box, pending: [5], next: 5, text: "i'll get the ribbons... ah... no... the knee... you'd better go", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ac03, task: pack_gift_box, pending: [], next: 8, text: "you put the bow... no... no... i'll put the bow on myself... i like doing that bit", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: ac03, task: assemble_car, pending: [1], next: 1, text: "i don't see why not... i'll bring the tray", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: ac03, task: assemble_car, pending: [3], next: 3, text: "i'm not carrying that drill... not at my age", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: ac03, task: assemble_car, pending: [4], next: 4, text: "it's not that i can't... it's that i shouldn't... the wheels... no... you'd best find someone else", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ac03, task: assemble_car, pending: [], next: 7, text: "don't you worry about the window... i'll see to it... and the seats", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: ac03, task: pour_package, pending: [1], next: 1, text: "i never said i wouldn't help... i'll get you the bowl", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: ac03, task: pour_package, pending: [5], next: 5, text: "i'd not trust myself pouring... not with these hands", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: ac03, task: pour_package, pending: [], next: 2, text: "no need for you to go... i'll bring the bag... i'm getting up anyway", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: ac03, task: pack_gift_box, pending: [2], next: 2, text: "i can't say i'm any good with tissue... but i'll not say no... go on, i'll do it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac03, task: pack_gift_box, pending: [4], next: 4, text: "no reason an old man can't put a lid on a box... i'll do it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ac03, task: pack_gift_box, pending: [6], next: 6, text: "i couldn't tie a ribbon now... not to save my life", act: reject, robot: [], human: [6]}
+  - {split: test, kind: split, speaker: ac03, task: pack_gift_box, pending: [1, 2], next: 1, text: "i'll fold the flap... if you... put the paper in", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: ac03, task: pack_gift_box, pending: [2, 3], next: 2, text: "the tissue... that's mine... you... you put the car in... you've a steadier grip", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: ac03, task: pack_gift_box, pending: [4, 5], next: 4, text: "you fetch the ribbons... and i'll... put the lid on... while you're gone", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac03, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "i'll wrap it... and tape it... and you... you do the rest", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: ac03, task: pour_package, pending: [1, 2], next: 1, text: "the bowl... you bring that... and i'll... bring the bag", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: ac03, task: pour_package, pending: [3, 4], next: 3, text: "if you bring me the scissors... i'll cut it... i can still do that much", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac03, task: pour_package, pending: [4, 5], next: 4, text: "i'll open it... you pour... i'd only spill it", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac03, task: assemble_car, pending: [1, 2], next: 1, text: "you take the tray... i'll manage the wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: ac03, task: assemble_car, pending: [4, 5], next: 4, text: "i'll put the wheels on... but the bit... you'll have to find it... my eyes", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac03, task: assemble_car, pending: [], next: 5, text: "you find that bit... then i'll put it in the drill... and do the window", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: reluctant, speaker: ac03, task: pour_package, pending: [1], next: 1, text: "oh... if i must... the bowl, then", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: ac03, task: pour_package, pending: [2], next: 2, text: "hmph... i suppose nobody else will... all right... the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: ac03, task: pour_package, pending: [4], next: 4, text: "oh yes... give the old man with the shaky hands the scissors... splendid idea... ask someone else", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac03, task: pour_package, pending: [5], next: 5, text: "well... it's hardly... fine... fine, i'll pour it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: ac03, task: assemble_car, pending: [2], next: 2, text: "wheels... again with the wheels... very well", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac03, task: assemble_car, pending: [6], next: 6, text: "oh, marvellous... a tiny bit for my tiny eyes... no... find someone younger", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: ac03, task: assemble_car, pending: [8], next: 8, text: "hhh... the seats... go on then... give them here", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: ac03, task: pack_gift_box, pending: [3], next: 3, text: "i'll put the car in... i suppose... since you asked so nicely", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: ac03, task: pack_gift_box, pending: [7], next: 7, text: "tape... at my age... oh, all right... pass it here", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: ac03, task: pack_gift_box, pending: [4], next: 4, text: "oh certainly... i'll just leap up and do it... like a spring chicken... no", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ac03, task: assemble_car, pending: [1], next: 1, text: "ah... not just now... my programme's on", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: ac03, task: assemble_car, pending: [3], next: 3, text: "that drill... i'd rather you did it", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: ac03, task: assemble_car, pending: [4], next: 4, text: "my hands... they're not up to it today... i'm sorry", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: ac03, task: assemble_car, pending: [7], next: 7, text: "i'll leave that... to you... if you don't mind", act: reject, robot: [7], human: []}
+  - {split: calib, kind: refusal, speaker: ac03, task: pour_package, pending: [2], next: 2, text: "my back... i'd love to... but my back", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: ac03, task: pour_package, pending: [3], next: 3, text: "let me finish my tea first... then we'll see", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: ac03, task: pour_package, pending: [5], next: 5, text: "you'd do a better job than me... you pour", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: ac03, task: pack_gift_box, pending: [1], next: 1, text: "the flap... my knuckles... arthritis, you know... i'll sit this one out", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac03, task: pack_gift_box, pending: [6], next: 6, text: "i'm afraid i can't help there... ribbons were always my wife's job", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: ac03, task: pack_gift_box, pending: [8], next: 8, text: "you go ahead... i'll watch", act: reject, robot: [8], human: []}
+  - {split: dev, kind: partial, speaker: ac04, task: pour_package, pending: [1, 2], next: 1, text: "huh? oh. bowl's fine i guess. bag nah", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: ac04, task: pour_package, pending: [1, 2, 3], next: 1, text: "i can grab the scissors n the bag. bowl nah, it's the big glass one, i'll drop it", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: ac04, task: pour_package, pending: [3, 4], next: 3, text: "cutting it's fine. getting the scissors tho nah, lowkey too far", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: ac04, task: pour_package, pending: [4, 5], next: 4, text: "i'll pour. not cutting it fam", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: ac04, task: assemble_car, pending: [2, 3], next: 2, text: "wheels ye. the drill tho? nah", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: ac04, task: assemble_car, pending: [6, 7, 8], next: 6, text: "window n seats bet, i'll do em. the bit swap thing dunno how, not doing that", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: partial, speaker: ac04, task: assemble_car, pending: [4, 5], next: 4, text: "bro i'll get the bit but i ain't putting wheels on", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: ac04, task: pack_gift_box, pending: [2, 3], next: 2, text: "car in the box yeah easy. tissue paper nah that's so extra", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: ac04, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "just the bow. not doing the ribbon or the tape", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: ac04, task: pack_gift_box, pending: [1, 2], next: 1, text: "mm flap ok whatever. tissue stuff no thanks", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: ac04, task: assemble_car, pending: [1], next: 1, text: "nah— wait what? the tray? oh that. yeah ok i got it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: ac04, task: assemble_car, pending: [3], next: 3, text: "i'll get the wheels— oh you said drill. ye drill. ok", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: ac04, task: assemble_car, pending: [], next: 4, text: "yo can you put the wheels on— oh wait you can't. never mind i'll do it", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac04, task: assemble_car, pending: [8], next: 8, text: "yeah i'll do seats— nah hold up mum's calling me. can't", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: ac04, task: pour_package, pending: [2], next: 2, text: "you get it— nah it's fine i'm up anyway i'll grab the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: ac04, task: pour_package, pending: [], next: 3, text: "can you bring the— the thingy. scissors. not the bowl, scissors", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: ac04, task: pour_package, pending: [5], next: 5, text: "pour it? sure— wait nah my hands are sticky, you pour", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: ac04, task: pack_gift_box, pending: [4], next: 4, text: "whatever i'll do it— wait what's it? the lid? ok yeah fine the lid", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: ac04, task: pack_gift_box, pending: [5], next: 5, text: "i'll get the ribbons. actually nah. they're like all tangled, you do it", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ac04, task: pack_gift_box, pending: [], next: 6, text: "i'll do the tape— nah the ribbon, i meant the ribbon wrapping thing", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: ac04, task: pack_gift_box, pending: [1], next: 1, text: "not gonna lie i don't mind... ok i'll do the flap", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: ac04, task: pack_gift_box, pending: [2], next: 2, text: "i'm not touching that tissue paper it's crunchy", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac04, task: pack_gift_box, pending: [], next: 8, text: "don't do the bow i wanna do the bow", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: ac04, task: pack_gift_box, pending: [6], next: 6, text: "it's not like i'm doing anything. fine i'll wrap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: ac04, task: pour_package, pending: [3], next: 3, text: "ain't no way i'm getting up for scissors", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: ac04, task: pour_package, pending: [4], next: 4, text: "nobody said i couldn't cut it. i got it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ac04, task: pour_package, pending: [], next: 5, text: "don't pour it yet— i mean don't pour it at all, i'll pour it", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: ac04, task: assemble_car, pending: [2], next: 2, text: "not the wheels bro they're under all that stuff", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac04, task: assemble_car, pending: [4], next: 4, text: "i ain't saying i won't... yeah ok i'll do the wheels", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: ac04, task: assemble_car, pending: [], next: 5, text: "you don't gotta look for the bit, it's right here, i'll bring it", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: split, speaker: ac04, task: pour_package, pending: [1, 2], next: 1, text: "bag's on me. bowl's on you", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: ac04, task: pour_package, pending: [3, 4], next: 3, text: "scissors over here and i'll do the cutting, bet", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac04, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut, you do the rest", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac04, task: pour_package, pending: [], next: 2, text: "yo you grab the bag and i'll get the scissors", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: ac04, task: assemble_car, pending: [1, 2, 3], next: 1, text: "i'll get the tray n wheels, drill's your problem", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: ac04, task: assemble_car, pending: [5, 6], next: 5, text: "you find the bit, i'll stick it in", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: ac04, task: assemble_car, pending: [], next: 3, text: "bring the drill and then the wheels on the car thing is me", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac04, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "i'll do the flap. you do the paper n the car", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: ac04, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid's me if you get the ribbon", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: ac04, task: pack_gift_box, pending: [], next: 7, text: "i'll do the tape if you do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac04, task: assemble_car, pending: [1], next: 1, text: "ughhh fine. the tray. whatever", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: ac04, task: assemble_car, pending: [2], next: 2, text: "omg. ok. wheels", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac04, task: assemble_car, pending: [4], next: 4, text: "yeah sure lemme just pause my game for your wheels. not happening", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: ac04, task: assemble_car, pending: [7], next: 7, text: "bruh. ok fine window", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac04, task: pour_package, pending: [1], next: 1, text: "do i have to... fine. bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: ac04, task: pour_package, pending: [3], next: 3, text: "oh wow scissors how exciting. yeah ok", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: ac04, task: pour_package, pending: [5], next: 5, text: "yeah cause i totally wanna pour stuff right now", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: ac04, task: pack_gift_box, pending: [3], next: 3, text: "kay. car goes in the box. whatever", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: ac04, task: pack_gift_box, pending: [8], next: 8, text: "oh my god the bow? fine gimme", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: ac04, task: pack_gift_box, pending: [7], next: 7, text: "oh yeah i love tape. said no one ever", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: ac04, task: pack_gift_box, pending: [1], next: 1, text: "i'm literally in a ranked game", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac04, task: pack_gift_box, pending: [2], next: 2, text: "later maybe", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: ac04, task: pack_gift_box, pending: [4], next: 4, text: "you do it i'm chilling", act: reject, robot: [4], human: []}
+  - {split: dev, kind: refusal, speaker: ac04, task: pack_gift_box, pending: [5], next: 5, text: "pass", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: ac04, task: pour_package, pending: [1], next: 1, text: "hold on i'm in a call with my mates, get it yourself", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: ac04, task: pour_package, pending: [2], next: 2, text: "after this episode", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: ac04, task: pour_package, pending: [4], next: 4, text: "i'd rather not, not really my thing", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ac04, task: assemble_car, pending: [3], next: 3, text: "that's a you problem", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: ac04, task: assemble_car, pending: [5], next: 5, text: "nah i'm good", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: ac04, task: assemble_car, pending: [8], next: 8, text: "bro i'm literally eating", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: ac05, task: assemble_car, pending: [1, 2, 3], next: 1, text: "okay so of those three i'll take the tray and the wheels. the drill i'd like to leave for now. so tray and wheels, that's it", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: ac05, task: assemble_car, pending: [6, 7, 8], next: 6, text: "let me be clear. i'll swap the bit. the window and the seats i'm not doing in this session", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: ac05, task: assemble_car, pending: [4, 5], next: 4, text: "i'll fit the wheels. i will not go looking for the hex bit. just the wheels", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ac05, task: assemble_car, pending: [7, 8], next: 7, text: "the seats yes, the window no, to be specific", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: ac05, task: pour_package, pending: [1, 2, 3], next: 1, text: "i'll bring the package. only the package. the bowl and the scissors are outside what i'm agreeing to", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: ac05, task: pour_package, pending: [3, 4], next: 3, text: "to restate, i'll do the cut. bringing the scissors is a separate step and i'm not taking that one", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: ac05, task: pour_package, pending: [1, 2], next: 1, text: "the bowl, yes. the bag, no. just the one item", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ac05, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "i'll do the lid and the wrapping. the ribbon retrieval, no", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: ac05, task: pack_gift_box, pending: [2, 3], next: 2, text: "paper in the box, fine. the car i'd rather not handle, it's fragile", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: ac05, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "i'll do the tape. the tape only. not the ribbons, not the bow", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: ac05, task: pack_gift_box, pending: [1], next: 1, text: "i'll fold the lid— correction, the flap. i'll fold the flap", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ac05, task: pack_gift_box, pending: [3], next: 3, text: "i'll put the paper in— sorry, the car. you asked about the car. yes, the car", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: ac05, task: pack_gift_box, pending: [], next: 5, text: "please bring the ribbons and the bow— no, just the ribbons. the bow comes much later", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: ac05, task: pack_gift_box, pending: [4, 5], next: 4, text: "i'll do both. actually let me revise that. the lid only", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: ac05, task: pour_package, pending: [2], next: 2, text: "i can't— sorry, i misspoke. i can. i'll bring the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: ac05, task: pour_package, pending: [1, 2], next: 1, text: "you bring the bowl and i'll— no, let me restate. i'll bring both", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: ac05, task: pour_package, pending: [], next: 3, text: "bring the scissors and then cut— no, you can't cut. bring the scissors, that's all", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: ac05, task: assemble_car, pending: [5], next: 5, text: "i'll get the bit from the shelf— the console table, i mean. yes, i'll get it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: ac05, task: assemble_car, pending: [4], next: 4, text: "step four is mine. wait, four is the wheels? then you take— no, you can't. fine, four is mine", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: ac05, task: assemble_car, pending: [], next: 7, text: "i'll do the seats. correction, the window and the seats", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: ac05, task: pour_package, pending: [1], next: 1, text: "i'm not opposed to that. i'll bring the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac05, task: pour_package, pending: [3], next: 3, text: "i'd rather not be the one carrying scissors, no", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: ac05, task: pour_package, pending: [], next: 4, text: "there's no need for you to attempt the cut. i'll do it", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: ac05, task: pour_package, pending: [5], next: 5, text: "i don't think i should pour, you're more consistent than i am. you do it", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: ac05, task: assemble_car, pending: [2], next: 2, text: "i won't be fetching the wheels, no", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: ac05, task: assemble_car, pending: [6], next: 6, text: "it's not that i object, i just needed the bit first. but yes, i'll do the swap", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: ac05, task: assemble_car, pending: [], next: 3, text: "you don't need to bring the drill. i'll bring it", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: ac05, task: pack_gift_box, pending: [7], next: 7, text: "i'm not unwilling. i'll do the tape", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: ac05, task: pack_gift_box, pending: [5], next: 5, text: "i don't want to walk to the console table right now", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: ac05, task: pack_gift_box, pending: [8], next: 8, text: "i'm not doing the bow, that one's yours, you place it more precisely than i do", act: reject, robot: [8], human: []}
+  - {split: calib, kind: split, speaker: ac05, task: assemble_car, pending: [1, 2, 3], next: 1, text: "proposal. you bring the tray and the drill, i bring the wheels", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: calib, kind: split, speaker: ac05, task: assemble_car, pending: [4, 5], next: 4, text: "i'll do four, the wheels, on the condition that you fetch the bit, five", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac05, task: assemble_car, pending: [2, 3], next: 2, text: "let's divide it. wheels are mine, the drill is yours", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: ac05, task: assemble_car, pending: [], next: 5, text: "here's the plan. you get the bit, i do everything after that", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: ac05, task: pour_package, pending: [1, 2, 3], next: 1, text: "i'll take the bowl and the scissors. the bag is yours", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: calib, kind: split, speaker: ac05, task: pour_package, pending: [3, 4], next: 3, text: "only if you bring the scissors will i do the cut", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: ac05, task: pour_package, pending: [], next: 2, text: "you bring the package. then i'll handle the scissors and the cutting", act: propose_split, robot: [2], human: [3, 4]}
+  - {split: dev, kind: split, speaker: ac05, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "i'll do the flap and the tissue, and you place the car, since the car's the easy one", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: split, speaker: ac05, task: pack_gift_box, pending: [4, 5], next: 4, text: "you fetch the ribbons while i do the lid, that's the efficient order", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac05, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "i'll wrap and tape. you do the remaining one, the bow", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: reluctant, speaker: ac05, task: pack_gift_box, pending: [2], next: 2, text: "well, that's suboptimal, but fine, i'll do the paper", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: pack_gift_box, pending: [4], next: 4, text: "since you can't, i'll do the lid. not thrilled about it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: pack_gift_box, pending: [5], next: 5, text: "oh, excellent, a walk to the console table, the most efficient use of my time. you're closer. you go", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: ac05, task: pack_gift_box, pending: [6], next: 6, text: "i'd hoped to avoid the ribbon. fine. i'll wrap it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: pour_package, pending: [1], next: 1, text: "sure, i'll just add it to the list of things i'm doing. the bowl. fine", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: pour_package, pending: [4], next: 4, text: "as expected. the one step you can't do. all right, i'll cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ac05, task: pour_package, pending: [2], next: 2, text: "yes, of course, let me interrupt my calculations to carry a bag. no", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: assemble_car, pending: [3], next: 3, text: "reluctantly, yes. i'll get the drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: assemble_car, pending: [8], next: 8, text: "seats. of course. fine", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: ac05, task: assemble_car, pending: [5], next: 5, text: "oh sure, i'll hunt for a four millimetre bit on a cluttered console, great plan. i'll pass", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: ac05, task: pour_package, pending: [1], next: 1, text: "i'd prefer you handle the bowl. you're already standing", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: ac05, task: pour_package, pending: [2], next: 2, text: "i need to finish this calculation first. ask me in ten minutes", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: ac05, task: pour_package, pending: [3], next: 3, text: "i'm going to decline that one", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: ac05, task: pour_package, pending: [4], next: 4, text: "i'd rather not handle blades today, i cut myself earlier", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: ac05, task: assemble_car, pending: [1], next: 1, text: "that's a reasonable request but i'm in the middle of something", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac05, task: assemble_car, pending: [4], next: 4, text: "i'll pass on the wheels", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: ac05, task: assemble_car, pending: [7], next: 7, text: "that's not going to happen right now, i'm afraid", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: ac05, task: pack_gift_box, pending: [2], next: 2, text: "i'm going to decline. you do the paper, even if it takes a couple of tries", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: ac05, task: pack_gift_box, pending: [7], next: 7, text: "the tape is outside what i'm willing to do today", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: ac05, task: pack_gift_box, pending: [1], next: 1, text: "let's revisit that after i'm done here", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: ac06, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "flap. that's it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ac06, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid. not the ribbons", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: ac06, task: pack_gift_box, pending: [6, 7], next: 6, text: "i'll tape it. wrapping, no", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: ac06, task: pack_gift_box, pending: [2, 3], next: 2, text: "car. just the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: ac06, task: pour_package, pending: [1, 2], next: 1, text: "bag. not the bowl", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: ac06, task: pour_package, pending: [3, 4], next: 3, text: "i'll cut it. won't fetch anything", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: ac06, task: pour_package, pending: [1, 2, 3], next: 1, text: "bowl and scissors. bag's greasy, not touching it", act: accept, robot: [], human: [1, 3]}
+  - {split: calib, kind: partial, speaker: ac06, task: assemble_car, pending: [1, 2], next: 1, text: "wheels. only the wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: ac06, task: assemble_car, pending: [6, 7, 8], next: 6, text: "bit and window. seats, no", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: partial, speaker: ac06, task: assemble_car, pending: [2, 3], next: 2, text: "drill, fine. wheels, no", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: ac06, task: pour_package, pending: [1], next: 1, text: "no. ...fine, yeah, i'll get it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: ac06, task: pour_package, pending: [4], next: 4, text: "i'll cut it— no, no i'm not, i'm dead on my feet", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: ac06, task: pour_package, pending: [], next: 5, text: "you pour— no, i'll pour, you'll make a mess", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: ac06, task: pour_package, pending: [2, 3], next: 2, text: "scissors, i'll— bag. i meant the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: ac06, task: assemble_car, pending: [3], next: 3, text: "get it yourse— actually fine. drill. i'll get it", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: ac06, task: assemble_car, pending: [], next: 8, text: "do the seats. no. forget that. i'll do the seats", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: ac06, task: assemble_car, pending: [5], next: 5, text: "yeah— wait, the bit? no. you get the bit", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: ac06, task: pack_gift_box, pending: [5], next: 5, text: "ribbons, fine— no, not walking over there, you go", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ac06, task: pack_gift_box, pending: [8], next: 8, text: "bow? no— whatever, yeah, i'll stick it on", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: ac06, task: pack_gift_box, pending: [], next: 2, text: "put the paper in. no, hang on, i'll do the paper, you'll rip it", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: ac06, task: assemble_car, pending: [1], next: 1, text: "not now.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac06, task: assemble_car, pending: [2], next: 2, text: "i'm not fetching wheels at four am", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac06, task: assemble_car, pending: [4], next: 4, text: "not like anyone else is gonna do it. fine, wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: ac06, task: assemble_car, pending: [], next: 6, text: "don't touch the bit, i'll swap it", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: ac06, task: pour_package, pending: [1], next: 1, text: "no bowl. not me", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac06, task: pour_package, pending: [5], next: 5, text: "i'm not saying i won't. just give me a minute. i'll pour it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: ac06, task: pour_package, pending: [3], next: 3, text: "can't not, can i. fine, scissors", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: ac06, task: pack_gift_box, pending: [4], next: 4, text: "not doing the lid", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: ac06, task: pack_gift_box, pending: [6], next: 6, text: "i won't wrap anything, not tonight", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: ac06, task: pack_gift_box, pending: [], next: 1, text: "don't fold it. i'll fold it, you always crease it wrong", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: split, speaker: ac06, task: pack_gift_box, pending: [1, 2], next: 1, text: "you do paper. i'll do flap", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: ac06, task: pack_gift_box, pending: [4, 5], next: 4, text: "ribbons you, lid me", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac06, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "i'll wrap. you do the bow. tape, me too", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: ac06, task: pack_gift_box, pending: [2, 3], next: 2, text: "you put the car in, i'll deal with the stupid paper", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: ac06, task: pour_package, pending: [1, 2, 3], next: 1, text: "bag and scissors, me. bowl, you", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: ac06, task: pour_package, pending: [4, 5], next: 4, text: "i'll slice it. you tip it in", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: ac06, task: pour_package, pending: [], next: 1, text: "bowl's on you. bag and scissors i'll grab, whatever", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: ac06, task: assemble_car, pending: [1, 2], next: 1, text: "tray's yours. i'll grab wheels", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: ac06, task: assemble_car, pending: [4, 5], next: 4, text: "bit. go get it. i'll do wheels", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: ac06, task: assemble_car, pending: [3, 4], next: 3, text: "drill over here and i'll stick the wheels on", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: reluctant, speaker: ac06, task: pour_package, pending: [1], next: 1, text: "fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: ac06, task: pour_package, pending: [2], next: 2, text: "course. bag. why not", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac06, task: pour_package, pending: [3], next: 3, text: "oh yeah totally, i live to fetch scissors. get them yourself", act: reject, robot: [3], human: []}
+  - {split: calib, kind: reluctant, speaker: ac06, task: pour_package, pending: [4], next: 4, text: "whatever. i'll cut it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: ac06, task: assemble_car, pending: [3], next: 3, text: "drill. yeah. sure. go away", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: ac06, task: assemble_car, pending: [5], next: 5, text: "oh sure, i'll crawl round the console looking for your tiny bit right after i sleep. no", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: ac06, task: assemble_car, pending: [7], next: 7, text: "mm. window. fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: ac06, task: pack_gift_box, pending: [1], next: 1, text: "sure, flap, whatever keeps you quiet", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: ac06, task: pack_gift_box, pending: [2], next: 2, text: "yeah right, me and tissue paper at this hour", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: ac06, task: pack_gift_box, pending: [8], next: 8, text: "if it shuts you up, fine, i'll do the bow", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: ac06, task: assemble_car, pending: [1], next: 1, text: "just got off a twelve hour shift", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac06, task: assemble_car, pending: [2], next: 2, text: "do it yourself", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: ac06, task: assemble_car, pending: [6], next: 6, text: "tomorrow", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: ac06, task: assemble_car, pending: [8], next: 8, text: "i'm going to bed", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: ac06, task: pour_package, pending: [1], next: 1, text: "ask me after i've slept", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: ac06, task: pour_package, pending: [4], next: 4, text: "my hands are shot, i'm not holding scissors", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ac06, task: pour_package, pending: [5], next: 5, text: "you can pour. you don't need me", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: ac06, task: pack_gift_box, pending: [1], next: 1, text: "leave me out of it", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: ac06, task: pack_gift_box, pending: [5], next: 5, text: "go get them yourself", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: ac06, task: pack_gift_box, pending: [4], next: 4, text: "it can wait till i've had coffee", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ac07, task: pour_package, pending: [1, 2], next: 1, text: "oh the bowl, yes, i'll fetch that, it's my good one from the wedding you know. the bag though, you'll have to sort that one out, dear", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: partial, speaker: ac07, task: pour_package, pending: [1, 2, 3], next: 1, text: "well now, the scissors and the packet i can manage, i'm going that way anyway. the bowl, no, it's too heavy for my wrist", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: partial, speaker: ac07, task: pour_package, pending: [4, 5], next: 4, text: "i'll snip it open, i always liked that part. pouring, oh no, not me, i'd get it all over my slippers", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: ac07, task: pour_package, pending: [3, 4], next: 3, text: "the scissors i'll bring, i know just where they are, but cutting, ooh, not with my eyes, dear", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: ac07, task: assemble_car, pending: [1, 2, 3], next: 1, text: "the tray, lovely, yes. and the wheels! just those two, mind, the drill makes my hands buzz", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: ac07, task: assemble_car, pending: [7, 8], next: 7, text: "the seats, yes, let me do the seats, i like the little seats. the window, oh, i don't think so, not today", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: ac07, task: assemble_car, pending: [4, 5], next: 4, text: "oh i'll go and find that little bit for you, i love a treasure hunt. the wheels, no, that drill frightens me", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: ac07, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "oh i'll fold the flap and lay the tissue in, it's like making a bed! the car, no, i'd only drop it", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: ac07, task: pack_gift_box, pending: [4, 5], next: 4, text: "the ribbons, oh, i'll pop over to the console, i need the walk. but not the lid, my wrists won't have it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: ac07, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "now the ribbon wrapping, yes, i used to do all the presents at christmas. the tape and the bow, not for me", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: ac07, task: assemble_car, pending: [1], next: 1, text: "oh i'd love to— oh no, wait, i've got my hands full with the knitting. you do it, dear", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: ac07, task: assemble_car, pending: [2], next: 2, text: "no no, you— actually, yes, i'll get the wheels, i could do with stretching my legs", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: ac07, task: assemble_car, pending: [], next: 4, text: "could you put the wheels on, sweetheart? oh silly me, you can't, can you. i'll do them then", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac07, task: assemble_car, pending: [5, 6], next: 5, text: "i'll do the bit— the swapping, i mean, not the fetching. you fetch it", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: correction, speaker: ac07, task: pour_package, pending: [1], next: 1, text: "oh i'll bring— no, hang on, wasn't it the bag you wanted? oh, the bowl. yes, all right, the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ac07, task: pour_package, pending: [3, 4], next: 3, text: "both, yes— oh, actually, my hands, i'd better not cut anything. just the scissors then", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: ac07, task: pour_package, pending: [], next: 5, text: "you pour it— oh, no, let me, i want to see it go in", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: ac07, task: pack_gift_box, pending: [2], next: 2, text: "the parchment? oh, the tissue, yes, yes, i'll do it. well, maybe— no, i will, i will", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: ac07, task: pack_gift_box, pending: [4], next: 4, text: "i'll leave the lid to you— oh, you can't do lids, of course, never mind, i'll do it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac07, task: pack_gift_box, pending: [], next: 5, text: "fetch me the bow, would you— oh no, the ribbons, it's the ribbons next, isn't it. fetch the ribbons", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: ac07, task: pack_gift_box, pending: [1], next: 1, text: "oh, that's no bother at all, i'll fold it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: ac07, task: pack_gift_box, pending: [2], next: 2, text: "i'm not much for tissue paper, never have been, it always tears on me. you'll have to find someone else, dear", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: ac07, task: pack_gift_box, pending: [], next: 6, text: "don't you fret about the ribbons, dear, i'll wrap them, i'm a dab hand", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: ac07, task: pack_gift_box, pending: [8], next: 8, text: "i couldn't possibly not put the bow on, it's the best part", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: ac07, task: pour_package, pending: [2], next: 2, text: "i'd never say no to you, would i. i'll bring the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: ac07, task: pour_package, pending: [4], next: 4, text: "oh i don't think i'll be doing any cutting, not with these old hands, no", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: ac07, task: pour_package, pending: [], next: 1, text: "no need to go to the kitchen, i'm popping in for my tea, i'll bring the bowl back with me", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: ac07, task: assemble_car, pending: [3], next: 3, text: "it's not that i'm scared of the drill exactly, but i'd rather not carry it", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: ac07, task: assemble_car, pending: [7], next: 7, text: "oh i won't say no to the window, i like fiddly things", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: ac07, task: assemble_car, pending: [], next: 2, text: "you needn't bother with the wheels, i'm right by the shelf, i'll bring them over", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: split, speaker: ac07, task: pour_package, pending: [1, 2], next: 1, text: "tell you what, i'll get the bowl because i know which one, and you fetch the bag, it's on the counter by the bread", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: ac07, task: pour_package, pending: [3, 4], next: 3, text: "if you bring the scissors over, i'll do the cutting, i used to cut all my own patterns", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: ac07, task: pour_package, pending: [4, 5], next: 4, text: "oh i'll open it, and then you can do the pouring, my hands aren't so steady these days", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ac07, task: pour_package, pending: [], next: 2, text: "now then, you bring the bag and the scissors, and i'll open it when it's all here", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: ac07, task: assemble_car, pending: [1, 2, 3], next: 1, text: "i'll bring the tray, and the wheels too, oh, and you get the drill, it's heavy", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: split, speaker: ac07, task: assemble_car, pending: [4, 5], next: 4, text: "you go and look for the hex thingy, dear, and i'll put the wheels on while you're hunting", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac07, task: assemble_car, pending: [5, 6], next: 5, text: "you're better at finding things than me, so you get the little bit, and i'll fiddle it into the drill", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: ac07, task: pack_gift_box, pending: [2, 3], next: 2, text: "the tissue paper's mine, i insist, and you can pop the little car on top", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: ac07, task: pack_gift_box, pending: [], next: 7, text: "i'll do the sticky tape, and you can put the bow on top, you've got a lovely steady arm", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: ac07, task: pack_gift_box, pending: [1, 2], next: 1, text: "you do the flap, and i'll lay the paper in after, i'm fussy about the paper", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac07, task: assemble_car, pending: [2], next: 2, text: "oh, go on then, i suppose these legs can manage another trip. the wheels", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac07, task: assemble_car, pending: [4], next: 4, text: "oh, the wheels on? well, i was rather hoping you'd do that, but all right, if i must", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ac07, task: assemble_car, pending: [6], next: 6, text: "oh yes, i'll just thread that tiny bit in with my bifocals, shall i, and then run a marathon after. i think not, dear", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: ac07, task: assemble_car, pending: [8], next: 8, text: "oh well, nobody else is offering, are they. the seats, then", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: ac07, task: pour_package, pending: [1], next: 1, text: "oh all right, though i'd only just sat down", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: ac07, task: pour_package, pending: [2], next: 2, text: "i suppose so, dear, though my knees are grumbling about it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ac07, task: pour_package, pending: [5], next: 5, text: "oh yes, let me pour it all over the carpet like last time, what a treat. i don't think so, dear", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: ac07, task: pack_gift_box, pending: [4], next: 4, text: "oh, the lid. well, if you can't, you can't. go on then", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ac07, task: pack_gift_box, pending: [7], next: 7, text: "tape, oh bother, i always get it stuck to my fingers. fine, fine", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: ac07, task: pack_gift_box, pending: [5], next: 5, text: "oh, of course, i'll trot across the room for the ribbons, i've nothing better to do, have i. no, dear", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: ac07, task: pack_gift_box, pending: [1], next: 1, text: "oh i'd love to, dear, but i've just this minute put my feet up", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: ac07, task: pack_gift_box, pending: [3], next: 3, text: "oh, you do it, you're so good with that little car", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: ac07, task: pack_gift_box, pending: [6], next: 6, text: "maybe after lunch, dear, we'll see", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: ac07, task: pack_gift_box, pending: [8], next: 8, text: "i think i'll let you have that honour, dear", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: ac07, task: pour_package, pending: [1], next: 1, text: "oh, you'll be quicker than me on these old legs, you go", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: ac07, task: pour_package, pending: [3], next: 3, text: "later, dear, my crossword's nearly done", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: ac07, task: pour_package, pending: [4], next: 4, text: "i really shouldn't, the doctor says no sharp things after my little fall", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: ac07, task: assemble_car, pending: [2], next: 2, text: "oh i'm ever so sorry, but my hip's not keen on the shelf today", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: ac07, task: assemble_car, pending: [4], next: 4, text: "ask me again in a bit, dear, i'm in the middle of a phone call with my sister", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ac07, task: assemble_car, pending: [7], next: 7, text: "oh, i'd make a terrible mess of that window, honestly, best leave me out of it", act: reject, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: ac08, task: assemble_car, pending: [1, 2], next: 1, text: "yes i can bring the tray but the wheels i cannot sorry", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: ac08, task: assemble_car, pending: [1, 2, 3], next: 1, text: "the wheels and the drill i will bring them but the tray no sorry", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: partial, speaker: ac08, task: assemble_car, pending: [6, 7, 8], next: 6, text: "i can change the bit and put the seats but the window is difficult for me i will not do it", act: accept, robot: [], human: [6, 8]}
+  - {split: dev, kind: partial, speaker: ac08, task: assemble_car, pending: [4, 5], next: 4, text: "the hex bit i go to take it the wheels i think is too hard for me", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: ac08, task: pour_package, pending: [1, 2], next: 1, text: "only the bag please i bring only the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: ac08, task: pour_package, pending: [1, 2, 3], next: 1, text: "i bring the bowl and also the bag but not the scissors i am afraid of them a little", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: ac08, task: pour_package, pending: [4, 5], next: 4, text: "to cut it yes i can do to pour no thank you", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: ac08, task: pack_gift_box, pending: [1, 2], next: 1, text: "the flap i can fold it yes the paper no i think i make it broken", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: ac08, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "i will put the lid and also i go for the ribbons but the wrapping i don't know how to do", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: partial, speaker: ac08, task: pack_gift_box, pending: [7, 8], next: 7, text: "for the tape yes i do it the bow no please", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: ac08, task: pack_gift_box, pending: [1], next: 1, text: "sorry i understand fold the flag no the flap yes yes i fold it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ac08, task: pack_gift_box, pending: [3], next: 3, text: "i put the paper oh sorry you say the car ok i put the car", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: ac08, task: pack_gift_box, pending: [], next: 5, text: "please can you bring the bow sorry not the bow the ribbons", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: ac08, task: pack_gift_box, pending: [6], next: 6, text: "yes i will wrap it ah no sorry i have to go to the door now i cannot", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: ac08, task: pour_package, pending: [2], next: 2, text: "you can bring the back sorry the bag i mean you can bring it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: ac08, task: pour_package, pending: [], next: 1, text: "i will bring the scissors no excuse me i will bring the bowl", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: ac08, task: pour_package, pending: [4], next: 4, text: "i cannot cut it sorry i mean i can i can cut it no problem", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: ac08, task: assemble_car, pending: [2], next: 2, text: "i will take the drill oh no you ask for the wheels ok i take the wheels", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: ac08, task: assemble_car, pending: [], next: 6, text: "please you change the bit ah but you cannot do this sorry i will change it myself", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: ac08, task: assemble_car, pending: [3, 4], next: 3, text: "i do both excuse me only the wheels on the car not bringing the drill", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: ac08, task: pour_package, pending: [1], next: 1, text: "i don't have problem to bring the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac08, task: pour_package, pending: [3], next: 3, text: "i am not so good with scissors i prefer not to bring them", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: ac08, task: pour_package, pending: [], next: 2, text: "it is not necessary for you to go to the kitchen i will bring the bag myself", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: ac08, task: pour_package, pending: [5], next: 5, text: "i am not sure i pour it well i think it is better you pour", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: ac08, task: assemble_car, pending: [1], next: 1, text: "it is not difficult for me i bring the tray", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: ac08, task: assemble_car, pending: [4], next: 4, text: "i don't know how to put the wheels with the drill so i will not do it sorry", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ac08, task: assemble_car, pending: [7], next: 7, text: "not the window please i never did this before", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: ac08, task: pack_gift_box, pending: [2], next: 2, text: "i don't mind to do the tissue paper", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: ac08, task: pack_gift_box, pending: [5], next: 5, text: "i do not want to go to the console table my leg is hurting", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: ac08, task: pack_gift_box, pending: [], next: 8, text: "you do not have to put the bow i will put it", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: split, speaker: ac08, task: assemble_car, pending: [1, 2], next: 1, text: "i bring the tray and you bring the wheels is ok", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: ac08, task: assemble_car, pending: [2, 3], next: 2, text: "you can bring the drill please and i bring the wheels", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: ac08, task: assemble_car, pending: [4, 5], next: 4, text: "if you find the hex bit i will put the wheels", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac08, task: assemble_car, pending: [], next: 1, text: "maybe you bring the tray and the wheels and the drill and after i put the wheels on the car", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: test, kind: split, speaker: ac08, task: pour_package, pending: [1, 2, 3], next: 1, text: "i take the scissors you take the bowl and the bag please", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: ac08, task: pour_package, pending: [3, 4], next: 3, text: "please you bring the scissors and after i cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: ac08, task: pour_package, pending: [4, 5], next: 4, text: "i cut the package and you pour it in the bowl ok", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac08, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "you fold the flap and i put the paper and the car", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: ac08, task: pack_gift_box, pending: [4, 5], next: 4, text: "i put the lid only if you bring the ribbons", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: ac08, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "the bow you can put it and the ribbon and tape i do them", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: reluctant, speaker: ac08, task: pack_gift_box, pending: [1], next: 1, text: "ok i do it if there is no other way", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: ac08, task: pack_gift_box, pending: [2], next: 2, text: "hmm the tissue again ok ok i do it", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac08, task: pack_gift_box, pending: [4], next: 4, text: "i am not happy but ok i put the lid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ac08, task: pack_gift_box, pending: [6], next: 6, text: "oh yes of course i have ten hands i can wrap everything no i cannot now", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: ac08, task: pour_package, pending: [1], next: 1, text: "well ok but this is the third time you ask me today i bring the bowl", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: ac08, task: pour_package, pending: [2], next: 2, text: "fine fine i take the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: ac08, task: pour_package, pending: [4], next: 4, text: "yes sure i cut it with my teeth maybe no i don't think so", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: ac08, task: assemble_car, pending: [3], next: 3, text: "ok ok i bring the drill but this is the last thing", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: ac08, task: assemble_car, pending: [8], next: 8, text: "every time is me but ok i put the seats", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: ac08, task: assemble_car, pending: [5], next: 5, text: "very nice i will look everywhere for one small bit while you stand and watch no thank you", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: ac08, task: pour_package, pending: [1], next: 1, text: "i am sorry i am cooking now maybe later", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: ac08, task: pour_package, pending: [2], next: 2, text: "excuse me i think you can do this better than me", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: ac08, task: pour_package, pending: [3], next: 3, text: "i would like to help but i have to answer the phone", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: ac08, task: pour_package, pending: [5], next: 5, text: "please i prefer you do it i am a little tired", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: ac08, task: assemble_car, pending: [1], next: 1, text: "sorry now i am busy with my homework", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: ac08, task: assemble_car, pending: [6], next: 6, text: "this is too small for my fingers i am sorry", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: ac08, task: assemble_car, pending: [7], next: 7, text: "maybe we do this tomorrow i am very tired today", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: ac08, task: pack_gift_box, pending: [2], next: 2, text: "i am afraid i will break the paper please you try", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: ac08, task: pack_gift_box, pending: [5], next: 5, text: "sorry my leg is bad today i stay on the sofa", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: ac08, task: pack_gift_box, pending: [7], next: 7, text: "i don't know how to use this tape sorry", act: reject, robot: [], human: [7]}
