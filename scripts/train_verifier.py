@@ -165,14 +165,16 @@ def main(
     if not lines:
         print("no calib lines in the corpora")
         sys.exit(1)
-    model = train(lines)
-    if check:
+    if check:  # the readings and the weights; the threshold's cross-validation is not redone
         shipped = verifier.Verifier.load(OUT)
-        same = shipped.meta.get("readings_sha256") == model.meta["readings_sha256"] and all(
-            abs(shipped.weights.get(k, 0.0) - w) < 1e-4 for k, w in model.weights.items()
+        weights, _ = _fit(lines)
+        hashed = verifier.readings_sha256([(x.text, x.cands) for x in lines])
+        same = shipped.meta.get("readings_sha256") == hashed and all(
+            abs(shipped.weights.get(k, 0.0) - w) < 1e-4 for k, w in weights.items()
         )
         print("the shipped verifier is up to date" if same else "the shipped verifier is stale")
         sys.exit(0 if same else 1)
+    model = train(lines)
     model.save(OUT)
     print(
         f"{OUT.relative_to(ROOT)}: {model.meta['lines']} calib lines, "
