@@ -262,7 +262,7 @@ _WHOLE_ASK = gated(
     # a verb that takes on a thing's whole business: "I'll handle the scissors"
     r"\b(?:handle|take care of|deal with|sort out|see to|look after)\b"
 )
-_ADDS = gated(r"\b(?:too|as well|also)(?:,? why not)?\W*$")
+_ADDS = gated(_AS_WELL.pattern + r"(?:,? why not)?\W*$")  # "..., the bag too", at the end
 _JUST = gated(r"\b(?:just|only) (?=(?:the |that )?[a-z])")
 _WHOLE = gated(r"\b(?:both|all|everything|them|the lot)\b")
 _ANY_OF = gated(
