@@ -854,3 +854,55 @@ def test_corrections_in_a_row_narrowed_answers_and_more_refusals_and_yeses(
 ):
     parse = parser.parse(text, pending=pending, next_step=pending[0] if pending else 0)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("parser", "text", "pending", "next_step", "act", "robot", "human"),
+    [
+        # every pending step but the ones named after "but" / "except"
+        (CAR, "All but the seats.", [5, 6, 7], 5, "accept", (), (5, 6)),
+        (CAR, "Everything apart from the window, I reckon.", [5, 6, 7], 5, "accept", (), (5, 7)),
+        (
+            POUR,
+            "I'll fetch everything except the bag, it weighs a ton.",
+            [0, 1, 2],
+            0,
+            "accept",
+            (),
+            (0, 2),
+        ),
+        (GIFT, "All but the lid, that one's yours.", [1, 2, 3], 1, "propose_split", (3,), (1, 2)),
+        # the work by its "-ing" noun, and a side said after a comma, a full stop or a "?"
+        (GIFT, "Tying me, ribbons you.", [4, 5], 4, "propose_split", (4,), (5,)),
+        (POUR, "Bowl? Mine. Bag? Yours.", [0, 1], 0, "propose_split", (1,), (0,)),
+        (GIFT, "Ribbons, you. Wrapping, me.", [4, 5], 4, "propose_split", (4,), (5,)),
+        # the robot told to keep off what the speaker then takes on
+        (CAR, "Don't bother with the tray, I'll get it.", [], 0, "volunteer", (), (0,)),
+        (POUR, "No need to fetch the scissors. I'll go.", [], 2, "volunteer", (), (2,)),
+        (GIFT, "I'd rather you didn't fold it. Leave it to me.", [0], 0, "accept", (), (0,)),
+        (CAR, "Don't touch the window. Mine.", [], 6, "volunteer", (), (6,)),
+        # the robot's thing is not the robot doing it
+        (
+            POUR,
+            "Oh yes, I'll drop everything and cut your parcel open. No.",
+            [3],
+            3,
+            "reject",
+            (),
+            (3,),
+        ),
+        # a yes put off to another time
+        (CAR, "I'll do it tomorrow.", [6], 6, "reject", (), (6,)),
+        (GIFT, "Fine, I can get them in a bit.", [4], 4, "reject", (), (4,)),
+        # a thing with a "not" after it, and "skipping"
+        (GIFT, "The lid I'll do, the bow not.", [3, 7], 3, "accept", (), (3,)),
+        (CAR, "Window's fine. The seats I'm skipping.", [6, 7], 6, "accept", (), (6,)),
+        # the request echoed as a question is not an order
+        (POUR, "Pour it? With my wrist? Oh, lovely. No.", [4], 4, "reject", (), (4,)),
+    ],
+)
+def test_all_but_sides_said_apart_keeping_off_deferrals_and_echoes(
+    parser, text, pending, next_step, act, robot, human
+):
+    parse = parser.parse(text, pending=pending, next_step=next_step)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

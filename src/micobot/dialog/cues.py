@@ -311,7 +311,7 @@ _NO = gated(
     r"not at the moment|not today|not yet|maybe later|later|after (?:my|i|the|this|lunch|dinner)|"
     r"give me (?:an) hour|"
     r"busy|cooking|on (?:a|the) (?:call|phone)|not my job|not touching|can not right now|"
-    r"i can not|i could not|no can do|i do not think so|not really|hard pass|skip|"
+    r"i can not|i could not|no can do|i do not think so|not really|hard pass|skip|skipping|"
     r"not feeling it|not up for|too tired|my hands are full|ask me later|another time|"
     r"some other time|i am not doing|i am not going|no chance|nope|ask me again|too much|"
     r"hassle|rather keep|prefer not|would prefer not|^pass\b|somebody else|someone else|"
@@ -641,6 +641,13 @@ _PUT_OFF = gated(
     r"\b(?:later|next time|not now|not right now|not yet|another time|some other time|"
     r"tomorrow|in a while|later on)(?: maybe| perhaps| i guess)?\W*$"
 )
+# a yes put off to another time: "I'll do it tomorrow", "I can get them in a while" (not
+# "I'll do it after the bag", the order of the steps)
+_DEFERRED_YES = gated(
+    r"\bi (?:will|can|shall|could) (?:do|get|fetch|grab|sort|handle) (?:it|that|them|this|those)"
+    r" (?:later|later on|in a while|in a bit|tomorrow|next week|another time|some other time|"
+    r"another day)\b"
+)
 _DENIED_REFUSAL = gated(
     r"\b(?:(?:it is |it was )?not (?:that|like|as if|as though),? i (?:do not|can not|will not|"
     r"could not|would not|am not)|(?:it is )?not (?:like|as if|as though) you (?:can|could))\b"
@@ -675,6 +682,8 @@ def polarity(text: str) -> tuple[Polarity, float]:
         return Polarity.NO, 0.85
     if _FIRM_NO.search(text):  # "Definitely not.", "Oh great, another chore. No."
         return Polarity.NO, 0.85
+    if _DEFERRED_YES.search(text):  # "I'll do it tomorrow.": not now, when it is asked
+        return Polarity.NO, 0.75
     yes, no = _YES.search(text), _NO.search(text)
     if yes and no:
         parts = _BUT.split(text)

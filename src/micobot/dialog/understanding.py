@@ -109,6 +109,15 @@ _ALL_BUT = gated(
     r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
     r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
 )
+# "All but the lid.", "Everything except the seats.", "I'll bring everything but the
+# parcel, it's heavy": every pending step but the ones named after the "but"
+_ALL_BUT_NAMED = gated(
+    r"^(?:(?:ok|okay|sure|yes|fine|right|alright)\W+)?"
+    r"(?:i (?:will|can|could|shall) (?:do|take|manage|handle|bring|get|grab|fetch) )?"
+    r"(?:all|everything|every one|both|the lot|all of (?:it|them))\s+"
+    r"(?:but|except(?: for)?|apart from|other than|besides|bar|save)\s+"
+    r"(?P<named>[^,.;:!?]+)"
+)
 _GREETING = gated(
     r"^(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening|day)|greetings|yo)"
     r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
@@ -160,6 +169,14 @@ _YOU_NOT_DOING = gated(
     r"\b(?:for|to|with|from|than|thank|behind|near|beside|about|without|of) you\b|"
     r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
     r"good|lovely|a dear|an angel)\b"
+)
+# "Swap it? With these fingers? ...": the request said back as a question, no order
+_ECHO_ASK = gated(r"^([a-z]+(?: (?:it|them|that|those|this))?)\?")
+# "fetch your drill", "go get your bag": the robot's thing, not the robot doing it (but
+# "that's your job": the robot's part)
+_YOUR_THING = gated(
+    r"(?<=[a-z] )your (?!(?:job|turn|department|problem|call|task|responsibility|lookout|area|"
+    r"domain|side|end)\b)"
 )
 # "that may be difficult for me": how a step seems to the speaker, not a fetch for them
 _JUDGED_FOR_ME = gated(
@@ -217,8 +234,32 @@ _PART = gated(
 _IF_YOU = gated(r"\b(?:only if|if|as long as|provided) you\b")
 # a thing and whose it is: "bowl me, bag you", "the car is yours", "the package is for you"
 _WHOSE = gated(
-    r"^(?:the |that |this )?@[ae]\d+,? (?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
+    # the thing, or the work by its "-ing" noun ("wrapping me, ribbons you")
+    r"^(?:the |that |this )?"
+    r"(?:@[ae]\d+|(?!(?:(?:no|some|any|every)?th|br|str)ing\b)[a-z]{2,}ing),? "
+    r"(?:((?:is |are |'s )?mine|(?:is |are |'s )(?:for|on) me|"
     r"(?:is |are |'s )?me)|(?:is |are |'s )?yours|(?:is |are |'s )(?:for|on) you|you|u)\W*$"
+)
+# "Ribbons, you. Wrapping, me.", "Cutting? Mine.": a short piece and the side it goes to,
+# said apart, are one piece ("ribbons you"), as "bowl me, bag you" is
+_SIDE_AFTER = gated(
+    r"(?:^|(?<=[.;!?,] ))((?!(?:no|nope|nah|yes|yeah|ok|okay|sure|fine|thanks|thank|and|but)\b)"
+    r"(?:the |that |this )?[a-z']{3,}(?: [a-z']{3,})?)[,.:?!]+ (mine|yours|you|me)"
+    r"(?=[,.;!?]|$)"
+)
+# "Don't go hunting for the bit, I'll get it.", "I'd rather you didn't pour it. I'll do
+# it.": the robot told to keep off what the speaker then takes on
+_KEEP_OFF = gated(
+    r"^(?:(?:oh|hey|oi|wait|nah|no)\W+)?(?:(?:please|just)\s+)?"
+    r"(?:do not|i would rather you did not|you do not need to|there is no need to|no need to|"
+    r"you need not)\b(?P<clause>[^,.;!?]*)"
+)
+_TAKE_IT_ON = gated(
+    r"(?:^|[,.;!?]\s*)(?:so |then |oh |just )?(?:(?:i will|i shall|i can|i go|i am going to|"
+    r"let me)(?: (?:do|get|go|fetch|grab|find|handle|sort|take care of|pour|cut|put|sort out))?"
+    r"(?: (?:it|that|them|this|one|those))?(?: (?:myself|meself|mesen|mysen))?|"
+    r"leave (?:it|that|this|them) (?:to|with) me|(?:i have|i have got|i got) (?:it|this|that)|"
+    r"mine|that is mine|it is mine)\s*[.!]*$"
 )
 _THING_PLEASE = gated(
     r"^(?:the |that |those )?@e\d+(?: (?:in|on|into|onto|over|to) [^,]*)?,? please\W*$"
@@ -243,6 +284,8 @@ _ANSWER_PIECES = gated(
     # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
     # ("car yes, tissue no"); not the one in "Scissors, yes."
     r",(?=\s*(?:not|never|can not|will not|i can not|i will not)\b)|"
+    # ... and before a thing with a "not" after it ("the wrapping I'll do, tape not")
+    r",(?=\s*(?:the )?[a-z]+(?: [a-z]+)? (?:not|no|nope|nah)\s*(?:[.;!?]|$))|"
     r"(?<=\byes),|(?<=\bno),|(?<=\bok),|(?<=\bokay),|(?<=\bfine),|"
     r"(?<=\bsure),|"
     # unpunctuated ("wheels yes bit no", "i will get the tray not the wheels"): after a
@@ -572,6 +615,7 @@ class OfflineParser:
             meant = _JUST.sub("", meant)
         elif meant != clean:
             meant = self._substituted(clean, meant) or self._referred(clean, meant) or meant
+        meant = _SIDE_AFTER.sub(r"\1 \2", meant)  # "Ribbons, you. Wrapping, me."
         base = self._read(meant, pending, next_step, mood)
         heard = self._answer(meant, base, pending, next_step, mood)
         if (
@@ -824,7 +868,11 @@ class OfflineParser:
         self, text: str, base: Parse, pending: tuple[int, ...], next_step: int, mood: float
     ) -> Parse:
         """The reading of clauses and steps (``base``), weighed against the answer's cues."""
-        positional = self._positional(text, pending, mood)
+        positional = (
+            self._positional(text, pending, mood)
+            or self._all_but(text, pending, mood)
+            or self._kept_off(text, pending, next_step, mood)
+        )
         if positional is not None:
             return positional
         answer, sure = cues.polarity(text)
@@ -991,6 +1039,41 @@ class OfflineParser:
         ):  # "what a lovely bowl", "that drill is so loud", "great teamwork!"
             return Parse(HumanAct.SMALLTALK, sentiment=mood, confidence=0.7)
         return base
+
+    def _kept_off(
+        self, text: str, pending: tuple[int, ...], next_step: int, mood: float
+    ) -> Parse | None:
+        """ "Don't bother with the wheels, I'll get them.", "I'd rather you didn't pour it.
+        I'll do it.": the steps the robot is told to keep off, taken on by the speaker."""
+        off = _KEEP_OFF.match(text)
+        if off is None or not _TAKE_IT_ON.search(text, off.end()):
+            return None
+        floor = min((*pending, next_step))
+        named, whole = self._steps(self._tokenise(off.group("clause")), floor, pending)
+        steps = tuple(sorted({*named, *whole}))
+        if not steps:
+            return None
+        if pending and set(steps) <= set(pending):
+            return Parse(HumanAct.ACCEPT, human_steps=steps, sentiment=mood, confidence=0.75)
+        return Parse(HumanAct.VOLUNTEER, human_steps=steps, sentiment=mood, confidence=0.75)
+
+    def _all_but(self, text: str, pending: tuple[int, ...], mood: float) -> Parse | None:
+        """ "All but the lid.", "I'll bring everything but the parcel.": the pending steps
+        but those the things after the "but" name; handed to the robot when the rest of the
+        line gives it them ("everything except the bow, that's yours")."""
+        found = _ALL_BUT_NAMED.match(text)
+        if found is None or len(pending) < 2:
+            return None
+        floor = min(pending)
+        named, whole = self._steps(self._tokenise(found.group("named")), floor, pending)
+        left_out = {*named, *whole} & set(pending)
+        kept = tuple(s for s in pending if s not in left_out)
+        if not left_out or not kept:
+            return None
+        rest = text[found.end() :]
+        if _ROBOT_SUBJECT.search(rest) and not _HUMAN_SUBJECT.search(rest):
+            return Parse(HumanAct.PROPOSE_SPLIT, tuple(sorted(left_out)), kept, mood, 0.75)
+        return Parse(HumanAct.ACCEPT, human_steps=kept, sentiment=mood, confidence=0.75)
 
     def _positional(self, text: str, pending: tuple[int, ...], mood: float) -> Parse | None:
         """ "The first two, yes.", "The former, yes; the latter, you.", "All but the last.":
@@ -1338,8 +1421,12 @@ class OfflineParser:
             parts.append(clean[at:])
             joined.append(sep.strip() == "and")
         out: list[tuple[str, _Doer | None]] = []
+        echo = _ECHO_ASK.match(clean)
         for part in parts:
             part = part.strip()
+            if echo and not out and part == echo.group(1):
+                out.append((part, None))  # "Swap it? With these fingers?": the ask, echoed
+                continue
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             owner = _WHOSE.match(part)
             if owner:  # "bowl me, bag you", "the package is for you"
@@ -1356,12 +1443,12 @@ class OfflineParser:
                 or _HUMAN_ANYWHERE.search(part)
                 or (
                     _I_ACT.search(part)
-                    and not _ROBOT_SUBJECT.search(part)
+                    and not _ROBOT_SUBJECT.search(_YOUR_THING.sub(" ", part))
                     and not _QUESTION_LEAD.match(part)
                 )
             ):
                 agent = _Doer.HUMAN
-            elif _ROBOT_SUBJECT.search(_YOU_NOT_DOING.sub(" ", part)):
+            elif _ROBOT_SUBJECT.search(_YOU_NOT_DOING.sub(" ", _YOUR_THING.sub(" ", part))):
                 agent = _Doer.ROBOT
             elif self._imperative(part):
                 agent = _Doer.ORDER
@@ -1556,7 +1643,7 @@ class OfflineParser:
 
 def _verb(word: str) -> str:
     """ "cutting" -> "cut", "pouring" -> "pour", "tying" -> "tie", "fetches" -> "fetch"."""
-    if word.endswith("ying") and len(word) > 5:
+    if word.endswith("ying") and len(word) >= 5:
         return word[:-4] + "ie"
     if word.endswith("ing") and len(word) > 5:
         stem = word[:-3]

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-second author, who saw only the task files and the paper: a writer imagining an office staff-kitchen pilot where colleagues try the robot on their breaks.
+version: 1
+lines:
+  - {split: calib, kind: partial, speaker: Nigel, task: pour_package, pending: [1, 2], next: 1, text: "I'll fetch the bowl. The bag can wait for someone more enthusiastic.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Gemma, task: pour_package, pending: [2, 3], next: 2, text: "Happy to grab the parcel, just not the scissors, thanks.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the lot bar the scissors, they're not my friend.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: Shaz, task: pour_package, pending: [3, 4], next: 3, text: "Cutting it open, yeah, too easy. Not walking to the kitchen for the scissors but.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "Opening the packet I will do. Pouring, not now.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Brad, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can own the first two. The scissors are a no from me.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Tunde, task: pour_package, pending: [2, 4], next: 2, text: "The bag, I go bring am. Cutting it, abeg, not me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Nigel, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'll do the middle one. The cutting. Riveting stuff.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Gemma, task: pour_package, pending: [1, 3], next: 1, text: "Just the bowl from me, I'm afraid.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour it, grand, but I'm not hacking at that bag.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Shaz, task: pour_package, pending: [1, 2], next: 1, text: "Bag's no worries. Bowl, nah.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [2, 3, 5], next: 2, text: "All except the pouring I can do.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: Brad, task: pour_package, pending: [3, 5], next: 3, text: "Let me take the shears off your plate. Just that, though.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Tunde, task: pour_package, pending: [1, 2, 3], next: 1, text: "Only the scissors. The rest, I dey busy.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Nigel, task: pour_package, pending: [1, 4], next: 1, text: "I'll open the package. The bowl I'll leave to fate.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Gemma, task: pour_package, pending: [3, 4, 5], next: 3, text: "I can do the last one. The other two will have to go on the backlog.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: pour_package, pending: [2, 5], next: 2, text: "Ah, I'll pour it in, sure. Don't be asking me to go get the bag though.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Shaz, task: pour_package, pending: [1, 2, 3], next: 1, text: "Yeah I'll grab the scissors and the bag. Bowl's not happening.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "Bowl I will get. Packet, not possible for me right now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Brad, task: pour_package, pending: [4, 5], next: 4, text: "I'll action the cutting. Pouring's out of scope for me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Tunde, task: pour_package, pending: [3, 4, 5], next: 3, text: "Make I just cut am open. Only that one.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Nigel, task: pour_package, pending: [2, 3], next: 2, text: "The second of those I can manage. The first, sadly, is beyond me.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Gemma, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring everything but the parcel. It's heavier than it looks and I've just had my nails done.", act: accept, robot: [], human: [1, 3]}
+  - {split: calib, kind: partial, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "Scissors I'll bring, but cutting I'm not confident, sorry.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pour_package, pending: [1, 2, 4], next: 1, text: "I'll get the bowl and do the cutting. The bag I'm leaving where it is.", act: accept, robot: [], human: [1, 4]}
+  - {split: dev, kind: partial, speaker: Brad, task: pour_package, pending: [1, 2, 3], next: 1, text: "Super, I'll grab the bowl. Let's park the other two for now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: pour_package, pending: [3, 4, 5], next: 3, text: "I'm not cutting that bag open, that's all I'll say.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Tunde, task: pour_package, pending: [1, 2], next: 1, text: "That bowl? I no go carry am.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Nigel, task: assemble_car, pending: [1, 2], next: 1, text: "The tray, yes. The wheels, I think not.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Gemma, task: assemble_car, pending: [7, 8], next: 7, text: "I'll pop the window on. Seats, not today.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels, and I'll swap the bit over, but I'm not going hunting for it.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: Shaz, task: assemble_car, pending: [2, 3], next: 2, text: "Grab the drill? Easy, I'll get it. Wheels can wait.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "Seats only I will do.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Brad, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll take the first and the last. The wheels, hard pass.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: Tunde, task: assemble_car, pending: [5, 6], next: 5, text: "Swapping the bit, no wahala. Finding it, count me out.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Nigel, task: assemble_car, pending: [4, 7, 8], next: 4, text: "I'll do everything but the seats. I have a history with seats.", act: accept, robot: [], human: [4, 7]}
+  - {split: dev, kind: partial, speaker: Gemma, task: assemble_car, pending: [3, 4], next: 3, text: "Happy to do the wheels once it's here, but I won't be fetching the drill.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Siobhan, task: assemble_car, pending: [2, 3, 4], next: 2, text: "Just the drill, so. My back's at me.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Shaz, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do the window and the seats, mate. Not doing the bit swap though.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: partial, speaker: Priya, task: assemble_car, pending: [1, 3], next: 1, text: "Tray I'll bring. Drill, sorry, it is too heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Brad, task: assemble_car, pending: [4, 6], next: 4, text: "I can action the wheels. The bit swap is a bandwidth issue.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Tunde, task: assemble_car, pending: [7, 8], next: 7, text: "Window, I dey on it. Seats, later later.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Nigel, task: assemble_car, pending: [2, 3, 5], next: 2, text: "I'll get the bit off the side table; the shelf can keep its secrets.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Gemma, task: assemble_car, pending: [5, 6, 7], next: 5, text: "I'll do the last two. Hunting for the bit is not on my list today.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the wheels, grand. Not the tray.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Priya, task: assemble_car, pending: [4, 7, 8], next: 4, text: "Wheels and window I'll do. Seats no.", act: accept, robot: [], human: [4, 7]}
+  - {split: calib, kind: partial, speaker: Brad, task: assemble_car, pending: [2, 3], next: 2, text: "Happy to grab the wheels. Drill, let's circle back.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Tunde, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Everything except the tray, my brother.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: partial, speaker: Nigel, task: assemble_car, pending: [6, 8], next: 6, text: "I'll swap the bit. The seats I'm saving for a special occasion.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Gemma, task: assemble_car, pending: [2, 4], next: 2, text: "I'll fetch the wheels. Fitting them is another matter.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Siobhan, task: assemble_car, pending: [7, 8], next: 7, text: "I'll stick on the seats, sure. That window's a divil, I'm not touching it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Shaz, task: assemble_car, pending: [5, 6], next: 5, text: "I'll grab the bit from the side table, but I'm not swapping it in.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Brad, task: assemble_car, pending: [4, 7, 8], next: 4, text: "Wheels and seats, I can own. The window's a hard no.", act: accept, robot: [], human: [4, 8]}
+  - {split: calib, kind: partial, speaker: Shaz, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Not doing the seats, mate.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Nigel, task: assemble_car, pending: [4, 5, 6], next: 4, text: "The bit-hunting I shall decline.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Nigel, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap. Tissue paper is where I draw the line.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Gemma, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll action the lid. Park the ribbons for now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll pop the car in. The tissue's doing my head in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Shaz, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Tape and bow, yeah. Not wrapping the ribbon.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: partial, speaker: Priya, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and toy car I'll do. Tissue I'm skipping.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: Brad, task: pack_gift_box, pending: [4, 5], next: 4, text: "Happy to pick up the lid. Ribbons are above my pay grade.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Tunde, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape I go do. The bow, no be today.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Nigel, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "All but the lid. The lid and I have history.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: partial, speaker: Gemma, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them, just not fetching them from the side table, thanks.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pack_gift_box, pending: [1, 4], next: 1, text: "Just the flap, sure look.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Shaz, task: pack_gift_box, pending: [3, 4], next: 3, text: "I'll chuck the car in, easy. Lid's not happening.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Priya, task: pack_gift_box, pending: [6, 7], next: 6, text: "Ribbon wrapping I will do, tape not.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: Brad, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll take the first one off your plate. Let's table the rest.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Tunde, task: pack_gift_box, pending: [4, 6, 7], next: 4, text: "Lid and tape, I fit do. Ribbon wrapping, e no easy, not me.", act: accept, robot: [], human: [4, 7]}
+  - {split: dev, kind: partial, speaker: Nigel, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow. Just that.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Gemma, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "Happy to do the tissue and the lid. Not the car, I'd only drop it.", act: accept, robot: [], human: [2, 4]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "I'll do the tape only.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Shaz, task: pack_gift_box, pending: [1, 2], next: 1, text: "Yeah, flap, no dramas. The tissue, nah.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Except bringing the ribbons, everything I will do.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: Brad, task: pack_gift_box, pending: [6, 8], next: 6, text: "I'll own the bow. Ribbons, let's take that offline.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Tunde, task: pack_gift_box, pending: [2, 3], next: 2, text: "Only the toy car, my sister.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Nigel, task: pack_gift_box, pending: [4, 7], next: 4, text: "I'll do the lid. The tape is a bridge too far.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: pack_gift_box, pending: [3, 5], next: 3, text: "I'll put the car in, grand. I'm not traipsing over for the ribbons.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Gemma, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Just flagging that I won't be doing the tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "Tape I won't do, sorry.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Nigel, task: pour_package, pending: [1], next: 1, text: "I'll get the package. The bowl, rather. The bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Gemma, task: pour_package, pending: [2, 3], next: 2, text: "I'll grab the scissors, sorry, the parcel. Just the parcel.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Siobhan, task: pour_package, pending: [3], next: 3, text: "No, I won't... ah wait, go on, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Shaz, task: pour_package, pending: [3], next: 3, text: "Yeah I'll grab the scissors. Actually nah, you have a crack, mate.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "You pour it. Sorry, sorry, I will pour, you wait.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Brad, task: pour_package, pending: [], next: 1, text: "Can you grab the bowl? Scratch that, grab the bag instead.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Tunde, task: pour_package, pending: [1, 2], next: 1, text: "I go bring the bowl... no o, the bag. Na the bag I go bring.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Nigel, task: pour_package, pending: [4], next: 4, text: "Sorry, yes, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Gemma, task: pour_package, pending: [3, 4], next: 3, text: "Actually, happy to do both of those.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pour_package, pending: [2], next: 2, text: "Would you ever get the... no, hang on, I'll get the bag myself.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Shaz, task: pour_package, pending: [1], next: 1, text: "No worries, I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut only. No, I'll do both, cutting and pouring.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: correction, speaker: Brad, task: pour_package, pending: [3], next: 3, text: "I'll own the scissors. Correction: you own the scissors, I'm slammed.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Tunde, task: pour_package, pending: [], next: 3, text: "Bring the bowl... sorry, the scissors. Bring the scissors for me.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Nigel, task: pour_package, pending: [2], next: 2, text: "Absolutely not. Hang on, I misheard. The bag? Yes, fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Gemma, task: pour_package, pending: [5], next: 5, text: "I'll leave the pouring to you. Or no, actually, I'll do it, you'll only spill it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Siobhan, task: pour_package, pending: [1, 2], next: 1, text: "I'll do the bowl, and you do the... no, sure I'll do the two of them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: Shaz, task: pour_package, pending: [4], next: 4, text: "Nah... wait, yeah, I'll cut it, sorry, wasn't listening.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "No, no, I am not saying no, I am saying I will bring it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Brad, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab all three. Wait, not the scissors. Just the bowl and the bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: Tunde, task: pour_package, pending: [2, 5], next: 2, text: "Make you bring the bag, I go pour. Abeg wait, I go bring the bag myself, you pour.", act: propose_split, robot: [5], human: [2]}
+  - {split: test, kind: correction, speaker: Nigel, task: pour_package, pending: [], next: 4, text: "Actually, I'll open the packet myself.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Gemma, task: pour_package, pending: [4], next: 4, text: "I'm not... sorry, I am. I am doing it. Cutting now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Siobhan, task: pour_package, pending: [3, 4], next: 3, text: "Get the scissors yourself and cut... oh wait, sure you can't cut. Grand, bring them over and I'll cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [1], next: 1, text: "Bowl you bring... sorry, I mean I will bring, you relax.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Brad, task: pour_package, pending: [5], next: 5, text: "Let's have you pour. Actually, no, I'll pour. I want the win.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Shaz, task: pour_package, pending: [2], next: 2, text: "Sorry mate, I'm flat out.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Nigel, task: assemble_car, pending: [1], next: 1, text: "I'll get the wheels. The tray, I mean. Ignore me.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Gemma, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, sorry, the window. Just the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Siobhan, task: assemble_car, pending: [3], next: 3, text: "I'll get the screwdriver... the drill, I mean, the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Shaz, task: assemble_car, pending: [4], next: 4, text: "You do the wheels. Nah, scratch that, you can't. I'll do 'em.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "I will find the bit and... no wait, finding you do, swapping I do.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: correction, speaker: Brad, task: assemble_car, pending: [], next: 2, text: "Grab the drill, would you? Sorry, the wheels. My bad.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Tunde, task: assemble_car, pending: [7], next: 7, text: "I no fit... wait, the window? Yes, I fit do am.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Nigel, task: assemble_car, pending: [8], next: 8, text: "Actually, yes, I can do the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Gemma, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get both. Sorry, did I say both? I meant just the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Shaz, task: assemble_car, pending: [1, 2], next: 1, text: "Grab the tray, mate. Oh, you're asking me. Yeah, righto, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "Drill I will bring, wheels also... no, no, only drill, wheels later.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Brad, task: assemble_car, pending: [5], next: 5, text: "I'm out. No wait, I'm in. I'll grab the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Tunde, task: assemble_car, pending: [6], next: 6, text: "Sorry o, I don't understand the question. Ah, swap the bit? I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: Nigel, task: assemble_car, pending: [2], next: 2, text: "I'll fetch the tyres. No. You fetch the tyres. I've just sat down.", act: reject, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Gemma, task: assemble_car, pending: [], next: 7, text: "I'll do the seats. Or rather, the window first, and then the seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: Siobhan, task: assemble_car, pending: [3], next: 3, text: "Yeah, no, grand, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: Shaz, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Actually, put me down for the window too.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "You only bring the tray na. Wait, sorry, I'll bring it, I'm standing anyway.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Brad, task: assemble_car, pending: [4, 7], next: 4, text: "I'll do the window. Wait, strike that, the wheels. Just the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Tunde, task: assemble_car, pending: [2, 3], next: 2, text: "Oya bring the wheels. Ah, sorry, na me you dey ask. Okay, I go bring both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: correction, speaker: Nigel, task: assemble_car, pending: [5], next: 5, text: "I'll leave the bit to you. On second thoughts, I've seen you look for things. I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Gemma, task: assemble_car, pending: [6], next: 6, text: "No, that's fine, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: assemble_car, pending: [4], next: 4, text: "I won't, I will. Sorry, I will, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Shaz, task: assemble_car, pending: [], next: 5, text: "I'll grab the drill. Sorry, the bit. The drill's already here.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "Window you fix... sorry, sorry, I got confused. Window I will fix.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Brad, task: assemble_car, pending: [8], next: 8, text: "Let's make the seats a you thing. Actually, no, they're a me thing.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Nigel, task: pack_gift_box, pending: [1], next: 1, text: "I'll do the lid. The flap. The flap. It's early.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Gemma, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the car, sorry, the tissue. Car's yours, lovely.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [4], next: 4, text: "Go on, you do... ah no, you can't, can you. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Shaz, task: pack_gift_box, pending: [5], next: 5, text: "Nah, you grab the ribbons. Actually nah, I'll grab 'em, I'm up anyway.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [6, 7], next: 6, text: "Tape I will do... no, ribbons. Ribbons I will wrap, tape later.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: Brad, task: pack_gift_box, pending: [], next: 8, text: "Can you stick the bow on? Scratch that, I'll do it, it's a brand moment.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Tunde, task: pack_gift_box, pending: [3], next: 3, text: "I go put the tissue... no, the car. The car, abi? I'll put it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Nigel, task: pack_gift_box, pending: [7], next: 7, text: "Sorry, I was miles away. Yes, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Gemma, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid and the ribbons. Correction, just the lid. The ribbons are on the side table and I'm in heels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [8], next: 8, text: "Not the bow. Wait, yes the bow, I was thinking of the tape. Bow's fine, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Shaz, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll do the flap. Oh, and the tissue, yeah, may as well.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "Kindly bring the tape. Sorry, the ribbons. Tape is here only.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Brad, task: pack_gift_box, pending: [6], next: 6, text: "Negative. Wait, wrapping? Yeah, I can action that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Tunde, task: pack_gift_box, pending: [2], next: 2, text: "Sorry, my sister was calling me. Tissue paper? I'll put it in.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Nigel, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch the ribbons. No, I'll wrap them. You fetch.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: Gemma, task: pack_gift_box, pending: [7, 8], next: 7, text: "Actually, I'll do both, it's quicker than explaining.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [3], next: 3, text: "You pop the car in. No wait, it's me you're asking. Grand so.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Shaz, task: pack_gift_box, pending: [4, 6], next: 4, text: "I'll do the wrapping. Sorry, the lid. The wrapping's too fiddly.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Brad, task: pack_gift_box, pending: [], next: 4, text: "Lid's on me. Actually, ribbons too, I'll grab them.", act: volunteer, robot: [], human: [4, 5]}
+  - {split: dev, kind: correction, speaker: Tunde, task: pack_gift_box, pending: [6, 7], next: 6, text: "I go do the tape. Wait o, I mean the ribbon. Ribbon, not tape.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Nigel, task: pack_gift_box, pending: [8], next: 8, text: "No. Sorry. Yes. I'm on a call. Yes, the bow, fine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Gemma, task: pack_gift_box, pending: [2], next: 2, text: "I'll leave the tissue to you. No, wait, it's a two-hand job, isn't it? I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [5], next: 5, text: "Ah, sorry now, I'm not going near that side table.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Shaz, task: pack_gift_box, pending: [7], next: 7, text: "No dramas, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid, bring the ribbons, wrap the ribbons. Sorry, bringing you do, lid and wrapping I do.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: correction, speaker: Brad, task: pack_gift_box, pending: [1, 3], next: 1, text: "I'll do the car. Or the flap? Flap. Final answer: flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Tunde, task: pack_gift_box, pending: [8], next: 8, text: "The bow, shey? Sorry, I thought you said the box. Yes, I fit put am.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Nigel, task: pour_package, pending: [1, 2], next: 1, text: "I'm not fetching the bowl, but the bag I'll bring.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Gemma, task: pour_package, pending: [4], next: 4, text: "I wouldn't say no to doing the cutting, actually.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pour_package, pending: [], next: 3, text: "Don't be bothering with the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Shaz, task: pour_package, pending: [3, 4], next: 3, text: "Never said I wouldn't cut it. Just not walking for the scissors, that's yours.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: negation, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Why not? I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Brad, task: pour_package, pending: [1], next: 1, text: "Not gonna lie, I'm not doing the bowl.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Tunde, task: pour_package, pending: [2, 4], next: 2, text: "I no go bring the bag, but if you bring am, I go cut am.", act: propose_split, robot: [2], human: [4]}
+  - {split: calib, kind: negation, speaker: Nigel, task: pour_package, pending: [3, 4, 5], next: 3, text: "Don't you touch the cutting, that's mine. You do the rest.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: dev, kind: negation, speaker: Gemma, task: pour_package, pending: [2], next: 2, text: "It's not that I can't get the parcel, it's that I won't.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pour_package, pending: [4, 5], next: 4, text: "I'll not pour it, but I'll cut it, no bother.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Shaz, task: pour_package, pending: [1], next: 1, text: "Can't see why not.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "I cannot say no to you. Bringing the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Brad, task: pour_package, pending: [4, 5], next: 4, text: "If you don't pour, I don't cut. Deal?", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: negation, speaker: Tunde, task: pour_package, pending: [1, 2, 3], next: 1, text: "No be say I no wan help o. I'll bring all three.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: negation, speaker: Nigel, task: pour_package, pending: [2], next: 2, text: "Not a problem. Well, not my problem, but I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Gemma, task: pour_package, pending: [5], next: 5, text: "I'd rather you didn't pour it, honestly. I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pour_package, pending: [1], next: 1, text: "I wouldn't mind getting the bowl at all.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Shaz, task: pour_package, pending: [4], next: 4, text: "Won't lie, not thrilled. Doesn't mean I won't cut it, though. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "Packet I will bring. Scissors I will not.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Brad, task: pour_package, pending: [], next: 1, text: "Don't grab the bowl, I'll grab it. You can grab the bag though.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: negation, speaker: Tunde, task: pour_package, pending: [5], next: 5, text: "Abeg, no vex, I no fit pour am now.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Nigel, task: pour_package, pending: [1, 2], next: 1, text: "I shan't be bringing either.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: Gemma, task: pour_package, pending: [3, 5], next: 3, text: "I'm not doing the scissors unless you do the pouring.", act: propose_split, robot: [5], human: [3]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pour_package, pending: [2, 4, 5], next: 2, text: "Sure, I'll not leave you stuck. All three, so.", act: accept, robot: [], human: [2, 4, 5]}
+  - {split: calib, kind: negation, speaker: Shaz, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, not the bag. Neither, mate. Sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: Brad, task: pour_package, pending: [4], next: 4, text: "No reason I can't cut it. On it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Brad, task: pour_package, pending: [3, 4, 5], next: 3, text: "Not the scissors, not the pour. Cutting's mine, you do the rest.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: negation, speaker: Nigel, task: assemble_car, pending: [2, 3], next: 2, text: "I'm not getting the wheels. The drill I'll bring.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Gemma, task: assemble_car, pending: [7], next: 7, text: "Never said I wouldn't do the window. I'm doing the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Siobhan, task: assemble_car, pending: [], next: 5, text: "Don't go looking for the bit, you'll be all day. I'll find it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit swapping I won't do. Window and seats, no issue.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Brad, task: assemble_car, pending: [1, 2], next: 1, text: "If you don't get the tray, I won't get the wheels. That's the deal.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: negation, speaker: Tunde, task: assemble_car, pending: [3], next: 3, text: "I no dey refuse o. I go bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Nigel, task: assemble_car, pending: [8], next: 8, text: "Not today, I'm afraid. Nor tomorrow.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Gemma, task: assemble_car, pending: [5, 6], next: 5, text: "I won't be hunting for the bit, but once it's here I don't mind swapping it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Siobhan, task: assemble_car, pending: [4, 7, 8], next: 4, text: "I'm not doing the seats or the window, but I'll do the wheels, go on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Shaz, task: assemble_car, pending: [2], next: 2, text: "No way I'm letting you near the wheels. I'll grab 'em.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "I don't mind doing both.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: Brad, task: assemble_car, pending: [3, 4], next: 3, text: "Not saying no to either. Drill and wheels, both mine.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: negation, speaker: Tunde, task: assemble_car, pending: [5, 6], next: 5, text: "I no fit find the bit, my eye no good. But if you find am, I go swap am.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: negation, speaker: Nigel, task: assemble_car, pending: [4], next: 4, text: "I'd not trust you with a drill, frankly. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Gemma, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'm not carrying all three. The tray and that's it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Siobhan, task: assemble_car, pending: [6], next: 6, text: "Ah, I won't. Not with these nails.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Shaz, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. The seats, yeah.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Priya, task: assemble_car, pending: [2, 3], next: 2, text: "Neither wheels nor drill, sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: negation, speaker: Brad, task: assemble_car, pending: [], next: 7, text: "Don't worry about the window and the seats. I've got both.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Tunde, task: assemble_car, pending: [8], next: 8, text: "I no go lie, I don't know how to do seats. Ask someone else.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Nigel, task: assemble_car, pending: [5], next: 5, text: "I can't say I'm not tempted. Go on, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Gemma, task: assemble_car, pending: [2, 4], next: 2, text: "I don't mind fetching the wheels. Fitting them, I do mind.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Siobhan, task: assemble_car, pending: [3], next: 3, text: "Not at all, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Shaz, task: assemble_car, pending: [5, 6, 7], next: 5, text: "Won't find the bit, won't swap the bit. Window I'll do.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "No need for you to come, I'll bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Brad, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I don't do bit swaps. Window, seats, no problem.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Nigel, task: pack_gift_box, pending: [1], next: 1, text: "I'm not unwilling. Folding.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Gemma, task: pack_gift_box, pending: [4, 5], next: 4, text: "I won't be fetching ribbons, but I don't mind doing the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [], next: 2, text: "Don't be putting the tissue in, you'll crumple it. I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Shaz, task: pack_gift_box, pending: [5, 6], next: 5, text: "Not wrapping a thing till you bring the ribbons over.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: negation, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Tissue I will not put, car I will put.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Brad, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's not a problem. The bow's not happening.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Tunde, task: pack_gift_box, pending: [4], next: 4, text: "No be say I no fit close am. I go put the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Nigel, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "I'll do none of those, thank you.", act: reject, robot: [], human: [2, 3, 4]}
+  - {split: dev, kind: negation, speaker: Gemma, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'm not saying I won't wrap them. I'm saying you're fetching them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [7], next: 7, text: "I wouldn't be able for the tape, sorry, my hands are shaking after the coffee.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Shaz, task: pack_gift_box, pending: [1, 2], next: 1, text: "Nah, not the tissue. Flap's fine.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "No problem only, bow I'll put.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Brad, task: pack_gift_box, pending: [4, 6, 7], next: 4, text: "I'm not wrapping ribbons. The lid and tape, fine.", act: accept, robot: [], human: [4, 7]}
+  - {split: calib, kind: negation, speaker: Tunde, task: pack_gift_box, pending: [3], next: 3, text: "Don't touch the car, you go break am. I go put am inside myself.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Nigel, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "The tape I shan't. The rest I shall.", act: accept, robot: [], human: [6, 8]}
+  - {split: calib, kind: negation, speaker: Gemma, task: pack_gift_box, pending: [], next: 1, text: "Don't worry about the flap, I've got that. You can do the tissue and the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll not go for the ribbons, I'll do the lid though, no bother.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Shaz, task: pack_gift_box, pending: [2], next: 2, text: "Not a chance I'm letting you do the tissue, you'll wreck it. Give it here.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "I don't know how to wrap nicely, you only do it.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: negation, speaker: Brad, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Not the flap. I'll do the tissue and the car.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: Tunde, task: pack_gift_box, pending: [7, 8], next: 7, text: "I no fit do tape, but the bow no be problem.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Nigel, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'm not doing the lid, and you can't. So... fine. The lid. Just the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Gemma, task: pack_gift_box, pending: [3], next: 3, text: "I'd rather not, if it's all the same to you.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [7, 8], next: 7, text: "Don't you go doing the bow, that's the fun bit. I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Shaz, task: pack_gift_box, pending: [3, 4], next: 3, text: "Car, no worries. Lid, not my thing.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [1, 4], next: 1, text: "Flap I will not fold, lid I will not put. Both not possible now.", act: reject, robot: [], human: [1, 4]}
+  - {split: test, kind: negation, speaker: Gemma, task: pack_gift_box, pending: [], next: 6, text: "I don't need you for the wrapping or the tape. You do the rest.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: Nigel, task: pour_package, pending: [1, 2], next: 1, text: "You fetch the bowl; I'll condescend to fetch the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Gemma, task: pour_package, pending: [3, 4], next: 3, text: "If you could bring the scissors over, I'll happily do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Siobhan, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl and the bag, you get the scissors, so.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: split, speaker: Shaz, task: pour_package, pending: [], next: 3, text: "Tell you what, you grab the scissors, I'll do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "Cutting I'll do, pouring you do.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Brad, task: pour_package, pending: [1, 2], next: 1, text: "Let's divide and conquer: bowl's on you, bag's on me.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Tunde, task: pour_package, pending: [2, 3], next: 2, text: "Bring the scissors for me, I go bring the bag.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: Nigel, task: pour_package, pending: [3, 4, 5], next: 3, text: "Only if you pour. Then I'll get the scissors and do the cutting.", act: propose_split, robot: [5], human: [3, 4]}
+  - {split: test, kind: split, speaker: Gemma, task: pour_package, pending: [], next: 1, text: "Shall we say I do the bowl and the parcel, and you do the pouring?", act: propose_split, robot: [5], human: [1, 2]}
+  - {split: calib, kind: split, speaker: Siobhan, task: pour_package, pending: [2, 4], next: 2, text: "Bag's yours, cutting's mine.", act: propose_split, robot: [2], human: [4]}
+  - {split: calib, kind: split, speaker: Shaz, task: pour_package, pending: [1, 2, 3], next: 1, text: "Me: bowl. You: the other two.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: Priya, task: pour_package, pending: [3, 5], next: 3, text: "You bring the scissors, I'll pour. Fine?", act: propose_split, robot: [3], human: [5]}
+  - {split: dev, kind: split, speaker: Tunde, task: pour_package, pending: [1, 2], next: 1, text: "Make we share am: I carry bowl, you carry bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Nigel, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it if you promise to pour it without incident.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Gemma, task: pour_package, pending: [1, 3], next: 1, text: "Bowl from me, scissors from you, and we'll call it teamwork.", act: propose_split, robot: [3], human: [1]}
+  - {split: calib, kind: split, speaker: Siobhan, task: pour_package, pending: [3, 4, 5], next: 3, text: "You do the scissors and the pouring, I'll do the cutting in the middle.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: Shaz, task: pour_package, pending: [2, 3], next: 2, text: "Only if you grab the scissors. Then yeah, I'll get the bag.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Do one thing: you bring everything, I'll cut and pour.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: Brad, task: pour_package, pending: [4, 5], next: 4, text: "Cutting? Mine. Pouring? Yours. Let's go.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Tunde, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors, then I go cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Nigel, task: pour_package, pending: [1, 2, 3], next: 1, text: "The scissors are mine. Everything else is, I'm afraid, yours.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: Gemma, task: pour_package, pending: [2, 5], next: 2, text: "I'll do the pour if you'd be a love and get the parcel.", act: propose_split, robot: [2], human: [5]}
+  - {split: test, kind: split, speaker: Siobhan, task: pour_package, pending: [], next: 4, text: "I'll cut it open and you can do the rest yourself.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Shaz, task: pour_package, pending: [1, 4], next: 1, text: "You do the bowl. I'll do the cutting. Sorted.", act: propose_split, robot: [1], human: [4]}
+  - {split: test, kind: split, speaker: Priya, task: pour_package, pending: [2, 3, 4], next: 2, text: "Packet and scissors you bring, cutting I will do.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: Brad, task: pour_package, pending: [1, 5], next: 1, text: "Okay so: I own the pour, you own the bowl.", act: propose_split, robot: [1], human: [5]}
+  - {split: test, kind: split, speaker: Brad, task: pour_package, pending: [], next: 1, text: "You do the fetching, I'll do the cutting, and you do the rest.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: test, kind: split, speaker: Nigel, task: assemble_car, pending: [1, 2], next: 1, text: "You carry the tray; I'll carry the wheels, and we'll both pretend this is normal.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Gemma, task: assemble_car, pending: [3, 4], next: 3, text: "If you can bring the drill over, I'll pop the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Siobhan, task: assemble_car, pending: [5, 6], next: 5, text: "Find me the bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Shaz, task: assemble_car, pending: [], next: 1, text: "You grab the tray, wheels and drill, I'll do the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: calib, kind: split, speaker: Priya, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels I bring, drill you bring.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Brad, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Split it: I'll take the drill, you take the tray and the wheels.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: Tunde, task: assemble_car, pending: [4, 5], next: 4, text: "I go do the wheels. You go find the bit, abeg.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Nigel, task: assemble_car, pending: [2, 3, 4], next: 2, text: "Only if you bring the wheels and the drill. Then, and only then, I'll fit them.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: test, kind: split, speaker: Gemma, task: assemble_car, pending: [5, 6, 7, 8], next: 5, text: "You find the bit, I'll do everything after that.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: Siobhan, task: assemble_car, pending: [1, 3], next: 1, text: "Tray's yours, I'll get the drill.", act: propose_split, robot: [1], human: [3]}
+  - {split: dev, kind: split, speaker: Shaz, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels and swapping, me. Fetching the bit, you.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "You bring the drill, wheels I'll fix.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Brad, task: assemble_car, pending: [2, 3], next: 2, text: "You're on wheels, I'm on drill.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Tunde, task: assemble_car, pending: [5, 6, 7], next: 5, text: "If you find the bit, I go swap am and do the window.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: split, speaker: Nigel, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels I'll fetch. The tray is all yours, enjoy.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Gemma, task: assemble_car, pending: [3, 5], next: 3, text: "You bring the drill, I'll pop over to the side table for the bit.", act: propose_split, robot: [3], human: [5]}
+  - {split: dev, kind: split, speaker: Siobhan, task: assemble_car, pending: [5, 6, 7, 8], next: 5, text: "You go find the bit and I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: Shaz, task: assemble_car, pending: [2, 4], next: 2, text: "Bring the wheels over and I'll chuck 'em on.", act: propose_split, robot: [2], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Tray and wheels I'll bring. Drill you bring, it's heavy.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: dev, kind: split, speaker: Brad, task: assemble_car, pending: [], next: 5, text: "Let's align: you source the bit, I'll handle the swap and the window and seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: Tunde, task: assemble_car, pending: [3, 4], next: 3, text: "Oya, you carry the drill come, I go fix the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Nigel, task: assemble_car, pending: [2, 3], next: 2, text: "One each, I think. I'll have the drill, you may have the wheels.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Gemma, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'm happy to bring the tray, if you could sort the wheels and the drill.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: Siobhan, task: assemble_car, pending: [4, 5], next: 4, text: "You get the bit so, and I'll do the wheels while you're gone.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Shaz, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, me. Wheels, you. Easy.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Priya, task: assemble_car, pending: [3, 4, 5], next: 3, text: "Drill and bit you bring, wheels I fix.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: Brad, task: assemble_car, pending: [2, 5], next: 2, text: "You grab the wheels, I'll grab the bit. Parallel workstreams.", act: propose_split, robot: [2], human: [5]}
+  - {split: calib, kind: split, speaker: Nigel, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the car, I'll do the tissue, since it's apparently beyond you.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Gemma, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid, if you could be a star and get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [5, 6, 7, 8], next: 5, text: "I'll do the wrapping and the tape, you do the rest.", act: propose_split, robot: [5, 8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: Shaz, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll do the flap and the tissue, you chuck the car in.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "Ribbons you bring, wrapping and taping I'll do.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: Brad, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape is mine, bow is yours. Let's ship it.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Tunde, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car, I go put the tissue.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Nigel, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Fetch the ribbons, and I'll do the lid and the wrapping.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Gemma, task: pack_gift_box, pending: [1, 3], next: 1, text: "Flap's mine; car's yours.", act: propose_split, robot: [3], human: [1]}
+  - {split: test, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap there and I'll do the tissue and the car.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: Shaz, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll wrap and tape if you do the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "Only if you bring the ribbons, then lid I'll put.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Brad, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "I'll own the tissue and the lid, the car's in your swim lane.", act: propose_split, robot: [3], human: [2, 4]}
+  - {split: test, kind: split, speaker: Tunde, task: pack_gift_box, pending: [5, 6], next: 5, text: "Bring the ribbon come, I go wrap am.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Nigel, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll do the flap. You may attempt the tissue.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Gemma, task: pack_gift_box, pending: [7, 8], next: 7, text: "If you pop the bow on, I'll do the tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [3, 4], next: 3, text: "You put the car in and I'll stick the lid on after.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Shaz, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape, you do the rest.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap you fold, tissue and car I'll put.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: dev, kind: split, speaker: Brad, task: pack_gift_box, pending: [5, 8], next: 5, text: "Ribbons on me, bow on you.", act: propose_split, robot: [8], human: [5]}
+  - {split: dev, kind: split, speaker: Tunde, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Make you put the bow, I go do ribbon and tape.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: Nigel, task: pack_gift_box, pending: [2, 3, 4], next: 2, text: "Only if you put the car in. Then I'll do the tissue and the lid, naturally.", act: propose_split, robot: [3], human: [2, 4]}
+  - {split: test, kind: split, speaker: Gemma, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The ribbons are yours to fetch; the lid and the wrapping are mine.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "The car's yours. I'll do the flap and the paper.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: Shaz, task: pack_gift_box, pending: [3, 4, 5], next: 3, text: "Ribbons are yours, mate. I'll do the car and the lid.", act: propose_split, robot: [5], human: [3, 4]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape I'll do, bow you put, okay?", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: pour_package, pending: [1], next: 1, text: "Oh, marvellous. Yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Gemma, task: pour_package, pending: [2, 3], next: 2, text: "Fine. I'll get them. Not like I had a meeting or anything.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "Ah, go on so. I'll cut the thing.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: pour_package, pending: [3], next: 3, text: "Oh yeah, sure, because I've got nothing better to do on my smoko.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Okay, okay, I'll pour. What to do.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Brad, task: pour_package, pending: [1, 2], next: 1, text: "Love that for me. Fine, bowl and bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Tunde, task: pour_package, pending: [4], next: 4, text: "Wahala dey o. Okay, I go cut am.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Nigel, task: pour_package, pending: [2], next: 2, text: "Oh, absolutely, let me just drop everything. Which I won't.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: pour_package, pending: [4, 5], next: 4, text: "I suppose if nobody else is going to, I'll do both.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [1], next: 1, text: "I will, yeah. And then I'll fly to the moon.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Shaz, task: pour_package, pending: [2, 4], next: 2, text: "Righto, righto. Bag and cutting. Happy now?", act: accept, robot: [], human: [2, 4]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Again me? Fine, scissors I'll bring.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Brad, task: pour_package, pending: [4], next: 4, text: "Oh great, another deliverable. Yeah, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Tunde, task: pour_package, pending: [1, 2, 3], next: 1, text: "Na so e be. I go bring all of them, no choice.", act: accept, robot: [], human: [1, 2, 3]}
+  - {split: calib, kind: reluctant, speaker: Nigel, task: pour_package, pending: [5], next: 5, text: "Yes, yes, I'll pour it. My life's ambition, realised.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Gemma, task: pour_package, pending: [3, 4], next: 3, text: "Oh, of course. Because it's always me, isn't it. No, go on, I'll do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [2], next: 2, text: "Would you look at that, asking me again. Fine. The bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Shaz, task: pour_package, pending: [1], next: 1, text: "Yeah right. Like I'm walking to the kitchen for a bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Brad, task: pour_package, pending: [5], next: 5, text: "Sure, let me just add that to my forty other priorities. Hard pass.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Tunde, task: pour_package, pending: [2], next: 2, text: "Ehen, now you remember me. Okay, I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: pour_package, pending: [3, 4], next: 3, text: "Splendid. I'll fetch the scissors and cut the bag. Try to contain your gratitude.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: pour_package, pending: [1, 2], next: 1, text: "Oh, sure, let me just fetch everything for everyone, as per usual. Actually, no. Not today.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [5], next: 5, text: "Sure, who else would. Pouring it now.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: pour_package, pending: [4], next: 4, text: "Ugh. Fine. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "Oh very nice, I'm the peon now. Fine, both I'll bring.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: Brad, task: pour_package, pending: [1], next: 1, text: "Wow, thrilled. Okay, bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Tunde, task: pour_package, pending: [3], next: 3, text: "Oh, so I'm the one to waka to the kitchen again? Abeg, go yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: assemble_car, pending: [4], next: 4, text: "Oh joy. Wheels. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Gemma, task: assemble_car, pending: [7, 8], next: 7, text: "Of course. I'll just do the window and the seats on my lunch break. It's fine. Everything's fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: Siobhan, task: assemble_car, pending: [1, 2], next: 1, text: "Sure look, I'm up anyway. I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: assemble_car, pending: [6], next: 6, text: "Oh yeah, mate, I'll swap it. In about a fortnight.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "What is this, I'm only doing everything. Okay, drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Brad, task: assemble_car, pending: [5], next: 5, text: "Great, a scavenger hunt. Fine, I'll find the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Tunde, task: assemble_car, pending: [8], next: 8, text: "Ah, this robot sef. Okay o, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: assemble_car, pending: [2, 3], next: 2, text: "Oh, by all means, I'll be your packhorse. Wheels and drill, coming up.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: assemble_car, pending: [4], next: 4, text: "Lovely. Another thing for me. Yes, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Siobhan, task: assemble_car, pending: [5, 6], next: 5, text: "Ah, for God's sake. Go on then, I'll find it and swap it.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: Shaz, task: assemble_car, pending: [7], next: 7, text: "Sure, and I'll build you a whole new car while I'm at it. Nah.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "Fine, fine, tray I'm bringing. Happy?", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Brad, task: assemble_car, pending: [2], next: 2, text: "Oh awesome, cardio. Sure, wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Tunde, task: assemble_car, pending: [4, 7], next: 4, text: "Chai! Okay, wheels and window, I go do am.", act: accept, robot: [], human: [4, 7]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: assemble_car, pending: [6], next: 6, text: "Oh, how I've longed to swap a drill bit. No, really. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: assemble_car, pending: [3], next: 3, text: "Oh, it's me again, is it? Shocking. No, it's fine, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Shaz, task: assemble_car, pending: [1, 2, 3], next: 1, text: "Yeah, sure, I'll carry the whole shelf over while I'm at it. Not happening.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "Tension only. Okay, wheels I'll do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Brad, task: assemble_car, pending: [7, 8], next: 7, text: "Cool cool cool. Window and seats. Love my life.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: Tunde, task: assemble_car, pending: [5], next: 5, text: "You wan make I search for that small thing? Okay, I go find am.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: assemble_car, pending: [1], next: 1, text: "Ah yes, the highlight of my week: carrying a tray. Go on then.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Gemma, task: assemble_car, pending: [6], next: 6, text: "Oh, I'd love to. Truly. Put it in my diary for never.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: assemble_car, pending: [2, 3], next: 2, text: "Fine, I'll get the two of them, and you stand there looking shiny.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: assemble_car, pending: [4], next: 4, text: "Fine. Wheels. Whatever.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "Why me always? Okay, window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: Brad, task: assemble_car, pending: [3], next: 3, text: "Oh sure, let me just pivot my whole afternoon around a drill. No.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Nigel, task: pack_gift_box, pending: [1], next: 1, text: "How thrilling. Yes, the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: pack_gift_box, pending: [4, 5], next: 4, text: "Oh sure, and shall I make everyone a cuppa while I'm up? Fine, I'll do the lid and the ribbons.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: reluctant, speaker: Siobhan, task: pack_gift_box, pending: [2], next: 2, text: "Ah, the tissue paper, my nemesis. Go on, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Shaz, task: pack_gift_box, pending: [6], next: 6, text: "Yeah righto, I'll wrap your ribbons. Bloody robots.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [3], next: 3, text: "Oh ho, such a simple thing also I have to do? Fine, car I'll put.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Brad, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh great, arts and crafts. Fine, tape and bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: Tunde, task: pack_gift_box, pending: [5], next: 5, text: "Make I waka go that side table? Okay o, I don hear.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Nigel, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, I'd be honoured. Shall I gift-wrap myself as well? I'll pass.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: Gemma, task: pack_gift_box, pending: [6, 7], next: 6, text: "Happy to! said no one ever. Fine, I'll do them.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: reluctant, speaker: Siobhan, task: pack_gift_box, pending: [4], next: 4, text: "The lid. Of course. Sure isn't it always me. Go on, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Shaz, task: pack_gift_box, pending: [1, 2], next: 1, text: "Oh yeah, love a bit of origami on my break. Nah, you're dreaming.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "Okay baba, bow I'm putting.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: Brad, task: pack_gift_box, pending: [5], next: 5, text: "Circle of life. Fine, I'll grab the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Tunde, task: pack_gift_box, pending: [6], next: 6, text: "You no fit wrap? Na wa o. Okay, I go wrap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Nigel, task: pack_gift_box, pending: [7], next: 7, text: "Oh yes, let me set down my tea and my will to live. I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Gemma, task: pack_gift_box, pending: [2], next: 2, text: "Oh sure, because my break is clearly for tissue paper. Do it yourself.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: pack_gift_box, pending: [5, 6], next: 5, text: "I will, yeah. Sure I've nothing else on, only the whole quarterly report.", act: reject, robot: [], human: [5, 6]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, alright, alright. I'll bung the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [4, 7], next: 4, text: "So much work for one small box. Okay, lid and tape.", act: accept, robot: [], human: [4, 7]}
+  - {split: calib, kind: reluctant, speaker: Brad, task: pack_gift_box, pending: [1], next: 1, text: "Ah yes, the flap. The defining challenge of our generation. Sure.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Tunde, task: pack_gift_box, pending: [8], next: 8, text: "Oya, okay. Bow. Anything for peace.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Nigel, task: pack_gift_box, pending: [4], next: 4, text: "Oh, how kind of you to think of me. Sadly I've just remembered I'm busy. Forever.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Gemma, task: pack_gift_box, pending: [3, 4], next: 3, text: "I'll do both. I'll just add it to the list. The very long list.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: reluctant, speaker: Siobhan, task: pack_gift_box, pending: [7, 8], next: 7, text: "Ah, you're some chancer. Fine, the tape and the bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: Shaz, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh yeah, tissue AND the car? Sure, and I'll do your tax return. Dream on, mate.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [5, 6], next: 5, text: "Oh wow, so nice, I'm your assistant now. Okay fine, ribbons I'll bring and wrap.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: reluctant, speaker: Brad, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh fantastic, more tasks. You know what, why don't you do it.", act: reject, robot: [2, 3], human: []}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pour_package, pending: [1], next: 1, text: "I'd love to, but I've just this second sat down.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Gemma, task: pour_package, pending: [2, 3], next: 2, text: "I'll have to pass on that one, I'm afraid. Back-to-back calls.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "After my tea. Ask me after my tea.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Shaz, task: pour_package, pending: [5], next: 5, text: "Can't, mate, got a call in two.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Kindly do the needful yourself, I'm in a meeting.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Brad, task: pour_package, pending: [1, 2], next: 1, text: "I don't have the bandwidth right now.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Tunde, task: pour_package, pending: [4], next: 4, text: "Abeg, leave me for now, my food is getting cold.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Nigel, task: assemble_car, pending: [2, 3], next: 2, text: "Forget it. I'm on my break.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: Gemma, task: assemble_car, pending: [4], next: 4, text: "Let's park that until after the all-hands, shall we?", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Siobhan, task: assemble_car, pending: [5], next: 5, text: "Ah, I'm wrecked. Get it yourself, would you.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Shaz, task: assemble_car, pending: [7, 8], next: 7, text: "Not my circus, not my monkeys.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "I have a deadline by EOD, so I'm unable to help right now.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Brad, task: assemble_car, pending: [6], next: 6, text: "That's above my pay grade.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Tunde, task: assemble_car, pending: [3], next: 3, text: "My hand dey pain me. Make you carry am.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pack_gift_box, pending: [4], next: 4, text: "I refuse. On principle. The principle being it's my break.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Gemma, task: pack_gift_box, pending: [5], next: 5, text: "You're more than capable of getting those yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: pack_gift_box, pending: [2, 3], next: 2, text: "I've to head off in a minute, so I'll leave those with you.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: refusal, speaker: Shaz, task: pack_gift_box, pending: [1], next: 1, text: "Flat out like a lizard drinking, mate. Can't.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "I'll do it tomorrow, today not possible.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Brad, task: pack_gift_box, pending: [2, 3], next: 2, text: "Let me take that offline and circle back next week.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: Tunde, task: pack_gift_box, pending: [7], next: 7, text: "I'm coming, let me finish this call first.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pour_package, pending: [3, 4], next: 3, text: "I'd sooner eat the scissors, frankly.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: refusal, speaker: Gemma, task: pour_package, pending: [5], next: 5, text: "I'll have to leave that one with you, I'm afraid.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Siobhan, task: pour_package, pending: [2], next: 2, text: "I can't, pet, my hands are full of biscuits.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Shaz, task: pour_package, pending: [1, 2, 3], next: 1, text: "Maybe later, I'm smashing through emails.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Sorry yaar, I'm having my lunch.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Brad, task: pour_package, pending: [2], next: 2, text: "Going to have to decline that one. Just slammed.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Tunde, task: pour_package, pending: [5], next: 5, text: "Oya, do am yourself, I dey rest.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Nigel, task: assemble_car, pending: [1, 2], next: 1, text: "I'm going to have to say I'd prefer not to.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: Gemma, task: assemble_car, pending: [8], next: 8, text: "The seats can wait until I'm not on my break, I think.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: assemble_car, pending: [3, 4], next: 3, text: "Ah, I'm only after sitting down. Give me ten minutes.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: Shaz, task: assemble_car, pending: [5, 6], next: 5, text: "Reckon I'll sit this one out.", act: reject, robot: [], human: [5, 6]}
+  - {split: calib, kind: refusal, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "Window I can't do, my wrist is paining.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Brad, task: assemble_car, pending: [2], next: 2, text: "Honestly, that's not a good use of my time.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Tunde, task: assemble_car, pending: [4], next: 4, text: "E no go work today. Another time.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Nigel, task: pack_gift_box, pending: [6], next: 6, text: "I'll leave the ribbon-wrapping to the professionals. Which is you.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: refusal, speaker: Gemma, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'm going to respectfully decline.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: pack_gift_box, pending: [3], next: 3, text: "Do it yourself there, I'm on the phone to my mam.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: Shaz, task: pack_gift_box, pending: [4, 5], next: 4, text: "Give us a break, I'm on my break.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not now please, I'm on a call with the client.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: Shaz, task: pour_package, pending: [1], next: 1, text: "Yeah, nah.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Shaz, task: assemble_car, pending: [4], next: 4, text: "Nah, yeah, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pour_package, pending: [2], next: 2, text: "Oh, I'd love to. Truly I would. Shame.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Gemma, task: pour_package, pending: [3], next: 3, text: "No, absolutely, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "Ah, go on so, I will.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "No problem at all, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Brad, task: pour_package, pending: [1, 2], next: 1, text: "Hard pass, but love the energy.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: Tunde, task: pour_package, pending: [3], next: 3, text: "No wahala, I go bring am.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Nigel, task: assemble_car, pending: [7], next: 7, text: "Not half. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: Gemma, task: assemble_car, pending: [2], next: 2, text: "I'm good, thanks.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: assemble_car, pending: [5], next: 5, text: "I will, yeah, when hell freezes over.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Shaz, task: assemble_car, pending: [3], next: 3, text: "No dramas.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Brad, task: assemble_car, pending: [8], next: 8, text: "Sure, when pigs fly.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Tunde, task: assemble_car, pending: [1], next: 1, text: "I no mind at all. Bringing it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Nigel, task: pack_gift_box, pending: [2, 3], next: 2, text: "I couldn't possibly.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: refusal, speaker: Gemma, task: pack_gift_box, pending: [4], next: 4, text: "I don't mind at all, honestly.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Siobhan, task: pack_gift_box, pending: [6], next: 6, text: "Not a bother, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Shaz, task: pack_gift_box, pending: [5], next: 5, text: "Go for your life, mate. You get 'em.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "Be my guest, you only put the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: refusal, speaker: Brad, task: pack_gift_box, pending: [1], next: 1, text: "Knock yourself out.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pour_package, pending: [4, 5], next: 4, text: "I wouldn't say no.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, speaker: Gemma, task: pour_package, pending: [1], next: 1, text: "Great idea. Not for me, though.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Yes yes, but not now, na. Later.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Brad, task: pour_package, pending: [5], next: 5, text: "Absolutely... not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Tunde, task: pour_package, pending: [1, 2], next: 1, text: "Who, me? Not at all o, I no dey do am.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Nigel, task: assemble_car, pending: [3, 4], next: 3, text: "Don't mind if I do.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: refusal, speaker: Gemma, task: assemble_car, pending: [5], next: 5, text: "I'd love to help, really I would, but no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Shaz, task: assemble_car, pending: [2], next: 2, text: "Yeah, nah, yeah. I'll grab 'em.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "No issues, wheels I'll fix.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Brad, task: assemble_car, pending: [1], next: 1, text: "I'm gonna say no to that, which is a yes to my sandwich.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Tunde, task: assemble_car, pending: [6], next: 6, text: "You no go fit am? No problem, I go swap am.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Nigel, task: pack_gift_box, pending: [8], next: 8, text: "Not on your nelly.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Shaz, task: pack_gift_box, pending: [7], next: 7, text: "Nah, no worries, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure sure, next time.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: Brad, task: pack_gift_box, pending: [4], next: 4, text: "No, totally, I got it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Tunde, task: pack_gift_box, pending: [6, 7], next: 6, text: "Wahala no dey, but I no go do am today.", act: reject, robot: [], human: [6, 7]}
+  - {split: calib, kind: refusal, speaker: Nigel, task: pack_gift_box, pending: [3], next: 3, text: "Yes, well, no.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Gemma, task: pack_gift_box, pending: [1, 2], next: 1, text: "Not at all, leave them with me.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: Siobhan, task: assemble_car, pending: [3], next: 3, text: "Yerra, not a hope.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Shaz, task: pour_package, pending: [4, 5], next: 4, text: "She'll be right, I'll sort it.", act: accept, robot: [], human: [4, 5]}
