@@ -18,6 +18,7 @@ such threshold on a tie).
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -136,10 +137,32 @@ def curve(scored: Sequence[tuple[float, bool, bool]]) -> list[dict[str, float]]:
     return rows
 
 
+def choose_threshold(scored: Sequence[tuple[float, bool, bool]]) -> float:
+    """The threshold of :func:`curve`'s grid to ship: the highest one, going up from the
+    cheapest (asked back plus ``COST`` times the wrong commitments, per line), whose cost
+    is within one paired standard error of the cheapest's (the one-standard-error rule,
+    leaning to asking back). The cost is nearly flat over a wide range of thresholds, so
+    its bare minimum moved with a few lines from refit to refit (0.30 to 0.50)."""
+    grid = [k / 20 for k in range(20)]
+    n = len(scored)
+    costs = {t: [1.0 if p < t else (0.0 if ok else COST) for p, ok, _ in scored] for t in grid}
+    mean = {t: sum(c) / n for t, c in costs.items()}
+    cheapest = min(grid, key=lambda t: (mean[t], t))
+    chosen = cheapest
+    for t in (t for t in grid if t > cheapest):
+        diff = [a - b for a, b in zip(costs[t], costs[cheapest], strict=True)]
+        centre = sum(diff) / n
+        error = math.sqrt(sum((d - centre) ** 2 for d in diff) / (n - 1) / n)
+        if mean[t] - mean[cheapest] > error:
+            break
+        chosen = t
+    return chosen
+
+
 def train(lines: Sequence[Line]) -> verifier.Verifier:
     scored = cross_validated(lines)
     rows = curve(scored)
-    best = min(rows, key=lambda r: (r["unclear"] + COST * r["wrong"], r["threshold"]))
+    threshold = choose_threshold(scored)
     weights, bias = _fit(lines)
     acts = actmodel.shipped()
     meta = {
@@ -153,7 +176,7 @@ def train(lines: Sequence[Line]) -> verifier.Verifier:
         "rules_right_cv": sum(r for _, _, r in scored) / len(scored),
         "curve_cv": [{k: round(v, 4) for k, v in r.items()} for r in rows],
     }
-    return verifier.Verifier(weights, bias, best["threshold"], meta)
+    return verifier.Verifier(weights, bias, threshold, meta)
 
 
 def main(

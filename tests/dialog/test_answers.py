@@ -899,6 +899,16 @@ def test_corrections_in_a_row_narrowed_answers_and_more_refusals_and_yeses(
         (CAR, "Window's fine. The seats I'm skipping.", [6, 7], 6, "accept", (), (6,)),
         # the request echoed as a question is not an order
         (POUR, "Pour it? With my wrist? Oh, lovely. No.", [4], 4, "reject", (), (4,)),
+        # a fetch verb with its doer names the one fetch asked (but "give me a minute" none)
+        (GIFT, "I'll tie them. You fetch.", [4, 5], 4, "propose_split", (4,), (5,)),
+        (GIFT, "You get them, I'll wrap.", [4, 5], 4, "propose_split", (4,), (5,)),
+        (CAR, "Give me a minute.", [4], 4, "reject", (), (4,)),
+        # the speaker's next "I will" after a no is its own answer
+        (POUR, "I won't carry the bag, I'll bring the bowl though.", [0, 1], 0, "accept", (), (0,)),
+        (CAR, "I'm gonna have to say no to that.", [2], 2, "reject", (), (2,)),
+        (GIFT, "The lid? I'm your guy.", [3], 3, "accept", (), (3,)),
+        # "you'll have to wait" puts off; it does not hand the step back
+        (GIFT, "I'm on a call, you'll have to wait.", [4], 4, "reject", (), (4,)),
     ],
 )
 def test_all_but_sides_said_apart_keeping_off_deferrals_and_echoes(

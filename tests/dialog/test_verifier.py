@@ -38,6 +38,24 @@ def test_the_verifier_reads_calib_lines_only_and_the_act_model_never_does():
     assert not calib_texts & {(line["task"], line["text"]) for line in dev}
 
 
+def test_the_threshold_is_the_highest_within_a_standard_error_of_the_cheapest():
+    """Cost per line: 1 asked back, 2 a wrong commitment. A threshold that only trades
+    right readings for ask-backs as often as wrong commitments is kept within the noise; a
+    clearly dearer one is not, nor one past it."""
+    choose = fitting.script("train_verifier").choose_threshold
+    # 200 lines read right, confidence 0.8; 20 wrong ones at 0.32; 20 right ones at 0.33
+    base = [(0.8, True, True)] * 200
+    scored = base + [(0.32, False, False)] * 20 + [(0.33, True, True)] * 20
+    # up to 0.30 the 20 wrong cost 40; from 0.35 on, all 40 asked cost 40: a tie, so the
+    # higher is taken, and it stops below 0.85, where the 200 right ones would be asked
+    assert choose(scored) == 0.8
+    # with 30 right ones at 0.33, asking them back costs 50 against 40: dearer by more
+    # than the noise of 50 differing lines, so the cheapest (0.30) stays
+    assert choose(base + [(0.32, False, False)] * 20 + [(0.33, True, True)] * 30) == 0.3
+    # no wrong readings: nothing to gain by asking, and any ask-back costs
+    assert choose(base) == 0.8  # every threshold up to 0.80 asks nobody back: a tie
+
+
 def _fixed(
     weights: dict[str, float], bias: float = 0.0, threshold: float = 0.5
 ) -> verifier.Verifier:

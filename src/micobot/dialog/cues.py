@@ -282,7 +282,8 @@ _YES = gated(
     r"\b(?:i will do it|i will do that|i will do this|i can do (?:it|that|this)|on it|will do|"
     r"leave it (?:to|with) me|consider it done|i (?:have )?got (?:it|this|that)|got it|i guess|"
     r"i suppose|if i must|if i have to|if you insist|happy to|glad to|sure thing|count me in|"
-    r"i am in(?! the| a | my)|i will handle|i will take care|fine by me|works for me|"
+    r"i am in(?! the| a | my)|i am your (?:guy|man|girl|woman|person)|i will handle|"
+    r"i will take care|fine by me|works for me|"
     r"sounds good|sounds fine|(?:call|consider) (?:that|it) (?:agreed|settled|a deal)|"
     r"i will (?:give it a )?try|i will have a go|"
     r"fair enough|why not(?! you)|let me do (?:it|that)|i can manage|i will manage|no problem|"
@@ -295,6 +296,7 @@ _FIRM_NO = gated(
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
     r"\b(?:going to|will|have to|must|shall) pass on\b|"
+    r"\b(?:going to|gonna|will|have to|must|shall|got to) say no\b|"
     r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|\b(?:but|and) no\b(?! problem| worries| bother)|"
     r"(?:^|[.!?,;]\s*)(?:i will )?pass(?: thanks| thank you)?[.!]*$|"  # "... Pass.": no thanks
     r"(?:^|[.!?]\s*)(?:i am )?not doing(?: it| that| this)?[.!]*$"
@@ -732,7 +734,9 @@ def polarity(text: str) -> tuple[Polarity, float]:
 _YOU_ACT = gated(
     r"(?:^|[,.;!?]\s*|\b(?:no|nope|not me|rather|but|so|then|and)\s+)(?:you|you can|you could|"
     r"you should|you will|you go|you just)\s+(?!know|are|were|see|mean|think|sure|there|"
-    r"again|too|guys|two|all|have\s+(?:had|been|done|got|[a-z]+ed)\b)(?:go\s+)?[a-z]+|"
+    r"again|too|guys|two|all|have\s+(?:had|been|done|got|[a-z]+ed)\b|"
+    r"(?:will |just )*(?:have|need) to wait\b|wait\b)"
+    r"(?:go\s+)?[a-z]+|"
     # a carer's "hand her the wheels": the robot brings it to the person they speak for
     r"^(?:please )?(?:hand|pass|give|bring|fetch|get) (?:her|him)\b"
 )

@@ -294,6 +294,11 @@ _ANSWER_PIECES = gated(
     r"(?!(?:problem|trouble|worries|bother|way|need|rush|hurry|chance|thanks|idea|sweat|issue)s?\b)"
     r"(?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
 )
+_DOER_FETCHES = gated(
+    r"\b(?:you|i)(?: will| can| could| shall| just)? (?:go )?(?:fetch|get|bring|grab|find|carry)"
+    r"\b(?! @)|^(?:fetching|getting|bringing|grabbing|finding|carrying),? (?:you|i) do\b"
+)
+_NEXT_I_WILL = gated(r",\s*(?=i (?:will|can|shall|could|am going to) (?!not\b))")
 # a piece that only names things ("the drill or the wheels"): it continues the one before
 _ELLIPSIS = gated(
     r"^(?:(?:and|or|nor|also|too|then|the|a|an|that|this|those|these|@[ae]\d+)\b\s*)+$"
@@ -1284,9 +1289,7 @@ class OfflineParser:
         last: set[int] | None = None  # where the piece before put its steps
         bare: set[int] = set()
         rest_refused = False
-        for piece in _ANSWER_PIECES.split(text):
-            if not piece.strip():
-                continue
+        for piece in _answer_pieces(text):
             answer, _ = cues.polarity(piece)
             named_robot, named_human, _ = self._sides(piece, pending, floor)
             tokens = self._tokenise(piece)
@@ -1632,13 +1635,32 @@ class OfflineParser:
                 for other in skills - {skill}
             )
         ]
-        if len(meant) != 1 or (meant[0] == "pickplace" and not every):
+        if len(meant) != 1:
             return []
         steps = [s.index for s in remaining if s.primitive.skill == meant[0]]
         if every:
             return steps
         asked = [s for s in steps if s in pending]
+        if meant[0] == "pickplace":  # "you fetch, I'll wrap", "finding you do": the one
+            # fetch asked, if one, by a verb whose doer is said ("give me a minute": none)
+            return asked if len(asked) == 1 and _DOER_FETCHES.search(clause) else []
         return asked or steps[:1]
+
+
+def _answer_pieces(text: str) -> list[str]:
+    """The pieces of an answer, each read for its own yes or no: split at sentences, "but"
+    and the commas of :data:`_ANSWER_PIECES`, and at a comma before the speaker's next "I
+    will" after a clause of three words or more ("I'll not go for the ribbons, I'll do the
+    lid"; not "drill, I can get")."""
+    pieces = []
+    for piece in _ANSWER_PIECES.split(text):
+        at = 0
+        for comma in _NEXT_I_WILL.finditer(piece):
+            if len(piece[at : comma.start()].rsplit(",", 1)[-1].split()) >= 3:
+                pieces.append(piece[at : comma.start()])
+                at = comma.end()
+        pieces.append(piece[at:])
+    return [piece for piece in pieces if piece.strip()]
 
 
 def _verb(word: str) -> str:
