@@ -29,22 +29,42 @@ async function call(path, body) {
   return data;
 }
 
+// What each list last showed: a list is rebuilt only when what it shows changes, so that a
+// button or link is not swapped for a copy of itself under the pointer at every poll (a
+// click landing on the old one would be lost).
+const shown = { gates: null, participants: null };
+
+function changed(name, value) {
+  const key = JSON.stringify(value);
+  if (shown[name] === key) return false;
+  shown[name] = key;
+  return true;
+}
+
 function show(overview) {
   errorBox.hidden = true;
   panel.hidden = false;
+  if (changed("gates", overview.gates)) showGates(overview.gates);
+  if (changed("participants", overview.participants)) showParticipants(overview.participants);
+}
+
+function showGates(waiting) {
   const gates = document.getElementById("gates");
   gates.replaceChildren();
-  if (!overview.gates.length) gates.append(el("li", { class: "hint", text: "Nothing is waiting." }));
-  for (const gate of overview.gates) {
+  if (!waiting.length) gates.append(el("li", { class: "hint", text: "Nothing is waiting." }));
+  for (const gate of waiting) {
     const approve = el("button", { class: "approve", type: "button", "data-trial": String(gate.trial), text: "Approve" });
     const block = el("button", { class: "block", type: "button", "data-trial": String(gate.trial), text: "Block" });
     approve.addEventListener("click", () => decide(gate.trial, true));
     block.addEventListener("click", () => decide(gate.trial, false));
     gates.append(el("li", { class: "gate" }, `trial ${gate.trial}, step ${gate.step}: ${gate.primitive} `, approve, block));
   }
+}
+
+function showParticipants(participants) {
   const body = document.getElementById("participants");
   body.replaceChildren();
-  for (const p of overview.participants) {
+  for (const p of participants) {
     const trials = p.trials.map((t) => `${t.position}:${t.condition} ${t.status}` +
       (t.steps_total ? ` ${t.steps_completed}/${t.steps_total}${t.success ? " ✓" : ""}` : "") +
       (t.fell_back ? " (the model failed: ran offline)" : "")).join("; ");
