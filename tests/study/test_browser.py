@@ -54,6 +54,11 @@ def _play_trial(page, operator, gated: list[int]) -> None:
         if page.locator("#waiting").count():
             button = operator.locator("#gates .approve").first
             if button.count():
+                if not gated:  # the page polls every second; a waiting gate's button stays
+                    # the same element, so that a click cannot land on one being replaced
+                    handle = button.element_handle()
+                    operator.wait_for_timeout(2500)
+                    assert handle.evaluate("b => b.isConnected")
                 button.click()
                 gated.append(1)
                 page.wait_for_timeout(300)
