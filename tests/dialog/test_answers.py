@@ -909,6 +909,18 @@ def test_corrections_in_a_row_narrowed_answers_and_more_refusals_and_yeses(
         (GIFT, "The lid? I'm your guy.", [3], 3, "accept", (), (3,)),
         # "you'll have to wait" puts off; it does not hand the step back
         (GIFT, "I'm on a call, you'll have to wait.", [4], 4, "reject", (), (4,)),
+        # round 10: "that one I leave to you", "nor", "you want me to"
+        (POUR, "That one I'll leave to you, I'm afraid.", [2], 2, "reject", (2,), ()),
+        (CAR, "I won't carry the wheels, nor fetch the drill.", [1, 2], 1, "reject", (), (1, 2)),
+        (
+            GIFT,
+            "You want me to fold it as well? Go on then, I'll fold it and do the paper.",
+            [0, 1],
+            0,
+            "accept",
+            (),
+            (0, 1),
+        ),
     ],
 )
 def test_all_but_sides_said_apart_keeping_off_deferrals_and_echoes(

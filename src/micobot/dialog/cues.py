@@ -397,6 +397,8 @@ _HAND_BACK = gated(
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
     r"all yours|over to you|you have got this|your turn|"
     r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
+    r"(?:that|this|that one|this one|those|these),? i (?:will |shall |would )?leave "
+    r"(?:to|with|for) (?:you|yourself)|"
     r"get (?:it|them) yourself|you will have to (?:do|get|fetch|bring|handle|manage) "
     r"(?:it|that|this|them|that one|this one)|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"

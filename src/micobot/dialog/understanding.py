@@ -84,7 +84,8 @@ _HUMAN_SUBJECT = gated(
 )
 _HUMAN_ANYWHERE = gated(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
-    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part))\b|@[ae]\d+ (?:mine|on me)\b"
+    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part)|"
+    r"you (?:want|would like|need) me to)\b|@[ae]\d+ (?:mine|on me)\b"  # "you want me to get it?"
 )
 # "only the bowl I take", "the tape I do": the person acts, in any word order (not "I think
 # you should ...", "I need you to ...")
@@ -220,7 +221,7 @@ _COMMITTING = frozenset(
         HumanAct.PROPOSE_SPLIT,
     ]
 )
-_NOT = gated(r"\b(?:not|never|no longer)\b")
+_NOT = gated(r"\b(?:not|never|no longer|nor)\b")
 # "pass me the scissors", "hand me the drill": the robot brings it
 _FOR_ME = gated(
     r"^(?:please |just |can you |could you )*(?:pass|hand|give|bring|get|fetch|grab|find|chuck|"

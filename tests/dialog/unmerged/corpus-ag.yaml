@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-third author, who saw only the task files and the paper: a writer imagining a trial of the robot in student flat-shares and young professionals' shared houses.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: Jaz, task: pour_package, pending: [1], next: 1, text: "Yeah, I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Tomek, task: assemble_car, pending: [1, 2], next: 1, text: "Okay, I bring tray and wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Sure, give me two seconds and I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Deano, task: assemble_car, pending: [], next: 3, text: "Can you bring the drill over?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Lucía, task: pour_package, pending: [], next: 1, text: "I go to the kitchen anyway, I bring the bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Kofi, task: pack_gift_box, pending: [2, 3], next: 2, text: "No, I'd rather not.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: Mei, task: pour_package, pending: [3], next: 3, text: "where are the scissors?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Finn, task: assemble_car, pending: [], next: 5, text: "The bit's on the side table there, just so you know.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Jaz, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons and I'll tie them round.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: plain, speaker: Tomek, task: pour_package, pending: [4], next: 4, text: "Yes, I cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: Deano, task: pack_gift_box, pending: [], next: 8, text: "Cheers, that looks decent actually.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Lucía, task: assemble_car, pending: [3], next: 3, text: "No, sorry.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: Kofi, task: pour_package, pending: [], next: 5, text: "Pour it into the bowl, would you.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: Mei, task: pack_gift_box, pending: [4], next: 4, text: "okay i'll put the lid on", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Finn, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl, you bring the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: Jaz, task: assemble_car, pending: [], next: 1, text: "I'll grab the tray off the shelf.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Tomek, task: pack_gift_box, pending: [], next: 1, text: "The flap is folded already.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "What's the first step again?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Deano, task: assemble_car, pending: [4], next: 4, text: "Yeah, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Lucía, task: pack_gift_box, pending: [8], next: 8, text: "Yes, I will put the bow on top.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: Kofi, task: assemble_car, pending: [], next: 7, text: "Is the window next, or the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "can you do the pouring? i'll make a mess", act: reject, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Finn, task: pack_gift_box, pending: [6], next: 6, text: "Grand, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: Jaz, task: pour_package, pending: [], next: 3, text: "You get the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: Tomek, task: assemble_car, pending: [5, 6], next: 5, text: "I bring the bit and I change it in the drill.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: plain, speaker: Priya, task: pack_gift_box, pending: [], next: 2, text: "I'll put the tissue paper in.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: Deano, task: pour_package, pending: [2], next: 2, text: "Nah, not doing that.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: Lucía, task: assemble_car, pending: [], next: 1, text: "The car will look very nice, I think.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Kofi, task: pack_gift_box, pending: [5], next: 5, text: "Fine by me. I'll fetch the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: Mei, task: assemble_car, pending: [], next: 4, text: "sam have you seen my charger??", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Finn, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Jaz, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape and stick the bow on.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: Tomek, task: pour_package, pending: [], next: 2, text: "Package is on the counter, next to the sink.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Could you bring them instead? I'm working.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: Deano, task: pack_gift_box, pending: [3], next: 3, text: "Yeah, I'll chuck the car in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: Lucía, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors, please, and I cut it open.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: Kofi, task: assemble_car, pending: [8], next: 8, text: "Yes. Seats, then.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: Mei, task: pack_gift_box, pending: [], next: 6, text: "i can do the ribbon wrapping", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: Finn, task: pack_gift_box, pending: [], next: 3, text: "Will you put the car in the box for me?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: Jaz, task: pour_package, pending: [1], next: 1, text: "No worries, I'll grab it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Tomek, task: assemble_car, pending: [3], next: 3, text: "Is no problem.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "I don't mind doing both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: Deano, task: assemble_car, pending: [4], next: 4, text: "Not a chance, bro.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "Why not? I cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Kofi, task: pack_gift_box, pending: [6], next: 6, text: "I'd be lying if I said I wanted to. So, no.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "nope, don't mind at all", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Finn, task: assemble_car, pending: [1, 2], next: 1, text: "No bother at all.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: Jaz, task: pack_gift_box, pending: [4], next: 4, text: "Yeah... no. Ask me again never.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Tomek, task: pour_package, pending: [2], next: 2, text: "Why not, I am standing anyway.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "Absolutely, no problem at all.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Deano, task: pack_gift_box, pending: [8], next: 8, text: "I mean, I'm not gonna say no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Lucía, task: assemble_car, pending: [2], next: 2, text: "Mind? No, no, I bring them.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Kofi, task: pour_package, pending: [3], next: 3, text: "Can't say I object.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Mei, task: pack_gift_box, pending: [1], next: 1, text: "no yeah of course, i'll fold it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Finn, task: pour_package, pending: [1, 2], next: 1, text: "Sure why wouldn't I.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: Jaz, task: assemble_car, pending: [5], next: 5, text: "Fat chance, mate.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Tomek, task: pack_gift_box, pending: [5], next: 5, text: "For sure not. Is too far.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "I wouldn't dream of it, sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Deano, task: assemble_car, pending: [6], next: 6, text: "Nah, don't mind, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Lucía, task: pack_gift_box, pending: [7], next: 7, text: "No problem, I cut the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Kofi, task: assemble_car, pending: [8], next: 8, text: "Not in a million years.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Mei, task: pour_package, pending: [3], next: 3, text: "as if lol", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Finn, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ah sure, it'd be rude not to.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: Jaz, task: pour_package, pending: [5], next: 5, text: "Don't see why not.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Tomek, task: assemble_car, pending: [4], next: 4, text: "No, no, is fine, I do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Not a problem.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Deano, task: pour_package, pending: [], next: 5, text: "No no no, don't you touch it, I'll pour.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Lucía, task: pour_package, pending: [1], next: 1, text: "Claro, no problem.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Kofi, task: pack_gift_box, pending: [3], next: 3, text: "Hardly a hardship. Fine.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Mei, task: assemble_car, pending: [1], next: 1, text: "no cap, i'd rather not", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Finn, task: assemble_car, pending: [3], next: 3, text: "Not at all, I'll get it now.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Jaz, task: pack_gift_box, pending: [5], next: 5, text: "Go on then, twist my arm.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Tomek, task: pour_package, pending: [3], next: 3, text: "I don't say no.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "Negative, sorry, I'm slammed.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: Deano, task: pack_gift_box, pending: [4], next: 4, text: "Easy. Not like it's hard, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Lucía, task: assemble_car, pending: [5, 6], next: 5, text: "Nooo, is easy! I do both.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: polarity, speaker: Kofi, task: pour_package, pending: [2], next: 2, text: "I won't pretend I'm thrilled, but no, I don't mind.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Mei, task: pack_gift_box, pending: [8], next: 8, text: "ngl i can't say no to the bow, it's the fun bit", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Finn, task: pour_package, pending: [4], next: 4, text: "Would I mind? Not a bit.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Priya, task: pour_package, pending: [1], next: 1, text: "After my call, sorry.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Deano, task: assemble_car, pending: [4], next: 4, text: "I'm literally mid-match, can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Lucía, task: pack_gift_box, pending: [2], next: 2, text: "Ay, I'd love to, but my onions are burning.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Jaz, task: pour_package, pending: [4], next: 4, text: "Forget it, I'm not cutting anything.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Tomek, task: assemble_car, pending: [1, 2], next: 1, text: "I refuse. My back hurts today.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Kofi, task: pack_gift_box, pending: [4], next: 4, text: "I'll have to decline.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Mei, task: pour_package, pending: [3], next: 3, text: "can't right now sorry, i'm on facetime", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Finn, task: assemble_car, pending: [8], next: 8, text: "Ah, I'm wrecked, honestly. Not tonight.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "I've got a meeting in five, so that's going to have to be you.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: Deano, task: pour_package, pending: [2], next: 2, text: "You're closer, you get it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: Lucía, task: assemble_car, pending: [7], next: 7, text: "Maybe later, now I am cooking.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: Jaz, task: pack_gift_box, pending: [8], next: 8, text: "Pass.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Tomek, task: pour_package, pending: [5], next: 5, text: "Better you do it, I have dirty hands.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Kofi, task: assemble_car, pending: [3], next: 3, text: "I think I'll sit this one out.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Mei, task: pack_gift_box, pending: [1], next: 1, text: "can't, literally just painted my nails", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Finn, task: pour_package, pending: [1, 2], next: 1, text: "I'm only after sitting down, would you do them yourself?", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "I'd rather not get up, I'm still on this call.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Deano, task: pack_gift_box, pending: [5], next: 5, text: "Busy. Ask me after this round.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "I'm sorry, I cannot, my hands are all oil.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Jaz, task: assemble_car, pending: [6], next: 6, text: "Not my department, babe.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: Tomek, task: pack_gift_box, pending: [3], next: 3, text: "This one I leave to you.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: Kofi, task: pour_package, pending: [3], next: 3, text: "I'm going to have to pass on the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Mei, task: assemble_car, pending: [2], next: 2, text: "not until i've finished this text, sorry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Finn, task: pack_gift_box, pending: [7], next: 7, text: "Ah, I'd love to, but I'm useless with tape, honestly.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "That's a hard pass from me today.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Deano, task: assemble_car, pending: [7, 8], next: 7, text: "Can't be bothered, to be honest.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: refusal, speaker: Lucía, task: pack_gift_box, pending: [6], next: 6, text: "Maybe another day I learn to tie ribbons. Today, you try.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: Jaz, task: pour_package, pending: [2], next: 2, text: "Not happening, I've just got comfy.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Tomek, task: assemble_car, pending: [6], next: 6, text: "I am not good with drill, I don't want to break it.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Kofi, task: pack_gift_box, pending: [5], next: 5, text: "I'd prefer you went.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Mei, task: pour_package, pending: [1], next: 1, text: "i'm literally in the bath, it'll have to wait", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Finn, task: assemble_car, pending: [5], next: 5, text: "Can't, I'm on the phone to me mam.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "I really can't right now. Could you handle both?", act: reject, robot: [2, 3], human: []}
+  - {split: calib, kind: refusal, speaker: Deano, task: pour_package, pending: [4], next: 4, text: "Bro, my hands are full, I'm on the controller.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Lucía, task: assemble_car, pending: [3], next: 3, text: "Is heavy, the drill. I prefer not.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Jaz, task: pack_gift_box, pending: [4], next: 4, text: "Gonna stop you there. I'm not your intern.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Tomek, task: pour_package, pending: [3], next: 3, text: "Later, later. Now I eat.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Kofi, task: assemble_car, pending: [2], next: 2, text: "I'm afraid I'm otherwise engaged.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Mei, task: pack_gift_box, pending: [8], next: 8, text: "skip me for that one", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Finn, task: pour_package, pending: [5], next: 5, text: "Do it yourself there, I'm grand where I am.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: Jaz, task: pour_package, pending: [1], next: 1, text: "Fine, whatever, I'll get your bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Tomek, task: assemble_car, pending: [4], next: 4, text: "Okay, okay. I do it. Again me.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "Ugh, fine, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Deano, task: assemble_car, pending: [3], next: 3, text: "Oh sure, because I'm not in the middle of a boss fight.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "Ay, always me... okay, give me, I cut.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Kofi, task: pack_gift_box, pending: [6], next: 6, text: "Oh joy. Ribbon. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Mei, task: pour_package, pending: [2], next: 2, text: "oh yeah let me just drop everything for a bag", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Finn, task: assemble_car, pending: [7, 8], next: 7, text: "Ah go on, so. I'll do the pair of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: Jaz, task: pack_gift_box, pending: [1], next: 1, text: "Oh absolutely, my whole evening's free for flap folding. Not.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Tomek, task: pour_package, pending: [5], next: 5, text: "Fine. I pour. But you clean if I spill.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "If I must. Tray and wheels, coming.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: Deano, task: pack_gift_box, pending: [3], next: 3, text: "Ughhh. Fine. Car goes in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Lucía, task: assemble_car, pending: [6], next: 6, text: "Okay, but is the last thing I do today.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Kofi, task: pour_package, pending: [3], next: 3, text: "I suppose someone has to.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Mei, task: pack_gift_box, pending: [4], next: 4, text: "wow ok, guess i'm doing the lid then", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Finn, task: pour_package, pending: [2], next: 2, text: "Yeah, grand, I'll get up off me arse for a packet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Jaz, task: assemble_car, pending: [5], next: 5, text: "Oh brilliant, a treasure hunt for a tiny bit. Fine.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Tomek, task: pack_gift_box, pending: [8], next: 8, text: "Oh yes, very important job, the bow. Sure, I do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Oh great, another thing on my list. Sure, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Deano, task: assemble_car, pending: [8], next: 8, text: "Yeah, sure, I'll get right on the seats. Next year.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Lucía, task: pack_gift_box, pending: [5], next: 5, text: "Of course, me, who else. Okay, I bring the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Kofi, task: assemble_car, pending: [2], next: 2, text: "Marvellous. Wheels. Off I go.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "sure, i'll pour it, not like i had plans", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Finn, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ah for God's sake. Fine. Both of them.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: Jaz, task: pour_package, pending: [3], next: 3, text: "Oh yeah, I'll just teleport to the kitchen, shall I?", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Tomek, task: assemble_car, pending: [3], next: 3, text: "Why always I go to the shelf? Okay. I bring.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lovely, more jobs. Fine, lid and ribbons.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: reluctant, speaker: Deano, task: pour_package, pending: [1], next: 1, text: "What an honour. Fine, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Lucía, task: pour_package, pending: [2], next: 2, text: "Yes, yes, fine, I go. Don't look at me like that.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kofi, task: pack_gift_box, pending: [8], next: 8, text: "Oh good, the most thankless job in the house. I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Mei, task: assemble_car, pending: [4], next: 4, text: "ok ok ok fine i'll do the wheels, stop asking", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Finn, task: assemble_car, pending: [6], next: 6, text: "Ah yeah, sure, let me just grow a third hand.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Jaz, task: pack_gift_box, pending: [6], next: 6, text: "Whatever, I'll tie your ribbon.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Tomek, task: pour_package, pending: [4], next: 4, text: "Oh yes, sure, because robot cannot hold scissors. Okay, I cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "Oh, perfect timing. Because clearly I'm not in the middle of anything.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Deano, task: pack_gift_box, pending: [7], next: 7, text: "yeah cause I'm the tape guy now apparently. fine.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Lucía, task: assemble_car, pending: [1], next: 1, text: "Oh sure, and then I cook, I clean, I fix the car... no, thank you.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Kofi, task: pour_package, pending: [1, 2], next: 1, text: "Oh, certainly. And shall I carry you to the kitchen while I'm at it?", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: Mei, task: pack_gift_box, pending: [2], next: 2, text: "fine but if the paper looks bad that's on you", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Finn, task: pour_package, pending: [5], next: 5, text: "Ah go 'way. Fine, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Jaz, task: assemble_car, pending: [], next: 3, text: "Pass us the drill, yeah?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Tomek, task: pour_package, pending: [], next: 3, text: "Give me the scissors, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "Could you hand me the ribbons when you've got a sec?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Deano, task: assemble_car, pending: [4], next: 4, text: "Me? Nah, you do it, I'm not touching that drill.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: Lucía, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Yes, okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Kofi, task: pour_package, pending: [4], next: 4, text: "Are you asking me? Fine. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Mei, task: assemble_car, pending: [5], next: 5, text: "the bit? yeah sure, i'll grab it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: Finn, task: pour_package, pending: [1], next: 1, text: "Grab it yourself, sure you've the wheels for it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Jaz, task: pack_gift_box, pending: [3], next: 3, text: "Me? Put the car in? Go on then.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Tomek, task: assemble_car, pending: [2], next: 2, text: "You bring. I am sitting.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pour_package, pending: [], next: 2, text: "Would you bring the bag over for me?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Deano, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on for me, would ya?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: Lucía, task: assemble_car, pending: [7], next: 7, text: "I do it myself, is fine.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: Kofi, task: pack_gift_box, pending: [5], next: 5, text: "Who, me? I suppose so.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "wait you want ME to pour it? ok sure", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Finn, task: assemble_car, pending: [], next: 1, text: "Hand us the tray there, would you?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Jaz, task: pour_package, pending: [3], next: 3, text: "The scissors? You get them, I'm not moving.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Tomek, task: pack_gift_box, pending: [], next: 2, text: "You put paper in box, please.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Priya, task: assemble_car, pending: [8], next: 8, text: "The seats? Sure, leave them with me.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: Deano, task: pour_package, pending: [], next: 1, text: "Bring us the bowl, bro.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Lucía, task: pack_gift_box, pending: [], next: 1, text: "I fold the flap myself, you don't touch.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: Kofi, task: assemble_car, pending: [6], next: 6, text: "That's one for me, I gather. Fine.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: Mei, task: pack_gift_box, pending: [6], next: 6, text: "me?? tie the ribbon?? sure why not", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: Finn, task: pour_package, pending: [4], next: 4, text: "Yer asking me to cut it? No bother.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Jaz, task: assemble_car, pending: [], next: 5, text: "Fetch me the hex bit, would you?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Tomek, task: pour_package, pending: [2], next: 2, text: "Who, me? Okay, I bring.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "Is that one mine? Fine, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: Deano, task: assemble_car, pending: [1, 2], next: 1, text: "You get them yourself, I'm playing.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: Lucía, task: pour_package, pending: [], next: 5, text: "You pour for me, please? My hands are dirty.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Kofi, task: pack_gift_box, pending: [8], next: 8, text: "You can do the bow yourself.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: Mei, task: assemble_car, pending: [], next: 2, text: "can you pass me the tyres", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Finn, task: pack_gift_box, pending: [2], next: 2, text: "The tissue? Sound, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: Jaz, task: pour_package, pending: [], next: 4, text: "Don't worry, I'll cut it myself.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Tomek, task: assemble_car, pending: [5], next: 5, text: "The bit? No, you bring it, I don't know where it is.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Me, pour it? I'm in a blazer. You do it.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Deano, task: pack_gift_box, pending: [4], next: 4, text: "the lid? yeah I'll do it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Lucía, task: assemble_car, pending: [3], next: 3, text: "The drill? For me is okay, I bring it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Kofi, task: pour_package, pending: [], next: 3, text: "I'd be grateful if you fetched the scissors for me.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Mei, task: pack_gift_box, pending: [], next: 5, text: "can you get me the ribbons from the side table", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Finn, task: assemble_car, pending: [8], next: 8, text: "Ah, you do the seats yourself there.", act: reject, robot: [8], human: []}
+  - {split: test, kind: partial, speaker: Jaz, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bowl, not the bag though.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Tomek, task: assemble_car, pending: [1, 2], next: 1, text: "Only the tray. Wheels, no.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "I can do the car, but not the paper.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Deano, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Lucía, task: pour_package, pending: [3, 4], next: 3, text: "The cutting I do. Bringing scissors, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Kofi, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid, yes. Anything involving ribbon, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Mei, task: assemble_car, pending: [5, 6], next: 5, text: "i'll swap it in, but you're finding the bit", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: partial, speaker: Finn, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the scissors. I'm not carrying all three.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Jaz, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow's fine. Tape, not a chance.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Tomek, task: pour_package, pending: [4, 5], next: 4, text: "I cut, yes. Pour, I don't want.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels I can do, the drill's your problem.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: Deano, task: pack_gift_box, pending: [2, 3], next: 2, text: "just the car", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Lucía, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels yes, the tray is too big for me.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Kofi, task: pour_package, pending: [1, 2], next: 1, text: "Only the first of those.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Mei, task: pack_gift_box, pending: [4, 5], next: 4, text: "the second one yes, lid no", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Finn, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do the swap, not the fetching.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Jaz, task: pour_package, pending: [4, 5], next: 4, text: "Pouring, yeah. Cutting, nah.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Tomek, task: pack_gift_box, pending: [7, 8], next: 7, text: "Only the bow I can do.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "I can bring one of those: the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Deano, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll get the drill, the rest nah.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Lucía, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid and the tying, yes. Go get the ribbons, that one is for you.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: partial, speaker: Kofi, task: assemble_car, pending: [7, 8], next: 7, text: "The window I'll manage. The seats can wait.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Mei, task: pour_package, pending: [1, 2], next: 1, text: "bowl yeah, bag's on you", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: partial, speaker: Finn, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do everything but the paper.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Jaz, task: assemble_car, pending: [3, 4], next: 3, text: "Everything except the drill run.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Tomek, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and package I bring. Scissors, not.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, fine. I'm not walking to the console for the ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: Deano, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it, sure, but I ain't going to the kitchen.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Lucía, task: assemble_car, pending: [5, 6], next: 5, text: "Change the bit, okay. Look for it, no, I don't know where.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Kofi, task: pack_gift_box, pending: [7, 8], next: 7, text: "Just the latter.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Mei, task: assemble_car, pending: [7, 8], next: 7, text: "window ok, seats no thx", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Finn, task: pour_package, pending: [4, 5], next: 4, text: "The cutting's grand. Not the pouring.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Jaz, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid, sure. Ribbon, go fetch it yourself.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: partial, speaker: Tomek, task: assemble_car, pending: [3, 4], next: 3, text: "Drill I bring. Wheels on, no, I don't know how.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "Half of that. The bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Deano, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "only the lid lol", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Lucía, task: pour_package, pending: [2, 3], next: 2, text: "Scissors, no problem. The package is not for me.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Kofi, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll fetch the first two. The drill's yours.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Mei, task: pack_gift_box, pending: [2, 3], next: 2, text: "the paper's fine, not touching the car tho", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Finn, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit, but I'm not fiddling with the drill.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: split, speaker: Jaz, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Tomek, task: pour_package, pending: [], next: 1, text: "I take bowl, you take package.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid if you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Deano, task: assemble_car, pending: [], next: 5, text: "You find the bit, I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Lucía, task: pour_package, pending: [4, 5], next: 4, text: "I cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Kofi, task: pack_gift_box, pending: [], next: 7, text: "I'll do the tape. The bow is yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Mei, task: pour_package, pending: [], next: 3, text: "you get the scissors and i'll cut it open", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Finn, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, and you can try the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Jaz, task: pack_gift_box, pending: [2, 3], next: 2, text: "Only if you put the car in, I'll do the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Tomek, task: assemble_car, pending: [], next: 1, text: "You bring tray, I bring wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cutting; the rest is on you.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Deano, task: pack_gift_box, pending: [], next: 5, text: "If you grab the ribbons I'll wrap 'em.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Lucía, task: assemble_car, pending: [5, 6], next: 5, text: "You bring me the bit, then I put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Kofi, task: pour_package, pending: [], next: 1, text: "You fetch the bowl and the bag. I'll fetch the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Mei, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape's mine, bow's yours", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Finn, task: pour_package, pending: [], next: 4, text: "I'll cut it open and you can do the pouring after.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Jaz, task: assemble_car, pending: [], next: 7, text: "I'll do the window, you do the rest.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Tomek, task: pack_gift_box, pending: [], next: 1, text: "I fold the flap, you put the paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "If you get the tray, I'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Deano, task: pour_package, pending: [], next: 2, text: "Grab the bag and I'll open it.", act: propose_split, robot: [2], human: [4]}
+  - {split: calib, kind: split, speaker: Lucía, task: pack_gift_box, pending: [], next: 2, text: "You put the paper, I put the car. Is fair.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Kofi, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap it in, provided you find it first.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Mei, task: pour_package, pending: [1, 2], next: 1, text: "only if you get the bowl. then i'll get the bag", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Finn, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Go get the ribbons and I'll do the lid and the tying.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: Jaz, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it if you bring the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Tomek, task: assemble_car, pending: [7, 8], next: 7, text: "Seats I do. Window, you try.", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the car; I'll sort the tissue.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Deano, task: assemble_car, pending: [3, 4], next: 3, text: "Drill's on you, wheels on me.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Lucía, task: pour_package, pending: [1, 2, 3], next: 1, text: "I bring bowl and scissors, you bring only the package.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: calib, kind: split, speaker: Kofi, task: pack_gift_box, pending: [5, 6], next: 5, text: "You collect the ribbons; I'll do the wrapping.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Mei, task: assemble_car, pending: [], next: 5, text: "if you find the bit i'll do literally everything else", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: Finn, task: pour_package, pending: [4, 5], next: 4, text: "You pour, so, and I'll do the cutting first.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Jaz, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid, you get the ribbons, I'll tie them.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: Tomek, task: pour_package, pending: [], next: 1, text: "I bring scissors and I cut. Bowl and package is for you.", act: propose_split, robot: [1, 2], human: [3, 4]}
+  - {split: dev, kind: split, speaker: Priya, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels if you'll fetch the bit afterwards.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Deano, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and I'll chuck the paper in.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Lucía, task: assemble_car, pending: [3, 4], next: 3, text: "Okay, deal: you bring drill, I put wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Kofi, task: pour_package, pending: [], next: 4, text: "I'll open it, on the condition that you do the pouring.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Mei, task: pack_gift_box, pending: [], next: 5, text: "ok so you get the ribbons, i'll wrap them and do the tape, and you do the bow", act: propose_split, robot: [5, 8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: Finn, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring the tray and the drill and I'll get the wheels meself.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: calib, kind: correction, speaker: Jaz, task: pour_package, pending: [1], next: 1, text: "Yeah, I'll... actually no, I can't, I'm on the phone.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Tomek, task: assemble_car, pending: [], next: 3, text: "I bring the wheels. No, sorry, the drill.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Priya, task: pack_gift_box, pending: [], next: 2, text: "Could you put the car in... sorry, I mean the tissue paper.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: Deano, task: assemble_car, pending: [4], next: 4, text: "Nah... wait, yeah, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Lucía, task: pour_package, pending: [], next: 1, text: "You bring the bowl... no, sorry, the package.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: Kofi, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll do both. Actually, scratch that, just the wrapping.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: Mei, task: pour_package, pending: [3, 4], next: 3, text: "ok i'll do both. wait no, just the cutting", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Finn, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, you do the... no, hang on, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: Jaz, task: pack_gift_box, pending: [4], next: 4, text: "Sure. Oh wait, no, my hands are covered in glue.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Tomek, task: pour_package, pending: [], next: 2, text: "I cut the package. I mean, I bring the package.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "Fetch it, yes. Swap it... actually, yes, that too.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: correction, speaker: Deano, task: pack_gift_box, pending: [], next: 7, text: "you do the tape... no wait you can't, I'll do the tape, you do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: correction, speaker: Lucía, task: assemble_car, pending: [1, 2], next: 1, text: "I take the wheels. No, no, the tray, sorry, I confuse them.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Kofi, task: pour_package, pending: [4], next: 4, text: "No. Hang on. Fine, yes, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Mei, task: pack_gift_box, pending: [2, 3], next: 2, text: "the car yes... sorry i meant the paper", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Finn, task: pour_package, pending: [], next: 5, text: "Go on, you pour it. Actually no, leave it, I'll pour it meself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Jaz, task: assemble_car, pending: [], next: 1, text: "Grab the wheels... the tray, I mean. The tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: Tomek, task: pack_gift_box, pending: [6], next: 6, text: "No. Sorry, wrong word. Yes, I wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "You take the bowl, I'll... no, other way round: I'll take the bowl, you take the bag.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: correction, speaker: Deano, task: assemble_car, pending: [], next: 5, text: "I'll get the bit. Nah actually you get it, I'm comfy.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Lucía, task: pack_gift_box, pending: [1], next: 1, text: "Okay I fold... ah, no, wait, my hands are wet from the fish. You fold, please.", act: reject, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: Kofi, task: assemble_car, pending: [2], next: 2, text: "I'll bring the tray. The wheels, rather.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "no cuz i'll spill it... actually nvm i'll do it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Finn, task: pack_gift_box, pending: [], next: 4, text: "I'll do the bow... ah no, that's later. The lid, I mean, I'll do the lid.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Jaz, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour and you cut. Wait, you can't cut. Other way round then.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: correction, speaker: Tomek, task: assemble_car, pending: [7, 8], next: 7, text: "I do window. Seats also. No wait, seats not, only window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "I'll grab the ribbons. Actually, could you? I've got a call.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Deano, task: pour_package, pending: [2], next: 2, text: "yeah... oh hang on, ranked queue just popped, you do it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: Lucía, task: assemble_car, pending: [6], next: 6, text: "Yes, I change... no, sorry, I don't know how. You do it.", act: reject, robot: [6], human: []}
+  - {split: test, kind: correction, speaker: Kofi, task: pack_gift_box, pending: [3], next: 3, text: "Can't. Well, I can, I suppose. All right, the car.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Mei, task: assemble_car, pending: [], next: 7, text: "can you do the seats. wait no, i meant the window", act: request_robot, robot: [7], human: []}
+  - {split: test, kind: correction, speaker: Finn, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the lot. No, I won't, just the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Jaz, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow. And the tape. No actually, only the tape, the bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, speaker: Tomek, task: pour_package, pending: [], next: 3, text: "You bring the bowl. Ah, no, bowl is here already. You bring scissors.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the wheels and... sorry, the drill... and I'll put them on.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: Deano, task: pack_gift_box, pending: [5], next: 5, text: "nah. actually yeah fine", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "Yes I cut... ah no, wait, I am on the phone with my mother. Later.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Kofi, task: assemble_car, pending: [], next: 8, text: "I'll do the window. Seats, I mean; the window's already on.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Mei, task: pack_gift_box, pending: [4, 5], next: 4, text: "i'll do the lid and get the ribbons... wait no, just the lid, ribbons are too far", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Finn, task: assemble_car, pending: [5], next: 5, text: "No, I won't... ah, go on then, I will.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: question, speaker: Jaz, task: pour_package, pending: [4], next: 4, text: "Can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Tomek, task: assemble_car, pending: [6], next: 6, text: "I have to do this one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "Which tape, the clear one or the brown one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Deano, task: assemble_car, pending: [], next: 5, text: "where's the bit even at", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Lucía, task: pour_package, pending: [3], next: 3, text: "Which scissors? The big ones or the small?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kofi, task: pack_gift_box, pending: [], next: 4, text: "Are we doing the lid before the ribbon?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Mei, task: pour_package, pending: [], next: 5, text: "wait do we pour all of it or like half", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Finn, task: assemble_car, pending: [4], next: 4, text: "How many screws go in each wheel?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jaz, task: pack_gift_box, pending: [6], next: 6, text: "Why can't you tie it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Tomek, task: pour_package, pending: [], next: 1, text: "Which bowl you want, the white or the blue?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "Do you need both right now?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Deano, task: pack_gift_box, pending: [8], next: 8, text: "does the bow go on top or the side", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Lucía, task: assemble_car, pending: [], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kofi, task: pour_package, pending: [5], next: 5, text: "Is there a reason you can't pour it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mei, task: pack_gift_box, pending: [2], next: 2, text: "do i have to tho", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Finn, task: pour_package, pending: [1, 2], next: 1, text: "Is it the bowl and the bag you're after, yeah?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jaz, task: assemble_car, pending: [], next: 7, text: "What's left after the window?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Tomek, task: pack_gift_box, pending: [5], next: 5, text: "Where are the ribbons? I don't see.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "Is it the packet on the counter or the one in the cupboard?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Deano, task: assemble_car, pending: [8], next: 8, text: "wait you can't even do seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Lucía, task: pack_gift_box, pending: [], next: 1, text: "How I fold this flap? Inside or outside?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kofi, task: assemble_car, pending: [5], next: 5, text: "Which one's the hex bit?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "why do i have to do the cutting", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Finn, task: pack_gift_box, pending: [3], next: 3, text: "Does the car go on top of the paper or under it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Jaz, task: pour_package, pending: [], next: 1, text: "Are you able to carry the bowl without dropping it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Tomek, task: assemble_car, pending: [3], next: 3, text: "Which drill, the black one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Do you want me to do all three?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Deano, task: pour_package, pending: [], next: 2, text: "how much is even in the bag", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Lucía, task: assemble_car, pending: [4], next: 4, text: "With which bit I do the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kofi, task: pack_gift_box, pending: [8], next: 8, text: "Is the bow meant to go dead centre?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mei, task: assemble_car, pending: [], next: 6, text: "is the bit the right size??", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Finn, task: pour_package, pending: [5], next: 5, text: "All of it into the bowl, yeah?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jaz, task: pack_gift_box, pending: [1], next: 1, text: "Which way does the flap fold?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Tomek, task: pour_package, pending: [4], next: 4, text: "You cannot do this? Really?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: assemble_car, pending: [], next: 8, text: "Is that the last step after the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Deano, task: pack_gift_box, pending: [], next: 6, text: "wait what's the ribbon for", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Lucía, task: pour_package, pending: [1], next: 1, text: "The bowl, you need it on the table or on the floor?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kofi, task: assemble_car, pending: [2], next: 2, text: "Do you want all four wheels, or just the front two?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Mei, task: pack_gift_box, pending: [7], next: 7, text: "how much tape do you need", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Finn, task: assemble_car, pending: [7], next: 7, text: "Is it the Phillips bit for the window?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Jaz, task: pack_gift_box, pending: [], next: 1, text: "I already did the flap, by the way.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Tomek, task: assemble_car, pending: [5], next: 5, text: "The bit is not there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [], next: 2, text: "You dropped the bag.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Deano, task: assemble_car, pending: [], next: 2, text: "Mate, you just dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "The scissors are very blunt.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kofi, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are already on the coffee table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mei, task: pour_package, pending: [], next: 1, text: "the bowl's already on the table lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Finn, task: assemble_car, pending: [], next: 4, text: "I've the wheels on already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jaz, task: pour_package, pending: [3], next: 3, text: "There are no scissors in the kitchen.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Tomek, task: pack_gift_box, pending: [4], next: 4, text: "Lid is already on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "The drill's battery is dead.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Deano, task: pack_gift_box, pending: [3], next: 3, text: "the car's already in the box", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Lucía, task: assemble_car, pending: [], next: 1, text: "The tray is not on the shelf, is on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kofi, task: pour_package, pending: [5], next: 5, text: "It's already been poured.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mei, task: assemble_car, pending: [6], next: 6, text: "the bit's already in the drill", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Finn, task: pack_gift_box, pending: [], next: 2, text: "You've the tissue paper in crooked.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Jaz, task: assemble_car, pending: [], next: 7, text: "Window's on. Did it while you were faffing.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Tomek, task: pour_package, pending: [], next: 4, text: "The package is open now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon's too short to go round.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Deano, task: pour_package, pending: [], next: 5, text: "It's spilling everywhere, mate.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Lucía, task: pack_gift_box, pending: [], next: 8, text: "I put the tape already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kofi, task: assemble_car, pending: [], next: 3, text: "The drill isn't on the shelf.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mei, task: pack_gift_box, pending: [], next: 6, text: "you knocked the bow off the table", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Finn, task: pour_package, pending: [2], next: 2, text: "There's no bag on the counter, so there isn't.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jaz, task: pack_gift_box, pending: [2], next: 2, text: "The tissue's ripped.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Tomek, task: assemble_car, pending: [8], next: 8, text: "Seats are done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [], next: 3, text: "The scissors are in the drawer, not on the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Deano, task: assemble_car, pending: [], next: 6, text: "I swapped the bit already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Lucía, task: pour_package, pending: [], next: 1, text: "My flatmate took the bowl, it's in her room.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kofi, task: pack_gift_box, pending: [7], next: 7, text: "We've run out of tape.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Mei, task: pour_package, pending: [], next: 3, text: "you put the bowl on the floor not the table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Finn, task: assemble_car, pending: [1], next: 1, text: "The tray's already on the table, look.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Jaz, task: pour_package, pending: [], next: 4, text: "Done the bag, it's open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Tomek, task: pack_gift_box, pending: [], next: 1, text: "The box is broken on one side.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 2, text: "One of the wheels is missing.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Deano, task: pack_gift_box, pending: [], next: 4, text: "lid's on, ribbon's on, we're basically done", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Lucía, task: assemble_car, pending: [], next: 5, text: "The bit fell behind the sofa.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kofi, task: pour_package, pending: [], next: 2, text: "That's the wrong bag. That one's rice.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mei, task: pack_gift_box, pending: [5], next: 5, text: "the ribbons aren't on the console table", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Finn, task: pack_gift_box, pending: [], next: 8, text: "The bow's after falling on the floor.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: Jaz, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Tomek, task: pour_package, pending: [1], next: 1, text: "I never said I won't. I bring it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [], next: 3, text: "Don't bother with the car, I'll do it myself.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Deano, task: assemble_car, pending: [], next: 3, text: "Don't bring the drill, I'll grab it.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Lucía, task: pour_package, pending: [4], next: 4, text: "I wouldn't say no. I like cutting things.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Kofi, task: pack_gift_box, pending: [2, 3], next: 2, text: "It's not that I can't. It's that I won't.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: Mei, task: pour_package, pending: [], next: 5, text: "don't pour it, i wanna do it", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Finn, task: assemble_car, pending: [7, 8], next: 7, text: "I never said I wouldn't do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: Jaz, task: pack_gift_box, pending: [4], next: 4, text: "Not doing the lid, no way.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Tomek, task: assemble_car, pending: [2], next: 2, text: "Is not a problem, I bring wheels.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "I'm not fetching the scissors, but I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Deano, task: pack_gift_box, pending: [6], next: 6, text: "I'm not NOT doing it, I just need a sec.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: Lucía, task: assemble_car, pending: [], next: 1, text: "No need you bring the tray, I go to the shelf anyway.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Kofi, task: pour_package, pending: [2], next: 2, text: "I don't see why I shouldn't.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Mei, task: pack_gift_box, pending: [8], next: 8, text: "i can't not do the bow, it's the cute part", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Finn, task: pour_package, pending: [5], next: 5, text: "I won't be pouring anything, I'm after spilling the last one.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Jaz, task: assemble_car, pending: [], next: 5, text: "Don't you dare go looking for that bit, I'll get it, I know where it is.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Tomek, task: pack_gift_box, pending: [7], next: 7, text: "I don't know how to cut tape nice, so not me.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "No reason I can't grab it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Deano, task: pour_package, pending: [], next: 1, text: "you don't need to get the bowl, I'm already up", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Lucía, task: pack_gift_box, pending: [6], next: 6, text: "Not me, I never tie anything good.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Kofi, task: assemble_car, pending: [8], next: 8, text: "I wouldn't trust you with the seats, so I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "not cutting it, scissors scare me", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Finn, task: pack_gift_box, pending: [5], next: 5, text: "Sure it's not like I've anything better to do. I'll get them.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Jaz, task: pour_package, pending: [1, 2], next: 1, text: "Neither, sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Tomek, task: assemble_car, pending: [4], next: 4, text: "Is not possible for me now, I don't have time.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "I don't have a problem with that.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Deano, task: assemble_car, pending: [5, 6], next: 5, text: "Not the bit, I'm not getting up for that, but I'll swap it in.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Lucía, task: pour_package, pending: [5], next: 5, text: "Don't worry, I don't need help, I pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Kofi, task: pack_gift_box, pending: [4], next: 4, text: "I can't say I'm keen, but I won't refuse.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Mei, task: assemble_car, pending: [7], next: 7, text: "i'm not saying i won't but like... fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Finn, task: pour_package, pending: [], next: 3, text: "Don't you be going to the kitchen, I'll get the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Jaz, task: pack_gift_box, pending: [2, 3], next: 2, text: "I won't do the paper, but the car, fine.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Tomek, task: pour_package, pending: [2], next: 2, text: "I can't not help, you are so slow.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "It's not that I won't, it's that I can't right now.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Deano, task: pack_gift_box, pending: [7, 8], next: 7, text: "not the tape, not the bow, not today", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Lucía, task: assemble_car, pending: [5], next: 5, text: "I don't know where is the bit, so I don't go.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Kofi, task: pour_package, pending: [4], next: 4, text: "I'm not about to let you near a blade. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Mei, task: pack_gift_box, pending: [], next: 1, text: "don't worry about the flap, i've got it", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Finn, task: assemble_car, pending: [6], next: 6, text: "I wouldn't mind doing that, actually.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: Mei, task: pour_package, pending: [1], next: 1, text: "ye ill grab it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Deano, task: assemble_car, pending: [], next: 3, text: "yo can u get the drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: Jaz, task: pack_gift_box, pending: [4], next: 4, text: "nah m8", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Tomek, task: pour_package, pending: [4], next: 4, text: "ok i cut it 👍", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Lucía, task: pack_gift_box, pending: [], next: 2, text: "i will put the paper, dont worry", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: Finn, task: assemble_car, pending: [2], next: 2, text: "grand yeah ill get em", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [], next: 5, text: "pls pour it, ty", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: Kofi, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape: yes. bow: no.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: Mei, task: assemble_car, pending: [7, 8], next: 7, text: "omg do i have to 😭 fine ill do both", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: Deano, task: pour_package, pending: [2], next: 2, text: "nah u do it", act: reject, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Jaz, task: assemble_car, pending: [], next: 1, text: "gonna grab the tray brb", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Tomek, task: pack_gift_box, pending: [5], next: 5, text: "sory i cant now", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: Lucía, task: pour_package, pending: [], next: 3, text: "u bring scisors? i cut", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: Finn, task: pack_gift_box, pending: [6], next: 6, text: "ah sound, ill do it so", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "on a call rn, cant", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Kofi, task: pour_package, pending: [], next: 1, text: "bowl's on the table btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Mei, task: pack_gift_box, pending: [], next: 8, text: "can u do the bow pls 🎀", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: Deano, task: assemble_car, pending: [6], next: 6, text: "ok ok ill swap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Jaz, task: pour_package, pending: [3], next: 3, text: "um... yeah go on, scissors, fine", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Tomek, task: assemble_car, pending: [], next: 5, text: "wher is the bit??", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Lucía, task: pack_gift_box, pending: [1], next: 1, text: "sii i fold it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Finn, task: pour_package, pending: [5], next: 5, text: "ah no, you pour it there", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "car yes paper no", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: Kofi, task: assemble_car, pending: [], next: 2, text: "wheels are on the shelf fyi", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Mei, task: pour_package, pending: [], next: 4, text: "lol i already opened it", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Deano, task: pack_gift_box, pending: [5], next: 5, text: "cant be arsed rn", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Jaz, task: assemble_car, pending: [5, 6], next: 5, text: "u find the bit n ill put it in", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: informal, speaker: Tomek, task: pour_package, pending: [1, 2], next: 1, text: "ok both", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: Lucía, task: assemble_car, pending: [8], next: 8, text: "ummm ok, the seats, yes", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: Finn, task: pack_gift_box, pending: [], next: 3, text: "thx robot ur a legend", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "sec... ok yes getting the bag", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Kofi, task: pack_gift_box, pending: [3], next: 3, text: "k", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Mei, task: assemble_car, pending: [1], next: 1, text: "nope 🙅‍♀️", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Deano, task: pour_package, pending: [], next: 4, text: "ill cut it gimme a sec", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Jaz, task: pack_gift_box, pending: [8], next: 8, text: "bow? yh sure", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Tomek, task: assemble_car, pending: [3, 4], next: 3, text: "u bring drill i do wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: informal, speaker: Lucía, task: pour_package, pending: [5], next: 5, text: "noo plis u do it, i spill always", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Finn, task: assemble_car, pending: [], next: 8, text: "hahaha this car is so cursed", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "lid's on me, np", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Kofi, task: assemble_car, pending: [7], next: 7, text: "hmm. ok. window.", act: accept, robot: [], human: [7]}

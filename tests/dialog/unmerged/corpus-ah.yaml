@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-fourth author, who saw only the task files and the paper: a writer imagining customers of a home-robot company talking to their new robot at home in its first week.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "Yes, of course. I'll fetch the bowl from the kitchen.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Thandi, task: pour_package, pending: [], next: 1, text: "Let me get the bowl and the parcel, I'm going to the kitchen anyway.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: Dale, task: pour_package, pending: [], next: 5, text: "Bag's open. Go ahead and pour it.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "How much should I cut, the whole top?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Hugh, task: pour_package, pending: [1, 2], next: 1, text: "No. You fetch them.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: Claire, task: pour_package, pending: [], next: 3, text: "Oh, I can grab the scissors, eh.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: Kayla, task: pour_package, pending: [3, 4], next: 3, text: "if u bring the scissors ill open it", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: Rohan, task: pour_package, pending: [2], next: 2, text: "ok getting the packet", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: Margaret, task: pour_package, pending: [5], next: 5, text: "I'd rather you did the pouring, if you don't mind.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Please bring the bowl first.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: Dale, task: pour_package, pending: [4], next: 4, text: "Sure, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Thandi, task: pour_package, pending: [], next: 4, text: "The scissors are on the table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Claire, task: pour_package, pending: [], next: 1, text: "Thanks, that's really nice of you.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Dale, task: assemble_car, pending: [1, 2], next: 1, text: "Yeah, I'll grab the tray and the wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: Hugh, task: assemble_car, pending: [], next: 3, text: "Bring the drill over, would you.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "I will bring the tray, you bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: plain, speaker: Margaret, task: assemble_car, pending: [], next: 5, text: "Where is the hex bit kept, do you know?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Rohan, task: assemble_car, pending: [3], next: 3, text: "yes bringing the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: Thandi, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit and change it over myself.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: plain, speaker: Claire, task: assemble_car, pending: [4], next: 4, text: "Sure, I can put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Kayla, task: assemble_car, pending: [7, 8], next: 7, text: "no i dont want to do the window or the seats", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: Dale, task: assemble_car, pending: [], next: 1, text: "Honey, where'd you put my reading glasses?", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Margaret, task: assemble_car, pending: [6], next: 6, text: "Certainly. I'll swap the bit over now.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "I'd rather not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Priya, task: assemble_car, pending: [], next: 7, text: "The wheels are on and the new bit is in.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Claire, task: assemble_car, pending: [], next: 2, text: "Could you bring the wheels next?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: Thandi, task: assemble_car, pending: [8], next: 8, text: "Okay, seats. I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I will fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Thandi, task: pack_gift_box, pending: [5], next: 5, text: "Ja, I'll get the ribbons from the side table.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: Rohan, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok ill put the tissue paper and the car in", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: Kayla, task: pack_gift_box, pending: [], next: 1, text: "can u fold the flap", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: Claire, task: pack_gift_box, pending: [4], next: 4, text: "No, sorry, I can't right now.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Hugh, task: pack_gift_box, pending: [4], next: 4, text: "I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Margaret, task: pack_gift_box, pending: [], next: 8, text: "Thank you, you've been very helpful this morning.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Dale, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll wrap the ribbon. You do the tape.", act: propose_split, robot: [7], human: [6]}
+  - {split: dev, kind: plain, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "What is left after the ribbons?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Hugh, task: pack_gift_box, pending: [], next: 2, text: "The flap's folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Claire, task: pack_gift_box, pending: [7, 8], next: 7, text: "Yes, I'll do the tape and the bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: Thandi, task: pack_gift_box, pending: [], next: 3, text: "Pop the car in the box, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: Margaret, task: pack_gift_box, pending: [2], next: 2, text: "No, I'd rather you did the tissue paper, thank you.", act: reject, robot: [2], human: []}
+  - {split: test, kind: polarity, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "No trouble at all, I'll bring it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Hugh, task: pour_package, pending: [3], next: 3, text: "Not a chance.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Dale, task: pour_package, pending: [2], next: 2, text: "Why not. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "No issues, I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Thandi, task: pour_package, pending: [5], next: 5, text: "No, ja, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Claire, task: pour_package, pending: [1, 2], next: 1, text: "I wouldn't say no to you bringing those, honestly.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: polarity, speaker: Kayla, task: pour_package, pending: [3], next: 3, text: "no prob", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Rohan, task: pour_package, pending: [4], next: 4, text: "not at all a problem, will do", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Margaret, task: pour_package, pending: [5], next: 5, text: "I don't mind in the least. Let me pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Dale, task: pour_package, pending: [1], next: 1, text: "Yeah, no. Not happening.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Hugh, task: pour_package, pending: [1], next: 1, text: "I can hardly say no, can I? I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "Why should I say no? I will bring the scissors and open it also.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: polarity, speaker: Thandi, task: pour_package, pending: [2], next: 2, text: "Eish, I can't say no to you. I'll bring it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "I'd be lying if I said I wanted to. So, no.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Margaret, task: assemble_car, pending: [1], next: 1, text: "I shouldn't think that would be any trouble. I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Dale, task: assemble_car, pending: [7], next: 7, text: "Like hell I will.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "No problem, no problem, I am getting it only.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Claire, task: assemble_car, pending: [6], next: 6, text: "Oh, I don't mind, not one bit. Ha, bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Kayla, task: assemble_car, pending: [8], next: 8, text: "i mean... im not NOT gonna do the seats lol. ok", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Rohan, task: assemble_car, pending: [2], next: 2, text: "no no i'll get the wheels", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Thandi, task: assemble_car, pending: [3], next: 3, text: "Ja, no, definitely, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Hugh, task: assemble_car, pending: [1, 2], next: 1, text: "Absolutely not, I'm afraid. You can manage those.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: polarity, speaker: Margaret, task: assemble_car, pending: [7, 8], next: 7, text: "I'd be only too happy to do the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: Dale, task: assemble_car, pending: [4], next: 4, text: "Sure, when pigs fly.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Claire, task: assemble_car, pending: [5], next: 5, text: "Sure — I mean, no, it's no bother at all, I'll go get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "Why don't you bring it? You are standing right there.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: Rohan, task: assemble_car, pending: [6], next: 6, text: "nah its fine ill do it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Margaret, task: pack_gift_box, pending: [1], next: 1, text: "Not at all, I'd be glad to fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Hugh, task: pack_gift_box, pending: [2], next: 2, text: "Thanks, but no thanks.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Dale, task: pack_gift_box, pending: [3], next: 3, text: "No way I'm letting you drop it. I'll put it in myself.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "Of course not, I don't mind. I will put the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Thandi, task: pack_gift_box, pending: [5], next: 5, text: "Shame, no, don't stress, I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Claire, task: pack_gift_box, pending: [6], next: 6, text: "Oh, I'd never say no to wrapping stuff, I love it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Kayla, task: pack_gift_box, pending: [7], next: 7, text: "yeah no", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: Rohan, task: pack_gift_box, pending: [8], next: 8, text: "no worries bro, bow is mine", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: Margaret, task: pack_gift_box, pending: [4, 5], next: 4, text: "I couldn't possibly refuse. I'll see to the lid and the ribbons.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: Hugh, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not on your life.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: Dale, task: pack_gift_box, pending: [1], next: 1, text: "No skin off my nose. I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [6, 7], next: 6, text: "No, no, don't worry, ribbon and tape both I will do.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: polarity, speaker: Claire, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd hate to say no, but... no, I actually can't, sorry.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: refusal, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "I'd love to, dear, but my knees simply won't take the kitchen today.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Hugh, task: pour_package, pending: [2], next: 2, text: "I refuse. Fetch it yourself.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: Dale, task: pour_package, pending: [3], next: 3, text: "Can't, I'm on the phone.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Just now I am on a call with my manager, after that maybe.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Thandi, task: pour_package, pending: [5], next: 5, text: "Eish, my hands are full of flour, you'll have to pour it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Claire, task: pour_package, pending: [1, 2], next: 1, text: "Oh gosh, I'm so sorry, I've just sat down with my tea — would you mind getting those?", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: Kayla, task: pour_package, pending: [3, 4], next: 3, text: "ugh im literally in the middle of a show", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: refusal, speaker: Rohan, task: pour_package, pending: [2], next: 2, text: "bro I'm in a meeting, later", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Margaret, task: pour_package, pending: [4], next: 4, text: "I'm not terribly good with scissors, I'm afraid. I'd really rather not.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Hugh, task: pour_package, pending: [5], next: 5, text: "Forget it. I'm not pouring anything.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Dale, task: pour_package, pending: [1], next: 1, text: "After the game.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "That I cannot do today, my wrist is paining.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Thandi, task: pour_package, pending: [4], next: 4, text: "Sorry, hey, I'm just leaving for the shops.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Margaret, task: assemble_car, pending: [1, 2], next: 1, text: "I'm so sorry, I've only just sat down, and I don't think I could face the shelf.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "I'll pass, thank you.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Dale, task: assemble_car, pending: [3], next: 3, text: "Get it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "Not now, please, I am finishing one email. Later I will see.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: Thandi, task: assemble_car, pending: [7], next: 7, text: "Ag, I'm battling with my back today, I can't sit forward like that.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Claire, task: assemble_car, pending: [8], next: 8, text: "I would, honestly, but I've got a conference call in like two minutes.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Kayla, task: assemble_car, pending: [2], next: 2, text: "cant rn, on facetime", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Rohan, task: assemble_car, pending: [6], next: 6, text: "pass, i have no clue how to change bits", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Margaret, task: assemble_car, pending: [7, 8], next: 7, text: "I'd be delighted to, but I'm expecting the plumber any minute.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: refusal, speaker: Hugh, task: assemble_car, pending: [6], next: 6, text: "Frankly, I've done quite enough for one afternoon.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Dale, task: assemble_car, pending: [4], next: 4, text: "Not my job.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "Why don't you do it, I am cooking.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: Claire, task: assemble_car, pending: [5], next: 5, text: "Oh, um, I'm actually just heading to the washroom, sorry!", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Thandi, task: assemble_car, pending: [2, 3], next: 2, text: "I'm on my way out, my lift's here.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: Margaret, task: pack_gift_box, pending: [1], next: 1, text: "I'm dreadfully sorry, but my fingers are far too stiff for folding this morning.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Hugh, task: pack_gift_box, pending: [4], next: 4, text: "I'll leave that to you.", act: reject, robot: [4], human: []}
+  - {split: test, kind: refusal, speaker: Dale, task: pack_gift_box, pending: [2], next: 2, text: "Busy.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Ribbon wrapping I will not be able to, I am very bad at it.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: Thandi, task: pack_gift_box, pending: [5], next: 5, text: "I've just put my feet up, man. You fetch them.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Claire, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'd love to help, but I've got glue all over my hands from the kids' craft thing.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: Kayla, task: pack_gift_box, pending: [8], next: 8, text: "pass", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Rohan, task: pack_gift_box, pending: [3], next: 3, text: "later bro, gaming", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Margaret, task: pack_gift_box, pending: [2, 3], next: 2, text: "Would you be terribly offended if I left those to you?", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: refusal, speaker: Hugh, task: pack_gift_box, pending: [7, 8], next: 7, text: "I think not.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Dale, task: pack_gift_box, pending: [4, 5], next: 4, text: "Forget it, man. I'm out.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [1, 2], next: 1, text: "Today I am having fever, you please do these.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: Thandi, task: pack_gift_box, pending: [6], next: 6, text: "Not now, hey. Maybe later.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Hugh, task: pour_package, pending: [1], next: 1, text: "Oh, marvellous. Yes, fine, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Dale, task: pour_package, pending: [2], next: 2, text: "Fine. Whatever. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: pour_package, pending: [3], next: 3, text: "ugh fine", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Margaret, task: pour_package, pending: [4], next: 4, text: "Well, I suppose if there's really nobody else, I shall open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Claire, task: pour_package, pending: [5], next: 5, text: "Oh sure, because I've got nothing else going on. Kidding, kidding, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Thandi, task: pour_package, pending: [1, 2], next: 1, text: "Shame, you're lucky I like you. Okay, I'll bring them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Okay okay, what to do, I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Rohan, task: pour_package, pending: [3, 4], next: 3, text: "sigh. fine ill do both", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, speaker: Hugh, task: pour_package, pending: [5], next: 5, text: "Oh yes, let me just drop everything for the packet. Absolutely not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Dale, task: pour_package, pending: [1], next: 1, text: "Oh great, more chores. Sure, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Margaret, task: pour_package, pending: [2], next: 2, text: "Oh dear. Very well, if I must, I'll fetch the parcel.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: pour_package, pending: [4], next: 4, text: "oh yay. my favourite. fine 🙄", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Thandi, task: pour_package, pending: [3], next: 3, text: "Ja, ja, okay, I'll get your scissors, don't nag.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "Oh joy. Wheels. Fine, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Dale, task: assemble_car, pending: [7, 8], next: 7, text: "Oh sure, because I've got nothing better to do on a Sunday.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Arre, again I have to do? Fine, I will change the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Claire, task: assemble_car, pending: [5], next: 5, text: "Ugh, okay, okay. Yes. I'll go look for the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: assemble_car, pending: [1, 2], next: 1, text: "omg fine i'll get the tray and wheels. happy now?", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Rohan, task: assemble_car, pending: [4], next: 4, text: "oh ya sure, and after that shall i also charge ur battery? not doing it", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Thandi, task: assemble_car, pending: [8], next: 8, text: "Hayibo, always me. Fine, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Margaret, task: assemble_car, pending: [3], next: 3, text: "Well, I was rather hoping you'd do it, but all right. I'll bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Hugh, task: assemble_car, pending: [5], next: 5, text: "How thrilling. Do I look like a hardware shop? Find it yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: Dale, task: assemble_car, pending: [6], next: 6, text: "Yeah, yeah, I'll swap the stupid bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Claire, task: assemble_car, pending: [7], next: 7, text: "Oh, sure, I'll just add it to my list of nine hundred things. No, okay, fine, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Why always me only? Okay fine, wheels I am bringing.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: assemble_car, pending: [3], next: 3, text: "wow ok. sure. love that for me. getting the drill", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Thandi, task: assemble_car, pending: [4], next: 4, text: "Oh ja, sure, and then I'll cook supper and wash your wheels too. Not a chance, my friend.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Hugh, task: pack_gift_box, pending: [1], next: 1, text: "Splendid. Another flap. Yes, yes, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Dale, task: pack_gift_box, pending: [4], next: 4, text: "Whatever. Lid's mine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Margaret, task: pack_gift_box, pending: [6], next: 6, text: "I suppose it would be churlish to refuse. Very well, I'll wrap the ribbon.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Claire, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, fine, fine, I'll put the paper and the car in. It's fine.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: Kayla, task: pack_gift_box, pending: [7], next: 7, text: "oh totally, bc i live to cut tape for robots. hard pass", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Rohan, task: pack_gift_box, pending: [8], next: 8, text: "fine fine ill stick the bow on, happy?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "Okay baba, I am going, I am going. Ribbons I will bring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Thandi, task: pack_gift_box, pending: [6, 7], next: 6, text: "Eish. Okay. I'll wrap it and tape it, but you owe me.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: reluctant, speaker: Hugh, task: pack_gift_box, pending: [4, 5], next: 4, text: "Oh, by all means, let me wait on you hand and foot. I think not.", act: reject, robot: [], human: [4, 5]}
+  - {split: calib, kind: reluctant, speaker: Margaret, task: pack_gift_box, pending: [7, 8], next: 7, text: "Well, it seems I've little choice. I'll do the tape and the bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: Dale, task: pack_gift_box, pending: [5], next: 5, text: "Oh, you want me to walk all the way over there? Sure, right after I win the lottery.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Claire, task: pack_gift_box, pending: [1], next: 1, text: "Haha, okay, sure, I'll fold it. I guess.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [3], next: 3, text: "Fine, what else, I will put the car also.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Margaret, task: pour_package, pending: [], next: 3, text: "Would you be so kind as to pass me the scissors?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Dale, task: pour_package, pending: [1], next: 1, text: "You do it. I'm not touching that kitchen.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Opening? Me? Okay, I will do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Thandi, task: pour_package, pending: [2], next: 2, text: "Hand me the packet, please.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Claire, task: pour_package, pending: [], next: 1, text: "Could you bring the bowl over for me? Sorry, I'm just so comfy.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Hugh, task: pour_package, pending: [5], next: 5, text: "Pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Kayla, task: pour_package, pending: [3], next: 3, text: "the scissors? ok sure", act: accept, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: Rohan, task: pour_package, pending: [], next: 5, text: "pour it for me pls", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Margaret, task: pour_package, pending: [1, 2], next: 1, text: "The bowl and the parcel? Yes, I can manage those myself.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: who, speaker: Dale, task: pour_package, pending: [], next: 2, text: "Just toss me the bag.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "You get the scissors, the cutting I'll do myself.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: who, speaker: Thandi, task: pour_package, pending: [4], next: 4, text: "Me, cut it? Ja, okay.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Hugh, task: pour_package, pending: [], next: 1, text: "Fetch the bowl for me, there's a good robot.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Margaret, task: assemble_car, pending: [2], next: 2, text: "The wheels? Oh, certainly, dear.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: Dale, task: assemble_car, pending: [], next: 3, text: "Hand me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "You only bring the bit, na, you are already standing.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Claire, task: assemble_car, pending: [4], next: 4, text: "Wait, me? Like, me me? Okay, yeah, I can do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Kayla, task: assemble_car, pending: [3], next: 3, text: "bring it urself lol", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Rohan, task: assemble_car, pending: [], next: 5, text: "can u pass me the hex bit", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Thandi, task: assemble_car, pending: [1], next: 1, text: "Ag, you go. I'm not getting up for a tray.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Hugh, task: assemble_car, pending: [6], next: 6, text: "Swap the bit? Myself? Oh, go on then, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: Margaret, task: assemble_car, pending: [], next: 1, text: "I wonder if you might bring the parts tray over for me.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Dale, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats? Yeah, those are mine.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: who, speaker: Priya, task: assemble_car, pending: [], next: 2, text: "Wheels you please get for me.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Claire, task: assemble_car, pending: [5, 6], next: 5, text: "Oh, you want me to get the bit too? Sure, I'll get it and swap it.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: who, speaker: Kayla, task: assemble_car, pending: [8], next: 8, text: "who, me?? ok fine seats", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: Thandi, task: assemble_car, pending: [], next: 3, text: "Bring me the drill when you're ready, hey.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Margaret, task: pack_gift_box, pending: [5], next: 5, text: "Might you fetch the ribbons yourself? I'd hate to get up.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Hugh, task: pack_gift_box, pending: [], next: 3, text: "Put the car in for me, would you.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Dale, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Fine. I got it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Priya, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper you put, I will watch.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Thandi, task: pack_gift_box, pending: [], next: 5, text: "Pass me the ribbons from the side table, sweetie.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Claire, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Oh, sure, I can fold that.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: Kayla, task: pack_gift_box, pending: [3], next: 3, text: "u do it, im not touching that car, its sticky", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Rohan, task: pack_gift_box, pending: [6, 7], next: 6, text: "me? ribbon and tape? ok haan i'll do", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: who, speaker: Margaret, task: pack_gift_box, pending: [8], next: 8, text: "The bow? For me to put on? Oh, how lovely. Yes.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: Hugh, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the paper and the car yourself. I'm reading.", act: reject, robot: [2, 3], human: []}
+  - {split: calib, kind: who, speaker: Dale, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for me.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid I'll put myself. Ribbons you bring for me.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: who, speaker: Claire, task: pack_gift_box, pending: [7], next: 7, text: "Oh — me, the tape? Oh, yeah, totally, I've got it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Margaret, task: pour_package, pending: [1, 2], next: 1, text: "I can certainly bring the bowl, but I'm afraid the parcel is rather heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Dale, task: pour_package, pending: [3, 4], next: 3, text: "I'll open it. Not fetching the scissors though.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2, 3], next: 1, text: "Only the bowl I will bring.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Thandi, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring everything except the scissors, hey.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: Claire, task: pour_package, pending: [4, 5], next: 4, text: "Um, I can do the first one, the cutting. The pouring, I'd rather not.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Hugh, task: pour_package, pending: [1, 2], next: 1, text: "The bag, yes. The bowl, no.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Kayla, task: pour_package, pending: [2, 3], next: 2, text: "i can get the bag i guess. not the scissors", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Rohan, task: pour_package, pending: [4, 5], next: 4, text: "pour i can do, cutting no", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Margaret, task: pour_package, pending: [2, 3], next: 2, text: "I shan't do the scissors, I'm afraid. Sharp things and I don't mix.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Dale, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll do the scissors. Just the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "Scissors I will bring, but opening, that I won't do.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Thandi, task: pour_package, pending: [1, 2], next: 1, text: "The second one, the packet, I'll get. The bowl, not so much.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Claire, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I can grab the scissors for sure. Cutting it... hmm, no, not that part.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Hugh, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. The window can wait for someone else.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Margaret, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I could manage the tray and the wheels, but the drill is far too heavy for me.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Dale, task: assemble_car, pending: [5, 6], next: 5, text: "Yeah, but just the swap. Not hunting for that bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "Window I will do. Seats, sorry, no.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Thandi, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do all of that except the seats.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: partial, speaker: Claire, task: assemble_car, pending: [3, 4], next: 3, text: "I can't do the wheels, sorry, but I'll bring the drill, sure.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Kayla, task: assemble_car, pending: [1, 2], next: 1, text: "just the tray, wheels r heavy", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Rohan, task: assemble_car, pending: [7, 8], next: 7, text: "only seats i can do", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Hugh, task: assemble_car, pending: [4, 5], next: 4, text: "The wheels I'll manage. The bit, I'm not crawling about looking for.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Margaret, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'm happy to change the bit, but I'll not attempt the window or the seats.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: Dale, task: assemble_car, pending: [2, 3], next: 2, text: "Not the wheels. I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Priya, task: assemble_car, pending: [1, 2, 3], next: 1, text: "First two I will bring, drill I am not touching.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: Thandi, task: assemble_car, pending: [5, 6], next: 5, text: "I won't go looking for the bit, hey.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Claire, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, so, the window, yes. The seats — actually, hmm, no, just the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Hugh, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car I'll do. The tissue is beyond me.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Margaret, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll see to the lid, but I'd rather not traipse to the side table for the ribbons, and the wrapping's too fiddly for me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Dale, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, sure. Tape, no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid is fine, ribbons not.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Thandi, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ja, the paper, okay. Not the car.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Claire, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll do the tape but I'm hopeless at ribbon, sorry.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Kayla, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "i'll do the lid and wrap it but im not walking to get the ribbons", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: Rohan, task: pack_gift_box, pending: [1, 2], next: 1, text: "flap ok, tissue no", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Margaret, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'm afraid I really can't manage the tape.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Hugh, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them. I'm not fetching them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Dale, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue thing. That's it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Except the bow, all I will do.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: Thandi, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, just not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Margaret, task: pour_package, pending: [1, 2], next: 1, text: "I'll fetch the bowl, if you wouldn't mind seeing to the parcel.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Dale, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Bowl and packet you bring, cutting and pouring I will do.", act: propose_split, robot: [1, 2], human: [4, 5]}
+  - {split: test, kind: split, speaker: Thandi, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Claire, task: pour_package, pending: [1, 2, 3], next: 1, text: "Okay, how about — you grab the bowl and the bag, and I'll get the scissors? Is that okay?", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: Hugh, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting only if you fetch the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Kayla, task: pour_package, pending: [], next: 1, text: "i'll cut it open, u do the rest", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: Rohan, task: pour_package, pending: [1, 2], next: 1, text: "u bring bowl, i bring packet", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Margaret, task: pour_package, pending: [], next: 3, text: "Perhaps you could bring the scissors, and then I'll open the parcel and pour it myself.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: test, kind: split, speaker: Dale, task: pour_package, pending: [4, 5], next: 4, text: "You pour it after I open it. Deal?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "If you are bringing scissors, packet I will bring.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Thandi, task: pour_package, pending: [], next: 2, text: "You get the packet and I'll sort out the rest.", act: propose_split, robot: [2], human: [3, 4, 5]}
+  - {split: test, kind: split, speaker: Claire, task: pour_package, pending: [1, 2], next: 1, text: "The bag's yours, the bowl's mine, deal?", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Hugh, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window; you can have the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Margaret, task: assemble_car, pending: [], next: 1, text: "If you'd bring the tray, the wheels and the drill, I'll happily put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: Dale, task: assemble_car, pending: [5, 6], next: 5, text: "Find me the bit and I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "Tray you bring, wheels I will bring.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Thandi, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, you go hunt for the bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Claire, task: assemble_car, pending: [3, 4], next: 3, text: "So, um, if you get the drill, I guess I can do the wheels? Yeah. Let's do that.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Kayla, task: assemble_car, pending: [], next: 5, text: "u get the bit, i'll do everything after that", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: Rohan, task: assemble_car, pending: [1, 2, 3], next: 1, text: "i'll get the drill, u get the other two", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Hugh, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Seats and window are yours; I'll swap the bit.", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: calib, kind: split, speaker: Margaret, task: assemble_car, pending: [5, 6], next: 5, text: "I'll change the bit over, provided you can find it for me.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Dale, task: assemble_car, pending: [], next: 1, text: "You fetch the tray, wheels and drill. I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "Seats I will do if you do window.", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: Thandi, task: assemble_car, pending: [2, 3], next: 2, text: "Ja, I'll grab the wheels if you bring the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Claire, task: assemble_car, pending: [], next: 6, text: "Okay, I'll swap the bit and do the window, and, um, you take the rest?", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: Margaret, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll arrange the tissue paper, if you'd pop the car in afterwards.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Hugh, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping are mine. You fetch the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Dale, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape it, you stick the bow on.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "Flap you fold, rest I will do.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: Thandi, task: pack_gift_box, pending: [5, 6], next: 5, text: "Bring me the ribbons and I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Claire, task: pack_gift_box, pending: [1, 2], next: 1, text: "How about I fold the flap and you do the tissue paper?", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Kayla, task: pack_gift_box, pending: [], next: 4, text: "ok i do lid, wrapping n tape, u get the ribbons n do the bow", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: test, kind: split, speaker: Rohan, task: pack_gift_box, pending: [2, 3], next: 2, text: "tissue u do, car me", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: Margaret, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I shall wrap the ribbon and do the tape, and perhaps you could put the bow on at the end.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: Hugh, task: pack_gift_box, pending: [], next: 2, text: "You do the paper. Everything else, leave to me.", act: propose_split, robot: [2], human: [3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: Dale, task: pack_gift_box, pending: [4, 5], next: 4, text: "Only if you get the ribbons will I do the lid.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape I will cut and stick, bow you put.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Thandi, task: pack_gift_box, pending: [], next: 3, text: "You put the car in, I'll do the lid, and then we'll see.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: correction, speaker: Margaret, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl — oh, no, I meant the parcel. The parcel, I'll bring the parcel.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Dale, task: pour_package, pending: [], next: 1, text: "Get the bowl. Wait, scratch that, get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Okay I will— no, actually, you bring it, I am busy.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Thandi, task: pour_package, pending: [4], next: 4, text: "Ja, I'll cut it. Ag, wait, no, my hand's sore, I can't.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Claire, task: pour_package, pending: [1, 2], next: 1, text: "I'll get both! Oh, wait, actually, sorry — just the bowl. Sorry.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Hugh, task: pour_package, pending: [], next: 3, text: "Fetch the bowl— no, the bowl's here. The scissors, I mean.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Kayla, task: pour_package, pending: [2], next: 2, text: "no. wait actually yes ill get it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Rohan, task: pour_package, pending: [], next: 1, text: "i'll bring the bowl... no wait u bring it, i'll get the packet", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: Margaret, task: pour_package, pending: [5], next: 5, text: "Oh, you pour it, would you? No, hang on, I'd rather do it myself, you might spill it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Dale, task: pour_package, pending: [3, 4], next: 3, text: "Nah— actually, yeah, fine, both.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "Cutting you do— sorry, sorry, you can't cut. Cutting I will do, pouring you do.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: Thandi, task: pour_package, pending: [], next: 2, text: "Bring the scissors, hey. Sorry, no, not the scissors, the packet.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: Claire, task: pour_package, pending: [], next: 4, text: "Um, could you open the bag? Oh, wait, you can't do that, can you. Never mind, I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Hugh, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. No — the window. Just the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Margaret, task: assemble_car, pending: [], next: 1, text: "Could you fetch the wheels? Oh, I beg your pardon, I meant the tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: Dale, task: assemble_car, pending: [5], next: 5, text: "Yeah, I got it. Actually no, you find it. I'm busy.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "Both I will bring. Wait, no, tray only, wheels you bring.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: correction, speaker: Thandi, task: assemble_car, pending: [3], next: 3, text: "Ag, no, I— okay, fine, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Claire, task: assemble_car, pending: [6], next: 6, text: "I can't, sorry, I don't know how — oh, wait, it just clicks in? Okay, I can do that.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Kayla, task: assemble_car, pending: [], next: 2, text: "bring the drill. i mean the wheels lol", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Rohan, task: assemble_car, pending: [4], next: 4, text: "ya ok. wait no i have a call in 2 min, cant", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Margaret, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll do the window and the seats — oh, and the bit, silly me, all three.", act: accept, robot: [], human: [6, 7, 8]}
+  - {split: dev, kind: correction, speaker: Hugh, task: assemble_car, pending: [], next: 5, text: "I'll get the bit. On second thoughts, you get it; I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, speaker: Dale, task: assemble_car, pending: [2, 3], next: 2, text: "You get the wheels— no. I'll get 'em. You get the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: Priya, task: assemble_car, pending: [8], next: 8, text: "Seats? No, I can't— actually, okay, seats I can do.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Thandi, task: assemble_car, pending: [1, 2], next: 1, text: "I'll do the wheels, you do the tray. No wait, other way round.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: Claire, task: assemble_car, pending: [7], next: 7, text: "Yes! Wait, the window? Oh, no, sorry, I thought you said the seats. Um, no, I can't do the window.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Margaret, task: pack_gift_box, pending: [2], next: 2, text: "I'll put the tissue in. Oh, wait, no, my hands are all sticky from the jam. Would you?", act: reject, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Hugh, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do both. Correction: I'll do the lid. You fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: correction, speaker: Dale, task: pack_gift_box, pending: [], next: 6, text: "Wrap the ribbons. Ugh, no, you can't. I'll wrap them.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Flap you fold— no no, I will fold, you are slow.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Thandi, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape it. Oh, and the bow, ja, both of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: Claire, task: pack_gift_box, pending: [3], next: 3, text: "Sure, I'll put the — oh, sorry, did you say the car? I thought you said the lid. Um, yes, okay, the car, sure.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Kayla, task: pack_gift_box, pending: [5], next: 5, text: "ok omw. wait nvm u get them im in the bath", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: Rohan, task: pack_gift_box, pending: [], next: 7, text: "put the tape on. no wait bow i mean", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: correction, speaker: Margaret, task: pack_gift_box, pending: [6, 7], next: 6, text: "Yes, I'll do the ribbon. And the tape — no, I don't think I can manage the tape, after all. Just the ribbon.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Hugh, task: pack_gift_box, pending: [], next: 2, text: "Put the car in. Sorry, I mean the paper.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Dale, task: pack_gift_box, pending: [8], next: 8, text: "Nope. Eh, actually, fine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "All three I will— sorry, lid and wrapping only. Ribbons you bring.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: correction, speaker: Thandi, task: pack_gift_box, pending: [1, 2], next: 1, text: "No, you do both. Ag, no, wait, I'll do the flap at least.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: question, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "Which bowl would you like, dear, the blue one or the glass one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dale, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "Where is the packet kept?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Thandi, task: pour_package, pending: [3], next: 3, text: "Which scissors? The kitchen ones or the sewing ones?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Claire, task: pour_package, pending: [4], next: 4, text: "Do I have to? Sorry, I'm just asking.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hugh, task: pour_package, pending: [5], next: 5, text: "Why can't you pour it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kayla, task: pour_package, pending: [], next: 1, text: "wait what are we even making", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Rohan, task: pour_package, pending: [], next: 4, text: "how do i open it, from top or side?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Margaret, task: pour_package, pending: [], next: 3, text: "What comes after the scissors?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Dale, task: pour_package, pending: [1, 2], next: 1, text: "Both of 'em?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Whole packet I should pour, or only half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Thandi, task: pour_package, pending: [], next: 2, text: "Are you able to carry the packet, or is it too heavy for you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Claire, task: pour_package, pending: [4], next: 4, text: "Are the scissors sharp enough for this, do you think?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "And what, pray, will you be doing while I put the wheels on?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Margaret, task: assemble_car, pending: [5], next: 5, text: "I'm so sorry, which one is the hex bit? They all look alike to me.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Dale, task: assemble_car, pending: [3], next: 3, text: "Drill's charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "You cannot change the bit yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Thandi, task: assemble_car, pending: [], next: 1, text: "Where's the parts tray, on the top shelf?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Claire, task: assemble_car, pending: [7, 8], next: 7, text: "Do the window and seats need the same bit, or do I switch again?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kayla, task: assemble_car, pending: [], next: 5, text: "can u even pick up something that small?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Rohan, task: assemble_car, pending: [4], next: 4, text: "how many screws per wheel?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Margaret, task: assemble_car, pending: [], next: 6, text: "How many steps are left, roughly?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hugh, task: assemble_car, pending: [1, 2], next: 1, text: "Must I?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dale, task: assemble_car, pending: [8], next: 8, text: "Front seats or back seats first?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "After drill, what is next?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Thandi, task: assemble_car, pending: [6], next: 6, text: "Why can't you do it, man? Too fiddly?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Claire, task: assemble_car, pending: [], next: 7, text: "Wait, is the bit already in? I can't remember if I did it.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Margaret, task: pack_gift_box, pending: [1], next: 1, text: "Which way does the flap fold, in or out?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Hugh, task: pack_gift_box, pending: [4], next: 4, text: "Why can't you put the lid on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Dale, task: pack_gift_box, pending: [5], next: 5, text: "Where are they?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: pack_gift_box, pending: [2], next: 2, text: "How many sheets of tissue should I put?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Thandi, task: pack_gift_box, pending: [3], next: 3, text: "The red car or the blue one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Claire, task: pack_gift_box, pending: [6], next: 6, text: "Um, is there a particular way you want it tied? Like a bow, or just a knot?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kayla, task: pack_gift_box, pending: [7], next: 7, text: "do i have to?? cant u do it", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Rohan, task: pack_gift_box, pending: [], next: 8, text: "bow goes on top or side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Margaret, task: pack_gift_box, pending: [], next: 4, text: "Is the car in already?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hugh, task: pack_gift_box, pending: [8], next: 8, text: "Is that the bow you're proposing to use?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dale, task: pack_gift_box, pending: [], next: 1, text: "What's first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid first or ribbons first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Thandi, task: pack_gift_box, pending: [7], next: 7, text: "How much tape, hey? Just a little piece?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "Oh, I've already brought the bowl through, it's on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Dale, task: pour_package, pending: [3], next: 3, text: "Scissors are already there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pour_package, pending: [], next: 2, text: "The packet is torn at the bottom, some has spilled.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Thandi, task: pour_package, pending: [2], next: 2, text: "The packet's not in the kitchen, hey. I looked.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Claire, task: pour_package, pending: [], next: 5, text: "Okay, I opened it! Sorry, it's a bit of a jagged cut.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Hugh, task: pour_package, pending: [], next: 3, text: "You've dropped the bowl.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kayla, task: pour_package, pending: [4], next: 4, text: "already opened it lol", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Rohan, task: pour_package, pending: [5], next: 5, text: "already poured it bro", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Margaret, task: pour_package, pending: [], next: 4, text: "The scissors you brought are rather blunt, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dale, task: pour_package, pending: [], next: 1, text: "Bowl's cracked.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "My husband has already cut it open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Thandi, task: pour_package, pending: [], next: 3, text: "The bowl and the packet are on the table now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Claire, task: pour_package, pending: [], next: 1, text: "Sorry, I just noticed the bowl's still got water in it from the dishwasher.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "The wheels are already on. Did it while you were dawdling.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Margaret, task: assemble_car, pending: [], next: 3, text: "I think you've dropped one of the wheels, dear, it's rolled under the sofa.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dale, task: assemble_car, pending: [5], next: 5, text: "Bit's not there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 6, text: "The drill battery is dead.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Thandi, task: assemble_car, pending: [1], next: 1, text: "I've got the tray already, it's here on my lap.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Claire, task: assemble_car, pending: [], next: 7, text: "Okay, bit's swapped! It clicked in, I think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kayla, task: assemble_car, pending: [], next: 4, text: "the drill isnt working", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Rohan, task: assemble_car, pending: [7, 8], next: 7, text: "did both already", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Margaret, task: assemble_car, pending: [6], next: 6, text: "I believe my grandson already changed the bit this morning.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Hugh, task: assemble_car, pending: [], next: 2, text: "The tray is missing a seat.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Dale, task: assemble_car, pending: [], next: 5, text: "Wheels are done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "Drill is already on the table only.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Thandi, task: assemble_car, pending: [], next: 8, text: "The window's on, but it's a bit skew.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Claire, task: assemble_car, pending: [2], next: 2, text: "Oh, the wheels are already here, I brought them over earlier, sorry!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Margaret, task: pack_gift_box, pending: [1], next: 1, text: "I've already folded the flap, dear.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Hugh, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper's in. Not elegantly, but it's in.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Dale, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons aren't on the side table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 4, text: "The car is inside the box now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Thandi, task: pack_gift_box, pending: [], next: 2, text: "Eish, the flap keeps popping back up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Claire, task: pack_gift_box, pending: [4], next: 4, text: "Oh! I already put the lid on, sorry, I should've said.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kayla, task: pack_gift_box, pending: [], next: 8, text: "u dropped the bow", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Rohan, task: pack_gift_box, pending: [6], next: 6, text: "wrapped it already", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Margaret, task: pack_gift_box, pending: [], next: 7, text: "We've run out of tape, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Hugh, task: pack_gift_box, pending: [], next: 6, text: "You've brought the wrong ribbon. That's the green one.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Dale, task: pack_gift_box, pending: [], next: 5, text: "Lid's on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper and car both I have already put.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Thandi, task: pack_gift_box, pending: [7], next: 7, text: "The tape's already on, my daughter did it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: Margaret, task: pour_package, pending: [1], next: 1, text: "I don't see why I shouldn't fetch it myself.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Dale, task: pour_package, pending: [4], next: 4, text: "I'm not cutting it.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Don't bother bringing the bowl, I'll get it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Thandi, task: pour_package, pending: [3], next: 3, text: "It's not like I can't get the scissors. Fine, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Claire, task: pour_package, pending: [2], next: 2, text: "I never said I wouldn't! Yes, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Hugh, task: pour_package, pending: [5], next: 5, text: "I won't be pouring anything.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Kayla, task: pour_package, pending: [1, 2], next: 1, text: "i wont do the bowl but i dont mind getting the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Rohan, task: pour_package, pending: [4], next: 4, text: "i m not opening it, not my packet", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Margaret, task: pour_package, pending: [3, 4], next: 3, text: "I wouldn't dream of letting you do the cutting. I'll fetch the scissors and do it.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: negation, speaker: Dale, task: pour_package, pending: [], next: 5, text: "Don't you dare pour it, I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "It is not that I don't want to, but I cannot get up today.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: Thandi, task: pour_package, pending: [5], next: 5, text: "Nobody else is going to do it, so ja, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Claire, task: pour_package, pending: [4], next: 4, text: "I'm not saying I won't do it, I'm just... okay, yes, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Hugh, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing the window, and I'm certainly not doing the seats.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: Margaret, task: assemble_car, pending: [], next: 3, text: "There's no need to bring the drill, dear, I'll fetch it myself when I'm up.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Dale, task: assemble_car, pending: [4], next: 4, text: "Wouldn't say no to doing the wheels, actually.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "Not to worry, bit I will find.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Thandi, task: assemble_car, pending: [1, 2], next: 1, text: "I can't not help, can I? I'll get the tray and wheels.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Claire, task: assemble_car, pending: [6], next: 6, text: "I don't think I can do that, I've never used a drill.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Kayla, task: assemble_car, pending: [3], next: 3, text: "not getting up for the drill, u get it", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: Rohan, task: assemble_car, pending: [], next: 5, text: "dont bring the bit, i'll get it", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Margaret, task: assemble_car, pending: [8], next: 8, text: "I shan't say no to the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Hugh, task: assemble_car, pending: [2, 3], next: 2, text: "I'm not fetching the wheels. The drill, I don't object to.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Dale, task: assemble_car, pending: [6], next: 6, text: "Never said I wouldn't.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "No one can do the window better than me, I will do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Thandi, task: assemble_car, pending: [4, 5], next: 4, text: "Don't go looking for the bit, I'll find it. The wheels I'll also do.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: negation, speaker: Claire, task: assemble_car, pending: [1], next: 1, text: "It's not a problem, eh, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Margaret, task: pack_gift_box, pending: [1], next: 1, text: "I don't suppose it would hurt me to fold a flap. Very well.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Hugh, task: pack_gift_box, pending: [4], next: 4, text: "I won't.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Dale, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, I'll grab 'em.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Not the tissue. Car I will put.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Thandi, task: pack_gift_box, pending: [6], next: 6, text: "I'm not one to say no to wrapping. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: Claire, task: pack_gift_box, pending: [7], next: 7, text: "I don't not want to do the tape, I just... ugh, fine, yes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Kayla, task: pack_gift_box, pending: [8], next: 8, text: "i never said i'd do the bow", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Rohan, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid ok, but not walking for ribbons", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Margaret, task: pack_gift_box, pending: [], next: 3, text: "You needn't put the car in, dear, I'll do it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Hugh, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll not fetch them, nor wrap them.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: negation, speaker: Dale, task: pack_gift_box, pending: [2], next: 2, text: "Ain't doing the paper.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Priya, task: pack_gift_box, pending: [], next: 8, text: "Don't put the bow, I will put it, you always put it crooked.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Thandi, task: pack_gift_box, pending: [7, 8], next: 7, text: "Don't worry about the tape or the bow, I've got them.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: Kayla, task: pour_package, pending: [1], next: 1, text: "ya ill get the bowl 👍", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Rohan, task: pour_package, pending: [2, 3], next: 2, text: "ok ok getting packet n scissors", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: informal, speaker: Dale, task: pour_package, pending: [], next: 5, text: "c'mon just pour it already", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: Thandi, task: pour_package, pending: [4], next: 4, text: "Ja nee, I'll cut it, no stress", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Claire, task: pour_package, pending: [1, 2], next: 1, text: "um, uh, yeah, sure, I can, um, get those", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: informal, speaker: Margaret, task: pour_package, pending: [3], next: 3, text: "Er — yes, I suppose, er, I can fetch the, um, the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Kayla, task: pour_package, pending: [4], next: 4, text: "nah u do it", act: reject, robot: [4], human: []}
+  - {split: calib, kind: informal, speaker: Rohan, task: pour_package, pending: [], next: 1, text: "bring bowl pls", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: Dale, task: pour_package, pending: [5], next: 5, text: "gonna pour it myself", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: Priya, task: pour_package, pending: [], next: 3, text: "scissors pls bring, i will cut", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: Thandi, task: pour_package, pending: [2], next: 2, text: "eish cant now, im cooking", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: Kayla, task: pour_package, pending: [], next: 2, text: "can u get the bag thx", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Rohan, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut it u pour 😂", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: informal, speaker: Kayla, task: assemble_car, pending: [1, 2], next: 1, text: "kk tray n wheels omw", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: Rohan, task: assemble_car, pending: [4], next: 4, text: "bro i dont wanna do wheels", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Dale, task: assemble_car, pending: [], next: 3, text: "gimme the drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: Thandi, task: assemble_car, pending: [5], next: 5, text: "Sharp sharp, I'll get the bit now-now.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Claire, task: assemble_car, pending: [6], next: 6, text: "oh, um, sure, yeah, I'll, uh, swap it", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "ok will do both", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: Kayla, task: assemble_car, pending: [8], next: 8, text: "ughhh fiiine seats", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: Rohan, task: assemble_car, pending: [], next: 5, text: "u get the bit n i swap it", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: informal, speaker: Dale, task: assemble_car, pending: [3], next: 3, text: "nope", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Hugh, task: assemble_car, pending: [4], next: 4, text: "Mm. Righto. Wheels. Go on then.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Thandi, task: assemble_car, pending: [1], next: 1, text: "Ag man, u get it, I'm lazy today 😅", act: reject, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: Kayla, task: assemble_car, pending: [], next: 7, text: "ill do the window in a sec", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: Rohan, task: assemble_car, pending: [6, 7], next: 6, text: "bit yes window no", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Claire, task: assemble_car, pending: [2], next: 2, text: "sorry sorry, yeah, gettin the wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [1], next: 1, text: "folded it already lol", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Rohan, task: pack_gift_box, pending: [2, 3], next: 2, text: "ya ill put both", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: Dale, task: pack_gift_box, pending: [4], next: 4, text: "yep lid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Thandi, task: pack_gift_box, pending: [5], next: 5, text: "ja ja ill fetch them", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Claire, task: pack_gift_box, pending: [6, 7], next: 6, text: "um, i can do the, uh, ribbon thing but not the tape, sorry", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: Priya, task: pack_gift_box, pending: [], next: 8, text: "bow u put pls", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape n bow = me 💅", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: Rohan, task: pack_gift_box, pending: [4], next: 4, text: "cant rn bro", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Dale, task: pack_gift_box, pending: [], next: 3, text: "put the car in wouldja", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: Thandi, task: pack_gift_box, pending: [6], next: 6, text: "Ag no man, u wrap it", act: reject, robot: [6], human: []}
+  - {split: dev, kind: informal, speaker: Margaret, task: pack_gift_box, pending: [8], next: 8, text: "Oh, um, yes, er, I'll pop the bow on, shall I? Yes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [], next: 5, text: "brb getting the ribbons", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Rohan, task: pack_gift_box, pending: [2], next: 2, text: "tissu paper? ok", act: accept, robot: [], human: [2]}
