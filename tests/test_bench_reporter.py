@@ -270,12 +270,18 @@ def test_an_error_while_the_sweep_is_prepared_ends_the_early_reporting_process()
             workers.extend(pool._processes.values())
             raise RuntimeError("no such task")
 
-    with pytest.raises(RuntimeError, match="no such task"):
-        prepare()
-    # ended by SIGTERM (a handler the test process installed earlier, inherited by the fork,
-    # may exit with its number instead of dying of it), not shut down as usual
+    noted: list[int] = []
+    before = signal.signal(signal.SIGTERM, lambda number, frame: noted.append(number))
+    try:
+        with pytest.raises(RuntimeError, match="no such task"):
+            prepare()
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    assert not noted  # the signal went to the worker, not here
+    # ended by SIGTERM, not shut down as usual, even with a handler installed here that only
+    # notes the signal (a web server's): the worker dies of it all the same
     assert len(workers) == 1
-    assert workers[0].exitcode in (-signal.SIGTERM, signal.SIGTERM)
+    assert workers[0].exitcode == -signal.SIGTERM
     with early_reporting(tests=False) as pool:
         workers = list(pool._processes.values())
     assert [w.exitcode for w in workers] == [0]  # shut down as usual

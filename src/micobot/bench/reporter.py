@@ -25,6 +25,7 @@ follows the last episode.
 from __future__ import annotations
 
 import os
+import signal
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -103,9 +104,18 @@ def reporting_process(*, tests: bool) -> ProcessPoolExecutor:
     importing matplotlib (and scipy's tests when ``tests``, methods compared with MICoBot)
     at once. Fork it before any thread starts; hand it to the reporter (``process=``),
     which shuts it down, or shut it down yourself."""
-    pool = ProcessPoolExecutor(1, initializer=die_with_parent, initargs=(os.getpid(),))
+    pool = ProcessPoolExecutor(1, initializer=_reporting_worker, initargs=(os.getpid(),))
     pool.submit(_prepare, tests)  # starts it now, before any thread of the sweep
     return pool
+
+
+def _reporting_worker(parent: int) -> None:
+    """The reporting process's start: it dies of SIGTERM (:func:`early_reporting` ends it
+    so), whatever handler the process it was forked from had installed (a web server's, say,
+    which only asks its loop to stop: the worker then ran on and exited 0), and with its
+    parent."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent(parent)
 
 
 @contextmanager
