@@ -281,6 +281,9 @@ _CHAT = gated(
 _PIECES = gated(r"[.;!?]|,|\bbut\b|\bthough\b|\bexcept\b")
 # an answer's parts: "Scissors, yes. Bag, no." keeps each thing with its answer
 _ANSWER_PIECES = gated(
+    # every piece below begins with one of these characters: the guard lets the regex skip
+    # the other places of a line at once, instead of trying twenty alternatives at each
+    r"(?=[.;!?, ]|\b[bteh])(?:"
     r"[.;!?]+|\bbut\b|\bthough\b|\bexcept\b|\bhowever\b|"
     # a comma before a "not" ("the tray and the drill, not the wheels"), or after an answer
     # ("car yes, tissue no"); not the one in "Scissors, yes."
@@ -294,6 +297,7 @@ _ANSWER_PIECES = gated(
     r"(?<=\w yes) (?=\w)|(?<=\w no)(?<!are no)(?<!is no)(?<!'s no) "
     r"(?!(?:problem|trouble|worries|bother|way|need|rush|hurry|chance|thanks|idea|sweat|issue)s?\b)"
     r"(?=\w)|(?<=\w) (?=not (?:the|that|this|those|these|my)\b)"
+    r")"
 )
 _DOER_FETCHES = gated(
     r"\b(?:you|i)(?: will| can| could| shall| just)? (?:go )?(?:fetch|get|bring|grab|find|carry)"
