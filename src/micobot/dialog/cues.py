@@ -454,6 +454,8 @@ _WH_QUESTION = gated(
     r"(?!.*\b(?:i will|let me|you do|you get)\b)"
 )
 _ABILITY_QUESTION = gated(
+    # every alternative starts at a word's edge: the guard spares the regex the other places
+    r"(?=\b)(?:"
     r"\b(?:can|could) you (?:even|actually|really|physically)\b|^(?:can|could) not you\b|"
     r"\bare you (?:even )?(?:able|capable|allowed)\b|\bis it possible for you\b|"
     r"\bdo you know how to\b|\bcan you (?:\w+ )+or (?:not|nah|no)\W*$|"
@@ -467,6 +469,7 @@ _ABILITY_QUESTION = gated(
     r"^(?:do|does) we (?:really |even )?need\b|"
     # "done yet?", "so do you want me to pour all of it or": asked, whatever the words
     r"\byet\?$|\bor\W*$"
+    r")"
 )
 # "Can't you put the lid on?", "would you not be able to manage it yourself?": asking if the
 # robot can, not handing the step back (which gives a reason: "..., I'm busy")
