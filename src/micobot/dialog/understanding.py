@@ -106,19 +106,18 @@ _MENTION_WORDS = gated(
     r"\b(?:only|just|and|or|also|the|that|this|those|these|both|too|please|then|plus|"
     r"as well)\b|@[ae]\d+|[^\w\s']"
 )
-_ALL_BUT = gated(
-    r"^(?:(?:ok|okay|sure|yes|fine)\W+)?(?:all|everything|every one|both|the lot|all of them)\s+"
-    r"(?:but|except|apart from|other than|besides|bar)\b[^.;!?]*[.!]?$"
-)
-# "All but the lid.", "Everything except the seats.", "I'll bring everything but the
-# parcel, it's heavy": every pending step but the ones named after the "but"
-_ALL_BUT_NAMED = gated(
+# "all but ...", "everything except ...", "I'll bring everything but ..."
+_ALL_BUT_HEAD = (
     r"^(?:(?:ok|okay|sure|yes|fine|right|alright)\W+)?"
     r"(?:i (?:will|can|could|shall) (?:do|take|manage|handle|bring|get|grab|fetch) )?"
     r"(?:all|everything|every one|both|the lot|all of (?:it|them))\s+"
-    r"(?:but|except(?: for)?|apart from|other than|besides|bar|save)\s+"
-    r"(?P<named>[^,.;:!?]+)"
+    r"(?:but|except(?: for)?|apart from|other than|besides|bar|save)\b"
 )
+# "All but the last.": the whole line one piece, whatever its "but"
+_ALL_BUT = gated(_ALL_BUT_HEAD + r"[^.;!?]*[.!]?$")
+# "All but the lid.", "Everything except the seats.", "I'll bring everything but the
+# parcel, it's heavy": every pending step but the ones named after the "but"
+_ALL_BUT_NAMED = gated(_ALL_BUT_HEAD + r"\s+(?P<named>[^,.;:!?]+)")
 _GREETING = gated(
     r"^(?:hello|hi|hey|hiya|howdy|good (?:morning|afternoon|evening|day)|greetings|yo)"
     r"(?: there| robot| again| everyone| you)?[ ,.!]*(?:robot|there)?[ .!]*$"
@@ -1059,8 +1058,7 @@ class OfflineParser:
         if off is None or not _TAKE_IT_ON.search(text, off.end()):
             return None
         floor = min((*pending, next_step))
-        named, whole = self._steps(self._tokenise(off.group("clause")), floor, pending)
-        steps = tuple(sorted({*named, *whole}))
+        steps = tuple(sorted(self._named(self._tokenise(off.group("clause")), floor, pending)))
         if not steps:
             return None
         if pending and set(steps) <= set(pending):
@@ -1074,9 +1072,8 @@ class OfflineParser:
         found = _ALL_BUT_NAMED.match(text)
         if found is None or len(pending) < 2:
             return None
-        floor = min(pending)
-        named, whole = self._steps(self._tokenise(found.group("named")), floor, pending)
-        left_out = {*named, *whole} & set(pending)
+        left_out = self._named(self._tokenise(found.group("named")), min(pending), pending)
+        left_out &= set(pending)
         kept = tuple(s for s in pending if s not in left_out)
         if not left_out or not kept:
             return None
@@ -1303,18 +1300,17 @@ class OfflineParser:
             mentioned = set()  # what a clause that only names things names ("for the car")
             affirms = False  # a clause of the speaker's own that says no "no"
             for clause, agent in self._clauses(tokens):
-                explicit, whole = self._steps(clause, floor, ())
-                named |= set(explicit) | set(whole)
+                names = self._named(clause, floor, ())
+                named |= names
                 bare_clause = len(_MENTION_WORDS.sub(" ", clause).split()) <= 1
                 if bare_clause:
-                    mentioned |= set(explicit) | set(whole)
+                    mentioned |= names
                 said = cues.polarity(clause)[0]
                 if said is cues.Polarity.NO or (
                     said is not cues.Polarity.YES
                     and (_NOT.search(clause) or _NEGATIVE.search(clause))
                 ):
-                    explicit, whole = self._steps(clause, floor, pending)  # "fetch them"
-                    denied |= set(explicit) | set(whole)
+                    denied |= self._named(clause, floor, pending)  # "fetch them"
                 elif agent is Agent.HUMAN and not bare_clause:
                     affirms = True
             named &= set(pending)
@@ -1375,8 +1371,7 @@ class OfflineParser:
         clauses = self._clauses(tokens)
         if not clauses or not _ONLY_MENTION.match(clauses[0][0]):
             return set()
-        explicit, whole = self._steps(clauses[0][0], floor, ())
-        return (set(explicit) | set(whole)) & set(pending)
+        return self._named(clauses[0][0], floor, ()) & set(pending)
 
     def masked(self, clean: str) -> str:
         """A normalised utterance with the things it names as ``thing`` and the abstract
@@ -1437,6 +1432,7 @@ class OfflineParser:
                 continue
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             owner = _WHOSE.match(part)
+            addressed = _YOUR_THING.sub(" ", part)  # "fetch your drill": no robot acting
             if owner:  # "bowl me, bag you", "the package is for you"
                 agent: _Doer | None = _Doer.HUMAN if owner.group(1) else _Doer.ROBOT
             elif _THING_PLEASE.match(part):
@@ -1451,12 +1447,12 @@ class OfflineParser:
                 or _HUMAN_ANYWHERE.search(part)
                 or (
                     _I_ACT.search(part)
-                    and not _ROBOT_SUBJECT.search(_YOUR_THING.sub(" ", part))
+                    and not _ROBOT_SUBJECT.search(addressed)
                     and not _QUESTION_LEAD.match(part)
                 )
             ):
                 agent = _Doer.HUMAN
-            elif _ROBOT_SUBJECT.search(_YOU_NOT_DOING.sub(" ", _YOUR_THING.sub(" ", part))):
+            elif _ROBOT_SUBJECT.search(_YOU_NOT_DOING.sub(" ", addressed)):
                 agent = _Doer.ROBOT
             elif self._imperative(part):
                 agent = _Doer.ORDER
@@ -1581,8 +1577,8 @@ class OfflineParser:
             cut = _BUT_FOR.search(clause)
             if cut is None:
                 return every, []
-            named, whole = self._steps(clause[cut.end() :], next_step, ())
-            return [s for s in every if s not in {*named, *whole}], []
+            but = self._named(clause[cut.end() :], next_step, ())
+            return [s for s in every if s not in but], []
         named = [int(a) for a in re.findall(r"@a(\d+)", clause)]
         whole = sorted({s.index for s in remaining if s.abstract in named})
         things = {self._entities[int(i)][0] for i in re.findall(r"@e(\d+)", clause)}
@@ -1610,6 +1606,11 @@ class OfflineParser:
         if scores:
             chosen.append(max(scores, key=lambda s: scores[s]))
         return chosen, whole
+
+    def _named(self, clause: str, next_step: int, pending: Sequence[int]) -> set[int]:
+        """The steps :meth:`_steps` finds in ``clause``, named or whole, as one set."""
+        explicit, whole = self._steps(clause, next_step, pending)
+        return {*explicit, *whole}
 
     def _after(self, steps: Sequence[int], words: set[str]) -> list[int]:
         """The step after ``steps`` that handles the same thing, by a verb of ``words`` if
