@@ -365,6 +365,24 @@ def test_cli_parse_json():
     assert 0.0 <= data["confidence"] <= 1.0
 
 
+def test_cli_parse_takes_the_utterance_as_an_argument_too():
+    from typer.testing import CliRunner
+
+    from micobot.cli import app
+
+    runner = CliRunner()
+    where = ["--task", "assemble_car", "--pending-step", "7", "--pending-step", "8"]
+    said = "Yes, but just the seats."
+    by_flag = runner.invoke(app, ["parse", *where, "--next-step", "7", "-u", said, "--json"])
+    by_word = runner.invoke(app, ["parse", said, *where, "--next-step", "7", "--json"])
+    assert by_flag.exit_code == by_word.exit_code == 0, (by_flag.output, by_word.output)
+    assert json.loads(by_word.stdout) == json.loads(by_flag.stdout)
+    assert json.loads(by_word.stdout)["human_steps"] == [8]
+    both = runner.invoke(app, ["parse", said, "-u", said])
+    assert both.exit_code == 2
+    assert "--utterance" in both.stderr and "once" in both.stderr
+
+
 _SPELLING_TEXT = (
     "ill im ive dont cant u r ur ya yeah nah ja no mi wi yuh di dat thee tha t'bowl mesen lah "
     "po sige robot yo pls thx k np em n l8r b4 noo nooo fiiine yesss cannae haan abeg am urs "

@@ -282,7 +282,15 @@ def _print_outcome(summary: dict[str, Any]) -> None:
 
 @app.command()
 def parse(
-    utterance: Annotated[str, typer.Option("--utterance", "-u", help="What the human says.")],
+    said: Annotated[
+        str | None,
+        typer.Argument(
+            metavar="UTTERANCE", help="What the human says (or give it with --utterance)."
+        ),
+    ] = None,
+    utterance: Annotated[
+        str | None, typer.Option("--utterance", "-u", help="What the human says.")
+    ] = None,
     task: TaskOption = "pour_package",
     pending_step: Annotated[
         list[int] | None,
@@ -304,6 +312,13 @@ def parse(
     from micobot.llm.understanding import LLMParser
     from micobot.planner import Understanding
 
+    if said is not None and utterance is not None:
+        raise typer.BadParameter(
+            "give the utterance once, as an argument or here", param_hint="--utterance"
+        )
+    utterance = said if said is not None else utterance
+    if utterance is None:
+        raise typer.BadParameter("missing: give a value", param_hint="--utterance")
     the_task = load(task)
     n = len(the_task.steps)
     for value, hint in [
