@@ -928,3 +928,101 @@ def test_all_but_sides_said_apart_keeping_off_deferrals_and_echoes(
 ):
     parse = parser.parse(text, pending=pending, next_step=next_step)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+_RULES = {
+    task: OfflineParser(load_task(task), acts=False)
+    for task in ("assemble_car", "pour_package", "pack_gift_box")
+}
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "next_step", "act", "robot", "human"),
+    [
+        # round 11: "the other two" are the steps asked that the line does not name
+        (
+            "pour_package",
+            "I'll fetch the scissors. You get the other two.",
+            [0, 1, 2],
+            0,
+            "propose_split",
+            (0, 1),
+            (2,),
+        ),
+        (
+            "assemble_car",
+            "You grab the bit, I'll do the other one.",
+            [4, 5],
+            4,
+            "propose_split",
+            (4,),
+            (5,),
+        ),
+        # an order with a tag is not a question; "you ... or I ...?" is
+        (
+            "assemble_car",
+            "Hand me that bit off the side table, yeah?",
+            [],
+            4,
+            "request_robot",
+            (4,),
+            (),
+        ),
+        ("pack_gift_box", "Bring me the ribbons, right?", [], 4, "request_robot", (4,), ()),
+        ("pour_package", "You cut it or I cut it?", [], 3, "question", (), ()),
+        # the ask said back, then refused in the same words
+        ("pack_gift_box", "Lid? I don't do lids.", [3], 3, "reject", (), (3,)),
+        ("assemble_car", "Seats? I don't do seats.", [7], 7, "reject", (), (7,)),
+        # "won't be any bother" is a yes
+        ("pour_package", "That won't be any bother at all.", [0], 0, "accept", (), (0,)),
+        ("pour_package", "I shouldn't think it'll be a problem.", [1], 1, "accept", (), (1,)),
+        # "your part" hands the step back; "that's my job" takes it on
+        ("assemble_car", "No. The window is your part.", [6], 6, "reject", (6,), ()),
+        ("pack_gift_box", "Don't fold the flap. That's my job.", [], 0, "volunteer", (), (0,)),
+        # "I done the seats": a report
+        ("assemble_car", "I done the seats, mate.", [], 7, "inform", (), ()),
+        # a "No, thank you." after sarcasm is the answer, not a correction
+        (
+            "assemble_car",
+            "Oh brilliant, I do all the work while you watch. No, thank you.",
+            [1, 2],
+            1,
+            "reject",
+            (),
+            (1, 2),
+        ),
+        # "I take it back" corrects what came before
+        (
+            "pour_package",
+            "I won't pour. Hmm, I take it back. I'll pour it.",
+            [4],
+            4,
+            "accept",
+            (),
+            (4,),
+        ),
+        # "..., I'll put them on the car": the fetched things' next step
+        (
+            "assemble_car",
+            "You fetch the wheels and the drill and I'll put them on the car.",
+            [],
+            1,
+            "propose_split",
+            (1, 2),
+            (3,),
+        ),
+    ],
+)
+def test_the_other_two_tags_echoed_refusals_and_jobs(
+    task, text, pending, next_step, act, robot, human
+):
+    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+def test_ya_ya_is_a_yes_and_ta_is_thanks():
+    gift = _RULES["pack_gift_box"]
+    assert gift.cleaned("ya ya i pour, relax").startswith("yes i pour")
+    assert gift.cleaned("see ya") == "see you"
+    assert gift.cleaned("ta, mate").startswith("thanks")
+    assert gift.cleaned("ta very much") == "thanks very much"

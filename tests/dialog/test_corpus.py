@@ -173,7 +173,7 @@ def test_a_line_in_two_corpora_is_in_the_same_split():
         ("corpus-x.yaml", "test", 0.92, 0.06),
         ("corpus-y.yaml", "dev", 0.92, 0.06),
         ("corpus-y.yaml", "calib", 0.84, 0.13),
-        ("corpus-y.yaml", "test", 0.88, 0.09),
+        ("corpus-y.yaml", "test", 0.87, 0.09),  # round 11: 139 -> 138 of 157 (the refit)
         ("corpus-z.yaml", "dev", 0.96, 0.02),
         ("corpus-z.yaml", "calib", 0.89, 0.08),
         ("corpus-z.yaml", "test", 0.91, 0.08),

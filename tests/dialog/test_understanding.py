@@ -380,7 +380,8 @@ def test_cli_parse_takes_the_utterance_as_an_argument_too():
     assert json.loads(by_word.stdout)["human_steps"] == [8]
     both = runner.invoke(app, ["parse", said, "-u", said])
     assert both.exit_code == 2
-    assert "--utterance" in both.stderr and "once" in both.stderr
+    assert "--utterance" in both.stderr
+    assert "once" in both.stderr
 
 
 _SPELLING_TEXT = (

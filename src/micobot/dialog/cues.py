@@ -83,7 +83,11 @@ _INFORMAL = (
     (r"\bu\b", "you"),
     (r"\br\b", "are"),
     (r"\bur\b", "your"),
-    (r"^ya\b(?=[,!.]|\s+(?:sure|ok|okay|both|fine|i|no problem|of course)\b|\s*$)", "yes"),
+    # "ya, sure", "ya ya i pour": yes; "see ya", "ya bring it": you
+    (
+        r"^ya(?:[\s,]+ya)*\b(?=[,!.]|\s+(?:sure|ok|okay|both|fine|i|no problem|of course)\b|\s*$)",
+        "yes",
+    ),
     (r"\bya\b", "you"),
     (r"\bgonna\b", "going to"),
     (r"\bwanna\b", "want to"),
@@ -92,6 +96,7 @@ _INFORMAL = (
     (r"\bgimme\b", "give me"),
     (r"\b(?:pls|plz|plez)\b", "please"),
     (r"\b(?:thx|ty|thnx|thanx)\b", "thanks"),
+    (r"^ta\b(?=\W|$)|\bta(?= (?:very much|love|pet|mate|duck|though)\b|[,!.]|\s*$)", "thanks"),
     (r"\b(?:yep|yup|yeah|yea|yah|ya+s+|yass)\b", "yes"),
     (r"\b(?:nah|nope|naw)\b", "no"),
     (r"\b(?:k|kk|okie|okey|okay|oki)\b", "ok"),
@@ -266,7 +271,12 @@ _YES_IDIOM = gated(
     r"(?:i am )?not (?:against|averse to)|far be it from me not to|"
     r"(?:i )?(?:will|would) not refuse|(?:i )?would not miss it|(?:would )?be daft not to|"
     r"no (?:honest )?reason (?:i can think of )?(?:for me )?not to|"
-    r"would i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
+    r"(?:would|do) i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
+    # "That won't be any trouble.", "I shouldn't think that'll be any bother"
+    r"(?:will not|would not|should not|shall not|is not going to|'ll not) be (?:any|a|much of a|"
+    r"too much|much) (?:trouble|problem|bother|hassle|issue|bother)|"
+    r"(?:should not|do not) think (?:that|it|this)(?:'ll| will| would|'d)? be (?:any|a|much of a|"
+    r"too much|much) (?:trouble|problem|bother|hassle|issue)|"
     r"would not dream of (?:making|asking|letting|having) you)\b"
 )
 _YES = gated(
@@ -293,6 +303,9 @@ _YES = gated(
 _YES_ANYWHERE = gated(r"\b(?:yes|ok|sure|fine|alright|okay)\b")
 _FIRM_NO = gated(
     r"\b(?:definitely|absolutely|certainly|of course|surely) not\b|\bno\s*[.!]*$|"
+    # "Would I mind? Yes, I rather would.": minding, said yes to
+    r"\b(?:would|do) i mind\?\W*(?:(?:well|oh|honestly|actually|frankly),? )?"
+    r"(?:yes|i (?:rather |really |actually |do |would )?(?:would|do|mind))\b|"
     r"\b(?:i think not|not likely|fat chance|no chance)\b|"
     r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
     r"\b(?:going to|will|have to|must|shall) pass on\b|"
@@ -395,6 +408,7 @@ _POLITE_REFUSAL = gated(
 _HAND_BACK = gated(
     r"\b(?:you do it|you do that|you can do it|you can do that|do it yourself|do that yourself|"
     r"your job|you handle it|you take care of it|you take it|that is on you|that is yours|"
+    r"(?:is|are) your (?:part|task|work|share|department|responsibility)|"
     r"all yours|over to you|you have got this|your turn|"
     r"leave (?:that|it|this|them|that one|this one|those) (?:to|with|for) (?:you|yourself)|"
     r"(?:that|this|that one|this one|those|these),? i (?:will |shall |would )?leave "
@@ -419,7 +433,7 @@ _CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
     r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
-    r"i take that back|that came out wrong|i am getting ahead of myself|"
+    r"i take (?:that|it|all that) back|that came out wrong|i am getting ahead of myself|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
@@ -439,7 +453,8 @@ _CORRECTION = gated(
 _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
     r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|strike that|"
-    r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|no)\b[,.!:;]?\s*"
+    r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|"
+    r"i take (?:that|it|all that) back|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(
     r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"
@@ -493,7 +508,12 @@ _WHICH_WAY = gated(
     r"[^,;.!?]*,? or "
     r"(?!not\b)[^,;.!?]*\?"
 )
-_ALTERNATIVES = gated(r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern)
+# "You will bring scissor or I bring?", "you do the lid or me?": which of the two, asked in
+# the words of a statement
+_WHO_OF_TWO = r"(?:^|[.!?,] )(?:you|i)\b[^,;.!?]* or (?:i|you|me)(?: [a-z]+){0,2}\?$"
+_ALTERNATIVES = gated(
+    r"^(?!.*\b(?:you|i)\b)[^,;]* or [^,;]*\?$|" + _WHICH_WAY.pattern + "|" + _WHO_OF_TWO
+)
 _QUESTION_OPENER = gated(
     r"^(?:(?:sorry|i am sorry|sorry to (?:bother|trouble) you,? but|excuse me|pardon|um|uh|oh|"
     r"so|and|wait|hey|hmm|er|ooh|ah|may i ask|just to (?:confirm|check|clarify|be sure)|"
@@ -507,7 +527,9 @@ _REQUEST = gated(r"\b(?:could you|can you|would you|will you|would you mind|plea
 # what a remark after a question may not do for the line to stay a question: commit anyone
 _COMMITS = gated(
     r"\b(?:i will|let me|i can|i shall|you (?:do|get|bring|fetch|grab|take|go|pour|put))\b|"
-    + _REQUEST.pattern
+    # "Hand me that bit off the side table, yeah?": an order with a tag, not a question
+    r"^(?:(?:please|just|now|ok|so|right)\W+)*(?:pass|hand|give|bring|get|fetch|grab|chuck|toss) "
+    r"(?:me|us)\b|" + _REQUEST.pattern
 )
 # the work named as done at the end of a line ("Pour complete.", "wrapped, all done!")
 _DONE_AT_END = (
@@ -522,6 +544,7 @@ _REPORT = gated(
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got(?! (?:it|this|that|them)\b))|"
     r"i did (?:it|that|this|the)|(?:it|that) is done|"
+    r"(?:i|we) (?:done|been and done) (?:it|that|this|them|those|the|both|all)\b|"  # "I done it"
     r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured)|"
     r"earlier|a minute ago|a moment ago|just now|^found (?:it|them|the)|i found|"
     r"i (?:spilled|spilt|dropped|broke|knocked|lost|tore|ripped|bent|finished|opened|poured|"
@@ -618,6 +641,13 @@ def until_last_correction(text: str) -> str:
     return text if last is None else text[: last.start()].rstrip(" ,.;:!?")
 
 
+# what may follow a "no" that answers rather than corrects: "No, thank you.", "No, man."
+_ONLY_MANNERS = gated(
+    r"^(?:thank you|thanks|thanks all the same|man|mate|love|dear|pal|buddy|dude|sir|madam|"
+    r"sorry|ta|cheers)(?: (?:very much|though|anyway|all the same))?\W*$"
+)
+
+
 def after_correction(text: str) -> str:
     """The part of ``text`` after its last correction marker (all of it without one), when
     something follows the marker."""
@@ -625,6 +655,8 @@ def after_correction(text: str) -> str:
     if last is None:
         return text
     rest = text[last.end() :].strip()
+    if _ONLY_MANNERS.match(rest):
+        return text  # "... very nice. No, thank you.": a no said politely, not a correction
     if last.start() == 0 and not _FIRST_WORD_CORRECTS.match(text):
         return text  # "Oops, you dropped it.", "Sorry, I'm busy": nothing before to correct
     # a line that opens with "actually," keeps its words unless two or more follow

@@ -170,13 +170,14 @@ _YOU_NOT_DOING = gated(
     r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
     r"good|lovely|a dear|an angel)\b"
 )
-# "Swap it? With these fingers? ...": the request said back as a question, no order
-_ECHO_ASK = gated(r"^([a-z]+(?: (?:it|them|that|those|this))?)\?")
+# "Swap it? With these fingers? ...", "Tape? I don't do tape.": the request said back as a
+# question, no order
+_ECHO_ASK = gated(r"^((?:the |that |my )?(?:@[ae]\d+|[a-z]+)(?: (?:it|them|that|those|this))?) ?\?")
 # "fetch your drill", "go get your bag": the robot's thing, not the robot doing it (but
 # "that's your job": the robot's part)
 _YOUR_THING = gated(
     r"(?<=[a-z] )your (?!(?:job|turn|department|problem|call|task|responsibility|lookout|area|"
-    r"domain|side|end)\b)"
+    r"domain|side|end|part|share|work)\b)"
 )
 # "that may be difficult for me": how a step seems to the speaker, not a fetch for them
 _JUDGED_FOR_ME = gated(
@@ -259,7 +260,8 @@ _TAKE_IT_ON = gated(
     r"let me)(?: (?:do|get|go|fetch|grab|find|handle|sort|take care of|pour|cut|put|sort out))?"
     r"(?: (?:it|that|them|this|one|those))?(?: (?:myself|meself|mesen|mysen))?|"
     r"leave (?:it|that|this|them) (?:to|with) me|(?:i have|i have got|i got) (?:it|this|that)|"
-    r"mine|that is mine|it is mine)\s*[.!]*$"
+    r"mine|that is mine|it is mine|(?:that|this|it) is my (?:job|department|task|area|thing))"
+    r"\s*[.!]*$"
 )
 _THING_PLEASE = gated(
     r"^(?:the |that |those )?@e\d+(?: (?:in|on|into|onto|over|to) [^,]*)?,? please\W*$"
@@ -267,6 +269,8 @@ _THING_PLEASE = gated(
 _THE_REST = gated(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
+# "I'll get the bowl. You get the other two.": of the steps asked, those not named
+_THE_OTHER_ASKED = gated(r"\bthe other (?:two|three|one|ones)\b(?! @)")
 _YOU_DO = gated(
     r"(?:^|[,.;!?]\s*)(?:no way,? )?you (?:do|put|go|get|grab|bring|take|pour|fetch|carry|handle|"
     r"find|fold|wrap|cut|place|move)\b"
@@ -1231,6 +1235,7 @@ class OfflineParser:
         mentioned = False
         last: list[int] = []  # the steps the previous clause named ("don't bring it, I'll do it")
         rest: Agent | None = None  # who takes "the rest", once the other clauses are read
+        other_asked: Agent | None = None  # who takes "the other two" of the steps asked
         last_agent: Agent | None = None  # who the previous clause with a doer gave steps to
         last_given: list[int] = []
         last_words: set[str] = set()
@@ -1243,6 +1248,14 @@ class OfflineParser:
             ):
                 rest, mentioned = agent, True
                 continue
+            if (
+                pending
+                and agent is not None
+                and _THE_OTHER_ASKED.search(clause)
+                and not _NEGATIVE.search(clause)
+            ):
+                other_asked, mentioned = agent, True
+                continue
             if _STATE.search(clause) and not _REQUEST_CUE.search(clause):
                 # "the bowl and package are out already": how things are, no step; but
                 # what it names is what an "it" after it means ("..., could you get it?")
@@ -1254,7 +1267,8 @@ class OfflineParser:
             if (
                 agent is Agent.HUMAN
                 and last_agent is Agent.ROBOT
-                and "@" not in clause
+                # "..., I'll put them on the car": a thing named that gives no step of its own
+                and ("@" not in clause or (set(explicit) == set(last_given) and not whole))
                 and words & {"it", "them", "em"}
                 and (not explicit or set(explicit) == set(last_given))
                 and not _ALL_VERBS & words & last_words
@@ -1274,6 +1288,10 @@ class OfflineParser:
             soft[agent].update(whole)
         robot_set = hard[Agent.ROBOT] | (soft[Agent.ROBOT] - hard[Agent.HUMAN])
         human_set = (hard[Agent.HUMAN] | (soft[Agent.HUMAN] - hard[Agent.ROBOT])) - robot_set
+        if other_asked is not None and (robot_set or human_set):
+            (robot_set if other_asked is Agent.ROBOT else human_set).update(
+                set(pending) - robot_set - human_set
+            )
         if rest is not None and (robot_set or human_set):  # "you fold it, I'll do the rest"
             others = set(range(next_step, len(self.task.steps))) - robot_set - human_set
             (robot_set if rest is Agent.ROBOT else human_set).update(others)
@@ -1425,10 +1443,15 @@ class OfflineParser:
             joined.append(sep.strip() == "and")
         out: list[tuple[str, _Doer | None]] = []
         echo = _ECHO_ASK.match(clean)
+        # the first part is the ask said back, and the next names the thing itself ("Tape? I
+        # don't do tape."): the echo is no one's, whoever follows ("The bit? That's a job
+        # for you": the next clause's)
+        echoed = False
         for part in parts:
             part = part.strip()
             if echo and not out and part == echo.group(1):
                 out.append((part, None))  # "Swap it? With these fingers?": the ask, echoed
+                echoed = True
                 continue
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             owner = _WHOSE.match(part)
@@ -1501,7 +1524,11 @@ class OfflineParser:
             last = agent_now or last
             filled.append((part, last))
         first = next((a for _, a in filled if a is not None), None)
-        return [(part, agent or first) for part, agent in filled]
+        filled = [(part, agent or first) for part, agent in filled]
+        thing = re.search(r"@[ae]\d+", filled[0][0]) if echoed else None
+        if thing and len(filled) > 1 and thing.group(0) in filled[1][0]:
+            return [(filled[0][0], None), *filled[1:]]
+        return filled
 
     @staticmethod
     def _imperative(clause: str) -> bool:

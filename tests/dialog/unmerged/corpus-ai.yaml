@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-fifth author, who saw only the task files and the paper: a writer imagining a trial of the robot in sheltered housing and retirement flats.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: Edna, task: pour_package, pending: [1], next: 1, text: "Yes, of course, dear. I'll fetch the bowl from the kitchen now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Stan, task: pour_package, pending: [2], next: 2, text: "No.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Gordon, task: pour_package, pending: [], next: 1, text: "Bring the bowl over first, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: Maureen, task: pour_package, pending: [], next: 3, text: "I'll get the scissors, I know where they're kept.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: Walter, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors over and I'll cut it open.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "We'll pour it in, don't worry.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Edna, task: pour_package, pending: [], next: 5, text: "Is it time to pour it into the bowl now?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Stan, task: pour_package, pending: [], next: 5, text: "Bag's open.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "Very well. The package. I'll bring it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh yes, I'll cut that open for you, I'm good with scissors.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Bea, task: pour_package, pending: [], next: 2, text: "can u bring the bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring both over for her.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: Walter, task: pour_package, pending: [], next: 1, text: "Thank you, that's very kind.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 3, text: "Arthur, sit down, love, your tea's on the side.", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Gordon, task: assemble_car, pending: [1], next: 1, text: "Yes. I'll bring the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Stan, task: assemble_car, pending: [], next: 3, text: "You get the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: Edna, task: assemble_car, pending: [4], next: 4, text: "No, I won't do the wheels, thank you.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Maureen, task: assemble_car, pending: [], next: 5, text: "I'll pop over and get the little bit from the side table.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: Walter, task: assemble_car, pending: [], next: 2, text: "What comes after the wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "Okay, I'll put the window on.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: Gordon, task: assemble_car, pending: [], next: 4, text: "The wheels are on. All four.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Bea, task: assemble_car, pending: [2], next: 2, text: "yes ok", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Stan, task: assemble_car, pending: [5, 6], next: 5, text: "Fetch the bit and I'll put it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: plain, speaker: Edna, task: assemble_car, pending: [], next: 8, text: "I think I could manage the seats myself, if that's alright.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: Maureen, task: assemble_car, pending: [], next: 1, text: "Isn't it a lovely little car? My grandson would adore it.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Walter, task: assemble_car, pending: [3], next: 3, text: "Right you are, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: Gordon, task: assemble_car, pending: [6], next: 6, text: "No, I won't be changing the bit.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "Certainly, I'll fold the flap down.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Stan, task: pack_gift_box, pending: [], next: 5, text: "Get the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Maureen, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the tissue in and the car, yes.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: Priya, task: pack_gift_box, pending: [], next: 4, text: "She's put the lid on already.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Gordon, task: pack_gift_box, pending: [6], next: 6, text: "No, I shan't wrap them.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: Walter, task: pack_gift_box, pending: [], next: 7, text: "Who's doing the tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Bea, task: pack_gift_box, pending: [], next: 8, text: "ill do the bow", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: Edna, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll put the lid on, and perhaps you could fetch the ribbons?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: plain, speaker: Stan, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: plain, speaker: Maureen, task: pack_gift_box, pending: [], next: 3, text: "Where did you put the toy car?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "Sorry, no, we can't get up just now.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: Gordon, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap, would you.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: Walter, task: pack_gift_box, pending: [3], next: 3, text: "The car? Yes, I'll pop it in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Edna, task: pour_package, pending: [1], next: 1, text: "Not at all, dear, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Stan, task: pour_package, pending: [2], next: 2, text: "Fat chance.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Oh, I don't mind, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Gordon, task: pour_package, pending: [4], next: 4, text: "I can see no reason why not.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Walter, task: pour_package, pending: [5], next: 5, text: "No, no, go on then, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "No worries, we'll bring both over.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: polarity, speaker: Bea, task: pour_package, pending: [4], next: 4, text: "no prob", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Stan, task: pour_package, pending: [1], next: 1, text: "Yeah, no, not the bowl.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Edna, task: pour_package, pending: [3], next: 3, text: "I'd be lying if I said I fancied it, dear. I'll leave the scissors to you.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: polarity, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "Would I mind? Yes, I rather would.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Maureen, task: pour_package, pending: [5], next: 5, text: "Oh, how could I say no to that face? Go on then.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Stan, task: pour_package, pending: [3], next: 3, text: "I'm good, ta.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Nope, not a problem, I'll cut it for him.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: assemble_car, pending: [1], next: 1, text: "No objection whatsoever.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Stan, task: assemble_car, pending: [2], next: 2, text: "Sure, when pigs fly.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Edna, task: assemble_car, pending: [3], next: 3, text: "Oh, I don't see why I shouldn't.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Walter, task: assemble_car, pending: [4], next: 4, text: "Do I mind? No! No, not a bit. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Maureen, task: assemble_car, pending: [5], next: 5, text: "Well, I'd be a fool to say no, it's only over there.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Yeah, that'd be a no from us, sorry.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Bea, task: assemble_car, pending: [7], next: 7, text: "nope dont mind", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: Gordon, task: assemble_car, pending: [8], next: 8, text: "Oh, absolutely. Absolutely not.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Stan, task: assemble_car, pending: [3], next: 3, text: "Nowt wrong with that. Aye.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Edna, task: assemble_car, pending: [5], next: 5, text: "Thank you, dear, but no thank you.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Walter, task: assemble_car, pending: [1], next: 1, text: "Can't say no, can I? Go on.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Maureen, task: assemble_car, pending: [7, 8], next: 7, text: "Not a problem in the world, love, both of them.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: assemble_car, pending: [4], next: 4, text: "Nothing would give me less pleasure. No.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Walter, task: assemble_car, pending: [6], next: 6, text: "Don't mind if I do.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "No bother at all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Stan, task: pack_gift_box, pending: [2], next: 2, text: "Yeah, right.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Maureen, task: pack_gift_box, pending: [3], next: 3, text: "Not in the slightest, I'll pop it in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: pack_gift_box, pending: [4], next: 4, text: "Is there any reason I wouldn't? No. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Walter, task: pack_gift_box, pending: [5], next: 5, text: "No, I don't think that'll be any bother.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Yes, we would mind, actually. His hands are bad today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Bea, task: pack_gift_box, pending: [7], next: 7, text: "yeah nah", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: Stan, task: pack_gift_box, pending: [8], next: 8, text: "Why not.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: Edna, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, I shouldn't think that'll be any trouble at all.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: polarity, speaker: Gordon, task: pack_gift_box, pending: [6], next: 6, text: "Negative on any objection. I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Maureen, task: pack_gift_box, pending: [4], next: 4, text: "Nice try, love.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Walter, task: pack_gift_box, pending: [1], next: 1, text: "Not at all! No, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "No, that's fine, we'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: Edna, task: pour_package, pending: [1], next: 1, text: "I'd love to, dear, but my hip's playing up terribly today.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Stan, task: pour_package, pending: [2], next: 2, text: "Forget it.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "I'm afraid I'm occupied with the crossword.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh, after my programme, love, Countdown's just started.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Walter, task: pour_package, pending: [5], next: 5, text: "Can't, love, I've got my tea in my hand.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "She's not up to walking to the kitchen today, I'm afraid.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: Stan, task: pour_package, pending: [3], next: 3, text: "You fetch 'em.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: Edna, task: pour_package, pending: [4], next: 4, text: "I'd really rather not handle scissors, my hands aren't what they were.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: pour_package, pending: [5], next: 5, text: "I decline.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: Maureen, task: pour_package, pending: [2], next: 2, text: "I would, but the kettle's about to go, sorry pet.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Bea, task: pour_package, pending: [1], next: 1, text: "cant now on phone", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Walter, task: pour_package, pending: [3, 4], next: 3, text: "Maybe later. My back.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Could you do that one? I need to see to Mr Bell's tablets.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Stan, task: pour_package, pending: [4], next: 4, text: "I'm having my dinner.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: assemble_car, pending: [1], next: 1, text: "I refuse.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Edna, task: assemble_car, pending: [2], next: 2, text: "Oh, I do wish I could help, but I've only just sat down.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Stan, task: assemble_car, pending: [3], next: 3, text: "Get it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "Ooh, not the drill, love, not after what happened to my Derek's thumb.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Walter, task: assemble_car, pending: [5], next: 5, text: "My eyes aren't good enough for a little thing like that, you'll have to.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Not just now, we're in the middle of her lunch.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Bea, task: assemble_car, pending: [7], next: 7, text: "pass. busy", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: assemble_car, pending: [8], next: 8, text: "I'll not be doing that today.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Edna, task: assemble_car, pending: [7, 8], next: 7, text: "I'd love to, truly, but I'm expecting my daughter any minute.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Stan, task: assemble_car, pending: [1], next: 1, text: "Not my job.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Maureen, task: assemble_car, pending: [3], next: 3, text: "After lunch, maybe? I'm all in at the moment.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Walter, task: assemble_car, pending: [6], next: 6, text: "That's a job for you, I think.", act: reject, robot: [6], human: []}
+  - {split: test, kind: refusal, speaker: Gordon, task: assemble_car, pending: [2], next: 2, text: "Another time, perhaps.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "Would you mind terribly doing it yourself? My fingers are so stiff this morning.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: Stan, task: pack_gift_box, pending: [2], next: 2, text: "Can't be bothered.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Maureen, task: pack_gift_box, pending: [3], next: 3, text: "Oh, I'd love to, but I've just done my nails for bingo.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Gordon, task: pack_gift_box, pending: [4], next: 4, text: "I'm otherwise engaged.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Walter, task: pack_gift_box, pending: [5], next: 5, text: "I'm not getting up again, I've only just sat down.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "We'll have to pass on that one, sorry.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Bea, task: pack_gift_box, pending: [7], next: 7, text: "not today sorry", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Stan, task: pack_gift_box, pending: [8], next: 8, text: "Do it yourself.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: Edna, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'm ever so sorry, I'm waiting for the nurse to come and do my dressing.", act: reject, robot: [], human: [4, 5]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: pack_gift_box, pending: [6, 7], next: 6, text: "Pass.", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: refusal, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "Ask me again after my cuppa.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: Walter, task: pack_gift_box, pending: [2], next: 2, text: "Give me ten minutes, I'm on the phone to my son.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "I'm sorry, I've got to go and help Mrs Kaur with her stockings. Can you manage it on your own?", act: reject, robot: [8], human: []}
+  - {split: calib, kind: reluctant, speaker: Stan, task: pour_package, pending: [1], next: 1, text: "Fine. Whatever. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Edna, task: pour_package, pending: [2], next: 2, text: "Oh, very well, if I must, dear.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "Oh, splendid, my favourite job. Yes, all right, I'll fetch them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh sure, because I've got nothing better to do than cut open bags all day.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Walter, task: pour_package, pending: [5], next: 5, text: "Oh, go on then. Again.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [1], next: 1, text: "Yeah, yeah, I'll get it, hang on.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Bea, task: pour_package, pending: [2], next: 2, text: "ugh fine", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Stan, task: pour_package, pending: [4], next: 4, text: "Oh aye, I'll just do everything, shall I. No.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Gordon, task: pour_package, pending: [1, 2], next: 1, text: "I suppose I'll bring both, since evidently nobody else will.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Edna, task: pour_package, pending: [5], next: 5, text: "Oh, I do love being asked to do things just when I've got comfortable. Yes, yes, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Ohh, go on, twist my arm, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Walter, task: pour_package, pending: [2], next: 2, text: "Oh wonderful, another trip to the kitchen. Fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Stan, task: pour_package, pending: [5], next: 5, text: "Oh yeah, 'cause I've got the legs of a twenty-year-old. You pour it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: Gordon, task: assemble_car, pending: [1], next: 1, text: "Oh, joy. Yes, I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Stan, task: assemble_car, pending: [2], next: 2, text: "Suppose.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Edna, task: assemble_car, pending: [3], next: 3, text: "Well, I shan't pretend I'm thrilled, but yes, I'll bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "Oh lovely, power tools at my age, what a treat. Go on then.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Walter, task: assemble_car, pending: [5], next: 5, text: "Oh sure, let the old man with the cataracts find the tiny bit. Brilliant idea.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Fine, I'll swap it, but you owe me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Bea, task: assemble_car, pending: [7], next: 7, text: "omg fine", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Stan, task: assemble_car, pending: [8], next: 8, text: "Oh aye, and shall I knit the seat covers while I'm at it?", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Gordon, task: assemble_car, pending: [7, 8], next: 7, text: "Marvellous. More screws. Yes, I'll do the pair.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: Edna, task: assemble_car, pending: [4], next: 4, text: "Oh, I suppose somebody has to, and it clearly isn't going to be you.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Maureen, task: assemble_car, pending: [1], next: 1, text: "Oh yes, let me just leap up off this sofa like a spring chicken. I don't think so, love.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Walter, task: assemble_car, pending: [3], next: 3, text: "If it gets you to stop asking, yes.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Right, because I've got loads of spare time today. Not happening.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Stan, task: assemble_car, pending: [5], next: 5, text: "Bit? Yeah, fine. Whatever.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Stan, task: pack_gift_box, pending: [1], next: 1, text: "Go on then. Flap. Done in a sec.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Edna, task: pack_gift_box, pending: [2], next: 2, text: "If I really must, I'll put the tissue in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "Oh, yes, do let the pensioner do everything. Fine. The car.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Maureen, task: pack_gift_box, pending: [4], next: 4, text: "Oh, fab, the fiddly lid. Yes, alright, alright.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Walter, task: pack_gift_box, pending: [5], next: 5, text: "Oh, of course, I'll just skip over to the console table on my bad knee, shall I?", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Ugh. Yes. Fine. Ribbons.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Bea, task: pack_gift_box, pending: [7], next: 7, text: "fine whatever ill do the tape", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Stan, task: pack_gift_box, pending: [8], next: 8, text: "Oh yeah, great, love doing bows. No.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: Gordon, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid and fetch the ribbons, though I note this is hardly an equal partnership.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: reluctant, speaker: Edna, task: pack_gift_box, pending: [6], next: 6, text: "Oh, that's just what I wanted to do with my afternoon. Yes, alright, dear.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "Oh sure, my arthritis just loves folding cardboard. Not today, love.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Walter, task: pack_gift_box, pending: [3], next: 3, text: "Again? Fine, fine, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, great, yes, because I've got nothing else on. Fine, we'll do both.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: who, speaker: Stan, task: pour_package, pending: [], next: 1, text: "Pass us the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Edna, task: pour_package, pending: [], next: 2, text: "Would you be a dear and fetch me the parcel?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "You do it. I'm not walking to the kitchen for scissors.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Maureen, task: pour_package, pending: [1], next: 1, text: "The bowl? Oh yes, of course, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: Walter, task: pour_package, pending: [2], next: 2, text: "The bag? Me? Righto.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: Priya, task: pour_package, pending: [], next: 3, text: "Can you grab the scissors for her?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Bea, task: pour_package, pending: [], next: 1, text: "get me the bowl pls", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Stan, task: pour_package, pending: [5], next: 5, text: "Pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Edna, task: pour_package, pending: [4], next: 4, text: "Cut it open? Me? Well, yes, I suppose I can.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Gordon, task: pour_package, pending: [], next: 5, text: "Pour it for me, would you.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Maureen, task: pour_package, pending: [], next: 3, text: "Hand me the shears, love.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Walter, task: pour_package, pending: [1, 2], next: 1, text: "You bring them, I'll stay put.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: who, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "I'll do that one for her.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Gordon, task: pour_package, pending: [], next: 2, text: "Bring me the packet.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Stan, task: assemble_car, pending: [], next: 3, text: "Hand me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Edna, task: assemble_car, pending: [], next: 1, text: "Could you pass me the tray, dear?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Gordon, task: assemble_car, pending: [2], next: 2, text: "The wheels? Yes, fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "You do it, love, I'm not touching that drill.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: Walter, task: assemble_car, pending: [], next: 5, text: "Fetch me the bit, would you? The little one.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Me? Oh, yes, I'll switch it for him.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: Bea, task: assemble_car, pending: [], next: 2, text: "pass me the wheels", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Stan, task: assemble_car, pending: [7], next: 7, text: "Window? Aye, go on.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: Edna, task: assemble_car, pending: [8], next: 8, text: "The seats? Oh, yes, I can do those for you.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: Gordon, task: assemble_car, pending: [5], next: 5, text: "Fetch it yourself. It's your job.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Maureen, task: assemble_car, pending: [], next: 3, text: "Be a love and bring me that drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Walter, task: assemble_car, pending: [3], next: 3, text: "Do it yourself, I'm not getting up.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Stan, task: pack_gift_box, pending: [1], next: 1, text: "You fold it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Edna, task: pack_gift_box, pending: [], next: 2, text: "Could you put the tissue paper in for me, please?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "The toy? Certainly.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Maureen, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Me? Oh go on, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Walter, task: pack_gift_box, pending: [], next: 5, text: "Get me the ribbons, will you?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "Can you get them yourself? I've got my hands full with her.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Bea, task: pack_gift_box, pending: [], next: 8, text: "put the bow on for me", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: Stan, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons? Fine. Me.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: Edna, task: pack_gift_box, pending: [8], next: 8, text: "Oh, would you do the bow yourself? I can't reach it from here.", act: reject, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: Gordon, task: pack_gift_box, pending: [], next: 3, text: "Put the car in yourself, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Maureen, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Yes, lovely, I'll do that.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: Walter, task: pack_gift_box, pending: [2], next: 2, text: "You put the paper in, I'm all thumbs.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for us, would you?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Bea, task: pack_gift_box, pending: [4], next: 4, text: "me? ok ill do the lid", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Edna, task: pour_package, pending: [1, 2], next: 1, text: "I can bring the bowl, dear, but the parcel's too heavy for me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Stan, task: pour_package, pending: [1, 2], next: 1, text: "Bag, yes. Bowl, no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Gordon, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open. Not fetching the scissors, though.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Maureen, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I'll get the scissors, love, but I'm not cutting it, my hands shake.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Walter, task: pour_package, pending: [4, 5], next: 4, text: "Just the cutting. Not the pouring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "She'll do the bowl, but not the bag.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Bea, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it but not pour", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Stan, task: pour_package, pending: [3, 4], next: 3, text: "Not the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Edna, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring, but I'd rather not cut it, if it's all the same to you.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Gordon, task: pour_package, pending: [1, 2, 3], next: 1, text: "The bowl and the package, yes. The scissors, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Maureen, task: pour_package, pending: [1, 2, 3], next: 1, text: "I can do the bowl, that's all, love.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Walter, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Priya, task: pour_package, pending: [2, 3], next: 2, text: "We'll get the scissors. The bag's a bit much.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Stan, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour. Cutting's not for me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Gordon, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Stan, task: assemble_car, pending: [1, 2], next: 1, text: "I'll get the tray. Wheels, you can whistle for.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Edna, task: assemble_car, pending: [2, 3], next: 2, text: "I'll bring the wheels, dear, but the drill's far too heavy for me.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Maureen, task: assemble_car, pending: [3, 4], next: 3, text: "Oh, I'll fetch the drill, yes, but don't ask me to use it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Walter, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap it over but I'm not hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "He'll do the window. The seats can wait.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Bea, task: assemble_car, pending: [1, 2, 3], next: 1, text: "just the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Stan, task: assemble_car, pending: [7, 8], next: 7, text: "Window's fine. Seats aren't happening.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Gordon, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the tray and the wheels. The drill is too heavy for me.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: Edna, task: assemble_car, pending: [3, 4], next: 3, text: "I'll happily fetch the drill, but the wheels are beyond me, I'm afraid.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Maureen, task: assemble_car, pending: [5, 6], next: 5, text: "I'll pop the bit in the drill for you, but my eyes won't find it on that table.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Walter, task: assemble_car, pending: [2, 3], next: 2, text: "Not the drill.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Gordon, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels. Nothing else.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Stan, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll chuck the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Edna, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the tissue paper in, but I'd rather not handle the little car, in case I drop it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Gordon, task: pack_gift_box, pending: [4, 5], next: 4, text: "The lid. Only the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Maureen, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap them, but I'm not walking all the way over to the console table for them, love.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Walter, task: pack_gift_box, pending: [6, 7], next: 6, text: "The ribbon, not the tape.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: Priya, task: pack_gift_box, pending: [6, 7], next: 6, text: "We'll tape it, but wrapping's a bit fiddly for her today.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Bea, task: pack_gift_box, pending: [2, 3], next: 2, text: "only the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Stan, task: pack_gift_box, pending: [6, 7], next: 6, text: "Not the tape.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Edna, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll put the bow on, dear, but the tape is too fiddly for my fingers.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Gordon, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap and put the paper in; the car I'd rather not.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: Maureen, task: pack_gift_box, pending: [1, 2], next: 1, text: "Just the flap, love, the paper's all crinkly and I hate the feel of it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Walter, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll get the ribbons but not the lid.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "She'll pop the bow on. Not the tape though.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: split, speaker: Edna, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bowl, dear, if you could bring the parcel.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Stan, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors, I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Gordon, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl and the package; you bring the scissors.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: Maureen, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open, love, and you can do the pouring, can't you?", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Walter, task: pour_package, pending: [], next: 3, text: "Bring me the scissors and I'll open it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "We'll get the package if you grab the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Bea, task: pour_package, pending: [], next: 1, text: "u get bowl n bag, ill do scissors", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: Stan, task: pour_package, pending: [], next: 4, text: "I'll cut it. You do the rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Gordon, task: pour_package, pending: [3, 4], next: 3, text: "Only if you fetch the scissors first. Then I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Edna, task: pour_package, pending: [], next: 1, text: "Perhaps you could do all the fetching, and I'll do the cutting and the pouring?", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: Maureen, task: pour_package, pending: [], next: 2, text: "Oh, you get the bag, love, and I'll see to the scissors.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: Walter, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll get the bowl. You get the other two.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [], next: 3, text: "If you bring the shears over, she can do the cutting herself.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Bea, task: pour_package, pending: [], next: 4, text: "ill cut it if u pour", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Gordon, task: assemble_car, pending: [], next: 1, text: "You bring the tray and the wheels; I'll bring the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Stan, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Edna, task: assemble_car, pending: [5, 6], next: 5, text: "If you'd be so kind as to find the bit, I'll put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Maureen, task: assemble_car, pending: [], next: 5, text: "You fetch the hex bit, love, and I'll do the swapping and the window and the seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: test, kind: split, speaker: Walter, task: assemble_car, pending: [], next: 1, text: "I'll get the tray, you get the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Priya, task: assemble_car, pending: [2, 3], next: 2, text: "We'll get the wheels, you bring the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Bea, task: assemble_car, pending: [], next: 3, text: "bring drill ill do wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Stan, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels. Rest is yours.", act: propose_split, robot: [5, 6, 7, 8], human: [4]}
+  - {split: dev, kind: split, speaker: Gordon, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you fetch the bit. I'm not crawling about looking for it. Then I'll fit it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Edna, task: assemble_car, pending: [1, 2], next: 1, text: "You take the tray, dear, and I'll manage the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Maureen, task: assemble_car, pending: [7, 8], next: 7, text: "Ooh, I'll do the seats, I like the seats, and you can have the window.", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: Walter, task: assemble_car, pending: [], next: 2, text: "If you bring the wheels I'll put them on.", act: propose_split, robot: [2], human: [4]}
+  - {split: dev, kind: split, speaker: Gordon, task: assemble_car, pending: [3, 4, 5], next: 3, text: "I'll put the wheels on provided you bring me both the drill and the bit.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: calib, kind: split, speaker: Edna, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap if you put the tissue paper in, dear.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Stan, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the paper. I'll do the car.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Gordon, task: pack_gift_box, pending: [], next: 4, text: "I'll put the lid on; you fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Maureen, task: pack_gift_box, pending: [5, 6], next: 5, text: "You bring me the ribbons, love, and I'll wrap them nice and pretty.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Walter, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap it and tape it. You can do the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "She'll do the lid if you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Bea, task: pack_gift_box, pending: [], next: 7, text: "ill do tape u do bow", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Stan, task: pack_gift_box, pending: [], next: 1, text: "Flap's mine. You do the rest.", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: calib, kind: split, speaker: Edna, task: pack_gift_box, pending: [2, 3], next: 2, text: "Might I suggest you put the car in, and I'll lay the tissue paper first?", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Gordon, task: pack_gift_box, pending: [], next: 5, text: "Fetch the ribbons, and I'll do the wrapping and the tape.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: calib, kind: split, speaker: Maureen, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "You do the flap and the car, love, and I'll do the tissue, because you'll only crumple it.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: dev, kind: split, speaker: Walter, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine, bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 2, text: "We'll put the paper in, then you can pop the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: correction, speaker: Edna, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the... oh, no, actually, I can't, my stick's in the other room.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Stan, task: pour_package, pending: [], next: 1, text: "Get the bag. No, wait, the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "No. Actually, on reflection, yes, I'll bring it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Maureen, task: pour_package, pending: [], next: 3, text: "I'll get the bowl... oh, silly me, the bowl's already there. The scissors, I mean, I'll get the scissors.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Walter, task: pour_package, pending: [3], next: 3, text: "Eh? The bowl? Oh, the scissors. Yes, I'll get those.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "We'll do both. Actually, scratch that, just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Bea, task: pour_package, pending: [], next: 2, text: "bring the bowl sry the bag", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Stan, task: pour_package, pending: [4], next: 4, text: "Nah. Hang on. Yeah, all right, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Gordon, task: pour_package, pending: [], next: 5, text: "You pour it. No, I'll pour it; you'll spill it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Edna, task: pour_package, pending: [5], next: 5, text: "Oh, I'd rather you... no, no, I'll do it, dear, it's only a little pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Maureen, task: pour_package, pending: [], next: 1, text: "Could you bring the bag? The bowl, sorry, I meant the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Walter, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it. Wait, what did you say? Fetch them too? No, you fetch them, I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "Sorry, no. Hang on, she says she'll get it. Yes, she'll get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Bea, task: pour_package, pending: [], next: 3, text: "ill get scissors nvm u get them", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Gordon, task: assemble_car, pending: [], next: 3, text: "Bring the tray. Correction: the drill. The tray's already here.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Stan, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels. Actually no, can't be bothered.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Edna, task: assemble_car, pending: [], next: 5, text: "Could you bring the drill, dear? Oh, no, I mean the little bit, the hex one.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Maureen, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the drill and the... no, just the drill, love, the wheels are too far back on the shelf.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Walter, task: assemble_car, pending: [5], next: 5, text: "The what? The bit? I thought you said the biscuits. Yes, all right, I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Priya, task: assemble_car, pending: [], next: 7, text: "He'll do the seats. Sorry, no, the window, he wants to do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Bea, task: assemble_car, pending: [], next: 1, text: "ill get wheels *tray", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Stan, task: assemble_car, pending: [6], next: 6, text: "You do it. Oh, you can't. Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Gordon, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both. Hmm, no: the window only. My wrist won't take the seats.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Edna, task: assemble_car, pending: [1], next: 1, text: "I'm afraid I can't... oh, wait, it's only the tray? Oh, I can do that, dear.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Maureen, task: assemble_car, pending: [], next: 8, text: "I'll pop the window on. Oh no, it's on already, isn't it? The seats then, I'll do the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Walter, task: assemble_car, pending: [3], next: 3, text: "No. Sorry, I thought you said the drill bit. The drill? Yes, I'll bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: Gordon, task: assemble_car, pending: [2], next: 2, text: "Yes. Wait. Scratch that, no. My back.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "Of course, I'll fold the... oh dear, no, I'm so sorry, I've just remembered I can't bend my thumb today.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Stan, task: pack_gift_box, pending: [], next: 5, text: "Get the tape. No, the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "Not the car. Hmm. Actually yes, fine, I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Maureen, task: pack_gift_box, pending: [], next: 2, text: "I'll put the car in. No, paper first, isn't it, love? I'll put the tissue paper in.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Walter, task: pack_gift_box, pending: [4], next: 4, text: "Eh? The lid? I thought you said the lad. Yes, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [6, 7], next: 6, text: "We'll do the tape and the... no, just the ribbons, she can't manage tape today.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Bea, task: pack_gift_box, pending: [], next: 8, text: "can u do the tape, i mean the bow", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: correction, speaker: Stan, task: pack_gift_box, pending: [2], next: 2, text: "You do it. Nah, forget it, I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Edna, task: pack_gift_box, pending: [5], next: 5, text: "I'll fetch them. Oh, no, wait, dear, it's ever so far. Would you mind fetching them yourself?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Gordon, task: pack_gift_box, pending: [], next: 7, text: "I'll wrap the ribbons. No, they're done. I'll do the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Maureen, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow. Sorry, the tape, I meant the tape, and the bow you can do.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: correction, speaker: Walter, task: pack_gift_box, pending: [], next: 1, text: "Fold the lid, would you? The flap, I mean.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "No, we're... actually, hang on, yes, she'd like to do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: question, speaker: Stan, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Edna, task: pour_package, pending: [1], next: 1, text: "Do I have to, dear?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "Which scissors? There are two pairs in that drawer.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: pour_package, pending: [], next: 2, text: "Where's the bag, love, is it the one by the kettle?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walter, task: pour_package, pending: [2], next: 2, text: "Eh? The bag or the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pour_package, pending: [], next: 5, text: "How much should she pour in, all of it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Bea, task: pour_package, pending: [], next: 1, text: "wots first", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself? You have a gripper.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Edna, task: pour_package, pending: [], next: 3, text: "Would it be the kitchen scissors you're wanting, or my sewing ones?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Stan, task: pour_package, pending: [], next: 1, text: "What's the bowl for?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Maureen, task: pour_package, pending: [5], next: 5, text: "Ooh, is it crisps? What's in the parcel, love?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Walter, task: pour_package, pending: [3, 4], next: 3, text: "Did you say scissors? Say again?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: pour_package, pending: [], next: 4, text: "Is it okay if she uses the big scissors?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bea, task: pour_package, pending: [], next: 3, text: "can u even carry scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Gordon, task: assemble_car, pending: [5], next: 5, text: "What's your success rate on the hex bit, out of interest?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Stan, task: assemble_car, pending: [4], next: 4, text: "Why me?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Edna, task: assemble_car, pending: [], next: 3, text: "Is the drill terribly heavy?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Maureen, task: assemble_car, pending: [6], next: 6, text: "Which way does the bit go in, love? Pointy end first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Walter, task: assemble_car, pending: [2], next: 2, text: "The wheels? Or the seats? Speak up.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: assemble_car, pending: [], next: 1, text: "Where's the tray kept?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bea, task: assemble_car, pending: [], next: 6, text: "why cant u swap the bit", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: assemble_car, pending: [], next: 4, text: "How many screws per wheel?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Stan, task: assemble_car, pending: [3], next: 3, text: "Where is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Edna, task: assemble_car, pending: [7], next: 7, text: "Is the window something you can't do yourself, dear?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Maureen, task: assemble_car, pending: [], next: 8, text: "After the seats is that it, are we done then?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Walter, task: assemble_car, pending: [5], next: 5, text: "What bit? A bit of what?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Gordon, task: assemble_car, pending: [], next: 2, text: "Why are we fetching the wheels before the drill?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "Which flap would that be, dear? There seem to be two.", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Stan, task: pack_gift_box, pending: [4], next: 4, text: "Why can't you put the lid on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pack_gift_box, pending: [], next: 5, text: "Are the ribbons on the console table or the sideboard?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Maureen, task: pack_gift_box, pending: [2], next: 2, text: "Does it matter if the tissue paper's a bit creased, love? Only mine always is.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walter, task: pack_gift_box, pending: [], next: 7, text: "Tape? Did somebody say tape?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Does it need a knot or is a bow fine?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bea, task: pack_gift_box, pending: [], next: 8, text: "where does the bow go", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "Shouldn't the car go in before the tissue?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Edna, task: pack_gift_box, pending: [], next: 1, text: "Who's doing the flap, you or me?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Stan, task: pack_gift_box, pending: [7], next: 7, text: "How much tape?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Maureen, task: pack_gift_box, pending: [8], next: 8, text: "Is it the red bow or the gold one, love? I prefer the gold.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Walter, task: pack_gift_box, pending: [5], next: 5, text: "Must I?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pack_gift_box, pending: [], next: 4, text: "Is there anything you need her to do next?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Edna, task: pour_package, pending: [], next: 1, text: "I've already brought the bowl through, dear.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Stan, task: pour_package, pending: [], next: 2, text: "Bag's on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "The scissors aren't in the drawer.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Maureen, task: pour_package, pending: [], next: 3, text: "I've put the scissors down next to the bag, love.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Walter, task: pour_package, pending: [], next: 1, text: "You dropped the bowl.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "She's already opened it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bea, task: pour_package, pending: [], next: 4, text: "bags open", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gordon, task: pour_package, pending: [], next: 5, text: "The bowl is cracked along the rim.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Edna, task: pour_package, pending: [], next: 1, text: "The bowl's not on the counter, I'm afraid; I think Sheila borrowed it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Stan, task: pour_package, pending: [5], next: 5, text: "Done it already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Maureen, task: pour_package, pending: [], next: 5, text: "Oops, I've spilt some on the carpet, love. Not much.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Walter, task: pour_package, pending: [], next: 4, text: "These scissors are blunt as a butter knife.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: pour_package, pending: [], next: 3, text: "The bag's split at the bottom.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Bea, task: pour_package, pending: [], next: 1, text: "bowl is on the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gordon, task: assemble_car, pending: [], next: 1, text: "The tray's on the coffee table. I moved it myself.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Stan, task: assemble_car, pending: [], next: 2, text: "Wheels are there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Edna, task: assemble_car, pending: [], next: 4, text: "The drill's battery seems to be flat, dear.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Maureen, task: assemble_car, pending: [5], next: 5, text: "The bit's not on the side table, love, I've looked.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Walter, task: assemble_car, pending: [], next: 4, text: "I've put the wheels on. All of them, I think.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 5, text: "He's already got the hex bit, it's in his hand.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Bea, task: assemble_car, pending: [], next: 6, text: "bit is in the drill now", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gordon, task: assemble_car, pending: [], next: 7, text: "Window's fitted. Rather crooked, but fitted.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Stan, task: assemble_car, pending: [], next: 3, text: "You've left the drill on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Edna, task: assemble_car, pending: [8], next: 8, text: "Oh, I've done the seats already, dear, while you were busy.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: assemble_car, pending: [], next: 4, text: "One of the wheels has rolled under the sofa, love.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Walter, task: assemble_car, pending: [6], next: 6, text: "Already swapped it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gordon, task: assemble_car, pending: [], next: 5, text: "There are two bits on the console table, and neither is hex.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Edna, task: pack_gift_box, pending: [], next: 1, text: "I've folded the flap down, dear.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Stan, task: pack_gift_box, pending: [], next: 2, text: "Paper's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "The car is already in the box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: pack_gift_box, pending: [], next: 4, text: "The lid's on, love, and it fits ever so snugly.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Walter, task: pack_gift_box, pending: [], next: 3, text: "You dropped the car on the floor!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are here now, I brought them over.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bea, task: pack_gift_box, pending: [], next: 6, text: "ribbons r done", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Gordon, task: pack_gift_box, pending: [], next: 7, text: "The tape dispenser is empty.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Edna, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console table, dear. Just a vase.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Stan, task: pack_gift_box, pending: [], next: 8, text: "Bow's fell off.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper's all torn, love, somebody's sat on it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Walter, task: pack_gift_box, pending: [], next: 7, text: "I've taped it. Bit wonky.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "The flap won't stay down, it keeps popping back up.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: Stan, task: pour_package, pending: [4], next: 4, text: "I'm not cutting that.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Edna, task: pour_package, pending: [], next: 1, text: "Oh, don't you bother with the bowl, dear, I'll fetch it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Gordon, task: pour_package, pending: [1], next: 1, text: "I never said I wouldn't. I'll bring it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Maureen, task: pour_package, pending: [], next: 3, text: "I wouldn't say no to you fetching the scissors, love.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: Walter, task: pour_package, pending: [2], next: 2, text: "I'm not saying I won't. Give me a minute and I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "She doesn't want to pour it, she's worried she'll spill.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Bea, task: pour_package, pending: [], next: 2, text: "dont get the bag ill get it", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Stan, task: pour_package, pending: [1, 2], next: 1, text: "Not doing either.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: Gordon, task: pour_package, pending: [], next: 5, text: "Don't pour it. I'll do it; you'll miss the bowl.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Edna, task: pour_package, pending: [3], next: 3, text: "It isn't that I don't want to, dear, it's just that I can't get up.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh, I don't see why I couldn't cut it. Go on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Walter, task: pour_package, pending: [], next: 4, text: "Don't let me forget, I'm doing the cutting.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "She's not fetching anything, but she can cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Bea, task: pour_package, pending: [], next: 5, text: "no need 2 pour, i got it", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Gordon, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Stan, task: assemble_car, pending: [], next: 3, text: "Don't touch the drill. I'll get it.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Edna, task: assemble_car, pending: [5], next: 5, text: "I don't see why an old lady can't fetch a little bit like that. I'll get it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Maureen, task: assemble_car, pending: [6], next: 6, text: "I'm not swapping that fiddly thing, love, not with my eyes.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Walter, task: assemble_car, pending: [1], next: 1, text: "Wasn't I supposed to be getting the tray anyway? Aye, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [], next: 7, text: "Don't do the window, he wants to do it himself.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: Bea, task: assemble_car, pending: [2], next: 2, text: "not the wheels sorry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Stan, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window, not the seats.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Gordon, task: assemble_car, pending: [], next: 2, text: "No need to fetch the wheels. I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Edna, task: assemble_car, pending: [8], next: 8, text: "I wouldn't dream of letting you struggle with the seats, I'll do them.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Maureen, task: assemble_car, pending: [3], next: 3, text: "I can't not help, can I, love? Go on, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Walter, task: assemble_car, pending: [], next: 5, text: "Don't you go getting the bit, I'll get it, I know where it is.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Gordon, task: assemble_car, pending: [6], next: 6, text: "I'm not averse to swapping it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: Edna, task: pack_gift_box, pending: [1], next: 1, text: "I'm not folding that, I'm sorry, dear, my knuckles won't have it.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Stan, task: pack_gift_box, pending: [], next: 2, text: "Don't bother with the paper. I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "I don't object to putting the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Maureen, task: pack_gift_box, pending: [4], next: 4, text: "I never said I couldn't do lids, love! I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Walter, task: pack_gift_box, pending: [5], next: 5, text: "I'm not going all that way for ribbons.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Priya, task: pack_gift_box, pending: [], next: 6, text: "Don't wrap it, she's doing the ribbons.", act: volunteer, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Bea, task: pack_gift_box, pending: [7], next: 7, text: "i dont want to do tape", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Stan, task: pack_gift_box, pending: [8], next: 8, text: "Bow's not my thing.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Edna, task: pack_gift_box, pending: [], next: 5, text: "You needn't fetch the ribbons, dear, I'm going that way anyway, I'll bring them back.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Gordon, task: pack_gift_box, pending: [6, 7], next: 6, text: "I won't do the ribbons. The tape, however, I don't mind.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Maureen, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm not doing the paper or the car, love, I'm sorry, I'm all fingers and thumbs today.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, speaker: Walter, task: pack_gift_box, pending: [], next: 8, text: "Don't put the bow on. That's my job.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "She won't manage the lid, it's not worth her trying.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Bea, task: pour_package, pending: [1], next: 1, text: "k ill get it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Stan, task: pour_package, pending: [2], next: 2, text: "aye go on then", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "ooh um, yeah, go on, I'll, uh, get the scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Bea, task: pour_package, pending: [4], next: 4, text: "cant cut it hands r sore 😩", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Walter, task: pour_package, pending: [], next: 1, text: "eh? oh. bowl. yeah get us the bowl", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "yep she'll pour it 👍", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Bea, task: pour_package, pending: [], next: 2, text: "u bring bag plz", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: Stan, task: pour_package, pending: [1, 2], next: 1, text: "nowt doin'", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: informal, speaker: Gordon, task: pour_package, pending: [1], next: 1, text: "Er, yes, very well, I'll, er, fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "What d'ya want me to cut it with, love?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Walter, task: pour_package, pending: [5], next: 5, text: "eh, ya want me t'pour it? ok, ok, pourin it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Bea, task: pour_package, pending: [], next: 3, text: "ill get the sissors", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "we'll do both np", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: informal, speaker: Bea, task: assemble_car, pending: [1], next: 1, text: "ya ok", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Stan, task: assemble_car, pending: [], next: 2, text: "get us them wheels", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Maureen, task: assemble_car, pending: [3], next: 3, text: "oh um, the drill? yeah alright, hang on, lemme just, uh, put me tea down", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Walter, task: assemble_car, pending: [4], next: 4, text: "nope. me hands", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Bea, task: assemble_car, pending: [], next: 5, text: "can u get the hex bit thx", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "gimme a sec n I'll swap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Gordon, task: assemble_car, pending: [7], next: 7, text: "Er, hmm, yes, alright, the window. I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: Bea, task: assemble_car, pending: [8], next: 8, text: "na u do seats", act: reject, robot: [8], human: []}
+  - {split: calib, kind: informal, speaker: Stan, task: assemble_car, pending: [], next: 3, text: "'s the drill charged or wot", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Maureen, task: assemble_car, pending: [], next: 4, text: "um so like, I done the wheels, love", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Walter, task: assemble_car, pending: [5], next: 5, text: "wha? bit? nah, can't see it, me eyes", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Bea, task: assemble_car, pending: [2, 3], next: 2, text: "ill get wheels u get drill", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: informal, speaker: Priya, task: assemble_car, pending: [], next: 8, text: "gonna do the seats now", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Bea, task: pack_gift_box, pending: [1], next: 1, text: "ok folding it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Stan, task: pack_gift_box, pending: [], next: 2, text: "chuck the paper in will ya", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: Maureen, task: pack_gift_box, pending: [3], next: 3, text: "ooh yeah yeah, I'll, um, pop the little car in", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: Walter, task: pack_gift_box, pending: [4], next: 4, text: "lid? aye alright", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Bea, task: pack_gift_box, pending: [5], next: 5, text: "brb getting ribbons", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "nah she can't do that one tbh", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Gordon, task: pack_gift_box, pending: [], next: 7, text: "Um. The, er, tape. I'll see to it.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: Bea, task: pack_gift_box, pending: [7], next: 7, text: "no tape pls im tired", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: Stan, task: pack_gift_box, pending: [8], next: 8, text: "yeh go on, I'll stick the bow on", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Maureen, task: pack_gift_box, pending: [], next: 1, text: "uhh what we doin first love", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Walter, task: pack_gift_box, pending: [2, 3], next: 2, text: "y'what? oh. aye, I'll do both of 'em", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: informal, speaker: Bea, task: pack_gift_box, pending: [], next: 8, text: "bow fell off lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do lid, u grab ribbons ta", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: informal, speaker: Bea, task: pack_gift_box, pending: [], next: 6, text: "thx robot ur a star ⭐", act: smalltalk, robot: [], human: []}

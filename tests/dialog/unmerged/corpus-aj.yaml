@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-sixth author, who saw only the task files and the paper: a writer imagining a lab study with participants from many countries.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: Gary, task: pour_package, pending: [1], next: 1, text: "Yep, I'll grab the bowl for you.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Mei, task: pour_package, pending: [1, 2], next: 1, text: "OK, I bring bowl and the bag.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: Dmitri, task: assemble_car, pending: [3], next: 3, text: "No. I am working now. You bring drill.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "Kindly fold the flap, I am finishing one email.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: Jurgen, task: assemble_car, pending: [], next: 1, text: "I bring the tray from the shelf.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Bev, task: pack_gift_box, pending: [4], next: 4, text: "Yes, love, I'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Kayla, task: pour_package, pending: [], next: 1, text: "can you get the bowl first?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: Paulo, task: pour_package, pending: [3, 4], next: 3, text: "You bring the scissors and I cut the package, okay?", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: Mei, task: pack_gift_box, pending: [], next: 2, text: "Which one is tissue paper? The white one?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Gary, task: assemble_car, pending: [], next: 5, text: "Wheels are on, all four, good to go.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Dmitri, task: pour_package, pending: [5], next: 5, text: "I will pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "I will do window and seats both.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: Jurgen, task: pack_gift_box, pending: [5], next: 5, text: "No, I don't want to walk to the console table. Please, you go.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: Kayla, task: assemble_car, pending: [2], next: 2, text: "okay, getting the wheels", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Bev, task: pour_package, pending: [], next: 3, text: "Could you fetch the scissors, please? My feet are killing me.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: Paulo, task: pack_gift_box, pending: [], next: 8, text: "The bow I will put it, don't worry.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: Gary, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure, paper and car, coming right up.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: plain, speaker: Mei, task: assemble_car, pending: [6], next: 6, text: "Sorry, I cannot. My hand is hurt today.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: Dmitri, task: pack_gift_box, pending: [], next: 1, text: "What is first step?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 2, text: "The bowl is already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Jurgen, task: pour_package, pending: [4], next: 4, text: "Yes, I will cut it open now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Kayla, task: pack_gift_box, pending: [], next: 5, text: "i'll grab the ribbons, need to stretch my legs anyway", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Bev, task: assemble_car, pending: [1], next: 1, text: "No, I'm not getting up, sorry.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Paulo, task: assemble_car, pending: [], next: 5, text: "Where is the hex bit? I don't see it.", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Gary, task: pour_package, pending: [], next: 1, text: "Thanks, buddy, appreciate you.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Mei, task: pour_package, pending: [2], next: 2, text: "Hello? Mom, I call you back later, I'm in experiment now.", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Dmitri, task: assemble_car, pending: [7], next: 7, text: "Okay. Window I do.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: plain, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will put tape, you put the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: plain, speaker: Jurgen, task: assemble_car, pending: [], next: 3, text: "Please bring the drill to the table.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Kayla, task: pour_package, pending: [], next: 5, text: "wait, who's meant to pour it, me or you?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Bev, task: pack_gift_box, pending: [1], next: 1, text: "Go on then, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Paulo, task: pour_package, pending: [1], next: 1, text: "No, thank you, I prefer you bring the bowl.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: Gary, task: assemble_car, pending: [5, 6], next: 5, text: "You grab the bit off the side table, I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: plain, speaker: Mei, task: pack_gift_box, pending: [], next: 3, text: "Let me put the toy car into box.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: plain, speaker: Dmitri, task: pour_package, pending: [], next: 5, text: "Package is open now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "Yes, I will fix the wheels on the car.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Jurgen, task: pack_gift_box, pending: [], next: 4, text: "The lid, I do it myself.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Kayla, task: assemble_car, pending: [], next: 1, text: "ok this is actually kinda fun", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Bev, task: pour_package, pending: [5], next: 5, text: "Would you do the pouring instead? My hands are shaking.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: Gary, task: pack_gift_box, pending: [8], next: 8, text: "Bow on top? Done deal, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Gary, task: pour_package, pending: [1], next: 1, text: "No problem at all, bowl's coming.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Mei, task: assemble_car, pending: [2], next: 2, text: "No problem, I bring wheel.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Dmitri, task: pack_gift_box, pending: [4], next: 4, text: "Why not. I put lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "I don't mind, I'll do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: polarity, speaker: Jurgen, task: assemble_car, pending: [6], next: 6, text: "Not a problem, I change the bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Kayla, task: pack_gift_box, pending: [5], next: 5, text: "not a chance, that table is miles away", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Bev, task: assemble_car, pending: [7, 8], next: 7, text: "No, no, it's fine, I'll do both, love.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: Paulo, task: pour_package, pending: [5], next: 5, text: "Imagine! Of course I pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Gary, task: assemble_car, pending: [3], next: 3, text: "Would I mind? Not in a million years. Grabbing it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Mei, task: pack_gift_box, pending: [1], next: 1, text: "Yes, yes, I hear you... but I cannot today, sorry, my back hurts.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Dmitri, task: assemble_car, pending: [4], next: 4, text: "Is no way I let robot do the wheels. I do.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Why not? I will put paper and car both.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: polarity, speaker: Jurgen, task: pour_package, pending: [2], next: 2, text: "Sure, and I am the Pope. No, you bring the package.", act: reject, robot: [2], human: []}
+  - {split: test, kind: polarity, speaker: Kayla, task: assemble_car, pending: [5], next: 5, text: "yeah no, not doing that", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Bev, task: pour_package, pending: [4], next: 4, text: "I can hardly say no, can I? Go on, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Paulo, task: pack_gift_box, pending: [6], next: 6, text: "No, no, relax, I wrap it, no stress.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Gary, task: pack_gift_box, pending: [8], next: 8, text: "Absolutely not a problem, bow's on me.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Mei, task: pour_package, pending: [1, 2], next: 1, text: "Of course I bring! Haha, no, I am joking. You bring them.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: polarity, speaker: Dmitri, task: pack_gift_box, pending: [5], next: 5, text: "When crayfish whistles on mountain. This means never. You bring ribbon.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: Priya, task: assemble_car, pending: [1], next: 1, text: "No issues, I'll bring the tray now itself.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Jurgen, task: pack_gift_box, pending: [7], next: 7, text: "Nothing against it. I cut the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Kayla, task: pour_package, pending: [3], next: 3, text: "no worries, got it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Bev, task: pack_gift_box, pending: [2], next: 2, text: "I wouldn't dream of saying no, pet. Paper's going in.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Paulo, task: assemble_car, pending: [8], next: 8, text: "Not bad idea. I do the seats.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Gary, task: pour_package, pending: [2], next: 2, text: "Do I look like I'm going anywhere? Nope. You grab the package.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: polarity, speaker: Mei, task: assemble_car, pending: [7], next: 7, text: "Cannot say no to you, robot. I do window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: Dmitri, task: pour_package, pending: [3], next: 3, text: "Of course not. I am not your servant.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "Not at all a problem, I will put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Jurgen, task: assemble_car, pending: [2], next: 2, text: "Why should I not? I bring them.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Kayla, task: pack_gift_box, pending: [3], next: 3, text: "i mean i'm not NOT gonna do it. fine, car's going in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Bev, task: pour_package, pending: [1], next: 1, text: "No bother, love.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Paulo, task: pour_package, pending: [4], next: 4, text: "No way, man. Scissors I don't touch, is your job.", act: reject, robot: [4], human: []}
+  - {split: test, kind: polarity, speaker: Gary, task: assemble_car, pending: [5, 6], next: 5, text: "Say no? To you? Never. Bit and swap, I got both.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: polarity, speaker: Mei, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not difficult, I can do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: Dmitri, task: assemble_car, pending: [8], next: 8, text: "Is not that I cannot. I will not. Seats is for you.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: polarity, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "Why not, I am going to the kitchen anyway, I'll get the packet.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Jurgen, task: pack_gift_box, pending: [1], next: 1, text: "Yes, yes, sure. Next year maybe. Now you fold it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: polarity, speaker: Kayla, task: assemble_car, pending: [3], next: 3, text: "no duh i'll get it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Bev, task: pack_gift_box, pending: [6], next: 6, text: "Oh, I'd never say no to a bit of ribbon. Give it here.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Gary, task: pour_package, pending: [5], next: 5, text: "No ifs, no buts, I'm pouring it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Gary, task: pour_package, pending: [1], next: 1, text: "Ooh, I'd love to, but I've got a client call in two minutes.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Mei, task: assemble_car, pending: [4], next: 4, text: "Maybe later. Now I am eating.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Dmitri, task: pack_gift_box, pending: [5], next: 5, text: "Forget it. Is too far.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "I am very sorry, I am in middle of one assignment, I cannot come now.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: Jurgen, task: assemble_car, pending: [1], next: 1, text: "I refuse. This is your part of the work.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: Kayla, task: pack_gift_box, pending: [4], next: 4, text: "hold on, after this episode", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Bev, task: pour_package, pending: [4], next: 4, text: "I've just sat down after a twelve-hour shift, sweetheart. Ask me in ten minutes.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Paulo, task: assemble_car, pending: [3], next: 3, text: "Ah, now is not a good moment, I am in a meeting online.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Gary, task: pack_gift_box, pending: [2, 3], next: 2, text: "Gonna have to pass on that one, chief.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "I rather not. Last time I pour, I make big mess.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Dmitri, task: assemble_car, pending: [6], next: 6, text: "Not today. I have headache.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "Please, you only do it, I am very busy.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: refusal, speaker: Jurgen, task: pour_package, pending: [2], next: 2, text: "I would like to, but my knee is bad. You go to the kitchen.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: Kayla, task: assemble_car, pending: [7, 8], next: 7, text: "pass", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Bev, task: pack_gift_box, pending: [1], next: 1, text: "I'll have to leave that one to you, love.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: Paulo, task: pour_package, pending: [1, 2], next: 1, text: "I leave this for you, I am with my hands full.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: refusal, speaker: Gary, task: assemble_car, pending: [5], next: 5, text: "Let me circle back to you on that. After this email.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Mei, task: pack_gift_box, pending: [6], next: 6, text: "Sorry, wrap ribbon is too hard for me, I don't know how to make knot.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Dmitri, task: pour_package, pending: [3], next: 3, text: "I am not moving from this sofa.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Actually I am expecting one call from my guide, I cannot go now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Jurgen, task: pack_gift_box, pending: [7], next: 7, text: "This I will not do. Tape always sticks on my fingers.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Kayla, task: pour_package, pending: [2], next: 2, text: "ugh i'd rather do literally anything else", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Bev, task: assemble_car, pending: [8], next: 8, text: "I'm dead on my feet, love. Seats aren't happening tonight.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Paulo, task: pack_gift_box, pending: [3], next: 3, text: "Sorry, man, I pass this one.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Gary, task: pour_package, pending: [4], next: 4, text: "You know what, I'm gonna sit this one out.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Mei, task: assemble_car, pending: [5, 6], next: 5, text: "Wait me finish my homework first.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: Dmitri, task: pack_gift_box, pending: [2, 3], next: 2, text: "Do it yourself. I have my work.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "I would have done, but my hands are sticky from the snack. You pour.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Jurgen, task: assemble_car, pending: [4], next: 4, text: "Later. First I finish this email.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Kayla, task: pack_gift_box, pending: [5, 6], next: 5, text: "i'm good thanks", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: Bev, task: pour_package, pending: [3], next: 3, text: "I'd sooner not, love, my back's gone.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Paulo, task: assemble_car, pending: [7], next: 7, text: "I prefer not to do it. I'm afraid to break the window.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Gary, task: pack_gift_box, pending: [8], next: 8, text: "Love the enthusiasm, but that's a hard pass from me.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "Scissor is dangerous, I am scared. Please find other way.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Dmitri, task: assemble_car, pending: [2], next: 2, text: "Forget about it. Wheels you bring.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Kindly excuse me, I have to finish this slide first.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Jurgen, task: pour_package, pending: [1], next: 1, text: "Unfortunately I must decline.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Kayla, task: assemble_car, pending: [6], next: 6, text: "cant rn, texting my mom", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Bev, task: pack_gift_box, pending: [7], next: 7, text: "I'm in the middle of my notes, I can't be doing tape now.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Gary, task: assemble_car, pending: [3, 4], next: 3, text: "Can't do it, buddy, I'm slammed today.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: reluctant, speaker: Gary, task: pour_package, pending: [1], next: 1, text: "Fine, fine, I'll get the bowl. You owe me one.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Mei, task: assemble_car, pending: [4], next: 4, text: "Aiya, okay, okay, I do the wheel.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Dmitri, task: pack_gift_box, pending: [6], next: 6, text: "Okay. I wrap. But I am not happy.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "What to do, I will cut it only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Jurgen, task: assemble_car, pending: [7, 8], next: 7, text: "If it must be. I do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: pack_gift_box, pending: [5], next: 5, text: "omg fine. whatever. getting the ribbons", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Bev, task: pour_package, pending: [3], next: 3, text: "Oh, go on then. Not like I was resting or anything.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Paulo, task: assemble_car, pending: [6], next: 6, text: "Okay, okay, I change it, but this is the last one.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Gary, task: pack_gift_box, pending: [2], next: 2, text: "Oh sure, because I've got nothing better to do than play with tissue paper.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Mei, task: pour_package, pending: [2], next: 2, text: "Wah, you are so lazy robot. Okay, I bring bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Dmitri, task: assemble_car, pending: [3], next: 3, text: "Of course, I will run for you like little dog. No.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "Fine, I will put it. Happy now?", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Jurgen, task: pour_package, pending: [5], next: 5, text: "Wonderful. I waited my whole life to pour a package. Fine, I do it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Kayla, task: assemble_car, pending: [1], next: 1, text: "wow ok so i'm the robot now. fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Bev, task: pack_gift_box, pending: [7], next: 7, text: "Oh, lovely, more tape. Yes, alright, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Paulo, task: pour_package, pending: [3, 4], next: 3, text: "Ah, sure, I do everything and you watch, very nice. No, man.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: reluctant, speaker: Gary, task: assemble_car, pending: [5], next: 5, text: "Yeah, yeah, I'll go hunt down your little bit. Happy?", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Mei, task: pack_gift_box, pending: [8], next: 8, text: "Oh yes, I love to do everything. Not doing, you do the bow.", act: reject, robot: [8], human: []}
+  - {split: test, kind: reluctant, speaker: Dmitri, task: pour_package, pending: [1, 2], next: 1, text: "Hm. Fine. I bring. Both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Oh wow, so nice of you to ask me again. Okay, okay, I will bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Jurgen, task: pack_gift_box, pending: [1], next: 1, text: "Yes, yes, I fold your flap. Every time me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Kayla, task: pour_package, pending: [5], next: 5, text: "oh yay my dream job, pouring stuff into bowls. not happening", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Bev, task: assemble_car, pending: [4], next: 4, text: "Suppose I'll have to, won't I. Right, wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Paulo, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Pff, okay, lid, ribbons, everything, I do it.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: reluctant, speaker: Gary, task: pour_package, pending: [2], next: 2, text: "Sure, let me just drop my eight-figure deal to fetch a bag. Not happening, pal.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Mei, task: assemble_car, pending: [8], next: 8, text: "Hmm... okay then, I do seat.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Dmitri, task: pack_gift_box, pending: [2], next: 2, text: "Brilliant. Paper. My favourite. Okay, I put.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Arre, why always me? Okay, fine, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Jurgen, task: assemble_car, pending: [3, 4], next: 3, text: "Oh, super, I carry the drill and I do the wheels and you stand there like a lamp. No, thank you.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: pack_gift_box, pending: [3], next: 3, text: "ughhh okay fine putting the car in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Bev, task: pour_package, pending: [1], next: 1, text: "Oh yes, I'll just sprint to the kitchen, shall I? Not a hope, love.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Paulo, task: assemble_car, pending: [2], next: 2, text: "Okay, I bring the wheels. But you make the coffee after, eh?", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Gary, task: pack_gift_box, pending: [6], next: 6, text: "Alright, alright, I'll wrap it. Under protest.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "Okay I cut. But next time you learn to use scissor.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Dmitri, task: assemble_car, pending: [5], next: 5, text: "Sure, I walk to other table while you are standing. No. Bit you bring.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "Fine, fine, I'll do tape and bow, you just relax.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: Jurgen, task: pour_package, pending: [2], next: 2, text: "Ja, ja. I bring the package.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kayla, task: assemble_car, pending: [7], next: 7, text: "sure, bc i'm definitely a car mechanic. no", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: Bev, task: pack_gift_box, pending: [5, 6], next: 5, text: "Oh, joy. Ribbons. Fine, I'll fetch them and wrap it.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: Gary, task: pour_package, pending: [3], next: 3, text: "The scissors. Sure, why don't I just do the entire thing while I'm at it? Kidding. Kind of. Grabbing 'em.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Gary, task: pour_package, pending: [], next: 3, text: "Pass me the scissors, would you?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Mei, task: assemble_car, pending: [], next: 3, text: "You can bring me drill?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Dmitri, task: pack_gift_box, pending: [5], next: 5, text: "You do it. I am not touching that.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Priya, task: pour_package, pending: [1], next: 1, text: "The bowl? Okay, I'll bring.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: Jurgen, task: assemble_car, pending: [5], next: 5, text: "The bit? Yes, I get it myself.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Kayla, task: pack_gift_box, pending: [], next: 5, text: "can u hand me the ribbons", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Bev, task: pour_package, pending: [2], next: 2, text: "Bring it for me, would you, love? I'm all in.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Paulo, task: assemble_car, pending: [], next: 2, text: "Make me a favor, bring me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Gary, task: pack_gift_box, pending: [4], next: 4, text: "Lid? Sure thing.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "You pour by yourself, I watch.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Dmitri, task: assemble_car, pending: [], next: 1, text: "Tray, you bring to me.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "Flap you only fold, I am watching.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Jurgen, task: pour_package, pending: [3], next: 3, text: "Scissors? You bring them. I sit.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Kayla, task: assemble_car, pending: [4], next: 4, text: "me? ok sure", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Bev, task: pack_gift_box, pending: [], next: 5, text: "Fetch me the ribbons, pet.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Paulo, task: pour_package, pending: [4], next: 4, text: "Me, I cut? Okay, no problem.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Gary, task: assemble_car, pending: [], next: 5, text: "Hand me that hex bit off the side table, yeah?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Mei, task: pack_gift_box, pending: [3], next: 3, text: "Toy car? Okay, I will put.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Dmitri, task: pour_package, pending: [1, 2], next: 1, text: "You bring yourself. Both.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: assemble_car, pending: [8], next: 8, text: "Seats? Not me, you do only.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: Jurgen, task: pack_gift_box, pending: [], next: 2, text: "The paper you can put in yourself.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Kayla, task: pour_package, pending: [], next: 2, text: "yo can u grab me the bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Bev, task: assemble_car, pending: [6], next: 6, text: "Who, me? Yes, alright, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: Paulo, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Not me, man. You.", act: reject, robot: [7], human: []}
+  - {split: test, kind: who, speaker: Gary, task: pour_package, pending: [], next: 5, text: "Go ahead and pour it yourself, champ.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Mei, task: assemble_car, pending: [2], next: 2, text: "Wheel? You bring to me, please.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Dmitri, task: pack_gift_box, pending: [8], next: 8, text: "Bow? Yes. I put.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Scissors? I'll get them myself, no need for you to go.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Jurgen, task: assemble_car, pending: [7], next: 7, text: "Window? Good, I make it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: Kayla, task: pack_gift_box, pending: [1], next: 1, text: "wait me?? lol ok folding it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: Bev, task: pour_package, pending: [], next: 1, text: "Bring me the bowl, there's a dear.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Paulo, task: assemble_car, pending: [3], next: 3, text: "The drill? Is for you to bring, I am far.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Gary, task: pack_gift_box, pending: [2], next: 2, text: "Tissue paper? You got it, boss.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: Mei, task: pour_package, pending: [], next: 3, text: "Bring scissor for me, I will cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: who, speaker: Dmitri, task: assemble_car, pending: [4], next: 4, text: "Wheels on car? Me? Okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Ribbon? You tie it yourself, I don't know how to tie.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: who, speaker: Jurgen, task: pour_package, pending: [5], next: 5, text: "I pour it myself, you don't need to.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Kayla, task: assemble_car, pending: [], next: 1, text: "can u pass me the tray thing", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Bev, task: pack_gift_box, pending: [], next: 4, text: "I'll do the lid myself, you keep away from it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Gary, task: pour_package, pending: [2], next: 2, text: "The package? Yeah, I'll grab it myself, you hang tight.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Gary, task: pour_package, pending: [1, 2], next: 1, text: "I can grab the bowl. Just the bowl, though.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Mei, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but only seat.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Dmitri, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid yes. Ribbons no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "I will cut the packet, but scissors I'm not going to bring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Jurgen, task: assemble_car, pending: [5, 6], next: 5, text: "I change the bit, but fetching it, no.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Kayla, task: pack_gift_box, pending: [2, 3], next: 2, text: "i'll do the car not the paper, the paper's so annoying", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Bev, task: assemble_car, pending: [1, 2], next: 1, text: "I'll fetch the tray, love. The wheels can wait for someone else.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Paulo, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow I can put, the tape no.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Gary, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels, yes, I'll bolt 'em on. The drill, though, you're fetching.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: partial, speaker: Mei, task: pour_package, pending: [1, 2], next: 1, text: "Only bag I bring. Bowl is heavy.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Dmitri, task: assemble_car, pending: [7, 8], next: 7, text: "Window okay. Seats not.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Priya, task: pack_gift_box, pending: [5, 6], next: 5, text: "I will tie the ribbons once they are here, but I won't go to bring them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Jurgen, task: pour_package, pending: [4, 5], next: 4, text: "Cutting, yes. Pouring, please not me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Kayla, task: assemble_car, pending: [5, 6], next: 5, text: "i can get the bit but idk how to put it in", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Bev, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll pop the lid on. The rest, not tonight.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Paulo, task: pour_package, pending: [3, 4], next: 3, text: "Scissors I bring, yes. To cut, not me, I am bad with scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Gary, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper, sure. Car? Pass.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Mei, task: assemble_car, pending: [3, 4], next: 3, text: "Drill I can bring. Wheel part is too difficult for me.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Dmitri, task: pour_package, pending: [4, 5], next: 4, text: "I cut. Pouring you can do.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: partial, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "Only the wheels I'll bring, tray is too big.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Jurgen, task: pack_gift_box, pending: [7, 8], next: 7, text: "The tape I do. For the bow I have no time.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Kayla, task: pour_package, pending: [1, 2], next: 1, text: "bag yeah. bowl nah", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Bev, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window for me, love. I'm not doing the seats as well.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Paulo, task: pack_gift_box, pending: [4, 5], next: 4, text: "The lid okay, I do. The ribbons are too far, no.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Gary, task: assemble_car, pending: [5, 6], next: 5, text: "I'll pop the bit in once it's here, but I'm not walking over for it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Mei, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I can do lid and wrap, but bring ribbon, no, too far.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: Dmitri, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper no. Car yes.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I will pour, but cutting I am scared.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Jurgen, task: assemble_car, pending: [1, 2], next: 1, text: "Both? No. Only the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Kayla, task: pack_gift_box, pending: [5, 6], next: 5, text: "i'll go get the ribbons but i'm not wrapping it, i suck at bows", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Bev, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting, but I'm not getting up for the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Paulo, task: assemble_car, pending: [7, 8], next: 7, text: "Seats yes. The window no, I am scared to break it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Gary, task: pour_package, pending: [1, 2], next: 1, text: "Package, I'm on it. Bowl? That one's all yours.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: partial, speaker: Mei, task: pour_package, pending: [3, 4], next: 3, text: "Both? I think only cut. Scissor is far.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Dmitri, task: assemble_car, pending: [5, 6], next: 5, text: "Bit I bring. Change, no.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow I will put on top, tape I am not doing.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Jurgen, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I put the lid and I wrap. The ribbons you must bring.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: partial, speaker: Kayla, task: assemble_car, pending: [3, 4], next: 3, text: "ok i'll do the wheels but u get the drill", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: partial, speaker: Bev, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car in the box, yes. The tissue paper, not me, it's too fiddly.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Gary, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats? I'll knock out the window. Seats, not so much.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: split, speaker: Gary, task: pour_package, pending: [], next: 1, text: "Tell you what, you grab the bowl, I'll grab the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Mei, task: assemble_car, pending: [3, 4], next: 3, text: "You bring me drill, I put the wheel.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Dmitri, task: pack_gift_box, pending: [], next: 4, text: "I do lid. Bringing ribbons is your job.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "Only if you bring scissors, I will cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Jurgen, task: assemble_car, pending: [], next: 5, text: "You fetch the bit, then I change it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Kayla, task: pack_gift_box, pending: [1], next: 1, text: "u fold it and i'll put the paper in", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Bev, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open if you do the pouring, love.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Paulo, task: assemble_car, pending: [1, 2], next: 1, text: "I bring the tray, you bring the wheels, fifty fifty.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Gary, task: pack_gift_box, pending: [2, 3], next: 2, text: "You take the tissue paper, I'll drop the car in after, win-win.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: Mei, task: pour_package, pending: [], next: 1, text: "I bring bowl, you bring bag, is faster.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: Dmitri, task: assemble_car, pending: [7, 8], next: 7, text: "I do window, you do the rest.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, and paper and car I will put.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: Jurgen, task: pour_package, pending: [1, 2], next: 1, text: "Bring me the bowl and I take the package myself.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Kayla, task: assemble_car, pending: [], next: 3, text: "if u get the drill i'll do the wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Bev, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Fetch the ribbons for me and I'll do the lid and the wrapping.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: Paulo, task: pour_package, pending: [], next: 3, text: "You bring the scissors, I cut, and you pour after.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: Gary, task: assemble_car, pending: [5, 6], next: 5, text: "Here's the play: you bring the bit, I swap it, then I knock out the window and seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: Mei, task: pack_gift_box, pending: [], next: 5, text: "You bring ribbon to me, then I wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Dmitri, task: pour_package, pending: [4, 5], next: 4, text: "I cut only if you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: assemble_car, pending: [], next: 1, text: "Let us divide: tray and wheels you bring, drill I will bring.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Jurgen, task: pack_gift_box, pending: [], next: 2, text: "The paper I put, the car you put.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Kayla, task: pour_package, pending: [], next: 4, text: "ok i'll cut it, u do the rest", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Bev, task: assemble_car, pending: [], next: 3, text: "Bring the drill over, pet, and I'll see to the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Paulo, task: pack_gift_box, pending: [4, 5], next: 4, text: "I put the lid if you bring me the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Gary, task: pour_package, pending: [], next: 2, text: "You handle the package, I'll handle the scissors, deal?", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Mei, task: assemble_car, pending: [1, 2], next: 1, text: "Wheel I bring, tray you bring.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Dmitri, task: pack_gift_box, pending: [], next: 7, text: "Tape is me. Bow is you.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "Packet I'll bring, bowl you bring.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Jurgen, task: assemble_car, pending: [], next: 4, text: "I make the wheels, and afterwards you bring the bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Kayla, task: pack_gift_box, pending: [7, 8], next: 7, text: "i'll do the tape if u do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Bev, task: pour_package, pending: [], next: 1, text: "You do the fetching and carrying, I'll do the cutting and pouring.", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: split, speaker: Paulo, task: assemble_car, pending: [], next: 2, text: "You bring the wheels and the drill, I put them on the car.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: Gary, task: pack_gift_box, pending: [], next: 1, text: "You fold, I fill the box, deal?", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: Mei, task: pour_package, pending: [], next: 2, text: "You bring bag and scissor, then I open it.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: Dmitri, task: assemble_car, pending: [3, 4], next: 3, text: "Drill you bring, wheels I do, then bit also you bring.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 2, text: "You put the tissue, I will put the car, and lid also I will do.", act: propose_split, robot: [2], human: [3, 4]}
+  - {split: calib, kind: split, speaker: Jurgen, task: pour_package, pending: [], next: 3, text: "Give me the scissors and I open the package.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Kayla, task: assemble_car, pending: [], next: 1, text: "i'll get the tray if u bring the drill", act: propose_split, robot: [3], human: [1]}
+  - {split: dev, kind: split, speaker: Bev, task: pack_gift_box, pending: [], next: 2, text: "Leave the car to me; you do the paper.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: split, speaker: Gary, task: pour_package, pending: [1, 2], next: 1, text: "You bring both, I'll do everything after that.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: calib, kind: correction, speaker: Gary, task: pour_package, pending: [], next: 1, text: "I'll grab the bowl, sorry, the package, I meant the package.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Mei, task: assemble_car, pending: [2], next: 2, text: "No, I cannot... ah wait, yes, I can. I bring wheel.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Dmitri, task: pack_gift_box, pending: [], next: 3, text: "Put paper in box. No, wait, car. Put car.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "I will bring scissors... actually no, you bring them, I will only cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: correction, speaker: Jurgen, task: assemble_car, pending: [], next: 3, text: "Bring me the wheels. Ah, no, the drill, the wheels are here already.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Kayla, task: pack_gift_box, pending: [4], next: 4, text: "nah, wait, actually yeah ok i'll do the lid", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Bev, task: pour_package, pending: [5], next: 5, text: "You pour it. Oh, scratch that, you'll only spill it. I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Paulo, task: assemble_car, pending: [7, 8], next: 7, text: "I do both. Ah, no, sorry, only the window, for the seats I don't have time.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Gary, task: pack_gift_box, pending: [], next: 5, text: "Go get the ribbons. Wait, scratch that, I'll get 'em myself.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Mei, task: pour_package, pending: [], next: 3, text: "Can you bring bowl? Ah, sorry, scissor. Bowl is here already.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Dmitri, task: assemble_car, pending: [5], next: 5, text: "No. Hm. Okay, yes. I bring bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do both. Sorry, sorry, only the car, paper you do.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: correction, speaker: Jurgen, task: pour_package, pending: [2], next: 2, text: "Yes, I bring the bowl. No, the package, I mean. The package.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Kayla, task: assemble_car, pending: [], next: 7, text: "ill do the seats, wait no, the window. the window first", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: Bev, task: pack_gift_box, pending: [6], next: 6, text: "I'll wrap it. No, hang on, my hands are too stiff tonight, you'll have to.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: correction, speaker: Paulo, task: pour_package, pending: [], next: 1, text: "You bring the package... no, wait, the bowl first, the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: Gary, task: assemble_car, pending: [3, 4], next: 3, text: "Sure, I'll do both. Actually, hold on, you grab the drill, I'll just do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: Mei, task: pack_gift_box, pending: [], next: 7, text: "I do the bow. Sorry, I mean tape. I do the tape.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Dmitri, task: pour_package, pending: [4], next: 4, text: "I will not cut. Hm, no, I take it back. I cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Priya, task: assemble_car, pending: [], next: 2, text: "Kindly bring the tray... oh, tray is already here only, I mean the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Jurgen, task: pack_gift_box, pending: [1], next: 1, text: "The flap? No. Ah, okay, yes, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Kayla, task: pour_package, pending: [1, 2], next: 1, text: "i'll get both. actually just the bag, u get the bowl", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: correction, speaker: Bev, task: assemble_car, pending: [4], next: 4, text: "Not the wheels, love. Oh, go on, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Paulo, task: pack_gift_box, pending: [], next: 8, text: "I will put the tape, no, sorry, the tape is done, I mean the bow.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: Gary, task: pour_package, pending: [3], next: 3, text: "Nope, can't, wait, scissors? Yeah, easy, I'll grab 'em.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Mei, task: assemble_car, pending: [6], next: 6, text: "You change it. Ah no, you cannot, I forgot. Okay, I change.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: Dmitri, task: pack_gift_box, pending: [], next: 2, text: "I put car. No, paper first. I put paper.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Priya, task: pour_package, pending: [], next: 5, text: "Please pour it into the plate, sorry, bowl, I mean bowl.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Jurgen, task: assemble_car, pending: [8], next: 8, text: "I do the window. Sorry, wrong, the seats. I do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Kayla, task: pack_gift_box, pending: [5, 6], next: 5, text: "i'll do the ribbons. wait both? no just wrapping, u bring them", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: Bev, task: pour_package, pending: [], next: 2, text: "Get me the scissors, pet. No, the bag first, get me the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Paulo, task: assemble_car, pending: [1], next: 1, text: "No, sorry, I... wait, the tray only? Okay, this I can.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Gary, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap. Actually, forget it, I'll fold it, it's faster.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Mei, task: pour_package, pending: [4, 5], next: 4, text: "I pour... ah, no, first I cut. Only cut, pour you do.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: Dmitri, task: assemble_car, pending: [], next: 1, text: "Bring tray. Ah, no, tray I bring. You bring wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "Sorry, I can't... oh, only the bow? That I will do.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Jurgen, task: pour_package, pending: [1], next: 1, text: "No time. Hm, or... okay, I bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Kayla, task: assemble_car, pending: [5], next: 5, text: "omg fine ill get the bit. nvm u get it, i cant find it anyway", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Bev, task: pack_gift_box, pending: [2], next: 2, text: "Paper's in. No, it isn't, sorry, I'm half asleep. I'll put it in now.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Gary, task: assemble_car, pending: [], next: 8, text: "I'll knock out the window, wait, window's done, I mean the seats.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: question, speaker: Gary, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mei, task: assemble_car, pending: [6], next: 6, text: "Why you cannot change bit yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Dmitri, task: pack_gift_box, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Which scissors? The orange one or the black one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jurgen, task: assemble_car, pending: [], next: 5, text: "Where exactly is the hex bit lying?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kayla, task: pack_gift_box, pending: [], next: 2, text: "wait does the paper go in before the car?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Bev, task: pour_package, pending: [], next: 1, text: "How many steps are left, love?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Paulo, task: assemble_car, pending: [4], next: 4, text: "How many wheels I must put? Four?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gary, task: pack_gift_box, pending: [5], next: 5, text: "Is that the console table by the door, or the other one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mei, task: pour_package, pending: [5], next: 5, text: "All the package inside bowl, or only half?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Dmitri, task: assemble_car, pending: [], next: 3, text: "You can carry drill or is too heavy for you?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Why you are not able to tie the ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jurgen, task: pour_package, pending: [2], next: 2, text: "Must I bring the package now, or after the bowl?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kayla, task: assemble_car, pending: [7, 8], next: 7, text: "do i use the same bit for the seats?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bev, task: pack_gift_box, pending: [], next: 8, text: "Is that the last bit, then?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Paulo, task: pour_package, pending: [], next: 4, text: "Who is going to cut the package, you or me?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Gary, task: assemble_car, pending: [3], next: 3, text: "How long would it take you to grab it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mei, task: pack_gift_box, pending: [3], next: 3, text: "Toy car go inside the paper or on top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dmitri, task: pour_package, pending: [1], next: 1, text: "Why I must bring? You have wheels.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Shall I bring all four wheels or only two?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jurgen, task: pack_gift_box, pending: [7], next: 7, text: "How long a piece of tape do you need?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kayla, task: pour_package, pending: [], next: 2, text: "are u even allowed to use scissors lol", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Bev, task: assemble_car, pending: [5], next: 5, text: "Is there a reason you can't get the bit yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Paulo, task: pack_gift_box, pending: [], next: 1, text: "What I do now? I am lost.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Gary, task: pour_package, pending: [5], next: 5, text: "Do you want the whole bag in, or should I save some?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Mei, task: assemble_car, pending: [], next: 1, text: "Tray is the blue box on shelf?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dmitri, task: pack_gift_box, pending: [2], next: 2, text: "What is tissue paper? This thin white thing?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "Should I cut from the top side or the corner?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Jurgen, task: assemble_car, pending: [8], next: 8, text: "The seats go in front or back first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kayla, task: pack_gift_box, pending: [8], next: 8, text: "do i have to?? like actually", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bev, task: pour_package, pending: [2], next: 2, text: "Is it the brown paper bag or the plastic one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Paulo, task: assemble_car, pending: [1, 2], next: 1, text: "Both together or one by one?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gary, task: pack_gift_box, pending: [1], next: 1, text: "Which way does the flap fold, in or out?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Mei, task: pour_package, pending: [], next: 3, text: "You will bring scissor or I bring?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dmitri, task: assemble_car, pending: [6], next: 6, text: "What happens if I say no?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "How many ribbons are there on the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jurgen, task: pour_package, pending: [3, 4], next: 3, text: "Why do you not cut it yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kayla, task: assemble_car, pending: [], next: 4, text: "wait whats next after wheels", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bev, task: pack_gift_box, pending: [4], next: 4, text: "Does it matter which way round the lid goes?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Gary, task: assemble_car, pending: [], next: 7, text: "Quick one: is the window the clear plastic piece or the tinted one?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gary, task: pour_package, pending: [], next: 2, text: "Bowl's on the table, done and dusted.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mei, task: assemble_car, pending: [], next: 5, text: "I already did the wheel.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Dmitri, task: pack_gift_box, pending: [], next: 2, text: "Flap is folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "Scissors are already on the table only.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jurgen, task: assemble_car, pending: [5], next: 5, text: "The bit is not there. The console table is empty.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kayla, task: pack_gift_box, pending: [], next: 3, text: "i put the paper in already", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Bev, task: pour_package, pending: [], next: 5, text: "You dropped the package, love. It's on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Paulo, task: assemble_car, pending: [], next: 3, text: "The wheels are on the table already, I bring them before.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Gary, task: pack_gift_box, pending: [5], next: 5, text: "Heads up, the ribbons are already here, I grabbed 'em earlier.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "Package is open already. I cut before.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Dmitri, task: assemble_car, pending: [], next: 4, text: "You dropped wheels. One is under sofa.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "The lid is already on, I did it when you were going.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Jurgen, task: pour_package, pending: [], next: 4, text: "The scissors are very blunt. They do not cut well.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kayla, task: assemble_car, pending: [3], next: 3, text: "drill's dead btw, battery's flat", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Bev, task: pack_gift_box, pending: [], next: 7, text: "Ribbons are on, I did them while you were off.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Paulo, task: pour_package, pending: [], next: 5, text: "The bag is open, but a little bit spilled on table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gary, task: assemble_car, pending: [], next: 7, text: "Bit's swapped, hex is in, we're golden.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mei, task: pack_gift_box, pending: [3], next: 3, text: "Toy car is already inside box.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Dmitri, task: pour_package, pending: [1], next: 1, text: "Bowl is already there. Look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 6, text: "The hex bit is on the coffee table now, I brought it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Jurgen, task: pack_gift_box, pending: [], next: 8, text: "The tape is finished. The roll is empty.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kayla, task: pour_package, pending: [], next: 3, text: "the bag's already on the table lol", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Bev, task: assemble_car, pending: [8], next: 8, text: "The seats are done, pet. Did them with the window.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Paulo, task: pack_gift_box, pending: [2], next: 2, text: "The paper is ripped, has a big hole.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gary, task: pour_package, pending: [5], next: 5, text: "Already poured it, my friend. Bowl's full.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Mei, task: assemble_car, pending: [1], next: 1, text: "Tray is not on shelf. I don't see.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dmitri, task: pack_gift_box, pending: [], next: 6, text: "Ribbon is here now. I brought.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [], next: 4, text: "The package has already been opened by me.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Jurgen, task: assemble_car, pending: [], next: 8, text: "Window is on. Until now everything is fine.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kayla, task: pack_gift_box, pending: [8], next: 8, text: "bow fell off the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bev, task: pour_package, pending: [2], next: 2, text: "There's no bag on the counter, love. Someone's moved it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Paulo, task: assemble_car, pending: [4], next: 4, text: "The wheels are on already. I did it before you ask.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gary, task: pack_gift_box, pending: [], next: 3, text: "Flap's down, paper's in, car's next.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mei, task: pour_package, pending: [], next: 4, text: "Scissor is here already, I bring it before.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dmitri, task: assemble_car, pending: [6], next: 6, text: "Bit is in drill already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "Tape is already stuck, only bow is left.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jurgen, task: pour_package, pending: [], next: 1, text: "The bowl has a crack. Maybe we need another one.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kayla, task: assemble_car, pending: [], next: 2, text: "the tray's on the table, i already got it", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Bev, task: pack_gift_box, pending: [], next: 4, text: "You've squashed the tissue paper, sweetheart. It's all crumpled under the car.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Gary, task: assemble_car, pending: [2], next: 2, text: "Wheels are sitting right here on the table already, friend.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: Gary, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels, pal.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Mei, task: pour_package, pending: [], next: 3, text: "Don't bother bring scissor, I get myself.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Dmitri, task: pack_gift_box, pending: [7], next: 7, text: "I never said I will not do tape. I do.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Priya, task: pour_package, pending: [], next: 1, text: "I wouldn't say no to you bringing the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: negation, speaker: Jurgen, task: assemble_car, pending: [6], next: 6, text: "I do not see why not. I change it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Kayla, task: pack_gift_box, pending: [2], next: 2, text: "not gonna say no to that, paper's easy", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Bev, task: pour_package, pending: [], next: 5, text: "Don't you pour it, you'll make a mess. I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Paulo, task: assemble_car, pending: [3], next: 3, text: "I don't say no. I bring the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Gary, task: pack_gift_box, pending: [4], next: 4, text: "Not gonna lie, I'm not putting that lid on.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Mei, task: assemble_car, pending: [], next: 1, text: "No need you bring tray, I bring myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Dmitri, task: pour_package, pending: [2], next: 2, text: "I don't refuse. I bring package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [5, 6], next: 5, text: "I am not going to the console table, and I am not tying also.", act: reject, robot: [], human: [5, 6]}
+  - {split: calib, kind: negation, speaker: Jurgen, task: pour_package, pending: [4], next: 4, text: "It is not that I cannot cut. I do not want to.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Kayla, task: assemble_car, pending: [], next: 3, text: "dont get the drill, i'll grab it", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Bev, task: pack_gift_box, pending: [8], next: 8, text: "Wouldn't hurt me to do the bow, would it? Alright, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Paulo, task: pour_package, pending: [3], next: 3, text: "Don't go, don't go, I take the scissors.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Gary, task: assemble_car, pending: [5], next: 5, text: "I'm not saying no. Grabbing the bit now.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Mei, task: pack_gift_box, pending: [6], next: 6, text: "I don't want wrap, I don't know how.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Dmitri, task: assemble_car, pending: [], next: 7, text: "Don't touch window. I do it.", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I won't cut, and I won't pour also.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: negation, speaker: Jurgen, task: pack_gift_box, pending: [3], next: 3, text: "I don't have a problem with it. I put the car in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Kayla, task: pour_package, pending: [5], next: 5, text: "i'm not pouring it, u do it", act: reject, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: Bev, task: assemble_car, pending: [], next: 4, text: "Don't you go near those wheels. I'll put them on.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Paulo, task: pack_gift_box, pending: [1], next: 1, text: "Is not difficult, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Gary, task: pour_package, pending: [], next: 1, text: "Don't even think about getting the bowl, I'm already up.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Mei, task: assemble_car, pending: [7, 8], next: 7, text: "Not window. Not seat. I cannot.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Dmitri, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I don't do ribbons. Lid, okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "Don't worry, I won't make you go, I'll bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Jurgen, task: pour_package, pending: [1, 2], next: 1, text: "I won't bring them. Not the bowl, not the package.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: Kayla, task: pack_gift_box, pending: [], next: 5, text: "u don't have to get the ribbons, i'll grab them, i'm going that way", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Bev, task: pour_package, pending: [3], next: 3, text: "I'm not saying I won't. I'm saying give me one second. Alright, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Paulo, task: assemble_car, pending: [8], next: 8, text: "I never say I don't do the seats. I do them.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Gary, task: pack_gift_box, pending: [7], next: 7, text: "Tape? I don't do tape. Never have, never will.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Mei, task: pour_package, pending: [], next: 2, text: "Don't bring bag, I get it, I am going to kitchen anyway.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Dmitri, task: assemble_car, pending: [5], next: 5, text: "I don't go to other table. You go.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: negation, speaker: Priya, task: pack_gift_box, pending: [], next: 8, text: "Please don't put the bow, I want to put it myself.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Jurgen, task: assemble_car, pending: [3, 4], next: 3, text: "I don't bring the drill, but I do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Kayla, task: pour_package, pending: [4], next: 4, text: "not cutting it. nope.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Bev, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm not fussed either way, I'll do both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, speaker: Gary, task: assemble_car, pending: [1], next: 1, text: "I didn't say I wouldn't get the tray, did I? Getting it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Kayla, task: pour_package, pending: [1], next: 1, text: "k", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Kayla, task: assemble_car, pending: [], next: 3, text: "yo robot grab the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [4], next: 4, text: "👍", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Kayla, task: pour_package, pending: [2], next: 2, text: "nahhh u do it 😴", act: reject, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [], next: 2, text: "lmaooo the robot is so slow", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Gary, task: assemble_car, pending: [], next: 4, text: "uh yeah so the wheels, lemme bolt 'em on real quick", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Mei, task: pour_package, pending: [3], next: 3, text: "ok ok i bring scissor", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: Dmitri, task: pack_gift_box, pending: [], next: 1, text: "uhh... ok, flap I fold", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "ya ya bringing d bit", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: Jurgen, task: pour_package, pending: [4], next: 4, text: "jo, mach ich... sorry, German. Yes, I cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Bev, task: pack_gift_box, pending: [7], next: 7, text: "mm. yeah. tape. fine.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: Paulo, task: assemble_car, pending: [7, 8], next: 7, text: "tá bom, window and seats, i do", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: informal, speaker: Gary, task: pour_package, pending: [], next: 5, text: "ok so ur gonna pour it right? go for it", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: Kayla, task: assemble_car, pending: [6], next: 6, text: "cant do it idk how 2 change bits", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: Mei, task: pack_gift_box, pending: [], next: 3, text: "wait wait, me, i put car now", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Dmitri, task: pour_package, pending: [], next: 2, text: "eh... robot, bag, bring", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pack_gift_box, pending: [8], next: 8, text: "haan, bow i'll do", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: Jurgen, task: assemble_car, pending: [], next: 1, text: "ok, moment, i fetch the tray", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Bev, task: pour_package, pending: [4], next: 4, text: "uh-huh, cutting it now", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Paulo, task: pack_gift_box, pending: [5], next: 5, text: "nao, no, too far, u go", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: Gary, task: assemble_car, pending: [2], next: 2, text: "yep yep yep, wheels, on it", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: Kayla, task: pack_gift_box, pending: [6], next: 6, text: "ngl i cant tie bows for my life, u do it", act: reject, robot: [6], human: []}
+  - {split: calib, kind: informal, speaker: Mei, task: assemble_car, pending: [], next: 5, text: "where is bit?? i dont see", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Dmitri, task: assemble_car, pending: [8], next: 8, text: "ok. seats. da.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [], next: 1, text: "one sec pls... ya mom, i'm in lab, call u later", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Jurgen, task: pack_gift_box, pending: [], next: 8, text: "lol, the bow is crooked", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Bev, task: assemble_car, pending: [3], next: 3, text: "nah love, you go, you've got wheels", act: reject, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: Paulo, task: pour_package, pending: [5], next: 5, text: "ya ya i pour, relax", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Gary, task: pack_gift_box, pending: [2, 3], next: 2, text: "paper n car, easy peasy, doin it", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: Kayla, task: pour_package, pending: [3, 4], next: 3, text: "ummm can u bring the scissors n i'll cut", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: Mei, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape ok bow ok 👌", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: Dmitri, task: pour_package, pending: [1], next: 1, text: "hmm no. u do", act: reject, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "uff ok ok doing d wheels", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Jurgen, task: pour_package, pending: [], next: 2, text: "the packet, u bring it pls", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: Bev, task: pack_gift_box, pending: [], next: 1, text: "ta, pet", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Paulo, task: assemble_car, pending: [], next: 6, text: "opa, bit fell on floor!!", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Gary, task: pour_package, pending: [1, 2], next: 1, text: "yeah yeah bowl n bag, gimme two secs", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: Kayla, task: assemble_car, pending: [], next: 7, text: "ok ill do the window thing", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: Mei, task: pour_package, pending: [4], next: 4, text: "umm scissor very sharp... ok i try cut", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Bev, task: assemble_car, pending: [5, 6], next: 5, text: "mm, bit and swap, yeah, go on then", act: accept, robot: [], human: [5, 6]}
