@@ -1026,3 +1026,52 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
     assert gift.cleaned("see ya") == "see you"
     assert gift.cleaned("ta, mate").startswith("thanks")
     assert gift.cleaned("ta very much") == "thanks very much"
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "next_step", "act", "robot", "human"),
+    [
+        # round 11, second part: a step handed back in two words; a carer speaking for
+        # the person ("let her", "herself", "she's doing"); yeses and noes said sideways
+        ("pack_gift_box", "Your part.", [3], 3, "reject", (3,), ()),
+        ("pour_package", "Not you, let her pour it herself.", [4], 4, "accept", (), (4,)),
+        (
+            "assemble_car",
+            "No reason she can't fetch the drill. Let her get it.",
+            [2],
+            2,
+            "accept",
+            (),
+            (2,),
+        ),
+        ("assemble_car", "shes doin the seats, not the window", [6, 7], 6, "accept", (), (7,)),
+        (
+            "pour_package",
+            "I'm not saying I won't cut it, just give me a minute.",
+            [3],
+            3,
+            "accept",
+            (),
+            (3,),
+        ),
+        ("pour_package", "I'd be lying if I said I could lift it.", [1], 1, "reject", (), (1,)),
+        ("pack_gift_box", "Will I, yeah. Not a hope.", [5], 5, "reject", (), (5,)),
+        # reports with a "you" that does nothing
+        ("pour_package", "He did the bowl while you were charging.", [], 0, "inform", (), ()),
+        (
+            "pack_gift_box",
+            "The lid seems to have a crack in it, just so you know.",
+            [],
+            3,
+            "inform",
+            (),
+            (),
+        ),
+        # Scots: "ah'll" is "I'll", "dinnae" is "don't", "dae" is "do"
+        ("pour_package", "u get bowl ah'll get bag", [], 0, "propose_split", (0,), (1,)),
+        ("pack_gift_box", "Dinnae touch the bow, ah'll dae it.", [], 7, "volunteer", (), (7,)),
+    ],
+)
+def test_carers_sideways_answers_and_scots(task, text, pending, next_step, act, robot, human):
+    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

@@ -85,7 +85,9 @@ _INFORMAL = (
     (r"\bur\b", "your"),
     # "ya, sure", "ya ya i pour": yes; "see ya", "ya bring it": you
     (
-        r"^ya(?:[\s,]+ya)*\b(?=[,!.]|\s+(?:sure|ok|okay|both|fine|i|no problem|of course)\b|\s*$)",
+        r"^ya(?:[\s,]+ya)*\b"
+        r"(?=[,!.]|\s+(?:sure|ok|okay|both|fine|i|no problem|no bother|no worries|of course)\b"
+        r"|\s*$)",
         "yes",
     ),
     (r"\bya\b", "you"),
@@ -126,6 +128,12 @@ _INFORMAL = (
     (r"\b(can|do|will|wull|would|could|should|did)(?:nae|na)\b", r"\1 not"),  # "cannae"
     (r"\bwull not\b", "will not"),
     (r"\bdae\b", "do"),
+    (r"\bdinnae\b|\bdinna\b", "do not"),
+    (r"\bah(?='(?:ll|m|ve|d)\b)", "i"),  # "ah'll get the tray"
+    (r"\bjist\b", "just"),
+    (r",?\s*\b(?:just )?so (?:you|u) know\b", ""),  # "..., just so you know": a remark
+    (r"\b(he|she)s\b", r"\1 is"),  # "hes doin the window"
+    (r"\b(do|get|bring|fetch|put|cut|pour|fold|wrap|tak|go|mak|hav)in\b(?!')", r"\1ing"),
     (r"\byersel\b", "yourself"),
     (r"\bmasel\b", "myself"),
     (r"^ye\W*$", "yes"),  # a whole answer; within a line, Scots "ye" is "you"
@@ -250,7 +258,8 @@ _YES_IDIOM = gated(
     r"do not object|have no objection|can not see why (?:i|not)|see no reason (?:not|why not)|"
     r"not (?:difficult|hard|a problem|an issue|a bother|that hard|too hard|much trouble),? "
     r"(?:i can|i will|for me)|not not|say less|no dramas|too easy|not going to say no|"
-    r"no reason,? (?:why )?i (?:can not|could not|should not)|no issues?|no need to (?:even )?ask|"
+    r"no reason,? (?:why )?(?:i|he|she|they) (?:can not|could not|should not)|no issues?|"
+    r"no need to (?:even )?ask|"
     r"no choice|do not mind \w+ing|i suppose so|i guess so|no duh|"
     r"not that i (?:can not|could not)|twist my arm|go on then|not unwilling|"
     r"not you,? (?:i|me)\b(?! am not| will not| can not)|"
@@ -267,6 +276,7 @@ _YES_IDIOM = gated(
     # a no denied, or asked back and answered: "I'm not saying no", "Me? Refuse? Never.",
     # "Would I mind? Heavens, no.", "I wouldn't dream of making you carry them"
     r"(?:i am )?not saying no|refuse\?\W*(?:never|no|not likely)|"
+    r"(?:i am )?not saying (?:that )?i (?:will not|would not|can not|could not|do not want to)|"
     r"no biggie|why ever not|could not be easier|could not (?:possibly )?refuse|"
     r"(?:i am )?not (?:against|averse to)|far be it from me not to|"
     r"(?:i )?(?:will|would) not refuse|(?:i )?would not miss it|(?:would )?be daft not to|"
@@ -306,8 +316,10 @@ _FIRM_NO = gated(
     # "Would I mind? Yes, I rather would.": minding, said yes to
     r"\b(?:would|do) i mind\?\W*(?:(?:well|oh|honestly|actually|frankly),? )?"
     r"(?:yes|i (?:rather |really |actually |do |would )?(?:would|do|mind))\b|"
-    r"\b(?:i think not|not likely|fat chance|no chance)\b|"
-    r"\bi do not think i (?:will|can|could|would)\b(?! not)|"
+    r"\b(?:i think not|not likely|fat chance|no chance|not a hope|not a chance)\b|"
+    r"\bi do not (?:think|reckon) i (?:will|can|could|would)\b(?! not)|"
+    # "I'd be lying if I said I could": no ("... if I said no" is a yes)
+    r"\blying if i said i (?:could|can|would|will|was able|might)\b|"
     r"\b(?:going to|will|have to|must|shall) pass on\b|"
     r"\b(?:going to|gonna|will|have to|must|shall|got to) say no\b|"
     r"[.!?,;]\s*no\b[.!]*|[.!]\s*not[.!]+$|\b(?:but|and) no\b(?! problem| worries| bother)|"
@@ -417,6 +429,8 @@ _HAND_BACK = gated(
     r"(?:it|that|this|them|that one|this one)|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
     r"why not you|that is all you|^you(?=\W*$)|(?:a|your) (?:robot|you) job|"
+    # "No. Too heavy. You.", "Your task.": the step handed back in a word or two
+    r"(?<=[.!?] )you(?=\W*$)|^your (?:task|part|department|shout)(?=\W*$)|"
     r"a job for (?:you|a robot)|"
     r"(?:^|[.!?] )(?:handle|deal with|sort) (?:it|that|this)\b|"
     # the robot asked for the step instead: "would you mind getting them?", "I'd like you to
@@ -434,6 +448,7 @@ _CORRECTION = gated(
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
     r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
     r"i take (?:that|it|all that) back|that came out wrong|i am getting ahead of myself|"
+    r"scrub that|"
     r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
@@ -454,7 +469,7 @@ _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
     r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|strike that|"
     r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|"
-    r"i take (?:that|it|all that) back|no)\b[,.!:;]?\s*"
+    r"i take (?:that|it|all that) back|scrub that|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(
     r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"
@@ -543,7 +558,7 @@ _REPORT = gated(
     r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got(?! (?:it|this|that|them)\b))|"
-    r"i did (?:it|that|this|the)|(?:it|that) is done|"
+    r"(?:i|he|she|we|they) did (?:it|that|this|the)|(?:it|that) is done|"
     r"(?:i|we) (?:done|been and done) (?:it|that|this|them|those|the|both|all)\b|"  # "I done it"
     r"finished (?:the|it|that)|done with|all done|i just (?:did|brought|put|opened|poured)|"
     r"earlier|a minute ago|a moment ago|just now|^found (?:it|them|the)|i found|"

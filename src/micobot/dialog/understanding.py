@@ -79,12 +79,13 @@ _HUMAN_SUBJECT = gated(
     r"myself\b|going to (?!be\b)|about to\b|"
     # a carer or therapist speaking for the person they came with ("she will cut it", "he
     # can manage the seats"): the human side of the task
-    r"(?:he|she)\s+(?:will|can|could|shall|is going to|is able to|would like to|manages?)\b"
-    r"(?!\s+not\b))"
+    r"(?:he|she)\s+(?:will|can|could|shall|is going to|is able to|would like to|manages?|"
+    r"is (?:doing|getting|fetching|bringing|taking|handling|on))\b(?!\s+not\b)|"
+    r"let (?:him|her) (?!off\b|down\b|know\b)[a-z]+)"
 )
 _HUMAN_ANYWHERE = gated(
     r"\b(?:leave (?:it|that|this|the [a-z@0-9 ]+) to me|leave [a-z@0-9 ]+ to me|i will|i can|"
-    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part)|"
+    r"i could|(?:is|are|s|'s) (?:mine|on me|my job|my part)|herself|himself|"
     r"you (?:want|would like|need) me to)\b|@[ae]\d+ (?:mine|on me)\b"  # "you want me to get it?"
 )
 # "only the bowl I take", "the tape I do": the person acts, in any word order (not "I think
@@ -167,6 +168,9 @@ _LEAVE_TO_YOU = gated(
 # a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
 _YOU_NOT_DOING = gated(
     r"\b(?:for|to|with|from|than|thank|behind|near|beside|about|without|of) you\b|"
+    # "... while you were charging", "just so you know", "so you can skip that"
+    r"\b(?:while|when) you (?:were|are|was)\b|\bso you know\b|^you (?:were|was)\b|"
+    r"\byou (?:can|could|may) (?:skip|forget|ignore|cross off|tick off)\b|"
     r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
     r"good|lovely|a dear|an angel)\b"
 )
@@ -196,7 +200,8 @@ _FETCH_UNNAMED = gated(
 _FAULTY = gated(
     rf"@[ae]\d+(?: \w+)? (?:is|are|'s|'re|was|were|seems?|looks?)(?: to be)?"
     rf"(?: not| still| too| so| very| a bit| totally| completely)* (?:{_FAULT})\b|"
-    r"@[ae]\d+ (?:'s|has|have) (?:got )?(?:a |an )?(?:crack|hole|tear|rip|dent|chip|leak)"
+    r"@[ae]\d+ (?:'s|has|have|seems to have|seem to have) (?:got )?(?:a |an )?"
+    r"(?:crack|hole|tear|rip|dent|chip|leak)"
 )
 _VAGUE = gated(
     r"\bthe (?:little |big |small |old )?([a-z]+) (?:thing|thingy|thingie|thingamajig|doohickey|"

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-seventh author, who saw only the task files and the paper: a writer imagining a home-care and rehabilitation trial.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: Maureen, task: pour_package, pending: [1], next: 1, text: "Oh yes, I'll fetch the bowl, dear, it's only in the kitchen and the physio says I'm to walk every hour anyway.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Hollis, task: pour_package, pending: [2], next: 2, text: "Getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: Kez, task: pour_package, pending: [3], next: 3, text: "No. You get the scissors.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Ruth, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the bowl and the bag, they're both light.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Could you bring the bowl over, please? Ruth will walk to the kitchen for the package herself.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: plain, speaker: Arthur, task: pour_package, pending: [4], next: 4, text: "Yes. I'll... cut it. The bag. Yes.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Ruth, task: pour_package, pending: [4], next: 4, text: "No, I can't cut anything with this wrist.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Hollis, task: pour_package, pending: [], next: 5, text: "I'll pour it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: Maureen, task: pour_package, pending: [5], next: 5, text: "Should I pour the whole lot in, or just half, so there's some left for later?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Kez, task: pour_package, pending: [], next: 3, text: "Bring the scissors over.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "Yeah, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: Hollis, task: assemble_car, pending: [2], next: 2, text: "Negative. Bad knee.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Priya, task: assemble_car, pending: [1, 2], next: 1, text: "He'll bring the tray; you take the wheels, they're too awkward one-handed.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: plain, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "I'll put the wheels on, I used to help my grandson with these kits.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Ruth, task: assemble_car, pending: [3], next: 3, text: "You'd better bring the drill. It's heavy.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: Arthur, task: assemble_car, pending: [], next: 5, text: "The... bit. The little one. Can you get it?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: Kez, task: assemble_car, pending: [6], next: 6, text: "How do I get the old bit out?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Hollis, task: assemble_car, pending: [], next: 7, text: "Window's done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Maureen, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both the window and the seats, I'm quite enjoying this.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: Ruth, task: assemble_car, pending: [8], next: 8, text: "The seats are fiddly. I'll do them, but slowly.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: Priya, task: assemble_car, pending: [], next: 1, text: "Just so you know, he's not allowed to lift anything over a kilo with that arm.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Hollis, task: pack_gift_box, pending: [1], next: 1, text: "Flap. Yes.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Maureen, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I'll pop the tissue paper in, you'd only crumple it, bless you.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: plain, speaker: Kez, task: pack_gift_box, pending: [3], next: 3, text: "Just put the car in yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: Ruth, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper and car, I can do those sitting down.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: Arthur, task: pack_gift_box, pending: [4], next: 4, text: "Lid. I do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "She'll walk to the console for the ribbons, that's her exercise for today.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: Hollis, task: pack_gift_box, pending: [6], next: 6, text: "Not doing knots.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: Kez, task: pack_gift_box, pending: [], next: 8, text: "I'll stick the bow on.", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: Maureen, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape if you'll do the bow, that seems fair, doesn't it?", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: plain, speaker: Ruth, task: pack_gift_box, pending: [], next: 1, text: "What's first?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Arthur, task: pack_gift_box, pending: [], next: 3, text: "Good. Good robot.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Ruth, sit up straight for a moment, let me check the splint.", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Hollis, task: assemble_car, pending: [5], next: 5, text: "You find the bit. I'll switch it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: plain, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Yeah, okay, the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: Maureen, task: pack_gift_box, pending: [], next: 4, text: "Thank you, that's ever so kind of you.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Ruth, task: pour_package, pending: [5], next: 5, text: "I'll pour it, that's easy enough one-handed.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Arthur, task: assemble_car, pending: [1], next: 1, text: "No. Too... heavy. You.", act: reject, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Let Arthur fold it. Slowly, Arthur.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: Hollis, task: pour_package, pending: [], next: 1, text: "Bowl's on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: Maureen, task: pour_package, pending: [1], next: 1, text: "No trouble at all, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Kez, task: pour_package, pending: [2], next: 2, text: "Not a chance, mate.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pour_package, pending: [3], next: 3, text: "Why not.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Ruth, task: pour_package, pending: [4], next: 4, text: "I'd be lying if I said I could, with this wrist.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Arthur, task: pour_package, pending: [5], next: 5, text: "No problem. Me.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "I don't mind at all if she fetches both; it's good for her balance.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Yeah, no. Not walking to the kitchen.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Oh, I couldn't possibly say no to you, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pour_package, pending: [4], next: 4, text: "Can't argue with that. Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Ruth, task: pour_package, pending: [2], next: 2, text: "Do I mind? Not in the slightest, it's only a packet.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Kez, task: pour_package, pending: [5], next: 5, text: "Nah, go on then, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pour_package, pending: [1], next: 1, text: "Not happening.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "No worries, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Maureen, task: assemble_car, pending: [2], next: 2, text: "Well, I'd hardly say no, would I? Wheels it is.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Hollis, task: assemble_car, pending: [3], next: 3, text: "Negative.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Ruth, task: assemble_car, pending: [4], next: 4, text: "Not on your life, love, I can't hold a drill.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Arthur, task: assemble_car, pending: [4], next: 4, text: "Not... not hard. I do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "No reason he can't walk to the side table. Let him get the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Kez, task: assemble_car, pending: [6], next: 6, text: "Sure, when pigs fly.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Maureen, task: assemble_car, pending: [7], next: 7, text: "I can't think of a single reason not to!", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: Hollis, task: assemble_car, pending: [8], next: 8, text: "Don't see why not.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Ruth, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, absolutely... absolutely not, not with this wrist.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: polarity, speaker: Kez, task: assemble_car, pending: [3], next: 3, text: "Not half, I'll get the drill.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Arthur, task: assemble_car, pending: [1], next: 1, text: "Is fine. Not... not a problem.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "I'd rather he didn't, honestly, not with the stitches.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pack_gift_box, pending: [1], next: 1, text: "No problem.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Maureen, task: pack_gift_box, pending: [2], next: 2, text: "Oh, I don't mind in the least, I love a bit of tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Kez, task: pack_gift_box, pending: [3], next: 3, text: "Yeah right. Do it yourself.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: Ruth, task: pack_gift_box, pending: [4], next: 4, text: "I won't say no to that one, a lid's easy.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Arthur, task: pack_gift_box, pending: [5], next: 5, text: "Why not. I walk.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Absolutely not, she's not to grip anything tight yet.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pack_gift_box, pending: [7], next: 7, text: "Wouldn't refuse.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Maureen, task: pack_gift_box, pending: [8], next: 8, text: "No, no, don't be silly, of course I'll put the bow on!", act: accept, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Kez, task: pack_gift_box, pending: [1], next: 1, text: "Go on then, no skin off my nose.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Ruth, task: pack_gift_box, pending: [2, 3], next: 2, text: "It's no bother, both of them.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: polarity, speaker: Hollis, task: pack_gift_box, pending: [5], next: 5, text: "Not a problem. Moving.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Maureen, task: pack_gift_box, pending: [6], next: 6, text: "Well, I'd love nothing more, but no, my hip won't let me lean over the table that long.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Kez, task: pour_package, pending: [4], next: 4, text: "Don't mind if I do.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "I'd say no, but he's been asking to do more, so let him pour.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Hollis, task: pack_gift_box, pending: [8], next: 8, text: "Wouldn't have it any other way.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Maureen, task: pour_package, pending: [1], next: 1, text: "I'd love to, dear, but I've only just sat down and the new hip's aching something rotten.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Kez, task: pour_package, pending: [2], next: 2, text: "After this level. Seriously, two minutes.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Hollis, task: pour_package, pending: [3], next: 3, text: "Pass.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Ruth, task: pour_package, pending: [4], next: 4, text: "Not with this wrist.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Arthur, task: pour_package, pending: [4], next: 4, text: "Hand... my hand won't. Sorry.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "She's done her walking for this morning; you'll have to fetch those.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: refusal, speaker: Kez, task: pour_package, pending: [5], next: 5, text: "That's literally your job.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Could we leave that till after my tea? I take my tablets at four and I mustn't be late with them.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Hollis, task: pour_package, pending: [1], next: 1, text: "Busy.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Ruth, task: pour_package, pending: [5], next: 5, text: "I'd rather you did it, I'll only spill it one-handed.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Kez, task: pour_package, pending: [1, 2], next: 1, text: "Forget it.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh, I really shouldn't, the physio said no sharp things while I'm on these painkillers.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Arthur, task: pour_package, pending: [2], next: 2, text: "Later. Tired now.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "I'd prefer he didn't carry the scissors, actually. Could you?", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "I've got one arm, bro.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Hollis, task: assemble_car, pending: [2], next: 2, text: "I refuse.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Maureen, task: assemble_car, pending: [3], next: 3, text: "I'd love to help, I really would, but that drill weighs a ton and I'm not supposed to lift more than a kettle.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Ruth, task: assemble_car, pending: [4], next: 4, text: "That needs two good hands, and I've only got the one.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Arthur, task: assemble_car, pending: [5], next: 5, text: "Can't... find. Eyes. You look.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Not today, I'm afraid; his grip strength isn't there yet.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: Kez, task: assemble_car, pending: [7, 8], next: 7, text: "Mate, I'm on the phone.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Hollis, task: assemble_car, pending: [7], next: 7, text: "Not my job.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Maureen, task: assemble_car, pending: [8], next: 8, text: "Give me a minute, would you, my daughter's just ringing.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Ruth, task: assemble_car, pending: [1, 2], next: 1, text: "I'll sit this one out.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: Kez, task: assemble_car, pending: [3], next: 3, text: "Can't be bothered.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Hollis, task: assemble_car, pending: [5, 6], next: 5, text: "Later.", act: reject, robot: [], human: [5, 6]}
+  - {split: dev, kind: refusal, speaker: Arthur, task: assemble_car, pending: [4], next: 4, text: "Too... too many. Screws. Not today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I'd better not, my fingers are all stiff this morning, you have a go.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: Kez, task: pack_gift_box, pending: [2], next: 2, text: "Do it yourself, I'm watching the match.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: Hollis, task: pack_gift_box, pending: [3], next: 3, text: "Your task.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Ruth, task: pack_gift_box, pending: [4], next: 4, text: "Ask me again after my exercises.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "She's had enough walking for one session, I'm afraid.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: Arthur, task: pack_gift_box, pending: [6], next: 6, text: "Knots... I can't. Not anymore.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Kez, task: pack_gift_box, pending: [7], next: 7, text: "Ugh, I'm knackered. Not now.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Maureen, task: pack_gift_box, pending: [8], next: 8, text: "I'm terribly sorry, I'm right in the middle of my crossword.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Hollis, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Not doing any of that.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: calib, kind: refusal, speaker: Ruth, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'd sooner not, the tape sticks to my cast.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Leave him be for a bit, he's just done his stretches.", act: reject, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: Kez, task: pack_gift_box, pending: [5], next: 5, text: "I'm good, thanks.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Arthur, task: pack_gift_box, pending: [1], next: 1, text: "Maybe... tomorrow.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Fine, whatever, I'll get the stupid bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Hollis, task: pour_package, pending: [2], next: 2, text: "If I must.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Oh, go on then, I suppose I'll trot off for the scissors again, it's not as if my hip has anything better to do.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Ruth, task: pour_package, pending: [4], next: 4, text: "Oh wonderful, cutting with my left hand. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Kez, task: pour_package, pending: [5], next: 5, text: "Oh sure, because pouring one-handed always goes so well.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Arthur, task: pour_package, pending: [1], next: 1, text: "Ugh. Okay. Bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "Fine, she'll do both, but only because I'm standing right here.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Hollis, task: pour_package, pending: [4], next: 4, text: "Sure. And I'll knit you a jumper while I'm at it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Ruth, task: pour_package, pending: [3], next: 3, text: "Oh yes, let the woman in the cast fetch the sharp things. Brilliant plan.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Kez, task: pour_package, pending: [4], next: 4, text: "Yeah yeah, I'll cut it, stop asking.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Maureen, task: pour_package, pending: [5], next: 5, text: "Well, I suppose somebody has to, and it won't be the dog, will it!", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Hollis, task: pour_package, pending: [3], next: 3, text: "Fine.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Kez, task: pour_package, pending: [2], next: 2, text: "Oh great, another trip to the kitchen. Love that for me. Going.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "Oh joy. Tray. Getting it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Hollis, task: assemble_car, pending: [2], next: 2, text: "Suppose so.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Ruth, task: assemble_car, pending: [3], next: 3, text: "Oh, of course, I'll just carry the great heavy drill with my one good hand, shall I?", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "Well, alright, if nobody else is going to, I'll do the wheels, but I'll need my glasses.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Arthur, task: assemble_car, pending: [5], next: 5, text: "Hmph. Fine. The... bit. I go.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Kez, task: assemble_car, pending: [6], next: 6, text: "Yeah, because I've got loads of hands free. Genius.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: assemble_car, pending: [7], next: 7, text: "All right, he'll try the window, but he won't like it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Hollis, task: assemble_car, pending: [8], next: 8, text: "Seats. Fine. Whatever.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: Ruth, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, I'll do them, I'll do them. Don't nag.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: Kez, task: assemble_car, pending: [4], next: 4, text: "Ugh, fine, I'll do the wheels, happy now?", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Hollis, task: assemble_car, pending: [1, 2], next: 1, text: "Outstanding idea. Not doing it.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: Maureen, task: assemble_car, pending: [6], next: 6, text: "Oh, bother it all. Alright, I'll swap the fiddly little bit over.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Arthur, task: assemble_car, pending: [2], next: 2, text: "Wheels. Again. Okay.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Kez, task: pack_gift_box, pending: [1], next: 1, text: "Whatever, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Ruth, task: pack_gift_box, pending: [2], next: 2, text: "I suppose I can shove the paper in, if it's that important.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Hollis, task: pack_gift_box, pending: [3], next: 3, text: "Roger. Reluctantly.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Maureen, task: pack_gift_box, pending: [4], next: 4, text: "Oh, I suppose, yes, let me just get comfy first and then I'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Kez, task: pack_gift_box, pending: [5], next: 5, text: "Oh yeah, let me just jog over there with my arm strapped to my chest. Sure.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Arthur, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons. Hm. Fine. I try.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "Oh, go on, she'll do the tape, even though she'll moan about it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: Ruth, task: pack_gift_box, pending: [8], next: 8, text: "Fine, I'll stick the blessed bow on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: Hollis, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Great. Three jobs. Fine, I'll do them.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: calib, kind: reluctant, speaker: Kez, task: pack_gift_box, pending: [7, 8], next: 7, text: "Yeah cos I'm totally gonna faff about with tape one-handed. Nope.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: Maureen, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, you are a slave driver! Alright, alright, the paper and the car, coming up.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: Ruth, task: pour_package, pending: [2], next: 2, text: "Oh marvellous, more walking. Fine.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Arthur, task: pack_gift_box, pending: [1], next: 1, text: "Tch. Flap. Yes, yes.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: assemble_car, pending: [3], next: 3, text: "Sure, let's have a man with a fresh shoulder repair carry a power drill. Excellent idea. Bring it yourself, please.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Kez, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Ruth, task: pour_package, pending: [3], next: 3, text: "You do it, I'm not touching those scissors.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Me? Cut it? Oh, well, yes, alright then.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Hollis, task: pour_package, pending: [2], next: 2, text: "The bag? Sure.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: Arthur, task: pour_package, pending: [1], next: 1, text: "Me? No. You.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Not you, let Ruth pour it herself.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: Kez, task: pour_package, pending: [], next: 3, text: "Hand me the scissors, yeah?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Ruth, task: pour_package, pending: [1, 2], next: 1, text: "Get them yourself.", act: reject, robot: [1, 2], human: []}
+  - {split: test, kind: who, speaker: Hollis, task: pour_package, pending: [], next: 2, text: "Bag. You. Now.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Maureen, task: pour_package, pending: [], next: 1, text: "Would you be a love and fetch me the bowl from the kitchen?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Kez, task: pour_package, pending: [4], next: 4, text: "Who, me? Yeah, go on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Arthur, task: pour_package, pending: [], next: 5, text: "You... pour. For me.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "He'll get them himself, thank you.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Ruth, task: pour_package, pending: [5], next: 5, text: "Pour it yourself, you've got the steady arm.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Kez, task: assemble_car, pending: [], next: 1, text: "Chuck us the tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Hollis, task: assemble_car, pending: [3], next: 3, text: "You carry it.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Maureen, task: assemble_car, pending: [4], next: 4, text: "The wheels? Oh, lovely, yes, I'll do those.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Ruth, task: assemble_car, pending: [], next: 2, text: "Fetch me the wheels, would you?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Arthur, task: assemble_car, pending: [5], next: 5, text: "The... small thing? Bit? Yes. I get.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Let him switch it himself, it's good for his fingers.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: Kez, task: assemble_car, pending: [], next: 5, text: "Get me the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Hollis, task: assemble_car, pending: [7], next: 7, text: "Window? Affirmative.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: Maureen, task: assemble_car, pending: [1, 2], next: 1, text: "Oh no, you do those yourself, dear, I'll supervise from the sofa.", act: reject, robot: [1, 2], human: []}
+  - {split: calib, kind: who, speaker: Ruth, task: assemble_car, pending: [8], next: 8, text: "Me, with the seats? I suppose. Yes.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: Kez, task: assemble_car, pending: [3], next: 3, text: "Bring it to me, I'm not getting up.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Arthur, task: assemble_car, pending: [], next: 3, text: "Drill. Give me. Please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Priya, task: assemble_car, pending: [2], next: 2, text: "You bring the wheels; he's not carrying anything yet.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Hollis, task: pack_gift_box, pending: [], next: 5, text: "Hand me the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "The flap? Oh, is that all? Of course!", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: Kez, task: pack_gift_box, pending: [2], next: 2, text: "You do the paper, I'm not touching that crinkly stuff.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Ruth, task: pack_gift_box, pending: [3], next: 3, text: "The car? Fine, I'll pop it in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Arthur, task: pack_gift_box, pending: [4], next: 4, text: "Me. Lid. Yes.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "Could you bring the ribbons over for her? The console's too far for her today.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Kez, task: pack_gift_box, pending: [8], next: 8, text: "Do the bow yourself.", act: reject, robot: [8], human: []}
+  - {split: test, kind: who, speaker: Hollis, task: pack_gift_box, pending: [6], next: 6, text: "Me? Fine.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: Maureen, task: pack_gift_box, pending: [], next: 2, text: "Could you put the tissue paper in for me, pet?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Ruth, task: pack_gift_box, pending: [7], next: 7, text: "Who else, with you having no fingers? Yes, I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: Arthur, task: pack_gift_box, pending: [3], next: 3, text: "You. You put. The car.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "Arthur, that one's yours, love. He'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: Kez, task: pack_gift_box, pending: [5], next: 5, text: "Nah, you grab them ribbons yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: partial, speaker: Ruth, task: pour_package, pending: [1, 2], next: 1, text: "I can manage the bowl, but not the bag, it's too heavy.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Kez, task: pour_package, pending: [1, 2], next: 1, text: "Just the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Maureen, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open, happily, but I'd rather not walk all the way for the scissors, if that's alright.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Hollis, task: pour_package, pending: [4, 5], next: 4, text: "Pour, yes. Cut, no.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Arthur, task: pour_package, pending: [1, 2], next: 1, text: "Bowl. Only bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [3, 4], next: 3, text: "She can cut it. Not the scissors fetching, though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Ruth, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour it but I can't do the cutting.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: Kez, task: pour_package, pending: [3, 4], next: 3, text: "Not the cutting.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Maureen, task: pour_package, pending: [1, 2], next: 1, text: "The bowl's a bit heavy for me just now, but the packet I can do.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Hollis, task: pour_package, pending: [1, 2], next: 1, text: "Bag only.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Arthur, task: pour_package, pending: [4, 5], next: 4, text: "Cut... yes. Pour, no. Shaky.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "The bag's fine for him, but the bowl is glass, so not that one.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: Kez, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cutting bit, that's it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Ruth, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray. The wheels I'll leave.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Kez, task: assemble_car, pending: [3, 4], next: 3, text: "I can do the wheels but I'm not carrying that drill.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Maureen, task: assemble_car, pending: [5, 6], next: 5, text: "Oh, I'll happily swap the bit over, but finding it on that side table, I wouldn't know where to look.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Hollis, task: assemble_car, pending: [7, 8], next: 7, text: "Seats. Not the window.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Arthur, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels... only. Tray no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "He can do the wheels, but not the fetching of the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Ruth, task: assemble_car, pending: [7, 8], next: 7, text: "I won't manage the window.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Kez, task: assemble_car, pending: [5, 6], next: 5, text: "Yeah, I'll swap it. Just the swapping though.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Maureen, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray over, that's nice and light, but those wheels roll about so, I'd only drop them.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Hollis, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels only.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Arthur, task: assemble_car, pending: [7, 8], next: 7, text: "Window, yes. The... the sitting ones, no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "Let him walk to the console for the bit; the switching's too fiddly for him yet.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Kez, task: assemble_car, pending: [1, 2], next: 1, text: "Tray's fine. Not the wheels.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Ruth, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. Not the paper, it's too fiddly.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Kez, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid, nothing else.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Maureen, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid I can do, and fetching the ribbons, but tying them round the box, with my hands the way they are, no, I don't think so.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: Hollis, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape. Not the bow.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Arthur, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper... yes. Car, no.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "She'll fetch the ribbons and pop the lid on; the wrapping we'll skip for her.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: partial, speaker: Ruth, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll walk over for the ribbons, but I'm not tying them.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Kez, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car yeah, paper nah.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Maureen, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'd love to do the bow, that's the fun bit! Not the tape, though, I always get in a tangle.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: Hollis, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrap. Not the fetching.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: Arthur, task: pack_gift_box, pending: [7, 8], next: 7, text: "The... sticky. Tape. Not that.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Ruth, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid's fine. Anything with the ribbons, no.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper only for him today.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Kez, task: pour_package, pending: [4, 5], next: 4, text: "Not pouring it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: split, speaker: Kez, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl, I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Maureen, task: pour_package, pending: [3, 4], next: 3, text: "If you'd be so kind as to bring me the scissors, I'll happily do the cutting myself.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Hollis, task: pour_package, pending: [], next: 1, text: "Bowl's mine. Bag's yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Ruth, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Arthur, task: pour_package, pending: [], next: 3, text: "You... scissors. Bring. I cut.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: pour_package, pending: [], next: 1, text: "She'll fetch the bowl and cut the bag open; you do the rest.", act: propose_split, robot: [2, 3, 5], human: [1, 4]}
+  - {split: test, kind: split, speaker: Kez, task: pour_package, pending: [3, 4], next: 3, text: "Only if you bring the scissors. Then I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Maureen, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes, package you, if you don't mind.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Ruth, task: pour_package, pending: [], next: 3, text: "Bring me the shears and I'll open it, then you can pour.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: test, kind: split, speaker: Hollis, task: pour_package, pending: [], next: 2, text: "You: bag, scissors. Me: cutting, pouring.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: test, kind: split, speaker: Arthur, task: pour_package, pending: [4, 5], next: 4, text: "I cut. You... the pouring. You.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Kez, task: pour_package, pending: [], next: 1, text: "I'll do the cutting, you do literally everything else.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "Ruth takes the bag, it's lighter, and you take the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Maureen, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray if you'll bring the wheels, that's fair shares.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Kez, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Hollis, task: assemble_car, pending: [5, 6], next: 5, text: "You fetch the bit. I fit it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Ruth, task: assemble_car, pending: [], next: 1, text: "You do the carrying, all three things, and I'll do the wheels.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: Arthur, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, you. Wheels... me.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Priya, task: assemble_car, pending: [], next: 4, text: "He'll do the wheels and the window; you can get the bit for him.", act: propose_split, robot: [5], human: [4, 7]}
+  - {split: calib, kind: split, speaker: Maureen, task: assemble_car, pending: [5, 6], next: 5, text: "You go and hunt for that little bit, and when you're back I'll pop it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Kez, task: assemble_car, pending: [], next: 5, text: "I'll do the bit swap and the window and seats. Just fetch the bit.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: Ruth, task: assemble_car, pending: [1, 2], next: 1, text: "The wheels are yours, the tray's mine.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Hollis, task: assemble_car, pending: [], next: 1, text: "You bring tray, wheels, drill. I do the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "Only if you carry the drill over will he attempt the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Arthur, task: assemble_car, pending: [], next: 3, text: "Drill... you bring. I do wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Kez, task: assemble_car, pending: [1, 2], next: 1, text: "Grab the wheels and I'll take the tray.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: Ruth, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car in, I'll do the paper, you'd only crumple it.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Kez, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Get the ribbons. I'll do the lid and wrap it.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Maureen, task: pack_gift_box, pending: [], next: 1, text: "Now, I'll fold the flap and do the lid, and you can do the tissue and the car, how's that?", act: propose_split, robot: [2, 3], human: [1, 4]}
+  - {split: dev, kind: split, speaker: Hollis, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's mine. Bow's yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Arthur, task: pack_gift_box, pending: [5, 6], next: 5, text: "You bring... ribbons. I tie.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [], next: 4, text: "She'll do the lid, the wrapping and the tape; you do the rest.", act: propose_split, robot: [5, 8], human: [4, 6, 7]}
+  - {split: calib, kind: split, speaker: Ruth, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold it if you'll do the car afterwards.", act: propose_split, robot: [3], human: [1]}
+  - {split: dev, kind: split, speaker: Kez, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's yours, car's mine.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Maureen, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and then you pop the bow on top, you're ever so good at that.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Hollis, task: pack_gift_box, pending: [], next: 5, text: "You: ribbons. Me: wrap, tape.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: test, kind: split, speaker: Ruth, task: pack_gift_box, pending: [], next: 2, text: "Put the paper in for me and I'll manage the car.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "He does the tissue, you do the car, then we'll talk about the lid.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: Arthur, task: pack_gift_box, pending: [], next: 1, text: "Flap... you. Paper... me.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Maureen, task: pour_package, pending: [], next: 2, text: "You fetch the parcel and I'll pour it when it's open.", act: propose_split, robot: [2], human: [5]}
+  - {split: calib, kind: correction, speaker: Maureen, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, oh, no, sorry, I meant the bag, the bowl's up on the top shelf.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Kez, task: pour_package, pending: [3], next: 3, text: "Nah... wait, actually yeah, I'll get them.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Hollis, task: pour_package, pending: [4], next: 4, text: "No. Correction: yes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Ruth, task: pour_package, pending: [5], next: 5, text: "I'll pour it. Actually, no, my wrist's throbbing, you'd better.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Arthur, task: pour_package, pending: [], next: 1, text: "Bring the... the scissors. No. Bowl. The bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Priya, task: pour_package, pending: [1, 2], next: 1, text: "She'll do both. Actually, scratch that, just the bowl, her balance is off today.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Kez, task: pour_package, pending: [], next: 3, text: "I'll grab the scissors. Wait no, you grab them.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "Oh, no, I couldn't... well, actually, you know what, yes, I can, give it here.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Ruth, task: pour_package, pending: [1, 2], next: 1, text: "The bowl... sorry, the bag. I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Hollis, task: pour_package, pending: [], next: 2, text: "You get the bowl. Belay that. The bag.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Arthur, task: pour_package, pending: [4, 5], next: 4, text: "I pour. No... cut. I cut.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Let him pour. No, hang on, his hand's shaking, you do it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Kez, task: pour_package, pending: [1, 2], next: 1, text: "Both. Well, just the bowl actually.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Maureen, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the wheels, and... no, wait, the tray, it's the tray I can carry, the wheels are all over the place.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Kez, task: assemble_car, pending: [3], next: 3, text: "You bring it. Actually nah, I'll get it, you're too slow.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Hollis, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit. Scratch that. I'll fit it. You fetch.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: correction, speaker: Ruth, task: assemble_car, pending: [4], next: 4, text: "No. Hang on, yes, I can do the wheels if I sit down.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Arthur, task: assemble_car, pending: [], next: 1, text: "The... wheels. No! The tray. Bring tray.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "He'll do the seats. Sorry, I mean the window; the seats need two hands.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Kez, task: assemble_car, pending: [], next: 5, text: "Get me the drill. I mean the bit, the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Maureen, task: assemble_car, pending: [6], next: 6, text: "Oh, I'd better not... no, I'm being silly, of course I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Hollis, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels. Negative, tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Ruth, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window. No, both, go on.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: Arthur, task: assemble_car, pending: [5, 6], next: 5, text: "I go... the side table. No. I switch it. Only switch.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Kez, task: assemble_car, pending: [8], next: 8, text: "Nope. Wait, is it just the seats? Fine, yeah, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "Would you fetch the wheels... the drill, I should say, the wheels are already here.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "I'll leave that to you. Oh no, wait, I was going to do the flap myself, wasn't I? Yes, I'll do it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Kez, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper. No, the car. Car's easier.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: Hollis, task: pack_gift_box, pending: [4], next: 4, text: "Can't. Wait. Can. Lid's light.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Ruth, task: pack_gift_box, pending: [], next: 5, text: "Bring me the bow. No, the ribbons, I mean the ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Arthur, task: pack_gift_box, pending: [6], next: 6, text: "No... yes. Yes, I tie. I tie it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "She'll do the bow. Sorry, no, the tape; you do the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: correction, speaker: Kez, task: pack_gift_box, pending: [5], next: 5, text: "Yeah I'll... actually no, you get them, my arm's killing me.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Maureen, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, I'll do the car. No, silly me, I mean the tissue paper, the car's all yours.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: correction, speaker: Hollis, task: pack_gift_box, pending: [8], next: 8, text: "Bow. Mine. Negative: yours.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: correction, speaker: Ruth, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do all three. Well, not the fetching. The lid and the wrapping.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: correction, speaker: Arthur, task: pack_gift_box, pending: [], next: 1, text: "I fold... no. You. You fold the flap.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [2], next: 2, text: "Let him put the paper in. Actually, no, you do it, he's tired.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Kez, task: pack_gift_box, pending: [7], next: 7, text: "Not doing the tape. Ugh, fine, I'll do it, whatever.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Maureen, task: pour_package, pending: [3, 4], next: 3, text: "I'll bring the scissors and cut it, oh, hold on, I can't stand that long, just the cutting, dear.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Maureen, task: pour_package, pending: [2], next: 2, text: "Do I really have to? Is there nobody else who could?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hollis, task: pour_package, pending: [3], next: 3, text: "Which scissors?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Ruth, task: pour_package, pending: [4], next: 4, text: "Do I cut along the top or down the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Arthur, task: pour_package, pending: [5], next: 5, text: "All... all of it? In the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pour_package, pending: [], next: 1, text: "How long does it usually take you to fetch the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kez, task: pour_package, pending: [], next: 3, text: "What's left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Maureen, task: pour_package, pending: [1, 2], next: 1, text: "Is the bowl the blue one by the kettle, or the white one in the cupboard?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hollis, task: pour_package, pending: [], next: 4, text: "Why can't you cut it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Ruth, task: pour_package, pending: [2], next: 2, text: "Is the parcel heavy?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Arthur, task: pour_package, pending: [], next: 1, text: "Where... the bowl? Where is?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kez, task: pour_package, pending: [2], next: 2, text: "Which bag, the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "Should he pour it all at once, or a bit at a time?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "Where's the tray even?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: assemble_car, pending: [2], next: 2, text: "Now, how many wheels are there, four? I don't want to leave one behind.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hollis, task: assemble_car, pending: [3], next: 3, text: "Battery charged?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Ruth, task: assemble_car, pending: [4], next: 4, text: "Do the caps go on before or after?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Arthur, task: assemble_car, pending: [5], next: 5, text: "Bit... which one? Hex?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "Is the bit magnetic, or does the chuck need tightening?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kez, task: assemble_car, pending: [7], next: 7, text: "You seriously can't put a window on?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: assemble_car, pending: [8], next: 8, text: "Which way round do the seats go, facing the windscreen?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Hollis, task: assemble_car, pending: [], next: 1, text: "Order of jobs?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Ruth, task: assemble_car, pending: [], next: 5, text: "Why can't you find the bit, is it not on the console?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Arthur, task: assemble_car, pending: [], next: 7, text: "After... after window, what?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kez, task: assemble_car, pending: [4], next: 4, text: "Do I need the drill for this or can I just push them on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: assemble_car, pending: [], next: 4, text: "Can he do the wheels sitting down, or does he need to stand?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: pack_gift_box, pending: [1], next: 1, text: "Is it the big flap or the little one? There seem to be two.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Hollis, task: pack_gift_box, pending: [2], next: 2, text: "How much paper?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kez, task: pack_gift_box, pending: [3], next: 3, text: "Why can't you put the car in yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Ruth, task: pack_gift_box, pending: [4], next: 4, text: "Does the lid just press on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Arthur, task: pack_gift_box, pending: [5], next: 5, text: "Ribbons... where? Which table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "Does she need to tie a bow, or will a knot do?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kez, task: pack_gift_box, pending: [7], next: 7, text: "Where's the sellotape?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: pack_gift_box, pending: [8], next: 8, text: "Shall I put the bow in the middle, or off to one side like they do in the shops?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Hollis, task: pack_gift_box, pending: [], next: 1, text: "Status?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Ruth, task: pack_gift_box, pending: [], next: 6, text: "Are there enough ribbons to go round twice?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Arthur, task: pack_gift_box, pending: [2, 3], next: 2, text: "Me? Both?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kez, task: pack_gift_box, pending: [], next: 4, text: "Can you not do the lid?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "What will you do if she can't manage the flap?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "Oh, are those the scissors with the orange handles? Because the other pair's terribly blunt.", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: pour_package, pending: [1], next: 1, text: "Oh, I already brought the bowl through, dear, it's right there by the fruit.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Hollis, task: pour_package, pending: [], next: 2, text: "Bag's on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kez, task: pour_package, pending: [3], next: 3, text: "Scissors are already here, mate.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Ruth, task: pour_package, pending: [], next: 4, text: "The scissors are blunt.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Arthur, task: pour_package, pending: [], next: 5, text: "Open. It's... open now. Cut.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Ruth did the bowl while you were charging.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kez, task: pour_package, pending: [], next: 3, text: "You dropped the scissors.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Maureen, task: pour_package, pending: [5], next: 5, text: "I've poured it already, I'm afraid I got a bit impatient!", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Hollis, task: pour_package, pending: [2], next: 2, text: "Bag's torn.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Ruth, task: pour_package, pending: [], next: 2, text: "There's no package on the counter.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Arthur, task: pour_package, pending: [4], next: 4, text: "I... did it. Done. The bag.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pour_package, pending: [], next: 5, text: "Some of it spilled on the floor, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Bowl's cracked.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Hollis, task: assemble_car, pending: [1], next: 1, text: "Tray's here.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Maureen, task: assemble_car, pending: [], next: 3, text: "The wheels are on the coffee table now, I brought them while you were busy with the tray.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kez, task: assemble_car, pending: [], next: 4, text: "Drill's dead, battery's flat.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Ruth, task: assemble_car, pending: [5], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Arthur, task: assemble_car, pending: [], next: 5, text: "Wheels... on. All four.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 2, text: "You dropped the wheels behind the sofa.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kez, task: assemble_car, pending: [6], next: 6, text: "Already swapped it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Hollis, task: assemble_car, pending: [7], next: 7, text: "Window's on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: assemble_car, pending: [], next: 8, text: "One of the seats seems to have a crack in it, just so you know.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Ruth, task: assemble_car, pending: [], next: 1, text: "The tray's on the bottom shelf, not the top.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Arthur, task: assemble_car, pending: [], next: 3, text: "The... drill. Fell. Floor.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kez, task: assemble_car, pending: [8], next: 8, text: "Did the seats ages ago.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 6, text: "He's put the hex bit on the table for you.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Hollis, task: pack_gift_box, pending: [1], next: 1, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Maureen, task: pack_gift_box, pending: [2], next: 2, text: "I popped the tissue paper in earlier, while you were thinking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kez, task: pack_gift_box, pending: [], next: 3, text: "The toy car's missing a wheel.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Ruth, task: pack_gift_box, pending: [], next: 5, text: "The ribbons aren't on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Arthur, task: pack_gift_box, pending: [], next: 4, text: "Lid... on. I did.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 6, text: "You dropped one of the ribbons on your way over.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kez, task: pack_gift_box, pending: [7], next: 7, text: "Tape's run out.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Hollis, task: pack_gift_box, pending: [8], next: 8, text: "Bow's on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Maureen, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper's got a little tear in it, but I don't suppose anyone will notice.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Ruth, task: pack_gift_box, pending: [4], next: 4, text: "It's done. I did the lid while you were fussing with the paper.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Arthur, task: pack_gift_box, pending: [], next: 8, text: "Bow... gone. On the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 1, text: "She's folded the flap already, so you can skip that.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kez, task: pack_gift_box, pending: [5, 6], next: 5, text: "Ribbons are already on the box, I did it with my teeth.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Hollis, task: pour_package, pending: [], next: 5, text: "Poured.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: Kez, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Maureen, task: pour_package, pending: [], next: 2, text: "Oh, don't bother bringing the bag, I'll get it myself, I need the walk.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Hollis, task: pour_package, pending: [1], next: 1, text: "Never said I wouldn't.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Ruth, task: pour_package, pending: [2], next: 2, text: "It's not that I won't, it's that I can't, not with this wrist.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Arthur, task: pour_package, pending: [3], next: 3, text: "Not... not you. Me. I get.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "I don't see why she shouldn't cut it, she's got one good hand.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Kez, task: pour_package, pending: [5], next: 5, text: "I'm not gonna say no to pouring.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Maureen, task: pour_package, pending: [1, 2], next: 1, text: "I wouldn't dream of letting you fetch those, I'll go.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Hollis, task: pour_package, pending: [3, 4], next: 3, text: "Not cutting. Not fetching.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: negation, speaker: Ruth, task: pour_package, pending: [], next: 1, text: "Don't you touch that bowl, I'm getting it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Arthur, task: pour_package, pending: [4], next: 4, text: "Not me. No good... hand.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "I wouldn't stop him pouring it, he's keen.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "Wouldn't say no to a walk, actually. I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Maureen, task: assemble_car, pending: [1], next: 1, text: "I'm not saying I won't bring the tray, I'm just saying give me a second to get up.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Hollis, task: assemble_car, pending: [2], next: 2, text: "Not lifting wheels.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: Ruth, task: assemble_car, pending: [], next: 3, text: "Don't bring the drill, I'll get it, I need the practice.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Arthur, task: assemble_car, pending: [4], next: 4, text: "Not... difficult. I can.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "He's not going anywhere near that console table, his balance is off.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Kez, task: assemble_car, pending: [6], next: 6, text: "Never said I couldn't swap a bit. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Maureen, task: assemble_car, pending: [7, 8], next: 7, text: "I can't not finish it now, can I, I've come this far! I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: Hollis, task: assemble_car, pending: [], next: 5, text: "Don't fetch the bit. I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Ruth, task: assemble_car, pending: [8], next: 8, text: "I don't think I'll manage the seats, no.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Arthur, task: assemble_car, pending: [1, 2], next: 1, text: "Not tray. Not wheels.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Kez, task: assemble_car, pending: [7], next: 7, text: "Don't worry about the window, I've got it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Priya, task: assemble_car, pending: [3, 4], next: 3, text: "He's not up to carrying the drill, but he can still do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Maureen, task: assemble_car, pending: [5], next: 5, text: "Oh, I don't mind walking over for the bit, not at all.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Hollis, task: pack_gift_box, pending: [1], next: 1, text: "Not a hard job. Doing it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Ruth, task: pack_gift_box, pending: [2], next: 2, text: "I'm not having you crumple that paper. I'll do it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Kez, task: pack_gift_box, pending: [3], next: 3, text: "Not putting the car in, you do it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: negation, speaker: Arthur, task: pack_gift_box, pending: [4], next: 4, text: "Lid... not heavy. I do.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Priya, task: pack_gift_box, pending: [5], next: 5, text: "Don't you go for the ribbons, she's walking over for them herself.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Maureen, task: pack_gift_box, pending: [6], next: 6, text: "I'm not sure I'll manage a proper knot, but I won't say no to trying.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Hollis, task: pack_gift_box, pending: [7], next: 7, text: "Won't.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: Ruth, task: pack_gift_box, pending: [8], next: 8, text: "I can't see any reason I shouldn't do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Kez, task: pack_gift_box, pending: [], next: 1, text: "Don't fold it, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Arthur, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper... not. Car, not. No.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: negation, speaker: Priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "She's not doing any of those today, I'm sorry.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: negation, speaker: Maureen, task: pack_gift_box, pending: [], next: 8, text: "Don't you dare put that bow on, that's my favourite bit, I'm doing it!", act: volunteer, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Hollis, task: pack_gift_box, pending: [5, 6], next: 5, text: "Not touching ribbons.", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: negation, speaker: Kez, task: pour_package, pending: [], next: 3, text: "No need to get the scissors, I'll grab them.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: Kez, task: pour_package, pending: [1], next: 1, text: "ya ill grab it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Kez, task: pour_package, pending: [2], next: 2, text: "nah u do it", act: reject, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Maureen, task: pour_package, pending: [3], next: 3, text: "ooh yes ill get the scissors now hun x", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Hollis, task: pour_package, pending: [4], next: 4, text: "k. cutting.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Ruth, task: pour_package, pending: [5], next: 5, text: "cant pour wiv this wrist sry", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Arthur, task: pour_package, pending: [1, 2], next: 1, text: "um... uh... bowl. yes. bowl n bag. me.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: Priya, task: pour_package, pending: [], next: 3, text: "cud u get the scissors pls, shes tired", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: Kez, task: pour_package, pending: [], next: 1, text: "wats next", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Maureen, task: pour_package, pending: [4], next: 4, text: "👍 will do!!", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Kez, task: pour_package, pending: [5], next: 5, text: "gonna pour it rn", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Hollis, task: pour_package, pending: [2], next: 2, text: "nope. knee.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: Ruth, task: pour_package, pending: [], next: 2, text: "bag's on the tabel", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Arthur, task: pour_package, pending: [5], next: 5, text: "uh. um. pour... ok. ok yes", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Kez, task: assemble_car, pending: [1], next: 1, text: "yh tray", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Maureen, task: assemble_car, pending: [2], next: 2, text: "omg yes ill get the wheels!! 😊", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Hollis, task: assemble_car, pending: [3], next: 3, text: "drill. wilco.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: Ruth, task: assemble_car, pending: [4], next: 4, text: "cant do wheels one handed u kno that", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Kez, task: assemble_car, pending: [5], next: 5, text: "u get the bit im not walkin over there", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Arthur, task: assemble_car, pending: [6], next: 6, text: "err... the bit... in. ok. i do", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "hes doin the window, not the seats", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: Kez, task: assemble_car, pending: [], next: 8, text: "seats r done btw", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Maureen, task: assemble_car, pending: [], next: 1, text: "shall i do the tray?? or u? 🤔", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Hollis, task: assemble_car, pending: [4], next: 4, text: "wheels on. done.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Ruth, task: assemble_car, pending: [7], next: 7, text: "ok fine window. gimme a min", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: Kez, task: assemble_car, pending: [3, 4], next: 3, text: "bring drill n ill do wheels", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: informal, speaker: Arthur, task: assemble_car, pending: [], next: 2, text: "thank u. good.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Kez, task: pack_gift_box, pending: [1], next: 1, text: "ye ill fold it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Maureen, task: pack_gift_box, pending: [2], next: 2, text: "ahh lovely ill do the tissue paper xx", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Hollis, task: pack_gift_box, pending: [3], next: 3, text: "roger, car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Ruth, task: pack_gift_box, pending: [4], next: 4, text: "lid yeh no probs", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: Arthur, task: pack_gift_box, pending: [5], next: 5, text: "um the... ribbon. u get. pls", act: reject, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "nope not the tying, her wrist cant", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Kez, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape ya, bow nah", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: Maureen, task: pack_gift_box, pending: [8], next: 8, text: "bow!! yes!! 🎀", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Hollis, task: pack_gift_box, pending: [], next: 5, text: "u. ribbons. go.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Ruth, task: pack_gift_box, pending: [], next: 7, text: "tapes stuck to my cast lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Kez, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "lid ok but u get ribbons", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: informal, speaker: Arthur, task: pack_gift_box, pending: [], next: 1, text: "uh... um... what... first?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok hes doing both x", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: informal, speaker: Kez, task: pour_package, pending: [4], next: 4, text: "ugh fiiine ill cut it", act: accept, robot: [], human: [4]}

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-eighth author, who saw only the task files and the paper: a writer imagining a week's trial in homes across the English-speaking regions.
+version: 1
+lines:
+  - {split: test, kind: plain, speaker: Helen, task: pour_package, pending: [1], next: 1, text: "Yes, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Darlene, task: pour_package, pending: [4], next: 4, text: "Sure thing, sugar, I'll cut it open.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Walt, task: assemble_car, pending: [4], next: 4, text: "No. Not doing that one.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Kiri, task: pack_gift_box, pending: [], next: 1, text: "Can you fold the flap down for me?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: Bronwyn, task: assemble_car, pending: [], next: 1, text: "I'll grab the parts tray off the shelf.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Morag, task: pour_package, pending: [], next: 1, text: "You get the bowl and I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: plain, speaker: Declan, task: assemble_car, pending: [7, 8], next: 7, text: "Which goes on first, the window or the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Siobhan, task: pack_gift_box, pending: [], next: 2, text: "The flap's folded now.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Helen, task: assemble_car, pending: [], next: 3, text: "Thank you, that was quick.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Walt, task: pour_package, pending: [], next: 3, text: "Bring the scissors over, would you.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Kiri, task: assemble_car, pending: [2], next: 2, text: "Yep, getting the wheels now.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Darlene, task: pack_gift_box, pending: [4], next: 4, text: "Okay, I'll put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Bronwyn, task: pour_package, pending: [5], next: 5, text: "No, I'd rather you poured it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Morag, task: pack_gift_box, pending: [7], next: 7, text: "Naw, I'm no doing the tape.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: Declan, task: pour_package, pending: [], next: 1, text: "I'll do the bowl and the package, you can do the scissors.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: Siobhan, task: assemble_car, pending: [], next: 5, text: "Where's the hex bit kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Helen, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap and put the tissue paper in.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: Walt, task: assemble_car, pending: [6], next: 6, text: "Alright, I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: Kiri, task: pour_package, pending: [], next: 2, text: "The bowl's on the table now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Darlene, task: assemble_car, pending: [], next: 1, text: "You might could bring me the tray and the wheels, sugar.", act: request_robot, robot: [1, 2], human: []}
+  - {split: calib, kind: plain, speaker: Bronwyn, task: pack_gift_box, pending: [8], next: 8, text: "Yep, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: Morag, task: assemble_car, pending: [1, 2], next: 1, text: "Aye, I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: Declan, task: pack_gift_box, pending: [2, 3], next: 2, text: "No, you do those.", act: reject, robot: [2, 3], human: []}
+  - {split: test, kind: plain, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "Grand, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Helen, task: pour_package, pending: [], next: 5, text: "Please pour it into the bowl.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: Walt, task: pack_gift_box, pending: [], next: 5, text: "Go get the ribbons off the side table.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: Kiri, task: assemble_car, pending: [7, 8], next: 7, text: "I'll put the window in and you sort the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: plain, speaker: Darlene, task: pour_package, pending: [], next: 1, text: "What do we do first?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Bronwyn, task: assemble_car, pending: [3], next: 3, text: "Sorry, no, I can't right now.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: Morag, task: pour_package, pending: [], next: 4, text: "That's the bag open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Declan, task: pack_gift_box, pending: [6], next: 6, text: "Yeah, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: Siobhan, task: assemble_car, pending: [], next: 7, text: "I'll do the window and the seats myself.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: Helen, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather not. Could you get them?", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: Walt, task: pour_package, pending: [2], next: 2, text: "Yep.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: Kiri, task: pack_gift_box, pending: [], next: 3, text: "Put the car in the box, eh.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: Darlene, task: assemble_car, pending: [5], next: 5, text: "Where'd y'all leave that bit?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Bronwyn, task: pour_package, pending: [], next: 3, text: "Good on ya, robot.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Morag, task: assemble_car, pending: [], next: 3, text: "Gie's the drill and I'll dae the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: plain, speaker: Siobhan, task: pack_gift_box, pending: [], next: 1, text: "Hang on, the phone's ringing. Hello? Ah, Mam, how are you?", act: other, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Helen, task: assemble_car, pending: [4], next: 4, text: "Okay, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "I will, yeah. Not a hope.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Declan, task: assemble_car, pending: [1, 2], next: 1, text: "No bother, I'll grab the two of them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: polarity, speaker: Morag, task: pack_gift_box, pending: [4], next: 4, text: "Aye right. Dae it yersel.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: polarity, speaker: Bronwyn, task: pour_package, pending: [1, 2], next: 1, text: "Yeah nah, I'm stuffed, mate.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: polarity, speaker: Kiri, task: assemble_car, pending: [4], next: 4, text: "Nah yeah, I'll do the wheels, sweet as.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Darlene, task: pack_gift_box, pending: [5], next: 5, text: "I don't mind one bit, I'll go fetch them ribbons.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Walt, task: assemble_car, pending: [6], next: 6, text: "Ain't no way I'm fiddling with that little bit.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Helen, task: pour_package, pending: [5], next: 5, text: "No problem, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Siobhan, task: pack_gift_box, pending: [1], next: 1, text: "Not at all, I'll fold it, sure it's no trouble.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Declan, task: pour_package, pending: [], next: 1, text: "Would you ever bring in the bowl?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: polarity, speaker: Bronwyn, task: pack_gift_box, pending: [2, 3], next: 2, text: "No worries, I'll chuck 'em both in.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: Kiri, task: pour_package, pending: [3], next: 3, text: "Yeah nah, you grab the scissors, bro.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: polarity, speaker: Morag, task: assemble_car, pending: [7], next: 7, text: "Naw, nae bother, I'll dae the window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Darlene, task: pour_package, pending: [4], next: 4, text: "Well, why not. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Walt, task: pack_gift_box, pending: [8], next: 8, text: "Don't see why not.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Helen, task: assemble_car, pending: [3], next: 3, text: "Not a chance, it's far too heavy for me.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Siobhan, task: assemble_car, pending: [5], next: 5, text: "Would I ever go looking for that bit? I would not.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Declan, task: pack_gift_box, pending: [6], next: 6, text: "Ah, I'd be lying if I said I wanted to. Go on, so, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 5, text: "You wouldn't mind getting the ribbons, would ya?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: polarity, speaker: Kiri, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, nah. Tape's all yours, cuz.", act: reject, robot: [7], human: []}
+  - {split: test, kind: polarity, speaker: Morag, task: pour_package, pending: [2], next: 2, text: "Aye, that'll be right. Get it yersel.", act: reject, robot: [2], human: []}
+  - {split: test, kind: polarity, speaker: Darlene, task: assemble_car, pending: [2], next: 2, text: "Shoot, I don't mind fetching them wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Walt, task: pour_package, pending: [], next: 1, text: "Wouldn't hurt you to grab the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: polarity, speaker: Helen, task: pack_gift_box, pending: [3], next: 3, text: "I can't say no to that one. I'll put the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Siobhan, task: pour_package, pending: [1], next: 1, text: "Yerra no, sure I'll get it, 'tis no bother.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: Declan, task: assemble_car, pending: [8], next: 8, text: "Not a bother, I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: Bronwyn, task: pack_gift_box, pending: [4], next: 4, text: "Nah, yeah, I'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Kiri, task: assemble_car, pending: [5], next: 5, text: "Too right I'm not getting up for that.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Morag, task: pack_gift_box, pending: [8], next: 8, text: "Ach, how no? Gie's the bow, ah'll stick it on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Darlene, task: pack_gift_box, pending: [], next: 1, text: "Y'all wouldn't fold that flap for me, would you?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: polarity, speaker: Walt, task: assemble_car, pending: [7, 8], next: 7, text: "No reason I can't do both. I'll get on it.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: Helen, task: pour_package, pending: [3], next: 3, text: "No, no, I'm happy to get them.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Siobhan, task: pack_gift_box, pending: [5], next: 5, text: "Get up off this couch for ribbons? I will, yeah. Get them yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: Declan, task: pour_package, pending: [5], next: 5, text: "Sure why wouldn't I? I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Bronwyn, task: assemble_car, pending: [6], next: 6, text: "Yeah, no dramas, I'll swap the bit.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Kiri, task: pour_package, pending: [4], next: 4, text: "Sweet as, no stress, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: Morag, task: assemble_car, pending: [3], next: 3, text: "Nae chance. You get the drill.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: Darlene, task: pour_package, pending: [2], next: 2, text: "I ain't got no problem getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Walt, task: pack_gift_box, pending: [6], next: 6, text: "Can't say I mind.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Helen, task: assemble_car, pending: [4], next: 4, text: "I'm not saying no. I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "I'm up to my eyes here, you'll have to find someone else.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Declan, task: assemble_car, pending: [7, 8], next: 7, text: "I'd love to, but I'm only after sitting down.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: Morag, task: pack_gift_box, pending: [2, 3], next: 2, text: "Ah'm watchin' ma programme. Later.", act: reject, robot: [], human: [2, 3]}
+  - {split: test, kind: refusal, speaker: Bronwyn, task: pour_package, pending: [1], next: 1, text: "Can't, mate, I've got a pie in the oven.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: Kiri, task: assemble_car, pending: [2], next: 2, text: "I'm on the phone to my aunty, eh, you'll have to get them.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: Darlene, task: pack_gift_box, pending: [4], next: 4, text: "Honey, my hands are covered in flour right now, I can't.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Walt, task: assemble_car, pending: [3], next: 3, text: "Get it yourself.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: Helen, task: pour_package, pending: [5], next: 5, text: "I'd prefer you did the pouring.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: pack_gift_box, pending: [6], next: 6, text: "After the news, maybe.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: Declan, task: pour_package, pending: [2], next: 2, text: "Forget it, I'm not getting up.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Morag, task: assemble_car, pending: [6], next: 6, text: "Ah refuse. Point blank.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Bronwyn, task: pack_gift_box, pending: [5], next: 5, text: "I'll leave that one with you, mate.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Kiri, task: pour_package, pending: [3], next: 3, text: "Bro, I've literally just sat down.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Darlene, task: assemble_car, pending: [4], next: 4, text: "I would, sugar, but my arthritis is acting up something fierce.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Walt, task: pack_gift_box, pending: [1], next: 1, text: "Not my job.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Helen, task: assemble_car, pending: [5], next: 5, text: "I'm in the middle of something. Could you fetch it?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: Siobhan, task: pour_package, pending: [1, 2], next: 1, text: "Ah, I'm wrecked. Could you not do them yourself?", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: refusal, speaker: Declan, task: pack_gift_box, pending: [8], next: 8, text: "Not while the match is on, I'm not.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Morag, task: pour_package, pending: [4], next: 4, text: "No the noo, hen, ah'm busy.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Bronwyn, task: assemble_car, pending: [1, 2], next: 1, text: "I'm flat out with the kids this arvo, sorry.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: refusal, speaker: Kiri, task: pack_gift_box, pending: [7], next: 7, text: "I'm gonna pass on the tape.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: Darlene, task: pour_package, pending: [5], next: 5, text: "Bless your heart, but I'm fixing to leave for church.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Walt, task: assemble_car, pending: [8], next: 8, text: "Reckon I'll sit this one out.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Helen, task: pack_gift_box, pending: [3], next: 3, text: "I'd rather leave that to you.", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: Siobhan, task: assemble_car, pending: [5], next: 5, text: "I haven't a notion where that yoke is. You find it.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: Declan, task: pour_package, pending: [3], next: 3, text: "Ask me again in ten minutes.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Morag, task: pack_gift_box, pending: [1], next: 1, text: "Away and fold it yersel.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: Bronwyn, task: pour_package, pending: [4], next: 4, text: "Mate, I'm on a call with work, give us half an hour.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Kiri, task: assemble_car, pending: [7], next: 7, text: "Can't be bothered today, sorry.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Darlene, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sugar, I'm plumb wore out. Y'all do it.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: refusal, speaker: Walt, task: pour_package, pending: [2], next: 2, text: "Bad back. Can't.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Helen, task: assemble_car, pending: [6], next: 6, text: "I'd love to help, but I've got a work call in two minutes.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Siobhan, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'm only in the door, I'll do none of that now.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: refusal, speaker: Declan, task: assemble_car, pending: [4], next: 4, text: "I'm after hurting me wrist, I can't be drilling anything.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Morag, task: assemble_car, pending: [2], next: 2, text: "Ah've just done ma nails. You get them.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: Bronwyn, task: pack_gift_box, pending: [8], next: 8, text: "Not now, I'm hanging out the washing.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Kiri, task: pour_package, pending: [5], next: 5, text: "Pour it yourself, cuz, I'm busy.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Darlene, task: assemble_car, pending: [5], next: 5, text: "Lord, I couldn't find that thing if my life depended on it. You go on and look.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Walt, task: pack_gift_box, pending: [5], next: 5, text: "Too far. You go.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: Helen, task: pour_package, pending: [1], next: 1, text: "Sorry, I'm on my way out the door.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "Fine, fine, give it here, I'll cut the blessed thing.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Declan, task: assemble_car, pending: [4], next: 4, text: "Ah, for the love of God. Go on, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Morag, task: pack_gift_box, pending: [4], next: 4, text: "Oh aye, brilliant, ma favourite. Fine, ah'll dae the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Bronwyn, task: assemble_car, pending: [1, 2], next: 1, text: "Oh sure, because I've got nothing better to do on a Sunday.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: Kiri, task: pack_gift_box, pending: [5], next: 5, text: "Ugh, fine, I'll get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Darlene, task: pour_package, pending: [2], next: 2, text: "Well, I reckon I ain't got much choice. I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Walt, task: assemble_car, pending: [7, 8], next: 7, text: "Fine. Both. Whatever.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: Helen, task: pack_gift_box, pending: [6], next: 6, text: "If I must.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: assemble_car, pending: [6], next: 6, text: "Oh lovely, more fiddly jobs for me. Grand so, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Declan, task: pour_package, pending: [1, 2], next: 1, text: "Oh yeah, I'll just hop up and fetch everything, will I? Not a chance.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: Morag, task: assemble_car, pending: [5], next: 5, text: "Oh aye, ah'll just go rakin' aboot for a wee bit, will ah? Aye right.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Bronwyn, task: pour_package, pending: [5], next: 5, text: "Righto, righto, I'll pour it. Happy now?", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Kiri, task: assemble_car, pending: [3], next: 3, text: "Oh yeah, cos I'm your servant now, eh? Nah.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Darlene, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I suppose. Since you asked so sweet.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Walt, task: pour_package, pending: [4], next: 4, text: "Guess I'm doing it then.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Helen, task: assemble_car, pending: [2], next: 2, text: "Fine, I'll get the wheels, but this is the last thing.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Siobhan, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure I may as well, I'm the only eejit doing anything round here.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: Declan, task: pack_gift_box, pending: [7], next: 7, text: "Oh brilliant, the tape. My absolute favourite. Yeah, go on, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Morag, task: pour_package, pending: [3], next: 3, text: "Aye, fine, ah'll get the scissors. Don't get used to it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Bronwyn, task: pack_gift_box, pending: [8], next: 8, text: "Oh yeah, let me just drop everything for the bow. Not happening.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Kiri, task: pour_package, pending: [1], next: 1, text: "Far out. Fine. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Darlene, task: assemble_car, pending: [6], next: 6, text: "Oh sure, I'll just grow me some tiny little fingers. Go on and ask somebody else.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Walt, task: pack_gift_box, pending: [4], next: 4, text: "Yeah, yeah. I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Helen, task: pour_package, pending: [2], next: 2, text: "Oh, wonderful, I'd love nothing more than to get up again. No, you get it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: Siobhan, task: pour_package, pending: [5], next: 5, text: "Oh, I'll pour it, I'll pour it. Don't be annoying me.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: Declan, task: assemble_car, pending: [1], next: 1, text: "Yeah, and I'll knit you a jumper while I'm at it. Get the tray yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: Morag, task: pack_gift_box, pending: [6], next: 6, text: "Och, fine. Gie's the ribbons then, ah'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Bronwyn, task: assemble_car, pending: [8], next: 8, text: "Yeah, yeah, I'll do the seats, keep your wheels on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Kiri, task: pack_gift_box, pending: [3], next: 3, text: "Sure, cos you'd probably drop it anyway. Fine, I'll do the car.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Darlene, task: pour_package, pending: [5], next: 5, text: "Oh, I'll get right on that, your majesty. Pour it your own self.", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: Walt, task: assemble_car, pending: [5], next: 5, text: "Suppose I'll go look for it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Helen, task: pack_gift_box, pending: [7, 8], next: 7, text: "Okay. Fine. Both of them. Sigh.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: reluctant, speaker: Siobhan, task: assemble_car, pending: [2], next: 2, text: "Ah yeah, I'm only the skivvy round here, amn't I. Get them yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: reluctant, speaker: Declan, task: pack_gift_box, pending: [1], next: 1, text: "Fine, I'll fold the poxy flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Morag, task: pour_package, pending: [1, 2], next: 1, text: "Aye, fine, both of them. Happy?", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Bronwyn, task: pour_package, pending: [3], next: 3, text: "Oh great, love that for me. Yeah, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Kiri, task: assemble_car, pending: [4], next: 4, text: "Ugh, ok ok, wheels are mine I guess.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Darlene, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I'd be tickled pink to walk all the way over there. You get 'em.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: reluctant, speaker: Walt, task: pour_package, pending: [1], next: 1, text: "Oh sure, I'll jump right up. Not.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Helen, task: assemble_car, pending: [7], next: 7, text: "Oh, fine. I'll do the window, but you owe me.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: Siobhan, task: pour_package, pending: [], next: 3, text: "Would you pass me the scissors there?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Declan, task: assemble_car, pending: [], next: 3, text: "Hand us the drill, will ya?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Morag, task: pack_gift_box, pending: [], next: 5, text: "Gie's ower the ribbons, hen.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Bronwyn, task: pour_package, pending: [4], next: 4, text: "The bag? Yeah, righto, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Kiri, task: assemble_car, pending: [4], next: 4, text: "Me? The wheels? Yeah okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Darlene, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Well sure, I can do that.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Walt, task: assemble_car, pending: [6], next: 6, text: "You do it. I ain't touching that.", act: reject, robot: [6], human: []}
+  - {split: dev, kind: who, speaker: Helen, task: pour_package, pending: [5], next: 5, text: "Could you do it for me instead?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Siobhan, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for me, would you, pet?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Declan, task: pour_package, pending: [2], next: 2, text: "Me? Ah, go on then.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: who, speaker: Morag, task: assemble_car, pending: [], next: 2, text: "Get us the wheels, would ye.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Bronwyn, task: pack_gift_box, pending: [8], next: 8, text: "I'll do the bow myself, you've done heaps.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: Kiri, task: pour_package, pending: [], next: 1, text: "Pass us the bowl, cuz.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Darlene, task: assemble_car, pending: [], next: 5, text: "Hand me that little ol' hex bit, would you?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Walt, task: pack_gift_box, pending: [2, 3], next: 2, text: "Do 'em yourself.", act: reject, robot: [2, 3], human: []}
+  - {split: test, kind: who, speaker: Helen, task: assemble_car, pending: [5], next: 5, text: "The hex bit? Sure, I'll fetch it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: Siobhan, task: pour_package, pending: [], next: 5, text: "You pour it, I'm not getting my hands dirty.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Declan, task: pack_gift_box, pending: [3], next: 3, text: "Who, me? Grand, I'll stick the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Morag, task: pour_package, pending: [4], next: 4, text: "Me open it? Aye, nae bother.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: Bronwyn, task: assemble_car, pending: [3], next: 3, text: "Nah, you're the one with wheels, you grab the drill.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Kiri, task: pack_gift_box, pending: [], next: 8, text: "Can you pop the bow on for me?", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: who, speaker: Darlene, task: pour_package, pending: [3], next: 3, text: "Why, you go on and get those yourself, sugar.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Walt, task: assemble_car, pending: [1], next: 1, text: "The tray? Yeah, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: Helen, task: pack_gift_box, pending: [6], next: 6, text: "Me? Wrap the ribbons? Alright.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: Siobhan, task: assemble_car, pending: [7, 8], next: 7, text: "The window and the seats, is it? I'll do them myself, so.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: who, speaker: Declan, task: pour_package, pending: [], next: 2, text: "Bring me over the bag there.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Morag, task: pack_gift_box, pending: [1], next: 1, text: "You fold it, ah'm no touchin' it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Bronwyn, task: pour_package, pending: [], next: 1, text: "Chuck us the bowl, would ya?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Kiri, task: assemble_car, pending: [8], next: 8, text: "The seats? Me? Sweet as, I'm on it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: Darlene, task: pack_gift_box, pending: [5], next: 5, text: "Now you go fetch them ribbons your own self.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: Walt, task: pour_package, pending: [], next: 3, text: "Hand me them shears.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Helen, task: assemble_car, pending: [2], next: 2, text: "I'd rather you brought the wheels to me.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Siobhan, task: pack_gift_box, pending: [7], next: 7, text: "The tape? Ah sure go on, I'll do it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: Declan, task: assemble_car, pending: [], next: 1, text: "Pass me the parts tray, would you?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Morag, task: pour_package, pending: [5], next: 5, text: "Whit, me? Aye, fine, ah'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Bronwyn, task: pack_gift_box, pending: [3], next: 3, text: "You put the car in yourself, mate, you're right there.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Kiri, task: pour_package, pending: [2], next: 2, text: "Nah, you bring me the bag.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Darlene, task: assemble_car, pending: [7], next: 7, text: "The window? Me? Well, alright.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: Walt, task: pack_gift_box, pending: [], next: 2, text: "Put the tissue in for me.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Helen, task: pour_package, pending: [1], next: 1, text: "Oh, you want me to get the bowl? Sure.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but not the bag.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Declan, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Morag, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ah'll dae the lid, but ah'm no walkin' over for ribbons.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Bronwyn, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it, no worries, but I'm not getting up for the scissors.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Kiri, task: assemble_car, pending: [5, 6], next: 5, text: "I can swap the bit over, but I'm not hunting for it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Darlene, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the tissue paper in, sugar, but not the car.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Walt, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, yes. Wheels, no.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Helen, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can do the tape, not the bow.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: Siobhan, task: assemble_car, pending: [3, 4], next: 3, text: "The wheels I'll do. The drill is a different story, that thing weighs a ton.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Declan, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, but I'm not pouring it, I'd make a mess.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Morag, task: assemble_car, pending: [7, 8], next: 7, text: "Just the window, hen.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Bronwyn, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, yeah. Ribbons, nah, they're miles away.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: Kiri, task: pour_package, pending: [1, 2], next: 1, text: "Only the bag, eh.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Darlene, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do them wheels and swap the bit, but I ain't hunting for it.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: Walt, task: pack_gift_box, pending: [2, 3], next: 2, text: "Just the car.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Helen, task: pour_package, pending: [3, 4], next: 3, text: "I'm not fetching the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Siobhan, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll get the ribbons and wrap them, but I'll leave the lid.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: partial, speaker: Declan, task: assemble_car, pending: [5, 6], next: 5, text: "I'll go find the bit, sure. Switching it is another matter, I haven't a clue.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Morag, task: pour_package, pending: [1, 2], next: 1, text: "Ah'm no gettin' the bowl.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Bronwyn, task: assemble_car, pending: [7, 8], next: 7, text: "Seats yes, window no.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Kiri, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow's easy, I'll do that. Not the tape though.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Darlene, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring part, but cutting, no ma'am, not with these hands.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Walt, task: assemble_car, pending: [3, 4], next: 3, text: "I'll fetch the drill. That's it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Helen, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. The tissue paper I'd rather not.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Siobhan, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the bowl and the bag, but not the scissors.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Declan, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Not the lid, I'll do the other two.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: partial, speaker: Morag, task: assemble_car, pending: [1, 2], next: 1, text: "Ah'll get the tray. No the wheels, mind.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Bronwyn, task: pour_package, pending: [4, 5], next: 4, text: "Nah, not the pouring.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: Kiri, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels, sweet. The rest of that, nah.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Darlene, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll stick the bow on, but that tape is too fiddly for me.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Walt, task: pour_package, pending: [1, 2], next: 1, text: "Bowl. Not the bag.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: Helen, task: assemble_car, pending: [5, 6], next: 5, text: "I'll fetch the bit. I won't be fitting it, though.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Siobhan, task: assemble_car, pending: [7, 8], next: 7, text: "I'll not do the seats.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Declan, task: pour_package, pending: [3, 4], next: 3, text: "I'll get the scissors, alright. Cutting it, no, me hands are destroyed.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Morag, task: pack_gift_box, pending: [2, 3], next: 2, text: "The paper, aye. The wee car, naw.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Bronwyn, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels but I'm not getting up for the drill.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Kiri, task: pour_package, pending: [3, 4], next: 3, text: "Scissors yeah, cutting nah.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Darlene, task: assemble_car, pending: [1, 2], next: 1, text: "I'll fetch y'all the wheels. That tray's too heavy.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Walt, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid. Nothing else.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Helen, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll only do the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: split, speaker: Siobhan, task: pour_package, pending: [], next: 1, text: "You bring the bowl and the bag, and I'll do the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Declan, task: assemble_car, pending: [], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Morag, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ah'll dae the lid if you get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Bronwyn, task: pour_package, pending: [], next: 3, text: "You grab the scissors and I'll do the rest.", act: propose_split, robot: [3], human: [4, 5]}
+  - {split: calib, kind: split, speaker: Kiri, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you find the bit first. Then I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Darlene, task: pack_gift_box, pending: [], next: 1, text: "Y'all fold the flap and I'll put the paper and the car in.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: calib, kind: split, speaker: Walt, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window. Seats are yours.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Helen, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it open if you pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, and you can put the bow on after.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Declan, task: pour_package, pending: [1, 2], next: 1, text: "Tell you what, I'll grab the bag and you get the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Morag, task: assemble_car, pending: [1, 2], next: 1, text: "You get the tray, ah'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 2, text: "I'll chuck the paper in, you do the car.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Kiri, task: pour_package, pending: [], next: 1, text: "Bowl's yours, bag's mine.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: Darlene, task: assemble_car, pending: [], next: 5, text: "If you could find that bit for me, I'll switch it over.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Walt, task: pack_gift_box, pending: [], next: 5, text: "You get the ribbons. I'll wrap 'em.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Helen, task: assemble_car, pending: [], next: 1, text: "Could you bring the tray and the wheels? I'll get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: split, speaker: Siobhan, task: assemble_car, pending: [7, 8], next: 7, text: "The seats are mine, the window's yours.", act: propose_split, robot: [7], human: [8]}
+  - {split: test, kind: split, speaker: Declan, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the tissue paper, I'll put the car in.", act: propose_split, robot: [2], human: [3]}
+  - {split: calib, kind: split, speaker: Morag, task: pour_package, pending: [3, 4], next: 3, text: "Fetch us the scissors an' ah'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Bronwyn, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, you get the bit.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Kiri, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping if you grab the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Darlene, task: pour_package, pending: [], next: 4, text: "I'll cut it open, and then you go on and pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Walt, task: assemble_car, pending: [], next: 1, text: "You get the tray. I'll do the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: Helen, task: pack_gift_box, pending: [], next: 4, text: "Once I've put the lid on, you can fetch the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: Siobhan, task: pour_package, pending: [], next: 2, text: "You bring the bag over and I'll open it, so.", act: propose_split, robot: [2], human: [4]}
+  - {split: dev, kind: split, speaker: Declan, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels, grand, once you bring me over the drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: Morag, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap and ah'll dae the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: calib, kind: split, speaker: Bronwyn, task: pour_package, pending: [1, 2], next: 1, text: "How 'bout you grab the bag and I'll get the bowl?", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: Kiri, task: assemble_car, pending: [], next: 2, text: "Grab the wheels for us and I'll go get the drill.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: Darlene, task: pack_gift_box, pending: [5, 6], next: 5, text: "Now if you fetch them ribbons, I'll wrap 'em up pretty.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: Walt, task: pour_package, pending: [], next: 1, text: "I'll get the bowl. You do the rest.", act: propose_split, robot: [2, 3, 4, 5], human: [1]}
+  - {split: test, kind: split, speaker: Helen, task: assemble_car, pending: [], next: 5, text: "Let's split it: you find the hex bit, and I'll do the swap, the window and the seats.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: Siobhan, task: pack_gift_box, pending: [], next: 3, text: "Put the car in for me and I'll pop the lid on after.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Declan, task: pour_package, pending: [], next: 3, text: "Get the scissors and leave the cutting to me.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Morag, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Ah'll dae the wheels and the swap. You go find the bit.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap the ribbons if you do the bow at the end.", act: propose_split, robot: [8], human: [6]}
+  - {split: dev, kind: split, speaker: Kiri, task: pour_package, pending: [1, 2, 3], next: 1, text: "You do the bowl and scissors, I'll grab the bag.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: Darlene, task: assemble_car, pending: [], next: 2, text: "I might could get the wheels if y'all fetch me the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Walt, task: pack_gift_box, pending: [], next: 2, text: "Paper's mine. You put the car in.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: Helen, task: pour_package, pending: [], next: 2, text: "If you bring the bag and the scissors, I'll open it and pour it.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. Actually no, the bag, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Declan, task: assemble_car, pending: [], next: 2, text: "Bring me the drill. Ah no, sorry, the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Morag, task: pack_gift_box, pending: [4], next: 4, text: "Naw. Wait, aye, ah'll dae it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Bronwyn, task: pour_package, pending: [], next: 1, text: "You grab the bowl, I'll get the... nah, scratch that, I'll get both.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: correction, speaker: Kiri, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, oh wait, nah, the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Darlene, task: pack_gift_box, pending: [], next: 5, text: "Hon, fetch me them ribbons. Or no, wait, I'll get them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: Walt, task: assemble_car, pending: [3], next: 3, text: "Yep. Hang on. No, my back. You get it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Helen, task: pour_package, pending: [4], next: 4, text: "Sure, I'll... sorry, actually I can't, I've just cut my finger.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the car, or, no, the paper. The car I'd only drop.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Declan, task: pour_package, pending: [], next: 3, text: "I'll get the scissors. No, wait, you get them, I'll do the cutting.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: Morag, task: assemble_car, pending: [], next: 1, text: "Get the wheels. Naw, the tray first, the tray.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: Bronwyn, task: pack_gift_box, pending: [8], next: 8, text: "Yeah nah... nah, yeah, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: Kiri, task: pour_package, pending: [5], next: 5, text: "Nah, you pour it. Actually, nah, I'll do it, you'll spill it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Darlene, task: assemble_car, pending: [4], next: 4, text: "I can't... well, shoot, I reckon I can. Go on, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Walt, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap. No. Leave it, I'll fold it.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Helen, task: assemble_car, pending: [5, 6], next: 5, text: "I'll do both. Sorry, I mean just the swap, not the finding.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: pour_package, pending: [2], next: 2, text: "The bowl, is it? Oh, the bag, sorry. Grand, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Declan, task: pack_gift_box, pending: [5], next: 5, text: "Yeah, grand. Ah, hang on, me knee. You get them, sorry.", act: reject, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: Morag, task: pour_package, pending: [], next: 5, text: "Ah'll pour it. Naw, you pour it, ma hands are shakin'.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: Bronwyn, task: assemble_car, pending: [1, 2], next: 1, text: "Nah, can't. Oh wait, yeah I can, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: Kiri, task: pack_gift_box, pending: [], next: 3, text: "Can you put the tissue... I mean the car, in the box?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Darlene, task: pour_package, pending: [1], next: 1, text: "Sure, I'll fetch the bag. The bowl, I mean, the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Walt, task: assemble_car, pending: [], next: 5, text: "I'll get the bit. Nope, changed my mind. You get it.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Helen, task: pack_gift_box, pending: [6], next: 6, text: "No, I'd rather... oh, go on then, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Siobhan, task: assemble_car, pending: [], next: 3, text: "Would you ever bring the tray, the drill I mean, the tray's here already.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Declan, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it and pour it. Well no, just cut it, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: correction, speaker: Morag, task: pack_gift_box, pending: [7, 8], next: 7, text: "Ah'll dae the bow. Naw, scrub that, the tape.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Bronwyn, task: pour_package, pending: [3], next: 3, text: "Yep. Ah no, hang on, I'm holding the baby. You grab 'em.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: Kiri, task: assemble_car, pending: [6], next: 6, text: "Yeah nah, I can't. Oh, the little bit? Yeah I can do that, easy.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Darlene, task: pack_gift_box, pending: [2, 3], next: 2, text: "Y'all do the car. No, hold on, I'll do the car, y'all do the paper.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: correction, speaker: Walt, task: pour_package, pending: [], next: 2, text: "Get the bowl. Wait, that's done. Get the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: Helen, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Actually, I'll do both, it's quicker.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: correction, speaker: Siobhan, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap. Ah no, sure I'll do it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: Declan, task: assemble_car, pending: [8], next: 8, text: "No bother. Ah wait, no, I'm off out now. Sorry.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Morag, task: pour_package, pending: [3, 4], next: 3, text: "Ah'll get the scissors. Och, naw, ah'll jist cut it, you bring them.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: correction, speaker: Bronwyn, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do all three. Nah, not fetching the ribbons, just the lid and the wrapping.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: correction, speaker: Kiri, task: pour_package, pending: [], next: 1, text: "Get the bag. Oh nah, I meant the bowl, sorry bro.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Darlene, task: assemble_car, pending: [2], next: 2, text: "I'm fixing to get the drill. The wheels, I mean.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Walt, task: pack_gift_box, pending: [8], next: 8, text: "Nope. Eh, actually, fine. I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: Helen, task: pour_package, pending: [], next: 4, text: "I'll pour it. Sorry, I mean I'll cut it open; the pouring can be yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: question, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Declan, task: assemble_car, pending: [5], next: 5, text: "Which bit, the hex one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Morag, task: pack_gift_box, pending: [1], next: 1, text: "Can ye no fold it yersel, or is that beyond ye?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Bronwyn, task: pour_package, pending: [], next: 3, text: "Where are the scissors, mate?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kiri, task: assemble_car, pending: [], next: 1, text: "How many steps we got left, eh?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Darlene, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons, sugar, the red ones or the gold?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walt, task: assemble_car, pending: [4], next: 4, text: "Which bit's on the drill now?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Helen, task: pour_package, pending: [], next: 1, text: "What happens after the bowl?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Siobhan, task: pack_gift_box, pending: [4], next: 4, text: "Why can't you do the lid yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Declan, task: pour_package, pending: [4], next: 4, text: "Would them scissors even cut that bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Morag, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 2, text: "Does the paper go in before the car?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kiri, task: pour_package, pending: [5], next: 5, text: "All of it into the bowl, or just half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Darlene, task: assemble_car, pending: [], next: 7, text: "Y'all know which screws go with the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Walt, task: pour_package, pending: [], next: 2, text: "Where's the bag at?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Helen, task: pack_gift_box, pending: [6], next: 6, text: "How many times should it go round?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Siobhan, task: assemble_car, pending: [2], next: 2, text: "Are they the wheels on the shelf, is it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Declan, task: pack_gift_box, pending: [1], next: 1, text: "Which flap, the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Morag, task: pour_package, pending: [1], next: 1, text: "The big bowl or the wee one?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bronwyn, task: assemble_car, pending: [6], next: 6, text: "Can't you do that bit yourself?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kiri, task: pack_gift_box, pending: [8], next: 8, text: "Where's the bow gone?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Darlene, task: pour_package, pending: [], next: 1, text: "Now what all do we need for this?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walt, task: assemble_car, pending: [], next: 5, text: "How long's it take you to find the bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Helen, task: pour_package, pending: [3], next: 3, text: "Is it the kitchen scissors you mean?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Siobhan, task: pack_gift_box, pending: [], next: 7, text: "What's left after the tape?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Declan, task: assemble_car, pending: [7], next: 7, text: "Does the window go on with the same bit?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Morag, task: pack_gift_box, pending: [2, 3], next: 2, text: "How come you cannae dae the paper?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bronwyn, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it, mate? Too sharp?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kiri, task: assemble_car, pending: [1, 2], next: 1, text: "What, both of them?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Darlene, task: pack_gift_box, pending: [7], next: 7, text: "Where'd the tape get off to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walt, task: pour_package, pending: [5], next: 5, text: "All of it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Helen, task: assemble_car, pending: [8], next: 8, text: "Do the seats need the hex bit too?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Siobhan, task: pour_package, pending: [2], next: 2, text: "Is it the parcel that came this morning, is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Declan, task: pack_gift_box, pending: [], next: 4, text: "Do you want the lid on before the ribbons?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Morag, task: assemble_car, pending: [], next: 2, text: "How many wheels is it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Bronwyn, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Heaps of jobs there. Which one first?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kiri, task: pour_package, pending: [], next: 2, text: "Did you get the bowl already?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Darlene, task: assemble_car, pending: [4], next: 4, text: "Do I really have to do all four wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Walt, task: pack_gift_box, pending: [3], next: 3, text: "Car go in face up?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Helen, task: assemble_car, pending: [5], next: 5, text: "Is the hex bit the little silver one?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Siobhan, task: pour_package, pending: [], next: 2, text: "I got the bowl already, it's on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Declan, task: assemble_car, pending: [], next: 4, text: "The wheels are on, so.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Morag, task: pack_gift_box, pending: [], next: 2, text: "That's the flap done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bronwyn, task: pour_package, pending: [4], next: 4, text: "Scissors are blunt as, mate.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kiri, task: assemble_car, pending: [5], next: 5, text: "The bit's not on the side table, eh.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Darlene, task: pack_gift_box, pending: [], next: 5, text: "Honey, you dropped them ribbons on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Walt, task: assemble_car, pending: [], next: 3, text: "Drill's dead.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Helen, task: pour_package, pending: [], next: 5, text: "I've already poured it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Siobhan, task: pack_gift_box, pending: [4], next: 4, text: "I put the lid on already, while you were talking.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Declan, task: pour_package, pending: [1], next: 1, text: "The bowl's cracked, look.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Morag, task: assemble_car, pending: [], next: 2, text: "Ye've dropped a wheel, there, under the couch.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 3, text: "Paper and car are both in.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kiri, task: pour_package, pending: [], next: 3, text: "Bag's open already, I ripped it with my teeth.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Darlene, task: assemble_car, pending: [6], next: 6, text: "I done swapped that bit already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Walt, task: pack_gift_box, pending: [7], next: 7, text: "Tape's run out.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Helen, task: assemble_car, pending: [], next: 8, text: "The window's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Siobhan, task: assemble_car, pending: [3], next: 3, text: "The drill is out in the shed, not on the shelf at all.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Declan, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Morag, task: pour_package, pending: [], next: 5, text: "That's the bag emptied intae the bowl.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bronwyn, task: assemble_car, pending: [], next: 7, text: "Window's on, seats are on. Done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kiri, task: pack_gift_box, pending: [8], next: 8, text: "The bow's already on, bro.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Darlene, task: pour_package, pending: [], next: 1, text: "That bowl y'all want is in the dishwasher.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Walt, task: pour_package, pending: [3], next: 3, text: "Scissors ain't in the kitchen.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Helen, task: pack_gift_box, pending: [], next: 4, text: "I folded the flap and put the paper in a while ago.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Siobhan, task: pour_package, pending: [5], next: 5, text: "Some of it went on the floor when I poured it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Declan, task: assemble_car, pending: [8], next: 8, text: "The seats are on already, I did them earlier.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Morag, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon's aw tangled, so it is.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Bronwyn, task: pour_package, pending: [], next: 2, text: "The parcel's torn already, a bit's leaking out.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kiri, task: assemble_car, pending: [], next: 2, text: "One of the wheels is munted, it's snapped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Darlene, task: pack_gift_box, pending: [], next: 3, text: "The car's already in the box, sugar.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Walt, task: assemble_car, pending: [], next: 6, text: "Bit's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Helen, task: pour_package, pending: [2], next: 2, text: "The package is already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Siobhan, task: pack_gift_box, pending: [], next: 7, text: "You knocked the bow off the table there.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Declan, task: pour_package, pending: [], next: 4, text: "Me sister opened the bag on her way out.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Morag, task: assemble_car, pending: [5], next: 5, text: "The bit's rolled under the telly.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Bronwyn, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid's on, ribbons are here, and I wrapped 'em already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kiri, task: pour_package, pending: [], next: 5, text: "Poured heaps into the bowl already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Darlene, task: assemble_car, pending: [], next: 1, text: "Them wheels are all scuffed up.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Walt, task: pack_gift_box, pending: [], next: 2, text: "Flap's folded.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Helen, task: assemble_car, pending: [1], next: 1, text: "The tray is already on the coffee table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: Siobhan, task: pour_package, pending: [4], next: 4, text: "I'm not saying I won't do it. Go on, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Declan, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Morag, task: pack_gift_box, pending: [], next: 1, text: "Dinnae touch that flap, ah'll fold it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Bronwyn, task: pour_package, pending: [], next: 5, text: "Don't pour it yet, I'll do it in a sec.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Kiri, task: assemble_car, pending: [3], next: 3, text: "I wouldn't say no to grabbing the drill.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Darlene, task: pack_gift_box, pending: [8], next: 8, text: "Never said I wouldn't do the bow, hon.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Walt, task: assemble_car, pending: [7], next: 7, text: "Ain't doing no window.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Helen, task: pour_package, pending: [1], next: 1, text: "I don't mind getting the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll not be doing either of them.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: negation, speaker: Declan, task: pour_package, pending: [], next: 3, text: "Don't you go near the scissors, I'll get them.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Morag, task: assemble_car, pending: [1, 2], next: 1, text: "It's no like ah cannae get them. Fine.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: Bronwyn, task: pack_gift_box, pending: [4], next: 4, text: "Not a single part of me wants to do the lid, but yeah, fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Kiri, task: pour_package, pending: [2], next: 2, text: "Nah, I'm not getting the bag.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Darlene, task: assemble_car, pending: [5], next: 5, text: "I can't see that bit anywhere, so I don't reckon I'll be fetching it.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Walt, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons. I'll get 'em.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Helen, task: assemble_car, pending: [6], next: 6, text: "It's not that I can't swap it, I just don't want to.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: Siobhan, task: assemble_car, pending: [], next: 3, text: "Don't be bringing the drill, I'll fetch it meself.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Declan, task: pack_gift_box, pending: [7], next: 7, text: "I wouldn't mind doing the tape, actually.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: Morag, task: pour_package, pending: [3], next: 3, text: "Away and bile yer heid, ah'm no gettin' the scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Bronwyn, task: assemble_car, pending: [8], next: 8, text: "Not gonna lie, I'd rather not do the seats.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Kiri, task: pack_gift_box, pending: [], next: 8, text: "Don't put the bow on, I wanna do it.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Darlene, task: pour_package, pending: [4], next: 4, text: "Now I didn't say I'd cut it, and I ain't going to.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Walt, task: assemble_car, pending: [2], next: 2, text: "Won't say no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Helen, task: pack_gift_box, pending: [3], next: 3, text: "I don't think I'll do the car, no.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: Siobhan, task: pour_package, pending: [5], next: 5, text: "Sure it's not like it's hard. I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Declan, task: assemble_car, pending: [], next: 5, text: "Don't you be going looking for that bit, I know where it is, I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Morag, task: pack_gift_box, pending: [6], next: 6, text: "Ah never said ah wouldnae wrap it. Gie's them here.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Bronwyn, task: pour_package, pending: [], next: 1, text: "No need for you to go, I'll grab the bowl and the bag.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: Kiri, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window, not the seats, not today.", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: negation, speaker: Darlene, task: pack_gift_box, pending: [1], next: 1, text: "I can't not help you with a flap, now. I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Walt, task: pour_package, pending: [5], next: 5, text: "Wouldn't trust you to pour it. I'll do it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Helen, task: assemble_car, pending: [3, 4], next: 3, text: "I won't be getting the drill, but I don't mind doing the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Siobhan, task: pack_gift_box, pending: [4], next: 4, text: "I wouldn't have the hands for the lid, honest.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Declan, task: pour_package, pending: [], next: 3, text: "Don't bring the scissors, I'll get them and open it meself.", act: volunteer, robot: [], human: [3, 4]}
+  - {split: test, kind: negation, speaker: Morag, task: assemble_car, pending: [6], next: 6, text: "Cannae say ah'm no willin'. Ah'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Bronwyn, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'm not NOT doing it, just give us a sec.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, speaker: Kiri, task: pour_package, pending: [], next: 1, text: "Don't worry about the bowl, I'll grab it eh.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: Darlene, task: assemble_car, pending: [1], next: 1, text: "I don't see why I shouldn't get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Walt, task: pack_gift_box, pending: [7, 8], next: 7, text: "Neither.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: Helen, task: pour_package, pending: [2], next: 2, text: "I'm not getting the package, sorry.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: Siobhan, task: pour_package, pending: [1], next: 1, text: "ya grand ill get it", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Declan, task: assemble_car, pending: [4], next: 4, text: "ah here no way", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Morag, task: pack_gift_box, pending: [], next: 5, text: "gonnae get us the ribbons pal", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Bronwyn, task: pour_package, pending: [3], next: 3, text: "yeah nah cant sry", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: Kiri, task: assemble_car, pending: [1, 2], next: 1, text: "chur ill grab em", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: Darlene, task: pack_gift_box, pending: [4], next: 4, text: "ok hun im fixin to do it now 👍", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Walt, task: assemble_car, pending: [], next: 3, text: "get drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: Helen, task: pour_package, pending: [], next: 2, text: "can u bring the bag pls", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: Siobhan, task: pack_gift_box, pending: [6], next: 6, text: "i will yeah 🙄", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Declan, task: pour_package, pending: [4], next: 4, text: "uh yeah ok ill cut it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Morag, task: assemble_car, pending: [5], next: 5, text: "naw ur gettin it no me", act: reject, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 7, text: "u do the bow ill do tape", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: informal, speaker: Kiri, task: pour_package, pending: [5], next: 5, text: "sweet as ill pour", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: Darlene, task: assemble_car, pending: [], next: 2, text: "yall grab the wheels 4 me??", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: Walt, task: pack_gift_box, pending: [1], next: 1, text: "k", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: Helen, task: assemble_car, pending: [6], next: 6, text: "um, i'd rather not tbh", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: Siobhan, task: pour_package, pending: [], next: 3, text: "where r the scissors", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Declan, task: pack_gift_box, pending: [2, 3], next: 2, text: "ya no bother doin both", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: Morag, task: pour_package, pending: [2], next: 2, text: "aye nae bother", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: Bronwyn, task: assemble_car, pending: [7, 8], next: 7, text: "just the seats yeah", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: Kiri, task: pack_gift_box, pending: [3], next: 3, text: "bro u do it", act: reject, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: Darlene, task: pour_package, pending: [], next: 1, text: "um can y'all fetch the bowl real quick", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: Walt, task: assemble_car, pending: [8], next: 8, text: "nope", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: Helen, task: pack_gift_box, pending: [], next: 3, text: "done the paper", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Siobhan, task: assemble_car, pending: [], next: 1, text: "thx a mil", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Declan, task: pour_package, pending: [], next: 5, text: "lol u poured it everywhere", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Morag, task: pack_gift_box, pending: [7], next: 7, text: "ach fine ah'll dae it", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: Bronwyn, task: pour_package, pending: [4], next: 4, text: "mm yep no wukkas", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Kiri, task: assemble_car, pending: [3], next: 3, text: "uhh nah busy", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: Darlene, task: pack_gift_box, pending: [5], next: 5, text: "honey no im bout to head out", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Walt, task: pour_package, pending: [], next: 5, text: "bag open now", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Helen, task: assemble_car, pending: [], next: 5, text: "whats next?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Siobhan, task: pack_gift_box, pending: [8], next: 8, text: "ya will do 👍", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: Declan, task: assemble_car, pending: [], next: 7, text: "ill do the window n seats", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: Morag, task: pour_package, pending: [], next: 1, text: "u get bowl ah'll get bag", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: informal, speaker: Bronwyn, task: pack_gift_box, pending: [], next: 2, text: "haha ur a legend mate", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Kiri, task: pour_package, pending: [1, 2], next: 1, text: "ye ye both", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: Darlene, task: assemble_car, pending: [6], next: 6, text: "mm i might could, lemme try", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Walt, task: pack_gift_box, pending: [], next: 6, text: "hold on dog's barking", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Helen, task: pour_package, pending: [3], next: 3, text: "sure, on my way 🙂", act: accept, robot: [], human: [3]}
