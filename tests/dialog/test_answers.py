@@ -1067,6 +1067,8 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
             (),
             (),
         ),
+        # "doing both" is both steps asked, not the step at hand
+        ("pack_gift_box", "No bother doing both.", [1, 2], 1, "accept", (), (1, 2)),
         # Scots: "ah'll" is "I'll", "dinnae" is "don't", "dae" is "do"
         ("pour_package", "u get bowl ah'll get bag", [], 0, "propose_split", (0,), (1,)),
         ("pack_gift_box", "Dinnae touch the bow, ah'll dae it.", [], 7, "volunteer", (), (7,)),

@@ -366,7 +366,7 @@ _DOING_IT = gated(
     r"find|switch|swap|attach|fit|put|pop|place|stick|lay|set|move|carry|drill|tape|cover|mount|"
     r"install|change|replace|screw|search|look|hunt)"
     r"(?:(?<=put|cut|get|set|pop)[tp]|(?<=wrap|swap)p)?(?:ing)?(?: for)? "  # "putting it"
-    r"(?:it|that|this|them|those|that one|this one|(?<!do )both(?: of them)?)(?!\s*@)"
+    r"(?:it|that|this|them|those|that one|this one|(?<!do )(?<!doing )both(?: of them)?)(?!\s*@)"
     r"(?! (?:to|on|in|into|onto|with|from) @)(?! (?:in|into|onto) (?:the |a |my |your )@)\b"
 )
 _GENERIC_DOING = frozenset(["do", "does", "get", "grab", "take", "handle", "sort", "manage"])
