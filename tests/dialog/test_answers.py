@@ -1077,3 +1077,42 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
 def test_carers_sideways_answers_and_scots(task, text, pending, next_step, act, robot, human):
     parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "next_step", "act", "robot", "human"),
+    [
+        # round 11, third part: doing it "for you" is not handing it back; "both for you" is
+        (
+            "pour_package",
+            "Yeah right, like I'm going to cut it for you.",
+            [3],
+            3,
+            "reject",
+            (),
+            (3,),
+        ),
+        ("assemble_car", "Both for you, sorry.", [1, 2], 1, "reject", (1, 2), ()),
+        ("pour_package", "could u do both, im on a call", [0, 1], 0, "reject", (0, 1), ()),
+        # "brb grabbing the ribbons": the speaker is off to do it
+        ("pack_gift_box", "brb grabbing the ribbons", [], 4, "volunteer", (), (4,)),
+        # "affirmative" / "negative", "plus", "zero problems"
+        ("pack_gift_box", "Flap: affirmative. Paper: negative.", [0, 1], 0, "accept", (), (0,)),
+        ("pack_gift_box", "Tape plus bow, yes. Lid, no.", [3, 6, 7], 3, "accept", (), (6, 7)),
+        ("assemble_car", "Zero problems.", [6], 6, "accept", (), (6,)),
+        # "its open" is a report; "hold on the ribbons" holds off them, no correction
+        ("pour_package", "its open now", [], 4, "inform", (), ()),
+        (
+            "pack_gift_box",
+            "The lid, yes. Hold on the ribbons for now.",
+            [3, 4],
+            3,
+            "accept",
+            (),
+            (3,),
+        ),
+    ],
+)
+def test_for_you_brb_affirmative_and_holding_off(task, text, pending, next_step, act, robot, human):
+    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

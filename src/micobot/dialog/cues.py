@@ -79,7 +79,11 @@ _INFORMAL = (
     (r"\bdidnt\b", "did not"),
     (r"\bisnt\b", "is not"),
     (r"\bthats\b", "that is"),
-    (r"\bits\b(?= (?:fine|ok|okay|done|yours|mine|on|in|not|all|a|the)\b)", "it is"),
+    (
+        r"\bits\b(?= (?:fine|ok|okay|done|yours|mine|on|in|not|all|a|the|open|empty|full|ready|"
+        r"stuck|broken|finished|here|there|out)\b)",
+        "it is",
+    ),
     (r"\bu\b", "you"),
     (r"\br\b", "are"),
     (r"\bur\b", "your"),
@@ -131,6 +135,9 @@ _INFORMAL = (
     (r"\bdinnae\b|\bdinna\b", "do not"),
     (r"\bah(?='(?:ll|m|ve|d)\b)", "i"),  # "ah'll get the tray"
     (r"\bjist\b", "just"),
+    (r"\baffirmative\b", "yes"),  # "Paper: affirmative. Car: negative."
+    (r"\bnegative(?=\W*(?:$|[.,;:!]))", "no"),
+    (r"(?<=[a-z]) plus (?=(?:the )?[a-z])", " and "),  # "lid plus ribbons"
     (r",?\s*\b(?:just )?so (?:you|u) know\b", ""),  # "..., just so you know": a remark
     (r"\b(he|she)s\b", r"\1 is"),  # "hes doin the window"
     (r"\b(do|get|bring|fetch|put|cut|pour|fold|wrap|tak|go|mak|hav)in\b(?!')", r"\1ing"),
@@ -168,6 +175,7 @@ _INFORMAL = (
     (r"\bi go (?=do|carry|bring|get|cut|fetch|find|put|pour|wrap|fold|help)\b", "i will "),
     (r"\b(do|cut|find|carry|bring|get|fetch|pour|wrap|fold|fix|change|put) am\b", r"\1 it"),
     (r"\burs\b", "yours"),
+    (r"\bbrb,? (?=getting|grabbing|fetching|going to get)", "i am "),  # "brb getting the bag"
     (r"\b(?:afk|brb)\b", "away"),
     (r"\bnvm\b", "never mind"),
     (r"\bd'?accord\b", "ok"),
@@ -276,6 +284,7 @@ _YES_IDIOM = gated(
     # a no denied, or asked back and answered: "I'm not saying no", "Me? Refuse? Never.",
     # "Would I mind? Heavens, no.", "I wouldn't dream of making you carry them"
     r"(?:i am )?not saying no|refuse\?\W*(?:never|no|not likely)|"
+    r"(?:it is )?not like i (?:can not|could not|will not|would not)|zero (?:problems?|issues?)|"
     r"(?:i am )?not saying (?:that )?i (?:will not|would not|can not|could not|do not want to)|"
     r"no biggie|why ever not|could not be easier|could not (?:possibly )?refuse|"
     r"(?:i am )?not (?:against|averse to)|far be it from me not to|"
@@ -429,6 +438,7 @@ _HAND_BACK = gated(
     r"(?:it|that|this|them|that one|this one)|"
     r"(?:i )?(?:would )?(?:prefer|sooner) (?:that )?you|manage without me|do it without me|"
     r"why not you|that is all you|^you(?=\W*$)|(?:a|your) (?:robot|you) job|"
+    r"(?:^|[.!?,;] |\s)you go(?: then| ahead)?\W*$|"  # "not me getting up again, u go"
     # "No. Too heavy. You.", "Your task.": the step handed back in a word or two
     r"(?<=[.!?] )you(?=\W*$)|^your (?:task|part|department|shout)(?=\W*$)|"
     r"a job for (?:you|a robot)|"
@@ -449,7 +459,9 @@ _CORRECTION = gated(
     r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
     r"i take (?:that|it|all that) back|that came out wrong|i am getting ahead of myself|"
     r"scrub that|"
-    r"never mind|make that|rather|or rather|no no|stop|hang on|hold on|i tell a lie|"
+    # ("hold on the ribbons": hold off them, no correction)
+    r"never mind|make that|rather|or rather|no no|stop|"
+    r"(?:hang|hold) on(?! (?:the|that|this|to|with|a|it|them)\b)|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
@@ -555,7 +567,8 @@ _REPORT = gated(
     # every alternative starts at a word's edge (the lookbehinds of the last look only
     # back): the guard spares the regex the other places of a line (10.5 -> 8.0 µs a long one)
     r"(?=\b)(?:"
-    r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|^done\b|"
+    r"\b(?:already|ago|finished|came off|fell off|is in now|are in now|"
+    r"^done\b(?! in (?:a|one|two|five|ten) (?:sec|second|minute|min|moment|mo|jiffy|tick))|"
     r"i have (?:done|brought|put|opened|poured|folded|wrapped|covered|attached|"
     r"cut|taken|fetched|finished|moved|got(?! (?:it|this|that|them)\b))|"
     r"(?:i|he|she|we|they) did (?:it|that|this|the)|(?:it|that) is done|"
@@ -796,7 +809,11 @@ _YOU_ACT = gated(
     r"^(?:please )?(?:hand|pass|give|bring|fetch|get) (?:her|him)\b"
 )
 _YOURS = gated(
-    r"\byourself\b|\brather you\b|\b(?:a job|one|that|this|it) (?:is )?for you\b|\bon you\b"
+    r"\byourself\b|\brather you\b|\bon you\b|"
+    # "that one's for you", "both for you, I'm afraid" (not "I'll pour it for you")
+    r"\b(?:a job|one|that|this|it|both|all|the lot) is for you\b|"
+    r"(?:^|[.!?,;] )(?:that one|this one|one|that|this|both|both of them|all|all of it|the lot)"
+    r" for you\b"
 )
 
 

@@ -281,7 +281,7 @@ _YOU_DO = gated(
     r"find|fold|wrap|cut|place|move)\b"
 )
 _CAN_YOU_THEM = gated(
-    r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that)\b"
+    r"\b(?:can|could|would) you (?:[a-z]+ )?(?:get|do|bring|grab|take) (?:them|it|that|both)\b"
 )
 _CHAT = gated(
     r"\b(?:i|my|we|our|weather|today|hungry|tired|like|love|hope|sister|brother|friend|work)\b"

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a thirty-ninth author, who saw only the task files and the paper: a writer imagining a pilot study whose participants were invited to test what the robot understands.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "Yes, of course. I'll bring the bowl and the package over now.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "Okay. Attaching the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "No, sorry, I can't right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: learner, task: pour_package, pending: [], next: 1, text: "Please, you bring the bowl to the table.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: plain, speaker: ling, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "You grab the tray, I'll get the wheels.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: plain, speaker: teen, task: pour_package, pending: [4], next: 4, text: "What do I cut it with?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: eng, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper's in.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: retiree, task: assemble_car, pending: [], next: 1, text: "What a lovely little car this is going to be. My grandson had one just like it, red, with little doors that opened, and he ran it up and down the hallway for hours.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: parent, task: pour_package, pending: [5], next: 5, text: "Sure, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: learner, task: assemble_car, pending: [7, 8], next: 7, text: "I will put the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: joker, task: pack_gift_box, pending: [7], next: 7, text: "Nope. Tape and I have history.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: ling, task: pour_package, pending: [3, 4], next: 3, text: "Could you bring the scissors? Then I'll open it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: eng, task: assemble_car, pending: [5, 6], next: 5, text: "Go get the hex bit and I'll swap it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: plain, speaker: retiree, task: pack_gift_box, pending: [2, 3], next: 2, text: "Certainly, I'll put the tissue paper and the little car in.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: plain, speaker: teen, task: assemble_car, pending: [], next: 2, text: "Can you bring the wheels over?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Can you get the ribbons instead? I'm stuck on the couch with the baby.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: learner, task: pour_package, pending: [], next: 3, text: "The scissors, where are they?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: ling, task: assemble_car, pending: [3, 4], next: 3, text: "I'll bring the drill and do the wheels.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: plain, speaker: joker, task: pour_package, pending: [], next: 2, text: "Thanks for bringing the bowl, you're a gem.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: eng, task: pour_package, pending: [], next: 2, text: "I'll get the package.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: retiree, task: assemble_car, pending: [6], next: 6, text: "I'm afraid I'd rather not fiddle with the drill bit.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [], next: 7, text: "I've put the window on.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "Yeah, I'll stick the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: plain, speaker: learner, task: pack_gift_box, pending: [1], next: 1, text: "Okay, I fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: ling, task: pack_gift_box, pending: [], next: 5, text: "Would you bring the ribbons from the console table, please?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: joker, task: assemble_car, pending: [], next: 4, text: "You and me, we're a regular pit crew.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: eng, task: pack_gift_box, pending: [2], next: 2, text: "No. The tissue paper's yours.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: plain, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "Yes, I can open it for you, dear.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: parent, task: pour_package, pending: [], next: 3, text: "Bring the scissors, would you?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "Doing the seats now.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: learner, task: assemble_car, pending: [1, 2], next: 1, text: "I take the tray, you take the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: plain, speaker: ling, task: pour_package, pending: [5], next: 5, text: "I'd rather you did the pouring.", act: reject, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: joker, task: pack_gift_box, pending: [], next: 4, text: "Lid's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Hang on. Leo, stop licking the remote!", act: other, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: retiree, task: pack_gift_box, pending: [], next: 1, text: "Shall I fold the flap, or will you?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: teen, task: pour_package, pending: [2], next: 2, text: "No, you get the bag.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: learner, task: pack_gift_box, pending: [6], next: 6, text: "Yes, I wrap the ribbons around.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: ling, task: assemble_car, pending: [], next: 3, text: "What happens after the drill's on the table?", act: question, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: retiree, task: pour_package, pending: [1], next: 1, text: "No trouble at all, dear, I'll fetch it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: joker, task: pack_gift_box, pending: [4], next: 4, text: "Why not? Lid going on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "I don't mind. I'll do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: polarity, speaker: ling, task: assemble_car, pending: [7], next: 7, text: "I can't say no to that. Window's mine.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: learner, task: pack_gift_box, pending: [1], next: 1, text: "No problem, I fold.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: teen, task: assemble_car, pending: [1, 2], next: 1, text: "Oh for sure... not.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Sure, when pigs fly.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "Mind? Heavens, no. I'll pop over and get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: eng, task: pack_gift_box, pending: [7], next: 7, text: "Negative.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: ling, task: pour_package, pending: [2], next: 2, text: "No, yeah, totally, I'll get the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: parent, task: pack_gift_box, pending: [6], next: 6, text: "Absolutely not, my hands are full.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: learner, task: assemble_car, pending: [3, 4], next: 3, text: "Is not a problem for me. I bring the drill and do the wheels.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: polarity, speaker: joker, task: assemble_car, pending: [8], next: 8, text: "Do the seats? Don't mind if I do.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: retiree, task: pack_gift_box, pending: [2, 3], next: 2, text: "Oh, it's no bother, no bother whatsoever. In they go.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: polarity, speaker: eng, task: pour_package, pending: [4], next: 4, text: "No objection. Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: ling, task: pack_gift_box, pending: [8], next: 8, text: "Parse this one: yes — yes, I will not be doing that.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "Yeah, no, you can get those.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: polarity, speaker: parent, task: assemble_car, pending: [6], next: 6, text: "Not a problem.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: learner, task: pour_package, pending: [5], next: 5, text: "Why not, I pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "I'd love nothing less.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: retiree, task: pour_package, pending: [3], next: 3, text: "I shan't say no to a little walk. Scissors, coming up.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: eng, task: assemble_car, pending: [2], next: 2, text: "Yes, I heard you. No, I won't.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: ling, task: assemble_car, pending: [5, 6], next: 5, text: "No reason not to. I'll get the bit and swap it.", act: accept, robot: [], human: [5, 6]}
+  - {split: calib, kind: polarity, speaker: parent, task: pack_gift_box, pending: [1], next: 1, text: "Yeah, nah, can't right now.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "No prob, putting them in.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: polarity, speaker: learner, task: assemble_car, pending: [7, 8], next: 7, text: "I don't say no. I make the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: joker, task: pour_package, pending: [4], next: 4, text: "Is the Pope Catholic? Cutting it now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: retiree, task: assemble_car, pending: [1], next: 1, text: "Oh, I couldn't possibly refuse. I'll fetch the tray.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: eng, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Zero problems. Lid, ribbons, wrapping, all mine.", act: accept, robot: [], human: [4, 5, 6]}
+  - {split: dev, kind: polarity, speaker: ling, task: pour_package, pending: [1], next: 1, text: "Not unwilling. Getting it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: parent, task: pour_package, pending: [2], next: 2, text: "Would I mind? Not at all.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: learner, task: pack_gift_box, pending: [7], next: 7, text: "Is okay, thank you, no.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "I'd rather eat the drill.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: retiree, task: pack_gift_box, pending: [8], next: 8, text: "No, no, don't apologise, dear, of course I'll put the bow on.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: eng, task: pour_package, pending: [3, 4], next: 3, text: "Yes to nothing. You handle the scissors.", act: reject, robot: [3], human: [4]}
+  - {split: test, kind: polarity, speaker: ling, task: assemble_car, pending: [3], next: 3, text: "I can hardly refuse, can I? Fetching the drill.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "Nah, I'm good.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Fine by me, sure, no worries.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: learner, task: pour_package, pending: [4], next: 4, text: "No no, is okay, I cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "I'd love to, dear, but my knees aren't what they were.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "I'm in the middle of a build log. Later.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "After I get the twins down.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ling, task: pour_package, pending: [3], next: 3, text: "I'd prefer not to.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: joker, task: assemble_car, pending: [7, 8], next: 7, text: "I'm on my lunch break. Union rules.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: learner, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sorry, I have now a phone call with my boss.", act: reject, robot: [], human: [2, 3]}
+  - {split: calib, kind: refusal, speaker: teen, task: pour_package, pending: [5], next: 5, text: "Ugh, I'm mid-game.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: retiree, task: assemble_car, pending: [1], next: 1, text: "Oh, I wouldn't want to get in your way. You go ahead and fetch the tray.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: eng, task: pack_gift_box, pending: [7], next: 7, text: "Forget it.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: ling, task: assemble_car, pending: [6], next: 6, text: "I refuse, on principle: swapping bits is exactly what I was promised a robot for.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Give me ten minutes, I'm feeding the baby, and then the older one needs his bath, and honestly after that I'll just collapse, so, not tonight.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons and I aren't on speaking terms. You go.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: learner, task: assemble_car, pending: [3, 4], next: 3, text: "Maybe another time. Today I am very tired.", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "Pass.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "I'm ever so sorry, but my hands are too shaky for folding today.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: refusal, speaker: eng, task: pour_package, pending: [2], next: 2, text: "Your job, not mine.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: ling, task: pack_gift_box, pending: [6], next: 6, text: "That's going to have to be a hard pass.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: parent, task: assemble_car, pending: [5], next: 5, text: "I've got a sleeping kid on my lap.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: joker, task: pour_package, pending: [1], next: 1, text: "I'd love to, but I just got comfortable and the couch has claimed me.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: learner, task: pour_package, pending: [3, 4], next: 3, text: "I rather not touch scissors, I am afraid of them.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: refusal, speaker: teen, task: assemble_car, pending: [2], next: 2, text: "Do it yourself, bot.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: retiree, task: assemble_car, pending: [8], next: 8, text: "Let me finish my tea first, and then we'll see.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: eng, task: pack_gift_box, pending: [2], next: 2, text: "Out of scope for me today.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: ling, task: pour_package, pending: [5], next: 5, text: "Let's say I'm declining this one.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "It'll have to wait, I'm on a call.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "My agent says I don't do fetching.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: learner, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "All this is too much for me now, sorry.", act: reject, robot: [], human: [4, 5, 6]}
+  - {split: test, kind: refusal, speaker: teen, task: pour_package, pending: [2], next: 2, text: "Get it yourself lol.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "Oh, I really oughtn't, dear. I've left my reading glasses upstairs and I'd only make a mess of it.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: eng, task: assemble_car, pending: [7], next: 7, text: "Not my department.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: ling, task: assemble_car, pending: [3], next: 3, text: "I'll pass on the drill.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "I literally just sat down.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: joker, task: pack_gift_box, pending: [1], next: 1, text: "Fold a flap? I've retired from origami.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: learner, task: assemble_car, pending: [6], next: 6, text: "Later, after my coffee.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "Count me out.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: retiree, task: pack_gift_box, pending: [5], next: 5, text: "I'd rather not walk all that way, if it's all the same to you. Could you?", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: eng, task: pour_package, pending: [5], next: 5, text: "You pour. I'll supervise.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: refusal, speaker: ling, task: pack_gift_box, pending: [8], next: 8, text: "I'm going to sit this one out.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "Not tonight. I can't face it.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: joker, task: pour_package, pending: [3], next: 3, text: "I would, but I've been banned from holding sharp objects.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "Fine. Whatever. I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "Oh joy. Wheels. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: eng, task: pack_gift_box, pending: [4], next: 4, text: "Oh sure, because I've got nothing better to do than press lids on.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: teen, task: pour_package, pending: [4], next: 4, text: "Ugh. Fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: assemble_car, pending: [1], next: 1, text: "Well, if nobody else is going to, I suppose I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: ling, task: pack_gift_box, pending: [7], next: 7, text: "Yes, because cutting tape is my life's calling. Not doing it.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: learner, task: pour_package, pending: [3], next: 3, text: "Okay, okay... I go get the scissors. But only this one time.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: joker, task: pack_gift_box, pending: [2, 3], next: 2, text: "Wow, what an honour. Truly. Okay, stuffing them in.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: reluctant, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "Oh great, more drilling. Fine, give me a sec and I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: reluctant, speaker: eng, task: pour_package, pending: [5], next: 5, text: "Yeah, right. Like I'm going to pour it for you.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "Oh, very well. I'll fold the wretched thing.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "Sure, let me just cross the whole room for a bit. Not.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: ling, task: assemble_car, pending: [3], next: 3, text: "I'll do it, but I want it on record that I'm not thrilled.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: joker, task: pour_package, pending: [2], next: 2, text: "Oh, absolutely, I was just dying to get up. Said nobody. You get it.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: learner, task: pack_gift_box, pending: [6], next: 6, text: "Hmm. Is boring, but okay, I wrap.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "Oh, sure, let me just drop everything. Nope.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: eng, task: assemble_car, pending: [6], next: 6, text: "Grudgingly: yes.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "Oh, I suppose it falls to me, as these things always do. Very well, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "Bruh. Okay, I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "Yes, master. Fetching your precious wheels.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ling, task: pour_package, pending: [1], next: 1, text: "Oh, terrific, a fetch quest. Fine, bowl incoming.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: learner, task: assemble_car, pending: [4], next: 4, text: "Always me, always me. Okay, I make the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "Sure, and while I'm at it I'll do your taxes. Not a chance.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: reluctant, speaker: eng, task: pack_gift_box, pending: [2], next: 2, text: "Fine. It's not like you'd manage the tissue paper anyway.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: retiree, task: assemble_car, pending: [8], next: 8, text: "Oh, how delightful, another job for the old man. No, I think not.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "Wow, okay, I guess I'm the robot now. Getting them.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: joker, task: pack_gift_box, pending: [4], next: 4, text: "Oh, sure, I'll put the lid on, right after I finish never.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: ling, task: assemble_car, pending: [5, 6], next: 5, text: "Fine, yes, both, under protest.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: reluctant, speaker: learner, task: pour_package, pending: [5], next: 5, text: "Really? Again I must do? ...Okay, I pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "Whatever, I'll get the tray. The wheels too.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: reluctant, speaker: eng, task: pour_package, pending: [2], next: 2, text: "Oh wonderful, I'm the delivery guy now. Fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: retiree, task: pack_gift_box, pending: [6], next: 6, text: "Splendid, just splendid. Wrapping ribbons with these fingers. Yes, all right, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "Yeah because I totally came here to build toy cars. Hard no.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: joker, task: pour_package, pending: [4], next: 4, text: "Ah yes, the sacred rite of the scissors. Fine, I'll be your hands.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: ling, task: pack_gift_box, pending: [1], next: 1, text: "Oh, sure, because flaps fold themselves when I ask nicely. You do it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: reluctant, speaker: learner, task: pack_gift_box, pending: [7, 8], next: 7, text: "Hmm, not my favourite, but I do the tape and the bow.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yep, fine, sure. Paper and car. Happy now?", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: eng, task: assemble_car, pending: [3, 4], next: 3, text: "Great plan. Only flaw: I'm not doing it.", act: reject, robot: [], human: [3, 4]}
+  - {split: calib, kind: reluctant, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "Oh, I'll get the parcel, I'll get it, never mind my hip.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: joker, task: assemble_car, pending: [6], next: 6, text: "Oh, be still my heart, a bit to swap. Go on then.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: parent, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: eng, task: assemble_car, pending: [], next: 3, text: "Hand me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Certainly.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: joker, task: pour_package, pending: [3], next: 3, text: "You do it, I'm not touching those shears.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: learner, task: assemble_car, pending: [], next: 5, text: "Please bring for me the bit.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: ling, task: pack_gift_box, pending: [5], next: 5, text: "Get them yourself.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "The seats? Yeah sure.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: parent, task: assemble_car, pending: [], next: 1, text: "Can you hand me the parts tray?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: eng, task: pour_package, pending: [2], next: 2, text: "Me? No. You.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, could you fetch those for me, dear? My legs are tired.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: who, speaker: joker, task: pack_gift_box, pending: [2], next: 2, text: "Who, me? Sure, why not.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: learner, task: pour_package, pending: [5], next: 5, text: "I do it myself.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: ling, task: assemble_car, pending: [6], next: 6, text: "I'll do the swap myself.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: teen, task: pour_package, pending: [], next: 3, text: "Bring me the shears, would ya?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [3], next: 3, text: "You get it. I'm not getting up.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: eng, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap for me.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "Open the bag? Me? Oh, all right then.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: joker, task: assemble_car, pending: [], next: 2, text: "Be a pal and pass me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: learner, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Okay, I put it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: ling, task: pour_package, pending: [1, 2], next: 1, text: "Both for you, I'm afraid.", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "I'm not touching that lid, you do it.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: parent, task: pour_package, pending: [], next: 2, text: "Bag. Over here. Please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: eng, task: assemble_car, pending: [7], next: 7, text: "The window? Fine, I've got it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "Would you be a dear and bring me the ribbons from the side table?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: who, speaker: joker, task: pour_package, pending: [2], next: 2, text: "The bag? As in, the bag bag? Fine, I'll get it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: learner, task: assemble_car, pending: [4], next: 4, text: "You do the wheels, not me.", act: reject, robot: [4], human: []}
+  - {split: dev, kind: who, speaker: ling, task: pack_gift_box, pending: [3], next: 3, text: "The car goes in by your hand, not mine.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: teen, task: assemble_car, pending: [], next: 3, text: "Yo, pass the drill.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Do that yourself, would you?", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: who, speaker: eng, task: pour_package, pending: [], next: 1, text: "Robot. Bowl. Table. Now.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "You want me to fetch the little bit? Well, all right, I'll go.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: joker, task: pack_gift_box, pending: [1], next: 1, text: "Fold it yourself, tin man.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: learner, task: pour_package, pending: [], next: 3, text: "Can you give me the scissors, please?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: ling, task: assemble_car, pending: [2], next: 2, text: "Bring them for me instead.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: teen, task: pour_package, pending: [4], next: 4, text: "Me? Cut it? OK.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: parent, task: assemble_car, pending: [], next: 5, text: "Grab me the hex bit while you're up.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: eng, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Mine. Doing it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: retiree, task: pour_package, pending: [3], next: 3, text: "I'd much rather you brought them to me, if you don't mind.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: joker, task: assemble_car, pending: [], next: 1, text: "Fetch me the tray, Jeeves.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: learner, task: pack_gift_box, pending: [5], next: 5, text: "You go to take the ribbons, not me.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: partial, speaker: eng, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "I can bring the bowl, dear, but that bag looks heavy.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid, fine. The ribbons can wait.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: joker, task: pour_package, pending: [3, 4], next: 3, text: "I'll do the cutting. The fetching is beneath me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: learner, task: assemble_car, pending: [1, 2], next: 1, text: "Only the tray I bring. The wheels no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ling, task: pack_gift_box, pending: [2, 3], next: 2, text: "The car, yes; the paper, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "I'll swap it in, but I'm not walking over there for it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: eng, task: pour_package, pending: [1, 2], next: 1, text: "Bag yes. Bowl no.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "I'll happily do the wheels, but I'd rather not carry that heavy drill over.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "I can do the bow. Tape's a no.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: joker, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping, but I'm not schlepping to the console for the ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: learner, task: pour_package, pending: [3, 4], next: 3, text: "Scissors I bring, but to cut, no, please.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: ling, task: assemble_car, pending: [7, 8], next: 7, text: "Window: yes. Seats: not today.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "Just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: eng, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels only.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: retiree, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll lay the tissue in, but I'd rather not handle the little car, my fingers aren't so nimble.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get the bit. I'm not doing the swap.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: joker, task: assemble_car, pending: [3, 4], next: 3, text: "Drill, yes. The car can stay wheel-less.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: learner, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I put the lid and I bring the ribbons. Wrapping is too difficult for me.", act: accept, robot: [], human: [4, 5]}
+  - {split: test, kind: partial, speaker: ling, task: pour_package, pending: [1, 2], next: 1, text: "Not both. The package, fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: teen, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape yeah, bow nah.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: eng, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Ribbons: I'll get them. Lid and wrap: no.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: retiree, task: assemble_car, pending: [7, 8], next: 7, text: "I can manage one of those, not both. Let it be the seats.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open. I'm not going to the kitchen for the scissors though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: joker, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. Tissue paper defeats me.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: learner, task: assemble_car, pending: [7, 8], next: 7, text: "First the window, yes. The seats I don't do.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: ling, task: assemble_car, pending: [5, 6], next: 5, text: "Swapping, sure. Fetching, rather not.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "Okay, I'll grab them, but I'm not cutting anything.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: eng, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper: affirmative. Car: negative.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: retiree, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Only the lid, I think. The rest is a bit much for me.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "One. I'll do one. The window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "Tray? Yes. Wheels? Let them roll over here themselves.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: learner, task: pour_package, pending: [1, 2], next: 1, text: "The bag I can bring. The bowl is glass, I am afraid to break it, so no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: ling, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Everything but fetching the ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: teen, task: assemble_car, pending: [3, 4], next: 3, text: "Wheels sure. Not fetching the drill though.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: eng, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid plus ribbon fetch, yes. Wrapping, no.", act: accept, robot: [], human: [4, 5]}
+  - {split: calib, kind: partial, speaker: retiree, task: assemble_car, pending: [5, 6], next: 5, text: "I'll happily fetch the bit from the side table; fitting it into the drill, I'm afraid, is beyond me.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both? No. Paper yes.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: joker, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the bag. The bowl and I had a falling out.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: learner, task: pack_gift_box, pending: [7, 8], next: 7, text: "The bow is easy, I do. The tape, no.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: split, speaker: eng, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Well now, let me think. My late husband always said I was the fetcher in our house, so I'll bring the tray over, dear, if you'll fetch the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the wrapping if you go get the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: joker, task: pour_package, pending: [], next: 1, text: "Deal: you fetch the bowl and the bag, I'll do the cutting and the pouring.", act: propose_split, robot: [1, 2], human: [4, 5]}
+  - {split: test, kind: split, speaker: ling, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you fetch the bit will I swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: learner, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car, I put the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl, I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: eng, task: assemble_car, pending: [], next: 1, text: "You fetch the tray, wheels and drill; I'll put the wheels on.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "I'll fold the flap, dear, and you can do all the rest.", act: propose_split, robot: [2, 3, 4, 5, 6, 7, 8], human: [1]}
+  - {split: dev, kind: split, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window if you do the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: joker, task: pour_package, pending: [4], next: 4, text: "I'll cut it open if you do the pouring after.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: learner, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me please the drill, then I make the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: ling, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape's on me; the bow's on you.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "Get the bit and I'll stick it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: eng, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap, I'll fill the box.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: split, speaker: retiree, task: pour_package, pending: [1, 2], next: 1, text: "Why don't you bring the bowl and I'll toddle off for the parcel?", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's mine, you do the car.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: joker, task: assemble_car, pending: [1, 2], next: 1, text: "Me: tray. You: wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: learner, task: pour_package, pending: [3, 4], next: 3, text: "If you bring the scissors, I will open it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: ling, task: assemble_car, pending: [], next: 5, text: "Division of labour: you fetch the bit; the swap, the window and the seats are mine.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: teen, task: pack_gift_box, pending: [5], next: 5, text: "You get the ribbons, I'll tie 'em.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: eng, task: pour_package, pending: [4], next: 4, text: "I'll cut it. You pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: retiree, task: assemble_car, pending: [3, 4], next: 3, text: "If you'd be so kind as to bring the drill, I'll see to the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: parent, task: pour_package, pending: [], next: 1, text: "You do everything except cutting it open. That's me.", act: propose_split, robot: [1, 2, 3, 5], human: [4]}
+  - {split: test, kind: split, speaker: joker, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl if you fetch the bag. Race you.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: learner, task: pack_gift_box, pending: [], next: 5, text: "I make the wrapping, you bring the ribbons first.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: ling, task: pour_package, pending: [1, 2], next: 1, text: "Either is fine, but not both: I'll take the bag, you take the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: teen, task: assemble_car, pending: [], next: 3, text: "You get the drill, I'll do the wheels after.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: eng, task: pour_package, pending: [1, 2], next: 1, text: "Split it. I take the bowl, you take the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: retiree, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the fiddly tape, dear, and you pop the bow on afterwards.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: parent, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you get the bit. Then I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: joker, task: assemble_car, pending: [3, 4], next: 3, text: "You be the caddy, I'll be the mechanic: drill to me, I do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: learner, task: pour_package, pending: [], next: 1, text: "I bring the bowl, the package, the scissors. Then you pour, please.", act: propose_split, robot: [5], human: [1, 2, 3]}
+  - {split: calib, kind: split, speaker: ling, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper provided that you do the car.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: teen, task: pour_package, pending: [], next: 2, text: "You grab the bag and I'll pour it when it's open.", act: propose_split, robot: [2], human: [5]}
+  - {split: test, kind: split, speaker: eng, task: assemble_car, pending: [], next: 1, text: "I'll do the tray and the drill. You get the wheels.", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: split, speaker: retiree, task: pour_package, pending: [4], next: 4, text: "I'll gladly cut it open, and then you may do the pouring, dear.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: parent, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons, I'll do the rest.", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: split, speaker: joker, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid? Mine. Ribbon run? Yours. Wrapping? Mine again.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: learner, task: assemble_car, pending: [7, 8], next: 7, text: "I make the window. The seats, you try.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: correction, speaker: eng, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl. Actually no, you get the bowl, I'll get the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: correction, speaker: retiree, task: assemble_car, pending: [], next: 1, text: "Could you fetch the drill? Oh, no, sorry, I meant the tray.", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: correction, speaker: parent, task: pack_gift_box, pending: [4], next: 4, text: "No... wait, yes, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: ling, task: pour_package, pending: [], next: 1, text: "Bring the bowl, sorry, the bag.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: joker, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Scratch that, the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: learner, task: pack_gift_box, pending: [2, 3], next: 2, text: "I put the car... no, sorry, the paper I mean.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: teen, task: pour_package, pending: [5], next: 5, text: "Sure, I'll pour. Wait, no, you do it.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: eng, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get the bit and swap it. Correction: just the swap.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "Oh, I'm not sure I... well, actually, yes, go on, I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "I can't, I'm... oh, never mind, the baby's asleep. Yeah, I'll do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: correction, speaker: ling, task: assemble_car, pending: [3, 4], next: 3, text: "No. Wait, I misheard. Yes, I'll do the drill and the wheels.", act: accept, robot: [], human: [3, 4]}
+  - {split: dev, kind: correction, speaker: joker, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow, you do the... hang on, you can't do tape. Fine, I'll do both.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: learner, task: pour_package, pending: [], next: 3, text: "Please bring the scissor. Ah no, sorry, I have them already here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: teen, task: assemble_car, pending: [], next: 2, text: "Bring the drill. Wait, I mean the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: eng, task: pack_gift_box, pending: [], next: 5, text: "I'll fetch the ribbons. Actually, you fetch them.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "Yes, I'll... oh dear, no, my hip. I'm sorry, I can't after all.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: parent, task: assemble_car, pending: [8], next: 8, text: "Seats, fine. Wait, no, I have to take this call. Later.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: ling, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do all three. No, not the fetching; the lid and the wrapping.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: correction, speaker: joker, task: pour_package, pending: [1], next: 1, text: "Nah. Kidding! I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: learner, task: assemble_car, pending: [1, 2], next: 1, text: "You bring the tray and... no, wait, I bring the tray, you bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: correction, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "Nope. Actually yeah, fine, I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: eng, task: pour_package, pending: [4], next: 4, text: "Negative. Belay that: affirmative, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: retiree, task: assemble_car, pending: [], next: 3, text: "I'll get the drill myself. Or rather, no, would you get it, dear?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both, yeah. Hang on, no, only the car, the paper keeps sticking to my hands.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: ling, task: pour_package, pending: [], next: 1, text: "I'll bring the package. I mean the bowl.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: joker, task: assemble_car, pending: [4], next: 4, text: "Wheels? Sure. Oh wait, I'm all thumbs today. You... no, you can't. Ugh, fine, me.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: learner, task: pack_gift_box, pending: [], next: 1, text: "You fold the flap. Ah, no, I fold it, is easy.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "You get both. Nah, jk, I'll get them.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: eng, task: assemble_car, pending: [7, 8], next: 7, text: "Window, then seats. Wait: seats only. Window's yours.", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: correction, speaker: retiree, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I'll just pop over to the side table for those. Actually, no, my legs... would you, dear?", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: parent, task: pour_package, pending: [], next: 3, text: "Get the scissors. Oh, wait, they're already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: ling, task: assemble_car, pending: [5], next: 5, text: "I refuse. Or, no, I un-refuse. I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: joker, task: pack_gift_box, pending: [1], next: 1, text: "Fold the flap? Not in a million... oh, it's one fold. Fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: learner, task: pour_package, pending: [5], next: 5, text: "I cannot pour... sorry, I say wrong. I can pour, no problem.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "Do it yourself. Oh wait you can't. Okay, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: eng, task: pack_gift_box, pending: [], next: 8, text: "Put the bow on the... disregard. I'll do it.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: retiree, task: pour_package, pending: [3, 4], next: 3, text: "I'll fetch the scissors and cut it. No, on second thoughts, you bring the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: correction, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "Tray and wheels, sure. Ugh, no, just the wheels, my arms are full.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: ling, task: pack_gift_box, pending: [7], next: 7, text: "I wouldn't... sorry, I would. I'll do the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: joker, task: pour_package, pending: [2], next: 2, text: "The bag! No, the bowl. No, the bag. Final answer: I'm getting the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: question, speaker: parent, task: pour_package, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "Which ribbons did you mean, dear, the red ones or the gold?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: ling, task: pour_package, pending: [3], next: 3, text: "Which scissors?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: joker, task: assemble_car, pending: [6], next: 6, text: "Why can't you swap the bit yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: learner, task: pack_gift_box, pending: [4], next: 4, text: "Why you cannot put the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pour_package, pending: [], next: 1, text: "What are we doing first?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: eng, task: pack_gift_box, pending: [2], next: 2, text: "What's your success rate with tissue paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Before I get up, dear, where exactly is this tray of yours?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "How much tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: ling, task: assemble_car, pending: [], next: 8, text: "Is anything left after the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Is it all supposed to go in the bowl, or just some?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: learner, task: pour_package, pending: [1, 2], next: 1, text: "The bowl is the white one in the kitchen?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "Where's the drill?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: eng, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it? You have a gripper.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "Would you mind showing me which flap you mean?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "Do you really need me for both?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: ling, task: pack_gift_box, pending: [6], next: 6, text: "Is there a reason you can't wrap them?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: joker, task: pack_gift_box, pending: [], next: 2, text: "Does the car go in before or after the tissue paper?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: learner, task: assemble_car, pending: [5], next: 5, text: "The bit, is on the side table or the shelf?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "Where does the bow go, top or side?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: eng, task: assemble_car, pending: [], next: 5, text: "How many attempts do you need on the hex bit, on average?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "Is it the big parcel or the little one, dear?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: parent, task: pour_package, pending: [], next: 5, text: "Are we done after the pour?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: ling, task: assemble_car, pending: [3, 4], next: 3, text: "If I bring the drill, do I also have to do the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: joker, task: assemble_car, pending: [8], next: 8, text: "Do both seats go in, or just the driver's?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: learner, task: pack_gift_box, pending: [5], next: 5, text: "What is the console table? Where is it?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "Why do you need scissors for a bag?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: eng, task: pack_gift_box, pending: [], next: 4, text: "Which step are we on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: retiree, task: assemble_car, pending: [6], next: 6, text: "How does one change the bit, exactly? I've never done it.", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Is the lid the one with the gold edge?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: ling, task: pour_package, pending: [1], next: 1, text: "Would it matter if I didn't?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: joker, task: pour_package, pending: [], next: 2, text: "What's in the bag, anyway?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: learner, task: assemble_car, pending: [4], next: 4, text: "How many wheels I must put?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: teen, task: assemble_car, pending: [], next: 1, text: "Can you even lift the tray?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: eng, task: pour_package, pending: [5], next: 5, text: "Shouldn't it be opened first?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: retiree, task: pack_gift_box, pending: [7], next: 7, text: "Now, where have the scissors got to? I'll need them for the tape, won't I?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: parent, task: assemble_car, pending: [2], next: 2, text: "Does it have to be me?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: ling, task: pack_gift_box, pending: [2, 3], next: 2, text: "Am I allowed to do only one of them?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: joker, task: pack_gift_box, pending: [1], next: 1, text: "What happens if I fold it the wrong way?", act: question, robot: [], human: []}
+  - {split: test, kind: report, speaker: eng, task: pack_gift_box, pending: [], next: 1, text: "Already folded the flap earlier.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "I'm afraid the bit isn't on the side table, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [], next: 2, text: "You dropped the bag.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ling, task: pour_package, pending: [4], next: 4, text: "The package is already open.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: joker, task: assemble_car, pending: [], next: 4, text: "Your drill just rolled off the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: learner, task: pack_gift_box, pending: [4], next: 4, text: "I put the lid already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pour_package, pending: [], next: 3, text: "Scissors are already on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "Wheels are on. All four.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: retiree, task: pack_gift_box, pending: [], next: 5, text: "I've fetched the ribbons from the side table already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: parent, task: assemble_car, pending: [7, 8], next: 7, text: "Did the window while you were thinking. Seats too.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ling, task: pack_gift_box, pending: [2, 3], next: 2, text: "The tissue paper's in, and so is the car.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: joker, task: pour_package, pending: [5], next: 5, text: "Bad news: it's already in the bowl. I got impatient.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: learner, task: assemble_car, pending: [], next: 1, text: "The tray is not on the shelf, I don't see it.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "The bow fell off the lid.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: eng, task: pour_package, pending: [], next: 1, text: "The bowl has a crack in it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: pour_package, pending: [3, 4], next: 3, text: "I brought the scissors over earlier, they're right here by my tea.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [7], next: 7, text: "We're out of tape.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: ling, task: assemble_car, pending: [6], next: 6, text: "The hex bit's already in the drill.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: joker, task: pack_gift_box, pending: [3], next: 3, text: "The car's in the box. It looks very happy.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: learner, task: pour_package, pending: [2], next: 2, text: "The bag is here already, on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teen, task: assemble_car, pending: [2], next: 2, text: "Wheels are already here lol.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: eng, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: retiree, task: assemble_car, pending: [], next: 4, text: "The drill battery seems to be flat, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pour_package, pending: [5], next: 5, text: "It's spilled everywhere. The bag split.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: ling, task: pack_gift_box, pending: [], next: 4, text: "For the record, the lid is on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: joker, task: assemble_car, pending: [8], next: 8, text: "Seats installed. Passengers not included.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: learner, task: pack_gift_box, pending: [1], next: 1, text: "The flap is already down, somebody fold it before.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "Bowl and bag are both already here.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: eng, task: assemble_car, pending: [3, 4], next: 3, text: "Drill's on the table, and I've mounted the wheels.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: retiree, task: pack_gift_box, pending: [6], next: 6, text: "The ribbon's a bit short to go all the way round, dear.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: assemble_car, pending: [], next: 4, text: "The wheel caps are missing from the tray.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ling, task: pour_package, pending: [], next: 4, text: "These shears are too blunt to cut anything.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: joker, task: pack_gift_box, pending: [8], next: 8, text: "The bow's already on. I'm a bow ninja.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: learner, task: assemble_car, pending: [7], next: 7, text: "The window is broken, there is a crack.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "The tissue paper is ripped.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: eng, task: pour_package, pending: [], next: 2, text: "You put the bowl on the edge. It's about to fall.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, the tray and the wheels have been on the table since this morning.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: parent, task: pack_gift_box, pending: [], next: 3, text: "The baby's chewing on the toy car.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ling, task: assemble_car, pending: [], next: 6, text: "I switched the bit a minute ago.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: joker, task: pour_package, pending: [4], next: 4, text: "Opened it with my teeth. It's open.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: eng, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "I wouldn't say no to a little stroll. I'll fetch the parcel.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: parent, task: assemble_car, pending: [], next: 3, text: "Don't bother bringing the drill, I'll get it myself.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: ling, task: pack_gift_box, pending: [8], next: 8, text: "I never said I wouldn't do it. Bow's going on.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: joker, task: pour_package, pending: [4], next: 4, text: "It's not that I can't cut it. It's that I won't.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: learner, task: pack_gift_box, pending: [2, 3], next: 2, text: "I don't do the paper, only the car.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "I'm not getting that bit.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: eng, task: pour_package, pending: [1], next: 1, text: "I don't see a problem with that. Bowl's coming.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: retiree, task: pack_gift_box, pending: [4], next: 4, text: "I don't see why not, dear. On it goes.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: parent, task: pour_package, pending: [1, 2], next: 1, text: "Neither. I'm not moving.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: ling, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. The seats, though, I don't mind.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: joker, task: pack_gift_box, pending: [5], next: 5, text: "I'm not not getting the ribbons. Double negative. I'm getting them.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: learner, task: pour_package, pending: [], next: 3, text: "You don't need to bring the scissors, I take them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: teen, task: pack_gift_box, pending: [], next: 4, text: "Don't touch the lid, I've got it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: eng, task: assemble_car, pending: [6], next: 6, text: "I can't not do it, apparently. Fine.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: retiree, task: assemble_car, pending: [1, 2], next: 1, text: "I'm not saying I won't, dear, only that the wheels will take me a while. I'll bring both.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [7, 8], next: 7, text: "Not the tape. Not the bow. Not anything.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: ling, task: pour_package, pending: [], next: 5, text: "Don't you dare pour it, that's my job.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: joker, task: assemble_car, pending: [2], next: 2, text: "I wouldn't dream of letting you carry the wheels. Mine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: learner, task: assemble_car, pending: [4], next: 4, text: "I don't know how, so I don't do it.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: teen, task: pour_package, pending: [4], next: 4, text: "Not my job to cut stuff.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: eng, task: pack_gift_box, pending: [6], next: 6, text: "No reason I shouldn't. Wrapping.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: retiree, task: pour_package, pending: [], next: 1, text: "Oh, don't trouble yourself with the bowl, I'll fetch it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: parent, task: assemble_car, pending: [8], next: 8, text: "Don't wait for me on the seats, I'm not doing them.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: ling, task: pack_gift_box, pending: [1], next: 1, text: "It's not like I can't fold a flap. Done in a sec.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: joker, task: pour_package, pending: [1, 2], next: 1, text: "No bowls, no bags, no thank you.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: negation, speaker: learner, task: pack_gift_box, pending: [5], next: 5, text: "I don't go there, is too far. You go, please.", act: reject, robot: [5], human: []}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [], next: 7, text: "Don't need you for the window, I'll do it.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: eng, task: pour_package, pending: [3, 4], next: 3, text: "Not the scissors, not the cutting. Neither.", act: reject, robot: [], human: [3, 4]}
+  - {split: test, kind: negation, speaker: retiree, task: pack_gift_box, pending: [2, 3], next: 2, text: "I don't suppose you could pop the car in while I do the tissue?", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: negation, speaker: parent, task: pour_package, pending: [3, 4], next: 3, text: "I won't do the cutting unless you bring the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: negation, speaker: ling, task: assemble_car, pending: [5, 6], next: 5, text: "Not only will I fetch the bit, I'll swap it too.", act: accept, robot: [], human: [5, 6]}
+  - {split: test, kind: negation, speaker: joker, task: pack_gift_box, pending: [7], next: 7, text: "Never let it be said I didn't do the tape. Taping.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: learner, task: assemble_car, pending: [3], next: 3, text: "Is not necessary to wait, I bring the drill now.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "I'm not putting the paper in, nope.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: eng, task: assemble_car, pending: [], next: 5, text: "No need to attempt the bit, your success rate's terrible. I'll get it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: retiree, task: pour_package, pending: [5], next: 5, text: "I can't say I'm not tempted to let you do it, but no, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: parent, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Not the ribbons. Lid and wrapping I can do.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: negation, speaker: ling, task: pour_package, pending: [2], next: 2, text: "Try this one: I'm not unable to bring the bag, I'm unwilling.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: joker, task: assemble_car, pending: [7], next: 7, text: "Don't get your hopes up. Not doing the window.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "ok ill grab em", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: informal, speaker: parent, task: assemble_car, pending: [4], next: 4, text: "mm, yeah, gimme a sec, doin the wheels", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: joker, task: pack_gift_box, pending: [4], next: 4, text: "nah mate 😂", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: learner, task: pour_package, pending: [], next: 3, text: "pls bring scisors", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: eng, task: assemble_car, pending: [5, 6], next: 5, text: "u get bit, i swap", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: informal, speaker: retiree, task: pack_gift_box, pending: [1], next: 1, text: "Well, um, er... yes, all right, I'll fold it, dear.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: ling, task: pour_package, pending: [], next: 2, text: "gonna grab the bag brb", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "idk how to do the seats but ill do the window", act: accept, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: parent, task: pack_gift_box, pending: [5], next: 5, text: "cant rn kids", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: joker, task: assemble_car, pending: [], next: 1, text: "yo robo, tray plz 🙏", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: learner, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok i put paper n car", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: informal, speaker: eng, task: pour_package, pending: [4], next: 4, text: "cant u do it??", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: retiree, task: assemble_car, pending: [], next: 4, text: "Ooh, um, I think, er, the wheels are on now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: ling, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape's mine, bow's urs", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [5], next: 5, text: "uhh sure pourin it now", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: parent, task: assemble_car, pending: [1, 2], next: 1, text: "ugh u do it", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: informal, speaker: joker, task: pour_package, pending: [3, 4], next: 3, text: "bring da scissors n i'll slice it 🔪", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: informal, speaker: learner, task: assemble_car, pending: [6], next: 6, text: "ok ok i change the bit", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: eng, task: pack_gift_box, pending: [], next: 8, text: "bow's on lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: retiree, task: pour_package, pending: [2], next: 2, text: "Oh, um, I'm not... er... no, I don't think I can, sorry, dear.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: ling, task: assemble_car, pending: [3], next: 3, text: "where's the drill tho", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "k", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: parent, task: pour_package, pending: [], next: 1, text: "bowl pls", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: joker, task: assemble_car, pending: [8], next: 8, text: "seats?? ya sure whatevs", act: accept, robot: [], human: [8]}
+  - {split: test, kind: informal, speaker: learner, task: pour_package, pending: [1, 2], next: 1, text: "i bring bowl, u bring bag ok?", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: informal, speaker: eng, task: assemble_car, pending: [], next: 3, text: "dropped the drill srry", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: retiree, task: pack_gift_box, pending: [6], next: 6, text: "Mm, hmm, yes, yes, the ribbons, I'll, um, I'll wrap them round.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: ling, task: pour_package, pending: [4], next: 4, text: "nope nope nope not cuttin that", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: teen, task: assemble_car, pending: [2], next: 2, text: "cba, u get the wheels", act: reject, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: parent, task: pack_gift_box, pending: [2], next: 2, text: "sry hold on, MAX GET OFF THE TABLE", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: joker, task: pack_gift_box, pending: [2], next: 2, text: "tissue paper?? bruh im on it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: learner, task: assemble_car, pending: [7], next: 7, text: "sory, window i dont know how, no", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: eng, task: pour_package, pending: [3], next: 3, text: "omw w/ scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: retiree, task: assemble_car, pending: [5], next: 5, text: "Er, the, um, the bit? Oh yes. I'll go and look for it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: ling, task: pack_gift_box, pending: [], next: 5, text: "can u grab the ribbons from the side table thx", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: teen, task: pour_package, pending: [], next: 4, text: "opened it 👍", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: parent, task: assemble_car, pending: [3, 4], next: 3, text: "ya ya drill n wheels, on it", act: accept, robot: [], human: [3, 4]}
+  - {split: calib, kind: informal, speaker: joker, task: pour_package, pending: [], next: 1, text: "lol this robot's got better manners than my brother", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: learner, task: pack_gift_box, pending: [4], next: 4, text: "uhm... ok, lid i do", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: eng, task: pack_gift_box, pending: [7], next: 7, text: "nah. pass", act: reject, robot: [], human: [7]}

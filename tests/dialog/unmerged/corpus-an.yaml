@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a fortieth author, who saw only the task files and the paper: a writer imagining people who answer the robot on a phone app while doing something else.
+version: 1
+lines:
+  - {split: dev, kind: plain, speaker: Dot, task: pour_package, pending: [1], next: 1, text: "Yes, I'll fetch the bowl from the kitchen now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Kev, task: pour_package, pending: [1, 2], next: 1, text: "ye go on then, ill get both", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "I'll cut the bag open once it's here.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Gordon, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl and the bag over to the coffee table", act: request_robot, robot: [1, 2], human: []}
+  - {split: test, kind: plain, speaker: Mara, task: pour_package, pending: [4], next: 4, text: "no cant, baby asleep on me", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Ray, task: pour_package, pending: [3], next: 3, text: "Where are the scissors kept?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Tomás, task: pour_package, pending: [], next: 5, text: "The package is open now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Jess, task: pour_package, pending: [5], next: 5, text: "ok i'll pour it!! babe pause it pls", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Dot, task: pour_package, pending: [1, 2], next: 1, text: "You bring the bowl, and I'll bring the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: plain, speaker: Kev, task: pour_package, pending: [], next: 3, text: "cheers mate", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 1, text: "Raj can you share your screen again", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Gordon, task: assemble_car, pending: [1, 2], next: 1, text: "Yeah I can get the tray and the wheels", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: Dot, task: assemble_car, pending: [4], next: 4, text: "No, I'm sorry, I won't be doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: Kev, task: assemble_car, pending: [], next: 3, text: "bring the drill over will ya", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: Mara, task: assemble_car, pending: [], next: 5, text: "i'll get the bit", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: Ray, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: plain, speaker: Tomás, task: assemble_car, pending: [6], next: 6, text: "How I put the bit in the drill? Is it just push?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Jess, task: assemble_car, pending: [], next: 5, text: "wheels are on!! 🎉", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "you fetch the bit, I'll swap it in", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: plain, speaker: Gordon, task: assemble_car, pending: [], next: 2, text: "The tray is on the coffee table now", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Kev, task: assemble_car, pending: [4], next: 4, text: "nah", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Dot, task: assemble_car, pending: [], next: 1, text: "Good morning. Which part do we start with?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Ray, task: assemble_car, pending: [], next: 7, text: "What's left after the seats?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Jess, task: pack_gift_box, pending: [1], next: 1, text: "sure, folding it now", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: Mara, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok paper and car, on it. shh baby, mummy's here", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: plain, speaker: Tomás, task: pack_gift_box, pending: [4], next: 4, text: "Yes, I will put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Priya, task: pack_gift_box, pending: [], next: 5, text: "can you grab the ribbons from the side table", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Gordon, task: pack_gift_box, pending: [6], next: 6, text: "No I can't do the ribbon right now my hands are covered in flour", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: plain, speaker: Dot, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the flap down myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: Kev, task: pack_gift_box, pending: [7], next: 7, text: "what tape", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: Ray, task: pack_gift_box, pending: [], next: 8, text: "The bow's on. We're done.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Jess, task: pack_gift_box, pending: [4, 5], next: 4, text: "i'll do the lid, u get the ribbon?", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: plain, speaker: Mara, task: pack_gift_box, pending: [], next: 3, text: "ty robot", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: Tomás, task: pack_gift_box, pending: [], next: 2, text: "You can put the tissue paper in the box, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: Gordon, task: pack_gift_box, pending: [8], next: 8, text: "Sure I'll stick the bow on", act: accept, robot: [], human: [8]}
+  - {split: test, kind: plain, speaker: Priya, task: pour_package, pending: [], next: 4, text: "scissors are on the table", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Ray, task: pour_package, pending: [4], next: 4, text: "Fine by me. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: Kev, task: pour_package, pending: [], next: 5, text: "u pour it", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: Dot, task: pack_gift_box, pending: [], next: 4, text: "Thank you, that was very neatly done.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: Tomás, task: assemble_car, pending: [], next: 3, text: "I will bring the drill myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Dot, task: pour_package, pending: [1], next: 1, text: "No trouble at all, dear.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Kev, task: assemble_car, pending: [4], next: 4, text: "not a chance mate", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "no worries, will do", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Jess, task: pour_package, pending: [5], next: 5, text: "why not lol", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Ray, task: assemble_car, pending: [7], next: 7, text: "I'd be lying if I said I minded. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: Mara, task: pack_gift_box, pending: [2], next: 2, text: "dont see why not", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: pour_package, pending: [4], next: 4, text: "No problem I'll cut it open now", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Tomás, task: assemble_car, pending: [6], next: 6, text: "I don't mind to do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Kev, task: pack_gift_box, pending: [6], next: 6, text: "yeah nah mate", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: Jess, task: assemble_car, pending: [2], next: 2, text: "no no it's fine i'll get them", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Dot, task: pack_gift_box, pending: [8], next: 8, text: "I wouldn't dream of saying no.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "absolutely not a problem", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: Ray, task: pour_package, pending: [1, 2], next: 1, text: "Yeah, right. As if.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: polarity, speaker: Kev, task: pour_package, pending: [3], next: 3, text: "sure... NOT lol", act: reject, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: Tomás, task: pour_package, pending: [5], next: 5, text: "Is no problem for me.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Jess, task: pack_gift_box, pending: [3], next: 3, text: "say no more 🚗", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Kev, task: pour_package, pending: [4], next: 4, text: "no bother", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "can't say no to that", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: Dot, task: assemble_car, pending: [1], next: 1, text: "I can hardly refuse, can I? Very well.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: pack_gift_box, pending: [7], next: 7, text: "Not a problem at all", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: Ray, task: assemble_car, pending: [8], next: 8, text: "Sure. When pigs fly.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: polarity, speaker: Dot, task: pour_package, pending: [4], next: 4, text: "No, no, I'll cut it, dear.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: Kev, task: pack_gift_box, pending: [5], next: 5, text: "would i ever say no to u 😂 ill get it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Gordon, task: assemble_car, pending: [3], next: 3, text: "Don't mind if I do", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: Tomás, task: pack_gift_box, pending: [1], next: 1, text: "Why not? I fold it now.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "count me out on the ribbon, on a call", act: reject, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Ray, task: assemble_car, pending: [6], next: 6, text: "Not like I have a choice, is it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: Dot, task: assemble_car, pending: [5], next: 5, text: "I have no objection to that.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: Jess, task: assemble_car, pending: [7], next: 7, text: "yeahhh i don't think so", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: Kev, task: assemble_car, pending: [6], next: 6, text: "not on ur life", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: Mara, task: pour_package, pending: [2], next: 2, text: "no need to ask twice, getting it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Gordon, task: pack_gift_box, pending: [2], next: 2, text: "It's no skin off my nose I'll put the tissue in", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "thanks but no thanks, you pour", act: reject, robot: [5], human: []}
+  - {split: test, kind: polarity, speaker: Kev, task: assemble_car, pending: [], next: 3, text: "no no dont, ill get the drill", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: Jess, task: pack_gift_box, pending: [8], next: 8, text: "you bet!! bow time 🎀", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: Tomás, task: assemble_car, pending: [2], next: 2, text: "There is no reason not to. I bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: Mara, task: pack_gift_box, pending: [5], next: 5, text: "not a bad shout, ill get the ribbon", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: Gordon, task: assemble_car, pending: [4], next: 4, text: "No can do I'm in the middle of a stir fry", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: Priya, task: assemble_car, pending: [8], next: 8, text: "wouldn't miss it, doing the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: Jess, task: pour_package, pending: [4], next: 4, text: "i'll pass on cutting it, sorry", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pour_package, pending: [1], next: 1, text: "on a call, can't right now", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "after my call", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Dot, task: pack_gift_box, pending: [6], next: 6, text: "I'd love to, dear, but my hands are rather full with the baby.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Kev, task: pour_package, pending: [2], next: 2, text: "cba mate", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: refusal, speaker: Mara, task: assemble_car, pending: [7], next: 7, text: "baby just fell asleep on me so i literally cant move", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: Gordon, task: pack_gift_box, pending: [2], next: 2, text: "I'm going to have to leave that one my hands are all garlicky", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Ray, task: assemble_car, pending: [8], next: 8, text: "I refuse.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: Jess, task: pour_package, pending: [4], next: 4, text: "not rn, the episode's almost over", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: Tomás, task: pack_gift_box, pending: [7], next: 7, text: "Sorry, I am cooking, I cannot help with the tape now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Ray, task: pour_package, pending: [3], next: 3, text: "Forget it.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: Kev, task: assemble_car, pending: [3], next: 3, text: "u do it", act: reject, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: Dot, task: pour_package, pending: [5], next: 5, text: "I'd rather you poured it, if you don't mind.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "you take that one, I'm presenting", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: Gordon, task: assemble_car, pending: [1], next: 1, text: "Could you sort that yourself I'm up to my elbows in mince", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: Mara, task: pour_package, pending: [1, 2], next: 1, text: "can u do both, baby wont settle", act: reject, robot: [1, 2], human: []}
+  - {split: dev, kind: refusal, speaker: Tomás, task: assemble_car, pending: [5], next: 5, text: "Maybe later. Now I am busy with the sauce.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Jess, task: pack_gift_box, pending: [4], next: 4, text: "ooh pass, my show's on", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Ray, task: pack_gift_box, pending: [8], next: 8, text: "I'm going to have to decline.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: Kev, task: pack_gift_box, pending: [1], next: 1, text: "mate its the 89th minute, gimme a break", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Dot, task: assemble_car, pending: [2], next: 2, text: "I'm afraid I shan't manage the wheels today; my back is playing up.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "can't, hands full with a client, sorry", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: Gordon, task: pour_package, pending: [3], next: 3, text: "Not while I've got a pan on the go", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: refusal, speaker: Mara, task: pack_gift_box, pending: [3], next: 3, text: "later, sorry", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: Ray, task: pour_package, pending: [1], next: 1, text: "I'm going to pretend I didn't see that.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: Tomás, task: pour_package, pending: [2], next: 2, text: "I prefer that you bring it. I have the hands dirty.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: refusal, speaker: Jess, task: assemble_car, pending: [6], next: 6, text: "i'd literally rather die lol", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Dot, task: pack_gift_box, pending: [5], next: 5, text: "I don't think I can get up just now, I've only just got her settled.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "pass on both, in meetings til 3", act: reject, robot: [], human: [5, 6]}
+  - {split: test, kind: refusal, speaker: Gordon, task: pack_gift_box, pending: [4], next: 4, text: "Can't do it right this second the pasta's boiling over", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Mara, task: assemble_car, pending: [2], next: 2, text: "my hands r full. literally. baby + bottle", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Ray, task: assemble_car, pending: [4], next: 4, text: "Hard pass.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: Kev, task: pack_gift_box, pending: [8], next: 8, text: "do it urself", act: reject, robot: [8], human: []}
+  - {split: dev, kind: refusal, speaker: Tomás, task: assemble_car, pending: [8], next: 8, text: "I wish I could help, but I must finish my homework first.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: Jess, task: pour_package, pending: [3], next: 3, text: "omg not me getting up again 😩 u go", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: Dot, task: pour_package, pending: [3], next: 3, text: "Perhaps you could manage the scissors yourself? I'm rather tied up.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: Gordon, task: assemble_car, pending: [6], next: 6, text: "I'll have to give that a miss", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "not now", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: Mara, task: pour_package, pending: [5], next: 5, text: "cant, shes latched", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: Ray, task: pack_gift_box, pending: [2], next: 2, text: "Ask me again in an hour. Or don't.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: Tomás, task: pack_gift_box, pending: [1], next: 1, text: "Not possible for me now, sorry.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Ray, task: pour_package, pending: [1], next: 1, text: "Fine. Whatever. Getting the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Kev, task: assemble_car, pending: [4], next: 4, text: "ffs fine ill do the wheels. REF!! thats never a foul", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Ray, task: assemble_car, pending: [6], next: 6, text: "Oh joy. Bit swapping. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: Jess, task: pack_gift_box, pending: [6], next: 6, text: "ughhhh fine 🙄", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "fine, cutting it, but this is the last thing", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Mara, task: assemble_car, pending: [2], next: 2, text: "ok ok ok. getting them. one hand.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "Alright alright I'll get the bag just let me turn the heat down", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: Dot, task: pack_gift_box, pending: [4], next: 4, text: "If I must, I suppose I shall put the lid on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Tomás, task: assemble_car, pending: [7], next: 7, text: "Okay... I do the window. But only this.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Ray, task: pack_gift_box, pending: [5], next: 5, text: "Oh sure, because I have nothing better to do.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Kev, task: pour_package, pending: [3], next: 3, text: "oh yeah course, let me just miss the penalty for ur scissors", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: Jess, task: assemble_car, pending: [8], next: 8, text: "oh sure let me just pause my show AGAIN 🙃 u do it", act: reject, robot: [8], human: []}
+  - {split: calib, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "sure, let me just cut tape with my client watching. no.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Gordon, task: assemble_car, pending: [3], next: 3, text: "Oh great another job while I'm cooking fine I'll get the drill", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Dot, task: pour_package, pending: [5], next: 5, text: "Well, I suppose nobody else is going to do it. I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: Mara, task: pack_gift_box, pending: [1], next: 1, text: "fiiine. flap. gimme a sec", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: Ray, task: assemble_car, pending: [1, 2], next: 1, text: "Marvellous. Fine, I'll fetch both.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: Kev, task: pack_gift_box, pending: [3], next: 3, text: "go on then. car. in the box. happy?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: Tomás, task: pour_package, pending: [1], next: 1, text: "Again me? Okay, okay, I bring the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: Jess, task: pour_package, pending: [2], next: 2, text: "fine but ur buying me snacks 😤 getting the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Ray, task: pour_package, pending: [4], next: 4, text: "Thrilled. Cutting it now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "ugh. fine. bit. going.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Gordon, task: pack_gift_box, pending: [8], next: 8, text: "Oh brilliant just what I needed fine I'll stick the bow on myself", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Dot, task: assemble_car, pending: [7], next: 7, text: "I'd much rather not, but very well, I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: Mara, task: pour_package, pending: [4], next: 4, text: "omg. fine. cutting it", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: Kev, task: assemble_car, pending: [6], next: 6, text: "yeah cos i can do that with a pint in one hand. nope", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: Tomás, task: pack_gift_box, pending: [2], next: 2, text: "Well... if nobody else does it, I put the paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: Ray, task: pack_gift_box, pending: [1], next: 1, text: "Wonderful, more cardboard. Folding it.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: Jess, task: assemble_car, pending: [4], next: 4, text: "ok FINE 😩😩 wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "yes yes, grabbing it, stop pinging me", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: Gordon, task: assemble_car, pending: [8], next: 8, text: "Oh sure I'll just leave the risotto to burn shall I no", act: reject, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: Dot, task: pack_gift_box, pending: [6], next: 6, text: "Oh, how lovely, another knot to tie. Go on then, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: Mara, task: assemble_car, pending: [8], next: 8, text: "sure, with a baby on my hip, totally. no.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: Kev, task: pour_package, pending: [5], next: 5, text: "whatever. pouring it", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: Ray, task: assemble_car, pending: [4], next: 4, text: "Of course. Because the robot has no hands. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: Tomás, task: assemble_car, pending: [3], next: 3, text: "Hmm, I am tired, but okay, I bring it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Jess, task: pack_gift_box, pending: [7], next: 7, text: "oh sure i LOVE tape 🙄 nope", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: reluctant, speaker: Priya, task: pack_gift_box, pending: [3], next: 3, text: "fine. toy's going in.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: Kev, task: pack_gift_box, pending: [5], next: 5, text: "oh aye cos im not watching anything important. get it urself", act: reject, robot: [5], human: []}
+  - {split: test, kind: reluctant, speaker: Dot, task: pour_package, pending: [3], next: 3, text: "Oh, I suppose so. I'll fetch the scissors.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Kev, task: assemble_car, pending: [], next: 3, text: "pass me the drill", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pour_package, pending: [], next: 3, text: "hand me the scissors pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: Dot, task: pack_gift_box, pending: [], next: 5, text: "Would you bring me the ribbons, please?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Gordon, task: assemble_car, pending: [4], next: 4, text: "You do it I'm not touching that drill", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: Jess, task: pack_gift_box, pending: [4], next: 4, text: "the lid? sure!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Mara, task: pour_package, pending: [1], next: 1, text: "bowl? ya ok", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: Ray, task: assemble_car, pending: [5], next: 5, text: "The bit? Fetch it yourself, surely.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Tomás, task: pour_package, pending: [], next: 2, text: "Can you bring the bag for me?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Kev, task: pour_package, pending: [3], next: 3, text: "scissors? ye ill get em", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: who, speaker: Priya, task: pack_gift_box, pending: [2], next: 2, text: "you do the tissue, I'm not touching it", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Dot, task: assemble_car, pending: [], next: 1, text: "Could you fetch the tray for me, dear?", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Gordon, task: pour_package, pending: [4], next: 4, text: "Who me? Yeah go on then I'll cut it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: Jess, task: assemble_car, pending: [], next: 5, text: "gimme the bit pls 🙏", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Mara, task: pack_gift_box, pending: [], next: 3, text: "can u put the car in for me", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: Ray, task: pour_package, pending: [5], next: 5, text: "Me? Pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: Tomás, task: assemble_car, pending: [6], next: 6, text: "The bit, you mean I change it? Okay, yes.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: who, speaker: Kev, task: pack_gift_box, pending: [8], next: 8, text: "bow? u do it", act: reject, robot: [8], human: []}
+  - {split: calib, kind: who, speaker: Priya, task: assemble_car, pending: [], next: 2, text: "bring me the wheels when you can", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Dot, task: pour_package, pending: [2], next: 2, text: "The package? Certainly, I'll bring it myself.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: Gordon, task: pack_gift_box, pending: [], next: 1, text: "Fold the flap for me would you", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: who, speaker: Jess, task: pour_package, pending: [5], next: 5, text: "me?? pour it?? ok sure lol", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: Mara, task: assemble_car, pending: [4], next: 4, text: "me do the wheels? fine yes", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: Ray, task: pack_gift_box, pending: [], next: 2, text: "Tissue paper. You. Now, please.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: Tomás, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons? Yes, I go and get them.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: Kev, task: pour_package, pending: [], next: 1, text: "grab us the bowl", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "you get it, I'm not moving off this call", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: Dot, task: pack_gift_box, pending: [3], next: 3, text: "The toy car? Yes, of course, I'll pop it in. Put that down, Oliver!", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: Gordon, task: assemble_car, pending: [5], next: 5, text: "The drill bid? Can you get it yourself I'm stirring", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: Jess, task: pack_gift_box, pending: [], next: 8, text: "can u stick the bow on for me 🥺", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: who, speaker: Mara, task: pour_package, pending: [3], next: 3, text: "u get the scissors, im stuck under her", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Ray, task: assemble_car, pending: [2], next: 2, text: "Wheels? Mine. Fine.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: Tomás, task: pour_package, pending: [], next: 1, text: "Please, you bring me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: Kev, task: assemble_car, pending: [7], next: 7, text: "window? yeh ok ill do it", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "ribbon's yours. I'm not doing knots on camera", act: reject, robot: [6], human: []}
+  - {split: test, kind: who, speaker: Dot, task: assemble_car, pending: [3], next: 3, text: "You'll have to fetch the drill yourself, I'm afraid.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: Gordon, task: pour_package, pending: [], next: 2, text: "Could you pass me the packet", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: Jess, task: assemble_car, pending: [2], next: 2, text: "wheels? on it 💪", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: Mara, task: pack_gift_box, pending: [7], next: 7, text: "tape? me? ok", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: Ray, task: pour_package, pending: [1], next: 1, text: "Bring the bowl? You've got wheels. You bring it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: Tomás, task: assemble_car, pending: [], next: 1, text: "You can give me the tray, please?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: partial, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "yes but just the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: Kev, task: pour_package, pending: [1, 2], next: 1, text: "ill get the bowl, not the bag", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Dot, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in, but I'd rather not fuss with the tissue paper.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Gordon, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can grab the tray and the wheels but not the drill my hands are greasy", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: Mara, task: pour_package, pending: [4, 5], next: 4, text: "can cut it. cant pour tho, shes grabbing everything", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Ray, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "The lid, fine. The ribbon, no. The knot, no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Jess, task: assemble_car, pending: [5, 6], next: 5, text: "i'll swap the bit in but im not going looking for it lol", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: Tomás, task: pour_package, pending: [1, 2, 3], next: 1, text: "I bring the bowl and the bag. The scissors, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: partial, speaker: Kev, task: assemble_car, pending: [7, 8], next: 7, text: "window yes seats no", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Priya, task: pack_gift_box, pending: [1, 2], next: 1, text: "flap yes. tissue later", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Dot, task: pour_package, pending: [2, 3], next: 2, text: "I can bring the package, but not the scissors; I don't like handling them near the little one.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Gordon, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape but the bow will have to wait", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: Mara, task: assemble_car, pending: [2, 3], next: 2, text: "wheels ok. drill too heavy one handed", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: Ray, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit. The window and seats can wait for someone more enthusiastic.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: partial, speaker: Jess, task: pour_package, pending: [4, 5], next: 4, text: "cutting yes!! pouring... nah", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Tomás, task: pack_gift_box, pending: [4, 5], next: 4, text: "I put the lid, yes. The ribbons I cannot go to get now.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Kev, task: pack_gift_box, pending: [6, 7], next: 6, text: "ill do the ribbon, tape is a faff so no", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Priya, task: pour_package, pending: [1, 2, 3], next: 1, text: "only the scissors. (sorry Raj, go ahead)", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Dot, task: assemble_car, pending: [1, 2], next: 1, text: "Just the tray, I think; that's all I can manage with the baby.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: Gordon, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open yeah but I can't go and get the scissors", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Mara, task: pack_gift_box, pending: [2, 3], next: 2, text: "just the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: Ray, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it. I'm not pouring it as well.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Jess, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "flap and car yes, tissue paper no it's so fiddly", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: Tomás, task: assemble_car, pending: [3, 4], next: 3, text: "The drill I bring. The wheels is too long a job for me now.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: Kev, task: pour_package, pending: [3, 4], next: 3, text: "cut it ye. scissors no", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: Priya, task: assemble_car, pending: [4, 5, 6], next: 4, text: "wheels only, rest after my call", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: Dot, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll gladly tie the ribbon, but I'll not manage the tape as well.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: Gordon, task: assemble_car, pending: [2, 3], next: 2, text: "The drill yes the wheels no", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: Mara, task: pour_package, pending: [1, 2], next: 1, text: "only bowl", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: partial, speaker: Ray, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow, yes. Tape, absolutely not.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: Jess, task: assemble_car, pending: [1, 2, 3], next: 1, text: "i'll grab the tray n the drill but not wheels", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: Tomás, task: pack_gift_box, pending: [6, 7], next: 6, text: "Only the tape I can do.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: partial, speaker: Kev, task: assemble_car, pending: [4, 5, 6], next: 4, text: "can do the wheels and swap the bit, not fetchin it tho", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I'll open it, pouring's not happening", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: Dot, task: pour_package, pending: [1, 2, 3], next: 1, text: "The bowl and scissors I can manage; the package, I'm afraid, is too heavy.", act: accept, robot: [], human: [1, 3]}
+  - {split: test, kind: partial, speaker: Gordon, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping fine but I can't go over to the side table", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: Mara, task: assemble_car, pending: [6, 7, 8], next: 6, text: "bit yes. window + seats no", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: Ray, task: pour_package, pending: [2, 3], next: 2, text: "The bag. Not the scissors.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: Jess, task: pack_gift_box, pending: [5, 6], next: 5, text: "i'll go get the ribbon but tying it, no way 😅", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: Tomás, task: assemble_car, pending: [7, 8], next: 7, text: "I do the seats, not the window, it is difficult.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: split, speaker: Dot, task: pour_package, pending: [1, 2], next: 1, text: "If you bring the bowl, I'll fetch the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Kev, task: assemble_car, pending: [], next: 1, text: "u get the tray n wheels ill get the drill", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Priya, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut, you pour", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: Gordon, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels if you get the drill", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Mara, task: pack_gift_box, pending: [], next: 1, text: "u do flap n car, ill do paper", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: Ray, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid and the knot. You fetch the ribbon.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: split, speaker: Jess, task: pour_package, pending: [], next: 1, text: "ok u get the bowl and bag, i'll do the cutting", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: calib, kind: split, speaker: Tomás, task: assemble_car, pending: [5, 6], next: 5, text: "You bring the bit, then I put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: Kev, task: pour_package, pending: [], next: 3, text: "bring me the scissors and ill open it", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Priya, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels, you do the rest", act: propose_split, robot: [5, 6, 7, 8], human: [4]}
+  - {split: dev, kind: split, speaker: Dot, task: pack_gift_box, pending: [], next: 4, text: "I'll see to the lid, and you can do the rest.", act: propose_split, robot: [5, 6, 7, 8], human: [4]}
+  - {split: dev, kind: split, speaker: Gordon, task: pour_package, pending: [3, 4], next: 3, text: "Only if you bring the scissors over then I'll cut it", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: Mara, task: assemble_car, pending: [7, 8], next: 7, text: "window me, seats u", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: split, speaker: Ray, task: pour_package, pending: [1, 2], next: 1, text: "Bowl's yours. I'll get the bag.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Jess, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape is mine, bow is urs 🎀", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: Tomás, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I fold the flap, you put the paper and the car.", act: propose_split, robot: [2, 3], human: [1]}
+  - {split: test, kind: split, speaker: Kev, task: assemble_car, pending: [6, 7, 8], next: 6, text: "ill swap the bit, u do the window n seats", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: dev, kind: split, speaker: Priya, task: pack_gift_box, pending: [5, 6], next: 5, text: "you grab the ribbon, I'll wrap it after standup", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Dot, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring the tray and the wheels; I'll manage the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: dev, kind: split, speaker: Gordon, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car in I'll do the tissue paper", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Mara, task: pour_package, pending: [], next: 1, text: "bring bowl n bag, ill do the rest", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: dev, kind: split, speaker: Ray, task: assemble_car, pending: [], next: 2, text: "You fetch the wheels and the drill. I'll put them on.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: calib, kind: split, speaker: Jess, task: assemble_car, pending: [4, 5], next: 4, text: "i'll do the wheels if u find the bit 🔍", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Tomás, task: pour_package, pending: [2, 3], next: 2, text: "If you bring the scissors, I can bring the bag.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: Kev, task: pack_gift_box, pending: [], next: 5, text: "get the ribbon and ill wrap it", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Priya, task: assemble_car, pending: [2, 3], next: 2, text: "wheels you, drill me", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: Dot, task: pour_package, pending: [], next: 3, text: "I'll open the packet once you've brought the scissors through.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: Gordon, task: assemble_car, pending: [], next: 7, text: "I'll do the seats you do the window", act: propose_split, robot: [7], human: [8]}
+  - {split: dev, kind: split, speaker: Mara, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid yes if u get the ribbon", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Ray, task: pack_gift_box, pending: [], next: 1, text: "Let's split it: you fold the flap and put the car in; I'll handle the tissue paper and the lid.", act: propose_split, robot: [1, 3], human: [2, 4]}
+  - {split: calib, kind: split, speaker: Jess, task: pour_package, pending: [1, 2, 3], next: 1, text: "u get the bowl n scissors, i got the bag", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: Tomás, task: assemble_car, pending: [], next: 1, text: "You bring the tray, the wheels and the drill; I do all the rest.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: calib, kind: split, speaker: Kev, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it if u pour it", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: Priya, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape, you do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: Dot, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you can find the bit; then I'll change it over.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: Gordon, task: pour_package, pending: [1, 2], next: 1, text: "You get the bowl while I get the packet", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: Mara, task: assemble_car, pending: [], next: 5, text: "u find the bit, ill do everything after", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: Ray, task: pour_package, pending: [], next: 2, text: "You bring the bag and the scissors, I'll do the cutting and the pouring.", act: propose_split, robot: [2, 3], human: [4, 5]}
+  - {split: calib, kind: split, speaker: Jess, task: pack_gift_box, pending: [2, 3], next: 2, text: "paper's on me, car's on u", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: split, speaker: Tomás, task: pack_gift_box, pending: [], next: 6, text: "I wrap the ribbons, you put the bow.", act: propose_split, robot: [8], human: [6]}
+  - {split: calib, kind: correction, speaker: Dot, task: pour_package, pending: [1], next: 1, text: "Yes, I'll bring the package — oh, sorry, I mean the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Kev, task: assemble_car, pending: [], next: 2, text: "ill get the drill, wait no the wheels", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [4], next: 4, text: "no— sorry, yes, I'll cut it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Gordon, task: pack_gift_box, pending: [], next: 2, text: "Put the tissue pepper in sorry paper tissue paper", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: Mara, task: assemble_car, pending: [4, 5], next: 4, text: "yes to both— wait no, just the wheels", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Ray, task: pack_gift_box, pending: [4], next: 4, text: "No. Actually, fine, yes, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: Jess, task: pour_package, pending: [], next: 1, text: "can u get the bag— no wait, the bowl i mean", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Tomás, task: assemble_car, pending: [6], next: 6, text: "I cannot— ah no, sorry, yes, I can change the bit.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Kev, task: pack_gift_box, pending: [6], next: 6, text: "yeah go on — actually nah, cant, second half starting", act: reject, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "I'll grab the drill. scratch that, you grab it", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: Dot, task: pack_gift_box, pending: [], next: 5, text: "You fetch the ribbons and I'll — no, on second thought, I'll fetch them myself.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "Sure I'll get the bowel I mean the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Mara, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do the car. no sorry, the paper", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: Ray, task: pour_package, pending: [5], next: 5, text: "You pour it. Wait, no, I'll pour it; you'll only spill it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: Jess, task: assemble_car, pending: [7, 8], next: 7, text: "seats for me! wait no window. window for me, seats for u", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: correction, speaker: Tomás, task: pour_package, pending: [1, 2], next: 1, text: "I bring both. Ah, no, only the bowl, sorry.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: Kev, task: pour_package, pending: [3], next: 3, text: "nah — oh wait, ye fine, scissors", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Priya, task: pack_gift_box, pending: [7], next: 7, text: "can't — hang on, call's muted, ok yes I'll do the tape", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: Dot, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats, and the window — no, just the seats, dear.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: correction, speaker: Gordon, task: assemble_car, pending: [], next: 5, text: "Can you bring the drill bit no sorry forget that I'll grab it on my way past", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Mara, task: pour_package, pending: [4], next: 4, text: "yes. wait. no. shes up. cant", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: Ray, task: assemble_car, pending: [4], next: 4, text: "I'll do it. Scratch that. I won't.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Jess, task: pack_gift_box, pending: [], next: 3, text: "i'll put the paper in— omg wait it's already in lol. i'll do the car", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: Tomás, task: pack_gift_box, pending: [5], next: 5, text: "Yes I bring the ribbon. Ah no, wait — you bring it, I am still cooking.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: Kev, task: assemble_car, pending: [], next: 3, text: "bring the bit. i mean the drill. drill", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: Priya, task: pour_package, pending: [], next: 1, text: "get the bowl — sorry, I meant the bag", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: correction, speaker: Dot, task: pour_package, pending: [], next: 4, text: "I'll pour it. I beg your pardon, I meant I'll cut it open.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Gordon, task: pack_gift_box, pending: [8], next: 8, text: "No I can't do the bow oh wait yes I can my hands are clean now", act: accept, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: Mara, task: assemble_car, pending: [2], next: 2, text: "on it. oh wait no shes been sick on me. cant", act: reject, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: Ray, task: pack_gift_box, pending: [1, 2], next: 1, text: "Both. No — the flap. Just the flap.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: Jess, task: pour_package, pending: [5], next: 5, text: "nope— jk jk i'll pour it 😂", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: Tomás, task: assemble_car, pending: [], next: 1, text: "Please bring the wheels. Sorry, I mean the tray. The tray, please.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: Kev, task: pack_gift_box, pending: [3], next: 3, text: "car in ye — actually u do it, goal replay", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: Priya, task: assemble_car, pending: [5, 6], next: 5, text: "I'll get the bit— wait, no, you get it, I'll swap it", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: Dot, task: pack_gift_box, pending: [6], next: 6, text: "I'm afraid I can't. Oh, the baby's gone down. Yes, I can after all.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: Gordon, task: pour_package, pending: [], next: 1, text: "You do the bag and I'll do the bowl scratch that you do both", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: correction, speaker: Mara, task: pack_gift_box, pending: [], next: 7, text: "can u do the tape? wait u cant. ill do it", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: correction, speaker: Ray, task: pour_package, pending: [2, 3], next: 2, text: "I'll get the scissors. Sorry — the bag, I meant the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: Jess, task: assemble_car, pending: [], next: 4, text: "im doing the seats now— i mean the wheels lol seats are later", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: Kev, task: pour_package, pending: [], next: 2, text: "ill pour it — wait its not even here yet. ill get the bag then", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: Ray, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Jess, task: pack_gift_box, pending: [6], next: 6, text: "do i have to? 🥲", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pour_package, pending: [3], next: 3, text: "which scissors", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dot, task: assemble_car, pending: [5], next: 5, text: "Where is the hex bit kept, dear?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Kev, task: assemble_car, pending: [], next: 4, text: "how many wheels r there", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pack_gift_box, pending: [2], next: 2, text: "Does the tissue paper go in before the car", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Mara, task: pour_package, pending: [], next: 5, text: "is it cut enough or does it need more", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Tomás, task: assemble_car, pending: [6], next: 6, text: "Why you cannot do it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Ray, task: pack_gift_box, pending: [], next: 4, text: "What exactly is left?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jess, task: pour_package, pending: [1], next: 1, text: "which bowl?? the big one?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: assemble_car, pending: [4], next: 4, text: "how long will the wheels take?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Dot, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons did you want, the red or the gold?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kev, task: pour_package, pending: [], next: 2, text: "can u even lift the bag lol", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Mara, task: pack_gift_box, pending: [4], next: 4, text: "does the lid just push on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Tomás, task: pour_package, pending: [5], next: 5, text: "All the package goes in the bowl, or only half?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Ray, task: assemble_car, pending: [7, 8], next: 7, text: "Do the seats go on before the window or after?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Jess, task: assemble_car, pending: [], next: 5, text: "wait what's a hex bit", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: pack_gift_box, pending: [], next: 7, text: "are we nearly done?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dot, task: pour_package, pending: [2], next: 2, text: "Is it the brown paper parcel on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kev, task: pack_gift_box, pending: [8], next: 8, text: "where does the bow go, on top?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Gordon, task: pour_package, pending: [], next: 3, text: "Where did you put the bowl", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Mara, task: assemble_car, pending: [4], next: 4, text: "cant u do the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Tomás, task: pack_gift_box, pending: [1], next: 1, text: "What means 'fold the flap'? Which flap?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Ray, task: pour_package, pending: [], next: 1, text: "How long will it take you to get both?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Jess, task: pack_gift_box, pending: [3], next: 3, text: "should the car face up or sideways lol", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "do I need to do it now or can it wait 10 mins?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Dot, task: assemble_car, pending: [], next: 8, text: "Is that everything, or are the seats still to go on?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Kev, task: assemble_car, pending: [6], next: 6, text: "y cant u do it urself", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Gordon, task: pack_gift_box, pending: [7], next: 7, text: "How much tape do you want on it", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Mara, task: pour_package, pending: [2], next: 2, text: "is the bag heavy", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Tomás, task: assemble_car, pending: [], next: 2, text: "The tray is already there, no? What is next?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Ray, task: pack_gift_box, pending: [6], next: 6, text: "How many times round the box?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Jess, task: pour_package, pending: [4], next: 4, text: "can i use a knife instead of scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Priya, task: assemble_car, pending: [8], next: 8, text: "same bit for the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: Dot, task: pack_gift_box, pending: [2], next: 2, text: "Do you want the tissue paper folded, or just laid in?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: Kev, task: pour_package, pending: [], next: 4, text: "whos cutting it then", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Gordon, task: assemble_car, pending: [5], next: 5, text: "Which bit is the hex one the little silver one", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Mara, task: pack_gift_box, pending: [], next: 5, text: "where r the ribbons?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: Tomás, task: pour_package, pending: [3], next: 3, text: "Do I really have to get up for the scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dot, task: pack_gift_box, pending: [1], next: 1, text: "I've already folded the flap, dear.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Kev, task: assemble_car, pending: [5], next: 5, text: "the bits not there mate", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "you dropped the wheels", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "The bag's already on the table I brought it in earlier", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mara, task: pack_gift_box, pending: [], next: 4, text: "car's in", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Ray, task: pour_package, pending: [4], next: 4, text: "Already cut it. While you were thinking.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jess, task: assemble_car, pending: [], next: 4, text: "omg the drill battery is dead 💀", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Tomás, task: pour_package, pending: [], next: 3, text: "The scissors are not in the kitchen.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dot, task: pour_package, pending: [], next: 5, text: "I've opened the packet; it's ready to pour.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kev, task: pack_gift_box, pending: [], next: 5, text: "lids on", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Priya, task: pack_gift_box, pending: [4], next: 4, text: "lid's already on, did it between calls", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Gordon, task: assemble_car, pending: [], next: 2, text: "The tray's on the coffee table but one of the wheels rolled under the sofa", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Mara, task: pour_package, pending: [1], next: 1, text: "bowls already there, right in front of u", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Ray, task: pack_gift_box, pending: [], next: 3, text: "You've put the tissue paper in upside down. Not that it matters.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Jess, task: pour_package, pending: [], next: 3, text: "u dropped the bag on the floor lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Tomás, task: assemble_car, pending: [5], next: 5, text: "The bit is already in the drill.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kev, task: pour_package, pending: [], next: 2, text: "bowls here", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Dot, task: assemble_car, pending: [], next: 7, text: "The wheels are on and the bit's been changed.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: pour_package, pending: [5], next: 5, text: "already poured", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gordon, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are here on the coffee table now", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mara, task: assemble_car, pending: [], next: 7, text: "window done. seats done too", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Ray, task: assemble_car, pending: [], next: 5, text: "The hex bit has rolled off the console onto the floor.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Jess, task: pack_gift_box, pending: [8], next: 8, text: "bow's already on silly 😂", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Tomás, task: pack_gift_box, pending: [], next: 2, text: "The flap is folded already.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Kev, task: assemble_car, pending: [2], next: 2, text: "wheels r already there, got em at kick off", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Priya, task: assemble_car, pending: [6], next: 6, text: "bit's swapped already", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Gordon, task: pour_package, pending: [], next: 4, text: "The scissors are really blunt", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Dot, task: pack_gift_box, pending: [], next: 7, text: "The ribbon is tied round, and rather nicely, if I say so myself.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Mara, task: pour_package, pending: [], next: 5, text: "its open. bit messy", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Ray, task: pour_package, pending: [], next: 1, text: "The bowl's got a crack in it, by the way.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Jess, task: assemble_car, pending: [4], next: 4, text: "already did the wheels while u were gone!!", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Tomás, task: pour_package, pending: [], next: 2, text: "I put the bowl on the table before.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Kev, task: pack_gift_box, pending: [2], next: 2, text: "papers torn mate", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Priya, task: pack_gift_box, pending: [], next: 8, text: "you knocked the bow off the table", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Gordon, task: assemble_car, pending: [7], next: 7, text: "I did the window already while you were getting the bit", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: Dot, task: pour_package, pending: [3], next: 3, text: "The scissors are already on the table, dear, next to the bowl.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Mara, task: pack_gift_box, pending: [5], next: 5, text: "ribbons already here. grabbed it when i got up for her bottle", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: Ray, task: assemble_car, pending: [], next: 2, text: "The tray's on the table, but there are only three wheels on the shelf.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Jess, task: pour_package, pending: [2], next: 2, text: "the bag is literally already on the table 😭", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: Tomás, task: pack_gift_box, pending: [7], next: 7, text: "I have already put the tape.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: Kev, task: assemble_car, pending: [4], next: 4, text: "im not doing the wheels", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Dot, task: pour_package, pending: [], next: 3, text: "Don't bother bringing the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Ray, task: pack_gift_box, pending: [4], next: 4, text: "I never said I wouldn't.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Priya, task: assemble_car, pending: [], next: 3, text: "wouldn't say no to you bringing the drill", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: Gordon, task: pour_package, pending: [4], next: 4, text: "I don't see why I couldn't cut it I'll do it now", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: Mara, task: pack_gift_box, pending: [], next: 2, text: "dont put the paper in, ill do it", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Jess, task: assemble_car, pending: [7, 8], next: 7, text: "not saying i won't do both lol. ok yes both", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: Tomás, task: pour_package, pending: [5], next: 5, text: "I don't want that you pour it, I do it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Kev, task: pour_package, pending: [1, 2], next: 1, text: "not the bowl, the bag i can do", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Dot, task: assemble_car, pending: [7], next: 7, text: "I shan't be doing the window, I'm afraid.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: negation, speaker: Ray, task: pour_package, pending: [], next: 5, text: "Don't pour it. I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: Priya, task: pack_gift_box, pending: [6], next: 6, text: "not doing knots right now", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Gordon, task: assemble_car, pending: [5], next: 5, text: "I can't not go past the console anyway so I'll grab the bit", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Mara, task: pour_package, pending: [3], next: 3, text: "i dont mind getting them", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Jess, task: pack_gift_box, pending: [8], next: 8, text: "never said no to a bow 🎀 doing it", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Tomás, task: assemble_car, pending: [], next: 4, text: "You must not do the wheels, I do them.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: Kev, task: pack_gift_box, pending: [], next: 1, text: "dont fold it ill do it", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Ray, task: assemble_car, pending: [6], next: 6, text: "It's not that I can't. It's that I won't.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: Dot, task: pack_gift_box, pending: [3], next: 3, text: "I don't see any reason I can't pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: Priya, task: pour_package, pending: [2], next: 2, text: "no one else is getting it, so fine, I'll get the bag", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: Gordon, task: pack_gift_box, pending: [6], next: 6, text: "I'm not wrapping ribbons with oily hands", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: Mara, task: assemble_car, pending: [1], next: 1, text: "i wont be able to, not with her awake", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Jess, task: pour_package, pending: [3], next: 3, text: "i'm not getting the scissors, i'm so comfy", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: Tomás, task: pack_gift_box, pending: [4], next: 4, text: "I don't have problem to put the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Kev, task: assemble_car, pending: [8], next: 8, text: "not sayin no. ill do the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Ray, task: pack_gift_box, pending: [], next: 8, text: "Don't you dare put that bow on. I'm doing it.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: Dot, task: pour_package, pending: [4], next: 4, text: "I don't mind cutting it open at all.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: Priya, task: assemble_car, pending: [7, 8], next: 7, text: "I'm not doing the window but I can do the seats", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: Gordon, task: pour_package, pending: [], next: 2, text: "No need for you to get the bag I'm going to the kitchen anyway", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Mara, task: pack_gift_box, pending: [7], next: 7, text: "not the tape, cant find the end of it", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: Jess, task: assemble_car, pending: [], next: 5, text: "don't go looking for the bit, i know where it is, i'll get it", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Tomás, task: pour_package, pending: [1], next: 1, text: "Un momento, mamá. I will not bring the bowl, sorry, I am on the phone.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: Kev, task: pour_package, pending: [5], next: 5, text: "wouldnt say no to pouring it", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: Ray, task: assemble_car, pending: [], next: 1, text: "I'd never let a robot carry the tray. I'll get it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: Dot, task: pack_gift_box, pending: [1, 2], next: 1, text: "I can't fold the flap with one hand, but I don't mind doing the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Priya, task: pour_package, pending: [], next: 4, text: "don't wait for me, you do the rest", act: request_robot, robot: [4, 5], human: []}
+  - {split: test, kind: negation, speaker: Gordon, task: assemble_car, pending: [8], next: 8, text: "There's no way I'm not doing the seats I love this bit", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: Mara, task: pour_package, pending: [2], next: 2, text: "i dont think i can, shes feeding", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: Jess, task: pack_gift_box, pending: [5], next: 5, text: "not unless u want me to miss the finale 😭", act: reject, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: Tomás, task: assemble_car, pending: [2], next: 2, text: "Not the wheels. Not now.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Kev, task: pour_package, pending: [1], next: 1, text: "ye", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Jess, task: pack_gift_box, pending: [2], next: 2, text: "okk 👍", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: Mara, task: assemble_car, pending: [4], next: 4, text: "cnt rn sry", act: reject, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Gordon, task: pour_package, pending: [], next: 1, text: "um can you uh bring the bowl", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: Priya, task: assemble_car, pending: [5], next: 5, text: "omw to get the bit", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: Ray, task: pack_gift_box, pending: [6], next: 6, text: "nope.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Tomás, task: pour_package, pending: [4], next: 4, text: "ok i cut it now", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Dot, task: pack_gift_box, pending: [4], next: 4, text: "Yes dear, doing the lid now x", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: Kev, task: assemble_car, pending: [], next: 2, text: "gonna grab the wheels", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: Jess, task: pour_package, pending: [], next: 2, text: "can u get the bag pls 🙏🙏", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: Mara, task: pack_gift_box, pending: [8], next: 8, text: "k bow", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: Gordon, task: pack_gift_box, pending: [], next: 5, text: "Hey robot get the rib in from the side table", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: informal, speaker: Priya, task: pour_package, pending: [], next: 3, text: "brb getting scissors", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: informal, speaker: Kev, task: pack_gift_box, pending: [7], next: 7, text: "nah m8", act: reject, robot: [], human: [7]}
+  - {split: test, kind: informal, speaker: Tomás, task: assemble_car, pending: [8], next: 8, text: "ya i do seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: Jess, task: assemble_car, pending: [], next: 3, text: "can u bring the drill 🥺", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: Mara, task: pour_package, pending: [5], next: 5, text: "yh pouring", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: Gordon, task: assemble_car, pending: [6], next: 6, text: "Yeah I'll switch the drill bid", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: Kev, task: pour_package, pending: [], next: 3, text: "scissors r on the table already", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Priya, task: pack_gift_box, pending: [1], next: 1, text: "yep folding", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: Ray, task: assemble_car, pending: [7], next: 7, text: "k.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: Jess, task: pack_gift_box, pending: [], next: 4, text: "lol the bow fell on the floor 😂", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Tomás, task: pack_gift_box, pending: [3], next: 3, text: "sure, i put car in", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: Mara, task: assemble_car, pending: [], next: 6, text: "hv the bit here, gna swap it", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Gordon, task: pour_package, pending: [2], next: 2, text: "Yep getting the parcel now period", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: Kev, task: assemble_car, pending: [6], next: 6, text: "ye go on ill swap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: Dot, task: pour_package, pending: [], next: 1, text: "Thankyou dear x", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Priya, task: assemble_car, pending: [], next: 1, text: "can u do tray + wheels, on mute rn", act: request_robot, robot: [1, 2], human: []}
+  - {split: dev, kind: informal, speaker: Jess, task: pour_package, pending: [4], next: 4, text: "omg yesss cutting", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: Mara, task: pack_gift_box, pending: [6], next: 6, text: "nope cant", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: Gordon, task: pack_gift_box, pending: [3], next: 3, text: "I'll put the toy car in the box comma thanks", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: Ray, task: pour_package, pending: [], next: 2, text: "ta.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Tomás, task: assemble_car, pending: [1], next: 1, text: "ok ok i go for the tray", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: Kev, task: pack_gift_box, pending: [], next: 1, text: "wot do i do first", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Jess, task: assemble_car, pending: [], next: 5, text: "drill's here n wheels r on 🙌🙌", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Mara, task: pour_package, pending: [], next: 4, text: "hold on shhh shhh", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Priya, task: pack_gift_box, pending: [], next: 2, text: "Raj you're on mute", act: other, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: Gordon, task: assemble_car, pending: [], next: 4, text: "Alexa set a timer for 10 minutes", act: other, robot: [], human: []}
+  - {split: test, kind: informal, speaker: Kev, task: pour_package, pending: [], next: 5, text: "GET IN!!! ⚽⚽", act: other, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: Tomás, task: pour_package, pending: [2], next: 2, text: "sry, no can do now, im on the phone", act: reject, robot: [], human: [2]}
