@@ -139,8 +139,14 @@ _INFORMAL = (
     (r"\bnegative(?=\W*(?:$|[.,;:!]))", "no"),
     (r"(?<=[a-z]) plus (?=(?:the )?[a-z])", " and "),  # "lid plus ribbons"
     (r",?\s*\b(?:just )?so (?:you|u) know\b", ""),  # "..., just so you know": a remark
-    (r"\b(he|she)s\b", r"\1 is"),  # "hes doin the window"
-    (r"\b(do|get|bring|fetch|put|cut|pour|fold|wrap|tak|go|mak|hav)in\b(?!')", r"\1ing"),
+    # "hes doin the window" (each spelt whole, so that its gate is the word, not "he")
+    (r"\bhes\b", "he is"),
+    (r"\bshes\b", "she is"),
+    (
+        r"\b(doin|gettin|bringin|fetchin|puttin|cuttin|pourin|foldin|wrappin|takin|goin|makin|"
+        r"havin)\b(?!')",
+        r"\1g",
+    ),
     (r"\byersel\b", "yourself"),
     (r"\bmasel\b", "myself"),
     (r"^ye\W*$", "yes"),  # a whole answer; within a line, Scots "ye" is "you"
