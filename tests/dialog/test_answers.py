@@ -1116,3 +1116,43 @@ def test_carers_sideways_answers_and_scots(task, text, pending, next_step, act, 
 def test_for_you_brb_affirmative_and_holding_off(task, text, pending, next_step, act, robot, human):
     parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "next_step", "act", "robot", "human"),
+    [
+        # a correction's "it" is the thing before it, though the correction names another
+        (
+            "assemble_car",
+            "I'll carry the tray... no wait, u carry it, I'll grab the wheels.",
+            [],
+            0,
+            "propose_split",
+            (0,),
+            (1,),
+        ),
+        # "other way round": the split before it, its sides swapped
+        (
+            "pour_package",
+            "You bring the bowl and I'll bring the bag. Actually, other way round.",
+            [],
+            0,
+            "propose_split",
+            (1,),
+            (0,),
+        ),
+        # "final answer:" corrects what came before
+        (
+            "assemble_car",
+            "Tray? No, the wheels. Final answer: I will get the tray.",
+            [0, 1],
+            0,
+            "accept",
+            (),
+            (0,),
+        ),
+    ],
+)
+def test_corrections_that_swap_or_refer_back(task, text, pending, next_step, act, robot, human):
+    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)

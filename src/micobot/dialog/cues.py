@@ -464,7 +464,7 @@ _CORRECTION = gated(
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
     r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
     r"i take (?:that|it|all that) back|that came out wrong|i am getting ahead of myself|"
-    r"scrub that|"
+    r"scrub that|final answer|"
     # ("hold on the ribbons": hold off them, no correction)
     r"never mind|make that|rather|or rather|no no|stop|"
     r"(?:hang|hold) on(?! (?:the|that|this|to|with|a|it|them)\b)|i tell a lie|"
@@ -487,7 +487,7 @@ _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
     r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|strike that|"
     r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|"
-    r"i take (?:that|it|all that) back|scrub that|no)\b[,.!:;]?\s*"
+    r"i take (?:that|it|all that) back|scrub that|final answer|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(
     r"^(?:oh |ah |um |hmm )?(?:actually|i mean|i meant|correction|scratch that|on second thought|"

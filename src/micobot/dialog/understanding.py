@@ -274,6 +274,11 @@ _THING_PLEASE = gated(
 _THE_REST = gated(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
+# "..., you do the tray. No wait, other way round.": the split before it, its sides swapped
+_OTHER_WAY = gated(
+    r"^(?:(?:no|the|it is|make it|do it|actually|rather)\W+)*(?:the )?(?:other way (?:a)?round|"
+    r"reverse(?: that| it)?|swap (?:that|it|them) (?:a)?round|vice versa)\W*$"
+)
 # "I'll get the bowl. You get the other two.": of the steps asked, those not named
 _THE_OTHER_ASKED = gated(r"\bthe other (?:two|three|one|ones)\b(?! @)")
 _YOU_DO = gated(
@@ -633,9 +638,10 @@ class OfflineParser:
             meant = _JUST.sub("", meant)
         elif meant != clean:
             meant = self._substituted(clean, meant) or self._referred(clean, meant) or meant
+        turned = self._turned_round(clean, meant, pending, next_step, mood)
         meant = _SIDE_AFTER.sub(r"\1 \2", meant)  # "Ribbons, you. Wrapping, me."
         base = self._read(meant, pending, next_step, mood)
-        heard = self._answer(meant, base, pending, next_step, mood)
+        heard = turned or self._answer(meant, base, pending, next_step, mood)
         if (
             pending
             and heard.act is HumanAct.ACCEPT
@@ -646,6 +652,21 @@ class OfflineParser:
         if meant != clean and not pending and not (heard.robot_steps or heard.human_steps):
             heard = self._corrected(clean, meant, next_step, mood) or heard
         return heard, clean, meant, pending
+
+    def _turned_round(
+        self, clean: str, meant: str, pending: tuple[int, ...], next_step: int, mood: float
+    ) -> Parse | None:
+        """ "I'll do the wheels, you do the tray. No wait, other way round.": the split said
+        before the correction, its sides swapped (``None`` when there is none)."""
+        if meant == clean or not _OTHER_WAY.match(meant):
+            return None
+        said = _SIDE_AFTER.sub(r"\1 \2", cues.before_correction(clean))
+        split = self._answer(
+            said, self._read(said, pending, next_step, mood), pending, next_step, mood
+        )
+        if split.act is not HumanAct.PROPOSE_SPLIT:
+            return None
+        return replace(split, robot_steps=split.human_steps, human_steps=split.robot_steps)
 
     def cleaned(self, text: str) -> str:
         """``text`` as the rules and the act model read it: informal spelling undone,
@@ -860,13 +881,20 @@ class OfflineParser:
         """ "I'll bring the scissors. Actually, no, you bring them.": a correction that names
         no thing means, by "it" or "them", the last thing named before it."""
         pronoun = _REFERRING.search(meant)
-        if pronoun is None or _spans(self._entity_patterns, meant):
+        if pronoun is None:
+            return None
+        # a thing the correction names after the pronoun is another's ("no wait, you bring
+        # it, I'll get the bag": "it" is still the bowl); one named before it is what it means
+        named = _spans(self._entity_patterns, meant)
+        if any(start < pronoun.start() for start, _, _ in named):
             return None
         before = cues.before_correction(said)
         last = self._last_named(before, self._entity_patterns)
         if last is None:
             return None
         start, end = last
+        if named and before[start:end] in meant:
+            return None  # "I'll get the bag. No, you get it, I'll take the bag": not the same
         return f"{meant[: pronoun.start()]}{before[start:end]}{meant[pronoun.end() :]}"
 
     def _corrected(self, said: str, meant: str, next_step: int, mood: float) -> Parse | None:
