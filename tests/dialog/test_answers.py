@@ -1011,26 +1011,6 @@ _RULES = {
             (1, 2),
             (3,),
         ),
-    ],
-)
-def test_the_other_two_tags_echoed_refusals_and_jobs(
-    task, text, pending, next_step, act, robot, human
-):
-    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
-    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
-
-
-def test_ya_ya_is_a_yes_and_ta_is_thanks():
-    gift = _RULES["pack_gift_box"]
-    assert gift.cleaned("ya ya i pour, relax").startswith("yes i pour")
-    assert gift.cleaned("see ya") == "see you"
-    assert gift.cleaned("ta, mate").startswith("thanks")
-    assert gift.cleaned("ta very much") == "thanks very much"
-
-
-@pytest.mark.parametrize(
-    ("task", "text", "pending", "next_step", "act", "robot", "human"),
-    [
         # round 11, second part: a step handed back in two words; a carer speaking for
         # the person ("let her", "herself", "she's doing"); yeses and noes said sideways
         ("pack_gift_box", "Your part.", [3], 3, "reject", (3,), ()),
@@ -1072,16 +1052,6 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
         # Scots: "ah'll" is "I'll", "dinnae" is "don't", "dae" is "do"
         ("pour_package", "u get bowl ah'll get bag", [], 0, "propose_split", (0,), (1,)),
         ("pack_gift_box", "Dinnae touch the bow, ah'll dae it.", [], 7, "volunteer", (), (7,)),
-    ],
-)
-def test_carers_sideways_answers_and_scots(task, text, pending, next_step, act, robot, human):
-    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
-    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
-
-
-@pytest.mark.parametrize(
-    ("task", "text", "pending", "next_step", "act", "robot", "human"),
-    [
         # round 11, third part: doing it "for you" is not handing it back; "both for you" is
         (
             "pour_package",
@@ -1111,16 +1081,6 @@ def test_carers_sideways_answers_and_scots(task, text, pending, next_step, act, 
             (),
             (3,),
         ),
-    ],
-)
-def test_for_you_brb_affirmative_and_holding_off(task, text, pending, next_step, act, robot, human):
-    parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
-    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
-
-
-@pytest.mark.parametrize(
-    ("task", "text", "pending", "next_step", "act", "robot", "human"),
-    [
         # a correction's "it" is the thing before it, though the correction names another
         (
             "assemble_car",
@@ -1153,6 +1113,14 @@ def test_for_you_brb_affirmative_and_holding_off(task, text, pending, next_step,
         ),
     ],
 )
-def test_corrections_that_swap_or_refer_back(task, text, pending, next_step, act, robot, human):
+def test_round_11_readings_with_the_rules_alone(task, text, pending, next_step, act, robot, human):
     parse = _RULES[task].parse(text, pending=pending, next_step=next_step)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, robot, human)
+
+
+def test_ya_ya_is_a_yes_and_ta_is_thanks():
+    gift = _RULES["pack_gift_box"]
+    assert gift.cleaned("ya ya i pour, relax").startswith("yes i pour")
+    assert gift.cleaned("see ya") == "see you"
+    assert gift.cleaned("ta, mate").startswith("thanks")
+    assert gift.cleaned("ta very much") == "thanks very much"
