@@ -1111,6 +1111,18 @@ _RULES = {
             (),
             (0,),
         ),
+        # unpunctuated: a yes that opens a new sentence is the later answer ("... sure i'll
+        # do it later" stays a no: put off)
+        (
+            "pack_gift_box",
+            "ugh im in the middle of a game ok ill fold it",
+            [0],
+            0,
+            "accept",
+            (),
+            (0,),
+        ),
+        ("pack_gift_box", "no time now sure ill do it later", [0], 0, "reject", (), (0,)),
     ],
 )
 def test_round_11_readings_with_the_rules_alone(task, text, pending, next_step, act, robot, human):

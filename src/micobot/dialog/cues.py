@@ -135,6 +135,12 @@ _INFORMAL = (
     (r"\bdinnae\b|\bdinna\b", "do not"),
     (r"\bah(?='(?:ll|m|ve|d)\b)", "i"),  # "ah'll get the tray"
     (r"\bjist\b", "just"),
+    # unpunctuated speech: a yes that opens a new sentence ("... while I'm cooking fine I'll
+    # get the drill") is marked as one, so that the later sentence can win
+    (
+        r"(?<=[a-z]) (fine|ok|okay|alright|all right|sure|yes|yeah) (?=(?:i will|i'll|ill) )",
+        r". \1, ",
+    ),
     (r"\baffirmative\b", "yes"),  # "Paper: affirmative. Car: negative."
     (r"\bnegative(?=\W*(?:$|[.,;:!]))", "no"),
     (r"(?<=[a-z]) plus (?=(?:the )?[a-z])", " and "),  # "lid plus ribbons"
