@@ -465,15 +465,15 @@ _HAND_BACK = gated(
     r"(?:i am )?leaving (?:[a-z]+ ){0,3}(?:with|to) you|"
     r"you are (?:perfectly |more than )?capable|leave the [a-z]+ (?:to|for|with) you)\b"
 )
+# "hang on", "hold on" as a pause before a correction, not "hold on the ribbons" (hold off them)
+_HOLD_ON = r"(?:hang|hold) on(?! (?:the|that|this|to|with|a|it|them)\b)"
 _CORRECTION = gated(
     r"(?:^|[,.;!?]\s*)(?:oh |ah |um |hmm |er |oops,? )?(?:actually|wait|no wait|sorry|"
     r"scratch that|er|erm|oops|i mean|i meant|on second thoughts?|correction|let me rephrase|"
     r"what am i saying|what was i thinking|amend that|my mistake|i withdraw that|strike that|"
     r"i take (?:that|it|all that) back|that came out wrong|i am getting ahead of myself|"
     r"scrub that|final answer|"
-    # ("hold on the ribbons": hold off them, no correction)
-    r"never mind|make that|rather|or rather|no no|stop|"
-    r"(?:hang|hold) on(?! (?:the|that|this|to|with|a|it|them)\b)|i tell a lie|"
+    r"never mind|make that|rather|or rather|no no|stop|" + _HOLD_ON + r"|i tell a lie|"
     r"i am (?:just |only )?(?:kidding|joking)|just (?:kidding|joking)|only joking|jk|"
     r"(?<=[.!] )(?:kidding|joking)|"
     # a "no" that takes back the sentence before it ("Get the wheels. No. Tray first.")
@@ -492,7 +492,7 @@ _CORRECTION = gated(
 _MARKER_AHEAD = gated(
     r"(?:oh |ah |um |hmm |er )?(?:actually|wait|no wait|sorry|scratch that|i mean|i meant|"
     r"on second thoughts?|what am i saying|amend that|my mistake|that came out wrong|strike that|"
-    r"never mind|make that|or rather|no no|hang on|hold on|i tell a lie|"
+    r"never mind|make that|or rather|no no|" + _HOLD_ON + r"|i tell a lie|"
     r"i take (?:that|it|all that) back|scrub that|final answer|no)\b[,.!:;]?\s*"
 )
 _FIRST_WORD_CORRECTS = gated(

@@ -168,8 +168,9 @@ _LEAVE_TO_YOU = gated(
 # a "you" that does nothing: "I'll fetch it for you", "thank you", "you're very kind"
 _YOU_NOT_DOING = gated(
     r"\b(?:for|to|with|from|than|thank|behind|near|beside|about|without|of) you\b|"
-    # "... while you were charging", "just so you know", "so you can skip that"
-    r"\b(?:while|when) you (?:were|are|was)\b|\bso you know\b|^you (?:were|was)\b|"
+    # "... while you were charging", "so you can skip that" ("just so you know" is a remark
+    # that cleaning takes out)
+    r"\b(?:while|when) you (?:were|are|was)\b|^you (?:were|was)\b|"
     r"\byou (?:can|could|may) (?:skip|forget|ignore|cross off|tick off)\b|"
     r"\byou are (?:very |so |too |such )?(?:kind|welcome|sweet|a star|a gem|great|brilliant|"
     r"good|lovely|a dear|an angel)\b"
@@ -640,8 +641,7 @@ class OfflineParser:
             meant = self._substituted(clean, meant) or self._referred(clean, meant) or meant
         turned = self._turned_round(clean, meant, pending, next_step, mood)
         meant = _SIDE_AFTER.sub(r"\1 \2", meant)  # "Ribbons, you. Wrapping, me."
-        base = self._read(meant, pending, next_step, mood)
-        heard = turned or self._answer(meant, base, pending, next_step, mood)
+        heard = turned or self._heard(meant, pending, next_step, mood)
         if (
             pending
             and heard.act is HumanAct.ACCEPT
@@ -653,6 +653,12 @@ class OfflineParser:
             heard = self._corrected(clean, meant, next_step, mood) or heard
         return heard, clean, meant, pending
 
+    def _heard(self, meant: str, pending: tuple[int, ...], next_step: int, mood: float) -> Parse:
+        """The clauses' reading of ``meant``, weighed against its answer's cues."""
+        return self._answer(
+            meant, self._read(meant, pending, next_step, mood), pending, next_step, mood
+        )
+
     def _turned_round(
         self, clean: str, meant: str, pending: tuple[int, ...], next_step: int, mood: float
     ) -> Parse | None:
@@ -661,9 +667,7 @@ class OfflineParser:
         if meant == clean or not _OTHER_WAY.match(meant):
             return None
         said = _SIDE_AFTER.sub(r"\1 \2", cues.before_correction(clean))
-        split = self._answer(
-            said, self._read(said, pending, next_step, mood), pending, next_step, mood
-        )
+        split = self._heard(said, pending, next_step, mood)
         if split.act is not HumanAct.PROPOSE_SPLIT:
             return None
         return replace(split, robot_steps=split.human_steps, human_steps=split.robot_steps)
