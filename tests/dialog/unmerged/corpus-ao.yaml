@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a forty-first author, who saw only the task files and the paper: participants of a mock-apartment user study, speaking aloud, transcribed.
+version: 1
+lines:
+  - {split: test, kind: correction, speaker: p04-shy, task: pour_package, pending: [], next: 4, text: "I'll pour it, um, no, sorry, I'll cut it open. Cut it.", act: volunteer, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: p04-shy, task: pack_gift_box, pending: [8], next: 8, text: "Not at all, I don't mind doing the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: p07-tired, task: pour_package, pending: [2], next: 2, text: "I'd love to, said no one ever.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p15-nervous, task: assemble_car, pending: [4], next: 4, text: "I'd really prefer not to touch the drill, it makes me nervous.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: question, speaker: p02-chatty, task: pour_package, pending: [1], next: 1, text: "The big bowl or the little one? Because there are two on the counter, you know.", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p07-tired, task: pour_package, pending: [3, 4, 5], next: 3, text: "Scissors and cutting, fine. Not the pour.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: partial, speaker: p10-sarcastic, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels, fine. The bit stuff, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p05-jokey, task: pour_package, pending: [4], next: 4, text: "Oh sure, make the human do the stabby part. Okay, okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p12-skeptic, task: assemble_car, pending: [4], next: 4, text: "How long does putting the wheels on usually take?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p10-sarcastic, task: pour_package, pending: [5], next: 5, text: "Wait, you can pour but you can't cut? How does that work?", act: question, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: p04-shy, task: assemble_car, pending: [7], next: 7, text: "I wouldn't mind, no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: report, speaker: p10-sarcastic, task: pour_package, pending: [2], next: 2, text: "The bag is already on the table. Has been for a while.", act: inform, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: p06-distracted, task: pack_gift_box, pending: [4], next: 4, text: "Can't, I'm on a... oh, actually, I'm on hold. Sure, I'll do the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: p09-student, task: pack_gift_box, pending: [3], next: 3, text: "Not gonna lie, I kinda want to put the car in. Yeah.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: p02-chatty, task: pour_package, pending: [3, 4], next: 3, text: "I'll do both, oh, although actually, could you bring the scissors? Then I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: negation, speaker: p10-sarcastic, task: assemble_car, pending: [3], next: 3, text: "I didn't say I wouldn't get the drill. I'm getting it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: p15-nervous, task: pour_package, pending: [3], next: 3, text: "I suppose there's no harm in it.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: correction, speaker: p07-tired, task: pour_package, pending: [1, 2], next: 1, text: "Yeah, I'll get both. Actually no, just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: p06-distracted, task: pour_package, pending: [2], next: 2, text: "Sorry, what? What did you want me to do?", act: question, robot: [], human: []}
+  - {split: calib, kind: split, speaker: p05-jokey, task: pour_package, pending: [3, 4], next: 3, text: "Deal: you fetch the scissors, I do the stabbing.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: question, speaker: p12-skeptic, task: assemble_car, pending: [5], next: 5, text: "What's your success rate on the bit, roughly?", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p03-precise, task: assemble_car, pending: [5], next: 5, text: "Me? Very well, I will fetch the bit.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: p14-blunt, task: pour_package, pending: [], next: 5, text: "Don't you dare leave the pouring to me.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: p07-tired, task: assemble_car, pending: [], next: 3, text: "You bring the drill, and I'll put the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p13-parent, task: pour_package, pending: [1, 2], next: 1, text: "Okay, okay, I'll get them, stop asking.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: p07-tired, task: pack_gift_box, pending: [5], next: 5, text: "mm nah too far", act: reject, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: p12-skeptic, task: pack_gift_box, pending: [1, 2], next: 1, text: "The flap, sure. The tissue paper I'd skip.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: p15-nervous, task: pack_gift_box, pending: [8], next: 8, text: "The bow? I can manage that, I think.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: p10-sarcastic, task: pack_gift_box, pending: [2], next: 2, text: "Paper? Yours. Not mine.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: partial, speaker: p12-skeptic, task: pour_package, pending: [1, 2], next: 1, text: "The bowl I'll bring. The package, no; it looked like it was leaking.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: p03-precise, task: pack_gift_box, pending: [7, 8], next: 7, text: "I will do the bow. I misspoke; I will do the tape, and you the bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: reluctant, speaker: p01-impatient, task: pack_gift_box, pending: [8], next: 8, text: "Fine. Bow. Give me a sec.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: split, speaker: p10-sarcastic, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels are yours. The drill I'll get, since you'd probably drop it.", act: propose_split, robot: [2], human: [3]}
+  - {split: dev, kind: plain, speaker: p08-retiree, task: pack_gift_box, pending: [], next: 4, text: "Margaret, would you turn the telly down a bit?", act: other, robot: [], human: []}
+  - {split: test, kind: report, speaker: p07-tired, task: pack_gift_box, pending: [3], next: 3, text: "Car's in. Did it before you asked.", act: inform, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p16-cheerful, task: assemble_car, pending: [2], next: 2, text: "Wheels? On it!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: p02-chatty, task: assemble_car, pending: [2], next: 2, text: "I don't mind grabbing the wheels, honestly, they're right there by my plant.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: correction, speaker: p10-sarcastic, task: pack_gift_box, pending: [6], next: 6, text: "Absolutely not. Oh, fine, you can't tie knots, can you. I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: p16-cheerful, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do both! Oh, hmm, actually just the window, the seats look tricky.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: p02-chatty, task: pack_gift_box, pending: [3], next: 3, text: "The car? Oh, sure, I'll pop it in, it's adorable.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: p02-chatty, task: assemble_car, pending: [7], next: 7, text: "Oh, I'm hopeless with that kind of thing, trust me, you don't want me anywhere near a drill.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: polarity, speaker: p08-retiree, task: pour_package, pending: [4], next: 4, text: "I certainly won't say no.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: p13-parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "Don't see why not.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: refusal, speaker: p06-distracted, task: assemble_car, pending: [1, 2], next: 1, text: "Give me like ten minutes, I have to submit this form first.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: correction, speaker: p03-precise, task: pour_package, pending: [1, 2], next: 1, text: "I shall bring the bowl and the package. No, let me amend that: the package only.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: p02-chatty, task: pour_package, pending: [], next: 3, text: "No, no, don't get the scissors, I'll grab them and cut it myself, it's no bother.", act: volunteer, robot: [], human: [3, 4]}
+  - {split: test, kind: reluctant, speaker: p07-tired, task: pour_package, pending: [1], next: 1, text: "Fine, whatever.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: p01-impatient, task: pour_package, pending: [3], next: 3, text: "Not doing scissors.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p08-retiree, task: assemble_car, pending: [], next: 2, text: "Don't you go bringing the wheels, I'll fetch them myself.", act: volunteer, robot: [], human: [2]}
+  - {split: calib, kind: report, speaker: p16-cheerful, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons are already here! I brought them earlier.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: p11-polite, task: assemble_car, pending: [5], next: 5, text: "I shan't make you search for it, I'll find the bit myself.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: question, speaker: p12-skeptic, task: pour_package, pending: [3], next: 3, text: "Which scissors? The orange ones?", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p06-distracted, task: pack_gift_box, pending: [2, 3], next: 2, text: "I can do the paper. Not the car though.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p02-chatty, task: pour_package, pending: [1], next: 1, text: "Oh, I couldn't possibly say no to that face. Well, screen. I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: split, speaker: p02-chatty, task: pour_package, pending: [1, 2], next: 1, text: "Tell you what, I'll get the bowl since I'm going to the kitchen anyway for tea, and you bring the package.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: informal, speaker: p14-blunt, task: assemble_car, pending: [], next: 2, text: "wheels already on the table", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: p09-student, task: assemble_car, pending: [5], next: 5, text: "Yeah, I'll grab the bit from the side table.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: question, speaker: p04-shy, task: pack_gift_box, pending: [2], next: 2, text: "Um, does the tissue paper go in before the car?", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p07-tired, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels, but I'm not getting up for the drill.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: p11-polite, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd rather leave both of those to you, if that's alright.", act: reject, robot: [2, 3], human: []}
+  - {split: calib, kind: informal, speaker: p04-shy, task: pack_gift_box, pending: [4], next: 4, text: "um... ok i guess ill do the lid", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: report, speaker: p09-student, task: pour_package, pending: [], next: 5, text: "The bag's open, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p02-chatty, task: pack_gift_box, pending: [4], next: 4, text: "Oh, the lid's already on, I did it while you were over by the console, didn't you see?", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: p03-precise, task: pour_package, pending: [4], next: 4, text: "I do not see why I should not. I will cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p12-skeptic, task: assemble_car, pending: [3], next: 3, text: "Let's not. The drill's heavier than it looks, and you've got the arm for it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: p12-skeptic, task: assemble_car, pending: [6], next: 6, text: "There's no way you can swap it, so, yes, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: p06-distracted, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl? Sorry, the bag, I meant the bag.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: p09-student, task: pack_gift_box, pending: [], next: 5, text: "Yo, can you grab me the ribbons?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: polarity, speaker: p09-student, task: assemble_car, pending: [2], next: 2, text: "Say less.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: p13-parent, task: pack_gift_box, pending: [], next: 3, text: "kiddo put the car in already lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p04-shy, task: assemble_car, pending: [], next: 7, text: "Should I do the window now, or wait?", act: question, robot: [], human: []}
+  - {split: dev, kind: split, speaker: p03-precise, task: pack_gift_box, pending: [5, 6, 7], next: 5, text: "You bring the ribbons; I will wrap them and apply the tape.", act: propose_split, robot: [5], human: [6, 7]}
+  - {split: dev, kind: report, speaker: p13-parent, task: assemble_car, pending: [3], next: 3, text: "The drill's already on the table, my husband brought it over.", act: inform, robot: [], human: []}
+  - {split: test, kind: split, speaker: p08-retiree, task: pour_package, pending: [1, 2, 3], next: 1, text: "You fetch the bowl and the parcel, and I'll see to the scissors.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: question, speaker: p16-cheerful, task: pack_gift_box, pending: [2], next: 2, text: "Ooh, can I pick which tissue paper, the pink or the blue?", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p01-impatient, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car only.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: p01-impatient, task: pack_gift_box, pending: [3], next: 3, text: "Pass.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: p08-retiree, task: assemble_car, pending: [], next: 1, text: "Bring me the tray, young man.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: question, speaker: p16-cheerful, task: pour_package, pending: [], next: 3, text: "Can you even pick up scissors?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p14-blunt, task: pour_package, pending: [2], next: 2, text: "Is the bag the one by the kettle?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p05-jokey, task: pack_gift_box, pending: [], next: 5, text: "The ribbons are tangled into a bird's nest over there.", act: inform, robot: [], human: []}
+  - {split: test, kind: partial, speaker: p06-distracted, task: pour_package, pending: [4, 5], next: 4, text: "Sure, I'll do the, um, the pouring, not the cutting.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: p14-blunt, task: pour_package, pending: [3, 4, 5], next: 3, text: "Only the cutting.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: p13-parent, task: pack_gift_box, pending: [4], next: 4, text: "Fine, fine, the lid. One more thing on my list.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: p14-blunt, task: pour_package, pending: [], next: 5, text: "I won't be pouring anything. That's yours.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: report, speaker: p04-shy, task: assemble_car, pending: [], next: 7, text: "Um, the window's on. I did it just now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: p16-cheerful, task: assemble_car, pending: [2], next: 2, text: "Sure, I'll get the tray! Oh, the wheels, you said wheels? Sure, wheels!", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: p08-retiree, task: pour_package, pending: [4], next: 4, text: "Yes, I can cut it open for you.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: p15-nervous, task: pour_package, pending: [], next: 2, text: "Could you bring the scissors? Wait, no, the bag first, sorry.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: p05-jokey, task: pour_package, pending: [1, 2], next: 1, text: "bowl ya bag nah", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: informal, speaker: p06-distracted, task: assemble_car, pending: [5], next: 5, text: "cant now im on the phone", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: p12-skeptic, task: assemble_car, pending: [], next: 2, text: "Hand me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: question, speaker: p01-impatient, task: pour_package, pending: [], next: 3, text: "What's the hold-up?", act: question, robot: [], human: []}
+  - {split: test, kind: negation, speaker: p03-precise, task: pack_gift_box, pending: [5], next: 5, text: "I will not be fetching the ribbons.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: p13-parent, task: pack_gift_box, pending: [5, 6], next: 5, text: "You get the ribbons and... no, I'll just do both, you'll take forever.", act: accept, robot: [], human: [5, 6]}
+  - {split: dev, kind: reluctant, speaker: p02-chatty, task: assemble_car, pending: [6], next: 6, text: "Oh, go on then, I'll swap the bit, but only because you asked so nicely.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: p11-polite, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I can bring the tray and the wheels, but the drill is rather heavy for me.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: p11-polite, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it open, but I'd rather not fetch the scissors.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p01-impatient, task: assemble_car, pending: [1], next: 1, text: "Forget it.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: split, speaker: p06-distracted, task: pour_package, pending: [], next: 3, text: "You bring the scissors over, I'll do the cutting after my call.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: p05-jokey, task: pour_package, pending: [1], next: 1, text: "Bowl? No way. Kidding, kidding, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: p01-impatient, task: assemble_car, pending: [2], next: 2, text: "Ugh. Fine.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: p09-student, task: assemble_car, pending: [8], next: 8, text: "I'm good, thanks.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: question, speaker: p03-precise, task: pack_gift_box, pending: [8], next: 8, text: "Should the bow go in the center of the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p09-student, task: pour_package, pending: [1], next: 1, text: "You get it, bro.", act: reject, robot: [1], human: []}
+  - {split: test, kind: reluctant, speaker: p10-sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "Oh yes, I live to fold cardboard. Do it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: split, speaker: p07-tired, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap it. You do everything after that.", act: propose_split, robot: [7, 8], human: [6]}
+  - {split: calib, kind: polarity, speaker: p12-skeptic, task: pack_gift_box, pending: [4], next: 4, text: "No doubt I could, but no, I won't.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: p09-student, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels yeah, drill nah.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p15-nervous, task: pack_gift_box, pending: [], next: 2, text: "Please don't do the tissue paper, you'll crumple it. I'll do it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: p09-student, task: pour_package, pending: [4], next: 4, text: "bruh cant u cut it", act: question, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: p06-distracted, task: pack_gift_box, pending: [2], next: 2, text: "Ugh, fine, paper, got it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: p07-tired, task: pack_gift_box, pending: [5], next: 5, text: "I'm not walking to that console table.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: p15-nervous, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the bow, but the tape, I always mess up the tape.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: p02-chatty, task: pour_package, pending: [4], next: 4, text: "Ugh, I'd help, I really would, but I just did my nails and they're still wet.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: p14-blunt, task: pack_gift_box, pending: [1], next: 1, text: "dont feel like it", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: p09-student, task: assemble_car, pending: [5], next: 5, text: "Oh great, a scavenger hunt. Love that for me. Fine.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: p01-impatient, task: pour_package, pending: [4, 5], next: 4, text: "Just the cut.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: p04-shy, task: assemble_car, pending: [5, 6], next: 5, text: "I can do the swapping part, but not the finding part, sorry.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: p07-tired, task: pack_gift_box, pending: [2, 3], next: 2, text: "Whatever gets me back on the couch faster. Yes.", act: accept, robot: [], human: [2, 3]}
+  - {split: test, kind: who, speaker: p02-chatty, task: assemble_car, pending: [], next: 3, text: "Could you hand me the drill? It's just over there on the shelf next to the plant.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: split, speaker: p07-tired, task: assemble_car, pending: [], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: correction, speaker: p11-polite, task: pour_package, pending: [4], next: 4, text: "I'm sorry, I can't. Oh, wait, I can, the scissors are right here. Yes, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: split, speaker: p11-polite, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll put the lid on, and if you'd fetch the ribbons, I'll wrap them too.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: informal, speaker: p09-student, task: assemble_car, pending: [2, 3], next: 2, text: "ill get the wheels u get the drill", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: who, speaker: p01-impatient, task: assemble_car, pending: [6], next: 6, text: "Me? Fine.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: p10-sarcastic, task: assemble_car, pending: [], next: 2, text: "Wheels, please. Whenever you're ready.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 5, text: "I'll grab the ribbons. Actually, no, you bring them, and I'll wrap.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: correction, speaker: p09-student, task: pour_package, pending: [2], next: 2, text: "Nah, you do it. Wait, nah, I'll do it, you're slow.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: informal, speaker: p06-distracted, task: pack_gift_box, pending: [], next: 8, text: "uhhh one sec babe", act: other, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p01-impatient, task: assemble_car, pending: [6], next: 6, text: "Yep, on it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: negation, speaker: p10-sarcastic, task: pour_package, pending: [1], next: 1, text: "I'm not your butler.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: p15-nervous, task: pour_package, pending: [3], next: 3, text: "Oh... alright, I'll get them, I guess.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: question, speaker: p02-chatty, task: pack_gift_box, pending: [], next: 5, text: "Where are the ribbons, exactly? I don't see them anywhere, and I've looked.", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p16-cheerful, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid! The rest, not so much.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: p01-impatient, task: pack_gift_box, pending: [], next: 2, text: "You do the paper. No, the car. You do the car.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: plain, speaker: p01-impatient, task: pour_package, pending: [], next: 3, text: "Scissors. Now.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: p07-tired, task: pack_gift_box, pending: [4], next: 4, text: "Can't. Long day. Feet up.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: report, speaker: p03-precise, task: pour_package, pending: [5], next: 5, text: "The package has been poured.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: p04-shy, task: pack_gift_box, pending: [5], next: 5, text: "Um, okay. I can get the ribbons.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: report, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 3, text: "The tissue paper you put in is all bunched up on one side.", act: inform, robot: [], human: []}
+  - {split: test, kind: split, speaker: p16-cheerful, task: pack_gift_box, pending: [2, 3], next: 2, text: "How about I do the tissue paper and you do the toy car?", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: p16-cheerful, task: pour_package, pending: [3], next: 3, text: "Nope, can't! Oh, hang on, yes I can, I'm already up.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: question, speaker: p07-tired, task: pour_package, pending: [4], next: 4, text: "Can't you do it?", act: question, robot: [], human: []}
+  - {split: dev, kind: reluctant, speaker: p10-sarcastic, task: assemble_car, pending: [7], next: 7, text: "Oh, let me guess, I'm doing the window too. Super. Fine.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: plain, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 2, text: "What happens if the tissue paper goes in crooked?", act: question, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: p02-chatty, task: pack_gift_box, pending: [5], next: 5, text: "Sure, I'll grab the ribbons, oh, wait, actually no, my ankle, could you get them?", act: reject, robot: [5], human: []}
+  - {split: calib, kind: partial, speaker: p03-precise, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I will fit the lid and wrap the ribbons. I will not walk to the console table.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: report, speaker: p05-jokey, task: pack_gift_box, pending: [], next: 8, text: "The bow's on the floor. It made a break for it.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: p16-cheerful, task: pour_package, pending: [], next: 2, text: "You got the bowl! It's right in the middle of the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: p04-shy, task: pack_gift_box, pending: [7], next: 7, text: "I don't think I can do the tape, sorry. My hands shake.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: p07-tired, task: pour_package, pending: [4], next: 4, text: "Do it yourself, I'm beat.", act: reject, robot: [4], human: []}
+  - {split: test, kind: informal, speaker: p01-impatient, task: pack_gift_box, pending: [8], next: 8, text: "nope", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: split, speaker: p13-parent, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, you pour it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: reluctant, speaker: p06-distracted, task: pack_gift_box, pending: [3], next: 3, text: "Mm, fine, gimme a sec.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: p07-tired, task: assemble_car, pending: [3], next: 3, text: "ugh fine gettin the drill", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: p14-blunt, task: assemble_car, pending: [3], next: 3, text: "Fat chance.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: p16-cheerful, task: assemble_car, pending: [1], next: 1, text: "No reason not to! I'll get the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: p03-precise, task: assemble_car, pending: [], next: 5, text: "What comes after the wheels?", act: question, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: p07-tired, task: pack_gift_box, pending: [6], next: 6, text: "I'm honestly too wiped to be tying ribbons.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: p03-precise, task: pack_gift_box, pending: [], next: 1, text: "I will fold the flap myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: p10-sarcastic, task: pack_gift_box, pending: [5], next: 5, text: "Oh sure, because I have nothing better to do.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: polarity, speaker: p11-polite, task: assemble_car, pending: [3], next: 3, text: "Thanks, but no thanks.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: p02-chatty, task: assemble_car, pending: [4], next: 4, text: "You do the wheels, oh, no, hang on, you said you can't, didn't you? Silly me, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: split, speaker: p13-parent, task: pour_package, pending: [], next: 4, text: "I'll open it up, and you can take it from there.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: plain, speaker: p15-nervous, task: pack_gift_box, pending: [], next: 8, text: "Could you put the bow on? I'm worried I'll squash the lid.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: p07-tired, task: pour_package, pending: [], next: 4, text: "im gonna cut it open dont worry", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p09-student, task: pack_gift_box, pending: [8], next: 8, text: "Oh wow, sure, let me just stop everything for a bow. Nope.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: p13-parent, task: pack_gift_box, pending: [8], next: 8, text: "I'm kind of in the middle of feeding him, sorry.", act: reject, robot: [], human: [8]}
+  - {split: dev, kind: split, speaker: p09-student, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "I'll do ribbons and tape, you slap the bow on.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: question, speaker: p11-polite, task: pack_gift_box, pending: [6], next: 6, text: "How would you like the ribbon wrapped, once around or crosswise?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: p08-retiree, task: pack_gift_box, pending: [1], next: 1, text: "No, thank you. I'd prefer you fold it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: question, speaker: p08-retiree, task: pour_package, pending: [], next: 4, text: "Has the parcel been opened yet?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: p01-impatient, task: assemble_car, pending: [8], next: 8, text: "Seats next?", act: question, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: p11-polite, task: pack_gift_box, pending: [], next: 8, text: "Please don't trouble yourself with the bow, I'll put it on.", act: volunteer, robot: [], human: [8]}
+  - {split: test, kind: correction, speaker: p03-precise, task: assemble_car, pending: [7, 8], next: 7, text: "I will do the seats. Correction: the window. Only the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: p05-jokey, task: pour_package, pending: [4], next: 4, text: "Why not? I've always wanted to stab a bag.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: p07-tired, task: pour_package, pending: [2], next: 2, text: "Oh, for crying out loud. Fine, the bag.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: p13-parent, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap it once it's here, but I can't go get the ribbons, the baby's asleep on me.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: p14-blunt, task: assemble_car, pending: [4], next: 4, text: "I'm not doing the wheels.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: p11-polite, task: assemble_car, pending: [2], next: 2, text: "Certainly, I'll bring the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: reluctant, speaker: p05-jokey, task: pack_gift_box, pending: [6], next: 6, text: "Ribbons, my nemesis. Fine, I'll wrap them.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: report, speaker: p15-nervous, task: pour_package, pending: [], next: 3, text: "The bag's leaking a little from the corner.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p06-distracted, task: pack_gift_box, pending: [], next: 3, text: "Oh, the car's already in the box, I did it a minute ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: split, speaker: p11-polite, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut the package, and perhaps you could pour it?", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: informal, speaker: p04-shy, task: pour_package, pending: [3], next: 3, text: "um can u get the scissors instead? theyre kinda scary", act: reject, robot: [3], human: []}
+  - {split: dev, kind: split, speaker: p09-student, task: pour_package, pending: [4, 5], next: 4, text: "I got the cutting, you got the pouring.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: correction, speaker: p10-sarcastic, task: assemble_car, pending: [8], next: 8, text: "The seats are yours. Oh, right, no hands worth mentioning. Fine, mine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: p06-distracted, task: pack_gift_box, pending: [2], next: 2, text: "sorry wat do u want me to do", act: question, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: p09-student, task: pour_package, pending: [5], next: 5, text: "No worries, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: p13-parent, task: assemble_car, pending: [5], next: 5, text: "I need to keep an eye on the kids, I can't leave the couch.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: split, speaker: p16-cheerful, task: pour_package, pending: [], next: 1, text: "Let's team up! You grab the bowl and I'll grab the bag!", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: plain, speaker: p02-chatty, task: pour_package, pending: [5], next: 5, text: "Oh, I love this part, I'll pour it in, sure.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: report, speaker: p06-distracted, task: assemble_car, pending: [], next: 5, text: "Oh, the bit isn't on the side table, it's by the TV.", act: inform, robot: [], human: []}
+  - {split: dev, kind: reluctant, speaker: p02-chatty, task: pour_package, pending: [3], next: 3, text: "Well, I was just getting comfy, but alright, alright, I'll get the scissors.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: p08-retiree, task: assemble_car, pending: [7, 8], next: 7, text: "The seats I'll do. My eyes aren't good enough for the window.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: p07-tired, task: pour_package, pending: [], next: 4, text: "I'm not gonna make you try cutting it. I'll do it.", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: p14-blunt, task: pack_gift_box, pending: [5], next: 5, text: "Fine. But this is the last trip I'm making.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: p10-sarcastic, task: pour_package, pending: [1], next: 1, text: "Oh, absolutely, let me just sprint to the kitchen for you. Or, you know, not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: p08-retiree, task: pour_package, pending: [], next: 2, text: "Would you fetch the parcel for me, please?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: informal, speaker: p12-skeptic, task: assemble_car, pending: [5], next: 5, text: "wait wheres the bit supposed to be", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: p05-jokey, task: pour_package, pending: [], next: 1, text: "You're the fanciest waiter I've ever had.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: p09-student, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I'll do the lid but that's it, I'm gaming.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p02-chatty, task: assemble_car, pending: [], next: 1, text: "Could you bring the parts tray over from the shelf? I want to see what's in it before we start.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: p05-jokey, task: pack_gift_box, pending: [1], next: 1, text: "I'm going to have to let you handle that one, buddy.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: p12-skeptic, task: pack_gift_box, pending: [7, 8], next: 7, text: "ill tape, u do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: who, speaker: p03-precise, task: pack_gift_box, pending: [2, 3], next: 2, text: "You can place those yourself.", act: reject, robot: [2, 3], human: []}
+  - {split: dev, kind: who, speaker: p06-distracted, task: pour_package, pending: [2], next: 2, text: "Hand it to me, would you? I'm stuck on this call.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: question, speaker: p11-polite, task: assemble_car, pending: [], next: 8, text: "Are the seats the final step?", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p03-precise, task: pour_package, pending: [], next: 5, text: "Pour it yourself; I will watch.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: report, speaker: p10-sarcastic, task: assemble_car, pending: [], next: 3, text: "Your drill is lying on the floor. Just so you know.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: p06-distracted, task: pour_package, pending: [3], next: 3, text: "I'd rather not, sorry.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: refusal, speaker: p03-precise, task: assemble_car, pending: [5], next: 5, text: "I am going to decline that one.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: report, speaker: p05-jokey, task: assemble_car, pending: [], next: 5, text: "The drill bit rolled under the couch. It lives there now.", act: inform, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: p14-blunt, task: assemble_car, pending: [8], next: 8, text: "Yeah, yeah, I'll do the seats. I heard you the first time.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: split, speaker: p06-distracted, task: pack_gift_box, pending: [7, 8], next: 7, text: "You do the bow, I'll do the tape when I'm off the phone.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: who, speaker: p04-shy, task: pour_package, pending: [5], next: 5, text: "Oh, me? Um, okay, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: p11-polite, task: pour_package, pending: [1], next: 1, text: "Of course, I'll bring the bowl over now.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: p13-parent, task: pour_package, pending: [], next: 5, text: "Is it my turn or yours?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p03-precise, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "I will put the lid on and wrap the ribbons once you have brought them.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: dev, kind: question, speaker: p15-nervous, task: pour_package, pending: [4], next: 4, text: "Do I cut along the top, or the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: p11-polite, task: pour_package, pending: [1], next: 1, text: "No problem at all.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: p14-blunt, task: pack_gift_box, pending: [5], next: 5, text: "You go get the ribbons yourself.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: partial, speaker: p08-retiree, task: pack_gift_box, pending: [6, 7], next: 6, text: "I'll tie the ribbon, dear, but the tape is beyond my patience.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: report, speaker: p06-distracted, task: pack_gift_box, pending: [], next: 4, text: "The lid's on, I did it while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: p09-student, task: assemble_car, pending: [7], next: 7, text: "It's not like I have anything better to do. I'll do the window.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: report, speaker: p12-skeptic, task: pour_package, pending: [], next: 4, text: "The scissors are on the table, but they're the left-handed ones.", act: inform, robot: [], human: []}
+  - {split: calib, kind: reluctant, speaker: p05-jokey, task: assemble_car, pending: [2], next: 2, text: "Oh, the thrill of wheel retrieval. Sure, fine.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p06-distracted, task: pack_gift_box, pending: [4], next: 4, text: "I'm not saying no. Give me one sec and I'll put it on.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p13-parent, task: pour_package, pending: [1, 2], next: 1, text: "Yes, I'll grab both.", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: negation, speaker: p13-parent, task: assemble_car, pending: [], next: 7, text: "Don't worry about the window, I'll do it while the kids nap.", act: volunteer, robot: [], human: [7]}
+  - {split: test, kind: report, speaker: p11-polite, task: pour_package, pending: [3], next: 3, text: "The scissors seem to be quite blunt, I'm afraid.", act: inform, robot: [], human: []}
+  - {split: calib, kind: question, speaker: p03-precise, task: pour_package, pending: [], next: 2, text: "Have you already brought the bowl?", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p02-chatty, task: pour_package, pending: [4], next: 4, text: "Oh, you want me to cut it? Sure, I'm handy with scissors.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: p06-distracted, task: assemble_car, pending: [1], next: 1, text: "Wait, me? Sure, I'll grab the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p14-blunt, task: pack_gift_box, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p15-nervous, task: pour_package, pending: [], next: 3, text: "Could you bring me the shears? I'd rather not walk around with them.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: question, speaker: p10-sarcastic, task: assemble_car, pending: [4], next: 4, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: p07-tired, task: pack_gift_box, pending: [5], next: 5, text: "Yeah, no. I'm not walking over there.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: p11-polite, task: assemble_car, pending: [], next: 5, text: "Could you bring me the hex bit from the side table, please?", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: reluctant, speaker: p04-shy, task: pack_gift_box, pending: [6], next: 6, text: "I guess... okay. If there's no one else.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: p01-impatient, task: pour_package, pending: [5], next: 5, text: "u pour", act: reject, robot: [5], human: []}
+  - {split: dev, kind: refusal, speaker: p05-jokey, task: assemble_car, pending: [3], next: 3, text: "I'm on strike. Union rules.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: p10-sarcastic, task: pack_gift_box, pending: [6], next: 6, text: "Never said I wouldn't.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: negation, speaker: p15-nervous, task: pour_package, pending: [2], next: 2, text: "I don't think I should carry the bag, it looks like it might tear.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: p13-parent, task: pour_package, pending: [5], next: 5, text: "No reason I can't.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: split, speaker: p10-sarcastic, task: pour_package, pending: [], next: 2, text: "You get the bag, I'll get the scissors. Try not to trip.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: reluctant, speaker: p09-student, task: pour_package, pending: [5], next: 5, text: "Ugh, okay, I'll pour it, happy?", act: accept, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: p01-impatient, task: pack_gift_box, pending: [4], next: 4, text: "Didn't say no. Doing it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 4, text: "whos doin the lid", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: p13-parent, task: pour_package, pending: [], next: 2, text: "Grab me the bag, would you?", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: p16-cheerful, task: assemble_car, pending: [6], next: 6, text: "sure thing!! swappin it now", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: split, speaker: p03-precise, task: assemble_car, pending: [], next: 5, text: "Please bring the hex bit; I will then switch it into the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: p01-impatient, task: assemble_car, pending: [5, 6], next: 5, text: "You get the bit. I swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: plain, speaker: p02-chatty, task: pack_gift_box, pending: [], next: 1, text: "I'll do the flap and the tissue paper, it's quicker for me, I've wrapped about a million presents.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: dev, kind: refusal, speaker: p08-retiree, task: pour_package, pending: [2], next: 2, text: "I'm afraid my back won't allow it today.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: p08-retiree, task: pour_package, pending: [4], next: 4, text: "I'd never say no to a bit of scissor work.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: p09-student, task: pack_gift_box, pending: [4], next: 4, text: "Lid? Yeah, okay.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: p07-tired, task: assemble_car, pending: [7, 8], next: 7, text: "Great. More drilling. Yeah, okay, I'll do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: polarity, speaker: p15-nervous, task: pack_gift_box, pending: [1], next: 1, text: "It's no trouble.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: negation, speaker: p14-blunt, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Not doing any of those.", act: reject, robot: [], human: [1, 2, 3]}
+  - {split: calib, kind: split, speaker: p12-skeptic, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels and the swap are mine. Fetching the bit is yours.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: p04-shy, task: pack_gift_box, pending: [], next: 1, text: "Um, maybe you fold the flap and I put the paper in?", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: question, speaker: p09-student, task: pack_gift_box, pending: [7], next: 7, text: "Wait, why can't you do tape?", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: p01-impatient, task: assemble_car, pending: [6], next: 6, text: "Swapped.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: p06-distracted, task: pour_package, pending: [], next: 2, text: "oh uh the bags already there", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: p05-jokey, task: assemble_car, pending: [4], next: 4, text: "I'm not letting you anywhere near those wheels. Mine.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: p07-tired, task: assemble_car, pending: [2], next: 2, text: "Not tonight.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: p08-retiree, task: assemble_car, pending: [2], next: 2, text: "How many wheels are there, dear?", act: question, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: p16-cheerful, task: assemble_car, pending: [5], next: 5, text: "Absolutely not a problem!", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: split, speaker: p08-retiree, task: assemble_car, pending: [5, 6], next: 5, text: "If you find the bit for me, I'll put it in the drill.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: correction, speaker: p12-skeptic, task: assemble_car, pending: [], next: 2, text: "Bring the drill. Wait, scratch that, the wheels first.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: p09-student, task: pack_gift_box, pending: [7], next: 7, text: "nah u do it", act: reject, robot: [7], human: []}
+  - {split: calib, kind: who, speaker: p04-shy, task: assemble_car, pending: [3], next: 3, text: "Could you get it yourself? I'm a bit nervous around drills.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: report, speaker: p11-polite, task: pack_gift_box, pending: [6], next: 6, text: "I've already wrapped the ribbons round it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: split, speaker: p14-blunt, task: pour_package, pending: [], next: 3, text: "Scissors are mine. Pour is yours.", act: propose_split, robot: [5], human: [3]}
+  - {split: test, kind: plain, speaker: p09-student, task: pack_gift_box, pending: [8], next: 8, text: "Nah, you do the bow.", act: reject, robot: [8], human: []}
+  - {split: calib, kind: plain, speaker: p15-nervous, task: pour_package, pending: [4], next: 4, text: "Okay, I'll cut it, but carefully.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p05-jokey, task: assemble_car, pending: [4], next: 4, text: "Me, with a drill? Alright, stand back.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: p13-parent, task: assemble_car, pending: [5], next: 5, text: "The bit? Yeah, I'll get it, I'm up anyway.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: p14-blunt, task: pack_gift_box, pending: [7], next: 7, text: "You do it, I'm not touching that tape.", act: reject, robot: [7], human: []}
+  - {split: calib, kind: informal, speaker: p02-chatty, task: pack_gift_box, pending: [], next: 1, text: "omg ok so ill do the flap and the paper and u do the car?? 😊", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: calib, kind: split, speaker: p05-jokey, task: pack_gift_box, pending: [7, 8], next: 7, text: "You be the bow guy, I'll be the tape guy.", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: plain, speaker: p03-precise, task: assemble_car, pending: [7, 8], next: 7, text: "I will attach the window and the seats.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: refusal, speaker: p10-sarcastic, task: pour_package, pending: [3], next: 3, text: "Busy.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: p08-retiree, task: assemble_car, pending: [1], next: 1, text: "Oh, very well, if you insist.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: p16-cheerful, task: pack_gift_box, pending: [4], next: 4, text: "Aw, really? Okay, fine, I'll pop the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: p12-skeptic, task: pour_package, pending: [], next: 1, text: "I'll get the bowl and the bag, you handle the pouring.", act: propose_split, robot: [5], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: p16-cheerful, task: assemble_car, pending: [5, 6], next: 5, text: "I'll happily swap the bit, but I'm not going to go looking for it!", act: accept, robot: [], human: [6]}
+  - {split: test, kind: split, speaker: p12-skeptic, task: assemble_car, pending: [], next: 1, text: "You fetch the tray and the wheels; I'll get the drill.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: negation, speaker: p13-parent, task: pack_gift_box, pending: [2, 3], next: 2, text: "I can't do the car, the baby's grabbing everything, but I can do the paper.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: question, speaker: p05-jokey, task: assemble_car, pending: [], next: 1, text: "If I do all the work, do I get to keep the car?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: p16-cheerful, task: pour_package, pending: [2], next: 2, text: "yesss gettin the bag", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: p07-tired, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "I'll fold the flap. That's it. That's all I've got in me.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: p10-sarcastic, task: assemble_car, pending: [8], next: 8, text: "fiiine ill do the seats", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: refusal, speaker: p06-distracted, task: pour_package, pending: [1], next: 1, text: "After my call, okay? I'm on with my boss.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: report, speaker: p01-impatient, task: pack_gift_box, pending: [], next: 7, text: "Tape's done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: p11-polite, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put in the car, sorry, the tissue paper. Just the tissue paper.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 2, text: "Can you put the tissue paper in for me?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: question, speaker: p05-jokey, task: pour_package, pending: [], next: 1, text: "Are you allowed in the kitchen, or is that a robot-free zone?", act: question, robot: [], human: []}
+  - {split: test, kind: split, speaker: p13-parent, task: assemble_car, pending: [1, 2, 3], next: 1, text: "You bring all the stuff from the shelf, and I'll do the wheels when the kids are down.", act: propose_split, robot: [1, 2, 3], human: [4]}
+  - {split: calib, kind: refusal, speaker: p12-skeptic, task: pour_package, pending: [5], next: 5, text: "You're the one with the steady arm, you pour it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: p14-blunt, task: pour_package, pending: [5], next: 5, text: "Not my job.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: p01-impatient, task: assemble_car, pending: [5], next: 5, text: "Don't need you to ask twice. Getting it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: p08-retiree, task: assemble_car, pending: [1], next: 1, text: "I wouldn't dream of refusing.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: p01-impatient, task: assemble_car, pending: [7, 8], next: 7, text: "Window. Not seats.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: p03-precise, task: pack_gift_box, pending: [6], next: 6, text: "That is outside what I agreed to do today.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: p05-jokey, task: pour_package, pending: [], next: 5, text: "pour it my dude 🥣", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: polarity, speaker: p03-precise, task: pour_package, pending: [2], next: 2, text: "I have no objection.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: p06-distracted, task: assemble_car, pending: [7, 8], next: 7, text: "No, yeah, totally, I'll do them.", act: accept, robot: [], human: [7, 8]}
+  - {split: dev, kind: plain, speaker: p16-cheerful, task: assemble_car, pending: [], next: 4, text: "Thank you, robot, you're doing a great job!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p14-blunt, task: assemble_car, pending: [3], next: 3, text: "No. Get the drill yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: correction, speaker: p13-parent, task: pour_package, pending: [4], next: 4, text: "You do it. Oh, right, you can't. Okay, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: p05-jokey, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and ribbon-wrapping, yes. Ribbon fetching, no, I'm allergic to walking.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: reluctant, speaker: p10-sarcastic, task: assemble_car, pending: [3], next: 3, text: "Wow, what an honor. Pass.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: p02-chatty, task: pack_gift_box, pending: [7], next: 7, text: "Oh, I'm not going to say no to tape, I love tape.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: p02-chatty, task: pack_gift_box, pending: [5], next: 5, text: "Oh, I'd rather not walk all the way over there, my knee's been acting up ever since the hiking trip.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: p16-cheerful, task: pack_gift_box, pending: [3], next: 3, text: "Nothing would make me happier!", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: p08-retiree, task: pack_gift_box, pending: [1], next: 1, text: "Heavens, no, I'd be happy to.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: question, speaker: p07-tired, task: assemble_car, pending: [], next: 7, text: "Is there much left? I'm fading.", act: question, robot: [], human: []}
+  - {split: calib, kind: report, speaker: p07-tired, task: assemble_car, pending: [8], next: 8, text: "Did the seats five minutes ago.", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: p07-tired, task: pack_gift_box, pending: [1], next: 1, text: "Ugh, no. Wait, it's just a flap. Fine.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: who, speaker: p01-impatient, task: pack_gift_box, pending: [], next: 5, text: "Ribbons. Bring 'em.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: reluctant, speaker: p02-chatty, task: pack_gift_box, pending: [1], next: 1, text: "Oh, fine, I'll fold the silly flap, but you owe me one.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: p05-jokey, task: assemble_car, pending: [4], next: 4, text: "Oh sure, and I'll also build you a rocket. No.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: p04-shy, task: pour_package, pending: [5], next: 5, text: "I... I'd rather not, if that's alright.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: p15-nervous, task: pack_gift_box, pending: [3], next: 3, text: "ok ok puttin the car in hope i dont break it", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: p07-tired, task: assemble_car, pending: [3], next: 3, text: "Sure, because my day wasn't long enough already. No thanks.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: p08-retiree, task: pour_package, pending: [], next: 5, text: "Would you pour the bowl into... no, the parcel into the bowl, I mean.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: partial, speaker: p13-parent, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut it, but not the pouring.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: p10-sarcastic, task: pour_package, pending: [3], next: 3, text: "lol no", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: p10-sarcastic, task: assemble_car, pending: [5], next: 5, text: "Oh, absolutely. Right after I learn to teleport.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: p11-polite, task: assemble_car, pending: [4], next: 4, text: "I'd love to, but my wrist is really sore today.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: split, speaker: p09-student, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the window, you do the seats.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: reluctant, speaker: p10-sarcastic, task: pour_package, pending: [2], next: 2, text: "Sure, let me just drop everything for the bag. Oh wait, I won't.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: p10-sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "Yes, because my dream in life is cutting tape for a robot. Not happening.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: p12-skeptic, task: pour_package, pending: [5], next: 5, text: "Yes, I'll pour. Actually, no, you do it, you're steadier.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: partial, speaker: p11-polite, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'd be glad to put the tissue paper in, though I'd rather not handle the car.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: p09-student, task: pour_package, pending: [1, 2], next: 1, text: "Just the bowl, honestly.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: p04-shy, task: pour_package, pending: [3, 4], next: 3, text: "Oh, I can get the scissors, but, um, I'd rather not be the one cutting.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: p14-blunt, task: assemble_car, pending: [6], next: 6, text: "I suppose somebody has to.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: report, speaker: p02-chatty, task: pour_package, pending: [], next: 4, text: "Oh, I went and got the scissors while you were busy with the bag, they're on the table now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: split, speaker: p03-precise, task: pour_package, pending: [3, 4], next: 3, text: "I will cut it open if you bring the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: question, speaker: p02-chatty, task: assemble_car, pending: [1], next: 1, text: "Is the tray the blue one on the top shelf or the grey one? I can never tell which is which.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: p13-parent, task: assemble_car, pending: [3], next: 3, text: "Is the drill charged?", act: question, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: p09-student, task: assemble_car, pending: [1, 2], next: 1, text: "I'll get the wheels, nah wait, the tray. Tray only.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: split, speaker: p02-chatty, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the tissue paper, it's fiddly, but the car's yours.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: polarity, speaker: p12-skeptic, task: assemble_car, pending: [6], next: 6, text: "Can't argue with that logic. Okay.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: p08-retiree, task: pack_gift_box, pending: [], next: 3, text: "Put the little car in for me, would you?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: split, speaker: p14-blunt, task: assemble_car, pending: [4], next: 4, text: "I'll do the wheels. You do the rest.", act: propose_split, robot: [5, 6, 7, 8], human: [4]}
+  - {split: test, kind: refusal, speaker: p08-retiree, task: pack_gift_box, pending: [5], next: 5, text: "I'll leave that to you, if you don't mind.", act: reject, robot: [5], human: []}
+  - {split: test, kind: report, speaker: p03-precise, task: assemble_car, pending: [], next: 7, text: "The hex bit is in the drill now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: split, speaker: p11-polite, task: assemble_car, pending: [1, 2], next: 1, text: "I'll bring the tray if you could bring the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: p02-chatty, task: assemble_car, pending: [7, 8], next: 7, text: "Okay, so here's my thinking: I do the window, because I'm good with fiddly stuff, and the seats can go to you.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: informal, speaker: p04-shy, task: assemble_car, pending: [7, 8], next: 7, text: "i can do the window... not rly the seats sry", act: accept, robot: [], human: [7]}
+  - {split: test, kind: who, speaker: p10-sarcastic, task: assemble_car, pending: [8], next: 8, text: "The seats. Me. Naturally. Fine.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: question, speaker: p04-shy, task: assemble_car, pending: [7], next: 7, text: "Do I use the same bit for the window?", act: question, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: p06-distracted, task: pack_gift_box, pending: [5], next: 5, text: "Yeah, no, I can't, I'm on a call.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: p15-nervous, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I can do the wheels and the bit swap, but I'm not hunting for the bit.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: reluctant, speaker: p06-distracted, task: assemble_car, pending: [4], next: 4, text: "Yeah, yeah, fine, I'll do the wheels once I send this.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: p14-blunt, task: pack_gift_box, pending: [8], next: 8, text: "Do it yourself.", act: reject, robot: [8], human: []}
+  - {split: test, kind: informal, speaker: p09-student, task: assemble_car, pending: [], next: 3, text: "can u bring the drill pls", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: polarity, speaker: p11-polite, task: pack_gift_box, pending: [6], next: 6, text: "I'd be glad to, no question.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: p02-chatty, task: assemble_car, pending: [], next: 1, text: "heyyy can u get the tray frm the shelf", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: p14-blunt, task: assemble_car, pending: [6, 7], next: 6, text: "I'll do the window. Scratch that. Bit swap, then window. Both.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: correction, speaker: p01-impatient, task: assemble_car, pending: [3], next: 3, text: "No. Wait, yes. Getting it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: who, speaker: p11-polite, task: pack_gift_box, pending: [1], next: 1, text: "Oh, you'd like me to fold it? Happy to.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: p12-skeptic, task: pack_gift_box, pending: [], next: 1, text: "Why does the flap have to be folded first?", act: question, robot: [], human: []}
+  - {split: calib, kind: who, speaker: p11-polite, task: pour_package, pending: [3], next: 3, text: "The scissors? Of course.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: report, speaker: p07-tired, task: pour_package, pending: [4], next: 4, text: "Already cut it.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: p10-sarcastic, task: assemble_car, pending: [], next: 5, text: "So what do you need me to do next?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p09-student, task: assemble_car, pending: [], next: 8, text: "The window's kinda wonky but it's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: p15-nervous, task: assemble_car, pending: [4], next: 4, text: "The wheels won't go on, the holes don't line up.", act: inform, robot: [], human: []}
+  - {split: test, kind: split, speaker: p14-blunt, task: pack_gift_box, pending: [1], next: 1, text: "Flap's yours. I'll do the paper and the car.", act: propose_split, robot: [1], human: [2, 3]}
+  - {split: test, kind: who, speaker: p13-parent, task: pack_gift_box, pending: [], next: 8, text: "Can you put the bow on for me? My hands are full.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: polarity, speaker: p09-student, task: pour_package, pending: [4], next: 4, text: "Bet, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: p10-sarcastic, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag. Just the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: p03-precise, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: p02-chatty, task: pour_package, pending: [1], next: 1, text: "Oh, it's not like I can't get up, I'll grab the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: question, speaker: p09-student, task: assemble_car, pending: [6], next: 6, text: "How do I even get the old bit out?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: p13-parent, task: pour_package, pending: [], next: 5, text: "ty for bringin the stuff 🙏", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: report, speaker: p14-blunt, task: pack_gift_box, pending: [2], next: 2, text: "Paper's in.", act: inform, robot: [], human: []}
+  - {split: calib, kind: question, speaker: p15-nervous, task: pack_gift_box, pending: [4], next: 4, text: "What if I bend the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: p16-cheerful, task: assemble_car, pending: [6], next: 6, text: "Oh gosh, I'd be useless at that, better you try.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: refusal, speaker: p06-distracted, task: pack_gift_box, pending: [4], next: 4, text: "Later, okay? I'm finishing this paragraph.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: p10-sarcastic, task: pack_gift_box, pending: [1], next: 1, text: "Why me?", act: question, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: p02-chatty, task: pack_gift_box, pending: [8], next: 8, text: "Don't you worry about the bow, love, I've got it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: p01-impatient, task: pour_package, pending: [3], next: 3, text: "Sure. When pigs fly.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: p13-parent, task: pack_gift_box, pending: [6], next: 6, text: "Yes, I'll tie the ribbon round it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: p16-cheerful, task: pack_gift_box, pending: [2, 3], next: 2, text: "Sure! Tissue paper and the car, coming right up.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: p02-chatty, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but the bag's too heavy for my wrist, sorry.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: p09-student, task: assemble_car, pending: [], next: 7, text: "lemme do the window", act: volunteer, robot: [], human: [7]}
+  - {split: calib, kind: report, speaker: p14-blunt, task: assemble_car, pending: [], next: 1, text: "Tray's on the floor. You missed the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: who, speaker: p14-blunt, task: assemble_car, pending: [7], next: 7, text: "I'll do the window myself.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: p04-shy, task: assemble_car, pending: [4], next: 4, text: "Well, I'd be lying if I said I couldn't. So, okay.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: p10-sarcastic, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, right. Nice try.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: p03-precise, task: assemble_car, pending: [8], next: 8, text: "That will not be a problem.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: p04-shy, task: assemble_car, pending: [5], next: 5, text: "I can't, um... no, actually, I can. I'll get the bit.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: plain, speaker: p14-blunt, task: pour_package, pending: [], next: 2, text: "The bag's already on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: split, speaker: p15-nervous, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bag if you get the bowl, I'm scared I'll drop the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: refusal, speaker: p09-student, task: pack_gift_box, pending: [2], next: 2, text: "Maybe later, I'm in the middle of a match.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: p05-jokey, task: pour_package, pending: [], next: 1, text: "Be a dear and pass me that bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: plain, speaker: p05-jokey, task: pack_gift_box, pending: [7], next: 7, text: "Tape duty? I was born for tape duty. Yes.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: p16-cheerful, task: pour_package, pending: [1, 2], next: 1, text: "I'll grab the bag! Not the bowl though, it's that heavy ceramic one.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: p14-blunt, task: pour_package, pending: [4], next: 4, text: "If I have to.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: p11-polite, task: pour_package, pending: [1, 2], next: 1, text: "I'm so sorry, I'm really not able to get up at the moment.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: plain, speaker: p11-polite, task: pack_gift_box, pending: [], next: 5, text: "Would you mind fetching the ribbons from the console table?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: p07-tired, task: assemble_car, pending: [], next: 3, text: "Can you get the wheels? No, they're here already. The drill. Can you get the drill?", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: informal, speaker: p05-jokey, task: assemble_car, pending: [4], next: 4, text: "wheels?? on it 🛞", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: p16-cheerful, task: pour_package, pending: [], next: 5, text: "This is so much fun!", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: p07-tired, task: pack_gift_box, pending: [6], next: 6, text: "ugh cant rn", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: p14-blunt, task: pack_gift_box, pending: [4], next: 4, text: "No. Wait. Fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: question, speaker: p14-blunt, task: pack_gift_box, pending: [5], next: 5, text: "Can't you get them yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: p15-nervous, task: pack_gift_box, pending: [7], next: 7, text: "I'm scared I'll mess it up, so I'll pass.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: question, speaker: p14-blunt, task: assemble_car, pending: [6], next: 6, text: "Why can't you swap it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: p16-cheerful, task: pack_gift_box, pending: [6], next: 6, text: "I don't mind wrapping at all!", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: p14-blunt, task: assemble_car, pending: [1, 2], next: 1, text: "Tray, yes. Wheels, no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: report, speaker: p13-parent, task: pack_gift_box, pending: [], next: 3, text: "My son just put the car in the box, so that's done.", act: inform, robot: [], human: []}
+  - {split: calib, kind: refusal, speaker: p01-impatient, task: pour_package, pending: [2], next: 2, text: "Get it yourself.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: polarity, speaker: p01-impatient, task: assemble_car, pending: [6], next: 6, text: "Not a problem.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: p03-precise, task: pour_package, pending: [1, 2], next: 1, text: "I will bring the package. Only the package.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p06-distracted, task: pour_package, pending: [5], next: 5, text: "I can't not help, can I? Fine, I'll pour.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: p01-impatient, task: pour_package, pending: [], next: 1, text: "Pass me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: p07-tired, task: pack_gift_box, pending: [6], next: 6, text: "Not me. You wrap it.", act: reject, robot: [6], human: []}
+  - {split: calib, kind: question, speaker: p07-tired, task: pack_gift_box, pending: [], next: 4, text: "Who's doing the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: split, speaker: p12-skeptic, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Only if you fetch the ribbons. Then I'll do the lid and the wrapping.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: p05-jokey, task: assemble_car, pending: [3, 4], next: 3, text: "I'll put the wheels on if you play fetch with the drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: negation, speaker: p03-precise, task: assemble_car, pending: [2], next: 2, text: "I am not opposed to fetching the wheels.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: p12-skeptic, task: assemble_car, pending: [], next: 5, text: "You don't need to look for the bit. I know where it is; I'll bring it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: p08-retiree, task: pack_gift_box, pending: [3], next: 3, text: "I'd rather not. Oh, but it's only the little car. Very well, in it goes.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: question, speaker: p06-distracted, task: pack_gift_box, pending: [], next: 3, text: "Hang on, did the car go in already?", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: p16-cheerful, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure!", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: p15-nervous, task: assemble_car, pending: [3], next: 3, text: "Okay, I'll get the drill. Oh, no, actually, I'd rather you did, it's heavy.", act: reject, robot: [3], human: []}
+  - {split: test, kind: partial, speaker: p02-chatty, task: pack_gift_box, pending: [7, 8], next: 7, text: "Oh, I'll do the tape, I'm a tape person, but not the bow, I always put them on crooked.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: p12-skeptic, task: pour_package, pending: [], next: 3, text: "Don't bother bringing the scissors, I'll get them myself.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: report, speaker: p14-blunt, task: assemble_car, pending: [], next: 2, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: p07-tired, task: pack_gift_box, pending: [6], next: 6, text: "Sure, sure. Tomorrow maybe.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: question, speaker: p11-polite, task: pour_package, pending: [5], next: 5, text: "Does all of it go in, or only half?", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: p13-parent, task: assemble_car, pending: [1, 2], next: 1, text: "um yea i can get the tray not the wheels tho", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: p06-distracted, task: assemble_car, pending: [4], next: 4, text: "uh huh yeah gimme a sec ill do the wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: p07-tired, task: pour_package, pending: [], next: 5, text: "Can you pour it? I've done enough.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: p02-chatty, task: pour_package, pending: [], next: 1, text: "thx robot ur the best", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: p10-sarcastic, task: assemble_car, pending: [7, 8], next: 7, text: "Pass. Those are all yours.", act: reject, robot: [7, 8], human: []}
+  - {split: dev, kind: refusal, speaker: p14-blunt, task: pour_package, pending: [4], next: 4, text: "I refuse.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: split, speaker: p04-shy, task: assemble_car, pending: [7, 8], next: 7, text: "I can do the window if... if you could try the seats?", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: informal, speaker: p09-student, task: pour_package, pending: [1], next: 1, text: "ya ill grab the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: report, speaker: p08-retiree, task: assemble_car, pending: [1], next: 1, text: "The tray is already on the table, young man, it's been there all along.", act: inform, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: p13-parent, task: pour_package, pending: [3], next: 3, text: "I've got the baby on my lap, so that's not happening.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: report, speaker: p13-parent, task: pour_package, pending: [1], next: 1, text: "The bowl's already there, I brought it when I made lunch.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p03-precise, task: pack_gift_box, pending: [1], next: 1, text: "I already did the flap.", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: p14-blunt, task: pack_gift_box, pending: [8], next: 8, text: "Bow's yours. No, forget that, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: p01-impatient, task: pour_package, pending: [1, 2], next: 1, text: "No.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: partial, speaker: p05-jokey, task: assemble_car, pending: [7, 8], next: 7, text: "Window, sure. Seats, ask me again never.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: p05-jokey, task: pack_gift_box, pending: [], next: 8, text: "I'll do the bow. Actually, you do it, I have bow-related trauma.", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: negation, speaker: p05-jokey, task: pour_package, pending: [5], next: 5, text: "I never turn down a good pour.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: p01-impatient, task: pour_package, pending: [5], next: 5, text: "Whatever. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: report, speaker: p04-shy, task: pack_gift_box, pending: [], next: 8, text: "The bow's on. I hope it's straight.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: p12-skeptic, task: assemble_car, pending: [5], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: p16-cheerful, task: pack_gift_box, pending: [7], next: 7, text: "Ooh, I'm gonna sit this one out!", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: report, speaker: p02-chatty, task: assemble_car, pending: [], next: 4, text: "The drill's battery is dead, the little light isn't coming on at all.", act: inform, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: p12-skeptic, task: assemble_car, pending: [5], next: 5, text: "Given your success rate with small parts, I guess I'll fetch the bit myself.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: p01-impatient, task: pour_package, pending: [4], next: 4, text: "k", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: p13-parent, task: assemble_car, pending: [], next: 2, text: "Sweetie, not now, Mommy's working with the robot.", act: other, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: p11-polite, task: assemble_car, pending: [], next: 5, text: "Could you bring the drill, please? Oh, I beg your pardon, I meant the hex bit.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: partial, speaker: p02-chatty, task: assemble_car, pending: [1, 2], next: 1, text: "Oh, the tray I can get, that's easy, but the wheels are behind that big plant and I'm not climbing over it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: p14-blunt, task: assemble_car, pending: [5, 6], next: 5, text: "Swap, yes. Fetch, no.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: p12-skeptic, task: pour_package, pending: [4], next: 4, text: "Since you apparently can't hold scissors, fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: question, speaker: p01-impatient, task: pack_gift_box, pending: [], next: 6, text: "How many steps left?", act: question, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: p04-shy, task: assemble_car, pending: [], next: 3, text: "I wouldn't say no if you brought the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: negation, speaker: p07-tired, task: assemble_car, pending: [7, 8], next: 7, text: "Not the window. I'll do the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: report, speaker: p06-distracted, task: pour_package, pending: [], next: 1, text: "The bowl's already out, I think someone left it on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: refusal, speaker: p04-shy, task: pack_gift_box, pending: [1], next: 1, text: "Um, could you maybe do it instead?", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: p03-precise, task: pour_package, pending: [1], next: 1, text: "I would prefer that you fetch the bowl.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: correction, speaker: p06-distracted, task: assemble_car, pending: [], next: 7, text: "I'll do the seats... no, the window, I'll do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: split, speaker: p15-nervous, task: pack_gift_box, pending: [5, 6], next: 5, text: "If you bring the ribbons over, I'll wrap them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: report, speaker: p08-retiree, task: pour_package, pending: [], next: 2, text: "The parcel is on the coffee table already, dear.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: p11-polite, task: pack_gift_box, pending: [1], next: 1, text: "I wouldn't want you to strain yourself, so I'll fold it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: split, speaker: p01-impatient, task: pour_package, pending: [1, 2], next: 1, text: "Bowl yes, bag you.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: polarity, speaker: p05-jokey, task: pack_gift_box, pending: [2], next: 2, text: "Is the Pope Catholic? Paper going in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: p10-sarcastic, task: assemble_car, pending: [4], next: 4, text: "Oh joy, I get to play mechanic. Fine.", act: accept, robot: [], human: [4]}

@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a forty-second author, who saw only the task files and the paper: a family living with the robot for a weekend.
+version: 1
+lines:
+  - {split: calib, kind: refusal, speaker: mum, task: pour_package, pending: [4], next: 4, text: "Not right now, I'm doing the crossword.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: mum, task: pour_package, pending: [3], next: 3, text: "I can think of nothing I'd like less.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: dad, task: assemble_car, pending: [7], next: 7, text: "Hard pass.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: mum, task: pack_gift_box, pending: [7], next: 7, text: "Give me ten minutes, I'm on the phone to Gran.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: dad, task: pack_gift_box, pending: [4], next: 4, text: "lol no, ur turn", act: reject, robot: [4], human: []}
+  - {split: test, kind: plain, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "Hold on, phone's ringing. Hello? Oh hey, Mom.", act: other, robot: [], human: []}
+  - {split: calib, kind: partial, speaker: dad, task: pack_gift_box, pending: [4, 5], next: 4, text: "Half of that. The lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Fine, I'll do the wheels. Again.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "i don't hate tape, go on then", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: correction, speaker: mum, task: pour_package, pending: [], next: 3, text: "I'll fetch the scissors. Actually, no, you get them, my knee's playing up.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: refusal, speaker: mum, task: pour_package, pending: [2], next: 2, text: "You're perfectly capable of fetching a bag yourself.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: dad, task: pack_gift_box, pending: [], next: 2, text: "You do the tissue paper yourself this time.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: teen, task: pack_gift_box, pending: [1, 2], next: 1, text: "i'll do the paper, i mean the flap. just the flap", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: mum, task: pour_package, pending: [4], next: 4, text: "I'd rather not, if it's all the same to you.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: question, speaker: dad, task: assemble_car, pending: [], next: 1, text: "You want the whole tray or just the wheels?", act: question, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: dad, task: pour_package, pending: [4, 5], next: 4, text: "I'll pour, you... no, hang on, you can't cut. I'll cut, you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: polarity, speaker: mum, task: pour_package, pending: [1], next: 1, text: "No problem, love.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "ugh do i have to... fine", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "oh yes my dream job, hunting for a drill bit. pass", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "do it yourself", act: reject, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: mum, task: pour_package, pending: [], next: 2, text: "Never mind the bag, I'll bring it.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: dad, task: assemble_car, pending: [5], next: 5, text: "Hex bit? Which one's the hex one?", act: question, robot: [], human: []}
+  - {split: calib, kind: refusal, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "I'd rather eat the tape, honestly.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: report, speaker: dad, task: assemble_car, pending: [], next: 8, text: "Window's on, looks great.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dad, task: assemble_car, pending: [], next: 4, text: "Drill's battery is dead.", act: inform, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "ok ok ok i'm doing it jeez", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "I'm in the middle of something, sweetheart.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: question, speaker: teen, task: pack_gift_box, pending: [5], next: 5, text: "do i have to go all the way over there?", act: question, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "i'm good thanks", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: question, speaker: teen, task: pack_gift_box, pending: [], next: 4, text: "is the lid meant to go on before the ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "I'm gonna have to bow out of the ribbon wrapping. Ha. Bow out.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: dad, task: pour_package, pending: [3, 4], next: 3, text: "I can cut it, but I'm not walking to the kitchen for the scissors.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: mum, task: pour_package, pending: [], next: 1, text: "Don't bother bringing the bowl, I'll get it myself.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: teen, task: pour_package, pending: [], next: 5, text: "how much of it goes in the bowl", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "Could you fold the flap for me?", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: mum, task: pack_gift_box, pending: [1], next: 1, text: "Sorry, I'm just heading out to the garden.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: mum, task: pour_package, pending: [2], next: 2, text: "I wouldn't say no to a reason to stretch my legs.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [4, 5], next: 4, text: "i'll do the lid but i'm not getting up for ribbons", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: teen, task: pour_package, pending: [], next: 1, text: "lol ur so slow", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: teen, task: assemble_car, pending: [1], next: 1, text: "you do it, i'm busy", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: dad, task: assemble_car, pending: [5], next: 5, text: "That's all yours, pal.", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: dad, task: pack_gift_box, pending: [2], next: 2, text: "ummm nah", act: reject, robot: [], human: [2]}
+  - {split: test, kind: refusal, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Let me finish my coffee first.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "forget it", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "Okay, taping it now.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: split, speaker: dad, task: pour_package, pending: [1, 2], next: 1, text: "Tell you what, you get the bowl and I'll get the package.", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: negation, speaker: mum, task: assemble_car, pending: [1], next: 1, text: "I don't think I'll be fetching anything today.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: reluctant, speaker: dad, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, goody, more screwing things on. Fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: mum, task: assemble_car, pending: [1, 2], next: 1, text: "No, sorry, I'm not fetching those.", act: reject, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: mum, task: pack_gift_box, pending: [7], next: 7, text: "oh alright then, tape it is", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [2], next: 2, text: "nah 😴", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "k. fine. window.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: report, speaker: dad, task: pour_package, pending: [], next: 1, text: "Heads up, the bowl's got a chip in it.", act: inform, robot: [], human: []}
+  - {split: test, kind: partial, speaker: dad, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the scissors. The rest, no.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: report, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "i did the wheels already", act: inform, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "I'm not gonna say no to tape duty.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: teen, task: assemble_car, pending: [], next: 1, text: "fetch me the tray", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: negation, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "didn't say no did i. i'll wrap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: split, speaker: mum, task: assemble_car, pending: [2, 3], next: 2, text: "I'll bring the wheels. The drill, you can do.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: reluctant, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "Oh, brilliant, because my legs aren't tired at all.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: who, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Scissors and the bag? Yeah, I can cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Nope, not doing— actually, wait, fine, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: dad, task: pour_package, pending: [4], next: 4, text: "I don't mind doing that.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: split, speaker: dad, task: pack_gift_box, pending: [], next: 4, text: "I'll get the lid on if you go get the ribbons.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: plain, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "The lid's on.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "wdym hex bit", act: question, robot: [], human: []}
+  - {split: test, kind: who, speaker: dad, task: assemble_car, pending: [7], next: 7, text: "The window? Yep, that's me.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: question, speaker: mum, task: pour_package, pending: [], next: 2, text: "Could you fetch the bag for me?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: report, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "The lid's a bit bent, it won't sit flat.", act: inform, robot: [], human: []}
+  - {split: test, kind: who, speaker: mum, task: pack_gift_box, pending: [], next: 3, text: "I'll put the car in myself, it's fragile.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: mum, task: assemble_car, pending: [], next: 3, text: "Could you bring the drill over, please?", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: split, speaker: teen, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut it, you do the rest", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: report, speaker: mum, task: pack_gift_box, pending: [], next: 2, text: "The paper's torn down one side.", act: inform, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Not on your life.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: mum, task: pack_gift_box, pending: [6, 7], next: 6, text: "Fine, fine, I'll do both. Don't say I never help.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: split, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "ok so i do paper, you do car. fair?", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: split, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "u find the bit and i'll swap it in", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: informal, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "nahhh u do it", act: reject, robot: [4], human: []}
+  - {split: test, kind: plain, speaker: dad, task: pour_package, pending: [], next: 4, text: "Okay, scissors are on the table.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: dad, task: assemble_car, pending: [], next: 8, text: "Do I use the same bit for the seats?", act: question, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "Don't bother with the ribbons, I'll— actually, no, you fetch them, I'm on the phone.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: report, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "Ribbon's wrapped. Nice and tight.", act: inform, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [], next: 1, text: "bruh the tray's rite there just get it", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: split, speaker: teen, task: pack_gift_box, pending: [6, 7], next: 6, text: "i'll do the ribbon and tape, you do the rest", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: test, kind: polarity, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "bet", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: mum, task: pour_package, pending: [], next: 5, text: "I'll pour it myself, thanks.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: question, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "wait do u need both rn?", act: question, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "nope. not doing either", act: reject, robot: [], human: [7, 8]}
+  - {split: dev, kind: question, speaker: dad, task: assemble_car, pending: [], next: 5, text: "Could you go look for the hex bit, chief?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "ill do window u do seats", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: dad, task: pour_package, pending: [], next: 3, text: "I'll only open it if you fetch the scissors.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: question, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "how many wheels r there", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: mum, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll do the tape, just the tape.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "it's not like i'd say no", act: accept, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "How tight do you want the ribbon?", act: question, robot: [], human: []}
+  - {split: dev, kind: split, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "scissors are on you, cutting's on me", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: teen, task: pour_package, pending: [], next: 3, text: "can you get the scissors", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: reluctant, speaker: mum, task: pour_package, pending: [5], next: 5, text: "If I must.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "i'll find the bit, i'm not swapping it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: question, speaker: mum, task: assemble_car, pending: [3], next: 3, text: "Isn't the drill charging in the garage?", act: question, robot: [], human: []}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [4], next: 4, text: "i don't wanna cut it", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: report, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "tape's on", act: inform, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "I'm not putting the lid on, it's your turn.", act: reject, robot: [4], human: []}
+  - {split: calib, kind: who, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "Pass me the ribbons from the side table, would you?", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: teen, task: pour_package, pending: [], next: 1, text: "bring me the bowl", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: refusal, speaker: dad, task: pack_gift_box, pending: [2], next: 2, text: "Ehh, I'm gonna sit this one out.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: mum, task: assemble_car, pending: [1], next: 1, text: "No, go on then, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "I'd be lying if I said no, I love a power tool.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: dad, task: pour_package, pending: [4], next: 4, text: "I'd love to, but my hands are covered in pancake batter.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: mum, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold it. Oh, hang on, my nails. No, you do it.", act: reject, robot: [1], human: []}
+  - {split: calib, kind: informal, speaker: mum, task: assemble_car, pending: [], next: 5, text: "bits not there btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: reluctant, speaker: dad, task: assemble_car, pending: [8], next: 8, text: "Yeah, 'cause I'm clearly just sitting here for fun. Not doing it.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: question, speaker: mum, task: pour_package, pending: [3], next: 3, text: "Which scissors? The kitchen ones or the sewing ones?", act: question, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "i'll pass", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: teen, task: pour_package, pending: [], next: 3, text: "grab da scissors pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: dad, task: pour_package, pending: [3], next: 3, text: "You've got wheels, you get them.", act: reject, robot: [3], human: []}
+  - {split: test, kind: split, speaker: dad, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the tray and the wheels, you bring the drill.", act: propose_split, robot: [3], human: [1, 2]}
+  - {split: test, kind: split, speaker: mum, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll bring the scissors if you do the bowl and the bag.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: informal, speaker: mum, task: pour_package, pending: [4], next: 4, text: "mm, go on then x", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: mum, task: assemble_car, pending: [1, 2], next: 1, text: "That'll have to wait until after lunch.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: split, speaker: teen, task: assemble_car, pending: [1, 2], next: 1, text: "tray's urs, wheels are mine", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: who, speaker: teen, task: pour_package, pending: [1], next: 1, text: "get it yourself", act: reject, robot: [1], human: []}
+  - {split: calib, kind: split, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "u get the bowl, i'll grab the bag", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: correction, speaker: dad, task: pack_gift_box, pending: [], next: 2, text: "Put the car in. Wait, no, paper first. Put the tissue paper in.", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: reluctant, speaker: teen, task: pour_package, pending: [5], next: 5, text: "wow what an honour. no", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: partial, speaker: dad, task: assemble_car, pending: [6, 7, 8], next: 6, text: "Bit and window, yeah. Seats can wait.", act: accept, robot: [], human: [6, 7]}
+  - {split: test, kind: correction, speaker: mum, task: pour_package, pending: [], next: 2, text: "Bring the scissors— sorry, I meant the package.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: question, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "do i HAVE to swap it? can't i just use the one in there", act: question, robot: [], human: []}
+  - {split: dev, kind: reluctant, speaker: teen, task: assemble_car, pending: [1], next: 1, text: "ugh fine", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: mum, task: pour_package, pending: [5], next: 5, text: "Why not.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "i'll grab both, wait no, just the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: dad, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pouring bit. Not the cutting.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: question, speaker: dad, task: pour_package, pending: [], next: 3, text: "What's next, buddy?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: dad, task: pour_package, pending: [5], next: 5, text: "uhh yeah sure gimme a sec", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "my arm's dead from gaming lol", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: dad, task: assemble_car, pending: [], next: 7, text: "I'll do the seats, wait, window first. I'll do the window.", act: volunteer, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: dad, task: assemble_car, pending: [2], next: 2, text: "yup yup", act: accept, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: dad, task: assemble_car, pending: [4, 5, 6], next: 4, text: "Wheels, sure. The bit stuff, no.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: dad, task: pack_gift_box, pending: [7, 8], next: 7, text: "Neither. Not the tape, not the bow.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Yep, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: mum, task: pack_gift_box, pending: [3], next: 3, text: "Not the car, sorry, my hands are all sticky.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: split, speaker: mum, task: pack_gift_box, pending: [3, 4], next: 3, text: "Car in the box is your job; the lid I'll do.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [], next: 5, text: "don't pour it, i wanna do it", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: who, speaker: dad, task: pack_gift_box, pending: [4], next: 4, text: "The lid? Sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: teen, task: pour_package, pending: [2], next: 2, text: "nah. wait yeah ok i'll get it", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: who, speaker: mum, task: pack_gift_box, pending: [2], next: 2, text: "You do it, I did the last one.", act: reject, robot: [2], human: []}
+  - {split: test, kind: plain, speaker: mum, task: pour_package, pending: [], next: 5, text: "I'll pour it, I know how much we want.", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "i literally just sat down", act: reject, robot: [], human: [3, 4]}
+  - {split: dev, kind: informal, speaker: mum, task: pack_gift_box, pending: [3], next: 3, text: "dunno where the cars gone", act: inform, robot: [], human: []}
+  - {split: calib, kind: correction, speaker: mum, task: pour_package, pending: [], next: 5, text: "Pour it in, would you? Oh no, hang on, I'll do it, you'll spill it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [], next: 3, text: "can u get the drill, actually nvm i'll grab it", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [5], next: 5, text: "never said i wouldn't", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: report, speaker: teen, task: pour_package, pending: [], next: 4, text: "the scissors are on the table", act: inform, robot: [], human: []}
+  - {split: calib, kind: split, speaker: dad, task: assemble_car, pending: [6, 7, 8], next: 6, text: "I'll swap the bit and do the window. Seats are all yours.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: polarity, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "yeah no", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "window ok, seats nah", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "sure, when pigs fly", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: question, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "why can't u put the lid on", act: question, robot: [], human: []}
+  - {split: calib, kind: partial, speaker: teen, task: assemble_car, pending: [3, 4], next: 3, text: "i'll do the wheels but not getting the drill", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [], next: 7, text: "wait wat goes on next", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: dad, task: pack_gift_box, pending: [], next: 5, text: "Get me those ribbons.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: split, speaker: dad, task: pack_gift_box, pending: [4, 5], next: 4, text: "Bring me the ribbons and I'll do the lid.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: correction, speaker: teen, task: pack_gift_box, pending: [4], next: 4, text: "no. ok fine yes", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: dad, task: assemble_car, pending: [6], next: 6, text: "You won't hear me complaining. I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: question, speaker: mum, task: assemble_car, pending: [], next: 2, text: "Would you mind fetching the wheels?", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: who, speaker: dad, task: assemble_car, pending: [6], next: 6, text: "Swap the bit? Me? Sure thing.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: dad, task: assemble_car, pending: [], next: 2, text: "Pass me the wheels.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: assemble_car, pending: [], next: 7, text: "this car is actually kinda sick", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: report, speaker: teen, task: assemble_car, pending: [], next: 6, text: "the hex bit's on the coffee table now", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: teen, task: assemble_car, pending: [4], next: 4, text: "ok ok doin it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "the tape? sure", act: accept, robot: [], human: [7]}
+  - {split: test, kind: plain, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "ok i'll swap the bit", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: question, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "what's left", act: question, robot: [], human: []}
+  - {split: calib, kind: who, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "Me, put the lid on? Of course.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: mum, task: assemble_car, pending: [2, 3], next: 2, text: "I'll fetch the drill. Not the wheels, they're filthy.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: split, speaker: dad, task: assemble_car, pending: [], next: 3, text: "I'll do the wheels if you get me the drill.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: plain, speaker: teen, task: assemble_car, pending: [], next: 1, text: "i'll get the tray and the wheels, they're right by me", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: reluctant, speaker: mum, task: assemble_car, pending: [4], next: 4, text: "Right. Fine. Wheels. I'll do the blessed wheels.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "me?? ok fine", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: dad, task: pour_package, pending: [3], next: 3, text: "It's not that I won't, it's that I can't be bothered.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "You wrap it. Oh, wait, you can't tie knots, can you? Fine, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: mum, task: pack_gift_box, pending: [8], next: 8, text: "I'm not— oh, never mind, I'll pop the bow on.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: dad, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "Flap and paper, I got it. Car, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: dad, task: pack_gift_box, pending: [], next: 2, text: "Put the tissue paper in the box, buddy.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: reluctant, speaker: dad, task: pack_gift_box, pending: [5], next: 5, text: "I'll get the darn ribbons. Happy?", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: teen, task: pour_package, pending: [5], next: 5, text: "i mean i'm not NOT gonna do it", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: dad, task: pack_gift_box, pending: [4], next: 4, text: "Ask me again after the fourth quarter.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: teen, task: assemble_car, pending: [], next: 4, text: "don't do the wheels, ur gonna break it, i'll do them", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: dad, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape it. Bow's not my thing.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: mum, task: assemble_car, pending: [2], next: 2, text: "I've only just got comfy.", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: split, speaker: mum, task: pack_gift_box, pending: [], next: 7, text: "I'll tape, and then you pop the bow on top.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: polarity, speaker: mum, task: pack_gift_box, pending: [8], next: 8, text: "Well, I'm hardly going to say no, am I?", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: dad, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do one of them. The window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: teen, task: pour_package, pending: [3], next: 3, text: "not gonna lie i don't wanna. but fine", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: split, speaker: teen, task: assemble_car, pending: [7, 8], next: 7, text: "i'll do the window, you do the seats", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: correction, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "Nah. Hmm, actually, yeah, I'll tape it.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: dad, task: pack_gift_box, pending: [3], next: 3, text: "Oh, absolutely, I live to serve. Nope.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Yeah, yeah, I'll open your precious bag.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Yeah, I'll do the— no, actually, my back's killing me. Not the wheels.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "I'm not putting those wheels on.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "Don't fold that flap, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: dad, task: pour_package, pending: [2], next: 2, text: "No sweat.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: teen, task: pour_package, pending: [4], next: 4, text: "oh joy. fine i'll cut it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: split, speaker: dad, task: assemble_car, pending: [1, 2], next: 1, text: "I'll grab the tray, you get the wheels.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: split, speaker: dad, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels on me, tray on you, deal?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: negation, speaker: dad, task: assemble_car, pending: [7, 8], next: 7, text: "I wouldn't mind doing the window. Not the seats, though.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: dad, task: assemble_car, pending: [6], next: 6, text: "I don't do tiny fiddly bits, that's a young person's job.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: split, speaker: mum, task: pack_gift_box, pending: [2, 3], next: 2, text: "You put the car in and I'll sort the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: polarity, speaker: mum, task: pack_gift_box, pending: [6], next: 6, text: "No worries, I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: report, speaker: mum, task: pour_package, pending: [3], next: 3, text: "The scissors aren't on the counter.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: mum, task: pour_package, pending: [], next: 2, text: "The bowl's on the table now.", act: inform, robot: [], human: []}
+  - {split: calib, kind: reluctant, speaker: teen, task: pour_package, pending: [3], next: 3, text: "ugh. okay. scissors. happy now?", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [5, 6], next: 5, text: "u get em i'll wrap", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: polarity, speaker: mum, task: pack_gift_box, pending: [6, 7], next: 6, text: "I don't see any reason not to.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: correction, speaker: mum, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll get the ribbons, sorry, I mean I'll wrap them, you get them.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: plain, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Sure, I can cut it open.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [], next: 5, text: "i'll do the bit. actually no u do it, i'm comfy", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: dad, task: pack_gift_box, pending: [], next: 8, text: "Don't touch the bow, I'm doing that one.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for me, chief.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: mum, task: pour_package, pending: [3], next: 3, text: "Are the scissors on the counter?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: teen, task: pack_gift_box, pending: [], next: 6, text: "the ribbon's here now", act: inform, robot: [], human: []}
+  - {split: calib, kind: partial, speaker: mum, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll do the paper, not the car.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: report, speaker: mum, task: pack_gift_box, pending: [], next: 6, text: "The ribbons are on the table now.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: dad, task: pour_package, pending: [], next: 5, text: "its open btw", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: dad, task: pour_package, pending: [], next: 1, text: "Can you bring the bowl over from the kitchen?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: mum, task: assemble_car, pending: [2], next: 2, text: "You bring them, I'm not touching that grubby shelf.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: partial, speaker: teen, task: pour_package, pending: [1, 2, 3], next: 1, text: "i can do the bowl and the bag i guess", act: accept, robot: [], human: [1, 2]}
+  - {split: calib, kind: correction, speaker: dad, task: pour_package, pending: [5], next: 5, text: "You pour it. Wait, scratch that, I'll pour it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: report, speaker: teen, task: pour_package, pending: [], next: 2, text: "u dropped the bag", act: inform, robot: [], human: []}
+  - {split: test, kind: question, speaker: dad, task: pack_gift_box, pending: [3], next: 3, text: "Which way should the car face?", act: question, robot: [], human: []}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [2, 3], next: 2, text: "drill's mine, wheels— no wait, switch that, wheels are mine, drill's yours", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: negation, speaker: mum, task: assemble_car, pending: [6], next: 6, text: "There's no way I'm not doing it myself; you'd make a mess.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: mum, task: assemble_car, pending: [8], next: 8, text: "I've done my bit today, I think.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: report, speaker: dad, task: pack_gift_box, pending: [3], next: 3, text: "The car's already in there.", act: inform, robot: [], human: []}
+  - {split: calib, kind: reluctant, speaker: mum, task: pour_package, pending: [3], next: 3, text: "Oh, I'd be delighted. Said no one ever.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: report, speaker: dad, task: assemble_car, pending: [5], next: 5, text: "The bit's not there.", act: inform, robot: [], human: []}
+  - {split: calib, kind: who, speaker: dad, task: pour_package, pending: [], next: 2, text: "Grab the bag for me.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: split, speaker: dad, task: pour_package, pending: [], next: 1, text: "How about you fetch everything and I'll handle the cutting and the pouring?", act: propose_split, robot: [1, 2, 3], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: teen, task: pack_gift_box, pending: [3], next: 3, text: "no cap i'll do it", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "just the bag, i'll get that", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: question, speaker: mum, task: assemble_car, pending: [5], next: 5, text: "Is the bit on the side table or did someone move it?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: teen, task: pack_gift_box, pending: [6], next: 6, text: "how many times does it go round", act: question, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: mum, task: pack_gift_box, pending: [2], next: 2, text: "Wonderful, tissue paper, my favourite. Go on then.", act: accept, robot: [], human: [2]}
+  - {split: test, kind: report, speaker: dad, task: assemble_car, pending: [], next: 1, text: "There's a screw missing from the tray.", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: teen, task: pour_package, pending: [], next: 2, text: "wheres the bag", act: question, robot: [], human: []}
+  - {split: test, kind: split, speaker: teen, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "flap and car are mine, paper's yours", act: propose_split, robot: [2], human: [1, 3]}
+  - {split: dev, kind: partial, speaker: mum, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but just the seats.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: dad, task: pour_package, pending: [], next: 3, text: "Hand me the scissors, pal.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: polarity, speaker: mum, task: assemble_car, pending: [4], next: 4, text: "Oh, no, no, that's fine, I'll do them.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: split, speaker: teen, task: pack_gift_box, pending: [7, 8], next: 7, text: "i'll do the tape only if u do the bow", act: propose_split, robot: [8], human: [7]}
+  - {split: test, kind: informal, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "yeh i gotchu", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Maybe later, buddy.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: report, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "bit's swapped", act: inform, robot: [], human: []}
+  - {split: test, kind: correction, speaker: mum, task: assemble_car, pending: [3], next: 3, text: "You bring it. Oh, scratch that, I'm up anyway, I'll get it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: dad, task: pour_package, pending: [3, 4], next: 3, text: "Sure, both. Well, actually, just the cutting.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: report, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "flap keeps popping back up", act: inform, robot: [], human: []}
+  - {split: calib, kind: partial, speaker: mum, task: assemble_car, pending: [1, 2, 3], next: 1, text: "I'll bring the wheels and the drill, not the tray.", act: accept, robot: [], human: [2, 3]}
+  - {split: calib, kind: partial, speaker: mum, task: pour_package, pending: [4, 5], next: 4, text: "Yes to cutting it, but I'd rather not pour.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: question, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "is that the last one?", act: question, robot: [], human: []}
+  - {split: dev, kind: who, speaker: mum, task: assemble_car, pending: [3], next: 3, text: "That's your job, isn't it? You bring it.", act: reject, robot: [3], human: []}
+  - {split: test, kind: reluctant, speaker: teen, task: assemble_car, pending: [3], next: 3, text: "oh great another chore. sure why not", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: mum, task: pour_package, pending: [4], next: 4, text: "I don't see why I shouldn't.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: dad, task: pack_gift_box, pending: [5, 6], next: 5, text: "Fetch them, sure. Wrapping, nah, my knots are terrible.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "Oh, go on, I'll put the lid on. Again.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: report, speaker: mum, task: pour_package, pending: [4], next: 4, text: "I've cut it open already, while you were talking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: teen, task: pack_gift_box, pending: [5], next: 5, text: "i'm not your servant", act: reject, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: mum, task: pack_gift_box, pending: [5], next: 5, text: "I've got my hands full with the washing.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: who, speaker: teen, task: pour_package, pending: [5], next: 5, text: "you do it, i'm not touching that", act: reject, robot: [5], human: []}
+  - {split: dev, kind: partial, speaker: teen, task: pour_package, pending: [3, 4], next: 3, text: "scissors yeah, cutting no", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: split, speaker: mum, task: assemble_car, pending: [3, 4], next: 3, text: "Get the drill over here and the wheels are mine.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: mum, task: assemble_car, pending: [3], next: 3, text: "ugh dont have time, sorry", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "i'll do it if it shuts you up", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: mum, task: assemble_car, pending: [5], next: 5, text: "Oh yes, crawling round the floor after a tiny bit is exactly how I wanted to spend my weekend.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: split, speaker: mum, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping for me; you just fetch the ribbons.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: question, speaker: mum, task: assemble_car, pending: [7, 8], next: 7, text: "Which goes on first, the window or the seats?", act: question, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "Why do I always get the tape? Fine.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: mum, task: pour_package, pending: [], next: 1, text: "Pass me the bowl, would you?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: dad, task: assemble_car, pending: [3, 4], next: 3, text: "Bring me the drill and I'll do the wheels.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: question, speaker: teen, task: pour_package, pending: [4], next: 4, text: "can't you do it?", act: question, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: dad, task: pack_gift_box, pending: [6], next: 6, text: "Great, ribbon. My specialty. Sigh. Okay.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: teen, task: assemble_car, pending: [5, 6], next: 5, text: "i'll do both. wait no only the swap", act: accept, robot: [], human: [6]}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [6, 7], next: 6, text: "tape yes ribbon no", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: mum, task: pour_package, pending: [2, 3], next: 2, text: "The scissors, fine. The bag's too heavy for my wrist.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: report, speaker: mum, task: pack_gift_box, pending: [5], next: 5, text: "The ribbons aren't on the console table.", act: inform, robot: [], human: []}
+  - {split: test, kind: who, speaker: mum, task: pour_package, pending: [4], next: 4, text: "Cut the bag? Yes, fine, I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: dad, task: pour_package, pending: [], next: 1, text: "yo robot, bowl plz", act: request_robot, robot: [1], human: []}
+  - {split: test, kind: informal, speaker: dad, task: assemble_car, pending: [], next: 2, text: "gimme them wheels", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: negation, speaker: mum, task: pack_gift_box, pending: [6], next: 6, text: "It's not that I don't want to, I just can't right now.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: polarity, speaker: dad, task: pack_gift_box, pending: [4], next: 4, text: "Would I mind? Not at all.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: dad, task: pour_package, pending: [3], next: 3, text: "Me? Sure, I'll get 'em.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: teen, task: pack_gift_box, pending: [], next: 3, text: "the cars in the box now", act: inform, robot: [], human: []}
+  - {split: dev, kind: question, speaker: dad, task: pour_package, pending: [5], next: 5, text: "Do I have to?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: mum, task: pack_gift_box, pending: [], next: 2, text: "Lovely bit of wrapping paper, this.", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: negation, speaker: dad, task: assemble_car, pending: [2], next: 2, text: "Not a problem I can't solve. I'll get the wheels.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: mum, task: assemble_car, pending: [], next: 1, text: "Tom, have you seen my reading glasses?", act: other, robot: [], human: []}
+  - {split: test, kind: polarity, speaker: teen, task: assemble_car, pending: [2], next: 2, text: "nah no bother, i got it", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: report, speaker: teen, task: assemble_car, pending: [7], next: 7, text: "the window's cracked", act: inform, robot: [], human: []}
+  - {split: dev, kind: question, speaker: dad, task: pack_gift_box, pending: [2], next: 2, text: "Can't you do the paper?", act: question, robot: [], human: []}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [1], next: 1, text: "the bowl? i'll do it. oh wait i'm on a call, you do it", act: reject, robot: [1], human: []}
+  - {split: dev, kind: informal, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "cba", act: reject, robot: [], human: [6]}
+  - {split: test, kind: plain, speaker: teen, task: pack_gift_box, pending: [5], next: 5, text: "nah i'm not going all the way over there", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: split, speaker: mum, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and the bit swap, you go and find the bit.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: correction, speaker: dad, task: assemble_car, pending: [7, 8], next: 7, text: "I'll do the seats. Er, the window. The window, not the seats.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: mum, task: pour_package, pending: [5], next: 5, text: "Forget it, I'm not pouring anything today.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: correction, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "i'll do the bow. nvm u do it", act: request_robot, robot: [8], human: []}
+  - {split: test, kind: report, speaker: dad, task: assemble_car, pending: [8], next: 8, text: "Seats are in. We're done.", act: inform, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: dad, task: pack_gift_box, pending: [4], next: 4, text: "Nope.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: teen, task: pour_package, pending: [3], next: 3, text: "yeah ok, actually no, can't be bothered", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: teen, task: pour_package, pending: [1], next: 1, text: "ye ill get it", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: dad, task: assemble_car, pending: [], next: 6, text: "Do we really need to change the bit?", act: question, robot: [], human: []}
+  - {split: calib, kind: who, speaker: teen, task: pack_gift_box, pending: [3], next: 3, text: "u do it, i'll drop it", act: reject, robot: [3], human: []}
+  - {split: dev, kind: plain, speaker: mum, task: pour_package, pending: [2], next: 2, text: "No, I'm not getting up for that.", act: reject, robot: [], human: [2]}
+  - {split: test, kind: split, speaker: mum, task: pour_package, pending: [], next: 1, text: "You bring the bowl and the bag, and I'll do the cutting.", act: propose_split, robot: [1, 2], human: [4]}
+  - {split: test, kind: partial, speaker: mum, task: assemble_car, pending: [3, 4], next: 3, text: "Not the drill, it's too heavy, but I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: split, speaker: teen, task: assemble_car, pending: [], next: 5, text: "get the bit and i'll do everything after that", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: calib, kind: reluctant, speaker: mum, task: pack_gift_box, pending: [8], next: 8, text: "Yes, yes, all right, give me a second.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: informal, speaker: teen, task: pour_package, pending: [4, 5], next: 4, text: "ill cut it u pour it", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: report, speaker: mum, task: assemble_car, pending: [3], next: 3, text: "Someone's left the drill on the floor, not the shelf.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: teen, task: pour_package, pending: [], next: 2, text: "mum can you stop hoovering for a sec", act: other, robot: [], human: []}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "not the paper. car's fine tho", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: dad, task: assemble_car, pending: [], next: 4, text: "You do the wheels— oh right, you can't. I'll do 'em.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: question, speaker: mum, task: pack_gift_box, pending: [8], next: 8, text: "Is the bow meant to go in the middle of the lid?", act: question, robot: [], human: []}
+  - {split: dev, kind: refusal, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Gonna have to take a rain check on that.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: mum, task: pack_gift_box, pending: [], next: 8, text: "Pop the bow on for me, would you?", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: polarity, speaker: dad, task: assemble_car, pending: [5], next: 5, text: "Never a problem, pal.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: reluctant, speaker: mum, task: pour_package, pending: [4], next: 4, text: "Go on then. Honestly, the things I do.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: split, speaker: dad, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: question, speaker: mum, task: pour_package, pending: [2], next: 2, text: "Is the parcel the one on the counter or the one by the door?", act: question, robot: [], human: []}
+  - {split: dev, kind: reluctant, speaker: dad, task: pack_gift_box, pending: [1], next: 1, text: "Gee, thanks for the opportunity. Hard no.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: teen, task: pour_package, pending: [1], next: 1, text: "yeah right", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: question, speaker: dad, task: assemble_car, pending: [4], next: 4, text: "Which way round do the wheels go?", act: question, robot: [], human: []}
+  - {split: test, kind: split, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "Bag for me, bowl for you.", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: polarity, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "No, I'm not against it. Lid's mine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: mum, task: pack_gift_box, pending: [1], next: 1, text: "Yes, I'll fold the flap.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: mum, task: pack_gift_box, pending: [5], next: 5, text: "Oh, of course, I'll just trot over to the console table, shall I? No.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: dad, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, fine. I'm not fetching ribbons.", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: report, speaker: mum, task: pour_package, pending: [5], next: 5, text: "It's all in the bowl, done.", act: inform, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: dad, task: pour_package, pending: [1], next: 1, text: "Pass. I'm watching the game.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: dad, task: pour_package, pending: [5], next: 5, text: "Fine. But if it spills, I'm blaming you.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: mum, task: pour_package, pending: [], next: 3, text: "Don't you dare touch the scissors, I'll fetch them.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: teen, task: assemble_car, pending: [1], next: 1, text: "no probs", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: report, speaker: dad, task: pour_package, pending: [4], next: 4, text: "These scissors are blunt as heck.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: teen, task: pour_package, pending: [], next: 1, text: "the kitchen light's off btw, u might not see", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: dad, task: pour_package, pending: [4], next: 4, text: "gotcha 👍", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "it's not hard, i'll do it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: question, speaker: mum, task: pour_package, pending: [], next: 1, text: "Which bowl do you want, the big glass one?", act: question, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: dad, task: pack_gift_box, pending: [8], next: 8, text: "Wouldn't have it any other way. I'll do the bow.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: negation, speaker: dad, task: assemble_car, pending: [], next: 5, text: "Don't you go looking for the bit, I know where it is. I'll grab it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: report, speaker: dad, task: pour_package, pending: [], next: 5, text: "Bag's open.", act: inform, robot: [], human: []}
+  - {split: calib, kind: refusal, speaker: dad, task: pack_gift_box, pending: [8], next: 8, text: "Not my department.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: split, speaker: dad, task: pack_gift_box, pending: [1], next: 1, text: "How about you fold the flap and I put the paper in?", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: who, speaker: mum, task: pour_package, pending: [2], next: 2, text: "You fetch it, I'm not getting up.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: informal, speaker: dad, task: assemble_car, pending: [], next: 3, text: "uh, lemme grab the drill", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: informal, speaker: mum, task: pack_gift_box, pending: [], next: 2, text: "shall i do the paper or u", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: teen, task: assemble_car, pending: [], next: 3, text: "can u even carry the drill", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: mum, task: pour_package, pending: [3], next: 3, text: "cant rn, on the phone", act: reject, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, sorry, the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "I'll fold the— scratch that, you fold it, I'll do the paper.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: polarity, speaker: dad, task: assemble_car, pending: [2], next: 2, text: "Can't argue with that. I'll grab 'em.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "sure thing 🎀", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: reluctant, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "oh wow tissue paper, so exciting. fine", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: mum, task: assemble_car, pending: [], next: 3, text: "No need to fetch the drill, I'm by the shelf, I'll grab it.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: who, speaker: dad, task: pack_gift_box, pending: [1], next: 1, text: "Fold it yourself, buddy.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: mum, task: assemble_car, pending: [6], next: 6, text: "I'd really rather you asked someone else.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: informal, speaker: teen, task: pack_gift_box, pending: [], next: 8, text: "omg the bow is so cute 😭", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: split, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "Let's split it: you fold and put the paper in, I'll do the car.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: test, kind: plain, speaker: teen, task: pour_package, pending: [3], next: 3, text: "no", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: dad, task: assemble_car, pending: [5, 6], next: 5, text: "I'll switch the bit. Finding it, though, forget it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: mum, task: assemble_car, pending: [], next: 3, text: "Hand me that drill, please.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "nah you put it on", act: reject, robot: [8], human: []}
+  - {split: calib, kind: question, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "Are the ribbons still on the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: partial, speaker: teen, task: assemble_car, pending: [1, 2, 3], next: 1, text: "only the wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [2], next: 2, text: "tissue paper's in", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: dad, task: pour_package, pending: [2], next: 2, text: "Bag's got a hole in it already, it's leaking.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: dad, task: pour_package, pending: [4], next: 4, text: "I'm not doing the cutting.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: mum, task: pour_package, pending: [1], next: 1, text: "Fine, whatever, I'll get the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: mum, task: pack_gift_box, pending: [2], next: 2, text: "I can't not do it, can I? You'll crumple it.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: mum, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Ribbon and tape, yes. Not the bow.", act: accept, robot: [], human: [6, 7]}
+  - {split: dev, kind: partial, speaker: mum, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and scissors, yes. Not the bag.", act: accept, robot: [], human: [1, 3]}
+  - {split: dev, kind: polarity, speaker: dad, task: pour_package, pending: [1], next: 1, text: "Is the Pope Catholic? Course I'll grab it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: mum, task: pack_gift_box, pending: [3], next: 3, text: "You managed the flap, you can manage a toy car.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: negation, speaker: dad, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, not the bag, not today.", act: reject, robot: [], human: [1, 2]}
+  - {split: calib, kind: polarity, speaker: mum, task: pack_gift_box, pending: [2], next: 2, text: "Oh, absolutely not.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "fetch the ribbon pls, its on the side", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: mum, task: assemble_car, pending: [5], next: 5, text: "No, you get the bit, please.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: teen, task: pour_package, pending: [1, 2], next: 1, text: "i'll grab the bowl if you get the bag", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: report, speaker: teen, task: pack_gift_box, pending: [], next: 5, text: "lid's done", act: inform, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: dad, task: pack_gift_box, pending: [1], next: 1, text: "Yeah, no, not happening.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: dad, task: pour_package, pending: [], next: 5, text: "No way you're pouring that, I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: calib, kind: correction, speaker: dad, task: assemble_car, pending: [5], next: 5, text: "No can do. Eh, hold on, I can see it from here. Fine, I'll grab the bit.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: plain, speaker: mum, task: pour_package, pending: [1], next: 1, text: "Yes, I'll fetch the bowl.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: question, speaker: mum, task: pack_gift_box, pending: [1], next: 1, text: "Which flap? There are two.", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: dad, task: pack_gift_box, pending: [], next: 1, text: "uh hold up brb", act: other, robot: [], human: []}
+  - {split: dev, kind: correction, speaker: teen, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid and ribbons, yeah. wait not the ribbons", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: dad, task: assemble_car, pending: [8], next: 8, text: "Who's doing the seats? Me? Fine, me.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: mum, task: pack_gift_box, pending: [2, 3], next: 2, text: "Yes to the car, no to the tissue paper, it's fiddly.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: question, speaker: mum, task: pour_package, pending: [], next: 3, text: "Did you already bring the scissors, or are they still in the kitchen?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: mum, task: assemble_car, pending: [5], next: 5, text: "What does the hex bit look like?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: mum, task: pack_gift_box, pending: [1], next: 1, text: "I already did the flap.", act: inform, robot: [], human: []}
+  - {split: test, kind: partial, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but not the bag.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: report, speaker: mum, task: assemble_car, pending: [], next: 2, text: "You dropped the wheels.", act: inform, robot: [], human: []}
+  - {split: test, kind: negation, speaker: dad, task: pack_gift_box, pending: [5], next: 5, text: "I'm not walking over there for ribbons.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: who, speaker: teen, task: pour_package, pending: [], next: 5, text: "can u pour it for me", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: negation, speaker: mum, task: pack_gift_box, pending: [4, 5], next: 4, text: "I won't fetch the ribbons, but I don't mind doing the lid.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: mum, task: assemble_car, pending: [6], next: 6, text: "Honestly, what did we buy you for? Fine, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: mum, task: pour_package, pending: [1], next: 1, text: "I'm on a call with my sister, ask me later.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: mum, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, I'll fetch both. Hmm, no, just the tray, the wheels look greasy.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: dad, task: pour_package, pending: [3], next: 3, text: "Alright, alright, keep your bolts on.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: mum, task: assemble_car, pending: [5], next: 5, text: "I'm not crawling around looking for that bit.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: informal, speaker: dad, task: assemble_car, pending: [8], next: 8, text: "k on it", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: who, speaker: teen, task: assemble_car, pending: [5], next: 5, text: "the bit? ok yeah", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: report, speaker: teen, task: pour_package, pending: [5], next: 5, text: "already poured it lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: split, speaker: dad, task: pack_gift_box, pending: [5, 6], next: 5, text: "You get 'em, I'll wrap 'em.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: partial, speaker: mum, task: pack_gift_box, pending: [1, 2], next: 1, text: "Just the flap for now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: dad, task: pour_package, pending: [], next: 1, text: "Morning, robot. Sleep well?", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: negation, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "it's not like i can't do it. ok", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: question, speaker: teen, task: pour_package, pending: [5], next: 5, text: "what happens if i spill it", act: question, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: dad, task: pack_gift_box, pending: [5], next: 5, text: "Not a problem in the world.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "Only the bowl, I've only got one free hand.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: mum, task: assemble_car, pending: [6], next: 6, text: "I'm not swapping any— oh, go on, I'll do it.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: correction, speaker: mum, task: pour_package, pending: [], next: 1, text: "Could you bring the bag, no, the bowl, please?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: teen, task: pack_gift_box, pending: [2, 3], next: 2, text: "i'll put the paper in, you do the car", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: partial, speaker: dad, task: pour_package, pending: [3, 4], next: 3, text: "Cutting, yes. Fetching, no.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: mum, task: assemble_car, pending: [], next: 1, text: "Bring me the wheels. The tray, sorry, I meant the tray.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: negation, speaker: dad, task: assemble_car, pending: [3], next: 3, text: "Didn't say I wouldn't. Getting it.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: plain, speaker: dad, task: assemble_car, pending: [7, 8], next: 7, text: "Sure, window and seats, I'm on it.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [8], next: 8, text: "i'm not doing seats", act: reject, robot: [], human: [8]}
+  - {split: test, kind: report, speaker: teen, task: pack_gift_box, pending: [8], next: 8, text: "bow's already on lol", act: inform, robot: [], human: []}
+  - {split: calib, kind: question, speaker: mum, task: pack_gift_box, pending: [], next: 2, text: "Shall I do the tissue paper or will you?", act: question, robot: [], human: []}
+  - {split: test, kind: refusal, speaker: teen, task: pour_package, pending: [5], next: 5, text: "i refuse", act: reject, robot: [], human: [5]}
+  - {split: test, kind: split, speaker: teen, task: pour_package, pending: [], next: 4, text: "i'll cut it and then it's ur turn to pour", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: question, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Do I cut it at the top or along the side?", act: question, robot: [], human: []}
+  - {split: dev, kind: informal, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "um, just the bowl for now ta", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: mum, task: pack_gift_box, pending: [3], next: 3, text: "Go on, I'll pop the car in.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: correction, speaker: dad, task: pack_gift_box, pending: [3], next: 3, text: "Sure thing. Uh, no, actually, you do the car, I'm all thumbs today.", act: reject, robot: [3], human: []}
+  - {split: test, kind: negation, speaker: teen, task: assemble_car, pending: [1, 2], next: 1, text: "not the tray. i'll get the wheels tho", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: polarity, speaker: teen, task: pour_package, pending: [4], next: 4, text: "nah yeah ok", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: dad, task: pack_gift_box, pending: [], next: 8, text: "I'll stick the bow on, I like that part.", act: volunteer, robot: [], human: [8]}
+  - {split: dev, kind: report, speaker: mum, task: assemble_car, pending: [2], next: 2, text: "One of the wheels is missing.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: mum, task: pour_package, pending: [1], next: 1, text: "I already brought the bowl over.", act: inform, robot: [], human: []}
+  - {split: calib, kind: split, speaker: mum, task: pour_package, pending: [1, 2], next: 1, text: "I'll get the bowl, but the bag's yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: polarity, speaker: teen, task: pour_package, pending: [2], next: 2, text: "not a chance", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: teen, task: pour_package, pending: [2], next: 2, text: "oh totally, i'll just throw my ranked game for a bag of crisps. nope", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: teen, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "i'll do the car, that's it", act: accept, robot: [], human: [3]}
+  - {split: test, kind: question, speaker: teen, task: pack_gift_box, pending: [7], next: 7, text: "where's the tape", act: question, robot: [], human: []}
+  - {split: calib, kind: refusal, speaker: mum, task: pack_gift_box, pending: [4], next: 4, text: "I'd love to, but I've got wet nail varnish.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: dad, task: pour_package, pending: [5], next: 5, text: "No reason I can't pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: report, speaker: mum, task: assemble_car, pending: [1], next: 1, text: "The tray's already on the table, love.", act: inform, robot: [], human: []}
+  - {split: test, kind: reluctant, speaker: dad, task: pour_package, pending: [2], next: 2, text: "Oh sure, because I have nothing better to do on a Saturday.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: mum, task: assemble_car, pending: [1], next: 1, text: "yeh fine", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: report, speaker: dad, task: pack_gift_box, pending: [7], next: 7, text: "We're out of tape.", act: inform, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: mum, task: assemble_car, pending: [7], next: 7, text: "I can't say no to that face.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: plain, speaker: dad, task: pour_package, pending: [5], next: 5, text: "Okay, I'll pour it in.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: report, speaker: dad, task: pack_gift_box, pending: [], next: 3, text: "You dropped the car on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: who, speaker: mum, task: pour_package, pending: [5], next: 5, text: "Who, me? Oh, all right.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: refusal, speaker: teen, task: pour_package, pending: [2], next: 2, text: "after this match", act: reject, robot: [], human: [2]}
+  - {split: test, kind: partial, speaker: teen, task: pour_package, pending: [4, 5], next: 4, text: "i'll cut it but i'm not pouring, i'll spill it", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: teen, task: assemble_car, pending: [], next: 5, text: "grab me the hex bit from the side table", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: split, speaker: mum, task: pack_gift_box, pending: [1, 2], next: 1, text: "I'll fold the flap, you do the tissue paper.", act: propose_split, robot: [2], human: [1]}
+  - {split: calib, kind: refusal, speaker: teen, task: pour_package, pending: [4], next: 4, text: "can't, doing homework", act: reject, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: teen, task: assemble_car, pending: [], next: 3, text: "i'll get the drill myself, ur too slow", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: dad, task: assemble_car, pending: [], next: 5, text: "The wheels are on.", act: inform, robot: [], human: []}
+  - {split: calib, kind: polarity, speaker: mum, task: assemble_car, pending: [8], next: 8, text: "Fine by me, no trouble at all.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: teen, task: pack_gift_box, pending: [], next: 2, text: "no need to do the paper, i got it", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: question, speaker: dad, task: pour_package, pending: [4], next: 4, text: "Why can't you cut it yourself?", act: question, robot: [], human: []}
+  - {split: calib, kind: reluctant, speaker: teen, task: assemble_car, pending: [6], next: 6, text: "whatever, i'll swap it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: reluctant, speaker: mum, task: assemble_car, pending: [2], next: 2, text: "I suppose so.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: teen, task: pack_gift_box, pending: [1], next: 1, text: "ya", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: who, speaker: mum, task: assemble_car, pending: [], next: 4, text: "I'll do the wheels myself.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: dad, task: assemble_car, pending: [1], next: 1, text: "You get it yourself, you're the robot.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: mum, task: pack_gift_box, pending: [2, 3], next: 2, text: "Both, yes. No, wait, just the car.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: polarity, speaker: mum, task: pour_package, pending: [], next: 1, text: "No, don't you bring the bowl, I'll get it, it's my good one.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: teen, task: pour_package, pending: [3], next: 3, text: "don't see why not", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: question, speaker: mum, task: pack_gift_box, pending: [6, 7], next: 6, text: "Is there enough ribbon to go round twice?", act: question, robot: [], human: []}
+  - {split: test, kind: plain, speaker: mum, task: pack_gift_box, pending: [], next: 5, text: "Fetch the ribbons from the side table for me, would you?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: partial, speaker: dad, task: assemble_car, pending: [1, 2], next: 1, text: "Yes, but just the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: split, speaker: mum, task: assemble_car, pending: [5, 6], next: 5, text: "Only if you find the bit first. Then I'll swap it.", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: refusal, speaker: teen, task: pack_gift_box, pending: [6, 7], next: 6, text: "can't rn, on a call with my mates", act: reject, robot: [], human: [6, 7]}
+  - {split: test, kind: split, speaker: mum, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cutting; you can pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: reluctant, speaker: dad, task: assemble_car, pending: [1, 2], next: 1, text: "Sure, I'll be your delivery guy. Whatever.", act: accept, robot: [], human: [1, 2]}
