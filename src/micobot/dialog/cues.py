@@ -305,7 +305,7 @@ _YES_IDIOM = gated(
     r"(?:would|do) i mind\?\W*(?:[a-z]+,? )?(?:no|not at all|never)|"
     # "That won't be any trouble.", "I shouldn't think that'll be any bother"
     r"(?:will not|would not|should not|shall not|is not going to|'ll not) be (?:any|a|much of a|"
-    r"too much|much) (?:trouble|problem|bother|hassle|issue|bother)|"
+    r"too much|much) (?:trouble|problem|bother|hassle|issue)|"
     r"(?:should not|do not) think (?:that|it|this)(?:'ll| will| would|'d)? be (?:any|a|much of a|"
     r"too much|much) (?:trouble|problem|bother|hassle|issue)|"
     r"would not dream of (?:making|asking|letting|having) you)\b"
