@@ -9,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from micobot.dialog import cues, understanding
-from micobot.dialog.gated import MAX_NEEDLES, Gated, Substitutions, gated, needles
+from micobot.dialog import gated as gating
+from micobot.dialog.gated import MAX_NEEDLES, Gated, Substitutions, gated, needles, starts
 from micobot.dialog.understanding import OfflineParser
 from micobot.taskfile import builtin_tasks, load_task
 
@@ -90,6 +91,77 @@ WORDS = sorted(
 )
 def test_needles_are_what_every_match_holds(source, expected):
     assert needles(re.compile(source)) == expected
+
+
+@pytest.mark.parametrize(
+    ("source", "expected"),
+    [
+        (r"\bfoo\b", {"fo"}),
+        (r"^(?:no|not now)\b|\bi not (?:want|like)", {"no", "i "}),
+        (r"\b(?:i am )?not so sure", {"i ", "no"}),  # the optional part, or what follows it
+        (r"\b(?:is|'s) another matter", {"is", "'s"}),  # "that's": at a word's end
+        (r"\b[ab]c", {"ac", "bc"}),
+        (r"(?<=x )\bfoo", {"fo"}),  # a lookbehind takes nothing
+        (r"\b(?:ab)+c", {"ab"}),
+        (r"\bx+y", None),  # "x" and then "x" or "y": one character told
+        (r"\bi\b", None),  # a match of one character
+        (r"foo", None),  # may begin inside a word ("kungfoo")
+        (r"\Bnow", None),  # begins inside a word ("know")
+        (r"(?:^|[.!?] )no", None),  # may begin at a mark
+        (r"\b\w+ing", None),  # a class of characters first
+        (r"\b(?i:foo)", None),  # case-blind inside
+        (r"(?:\bab)?cd", None),  # without the optional part, "cd" anywhere
+        (r"\b(?:ab)?", None),  # may match nothing
+    ],
+)
+def test_starts_are_where_every_match_begins(source, expected):
+    found = starts(re.compile(source))
+    assert found == (None if expected is None else frozenset(expected))
+
+
+def test_the_widest_cues_are_looked_up_by_their_starts():
+    """The cues that cost most a line are the ones the look-up is for."""
+    for pattern in (cues._NO, cues._YES_IDIOM, cues._YES, cues._REPORT, cues._EXCUSE):
+        assert pattern.needles is None or pattern.needles  # works out the starts too
+        assert pattern._starts, pattern.pattern[:40]
+    assert starts(re.compile(r"\bfoo", re.MULTILINE)) is None  # "^" after a line break
+
+
+_ATOMS = ["no", "not", "i", "a", "now", "be", "'ll", "'s", "ok", ", ", " ", "nah"]
+_WORDS_OF_TEXT = [*_ATOMS, "know", "snow", "boat", "i'll", "it's", "ab", "bc", ".", "?", "!"]
+
+
+def _regexes() -> st.SearchStrategy[str]:
+    atom = st.sampled_from([re.escape(a) for a in _ATOMS] + [r"\w+", "[a-z]+", "[ab]", "."])
+
+    def grow(inner: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
+        return st.one_of(
+            st.lists(inner, min_size=1, max_size=4).map("".join),
+            st.lists(inner, min_size=2, max_size=4).map(lambda xs: "(?:" + "|".join(xs) + ")"),
+            inner.map(lambda x: f"(?:{x})?"),
+            inner.map(lambda x: f"(?:{x})+"),
+            inner.map(lambda x: f"({x})"),
+            st.sampled_from([r"\b", "^", "$", r"(?<!x)", r"(?! now)", r"(?<=\w)", r"\B"]).flatmap(
+                lambda anchor: inner.map(lambda x: anchor + x)
+            ),
+        )
+
+    return st.recursive(atom, grow, max_leaves=8)
+
+
+@settings(max_examples=600, deadline=None)
+@given(
+    source=st.one_of(_regexes(), _regexes().map(lambda x: r"\b" + x)),
+    words=st.lists(st.sampled_from(_WORDS_OF_TEXT), max_size=16),
+    glue=st.sampled_from([" ", "", "  "]),
+)
+def test_the_look_up_by_starts_finds_what_the_regex_finds(source, words, glue):
+    """Whatever the pattern, ``search`` by its starts gives the regex's first match."""
+    text = glue.join(words)
+    regex = re.compile(source)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(gating, "INDEXED_LENGTH", 0)  # looked up on every text
+        assert _span(Gated(regex).search(text)) == _span(regex.search(text)), (source, text)
 
 
 def test_a_case_blind_or_too_wide_pattern_is_not_gated():

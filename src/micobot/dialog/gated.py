@@ -7,13 +7,19 @@ about a hundred of them. Most of those searches find nothing. A :class:`Gated` p
 knows pieces of text of which every match holds one (its *needles*, worked out from the
 pattern's own syntax tree) and asks the regex only when the text holds one: a substring
 test costs tens of nanoseconds. The answers are the regex's own, always.
+
+A pattern whose every match begins at a word's edge also knows the first one or two
+characters there (its *starts*). ``search`` on a longer text then asks ``match`` only at the
+text's word edges that begin so, instead of letting ``re`` try the pattern at every place:
+``re`` skips ahead only to a literal prefix, and ``\\b`` is none. The first match found in
+order of place is ``search``'s own.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Iterator, Sequence
-from functools import cached_property
+from functools import cached_property, lru_cache
 from re import _constants as sre  # type: ignore[attr-defined]
 from re import _parser  # type: ignore[attr-defined]
 from typing import Any
@@ -21,13 +27,17 @@ from typing import Any
 _Needles = frozenset[str]
 
 
-def needles(pattern: re.Pattern[str]) -> tuple[str, ...] | None:
+def _tree(pattern: re.Pattern[str]) -> Any:
+    return _parser.parse(pattern.pattern, pattern.flags)
+
+
+def needles(pattern: re.Pattern[str], tree: Any = None) -> tuple[str, ...] | None:
     """Strings of which the text holds at least one whenever ``pattern`` matches it
     somewhere (lookarounds included: what they look at is in the text too); ``None`` when
     the pattern gives none (it may match an empty string, or ignores case)."""
     if pattern.flags & re.IGNORECASE:
         return None
-    found = _required(_parser.parse(pattern.pattern, pattern.flags))
+    found = _required(_tree(pattern) if tree is None else tree)
     if not found or len(found) > MAX_NEEDLES:
         return None
     return tuple(sorted(found, key=lambda s: (len(s), s)))  # the likeliest first
@@ -77,6 +87,83 @@ def _required(items: Any) -> _Needles | None:
     return max(options, key=lambda o: (min(len(s) for s in o), -len(o)))
 
 
+def starts(pattern: re.Pattern[str], tree: Any = None) -> frozenset[str] | None:
+    """The first two characters of every match of ``pattern``, which begins at a word's
+    edge (behind ``\\b`` or ``^``); ``None`` when some match may begin elsewhere, or with a
+    class of characters, or holds fewer than two."""
+    if pattern.flags & (re.IGNORECASE | re.ASCII | re.LOCALE | re.MULTILINE):
+        return None  # case-blind, another \\b, or a "^" after every line break
+    found = _beginnings(list(_tree(pattern) if tree is None else tree), "", False)
+    if found is None:
+        return None
+    if min(len(s) for s in found) < START_LENGTH:
+        return None  # a one-letter word's match: the look-up is for two characters
+    return frozenset(found)
+
+
+_UNKNOWN = (None, None)
+"""An item whose text cannot be told: a beginning stops before it."""
+_WORD_EDGES = (sre.AT_BOUNDARY, sre.AT_BEGINNING, sre.AT_BEGINNING_STRING, sre.AT_BEGINNING_LINE)
+START_LENGTH = 2
+
+
+def _beginnings(items: list[Any], done: str, at_edge: bool) -> set[str] | None:
+    """The beginnings of what ``items`` match, after ``done`` was matched (``at_edge``: a
+    word's edge is asserted where ``done`` began); ``None`` if one cannot be told."""
+    if len(done) >= START_LENGTH:
+        return {done}
+    if not items:
+        return {done} if done else None
+    (op, av), rest = items[0], items[1:]
+    if op is sre.LITERAL:
+        if not done and not at_edge:
+            return None
+        return _beginnings(rest, done + chr(av), at_edge)
+    if op is sre.AT:
+        return _beginnings(rest, done, at_edge or (not done and av in _WORD_EDGES))
+    if op in (sre.ASSERT, sre.ASSERT_NOT):  # looks, takes nothing: what follows begins
+        return _beginnings(rest, done, at_edge)
+    alternatives: list[list[Any]]
+    if op is sre.SUBPATTERN and not av[1] and not av[2]:  # no flags set or cleared inside
+        alternatives = [list(av[-1]) + rest]
+    elif op is sre.ATOMIC_GROUP:
+        alternatives = [list(av) + rest]
+    elif op is sre.BRANCH:
+        alternatives = [list(alt) + rest for alt in av[1]]
+    elif op is sre.IN and all(kind is sre.LITERAL for kind, _ in av):
+        alternatives = [[(sre.LITERAL, c), *rest] for _, c in av]
+    elif op in (sre.MAX_REPEAT, sre.MIN_REPEAT, sre.POSSESSIVE_REPEAT):
+        once = [*av[2], _UNKNOWN]  # what follows one repetition is not told
+        alternatives = [once] if av[0] >= 1 else [once, rest]
+    else:
+        return {done} if done else None  # a class, any character, a group's reference...
+    found: set[str] = set()
+    for alternative in alternatives:
+        more = _beginnings(alternative, done, at_edge)
+        if more is None:
+            return None
+        found |= more
+    return found
+
+
+@lru_cache(maxsize=1024)
+def _edges(text: str) -> dict[str, list[int]]:
+    """The places of ``text`` where a match that begins at a word's edge may begin (its
+    start, and every word's start and end), by the characters there."""
+    heads: dict[str, list[int]] = {text[:START_LENGTH]: [0]}
+    for m in _WORD.finditer(text):
+        for place in m.span():
+            head = text[place : place + START_LENGTH]
+            if place and head:
+                heads.setdefault(head, []).append(place)
+    return heads
+
+
+_WORD = re.compile(r"\w+")
+INDEXED_LENGTH = 24
+"""A text shorter than this is searched by the regex alone: a look-up costs what it saves."""
+
+
 class Gated:
     """A compiled pattern, asked only of texts that hold one of its needles.
 
@@ -84,20 +171,23 @@ class Gated:
     ``split`` give what the pattern gives; anything else is the pattern's own.
     """
 
-    __slots__ = ("_known", "_needles", "regex")
+    __slots__ = ("_known", "_needles", "_starts", "regex")
 
     def __init__(self, regex: re.Pattern[str]) -> None:
         self.regex = regex
         # worked out at the first question, not at import: a module holds hundreds of
         # patterns, and a process that imports it may never ask most of them anything
         self._needles: tuple[str, ...] | None = None
+        self._starts: frozenset[str] | None = None
         self._known = False
 
     @property
     def needles(self) -> tuple[str, ...] | None:
         """The pieces of text one of which every match holds (``None``: not gated)."""
         if not self._known:
-            self._needles, self._known = needles(self.regex), True
+            tree = _tree(self.regex)  # parsed once for both
+            self._needles, self._starts = needles(self.regex, tree), starts(self.regex, tree)
+            self._known = True
         return self._needles
 
     @property
@@ -115,7 +205,20 @@ class Gated:
         return False
 
     def search(self, text: str, *args: Any) -> re.Match[str] | None:
-        return self.regex.search(text, *args) if self._may(text) else None
+        if not self._may(text):
+            return None
+        begins = self._starts
+        if begins is None or args or len(text) < INDEXED_LENGTH:
+            return self.regex.search(text, *args)
+        heads = _edges(text)
+        places = [place for head in begins.intersection(heads) for place in heads[head]]
+        if places:
+            match = self.regex.match
+            for place in sorted(places):
+                found = match(text, place)
+                if found is not None:
+                    return found
+        return None
 
     def match(self, text: str, *args: Any) -> re.Match[str] | None:
         return self.regex.match(text, *args) if self._may(text) else None
