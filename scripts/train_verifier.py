@@ -10,10 +10,18 @@ reads ``dev`` lines only): so the rules and the act model are as often wrong on 
 the next person's words, which is what a confidence must learn. The test splits stay held
 out, and the simulated person's phrase bank is never read. See docs/dialog.md.
 
-The threshold is chosen on scores cross-validated by corpus (each corpus scored by a
-verifier fitted on the others): the one that minimises ``unclear + COST * wrong``, the
-share of lines asked back plus :data:`COST` times the share of wrong commitments (the lowest
-such threshold on a tie).
+The weights are refitted on every run; the threshold (the robot's operating point: below
+it, it asks back) is kept from the shipped verifier unless ``--rethreshold`` is given:
+
+    python scripts/train_verifier.py --rethreshold   # choose the threshold again
+
+Chosen, it is the threshold of scores cross-validated by corpus (each corpus scored by a
+verifier fitted on the others) whose cost, the share of lines asked back plus :data:`COST`
+times the share of wrong commitments, is within one standard error of the cheapest (see
+:func:`choose_threshold`). That cost is flat over a wide range, so a refit after a change
+of rules moved the chosen threshold by more than the rules moved the readings (0.50 to
+0.35 in round 12): a round of rules is measured at the operating point it found, and a new
+operating point is a decision of its own. Every run prints what the rule would choose.
 """
 
 from __future__ import annotations
@@ -159,10 +167,13 @@ def choose_threshold(scored: Sequence[tuple[float, bool, bool]]) -> float:
     return chosen
 
 
-def train(lines: Sequence[Line]) -> verifier.Verifier:
+def train(lines: Sequence[Line], threshold: float | None = None) -> verifier.Verifier:
+    """Weights fitted on ``lines``; the threshold given, or chosen if it is ``None``."""
     scored = cross_validated(lines)
     rows = curve(scored)
-    threshold = choose_threshold(scored)
+    chosen = choose_threshold(scored)
+    if threshold is None:
+        threshold = chosen
     weights, bias = _fit(lines)
     acts = actmodel.shipped()
     meta = {
@@ -174,6 +185,7 @@ def train(lines: Sequence[Line]) -> verifier.Verifier:
         "readings_sha256": verifier.readings_sha256([(x.text, x.cands) for x in lines]),
         "act_model_lines_sha256": acts.meta.get("lines_sha256") if acts else None,
         "rules_right_cv": sum(r for _, _, r in scored) / len(scored),
+        "threshold_rule_cv": chosen,
         "curve_cv": [{k: round(v, 4) for k, v in r.items()} for r in rows],
     }
     return verifier.Verifier(weights, bias, threshold, meta)
@@ -182,6 +194,10 @@ def train(lines: Sequence[Line]) -> verifier.Verifier:
 def main(
     check: Annotated[
         bool, typer.Option(help="Compare with the shipped verifier; write nothing.")
+    ] = False,
+    rethreshold: Annotated[
+        bool,
+        typer.Option(help="Choose the threshold again (otherwise the shipped one is kept)."),
     ] = False,
 ) -> None:
     lines = readings(calib_lines())
@@ -197,12 +213,16 @@ def main(
         )
         print("the shipped verifier is up to date" if same else "the shipped verifier is stale")
         sys.exit(0 if same else 1)
-    model = train(lines)
+    kept = None if rethreshold or not OUT.exists() else verifier.Verifier.load(OUT).threshold
+    model = train(lines, kept)
     model.save(OUT)
     print(
         f"{OUT.relative_to(ROOT)}: {model.meta['lines']} calib lines, "
         f"{model.meta['candidates']} candidates, threshold {model.threshold:.2f}"
     )
+    rule = model.meta["threshold_rule_cv"]
+    how = "chosen" if kept is None else f"kept; the rule would choose {rule:.2f}"
+    print(f"threshold {model.threshold:.2f} ({how})")
     print(f"cross-validated by corpus: the rules alone {model.meta['rules_right_cv']:.1%} right")
     for r in model.meta["curve_cv"]:
         mark = " <" if r["threshold"] == model.threshold else ""

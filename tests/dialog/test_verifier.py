@@ -56,6 +56,34 @@ def test_the_threshold_is_the_highest_within_a_standard_error_of_the_cheapest():
     assert choose(base) == 0.8  # every threshold up to 0.80 asks nobody back: a tie
 
 
+@pytest.mark.parametrize(("rethreshold", "expected"), [(False, 0.65), (True, None)])
+def test_a_refit_keeps_the_shipped_operating_point_unless_asked(
+    tmp_path, monkeypatch, rethreshold, expected
+):
+    """A change of rules refits the weights at the robot's operating point; choosing a new
+    one is a decision of its own (``--rethreshold``)."""
+    trainer = fitting.script("train_verifier")
+    out = tmp_path / "verifier.json"
+    verifier.Verifier({"bias": 0.0}, 0.0, 0.65, {}).save(out)
+    asked: list[float | None] = []
+
+    def train(lines, threshold=None):
+        asked.append(threshold)
+        meta = {"lines": 1, "candidates": 1, "threshold_rule_cv": 0.3, "rules_right_cv": 0.5}
+        return verifier.Verifier(
+            {}, 0.0, 0.3 if threshold is None else threshold, meta | {"curve_cv": []}
+        )
+
+    monkeypatch.setattr(trainer, "OUT", out)
+    monkeypatch.setattr(trainer, "ROOT", tmp_path)
+    monkeypatch.setattr(trainer, "readings", lambda lines: ["a line"])
+    monkeypatch.setattr(trainer, "calib_lines", lambda: [])
+    monkeypatch.setattr(trainer, "train", train)
+    trainer.main(check=False, rethreshold=rethreshold)
+    assert asked == [expected]
+    assert verifier.Verifier.load(out).threshold == (0.3 if rethreshold else 0.65)
+
+
 def _fixed(
     weights: dict[str, float], bias: float = 0.0, threshold: float = 0.5
 ) -> verifier.Verifier:
