@@ -1136,3 +1136,20 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
     assert gift.cleaned("see ya") == "see you"
     assert gift.cleaned("ta, mate").startswith("thanks")
     assert gift.cleaned("ta very much") == "thanks very much"
+
+
+@pytest.mark.parametrize(
+    ("text", "human"),
+    [
+        # a piece that only speaks ill of a thing, beside one that takes another on
+        ("I'll tie the bow, but the tape, ugh, I hate that sticky stuff.", (7,)),
+        ("The tape, ugh, I hate that sticky stuff, but I will tie the bow.", (7,)),
+        ("Bow, yes. The tape, ugh, I hate that sticky stuff.", (7,)),
+        # taken on all the same, or spoken well of: both
+        ("Bow, yes. The tape, ugh, I hate that sticky stuff, but fine, I will do it.", (6, 7)),
+        ("I'll tie the bow, and the tape is easy enough.", (6, 7)),
+    ],
+)
+def test_a_grumble_beside_a_yes_leaves_its_thing_out(text, human):
+    parse = _RULES["pack_gift_box"].parse(text, pending=[6, 7], next_step=6)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == ("accept", (), human)

@@ -98,6 +98,14 @@ _I_ACT = gated(
 )
 _OBJECT = gated(r"\b(?:it|them|that|this|those|these|em)\b")
 _AS_WELL = gated(r"\b(?:as well|too|also)\b")
+# the speaker (or the one they speak for) taking a step on: a modal or a doing verb
+_TAKES_ON_SELF = gated(
+    r"\b(?:i|we|he|she|me)\b(?: [a-z]+)?? (?:will|shall|can|could|would|am going to|"
+    r"am gonna|do|does|did|am doing|get|grab|bring|fetch|take|handle|manage|sort|try)\b|"
+    r"\blet me\b|\bleave (?:it|that|them|those) (?:to|with) me\b"
+)
+GRUMBLE_BELOW = -0.3
+"""VADER's compound score at or under which a piece speaks ill of what it names."""
 _ONLY_MENTION = gated(r"^(?:only|just) (?:the |that |this )?@[ae]\d+$")
 _BARE_MENTION = gated(r"^(?:only |just )?(?:the |that |this |those |these )?@[ae]\d+$")
 # a piece that only names things ("the tray and the wheels", "just the tape, love"), not
@@ -1345,6 +1353,7 @@ class OfflineParser:
         floor = min((*pending, next_step))
         last: set[int] | None = None  # where the piece before put its steps
         bare: set[int] = set()
+        grumbled: set[int] = set()  # named in a piece that only speaks ill of them
         rest_refused = False
         for piece in _answer_pieces(text):
             answer, _ = cues.polarity(piece)
@@ -1410,6 +1419,8 @@ class OfflineParser:
                 last = agreed
             elif mine and last is agreed and _AS_WELL.search(piece):
                 agreed |= mine  # "Just the window, I think. Oh, go on, the seats as well."
+            elif mine and answer is cues.Polarity.NONE and self._grumbles(tokens, piece):
+                grumbled |= mine  # "..., but the tape, I always mess up the tape"
             elif mine and (named_human or len(_MENTION_WORDS.sub(" ", tokens).split()) <= 1):
                 agreed |= mine
                 last = agreed
@@ -1417,9 +1428,21 @@ class OfflineParser:
             # refuse ("The bit, both things, not."; not "I'll get it, but cutting's not ...")
             unowned = not named_human and not named_robot
             bare = mine if answer is cues.Polarity.NONE and not negated and unowned else set()
+        if grumbled - agreed and agreed - grumbled:  # another thing was taken on: not these
+            refused |= grumbled - agreed
+        else:
+            agreed |= grumbled  # the answer's only things: read as any other piece is
         if rest_refused:
             refused |= set(pending) - agreed - robot
         return agreed - refused - robot, refused, robot
+
+    def _grumbles(self, tokens: str, piece: str) -> bool:
+        """A piece that says something bad of what it names and takes nothing on ("but
+        the tape, I always mess up the tape", "cutting I'm scared"): beside a piece that
+        takes another thing on, it leaves these out."""
+        if _TAKES_ON_SELF.search(tokens) or any(word in _ALL_VERBS for word in tokens.split()):
+            return False
+        return _compound(piece) <= GRUMBLE_BELOW  # the dearest test last
 
     def _only_first(self, tokens: str, floor: int, pending: tuple[int, ...]) -> set[int]:
         """The pending steps a piece opening on "just the X" or "only the X" picks out."""
