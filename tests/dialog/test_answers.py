@@ -1153,3 +1153,50 @@ def test_ya_ya_is_a_yes_and_ta_is_thanks():
 def test_a_grumble_beside_a_yes_leaves_its_thing_out(text, human):
     parse = _RULES["pack_gift_box"].parse(text, pending=[6, 7], next_step=6)
     assert (parse.act.value, parse.robot_steps, parse.human_steps) == ("accept", (), human)
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "act", "human"),
+    [
+        # a correction's "just"/"only" narrows all that was named before it
+        (
+            "pack_gift_box",
+            "I'll wrap the tissue and pop the car in. Hmm, no, only the car, actually.",
+            [1, 2],
+            "accept",
+            (2,),
+        ),
+        (
+            "assemble_car",
+            "I'll fetch the drill and do the wheels. On second thought, just the wheels.",
+            [2, 3],
+            "accept",
+            (3,),
+        ),
+        (
+            "pour_package",
+            "I'll bring all of it over. Actually, just the bowl and the scissors.",
+            [],
+            "volunteer",
+            (0, 2),
+        ),
+        # not the remark after it ("..., the tissue always tears on me")
+        (
+            "pack_gift_box",
+            "I'll do both. Wait, no, just the car, the tissue always tears on me.",
+            [1, 2],
+            "accept",
+            (2,),
+        ),
+    ],
+)
+def test_a_narrowing_correction_keeps_only_what_it_names(task, text, pending, act, human):
+    parse = _RULES[task].parse(text, pending=pending, next_step=min(pending, default=0))
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (act, (), human)
+
+
+def test_a_correction_naming_one_thing_still_replaces_the_last_named():
+    parse = _RULES["pour_package"].parse(
+        "Fetch me the scissors. Scratch that, just the bowl.", pending=[], next_step=0
+    )
+    assert (parse.act.value, parse.robot_steps) == ("request_robot", (0,))

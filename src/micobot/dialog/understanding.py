@@ -389,6 +389,11 @@ _EVERYTHING = gated(
     r"\b(?:everything|the lot|all of it|the whole thing|the whole lot|all the steps|it all|"
     r"all of them|every step|all the work)\b(?! else)"
 )
+# what a narrowing correction narrows ("I'll do both. Well, just the car.")
+_ALL_OF_THEM = gated(r"\b(?:both(?: of them)?|the two of them|everything|all of it|all of them)\b")
+_ALL_OF = frozenset(
+    ["both", "both of them", "the two of them", "everything", "all of it", "all of them"]
+)
 _BUT_FOR = gated(r"\b(?:except|but|apart from|other than|besides|bar)\b")
 _REFERRING = gated(r"\b(?:it|them|those|that one|this one)\b")
 _PRONOUN_ONLY = gated(
@@ -860,11 +865,28 @@ class OfflineParser:
             first = cues.after_correction(earlier)
             if first != earlier:
                 return self._substituted(earlier, first)
+        several = self._named_spans(before) if _ONLY.search(meant) else []
+        if len(several) >= 2 or any(before[a:b] in _ALL_OF for a, b in several):
+            # "I'll do both. Well, just the car.": it narrows all that was named (with
+            # the piece that says "just", not a remark after it: "..., the tape's fiddly")
+            start, end = several[0][0], several[-1][1]
+            narrowed = next(p for p in re.split(r"[,.;!?]", replacement) if _ONLY.search(p))
+            return f"{before[:start]}{narrowed.strip()}{before[end:]}".strip()
         last = self._last_named(before, self._entity_patterns, self._abstract_patterns)
         if last is None:
             return None
         start, end = last
         return f"{before[:start]}{replacement}{before[end:]}".strip()
+
+    def _named_spans(self, text: str) -> list[tuple[int, int]]:
+        """Where ``text`` names things or steps, or all of them ("both", "everything")."""
+        spans = [
+            (a, b)
+            for group in (self._entity_patterns, self._abstract_patterns)
+            for a, b, _ in _spans(group, text)
+        ]
+        spans += [m.span() for m in _ALL_OF_THEM.finditer(text)]
+        return sorted(spans)
 
     @staticmethod
     def _last_named(text: str, *patterns: Sequence[Gated | None]) -> tuple[int, int] | None:
