@@ -1,0 +1,483 @@
+# People's lines to the robot, labelled with what they mean. Written by a forty-third author, who saw only the task files and the paper: a makerspace and robotics-lab crew trying the robot out for a week.
+version: 1
+lines:
+  - {split: calib, kind: plain, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "Yep, grabbing the bowl now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: plain, speaker: mei, task: pour_package, pending: [2], next: 2, text: "ok on it, bag coming", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: plain, speaker: dan_t, task: pour_package, pending: [], next: 1, text: "I'll fetch the bowl and the parcel, you sit tight.", act: volunteer, robot: [], human: [1, 2]}
+  - {split: calib, kind: plain, speaker: ruth_k, task: pour_package, pending: [4], next: 4, text: "No. I'm not cutting anything today.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: lin, task: pour_package, pending: [], next: 3, text: "Can you bring the scissors over?", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: priya, task: pour_package, pending: [], next: 5, text: "Robot, go ahead and pour it.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: plain, speaker: jonas, task: pour_package, pending: [3, 4], next: 3, text: "You bring the shears over and I'll open the bag.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: plain, speaker: marta, task: pour_package, pending: [], next: 4, text: "What's left after the cutting?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: sam_w, task: pour_package, pending: [4], next: 4, text: "Oh, um, the bag's already open, by the way.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: ade, task: pour_package, pending: [5], next: 5, text: "nice work so far robot 👍", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: kofi, task: pour_package, pending: [], next: 2, text: "The parcel's on the counter, left of the sink.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: dan_t, task: pour_package, pending: [1, 2], next: 1, text: "Ack. Both coming up.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: plain, speaker: mei, task: pour_package, pending: [5], next: 5, text: "sure ill pour", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: plain, speaker: lin, task: assemble_car, pending: [1], next: 1, text: "Sure, I'll bring the parts tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: plain, speaker: kofi, task: assemble_car, pending: [4], next: 4, text: "Nope. Not the wheels.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: plain, speaker: priya, task: assemble_car, pending: [], next: 5, text: "Go get the hex bit from the console table, please.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: plain, speaker: dan_t, task: assemble_car, pending: [], next: 7, text: "I'll do the window and the seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: jonas, task: assemble_car, pending: [2, 3], next: 2, text: "I'll get the wheels if you fetch the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: plain, speaker: ruth_k, task: assemble_car, pending: [6], next: 6, text: "Which way does the bit go in?", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: marta, task: assemble_car, pending: [], next: 3, text: "Drill's on the bottom shelf, battery's charged.", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: sam_w, task: assemble_car, pending: [7, 8], next: 7, text: "Yeah, okay, window and seats, I got it.", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: plain, speaker: ade, task: assemble_car, pending: [], next: 1, text: "you grab the tray pls", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: plain, speaker: mei, task: assemble_car, pending: [5], next: 5, text: "what does the hex bit look like", act: question, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: kofi, task: assemble_car, pending: [3], next: 3, text: "Got it, drill's coming.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: plain, speaker: lin, task: assemble_car, pending: [], next: 2, text: "The wheels are in the blue bin, not on the shelf.", act: inform, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: dan_t, task: assemble_car, pending: [8], next: 8, text: "Thanks, good call on the ordering.", act: smalltalk, robot: [], human: []}
+  - {split: dev, kind: plain, speaker: priya, task: assemble_car, pending: [4], next: 4, text: "Fine by me, I'll put the wheels on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: plain, speaker: ruth_k, task: pack_gift_box, pending: [1], next: 1, text: "Folding it now.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: plain, speaker: jonas, task: pack_gift_box, pending: [], next: 2, text: "I'll put the tissue paper in, it's fiddly for you.", act: volunteer, robot: [], human: [2]}
+  - {split: dev, kind: plain, speaker: marta, task: pack_gift_box, pending: [4], next: 4, text: "Can't right now, sorry.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: plain, speaker: sam_w, task: pack_gift_box, pending: [], next: 5, text: "Could you, um, go get the ribbons off the console?", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: plain, speaker: ade, task: pack_gift_box, pending: [2, 3], next: 2, text: "ill do the paper, you put the car in", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: plain, speaker: kofi, task: pack_gift_box, pending: [], next: 8, text: "Is the bow supposed to go dead centre?", act: question, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: mei, task: pack_gift_box, pending: [7], next: 7, text: "tape's almost out btw", act: inform, robot: [], human: []}
+  - {split: test, kind: plain, speaker: dan_t, task: pack_gift_box, pending: [6], next: 6, text: "Wrapping. Ack.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: plain, speaker: lin, task: pack_gift_box, pending: [], next: 3, text: "Put the toy car in the box, please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: plain, speaker: priya, task: pack_gift_box, pending: [8], next: 8, text: "I'll stick the bow on, yes.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: plain, speaker: jonas, task: pack_gift_box, pending: [], next: 1, text: "Lovely bit of kit, this robot.", act: smalltalk, robot: [], human: []}
+  - {split: calib, kind: plain, speaker: ruth_k, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid's mine. The ribbon run is yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: plain, speaker: sam_w, task: pack_gift_box, pending: [4], next: 4, text: "Oh hey, Dave! Yeah, be right with you.", act: other, robot: [], human: []}
+  - {split: dev, kind: polarity, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "No problem, bowl's on its way.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: mei, task: pour_package, pending: [2], next: 2, text: "i dont mind grabbing it", act: accept, robot: [], human: [2]}
+  - {split: test, kind: polarity, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "Not a chance.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: ruth_k, task: pour_package, pending: [3], next: 3, text: "Why not. I'm up anyway.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: priya, task: pour_package, pending: [5], next: 5, text: "I'd be lying if I said I was keen. So, no.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: jonas, task: pour_package, pending: [4], next: 4, text: "Can't say no to that, can I? Go on then.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: sam_w, task: pour_package, pending: [1, 2], next: 1, text: "Uh, no worries, I'll get both.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: polarity, speaker: lin, task: pour_package, pending: [4], next: 4, text: "Sure, when pigs fly.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: marta, task: pour_package, pending: [3], next: 3, text: "Yeah, no. Get them yourself.", act: reject, robot: [3], human: []}
+  - {split: test, kind: polarity, speaker: ade, task: pour_package, pending: [5], next: 5, text: "no prob 👌", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: polarity, speaker: kofi, task: pour_package, pending: [2], next: 2, text: "Wouldn't hurt, I suppose.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: dan_t, task: pour_package, pending: [1], next: 1, text: "Zero objections. Grabbing it.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: priya, task: pour_package, pending: [4], next: 4, text: "Do I look like I'd say no? Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: ruth_k, task: assemble_car, pending: [4], next: 4, text: "Yes, absolutely, right after I win the lottery.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: polarity, speaker: lin, task: assemble_car, pending: [3], next: 3, text: "No objection.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: polarity, speaker: kofi, task: assemble_car, pending: [6], next: 6, text: "Don't mind if I do.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: mei, task: assemble_car, pending: [7, 8], next: 7, text: "not a problem, doing both", act: accept, robot: [], human: [7, 8]}
+  - {split: test, kind: polarity, speaker: dan_t, task: assemble_car, pending: [2], next: 2, text: "Yeah right. Hard no.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: jonas, task: assemble_car, pending: [5], next: 5, text: "Wouldn't dream of saying no, pal.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: sam_w, task: assemble_car, pending: [4], next: 4, text: "Uh, sure, no sweat.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: polarity, speaker: marta, task: assemble_car, pending: [8], next: 8, text: "Absolutely not a problem.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: polarity, speaker: priya, task: assemble_car, pending: [1], next: 1, text: "Not in a million years.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: polarity, speaker: ade, task: assemble_car, pending: [6], next: 6, text: "nah nah its fine ill do it", act: accept, robot: [], human: [6]}
+  - {split: test, kind: polarity, speaker: kofi, task: assemble_car, pending: [7], next: 7, text: "Yeah, I'll pass.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: polarity, speaker: lin, task: assemble_car, pending: [2, 3], next: 2, text: "No reason not to. Both, then.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: polarity, speaker: dan_t, task: assemble_car, pending: [5], next: 5, text: "Nothing stopping me. On it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: ruth_k, task: pack_gift_box, pending: [4], next: 4, text: "Don't see why not.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: polarity, speaker: jonas, task: pack_gift_box, pending: [1], next: 1, text: "No bother at all.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: polarity, speaker: mei, task: pack_gift_box, pending: [6], next: 6, text: "yeah nah not doing that", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: sam_w, task: pack_gift_box, pending: [7], next: 7, text: "Um, I can't see a reason to refuse.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: priya, task: pack_gift_box, pending: [2], next: 2, text: "Who am I to say no?", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: polarity, speaker: marta, task: pack_gift_box, pending: [5], next: 5, text: "Thanks, but no thanks.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: polarity, speaker: kofi, task: pack_gift_box, pending: [8], next: 8, text: "No harm in it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: dan_t, task: pack_gift_box, pending: [4, 5], next: 4, text: "Not opposed. Both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: polarity, speaker: ade, task: pack_gift_box, pending: [3], next: 3, text: "not gonna lie i kinda want to, sure", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: polarity, speaker: lin, task: pack_gift_box, pending: [6], next: 6, text: "I don't disagree. I'll wrap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: polarity, speaker: jonas, task: pack_gift_box, pending: [7], next: 7, text: "Go on, twist my arm.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: polarity, speaker: ruth_k, task: pack_gift_box, pending: [1], next: 1, text: "Absolutely. Not.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: polarity, speaker: sam_w, task: pack_gift_box, pending: [8], next: 8, text: "Oh, no, no, it's fine, I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: polarity, speaker: priya, task: pack_gift_box, pending: [6], next: 6, text: "Happy to say no to that one.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: marta, task: pour_package, pending: [4], next: 4, text: "After my call. Maybe.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "I'm elbow-deep in a gearbox, get it yourself.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: mei, task: pour_package, pending: [2], next: 2, text: "in a meeting rn sorry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "Blocked on a build, can't take that ticket.", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: priya, task: pour_package, pending: [3], next: 3, text: "I'd love to, but my hands are covered in epoxy.", act: reject, robot: [], human: [3]}
+  - {split: dev, kind: refusal, speaker: jonas, task: pour_package, pending: [5], next: 5, text: "Ah, forget it, pal, you pour it.", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: ruth_k, task: pour_package, pending: [4], next: 4, text: "I refuse. On principle.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: refusal, speaker: lin, task: pour_package, pending: [1, 2], next: 1, text: "That's out of scope for me today.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: refusal, speaker: sam_w, task: pour_package, pending: [3], next: 3, text: "Um, I kinda just sat down, so... you go.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: refusal, speaker: ade, task: pour_package, pending: [4], next: 4, text: "cant rn, soldering", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: kofi, task: pour_package, pending: [5], next: 5, text: "Give me twenty minutes.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: marta, task: pour_package, pending: [2], next: 2, text: "You've got wheels, I've got a deadline. You go.", act: reject, robot: [2], human: []}
+  - {split: calib, kind: refusal, speaker: dan_t, task: pour_package, pending: [1], next: 1, text: "Hard pass, I'm on call.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: refusal, speaker: ruth_k, task: assemble_car, pending: [4], next: 4, text: "Not today. My wrist's strapped up.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: lin, task: assemble_car, pending: [6], next: 6, text: "I'd rather not touch the chuck, it's been sticking.", act: reject, robot: [], human: [6]}
+  - {split: calib, kind: refusal, speaker: priya, task: assemble_car, pending: [7, 8], next: 7, text: "Ask me again after lunch.", act: reject, robot: [], human: [7, 8]}
+  - {split: calib, kind: refusal, speaker: jonas, task: assemble_car, pending: [1], next: 1, text: "Bit knackered, pal. You go fetch it.", act: reject, robot: [1], human: []}
+  - {split: test, kind: refusal, speaker: mei, task: assemble_car, pending: [5], next: 5, text: "busy, you get it", act: reject, robot: [5], human: []}
+  - {split: test, kind: refusal, speaker: kofi, task: assemble_car, pending: [3], next: 3, text: "Drill's your job. I'm not your runner.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: sam_w, task: assemble_car, pending: [4], next: 4, text: "I'd really rather not, uh, I'm kind of terrible with drills.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: refusal, speaker: ade, task: assemble_car, pending: [2], next: 2, text: "omw out for coffee sorry", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: refusal, speaker: marta, task: assemble_car, pending: [8], next: 8, text: "Once my sim finishes. Not before.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: dan_t, task: assemble_car, pending: [6], next: 6, text: "Can't take that one, I'm heads-down on a PR review.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: ruth_k, task: assemble_car, pending: [3], next: 3, text: "I'm not walking to the shelf. You have a mobile base for a reason, use it.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: lin, task: assemble_car, pending: [7], next: 7, text: "Later. Genuinely can't right now.", act: reject, robot: [], human: [7]}
+  - {split: test, kind: refusal, speaker: priya, task: assemble_car, pending: [5], next: 5, text: "Forget it, I'm not hunting for tiny bits.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: refusal, speaker: jonas, task: pack_gift_box, pending: [1], next: 1, text: "Sorry, pal, I'm on the phone to my sister.", act: reject, robot: [], human: [1]}
+  - {split: dev, kind: refusal, speaker: mei, task: pack_gift_box, pending: [4], next: 4, text: "after standup", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: refusal, speaker: kofi, task: pack_gift_box, pending: [6], next: 6, text: "Can't. Glue's setting and I can't let go of this.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: refusal, speaker: sam_w, task: pack_gift_box, pending: [2], next: 2, text: "I'd, um, I'd rather you did that one.", act: reject, robot: [2], human: []}
+  - {split: test, kind: refusal, speaker: ade, task: pack_gift_box, pending: [7], next: 7, text: "got my hands full w the 3d printer sorry", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: refusal, speaker: marta, task: pack_gift_box, pending: [5], next: 5, text: "Thanks for thinking of me, but I'm swamped.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: refusal, speaker: dan_t, task: pack_gift_box, pending: [8], next: 8, text: "Out of office. Metaphorically.", act: reject, robot: [], human: [8]}
+  - {split: test, kind: refusal, speaker: ruth_k, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'm not here. You didn't see me.", act: reject, robot: [], human: [4, 5]}
+  - {split: test, kind: refusal, speaker: lin, task: pack_gift_box, pending: [3], next: 3, text: "I'll leave that one to you.", act: reject, robot: [3], human: []}
+  - {split: dev, kind: refusal, speaker: priya, task: pack_gift_box, pending: [6], next: 6, text: "You know I'd help if I could. I can't.", act: reject, robot: [], human: [6]}
+  - {split: test, kind: refusal, speaker: jonas, task: pack_gift_box, pending: [7], next: 7, text: "Maybe tomorrow, aye?", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: refusal, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Do it yourself. You've got the arm for it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: refusal, speaker: sam_w, task: pack_gift_box, pending: [8], next: 8, text: "Oh, uh, I'm just heading out, sorry.", act: reject, robot: [], human: [8]}
+  - {split: calib, kind: refusal, speaker: mei, task: pack_gift_box, pending: [2], next: 2, text: "gonna sit this one out", act: reject, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ruth_k, task: pour_package, pending: [4], next: 4, text: "Fine. Whatever. I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "Oh joy. A bowl quest. Fine, going.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: marta, task: pour_package, pending: [2], next: 2, text: "Right, because my thesis writes itself. No.", act: reject, robot: [], human: [2]}
+  - {split: calib, kind: reluctant, speaker: dan_t, task: pour_package, pending: [5], next: 5, text: "Ugh. Fine. Pouring.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: mei, task: pour_package, pending: [4], next: 4, text: "ugh ok fine", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: priya, task: pour_package, pending: [3], next: 3, text: "If I must.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: jonas, task: pour_package, pending: [1, 2], next: 1, text: "Go on then, seeing as you asked so nicely.", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: reluctant, speaker: sam_w, task: pour_package, pending: [4], next: 4, text: "Um, I mean, I guess? Yeah, okay.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: lin, task: pour_package, pending: [5], next: 5, text: "Sure, let me just drop everything for a bag of rice. Not.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: ade, task: pour_package, pending: [2], next: 2, text: "wow ok. fine. ill get it 🙄", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ruth_k, task: pour_package, pending: [3], next: 3, text: "Brilliant. My favourite errand. Yes, I'll go.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: kofi, task: pour_package, pending: [4], next: 4, text: "Yeah, yeah. Cutting it.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: marta, task: pour_package, pending: [5], next: 5, text: "Lovely, more chores. Fine.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: dan_t, task: assemble_car, pending: [4], next: 4, text: "Great, ticket number forty-one. Fine, wheels are mine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: lin, task: assemble_car, pending: [6], next: 6, text: "Oh good, the fun part. Whatever, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: ruth_k, task: assemble_car, pending: [7, 8], next: 7, text: "Oh, of course, I live to screw seats onto toy cars. Absolutely not.", act: reject, robot: [], human: [7, 8]}
+  - {split: test, kind: reluctant, speaker: kofi, task: assemble_car, pending: [3], next: 3, text: "Oh sure, I'll sprint over in my flip-flops. Not happening.", act: reject, robot: [], human: [3]}
+  - {split: test, kind: reluctant, speaker: priya, task: assemble_car, pending: [5], next: 5, text: "Fine. But I'm noting this in the bug tracker.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: mei, task: assemble_car, pending: [4], next: 4, text: "k fine whatever", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: reluctant, speaker: jonas, task: assemble_car, pending: [1], next: 1, text: "Alright, alright, keep your wheels on. Getting the tray.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: sam_w, task: assemble_car, pending: [2], next: 2, text: "Oh, um, great, sure, I'll get them, I guess.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ade, task: assemble_car, pending: [8], next: 8, text: "sure lemme just do EVERYTHING then. fine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: reluctant, speaker: marta, task: assemble_car, pending: [6], next: 6, text: "Oh wonderful, a task you literally can't do. Yes, fine.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: dan_t, task: assemble_car, pending: [2, 3], next: 2, text: "Do I have a choice? Fine, both.", act: accept, robot: [], human: [2, 3]}
+  - {split: dev, kind: reluctant, speaker: ruth_k, task: assemble_car, pending: [4], next: 4, text: "Thrilled. Truly. Yes, I'll do the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: reluctant, speaker: lin, task: assemble_car, pending: [5], next: 5, text: "Oh sure, let me crawl around for a bit the size of a grain of rice. Hard pass.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: reluctant, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Fine. Flap. Give me a sec.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: reluctant, speaker: priya, task: pack_gift_box, pending: [4], next: 4, text: "Sigh. Yes, okay, the lid.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: reluctant, speaker: mei, task: pack_gift_box, pending: [6], next: 6, text: "omg fine ill wrap it", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: reluctant, speaker: jonas, task: pack_gift_box, pending: [7], next: 7, text: "Oh, marvellous, tape. My nemesis. Go on, then.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: reluctant, speaker: sam_w, task: pack_gift_box, pending: [2], next: 2, text: "Uh, yeah, sure, if nobody else is gonna.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: ade, task: pack_gift_box, pending: [5], next: 5, text: "oh yeah sure ill just walk ALL the way over there. no.", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: reluctant, speaker: marta, task: pack_gift_box, pending: [8], next: 8, text: "Since you asked so politely, and I clearly have no life, fine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: reluctant, speaker: ruth_k, task: pack_gift_box, pending: [6], next: 6, text: "I'll wrap it. Don't expect anything pretty.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: reluctant, speaker: dan_t, task: pack_gift_box, pending: [4, 5], next: 4, text: "Great. Love that for me. Fine, both.", act: accept, robot: [], human: [4, 5]}
+  - {split: dev, kind: reluctant, speaker: lin, task: pack_gift_box, pending: [3], next: 3, text: "Oh yes, let me pause my experiment to put a toy in a box. No.", act: reject, robot: [], human: [3]}
+  - {split: calib, kind: reluctant, speaker: kofi, task: pack_gift_box, pending: [7], next: 7, text: "Yeah, sure, I'll do your tape. Again.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: reluctant, speaker: priya, task: pack_gift_box, pending: [1], next: 1, text: "Oh, the thrill. Folding now.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: reluctant, speaker: mei, task: pack_gift_box, pending: [2], next: 2, text: "ugh ok whatever paper goes in", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: reluctant, speaker: jonas, task: pack_gift_box, pending: [8], next: 8, text: "Oh aye, because I'm the bow expert now, am I? Fine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: kofi, task: pour_package, pending: [], next: 1, text: "Hand me the bowl.", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: mei, task: pour_package, pending: [], next: 3, text: "pass me the scissors pls", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "The package? Yeah, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: who, speaker: priya, task: pour_package, pending: [5], next: 5, text: "You do it. I'm not touching rice with these hands.", act: reject, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: jonas, task: pour_package, pending: [], next: 2, text: "Fetch the parcel for me, would you?", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: who, speaker: ruth_k, task: pour_package, pending: [1], next: 1, text: "The bowl? Fine, I'll get it.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: who, speaker: sam_w, task: pour_package, pending: [3], next: 3, text: "Um, get them yourself, I'm comfy.", act: reject, robot: [3], human: []}
+  - {split: test, kind: who, speaker: lin, task: pour_package, pending: [4], next: 4, text: "Me? Cutting it? Sure.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: marta, task: pour_package, pending: [2], next: 2, text: "Bring the bag to me, I'm not getting up.", act: reject, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: ade, task: pour_package, pending: [], next: 5, text: "pour it for me pls", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: kofi, task: pour_package, pending: [1, 2], next: 1, text: "Bowl and bag? Both me? Fine.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: who, speaker: dan_t, task: pour_package, pending: [], next: 3, text: "Shears. To me. Please.", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: who, speaker: priya, task: pour_package, pending: [5], next: 5, text: "Pour it yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: jonas, task: pour_package, pending: [4], next: 4, text: "Me, pal? Aye, go on, I'll open it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: ruth_k, task: assemble_car, pending: [], next: 3, text: "Pass me the drill.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: lin, task: assemble_car, pending: [], next: 5, text: "Hand me the hex bit when you find it.", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: mei, task: assemble_car, pending: [2], next: 2, text: "the wheels? sure", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: who, speaker: kofi, task: assemble_car, pending: [3], next: 3, text: "You do it. I'm not touching that drill, it's been sparking.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: marta, task: assemble_car, pending: [], next: 1, text: "Get the tray for me.", act: request_robot, robot: [1], human: []}
+  - {split: calib, kind: who, speaker: sam_w, task: assemble_car, pending: [6], next: 6, text: "The bit swap? Uh, yeah, okay, me.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: who, speaker: dan_t, task: assemble_car, pending: [5], next: 5, text: "Grab it yourself, you're already standing.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: priya, task: assemble_car, pending: [], next: 2, text: "Bring me the wheels, please.", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: ade, task: assemble_car, pending: [7], next: 7, text: "me?? ok sure", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: who, speaker: jonas, task: assemble_car, pending: [1], next: 1, text: "Fetch it yourself, ya lazy tin can.", act: reject, robot: [1], human: []}
+  - {split: test, kind: who, speaker: lin, task: assemble_car, pending: [8], next: 8, text: "The seats? Yes, mine.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: who, speaker: ruth_k, task: assemble_car, pending: [4], next: 4, text: "The wheels? Me? Fine.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: who, speaker: kofi, task: assemble_car, pending: [], next: 3, text: "Drill. Here. Now, please.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: who, speaker: mei, task: pack_gift_box, pending: [], next: 5, text: "bring me the ribbon", act: request_robot, robot: [5], human: []}
+  - {split: dev, kind: who, speaker: priya, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on me? Okay.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: who, speaker: dan_t, task: pack_gift_box, pending: [3], next: 3, text: "Put the car in yourself. I'm not touching it.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: who, speaker: jonas, task: pack_gift_box, pending: [], next: 1, text: "Fold that flap for me, would you?", act: request_robot, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: sam_w, task: pack_gift_box, pending: [6], next: 6, text: "Wait, me? The ribbon? Um, okay, sure.", act: accept, robot: [], human: [6]}
+  - {split: test, kind: who, speaker: ade, task: pack_gift_box, pending: [], next: 2, text: "do the paper for me pls", act: request_robot, robot: [2], human: []}
+  - {split: dev, kind: who, speaker: kofi, task: pack_gift_box, pending: [5], next: 5, text: "Pass. Go get the ribbons yourself.", act: reject, robot: [5], human: []}
+  - {split: test, kind: who, speaker: ruth_k, task: pack_gift_box, pending: [8], next: 8, text: "The bow? Fine. Mine.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: who, speaker: lin, task: pack_gift_box, pending: [], next: 5, text: "Bring the ribbons over to me.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: who, speaker: marta, task: pack_gift_box, pending: [2], next: 2, text: "You do the tissue. I'm not touching that crinkly stuff.", act: reject, robot: [2], human: []}
+  - {split: test, kind: who, speaker: priya, task: pack_gift_box, pending: [7], next: 7, text: "Tape? Me? Sure, why not.", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: who, speaker: mei, task: pack_gift_box, pending: [1], next: 1, text: "do it urself lol", act: reject, robot: [1], human: []}
+  - {split: dev, kind: who, speaker: jonas, task: pack_gift_box, pending: [], next: 8, text: "Stick the bow on for me, there's a good lad.", act: request_robot, robot: [8], human: []}
+  - {split: calib, kind: partial, speaker: kofi, task: pour_package, pending: [1, 2], next: 1, text: "Bowl, yes. Bag, no.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: mei, task: pour_package, pending: [1, 2], next: 1, text: "i can grab the bag but not the bowl", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: dan_t, task: pour_package, pending: [3, 4], next: 3, text: "I'll cut it open. Not fetching scissors though.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: priya, task: pour_package, pending: [4, 5], next: 4, text: "Cutting, fine. Pouring's not my job.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: jonas, task: pour_package, pending: [1, 2, 3], next: 1, text: "I'll grab the scissors, pal, but that's all.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: ruth_k, task: pour_package, pending: [1, 2, 3], next: 1, text: "Bowl and package, yes. Scissors, no.", act: accept, robot: [], human: [1, 2]}
+  - {split: test, kind: partial, speaker: sam_w, task: pour_package, pending: [4, 5], next: 4, text: "Um, I can open it, but I'd rather not pour.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: lin, task: pour_package, pending: [3, 4], next: 3, text: "Only the cutting.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: ade, task: pour_package, pending: [1, 2], next: 1, text: "just the bowl", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: partial, speaker: marta, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the pour, I won't do the cutting.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: kofi, task: pour_package, pending: [1, 2, 3], next: 1, text: "Just the shears.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: mei, task: pour_package, pending: [3, 4], next: 3, text: "scissors ok. cutting nah", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: dan_t, task: pour_package, pending: [4, 5], next: 4, text: "Ack on the cut, nack on the pour.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: partial, speaker: priya, task: assemble_car, pending: [7, 8], next: 7, text: "Yes, but only the window.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: jonas, task: assemble_car, pending: [2, 3], next: 2, text: "Wheels I'll get. Drill, not a chance.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: partial, speaker: ruth_k, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the wheels. I'm not fetching the drill.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: partial, speaker: sam_w, task: assemble_car, pending: [5, 6], next: 5, text: "I can, uh, swap the bit, but finding it, no.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: lin, task: assemble_car, pending: [1, 2], next: 1, text: "Tray only.", act: accept, robot: [], human: [1]}
+  - {split: test, kind: partial, speaker: ade, task: assemble_car, pending: [7, 8], next: 7, text: "seats yes window no", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: partial, speaker: marta, task: assemble_car, pending: [5, 6], next: 5, text: "I'll look for the bit. Not swapping it, though.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: partial, speaker: kofi, task: assemble_car, pending: [1, 2], next: 1, text: "Wheels. Not the tray.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: dan_t, task: assemble_car, pending: [3, 4], next: 3, text: "Drill, sure. Wheels, I'm blocked, can't.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: partial, speaker: mei, task: assemble_car, pending: [4, 5, 6], next: 4, text: "ill do the wheels and the swap but no bit hunting", act: accept, robot: [], human: [4, 6]}
+  - {split: dev, kind: partial, speaker: jonas, task: assemble_car, pending: [7, 8], next: 7, text: "Happy to do the seats. The window's a pain though, not doing that.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: partial, speaker: priya, task: assemble_car, pending: [2, 3], next: 2, text: "Only the drill. The wheels, no.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: ruth_k, task: assemble_car, pending: [7, 8], next: 7, text: "Window: fine. Seats: no.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: lin, task: pack_gift_box, pending: [2, 3], next: 2, text: "I'll put the car in. Not the tissue.", act: accept, robot: [], human: [3]}
+  - {split: calib, kind: partial, speaker: kofi, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid and stop there.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: partial, speaker: sam_w, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Uh, the lid and the wrapping, sure, but I'm not going over to the console.", act: accept, robot: [], human: [4, 6]}
+  - {split: test, kind: partial, speaker: ade, task: pack_gift_box, pending: [7, 8], next: 7, text: "tape yea bow nah", act: accept, robot: [], human: [7]}
+  - {split: test, kind: partial, speaker: priya, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll wrap, but I'm not walking over to get the ribbons.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: partial, speaker: jonas, task: pack_gift_box, pending: [2, 3], next: 2, text: "Paper's fine, I'll do that. Car, no.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: partial, speaker: marta, task: pack_gift_box, pending: [7, 8], next: 7, text: "Bow only.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: partial, speaker: dan_t, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid: ack. Ribbons: nack. Wrap: ack.", act: accept, robot: [], human: [4, 6]}
+  - {split: calib, kind: partial, speaker: mei, task: pack_gift_box, pending: [2, 3], next: 2, text: "just the car", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: ruth_k, task: pack_gift_box, pending: [5, 6], next: 5, text: "I'll fetch them. Wrapping isn't happening.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: partial, speaker: lin, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "The wrapping and the tape, yes. Not the bow.", act: accept, robot: [], human: [6, 7]}
+  - {split: calib, kind: partial, speaker: kofi, task: pack_gift_box, pending: [7, 8], next: 7, text: "Tape. That's it.", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: partial, speaker: sam_w, task: pack_gift_box, pending: [2, 3], next: 2, text: "Um, the car I can do, the paper's too fiddly for me, sorry.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: partial, speaker: priya, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Just the lid for now.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: split, speaker: kofi, task: pour_package, pending: [3, 4], next: 3, text: "Bring me the scissors and I'll cut it.", act: propose_split, robot: [3], human: [4]}
+  - {split: dev, kind: split, speaker: mei, task: pour_package, pending: [], next: 1, text: "ill get the bowl, u get the bag", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: dan_t, task: pour_package, pending: [4, 5], next: 4, text: "I'll do the cut, you own the pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: dev, kind: split, speaker: priya, task: pour_package, pending: [1, 2], next: 1, text: "I'll bring the package, but only if you bring the bowl.", act: propose_split, robot: [1], human: [2]}
+  - {split: test, kind: split, speaker: jonas, task: pour_package, pending: [], next: 4, text: "I'll open it, you do the rest.", act: propose_split, robot: [5], human: [4]}
+  - {split: calib, kind: split, speaker: ruth_k, task: pour_package, pending: [1, 2, 3], next: 1, text: "Scissors are mine. Bowl and bag are yours.", act: propose_split, robot: [1, 2], human: [3]}
+  - {split: calib, kind: split, speaker: sam_w, task: pour_package, pending: [], next: 2, text: "Um, if you grab the bag and the scissors, I can do the cutting bit.", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: lin, task: pour_package, pending: [4, 5], next: 4, text: "I'll cut if you pour.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: ade, task: pour_package, pending: [1, 2], next: 1, text: "u do bowl ill do bag", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: marta, task: pour_package, pending: [], next: 1, text: "You get the bowl and bag; scissors, cutting and pouring are on me.", act: propose_split, robot: [1, 2], human: [3, 4, 5]}
+  - {split: calib, kind: split, speaker: kofi, task: pour_package, pending: [3, 4], next: 3, text: "Shears from you, cutting from me.", act: propose_split, robot: [3], human: [4]}
+  - {split: calib, kind: split, speaker: dan_t, task: pour_package, pending: [], next: 3, text: "Plan: you fetch scissors, I open, you pour. Ship it.", act: propose_split, robot: [3, 5], human: [4]}
+  - {split: dev, kind: split, speaker: priya, task: pour_package, pending: [4, 5], next: 4, text: "You pour, after I've cut it.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: jonas, task: assemble_car, pending: [3, 4], next: 3, text: "Bring us the drill and I'll stick the wheels on.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: ruth_k, task: assemble_car, pending: [], next: 1, text: "I'll get the tray. Wheels are yours.", act: propose_split, robot: [2], human: [1]}
+  - {split: test, kind: split, speaker: lin, task: assemble_car, pending: [5, 6], next: 5, text: "You find the bit, I'll do the swap.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: sam_w, task: assemble_car, pending: [1, 2], next: 1, text: "Uh, how about you bring the tray and I grab the wheels?", act: propose_split, robot: [1], human: [2]}
+  - {split: dev, kind: split, speaker: mei, task: assemble_car, pending: [], next: 5, text: "u get the bit, ill swap it and do the rest", act: propose_split, robot: [5], human: [6, 7, 8]}
+  - {split: dev, kind: split, speaker: dan_t, task: assemble_car, pending: [2, 3], next: 2, text: "I'll own the drill. Wheels are your ticket.", act: propose_split, robot: [2], human: [3]}
+  - {split: test, kind: split, speaker: kofi, task: assemble_car, pending: [], next: 3, text: "Drill's yours, wheels are mine.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: priya, task: assemble_car, pending: [4, 5, 6], next: 4, text: "I'll do the wheels and the swap if you fetch the bit.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: calib, kind: split, speaker: marta, task: assemble_car, pending: [1, 2], next: 1, text: "Fine, but only if you get the wheels. I'll do the tray.", act: propose_split, robot: [2], human: [1]}
+  - {split: dev, kind: split, speaker: ade, task: assemble_car, pending: [], next: 2, text: "bring me the wheels n drill and ill put them on", act: propose_split, robot: [2, 3], human: [4]}
+  - {split: dev, kind: split, speaker: jonas, task: assemble_car, pending: [5, 6], next: 5, text: "Tell you what, you go find the hex bit and I'll pop it in.", act: propose_split, robot: [5], human: [6]}
+  - {split: dev, kind: split, speaker: ruth_k, task: assemble_car, pending: [3, 4], next: 3, text: "Drill: you. Wheels: me.", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: split, speaker: lin, task: assemble_car, pending: [], next: 1, text: "You fetch the tray, wheels and drill; I'll do everything after that.", act: propose_split, robot: [1, 2, 3], human: [4, 5, 6, 7, 8]}
+  - {split: test, kind: split, speaker: sam_w, task: pack_gift_box, pending: [2, 3], next: 2, text: "Um, you put the car in, I'll do the paper.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: kofi, task: pack_gift_box, pending: [4, 5], next: 4, text: "I'll do the lid. Ribbons are yours.", act: propose_split, robot: [5], human: [4]}
+  - {split: test, kind: split, speaker: mei, task: pack_gift_box, pending: [], next: 5, text: "get the ribbon and ill wrap it", act: propose_split, robot: [5], human: [6]}
+  - {split: test, kind: split, speaker: dan_t, task: pack_gift_box, pending: [7, 8], next: 7, text: "I'll tape, you bow.", act: propose_split, robot: [8], human: [7]}
+  - {split: calib, kind: split, speaker: priya, task: pack_gift_box, pending: [1, 2, 3], next: 1, text: "You fold the flap and drop the car in. Tissue's mine.", act: propose_split, robot: [1, 3], human: [2]}
+  - {split: test, kind: split, speaker: marta, task: pack_gift_box, pending: [], next: 6, text: "I'll wrap and tape; the bow's all yours.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: calib, kind: split, speaker: jonas, task: pack_gift_box, pending: [5, 6], next: 5, text: "If you fetch the ribbons, I'll do the wrapping, nae bother.", act: propose_split, robot: [5], human: [6]}
+  - {split: calib, kind: split, speaker: ade, task: pack_gift_box, pending: [], next: 1, text: "u fold, i do paper", act: propose_split, robot: [1], human: [2]}
+  - {split: calib, kind: split, speaker: ruth_k, task: pack_gift_box, pending: [4, 5, 6], next: 4, text: "Lid and wrapping, me. Fetching, you.", act: propose_split, robot: [5], human: [4, 6]}
+  - {split: test, kind: split, speaker: lin, task: pack_gift_box, pending: [7, 8], next: 7, text: "Only if you do the bow. Then I'll tape.", act: propose_split, robot: [8], human: [7]}
+  - {split: dev, kind: split, speaker: kofi, task: pack_gift_box, pending: [], next: 2, text: "Paper's mine. Car's yours.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: split, speaker: sam_w, task: pack_gift_box, pending: [6, 7, 8], next: 6, text: "Okay, uh, I'll do the ribbon and the tape and you can do the bow.", act: propose_split, robot: [8], human: [6, 7]}
+  - {split: dev, kind: split, speaker: dan_t, task: pack_gift_box, pending: [], next: 1, text: "You fold, I'll do the rest.", act: propose_split, robot: [1], human: [2, 3, 4, 5, 6, 7, 8]}
+  - {split: dev, kind: split, speaker: priya, task: pack_gift_box, pending: [2, 3], next: 2, text: "Car, you. Tissue, me. Go.", act: propose_split, robot: [3], human: [2]}
+  - {split: calib, kind: correction, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "Yeah, I'll get— actually no, you get it.", act: reject, robot: [1], human: []}
+  - {split: dev, kind: correction, speaker: mei, task: pour_package, pending: [], next: 1, text: "can u get the bowl, wait no the bag", act: request_robot, robot: [2], human: []}
+  - {split: calib, kind: correction, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "Nack. Wait, scratch that, ack, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: priya, task: pour_package, pending: [], next: 2, text: "I'll bring the bowl— sorry, the bag. The bowl's already here.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: jonas, task: pour_package, pending: [1, 2], next: 1, text: "Both, aye. Hang on, no, just the bowl.", act: accept, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: ruth_k, task: pour_package, pending: [3, 4], next: 3, text: "No. Actually... fine, I'll do both.", act: accept, robot: [], human: [3, 4]}
+  - {split: test, kind: correction, speaker: sam_w, task: pour_package, pending: [], next: 3, text: "Um, could you bring the, uh, bowl — no, scissors, the scissors.", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: correction, speaker: lin, task: pour_package, pending: [5], next: 5, text: "I'll pour it. Correction: you pour it, I'll watch.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: correction, speaker: ade, task: pour_package, pending: [4], next: 4, text: "cant rn— oh wait nvm im free, ill do it", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: marta, task: pour_package, pending: [], next: 4, text: "You cut it. Oh, right, you can't. I'll cut it.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: kofi, task: pour_package, pending: [2], next: 2, text: "Bowl's coming. Bag, I mean. Bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: correction, speaker: dan_t, task: pour_package, pending: [], next: 5, text: "I'll pour. Actually, nah, robot, you pour.", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: jonas, task: pour_package, pending: [1], next: 1, text: "Get the bowl yourself — ach, no, sorry, I'll get it, you're slower than a week of Mondays.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: priya, task: assemble_car, pending: [3, 4], next: 3, text: "I'll do the drill— wait, I meant the wheels, not the drill.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: correction, speaker: lin, task: assemble_car, pending: [], next: 5, text: "Can you grab the drill— no, the drill's here. The bit. Grab the bit.", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: correction, speaker: ruth_k, task: assemble_car, pending: [7, 8], next: 7, text: "Both. No — seats only.", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: correction, speaker: mei, task: assemble_car, pending: [2], next: 2, text: "nah. wait actually yeah ill get the wheels", act: accept, robot: [], human: [2]}
+  - {split: test, kind: correction, speaker: sam_w, task: assemble_car, pending: [], next: 1, text: "I'll get the, um, the wheels — sorry, the tray first. Just the tray.", act: volunteer, robot: [], human: [1]}
+  - {split: dev, kind: correction, speaker: kofi, task: assemble_car, pending: [6], next: 6, text: "Not touching it. Eh, fine, I'll swap it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: correction, speaker: dan_t, task: assemble_car, pending: [5], next: 5, text: "You take that ticket. No wait, I'll take it, you'll never find it.", act: accept, robot: [], human: [5]}
+  - {split: test, kind: correction, speaker: marta, task: assemble_car, pending: [], next: 3, text: "I'll bring the drill. Scratch that, you bring it, I'm on a call.", act: request_robot, robot: [3], human: []}
+  - {split: dev, kind: correction, speaker: jonas, task: assemble_car, pending: [4], next: 4, text: "Aye, I'll do the window. No — the wheels, sorry, I meant the wheels.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: ade, task: assemble_car, pending: [1, 2], next: 1, text: "ill get both. wait no just tray", act: accept, robot: [], human: [1]}
+  - {split: test, kind: correction, speaker: priya, task: assemble_car, pending: [], next: 7, text: "Seats are mine— no, both, window and seats.", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: correction, speaker: lin, task: assemble_car, pending: [2, 3], next: 2, text: "You get the wheels, I'll— no, reverse that. I get the wheels, you get the drill.", act: propose_split, robot: [3], human: [2]}
+  - {split: dev, kind: correction, speaker: ruth_k, task: assemble_car, pending: [], next: 2, text: "Bring the drill. Sorry, wheels. I meant wheels.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Flap's yours. Nah, I'll fold it, quicker.", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: mei, task: pack_gift_box, pending: [], next: 5, text: "ill get the ribbon. wait no u get it im busy", act: request_robot, robot: [5], human: []}
+  - {split: test, kind: correction, speaker: dan_t, task: pack_gift_box, pending: [4, 5], next: 4, text: "Lid and ribbons, ack. Correction: lid only.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: correction, speaker: priya, task: pack_gift_box, pending: [], next: 2, text: "Put the car in. Sorry — tissue first, put the tissue in.", act: request_robot, robot: [2], human: []}
+  - {split: test, kind: correction, speaker: jonas, task: pack_gift_box, pending: [6], next: 6, text: "Oh, I can't, I'm— ach, actually, aye, I can, go on.", act: accept, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: sam_w, task: pack_gift_box, pending: [], next: 8, text: "Um, I'll do the bow, actually, no, you do it, you're closer.", act: request_robot, robot: [8], human: []}
+  - {split: dev, kind: correction, speaker: ade, task: pack_gift_box, pending: [7, 8], next: 7, text: "both lol. no wait just tape", act: accept, robot: [], human: [7]}
+  - {split: dev, kind: correction, speaker: marta, task: pack_gift_box, pending: [2, 3], next: 2, text: "You do the tissue, I'll do the car. Other way round, actually.", act: propose_split, robot: [3], human: [2]}
+  - {split: test, kind: correction, speaker: ruth_k, task: pack_gift_box, pending: [], next: 4, text: "I'll do the ribbons— the lid. The lid.", act: volunteer, robot: [], human: [4]}
+  - {split: dev, kind: correction, speaker: lin, task: pack_gift_box, pending: [3], next: 3, text: "No, you do it. Hm, on second thought, I'll put it in, it's fragile.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: correction, speaker: kofi, task: pack_gift_box, pending: [], next: 6, text: "Wrap it— oh right, you can't tie. I'll wrap it.", act: volunteer, robot: [], human: [6]}
+  - {split: calib, kind: correction, speaker: mei, task: pack_gift_box, pending: [8], next: 8, text: "ya ill do the bow. nvm u do it", act: reject, robot: [8], human: []}
+  - {split: calib, kind: correction, speaker: dan_t, task: pack_gift_box, pending: [], next: 1, text: "Robot, fold the flap. Wait, don't, I'll fold it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: correction, speaker: priya, task: pack_gift_box, pending: [5], next: 5, text: "Sure, the ribbons — wait, no, I'm mid-solder, you go.", act: reject, robot: [5], human: []}
+  - {split: dev, kind: question, speaker: kofi, task: pour_package, pending: [4], next: 4, text: "You can't cut it yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: mei, task: pour_package, pending: [1], next: 1, text: "wheres the bowl", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "Is that strictly necessary?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: priya, task: pour_package, pending: [3], next: 3, text: "Which scissors, the orange ones or the big shears?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: jonas, task: pour_package, pending: [], next: 1, text: "What can you actually do, then?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: ruth_k, task: pour_package, pending: [5], next: 5, text: "Why do you need me to pour it?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: sam_w, task: pour_package, pending: [2], next: 2, text: "Um, is the bag the one on the counter?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: lin, task: pour_package, pending: [], next: 4, text: "Sanity check: what's the ETA on the rest of this?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: ade, task: pour_package, pending: [4], next: 4, text: "how do u even cut it, along the top?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: marta, task: pour_package, pending: [1, 2], next: 1, text: "Both? Why both?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: kofi, task: pour_package, pending: [], next: 5, text: "What happens if you spill it?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dan_t, task: pour_package, pending: [3], next: 3, text: "Are the scissors in the drawer or out?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: priya, task: pour_package, pending: [5], next: 5, text: "Would you pour it if I asked?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: jonas, task: assemble_car, pending: [4], next: 4, text: "How come you can't put the wheels on yourself?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: ruth_k, task: assemble_car, pending: [5], next: 5, text: "Have you checked the console table?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: lin, task: assemble_car, pending: [6], next: 6, text: "Which bit — the hex or the Phillips?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: mei, task: assemble_car, pending: [], next: 3, text: "whats after the drill step", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: sam_w, task: assemble_car, pending: [1], next: 1, text: "Uh, which shelf is the tray on?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kofi, task: assemble_car, pending: [7, 8], next: 7, text: "How many screws per seat?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dan_t, task: assemble_car, pending: [], next: 2, text: "Status? Where are we on the wheels?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: priya, task: assemble_car, pending: [4], next: 4, text: "Can I do that after the seats?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: ade, task: assemble_car, pending: [3], next: 3, text: "does the drill have battery", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: marta, task: assemble_car, pending: [5], next: 5, text: "Is finding it really that hard for you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: jonas, task: assemble_car, pending: [], next: 6, text: "Could you swap the bit, or is that beyond you?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: ruth_k, task: assemble_car, pending: [8], next: 8, text: "What happens if I say no?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: lin, task: assemble_car, pending: [2], next: 2, text: "All four wheels, or just the front pair?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Which flap? There are four.", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: mei, task: pack_gift_box, pending: [4], next: 4, text: "u rly cant do the lid?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dan_t, task: pack_gift_box, pending: [], next: 5, text: "Can you even pick up ribbon?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: priya, task: pack_gift_box, pending: [6], next: 6, text: "What if I don't?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: jonas, task: pack_gift_box, pending: [2], next: 2, text: "Does it matter if the paper's a wee bit crumpled?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: sam_w, task: pack_gift_box, pending: [7], next: 7, text: "Um, how much tape, like one strip or two?", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: ade, task: pack_gift_box, pending: [], next: 8, text: "wait is the bow supposed to go on the lid or the side", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: marta, task: pack_gift_box, pending: [5], next: 5, text: "Which ribbons, the red or the gold?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: ruth_k, task: pack_gift_box, pending: [4], next: 4, text: "Shouldn't the car go in before the lid?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: lin, task: pack_gift_box, pending: [], next: 1, text: "What order do you want these in?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: kofi, task: pack_gift_box, pending: [8], next: 8, text: "Why aren't you doing the bow?", act: question, robot: [], human: []}
+  - {split: calib, kind: question, speaker: mei, task: pack_gift_box, pending: [3], next: 3, text: "should the car face up or sideways", act: question, robot: [], human: []}
+  - {split: test, kind: question, speaker: dan_t, task: pack_gift_box, pending: [6], next: 6, text: "Is there a spec for the knot?", act: question, robot: [], human: []}
+  - {split: dev, kind: question, speaker: priya, task: pack_gift_box, pending: [2], next: 2, text: "Do you want me to, or are you just being polite?", act: question, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kofi, task: pour_package, pending: [1], next: 1, text: "Bowl's already on the table.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: mei, task: pour_package, pending: [], next: 3, text: "scissors r missing", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: dan_t, task: pour_package, pending: [4], next: 4, text: "Already cut. FYI.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: priya, task: pour_package, pending: [], next: 2, text: "You dropped the bag.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: jonas, task: pour_package, pending: [3], next: 3, text: "Scissors are blunt as anything, pal.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: ruth_k, task: pour_package, pending: [5], next: 5, text: "I poured it while you were thinking.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: sam_w, task: pour_package, pending: [2], next: 2, text: "Um, the parcel's kind of torn already.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: lin, task: pour_package, pending: [], next: 5, text: "The bowl's cracked, just so you know.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ade, task: pour_package, pending: [1, 2], next: 1, text: "already did both lol", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: marta, task: pour_package, pending: [4], next: 4, text: "There's no bag on the table.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: kofi, task: pour_package, pending: [], next: 4, text: "You left the scissors on the floor.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: dan_t, task: pour_package, pending: [3], next: 3, text: "Shears are on the table already. Have been for a while.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: priya, task: pour_package, pending: [], next: 1, text: "Someone moved the bowl to the sink.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: jonas, task: assemble_car, pending: [4], next: 4, text: "Wheels are on, did them earlier.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ruth_k, task: assemble_car, pending: [5], next: 5, text: "The bit's not on the console.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lin, task: assemble_car, pending: [], next: 3, text: "Drill battery's dead.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: mei, task: assemble_car, pending: [6], next: 6, text: "bit's already in", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sam_w, task: assemble_car, pending: [2], next: 2, text: "Uh, there's only three wheels here.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kofi, task: assemble_car, pending: [], next: 1, text: "You knocked the tray off the shelf.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: dan_t, task: assemble_car, pending: [7, 8], next: 7, text: "Window and seats done. Both.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: priya, task: assemble_car, pending: [3], next: 3, text: "The drill's already here, you brought it ten minutes ago.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ade, task: assemble_car, pending: [], next: 5, text: "bit fell behind the console", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: marta, task: assemble_car, pending: [1], next: 1, text: "Tray's on the table already.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: jonas, task: assemble_car, pending: [], next: 4, text: "Chuck's jammed, it won't open.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: ruth_k, task: assemble_car, pending: [8], next: 8, text: "One of the seat screws stripped.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: lin, task: assemble_car, pending: [6], next: 6, text: "Swapped it myself while you were away.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Flap's done.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: mei, task: pack_gift_box, pending: [], next: 3, text: "u dropped the car", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dan_t, task: pack_gift_box, pending: [4], next: 4, text: "Lid's on. Shipped.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: priya, task: pack_gift_box, pending: [2], next: 2, text: "Tissue's already in. I did it.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: jonas, task: pack_gift_box, pending: [], next: 5, text: "The ribbon's all tangled, pal.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: sam_w, task: pack_gift_box, pending: [7], next: 7, text: "Um, we're out of tape.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: ade, task: pack_gift_box, pending: [8], next: 8, text: "bow fell off again", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: marta, task: pack_gift_box, pending: [], next: 6, text: "Ribbons are on the table now.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: ruth_k, task: pack_gift_box, pending: [6], next: 6, text: "Already wrapped. Twice.", act: inform, robot: [], human: []}
+  - {split: dev, kind: report, speaker: lin, task: pack_gift_box, pending: [3], next: 3, text: "The car's already in the box.", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: kofi, task: pack_gift_box, pending: [], next: 8, text: "Bow's squashed.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: mei, task: pack_gift_box, pending: [5], next: 5, text: "ribbons arent on the console", act: inform, robot: [], human: []}
+  - {split: test, kind: report, speaker: dan_t, task: pack_gift_box, pending: [], next: 2, text: "The tissue paper's ripped down the middle.", act: inform, robot: [], human: []}
+  - {split: calib, kind: report, speaker: priya, task: pack_gift_box, pending: [4], next: 4, text: "The lid doesn't fit, it's the wrong box.", act: inform, robot: [], human: []}
+  - {split: dev, kind: negation, speaker: kofi, task: pour_package, pending: [4], next: 4, text: "I'm not cutting it.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: mei, task: pour_package, pending: [], next: 1, text: "dont bother w the bowl, ill get it", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: dan_t, task: pour_package, pending: [5], next: 5, text: "Never said I wouldn't pour it.", act: accept, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: priya, task: pour_package, pending: [], next: 3, text: "I don't want you near the scissors. I'll get them.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: jonas, task: pour_package, pending: [1, 2], next: 1, text: "Not the bowl, but I'll bring the bag.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: negation, speaker: ruth_k, task: pour_package, pending: [4], next: 4, text: "It's not that I won't. It's that I can't right now.", act: reject, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: sam_w, task: pour_package, pending: [], next: 5, text: "Um, don't pour it yet, I'll do it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: lin, task: pour_package, pending: [2], next: 2, text: "I wouldn't object to fetching the parcel.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: ade, task: pour_package, pending: [4], next: 4, text: "not gonna do that sorry", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: marta, task: pour_package, pending: [5], next: 5, text: "I'm not not going to pour it.", act: accept, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: kofi, task: pour_package, pending: [3], next: 3, text: "Don't see why I shouldn't.", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: dan_t, task: pour_package, pending: [1, 2], next: 1, text: "I won't do the bowl. Or the bag.", act: reject, robot: [], human: [1, 2]}
+  - {split: test, kind: negation, speaker: priya, task: pour_package, pending: [4], next: 4, text: "You can't cut it, and it's not going to cut itself. I'll do it.", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: negation, speaker: jonas, task: assemble_car, pending: [4], next: 4, text: "I won't touch the wheels, sorry, pal.", act: reject, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ruth_k, task: assemble_car, pending: [], next: 3, text: "No need for you to go to the shelf. Drill's mine.", act: volunteer, robot: [], human: [3]}
+  - {split: calib, kind: negation, speaker: lin, task: assemble_car, pending: [6], next: 6, text: "I don't mind doing the swap.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: mei, task: assemble_car, pending: [5], next: 5, text: "not gonna go find that bit, no", act: reject, robot: [], human: [5]}
+  - {split: calib, kind: negation, speaker: sam_w, task: assemble_car, pending: [7, 8], next: 7, text: "Uh, I can't exactly not do them, can I? Fine.", act: accept, robot: [], human: [7, 8]}
+  - {split: calib, kind: negation, speaker: kofi, task: assemble_car, pending: [], next: 2, text: "Don't touch the wheels. I'll bring them.", act: volunteer, robot: [], human: [2]}
+  - {split: test, kind: negation, speaker: dan_t, task: assemble_car, pending: [3], next: 3, text: "No reason I can't grab it.", act: accept, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: priya, task: assemble_car, pending: [4], next: 4, text: "It's not like you can do it. Fine, I'll put them on.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ade, task: assemble_car, pending: [8], next: 8, text: "i didnt say no did i. doing seats", act: accept, robot: [], human: [8]}
+  - {split: calib, kind: negation, speaker: marta, task: assemble_car, pending: [1], next: 1, text: "I'm not fetching trays for a robot.", act: reject, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: jonas, task: assemble_car, pending: [], next: 5, text: "Don't go looking for that bit, you'll be all day. I'll find it.", act: volunteer, robot: [], human: [5]}
+  - {split: test, kind: negation, speaker: ruth_k, task: assemble_car, pending: [6], next: 6, text: "I won't be swapping anything today.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: lin, task: assemble_car, pending: [], next: 2, text: "You don't need to get the wheels or the drill, I'll do both.", act: volunteer, robot: [], human: [2, 3]}
+  - {split: dev, kind: negation, speaker: kofi, task: pack_gift_box, pending: [1], next: 1, text: "Not folding anything.", act: reject, robot: [], human: [1]}
+  - {split: test, kind: negation, speaker: mei, task: pack_gift_box, pending: [], next: 4, text: "dont try the lid, ill do it", act: volunteer, robot: [], human: [4]}
+  - {split: calib, kind: negation, speaker: dan_t, task: pack_gift_box, pending: [6], next: 6, text: "I'm not against wrapping it.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: priya, task: pack_gift_box, pending: [2], next: 2, text: "I didn't say I wouldn't. Paper's going in.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: negation, speaker: jonas, task: pack_gift_box, pending: [7], next: 7, text: "Won't be doing the tape, sorry.", act: reject, robot: [], human: [7]}
+  - {split: calib, kind: negation, speaker: sam_w, task: pack_gift_box, pending: [], next: 3, text: "Um, don't put the car in, I'll do it, it's kind of delicate.", act: volunteer, robot: [], human: [3]}
+  - {split: test, kind: negation, speaker: ade, task: pack_gift_box, pending: [5], next: 5, text: "im not walking over there", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: negation, speaker: marta, task: pack_gift_box, pending: [4, 5], next: 4, text: "Not the ribbons. The lid, fine.", act: accept, robot: [], human: [4]}
+  - {split: test, kind: negation, speaker: ruth_k, task: pack_gift_box, pending: [8], next: 8, text: "Wouldn't trust you with the bow. I'll do it.", act: accept, robot: [], human: [8]}
+  - {split: test, kind: negation, speaker: lin, task: pack_gift_box, pending: [], next: 1, text: "No need to fold it, I'll do it.", act: volunteer, robot: [], human: [1]}
+  - {split: calib, kind: negation, speaker: kofi, task: pack_gift_box, pending: [6], next: 6, text: "Not wrapping it. Not today.", act: reject, robot: [], human: [6]}
+  - {split: dev, kind: negation, speaker: mei, task: pack_gift_box, pending: [3], next: 3, text: "no reason not to, putting it in", act: accept, robot: [], human: [3]}
+  - {split: dev, kind: negation, speaker: dan_t, task: pack_gift_box, pending: [7], next: 7, text: "I don't have a problem with taping it.", act: accept, robot: [], human: [7]}
+  - {split: test, kind: negation, speaker: priya, task: pack_gift_box, pending: [5], next: 5, text: "I'm not going to the console, no.", act: reject, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: mei, task: pour_package, pending: [1], next: 1, text: "yep grabbin it", act: accept, robot: [], human: [1]}
+  - {split: calib, kind: informal, speaker: ade, task: pour_package, pending: [4], next: 4, text: "nah cant 😩", act: reject, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: sam_w, task: pour_package, pending: [2], next: 2, text: "Uh, yeah, um, sure, I'll, uh, get the bag.", act: accept, robot: [], human: [2]}
+  - {split: calib, kind: informal, speaker: jonas, task: pour_package, pending: [4], next: 4, text: "Aye, nae bother, I'll cut it.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: mei, task: pour_package, pending: [], next: 3, text: "can u grab the scisors", act: request_robot, robot: [3], human: []}
+  - {split: test, kind: informal, speaker: ade, task: pour_package, pending: [5], next: 5, text: "u pour it im lazy lol", act: reject, robot: [5], human: []}
+  - {split: test, kind: informal, speaker: dan_t, task: pour_package, pending: [1, 2], next: 1, text: "ack both", act: accept, robot: [], human: [1, 2]}
+  - {split: dev, kind: informal, speaker: mei, task: pour_package, pending: [], next: 5, text: "ill do the pour", act: volunteer, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: jonas, task: pour_package, pending: [3], next: 3, text: "Cannae be bothered, pal, you get them.", act: reject, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: sam_w, task: pour_package, pending: [], next: 4, text: "Um, so, like, is the bag open yet or...", act: question, robot: [], human: []}
+  - {split: test, kind: informal, speaker: ade, task: pour_package, pending: [2], next: 2, text: "bags already there", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: mei, task: pour_package, pending: [4], next: 4, text: "wait wut do i cut it with", act: question, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: dan_t, task: pour_package, pending: [5], next: 5, text: "lgtm, pouring", act: accept, robot: [], human: [5]}
+  - {split: test, kind: informal, speaker: mei, task: assemble_car, pending: [4], next: 4, text: "ugh fiiine wheels", act: accept, robot: [], human: [4]}
+  - {split: dev, kind: informal, speaker: ade, task: assemble_car, pending: [], next: 3, text: "get the drill pls 🙏", act: request_robot, robot: [3], human: []}
+  - {split: calib, kind: informal, speaker: jonas, task: assemble_car, pending: [2], next: 2, text: "Aye, I'll get the wheels, gie's a minute.", act: accept, robot: [], human: [2]}
+  - {split: dev, kind: informal, speaker: sam_w, task: assemble_car, pending: [6], next: 6, text: "Um, uh, sorry, what? The bit? Oh, yeah, okay.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: mei, task: assemble_car, pending: [5], next: 5, text: "idk where it is tbh, u find it", act: reject, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: dan_t, task: assemble_car, pending: [], next: 7, text: "ill do window + seats, np", act: volunteer, robot: [], human: [7, 8]}
+  - {split: dev, kind: informal, speaker: ade, task: assemble_car, pending: [3, 4], next: 3, text: "u bring drill ill do wheelz", act: propose_split, robot: [3], human: [4]}
+  - {split: test, kind: informal, speaker: mei, task: assemble_car, pending: [1], next: 1, text: "omw", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: jonas, task: assemble_car, pending: [7], next: 7, text: "Naw, pal, no the noo, I'm busy.", act: reject, robot: [], human: [7]}
+  - {split: dev, kind: informal, speaker: sam_w, task: assemble_car, pending: [8], next: 8, text: "Yeah, yeah, uh, seats, got it.", act: accept, robot: [], human: [8]}
+  - {split: dev, kind: informal, speaker: ade, task: assemble_car, pending: [], next: 2, text: "wheels r on the shelf btw", act: inform, robot: [], human: []}
+  - {split: calib, kind: informal, speaker: mei, task: assemble_car, pending: [6], next: 6, text: "ya ill swap it np", act: accept, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: dan_t, task: assemble_car, pending: [4], next: 4, text: "ack wheels mine", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: mei, task: pack_gift_box, pending: [1], next: 1, text: "k folding", act: accept, robot: [], human: [1]}
+  - {split: test, kind: informal, speaker: ade, task: pack_gift_box, pending: [2], next: 2, text: "nope u do the paper 🙃", act: reject, robot: [2], human: []}
+  - {split: dev, kind: informal, speaker: jonas, task: pack_gift_box, pending: [4], next: 4, text: "Aye, gie it here, I'll stick the lid on.", act: accept, robot: [], human: [4]}
+  - {split: calib, kind: informal, speaker: sam_w, task: pack_gift_box, pending: [5], next: 5, text: "Um, so, I'm kinda, like, busy? Sorry.", act: reject, robot: [], human: [5]}
+  - {split: dev, kind: informal, speaker: mei, task: pack_gift_box, pending: [], next: 6, text: "ill wrap it dw", act: volunteer, robot: [], human: [6]}
+  - {split: test, kind: informal, speaker: ade, task: pack_gift_box, pending: [7], next: 7, text: "ya ill tape it", act: accept, robot: [], human: [7]}
+  - {split: calib, kind: informal, speaker: dan_t, task: pack_gift_box, pending: [8], next: 8, text: "nack, bow's urs", act: reject, robot: [8], human: []}
+  - {split: dev, kind: informal, speaker: mei, task: pack_gift_box, pending: [4, 5], next: 4, text: "lid ya ribbons nah", act: accept, robot: [], human: [4]}
+  - {split: test, kind: informal, speaker: jonas, task: pack_gift_box, pending: [], next: 3, text: "The wee car's gonnae go in, I'll dae it.", act: volunteer, robot: [], human: [3]}
+  - {split: dev, kind: informal, speaker: sam_w, task: pack_gift_box, pending: [6], next: 6, text: "Uh, yeah, okay, um, wrapping, yeah.", act: accept, robot: [], human: [6]}
+  - {split: dev, kind: informal, speaker: ade, task: pack_gift_box, pending: [], next: 2, text: "thx 4 folding that 🙌", act: smalltalk, robot: [], human: []}
+  - {split: test, kind: informal, speaker: mei, task: pack_gift_box, pending: [3], next: 3, text: "cars in already lol", act: inform, robot: [], human: []}
+  - {split: test, kind: informal, speaker: dan_t, task: pack_gift_box, pending: [], next: 5, text: "ribbons pls, ty", act: request_robot, robot: [5], human: []}
+  - {split: calib, kind: informal, speaker: jonas, task: pack_gift_box, pending: [8], next: 8, text: "Ach, go on then, I'll dae the bow.", act: accept, robot: [], human: [8]}
