@@ -1200,3 +1200,20 @@ def test_a_correction_naming_one_thing_still_replaces_the_last_named():
         "Fetch me the scissors. Scratch that, just the bowl.", pending=[], next_step=0
     )
     assert (parse.act.value, parse.robot_steps) == ("request_robot", (0,))
+
+
+@pytest.mark.parametrize(
+    ("text", "robot", "human"),
+    [
+        # a last sentence that turns the split round needs no word of correction before it
+        ("You bring the wheels, I will get the drill. Swap that round, then.", (2,), (1,)),
+        ("You bring the wheels, I will get the drill. Fine.", (1,), (2,)),
+    ],
+)
+def test_other_way_round_as_a_sentence_of_its_own(text, robot, human):
+    parse = _RULES["assemble_car"].parse(text, pending=[1, 2], next_step=1)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (
+        "propose_split",
+        robot,
+        human,
+    )

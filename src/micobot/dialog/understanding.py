@@ -286,8 +286,12 @@ _THE_REST = gated(
 # "..., you do the tray. No wait, other way round.": the split before it, its sides swapped
 _OTHER_WAY = gated(
     r"^(?:(?:no|the|it is|make it|do it|actually|rather)\W+)*(?:the )?(?:other way (?:a)?round|"
-    r"reverse(?: that| it)?|swap (?:that|it|them) (?:a)?round|vice versa)\W*$"
+    r"reverse(?: that| it)?|swap (?:that|it|them) (?:a)?round|vice versa)"
+    r"(?:,? (?:actually|then|please|i think|sorry|instead))*\W*$"
 )
+# a last sentence that turns the split before it round, with no word of correction before it
+# ("You do the tissue, I'll do the car. Other way round, actually.")
+_LAST_SENTENCE = gated(r"(?<=[.!?;] )[^.!?;]+[.!?;]*$")
 # "I'll get the bowl. You get the other two.": of the steps asked, those not named
 _THE_OTHER_ASKED = gated(r"\bthe other (?:two|three|one|ones)\b(?! @)")
 _YOU_DO = gated(
@@ -677,9 +681,16 @@ class OfflineParser:
     ) -> Parse | None:
         """ "I'll do the wheels, you do the tray. No wait, other way round.": the split said
         before the correction, its sides swapped (``None`` when there is none)."""
-        if meant == clean or not _OTHER_WAY.match(meant):
+        if meant == clean:  # no word of correction: the last sentence alone may turn it
+            last = _LAST_SENTENCE.search(clean)
+            if last is None or not _OTHER_WAY.match(last.group()):
+                return None
+            before = clean[: last.start()]
+        elif _OTHER_WAY.match(meant):
+            before = cues.before_correction(clean)
+        else:
             return None
-        said = _SIDE_AFTER.sub(r"\1 \2", cues.before_correction(clean))
+        said = _SIDE_AFTER.sub(r"\1 \2", before)
         split = self._heard(said, pending, next_step, mood)
         if split.act is not HumanAct.PROPOSE_SPLIT:
             return None
