@@ -1217,3 +1217,27 @@ def test_other_way_round_as_a_sentence_of_its_own(text, robot, human):
         robot,
         human,
     )
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "robot", "human"),
+    [
+        # a list belongs to the doer who leads it, to its last thing
+        ("assemble_car", "You: the tray and the wheels. Me: the drill.", (0, 1), (2,)),
+        (
+            "pour_package",
+            "I get the bowl, the bag, the scissors. You do the pouring after.",
+            (4,),
+            (0, 1, 2),
+        ),
+        # a thing named before a doer in the same sentence is still that doer's
+        ("pour_package", "I will bring the bowl, the bag you do.", (1,), (0,)),
+    ],
+)
+def test_a_list_is_its_leading_doers_to_the_end(task, text, robot, human):
+    parse = _RULES[task].parse(text, pending=[], next_step=0)
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == (
+        "propose_split",
+        robot,
+        human,
+    )

@@ -73,6 +73,8 @@ _SPLIT = gated(
     r"then|and|but|if|once|after|before|while|only if)\b|"
     r"(?<=@[ae]\d) (?=(?:the |that |this )?@[ae]\d+ (?:is|are|was|were|'s)\b))\s*"
 )
+_SENTENCE_END = re.compile(r"[.!?;]")
+_DOER_WORDS = frozenset(["you", "me", "i", "her", "him", "myself", "yourself"])
 _HUMAN_SUBJECT = gated(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
     r"(?:i\b(?!\s+(?:think|prefer|would prefer|would sooner|would rather))|let me\b|me\b|"
@@ -1520,20 +1522,41 @@ class OfflineParser:
         """Clauses with who acts in each (``None``: no one said)."""
         return list(self._memo_clauses.get(clean, lambda: tuple(self._clauses_of(clean))))
 
+    @staticmethod
+    def _lists_after(out: list[tuple[str, _Doer | None]], seps: list[str], i: int) -> bool:
+        """Whether part ``i`` (joined by "and") goes on a list that a doer leads: back over
+        the things named alone before it ("you, bowl and bag", "you bring the bowl and
+        the bag and the scissors") to a part with a doer that names a thing or is one."""
+        j = i - 1
+        while (
+            j > 0
+            and out[j][1] is None
+            and _BARE_MENTION.match(out[j][0])
+            and seps[j]
+            in (
+                ",",
+                "and",
+            )
+        ):
+            j -= 1
+        part, doer = out[j]
+        return doer is not None and ("@" in part or part in _DOER_WORDS)
+
     def _clauses_of(self, clean: str) -> list[tuple[str, Agent | None]]:
         parts: list[str] = []
-        joined: list[bool] = []  # whether "and" joins a part to the one before it
+        seps: list[str] = []  # what joins each part to the one before it ("and", ",", ". ")
         at, sep = 0, ""
         for m in _SPLIT.finditer(clean):
             if clean[at : m.start()].strip():
                 parts.append(clean[at : m.start()])
-                joined.append(sep.strip() == "and")
+                seps.append(sep.strip())
                 sep = ""
             sep += m.group(0)
             at = m.end()
         if clean[at:].strip():
             parts.append(clean[at:])
-            joined.append(sep.strip() == "and")
+            seps.append(sep.strip())
+        joined = [s == "and" for s in seps]  # whether "and" joins a part to the one before it
         out: list[tuple[str, _Doer | None]] = []
         echo = _ECHO_ASK.match(clean)
         # the first part is the ask said back, and the next names the thing itself ("Tape? I
@@ -1580,7 +1603,15 @@ class OfflineParser:
         for i in range(len(out) - 1):
             (part, doer), (after, then) = out[i], out[i + 1]
             # "you fetch the bowl and the bag, I'll cut": the bag is the fetch's, in a list
-            listed = i > 0 and joined[i] and out[i - 1][1] is not None and "@" in out[i - 1][0]
+            listed = i > 0 and joined[i] and self._lists_after(out, seps, i)
+            # "I bring the bowl, the package, the scissors. Then you pour": a list ends with
+            # its sentence, and the next sentence's doer is not its
+            listed = listed or (
+                i > 0
+                and seps[i] in (",", "and")
+                and "@" in out[i - 1][0]
+                and bool(_SENTENCE_END.search(seps[i + 1]))
+            )
             if (
                 doer is None
                 and _BARE_MENTION.match(part)
