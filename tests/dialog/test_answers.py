@@ -1241,3 +1241,15 @@ def test_a_list_is_its_leading_doers_to_the_end(task, text, robot, human):
         robot,
         human,
     )
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "human"),
+    [
+        ("pack_gift_box", "I will do the taping.", (6,)),  # tape, its silent "e" dropped
+        ("pack_gift_box", "You fetch the ribbons, I'll do the wrapping and taping.", (5, 6)),
+        ("pour_package", "I will do the pouring.", (4,)),  # no "e" to add: pour
+    ],
+)
+def test_a_step_named_by_its_ing_noun(task, text, human):
+    assert _RULES[task].parse(text, pending=[], next_step=0).human_steps == human

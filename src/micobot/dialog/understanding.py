@@ -1779,7 +1779,7 @@ class OfflineParser:
         """Steps named by what is done, with no thing named ("you pour, I'll do the cutting",
         "all the fetching"): a verb (or its "-ing" noun) that only one kind of remaining step
         uses; fetching verbs only with "all" or "everything"."""
-        words = {_verb(w) for w in clause.split()}
+        words = {v for w in clause.split() for v in _verbs(w)}
         # "all the fetching", "everything", and "the fetching" (the work as a whole)
         every = bool(re.search(r"\b(?:all|everything|every)\b|\bthe [a-z]+ing\b", clause))
         skills = {s.primitive.skill for s in remaining}
@@ -1820,18 +1820,19 @@ def _answer_pieces(text: str) -> list[str]:
     return [piece for piece in pieces if piece.strip()]
 
 
-def _verb(word: str) -> str:
-    """ "cutting" -> "cut", "pouring" -> "pour", "tying" -> "tie", "fetches" -> "fetch"."""
+def _verbs(word: str) -> tuple[str, ...]:
+    """The verbs a word may be: "cutting" -> "cut", "pouring" -> "pour", "tying" -> "tie",
+    "fetches" -> "fetch", "taping" -> "tap" or "tape" (a silent "e" dropped)."""
     if word.endswith("ying") and len(word) >= 5:
-        return word[:-4] + "ie"
+        return (word[:-4] + "ie",)
     if word.endswith("ing") and len(word) > 5:
         stem = word[:-3]
         if len(stem) > 2 and stem[-1] == stem[-2]:  # cutting, wrapping, swapping
-            stem = stem[:-1]
-        return stem
+            return (stem[:-1],)
+        return stem, stem + "e"  # pouring; taping, closing, placing
     if word.endswith("es") and word[:-2].endswith(("ch", "sh")):
-        return word[:-2]
-    return word
+        return (word[:-2],)
+    return (word,)
 
 
 @cache
