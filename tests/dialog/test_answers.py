@@ -1253,3 +1253,16 @@ def test_a_list_is_its_leading_doers_to_the_end(task, text, robot, human):
 )
 def test_a_step_named_by_its_ing_noun(task, text, human):
     assert _RULES[task].parse(text, pending=[], next_step=0).human_steps == human
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "human"),
+    [
+        # "for now" narrows nothing: just the thing named
+        ("assemble_car", "Only the tray for the moment.", [0, 1], (0,)),
+        ("pour_package", "Just the bowl to start with.", [0, 1, 2], (0,)),
+    ],
+)
+def test_just_the_thing_for_now_is_that_thing(task, text, pending, human):
+    parse = _RULES[task].parse(text, pending=pending, next_step=pending[0])
+    assert (parse.act.value, parse.human_steps) == ("accept", human)

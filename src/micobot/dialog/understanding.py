@@ -286,6 +286,12 @@ _THE_REST = gated(
     r"\b(?:the rest|everything else|all the rest|all of the rest|the others)\b|^rest\b"
 )
 # "..., you do the tray. No wait, other way round.": the split before it, its sides swapped
+# "just the flap for now": a time that narrows nothing (not "leave the bag for now")
+_ONLY_FOR_NOW = gated(
+    r"(?:^|(?<=[,.;!?] ))((?:only|just) (?:the |that |this )?@[ae]\d+),? "
+    r"(?:for now|for today|for the moment|for the time being|to start with|for a start)"
+    r"(?=\W*$|[,.;!?])"
+)
 _OTHER_WAY = gated(
     r"^(?:(?:no|the|it is|make it|do it|actually|rather)\W+)*(?:the )?(?:other way (?:a)?round|"
     r"reverse(?: that| it)?|swap (?:that|it|them) (?:a)?round|vice versa)"
@@ -1514,7 +1520,7 @@ class OfflineParser:
             things = _spans(self._entity_patterns, out)
         out = _replace(out, things, "e")
         out = re.sub(r"\bthem\s+(@e\d+)", r"the \1", out)  # "grab them ribbons"
-        return re.sub(r"\s+", " ", out).strip()
+        return _ONLY_FOR_NOW.sub(r"\1", re.sub(r"\s+", " ", out).strip())
 
     # -- clauses and agents --------------------------------------------------------------
 
