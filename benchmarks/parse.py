@@ -73,6 +73,9 @@ def _round(src: Path, corpora: Path) -> tuple[int, float]:
 
 def _instructions(src: Path, corpora: Path, every: int) -> tuple[int, float]:
     """Lines parsed, and the instructions (millions) one costs."""
+    # compiled once first, outside valgrind: a fresh export compiles its modules at its
+    # first import, which would be counted in the set-up run and taken off the parse
+    _run(src, corpora, every, "setup")
     counts = []
     for mode in ("setup", "parse"):
         out = _run(src, corpora, every, mode, _CACHEGRIND)
