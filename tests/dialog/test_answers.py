@@ -1266,3 +1266,27 @@ def test_a_step_named_by_its_ing_noun(task, text, human):
 def test_just_the_thing_for_now_is_that_thing(task, text, pending, human):
     parse = _RULES[task].parse(text, pending=pending, next_step=pending[0])
     assert (parse.act.value, parse.human_steps) == ("accept", human)
+
+
+@pytest.mark.parametrize(
+    ("task", "text", "pending", "robot", "human"),
+    [
+        # asked, the person orders the step back to the robot and says why not them
+        ("pour_package", "Bring the scissors over to me, I am not getting up.", [2], (2,), ()),
+        ("assemble_car", "Pass me the drill, I am not moving from this chair.", [2], (2,), ()),
+        # a refusal with no one else named, and one whose "you" is only manners
+        ("pour_package", "No, I am not getting the scissors.", [2], (), (2,)),
+        (
+            "assemble_car",
+            "I would rather leave the seats to someone else, if you do not mind.",
+            [7],
+            (),
+            (7,),
+        ),
+    ],
+)
+def test_a_refusal_that_orders_the_step_back_hands_it_to_the_robot(
+    task, text, pending, robot, human
+):
+    parse = _RULES[task].parse(text, pending=pending, next_step=pending[0])
+    assert (parse.act.value, parse.robot_steps, parse.human_steps) == ("reject", robot, human)

@@ -74,6 +74,8 @@ _SPLIT = gated(
     r"(?<=@[ae]\d) (?=(?:the |that |this )?@[ae]\d+ (?:is|are|was|were|'s)\b))\s*"
 )
 _SENTENCE_END = re.compile(r"[.!?;]")
+# the "you" of manners after "if": "..., if you don't mind", "if you would", "if you please"
+_MANNERS = gated(r"^you (?:do not|would not) mind\W*$|^you (?:please|would|could)\W*$")
 _DOER_WORDS = frozenset(["you", "me", "i", "her", "him", "myself", "yourself"])
 _HUMAN_SUBJECT = gated(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
@@ -1086,6 +1088,8 @@ class OfflineParser:
         ):
             # "you do it": refused, and handed to the robot
             return Parse(HumanAct.REJECT, robot_steps=pending, sentiment=mood, confidence=0.85)
+        if base.act is HumanAct.REJECT and base.robot_steps and answer is not cues.Polarity.YES:
+            return replace(base, confidence=0.8)  # the rules' refusal that hands a step back
         if pending and answer is cues.Polarity.NO:
             if base.act in (HumanAct.PROPOSE_SPLIT, HumanAct.VOLUNTEER) and gives_more:
                 return replace(base, confidence=0.7)  # "no, but I'll bring the bowl"
@@ -1263,10 +1267,14 @@ class OfflineParser:
         if self._names_task(clean) and not pending:
             return Parse(HumanAct.OTHER, sentiment=mood)  # the task itself: an instruction
         if pending and _REFUSE.search(clean) and not human:
+            if robot and set(robot) <= set(pending):  # "Bring it to me, I'm not getting up."
+                return Parse(HumanAct.REJECT, robot_steps=tuple(robot), sentiment=mood)
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
         if robot and human:
             return Parse(HumanAct.PROPOSE_SPLIT, tuple(robot), tuple(human), mood)
         if pending and negative and (not human) and (not robot or set(robot) <= set(pending)):
+            if robot:  # "Pass me the bag, I'd rather stay put.": handed back
+                return Parse(HumanAct.REJECT, robot_steps=tuple(robot), sentiment=mood)
             return Parse(HumanAct.REJECT, human_steps=pending, sentiment=mood)
         if human:
             if pending and (set(human) <= set(pending) or set(pending) <= set(human)):
@@ -1574,6 +1582,9 @@ class OfflineParser:
             if echo and not out and part == echo.group(1):
                 out.append((part, None))  # "Swap it? With these fingers?": the ask, echoed
                 echoed = True
+                continue
+            if _MANNERS.match(part) and out:  # "..., if you don't mind": no one acts in it
+                out.append((part, None))
                 continue
             bare = _PRONOUN_ONLY.match(_strip_fillers(part)) is not None  # "that one": an answer
             owner = _WHOSE.match(part)
