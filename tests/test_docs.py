@@ -4,8 +4,9 @@ An example is a ``console`` block right after the line ``<!-- example -->``. Eac
 that starts with ``$ `` is a command, run with bash in a fresh folder (``micobot`` and
 ``python`` are this interpreter's, ``COLUMNS=100``); the lines under it, up to the next
 command, are what it must print (stdout and stderr together, each line's trailing spaces
-ignored). A line ``...`` stands for any number of lines. Change a command's output, or
-the docs' copy of it, and the test fails until the two agree again.
+ignored). A line ``...`` stands for any number of lines, and ``[...]`` within a line for
+any text on it (a figure a refit of a model moves, such as a confidence). Change a
+command's output, or the docs' copy of it, and the test fails until the two agree again.
 """
 
 from __future__ import annotations
@@ -80,9 +81,20 @@ def matches(expected: tuple[str, ...], actual: list[str]) -> bool:
             return j == len(got)
         if want[i] == "...":
             return any(match(i + 1, k) for k in range(j, len(got) + 1))
-        return j < len(got) and want[i] == got[j] and match(i + 1, j + 1)
+        return j < len(got) and same_line(want[i], got[j]) and match(i + 1, j + 1)
 
     return match(0, 0)
+
+
+def same_line(want: str, got: str) -> bool:
+    """Whether ``got`` is the line ``want`` shows, ``[...]`` in it matching any text."""
+    if ELIDED not in want:
+        return want == got
+    pattern = ".*".join(re.escape(piece) for piece in want.split(ELIDED))
+    return re.fullmatch(pattern, got) is not None
+
+
+ELIDED = "[...]"
 
 
 def run(example: Example, folder: Path) -> list[str]:
@@ -162,3 +174,6 @@ def test_the_example_reader_and_the_wildcard():
     assert matches(("a", "...", "d"), ["a", "b", "c", "d"])
     assert matches(("a", "..."), ["a"])
     assert not matches(("a", "...", "d"), ["a", "b"])
+    assert matches(('{"confidence":[...]}',), ['{"confidence":0.964}'])
+    assert not matches(('{"confidence":[...]}',), ['{"sentiment":0.964}'])
+    assert not matches(("[...] turns",), ["8 turns, 3 steps"])  # the rest must match too
