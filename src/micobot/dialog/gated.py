@@ -8,8 +8,8 @@ knows pieces of text of which every match holds one (its *needles*, worked out f
 pattern's own syntax tree) and asks the regex only when the text holds one: a substring
 test costs tens of nanoseconds. The answers are the regex's own, always.
 
-A pattern whose every match begins at a word's edge also knows the first one or two
-characters there (its *starts*). ``search`` on a longer text then asks ``match`` only at the
+A pattern whose every match begins at a word's edge also knows the first two characters
+there (its *starts*). ``search`` on a longer text then asks ``match`` only at the
 text's word edges that begin so, instead of letting ``re`` try the pattern at every place:
 ``re`` skips ahead only to a literal prefix, and ``\\b`` is none. The first match found in
 order of place is ``search``'s own.

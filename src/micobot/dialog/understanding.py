@@ -77,6 +77,7 @@ _SENTENCE_END = re.compile(r"[.!?;]")
 # the "you" of manners after "if": "..., if you don't mind", "if you would", "if you please"
 _MANNERS = gated(r"^you (?:do not|would not) mind\W*$|^you (?:please|would|could)\W*$")
 _DOER_WORDS = frozenset(["you", "me", "i", "her", "him", "myself", "yourself"])
+_IN_A_LIST = (",", "and")  # what joins the things of a list
 _HUMAN_SUBJECT = gated(
     r"^(?:(?:ok|okay|sure|yes|yeah|fine|alright|sigh|then|now|first|also|just)\s+)*"
     r"(?:i\b(?!\s+(?:think|prefer|would prefer|would sooner|would rather))|let me\b|me\b|"
@@ -299,9 +300,6 @@ _OTHER_WAY = gated(
     r"reverse(?: that| it)?|swap (?:that|it|them) (?:a)?round|vice versa)"
     r"(?:,? (?:actually|then|please|i think|sorry|instead))*\W*$"
 )
-# a last sentence that turns the split before it round, with no word of correction before it
-# ("You do the tissue, I'll do the car. Other way round, actually.")
-_LAST_SENTENCE = gated(r"(?<=[.!?;] )[^.!?;]+[.!?;]*$")
 # "I'll get the bowl. You get the other two.": of the steps asked, those not named
 _THE_OTHER_ASKED = gated(r"\bthe other (?:two|three|one|ones)\b(?! @)")
 _YOU_DO = gated(
@@ -405,9 +403,6 @@ _EVERYTHING = gated(
 )
 # what a narrowing correction narrows ("I'll do both. Well, just the car.")
 _ALL_OF_THEM = gated(r"\b(?:both(?: of them)?|the two of them|everything|all of it|all of them)\b")
-_ALL_OF = frozenset(
-    ["both", "both of them", "the two of them", "everything", "all of it", "all of them"]
-)
 _BUT_FOR = gated(r"\b(?:except|but|apart from|other than|besides|bar)\b")
 _REFERRING = gated(r"\b(?:it|them|those|that one|this one)\b")
 _PRONOUN_ONLY = gated(
@@ -691,11 +686,12 @@ class OfflineParser:
     ) -> Parse | None:
         """ "I'll do the wheels, you do the tray. No wait, other way round.": the split said
         before the correction, its sides swapped (``None`` when there is none)."""
-        if meant == clean:  # no word of correction: the last sentence alone may turn it
-            last = _LAST_SENTENCE.search(clean)
-            if last is None or not _OTHER_WAY.match(last.group()):
+        if meant == clean:  # no word of correction: a last sentence alone may turn it
+            # ("You do the tissue, I'll do the car. Other way round, actually.")
+            end = max(clean.rstrip(".!?; ").rfind(mark) for mark in ".!?;") + 1
+            if not end or not _OTHER_WAY.match(clean[end:].lstrip()):
                 return None
-            before = clean[: last.start()]
+            before = clean[:end]
         elif _OTHER_WAY.match(meant):
             before = cues.before_correction(clean)
         else:
@@ -887,7 +883,7 @@ class OfflineParser:
             if first != earlier:
                 return self._substituted(earlier, first)
         several = self._named_spans(before) if _ONLY.search(meant) else []
-        if len(several) >= 2 or any(before[a:b] in _ALL_OF for a, b in several):
+        if len(several) >= 2 or (several and _ALL_OF_THEM.search(before)):
             # "I'll do both. Well, just the car.": it narrows all that was named (with
             # the piece that says "just", not a remark after it: "..., the tape's fiddly")
             start, end = several[0][0], several[-1][1]
@@ -1543,14 +1539,7 @@ class OfflineParser:
         the bag and the scissors") to a part with a doer that names a thing or is one."""
         j = i - 1
         while (
-            j > 0
-            and out[j][1] is None
-            and _BARE_MENTION.match(out[j][0])
-            and seps[j]
-            in (
-                ",",
-                "and",
-            )
+            j > 0 and out[j][1] is None and _BARE_MENTION.match(out[j][0]) and seps[j] in _IN_A_LIST
         ):
             j -= 1
         part, doer = out[j]
@@ -1625,7 +1614,7 @@ class OfflineParser:
             # its sentence, and the next sentence's doer is not its
             listed = listed or (
                 i > 0
-                and seps[i] in (",", "and")
+                and seps[i] in _IN_A_LIST
                 and "@" in out[i - 1][0]
                 and bool(_SENTENCE_END.search(seps[i + 1]))
             )
