@@ -141,7 +141,7 @@ def side_by_side(episodes: int, sandbox_all: bool, rounds: int, against: Path | 
             runs[code].append(_round(src, episodes, sandbox_all))
     names = [name for name in runs["this"][0] if name != "all"] + ["all"]
     print(f"{episodes} episodes per task, {rounds} rounds in fresh processes; medians of rounds\n")
-    head = "| task | p99 ms | CPU p99 ms | median ms | p99 under 2 ms |"
+    head = f"| task | p99 ms | CPU p99 ms | median ms | p99 under {P99_TARGET_MS:g} ms |"
     rule = "|---|---:|---:|---:|---|"
     if against:
         head += " other p99 | other CPU p99 | other median | p99 ratio | CPU p99 ratio |"
